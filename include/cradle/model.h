@@ -1,0 +1,39 @@
+// The model file: geometry of the arms and the object, and the sensor noise.
+#ifndef CRADLE_MODEL_H_
+#define CRADLE_MODEL_H_
+
+#include <string>
+
+#include "Eigen/Core"
+#include "cradle/kinematics.h"
+
+namespace cradle {
+
+// YAML keys (all lengths in metres, angles in radians):
+//   arm_radius: 0.10              # r_a, both arms
+//   arm_offset: [-0.60, 0.0]      # [x_rl, y_rl], left-arm centre minus
+//                                 # right-arm centre, right-arm frame
+//   link_lengths: [0.80, 0.80]    # [a1, a2]
+//   sensor: {theta_std: 0.0087}   # 1-sigma contact-angle noise
+//   min_abs_sin: 0.01             # optional; |sin(theta2 - theta1)| below
+//                                 # which eq. 11 counts as singular
+// A scenario file (cradle simulate) is also a model file: the loader accepts
+// and ignores its `simulation` section.
+struct Model {
+  double arm_radius = 0.0;
+  Eigen::Vector2d arm_offset = Eigen::Vector2d::Zero();
+  Eigen::Vector2d link_lengths = Eigen::Vector2d::Zero();
+  double theta_std = 0.0;
+  double min_abs_sin = kDefaultMinAbsSin;
+
+  // Rejects non-finite or non-positive sizes, overlapping arms, and values
+  // whose magnitude suggests the wrong unit (mm for m, degrees for rad).
+  bool IsValid(std::string* error) const;
+};
+
+// Loads and validates a model file. Errors name the file, the line and the key.
+bool LoadModel(const std::string& path, Model* model, std::string* error);
+
+}  // namespace cradle
+
+#endif  // CRADLE_MODEL_H_

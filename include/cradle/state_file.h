@@ -1,0 +1,75 @@
+// The state file, shared by ground truth and every estimator's output.
+//
+// CSV columns, in this order:
+//   t,theta1,theta2,l1,l2,theta1_dot,theta2_dot,l1_dot,l2_dot,
+//   d1,d2,d1_dot,d2_dot,p3x,p3y
+// (s, rad, m, rad/s, m/s, m, m/s, m in the base frame). d1, d2 are the slip
+// since the first row (eq. 12); p3x, p3y is joint 3 (eq. 7). An estimate adds
+// `<column>_std` (1 sigma) for each non-t column, then a `flags` column (see
+// StateFlag). One row per log row.
+#ifndef CRADLE_STATE_FILE_H_
+#define CRADLE_STATE_FILE_H_
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cradle {
+
+enum StateColumn : int {
+  kTheta1 = 0,
+  kTheta2,
+  kL1,
+  kL2,
+  kTheta1Dot,
+  kTheta2Dot,
+  kL1Dot,
+  kL2Dot,
+  kD1,
+  kD2,
+  kD1Dot,
+  kD2Dot,
+  kP3x,
+  kP3y,
+  kNumStateColumns
+};
+
+// Column name as written in the header ("theta1", ..., "p3y").
+const char* StateColumnName(int column);
+
+// Bits of the `flags` column. A flagged value is still finite; it says why
+// the value carries less information than usual.
+enum StateFlag : std::uint32_t {
+  kFlagTheta1Missing = 1u << 0,  // no theta1 reading at this row
+  kFlagTheta2Missing = 1u << 1,  // no theta2 reading at this row
+  kFlagSingular = 1u << 2,       // |sin(theta2 - theta1)| < min_abs_sin; the
+                                 // configuration is held from a solvable row
+};
+
+struct StateRow {
+  double t = 0.0;
+  std::array<double, kNumStateColumns> value{};
+  std::array<double, kNumStateColumns> std{};  // used when has_std
+  std::uint32_t flags = 0;                     // used when has_flags
+};
+
+struct StateTrajectory {
+  bool has_std = false;
+  bool has_flags = false;
+  std::vector<StateRow> rows;
+};
+
+// Reads a state file; columns are found by name, extra columns are ignored.
+// The `_std` columns must be all present or all absent.
+bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
+                   std::string* error);
+
+// Writes atomically (temporary file, then rename).
+bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory,
+                    std::string* error);
+std::string FormatStateFile(const StateTrajectory& trajectory);
+
+}  // namespace cradle
+
+#endif  // CRADLE_STATE_FILE_H_

@@ -1,0 +1,56 @@
+// The tactile log: timed contact-angle readings from the two arms' skins.
+//
+// CSV with a header row; columns by name in any order; '#' lines are comments;
+// CRLF line ends and a UTF-8 byte-order mark are accepted.
+//   t          s, strictly increasing (required)
+//   theta1     rad, contact angle on the right arm (required column)
+//   theta2     rad, contact angle on the left arm (required column)
+//   x_rl, y_rl m, arm offset at that time (optional, both or neither)
+// An empty cell or `nan` in theta1/theta2 means no reading from that sensor at
+// that time (asynchronous sensors, dropouts). An empty x_rl/y_rl cell holds the
+// last offset given (the model's arm_offset before the first). Other columns
+// are ignored, so a truth file is also a valid log.
+#ifndef CRADLE_TACTILE_LOG_H_
+#define CRADLE_TACTILE_LOG_H_
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "Eigen/Core"
+
+namespace cradle {
+
+struct TactileSample {
+  double t = 0.0;
+  double theta1 = 0.0;  // NaN: no reading
+  double theta2 = 0.0;  // NaN: no reading
+  // Arm offset (x_rl, y_rl) at t; NaN when the log gives none for this row.
+  Eigen::Vector2d arm_offset = Eigen::Vector2d::Constant(std::nan(""));
+
+  bool has_theta1() const { return !std::isnan(theta1); }
+  bool has_theta2() const { return !std::isnan(theta2); }
+  bool has_arm_offset() const { return !std::isnan(arm_offset(0)); }
+};
+
+struct TactileLog {
+  std::vector<TactileSample> samples;
+  bool has_arm_offset_columns = false;  // written back as x_rl, y_rl columns
+};
+
+// Largest |theta| accepted in a log, rad. Contact angles beyond two turns are
+// taken to be a unit mistake (degrees written as radians).
+inline constexpr double kMaxAbsTheta = 4.0 * 3.14159265358979323846;
+
+// Reads and validates a log. Errors read "path:line: problem".
+bool ReadTactileLog(const std::string& path, TactileLog* log,
+                    std::string* error);
+
+// Writes atomically (temporary file, then rename).
+bool WriteTactileLog(const std::string& path, const TactileLog& log,
+                     std::string* error);
+std::string FormatTactileLog(const TactileLog& log);
+
+}  // namespace cradle
+
+#endif  // CRADLE_TACTILE_LOG_H_

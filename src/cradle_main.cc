@@ -1,0 +1,140 @@
+// The `cradle` command-line tool: simulate, estimate, evaluate.
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "CLI/CLI.hpp"
+#include "cradle/direct_estimator.h"
+#include "cradle/evaluation.h"
+#include "cradle/model.h"
+#include "cradle/scenario.h"
+#include "cradle/simulator.h"
+#include "cradle/state_file.h"
+#include "cradle/tactile_log.h"
+
+namespace {
+
+int Fail(const std::string& message) {
+  std::cerr << "cradle: error: " << message << "\n";
+  return 1;
+}
+
+struct SimulateArgs {
+  std::string scenario, truth, log;
+  unsigned long long seed = 0;
+  bool seed_given = false;
+};
+
+int RunSimulate(const SimulateArgs& args) {
+  cradle::Scenario scenario;
+  std::string error;
+  if (!cradle::LoadScenario(args.scenario, &scenario, &error)) return Fail(error);
+  cradle::SimulationResult result;
+  const unsigned long long seed = args.seed_given ? args.seed : scenario.seed;
+  if (!cradle::Simulate(scenario, seed, &result, &error)) {
+    return Fail(args.scenario + ": " + error);
+  }
+  if (!cradle::WriteSimulation(result, args.truth, args.log, &error)) {
+    return Fail(error);
+  }
+  std::cerr << "cradle: simulated " << result.log.samples.size() << " rows (seed " << seed
+            << "): truth " << args.truth << ", log " << args.log << "\n";
+  return 0;
+}
+
+struct EstimateArgs {
+  std::string model, log, out, mode = "direct";
+};
+
+int RunEstimate(const EstimateArgs& args) {
+  cradle::Model model;
+  cradle::TactileLog log;
+  std::string error;
+  if (!cradle::LoadModel(args.model, &model, &error)) return Fail(error);
+  if (!cradle::ReadTactileLog(args.log, &log, &error)) return Fail(error);
+  cradle::StateTrajectory estimate;
+  if (!cradle::EstimateDirect(model, log, &estimate, &error)) {
+    return Fail(args.log + ": " + error);
+  }
+  if (!cradle::WriteStateFile(args.out, estimate, &error)) return Fail(error);
+  std::cerr << "cradle: " << args.mode << " estimate of " << estimate.rows.size()
+            << " rows written to " << args.out << "\n";
+  return 0;
+}
+
+struct EvaluateArgs {
+  std::string truth, estimate;
+  bool json = false;
+};
+
+int RunEvaluate(const EvaluateArgs& args) {
+  cradle::StateTrajectory truth, estimate;
+  std::string error;
+  if (!cradle::ReadStateFile(args.truth, &truth, &error)) return Fail(error);
+  if (!cradle::ReadStateFile(args.estimate, &estimate, &error)) return Fail(error);
+  cradle::EvaluationReport report;
+  if (!cradle::Evaluate(truth, estimate, &report, &error)) {
+    return Fail(args.estimate + " against " + args.truth + ": " + error);
+  }
+  std::cout << (args.json ? report.Json() : report.Table());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "cradle: how a two-link object held in both arms lies and slips, estimated from the\n"
+      "contact angles reported by the arms' tactile skins (Zyada 2009, eqs. 7-18)."};
+  app.set_version_flag("--version", "cradle 0.1.0");
+  app.require_subcommand(0, 1);
+
+  SimulateArgs simulate;
+  CLI::App* simulate_cmd = app.add_subcommand(
+      "simulate", "Simulate a scenario: write its ground truth and a noisy tactile log");
+  simulate_cmd->add_option("--scenario", simulate.scenario, "Scenario file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  simulate_cmd->add_option("--truth", simulate.truth, "Ground-truth state file to write (CSV)")
+      ->required();
+  simulate_cmd->add_option("--log", simulate.log, "Tactile log to write (CSV)")->required();
+  simulate_cmd->add_option("--seed", simulate.seed,
+                           "Seed of the sensor noise (default: the scenario's `seed`, else 1)");
+
+  EstimateArgs estimate;
+  CLI::App* estimate_cmd =
+      app.add_subcommand("estimate", "Estimate configuration, velocities and slip from a log");
+  estimate_cmd->add_option("--model", estimate.model, "Model file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  estimate_cmd->add_option("--log", estimate.log, "Tactile log (CSV)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  estimate_cmd->add_option("--out", estimate.out, "Estimate to write (state CSV with _std)")
+      ->required();
+  estimate_cmd
+      ->add_option("--mode", estimate.mode,
+                   "direct: the paper's per-sample solve of eqs. 11 and 17")
+      ->check(CLI::IsMember({"direct"}))
+      ->capture_default_str();
+
+  EvaluateArgs evaluate;
+  CLI::App* evaluate_cmd = app.add_subcommand(
+      "evaluate", "RMSE, NEES and 2-sigma coverage of an estimate against ground truth");
+  evaluate_cmd->add_option("--truth", evaluate.truth, "Ground-truth state file (CSV)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  evaluate_cmd->add_option("--estimate", evaluate.estimate, "Estimate state file (CSV)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  evaluate_cmd->add_flag("--json", evaluate.json, "Print JSON instead of a table");
+
+  CLI11_PARSE(app, argc, argv);
+  simulate.seed_given = simulate_cmd->count("--seed") > 0;
+
+  if (*simulate_cmd) return RunSimulate(simulate);
+  if (*estimate_cmd) return RunEstimate(estimate);
+  if (*evaluate_cmd) return RunEvaluate(evaluate);
+  std::cout << app.help();
+  return 0;
+}

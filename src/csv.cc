@@ -1,0 +1,146 @@
+#include "csv.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace cradle {
+namespace internal {
+namespace {
+
+std::string Trim(const std::string& s) {
+  const auto first = s.find_first_not_of(" \t");
+  if (first == std::string::npos) return "";
+  const auto last = s.find_last_not_of(" \t");
+  return s.substr(first, last - first + 1);
+}
+
+std::vector<std::string> SplitCells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string::size_type start = 0;
+  while (true) {
+    const auto comma = line.find(',', start);
+    cells.push_back(Trim(line.substr(start, comma - start)));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return cells;
+}
+
+std::string Where(const std::string& path, int line) {
+  return path + ":" + std::to_string(line) + ": ";
+}
+
+}  // namespace
+
+int CsvTable::ColumnIndex(const std::string& name) const {
+  const auto it = std::find(header.begin(), header.end(), name);
+  return it == header.end() ? -1 : static_cast<int>(it - header.begin());
+}
+
+bool ReadCsv(const std::string& path, CsvTable* table, std::string* error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *error = path + ": cannot open file for reading";
+    return false;
+  }
+  *table = CsvTable();
+  std::string line;
+  int line_number = 0;
+  bool have_header = false;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line_number == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) {
+      line.erase(0, 3);  // UTF-8 byte-order mark
+    }
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find('\0') != std::string::npos) {
+      *error = Where(path, line_number) + "binary data (NUL byte); not a CSV text file";
+      return false;
+    }
+    const std::string trimmed = Trim(line);
+    if (trimmed.empty() || trimmed[0] == '#') continue;
+    std::vector<std::string> cells = SplitCells(line);
+    if (!have_header) {
+      for (std::size_t i = 0; i < cells.size(); ++i) {
+        if (cells[i].empty()) {
+          *error = Where(path, line_number) + "header column " +
+                   std::to_string(i + 1) + " has no name";
+          return false;
+        }
+        for (std::size_t j = 0; j < i; ++j) {
+          if (cells[j] == cells[i]) {
+            *error = Where(path, line_number) + "column '" + cells[i] +
+                     "' appears twice in the header";
+            return false;
+          }
+        }
+      }
+      table->header = std::move(cells);
+      have_header = true;
+      continue;
+    }
+    if (cells.size() != table->header.size()) {
+      *error = Where(path, line_number) + "expected " +
+               std::to_string(table->header.size()) + " cells as in the header, found " +
+               std::to_string(cells.size()) +
+               (in.eof() ? " (truncated last line?)" : "");
+      return false;
+    }
+    table->rows.push_back({line_number, std::move(cells)});
+  }
+  if (in.bad()) {
+    *error = path + ": read error";
+    return false;
+  }
+  if (!have_header) {
+    *error = path + ": empty file (no header row)";
+    return false;
+  }
+  return true;
+}
+
+bool ParseCell(const std::string& cell, double* value, bool* missing,
+               std::string* problem) {
+  *missing = false;
+  std::string lower = cell;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (cell.empty() || lower == "nan") {
+    *missing = true;
+    *value = std::nan("");
+    return true;
+  }
+  const char* begin = cell.data();
+  const char* end = begin + cell.size();
+  if (*begin == '+') ++begin;  // from_chars rejects a leading '+'
+  double parsed = 0.0;
+  const auto result = std::from_chars(begin, end, parsed);
+  if (result.ec == std::errc::result_out_of_range) {
+    *problem = "'" + cell + "' is out of the range of a double";
+    return false;
+  }
+  if (result.ec != std::errc() || result.ptr != end) {
+    *problem = "'" + cell + "' is not a number";
+    return false;
+  }
+  if (!std::isfinite(parsed)) {
+    *problem = "'" + cell + "' is not finite";
+    return false;
+  }
+  *value = parsed;
+  return true;
+}
+
+std::string FormatNumber(double value) {
+  if (std::isnan(value)) return "nan";
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, result.ptr);
+}
+
+}  // namespace internal
+}  // namespace cradle

@@ -1,0 +1,210 @@
+#include "cradle/direct_estimator.h"
+
+#include <array>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+#include "ceres/jet.h"
+#include "cradle/kinematics.h"
+
+namespace cradle {
+namespace {
+
+// The inputs of one row's outputs: the current, previous and reference
+// readings of both sensors, in that order.
+constexpr int kNumInputs = 6;
+using Jet = ceres::Jet<double, kNumInputs>;
+
+// Row k's outputs as functions of its inputs, in state-column order. At a
+// singular configuration only theta and theta_dot are filled, and it returns
+// false.
+template <typename T>
+bool RowOutputs(const std::array<T, kNumInputs>& in, const Eigen::Vector2d& dt, double r_a,
+                const Eigen::Vector2d& offset, const Eigen::Vector2d& offset_dot,
+                const Eigen::Vector2d& offset_ref, double min_abs_sin,
+                std::array<T, kNumStateColumns>* out) {
+  const Vector2<T> theta(in[0], in[1]), theta_prev(in[2], in[3]), theta_ref(in[4], in[5]);
+  const Vector2<T> theta_dot((theta(0) - theta_prev(0)) / dt(0),
+                             (theta(1) - theta_prev(1)) / dt(1));
+  out->fill(T(0.0));
+  (*out)[kTheta1] = theta(0);
+  (*out)[kTheta2] = theta(1);
+  (*out)[kTheta1Dot] = theta_dot(0);
+  (*out)[kTheta2Dot] = theta_dot(1);
+  Vector2<T> l, l_ref, l_dot;
+  if (!SolveLinkLengths(theta(0), theta(1), r_a, Vector2<T>(offset.cast<T>()), min_abs_sin, &l) ||
+      !SolveLinkLengths(theta_ref(0), theta_ref(1), r_a, Vector2<T>(offset_ref.cast<T>()),
+                        min_abs_sin, &l_ref)) {
+    return false;
+  }
+  SolveLinkVelocities(theta(0), theta(1), l(0), l(1), theta_dot(0), theta_dot(1), r_a,
+                      Vector2<T>(offset_dot.cast<T>()), min_abs_sin, &l_dot);
+  const Vector2<T> d = Slip<T>(l - l_ref, theta - theta_ref, r_a);
+  const Vector2<T> d_dot = SlipRate<T>(l_dot, theta_dot, r_a);
+  const Vector2<T> p3 = JointFromRightArm(theta(0), l(0), r_a);
+  (*out)[kL1] = l(0);
+  (*out)[kL2] = l(1);
+  (*out)[kL1Dot] = l_dot(0);
+  (*out)[kL2Dot] = l_dot(1);
+  (*out)[kD1] = d(0);
+  (*out)[kD2] = d(1);
+  (*out)[kD1Dot] = d_dot(0);
+  (*out)[kD2Dot] = d_dot(1);
+  (*out)[kP3x] = p3(0);
+  (*out)[kP3y] = p3(1);
+  return true;
+}
+
+// Per row, the two readings of one channel that its value and its rate come
+// from: the latest reading at or before the row and the one before it (the
+// first two readings, before the second one arrives).
+struct ReadingPair {
+  std::size_t current = 0;
+  std::size_t previous = 0;
+};
+
+template <typename HasReading>
+bool LatestReadings(std::size_t n, HasReading has_reading, std::vector<ReadingPair>* pairs) {
+  std::vector<std::size_t> readings;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (has_reading(k)) readings.push_back(k);
+  }
+  if (readings.size() < 2) return false;
+  pairs->resize(n);
+  std::size_t next = 0;  // readings[next] is the first reading after row k
+  for (std::size_t k = 0; k < n; ++k) {
+    while (next < readings.size() && readings[next] <= k) ++next;
+    const std::size_t latest = next == 0 ? 0 : next - 1;
+    (*pairs)[k].current = readings[latest];
+    (*pairs)[k].previous = latest == 0 ? readings[1] : readings[latest - 1];
+  }
+  return true;
+}
+
+}  // namespace
+
+bool EstimateDirect(const Model& model, const TactileLog& log,
+                    StateTrajectory* estimate, std::string* error) {
+  std::string problem;
+  if (!model.IsValid(&problem)) {
+    *error = "invalid model: " + problem;
+    return false;
+  }
+  const std::vector<TactileSample>& samples = log.samples;
+  const std::size_t n = samples.size();
+  std::array<std::vector<ReadingPair>, 2> pairs;
+  for (int sensor = 0; sensor < 2; ++sensor) {
+    auto has_reading = [&](std::size_t k) {
+      return sensor == 0 ? samples[k].has_theta1() : samples[k].has_theta2();
+    };
+    if (!LatestReadings(n, has_reading, &pairs[sensor])) {
+      *error = std::string("the log has fewer than two ") + (sensor == 0 ? "theta1" : "theta2") +
+               " readings; a rate needs two";
+      return false;
+    }
+  }
+  auto reading = [&](int sensor, std::size_t row) {
+    return sensor == 0 ? samples[row].theta1 : samples[row].theta2;
+  };
+  // The arm offset: the latest logged value (the model's before the first),
+  // its rate from the two latest logged values (zero before there are two).
+  std::vector<Eigen::Vector2d> offset(n, model.arm_offset), offset_dot(n, Eigen::Vector2d::Zero());
+  std::vector<ReadingPair> offset_pairs;
+  if (LatestReadings(n, [&](std::size_t k) { return samples[k].has_arm_offset(); },
+                     &offset_pairs)) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const ReadingPair& pair = offset_pairs[k];
+      if (pair.current > k) continue;
+      offset[k] = samples[pair.current].arm_offset;
+      if (pair.previous < pair.current) {
+        offset_dot[k] = (samples[pair.current].arm_offset - samples[pair.previous].arm_offset) /
+                        (samples[pair.current].t - samples[pair.previous].t);
+      }
+    }
+  } else {
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k > 0) offset[k] = offset[k - 1];
+      if (samples[k].has_arm_offset()) offset[k] = samples[k].arm_offset;
+    }
+  }
+  auto solvable = [&](std::size_t k) {
+    return std::abs(ConstraintDeterminant(reading(0, pairs[0][k].current),
+                                          reading(1, pairs[1][k].current))) >= model.min_abs_sin;
+  };
+  std::size_t reference = 0;
+  while (reference < n && !solvable(reference)) ++reference;
+  if (reference == n) {
+    *error = "singular geometry in every row: |sin(theta2 - theta1)| < min_abs_sin = " +
+             std::to_string(model.min_abs_sin);
+    return false;
+  }
+
+  const double variance = model.theta_std * model.theta_std;
+  StateTrajectory out;
+  out.has_std = true;
+  out.has_flags = true;
+  out.rows.resize(n);
+  std::vector<bool> solved(n, false);
+  for (std::size_t k = 0; k < n; ++k) {
+    StateRow& row = out.rows[k];
+    row.t = samples[k].t;
+    if (!samples[k].has_theta1()) row.flags |= kFlagTheta1Missing;
+    if (!samples[k].has_theta2()) row.flags |= kFlagTheta2Missing;
+    std::array<Jet, kNumInputs> inputs;
+    std::array<std::size_t, kNumInputs> input_source;
+    Eigen::Vector2d dt;
+    for (int sensor = 0; sensor < 2; ++sensor) {
+      const ReadingPair& pair = pairs[sensor][k];
+      const std::array<std::size_t, 3> rows_used = {
+          pair.current, pair.previous, pairs[sensor][reference].current};
+      for (int use = 0; use < 3; ++use) {
+        const int i = 2 * use + sensor;
+        inputs[i] = Jet(reading(sensor, rows_used[use]), i);
+        // Readings are independent; equal ids mean one reading entered twice.
+        input_source[i] = 2 * rows_used[use] + static_cast<std::size_t>(sensor);
+      }
+      dt(sensor) = samples[pair.current].t - samples[pair.previous].t;
+    }
+    std::array<Jet, kNumStateColumns> outputs;
+    solved[k] = RowOutputs(inputs, dt, model.arm_radius, offset[k], offset_dot[k],
+                           offset[reference], model.min_abs_sin, &outputs);
+    for (int c = 0; c < kNumStateColumns; ++c) {
+      row.value[c] = outputs[c].a;
+      // Sum the derivative entries that belong to one reading, then add the
+      // independent readings' variances.
+      double var = 0.0;
+      for (int i = 0; i < kNumInputs; ++i) {
+        bool seen = false;
+        for (int j = 0; j < i; ++j) seen = seen || input_source[j] == input_source[i];
+        if (seen) continue;
+        double derivative = 0.0;
+        for (int j = i; j < kNumInputs; ++j) {
+          if (input_source[j] == input_source[i]) derivative += outputs[c].v[j];
+        }
+        var += variance * derivative * derivative;
+      }
+      row.std[c] = std::sqrt(var);
+    }
+  }
+  // A singular row holds the configuration columns of the last solvable row
+  // before it, or of the first solvable row when there is none.
+  std::size_t last_solved = reference;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (solved[k]) {
+      last_solved = k;
+      continue;
+    }
+    StateRow& row = out.rows[k];
+    const StateRow& held = out.rows[last_solved];
+    row.flags |= kFlagSingular;
+    for (int c : {kL1, kL2, kL1Dot, kL2Dot, kD1, kD2, kD1Dot, kD2Dot, kP3x, kP3y}) {
+      row.value[c] = held.value[c];
+      row.std[c] = held.std[c];
+    }
+  }
+  *estimate = std::move(out);
+  return true;
+}
+
+}  // namespace cradle

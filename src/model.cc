@@ -1,0 +1,86 @@
+#include "cradle/model.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "model_parse.h"
+#include "yaml_util.h"
+
+namespace cradle {
+
+bool Model::IsValid(std::string* error) const {
+  std::ostringstream why;
+  if (!std::isfinite(arm_radius) || arm_radius <= 0.0) {
+    why << "arm_radius must be a positive length in metres, got " << arm_radius;
+  } else if (arm_radius > 2.0) {
+    why << "arm_radius " << arm_radius
+        << " m is implausibly large (lengths are in metres, not mm)";
+  } else if (!arm_offset.allFinite() || arm_offset.norm() > 20.0) {
+    why << "arm_offset must be finite and within 20 m (lengths are in metres)";
+  } else if (arm_offset.norm() <= 2.0 * arm_radius) {
+    why << "arm_offset (" << arm_offset(0) << ", " << arm_offset(1)
+        << ") puts the arm centres " << arm_offset.norm()
+        << " m apart, less than two arm radii: the arms overlap";
+  } else if (!link_lengths.allFinite() || link_lengths.minCoeff() <= 0.0) {
+    why << "link_lengths must be two positive lengths in metres";
+  } else if (link_lengths.maxCoeff() > 20.0) {
+    why << "link_lengths are implausibly large (lengths are in metres, not mm)";
+  } else if (!std::isfinite(theta_std) || theta_std < 0.0) {
+    why << "sensor.theta_std must be a non-negative angle in radians";
+  } else if (theta_std > 0.5) {
+    why << "sensor.theta_std " << theta_std
+        << " rad is implausibly large (angles are in radians, not degrees)";
+  } else if (!std::isfinite(min_abs_sin) || min_abs_sin <= 0.0 || min_abs_sin >= 1.0) {
+    why << "min_abs_sin must be in (0, 1), got " << min_abs_sin;
+  } else {
+    return true;
+  }
+  if (error != nullptr) *error = why.str();
+  return false;
+}
+
+namespace internal {
+
+bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
+                std::string* error) {
+  if (!reader.CheckKeys(root, "the model",
+                        {"arm_radius", "arm_offset", "link_lengths", "sensor",
+                         "min_abs_sin", "simulation", "estimator"},
+                        error)) {
+    return false;
+  }
+  Model parsed;
+  YAML::Node sensor;
+  if (!reader.GetDouble(root, "arm_radius", true, &parsed.arm_radius, error) ||
+      !reader.GetVector2(root, "arm_offset", true, &parsed.arm_offset, error) ||
+      !reader.GetVector2(root, "link_lengths", true, &parsed.link_lengths, error) ||
+      !reader.GetDouble(root, "min_abs_sin", false, &parsed.min_abs_sin, error) ||
+      !reader.GetMap(root, "sensor", true, &sensor, error) ||
+      !reader.CheckKeys(sensor, "'sensor'", {"theta_std"}, error) ||
+      !reader.GetDouble(sensor, "theta_std", true, &parsed.theta_std, error)) {
+    return false;
+  }
+  std::string problem;
+  if (!parsed.IsValid(&problem)) {
+    *error = reader.path() + ": " + problem;
+    return false;
+  }
+  *model = parsed;
+  return true;
+}
+
+}  // namespace internal
+
+bool LoadModel(const std::string& path, Model* model, std::string* error) {
+  try {
+    internal::YamlReader reader(path);
+    YAML::Node root;
+    return reader.Load(&root, error) &&
+           internal::ParseModel(reader, root, model, error);
+  } catch (const YAML::Exception& e) {
+    *error = path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
+    return false;
+  }
+}
+
+}  // namespace cradle

@@ -1,0 +1,220 @@
+#include "cradle/scenario.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "model_parse.h"
+#include "yaml_util.h"
+
+namespace cradle {
+namespace {
+
+constexpr double kTwoPi = 6.28318530717958647692;
+
+bool ParseRateProfile(const internal::YamlReader& reader, const YAML::Node& map,
+                      const std::string& key, bool required,
+                      RateProfile* profile, std::string* error) {
+  YAML::Node node;
+  if (!reader.GetMap(map, key, required, &node, error)) return false;
+  if (!node) return true;
+  if (!reader.CheckKeys(node, "'" + key + "'", {"constant", "slope", "sines"}, error) ||
+      !reader.GetDouble(node, "constant", false, &profile->constant, error) ||
+      !reader.GetDouble(node, "slope", false, &profile->slope, error)) {
+    return false;
+  }
+  const YAML::Node sines = node["sines"];
+  if (!sines) return true;
+  if (!sines.IsSequence()) {
+    *error = reader.Where(sines) + "'sines' must be a list of {amplitude, frequency, phase}";
+    return false;
+  }
+  for (const YAML::Node& entry : sines) {
+    RateProfile::Sine sine;
+    if (!entry.IsMap()) {
+      *error = reader.Where(entry) + "each entry of 'sines' must be {amplitude, frequency, phase}";
+      return false;
+    }
+    if (!reader.CheckKeys(entry, "a sine", {"amplitude", "frequency", "phase"}, error) ||
+        !reader.GetDouble(entry, "amplitude", true, &sine.amplitude, error) ||
+        !reader.GetDouble(entry, "frequency", true, &sine.frequency, error) ||
+        !reader.GetDouble(entry, "phase", false, &sine.phase, error)) {
+      return false;
+    }
+    profile->sines.push_back(sine);
+  }
+  return true;
+}
+
+bool ParseTiming(const internal::YamlReader& reader, const YAML::Node& sensors,
+                 const std::string& key, SensorTiming* timing, std::string* error) {
+  YAML::Node node;
+  if (!reader.GetMap(sensors, key, false, &node, error)) return false;
+  if (!node) return true;
+  return reader.CheckKeys(node, "'sensors." + key + "'", {"rate", "time_offset"}, error) &&
+         reader.GetDouble(node, "rate", false, &timing->rate_hz, error) &&
+         reader.GetDouble(node, "time_offset", false, &timing->time_offset, error);
+}
+
+bool ParseSimulation(const internal::YamlReader& reader, const YAML::Node& sim,
+                     Scenario* scenario, std::string* error) {
+  if (!reader.CheckKeys(sim, "'simulation'",
+                        {"duration", "initial_theta", "theta1_rate", "theta2_rate",
+                         "arm_offset_rate", "integration", "sensors", "noise", "seed"},
+                        error) ||
+      !reader.GetDouble(sim, "duration", true, &scenario->duration, error) ||
+      !reader.GetVector2(sim, "initial_theta", true, &scenario->initial_theta, error) ||
+      !ParseRateProfile(reader, sim, "theta1_rate", true, &scenario->theta1_rate, error) ||
+      !ParseRateProfile(reader, sim, "theta2_rate", true, &scenario->theta2_rate, error) ||
+      !reader.GetUint64(sim, "seed", false, &scenario->seed, error)) {
+    return false;
+  }
+  YAML::Node offset_rate;
+  if (!reader.GetMap(sim, "arm_offset_rate", false, &offset_rate, error)) return false;
+  if (offset_rate) {
+    scenario->arm_offset_moves = true;
+    if (!reader.CheckKeys(offset_rate, "'arm_offset_rate'", {"x", "y"}, error) ||
+        !ParseRateProfile(reader, offset_rate, "x", false, &scenario->arm_offset_x_rate, error) ||
+        !ParseRateProfile(reader, offset_rate, "y", false, &scenario->arm_offset_y_rate, error)) {
+      return false;
+    }
+  }
+  YAML::Node integration;
+  if (!reader.GetMap(sim, "integration", false, &integration, error)) return false;
+  if (integration) {
+    std::string method = "exact";
+    if (!reader.CheckKeys(integration, "'integration'", {"method", "step"}, error) ||
+        !reader.GetString(integration, "method", true, &method, error) ||
+        !reader.GetDouble(integration, "step", false, &scenario->euler_step, error)) {
+      return false;
+    }
+    if (method == "exact") {
+      scenario->integration = Integration::kExact;
+    } else if (method == "euler") {
+      scenario->integration = Integration::kEuler;
+    } else {
+      *error = reader.Where(integration["method"]) + "integration method '" + method +
+               "' is not one of: exact, euler";
+      return false;
+    }
+  }
+  YAML::Node sensors;
+  if (!reader.GetMap(sim, "sensors", false, &sensors, error)) return false;
+  if (sensors && (!reader.CheckKeys(sensors, "'sensors'", {"theta1", "theta2"}, error) ||
+                  !ParseTiming(reader, sensors, "theta1", &scenario->sensor1, error) ||
+                  !ParseTiming(reader, sensors, "theta2", &scenario->sensor2, error))) {
+    return false;
+  }
+  scenario->noise.theta_std = scenario->model.theta_std;
+  YAML::Node noise;
+  if (!reader.GetMap(sim, "noise", false, &noise, error)) return false;
+  if (noise) {
+    SensorNoiseModel& n = scenario->noise;
+    if (!reader.CheckKeys(noise, "'noise'",
+                          {"theta_std", "taxel_pitch", "outlier_fraction",
+                           "outlier_amplitude", "dropout_fraction"},
+                          error) ||
+        !reader.GetDouble(noise, "theta_std", false, &n.theta_std, error) ||
+        !reader.GetDouble(noise, "taxel_pitch", false, &n.taxel_pitch, error) ||
+        !reader.GetDouble(noise, "outlier_fraction", false, &n.outlier_fraction, error) ||
+        !reader.GetDouble(noise, "outlier_amplitude", false, &n.outlier_amplitude, error) ||
+        !reader.GetDouble(noise, "dropout_fraction", false, &n.dropout_fraction, error)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+double RateProfile::Rate(double t) const {
+  double rate = constant + slope * t;
+  for (const Sine& s : sines) {
+    rate += s.amplitude * std::sin(kTwoPi * s.frequency * t + s.phase);
+  }
+  return rate;
+}
+
+double RateProfile::Integral(double t) const {
+  double integral = constant * t + 0.5 * slope * t * t;
+  for (const Sine& s : sines) {
+    const double omega = kTwoPi * s.frequency;
+    integral += omega == 0.0
+                    ? s.amplitude * std::sin(s.phase) * t
+                    : s.amplitude / omega * (std::cos(s.phase) - std::cos(omega * t + s.phase));
+  }
+  return integral;
+}
+
+bool Scenario::IsValid(std::string* error) const {
+  std::ostringstream why;
+  auto finite_profile = [](const RateProfile& p) {
+    bool ok = std::isfinite(p.constant) && std::isfinite(p.slope);
+    for (const auto& s : p.sines) {
+      ok = ok && std::isfinite(s.amplitude) && std::isfinite(s.frequency) &&
+           std::isfinite(s.phase) && s.frequency >= 0.0;
+    }
+    return ok;
+  };
+  if (!model.IsValid(error)) return false;
+  if (!std::isfinite(duration) || duration <= 0.0 || duration > 1e5) {
+    why << "simulation.duration must be in (0, 1e5] s, got " << duration;
+  } else if (!initial_theta.allFinite() ||
+             initial_theta.cwiseAbs().maxCoeff() > 4.0 * 3.14159265358979323846) {
+    why << "simulation.initial_theta must be finite angles in radians (|theta| <= 4 pi)";
+  } else if (!finite_profile(theta1_rate) || !finite_profile(theta2_rate) ||
+             !finite_profile(arm_offset_x_rate) || !finite_profile(arm_offset_y_rate)) {
+    why << "rate profiles must be finite with non-negative frequencies";
+  } else if (!(euler_step > 0.0) || !std::isfinite(euler_step)) {
+    why << "simulation.integration.step must be a positive time in seconds";
+  } else if (!(sensor1.rate_hz > 0.0) || !(sensor2.rate_hz > 0.0) ||
+             !std::isfinite(sensor1.rate_hz) || !std::isfinite(sensor2.rate_hz) ||
+             duration * (sensor1.rate_hz + sensor2.rate_hz) > 5e7) {
+    why << "sensor rates must be positive and give at most 5e7 samples";
+  } else if (!std::isfinite(sensor1.time_offset) || !std::isfinite(sensor2.time_offset) ||
+             sensor1.time_offset < 0.0 || sensor2.time_offset < 0.0 ||
+             sensor1.time_offset > duration || sensor2.time_offset > duration) {
+    why << "sensor time_offset must be within [0, duration]";
+  } else if (!std::isfinite(noise.theta_std) || noise.theta_std < 0.0 || noise.theta_std > 0.5) {
+    why << "noise.theta_std must be in [0, 0.5] rad (angles are in radians)";
+  } else if (!std::isfinite(noise.taxel_pitch) || noise.taxel_pitch < 0.0 ||
+             noise.taxel_pitch > 0.5) {
+    why << "noise.taxel_pitch must be in [0, 0.5] rad";
+  } else if (!(noise.outlier_fraction >= 0.0 && noise.outlier_fraction < 1.0) ||
+             !(noise.dropout_fraction >= 0.0 && noise.dropout_fraction < 1.0)) {
+    why << "noise.outlier_fraction and noise.dropout_fraction must be in [0, 1)";
+  } else if (!std::isfinite(noise.outlier_amplitude) || noise.outlier_amplitude < 0.0 ||
+             noise.outlier_amplitude > 3.2) {
+    why << "noise.outlier_amplitude must be in [0, pi] rad";
+  } else {
+    return true;
+  }
+  if (error != nullptr) *error = why.str();
+  return false;
+}
+
+bool LoadScenario(const std::string& path, Scenario* scenario,
+                  std::string* error) {
+  try {
+    internal::YamlReader reader(path);
+    YAML::Node root, sim;
+    Scenario parsed;
+    if (!reader.Load(&root, error) ||
+        !internal::ParseModel(reader, root, &parsed.model, error) ||
+        !reader.GetMap(root, "simulation", true, &sim, error) ||
+        !ParseSimulation(reader, sim, &parsed, error)) {
+      return false;
+    }
+    std::string problem;
+    if (!parsed.IsValid(&problem)) {
+      *error = path + ": " + problem;
+      return false;
+    }
+    *scenario = std::move(parsed);
+    return true;
+  } catch (const YAML::Exception& e) {
+    *error = path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
+    return false;
+  }
+}
+
+}  // namespace cradle

@@ -1,0 +1,121 @@
+#include "cradle/state_file.h"
+
+#include <cmath>
+
+#include "atomic_file.h"
+#include "csv.h"
+
+namespace cradle {
+namespace {
+
+constexpr std::array<const char*, kNumStateColumns> kColumnNames = {
+    "theta1",     "theta2", "l1",     "l2",  "theta1_dot", "theta2_dot", "l1_dot",
+    "l2_dot",     "d1",     "d2",     "d1_dot", "d2_dot",  "p3x",        "p3y"};
+
+}  // namespace
+
+const char* StateColumnName(int column) {
+  return (column >= 0 && column < kNumStateColumns) ? kColumnNames[column] : "?";
+}
+
+bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
+                   std::string* error) {
+  internal::CsvTable table;
+  if (!internal::ReadCsv(path, &table, error)) return false;
+  const int t_col = table.ColumnIndex("t");
+  if (t_col < 0) {
+    *error = path + ": missing required column 't' in the header";
+    return false;
+  }
+  std::array<int, kNumStateColumns> value_col{}, std_col{};
+  int std_count = 0;
+  for (int c = 0; c < kNumStateColumns; ++c) {
+    value_col[c] = table.ColumnIndex(kColumnNames[c]);
+    std_col[c] = table.ColumnIndex(std::string(kColumnNames[c]) + "_std");
+    if (value_col[c] < 0) {
+      *error = path + ": missing required column '" + kColumnNames[c] + "' in the header";
+      return false;
+    }
+    std_count += std_col[c] >= 0 ? 1 : 0;
+  }
+  if (std_count != 0 && std_count != kNumStateColumns) {
+    *error = path + ": the header has " + std::to_string(std_count) + " of the " +
+             std::to_string(kNumStateColumns) + " '_std' columns; give all or none";
+    return false;
+  }
+  if (table.rows.empty()) {
+    *error = path + ": no data rows after the header";
+    return false;
+  }
+  const int flags_col = table.ColumnIndex("flags");
+  StateTrajectory parsed;
+  parsed.has_std = std_count == kNumStateColumns;
+  parsed.has_flags = flags_col >= 0;
+  for (const auto& row : table.rows) {
+    const std::string where = path + ":" + std::to_string(row.line) + ": ";
+    auto cell = [&](int col, double* value) {
+      bool missing = false;
+      std::string problem;
+      if (!internal::ParseCell(row.cells[col], value, &missing, &problem)) {
+        *error = where + "column '" + table.header[col] + "' (" +
+                 std::to_string(col + 1) + "): " + problem;
+        return false;
+      }
+      return true;  // a missing value reads as NaN and is reported by evaluate
+    };
+    StateRow state;
+    if (!cell(t_col, &state.t)) return false;
+    if (std::isnan(state.t)) {
+      *error = where + "column 't': every row needs a time";
+      return false;
+    }
+    if (!parsed.rows.empty() && !(state.t > parsed.rows.back().t)) {
+      *error = where + "t must be strictly increasing";
+      return false;
+    }
+    for (int c = 0; c < kNumStateColumns; ++c) {
+      if (!cell(value_col[c], &state.value[c])) return false;
+      if (parsed.has_std && !cell(std_col[c], &state.std[c])) return false;
+    }
+    if (parsed.has_flags) {
+      const std::string& text = row.cells[flags_col];
+      if (text.empty() || text.size() > 9 ||
+          text.find_first_not_of("0123456789") != std::string::npos) {
+        *error = where + "column 'flags': '" + text + "' is not a non-negative integer";
+        return false;
+      }
+      state.flags = static_cast<std::uint32_t>(std::stoul(text));
+    }
+    parsed.rows.push_back(state);
+  }
+  *trajectory = std::move(parsed);
+  return true;
+}
+
+std::string FormatStateFile(const StateTrajectory& trajectory) {
+  using internal::FormatNumber;
+  std::string out = "t";
+  for (const char* name : kColumnNames) out += std::string(",") + name;
+  if (trajectory.has_std) {
+    for (const char* name : kColumnNames) out += std::string(",") + name + "_std";
+  }
+  if (trajectory.has_flags) out += ",flags";
+  out += "\n";
+  for (const StateRow& row : trajectory.rows) {
+    out += FormatNumber(row.t);
+    for (double v : row.value) out += "," + FormatNumber(v);
+    if (trajectory.has_std) {
+      for (double s : row.std) out += "," + FormatNumber(s);
+    }
+    if (trajectory.has_flags) out += "," + std::to_string(row.flags);
+    out += "\n";
+  }
+  return out;
+}
+
+bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory,
+                    std::string* error) {
+  return internal::WriteFileAtomically(path, FormatStateFile(trajectory), error);
+}
+
+}  // namespace cradle
