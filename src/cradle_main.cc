@@ -129,7 +129,12 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   evaluate_cmd->add_flag("--json", evaluate.json, "Print JSON instead of a table");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; every usage error exits 2.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   simulate.seed_given = simulate_cmd->count("--seed") > 0;
 
   if (*simulate_cmd) return RunSimulate(simulate);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "csv.h"
 #include "model_parse.h"
 #include "yaml_util.h"
 
@@ -81,6 +82,17 @@ bool LoadModel(const std::string& path, Model* model, std::string* error) {
     *error = path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
     return false;
   }
+}
+
+std::string FormatModel(const Model& model) {
+  using internal::FormatNumber;
+  return "arm_radius: " + FormatNumber(model.arm_radius) + "\n" +
+         "arm_offset: [" + FormatNumber(model.arm_offset(0)) + ", " +
+         FormatNumber(model.arm_offset(1)) + "]\n" +
+         "link_lengths: [" + FormatNumber(model.link_lengths(0)) + ", " +
+         FormatNumber(model.link_lengths(1)) + "]\n" +
+         "sensor:\n  theta_std: " + FormatNumber(model.theta_std) + "\n" +
+         "min_abs_sin: " + FormatNumber(model.min_abs_sin) + "\n";
 }
 
 }  // namespace cradle

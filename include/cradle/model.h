@@ -34,6 +34,9 @@ struct Model {
 // Loads and validates a model file. Errors name the file, the line and the key.
 bool LoadModel(const std::string& path, Model* model, std::string* error);
 
+// The model as a YAML model file that LoadModel reads back exactly.
+std::string FormatModel(const Model& model);
+
 }  // namespace cradle
 
 #endif  // CRADLE_MODEL_H_

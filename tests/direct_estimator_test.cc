@@ -1,0 +1,163 @@
+#include "cradle/direct_estimator.h"
+
+#include <cmath>
+
+#include "cradle/kinematics.h"
+#include "gtest/gtest.h"
+#include "test_util.h"
+
+namespace cradle {
+namespace {
+
+Model LoadBundledModel(const std::string& name) {
+  Model model;
+  std::string error;
+  EXPECT_TRUE(LoadModel(testing::DataPath(name), &model, &error)) << error;
+  return model;
+}
+
+TEST(DirectEstimator, EqualsEquation11OnTheMeasuredAngles) {
+  for (const char* name : {"sample.yaml", "sample_async.yaml"}) {
+    const SimulationResult sim = testing::SimulateBundled(name);
+    const Model model = LoadBundledModel(name);
+    StateTrajectory estimate;
+    std::string error;
+    ASSERT_TRUE(EstimateDirect(model, sim.log, &estimate, &error)) << error;
+    ASSERT_EQ(estimate.rows.size(), sim.log.samples.size());
+    int compared = 0;
+    for (std::size_t k = 0; k < estimate.rows.size(); ++k) {
+      const TactileSample& s = sim.log.samples[k];
+      const StateRow& row = estimate.rows[k];
+      for (int c = 0; c < kNumStateColumns; ++c) {
+        ASSERT_TRUE(std::isfinite(row.value[c]) && std::isfinite(row.std[c])) << name << " " << k;
+      }
+      // Each angle is a reading of its sensor, this row's when it has one.
+      if (s.has_theta1()) {
+        EXPECT_EQ(row.value[kTheta1], s.theta1);
+      }
+      if (s.has_theta2()) {
+        EXPECT_EQ(row.value[kTheta2], s.theta2);
+      }
+      if (row.flags & kFlagSingular) continue;
+      const Eigen::Vector2d offset = s.has_arm_offset() ? s.arm_offset : model.arm_offset;
+      Eigen::Vector2d l;
+      ASSERT_TRUE(SolveLinkLengths(row.value[kTheta1], row.value[kTheta2], model.arm_radius,
+                                   offset, model.min_abs_sin, &l, &error));
+      EXPECT_NEAR(row.value[kL1], l(0), 1e-15);
+      EXPECT_NEAR(row.value[kL2], l(1), 1e-15);
+      ++compared;
+    }
+    EXPECT_GT(compared, 200) << name;
+  }
+}
+
+TEST(DirectEstimator, NoiselessLogGivesTheTruthBack) {
+  const SimulationResult sim = testing::SimulateBundled("paper_velocity.yaml");
+  const Model model = LoadBundledModel("paper_velocity.yaml");
+  StateTrajectory estimate;
+  std::string error;
+  ASSERT_TRUE(EstimateDirect(model, sim.log, &estimate, &error)) << error;
+  for (std::size_t k = 0; k < estimate.rows.size(); ++k) {
+    const auto& v = estimate.rows[k].value;
+    const auto& truth = sim.truth.rows[k].value;
+    for (int c : {kTheta1, kTheta2, kL1, kL2, kD1, kD2, kP3x, kP3y}) {
+      EXPECT_NEAR(v[c], truth[c], 1e-13) << StateColumnName(c) << " row " << k;
+    }
+    // A backward difference of the Euler path gives the previous step's rate:
+    // |error| = |theta_ddot| dt = 1.5 * 0.01 rad/s at most.
+    EXPECT_NEAR(v[kTheta1Dot], truth[kTheta1Dot], 0.015 + 1e-12);
+    EXPECT_NEAR(v[kTheta2Dot], truth[kTheta2Dot], 0.010 + 1e-12);
+    EXPECT_EQ(estimate.rows[k].flags, 0u);
+  }
+}
+
+TEST(DirectEstimator, StdIsTheFirstOrderPropagationOfTheSensorNoise) {
+  const SimulationResult sim = testing::SimulateBundled("paper_case3.yaml");
+  Model model = LoadBundledModel("paper_case3.yaml");
+  model.theta_std = 0.01;
+  StateTrajectory estimate;
+  std::string error;
+  ASSERT_TRUE(EstimateDirect(model, sim.log, &estimate, &error)) << error;
+  const std::size_t k = 40;
+  const TactileSample& s = sim.log.samples[k];
+  const StateRow& row = estimate.rows[k];
+  const double dt = s.t - sim.log.samples[k - 1].t;
+  EXPECT_DOUBLE_EQ(row.std[kTheta1], 0.01);
+  EXPECT_NEAR(row.std[kTheta1Dot], 0.01 * std::sqrt(2.0) / dt, 1e-9);
+  // l depends on this row's two readings only: compare with central differences.
+  const double h = 1e-6;
+  Eigen::Vector2d l_plus, l_minus, l_jacobian_1, l_jacobian_2;
+  SolveLinkLengths(s.theta1 + h, s.theta2, model.arm_radius, model.arm_offset, 0.01, &l_plus, &error);
+  SolveLinkLengths(s.theta1 - h, s.theta2, model.arm_radius, model.arm_offset, 0.01, &l_minus, &error);
+  l_jacobian_1 = (l_plus - l_minus) / (2 * h);
+  SolveLinkLengths(s.theta1, s.theta2 + h, model.arm_radius, model.arm_offset, 0.01, &l_plus, &error);
+  SolveLinkLengths(s.theta1, s.theta2 - h, model.arm_radius, model.arm_offset, 0.01, &l_minus, &error);
+  l_jacobian_2 = (l_plus - l_minus) / (2 * h);
+  for (int i = 0; i < 2; ++i) {
+    const double expected = 0.01 * std::hypot(l_jacobian_1(i), l_jacobian_2(i));
+    EXPECT_NEAR(row.std[kL1 + i], expected, 1e-8 * expected);
+  }
+  // The slip at the first row is exactly zero, and so is its std.
+  EXPECT_EQ(estimate.rows[0].value[kD1], 0.0);
+  EXPECT_EQ(estimate.rows[0].std[kD1], 0.0);
+  EXPECT_GT(estimate.rows[k].std[kD1], 0.0);
+}
+
+TEST(DirectEstimator, MissingReadingsHoldTheLastOneAndAreFlagged) {
+  SimulationResult sim = testing::SimulateBundled("paper_case3.yaml");
+  sim.log.samples[10].theta1 = std::nan("");
+  sim.log.samples[11].theta1 = std::nan("");
+  sim.log.samples[0].theta2 = std::nan("");
+  StateTrajectory estimate;
+  std::string error;
+  ASSERT_TRUE(EstimateDirect(LoadBundledModel("paper_case3.yaml"), sim.log, &estimate, &error))
+      << error;
+  EXPECT_EQ(estimate.rows[11].value[kTheta1], sim.log.samples[9].theta1);
+  EXPECT_EQ(estimate.rows[11].flags, kFlagTheta1Missing);
+  EXPECT_EQ(estimate.rows[0].value[kTheta2], sim.log.samples[1].theta2);
+  EXPECT_EQ(estimate.rows[0].flags, kFlagTheta2Missing);
+  // The rate after the gap spans the gap: (theta_12 - theta_9) / (t_12 - t_9).
+  const double expected = (sim.log.samples[12].theta1 - sim.log.samples[9].theta1) /
+                          (sim.log.samples[12].t - sim.log.samples[9].t);
+  EXPECT_NEAR(estimate.rows[12].value[kTheta1Dot], expected, 1e-12);
+}
+
+TEST(DirectEstimator, SingularRowsAreFlaggedAndHeldFinite) {
+  SimulationResult sim = testing::SimulateBundled("paper_case3.yaml");
+  // Rows 20-22 (and the first row) read parallel links.
+  for (std::size_t k : {0, 20, 21, 22}) sim.log.samples[k].theta2 = sim.log.samples[k].theta1;
+  StateTrajectory estimate;
+  std::string error;
+  ASSERT_TRUE(EstimateDirect(LoadBundledModel("paper_case3.yaml"), sim.log, &estimate, &error))
+      << error;
+  for (std::size_t k : {0, 20, 21, 22}) {
+    EXPECT_TRUE(estimate.rows[k].flags & kFlagSingular) << k;
+    for (int c = 0; c < kNumStateColumns; ++c) {
+      EXPECT_TRUE(std::isfinite(estimate.rows[k].value[c])) << k;
+    }
+  }
+  EXPECT_EQ(estimate.rows[21].value[kL1], estimate.rows[19].value[kL1]);
+  EXPECT_EQ(estimate.rows[0].value[kL1], estimate.rows[1].value[kL1]);
+  EXPECT_EQ(estimate.rows[23].flags, 0u);
+}
+
+TEST(DirectEstimator, RefusesLogsItCannotSolve) {
+  const Model model = LoadBundledModel("paper_case3.yaml");
+  TactileLog log;
+  log.samples.resize(3);
+  for (int k = 0; k < 3; ++k) {
+    log.samples[k].t = 0.1 * k;
+    log.samples[k].theta1 = 2.3;
+    log.samples[k].theta2 = k == 0 ? 0.8 : std::nan("");
+  }
+  StateTrajectory estimate;
+  std::string error;
+  EXPECT_FALSE(EstimateDirect(model, log, &estimate, &error));
+  EXPECT_NE(error.find("fewer than two theta2 readings"), std::string::npos) << error;
+  for (auto& s : log.samples) s.theta2 = s.theta1 + 3.14159265358979;
+  EXPECT_FALSE(EstimateDirect(model, log, &estimate, &error));
+  EXPECT_NE(error.find("singular geometry in every row"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace cradle

@@ -1,0 +1,99 @@
+#include "cradle/model.h"
+
+#include "gtest/gtest.h"
+#include "test_util.h"
+
+namespace cradle {
+namespace {
+
+const char* kGoodModel =
+    "arm_radius: 0.1\n"
+    "arm_offset: [-0.6, 0.0]\n"
+    "link_lengths: [0.8, 0.7]\n"
+    "sensor:\n"
+    "  theta_std: 0.01\n";
+
+std::string LoadError(const std::string& text) {
+  const std::string path = testing::ScratchDir() + "/model.yaml";
+  testing::WriteText(path, text);
+  Model model;
+  std::string error;
+  EXPECT_FALSE(LoadModel(path, &model, &error)) << text;
+  EXPECT_EQ(error.rfind(path, 0), 0u) << "error should start with the file name: " << error;
+  return error;
+}
+
+TEST(Model, LoadsTheBundledFiles) {
+  for (const char* name : {"sample.yaml", "paper_case1.yaml", "paper_velocity.yaml"}) {
+    Model model;
+    std::string error;
+    ASSERT_TRUE(LoadModel(testing::DataPath(name), &model, &error)) << error;
+    EXPECT_EQ(model.arm_radius, 0.10);
+    EXPECT_EQ(model.arm_offset, Eigen::Vector2d(-0.60, 0.0));
+    EXPECT_EQ(model.link_lengths, Eigen::Vector2d(0.80, 0.80));
+  }
+}
+
+TEST(Model, YamlRoundTrip) {
+  Model model;
+  model.arm_radius = 0.0837;
+  model.arm_offset = Eigen::Vector2d(-0.61234567890123, 0.0123);
+  model.link_lengths = Eigen::Vector2d(0.9, 0.75);
+  model.theta_std = 1.0 / 57.3;
+  model.min_abs_sin = 0.05;
+  const std::string path = testing::ScratchDir() + "/model.yaml";
+  testing::WriteText(path, FormatModel(model));
+  Model loaded;
+  std::string error;
+  ASSERT_TRUE(LoadModel(path, &loaded, &error)) << error;
+  EXPECT_EQ(loaded.arm_radius, model.arm_radius);
+  EXPECT_EQ(loaded.arm_offset, model.arm_offset);
+  EXPECT_EQ(loaded.link_lengths, model.link_lengths);
+  EXPECT_EQ(loaded.theta_std, model.theta_std);
+  EXPECT_EQ(loaded.min_abs_sin, model.min_abs_sin);
+}
+
+TEST(Model, BadFilesGiveTheirDocumentedErrors) {
+  EXPECT_NE(LoadError("").find("empty file"), std::string::npos);
+  EXPECT_NE(LoadError("arm_radius: [0.1\n").find("YAML syntax error"), std::string::npos);
+  EXPECT_NE(LoadError("- a\n- b\n").find("mapping"), std::string::npos);
+  const std::string missing = LoadError("arm_radius: 0.1\narm_offset: [-0.6, 0]\n");
+  EXPECT_NE(missing.find("missing required key 'link_lengths'"), std::string::npos) << missing;
+  const std::string typo = LoadError(std::string(kGoodModel) + "arm_radious: 0.1\n");
+  EXPECT_NE(typo.find(":6: unknown key 'arm_radious'"), std::string::npos) << typo;
+  const std::string text = LoadError(
+      "arm_radius: abc\narm_offset: [-0.6, 0]\nlink_lengths: [1, 1]\nsensor: {theta_std: 0.01}\n");
+  EXPECT_NE(text.find(":1: 'arm_radius': 'abc' is not a number"), std::string::npos) << text;
+  EXPECT_NE(LoadError("arm_radius: 0.1\narm_offset: [-0.6]\nlink_lengths: [1, 1]\n"
+                      "sensor: {theta_std: 0.01}\n")
+                .find(":2: 'arm_offset' must be a list of two numbers"),
+            std::string::npos);
+  EXPECT_NE(LoadError("arm_radius: -0.1\narm_offset: [-0.6, 0]\nlink_lengths: [1, 1]\n"
+                      "sensor: {theta_std: 0.01}\n")
+                .find("arm_radius must be a positive length"),
+            std::string::npos);
+  EXPECT_NE(LoadError("arm_radius: 100\narm_offset: [-600, 0]\nlink_lengths: [800, 800]\n"
+                      "sensor: {theta_std: 0.01}\n")
+                .find("not mm"),
+            std::string::npos);
+  EXPECT_NE(LoadError("arm_radius: 0.4\narm_offset: [-0.6, 0]\nlink_lengths: [1, 1]\n"
+                      "sensor: {theta_std: 0.01}\n")
+                .find("arms overlap"),
+            std::string::npos);
+  EXPECT_NE(LoadError("arm_radius: 0.1\narm_offset: [-0.6, 0]\nlink_lengths: [1, 1]\n"
+                      "sensor: {theta_std: 1.0}\n")
+                .find("not degrees"),
+            std::string::npos);
+  EXPECT_NE(LoadError("arm_radius: .nan\narm_offset: [-0.6, 0]\nlink_lengths: [1, 1]\n"
+                      "sensor: {theta_std: 0.01}\n")
+                .find("arm_radius"),
+            std::string::npos);
+  EXPECT_NE(LoadError(std::string("\x01\x02\0garbage", 10)).find("binary data"), std::string::npos);
+  Model model;
+  std::string error;
+  EXPECT_FALSE(LoadModel(testing::ScratchDir() + "/nonexistent.yaml", &model, &error));
+  EXPECT_NE(error.find("cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cradle
