@@ -31,6 +31,11 @@ add_library(cradle
   src/state_file.cc
   src/direct_estimator.cc
   src/evaluation.cc
+  src/block_tridiagonal.cc
+  src/motion_prior_tuner.cc
+  src/chain.cc
+  src/window_estimator.cc
+  src/log_estimator.cc
 )
 add_library(cradle::cradle ALIAS cradle)
 target_include_directories(cradle PUBLIC

@@ -4,8 +4,8 @@
 #include <string>
 
 #include "CLI/CLI.hpp"
-#include "cradle/direct_estimator.h"
 #include "cradle/evaluation.h"
+#include "cradle/log_estimator.h"
 #include "cradle/model.h"
 #include "cradle/scenario.h"
 #include "cradle/simulator.h"
@@ -43,7 +43,9 @@ int RunSimulate(const SimulateArgs& args) {
 }
 
 struct EstimateArgs {
-  std::string model, log, out, mode = "direct";
+  std::string model, log, out, mode = "batch";
+  int window = 0;  // 0: the model file's estimator.window_size
+  bool quiet = false;
 };
 
 int RunEstimate(const EstimateArgs& args) {
@@ -52,13 +54,33 @@ int RunEstimate(const EstimateArgs& args) {
   std::string error;
   if (!cradle::LoadModel(args.model, &model, &error)) return Fail(error);
   if (!cradle::ReadTactileLog(args.log, &log, &error)) return Fail(error);
+  cradle::EstimationMode mode = cradle::EstimationMode::kOnline;
+  cradle::ParseEstimationMode(args.mode, &mode);  // CLI11 checked the name
+  cradle::EstimatorOptions options = model.estimator;
+  if (args.window > 0) options.window_size = args.window;
+  if (!options.IsValid(&error)) return Fail(error);
+  // Long logs show their progress on stderr.
+  const bool show_progress = !args.quiet && log.samples.size() >= 20000;
+  cradle::ProgressCallback progress;
+  if (show_progress) {
+    progress = [](std::size_t done, std::size_t total) {
+      std::fprintf(stderr, "\rcradle: %zu / %zu rows (%.0f %%)", done, total,
+                   100.0 * static_cast<double>(done) / static_cast<double>(total));
+      if (done == total) std::fprintf(stderr, "\n");
+    };
+  }
   cradle::StateTrajectory estimate;
-  if (!cradle::EstimateDirect(model, log, &estimate, &error)) {
+  cradle::LogEstimationReport report;
+  if (!cradle::EstimateLog(model, log, mode, options, &estimate, &report, &error, progress)) {
     return Fail(args.log + ": " + error);
   }
   if (!cradle::WriteStateFile(args.out, estimate, &error)) return Fail(error);
-  std::cerr << "cradle: " << args.mode << " estimate of " << estimate.rows.size()
-            << " rows written to " << args.out << "\n";
+  if (!args.quiet) {
+    std::cerr << "cradle: " << args.mode << " estimate of " << estimate.rows.size()
+              << " rows written to " << args.out;
+    if (mode != cradle::EstimationMode::kDirect) std::cerr << " (" << report.BriefReport() << ")";
+    std::cerr << "\n";
+  }
   return 0;
 }
 
@@ -114,9 +136,17 @@ int main(int argc, char** argv) {
       ->required();
   estimate_cmd
       ->add_option("--mode", estimate.mode,
-                   "direct: the paper's per-sample solve of eqs. 11 and 17")
-      ->check(CLI::IsMember({"direct"}))
+                   "online: each row's newest-sample estimate as it arrived (causal);\n"
+                   "fixed-lag: each row as it left the window (smoothed by --window rows);\n"
+                   "batch: the whole log as one least-squares problem;\n"
+                   "direct: the paper's per-sample solve of eqs. 11 and 17 (baseline)")
+      ->check(CLI::IsMember({"online", "fixed-lag", "batch", "direct"}))
       ->capture_default_str();
+  estimate_cmd->add_option("--window", estimate.window,
+                           "Samples in the online / fixed-lag window (default: the model "
+                           "file's estimator.window_size, else 50)")
+      ->check(CLI::Range(2, 100000));
+  estimate_cmd->add_flag("--quiet", estimate.quiet, "No summary or progress on stderr");
 
   EvaluateArgs evaluate;
   CLI::App* evaluate_cmd = app.add_subcommand(

@@ -61,8 +61,43 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
       !reader.GetDouble(sensor, "theta_std", true, &parsed.theta_std, error)) {
     return false;
   }
+  YAML::Node estimator;
+  if (!reader.GetMap(root, "estimator", false, &estimator, error)) return false;
+  if (estimator) {
+    EstimatorOptions& o = parsed.estimator;
+    double window_size = o.window_size, max_iterations = o.max_iterations;
+    if (!reader.CheckKeys(estimator, "'estimator'",
+                          {"window_size", "motion_psd", "initial_motion_psd", "link_prior_scale",
+                           "huber_width", "position_constraint_std", "velocity_constraint_std",
+                           "slip_increment_std", "initial_rate_std", "initial_angle_std",
+                           "max_iterations", "step_tolerance"},
+                          error) ||
+        !reader.GetDouble(estimator, "window_size", false, &window_size, error) ||
+        !reader.GetDouble(estimator, "motion_psd", false, &o.motion_psd, error) ||
+        !reader.GetDouble(estimator, "initial_motion_psd", false, &o.initial_motion_psd, error) ||
+        !reader.GetDouble(estimator, "link_prior_scale", false, &o.link_prior_scale, error) ||
+        !reader.GetDouble(estimator, "huber_width", false, &o.huber_width, error) ||
+        !reader.GetDouble(estimator, "position_constraint_std", false,
+                          &o.position_constraint_std, error) ||
+        !reader.GetDouble(estimator, "velocity_constraint_std", false,
+                          &o.velocity_constraint_std, error) ||
+        !reader.GetDouble(estimator, "slip_increment_std", false, &o.slip_increment_std, error) ||
+        !reader.GetDouble(estimator, "initial_rate_std", false, &o.initial_rate_std, error) ||
+        !reader.GetDouble(estimator, "initial_angle_std", false, &o.initial_angle_std, error) ||
+        !reader.GetDouble(estimator, "max_iterations", false, &max_iterations, error) ||
+        !reader.GetDouble(estimator, "step_tolerance", false, &o.step_tolerance, error)) {
+      return false;
+    }
+    if (window_size != std::floor(window_size) || max_iterations != std::floor(max_iterations) ||
+        std::abs(window_size) > 1e6 || std::abs(max_iterations) > 1e6) {
+      *error = reader.Where(estimator) + "estimator.window_size and max_iterations must be integers";
+      return false;
+    }
+    o.window_size = static_cast<int>(window_size);
+    o.max_iterations = static_cast<int>(max_iterations);
+  }
   std::string problem;
-  if (!parsed.IsValid(&problem)) {
+  if (!parsed.IsValid(&problem) || !parsed.estimator.IsValid(&problem)) {
     *error = reader.path() + ": " + problem;
     return false;
   }

@@ -17,7 +17,9 @@ bool ParseRateProfile(const internal::YamlReader& reader, const YAML::Node& map,
   YAML::Node node;
   if (!reader.GetMap(map, key, required, &node, error)) return false;
   if (!node) return true;
-  if (!reader.CheckKeys(node, "'" + key + "'", {"constant", "slope", "sines"}, error) ||
+  if (!reader.CheckKeys(node, "'" + key + "'", {"constant", "slope", "sines", "random_psd"},
+                        error) ||
+      !reader.GetDouble(node, "random_psd", false, &profile->random_psd, error) ||
       !reader.GetDouble(node, "constant", false, &profile->constant, error) ||
       !reader.GetDouble(node, "slope", false, &profile->slope, error)) {
     return false;
@@ -148,7 +150,8 @@ double RateProfile::Integral(double t) const {
 bool Scenario::IsValid(std::string* error) const {
   std::ostringstream why;
   auto finite_profile = [](const RateProfile& p) {
-    bool ok = std::isfinite(p.constant) && std::isfinite(p.slope);
+    bool ok = std::isfinite(p.constant) && std::isfinite(p.slope) &&
+              std::isfinite(p.random_psd) && p.random_psd >= 0.0;
     for (const auto& s : p.sines) {
       ok = ok && std::isfinite(s.amplitude) && std::isfinite(s.frequency) &&
            std::isfinite(s.phase) && s.frequency >= 0.0;
@@ -163,7 +166,10 @@ bool Scenario::IsValid(std::string* error) const {
     why << "simulation.initial_theta must be finite angles in radians (|theta| <= 4 pi)";
   } else if (!finite_profile(theta1_rate) || !finite_profile(theta2_rate) ||
              !finite_profile(arm_offset_x_rate) || !finite_profile(arm_offset_y_rate)) {
-    why << "rate profiles must be finite with non-negative frequencies";
+    why << "rate profiles must be finite with non-negative frequencies and random_psd";
+  } else if (integration == Integration::kEuler &&
+             (theta1_rate.random_psd > 0.0 || theta2_rate.random_psd > 0.0)) {
+    why << "random_psd needs integration method exact";
   } else if (!(euler_step > 0.0) || !std::isfinite(euler_step)) {
     why << "simulation.integration.step must be a positive time in seconds";
   } else if (!(sensor1.rate_hz > 0.0) || !(sensor2.rate_hz > 0.0) ||

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "Eigen/Cholesky"
+
 #include "cradle/kinematics.h"
 #include "atomic_file.h"
 #include "random.h"
@@ -50,6 +52,32 @@ class EulerPath {
   const RateProfile& rate_;
   double step_;
   std::vector<double> grid_;
+};
+
+// The random part of a rate profile: a white-noise-acceleration process
+// (value, rate) advanced exactly between increasing times.
+class RandomWalkRate {
+ public:
+  RandomWalkRate(double psd, std::uint64_t seed) : psd_(psd), random_(seed) {}
+  // Advances to time t and returns (angle offset, rate offset).
+  Eigen::Vector2d At(double t) {
+    const double dt = t - t_;
+    if (psd_ > 0.0 && dt > 0.0) {
+      Eigen::Matrix2d covariance;
+      covariance << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
+      const Eigen::Matrix2d lower = (psd_ * covariance).llt().matrixL();
+      const Eigen::Vector2d draw(random_.Gaussian(), random_.Gaussian());
+      state_ = Eigen::Vector2d(state_(0) + dt * state_(1), state_(1)) + lower * draw;
+    }
+    t_ = t;
+    return state_;
+  }
+
+ private:
+  double psd_;
+  internal::Random random_;
+  double t_ = 0.0;
+  Eigen::Vector2d state_ = Eigen::Vector2d::Zero();
 };
 
 std::string AtTime(double t) {
@@ -121,6 +149,9 @@ bool Simulate(const Scenario& scenario, unsigned long long seed,
     return dropout_draw < noise.dropout_fraction ? std::nan("") : reading;
   };
 
+  // Separate streams, so that the motion does not depend on the sensor model.
+  RandomWalkRate random1(scenario.theta1_rate.random_psd, seed ^ 0x9E3779B97F4A7C15ull);
+  RandomWalkRate random2(scenario.theta2_rate.random_psd, seed ^ 0xC2B2AE3D27D4EB4Full);
   Eigen::Vector2d theta0 = Eigen::Vector2d::Zero(), l0 = Eigen::Vector2d::Zero();
   for (const RowTime& row : rows) {
     const double t = row.t;
@@ -132,6 +163,9 @@ bool Simulate(const Scenario& scenario, unsigned long long seed,
       theta << scenario.initial_theta(0) + scenario.theta1_rate.Integral(t),
           scenario.initial_theta(1) + scenario.theta2_rate.Integral(t);
       theta_dot << scenario.theta1_rate.Rate(t), scenario.theta2_rate.Rate(t);
+      const Eigen::Vector2d walk1 = random1.At(t), walk2 = random2.At(t);
+      theta += Eigen::Vector2d(walk1(0), walk2(0));
+      theta_dot += Eigen::Vector2d(walk1(1), walk2(1));
     }
     Eigen::Vector2d offset = model.arm_offset, offset_dot = Eigen::Vector2d::Zero();
     if (scenario.arm_offset_moves) {

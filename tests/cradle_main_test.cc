@@ -95,7 +95,10 @@ TEST(CradleTool, BadInputFailsWithFileAndLineAndWritesNothing) {
   std::string output;
   for (const Case& c : cases) {
     testing::WriteText(dir + "/log.csv", c.log);
-    EXPECT_EQ(RunTool("estimate --model " + model + " --log " + dir + "/log.csv --out " + out, &output), 1)
+    EXPECT_EQ(RunTool("estimate --model " + model + " --log " + dir + "/log.csv --out " + out +
+                          " --mode direct",
+                      &output),
+              1)
         << c.what;
     EXPECT_NE(output.find("cradle: error: "), std::string::npos) << output;
     EXPECT_NE(output.find(c.expected), std::string::npos) << c.what << ": " << output;

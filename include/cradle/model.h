@@ -5,6 +5,7 @@
 #include <string>
 
 #include "Eigen/Core"
+#include "cradle/estimator_options.h"
 #include "cradle/kinematics.h"
 
 namespace cradle {
@@ -17,6 +18,7 @@ namespace cradle {
 //   sensor: {theta_std: 0.0087}   # 1-sigma contact-angle noise
 //   min_abs_sin: 0.01             # optional; |sin(theta2 - theta1)| below
 //                                 # which eq. 11 counts as singular
+//   estimator: {window_size: 50}  # optional; EstimatorOptions, same names
 // A scenario file (cradle simulate) is also a model file: the loader accepts
 // and ignores its `simulation` section.
 struct Model {
@@ -25,6 +27,7 @@ struct Model {
   Eigen::Vector2d link_lengths = Eigen::Vector2d::Zero();
   double theta_std = 0.0;
   double min_abs_sin = kDefaultMinAbsSin;
+  EstimatorOptions estimator;
 
   // Rejects non-finite or non-positive sizes, overlapping arms, and values
   // whose magnitude suggests the wrong unit (mm for m, degrees for rad).

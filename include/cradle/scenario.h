@@ -34,8 +34,11 @@ namespace cradle {
 // A rate as a function of time:
 //   rate(t) = constant + slope t + sum_k amplitude_k sin(2 pi frequency_k t + phase_k)
 // which covers the paper's constant (Figs. 4-6) and linear (Fig. 7) rolling
-// rates and smooth realistic motions. YAML keys: constant, slope, sines (a
-// list of {amplitude, frequency, phase}); all optional, default 0.
+// rates and smooth realistic motions, plus optionally a random part: a
+// random walk of the rate driven by white noise of PSD random_psd (units of
+// rate^2 / s), drawn from the simulation's seed. YAML keys: constant, slope,
+// sines (a list of {amplitude, frequency, phase}), random_psd; all optional,
+// default 0.
 struct RateProfile {
   struct Sine {
     double amplitude = 0.0;  // units of the rate
@@ -45,9 +48,10 @@ struct RateProfile {
   double constant = 0.0;
   double slope = 0.0;  // per second
   std::vector<Sine> sines;
+  double random_psd = 0.0;
 
+  // The deterministic part's rate, and its integral from 0 to t in closed form.
   double Rate(double t) const;
-  // Integral of Rate from 0 to t, in closed form.
   double Integral(double t) const;
 };
 

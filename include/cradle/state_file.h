@@ -43,8 +43,10 @@ const char* StateColumnName(int column);
 enum StateFlag : std::uint32_t {
   kFlagTheta1Missing = 1u << 0,  // no theta1 reading at this row
   kFlagTheta2Missing = 1u << 1,  // no theta2 reading at this row
-  kFlagSingular = 1u << 2,       // |sin(theta2 - theta1)| < min_abs_sin; the
-                                 // configuration is held from a solvable row
+  kFlagSingular = 1u << 2,       // |sin(theta2 - theta1)| < min_abs_sin (direct:
+                                 // the configuration is held from a solvable row)
+  kFlagOutlierTheta1 = 1u << 3,  // window estimators: the theta1 reading here was
+  kFlagOutlierTheta2 = 1u << 4,  // down-weighted by the robust loss (an outlier)
 };
 
 struct StateRow {

@@ -1,0 +1,76 @@
+// Linear algebra of a chain of states: normal equations that are block
+// tridiagonal (each residual touches one sample or two consecutive samples),
+// solved and inverted in O(N) small dense blocks, and the marginalization of
+// the first state into a Gaussian prior on the second.
+#ifndef CRADLE_BLOCK_TRIDIAGONAL_H_
+#define CRADLE_BLOCK_TRIDIAGONAL_H_
+
+#include <string>
+#include <vector>
+
+#include "Eigen/Cholesky"
+#include "Eigen/Core"
+#include "cradle/residuals.h"
+
+namespace cradle {
+
+// H x = -g with H symmetric block tridiagonal:
+//   H(k, k)     = diagonal[k]
+//   H(k, k + 1) = upper[k]   (upper.size() == diagonal.size() - 1)
+struct BlockTridiagonalSystem {
+  std::vector<StateMatrix> diagonal;
+  std::vector<StateMatrix> upper;
+  std::vector<StateVector> gradient;  // g
+
+  void Resize(std::size_t blocks);  // and zero
+};
+
+// The block Cholesky (forward elimination) of a BlockTridiagonalSystem:
+//   S_0 = H_00,  S_k = H_kk - U_{k-1}^T S_{k-1}^-1 U_{k-1}
+// S_N^-1 is the marginal covariance of the last state: the newest state's
+// covariance costs one forward pass.
+class BlockTridiagonalFactorization {
+ public:
+  // Fails, naming the block, when H is not positive definite.
+  bool Factorize(const BlockTridiagonalSystem& system, std::string* error);
+
+  // The solution of H x = -g.
+  void Solve(std::vector<StateVector>* step) const;
+
+  // Marginal covariance of the last block, S_N^-1.
+  StateMatrix LastCovariance() const;
+
+  // Marginal covariances of every block, by the backward recursion
+  //   Sigma_k = S_k^-1 + G_k Sigma_{k+1} G_k^T,  G_k = S_k^-1 U_k.
+  void MarginalCovariances(std::vector<StateMatrix>* covariances) const;
+
+  std::size_t size() const { return factors_.size(); }
+
+ private:
+  const BlockTridiagonalSystem* system_ = nullptr;
+  std::vector<Eigen::LLT<StateMatrix>> factors_;  // of S_k
+  std::vector<StateVector> forward_;              // y_k = -g_k - U_{k-1}^T S_{k-1}^-1 y_{k-1}
+};
+
+// A Gaussian prior on one state, in information form about a linearization
+// point x0:  E(x) = 1/2 (x - x0)^T H (x - x0) + g^T (x - x0).
+struct LinearPrior {
+  StateMatrix information = StateMatrix::Zero();
+  StateVector gradient = StateVector::Zero();
+  StateVector linearization_point = StateVector::Zero();
+};
+
+// Marginalizes state a out of the quadratic model
+//   1/2 [da; db]^T [H_aa H_ab; H_ab^T H_bb] [da; db] + [g_a; g_b]^T [da; db]
+// of the terms that touch a (a's own terms, and those it shares with b), by
+// the Schur complement:
+//   H = H_bb - H_ab^T H_aa^-1 H_ab,   g = g_b - H_ab^T H_aa^-1 g_a.
+// No side effects; fails (naming the cause) if H_aa is not positive definite.
+bool MarginalizeFirstState(const StateMatrix& h_aa, const StateMatrix& h_ab,
+                           const StateMatrix& h_bb, const StateVector& g_a,
+                           const StateVector& g_b, const StateVector& x_b,
+                           LinearPrior* prior, std::string* error);
+
+}  // namespace cradle
+
+#endif  // CRADLE_BLOCK_TRIDIAGONAL_H_

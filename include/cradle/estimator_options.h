@@ -1,0 +1,48 @@
+// Settings of cradle's window estimators (online, fixed-lag, batch). In a
+// model file they are the optional `estimator:` section, same key names.
+#ifndef CRADLE_ESTIMATOR_OPTIONS_H_
+#define CRADLE_ESTIMATOR_OPTIONS_H_
+
+#include <string>
+
+namespace cradle {
+
+struct EstimatorOptions {
+  // Samples kept in the online / fixed-lag window; older samples are
+  // marginalized into a prior. A fixed-lag smoother is within 1 % of the full
+  // smoother's variance after about 4 lambda^-1/2 samples, lambda =
+  // sqrt(q T^3) / sigma; 50 covers 100 Hz logs down to q ~ 0.05 rad^2/s^3.
+  int window_size = 50;
+  // Acceleration PSD q of the contact angles' white-noise-acceleration prior,
+  // rad^2/s^3. <= 0: chosen from the data by maximum marginal likelihood per
+  // sensor (over the whole log offline; over the readings so far online).
+  double motion_psd = 0.0;
+  // q used online until a sensor has given 20 readings.
+  double initial_motion_psd = 1.0;
+  // The link lengths' own white-noise-acceleration prior, a weak regularizer
+  // that matters only near the singular configuration:
+  // q_l = (link_prior_scale)^2 * max(q), link_prior_scale in m/rad.
+  double link_prior_scale = 10.0;
+  // Huber loss on the angle readings, in sigmas; 0 turns it off.
+  double huber_width = 3.0;
+  // Model-error std of eq. 11 (m) and eq. 17 (m/s): near-hard constraints.
+  double position_constraint_std = 1e-4;
+  double velocity_constraint_std = 1e-3;
+  // Model-error std of eq. 12 between consecutive samples (m).
+  double slip_increment_std = 1e-6;
+  // Prior std of the rolling rates (rad/s) and of the angles (rad) at the
+  // log's first sample. The angle prior is centred on the first reading, or
+  // for a sensor that has not read yet on the other angle -+ pi/2.
+  double initial_rate_std = 3.0;
+  double initial_angle_std = 1.0;
+  // Gauss-Newton iterations per solve, and the step (max |dx|) below which
+  // a solve has converged.
+  int max_iterations = 10;
+  double step_tolerance = 1e-9;
+
+  bool IsValid(std::string* error) const;
+};
+
+}  // namespace cradle
+
+#endif  // CRADLE_ESTIMATOR_OPTIONS_H_

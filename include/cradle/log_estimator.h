@@ -1,0 +1,57 @@
+// Estimating a whole tactile log in one of cradle's modes: what
+// `cradle estimate --mode` runs.
+#ifndef CRADLE_LOG_ESTIMATOR_H_
+#define CRADLE_LOG_ESTIMATOR_H_
+
+#include <cstddef>
+#include <functional>
+#include <string>
+
+#include "Eigen/Core"
+#include "cradle/estimator_options.h"
+#include "cradle/model.h"
+#include "cradle/state_file.h"
+#include "cradle/tactile_log.h"
+
+namespace cradle {
+
+enum class EstimationMode {
+  kDirect,    // the paper's per-sample solve (direct_estimator.h)
+  kOnline,    // each row: the newest-sample estimate when that row arrived
+  kFixedLag,  // each row: the estimate of that sample when it left the window
+  kBatch,     // the whole log as one least-squares problem
+};
+
+// "direct", "online", "fixed-lag", "batch".
+const char* EstimationModeName(EstimationMode mode);
+bool ParseEstimationMode(const std::string& name, EstimationMode* mode);
+
+struct LogEstimationReport {
+  Eigen::Vector2d motion_psd = Eigen::Vector2d::Zero();  // q used (online: at the end)
+  int solves = 0;
+  int max_iterations = 0;  // most Gauss-Newton iterations of any solve
+  int not_converged = 0;   // solves that hit the iteration limit
+  double solve_seconds = 0.0;
+
+  std::string BriefReport() const;
+};
+
+// Called now and then with the rows done so far.
+using ProgressCallback = std::function<void(std::size_t done, std::size_t total)>;
+
+// The maximum-marginal-likelihood motion PSD of each contact angle over the
+// whole log (motion_prior_tuner.h).
+Eigen::Vector2d ChooseMotionPsd(const Model& model, const TactileLog& log,
+                                const EstimatorOptions& options);
+
+// Estimates every row of `log`. With options.motion_psd <= 0 the offline
+// modes (fixed-lag, batch) use ChooseMotionPsd and online the running
+// maximum-likelihood choice over the readings so far.
+bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
+                 const EstimatorOptions& options, StateTrajectory* estimate,
+                 LogEstimationReport* report, std::string* error,
+                 const ProgressCallback& progress = ProgressCallback());
+
+}  // namespace cradle
+
+#endif  // CRADLE_LOG_ESTIMATOR_H_

@@ -1,0 +1,99 @@
+// The online estimator: a sliding window of the newest samples solved as a
+// nonlinear least-squares problem (angle readings with a robust loss, a
+// white-noise-acceleration motion prior, eqs. 11, 12 and 17 as near-hard
+// constraints, 0 <= l_i <= a_i), with the samples that leave the window
+// marginalized into a Gaussian prior on the ones that remain. Memory and time
+// per update are bounded by the window size, however long the stream.
+//
+//   cradle::WindowEstimator estimator(model, model.estimator);
+//   for (const cradle::TactileSample& sample : stream) {
+//     if (!estimator.Update(sample, &error)) { /* rejected: error says why */ }
+//     cradle::SampleEstimate newest;
+//     if (estimator.CalculateEstimate(&newest)) use(newest.row);  // value + std
+//   }
+#ifndef CRADLE_WINDOW_ESTIMATOR_H_
+#define CRADLE_WINDOW_ESTIMATOR_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "cradle/estimator_options.h"
+#include "cradle/model.h"
+#include "cradle/residuals.h"
+#include "cradle/state_file.h"
+#include "cradle/tactile_log.h"
+
+namespace cradle {
+
+struct SampleEstimate {
+  double t = 0.0;
+  StateVector state = StateVector::Zero();           // see residuals.h
+  StateMatrix covariance = StateMatrix::Zero();      // marginal, of `state`
+  StateRow row;  // the state-file columns, their std and the flags
+};
+
+// What the last Update's solve did.
+struct SolveSummary {
+  int iterations = 0;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  bool converged = false;
+  double solve_time_us = 0.0;  // the whole Update, wall clock
+  int window_samples = 0;
+  Eigen::Vector2d motion_psd = Eigen::Vector2d::Zero();  // q of theta1, theta2
+
+  std::string BriefReport() const;
+};
+
+class WindowEstimator {
+ public:
+  // The options must be valid (EstimatorOptions::IsValid); an invalid set
+  // makes every Update fail with the reason.
+  WindowEstimator(const Model& model, const EstimatorOptions& options);
+  ~WindowEstimator();
+  WindowEstimator(WindowEstimator&&) noexcept;
+  WindowEstimator& operator=(WindowEstimator&&) noexcept;
+
+  // Adds one log row: its time, the readings that exist (NaN: none) and the
+  // arm offset if known (NaN: keep the last, the model's at first), and
+  // re-solves the window. Returns false and leaves the estimator as it was on
+  // a time that does not increase (out of order or duplicate), a non-finite
+  // or implausible value, or a failed solve. A sensor that has not read yet
+  // is carried by a weak prior, and its angle's std says so.
+  bool Update(const TactileSample& sample, std::string* error);
+
+  // True once a sample has been accepted.
+  bool initialized() const;
+
+  // The newest sample's estimate (causal), with its marginal covariance.
+  bool CalculateEstimate(SampleEstimate* estimate) const;
+  // The estimate of window sample i (0: oldest), smoothed by every sample in
+  // the window.
+  bool CalculateEstimate(std::size_t i, SampleEstimate* estimate) const;
+  std::size_t window_samples() const;
+
+  // When `report_leaving` is set, each Update that pushes a sample out of the
+  // window first records that sample's smoothed estimate (fixed-lag output):
+  // TakeLeavingEstimates returns and clears them, oldest first. Costs an
+  // O(window) covariance pass per update.
+  void set_report_leaving(bool report_leaving);
+  std::vector<SampleEstimate> TakeLeavingEstimates();
+
+  // Fixes the motion prior's PSD per angle (rad^2/s^3), overriding
+  // options.motion_psd and the running maximum-likelihood choice.
+  void FixMotionPsd(const Eigen::Vector2d& q_theta);
+
+  // Forgets everything, as if newly constructed.
+  void Reset();
+
+  const SolveSummary& summary() const;
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cradle
+
+#endif  // CRADLE_WINDOW_ESTIMATOR_H_

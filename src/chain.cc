@@ -1,0 +1,395 @@
+#include "chain.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cradle {
+namespace internal {
+namespace {
+
+constexpr int kMaxResiduals = 10;
+using ResidualJacobian = Eigen::Matrix<double, Eigen::Dynamic, kStateSize, Eigen::RowMajor, kMaxResiduals, kStateSize>;
+using ResidualVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxResiduals, 1>;
+
+// Huber weight and cost of a whitened residual of squared norm s, as in
+// ceres::HuberLoss(width): rho(s) = s inside, 2 width sqrt(s) - width^2 outside.
+void Huber(double s, double width, double* weight, double* rho) {
+  if (width <= 0.0 || s <= width * width) {
+    *weight = 1.0;
+    *rho = s;
+    return;
+  }
+  const double norm = std::sqrt(s);
+  *weight = width / norm;
+  *rho = 2.0 * width * norm - width * width;
+}
+
+// Adds a unary residual's Gauss-Newton terms; returns its cost 1/2 rho.
+// `robust_width` > 0 applies the Huber loss by iteratively reweighting.
+double AddUnary(const ceres::CostFunction& f, const StateVector& x, double robust_width,
+                StateMatrix* h, StateVector* g, bool* down_weighted = nullptr) {
+  const int m = f.num_residuals();
+  double residual[kMaxResiduals];
+  double jacobian[kMaxResiduals * kStateSize];
+  const double* parameters[] = {x.data()};
+  double* jacobians[] = {jacobian};
+  f.Evaluate(parameters, residual, jacobians);
+  const Eigen::Map<const ResidualVector> r(residual, m);
+  const Eigen::Map<const ResidualJacobian> j(jacobian, m, kStateSize);
+  double weight = 1.0, rho = 0.0;
+  Huber(r.squaredNorm(), robust_width, &weight, &rho);
+  if (down_weighted != nullptr) *down_weighted = weight < 1.0;
+  h->noalias() += weight * j.transpose() * j;
+  g->noalias() += weight * j.transpose() * r;
+  return 0.5 * rho;
+}
+
+// Adds a binary residual (states a, b) and returns its cost.
+double AddBinary(const ceres::CostFunction& f, const StateVector& x_a, const StateVector& x_b,
+                 StateMatrix* h_aa, StateMatrix* h_ab, StateMatrix* h_bb, StateVector* g_a,
+                 StateVector* g_b) {
+  const int m = f.num_residuals();
+  double residual[kMaxResiduals];
+  double jacobian_a[kMaxResiduals * kStateSize];
+  double jacobian_b[kMaxResiduals * kStateSize];
+  const double* parameters[] = {x_a.data(), x_b.data()};
+  double* jacobians[] = {jacobian_a, jacobian_b};
+  f.Evaluate(parameters, residual, jacobians);
+  const Eigen::Map<const ResidualVector> r(residual, m);
+  const Eigen::Map<const ResidualJacobian> j_a(jacobian_a, m, kStateSize);
+  const Eigen::Map<const ResidualJacobian> j_b(jacobian_b, m, kStateSize);
+  h_aa->noalias() += j_a.transpose() * j_a;
+  h_ab->noalias() += j_a.transpose() * j_b;
+  h_bb->noalias() += j_b.transpose() * j_b;
+  g_a->noalias() += j_a.transpose() * r;
+  g_b->noalias() += j_b.transpose() * r;
+  return 0.5 * r.squaredNorm();
+}
+
+}  // namespace
+
+Chain::Chain(const Model& model, const EstimatorOptions& options)
+    : model_(model),
+      options_(options),
+      q_theta_(Eigen::Vector2d::Constant(options.motion_psd > 0.0 ? options.motion_psd
+                                                                  : options.initial_motion_psd)) {}
+
+double Chain::LinkPsd() const {
+  return options_.link_prior_scale * options_.link_prior_scale * q_theta_.maxCoeff();
+}
+
+void Chain::BuildMotionResidual(ChainSample* sample) const {
+  sample->motion.reset(MotionPriorResidual::Create(sample->motion_dt, q_theta_, LinkPsd()));
+}
+
+void Chain::Append(double t, const std::array<double, 2>& reading,
+                   const Eigen::Vector2d& arm_offset, bool first_of_log,
+                   const Eigen::Vector2d& angle_guess, const StateVector& x) {
+  ChainSample sample;
+  sample.t = t;
+  sample.reading = reading;
+  sample.arm_offset = arm_offset;
+  sample.first_of_log = first_of_log;
+  sample.x = x;
+  for (int j = 0; j < 2; ++j) {
+    if (!std::isnan(reading[j])) {
+      sample.measurement[j].reset(
+          AngleMeasurementResidual::Create(j, reading[j], std::max(model_.theta_std, 1e-9)));
+    }
+  }
+  sample.position.reset(PositionConstraintResidual::Create(model_.arm_radius, arm_offset,
+                                                           options_.position_constraint_std));
+  sample.velocity.reset(VelocityConstraintResidual::Create(
+      model_.arm_radius, Eigen::Vector2d::Zero(), options_.velocity_constraint_std));
+  if (first_of_log) {
+    sample.initial_prior.reset(InitialPriorResidual::Create(
+        options_.slip_increment_std, options_.initial_rate_std, angle_guess,
+        options_.initial_angle_std, model_.link_lengths));
+  }
+  if (!samples_.empty()) {
+    sample.motion_dt = t - samples_.back().t;
+    BuildMotionResidual(&sample);
+    sample.slip_increment.reset(
+        SlipIncrementResidual::Create(model_.arm_radius, options_.slip_increment_std));
+  }
+  samples_.push_back(std::move(sample));
+  factorized_ = false;
+  covariance_cache_valid_ = false;
+}
+
+void Chain::RemoveNewest() {
+  samples_.pop_back();
+  factorized_ = false;
+  covariance_cache_valid_ = false;
+}
+
+std::vector<StateVector> Chain::states() const {
+  std::vector<StateVector> x;
+  x.reserve(samples_.size());
+  for (const ChainSample& s : samples_) x.push_back(s.x);
+  return x;
+}
+
+void Chain::set_states(const std::vector<StateVector>& states) {
+  for (std::size_t k = 0; k < samples_.size() && k < states.size(); ++k) samples_[k].x = states[k];
+  factorized_ = false;
+  covariance_cache_valid_ = false;
+}
+
+void Chain::SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot) {
+  ChainSample& sample = samples_[i];
+  sample.arm_offset_dot = arm_offset_dot;
+  sample.velocity.reset(VelocityConstraintResidual::Create(model_.arm_radius, arm_offset_dot,
+                                                           options_.velocity_constraint_std));
+}
+
+void Chain::SetMotionPsd(const Eigen::Vector2d& q_theta) {
+  q_theta_ = q_theta;
+  for (std::size_t i = 1; i < samples_.size(); ++i) BuildMotionResidual(&samples_[i]);
+}
+
+void Chain::ClampToBounds(StateVector* x) const {
+  for (int i = 0; i < 2; ++i) {
+    (*x)(kStateL + i) = std::clamp((*x)(kStateL + i), 0.0, model_.link_lengths(i));
+  }
+}
+
+double Chain::Linearize() {
+  const std::size_t n = samples_.size();
+  system_.Resize(n);
+  double cost = 0.0;
+  if (has_prior_) {
+    const StateVector delta = samples_.front().x - prior_.linearization_point;
+    system_.diagonal[0] += prior_.information;
+    system_.gradient[0] += prior_.gradient + prior_.information * delta;
+    cost += prior_.gradient.dot(delta) + 0.5 * delta.dot(prior_.information * delta);
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    ChainSample& s = samples_[k];
+    StateMatrix* h = &system_.diagonal[k];
+    StateVector* g = &system_.gradient[k];
+    for (int j = 0; j < 2; ++j) {
+      if (s.measurement[j]) {
+        bool down_weighted = false;
+        cost += AddUnary(*s.measurement[j], s.x, options_.huber_width, h, g, &down_weighted);
+        s.outlier[j] = down_weighted;
+      }
+    }
+    cost += AddUnary(*s.position, s.x, 0.0, h, g);
+    cost += AddUnary(*s.velocity, s.x, 0.0, h, g);
+    if (s.initial_prior) cost += AddUnary(*s.initial_prior, s.x, 0.0, h, g);
+    if (k > 0) {
+      const StateVector& x_prev = samples_[k - 1].x;
+      for (const ceres::CostFunction* f : {s.motion.get(), s.slip_increment.get()}) {
+        cost += AddBinary(*f, x_prev, s.x, &system_.diagonal[k - 1], &system_.upper[k - 1], h,
+                          &system_.gradient[k - 1], g);
+      }
+    }
+  }
+  return cost;
+}
+
+bool Chain::Solve(ChainSolveResult* result, std::string* error) {
+  *result = ChainSolveResult();
+  covariance_cache_valid_ = false;
+  factorized_ = false;
+  if (samples_.empty()) return true;
+  double cost = Linearize();
+  result->initial_cost = cost;
+  std::vector<StateVector> step;
+  std::vector<StateVector> saved(samples_.size());
+  for (int iteration = 0; iteration < options_.max_iterations; ++iteration) {
+    if (!factorization_.Factorize(system_, error)) return false;
+    factorization_.Solve(&step);
+    double max_step = 0.0;
+    for (const StateVector& d : step) max_step = std::max(max_step, d.cwiseAbs().maxCoeff());
+    if (!std::isfinite(max_step)) {
+      *error = "the Gauss-Newton step is not finite";
+      return false;
+    }
+    for (std::size_t k = 0; k < samples_.size(); ++k) saved[k] = samples_[k].x;
+    // Step halving: accept the first fraction of the step that lowers the cost.
+    bool accepted = false;
+    double new_cost = cost;
+    for (double fraction = 1.0; fraction > 1.0 / 64.0; fraction *= 0.5) {
+      for (std::size_t k = 0; k < samples_.size(); ++k) {
+        samples_[k].x = saved[k] + fraction * step[k];
+        ClampToBounds(&samples_[k].x);
+      }
+      new_cost = Linearize();
+      if (new_cost <= cost * (1.0 + 1e-12) + 1e-15) {
+        accepted = true;
+        break;
+      }
+    }
+    ++result->iterations;
+    if (!accepted) {
+      for (std::size_t k = 0; k < samples_.size(); ++k) samples_[k].x = saved[k];
+      cost = Linearize();
+      result->converged = true;  // no descent left at this resolution
+      break;
+    }
+    const double decrease = cost - new_cost;
+    cost = new_cost;
+    if (max_step < options_.step_tolerance || decrease <= 1e-12 * std::max(cost, 1e-300)) {
+      result->converged = true;
+      break;
+    }
+  }
+  result->final_cost = cost;
+  if (!factorization_.Factorize(system_, error)) return false;
+  factorized_ = true;
+  return true;
+}
+
+StateMatrix Chain::NewestCovariance() const { return factorization_.LastCovariance(); }
+
+StateMatrix Chain::Covariance(std::size_t i) const {
+  if (i + 1 == samples_.size()) return NewestCovariance();
+  if (!covariance_cache_valid_) {
+    factorization_.MarginalCovariances(&covariance_cache_);
+    covariance_cache_valid_ = true;
+  }
+  return covariance_cache_[i];
+}
+
+void Chain::AllCovariances(std::vector<StateMatrix>* covariances) const {
+  factorization_.MarginalCovariances(covariances);
+}
+
+bool Chain::MarginalizeOldest(std::string* error) {
+  if (samples_.size() < 2) {
+    *error = "cannot marginalize the only sample of the window";
+    return false;
+  }
+  ChainSample& a = samples_[0];
+  ChainSample& b = samples_[1];
+  StateMatrix h_aa = StateMatrix::Zero(), h_ab = StateMatrix::Zero(), h_bb = StateMatrix::Zero();
+  StateVector g_a = StateVector::Zero(), g_b = StateVector::Zero();
+  if (has_prior_) {
+    const StateVector delta = a.x - prior_.linearization_point;
+    h_aa += prior_.information;
+    g_a += prior_.gradient + prior_.information * delta;
+  }
+  for (int j = 0; j < 2; ++j) {
+    if (a.measurement[j]) AddUnary(*a.measurement[j], a.x, options_.huber_width, &h_aa, &g_a);
+  }
+  AddUnary(*a.position, a.x, 0.0, &h_aa, &g_a);
+  AddUnary(*a.velocity, a.x, 0.0, &h_aa, &g_a);
+  if (a.initial_prior) AddUnary(*a.initial_prior, a.x, 0.0, &h_aa, &g_a);
+  for (const ceres::CostFunction* f : {b.motion.get(), b.slip_increment.get()}) {
+    AddBinary(*f, a.x, b.x, &h_aa, &h_ab, &h_bb, &g_a, &g_b);
+  }
+  LinearPrior prior;
+  if (!MarginalizeFirstState(h_aa, h_ab, h_bb, g_a, g_b, b.x, &prior, error)) return false;
+  prior_ = prior;
+  has_prior_ = true;
+  b.motion.reset();
+  b.slip_increment.reset();
+  samples_.pop_front();
+  factorized_ = false;
+  covariance_cache_valid_ = false;
+  return true;
+}
+
+namespace {
+
+// l from eq. 11 when solvable, clamped to the links; `fallback` otherwise.
+Eigen::Vector2d LinkLengthsOr(const Model& model, const Eigen::Vector2d& theta,
+                              const Eigen::Vector2d& arm_offset, const Eigen::Vector2d& fallback) {
+  Eigen::Vector2d l;
+  if (!SolveLinkLengths<double>(theta(0), theta(1), model.arm_radius, arm_offset,
+                                model.min_abs_sin, &l)) {
+    return fallback;
+  }
+  return l.cwiseMax(Eigen::Vector2d::Zero()).cwiseMin(model.link_lengths);
+}
+
+}  // namespace
+
+StateVector InitialState(const Model& model, const Eigen::Vector2d& angles,
+                         const Eigen::Vector2d& arm_offset) {
+  StateVector x = StateVector::Zero();
+  x.segment<2>(kStateTheta) = angles;
+  x.segment<2>(kStateL) = LinkLengthsOr(model, angles, arm_offset, 0.5 * model.link_lengths);
+  return x;
+}
+
+StateVector PredictState(const Model& model, const StateVector& previous, double dt,
+                         const Eigen::Vector2d& arm_offset) {
+  StateVector x = previous;
+  const Eigen::Vector2d theta_dot = previous.segment<2>(kStateThetaDot);
+  x.segment<2>(kStateTheta) += dt * theta_dot;
+  const Eigen::Vector2d l_predicted =
+      previous.segment<2>(kStateL) + dt * previous.segment<2>(kStateLDot);
+  x.segment<2>(kStateL) = LinkLengthsOr(model, x.segment<2>(kStateTheta), arm_offset,
+                                        l_predicted.cwiseMax(Eigen::Vector2d::Zero())
+                                            .cwiseMin(model.link_lengths));
+  const Eigen::Vector2d delta_l = x.segment<2>(kStateL) - previous.segment<2>(kStateL);
+  x.segment<2>(kStateSlip) += Slip<double>(delta_l, dt * theta_dot, model.arm_radius);
+  return x;
+}
+
+Eigen::Vector2d FirstAngleGuess(const std::array<double, 2>& reading) {
+  constexpr double kHalfPi = 1.57079632679489661923;
+  const bool has1 = !std::isnan(reading[0]), has2 = !std::isnan(reading[1]);
+  if (has1 && has2) return Eigen::Vector2d(reading[0], reading[1]);
+  if (has1) return Eigen::Vector2d(reading[0], reading[0] - kHalfPi);
+  if (has2) return Eigen::Vector2d(reading[1] + kHalfPi, reading[1]);
+  return Eigen::Vector2d(1.5 * kHalfPi, 0.5 * kHalfPi);
+}
+
+std::uint32_t SampleFlags(const ChainSample& s, double min_abs_sin) {
+  std::uint32_t flags = 0;
+  if (std::isnan(s.reading[0])) flags |= kFlagTheta1Missing;
+  if (std::isnan(s.reading[1])) flags |= kFlagTheta2Missing;
+  if (std::abs(ConstraintDeterminant(s.x(kStateTheta), s.x(kStateTheta + 1))) < min_abs_sin) {
+    flags |= kFlagSingular;
+  }
+  if (s.outlier[0]) flags |= kFlagOutlierTheta1;
+  if (s.outlier[1]) flags |= kFlagOutlierTheta2;
+  return flags;
+}
+
+StateRow MakeStateRow(double t, const StateVector& x, const StateMatrix& covariance,
+                      double arm_radius) {
+  // Outputs as a linear(ized) function of the state: out = J x (+ p3's
+  // nonlinearity), so Cov(out) = J Sigma J^T.
+  Eigen::Matrix<double, kNumStateColumns, kStateSize> jacobian;
+  jacobian.setZero();
+  const int direct[][2] = {{kTheta1, kStateTheta},       {kTheta2, kStateTheta + 1},
+                           {kL1, kStateL},               {kL2, kStateL + 1},
+                           {kTheta1Dot, kStateThetaDot}, {kTheta2Dot, kStateThetaDot + 1},
+                           {kL1Dot, kStateLDot},         {kL2Dot, kStateLDot + 1},
+                           {kD1, kStateSlip},            {kD2, kStateSlip + 1}};
+  for (const auto& [column, entry] : direct) jacobian(column, entry) = 1.0;
+  // Eq. 18.
+  jacobian(kD1Dot, kStateLDot) = 1.0;
+  jacobian(kD1Dot, kStateThetaDot) = arm_radius;
+  jacobian(kD2Dot, kStateLDot + 1) = 1.0;
+  jacobian(kD2Dot, kStateThetaDot + 1) = -arm_radius;
+  // Eq. 7: p3 = r_a (c1, s1) + l1 (-s1, c1).
+  const double theta1 = x(kStateTheta), l1 = x(kStateL);
+  const double s1 = std::sin(theta1), c1 = std::cos(theta1);
+  jacobian(kP3x, kStateTheta) = -arm_radius * s1 - l1 * c1;
+  jacobian(kP3y, kStateTheta) = arm_radius * c1 - l1 * s1;
+  jacobian(kP3x, kStateL) = -s1;
+  jacobian(kP3y, kStateL) = c1;
+
+  StateRow row;
+  row.t = t;
+  const Eigen::Matrix<double, kNumStateColumns, 1> linear = jacobian * x;
+  for (int c = 0; c < kNumStateColumns; ++c) row.value[c] = linear(c);
+  const Eigen::Vector2d p3 = JointFromRightArm(theta1, l1, arm_radius);
+  row.value[kP3x] = p3(0);
+  row.value[kP3y] = p3(1);
+  const Eigen::Matrix<double, kNumStateColumns, kNumStateColumns> output_covariance =
+      jacobian * covariance * jacobian.transpose();
+  for (int c = 0; c < kNumStateColumns; ++c) {
+    row.std[c] = std::sqrt(std::max(output_covariance(c, c), 0.0));
+  }
+  return row;
+}
+
+}  // namespace internal
+}  // namespace cradle

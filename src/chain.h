@@ -1,0 +1,140 @@
+// Internal: the least-squares problem over a chain of consecutive samples,
+// shared by the online / fixed-lag window and the batch solve. Residuals
+// touch one sample or two consecutive ones, so the Gauss-Newton normal
+// equations are block tridiagonal and every step costs O(samples).
+#ifndef CRADLE_SRC_CHAIN_H_
+#define CRADLE_SRC_CHAIN_H_
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ceres/cost_function.h"
+#include "cradle/block_tridiagonal.h"
+#include "cradle/estimator_options.h"
+#include "cradle/model.h"
+#include "cradle/residuals.h"
+#include "cradle/state_file.h"
+#include "cradle/tactile_log.h"
+
+namespace cradle {
+namespace internal {
+
+struct ChainSample {
+  double t = 0.0;
+  std::array<double, 2> reading{};  // NaN: none
+  Eigen::Vector2d arm_offset = Eigen::Vector2d::Zero();
+  Eigen::Vector2d arm_offset_dot = Eigen::Vector2d::Zero();
+  bool first_of_log = false;  // carries the initial prior
+  StateVector x = StateVector::Zero();
+
+  // Residual blocks: unary ones on this sample, binary ones to the previous.
+  std::array<std::unique_ptr<ceres::CostFunction>, 2> measurement;
+  std::unique_ptr<ceres::CostFunction> position;
+  std::unique_ptr<ceres::CostFunction> velocity;
+  std::unique_ptr<ceres::CostFunction> initial_prior;
+  std::unique_ptr<ceres::CostFunction> motion;          // to the previous sample
+  std::unique_ptr<ceres::CostFunction> slip_increment;  // to the previous sample
+  double motion_dt = 0.0;
+  std::array<bool, 2> outlier{};  // reading down-weighted at the last solve
+};
+
+struct ChainSolveResult {
+  int iterations = 0;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  bool converged = false;
+};
+
+class Chain {
+ public:
+  Chain(const Model& model, const EstimatorOptions& options);
+
+  // Appends a sample (its readings, its arm offset) with initial state x.
+  // The caller keeps times increasing. The log's first sample carries the
+  // initial prior, its angles centred on `angle_guess`.
+  void Append(double t, const std::array<double, 2>& reading, const Eigen::Vector2d& arm_offset,
+              bool first_of_log, const Eigen::Vector2d& angle_guess, const StateVector& x);
+  // Undoes the last Append.
+  void RemoveNewest();
+
+  std::vector<StateVector> states() const;
+  void set_states(const std::vector<StateVector>& states);
+
+  // Sets the arm offset rate of sample i (rebuilding its eq. 17 residual).
+  void SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot);
+
+  // Sets the angles' motion PSD, rebuilding the motion residuals.
+  void SetMotionPsd(const Eigen::Vector2d& q_theta);
+  const Eigen::Vector2d& motion_psd() const { return q_theta_; }
+
+  // Gauss-Newton (with step halving) from the current states. Leaves the
+  // factorization at the solution for the covariance queries below.
+  bool Solve(ChainSolveResult* result, std::string* error);
+
+  // Marginal covariance of sample i, from the last Solve.
+  StateMatrix Covariance(std::size_t i) const;
+  StateMatrix NewestCovariance() const;
+  // All marginal covariances at once, O(samples).
+  void AllCovariances(std::vector<StateMatrix>* covariances) const;
+
+  // Marginalizes the oldest sample into a prior on the next one, linearized
+  // at the current states (call after Solve), and drops it.
+  bool MarginalizeOldest(std::string* error);
+
+  std::size_t size() const { return samples_.size(); }
+  const ChainSample& sample(std::size_t i) const { return samples_[i]; }
+  bool has_prior() const { return has_prior_; }
+
+ private:
+  // Builds the normal equations at the current states; returns the cost.
+  double Linearize();
+  void BuildMotionResidual(ChainSample* sample) const;
+  double LinkPsd() const;
+  void ClampToBounds(StateVector* x) const;
+
+  Model model_;
+  EstimatorOptions options_;
+  Eigen::Vector2d q_theta_;
+  std::deque<ChainSample> samples_;
+  bool has_prior_ = false;
+  LinearPrior prior_;  // on samples_.front()
+  BlockTridiagonalSystem system_;
+  BlockTridiagonalFactorization factorization_;
+  bool factorized_ = false;
+  mutable std::vector<StateMatrix> covariance_cache_;
+  mutable bool covariance_cache_valid_ = false;
+};
+
+// Starting states for Gauss-Newton. The first: angles from the readings (or
+// the guess), rates zero, l from eq. 11 (clamped to the links), slip zero.
+StateVector InitialState(const Model& model, const Eigen::Vector2d& angles,
+                         const Eigen::Vector2d& arm_offset);
+// The next, by constant-velocity prediction from the previous state, with l
+// and l_dot re-solved from eqs. 11 and 17 where they are solvable and the
+// slip advanced by eq. 12.
+StateVector PredictState(const Model& model, const StateVector& previous, double dt,
+                         const Eigen::Vector2d& arm_offset);
+
+// The angle guess for the log's first sample: the readings that exist, and
+// for a sensor that has none the other angle -+ pi/2 (the best-conditioned
+// configuration, links perpendicular); (3 pi / 4, pi / 4) with no reading.
+Eigen::Vector2d FirstAngleGuess(const std::array<double, 2>& reading);
+
+// The flags of a solved sample: missing readings, down-weighted readings,
+// singular configuration.
+std::uint32_t SampleFlags(const ChainSample& sample, double min_abs_sin);
+
+// The state-file row of a state and its covariance: theta, l and their
+// rates and d directly, d_dot by eq. 18 and p3 by eq. 7, each std by
+// first-order propagation of the covariance.
+StateRow MakeStateRow(double t, const StateVector& x, const StateMatrix& covariance,
+                      double arm_radius);
+
+}  // namespace internal
+}  // namespace cradle
+
+#endif  // CRADLE_SRC_CHAIN_H_

@@ -1,0 +1,235 @@
+#include "cradle/log_estimator.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "chain.h"
+#include "cradle/direct_estimator.h"
+#include "cradle/motion_prior_tuner.h"
+#include "cradle/window_estimator.h"
+
+namespace cradle {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Reports progress at most every 1 % of the rows.
+class Progress {
+ public:
+  Progress(const ProgressCallback& callback, std::size_t total)
+      : callback_(callback), total_(total), step_(std::max<std::size_t>(total / 100, 1)) {}
+  void Done(std::size_t done) {
+    if (callback_ && (done % step_ == 0 || done == total_)) callback_(done, total_);
+  }
+
+ private:
+  const ProgressCallback& callback_;
+  std::size_t total_;
+  std::size_t step_;
+};
+
+void Count(const SolveSummary& summary, const EstimatorOptions& options,
+           LogEstimationReport* report) {
+  ++report->solves;
+  report->max_iterations = std::max(report->max_iterations, summary.iterations);
+  if (!summary.converged && summary.iterations >= options.max_iterations) ++report->not_converged;
+  report->solve_seconds += 1e-6 * summary.solve_time_us;
+  report->motion_psd = summary.motion_psd;
+}
+
+std::string AtRow(const TactileLog& log, std::size_t k) {
+  char text[96];
+  std::snprintf(text, sizeof(text), "data row %zu (t = %.17g s): ", k + 1, log.samples[k].t);
+  return text;
+}
+
+// `fixed_psd`: q per sensor, or non-positive for the estimator's own choice.
+bool EstimateWindowed(const Model& model, const TactileLog& log, bool fixed_lag,
+                      const EstimatorOptions& options, const Eigen::Vector2d& fixed_psd,
+                      StateTrajectory* estimate, LogEstimationReport* report, std::string* error,
+                      Progress* progress) {
+  WindowEstimator estimator(model, options);
+  if (fixed_psd.minCoeff() > 0.0) estimator.FixMotionPsd(fixed_psd);
+  estimator.set_report_leaving(fixed_lag);
+  estimate->rows.clear();
+  estimate->rows.reserve(log.samples.size());
+  for (std::size_t k = 0; k < log.samples.size(); ++k) {
+    if (!estimator.Update(log.samples[k], error)) {
+      *error = AtRow(log, k) + *error;
+      return false;
+    }
+    Count(estimator.summary(), options, report);
+    if (fixed_lag) {
+      for (const SampleEstimate& leaving : estimator.TakeLeavingEstimates()) {
+        estimate->rows.push_back(leaving.row);
+      }
+    } else {
+      SampleEstimate newest;
+      estimator.CalculateEstimate(&newest);
+      estimate->rows.push_back(newest.row);
+    }
+    progress->Done(k + 1);
+  }
+  if (fixed_lag) {
+    // The samples still in the window leave it at the end of the log.
+    for (std::size_t i = 0; i < estimator.window_samples(); ++i) {
+      SampleEstimate smoothed;
+      estimator.CalculateEstimate(i, &smoothed);
+      estimate->rows.push_back(smoothed.row);
+    }
+  }
+  return true;
+}
+
+bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOptions& options,
+                   const Eigen::Vector2d& psd, StateTrajectory* estimate,
+                   LogEstimationReport* report, std::string* error, Progress* progress) {
+  const auto start = Clock::now();
+  internal::Chain chain(model, options);
+  chain.SetMotionPsd(psd);
+  // Start from the readings themselves (each sensor's latest, its first
+  // before any), l from eq. 11 and the slip by eq. 12.
+  const std::size_t n = log.samples.size();
+  std::array<double, 2> held = {std::nan(""), std::nan("")};
+  for (int j = 0; j < 2; ++j) {
+    for (const TactileSample& s : log.samples) {
+      const double r = j == 0 ? s.theta1 : s.theta2;
+      if (!std::isnan(r)) {
+        held[j] = r;
+        break;
+      }
+    }
+  }
+  Eigen::Vector2d offset = model.arm_offset;
+  std::vector<Eigen::Vector2d> offsets(n);
+  StateVector previous = StateVector::Zero();
+  for (std::size_t k = 0; k < n; ++k) {
+    const TactileSample& s = log.samples[k];
+    const std::array<double, 2> reading = {s.theta1, s.theta2};
+    for (int j = 0; j < 2; ++j) {
+      if (!std::isnan(reading[j])) held[j] = reading[j];
+    }
+    if (s.has_arm_offset()) offset = s.arm_offset;
+    offsets[k] = offset;
+    const Eigen::Vector2d guess = internal::FirstAngleGuess(held);
+    StateVector x = internal::InitialState(model, guess, offset);
+    if (k > 0) {
+      x.segment<2>(kStateSlip) =
+          previous.segment<2>(kStateSlip) +
+          Slip<double>(x.segment<2>(kStateL) - previous.segment<2>(kStateL),
+                       x.segment<2>(kStateTheta) - previous.segment<2>(kStateTheta),
+                       model.arm_radius);
+    }
+    chain.Append(s.t, reading, offset, k == 0, guess, x);
+    previous = x;
+  }
+  // The arm offset's rate: central differences, one-sided at the ends.
+  for (std::size_t k = 0; k < n && n > 1; ++k) {
+    const std::size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? k : k + 1;
+    chain.SetArmOffsetRate(k, (offsets[b] - offsets[a]) / (log.samples[b].t - log.samples[a].t));
+  }
+  internal::ChainSolveResult result;
+  if (!chain.Solve(&result, error)) {
+    *error = "batch solve failed: " + *error;
+    return false;
+  }
+  std::vector<StateMatrix> covariances;
+  chain.AllCovariances(&covariances);
+  estimate->rows.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const internal::ChainSample& s = chain.sample(k);
+    estimate->rows[k] = internal::MakeStateRow(s.t, s.x, covariances[k], model.arm_radius);
+    estimate->rows[k].flags = internal::SampleFlags(s, model.min_abs_sin);
+  }
+  progress->Done(n);
+  report->solves = 1;
+  report->max_iterations = result.iterations;
+  report->not_converged = result.converged ? 0 : 1;
+  report->motion_psd = chain.motion_psd();
+  report->solve_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return true;
+}
+
+}  // namespace
+
+const char* EstimationModeName(EstimationMode mode) {
+  switch (mode) {
+    case EstimationMode::kDirect:
+      return "direct";
+    case EstimationMode::kOnline:
+      return "online";
+    case EstimationMode::kFixedLag:
+      return "fixed-lag";
+    case EstimationMode::kBatch:
+      return "batch";
+  }
+  return "?";
+}
+
+bool ParseEstimationMode(const std::string& name, EstimationMode* mode) {
+  for (EstimationMode m : {EstimationMode::kDirect, EstimationMode::kOnline,
+                           EstimationMode::kFixedLag, EstimationMode::kBatch}) {
+    if (name == EstimationModeName(m)) {
+      *mode = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string LogEstimationReport::BriefReport() const {
+  char text[200];
+  std::snprintf(text, sizeof(text),
+                "%d solves, at most %d iterations, %d not converged, %.3f s solving, "
+                "q = (%.3g, %.3g) rad^2/s^3",
+                solves, max_iterations, not_converged, solve_seconds, motion_psd(0),
+                motion_psd(1));
+  return text;
+}
+
+Eigen::Vector2d ChooseMotionPsd(const Model& model, const TactileLog& log,
+                                const EstimatorOptions& options) {
+  MotionPriorTuner tuner(model.theta_std);
+  for (const TactileSample& s : log.samples) {
+    if (s.has_theta1()) tuner.Add(0, s.t, s.theta1);
+    if (s.has_theta2()) tuner.Add(1, s.t, s.theta2);
+  }
+  return tuner.BestPsd(options.initial_motion_psd);
+}
+
+bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
+                 const EstimatorOptions& options, StateTrajectory* estimate,
+                 LogEstimationReport* report, std::string* error,
+                 const ProgressCallback& progress) {
+  *report = LogEstimationReport();
+  std::string problem;
+  if (!model.IsValid(&problem) || !options.IsValid(&problem)) {
+    *error = "invalid settings: " + problem;
+    return false;
+  }
+  if (log.samples.empty()) {
+    *error = "the log has no rows";
+    return false;
+  }
+  if (mode == EstimationMode::kDirect) return EstimateDirect(model, log, estimate, error);
+  StateTrajectory out;
+  out.has_std = true;
+  out.has_flags = true;
+  Progress tracker(progress, log.samples.size());
+  // Offline, q is chosen from the whole log; online, as the readings come.
+  Eigen::Vector2d psd = Eigen::Vector2d::Constant(options.motion_psd);
+  if (mode != EstimationMode::kOnline && options.motion_psd <= 0.0) {
+    psd = ChooseMotionPsd(model, log, options);
+  }
+  const bool ok =
+      mode == EstimationMode::kBatch
+          ? EstimateBatch(model, log, options, psd, &out, report, error, &tracker)
+          : EstimateWindowed(model, log, mode == EstimationMode::kFixedLag, options, psd, &out,
+                             report, error, &tracker);
+  if (!ok) return false;
+  *estimate = std::move(out);
+  return true;
+}
+
+}  // namespace cradle

@@ -1,0 +1,246 @@
+#include "cradle/window_estimator.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "chain.h"
+#include "cradle/motion_prior_tuner.h"
+
+namespace cradle {
+
+bool EstimatorOptions::IsValid(std::string* error) const {
+  std::ostringstream why;
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (window_size < 2 || window_size > 100000) {
+    why << "estimator.window_size must be in [2, 100000], got " << window_size;
+  } else if (!std::isfinite(motion_psd)) {
+    why << "estimator.motion_psd must be finite (<= 0 chooses it from the data)";
+  } else if (!positive(initial_motion_psd) || !positive(link_prior_scale)) {
+    why << "estimator.initial_motion_psd and estimator.link_prior_scale must be positive";
+  } else if (!std::isfinite(huber_width) || huber_width < 0.0) {
+    why << "estimator.huber_width must be >= 0 (0: no robust loss)";
+  } else if (!positive(position_constraint_std) || !positive(velocity_constraint_std) ||
+             !positive(slip_increment_std)) {
+    why << "estimator constraint stds must be positive";
+  } else if (!positive(initial_rate_std) || !positive(initial_angle_std)) {
+    why << "estimator.initial_rate_std and estimator.initial_angle_std must be positive";
+  } else if (max_iterations < 1 || !std::isfinite(step_tolerance) || step_tolerance < 0.0) {
+    why << "estimator.max_iterations must be >= 1 and step_tolerance >= 0";
+  } else {
+    return true;
+  }
+  if (error != nullptr) *error = why.str();
+  return false;
+}
+
+std::string SolveSummary::BriefReport() const {
+  char text[256];
+  std::snprintf(text, sizeof(text),
+                "window %d samples, %d iterations, cost %.6g -> %.6g, %s, %.1f us, "
+                "q = (%.3g, %.3g) rad^2/s^3",
+                window_samples, iterations, initial_cost, final_cost,
+                converged ? "converged" : "not converged", solve_time_us, motion_psd(0),
+                motion_psd(1));
+  return text;
+}
+
+class WindowEstimator::Impl {
+ public:
+  Impl(const Model& model, const EstimatorOptions& options)
+      : model_(model), options_(options), chain_(model, options), tuner_(model.theta_std) {
+    valid_ = model.IsValid(&invalid_reason_) && options.IsValid(&invalid_reason_);
+  }
+
+  bool Update(const TactileSample& sample, std::string* error) {
+    const auto start = std::chrono::steady_clock::now();
+    if (!valid_) {
+      *error = "invalid settings: " + invalid_reason_;
+      return false;
+    }
+    if (!CheckSample(sample, error)) return false;
+    const Eigen::Vector2d offset = sample.has_arm_offset() ? sample.arm_offset : last_offset_;
+    const std::array<double, 2> reading = {sample.theta1, sample.theta2};
+
+    const MotionPriorTuner saved_tuner = tuner_;
+    const Eigen::Vector2d saved_psd = chain_.motion_psd();
+    for (int j = 0; j < 2; ++j) {
+      if (!std::isnan(reading[j])) tuner_.Add(j, sample.t, reading[j]);
+    }
+    if (options_.motion_psd <= 0.0 && !psd_fixed_) {
+      const Eigen::Vector2d q = tuner_.BestPsd(options_.initial_motion_psd, 100);
+      // Rebuild the motion residuals only when q has moved noticeably.
+      if (((q - chain_.motion_psd()).array().abs() > 0.1 * chain_.motion_psd().array()).any()) {
+        chain_.SetMotionPsd(q);
+      }
+    }
+
+    const std::vector<StateVector> saved = chain_.states();
+    if (chain_.size() == 0) {
+      const Eigen::Vector2d guess = internal::FirstAngleGuess(reading);
+      chain_.Append(sample.t, reading, offset, !started_, guess,
+                    internal::InitialState(model_, guess, offset));
+    } else {
+      const internal::ChainSample& last = chain_.sample(chain_.size() - 1);
+      chain_.Append(sample.t, reading, offset, false, Eigen::Vector2d::Zero(),
+                    internal::PredictState(model_, last.x, sample.t - last.t, offset));
+    }
+    UpdateArmOffsetRates(sample.t, offset);
+
+    internal::ChainSolveResult result;
+    if (!chain_.Solve(&result, error)) {
+      chain_.RemoveNewest();
+      chain_.set_states(saved);
+      tuner_ = saved_tuner;
+      if (chain_.motion_psd() != saved_psd) chain_.SetMotionPsd(saved_psd);
+      return false;
+    }
+    started_ = true;
+    last_t_ = sample.t;
+    last_offset_ = offset;
+    while (chain_.size() > static_cast<std::size_t>(options_.window_size)) {
+      if (report_leaving_) {
+        SampleEstimate leaving;
+        Estimate(0, &leaving);
+        leaving_.push_back(leaving);
+      }
+      if (!chain_.MarginalizeOldest(error)) return false;
+    }
+    const auto stop = std::chrono::steady_clock::now();
+    summary_.iterations = result.iterations;
+    summary_.initial_cost = result.initial_cost;
+    summary_.final_cost = result.final_cost;
+    summary_.converged = result.converged;
+    summary_.window_samples = static_cast<int>(chain_.size());
+    summary_.motion_psd = chain_.motion_psd();
+    summary_.solve_time_us = std::chrono::duration<double, std::micro>(stop - start).count();
+    return true;
+  }
+
+  bool Estimate(std::size_t i, SampleEstimate* estimate) const {
+    if (i >= chain_.size()) return false;
+    const internal::ChainSample& s = chain_.sample(i);
+    estimate->t = s.t;
+    estimate->state = s.x;
+    estimate->covariance =
+        i + 1 == chain_.size() ? chain_.NewestCovariance() : chain_.Covariance(i);
+    estimate->row = internal::MakeStateRow(s.t, s.x, estimate->covariance, model_.arm_radius);
+    estimate->row.flags = internal::SampleFlags(s, model_.min_abs_sin);
+    return true;
+  }
+
+  const internal::Chain& chain() const { return chain_; }
+  const Model& model() const { return model_; }
+  const EstimatorOptions& options() const { return options_; }
+  bool report_leaving() const { return report_leaving_; }
+  void FixMotionPsd(const Eigen::Vector2d& q) {
+    psd_fixed_ = true;
+    chain_.SetMotionPsd(q);
+  }
+  bool started() const { return started_; }
+  void set_report_leaving(bool on) { report_leaving_ = on; }
+  std::vector<SampleEstimate> TakeLeaving() { return std::move(leaving_); }
+  const SolveSummary& summary() const { return summary_; }
+
+ private:
+  bool CheckSample(const TactileSample& sample, std::string* error) const {
+    std::ostringstream why;
+    why.precision(17);
+    if (!std::isfinite(sample.t)) {
+      why << "time " << sample.t << " is not finite";
+    } else if (started_ && !(sample.t > last_t_)) {
+      why << "time " << sample.t << (sample.t == last_t_ ? " repeats" : " is before")
+          << " the previous sample's " << last_t_ << "; times must increase";
+    } else if (std::isinf(sample.theta1) || std::isinf(sample.theta2) ||
+               std::abs(sample.theta1) > kMaxAbsTheta || std::abs(sample.theta2) > kMaxAbsTheta) {
+      why << "at t = " << sample.t << ": contact angles must be finite radians within +-4 pi";
+    } else if (std::isnan(sample.arm_offset(0)) != std::isnan(sample.arm_offset(1)) ||
+               (sample.has_arm_offset() &&
+                (!sample.arm_offset.allFinite() || sample.arm_offset.norm() > 20.0))) {
+      why << "at t = " << sample.t << ": the arm offset must be two finite lengths within 20 m";
+    } else {
+      return true;
+    }
+    *error = why.str();
+    return false;
+  }
+
+  // The arm offset's rate from its own history: the central difference at
+  // the previous sample, the backward difference at the newest.
+  void UpdateArmOffsetRates(double t, const Eigen::Vector2d& offset) {
+    const std::size_t n = chain_.size();
+    if (n >= 2) {
+      const internal::ChainSample& previous = chain_.sample(n - 2);
+      chain_.SetArmOffsetRate(n - 1, (offset - previous.arm_offset) / (t - previous.t));
+      if (history_valid_) {
+        chain_.SetArmOffsetRate(n - 2, (offset - history_offset_) / (t - history_t_));
+      }
+      history_t_ = previous.t;
+      history_offset_ = previous.arm_offset;
+      history_valid_ = true;
+    }
+  }
+
+  Model model_;
+  EstimatorOptions options_;
+  bool valid_ = false;
+  std::string invalid_reason_;
+  internal::Chain chain_;
+  MotionPriorTuner tuner_;
+  bool started_ = false;
+  double last_t_ = 0.0;
+  Eigen::Vector2d last_offset_ = model_.arm_offset;
+  // The sample before the previous one, for the central difference.
+  bool history_valid_ = false;
+  double history_t_ = 0.0;
+  Eigen::Vector2d history_offset_ = Eigen::Vector2d::Zero();
+  bool report_leaving_ = false;
+  bool psd_fixed_ = false;
+  std::vector<SampleEstimate> leaving_;
+  SolveSummary summary_;
+};
+
+WindowEstimator::WindowEstimator(const Model& model, const EstimatorOptions& options)
+    : impl_(std::make_unique<Impl>(model, options)) {}
+WindowEstimator::~WindowEstimator() = default;
+WindowEstimator::WindowEstimator(WindowEstimator&&) noexcept = default;
+WindowEstimator& WindowEstimator::operator=(WindowEstimator&&) noexcept = default;
+
+bool WindowEstimator::Update(const TactileSample& sample, std::string* error) {
+  return impl_->Update(sample, error);
+}
+
+bool WindowEstimator::initialized() const { return impl_->started(); }
+
+bool WindowEstimator::CalculateEstimate(SampleEstimate* estimate) const {
+  const std::size_t n = impl_->chain().size();
+  return n > 0 && impl_->Estimate(n - 1, estimate);
+}
+
+bool WindowEstimator::CalculateEstimate(std::size_t i, SampleEstimate* estimate) const {
+  return impl_->Estimate(i, estimate);
+}
+
+std::size_t WindowEstimator::window_samples() const { return impl_->chain().size(); }
+
+void WindowEstimator::set_report_leaving(bool report_leaving) {
+  impl_->set_report_leaving(report_leaving);
+}
+
+std::vector<SampleEstimate> WindowEstimator::TakeLeavingEstimates() { return impl_->TakeLeaving(); }
+
+void WindowEstimator::Reset() {
+  // A fresh start from the same settings, keeping the leaving-report choice.
+  const bool report_leaving = impl_->report_leaving();
+  impl_ = std::make_unique<Impl>(impl_->model(), impl_->options());
+  impl_->set_report_leaving(report_leaving);
+}
+
+void WindowEstimator::FixMotionPsd(const Eigen::Vector2d& q_theta) {
+  impl_->FixMotionPsd(q_theta);
+}
+
+const SolveSummary& WindowEstimator::summary() const { return impl_->summary(); }
+
+}  // namespace cradle
