@@ -21,7 +21,7 @@ bool BlockTridiagonalFactorization::Factorize(const BlockTridiagonalSystem& syst
       const StateMatrix& u = system.upper[k - 1];
       // U^T S^-1 U and U^T S^-1 y of the previous block.
       const StateMatrix s_inv_u = factors_[k - 1].solve(u);
-      schur.noalias() -= u.transpose() * s_inv_u;
+      schur.noalias() -= u.transpose().lazyProduct(s_inv_u);
       forward_[k].noalias() -= s_inv_u.transpose() * forward_[k - 1];
     }
     factors_[k].compute(schur);
@@ -58,9 +58,10 @@ void BlockTridiagonalFactorization::MarginalCovariances(
   (*covariances)[n - 1] = LastCovariance();
   for (std::size_t k = n - 1; k-- > 0;) {
     const StateMatrix s_inv = factors_[k].solve(StateMatrix::Identity());
-    const StateMatrix gain = s_inv * system_->upper[k];
+    const StateMatrix gain = s_inv.lazyProduct(system_->upper[k]);
+    const StateMatrix gain_sigma = gain.lazyProduct((*covariances)[k + 1]);
     StateMatrix sigma = s_inv;
-    sigma.noalias() += gain * (*covariances)[k + 1] * gain.transpose();
+    sigma.noalias() += gain_sigma.lazyProduct(gain.transpose());
     (*covariances)[k] = 0.5 * (sigma + sigma.transpose());
   }
 }

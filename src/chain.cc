@@ -8,8 +8,6 @@ namespace internal {
 namespace {
 
 constexpr int kMaxResiduals = 10;
-using ResidualJacobian = Eigen::Matrix<double, Eigen::Dynamic, kStateSize, Eigen::RowMajor, kMaxResiduals, kStateSize>;
-using ResidualVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxResiduals, 1>;
 
 // Huber weight and cost of a whitened residual of squared norm s, as in
 // ceres::HuberLoss(width): rho(s) = s inside, 2 width sqrt(s) - width^2 outside.
@@ -24,46 +22,70 @@ void Huber(double s, double width, double* weight, double* rho) {
   *rho = 2.0 * width * norm - width * width;
 }
 
+// Gauss-Newton terms of a residual block with M residuals, with fixed-size
+// products (the blocks are small; dynamic-size products dominated the time).
+template <int M>
+double AccumulateUnary(const double* residual, const double* jacobian, double robust_width,
+                       StateMatrix* h, StateVector* g, bool* down_weighted) {
+  const Eigen::Map<const Eigen::Matrix<double, M, 1>> r(residual);
+  const Eigen::Map<const Eigen::Matrix<double, M, kStateSize, Eigen::RowMajor>> j(jacobian);
+  double weight = 1.0, rho = 0.0;
+  Huber(r.squaredNorm(), robust_width, &weight, &rho);
+  if (down_weighted != nullptr) *down_weighted = weight < 1.0;
+  h->noalias() += weight * j.transpose().lazyProduct(j);
+  g->noalias() += weight * j.transpose() * r;
+  return 0.5 * rho;
+}
+
+template <int M>
+double AccumulateBinary(const double* residual, const double* jacobian_a,
+                        const double* jacobian_b, StateMatrix* h_aa, StateMatrix* h_ab,
+                        StateMatrix* h_bb, StateVector* g_a, StateVector* g_b) {
+  const Eigen::Map<const Eigen::Matrix<double, M, 1>> r(residual);
+  using Jacobian = Eigen::Matrix<double, M, kStateSize, Eigen::RowMajor>;
+  const Eigen::Map<const Jacobian> j_a(jacobian_a), j_b(jacobian_b);
+  h_aa->noalias() += j_a.transpose().lazyProduct(j_a);
+  h_ab->noalias() += j_a.transpose().lazyProduct(j_b);
+  h_bb->noalias() += j_b.transpose().lazyProduct(j_b);
+  g_a->noalias() += j_a.transpose() * r;
+  g_b->noalias() += j_b.transpose() * r;
+  return 0.5 * r.squaredNorm();
+}
+
 // Adds a unary residual's Gauss-Newton terms; returns its cost 1/2 rho.
 // `robust_width` > 0 applies the Huber loss by iteratively reweighting.
 double AddUnary(const ceres::CostFunction& f, const StateVector& x, double robust_width,
                 StateMatrix* h, StateVector* g, bool* down_weighted = nullptr) {
-  const int m = f.num_residuals();
   double residual[kMaxResiduals];
   double jacobian[kMaxResiduals * kStateSize];
   const double* parameters[] = {x.data()};
   double* jacobians[] = {jacobian};
   f.Evaluate(parameters, residual, jacobians);
-  const Eigen::Map<const ResidualVector> r(residual, m);
-  const Eigen::Map<const ResidualJacobian> j(jacobian, m, kStateSize);
-  double weight = 1.0, rho = 0.0;
-  Huber(r.squaredNorm(), robust_width, &weight, &rho);
-  if (down_weighted != nullptr) *down_weighted = weight < 1.0;
-  h->noalias() += weight * j.transpose() * j;
-  g->noalias() += weight * j.transpose() * r;
-  return 0.5 * rho;
+  switch (f.num_residuals()) {
+    case 1:
+      return AccumulateUnary<1>(residual, jacobian, robust_width, h, g, down_weighted);
+    case 2:
+      return AccumulateUnary<2>(residual, jacobian, robust_width, h, g, down_weighted);
+    default:
+      return AccumulateUnary<kMaxResiduals>(residual, jacobian, robust_width, h, g,
+                                            down_weighted);
+  }
 }
 
 // Adds a binary residual (states a, b) and returns its cost.
 double AddBinary(const ceres::CostFunction& f, const StateVector& x_a, const StateVector& x_b,
                  StateMatrix* h_aa, StateMatrix* h_ab, StateMatrix* h_bb, StateVector* g_a,
                  StateVector* g_b) {
-  const int m = f.num_residuals();
   double residual[kMaxResiduals];
   double jacobian_a[kMaxResiduals * kStateSize];
   double jacobian_b[kMaxResiduals * kStateSize];
   const double* parameters[] = {x_a.data(), x_b.data()};
   double* jacobians[] = {jacobian_a, jacobian_b};
   f.Evaluate(parameters, residual, jacobians);
-  const Eigen::Map<const ResidualVector> r(residual, m);
-  const Eigen::Map<const ResidualJacobian> j_a(jacobian_a, m, kStateSize);
-  const Eigen::Map<const ResidualJacobian> j_b(jacobian_b, m, kStateSize);
-  h_aa->noalias() += j_a.transpose() * j_a;
-  h_ab->noalias() += j_a.transpose() * j_b;
-  h_bb->noalias() += j_b.transpose() * j_b;
-  g_a->noalias() += j_a.transpose() * r;
-  g_b->noalias() += j_b.transpose() * r;
-  return 0.5 * r.squaredNorm();
+  if (f.num_residuals() == 2) {
+    return AccumulateBinary<2>(residual, jacobian_a, jacobian_b, h_aa, h_ab, h_bb, g_a, g_b);
+  }
+  return AccumulateBinary<8>(residual, jacobian_a, jacobian_b, h_aa, h_ab, h_bb, g_a, g_b);
 }
 
 }  // namespace
@@ -75,7 +97,7 @@ Chain::Chain(const Model& model, const EstimatorOptions& options)
                                                                   : options.initial_motion_psd)) {}
 
 double Chain::LinkPsd() const {
-  return options_.link_prior_scale * options_.link_prior_scale * q_theta_.maxCoeff();
+  return options_.link_motion_psd;
 }
 
 void Chain::BuildMotionResidual(ChainSample* sample) const {
@@ -231,7 +253,8 @@ bool Chain::Solve(ChainSolveResult* result, std::string* error) {
     }
     const double decrease = cost - new_cost;
     cost = new_cost;
-    if (max_step < options_.step_tolerance || decrease <= 1e-12 * std::max(cost, 1e-300)) {
+    if (max_step < options_.step_tolerance ||
+        decrease <= options_.function_tolerance * std::max(cost, 1e-300)) {
       result->converged = true;
       break;
     }

@@ -32,6 +32,7 @@ class Progress {
 void Count(const SolveSummary& summary, const EstimatorOptions& options,
            LogEstimationReport* report) {
   ++report->solves;
+  report->iterations += summary.iterations;
   report->max_iterations = std::max(report->max_iterations, summary.iterations);
   if (!summary.converged && summary.iterations >= options.max_iterations) ++report->not_converged;
   report->solve_seconds += 1e-6 * summary.solve_time_us;
@@ -144,6 +145,7 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
   }
   progress->Done(n);
   report->solves = 1;
+  report->iterations = result.iterations;
   report->max_iterations = result.iterations;
   report->not_converged = result.converged ? 0 : 1;
   report->motion_psd = chain.motion_psd();
@@ -181,9 +183,9 @@ bool ParseEstimationMode(const std::string& name, EstimationMode* mode) {
 std::string LogEstimationReport::BriefReport() const {
   char text[200];
   std::snprintf(text, sizeof(text),
-                "%d solves, at most %d iterations, %d not converged, %.3f s solving, "
-                "q = (%.3g, %.3g) rad^2/s^3",
-                solves, max_iterations, not_converged, solve_seconds, motion_psd(0),
+                "%d solves, %.2f iterations per solve (at most %d), %d not converged, "
+                "%.3f s solving, q = (%.3g, %.3g) rad^2/s^3",
+                solves, solves > 0 ? static_cast<double>(iterations) / solves : 0.0, max_iterations, not_converged, solve_seconds, motion_psd(0),
                 motion_psd(1));
   return text;
 }

@@ -67,15 +67,15 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
     EstimatorOptions& o = parsed.estimator;
     double window_size = o.window_size, max_iterations = o.max_iterations;
     if (!reader.CheckKeys(estimator, "'estimator'",
-                          {"window_size", "motion_psd", "initial_motion_psd", "link_prior_scale",
+                          {"window_size", "motion_psd", "initial_motion_psd", "link_motion_psd",
                            "huber_width", "position_constraint_std", "velocity_constraint_std",
                            "slip_increment_std", "initial_rate_std", "initial_angle_std",
-                           "max_iterations", "step_tolerance"},
+                           "max_iterations", "function_tolerance", "step_tolerance"},
                           error) ||
         !reader.GetDouble(estimator, "window_size", false, &window_size, error) ||
         !reader.GetDouble(estimator, "motion_psd", false, &o.motion_psd, error) ||
         !reader.GetDouble(estimator, "initial_motion_psd", false, &o.initial_motion_psd, error) ||
-        !reader.GetDouble(estimator, "link_prior_scale", false, &o.link_prior_scale, error) ||
+        !reader.GetDouble(estimator, "link_motion_psd", false, &o.link_motion_psd, error) ||
         !reader.GetDouble(estimator, "huber_width", false, &o.huber_width, error) ||
         !reader.GetDouble(estimator, "position_constraint_std", false,
                           &o.position_constraint_std, error) ||
@@ -85,6 +85,7 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
         !reader.GetDouble(estimator, "initial_rate_std", false, &o.initial_rate_std, error) ||
         !reader.GetDouble(estimator, "initial_angle_std", false, &o.initial_angle_std, error) ||
         !reader.GetDouble(estimator, "max_iterations", false, &max_iterations, error) ||
+        !reader.GetDouble(estimator, "function_tolerance", false, &o.function_tolerance, error) ||
         !reader.GetDouble(estimator, "step_tolerance", false, &o.step_tolerance, error)) {
       return false;
     }

@@ -9,12 +9,23 @@ namespace {
 // Prior std of an angle's rate before its second reading, rad/s.
 constexpr double kInitialRateStd = 3.0;
 constexpr double kLogTwoPi = 1.8378770664093453;
+constexpr double kPi = 3.14159265358979323846;
+// Readings through which the filters' start is fitted.
+constexpr std::size_t kStartReadings = 5;
+
+double Median(std::vector<double>* values) {
+  const auto middle = values->begin() + static_cast<long>(values->size() / 2);
+  std::nth_element(values->begin(), middle, values->end());
+  return *middle;
+}
 
 }  // namespace
 
 MotionPriorTuner::MotionPriorTuner(double theta_std, double min_log10_psd,
-                                   double max_log10_psd, double log10_step, double gate)
-    : theta_std_(std::max(theta_std, 1e-9)), gate_(gate) {
+                                   double max_log10_psd, double log10_step, double outlier_share)
+    : theta_std_(std::max(theta_std, 1e-9)),
+      log_inlier_weight_(std::log1p(-outlier_share)),
+      log_outlier_density_(std::log(outlier_share / (2.0 * kPi))) {
   for (double e = min_log10_psd; e <= max_log10_psd + 1e-9; e += log10_step) {
     log10_psd_.push_back(e);
   }
@@ -23,40 +34,63 @@ MotionPriorTuner::MotionPriorTuner(double theta_std, double min_log10_psd,
 
 void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
   Sensor& sensor = sensors_[sensor_index];
-  const double variance = theta_std_ * theta_std_;
-  if (sensor.readings == 0) {
-    for (Filter& f : sensor.filters) {
-      f.mean << reading, 0.0;
-      f.covariance << variance, 0.0, 0.0, kInitialRateStd * kInitialRateStd;
-    }
-  } else {
-    const double dt = t - sensor.last_t;
-    Eigen::Matrix2d transition;
-    transition << 1.0, dt, 0.0, 1.0;
-    Eigen::Matrix2d unit_noise;
-    unit_noise << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
-    for (std::size_t i = 0; i < sensor.filters.size(); ++i) {
-      Filter& f = sensor.filters[i];
-      f.mean = transition * f.mean;
-      f.covariance = transition * f.covariance * transition.transpose() +
-                     std::pow(10.0, log10_psd_[i]) * unit_noise;
-      const double innovation = reading - f.mean(0);
-      const double s = f.covariance(0, 0) + variance;
-      const double normalized = std::abs(innovation) / std::sqrt(s);
-      if (normalized > gate_) {
-        // Huber-like: linear beyond the gate, and no update.
-        f.log_likelihood -= 0.5 * (kLogTwoPi + std::log(s)) + gate_ * normalized - 0.5 * gate_ * gate_;
-        continue;
-      }
-      f.log_likelihood -= 0.5 * (kLogTwoPi + std::log(s) + innovation * innovation / s);
-      const Eigen::Vector2d gain = f.covariance.col(0) / s;
-      f.mean += gain * innovation;
-      f.covariance -= gain * f.covariance.row(0);
-      f.covariance = 0.5 * (f.covariance + f.covariance.transpose());
-    }
-  }
-  sensor.last_t = t;
   ++sensor.readings;
+  if (sensor.first.size() < kStartReadings) {
+    sensor.first.emplace_back(t, reading);
+    if (sensor.first.size() < kStartReadings) return;
+    // Start every filter on a robust line through the first readings
+    // (Theil-Sen: the median of the pairwise slopes, then the median
+    // intercept), which one or two outliers among them cannot move.
+    const auto& first = sensor.first;
+    const double t0 = first.front().first;
+    std::vector<double> slopes, intercepts;
+    for (std::size_t i = 0; i < first.size(); ++i) {
+      for (std::size_t j = i + 1; j < first.size(); ++j) {
+        slopes.push_back((first[j].second - first[i].second) / (first[j].first - first[i].first));
+      }
+    }
+    const double slope = Median(&slopes);
+    for (const auto& [time, value] : first) intercepts.push_back(value - slope * (time - t0));
+    const double intercept = Median(&intercepts);
+    const double span = std::max(first.back().first - t0, 1e-6);
+    for (Filter& f : sensor.filters) {
+      f.mean << intercept, slope;
+      f.covariance << 2.0 * theta_std_ * theta_std_, 0.0, 0.0,
+          8.0 * theta_std_ * theta_std_ / (span * span);
+    }
+    sensor.last_t = sensor.first.front().first;
+    for (const auto& [time, value] : sensor.first) Step(&sensor, time, value);
+    return;
+  }
+  Step(&sensor, t, reading);
+}
+
+void MotionPriorTuner::Step(Sensor* sensor, double t, double reading) {
+  const double variance = theta_std_ * theta_std_;
+  const double dt = t - sensor->last_t;
+  Eigen::Matrix2d transition;
+  transition << 1.0, dt, 0.0, 1.0;
+  Eigen::Matrix2d unit_noise;
+  unit_noise << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
+  for (std::size_t i = 0; i < sensor->filters.size(); ++i) {
+    Filter& f = sensor->filters[i];
+    f.mean = transition * f.mean;
+    f.covariance = transition * f.covariance * transition.transpose() +
+                   std::pow(10.0, log10_psd_[i]) * unit_noise;
+    const double innovation = reading - f.mean(0);
+    const double s = f.covariance(0, 0) + variance;
+    const double log_inlier =
+        log_inlier_weight_ - 0.5 * (kLogTwoPi + std::log(s) + innovation * innovation / s);
+    const double high = std::max(log_inlier, log_outlier_density_);
+    const double low = std::min(log_inlier, log_outlier_density_);
+    f.log_likelihood += high + std::log1p(std::exp(low - high));
+    if (log_outlier_density_ > log_inlier) continue;  // an outlier: no update
+    const Eigen::Vector2d gain = f.covariance.col(0) / s;
+    f.mean += gain * innovation;
+    f.covariance -= gain * f.covariance.row(0);
+    f.covariance = 0.5 * (f.covariance + f.covariance.transpose());
+  }
+  sensor->last_t = t;
 }
 
 Eigen::Vector2d MotionPriorTuner::BestPsd(double fallback, int min_readings) const {

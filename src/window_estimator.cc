@@ -17,8 +17,8 @@ bool EstimatorOptions::IsValid(std::string* error) const {
     why << "estimator.window_size must be in [2, 100000], got " << window_size;
   } else if (!std::isfinite(motion_psd)) {
     why << "estimator.motion_psd must be finite (<= 0 chooses it from the data)";
-  } else if (!positive(initial_motion_psd) || !positive(link_prior_scale)) {
-    why << "estimator.initial_motion_psd and estimator.link_prior_scale must be positive";
+  } else if (!positive(initial_motion_psd) || !positive(link_motion_psd)) {
+    why << "estimator.initial_motion_psd and estimator.link_motion_psd must be positive";
   } else if (!std::isfinite(huber_width) || huber_width < 0.0) {
     why << "estimator.huber_width must be >= 0 (0: no robust loss)";
   } else if (!positive(position_constraint_std) || !positive(velocity_constraint_std) ||
@@ -26,8 +26,9 @@ bool EstimatorOptions::IsValid(std::string* error) const {
     why << "estimator constraint stds must be positive";
   } else if (!positive(initial_rate_std) || !positive(initial_angle_std)) {
     why << "estimator.initial_rate_std and estimator.initial_angle_std must be positive";
-  } else if (max_iterations < 1 || !std::isfinite(step_tolerance) || step_tolerance < 0.0) {
-    why << "estimator.max_iterations must be >= 1 and step_tolerance >= 0";
+  } else if (max_iterations < 1 || !std::isfinite(step_tolerance) || step_tolerance < 0.0 ||
+             !std::isfinite(function_tolerance) || function_tolerance < 0.0) {
+    why << "estimator.max_iterations must be >= 1, step_tolerance and function_tolerance >= 0";
   } else {
     return true;
   }

@@ -13,6 +13,12 @@ add_executable(cradle_tests
   state_file_test.cc
   direct_estimator_test.cc
   evaluation_test.cc
+  block_tridiagonal_test.cc
+  residuals_test.cc
+  motion_prior_tuner_test.cc
+  chain_test.cc
+  window_estimator_test.cc
+  log_estimator_test.cc
   cradle_main_test.cc
 )
 target_include_directories(cradle_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

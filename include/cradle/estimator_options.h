@@ -19,10 +19,10 @@ struct EstimatorOptions {
   double motion_psd = 0.0;
   // q used online until a sensor has given 20 readings.
   double initial_motion_psd = 1.0;
-  // The link lengths' own white-noise-acceleration prior, a weak regularizer
-  // that matters only near the singular configuration:
-  // q_l = (link_prior_scale)^2 * max(q), link_prior_scale in m/rad.
-  double link_prior_scale = 10.0;
+  // PSD of the link lengths' own white-noise-acceleration prior (m^2/s^3), a
+  // weak regularizer that matters only near the singular configuration,
+  // where eq. 11 leaves l undetermined.
+  double link_motion_psd = 10.0;
   // Huber loss on the angle readings, in sigmas; 0 turns it off.
   double huber_width = 3.0;
   // Model-error std of eq. 11 (m) and eq. 17 (m/s): near-hard constraints.
@@ -35,9 +35,11 @@ struct EstimatorOptions {
   // for a sensor that has not read yet on the other angle -+ pi/2.
   double initial_rate_std = 3.0;
   double initial_angle_std = 1.0;
-  // Gauss-Newton iterations per solve, and the step (max |dx|) below which
-  // a solve has converged.
+  // Gauss-Newton iterations per solve; a solve has converged when an
+  // iteration lowers the cost by less than function_tolerance (relative) or
+  // moves no state entry by more than step_tolerance.
   int max_iterations = 10;
+  double function_tolerance = 1e-6;
   double step_tolerance = 1e-9;
 
   bool IsValid(std::string* error) const;

@@ -29,6 +29,7 @@ bool ParseEstimationMode(const std::string& name, EstimationMode* mode);
 struct LogEstimationReport {
   Eigen::Vector2d motion_psd = Eigen::Vector2d::Zero();  // q used (online: at the end)
   int solves = 0;
+  int iterations = 0;      // Gauss-Newton iterations, all solves together
   int max_iterations = 0;  // most Gauss-Newton iterations of any solve
   int not_converged = 0;   // solves that hit the iteration limit
   double solve_seconds = 0.0;

@@ -24,7 +24,7 @@ class MotionPriorTuner {
   // Candidates q = 10^e rad^2/s^3 for e in [min_log10_psd, max_log10_psd].
   explicit MotionPriorTuner(double theta_std, double min_log10_psd = -6.0,
                             double max_log10_psd = 6.0, double log10_step = 0.25,
-                            double gate = 4.0);
+                            double outlier_share = 0.01);
 
   // One reading of `sensor` (0 or 1) at time t (increasing per sensor).
   void Add(int sensor, double t, double reading);
@@ -43,11 +43,14 @@ class MotionPriorTuner {
   };
   struct Sensor {
     std::vector<Filter> filters;  // one per candidate
+    std::vector<std::pair<double, double>> first;  // (t, reading) until started
     double last_t = 0.0;
     int readings = 0;
   };
+  void Step(Sensor* sensor, double t, double reading);
   double theta_std_;
-  double gate_;
+  double log_inlier_weight_;
+  double log_outlier_density_;
   std::vector<double> log10_psd_;
   std::array<Sensor, 2> sensors_;
 };

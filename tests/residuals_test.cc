@@ -1,0 +1,124 @@
+#include "cradle/residuals.h"
+
+#include <memory>
+#include <random>
+
+#include "ceres/numeric_diff_cost_function.h"
+#include "gtest/gtest.h"
+
+namespace cradle {
+namespace {
+
+StateVector RandomState(std::mt19937* engine) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  StateVector x;
+  x << 2.3 + 0.2 * u(*engine), 0.8 + 0.2 * u(*engine), u(*engine), u(*engine),
+      0.3 + 0.1 * u(*engine), 0.3 + 0.1 * u(*engine), 0.2 * u(*engine), 0.2 * u(*engine),
+      0.05 * u(*engine), 0.05 * u(*engine);
+  return x;
+}
+
+// Largest |autodiff - central difference| over the Jacobian entries,
+// relative to the largest entry.
+double JacobianMismatch(const ceres::CostFunction& autodiff, const ceres::CostFunction& numeric,
+                        const std::vector<const double*>& x) {
+  const int m = autodiff.num_residuals();
+  const std::size_t blocks = autodiff.parameter_block_sizes().size();
+  std::vector<std::vector<double>> ja(blocks, std::vector<double>(m * kStateSize)),
+      jn(blocks, std::vector<double>(m * kStateSize));
+  std::vector<double*> pa, pn;
+  for (std::size_t i = 0; i < blocks; ++i) {
+    pa.push_back(ja[i].data());
+    pn.push_back(jn[i].data());
+  }
+  std::vector<double> ra(m), rn(m);
+  EXPECT_TRUE(autodiff.Evaluate(x.data(), ra.data(), pa.data()));
+  EXPECT_TRUE(numeric.Evaluate(x.data(), rn.data(), pn.data()));
+  double worst = 0.0, scale = 1e-12;
+  for (std::size_t i = 0; i < blocks; ++i) {
+    for (std::size_t j = 0; j < ja[i].size(); ++j) {
+      worst = std::max(worst, std::abs(ja[i][j] - jn[i][j]));
+      scale = std::max(scale, std::abs(ja[i][j]));
+    }
+  }
+  return worst / scale;
+}
+
+TEST(Residuals, AutodiffJacobiansMatchNumericDifferences) {
+  std::mt19937 engine(4);
+  const Eigen::Vector2d offset(-0.6, 0.02), offset_dot(0.03, -0.01), q(0.3, 0.7);
+  for (int trial = 0; trial < 5; ++trial) {
+    const StateVector a = RandomState(&engine), b = RandomState(&engine);
+    using ceres::CENTRAL;
+    using ceres::NumericDiffCostFunction;
+    const std::unique_ptr<ceres::CostFunction> measurement(
+        AngleMeasurementResidual::Create(1, 0.8, 0.01));
+    const NumericDiffCostFunction<AngleMeasurementResidual, CENTRAL, 1, kStateSize>
+        measurement_numeric(new AngleMeasurementResidual(1, 0.8, 0.01));
+    EXPECT_LT(JacobianMismatch(*measurement, measurement_numeric, {a.data()}), 1e-7);
+
+    const std::unique_ptr<ceres::CostFunction> position(
+        PositionConstraintResidual::Create(0.1, offset, 1e-4));
+    const NumericDiffCostFunction<PositionConstraintResidual, CENTRAL, 2, kStateSize>
+        position_numeric(new PositionConstraintResidual(0.1, offset, 1e-4));
+    EXPECT_LT(JacobianMismatch(*position, position_numeric, {a.data()}), 1e-7);
+
+    const std::unique_ptr<ceres::CostFunction> velocity(
+        VelocityConstraintResidual::Create(0.1, offset_dot, 1e-3));
+    const NumericDiffCostFunction<VelocityConstraintResidual, CENTRAL, 2, kStateSize>
+        velocity_numeric(new VelocityConstraintResidual(0.1, offset_dot, 1e-3));
+    EXPECT_LT(JacobianMismatch(*velocity, velocity_numeric, {a.data()}), 1e-7);
+
+    const std::unique_ptr<ceres::CostFunction> motion(MotionPriorResidual::Create(0.01, q, 5.0));
+    const NumericDiffCostFunction<MotionPriorResidual, CENTRAL, 8, kStateSize, kStateSize>
+        motion_numeric(new MotionPriorResidual(0.01, q, 5.0));
+    EXPECT_LT(JacobianMismatch(*motion, motion_numeric, {a.data(), b.data()}), 1e-7);
+
+    const std::unique_ptr<ceres::CostFunction> slip(SlipIncrementResidual::Create(0.1, 1e-6));
+    const NumericDiffCostFunction<SlipIncrementResidual, CENTRAL, 2, kStateSize, kStateSize>
+        slip_numeric(new SlipIncrementResidual(0.1, 1e-6));
+    EXPECT_LT(JacobianMismatch(*slip, slip_numeric, {a.data(), b.data()}), 1e-7);
+
+    const Eigen::Vector2d guess(2.3, 0.8), links(0.8, 0.8);
+    const std::unique_ptr<ceres::CostFunction> initial(
+        InitialPriorResidual::Create(1e-6, 3.0, guess, 1.0, links));
+    const NumericDiffCostFunction<InitialPriorResidual, CENTRAL, 10, kStateSize> initial_numeric(
+        new InitialPriorResidual(1e-6, 3.0, guess, 1.0, links));
+    EXPECT_LT(JacobianMismatch(*initial, initial_numeric, {a.data()}), 1e-7);
+  }
+}
+
+TEST(Residuals, MotionPriorIsTheExactDiscreteWhiteNoiseAcceleration) {
+  const double dt = 0.013, q = 0.4;
+  const Eigen::Matrix2d w = WhiteNoiseAccelerationSqrtInformation(dt, q);
+  Eigen::Matrix2d covariance;
+  covariance << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
+  covariance *= q;
+  EXPECT_LT(((w.transpose() * w) * covariance - Eigen::Matrix2d::Identity()).norm(), 1e-9);
+  // A constant-velocity path costs nothing.
+  StateVector a = StateVector::Zero(), b = StateVector::Zero();
+  a << 2.3, 0.8, -0.5, 0.4, 0.3, 0.25, 0.1, -0.2, 0.0, 0.0;
+  b = a;
+  b.segment<2>(kStateTheta) += dt * a.segment<2>(kStateThetaDot);
+  b.segment<2>(kStateL) += dt * a.segment<2>(kStateLDot);
+  const MotionPriorResidual motion(dt, Eigen::Vector2d(q, q), q);
+  double residual[8];
+  ASSERT_TRUE(motion(a.data(), b.data(), residual));
+  for (double r : residual) EXPECT_NEAR(r, 0.0, 1e-12);
+}
+
+TEST(Residuals, SlipIncrementVanishesOnEquation12) {
+  StateVector a = StateVector::Zero(), b = StateVector::Zero();
+  a << 2.3, 0.8, 0, 0, 0.3, 0.25, 0, 0, 0.01, -0.02;
+  b << 2.25, 0.83, 0, 0, 0.31, 0.22, 0, 0, 0, 0;
+  b(kStateSlip) = a(kStateSlip) + (0.31 - 0.3) + 0.1 * (2.25 - 2.3);
+  b(kStateSlip + 1) = a(kStateSlip + 1) + (0.22 - 0.25) - 0.1 * (0.83 - 0.8);
+  const SlipIncrementResidual slip(0.1, 1e-6);
+  double residual[2];
+  ASSERT_TRUE(slip(a.data(), b.data(), residual));
+  EXPECT_NEAR(residual[0], 0.0, 1e-9);
+  EXPECT_NEAR(residual[1], 0.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace cradle
