@@ -50,6 +50,10 @@ set_target_properties(cradle_tool PROPERTIES OUTPUT_NAME cradle)
 target_link_libraries(cradle_tool PRIVATE cradle::cradle CLI11::CLI11)
 target_compile_options(cradle_tool PRIVATE ${CRADLE_WARNINGS})
 
+if(CRADLE_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
 if(CRADLE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -135,6 +135,28 @@ TEST(CradleTool, BadInputFailsWithFileAndLineAndWritesNothing) {
   EXPECT_FALSE(testing::FileExists(out));
 }
 
+TEST(CradleTool, EveryModeWritesOneRowPerLogRow) {
+  const std::string dir = testing::ScratchDir();
+  std::string output;
+  for (const char* mode : {"online", "fixed-lag", "batch", "direct"}) {
+    ASSERT_EQ(RunTool("estimate --model " + testing::DataPath("sample_async.yaml") + " --log " +
+                          testing::DataPath("sample_async_log.csv") + " --out " + dir +
+                          "/e.csv --window 20 --mode " + mode,
+                      &output),
+              0)
+        << output;
+    StateTrajectory estimate;
+    std::string error;
+    ASSERT_TRUE(ReadStateFile(dir + "/e.csv", &estimate, &error)) << error;
+    EXPECT_EQ(estimate.rows.size(), 641u) << mode;
+    EXPECT_TRUE(estimate.has_std && estimate.has_flags) << mode;
+  }
+  EXPECT_EQ(RunTool("estimate --model " + testing::DataPath("sample.yaml") + " --log " +
+                        testing::DataPath("sample_log.csv") + " --out " + dir + "/e.csv --window 1",
+                    &output),
+            2);
+}
+
 TEST(CradleTool, EvaluateRejectsMismatchedFiles) {
   const std::string dir = testing::ScratchDir();
   std::string output;
