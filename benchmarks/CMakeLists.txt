@@ -1,3 +1,8 @@
 add_executable(cradle_mode_table mode_table.cc)
 target_link_libraries(cradle_mode_table PRIVATE cradle::cradle)
 target_compile_options(cradle_mode_table PRIVATE ${CRADLE_WARNINGS})
+
+find_package(benchmark REQUIRED)
+add_executable(cradle_online_benchmark online_update_benchmark.cc)
+target_link_libraries(cradle_online_benchmark PRIVATE cradle::cradle benchmark::benchmark)
+target_compile_options(cradle_online_benchmark PRIVATE ${CRADLE_WARNINGS})

@@ -8,59 +8,98 @@ void BlockTridiagonalSystem::Resize(std::size_t blocks) {
   gradient.assign(blocks, StateVector::Zero());
 }
 
+namespace {
+
+// Solves L X = B in place for lower-triangular L (row operations, which
+// vectorize across the columns of B).
+template <typename Matrix>
+void LowerSolveInPlace(const StateMatrix& lower, Matrix* b) {
+  for (int i = 0; i < kStateSize; ++i) {
+    for (int k = 0; k < i; ++k) b->row(i) -= lower(i, k) * b->row(k);
+    b->row(i) /= lower(i, i);
+  }
+}
+
+// Solves L^T X = B in place.
+template <typename Matrix>
+void UpperSolveInPlace(const StateMatrix& lower, Matrix* b) {
+  for (int i = kStateSize - 1; i >= 0; --i) {
+    for (int k = i + 1; k < kStateSize; ++k) b->row(i) -= lower(k, i) * b->row(k);
+    b->row(i) /= lower(i, i);
+  }
+}
+
+// S^-1 = L^-T L^-1.
+StateMatrix InverseFromLower(const StateMatrix& lower) {
+  StateMatrix inverse_lower = StateMatrix::Identity();
+  LowerSolveInPlace(lower, &inverse_lower);
+  return inverse_lower.transpose().lazyProduct(inverse_lower);
+}
+
+}  // namespace
+
 bool BlockTridiagonalFactorization::Factorize(const BlockTridiagonalSystem& system,
                                               std::string* error) {
-  system_ = &system;
   const std::size_t n = system.diagonal.size();
-  factors_.resize(n);
+  lower_.resize(n);
+  coupling_.resize(n);
   forward_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     StateMatrix schur = system.diagonal[k];
-    forward_[k] = -system.gradient[k];
+    StateVector y = -system.gradient[k];
     if (k > 0) {
-      const StateMatrix& u = system.upper[k - 1];
-      // U^T S^-1 U and U^T S^-1 y of the previous block.
-      const StateMatrix s_inv_u = factors_[k - 1].solve(u);
-      schur.noalias() -= u.transpose().lazyProduct(s_inv_u);
-      forward_[k].noalias() -= s_inv_u.transpose() * forward_[k - 1];
+      // U^T S^-1 U = W^T W and U^T S^-1 y = W^T z of the previous block.
+      const StateMatrix& w = coupling_[k - 1];
+      schur.noalias() -= w.transpose().lazyProduct(w);
+      y.noalias() -= w.transpose().lazyProduct(forward_[k - 1]);
     }
-    factors_[k].compute(schur);
-    if (factors_[k].info() != Eigen::Success) {
+    Eigen::LLT<StateMatrix> llt(schur);
+    if (llt.info() != Eigen::Success) {
       if (error != nullptr) {
         *error = "normal equations not positive definite at state " + std::to_string(k) +
                  " of " + std::to_string(n);
       }
       return false;
     }
+    lower_[k] = llt.matrixL();
+    LowerSolveInPlace(lower_[k], &y);
+    forward_[k] = y;
+    if (k + 1 < n) {
+      coupling_[k] = system.upper[k];
+      LowerSolveInPlace(lower_[k], &coupling_[k]);
+    }
   }
   return true;
 }
 
 void BlockTridiagonalFactorization::Solve(std::vector<StateVector>* step) const {
-  const std::size_t n = factors_.size();
+  const std::size_t n = lower_.size();
   step->resize(n);
   for (std::size_t k = n; k-- > 0;) {
+    // x_k = L_k^-T (z_k - W_k x_{k+1}).
     StateVector rhs = forward_[k];
-    if (k + 1 < n) rhs.noalias() -= system_->upper[k] * (*step)[k + 1];
-    (*step)[k] = factors_[k].solve(rhs);
+    if (k + 1 < n) rhs.noalias() -= coupling_[k].lazyProduct((*step)[k + 1]);
+    UpperSolveInPlace(lower_[k], &rhs);
+    (*step)[k] = rhs;
   }
 }
 
 StateMatrix BlockTridiagonalFactorization::LastCovariance() const {
-  return factors_.back().solve(StateMatrix::Identity());
+  return InverseFromLower(lower_.back());
 }
 
 void BlockTridiagonalFactorization::MarginalCovariances(
     std::vector<StateMatrix>* covariances) const {
-  const std::size_t n = factors_.size();
+  const std::size_t n = lower_.size();
   covariances->resize(n);
   if (n == 0) return;
   (*covariances)[n - 1] = LastCovariance();
   for (std::size_t k = n - 1; k-- > 0;) {
-    const StateMatrix s_inv = factors_[k].solve(StateMatrix::Identity());
-    const StateMatrix gain = s_inv.lazyProduct(system_->upper[k]);
+    // G_k = S_k^-1 U_k = L_k^-T W_k.
+    StateMatrix gain = coupling_[k];
+    UpperSolveInPlace(lower_[k], &gain);
     const StateMatrix gain_sigma = gain.lazyProduct((*covariances)[k + 1]);
-    StateMatrix sigma = s_inv;
+    StateMatrix sigma = InverseFromLower(lower_[k]);
     sigma.noalias() += gain_sigma.lazyProduct(gain.transpose());
     (*covariances)[k] = 0.5 * (sigma + sigma.transpose());
   }

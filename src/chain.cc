@@ -33,7 +33,7 @@ double AccumulateUnary(const double* residual, const double* jacobian, double ro
   Huber(r.squaredNorm(), robust_width, &weight, &rho);
   if (down_weighted != nullptr) *down_weighted = weight < 1.0;
   h->noalias() += weight * j.transpose().lazyProduct(j);
-  g->noalias() += weight * j.transpose() * r;
+  g->noalias() += weight * j.transpose().lazyProduct(r);
   return 0.5 * rho;
 }
 
@@ -47,8 +47,8 @@ double AccumulateBinary(const double* residual, const double* jacobian_a,
   h_aa->noalias() += j_a.transpose().lazyProduct(j_a);
   h_ab->noalias() += j_a.transpose().lazyProduct(j_b);
   h_bb->noalias() += j_b.transpose().lazyProduct(j_b);
-  g_a->noalias() += j_a.transpose() * r;
-  g_b->noalias() += j_b.transpose() * r;
+  g_a->noalias() += j_a.transpose().lazyProduct(r);
+  g_b->noalias() += j_b.transpose().lazyProduct(r);
   return 0.5 * r.squaredNorm();
 }
 
@@ -102,6 +102,37 @@ double Chain::LinkPsd() const {
 
 void Chain::BuildMotionResidual(ChainSample* sample) const {
   sample->motion.reset(MotionPriorResidual::Create(sample->motion_dt, q_theta_, LinkPsd()));
+  if (!sample->slip_increment) {
+    sample->slip_increment.reset(
+        SlipIncrementResidual::Create(model_.arm_radius, options_.slip_increment_std));
+  }
+  // Linear residuals: the Jacobians at any point are the Jacobians.
+  const StateVector zero = StateVector::Zero();
+  StateVector g_a = StateVector::Zero(), g_b = StateVector::Zero();
+  sample->pair_h_aa.setZero();
+  sample->pair_h_ab.setZero();
+  sample->pair_h_bb.setZero();
+  for (const ceres::CostFunction* f : {sample->motion.get(), sample->slip_increment.get()}) {
+    AddBinary(*f, zero, zero, &sample->pair_h_aa, &sample->pair_h_ab, &sample->pair_h_bb, &g_a,
+              &g_b);
+  }
+}
+
+double Chain::AddPairTerms(const ChainSample& sample, const StateVector& x_a, StateMatrix* h_aa,
+                           StateMatrix* h_ab, StateMatrix* h_bb, StateVector* g_a,
+                           StateVector* g_b) {
+  const StateVector& x_b = sample.x;
+  const StateVector hx_a =
+      sample.pair_h_aa.lazyProduct(x_a) + sample.pair_h_ab.lazyProduct(x_b);
+  const StateVector hx_b =
+      sample.pair_h_ab.transpose().lazyProduct(x_a) + sample.pair_h_bb.lazyProduct(x_b);
+  *h_aa += sample.pair_h_aa;
+  *h_ab += sample.pair_h_ab;
+  *h_bb += sample.pair_h_bb;
+  *g_a += hx_a;
+  *g_b += hx_b;
+  // 1/2 |r|^2 = 1/2 [x_a; x_b]^T H [x_a; x_b].
+  return 0.5 * (x_a.dot(hx_a) + x_b.dot(hx_b));
 }
 
 void Chain::Append(double t, const std::array<double, 2>& reading,
@@ -131,8 +162,6 @@ void Chain::Append(double t, const std::array<double, 2>& reading,
   if (!samples_.empty()) {
     sample.motion_dt = t - samples_.back().t;
     BuildMotionResidual(&sample);
-    sample.slip_increment.reset(
-        SlipIncrementResidual::Create(model_.arm_radius, options_.slip_increment_std));
   }
   samples_.push_back(std::move(sample));
   factorized_ = false;
@@ -176,6 +205,18 @@ void Chain::ClampToBounds(StateVector* x) const {
   }
 }
 
+double Chain::AddReading(const ChainSample& s, int j, StateMatrix* h, StateVector* g) const {
+  // The angle reading, AngleMeasurementResidual written out: a residual
+  // with one nonzero Jacobian entry, 1 / sigma, needs no autodiff.
+  const double inverse_sigma = 1.0 / std::max(model_.theta_std, 1e-9);
+  const double r = (s.x(kStateTheta + j) - s.reading[j]) * inverse_sigma;
+  double weight = 1.0, rho = 0.0;
+  Huber(r * r, options_.huber_width, &weight, &rho);
+  (*h)(kStateTheta + j, kStateTheta + j) += weight * inverse_sigma * inverse_sigma;
+  (*g)(kStateTheta + j) += weight * inverse_sigma * r;
+  return 0.5 * rho;
+}
+
 double Chain::Linearize() {
   const std::size_t n = samples_.size();
   system_.Resize(n);
@@ -191,21 +232,18 @@ double Chain::Linearize() {
     StateMatrix* h = &system_.diagonal[k];
     StateVector* g = &system_.gradient[k];
     for (int j = 0; j < 2; ++j) {
-      if (s.measurement[j]) {
-        bool down_weighted = false;
-        cost += AddUnary(*s.measurement[j], s.x, options_.huber_width, h, g, &down_weighted);
-        s.outlier[j] = down_weighted;
-      }
+      if (!s.measurement[j]) continue;
+      cost += AddReading(s, j, h, g);
+      s.outlier[j] = options_.huber_width > 0.0 &&
+                     std::abs(s.x(kStateTheta + j) - s.reading[j]) >
+                         options_.huber_width * std::max(model_.theta_std, 1e-9);
     }
     cost += AddUnary(*s.position, s.x, 0.0, h, g);
     cost += AddUnary(*s.velocity, s.x, 0.0, h, g);
     if (s.initial_prior) cost += AddUnary(*s.initial_prior, s.x, 0.0, h, g);
     if (k > 0) {
-      const StateVector& x_prev = samples_[k - 1].x;
-      for (const ceres::CostFunction* f : {s.motion.get(), s.slip_increment.get()}) {
-        cost += AddBinary(*f, x_prev, s.x, &system_.diagonal[k - 1], &system_.upper[k - 1], h,
-                          &system_.gradient[k - 1], g);
-      }
+      cost += AddPairTerms(s, samples_[k - 1].x, &system_.diagonal[k - 1],
+                           &system_.upper[k - 1], h, &system_.gradient[k - 1], g);
     }
   }
   return cost;
@@ -220,14 +258,32 @@ bool Chain::Solve(ChainSolveResult* result, std::string* error) {
   result->initial_cost = cost;
   std::vector<StateVector> step;
   std::vector<StateVector> saved(samples_.size());
+  bool factorized_at_solution = false;
   for (int iteration = 0; iteration < options_.max_iterations; ++iteration) {
     if (!factorization_.Factorize(system_, error)) return false;
     factorization_.Solve(&step);
-    double max_step = 0.0;
-    for (const StateVector& d : step) max_step = std::max(max_step, d.cwiseAbs().maxCoeff());
+    ++result->iterations;
+    double max_step = 0.0, predicted_decrease = 0.0;
+    for (std::size_t k = 0; k < samples_.size(); ++k) {
+      max_step = std::max(max_step, step[k].cwiseAbs().maxCoeff());
+      // Gauss-Newton model: with H dx = -g the decrease is -1/2 g . dx.
+      predicted_decrease -= 0.5 * system_.gradient[k].dot(step[k]);
+    }
     if (!std::isfinite(max_step)) {
       *error = "the Gauss-Newton step is not finite";
       return false;
+    }
+    if (max_step < options_.step_tolerance ||
+        predicted_decrease <= options_.function_tolerance * std::max(cost, 1e-300)) {
+      // Converged: take the last small step without relinearizing; the
+      // factorization at hand serves the covariances.
+      for (std::size_t k = 0; k < samples_.size(); ++k) {
+        samples_[k].x += step[k];
+        ClampToBounds(&samples_[k].x);
+      }
+      result->converged = true;
+      factorized_at_solution = true;
+      break;
     }
     for (std::size_t k = 0; k < samples_.size(); ++k) saved[k] = samples_[k].x;
     // Step halving: accept the first fraction of the step that lowers the cost.
@@ -244,23 +300,16 @@ bool Chain::Solve(ChainSolveResult* result, std::string* error) {
         break;
       }
     }
-    ++result->iterations;
     if (!accepted) {
       for (std::size_t k = 0; k < samples_.size(); ++k) samples_[k].x = saved[k];
       cost = Linearize();
       result->converged = true;  // no descent left at this resolution
       break;
     }
-    const double decrease = cost - new_cost;
     cost = new_cost;
-    if (max_step < options_.step_tolerance ||
-        decrease <= options_.function_tolerance * std::max(cost, 1e-300)) {
-      result->converged = true;
-      break;
-    }
   }
   result->final_cost = cost;
-  if (!factorization_.Factorize(system_, error)) return false;
+  if (!factorized_at_solution && !factorization_.Factorize(system_, error)) return false;
   factorized_ = true;
   return true;
 }
@@ -295,14 +344,12 @@ bool Chain::MarginalizeOldest(std::string* error) {
     g_a += prior_.gradient + prior_.information * delta;
   }
   for (int j = 0; j < 2; ++j) {
-    if (a.measurement[j]) AddUnary(*a.measurement[j], a.x, options_.huber_width, &h_aa, &g_a);
+    if (a.measurement[j]) AddReading(a, j, &h_aa, &g_a);
   }
   AddUnary(*a.position, a.x, 0.0, &h_aa, &g_a);
   AddUnary(*a.velocity, a.x, 0.0, &h_aa, &g_a);
   if (a.initial_prior) AddUnary(*a.initial_prior, a.x, 0.0, &h_aa, &g_a);
-  for (const ceres::CostFunction* f : {b.motion.get(), b.slip_increment.get()}) {
-    AddBinary(*f, a.x, b.x, &h_aa, &h_ab, &h_bb, &g_a, &g_b);
-  }
+  AddPairTerms(b, a.x, &h_aa, &h_ab, &h_bb, &g_a, &g_b);
   LinearPrior prior;
   if (!MarginalizeFirstState(h_aa, h_ab, h_bb, g_a, g_b, b.x, &prior, error)) return false;
   prior_ = prior;

@@ -39,6 +39,12 @@ struct ChainSample {
   std::unique_ptr<ceres::CostFunction> motion;          // to the previous sample
   std::unique_ptr<ceres::CostFunction> slip_increment;  // to the previous sample
   double motion_dt = 0.0;
+  // The motion prior and the slip increment are linear and homogeneous in
+  // (x_previous, x), r = J_a x_a + J_b x_b, so their Gauss-Newton blocks are
+  // constant: computed once from the cost functions above, then reused.
+  StateMatrix pair_h_aa = StateMatrix::Zero();
+  StateMatrix pair_h_ab = StateMatrix::Zero();
+  StateMatrix pair_h_bb = StateMatrix::Zero();
   std::array<bool, 2> outlier{};  // reading down-weighted at the last solve
 };
 
@@ -92,7 +98,14 @@ class Chain {
  private:
   // Builds the normal equations at the current states; returns the cost.
   double Linearize();
+  // Adds reading j of sample s (Huber-weighted); returns its cost.
+  double AddReading(const ChainSample& s, int j, StateMatrix* h, StateVector* g) const;
   void BuildMotionResidual(ChainSample* sample) const;
+  // Adds the previous-to-this pair terms of `sample` (index k >= 1 holds the
+  // pair (k - 1, k)); returns their cost.
+  static double AddPairTerms(const ChainSample& sample, const StateVector& x_a,
+                             StateMatrix* h_aa, StateMatrix* h_ab, StateMatrix* h_bb,
+                             StateVector* g_a, StateVector* g_b);
   double LinkPsd() const;
   void ClampToBounds(StateVector* x) const;
 

@@ -56,20 +56,27 @@ TEST(Chain, MatchesCeresSolverAndCovariance) {
       problem.AddResidualBlock(s.slip_increment.get(), nullptr, x[k - 1].data(), x[k].data());
     }
   }
+  ChainSolveResult result;
+  std::string error;
+  ASSERT_TRUE(chain.Solve(&result, &error)) << error;
+
+  // Ceres, started from the same states, must not find a lower cost, and
+  // started from our solution must find nothing left to improve.
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::DENSE_QR;
-  solver_options.max_num_iterations = 100;
+  solver_options.max_num_iterations = 200;
   solver_options.function_tolerance = 1e-16;
   solver_options.gradient_tolerance = 1e-16;
   solver_options.parameter_tolerance = 1e-16;
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
   ASSERT_TRUE(summary.IsSolutionUsable()) << summary.BriefReport();
-
-  ChainSolveResult result;
-  std::string error;
-  ASSERT_TRUE(chain.Solve(&result, &error)) << error;
-  EXPECT_NEAR(result.final_cost, summary.final_cost, 1e-8 * summary.final_cost);
+  double our_cost = 0.0;
+  for (std::size_t k = 0; k < n; ++k) x[k] = chain.sample(k).x;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), &our_cost, nullptr, nullptr, nullptr);
+  EXPECT_LE(our_cost, summary.final_cost * (1.0 + 1e-9));
+  ceres::Solve(solver_options, &problem, &summary);
+  EXPECT_NEAR(summary.final_cost, our_cost, 1e-9 * our_cost);
 
   ceres::Covariance::Options covariance_options;
   covariance_options.algorithm_type = ceres::DENSE_SVD;
@@ -79,11 +86,14 @@ TEST(Chain, MatchesCeresSolverAndCovariance) {
   ASSERT_TRUE(covariance.Compute(blocks, &problem));
   for (std::size_t k = 0; k < n; ++k) {
     const StateVector& ours = chain.sample(k).x;
-    for (int i = 0; i < kStateSize; ++i) {
-      EXPECT_NEAR(ours(i), x[k](i), 1e-7) << "sample " << k << " entry " << i;
-    }
     StateMatrix ceres_covariance;
     covariance.GetCovarianceBlock(x[k].data(), x[k].data(), ceres_covariance.data());
+    // Where the cost is flat (a rate seen by few readings) both optimizers
+    // stop a little apart; measure the difference in standard deviations.
+    for (int i = 0; i < kStateSize; ++i) {
+      EXPECT_NEAR(ours(i), x[k](i), 1e-3 * std::sqrt(ceres_covariance(i, i)))
+          << "sample " << k << " entry " << i;
+    }
     const StateMatrix our_covariance = chain.Covariance(k);
     // Compare entry-wise std (the slip entries span 1e-12..1e-2).
     for (int i = 0; i < kStateSize; ++i) {

@@ -44,12 +44,15 @@ class BlockTridiagonalFactorization {
   //   Sigma_k = S_k^-1 + G_k Sigma_{k+1} G_k^T,  G_k = S_k^-1 U_k.
   void MarginalCovariances(std::vector<StateMatrix>* covariances) const;
 
-  std::size_t size() const { return factors_.size(); }
+  std::size_t size() const { return lower_.size(); }
 
  private:
-  const BlockTridiagonalSystem* system_ = nullptr;
-  std::vector<Eigen::LLT<StateMatrix>> factors_;  // of S_k
-  std::vector<StateVector> forward_;              // y_k = -g_k - U_{k-1}^T S_{k-1}^-1 y_{k-1}
+  // With S_k = L_k L_k^T: L_k, W_k = L_k^-1 U_k and z_k = L_k^-1 y_k, where
+  // y_k = -g_k - U_{k-1}^T S_{k-1}^-1 y_{k-1}. Fixed-size triangular solves
+  // written out: Eigen's general ones are built for large matrices.
+  std::vector<StateMatrix> lower_;
+  std::vector<StateMatrix> coupling_;
+  std::vector<StateVector> forward_;
 };
 
 // A Gaussian prior on one state, in information form about a linearization

@@ -1,0 +1,104 @@
+// Latency of one online update (WindowEstimator::Update, then the newest
+// estimate with or without its covariance) for several window sizes, on
+// simulated 100 Hz and 1 kHz logs. Besides Google Benchmark's mean, each case
+// reports the distribution of single-update times: p50, p90, p99 and max (us).
+//
+//   build/benchmarks/cradle_online_benchmark
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include "benchmark/benchmark.h"
+#include "cradle/simulator.h"
+#include "cradle/window_estimator.h"
+
+namespace {
+
+cradle::SimulationResult Stream(double rate_hz, double duration) {
+  cradle::Scenario s;
+  s.model.arm_radius = 0.10;
+  s.model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
+  s.model.link_lengths = Eigen::Vector2d(0.80, 0.80);
+  s.model.theta_std = 0.0087;
+  s.duration = duration;
+  s.initial_theta = Eigen::Vector2d(2.356194490192345, 0.7853981633974483);
+  s.theta1_rate.sines = {{0.35, 0.3, 3.14159}, {0.1, 0.9, 0.0}};
+  s.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
+  s.sensor1.rate_hz = s.sensor2.rate_hz = rate_hz;
+  s.noise.theta_std = 0.0087;
+  s.noise.outlier_fraction = 0.01;
+  s.noise.dropout_fraction = 0.05;
+  cradle::SimulationResult result;
+  std::string error;
+  if (!cradle::Simulate(s, 1, &result, &error)) std::abort();
+  return result;
+}
+
+void BM_OnlineUpdate(benchmark::State& state) {
+  const int window = static_cast<int>(state.range(0));
+  const double rate_hz = static_cast<double>(state.range(1));
+  const bool covariance = state.range(2) != 0;
+  static const cradle::SimulationResult slow = Stream(100.0, 60.0);
+  static const cradle::SimulationResult fast = Stream(1000.0, 6.0);
+  const cradle::SimulationResult& sim = rate_hz < 500.0 ? slow : fast;
+  cradle::Model model;
+  model.arm_radius = 0.10;
+  model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
+  model.link_lengths = Eigen::Vector2d(0.80, 0.80);
+  model.theta_std = 0.0087;
+  cradle::EstimatorOptions options;
+  options.window_size = window;
+  cradle::WindowEstimator estimator(model, options);
+  std::string error;
+  // Warm up: fill the window and let the motion prior settle.
+  std::size_t next = 0;
+  for (; next < static_cast<std::size_t>(window) + 200; ++next) {
+    if (!estimator.Update(sim.log.samples[next], &error)) std::abort();
+  }
+  std::vector<double> micros;
+  for (auto _ : state) {
+    if (next == sim.log.samples.size()) {
+      state.SkipWithError("stream exhausted");
+      break;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    if (!estimator.Update(sim.log.samples[next++], &error)) std::abort();
+    cradle::SampleEstimate newest;
+    if (covariance) {
+      estimator.CalculateEstimate(&newest);
+      benchmark::DoNotOptimize(newest.row);
+    }
+    const auto stop = std::chrono::steady_clock::now();
+    const double us = std::chrono::duration<double, std::micro>(stop - start).count();
+    micros.push_back(us);
+    state.SetIterationTime(us * 1e-6);
+  }
+  if (micros.empty()) return;
+  std::sort(micros.begin(), micros.end());
+  auto percentile = [&](double p) {
+    return micros[std::min(micros.size() - 1, static_cast<std::size_t>(p * micros.size()))];
+  };
+  state.counters["p50_us"] = percentile(0.50);
+  state.counters["p90_us"] = percentile(0.90);
+  state.counters["p99_us"] = percentile(0.99);
+  state.counters["max_us"] = micros.back();
+}
+
+void Arguments(benchmark::internal::Benchmark* b) {
+  for (int rate : {100, 1000}) {
+    for (int window : {10, 25, 50, 100, 200}) {
+      for (int covariance : {0, 1}) b->Args({window, rate, covariance});
+    }
+  }
+}
+
+BENCHMARK(BM_OnlineUpdate)
+    ->Apply(Arguments)
+    ->ArgNames({"window", "rate_hz", "covariance"})
+    ->UseManualTime()
+    ->Iterations(2000)
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
