@@ -76,7 +76,8 @@ void BM_OnlineUpdate(benchmark::State& state) {
   if (micros.empty()) return;
   std::sort(micros.begin(), micros.end());
   auto percentile = [&](double p) {
-    return micros[std::min(micros.size() - 1, static_cast<std::size_t>(p * micros.size()))];
+    const auto index = static_cast<std::size_t>(p * static_cast<double>(micros.size()));
+    return micros[std::min(micros.size() - 1, index)];
   };
   state.counters["p50_us"] = percentile(0.50);
   state.counters["p90_us"] = percentile(0.90);

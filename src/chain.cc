@@ -250,6 +250,10 @@ double Chain::Linearize() {
 }
 
 bool Chain::Solve(ChainSolveResult* result, std::string* error) {
+  return Solve(options_.max_iterations, result, error);
+}
+
+bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* error) {
   *result = ChainSolveResult();
   covariance_cache_valid_ = false;
   factorized_ = false;
@@ -259,7 +263,7 @@ bool Chain::Solve(ChainSolveResult* result, std::string* error) {
   std::vector<StateVector> step;
   std::vector<StateVector> saved(samples_.size());
   bool factorized_at_solution = false;
-  for (int iteration = 0; iteration < options_.max_iterations; ++iteration) {
+  for (int iteration = 0; iteration < max_iterations; ++iteration) {
     if (!factorization_.Factorize(system_, error)) return false;
     factorization_.Solve(&step);
     ++result->iterations;
@@ -273,15 +277,17 @@ bool Chain::Solve(ChainSolveResult* result, std::string* error) {
       *error = "the Gauss-Newton step is not finite";
       return false;
     }
-    if (max_step < options_.step_tolerance ||
-        predicted_decrease <= options_.function_tolerance * std::max(cost, 1e-300)) {
-      // Converged: take the last small step without relinearizing; the
-      // factorization at hand serves the covariances.
+    const bool converged =
+        max_step < options_.step_tolerance ||
+        predicted_decrease <= options_.function_tolerance * std::max(cost, 1e-300);
+    if (converged || iteration + 1 == max_iterations) {
+      // Converged, or out of iterations: take the step without relinearizing;
+      // the factorization at hand serves the covariances.
       for (std::size_t k = 0; k < samples_.size(); ++k) {
         samples_[k].x += step[k];
         ClampToBounds(&samples_[k].x);
       }
-      result->converged = true;
+      result->converged = converged;
       factorized_at_solution = true;
       break;
     }

@@ -77,9 +77,12 @@ class Chain {
   void SetMotionPsd(const Eigen::Vector2d& q_theta);
   const Eigen::Vector2d& motion_psd() const { return q_theta_; }
 
-  // Gauss-Newton (with step halving) from the current states. Leaves the
-  // factorization at the solution for the covariance queries below.
+  // Gauss-Newton (with step halving) from the current states, at most
+  // options.max_iterations (or `max_iterations`) iterations; the last step is
+  // taken without relinearizing. Leaves the factorization for the covariance
+  // queries below.
   bool Solve(ChainSolveResult* result, std::string* error);
+  bool Solve(int max_iterations, ChainSolveResult* result, std::string* error);
 
   // Marginal covariance of sample i, from the last Solve.
   StateMatrix Covariance(std::size_t i) const;

@@ -29,12 +29,11 @@ class Progress {
   std::size_t step_;
 };
 
-void Count(const SolveSummary& summary, const EstimatorOptions& options,
-           LogEstimationReport* report) {
+void Count(const SolveSummary& summary, LogEstimationReport* report) {
   ++report->solves;
   report->iterations += summary.iterations;
   report->max_iterations = std::max(report->max_iterations, summary.iterations);
-  if (!summary.converged && summary.iterations >= options.max_iterations) ++report->not_converged;
+  if (!summary.converged) ++report->not_converged;
   report->solve_seconds += 1e-6 * summary.solve_time_us;
   report->motion_psd = summary.motion_psd;
 }
@@ -60,7 +59,7 @@ bool EstimateWindowed(const Model& model, const TactileLog& log, bool fixed_lag,
       *error = AtRow(log, k) + *error;
       return false;
     }
-    Count(estimator.summary(), options, report);
+    Count(estimator.summary(), report);
     if (fixed_lag) {
       for (const SampleEstimate& leaving : estimator.TakeLeavingEstimates()) {
         estimate->rows.push_back(leaving.row);

@@ -65,12 +65,14 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
   if (!reader.GetMap(root, "estimator", false, &estimator, error)) return false;
   if (estimator) {
     EstimatorOptions& o = parsed.estimator;
-    double window_size = o.window_size, max_iterations = o.max_iterations;
+    double window_size = o.window_size, max_iterations = o.max_iterations,
+           per_update = o.max_iterations_per_update;
     if (!reader.CheckKeys(estimator, "'estimator'",
                           {"window_size", "motion_psd", "initial_motion_psd", "link_motion_psd",
                            "huber_width", "position_constraint_std", "velocity_constraint_std",
                            "slip_increment_std", "initial_rate_std", "initial_angle_std",
-                           "max_iterations", "function_tolerance", "step_tolerance"},
+                           "max_iterations", "max_iterations_per_update", "function_tolerance",
+                           "step_tolerance"},
                           error) ||
         !reader.GetDouble(estimator, "window_size", false, &window_size, error) ||
         !reader.GetDouble(estimator, "motion_psd", false, &o.motion_psd, error) ||
@@ -85,17 +87,22 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
         !reader.GetDouble(estimator, "initial_rate_std", false, &o.initial_rate_std, error) ||
         !reader.GetDouble(estimator, "initial_angle_std", false, &o.initial_angle_std, error) ||
         !reader.GetDouble(estimator, "max_iterations", false, &max_iterations, error) ||
+        !reader.GetDouble(estimator, "max_iterations_per_update", false, &per_update, error) ||
         !reader.GetDouble(estimator, "function_tolerance", false, &o.function_tolerance, error) ||
         !reader.GetDouble(estimator, "step_tolerance", false, &o.step_tolerance, error)) {
       return false;
     }
-    if (window_size != std::floor(window_size) || max_iterations != std::floor(max_iterations) ||
-        std::abs(window_size) > 1e6 || std::abs(max_iterations) > 1e6) {
-      *error = reader.Where(estimator) + "estimator.window_size and max_iterations must be integers";
-      return false;
+    for (const double v : {window_size, max_iterations, per_update}) {
+      if (v != std::floor(v) || std::abs(v) > 1e6) {
+        *error = reader.Where(estimator) +
+                 "estimator.window_size, max_iterations and max_iterations_per_update must be "
+                 "integers";
+        return false;
+      }
     }
     o.window_size = static_cast<int>(window_size);
     o.max_iterations = static_cast<int>(max_iterations);
+    o.max_iterations_per_update = static_cast<int>(per_update);
   }
   std::string problem;
   if (!parsed.IsValid(&problem) || !parsed.estimator.IsValid(&problem)) {

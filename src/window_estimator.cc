@@ -26,9 +26,11 @@ bool EstimatorOptions::IsValid(std::string* error) const {
     why << "estimator constraint stds must be positive";
   } else if (!positive(initial_rate_std) || !positive(initial_angle_std)) {
     why << "estimator.initial_rate_std and estimator.initial_angle_std must be positive";
-  } else if (max_iterations < 1 || !std::isfinite(step_tolerance) || step_tolerance < 0.0 ||
+  } else if (max_iterations < 1 || max_iterations_per_update < 1 ||
+             !std::isfinite(step_tolerance) || step_tolerance < 0.0 ||
              !std::isfinite(function_tolerance) || function_tolerance < 0.0) {
-    why << "estimator.max_iterations must be >= 1, step_tolerance and function_tolerance >= 0";
+    why << "estimator.max_iterations and max_iterations_per_update must be >= 1, "
+           "step_tolerance and function_tolerance >= 0";
   } else {
     return true;
   }
@@ -90,7 +92,7 @@ class WindowEstimator::Impl {
     UpdateArmOffsetRates(sample.t, offset);
 
     internal::ChainSolveResult result;
-    if (!chain_.Solve(&result, error)) {
+    if (!chain_.Solve(options_.max_iterations_per_update, &result, error)) {
       chain_.RemoveNewest();
       chain_.set_states(saved);
       tuner_ = saved_tuner;

@@ -36,9 +36,13 @@ struct EstimatorOptions {
   double initial_rate_std = 3.0;
   double initial_angle_std = 1.0;
   // Gauss-Newton iterations per solve; a solve has converged when an
-  // iteration lowers the cost by less than function_tolerance (relative) or
-  // moves no state entry by more than step_tolerance.
+  // iteration would lower the cost by less than function_tolerance (relative)
+  // or move no state entry by more than step_tolerance.
   int max_iterations = 10;
+  // Iterations per window update (online, fixed-lag). Each update starts
+  // from the previous solution, so a couple of iterations per new sample
+  // track the optimum (a real-time iteration scheme) at a bounded cost.
+  int max_iterations_per_update = 2;
   double function_tolerance = 1e-6;
   double step_tolerance = 1e-9;
 

@@ -31,7 +31,7 @@ struct LogEstimationReport {
   int solves = 0;
   int iterations = 0;      // Gauss-Newton iterations, all solves together
   int max_iterations = 0;  // most Gauss-Newton iterations of any solve
-  int not_converged = 0;   // solves that hit the iteration limit
+  int not_converged = 0;   // solves that stopped at their iteration limit
   double solve_seconds = 0.0;
 
   std::string BriefReport() const;
