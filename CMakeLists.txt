@@ -36,6 +36,7 @@ add_library(cradle
   src/chain.cc
   src/window_estimator.cc
   src/log_estimator.cc
+  src/plot.cc
 )
 add_library(cradle::cradle ALIAS cradle)
 target_include_directories(cradle PUBLIC
@@ -58,3 +59,25 @@ if(CRADLE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# The figures shown in the README: `cmake --build build --target readme_figures`
+# regenerates data/figures/*.png from the bundled sample (a test checks that
+# the committed ones are what the current code draws).
+set(CRADLE_README_WORK ${CMAKE_BINARY_DIR}/readme_figures)
+add_custom_target(readme_figures
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CRADLE_README_WORK}
+  COMMAND cradle_tool estimate --model ${PROJECT_SOURCE_DIR}/data/sample.yaml
+          --log ${PROJECT_SOURCE_DIR}/data/sample_log.csv --out ${CRADLE_README_WORK}/batch.csv
+          --mode batch --quiet
+  COMMAND cradle_tool estimate --model ${PROJECT_SOURCE_DIR}/data/sample.yaml
+          --log ${PROJECT_SOURCE_DIR}/data/sample_log.csv --out ${CRADLE_README_WORK}/online.csv
+          --mode online --quiet
+  COMMAND cradle_tool plot --model ${PROJECT_SOURCE_DIR}/data/sample.yaml
+          --truth ${PROJECT_SOURCE_DIR}/data/sample_truth.csv
+          --estimate ${CRADLE_README_WORK}/batch.csv --estimate ${CRADLE_README_WORK}/online.csv
+          --label batch --label online --out ${CRADLE_README_WORK}/figures
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_SOURCE_DIR}/data/figures
+  COMMAND ${CMAKE_COMMAND} -E copy ${CRADLE_README_WORK}/figures/links.png
+          ${CRADLE_README_WORK}/figures/snapshots.png ${PROJECT_SOURCE_DIR}/data/figures/
+  DEPENDS cradle_tool
+  COMMENT "Regenerating the README figures in data/figures")

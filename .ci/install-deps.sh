@@ -11,7 +11,7 @@ packages=(
   libyaml-cpp-dev                # yaml-cpp: model and scenario files
   libgtest-dev libgmock-dev      # GoogleTest: unit tests
   libbenchmark-dev               # Google Benchmark: speed benchmarks
-  gnuplot-nox                    # gnuplot: figures
+  gnuplot-nox fonts-dejavu-core  # gnuplot and the font of the figures
 )
 missing=()
 for package in "${packages[@]}"; do

@@ -1,5 +1,6 @@
 // The `cradle` command-line tool: simulate, estimate, evaluate.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 
@@ -7,6 +8,7 @@
 #include "cradle/evaluation.h"
 #include "cradle/log_estimator.h"
 #include "cradle/model.h"
+#include "cradle/plot.h"
 #include "cradle/scenario.h"
 #include "cradle/simulator.h"
 #include "cradle/state_file.h"
@@ -102,6 +104,41 @@ int RunEvaluate(const EvaluateArgs& args) {
   return 0;
 }
 
+struct PlotArgs {
+  std::string model, truth, out;
+  std::vector<std::string> estimates, labels;
+};
+
+int RunPlot(const PlotArgs& args) {
+  cradle::Model model;
+  std::string error;
+  if (!cradle::LoadModel(args.model, &model, &error)) return Fail(error);
+  if (!args.labels.empty() && args.labels.size() != args.estimates.size()) {
+    return Fail("give one --label per --estimate (" + std::to_string(args.estimates.size()) +
+                " estimates, " + std::to_string(args.labels.size()) + " labels)");
+  }
+  cradle::StateTrajectory truth;
+  if (!args.truth.empty() && !cradle::ReadStateFile(args.truth, &truth, &error)) {
+    return Fail(error);
+  }
+  std::vector<cradle::PlotSeries> estimates;
+  for (std::size_t i = 0; i < args.estimates.size(); ++i) {
+    cradle::PlotSeries series;
+    // The legend: the label given, else the file name without its extension.
+    series.label = args.labels.empty() ? std::filesystem::path(args.estimates[i]).stem().string()
+                                       : args.labels[i];
+    if (!cradle::ReadStateFile(args.estimates[i], &series.trajectory, &error)) return Fail(error);
+    estimates.push_back(std::move(series));
+  }
+  std::vector<std::string> written;
+  if (!cradle::WriteFigures(model, args.truth.empty() ? nullptr : &truth, estimates, args.out,
+                            cradle::PlotOptions(), &written, &error)) {
+    return Fail(error);
+  }
+  std::cerr << "cradle: wrote " << written.size() << " figures to " << args.out << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -159,6 +196,21 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   evaluate_cmd->add_flag("--json", evaluate.json, "Print JSON instead of a table");
 
+  PlotArgs plot;
+  CLI::App* plot_cmd = app.add_subcommand(
+      "plot", "Figures (PNG and SVG) of a truth and estimates, after the paper's Figs. 4-7");
+  plot_cmd->add_option("--model", plot.model, "Model file (YAML): arm and link geometry")
+      ->required()
+      ->check(CLI::ExistingFile);
+  plot_cmd->add_option("--truth", plot.truth, "Ground-truth state file (CSV), optional")
+      ->check(CLI::ExistingFile);
+  plot_cmd->add_option("--estimate", plot.estimates, "Estimate state file (CSV); repeatable")
+      ->check(CLI::ExistingFile);
+  plot_cmd->add_option("--label", plot.labels,
+                       "Legend label of each --estimate, in order (default: the file name)");
+  plot_cmd->add_option("--out", plot.out, "Directory for the figures (created if missing)")
+      ->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -170,6 +222,7 @@ int main(int argc, char** argv) {
   if (*simulate_cmd) return RunSimulate(simulate);
   if (*estimate_cmd) return RunEstimate(estimate);
   if (*evaluate_cmd) return RunEvaluate(evaluate);
+  if (*plot_cmd) return RunPlot(plot);
   std::cout << app.help();
   return 0;
 }

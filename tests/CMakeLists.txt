@@ -19,6 +19,7 @@ add_executable(cradle_tests
   chain_test.cc
   window_estimator_test.cc
   log_estimator_test.cc
+  plot_test.cc
   cradle_main_test.cc
 )
 target_include_directories(cradle_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

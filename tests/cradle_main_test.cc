@@ -157,6 +157,34 @@ TEST(CradleTool, EveryModeWritesOneRowPerLogRow) {
             2);
 }
 
+TEST(CradleTool, PlotWritesFiguresAndRejectsMismatchedInputs) {
+  const std::string dir = testing::ScratchDir();
+  std::string output;
+  ASSERT_EQ(RunTool("estimate --model " + testing::DataPath("sample.yaml") + " --log " +
+                        testing::DataPath("sample_log.csv") + " --out " + dir + "/batch.csv",
+                    &output),
+            0)
+      << output;
+  const std::string base = "plot --model " + testing::DataPath("sample.yaml") + " --truth " +
+                           testing::DataPath("sample_truth.csv") + " --out " + dir + "/figures";
+  ASSERT_EQ(RunTool(base + " --estimate " + dir + "/batch.csv --label batch", &output), 0)
+      << output;
+  EXPECT_TRUE(testing::FileExists(dir + "/figures/links.svg"));
+  EXPECT_TRUE(testing::FileExists(dir + "/figures/errors.png"));
+  // An estimate of another log.
+  ASSERT_EQ(RunTool("estimate --model " + testing::DataPath("sample_async.yaml") + " --log " +
+                        testing::DataPath("sample_async_log.csv") + " --out " + dir + "/async.csv",
+                    &output),
+            0);
+  const std::string other = base + "2 --estimate " + dir + "/async.csv";
+  EXPECT_EQ(RunTool(other, &output), 1);
+  EXPECT_NE(output.find("has 641 rows, the truth 501"), std::string::npos) << output;
+  EXPECT_FALSE(testing::FileExists(dir + "/figures2/links.png"));
+  EXPECT_EQ(RunTool(base + " --estimate " + dir + "/batch.csv --label a --label b", &output), 1);
+  EXPECT_NE(output.find("one --label per --estimate"), std::string::npos) << output;
+  EXPECT_EQ(RunTool(base + " --estimate " + dir + "/missing.csv", &output), 2);
+}
+
 TEST(CradleTool, EvaluateRejectsMismatchedFiles) {
   const std::string dir = testing::ScratchDir();
   std::string output;

@@ -1,0 +1,46 @@
+// Figures of a log's truth and estimates, drawn by gnuplot (cairo PNG and
+// SVG), after the paper's Figs. 4-7.
+#ifndef CRADLE_PLOT_H_
+#define CRADLE_PLOT_H_
+
+#include <string>
+#include <vector>
+
+#include "cradle/model.h"
+#include "cradle/state_file.h"
+
+namespace cradle {
+
+struct PlotSeries {
+  std::string label;  // legend text, e.g. the estimation mode
+  StateTrajectory trajectory;
+};
+
+struct PlotOptions {
+  int snapshots = 6;        // configurations drawn in snapshots.*
+  int width_px = 1200;      // PNG size; the SVGs have the same proportions
+  int height_px = 900;
+  std::string gnuplot = "gnuplot";  // the executable
+};
+
+// Writes into out_dir (created if missing), each as .png and .svg:
+//   links       per link, as in Figs. 4a/b-6a/b: roll r_a (theta_i - theta_i(0)),
+//               length l_i and slip d_i over time;
+//   velocities  as in Fig. 7a/b: roll velocity r_a theta_dot_i, l_dot_i, d_dot_i;
+//   joint_path  the path of joint 3 (Figs. 4c-7c);
+//   snapshots   the arms to scale, both links with their free ends, the
+//               contacts and the joint at evenly spaced times (Figs. 4d-7d),
+//               from the truth (or the first estimate), the first estimate
+//               dashed;
+//   errors      with a truth: each estimate's error in l, l_dot, d, d_dot.
+// Estimates with _std columns get +-2 sigma bands. Every estimate must have
+// the truth's rows (same count, same times). Files appear only when all
+// figures were drawn; `written` lists them.
+bool WriteFigures(const Model& model, const StateTrajectory* truth,
+                  const std::vector<PlotSeries>& estimates, const std::string& out_dir,
+                  const PlotOptions& options, std::vector<std::string>* written,
+                  std::string* error);
+
+}  // namespace cradle
+
+#endif  // CRADLE_PLOT_H_
