@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -57,30 +58,6 @@ void PlotValues(const StateRow& row, const StateRow& first, double r_a, bool has
          s[kP3x], s[kP3y]};
 }
 
-bool WriteSeriesData(const std::string& path, const StateTrajectory& series,
-                     const StateTrajectory* truth, double r_a, std::string* error) {
-  std::ofstream out(path);
-  if (!out) {
-    *error = path + ": cannot write plot data";
-    return false;
-  }
-  std::array<double, kValueColumns> value, sd, truth_value, truth_sd;
-  for (std::size_t k = 0; k < series.rows.size(); ++k) {
-    PlotValues(series.rows[k], series.rows.front(), r_a, series.has_std, &value, &sd);
-    out << internal::FormatNumber(series.rows[k].t);
-    for (double v : value) out << ' ' << internal::FormatNumber(v);
-    for (double s : sd) out << ' ' << internal::FormatNumber(s);
-    if (truth != nullptr) {
-      PlotValues(truth->rows[k], truth->rows.front(), r_a, false, &truth_value, &truth_sd);
-      for (int c = 0; c < kValueColumns; ++c) {
-        out << ' ' << internal::FormatNumber(value[c] - truth_value[c]);
-      }
-    }
-    out << '\n';
-  }
-  return static_cast<bool>(out);
-}
-
 // The arm offset at a row, from eq. 8 solved for r_rl (the state file does not
 // carry it, and the arms may move).
 Eigen::Vector2d ArmOffset(const StateRow& row, double r_a) {
@@ -124,7 +101,70 @@ struct Input {
   std::string colour;
   bool is_truth = false;
   bool has_std = false;
+  // What the file holds: columns 2..15 per row, and their errors.
+  std::vector<std::array<double, kValueColumns>> values, errors;
 };
+
+// The y range of a panel: the truth's span (or, without one, the central
+// 98 % of the estimates' values) with a margin, so that a start-up
+// transient or a wide band does not flatten every curve.
+std::string YRange(const std::vector<Input>& inputs, int column, bool error) {
+  std::vector<double> v;
+  bool from_truth = false;
+  for (const Input& in : inputs) {
+    if (in.is_truth && !error) {
+      for (const auto& row : in.values) v.push_back(row[column - 2]);
+      from_truth = true;
+    }
+  }
+  if (!from_truth) {
+    for (const Input& in : inputs) {
+      if (in.is_truth) continue;
+      for (const auto& row : error ? in.errors : in.values) v.push_back(row[column - 2]);
+    }
+  }
+  if (v.empty()) return "set autoscale y\n";
+  std::sort(v.begin(), v.end());
+  const std::size_t cut = from_truth ? 0 : v.size() / 100;
+  double low = v[cut], high = v[v.size() - 1 - cut];
+  if (error) {
+    const double bound = std::max(std::abs(low), std::abs(high));
+    low = -bound;
+    high = bound;
+  }
+  const double margin = std::max(0.3 * (high - low), 1e-6 * std::max(1.0, std::abs(high)));
+  return "set yrange [" + internal::FormatNumber(low - margin) + ":" +
+         internal::FormatNumber(high + margin) + "]\n";
+}
+
+// Writes a series' data file (t, columns 2..15, their std, and with a truth
+// their errors) and keeps the values for the panels' ranges.
+bool WriteSeriesData(const StateTrajectory& series, const StateTrajectory* truth, double r_a,
+                     Input* input, std::string* error) {
+  std::ofstream out(input->file);
+  if (!out) {
+    *error = input->file + ": cannot write plot data";
+    return false;
+  }
+  std::array<double, kValueColumns> value, sd, truth_value, truth_sd, difference;
+  for (std::size_t k = 0; k < series.rows.size(); ++k) {
+    PlotValues(series.rows[k], series.rows.front(), r_a, series.has_std, &value, &sd);
+    out << internal::FormatNumber(series.rows[k].t);
+    for (double v : value) out << ' ' << internal::FormatNumber(v);
+    for (double s : sd) out << ' ' << internal::FormatNumber(s);
+    input->values.push_back(value);
+    if (truth != nullptr) {
+      PlotValues(truth->rows[k], truth->rows.front(), r_a, false, &truth_value, &truth_sd);
+      for (int c = 0; c < kValueColumns; ++c) {
+        difference[c] = value[c] - truth_value[c];
+        out << ' ' << internal::FormatNumber(difference[c]);
+      }
+      input->errors.push_back(difference);
+    }
+    out << '\n';
+  }
+  return static_cast<bool>(out);
+}
 
 std::string Quote(const std::string& text) {
   std::string quoted = "\"";
@@ -141,6 +181,7 @@ std::string TimePanel(const std::vector<Input>& inputs, int column, const std::s
                       const std::string& ylabel, bool error, bool key) {
   std::ostringstream plot;
   plot << "set title " << Quote(title) << "\nset ylabel " << Quote(ylabel) << "\n"
+       << YRange(inputs, column, error)
        << (key ? "set key top left opaque box\n" : "unset key\n");
   std::vector<std::string> items;
   for (const Input& in : inputs) {
@@ -250,15 +291,14 @@ bool WriteFigures(const Model& model, const StateTrajectory* truth,
 
   std::vector<Input> inputs;
   if (truth != nullptr) {
-    inputs.push_back({(work / "truth.dat").string(), "truth", "#000000", true, false});
-    if (!WriteSeriesData(inputs.back().file, *truth, nullptr, model.arm_radius, error)) {
-      return false;
-    }
+    inputs.push_back({(work / "truth.dat").string(), "truth", "#000000", true, false, {}, {}});
+    if (!WriteSeriesData(*truth, nullptr, model.arm_radius, &inputs.back(), error)) return false;
   }
   for (std::size_t i = 0; i < estimates.size(); ++i) {
     inputs.push_back({(work / ("estimate" + std::to_string(i) + ".dat")).string(),
-                      estimates[i].label, Colour(i), false, estimates[i].trajectory.has_std});
-    if (!WriteSeriesData(inputs.back().file, estimates[i].trajectory, truth, model.arm_radius,
+                      estimates[i].label, Colour(i), false, estimates[i].trajectory.has_std, {},
+                      {}});
+    if (!WriteSeriesData(estimates[i].trajectory, truth, model.arm_radius, &inputs.back(),
                          error)) {
       return false;
     }
