@@ -6,3 +6,8 @@ find_package(benchmark REQUIRED)
 add_executable(cradle_online_benchmark online_update_benchmark.cc)
 target_link_libraries(cradle_online_benchmark PRIVATE cradle::cradle benchmark::benchmark)
 target_compile_options(cradle_online_benchmark PRIVATE ${CRADLE_WARNINGS})
+
+add_executable(cradle_accuracy_benchmark accuracy_benchmark.cc)
+target_link_libraries(cradle_accuracy_benchmark PRIVATE cradle::cradle)
+target_compile_options(cradle_accuracy_benchmark PRIVATE ${CRADLE_WARNINGS})
+target_compile_definitions(cradle_accuracy_benchmark PRIVATE CRADLE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
