@@ -130,7 +130,7 @@ std::vector<Cell> Cells() {
   const double amplitude = 2.0 * 3.14159265358979 * 0.2 * 0.5 * (25.0 - 4.31) * kDegree;
   flat.theta1_rate.sines = {{-amplitude, 0.2, 0.0}};
   flat.theta2_rate.sines = {{amplitude, 0.2, 0.0}};
-  cells.push_back({"near singular, 1°, |sin| ≥ 0.15", flat, true});
+  cells.push_back({"near singular, 1°, sin(θ2 − θ1) down to 0.15", flat, true});
   return cells;
 }
 

@@ -3,6 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
+#include <array>
+#include <vector>
 
 #include "chain.h"
 #include "cradle/direct_estimator.h"
@@ -88,17 +91,35 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
   const auto start = Clock::now();
   internal::Chain chain(model, options);
   chain.SetMotionPsd(psd);
-  // Start from the readings themselves (each sensor's latest, its first
-  // before any), l from eq. 11 and the slip by eq. 12.
+  // Start from a running median of each sensor's readings (robust to the
+  // outliers a plain start would put into the first linearization), l from
+  // eq. 11 and the slip by eq. 12.
   const std::size_t n = log.samples.size();
-  std::array<double, 2> held = {std::nan(""), std::nan("")};
+  std::array<std::vector<double>, 2> start_theta;
   for (int j = 0; j < 2; ++j) {
-    for (const TactileSample& s : log.samples) {
-      const double r = j == 0 ? s.theta1 : s.theta2;
+    std::vector<std::size_t> rows;
+    std::vector<double> readings;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double r = j == 0 ? log.samples[k].theta1 : log.samples[k].theta2;
       if (!std::isnan(r)) {
-        held[j] = r;
-        break;
+        rows.push_back(k);
+        readings.push_back(r);
       }
+    }
+    start_theta[j].assign(n, std::nan(""));
+    if (readings.empty()) continue;
+    constexpr std::size_t kHalfWidth = 4;  // median of 9 readings
+    std::size_t next = 0;                  // first reading after row k
+    for (std::size_t k = 0; k < n; ++k) {
+      while (next < rows.size() && rows[next] <= k) ++next;
+      const std::size_t centre = next == 0 ? 0 : next - 1;
+      const std::size_t lo = centre >= kHalfWidth ? centre - kHalfWidth : 0;
+      const std::size_t hi = std::min(readings.size(), centre + kHalfWidth + 1);
+      std::vector<double> window(readings.begin() + static_cast<long>(lo),
+                                 readings.begin() + static_cast<long>(hi));
+      std::nth_element(window.begin(), window.begin() + static_cast<long>(window.size() / 2),
+                       window.end());
+      start_theta[j][k] = window[window.size() / 2];
     }
   }
   Eigen::Vector2d offset = model.arm_offset;
@@ -107,12 +128,10 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
   for (std::size_t k = 0; k < n; ++k) {
     const TactileSample& s = log.samples[k];
     const std::array<double, 2> reading = {s.theta1, s.theta2};
-    for (int j = 0; j < 2; ++j) {
-      if (!std::isnan(reading[j])) held[j] = reading[j];
-    }
     if (s.has_arm_offset()) offset = s.arm_offset;
     offsets[k] = offset;
-    const Eigen::Vector2d guess = internal::FirstAngleGuess(held);
+    const Eigen::Vector2d guess =
+        internal::FirstAngleGuess({start_theta[0][k], start_theta[1][k]});
     StateVector x = internal::InitialState(model, guess, offset);
     if (k > 0) {
       x.segment<2>(kStateSlip) =

@@ -1,0 +1,205 @@
+// Throughput and peak memory of each estimation mode against log length,
+// and the online mode end to end (CSV in, CSV out) against real time.
+//
+//   build/benchmarks/cradle_throughput_benchmark [--max-rows N] [--out DIR]
+//
+// Each measurement runs in a child process of its own, so that its peak
+// resident memory (getrusage) is its own. Logs are the rocking motion of the
+// bundled sample at 100 Hz (1 kHz for the end-to-end run), simulated in the
+// child; the peak memory includes the simulated log and truth.
+#include <sys/resource.h>
+#include <sys/utsname.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cradle/log_estimator.h"
+#include "cradle/simulator.h"
+#include "cradle/state_file.h"
+#include "cradle/tactile_log.h"
+
+#ifndef CRADLE_BUILD_TYPE
+#define CRADLE_BUILD_TYPE "unknown"
+#endif
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+cradle::Scenario Rocking(double duration, double rate_hz) {
+  cradle::Scenario s;
+  s.model.arm_radius = 0.10;
+  s.model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
+  s.model.link_lengths = Eigen::Vector2d(0.80, 0.80);
+  s.model.theta_std = 0.01745;
+  s.duration = duration;
+  s.initial_theta = Eigen::Vector2d(2.356194490192345, 0.7853981633974483);
+  s.theta1_rate.sines = {{0.35, 0.3, 3.14159}, {0.1, 0.9, 0.0}};
+  s.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
+  s.sensor1.rate_hz = s.sensor2.rate_hz = rate_hz;
+  s.noise.theta_std = 0.01745;
+  s.noise.outlier_fraction = 0.02;
+  s.noise.dropout_fraction = 0.1;
+  return s;
+}
+
+struct Measurement {
+  double seconds = 0.0;
+  double peak_mb = 0.0;
+  bool ok = false;
+};
+
+// Runs `work` in a child; it returns the seconds to report (or < 0 on error).
+template <typename Work>
+Measurement InChild(Work work) {
+  int pipe_fd[2];
+  if (::pipe(pipe_fd) != 0) return {};
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(pipe_fd[0]);
+    const double seconds = work();
+    struct rusage usage;
+    ::getrusage(RUSAGE_SELF, &usage);
+    const double result[2] = {seconds, static_cast<double>(usage.ru_maxrss) / 1024.0};
+    const ssize_t written = ::write(pipe_fd[1], result, sizeof(result));
+    ::_exit(written == static_cast<ssize_t>(sizeof(result)) ? 0 : 1);
+  }
+  ::close(pipe_fd[1]);
+  double result[2] = {-1.0, 0.0};
+  const ssize_t got = ::read(pipe_fd[0], result, sizeof(result));
+  ::close(pipe_fd[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  Measurement m;
+  m.ok = got == static_cast<ssize_t>(sizeof(result)) && WIFEXITED(status) &&
+         WEXITSTATUS(status) == 0 && result[0] >= 0.0;
+  m.seconds = result[0];
+  m.peak_mb = result[1];
+  return m;
+}
+
+std::string Machine() {
+  struct utsname u;
+  uname(&u);
+  std::string cpu = "unknown CPU";
+  std::ifstream info("/proc/cpuinfo");
+  for (std::string line; std::getline(info, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  return cpu + ", " + std::to_string(sysconf(_SC_NPROCESSORS_ONLN)) + " cores, " + u.sysname +
+         " " + u.release;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  long max_rows = 1000000;
+  std::string out_dir = "benchmarks/results";
+  std::string command = argv[0];
+  for (int i = 1; i < argc; ++i) {
+    command += std::string(" ") + argv[i];
+    if (std::strcmp(argv[i], "--max-rows") == 0 && i + 1 < argc) {
+      max_rows = std::atol(argv[++i]);
+      command += std::string(" ") + argv[i];
+    } else if (std::strcmp(argv[i], "--out") == 0 && i + 1 < argc) {
+      out_dir = argv[++i];
+      command += std::string(" ") + argv[i];
+    } else {
+      std::fprintf(stderr, "usage: %s [--max-rows N] [--out DIR]\n", argv[0]);
+      return 2;
+    }
+  }
+  std::ostringstream table;
+  table << "| mode | rows | seconds | rows/s | peak memory (MB) |\n| --- | --- | --- | --- | --- |\n";
+  struct Case {
+    cradle::EstimationMode mode;
+    long max_rows;  // the window modes cost ~0.2 ms a row: keep them to 1e5
+  };
+  const std::vector<Case> cases = {{cradle::EstimationMode::kDirect, 1000000},
+                                   {cradle::EstimationMode::kBatch, 1000000},
+                                   {cradle::EstimationMode::kFixedLag, 100000},
+                                   {cradle::EstimationMode::kOnline, 100000}};
+  for (const Case& c : cases) {
+    for (long rows = 1000; rows <= std::min(c.max_rows, max_rows); rows *= 10) {
+      const Measurement m = InChild([&]() -> double {
+        const cradle::Scenario scenario = Rocking(static_cast<double>(rows - 1) / 100.0, 100.0);
+        cradle::SimulationResult sim;
+        std::string error;
+        if (!cradle::Simulate(scenario, 1, &sim, &error)) return -1.0;
+        cradle::StateTrajectory estimate;
+        cradle::LogEstimationReport report;
+        const auto start = Clock::now();
+        if (!cradle::EstimateLog(scenario.model, sim.log, c.mode, cradle::EstimatorOptions(),
+                                 &estimate, &report, &error)) {
+          return -1.0;
+        }
+        return std::chrono::duration<double>(Clock::now() - start).count();
+      });
+      char line[200];
+      if (m.ok) {
+        std::snprintf(line, sizeof(line), "| %s | %ld | %.3f | %.3g | %.0f |\n",
+                      cradle::EstimationModeName(c.mode), rows, m.seconds,
+                      static_cast<double>(rows) / m.seconds, m.peak_mb);
+      } else {
+        std::snprintf(line, sizeof(line), "| %s | %ld | failed | - | - |\n",
+                      cradle::EstimationModeName(c.mode), rows);
+      }
+      table << line;
+      std::fprintf(stderr, "%s", line);
+    }
+  }
+  // Online end to end on a 1 kHz log: read the CSV, estimate, write the CSV.
+  const double duration_s = 20.0;
+  const std::string dir = std::filesystem::temp_directory_path().string() +
+                          "/cradle_throughput_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const cradle::Scenario fast = Rocking(duration_s, 1000.0);
+  cradle::SimulationResult sim;
+  std::string error;
+  if (!cradle::Simulate(fast, 1, &sim, &error) ||
+      !cradle::WriteTactileLog(dir + "/log.csv", sim.log, &error)) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    return 1;
+  }
+  const Measurement e2e = InChild([&]() -> double {
+    const auto start = Clock::now();
+    cradle::TactileLog log;
+    cradle::StateTrajectory estimate;
+    cradle::LogEstimationReport report;
+    std::string child_error;
+    if (!cradle::ReadTactileLog(dir + "/log.csv", &log, &child_error) ||
+        !cradle::EstimateLog(fast.model, log, cradle::EstimationMode::kOnline,
+                             cradle::EstimatorOptions(), &estimate, &report, &child_error) ||
+        !cradle::WriteStateFile(dir + "/estimate.csv", estimate, &child_error)) {
+      return -1.0;
+    }
+    return std::chrono::duration<double>(Clock::now() - start).count();
+  });
+  std::filesystem::remove_all(dir);
+  char e2e_line[256];
+  std::snprintf(e2e_line, sizeof(e2e_line),
+                "Online end to end (CSV in, CSV out), %.0f s of 1 kHz data (%zu rows): %.2f s, "
+                "%.1f x faster than real time, peak memory %.0f MB.\n",
+                duration_s, sim.log.samples.size(), e2e.seconds, duration_s / e2e.seconds,
+                e2e.peak_mb);
+  std::ostringstream header;
+  header << "Machine: " << Machine() << "\n\nBuild type: " << CRADLE_BUILD_TYPE
+         << "\n\nCommand: `" << command << "`\n\n";
+  std::printf("%s%s\n%s", header.str().c_str(), table.str().c_str(), e2e_line);
+  std::filesystem::create_directories(out_dir);
+  std::ofstream(out_dir + "/throughput.md")
+      << "# Throughput benchmark\n\n" << header.str() << table.str() << "\n" << e2e_line;
+  return 0;
+}
