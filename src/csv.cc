@@ -34,6 +34,12 @@ std::string Where(const std::string& path, int line) {
   return path + ":" + std::to_string(line) + ": ";
 }
 
+// A cell as quoted in an error: whole when short, else its start and length.
+std::string Excerpt(const std::string& cell) {
+  if (cell.size() <= 40) return "'" + cell + "'";
+  return "'" + cell.substr(0, 24) + "...' (" + std::to_string(cell.size()) + " characters)";
+}
+
 }  // namespace
 
 int CsvTable::ColumnIndex(const std::string& name) const {
@@ -41,12 +47,10 @@ int CsvTable::ColumnIndex(const std::string& name) const {
   return it == header.end() ? -1 : static_cast<int>(it - header.begin());
 }
 
-bool ReadCsv(const std::string& path, CsvTable* table, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *error = path + ": cannot open file for reading";
-    return false;
-  }
+namespace {
+
+bool ParseStream(const std::string& path, std::istream& in, CsvTable* table,
+                 std::string* error) {
   *table = CsvTable();
   std::string line;
   int line_number = 0;
@@ -103,6 +107,23 @@ bool ReadCsv(const std::string& path, CsvTable* table, std::string* error) {
   return true;
 }
 
+}  // namespace
+
+bool ReadCsv(const std::string& path, CsvTable* table, std::string* error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *error = path + ": cannot open file for reading";
+    return false;
+  }
+  return ParseStream(path, in, table, error);
+}
+
+bool ParseCsv(const std::string& name, const std::string& text, CsvTable* table,
+              std::string* error) {
+  std::istringstream in(text);
+  return ParseStream(name, in, table, error);
+}
+
 bool ParseCell(const std::string& cell, double* value, bool* missing,
                std::string* problem) {
   *missing = false;
@@ -120,15 +141,15 @@ bool ParseCell(const std::string& cell, double* value, bool* missing,
   double parsed = 0.0;
   const auto result = std::from_chars(begin, end, parsed);
   if (result.ec == std::errc::result_out_of_range) {
-    *problem = "'" + cell + "' is out of the range of a double";
+    *problem = Excerpt(cell) + " is out of the range of a double";
     return false;
   }
   if (result.ec != std::errc() || result.ptr != end) {
-    *problem = "'" + cell + "' is not a number";
+    *problem = Excerpt(cell) + " is not a number";
     return false;
   }
   if (!std::isfinite(parsed)) {
-    *problem = "'" + cell + "' is not finite";
+    *problem = Excerpt(cell) + " is not finite";
     return false;
   }
   *value = parsed;

@@ -5,6 +5,7 @@
 #define CRADLE_SRC_CSV_H_
 
 #include <cstddef>
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,9 @@ struct CsvTable {
 // header name, a row whose cell count differs from the header's, or a NUL
 // byte (binary data). Error messages start with "path:line:".
 bool ReadCsv(const std::string& path, CsvTable* table, std::string* error);
+// The same for text already in memory; `name` stands for the path in errors.
+bool ParseCsv(const std::string& name, const std::string& text, CsvTable* table,
+              std::string* error);
 
 // Parses a cell. An empty cell or "nan" (any case) gives NaN with
 // *missing = true. Anything else must be a complete finite decimal number.

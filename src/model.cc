@@ -26,6 +26,9 @@ bool Model::IsValid(std::string* error) const {
     why << "link_lengths must be two positive lengths in metres";
   } else if (link_lengths.maxCoeff() > 20.0) {
     why << "link_lengths are implausibly large (lengths are in metres, not mm)";
+  } else if (link_lengths.sum() < arm_offset.norm() - 2.0 * arm_radius) {
+    why << "link_lengths " << link_lengths(0) << " + " << link_lengths(1) << " m cannot span the "
+        << arm_offset.norm() - 2.0 * arm_radius << " m gap between the arms";
   } else if (!std::isfinite(theta_std) || theta_std < 0.0) {
     why << "sensor.theta_std must be a non-negative angle in radians";
   } else if (theta_std > 0.5) {
@@ -123,6 +126,19 @@ bool LoadModel(const std::string& path, Model* model, std::string* error) {
            internal::ParseModel(reader, root, model, error);
   } catch (const YAML::Exception& e) {
     *error = path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
+    return false;
+  }
+}
+
+bool ParseModelText(const std::string& text, const std::string& name, Model* model,
+                    std::string* error) {
+  try {
+    internal::YamlReader reader(name);
+    YAML::Node root;
+    return reader.LoadText(text, &root, error) &&
+           internal::ParseModel(reader, root, model, error);
+  } catch (const YAML::Exception& e) {
+    *error = name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
     return false;
   }
 }

@@ -198,27 +198,48 @@ bool Scenario::IsValid(std::string* error) const {
   return false;
 }
 
-bool LoadScenario(const std::string& path, Scenario* scenario,
-                  std::string* error) {
+namespace {
+
+bool ParseScenarioDocument(const internal::YamlReader& reader, const YAML::Node& root,
+                           Scenario* scenario, std::string* error) {
+  YAML::Node sim;
+  Scenario parsed;
+  if (!internal::ParseModel(reader, root, &parsed.model, error) ||
+      !reader.GetMap(root, "simulation", true, &sim, error) ||
+      !ParseSimulation(reader, sim, &parsed, error)) {
+    return false;
+  }
+  std::string problem;
+  if (!parsed.IsValid(&problem)) {
+    *error = reader.path() + ": " + problem;
+    return false;
+  }
+  *scenario = std::move(parsed);
+  return true;
+}
+
+}  // namespace
+
+bool LoadScenario(const std::string& path, Scenario* scenario, std::string* error) {
   try {
     internal::YamlReader reader(path);
-    YAML::Node root, sim;
-    Scenario parsed;
-    if (!reader.Load(&root, error) ||
-        !internal::ParseModel(reader, root, &parsed.model, error) ||
-        !reader.GetMap(root, "simulation", true, &sim, error) ||
-        !ParseSimulation(reader, sim, &parsed, error)) {
-      return false;
-    }
-    std::string problem;
-    if (!parsed.IsValid(&problem)) {
-      *error = path + ": " + problem;
-      return false;
-    }
-    *scenario = std::move(parsed);
-    return true;
+    YAML::Node root;
+    return reader.Load(&root, error) && ParseScenarioDocument(reader, root, scenario, error);
   } catch (const YAML::Exception& e) {
     *error = path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
+    return false;
+  }
+}
+
+bool ParseScenarioText(const std::string& text, const std::string& name, Scenario* scenario,
+                       std::string* error) {
+  try {
+    internal::YamlReader reader(name);
+    YAML::Node root;
+    return reader.LoadText(text, &root, error) &&
+           ParseScenarioDocument(reader, root, scenario, error);
+  } catch (const YAML::Exception& e) {
+    *error = name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
     return false;
   }
 }

@@ -81,7 +81,7 @@ bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
       const std::string& text = row.cells[flags_col];
       if (text.empty() || text.size() > 9 ||
           text.find_first_not_of("0123456789") != std::string::npos) {
-        *error = where + "column 'flags': '" + text + "' is not a non-negative integer";
+        *error = where + "column 'flags': '" + text.substr(0, 40) + "' is not a non-negative integer";
         return false;
       }
       state.flags = static_cast<std::uint32_t>(std::stoul(text));

@@ -8,10 +8,10 @@
 
 namespace cradle {
 
-bool ReadTactileLog(const std::string& path, TactileLog* log,
-                    std::string* error) {
-  internal::CsvTable table;
-  if (!internal::ReadCsv(path, &table, error)) return false;
+namespace {
+
+bool FromTable(const std::string& path, const internal::CsvTable& table, TactileLog* log,
+               std::string* error) {
   const int t_col = table.ColumnIndex("t");
   const int theta1_col = table.ColumnIndex("theta1");
   const int theta2_col = table.ColumnIndex("theta2");
@@ -93,6 +93,19 @@ bool ReadTactileLog(const std::string& path, TactileLog* log,
   }
   *log = std::move(parsed);
   return true;
+}
+
+}  // namespace
+
+bool ReadTactileLog(const std::string& path, TactileLog* log, std::string* error) {
+  internal::CsvTable table;
+  return internal::ReadCsv(path, &table, error) && FromTable(path, table, log, error);
+}
+
+bool ParseTactileLog(const std::string& text, const std::string& name, TactileLog* log,
+                     std::string* error) {
+  internal::CsvTable table;
+  return internal::ParseCsv(name, text, &table, error) && FromTable(name, table, log, error);
 }
 
 std::string FormatTactileLog(const TactileLog& log) {

@@ -19,7 +19,10 @@ bool YamlReader::Load(YAML::Node* root, std::string* error) const {
   }
   std::stringstream buffer;
   buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  return LoadText(buffer.str(), root, error);
+}
+
+bool YamlReader::LoadText(const std::string& text, YAML::Node* root, std::string* error) const {
   if (text.find('\0') != std::string::npos) {
     *error = path_ + ": binary data (NUL byte); not a YAML text file";
     return false;

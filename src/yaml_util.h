@@ -16,8 +16,10 @@ class YamlReader {
  public:
   explicit YamlReader(std::string path) : path_(std::move(path)) {}
 
-  // Parses the file; the document must be a mapping.
+  // Parses the file (or, with LoadText, `text` under the reader's name);
+  // the document must be a mapping.
   bool Load(YAML::Node* root, std::string* error) const;
+  bool LoadText(const std::string& text, YAML::Node* root, std::string* error) const;
 
   // "path:line: " for a node (line of the node itself), or "path: ".
   std::string Where(const YAML::Node& node) const;

@@ -20,6 +20,7 @@ add_executable(cradle_tests
   window_estimator_test.cc
   log_estimator_test.cc
   plot_test.cc
+  hostile_input_test.cc
   cradle_main_test.cc
 )
 target_include_directories(cradle_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -27,7 +28,7 @@ target_link_libraries(cradle_tests PRIVATE cradle::cradle GTest::gtest_main)
 target_compile_options(cradle_tests PRIVATE ${CRADLE_WARNINGS})
 target_compile_definitions(cradle_tests PRIVATE
   CRADLE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-  CRADLE_TESTDATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  CRADLE_HOSTILE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/hostile"
   CRADLE_TOOL_PATH="$<TARGET_FILE:cradle_tool>")
 add_dependencies(cradle_tests cradle_tool)
 gtest_discover_tests(cradle_tests DISCOVERY_TIMEOUT 60)

@@ -36,6 +36,9 @@ struct Model {
 
 // Loads and validates a model file. Errors name the file, the line and the key.
 bool LoadModel(const std::string& path, Model* model, std::string* error);
+// The same for a model file's text; `name` stands for the path in errors.
+bool ParseModelText(const std::string& text, const std::string& name, Model* model,
+                    std::string* error);
 
 // The model as a YAML model file that LoadModel reads back exactly.
 std::string FormatModel(const Model& model);

@@ -95,6 +95,9 @@ struct Scenario {
 // Loads and validates a scenario file. Errors name the file, line and key.
 bool LoadScenario(const std::string& path, Scenario* scenario,
                   std::string* error);
+// The same for a scenario file's text; `name` stands for the path in errors.
+bool ParseScenarioText(const std::string& text, const std::string& name, Scenario* scenario,
+                       std::string* error);
 
 }  // namespace cradle
 

@@ -45,6 +45,9 @@ inline constexpr double kMaxAbsTheta = 4.0 * 3.14159265358979323846;
 // Reads and validates a log. Errors read "path:line: problem".
 bool ReadTactileLog(const std::string& path, TactileLog* log,
                     std::string* error);
+// The same for a log already in memory; `name` stands for the path in errors.
+bool ParseTactileLog(const std::string& text, const std::string& name, TactileLog* log,
+                     std::string* error);
 
 // Writes atomically (temporary file, then rename).
 bool WriteTactileLog(const std::string& path, const TactileLog& log,
