@@ -10,6 +10,7 @@ endif()
 
 option(CRADLE_BUILD_TESTS "Build the unit tests" ON)
 option(CRADLE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(CRADLE_BUILD_FUZZERS "Build the libFuzzer targets (clang, with -fsanitize=fuzzer-no-link in CMAKE_CXX_FLAGS)" OFF)
 
 find_package(Ceres 2.1 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

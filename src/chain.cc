@@ -137,9 +137,10 @@ double Chain::AddPairTerms(const ChainSample& sample, const StateVector& x_a, St
 
 void Chain::Append(double t, const std::array<double, 2>& reading,
                    const Eigen::Vector2d& arm_offset, bool first_of_log,
-                   const Eigen::Vector2d& angle_guess, const StateVector& x) {
+                   const Eigen::Vector2d& angle_guess, const StateVector& x, bool stuck) {
   ChainSample sample;
   sample.t = t;
+  sample.stuck = stuck;
   sample.reading = reading;
   sample.arm_offset = arm_offset;
   sample.first_of_log = first_of_log;
@@ -415,13 +416,20 @@ Eigen::Vector2d FirstAngleGuess(const std::array<double, 2>& reading) {
   return Eigen::Vector2d(1.5 * kHalfPi, 0.5 * kHalfPi);
 }
 
-std::uint32_t SampleFlags(const ChainSample& s, double min_abs_sin) {
+std::uint32_t SampleFlags(const ChainSample& s, const Model& model) {
   std::uint32_t flags = 0;
   if (std::isnan(s.reading[0])) flags |= kFlagTheta1Missing;
   if (std::isnan(s.reading[1])) flags |= kFlagTheta2Missing;
-  if (std::abs(ConstraintDeterminant(s.x(kStateTheta), s.x(kStateTheta + 1))) < min_abs_sin) {
+  if (std::abs(ConstraintDeterminant(s.x(kStateTheta), s.x(kStateTheta + 1))) <
+      model.min_abs_sin) {
     flags |= kFlagSingular;
   }
+  for (int i = 0; i < 2; ++i) {
+    // The bounds hold l in [0, a]; at a bound the contact is at a link end.
+    const double l = s.x(kStateL + i);
+    if (l <= 0.0 || l >= model.link_lengths(i)) flags |= kFlagLinkEnd;
+  }
+  if (s.stuck) flags |= kFlagSensorStuck;
   if (s.outlier[0]) flags |= kFlagOutlierTheta1;
   if (s.outlier[1]) flags |= kFlagOutlierTheta2;
   return flags;

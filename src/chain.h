@@ -46,6 +46,33 @@ struct ChainSample {
   StateMatrix pair_h_ab = StateMatrix::Zero();
   StateMatrix pair_h_bb = StateMatrix::Zero();
   std::array<bool, 2> outlier{};  // reading down-weighted at the last solve
+  bool stuck = false;             // a sensor repeated its reading for stuck_seconds
+};
+
+// Watches each sensor for readings that stay exactly equal (a stuck taxel).
+class StuckSensorWatch {
+ public:
+  explicit StuckSensorWatch(double stuck_seconds) : stuck_seconds_(stuck_seconds) {}
+  // Returns whether, with this sample's readings, a sensor looks stuck.
+  bool Add(double t, const std::array<double, 2>& reading) {
+    bool stuck = false;
+    for (int j = 0; j < 2; ++j) {
+      if (std::isnan(reading[j])) continue;
+      if (!has_[j] || reading[j] != value_[j]) {
+        has_[j] = true;
+        value_[j] = reading[j];
+        since_[j] = t;
+      }
+      stuck = stuck || t - since_[j] >= stuck_seconds_;
+    }
+    return stuck;
+  }
+
+ private:
+  double stuck_seconds_;
+  std::array<bool, 2> has_{};
+  std::array<double, 2> value_{};
+  std::array<double, 2> since_{};
 };
 
 struct ChainSolveResult {
@@ -63,7 +90,8 @@ class Chain {
   // The caller keeps times increasing. The log's first sample carries the
   // initial prior, its angles centred on `angle_guess`.
   void Append(double t, const std::array<double, 2>& reading, const Eigen::Vector2d& arm_offset,
-              bool first_of_log, const Eigen::Vector2d& angle_guess, const StateVector& x);
+              bool first_of_log, const Eigen::Vector2d& angle_guess, const StateVector& x,
+              bool stuck = false);
   // Undoes the last Append.
   void RemoveNewest();
 
@@ -141,8 +169,8 @@ StateVector PredictState(const Model& model, const StateVector& previous, double
 Eigen::Vector2d FirstAngleGuess(const std::array<double, 2>& reading);
 
 // The flags of a solved sample: missing readings, down-weighted readings,
-// singular configuration.
-std::uint32_t SampleFlags(const ChainSample& sample, double min_abs_sin);
+// singular configuration, a contact at a link end, a stuck sensor.
+std::uint32_t SampleFlags(const ChainSample& sample, const Model& model);
 
 // The state-file row of a state and its covariance: theta, l and their
 // rates and d directly, d_dot by eq. 18 and p3 by eq. 7, each std by

@@ -187,6 +187,12 @@ bool EstimateDirect(const Model& model, const TactileLog& log,
       row.std[c] = std::sqrt(var);
     }
   }
+  for (std::size_t k = 0; k < n; ++k) {
+    for (int i = 0; i < 2; ++i) {
+      const double l = out.rows[k].value[kL1 + i];
+      if (solved[k] && (l <= 0.0 || l >= model.link_lengths(i))) out.rows[k].flags |= kFlagLinkEnd;
+    }
+  }
   // A singular row holds the configuration columns of the last solvable row
   // before it, or of the first solvable row when there is none.
   std::size_t last_solved = reference;

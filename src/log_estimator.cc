@@ -125,6 +125,7 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
   Eigen::Vector2d offset = model.arm_offset;
   std::vector<Eigen::Vector2d> offsets(n);
   StateVector previous = StateVector::Zero();
+  internal::StuckSensorWatch stuck_watch(options.stuck_seconds);
   for (std::size_t k = 0; k < n; ++k) {
     const TactileSample& s = log.samples[k];
     const std::array<double, 2> reading = {s.theta1, s.theta2};
@@ -140,7 +141,7 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
                        x.segment<2>(kStateTheta) - previous.segment<2>(kStateTheta),
                        model.arm_radius);
     }
-    chain.Append(s.t, reading, offset, k == 0, guess, x);
+    chain.Append(s.t, reading, offset, k == 0, guess, x, stuck_watch.Add(s.t, reading));
     previous = x;
   }
   // The arm offset's rate: central differences, one-sided at the ends.
@@ -159,7 +160,7 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
   for (std::size_t k = 0; k < n; ++k) {
     const internal::ChainSample& s = chain.sample(k);
     estimate->rows[k] = internal::MakeStateRow(s.t, s.x, covariances[k], model.arm_radius);
-    estimate->rows[k].flags = internal::SampleFlags(s, model.min_abs_sin);
+    estimate->rows[k].flags = internal::SampleFlags(s, model);
   }
   progress->Done(n);
   report->solves = 1;

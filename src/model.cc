@@ -72,7 +72,7 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
            per_update = o.max_iterations_per_update;
     if (!reader.CheckKeys(estimator, "'estimator'",
                           {"window_size", "motion_psd", "initial_motion_psd", "link_motion_psd",
-                           "huber_width", "position_constraint_std", "velocity_constraint_std",
+                           "huber_width", "stuck_seconds", "position_constraint_std", "velocity_constraint_std",
                            "slip_increment_std", "initial_rate_std", "initial_angle_std",
                            "max_iterations", "max_iterations_per_update", "function_tolerance",
                            "step_tolerance"},
@@ -82,6 +82,7 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
         !reader.GetDouble(estimator, "initial_motion_psd", false, &o.initial_motion_psd, error) ||
         !reader.GetDouble(estimator, "link_motion_psd", false, &o.link_motion_psd, error) ||
         !reader.GetDouble(estimator, "huber_width", false, &o.huber_width, error) ||
+        !reader.GetDouble(estimator, "stuck_seconds", false, &o.stuck_seconds, error) ||
         !reader.GetDouble(estimator, "position_constraint_std", false,
                           &o.position_constraint_std, error) ||
         !reader.GetDouble(estimator, "velocity_constraint_std", false,

@@ -6,8 +6,6 @@
 namespace cradle {
 namespace {
 
-// Prior std of an angle's rate before its second reading, rad/s.
-constexpr double kInitialRateStd = 3.0;
 constexpr double kLogTwoPi = 1.8378770664093453;
 constexpr double kPi = 3.14159265358979323846;
 // Readings through which the filters' start is fitted.

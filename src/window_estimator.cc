@@ -19,6 +19,8 @@ bool EstimatorOptions::IsValid(std::string* error) const {
     why << "estimator.motion_psd must be finite (<= 0 chooses it from the data)";
   } else if (!positive(initial_motion_psd) || !positive(link_motion_psd)) {
     why << "estimator.initial_motion_psd and estimator.link_motion_psd must be positive";
+  } else if (!std::isfinite(stuck_seconds) || stuck_seconds <= 0.0) {
+    why << "estimator.stuck_seconds must be positive";
   } else if (!std::isfinite(huber_width) || huber_width < 0.0) {
     why << "estimator.huber_width must be >= 0 (0: no robust loss)";
   } else if (!positive(position_constraint_std) || !positive(velocity_constraint_std) ||
@@ -80,14 +82,16 @@ class WindowEstimator::Impl {
     }
 
     const std::vector<StateVector> saved = chain_.states();
+    const internal::StuckSensorWatch saved_watch = stuck_watch_;
+    const bool stuck = stuck_watch_.Add(sample.t, reading);
     if (chain_.size() == 0) {
       const Eigen::Vector2d guess = internal::FirstAngleGuess(reading);
       chain_.Append(sample.t, reading, offset, !started_, guess,
-                    internal::InitialState(model_, guess, offset));
+                    internal::InitialState(model_, guess, offset), stuck);
     } else {
       const internal::ChainSample& last = chain_.sample(chain_.size() - 1);
       chain_.Append(sample.t, reading, offset, false, Eigen::Vector2d::Zero(),
-                    internal::PredictState(model_, last.x, sample.t - last.t, offset));
+                    internal::PredictState(model_, last.x, sample.t - last.t, offset), stuck);
     }
     UpdateArmOffsetRates(sample.t, offset);
 
@@ -96,6 +100,7 @@ class WindowEstimator::Impl {
       chain_.RemoveNewest();
       chain_.set_states(saved);
       tuner_ = saved_tuner;
+      stuck_watch_ = saved_watch;
       if (chain_.motion_psd() != saved_psd) chain_.SetMotionPsd(saved_psd);
       return false;
     }
@@ -129,7 +134,7 @@ class WindowEstimator::Impl {
     estimate->covariance =
         i + 1 == chain_.size() ? chain_.NewestCovariance() : chain_.Covariance(i);
     estimate->row = internal::MakeStateRow(s.t, s.x, estimate->covariance, model_.arm_radius);
-    estimate->row.flags = internal::SampleFlags(s, model_.min_abs_sin);
+    estimate->row.flags = internal::SampleFlags(s, model_);
     return true;
   }
 
@@ -191,6 +196,7 @@ class WindowEstimator::Impl {
   std::string invalid_reason_;
   internal::Chain chain_;
   MotionPriorTuner tuner_;
+  internal::StuckSensorWatch stuck_watch_{options_.stuck_seconds};
   bool started_ = false;
   double last_t_ = 0.0;
   Eigen::Vector2d last_offset_ = model_.arm_offset;

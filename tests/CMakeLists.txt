@@ -32,3 +32,4 @@ target_compile_definitions(cradle_tests PRIVATE
   CRADLE_TOOL_PATH="$<TARGET_FILE:cradle_tool>")
 add_dependencies(cradle_tests cradle_tool)
 gtest_discover_tests(cradle_tests DISCOVERY_TIMEOUT 60)
+add_subdirectory(fuzz)

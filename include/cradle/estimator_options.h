@@ -23,6 +23,9 @@ struct EstimatorOptions {
   // weak regularizer that matters only near the singular configuration,
   // where eq. 11 leaves l undetermined.
   double link_motion_psd = 10.0;
+  // A sensor whose readings stay exactly equal this long (s) is flagged as
+  // possibly stuck (kFlagSensorStuck); the readings are still used.
+  double stuck_seconds = 2.0;
   // Huber loss on the angle readings, in sigmas; 0 turns it off.
   double huber_width = 3.0;
   // Model-error std of eq. 11 (m) and eq. 17 (m/s): near-hard constraints.

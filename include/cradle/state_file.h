@@ -47,6 +47,10 @@ enum StateFlag : std::uint32_t {
                                  // the configuration is held from a solvable row)
   kFlagOutlierTheta1 = 1u << 3,  // window estimators: the theta1 reading here was
   kFlagOutlierTheta2 = 1u << 4,  // down-weighted by the robust loss (an outlier)
+  kFlagLinkEnd = 1u << 5,        // a contact is at (window estimators: held at) or
+                                 // past an end of its link: l_i <= 0 or l_i >= a_i
+  kFlagSensorStuck = 1u << 6,    // a sensor has repeated exactly the same reading
+                                 // for stuck_seconds or more (it may be stuck)
 };
 
 struct StateRow {
