@@ -16,3 +16,8 @@ add_executable(cradle_throughput_benchmark throughput_benchmark.cc)
 target_link_libraries(cradle_throughput_benchmark PRIVATE cradle::cradle)
 target_compile_options(cradle_throughput_benchmark PRIVATE ${CRADLE_WARNINGS})
 target_compile_definitions(cradle_throughput_benchmark PRIVATE CRADLE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+
+add_executable(cradle_soak_benchmark soak_benchmark.cc)
+target_link_libraries(cradle_soak_benchmark PRIVATE cradle::cradle)
+target_compile_options(cradle_soak_benchmark PRIVATE ${CRADLE_WARNINGS})
+target_compile_definitions(cradle_soak_benchmark PRIVATE CRADLE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")

@@ -11,8 +11,13 @@ namespace cradle {
 namespace internal {
 namespace {
 
+// A hidden name beside the final one (the same directory, so that the
+// rename is atomic), unique per process.
 std::string TemporaryName(const std::string& path) {
-  return path + ".tmp." + std::to_string(static_cast<long>(::getpid()));
+  const std::string::size_type slash = path.rfind('/');
+  const std::string directory = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+  const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  return directory + "." + name + ".tmp." + std::to_string(static_cast<long>(::getpid()));
 }
 
 bool WriteTemporary(const std::string& path, const std::string& contents,

@@ -21,6 +21,7 @@ add_executable(cradle_tests
   log_estimator_test.cc
   plot_test.cc
   hostile_input_test.cc
+  degenerate_test.cc
   cradle_main_test.cc
 )
 target_include_directories(cradle_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

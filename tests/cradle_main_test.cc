@@ -1,10 +1,17 @@
 // End-to-end tests of the `cradle` tool, run as a user would run it.
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
 
 #include <array>
 #include <cstdio>
 #include <string>
 
+#include "cradle/scenario.h"
+#include "cradle/simulator.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
 #include "gtest/gtest.h"
@@ -183,6 +190,45 @@ TEST(CradleTool, PlotWritesFiguresAndRejectsMismatchedInputs) {
   EXPECT_EQ(RunTool(base + " --estimate " + dir + "/batch.csv --label a --label b", &output), 1);
   EXPECT_NE(output.find("one --label per --estimate"), std::string::npos) << output;
   EXPECT_EQ(RunTool(base + " --estimate " + dir + "/missing.csv", &output), 2);
+}
+
+// An interrupted run leaves the old output (or none), never a partial file.
+TEST(CradleTool, KilledRunLeavesTheOldOutput) {
+  const std::string dir = testing::ScratchDir();
+  Scenario scenario;
+  std::string error;
+  ASSERT_TRUE(LoadScenario(testing::DataPath("sample.yaml"), &scenario, &error)) << error;
+  scenario.duration = 200.0;  // 20001 rows: several seconds of online estimation
+  SimulationResult sim;
+  ASSERT_TRUE(Simulate(scenario, 1, &sim, &error)) << error;
+  ASSERT_TRUE(WriteTactileLog(dir + "/long.csv", sim.log, &error)) << error;
+  const std::string out = dir + "/estimate.csv";
+  for (const int delay_ms : {300, 1500}) {
+    testing::WriteText(out, "old\n");
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::execl(CRADLE_TOOL_PATH, "cradle", "estimate", "--model",
+              testing::DataPath("sample.yaml").c_str(), "--log", (dir + "/long.csv").c_str(),
+              "--out", out.c_str(), "--mode", "online", "--quiet", static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed";
+    EXPECT_EQ(testing::ReadText(out), "old\n");
+  }
+  // Uninterrupted, the same run replaces the file whole.
+  std::string output;
+  ASSERT_EQ(RunTool("estimate --model " + testing::DataPath("sample.yaml") + " --log " + dir +
+                        "/long.csv --out " + out + " --mode batch --quiet",
+                    &output),
+            0)
+      << output;
+  StateTrajectory estimate;
+  ASSERT_TRUE(ReadStateFile(out, &estimate, &error)) << error;
+  EXPECT_EQ(estimate.rows.size(), sim.log.samples.size());
 }
 
 TEST(CradleTool, EvaluateRejectsMismatchedFiles) {

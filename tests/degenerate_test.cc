@@ -1,0 +1,213 @@
+// Degenerate and hard physics: the estimators stay finite, flag the affected
+// rows, widen their uncertainty where information is lacking, and recover
+// when good data returns.
+#include <cmath>
+
+#include "cradle/evaluation.h"
+#include "cradle/log_estimator.h"
+#include "cradle/simulator.h"
+#include "gtest/gtest.h"
+#include "test_util.h"
+
+namespace cradle {
+namespace {
+
+constexpr double kDegree = 3.14159265358979323846 / 180.0;
+const EstimationMode kWindowModes[] = {EstimationMode::kOnline, EstimationMode::kFixedLag,
+                                       EstimationMode::kBatch};
+
+Scenario Substitute(double duration, double noise_deg) {
+  Scenario s;
+  s.model.arm_radius = 0.10;
+  s.model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
+  s.model.link_lengths = Eigen::Vector2d(0.80, 0.80);
+  s.model.theta_std = noise_deg * kDegree;
+  s.duration = duration;
+  s.initial_theta = Eigen::Vector2d(135.0 * kDegree, 45.0 * kDegree);
+  s.theta1_rate.sines = {{0.35, 0.3, 3.14159}, {0.1, 0.9, 0.0}};
+  s.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
+  s.noise.theta_std = noise_deg * kDegree;
+  return s;
+}
+
+SimulationResult SimulateWithSeed3(const Scenario& s) {
+  SimulationResult sim;
+  std::string error;
+  EXPECT_TRUE(Simulate(s, 3, &sim, &error)) << error;
+  return sim;
+}
+
+StateTrajectory Estimate(const Model& model, const TactileLog& log, EstimationMode mode) {
+  StateTrajectory estimate;
+  LogEstimationReport report;
+  std::string error;
+  EXPECT_TRUE(EstimateLog(model, log, mode, EstimatorOptions(), &estimate, &report, &error))
+      << EstimationModeName(mode) << ": " << error;
+  return estimate;
+}
+
+void ExpectFinite(const StateTrajectory& estimate, const char* what) {
+  for (const StateRow& row : estimate.rows) {
+    for (int c = 0; c < kNumStateColumns; ++c) {
+      ASSERT_TRUE(std::isfinite(row.value[c]) && std::isfinite(row.std[c]))
+          << what << " t = " << row.t << " " << StateColumnName(c);
+    }
+  }
+}
+
+// RMS of l's error over rows with t in [from, to).
+double LError(const StateTrajectory& estimate, const StateTrajectory& truth, double from,
+              double to) {
+  double sum = 0.0;
+  int count = 0;
+  for (std::size_t k = 0; k < truth.rows.size(); ++k) {
+    if (truth.rows[k].t < from || truth.rows[k].t >= to) continue;
+    for (int c : {kL1, kL2}) {
+      const double e = estimate.rows[k].value[c] - truth.rows[k].value[c];
+      sum += e * e;
+      ++count;
+    }
+  }
+  return std::sqrt(sum / count);
+}
+
+double MeanStd(const StateTrajectory& estimate, int column, double from, double to) {
+  double sum = 0.0;
+  int count = 0;
+  for (const StateRow& row : estimate.rows) {
+    if (row.t >= from && row.t < to) {
+      sum += row.std[column];
+      ++count;
+    }
+  }
+  return sum / count;
+}
+
+double MaxStd(const StateTrajectory& estimate, int column, double from, double to) {
+  double worst = 0.0;
+  for (const StateRow& row : estimate.rows) {
+    if (row.t >= from && row.t < to) worst = std::max(worst, row.std[column]);
+  }
+  return worst;
+}
+
+TEST(Degenerate, PassingThroughParallelLinks) {
+  // Both contacts roll over the tops of the arms: the links pass through the
+  // flat configuration, sin(theta2 - theta1) = 0, at t = 2.5 s.
+  Scenario s = Substitute(5.0, 0.5);
+  s.model.min_abs_sin = 1e-9;  // the truth exists on every row
+  // Symmetric, so that l1 = l2 on every row; the samples straddle t = 2.5 s.
+  s.initial_theta = Eigen::Vector2d(100.0 * kDegree, 80.0 * kDegree);
+  s.sensor1.time_offset = s.sensor2.time_offset = 0.005;
+  s.theta1_rate = RateProfile();
+  s.theta2_rate = RateProfile();
+  s.theta1_rate.constant = -4.0 * kDegree;
+  s.theta2_rate.constant = 4.0 * kDegree;
+  const SimulationResult sim = SimulateWithSeed3(s);
+  Model model = s.model;
+  model.min_abs_sin = kDefaultMinAbsSin;
+  for (EstimationMode mode : kWindowModes) {
+    const StateTrajectory estimate = Estimate(model, sim.log, mode);
+    ExpectFinite(estimate, EstimationModeName(mode));
+    int flagged = 0;
+    for (const StateRow& row : estimate.rows) flagged += (row.flags & kFlagSingular) ? 1 : 0;
+    EXPECT_GT(flagged, 0) << EstimationModeName(mode);
+    // Less is known about l at the singularity than away from it ...
+    EXPECT_GT(MaxStd(estimate, kL1, 2.45, 2.55), 2.0 * MeanStd(estimate, kL1, 4.0, 4.5))
+        << EstimationModeName(mode);
+    // ... and the estimate recovers once the links are apart again.
+    EXPECT_LT(LError(estimate, sim.truth, 4.0, 5.0), 3.0 * LError(estimate, sim.truth, 0.5, 1.5))
+        << EstimationModeName(mode);
+  }
+}
+
+TEST(Degenerate, ContactsAtTheLinkEndsAreHeldAndFlagged) {
+  const Scenario s = Substitute(5.0, 1.0);
+  const SimulationResult sim = SimulateWithSeed3(s);
+  Model short_links = s.model;
+  short_links.link_lengths = Eigen::Vector2d(0.35, 0.35);  // l2 reaches 0.47 in the truth
+  for (EstimationMode mode : kWindowModes) {
+    const StateTrajectory estimate = Estimate(short_links, sim.log, mode);
+    ExpectFinite(estimate, EstimationModeName(mode));
+    int flagged = 0;
+    for (const StateRow& row : estimate.rows) {
+      EXPECT_LE(row.value[kL2], 0.35 + 1e-12);
+      flagged += (row.flags & kFlagLinkEnd) ? 1 : 0;
+    }
+    EXPECT_GT(flagged, 20) << EstimationModeName(mode);
+  }
+  // The direct solve does not bound l but flags the rows beyond the links.
+  StateTrajectory direct = Estimate(short_links, sim.log, EstimationMode::kDirect);
+  int flagged = 0;
+  for (const StateRow& row : direct.rows) flagged += (row.flags & kFlagLinkEnd) ? 1 : 0;
+  EXPECT_GT(flagged, 20);
+}
+
+TEST(Degenerate, NoReadingsForHalfASecond) {
+  const Scenario s = Substitute(5.0, 1.0);
+  SimulationResult sim = SimulateWithSeed3(s);
+  for (TactileSample& sample : sim.log.samples) {
+    if (sample.t >= 2.0 && sample.t < 2.5) sample.theta1 = sample.theta2 = std::nan("");
+  }
+  for (EstimationMode mode : kWindowModes) {
+    const StateTrajectory estimate = Estimate(s.model, sim.log, mode);
+    ExpectFinite(estimate, EstimationModeName(mode));
+    const double before = MaxStd(estimate, kTheta1, 1.0, 1.9);
+    EXPECT_GT(MaxStd(estimate, kTheta1, 2.0, 2.5), 3.0 * before) << EstimationModeName(mode);
+    EXPECT_LT(MaxStd(estimate, kTheta1, 3.0, 4.0), 2.0 * before) << EstimationModeName(mode);
+    EXPECT_LT(LError(estimate, sim.truth, 3.0, 5.0), 3.0 * LError(estimate, sim.truth, 0.5, 2.0))
+        << EstimationModeName(mode);
+  }
+}
+
+TEST(Degenerate, BurstOfOutliers) {
+  const Scenario s = Substitute(5.0, 1.0);
+  SimulationResult sim = SimulateWithSeed3(s);
+  int burst = 0;
+  for (TactileSample& sample : sim.log.samples) {
+    if (sample.t >= 2.0 && sample.t < 2.15) {
+      sample.theta1 += 0.3;
+      ++burst;
+    }
+  }
+  for (EstimationMode mode : kWindowModes) {
+    const StateTrajectory estimate = Estimate(s.model, sim.log, mode);
+    ExpectFinite(estimate, EstimationModeName(mode));
+    int flagged = 0;
+    for (const StateRow& row : estimate.rows) {
+      if (row.t >= 2.0 && row.t < 2.15) flagged += (row.flags & kFlagOutlierTheta1) ? 1 : 0;
+    }
+    EXPECT_GE(flagged, burst / 2) << EstimationModeName(mode);
+    EXPECT_LT(LError(estimate, sim.truth, 3.0, 5.0), 3.0 * LError(estimate, sim.truth, 0.5, 2.0))
+        << EstimationModeName(mode);
+  }
+}
+
+TEST(Degenerate, StuckSensorIsFlagged) {
+  const Scenario s = Substitute(8.0, 1.0);
+  SimulationResult sim = SimulateWithSeed3(s);
+  double frozen = 0.0;
+  for (TactileSample& sample : sim.log.samples) {
+    if (sample.t < 2.0) frozen = sample.theta2;
+    if (sample.t >= 2.0 && sample.t < 5.0) sample.theta2 = frozen;
+  }
+  for (EstimationMode mode : kWindowModes) {
+    const StateTrajectory estimate = Estimate(s.model, sim.log, mode);
+    ExpectFinite(estimate, EstimationModeName(mode));
+    for (const StateRow& row : estimate.rows) {
+      const bool expected = row.t >= 4.0 && row.t < 5.0;  // frozen for 2 s and more
+      const bool clear = row.t < 3.9 || row.t >= 5.0;
+      if (expected) {
+        EXPECT_TRUE(row.flags & kFlagSensorStuck) << row.t;
+      }
+      if (clear) {
+        EXPECT_FALSE(row.flags & kFlagSensorStuck) << row.t;
+      }
+    }
+    EXPECT_LT(LError(estimate, sim.truth, 6.0, 8.0), 3.0 * LError(estimate, sim.truth, 0.5, 2.0))
+        << EstimationModeName(mode);
+  }
+}
+
+}  // namespace
+}  // namespace cradle
