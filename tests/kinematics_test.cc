@@ -176,7 +176,8 @@ TEST(Kinematics, SlipFollowsEquations12And18) {
   EXPECT_DOUBLE_EQ(d(0), 0.02 + kRadius * 0.3);
   EXPECT_DOUBLE_EQ(d(1), -0.01 - kRadius * 0.2);
   // Pure rolling (eq. 4): dl = -r_a dtheta on link 1 gives no slip.
-  EXPECT_DOUBLE_EQ(Slip<double>(Eigen::Vector2d(-kRadius * 0.3, 0.0), Eigen::Vector2d(0.3, 0.0), kRadius)(0), 0.0);
+  // (Not exactly 0 where the compiler fuses the multiply-add.)
+  EXPECT_NEAR(Slip<double>(Eigen::Vector2d(-kRadius * 0.3, 0.0), Eigen::Vector2d(0.3, 0.0), kRadius)(0), 0.0, 1e-17);
   const Eigen::Vector2d d_dot = SlipRate<double>(Eigen::Vector2d(0.1, 0.2), Eigen::Vector2d(-1.0, 2.0), kRadius);
   EXPECT_DOUBLE_EQ(d_dot(0), 0.1 - kRadius);
   EXPECT_DOUBLE_EQ(d_dot(1), 0.2 - 2.0 * kRadius);
