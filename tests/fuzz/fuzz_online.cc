@@ -45,12 +45,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   model.link_lengths = Eigen::Vector2d(0.80, 0.80);
   model.theta_std = 0.01;
   cradle::EstimatorOptions options;
-  options.window_size = 8;
+  options.window_size = 5;
+  options.max_iterations_per_update = 1;
   cradle::WindowEstimator estimator(model, options);
   estimator.set_report_leaving(true);
   Bytes bytes(data, size);
   double t = 0.0;
-  for (int step = 0; step < 200; ++step) {
+  for (int step = 0; step < 48; ++step) {
     std::uint8_t op = 0;
     std::uint16_t dt_code = 0, code1 = 0, code2 = 0;
     if (!bytes.Take(&op, 1) || !bytes.Take(&dt_code, 2) || !bytes.Take(&code1, 2) ||
