@@ -10,9 +10,6 @@
 // mapped through eqs. 11, 12, 17, 18. The reference is a yardstick, not a
 // product feature. Writes accuracy.md and accuracy.csv to DIR (default
 // benchmarks/results) with the machine, build type and command beside them.
-#include <sys/utsname.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -26,6 +23,7 @@
 #include <vector>
 
 #include "Eigen/LU"
+#include "benchmark_util.h"
 #include "cradle/evaluation.h"
 #include "cradle/kinematics.h"
 #include "cradle/log_estimator.h"
@@ -49,24 +47,11 @@ constexpr int kNumGroups = 6;
 // Scenarios
 
 Scenario Base(double duration, double rate_hz, double noise_deg) {
-  Scenario s;
-  s.model.arm_radius = 0.10;
-  s.model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
-  s.model.link_lengths = Eigen::Vector2d(0.80, 0.80);
-  s.model.theta_std = noise_deg * kDegree;
-  s.duration = duration;
-  s.initial_theta = Eigen::Vector2d(135.0 * kDegree, 45.0 * kDegree);
-  s.sensor1.rate_hz = s.sensor2.rate_hz = rate_hz;
-  s.noise.theta_std = noise_deg * kDegree;
-  return s;
+  return cradle::benchmarks::SubstituteScenario(duration, rate_hz, noise_deg * kDegree);
 }
 
-// The slow rocking motion of the bundled sample.
 Scenario Rocking(double duration, double rate_hz, double noise_deg) {
-  Scenario s = Base(duration, rate_hz, noise_deg);
-  s.theta1_rate.sines = {{0.35, 0.3, 3.14159}, {0.1, 0.9, 0.0}};
-  s.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
-  return s;
+  return cradle::benchmarks::RockingScenario(duration, rate_hz, noise_deg * kDegree);
 }
 
 Scenario Paper(int which, double noise_deg) {
@@ -311,21 +296,6 @@ struct Accumulator {
   }
 };
 
-std::string Machine() {
-  struct utsname u;
-  uname(&u);
-  std::string cpu = "unknown CPU";
-  std::ifstream info("/proc/cpuinfo");
-  for (std::string line; std::getline(info, line);) {
-    if (line.rfind("model name", 0) == 0) {
-      cpu = line.substr(line.find(':') + 2);
-      break;
-    }
-  }
-  return cpu + ", " + std::to_string(sysconf(_SC_NPROCESSORS_ONLN)) + " cores, " + u.sysname +
-         " " + u.release + " " + u.machine;
-}
-
 std::string Number(double v, const char* format) {
   if (!std::isfinite(v)) return "-";
   char text[32];
@@ -433,7 +403,7 @@ int main(int argc, char** argv) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::ostringstream header;
-  header << "Machine: " << Machine() << "\n\nBuild type: " << CRADLE_BUILD_TYPE
+  header << "Machine: " << cradle::benchmarks::MachineDescription() << "\n\nBuild type: " << CRADLE_BUILD_TYPE
          << "\n\nCommand: `" << command << "` (" << runs << " runs per cell, seeds 1.." << runs
          << ", " << Number(seconds, "%.0f") << " s)\n\n"
          << "RMSE over all runs; ÷ columns are RMSE ratios; NEES is the mean per component "
@@ -448,7 +418,7 @@ int main(int argc, char** argv) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   std::ofstream(out_dir + "/accuracy.md") << "# Accuracy benchmark\n\n" << header.str() << markdown.str();
-  std::ofstream(out_dir + "/accuracy.csv") << "# machine: " << Machine() << "\n# build type: "
+  std::ofstream(out_dir + "/accuracy.csv") << "# machine: " << cradle::benchmarks::MachineDescription() << "\n# build type: "
                                            << CRADLE_BUILD_TYPE << "\n# command: " << command
                                            << "\n" << csv.str();
   return 0;

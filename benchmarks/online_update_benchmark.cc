@@ -9,23 +9,14 @@
 #include <vector>
 
 #include "benchmark/benchmark.h"
+#include "benchmark_util.h"
 #include "cradle/simulator.h"
 #include "cradle/window_estimator.h"
 
 namespace {
 
 cradle::SimulationResult Stream(double rate_hz, double duration) {
-  cradle::Scenario s;
-  s.model.arm_radius = 0.10;
-  s.model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
-  s.model.link_lengths = Eigen::Vector2d(0.80, 0.80);
-  s.model.theta_std = 0.0087;
-  s.duration = duration;
-  s.initial_theta = Eigen::Vector2d(2.356194490192345, 0.7853981633974483);
-  s.theta1_rate.sines = {{0.35, 0.3, 3.14159}, {0.1, 0.9, 0.0}};
-  s.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
-  s.sensor1.rate_hz = s.sensor2.rate_hz = rate_hz;
-  s.noise.theta_std = 0.0087;
+  cradle::Scenario s = cradle::benchmarks::RockingScenario(duration, rate_hz, 0.0087);
   s.noise.outlier_fraction = 0.01;
   s.noise.dropout_fraction = 0.05;
   cradle::SimulationResult result;
@@ -41,11 +32,7 @@ void BM_OnlineUpdate(benchmark::State& state) {
   static const cradle::SimulationResult slow = Stream(100.0, 60.0);
   static const cradle::SimulationResult fast = Stream(1000.0, 6.0);
   const cradle::SimulationResult& sim = rate_hz < 500.0 ? slow : fast;
-  cradle::Model model;
-  model.arm_radius = 0.10;
-  model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
-  model.link_lengths = Eigen::Vector2d(0.80, 0.80);
-  model.theta_std = 0.0087;
+  const cradle::Model model = cradle::benchmarks::SubstituteScenario(1.0, rate_hz, 0.0087).model;
   cradle::EstimatorOptions options;
   options.window_size = window;
   cradle::WindowEstimator estimator(model, options);

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "benchmark_util.h"
 #include "cradle/simulator.h"
 #include "cradle/window_estimator.h"
 
@@ -36,18 +37,8 @@ double ResidentMegabytes() {
 }
 
 cradle::Scenario Minute() {
-  cradle::Scenario s;
-  s.model.arm_radius = 0.10;
-  s.model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
-  s.model.link_lengths = Eigen::Vector2d(0.80, 0.80);
-  s.model.theta_std = 0.01745;
-  s.duration = 60.0 - 0.001;  // one period: the next minute starts at 60 s
-  s.initial_theta = Eigen::Vector2d(2.356194490192345, 0.7853981633974483);
-  // Frequencies whose periods divide 60 s: the motion repeats each minute.
-  s.theta1_rate.sines = {{0.35, 0.3, 3.14159}, {0.1, 0.9, 0.0}};
-  s.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
-  s.sensor1.rate_hz = s.sensor2.rate_hz = 1000.0;
-  s.noise.theta_std = 0.01745;
+  // One period of the rocking motion: the next minute starts at 60 s.
+  cradle::Scenario s = cradle::benchmarks::RockingScenario(60.0 - 0.001, 1000.0, 0.01745);
   s.noise.outlier_fraction = 0.01;
   s.noise.dropout_fraction = 0.05;
   return s;
@@ -116,7 +107,7 @@ int main(int argc, char** argv) {
                  stats.back().rmse_l_mm);
   }
   std::ostringstream report;
-  report << "Machine: " << sysconf(_SC_NPROCESSORS_ONLN) << " cores; build type: "
+  report << "Machine: " << cradle::benchmarks::MachineDescription() << "; build type: "
          << CRADLE_BUILD_TYPE << "\n\nCommand: `" << command << "` (" << minutes
          << " minutes of 1 kHz data, window " << window << ")\n\n"
          << "| minute | p50 (µs) | p99 (µs) | resident memory (MB) | l RMSE (mm) |\n"

@@ -8,7 +8,6 @@
 // bundled sample at 100 Hz (1 kHz for the end-to-end run), simulated in the
 // child; the peak memory includes the simulated log and truth.
 #include <sys/resource.h>
-#include <sys/utsname.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "benchmark_util.h"
 #include "cradle/log_estimator.h"
 #include "cradle/simulator.h"
 #include "cradle/state_file.h"
@@ -36,17 +36,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 cradle::Scenario Rocking(double duration, double rate_hz) {
-  cradle::Scenario s;
-  s.model.arm_radius = 0.10;
-  s.model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
-  s.model.link_lengths = Eigen::Vector2d(0.80, 0.80);
-  s.model.theta_std = 0.01745;
-  s.duration = duration;
-  s.initial_theta = Eigen::Vector2d(2.356194490192345, 0.7853981633974483);
-  s.theta1_rate.sines = {{0.35, 0.3, 3.14159}, {0.1, 0.9, 0.0}};
-  s.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
-  s.sensor1.rate_hz = s.sensor2.rate_hz = rate_hz;
-  s.noise.theta_std = 0.01745;
+  cradle::Scenario s = cradle::benchmarks::RockingScenario(duration, rate_hz, 0.01745);
   s.noise.outlier_fraction = 0.02;
   s.noise.dropout_fraction = 0.1;
   return s;
@@ -85,21 +75,6 @@ Measurement InChild(Work work) {
   m.seconds = result[0];
   m.peak_mb = result[1];
   return m;
-}
-
-std::string Machine() {
-  struct utsname u;
-  uname(&u);
-  std::string cpu = "unknown CPU";
-  std::ifstream info("/proc/cpuinfo");
-  for (std::string line; std::getline(info, line);) {
-    if (line.rfind("model name", 0) == 0) {
-      cpu = line.substr(line.find(':') + 2);
-      break;
-    }
-  }
-  return cpu + ", " + std::to_string(sysconf(_SC_NPROCESSORS_ONLN)) + " cores, " + u.sysname +
-         " " + u.release;
 }
 
 }  // namespace
@@ -195,7 +170,7 @@ int main(int argc, char** argv) {
                 duration_s, sim.log.samples.size(), e2e.seconds, duration_s / e2e.seconds,
                 e2e.peak_mb);
   std::ostringstream header;
-  header << "Machine: " << Machine() << "\n\nBuild type: " << CRADLE_BUILD_TYPE
+  header << "Machine: " << cradle::benchmarks::MachineDescription() << "\n\nBuild type: " << CRADLE_BUILD_TYPE
          << "\n\nCommand: `" << command << "`\n\n";
   std::printf("%s%s\n%s", header.str().c_str(), table.str().c_str(), e2e_line);
   std::filesystem::create_directories(out_dir);

@@ -1,0 +1,61 @@
+// Shared by the benchmarks: the machine's description and the scenarios
+// they simulate.
+#ifndef CRADLE_BENCHMARKS_BENCHMARK_UTIL_H_
+#define CRADLE_BENCHMARKS_BENCHMARK_UTIL_H_
+
+#include <sys/utsname.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <string>
+
+#include "cradle/scenario.h"
+
+namespace cradle {
+namespace benchmarks {
+
+// "CPU model, N cores, kernel", for the results files.
+inline std::string MachineDescription() {
+  struct utsname u;
+  uname(&u);
+  std::string cpu = "unknown CPU";
+  std::ifstream info("/proc/cpuinfo");
+  for (std::string line; std::getline(info, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  return cpu + ", " + std::to_string(sysconf(_SC_NPROCESSORS_ONLN)) + " cores, " + u.sysname +
+         " " + u.release + " " + u.machine;
+}
+
+// The substitute geometry of data/ (r_a = 0.1 m, r_rl = (-0.6, 0) m,
+// a = 0.8 m, theta(0) = (135, 45) deg), both sensors at `rate_hz` with
+// Gaussian noise `theta_std` (rad), known to the model; no motion.
+inline Scenario SubstituteScenario(double duration, double rate_hz, double theta_std) {
+  Scenario s;
+  s.model.arm_radius = 0.10;
+  s.model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
+  s.model.link_lengths = Eigen::Vector2d(0.80, 0.80);
+  s.model.theta_std = theta_std;
+  s.duration = duration;
+  s.initial_theta = Eigen::Vector2d(2.356194490192345, 0.7853981633974483);
+  s.sensor1.rate_hz = s.sensor2.rate_hz = rate_hz;
+  s.noise.theta_std = theta_std;
+  return s;
+}
+
+// The bundled sample's slow rocking motion on that geometry. Every period
+// divides 60 s, so the motion repeats each minute.
+inline Scenario RockingScenario(double duration, double rate_hz, double theta_std) {
+  Scenario s = SubstituteScenario(duration, rate_hz, theta_std);
+  s.theta1_rate.sines = {{0.35, 0.3, 3.14159}, {0.1, 0.9, 0.0}};
+  s.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
+  return s;
+}
+
+}  // namespace benchmarks
+}  // namespace cradle
+
+#endif  // CRADLE_BENCHMARKS_BENCHMARK_UTIL_H_
