@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace cradle {
 namespace internal {
@@ -100,35 +101,42 @@ double Chain::LinkPsd() const {
   return options_.link_motion_psd;
 }
 
-void Chain::BuildMotionResidual(ChainSample* sample) const {
+void Chain::BuildMotionResidual(ChainSample* sample) {
   sample->motion.reset(MotionPriorResidual::Create(sample->motion_dt, q_theta_, LinkPsd()));
   if (!sample->slip_increment) {
     sample->slip_increment.reset(
         SlipIncrementResidual::Create(model_.arm_radius, options_.slip_increment_std));
   }
+  std::uint64_t key = 0;
+  std::memcpy(&key, &sample->motion_dt, sizeof(key));
+  const auto cached = pair_cache_.find(key);
+  if (cached != pair_cache_.end()) {
+    sample->pair = cached->second;
+    return;
+  }
   // Linear residuals: the Jacobians at any point are the Jacobians.
+  auto blocks = std::make_shared<PairBlocks>();
   const StateVector zero = StateVector::Zero();
   StateVector g_a = StateVector::Zero(), g_b = StateVector::Zero();
-  sample->pair_h_aa.setZero();
-  sample->pair_h_ab.setZero();
-  sample->pair_h_bb.setZero();
   for (const ceres::CostFunction* f : {sample->motion.get(), sample->slip_increment.get()}) {
-    AddBinary(*f, zero, zero, &sample->pair_h_aa, &sample->pair_h_ab, &sample->pair_h_bb, &g_a,
-              &g_b);
+    AddBinary(*f, zero, zero, &blocks->h_aa, &blocks->h_ab, &blocks->h_bb, &g_a, &g_b);
   }
+  constexpr std::size_t kMaxCachedPairs = 1024;
+  if (pair_cache_.size() >= kMaxCachedPairs) pair_cache_.clear();
+  pair_cache_.emplace(key, blocks);
+  sample->pair = std::move(blocks);
 }
 
 double Chain::AddPairTerms(const ChainSample& sample, const StateVector& x_a, StateMatrix* h_aa,
                            StateMatrix* h_ab, StateMatrix* h_bb, StateVector* g_a,
                            StateVector* g_b) {
   const StateVector& x_b = sample.x;
-  const StateVector hx_a =
-      sample.pair_h_aa.lazyProduct(x_a) + sample.pair_h_ab.lazyProduct(x_b);
-  const StateVector hx_b =
-      sample.pair_h_ab.transpose().lazyProduct(x_a) + sample.pair_h_bb.lazyProduct(x_b);
-  *h_aa += sample.pair_h_aa;
-  *h_ab += sample.pair_h_ab;
-  *h_bb += sample.pair_h_bb;
+  const PairBlocks& p = *sample.pair;
+  const StateVector hx_a = p.h_aa.lazyProduct(x_a) + p.h_ab.lazyProduct(x_b);
+  const StateVector hx_b = p.h_ab.transpose().lazyProduct(x_a) + p.h_bb.lazyProduct(x_b);
+  *h_aa += p.h_aa;
+  *h_ab += p.h_ab;
+  *h_bb += p.h_bb;
   *g_a += hx_a;
   *g_b += hx_b;
   // 1/2 |r|^2 = 1/2 [x_a; x_b]^T H [x_a; x_b].
@@ -197,6 +205,7 @@ void Chain::SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_do
 
 void Chain::SetMotionPsd(const Eigen::Vector2d& q_theta) {
   q_theta_ = q_theta;
+  pair_cache_.clear();
   for (std::size_t i = 1; i < samples_.size(); ++i) BuildMotionResidual(&samples_[i]);
 }
 
@@ -362,6 +371,7 @@ bool Chain::MarginalizeOldest(std::string* error) {
   prior_ = prior;
   has_prior_ = true;
   b.motion.reset();
+  b.pair.reset();
   b.slip_increment.reset();
   samples_.pop_front();
   factorized_ = false;

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <unordered_map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,6 +23,13 @@
 
 namespace cradle {
 namespace internal {
+
+// J_a^T J_a, J_a^T J_b, J_b^T J_b of the pair residuals between two samples.
+struct PairBlocks {
+  StateMatrix h_aa = StateMatrix::Zero();
+  StateMatrix h_ab = StateMatrix::Zero();
+  StateMatrix h_bb = StateMatrix::Zero();
+};
 
 struct ChainSample {
   double t = 0.0;
@@ -41,10 +49,9 @@ struct ChainSample {
   double motion_dt = 0.0;
   // The motion prior and the slip increment are linear and homogeneous in
   // (x_previous, x), r = J_a x_a + J_b x_b, so their Gauss-Newton blocks are
-  // constant: computed once from the cost functions above, then reused.
-  StateMatrix pair_h_aa = StateMatrix::Zero();
-  StateMatrix pair_h_ab = StateMatrix::Zero();
-  StateMatrix pair_h_bb = StateMatrix::Zero();
+  // constant; they depend only on dt and q, and samples with the same dt
+  // share them.
+  std::shared_ptr<const PairBlocks> pair;
   std::array<bool, 2> outlier{};  // reading down-weighted at the last solve
   bool stuck = false;             // a sensor repeated its reading for stuck_seconds
 };
@@ -131,7 +138,7 @@ class Chain {
   double Linearize();
   // Adds reading j of sample s (Huber-weighted); returns its cost.
   double AddReading(const ChainSample& s, int j, StateMatrix* h, StateVector* g) const;
-  void BuildMotionResidual(ChainSample* sample) const;
+  void BuildMotionResidual(ChainSample* sample);
   // Adds the previous-to-this pair terms of `sample` (index k >= 1 holds the
   // pair (k - 1, k)); returns their cost.
   static double AddPairTerms(const ChainSample& sample, const StateVector& x_a,
@@ -143,6 +150,9 @@ class Chain {
   Model model_;
   EstimatorOptions options_;
   Eigen::Vector2d q_theta_;
+  // Pair blocks by dt (its bit pattern), for the current q; cleared when q
+  // changes or when it holds kMaxCachedPairs entries (jittery timing).
+  std::unordered_map<std::uint64_t, std::shared_ptr<const PairBlocks>> pair_cache_;
   std::deque<ChainSample> samples_;
   bool has_prior_ = false;
   LinearPrior prior_;  // on samples_.front()

@@ -26,6 +26,7 @@ MotionPriorTuner::MotionPriorTuner(double theta_std, double min_log10_psd,
       log_outlier_density_(std::log(outlier_share / (2.0 * kPi))) {
   for (double e = min_log10_psd; e <= max_log10_psd + 1e-9; e += log10_step) {
     log10_psd_.push_back(e);
+    psd_.push_back(std::pow(10.0, e));
   }
   for (Sensor& sensor : sensors_) sensor.filters.resize(log10_psd_.size());
 }
@@ -74,7 +75,7 @@ void MotionPriorTuner::Step(Sensor* sensor, double t, double reading) {
     Filter& f = sensor->filters[i];
     f.mean = transition * f.mean;
     f.covariance = transition * f.covariance * transition.transpose() +
-                   std::pow(10.0, log10_psd_[i]) * unit_noise;
+                   psd_[i] * unit_noise;
     const double innovation = reading - f.mean(0);
     const double s = f.covariance(0, 0) + variance;
     const double log_inlier =

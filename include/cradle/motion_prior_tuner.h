@@ -52,6 +52,7 @@ class MotionPriorTuner {
   double log_inlier_weight_;
   double log_outlier_density_;
   std::vector<double> log10_psd_;
+  std::vector<double> psd_;  // 10^log10_psd_
   std::array<Sensor, 2> sensors_;
 };
 
