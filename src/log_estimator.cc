@@ -202,7 +202,7 @@ bool ParseEstimationMode(const std::string& name, EstimationMode* mode) {
 std::string LogEstimationReport::BriefReport() const {
   char text[200];
   std::snprintf(text, sizeof(text),
-                "%d solves, %.2f iterations per solve (at most %d), %d not converged, "
+                "%d solves, %.2f iterations per solve (at most %d), %d stopped at the limit, "
                 "%.3f s solving, q = (%.3g, %.3g) rad^2/s^3",
                 solves, solves > 0 ? static_cast<double>(iterations) / solves : 0.0, max_iterations, not_converged, solve_seconds, motion_psd(0),
                 motion_psd(1));

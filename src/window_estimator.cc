@@ -46,8 +46,8 @@ std::string SolveSummary::BriefReport() const {
                 "window %d samples, %d iterations, cost %.6g -> %.6g, %s, %.1f us, "
                 "q = (%.3g, %.3g) rad^2/s^3",
                 window_samples, iterations, initial_cost, final_cost,
-                converged ? "converged" : "not converged", solve_time_us, motion_psd(0),
-                motion_psd(1));
+                converged ? "converged" : "stopped at the iteration limit", solve_time_us,
+                motion_psd(0), motion_psd(1));
   return text;
 }
 

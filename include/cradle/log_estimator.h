@@ -31,7 +31,8 @@ struct LogEstimationReport {
   int solves = 0;
   int iterations = 0;      // Gauss-Newton iterations, all solves together
   int max_iterations = 0;  // most Gauss-Newton iterations of any solve
-  int not_converged = 0;   // solves that stopped at their iteration limit
+  int not_converged = 0;   // solves that stopped at their iteration limit (online and
+                           // fixed-lag updates often do: see max_iterations_per_update)
   double solve_seconds = 0.0;
 
   std::string BriefReport() const;
