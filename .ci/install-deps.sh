@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Installs what cradle needs to build, test and plot, from Debian packages
 # only, skipping what is already installed. Run as root (or with sudo).
+# With arguments, installs those packages instead (the CI jobs' extras).
 set -euo pipefail
-packages=(
+packages=("$@")
+((${#packages[@]} > 0)) || packages=(
   build-essential cmake          # compiler and build system
   libceres-dev                   # Ceres Solver 2.1: least squares, autodiff
   libeigen3-dev                  # Eigen 3.4: small dense linear algebra
