@@ -17,16 +17,9 @@ const EstimationMode kWindowModes[] = {EstimationMode::kOnline, EstimationMode::
                                        EstimationMode::kBatch};
 
 Scenario Substitute(double duration, double noise_deg) {
-  Scenario s;
-  s.model.arm_radius = 0.10;
-  s.model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
-  s.model.link_lengths = Eigen::Vector2d(0.80, 0.80);
-  s.model.theta_std = noise_deg * kDegree;
-  s.duration = duration;
-  s.initial_theta = Eigen::Vector2d(135.0 * kDegree, 45.0 * kDegree);
+  Scenario s = testing::SubstituteScenario(duration, noise_deg * kDegree);
   s.theta1_rate.sines = {{0.35, 0.3, 3.14159}, {0.1, 0.9, 0.0}};
   s.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
-  s.noise.theta_std = noise_deg * kDegree;
   return s;
 }
 

@@ -2,23 +2,14 @@
 
 #include "cradle/simulator.h"
 #include "gtest/gtest.h"
+#include "test_util.h"
 
 namespace cradle {
 namespace {
 
 // Readings of a white-noise-acceleration angle with PSD q, noise sigma.
 SimulationResult RandomMotion(double q, double sigma, double outliers, unsigned long long seed) {
-  Scenario s;
-  s.model.arm_radius = 0.1;
-  s.model.arm_offset = Eigen::Vector2d(-0.6, 0.0);
-  s.model.link_lengths = Eigen::Vector2d(0.8, 0.8);
-  s.model.theta_std = sigma;
-  s.duration = 1.5;
-  s.initial_theta = Eigen::Vector2d(2.356194490192345, 0.7853981633974483);
-  s.theta1_rate.random_psd = q;
-  s.theta2_rate.random_psd = q;
-  s.sensor1.rate_hz = s.sensor2.rate_hz = 200.0;
-  s.noise.theta_std = sigma;
+  Scenario s = testing::RandomMotionScenario(q, sigma);
   s.noise.outlier_fraction = outliers;
   s.noise.outlier_amplitude = 0.2;
   SimulationResult result;

@@ -10,13 +10,8 @@ namespace {
 
 // A scenario of the substitute geometry with slow motion, built in code.
 Scenario BaseScenario() {
-  Scenario s;
-  s.model.arm_radius = 0.10;
-  s.model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
-  s.model.link_lengths = Eigen::Vector2d(0.80, 0.80);
-  s.model.theta_std = 0.01;
-  s.duration = 20.0;
-  s.initial_theta = Eigen::Vector2d(2.356194490192345, 0.7853981633974483);
+  Scenario s = testing::SubstituteScenario(20.0, 0.01);
+  s.noise.theta_std = 0.0;  // each test sets the noise it needs
   s.theta1_rate.sines = {{0.2, 0.2, 0.0}};
   s.theta2_rate.sines = {{0.2, 0.15, 0.0}};
   return s;

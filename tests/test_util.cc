@@ -34,6 +34,26 @@ bool FileExists(const std::string& path) { return std::filesystem::exists(path);
 
 std::string DataPath(const std::string& name) { return std::string(CRADLE_DATA_DIR) + "/" + name; }
 
+Scenario SubstituteScenario(double duration, double theta_std) {
+  Scenario s;
+  s.model.arm_radius = 0.10;
+  s.model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
+  s.model.link_lengths = Eigen::Vector2d(0.80, 0.80);
+  s.model.theta_std = theta_std;
+  s.duration = duration;
+  s.initial_theta = Eigen::Vector2d(2.356194490192345, 0.7853981633974483);
+  s.noise.theta_std = theta_std;
+  return s;
+}
+
+Scenario RandomMotionScenario(double q, double theta_std) {
+  Scenario s = SubstituteScenario(1.5, theta_std);
+  s.theta1_rate.random_psd = q;
+  s.theta2_rate.random_psd = q;
+  s.sensor1.rate_hz = s.sensor2.rate_hz = 200.0;
+  return s;
+}
+
 SimulationResult SimulateBundled(const std::string& name, Scenario* scenario_out) {
   Scenario scenario;
   std::string error;

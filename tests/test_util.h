@@ -20,6 +20,15 @@ bool FileExists(const std::string& path);
 // Path of a bundled file in data/.
 std::string DataPath(const std::string& name);
 
+// The substitute geometry of data/ (r_a = 0.1 m, r_rl = (-0.6, 0) m,
+// a = 0.8 m, theta(0) = (135, 45) deg) and no motion; the model's sensor std
+// and the simulated Gaussian noise are both theta_std (rad).
+Scenario SubstituteScenario(double duration, double theta_std);
+
+// Both angles moving as white-noise-acceleration processes of PSD q
+// (rad^2/s^3), what the motion prior assumes: 1.5 s at 200 Hz.
+Scenario RandomMotionScenario(double q, double theta_std);
+
 // Loads data/<name> and simulates it with its own seed; fails the test on error.
 SimulationResult SimulateBundled(const std::string& name, Scenario* scenario = nullptr);
 

@@ -253,17 +253,7 @@ TEST(WindowEstimator, FixedLagReportsEverySampleOnceInOrder) {
 // (white-noise acceleration): a consistent estimator's errors have mean NEES
 // 1 and 95.4 % of them inside 2 sigma.
 TEST(WindowEstimator, MonteCarloConsistency) {
-  Scenario s;
-  s.model.arm_radius = 0.1;
-  s.model.arm_offset = Eigen::Vector2d(-0.6, 0.0);
-  s.model.link_lengths = Eigen::Vector2d(0.8, 0.8);
-  s.model.theta_std = 0.003;
-  s.duration = 1.5;
-  s.initial_theta = Eigen::Vector2d(2.356194490192345, 0.7853981633974483);
-  s.theta1_rate.random_psd = 0.04;
-  s.theta2_rate.random_psd = 0.04;
-  s.sensor1.rate_hz = s.sensor2.rate_hz = 200.0;
-  s.noise.theta_std = 0.003;
+  const Scenario s = testing::RandomMotionScenario(0.04, 0.003);
   for (EstimationMode mode : {EstimationMode::kBatch, EstimationMode::kOnline}) {
     double nees_l = 0.0, nees_l_dot = 0.0, coverage_l = 0.0, coverage_l_dot = 0.0;
     const int runs = 20;
