@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
       micros.push_back(
           std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
               .count());
-      for (int c : {cradle::kL1, cradle::kL2}) {
+      for (int c : {cradle::StateColumn::kL1, cradle::StateColumn::kL2}) {
         const double e = newest.row.value[c] - sim.truth.rows[k].value[c];
         sum_squared += e * e;
         ++count;

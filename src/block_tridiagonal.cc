@@ -1,4 +1,4 @@
-#include "cradle/block_tridiagonal.h"
+#include "block_tridiagonal.h"
 
 namespace cradle {
 

@@ -211,7 +211,7 @@ void Chain::SetMotionPsd(const Eigen::Vector2d& q_theta) {
 
 void Chain::ClampToBounds(StateVector* x) const {
   for (int i = 0; i < 2; ++i) {
-    (*x)(kStateL + i) = std::clamp((*x)(kStateL + i), 0.0, model_.link_lengths(i));
+    (*x)(StateIndex::kL + i) = std::clamp((*x)(StateIndex::kL + i), 0.0, model_.link_lengths(i));
   }
 }
 
@@ -219,11 +219,11 @@ double Chain::AddReading(const ChainSample& s, int j, StateMatrix* h, StateVecto
   // The angle reading, AngleMeasurementResidual written out: a residual
   // with one nonzero Jacobian entry, 1 / sigma, needs no autodiff.
   const double inverse_sigma = 1.0 / std::max(model_.theta_std, 1e-9);
-  const double r = (s.x(kStateTheta + j) - s.reading[j]) * inverse_sigma;
+  const double r = (s.x(StateIndex::kTheta + j) - s.reading[j]) * inverse_sigma;
   double weight = 1.0, rho = 0.0;
   Huber(r * r, options_.huber_width, &weight, &rho);
-  (*h)(kStateTheta + j, kStateTheta + j) += weight * inverse_sigma * inverse_sigma;
-  (*g)(kStateTheta + j) += weight * inverse_sigma * r;
+  (*h)(StateIndex::kTheta + j, StateIndex::kTheta + j) += weight * inverse_sigma * inverse_sigma;
+  (*g)(StateIndex::kTheta + j) += weight * inverse_sigma * r;
   return 0.5 * rho;
 }
 
@@ -245,7 +245,7 @@ double Chain::Linearize() {
       if (!s.measurement[j]) continue;
       cost += AddReading(s, j, h, g);
       s.outlier[j] = options_.huber_width > 0.0 &&
-                     std::abs(s.x(kStateTheta + j) - s.reading[j]) >
+                     std::abs(s.x(StateIndex::kTheta + j) - s.reading[j]) >
                          options_.huber_width * std::max(model_.theta_std, 1e-9);
     }
     cost += AddUnary(*s.position, s.x, 0.0, h, g);
@@ -397,23 +397,23 @@ Eigen::Vector2d LinkLengthsOr(const Model& model, const Eigen::Vector2d& theta,
 StateVector InitialState(const Model& model, const Eigen::Vector2d& angles,
                          const Eigen::Vector2d& arm_offset) {
   StateVector x = StateVector::Zero();
-  x.segment<2>(kStateTheta) = angles;
-  x.segment<2>(kStateL) = LinkLengthsOr(model, angles, arm_offset, 0.5 * model.link_lengths);
+  x.segment<2>(StateIndex::kTheta) = angles;
+  x.segment<2>(StateIndex::kL) = LinkLengthsOr(model, angles, arm_offset, 0.5 * model.link_lengths);
   return x;
 }
 
 StateVector PredictState(const Model& model, const StateVector& previous, double dt,
                          const Eigen::Vector2d& arm_offset) {
   StateVector x = previous;
-  const Eigen::Vector2d theta_dot = previous.segment<2>(kStateThetaDot);
-  x.segment<2>(kStateTheta) += dt * theta_dot;
+  const Eigen::Vector2d theta_dot = previous.segment<2>(StateIndex::kThetaDot);
+  x.segment<2>(StateIndex::kTheta) += dt * theta_dot;
   const Eigen::Vector2d l_predicted =
-      previous.segment<2>(kStateL) + dt * previous.segment<2>(kStateLDot);
-  x.segment<2>(kStateL) = LinkLengthsOr(model, x.segment<2>(kStateTheta), arm_offset,
+      previous.segment<2>(StateIndex::kL) + dt * previous.segment<2>(StateIndex::kLDot);
+  x.segment<2>(StateIndex::kL) = LinkLengthsOr(model, x.segment<2>(StateIndex::kTheta), arm_offset,
                                         l_predicted.cwiseMax(Eigen::Vector2d::Zero())
                                             .cwiseMin(model.link_lengths));
-  const Eigen::Vector2d delta_l = x.segment<2>(kStateL) - previous.segment<2>(kStateL);
-  x.segment<2>(kStateSlip) += Slip<double>(delta_l, dt * theta_dot, model.arm_radius);
+  const Eigen::Vector2d delta_l = x.segment<2>(StateIndex::kL) - previous.segment<2>(StateIndex::kL);
+  x.segment<2>(StateIndex::kSlip) += Slip<double>(delta_l, dt * theta_dot, model.arm_radius);
   return x;
 }
 
@@ -428,20 +428,20 @@ Eigen::Vector2d FirstAngleGuess(const std::array<double, 2>& reading) {
 
 std::uint32_t SampleFlags(const ChainSample& s, const Model& model) {
   std::uint32_t flags = 0;
-  if (std::isnan(s.reading[0])) flags |= kFlagTheta1Missing;
-  if (std::isnan(s.reading[1])) flags |= kFlagTheta2Missing;
-  if (std::abs(ConstraintDeterminant(s.x(kStateTheta), s.x(kStateTheta + 1))) <
+  if (std::isnan(s.reading[0])) flags |= StateFlag::kTheta1Missing;
+  if (std::isnan(s.reading[1])) flags |= StateFlag::kTheta2Missing;
+  if (std::abs(ConstraintDeterminant(s.x(StateIndex::kTheta), s.x(StateIndex::kTheta + 1))) <
       model.min_abs_sin) {
-    flags |= kFlagSingular;
+    flags |= StateFlag::kSingular;
   }
   for (int i = 0; i < 2; ++i) {
     // The bounds hold l in [0, a]; at a bound the contact is at a link end.
-    const double l = s.x(kStateL + i);
-    if (l <= 0.0 || l >= model.link_lengths(i)) flags |= kFlagLinkEnd;
+    const double l = s.x(StateIndex::kL + i);
+    if (l <= 0.0 || l >= model.link_lengths(i)) flags |= StateFlag::kLinkEnd;
   }
-  if (s.stuck) flags |= kFlagSensorStuck;
-  if (s.outlier[0]) flags |= kFlagOutlierTheta1;
-  if (s.outlier[1]) flags |= kFlagOutlierTheta2;
+  if (s.stuck) flags |= StateFlag::kSensorStuck;
+  if (s.outlier[0]) flags |= StateFlag::kOutlierTheta1;
+  if (s.outlier[1]) flags |= StateFlag::kOutlierTheta2;
   return flags;
 }
 
@@ -451,32 +451,32 @@ StateRow MakeStateRow(double t, const StateVector& x, const StateMatrix& covaria
   // nonlinearity), so Cov(out) = J Sigma J^T.
   Eigen::Matrix<double, kNumStateColumns, kStateSize> jacobian;
   jacobian.setZero();
-  const int direct[][2] = {{kTheta1, kStateTheta},       {kTheta2, kStateTheta + 1},
-                           {kL1, kStateL},               {kL2, kStateL + 1},
-                           {kTheta1Dot, kStateThetaDot}, {kTheta2Dot, kStateThetaDot + 1},
-                           {kL1Dot, kStateLDot},         {kL2Dot, kStateLDot + 1},
-                           {kD1, kStateSlip},            {kD2, kStateSlip + 1}};
+  const int direct[][2] = {{StateColumn::kTheta1, StateIndex::kTheta},       {StateColumn::kTheta2, StateIndex::kTheta + 1},
+                           {StateColumn::kL1, StateIndex::kL},               {StateColumn::kL2, StateIndex::kL + 1},
+                           {StateColumn::kTheta1Dot, StateIndex::kThetaDot}, {StateColumn::kTheta2Dot, StateIndex::kThetaDot + 1},
+                           {StateColumn::kL1Dot, StateIndex::kLDot},         {StateColumn::kL2Dot, StateIndex::kLDot + 1},
+                           {StateColumn::kD1, StateIndex::kSlip},            {StateColumn::kD2, StateIndex::kSlip + 1}};
   for (const auto& [column, entry] : direct) jacobian(column, entry) = 1.0;
   // Eq. 18.
-  jacobian(kD1Dot, kStateLDot) = 1.0;
-  jacobian(kD1Dot, kStateThetaDot) = arm_radius;
-  jacobian(kD2Dot, kStateLDot + 1) = 1.0;
-  jacobian(kD2Dot, kStateThetaDot + 1) = -arm_radius;
+  jacobian(StateColumn::kD1Dot, StateIndex::kLDot) = 1.0;
+  jacobian(StateColumn::kD1Dot, StateIndex::kThetaDot) = arm_radius;
+  jacobian(StateColumn::kD2Dot, StateIndex::kLDot + 1) = 1.0;
+  jacobian(StateColumn::kD2Dot, StateIndex::kThetaDot + 1) = -arm_radius;
   // Eq. 7: p3 = r_a (c1, s1) + l1 (-s1, c1).
-  const double theta1 = x(kStateTheta), l1 = x(kStateL);
+  const double theta1 = x(StateIndex::kTheta), l1 = x(StateIndex::kL);
   const double s1 = std::sin(theta1), c1 = std::cos(theta1);
-  jacobian(kP3x, kStateTheta) = -arm_radius * s1 - l1 * c1;
-  jacobian(kP3y, kStateTheta) = arm_radius * c1 - l1 * s1;
-  jacobian(kP3x, kStateL) = -s1;
-  jacobian(kP3y, kStateL) = c1;
+  jacobian(StateColumn::kP3x, StateIndex::kTheta) = -arm_radius * s1 - l1 * c1;
+  jacobian(StateColumn::kP3y, StateIndex::kTheta) = arm_radius * c1 - l1 * s1;
+  jacobian(StateColumn::kP3x, StateIndex::kL) = -s1;
+  jacobian(StateColumn::kP3y, StateIndex::kL) = c1;
 
   StateRow row;
   row.t = t;
   const Eigen::Matrix<double, kNumStateColumns, 1> linear = jacobian * x;
   for (int c = 0; c < kNumStateColumns; ++c) row.value[c] = linear(c);
   const Eigen::Vector2d p3 = JointFromRightArm(theta1, l1, arm_radius);
-  row.value[kP3x] = p3(0);
-  row.value[kP3y] = p3(1);
+  row.value[StateColumn::kP3x] = p3(0);
+  row.value[StateColumn::kP3y] = p3(1);
   const Eigen::Matrix<double, kNumStateColumns, kNumStateColumns> output_covariance =
       jacobian * covariance * jacobian.transpose();
   for (int c = 0; c < kNumStateColumns; ++c) {

@@ -14,10 +14,10 @@
 #include <vector>
 
 #include "ceres/cost_function.h"
-#include "cradle/block_tridiagonal.h"
+#include "block_tridiagonal.h"
 #include "cradle/estimator_options.h"
 #include "cradle/model.h"
-#include "cradle/residuals.h"
+#include "residuals.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
 

@@ -28,10 +28,10 @@ bool RowOutputs(const std::array<T, kNumInputs>& in, const Eigen::Vector2d& dt, 
   const Vector2<T> theta_dot((theta(0) - theta_prev(0)) / dt(0),
                              (theta(1) - theta_prev(1)) / dt(1));
   out->fill(T(0.0));
-  (*out)[kTheta1] = theta(0);
-  (*out)[kTheta2] = theta(1);
-  (*out)[kTheta1Dot] = theta_dot(0);
-  (*out)[kTheta2Dot] = theta_dot(1);
+  (*out)[StateColumn::kTheta1] = theta(0);
+  (*out)[StateColumn::kTheta2] = theta(1);
+  (*out)[StateColumn::kTheta1Dot] = theta_dot(0);
+  (*out)[StateColumn::kTheta2Dot] = theta_dot(1);
   Vector2<T> l, l_ref, l_dot;
   if (!SolveLinkLengths(theta(0), theta(1), r_a, Vector2<T>(offset.cast<T>()), min_abs_sin, &l) ||
       !SolveLinkLengths(theta_ref(0), theta_ref(1), r_a, Vector2<T>(offset_ref.cast<T>()),
@@ -43,16 +43,16 @@ bool RowOutputs(const std::array<T, kNumInputs>& in, const Eigen::Vector2d& dt, 
   const Vector2<T> d = Slip<T>(l - l_ref, theta - theta_ref, r_a);
   const Vector2<T> d_dot = SlipRate<T>(l_dot, theta_dot, r_a);
   const Vector2<T> p3 = JointFromRightArm(theta(0), l(0), r_a);
-  (*out)[kL1] = l(0);
-  (*out)[kL2] = l(1);
-  (*out)[kL1Dot] = l_dot(0);
-  (*out)[kL2Dot] = l_dot(1);
-  (*out)[kD1] = d(0);
-  (*out)[kD2] = d(1);
-  (*out)[kD1Dot] = d_dot(0);
-  (*out)[kD2Dot] = d_dot(1);
-  (*out)[kP3x] = p3(0);
-  (*out)[kP3y] = p3(1);
+  (*out)[StateColumn::kL1] = l(0);
+  (*out)[StateColumn::kL2] = l(1);
+  (*out)[StateColumn::kL1Dot] = l_dot(0);
+  (*out)[StateColumn::kL2Dot] = l_dot(1);
+  (*out)[StateColumn::kD1] = d(0);
+  (*out)[StateColumn::kD2] = d(1);
+  (*out)[StateColumn::kD1Dot] = d_dot(0);
+  (*out)[StateColumn::kD2Dot] = d_dot(1);
+  (*out)[StateColumn::kP3x] = p3(0);
+  (*out)[StateColumn::kP3y] = p3(1);
   return true;
 }
 
@@ -149,8 +149,8 @@ bool EstimateDirect(const Model& model, const TactileLog& log,
   for (std::size_t k = 0; k < n; ++k) {
     StateRow& row = out.rows[k];
     row.t = samples[k].t;
-    if (!samples[k].has_theta1()) row.flags |= kFlagTheta1Missing;
-    if (!samples[k].has_theta2()) row.flags |= kFlagTheta2Missing;
+    if (!samples[k].has_theta1()) row.flags |= StateFlag::kTheta1Missing;
+    if (!samples[k].has_theta2()) row.flags |= StateFlag::kTheta2Missing;
     std::array<Jet, kNumInputs> inputs;
     std::array<std::size_t, kNumInputs> input_source;
     Eigen::Vector2d dt;
@@ -189,8 +189,8 @@ bool EstimateDirect(const Model& model, const TactileLog& log,
   }
   for (std::size_t k = 0; k < n; ++k) {
     for (int i = 0; i < 2; ++i) {
-      const double l = out.rows[k].value[kL1 + i];
-      if (solved[k] && (l <= 0.0 || l >= model.link_lengths(i))) out.rows[k].flags |= kFlagLinkEnd;
+      const double l = out.rows[k].value[StateColumn::kL1 + i];
+      if (solved[k] && (l <= 0.0 || l >= model.link_lengths(i))) out.rows[k].flags |= StateFlag::kLinkEnd;
     }
   }
   // A singular row holds the configuration columns of the last solvable row
@@ -203,8 +203,8 @@ bool EstimateDirect(const Model& model, const TactileLog& log,
     }
     StateRow& row = out.rows[k];
     const StateRow& held = out.rows[last_solved];
-    row.flags |= kFlagSingular;
-    for (int c : {kL1, kL2, kL1Dot, kL2Dot, kD1, kD2, kD1Dot, kD2Dot, kP3x, kP3y}) {
+    row.flags |= StateFlag::kSingular;
+    for (int c : {StateColumn::kL1, StateColumn::kL2, StateColumn::kL1Dot, StateColumn::kL2Dot, StateColumn::kD1, StateColumn::kD2, StateColumn::kD1Dot, StateColumn::kD2Dot, StateColumn::kP3x, StateColumn::kP3y}) {
       row.value[c] = held.value[c];
       row.std[c] = held.std[c];
     }

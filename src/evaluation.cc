@@ -81,12 +81,12 @@ bool Evaluate(const StateTrajectory& truth, const StateTrajectory& estimate,
   for (int c = 0; c < kNumStateColumns; ++c) {
     out.columns.push_back(Measure(StateColumnName(c), {c}, truth, estimate));
   }
-  out.groups = {Measure("theta_dot", {kTheta1Dot, kTheta2Dot}, truth, estimate),
-                Measure("l", {kL1, kL2}, truth, estimate),
-                Measure("l_dot", {kL1Dot, kL2Dot}, truth, estimate),
-                Measure("d", {kD1, kD2}, truth, estimate),
-                Measure("d_dot", {kD1Dot, kD2Dot}, truth, estimate),
-                Measure("p3", {kP3x, kP3y}, truth, estimate)};
+  out.groups = {Measure("theta_dot", {StateColumn::kTheta1Dot, StateColumn::kTheta2Dot}, truth, estimate),
+                Measure("l", {StateColumn::kL1, StateColumn::kL2}, truth, estimate),
+                Measure("l_dot", {StateColumn::kL1Dot, StateColumn::kL2Dot}, truth, estimate),
+                Measure("d", {StateColumn::kD1, StateColumn::kD2}, truth, estimate),
+                Measure("d_dot", {StateColumn::kD1Dot, StateColumn::kD2Dot}, truth, estimate),
+                Measure("p3", {StateColumn::kP3x, StateColumn::kP3y}, truth, estimate)};
   *report = std::move(out);
   return true;
 }

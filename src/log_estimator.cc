@@ -9,7 +9,7 @@
 
 #include "chain.h"
 #include "cradle/direct_estimator.h"
-#include "cradle/motion_prior_tuner.h"
+#include "motion_prior_tuner.h"
 #include "cradle/window_estimator.h"
 
 namespace cradle {
@@ -135,10 +135,10 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
         internal::FirstAngleGuess({start_theta[0][k], start_theta[1][k]});
     StateVector x = internal::InitialState(model, guess, offset);
     if (k > 0) {
-      x.segment<2>(kStateSlip) =
-          previous.segment<2>(kStateSlip) +
-          Slip<double>(x.segment<2>(kStateL) - previous.segment<2>(kStateL),
-                       x.segment<2>(kStateTheta) - previous.segment<2>(kStateTheta),
+      x.segment<2>(StateIndex::kSlip) =
+          previous.segment<2>(StateIndex::kSlip) +
+          Slip<double>(x.segment<2>(StateIndex::kL) - previous.segment<2>(StateIndex::kL),
+                       x.segment<2>(StateIndex::kTheta) - previous.segment<2>(StateIndex::kTheta),
                        model.arm_radius);
     }
     chain.Append(s.t, reading, offset, k == 0, guess, x, stuck_watch.Add(s.t, reading));

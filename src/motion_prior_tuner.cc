@@ -1,4 +1,4 @@
-#include "cradle/motion_prior_tuner.h"
+#include "motion_prior_tuner.h"
 
 #include <algorithm>
 #include <cmath>

@@ -43,26 +43,26 @@ const char* Colour(std::size_t estimate) { return kColours[estimate % 6]; }
 void PlotValues(const StateRow& row, const StateRow& first, double r_a, bool has_std,
                 std::array<double, kValueColumns>* value, std::array<double, kValueColumns>* sd) {
   const auto& v = row.value;
-  *value = {r_a * (v[kTheta1] - first.value[kTheta1]),
-            r_a * (v[kTheta2] - first.value[kTheta2]),
-            v[kL1], v[kL2], v[kD1], v[kD2],
-            r_a * v[kTheta1Dot], r_a * v[kTheta2Dot],
-            v[kL1Dot], v[kL2Dot], v[kD1Dot], v[kD2Dot], v[kP3x], v[kP3y]};
+  *value = {r_a * (v[StateColumn::kTheta1] - first.value[StateColumn::kTheta1]),
+            r_a * (v[StateColumn::kTheta2] - first.value[StateColumn::kTheta2]),
+            v[StateColumn::kL1], v[StateColumn::kL2], v[StateColumn::kD1], v[StateColumn::kD2],
+            r_a * v[StateColumn::kTheta1Dot], r_a * v[StateColumn::kTheta2Dot],
+            v[StateColumn::kL1Dot], v[StateColumn::kL2Dot], v[StateColumn::kD1Dot], v[StateColumn::kD2Dot], v[StateColumn::kP3x], v[StateColumn::kP3y]};
   if (!has_std) {
     sd->fill(0.0);
     return;
   }
   const auto& s = row.std;
-  *sd = {r_a * s[kTheta1], r_a * s[kTheta2], s[kL1], s[kL2], s[kD1], s[kD2],
-         r_a * s[kTheta1Dot], r_a * s[kTheta2Dot], s[kL1Dot], s[kL2Dot], s[kD1Dot], s[kD2Dot],
-         s[kP3x], s[kP3y]};
+  *sd = {r_a * s[StateColumn::kTheta1], r_a * s[StateColumn::kTheta2], s[StateColumn::kL1], s[StateColumn::kL2], s[StateColumn::kD1], s[StateColumn::kD2],
+         r_a * s[StateColumn::kTheta1Dot], r_a * s[StateColumn::kTheta2Dot], s[StateColumn::kL1Dot], s[StateColumn::kL2Dot], s[StateColumn::kD1Dot], s[StateColumn::kD2Dot],
+         s[StateColumn::kP3x], s[StateColumn::kP3y]};
 }
 
 // The arm offset at a row, from eq. 8 solved for r_rl (the state file does not
 // carry it, and the arms may move).
 Eigen::Vector2d ArmOffset(const StateRow& row, double r_a) {
-  const double theta2 = row.value[kTheta2], l2 = row.value[kL2];
-  return Eigen::Vector2d(row.value[kP3x], row.value[kP3y]) -
+  const double theta2 = row.value[StateColumn::kTheta2], l2 = row.value[StateColumn::kL2];
+  return Eigen::Vector2d(row.value[StateColumn::kP3x], row.value[StateColumn::kP3y]) -
          r_a * Eigen::Vector2d(std::cos(theta2), std::sin(theta2)) -
          l2 * Link2Direction(theta2);
 }
@@ -80,7 +80,7 @@ bool WriteSnapshotData(const std::string& path, const StateTrajectory& series,
   for (std::size_t k : rows) {
     const StateRow& row = series.rows[k];
     const ObjectPose pose = ComputeObjectPose(
-        row.value[kTheta1], row.value[kTheta2], row.value[kL1], row.value[kL2], model.arm_radius,
+        row.value[StateColumn::kTheta1], row.value[StateColumn::kTheta2], row.value[StateColumn::kL1], row.value[StateColumn::kL2], model.arm_radius,
         ArmOffset(row, model.arm_radius), model.link_lengths);
     for (const Eigen::Vector2d& p :
          {pose.free_end1, pose.contact1, pose.joint, pose.contact2, pose.free_end2}) {

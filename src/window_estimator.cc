@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "chain.h"
-#include "cradle/motion_prior_tuner.h"
+#include "motion_prior_tuner.h"
 
 namespace cradle {
 

@@ -55,7 +55,7 @@ double LError(const StateTrajectory& estimate, const StateTrajectory& truth, dou
   int count = 0;
   for (std::size_t k = 0; k < truth.rows.size(); ++k) {
     if (truth.rows[k].t < from || truth.rows[k].t >= to) continue;
-    for (int c : {kL1, kL2}) {
+    for (int c : {StateColumn::kL1, StateColumn::kL2}) {
       const double e = estimate.rows[k].value[c] - truth.rows[k].value[c];
       sum += e * e;
       ++count;
@@ -103,10 +103,10 @@ TEST(Degenerate, PassingThroughParallelLinks) {
     const StateTrajectory estimate = Estimate(model, sim.log, mode);
     ExpectFinite(estimate, EstimationModeName(mode));
     int flagged = 0;
-    for (const StateRow& row : estimate.rows) flagged += (row.flags & kFlagSingular) ? 1 : 0;
+    for (const StateRow& row : estimate.rows) flagged += (row.flags & StateFlag::kSingular) ? 1 : 0;
     EXPECT_GT(flagged, 0) << EstimationModeName(mode);
     // Less is known about l at the singularity than away from it ...
-    EXPECT_GT(MaxStd(estimate, kL1, 2.45, 2.55), 2.0 * MeanStd(estimate, kL1, 4.0, 4.5))
+    EXPECT_GT(MaxStd(estimate, StateColumn::kL1, 2.45, 2.55), 2.0 * MeanStd(estimate, StateColumn::kL1, 4.0, 4.5))
         << EstimationModeName(mode);
     // ... and the estimate recovers once the links are apart again.
     EXPECT_LT(LError(estimate, sim.truth, 4.0, 5.0), 3.0 * LError(estimate, sim.truth, 0.5, 1.5))
@@ -124,15 +124,15 @@ TEST(Degenerate, ContactsAtTheLinkEndsAreHeldAndFlagged) {
     ExpectFinite(estimate, EstimationModeName(mode));
     int flagged = 0;
     for (const StateRow& row : estimate.rows) {
-      EXPECT_LE(row.value[kL2], 0.35 + 1e-12);
-      flagged += (row.flags & kFlagLinkEnd) ? 1 : 0;
+      EXPECT_LE(row.value[StateColumn::kL2], 0.35 + 1e-12);
+      flagged += (row.flags & StateFlag::kLinkEnd) ? 1 : 0;
     }
     EXPECT_GT(flagged, 20) << EstimationModeName(mode);
   }
   // The direct solve does not bound l but flags the rows beyond the links.
   StateTrajectory direct = Estimate(short_links, sim.log, EstimationMode::kDirect);
   int flagged = 0;
-  for (const StateRow& row : direct.rows) flagged += (row.flags & kFlagLinkEnd) ? 1 : 0;
+  for (const StateRow& row : direct.rows) flagged += (row.flags & StateFlag::kLinkEnd) ? 1 : 0;
   EXPECT_GT(flagged, 20);
 }
 
@@ -145,9 +145,9 @@ TEST(Degenerate, NoReadingsForHalfASecond) {
   for (EstimationMode mode : kWindowModes) {
     const StateTrajectory estimate = Estimate(s.model, sim.log, mode);
     ExpectFinite(estimate, EstimationModeName(mode));
-    const double before = MaxStd(estimate, kTheta1, 1.0, 1.9);
-    EXPECT_GT(MaxStd(estimate, kTheta1, 2.0, 2.5), 3.0 * before) << EstimationModeName(mode);
-    EXPECT_LT(MaxStd(estimate, kTheta1, 3.0, 4.0), 2.0 * before) << EstimationModeName(mode);
+    const double before = MaxStd(estimate, StateColumn::kTheta1, 1.0, 1.9);
+    EXPECT_GT(MaxStd(estimate, StateColumn::kTheta1, 2.0, 2.5), 3.0 * before) << EstimationModeName(mode);
+    EXPECT_LT(MaxStd(estimate, StateColumn::kTheta1, 3.0, 4.0), 2.0 * before) << EstimationModeName(mode);
     EXPECT_LT(LError(estimate, sim.truth, 3.0, 5.0), 3.0 * LError(estimate, sim.truth, 0.5, 2.0))
         << EstimationModeName(mode);
   }
@@ -168,7 +168,7 @@ TEST(Degenerate, BurstOfOutliers) {
     ExpectFinite(estimate, EstimationModeName(mode));
     int flagged = 0;
     for (const StateRow& row : estimate.rows) {
-      if (row.t >= 2.0 && row.t < 2.15) flagged += (row.flags & kFlagOutlierTheta1) ? 1 : 0;
+      if (row.t >= 2.0 && row.t < 2.15) flagged += (row.flags & StateFlag::kOutlierTheta1) ? 1 : 0;
     }
     EXPECT_GE(flagged, burst / 2) << EstimationModeName(mode);
     EXPECT_LT(LError(estimate, sim.truth, 3.0, 5.0), 3.0 * LError(estimate, sim.truth, 0.5, 2.0))
@@ -191,10 +191,10 @@ TEST(Degenerate, StuckSensorIsFlagged) {
       const bool expected = row.t >= 4.0 && row.t < 5.0;  // frozen for 2 s and more
       const bool clear = row.t < 3.9 || row.t >= 5.0;
       if (expected) {
-        EXPECT_TRUE(row.flags & kFlagSensorStuck) << row.t;
+        EXPECT_TRUE(row.flags & StateFlag::kSensorStuck) << row.t;
       }
       if (clear) {
-        EXPECT_FALSE(row.flags & kFlagSensorStuck) << row.t;
+        EXPECT_FALSE(row.flags & StateFlag::kSensorStuck) << row.t;
       }
     }
     EXPECT_LT(LError(estimate, sim.truth, 6.0, 8.0), 3.0 * LError(estimate, sim.truth, 0.5, 2.0))

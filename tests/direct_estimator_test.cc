@@ -33,18 +33,18 @@ TEST(DirectEstimator, EqualsEquation11OnTheMeasuredAngles) {
       }
       // Each angle is a reading of its sensor, this row's when it has one.
       if (s.has_theta1()) {
-        EXPECT_EQ(row.value[kTheta1], s.theta1);
+        EXPECT_EQ(row.value[StateColumn::kTheta1], s.theta1);
       }
       if (s.has_theta2()) {
-        EXPECT_EQ(row.value[kTheta2], s.theta2);
+        EXPECT_EQ(row.value[StateColumn::kTheta2], s.theta2);
       }
-      if (row.flags & kFlagSingular) continue;
+      if (row.flags & StateFlag::kSingular) continue;
       const Eigen::Vector2d offset = s.has_arm_offset() ? s.arm_offset : model.arm_offset;
       Eigen::Vector2d l;
-      ASSERT_TRUE(SolveLinkLengths(row.value[kTheta1], row.value[kTheta2], model.arm_radius,
+      ASSERT_TRUE(SolveLinkLengths(row.value[StateColumn::kTheta1], row.value[StateColumn::kTheta2], model.arm_radius,
                                    offset, model.min_abs_sin, &l, &error));
-      EXPECT_NEAR(row.value[kL1], l(0), 1e-15);
-      EXPECT_NEAR(row.value[kL2], l(1), 1e-15);
+      EXPECT_NEAR(row.value[StateColumn::kL1], l(0), 1e-15);
+      EXPECT_NEAR(row.value[StateColumn::kL2], l(1), 1e-15);
       ++compared;
     }
     EXPECT_GT(compared, 200) << name;
@@ -60,13 +60,13 @@ TEST(DirectEstimator, NoiselessLogGivesTheTruthBack) {
   for (std::size_t k = 0; k < estimate.rows.size(); ++k) {
     const auto& v = estimate.rows[k].value;
     const auto& truth = sim.truth.rows[k].value;
-    for (int c : {kTheta1, kTheta2, kL1, kL2, kD1, kD2, kP3x, kP3y}) {
+    for (int c : {StateColumn::kTheta1, StateColumn::kTheta2, StateColumn::kL1, StateColumn::kL2, StateColumn::kD1, StateColumn::kD2, StateColumn::kP3x, StateColumn::kP3y}) {
       EXPECT_NEAR(v[c], truth[c], 1e-13) << StateColumnName(c) << " row " << k;
     }
     // A backward difference of the Euler path gives the previous step's rate:
     // |error| = |theta_ddot| dt = 1.5 * 0.01 rad/s at most.
-    EXPECT_NEAR(v[kTheta1Dot], truth[kTheta1Dot], 0.015 + 1e-12);
-    EXPECT_NEAR(v[kTheta2Dot], truth[kTheta2Dot], 0.010 + 1e-12);
+    EXPECT_NEAR(v[StateColumn::kTheta1Dot], truth[StateColumn::kTheta1Dot], 0.015 + 1e-12);
+    EXPECT_NEAR(v[StateColumn::kTheta2Dot], truth[StateColumn::kTheta2Dot], 0.010 + 1e-12);
     EXPECT_EQ(estimate.rows[k].flags, 0u);
   }
 }
@@ -82,8 +82,8 @@ TEST(DirectEstimator, StdIsTheFirstOrderPropagationOfTheSensorNoise) {
   const TactileSample& s = sim.log.samples[k];
   const StateRow& row = estimate.rows[k];
   const double dt = s.t - sim.log.samples[k - 1].t;
-  EXPECT_DOUBLE_EQ(row.std[kTheta1], 0.01);
-  EXPECT_NEAR(row.std[kTheta1Dot], 0.01 * std::sqrt(2.0) / dt, 1e-9);
+  EXPECT_DOUBLE_EQ(row.std[StateColumn::kTheta1], 0.01);
+  EXPECT_NEAR(row.std[StateColumn::kTheta1Dot], 0.01 * std::sqrt(2.0) / dt, 1e-9);
   // l depends on this row's two readings only: compare with central differences.
   const double h = 1e-6;
   Eigen::Vector2d l_plus, l_minus, l_jacobian_1, l_jacobian_2;
@@ -95,12 +95,12 @@ TEST(DirectEstimator, StdIsTheFirstOrderPropagationOfTheSensorNoise) {
   l_jacobian_2 = (l_plus - l_minus) / (2 * h);
   for (int i = 0; i < 2; ++i) {
     const double expected = 0.01 * std::hypot(l_jacobian_1(i), l_jacobian_2(i));
-    EXPECT_NEAR(row.std[kL1 + i], expected, 1e-8 * expected);
+    EXPECT_NEAR(row.std[StateColumn::kL1 + i], expected, 1e-8 * expected);
   }
   // The slip at the first row is exactly zero, and so is its std.
-  EXPECT_EQ(estimate.rows[0].value[kD1], 0.0);
-  EXPECT_EQ(estimate.rows[0].std[kD1], 0.0);
-  EXPECT_GT(estimate.rows[k].std[kD1], 0.0);
+  EXPECT_EQ(estimate.rows[0].value[StateColumn::kD1], 0.0);
+  EXPECT_EQ(estimate.rows[0].std[StateColumn::kD1], 0.0);
+  EXPECT_GT(estimate.rows[k].std[StateColumn::kD1], 0.0);
 }
 
 TEST(DirectEstimator, MissingReadingsHoldTheLastOneAndAreFlagged) {
@@ -112,14 +112,14 @@ TEST(DirectEstimator, MissingReadingsHoldTheLastOneAndAreFlagged) {
   std::string error;
   ASSERT_TRUE(EstimateDirect(LoadBundledModel("paper_case3.yaml"), sim.log, &estimate, &error))
       << error;
-  EXPECT_EQ(estimate.rows[11].value[kTheta1], sim.log.samples[9].theta1);
-  EXPECT_EQ(estimate.rows[11].flags, kFlagTheta1Missing);
-  EXPECT_EQ(estimate.rows[0].value[kTheta2], sim.log.samples[1].theta2);
-  EXPECT_EQ(estimate.rows[0].flags, kFlagTheta2Missing);
+  EXPECT_EQ(estimate.rows[11].value[StateColumn::kTheta1], sim.log.samples[9].theta1);
+  EXPECT_EQ(estimate.rows[11].flags, StateFlag::kTheta1Missing);
+  EXPECT_EQ(estimate.rows[0].value[StateColumn::kTheta2], sim.log.samples[1].theta2);
+  EXPECT_EQ(estimate.rows[0].flags, StateFlag::kTheta2Missing);
   // The rate after the gap spans the gap: (theta_12 - theta_9) / (t_12 - t_9).
   const double expected = (sim.log.samples[12].theta1 - sim.log.samples[9].theta1) /
                           (sim.log.samples[12].t - sim.log.samples[9].t);
-  EXPECT_NEAR(estimate.rows[12].value[kTheta1Dot], expected, 1e-12);
+  EXPECT_NEAR(estimate.rows[12].value[StateColumn::kTheta1Dot], expected, 1e-12);
 }
 
 TEST(DirectEstimator, SingularRowsAreFlaggedAndHeldFinite) {
@@ -131,13 +131,13 @@ TEST(DirectEstimator, SingularRowsAreFlaggedAndHeldFinite) {
   ASSERT_TRUE(EstimateDirect(LoadBundledModel("paper_case3.yaml"), sim.log, &estimate, &error))
       << error;
   for (std::size_t k : {0, 20, 21, 22}) {
-    EXPECT_TRUE(estimate.rows[k].flags & kFlagSingular) << k;
+    EXPECT_TRUE(estimate.rows[k].flags & StateFlag::kSingular) << k;
     for (int c = 0; c < kNumStateColumns; ++c) {
       EXPECT_TRUE(std::isfinite(estimate.rows[k].value[c])) << k;
     }
   }
-  EXPECT_EQ(estimate.rows[21].value[kL1], estimate.rows[19].value[kL1]);
-  EXPECT_EQ(estimate.rows[0].value[kL1], estimate.rows[1].value[kL1]);
+  EXPECT_EQ(estimate.rows[21].value[StateColumn::kL1], estimate.rows[19].value[StateColumn::kL1]);
+  EXPECT_EQ(estimate.rows[0].value[StateColumn::kL1], estimate.rows[1].value[StateColumn::kL1]);
   EXPECT_EQ(estimate.rows[23].flags, 0u);
 }
 

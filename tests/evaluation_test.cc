@@ -32,13 +32,13 @@ TEST(Evaluation, RmseNeesAndCoverageOfKnownErrors) {
   const StateTrajectory truth = Constant(4, 1.0, 0.0);
   StateTrajectory estimate = Constant(4, 1.0, 0.5);
   // Errors on l1: +1, -1, +1, -1 (inside 2 sigma = 1.0); on l2: 0, 0, 3, 0.
-  for (int k = 0; k < 4; ++k) estimate.rows[k].value[kL1] += (k % 2 == 0 ? 1.0 : -1.0);
-  estimate.rows[2].value[kL2] += 3.0;
+  for (int k = 0; k < 4; ++k) estimate.rows[k].value[StateColumn::kL1] += (k % 2 == 0 ? 1.0 : -1.0);
+  estimate.rows[2].value[StateColumn::kL2] += 3.0;
   EvaluationReport report;
   std::string error;
   ASSERT_TRUE(Evaluate(truth, estimate, &report, &error)) << error;
-  EXPECT_DOUBLE_EQ(report.columns[kL1].rmse, 1.0);
-  EXPECT_DOUBLE_EQ(report.columns[kL2].rmse, 1.5);
+  EXPECT_DOUBLE_EQ(report.columns[StateColumn::kL1].rmse, 1.0);
+  EXPECT_DOUBLE_EQ(report.columns[StateColumn::kL2].rmse, 1.5);
   const ErrorMetrics& l = Group(report, "l");
   EXPECT_EQ(l.count, 8);
   EXPECT_DOUBLE_EQ(l.rmse, std::sqrt((4.0 + 9.0) / 8.0));
@@ -52,12 +52,12 @@ TEST(Evaluation, RmseNeesAndCoverageOfKnownErrors) {
 TEST(Evaluation, CountsNonFiniteEstimatesAsFailures) {
   const StateTrajectory truth = Constant(3, 1.0, 0.0);
   StateTrajectory estimate = Constant(3, 1.0, 0.1);
-  estimate.rows[1].value[kD1] = std::nan("");
+  estimate.rows[1].value[StateColumn::kD1] = std::nan("");
   EvaluationReport report;
   std::string error;
   ASSERT_TRUE(Evaluate(truth, estimate, &report, &error)) << error;
-  EXPECT_EQ(report.columns[kD1].non_finite, 1);
-  EXPECT_EQ(report.columns[kD1].count, 2);
+  EXPECT_EQ(report.columns[StateColumn::kD1].non_finite, 1);
+  EXPECT_EQ(report.columns[StateColumn::kD1].count, 2);
   EXPECT_EQ(Group(report, "d").non_finite, 1);
 }
 

@@ -82,13 +82,13 @@ TEST(Kinematics, ResidualsVanishOnSimulatedTruth) {
               ? Eigen::Vector2d(scenario.arm_offset_x_rate.Rate(t), scenario.arm_offset_y_rate.Rate(t))
               : Eigen::Vector2d::Zero();
       worst_position = std::max(
-          worst_position, PositionConstraint(v[kTheta1], v[kTheta2], v[kL1], v[kL2], scenario.model.arm_radius, offset)
+          worst_position, PositionConstraint(v[StateColumn::kTheta1], v[StateColumn::kTheta2], v[StateColumn::kL1], v[StateColumn::kL2], scenario.model.arm_radius, offset)
                               .cwiseAbs()
                               .maxCoeff());
       worst_velocity = std::max(
           worst_velocity,
-          VelocityConstraint(v[kTheta1], v[kTheta2], v[kL1], v[kL2], v[kTheta1Dot], v[kTheta2Dot],
-                             v[kL1Dot], v[kL2Dot], scenario.model.arm_radius, offset_dot)
+          VelocityConstraint(v[StateColumn::kTheta1], v[StateColumn::kTheta2], v[StateColumn::kL1], v[StateColumn::kL2], v[StateColumn::kTheta1Dot], v[StateColumn::kTheta2Dot],
+                             v[StateColumn::kL1Dot], v[StateColumn::kL2Dot], scenario.model.arm_radius, offset_dot)
               .cwiseAbs()
               .maxCoeff());
     }

@@ -1,4 +1,4 @@
-#include "cradle/residuals.h"
+#include "residuals.h"
 
 #include <memory>
 #include <random>
@@ -99,8 +99,8 @@ TEST(Residuals, MotionPriorIsTheExactDiscreteWhiteNoiseAcceleration) {
   StateVector a = StateVector::Zero(), b = StateVector::Zero();
   a << 2.3, 0.8, -0.5, 0.4, 0.3, 0.25, 0.1, -0.2, 0.0, 0.0;
   b = a;
-  b.segment<2>(kStateTheta) += dt * a.segment<2>(kStateThetaDot);
-  b.segment<2>(kStateL) += dt * a.segment<2>(kStateLDot);
+  b.segment<2>(StateIndex::kTheta) += dt * a.segment<2>(StateIndex::kThetaDot);
+  b.segment<2>(StateIndex::kL) += dt * a.segment<2>(StateIndex::kLDot);
   const MotionPriorResidual motion(dt, Eigen::Vector2d(q, q), q);
   double residual[8];
   ASSERT_TRUE(motion(a.data(), b.data(), residual));
@@ -111,8 +111,8 @@ TEST(Residuals, SlipIncrementVanishesOnEquation12) {
   StateVector a = StateVector::Zero(), b = StateVector::Zero();
   a << 2.3, 0.8, 0, 0, 0.3, 0.25, 0, 0, 0.01, -0.02;
   b << 2.25, 0.83, 0, 0, 0.31, 0.22, 0, 0, 0, 0;
-  b(kStateSlip) = a(kStateSlip) + (0.31 - 0.3) + 0.1 * (2.25 - 2.3);
-  b(kStateSlip + 1) = a(kStateSlip + 1) + (0.22 - 0.25) - 0.1 * (0.83 - 0.8);
+  b(StateIndex::kSlip) = a(StateIndex::kSlip) + (0.31 - 0.3) + 0.1 * (2.25 - 2.3);
+  b(StateIndex::kSlip + 1) = a(StateIndex::kSlip + 1) + (0.22 - 0.25) - 0.1 * (0.83 - 0.8);
   const SlipIncrementResidual slip(0.1, 1e-6);
   double residual[2];
   ASSERT_TRUE(slip(a.data(), b.data(), residual));

@@ -25,17 +25,17 @@ TEST(Simulator, VelocityCaseReproducesFigure7Inputs) {
   for (std::size_t k = 0; k < sim.truth.rows.size(); ++k) {
     const StateRow& row = sim.truth.rows[k];
     EXPECT_NEAR(row.t, 0.01 * static_cast<double>(k), 1e-15);
-    EXPECT_NEAR(row.value[kTheta1Dot], -1.5 * row.t, 1e-14);
-    EXPECT_NEAR(row.value[kTheta2Dot], row.t, 1e-14);
+    EXPECT_NEAR(row.value[StateColumn::kTheta1Dot], -1.5 * row.t, 1e-14);
+    EXPECT_NEAR(row.value[StateColumn::kTheta2Dot], row.t, 1e-14);
     if (k + 1 < sim.truth.rows.size()) {
       // Forward Euler with dt = 0.01 s.
       const StateRow& next = sim.truth.rows[k + 1];
-      EXPECT_NEAR(next.value[kTheta1], row.value[kTheta1] + 0.01 * row.value[kTheta1Dot], 1e-14);
-      EXPECT_NEAR(next.value[kTheta2], row.value[kTheta2] + 0.01 * row.value[kTheta2Dot], 1e-14);
+      EXPECT_NEAR(next.value[StateColumn::kTheta1], row.value[StateColumn::kTheta1] + 0.01 * row.value[StateColumn::kTheta1Dot], 1e-14);
+      EXPECT_NEAR(next.value[StateColumn::kTheta2], row.value[StateColumn::kTheta2] + 0.01 * row.value[StateColumn::kTheta2Dot], 1e-14);
     }
     // Noise-free, as in the paper: the log is the truth.
-    EXPECT_EQ(sim.log.samples[k].theta1, row.value[kTheta1]);
-    EXPECT_EQ(sim.log.samples[k].theta2, row.value[kTheta2]);
+    EXPECT_EQ(sim.log.samples[k].theta1, row.value[StateColumn::kTheta1]);
+    EXPECT_EQ(sim.log.samples[k].theta2, row.value[StateColumn::kTheta2]);
   }
 }
 
@@ -47,17 +47,17 @@ TEST(Simulator, TruthSlipObeysEquations12And18) {
     const auto& first = sim.truth.rows.front().value;
     for (std::size_t k = 0; k < sim.truth.rows.size(); ++k) {
       const auto& v = sim.truth.rows[k].value;
-      EXPECT_NEAR(v[kD1], (v[kL1] - first[kL1]) + r_a * (v[kTheta1] - first[kTheta1]), 1e-15);
-      EXPECT_NEAR(v[kD2], (v[kL2] - first[kL2]) - r_a * (v[kTheta2] - first[kTheta2]), 1e-15);
-      EXPECT_NEAR(v[kD1Dot], v[kL1Dot] + r_a * v[kTheta1Dot], 1e-15);
-      EXPECT_NEAR(v[kD2Dot], v[kL2Dot] - r_a * v[kTheta2Dot], 1e-15);
+      EXPECT_NEAR(v[StateColumn::kD1], (v[StateColumn::kL1] - first[StateColumn::kL1]) + r_a * (v[StateColumn::kTheta1] - first[StateColumn::kTheta1]), 1e-15);
+      EXPECT_NEAR(v[StateColumn::kD2], (v[StateColumn::kL2] - first[StateColumn::kL2]) - r_a * (v[StateColumn::kTheta2] - first[StateColumn::kTheta2]), 1e-15);
+      EXPECT_NEAR(v[StateColumn::kD1Dot], v[StateColumn::kL1Dot] + r_a * v[StateColumn::kTheta1Dot], 1e-15);
+      EXPECT_NEAR(v[StateColumn::kD2Dot], v[StateColumn::kL2Dot] - r_a * v[StateColumn::kTheta2Dot], 1e-15);
       // The rates are the derivatives of the positions (exact integration):
       // a five-point central difference, accurate to O(dt^4).
       if (k >= 2 && k + 2 < sim.truth.rows.size() && scenario.sensor1.rate_hz == scenario.sensor2.rate_hz) {
         const auto& rows = sim.truth.rows;
         const double dt = rows[k + 1].t - rows[k].t;
-        for (const auto& [position, rate] : {std::pair<int, int>{kD1, kD1Dot}, {kD2, kD2Dot},
-                                             {kL1, kL1Dot}, {kL2, kL2Dot}, {kTheta2, kTheta2Dot}}) {
+        for (const auto& [position, rate] : {std::pair<int, int>{StateColumn::kD1, StateColumn::kD1Dot}, {StateColumn::kD2, StateColumn::kD2Dot},
+                                             {StateColumn::kL1, StateColumn::kL1Dot}, {StateColumn::kL2, StateColumn::kL2Dot}, {StateColumn::kTheta2, StateColumn::kTheta2Dot}}) {
           const double derivative =
               (rows[k - 2].value[position] - 8.0 * rows[k - 1].value[position] +
                8.0 * rows[k + 1].value[position] - rows[k + 2].value[position]) /
@@ -76,15 +76,15 @@ TEST(Simulator, RollingAtOneContactSlidesAtBoth) {
   // Case 1 of the paper: theta2_dot = 0, yet link 2 slides over the left arm.
   const SimulationResult case1 = testing::SimulateBundled("paper_case1.yaml");
   const auto& end1 = case1.truth.rows.back().value;
-  EXPECT_EQ(end1[kTheta2], case1.truth.rows.front().value[kTheta2]);
-  EXPECT_GT(std::abs(end1[kD2]), 0.05);
-  EXPECT_GT(std::abs(end1[kD1]), 0.05);
+  EXPECT_EQ(end1[StateColumn::kTheta2], case1.truth.rows.front().value[StateColumn::kTheta2]);
+  EXPECT_GT(std::abs(end1[StateColumn::kD2]), 0.05);
+  EXPECT_GT(std::abs(end1[StateColumn::kD1]), 0.05);
   // Case 2, the mirror image: theta1_dot = 0, link 1 slides.
   const SimulationResult case2 = testing::SimulateBundled("paper_case2.yaml");
   const auto& end2 = case2.truth.rows.back().value;
-  EXPECT_EQ(end2[kTheta1], case2.truth.rows.front().value[kTheta1]);
-  EXPECT_GT(std::abs(end2[kD1]), 0.05);
-  EXPECT_GT(std::abs(end2[kD2]), 0.05);
+  EXPECT_EQ(end2[StateColumn::kTheta1], case2.truth.rows.front().value[StateColumn::kTheta1]);
+  EXPECT_GT(std::abs(end2[StateColumn::kD1]), 0.05);
+  EXPECT_GT(std::abs(end2[StateColumn::kD2]), 0.05);
 }
 
 TEST(Simulator, SameSeedSameLogOtherSeedOtherLog) {
@@ -110,7 +110,7 @@ std::vector<double> ReadingErrors(const SimulationResult& sim, double* dropped_s
       ++readings;
       const double reading = Reading(sim.log.samples[k], sensor);
       if (!std::isnan(reading)) {
-        errors.push_back(reading - sim.truth.rows[k].value[sensor == 0 ? kTheta1 : kTheta2]);
+        errors.push_back(reading - sim.truth.rows[k].value[sensor == 0 ? StateColumn::kTheta1 : StateColumn::kTheta2]);
       }
     }
   }

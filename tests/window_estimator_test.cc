@@ -130,7 +130,7 @@ TEST(WindowEstimator, WholeLogWindowEqualsBatchAtTheLastSample) {
   const double slip_resolution =
       std::sqrt(static_cast<double>(sim.log.samples.size())) * options.slip_increment_std;
   for (int c = 0; c < kNumStateColumns; ++c) {
-    const bool slip = c == kD1 || c == kD2;
+    const bool slip = c == StateColumn::kD1 || c == StateColumn::kD2;
     EXPECT_NEAR(online.rows.back().value[c], batch.rows.back().value[c],
                 1e-4 * batch.rows.back().std[c] + (slip ? slip_resolution : 1e-12))
         << StateColumnName(c);
@@ -179,10 +179,10 @@ TEST(WindowEstimator, AsynchronousAndMissingReadings) {
       ASSERT_TRUE(std::isfinite(estimate.rows[k].value[c]) && std::isfinite(estimate.rows[k].std[c]));
     }
     const double t = estimate.rows[k].t;
-    if (t > 0.9 && t < 1.0) std_before = std::max(std_before, estimate.rows[k].std[kTheta2]);
-    if (t > 1.25 && t < 1.3) std_in_gap = std::max(std_in_gap, estimate.rows[k].std[kTheta2]);
-    EXPECT_EQ(estimate.rows[k].flags & kFlagTheta2Missing,
-              sim.log.samples[k].has_theta2() ? 0u : static_cast<unsigned>(kFlagTheta2Missing));
+    if (t > 0.9 && t < 1.0) std_before = std::max(std_before, estimate.rows[k].std[StateColumn::kTheta2]);
+    if (t > 1.25 && t < 1.3) std_in_gap = std::max(std_in_gap, estimate.rows[k].std[StateColumn::kTheta2]);
+    EXPECT_EQ(estimate.rows[k].flags & StateFlag::kTheta2Missing,
+              sim.log.samples[k].has_theta2() ? 0u : static_cast<unsigned>(StateFlag::kTheta2Missing));
   }
   // The uncertainty grows where information is lacking.
   EXPECT_GT(std_in_gap, 3.0 * std_before);

@@ -24,7 +24,7 @@ struct EstimatorOptions {
   // where eq. 11 leaves l undetermined.
   double link_motion_psd = 10.0;
   // A sensor whose readings stay exactly equal this long (s) is flagged as
-  // possibly stuck (kFlagSensorStuck); the readings are still used.
+  // possibly stuck (StateFlag::kSensorStuck); the readings are still used.
   double stuck_seconds = 2.0;
   // Huber loss on the angle readings, in sigmas; 0 turns it off.
   double huber_width = 3.0;

@@ -17,40 +17,46 @@
 
 namespace cradle {
 
-enum StateColumn : int {
-  kTheta1 = 0,
-  kTheta2,
-  kL1,
-  kL2,
-  kTheta1Dot,
-  kTheta2Dot,
-  kL1Dot,
-  kL2Dot,
-  kD1,
-  kD2,
-  kD1Dot,
-  kD2Dot,
-  kP3x,
-  kP3y,
-  kNumStateColumns
+// Column indices of StateRow::value and ::std, scoped: StateColumn::kL1.
+struct StateColumn {
+  enum : int {
+    kTheta1 = 0,
+    kTheta2,
+    kL1,
+    kL2,
+    kTheta1Dot,
+    kTheta2Dot,
+    kL1Dot,
+    kL2Dot,
+    kD1,
+    kD2,
+    kD1Dot,
+    kD2Dot,
+    kP3x,
+    kP3y,
+    kCount
+  };
 };
+inline constexpr int kNumStateColumns = StateColumn::kCount;
 
 // Column name as written in the header ("theta1", ..., "p3y").
 const char* StateColumnName(int column);
 
 // Bits of the `flags` column. A flagged value is still finite; it says why
 // the value carries less information than usual.
-enum StateFlag : std::uint32_t {
-  kFlagTheta1Missing = 1u << 0,  // no theta1 reading at this row
-  kFlagTheta2Missing = 1u << 1,  // no theta2 reading at this row
-  kFlagSingular = 1u << 2,       // |sin(theta2 - theta1)| < min_abs_sin (direct:
-                                 // the configuration is held from a solvable row)
-  kFlagOutlierTheta1 = 1u << 3,  // window estimators: the theta1 reading here was
-  kFlagOutlierTheta2 = 1u << 4,  // down-weighted by the robust loss (an outlier)
-  kFlagLinkEnd = 1u << 5,        // a contact is at (window estimators: held at) or
-                                 // past an end of its link: l_i <= 0 or l_i >= a_i
-  kFlagSensorStuck = 1u << 6,    // a sensor has repeated exactly the same reading
-                                 // for stuck_seconds or more (it may be stuck)
+struct StateFlag {
+  enum : std::uint32_t {
+    kTheta1Missing = 1u << 0,  // no theta1 reading at this row
+    kTheta2Missing = 1u << 1,  // no theta2 reading at this row
+    kSingular = 1u << 2,       // |sin(theta2 - theta1)| < min_abs_sin (direct:
+                               // the configuration is held from a solvable row)
+    kOutlierTheta1 = 1u << 3,  // window estimators: the theta1 reading here was
+    kOutlierTheta2 = 1u << 4,  // down-weighted by the robust loss (an outlier)
+    kLinkEnd = 1u << 5,        // a contact is at (window estimators: held at) or
+                               // past an end of its link: l_i <= 0 or l_i >= a_i
+    kSensorStuck = 1u << 6,    // a sensor has repeated exactly the same reading
+                               // for stuck_seconds or more (it may be stuck)
+  };
 };
 
 struct StateRow {

@@ -20,7 +20,7 @@
 
 #include "cradle/estimator_options.h"
 #include "cradle/model.h"
-#include "cradle/residuals.h"
+#include "cradle/state.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
 
@@ -28,7 +28,7 @@ namespace cradle {
 
 struct SampleEstimate {
   double t = 0.0;
-  StateVector state = StateVector::Zero();           // see residuals.h
+  StateVector state = StateVector::Zero();           // see state.h
   StateMatrix covariance = StateMatrix::Zero();      // marginal, of `state`
   StateRow row;  // the state-file columns, their std and the flags
 };

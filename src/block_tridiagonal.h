@@ -2,15 +2,15 @@
 // tridiagonal (each residual touches one sample or two consecutive samples),
 // solved and inverted in O(N) small dense blocks, and the marginalization of
 // the first state into a Gaussian prior on the second.
-#ifndef CRADLE_BLOCK_TRIDIAGONAL_H_
-#define CRADLE_BLOCK_TRIDIAGONAL_H_
+#ifndef CRADLE_SRC_BLOCK_TRIDIAGONAL_H_
+#define CRADLE_SRC_BLOCK_TRIDIAGONAL_H_
 
 #include <string>
 #include <vector>
 
 #include "Eigen/Cholesky"
 #include "Eigen/Core"
-#include "cradle/residuals.h"
+#include "cradle/state.h"
 
 namespace cradle {
 
@@ -76,4 +76,4 @@ bool MarginalizeFirstState(const StateMatrix& h_aa, const StateMatrix& h_ab,
 
 }  // namespace cradle
 
-#endif  // CRADLE_BLOCK_TRIDIAGONAL_H_
+#endif  // CRADLE_SRC_BLOCK_TRIDIAGONAL_H_

@@ -9,8 +9,8 @@
 // far) as well as over a whole log (offline). Innovations beyond `gate`
 // sigma (spurious taxel readings) are not used to update and count with a
 // linear instead of quadratic penalty, so outliers do not inflate q.
-#ifndef CRADLE_MOTION_PRIOR_TUNER_H_
-#define CRADLE_MOTION_PRIOR_TUNER_H_
+#ifndef CRADLE_SRC_MOTION_PRIOR_TUNER_H_
+#define CRADLE_SRC_MOTION_PRIOR_TUNER_H_
 
 #include <array>
 #include <vector>
@@ -58,4 +58,4 @@ class MotionPriorTuner {
 
 }  // namespace cradle
 
-#endif  // CRADLE_MOTION_PRIOR_TUNER_H_
+#endif  // CRADLE_SRC_MOTION_PRIOR_TUNER_H_

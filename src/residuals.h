@@ -2,13 +2,9 @@
 // whitened by its square-root information so that a residual of 1 is a
 // 1-sigma deviation. All are templated for Ceres' automatic differentiation.
 //
-// The state of sample k (kStateSize = 10 entries):
-//   x = [theta1, theta2, theta1_dot, theta2_dot, l1, l2, l1_dot, l2_dot, d1, d2]
-// rad, rad/s, m, m/s, and the cumulative slip d (m) since the log's first
-// sample, carried as a state so that its covariance stays correct after that
-// sample has left the window.
-#ifndef CRADLE_RESIDUALS_H_
-#define CRADLE_RESIDUALS_H_
+// Internal: the state layout is in cradle/state.h.
+#ifndef CRADLE_SRC_RESIDUALS_H_
+#define CRADLE_SRC_RESIDUALS_H_
 
 #include <array>
 #include <cmath>
@@ -18,19 +14,9 @@
 #include "Eigen/LU"
 #include "ceres/autodiff_cost_function.h"
 #include "cradle/kinematics.h"
+#include "cradle/state.h"
 
 namespace cradle {
-
-inline constexpr int kStateSize = 10;
-// Offsets of the two-entry groups in the state.
-inline constexpr int kStateTheta = 0;
-inline constexpr int kStateThetaDot = 2;
-inline constexpr int kStateL = 4;
-inline constexpr int kStateLDot = 6;
-inline constexpr int kStateSlip = 8;
-
-using StateVector = Eigen::Matrix<double, kStateSize, 1>;
-using StateMatrix = Eigen::Matrix<double, kStateSize, kStateSize>;
 
 // A contact-angle reading of one sensor:
 //
@@ -44,7 +30,7 @@ class AngleMeasurementResidual {
 
   template <typename T>
   bool operator()(const T* const x, T* residual) const {
-    residual[0] = (x[kStateTheta + sensor_] - T(reading_)) * inverse_sigma_;
+    residual[0] = (x[StateIndex::kTheta + sensor_] - T(reading_)) * inverse_sigma_;
     return true;
   }
 
@@ -71,7 +57,7 @@ class PositionConstraintResidual {
   template <typename T>
   bool operator()(const T* const x, T* residual) const {
     Eigen::Map<Vector2<T>> r(residual);
-    r = PositionConstraint(x[kStateTheta], x[kStateTheta + 1], x[kStateL], x[kStateL + 1],
+    r = PositionConstraint(x[StateIndex::kTheta], x[StateIndex::kTheta + 1], x[StateIndex::kL], x[StateIndex::kL + 1],
                            arm_radius_, Vector2<T>(arm_offset_.cast<T>())) *
         T(inverse_sigma_);
     return true;
@@ -101,9 +87,9 @@ class VelocityConstraintResidual {
   template <typename T>
   bool operator()(const T* const x, T* residual) const {
     Eigen::Map<Vector2<T>> r(residual);
-    r = VelocityConstraint(x[kStateTheta], x[kStateTheta + 1], x[kStateL], x[kStateL + 1],
-                           x[kStateThetaDot], x[kStateThetaDot + 1], x[kStateLDot],
-                           x[kStateLDot + 1], arm_radius_,
+    r = VelocityConstraint(x[StateIndex::kTheta], x[StateIndex::kTheta + 1], x[StateIndex::kL], x[StateIndex::kL + 1],
+                           x[StateIndex::kThetaDot], x[StateIndex::kThetaDot + 1], x[StateIndex::kLDot],
+                           x[StateIndex::kLDot + 1], arm_radius_,
                            Vector2<T>(arm_offset_dot_.cast<T>())) *
         T(inverse_sigma_);
     return true;
@@ -152,8 +138,8 @@ class MotionPriorResidual {
   template <typename T>
   bool operator()(const T* const x_a, const T* const x_b, T* residual) const {
     for (int group = 0; group < 2; ++group) {  // 0: angles, 1: link lengths
-      const int value = group == 0 ? kStateTheta : kStateL;
-      const int rate = group == 0 ? kStateThetaDot : kStateLDot;
+      const int value = group == 0 ? StateIndex::kTheta : StateIndex::kL;
+      const int rate = group == 0 ? StateIndex::kThetaDot : StateIndex::kLDot;
       for (int i = 0; i < 2; ++i) {
         const Eigen::Matrix2d& w = sqrt_information_[2 * group + i];
         const Vector2<T> error(x_b[value + i] - x_a[value + i] - T(dt_) * x_a[rate + i],
@@ -189,12 +175,12 @@ class SlipIncrementResidual {
 
   template <typename T>
   bool operator()(const T* const x_a, const T* const x_b, T* residual) const {
-    const Vector2<T> delta_l(x_b[kStateL] - x_a[kStateL], x_b[kStateL + 1] - x_a[kStateL + 1]);
-    const Vector2<T> delta_theta(x_b[kStateTheta] - x_a[kStateTheta],
-                                 x_b[kStateTheta + 1] - x_a[kStateTheta + 1]);
+    const Vector2<T> delta_l(x_b[StateIndex::kL] - x_a[StateIndex::kL], x_b[StateIndex::kL + 1] - x_a[StateIndex::kL + 1]);
+    const Vector2<T> delta_theta(x_b[StateIndex::kTheta] - x_a[StateIndex::kTheta],
+                                 x_b[StateIndex::kTheta + 1] - x_a[StateIndex::kTheta + 1]);
     const Vector2<T> slip = Slip(delta_l, delta_theta, arm_radius_);
-    residual[0] = (x_b[kStateSlip] - x_a[kStateSlip] - slip(0)) * T(inverse_sigma_);
-    residual[1] = (x_b[kStateSlip + 1] - x_a[kStateSlip + 1] - slip(1)) * T(inverse_sigma_);
+    residual[0] = (x_b[StateIndex::kSlip] - x_a[StateIndex::kSlip] - slip(0)) * T(inverse_sigma_);
+    residual[1] = (x_b[StateIndex::kSlip + 1] - x_a[StateIndex::kSlip + 1] - slip(1)) * T(inverse_sigma_);
     return true;
   }
 
@@ -228,11 +214,11 @@ class InitialPriorResidual {
   template <typename T>
   bool operator()(const T* const x, T* residual) const {
     for (int i = 0; i < 2; ++i) {
-      residual[i] = x[kStateSlip + i] * T(inverse_slip_sigma_);
-      residual[2 + i] = x[kStateThetaDot + i] * T(inverse_rate_sigma_);
-      residual[4 + i] = (x[kStateTheta + i] - T(angle_guess_(i))) * T(inverse_angle_sigma_);
-      residual[6 + i] = (x[kStateL + i] - T(half_link_(i))) / T(half_link_(i));
-      residual[8 + i] = x[kStateLDot + i] * T(inverse_rate_sigma_) / T(2.0 * half_link_(i));
+      residual[i] = x[StateIndex::kSlip + i] * T(inverse_slip_sigma_);
+      residual[2 + i] = x[StateIndex::kThetaDot + i] * T(inverse_rate_sigma_);
+      residual[4 + i] = (x[StateIndex::kTheta + i] - T(angle_guess_(i))) * T(inverse_angle_sigma_);
+      residual[6 + i] = (x[StateIndex::kL + i] - T(half_link_(i))) / T(half_link_(i));
+      residual[8 + i] = x[StateIndex::kLDot + i] * T(inverse_rate_sigma_) / T(2.0 * half_link_(i));
     }
     return true;
   }
@@ -254,4 +240,4 @@ class InitialPriorResidual {
 
 }  // namespace cradle
 
-#endif  // CRADLE_RESIDUALS_H_
+#endif  // CRADLE_SRC_RESIDUALS_H_

@@ -1,0 +1,33 @@
+// The state of one sample in cradle's window estimators, and the Eigen types
+// that hold it and its covariance. Eigen only: a user of the estimators needs
+// no solver headers.
+//
+// The state of sample k (kStateSize = 10 entries):
+//   x = [theta1, theta2, theta1_dot, theta2_dot, l1, l2, l1_dot, l2_dot, d1, d2]
+// rad, rad, rad/s, rad/s, m, m, m/s, m/s, m, m. d is the cumulative slip
+// since the log's first sample (eq. 12), carried as a state so that its
+// covariance stays correct after that sample has left the window.
+#ifndef CRADLE_STATE_H_
+#define CRADLE_STATE_H_
+
+#include "Eigen/Core"
+
+namespace cradle {
+
+inline constexpr int kStateSize = 10;
+
+// Offsets of the two-entry groups in the state: x[StateIndex::kL + i] is l_(i+1).
+struct StateIndex {
+  static constexpr int kTheta = 0;
+  static constexpr int kThetaDot = 2;
+  static constexpr int kL = 4;
+  static constexpr int kLDot = 6;
+  static constexpr int kSlip = 8;
+};
+
+using StateVector = Eigen::Matrix<double, kStateSize, 1>;
+using StateMatrix = Eigen::Matrix<double, kStateSize, kStateSize>;
+
+}  // namespace cradle
+
+#endif  // CRADLE_STATE_H_
