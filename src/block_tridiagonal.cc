@@ -84,6 +84,13 @@ void BlockTridiagonalFactorization::Solve(std::vector<StateVector>* step) const 
   }
 }
 
+void BlockTridiagonalFactorization::DropFirst() {
+  if (lower_.empty()) return;
+  lower_.pop_front();
+  coupling_.pop_front();
+  forward_.pop_front();
+}
+
 StateMatrix BlockTridiagonalFactorization::LastCovariance() const {
   return InverseFromLower(lower_.back());
 }

@@ -5,6 +5,7 @@
 #ifndef CRADLE_SRC_BLOCK_TRIDIAGONAL_H_
 #define CRADLE_SRC_BLOCK_TRIDIAGONAL_H_
 
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -44,15 +45,21 @@ class BlockTridiagonalFactorization {
   //   Sigma_k = S_k^-1 + G_k Sigma_{k+1} G_k^T,  G_k = S_k^-1 U_k.
   void MarginalCovariances(std::vector<StateMatrix>* covariances) const;
 
+  // Drops the first block: what remains is the factorization of the system
+  // with state 0 marginalized out (the Schur complement of its block, which
+  // MarginalizeFirstState computes at the same linearization), because
+  // forward elimination has already folded state 0 into S_1.
+  void DropFirst();
+
   std::size_t size() const { return lower_.size(); }
 
  private:
   // With S_k = L_k L_k^T: L_k, W_k = L_k^-1 U_k and z_k = L_k^-1 y_k, where
   // y_k = -g_k - U_{k-1}^T S_{k-1}^-1 y_{k-1}. Fixed-size triangular solves
   // written out: Eigen's general ones are built for large matrices.
-  std::vector<StateMatrix> lower_;
-  std::vector<StateMatrix> coupling_;
-  std::vector<StateVector> forward_;
+  std::deque<StateMatrix> lower_;
+  std::deque<StateMatrix> coupling_;
+  std::deque<StateVector> forward_;
 };
 
 // A Gaussian prior on one state, in information form about a linearization

@@ -173,14 +173,10 @@ void Chain::Append(double t, const std::array<double, 2>& reading,
     BuildMotionResidual(&sample);
   }
   samples_.push_back(std::move(sample));
-  factorized_ = false;
-  covariance_cache_valid_ = false;
 }
 
 void Chain::RemoveNewest() {
   samples_.pop_back();
-  factorized_ = false;
-  covariance_cache_valid_ = false;
 }
 
 std::vector<StateVector> Chain::states() const {
@@ -188,12 +184,6 @@ std::vector<StateVector> Chain::states() const {
   x.reserve(samples_.size());
   for (const ChainSample& s : samples_) x.push_back(s.x);
   return x;
-}
-
-void Chain::set_states(const std::vector<StateVector>& states) {
-  for (std::size_t k = 0; k < samples_.size() && k < states.size(); ++k) samples_[k].x = states[k];
-  factorized_ = false;
-  covariance_cache_valid_ = false;
 }
 
 void Chain::SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot) {
@@ -227,20 +217,20 @@ double Chain::AddReading(const ChainSample& s, int j, StateMatrix* h, StateVecto
   return 0.5 * rho;
 }
 
-double Chain::Linearize() {
+double Chain::Linearize(BlockTridiagonalSystem* system) {
   const std::size_t n = samples_.size();
-  system_.Resize(n);
+  system->Resize(n);
   double cost = 0.0;
   if (has_prior_) {
     const StateVector delta = samples_.front().x - prior_.linearization_point;
-    system_.diagonal[0] += prior_.information;
-    system_.gradient[0] += prior_.gradient + prior_.information * delta;
+    system->diagonal[0] += prior_.information;
+    system->gradient[0] += prior_.gradient + prior_.information * delta;
     cost += prior_.gradient.dot(delta) + 0.5 * delta.dot(prior_.information * delta);
   }
   for (std::size_t k = 0; k < n; ++k) {
     ChainSample& s = samples_[k];
-    StateMatrix* h = &system_.diagonal[k];
-    StateVector* g = &system_.gradient[k];
+    StateMatrix* h = &system->diagonal[k];
+    StateVector* g = &system->gradient[k];
     for (int j = 0; j < 2; ++j) {
       if (!s.measurement[j]) continue;
       cost += AddReading(s, j, h, g);
@@ -252,11 +242,101 @@ double Chain::Linearize() {
     cost += AddUnary(*s.velocity, s.x, 0.0, h, g);
     if (s.initial_prior) cost += AddUnary(*s.initial_prior, s.x, 0.0, h, g);
     if (k > 0) {
-      cost += AddPairTerms(s, samples_[k - 1].x, &system_.diagonal[k - 1],
-                           &system_.upper[k - 1], h, &system_.gradient[k - 1], g);
+      cost += AddPairTerms(s, samples_[k - 1].x, &system->diagonal[k - 1],
+                           &system->upper[k - 1], h, &system->gradient[k - 1], g);
     }
   }
   return cost;
+}
+
+void Chain::ApplyActiveBounds(BlockTridiagonalSystem* system) const {
+  const std::size_t n = samples_.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const ChainSample& s = samples_[k];
+    for (int i = 0; i < 2; ++i) {
+      const int e = StateIndex::kL + i;
+      if (!s.at_bound[i]) continue;
+      system->diagonal[k].row(e).setZero();
+      system->diagonal[k].col(e).setZero();
+      system->diagonal[k](e, e) = 1.0;
+      system->gradient[k](e) = 0.0;
+      if (k + 1 < n) system->upper[k].row(e).setZero();
+      if (k > 0) system->upper[k - 1].col(e).setZero();
+    }
+  }
+}
+
+ChainFaults& ChainFaultsForTesting() {
+  thread_local ChainFaults faults;
+  return faults;
+}
+
+namespace {
+
+// Counts a test hook down; true when it fires.
+bool FaultFires(int* counter) {
+  if (*counter <= 0) return false;
+  return --*counter == 0;
+}
+
+}  // namespace
+
+bool Chain::Factorize(const BlockTridiagonalSystem& system,
+                      BlockTridiagonalFactorization* factorization, std::string* error) const {
+  if (FaultFires(&ChainFaultsForTesting().fail_factorization_in)) {
+    *error = "normal equations not positive definite (forced by a test)";
+    return false;
+  }
+  return factorization->Factorize(system, error);
+}
+
+bool Chain::FactorizeWithBounds(BlockTridiagonalSystem* system,
+                                BlockTridiagonalFactorization* factorization,
+                                std::vector<StateVector>* step, std::string* error) {
+  bool any_at_bound = false;
+  for (ChainSample& s : samples_) {
+    s.at_bound = {false, false};
+    for (int i = 0; i < 2; ++i) {
+      const double l = s.x(StateIndex::kL + i);
+      any_at_bound = any_at_bound || l <= 0.0 || l >= model_.link_lengths(i);
+    }
+  }
+  if (!Factorize(*system, factorization, error)) return false;
+  factorization->Solve(step);
+  if (!any_at_bound) return true;
+  // A length at a bound is held there when the unconstrained step would
+  // take it out of [0, a] (the sign of the step, not of the gradient: in
+  // this coupled problem the other states' moves decide where l goes).
+  bool any_held = false;
+  for (std::size_t k = 0; k < samples_.size(); ++k) {
+    ChainSample& s = samples_[k];
+    for (int i = 0; i < 2; ++i) {
+      const int e = StateIndex::kL + i;
+      const double l = s.x(e), dl = (*step)[k](e);
+      s.at_bound[i] = (l <= 0.0 && dl < 0.0) || (l >= model_.link_lengths(i) && dl > 0.0);
+      any_held = any_held || s.at_bound[i];
+    }
+  }
+  if (!any_held) return true;
+  ApplyActiveBounds(system);
+  if (!Factorize(*system, factorization, error)) return false;
+  factorization->Solve(step);
+  return true;
+}
+
+void Chain::SaveSolveStates(std::vector<SampleSolveState>* saved) const {
+  saved->resize(samples_.size());
+  for (std::size_t k = 0; k < samples_.size(); ++k) {
+    (*saved)[k] = {samples_[k].x, samples_[k].outlier, samples_[k].at_bound};
+  }
+}
+
+void Chain::RestoreSolveStates(const std::vector<SampleSolveState>& saved) {
+  for (std::size_t k = 0; k < samples_.size() && k < saved.size(); ++k) {
+    samples_[k].x = saved[k].x;
+    samples_[k].outlier = saved[k].outlier;
+    samples_[k].at_bound = saved[k].at_bound;
+  }
 }
 
 bool Chain::Solve(ChainSolveResult* result, std::string* error) {
@@ -265,84 +345,133 @@ bool Chain::Solve(ChainSolveResult* result, std::string* error) {
 
 bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* error) {
   *result = ChainSolveResult();
-  covariance_cache_valid_ = false;
-  factorized_ = false;
-  if (samples_.empty()) return true;
-  double cost = Linearize();
+  revert_.available = false;
+  std::vector<SampleSolveState> before;
+  SaveSolveStates(&before);
+  const auto fail = [&]() {
+    RestoreSolveStates(before);
+    return false;
+  };
+  double cost = Linearize(&work_system_);
   result->initial_cost = cost;
+  result->termination = SolveTermination::kIterationLimit;
+  bool factorized_here = false;
   std::vector<StateVector> step;
-  std::vector<StateVector> saved(samples_.size());
-  bool factorized_at_solution = false;
-  for (int iteration = 0; iteration < max_iterations; ++iteration) {
-    if (!factorization_.Factorize(system_, error)) return false;
-    factorization_.Solve(&step);
+  std::vector<StateVector> accepted(samples_.size());
+  for (int iteration = 0; iteration < max_iterations && !samples_.empty(); ++iteration) {
+    if (!FactorizeWithBounds(&work_system_, &work_factorization_, &step, error)) return fail();
+    factorized_here = true;
     ++result->iterations;
     double max_step = 0.0, predicted_decrease = 0.0;
     for (std::size_t k = 0; k < samples_.size(); ++k) {
       max_step = std::max(max_step, step[k].cwiseAbs().maxCoeff());
       // Gauss-Newton model: with H dx = -g the decrease is -1/2 g . dx.
-      predicted_decrease -= 0.5 * system_.gradient[k].dot(step[k]);
+      predicted_decrease -= 0.5 * work_system_.gradient[k].dot(step[k]);
     }
     if (!std::isfinite(max_step)) {
       *error = "the Gauss-Newton step is not finite";
-      return false;
+      return fail();
     }
-    const bool converged =
-        max_step < options_.step_tolerance ||
-        predicted_decrease <= options_.function_tolerance * std::max(cost, 1e-300);
-    if (converged || iteration + 1 == max_iterations) {
-      // Converged, or out of iterations: take the step without relinearizing;
-      // the factorization at hand serves the covariances.
-      for (std::size_t k = 0; k < samples_.size(); ++k) {
-        samples_[k].x += step[k];
-        ClampToBounds(&samples_[k].x);
-      }
-      result->converged = converged;
-      factorized_at_solution = true;
+    if (max_step < options_.step_tolerance ||
+        predicted_decrease <= options_.function_tolerance * std::max(cost, 1e-300)) {
+      // Nothing worth taking: the factorization at hand is the solution's.
+      result->termination = SolveTermination::kConverged;
       break;
     }
-    for (std::size_t k = 0; k < samples_.size(); ++k) saved[k] = samples_[k].x;
-    // Step halving: accept the first fraction of the step that lowers the cost.
-    bool accepted = false;
-    double new_cost = cost;
+    for (std::size_t k = 0; k < samples_.size(); ++k) accepted[k] = samples_[k].x;
+    // Step halving: take the largest fraction of the step that does not
+    // raise the cost, projected onto 0 <= l <= a.
+    bool descended = false;
     for (double fraction = 1.0; fraction > 1.0 / 64.0; fraction *= 0.5) {
       for (std::size_t k = 0; k < samples_.size(); ++k) {
-        samples_[k].x = saved[k] + fraction * step[k];
+        samples_[k].x = accepted[k] + fraction * step[k];
         ClampToBounds(&samples_[k].x);
       }
-      new_cost = Linearize();
-      if (new_cost <= cost * (1.0 + 1e-12) + 1e-15) {
-        accepted = true;
+      const double new_cost = Linearize(&work_system_);
+      if (new_cost <= cost) {
+        cost = new_cost;
+        descended = true;
         break;
       }
     }
-    if (!accepted) {
-      for (std::size_t k = 0; k < samples_.size(); ++k) samples_[k].x = saved[k];
-      cost = Linearize();
-      result->converged = true;  // no descent left at this resolution
-      break;
+    if (descended) {
+      factorized_here = false;
+      continue;
     }
-    cost = new_cost;
+    // Back to the states this iteration started from, whose normal
+    // equations the factorization at hand still is.
+    for (std::size_t k = 0; k < samples_.size(); ++k) samples_[k].x = accepted[k];
+    Linearize(&work_system_);
+    ApplyActiveBounds(&work_system_);
+    result->termination = SolveTermination::kNoDescent;
+    break;
+  }
+  if (!factorized_here &&
+      !FactorizeWithBounds(&work_system_, &work_factorization_, &step, error)) {
+    return fail();
   }
   result->final_cost = cost;
-  if (!factorized_at_solution && !factorization_.Factorize(system_, error)) return false;
+  for (const ChainSample& s : samples_) result->bounds_active += s.at_bound[0] + s.at_bound[1];
+  // Commit; keep what was replaced for RevertSolve.
+  std::swap(system_, work_system_);
+  std::swap(factorization_, work_factorization_);
+  revert_.available = true;
+  revert_.factorized = factorized_;
+  revert_.covariance_cache_valid = covariance_cache_valid_;
+  std::swap(revert_.covariance_cache, covariance_cache_);
+  revert_.states = std::move(before);
   factorized_ = true;
+  covariance_cache_valid_ = false;
   return true;
 }
 
-StateMatrix Chain::NewestCovariance() const { return factorization_.LastCovariance(); }
+void Chain::RevertSolve() {
+  if (!revert_.available) return;
+  revert_.available = false;
+  std::swap(system_, work_system_);
+  std::swap(factorization_, work_factorization_);
+  std::swap(covariance_cache_, revert_.covariance_cache);
+  factorized_ = revert_.factorized;
+  covariance_cache_valid_ = revert_.covariance_cache_valid;
+  RestoreSolveStates(revert_.states);
+}
+
+namespace {
+
+// The covariance of the constrained problem: a length held at its bound is
+// known exactly (its unit row and column decouple it).
+void ZeroHeldEntries(const ChainSample& s, StateMatrix* covariance) {
+  for (int i = 0; i < 2; ++i) {
+    if (s.at_bound[i]) (*covariance)(StateIndex::kL + i, StateIndex::kL + i) = 0.0;
+  }
+}
+
+}  // namespace
+
+StateMatrix Chain::NewestCovariance() const {
+  StateMatrix covariance = factorization_.LastCovariance();
+  ZeroHeldEntries(samples_.back(), &covariance);
+  return covariance;
+}
 
 StateMatrix Chain::Covariance(std::size_t i) const {
   if (i + 1 == samples_.size()) return NewestCovariance();
   if (!covariance_cache_valid_) {
-    factorization_.MarginalCovariances(&covariance_cache_);
+    std::vector<StateMatrix> all;
+    factorization_.MarginalCovariances(&all);
+    covariance_cache_.assign(all.begin(), all.end());
     covariance_cache_valid_ = true;
   }
-  return covariance_cache_[i];
+  StateMatrix covariance = covariance_cache_[i];
+  ZeroHeldEntries(samples_[i], &covariance);
+  return covariance;
 }
 
 void Chain::AllCovariances(std::vector<StateMatrix>* covariances) const {
   factorization_.MarginalCovariances(covariances);
+  for (std::size_t k = 0; k < covariances->size(); ++k) {
+    ZeroHeldEntries(samples_[k], &(*covariances)[k]);
+  }
 }
 
 bool Chain::MarginalizeOldest(std::string* error) {
@@ -350,32 +479,74 @@ bool Chain::MarginalizeOldest(std::string* error) {
     *error = "cannot marginalize the only sample of the window";
     return false;
   }
-  ChainSample& a = samples_[0];
-  ChainSample& b = samples_[1];
-  StateMatrix h_aa = StateMatrix::Zero(), h_ab = StateMatrix::Zero(), h_bb = StateMatrix::Zero();
-  StateVector g_a = StateVector::Zero(), g_b = StateVector::Zero();
-  if (has_prior_) {
-    const StateVector delta = a.x - prior_.linearization_point;
-    h_aa += prior_.information;
-    g_a += prior_.gradient + prior_.information * delta;
+  if (!factorized()) {
+    *error = "cannot marginalize before the window is solved";
+    return false;
   }
-  for (int j = 0; j < 2; ++j) {
-    if (a.measurement[j]) AddReading(a, j, &h_aa, &g_a);
+  if (FaultFires(&ChainFaultsForTesting().fail_marginalization_in)) {
+    *error = "cannot marginalize (forced by a test)";
+    return false;
   }
-  AddUnary(*a.position, a.x, 0.0, &h_aa, &g_a);
-  AddUnary(*a.velocity, a.x, 0.0, &h_aa, &g_a);
-  if (a.initial_prior) AddUnary(*a.initial_prior, a.x, 0.0, &h_aa, &g_a);
-  AddPairTerms(b, a.x, &h_aa, &h_ab, &h_bb, &g_a, &g_b);
+  // The terms of sample a are all in the first block row of the normal
+  // equations at the current states (its held bounds applied); only the
+  // b-side of the pair (a, b) has to be added, from the pair's constant
+  // blocks, so no residual can be left out here that the solve used.
+  const ChainSample& a = samples_[0];
+  const ChainSample& b = samples_[1];
+  const PairBlocks& pair = *b.pair;
+  StateMatrix h_ab = pair.h_ab;
+  for (int i = 0; i < 2; ++i) {
+    if (a.at_bound[i]) h_ab.row(StateIndex::kL + i).setZero();
+  }
+  const StateVector g_b = h_ab.transpose().lazyProduct(a.x) + pair.h_bb.lazyProduct(b.x);
   LinearPrior prior;
-  if (!MarginalizeFirstState(h_aa, h_ab, h_bb, g_a, g_b, b.x, &prior, error)) return false;
-  prior_ = prior;
-  has_prior_ = true;
-  b.motion.reset();
-  b.pair.reset();
-  b.slip_increment.reset();
-  samples_.pop_front();
-  factorized_ = false;
-  covariance_cache_valid_ = false;
+  if (!MarginalizeFirstState(system_.diagonal[0], h_ab, pair.h_bb, system_.gradient[0], g_b, b.x,
+                             &prior, error)) {
+    return false;
+  }
+  // With b's lengths free, the factorization of what remains is the old one
+  // without its first block; with one held, b's coupling to a was cut in
+  // the factorization but not in the prior, so factorize afresh.
+  const bool b_held = b.at_bound[0] || b.at_bound[1];
+  BlockTridiagonalSystem refactored_system;
+  BlockTridiagonalFactorization refactored;
+  if (b_held) {
+    ChainSample leaving = std::move(samples_.front());
+    samples_.pop_front();
+    const LinearPrior old_prior = prior_;
+    const bool old_has_prior = has_prior_;
+    prior_ = prior;
+    has_prior_ = true;
+    std::vector<SampleSolveState> flags;
+    SaveSolveStates(&flags);
+    Linearize(&refactored_system);
+    std::vector<StateVector> step;
+    const bool ok = FactorizeWithBounds(&refactored_system, &refactored, &step, error);
+    if (!ok) {
+      prior_ = old_prior;
+      has_prior_ = old_has_prior;
+      samples_.push_front(std::move(leaving));
+      RestoreSolveStates(flags);
+      return false;
+    }
+    std::swap(system_, refactored_system);
+    std::swap(factorization_, refactored);
+    covariance_cache_valid_ = false;
+  } else {
+    prior_ = prior;
+    has_prior_ = true;
+    samples_.pop_front();
+    factorization_.DropFirst();
+    system_.diagonal.erase(system_.diagonal.begin());
+    system_.gradient.erase(system_.gradient.begin());
+    if (!system_.upper.empty()) system_.upper.erase(system_.upper.begin());
+    if (covariance_cache_valid_) covariance_cache_.pop_front();
+  }
+  ChainSample& first = samples_.front();
+  first.motion.reset();
+  first.pair.reset();
+  first.slip_increment.reset();
+  revert_.available = false;
   return true;
 }
 

@@ -52,8 +52,9 @@ struct ChainSample {
   // constant; they depend only on dt and q, and samples with the same dt
   // share them.
   std::shared_ptr<const PairBlocks> pair;
-  std::array<bool, 2> outlier{};  // reading down-weighted at the last solve
-  bool stuck = false;             // a sensor repeated its reading for stuck_seconds
+  std::array<bool, 2> outlier{};   // reading down-weighted at the last linearization
+  std::array<bool, 2> at_bound{};  // l_i held at a bound (active set) there
+  bool stuck = false;              // a sensor repeated its reading for stuck_seconds
 };
 
 // Watches each sensor for readings that stay exactly equal (a stuck taxel).
@@ -83,12 +84,27 @@ class StuckSensorWatch {
 };
 
 struct ChainSolveResult {
-  int iterations = 0;
+  int iterations = 0;  // Gauss-Newton steps computed
   double initial_cost = 0.0;
   double final_cost = 0.0;
-  bool converged = false;
+  SolveTermination termination = SolveTermination::kIterationLimit;
+  int bounds_active = 0;  // link lengths held at a bound at the solution
 };
 
+// Test hooks: make the chain fail where real data rarely makes it fail, to
+// check that a failed update leaves an estimator exactly as it was. Each
+// counter fails the call it reaches zero at (1: the next one); 0 is off.
+struct ChainFaults {
+  int fail_factorization_in = 0;  // counts Factorize calls inside Solve
+  int fail_marginalization_in = 0;
+};
+// This thread's hooks (thread_local, off by default).
+ChainFaults& ChainFaultsForTesting();
+
+// The problem over a chain of samples and its Gauss-Newton solve. After a
+// successful Solve or MarginalizeOldest, the normal equations and their
+// factorization are those of the current states (with the active bounds
+// applied), so every covariance query refers to the samples held now.
 class Chain {
  public:
   Chain(const Model& model, const EstimatorOptions& options);
@@ -103,7 +119,6 @@ class Chain {
   void RemoveNewest();
 
   std::vector<StateVector> states() const;
-  void set_states(const std::vector<StateVector>& states);
 
   // Sets the arm offset rate of sample i (rebuilding its eq. 17 residual).
   void SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot);
@@ -112,30 +127,53 @@ class Chain {
   void SetMotionPsd(const Eigen::Vector2d& q_theta);
   const Eigen::Vector2d& motion_psd() const { return q_theta_; }
 
-  // Gauss-Newton (with step halving) from the current states, at most
-  // options.max_iterations (or `max_iterations`) iterations; the last step is
-  // taken without relinearizing. Leaves the factorization for the covariance
-  // queries below.
+  // Projected Gauss-Newton from the current states, at most
+  // options.max_iterations (or `max_iterations`) steps. Each step is taken
+  // only where it does not increase the cost (step halving); 0 <= l_i <= a_i
+  // by an active set: a length at a bound whose gradient points outwards is
+  // held there in the step and in the covariance. On failure the chain is
+  // as it was before the call.
   bool Solve(ChainSolveResult* result, std::string* error);
   bool Solve(int max_iterations, ChainSolveResult* result, std::string* error);
+  // Undoes the last successful Solve (states, normal equations and
+  // factorization), for a caller whose later step failed. Once only.
+  void RevertSolve();
 
-  // Marginal covariance of sample i, from the last Solve.
+  // Whether the factorization is that of the samples held now (after an
+  // Append, once they are solved). Changing residuals (arm offset rate,
+  // motion PSD) is for the moment before a Solve, or to undo a change.
+  bool factorized() const { return factorized_ && factorization_.size() == samples_.size(); }
+  // Marginal covariance of sample i (requires factorized()); an entry held
+  // at a bound has zero variance.
   StateMatrix Covariance(std::size_t i) const;
   StateMatrix NewestCovariance() const;
   // All marginal covariances at once, O(samples).
   void AllCovariances(std::vector<StateMatrix>* covariances) const;
 
-  // Marginalizes the oldest sample into a prior on the next one, linearized
-  // at the current states (call after Solve), and drops it.
+  // Marginalizes the oldest sample into a prior on the next one, from the
+  // normal equations of the current states (call after Solve), and drops
+  // it. The remaining samples' covariances are unchanged, as they must be.
+  // On failure nothing changes.
   bool MarginalizeOldest(std::string* error);
 
   std::size_t size() const { return samples_.size(); }
   const ChainSample& sample(std::size_t i) const { return samples_[i]; }
   bool has_prior() const { return has_prior_; }
+  const LinearPrior& prior() const { return prior_; }  // on sample(0), when has_prior()
 
  private:
-  // Builds the normal equations at the current states; returns the cost.
-  double Linearize();
+  // Builds `system` at the current states; returns the cost.
+  double Linearize(BlockTridiagonalSystem* system);
+  // Holds the lengths flagged at_bound: their rows and columns become unit
+  // ones with zero gradient, so the step leaves them and their covariance
+  // is that of the problem constrained to the bound.
+  void ApplyActiveBounds(BlockTridiagonalSystem* system) const;
+  // Factorizes `system` and solves for the step, holding at its bound each
+  // length there whose unconstrained step leaves [0, a] (the active set;
+  // sets at_bound and modifies `system` accordingly).
+  bool FactorizeWithBounds(BlockTridiagonalSystem* system,
+                           BlockTridiagonalFactorization* factorization,
+                           std::vector<StateVector>* step, std::string* error);
   // Adds reading j of sample s (Huber-weighted); returns its cost.
   double AddReading(const ChainSample& s, int j, StateMatrix* h, StateVector* g) const;
   void BuildMotionResidual(ChainSample* sample);
@@ -146,6 +184,16 @@ class Chain {
                              StateVector* g_a, StateVector* g_b);
   double LinkPsd() const;
   void ClampToBounds(StateVector* x) const;
+  bool Factorize(const BlockTridiagonalSystem& system, BlockTridiagonalFactorization* factorization,
+                 std::string* error) const;
+
+  struct SampleSolveState {
+    StateVector x;
+    std::array<bool, 2> outlier;
+    std::array<bool, 2> at_bound;
+  };
+  void SaveSolveStates(std::vector<SampleSolveState>* saved) const;
+  void RestoreSolveStates(const std::vector<SampleSolveState>& saved);
 
   Model model_;
   EstimatorOptions options_;
@@ -156,11 +204,24 @@ class Chain {
   std::deque<ChainSample> samples_;
   bool has_prior_ = false;
   LinearPrior prior_;  // on samples_.front()
+  // The normal equations and factorization of the current states, valid
+  // when factorized_.
   BlockTridiagonalSystem system_;
   BlockTridiagonalFactorization factorization_;
   bool factorized_ = false;
-  mutable std::vector<StateMatrix> covariance_cache_;
+  mutable std::deque<StateMatrix> covariance_cache_;
   mutable bool covariance_cache_valid_ = false;
+  // Solve works here and swaps into place on success; what it replaced
+  // stays here for RevertSolve.
+  BlockTridiagonalSystem work_system_;
+  BlockTridiagonalFactorization work_factorization_;
+  struct Revert {
+    bool available = false;
+    bool factorized = false;
+    bool covariance_cache_valid = false;
+    std::deque<StateMatrix> covariance_cache;
+    std::vector<SampleSolveState> states;
+  } revert_;
 };
 
 // Starting states for Gauss-Newton. The first: angles from the readings (or

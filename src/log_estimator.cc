@@ -36,9 +36,12 @@ void Count(const SolveSummary& summary, LogEstimationReport* report) {
   ++report->solves;
   report->iterations += summary.iterations;
   report->max_iterations = std::max(report->max_iterations, summary.iterations);
-  if (!summary.converged) ++report->not_converged;
+  if (summary.termination == SolveTermination::kIterationLimit) ++report->iteration_limit;
+  if (summary.termination == SolveTermination::kNoDescent) ++report->no_descent;
+  report->bounds_active = std::max(report->bounds_active, summary.bounds_active);
   report->solve_seconds += 1e-6 * summary.solve_time_us;
   report->motion_psd = summary.motion_psd;
+  report->motion_psd_at_limit = summary.motion_psd_at_limit;
 }
 
 std::string AtRow(const TactileLog& log, std::size_t k) {
@@ -48,10 +51,11 @@ std::string AtRow(const TactileLog& log, std::size_t k) {
 }
 
 // `fixed_psd`: q per sensor, or non-positive for the estimator's own choice.
+// `fixed_psd_flags`: flags for every row that come with fixed_psd.
 bool EstimateWindowed(const Model& model, const TactileLog& log, bool fixed_lag,
                       const EstimatorOptions& options, const Eigen::Vector2d& fixed_psd,
-                      StateTrajectory* estimate, LogEstimationReport* report, std::string* error,
-                      Progress* progress) {
+                      std::uint32_t fixed_psd_flags, StateTrajectory* estimate,
+                      LogEstimationReport* report, std::string* error, Progress* progress) {
   WindowEstimator estimator(model, options);
   if (fixed_psd.minCoeff() > 0.0) estimator.FixMotionPsd(fixed_psd);
   estimator.set_report_leaving(fixed_lag);
@@ -66,6 +70,7 @@ bool EstimateWindowed(const Model& model, const TactileLog& log, bool fixed_lag,
     if (fixed_lag) {
       for (const SampleEstimate& leaving : estimator.TakeLeavingEstimates()) {
         estimate->rows.push_back(leaving.row);
+        estimate->rows.back().flags |= fixed_psd_flags;
       }
     } else {
       SampleEstimate newest;
@@ -80,13 +85,14 @@ bool EstimateWindowed(const Model& model, const TactileLog& log, bool fixed_lag,
       SampleEstimate smoothed;
       estimator.CalculateEstimate(i, &smoothed);
       estimate->rows.push_back(smoothed.row);
+      estimate->rows.back().flags |= fixed_psd_flags;
     }
   }
   return true;
 }
 
 bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOptions& options,
-                   const Eigen::Vector2d& psd, StateTrajectory* estimate,
+                   const Eigen::Vector2d& psd, std::uint32_t psd_flags, StateTrajectory* estimate,
                    LogEstimationReport* report, std::string* error, Progress* progress) {
   const auto start = Clock::now();
   internal::Chain chain(model, options);
@@ -160,13 +166,15 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
   for (std::size_t k = 0; k < n; ++k) {
     const internal::ChainSample& s = chain.sample(k);
     estimate->rows[k] = internal::MakeStateRow(s.t, s.x, covariances[k], model.arm_radius);
-    estimate->rows[k].flags = internal::SampleFlags(s, model);
+    estimate->rows[k].flags = internal::SampleFlags(s, model) | psd_flags;
   }
   progress->Done(n);
   report->solves = 1;
   report->iterations = result.iterations;
   report->max_iterations = result.iterations;
-  report->not_converged = result.converged ? 0 : 1;
+  report->iteration_limit = result.termination == SolveTermination::kIterationLimit ? 1 : 0;
+  report->no_descent = result.termination == SolveTermination::kNoDescent ? 1 : 0;
+  report->bounds_active = result.bounds_active;
   report->motion_psd = chain.motion_psd();
   report->solve_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return true;
@@ -200,23 +208,34 @@ bool ParseEstimationMode(const std::string& name, EstimationMode* mode) {
 }
 
 std::string LogEstimationReport::BriefReport() const {
-  char text[200];
+  char text[256];
   std::snprintf(text, sizeof(text),
-                "%d solves, %.2f iterations per solve (at most %d), %d stopped at the limit, "
-                "%.3f s solving, q = (%.3g, %.3g) rad^2/s^3",
-                solves, solves > 0 ? static_cast<double>(iterations) / solves : 0.0, max_iterations, not_converged, solve_seconds, motion_psd(0),
+                "%d solves, %.2f iterations per solve (at most %d), %d stopped at the iteration "
+                "limit, %d without descent, %.3f s solving, q = (%.3g, %.3g) rad^2/s^3",
+                solves, solves > 0 ? static_cast<double>(iterations) / solves : 0.0,
+                max_iterations, iteration_limit, no_descent, solve_seconds, motion_psd(0),
                 motion_psd(1));
-  return text;
+  std::string report = text;
+  if (bounds_active > 0) {
+    report += ", up to " + std::to_string(bounds_active) + " lengths held at a link end";
+  }
+  for (int j = 0; j < 2; ++j) {
+    if (motion_psd_at_limit[j]) {
+      report += std::string("; q of theta") + (j == 0 ? "1" : "2") +
+                " is at the edge of its search grid (rows flagged 128)";
+    }
+  }
+  return report;
 }
 
 Eigen::Vector2d ChooseMotionPsd(const Model& model, const TactileLog& log,
-                                const EstimatorOptions& options) {
+                                const EstimatorOptions& options, std::array<bool, 2>* at_limit) {
   MotionPriorTuner tuner(model.theta_std);
   for (const TactileSample& s : log.samples) {
     if (s.has_theta1()) tuner.Add(0, s.t, s.theta1);
     if (s.has_theta2()) tuner.Add(1, s.t, s.theta2);
   }
-  return tuner.BestPsd(options.initial_motion_psd);
+  return tuner.BestPsd(options.initial_motion_psd, kOfflinePsdMinReadings, at_limit);
 }
 
 bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
@@ -233,6 +252,20 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
     *error = "the log has no rows";
     return false;
   }
+  std::array<int, 2> readings{};
+  for (const TactileSample& s : log.samples) {
+    readings[0] += s.has_theta1();
+    readings[1] += s.has_theta2();
+  }
+  report->readings = readings;
+  for (int j = 0; j < 2; ++j) {
+    if (readings[j] == 0) {
+      *error = std::string("sensor theta") + (j == 0 ? "1" : "2") + " gives no reading in any of the " +
+               std::to_string(log.samples.size()) +
+               " rows: eq. 11 needs both contact angles, so the configuration cannot be estimated";
+      return false;
+    }
+  }
   if (mode == EstimationMode::kDirect) return EstimateDirect(model, log, estimate, error);
   StateTrajectory out;
   out.has_std = true;
@@ -240,14 +273,18 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
   Progress tracker(progress, log.samples.size());
   // Offline, q is chosen from the whole log; online, as the readings come.
   Eigen::Vector2d psd = Eigen::Vector2d::Constant(options.motion_psd);
+  std::array<bool, 2> psd_at_limit{};
   if (mode != EstimationMode::kOnline && options.motion_psd <= 0.0) {
-    psd = ChooseMotionPsd(model, log, options);
+    psd = ChooseMotionPsd(model, log, options, &psd_at_limit);
   }
+  const std::uint32_t psd_flags =
+      psd_at_limit[0] || psd_at_limit[1] ? StateFlag::kMotionPsdAtLimit : 0u;
   const bool ok =
       mode == EstimationMode::kBatch
-          ? EstimateBatch(model, log, options, psd, &out, report, error, &tracker)
-          : EstimateWindowed(model, log, mode == EstimationMode::kFixedLag, options, psd, &out,
-                             report, error, &tracker);
+          ? EstimateBatch(model, log, options, psd, psd_flags, &out, report, error, &tracker)
+          : EstimateWindowed(model, log, mode == EstimationMode::kFixedLag, options, psd,
+                             psd_flags, &out, report, error, &tracker);
+  if (ok && mode != EstimationMode::kOnline) report->motion_psd_at_limit = psd_at_limit;
   if (!ok) return false;
   *estimate = std::move(out);
   return true;

@@ -29,8 +29,10 @@ bool Model::IsValid(std::string* error) const {
   } else if (link_lengths.sum() < arm_offset.norm() - 2.0 * arm_radius) {
     why << "link_lengths " << link_lengths(0) << " + " << link_lengths(1) << " m cannot span the "
         << arm_offset.norm() - 2.0 * arm_radius << " m gap between the arms";
-  } else if (!std::isfinite(theta_std) || theta_std < 0.0) {
-    why << "sensor.theta_std must be a non-negative angle in radians";
+  } else if (!std::isfinite(theta_std) || theta_std <= 0.0) {
+    why << "sensor.theta_std must be a positive angle in radians (the estimators weight each "
+           "reading by 1 / theta_std^2), got "
+        << theta_std;
   } else if (theta_std > 0.5) {
     why << "sensor.theta_std " << theta_std
         << " rad is implausibly large (angles are in radians, not degrees)";
@@ -62,6 +64,12 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
       !reader.GetMap(root, "sensor", true, &sensor, error) ||
       !reader.CheckKeys(sensor, "'sensor'", {"theta_std"}, error) ||
       !reader.GetDouble(sensor, "theta_std", true, &parsed.theta_std, error)) {
+    return false;
+  }
+  if (!(parsed.theta_std > 0.0)) {
+    *error = reader.Where(sensor["theta_std"]) +
+             "sensor.theta_std must be a positive angle in radians (the estimators weight each "
+             "reading by 1 / theta_std^2), got " + internal::FormatNumber(parsed.theta_std);
     return false;
   }
   YAML::Node estimator;
@@ -146,13 +154,35 @@ bool ParseModelText(const std::string& text, const std::string& name, Model* mod
 
 std::string FormatModel(const Model& model) {
   using internal::FormatNumber;
-  return "arm_radius: " + FormatNumber(model.arm_radius) + "\n" +
-         "arm_offset: [" + FormatNumber(model.arm_offset(0)) + ", " +
-         FormatNumber(model.arm_offset(1)) + "]\n" +
-         "link_lengths: [" + FormatNumber(model.link_lengths(0)) + ", " +
-         FormatNumber(model.link_lengths(1)) + "]\n" +
-         "sensor:\n  theta_std: " + FormatNumber(model.theta_std) + "\n" +
-         "min_abs_sin: " + FormatNumber(model.min_abs_sin) + "\n";
+  const EstimatorOptions& o = model.estimator;
+  std::string text = "arm_radius: " + FormatNumber(model.arm_radius) + "\n" +
+                     "arm_offset: [" + FormatNumber(model.arm_offset(0)) + ", " +
+                     FormatNumber(model.arm_offset(1)) + "]\n" +
+                     "link_lengths: [" + FormatNumber(model.link_lengths(0)) + ", " +
+                     FormatNumber(model.link_lengths(1)) + "]\n" +
+                     "sensor:\n  theta_std: " + FormatNumber(model.theta_std) + "\n" +
+                     "min_abs_sin: " + FormatNumber(model.min_abs_sin) + "\n" + "estimator:\n";
+  const std::pair<const char*, double> settings[] = {
+      {"window_size", o.window_size},
+      {"motion_psd", o.motion_psd},
+      {"initial_motion_psd", o.initial_motion_psd},
+      {"link_motion_psd", o.link_motion_psd},
+      {"huber_width", o.huber_width},
+      {"stuck_seconds", o.stuck_seconds},
+      {"position_constraint_std", o.position_constraint_std},
+      {"velocity_constraint_std", o.velocity_constraint_std},
+      {"slip_increment_std", o.slip_increment_std},
+      {"initial_rate_std", o.initial_rate_std},
+      {"initial_angle_std", o.initial_angle_std},
+      {"max_iterations", o.max_iterations},
+      {"max_iterations_per_update", o.max_iterations_per_update},
+      {"function_tolerance", o.function_tolerance},
+      {"step_tolerance", o.step_tolerance},
+  };
+  for (const auto& [key, value] : settings) {
+    text += std::string("  ") + key + ": " + FormatNumber(value) + "\n";
+  }
+  return text;
 }
 
 }  // namespace cradle

@@ -92,8 +92,10 @@ void MotionPriorTuner::Step(Sensor* sensor, double t, double reading) {
   sensor->last_t = t;
 }
 
-Eigen::Vector2d MotionPriorTuner::BestPsd(double fallback, int min_readings) const {
+Eigen::Vector2d MotionPriorTuner::BestPsd(double fallback, int min_readings,
+                                          std::array<bool, 2>* at_edge) const {
   Eigen::Vector2d best;
+  if (at_edge != nullptr) *at_edge = {false, false};
   for (int j = 0; j < 2; ++j) {
     const Sensor& sensor = sensors_[j];
     if (sensor.readings < min_readings) {
@@ -103,6 +105,9 @@ Eigen::Vector2d MotionPriorTuner::BestPsd(double fallback, int min_readings) con
     std::size_t argmax = 0;
     for (std::size_t i = 1; i < sensor.filters.size(); ++i) {
       if (sensor.filters[i].log_likelihood > sensor.filters[argmax].log_likelihood) argmax = i;
+    }
+    if (at_edge != nullptr) {
+      (*at_edge)[j] = argmax == 0 || argmax + 1 == sensor.filters.size();
     }
     double e = log10_psd_[argmax];
     if (argmax > 0 && argmax + 1 < sensor.filters.size()) {

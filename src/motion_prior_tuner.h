@@ -31,7 +31,10 @@ class MotionPriorTuner {
 
   // The maximum-likelihood PSD of each sensor (refined between grid points);
   // `fallback` for a sensor with fewer than `min_readings` readings.
-  Eigen::Vector2d BestPsd(double fallback, int min_readings = 20) const;
+  // `at_edge` (optional): whether the best is an end of the grid, where the
+  // likelihood may still rise beyond it.
+  Eigen::Vector2d BestPsd(double fallback, int min_readings,
+                          std::array<bool, 2>* at_edge = nullptr) const;
 
   int readings(int sensor) const { return sensors_[sensor].readings; }
 

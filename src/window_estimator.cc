@@ -40,15 +40,33 @@ bool EstimatorOptions::IsValid(std::string* error) const {
   return false;
 }
 
+const char* SolveTerminationName(SolveTermination termination) {
+  switch (termination) {
+    case SolveTermination::kConverged:
+      return "converged";
+    case SolveTermination::kIterationLimit:
+      return "iteration limit";
+    case SolveTermination::kNoDescent:
+      return "no descent";
+  }
+  return "?";
+}
+
 std::string SolveSummary::BriefReport() const {
   char text[256];
   std::snprintf(text, sizeof(text),
                 "window %d samples, %d iterations, cost %.6g -> %.6g, %s, %.1f us, "
                 "q = (%.3g, %.3g) rad^2/s^3",
                 window_samples, iterations, initial_cost, final_cost,
-                converged ? "converged" : "stopped at the iteration limit", solve_time_us,
-                motion_psd(0), motion_psd(1));
-  return text;
+                SolveTerminationName(termination), solve_time_us, motion_psd(0), motion_psd(1));
+  std::string report = text;
+  if (bounds_active > 0) report += ", " + std::to_string(bounds_active) + " lengths held at a link end";
+  for (int j = 0; j < 2; ++j) {
+    const std::string sensor = j == 0 ? "theta1" : "theta2";
+    if (readings[j] == 0) report += "; " + sensor + " has given no reading yet";
+    if (motion_psd_at_limit[j]) report += "; q of " + sensor + " is at the edge of its search grid";
+  }
+  return report;
 }
 
 class WindowEstimator::Impl {
@@ -58,6 +76,9 @@ class WindowEstimator::Impl {
     valid_ = model.IsValid(&invalid_reason_) && options.IsValid(&invalid_reason_);
   }
 
+  // Transactional: every change is tentative until the solve and the
+  // marginalization have both succeeded; on any failure each one is undone,
+  // so a rejected sample leaves the estimator exactly as it was.
   bool Update(const TactileSample& sample, std::string* error) {
     const auto start = std::chrono::steady_clock::now();
     if (!valid_) {
@@ -70,18 +91,18 @@ class WindowEstimator::Impl {
 
     const MotionPriorTuner saved_tuner = tuner_;
     const Eigen::Vector2d saved_psd = chain_.motion_psd();
+    const std::array<bool, 2> saved_psd_at_edge = psd_at_edge_;
     for (int j = 0; j < 2; ++j) {
       if (!std::isnan(reading[j])) tuner_.Add(j, sample.t, reading[j]);
     }
     if (options_.motion_psd <= 0.0 && !psd_fixed_) {
-      const Eigen::Vector2d q = tuner_.BestPsd(options_.initial_motion_psd, 100);
+      const Eigen::Vector2d q =
+          tuner_.BestPsd(options_.initial_motion_psd, kOnlinePsdMinReadings, &psd_at_edge_);
       // Rebuild the motion residuals only when q has moved noticeably.
       if (((q - chain_.motion_psd()).array().abs() > 0.1 * chain_.motion_psd().array()).any()) {
         chain_.SetMotionPsd(q);
       }
     }
-
-    const std::vector<StateVector> saved = chain_.states();
     const internal::StuckSensorWatch saved_watch = stuck_watch_;
     const bool stuck = stuck_watch_.Add(sample.t, reading);
     if (chain_.size() == 0) {
@@ -93,41 +114,57 @@ class WindowEstimator::Impl {
       chain_.Append(sample.t, reading, offset, false, Eigen::Vector2d::Zero(),
                     internal::PredictState(model_, last.x, sample.t - last.t, offset), stuck);
     }
+    const ArmOffsetHistory saved_history = history_;
+    const std::size_t n = chain_.size();
+    const Eigen::Vector2d saved_previous_rate =
+        n >= 2 ? chain_.sample(n - 2).arm_offset_dot : Eigen::Vector2d::Zero();
     UpdateArmOffsetRates(sample.t, offset);
-
-    internal::ChainSolveResult result;
-    if (!chain_.Solve(options_.max_iterations_per_update, &result, error)) {
+    const auto roll_back = [&]() {
       chain_.RemoveNewest();
-      chain_.set_states(saved);
+      if (n >= 2) chain_.SetArmOffsetRate(n - 2, saved_previous_rate);
+      history_ = saved_history;
+      if (chain_.motion_psd() != saved_psd) chain_.SetMotionPsd(saved_psd);
+      psd_at_edge_ = saved_psd_at_edge;
       tuner_ = saved_tuner;
       stuck_watch_ = saved_watch;
-      if (chain_.motion_psd() != saved_psd) chain_.SetMotionPsd(saved_psd);
       return false;
+    };
+
+    internal::ChainSolveResult result;
+    if (!chain_.Solve(options_.max_iterations_per_update, &result, error)) return roll_back();
+    // A fixed window size lets at most one sample leave per update.
+    const bool leaves = chain_.size() > static_cast<std::size_t>(options_.window_size);
+    SampleEstimate leaving;
+    if (leaves) {
+      if (report_leaving_) Estimate(0, &leaving);
+      if (!chain_.MarginalizeOldest(error)) {
+        chain_.RevertSolve();
+        return roll_back();
+      }
+      if (report_leaving_) leaving_.push_back(leaving);
     }
     started_ = true;
     last_t_ = sample.t;
     last_offset_ = offset;
-    while (chain_.size() > static_cast<std::size_t>(options_.window_size)) {
-      if (report_leaving_) {
-        SampleEstimate leaving;
-        Estimate(0, &leaving);
-        leaving_.push_back(leaving);
-      }
-      if (!chain_.MarginalizeOldest(error)) return false;
+    for (int j = 0; j < 2; ++j) {
+      if (!std::isnan(reading[j])) ++readings_[j];
     }
     const auto stop = std::chrono::steady_clock::now();
     summary_.iterations = result.iterations;
     summary_.initial_cost = result.initial_cost;
     summary_.final_cost = result.final_cost;
-    summary_.converged = result.converged;
+    summary_.termination = result.termination;
+    summary_.bounds_active = result.bounds_active;
     summary_.window_samples = static_cast<int>(chain_.size());
     summary_.motion_psd = chain_.motion_psd();
+    summary_.motion_psd_at_limit = psd_at_edge_;
+    summary_.readings = readings_;
     summary_.solve_time_us = std::chrono::duration<double, std::micro>(stop - start).count();
     return true;
   }
 
   bool Estimate(std::size_t i, SampleEstimate* estimate) const {
-    if (i >= chain_.size()) return false;
+    if (i >= chain_.size() || !chain_.factorized()) return false;
     const internal::ChainSample& s = chain_.sample(i);
     estimate->t = s.t;
     estimate->state = s.x;
@@ -135,6 +172,7 @@ class WindowEstimator::Impl {
         i + 1 == chain_.size() ? chain_.NewestCovariance() : chain_.Covariance(i);
     estimate->row = internal::MakeStateRow(s.t, s.x, estimate->covariance, model_.arm_radius);
     estimate->row.flags = internal::SampleFlags(s, model_);
+    if (psd_at_edge_[0] || psd_at_edge_[1]) estimate->row.flags |= StateFlag::kMotionPsdAtLimit;
     return true;
   }
 
@@ -176,17 +214,20 @@ class WindowEstimator::Impl {
 
   // The arm offset's rate from its own history: the central difference at
   // the previous sample, the backward difference at the newest.
+  struct ArmOffsetHistory {
+    bool valid = false;  // the sample before the previous one is known
+    double t = 0.0;
+    Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+  };
   void UpdateArmOffsetRates(double t, const Eigen::Vector2d& offset) {
     const std::size_t n = chain_.size();
     if (n >= 2) {
       const internal::ChainSample& previous = chain_.sample(n - 2);
       chain_.SetArmOffsetRate(n - 1, (offset - previous.arm_offset) / (t - previous.t));
-      if (history_valid_) {
-        chain_.SetArmOffsetRate(n - 2, (offset - history_offset_) / (t - history_t_));
+      if (history_.valid) {
+        chain_.SetArmOffsetRate(n - 2, (offset - history_.offset) / (t - history_.t));
       }
-      history_t_ = previous.t;
-      history_offset_ = previous.arm_offset;
-      history_valid_ = true;
+      history_ = {true, previous.t, previous.arm_offset};
     }
   }
 
@@ -200,10 +241,9 @@ class WindowEstimator::Impl {
   bool started_ = false;
   double last_t_ = 0.0;
   Eigen::Vector2d last_offset_ = model_.arm_offset;
-  // The sample before the previous one, for the central difference.
-  bool history_valid_ = false;
-  double history_t_ = 0.0;
-  Eigen::Vector2d history_offset_ = Eigen::Vector2d::Zero();
+  ArmOffsetHistory history_;
+  std::array<bool, 2> psd_at_edge_{};  // the running q at its grid's edge
+  std::array<int, 2> readings_{};      // readings accepted per sensor
   bool report_leaving_ = false;
   bool psd_fixed_ = false;
   std::vector<SampleEstimate> leaving_;

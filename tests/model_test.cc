@@ -41,6 +41,23 @@ TEST(Model, YamlRoundTrip) {
   model.link_lengths = Eigen::Vector2d(0.9, 0.75);
   model.theta_std = 1.0 / 57.3;
   model.min_abs_sin = 0.05;
+  // Every estimator setting away from its default, so a dropped key shows.
+  EstimatorOptions& o = model.estimator;
+  o.window_size = 37;
+  o.motion_psd = 0.123456789;
+  o.initial_motion_psd = 2.5;
+  o.link_motion_psd = 7.25;
+  o.huber_width = 2.75;
+  o.stuck_seconds = 1.5;
+  o.position_constraint_std = 3e-4;
+  o.velocity_constraint_std = 2e-3;
+  o.slip_increment_std = 5e-7;
+  o.initial_rate_std = 4.0;
+  o.initial_angle_std = 0.75;
+  o.max_iterations = 7;
+  o.max_iterations_per_update = 3;
+  o.function_tolerance = 1e-7;
+  o.step_tolerance = 1e-10;
   const std::string path = testing::ScratchDir() + "/model.yaml";
   testing::WriteText(path, FormatModel(model));
   Model loaded;
@@ -51,6 +68,37 @@ TEST(Model, YamlRoundTrip) {
   EXPECT_EQ(loaded.link_lengths, model.link_lengths);
   EXPECT_EQ(loaded.theta_std, model.theta_std);
   EXPECT_EQ(loaded.min_abs_sin, model.min_abs_sin);
+  const EstimatorOptions& l = loaded.estimator;
+  EXPECT_EQ(l.window_size, o.window_size);
+  EXPECT_EQ(l.motion_psd, o.motion_psd);
+  EXPECT_EQ(l.initial_motion_psd, o.initial_motion_psd);
+  EXPECT_EQ(l.link_motion_psd, o.link_motion_psd);
+  EXPECT_EQ(l.huber_width, o.huber_width);
+  EXPECT_EQ(l.stuck_seconds, o.stuck_seconds);
+  EXPECT_EQ(l.position_constraint_std, o.position_constraint_std);
+  EXPECT_EQ(l.velocity_constraint_std, o.velocity_constraint_std);
+  EXPECT_EQ(l.slip_increment_std, o.slip_increment_std);
+  EXPECT_EQ(l.initial_rate_std, o.initial_rate_std);
+  EXPECT_EQ(l.initial_angle_std, o.initial_angle_std);
+  EXPECT_EQ(l.max_iterations, o.max_iterations);
+  EXPECT_EQ(l.max_iterations_per_update, o.max_iterations_per_update);
+  EXPECT_EQ(l.function_tolerance, o.function_tolerance);
+  EXPECT_EQ(l.step_tolerance, o.step_tolerance);
+  // And the text is a fixed point.
+  EXPECT_EQ(FormatModel(loaded), FormatModel(model));
+}
+
+TEST(Model, ZeroSensorNoiseIsRejectedWithItsLine) {
+  const std::string error = LoadError(
+      "arm_radius: 0.1\narm_offset: [-0.6, 0]\nlink_lengths: [0.8, 0.8]\n"
+      "sensor:\n  theta_std: 0\n");
+  EXPECT_NE(error.find(":5:"), std::string::npos) << error;
+  EXPECT_NE(error.find("theta_std must be a positive"), std::string::npos) << error;
+  Model model;
+  std::string problem;
+  ASSERT_TRUE(LoadModel(testing::DataPath("sample.yaml"), &model, &problem)) << problem;
+  model.theta_std = 0.0;
+  EXPECT_FALSE(model.IsValid(&problem));
 }
 
 TEST(Model, BadFilesGiveTheirDocumentedErrors) {

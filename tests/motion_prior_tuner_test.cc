@@ -1,5 +1,7 @@
 #include "motion_prior_tuner.h"
 
+#include "cradle/estimator_options.h"
+
 #include "cradle/simulator.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
@@ -28,7 +30,7 @@ double GeometricMeanPsd(double q, double outliers) {
       tuner.Add(0, s.t, s.theta1);
       tuner.Add(1, s.t, s.theta2);
     }
-    const Eigen::Vector2d best = tuner.BestPsd(1.0);
+    const Eigen::Vector2d best = tuner.BestPsd(1.0, kOfflinePsdMinReadings);
     log_sum += std::log(best(0)) + std::log(best(1));
     count += 2;
   }
@@ -49,8 +51,8 @@ TEST(MotionPriorTuner, OutliersDoNotInflateThePsd) {
 TEST(MotionPriorTuner, FallsBackUntilEnoughReadings) {
   MotionPriorTuner tuner(0.01);
   for (int k = 0; k < 5; ++k) tuner.Add(0, 0.01 * k, 1.0 + 0.01 * k);
-  EXPECT_EQ(tuner.BestPsd(0.7)(0), 0.7);
-  EXPECT_EQ(tuner.BestPsd(0.7)(1), 0.7);
+  EXPECT_EQ(tuner.BestPsd(0.7, kOfflinePsdMinReadings)(0), 0.7);
+  EXPECT_EQ(tuner.BestPsd(0.7, kOfflinePsdMinReadings)(1), 0.7);
   EXPECT_EQ(tuner.readings(0), 5);
 }
 

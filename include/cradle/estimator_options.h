@@ -7,6 +7,21 @@
 
 namespace cradle {
 
+// How a Gauss-Newton solve ended.
+enum class SolveTermination {
+  kConverged,       // the next step would lower the cost by less than the tolerances
+  kIterationLimit,  // stopped after the allowed steps, each of which lowered the cost
+  kNoDescent,       // no fraction of the last step lowered the cost: kept the previous states
+};
+// "converged", "iteration limit", "no descent".
+const char* SolveTerminationName(SolveTermination termination);
+
+// Readings a sensor must have given before its motion PSD is chosen from
+// the data: offline (batch, fixed-lag) over the whole log, and online over
+// the readings so far; until then initial_motion_psd is used.
+inline constexpr int kOfflinePsdMinReadings = 20;
+inline constexpr int kOnlinePsdMinReadings = 100;
+
 struct EstimatorOptions {
   // Samples kept in the online / fixed-lag window; older samples are
   // marginalized into a prior. A fixed-lag smoother is within 1 % of the full
@@ -17,7 +32,9 @@ struct EstimatorOptions {
   // rad^2/s^3. <= 0: chosen from the data by maximum marginal likelihood per
   // sensor (over the whole log offline; over the readings so far online).
   double motion_psd = 0.0;
-  // q used online until a sensor has given 20 readings.
+  // q used online until a sensor has given kOnlinePsdMinReadings (100)
+  // readings, and offline for a sensor with fewer than
+  // kOfflinePsdMinReadings (20) in the whole log.
   double initial_motion_psd = 1.0;
   // PSD of the link lengths' own white-noise-acceleration prior (m^2/s^3), a
   // weak regularizer that matters only near the singular configuration,
@@ -38,9 +55,10 @@ struct EstimatorOptions {
   // for a sensor that has not read yet on the other angle -+ pi/2.
   double initial_rate_std = 3.0;
   double initial_angle_std = 1.0;
-  // Gauss-Newton iterations per solve; a solve has converged when an
-  // iteration would lower the cost by less than function_tolerance (relative)
-  // or move no state entry by more than step_tolerance.
+  // Gauss-Newton steps per solve; a solve has converged when a step would
+  // lower the cost by less than function_tolerance (relative, predicted by
+  // the Gauss-Newton model) or move no state entry by more than
+  // step_tolerance. Every step taken is checked not to raise the cost.
   int max_iterations = 10;
   // Iterations per window update (online, fixed-lag). Each update starts
   // from the previous solution, so a couple of iterations per new sample

@@ -3,6 +3,7 @@
 #ifndef CRADLE_LOG_ESTIMATOR_H_
 #define CRADLE_LOG_ESTIMATOR_H_
 
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -28,11 +29,17 @@ bool ParseEstimationMode(const std::string& name, EstimationMode* mode);
 
 struct LogEstimationReport {
   Eigen::Vector2d motion_psd = Eigen::Vector2d::Zero();  // q used (online: at the end)
+  // q of that angle at the edge of its search grid (rows flagged
+  // StateFlag::kMotionPsdAtLimit).
+  std::array<bool, 2> motion_psd_at_limit{};
   int solves = 0;
-  int iterations = 0;      // Gauss-Newton iterations, all solves together
-  int max_iterations = 0;  // most Gauss-Newton iterations of any solve
-  int not_converged = 0;   // solves that stopped at their iteration limit (online and
-                           // fixed-lag updates often do: see max_iterations_per_update)
+  int iterations = 0;        // Gauss-Newton steps, all solves together
+  int max_iterations = 0;    // most Gauss-Newton steps of any solve
+  int iteration_limit = 0;   // solves that stopped at their iteration limit (online and
+                             // fixed-lag updates often do: see max_iterations_per_update)
+  int no_descent = 0;        // solves that stopped because no step lowered the cost
+  int bounds_active = 0;     // most link lengths held at a link end in any solve
+  std::array<int, 2> readings{};  // readings of theta1, theta2 in the log
   double solve_seconds = 0.0;
 
   std::string BriefReport() const;
@@ -42,13 +49,19 @@ struct LogEstimationReport {
 using ProgressCallback = std::function<void(std::size_t done, std::size_t total)>;
 
 // The maximum-marginal-likelihood motion PSD of each contact angle over the
-// whole log (motion_prior_tuner.h).
+// whole log; options.initial_motion_psd for a sensor with fewer than
+// kOfflinePsdMinReadings readings. `at_limit` (optional): the choice is at
+// the edge of the search grid.
 Eigen::Vector2d ChooseMotionPsd(const Model& model, const TactileLog& log,
-                                const EstimatorOptions& options);
+                                const EstimatorOptions& options,
+                                std::array<bool, 2>* at_limit = nullptr);
 
 // Estimates every row of `log`. With options.motion_psd <= 0 the offline
 // modes (fixed-lag, batch) use ChooseMotionPsd and online the running
-// maximum-likelihood choice over the readings so far.
+// maximum-likelihood choice over the readings so far. Fails, naming the
+// sensor, when a sensor gives no reading in the whole log: eq. 11 needs
+// both angles, and a sensor that never reads leaves the configuration
+// unobserved.
 bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
                  const EstimatorOptions& options, StateTrajectory* estimate,
                  LogEstimationReport* report, std::string* error,

@@ -56,6 +56,8 @@ struct StateFlag {
                                // past an end of its link: l_i <= 0 or l_i >= a_i
     kSensorStuck = 1u << 6,    // a sensor has repeated exactly the same reading
                                // for stuck_seconds or more (it may be stuck)
+    kMotionPsdAtLimit = 1u << 7,  // window estimators: an angle's motion PSD, chosen
+                                  // from the data, is at the edge of its search grid
   };
 };
 

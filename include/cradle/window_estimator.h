@@ -14,6 +14,7 @@
 #ifndef CRADLE_WINDOW_ESTIMATOR_H_
 #define CRADLE_WINDOW_ESTIMATOR_H_
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -35,13 +36,19 @@ struct SampleEstimate {
 
 // What the last Update's solve did.
 struct SolveSummary {
-  int iterations = 0;
+  int iterations = 0;  // Gauss-Newton steps computed
   double initial_cost = 0.0;
   double final_cost = 0.0;
-  bool converged = false;
+  SolveTermination termination = SolveTermination::kIterationLimit;
+  int bounds_active = 0;       // link lengths held at a link end in the window
   double solve_time_us = 0.0;  // the whole Update, wall clock
   int window_samples = 0;
   Eigen::Vector2d motion_psd = Eigen::Vector2d::Zero();  // q of theta1, theta2
+  // The running maximum-likelihood q of that angle is at the edge of its
+  // search grid (1e-6 or 1e6 rad^2/s^3): the data ask for a smoother or
+  // rougher prior than the grid allows (rows get StateFlag::kMotionPsdAtLimit).
+  std::array<bool, 2> motion_psd_at_limit{};
+  std::array<int, 2> readings{};  // readings accepted so far, per sensor (0: silent)
 
   std::string BriefReport() const;
 };
