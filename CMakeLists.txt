@@ -1,24 +1,48 @@
 cmake_minimum_required(VERSION 3.18)
 project(cradle VERSION 0.1.0 LANGUAGES CXX)
 
+# Built on its own, cradle builds its tests, benchmarks, the Python module and
+# the README figures; inside another project (add_subdirectory) only the
+# library and the tool, and it leaves the build type to the parent.
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(CRADLE_IS_TOP_LEVEL ON)
+else()
+  set(CRADLE_IS_TOP_LEVEL OFF)
+endif()
+
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+if(CRADLE_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(CRADLE_BUILD_TESTS "Build the unit tests" ON)
-option(CRADLE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+if(CRADLE_IS_TOP_LEVEL AND NOT DEFINED BUILD_SHARED_LIBS)
+  option(BUILD_SHARED_LIBS "Build libcradle as a shared library" ON)
+endif()
+option(CRADLE_BUILD_TOOL "Build the cradle command-line tool" ON)
+option(CRADLE_BUILD_TESTS "Build the unit tests" ${CRADLE_IS_TOP_LEVEL})
+option(CRADLE_BUILD_BENCHMARKS "Build the benchmarks" ${CRADLE_IS_TOP_LEVEL})
 option(CRADLE_BUILD_FUZZERS "Build the libFuzzer targets (clang, with -fsanitize=fuzzer-no-link in CMAKE_CXX_FLAGS)" OFF)
+option(CRADLE_INSTALL "Install the library, headers, tool and CMake package" ${CRADLE_IS_TOP_LEVEL})
+if(CRADLE_BUILD_TESTS AND NOT CRADLE_BUILD_TOOL)
+  message(FATAL_ERROR "CRADLE_BUILD_TESTS needs CRADLE_BUILD_TOOL (the tests run the tool)")
+endif()
 
 find_package(Ceres 2.1 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(glog REQUIRED)
 find_package(yaml-cpp REQUIRED)
-find_package(CLI11 REQUIRED)
+if(CRADLE_BUILD_TOOL)
+  find_package(CLI11 REQUIRED)
+endif()
+
+include(GNUInstallDirs)
 
 set(CRADLE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+# cradle/version.h, generated from include/cradle/version.h.in.
+set(CRADLE_GENERATED_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+configure_file(include/cradle/version.h.in ${CRADLE_GENERATED_INCLUDE_DIR}/cradle/version.h @ONLY)
 
 add_library(cradle
   src/csv.cc
@@ -42,15 +66,114 @@ add_library(cradle
 add_library(cradle::cradle ALIAS cradle)
 target_include_directories(cradle PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CRADLE_GENERATED_INCLUDE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(cradle PUBLIC Ceres::ceres Eigen3::Eigen glog::glog
-                             PRIVATE yaml-cpp)
+# The public headers include Eigen only; the solver, its logging and the YAML
+# parser stay inside the library.
+target_link_libraries(cradle PUBLIC Eigen3::Eigen PRIVATE Ceres::ceres yaml-cpp)
+target_compile_features(cradle PUBLIC cxx_std_17)
 target_compile_options(cradle PRIVATE ${CRADLE_WARNINGS})
+# 0.x: every minor version may change the ABI.
+set_target_properties(cradle PROPERTIES
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  POSITION_INDEPENDENT_CODE ON)
 
-add_executable(cradle_tool src/cradle_main.cc)
-set_target_properties(cradle_tool PROPERTIES OUTPUT_NAME cradle)
-target_link_libraries(cradle_tool PRIVATE cradle::cradle CLI11::CLI11)
-target_compile_options(cradle_tool PRIVATE ${CRADLE_WARNINGS})
+if(CRADLE_BUILD_TOOL)
+  add_executable(cradle_tool src/cradle_main.cc)
+  set_target_properties(cradle_tool PROPERTIES OUTPUT_NAME cradle)
+  target_link_libraries(cradle_tool PRIVATE cradle::cradle CLI11::CLI11)
+  target_compile_options(cradle_tool PRIVATE ${CRADLE_WARNINGS})
+  # The installed tool finds the installed libcradle beside it.
+  file(RELATIVE_PATH CRADLE_BIN_TO_LIB
+       ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
+  set_target_properties(cradle_tool PROPERTIES INSTALL_RPATH "$ORIGIN/${CRADLE_BIN_TO_LIB}")
+endif()
+
+# The Python module (pybind11): `import cradle` with PYTHONPATH=<build>/python.
+# It is built by default when pybind11, the Python headers and an interpreter
+# with numpy are found. Python_EXECUTABLE chooses the interpreter; without it,
+# the first python3 on PATH (then /usr/bin/python3) that imports numpy.
+set(CRADLE_PYTHON_AVAILABLE OFF)
+if(CRADLE_BUILD_PYTHON OR (NOT DEFINED CRADLE_BUILD_PYTHON AND CRADLE_IS_TOP_LEVEL))
+  if(NOT DEFINED Python_EXECUTABLE)
+    set(path_dirs "$ENV{PATH}")
+    string(REPLACE ":" ";" path_dirs "${path_dirs}")
+    foreach(dir IN LISTS path_dirs ITEMS /usr/bin)
+      if(dir AND EXISTS "${dir}/python3")
+        execute_process(COMMAND "${dir}/python3" -c "import numpy"
+                        RESULT_VARIABLE has_numpy OUTPUT_QUIET ERROR_QUIET)
+        if(has_numpy EQUAL 0)
+          set(Python_EXECUTABLE "${dir}/python3" CACHE FILEPATH
+              "The Python interpreter the module is built for and tested with")
+          break()
+        endif()
+      endif()
+    endforeach()
+  endif()
+  if(DEFINED Python_EXECUTABLE)
+    find_package(Python 3 COMPONENTS Interpreter Development.Module)
+    if(Python_FOUND)
+      set(PYBIND11_FINDPYTHON ON)
+      find_package(pybind11 2.6 CONFIG QUIET)
+      if(pybind11_FOUND)
+        set(CRADLE_PYTHON_AVAILABLE ON)
+      endif()
+    endif()
+  endif()
+endif()
+if(CRADLE_IS_TOP_LEVEL AND CRADLE_PYTHON_AVAILABLE)
+  set(CRADLE_PYTHON_DEFAULT ON)
+else()
+  set(CRADLE_PYTHON_DEFAULT OFF)
+endif()
+option(CRADLE_BUILD_PYTHON "Build the Python module (pybind11)" ${CRADLE_PYTHON_DEFAULT})
+if(CRADLE_BUILD_PYTHON)
+  if(NOT CRADLE_PYTHON_AVAILABLE)
+    message(FATAL_ERROR "CRADLE_BUILD_PYTHON needs pybind11 (pybind11-dev), the Python headers "
+                        "(python3-dev) and a python3 with numpy (python3-numpy); "
+                        "Python_EXECUTABLE chooses the interpreter")
+  endif()
+  pybind11_add_module(cradle_python MODULE NO_EXTRAS src/python/cradle_python.cc)
+  set_target_properties(cradle_python PROPERTIES
+    OUTPUT_NAME cradle
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  target_link_libraries(cradle_python PRIVATE cradle::cradle)
+  target_compile_options(cradle_python PRIVATE ${CRADLE_WARNINGS})
+  message(STATUS "cradle: Python module for ${Python_EXECUTABLE} (${Python_VERSION}) "
+                 "in ${CMAKE_BINARY_DIR}/python")
+endif()
+
+if(CRADLE_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(CRADLE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cradle)
+  install(TARGETS cradle EXPORT cradleTargets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  file(GLOB CRADLE_PUBLIC_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/cradle/*.h)
+  install(FILES ${CRADLE_PUBLIC_HEADERS} ${CRADLE_GENERATED_INCLUDE_DIR}/cradle/version.h
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cradle)
+  if(CRADLE_BUILD_TOOL)
+    install(TARGETS cradle_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+  install(EXPORT cradleTargets NAMESPACE cradle:: DESTINATION ${CRADLE_CMAKE_DIR})
+  # A static libcradle brings its private dependencies into the user's link.
+  get_target_property(CRADLE_LIBRARY_TYPE cradle TYPE)
+  if(CRADLE_LIBRARY_TYPE STREQUAL "STATIC_LIBRARY")
+    set(CRADLE_STATIC ON)
+  else()
+    set(CRADLE_STATIC OFF)
+  endif()
+  configure_package_config_file(src/cradleConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/cradleConfig.cmake INSTALL_DESTINATION ${CRADLE_CMAKE_DIR})
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/cradleConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/cradleConfig.cmake
+                ${PROJECT_BINARY_DIR}/cradleConfigVersion.cmake
+          DESTINATION ${CRADLE_CMAKE_DIR})
+endif()
 
 if(CRADLE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
@@ -61,9 +184,11 @@ if(CRADLE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+if(CRADLE_IS_TOP_LEVEL AND CRADLE_BUILD_TOOL)
 # The figures shown in the README: `cmake --build build --target readme_figures`
-# regenerates data/figures/*.png from the bundled sample (a test checks that
-# the committed ones are what the current code draws).
+# regenerates data/figures/*.png from the bundled sample, with the gnuplot
+# script and the hashes of its data (a test checks that these are what the
+# current code hands gnuplot).
 set(CRADLE_README_WORK ${CMAKE_BINARY_DIR}/readme_figures)
 add_custom_target(readme_figures
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CRADLE_README_WORK}
@@ -77,8 +202,12 @@ add_custom_target(readme_figures
           --truth ${PROJECT_SOURCE_DIR}/data/sample_truth.csv
           --estimate ${CRADLE_README_WORK}/batch.csv --estimate ${CRADLE_README_WORK}/online.csv
           --label batch --label online --out ${CRADLE_README_WORK}/figures
+          --script-dir ${CRADLE_README_WORK}/gnuplot
   COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_SOURCE_DIR}/data/figures
   COMMAND ${CMAKE_COMMAND} -E copy ${CRADLE_README_WORK}/figures/links.png
           ${CRADLE_README_WORK}/figures/snapshots.png ${PROJECT_SOURCE_DIR}/data/figures/
+  COMMAND ${CMAKE_COMMAND} -DSCRIPT_DIR=${CRADLE_README_WORK}/gnuplot
+          -DOUT=${PROJECT_SOURCE_DIR}/data/figures -P ${PROJECT_SOURCE_DIR}/data/figures/record.cmake
   DEPENDS cradle_tool
   COMMENT "Regenerating the README figures in data/figures")
+endif()

@@ -14,6 +14,8 @@ packages=("$@")
   libgtest-dev libgmock-dev      # GoogleTest: unit tests
   libbenchmark-dev               # Google Benchmark: speed benchmarks
   gnuplot-nox fonts-dejavu-core  # gnuplot and the font of the figures
+  pybind11-dev python3-dev       # the Python module
+  python3-numpy                  # its arrays, and its tests
 )
 missing=()
 for package in "${packages[@]}"; do

@@ -1,0 +1,376 @@
+"""Tests of the Python module `cradle`, run by ctest as
+
+    PYTHONPATH=<build>/python CRADLE_TOOL=<build>/cradle CRADLE_DATA_DIR=data \
+        python3 tests/python/test_cradle.py
+
+The module's estimates must equal the tool's output files exactly; the files
+are parsed here with float(), independently of the module.
+"""
+import csv
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import threading
+import unittest
+
+import numpy as np
+
+import cradle
+
+TOOL = os.environ["CRADLE_TOOL"]
+DATA = os.environ["CRADLE_DATA_DIR"]
+README = os.environ.get("CRADLE_README")
+
+MODEL = os.path.join(DATA, "sample.yaml")
+LOG = os.path.join(DATA, "sample_log.csv")
+TRUTH = os.path.join(DATA, "sample_truth.csv")
+ASYNC_MODEL = os.path.join(DATA, "sample_async.yaml")
+ASYNC_LOG = os.path.join(DATA, "sample_async_log.csv")
+
+STATE_KEYS = ["t"] + list(cradle.STATE_COLUMNS)
+ESTIMATE_KEYS = STATE_KEYS + [c + "_std" for c in cradle.STATE_COLUMNS] + ["flags"]
+
+
+def read_csv(path):
+    """A CSV file as {column: list of floats}, NaN for an empty cell."""
+    with open(path, newline="") as f:
+        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+    header, body = rows[0], rows[1:]
+    return {name: [float(r[i]) if r[i] != "" else math.nan for r in body]
+            for i, name in enumerate(header)}
+
+
+def run_tool(*args):
+    subprocess.run([TOOL, *args], check=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+
+
+def tool_estimate(model, log, mode, *extra):
+    with tempfile.TemporaryDirectory() as work:
+        out = os.path.join(work, "estimate.csv")
+        run_tool("estimate", "--model", model, "--log", log, "--out", out,
+                 "--mode", mode, "--quiet", *extra)
+        return read_csv(out)
+
+
+def same(a, b):
+    """Bit-for-bit equal float sequences (NaN equals NaN)."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    return a.shape == b.shape and np.array_equal(a, b, equal_nan=True)
+
+
+class EstimateTest(unittest.TestCase):
+    def assert_equals_tool(self, est, expected):
+        self.assertEqual(list(est.keys()), ESTIMATE_KEYS)
+        self.assertEqual(list(expected.keys()), ESTIMATE_KEYS)
+        for key in ESTIMATE_KEYS:
+            self.assertTrue(same(est[key], expected[key]), f"column {key} differs from the tool's")
+        self.assertEqual(est["flags"].dtype, np.uint32)
+
+    def estimate_sample(self, mode, **kwargs):
+        model = cradle.load_model(MODEL)
+        log = cradle.read_log(LOG)
+        return cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode=mode, **kwargs)
+
+    def test_batch_equals_tool(self):
+        self.assert_equals_tool(self.estimate_sample("batch"),
+                                tool_estimate(MODEL, LOG, "batch"))
+
+    def test_online_equals_tool(self):
+        self.assert_equals_tool(self.estimate_sample("online"),
+                                tool_estimate(MODEL, LOG, "online"))
+
+    def test_window_equals_tool_window(self):
+        est = self.estimate_sample("fixed-lag", window=20)
+        self.assert_equals_tool(est, tool_estimate(MODEL, LOG, "fixed-lag", "--window", "20"))
+        # ... and the window matters.
+        self.assertFalse(same(est["l1"], self.estimate_sample("fixed-lag")["l1"]))
+
+    def test_direct_equals_tool(self):
+        self.assert_equals_tool(self.estimate_sample("direct"),
+                                tool_estimate(MODEL, LOG, "direct"))
+
+    def test_moving_arms_equal_tool(self):
+        model = cradle.load_model(ASYNC_MODEL)
+        log = cradle.read_log(ASYNC_LOG)
+        self.assertIn("x_rl", log)
+        est = cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="online",
+                              x_rl=log["x_rl"], y_rl=log["y_rl"])
+        self.assert_equals_tool(est, tool_estimate(ASYNC_MODEL, ASYNC_LOG, "online"))
+        # Without the offsets the model's fixed one is used: a different estimate.
+        fixed = cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="online")
+        self.assertFalse(same(est["l1"], fixed["l1"]))
+
+    def test_lists_are_accepted(self):
+        model = cradle.load_model(MODEL)
+        log = cradle.read_log(LOG)
+        n = 80
+        from_arrays = cradle.estimate(model, log["t"][:n], log["theta1"][:n], log["theta2"][:n])
+        from_lists = cradle.estimate(model, list(log["t"][:n]), list(log["theta1"][:n]),
+                                     list(log["theta2"][:n]))
+        for key in ESTIMATE_KEYS:
+            self.assertTrue(same(from_arrays[key], from_lists[key]), key)
+
+    def test_nan_readings(self):
+        log = cradle.read_log(LOG)
+        expected = read_csv(LOG)
+        for key in ("t", "theta1", "theta2"):
+            self.assertTrue(same(log[key], expected[key]), key)
+        missing1 = np.isnan(log["theta1"])
+        missing2 = np.isnan(log["theta2"])
+        self.assertGreater(missing1.sum(), 10)  # the sample has 10 % dropouts
+        est = self.estimate_sample("batch")
+        for column in cradle.STATE_COLUMNS:
+            self.assertTrue(np.all(np.isfinite(est[column])), column)
+        flags = est["flags"]
+        self.assertTrue(np.array_equal((flags & cradle.FLAGS["theta1_missing"]) != 0, missing1))
+        self.assertTrue(np.array_equal((flags & cradle.FLAGS["theta2_missing"]) != 0, missing2))
+
+        # A sensor silent for a while: the estimate stays finite and its std grows.
+        theta1 = log["theta1"].copy()
+        theta1[200:260] = math.nan
+        model = cradle.load_model(MODEL)
+        gap = cradle.estimate(model, log["t"], theta1, log["theta2"], mode="online")
+        self.assertTrue(np.all(np.isfinite(gap["theta1"])))
+        self.assertGreater(gap["theta1_std"][259], 2 * gap["theta1_std"][199])
+
+    def test_bad_arrays_raise(self):
+        model = cradle.load_model(MODEL)
+        t = np.array([0.0, 0.01, 0.02])
+        theta = np.array([2.3, 2.3, 2.3])
+        with self.assertRaisesRegex(ValueError, r"row 2 \(t = 0\.01\).*strictly increasing"):
+            cradle.estimate(model, [0.0, 0.01, 0.01], theta, theta - 1.5)
+        with self.assertRaisesRegex(ValueError, "theta2 has 2 entries, t has 3"):
+            cradle.estimate(model, t, theta, theta[:2])
+        with self.assertRaisesRegex(ValueError, "degrees given"):
+            cradle.estimate(model, t, theta * 57.3, theta)
+        with self.assertRaisesRegex(ValueError, "not finite"):
+            cradle.estimate(model, t, np.array([2.3, math.inf, 2.3]), theta - 1.5)
+        with self.assertRaisesRegex(ValueError, "both x_rl and y_rl"):
+            cradle.estimate(model, t, theta, theta - 1.5, x_rl=[-0.6] * 3)
+        with self.assertRaisesRegex(ValueError, "mode 'smooth'"):
+            cradle.estimate(model, t, theta, theta - 1.5, mode="smooth")
+        with self.assertRaisesRegex(ValueError, "window_size"):
+            cradle.estimate(model, t, theta, theta - 1.5, window=0)
+        with self.assertRaisesRegex(ValueError, "1-D"):
+            cradle.estimate(model, np.zeros((3, 1)), theta, theta - 1.5)
+
+
+class FileErrorTest(unittest.TestCase):
+    def test_bad_model_names_file_and_line(self):
+        with tempfile.TemporaryDirectory() as work:
+            path = os.path.join(work, "bad.yaml")
+            with open(path, "w") as f:
+                f.write("arm_radius: 0.10\narm_offset: [-0.60, 0.0]\n"
+                        "link_lengths: [0.80, 0.80]\nsensor:\n  theta_sdt: 0.01\n")
+            with self.assertRaises(ValueError) as raised:
+                cradle.load_model(path)
+            message = str(raised.exception)
+            self.assertTrue(message.startswith(path + ":5:"), message)
+            self.assertIn("theta_sdt", message)
+            # The tool says the same.
+            tool = subprocess.run([TOOL, "estimate", "--model", path, "--log", LOG, "--out",
+                                   os.path.join(work, "e.csv")],
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            self.assertEqual(tool.returncode, 1)
+            self.assertEqual(tool.stderr.strip(), "cradle: error: " + message)
+
+    def test_missing_files(self):
+        with self.assertRaisesRegex(ValueError, "no_such_model.yaml"):
+            cradle.load_model("no_such_model.yaml")
+        with self.assertRaisesRegex(ValueError, "no_such_log.csv"):
+            cradle.read_log("no_such_log.csv")
+
+    def test_bad_log_names_file_and_line(self):
+        with tempfile.TemporaryDirectory() as work:
+            path = os.path.join(work, "bad.csv")
+            with open(path, "w") as f:
+                f.write("t,theta1,theta2\n0,2.3,0.8\n0.01,abc,0.8\n")
+            with self.assertRaisesRegex(ValueError, "^" + re.escape(path) + ":3: .*theta1"):
+                cradle.read_log(path)
+
+
+class WindowEstimatorTest(unittest.TestCase):
+    def test_rows_equal_online_estimate(self):
+        model = cradle.load_model(ASYNC_MODEL)  # NaN readings and moving arms
+        log = cradle.read_log(ASYNC_LOG)
+        batch = cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="online",
+                                x_rl=log["x_rl"], y_rl=log["y_rl"])
+        online = cradle.WindowEstimator(model)
+        self.assertFalse(online.initialized)
+        for k in range(len(log["t"])):
+            row = online.update(log["t"][k], log["theta1"][k], log["theta2"][k],
+                                log["x_rl"][k], log["y_rl"][k])
+            self.assertEqual(list(row.keys()), ESTIMATE_KEYS)
+            for key in ESTIMATE_KEYS:
+                self.assertTrue(row[key] == batch[key][k] or
+                                (math.isnan(row[key]) and math.isnan(batch[key][k])),
+                                f"row {k}, {key}: {row[key]!r} != {batch[key][k]!r}")
+        self.assertTrue(online.initialized)
+        self.assertEqual(online.window_samples, model.estimator["window_size"])
+        self.assertEqual(online.estimate(), row)
+        self.assertIn("iterations", online.summary())
+
+    def test_window_and_smoothed_samples(self):
+        model = cradle.load_model(MODEL)
+        log = cradle.read_log(LOG)
+        online = cradle.WindowEstimator(model, window=10)
+        for k in range(30):
+            online.update(log["t"][k], log["theta1"][k], log["theta2"][k])
+        self.assertEqual(online.window_samples, 10)
+        oldest = online.estimate(0)
+        self.assertEqual(oldest["t"], log["t"][20])
+        self.assertEqual(online.estimate(9)["t"], log["t"][29])
+        with self.assertRaises(IndexError):
+            online.estimate(10)
+        online.reset()
+        self.assertFalse(online.initialized)
+        self.assertEqual(online.window_samples, 0)
+
+    def test_rejected_sample_leaves_estimator_unchanged(self):
+        model = cradle.load_model(MODEL)
+        log = cradle.read_log(LOG)
+        online = cradle.WindowEstimator(model)
+        for k in range(20):
+            online.update(log["t"][k], log["theta1"][k], log["theta2"][k])
+        before = online.estimate()
+        with self.assertRaises(ValueError):
+            online.update(log["t"][10], 2.3, 0.8)  # time goes back
+        self.assertEqual(online.estimate(), before)
+        # NaN readings: carried by the motion prior.
+        row = online.update(log["t"][20], math.nan, math.nan)
+        self.assertEqual(row["flags"] & 3, 3)
+        self.assertTrue(math.isfinite(row["l1"]))
+
+    def test_one_estimator_per_thread(self):
+        model = cradle.load_model(MODEL)
+        log = cradle.read_log(LOG)
+        expected = cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="online")
+        results = [None] * 3
+
+        def run(i):
+            online = cradle.WindowEstimator(model)
+            results[i] = [online.update(t, a, b)["l1"]
+                          for t, a, b in zip(log["t"], log["theta1"], log["theta2"])]
+
+        threads = [threading.Thread(target=run, args=(i,)) for i in range(len(results))]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+        for result in results:
+            self.assertTrue(same(result, expected["l1"]))
+
+    def test_estimates_in_parallel_threads(self):
+        # estimate() releases the GIL: batch solves of one log in several
+        # threads at once give the serial result.
+        model = cradle.load_model(MODEL)
+        log = cradle.read_log(LOG)
+        expected = cradle.estimate(model, log["t"], log["theta1"], log["theta2"])
+        results = [None] * 4
+
+        def run(i):
+            results[i] = cradle.estimate(model, log["t"], log["theta1"], log["theta2"])
+
+        threads = [threading.Thread(target=run, args=(i,)) for i in range(len(results))]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+        for result in results:
+            for key in ESTIMATE_KEYS:
+                self.assertTrue(same(result[key], expected[key]), key)
+
+
+class SimulateEvaluateTest(unittest.TestCase):
+    def test_simulate_reproduces_bundled_sample(self):
+        truth, log = cradle.simulate(MODEL)  # the scenario's own seed
+        expected_log = read_csv(LOG)
+        expected_truth = read_csv(TRUTH)
+        self.assertEqual(list(log.keys()), ["t", "theta1", "theta2"])
+        for key in log:
+            self.assertTrue(same(log[key], expected_log[key]), key)
+        self.assertEqual(list(truth.keys()), STATE_KEYS)
+        for key in truth:
+            self.assertTrue(same(truth[key], expected_truth[key]), key)
+        _, other = cradle.simulate(MODEL, seed=3)
+        self.assertTrue(same(other["t"], log["t"]))
+        self.assertFalse(same(other["theta1"], log["theta1"]))
+
+    def test_simulate_moving_arms(self):
+        truth, log = cradle.simulate(ASYNC_MODEL)
+        self.assertIn("x_rl", log)
+        self.assertTrue(same(log["x_rl"], read_csv(ASYNC_LOG)["x_rl"]))
+
+    def test_simulate_errors(self):
+        with self.assertRaisesRegex(ValueError, "no_such_scenario.yaml"):
+            cradle.simulate("no_such_scenario.yaml")
+
+    def test_evaluate_equals_tool_json(self):
+        truth = cradle.read_state(TRUTH)
+        model = cradle.load_model(MODEL)
+        log = cradle.read_log(LOG)
+        est = cradle.estimate(model, log["t"], log["theta1"], log["theta2"])
+        report = cradle.evaluate(truth, est)
+        with tempfile.TemporaryDirectory() as work:
+            out = os.path.join(work, "batch.csv")
+            run_tool("estimate", "--model", MODEL, "--log", LOG, "--out", out, "--quiet")
+            tool = subprocess.run([TOOL, "evaluate", "--truth", TRUTH, "--estimate", out,
+                                   "--json"], check=True, stdout=subprocess.PIPE, text=True)
+        expected = json.loads(tool.stdout)
+        self.assertEqual(sorted(report), ["columns", "groups"])
+        for section in ("groups", "columns"):
+            self.assertEqual(list(report[section]), list(expected[section]))
+            for name, metrics in expected[section].items():
+                for key, value in metrics.items():
+                    got = report[section][name][key]
+                    if value is None:
+                        self.assertTrue(math.isnan(got), f"{section} {name} {key}")
+                    else:
+                        self.assertEqual(got, value, f"{section} {name} {key}")
+        # An independent RMSE.
+        rmse = math.sqrt(np.mean((est["l1"] - truth["l1"]) ** 2))
+        self.assertAlmostEqual(report["columns"]["l1"]["rmse"], rmse, delta=1e-12)
+        self.assertGreater(report["groups"]["l"]["coverage_2sigma"], 0.9)
+
+    def test_simulate_estimate_evaluate(self):
+        truth, log = cradle.simulate(MODEL, seed=3)
+        model = cradle.load_model(MODEL)
+        batch = cradle.estimate(model, log["t"], log["theta1"], log["theta2"])
+        direct = cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="direct")
+        batch_report = cradle.evaluate(truth, batch)
+        direct_report = cradle.evaluate(truth, direct)
+        self.assertLess(batch_report["groups"]["l_dot"]["rmse"],
+                        0.1 * direct_report["groups"]["l_dot"]["rmse"])
+        # A truth has no _std columns: no consistency figures.
+        self.assertTrue(math.isnan(cradle.evaluate(truth, truth)["groups"]["l"]["mean_nees"]))
+        self.assertEqual(cradle.evaluate(truth, truth)["groups"]["l"]["rmse"], 0.0)
+        with self.assertRaisesRegex(ValueError, "rows"):
+            cradle.evaluate(truth, {k: v[:-1] for k, v in batch.items()})
+        with self.assertRaisesRegex(ValueError, "'_std' columns"):
+            cradle.evaluate(truth, {k: v for k, v in batch.items() if k != "l1_std"})
+
+
+@unittest.skipUnless(README, "CRADLE_README not set")
+class ReadmeExampleTest(unittest.TestCase):
+    def test_python_example_runs(self):
+        """The README's Python example, run from the repository root."""
+        with open(README) as f:
+            text = f.read()
+        section = text[text.index("### Python"):]
+        section = section[section.index("A short analysis"):]
+        code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+        root = os.path.dirname(os.path.abspath(README))
+        result = subprocess.run([sys.executable, "-c", code], cwd=root, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True,
+                                env=dict(os.environ))
+        self.assertEqual(result.returncode, 0, result.stderr)
+        self.assertIn("l RMSE", result.stdout)
+
+
+if __name__ == "__main__":
+    unittest.main()
