@@ -117,10 +117,21 @@ void Chain::BuildMotionResidual(ChainSample* sample) {
   // Linear residuals: the Jacobians at any point are the Jacobians.
   auto blocks = std::make_shared<PairBlocks>();
   const StateVector zero = StateVector::Zero();
-  StateVector g_a = StateVector::Zero(), g_b = StateVector::Zero();
+  int row = 0;
   for (const ceres::CostFunction* f : {sample->motion.get(), sample->slip_increment.get()}) {
-    AddBinary(*f, zero, zero, &blocks->h_aa, &blocks->h_ab, &blocks->h_bb, &g_a, &g_b);
+    const int m = f->num_residuals();
+    double residual[kMaxResiduals];
+    Eigen::Matrix<double, kMaxResiduals, kStateSize, Eigen::RowMajor> j_a, j_b;
+    const double* parameters[] = {zero.data(), zero.data()};
+    double* jacobians[] = {j_a.data(), j_b.data()};
+    f->Evaluate(parameters, residual, jacobians);
+    blocks->j_a.middleRows(row, m) = j_a.topRows(m);
+    blocks->j_b.middleRows(row, m) = j_b.topRows(m);
+    row += m;
   }
+  blocks->h_aa = blocks->j_a.transpose() * blocks->j_a;
+  blocks->h_ab = blocks->j_a.transpose() * blocks->j_b;
+  blocks->h_bb = blocks->j_b.transpose() * blocks->j_b;
   constexpr std::size_t kMaxCachedPairs = 1024;
   if (pair_cache_.size() >= kMaxCachedPairs) pair_cache_.clear();
   pair_cache_.emplace(key, blocks);
@@ -132,15 +143,16 @@ double Chain::AddPairTerms(const ChainSample& sample, const StateVector& x_a, St
                            StateVector* g_b) {
   const StateVector& x_b = sample.x;
   const PairBlocks& p = *sample.pair;
-  const StateVector hx_a = p.h_aa.lazyProduct(x_a) + p.h_ab.lazyProduct(x_b);
-  const StateVector hx_b = p.h_ab.transpose().lazyProduct(x_a) + p.h_bb.lazyProduct(x_b);
+  // The residual itself, not the quadratic form x^T H x: its terms are up to
+  // 1e12 times larger than the residual (slip increment std 1e-6 m) and
+  // would cancel to rounding noise far above a converged step's decrease.
+  const PairBlocks::Residual r = p.j_a.lazyProduct(x_a) + p.j_b.lazyProduct(x_b);
   *h_aa += p.h_aa;
   *h_ab += p.h_ab;
   *h_bb += p.h_bb;
-  *g_a += hx_a;
-  *g_b += hx_b;
-  // 1/2 |r|^2 = 1/2 [x_a; x_b]^T H [x_a; x_b].
-  return 0.5 * (x_a.dot(hx_a) + x_b.dot(hx_b));
+  g_a->noalias() += p.j_a.transpose().lazyProduct(r);
+  g_b->noalias() += p.j_b.transpose().lazyProduct(r);
+  return 0.5 * r.squaredNorm();
 }
 
 void Chain::Append(double t, const std::array<double, 2>& reading,
@@ -382,7 +394,7 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
     // Step halving: take the largest fraction of the step that does not
     // raise the cost, projected onto 0 <= l <= a.
     bool descended = false;
-    for (double fraction = 1.0; fraction > 1.0 / 64.0; fraction *= 0.5) {
+    for (double fraction = 1.0; fraction > 1.0 / 4096.0; fraction *= 0.5) {
       for (std::size_t k = 0; k < samples_.size(); ++k) {
         samples_[k].x = accepted[k] + fraction * step[k];
         ClampToBounds(&samples_[k].x);
@@ -498,7 +510,8 @@ bool Chain::MarginalizeOldest(std::string* error) {
   for (int i = 0; i < 2; ++i) {
     if (a.at_bound[i]) h_ab.row(StateIndex::kL + i).setZero();
   }
-  const StateVector g_b = h_ab.transpose().lazyProduct(a.x) + pair.h_bb.lazyProduct(b.x);
+  const PairBlocks::Residual r = pair.j_a.lazyProduct(a.x) + pair.j_b.lazyProduct(b.x);
+  const StateVector g_b = pair.j_b.transpose().lazyProduct(r);
   LinearPrior prior;
   if (!MarginalizeFirstState(system_.diagonal[0], h_ab, pair.h_bb, system_.gradient[0], g_b, b.x,
                              &prior, error)) {

@@ -24,8 +24,15 @@
 namespace cradle {
 namespace internal {
 
-// J_a^T J_a, J_a^T J_b, J_b^T J_b of the pair residuals between two samples.
+// The pair residuals between two samples (motion prior, 8 rows; slip
+// increment, 2 rows), linear and homogeneous: r = J_a x_a + J_b x_b. Their
+// Jacobians and J_a^T J_a, J_a^T J_b, J_b^T J_b.
 struct PairBlocks {
+  static constexpr int kRows = 10;
+  using Jacobian = Eigen::Matrix<double, kRows, kStateSize>;
+  using Residual = Eigen::Matrix<double, kRows, 1>;
+  Jacobian j_a = Jacobian::Zero();
+  Jacobian j_b = Jacobian::Zero();
   StateMatrix h_aa = StateMatrix::Zero();
   StateMatrix h_ab = StateMatrix::Zero();
   StateMatrix h_bb = StateMatrix::Zero();

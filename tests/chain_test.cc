@@ -11,30 +11,39 @@ namespace cradle {
 namespace internal {
 namespace {
 
-TEST(Chain, MatchesCeresSolverAndCovariance) {
+// With the robust loss on, an outlier reading (|r| > width sigma) enters
+// the normal equations with the Huber weight rho'(r^2) = width / |r| (its
+// Gauss-Newton curvature; Huber's rho'' < 0 makes Ceres drop its second-order
+// correction too), so the covariances must match ceres::Covariance with a
+// ceres::HuberLoss on the same readings.
+void ExpectChainMatchesCeres(const char* scenario_file, std::size_t n, double huber_width,
+                             int expected_min_outliers) {
   Scenario scenario;
-  const SimulationResult sim = testing::SimulateBundled("sample_async.yaml", &scenario);
+  const SimulationResult sim = testing::SimulateBundled(scenario_file, &scenario);
   EstimatorOptions options;
-  options.huber_width = 0.0;  // plain least squares, as Ceres without a loss
+  options.huber_width = huber_width;
   options.max_iterations = 50;
   options.function_tolerance = 1e-15;
   Chain chain(scenario.model, options);
   chain.SetMotionPsd(Eigen::Vector2d(0.2, 0.3));
-  const std::size_t n = 40;
   StateVector previous = StateVector::Zero();
+  const auto offset_of = [&](std::size_t k) {
+    return sim.log.samples[k].has_arm_offset() ? sim.log.samples[k].arm_offset
+                                               : scenario.model.arm_offset;
+  };
   for (std::size_t k = 0; k < n; ++k) {
     const TactileSample& s = sim.log.samples[k];
     const std::array<double, 2> reading = {s.theta1, s.theta2};
     const Eigen::Vector2d guess = FirstAngleGuess(
         {2.356194490192345 + 0.01, 0.7853981633974483 - 0.01});
     const StateVector x =
-        k == 0 ? InitialState(scenario.model, guess, s.arm_offset)
-               : PredictState(scenario.model, previous, s.t - sim.log.samples[k - 1].t, s.arm_offset);
-    chain.Append(s.t, reading, s.arm_offset, k == 0, guess, x);
+        k == 0 ? InitialState(scenario.model, guess, offset_of(k))
+               : PredictState(scenario.model, previous, s.t - sim.log.samples[k - 1].t, offset_of(k));
+    chain.Append(s.t, reading, offset_of(k), k == 0, guess, x);
     previous = x;
   }
   for (std::size_t k = 0; k + 1 < n; ++k) {
-    chain.SetArmOffsetRate(k, (sim.log.samples[k + 1].arm_offset - sim.log.samples[k].arm_offset) /
+    chain.SetArmOffsetRate(k, (offset_of(k + 1) - offset_of(k)) /
                                   (sim.log.samples[k + 1].t - sim.log.samples[k].t));
   }
 
@@ -46,7 +55,10 @@ TEST(Chain, MatchesCeresSolverAndCovariance) {
   for (std::size_t k = 0; k < n; ++k) {
     const ChainSample& s = chain.sample(k);
     for (const auto& m : s.measurement) {
-      if (m) problem.AddResidualBlock(m.get(), nullptr, x[k].data());
+      if (m) {
+        problem.AddResidualBlock(
+            m.get(), huber_width > 0.0 ? new ceres::HuberLoss(huber_width) : nullptr, x[k].data());
+      }
     }
     problem.AddResidualBlock(s.position.get(), nullptr, x[k].data());
     problem.AddResidualBlock(s.velocity.get(), nullptr, x[k].data());
@@ -59,6 +71,13 @@ TEST(Chain, MatchesCeresSolverAndCovariance) {
   ChainSolveResult result;
   std::string error;
   ASSERT_TRUE(chain.Solve(&result, &error)) << error;
+  SCOPED_TRACE(std::string("chain: ") + SolveTerminationName(result.termination) + " after " +
+               std::to_string(result.iterations) + " iterations");
+  int outliers = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    outliers += chain.sample(k).outlier[0] + chain.sample(k).outlier[1];
+  }
+  EXPECT_GE(outliers, expected_min_outliers) << "the log must exercise the robust loss";
 
   // Ceres, started from the same states, must not find a lower cost, and
   // started from our solution must find nothing left to improve.
@@ -102,6 +121,179 @@ TEST(Chain, MatchesCeresSolverAndCovariance) {
           << "sample " << k << " entry " << i;
     }
   }
+}
+
+TEST(Chain, MatchesCeresSolverAndCovariance) { ExpectChainMatchesCeres("sample_async.yaml", 40, 0.0, 0); }
+
+TEST(Chain, MatchesCeresWithTheRobustLossOnOutliers) {
+  // The bundled sample has 2 % outliers up to 0.2 rad against 1 degree noise.
+  ExpectChainMatchesCeres("sample.yaml", 100, 3.0, 1);
+}
+
+// Feeds samples [0, n) of a log to a chain the way the online window does
+// (predicted start, arm offset rate by backward differences, a few
+// Gauss-Newton steps per sample), marginalizing beyond `window` samples.
+void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,
+                       std::size_t window, int iterations, Chain* chain) {
+  std::string error;
+  ChainSolveResult result;
+  for (std::size_t k = 0; k < n; ++k) {
+    const TactileSample& s = log.samples[k];
+    const std::array<double, 2> reading = {s.theta1, s.theta2};
+    const Eigen::Vector2d offset = s.has_arm_offset() ? s.arm_offset : model.arm_offset;
+    if (chain->size() == 0) {
+      const Eigen::Vector2d guess = FirstAngleGuess(reading);
+      chain->Append(s.t, reading, offset, true, guess, InitialState(model, guess, offset));
+    } else {
+      const ChainSample& last = chain->sample(chain->size() - 1);
+      chain->Append(s.t, reading, offset, false, Eigen::Vector2d::Zero(),
+                    PredictState(model, last.x, s.t - last.t, offset));
+      chain->SetArmOffsetRate(chain->size() - 1, (offset - last.arm_offset) / (s.t - last.t));
+    }
+    ASSERT_TRUE(chain->Solve(iterations, &result, &error)) << error;
+    if (chain->size() > window) ASSERT_TRUE(chain->MarginalizeOldest(&error)) << error;
+  }
+}
+
+// The normal equations of a chain's window built independently of the
+// chain's own linearization: every residual block's Jacobian from Ceres at
+// the current states (readings Huber-weighted as in ceres::HuberLoss), and
+// the marginalization prior's information, as one dense matrix.
+Eigen::MatrixXd DenseInformation(const Chain& chain, double huber_width, double theta_std) {
+  const int n = static_cast<int>(chain.size());
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(kStateSize * n, kStateSize * n);
+  const auto add = [&](const ceres::CostFunction& f, const std::vector<int>& blocks,
+                       bool robust) {
+    std::vector<const double*> parameters;
+    for (int b : blocks) parameters.push_back(chain.sample(b).x.data());
+    const int m = f.num_residuals();
+    Eigen::VectorXd r(m);
+    std::vector<Eigen::Matrix<double, Eigen::Dynamic, kStateSize, Eigen::RowMajor>> j(
+        blocks.size(), Eigen::Matrix<double, Eigen::Dynamic, kStateSize, Eigen::RowMajor>(m, kStateSize));
+    std::vector<double*> jacobians;
+    for (auto& block : j) jacobians.push_back(block.data());
+    ASSERT_TRUE(f.Evaluate(parameters.data(), r.data(), jacobians.data()));
+    double weight = 1.0;
+    if (robust && huber_width > 0.0 && r.norm() > huber_width) weight = huber_width / r.norm();
+    for (std::size_t a = 0; a < blocks.size(); ++a) {
+      for (std::size_t b = 0; b < blocks.size(); ++b) {
+        h.block<kStateSize, kStateSize>(kStateSize * blocks[a], kStateSize * blocks[b]) +=
+            weight * j[a].transpose() * j[b];
+      }
+    }
+  };
+  (void)theta_std;
+  for (int k = 0; k < n; ++k) {
+    const ChainSample& s = chain.sample(static_cast<std::size_t>(k));
+    for (const auto& m : s.measurement) {
+      if (m) add(*m, {k}, true);
+    }
+    add(*s.position, {k}, false);
+    add(*s.velocity, {k}, false);
+    if (s.initial_prior) add(*s.initial_prior, {k}, false);
+    if (k > 0) {
+      add(*s.motion, {k - 1, k}, false);
+      add(*s.slip_increment, {k - 1, k}, false);
+    }
+  }
+  if (chain.has_prior()) h.topLeftCorner<kStateSize, kStateSize>() += chain.prior().information;
+  return h;
+}
+
+// After marginalizations, the covariance of every window sample is the
+// dense inverse of that window's linearized problem with its prior (a
+// factorization indexed by the samples it was built from, not shifted by
+// the ones that left).
+TEST(Chain, WindowCovariancesAfterMarginalizationEqualTheDenseInverse) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  EstimatorOptions options;
+  for (const std::size_t n : {std::size_t{14}, std::size_t{60}, std::size_t{97}}) {
+    Chain fresh(scenario.model, options);
+    fresh.SetMotionPsd(Eigen::Vector2d(0.3, 0.2));
+    FeedLikeTheWindow(scenario.model, sim.log, n, 12, 2, &fresh);
+    ASSERT_TRUE(fresh.factorized());
+    ASSERT_EQ(fresh.size(), 12u);
+    ASSERT_TRUE(fresh.has_prior());
+    const Eigen::MatrixXd covariance =
+        DenseInformation(fresh, options.huber_width, scenario.model.theta_std).inverse();
+    std::vector<StateMatrix> all;
+    fresh.AllCovariances(&all);
+    for (std::size_t i = 0; i < fresh.size(); ++i) {
+      const StateMatrix expected =
+          covariance.block<kStateSize, kStateSize>(kStateSize * i, kStateSize * i);
+      const StateMatrix ours = fresh.Covariance(i);
+      for (int e = 0; e < kStateSize; ++e) {
+        const double sigma = std::sqrt(expected(e, e));
+        EXPECT_NEAR(std::sqrt(ours(e, e)), sigma, 1e-6 * sigma + 1e-15)
+            << "after " << n << " samples, window sample " << i << " entry " << e;
+        EXPECT_NEAR(std::sqrt(all[i](e, e)), sigma, 1e-6 * sigma + 1e-15);
+      }
+      // The whole block, relative to its scale.
+      EXPECT_LT((ours - expected).norm(), 1e-6 * expected.norm()) << "window sample " << i;
+    }
+  }
+}
+
+// The Gauss-Newton cost of the chain's problem, evaluated by Ceres.
+double CeresCost(const Chain& chain, double huber_width) {
+  std::vector<StateVector> x = chain.states();
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  for (std::size_t k = 0; k < chain.size(); ++k) {
+    const ChainSample& s = chain.sample(k);
+    for (const auto& m : s.measurement) {
+      if (m) problem.AddResidualBlock(m.get(), new ceres::HuberLoss(huber_width), x[k].data());
+    }
+    problem.AddResidualBlock(s.position.get(), nullptr, x[k].data());
+    problem.AddResidualBlock(s.velocity.get(), nullptr, x[k].data());
+    if (s.initial_prior) problem.AddResidualBlock(s.initial_prior.get(), nullptr, x[k].data());
+    if (k > 0) {
+      problem.AddResidualBlock(s.motion.get(), nullptr, x[k - 1].data(), x[k].data());
+      problem.AddResidualBlock(s.slip_increment.get(), nullptr, x[k - 1].data(), x[k].data());
+    }
+  }
+  double cost = 0.0;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+  return cost;
+}
+
+// From a poor start (angles 0.3 rad off, where eq. 11 is far from linear),
+// single Gauss-Newton iterations: no accepted step may raise the cost, and
+// the reported costs are the costs of the states the chain holds.
+TEST(Chain, EveryStepIsCheckedEvenWithOneIterationPerSolve) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  EstimatorOptions options;
+  Chain chain(scenario.model, options);
+  chain.SetMotionPsd(Eigen::Vector2d(0.3, 0.2));
+  const Eigen::Vector2d offset(0.3, -0.3);
+  for (std::size_t k = 0; k < 30; ++k) {
+    const TactileSample& s = sim.log.samples[k];
+    const std::array<double, 2> reading = {s.theta1, s.theta2};
+    const Eigen::Vector2d guess = FirstAngleGuess({2.356194490192345, 0.7853981633974483});
+    chain.Append(s.t, reading, scenario.model.arm_offset, k == 0, guess,
+                 InitialState(scenario.model, guess + offset, scenario.model.arm_offset));
+  }
+  std::string error;
+  double previous = CeresCost(chain, options.huber_width);
+  int no_descent = 0, stepped = 0;
+  for (int solve = 0; solve < 12; ++solve) {
+    ChainSolveResult result;
+    ASSERT_TRUE(chain.Solve(1, &result, &error)) << error;
+    const double now = CeresCost(chain, options.huber_width);
+    EXPECT_NEAR(result.initial_cost, previous, 1e-9 * previous) << "solve " << solve;
+    EXPECT_NEAR(result.final_cost, now, 1e-9 * now) << "solve " << solve;
+    EXPECT_LE(now, previous) << "solve " << solve;
+    EXPECT_EQ(result.iterations, 1);
+    no_descent += result.termination == SolveTermination::kNoDescent;
+    stepped += now < previous;
+    EXPECT_NE(result.termination == SolveTermination::kConverged, now < previous);
+    previous = now;
+  }
+  EXPECT_GT(stepped, 3);
+  (void)no_descent;
 }
 
 }  // namespace
