@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "cradle/evaluation.h"
+#include "cradle/kinematics.h"
 #include "cradle/log_estimator.h"
 #include "cradle/simulator.h"
 #include "gtest/gtest.h"
@@ -122,12 +123,33 @@ TEST(Degenerate, ContactsAtTheLinkEndsAreHeldAndFlagged) {
   for (EstimationMode mode : kWindowModes) {
     const StateTrajectory estimate = Estimate(short_links, sim.log, mode);
     ExpectFinite(estimate, EstimationModeName(mode));
-    int flagged = 0;
+    int flagged = 0, held = 0;
+    double worst_eq11 = 0.0;
     for (const StateRow& row : estimate.rows) {
-      EXPECT_LE(row.value[StateColumn::kL2], 0.35 + 1e-12);
+      const auto& v = row.value;
+      EXPECT_LE(v[StateColumn::kL2], 0.35);
       flagged += (row.flags & StateFlag::kLinkEnd) ? 1 : 0;
+      // Held at the bound by the active set (the constrained problem knows
+      // l2 exactly) or just released from it.
+      if (row.std[StateColumn::kL2] == 0.0) {
+        ++held;
+        EXPECT_EQ(v[StateColumn::kL2], 0.35) << "t = " << row.t;
+      }
+      if (v[StateColumn::kL2] < 0.35) continue;
+      // At the bound eq. 11 still holds (the angles moved instead; a clamp
+      // after the step would break it by the clamped amount).
+      EXPECT_TRUE(row.flags & StateFlag::kLinkEnd) << "t = " << row.t;
+      worst_eq11 = std::max(
+          worst_eq11, PositionConstraint(v[StateColumn::kTheta1], v[StateColumn::kTheta2],
+                                         v[StateColumn::kL1], v[StateColumn::kL2],
+                                         short_links.arm_radius, short_links.arm_offset)
+                          .cwiseAbs()
+                          .maxCoeff());
     }
     EXPECT_GT(flagged, 20) << EstimationModeName(mode);
+    EXPECT_GT(held, 20) << EstimationModeName(mode);
+    // position_constraint_std is 1e-4 m; the true l2 is up to 0.12 m beyond the link.
+    EXPECT_LT(worst_eq11, 1e-3) << EstimationModeName(mode);
   }
   // The direct solve does not bound l but flags the rows beyond the links.
   StateTrajectory direct = Estimate(short_links, sim.log, EstimationMode::kDirect);

@@ -1,5 +1,7 @@
 #include "cradle/window_estimator.h"
 
+#include "chain.h"
+
 #include <cmath>
 
 #include "Eigen/Eigenvalues"
@@ -31,18 +33,44 @@ EvaluationReport EvaluateMode(const Model& model, const SimulationResult& sim,
   return report;
 }
 
+// Noise-free readings: each estimate must be within what it claims to know
+// (its RMS error below 3 times its RMS std, for every group and mode), and
+// where the motion model is exact (constant rates, cases 1 and 3) batch and
+// fixed-lag must give the truth back up to the model-error stds of eqs. 11,
+// 12, 17 (1e-4 m at most, on residuals the truth satisfies exactly).
 TEST(WindowEstimator, NoiselessLogsGiveTheTruthBack) {
+  const std::pair<const char*, std::array<int, 2>> groups[] = {
+      {"l", {StateColumn::kL1, StateColumn::kL2}},
+      {"d", {StateColumn::kD1, StateColumn::kD2}},
+      {"l_dot", {StateColumn::kL1Dot, StateColumn::kL2Dot}},
+      {"d_dot", {StateColumn::kD1Dot, StateColumn::kD2Dot}}};
   for (const char* name : {"paper_case1.yaml", "paper_case3.yaml", "paper_velocity.yaml"}) {
     Scenario scenario;
     const SimulationResult sim = testing::SimulateBundled(name, &scenario);
+    const bool constant_rates = std::string(name) != "paper_velocity.yaml";
     for (EstimationMode mode :
          {EstimationMode::kOnline, EstimationMode::kFixedLag, EstimationMode::kBatch}) {
-      const EvaluationReport report = EvaluateMode(scenario.model, sim, mode, EstimatorOptions());
-      // The readings are exact; the model's nominal sigma is 1 mrad.
-      EXPECT_LT(Group(report, "l").rmse, 1e-3) << name << " " << EstimationModeName(mode);
-      EXPECT_LT(Group(report, "d").rmse, 1e-3) << name << " " << EstimationModeName(mode);
-      EXPECT_LT(Group(report, "l_dot").rmse, 0.02) << name << " " << EstimationModeName(mode);
-      EXPECT_LT(Group(report, "d_dot").rmse, 0.02) << name << " " << EstimationModeName(mode);
+      StateTrajectory estimate;
+      LogEstimationReport log_report;
+      std::string error;
+      ASSERT_TRUE(EstimateLog(scenario.model, sim.log, mode, EstimatorOptions(), &estimate,
+                              &log_report, &error)) << error;
+      EvaluationReport report;
+      ASSERT_TRUE(Evaluate(sim.truth, estimate, &report, &error)) << error;
+      for (const auto& [group, columns] : groups) {
+        double variance = 0.0;
+        for (const StateRow& row : estimate.rows) {
+          for (int c : columns) variance += row.std[c] * row.std[c];
+        }
+        const double rms_std = std::sqrt(variance / (2.0 * estimate.rows.size()));
+        const double rmse = Group(report, group).rmse;
+        EXPECT_LT(rmse, 3.0 * rms_std) << name << " " << EstimationModeName(mode) << " " << group;
+        if (constant_rates && mode != EstimationMode::kOnline) {
+          const bool rate = std::string(group).find("_dot") != std::string::npos;
+          EXPECT_LT(rmse, rate ? 1e-5 : 1e-6)
+              << name << " " << EstimationModeName(mode) << " " << group;
+        }
+      }
     }
   }
 }
@@ -279,6 +307,197 @@ TEST(WindowEstimator, MonteCarloConsistency) {
     std::printf("%s: mean NEES l %.3f, l_dot %.3f; inside 2 sigma l %.1f %%, l_dot %.1f %%\n",
                 name, nees_l, nees_l_dot, 100 * coverage_l, 100 * coverage_l_dot);
   }
+}
+
+// Rocking motion of the substitute geometry with 2 degree taxels (and the
+// sensor std the quantization implies), as in the report of shifted
+// fixed-lag covariances.
+Scenario TaxelScenario(double duration) {
+  constexpr double kDegree = 3.14159265358979323846 / 180.0;
+  Scenario s = testing::SubstituteScenario(duration, 0.25 * kDegree);
+  s.theta1_rate.sines = {{0.35, 0.3, 3.14159}, {0.1, 0.9, 0.0}};
+  s.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
+  s.noise.taxel_pitch = 2.0 * kDegree;
+  s.model.theta_std = std::sqrt(std::pow(0.25 * kDegree, 2) + std::pow(2.0 * kDegree, 2) / 12.0);
+  return s;
+}
+
+// The last window's rows of fixed-lag see the same data as batch's last
+// rows, so their uncertainties must agree row for row, not with batch's
+// previous row (as a factorization indexed from before a marginalization
+// would give).
+TEST(WindowEstimator, FixedLagTailCovariancesEqualBatchOnTheSameRows) {
+  const Scenario s = TaxelScenario(2.995);  // 300 rows at 100 Hz
+  SimulationResult sim;
+  std::string error;
+  ASSERT_TRUE(Simulate(s, 5, &sim, &error)) << error;
+  ASSERT_EQ(sim.log.samples.size(), 300u);
+  EstimatorOptions options;
+  options.window_size = 50;
+  options.motion_psd = 0.5;  // the same prior for both
+  options.max_iterations_per_update = 5;
+  StateTrajectory fixed_lag, batch;
+  LogEstimationReport report;
+  ASSERT_TRUE(EstimateLog(s.model, sim.log, EstimationMode::kFixedLag, options, &fixed_lag,
+                          &report, &error)) << error;
+  ASSERT_TRUE(EstimateLog(s.model, sim.log, EstimationMode::kBatch, options, &batch, &report,
+                          &error)) << error;
+  double worst_same = 0.0, worst_previous = 0.0;
+  for (std::size_t k = 300 - 49; k < 300; ++k) {
+    for (int c : {StateColumn::kL1, StateColumn::kL2, StateColumn::kTheta1Dot, StateColumn::kL1Dot}) {
+      const double same = std::abs(fixed_lag.rows[k].std[c] / batch.rows[k].std[c] - 1.0);
+      const double previous = std::abs(fixed_lag.rows[k].std[c] / batch.rows[k - 1].std[c] - 1.0);
+      worst_same = std::max(worst_same, same);
+      worst_previous = std::max(worst_previous, previous);
+      EXPECT_LT(same, 0.01) << "row " << k << " " << StateColumnName(c);
+    }
+  }
+  std::printf("fixed-lag tail std vs batch: worst relative difference %.2e on the same row, "
+              "%.2e against the previous row\n", worst_same, worst_previous);
+}
+
+// Feeds `log` rows [from, to) to both estimators, which must then agree
+// bit for bit on everything they report.
+void ExpectTwins(WindowEstimator* a, WindowEstimator* b, const TactileLog& log, std::size_t from,
+                 std::size_t to) {
+  std::string error;
+  for (std::size_t k = from; k < to; ++k) {
+    ASSERT_TRUE(a->Update(log.samples[k], &error)) << error;
+    ASSERT_TRUE(b->Update(log.samples[k], &error)) << error;
+    SampleEstimate x, y;
+    ASSERT_TRUE(a->CalculateEstimate(&x));
+    ASSERT_TRUE(b->CalculateEstimate(&y));
+    ASSERT_EQ(x.state, y.state) << "row " << k;
+    ASSERT_EQ(x.covariance, y.covariance) << "row " << k;
+    ASSERT_EQ(x.row.flags, y.row.flags) << "row " << k;
+    ASSERT_EQ(a->summary().final_cost, b->summary().final_cost) << "row " << k;
+    ASSERT_EQ(a->summary().motion_psd, b->summary().motion_psd) << "row " << k;
+  }
+  ASSERT_EQ(a->window_samples(), b->window_samples());
+  for (std::size_t i = 0; i < a->window_samples(); ++i) {
+    SampleEstimate x, y;
+    ASSERT_TRUE(a->CalculateEstimate(i, &x));
+    ASSERT_TRUE(b->CalculateEstimate(i, &y));
+    ASSERT_EQ(x.state, y.state) << "window sample " << i;
+    ASSERT_EQ(x.covariance, y.covariance) << "window sample " << i;
+  }
+  const std::vector<SampleEstimate> left_a = a->TakeLeavingEstimates();
+  const std::vector<SampleEstimate> left_b = b->TakeLeavingEstimates();
+  ASSERT_EQ(left_a.size(), left_b.size());
+  for (std::size_t i = 0; i < left_a.size(); ++i) ASSERT_EQ(left_a[i].state, left_b[i].state);
+}
+
+// A rejected update leaves the estimator exactly as it was: forced
+// failures of the solve (at its first, second and final factorization) and
+// of the marginalization, on a log with moving arms (arm-offset rates are
+// rebuilt by each update) and a running choice of q (which changes as
+// readings come), after which the estimator and a twin that never saw the
+// failed sample agree bit for bit.
+TEST(WindowEstimator, FailedUpdatesLeaveTheEstimatorAsItWas) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample_async.yaml", &scenario);
+  EstimatorOptions options;
+  options.window_size = 20;
+  struct Case {
+    const char* what;
+    int factorization;
+    int marginalization;
+  };
+  int failures = 0;
+  for (const Case& c : {Case{"first factorization", 1, 0}, Case{"second factorization", 2, 0},
+                        Case{"final factorization", 3, 0}, Case{"marginalization", 0, 1}}) {
+    SCOPED_TRACE(c.what);
+    for (std::size_t at : {std::size_t{5}, std::size_t{25}, std::size_t{160}}) {
+      WindowEstimator estimator(scenario.model, options), twin(scenario.model, options);
+      estimator.set_report_leaving(true);
+      twin.set_report_leaving(true);
+      ExpectTwins(&estimator, &twin, sim.log, 0, at);
+      std::string error;
+      internal::ChainFaults& faults = internal::ChainFaultsForTesting();
+      faults.fail_factorization_in = c.factorization;
+      faults.fail_marginalization_in = c.marginalization;
+      const bool accepted = estimator.Update(sim.log.samples[at], &error);
+      const bool fired = faults.fail_factorization_in == 0 && faults.fail_marginalization_in == 0;
+      faults = internal::ChainFaults();
+      if (!fired) continue;  // e.g. converged before a third factorization, or nothing left yet
+      ++failures;
+      EXPECT_FALSE(accepted) << "row " << at;
+      EXPECT_NE(error.find("forced by a test"), std::string::npos) << error;
+      // The twin never saw the sample; now both take it and what follows.
+      ExpectTwins(&estimator, &twin, sim.log, at, at + 40);
+    }
+  }
+  EXPECT_GE(failures, 9);  // 12 cases; a few may converge before the third factorization
+}
+
+TEST(WindowEstimator, FaultHooksFireWhereTheyShould) {
+  // Guards the test above against hooks that never fire.
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample_async.yaml", &scenario);
+  EstimatorOptions options;
+  options.window_size = 20;
+  WindowEstimator estimator(scenario.model, options);
+  std::string error;
+  for (std::size_t k = 0; k < 30; ++k) ASSERT_TRUE(estimator.Update(sim.log.samples[k], &error));
+  internal::ChainFaultsForTesting().fail_marginalization_in = 1;
+  EXPECT_FALSE(estimator.Update(sim.log.samples[30], &error));
+  internal::ChainFaultsForTesting().fail_factorization_in = 1;
+  EXPECT_FALSE(estimator.Update(sim.log.samples[30], &error));
+  internal::ChainFaultsForTesting() = internal::ChainFaults();
+  EXPECT_TRUE(estimator.Update(sim.log.samples[30], &error)) << error;
+}
+
+// A sensor that never reads leaves the configuration unobserved: every
+// mode refuses the log, naming the sensor; the online API says so in its
+// summary.
+TEST(WindowEstimator, ASensorThatNeverReadsIsNamed) {
+  Scenario scenario;
+  SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  for (TactileSample& s : sim.log.samples) s.theta2 = std::nan("");
+  for (EstimationMode mode : {EstimationMode::kDirect, EstimationMode::kOnline,
+                              EstimationMode::kFixedLag, EstimationMode::kBatch}) {
+    StateTrajectory estimate;
+    LogEstimationReport report;
+    std::string error;
+    EXPECT_FALSE(EstimateLog(scenario.model, sim.log, mode, EstimatorOptions(), &estimate, &report,
+                             &error))
+        << EstimationModeName(mode);
+    EXPECT_NE(error.find("theta2"), std::string::npos) << error;
+    EXPECT_NE(error.find("no reading"), std::string::npos) << error;
+  }
+  WindowEstimator estimator(scenario.model, EstimatorOptions());
+  std::string error;
+  for (std::size_t k = 0; k < 20; ++k) ASSERT_TRUE(estimator.Update(sim.log.samples[k], &error));
+  EXPECT_EQ(estimator.summary().readings[1], 0);
+  EXPECT_GT(estimator.summary().readings[0], 0);
+  EXPECT_NE(estimator.summary().BriefReport().find("theta2 has given no reading"),
+            std::string::npos)
+      << estimator.summary().BriefReport();
+}
+
+// A motion the grid cannot follow (the object at rest: q -> 0) is said so:
+// the summary names the angle and every row carries the flag.
+TEST(WindowEstimator, AMotionPsdAtTheEdgeOfItsGridIsReported) {
+  Scenario resting = testing::SubstituteScenario(3.0, 0.01);
+  SimulationResult sim;
+  std::string error;
+  ASSERT_TRUE(Simulate(resting, 2, &sim, &error)) << error;
+  StateTrajectory estimate;
+  LogEstimationReport report;
+  ASSERT_TRUE(EstimateLog(resting.model, sim.log, EstimationMode::kBatch, EstimatorOptions(),
+                          &estimate, &report, &error)) << error;
+  EXPECT_TRUE(report.motion_psd_at_limit[0] && report.motion_psd_at_limit[1]);
+  EXPECT_NE(report.BriefReport().find("edge of its search grid"), std::string::npos);
+  for (const StateRow& row : estimate.rows) {
+    ASSERT_TRUE(row.flags & StateFlag::kMotionPsdAtLimit) << "t = " << row.t;
+  }
+  // A moving object's q is inside the grid: no flag.
+  Scenario moving = TaxelScenario(3.0);
+  ASSERT_TRUE(Simulate(moving, 2, &sim, &error)) << error;
+  ASSERT_TRUE(EstimateLog(moving.model, sim.log, EstimationMode::kBatch, EstimatorOptions(),
+                          &estimate, &report, &error)) << error;
+  EXPECT_FALSE(report.motion_psd_at_limit[0] || report.motion_psd_at_limit[1]);
+  EXPECT_EQ(report.BriefReport().find("edge"), std::string::npos);
 }
 
 }  // namespace
