@@ -53,6 +53,10 @@ struct SolveSummary {
   std::string BriefReport() const;
 };
 
+// Thread safety: one estimator per thread. The const queries
+// (CalculateEstimate) fill a covariance cache inside the estimator, so they
+// must not run concurrently with each other or with Update on one object;
+// distinct estimators share nothing.
 class WindowEstimator {
  public:
   // The options must be valid (EstimatorOptions::IsValid); an invalid set
@@ -64,10 +68,12 @@ class WindowEstimator {
 
   // Adds one log row: its time, the readings that exist (NaN: none) and the
   // arm offset if known (NaN: keep the last, the model's at first), and
-  // re-solves the window. Returns false and leaves the estimator as it was on
-  // a time that does not increase (out of order or duplicate), a non-finite
-  // or implausible value, or a failed solve. A sensor that has not read yet
-  // is carried by a weak prior, and its angle's std says so.
+  // re-solves the window. Returns false and leaves the estimator exactly as
+  // it was (every internal change undone) on a time that does not increase
+  // (out of order or duplicate), a non-finite or implausible value, or a
+  // failed solve or marginalization. A sensor that has not read yet is
+  // carried by a weak prior, its angle's std says so, and summary().readings
+  // counts each sensor's readings.
   bool Update(const TactileSample& sample, std::string* error);
 
   // True once a sample has been accepted.
