@@ -123,7 +123,9 @@ if(CRADLE_BUILD_PYTHON OR (NOT DEFINED CRADLE_BUILD_PYTHON AND CRADLE_IS_TOP_LEV
     endif()
   endif()
 endif()
-if(CRADLE_IS_TOP_LEVEL AND CRADLE_PYTHON_AVAILABLE)
+# Not in sanitizer builds: the interpreter that would load the module is not
+# instrumented.
+if(CRADLE_IS_TOP_LEVEL AND CRADLE_PYTHON_AVAILABLE AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   set(CRADLE_PYTHON_DEFAULT ON)
 else()
   set(CRADLE_PYTHON_DEFAULT OFF)

@@ -3,7 +3,7 @@
 # runs it on the bundled sample and requires the tool's `--mode online`
 # estimate, number for number.
 #   -DCRADLE_BUILD_DIR= -DCRADLE_SOURCE_DIR= -DWORK_DIR= -DCRADLE_TOOL=
-#   -DCONSUMER_GENERATOR= -DCONSUMER_CXX_COMPILER= -DCONSUMER_BUILD_TYPE=
+#   -DCONSUMER_GENERATOR= -DCONSUMER_CXX_COMPILER= -DCONSUMER_CXX_FLAGS= -DCONSUMER_BUILD_TYPE=
 cmake_minimum_required(VERSION 3.18)
 
 function(run)
@@ -59,6 +59,9 @@ if(CONSUMER_GENERATOR)
 endif()
 if(CONSUMER_CXX_COMPILER)
   list(APPEND configure_args -DCMAKE_CXX_COMPILER=${CONSUMER_CXX_COMPILER})
+endif()
+if(CONSUMER_CXX_FLAGS)  # a sanitizer build's flags: the library needs their runtime
+  list(APPEND configure_args "-DCMAKE_CXX_FLAGS=${CONSUMER_CXX_FLAGS}")
 endif()
 if(CONSUMER_BUILD_TYPE)
   list(APPEND configure_args -DCMAKE_BUILD_TYPE=${CONSUMER_BUILD_TYPE})
