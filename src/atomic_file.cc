@@ -1,47 +1,268 @@
 #include "atomic_file.h"
 
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
-#include <fstream>
-
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <climits>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <set>
 
 namespace cradle {
 namespace internal {
 namespace {
 
-// A hidden name beside the final one (the same directory, so that the
-// rename is atomic), unique per process.
-std::string TemporaryName(const std::string& path) {
+constexpr int kMaxSymlinkHops = 40;
+
+std::string Errno() { return std::strerror(errno); }
+
+// "dir/" of "dir/name" ("" for a bare name), and "name".
+std::string DirectoryPart(const std::string& path) {
   const std::string::size_type slash = path.rfind('/');
-  const std::string directory = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-  const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
-  return directory + "." + name + ".tmp." + std::to_string(static_cast<long>(::getpid()));
+  return slash == std::string::npos ? "" : path.substr(0, slash + 1);
+}
+std::string NamePart(const std::string& path) {
+  const std::string::size_type slash = path.rfind('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
-bool WriteTemporary(const std::string& path, const std::string& contents,
-                    std::string* error) {
-  const std::string temporary = TemporaryName(path);
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      *error = path + ": cannot open for writing: " + std::strerror(errno);
-      return false;
+bool AllDigits(const std::string& text) {
+  return !text.empty() && text.size() <= 9 &&
+         std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// /proc/self/fd/N, /dev/fd/N and the like (the links behind /dev/stdout):
+// their targets are not paths ("pipe:[123]") and re-opening them would not
+// write to the stream the descriptor is, so the descriptor itself is used.
+bool IsOwnDescriptorPath(const std::string& path, int* fd) {
+  const std::string name = NamePart(path);
+  if (!AllDigits(name)) return false;
+  const std::string directory = DirectoryPart(path);
+  char resolved[PATH_MAX];
+  if (::realpath(directory.empty() ? "." : directory.c_str(), resolved) == nullptr) return false;
+  const std::string real = resolved;
+  const std::string own = "/proc/" + std::to_string(static_cast<long>(::getpid())) + "/";
+  if (real.compare(0, own.size(), own) != 0) return false;
+  const std::string rest = real.substr(own.size());  // "fd" or "task/<tid>/fd"
+  const bool task = rest.compare(0, 5, "task/") == 0 && rest.size() > 8 &&
+                    rest.compare(rest.size() - 3, 3, "/fd") == 0 &&
+                    AllDigits(rest.substr(5, rest.size() - 8));
+  if (rest != "fd" && !task) return false;
+  *fd = std::stoi(name);
+  return true;
+}
+
+std::string Normal(const std::string& path) {
+  std::error_code ec;
+  const std::filesystem::path absolute = std::filesystem::absolute(path, ec);
+  return (ec ? std::filesystem::path(path) : absolute).lexically_normal().string();
+}
+
+// Writes everything, in chunks, through interrupted and non-blocking writes.
+bool WriteAll(int fd, const std::string& contents) {
+  constexpr std::size_t kChunk = std::size_t{1} << 20;
+  std::size_t done = 0;
+  while (done < contents.size()) {
+    const std::size_t n = std::min(kChunk, contents.size() - done);
+    const ssize_t written = ::write(fd, contents.data() + done, n);
+    if (written > 0) {
+      done += static_cast<std::size_t>(written);
+      continue;
     }
-    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
-    out.flush();
-    if (!out) {
-      *error = path + ": write failed: " + std::strerror(errno);
-      out.close();
-      std::remove(temporary.c_str());
-      return false;
+    if (written < 0 && errno == EINTR) continue;
+    if (written < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      pollfd wait{fd, POLLOUT, 0};
+      ::poll(&wait, 1, -1);
+      continue;
     }
+    if (written == 0) errno = EIO;
+    return false;
   }
   return true;
 }
 
+// Writes `contents` to a new hidden file beside `target` (same directory, so
+// the rename is atomic), with the permissions of the file it replaces, and
+// syncs it. Fills *temporary with its name.
+bool WriteTemporary(const std::string& shown, const std::string& target,
+                    const std::string& contents, std::string* temporary, std::string* error) {
+  static unsigned counter = 0;
+  const std::string directory = DirectoryPart(target);
+  std::string name = NamePart(target);
+  if (name.size() > 200) name.resize(200);  // stay below NAME_MAX with the suffix
+  struct stat existing {};
+  const bool replaces = ::stat(target.c_str(), &existing) == 0 && S_ISREG(existing.st_mode);
+  int fd = -1;
+  for (int attempt = 0; attempt < 1000 && fd < 0; ++attempt) {
+    *temporary = directory + "." + name + ".tmp." + std::to_string(static_cast<long>(::getpid())) +
+                 "." + std::to_string(counter++);
+    fd = ::open(temporary->c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno != EEXIST) {
+      *error = shown + ": cannot create a temporary file in " +
+               (directory.empty() ? std::string("the current directory") : directory) + ": " +
+               Errno();
+      return false;
+    }
+  }
+  if (fd < 0) {
+    *error = shown + ": cannot create a temporary file: " + Errno();
+    return false;
+  }
+  if (replaces) {
+    // Owner and mode of the file replaced, as far as this user may set
+    // them (an unprivileged user cannot give a file away: no error).
+    const bool owned = ::fchown(fd, existing.st_uid, existing.st_gid) == 0;
+    const bool moded = ::fchmod(fd, existing.st_mode & 07777) == 0;
+    static_cast<void>(owned);
+    static_cast<void>(moded);
+  }
+  if (!WriteAll(fd, contents) || ::fsync(fd) != 0) {
+    *error = shown + ": write failed: " + Errno();
+    ::close(fd);
+    ::unlink(temporary->c_str());
+    return false;
+  }
+  if (::close(fd) != 0) {
+    *error = shown + ": write failed: " + Errno();
+    ::unlink(temporary->c_str());
+    return false;
+  }
+  return true;
+}
+
+bool WriteStream(const std::string& shown, const OutputTarget& target,
+                 const std::string& contents, std::string* error) {
+  if (target.kind == OutputTarget::Kind::kDescriptor) {
+    std::fflush(nullptr);  // anything this process printed comes first
+    if (::fcntl(target.fd, F_GETFD) < 0) {
+      *error = shown + ": descriptor " + std::to_string(target.fd) + " is not open";
+      return false;
+    }
+    if (!WriteAll(target.fd, contents)) {
+      *error = shown + ": write failed: " + Errno();
+      return false;
+    }
+    return true;
+  }
+  // Opening a FIFO for writing waits for a reader.
+  const int fd = ::open(target.path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
+  if (fd < 0) {
+    *error = shown + ": cannot open for writing: " + Errno();
+    return false;
+  }
+  const bool ok = WriteAll(fd, contents);
+  const std::string why = Errno();
+  if (::close(fd) != 0 || !ok) {
+    *error = shown + ": write failed: " + (ok ? Errno() : why);
+    return false;
+  }
+  return true;
+}
+
+bool SyncDirectory(const std::string& directory, std::string* error) {
+  const std::string name = directory.empty() ? "." : directory;
+  const int fd = ::open(name.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) {
+    *error = name + ": cannot open the directory to sync it: " + Errno();
+    return false;
+  }
+  // Some file systems cannot sync a directory (EINVAL); that is no error.
+  const bool ok = ::fsync(fd) == 0 || errno == EINVAL;
+  const std::string why = Errno();
+  ::close(fd);
+  if (!ok) *error = name + ": cannot sync the directory: " + why;
+  return ok;
+}
+
 }  // namespace
+
+bool ResolveOutput(const std::string& path, OutputTarget* target, std::string* error) {
+  *target = OutputTarget();
+  if (path.empty()) {
+    *error = "an output path is empty";
+    return false;
+  }
+  if (path == "-") {
+    target->kind = OutputTarget::Kind::kDescriptor;
+    target->fd = STDOUT_FILENO;
+    target->path = path;
+    return true;
+  }
+  std::string current = path;
+  for (int hop = 0; hop <= kMaxSymlinkHops; ++hop) {
+    target->path = current;
+    if (IsOwnDescriptorPath(current, &target->fd)) {
+      target->kind = OutputTarget::Kind::kDescriptor;
+      return true;
+    }
+    struct stat st {};
+    if (::lstat(current.c_str(), &st) != 0) {
+      if (errno == ENOENT) {  // a new file (its directory is checked on creation)
+        target->kind = OutputTarget::Kind::kReplace;
+        return true;
+      }
+      *error = path + ": cannot examine" +
+               (current == path ? std::string() : " its target " + current) + ": " + Errno();
+      return false;
+    }
+    if (S_ISLNK(st.st_mode)) {
+      std::string link(static_cast<std::size_t>(st.st_size > 0 ? st.st_size : 255) + 1, '\0');
+      ssize_t n = 0;
+      while ((n = ::readlink(current.c_str(), &link[0], link.size())) >= 0 &&
+             static_cast<std::size_t>(n) == link.size()) {
+        link.resize(2 * link.size());
+      }
+      if (n <= 0) {
+        *error = path + ": cannot read the symbolic link " + current + ": " + Errno();
+        return false;
+      }
+      link.resize(static_cast<std::size_t>(n));
+      // A relative target is relative to the directory holding the link.
+      current = link[0] == '/' ? link : DirectoryPart(current) + link;
+      continue;
+    }
+    if (S_ISREG(st.st_mode)) {
+      target->kind = OutputTarget::Kind::kReplace;
+      return true;
+    }
+    if (S_ISFIFO(st.st_mode) || S_ISCHR(st.st_mode)) {
+      target->kind = OutputTarget::Kind::kStream;
+      return true;
+    }
+    const std::string what = S_ISDIR(st.st_mode)    ? "a directory"
+                             : S_ISSOCK(st.st_mode) ? "a socket"
+                             : S_ISBLK(st.st_mode)  ? "a block device"
+                                                    : "not a file";
+    *error = path + (current == path ? "" : " (-> " + current + ")") + " is " + what +
+             "; an output must be a regular file, a FIFO or a character device";
+    return false;
+  }
+  *error = path + ": more than " + std::to_string(kMaxSymlinkHops) +
+           " levels of symbolic links";
+  return false;
+}
+
+bool SameFile(const std::string& input, const std::string& output) {
+  OutputTarget a, b;
+  std::string ignored;
+  if (!ResolveOutput(input, &a, &ignored)) a.path = input;
+  if (!ResolveOutput(output, &b, &ignored)) b.path = output;
+  const bool a_fd = a.kind == OutputTarget::Kind::kDescriptor;
+  const bool b_fd = b.kind == OutputTarget::Kind::kDescriptor;
+  if (a_fd && b_fd && a.fd == b.fd) return true;
+  if (!a_fd && !b_fd && Normal(a.path) == Normal(b.path)) return true;
+  struct stat sa {}, sb {};
+  const bool have_a = a_fd ? ::fstat(a.fd, &sa) == 0 : ::stat(input.c_str(), &sa) == 0;
+  const bool have_b = b_fd ? ::fstat(b.fd, &sb) == 0 : ::stat(output.c_str(), &sb) == 0;
+  return have_a && have_b && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino &&
+         !S_ISCHR(sa.st_mode);
+}
 
 bool WriteFileAtomically(const std::string& path, const std::string& contents,
                          std::string* error) {
@@ -51,23 +272,56 @@ bool WriteFileAtomically(const std::string& path, const std::string& contents,
 bool WriteFilesAtomically(const std::vector<std::string>& paths,
                           const std::vector<std::string>& contents,
                           std::string* error) {
+  if (paths.size() != contents.size()) {
+    *error = "internal error: " + std::to_string(paths.size()) + " output paths for " +
+             std::to_string(contents.size()) + " contents";
+    return false;
+  }
+  std::vector<OutputTarget> targets(paths.size());
   for (std::size_t i = 0; i < paths.size(); ++i) {
-    if (!WriteTemporary(paths[i], contents[i], error)) {
-      for (std::size_t j = 0; j < i; ++j) {
-        std::remove(TemporaryName(paths[j]).c_str());
+    if (!ResolveOutput(paths[i], &targets[i], error)) return false;
+    for (std::size_t j = 0; j < i; ++j) {
+      if (SameFile(paths[j], paths[i])) {
+        *error = paths[j] + " and " + paths[i] +
+                 " are the same file; give each output its own path";
+        return false;
       }
+    }
+  }
+  std::vector<std::string> temporaries(paths.size());
+  auto remove_temporaries = [&](std::size_t from) {
+    for (std::size_t j = from; j < temporaries.size(); ++j) {
+      if (!temporaries[j].empty()) ::unlink(temporaries[j].c_str());
+    }
+  };
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    if (targets[i].kind != OutputTarget::Kind::kReplace) continue;
+    if (!WriteTemporary(paths[i], targets[i].path, contents[i], &temporaries[i], error)) {
+      temporaries[i].clear();
+      remove_temporaries(0);
       return false;
     }
   }
   for (std::size_t i = 0; i < paths.size(); ++i) {
-    if (std::rename(TemporaryName(paths[i]).c_str(), paths[i].c_str()) != 0) {
-      *error = paths[i] + ": cannot rename temporary file into place: " +
-               std::strerror(errno);
-      for (std::size_t j = i; j < paths.size(); ++j) {
-        std::remove(TemporaryName(paths[j]).c_str());
-      }
+    if (targets[i].kind == OutputTarget::Kind::kReplace) continue;
+    if (!WriteStream(paths[i], targets[i], contents[i], error)) {
+      remove_temporaries(0);
       return false;
     }
+  }
+  std::set<std::string> directories;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    if (targets[i].kind != OutputTarget::Kind::kReplace) continue;
+    if (std::rename(temporaries[i].c_str(), targets[i].path.c_str()) != 0) {
+      *error = paths[i] + ": cannot rename the temporary file into place: " + Errno();
+      remove_temporaries(i);
+      return false;
+    }
+    temporaries[i].clear();
+    directories.insert(DirectoryPart(targets[i].path));
+  }
+  for (const std::string& directory : directories) {
+    if (!SyncDirectory(directory, error)) return false;
   }
   return true;
 }

@@ -1,4 +1,6 @@
-// Internal: output files appear whole or not at all.
+// Internal: output files appear whole or not at all, and an output path that
+// is not a regular file (a symlink, a FIFO, a terminal, /dev/stdout, "-") is
+// written through, never replaced.
 #ifndef CRADLE_SRC_ATOMIC_FILE_H_
 #define CRADLE_SRC_ATOMIC_FILE_H_
 
@@ -8,14 +10,51 @@
 namespace cradle {
 namespace internal {
 
-// Writes `contents` to a temporary file beside `path`, flushes it and renames
-// it onto `path`, so that readers and an interrupted run see either the old
-// file or the complete new one.
+// How an output path is written.
+struct OutputTarget {
+  enum class Kind {
+    // A regular file, or none yet: written to a temporary file in the same
+    // directory, synced, renamed onto `path` and the directory synced.
+    kReplace,
+    // A FIFO or a character device: opened and written in place.
+    kStream,
+    // An open descriptor of this process: "-" (stdout) and
+    // /proc/self/fd/N, /dev/fd/N, /dev/stdout, /dev/stderr.
+    kDescriptor,
+  };
+  Kind kind = Kind::kReplace;
+  // kReplace: the file that is replaced, which for a symbolic link is the
+  // final target of the chain of links (relative targets resolved against
+  // the directory of the link naming them), so the links stay links.
+  // kStream: the path opened.
+  std::string path;
+  int fd = -1;  // kDescriptor
+};
+
+// Decides how `path` is written. Fails on a directory, a socket, a block
+// device, a chain of more than 40 symbolic links or a path that cannot be
+// examined.
+bool ResolveOutput(const std::string& path, OutputTarget* target, std::string* error);
+
+// True when writing `output` would write to the file `input` names: the same
+// path after resolving symbolic links (whether or not it exists), or an
+// existing file with the same st_dev and st_ino (a hard link, a link through
+// another directory). A character device read and written through two
+// different paths (a terminal as /dev/stdin and /dev/stdout) is not the same
+// file: reading one does not overwrite the other.
+bool SameFile(const std::string& input, const std::string& output);
+
+// Writes `contents` to `path` as ResolveOutput says: a regular file is
+// replaced atomically, so readers and an interrupted run see either the old
+// file or the complete new one (an interrupted run may leave a hidden
+// ".NAME.tmp.*" beside it); a replaced file keeps its permission bits.
 bool WriteFileAtomically(const std::string& path, const std::string& contents,
                          std::string* error);
 
-// The same for several files: every file is written to its temporary name
-// first, and only when all succeeded are they renamed into place.
+// The same for several files, which must be different files (SameFile):
+// every regular file is written to its temporary name first, then the
+// streams are written, and only when all succeeded are the temporary files
+// renamed into place. On failure no regular file has been replaced.
 bool WriteFilesAtomically(const std::vector<std::string>& paths,
                           const std::vector<std::string>& contents,
                           std::string* error);

@@ -1,10 +1,15 @@
-// The `cradle` command-line tool: simulate, estimate, evaluate.
+// The `cradle` command-line tool: simulate, estimate, evaluate, plot.
+#include <signal.h>
+#include <sys/stat.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "CLI/CLI.hpp"
+#include "atomic_file.h"
 #include "cradle/evaluation.h"
 #include "cradle/log_estimator.h"
 #include "cradle/model.h"
@@ -16,9 +21,66 @@
 
 namespace {
 
+// Bad input (a file's contents, an output that cannot be written): exit 1.
 int Fail(const std::string& message) {
   std::cerr << "cradle: error: " << message << "\n";
   return 1;
+}
+
+// A bad command line: exit 2, with where to look.
+int UsageError(const std::string& message, const std::string& subcommand) {
+  std::cerr << "cradle: error: " << message << " (see 'cradle"
+            << (subcommand.empty() ? "" : " " + subcommand) << " --help')\n";
+  return 2;
+}
+
+void Warn(const std::string& message) { std::cerr << "cradle: warning: " << message << "\n"; }
+
+std::string Shown(const std::string& path) { return path == "-" ? "stdout" : path; }
+
+// An input file must exist and not be a directory (a FIFO or /dev/stdin is
+// fine: it is read as a stream).
+const CLI::Validator kInputFile(
+    [](std::string& path) {
+      struct stat st {};
+      if (::stat(path.c_str(), &st) != 0) return path + ": no such file";
+      if (S_ISDIR(st.st_mode)) return path + ": is a directory, not a file";
+      return std::string();
+    },
+    "FILE");
+
+struct NamedPath {
+  std::string option, path;
+};
+
+// An output that is one of the inputs would be overwritten by the run: the
+// same path, or the same file through a hard or symbolic link.
+bool RefuseOverwritingInputs(const std::vector<NamedPath>& inputs,
+                             const std::vector<NamedPath>& outputs, int* exit_code) {
+  for (const NamedPath& out : outputs) {
+    for (const NamedPath& in : inputs) {
+      if (in.path.empty() || !cradle::internal::SameFile(in.path, out.path)) continue;
+      *exit_code = Fail(out.option + " " + out.path + " and " + in.option + " " + in.path +
+                        " are the same file; the run would overwrite its input (nothing "
+                        "was written)");
+      return true;
+    }
+  }
+  return false;
+}
+
+// Fails early, before any work, on an output that could never be written
+// (a directory, a socket).
+bool RefuseUnwritableOutputs(const std::vector<NamedPath>& outputs, int* exit_code) {
+  for (const NamedPath& out : outputs) {
+    cradle::internal::OutputTarget target;
+    std::string error;
+    if (!cradle::internal::ResolveOutput(out.path, &target, &error)) {
+      *exit_code = Fail(out.option + ": " + error);
+      return true;
+    }
+  }
+  return false;
 }
 
 struct SimulateArgs {
@@ -28,6 +90,19 @@ struct SimulateArgs {
 };
 
 int RunSimulate(const SimulateArgs& args) {
+  if (cradle::internal::SameFile(args.truth, args.log)) {
+    return Fail("--truth " + args.truth + " and --log " + args.log +
+                " are the same file; give each output its own path (nothing was written)");
+  }
+  std::vector<NamedPath> inputs(1), outputs(2);
+  inputs[0] = {"--scenario", args.scenario};
+  outputs[0] = {"--truth", args.truth};
+  outputs[1] = {"--log", args.log};
+  int code = 0;
+  if (RefuseOverwritingInputs(inputs, outputs, &code) ||
+      RefuseUnwritableOutputs(outputs, &code)) {
+    return code;
+  }
   cradle::Scenario scenario;
   std::string error;
   if (!cradle::LoadScenario(args.scenario, &scenario, &error)) return Fail(error);
@@ -40,27 +115,52 @@ int RunSimulate(const SimulateArgs& args) {
     return Fail(error);
   }
   std::cerr << "cradle: simulated " << result.log.samples.size() << " rows (seed " << seed
-            << "): truth " << args.truth << ", log " << args.log << "\n";
+            << "): truth " << Shown(args.truth) << ", log " << Shown(args.log) << "\n";
   return 0;
 }
 
 struct EstimateArgs {
   std::string model, log, out, mode = "batch";
   int window = 0;  // 0: the model file's estimator.window_size
+  bool window_given = false;
   bool quiet = false;
 };
 
 int RunEstimate(const EstimateArgs& args) {
+  cradle::EstimationMode mode = cradle::EstimationMode::kOnline;
+  cradle::ParseEstimationMode(args.mode, &mode);  // CLI11 checked the name
+  const bool windowed =
+      mode == cradle::EstimationMode::kOnline || mode == cradle::EstimationMode::kFixedLag;
+  if (args.window_given && !windowed) {
+    return UsageError("--window applies to --mode online and fixed-lag; --mode " + args.mode +
+                          (mode == cradle::EstimationMode::kBatch
+                               ? " solves the whole log at once"
+                               : " solves each row on its own"),
+                      "estimate");
+  }
+  std::vector<NamedPath> inputs(2), outputs(1);
+  inputs[0] = {"--model", args.model};
+  inputs[1] = {"--log", args.log};
+  outputs[0] = {"--out", args.out};
+  int code = 0;
+  if (RefuseOverwritingInputs(inputs, outputs, &code) ||
+      RefuseUnwritableOutputs(outputs, &code)) {
+    return code;
+  }
   cradle::Model model;
   cradle::TactileLog log;
   std::string error;
   if (!cradle::LoadModel(args.model, &model, &error)) return Fail(error);
   if (!cradle::ReadTactileLog(args.log, &log, &error)) return Fail(error);
-  cradle::EstimationMode mode = cradle::EstimationMode::kOnline;
-  cradle::ParseEstimationMode(args.mode, &mode);  // CLI11 checked the name
   cradle::EstimatorOptions options = model.estimator;
-  if (args.window > 0) options.window_size = args.window;
-  if (!options.IsValid(&error)) return Fail(error);
+  if (args.window_given) options.window_size = args.window;
+  if (!options.IsValid(&error)) return Fail(args.model + ": " + error);
+  if (windowed && static_cast<std::size_t>(options.window_size) > log.samples.size()) {
+    Warn("the window (" + std::to_string(options.window_size) + " samples, from " +
+         (args.window_given ? std::string("--window") : "estimator.window_size in " + args.model) +
+         ") is longer than the log (" + std::to_string(log.samples.size()) +
+         " rows): every sample stays in the window");
+  }
   // Long logs show their progress on stderr.
   const bool show_progress = !args.quiet && log.samples.size() >= 20000;
   cradle::ProgressCallback progress;
@@ -79,7 +179,7 @@ int RunEstimate(const EstimateArgs& args) {
   if (!cradle::WriteStateFile(args.out, estimate, &error)) return Fail(error);
   if (!args.quiet) {
     std::cerr << "cradle: " << args.mode << " estimate of " << estimate.rows.size()
-              << " rows written to " << args.out;
+              << " rows written to " << Shown(args.out);
     if (mode != cradle::EstimationMode::kDirect) std::cerr << " (" << report.BriefReport() << ")";
     std::cerr << "\n";
   }
@@ -105,18 +205,40 @@ int RunEvaluate(const EvaluateArgs& args) {
 }
 
 struct PlotArgs {
-  std::string model, truth, out;
+  std::string model, truth, out, script_dir;
   std::vector<std::string> estimates, labels;
 };
 
 int RunPlot(const PlotArgs& args) {
+  if (args.truth.empty() && args.estimates.empty()) {
+    return UsageError("nothing to plot: give --truth, --estimate or both", "plot");
+  }
+  if (!args.labels.empty() && args.labels.size() != args.estimates.size()) {
+    return UsageError("give one --label per --estimate (" + std::to_string(args.estimates.size()) +
+                          " estimates, " + std::to_string(args.labels.size()) + " labels)",
+                      "plot");
+  }
+  cradle::PlotOptions options;
+  options.script_dir = args.script_dir;
+  std::vector<NamedPath> inputs(2);
+  inputs[0] = {"--model", args.model};
+  inputs[1] = {"--truth", args.truth};
+  for (const std::string& e : args.estimates) inputs.push_back(NamedPath{"--estimate", e});
+  // Every file the run writes: the figures, then the script and its data.
+  const std::size_t figures =
+      cradle::PlotOutputPaths(args.out, cradle::PlotOptions(), !args.truth.empty(),
+                              args.estimates.size())
+          .size();
+  std::vector<NamedPath> outputs;
+  for (const std::string& path :
+       cradle::PlotOutputPaths(args.out, options, !args.truth.empty(), args.estimates.size())) {
+    outputs.push_back({outputs.size() < figures ? "--out" : "--script-dir", path});
+  }
+  int code = 0;
+  if (RefuseOverwritingInputs(inputs, outputs, &code)) return code;
   cradle::Model model;
   std::string error;
   if (!cradle::LoadModel(args.model, &model, &error)) return Fail(error);
-  if (!args.labels.empty() && args.labels.size() != args.estimates.size()) {
-    return Fail("give one --label per --estimate (" + std::to_string(args.estimates.size()) +
-                " estimates, " + std::to_string(args.labels.size()) + " labels)");
-  }
   cradle::StateTrajectory truth;
   if (!args.truth.empty() && !cradle::ReadStateFile(args.truth, &truth, &error)) {
     return Fail(error);
@@ -132,44 +254,76 @@ int RunPlot(const PlotArgs& args) {
   }
   std::vector<std::string> written;
   if (!cradle::WriteFigures(model, args.truth.empty() ? nullptr : &truth, estimates, args.out,
-                            cradle::PlotOptions(), &written, &error)) {
+                            options, &written, &error)) {
     return Fail(error);
   }
-  std::cerr << "cradle: wrote " << written.size() << " figures to " << args.out << "\n";
+  std::cerr << "cradle: wrote " << written.size() << " figures to " << args.out;
+  if (!args.script_dir.empty()) std::cerr << ", their gnuplot script and data to " << args.script_dir;
+  std::cerr << "\n";
   return 0;
+}
+
+// The subcommand named on the command line, for the usage hint.
+std::string SubcommandIn(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    for (const char* name : {"simulate", "estimate", "evaluate", "plot"}) {
+      if (arg == name) return arg;
+    }
+  }
+  return "";
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A closed pipe on an output is a write error (reported, temporary files
+  // removed), not a silent death.
+  ::signal(SIGPIPE, SIG_IGN);
+
   CLI::App app{
       "cradle: how a two-link object held in both arms lies and slips, estimated from the\n"
       "contact angles reported by the arms' tactile skins (Zyada 2009, eqs. 7-18)."};
   app.set_version_flag("--version", "cradle 0.1.0");
   app.require_subcommand(0, 1);
+  app.footer(
+      "Units: angles in rad, lengths in m, times in s. Every output is written whole or not at\n"
+      "all; '-' is stdout, and a symbolic link, a FIFO or /dev/stdout is written through.\n"
+      "Errors: 'cradle: error: FILE:LINE: problem', exit 1; usage errors exit 2.\n"
+      "Run 'cradle SUBCOMMAND --help' for each subcommand's options and examples.");
 
   SimulateArgs simulate;
   CLI::App* simulate_cmd = app.add_subcommand(
       "simulate", "Simulate a scenario: write its ground truth and a noisy tactile log");
   simulate_cmd->add_option("--scenario", simulate.scenario, "Scenario file (YAML)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(kInputFile);
   simulate_cmd->add_option("--truth", simulate.truth, "Ground-truth state file to write (CSV)")
       ->required();
   simulate_cmd->add_option("--log", simulate.log, "Tactile log to write (CSV)")->required();
   simulate_cmd->add_option("--seed", simulate.seed,
                            "Seed of the sensor noise (default: the scenario's `seed`, else 1)");
+  simulate_cmd->footer(
+      "Examples:\n"
+      "  cradle simulate --scenario data/sample.yaml --truth truth.csv --log log.csv\n"
+      "  cradle simulate --scenario data/sample.yaml --truth truth.csv --log log.csv --seed 3\n"
+      "The scenario gives lengths in m, angles in rad, rates in rad/s, sensor rates in Hz and\n"
+      "the duration in s. The log has t (s), theta1, theta2 (rad; empty: no reading) and, when\n"
+      "the arms move, x_rl, y_rl (m); the truth has every state column (rad, m, rad/s, m/s).\n"
+      "Both files are replaced or neither; they must be different files.");
 
   EstimateArgs estimate;
   CLI::App* estimate_cmd =
       app.add_subcommand("estimate", "Estimate configuration, velocities and slip from a log");
   estimate_cmd->add_option("--model", estimate.model, "Model file (YAML)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(kInputFile);
   estimate_cmd->add_option("--log", estimate.log, "Tactile log (CSV)")
       ->required()
-      ->check(CLI::ExistingFile);
-  estimate_cmd->add_option("--out", estimate.out, "Estimate to write (state CSV with _std)")
+      ->check(kInputFile);
+  estimate_cmd
+      ->add_option("--out", estimate.out,
+                   "Estimate to write (state CSV with _std and flags); '-': stdout")
       ->required();
   estimate_cmd
       ->add_option("--mode", estimate.mode,
@@ -180,44 +334,75 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"online", "fixed-lag", "batch", "direct"}))
       ->capture_default_str();
   estimate_cmd->add_option("--window", estimate.window,
-                           "Samples in the online / fixed-lag window (default: the model "
-                           "file's estimator.window_size, else 50)")
+                           "Samples (log rows, not seconds) in the online / fixed-lag window "
+                           "(default: the model file's estimator.window_size, else 50)")
       ->check(CLI::Range(2, 100000));
   estimate_cmd->add_flag("--quiet", estimate.quiet, "No summary or progress on stderr");
+  estimate_cmd->footer(
+      "Examples:\n"
+      "  cradle estimate --model data/sample.yaml --log data/sample_log.csv --out batch.csv\n"
+      "  cradle estimate --model data/sample.yaml --log data/sample_log.csv --out online.csv \\\n"
+      "      --mode online --window 25        # 25 rows: 0.25 s of a 100 Hz log\n"
+      "  cradle estimate --model data/sample.yaml --log data/sample_log.csv --out - --mode direct\n"
+      "The log has t (s), theta1, theta2 (rad) and optionally x_rl, y_rl (m). The estimate has\n"
+      "theta (rad), l (m), theta_dot (rad/s), l_dot (m/s), slip d (m), d_dot (m/s), joint p3x,\n"
+      "p3y (m), each with its 1-sigma '_std', then 'flags'. --window is for online and\n"
+      "fixed-lag only; one longer than the log keeps every sample (a warning says so).");
 
   EvaluateArgs evaluate;
   CLI::App* evaluate_cmd = app.add_subcommand(
       "evaluate", "RMSE, NEES and 2-sigma coverage of an estimate against ground truth");
   evaluate_cmd->add_option("--truth", evaluate.truth, "Ground-truth state file (CSV)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(kInputFile);
   evaluate_cmd->add_option("--estimate", evaluate.estimate, "Estimate state file (CSV)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(kInputFile);
   evaluate_cmd->add_flag("--json", evaluate.json, "Print JSON instead of a table");
+  evaluate_cmd->footer(
+      "Examples:\n"
+      "  cradle evaluate --truth data/sample_truth.csv --estimate batch.csv\n"
+      "  cradle evaluate --truth data/sample_truth.csv --estimate batch.csv --json\n"
+      "RMSE is in the column's unit: rad/s for theta_dot, m for l, d and p3, m/s for l_dot and\n"
+      "d_dot. Mean NEES is unitless (1 for a consistent estimator); coverage is the share of\n"
+      "errors inside +-2 sigma (95.4 % expected). Prints to stdout; writes no file.");
 
   PlotArgs plot;
   CLI::App* plot_cmd = app.add_subcommand(
       "plot", "Figures (PNG and SVG) of a truth and estimates, after the paper's Figs. 4-7");
   plot_cmd->add_option("--model", plot.model, "Model file (YAML): arm and link geometry")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(kInputFile);
   plot_cmd->add_option("--truth", plot.truth, "Ground-truth state file (CSV), optional")
-      ->check(CLI::ExistingFile);
+      ->check(kInputFile);
   plot_cmd->add_option("--estimate", plot.estimates, "Estimate state file (CSV); repeatable")
-      ->check(CLI::ExistingFile);
+      ->check(kInputFile);
   plot_cmd->add_option("--label", plot.labels,
-                       "Legend label of each --estimate, in order (default: the file name)");
+                       "Legend label of each --estimate, in order (default: the file name), "
+                       "drawn as written");
   plot_cmd->add_option("--out", plot.out, "Directory for the figures (created if missing)")
       ->required();
+  plot_cmd->add_option("--script-dir", plot.script_dir,
+                       "Also write the gnuplot script and data the figures are drawn from "
+                       "into this directory ('gnuplot figures.gp' there redraws them)");
+  plot_cmd->footer(
+      "Examples:\n"
+      "  cradle plot --model data/sample.yaml --truth data/sample_truth.csv \\\n"
+      "      --estimate batch.csv --estimate online.csv --label batch --label online --out figures\n"
+      "  cradle plot --model data/sample.yaml --estimate online.csv --out figures\n"
+      "Writes links, velocities, joint_path, snapshots and (with --truth and an estimate)\n"
+      "errors, each as .png and .svg. Axes: t in s, roll r_a*dtheta, l, d and p3 in m, their\n"
+      "rates in m/s. Every estimate must have the truth's rows.");
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // --help and --version exit 0; every usage error exits 2.
-    return app.exit(e) == 0 ? 0 : 2;
+    // --help and --version print and exit 0; every usage error exits 2.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    return UsageError(e.what(), SubcommandIn(argc, argv));
   }
   simulate.seed_given = simulate_cmd->count("--seed") > 0;
+  estimate.window_given = estimate_cmd->count("--window") > 0;
 
   if (*simulate_cmd) return RunSimulate(simulate);
   if (*estimate_cmd) return RunEstimate(estimate);

@@ -1,18 +1,24 @@
 #include "cradle/plot.h"
 
+#include <fcntl.h>
+#include <stdlib.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <utility>
 
+#include "atomic_file.h"
 #include "cradle/kinematics.h"
-#include "csv.h"
 
 namespace cradle {
 namespace {
@@ -34,28 +40,105 @@ enum PlotColumn {
 constexpr int kValueColumns = 14;  // columns 2..15
 constexpr int kStdOffset = 14;     // std of column c at c + 14
 constexpr int kErrorOffset = 28;   // error of column c at c + 28
+using Values = std::array<double, kValueColumns>;
 
+// Estimates, in order (tab10); the truth is black.
 const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b"};
+// Snapshot times: seven colours at least 44 apart in CIELAB (Delta E 1976).
+const char* const kSnapshotColours[] = {"#0072B2", "#E69F00", "#2ca02c", "#CC79A7",
+                                        "#000000", "#d62728", "#17becf"};
+
+// An estimate whose 99th-percentile error in a panel exceeds this multiple
+// of the best estimate's, and half the panel's span without it, is drawn
+// beneath the others and clipped to their scale, with a note, instead of
+// flattening them.
+constexpr double kFarRatio = 10.0;
+constexpr double kReach = 0.99;  // the share of an error that says how far off an estimate is
+// The share of each estimate's values or errors, with their +-2 sigma bands,
+// that a panel shows: all but a start-up transient (an online estimate's
+// first tenth of a second at 100 Hz).
+constexpr double kBandShare = 0.98;
 
 const char* Colour(std::size_t estimate) { return kColours[estimate % 6]; }
 
+// Plot data need no more digits than a figure can show; fewer also keep the
+// script's inputs the same when an estimate changes in its last bits.
+std::string Num(double value) {
+  if (!std::isfinite(value)) return "NaN";
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.6g", value);
+  return text;
+}
+std::string TimeNum(double t) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.9g", t);
+  return text;
+}
+
+// A gnuplot string literal of `text`, drawn as written when the command
+// says `noenhanced` (control characters become spaces).
+std::string Quote(const std::string& text) {
+  std::string quoted = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') quoted += '\\';
+    quoted += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? ' ' : c;
+  }
+  return quoted + "\"";
+}
+
+// The q-quantile of the finite entries (NaN if none).
+double Quantile(std::vector<double> v, double q) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }),
+          v.end());
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+std::string Short(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.2g", value);
+  return text;
+}
+
 // The 14 plotted values of a row (columns 2..15) and their std.
 void PlotValues(const StateRow& row, const StateRow& first, double r_a, bool has_std,
-                std::array<double, kValueColumns>* value, std::array<double, kValueColumns>* sd) {
+                Values* value, Values* sd) {
   const auto& v = row.value;
   *value = {r_a * (v[StateColumn::kTheta1] - first.value[StateColumn::kTheta1]),
             r_a * (v[StateColumn::kTheta2] - first.value[StateColumn::kTheta2]),
-            v[StateColumn::kL1], v[StateColumn::kL2], v[StateColumn::kD1], v[StateColumn::kD2],
-            r_a * v[StateColumn::kTheta1Dot], r_a * v[StateColumn::kTheta2Dot],
-            v[StateColumn::kL1Dot], v[StateColumn::kL2Dot], v[StateColumn::kD1Dot], v[StateColumn::kD2Dot], v[StateColumn::kP3x], v[StateColumn::kP3y]};
+            v[StateColumn::kL1],
+            v[StateColumn::kL2],
+            v[StateColumn::kD1],
+            v[StateColumn::kD2],
+            r_a * v[StateColumn::kTheta1Dot],
+            r_a * v[StateColumn::kTheta2Dot],
+            v[StateColumn::kL1Dot],
+            v[StateColumn::kL2Dot],
+            v[StateColumn::kD1Dot],
+            v[StateColumn::kD2Dot],
+            v[StateColumn::kP3x],
+            v[StateColumn::kP3y]};
   if (!has_std) {
     sd->fill(0.0);
     return;
   }
   const auto& s = row.std;
-  *sd = {r_a * s[StateColumn::kTheta1], r_a * s[StateColumn::kTheta2], s[StateColumn::kL1], s[StateColumn::kL2], s[StateColumn::kD1], s[StateColumn::kD2],
-         r_a * s[StateColumn::kTheta1Dot], r_a * s[StateColumn::kTheta2Dot], s[StateColumn::kL1Dot], s[StateColumn::kL2Dot], s[StateColumn::kD1Dot], s[StateColumn::kD2Dot],
-         s[StateColumn::kP3x], s[StateColumn::kP3y]};
+  *sd = {r_a * s[StateColumn::kTheta1],
+         r_a * s[StateColumn::kTheta2],
+         s[StateColumn::kL1],
+         s[StateColumn::kL2],
+         s[StateColumn::kD1],
+         s[StateColumn::kD2],
+         r_a * s[StateColumn::kTheta1Dot],
+         r_a * s[StateColumn::kTheta2Dot],
+         s[StateColumn::kL1Dot],
+         s[StateColumn::kL2Dot],
+         s[StateColumn::kD1Dot],
+         s[StateColumn::kD2Dot],
+         s[StateColumn::kP3x],
+         s[StateColumn::kP3y]};
 }
 
 // The arm offset at a row, from eq. 8 solved for r_rl (the state file does not
@@ -63,151 +146,248 @@ void PlotValues(const StateRow& row, const StateRow& first, double r_a, bool has
 Eigen::Vector2d ArmOffset(const StateRow& row, double r_a) {
   const double theta2 = row.value[StateColumn::kTheta2], l2 = row.value[StateColumn::kL2];
   return Eigen::Vector2d(row.value[StateColumn::kP3x], row.value[StateColumn::kP3y]) -
-         r_a * Eigen::Vector2d(std::cos(theta2), std::sin(theta2)) -
-         l2 * Link2Direction(theta2);
+         r_a * Eigen::Vector2d(std::cos(theta2), std::sin(theta2)) - l2 * Link2Direction(theta2);
 }
 
-// Polylines free end 1 - contact 1 - joint - contact 2 - free end 2, one
-// gnuplot data block per snapshot, then the three marked points.
-bool WriteSnapshotData(const std::string& path, const StateTrajectory& series,
-                       const std::vector<std::size_t>& rows, const Model& model,
-                       std::string* error) {
-  std::ofstream out(path);
-  if (!out) {
-    *error = path + ": cannot write plot data";
-    return false;
-  }
-  for (std::size_t k : rows) {
-    const StateRow& row = series.rows[k];
-    const ObjectPose pose = ComputeObjectPose(
-        row.value[StateColumn::kTheta1], row.value[StateColumn::kTheta2], row.value[StateColumn::kL1], row.value[StateColumn::kL2], model.arm_radius,
-        ArmOffset(row, model.arm_radius), model.link_lengths);
-    for (const Eigen::Vector2d& p :
-         {pose.free_end1, pose.contact1, pose.joint, pose.contact2, pose.free_end2}) {
-      out << internal::FormatNumber(p(0)) << ' ' << internal::FormatNumber(p(1)) << '\n';
-    }
-    out << "\n\n";
-    for (const Eigen::Vector2d& p : {pose.contact1, pose.joint, pose.contact2}) {
-      out << internal::FormatNumber(p(0)) << ' ' << internal::FormatNumber(p(1)) << '\n';
-    }
-    out << "\n\n";
-  }
-  return static_cast<bool>(out);
-}
-
-struct Input {
-  std::string file;  // gnuplot data file
+// A series drawn in the time figures and the joint path: its data file
+// (t, columns 2..15, their std and, with a truth, their errors).
+struct Series {
+  std::string file;  // name in the script's directory
   std::string label;
   std::string colour;
   bool is_truth = false;
   bool has_std = false;
-  // What the file holds: columns 2..15 per row, and their errors.
-  std::vector<std::array<double, kValueColumns>> values, errors;
+  std::vector<Values> values, sds, errors;
 };
 
-// The y range of a panel: the truth's span (or, without one, the central
-// 98 % of the estimates' values) with a margin, so that a start-up
-// transient or a wide band does not flatten every curve.
-std::string YRange(const std::vector<Input>& inputs, int column, bool error) {
-  std::vector<double> v;
-  bool from_truth = false;
-  for (const Input& in : inputs) {
-    if (in.is_truth && !error) {
-      for (const auto& row : in.values) v.push_back(row[column - 2]);
-      from_truth = true;
-    }
-  }
-  if (!from_truth) {
-    for (const Input& in : inputs) {
-      if (in.is_truth) continue;
-      for (const auto& row : error ? in.errors : in.values) v.push_back(row[column - 2]);
-    }
-  }
-  if (v.empty()) return "set autoscale y\n";
-  std::sort(v.begin(), v.end());
-  const std::size_t cut = from_truth ? 0 : v.size() / 100;
-  double low = v[cut], high = v[v.size() - 1 - cut];
-  if (error) {
-    const double bound = std::max(std::abs(low), std::abs(high));
-    low = -bound;
-    high = bound;
-  }
-  const double margin = std::max(0.3 * (high - low), 1e-6 * std::max(1.0, std::abs(high)));
-  return "set yrange [" + internal::FormatNumber(low - margin) + ":" +
-         internal::FormatNumber(high + margin) + "]\n";
-}
-
-// Writes a series' data file (t, columns 2..15, their std, and with a truth
-// their errors) and keeps the values for the panels' ranges.
-bool WriteSeriesData(const StateTrajectory& series, const StateTrajectory* truth, double r_a,
-                     Input* input, std::string* error) {
-  std::ofstream out(input->file);
-  if (!out) {
-    *error = input->file + ": cannot write plot data";
-    return false;
-  }
-  std::array<double, kValueColumns> value, sd, truth_value, truth_sd, difference;
-  for (std::size_t k = 0; k < series.rows.size(); ++k) {
-    PlotValues(series.rows[k], series.rows.front(), r_a, series.has_std, &value, &sd);
-    out << internal::FormatNumber(series.rows[k].t);
-    for (double v : value) out << ' ' << internal::FormatNumber(v);
-    for (double s : sd) out << ' ' << internal::FormatNumber(s);
-    input->values.push_back(value);
+std::string SeriesData(const StateTrajectory& trajectory, const StateTrajectory* truth, double r_a,
+                       Series* series) {
+  std::string out;
+  Values value, sd, truth_value, truth_sd, difference;
+  for (std::size_t k = 0; k < trajectory.rows.size(); ++k) {
+    PlotValues(trajectory.rows[k], trajectory.rows.front(), r_a, trajectory.has_std, &value, &sd);
+    out += TimeNum(trajectory.rows[k].t);
+    for (double v : value) out += ' ' + Num(v);
+    for (double s : sd) out += ' ' + Num(s);
+    series->values.push_back(value);
+    series->sds.push_back(sd);
     if (truth != nullptr) {
       PlotValues(truth->rows[k], truth->rows.front(), r_a, false, &truth_value, &truth_sd);
       for (int c = 0; c < kValueColumns; ++c) {
         difference[c] = value[c] - truth_value[c];
-        out << ' ' << internal::FormatNumber(difference[c]);
+        out += ' ' + Num(difference[c]);
       }
-      input->errors.push_back(difference);
+      series->errors.push_back(difference);
     }
-    out << '\n';
+    out += '\n';
   }
-  return static_cast<bool>(out);
+  return out;
 }
 
-std::string Quote(const std::string& text) {
-  std::string quoted = "\"";
-  for (char c : text) {
-    if (c == '"' || c == '\\') quoted += '\\';
-    quoted += c;
+// Polylines free end 1 - contact 1 - joint - contact 2 - free end 2, one
+// gnuplot data block per snapshot, then the three marked points. Extends
+// the bounding box [min x, max x, min y, max y].
+std::string SnapshotData(const StateTrajectory& trajectory, const std::vector<std::size_t>& rows,
+                         const Model& model, std::array<double, 4>* box) {
+  std::string out;
+  auto add = [&](const Eigen::Vector2d& p) {
+    out += Num(p(0)) + ' ' + Num(p(1)) + '\n';
+    if (std::isfinite(p(0)) && std::isfinite(p(1))) {
+      (*box)[0] = std::min((*box)[0], p(0));
+      (*box)[1] = std::max((*box)[1], p(0));
+      (*box)[2] = std::min((*box)[2], p(1));
+      (*box)[3] = std::max((*box)[3], p(1));
+    }
+  };
+  for (std::size_t k : rows) {
+    const StateRow& row = trajectory.rows[k];
+    const ObjectPose pose = ComputeObjectPose(
+        row.value[StateColumn::kTheta1], row.value[StateColumn::kTheta2],
+        row.value[StateColumn::kL1], row.value[StateColumn::kL2], model.arm_radius,
+        ArmOffset(row, model.arm_radius), model.link_lengths);
+    for (const Eigen::Vector2d& p :
+         {pose.free_end1, pose.contact1, pose.joint, pose.contact2, pose.free_end2}) {
+      add(p);
+    }
+    out += "\n\n";
+    for (const Eigen::Vector2d& p : {pose.contact1, pose.joint, pose.contact2}) add(p);
+    out += "\n\n";
   }
-  return quoted + "\"";
+  return out;
+}
+
+std::string Range(const char* axis, double low, double high) {
+  return std::string("set ") + axis + "range [" + Num(low) + ":" + Num(high) + "]\n";
+}
+
+// How a time panel (data column `column`) is scaled: the y range, and which
+// estimates are far off and how far (their 99th-percentile |error|).
+struct PanelScale {
+  double low = 0.0, high = 0.0;
+  std::vector<bool> far;
+  std::vector<double> reach;
+};
+
+PanelScale ScalePanel(const std::vector<Series>& series, int column, bool error) {
+  const int c = column - 2;
+  PanelScale scale;
+  scale.far.assign(series.size(), false);
+  scale.reach.assign(series.size(), std::numeric_limits<double>::quiet_NaN());
+  const Series* truth = nullptr;
+  for (const Series& s : series) {
+    if (s.is_truth) truth = &s;
+  }
+  double truth_low = std::numeric_limits<double>::infinity();
+  double truth_high = -truth_low;
+  if (truth != nullptr) {
+    for (const Values& v : truth->values) {
+      if (!std::isfinite(v[c])) continue;
+      truth_low = std::min(truth_low, v[c]);
+      truth_high = std::max(truth_high, v[c]);
+    }
+  }
+  const double truth_span =
+      truth_high >= truth_low ? std::max(truth_high - truth_low, std::abs(truth_high)) : 0.0;
+  // With a truth, each estimate's reach is its 99th-percentile |error|.
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    if (series[i].is_truth || series[i].errors.empty()) continue;
+    std::vector<double> e;
+    for (const Values& v : series[i].errors) e.push_back(std::abs(v[c]));
+    scale.reach[i] = Quantile(e, kReach);
+    if (std::isfinite(scale.reach[i])) best = std::min(best, scale.reach[i]);
+  }
+  if (std::isfinite(best)) {
+    const double floor = std::max(1e-3 * truth_span, 1e-12);
+    for (std::size_t i = 0; i < series.size(); ++i) {
+      if (series[i].is_truth || series[i].errors.empty()) continue;
+      scale.far[i] = !(scale.reach[i] <= kFarRatio * std::max(best, floor));
+    }
+  }
+  // The range covers the near estimates' values or errors with their bands
+  // (and the truth's values).
+  auto set_range = [&] {
+    // Each near estimate's own 1st and 99th percentiles (pooled ones would
+    // let one estimate's wide band be outvoted by another's narrow one).
+    std::vector<double> lows, highs;
+    for (std::size_t i = 0; i < series.size(); ++i) {
+      const Series& s = series[i];
+      if (s.is_truth || scale.far[i]) continue;
+      const std::vector<Values>& v = error ? s.errors : s.values;
+      std::vector<double> low_edge, high_edge;
+      for (std::size_t k = 0; k < v.size(); ++k) {
+        const double band = 2.0 * s.sds[k][c];
+        if (error) {
+          high_edge.push_back(std::abs(v[k][c]) + band);
+        } else {
+          low_edge.push_back(v[k][c] - band);
+          high_edge.push_back(v[k][c] + band);
+        }
+      }
+      if (!low_edge.empty()) lows.push_back(Quantile(low_edge, 1.0 - kBandShare));
+      if (!high_edge.empty()) highs.push_back(Quantile(high_edge, kBandShare));
+    }
+    double low, high;
+    if (error) {
+      high = Quantile(highs, 1.0);
+      if (!std::isfinite(high) || high <= 0.0) high = std::max(1e-3 * truth_span, 1e-9);
+      low = -high;
+    } else {
+      low = Quantile(lows, 0.0);
+      high = Quantile(highs, 1.0);
+      if (truth != nullptr && truth_high >= truth_low) {
+        low = std::isfinite(low) ? std::min(low, truth_low) : truth_low;
+        high = std::isfinite(high) ? std::max(high, truth_high) : truth_high;
+      }
+      if (!std::isfinite(low) || !std::isfinite(high)) {
+        low = -1.0;
+        high = 1.0;
+      }
+    }
+    const double margin = std::max(0.08 * (high - low), 1e-6 * std::max(1.0, std::abs(high)));
+    scale.low = low - margin;
+    scale.high = high + margin;
+  };
+  set_range();
+  // An estimate far worse than the best whose errors still fit the panel
+  // flattens nothing: it is drawn like the others.
+  bool readmitted = false;
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    if (scale.far[i] && scale.reach[i] <= 0.5 * (scale.high - scale.low)) {
+      scale.far[i] = false;
+      readmitted = true;
+    }
+  }
+  if (readmitted) set_range();
+  return scale;
+}
+
+// The order in which estimates are drawn: the worst (largest reach) first,
+// so the best lie on top; series without a reach keep their order.
+std::vector<std::size_t> DrawOrder(const std::vector<double>& reach) {
+  std::vector<std::size_t> order(reach.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const double ra = std::isfinite(reach[a]) ? reach[a] : -1.0;
+    const double rb = std::isfinite(reach[b]) ? reach[b] : -1.0;
+    return ra > rb;
+  });
+  return order;
 }
 
 // One panel: the value (or, with `error`, each estimate's error) of data
-// column `column` over time, with +-2 sigma bands.
-std::string TimePanel(const std::vector<Input>& inputs, int column, const std::string& title,
-                      const std::string& ylabel, bool error, bool key) {
+// column `column` over time, with +-2 sigma bands; estimates far off are
+// drawn first, without bands, and noted.
+std::string TimePanel(const std::vector<Series>& series, int column, const std::string& title,
+                      const std::string& ylabel, const std::string& unit, bool error) {
+  const PanelScale scale = ScalePanel(series, column, error);
   std::ostringstream plot;
   plot << "set title " << Quote(title) << "\nset ylabel " << Quote(ylabel) << "\n"
-       << YRange(inputs, column, error)
-       << (key ? "set key top left opaque box\n" : "unset key\n");
+       << Range("y", scale.low, scale.high);
+  int note = 0;
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    if (!scale.far[i] || series[i].is_truth) continue;
+    ++note;
+    plot << "set label " << note << " "
+         << Quote(series[i].label + ": off scale, 99 % of |error| < " + Short(scale.reach[i]) +
+                  " " + unit)
+         << " at graph 0.99," << 0.93 - 0.1 * (note - 1) << " right front noenhanced boxed tc rgb "
+         << Quote(series[i].colour) << "\n";
+  }
+  const int value_column = error ? column + kErrorOffset : column;
+  const int std_column = column + kStdOffset;
   std::vector<std::string> items;
-  for (const Input& in : inputs) {
-    if (error && in.is_truth) continue;
-    const int value_column = error ? column + kErrorOffset : column;
-    const int std_column = column + kStdOffset;
-    if (in.has_std) {
-      std::ostringstream band;
-      band << Quote(in.file) << " using 1:($" << value_column << "-2*$" << std_column << "):($"
-           << value_column << "+2*$" << std_column << ") with filledcurves fc rgb "
-           << Quote(in.colour) << " fs transparent solid 0.18 noborder notitle";
-      items.push_back(band.str());
-    }
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    const Series& s = series[i];
+    if (s.is_truth || !s.has_std || scale.far[i]) continue;
+    std::ostringstream band;
+    band << Quote(s.file) << " using 1:($" << value_column << "-2*$" << std_column << "):($"
+         << value_column << "+2*$" << std_column << ") with filledcurves fc rgb "
+         << Quote(s.colour) << " fs transparent solid 0.18 noborder notitle";
+    items.push_back(band.str());
+  }
+  // Far-off estimates beneath, half transparent (gnuplot's #AARRGGBB).
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    if (!scale.far[i] || series[i].is_truth) continue;
+    items.push_back(Quote(series[i].file) + " using 1:" + std::to_string(value_column) +
+                    " with lines lw 1 lc rgb " + Quote("#80" + series[i].colour.substr(1)) +
+                    " notitle");
   }
   if (error) items.push_back("0 with lines lc rgb \"#000000\" dt 3 notitle");
-  for (const Input& in : inputs) {
-    if (error && in.is_truth) continue;
-    std::ostringstream line;
-    line << Quote(in.file) << " using 1:" << (error ? column + kErrorOffset : column)
-         << " with lines lw " << (in.is_truth ? 2.5 : 1.5) << " lc rgb " << Quote(in.colour)
-         << " title " << Quote(in.label + (in.has_std ? " (±2σ)" : ""));
-    items.push_back(line.str());
+  // The truth first; each estimate over the worse ones.
+  std::vector<std::size_t> order = DrawOrder(scale.reach);
+  std::stable_partition(order.begin(), order.end(),
+                        [&](std::size_t i) { return series[i].is_truth; });
+  for (std::size_t i : order) {
+    const Series& s = series[i];
+    if ((error && s.is_truth) || scale.far[i]) continue;
+    items.push_back(Quote(s.file) + " using 1:" + std::to_string(value_column) + " with lines lw " +
+                    (s.is_truth ? "2.5" : "1.5") + " lc rgb " + Quote(s.colour) + " notitle");
   }
   plot << "plot ";
   for (std::size_t i = 0; i < items.size(); ++i) plot << (i ? ", \\\n     " : "") << items[i];
   plot << "\n";
+  for (int n = 1; n <= note; ++n) plot << "unset label " << n << "\n";
   return plot.str();
 }
 
@@ -217,25 +397,161 @@ struct Quantity {
   const char* unit;
 };
 
-std::string TimeFigure(const std::vector<Input>& inputs, const std::vector<Quantity>& rows,
-                       bool error, const std::string& title) {
+struct Figure {
+  std::string name, commands;
+  int width = 0, height = 0;
+};
+
+std::string ScreenMargins(double left, double right, double bottom, double top) {
+  return "set lmargin at screen " + Num(left) + "\nset rmargin at screen " + Num(right) +
+         "\nset bmargin at screen " + Num(bottom) + "\nset tmargin at screen " + Num(top) + "\n";
+}
+
+// Panels of `rows` quantities, link 1 left and link 2 right, under one key
+// on a line of its own beneath the title.
+Figure TimeFigure(const std::string& name, const std::vector<Series>& series,
+                  const std::vector<Quantity>& rows, bool error, const std::string& title,
+                  const PlotOptions& options) {
+  Figure figure{name, "", options.width_px, options.height_px};
+  const double px = 1.0 / options.height_px;  // one pixel, in screen units
+  const double left = 0.07, right = 0.98, gap = 0.08;
+  const double bottom = 50 * px, top = 1.0 - 92 * px, vgap = 62 * px;
+  const double width = (right - left - gap) / 2;
+  const double count = static_cast<double>(rows.size());
+  const double height = (top - bottom - (count - 1) * vgap) / count;
   std::ostringstream out;
-  out << "set multiplot layout " << rows.size() << ",2 title " << Quote(title)
-      << "\nset xlabel \"t (s)\"\n";
+  out << "set multiplot title " << Quote(title) << "\n";
   for (std::size_t r = 0; r < rows.size(); ++r) {
+    // Time runs along every panel; the bottom row says so.
+    out << (r + 1 == rows.size() ? "set xlabel \"t (s)\"\n" : "unset xlabel\n");
     for (int link = 0; link < 2; ++link) {
-      const std::string name = std::string(rows[r].name) + ", link " + std::to_string(link + 1);
-      out << TimePanel(inputs, rows[r].column + link,
-                       error ? "error of " + name : name,
+      const double x0 = left + link * (width + gap);
+      const double y1 = top - static_cast<double>(r) * (height + vgap);
+      out << ScreenMargins(x0, x0 + width, y1 - height, y1);
+      const std::string what = std::string(rows[r].name) + ", link " + std::to_string(link + 1);
+      out << TimePanel(series, rows[r].column + link, error ? "error of " + what : what,
                        std::string(error ? "error (" : "") + rows[r].unit + (error ? ")" : ""),
-                       error, r == 0 && link == 0);
+                       rows[r].unit, error);
     }
   }
-  out << "unset multiplot\n";
-  return out.str();
+  // The key: an empty plot across the figure, its entries in the series' order.
+  out << ScreenMargins(0.02, 0.98, top + 34 * px, top + 54 * px)
+      << "unset title\nunset xlabel\nunset ylabel\nunset border\nunset tics\nunset grid\n"
+         "set xrange [0:1]\nset yrange [0:1]\n"
+         "set key at screen 0.5,"
+      << Num(top + 44 * px) << " center center horizontal noenhanced samplen 3\nplot ";
+  bool first = true;
+  for (const Series& s : series) {
+    if (error && s.is_truth) continue;
+    out << (first ? "" : ", ") << "NaN with lines lw " << (s.is_truth ? "2.5" : "1.5")
+        << " lc rgb " << Quote(s.colour) << " title "
+        << Quote(s.label + (s.has_std ? " (±2σ)" : ""));
+    first = false;
+  }
+  out << "\nunset multiplot\n";
+  figure.commands = out.str();
+  return figure;
+}
+
+// A figure drawn to scale (x and y in the same unit): the canvas takes the
+// data's proportions, so the plot fills it.
+void FitCanvas(double dx, double dy, const PlotOptions& options, Figure* figure) {
+  const double plot_width = options.width_px - 120.0;
+  const double height = plot_width * dy / std::max(dx, 1e-12) + 170.0;
+  figure->width = options.width_px;
+  figure->height = static_cast<int>(std::lround(
+      std::clamp(height, 0.4 * options.width_px, 1.25 * options.width_px)));
+}
+
+// Each file WriteFigures hands to gnuplot, by name.
+using Files = std::vector<std::pair<std::string, std::string>>;
+
+std::vector<std::string> FigureNames(bool errors) {
+  std::vector<std::string> names = {"links", "velocities", "joint_path", "snapshots"};
+  if (errors) names.push_back("errors");
+  return names;
+}
+
+std::vector<std::string> DataNames(bool has_truth, std::size_t estimates) {
+  std::vector<std::string> names;
+  if (has_truth) names.push_back("truth.dat");
+  for (std::size_t i = 0; i < estimates; ++i) names.push_back("estimate" + std::to_string(i) + ".dat");
+  names.push_back("snapshots_reference.dat");
+  if (has_truth && estimates > 0) names.push_back("snapshots_estimate.dat");
+  names.push_back("time_marks.dat");
+  return names;
+}
+
+// Runs gnuplot on `script` in `directory`, its output into gnuplot.log there.
+bool RunGnuplot(const std::string& gnuplot, const std::string& directory,
+                const std::string& script, std::string* error) {
+  const std::string log_path = directory + "/gnuplot.log";
+  std::vector<char> program(gnuplot.begin(), gnuplot.end()), name(script.begin(), script.end());
+  program.push_back('\0');
+  name.push_back('\0');
+  char* const argv[] = {program.data(), name.data(), nullptr};
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    *error = "cannot start gnuplot: fork failed";
+    return false;
+  }
+  if (pid == 0) {
+    const int log = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int null = ::open("/dev/null", O_RDONLY);
+    if (log < 0 || null < 0 || ::chdir(directory.c_str()) != 0) ::_exit(126);
+    ::dup2(null, 0);
+    ::dup2(log, 1);
+    ::dup2(log, 2);
+    ::execvp(argv[0], argv);
+    ::_exit(127);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      *error = "gnuplot: cannot wait for it";
+      return false;
+    }
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return true;
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
+    *error = "gnuplot failed: '" + gnuplot + "' not found; install Debian's gnuplot-nox";
+    return false;
+  }
+  std::ifstream log(log_path);
+  std::stringstream text;
+  text << log.rdbuf();
+  *error = "gnuplot failed (" +
+           (WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
+                              : std::string("killed by a signal")) +
+           "): " + text.str();
+  return false;
+}
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  return bytes.str();
 }
 
 }  // namespace
+
+std::vector<std::string> PlotOutputPaths(const std::string& out_dir, const PlotOptions& options,
+                                         bool has_truth, std::size_t estimates) {
+  std::vector<std::string> paths;
+  for (const std::string& name : FigureNames(has_truth && estimates > 0)) {
+    for (const char* extension : {".png", ".svg"}) {
+      paths.push_back((fs::path(out_dir) / (name + extension)).string());
+    }
+  }
+  if (!options.script_dir.empty()) {
+    paths.push_back((fs::path(options.script_dir) / "figures.gp").string());
+    for (const std::string& name : DataNames(has_truth, estimates)) {
+      paths.push_back((fs::path(options.script_dir) / name).string());
+    }
+  }
+  return paths;
+}
 
 bool WriteFigures(const Model& model, const StateTrajectory* truth,
                   const std::vector<PlotSeries>& estimates, const std::string& out_dir,
@@ -262,23 +578,232 @@ bool WriteFigures(const Model& model, const StateTrajectory* truth,
     for (std::size_t k = 0; k < truth->rows.size(); ++k) {
       if (!(std::abs(e.trajectory.rows[k].t - truth->rows[k].t) <= 1e-9)) {
         *error = "estimate '" + e.label + "' data row " + std::to_string(k + 1) + " is at t = " +
-                 internal::FormatNumber(e.trajectory.rows[k].t) + " s, the truth at t = " +
-                 internal::FormatNumber(truth->rows[k].t) + " s";
+                 TimeNum(e.trajectory.rows[k].t) + " s, the truth at t = " +
+                 TimeNum(truth->rows[k].t) + " s";
         return false;
       }
     }
   }
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) {
-    *error = out_dir + ": cannot create directory: " + ec.message();
-    return false;
+  const bool with_errors = truth != nullptr && !estimates.empty();
+  Files files;  // the script's inputs, by name
+
+  std::vector<Series> series;
+  if (truth != nullptr) {
+    series.push_back({"truth.dat", "truth", "#000000", true, false, {}, {}, {}});
+    files.emplace_back("truth.dat", SeriesData(*truth, nullptr, model.arm_radius, &series.back()));
   }
-  const fs::path work = fs::path(out_dir) / (".cradle-plot-" + std::to_string(::getpid()));
-  fs::remove_all(work, ec);
-  fs::create_directories(work, ec);
-  if (ec) {
-    *error = work.string() + ": cannot create directory: " + ec.message();
+  for (std::size_t i = 0; i < estimates.size(); ++i) {
+    const std::string name = "estimate" + std::to_string(i) + ".dat";
+    series.push_back({name, estimates[i].label, Colour(i), false, estimates[i].trajectory.has_std,
+                      {}, {}, {}});
+    files.emplace_back(name,
+                       SeriesData(estimates[i].trajectory, truth, model.arm_radius, &series.back()));
+  }
+
+  // Snapshots at evenly spaced rows; the joint path marks the same times.
+  std::vector<std::size_t> snapshot_rows;
+  const int count = std::max(options.snapshots, 2);
+  for (int i = 0; i < count; ++i) {
+    snapshot_rows.push_back(static_cast<std::size_t>(
+        std::lround(static_cast<double>(i) * static_cast<double>(reference.rows.size() - 1) /
+                    (count - 1))));
+  }
+  auto time_label = [&](std::size_t i) {
+    char label[48];
+    std::snprintf(label, sizeof(label), "%.2f s", reference.rows[snapshot_rows[i]].t);
+    return std::string(label);
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  std::array<double, 4> box = {inf, -inf, inf, -inf};
+  files.emplace_back("snapshots_reference.dat",
+                     SnapshotData(reference, snapshot_rows, model, &box));
+  if (with_errors) {
+    files.emplace_back("snapshots_estimate.dat",
+                       SnapshotData(estimates.front().trajectory, snapshot_rows, model, &box));
+  }
+  {
+    std::string marks;
+    for (std::size_t i = 0; i < snapshot_rows.size(); ++i) {
+      const StateRow& row = reference.rows[snapshot_rows[i]];
+      marks += Num(row.value[StateColumn::kP3x]) + ' ' + Num(row.value[StateColumn::kP3y]) +
+               " \"" + time_label(i) + "\"\n";
+    }
+    files.emplace_back("time_marks.dat", marks);
+  }
+
+  // The figures' gnuplot commands, terminal-independent.
+  std::vector<Figure> figures;
+  figures.push_back(TimeFigure("links", series,
+                               {{kColRoll1, "roll r_a Δθ", "m"},
+                                {kColL1, "length l", "m"},
+                                {kColD1, "slip d", "m"}},
+                               false, "Roll, link length and slip", options));
+  figures.push_back(TimeFigure("velocities", series,
+                               {{kColRollRate1, "roll velocity r_a dθ/dt", "m/s"},
+                                {kColLDot1, "link velocity dl/dt", "m/s"},
+                                {kColDDot1, "slip velocity dd/dt", "m/s"}},
+                               false, "Roll, link and slip velocities", options));
+  {
+    // The path's extent: the truth's, else the central 98 % of the estimates'.
+    std::vector<double> xs, ys;
+    for (const Series& s : series) {
+      if (truth != nullptr && !s.is_truth) continue;
+      for (const Values& v : s.values) {
+        xs.push_back(v[kColP3x - 2]);
+        ys.push_back(v[kColP3y - 2]);
+      }
+    }
+    const double q = truth != nullptr ? 0.0 : 0.01;
+    double x0 = Quantile(xs, q), x1 = Quantile(xs, 1.0 - q);
+    double y0 = Quantile(ys, q), y1 = Quantile(ys, 1.0 - q);
+    const double pad = 0.08 * std::max({x1 - x0, y1 - y0, 1e-6});
+    x0 -= pad, x1 += pad, y0 -= pad, y1 += pad;
+    // Far-off estimates (by their 99th-percentile distance from the truth)
+    // go beneath the others; a series leaving the frame says so in the key.
+    std::vector<double> reach(series.size(), std::numeric_limits<double>::quiet_NaN());
+    double best = inf;
+    for (std::size_t i = 0; i < series.size(); ++i) {
+      if (series[i].errors.empty()) continue;
+      std::vector<double> d;
+      for (const Values& e : series[i].errors) d.push_back(std::hypot(e[kColP3x - 2], e[kColP3y - 2]));
+      reach[i] = Quantile(d, kReach);
+      if (std::isfinite(reach[i])) best = std::min(best, reach[i]);
+    }
+    std::vector<std::string> far_items, near_items;
+    std::vector<std::size_t> order = DrawOrder(reach);
+    std::stable_partition(order.begin(), order.end(),
+                          [&](std::size_t i) { return series[i].is_truth; });
+    for (std::size_t i : order) {
+      const Series& s = series[i];
+      const bool far = std::isfinite(best) && !s.is_truth &&
+                       !(reach[i] <= kFarRatio * std::max(best, 1e-12));
+      bool clipped = false;
+      for (const Values& v : s.values) {
+        const double x = v[kColP3x - 2], y = v[kColP3y - 2];
+        clipped = clipped || x < x0 || x > x1 || y < y0 || y > y1;
+      }
+      const std::string item = Quote(s.file) + " using " + std::to_string(kColP3x) + ":" +
+                               std::to_string(kColP3y) + " with lines lw " +
+                               (s.is_truth ? "2.5" : far ? "1" : "1.5") + " lc rgb " +
+                               Quote(far ? "#80" + s.colour.substr(1) : s.colour) + " notitle";
+      (far ? far_items : near_items).push_back(item);
+    }
+    // The key in the series' order.
+    std::vector<std::string> key_items;
+    for (std::size_t i = 0; i < series.size(); ++i) {
+      const Series& s = series[i];
+      bool clipped = false;
+      for (const Values& v : s.values) {
+        const double x = v[kColP3x - 2], y = v[kColP3y - 2];
+        clipped = clipped || x < x0 || x > x1 || y < y0 || y > y1;
+      }
+      key_items.push_back(std::string("NaN with lines lw ") + (s.is_truth ? "2.5" : "1.5") +
+                          " lc rgb " + Quote(s.colour) + " title " +
+                          Quote(s.label + (clipped ? " (partly off scale)" : "")));
+    }
+    std::ostringstream path;
+    path << "set title \"Path of joint 3\"\nset xlabel \"p3x (m)\"\nset ylabel \"p3y (m)\"\n"
+         << "set size ratio -1\n" << Range("x", x0, x1) << Range("y", y0, y1)
+         << "set key outside below center horizontal noenhanced\nplot ";
+    std::vector<std::string> items = far_items;
+    items.insert(items.end(), near_items.begin(), near_items.end());
+    items.push_back(
+        "\"time_marks.dat\" using 1:2:3 with labels point pt 7 ps 1.2 lc rgb \"#000000\" "
+        "offset char 0.7,0.7 left boxed font \",9\" notitle");
+    items.insert(items.end(), key_items.begin(), key_items.end());
+    for (std::size_t i = 0; i < items.size(); ++i) path << (i ? ", \\\n     " : "") << items[i];
+    path << "\nset size noratio\n";
+    Figure figure{"joint_path", path.str(), 0, 0};
+    FitCanvas(x1 - x0, y1 - y0, options, &figure);
+    figures.push_back(figure);
+  }
+  {
+    // Both arms (where they are at each snapshot) are part of the scene.
+    std::vector<Eigen::Vector2d> centres = {Eigen::Vector2d(0.0, 0.0)};
+    for (std::size_t k : snapshot_rows) {
+      const Eigen::Vector2d offset = ArmOffset(reference.rows[k], model.arm_radius);
+      bool known = false;
+      for (const Eigen::Vector2d& c : centres) known = known || (c - offset).norm() < 1e-6;
+      if (!known && offset.allFinite()) centres.push_back(offset);
+    }
+    for (const Eigen::Vector2d& c : centres) {
+      box[0] = std::min(box[0], c(0) - model.arm_radius);
+      box[1] = std::max(box[1], c(0) + model.arm_radius);
+      box[2] = std::min(box[2], c(1) - model.arm_radius);
+      box[3] = std::max(box[3], c(1) + model.arm_radius);
+    }
+    const double pad = 0.03 * std::max(box[1] - box[0], box[3] - box[2]);
+    std::ostringstream snap;
+    snap << "set title "
+         << Quote(std::string("Configurations (") + (truth ? "truth" : estimates.front().label) +
+                  (with_errors ? "; " + estimates.front().label + " dashed" : "") + ")")
+         << " noenhanced\nset xlabel \"x (m)\"\nset ylabel \"y (m)\"\nset size ratio -1\n"
+         << Range("x", box[0] - pad, box[1] + pad) << Range("y", box[2] - pad, box[3] + pad)
+         << "set key outside below center horizontal\n";
+    int object = 1;
+    for (const Eigen::Vector2d& c : centres) {
+      snap << "set object " << object++ << " circle at " << Num(c(0)) << "," << Num(c(1))
+           << " size " << Num(model.arm_radius)
+           << " fs empty border lc rgb \"#808080\" lw 1.5 back\n";
+    }
+    snap << "plot ";
+    for (std::size_t i = 0; i < snapshot_rows.size(); ++i) {
+      const std::string colour = kSnapshotColours[i % 7];
+      snap << (i ? ", \\\n     " : "") << "\"snapshots_reference.dat\" index " << 2 * i
+           << " with lines lw 2 lc rgb " << Quote(colour) << " title " << Quote("t = " + time_label(i))
+           << ", \"snapshots_reference.dat\" index " << 2 * i + 1
+           << " with points pt 7 ps 0.9 lc rgb " << Quote(colour) << " notitle";
+      if (with_errors) {
+        snap << ", \"snapshots_estimate.dat\" index " << 2 * i << " with lines lw 1.2 dt 2 lc rgb "
+             << Quote(colour) << " notitle";
+      }
+    }
+    snap << "\nunset object\nset size noratio\n";
+    Figure figure{"snapshots", snap.str(), 0, 0};
+    FitCanvas(box[1] - box[0] + 2 * pad, box[3] - box[2] + 2 * pad, options, &figure);
+    figures.push_back(figure);
+  }
+  if (with_errors) {
+    figures.push_back(TimeFigure("errors", series,
+                                 {{kColL1, "l", "m"},
+                                  {kColLDot1, "dl/dt", "m/s"},
+                                  {kColD1, "d", "m"},
+                                  {kColDDot1, "dd/dt", "m/s"}},
+                                 true, "Estimation errors against the truth", options));
+  }
+
+  // One script, both terminals, every name relative to its directory.
+  std::ostringstream script;
+  script << "# cradle plot: the figures' gnuplot script; `gnuplot figures.gp` in this\n"
+            "# directory redraws them from the .dat files beside it.\n"
+            "set encoding utf8\n";
+  const std::string defaults = "set grid\nset border lw 1\nset style textbox opaque noborder\n";
+  std::vector<std::string> outputs;
+  for (const Figure& figure : figures) {
+    for (const char* extension : {"png", "svg"}) {
+      const bool png = std::string(extension) == "png";
+      const std::string output = figure.name + "." + extension;
+      script << "\nset terminal " << (png ? "pngcairo" : "svg") << " size " << figure.width << ","
+             << figure.height << " font \"DejaVu Sans,10\"" << (png ? "" : " dynamic")
+             << "\nset output " << Quote(output) << "\n" << defaults
+             << figure.commands << "unset output\nreset\n";
+      outputs.push_back(output);
+    }
+  }
+  const std::string script_text = script.str();
+
+  std::error_code ec;
+  for (const std::string& dir : {out_dir, options.script_dir}) {
+    if (dir.empty()) continue;
+    fs::create_directories(dir, ec);
+    if (ec) {
+      *error = dir + ": cannot create directory: " + ec.message();
+      return false;
+    }
+  }
+  std::string pattern = (fs::path(out_dir) / ".cradle-plot-XXXXXX").string();
+  if (::mkdtemp(&pattern[0]) == nullptr) {
+    *error = out_dir + ": cannot create a working directory: " + std::strerror(errno);
     return false;
   }
   struct Cleanup {
@@ -287,161 +812,44 @@ bool WriteFigures(const Model& model, const StateTrajectory* truth,
       std::error_code ignored;
       fs::remove_all(dir, ignored);
     }
-  } cleanup{work};
-
-  std::vector<Input> inputs;
-  if (truth != nullptr) {
-    inputs.push_back({(work / "truth.dat").string(), "truth", "#000000", true, false, {}, {}});
-    if (!WriteSeriesData(*truth, nullptr, model.arm_radius, &inputs.back(), error)) return false;
-  }
-  for (std::size_t i = 0; i < estimates.size(); ++i) {
-    inputs.push_back({(work / ("estimate" + std::to_string(i) + ".dat")).string(),
-                      estimates[i].label, Colour(i), false, estimates[i].trajectory.has_std, {},
-                      {}});
-    if (!WriteSeriesData(estimates[i].trajectory, truth, model.arm_radius, &inputs.back(),
-                         error)) {
+  } cleanup{pattern};
+  files.emplace_back("figures.gp", script_text);
+  for (const auto& [name, contents] : files) {
+    std::ofstream out(fs::path(pattern) / name, std::ios::binary);
+    out << contents;
+    out.close();
+    if (!out) {
+      *error = (fs::path(pattern) / name).string() + ": cannot write plot data";
       return false;
     }
   }
-  // Snapshots at evenly spaced rows.
-  std::vector<std::size_t> snapshot_rows;
-  const int count = std::max(options.snapshots, 2);
-  for (int i = 0; i < count; ++i) {
-    snapshot_rows.push_back(static_cast<std::size_t>(
-        std::lround(static_cast<double>(i) * static_cast<double>(reference.rows.size() - 1) /
-                    (count - 1))));
-  }
-  const std::string snapshot_reference = (work / "snapshots_reference.dat").string();
-  const std::string snapshot_estimate = (work / "snapshots_estimate.dat").string();
-  if (!WriteSnapshotData(snapshot_reference, reference, snapshot_rows, model, error)) return false;
-  const bool overlay_estimate = truth != nullptr && !estimates.empty();
-  if (overlay_estimate && !WriteSnapshotData(snapshot_estimate, estimates.front().trajectory,
-                                             snapshot_rows, model, error)) {
-    return false;
-  }
+  if (!RunGnuplot(options.gnuplot, pattern, "figures.gp", error)) return false;
 
-  // The figures' gnuplot commands, terminal-independent.
-  std::vector<std::pair<std::string, std::string>> figures;
-  figures.emplace_back(
-      "links", TimeFigure(inputs,
-                          {{kColRoll1, "roll r_a Δθ", "m"}, {kColL1, "length l", "m"},
-                           {kColD1, "slip d", "m"}},
-                          false, "Roll, link length and slip"));
-  figures.emplace_back(
-      "velocities",
-      TimeFigure(inputs,
-                 {{kColRollRate1, "roll velocity r_a dθ/dt", "m/s"},
-                  {kColLDot1, "link velocity dl/dt", "m/s"},
-                  {kColDDot1, "slip velocity dd/dt", "m/s"}},
-                 false, "Roll, link and slip velocities"));
-  {
-    std::ostringstream path;
-    path << "set title \"Path of joint 3\"\nset xlabel \"p3x (m)\"\nset ylabel \"p3y (m)\"\n"
-         << "set size ratio -1\nset key outside right\nplot ";
-    for (std::size_t i = 0; i < inputs.size(); ++i) {
-      path << (i ? ", " : "") << Quote(inputs[i].file) << " using " << kColP3x << ":" << kColP3y
-           << " with lines lw " << (inputs[i].is_truth ? 2.5 : 1.5) << " lc rgb "
-           << Quote(inputs[i].colour) << " title " << Quote(inputs[i].label);
+  std::vector<std::string> paths, contents;
+  for (const std::string& output : outputs) {
+    std::string bytes = ReadBytes((fs::path(pattern) / output).string());
+    if (bytes.empty()) {
+      *error = "gnuplot wrote no " + output;
+      return false;
     }
-    path << "\nset size noratio\n";
-    figures.emplace_back("joint_path", path.str());
+    paths.push_back((fs::path(out_dir) / output).string());
+    contents.push_back(std::move(bytes));
   }
-  {
-    std::ostringstream snap;
-    snap << "set title " << Quote(std::string("Configurations (") + (truth ? "truth" : estimates.front().label) +
-                                  (overlay_estimate ? ", " + estimates.front().label + " dashed" : "") + ")")
-         << "\nset xlabel \"x (m)\"\nset ylabel \"y (m)\"\nset size ratio -1\n"
-         << "set key outside right\n";
-    int object = 1;
-    for (std::size_t i = 0; i < snapshot_rows.size(); ++i) {
-      const StateRow& row = reference.rows[snapshot_rows[i]];
-      const Eigen::Vector2d offset = ArmOffset(row, model.arm_radius);
-      for (const Eigen::Vector2d& centre : {Eigen::Vector2d(0.0, 0.0), offset}) {
-        snap << "set object " << object++ << " circle at " << internal::FormatNumber(centre(0))
-             << "," << internal::FormatNumber(centre(1)) << " size "
-             << internal::FormatNumber(model.arm_radius)
-             << " fs empty border lc rgb \"#808080\" lw 1\n";
+  const std::size_t figure_files = paths.size();
+  if (!options.script_dir.empty()) {
+    // The script last, the data in the order PlotOutputPaths lists them.
+    for (const std::string& name : DataNames(truth != nullptr, estimates.size())) {
+      for (const auto& [file, text] : files) {
+        if (file != name) continue;
+        paths.push_back((fs::path(options.script_dir) / name).string());
+        contents.push_back(text);
       }
     }
-    snap << "plot ";
-    for (std::size_t i = 0; i < snapshot_rows.size(); ++i) {
-      const double shade = 0.15 + 0.7 * static_cast<double>(i) /
-                                      static_cast<double>(snapshot_rows.size() - 1);
-      char colour[16];
-      std::snprintf(colour, sizeof(colour), "#%02x%02x%02x", static_cast<int>(255 * (1 - shade)),
-                    static_cast<int>(80 * (1 - shade)), static_cast<int>(255 * shade));
-      char label[48];
-      std::snprintf(label, sizeof(label), "t = %.2f s", reference.rows[snapshot_rows[i]].t);
-      snap << (i ? ", \\\n     " : "") << Quote(snapshot_reference) << " index " << 2 * i
-           << " with lines lw 2 lc rgb " << Quote(colour) << " title " << Quote(label) << ", "
-           << Quote(snapshot_reference) << " index " << 2 * i + 1
-           << " with points pt 7 ps 0.8 lc rgb " << Quote(colour) << " notitle";
-      if (overlay_estimate) {
-        snap << ", " << Quote(snapshot_estimate) << " index " << 2 * i
-             << " with lines lw 1 dt 2 lc rgb " << Quote(colour) << " notitle";
-      }
-    }
-    snap << "\nunset object\nset size noratio\n";
-    figures.emplace_back("snapshots", snap.str());
+    paths.push_back((fs::path(options.script_dir) / "figures.gp").string());
+    contents.push_back(script_text);
   }
-  if (truth != nullptr && !estimates.empty()) {
-    figures.emplace_back(
-        "errors", TimeFigure(inputs,
-                             {{kColL1, "l", "m"}, {kColLDot1, "dl/dt", "m/s"},
-                              {kColD1, "d", "m"}, {kColDDot1, "dd/dt", "m/s"}},
-                             true, "Estimation errors against the truth"));
-  }
-
-  // One script, both terminals; outputs go to temporary names first.
-  const std::string script_path = (work / "figures.gp").string();
-  std::ofstream script(script_path);
-  script << "set encoding utf8\nset grid\nset border lw 1\n";
-  std::vector<std::pair<std::string, std::string>> outputs;  // temporary, final
-  for (const auto& [name, commands] : figures) {
-    for (const char* extension : {"png", "svg"}) {
-      const std::string final_path = (fs::path(out_dir) / (name + "." + extension)).string();
-      const std::string temporary = (work / (name + "." + extension)).string();
-      script << (std::string(extension) == "png" ? "set terminal pngcairo" : "set terminal svg")
-             << " size " << options.width_px << "," << options.height_px
-             << " font \"DejaVu Sans,10\"" << (std::string(extension) == "png" ? "" : " dynamic")
-             << "\nset output " << Quote(temporary) << "\n"
-             << commands << "unset output\nreset\nset encoding utf8\nset grid\n";
-      outputs.emplace_back(temporary, final_path);
-    }
-  }
-  script.close();
-  if (!script) {
-    *error = script_path + ": cannot write the gnuplot script";
-    return false;
-  }
-  const std::string log_path = (work / "gnuplot.log").string();
-  const std::string command =
-      Quote(options.gnuplot) + " " + Quote(script_path) + " > " + Quote(log_path) + " 2>&1";
-  const int status = std::system(command.c_str());
-  if (status != 0) {
-    std::ifstream log(log_path);
-    std::stringstream text;
-    text << log.rdbuf();
-    *error = "gnuplot failed (exit status " + std::to_string(status) + ")" +
-             (status == 127 * 256 ? ": '" + options.gnuplot +
-                                        "' not found; install Debian's gnuplot-nox"
-                                  : ": " + text.str());
-    return false;
-  }
-  for (const auto& [temporary, final_path] : outputs) {
-    if (!fs::exists(temporary) || fs::file_size(temporary) == 0) {
-      *error = "gnuplot wrote no " + fs::path(final_path).filename().string();
-      return false;
-    }
-  }
-  for (const auto& [temporary, final_path] : outputs) {
-    fs::rename(temporary, final_path, ec);
-    if (ec) {
-      *error = final_path + ": cannot move into place: " + ec.message();
-      return false;
-    }
-    written->push_back(final_path);
-  }
+  if (!internal::WriteFilesAtomically(paths, contents, error)) return false;
+  written->assign(paths.begin(), paths.begin() + static_cast<std::ptrdiff_t>(figure_files));
   return true;
 }
 

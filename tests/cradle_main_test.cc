@@ -1,14 +1,19 @@
 // End-to-end tests of the `cradle` tool, run as a user would run it.
+#include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
-#include <thread>
-
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "cradle/scenario.h"
 #include "cradle/simulator.h"
@@ -20,19 +25,51 @@
 namespace cradle {
 namespace {
 
-// Runs the tool with `args`; returns its exit code and fills *output with
-// stdout and stderr together.
-int RunTool(const std::string& args, std::string* output) {
-  const std::string command = std::string(CRADLE_TOOL_PATH) + " " + args + " 2>&1";
+// Runs a shell command; returns its exit code (-1 if killed) and fills
+// *output with what it printed on stdout.
+int RunCommand(const std::string& command, std::string* output) {
   FILE* pipe = ::popen(command.c_str(), "r");
   if (pipe == nullptr) return -1;
   std::array<char, 4096> buffer;
   output->clear();
-  while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr) {
-    *output += buffer.data();
-  }
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output->append(buffer.data(), n);
   const int status = ::pclose(pipe);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Runs the tool with `args`; returns its exit code and fills *output with
+// stdout and stderr together.
+int RunTool(const std::string& args, std::string* output) {
+  return RunCommand(std::string(CRADLE_TOOL_PATH) + " " + args + " 2>&1", output);
+}
+
+// The same with stdout in *out and stderr in *err (kept in `err_file`).
+int RunToolSplit(const std::string& args, const std::string& err_file, std::string* out,
+                 std::string* err) {
+  const int code = RunCommand(std::string(CRADLE_TOOL_PATH) + " " + args + " 2>" + err_file, out);
+  *err = testing::ReadText(err_file);
+  return code;
+}
+
+bool IsSymlink(const std::string& path) {
+  struct stat st {};
+  return ::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode);
+}
+
+std::string LinkTarget(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::read_symlink(path, ec).string();
+}
+
+// Files in `dir`, hidden ones included.
+std::vector<std::string> Entries(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    names.push_back(entry.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 TEST(CradleTool, NoSubcommandPrintsHelp) {
@@ -145,10 +182,11 @@ TEST(CradleTool, BadInputFailsWithFileAndLineAndWritesNothing) {
 TEST(CradleTool, EveryModeWritesOneRowPerLogRow) {
   const std::string dir = testing::ScratchDir();
   std::string output;
-  for (const char* mode : {"online", "fixed-lag", "batch", "direct"}) {
+  for (const std::string mode : {"online", "fixed-lag", "batch", "direct"}) {
+    const bool windowed = mode == "online" || mode == "fixed-lag";
     ASSERT_EQ(RunTool("estimate --model " + testing::DataPath("sample_async.yaml") + " --log " +
                           testing::DataPath("sample_async_log.csv") + " --out " + dir +
-                          "/e.csv --window 20 --mode " + mode,
+                          "/e.csv --mode " + mode + (windowed ? " --window 20" : ""),
                       &output),
               0)
         << output;
@@ -187,48 +225,388 @@ TEST(CradleTool, PlotWritesFiguresAndRejectsMismatchedInputs) {
   EXPECT_EQ(RunTool(other, &output), 1);
   EXPECT_NE(output.find("has 641 rows, the truth 501"), std::string::npos) << output;
   EXPECT_FALSE(testing::FileExists(dir + "/figures2/links.png"));
-  EXPECT_EQ(RunTool(base + " --estimate " + dir + "/batch.csv --label a --label b", &output), 1);
+  EXPECT_EQ(RunTool(base + " --estimate " + dir + "/batch.csv --label a --label b", &output), 2);
   EXPECT_NE(output.find("one --label per --estimate"), std::string::npos) << output;
   EXPECT_EQ(RunTool(base + " --estimate " + dir + "/missing.csv", &output), 2);
 }
 
-// An interrupted run leaves the old output (or none), never a partial file.
+// An interrupted run leaves the old output, never a partial file: the run
+// is killed while it writes the output (a large estimate, so writing takes a
+// while), as soon as anything new appears in the output's directory or the
+// output itself changes.
 TEST(CradleTool, KilledRunLeavesTheOldOutput) {
   const std::string dir = testing::ScratchDir();
   Scenario scenario;
   std::string error;
   ASSERT_TRUE(LoadScenario(testing::DataPath("sample.yaml"), &scenario, &error)) << error;
-  scenario.duration = 200.0;  // 20001 rows: several seconds of online estimation
+  scenario.duration = 1000.0;  // 100001 rows: an estimate of about 60 MB
   SimulationResult sim;
   ASSERT_TRUE(Simulate(scenario, 1, &sim, &error)) << error;
-  ASSERT_TRUE(WriteTactileLog(dir + "/long.csv", sim.log, &error)) << error;
+  const std::string log = dir + "/long.csv";
+  ASSERT_TRUE(WriteTactileLog(log, sim.log, &error)) << error;
   const std::string out = dir + "/estimate.csv";
-  for (const int delay_ms : {300, 1500}) {
-    testing::WriteText(out, "old\n");
+  const std::string old_contents = "old\n";
+  bool killed_while_writing = false;
+  for (int attempt = 0; attempt < 3 && !killed_while_writing; ++attempt) {
+    for (const std::string& name : Entries(dir)) {
+      if (name != "long.csv") std::filesystem::remove(dir + "/" + name);
+    }
+    testing::WriteText(out, old_contents);
     const pid_t pid = ::fork();
     if (pid == 0) {
       ::execl(CRADLE_TOOL_PATH, "cradle", "estimate", "--model",
-              testing::DataPath("sample.yaml").c_str(), "--log", (dir + "/long.csv").c_str(),
-              "--out", out.c_str(), "--mode", "online", "--quiet", static_cast<char*>(nullptr));
+              testing::DataPath("sample.yaml").c_str(), "--log", log.c_str(), "--out",
+              out.c_str(), "--mode", "direct", "--quiet", static_cast<char*>(nullptr));
       ::_exit(127);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
-    ::kill(pid, SIGKILL);
+    // Writing has begun when a new file with contents appears beside the
+    // output (a temporary file) or the output is no longer the old one.
+    bool writing = false;
     int status = 0;
-    ::waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed";
-    EXPECT_EQ(testing::ReadText(out), "old\n");
+    bool exited = false;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (!writing && std::chrono::steady_clock::now() < deadline) {
+      if (::waitpid(pid, &status, WNOHANG) == pid) {
+        exited = true;
+        break;
+      }
+      std::error_code ec;
+      for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+        const std::string name = entry.path().filename().string();
+        std::error_code size_ec;
+        const auto size = std::filesystem::file_size(entry.path(), size_ec);
+        if (size_ec) continue;
+        if ((name == "estimate.csv" && size != old_contents.size()) ||
+            (name != "estimate.csv" && name != "long.csv" && size > 0)) {
+          writing = true;
+        }
+      }
+      if (!writing) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    if (!exited) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+    }
+    if (!writing || !WIFSIGNALED(status)) continue;  // finished first: try again
+    killed_while_writing = true;
+    const std::string left = testing::ReadText(out);
+    EXPECT_TRUE(left == old_contents)
+        << "a killed run left a partial output of " << left.size() << " bytes";
+    // Whatever it left is hidden beside the output, never at the output.
+    for (const std::string& name : Entries(dir)) {
+      EXPECT_TRUE(name == "long.csv" || name == "estimate.csv" || name[0] == '.') << name;
+    }
   }
+  ASSERT_TRUE(killed_while_writing) << "the run was never caught writing its output";
   // Uninterrupted, the same run replaces the file whole.
   std::string output;
-  ASSERT_EQ(RunTool("estimate --model " + testing::DataPath("sample.yaml") + " --log " + dir +
-                        "/long.csv --out " + out + " --mode batch --quiet",
+  ASSERT_EQ(RunTool("estimate --model " + testing::DataPath("sample.yaml") + " --log " + log +
+                        " --out " + out + " --mode direct --quiet",
                     &output),
             0)
       << output;
   StateTrajectory estimate;
   ASSERT_TRUE(ReadStateFile(out, &estimate, &error)) << error;
   EXPECT_EQ(estimate.rows.size(), sim.log.samples.size());
+}
+
+// Reads a FIFO until its writer closes it, without blocking forever if no
+// writer ever comes (the poll gives up after `seconds`).
+std::string ReadFifo(const std::string& path, int seconds) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK);
+  std::string data;
+  if (fd < 0) return data;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+  bool had_data = false;
+  while (std::chrono::steady_clock::now() < deadline) {
+    pollfd wait{fd, POLLIN, 0};
+    if (::poll(&wait, 1, 100) <= 0) continue;
+    char buffer[65536];
+    const ssize_t n = ::read(fd, buffer, sizeof(buffer));
+    if (n > 0) {
+      data.append(buffer, static_cast<std::size_t>(n));
+      had_data = true;
+    } else if (n == 0 && (had_data || (wait.revents & POLLHUP))) {
+      break;  // the writer closed it
+    }
+  }
+  ::close(fd);
+  return data;
+}
+
+// Outputs that are not regular files are written through, never replaced:
+// a symbolic link stays a link (its final target is replaced atomically), a
+// FIFO's reader gets the data and it stays a FIFO, "-" and descriptors of
+// the process are its streams, a link to a device does not become a file.
+TEST(CradleTool, OutputsThatAreNotRegularFilesAreWrittenThrough) {
+  const std::string dir = testing::ScratchDir();
+  const std::string estimate = "estimate --model " + testing::DataPath("sample.yaml") + " --log " +
+                               testing::DataPath("sample_log.csv") + " --mode direct --quiet";
+  std::string output, err;
+  ASSERT_EQ(RunTool(estimate + " --out " + dir + "/plain.csv", &output), 0) << output;
+  const std::string expected = testing::ReadText(dir + "/plain.csv");
+  ASSERT_GT(expected.size(), 1000u);
+
+  // A chain of symbolic links with relative targets, each relative to the
+  // directory holding the link (the tool runs elsewhere).
+  std::filesystem::create_directories(dir + "/real");
+  std::filesystem::create_directories(dir + "/links");
+  testing::WriteText(dir + "/real/target.csv", "old\n");
+  ::chmod((dir + "/real/target.csv").c_str(), 0640);
+  std::filesystem::create_symlink("../real/target.csv", dir + "/links/first.csv");
+  std::filesystem::create_symlink("first.csv", dir + "/links/second.csv");
+  ASSERT_EQ(RunTool(estimate + " --out " + dir + "/links/second.csv", &output), 0) << output;
+  EXPECT_TRUE(IsSymlink(dir + "/links/second.csv"));
+  EXPECT_TRUE(IsSymlink(dir + "/links/first.csv"));
+  EXPECT_EQ(LinkTarget(dir + "/links/second.csv"), "first.csv");
+  EXPECT_EQ(LinkTarget(dir + "/links/first.csv"), "../real/target.csv");
+  EXPECT_EQ(testing::ReadText(dir + "/real/target.csv"), expected);
+  struct stat st {};
+  ASSERT_EQ(::stat((dir + "/real/target.csv").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0640u) << "the replaced file keeps its permissions";
+  EXPECT_EQ(Entries(dir + "/links"), (std::vector<std::string>{"first.csv", "second.csv"}));
+  EXPECT_EQ(Entries(dir + "/real"), (std::vector<std::string>{"target.csv"}));
+  // A link to a file not there yet creates the target.
+  std::filesystem::create_symlink("../real/new.csv", dir + "/links/dangling.csv");
+  ASSERT_EQ(RunTool(estimate + " --out " + dir + "/links/dangling.csv", &output), 0) << output;
+  EXPECT_TRUE(IsSymlink(dir + "/links/dangling.csv"));
+  EXPECT_EQ(testing::ReadText(dir + "/real/new.csv"), expected);
+
+  // A FIFO: the reader gets the whole estimate, the FIFO stays a FIFO.
+  const std::string fifo = dir + "/estimate.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string received;
+  std::thread reader([&] { received = ReadFifo(fifo, 30); });
+  const int code = RunTool(estimate + " --out " + fifo, &output);
+  reader.join();
+  EXPECT_EQ(code, 0) << output;
+  EXPECT_EQ(received, expected);
+  ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+
+  // "-" is stdout; the summary stays on stderr.
+  EXPECT_EQ(RunToolSplit(estimate + " --out -", dir + "/stderr.txt", &output, &err), 0) << err;
+  EXPECT_EQ(output, expected);
+  std::remove((dir + "/stderr.txt").c_str());
+  // A link to this process's stdout (what /dev/stdout is) writes to the stream.
+  std::filesystem::create_symlink("/proc/self/fd/1", dir + "/to_stdout");
+  EXPECT_EQ(RunToolSplit(estimate + " --out " + dir + "/to_stdout", dir + "/stderr.txt", &output,
+                         &err),
+            0)
+      << err;
+  EXPECT_EQ(output, expected);
+  EXPECT_EQ(LinkTarget(dir + "/to_stdout"), "/proc/self/fd/1");
+  std::remove((dir + "/stderr.txt").c_str());
+  // A link to a character device (as /dev/stdout is on a terminal).
+  std::filesystem::create_symlink("/dev/null", dir + "/to_null");
+  ASSERT_EQ(RunTool(estimate + " --out " + dir + "/to_null", &output), 0) << output;
+  EXPECT_EQ(LinkTarget(dir + "/to_null"), "/dev/null");
+  ASSERT_EQ(::lstat("/dev/null", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+  EXPECT_EQ(Entries(dir), (std::vector<std::string>{"estimate.fifo", "links", "plain.csv",
+                                                    "real", "to_null", "to_stdout"}));
+
+  // simulate writes both of its outputs the same way.
+  const std::string truth_fifo = dir + "/truth.fifo";
+  ASSERT_EQ(::mkfifo(truth_fifo.c_str(), 0600), 0);
+  std::string truth;
+  std::thread truth_reader([&] { truth = ReadFifo(truth_fifo, 30); });
+  const int simulated = RunTool("simulate --scenario " + testing::DataPath("sample.yaml") +
+                                    " --truth " + truth_fifo + " --log " + dir + "/links/log.csv",
+                                &output);
+  truth_reader.join();
+  EXPECT_EQ(simulated, 0) << output;
+  EXPECT_EQ(truth, testing::ReadText(testing::DataPath("sample_truth.csv")));
+  EXPECT_EQ(testing::ReadText(dir + "/links/log.csv"),
+            testing::ReadText(testing::DataPath("sample_log.csv")));
+  // A directory cannot be an output; nothing is written and nothing runs.
+  EXPECT_EQ(RunTool(estimate + " --out " + dir + "/real", &output), 1);
+  EXPECT_NE(output.find("is a directory"), std::string::npos) << output;
+}
+
+// An output that is one of the inputs is refused before anything is read or
+// written: the same path, a hard link or a symbolic link to it.
+TEST(CradleTool, AnOutputThatIsAnInputIsRefused) {
+  const std::string dir = testing::ScratchDir();
+  const std::string model = dir + "/model.yaml";
+  const std::string log = dir + "/log.csv";
+  testing::WriteText(model, testing::ReadText(testing::DataPath("sample.yaml")));
+  testing::WriteText(log, testing::ReadText(testing::DataPath("sample_log.csv")));
+  const std::string model_text = testing::ReadText(model);
+  const std::string log_text = testing::ReadText(log);
+  ASSERT_EQ(::link(log.c_str(), (dir + "/hard.csv").c_str()), 0);
+  std::filesystem::create_symlink("log.csv", dir + "/soft.csv");
+  std::filesystem::create_directories(dir + "/sub");
+  std::string output;
+  struct Case {
+    std::string out, named;
+  };
+  const std::vector<Case> cases = {{log, "--log " + log},
+                                   {dir + "/sub/../log.csv", "--log " + log},
+                                   {dir + "/hard.csv", "--log " + log},
+                                   {dir + "/soft.csv", "--log " + log},
+                                   {model, "--model " + model}};
+  for (const Case& c : cases) {
+    EXPECT_EQ(RunTool("estimate --model " + model + " --log " + log + " --out " + c.out, &output),
+              1)
+        << c.out;
+    EXPECT_EQ(output.rfind("cradle: error: --out " + c.out + " and " + c.named +
+                               " are the same file",
+                           0),
+              0u)
+        << output;
+    EXPECT_EQ(testing::ReadText(log), log_text);
+    EXPECT_EQ(testing::ReadText(model), model_text);
+  }
+  EXPECT_TRUE(IsSymlink(dir + "/soft.csv"));
+  EXPECT_EQ(Entries(dir), (std::vector<std::string>{"hard.csv", "log.csv", "model.yaml",
+                                                    "soft.csv", "sub"}));
+
+  // simulate: one path for both outputs fails and writes nothing, new or old.
+  const std::string simulate = "simulate --scenario " + testing::DataPath("sample.yaml");
+  EXPECT_EQ(RunTool(simulate + " --truth " + dir + "/both.csv --log " + dir + "/both.csv", &output),
+            1);
+  EXPECT_NE(output.find("--truth " + dir + "/both.csv and --log " + dir +
+                        "/both.csv are the same file"),
+            std::string::npos)
+      << output;
+  EXPECT_FALSE(testing::FileExists(dir + "/both.csv"));
+  testing::WriteText(dir + "/both.csv", "old\n");
+  EXPECT_EQ(RunTool(simulate + " --truth " + dir + "/both.csv --log " + dir + "/./both.csv",
+                    &output),
+            1);
+  EXPECT_EQ(testing::ReadText(dir + "/both.csv"), "old\n");
+  EXPECT_EQ(RunTool(simulate + " --truth " + dir + "/both.csv --log " + dir + "/hard.csv",
+                    &output),
+            0)
+      << "different files are fine: " << output;
+  std::filesystem::remove(dir + "/hard.csv");
+  std::filesystem::remove(dir + "/both.csv");
+  // ... nor may an output be the scenario.
+  testing::WriteText(dir + "/scenario.yaml", model_text);
+  EXPECT_EQ(RunTool("simulate --scenario " + dir + "/scenario.yaml --truth " + dir +
+                        "/t.csv --log " + dir + "/scenario.yaml",
+                    &output),
+            1);
+  EXPECT_NE(output.find("--log " + dir + "/scenario.yaml and --scenario"), std::string::npos)
+      << output;
+  EXPECT_EQ(testing::ReadText(dir + "/scenario.yaml"), model_text);
+  EXPECT_FALSE(testing::FileExists(dir + "/t.csv"));
+
+  // plot: no figure (or, with --script-dir, data file) may be an input.
+  ASSERT_EQ(RunTool("estimate --model " + model + " --log " + log + " --out " + dir +
+                        "/e.csv --mode direct",
+                    &output),
+            0)
+      << output;
+  std::filesystem::create_directories(dir + "/figures");
+  std::filesystem::copy_file(dir + "/e.csv", dir + "/figures/links.png");
+  const std::string estimate_text = testing::ReadText(dir + "/e.csv");
+  EXPECT_EQ(RunTool("plot --model " + model + " --estimate " + dir + "/figures/links.png --out " +
+                        dir + "/figures",
+                    &output),
+            1);
+  EXPECT_NE(output.find("--out " + dir + "/figures/links.png and --estimate"), std::string::npos)
+      << output;
+  EXPECT_EQ(testing::ReadText(dir + "/figures/links.png"), estimate_text);
+  EXPECT_EQ(Entries(dir + "/figures"), std::vector<std::string>{"links.png"});
+  EXPECT_EQ(RunTool("plot --model " + model + " --truth " + dir + "/e.csv --out " + dir +
+                        "/figures2 --script-dir " + dir + " --estimate " + dir + "/e.csv",
+                    &output),
+            0)
+      << "no script file is named e.csv: " << output;
+  std::filesystem::copy_file(dir + "/e.csv", dir + "/truth.dat",
+                             std::filesystem::copy_options::overwrite_existing);
+  EXPECT_EQ(RunTool("plot --model " + model + " --truth " + dir + "/truth.dat --out " + dir +
+                        "/figures3 --script-dir " + dir,
+                    &output),
+            1);
+  EXPECT_NE(output.find("--script-dir " + dir + "/truth.dat and --truth"), std::string::npos)
+      << output;
+  EXPECT_EQ(testing::ReadText(dir + "/truth.dat"), estimate_text);
+  EXPECT_FALSE(testing::FileExists(dir + "/figures3"));
+}
+
+// Usage errors: one line "cradle: error: ...", exit 2, nothing written.
+TEST(CradleTool, UsageErrorsFollowTheDocumentedFormat) {
+  const std::string dir = testing::ScratchDir();
+  const std::string model = testing::DataPath("sample.yaml");
+  const std::string log = testing::DataPath("sample_log.csv");
+  const std::string out = dir + "/e.csv";
+  const std::string base = "estimate --model " + model + " --log " + log + " --out " + out;
+  struct Case {
+    std::string args, expected;
+  };
+  const std::vector<Case> cases = {
+      {base + " --mode magic", "--mode: magic not in {online,fixed-lag,batch,direct}"},
+      {"estimate --model " + model + " --log " + dir + "/missing.csv --out " + out,
+       "--log: " + dir + "/missing.csv: no such file"},
+      {"estimate --model " + model + " --log " + dir + " --out " + out, "is a directory"},
+      {"estimate --model " + model + " --log " + log, "--out is required"},
+      {base + " --frobnicate", "--frobnicate"},
+      {base + " --window ten", "--window"},
+      {base + " --window 1", "--window"},
+      {base + " --window 20", "--window applies to --mode online and fixed-lag"},
+      {base + " --window 20 --mode direct", "--window applies to --mode online and fixed-lag"},
+      {"simulate --scenario " + model + " --truth " + out, "--log is required"},
+      {"plot --model " + model + " --out " + dir + "/figures", "nothing to plot"},
+      {"plot --model " + model + " --estimate " + log + " --label a --label b --out " + dir,
+       "one --label per --estimate"},
+      {"teleport", "teleport"},
+  };
+  std::string output;
+  for (const Case& c : cases) {
+    EXPECT_EQ(RunTool(c.args, &output), 2) << c.args << ": " << output;
+    EXPECT_EQ(output.rfind("cradle: error: ", 0), 0u) << c.args << ": " << output;
+    EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << c.args << ": " << output;
+    EXPECT_NE(output.find(c.expected), std::string::npos) << c.args << ": " << output;
+    EXPECT_NE(output.find("--help"), std::string::npos) << "where to look: " << output;
+    EXPECT_FALSE(testing::FileExists(out)) << c.args;
+  }
+  EXPECT_FALSE(testing::FileExists(dir + "/figures"));
+  // A window longer than the log: every sample stays in it, and a warning
+  // says so (online, fixed-lag).
+  testing::WriteText(dir + "/short.csv", "t,theta1,theta2\n0,2.3,0.8\n0.01,2.3,0.8\n0.02,2.3,0.8\n");
+  for (const char* mode : {"online", "fixed-lag"}) {
+    std::string err;
+    EXPECT_EQ(RunToolSplit("estimate --model " + model + " --log " + dir + "/short.csv --out " +
+                               out + " --quiet --window 10 --mode " + mode,
+                           dir + "/stderr.txt", &output, &err),
+              0)
+        << err;
+    EXPECT_EQ(err,
+              "cradle: warning: the window (10 samples, from --window) is longer than the log "
+              "(3 rows): every sample stays in the window\n")
+        << mode;
+    StateTrajectory estimate;
+    std::string error;
+    ASSERT_TRUE(ReadStateFile(out, &estimate, &error)) << error;
+    EXPECT_EQ(estimate.rows.size(), 3u);
+  }
+}
+
+// Each subcommand's help has examples, with units.
+TEST(CradleTool, HelpHasExamplesWithUnits) {
+  struct Case {
+    std::string sub;
+    std::vector<std::string> units;
+  };
+  const std::vector<Case> cases = {
+      {"simulate", {"lengths in m", "angles in rad", "rates in rad/s", "t (s)"}},
+      {"estimate", {"t (s)", "theta (rad)", "l (m)", "l_dot (m/s)", "0.25 s of a 100 Hz log"}},
+      {"evaluate", {"rad/s for theta_dot", "m for l", "m/s for l_dot"}},
+      {"plot", {"t in s", "in m", "m/s"}},
+  };
+  std::string output;
+  for (const Case& c : cases) {
+    ASSERT_EQ(RunTool(c.sub + " --help", &output), 0);
+    EXPECT_NE(output.find("Examples:\n  cradle " + c.sub + " "), std::string::npos) << output;
+    for (const std::string& unit : c.units) {
+      EXPECT_NE(output.find(unit), std::string::npos) << c.sub << " --help lacks '" << unit << "'";
+    }
+  }
+  ASSERT_EQ(RunTool("estimate --help", &output), 0);
+  EXPECT_NE(output.find("Samples (log rows, not seconds)"), std::string::npos) << output;
 }
 
 TEST(CradleTool, EvaluateRejectsMismatchedFiles) {

@@ -21,6 +21,11 @@ struct PlotOptions {
   int width_px = 1200;      // PNG size; the SVGs have the same proportions
   int height_px = 900;
   std::string gnuplot = "gnuplot";  // the executable
+  // If not empty, the gnuplot script and the data files the figures are
+  // drawn from are also written into this directory (created if missing);
+  // `gnuplot figures.gp` run there redraws the figures. They hold only what
+  // cradle computes (no paths, no gnuplot or font versions).
+  std::string script_dir;
 };
 
 // Writes into out_dir (created if missing), each as .png and .svg:
@@ -33,13 +38,23 @@ struct PlotOptions {
 //               from the truth (or the first estimate), the first estimate
 //               dashed;
 //   errors      with a truth: each estimate's error in l, l_dot, d, d_dot.
-// Estimates with _std columns get +-2 sigma bands. Every estimate must have
-// the truth's rows (same count, same times). Files appear only when all
-// figures were drawn; `written` lists them.
+// Estimates with _std columns get +-2 sigma bands. With a truth, an estimate
+// whose errors in a panel are far larger than the best estimate's is drawn
+// beneath the others, clipped to their scale and noted in the panel. Labels
+// are drawn as written. Every estimate must have the truth's rows (same
+// count, same times). Files appear only when all figures were drawn, each
+// replaced atomically (or written through: see the README's "Reliability");
+// `written` lists the figures.
 bool WriteFigures(const Model& model, const StateTrajectory* truth,
                   const std::vector<PlotSeries>& estimates, const std::string& out_dir,
                   const PlotOptions& options, std::vector<std::string>* written,
                   std::string* error);
+
+// Every file WriteFigures writes for this truth (or none) and number of
+// estimates: the figures in out_dir and, with options.script_dir, the script
+// and data files there.
+std::vector<std::string> PlotOutputPaths(const std::string& out_dir, const PlotOptions& options,
+                                         bool has_truth, std::size_t estimates);
 
 }  // namespace cradle
 
