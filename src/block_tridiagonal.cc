@@ -1,5 +1,7 @@
 #include "block_tridiagonal.h"
 
+#include <algorithm>
+
 namespace cradle {
 
 void BlockTridiagonalSystem::Resize(std::size_t blocks) {
@@ -40,11 +42,17 @@ StateMatrix InverseFromLower(const StateMatrix& lower) {
 
 bool BlockTridiagonalFactorization::Factorize(const BlockTridiagonalSystem& system,
                                               std::string* error) {
+  return FactorizeFrom(system, 0, error);
+}
+
+bool BlockTridiagonalFactorization::FactorizeFrom(const BlockTridiagonalSystem& system,
+                                                  std::size_t first, std::string* error) {
   const std::size_t n = system.diagonal.size();
+  first = std::min(first, lower_.size());
   lower_.resize(n);
   coupling_.resize(n);
   forward_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = first; k < n; ++k) {
     StateMatrix schur = system.diagonal[k];
     StateVector y = -system.gradient[k];
     if (k > 0) {
@@ -70,6 +78,52 @@ bool BlockTridiagonalFactorization::Factorize(const BlockTridiagonalSystem& syst
     }
   }
   return true;
+}
+
+void BlockTridiagonalFactorization::ForwardFrom(const BlockTridiagonalSystem& system,
+                                               std::size_t first) {
+  for (std::size_t k = first; k < lower_.size(); ++k) {
+    StateVector y = -system.gradient[k];
+    if (k > 0) y.noalias() -= coupling_[k - 1].transpose().lazyProduct(forward_[k - 1]);
+    LowerSolveInPlace(lower_[k], &y);
+    forward_[k] = y;
+  }
+}
+
+void BlockTridiagonalFactorization::SolveTail(std::size_t count,
+                                             std::vector<StateVector>* step) const {
+  const std::size_t n = lower_.size();
+  step->resize(n);
+  const std::size_t stop = count >= n ? 0 : n - count;
+  for (std::size_t k = n; k-- > stop;) {
+    StateVector rhs = forward_[k];
+    if (k + 1 < n) rhs.noalias() -= coupling_[k].lazyProduct((*step)[k + 1]);
+    UpperSolveInPlace(lower_[k], &rhs);
+    (*step)[k] = rhs;
+  }
+}
+
+StateVector BlockTridiagonalFactorization::SolveLast() const {
+  StateVector last = forward_.back();
+  UpperSolveInPlace(lower_.back(), &last);
+  return last;
+}
+
+void BlockTridiagonalFactorization::SaveTail(std::size_t first, Tail* tail) const {
+  tail->first = first;
+  tail->size = lower_.size();
+  tail->lower.assign(lower_.begin() + static_cast<long>(first), lower_.end());
+  tail->coupling.assign(coupling_.begin() + static_cast<long>(first), coupling_.end());
+  tail->forward.assign(forward_.begin() + static_cast<long>(first), forward_.end());
+}
+
+void BlockTridiagonalFactorization::RestoreTail(const Tail& tail) {
+  lower_.resize(tail.first);
+  coupling_.resize(tail.first);
+  forward_.resize(tail.first);
+  lower_.insert(lower_.end(), tail.lower.begin(), tail.lower.end());
+  coupling_.insert(coupling_.end(), tail.coupling.begin(), tail.coupling.end());
+  forward_.insert(forward_.end(), tail.forward.begin(), tail.forward.end());
 }
 
 void BlockTridiagonalFactorization::Solve(std::vector<StateVector>* step) const {

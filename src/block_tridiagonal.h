@@ -35,8 +35,32 @@ class BlockTridiagonalFactorization {
   // Fails, naming the block, when H is not positive definite.
   bool Factorize(const BlockTridiagonalSystem& system, std::string* error);
 
+  // The same from block `first` on, the blocks before it kept: what
+  // changes when blocks from `first` on changed (an appended sample changes
+  // the last block and adds one; a relinearized sample k changes k on).
+  bool FactorizeFrom(const BlockTridiagonalSystem& system, std::size_t first, std::string* error);
+
+  // Only the forward vectors z from block `first` on, for a system whose
+  // gradient changed there but whose matrix did not.
+  void ForwardFrom(const BlockTridiagonalSystem& system, std::size_t first);
+
   // The solution of H x = -g.
   void Solve(std::vector<StateVector>* step) const;
+  // Its last block alone, from the last forward block: O(1).
+  StateVector SolveLast() const;
+  // Its last `count` blocks (back substitution runs from the last), in
+  // step's last entries; the others are left as they are.
+  void SolveTail(std::size_t count, std::vector<StateVector>* step) const;
+
+  // The blocks from `first` on, to put back after a failed FactorizeFrom.
+  struct Tail {
+    std::size_t first = 0;
+    std::size_t size = 0;
+    std::vector<StateMatrix> lower, coupling;
+    std::vector<StateVector> forward;
+  };
+  void SaveTail(std::size_t first, Tail* tail) const;
+  void RestoreTail(const Tail& tail);
 
   // Marginal covariance of the last block, S_N^-1.
   StateMatrix LastCovariance() const;

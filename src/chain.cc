@@ -91,6 +91,21 @@ double AddBinary(const ceres::CostFunction& f, const StateVector& x_a, const Sta
 
 }  // namespace
 
+ChainFaults& ChainFaultsForTesting() {
+  thread_local ChainFaults faults;
+  return faults;
+}
+
+namespace {
+
+// Counts a test hook down; true when it fires.
+bool FaultFires(int* counter) {
+  if (*counter <= 0) return false;
+  return --*counter == 0;
+}
+
+}  // namespace
+
 Chain::Chain(const Model& model, const EstimatorOptions& options)
     : model_(model),
       options_(options),
@@ -189,6 +204,8 @@ void Chain::Append(double t, const std::array<double, 2>& reading,
 
 void Chain::RemoveNewest() {
   samples_.pop_back();
+  if (unary_.size() > samples_.size()) unary_.resize(samples_.size());
+  delta_valid_ = false;
 }
 
 std::vector<StateVector> Chain::states() const {
@@ -239,26 +256,355 @@ double Chain::Linearize(BlockTridiagonalSystem* system) {
     system->gradient[0] += prior_.gradient + prior_.information * delta;
     cost += prior_.gradient.dot(delta) + 0.5 * delta.dot(prior_.information * delta);
   }
+  if (incremental_) work_unary_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     ChainSample& s = samples_[k];
+    UnaryTerms unary;
+    LinearizeUnary(&s, &unary);
+    cost += unary.cost;
+    system->diagonal[k] += unary.h;
+    system->gradient[k] += unary.g;
+    if (incremental_) work_unary_[k] = unary;
     StateMatrix* h = &system->diagonal[k];
     StateVector* g = &system->gradient[k];
-    for (int j = 0; j < 2; ++j) {
-      if (!s.measurement[j]) continue;
-      cost += AddReading(s, j, h, g);
-      s.outlier[j] = options_.huber_width > 0.0 &&
-                     std::abs(s.x(StateIndex::kTheta + j) - s.reading[j]) >
-                         options_.huber_width * std::max(model_.theta_std, 1e-9);
-    }
-    cost += AddUnary(*s.position, s.x, 0.0, h, g);
-    cost += AddUnary(*s.velocity, s.x, 0.0, h, g);
-    if (s.initial_prior) cost += AddUnary(*s.initial_prior, s.x, 0.0, h, g);
     if (k > 0) {
       cost += AddPairTerms(s, samples_[k - 1].x, &system->diagonal[k - 1],
                            &system->upper[k - 1], h, &system->gradient[k - 1], g);
     }
   }
   return cost;
+}
+
+void Chain::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const {
+  ChainSample& s = *sample;
+  unary->h.setZero();
+  unary->g.setZero();
+  unary->cost = 0.0;
+  for (int j = 0; j < 2; ++j) {
+    if (!s.measurement[j]) continue;
+    unary->cost += AddReading(s, j, &unary->h, &unary->g);
+    s.outlier[j] = options_.huber_width > 0.0 &&
+                   std::abs(s.x(StateIndex::kTheta + j) - s.reading[j]) >
+                       options_.huber_width * std::max(model_.theta_std, 1e-9);
+  }
+  unary->cost += AddUnary(*s.position, s.x, 0.0, &unary->h, &unary->g);
+  unary->cost += AddUnary(*s.velocity, s.x, 0.0, &unary->h, &unary->g);
+  if (s.initial_prior) unary->cost += AddUnary(*s.initial_prior, s.x, 0.0, &unary->h, &unary->g);
+  unary->arm_offset_dot = s.arm_offset_dot;
+}
+
+double Chain::AssembleBlock(std::size_t k) {
+  const std::size_t n = samples_.size();
+  StateMatrix& d = system_.diagonal[k];
+  StateVector& g = system_.gradient[k];
+  d = unary_[k].h;
+  g = unary_[k].g;
+  double cost = unary_[k].cost;
+  if (k == 0 && has_prior_) {
+    const StateVector delta = samples_[0].x - prior_.linearization_point;
+    d += prior_.information;
+    g += prior_.gradient + prior_.information * delta;
+    cost += prior_.gradient.dot(delta) + 0.5 * delta.dot(prior_.information * delta);
+  }
+  if (k > 0) {
+    const PairBlocks& p = *samples_[k].pair;
+    const PairBlocks::Residual r = p.j_a.lazyProduct(samples_[k - 1].x) + p.j_b.lazyProduct(samples_[k].x);
+    d += p.h_bb;
+    g.noalias() += p.j_b.transpose().lazyProduct(r);
+    system_.upper[k - 1] = p.h_ab;
+    cost += 0.5 * r.squaredNorm();  // the pair (k - 1, k) counts with k
+  }
+  if (k + 1 < n) {
+    const PairBlocks& p = *samples_[k + 1].pair;
+    const PairBlocks::Residual r = p.j_a.lazyProduct(samples_[k].x) + p.j_b.lazyProduct(samples_[k + 1].x);
+    d += p.h_aa;
+    g.noalias() += p.j_a.transpose().lazyProduct(r);
+  }
+  return cost;
+}
+
+void Chain::set_incremental(bool incremental) {
+  incremental_ = incremental;
+  if (!incremental_) unary_.clear();
+  unary_valid_ = false;
+}
+
+void Chain::SaveUndo(std::size_t from) {
+  IncrementalUndo& u = undo_;
+  const std::size_t old_size = u.old_size;
+  if (u.active && from >= u.from) return;
+  const std::size_t to = u.active ? u.from : old_size;
+  std::vector<StateMatrix> diag, upper;
+  std::vector<StateVector> grad, x;
+  std::vector<UnaryTerms> unary;
+  std::vector<std::array<bool, 2>> outlier;
+  for (std::size_t k = from; k < to; ++k) {
+    diag.push_back(system_.diagonal[k]);
+    grad.push_back(system_.gradient[k]);
+    if (k + 1 < old_size) upper.push_back(system_.upper[k]);
+    x.push_back(samples_[k].x);
+    unary.push_back(unary_[k]);
+    outlier.push_back(samples_[k].outlier);
+  }
+  u.diag.insert(u.diag.begin(), diag.begin(), diag.end());
+  u.grad.insert(u.grad.begin(), grad.begin(), grad.end());
+  u.upper.insert(u.upper.begin(), upper.begin(), upper.end());
+  u.x.insert(u.x.begin(), x.begin(), x.end());
+  u.unary.insert(u.unary.begin(), unary.begin(), unary.end());
+  u.outlier.insert(u.outlier.begin(), outlier.begin(), outlier.end());
+  // The factorization's tail is saved whole from the new start (it was not
+  // modified yet below `to`, and above it the saved one is the original).
+  if (!u.active) {
+    factorization_.SaveTail(from, &u.factorization);
+  } else {
+    BlockTridiagonalFactorization::Tail head;
+    factorization_.SaveTail(from, &head);
+    head.lower.resize(to - from);
+    head.coupling.resize(to - from);
+    head.forward.resize(to - from);
+    head.lower.insert(head.lower.end(), u.factorization.lower.begin(), u.factorization.lower.end());
+    head.coupling.insert(head.coupling.end(), u.factorization.coupling.begin(),
+                         u.factorization.coupling.end());
+    head.forward.insert(head.forward.end(), u.factorization.forward.begin(),
+                        u.factorization.forward.end());
+    head.size = u.factorization.size;
+    u.factorization = std::move(head);
+  }
+  u.from = from;
+  u.active = true;
+}
+
+void Chain::RestoreUndo() {
+  IncrementalUndo& u = undo_;
+  if (!u.active) return;
+  const std::size_t old_size = u.old_size;
+  system_.diagonal.resize(old_size);
+  system_.gradient.resize(old_size);
+  system_.upper.resize(old_size > 0 ? old_size - 1 : 0);
+  for (std::size_t i = 0; i < u.diag.size(); ++i) {
+    const std::size_t k = u.from + i;
+    system_.diagonal[k] = u.diag[i];
+    system_.gradient[k] = u.grad[i];
+    if (i < u.upper.size()) system_.upper[k] = u.upper[i];
+    samples_[k].x = u.x[i];
+    unary_[k] = u.unary[i];
+    samples_[k].outlier = u.outlier[i];
+  }
+  factorization_.RestoreTail(u.factorization);
+  u = IncrementalUndo();
+}
+
+bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
+                             int relinearize_skip, ChainSolveResult* result, std::string* error) {
+  const std::size_t n = samples_.size();
+  // The incremental path extends a factorization of every sample but the
+  // newest, with no length at a bound (the active set needs the full solve).
+  bool can = incremental_ && unary_valid_ && factorized_ && n >= 2 &&
+             factorization_.size() + 1 == n && system_.diagonal.size() + 1 == n &&
+             unary_.size() + 1 == n && system_q_ == q_theta_;
+  for (std::size_t k = 0; can && k < n; ++k) can = InIncrementalRegion(samples_[k], samples_[k].x);
+  if (!can) {
+    const bool ok = Solve(max_iterations, result, error);
+    if (ok && incremental_) unary_valid_ = true;
+    return ok;
+  }
+  *result = ChainSolveResult();
+  revert_.available = false;
+  undo_ = IncrementalUndo();
+  undo_.old_size = n - 1;
+  const bool undo_factorized = factorized_;
+  const bool undo_cache_valid = covariance_cache_valid_;
+  const bool undo_pending = pending_steps_;
+  std::deque<StateMatrix> undo_cache;
+  std::swap(undo_cache, covariance_cache_);
+  covariance_cache_valid_ = false;
+  delta_valid_ = false;
+  const auto fail = [&]() {
+    RestoreUndo();
+    unary_.resize(n - 1);
+    factorized_ = undo_factorized;
+    covariance_cache_valid_ = undo_cache_valid;
+    std::swap(covariance_cache_, undo_cache);
+    return false;
+  };
+  // The new sample: its unary terms, its pair with the previous one; and
+  // the samples whose eq. 17 was rebuilt with a new arm offset rate.
+  std::size_t first = n - 2;
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    if (unary_[k].arm_offset_dot != samples_[k].arm_offset_dot) {
+      first = std::min(first, k);
+    }
+  }
+  SaveUndo(first);
+  unary_.resize(n);
+  for (std::size_t k = first; k < n; ++k) {
+    if (k + 1 == n || unary_[k].arm_offset_dot != samples_[k].arm_offset_dot) {
+      LinearizeUnary(&samples_[k], &unary_[k]);
+    }
+  }
+  system_.diagonal.resize(n);
+  system_.gradient.resize(n);
+  system_.upper.resize(n - 1);
+  for (std::size_t k = first; k < n; ++k) AssembleBlock(k);
+  if (FaultFires(&ChainFaultsForTesting().fail_factorization_in)) {
+    *error = "normal equations not positive definite (forced by a test)";
+    return fail();
+  }
+  if (!factorization_.FactorizeFrom(system_, first, error)) return fail();
+  result->termination = SolveTermination::kIterationLimit;
+  relinearize_threshold_ = relinearize_threshold;
+  std::vector<StateVector> delta(n, StateVector::Zero());
+  // Every relinearize_skip-th update checks every sample; the others the
+  // newest kRecentSamples, which move most and whose steps need a short
+  // back substitution only.
+  constexpr std::size_t kRecentSamples = 8;
+  const bool check_all = relinearize_skip <= 1 || updates_ % relinearize_skip == 0;
+  const std::size_t checked = check_all ? n : std::min(n, kRecentSamples);
+  for (int iteration = 0; iteration < max_iterations; ++iteration) {
+    factorization_.SolveTail(checked, &delta);
+    ++result->iterations;
+    // Relinearize, from the oldest on, the samples whose estimate moved
+    // more than the threshold (in sigmas of the newest sample) from their
+    // linearization point: their unary terms were built at the wrong point.
+    const StateMatrix newest_covariance = factorization_.LastCovariance();
+    const StateVector scale = newest_covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+    std::vector<std::size_t> moved;
+    for (std::size_t k = n - checked; k < n; ++k) {
+      if (((delta[k].cwiseAbs() - relinearize_threshold * scale).array() > 0.0).any()) {
+        moved.push_back(k);
+      }
+    }
+    if (moved.empty()) {
+      result->termination = SolveTermination::kConverged;
+      break;
+    }
+    const std::size_t oldest = moved.front();
+    SaveUndo(oldest == 0 ? 0 : oldest - 1);
+    std::size_t first_new_block = n;
+    std::vector<bool> assemble(n, false);
+    for (const std::size_t k : moved) {
+      samples_[k].x += delta[k];
+      {
+        if (!InIncrementalRegion(samples_[k], samples_[k].x)) {
+          // A length reaches its bound: the active set needs the full solve
+          // (which leaves the chain as it was if it fails).
+          RestoreUndo();
+          unary_.resize(n - 1);
+          factorized_ = undo_factorized;
+          covariance_cache_valid_ = undo_cache_valid;
+          std::swap(covariance_cache_, undo_cache);
+          return Solve(max_iterations, result, error);
+        }
+      }
+      LinearizeUnary(&samples_[k], &unary_[k]);
+      first_new_block = std::min(first_new_block, k);
+      ++result->relinearized;
+      for (std::size_t b = k == 0 ? 0 : k - 1; b <= k + 1 && b < n; ++b) assemble[b] = true;
+    }
+    for (std::size_t k = oldest == 0 ? 0 : oldest - 1; k < n; ++k) {
+      if (assemble[k]) AssembleBlock(k);
+    }
+    if (FaultFires(&ChainFaultsForTesting().fail_factorization_in)) {
+      *error = "normal equations not positive definite (forced by a test)";
+      return fail();
+    }
+    factorization_.ForwardFrom(system_, oldest == 0 ? 0 : oldest - 1);
+    if (first_new_block < n && !factorization_.FactorizeFrom(system_, first_new_block, error)) {
+      return fail();
+    }
+  }
+  // Every estimate (linearization point plus pending step) must respect the
+  // bounds; where one does not, the active set of the full solve decides.
+  factorization_.Solve(&delta);
+  for (std::size_t k = 0; k < n; ++k) {
+    {
+      if (!InIncrementalRegion(samples_[k], samples_[k].x + delta[k])) {
+        RestoreUndo();
+        unary_.resize(n - 1);
+        factorized_ = undo_factorized;
+        covariance_cache_valid_ = undo_cache_valid;
+        std::swap(covariance_cache_, undo_cache);
+        return Solve(max_iterations, result, error);
+      }
+    }
+  }
+  delta_.assign(delta.begin(), delta.end());
+  double cost = 0.0;
+  for (std::size_t k = 0; k < n; ++k) cost += AssembleCost(k);
+  result->initial_cost = result->final_cost = cost;
+  result->incremental = true;
+  revert_.available = true;
+  revert_.incremental = true;
+  revert_.factorized = undo_factorized;
+  revert_.covariance_cache_valid = undo_cache_valid;
+  revert_.pending_steps = undo_pending;
+  revert_.updates = updates_;
+  std::swap(revert_.covariance_cache, undo_cache);
+  factorized_ = true;
+  pending_steps_ = true;
+  delta_valid_ = true;
+  ++updates_;
+  return true;
+}
+
+double Chain::AssembleCost(std::size_t k) const {
+  double cost = unary_[k].cost;
+  if (k == 0 && has_prior_) {
+    const StateVector delta = samples_[0].x - prior_.linearization_point;
+    cost += prior_.gradient.dot(delta) + 0.5 * delta.dot(prior_.information * delta);
+  }
+  if (k > 0) {
+    const PairBlocks& p = *samples_[k].pair;
+    cost += 0.5 * (p.j_a.lazyProduct(samples_[k - 1].x) + p.j_b.lazyProduct(samples_[k].x))
+                      .squaredNorm();
+  }
+  return cost;
+}
+
+bool Chain::InIncrementalRegion(const ChainSample& s, const StateVector& x) const {
+  // Away from the link ends (the active set) and from the singular
+  // configuration (strongly nonlinear: there the checked steps of the full
+  // solve keep the estimate in its basin).
+  constexpr double kLinkEndMargin = 0.01;   // of the link length
+  constexpr double kSingularMargin = 10.0;  // times min_abs_sin
+  for (int i = 0; i < 2; ++i) {
+    const double l = x(StateIndex::kL + i), a = model_.link_lengths(i);
+    if (s.at_bound[i] || !(l > kLinkEndMargin * a && l < (1.0 - kLinkEndMargin) * a)) return false;
+  }
+  return std::abs(ConstraintDeterminant(x(StateIndex::kTheta), x(StateIndex::kTheta + 1))) >=
+         kSingularMargin * model_.min_abs_sin;
+}
+
+bool Chain::RelinearizeLeaving(std::string* error) {
+  // What leaves is frozen into the prior at its linearization point: move
+  // that point to the estimate first if the two are apart, so that no
+  // linearization error outlives the sample.
+  const std::size_t n = samples_.size();
+  std::vector<StateVector> delta;
+  factorization_.Solve(&delta);
+  const StateVector scale = factorization_.LastCovariance().diagonal().cwiseMax(0.0).cwiseSqrt();
+  if (!(((delta[0].cwiseAbs() - relinearize_threshold_ * scale).array() > 0.0).any())) return true;
+  StateVector x = samples_[0].x + delta[0];
+  if (!InIncrementalRegion(samples_[0], x)) return true;  // leave it where it is
+  if (undo_.active || revert_.incremental) SaveUndo(0);
+  samples_[0].x = x;
+  LinearizeUnary(&samples_[0], &unary_[0]);
+  AssembleBlock(0);
+  if (n > 1) AssembleBlock(1);
+  delta_valid_ = false;
+  covariance_cache_valid_ = false;
+  return factorization_.FactorizeFrom(system_, 0, error);
+}
+
+StateVector Chain::Estimate(std::size_t i) const {
+  if (!pending_steps()) return samples_[i].x;
+  if (!delta_valid_) {
+    std::vector<StateVector> delta;
+    factorization_.Solve(&delta);
+    delta_.assign(delta.begin(), delta.end());
+    delta_valid_ = true;
+  }
+  return samples_[i].x + delta_[i];
 }
 
 void Chain::ApplyActiveBounds(BlockTridiagonalSystem* system) const {
@@ -277,21 +623,6 @@ void Chain::ApplyActiveBounds(BlockTridiagonalSystem* system) const {
     }
   }
 }
-
-ChainFaults& ChainFaultsForTesting() {
-  thread_local ChainFaults faults;
-  return faults;
-}
-
-namespace {
-
-// Counts a test hook down; true when it fires.
-bool FaultFires(int* counter) {
-  if (*counter <= 0) return false;
-  return --*counter == 0;
-}
-
-}  // namespace
 
 bool Chain::Factorize(const BlockTridiagonalSystem& system,
                       BlockTridiagonalFactorization* factorization, std::string* error) const {
@@ -427,6 +758,17 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
   // Commit; keep what was replaced for RevertSolve.
   std::swap(system_, work_system_);
   std::swap(factorization_, work_factorization_);
+  if (incremental_) {
+    std::swap(unary_, work_unary_);
+    revert_.unary_valid = unary_valid_;
+    revert_.system_q = system_q_;
+    unary_valid_ = true;
+    system_q_ = q_theta_;
+  }
+  revert_.pending_steps = pending_steps_;
+  pending_steps_ = false;
+  delta_valid_ = false;
+  revert_.incremental = false;
   revert_.available = true;
   revert_.factorized = factorized_;
   revert_.covariance_cache_valid = covariance_cache_valid_;
@@ -440,12 +782,24 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
 void Chain::RevertSolve() {
   if (!revert_.available) return;
   revert_.available = false;
-  std::swap(system_, work_system_);
-  std::swap(factorization_, work_factorization_);
+  if (revert_.incremental) {
+    RestoreUndo();
+    updates_ = revert_.updates;
+  } else {
+    std::swap(system_, work_system_);
+    std::swap(factorization_, work_factorization_);
+    if (incremental_) {
+      std::swap(unary_, work_unary_);
+      unary_valid_ = revert_.unary_valid;
+      system_q_ = revert_.system_q;
+    }
+    RestoreSolveStates(revert_.states);
+  }
   std::swap(covariance_cache_, revert_.covariance_cache);
   factorized_ = revert_.factorized;
   covariance_cache_valid_ = revert_.covariance_cache_valid;
-  RestoreSolveStates(revert_.states);
+  pending_steps_ = revert_.pending_steps;
+  delta_valid_ = false;
 }
 
 namespace {
@@ -499,6 +853,7 @@ bool Chain::MarginalizeOldest(std::string* error) {
     *error = "cannot marginalize (forced by a test)";
     return false;
   }
+  if (pending_steps_ && !RelinearizeLeaving(error)) return false;
   // The terms of sample a are all in the first block row of the normal
   // equations at the current states (its held bounds applied); only the
   // b-side of the pair (a, b) has to be added, from the pair's constant
@@ -544,15 +899,23 @@ bool Chain::MarginalizeOldest(std::string* error) {
     }
     std::swap(system_, refactored_system);
     std::swap(factorization_, refactored);
+    if (incremental_) std::swap(unary_, work_unary_);
     covariance_cache_valid_ = false;
+    delta_valid_ = false;
   } else {
     prior_ = prior;
     has_prior_ = true;
     samples_.pop_front();
+    if (!unary_.empty()) unary_.pop_front();
+    if (delta_valid_) delta_.pop_front();
     factorization_.DropFirst();
     system_.diagonal.erase(system_.diagonal.begin());
     system_.gradient.erase(system_.gradient.begin());
     if (!system_.upper.empty()) system_.upper.erase(system_.upper.begin());
+    // The new first block: the pair with the sample that left is now inside
+    // the prior (what the factorization's S_1 already was).
+    system_.diagonal[0] += prior.information - pair.h_bb;
+    system_.gradient[0] += prior.gradient - g_b;
     if (covariance_cache_valid_) covariance_cache_.pop_front();
   }
   ChainSample& first = samples_.front();
@@ -611,16 +974,20 @@ Eigen::Vector2d FirstAngleGuess(const std::array<double, 2>& reading) {
 }
 
 std::uint32_t SampleFlags(const ChainSample& s, const Model& model) {
+  return SampleFlags(s, s.x, model);
+}
+
+std::uint32_t SampleFlags(const ChainSample& s, const StateVector& x, const Model& model) {
   std::uint32_t flags = 0;
   if (std::isnan(s.reading[0])) flags |= StateFlag::kTheta1Missing;
   if (std::isnan(s.reading[1])) flags |= StateFlag::kTheta2Missing;
-  if (std::abs(ConstraintDeterminant(s.x(StateIndex::kTheta), s.x(StateIndex::kTheta + 1))) <
+  if (std::abs(ConstraintDeterminant(x(StateIndex::kTheta), x(StateIndex::kTheta + 1))) <
       model.min_abs_sin) {
     flags |= StateFlag::kSingular;
   }
   for (int i = 0; i < 2; ++i) {
     // The bounds hold l in [0, a]; at a bound the contact is at a link end.
-    const double l = s.x(StateIndex::kL + i);
+    const double l = x(StateIndex::kL + i);
     if (l <= 0.0 || l >= model.link_lengths(i)) flags |= StateFlag::kLinkEnd;
   }
   if (s.stuck) flags |= StateFlag::kSensorStuck;

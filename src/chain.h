@@ -96,6 +96,8 @@ struct ChainSolveResult {
   double final_cost = 0.0;
   SolveTermination termination = SolveTermination::kIterationLimit;
   int bounds_active = 0;  // link lengths held at a bound at the solution
+  int relinearized = 0;   // incremental solve: samples relinearized, all iterations
+  bool incremental = false;  // solved incrementally (false: a full solve)
 };
 
 // Test hooks: make the chain fail where real data rarely makes it fail, to
@@ -142,9 +144,32 @@ class Chain {
   // as it was before the call.
   bool Solve(ChainSolveResult* result, std::string* error);
   bool Solve(int max_iterations, ChainSolveResult* result, std::string* error);
-  // Undoes the last successful Solve (states, normal equations and
-  // factorization), for a caller whose later step failed. Once only.
+  // Undoes the last successful Solve or SolveIncremental (states, normal
+  // equations and factorization), for a caller whose later step failed.
+  // Once only.
   void RevertSolve();
+
+  // The incremental solve (after set_incremental(true) and one Solve): the
+  // chain keeps, per sample, its linearization point (sample(i).x) and its
+  // linearized unary terms, and the forward factorization of the normal
+  // equations. A sample appended since extends it by one block; the step
+  // of every sample follows by back substitution (cheap); a sample whose
+  // step exceeds `relinearize_threshold` sigmas of the newest sample is
+  // relinearized at its estimate, and forward elimination reruns from the
+  // oldest such sample (iSAM2's fluid relinearization on a chain). Older
+  // samples are checked every `relinearize_skip`-th update only (as
+  // ISAM2Params::relinearizeSkip); the newest at every one. Up to
+  // `max_iterations` such rounds. The estimate is the linearization point
+  // plus the pending step (Estimate). Falls back to Solve where a length
+  // is at or reaches a bound (the active set), or when no incremental
+  // state is at hand. On failure the chain is as it was before the call.
+  void set_incremental(bool incremental);
+  bool SolveIncremental(int max_iterations, double relinearize_threshold, int relinearize_skip,
+                        ChainSolveResult* result, std::string* error);
+  // Whether the estimates carry pending steps (the last solve was incremental).
+  bool pending_steps() const { return pending_steps_; }
+  // The estimate of sample i: its state, plus its pending step if any.
+  StateVector Estimate(std::size_t i) const;
 
   // Whether the factorization is that of the samples held now (after an
   // Append, once they are solved). Changing residuals (arm offset rate,
@@ -194,6 +219,37 @@ class Chain {
   bool Factorize(const BlockTridiagonalSystem& system, BlockTridiagonalFactorization* factorization,
                  std::string* error) const;
 
+  // A sample's own (unary) terms linearized at its state: readings
+  // (Huber-weighted; sets the outlier flags), eqs. 11 and 17, the first
+  // sample's prior.
+  struct UnaryTerms {
+    StateMatrix h = StateMatrix::Zero();
+    StateVector g = StateVector::Zero();
+    double cost = 0.0;
+    Eigen::Vector2d arm_offset_dot = Eigen::Vector2d::Zero();  // eq. 17 built with it
+  };
+  void LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const;
+  // Block k of system_ from the stored unary terms, the pairs' constant
+  // blocks and the prior; returns block k's share of the cost.
+  double AssembleBlock(std::size_t k);
+  double AssembleCost(std::size_t k) const;
+  // What SolveIncremental changed, from block `from` on, to undo it.
+  struct IncrementalUndo {
+    bool active = false;
+    std::size_t from = 0;
+    std::size_t old_size = 0;  // samples before the one appended
+    std::vector<StateMatrix> diag, upper;
+    std::vector<StateVector> grad, x;
+    std::vector<UnaryTerms> unary;
+    std::vector<std::array<bool, 2>> outlier;
+    BlockTridiagonalFactorization::Tail factorization;
+  };
+  void SaveUndo(std::size_t from);
+  void RestoreUndo();
+  bool RelinearizeLeaving(std::string* error);
+  bool InIncrementalRegion(const ChainSample& s, const StateVector& x) const;
+  double relinearize_threshold_ = 0.0;
+
   struct SampleSolveState {
     StateVector x;
     std::array<bool, 2> outlier;
@@ -222,8 +278,24 @@ class Chain {
   // stays here for RevertSolve.
   BlockTridiagonalSystem work_system_;
   BlockTridiagonalFactorization work_factorization_;
+  // Incremental solve: the unary terms of system_ per sample, and the
+  // pending steps from the last back substitution.
+  bool incremental_ = false;
+  bool unary_valid_ = false;
+  Eigen::Vector2d system_q_ = Eigen::Vector2d::Zero();  // the motion PSD system_ was built with
+  std::deque<UnaryTerms> unary_, work_unary_;
+  bool pending_steps_ = false;
+  long updates_ = 0;  // successful incremental solves, for relinearize_skip
+  mutable std::deque<StateVector> delta_;
+  mutable bool delta_valid_ = false;
+  IncrementalUndo undo_;
   struct Revert {
     bool available = false;
+    bool incremental = false;  // undo_ holds what to restore
+    bool pending_steps = false;
+    long updates = 0;
+    bool unary_valid = false;
+    Eigen::Vector2d system_q = Eigen::Vector2d::Zero();
     bool factorized = false;
     bool covariance_cache_valid = false;
     std::deque<StateMatrix> covariance_cache;
@@ -249,6 +321,8 @@ Eigen::Vector2d FirstAngleGuess(const std::array<double, 2>& reading);
 // The flags of a solved sample: missing readings, down-weighted readings,
 // singular configuration, a contact at a link end, a stuck sensor.
 std::uint32_t SampleFlags(const ChainSample& sample, const Model& model);
+// The same for an estimate x of the sample (its state plus a pending step).
+std::uint32_t SampleFlags(const ChainSample& sample, const StateVector& x, const Model& model);
 
 // The state-file row of a state and its covariance: theta, l and their
 // rates and d directly, d_dot by eq. 18 and p3 by eq. 7, each std by

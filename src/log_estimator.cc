@@ -39,6 +39,8 @@ void Count(const SolveSummary& summary, LogEstimationReport* report) {
   if (summary.termination == SolveTermination::kIterationLimit) ++report->iteration_limit;
   if (summary.termination == SolveTermination::kNoDescent) ++report->no_descent;
   report->bounds_active = std::max(report->bounds_active, summary.bounds_active);
+  report->incremental += summary.incremental ? 1 : 0;
+  report->relinearized += summary.relinearized;
   report->solve_seconds += 1e-6 * summary.solve_time_us;
   report->motion_psd = summary.motion_psd;
   report->motion_psd_at_limit = summary.motion_psd_at_limit;
@@ -216,6 +218,12 @@ std::string LogEstimationReport::BriefReport() const {
                 max_iterations, iteration_limit, no_descent, solve_seconds, motion_psd(0),
                 motion_psd(1));
   std::string report = text;
+  if (incremental > 0) {
+    char inc[128];
+    std::snprintf(inc, sizeof(inc), ", %d incremental (%.2f samples relinearized per update)",
+                  incremental, static_cast<double>(relinearized) / incremental);
+    report += inc;
+  }
   if (bounds_active > 0) {
     report += ", up to " + std::to_string(bounds_active) + " lengths held at a link end";
   }

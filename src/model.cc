@@ -83,7 +83,8 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
                            "huber_width", "stuck_seconds", "position_constraint_std", "velocity_constraint_std",
                            "slip_increment_std", "initial_rate_std", "initial_angle_std",
                            "max_iterations", "max_iterations_per_update", "function_tolerance",
-                           "step_tolerance"},
+                           "step_tolerance", "incremental", "relinearize_threshold",
+                           "relinearize_skip"},
                           error) ||
         !reader.GetDouble(estimator, "window_size", false, &window_size, error) ||
         !reader.GetDouble(estimator, "motion_psd", false, &o.motion_psd, error) ||
@@ -101,9 +102,29 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
         !reader.GetDouble(estimator, "max_iterations", false, &max_iterations, error) ||
         !reader.GetDouble(estimator, "max_iterations_per_update", false, &per_update, error) ||
         !reader.GetDouble(estimator, "function_tolerance", false, &o.function_tolerance, error) ||
-        !reader.GetDouble(estimator, "step_tolerance", false, &o.step_tolerance, error)) {
+        !reader.GetDouble(estimator, "step_tolerance", false, &o.step_tolerance, error) ||
+        !reader.GetDouble(estimator, "relinearize_threshold", false, &o.relinearize_threshold,
+                          error)) {
       return false;
     }
+    std::string incremental = o.incremental ? "true" : "false";
+    double skip = o.relinearize_skip;
+    if (!reader.GetString(estimator, "incremental", false, &incremental, error) ||
+        !reader.GetDouble(estimator, "relinearize_skip", false, &skip, error)) {
+      return false;
+    }
+    if (incremental != "true" && incremental != "false") {
+      *error = reader.Where(estimator["incremental"]) +
+               "estimator.incremental must be true or false, got '" + incremental + "'";
+      return false;
+    }
+    o.incremental = incremental == "true";
+    if (skip != std::floor(skip) || skip < 1 || skip > 1e6) {
+      *error = reader.Where(estimator["relinearize_skip"]) +
+               "estimator.relinearize_skip must be an integer >= 1";
+      return false;
+    }
+    o.relinearize_skip = static_cast<int>(skip);
     for (const double v : {window_size, max_iterations, per_update}) {
       if (v != std::floor(v) || std::abs(v) > 1e6) {
         *error = reader.Where(estimator) +
@@ -178,10 +199,13 @@ std::string FormatModel(const Model& model) {
       {"max_iterations_per_update", o.max_iterations_per_update},
       {"function_tolerance", o.function_tolerance},
       {"step_tolerance", o.step_tolerance},
+      {"relinearize_threshold", o.relinearize_threshold},
+      {"relinearize_skip", o.relinearize_skip},
   };
   for (const auto& [key, value] : settings) {
     text += std::string("  ") + key + ": " + FormatNumber(value) + "\n";
   }
+  text += std::string("  incremental: ") + (o.incremental ? "true" : "false") + "\n";
   return text;
 }
 

@@ -28,6 +28,9 @@ bool EstimatorOptions::IsValid(std::string* error) const {
     why << "estimator constraint stds must be positive";
   } else if (!positive(initial_rate_std) || !positive(initial_angle_std)) {
     why << "estimator.initial_rate_std and estimator.initial_angle_std must be positive";
+  } else if (!std::isfinite(relinearize_threshold) || relinearize_threshold < 0.0 ||
+             relinearize_skip < 1 || relinearize_skip > 1000000) {
+    why << "estimator.relinearize_threshold must be >= 0 (sigmas) and relinearize_skip >= 1";
   } else if (max_iterations < 1 || max_iterations_per_update < 1 ||
              !std::isfinite(step_tolerance) || step_tolerance < 0.0 ||
              !std::isfinite(function_tolerance) || function_tolerance < 0.0) {
@@ -60,6 +63,7 @@ std::string SolveSummary::BriefReport() const {
                 window_samples, iterations, initial_cost, final_cost,
                 SolveTerminationName(termination), solve_time_us, motion_psd(0), motion_psd(1));
   std::string report = text;
+  if (incremental) report += ", incremental (" + std::to_string(relinearized) + " relinearized)";
   if (bounds_active > 0) report += ", " + std::to_string(bounds_active) + " lengths held at a link end";
   for (int j = 0; j < 2; ++j) {
     const std::string sensor = j == 0 ? "theta1" : "theta2";
@@ -73,6 +77,7 @@ class WindowEstimator::Impl {
  public:
   Impl(const Model& model, const EstimatorOptions& options)
       : model_(model), options_(options), chain_(model, options), tuner_(model.theta_std) {
+    chain_.set_incremental(options.incremental);
     valid_ = model.IsValid(&invalid_reason_) && options.IsValid(&invalid_reason_);
   }
 
@@ -111,8 +116,10 @@ class WindowEstimator::Impl {
                     internal::InitialState(model_, guess, offset), stuck);
     } else {
       const internal::ChainSample& last = chain_.sample(chain_.size() - 1);
+      const StateVector last_estimate = chain_.Estimate(chain_.size() - 1);
       chain_.Append(sample.t, reading, offset, false, Eigen::Vector2d::Zero(),
-                    internal::PredictState(model_, last.x, sample.t - last.t, offset), stuck);
+                    internal::PredictState(model_, last_estimate, sample.t - last.t, offset),
+                    stuck);
     }
     const ArmOffsetHistory saved_history = history_;
     const std::size_t n = chain_.size();
@@ -131,7 +138,17 @@ class WindowEstimator::Impl {
     };
 
     internal::ChainSolveResult result;
-    if (!chain_.Solve(options_.max_iterations_per_update, &result, error)) return roll_back();
+    // The start (a window still filling, estimates far from their basin)
+    // is solved in full, with checked steps; the incremental update after.
+    const bool incremental =
+        options_.incremental && chain_.size() > static_cast<std::size_t>(options_.window_size);
+    const bool solved =
+        incremental
+            ? chain_.SolveIncremental(options_.max_iterations_per_update,
+                                      options_.relinearize_threshold,
+                                      options_.relinearize_skip, &result, error)
+            : chain_.Solve(options_.max_iterations_per_update, &result, error);
+    if (!solved) return roll_back();
     // A fixed window size lets at most one sample leave per update.
     const bool leaves = chain_.size() > static_cast<std::size_t>(options_.window_size);
     SampleEstimate leaving;
@@ -155,6 +172,8 @@ class WindowEstimator::Impl {
     summary_.final_cost = result.final_cost;
     summary_.termination = result.termination;
     summary_.bounds_active = result.bounds_active;
+    summary_.relinearized = result.relinearized;
+    summary_.incremental = result.incremental;
     summary_.window_samples = static_cast<int>(chain_.size());
     summary_.motion_psd = chain_.motion_psd();
     summary_.motion_psd_at_limit = psd_at_edge_;
@@ -167,11 +186,12 @@ class WindowEstimator::Impl {
     if (i >= chain_.size() || !chain_.factorized()) return false;
     const internal::ChainSample& s = chain_.sample(i);
     estimate->t = s.t;
-    estimate->state = s.x;
+    estimate->state = chain_.Estimate(i);
     estimate->covariance =
         i + 1 == chain_.size() ? chain_.NewestCovariance() : chain_.Covariance(i);
-    estimate->row = internal::MakeStateRow(s.t, s.x, estimate->covariance, model_.arm_radius);
-    estimate->row.flags = internal::SampleFlags(s, model_);
+    estimate->row = internal::MakeStateRow(s.t, estimate->state, estimate->covariance,
+                                           model_.arm_radius);
+    estimate->row.flags = internal::SampleFlags(s, estimate->state, model_);
     if (psd_at_edge_[0] || psd_at_edge_[1]) estimate->row.flags |= StateFlag::kMotionPsdAtLimit;
     return true;
   }

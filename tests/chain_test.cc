@@ -134,7 +134,8 @@ TEST(Chain, MatchesCeresWithTheRobustLossOnOutliers) {
 // (predicted start, arm offset rate by backward differences, a few
 // Gauss-Newton steps per sample), marginalizing beyond `window` samples.
 void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,
-                       std::size_t window, int iterations, Chain* chain) {
+                       std::size_t window, int iterations, Chain* chain,
+                       bool incremental = false) {
   std::string error;
   ChainSolveResult result;
   for (std::size_t k = 0; k < n; ++k) {
@@ -150,8 +151,14 @@ void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,
                     PredictState(model, last.x, s.t - last.t, offset));
       chain->SetArmOffsetRate(chain->size() - 1, (offset - last.arm_offset) / (s.t - last.t));
     }
-    ASSERT_TRUE(chain->Solve(iterations, &result, &error)) << error;
-    if (chain->size() > window) ASSERT_TRUE(chain->MarginalizeOldest(&error)) << error;
+    if (incremental) {
+      ASSERT_TRUE(chain->SolveIncremental(iterations, 0.05, 10, &result, &error)) << error;
+    } else {
+      ASSERT_TRUE(chain->Solve(iterations, &result, &error)) << error;
+    }
+    if (chain->size() > window) {
+      ASSERT_TRUE(chain->MarginalizeOldest(&error)) << error;
+    }
   }
 }
 
@@ -208,10 +215,13 @@ TEST(Chain, WindowCovariancesAfterMarginalizationEqualTheDenseInverse) {
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
   EstimatorOptions options;
+  for (const bool incremental : {false, true})
   for (const std::size_t n : {std::size_t{14}, std::size_t{60}, std::size_t{97}}) {
+    SCOPED_TRACE(incremental ? "incremental" : "full re-solves");
     Chain fresh(scenario.model, options);
+    fresh.set_incremental(incremental);
     fresh.SetMotionPsd(Eigen::Vector2d(0.3, 0.2));
-    FeedLikeTheWindow(scenario.model, sim.log, n, 12, 2, &fresh);
+    FeedLikeTheWindow(scenario.model, sim.log, n, 12, 2, &fresh, incremental);
     ASSERT_TRUE(fresh.factorized());
     ASSERT_EQ(fresh.size(), 12u);
     ASSERT_TRUE(fresh.has_prior());

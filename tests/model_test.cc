@@ -58,6 +58,9 @@ TEST(Model, YamlRoundTrip) {
   o.max_iterations_per_update = 3;
   o.function_tolerance = 1e-7;
   o.step_tolerance = 1e-10;
+  o.incremental = false;
+  o.relinearize_threshold = 0.125;
+  o.relinearize_skip = 4;
   const std::string path = testing::ScratchDir() + "/model.yaml";
   testing::WriteText(path, FormatModel(model));
   Model loaded;
@@ -84,6 +87,9 @@ TEST(Model, YamlRoundTrip) {
   EXPECT_EQ(l.max_iterations_per_update, o.max_iterations_per_update);
   EXPECT_EQ(l.function_tolerance, o.function_tolerance);
   EXPECT_EQ(l.step_tolerance, o.step_tolerance);
+  EXPECT_EQ(l.incremental, o.incremental);
+  EXPECT_EQ(l.relinearize_threshold, o.relinearize_threshold);
+  EXPECT_EQ(l.relinearize_skip, o.relinearize_skip);
   // And the text is a fixed point.
   EXPECT_EQ(FormatModel(loaded), FormatModel(model));
 }

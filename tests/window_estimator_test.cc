@@ -2,6 +2,7 @@
 
 #include "chain.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "Eigen/Eigenvalues"
@@ -62,7 +63,8 @@ TEST(WindowEstimator, NoiselessLogsGiveTheTruthBack) {
         for (const StateRow& row : estimate.rows) {
           for (int c : columns) variance += row.std[c] * row.std[c];
         }
-        const double rms_std = std::sqrt(variance / (2.0 * estimate.rows.size()));
+        const double rms_std =
+            std::sqrt(variance / (2.0 * static_cast<double>(estimate.rows.size())));
         const double rmse = Group(report, group).rmse;
         EXPECT_LT(rmse, 3.0 * rms_std) << name << " " << EstimationModeName(mode) << " " << group;
         if (constant_rates && mode != EstimationMode::kOnline) {
@@ -356,6 +358,51 @@ TEST(WindowEstimator, FixedLagTailCovariancesEqualBatchOnTheSameRows) {
               "%.2e against the previous row\n", worst_same, worst_previous);
 }
 
+// The incremental update (kept factorization, fluid relinearization) against
+// a full re-solve of the window converged at every update (20 checked
+// Gauss-Newton steps): the newest estimates agree to a small fraction of
+// their std, row by row, once the window has filled.
+TEST(WindowEstimator, IncrementalUpdatesMatchAConvergedFullResolve) {
+  for (const char* name : {"sample.yaml", "sample_async.yaml"}) {
+    Scenario scenario;
+    const SimulationResult sim = testing::SimulateBundled(name, &scenario);
+    EstimatorOptions incremental, full;
+    full.incremental = false;
+    full.max_iterations_per_update = 20;
+    WindowEstimator a(scenario.model, incremental), b(scenario.model, full);
+    std::vector<double> row_worst;
+    std::string error;
+    int relinearized = 0;
+    for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
+      ASSERT_TRUE(a.Update(sim.log.samples[k], &error)) << error;
+      ASSERT_TRUE(b.Update(sim.log.samples[k], &error)) << error;
+      relinearized += a.summary().relinearized;
+      SampleEstimate x, y;
+      ASSERT_TRUE(a.CalculateEstimate(&x));
+      ASSERT_TRUE(b.CalculateEstimate(&y));
+      if (k < 60) continue;
+      double worst = 0.0;
+      for (int c = 0; c < kNumStateColumns; ++c) {
+        if (y.row.std[c] <= 0.0) continue;
+        worst = std::max(worst, std::abs(x.row.value[c] - y.row.value[c]) / y.row.std[c]);
+        EXPECT_NEAR(x.row.std[c], y.row.std[c], 0.01 * y.row.std[c])
+            << name << " row " << k << " " << StateColumnName(c);
+      }
+      row_worst.push_back(worst);
+    }
+    std::sort(row_worst.begin(), row_worst.end());
+    const double median = row_worst[row_worst.size() / 2];
+    EXPECT_LT(median, 0.01) << name;
+    EXPECT_LT(row_worst.back(), 0.05) << name;
+    // Fewer samples relinearized than a full re-solve's window per update.
+    EXPECT_LT(relinearized, 20 * static_cast<int>(sim.log.samples.size())) << name;
+    std::printf("%s: incremental vs converged full re-solve, worst column per row: median %.4f, "
+                "max %.4f sigma; %.2f samples relinearized per update\n",
+                name, median, row_worst.back(),
+                static_cast<double>(relinearized) / static_cast<double>(sim.log.samples.size()));
+  }
+}
+
 // Feeds `log` rows [from, to) to both estimators, which must then agree
 // bit for bit on everything they report.
 void ExpectTwins(WindowEstimator* a, WindowEstimator* b, const TactileLog& log, std::size_t from,
@@ -396,38 +443,46 @@ void ExpectTwins(WindowEstimator* a, WindowEstimator* b, const TactileLog& log, 
 TEST(WindowEstimator, FailedUpdatesLeaveTheEstimatorAsItWas) {
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled("sample_async.yaml", &scenario);
-  EstimatorOptions options;
-  options.window_size = 20;
   struct Case {
     const char* what;
     int factorization;
     int marginalization;
   };
-  int failures = 0;
-  for (const Case& c : {Case{"first factorization", 1, 0}, Case{"second factorization", 2, 0},
-                        Case{"final factorization", 3, 0}, Case{"marginalization", 0, 1}}) {
-    SCOPED_TRACE(c.what);
-    for (std::size_t at : {std::size_t{5}, std::size_t{25}, std::size_t{160}}) {
-      WindowEstimator estimator(scenario.model, options), twin(scenario.model, options);
-      estimator.set_report_leaving(true);
-      twin.set_report_leaving(true);
-      ExpectTwins(&estimator, &twin, sim.log, 0, at);
-      std::string error;
-      internal::ChainFaults& faults = internal::ChainFaultsForTesting();
-      faults.fail_factorization_in = c.factorization;
-      faults.fail_marginalization_in = c.marginalization;
-      const bool accepted = estimator.Update(sim.log.samples[at], &error);
-      const bool fired = faults.fail_factorization_in == 0 && faults.fail_marginalization_in == 0;
-      faults = internal::ChainFaults();
-      if (!fired) continue;  // e.g. converged before a third factorization, or nothing left yet
-      ++failures;
-      EXPECT_FALSE(accepted) << "row " << at;
-      EXPECT_NE(error.find("forced by a test"), std::string::npos) << error;
-      // The twin never saw the sample; now both take it and what follows.
-      ExpectTwins(&estimator, &twin, sim.log, at, at + 40);
+  for (const bool incremental : {false, true}) {
+    EstimatorOptions options;
+    options.window_size = 20;
+    options.incremental = incremental;
+    SCOPED_TRACE(incremental ? "incremental updates" : "full re-solves");
+    for (const Case& c : {Case{"first factorization", 1, 0}, Case{"second factorization", 2, 0},
+                          Case{"third factorization", 3, 0}, Case{"marginalization", 0, 1}}) {
+      SCOPED_TRACE(c.what);
+      int failures = 0;
+      for (std::size_t at : {std::size_t{5}, std::size_t{25}, std::size_t{160}, std::size_t{300}}) {
+        WindowEstimator estimator(scenario.model, options), twin(scenario.model, options);
+        estimator.set_report_leaving(true);
+        twin.set_report_leaving(true);
+        ExpectTwins(&estimator, &twin, sim.log, 0, at);
+        std::string error;
+        internal::ChainFaults& faults = internal::ChainFaultsForTesting();
+        faults.fail_factorization_in = c.factorization;
+        faults.fail_marginalization_in = c.marginalization;
+        const bool accepted = estimator.Update(sim.log.samples[at], &error);
+        const bool fired = faults.fail_factorization_in == 0 && faults.fail_marginalization_in == 0;
+        faults = internal::ChainFaults();
+        if (!fired) continue;  // e.g. converged before a third factorization, or nothing left yet
+        ++failures;
+        EXPECT_FALSE(accepted) << "row " << at;
+        EXPECT_NE(error.find("forced by a test"), std::string::npos) << error;
+        // The twin never saw the sample; now both take it and what follows.
+        ExpectTwins(&estimator, &twin, sim.log, at, at + 40);
+      }
+      // Each failure point is reached somewhere (an incremental update that
+      // converges at once factorizes only once or twice).
+      if (!incremental || c.factorization <= 1) {
+        EXPECT_GE(failures, 1);
+      }
     }
   }
-  EXPECT_GE(failures, 9);  // 12 cases; a few may converge before the third factorization
 }
 
 TEST(WindowEstimator, FaultHooksFireWhereTheyShould) {

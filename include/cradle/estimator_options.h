@@ -64,6 +64,23 @@ struct EstimatorOptions {
   // from the previous solution, so a couple of iterations per new sample
   // track the optimum (a real-time iteration scheme) at a bounded cost.
   int max_iterations_per_update = 2;
+  // Online and fixed-lag updates are incremental (iSAM2-style): the
+  // window's forward factorization is kept between updates and extended by
+  // each new sample (the newest estimate and covariance then cost O(1)),
+  // and an older sample is relinearized only when its estimate has moved
+  // more than relinearize_threshold standard deviations (of the newest
+  // sample) from the point its residuals were evaluated at (forward
+  // elimination then reruns from it); older samples are checked every
+  // relinearize_skip-th update, the newest at every one (as GTSAM's
+  // ISAM2Params relinearizeThreshold and relinearizeSkip). The estimate is
+  // that point plus the pending step. Up to max_iterations_per_update
+  // rounds per update.
+  // false: every update re-solves the whole window with
+  // max_iterations_per_update checked Gauss-Newton steps (the reference the
+  // incremental update is tested against).
+  bool incremental = true;
+  double relinearize_threshold = 0.05;  // sigmas
+  int relinearize_skip = 10;            // updates
   double function_tolerance = 1e-6;
   double step_tolerance = 1e-9;
 

@@ -39,6 +39,8 @@ struct LogEstimationReport {
                              // fixed-lag updates often do: see max_iterations_per_update)
   int no_descent = 0;        // solves that stopped because no step lowered the cost
   int bounds_active = 0;     // most link lengths held at a link end in any solve
+  int incremental = 0;       // online / fixed-lag updates solved incrementally
+  long relinearized = 0;     // samples they relinearized, all together
   std::array<int, 2> readings{};  // readings of theta1, theta2 in the log
   double solve_seconds = 0.0;
 

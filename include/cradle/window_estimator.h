@@ -41,6 +41,8 @@ struct SolveSummary {
   double final_cost = 0.0;
   SolveTermination termination = SolveTermination::kIterationLimit;
   int bounds_active = 0;       // link lengths held at a link end in the window
+  bool incremental = false;    // this update was incremental (false: a full re-solve)
+  int relinearized = 0;        // incremental update: samples relinearized
   double solve_time_us = 0.0;  // the whole Update, wall clock
   int window_samples = 0;
   Eigen::Vector2d motion_psd = Eigen::Vector2d::Zero();  // q of theta1, theta2
