@@ -1,7 +1,10 @@
 // Latency of one online update (WindowEstimator::Update, then the newest
-// estimate with or without its covariance) for several window sizes, on
-// simulated 100 Hz and 1 kHz logs. Besides Google Benchmark's mean, each case
-// reports the distribution of single-update times: p50, p90, p99 and max (us).
+// estimate with its covariance) for several window sizes, on simulated
+// 100 Hz and 1 kHz logs, side by side: the incremental update (the default)
+// and the full re-solve of the window (estimator.incremental: false).
+// Besides Google Benchmark's mean, each case reports the distribution of
+// single-update times: p50, p90, p99 and max (us), and the share of updates
+// the incremental path took (the others fell back to a full solve).
 //
 //   build/benchmarks/cradle_online_benchmark
 #include <algorithm>
@@ -28,13 +31,14 @@ cradle::SimulationResult Stream(double rate_hz, double duration) {
 void BM_OnlineUpdate(benchmark::State& state) {
   const int window = static_cast<int>(state.range(0));
   const double rate_hz = static_cast<double>(state.range(1));
-  const bool covariance = state.range(2) != 0;
+  const bool incremental = state.range(2) != 0;
   static const cradle::SimulationResult slow = Stream(100.0, 60.0);
   static const cradle::SimulationResult fast = Stream(1000.0, 6.0);
   const cradle::SimulationResult& sim = rate_hz < 500.0 ? slow : fast;
   const cradle::Model model = cradle::benchmarks::SubstituteScenario(1.0, rate_hz, 0.0087).model;
   cradle::EstimatorOptions options;
   options.window_size = window;
+  options.incremental = incremental;
   cradle::WindowEstimator estimator(model, options);
   std::string error;
   // Warm up: fill the window and let the motion prior settle.
@@ -43,6 +47,7 @@ void BM_OnlineUpdate(benchmark::State& state) {
     if (!estimator.Update(sim.log.samples[next], &error)) std::abort();
   }
   std::vector<double> micros;
+  int incremental_updates = 0;
   for (auto _ : state) {
     if (next == sim.log.samples.size()) {
       state.SkipWithError("stream exhausted");
@@ -51,10 +56,9 @@ void BM_OnlineUpdate(benchmark::State& state) {
     const auto start = std::chrono::steady_clock::now();
     if (!estimator.Update(sim.log.samples[next++], &error)) std::abort();
     cradle::SampleEstimate newest;
-    if (covariance) {
-      estimator.CalculateEstimate(&newest);
-      benchmark::DoNotOptimize(newest.row);
-    }
+    estimator.CalculateEstimate(&newest);
+    benchmark::DoNotOptimize(newest.row);
+    incremental_updates += estimator.summary().incremental ? 1 : 0;
     const auto stop = std::chrono::steady_clock::now();
     const double us = std::chrono::duration<double, std::micro>(stop - start).count();
     micros.push_back(us);
@@ -70,19 +74,21 @@ void BM_OnlineUpdate(benchmark::State& state) {
   state.counters["p90_us"] = percentile(0.90);
   state.counters["p99_us"] = percentile(0.99);
   state.counters["max_us"] = micros.back();
+  state.counters["incremental_share"] =
+      static_cast<double>(incremental_updates) / static_cast<double>(micros.size());
 }
 
 void Arguments(benchmark::internal::Benchmark* b) {
   for (int rate : {100, 1000}) {
     for (int window : {10, 25, 50, 100, 200}) {
-      for (int covariance : {0, 1}) b->Args({window, rate, covariance});
+      for (int incremental : {1, 0}) b->Args({window, rate, incremental});
     }
   }
 }
 
 BENCHMARK(BM_OnlineUpdate)
     ->Apply(Arguments)
-    ->ArgNames({"window", "rate_hz", "covariance"})
+    ->ArgNames({"window", "rate_hz", "incremental"})
     ->UseManualTime()
     ->Iterations(2000)
     ->Unit(benchmark::kMicrosecond);

@@ -401,7 +401,7 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   // newest, with no length at a bound (the active set needs the full solve).
   bool can = incremental_ && unary_valid_ && factorized_ && n >= 2 &&
              factorization_.size() + 1 == n && system_.diagonal.size() + 1 == n &&
-             unary_.size() + 1 == n && system_q_ == q_theta_;
+             unary_.size() + 1 == n;
   for (std::size_t k = 0; can && k < n; ++k) can = InIncrementalRegion(samples_[k], samples_[k].x);
   if (!can) {
     const bool ok = Solve(max_iterations, result, error);
@@ -428,8 +428,10 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
     return false;
   };
   // The new sample: its unary terms, its pair with the previous one; and
-  // the samples whose eq. 17 was rebuilt with a new arm offset rate.
-  std::size_t first = n - 2;
+  // the samples whose eq. 17 was rebuilt with a new arm offset rate. A new
+  // motion PSD changes every pair block (constant ones: no relinearization,
+  // but forward elimination from the start).
+  std::size_t first = system_q_ == q_theta_ ? n - 2 : 0;
   for (std::size_t k = 0; k + 1 < n; ++k) {
     if (unary_[k].arm_offset_dot != samples_[k].arm_offset_dot) {
       first = std::min(first, k);
@@ -540,6 +542,8 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   revert_.pending_steps = undo_pending;
   revert_.updates = updates_;
   std::swap(revert_.covariance_cache, undo_cache);
+  revert_.system_q = system_q_;
+  system_q_ = q_theta_;
   factorized_ = true;
   pending_steps_ = true;
   delta_valid_ = true;
@@ -785,6 +789,7 @@ void Chain::RevertSolve() {
   if (revert_.incremental) {
     RestoreUndo();
     updates_ = revert_.updates;
+    system_q_ = revert_.system_q;
   } else {
     std::swap(system_, work_system_);
     std::swap(factorization_, work_factorization_);
