@@ -38,20 +38,6 @@ double AccumulateUnary(const double* residual, const double* jacobian, double ro
   return 0.5 * rho;
 }
 
-template <int M>
-double AccumulateBinary(const double* residual, const double* jacobian_a,
-                        const double* jacobian_b, StateMatrix* h_aa, StateMatrix* h_ab,
-                        StateMatrix* h_bb, StateVector* g_a, StateVector* g_b) {
-  const Eigen::Map<const Eigen::Matrix<double, M, 1>> r(residual);
-  using Jacobian = Eigen::Matrix<double, M, kStateSize, Eigen::RowMajor>;
-  const Eigen::Map<const Jacobian> j_a(jacobian_a), j_b(jacobian_b);
-  h_aa->noalias() += j_a.transpose().lazyProduct(j_a);
-  h_ab->noalias() += j_a.transpose().lazyProduct(j_b);
-  h_bb->noalias() += j_b.transpose().lazyProduct(j_b);
-  g_a->noalias() += j_a.transpose().lazyProduct(r);
-  g_b->noalias() += j_b.transpose().lazyProduct(r);
-  return 0.5 * r.squaredNorm();
-}
 
 // Adds a unary residual's Gauss-Newton terms; returns its cost 1/2 rho.
 // `robust_width` > 0 applies the Huber loss by iteratively reweighting.
@@ -73,21 +59,6 @@ double AddUnary(const ceres::CostFunction& f, const StateVector& x, double robus
   }
 }
 
-// Adds a binary residual (states a, b) and returns its cost.
-double AddBinary(const ceres::CostFunction& f, const StateVector& x_a, const StateVector& x_b,
-                 StateMatrix* h_aa, StateMatrix* h_ab, StateMatrix* h_bb, StateVector* g_a,
-                 StateVector* g_b) {
-  double residual[kMaxResiduals];
-  double jacobian_a[kMaxResiduals * kStateSize];
-  double jacobian_b[kMaxResiduals * kStateSize];
-  const double* parameters[] = {x_a.data(), x_b.data()};
-  double* jacobians[] = {jacobian_a, jacobian_b};
-  f.Evaluate(parameters, residual, jacobians);
-  if (f.num_residuals() == 2) {
-    return AccumulateBinary<2>(residual, jacobian_a, jacobian_b, h_aa, h_ab, h_bb, g_a, g_b);
-  }
-  return AccumulateBinary<8>(residual, jacobian_a, jacobian_b, h_aa, h_ab, h_bb, g_a, g_b);
-}
 
 }  // namespace
 

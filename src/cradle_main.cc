@@ -4,12 +4,14 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "CLI/CLI.hpp"
 #include "atomic_file.h"
+#include "output_stream.h"
 #include "cradle/evaluation.h"
 #include "cradle/log_estimator.h"
 #include "cradle/model.h"
@@ -48,6 +50,17 @@ const CLI::Validator kInputFile(
       return std::string();
     },
     "FILE");
+
+// The same, or "-" for standard input.
+const CLI::Validator kInputFileOrStdin(
+    [](std::string& path) {
+      if (path == "-") return std::string();
+      struct stat st {};
+      if (::stat(path.c_str(), &st) != 0) return path + ": no such file";
+      if (S_ISDIR(st.st_mode)) return path + ": is a directory, not a file";
+      return std::string();
+    },
+    "FILE|-");
 
 struct NamedPath {
   std::string option, path;
@@ -126,6 +139,48 @@ struct EstimateArgs {
   bool quiet = false;
 };
 
+// Online: each row read is estimated and written at once, so a process on
+// the other end of a pipe sees the estimate of a reading as soon as it is
+// computed (a regular output file still appears whole, at the end).
+int RunOnlineStream(const EstimateArgs& args, const cradle::Model& model,
+                    const cradle::EstimatorOptions& options, std::istream* log_in) {
+  const std::string log_name = args.log == "-" ? "stdin" : args.log;
+  cradle::internal::OutputStream out;
+  std::string error;
+  if (!out.Open(args.out, &error)) return Fail(error);
+  if (!out.Write(cradle::FormatStateHeader(true, true), &error)) return Fail(error);
+  cradle::TactileLogStream stream(log_in, log_name);
+  std::size_t rows = 0;
+  const cradle::SampleSource next = [&](cradle::TactileSample* sample, bool* end,
+                                        std::string* problem) {
+    return stream.Next(sample, end, problem);
+  };
+  std::string text;
+  const cradle::RowSink sink = [&](const cradle::StateRow& row, std::string* problem) {
+    text.clear();
+    cradle::AppendStateRow(row, true, true, &text);
+    ++rows;
+    return out.Write(text, problem);
+  };
+  cradle::LogEstimationReport report;
+  if (!cradle::EstimateOnlineStream(model, options, next, sink, &report, &error)) {
+    // A parse error names its line already; an estimation error gets the log's name.
+    return Fail(error.compare(0, log_name.size(), log_name) == 0 ? error : log_name + ": " + error);
+  }
+  if (!out.Commit(&error)) return Fail(error);
+  if (static_cast<std::size_t>(options.window_size) > rows) {
+    Warn("the window (" + std::to_string(options.window_size) + " samples, from " +
+         (args.window_given ? std::string("--window") : "estimator.window_size in " + args.model) +
+         ") is longer than the log (" + std::to_string(rows) +
+         " rows): every sample stays in the window");
+  }
+  if (!args.quiet) {
+    std::cerr << "cradle: online estimate of " << rows << " rows written to " << Shown(args.out)
+              << " (" << report.BriefReport() << ")\n";
+  }
+  return 0;
+}
+
 int RunEstimate(const EstimateArgs& args) {
   cradle::EstimationMode mode = cradle::EstimationMode::kOnline;
   cradle::ParseEstimationMode(args.mode, &mode);  // CLI11 checked the name
@@ -140,7 +195,7 @@ int RunEstimate(const EstimateArgs& args) {
   }
   std::vector<NamedPath> inputs(2), outputs(1);
   inputs[0] = {"--model", args.model};
-  inputs[1] = {"--log", args.log};
+  inputs[1] = {"--log", args.log == "-" ? std::string() : args.log};
   outputs[0] = {"--out", args.out};
   int code = 0;
   if (RefuseOverwritingInputs(inputs, outputs, &code) ||
@@ -151,10 +206,31 @@ int RunEstimate(const EstimateArgs& args) {
   cradle::TactileLog log;
   std::string error;
   if (!cradle::LoadModel(args.model, &model, &error)) return Fail(error);
-  if (!cradle::ReadTactileLog(args.log, &log, &error)) return Fail(error);
   cradle::EstimatorOptions options = model.estimator;
   if (args.window_given) options.window_size = args.window;
   if (!options.IsValid(&error)) return Fail(args.model + ": " + error);
+  const std::string log_name = args.log == "-" ? "stdin" : args.log;
+  std::ifstream log_file;
+  std::istream* log_in = &std::cin;
+  if (args.log != "-") {
+    log_file.open(args.log, std::ios::binary);
+    if (!log_file) return Fail(args.log + ": cannot open file for reading");
+    log_in = &log_file;
+  }
+  if (mode == cradle::EstimationMode::kOnline) return RunOnlineStream(args, model, options, log_in);
+  // The other modes need the whole log: batch and fixed-lag choose the
+  // motion prior from it, direct's first rows use the second reading.
+  {
+    cradle::TactileLogStream stream(log_in, log_name);
+    cradle::TactileSample sample;
+    bool end = false;
+    while (true) {
+      if (!stream.Next(&sample, &end, &error)) return Fail(error);
+      if (end) break;
+      log.samples.push_back(sample);
+    }
+    log.has_arm_offset_columns = stream.has_arm_offset_columns();
+  }
   if (windowed && static_cast<std::size_t>(options.window_size) > log.samples.size()) {
     Warn("the window (" + std::to_string(options.window_size) + " samples, from " +
          (args.window_given ? std::string("--window") : "estimator.window_size in " + args.model) +
@@ -318,9 +394,9 @@ int main(int argc, char** argv) {
   estimate_cmd->add_option("--model", estimate.model, "Model file (YAML)")
       ->required()
       ->check(kInputFile);
-  estimate_cmd->add_option("--log", estimate.log, "Tactile log (CSV)")
+  estimate_cmd->add_option("--log", estimate.log, "Tactile log (CSV); '-': stdin")
       ->required()
-      ->check(kInputFile);
+      ->check(kInputFileOrStdin);
   estimate_cmd
       ->add_option("--out", estimate.out,
                    "Estimate to write (state CSV with _std and flags); '-': stdout")

@@ -47,64 +47,92 @@ int CsvTable::ColumnIndex(const std::string& name) const {
   return it == header.end() ? -1 : static_cast<int>(it - header.begin());
 }
 
+bool CsvStreamReader::NextLine(std::vector<std::string>* cells, std::string* error,
+                               bool* failed) {
+  *failed = false;
+  std::string line;
+  while (std::getline(*in_, line)) {
+    ++line_number_;
+    if (line_number_ == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) {
+      line.erase(0, 3);  // UTF-8 byte-order mark
+    }
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find('\0') != std::string::npos) {
+      *error = Where(path_, line_number_) + "binary data (NUL byte); not a CSV text file";
+      *failed = true;
+      return false;
+    }
+    const std::string trimmed = Trim(line);
+    if (trimmed.empty() || trimmed[0] == '#') continue;
+    *cells = SplitCells(line);
+    return true;
+  }
+  if (in_->bad()) {
+    *error = path_ + ": read error";
+    *failed = true;
+  }
+  return false;
+}
+
+bool CsvStreamReader::ReadHeader(std::string* error) {
+  std::vector<std::string> cells;
+  bool failed = false;
+  if (!NextLine(&cells, error, &failed)) {
+    if (!failed) *error = path_ + ": empty file (no header row)";
+    return false;
+  }
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (cells[i].empty()) {
+      *error = Where(path_, line_number_) + "header column " + std::to_string(i + 1) +
+               " has no name";
+      return false;
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (cells[j] == cells[i]) {
+        *error = Where(path_, line_number_) + "column '" + cells[i] +
+                 "' appears twice in the header";
+        return false;
+      }
+    }
+  }
+  header_ = std::move(cells);
+  return true;
+}
+
+bool CsvStreamReader::Next(CsvTable::Row* row, bool* end, std::string* error) {
+  *end = false;
+  std::vector<std::string> cells;
+  bool failed = false;
+  if (!NextLine(&cells, error, &failed)) {
+    *end = !failed;
+    return !failed;
+  }
+  if (cells.size() != header_.size()) {
+    *error = Where(path_, line_number_) + "expected " + std::to_string(header_.size()) +
+             " cells as in the header, found " + std::to_string(cells.size()) +
+             (in_->eof() ? " (truncated last line?)" : "");
+    return false;
+  }
+  row->line = line_number_;
+  row->cells = std::move(cells);
+  return true;
+}
+
 namespace {
 
 bool ParseStream(const std::string& path, std::istream& in, CsvTable* table,
                  std::string* error) {
   *table = CsvTable();
-  std::string line;
-  int line_number = 0;
-  bool have_header = false;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (line_number == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) {
-      line.erase(0, 3);  // UTF-8 byte-order mark
-    }
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find('\0') != std::string::npos) {
-      *error = Where(path, line_number) + "binary data (NUL byte); not a CSV text file";
-      return false;
-    }
-    const std::string trimmed = Trim(line);
-    if (trimmed.empty() || trimmed[0] == '#') continue;
-    std::vector<std::string> cells = SplitCells(line);
-    if (!have_header) {
-      for (std::size_t i = 0; i < cells.size(); ++i) {
-        if (cells[i].empty()) {
-          *error = Where(path, line_number) + "header column " +
-                   std::to_string(i + 1) + " has no name";
-          return false;
-        }
-        for (std::size_t j = 0; j < i; ++j) {
-          if (cells[j] == cells[i]) {
-            *error = Where(path, line_number) + "column '" + cells[i] +
-                     "' appears twice in the header";
-            return false;
-          }
-        }
-      }
-      table->header = std::move(cells);
-      have_header = true;
-      continue;
-    }
-    if (cells.size() != table->header.size()) {
-      *error = Where(path, line_number) + "expected " +
-               std::to_string(table->header.size()) + " cells as in the header, found " +
-               std::to_string(cells.size()) +
-               (in.eof() ? " (truncated last line?)" : "");
-      return false;
-    }
-    table->rows.push_back({line_number, std::move(cells)});
+  CsvStreamReader reader(&in, path);
+  if (!reader.ReadHeader(error)) return false;
+  table->header = reader.header();
+  while (true) {
+    CsvTable::Row row;
+    bool end = false;
+    if (!reader.Next(&row, &end, error)) return false;
+    if (end) return true;
+    table->rows.push_back(std::move(row));
   }
-  if (in.bad()) {
-    *error = path + ": read error";
-    return false;
-  }
-  if (!have_header) {
-    *error = path + ": empty file (no header row)";
-    return false;
-  }
-  return true;
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <istream>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,27 @@ bool ReadCsv(const std::string& path, CsvTable* table, std::string* error);
 // The same for text already in memory; `name` stands for the path in errors.
 bool ParseCsv(const std::string& name, const std::string& text, CsvTable* table,
               std::string* error);
+
+// Reads a CSV text row by row from a stream (standard input, a pipe), with
+// the checks of ReadCsv; ReadCsv and ParseCsv are built on it.
+class CsvStreamReader {
+ public:
+  CsvStreamReader(std::istream* in, std::string path) : in_(in), path_(std::move(path)) {}
+  // Reads up to and including the header row.
+  bool ReadHeader(std::string* error);
+  // The next data row; *end at the end of the input.
+  bool Next(CsvTable::Row* row, bool* end, std::string* error);
+  const std::vector<std::string>& header() const { return header_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  // The next line that is not blank or a comment; false at the end.
+  bool NextLine(std::vector<std::string>* cells, std::string* error, bool* failed);
+  std::istream* in_;
+  std::string path_;
+  std::vector<std::string> header_;
+  int line_number_ = 0;
+};
 
 // Parses a cell. An empty cell or "nan" (any case) gives NaN with
 // *missing = true. Anything else must be a complete finite decimal number.

@@ -184,6 +184,66 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
 
 }  // namespace
 
+namespace {
+
+std::string SilentSensorError(const std::array<int, 2>& readings, std::size_t rows) {
+  for (int j = 0; j < 2; ++j) {
+    if (readings[j] == 0) {
+      return std::string("sensor theta") + (j == 0 ? "1" : "2") + " gives no reading in any of the " +
+             std::to_string(rows) +
+             " rows: eq. 11 needs both contact angles, so the configuration cannot be estimated";
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
+bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
+                          const SampleSource& next, const RowSink& row,
+                          LogEstimationReport* report, std::string* error) {
+  *report = LogEstimationReport();
+  std::string problem;
+  if (!model.IsValid(&problem) || !options.IsValid(&problem)) {
+    *error = "invalid settings: " + problem;
+    return false;
+  }
+  WindowEstimator estimator(model, options);
+  if (options.motion_psd > 0.0) {
+    estimator.FixMotionPsd(Eigen::Vector2d::Constant(options.motion_psd));
+  }
+  std::size_t rows = 0;
+  while (true) {
+    TactileSample sample;
+    bool end = false;
+    if (!next(&sample, &end, error)) return false;
+    if (end) break;
+    report->readings[0] += sample.has_theta1();
+    report->readings[1] += sample.has_theta2();
+    if (!estimator.Update(sample, error)) {
+      char where[96];
+      std::snprintf(where, sizeof(where), "data row %zu (t = %.17g s): ", rows + 1, sample.t);
+      *error = where + *error;
+      return false;
+    }
+    ++rows;
+    Count(estimator.summary(), report);
+    SampleEstimate newest;
+    estimator.CalculateEstimate(&newest);
+    if (!row(newest.row, error)) return false;
+  }
+  if (rows == 0) {
+    *error = "the log has no rows";
+    return false;
+  }
+  const std::string silent = SilentSensorError(report->readings, rows);
+  if (!silent.empty()) {
+    *error = silent;
+    return false;
+  }
+  return true;
+}
+
 const char* EstimationModeName(EstimationMode mode) {
   switch (mode) {
     case EstimationMode::kDirect:
@@ -266,15 +326,34 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
     readings[1] += s.has_theta2();
   }
   report->readings = readings;
-  for (int j = 0; j < 2; ++j) {
-    if (readings[j] == 0) {
-      *error = std::string("sensor theta") + (j == 0 ? "1" : "2") + " gives no reading in any of the " +
-               std::to_string(log.samples.size()) +
-               " rows: eq. 11 needs both contact angles, so the configuration cannot be estimated";
-      return false;
-    }
+  const std::string silent = SilentSensorError(readings, log.samples.size());
+  if (!silent.empty()) {
+    *error = silent;
+    return false;
   }
   if (mode == EstimationMode::kDirect) return EstimateDirect(model, log, estimate, error);
+  if (mode == EstimationMode::kOnline) {
+    // The streaming path, fed from memory: one code path for both.
+    StateTrajectory out;
+    out.has_std = true;
+    out.has_flags = true;
+    out.rows.reserve(log.samples.size());
+    Progress tracker(progress, log.samples.size());
+    std::size_t next_row = 0;
+    const SampleSource source = [&](TactileSample* sample, bool* end, std::string*) {
+      *end = next_row == log.samples.size();
+      if (!*end) *sample = log.samples[next_row++];
+      return true;
+    };
+    const RowSink sink = [&](const StateRow& row, std::string*) {
+      out.rows.push_back(row);
+      tracker.Done(out.rows.size());
+      return true;
+    };
+    if (!EstimateOnlineStream(model, options, source, sink, report, error)) return false;
+    *estimate = std::move(out);
+    return true;
+  }
   StateTrajectory out;
   out.has_std = true;
   out.has_flags = true;

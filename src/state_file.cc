@@ -92,23 +92,32 @@ bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
   return true;
 }
 
-std::string FormatStateFile(const StateTrajectory& trajectory) {
-  using internal::FormatNumber;
+std::string FormatStateHeader(bool has_std, bool has_flags) {
   std::string out = "t";
   for (const char* name : kColumnNames) out += std::string(",") + name;
-  if (trajectory.has_std) {
+  if (has_std) {
     for (const char* name : kColumnNames) out += std::string(",") + name + "_std";
   }
-  if (trajectory.has_flags) out += ",flags";
+  if (has_flags) out += ",flags";
   out += "\n";
+  return out;
+}
+
+void AppendStateRow(const StateRow& row, bool has_std, bool has_flags, std::string* out) {
+  using internal::FormatNumber;
+  *out += FormatNumber(row.t);
+  for (double v : row.value) *out += "," + FormatNumber(v);
+  if (has_std) {
+    for (double s : row.std) *out += "," + FormatNumber(s);
+  }
+  if (has_flags) *out += "," + std::to_string(row.flags);
+  *out += "\n";
+}
+
+std::string FormatStateFile(const StateTrajectory& trajectory) {
+  std::string out = FormatStateHeader(trajectory.has_std, trajectory.has_flags);
   for (const StateRow& row : trajectory.rows) {
-    out += FormatNumber(row.t);
-    for (double v : row.value) out += "," + FormatNumber(v);
-    if (trajectory.has_std) {
-      for (double s : row.std) out += "," + FormatNumber(s);
-    }
-    if (trajectory.has_flags) out += "," + std::to_string(row.flags);
-    out += "\n";
+    AppendStateRow(row, trajectory.has_std, trajectory.has_flags, &out);
   }
   return out;
 }

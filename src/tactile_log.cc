@@ -8,86 +8,111 @@
 
 namespace cradle {
 
-namespace {
+namespace internal {
 
-bool FromTable(const std::string& path, const internal::CsvTable& table, TactileLog* log,
-               std::string* error) {
-  const int t_col = table.ColumnIndex("t");
-  const int theta1_col = table.ColumnIndex("theta1");
-  const int theta2_col = table.ColumnIndex("theta2");
-  const int x_col = table.ColumnIndex("x_rl");
-  const int y_col = table.ColumnIndex("y_rl");
-  for (const auto& [name, col] : {std::pair<const char*, int>{"t", t_col},
-                                  {"theta1", theta1_col},
-                                  {"theta2", theta2_col}}) {
+bool TactileColumns::Resolve(const std::string& path, const std::vector<std::string>& header,
+                             std::string* error) {
+  const auto index = [&](const char* name) {
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return static_cast<int>(i);
+    }
+    return -1;
+  };
+  t = index("t");
+  theta1 = index("theta1");
+  theta2 = index("theta2");
+  x = index("x_rl");
+  y = index("y_rl");
+  for (const auto& [name, col] :
+       {std::pair<const char*, int>{"t", t}, {"theta1", theta1}, {"theta2", theta2}}) {
     if (col < 0) {
       *error = path + ": missing required column '" + name + "' in the header";
       return false;
     }
   }
-  if ((x_col < 0) != (y_col < 0)) {
+  if ((x < 0) != (y < 0)) {
     *error = path + ": the header has only one of 'x_rl', 'y_rl'; give both or neither";
     return false;
   }
+  return true;
+}
+
+bool ParseTactileRow(const std::string& path, const TactileColumns& columns,
+                     const CsvTable::Row& row, const TactileSample* previous,
+                     TactileSample* sample, std::string* error) {
+  const std::string where = path + ":" + std::to_string(row.line) + ": ";
+  auto cell = [&](int col, const char* name, double* value, bool* missing) {
+    std::string problem;
+    if (!ParseCell(row.cells[col], value, missing, &problem)) {
+      *error = where + "column '" + name + "' (" + std::to_string(col + 1) + "): " + problem;
+      return false;
+    }
+    return true;
+  };
+  *sample = TactileSample();
+  bool missing = false;
+  if (!cell(columns.t, "t", &sample->t, &missing)) return false;
+  if (missing) {
+    *error = where + "column 't': every row needs a time";
+    return false;
+  }
+  if (previous != nullptr && !(sample->t > previous->t)) {
+    *error = where + "time " + FormatNumber(sample->t) +
+             (sample->t == previous->t
+                  ? " repeats the previous row's time"
+                  : " is before the previous row's " + FormatNumber(previous->t)) +
+             "; t must be strictly increasing";
+    return false;
+  }
+  for (const auto& [col, name, value] :
+       {std::tuple<int, const char*, double*>{columns.theta1, "theta1", &sample->theta1},
+        {columns.theta2, "theta2", &sample->theta2}}) {
+    if (!cell(col, name, value, &missing)) return false;
+    if (!missing && std::abs(*value) > kMaxAbsTheta) {
+      *error = where + "column '" + name + "': " + row.cells[col] +
+               " rad is outside +-4 pi; angles are in radians (degrees given?)";
+      return false;
+    }
+  }
+  if (columns.x >= 0) {
+    bool x_missing = false, y_missing = false;
+    if (!cell(columns.x, "x_rl", &sample->arm_offset(0), &x_missing) ||
+        !cell(columns.y, "y_rl", &sample->arm_offset(1), &y_missing)) {
+      return false;
+    }
+    if (x_missing != y_missing) {
+      *error = where + "give both x_rl and y_rl or leave both empty";
+      return false;
+    }
+    if (!x_missing && sample->arm_offset.norm() > 20.0) {
+      *error = where + "arm offset is more than 20 m long; lengths are in metres";
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace internal
+
+namespace {
+
+bool FromTable(const std::string& path, const internal::CsvTable& table, TactileLog* log,
+               std::string* error) {
+  internal::TactileColumns columns;
+  if (!columns.Resolve(path, table.header, error)) return false;
   if (table.rows.empty()) {
     *error = path + ": no data rows after the header";
     return false;
   }
   TactileLog parsed;
-  parsed.has_arm_offset_columns = x_col >= 0;
+  parsed.has_arm_offset_columns = columns.x >= 0;
   parsed.samples.reserve(table.rows.size());
   for (const auto& row : table.rows) {
-    const std::string where = path + ":" + std::to_string(row.line) + ": ";
-    auto cell = [&](int col, const char* name, double* value, bool* missing) {
-      std::string problem;
-      if (!internal::ParseCell(row.cells[col], value, missing, &problem)) {
-        *error = where + "column '" + name + "' (" + std::to_string(col + 1) +
-                 "): " + problem;
-        return false;
-      }
-      return true;
-    };
     TactileSample sample;
-    bool missing = false;
-    if (!cell(t_col, "t", &sample.t, &missing)) return false;
-    if (missing) {
-      *error = where + "column 't': every row needs a time";
+    if (!internal::ParseTactileRow(path, columns, row,
+                                   parsed.samples.empty() ? nullptr : &parsed.samples.back(),
+                                   &sample, error)) {
       return false;
-    }
-    if (!parsed.samples.empty() && !(sample.t > parsed.samples.back().t)) {
-      using internal::FormatNumber;
-      const double previous = parsed.samples.back().t;
-      *error = where + "time " + FormatNumber(sample.t) +
-               (sample.t == previous
-                    ? " repeats the previous row's time"
-                    : " is before the previous row's " + FormatNumber(previous)) +
-               "; t must be strictly increasing";
-      return false;
-    }
-    for (const auto& [col, name, value] :
-         {std::tuple<int, const char*, double*>{theta1_col, "theta1", &sample.theta1},
-          {theta2_col, "theta2", &sample.theta2}}) {
-      if (!cell(col, name, value, &missing)) return false;
-      if (!missing && std::abs(*value) > kMaxAbsTheta) {
-        *error = where + "column '" + name + "': " + row.cells[col] +
-                 " rad is outside +-4 pi; angles are in radians (degrees given?)";
-        return false;
-      }
-    }
-    if (parsed.has_arm_offset_columns) {
-      bool x_missing = false, y_missing = false;
-      if (!cell(x_col, "x_rl", &sample.arm_offset(0), &x_missing) ||
-          !cell(y_col, "y_rl", &sample.arm_offset(1), &y_missing)) {
-        return false;
-      }
-      if (x_missing != y_missing) {
-        *error = where + "give both x_rl and y_rl or leave both empty";
-        return false;
-      }
-      if (!x_missing && sample.arm_offset.norm() > 20.0) {
-        *error = where + "arm offset is more than 20 m long; lengths are in metres";
-        return false;
-      }
     }
     parsed.samples.push_back(sample);
   }
@@ -106,6 +131,46 @@ bool ParseTactileLog(const std::string& text, const std::string& name, TactileLo
                      std::string* error) {
   internal::CsvTable table;
   return internal::ParseCsv(name, text, &table, error) && FromTable(name, table, log, error);
+}
+
+TactileLogStream::TactileLogStream(std::istream* in, const std::string& name)
+    : reader_(std::make_unique<internal::CsvStreamReader>(in, name)) {}
+TactileLogStream::~TactileLogStream() = default;
+
+bool TactileLogStream::Next(TactileSample* sample, bool* end, std::string* error) {
+  *end = false;
+  if (!started_) {
+    started_ = true;
+    if (!reader_->ReadHeader(error) || !columns_.Resolve(reader_->path(), reader_->header(), error)) {
+      failed_ = true;
+      return false;
+    }
+  }
+  if (failed_) {
+    *error = reader_->path() + ": the log could not be read further";
+    return false;
+  }
+  internal::CsvTable::Row row;
+  if (!reader_->Next(&row, end, error)) {
+    failed_ = true;
+    return false;
+  }
+  if (*end) {
+    if (rows_ == 0) {
+      *error = reader_->path() + ": no data rows after the header";
+      failed_ = true;
+      return false;
+    }
+    return true;
+  }
+  if (!internal::ParseTactileRow(reader_->path(), columns_, row, rows_ > 0 ? &previous_ : nullptr,
+                                 sample, error)) {
+    failed_ = true;
+    return false;
+  }
+  previous_ = *sample;
+  ++rows_;
+  return true;
 }
 
 std::string FormatTactileLog(const TactileLog& log) {

@@ -23,6 +23,7 @@ add_executable(cradle_tests
   hostile_input_test.cc
   degenerate_test.cc
   cradle_main_test.cc
+  streaming_test.cc
 )
 target_include_directories(cradle_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # Ceres: the tests compare against ceres::Solver (libcradle keeps Ceres private).

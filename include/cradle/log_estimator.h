@@ -69,6 +69,17 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
                  LogEstimationReport* report, std::string* error,
                  const ProgressCallback& progress = ProgressCallback());
 
+// The online mode on a log that arrives row by row: `next` gives the samples
+// (*end at the end of the input; false with an error), `row` receives each
+// row's newest-sample estimate as soon as it is computed (false with an
+// error stops). What EstimateLog's online mode runs, so the rows are the
+// same; the check that both sensors read happens at the end of the input.
+using SampleSource = std::function<bool(TactileSample* sample, bool* end, std::string* error)>;
+using RowSink = std::function<bool(const StateRow& row, std::string* error)>;
+bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
+                          const SampleSource& next, const RowSink& row,
+                          LogEstimationReport* report, std::string* error);
+
 }  // namespace cradle
 
 #endif  // CRADLE_LOG_ESTIMATOR_H_

@@ -83,6 +83,10 @@ bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
 bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory,
                     std::string* error);
 std::string FormatStateFile(const StateTrajectory& trajectory);
+// Its header line, and one row appended to `out` (what FormatStateFile
+// writes, for output written row by row).
+std::string FormatStateHeader(bool has_std, bool has_flags);
+void AppendStateRow(const StateRow& row, bool has_std, bool has_flags, std::string* out);
 
 }  // namespace cradle
 

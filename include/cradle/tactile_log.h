@@ -14,6 +14,8 @@
 #define CRADLE_TACTILE_LOG_H_
 
 #include <cmath>
+#include <istream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -48,6 +50,43 @@ bool ReadTactileLog(const std::string& path, TactileLog* log,
 // The same for a log already in memory; `name` stands for the path in errors.
 bool ParseTactileLog(const std::string& text, const std::string& name, TactileLog* log,
                      std::string* error);
+
+namespace internal {
+class CsvStreamReader;
+// Where a log's columns are in its header.
+struct TactileColumns {
+  int t = -1, theta1 = -1, theta2 = -1, x = -1, y = -1;
+  bool Resolve(const std::string& path, const std::vector<std::string>& header,
+               std::string* error);
+};
+}  // namespace internal
+
+// A log read row by row as it arrives (standard input, a pipe from a sensor
+// driver), with every check of ReadTactileLog:
+//
+//   cradle::TactileLogStream stream(&std::cin, "stdin");
+//   cradle::TactileSample sample;
+//   bool end = false;
+//   while (stream.Next(&sample, &end, &error) && !end) { ... }
+class TactileLogStream {
+ public:
+  // `name` stands for the path in errors. `in` must outlive the stream.
+  TactileLogStream(std::istream* in, const std::string& name);
+  ~TactileLogStream();
+  // The next sample; *end (and true) at the end of the input. The header
+  // is read with the first call. Errors read "name:line: problem".
+  bool Next(TactileSample* sample, bool* end, std::string* error);
+  // Whether the log has x_rl, y_rl columns (known after the first call).
+  bool has_arm_offset_columns() const { return columns_.x >= 0; }
+
+ private:
+  std::unique_ptr<internal::CsvStreamReader> reader_;
+  internal::TactileColumns columns_;
+  TactileSample previous_;
+  std::size_t rows_ = 0;
+  bool started_ = false;
+  bool failed_ = false;
+};
 
 // Writes atomically (temporary file, then rename).
 bool WriteTactileLog(const std::string& path, const TactileLog& log,
