@@ -2,14 +2,16 @@
 // that go back or repeat, gaps, missing, stuck, huge or non-finite readings,
 // outliers, the singular configuration, moving arms, resets) under varied
 // settings. It must never crash; every accepted update must give a finite
-// estimate. Each input is kept cheap (a window of 2-6 samples, one or two
-// iterations per update, at most 24 samples), so that a minute of fuzzing
-// runs tens of thousands of inputs through the estimator's states instead of
-// a few long ones.
+// estimate. Each input is kept cheap (a window of 2-4 samples, one or two
+// iterations per update, at most 16 samples: an update costs about 1.5 ms
+// under the sanitizers and the fuzzer's instrumentation, and the cost grows
+// with the window), so that a minute of fuzzing runs thousands of inputs
+// through the estimator's states instead of a few hundred long ones.
 //
 // Input layout (tests/fuzz/online_seeds.py writes the seed corpus):
 //   byte 0: settings
-//     bits 0-2  window size 2 + (bits % 5)
+//     bits 0-1  window size 2 + (bits % 3)
+//     bit 2     links of 0.4 m (else 0.8 m): contacts reach the link ends
 //     bit 3     2 iterations per update (else 1)
 //     bit 4     report the samples leaving the window (fixed-lag output)
 //     bit 5     fixed motion PSD (else chosen from the readings)
@@ -35,7 +37,7 @@
 
 namespace {
 
-constexpr int kMaxSamples = 24;
+constexpr int kMaxSamples = 16;
 
 class Bytes {
  public:
@@ -77,10 +79,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   cradle::Model model;
   model.arm_radius = 0.10;
   model.arm_offset = Eigen::Vector2d(-0.60, 0.0);
-  model.link_lengths = Eigen::Vector2d(0.80, 0.80);
+  model.link_lengths = (settings & 0x04) ? Eigen::Vector2d(0.40, 0.40) : Eigen::Vector2d(0.80, 0.80);
   model.theta_std = 0.01;
   cradle::EstimatorOptions options;
-  options.window_size = 2 + (settings & 0x07) % 5;
+  options.window_size = 2 + (settings & 0x03) % 3;
   options.max_iterations_per_update = (settings & 0x08) ? 2 : 1;
   if (settings & 0x20) options.motion_psd = 1.0;
   if (settings & 0x40) options.huber_width = 0.0;
