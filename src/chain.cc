@@ -425,7 +425,6 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   }
   if (!factorization_.FactorizeFrom(system_, first, error)) return fail();
   result->termination = SolveTermination::kIterationLimit;
-  relinearize_threshold_ = relinearize_threshold;
   std::vector<StateVector> delta(n, StateVector::Zero());
   // Every relinearize_skip-th update checks every sample; the others the
   // newest kRecentSamples, which move most and whose steps need a short
@@ -548,27 +547,6 @@ bool Chain::InIncrementalRegion(const ChainSample& s, const StateVector& x) cons
   }
   return std::abs(ConstraintDeterminant(x(StateIndex::kTheta), x(StateIndex::kTheta + 1))) >=
          kSingularMargin * model_.min_abs_sin;
-}
-
-bool Chain::RelinearizeLeaving(std::string* error) {
-  // What leaves is frozen into the prior at its linearization point: move
-  // that point to the estimate first if the two are apart, so that no
-  // linearization error outlives the sample.
-  const std::size_t n = samples_.size();
-  std::vector<StateVector> delta;
-  factorization_.Solve(&delta);
-  const StateVector scale = factorization_.LastCovariance().diagonal().cwiseMax(0.0).cwiseSqrt();
-  if (!(((delta[0].cwiseAbs() - relinearize_threshold_ * scale).array() > 0.0).any())) return true;
-  StateVector x = samples_[0].x + delta[0];
-  if (!InIncrementalRegion(samples_[0], x)) return true;  // leave it where it is
-  if (undo_.active || revert_.incremental) SaveUndo(0);
-  samples_[0].x = x;
-  LinearizeUnary(&samples_[0], &unary_[0]);
-  AssembleBlock(0);
-  if (n > 1) AssembleBlock(1);
-  delta_valid_ = false;
-  covariance_cache_valid_ = false;
-  return factorization_.FactorizeFrom(system_, 0, error);
 }
 
 StateVector Chain::Estimate(std::size_t i) const {
@@ -829,7 +807,6 @@ bool Chain::MarginalizeOldest(std::string* error) {
     *error = "cannot marginalize (forced by a test)";
     return false;
   }
-  if (pending_steps_ && !RelinearizeLeaving(error)) return false;
   // The terms of sample a are all in the first block row of the normal
   // equations at the current states (its held bounds applied); only the
   // b-side of the pair (a, b) has to be added, from the pair's constant

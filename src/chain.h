@@ -246,9 +246,7 @@ class Chain {
   };
   void SaveUndo(std::size_t from);
   void RestoreUndo();
-  bool RelinearizeLeaving(std::string* error);
   bool InIncrementalRegion(const ChainSample& s, const StateVector& x) const;
-  double relinearize_threshold_ = 0.0;
 
   struct SampleSolveState {
     StateVector x;
