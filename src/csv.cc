@@ -155,10 +155,14 @@ bool ParseCsv(const std::string& name, const std::string& text, CsvTable* table,
 bool ParseCell(const std::string& cell, double* value, bool* missing,
                std::string* problem) {
   *missing = false;
-  std::string lower = cell;
-  std::transform(lower.begin(), lower.end(), lower.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (cell.empty() || lower == "nan") {
+  const auto is_nan = [&cell]() {
+    if (cell.size() != 3) return false;
+    for (int i = 0; i < 3; ++i) {
+      if (std::tolower(static_cast<unsigned char>(cell[i])) != "nan"[i]) return false;
+    }
+    return true;
+  };
+  if (cell.empty() || is_nan()) {
     *missing = true;
     *value = std::nan("");
     return true;

@@ -1,6 +1,8 @@
 #include "cradle/state_file.h"
 
+#include <charconv>
 #include <cmath>
+#include <cstring>
 
 #include "atomic_file.h"
 #include "csv.h"
@@ -104,14 +106,36 @@ std::string FormatStateHeader(bool has_std, bool has_flags) {
 }
 
 void AppendStateRow(const StateRow& row, bool has_std, bool has_flags, std::string* out) {
-  using internal::FormatNumber;
-  *out += FormatNumber(row.t);
-  for (double v : row.value) *out += "," + FormatNumber(v);
-  if (has_std) {
-    for (double s : row.std) *out += "," + FormatNumber(s);
+  // Formatted into one stack buffer and appended once: a row is 30 numbers,
+  // and per-number strings cost more than the shortest-form conversion.
+  char buffer[64 * (2 * kNumStateColumns + 3)];
+  char* end = buffer + sizeof(buffer);
+  char* at = buffer;
+  const auto number = [&](double v) {
+    if (std::isnan(v)) {
+      std::memcpy(at, "nan", 3);
+      at += 3;
+    } else {
+      at = std::to_chars(at, end, v).ptr;
+    }
+  };
+  number(row.t);
+  for (double v : row.value) {
+    *at++ = ',';
+    number(v);
   }
-  if (has_flags) *out += "," + std::to_string(row.flags);
-  *out += "\n";
+  if (has_std) {
+    for (double v : row.std) {
+      *at++ = ',';
+      number(v);
+    }
+  }
+  if (has_flags) {
+    *at++ = ',';
+    at = std::to_chars(at, end, row.flags).ptr;
+  }
+  *at++ = '\n';
+  out->append(buffer, static_cast<std::size_t>(at - buffer));
 }
 
 std::string FormatStateFile(const StateTrajectory& trajectory) {
