@@ -151,18 +151,27 @@ StateMatrix BlockTridiagonalFactorization::LastCovariance() const {
 
 void BlockTridiagonalFactorization::MarginalCovariances(
     std::vector<StateMatrix>* covariances) const {
+  covariances->resize(lower_.size());
+  VisitMarginalCovariances(
+      [covariances](std::size_t k, const StateMatrix& sigma) { (*covariances)[k] = sigma; });
+}
+
+void BlockTridiagonalFactorization::VisitMarginalCovariances(
+    const std::function<void(std::size_t, const StateMatrix&)>& visit) const {
   const std::size_t n = lower_.size();
-  covariances->resize(n);
   if (n == 0) return;
-  (*covariances)[n - 1] = LastCovariance();
+  // Only Sigma_{k+1} is needed for Sigma_k: the pass keeps one block.
+  StateMatrix next = LastCovariance();
+  visit(n - 1, next);
   for (std::size_t k = n - 1; k-- > 0;) {
     // G_k = S_k^-1 U_k = L_k^-T W_k.
     StateMatrix gain = coupling_[k];
     UpperSolveInPlace(lower_[k], &gain);
-    const StateMatrix gain_sigma = gain.lazyProduct((*covariances)[k + 1]);
+    const StateMatrix gain_sigma = gain.lazyProduct(next);
     StateMatrix sigma = InverseFromLower(lower_[k]);
     sigma.noalias() += gain_sigma.lazyProduct(gain.transpose());
-    (*covariances)[k] = 0.5 * (sigma + sigma.transpose());
+    next = 0.5 * (sigma + sigma.transpose());
+    visit(k, next);
   }
 }
 

@@ -787,6 +787,26 @@ StateMatrix Chain::Covariance(std::size_t i) const {
   return covariance;
 }
 
+void Chain::VisitCovariances(
+    const std::function<void(std::size_t, const StateMatrix&)>& visit) const {
+  factorization_.VisitMarginalCovariances([&](std::size_t k, const StateMatrix& sigma) {
+    StateMatrix held = sigma;
+    ZeroHeldEntries(samples_[k], &held);
+    visit(k, held);
+  });
+}
+
+void Chain::ReleaseSolveMemory() {
+  system_ = BlockTridiagonalSystem();
+  work_system_ = BlockTridiagonalSystem();
+  work_factorization_ = BlockTridiagonalFactorization();
+  revert_ = Revert();
+  covariance_cache_.clear();
+  covariance_cache_valid_ = false;
+  // The chain can still report covariances; a new solve rebuilds the rest.
+  unary_valid_ = false;
+}
+
 void Chain::AllCovariances(std::vector<StateMatrix>* covariances) const {
   factorization_.MarginalCovariances(covariances);
   for (std::size_t k = 0; k < covariances->size(); ++k) {

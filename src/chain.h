@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <unordered_map>
 #include <memory>
 #include <string>
@@ -181,6 +182,12 @@ class Chain {
   StateMatrix NewestCovariance() const;
   // All marginal covariances at once, O(samples).
   void AllCovariances(std::vector<StateMatrix>* covariances) const;
+  // The same, one sample at a time (last to first), without storing them.
+  void VisitCovariances(const std::function<void(std::size_t, const StateMatrix&)>& visit) const;
+  // Frees what only a later Solve, SolveIncremental or RevertSolve needs
+  // (the normal equations, the revert copies), keeping the factorization:
+  // a long batch's covariances then need no more than it.
+  void ReleaseSolveMemory();
 
   // Marginalizes the oldest sample into a prior on the next one, from the
   // normal equations of the current states (call after Solve), and drops

@@ -162,14 +162,14 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
     *error = "batch solve failed: " + *error;
     return false;
   }
-  std::vector<StateMatrix> covariances;
-  chain.AllCovariances(&covariances);
+  // Rows straight from the backward pass: no copy of every covariance.
+  chain.ReleaseSolveMemory();
   estimate->rows.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
+  chain.VisitCovariances([&](std::size_t k, const StateMatrix& covariance) {
     const internal::ChainSample& s = chain.sample(k);
-    estimate->rows[k] = internal::MakeStateRow(s.t, s.x, covariances[k], model.arm_radius);
+    estimate->rows[k] = internal::MakeStateRow(s.t, s.x, covariance, model.arm_radius);
     estimate->rows[k].flags = internal::SampleFlags(s, model) | psd_flags;
-  }
+  });
   progress->Done(n);
   report->solves = 1;
   report->iterations = result.iterations;
