@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <climits>
 #include <cstdio>
@@ -92,7 +93,7 @@ bool WriteAll(int fd, const std::string& contents) {
 // syncs it. Fills *temporary with its name.
 bool WriteTemporary(const std::string& shown, const std::string& target,
                     const std::string& contents, std::string* temporary, std::string* error) {
-  static unsigned counter = 0;
+  static std::atomic<unsigned> counter{0};  // several threads may write at once
   const std::string directory = DirectoryPart(target);
   std::string name = NamePart(target);
   if (name.size() > 200) name.resize(200);  // stay below NAME_MAX with the suffix

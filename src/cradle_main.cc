@@ -92,6 +92,15 @@ bool RefuseUnwritableOutputs(const std::vector<NamedPath>& outputs, int* exit_co
       *exit_code = Fail(out.option + ": " + error);
       return true;
     }
+    // A file is created in its directory, which must be there.
+    if (target.kind != cradle::internal::OutputTarget::Kind::kReplace) continue;
+    const std::filesystem::path directory = std::filesystem::path(target.path).parent_path();
+    std::error_code ec;
+    if (!directory.empty() && !std::filesystem::is_directory(directory, ec)) {
+      *exit_code = Fail(out.option + ": " + out.path + ": the directory " + directory.string() +
+                        " does not exist");
+      return true;
+    }
   }
   return false;
 }

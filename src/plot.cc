@@ -248,19 +248,26 @@ PanelScale ScalePanel(const std::vector<Series>& series, int column, bool error)
   }
   const double truth_span =
       truth_high >= truth_low ? std::max(truth_high - truth_low, std::abs(truth_high)) : 0.0;
-  // With a truth, each estimate's reach is its 99th-percentile |error|.
+  // With a truth, each estimate's reach is its 99th-percentile |error|;
+  // without one, half the spread of its central 98 % (an estimate whose
+  // values scatter ten times wider than another's flattens it just as well).
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < series.size(); ++i) {
-    if (series[i].is_truth || series[i].errors.empty()) continue;
+    if (series[i].is_truth) continue;
     std::vector<double> e;
-    for (const Values& v : series[i].errors) e.push_back(std::abs(v[c]));
-    scale.reach[i] = Quantile(e, kReach);
+    if (truth != nullptr) {
+      for (const Values& v : series[i].errors) e.push_back(std::abs(v[c]));
+      scale.reach[i] = Quantile(e, kReach);
+    } else {
+      for (const Values& v : series[i].values) e.push_back(v[c]);
+      scale.reach[i] = 0.5 * (Quantile(e, kReach) - Quantile(e, 1.0 - kReach));
+    }
     if (std::isfinite(scale.reach[i])) best = std::min(best, scale.reach[i]);
   }
   if (std::isfinite(best)) {
     const double floor = std::max(1e-3 * truth_span, 1e-12);
     for (std::size_t i = 0; i < series.size(); ++i) {
-      if (series[i].is_truth || series[i].errors.empty()) continue;
+      if (series[i].is_truth) continue;
       scale.far[i] = !(scale.reach[i] <= kFarRatio * std::max(best, floor));
     }
   }
@@ -348,9 +355,11 @@ std::string TimePanel(const std::vector<Series>& series, int column, const std::
   for (std::size_t i = 0; i < series.size(); ++i) {
     if (!scale.far[i] || series[i].is_truth) continue;
     ++note;
+    const std::string how = !series[i].errors.empty()
+                                ? "99 % of |error| < " + Short(scale.reach[i])
+                                : "its central 98 % spans " + Short(2 * scale.reach[i]);
     plot << "set label " << note << " "
-         << Quote(series[i].label + ": off scale, 99 % of |error| < " + Short(scale.reach[i]) +
-                  " " + unit)
+         << Quote(series[i].label + ": off scale, " + how + " " + unit)
          << " at graph 0.99," << 0.93 - 0.1 * (note - 1) << " right front noenhanced boxed tc rgb "
          << Quote(series[i].colour) << "\n";
   }

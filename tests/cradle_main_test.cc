@@ -419,9 +419,13 @@ TEST(CradleTool, OutputsThatAreNotRegularFilesAreWrittenThrough) {
   EXPECT_EQ(truth, testing::ReadText(testing::DataPath("sample_truth.csv")));
   EXPECT_EQ(testing::ReadText(dir + "/links/log.csv"),
             testing::ReadText(testing::DataPath("sample_log.csv")));
-  // A directory cannot be an output; nothing is written and nothing runs.
+  // A directory cannot be an output, nor a file in a directory that is not
+  // there; nothing is written and nothing runs.
   EXPECT_EQ(RunTool(estimate + " --out " + dir + "/real", &output), 1);
   EXPECT_NE(output.find("is a directory"), std::string::npos) << output;
+  EXPECT_EQ(RunTool(estimate + " --out " + dir + "/nowhere/e.csv", &output), 1);
+  EXPECT_NE(output.find("the directory " + dir + "/nowhere does not exist"), std::string::npos)
+      << output;
 }
 
 // An output that is one of the inputs is refused before anything is read or

@@ -325,6 +325,41 @@ TEST(Plot, ErrorBandsFitAndAFarEstimateIsClippedAndNoted) {
   }
 }
 
+// Without a truth, an estimate whose values scatter more than ten times
+// wider than another's (the direct rates against online's) is clipped and
+// noted too, in the value panels; the positions, alike, are drawn alike.
+TEST(Plot, WithoutATruthAScatteredEstimateIsClippedAndNoted) {
+  const Sample s = EstimatedSample();
+  TactileLog log;
+  std::string error;
+  ASSERT_TRUE(ReadTactileLog(testing::DataPath("sample_log.csv"), &log, &error)) << error;
+  StateTrajectory direct;
+  LogEstimationReport report;
+  ASSERT_TRUE(EstimateLog(s.model, log, EstimationMode::kDirect, s.model.estimator, &direct,
+                          &report, &error))
+      << error;
+  const std::string dir = testing::ScratchDir();
+  PlotOptions options;
+  options.script_dir = dir + "/gnuplot";
+  std::vector<std::string> written;
+  ASSERT_TRUE(WriteFigures(s.model, nullptr, {{"online", s.online}, {"direct", direct}},
+                           dir + "/figures", options, &written, &error))
+      << error;
+  const std::string script = testing::ReadText(options.script_dir + "/figures.gp");
+  auto notes_in = [&](const std::string& figure) {
+    const std::size_t start = script.find("set output \"" + figure + ".png\"");
+    const std::size_t end = script.find("unset output", start);
+    int notes = 0;
+    for (std::size_t at = script.find("direct: off scale", start); at < end;
+         at = script.find("direct: off scale", at + 1)) {
+      ++notes;
+    }
+    return notes;
+  };
+  EXPECT_EQ(notes_in("velocities"), 6);
+  EXPECT_EQ(notes_in("links"), 0);
+}
+
 // Labels and file names are drawn as written: gnuplot's enhanced text would
 // turn "est_direct" into "est" with a subscript "d".
 TEST(Plot, LabelsAreDrawnAsWritten) {
