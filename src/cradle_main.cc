@@ -20,6 +20,7 @@
 #include "cradle/simulator.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
+#include "cradle/version.h"
 
 namespace {
 
@@ -369,7 +370,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "cradle: how a two-link object held in both arms lies and slips, estimated from the\n"
       "contact angles reported by the arms' tactile skins (Zyada 2009, eqs. 7-18)."};
-  app.set_version_flag("--version", "cradle 0.1.0");
+  app.set_version_flag("--version", std::string("cradle ") + CRADLE_VERSION_STRING);
   app.require_subcommand(0, 1);
   app.footer(
       "Units: angles in rad, lengths in m, times in s. Every output is written whole or not at\n"
