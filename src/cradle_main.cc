@@ -430,6 +430,8 @@ int main(int argc, char** argv) {
       "  cradle estimate --model data/sample.yaml --log data/sample_log.csv --out online.csv \\\n"
       "      --mode online --window 25        # 25 rows: 0.25 s of a 100 Hz log\n"
       "  cradle estimate --model data/sample.yaml --log data/sample_log.csv --out - --mode direct\n"
+      "  sensor_driver | cradle estimate --model data/sample.yaml --log - --out - --mode online\n"
+      "      # live: each row's estimate is written as soon as that row has been read\n"
       "The log has t (s), theta1, theta2 (rad) and optionally x_rl, y_rl (m). The estimate has\n"
       "theta (rad), l (m), theta_dot (rad/s), l_dot (m/s), slip d (m), d_dot (m/s), joint p3x,\n"
       "p3y (m), each with its 1-sigma '_std', then 'flags'. --window is for online and\n"
