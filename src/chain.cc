@@ -390,13 +390,23 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   std::swap(undo_cache, covariance_cache_);
   covariance_cache_valid_ = false;
   delta_valid_ = false;
-  const auto fail = [&]() {
+  // Everything back to before the call.
+  const auto undo = [&]() {
     RestoreUndo();
     unary_.resize(n - 1);
     factorized_ = undo_factorized;
     covariance_cache_valid_ = undo_cache_valid;
     std::swap(covariance_cache_, undo_cache);
+  };
+  const auto fail = [&]() {
+    undo();
     return false;
+  };
+  // Where the update leaves the region it is built for, the full solve
+  // decides (and leaves the chain as it was if it fails).
+  const auto full_solve = [&]() {
+    undo();
+    return Solve(max_iterations, result, error);
   };
   // The new sample: its unary terms, its pair with the previous one; and
   // the samples whose eq. 17 was rebuilt with a new arm offset rate. A new
@@ -456,18 +466,7 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
     std::vector<bool> assemble(n, false);
     for (const std::size_t k : moved) {
       samples_[k].x += delta[k];
-      {
-        if (!InIncrementalRegion(samples_[k], samples_[k].x)) {
-          // A length reaches its bound: the active set needs the full solve
-          // (which leaves the chain as it was if it fails).
-          RestoreUndo();
-          unary_.resize(n - 1);
-          factorized_ = undo_factorized;
-          covariance_cache_valid_ = undo_cache_valid;
-          std::swap(covariance_cache_, undo_cache);
-          return Solve(max_iterations, result, error);
-        }
-      }
+      if (!InIncrementalRegion(samples_[k], samples_[k].x)) return full_solve();
       LinearizeUnary(&samples_[k], &unary_[k]);
       first_new_block = std::min(first_new_block, k);
       ++result->relinearized;
@@ -489,16 +488,7 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   // bounds; where one does not, the active set of the full solve decides.
   factorization_.Solve(&delta);
   for (std::size_t k = 0; k < n; ++k) {
-    {
-      if (!InIncrementalRegion(samples_[k], samples_[k].x + delta[k])) {
-        RestoreUndo();
-        unary_.resize(n - 1);
-        factorized_ = undo_factorized;
-        covariance_cache_valid_ = undo_cache_valid;
-        std::swap(covariance_cache_, undo_cache);
-        return Solve(max_iterations, result, error);
-      }
-    }
+    if (!InIncrementalRegion(samples_[k], samples_[k].x + delta[k])) return full_solve();
   }
   delta_.assign(delta.begin(), delta.end());
   double cost = 0.0;
