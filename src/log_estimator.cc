@@ -52,43 +52,37 @@ std::string AtRow(const TactileLog& log, std::size_t k) {
   return text;
 }
 
-// `fixed_psd`: q per sensor, or non-positive for the estimator's own choice.
-// `fixed_psd_flags`: flags for every row that come with fixed_psd.
-bool EstimateWindowed(const Model& model, const TactileLog& log, bool fixed_lag,
-                      const EstimatorOptions& options, const Eigen::Vector2d& fixed_psd,
-                      std::uint32_t fixed_psd_flags, StateTrajectory* estimate,
-                      LogEstimationReport* report, std::string* error, Progress* progress) {
+// Fixed-lag: each row is its sample's estimate when it leaves the window.
+// `fixed_psd`: q per sensor, or non-positive for the estimator's own choice;
+// `fixed_psd_flags`: flags for every row that come with it. (Online runs
+// EstimateOnlineStream.)
+bool EstimateFixedLag(const Model& model, const TactileLog& log, const EstimatorOptions& options,
+                      const Eigen::Vector2d& fixed_psd, std::uint32_t fixed_psd_flags,
+                      StateTrajectory* estimate, LogEstimationReport* report, std::string* error,
+                      Progress* progress) {
   WindowEstimator estimator(model, options);
   if (fixed_psd.minCoeff() > 0.0) estimator.FixMotionPsd(fixed_psd);
-  estimator.set_report_leaving(fixed_lag);
+  estimator.set_report_leaving(true);
   estimate->rows.clear();
   estimate->rows.reserve(log.samples.size());
+  const auto add = [&](const StateRow& row) {
+    estimate->rows.push_back(row);
+    estimate->rows.back().flags |= fixed_psd_flags;
+  };
   for (std::size_t k = 0; k < log.samples.size(); ++k) {
     if (!estimator.Update(log.samples[k], error)) {
       *error = AtRow(log, k) + *error;
       return false;
     }
     Count(estimator.summary(), report);
-    if (fixed_lag) {
-      for (const SampleEstimate& leaving : estimator.TakeLeavingEstimates()) {
-        estimate->rows.push_back(leaving.row);
-        estimate->rows.back().flags |= fixed_psd_flags;
-      }
-    } else {
-      SampleEstimate newest;
-      estimator.CalculateEstimate(&newest);
-      estimate->rows.push_back(newest.row);
-    }
+    for (const SampleEstimate& leaving : estimator.TakeLeavingEstimates()) add(leaving.row);
     progress->Done(k + 1);
   }
-  if (fixed_lag) {
-    // The samples still in the window leave it at the end of the log.
-    for (std::size_t i = 0; i < estimator.window_samples(); ++i) {
-      SampleEstimate smoothed;
-      estimator.CalculateEstimate(i, &smoothed);
-      estimate->rows.push_back(smoothed.row);
-      estimate->rows.back().flags |= fixed_psd_flags;
-    }
+  // The samples still in the window leave it at the end of the log.
+  for (std::size_t i = 0; i < estimator.window_samples(); ++i) {
+    SampleEstimate smoothed;
+    estimator.CalculateEstimate(i, &smoothed);
+    add(smoothed.row);
   }
   return true;
 }
@@ -369,8 +363,8 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
   const bool ok =
       mode == EstimationMode::kBatch
           ? EstimateBatch(model, log, options, psd, psd_flags, &out, report, error, &tracker)
-          : EstimateWindowed(model, log, mode == EstimationMode::kFixedLag, options, psd,
-                             psd_flags, &out, report, error, &tracker);
+          : EstimateFixedLag(model, log, options, psd, psd_flags, &out, report, error,
+                             &tracker);
   if (ok && mode != EstimationMode::kOnline) report->motion_psd_at_limit = psd_at_limit;
   if (!ok) return false;
   *estimate = std::move(out);
