@@ -1,5 +1,6 @@
 // Throughput and peak memory of each estimation mode against log length,
-// and the online mode end to end (CSV in, CSV out) against real time.
+// the online mode end to end (CSV in, CSV out) against real time, and the
+// CSV I/O (reading a log, writing a state file, direct end to end) in rows/s.
 //
 //   build/benchmarks/cradle_throughput_benchmark [--max-rows N] [--out DIR]
 //
@@ -162,7 +163,55 @@ int main(int argc, char** argv) {
     }
     return std::chrono::duration<double>(Clock::now() - start).count();
   });
+  // CSV I/O on the same log: reading the tactile log, writing a state file
+  // (the direct estimate: 30 numbers a row), and direct end to end.
+  const auto seconds_since = [](Clock::time_point start) {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+  };
+  const Measurement read_log = InChild([&]() -> double {
+    cradle::TactileLog log;
+    std::string child_error;
+    const auto start = Clock::now();
+    if (!cradle::ReadTactileLog(dir + "/log.csv", &log, &child_error)) return -1.0;
+    return seconds_since(start);
+  });
+  const Measurement write_state = InChild([&]() -> double {
+    cradle::StateTrajectory estimate;
+    cradle::LogEstimationReport report;
+    std::string child_error;
+    if (!cradle::EstimateLog(fast.model, sim.log, cradle::EstimationMode::kDirect,
+                             cradle::EstimatorOptions(), &estimate, &report, &child_error)) {
+      return -1.0;
+    }
+    const auto start = Clock::now();
+    if (!cradle::WriteStateFile(dir + "/direct.csv", estimate, &child_error)) return -1.0;
+    return seconds_since(start);
+  });
+  const Measurement direct_e2e = InChild([&]() -> double {
+    const auto start = Clock::now();
+    cradle::TactileLog log;
+    cradle::StateTrajectory estimate;
+    cradle::LogEstimationReport report;
+    std::string child_error;
+    if (!cradle::ReadTactileLog(dir + "/log.csv", &log, &child_error) ||
+        !cradle::EstimateLog(fast.model, log, cradle::EstimationMode::kDirect,
+                             cradle::EstimatorOptions(), &estimate, &report, &child_error) ||
+        !cradle::WriteStateFile(dir + "/direct.csv", estimate, &child_error)) {
+      return -1.0;
+    }
+    return seconds_since(start);
+  });
   std::filesystem::remove_all(dir);
+  const double io_rows = static_cast<double>(sim.log.samples.size());
+  const auto rate = [&](const Measurement& m) { return m.ok ? io_rows / m.seconds : 0.0; };
+  char io_line[400];
+  std::snprintf(io_line, sizeof(io_line),
+                "CSV I/O on the same %zu rows: reading the tactile log %.3f s (%.3g rows/s), "
+                "writing the direct estimate's state file (30 numbers a row, synced) %.3f s "
+                "(%.3g rows/s); direct end to end (CSV in, CSV out) %.3f s (%.3g rows/s).\n",
+                sim.log.samples.size(), read_log.seconds, rate(read_log), write_state.seconds,
+                rate(write_state), direct_e2e.seconds, rate(direct_e2e));
+  std::fprintf(stderr, "%s", io_line);
   char e2e_line[256];
   std::snprintf(e2e_line, sizeof(e2e_line),
                 "Online end to end (CSV in, CSV out), %.0f s of 1 kHz data (%zu rows): %.2f s, "
@@ -172,9 +221,10 @@ int main(int argc, char** argv) {
   std::ostringstream header;
   header << "Machine: " << cradle::benchmarks::MachineDescription() << "\n\nBuild type: " << CRADLE_BUILD_TYPE
          << "\n\nCommand: `" << command << "`\n\n";
-  std::printf("%s%s\n%s", header.str().c_str(), table.str().c_str(), e2e_line);
+  std::printf("%s%s\n%s\n%s", header.str().c_str(), table.str().c_str(), e2e_line, io_line);
   std::filesystem::create_directories(out_dir);
   std::ofstream(out_dir + "/throughput.md")
-      << "# Throughput benchmark\n\n" << header.str() << table.str() << "\n" << e2e_line;
+      << "# Throughput benchmark\n\n" << header.str() << table.str() << "\n" << e2e_line
+      << "\n" << io_line;
   return 0;
 }

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <set>
 
 namespace cradle {
@@ -88,11 +89,27 @@ bool WriteAll(int fd, const std::string& contents) {
   return true;
 }
 
+// Writes a source's pieces, one reused buffer at a time.
+bool WriteAll(int fd, const ContentSource& source) {
+  std::string chunk;
+  chunk.reserve(kContentChunk + 4096);
+  bool more = true;
+  while (more) {
+    chunk.clear();
+    more = source(&chunk);
+    if (!WriteAll(fd, chunk)) return false;
+  }
+  return true;
+}
+
+// An output's contents, written to a descriptor: a string or a source.
+using ContentWriter = std::function<bool(int fd)>;
+
 // Writes `contents` to a new hidden file beside `target` (same directory, so
 // the rename is atomic), with the permissions of the file it replaces, and
 // syncs it. Fills *temporary with its name.
 bool WriteTemporary(const std::string& shown, const std::string& target,
-                    const std::string& contents, std::string* temporary, std::string* error) {
+                    const ContentWriter& contents, std::string* temporary, std::string* error) {
   static std::atomic<unsigned> counter{0};  // several threads may write at once
   const std::string directory = DirectoryPart(target);
   std::string name = NamePart(target);
@@ -123,7 +140,7 @@ bool WriteTemporary(const std::string& shown, const std::string& target,
     static_cast<void>(owned);
     static_cast<void>(moded);
   }
-  if (!WriteAll(fd, contents) || ::fsync(fd) != 0) {
+  if (!contents(fd) || ::fsync(fd) != 0) {
     *error = shown + ": write failed: " + Errno();
     ::close(fd);
     ::unlink(temporary->c_str());
@@ -138,14 +155,14 @@ bool WriteTemporary(const std::string& shown, const std::string& target,
 }
 
 bool WriteStream(const std::string& shown, const OutputTarget& target,
-                 const std::string& contents, std::string* error) {
+                 const ContentWriter& contents, std::string* error) {
   if (target.kind == OutputTarget::Kind::kDescriptor) {
     std::fflush(nullptr);  // anything this process printed comes first
     if (::fcntl(target.fd, F_GETFD) < 0) {
       *error = shown + ": descriptor " + std::to_string(target.fd) + " is not open";
       return false;
     }
-    if (!WriteAll(target.fd, contents)) {
+    if (!contents(target.fd)) {
       *error = shown + ": write failed: " + Errno();
       return false;
     }
@@ -157,7 +174,7 @@ bool WriteStream(const std::string& shown, const OutputTarget& target,
     *error = shown + ": cannot open for writing: " + Errno();
     return false;
   }
-  const bool ok = WriteAll(fd, contents);
+  const bool ok = contents(fd);
   const std::string why = Errno();
   if (::close(fd) != 0 || !ok) {
     *error = shown + ": write failed: " + (ok ? Errno() : why);
@@ -265,19 +282,10 @@ bool SameFile(const std::string& input, const std::string& output) {
          !S_ISCHR(sa.st_mode);
 }
 
-bool WriteFileAtomically(const std::string& path, const std::string& contents,
-                         std::string* error) {
-  return WriteFilesAtomically({path}, {contents}, error);
-}
+namespace {
 
-bool WriteFilesAtomically(const std::vector<std::string>& paths,
-                          const std::vector<std::string>& contents,
-                          std::string* error) {
-  if (paths.size() != contents.size()) {
-    *error = "internal error: " + std::to_string(paths.size()) + " output paths for " +
-             std::to_string(contents.size()) + " contents";
-    return false;
-  }
+bool WriteAllAtomically(const std::vector<std::string>& paths,
+                        const std::vector<ContentWriter>& contents, std::string* error) {
   std::vector<OutputTarget> targets(paths.size());
   for (std::size_t i = 0; i < paths.size(); ++i) {
     if (!ResolveOutput(paths[i], &targets[i], error)) return false;
@@ -325,6 +333,34 @@ bool WriteFilesAtomically(const std::vector<std::string>& paths,
     if (!SyncDirectory(directory, error)) return false;
   }
   return true;
+}
+
+}  // namespace
+
+bool WriteFileAtomically(const std::string& path, const std::string& contents,
+                         std::string* error) {
+  return WriteAllAtomically({path}, {[&contents](int fd) { return WriteAll(fd, contents); }},
+                            error);
+}
+
+bool WriteFileAtomically(const std::string& path, const ContentSource& source,
+                         std::string* error) {
+  return WriteAllAtomically({path}, {[&source](int fd) { return WriteAll(fd, source); }}, error);
+}
+
+bool WriteFilesAtomically(const std::vector<std::string>& paths,
+                          const std::vector<std::string>& contents,
+                          std::string* error) {
+  if (paths.size() != contents.size()) {
+    *error = "internal error: " + std::to_string(paths.size()) + " output paths for " +
+             std::to_string(contents.size()) + " contents";
+    return false;
+  }
+  std::vector<ContentWriter> writers;
+  for (const std::string& text : contents) {
+    writers.push_back([&text](int fd) { return WriteAll(fd, text); });
+  }
+  return WriteAllAtomically(paths, writers, error);
 }
 
 }  // namespace internal

@@ -4,6 +4,8 @@
 #ifndef CRADLE_SRC_ATOMIC_FILE_H_
 #define CRADLE_SRC_ATOMIC_FILE_H_
 
+#include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -49,6 +51,16 @@ bool SameFile(const std::string& input, const std::string& output);
 // file or the complete new one (an interrupted run may leave a hidden
 // ".NAME.tmp.*" beside it); a replaced file keeps its permission bits.
 bool WriteFileAtomically(const std::string& path, const std::string& contents,
+                         std::string* error);
+
+// An output's contents produced piece by piece, so that a large file needs
+// no copy of itself in memory: each call appends the next piece (about
+// kContentChunk bytes; *chunk is empty and has that capacity) and returns
+// whether more pieces follow.
+using ContentSource = std::function<bool(std::string* chunk)>;
+inline constexpr std::size_t kContentChunk = std::size_t{1} << 20;
+// WriteFileAtomically with the contents from `source`.
+bool WriteFileAtomically(const std::string& path, const ContentSource& source,
                          std::string* error);
 
 // The same for several files, which must be different files (SameFile):

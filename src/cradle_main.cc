@@ -2,6 +2,8 @@
 #include <signal.h>
 #include <sys/stat.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -231,6 +233,15 @@ int RunEstimate(const EstimateArgs& args) {
   // The other modes need the whole log: batch and fixed-lag choose the
   // motion prior from it, direct's first rows use the second reading.
   {
+    // Room for the rows of a log file up front (a row is at least 4 bytes,
+    // most are over 12): pages never touched cost nothing, while growing
+    // the vector copies it and touches new memory at every doubling.
+    std::error_code size_error;
+    const std::uintmax_t log_bytes =
+        args.log == "-" ? 0 : std::filesystem::file_size(args.log, size_error);
+    if (!size_error && log_bytes > 0) {
+      log.samples.reserve(static_cast<std::size_t>(std::min<std::uintmax_t>(log_bytes / 12 + 16, 1u << 22)));
+    }
     cradle::TactileLogStream stream(log_in, log_name);
     cradle::TactileSample sample;
     bool end = false;

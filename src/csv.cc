@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -11,23 +12,33 @@ namespace cradle {
 namespace internal {
 namespace {
 
-std::string Trim(const std::string& s) {
-  const auto first = s.find_first_not_of(" \t");
-  if (first == std::string::npos) return "";
-  const auto last = s.find_last_not_of(" \t");
-  return s.substr(first, last - first + 1);
+// Splits `line` at its commas into `cells`, each trimmed of surrounding
+// blanks; the strings of `cells` are reused (no allocation per row).
+void SplitCells(const std::string& line, std::vector<std::string>* cells) {
+  std::size_t count = 0;
+  const char* at = line.data();
+  const char* const end = at + line.size();
+  while (true) {
+    const char* comma = static_cast<const char*>(std::memchr(at, ',', static_cast<std::size_t>(end - at)));
+    const char* cell_end = comma == nullptr ? end : comma;
+    const char* first = at;
+    while (first < cell_end && (*first == ' ' || *first == '\t')) ++first;
+    const char* last = cell_end;
+    while (last > first && (last[-1] == ' ' || last[-1] == '\t')) --last;
+    if (count == cells->size()) cells->emplace_back();
+    (*cells)[count++].assign(first, static_cast<std::size_t>(last - first));
+    if (comma == nullptr) break;
+    at = comma + 1;
+  }
+  cells->resize(count);
 }
 
-std::vector<std::string> SplitCells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string::size_type start = 0;
-  while (true) {
-    const auto comma = line.find(',', start);
-    cells.push_back(Trim(line.substr(start, comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
+bool BlankOrComment(const std::string& line) {
+  for (const char c : line) {
+    if (c == ' ' || c == '\t') continue;
+    return c == '#';
   }
-  return cells;
+  return true;
 }
 
 std::string Where(const std::string& path, int line) {
@@ -50,21 +61,20 @@ int CsvTable::ColumnIndex(const std::string& name) const {
 bool CsvStreamReader::NextLine(std::vector<std::string>* cells, std::string* error,
                                bool* failed) {
   *failed = false;
-  std::string line;
+  std::string& line = line_;  // reused: no allocation per row
   while (std::getline(*in_, line)) {
     ++line_number_;
     if (line_number_ == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) {
       line.erase(0, 3);  // UTF-8 byte-order mark
     }
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find('\0') != std::string::npos) {
+    if (std::memchr(line.data(), '\0', line.size()) != nullptr) {
       *error = Where(path_, line_number_) + "binary data (NUL byte); not a CSV text file";
       *failed = true;
       return false;
     }
-    const std::string trimmed = Trim(line);
-    if (trimmed.empty() || trimmed[0] == '#') continue;
-    *cells = SplitCells(line);
+    if (BlankOrComment(line)) continue;
+    SplitCells(line, cells);
     return true;
   }
   if (in_->bad()) {
@@ -100,21 +110,27 @@ bool CsvStreamReader::ReadHeader(std::string* error) {
 }
 
 bool CsvStreamReader::Next(CsvTable::Row* row, bool* end, std::string* error) {
+  const CsvTable::Row* next = nullptr;
+  if (!NextRow(&next, end, error)) return false;
+  if (!*end) *row = *next;
+  return true;
+}
+
+bool CsvStreamReader::NextRow(const CsvTable::Row** row, bool* end, std::string* error) {
   *end = false;
-  std::vector<std::string> cells;
   bool failed = false;
-  if (!NextLine(&cells, error, &failed)) {
+  if (!NextLine(&row_.cells, error, &failed)) {
     *end = !failed;
     return !failed;
   }
-  if (cells.size() != header_.size()) {
+  if (row_.cells.size() != header_.size()) {
     *error = Where(path_, line_number_) + "expected " + std::to_string(header_.size()) +
-             " cells as in the header, found " + std::to_string(cells.size()) +
+             " cells as in the header, found " + std::to_string(row_.cells.size()) +
              (in_->eof() ? " (truncated last line?)" : "");
     return false;
   }
-  row->line = line_number_;
-  row->cells = std::move(cells);
+  row_.line = line_number_;
+  *row = &row_;
   return true;
 }
 
@@ -127,11 +143,11 @@ bool ParseStream(const std::string& path, std::istream& in, CsvTable* table,
   if (!reader.ReadHeader(error)) return false;
   table->header = reader.header();
   while (true) {
-    CsvTable::Row row;
+    const CsvTable::Row* row = nullptr;
     bool end = false;
-    if (!reader.Next(&row, &end, error)) return false;
+    if (!reader.NextRow(&row, &end, error)) return false;
     if (end) return true;
-    table->rows.push_back(std::move(row));
+    table->rows.push_back(*row);
   }
 }
 

@@ -44,6 +44,9 @@ class CsvStreamReader {
   bool ReadHeader(std::string* error);
   // The next data row; *end at the end of the input.
   bool Next(CsvTable::Row* row, bool* end, std::string* error);
+  // The same without a copy: *row points into the reader, valid until the
+  // next call (its strings are reused from row to row).
+  bool NextRow(const CsvTable::Row** row, bool* end, std::string* error);
   const std::vector<std::string>& header() const { return header_; }
   const std::string& path() const { return path_; }
 
@@ -53,6 +56,8 @@ class CsvStreamReader {
   std::istream* in_;
   std::string path_;
   std::vector<std::string> header_;
+  std::string line_;     // the line read last
+  CsvTable::Row row_;    // the row NextRow gave last
   int line_number_ = 0;
 };
 

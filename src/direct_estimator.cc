@@ -58,29 +58,42 @@ bool RowOutputs(const std::array<T, kNumInputs>& in, const Eigen::Vector2d& dt, 
 
 // Per row, the two readings of one channel that its value and its rate come
 // from: the latest reading at or before the row and the one before it (the
-// first two readings, before the second one arrives).
+// first two readings, before the second one arrives). Advanced row by row,
+// so that no per-row table of indices is kept.
 struct ReadingPair {
   std::size_t current = 0;
   std::size_t previous = 0;
 };
 
-template <typename HasReading>
-bool LatestReadings(std::size_t n, HasReading has_reading, std::vector<ReadingPair>* pairs) {
-  std::vector<std::size_t> readings;
-  for (std::size_t k = 0; k < n; ++k) {
-    if (has_reading(k)) readings.push_back(k);
+class LatestReadings {
+ public:
+  // `has_reading(k)` tells whether row k has a reading of the channel.
+  template <typename HasReading>
+  LatestReadings(std::size_t n, HasReading has_reading) {
+    for (std::size_t k = 0; k < n && count_ < 2; ++k) {
+      if (has_reading(k)) first_[count_++] = k;
+    }
   }
-  if (readings.size() < 2) return false;
-  pairs->resize(n);
-  std::size_t next = 0;  // readings[next] is the first reading after row k
-  for (std::size_t k = 0; k < n; ++k) {
-    while (next < readings.size() && readings[next] <= k) ++next;
-    const std::size_t latest = next == 0 ? 0 : next - 1;
-    (*pairs)[k].current = readings[latest];
-    (*pairs)[k].previous = latest == 0 ? readings[1] : readings[latest - 1];
+  // Whether the channel has two readings (a rate needs two).
+  bool has_two() const { return count_ >= 2; }
+  // Rows are passed in order, each once; `reading` says whether row k has one.
+  ReadingPair Advance(std::size_t k, bool reading) {
+    if (reading) {
+      before_last_ = last_;
+      last_ = k;
+      ++seen_;
+    }
+    if (seen_ < 2) return {first_[0], first_[1]};
+    return {last_, before_last_};
   }
-  return true;
-}
+  // Readings at or before the rows passed so far.
+  std::size_t seen() const { return seen_; }
+
+ private:
+  std::size_t first_[2] = {0, 0};
+  std::size_t count_ = 0;
+  std::size_t last_ = 0, before_last_ = 0, seen_ = 0;
+};
 
 }  // namespace
 
@@ -93,12 +106,15 @@ bool EstimateDirect(const Model& model, const TactileLog& log,
   }
   const std::vector<TactileSample>& samples = log.samples;
   const std::size_t n = samples.size();
-  std::array<std::vector<ReadingPair>, 2> pairs;
+  auto has_reading = [&](int sensor, std::size_t k) {
+    return sensor == 0 ? samples[k].has_theta1() : samples[k].has_theta2();
+  };
+  auto make_readings = [&](int sensor) {
+    return LatestReadings(n, [&](std::size_t k) { return has_reading(sensor, k); });
+  };
+  const std::array<LatestReadings, 2> first_readings = {make_readings(0), make_readings(1)};
   for (int sensor = 0; sensor < 2; ++sensor) {
-    auto has_reading = [&](std::size_t k) {
-      return sensor == 0 ? samples[k].has_theta1() : samples[k].has_theta2();
-    };
-    if (!LatestReadings(n, has_reading, &pairs[sensor])) {
+    if (!first_readings[sensor].has_two()) {
       *error = std::string("the log has fewer than two ") + (sensor == 0 ? "theta1" : "theta2") +
                " readings; a rate needs two";
       return false;
@@ -109,31 +125,41 @@ bool EstimateDirect(const Model& model, const TactileLog& log,
   };
   // The arm offset: the latest logged value (the model's before the first),
   // its rate from the two latest logged values (zero before there are two).
-  std::vector<Eigen::Vector2d> offset(n, model.arm_offset), offset_dot(n, Eigen::Vector2d::Zero());
-  std::vector<ReadingPair> offset_pairs;
-  if (LatestReadings(n, [&](std::size_t k) { return samples[k].has_arm_offset(); },
-                     &offset_pairs)) {
-    for (std::size_t k = 0; k < n; ++k) {
-      const ReadingPair& pair = offset_pairs[k];
-      if (pair.current > k) continue;
-      offset[k] = samples[pair.current].arm_offset;
-      if (pair.previous < pair.current) {
-        offset_dot[k] = (samples[pair.current].arm_offset - samples[pair.previous].arm_offset) /
-                        (samples[pair.current].t - samples[pair.previous].t);
+  struct Offset {
+    Eigen::Vector2d value, rate;
+  };
+  const auto has_offset = [&](std::size_t k) { return samples[k].has_arm_offset(); };
+  const LatestReadings first_offsets(n, has_offset);
+  const auto offset_at = [&](LatestReadings* offsets, std::size_t k) {
+    const ReadingPair pair = offsets->Advance(k, has_offset(k));
+    Offset o{model.arm_offset, Eigen::Vector2d::Zero()};
+    if (offsets->seen() == 0) return o;
+    o.value = samples[pair.current].arm_offset;
+    if (offsets->seen() >= 2) {
+      o.rate = (samples[pair.current].arm_offset - samples[pair.previous].arm_offset) /
+               (samples[pair.current].t - samples[pair.previous].t);
+    }
+    return o;
+  };
+  // The first solvable row, and its readings and offset (the reference of d).
+  std::size_t reference = 0;
+  std::array<std::size_t, 2> reference_reading{};
+  Eigen::Vector2d reference_offset = model.arm_offset;
+  {
+    std::array<LatestReadings, 2> readings = first_readings;
+    LatestReadings offsets = first_offsets;
+    for (; reference < n; ++reference) {
+      for (int sensor = 0; sensor < 2; ++sensor) {
+        reference_reading[sensor] =
+            readings[sensor].Advance(reference, has_reading(sensor, reference)).current;
+      }
+      reference_offset = offset_at(&offsets, reference).value;
+      if (std::abs(ConstraintDeterminant(reading(0, reference_reading[0]),
+                                         reading(1, reference_reading[1]))) >= model.min_abs_sin) {
+        break;
       }
     }
-  } else {
-    for (std::size_t k = 0; k < n; ++k) {
-      if (k > 0) offset[k] = offset[k - 1];
-      if (samples[k].has_arm_offset()) offset[k] = samples[k].arm_offset;
-    }
   }
-  auto solvable = [&](std::size_t k) {
-    return std::abs(ConstraintDeterminant(reading(0, pairs[0][k].current),
-                                          reading(1, pairs[1][k].current))) >= model.min_abs_sin;
-  };
-  std::size_t reference = 0;
-  while (reference < n && !solvable(reference)) ++reference;
   if (reference == n) {
     *error = "singular geometry in every row: |sin(theta2 - theta1)| < min_abs_sin = " +
              std::to_string(model.min_abs_sin);
@@ -146,8 +172,11 @@ bool EstimateDirect(const Model& model, const TactileLog& log,
   out.has_flags = true;
   out.rows.resize(n);
   std::vector<bool> solved(n, false);
+  std::array<LatestReadings, 2> readings = first_readings;
+  LatestReadings offsets = first_offsets;
   for (std::size_t k = 0; k < n; ++k) {
     StateRow& row = out.rows[k];
+    const Offset offset = offset_at(&offsets, k);
     row.t = samples[k].t;
     if (!samples[k].has_theta1()) row.flags |= StateFlag::kTheta1Missing;
     if (!samples[k].has_theta2()) row.flags |= StateFlag::kTheta2Missing;
@@ -155,9 +184,9 @@ bool EstimateDirect(const Model& model, const TactileLog& log,
     std::array<std::size_t, kNumInputs> input_source;
     Eigen::Vector2d dt;
     for (int sensor = 0; sensor < 2; ++sensor) {
-      const ReadingPair& pair = pairs[sensor][k];
-      const std::array<std::size_t, 3> rows_used = {
-          pair.current, pair.previous, pairs[sensor][reference].current};
+      const ReadingPair pair = readings[sensor].Advance(k, has_reading(sensor, k));
+      const std::array<std::size_t, 3> rows_used = {pair.current, pair.previous,
+                                                    reference_reading[sensor]};
       for (int use = 0; use < 3; ++use) {
         const int i = 2 * use + sensor;
         inputs[i] = Jet(reading(sensor, rows_used[use]), i);
@@ -167,8 +196,8 @@ bool EstimateDirect(const Model& model, const TactileLog& log,
       dt(sensor) = samples[pair.current].t - samples[pair.previous].t;
     }
     std::array<Jet, kNumStateColumns> outputs;
-    solved[k] = RowOutputs(inputs, dt, model.arm_radius, offset[k], offset_dot[k],
-                           offset[reference], model.min_abs_sin, &outputs);
+    solved[k] = RowOutputs(inputs, dt, model.arm_radius, offset.value, offset.rate,
+                           reference_offset, model.min_abs_sin, &outputs);
     for (int c = 0; c < kNumStateColumns; ++c) {
       row.value[c] = outputs[c].a;
       // Sum the derivative entries that belong to one reading, then add the

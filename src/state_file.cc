@@ -54,12 +54,13 @@ bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
   parsed.has_std = std_count == kNumStateColumns;
   parsed.has_flags = flags_col >= 0;
   for (const auto& row : table.rows) {
-    const std::string where = path + ":" + std::to_string(row.line) + ": ";
+    // "path:line: ", built only for an error.
+    const auto where = [&]() { return path + ":" + std::to_string(row.line) + ": "; };
     auto cell = [&](int col, double* value) {
       bool missing = false;
       std::string problem;
       if (!internal::ParseCell(row.cells[col], value, &missing, &problem)) {
-        *error = where + "column '" + table.header[col] + "' (" +
+        *error = where() + "column '" + table.header[col] + "' (" +
                  std::to_string(col + 1) + "): " + problem;
         return false;
       }
@@ -68,11 +69,11 @@ bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
     StateRow state;
     if (!cell(t_col, &state.t)) return false;
     if (std::isnan(state.t)) {
-      *error = where + "column 't': every row needs a time";
+      *error = where() + "column 't': every row needs a time";
       return false;
     }
     if (!parsed.rows.empty() && !(state.t > parsed.rows.back().t)) {
-      *error = where + "t must be strictly increasing";
+      *error = where() + "t must be strictly increasing";
       return false;
     }
     for (int c = 0; c < kNumStateColumns; ++c) {
@@ -83,7 +84,7 @@ bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
       const std::string& text = row.cells[flags_col];
       if (text.empty() || text.size() > 9 ||
           text.find_first_not_of("0123456789") != std::string::npos) {
-        *error = where + "column 'flags': '" + text.substr(0, 40) + "' is not a non-negative integer";
+        *error = where() + "column 'flags': '" + text.substr(0, 40) + "' is not a non-negative integer";
         return false;
       }
       state.flags = static_cast<std::uint32_t>(std::stoul(text));
@@ -148,7 +149,21 @@ std::string FormatStateFile(const StateTrajectory& trajectory) {
 
 bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory,
                     std::string* error) {
-  return internal::WriteFileAtomically(path, FormatStateFile(trajectory), error);
+  // Formatted a chunk at a time into one reused buffer: the text of a long
+  // estimate is never held whole (FormatStateFile's bytes, written so).
+  std::size_t next = 0;
+  bool header = true;
+  const internal::ContentSource source = [&](std::string* chunk) {
+    if (header) {
+      chunk->append(FormatStateHeader(trajectory.has_std, trajectory.has_flags));
+      header = false;
+    }
+    while (next < trajectory.rows.size() && chunk->size() < internal::kContentChunk) {
+      AppendStateRow(trajectory.rows[next++], trajectory.has_std, trajectory.has_flags, chunk);
+    }
+    return next < trajectory.rows.size();
+  };
+  return internal::WriteFileAtomically(path, source, error);
 }
 
 }  // namespace cradle

@@ -40,11 +40,12 @@ bool TactileColumns::Resolve(const std::string& path, const std::vector<std::str
 bool ParseTactileRow(const std::string& path, const TactileColumns& columns,
                      const CsvTable::Row& row, const TactileSample* previous,
                      TactileSample* sample, std::string* error) {
-  const std::string where = path + ":" + std::to_string(row.line) + ": ";
+  // "path:line: ", built only for an error.
+  const auto where = [&]() { return path + ":" + std::to_string(row.line) + ": "; };
   auto cell = [&](int col, const char* name, double* value, bool* missing) {
     std::string problem;
     if (!ParseCell(row.cells[col], value, missing, &problem)) {
-      *error = where + "column '" + name + "' (" + std::to_string(col + 1) + "): " + problem;
+      *error = where() + "column '" + name + "' (" + std::to_string(col + 1) + "): " + problem;
       return false;
     }
     return true;
@@ -53,11 +54,11 @@ bool ParseTactileRow(const std::string& path, const TactileColumns& columns,
   bool missing = false;
   if (!cell(columns.t, "t", &sample->t, &missing)) return false;
   if (missing) {
-    *error = where + "column 't': every row needs a time";
+    *error = where() + "column 't': every row needs a time";
     return false;
   }
   if (previous != nullptr && !(sample->t > previous->t)) {
-    *error = where + "time " + FormatNumber(sample->t) +
+    *error = where() + "time " + FormatNumber(sample->t) +
              (sample->t == previous->t
                   ? " repeats the previous row's time"
                   : " is before the previous row's " + FormatNumber(previous->t)) +
@@ -69,7 +70,7 @@ bool ParseTactileRow(const std::string& path, const TactileColumns& columns,
         {columns.theta2, "theta2", &sample->theta2}}) {
     if (!cell(col, name, value, &missing)) return false;
     if (!missing && std::abs(*value) > kMaxAbsTheta) {
-      *error = where + "column '" + name + "': " + row.cells[col] +
+      *error = where() + "column '" + name + "': " + row.cells[col] +
                " rad is outside +-4 pi; angles are in radians (degrees given?)";
       return false;
     }
@@ -81,11 +82,11 @@ bool ParseTactileRow(const std::string& path, const TactileColumns& columns,
       return false;
     }
     if (x_missing != y_missing) {
-      *error = where + "give both x_rl and y_rl or leave both empty";
+      *error = where() + "give both x_rl and y_rl or leave both empty";
       return false;
     }
     if (!x_missing && sample->arm_offset.norm() > 20.0) {
-      *error = where + "arm offset is more than 20 m long; lengths are in metres";
+      *error = where() + "arm offset is more than 20 m long; lengths are in metres";
       return false;
     }
   }
@@ -150,8 +151,8 @@ bool TactileLogStream::Next(TactileSample* sample, bool* end, std::string* error
     *error = reader_->path() + ": the log could not be read further";
     return false;
   }
-  internal::CsvTable::Row row;
-  if (!reader_->Next(&row, end, error)) {
+  const internal::CsvTable::Row* row = nullptr;
+  if (!reader_->NextRow(&row, end, error)) {
     failed_ = true;
     return false;
   }
@@ -163,7 +164,7 @@ bool TactileLogStream::Next(TactileSample* sample, bool* end, std::string* error
     }
     return true;
   }
-  if (!internal::ParseTactileRow(reader_->path(), columns_, row, rows_ > 0 ? &previous_ : nullptr,
+  if (!internal::ParseTactileRow(reader_->path(), columns_, *row, rows_ > 0 ? &previous_ : nullptr,
                                  sample, error)) {
     failed_ = true;
     return false;
