@@ -58,6 +58,7 @@ add_library(cradle
   src/direct_estimator.cc
   src/evaluation.cc
   src/block_tridiagonal.cc
+  src/motion_prior.cc
   src/motion_prior_tuner.cc
   src/chain.cc
   src/window_estimator.cc

@@ -8,7 +8,7 @@ namespace cradle {
 namespace internal {
 namespace {
 
-constexpr int kMaxResiduals = 10;
+constexpr int kMaxResiduals = 12;
 
 // Huber weight and cost of a whitened residual of squared norm s, as in
 // ceres::HuberLoss(width): rho(s) = s inside, 2 width sqrt(s) - width^2 outside.
@@ -62,6 +62,23 @@ double AddUnary(const ceres::CostFunction& f, const StateVector& x, double robus
 
 }  // namespace
 
+MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& options) {
+  MotionPrior prior;
+  const bool fixed = options.motion_psd > 0.0;
+  const MotionModel model_choice =
+      fixed && options.motion_model == MotionModelChoice::kConstantAcceleration
+          ? MotionModel::kConstantAcceleration
+          : MotionModel::kConstantVelocity;
+  if (options.motion_model == MotionModelChoice::kConstantAcceleration && !fixed) {
+    prior.model = {MotionModel::kConstantAcceleration, MotionModel::kConstantAcceleration};
+  } else {
+    prior.model = {model_choice, model_choice};
+  }
+  prior.psd.setConstant(fixed ? options.motion_psd : options.initial_motion_psd);
+  prior.reading_std.setConstant(std::max(model.theta_std, 1e-9));
+  return prior;
+}
+
 ChainFaults& ChainFaultsForTesting() {
   thread_local ChainFaults faults;
   return faults;
@@ -80,15 +97,15 @@ bool FaultFires(int* counter) {
 Chain::Chain(const Model& model, const EstimatorOptions& options)
     : model_(model),
       options_(options),
-      q_theta_(Eigen::Vector2d::Constant(options.motion_psd > 0.0 ? options.motion_psd
-                                                                  : options.initial_motion_psd)) {}
+      motion_(StartingMotionPrior(model, options)) {}
 
 double Chain::LinkPsd() const {
   return options_.link_motion_psd;
 }
 
 void Chain::BuildMotionResidual(ChainSample* sample) {
-  sample->motion.reset(MotionPriorResidual::Create(sample->motion_dt, q_theta_, LinkPsd()));
+  sample->motion.reset(
+      MotionPriorResidual::Create(sample->motion_dt, motion_.model, motion_.psd, LinkPsd()));
   if (!sample->slip_increment) {
     sample->slip_increment.reset(
         SlipIncrementResidual::Create(model_.arm_radius, options_.slip_increment_std));
@@ -151,12 +168,7 @@ void Chain::Append(double t, const std::array<double, 2>& reading,
   sample.arm_offset = arm_offset;
   sample.first_of_log = first_of_log;
   sample.x = x;
-  for (int j = 0; j < 2; ++j) {
-    if (!std::isnan(reading[j])) {
-      sample.measurement[j].reset(
-          AngleMeasurementResidual::Create(j, reading[j], std::max(model_.theta_std, 1e-9)));
-    }
-  }
+  BuildPriorUnaryResiduals(&sample);
   sample.position.reset(PositionConstraintResidual::Create(model_.arm_radius, arm_offset,
                                                            options_.position_constraint_std));
   sample.velocity.reset(VelocityConstraintResidual::Create(
@@ -164,7 +176,7 @@ void Chain::Append(double t, const std::array<double, 2>& reading,
   if (first_of_log) {
     sample.initial_prior.reset(InitialPriorResidual::Create(
         options_.slip_increment_std, options_.initial_rate_std, angle_guess,
-        options_.initial_angle_std, model_.link_lengths));
+        options_.initial_angle_std, model_.link_lengths, options_.initial_acceleration_std));
   }
   if (!samples_.empty()) {
     sample.motion_dt = t - samples_.back().t;
@@ -193,8 +205,32 @@ void Chain::SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_do
                                                            options_.velocity_constraint_std));
 }
 
-void Chain::SetMotionPsd(const Eigen::Vector2d& q_theta) {
-  q_theta_ = q_theta;
+void Chain::BuildPriorUnaryResiduals(ChainSample* sample) const {
+  for (int j = 0; j < 2; ++j) {
+    if (!std::isnan(sample->reading[j])) {
+      sample->measurement[j].reset(
+          AngleMeasurementResidual::Create(j, sample->reading[j], motion_.reading_std(j)));
+    }
+  }
+  sample->acceleration_hold.reset(
+      AccelerationHoldResidual::Create({motion_.model[0] == MotionModel::kConstantVelocity,
+                                        motion_.model[1] == MotionModel::kConstantVelocity}));
+}
+
+void Chain::SetMotionPrior(const MotionPrior& prior) {
+  const bool pairs_change = prior.model != motion_.model || prior.psd != motion_.psd;
+  const bool unary_change =
+      prior.model != motion_.model || prior.reading_std != motion_.reading_std;
+  motion_ = prior;
+  if (unary_change) {
+    // Every sample's reading terms (their std) or acceleration hold (the
+    // model) change: the stored unary terms are stale, so the next solve
+    // relinearizes in full.
+    unary_valid_ = false;
+    for (ChainSample& sample : samples_) BuildPriorUnaryResiduals(&sample);
+  }
+  if (!pairs_change) return;
+  ++motion_version_;
   pair_cache_.clear();
   for (std::size_t i = 1; i < samples_.size(); ++i) BuildMotionResidual(&samples_[i]);
 }
@@ -208,7 +244,7 @@ void Chain::ClampToBounds(StateVector* x) const {
 double Chain::AddReading(const ChainSample& s, int j, StateMatrix* h, StateVector* g) const {
   // The angle reading, AngleMeasurementResidual written out: a residual
   // with one nonzero Jacobian entry, 1 / sigma, needs no autodiff.
-  const double inverse_sigma = 1.0 / std::max(model_.theta_std, 1e-9);
+  const double inverse_sigma = 1.0 / motion_.reading_std(j);
   const double r = (s.x(StateIndex::kTheta + j) - s.reading[j]) * inverse_sigma;
   double weight = 1.0, rho = 0.0;
   Huber(r * r, options_.huber_width, &weight, &rho);
@@ -256,7 +292,17 @@ void Chain::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const {
     unary->cost += AddReading(s, j, &unary->h, &unary->g);
     s.outlier[j] = options_.huber_width > 0.0 &&
                    std::abs(s.x(StateIndex::kTheta + j) - s.reading[j]) >
-                       options_.huber_width * std::max(model_.theta_std, 1e-9);
+                       options_.huber_width * motion_.reading_std(j);
+  }
+  // AccelerationHoldResidual written out (one entry per held angle).
+  for (int j = 0; j < 2; ++j) {
+    if (motion_.model[j] != MotionModel::kConstantVelocity) continue;
+    const int e = StateIndex::kThetaDdot + j;
+    constexpr double kInverseHoldStd = 1.0 / kHeldAccelerationStd;
+    const double r = s.x(e) * kInverseHoldStd;
+    unary->h(e, e) += kInverseHoldStd * kInverseHoldStd;
+    unary->g(e) += kInverseHoldStd * r;
+    unary->cost += 0.5 * r * r;
   }
   unary->cost += AddUnary(*s.position, s.x, 0.0, &unary->h, &unary->g);
   unary->cost += AddUnary(*s.velocity, s.x, 0.0, &unary->h, &unary->g);
@@ -412,7 +458,7 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   // the samples whose eq. 17 was rebuilt with a new arm offset rate. A new
   // motion PSD changes every pair block (constant ones: no relinearization,
   // but forward elimination from the start).
-  std::size_t first = system_q_ == q_theta_ ? n - 2 : 0;
+  std::size_t first = system_motion_version_ == motion_version_ ? n - 2 : 0;
   for (std::size_t k = 0; k + 1 < n; ++k) {
     if (unary_[k].arm_offset_dot != samples_[k].arm_offset_dot) {
       first = std::min(first, k);
@@ -502,8 +548,8 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   revert_.pending_steps = undo_pending;
   revert_.updates = updates_;
   std::swap(revert_.covariance_cache, undo_cache);
-  revert_.system_q = system_q_;
-  system_q_ = q_theta_;
+  revert_.system_motion_version = system_motion_version_;
+  system_motion_version_ = motion_version_;
   factorized_ = true;
   pending_steps_ = true;
   delta_valid_ = true;
@@ -704,9 +750,9 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
   if (incremental_) {
     std::swap(unary_, work_unary_);
     revert_.unary_valid = unary_valid_;
-    revert_.system_q = system_q_;
+    revert_.system_motion_version = system_motion_version_;
     unary_valid_ = true;
-    system_q_ = q_theta_;
+    system_motion_version_ = motion_version_;
   }
   revert_.pending_steps = pending_steps_;
   pending_steps_ = false;
@@ -728,14 +774,14 @@ void Chain::RevertSolve() {
   if (revert_.incremental) {
     RestoreUndo();
     updates_ = revert_.updates;
-    system_q_ = revert_.system_q;
+    system_motion_version_ = revert_.system_motion_version;
   } else {
     std::swap(system_, work_system_);
     std::swap(factorization_, work_factorization_);
     if (incremental_) {
       std::swap(unary_, work_unary_);
       unary_valid_ = revert_.unary_valid;
-      system_q_ = revert_.system_q;
+      system_motion_version_ = revert_.system_motion_version;
     }
     RestoreSolveStates(revert_.states);
   }
@@ -916,14 +962,17 @@ StateVector PredictState(const Model& model, const StateVector& previous, double
                          const Eigen::Vector2d& arm_offset) {
   StateVector x = previous;
   const Eigen::Vector2d theta_dot = previous.segment<2>(StateIndex::kThetaDot);
-  x.segment<2>(StateIndex::kTheta) += dt * theta_dot;
+  const Eigen::Vector2d theta_ddot = previous.segment<2>(StateIndex::kThetaDdot);
+  const Eigen::Vector2d delta_theta = dt * theta_dot + 0.5 * dt * dt * theta_ddot;
+  x.segment<2>(StateIndex::kTheta) += delta_theta;
+  x.segment<2>(StateIndex::kThetaDot) += dt * theta_ddot;
   const Eigen::Vector2d l_predicted =
       previous.segment<2>(StateIndex::kL) + dt * previous.segment<2>(StateIndex::kLDot);
   x.segment<2>(StateIndex::kL) = LinkLengthsOr(model, x.segment<2>(StateIndex::kTheta), arm_offset,
                                         l_predicted.cwiseMax(Eigen::Vector2d::Zero())
                                             .cwiseMin(model.link_lengths));
   const Eigen::Vector2d delta_l = x.segment<2>(StateIndex::kL) - previous.segment<2>(StateIndex::kL);
-  x.segment<2>(StateIndex::kSlip) += Slip<double>(delta_l, dt * theta_dot, model.arm_radius);
+  x.segment<2>(StateIndex::kSlip) += Slip<double>(delta_l, delta_theta, model.arm_radius);
   return x;
 }
 

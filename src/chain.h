@@ -18,6 +18,7 @@
 #include "block_tridiagonal.h"
 #include "cradle/estimator_options.h"
 #include "cradle/model.h"
+#include "cradle/motion_prior.h"
 #include "residuals.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
@@ -25,11 +26,11 @@
 namespace cradle {
 namespace internal {
 
-// The pair residuals between two samples (motion prior, 8 rows; slip
+// The pair residuals between two samples (motion prior, 10 rows; slip
 // increment, 2 rows), linear and homogeneous: r = J_a x_a + J_b x_b. Their
 // Jacobians and J_a^T J_a, J_a^T J_b, J_b^T J_b.
 struct PairBlocks {
-  static constexpr int kRows = 10;
+  static constexpr int kRows = MotionPriorResidual::kRows + 2;
   using Jacobian = Eigen::Matrix<double, kRows, kStateSize>;
   using Residual = Eigen::Matrix<double, kRows, 1>;
   Jacobian j_a = Jacobian::Zero();
@@ -52,6 +53,7 @@ struct ChainSample {
   std::unique_ptr<ceres::CostFunction> position;
   std::unique_ptr<ceres::CostFunction> velocity;
   std::unique_ptr<ceres::CostFunction> initial_prior;
+  std::unique_ptr<ceres::CostFunction> acceleration_hold;  // the constant-velocity angles'
   std::unique_ptr<ceres::CostFunction> motion;          // to the previous sample
   std::unique_ptr<ceres::CostFunction> slip_increment;  // to the previous sample
   double motion_dt = 0.0;
@@ -133,9 +135,10 @@ class Chain {
   // Sets the arm offset rate of sample i (rebuilding its eq. 17 residual).
   void SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot);
 
-  // Sets the angles' motion PSD, rebuilding the motion residuals.
-  void SetMotionPsd(const Eigen::Vector2d& q_theta);
-  const Eigen::Vector2d& motion_psd() const { return q_theta_; }
+  // Sets the angles' motion prior (models, PSDs: rebuilding the motion
+  // residuals) and the readings' std (every sample's reading terms).
+  void SetMotionPrior(const MotionPrior& prior);
+  const MotionPrior& motion_prior() const { return motion_; }
 
   // Projected Gauss-Newton from the current states, at most
   // options.max_iterations (or `max_iterations`) steps. Each step is taken
@@ -216,6 +219,8 @@ class Chain {
   // Adds reading j of sample s (Huber-weighted); returns its cost.
   double AddReading(const ChainSample& s, int j, StateMatrix* h, StateVector* g) const;
   void BuildMotionResidual(ChainSample* sample);
+  // The sample's reading and acceleration-hold residuals, for the current prior.
+  void BuildPriorUnaryResiduals(ChainSample* sample) const;
   // Adds the previous-to-this pair terms of `sample` (index k >= 1 holds the
   // pair (k - 1, k)); returns their cost.
   static double AddPairTerms(const ChainSample& sample, const StateVector& x_a,
@@ -265,8 +270,10 @@ class Chain {
 
   Model model_;
   EstimatorOptions options_;
-  Eigen::Vector2d q_theta_;
-  // Pair blocks by dt (its bit pattern), for the current q; cleared when q
+  MotionPrior motion_;
+  // Bumped whenever motion_'s models or PSDs change (the pair blocks do).
+  std::uint64_t motion_version_ = 0;
+  // Pair blocks by dt (its bit pattern), for the current prior; cleared when it
   // changes or when it holds kMaxCachedPairs entries (jittery timing).
   std::unordered_map<std::uint64_t, std::shared_ptr<const PairBlocks>> pair_cache_;
   std::deque<ChainSample> samples_;
@@ -287,7 +294,7 @@ class Chain {
   // pending steps from the last back substitution.
   bool incremental_ = false;
   bool unary_valid_ = false;
-  Eigen::Vector2d system_q_ = Eigen::Vector2d::Zero();  // the motion PSD system_ was built with
+  std::uint64_t system_motion_version_ = 0;  // the motion prior system_ was built with
   std::deque<UnaryTerms> unary_, work_unary_;
   bool pending_steps_ = false;
   long updates_ = 0;  // successful incremental solves, for relinearize_skip
@@ -300,7 +307,7 @@ class Chain {
     bool pending_steps = false;
     long updates = 0;
     bool unary_valid = false;
-    Eigen::Vector2d system_q = Eigen::Vector2d::Zero();
+    std::uint64_t system_motion_version = 0;
     bool factorized = false;
     bool covariance_cache_valid = false;
     std::deque<StateMatrix> covariance_cache;
@@ -308,11 +315,17 @@ class Chain {
   } revert_;
 };
 
+// The motion prior before the data have chosen one: options.motion_psd
+// (when > 0) or options.initial_motion_psd in the model options.motion_model
+// names (constant velocity for kAuto), sensor.theta_std for the readings.
+MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& options);
+
 // Starting states for Gauss-Newton. The first: angles from the readings (or
 // the guess), rates zero, l from eq. 11 (clamped to the links), slip zero.
 StateVector InitialState(const Model& model, const Eigen::Vector2d& angles,
                          const Eigen::Vector2d& arm_offset);
-// The next, by constant-velocity prediction from the previous state, with l
+// The next, by constant-acceleration prediction from the previous state
+// (constant velocity where the acceleration is held at zero), with l
 // and l_dot re-solved from eqs. 11 and 17 where they are solvable and the
 // slip advanced by eq. 12.
 StateVector PredictState(const Model& model, const StateVector& previous, double dt,

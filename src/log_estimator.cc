@@ -42,7 +42,7 @@ void Count(const SolveSummary& summary, LogEstimationReport* report) {
   report->incremental += summary.incremental ? 1 : 0;
   report->relinearized += summary.relinearized;
   report->solve_seconds += 1e-6 * summary.solve_time_us;
-  report->motion_psd = summary.motion_psd;
+  report->motion_prior = summary.motion_prior;
   report->motion_psd_at_limit = summary.motion_psd_at_limit;
 }
 
@@ -53,15 +53,14 @@ std::string AtRow(const TactileLog& log, std::size_t k) {
 }
 
 // Fixed-lag: each row is its sample's estimate when it leaves the window.
-// `fixed_psd`: q per sensor, or non-positive for the estimator's own choice;
-// `fixed_psd_flags`: flags for every row that come with it. (Online runs
-// EstimateOnlineStream.)
+// `prior`: the motion prior chosen from the whole log; `fixed_psd_flags`:
+// flags for every row that come with it. (Online runs EstimateOnlineStream.)
 bool EstimateFixedLag(const Model& model, const TactileLog& log, const EstimatorOptions& options,
-                      const Eigen::Vector2d& fixed_psd, std::uint32_t fixed_psd_flags,
+                      const MotionPrior& prior, std::uint32_t fixed_psd_flags,
                       StateTrajectory* estimate, LogEstimationReport* report, std::string* error,
                       Progress* progress) {
   WindowEstimator estimator(model, options);
-  if (fixed_psd.minCoeff() > 0.0) estimator.FixMotionPsd(fixed_psd);
+  estimator.FixMotionPrior(prior);
   estimator.set_report_leaving(true);
   estimate->rows.clear();
   estimate->rows.reserve(log.samples.size());
@@ -88,11 +87,11 @@ bool EstimateFixedLag(const Model& model, const TactileLog& log, const Estimator
 }
 
 bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOptions& options,
-                   const Eigen::Vector2d& psd, std::uint32_t psd_flags, StateTrajectory* estimate,
+                   const MotionPrior& prior, std::uint32_t psd_flags, StateTrajectory* estimate,
                    LogEstimationReport* report, std::string* error, Progress* progress) {
   const auto start = Clock::now();
   internal::Chain chain(model, options);
-  chain.SetMotionPsd(psd);
+  chain.SetMotionPrior(prior);
   // Start from a running median of each sensor's readings (robust to the
   // outliers a plain start would put into the first linearization), l from
   // eq. 11 and the slip by eq. 12.
@@ -171,7 +170,7 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
   report->iteration_limit = result.termination == SolveTermination::kIterationLimit ? 1 : 0;
   report->no_descent = result.termination == SolveTermination::kNoDescent ? 1 : 0;
   report->bounds_active = result.bounds_active;
-  report->motion_psd = chain.motion_psd();
+  report->motion_prior = chain.motion_prior();
   report->solve_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return true;
 }
@@ -202,10 +201,8 @@ bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
     *error = "invalid settings: " + problem;
     return false;
   }
+  // The estimator chooses the prior causally (or keeps options.motion_psd).
   WindowEstimator estimator(model, options);
-  if (options.motion_psd > 0.0) {
-    estimator.FixMotionPsd(Eigen::Vector2d::Constant(options.motion_psd));
-  }
   std::size_t rows = 0;
   while (true) {
     TactileSample sample;
@@ -235,6 +232,7 @@ bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
     *error = silent;
     return false;
   }
+  report->theta_std_warnings = ThetaStdWarnings(model, options, report->motion_prior);
   return true;
 }
 
@@ -267,11 +265,11 @@ std::string LogEstimationReport::BriefReport() const {
   char text[256];
   std::snprintf(text, sizeof(text),
                 "%d solves, %.2f iterations per solve (at most %d), %d stopped at the iteration "
-                "limit, %d without descent, %.3f s solving, q = (%.3g, %.3g) rad^2/s^3",
+                "limit, %d without descent, %.3f s solving",
                 solves, solves > 0 ? static_cast<double>(iterations) / solves : 0.0,
-                max_iterations, iteration_limit, no_descent, solve_seconds, motion_psd(0),
-                motion_psd(1));
+                max_iterations, iteration_limit, no_descent, solve_seconds);
   std::string report = text;
+  report += "; " + DescribeMotionPrior(motion_prior);
   if (incremental > 0) {
     char inc[128];
     std::snprintf(inc, sizeof(inc), ", %d incremental (%.2f samples relinearized per update)",
@@ -290,14 +288,44 @@ std::string LogEstimationReport::BriefReport() const {
   return report;
 }
 
-Eigen::Vector2d ChooseMotionPsd(const Model& model, const TactileLog& log,
-                                const EstimatorOptions& options, std::array<bool, 2>* at_limit) {
-  MotionPriorTuner tuner(model.theta_std);
+MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
+                              const EstimatorOptions& options, std::array<bool, 2>* at_limit) {
+  const MotionPrior start = internal::StartingMotionPrior(model, options);
+  if (at_limit != nullptr) *at_limit = {false, false};
+  if (options.motion_psd > 0.0 && !options.estimate_theta_std) return start;
+  MotionPriorTuner tuner(model.theta_std, options.motion_model, options.estimate_theta_std);
   for (const TactileSample& s : log.samples) {
     if (s.has_theta1()) tuner.Add(0, s.t, s.theta1);
     if (s.has_theta2()) tuner.Add(1, s.t, s.theta2);
   }
-  return tuner.BestPsd(options.initial_motion_psd, kOfflinePsdMinReadings, at_limit);
+  MotionPrior best = tuner.Best(start, kOfflinePsdMinReadings, at_limit);
+  if (options.motion_psd > 0.0) {  // only the std is estimated
+    best.model = start.model;
+    best.psd = start.psd;
+    if (at_limit != nullptr) *at_limit = {false, false};
+  }
+  return best;
+}
+
+std::vector<std::string> ThetaStdWarnings(const Model& model, const EstimatorOptions& options,
+                                          const MotionPrior& prior) {
+  std::vector<std::string> warnings;
+  if (!options.estimate_theta_std) return warnings;
+  const double factor = options.theta_std_warning_factor;
+  for (int j = 0; j < 2; ++j) {
+    const double ratio = prior.reading_std(j) / model.theta_std;
+    if (ratio > factor || ratio < 1.0 / factor) {
+      char text[256];
+      std::snprintf(text, sizeof(text),
+                    "the readings of theta%d scatter with std %.3g rad, %.2f times the model's "
+                    "sensor.theta_std %.3g rad (beyond the warning factor %.3g); the estimate "
+                    "uses %.3g rad",
+                    j + 1, prior.reading_std(j), ratio, model.theta_std, factor,
+                    prior.reading_std(j));
+      warnings.push_back(text);
+    }
+  }
+  return warnings;
 }
 
 bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
@@ -352,21 +380,21 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
   out.has_std = true;
   out.has_flags = true;
   Progress tracker(progress, log.samples.size());
-  // Offline, q is chosen from the whole log; online, as the readings come.
-  Eigen::Vector2d psd = Eigen::Vector2d::Constant(options.motion_psd);
+  // Offline, the prior is chosen from the whole log; online, as the
+  // readings come.
   std::array<bool, 2> psd_at_limit{};
-  if (mode != EstimationMode::kOnline && options.motion_psd <= 0.0) {
-    psd = ChooseMotionPsd(model, log, options, &psd_at_limit);
-  }
+  const MotionPrior prior = ChooseMotionPrior(model, log, options, &psd_at_limit);
   const std::uint32_t psd_flags =
       psd_at_limit[0] || psd_at_limit[1] ? StateFlag::kMotionPsdAtLimit : 0u;
   const bool ok =
       mode == EstimationMode::kBatch
-          ? EstimateBatch(model, log, options, psd, psd_flags, &out, report, error, &tracker)
-          : EstimateFixedLag(model, log, options, psd, psd_flags, &out, report, error,
+          ? EstimateBatch(model, log, options, prior, psd_flags, &out, report, error, &tracker)
+          : EstimateFixedLag(model, log, options, prior, psd_flags, &out, report, error,
                              &tracker);
-  if (ok && mode != EstimationMode::kOnline) report->motion_psd_at_limit = psd_at_limit;
   if (!ok) return false;
+  report->motion_prior = prior;
+  report->motion_psd_at_limit = psd_at_limit;
+  report->theta_std_warnings = ThetaStdWarnings(model, options, prior);
   *estimate = std::move(out);
   return true;
 }

@@ -84,7 +84,8 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
                            "slip_increment_std", "initial_rate_std", "initial_angle_std",
                            "max_iterations", "max_iterations_per_update", "function_tolerance",
                            "step_tolerance", "incremental", "relinearize_threshold",
-                           "relinearize_skip"},
+                           "relinearize_skip", "motion_model", "estimate_theta_std",
+                           "theta_std_warning_factor", "initial_acceleration_std"},
                           error) ||
         !reader.GetDouble(estimator, "window_size", false, &window_size, error) ||
         !reader.GetDouble(estimator, "motion_psd", false, &o.motion_psd, error) ||
@@ -104,9 +105,31 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
         !reader.GetDouble(estimator, "function_tolerance", false, &o.function_tolerance, error) ||
         !reader.GetDouble(estimator, "step_tolerance", false, &o.step_tolerance, error) ||
         !reader.GetDouble(estimator, "relinearize_threshold", false, &o.relinearize_threshold,
-                          error)) {
+                          error) ||
+        !reader.GetDouble(estimator, "theta_std_warning_factor", false,
+                          &o.theta_std_warning_factor, error) ||
+        !reader.GetDouble(estimator, "initial_acceleration_std", false,
+                          &o.initial_acceleration_std, error)) {
       return false;
     }
+    std::string motion_model = MotionModelChoiceName(o.motion_model);
+    std::string estimate_std = o.estimate_theta_std ? "true" : "false";
+    if (!reader.GetString(estimator, "motion_model", false, &motion_model, error) ||
+        !reader.GetString(estimator, "estimate_theta_std", false, &estimate_std, error)) {
+      return false;
+    }
+    if (!ParseMotionModelChoice(motion_model, &o.motion_model)) {
+      *error = reader.Where(estimator["motion_model"]) +
+               "estimator.motion_model must be auto, constant-velocity or "
+               "constant-acceleration, got '" + motion_model + "'";
+      return false;
+    }
+    if (estimate_std != "true" && estimate_std != "false") {
+      *error = reader.Where(estimator["estimate_theta_std"]) +
+               "estimator.estimate_theta_std must be true or false, got '" + estimate_std + "'";
+      return false;
+    }
+    o.estimate_theta_std = estimate_std == "true";
     std::string incremental = o.incremental ? "true" : "false";
     double skip = o.relinearize_skip;
     if (!reader.GetString(estimator, "incremental", false, &incremental, error) ||
@@ -201,11 +224,15 @@ std::string FormatModel(const Model& model) {
       {"step_tolerance", o.step_tolerance},
       {"relinearize_threshold", o.relinearize_threshold},
       {"relinearize_skip", o.relinearize_skip},
+      {"theta_std_warning_factor", o.theta_std_warning_factor},
+      {"initial_acceleration_std", o.initial_acceleration_std},
   };
   for (const auto& [key, value] : settings) {
     text += std::string("  ") + key + ": " + FormatNumber(value) + "\n";
   }
   text += std::string("  incremental: ") + (o.incremental ? "true" : "false") + "\n";
+  text += std::string("  motion_model: ") + MotionModelChoiceName(o.motion_model) + "\n";
+  text += std::string("  estimate_theta_std: ") + (o.estimate_theta_std ? "true" : "false") + "\n";
   return text;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace cradle {
 namespace {
@@ -10,6 +11,9 @@ constexpr double kLogTwoPi = 1.8378770664093453;
 constexpr double kPi = 3.14159265358979323846;
 // Readings through which the filters' start is fitted.
 constexpr std::size_t kStartReadings = 5;
+// Inliers before a filter's own running sigma replaces the model's in the
+// outlier test.
+constexpr int kOwnSigmaAfter = 10;
 
 double Median(std::vector<double>* values) {
   const auto middle = values->begin() + static_cast<long>(values->size() / 2);
@@ -17,23 +21,71 @@ double Median(std::vector<double>* values) {
   return *middle;
 }
 
+// The transition over dt and the unit-PSD discrete noise (see residuals.h).
+void Discretize(double dt, Eigen::Matrix2d* transition, Eigen::Matrix2d* noise) {
+  *transition << 1.0, dt, 0.0, 1.0;
+  *noise << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
+}
+void Discretize(double dt, Eigen::Matrix3d* transition, Eigen::Matrix3d* noise) {
+  const double dt2 = dt * dt, dt3 = dt2 * dt;
+  *transition << 1.0, dt, 0.5 * dt2, 0.0, 1.0, dt, 0.0, 0.0, 1.0;
+  *noise << dt2 * dt3 / 20.0, dt2 * dt2 / 8.0, dt3 / 6.0, dt2 * dt2 / 8.0, dt3 / 3.0, dt2 / 2.0,
+      dt3 / 6.0, dt2 / 2.0, dt;
+}
+
 }  // namespace
 
-MotionPriorTuner::MotionPriorTuner(double theta_std, double min_log10_psd,
-                                   double max_log10_psd, double log10_step, double outlier_share)
+MotionPriorTuner::MotionPriorTuner(double theta_std, MotionModelChoice choice, bool estimate_std,
+                                   double outlier_share)
     : theta_std_(std::max(theta_std, 1e-9)),
+      estimate_std_(estimate_std),
       log_inlier_weight_(std::log1p(-outlier_share)),
       log_outlier_density_(std::log(outlier_share / (2.0 * kPi))) {
-  for (double e = min_log10_psd; e <= max_log10_psd + 1e-9; e += log10_step) {
-    log10_psd_.push_back(e);
-    psd_.push_back(std::pow(10.0, e));
+  const auto fill = [&](Candidates* c, double min_e, double max_e) {
+    c->enabled = true;
+    for (double e = min_e; e <= max_e + 1e-9; e += kLog10PsdStep) {
+      c->log10_psd.push_back(e);
+      c->ratio.push_back(std::pow(10.0, e) / (theta_std_ * theta_std_));
+    }
+  };
+  if (choice != MotionModelChoice::kConstantAcceleration) {
+    fill(&velocity_, kMinLog10PsdVelocity, kMaxLog10PsdVelocity);
   }
-  for (Sensor& sensor : sensors_) sensor.filters.resize(log10_psd_.size());
+  if (choice != MotionModelChoice::kConstantVelocity) {
+    fill(&acceleration_, kMinLog10PsdAcceleration, kMaxLog10PsdAcceleration);
+  }
+  for (Sensor& sensor : sensors_) {
+    sensor.velocity.resize(velocity_.ratio.size());
+    sensor.acceleration.resize(acceleration_.ratio.size());
+  }
+}
+
+template <int N>
+void MotionPriorTuner::Start(Filter<N>* f, double intercept, double slope, double span) const {
+  // In units of sigma: the line's value and slope to about its own
+  // uncertainty, the acceleration loosely (a few sigma over the span).
+  f->mean.setZero();
+  f->mean(0) = intercept / theta_std_;
+  f->mean(1) = slope / theta_std_;
+  f->covariance.setZero();
+  f->covariance(0, 0) = 2.0;
+  f->covariance(1, 1) = 8.0 / (span * span);
+  if constexpr (N == 3) f->covariance(2, 2) = 64.0 / (span * span * span * span);
 }
 
 void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
   Sensor& sensor = sensors_[sensor_index];
   ++sensor.readings;
+  const auto step_all = [&](double time, double value) {
+    const double dt = time - sensor.last_t;
+    for (std::size_t i = 0; i < sensor.velocity.size(); ++i) {
+      Step(&sensor.velocity[i], velocity_.ratio[i], dt, value);
+    }
+    for (std::size_t i = 0; i < sensor.acceleration.size(); ++i) {
+      Step(&sensor.acceleration[i], acceleration_.ratio[i], dt, value);
+    }
+    sensor.last_t = time;
+  };
   if (sensor.first.size() < kStartReadings) {
     sensor.first.emplace_back(t, reading);
     if (sensor.first.size() < kStartReadings) return;
@@ -52,78 +104,117 @@ void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
     for (const auto& [time, value] : first) intercepts.push_back(value - slope * (time - t0));
     const double intercept = Median(&intercepts);
     const double span = std::max(first.back().first - t0, 1e-6);
-    for (Filter& f : sensor.filters) {
-      f.mean << intercept, slope;
-      f.covariance << 2.0 * theta_std_ * theta_std_, 0.0, 0.0,
-          8.0 * theta_std_ * theta_std_ / (span * span);
-    }
-    sensor.last_t = sensor.first.front().first;
-    for (const auto& [time, value] : sensor.first) Step(&sensor, time, value);
+    for (Filter<2>& f : sensor.velocity) Start(&f, intercept, slope, span);
+    for (Filter<3>& f : sensor.acceleration) Start(&f, intercept, slope, span);
+    sensor.last_t = t0;
+    for (const auto& [time, value] : first) step_all(time, value);
     return;
   }
-  Step(&sensor, t, reading);
+  step_all(t, reading);
 }
 
-void MotionPriorTuner::Step(Sensor* sensor, double t, double reading) {
-  const double variance = theta_std_ * theta_std_;
-  const double dt = t - sensor->last_t;
-  Eigen::Matrix2d transition;
-  transition << 1.0, dt, 0.0, 1.0;
-  Eigen::Matrix2d unit_noise;
-  unit_noise << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
-  for (std::size_t i = 0; i < sensor->filters.size(); ++i) {
-    Filter& f = sensor->filters[i];
-    f.mean = transition * f.mean;
-    f.covariance = transition * f.covariance * transition.transpose() +
-                   psd_[i] * unit_noise;
-    const double innovation = reading - f.mean(0);
-    const double s = f.covariance(0, 0) + variance;
-    const double log_inlier =
-        log_inlier_weight_ - 0.5 * (kLogTwoPi + std::log(s) + innovation * innovation / s);
-    const double high = std::max(log_inlier, log_outlier_density_);
-    const double low = std::min(log_inlier, log_outlier_density_);
-    f.log_likelihood += high + std::log1p(std::exp(low - high));
-    if (log_outlier_density_ > log_inlier) continue;  // an outlier: no update
-    const Eigen::Vector2d gain = f.covariance.col(0) / s;
-    f.mean += gain * innovation;
-    f.covariance -= gain * f.covariance.row(0);
-    f.covariance = 0.5 * (f.covariance + f.covariance.transpose());
+template <int N>
+void MotionPriorTuner::Step(Filter<N>* f, double lambda, double dt, double reading) const {
+  using Matrix = Eigen::Matrix<double, N, N>;
+  Matrix transition, unit_noise;
+  Discretize(dt, &transition, &unit_noise);
+  f->mean = transition * f->mean;
+  f->covariance = transition * f->covariance * transition.transpose() + lambda * unit_noise;
+  const double innovation = reading / theta_std_ - f->mean(0);  // in units of theta_std_
+  const double s = f->covariance(0, 0) + 1.0;
+  // The outlier test at this filter's own sigma so far (in units of
+  // theta_std_), once it has one.
+  const double sigma_squared = estimate_std_ && f->inliers >= kOwnSigmaAfter
+                                   ? f->sum_normalized_squares / f->inliers
+                                   : 1.0;
+  const double log_inlier =
+      log_inlier_weight_ -
+      0.5 * (kLogTwoPi + std::log(sigma_squared * s * theta_std_ * theta_std_) +
+             innovation * innovation / (sigma_squared * s));
+  if (log_outlier_density_ > log_inlier) {  // an outlier: no update
+    ++f->outliers;
+    return;
   }
-  sensor->last_t = t;
+  ++f->inliers;
+  f->sum_normalized_squares += innovation * innovation / s;
+  f->sum_log_variance += std::log(s);
+  const Eigen::Matrix<double, N, 1> gain = f->covariance.col(0) / s;
+  f->mean += gain * innovation;
+  f->covariance -= gain * f->covariance.row(0);
+  f->covariance = 0.5 * (f->covariance + f->covariance.transpose());
 }
 
-Eigen::Vector2d MotionPriorTuner::BestPsd(double fallback, int min_readings,
-                                          std::array<bool, 2>* at_edge) const {
-  Eigen::Vector2d best;
+template <int N>
+double MotionPriorTuner::LogLikelihood(const Filter<N>& f, double* variance) const {
+  // The densities per radian, like the outliers' (candidates differ in how
+  // many readings they call outliers).
+  const double n = f.inliers;
+  double sigma_squared = 1.0;
+  if (estimate_std_ && f.inliers > 0) {
+    sigma_squared = std::max(f.sum_normalized_squares / n, 1e-12);
+  }
+  *variance = sigma_squared * theta_std_ * theta_std_;
+  return n * log_inlier_weight_ + f.outliers * log_outlier_density_ -
+         0.5 * (n * (kLogTwoPi + std::log(*variance)) + f.sum_log_variance +
+                f.sum_normalized_squares / sigma_squared);
+}
+
+template <int N>
+MotionPriorTuner::Choice MotionPriorTuner::BestOf(const std::vector<Filter<N>>& filters,
+                                                  const Candidates& candidates) const {
+  Choice choice{-std::numeric_limits<double>::infinity(), 0.0, theta_std_, false};
+  if (filters.empty()) return choice;
+  std::vector<double> log_likelihood(filters.size()), variance(filters.size());
+  std::size_t argmax = 0;
+  for (std::size_t i = 0; i < filters.size(); ++i) {
+    log_likelihood[i] = LogLikelihood(filters[i], &variance[i]);
+    if (log_likelihood[i] > log_likelihood[argmax]) argmax = i;
+  }
+  choice.at_edge = argmax == 0 || argmax + 1 == filters.size();
+  choice.log_likelihood = log_likelihood[argmax];
+  double e = candidates.log10_psd[argmax];
+  if (argmax > 0 && argmax + 1 < filters.size()) {
+    // Vertex of the parabola through the best grid point and its neighbours.
+    const double y0 = log_likelihood[argmax - 1], y1 = log_likelihood[argmax],
+                 y2 = log_likelihood[argmax + 1];
+    const double curvature = y0 - 2.0 * y1 + y2;
+    if (curvature < 0.0) {
+      const double h = kLog10PsdStep;
+      e += std::clamp(0.5 * h * (y0 - y2) / curvature, -h, h);
+    }
+  }
+  // q = lambda sigma^2: the grid's q at the model's std, rescaled to the
+  // std the data chose.
+  const double std_ratio_squared = variance[argmax] / (theta_std_ * theta_std_);
+  choice.psd = std::pow(10.0, e) * std_ratio_squared;
+  choice.reading_std = std::sqrt(variance[argmax]);
+  return choice;
+}
+
+MotionPrior MotionPriorTuner::Best(const MotionPrior& fallback, int min_readings,
+                                   std::array<bool, 2>* at_edge) const {
+  MotionPrior best = fallback;
   if (at_edge != nullptr) *at_edge = {false, false};
   for (int j = 0; j < 2; ++j) {
     const Sensor& sensor = sensors_[j];
-    if (sensor.readings < min_readings) {
-      best(j) = fallback;
-      continue;
-    }
-    std::size_t argmax = 0;
-    for (std::size_t i = 1; i < sensor.filters.size(); ++i) {
-      if (sensor.filters[i].log_likelihood > sensor.filters[argmax].log_likelihood) argmax = i;
-    }
-    if (at_edge != nullptr) {
-      (*at_edge)[j] = argmax == 0 || argmax + 1 == sensor.filters.size();
-    }
-    double e = log10_psd_[argmax];
-    if (argmax > 0 && argmax + 1 < sensor.filters.size()) {
-      // Vertex of the parabola through the best grid point and its neighbours.
-      const double y0 = sensor.filters[argmax - 1].log_likelihood;
-      const double y1 = sensor.filters[argmax].log_likelihood;
-      const double y2 = sensor.filters[argmax + 1].log_likelihood;
-      const double curvature = y0 - 2.0 * y1 + y2;
-      if (curvature < 0.0) {
-        const double h = log10_psd_[1] - log10_psd_[0];
-        e += std::clamp(0.5 * h * (y0 - y2) / curvature, -h, h);
-      }
-    }
-    best(j) = std::pow(10.0, e);
+    if (sensor.readings < min_readings || sensor.first.size() < kStartReadings) continue;
+    const Choice velocity = BestOf(sensor.velocity, velocity_);
+    const Choice acceleration = BestOf(sensor.acceleration, acceleration_);
+    const bool use_acceleration = acceleration.log_likelihood > velocity.log_likelihood;
+    const Choice& chosen = use_acceleration ? acceleration : velocity;
+    best.model[j] =
+        use_acceleration ? MotionModel::kConstantAcceleration : MotionModel::kConstantVelocity;
+    best.psd(j) = chosen.psd;
+    best.reading_std(j) = estimate_std_ ? chosen.reading_std : theta_std_;
+    if (at_edge != nullptr) (*at_edge)[j] = chosen.at_edge;
   }
   return best;
+}
+
+double MotionPriorTuner::BestLogLikelihood(int sensor, MotionModel model) const {
+  return model == MotionModel::kConstantVelocity
+             ? BestOf(sensors_[sensor].velocity, velocity_).log_likelihood
+             : BestOf(sensors_[sensor].acceleration, acceleration_).log_likelihood;
 }
 
 }  // namespace cradle

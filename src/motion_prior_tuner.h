@@ -1,14 +1,24 @@
-// Chooses the motion prior's strength from the data: the acceleration PSD q
-// of each contact angle's white-noise-acceleration model, by maximum
-// marginal likelihood of that sensor's readings.
+// Chooses the motion prior from the data, per contact angle: its model
+// (white-noise acceleration or white-noise jerk), its PSD q and the
+// readings' noise std, by maximum marginal likelihood of that sensor's
+// readings.
 //
-// Each sensor's angle is an independent constant-velocity process observed
-// with noise theta_std, so its marginal likelihood is that of a two-state
-// Kalman filter. The tuner runs one filter per candidate q (a log-spaced grid)
-// and per sensor, all at once, so it works causally (online: the best q so
-// far) as well as over a whole log (offline). Innovations beyond `gate`
-// sigma (spurious taxel readings) are not used to update and count with a
-// linear instead of quadratic penalty, so outliers do not inflate q.
+// Each sensor's angle is an independent linear-Gaussian process observed
+// with noise sigma, so its marginal likelihood is that of a Kalman filter
+// (two states for constant velocity, three for constant acceleration). The
+// tuner runs one filter per model and candidate ratio lambda = q / sigma^2
+// (a log-spaced grid), all at once, so it works causally (online: the best
+// so far) as well as over a whole log (offline). A filter's gains depend on
+// lambda only, and its innovations' variances scale with sigma^2, so each
+// filter runs with unit reading variance and sigma is profiled out of its
+// likelihood in closed form (sigma^2 = mean normalized squared innovation);
+// or, with the std not estimated, the likelihood is evaluated at the
+// model's. The two models have the same free parameters, so the higher
+// maximum likelihood picks the model.
+//
+// Innovations that a uniform outlier density explains better than the
+// filter (spurious taxel readings, 1 % prior share) are not used to update
+// and count with that density, so outliers inflate neither q nor sigma.
 #ifndef CRADLE_SRC_MOTION_PRIOR_TUNER_H_
 #define CRADLE_SRC_MOTION_PRIOR_TUNER_H_
 
@@ -16,46 +26,84 @@
 #include <vector>
 
 #include "Eigen/Core"
+#include "cradle/estimator_options.h"
+#include "cradle/motion_prior.h"
 
 namespace cradle {
 
 class MotionPriorTuner {
  public:
-  // Candidates q = 10^e rad^2/s^3 for e in [min_log10_psd, max_log10_psd].
-  explicit MotionPriorTuner(double theta_std, double min_log10_psd = -6.0,
-                            double max_log10_psd = 6.0, double log10_step = 0.25,
-                            double outlier_share = 0.01);
+  // `theta_std`: the model's reading std (the start, and the value used
+  // when `estimate_std` is false); `choice`: the models to consider.
+  explicit MotionPriorTuner(double theta_std, MotionModelChoice choice = MotionModelChoice::kAuto,
+                            bool estimate_std = true, double outlier_share = 0.01);
 
   // One reading of `sensor` (0 or 1) at time t (increasing per sensor).
   void Add(int sensor, double t, double reading);
 
-  // The maximum-likelihood PSD of each sensor (refined between grid points);
-  // `fallback` for a sensor with fewer than `min_readings` readings.
-  // `at_edge` (optional): whether the best is an end of the grid, where the
-  // likelihood may still rise beyond it.
-  Eigen::Vector2d BestPsd(double fallback, int min_readings,
-                          std::array<bool, 2>* at_edge = nullptr) const;
+  // The most likely prior per sensor (q refined between grid points);
+  // `fallback`'s entries for a sensor with fewer than `min_readings`
+  // readings. `at_edge` (optional): whether the best q is an end of its
+  // grid, where the likelihood may still rise beyond it.
+  MotionPrior Best(const MotionPrior& fallback, int min_readings,
+                   std::array<bool, 2>* at_edge = nullptr) const;
+
+  // The highest log-likelihood of `sensor`'s readings under `model` (-inf
+  // when that model is not considered), for tests and reports.
+  double BestLogLikelihood(int sensor, MotionModel model) const;
 
   int readings(int sensor) const { return sensors_[sensor].readings; }
 
+  // Candidate PSDs, log10 of q in rad^2/s^3 (constant velocity) and
+  // rad^2/s^5 (constant acceleration) at the model's theta_std.
+  static constexpr double kMinLog10PsdVelocity = -6.0, kMaxLog10PsdVelocity = 6.0;
+  static constexpr double kMinLog10PsdAcceleration = -4.0, kMaxLog10PsdAcceleration = 10.0;
+  static constexpr double kLog10PsdStep = 0.25;
+
  private:
+  // A filter in units of sigma (unit reading variance), N = 2 or 3 states.
+  template <int N>
   struct Filter {
-    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
-    double log_likelihood = 0.0;
+    Eigen::Matrix<double, N, 1> mean = Eigen::Matrix<double, N, 1>::Zero();
+    Eigen::Matrix<double, N, N> covariance = Eigen::Matrix<double, N, N>::Zero();
+    int inliers = 0;
+    int outliers = 0;
+    double sum_normalized_squares = 0.0;  // sum of innovation^2 / s
+    double sum_log_variance = 0.0;        // sum of log s
+  };
+  struct Candidates {
+    bool enabled = false;
+    std::vector<double> log10_psd;  // at the model's theta_std
+    std::vector<double> ratio;      // lambda = q / theta_std^2
   };
   struct Sensor {
-    std::vector<Filter> filters;  // one per candidate
+    std::vector<Filter<2>> velocity;
+    std::vector<Filter<3>> acceleration;
     std::vector<std::pair<double, double>> first;  // (t, reading) until started
     double last_t = 0.0;
     int readings = 0;
   };
-  void Step(Sensor* sensor, double t, double reading);
+  template <int N>
+  void Step(Filter<N>* f, double lambda, double dt, double reading) const;
+  template <int N>
+  double LogLikelihood(const Filter<N>& f, double* variance) const;
+  template <int N>
+  void Start(Filter<N>* f, double intercept, double slope, double span) const;
+  // The best of one model's candidates: log-likelihood, q, reading std.
+  struct Choice {
+    double log_likelihood;
+    double psd;
+    double reading_std;
+    bool at_edge;
+  };
+  template <int N>
+  Choice BestOf(const std::vector<Filter<N>>& filters, const Candidates& candidates) const;
+
   double theta_std_;
+  bool estimate_std_;
   double log_inlier_weight_;
   double log_outlier_density_;
-  std::vector<double> log10_psd_;
-  std::vector<double> psd_;  // 10^log10_psd_
+  Candidates velocity_, acceleration_;
   std::array<Sensor, 2> sensors_;
 };
 

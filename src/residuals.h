@@ -14,9 +14,13 @@
 #include "Eigen/LU"
 #include "ceres/autodiff_cost_function.h"
 #include "cradle/kinematics.h"
+#include "cradle/motion_prior.h"
 #include "cradle/state.h"
 
 namespace cradle {
+
+template <typename T>
+using Vector3 = Eigen::Matrix<T, 3, 1>;
 
 // A contact-angle reading of one sensor:
 //
@@ -107,11 +111,16 @@ class VelocityConstraintResidual {
   double inverse_sigma_;
 };
 
-// Square-root information of the white-noise-acceleration (constant
-// velocity) model over dt with acceleration PSD q:
+// Square-root information W (W^T W = Q^-1) of one angle's motion model over
+// dt with PSD q, with the exact discrete covariance:
 //
-//   Q = q [dt^3/3  dt^2/2]      W = chol(Q)^-1, so that W^T W = Q^-1.
-//         [dt^2/2  dt    ]
+//   white-noise acceleration (state y, y_dot):
+//     Q = q [dt^3/3  dt^2/2]
+//           [dt^2/2  dt    ]
+//   white-noise jerk (state y, y_dot, y_ddot):
+//     Q = q [dt^5/20  dt^4/8  dt^3/6]
+//           [dt^4/8   dt^3/3  dt^2/2]
+//           [dt^3/6   dt^2/2  dt    ]
 inline Eigen::Matrix2d WhiteNoiseAccelerationSqrtInformation(double dt, double q) {
   Eigen::Matrix2d covariance;
   covariance << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
@@ -120,46 +129,115 @@ inline Eigen::Matrix2d WhiteNoiseAccelerationSqrtInformation(double dt, double q
   return lower.inverse();
 }
 
-// Motion prior between consecutive samples a and b, dt = t_b - t_a > 0: a
-// white-noise-acceleration model for each angle (PSD q_theta(j), rad^2/s^3)
-// and each link length (PSD q_l, m^2/s^3), with the exact discrete covariance:
+inline Eigen::Matrix3d WhiteNoiseJerkSqrtInformation(double dt, double q) {
+  const double dt2 = dt * dt, dt3 = dt2 * dt;
+  Eigen::Matrix3d covariance;
+  covariance << dt2 * dt3 / 20.0, dt2 * dt2 / 8.0, dt3 / 6.0,  //
+      dt2 * dt2 / 8.0, dt3 / 3.0, dt2 / 2.0,                     //
+      dt3 / 6.0, dt2 / 2.0, dt;
+  covariance *= q;
+  const Eigen::Matrix3d lower = covariance.llt().matrixL();
+  return lower.inverse();
+}
+
+// Motion prior between consecutive samples a and b, dt = t_b - t_a > 0,
+// three rows per angle and two per link length:
 //
-//   r_y = W(dt, q) ( [y_b    ] - [1 dt] [y_a    ] )   for y in theta1, theta2, l1, l2
-//                  ( [y_dot_b]   [0  1] [y_dot_a] )
+//   angle j, constant acceleration (PSD q_j):
+//     r = W3(dt, q_j) ( [th_b    ]   [1 dt dt^2/2] [th_a    ] )
+//                     ( [th_dot_b] - [0  1 dt    ] [th_dot_a] )
+//                     ( [th_ddb  ]   [0  0  1    ] [th_dda  ] )
+//   angle j, constant velocity (PSD q_j):
+//     r = [ W2(dt, q_j) ( [th_b; th_dot_b] - [1 dt; 0 1] [th_a; th_dot_a] ) ; 0 ]
+//     (the acceleration state is held at zero by AccelerationHoldResidual)
+//   link length i, constant velocity (PSD q_l, m^2/s^3), as the angle.
 class MotionPriorResidual {
  public:
-  MotionPriorResidual(double dt, const Eigen::Vector2d& q_theta, double q_l)
+  static constexpr int kRows = 10;
+  MotionPriorResidual(double dt, const std::array<MotionModel, 2>& model,
+                      const Eigen::Vector2d& q_theta, double q_l)
       : dt_(dt),
-        sqrt_information_{WhiteNoiseAccelerationSqrtInformation(dt, q_theta(0)),
-                          WhiteNoiseAccelerationSqrtInformation(dt, q_theta(1)),
-                          WhiteNoiseAccelerationSqrtInformation(dt, q_l),
-                          WhiteNoiseAccelerationSqrtInformation(dt, q_l)} {}
+        model_(model),
+        link_sqrt_information_(WhiteNoiseAccelerationSqrtInformation(dt, q_l)) {
+    for (int j = 0; j < 2; ++j) {
+      angle_sqrt_information_[j].setZero();
+      if (model[j] == MotionModel::kConstantAcceleration) {
+        angle_sqrt_information_[j] = WhiteNoiseJerkSqrtInformation(dt, q_theta(j));
+      } else {
+        angle_sqrt_information_[j].topLeftCorner<2, 2>() =
+            WhiteNoiseAccelerationSqrtInformation(dt, q_theta(j));
+      }
+    }
+  }
 
   template <typename T>
   bool operator()(const T* const x_a, const T* const x_b, T* residual) const {
-    for (int group = 0; group < 2; ++group) {  // 0: angles, 1: link lengths
-      const int value = group == 0 ? StateIndex::kTheta : StateIndex::kL;
-      const int rate = group == 0 ? StateIndex::kThetaDot : StateIndex::kLDot;
-      for (int i = 0; i < 2; ++i) {
-        const Eigen::Matrix2d& w = sqrt_information_[2 * group + i];
-        const Vector2<T> error(x_b[value + i] - x_a[value + i] - T(dt_) * x_a[rate + i],
-                               x_b[rate + i] - x_a[rate + i]);
-        Eigen::Map<Vector2<T>> r(residual + 4 * group + 2 * i);
-        r = w.cast<T>() * error;
+    const T dt(dt_);
+    for (int j = 0; j < 2; ++j) {
+      const int th = StateIndex::kTheta + j, rate = StateIndex::kThetaDot + j,
+                acc = StateIndex::kThetaDdot + j;
+      Eigen::Map<Vector3<T>> r(residual + 3 * j);
+      if (model_[j] == MotionModel::kConstantAcceleration) {
+        const Vector3<T> error(
+            x_b[th] - x_a[th] - dt * x_a[rate] - T(0.5) * dt * dt * x_a[acc],
+            x_b[rate] - x_a[rate] - dt * x_a[acc], x_b[acc] - x_a[acc]);
+        r = angle_sqrt_information_[j].cast<T>() * error;
+      } else {
+        const Vector2<T> error(x_b[th] - x_a[th] - dt * x_a[rate], x_b[rate] - x_a[rate]);
+        r.template head<2>() =
+            angle_sqrt_information_[j].topLeftCorner<2, 2>().cast<T>() * error;
+        r(2) = T(0.0);
       }
+    }
+    for (int i = 0; i < 2; ++i) {
+      const int l = StateIndex::kL + i, rate = StateIndex::kLDot + i;
+      const Vector2<T> error(x_b[l] - x_a[l] - dt * x_a[rate], x_b[rate] - x_a[rate]);
+      Eigen::Map<Vector2<T>> r(residual + 6 + 2 * i);
+      r = link_sqrt_information_.cast<T>() * error;
     }
     return true;
   }
 
-  static ceres::CostFunction* Create(double dt, const Eigen::Vector2d& q_theta, double q_l) {
-    return new ceres::AutoDiffCostFunction<MotionPriorResidual, 8, kStateSize, kStateSize>(
-        new MotionPriorResidual(dt, q_theta, q_l));
+  static ceres::CostFunction* Create(double dt, const std::array<MotionModel, 2>& model,
+                                     const Eigen::Vector2d& q_theta, double q_l) {
+    return new ceres::AutoDiffCostFunction<MotionPriorResidual, kRows, kStateSize, kStateSize>(
+        new MotionPriorResidual(dt, model, q_theta, q_l));
   }
 
  private:
   double dt_;
-  // theta1, theta2, l1, l2
-  std::array<Eigen::Matrix2d, 4> sqrt_information_;
+  std::array<MotionModel, 2> model_;
+  std::array<Eigen::Matrix3d, 2> angle_sqrt_information_;  // 2x2 top-left for CV
+  Eigen::Matrix2d link_sqrt_information_;
+};
+
+// Under the constant-velocity model an angle's acceleration state is not
+// part of the motion: it is held at zero, on every sample,
+//
+//   r_j = theta_ddot_j / sigma_hold   for each angle j so held (else 0),
+//
+// with a small sigma_hold. The row involves no other state, so it changes
+// no other estimate or covariance.
+inline constexpr double kHeldAccelerationStd = 1e-2;  // rad/s^2
+class AccelerationHoldResidual {
+ public:
+  explicit AccelerationHoldResidual(const std::array<bool, 2>& held) : held_(held) {}
+
+  template <typename T>
+  bool operator()(const T* const x, T* residual) const {
+    for (int j = 0; j < 2; ++j) {
+      residual[j] = held_[j] ? x[StateIndex::kThetaDdot + j] / T(kHeldAccelerationStd) : T(0.0);
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const std::array<bool, 2>& held) {
+    return new ceres::AutoDiffCostFunction<AccelerationHoldResidual, 2, kStateSize>(
+        new AccelerationHoldResidual(held));
+  }
+
+ private:
+  std::array<bool, 2> held_;
 };
 
 // Eq. 12 between consecutive samples ties the cumulative slip states:
@@ -200,16 +278,19 @@ class SlipIncrementResidual {
 // singular configuration are otherwise unobserved):
 //
 //   r = [ d / sigma_d ; theta_dot / sigma_rate ; (theta - theta_guess) / sigma_angle ;
-//         (l - a / 2) / (a / 2) ; l_dot / (sigma_rate a) ]
+//         (l - a / 2) / (a / 2) ; l_dot / (sigma_rate a) ; theta_ddot / sigma_acc ]
 class InitialPriorResidual {
  public:
+  static constexpr int kRows = 12;
   InitialPriorResidual(double slip_sigma, double rate_sigma, const Eigen::Vector2d& angle_guess,
-                       double angle_sigma, const Eigen::Vector2d& link_lengths)
+                       double angle_sigma, const Eigen::Vector2d& link_lengths,
+                       double acceleration_sigma)
       : inverse_slip_sigma_(1.0 / slip_sigma),
         inverse_rate_sigma_(1.0 / rate_sigma),
         angle_guess_(angle_guess),
         inverse_angle_sigma_(1.0 / angle_sigma),
-        half_link_(0.5 * link_lengths) {}
+        half_link_(0.5 * link_lengths),
+        inverse_acceleration_sigma_(1.0 / acceleration_sigma) {}
 
   template <typename T>
   bool operator()(const T* const x, T* residual) const {
@@ -219,15 +300,18 @@ class InitialPriorResidual {
       residual[4 + i] = (x[StateIndex::kTheta + i] - T(angle_guess_(i))) * T(inverse_angle_sigma_);
       residual[6 + i] = (x[StateIndex::kL + i] - T(half_link_(i))) / T(half_link_(i));
       residual[8 + i] = x[StateIndex::kLDot + i] * T(inverse_rate_sigma_) / T(2.0 * half_link_(i));
+      residual[10 + i] = x[StateIndex::kThetaDdot + i] * T(inverse_acceleration_sigma_);
     }
     return true;
   }
 
   static ceres::CostFunction* Create(double slip_sigma, double rate_sigma,
                                      const Eigen::Vector2d& angle_guess, double angle_sigma,
-                                     const Eigen::Vector2d& link_lengths) {
-    return new ceres::AutoDiffCostFunction<InitialPriorResidual, 10, kStateSize>(
-        new InitialPriorResidual(slip_sigma, rate_sigma, angle_guess, angle_sigma, link_lengths));
+                                     const Eigen::Vector2d& link_lengths,
+                                     double acceleration_sigma) {
+    return new ceres::AutoDiffCostFunction<InitialPriorResidual, kRows, kStateSize>(
+        new InitialPriorResidual(slip_sigma, rate_sigma, angle_guess, angle_sigma, link_lengths,
+                                 acceleration_sigma));
   }
 
  private:
@@ -236,6 +320,7 @@ class InitialPriorResidual {
   Eigen::Vector2d angle_guess_;
   double inverse_angle_sigma_;
   Eigen::Vector2d half_link_;
+  double inverse_acceleration_sigma_;
 };
 
 }  // namespace cradle

@@ -26,8 +26,12 @@ bool EstimatorOptions::IsValid(std::string* error) const {
   } else if (!positive(position_constraint_std) || !positive(velocity_constraint_std) ||
              !positive(slip_increment_std)) {
     why << "estimator constraint stds must be positive";
-  } else if (!positive(initial_rate_std) || !positive(initial_angle_std)) {
-    why << "estimator.initial_rate_std and estimator.initial_angle_std must be positive";
+  } else if (!positive(initial_rate_std) || !positive(initial_angle_std) ||
+             !positive(initial_acceleration_std)) {
+    why << "estimator.initial_rate_std, initial_angle_std and initial_acceleration_std must be "
+           "positive";
+  } else if (!std::isfinite(theta_std_warning_factor) || theta_std_warning_factor < 1.0) {
+    why << "estimator.theta_std_warning_factor must be >= 1 (a ratio either way)";
   } else if (!std::isfinite(relinearize_threshold) || relinearize_threshold < 0.0 ||
              relinearize_skip < 1 || relinearize_skip > 1000000) {
     why << "estimator.relinearize_threshold must be >= 0 (sigmas) and relinearize_skip >= 1";
@@ -58,11 +62,11 @@ const char* SolveTerminationName(SolveTermination termination) {
 std::string SolveSummary::BriefReport() const {
   char text[256];
   std::snprintf(text, sizeof(text),
-                "window %d samples, %d iterations, cost %.6g -> %.6g, %s, %.1f us, "
-                "q = (%.3g, %.3g) rad^2/s^3",
+                "window %d samples, %d iterations, cost %.6g -> %.6g, %s, %.1f us",
                 window_samples, iterations, initial_cost, final_cost,
-                SolveTerminationName(termination), solve_time_us, motion_psd(0), motion_psd(1));
+                SolveTerminationName(termination), solve_time_us);
   std::string report = text;
+  report += ", " + DescribeMotionPrior(motion_prior);
   if (incremental) report += ", incremental (" + std::to_string(relinearized) + " relinearized)";
   if (bounds_active > 0) report += ", " + std::to_string(bounds_active) + " lengths held at a link end";
   for (int j = 0; j < 2; ++j) {
@@ -76,7 +80,10 @@ std::string SolveSummary::BriefReport() const {
 class WindowEstimator::Impl {
  public:
   Impl(const Model& model, const EstimatorOptions& options)
-      : model_(model), options_(options), chain_(model, options), tuner_(model.theta_std) {
+      : model_(model),
+        options_(options),
+        chain_(model, options),
+        tuner_(model.theta_std, options.motion_model, options.estimate_theta_std) {
     chain_.set_incremental(options.incremental);
     valid_ = model.IsValid(&invalid_reason_) && options.IsValid(&invalid_reason_);
   }
@@ -95,18 +102,19 @@ class WindowEstimator::Impl {
     const std::array<double, 2> reading = {sample.theta1, sample.theta2};
 
     const MotionPriorTuner saved_tuner = tuner_;
-    const Eigen::Vector2d saved_psd = chain_.motion_psd();
+    const MotionPrior saved_prior = chain_.motion_prior();
     const std::array<bool, 2> saved_psd_at_edge = psd_at_edge_;
     for (int j = 0; j < 2; ++j) {
       if (!std::isnan(reading[j])) tuner_.Add(j, sample.t, reading[j]);
     }
-    if (options_.motion_psd <= 0.0 && !psd_fixed_) {
-      const Eigen::Vector2d q =
-          tuner_.BestPsd(options_.initial_motion_psd, kOnlinePsdMinReadings, &psd_at_edge_);
-      // Rebuild the motion residuals only when q has moved noticeably.
-      if (((q - chain_.motion_psd()).array().abs() > 0.1 * chain_.motion_psd().array()).any()) {
-        chain_.SetMotionPsd(q);
+    if (!prior_fixed_ && (options_.motion_psd <= 0.0 || options_.estimate_theta_std)) {
+      MotionPrior best = tuner_.Best(starting_prior_, kOnlinePsdMinReadings, &psd_at_edge_);
+      if (options_.motion_psd > 0.0) {  // only the std is estimated
+        best.model = starting_prior_.model;
+        best.psd = starting_prior_.psd;
+        psd_at_edge_ = {false, false};
       }
+      if (NoticeablyDifferent(best, chain_.motion_prior())) chain_.SetMotionPrior(best);
     }
     const internal::StuckSensorWatch saved_watch = stuck_watch_;
     const bool stuck = stuck_watch_.Add(sample.t, reading);
@@ -130,7 +138,7 @@ class WindowEstimator::Impl {
       chain_.RemoveNewest();
       if (n >= 2) chain_.SetArmOffsetRate(n - 2, saved_previous_rate);
       history_ = saved_history;
-      if (chain_.motion_psd() != saved_psd) chain_.SetMotionPsd(saved_psd);
+      if (chain_.motion_prior() != saved_prior) chain_.SetMotionPrior(saved_prior);
       psd_at_edge_ = saved_psd_at_edge;
       tuner_ = saved_tuner;
       stuck_watch_ = saved_watch;
@@ -175,7 +183,7 @@ class WindowEstimator::Impl {
     summary_.relinearized = result.relinearized;
     summary_.incremental = result.incremental;
     summary_.window_samples = static_cast<int>(chain_.size());
-    summary_.motion_psd = chain_.motion_psd();
+    summary_.motion_prior = chain_.motion_prior();
     summary_.motion_psd_at_limit = psd_at_edge_;
     summary_.readings = readings_;
     summary_.solve_time_us = std::chrono::duration<double, std::micro>(stop - start).count();
@@ -200,9 +208,9 @@ class WindowEstimator::Impl {
   const Model& model() const { return model_; }
   const EstimatorOptions& options() const { return options_; }
   bool report_leaving() const { return report_leaving_; }
-  void FixMotionPsd(const Eigen::Vector2d& q) {
-    psd_fixed_ = true;
-    chain_.SetMotionPsd(q);
+  void FixMotionPrior(const MotionPrior& prior) {
+    prior_fixed_ = true;
+    chain_.SetMotionPrior(prior);
   }
   bool started() const { return started_; }
   void set_report_leaving(bool on) { report_leaving_ = on; }
@@ -230,6 +238,15 @@ class WindowEstimator::Impl {
     }
     *error = why.str();
     return false;
+  }
+
+  // Rebuilding the motion residuals (and, for a new reading std, every
+  // sample's reading terms) costs a full relinearization: only when the
+  // data's choice has moved noticeably.
+  static bool NoticeablyDifferent(const MotionPrior& a, const MotionPrior& b) {
+    return a.model != b.model ||
+           ((a.psd - b.psd).array().abs() > 0.1 * b.psd.array()).any() ||
+           ((a.reading_std - b.reading_std).array().abs() > 0.05 * b.reading_std.array()).any();
   }
 
   // The arm offset's rate from its own history: the central difference at
@@ -265,7 +282,8 @@ class WindowEstimator::Impl {
   std::array<bool, 2> psd_at_edge_{};  // the running q at its grid's edge
   std::array<int, 2> readings_{};      // readings accepted per sensor
   bool report_leaving_ = false;
-  bool psd_fixed_ = false;
+  bool prior_fixed_ = false;
+  MotionPrior starting_prior_ = internal::StartingMotionPrior(model_, options_);
   std::vector<SampleEstimate> leaving_;
   SolveSummary summary_;
 };
@@ -306,9 +324,7 @@ void WindowEstimator::Reset() {
   impl_->set_report_leaving(report_leaving);
 }
 
-void WindowEstimator::FixMotionPsd(const Eigen::Vector2d& q_theta) {
-  impl_->FixMotionPsd(q_theta);
-}
+void WindowEstimator::FixMotionPrior(const MotionPrior& prior) { impl_->FixMotionPrior(prior); }
 
 const SolveSummary& WindowEstimator::summary() const { return impl_->summary(); }
 

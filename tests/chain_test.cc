@@ -11,6 +11,17 @@ namespace cradle {
 namespace internal {
 namespace {
 
+// theta1 under the constant-acceleration prior (q_acceleration, rad^2/s^5),
+// theta2 under the constant-velocity one (q_velocity, rad^2/s^3): every
+// check below covers both models.
+MotionPrior MixedPrior(const Model& model, double q_acceleration, double q_velocity) {
+  MotionPrior prior;
+  prior.model = {MotionModel::kConstantAcceleration, MotionModel::kConstantVelocity};
+  prior.psd = Eigen::Vector2d(q_acceleration, q_velocity);
+  prior.reading_std.setConstant(model.theta_std);
+  return prior;
+}
+
 // With the robust loss on, an outlier reading (|r| > width sigma) enters
 // the normal equations with the Huber weight rho'(r^2) = width / |r| (its
 // Gauss-Newton curvature; Huber's rho'' < 0 makes Ceres drop its second-order
@@ -25,7 +36,7 @@ void ExpectChainMatchesCeres(const char* scenario_file, std::size_t n, double hu
   options.max_iterations = 50;
   options.function_tolerance = 1e-15;
   Chain chain(scenario.model, options);
-  chain.SetMotionPsd(Eigen::Vector2d(0.2, 0.3));
+  chain.SetMotionPrior(MixedPrior(scenario.model, 20.0, 0.3));
   StateVector previous = StateVector::Zero();
   const auto offset_of = [&](std::size_t k) {
     return sim.log.samples[k].has_arm_offset() ? sim.log.samples[k].arm_offset
@@ -63,6 +74,7 @@ void ExpectChainMatchesCeres(const char* scenario_file, std::size_t n, double hu
     problem.AddResidualBlock(s.position.get(), nullptr, x[k].data());
     problem.AddResidualBlock(s.velocity.get(), nullptr, x[k].data());
     if (s.initial_prior) problem.AddResidualBlock(s.initial_prior.get(), nullptr, x[k].data());
+    problem.AddResidualBlock(s.acceleration_hold.get(), nullptr, x[k].data());
     if (k > 0) {
       problem.AddResidualBlock(s.motion.get(), nullptr, x[k - 1].data(), x[k].data());
       problem.AddResidualBlock(s.slip_increment.get(), nullptr, x[k - 1].data(), x[k].data());
@@ -99,6 +111,13 @@ void ExpectChainMatchesCeres(const char* scenario_file, std::size_t n, double hu
 
   ceres::Covariance::Options covariance_options;
   covariance_options.algorithm_type = ceres::DENSE_SVD;
+  // In raw units the information's eigenvalues span 1e-2 (an acceleration
+  // seen through a few readings) to 1e16 (the constant-acceleration
+  // prior's position row over 5 ms): beyond Ceres' default limit for its
+  // unscaled SVD, though the entries themselves are well determined (the
+  // chain's Cholesky is invariant to the states' scaling) and the stds
+  // below must agree to 1e-4.
+  covariance_options.min_reciprocal_condition_number = 1e-20;
   ceres::Covariance covariance(covariance_options);
   std::vector<std::pair<const double*, const double*>> blocks;
   for (std::size_t k = 0; k < n; ++k) blocks.emplace_back(x[k].data(), x[k].data());
@@ -166,6 +185,16 @@ void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,
 // chain's own linearization: every residual block's Jacobian from Ceres at
 // the current states (readings Huber-weighted as in ceres::HuberLoss), and
 // the marginalization prior's information, as one dense matrix.
+// The inverse of an information matrix, computed on its unit-diagonal
+// scaling D^-1/2 H D^-1/2: the states' units span many orders of magnitude
+// (slip in um, accelerations in rad/s^2), and unscaled LU would lose digits
+// the factorization under test does not.
+Eigen::MatrixXd ScaledInverse(const Eigen::MatrixXd& information) {
+  const Eigen::VectorXd scale = information.diagonal().cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd scaled = scale.asDiagonal() * information * scale.asDiagonal();
+  return scale.asDiagonal() * scaled.inverse() * scale.asDiagonal();
+}
+
 Eigen::MatrixXd DenseInformation(const Chain& chain, double huber_width, double theta_std) {
   const int n = static_cast<int>(chain.size());
   Eigen::MatrixXd h = Eigen::MatrixXd::Zero(kStateSize * n, kStateSize * n);
@@ -198,6 +227,7 @@ Eigen::MatrixXd DenseInformation(const Chain& chain, double huber_width, double 
     add(*s.position, {k}, false);
     add(*s.velocity, {k}, false);
     if (s.initial_prior) add(*s.initial_prior, {k}, false);
+    add(*s.acceleration_hold, {k}, false);
     if (k > 0) {
       add(*s.motion, {k - 1, k}, false);
       add(*s.slip_increment, {k - 1, k}, false);
@@ -220,13 +250,13 @@ TEST(Chain, WindowCovariancesAfterMarginalizationEqualTheDenseInverse) {
     SCOPED_TRACE(incremental ? "incremental" : "full re-solves");
     Chain fresh(scenario.model, options);
     fresh.set_incremental(incremental);
-    fresh.SetMotionPsd(Eigen::Vector2d(0.3, 0.2));
+    fresh.SetMotionPrior(MixedPrior(scenario.model, 30.0, 0.2));
     FeedLikeTheWindow(scenario.model, sim.log, n, 12, 2, &fresh, incremental);
     ASSERT_TRUE(fresh.factorized());
     ASSERT_EQ(fresh.size(), 12u);
     ASSERT_TRUE(fresh.has_prior());
     const Eigen::MatrixXd covariance =
-        DenseInformation(fresh, options.huber_width, scenario.model.theta_std).inverse();
+        ScaledInverse(DenseInformation(fresh, options.huber_width, scenario.model.theta_std));
     std::vector<StateMatrix> all;
     fresh.AllCovariances(&all);
     for (std::size_t i = 0; i < fresh.size(); ++i) {
@@ -259,6 +289,7 @@ double CeresCost(const Chain& chain, double huber_width) {
     problem.AddResidualBlock(s.position.get(), nullptr, x[k].data());
     problem.AddResidualBlock(s.velocity.get(), nullptr, x[k].data());
     if (s.initial_prior) problem.AddResidualBlock(s.initial_prior.get(), nullptr, x[k].data());
+    problem.AddResidualBlock(s.acceleration_hold.get(), nullptr, x[k].data());
     if (k > 0) {
       problem.AddResidualBlock(s.motion.get(), nullptr, x[k - 1].data(), x[k].data());
       problem.AddResidualBlock(s.slip_increment.get(), nullptr, x[k - 1].data(), x[k].data());
@@ -277,7 +308,7 @@ TEST(Chain, EveryStepIsCheckedEvenWithOneIterationPerSolve) {
   const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
   EstimatorOptions options;
   Chain chain(scenario.model, options);
-  chain.SetMotionPsd(Eigen::Vector2d(0.3, 0.2));
+  chain.SetMotionPrior(MixedPrior(scenario.model, 30.0, 0.2));
   const Eigen::Vector2d offset(0.3, -0.3);
   for (std::size_t k = 0; k < 30; ++k) {
     const TactileSample& s = sim.log.samples[k];

@@ -1,7 +1,8 @@
 #include "motion_prior_tuner.h"
 
-#include "cradle/estimator_options.h"
+#include <random>
 
+#include "cradle/estimator_options.h"
 #include "cradle/simulator.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
@@ -20,39 +21,129 @@ SimulationResult RandomMotion(double q, double sigma, double outliers, unsigned 
   return result;
 }
 
-double GeometricMeanPsd(double q, double outliers) {
-  double log_sum = 0.0;
+MotionPrior Fallback() {
+  MotionPrior prior;
+  prior.psd.setConstant(0.7);
+  prior.reading_std.setConstant(0.123);
+  return prior;
+}
+
+// Geometric means over 10 seeds of the chosen q and reading std.
+struct Means {
+  double psd, reading_std;
+};
+Means MeanChoice(double q, double outliers, double stated_std, MotionModelChoice choice,
+                 bool estimate_std) {
+  double log_psd = 0.0, log_std = 0.0;
   int count = 0;
   for (unsigned long long seed = 1; seed <= 10; ++seed) {
     const SimulationResult sim = RandomMotion(q, 0.003, outliers, seed);
-    MotionPriorTuner tuner(0.003);
+    MotionPriorTuner tuner(stated_std, choice, estimate_std);
     for (const TactileSample& s : sim.log.samples) {
       tuner.Add(0, s.t, s.theta1);
       tuner.Add(1, s.t, s.theta2);
     }
-    const Eigen::Vector2d best = tuner.BestPsd(1.0, kOfflinePsdMinReadings);
-    log_sum += std::log(best(0)) + std::log(best(1));
-    count += 2;
+    const MotionPrior best = tuner.Best(Fallback(), kOfflinePsdMinReadings);
+    for (int j = 0; j < 2; ++j) {
+      log_psd += std::log(best.psd(j));
+      log_std += std::log(best.reading_std(j));
+      ++count;
+    }
   }
-  return std::exp(log_sum / count);
+  return {std::exp(log_psd / count), std::exp(log_std / count)};
 }
 
 TEST(MotionPriorTuner, FindsThePsdOfTheMotion) {
   // Over 10 seeds the maximum-likelihood q is near the truth (a single short
   // log pins it only to a factor of a few).
-  EXPECT_NEAR(std::log10(GeometricMeanPsd(0.04, 0.0)), std::log10(0.04), 0.25);
-  EXPECT_NEAR(std::log10(GeometricMeanPsd(0.01, 0.0)), std::log10(0.01), 0.25);
+  for (const bool estimate_std : {false, true}) {
+    SCOPED_TRACE(estimate_std ? "std estimated" : "std as stated");
+    const MotionModelChoice cv = MotionModelChoice::kConstantVelocity;
+    EXPECT_NEAR(std::log10(MeanChoice(0.04, 0.0, 0.003, cv, estimate_std).psd), std::log10(0.04),
+                0.25);
+    EXPECT_NEAR(std::log10(MeanChoice(0.01, 0.0, 0.003, cv, estimate_std).psd), std::log10(0.01),
+                0.25);
+  }
 }
 
-TEST(MotionPriorTuner, OutliersDoNotInflateThePsd) {
-  EXPECT_NEAR(std::log10(GeometricMeanPsd(0.04, 0.05)), std::log10(0.04), 0.3);
+TEST(MotionPriorTuner, OutliersDoNotInflateThePsdOrTheStd) {
+  const Means means = MeanChoice(0.04, 0.05, 0.003, MotionModelChoice::kConstantVelocity, true);
+  EXPECT_NEAR(std::log10(means.psd), std::log10(0.04), 0.3);
+  EXPECT_NEAR(means.reading_std, 0.003, 0.1 * 0.003);
+}
+
+TEST(MotionPriorTuner, EstimatesAMisStatedReadingStd) {
+  // The readings' std is 0.003; stated at half or twice, the choice of std
+  // and q is that of the correctly stated run.
+  const Means right = MeanChoice(0.04, 0.0, 0.003, MotionModelChoice::kAuto, true);
+  EXPECT_NEAR(right.reading_std, 0.003, 0.05 * 0.003);
+  for (const double stated : {0.0015, 0.006}) {
+    SCOPED_TRACE(stated);
+    const Means wrong = MeanChoice(0.04, 0.0, stated, MotionModelChoice::kAuto, true);
+    EXPECT_NEAR(wrong.reading_std, right.reading_std, 0.02 * right.reading_std);
+    EXPECT_NEAR(std::log10(wrong.psd), std::log10(right.psd), 0.05);
+  }
+  // Not estimated, the stated std is what the prior is weighed against.
+  EXPECT_NEAR(MeanChoice(0.04, 0.0, 0.006, MotionModelChoice::kAuto, false).reading_std, 0.006,
+              1e-15);
+}
+
+// Readings at 200 Hz of an angle driven by white noise in its acceleration
+// (order 1) or its jerk (order 2), PSD q, noise sigma.
+std::vector<double> Integrated(int order, double q, double sigma, int n, unsigned seed) {
+  std::mt19937 engine(seed);
+  std::normal_distribution<double> normal;
+  const double dt = 0.005;
+  double theta = 1.0, rate = 0.3, acceleration = 0.0;
+  std::vector<double> readings;
+  for (int k = 0; k < n; ++k) {
+    readings.push_back(theta + sigma * normal(engine));
+    // Exact enough for the test: sub-steps of the continuous process.
+    for (int s = 0; s < 10; ++s) {
+      const double h = dt / 10.0, kick = std::sqrt(q * h) * normal(engine);
+      theta += h * rate + 0.5 * h * h * acceleration;
+      rate += h * acceleration + (order == 1 ? kick : 0.0);
+      acceleration += order == 2 ? kick : 0.0;
+    }
+  }
+  return readings;
+}
+
+TEST(MotionPriorTuner, PicksTheModelThatGeneratedTheReadings) {
+  int velocity_right = 0, acceleration_right = 0;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    for (const int order : {1, 2}) {
+      const std::vector<double> readings =
+          Integrated(order, order == 1 ? 0.5 : 200.0, 0.002, 1000, seed);
+      MotionPriorTuner tuner(0.002);
+      for (std::size_t k = 0; k < readings.size(); ++k) tuner.Add(0, 0.005 * static_cast<double>(k), readings[k]);
+      const MotionModel chosen = tuner.Best(Fallback(), kOfflinePsdMinReadings).model[0];
+      if (order == 1 && chosen == MotionModel::kConstantVelocity) ++velocity_right;
+      if (order == 2 && chosen == MotionModel::kConstantAcceleration) ++acceleration_right;
+      // The choice is the higher of the two likelihoods.
+      EXPECT_EQ(chosen == MotionModel::kConstantAcceleration,
+                tuner.BestLogLikelihood(0, MotionModel::kConstantAcceleration) >
+                    tuner.BestLogLikelihood(0, MotionModel::kConstantVelocity));
+    }
+  }
+  EXPECT_GE(velocity_right, 8);
+  EXPECT_GE(acceleration_right, 9);
+}
+
+TEST(MotionPriorTuner, ConsidersOnlyTheModelAsked) {
+  const std::vector<double> readings = Integrated(2, 200.0, 0.002, 500, 3);
+  MotionPriorTuner tuner(0.002, MotionModelChoice::kConstantVelocity);
+  for (std::size_t k = 0; k < readings.size(); ++k) tuner.Add(1, 0.005 * static_cast<double>(k), readings[k]);
+  EXPECT_EQ(tuner.Best(Fallback(), kOfflinePsdMinReadings).model[1],
+            MotionModel::kConstantVelocity);
+  EXPECT_TRUE(std::isinf(tuner.BestLogLikelihood(1, MotionModel::kConstantAcceleration)));
 }
 
 TEST(MotionPriorTuner, FallsBackUntilEnoughReadings) {
   MotionPriorTuner tuner(0.01);
   for (int k = 0; k < 5; ++k) tuner.Add(0, 0.01 * k, 1.0 + 0.01 * k);
-  EXPECT_EQ(tuner.BestPsd(0.7, kOfflinePsdMinReadings)(0), 0.7);
-  EXPECT_EQ(tuner.BestPsd(0.7, kOfflinePsdMinReadings)(1), 0.7);
+  const MotionPrior best = tuner.Best(Fallback(), kOfflinePsdMinReadings);
+  EXPECT_EQ(best, Fallback());
   EXPECT_EQ(tuner.readings(0), 5);
 }
 

@@ -14,7 +14,7 @@ StateVector RandomState(std::mt19937* engine) {
   StateVector x;
   x << 2.3 + 0.2 * u(*engine), 0.8 + 0.2 * u(*engine), u(*engine), u(*engine),
       0.3 + 0.1 * u(*engine), 0.3 + 0.1 * u(*engine), 0.2 * u(*engine), 0.2 * u(*engine),
-      0.05 * u(*engine), 0.05 * u(*engine);
+      0.05 * u(*engine), 0.05 * u(*engine), 3.0 * u(*engine), 3.0 * u(*engine);
   return x;
 }
 
@@ -69,21 +69,37 @@ TEST(Residuals, AutodiffJacobiansMatchNumericDifferences) {
         velocity_numeric(new VelocityConstraintResidual(0.1, offset_dot, 1e-3));
     EXPECT_LT(JacobianMismatch(*velocity, velocity_numeric, {a.data()}), 1e-7);
 
-    const std::unique_ptr<ceres::CostFunction> motion(MotionPriorResidual::Create(0.01, q, 5.0));
-    const NumericDiffCostFunction<MotionPriorResidual, CENTRAL, 8, kStateSize, kStateSize>
-        motion_numeric(new MotionPriorResidual(0.01, q, 5.0));
-    EXPECT_LT(JacobianMismatch(*motion, motion_numeric, {a.data(), b.data()}), 1e-7);
+    // Both models, and one of each.
+    for (const std::array<MotionModel, 2> models :
+         {std::array<MotionModel, 2>{MotionModel::kConstantVelocity, MotionModel::kConstantVelocity},
+          std::array<MotionModel, 2>{MotionModel::kConstantAcceleration,
+                                     MotionModel::kConstantVelocity},
+          std::array<MotionModel, 2>{MotionModel::kConstantAcceleration,
+                                     MotionModel::kConstantAcceleration}}) {
+      const std::unique_ptr<ceres::CostFunction> motion(
+          MotionPriorResidual::Create(0.01, models, q, 5.0));
+      const NumericDiffCostFunction<MotionPriorResidual, CENTRAL, MotionPriorResidual::kRows,
+                                    kStateSize, kStateSize>
+          motion_numeric(new MotionPriorResidual(0.01, models, q, 5.0));
+      EXPECT_LT(JacobianMismatch(*motion, motion_numeric, {a.data(), b.data()}), 1e-7);
+    }
 
     const std::unique_ptr<ceres::CostFunction> slip(SlipIncrementResidual::Create(0.1, 1e-6));
     const NumericDiffCostFunction<SlipIncrementResidual, CENTRAL, 2, kStateSize, kStateSize>
         slip_numeric(new SlipIncrementResidual(0.1, 1e-6));
     EXPECT_LT(JacobianMismatch(*slip, slip_numeric, {a.data(), b.data()}), 1e-7);
 
+    const std::unique_ptr<ceres::CostFunction> hold(AccelerationHoldResidual::Create({true, false}));
+    const NumericDiffCostFunction<AccelerationHoldResidual, CENTRAL, 2, kStateSize> hold_numeric(
+        new AccelerationHoldResidual({true, false}));
+    EXPECT_LT(JacobianMismatch(*hold, hold_numeric, {a.data()}), 1e-7);
+
     const Eigen::Vector2d guess(2.3, 0.8), links(0.8, 0.8);
     const std::unique_ptr<ceres::CostFunction> initial(
-        InitialPriorResidual::Create(1e-6, 3.0, guess, 1.0, links));
-    const NumericDiffCostFunction<InitialPriorResidual, CENTRAL, 10, kStateSize> initial_numeric(
-        new InitialPriorResidual(1e-6, 3.0, guess, 1.0, links));
+        InitialPriorResidual::Create(1e-6, 3.0, guess, 1.0, links, 30.0));
+    const NumericDiffCostFunction<InitialPriorResidual, CENTRAL, InitialPriorResidual::kRows,
+                                  kStateSize>
+        initial_numeric(new InitialPriorResidual(1e-6, 3.0, guess, 1.0, links, 30.0));
     EXPECT_LT(JacobianMismatch(*initial, initial_numeric, {a.data()}), 1e-7);
   }
 }
@@ -95,22 +111,61 @@ TEST(Residuals, MotionPriorIsTheExactDiscreteWhiteNoiseAcceleration) {
   covariance << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
   covariance *= q;
   EXPECT_LT(((w.transpose() * w) * covariance - Eigen::Matrix2d::Identity()).norm(), 1e-9);
-  // A constant-velocity path costs nothing.
+  // A constant-velocity path costs nothing (the accelerations held at zero).
   StateVector a = StateVector::Zero(), b = StateVector::Zero();
-  a << 2.3, 0.8, -0.5, 0.4, 0.3, 0.25, 0.1, -0.2, 0.0, 0.0;
+  a << 2.3, 0.8, -0.5, 0.4, 0.3, 0.25, 0.1, -0.2, 0.0, 0.0, 0.0, 0.0;
   b = a;
   b.segment<2>(StateIndex::kTheta) += dt * a.segment<2>(StateIndex::kThetaDot);
   b.segment<2>(StateIndex::kL) += dt * a.segment<2>(StateIndex::kLDot);
-  const MotionPriorResidual motion(dt, Eigen::Vector2d(q, q), q);
-  double residual[8];
+  const std::array<MotionModel, 2> velocity = {MotionModel::kConstantVelocity,
+                                               MotionModel::kConstantVelocity};
+  const MotionPriorResidual motion(dt, velocity, Eigen::Vector2d(q, q), q);
+  double residual[MotionPriorResidual::kRows];
   ASSERT_TRUE(motion(a.data(), b.data(), residual));
   for (double r : residual) EXPECT_NEAR(r, 0.0, 1e-12);
 }
 
+// The white-noise-jerk covariance against its definition, integrated
+// numerically: Q = q int_0^dt Phi(s) G G^T Phi(s)^T ds, G = [0 0 1]^T.
+TEST(Residuals, MotionPriorIsTheExactDiscreteWhiteNoiseJerk) {
+  const double dt = 0.013, q = 40.0;
+  Eigen::Matrix3d integral = Eigen::Matrix3d::Zero();
+  const int steps = 400;  // Simpson's rule, exact for the quartic integrand up to rounding
+  for (int i = 0; i <= steps; ++i) {
+    const double s = dt * i / steps;
+    const Eigen::Vector3d column(0.5 * s * s, s, 1.0);  // Phi(s) G
+    const double weight = (i == 0 || i == steps) ? 1.0 : (i % 2 == 1 ? 4.0 : 2.0);
+    integral += weight * column * column.transpose();
+  }
+  integral *= q * dt / (3.0 * steps);
+  const Eigen::Matrix3d w = WhiteNoiseJerkSqrtInformation(dt, q);
+  EXPECT_LT(((w.transpose() * w) * integral - Eigen::Matrix3d::Identity()).norm(), 1e-8);
+  // A constant-acceleration path costs nothing.
+  StateVector a = StateVector::Zero();
+  a << 2.3, 0.8, -0.5, 0.4, 0.3, 0.25, 0.1, -0.2, 0.0, 0.0, 1.5, -2.5;
+  StateVector b = a;
+  const Eigen::Vector2d rate = a.segment<2>(StateIndex::kThetaDot),
+                        acceleration = a.segment<2>(StateIndex::kThetaDdot);
+  b.segment<2>(StateIndex::kTheta) += dt * rate + 0.5 * dt * dt * acceleration;
+  b.segment<2>(StateIndex::kThetaDot) += dt * acceleration;
+  b.segment<2>(StateIndex::kL) += dt * a.segment<2>(StateIndex::kLDot);
+  const std::array<MotionModel, 2> jerk = {MotionModel::kConstantAcceleration,
+                                           MotionModel::kConstantAcceleration};
+  const MotionPriorResidual motion(dt, jerk, Eigen::Vector2d(q, q), 0.4);
+  double residual[MotionPriorResidual::kRows];
+  ASSERT_TRUE(motion(a.data(), b.data(), residual));
+  for (double r : residual) EXPECT_NEAR(r, 0.0, 1e-9);
+  // ... and a jerk does (the residual is whitened: one sigma of jerk noise
+  // over dt is about one unit).
+  b(StateIndex::kThetaDdot) += 0.1;
+  ASSERT_TRUE(motion(a.data(), b.data(), residual));
+  EXPECT_GT(std::abs(residual[2]), 1e-3);
+}
+
 TEST(Residuals, SlipIncrementVanishesOnEquation12) {
   StateVector a = StateVector::Zero(), b = StateVector::Zero();
-  a << 2.3, 0.8, 0, 0, 0.3, 0.25, 0, 0, 0.01, -0.02;
-  b << 2.25, 0.83, 0, 0, 0.31, 0.22, 0, 0, 0, 0;
+  a << 2.3, 0.8, 0, 0, 0.3, 0.25, 0, 0, 0.01, -0.02, 0, 0;
+  b << 2.25, 0.83, 0, 0, 0.31, 0.22, 0, 0, 0, 0, 0, 0;
   b(StateIndex::kSlip) = a(StateIndex::kSlip) + (0.31 - 0.3) + 0.1 * (2.25 - 2.3);
   b(StateIndex::kSlip + 1) = a(StateIndex::kSlip + 1) + (0.22 - 0.25) - 0.1 * (0.83 - 0.8);
   const SlipIncrementResidual slip(0.1, 1e-6);

@@ -102,13 +102,19 @@ TEST(WindowEstimator, EveryModeBeatsTheDirectSolveOnTheBundledLogs) {
 // marginalization prior, must give at every step what the batch solution of
 // all samples so far gives for the newest one (a Kalman filter).
 TEST(WindowEstimator, WindowWithMarginalizationMatchesBatchAtEveryStep) {
+  for (const MotionModelChoice motion_model :
+       {MotionModelChoice::kConstantVelocity, MotionModelChoice::kConstantAcceleration}) {
+  SCOPED_TRACE(MotionModelChoiceName(motion_model));
   Scenario scenario;
   SimulationResult sim = testing::SimulateBundled("paper_case3.yaml", &scenario);
   Model model = scenario.model;
   model.theta_std = 1e-4;
   EstimatorOptions options;
   options.window_size = 8;
-  options.motion_psd = 0.05;
+  options.motion_model = motion_model;
+  options.motion_psd =
+      motion_model == MotionModelChoice::kConstantAcceleration ? 5.0 : 0.05;
+  options.estimate_theta_std = false;  // the same problem for both
   options.huber_width = 0.0;
   options.function_tolerance = 1e-14;
   options.max_iterations = 30;
@@ -134,6 +140,7 @@ TEST(WindowEstimator, WindowWithMarginalizationMatchesBatchAtEveryStep) {
           << "step " << k << " " << StateColumnName(c);
     }
   }
+  }
 }
 
 TEST(WindowEstimator, WholeLogWindowEqualsBatchAtTheLastSample) {
@@ -142,6 +149,7 @@ TEST(WindowEstimator, WholeLogWindowEqualsBatchAtTheLastSample) {
   EstimatorOptions options;
   options.window_size = static_cast<int>(sim.log.samples.size());
   options.motion_psd = 0.2;
+  options.estimate_theta_std = false;  // online's causal choice differs from batch's
   options.function_tolerance = 1e-14;
   options.max_iterations = 30;
   StateTrajectory online, batch;
@@ -418,7 +426,7 @@ void ExpectTwins(WindowEstimator* a, WindowEstimator* b, const TactileLog& log, 
     ASSERT_EQ(x.covariance, y.covariance) << "row " << k;
     ASSERT_EQ(x.row.flags, y.row.flags) << "row " << k;
     ASSERT_EQ(a->summary().final_cost, b->summary().final_cost) << "row " << k;
-    ASSERT_EQ(a->summary().motion_psd, b->summary().motion_psd) << "row " << k;
+    ASSERT_EQ(a->summary().motion_prior, b->summary().motion_prior) << "row " << k;
   }
   ASSERT_EQ(a->window_samples(), b->window_samples());
   for (std::size_t i = 0; i < a->window_samples(); ++i) {

@@ -16,6 +16,16 @@ enum class SolveTermination {
 // "converged", "iteration limit", "no descent".
 const char* SolveTerminationName(SolveTermination termination);
 
+// Which motion model the contact angles follow (cradle/motion_prior.h).
+enum class MotionModelChoice {
+  kAuto,                  // per angle, the model of higher marginal likelihood
+  kConstantVelocity,      // white-noise acceleration
+  kConstantAcceleration,  // white-noise jerk
+};
+// "auto", "constant-velocity", "constant-acceleration".
+const char* MotionModelChoiceName(MotionModelChoice choice);
+bool ParseMotionModelChoice(const std::string& name, MotionModelChoice* choice);
+
 // Readings a sensor must have given before its motion PSD is chosen from
 // the data: offline (batch, fixed-lag) over the whole log, and online over
 // the readings so far; until then initial_motion_psd is used.
@@ -28,14 +38,30 @@ struct EstimatorOptions {
   // smoother's variance after about 4 lambda^-1/2 samples, lambda =
   // sqrt(q T^3) / sigma; 50 covers 100 Hz logs down to q ~ 0.05 rad^2/s^3.
   int window_size = 50;
-  // Acceleration PSD q of the contact angles' white-noise-acceleration prior,
-  // rad^2/s^3. <= 0: chosen from the data by maximum marginal likelihood per
-  // sensor (over the whole log offline; over the readings so far online).
+  // The contact angles' motion prior: white-noise acceleration (constant
+  // velocity, PSD in rad^2/s^3) or white-noise jerk (constant acceleration,
+  // rad^2/s^5). kAuto: per angle, the model whose maximum marginal
+  // likelihood of that sensor's readings is higher (over the whole log
+  // offline; over the readings so far online).
+  MotionModelChoice motion_model = MotionModelChoice::kAuto;
+  // PSD q of that model (constant velocity when motion_model is kAuto).
+  // <= 0: chosen from the data by maximum marginal likelihood per sensor.
   double motion_psd = 0.0;
-  // q used online until a sensor has given kOnlinePsdMinReadings (100)
-  // readings, and offline for a sensor with fewer than
-  // kOfflinePsdMinReadings (20) in the whole log.
+  // The constant-velocity q used online until a sensor has given
+  // kOnlinePsdMinReadings (100) readings, and offline for a sensor with
+  // fewer than kOfflinePsdMinReadings (20) in the whole log.
   double initial_motion_psd = 1.0;
+  // Estimate each sensor's reading std from the data, jointly with the
+  // motion prior (maximum marginal likelihood), starting from the model's
+  // sensor.theta_std (which is used until there are enough readings, as
+  // for q). false: sensor.theta_std as stated.
+  bool estimate_theta_std = true;
+  // Warn (in the report) when the estimated reading std differs from the
+  // model's theta_std by more than this factor either way.
+  double theta_std_warning_factor = 2.0;
+  // Prior std of the angular accelerations at the log's first sample
+  // (rad/s^2; the constant-acceleration model's start).
+  double initial_acceleration_std = 30.0;
   // PSD of the link lengths' own white-noise-acceleration prior (m^2/s^3), a
   // weak regularizer that matters only near the singular configuration,
   // where eq. 11 leaves l undetermined.

@@ -7,10 +7,12 @@
 #include <cstddef>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "Eigen/Core"
 #include "cradle/estimator_options.h"
 #include "cradle/model.h"
+#include "cradle/motion_prior.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
 
@@ -28,7 +30,11 @@ const char* EstimationModeName(EstimationMode mode);
 bool ParseEstimationMode(const std::string& name, EstimationMode* mode);
 
 struct LogEstimationReport {
-  Eigen::Vector2d motion_psd = Eigen::Vector2d::Zero();  // q used (online: at the end)
+  // The motion prior used (online: at the end): models, q and reading std.
+  MotionPrior motion_prior;
+  // Where the estimated reading std disagrees with the model's theta_std by
+  // more than options.theta_std_warning_factor: one sentence per sensor.
+  std::vector<std::string> theta_std_warnings;
   // q of that angle at the edge of its search grid (rows flagged
   // StateFlag::kMotionPsdAtLimit).
   std::array<bool, 2> motion_psd_at_limit{};
@@ -50,17 +56,23 @@ struct LogEstimationReport {
 // Called now and then with the rows done so far.
 using ProgressCallback = std::function<void(std::size_t done, std::size_t total)>;
 
-// The maximum-marginal-likelihood motion PSD of each contact angle over the
-// whole log; options.initial_motion_psd for a sensor with fewer than
-// kOfflinePsdMinReadings readings. `at_limit` (optional): the choice is at
-// the edge of the search grid.
-Eigen::Vector2d ChooseMotionPsd(const Model& model, const TactileLog& log,
-                                const EstimatorOptions& options,
-                                std::array<bool, 2>* at_limit = nullptr);
+// The motion prior of each contact angle over the whole log: its model, q
+// and the readings' std by maximum marginal likelihood (MotionPriorTuner),
+// within what `options` leaves open (motion_model, motion_psd > 0,
+// estimate_theta_std); the starting prior's entries for a sensor with fewer
+// than kOfflinePsdMinReadings readings. `at_limit` (optional): q is at the
+// edge of its search grid.
+MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
+                              const EstimatorOptions& options,
+                              std::array<bool, 2>* at_limit = nullptr);
 
-// Estimates every row of `log`. With options.motion_psd <= 0 the offline
-// modes (fixed-lag, batch) use ChooseMotionPsd and online the running
-// maximum-likelihood choice over the readings so far. Fails, naming the
+// The report's warnings for an estimated reading std far from the model's.
+std::vector<std::string> ThetaStdWarnings(const Model& model, const EstimatorOptions& options,
+                                          const MotionPrior& prior);
+
+// Estimates every row of `log`. The offline modes (fixed-lag, batch) use
+// ChooseMotionPrior and online the running maximum-likelihood choice over
+// the readings so far. Fails, naming the
 // sensor, when a sensor gives no reading in the whole log: eq. 11 needs
 // both angles, and a sensor that never reads leaves the configuration
 // unobserved.

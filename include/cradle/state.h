@@ -2,11 +2,15 @@
 // that hold it and its covariance. Eigen only: a user of the estimators needs
 // no solver headers.
 //
-// The state of sample k (kStateSize = 10 entries):
-//   x = [theta1, theta2, theta1_dot, theta2_dot, l1, l2, l1_dot, l2_dot, d1, d2]
-// rad, rad, rad/s, rad/s, m, m, m/s, m/s, m, m. d is the cumulative slip
-// since the log's first sample (eq. 12), carried as a state so that its
-// covariance stays correct after that sample has left the window.
+// The state of sample k (kStateSize = 12 entries):
+//   x = [theta1, theta2, theta1_dot, theta2_dot, l1, l2, l1_dot, l2_dot, d1, d2,
+//        theta1_ddot, theta2_ddot]
+// rad, rad, rad/s, rad/s, m, m, m/s, m/s, m, m, rad/s^2, rad/s^2. d is the
+// cumulative slip since the log's first sample (eq. 12), carried as a state
+// so that its covariance stays correct after that sample has left the
+// window. The angular accelerations belong to the white-noise-jerk
+// (constant-acceleration) motion prior; under the white-noise-acceleration
+// (constant-velocity) prior they are held at zero.
 #ifndef CRADLE_STATE_H_
 #define CRADLE_STATE_H_
 
@@ -14,7 +18,7 @@
 
 namespace cradle {
 
-inline constexpr int kStateSize = 10;
+inline constexpr int kStateSize = 12;
 
 // Offsets of the two-entry groups in the state: x[StateIndex::kL + i] is l_(i+1).
 struct StateIndex {
@@ -23,6 +27,7 @@ struct StateIndex {
   static constexpr int kL = 4;
   static constexpr int kLDot = 6;
   static constexpr int kSlip = 8;
+  static constexpr int kThetaDdot = 10;
 };
 
 using StateVector = Eigen::Matrix<double, kStateSize, 1>;

@@ -1,6 +1,6 @@
 // The online estimator: a sliding window of the newest samples solved as a
 // nonlinear least-squares problem (angle readings with a robust loss, a
-// white-noise-acceleration motion prior, eqs. 11, 12 and 17 as near-hard
+// constant-velocity or constant-acceleration motion prior chosen from the data, eqs. 11, 12 and 17 as near-hard
 // constraints, 0 <= l_i <= a_i), with the samples that leave the window
 // marginalized into a Gaussian prior on the ones that remain. Memory and time
 // per update are bounded by the window size, however long the stream.
@@ -21,6 +21,7 @@
 
 #include "cradle/estimator_options.h"
 #include "cradle/model.h"
+#include "cradle/motion_prior.h"
 #include "cradle/state.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
@@ -45,10 +46,12 @@ struct SolveSummary {
   int relinearized = 0;        // incremental update: samples relinearized
   double solve_time_us = 0.0;  // the whole Update, wall clock
   int window_samples = 0;
-  Eigen::Vector2d motion_psd = Eigen::Vector2d::Zero();  // q of theta1, theta2
+  // The motion prior in use: each angle's model and q, and the readings' std
+  // (estimated from the readings so far unless fixed).
+  MotionPrior motion_prior;
   // The running maximum-likelihood q of that angle is at the edge of its
-  // search grid (1e-6 or 1e6 rad^2/s^3): the data ask for a smoother or
-  // rougher prior than the grid allows (rows get StateFlag::kMotionPsdAtLimit).
+  // search grid: the data ask for a smoother or rougher prior than the grid
+  // allows (rows get StateFlag::kMotionPsdAtLimit).
   std::array<bool, 2> motion_psd_at_limit{};
   std::array<int, 2> readings{};  // readings accepted so far, per sensor (0: silent)
 
@@ -95,9 +98,9 @@ class WindowEstimator {
   void set_report_leaving(bool report_leaving);
   std::vector<SampleEstimate> TakeLeavingEstimates();
 
-  // Fixes the motion prior's PSD per angle (rad^2/s^3), overriding
-  // options.motion_psd and the running maximum-likelihood choice.
-  void FixMotionPsd(const Eigen::Vector2d& q_theta);
+  // Fixes the motion prior (models, PSDs and reading std per angle),
+  // overriding the options and the running maximum-likelihood choice.
+  void FixMotionPrior(const MotionPrior& prior);
 
   // Forgets everything, as if newly constructed.
   void Reset();

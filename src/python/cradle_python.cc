@@ -351,7 +351,11 @@ class PyWindowEstimator {
     out["solve_time_us"] = s.solve_time_us;
     out["window_samples"] = s.window_samples;
     out["bounds_active"] = s.bounds_active;
-    out["motion_psd"] = py::make_tuple(s.motion_psd(0), s.motion_psd(1));
+    const cradle::MotionPrior& prior = s.motion_prior;
+    out["motion_model"] = py::make_tuple(cradle::MotionModelName(prior.model[0]),
+                                         cradle::MotionModelName(prior.model[1]));
+    out["motion_psd"] = py::make_tuple(prior.psd(0), prior.psd(1));
+    out["reading_std"] = py::make_tuple(prior.reading_std(0), prior.reading_std(1));
     out["motion_psd_at_limit"] = py::make_tuple(s.motion_psd_at_limit[0], s.motion_psd_at_limit[1]);
     out["readings"] = py::make_tuple(s.readings[0], s.readings[1]);
     out["report"] = s.BriefReport();
@@ -359,12 +363,8 @@ class PyWindowEstimator {
   }
 
  private:
-  // As EstimateLog's online mode: a fixed motion PSD from the options.
-  void Configure() {
-    if (options_.motion_psd > 0.0) {
-      estimator_.FixMotionPsd(Eigen::Vector2d::Constant(options_.motion_psd));
-    }
-  }
+  // As EstimateLog's online mode (the estimator reads the options itself).
+  void Configure() {}
 
   cradle::EstimatorOptions options_;
   cradle::WindowEstimator estimator_;
@@ -387,6 +387,10 @@ py::dict OptionsToDict(const cradle::EstimatorOptions& o) {
   out["max_iterations_per_update"] = o.max_iterations_per_update;
   out["function_tolerance"] = o.function_tolerance;
   out["step_tolerance"] = o.step_tolerance;
+  out["motion_model"] = cradle::MotionModelChoiceName(o.motion_model);
+  out["estimate_theta_std"] = o.estimate_theta_std;
+  out["theta_std_warning_factor"] = o.theta_std_warning_factor;
+  out["initial_acceleration_std"] = o.initial_acceleration_std;
   return out;
 }
 
