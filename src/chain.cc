@@ -79,6 +79,13 @@ MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& opti
   return prior;
 }
 
+MotionModelChoice TunedModels(const EstimatorOptions& options) {
+  if (options.motion_psd <= 0.0) return options.motion_model;
+  return options.motion_model == MotionModelChoice::kConstantAcceleration
+             ? MotionModelChoice::kConstantAcceleration
+             : MotionModelChoice::kConstantVelocity;
+}
+
 ChainFaults& ChainFaultsForTesting() {
   thread_local ChainFaults faults;
   return faults;
@@ -105,7 +112,8 @@ double Chain::LinkPsd() const {
 
 void Chain::BuildMotionResidual(ChainSample* sample) {
   sample->motion.reset(
-      MotionPriorResidual::Create(sample->motion_dt, motion_.model, motion_.psd, LinkPsd()));
+      MotionPriorResidual::Create(sample->motion_dt, motion_.model, motion_.psd, LinkPsd(),
+                                  motion_.reading_std));
   if (!sample->slip_increment) {
     sample->slip_increment.reset(
         SlipIncrementResidual::Create(model_.arm_radius, options_.slip_increment_std));
@@ -218,7 +226,8 @@ void Chain::BuildPriorUnaryResiduals(ChainSample* sample) const {
 }
 
 void Chain::SetMotionPrior(const MotionPrior& prior) {
-  const bool pairs_change = prior.model != motion_.model || prior.psd != motion_.psd;
+  // (the reading std sets the motion prior's noise floor)
+  const bool pairs_change = prior != motion_;
   const bool unary_change =
       prior.model != motion_.model || prior.reading_std != motion_.reading_std;
   motion_ = prior;

@@ -319,6 +319,8 @@ class Chain {
 // (when > 0) or options.initial_motion_psd in the model options.motion_model
 // names (constant velocity for kAuto), sensor.theta_std for the readings.
 MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& options);
+// The models the tuner considers: the fixed one when options.motion_psd > 0.
+MotionModelChoice TunedModels(const EstimatorOptions& options);
 
 // Starting states for Gauss-Newton. The first: angles from the readings (or
 // the guess), rates zero, l from eq. 11 (clamped to the links), slip zero.

@@ -180,6 +180,7 @@ int RunOnlineStream(const EstimateArgs& args, const cradle::Model& model,
     return Fail(error.compare(0, log_name.size(), log_name) == 0 ? error : log_name + ": " + error);
   }
   if (!out.Commit(&error)) return Fail(error);
+  for (const std::string& warning : report.theta_std_warnings) Warn(log_name + ": " + warning);
   if (static_cast<std::size_t>(options.window_size) > rows) {
     Warn("the window (" + std::to_string(options.window_size) + " samples, from " +
          (args.window_given ? std::string("--window") : "estimator.window_size in " + args.model) +
@@ -274,6 +275,7 @@ int RunEstimate(const EstimateArgs& args) {
     return Fail(args.log + ": " + error);
   }
   if (!cradle::WriteStateFile(args.out, estimate, &error)) return Fail(error);
+  for (const std::string& warning : report.theta_std_warnings) Warn(args.log + ": " + warning);
   if (!args.quiet) {
     std::cerr << "cradle: " << args.mode << " estimate of " << estimate.rows.size()
               << " rows written to " << Shown(args.out);

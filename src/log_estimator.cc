@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <vector>
 
 #include "chain.h"
@@ -293,12 +294,41 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
   const MotionPrior start = internal::StartingMotionPrior(model, options);
   if (at_limit != nullptr) *at_limit = {false, false};
   if (options.motion_psd > 0.0 && !options.estimate_theta_std) return start;
-  MotionPriorTuner tuner(model.theta_std, options.motion_model, options.estimate_theta_std);
+  MotionPriorTuner tuner(model.theta_std, internal::TunedModels(options),
+                         options.estimate_theta_std);
   for (const TactileSample& s : log.samples) {
     if (s.has_theta1()) tuner.Add(0, s.t, s.theta1);
     if (s.has_theta2()) tuner.Add(1, s.t, s.theta2);
   }
   MotionPrior best = tuner.Best(start, kOfflinePsdMinReadings, at_limit);
+  if (options.motion_model == MotionModelChoice::kLeaveOneOut && options.motion_psd <= 0.0) {
+    // The model by the smoothed readings' leave-one-out error, each with its
+    // most likely q and std: offline the smoothed rates are what counts, and
+    // the likelihood (one-step prediction) prefers constant velocity where
+    // constant acceleration smooths better.
+    for (int j = 0; j < 2; ++j) {
+      if (tuner.readings(j) < kOfflinePsdMinReadings) continue;
+      std::vector<std::pair<double, double>> readings;
+      for (const TactileSample& s : log.samples) {
+        const double r = j == 0 ? s.theta1 : s.theta2;
+        if (!std::isnan(r)) readings.emplace_back(s.t, r);
+      }
+      double best_error = std::numeric_limits<double>::infinity();
+      for (const MotionModel m : {MotionModel::kConstantVelocity, MotionModel::kConstantAcceleration}) {
+        double psd = 0.0, reading_std = 0.0;
+        bool edge = false;
+        if (!tuner.BestFor(j, m, &psd, &reading_std, &edge)) continue;
+        const double error = LeaveOneOutError(readings, m, psd, reading_std);
+        if (error < best_error) {
+          best_error = error;
+          best.model[j] = m;
+          best.psd(j) = psd;
+          best.reading_std(j) = reading_std;
+          if (at_limit != nullptr) (*at_limit)[j] = edge;
+        }
+      }
+    }
+  }
   if (options.motion_psd > 0.0) {  // only the std is estimated
     best.model = start.model;
     best.psd = start.psd;

@@ -120,8 +120,8 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
     }
     if (!ParseMotionModelChoice(motion_model, &o.motion_model)) {
       *error = reader.Where(estimator["motion_model"]) +
-               "estimator.motion_model must be auto, constant-velocity or "
-               "constant-acceleration, got '" + motion_model + "'";
+               "estimator.motion_model must be auto, constant-velocity, constant-acceleration "
+               "or leave-one-out, got '" + motion_model + "'";
       return false;
     }
     if (estimate_std != "true" && estimate_std != "false") {

@@ -29,13 +29,16 @@ const char* MotionModelChoiceName(MotionModelChoice choice) {
       return "constant-velocity";
     case MotionModelChoice::kConstantAcceleration:
       return "constant-acceleration";
+    case MotionModelChoice::kLeaveOneOut:
+      return "leave-one-out";
   }
   return "?";
 }
 
 bool ParseMotionModelChoice(const std::string& name, MotionModelChoice* choice) {
   for (MotionModelChoice c : {MotionModelChoice::kAuto, MotionModelChoice::kConstantVelocity,
-                              MotionModelChoice::kConstantAcceleration}) {
+                              MotionModelChoice::kConstantAcceleration,
+                              MotionModelChoice::kLeaveOneOut}) {
     if (name == MotionModelChoiceName(c)) {
       *choice = c;
       return true;

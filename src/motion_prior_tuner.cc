@@ -1,5 +1,7 @@
 #include "motion_prior_tuner.h"
 
+#include "Eigen/Cholesky"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -14,6 +16,9 @@ constexpr std::size_t kStartReadings = 5;
 // Inliers before a filter's own running sigma replaces the model's in the
 // outlier test.
 constexpr int kOwnSigmaAfter = 10;
+// The estimated reading std stays within this factor of the stated one.
+constexpr double kStdRange = 10.0;
+constexpr double kEarlyStdFactor = 3.0;
 
 double Median(std::vector<double>* values) {
   const auto middle = values->begin() + static_cast<long>(values->size() / 2);
@@ -123,10 +128,18 @@ void MotionPriorTuner::Step(Filter<N>* f, double lambda, double dt, double readi
   const double innovation = reading / theta_std_ - f->mean(0);  // in units of theta_std_
   const double s = f->covariance(0, 0) + 1.0;
   // The outlier test at this filter's own sigma so far (in units of
-  // theta_std_), once it has one.
-  const double sigma_squared = estimate_std_ && f->inliers >= kOwnSigmaAfter
-                                   ? f->sum_normalized_squares / f->inliers
-                                   : 1.0;
+  // theta_std_), once it has kOwnSigmaAfter inliers.
+  // Until then, with the std estimated, against kEarlyStdFactor times the
+  // stated one: tested against an understated std, too many readings would
+  // be outliers and bias every later choice; against a much larger one, an
+  // early outlier would inflate the filter's own std for good.
+  double sigma_squared = 1.0;
+  if (estimate_std_) {
+    sigma_squared = f->inliers >= kOwnSigmaAfter
+                        ? std::clamp(f->sum_normalized_squares / f->inliers,
+                                     1.0 / (kStdRange * kStdRange), kStdRange * kStdRange)
+                        : kEarlyStdFactor * kEarlyStdFactor;
+  }
   const double log_inlier =
       log_inlier_weight_ -
       0.5 * (kLogTwoPi + std::log(sigma_squared * s * theta_std_ * theta_std_) +
@@ -151,7 +164,10 @@ double MotionPriorTuner::LogLikelihood(const Filter<N>& f, double* variance) con
   const double n = f.inliers;
   double sigma_squared = 1.0;
   if (estimate_std_ && f.inliers > 0) {
-    sigma_squared = std::max(f.sum_normalized_squares / n, 1e-12);
+    // Within kStdRange of the stated std either way (noise-free or
+    // quantized readings would otherwise drive it to zero).
+    sigma_squared = std::clamp(f.sum_normalized_squares / n, 1.0 / (kStdRange * kStdRange),
+                               kStdRange * kStdRange);
   }
   *variance = sigma_squared * theta_std_ * theta_std_;
   return n * log_inlier_weight_ + f.outliers * log_outlier_density_ -
@@ -211,10 +227,103 @@ MotionPrior MotionPriorTuner::Best(const MotionPrior& fallback, int min_readings
   return best;
 }
 
+bool MotionPriorTuner::BestFor(int sensor, MotionModel model, double* psd, double* reading_std,
+                               bool* at_edge) const {
+  const Sensor& s = sensors_[sensor];
+  if (s.first.size() < kStartReadings) return false;
+  const Choice choice = model == MotionModel::kConstantVelocity
+                            ? BestOf(s.velocity, velocity_)
+                            : BestOf(s.acceleration, acceleration_);
+  if (!std::isfinite(choice.log_likelihood)) return false;
+  *psd = choice.psd;
+  *reading_std = estimate_std_ ? choice.reading_std : theta_std_;
+  *at_edge = choice.at_edge;
+  return true;
+}
+
 double MotionPriorTuner::BestLogLikelihood(int sensor, MotionModel model) const {
   return model == MotionModel::kConstantVelocity
              ? BestOf(sensors_[sensor].velocity, velocity_).log_likelihood
              : BestOf(sensors_[sensor].acceleration, acceleration_).log_likelihood;
+}
+
+namespace {
+
+template <int N>
+double LeaveOneOutErrorOf(const std::vector<std::pair<double, double>>& readings, double psd,
+                          double reading_std, std::size_t max_readings) {
+  using Vector = Eigen::Matrix<double, N, 1>;
+  using Matrix = Eigen::Matrix<double, N, N>;
+  const std::size_t n = std::min(readings.size(), max_readings);
+  if (n < kStartReadings + 2) return std::numeric_limits<double>::infinity();
+  const double variance = reading_std * reading_std;
+  const double log_outlier_density = std::log(0.01 / (2.0 * kPi));
+  const double log_inlier_weight = std::log1p(-0.01);
+  std::vector<Vector> mean_f(n), mean_p(n);
+  std::vector<Matrix> cov_f(n), cov_p(n), transition(n);
+  std::vector<char> used(n, 0);
+  // Start as the tuner does: a line through the first readings (least
+  // squares here; the start matters little to a whole-log score).
+  const double t0 = readings[0].first;
+  const double span = std::max(readings[kStartReadings - 1].first - t0, 1e-6);
+  Vector mean = Vector::Zero();
+  mean(0) = readings[0].second;
+  mean(1) = (readings[kStartReadings - 1].second - readings[0].second) / span;
+  Matrix cov = Matrix::Zero();
+  cov(0, 0) = 2.0 * variance;
+  cov(1, 1) = 8.0 * variance / (span * span);
+  if constexpr (N == 3) cov(2, 2) = 64.0 * variance / (span * span * span * span);
+  double last_t = t0;
+  for (std::size_t k = 0; k < n; ++k) {
+    Matrix f, unit_noise;
+    Discretize(readings[k].first - last_t, &f, &unit_noise);
+    last_t = readings[k].first;
+    transition[k] = f;
+    mean = f * mean;
+    cov = f * cov * f.transpose() + psd * unit_noise;
+    mean_p[k] = mean;
+    cov_p[k] = cov;
+    const double innovation = readings[k].second - mean(0);
+    const double s = cov(0, 0) + variance;
+    const double log_inlier =
+        log_inlier_weight - 0.5 * (kLogTwoPi + std::log(s) + innovation * innovation / s);
+    if (log_inlier >= log_outlier_density) {
+      used[k] = 1;
+      const Vector gain = cov.col(0) / s;
+      mean += gain * innovation;
+      cov -= gain * cov.row(0);
+      cov = 0.5 * (cov + cov.transpose());
+    }
+    mean_f[k] = mean;
+    cov_f[k] = cov;
+  }
+  // RTS backwards, scoring each reading on its smoothed marginal.
+  double sum = 0.0;
+  Vector mean_s = mean_f[n - 1];
+  Matrix cov_s = cov_f[n - 1];
+  for (std::size_t i = n; i-- > 0;) {
+    if (i + 1 < n) {
+      const Matrix gain = cov_f[i] * transition[i + 1].transpose() *
+                          cov_p[i + 1].ldlt().solve(Matrix::Identity());
+      mean_s = mean_f[i] + gain * (mean_s - mean_p[i + 1]);
+      cov_s = cov_f[i] + gain * (cov_s - cov_p[i + 1]) * gain.transpose();
+    }
+    const double e = readings[i].second - mean_s(0);
+    // A reading not updated with is already left out of the smoother.
+    const double h = used[i] ? std::min(cov_s(0, 0) / variance, 0.999) : 0.0;
+    const double r = e / (1.0 - h) / reading_std;
+    sum += std::min(r * r, 9.0);
+  }
+  return sum / static_cast<double>(n);
+}
+
+}  // namespace
+
+double LeaveOneOutError(const std::vector<std::pair<double, double>>& readings, MotionModel model,
+                        double psd, double reading_std, std::size_t max_readings) {
+  return model == MotionModel::kConstantAcceleration
+             ? LeaveOneOutErrorOf<3>(readings, psd, reading_std, max_readings)
+             : LeaveOneOutErrorOf<2>(readings, psd, reading_std, max_readings);
 }
 
 }  // namespace cradle

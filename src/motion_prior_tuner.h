@@ -48,6 +48,11 @@ class MotionPriorTuner {
   MotionPrior Best(const MotionPrior& fallback, int min_readings,
                    std::array<bool, 2>* at_edge = nullptr) const;
 
+  // The most likely q and reading std of `sensor` under `model` alone;
+  // false when that model is not considered or the sensor has not started.
+  bool BestFor(int sensor, MotionModel model, double* psd, double* reading_std,
+               bool* at_edge) const;
+
   // The highest log-likelihood of `sensor`'s readings under `model` (-inf
   // when that model is not considered), for tests and reports.
   double BestLogLikelihood(int sensor, MotionModel model) const;
@@ -106,6 +111,19 @@ class MotionPriorTuner {
   Candidates velocity_, acceleration_;
   std::array<Sensor, 2> sensors_;
 };
+
+// The leave-one-out error of a Kalman filter + RTS smoother of one
+// sensor's readings (t, reading) under `model` with PSD q and reading std
+// sigma: the mean over readings of (e_i / (1 - h_i))^2 / sigma^2, e_i the
+// smoothed residual and h_i = P_smoothed(theta_i) / sigma^2 (the exact
+// leave-one-out residual of a linear smoother), each term capped at 9 (3
+// sigma) so that outliers count like any large error. Readings the filter
+// takes for outliers (as the tuner does) are not updated with. At most
+// `max_readings` readings from the start are used. What the offline modes
+// choose the model by: the error of the smoothed angle, not of the
+// one-step prediction the likelihood measures.
+double LeaveOneOutError(const std::vector<std::pair<double, double>>& readings, MotionModel model,
+                        double psd, double reading_std, std::size_t max_readings = 50000);
 
 }  // namespace cradle
 

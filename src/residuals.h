@@ -121,21 +121,36 @@ class VelocityConstraintResidual {
 //     Q = q [dt^5/20  dt^4/8  dt^3/6]
 //           [dt^4/8   dt^3/3  dt^2/2]
 //           [dt^3/6   dt^2/2  dt    ]
-inline Eigen::Matrix2d WhiteNoiseAccelerationSqrtInformation(double dt, double q) {
+//
+// plus a floor on the position, Q_yy += eps^2, eps = kMotionNoiseFloor
+// times the reading std: a position jitter far below the readings' noise
+// (its effect on a rate over n samples, eps / (sqrt(n) dt), is far below
+// any rate's std) that keeps the prior's information within about 1e8 times
+// the readings'. Without it a stiff prior over a short dt (the jerk model
+// at 1 kHz, q ~ 0.01: 1 / (q dt^5 / 720) ~ 1e20) leaves the normal
+// equations' Schur complements, which subtract such terms from each other,
+// with no correct digit at the level of the data.
+inline constexpr double kMotionNoiseFloor = 1e-4;
+
+inline Eigen::Matrix2d WhiteNoiseAccelerationSqrtInformation(double dt, double q,
+                                                             double floor_std = 0.0) {
   Eigen::Matrix2d covariance;
   covariance << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
   covariance *= q;
+  covariance(0, 0) += floor_std * floor_std;
   const Eigen::Matrix2d lower = covariance.llt().matrixL();
   return lower.inverse();
 }
 
-inline Eigen::Matrix3d WhiteNoiseJerkSqrtInformation(double dt, double q) {
+inline Eigen::Matrix3d WhiteNoiseJerkSqrtInformation(double dt, double q,
+                                                     double floor_std = 0.0) {
   const double dt2 = dt * dt, dt3 = dt2 * dt;
   Eigen::Matrix3d covariance;
   covariance << dt2 * dt3 / 20.0, dt2 * dt2 / 8.0, dt3 / 6.0,  //
       dt2 * dt2 / 8.0, dt3 / 3.0, dt2 / 2.0,                     //
       dt3 / 6.0, dt2 / 2.0, dt;
   covariance *= q;
+  covariance(0, 0) += floor_std * floor_std;
   const Eigen::Matrix3d lower = covariance.llt().matrixL();
   return lower.inverse();
 }
@@ -154,18 +169,21 @@ inline Eigen::Matrix3d WhiteNoiseJerkSqrtInformation(double dt, double q) {
 class MotionPriorResidual {
  public:
   static constexpr int kRows = 10;
+  // `reading_std`: per angle, for the noise floor.
   MotionPriorResidual(double dt, const std::array<MotionModel, 2>& model,
-                      const Eigen::Vector2d& q_theta, double q_l)
+                      const Eigen::Vector2d& q_theta, double q_l,
+                      const Eigen::Vector2d& reading_std)
       : dt_(dt),
         model_(model),
         link_sqrt_information_(WhiteNoiseAccelerationSqrtInformation(dt, q_l)) {
     for (int j = 0; j < 2; ++j) {
       angle_sqrt_information_[j].setZero();
       if (model[j] == MotionModel::kConstantAcceleration) {
-        angle_sqrt_information_[j] = WhiteNoiseJerkSqrtInformation(dt, q_theta(j));
+        angle_sqrt_information_[j] =
+            WhiteNoiseJerkSqrtInformation(dt, q_theta(j), kMotionNoiseFloor * reading_std(j));
       } else {
-        angle_sqrt_information_[j].topLeftCorner<2, 2>() =
-            WhiteNoiseAccelerationSqrtInformation(dt, q_theta(j));
+        angle_sqrt_information_[j].topLeftCorner<2, 2>() = WhiteNoiseAccelerationSqrtInformation(
+            dt, q_theta(j), kMotionNoiseFloor * reading_std(j));
       }
     }
   }
@@ -199,9 +217,10 @@ class MotionPriorResidual {
   }
 
   static ceres::CostFunction* Create(double dt, const std::array<MotionModel, 2>& model,
-                                     const Eigen::Vector2d& q_theta, double q_l) {
+                                     const Eigen::Vector2d& q_theta, double q_l,
+                                     const Eigen::Vector2d& reading_std) {
     return new ceres::AutoDiffCostFunction<MotionPriorResidual, kRows, kStateSize, kStateSize>(
-        new MotionPriorResidual(dt, model, q_theta, q_l));
+        new MotionPriorResidual(dt, model, q_theta, q_l, reading_std));
   }
 
  private:

@@ -83,7 +83,7 @@ class WindowEstimator::Impl {
       : model_(model),
         options_(options),
         chain_(model, options),
-        tuner_(model.theta_std, options.motion_model, options.estimate_theta_std) {
+        tuner_(model.theta_std, internal::TunedModels(options), options.estimate_theta_std) {
     chain_.set_incremental(options.incremental);
     valid_ = model.IsValid(&invalid_reason_) && options.IsValid(&invalid_reason_);
   }

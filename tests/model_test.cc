@@ -61,6 +61,10 @@ TEST(Model, YamlRoundTrip) {
   o.incremental = false;
   o.relinearize_threshold = 0.125;
   o.relinearize_skip = 4;
+  o.motion_model = MotionModelChoice::kLeaveOneOut;
+  o.estimate_theta_std = false;
+  o.theta_std_warning_factor = 3.5;
+  o.initial_acceleration_std = 12.5;
   const std::string path = testing::ScratchDir() + "/model.yaml";
   testing::WriteText(path, FormatModel(model));
   Model loaded;
@@ -90,6 +94,10 @@ TEST(Model, YamlRoundTrip) {
   EXPECT_EQ(l.incremental, o.incremental);
   EXPECT_EQ(l.relinearize_threshold, o.relinearize_threshold);
   EXPECT_EQ(l.relinearize_skip, o.relinearize_skip);
+  EXPECT_EQ(l.motion_model, o.motion_model);
+  EXPECT_EQ(l.estimate_theta_std, o.estimate_theta_std);
+  EXPECT_EQ(l.theta_std_warning_factor, o.theta_std_warning_factor);
+  EXPECT_EQ(l.initial_acceleration_std, o.initial_acceleration_std);
   // And the text is a fixed point.
   EXPECT_EQ(FormatModel(loaded), FormatModel(model));
 }
@@ -105,6 +113,18 @@ TEST(Model, ZeroSensorNoiseIsRejectedWithItsLine) {
   ASSERT_TRUE(LoadModel(testing::DataPath("sample.yaml"), &model, &problem)) << problem;
   model.theta_std = 0.0;
   EXPECT_FALSE(model.IsValid(&problem));
+}
+
+TEST(Model, AnUnknownMotionModelIsRejectedWithItsLine) {
+  const std::string error =
+      LoadError(std::string(kGoodModel) + "estimator:\n  window_size: 20\n  motion_model: jerk\n");
+  EXPECT_NE(error.find(":8:"), std::string::npos) << error;
+  EXPECT_NE(error.find("auto, constant-velocity, constant-acceleration or leave-one-out"),
+            std::string::npos)
+      << error;
+  const std::string flag =
+      LoadError(std::string(kGoodModel) + "estimator:\n  estimate_theta_std: maybe\n");
+  EXPECT_NE(flag.find(":7:"), std::string::npos) << flag;
 }
 
 TEST(Model, BadFilesGiveTheirDocumentedErrors) {

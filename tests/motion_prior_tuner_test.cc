@@ -2,6 +2,9 @@
 
 #include <random>
 
+#include "Eigen/Cholesky"
+#include "Eigen/LU"
+
 #include "cradle/estimator_options.h"
 #include "cradle/simulator.h"
 #include "gtest/gtest.h"
@@ -145,6 +148,73 @@ TEST(MotionPriorTuner, FallsBackUntilEnoughReadings) {
   const MotionPrior best = tuner.Best(Fallback(), kOfflinePsdMinReadings);
   EXPECT_EQ(best, Fallback());
   EXPECT_EQ(tuner.readings(0), 5);
+}
+
+}  // namespace
+}  // namespace cradle
+
+namespace cradle {
+namespace {
+
+// LeaveOneOutError's e / (1 - h) shortcut against the definition: each
+// reading dropped in turn from a dense least-squares smoother of the same
+// model (same start, q, sigma), its angle predicted from the rest.
+TEST(LeaveOneOutError, EqualsDroppingEachReadingInTurn) {
+  for (const MotionModel model : {MotionModel::kConstantVelocity, MotionModel::kConstantAcceleration}) {
+    SCOPED_TRACE(MotionModelName(model));
+    const int order = model == MotionModel::kConstantAcceleration ? 2 : 1;
+    const std::vector<double> z = Integrated(order, order == 1 ? 0.5 : 200.0, 0.002, 30, 7);
+    const double sigma = 0.002, q = order == 1 ? 0.4 : 150.0, dt = 0.005;
+    std::vector<std::pair<double, double>> readings;
+    for (std::size_t k = 0; k < z.size(); ++k) readings.emplace_back(dt * static_cast<double>(k), z[k]);
+    const int m = order + 1, n = static_cast<int>(z.size());
+    // The start LeaveOneOutError uses: the first reading, the slope to the
+    // fifth, zero acceleration; diagonal covariance.
+    const double span = 4 * dt;
+    Eigen::VectorXd start = Eigen::VectorXd::Zero(m), start_variance(m);
+    start(0) = z[0];
+    start(1) = (z[4] - z[0]) / span;
+    start_variance(0) = 2.0 * sigma * sigma;
+    start_variance(1) = 8.0 * sigma * sigma / (span * span);
+    if (m == 3) start_variance(2) = 64.0 * sigma * sigma / std::pow(span, 4);
+    Eigen::MatrixXd f = Eigen::MatrixXd::Identity(m, m), noise(m, m);
+    if (m == 2) {
+      f(0, 1) = dt;
+      noise << dt * dt * dt / 3, dt * dt / 2, dt * dt / 2, dt;
+    } else {
+      f(0, 1) = dt;
+      f(0, 2) = dt * dt / 2;
+      f(1, 2) = dt;
+      noise << std::pow(dt, 5) / 20, std::pow(dt, 4) / 8, std::pow(dt, 3) / 6, std::pow(dt, 4) / 8,
+          std::pow(dt, 3) / 3, dt * dt / 2, std::pow(dt, 3) / 6, dt * dt / 2, dt;
+    }
+    const Eigen::MatrixXd noise_information = (q * noise).inverse();
+    double expected = 0.0;
+    for (int left_out = 0; left_out < n; ++left_out) {
+      Eigen::MatrixXd h = Eigen::MatrixXd::Zero(m * n, m * n);
+      Eigen::VectorXd b = Eigen::VectorXd::Zero(m * n);
+      for (int i = 0; i < m; ++i) {
+        h(i, i) += 1.0 / start_variance(i);
+        b(i) += start(i) / start_variance(i);
+      }
+      for (int k = 0; k + 1 < n; ++k) {  // r = x_{k+1} - F x_k
+        Eigen::MatrixXd j = Eigen::MatrixXd::Zero(m, m * n);
+        j.block(0, m * k, m, m) = -f;
+        j.block(0, m * (k + 1), m, m) = Eigen::MatrixXd::Identity(m, m);
+        h += j.transpose() * noise_information * j;
+      }
+      for (int k = 0; k < n; ++k) {
+        if (k == left_out) continue;
+        h(m * k, m * k) += 1.0 / (sigma * sigma);
+        b(m * k) += z[static_cast<std::size_t>(k)] / (sigma * sigma);
+      }
+      const Eigen::VectorXd x = h.ldlt().solve(b);
+      const double r = (z[static_cast<std::size_t>(left_out)] - x(m * left_out)) / sigma;
+      expected += std::min(r * r, 9.0);
+    }
+    expected /= n;
+    EXPECT_NEAR(LeaveOneOutError(readings, model, q, sigma), expected, 1e-6 * expected);
+  }
 }
 
 }  // namespace

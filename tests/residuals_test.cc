@@ -77,10 +77,10 @@ TEST(Residuals, AutodiffJacobiansMatchNumericDifferences) {
           std::array<MotionModel, 2>{MotionModel::kConstantAcceleration,
                                      MotionModel::kConstantAcceleration}}) {
       const std::unique_ptr<ceres::CostFunction> motion(
-          MotionPriorResidual::Create(0.01, models, q, 5.0));
+          MotionPriorResidual::Create(0.01, models, q, 5.0, Eigen::Vector2d(0.01, 0.02)));
       const NumericDiffCostFunction<MotionPriorResidual, CENTRAL, MotionPriorResidual::kRows,
                                     kStateSize, kStateSize>
-          motion_numeric(new MotionPriorResidual(0.01, models, q, 5.0));
+          motion_numeric(new MotionPriorResidual(0.01, models, q, 5.0, Eigen::Vector2d(0.01, 0.02)));
       EXPECT_LT(JacobianMismatch(*motion, motion_numeric, {a.data(), b.data()}), 1e-7);
     }
 
@@ -119,7 +119,7 @@ TEST(Residuals, MotionPriorIsTheExactDiscreteWhiteNoiseAcceleration) {
   b.segment<2>(StateIndex::kL) += dt * a.segment<2>(StateIndex::kLDot);
   const std::array<MotionModel, 2> velocity = {MotionModel::kConstantVelocity,
                                                MotionModel::kConstantVelocity};
-  const MotionPriorResidual motion(dt, velocity, Eigen::Vector2d(q, q), q);
+  const MotionPriorResidual motion(dt, velocity, Eigen::Vector2d(q, q), q, Eigen::Vector2d(0.01, 0.01));
   double residual[MotionPriorResidual::kRows];
   ASSERT_TRUE(motion(a.data(), b.data(), residual));
   for (double r : residual) EXPECT_NEAR(r, 0.0, 1e-12);
@@ -151,7 +151,7 @@ TEST(Residuals, MotionPriorIsTheExactDiscreteWhiteNoiseJerk) {
   b.segment<2>(StateIndex::kL) += dt * a.segment<2>(StateIndex::kLDot);
   const std::array<MotionModel, 2> jerk = {MotionModel::kConstantAcceleration,
                                            MotionModel::kConstantAcceleration};
-  const MotionPriorResidual motion(dt, jerk, Eigen::Vector2d(q, q), 0.4);
+  const MotionPriorResidual motion(dt, jerk, Eigen::Vector2d(q, q), 0.4, Eigen::Vector2d(0.01, 0.01));
   double residual[MotionPriorResidual::kRows];
   ASSERT_TRUE(motion(a.data(), b.data(), residual));
   for (double r : residual) EXPECT_NEAR(r, 0.0, 1e-9);

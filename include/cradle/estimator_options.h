@@ -21,8 +21,15 @@ enum class MotionModelChoice {
   kAuto,                  // per angle, the model of higher marginal likelihood
   kConstantVelocity,      // white-noise acceleration
   kConstantAcceleration,  // white-noise jerk
+  // Offline (batch, fixed-lag): per angle, the model whose smoother has the
+  // lower leave-one-out error of the readings, each model with its most
+  // likely q (LeaveOneOutError); online as kAuto. Smoother rates on smooth
+  // motion than kAuto, but where the data cannot tell the models apart it
+  // may pick constant acceleration for motion that is not, and then
+  // understate the rates' std (README, "Accuracy").
+  kLeaveOneOut,
 };
-// "auto", "constant-velocity", "constant-acceleration".
+// "auto", "constant-velocity", "constant-acceleration", "leave-one-out".
 const char* MotionModelChoiceName(MotionModelChoice choice);
 bool ParseMotionModelChoice(const std::string& name, MotionModelChoice* choice);
 
@@ -42,9 +49,10 @@ struct EstimatorOptions {
   // velocity, PSD in rad^2/s^3) or white-noise jerk (constant acceleration,
   // rad^2/s^5). kAuto: per angle, the model whose maximum marginal
   // likelihood of that sensor's readings is higher (over the whole log
-  // offline; over the readings so far online).
+  // offline; over the readings so far online); kLeaveOneOut: see above.
   MotionModelChoice motion_model = MotionModelChoice::kAuto;
-  // PSD q of that model (constant velocity when motion_model is kAuto).
+  // PSD q of that model (constant velocity when motion_model is kAuto or
+  // kLeaveOneOut).
   // <= 0: chosen from the data by maximum marginal likelihood per sensor.
   double motion_psd = 0.0;
   // The constant-velocity q used online until a sensor has given
