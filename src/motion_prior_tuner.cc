@@ -62,6 +62,10 @@ MotionPriorTuner::MotionPriorTuner(double theta_std, MotionModelChoice choice, b
   for (Sensor& sensor : sensors_) {
     sensor.velocity.resize(velocity_.ratio.size());
     sensor.acceleration.resize(acceleration_.ratio.size());
+    if (estimate_std_) {
+      sensor.stated_velocity.resize(velocity_.ratio.size());
+      sensor.stated_acceleration.resize(acceleration_.ratio.size());
+    }
   }
 }
 
@@ -84,10 +88,16 @@ void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
   const auto step_all = [&](double time, double value) {
     const double dt = time - sensor.last_t;
     for (std::size_t i = 0; i < sensor.velocity.size(); ++i) {
-      Step(&sensor.velocity[i], velocity_.ratio[i], dt, value);
+      Step(&sensor.velocity[i], velocity_.ratio[i], dt, value, estimate_std_);
     }
     for (std::size_t i = 0; i < sensor.acceleration.size(); ++i) {
-      Step(&sensor.acceleration[i], acceleration_.ratio[i], dt, value);
+      Step(&sensor.acceleration[i], acceleration_.ratio[i], dt, value, estimate_std_);
+    }
+    for (std::size_t i = 0; i < sensor.stated_velocity.size(); ++i) {
+      Step(&sensor.stated_velocity[i], velocity_.ratio[i], dt, value, false);
+    }
+    for (std::size_t i = 0; i < sensor.stated_acceleration.size(); ++i) {
+      Step(&sensor.stated_acceleration[i], acceleration_.ratio[i], dt, value, false);
     }
     sensor.last_t = time;
   };
@@ -111,6 +121,8 @@ void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
     const double span = std::max(first.back().first - t0, 1e-6);
     for (Filter<2>& f : sensor.velocity) Start(&f, intercept, slope, span);
     for (Filter<3>& f : sensor.acceleration) Start(&f, intercept, slope, span);
+    for (Filter<2>& f : sensor.stated_velocity) Start(&f, intercept, slope, span);
+    for (Filter<3>& f : sensor.stated_acceleration) Start(&f, intercept, slope, span);
     sensor.last_t = t0;
     for (const auto& [time, value] : first) step_all(time, value);
     return;
@@ -119,7 +131,8 @@ void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
 }
 
 template <int N>
-void MotionPriorTuner::Step(Filter<N>* f, double lambda, double dt, double reading) const {
+void MotionPriorTuner::Step(Filter<N>* f, double lambda, double dt, double reading,
+                            bool own_sigma) const {
   using Matrix = Eigen::Matrix<double, N, N>;
   Matrix transition, unit_noise;
   Discretize(dt, &transition, &unit_noise);
@@ -134,7 +147,7 @@ void MotionPriorTuner::Step(Filter<N>* f, double lambda, double dt, double readi
   // be outliers and bias every later choice; against a much larger one, an
   // early outlier would inflate the filter's own std for good.
   double sigma_squared = 1.0;
-  if (estimate_std_) {
+  if (own_sigma) {
     sigma_squared = f->inliers >= kOwnSigmaAfter
                         ? std::clamp(f->sum_normalized_squares / f->inliers,
                                      1.0 / (kStdRange * kStdRange), kStdRange * kStdRange)
@@ -158,12 +171,13 @@ void MotionPriorTuner::Step(Filter<N>* f, double lambda, double dt, double readi
 }
 
 template <int N>
-double MotionPriorTuner::LogLikelihood(const Filter<N>& f, double* variance) const {
+double MotionPriorTuner::LogLikelihood(const Filter<N>& f, bool profile_std,
+                                       double* variance) const {
   // The densities per radian, like the outliers' (candidates differ in how
   // many readings they call outliers).
   const double n = f.inliers;
   double sigma_squared = 1.0;
-  if (estimate_std_ && f.inliers > 0) {
+  if (profile_std && f.inliers > 0) {
     // Within kStdRange of the stated std either way (noise-free or
     // quantized readings would otherwise drive it to zero).
     sigma_squared = std::clamp(f.sum_normalized_squares / n, 1.0 / (kStdRange * kStdRange),
@@ -177,13 +191,14 @@ double MotionPriorTuner::LogLikelihood(const Filter<N>& f, double* variance) con
 
 template <int N>
 MotionPriorTuner::Choice MotionPriorTuner::BestOf(const std::vector<Filter<N>>& filters,
-                                                  const Candidates& candidates) const {
+                                                  const Candidates& candidates,
+                                                  bool profile_std) const {
   Choice choice{-std::numeric_limits<double>::infinity(), 0.0, theta_std_, false};
   if (filters.empty()) return choice;
   std::vector<double> log_likelihood(filters.size()), variance(filters.size());
   std::size_t argmax = 0;
   for (std::size_t i = 0; i < filters.size(); ++i) {
-    log_likelihood[i] = LogLikelihood(filters[i], &variance[i]);
+    log_likelihood[i] = LogLikelihood(filters[i], profile_std, &variance[i]);
     if (log_likelihood[i] > log_likelihood[argmax]) argmax = i;
   }
   choice.at_edge = argmax == 0 || argmax + 1 == filters.size();
@@ -207,6 +222,22 @@ MotionPriorTuner::Choice MotionPriorTuner::BestOf(const std::vector<Filter<N>>& 
   return choice;
 }
 
+MotionPriorTuner::Choice MotionPriorTuner::BestModel(const Sensor& sensor, bool stated,
+                                                     MotionModel* model) const {
+  const Choice velocity = stated ? BestOf(sensor.stated_velocity, velocity_, false)
+                                 : BestOf(sensor.velocity, velocity_, estimate_std_);
+  const Choice acceleration = stated ? BestOf(sensor.stated_acceleration, acceleration_, false)
+                                     : BestOf(sensor.acceleration, acceleration_, estimate_std_);
+  const bool use_acceleration = acceleration.log_likelihood > velocity.log_likelihood;
+  *model = use_acceleration ? MotionModel::kConstantAcceleration : MotionModel::kConstantVelocity;
+  return use_acceleration ? acceleration : velocity;
+}
+
+bool MotionPriorTuner::KeepsStatedStd(double reading_std) const {
+  const double ratio = reading_std / theta_std_;
+  return ratio <= kKeepStatedStdFactor && ratio >= 1.0 / kKeepStatedStdFactor;
+}
+
 MotionPrior MotionPriorTuner::Best(const MotionPrior& fallback, int min_readings,
                                    std::array<bool, 2>* at_edge) const {
   MotionPrior best = fallback;
@@ -214,14 +245,16 @@ MotionPrior MotionPriorTuner::Best(const MotionPrior& fallback, int min_readings
   for (int j = 0; j < 2; ++j) {
     const Sensor& sensor = sensors_[j];
     if (sensor.readings < min_readings || sensor.first.size() < kStartReadings) continue;
-    const Choice velocity = BestOf(sensor.velocity, velocity_);
-    const Choice acceleration = BestOf(sensor.acceleration, acceleration_);
-    const bool use_acceleration = acceleration.log_likelihood > velocity.log_likelihood;
-    const Choice& chosen = use_acceleration ? acceleration : velocity;
-    best.model[j] =
-        use_acceleration ? MotionModel::kConstantAcceleration : MotionModel::kConstantVelocity;
+    MotionModel model = MotionModel::kConstantVelocity;
+    Choice chosen = BestModel(sensor, false, &model);
+    // Near the stated std the stated one is kept (and q chosen at it, by
+    // the filters that test outliers against it).
+    if (estimate_std_ && KeepsStatedStd(chosen.reading_std)) {
+      chosen = BestModel(sensor, true, &model);
+    }
+    best.model[j] = model;
     best.psd(j) = chosen.psd;
-    best.reading_std(j) = estimate_std_ ? chosen.reading_std : theta_std_;
+    best.reading_std(j) = chosen.reading_std;
     if (at_edge != nullptr) (*at_edge)[j] = chosen.at_edge;
   }
   return best;
@@ -231,20 +264,27 @@ bool MotionPriorTuner::BestFor(int sensor, MotionModel model, double* psd, doubl
                                bool* at_edge) const {
   const Sensor& s = sensors_[sensor];
   if (s.first.size() < kStartReadings) return false;
-  const Choice choice = model == MotionModel::kConstantVelocity
-                            ? BestOf(s.velocity, velocity_)
-                            : BestOf(s.acceleration, acceleration_);
+  const auto best_of = [&](bool stated) {
+    if (model == MotionModel::kConstantVelocity) {
+      return stated ? BestOf(s.stated_velocity, velocity_, false)
+                    : BestOf(s.velocity, velocity_, estimate_std_);
+    }
+    return stated ? BestOf(s.stated_acceleration, acceleration_, false)
+                  : BestOf(s.acceleration, acceleration_, estimate_std_);
+  };
+  Choice choice = best_of(false);
+  if (estimate_std_ && KeepsStatedStd(choice.reading_std)) choice = best_of(true);
   if (!std::isfinite(choice.log_likelihood)) return false;
   *psd = choice.psd;
-  *reading_std = estimate_std_ ? choice.reading_std : theta_std_;
+  *reading_std = choice.reading_std;
   *at_edge = choice.at_edge;
   return true;
 }
 
 double MotionPriorTuner::BestLogLikelihood(int sensor, MotionModel model) const {
   return model == MotionModel::kConstantVelocity
-             ? BestOf(sensors_[sensor].velocity, velocity_).log_likelihood
-             : BestOf(sensors_[sensor].acceleration, acceleration_).log_likelihood;
+             ? BestOf(sensors_[sensor].velocity, velocity_, estimate_std_).log_likelihood
+             : BestOf(sensors_[sensor].acceleration, acceleration_, estimate_std_).log_likelihood;
 }
 
 namespace {

@@ -13,8 +13,9 @@
 // filter runs with unit reading variance and sigma is profiled out of its
 // likelihood in closed form (sigma^2 = mean normalized squared innovation);
 // or, with the std not estimated, the likelihood is evaluated at the
-// model's. The two models have the same free parameters, so the higher
-// maximum likelihood picks the model.
+// model's. An estimate within kKeepStatedStdFactor of the model's std
+// keeps the model's. The two models have the same free parameters, so the
+// higher maximum likelihood picks the model.
 //
 // Innovations that a uniform outlier density explains better than the
 // filter (spurious taxel readings, 1 % prior share) are not used to update
@@ -64,6 +65,12 @@ class MotionPriorTuner {
   static constexpr double kMinLog10PsdVelocity = -6.0, kMaxLog10PsdVelocity = 6.0;
   static constexpr double kMinLog10PsdAcceleration = -4.0, kMaxLog10PsdAcceleration = 10.0;
   static constexpr double kLog10PsdStep = 0.25;
+  // An estimated reading std within this factor of the stated one keeps
+  // the stated one: quantized readings (taxels) have errors correlated in
+  // time, which the white-noise likelihood reads as less noise and more
+  // motion; the model file's std is trusted unless the data clearly
+  // disagree.
+  static constexpr double kKeepStatedStdFactor = 1.5;
 
  private:
   // A filter in units of sigma (unit reading variance), N = 2 or 3 states.
@@ -84,14 +91,18 @@ class MotionPriorTuner {
   struct Sensor {
     std::vector<Filter<2>> velocity;
     std::vector<Filter<3>> acceleration;
+    // With the std estimated: the same filters with the stated std (their
+    // outlier test too), used when the estimate is near the stated std.
+    std::vector<Filter<2>> stated_velocity;
+    std::vector<Filter<3>> stated_acceleration;
     std::vector<std::pair<double, double>> first;  // (t, reading) until started
     double last_t = 0.0;
     int readings = 0;
   };
   template <int N>
-  void Step(Filter<N>* f, double lambda, double dt, double reading) const;
+  void Step(Filter<N>* f, double lambda, double dt, double reading, bool own_sigma) const;
   template <int N>
-  double LogLikelihood(const Filter<N>& f, double* variance) const;
+  double LogLikelihood(const Filter<N>& f, bool profile_std, double* variance) const;
   template <int N>
   void Start(Filter<N>* f, double intercept, double slope, double span) const;
   // The best of one model's candidates: log-likelihood, q, reading std.
@@ -102,7 +113,10 @@ class MotionPriorTuner {
     bool at_edge;
   };
   template <int N>
-  Choice BestOf(const std::vector<Filter<N>>& filters, const Candidates& candidates) const;
+  Choice BestOf(const std::vector<Filter<N>>& filters, const Candidates& candidates,
+                bool profile_std) const;
+  Choice BestModel(const Sensor& sensor, bool stated, MotionModel* model) const;
+  bool KeepsStatedStd(double reading_std) const;
 
   double theta_std_;
   bool estimate_std_;

@@ -15,7 +15,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll r_a Δθ, link 1"
 set ylabel "m"
-set yrange [-0.0420491:0.00350541]
+set yrange [-0.0419548:0.00349083]
 plot "estimate0.dat" using 1:($2-2*$16):($2+2*$16) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($2-2*$16):($2+2*$16) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:2 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -27,7 +27,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll r_a Δθ, link 2"
 set ylabel "m"
-set yrange [-0.00665253:0.0710718]
+set yrange [-0.00664304:0.0709436]
 plot "estimate0.dat" using 1:($3-2*$17):($3+2*$17) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($3-2*$17):($3+2*$17) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:3 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -40,7 +40,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "length l, link 1"
 set ylabel "m"
-set yrange [0.044705:0.404601]
+set yrange [0.045526:0.404401]
 plot "estimate0.dat" using 1:($4-2*$18):($4+2*$18) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($4-2*$18):($4+2*$18) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:4 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -52,7 +52,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "length l, link 2"
 set ylabel "m"
-set yrange [0.178023:0.496328]
+set yrange [0.178282:0.495566]
 plot "estimate0.dat" using 1:($5-2*$19):($5+2*$19) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($5-2*$19):($5+2*$19) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:5 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -65,7 +65,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip d, link 1"
 set ylabel "m"
-set yrange [-0.291719:0.0474463]
+set yrange [-0.290838:0.0473159]
 plot "estimate0.dat" using 1:($6-2*$20):($6+2*$20) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($6-2*$20):($6+2*$20) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:6 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -77,7 +77,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip d, link 2"
 set ylabel "m"
-set yrange [-0.146407:0.104086]
+set yrange [-0.146245:0.103694]
 plot "estimate0.dat" using 1:($7-2*$21):($7+2*$21) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($7-2*$21):($7+2*$21) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:7 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -114,7 +114,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll r_a Δθ, link 1"
 set ylabel "m"
-set yrange [-0.0420491:0.00350541]
+set yrange [-0.0419548:0.00349083]
 plot "estimate0.dat" using 1:($2-2*$16):($2+2*$16) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($2-2*$16):($2+2*$16) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:2 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -126,7 +126,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll r_a Δθ, link 2"
 set ylabel "m"
-set yrange [-0.00665253:0.0710718]
+set yrange [-0.00664304:0.0709436]
 plot "estimate0.dat" using 1:($3-2*$17):($3+2*$17) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($3-2*$17):($3+2*$17) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:3 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -139,7 +139,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "length l, link 1"
 set ylabel "m"
-set yrange [0.044705:0.404601]
+set yrange [0.045526:0.404401]
 plot "estimate0.dat" using 1:($4-2*$18):($4+2*$18) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($4-2*$18):($4+2*$18) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:4 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -151,7 +151,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "length l, link 2"
 set ylabel "m"
-set yrange [0.178023:0.496328]
+set yrange [0.178282:0.495566]
 plot "estimate0.dat" using 1:($5-2*$19):($5+2*$19) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($5-2*$19):($5+2*$19) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:5 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -164,7 +164,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip d, link 1"
 set ylabel "m"
-set yrange [-0.291719:0.0474463]
+set yrange [-0.290838:0.0473159]
 plot "estimate0.dat" using 1:($6-2*$20):($6+2*$20) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($6-2*$20):($6+2*$20) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:6 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -176,7 +176,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip d, link 2"
 set ylabel "m"
-set yrange [-0.146407:0.104086]
+set yrange [-0.146245:0.103694]
 plot "estimate0.dat" using 1:($7-2*$21):($7+2*$21) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($7-2*$21):($7+2*$21) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:7 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -213,7 +213,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll velocity r_a dθ/dt, link 1"
 set ylabel "m/s"
-set yrange [-0.119543:0.0836141]
+set yrange [-0.119523:0.0833487]
 plot "estimate0.dat" using 1:($8-2*$22):($8+2*$22) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($8-2*$22):($8+2*$22) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:8 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -225,7 +225,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll velocity r_a dθ/dt, link 2"
 set ylabel "m/s"
-set yrange [-0.0856563:0.115181]
+set yrange [-0.0856815:0.115183]
 plot "estimate0.dat" using 1:($9-2*$23):($9+2*$23) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($9-2*$23):($9+2*$23) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:9 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -238,7 +238,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "link velocity dl/dt, link 1"
 set ylabel "m/s"
-set yrange [-0.500336:0.384334]
+set yrange [-0.503184:0.38458]
 plot "estimate0.dat" using 1:($10-2*$24):($10+2*$24) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($10-2*$24):($10+2*$24) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:10 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -250,7 +250,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "link velocity dl/dt, link 2"
 set ylabel "m/s"
-set yrange [-0.411655:0.470126]
+set yrange [-0.41184:0.472625]
 plot "estimate0.dat" using 1:($11-2*$25):($11+2*$25) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($11-2*$25):($11+2*$25) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:11 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -263,7 +263,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip velocity dd/dt, link 1"
 set ylabel "m/s"
-set yrange [-0.481109:0.351592]
+set yrange [-0.483318:0.348703]
 plot "estimate0.dat" using 1:($12-2*$26):($12+2*$26) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($12-2*$26):($12+2*$26) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:12 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -275,7 +275,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip velocity dd/dt, link 2"
 set ylabel "m/s"
-set yrange [-0.383248:0.409314]
+set yrange [-0.383388:0.411205]
 plot "estimate0.dat" using 1:($13-2*$27):($13+2*$27) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($13-2*$27):($13+2*$27) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:13 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -312,7 +312,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll velocity r_a dθ/dt, link 1"
 set ylabel "m/s"
-set yrange [-0.119543:0.0836141]
+set yrange [-0.119523:0.0833487]
 plot "estimate0.dat" using 1:($8-2*$22):($8+2*$22) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($8-2*$22):($8+2*$22) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:8 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -324,7 +324,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll velocity r_a dθ/dt, link 2"
 set ylabel "m/s"
-set yrange [-0.0856563:0.115181]
+set yrange [-0.0856815:0.115183]
 plot "estimate0.dat" using 1:($9-2*$23):($9+2*$23) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($9-2*$23):($9+2*$23) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:9 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -337,7 +337,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "link velocity dl/dt, link 1"
 set ylabel "m/s"
-set yrange [-0.500336:0.384334]
+set yrange [-0.503184:0.38458]
 plot "estimate0.dat" using 1:($10-2*$24):($10+2*$24) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($10-2*$24):($10+2*$24) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:10 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -349,7 +349,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "link velocity dl/dt, link 2"
 set ylabel "m/s"
-set yrange [-0.411655:0.470126]
+set yrange [-0.41184:0.472625]
 plot "estimate0.dat" using 1:($11-2*$25):($11+2*$25) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($11-2*$25):($11+2*$25) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:11 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -362,7 +362,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip velocity dd/dt, link 1"
 set ylabel "m/s"
-set yrange [-0.481109:0.351592]
+set yrange [-0.483318:0.348703]
 plot "estimate0.dat" using 1:($12-2*$26):($12+2*$26) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($12-2*$26):($12+2*$26) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:12 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -374,7 +374,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip velocity dd/dt, link 2"
 set ylabel "m/s"
-set yrange [-0.383248:0.409314]
+set yrange [-0.383388:0.411205]
 plot "estimate0.dat" using 1:($13-2*$27):($13+2*$27) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($13-2*$27):($13+2*$27) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:13 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -453,8 +453,8 @@ set title "Configurations (truth; batch dashed)" noenhanced
 set xlabel "x (m)"
 set ylabel "y (m)"
 set size ratio -1
-set xrange [-1.02776:0.580621]
-set yrange [-0.205087:0.616751]
+set xrange [-1.02776:0.580636]
+set yrange [-0.205075:0.616751]
 set key outside below center horizontal
 set object 1 circle at 0,0 size 0.1 fs empty border lc rgb "#808080" lw 1.5 back
 set object 2 circle at -0.6,0 size 0.1 fs empty border lc rgb "#808080" lw 1.5 back
@@ -478,8 +478,8 @@ set title "Configurations (truth; batch dashed)" noenhanced
 set xlabel "x (m)"
 set ylabel "y (m)"
 set size ratio -1
-set xrange [-1.02776:0.580621]
-set yrange [-0.205087:0.616751]
+set xrange [-1.02776:0.580636]
+set yrange [-0.205075:0.616751]
 set key outside below center horizontal
 set object 1 circle at 0,0 size 0.1 fs empty border lc rgb "#808080" lw 1.5 back
 set object 2 circle at -0.6,0 size 0.1 fs empty border lc rgb "#808080" lw 1.5 back
@@ -507,7 +507,7 @@ set bmargin at screen 0.738889
 set tmargin at screen 0.897778
 set title "error of l, link 1"
 set ylabel "error (m)"
-set yrange [-0.0240705:0.0240705]
+set yrange [-0.0238322:0.0238322]
 plot "estimate0.dat" using 1:($32-2*$18):($32+2*$18) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($32-2*$18):($32+2*$18) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -519,7 +519,7 @@ set bmargin at screen 0.738889
 set tmargin at screen 0.897778
 set title "error of l, link 2"
 set ylabel "error (m)"
-set yrange [-0.0214933:0.0214933]
+set yrange [-0.0213239:0.0213239]
 plot "estimate0.dat" using 1:($33-2*$19):($33+2*$19) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($33-2*$19):($33+2*$19) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -557,7 +557,7 @@ set bmargin at screen 0.283333
 set tmargin at screen 0.442222
 set title "error of d, link 1"
 set ylabel "error (m)"
-set yrange [-0.0256621:0.0256621]
+set yrange [-0.0252501:0.0252501]
 plot "estimate0.dat" using 1:($34-2*$20):($34+2*$20) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($34-2*$20):($34+2*$20) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -569,7 +569,7 @@ set bmargin at screen 0.283333
 set tmargin at screen 0.442222
 set title "error of d, link 2"
 set ylabel "error (m)"
-set yrange [-0.0220712:0.0220712]
+set yrange [-0.0219406:0.0219406]
 plot "estimate0.dat" using 1:($35-2*$21):($35+2*$21) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($35-2*$21):($35+2*$21) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -631,7 +631,7 @@ set bmargin at screen 0.738889
 set tmargin at screen 0.897778
 set title "error of l, link 1"
 set ylabel "error (m)"
-set yrange [-0.0240705:0.0240705]
+set yrange [-0.0238322:0.0238322]
 plot "estimate0.dat" using 1:($32-2*$18):($32+2*$18) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($32-2*$18):($32+2*$18) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -643,7 +643,7 @@ set bmargin at screen 0.738889
 set tmargin at screen 0.897778
 set title "error of l, link 2"
 set ylabel "error (m)"
-set yrange [-0.0214933:0.0214933]
+set yrange [-0.0213239:0.0213239]
 plot "estimate0.dat" using 1:($33-2*$19):($33+2*$19) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($33-2*$19):($33+2*$19) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -681,7 +681,7 @@ set bmargin at screen 0.283333
 set tmargin at screen 0.442222
 set title "error of d, link 1"
 set ylabel "error (m)"
-set yrange [-0.0256621:0.0256621]
+set yrange [-0.0252501:0.0252501]
 plot "estimate0.dat" using 1:($34-2*$20):($34+2*$20) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($34-2*$20):($34+2*$20) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -693,7 +693,7 @@ set bmargin at screen 0.283333
 set tmargin at screen 0.442222
 set title "error of d, link 2"
 set ylabel "error (m)"
-set yrange [-0.0220712:0.0220712]
+set yrange [-0.0219406:0.0219406]
 plot "estimate0.dat" using 1:($35-2*$21):($35+2*$21) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($35-2*$21):($35+2*$21) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
