@@ -142,11 +142,13 @@ std::vector<Cell> Cells() {
   cells.push_back({"rocking, 1°, async 100/60 Hz", async, false});
   Scenario taxels = Rocking(5.0, 100.0, 0.25);
   taxels.noise.taxel_pitch = 1.0 * kDegree;
+  taxels.model.taxel_pitch = 1.0 * kDegree;  // the estimators know the skin's pitch
   // The estimators are told the effective std: noise and quantization.
   taxels.model.theta_std = std::sqrt(std::pow(0.25 * kDegree, 2) + std::pow(kDegree, 2) / 12.0);
   cells.push_back({"rocking, 1° taxels + 0.25°", taxels, false});
   Scenario coarse_taxels = Rocking(5.0, 100.0, 0.1);
   coarse_taxels.noise.taxel_pitch = 2.0 * kDegree;
+  coarse_taxels.model.taxel_pitch = 2.0 * kDegree;
   coarse_taxels.model.theta_std =
       std::sqrt(std::pow(0.1 * kDegree, 2) + std::pow(2.0 * kDegree, 2) / 12.0);
   cells.push_back({"rocking, 2° taxels + 0.1°", coarse_taxels, false});

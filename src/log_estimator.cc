@@ -295,7 +295,7 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
   if (at_limit != nullptr) *at_limit = {false, false};
   if (options.motion_psd > 0.0 && !options.estimate_theta_std) return start;
   MotionPriorTuner tuner(model.theta_std, internal::TunedModels(options),
-                         options.estimate_theta_std);
+                         options.estimate_theta_std, model.taxel_pitch / std::sqrt(12.0));
   for (const TactileSample& s : log.samples) {
     if (s.has_theta1()) tuner.Add(0, s.t, s.theta1);
     if (s.has_theta2()) tuner.Add(1, s.t, s.theta2);

@@ -36,6 +36,14 @@ bool Model::IsValid(std::string* error) const {
   } else if (theta_std > 0.5) {
     why << "sensor.theta_std " << theta_std
         << " rad is implausibly large (angles are in radians, not degrees)";
+  } else if (!std::isfinite(taxel_pitch) || taxel_pitch < 0.0 || taxel_pitch > 0.5) {
+    why << "sensor.taxel_pitch must be an angle in radians in [0, 0.5] (0: readings not "
+           "quantized), got "
+        << taxel_pitch;
+  } else if (theta_std < 0.999 * taxel_pitch / std::sqrt(12.0)) {
+    why << "sensor.theta_std " << theta_std << " rad is below the quantization of taxel_pitch "
+        << taxel_pitch << " rad alone (pitch / sqrt(12) = " << taxel_pitch / std::sqrt(12.0)
+        << " rad): theta_std is the readings' whole std, quantization included";
   } else if (!std::isfinite(min_abs_sin) || min_abs_sin <= 0.0 || min_abs_sin >= 1.0) {
     why << "min_abs_sin must be in (0, 1), got " << min_abs_sin;
   } else {
@@ -62,8 +70,9 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
       !reader.GetVector2(root, "link_lengths", true, &parsed.link_lengths, error) ||
       !reader.GetDouble(root, "min_abs_sin", false, &parsed.min_abs_sin, error) ||
       !reader.GetMap(root, "sensor", true, &sensor, error) ||
-      !reader.CheckKeys(sensor, "'sensor'", {"theta_std"}, error) ||
-      !reader.GetDouble(sensor, "theta_std", true, &parsed.theta_std, error)) {
+      !reader.CheckKeys(sensor, "'sensor'", {"theta_std", "taxel_pitch"}, error) ||
+      !reader.GetDouble(sensor, "theta_std", true, &parsed.theta_std, error) ||
+      !reader.GetDouble(sensor, "taxel_pitch", false, &parsed.taxel_pitch, error)) {
     return false;
   }
   if (!(parsed.theta_std > 0.0)) {
@@ -205,6 +214,7 @@ std::string FormatModel(const Model& model) {
                      "link_lengths: [" + FormatNumber(model.link_lengths(0)) + ", " +
                      FormatNumber(model.link_lengths(1)) + "]\n" +
                      "sensor:\n  theta_std: " + FormatNumber(model.theta_std) + "\n" +
+                     "  taxel_pitch: " + FormatNumber(model.taxel_pitch) + "\n" +
                      "min_abs_sin: " + FormatNumber(model.min_abs_sin) + "\n" + "estimator:\n";
   const std::pair<const char*, double> settings[] = {
       {"window_size", o.window_size},

@@ -41,9 +41,13 @@ void Discretize(double dt, Eigen::Matrix3d* transition, Eigen::Matrix3d* noise) 
 }  // namespace
 
 MotionPriorTuner::MotionPriorTuner(double theta_std, MotionModelChoice choice, bool estimate_std,
-                                   double outlier_share)
+                                   double min_std, double outlier_share)
     : theta_std_(std::max(theta_std, 1e-9)),
       estimate_std_(estimate_std),
+      min_variance_(std::min(std::max(1.0 / (kStdRange * kStdRange),
+                                      min_std * min_std / (theta_std_ * theta_std_)),
+                             1.0)),
+      max_variance_(kStdRange * kStdRange),
       log_inlier_weight_(std::log1p(-outlier_share)),
       log_outlier_density_(std::log(outlier_share / (2.0 * kPi))) {
   const auto fill = [&](Candidates* c, double min_e, double max_e) {
@@ -149,8 +153,8 @@ void MotionPriorTuner::Step(Filter<N>* f, double lambda, double dt, double readi
   double sigma_squared = 1.0;
   if (own_sigma) {
     sigma_squared = f->inliers >= kOwnSigmaAfter
-                        ? std::clamp(f->sum_normalized_squares / f->inliers,
-                                     1.0 / (kStdRange * kStdRange), kStdRange * kStdRange)
+                        ? std::clamp(f->sum_normalized_squares / f->inliers, min_variance_,
+                                     max_variance_)
                         : kEarlyStdFactor * kEarlyStdFactor;
   }
   const double log_inlier =
@@ -178,10 +182,9 @@ double MotionPriorTuner::LogLikelihood(const Filter<N>& f, bool profile_std,
   const double n = f.inliers;
   double sigma_squared = 1.0;
   if (profile_std && f.inliers > 0) {
-    // Within kStdRange of the stated std either way (noise-free or
-    // quantized readings would otherwise drive it to zero).
-    sigma_squared = std::clamp(f.sum_normalized_squares / n, 1.0 / (kStdRange * kStdRange),
-                               kStdRange * kStdRange);
+    // Within kStdRange of the stated std either way (noise-free readings
+    // would otherwise drive it to zero), and at least the quantization's.
+    sigma_squared = std::clamp(f.sum_normalized_squares / n, min_variance_, max_variance_);
   }
   *variance = sigma_squared * theta_std_ * theta_std_;
   return n * log_inlier_weight_ + f.outliers * log_outlier_density_ -

@@ -36,8 +36,10 @@ class MotionPriorTuner {
  public:
   // `theta_std`: the model's reading std (the start, and the value used
   // when `estimate_std` is false); `choice`: the models to consider.
+  // `min_std`: the estimated std stays at or above it (taxel quantization).
   explicit MotionPriorTuner(double theta_std, MotionModelChoice choice = MotionModelChoice::kAuto,
-                            bool estimate_std = true, double outlier_share = 0.01);
+                            bool estimate_std = true, double min_std = 0.0,
+                            double outlier_share = 0.01);
 
   // One reading of `sensor` (0 or 1) at time t (increasing per sensor).
   void Add(int sensor, double t, double reading);
@@ -120,6 +122,8 @@ class MotionPriorTuner {
 
   double theta_std_;
   bool estimate_std_;
+  double min_variance_;  // of the estimated std, in units of theta_std_^2
+  double max_variance_;
   double log_inlier_weight_;
   double log_outlier_density_;
   Candidates velocity_, acceleration_;

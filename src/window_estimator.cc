@@ -83,7 +83,8 @@ class WindowEstimator::Impl {
       : model_(model),
         options_(options),
         chain_(model, options),
-        tuner_(model.theta_std, internal::TunedModels(options), options.estimate_theta_std) {
+        tuner_(model.theta_std, internal::TunedModels(options), options.estimate_theta_std,
+               model.taxel_pitch / std::sqrt(12.0)) {
     chain_.set_incremental(options.incremental);
     valid_ = model.IsValid(&invalid_reason_) && options.IsValid(&invalid_reason_);
   }

@@ -61,6 +61,7 @@ TEST(Model, YamlRoundTrip) {
   o.incremental = false;
   o.relinearize_threshold = 0.125;
   o.relinearize_skip = 4;
+  model.taxel_pitch = 0.0125;
   o.motion_model = MotionModelChoice::kLeaveOneOut;
   o.estimate_theta_std = false;
   o.theta_std_warning_factor = 3.5;
@@ -75,6 +76,7 @@ TEST(Model, YamlRoundTrip) {
   EXPECT_EQ(loaded.link_lengths, model.link_lengths);
   EXPECT_EQ(loaded.theta_std, model.theta_std);
   EXPECT_EQ(loaded.min_abs_sin, model.min_abs_sin);
+  EXPECT_EQ(loaded.taxel_pitch, model.taxel_pitch);
   const EstimatorOptions& l = loaded.estimator;
   EXPECT_EQ(l.window_size, o.window_size);
   EXPECT_EQ(l.motion_psd, o.motion_psd);
@@ -113,6 +115,21 @@ TEST(Model, ZeroSensorNoiseIsRejectedWithItsLine) {
   ASSERT_TRUE(LoadModel(testing::DataPath("sample.yaml"), &model, &problem)) << problem;
   model.theta_std = 0.0;
   EXPECT_FALSE(model.IsValid(&problem));
+}
+
+TEST(Model, ATaxelPitchNeedsAStdThatIncludesItsQuantization) {
+  Model model;
+  std::string problem;
+  ASSERT_TRUE(LoadModel(testing::DataPath("sample.yaml"), &model, &problem)) << problem;
+  model.taxel_pitch = 0.0349;  // 2 degrees: quantization alone 0.0101 rad
+  model.theta_std = 0.0105;
+  EXPECT_TRUE(model.IsValid(&problem)) << problem;
+  model.theta_std = 0.005;
+  EXPECT_FALSE(model.IsValid(&problem));
+  EXPECT_NE(problem.find("quantization"), std::string::npos) << problem;
+  model.taxel_pitch = -0.01;
+  EXPECT_FALSE(model.IsValid(&problem));
+  EXPECT_NE(problem.find("taxel_pitch"), std::string::npos) << problem;
 }
 
 TEST(Model, AnUnknownMotionModelIsRejectedWithItsLine) {

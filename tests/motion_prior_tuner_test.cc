@@ -112,6 +112,27 @@ std::vector<double> Integrated(int order, double q, double sigma, int n, unsigne
   return readings;
 }
 
+// Readings quantized to a 2-degree pitch: their errors are correlated in
+// time, and a white-noise likelihood reads them as less noise than the
+// quantization's pitch / sqrt(12). Told the pitch, the tuner keeps at least
+// that (the std stated at 3 times it, so that both tuners estimate their
+// own).
+TEST(MotionPriorTuner, QuantizedReadingsKeepTheQuantizationStd) {
+  const double pitch = 2.0 * 3.14159265358979 / 180.0, quantization = pitch / std::sqrt(12.0);
+  const std::vector<double> smooth = Integrated(2, 20.0, 0.0005, 1000, 5);
+  MotionPriorTuner told(3.0 * quantization, MotionModelChoice::kAuto, true, quantization);
+  MotionPriorTuner untold(3.0 * quantization, MotionModelChoice::kAuto, true, 0.0);
+  for (std::size_t k = 0; k < smooth.size(); ++k) {
+    const double reading = pitch * std::round(smooth[k] / pitch);
+    told.Add(0, 0.005 * static_cast<double>(k), reading);
+    untold.Add(0, 0.005 * static_cast<double>(k), reading);
+  }
+  const double told_std = told.Best(Fallback(), kOfflinePsdMinReadings).reading_std(0);
+  const double untold_std = untold.Best(Fallback(), kOfflinePsdMinReadings).reading_std(0);
+  EXPECT_GE(told_std, quantization * (1.0 - 1e-12));
+  EXPECT_LT(untold_std, told_std);  // what the floor is for
+}
+
 TEST(MotionPriorTuner, PicksTheModelThatGeneratedTheReadings) {
   int velocity_right = 0, acceleration_right = 0;
   for (unsigned seed = 1; seed <= 10; ++seed) {

@@ -16,6 +16,9 @@ namespace cradle {
 //                                 # right-arm centre, right-arm frame
 //   link_lengths: [0.80, 0.80]    # [a1, a2]
 //   sensor: {theta_std: 0.0087}   # 1-sigma contact-angle noise
+//   sensor: {theta_std: ..., taxel_pitch: 0.0349}  # optional: readings
+//                                 # quantized to this pitch (theta_std then
+//                                 # includes the quantization, >= pitch/sqrt(12))
 //   min_abs_sin: 0.01             # optional; |sin(theta2 - theta1)| below
 //                                 # which eq. 11 counts as singular
 //   estimator: {window_size: 50}  # optional; EstimatorOptions, same names
@@ -26,6 +29,11 @@ struct Model {
   Eigen::Vector2d arm_offset = Eigen::Vector2d::Zero();
   Eigen::Vector2d link_lengths = Eigen::Vector2d::Zero();
   double theta_std = 0.0;
+  // The taxel pitch the readings are quantized to (rad); 0: not quantized.
+  // Quantization errors are correlated in time, which a white-noise
+  // likelihood reads as less noise: the estimated reading std stays at or
+  // above pitch / sqrt(12).
+  double taxel_pitch = 0.0;
   double min_abs_sin = kDefaultMinAbsSin;
   EstimatorOptions estimator;
 
