@@ -102,13 +102,13 @@ class WindowEstimator::Impl {
     const Eigen::Vector2d offset = sample.has_arm_offset() ? sample.arm_offset : last_offset_;
     const std::array<double, 2> reading = {sample.theta1, sample.theta2};
 
-    const MotionPriorTuner saved_tuner = tuner_;
+    // The prior is chosen from the readings before this sample (which the
+    // tuner takes once the sample is accepted: nothing to undo), revisited
+    // every kPriorCheckInterval accepted samples.
     const MotionPrior saved_prior = chain_.motion_prior();
     const std::array<bool, 2> saved_psd_at_edge = psd_at_edge_;
-    for (int j = 0; j < 2; ++j) {
-      if (!std::isnan(reading[j])) tuner_.Add(j, sample.t, reading[j]);
-    }
-    if (!prior_fixed_ && (options_.motion_psd <= 0.0 || options_.estimate_theta_std)) {
+    const bool tuned = !prior_fixed_ && (options_.motion_psd <= 0.0 || options_.estimate_theta_std);
+    if (tuned && accepted_ % kPriorCheckInterval == 0) {
       MotionPrior best = tuner_.Best(starting_prior_, kOnlinePsdMinReadings, &psd_at_edge_);
       if (options_.motion_psd > 0.0) {  // only the std is estimated
         best.model = starting_prior_.model;
@@ -141,7 +141,6 @@ class WindowEstimator::Impl {
       history_ = saved_history;
       if (chain_.motion_prior() != saved_prior) chain_.SetMotionPrior(saved_prior);
       psd_at_edge_ = saved_psd_at_edge;
-      tuner_ = saved_tuner;
       stuck_watch_ = saved_watch;
       return false;
     };
@@ -169,6 +168,12 @@ class WindowEstimator::Impl {
       }
       if (report_leaving_) leaving_.push_back(leaving);
     }
+    if (tuned) {
+      for (int j = 0; j < 2; ++j) {
+        if (!std::isnan(reading[j])) tuner_.Add(j, sample.t, reading[j]);
+      }
+    }
+    ++accepted_;
     started_ = true;
     last_t_ = sample.t;
     last_offset_ = offset;
@@ -284,6 +289,8 @@ class WindowEstimator::Impl {
   std::array<int, 2> readings_{};      // readings accepted per sensor
   bool report_leaving_ = false;
   bool prior_fixed_ = false;
+  long accepted_ = 0;  // samples accepted
+  static constexpr long kPriorCheckInterval = 8;
   MotionPrior starting_prior_ = internal::StartingMotionPrior(model_, options_);
   std::vector<SampleEstimate> leaving_;
   SolveSummary summary_;
