@@ -91,17 +91,23 @@ void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
   ++sensor.readings;
   const auto step_all = [&](double time, double value) {
     const double dt = time - sensor.last_t;
+    Eigen::Matrix2d transition2, noise2;
+    Eigen::Matrix3d transition3, noise3;
+    Discretize(dt, &transition2, &noise2);
+    Discretize(dt, &transition3, &noise3);
     for (std::size_t i = 0; i < sensor.velocity.size(); ++i) {
-      Step(&sensor.velocity[i], velocity_.ratio[i], dt, value, estimate_std_);
+      Step(&sensor.velocity[i], velocity_.ratio[i], transition2, noise2, value, estimate_std_);
     }
     for (std::size_t i = 0; i < sensor.acceleration.size(); ++i) {
-      Step(&sensor.acceleration[i], acceleration_.ratio[i], dt, value, estimate_std_);
+      Step(&sensor.acceleration[i], acceleration_.ratio[i], transition3, noise3, value,
+           estimate_std_);
     }
     for (std::size_t i = 0; i < sensor.stated_velocity.size(); ++i) {
-      Step(&sensor.stated_velocity[i], velocity_.ratio[i], dt, value, false);
+      Step(&sensor.stated_velocity[i], velocity_.ratio[i], transition2, noise2, value, false);
     }
     for (std::size_t i = 0; i < sensor.stated_acceleration.size(); ++i) {
-      Step(&sensor.stated_acceleration[i], acceleration_.ratio[i], dt, value, false);
+      Step(&sensor.stated_acceleration[i], acceleration_.ratio[i], transition3, noise3, value,
+           false);
     }
     sensor.last_t = time;
   };
@@ -135,11 +141,10 @@ void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
 }
 
 template <int N>
-void MotionPriorTuner::Step(Filter<N>* f, double lambda, double dt, double reading,
+void MotionPriorTuner::Step(Filter<N>* f, double lambda,
+                            const Eigen::Matrix<double, N, N>& transition,
+                            const Eigen::Matrix<double, N, N>& unit_noise, double reading,
                             bool own_sigma) const {
-  using Matrix = Eigen::Matrix<double, N, N>;
-  Matrix transition, unit_noise;
-  Discretize(dt, &transition, &unit_noise);
   f->mean = transition * f->mean;
   f->covariance = transition * f->covariance * transition.transpose() + lambda * unit_noise;
   const double innovation = reading / theta_std_ - f->mean(0);  // in units of theta_std_
@@ -157,17 +162,29 @@ void MotionPriorTuner::Step(Filter<N>* f, double lambda, double dt, double readi
                                      max_variance_)
                         : kEarlyStdFactor * kEarlyStdFactor;
   }
+  // log(sigma^2 s theta_std^2), recomputed only when its argument moves by
+  // 0.1 % (s and sigma settle quickly; a log per filter and reading was
+  // most of the tuner's time).
+  const double argument = sigma_squared * s * theta_std_ * theta_std_;
+  if (std::abs(argument - f->log_argument) > 1e-3 * f->log_argument) {
+    f->log_argument = argument;
+    f->log_of_argument = std::log(argument);
+  }
   const double log_inlier =
       log_inlier_weight_ -
-      0.5 * (kLogTwoPi + std::log(sigma_squared * s * theta_std_ * theta_std_) +
-             innovation * innovation / (sigma_squared * s));
+      0.5 * (kLogTwoPi + f->log_of_argument + innovation * innovation / (sigma_squared * s));
   if (log_outlier_density_ > log_inlier) {  // an outlier: no update
     ++f->outliers;
     return;
   }
   ++f->inliers;
   f->sum_normalized_squares += innovation * innovation / s;
-  f->sum_log_variance += std::log(s);
+  // sum log s as a product, its log taken before it could overflow (s >= 1).
+  f->variance_product *= s;
+  if (f->variance_product > 1e150) {
+    f->sum_log_variance += std::log(f->variance_product);
+    f->variance_product = 1.0;
+  }
   const Eigen::Matrix<double, N, 1> gain = f->covariance.col(0) / s;
   f->mean += gain * innovation;
   f->covariance -= gain * f->covariance.row(0);
@@ -189,6 +206,7 @@ double MotionPriorTuner::LogLikelihood(const Filter<N>& f, bool profile_std,
   *variance = sigma_squared * theta_std_ * theta_std_;
   return n * log_inlier_weight_ + f.outliers * log_outlier_density_ -
          0.5 * (n * (kLogTwoPi + std::log(*variance)) + f.sum_log_variance +
+                std::log(f.variance_product) +
                 f.sum_normalized_squares / sigma_squared);
 }
 

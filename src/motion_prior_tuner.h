@@ -83,7 +83,9 @@ class MotionPriorTuner {
     int inliers = 0;
     int outliers = 0;
     double sum_normalized_squares = 0.0;  // sum of innovation^2 / s
-    double sum_log_variance = 0.0;        // sum of log s
+    double sum_log_variance = 0.0;        // sum of log s: this plus log(variance_product)
+    double variance_product = 1.0;
+    double log_argument = 0.0, log_of_argument = 0.0;  // a cached log for the outlier test
   };
   struct Candidates {
     bool enabled = false;
@@ -102,7 +104,8 @@ class MotionPriorTuner {
     int readings = 0;
   };
   template <int N>
-  void Step(Filter<N>* f, double lambda, double dt, double reading, bool own_sigma) const;
+  void Step(Filter<N>* f, double lambda, const Eigen::Matrix<double, N, N>& transition,
+            const Eigen::Matrix<double, N, N>& unit_noise, double reading, bool own_sigma) const;
   template <int N>
   double LogLikelihood(const Filter<N>& f, bool profile_std, double* variance) const;
   template <int N>
