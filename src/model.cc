@@ -81,6 +81,14 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
              "reading by 1 / theta_std^2), got " + internal::FormatNumber(parsed.theta_std);
     return false;
   }
+  if (parsed.taxel_pitch > 0.0 && parsed.theta_std < 0.999 * parsed.taxel_pitch / std::sqrt(12.0)) {
+    *error = reader.Where(sensor["theta_std"]) + "sensor.theta_std " +
+             internal::FormatNumber(parsed.theta_std) +
+             " rad is below the quantization of taxel_pitch alone (pitch / sqrt(12) = " +
+             internal::FormatNumber(parsed.taxel_pitch / std::sqrt(12.0)) +
+             " rad): theta_std is the readings' whole std, quantization included";
+    return false;
+  }
   YAML::Node estimator;
   if (!reader.GetMap(root, "estimator", false, &estimator, error)) return false;
   if (estimator) {

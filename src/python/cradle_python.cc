@@ -426,6 +426,7 @@ PYBIND11_MODULE(cradle, m) {
         return py::make_tuple(x.link_lengths(0), x.link_lengths(1));
       })
       .def_property_readonly("theta_std", [](const cradle::Model& x) { return x.theta_std; })
+      .def_property_readonly("taxel_pitch", [](const cradle::Model& x) { return x.taxel_pitch; })
       .def_property_readonly("min_abs_sin", [](const cradle::Model& x) { return x.min_abs_sin; })
       .def_property_readonly("estimator",
                              [](const cradle::Model& x) { return OptionsToDict(x.estimator); })

@@ -213,7 +213,14 @@ class WindowEstimatorTest(unittest.TestCase):
         self.assertTrue(online.initialized)
         self.assertEqual(online.window_samples, model.estimator["window_size"])
         self.assertEqual(online.estimate(), row)
-        self.assertIn("iterations", online.summary())
+        summary = online.summary()
+        self.assertIn("iterations", summary)
+        # The prior the data chose: a model name, q and reading std per angle.
+        for name in summary["motion_model"]:
+            self.assertIn(name, ("constant-velocity", "constant-acceleration"))
+        self.assertTrue(all(q > 0 for q in summary["motion_psd"]))
+        self.assertTrue(all(0 < s < 0.5 for s in summary["reading_std"]))
+        self.assertEqual(model.estimator["motion_model"], "auto")
 
     def test_window_and_smoothed_samples(self):
         model = cradle.load_model(MODEL)
