@@ -178,6 +178,58 @@ TEST(WindowEstimator, WholeLogWindowEqualsBatchAtTheLastSample) {
   }
 }
 
+// The constant-acceleration prior at 1 kHz with a small q is a very stiff
+// prior (information ~1/(q dt^5 / 720) ~ 1e20 per step): without the
+// motion noise floor the window's Schur complements lose every digit and
+// the first marginalization fails ("not positive definite"). With it every
+// update succeeds, and the window still gives what batch gives on the
+// same problem at its last sample.
+TEST(WindowEstimator, StiffJerkPriorAtOneKilohertzStaysSolvable) {
+  Scenario scenario;
+  testing::SimulateBundled("sample_async.yaml", &scenario);
+  scenario.duration = 0.4;
+  scenario.sensor1.rate_hz = scenario.sensor2.rate_hz = 1000.0;
+  scenario.sensor2.time_offset = 0.0;
+  SimulationResult sim;
+  std::string error;
+  ASSERT_TRUE(Simulate(scenario, 3, &sim, &error)) << error;
+  EstimatorOptions options;
+  options.motion_model = MotionModelChoice::kConstantAcceleration;
+  options.motion_psd = 0.01;
+  options.estimate_theta_std = false;
+  options.window_size = static_cast<int>(sim.log.samples.size());
+  options.function_tolerance = 1e-14;
+  options.max_iterations = 30;
+  StateTrajectory online, batch;
+  LogEstimationReport report;
+  ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kOnline, options, &online,
+                          &report, &error))
+      << error;
+  ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kBatch, options, &batch,
+                          &report, &error))
+      << error;
+  const double slip_resolution =
+      std::sqrt(static_cast<double>(sim.log.samples.size())) * options.slip_increment_std;
+  for (const int c : {StateColumn::kL1, StateColumn::kL2, StateColumn::kTheta1Dot,
+                      StateColumn::kL1Dot, StateColumn::kD1}) {
+    const bool slip = c == StateColumn::kD1;
+    EXPECT_NEAR(online.rows.back().value[c], batch.rows.back().value[c],
+                1e-3 * batch.rows.back().std[c] + (slip ? slip_resolution : 1e-12))
+        << StateColumnName(c);
+    EXPECT_NEAR(online.rows.back().std[c], batch.rows.back().std[c],
+                1e-3 * batch.rows.back().std[c])
+        << StateColumnName(c);
+  }
+  options.window_size = 50;  // with marginalization, 350 of them
+  ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kOnline, options, &online,
+                          &report, &error))
+      << error;
+  for (const int c : {StateColumn::kL1, StateColumn::kL2, StateColumn::kTheta1Dot}) {
+    EXPECT_TRUE(std::isfinite(online.rows.back().value[c]));
+    EXPECT_GT(online.rows.back().std[c], 0.0);
+  }
+}
+
 TEST(WindowEstimator, MarginalCovariancesAreSymmetricPositiveDefinite) {
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
