@@ -64,17 +64,12 @@ double AddUnary(const ceres::CostFunction& f, const StateVector& x, double robus
 
 MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& options) {
   MotionPrior prior;
-  const bool fixed = options.motion_psd > 0.0;
-  const MotionModel model_choice =
-      fixed && options.motion_model == MotionModelChoice::kConstantAcceleration
-          ? MotionModel::kConstantAcceleration
-          : MotionModel::kConstantVelocity;
-  if (options.motion_model == MotionModelChoice::kConstantAcceleration && !fixed) {
-    prior.model = {MotionModel::kConstantAcceleration, MotionModel::kConstantAcceleration};
-  } else {
-    prior.model = {model_choice, model_choice};
-  }
-  prior.psd.setConstant(fixed ? options.motion_psd : options.initial_motion_psd);
+  const MotionModel start = options.motion_model == MotionModelChoice::kConstantAcceleration
+                                ? MotionModel::kConstantAcceleration
+                                : MotionModel::kConstantVelocity;
+  prior.model = {start, start};
+  prior.psd.setConstant(options.motion_psd > 0.0 ? options.motion_psd
+                                                 : options.initial_motion_psd);
   prior.reading_std.setConstant(std::max(model.theta_std, 1e-9));
   return prior;
 }
@@ -225,11 +220,32 @@ void Chain::BuildPriorUnaryResiduals(ChainSample* sample) const {
                                         motion_.model[1] == MotionModel::kConstantVelocity}));
 }
 
+void Chain::DropFromPrior(int e) {
+  // Minimizing the prior's quadratic over entry e: its Schur complement on
+  // the others, and no information on e.
+  StateMatrix& h = prior_.information;
+  StateVector& g = prior_.gradient;
+  const double pivot = h(e, e);
+  if (pivot > 0.0) {
+    const StateVector column = h.col(e);
+    h -= column * column.transpose() / pivot;
+    g -= column * (g(e) / pivot);
+  }
+  h.row(e).setZero();
+  h.col(e).setZero();
+  g(e) = 0.0;
+}
+
 void Chain::SetMotionPrior(const MotionPrior& prior) {
   // (the reading std sets the motion prior's noise floor)
   const bool pairs_change = prior != motion_;
   const bool unary_change =
       prior.model != motion_.model || prior.reading_std != motion_.reading_std;
+  if (has_prior_) {
+    for (int j = 0; j < 2; ++j) {
+      if (prior.model[j] != motion_.model[j]) DropFromPrior(StateIndex::kThetaDdot + j);
+    }
+  }
   motion_ = prior;
   if (unary_change) {
     // Every sample's reading terms (their std) or acceleration hold (the

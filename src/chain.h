@@ -136,8 +136,14 @@ class Chain {
   void SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot);
 
   // Sets the angles' motion prior (models, PSDs: rebuilding the motion
-  // residuals) and the readings' std (every sample's reading terms).
+  // residuals) and the readings' std (every sample's reading terms). Where
+  // an angle's model changes, the marginalization prior forgets that
+  // angle's acceleration (it was held at zero, or is now), keeping what it
+  // says of the rest. The readings' share of the prior keeps the std it was
+  // formed with; it fades as the window moves on.
   void SetMotionPrior(const MotionPrior& prior);
+  // Puts back a marginalization prior (prior()), to undo SetMotionPrior.
+  void RestorePrior(const LinearPrior& prior) { prior_ = prior; }
   const MotionPrior& motion_prior() const { return motion_; }
 
   // Projected Gauss-Newton from the current states, at most
@@ -213,6 +219,8 @@ class Chain {
   // Factorizes `system` and solves for the step, holding at its bound each
   // length there whose unconstrained step leaves [0, a] (the active set;
   // sets at_bound and modifies `system` accordingly).
+  // Removes entry e from the marginalization prior (its Schur complement).
+  void DropFromPrior(int e);
   bool FactorizeWithBounds(BlockTridiagonalSystem* system,
                            BlockTridiagonalFactorization* factorization,
                            std::vector<StateVector>* step, std::string* error);
@@ -271,7 +279,8 @@ class Chain {
   Model model_;
   EstimatorOptions options_;
   MotionPrior motion_;
-  // Bumped whenever motion_'s models or PSDs change (the pair blocks do).
+  // Bumped whenever motion_'s models, PSDs or reading std change (the pair
+  // blocks do: the std sets the noise floor).
   std::uint64_t motion_version_ = 0;
   // Pair blocks by dt (its bit pattern), for the current prior; cleared when it
   // changes or when it holds kMaxCachedPairs entries (jittery timing).

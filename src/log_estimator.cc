@@ -318,7 +318,7 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
         double psd = 0.0, reading_std = 0.0;
         bool edge = false;
         if (!tuner.BestFor(j, m, &psd, &reading_std, &edge)) continue;
-        const double error = LeaveOneOutError(readings, m, psd, reading_std);
+        const double error = LeaveOneOutError(readings, m, psd, reading_std, model.theta_std);
         if (error < best_error) {
           best_error = error;
           best.model[j] = m;
@@ -329,9 +329,14 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
       }
     }
   }
-  if (options.motion_psd > 0.0) {  // only the std is estimated
+  if (options.motion_psd > 0.0) {  // only the std is estimated, at the fixed q
     best.model = start.model;
     best.psd = start.psd;
+    for (int j = 0; j < 2; ++j) {
+      if (tuner.readings(j) >= kOfflinePsdMinReadings) {
+        best.reading_std(j) = tuner.StdAtPsd(j, start.model[j], start.psd(j));
+      }
+    }
     if (at_limit != nullptr) *at_limit = {false, false};
   }
   return best;

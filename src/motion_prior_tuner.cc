@@ -48,8 +48,8 @@ MotionPriorTuner::MotionPriorTuner(double theta_std, MotionModelChoice choice, b
                                       min_std * min_std / (theta_std_ * theta_std_)),
                              1.0)),
       max_variance_(kStdRange * kStdRange),
-      log_inlier_weight_(std::log1p(-outlier_share)),
-      log_outlier_density_(std::log(outlier_share / (2.0 * kPi))) {
+      log_inlier_weight_(std::log1p(-std::clamp(outlier_share, 1e-12, 0.5))),
+      log_outlier_density_(std::log(std::clamp(outlier_share, 1e-12, 0.5) / (2.0 * kPi))) {
   const auto fill = [&](Candidates* c, double min_e, double max_e) {
     c->enabled = true;
     for (double e = min_e; e <= max_e + 1e-9; e += kLog10PsdStep) {
@@ -194,15 +194,22 @@ void MotionPriorTuner::Step(Filter<N>* f, double lambda,
 template <int N>
 double MotionPriorTuner::LogLikelihood(const Filter<N>& f, bool profile_std,
                                        double* variance) const {
-  // The densities per radian, like the outliers' (candidates differ in how
-  // many readings they call outliers).
-  const double n = f.inliers;
   double sigma_squared = 1.0;
   if (profile_std && f.inliers > 0) {
     // Within kStdRange of the stated std either way (noise-free readings
     // would otherwise drive it to zero), and at least the quantization's.
-    sigma_squared = std::clamp(f.sum_normalized_squares / n, min_variance_, max_variance_);
+    sigma_squared =
+        std::clamp(f.sum_normalized_squares / f.inliers, min_variance_, max_variance_);
   }
+  return LogLikelihoodAt(f, sigma_squared, variance);
+}
+
+template <int N>
+double MotionPriorTuner::LogLikelihoodAt(const Filter<N>& f, double sigma_squared,
+                                         double* variance) const {
+  // The densities per radian, like the outliers' (candidates differ in how
+  // many readings they call outliers).
+  const double n = f.inliers;
   *variance = sigma_squared * theta_std_ * theta_std_;
   return n * log_inlier_weight_ + f.outliers * log_outlier_density_ -
          0.5 * (n * (kLogTwoPi + std::log(*variance)) + f.sum_log_variance +
@@ -302,6 +309,49 @@ bool MotionPriorTuner::BestFor(int sensor, MotionModel model, double* psd, doubl
   return true;
 }
 
+template <int N>
+double MotionPriorTuner::StdAtPsdOf(const std::vector<Filter<N>>& filters,
+                                    const Candidates& candidates, double psd) const {
+  // Filter i runs lambda_i = 10^e_i / theta_std^2; with q fixed it is the
+  // filter of sigma^2 = q / lambda_i, i.e. q / 10^e_i in units of
+  // theta_std^2. The most likely of those.
+  const std::size_t n = filters.size();
+  std::vector<double> log_likelihood(n, -std::numeric_limits<double>::infinity());
+  std::size_t argmax = n;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double sigma_squared = psd / std::pow(10.0, candidates.log10_psd[i]);
+    if (sigma_squared < min_variance_ || sigma_squared > max_variance_) continue;
+    double variance = 0.0;
+    log_likelihood[i] = LogLikelihoodAt(filters[i], sigma_squared, &variance);
+    if (argmax == n || log_likelihood[i] > log_likelihood[argmax]) argmax = i;
+  }
+  if (argmax == n) return theta_std_;
+  // Between grid points (a step is 10^(kLog10PsdStep / 2) in sigma): the
+  // vertex of the parabola through the best and its neighbours.
+  double e = candidates.log10_psd[argmax];
+  if (argmax > 0 && argmax + 1 < n && std::isfinite(log_likelihood[argmax - 1]) &&
+      std::isfinite(log_likelihood[argmax + 1])) {
+    const double y0 = log_likelihood[argmax - 1], y1 = log_likelihood[argmax],
+                 y2 = log_likelihood[argmax + 1];
+    const double curvature = y0 - 2.0 * y1 + y2;
+    if (curvature < 0.0) {
+      const double h = kLog10PsdStep;
+      e += std::clamp(0.5 * h * (y0 - y2) / curvature, -h, h);
+    }
+  }
+  const double sigma_squared = std::clamp(psd / std::pow(10.0, e), min_variance_, max_variance_);
+  return theta_std_ * std::sqrt(sigma_squared);
+}
+
+double MotionPriorTuner::StdAtPsd(int sensor, MotionModel model, double psd) const {
+  const Sensor& s = sensors_[sensor];
+  if (!estimate_std_ || s.first.size() < kStartReadings) return theta_std_;
+  const double reading_std = model == MotionModel::kConstantVelocity
+                                 ? StdAtPsdOf(s.velocity, velocity_, psd)
+                                 : StdAtPsdOf(s.acceleration, acceleration_, psd);
+  return KeepsStatedStd(reading_std) ? theta_std_ : reading_std;
+}
+
 double MotionPriorTuner::BestLogLikelihood(int sensor, MotionModel model) const {
   return model == MotionModel::kConstantVelocity
              ? BestOf(sensors_[sensor].velocity, velocity_, estimate_std_).log_likelihood
@@ -312,7 +362,7 @@ namespace {
 
 template <int N>
 double LeaveOneOutErrorOf(const std::vector<std::pair<double, double>>& readings, double psd,
-                          double reading_std, std::size_t max_readings) {
+                          double reading_std, double score_std, std::size_t max_readings) {
   using Vector = Eigen::Matrix<double, N, 1>;
   using Matrix = Eigen::Matrix<double, N, N>;
   const std::size_t n = std::min(readings.size(), max_readings);
@@ -323,8 +373,8 @@ double LeaveOneOutErrorOf(const std::vector<std::pair<double, double>>& readings
   std::vector<Vector> mean_f(n), mean_p(n);
   std::vector<Matrix> cov_f(n), cov_p(n), transition(n);
   std::vector<char> used(n, 0);
-  // Start as the tuner does: a line through the first readings (least
-  // squares here; the start matters little to a whole-log score).
+  // Start near what the tuner does: the line through the first and fifth
+  // readings (the start matters little to a whole-log score).
   const double t0 = readings[0].first;
   const double span = std::max(readings[kStartReadings - 1].first - t0, 1e-6);
   Vector mean = Vector::Zero();
@@ -372,7 +422,7 @@ double LeaveOneOutErrorOf(const std::vector<std::pair<double, double>>& readings
     const double e = readings[i].second - mean_s(0);
     // A reading not updated with is already left out of the smoother.
     const double h = used[i] ? std::min(cov_s(0, 0) / variance, 0.999) : 0.0;
-    const double r = e / (1.0 - h) / reading_std;
+    const double r = e / (1.0 - h) / score_std;
     sum += std::min(r * r, 9.0);
   }
   return sum / static_cast<double>(n);
@@ -381,10 +431,11 @@ double LeaveOneOutErrorOf(const std::vector<std::pair<double, double>>& readings
 }  // namespace
 
 double LeaveOneOutError(const std::vector<std::pair<double, double>>& readings, MotionModel model,
-                        double psd, double reading_std, std::size_t max_readings) {
+                        double psd, double reading_std, double score_std,
+                        std::size_t max_readings) {
   return model == MotionModel::kConstantAcceleration
-             ? LeaveOneOutErrorOf<3>(readings, psd, reading_std, max_readings)
-             : LeaveOneOutErrorOf<2>(readings, psd, reading_std, max_readings);
+             ? LeaveOneOutErrorOf<3>(readings, psd, reading_std, score_std, max_readings)
+             : LeaveOneOutErrorOf<2>(readings, psd, reading_std, score_std, max_readings);
 }
 
 }  // namespace cradle

@@ -56,6 +56,11 @@ class MotionPriorTuner {
   bool BestFor(int sensor, MotionModel model, double* psd, double* reading_std,
                bool* at_edge) const;
 
+  // The most likely reading std of `sensor` under `model` with its PSD
+  // fixed at `psd` (the stated std where it is within
+  // kKeepStatedStdFactor, or when the std is not estimated).
+  double StdAtPsd(int sensor, MotionModel model, double psd) const;
+
   // The highest log-likelihood of `sensor`'s readings under `model` (-inf
   // when that model is not considered), for tests and reports.
   double BestLogLikelihood(int sensor, MotionModel model) const;
@@ -108,6 +113,12 @@ class MotionPriorTuner {
             const Eigen::Matrix<double, N, N>& unit_noise, double reading, bool own_sigma) const;
   template <int N>
   double LogLikelihood(const Filter<N>& f, bool profile_std, double* variance) const;
+  // At sigma^2 (in units of theta_std_^2).
+  template <int N>
+  double LogLikelihoodAt(const Filter<N>& f, double sigma_squared, double* variance) const;
+  template <int N>
+  double StdAtPsdOf(const std::vector<Filter<N>>& filters, const Candidates& candidates,
+                    double psd) const;
   template <int N>
   void Start(Filter<N>* f, double intercept, double slope, double span) const;
   // The best of one model's candidates: log-likelihood, q, reading std.
@@ -135,16 +146,19 @@ class MotionPriorTuner {
 
 // The leave-one-out error of a Kalman filter + RTS smoother of one
 // sensor's readings (t, reading) under `model` with PSD q and reading std
-// sigma: the mean over readings of (e_i / (1 - h_i))^2 / sigma^2, e_i the
+// sigma: the mean over readings of (e_i / (1 - h_i))^2 / s^2, e_i the
 // smoothed residual and h_i = P_smoothed(theta_i) / sigma^2 (the exact
-// leave-one-out residual of a linear smoother), each term capped at 9 (3
-// sigma) so that outliers count like any large error. Readings the filter
+// leave-one-out residual of a linear smoother), each term capped at 9 (3 s)
+// so that outliers count like any large error. s = `score_std` is the same
+// for every model compared (each model's own sigma would favour the one
+// that fits worse). Readings the filter
 // takes for outliers (as the tuner does) are not updated with. At most
 // `max_readings` readings from the start are used. What the offline modes
 // choose the model by: the error of the smoothed angle, not of the
 // one-step prediction the likelihood measures.
 double LeaveOneOutError(const std::vector<std::pair<double, double>>& readings, MotionModel model,
-                        double psd, double reading_std, std::size_t max_readings = 50000);
+                        double psd, double reading_std, double score_std,
+                        std::size_t max_readings = 50000);
 
 }  // namespace cradle
 

@@ -235,8 +235,9 @@ class MotionPriorResidual {
 //
 //   r_j = theta_ddot_j / sigma_hold   for each angle j so held (else 0),
 //
-// with a small sigma_hold. The row involves no other state, so it changes
-// no other estimate or covariance.
+// with a small sigma_hold. The row involves no other state, so on its own
+// it changes no other estimate or covariance (the marginalization prior
+// forgets an angle's acceleration when its model changes: Chain).
 inline constexpr double kHeldAccelerationStd = 1e-2;  // rad/s^2
 class AccelerationHoldResidual {
  public:

@@ -30,8 +30,9 @@ bool EstimatorOptions::IsValid(std::string* error) const {
              !positive(initial_acceleration_std)) {
     why << "estimator.initial_rate_std, initial_angle_std and initial_acceleration_std must be "
            "positive";
-  } else if (!std::isfinite(theta_std_warning_factor) || theta_std_warning_factor < 1.0) {
-    why << "estimator.theta_std_warning_factor must be >= 1 (a ratio either way)";
+  } else if (!std::isfinite(theta_std_warning_factor) || theta_std_warning_factor < 1.5) {
+    why << "estimator.theta_std_warning_factor must be >= 1.5 (a ratio either way; an "
+           "estimate within 1.5 times the stated std keeps the stated one)";
   } else if (!std::isfinite(relinearize_threshold) || relinearize_threshold < 0.0 ||
              relinearize_skip < 1 || relinearize_skip > 1000000) {
     why << "estimator.relinearize_threshold must be >= 0 (sigmas) and relinearize_skip >= 1";
@@ -106,13 +107,19 @@ class WindowEstimator::Impl {
     // tuner takes once the sample is accepted: nothing to undo), revisited
     // every kPriorCheckInterval accepted samples.
     const MotionPrior saved_prior = chain_.motion_prior();
+    const LinearPrior saved_marginal = chain_.prior();
     const std::array<bool, 2> saved_psd_at_edge = psd_at_edge_;
     const bool tuned = !prior_fixed_ && (options_.motion_psd <= 0.0 || options_.estimate_theta_std);
     if (tuned && accepted_ % kPriorCheckInterval == 0) {
       MotionPrior best = tuner_.Best(starting_prior_, kOnlinePsdMinReadings, &psd_at_edge_);
-      if (options_.motion_psd > 0.0) {  // only the std is estimated
+      if (options_.motion_psd > 0.0) {  // only the std is estimated, at the fixed q
         best.model = starting_prior_.model;
         best.psd = starting_prior_.psd;
+        for (int j = 0; j < 2; ++j) {
+          if (tuner_.readings(j) >= kOnlinePsdMinReadings) {
+            best.reading_std(j) = tuner_.StdAtPsd(j, best.model[j], best.psd(j));
+          }
+        }
         psd_at_edge_ = {false, false};
       }
       if (NoticeablyDifferent(best, chain_.motion_prior())) chain_.SetMotionPrior(best);
@@ -139,7 +146,10 @@ class WindowEstimator::Impl {
       chain_.RemoveNewest();
       if (n >= 2) chain_.SetArmOffsetRate(n - 2, saved_previous_rate);
       history_ = saved_history;
-      if (chain_.motion_prior() != saved_prior) chain_.SetMotionPrior(saved_prior);
+      if (chain_.motion_prior() != saved_prior) {
+        chain_.SetMotionPrior(saved_prior);
+        chain_.RestorePrior(saved_marginal);
+      }
       psd_at_edge_ = saved_psd_at_edge;
       stuck_watch_ = saved_watch;
       return false;

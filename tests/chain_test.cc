@@ -3,6 +3,8 @@
 // same marginal covariances as the block-tridiagonal Gauss-Newton.
 #include "chain.h"
 
+#include <random>
+
 #include "ceres/ceres.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
@@ -273,6 +275,54 @@ TEST(Chain, WindowCovariancesAfterMarginalizationEqualTheDenseInverse) {
       EXPECT_LT((ours - expected).norm(), 1e-6 * expected.norm()) << "window sample " << i;
     }
   }
+}
+
+// A model switch makes the marginalization prior forget that angle's
+// acceleration and nothing else: its Schur complement, whose inverse is the
+// old prior's inverse without that entry.
+TEST(Chain, AModelSwitchDropsTheAccelerationFromThePrior) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  EstimatorOptions options;
+  Chain chain(scenario.model, options);
+  const MotionPrior mixed = MixedPrior(scenario.model, 30.0, 0.2);
+  chain.SetMotionPrior(mixed);
+  FeedLikeTheWindow(scenario.model, sim.log, 60, 12, 2, &chain, false);
+  ASSERT_TRUE(chain.has_prior());
+  const LinearPrior before = chain.prior();
+  MotionPrior velocity = mixed;
+  velocity.model[0] = MotionModel::kConstantVelocity;
+  chain.SetMotionPrior(velocity);
+  const LinearPrior& after = chain.prior();
+  const int e = StateIndex::kThetaDdot;
+  EXPECT_EQ(after.information.row(e).norm(), 0.0);
+  EXPECT_EQ(after.information.col(e).norm(), 0.0);
+  EXPECT_EQ(after.gradient(e), 0.0);
+  // For any other entries, the new quadratic is the old one minimized over
+  // the acceleration, up to one constant.
+  const auto quadratic = [](const LinearPrior& p, const StateVector& d) {
+    return p.gradient.dot(d) + 0.5 * d.dot(p.information * d);
+  };
+  std::mt19937 engine(3);
+  std::normal_distribution<double> normal;
+  double constant = std::nan("");
+  for (int trial = 0; trial < 4; ++trial) {
+    StateVector d;
+    for (int i = 0; i < kStateSize; ++i) d(i) = 1e-3 * normal(engine);
+    d(e) = 0.0;
+    // The old quadratic's minimum over d_e.
+    d(e) = -(before.information.row(e).dot(d) + before.gradient(e)) / before.information(e, e);
+    const double minimized = quadratic(before, d);
+    d(e) = 0.0;
+    const double difference = minimized - quadratic(after, d);
+    if (trial == 0) constant = difference;
+    EXPECT_NEAR(difference, constant, 1e-9 * (std::abs(minimized) + 1.0)) << "trial " << trial;
+  }
+  // The angle held at zero now; the chain still solves.
+  ChainSolveResult result;
+  std::string error;
+  ASSERT_TRUE(chain.Solve(&result, &error)) << error;
+  EXPECT_LT(std::abs(chain.sample(chain.size() - 1).x(e)), 1e-6);
 }
 
 // The Gauss-Newton cost of the chain's problem, evaluated by Ceres.

@@ -75,6 +75,22 @@ TEST(MotionPriorTuner, OutliersDoNotInflateThePsdOrTheStd) {
   EXPECT_NEAR(means.reading_std, 0.003, 0.1 * 0.003);
 }
 
+TEST(MotionPriorTuner, EstimatesTheStdAtAFixedPsd) {
+  // q fixed at the truth, the std stated at twice it: the std the readings
+  // have at that q.
+  double log_std = 0.0;
+  for (unsigned long long seed = 1; seed <= 10; ++seed) {
+    const SimulationResult sim = RandomMotion(0.04, 0.003, 0.0, seed);
+    MotionPriorTuner tuner(0.006, MotionModelChoice::kConstantVelocity, true);
+    for (const TactileSample& s : sim.log.samples) tuner.Add(0, s.t, s.theta1);
+    log_std += std::log(tuner.StdAtPsd(0, MotionModel::kConstantVelocity, 0.04));
+  }
+  EXPECT_NEAR(std::exp(log_std / 10.0), 0.003, 0.05 * 0.003);
+  // Not estimated: the stated std.
+  MotionPriorTuner stated(0.006, MotionModelChoice::kConstantVelocity, false);
+  EXPECT_EQ(stated.StdAtPsd(0, MotionModel::kConstantVelocity, 0.04), 0.006);
+}
+
 TEST(MotionPriorTuner, EstimatesAMisStatedReadingStd) {
   // The readings' std is 0.003; stated at half or twice, the choice of std
   // and q is that of the correctly stated run.
@@ -234,7 +250,7 @@ TEST(LeaveOneOutError, EqualsDroppingEachReadingInTurn) {
       expected += std::min(r * r, 9.0);
     }
     expected /= n;
-    EXPECT_NEAR(LeaveOneOutError(readings, model, q, sigma), expected, 1e-6 * expected);
+    EXPECT_NEAR(LeaveOneOutError(readings, model, q, sigma, sigma), expected, 1e-6 * expected);
   }
 }
 

@@ -55,9 +55,11 @@ struct EstimatorOptions {
   // kLeaveOneOut).
   // <= 0: chosen from the data by maximum marginal likelihood per sensor.
   double motion_psd = 0.0;
-  // The constant-velocity q used online until a sensor has given
-  // kOnlinePsdMinReadings (100) readings, and offline for a sensor with
-  // fewer than kOfflinePsdMinReadings (20) in the whole log.
+  // The q used online until a sensor has given kOnlinePsdMinReadings (100)
+  // readings, and offline for a sensor with fewer than
+  // kOfflinePsdMinReadings (20) in the whole log: in rad^2/s^3 for the
+  // constant-velocity start (kAuto, kLeaveOneOut, kConstantVelocity), in
+  // rad^2/s^5 when motion_model is kConstantAcceleration.
   double initial_motion_psd = 1.0;
   // Estimate each sensor's reading std from the data, jointly with the
   // motion prior (maximum marginal likelihood), starting from the model's
@@ -65,7 +67,8 @@ struct EstimatorOptions {
   // for q). false: sensor.theta_std as stated.
   bool estimate_theta_std = true;
   // Warn (in the report) when the estimated reading std differs from the
-  // model's theta_std by more than this factor either way.
+  // model's theta_std by more than this factor either way (>= 1.5: within
+  // 1.5 times the stated std is kept).
   double theta_std_warning_factor = 2.0;
   // Prior std of the angular accelerations at the log's first sample
   // (rad/s^2; the constant-acceleration model's start).
