@@ -3,6 +3,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+
+#include <unistd.h>
 
 #include "gtest/gtest.h"
 
@@ -11,8 +14,12 @@ namespace testing {
 
 std::string ScratchDir() {
   const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "cradle_tests" /
-                                    (std::string(info->test_suite_name()) + "." + info->name());
+  // One directory per process: two test runs on one machine (a second
+  // build's, a sanitizer build's) must not share files.
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() /
+      ("cradle_tests_" + std::to_string(static_cast<long>(getpid()))) /
+      (std::string(info->test_suite_name()) + "." + info->name());
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir.string();
