@@ -300,7 +300,8 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
     if (s.has_theta1()) tuner.Add(0, s.t, s.theta1);
     if (s.has_theta2()) tuner.Add(1, s.t, s.theta2);
   }
-  MotionPrior best = tuner.Best(start, kOfflinePsdMinReadings, at_limit);
+  MotionPrior best =
+      tuner.Choose(start, options.motion_psd > 0.0, kOfflinePsdMinReadings, at_limit);
   if (options.motion_model == MotionModelChoice::kLeaveOneOut && options.motion_psd <= 0.0) {
     // The model by the smoothed readings' leave-one-out error, each with its
     // most likely q and std: offline the smoothed rates are what counts, and
@@ -328,16 +329,6 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
         }
       }
     }
-  }
-  if (options.motion_psd > 0.0) {  // only the std is estimated, at the fixed q
-    best.model = start.model;
-    best.psd = start.psd;
-    for (int j = 0; j < 2; ++j) {
-      if (tuner.readings(j) >= kOfflinePsdMinReadings) {
-        best.reading_std(j) = tuner.StdAtPsd(j, start.model[j], start.psd(j));
-      }
-    }
-    if (at_limit != nullptr) *at_limit = {false, false};
   }
   return best;
 }

@@ -38,6 +38,24 @@ void Discretize(double dt, Eigen::Matrix3d* transition, Eigen::Matrix3d* noise) 
       dt3 / 6.0, dt2 / 2.0, dt;
 }
 
+// The grid value at argmax, moved to the vertex of the parabola through it
+// and its neighbours (by at most a grid step) where both are finite and the
+// parabola opens downwards.
+double RefinedLog10Psd(const std::vector<double>& log10_psd,
+                       const std::vector<double>& log_likelihood, std::size_t argmax) {
+  double e = log10_psd[argmax];
+  if (argmax == 0 || argmax + 1 >= log10_psd.size()) return e;
+  const double y0 = log_likelihood[argmax - 1], y1 = log_likelihood[argmax],
+               y2 = log_likelihood[argmax + 1];
+  if (!std::isfinite(y0) || !std::isfinite(y2)) return e;
+  const double curvature = y0 - 2.0 * y1 + y2;
+  if (curvature < 0.0) {
+    const double h = log10_psd[1] - log10_psd[0];
+    e += std::clamp(0.5 * h * (y0 - y2) / curvature, -h, h);
+  }
+  return e;
+}
+
 }  // namespace
 
 MotionPriorTuner::MotionPriorTuner(double theta_std, MotionModelChoice choice, bool estimate_std,
@@ -231,17 +249,7 @@ MotionPriorTuner::Choice MotionPriorTuner::BestOf(const std::vector<Filter<N>>& 
   }
   choice.at_edge = argmax == 0 || argmax + 1 == filters.size();
   choice.log_likelihood = log_likelihood[argmax];
-  double e = candidates.log10_psd[argmax];
-  if (argmax > 0 && argmax + 1 < filters.size()) {
-    // Vertex of the parabola through the best grid point and its neighbours.
-    const double y0 = log_likelihood[argmax - 1], y1 = log_likelihood[argmax],
-                 y2 = log_likelihood[argmax + 1];
-    const double curvature = y0 - 2.0 * y1 + y2;
-    if (curvature < 0.0) {
-      const double h = kLog10PsdStep;
-      e += std::clamp(0.5 * h * (y0 - y2) / curvature, -h, h);
-    }
-  }
+  const double e = RefinedLog10Psd(candidates.log10_psd, log_likelihood, argmax);
   // q = lambda sigma^2: the grid's q at the model's std, rescaled to the
   // std the data chose.
   const double std_ratio_squared = variance[argmax] / (theta_std_ * theta_std_);
@@ -288,6 +296,19 @@ MotionPrior MotionPriorTuner::Best(const MotionPrior& fallback, int min_readings
   return best;
 }
 
+MotionPrior MotionPriorTuner::Choose(const MotionPrior& start, bool psd_fixed, int min_readings,
+                                     std::array<bool, 2>* at_edge) const {
+  if (!psd_fixed) return Best(start, min_readings, at_edge);
+  if (at_edge != nullptr) *at_edge = {false, false};
+  MotionPrior chosen = start;
+  for (int j = 0; j < 2; ++j) {
+    if (readings(j) >= min_readings) {
+      chosen.reading_std(j) = StdAtPsd(j, start.model[j], start.psd(j));
+    }
+  }
+  return chosen;
+}
+
 bool MotionPriorTuner::BestFor(int sensor, MotionModel model, double* psd, double* reading_std,
                                bool* at_edge) const {
   const Sensor& s = sensors_[sensor];
@@ -326,19 +347,8 @@ double MotionPriorTuner::StdAtPsdOf(const std::vector<Filter<N>>& filters,
     if (argmax == n || log_likelihood[i] > log_likelihood[argmax]) argmax = i;
   }
   if (argmax == n) return theta_std_;
-  // Between grid points (a step is 10^(kLog10PsdStep / 2) in sigma): the
-  // vertex of the parabola through the best and its neighbours.
-  double e = candidates.log10_psd[argmax];
-  if (argmax > 0 && argmax + 1 < n && std::isfinite(log_likelihood[argmax - 1]) &&
-      std::isfinite(log_likelihood[argmax + 1])) {
-    const double y0 = log_likelihood[argmax - 1], y1 = log_likelihood[argmax],
-                 y2 = log_likelihood[argmax + 1];
-    const double curvature = y0 - 2.0 * y1 + y2;
-    if (curvature < 0.0) {
-      const double h = kLog10PsdStep;
-      e += std::clamp(0.5 * h * (y0 - y2) / curvature, -h, h);
-    }
-  }
+  // Between grid points (a step is 10^(kLog10PsdStep / 2) in sigma).
+  const double e = RefinedLog10Psd(candidates.log10_psd, log_likelihood, argmax);
   const double sigma_squared = std::clamp(psd / std::pow(10.0, e), min_variance_, max_variance_);
   return theta_std_ * std::sqrt(sigma_squared);
 }

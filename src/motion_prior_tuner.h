@@ -56,6 +56,11 @@ class MotionPriorTuner {
   bool BestFor(int sensor, MotionModel model, double* psd, double* reading_std,
                bool* at_edge) const;
 
+  // Best, or with `psd_fixed` `start`'s models and PSDs with the reading std
+  // most likely at them (StdAtPsd) for each sensor with `min_readings`.
+  MotionPrior Choose(const MotionPrior& start, bool psd_fixed, int min_readings,
+                     std::array<bool, 2>* at_edge = nullptr) const;
+
   // The most likely reading std of `sensor` under `model` with its PSD
   // fixed at `psd` (the stated std where it is within
   // kKeepStatedStdFactor, or when the std is not estimated).

@@ -111,17 +111,8 @@ class WindowEstimator::Impl {
     const std::array<bool, 2> saved_psd_at_edge = psd_at_edge_;
     const bool tuned = !prior_fixed_ && (options_.motion_psd <= 0.0 || options_.estimate_theta_std);
     if (tuned && accepted_ % kPriorCheckInterval == 0) {
-      MotionPrior best = tuner_.Best(starting_prior_, kOnlinePsdMinReadings, &psd_at_edge_);
-      if (options_.motion_psd > 0.0) {  // only the std is estimated, at the fixed q
-        best.model = starting_prior_.model;
-        best.psd = starting_prior_.psd;
-        for (int j = 0; j < 2; ++j) {
-          if (tuner_.readings(j) >= kOnlinePsdMinReadings) {
-            best.reading_std(j) = tuner_.StdAtPsd(j, best.model[j], best.psd(j));
-          }
-        }
-        psd_at_edge_ = {false, false};
-      }
+      const MotionPrior best = tuner_.Choose(starting_prior_, options_.motion_psd > 0.0,
+                                             kOnlinePsdMinReadings, &psd_at_edge_);
       if (NoticeablyDifferent(best, chain_.motion_prior())) chain_.SetMotionPrior(best);
     }
     const internal::StuckSensorWatch saved_watch = stuck_watch_;
