@@ -32,6 +32,7 @@ endif()
 find_package(Ceres 2.1 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
 if(CRADLE_BUILD_TOOL)
   find_package(CLI11 REQUIRED)
 endif()
@@ -62,6 +63,7 @@ add_library(cradle
   src/motion_prior_tuner.cc
   src/chain.cc
   src/window_estimator.cc
+  src/batch_estimator.cc
   src/log_estimator.cc
   src/plot.cc
 )
@@ -73,7 +75,7 @@ target_include_directories(cradle PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # The public headers include Eigen only; the solver, its logging and the YAML
 # parser stay inside the library.
-target_link_libraries(cradle PUBLIC Eigen3::Eigen PRIVATE Ceres::ceres yaml-cpp)
+target_link_libraries(cradle PUBLIC Eigen3::Eigen PRIVATE Ceres::ceres yaml-cpp Threads::Threads)
 target_compile_features(cradle PUBLIC cxx_std_17)
 target_compile_options(cradle PRIVATE ${CRADLE_WARNINGS})
 # 0.x: every minor version may change the ABI.

@@ -148,6 +148,8 @@ struct EstimateArgs {
   std::string model, log, out, mode = "batch";
   int window = 0;  // 0: the model file's estimator.window_size
   bool window_given = false;
+  int threads = 0;  // 0: the model file's estimator.batch_threads
+  bool threads_given = false;
   bool quiet = false;
 };
 
@@ -221,6 +223,7 @@ int RunEstimate(const EstimateArgs& args) {
   if (!cradle::LoadModel(args.model, &model, &error)) return Fail(error);
   cradle::EstimatorOptions options = model.estimator;
   if (args.window_given) options.window_size = args.window;
+  if (args.threads_given) options.batch_threads = args.threads;
   if (!options.IsValid(&error)) return Fail(args.model + ": " + error);
   const std::string log_name = args.log == "-" ? "stdin" : args.log;
   std::ifstream log_file;
@@ -436,6 +439,11 @@ int main(int argc, char** argv) {
                            "Samples (log rows, not seconds) in the online / fixed-lag window "
                            "(default: the model file's estimator.window_size, else 50)")
       ->check(CLI::Range(2, 100000));
+  estimate_cmd->add_option("--threads", estimate.threads,
+                           "Threads for --mode batch and fixed-lag (0: one per core; default: "
+                           "the model file's estimator.batch_threads, else 0); the estimate "
+                           "does not depend on it")
+      ->check(CLI::Range(0, 1024));
   estimate_cmd->add_flag("--quiet", estimate.quiet, "No summary or progress on stderr");
   estimate_cmd->footer(
       "Examples:\n"
@@ -448,7 +456,10 @@ int main(int argc, char** argv) {
       "The log has t (s), theta1, theta2 (rad) and optionally x_rl, y_rl (m). The estimate has\n"
       "theta (rad), l (m), theta_dot (rad/s), l_dot (m/s), slip d (m), d_dot (m/s), joint p3x,\n"
       "p3y (m), each with its 1-sigma '_std', then 'flags'. --window is for online and\n"
-      "fixed-lag only; one longer than the log keeps every sample (a warning says so).");
+      "fixed-lag only; one longer than the log keeps every sample (a warning says so).\n"
+      "Batch solves a log longer than estimator.batch_segment_samples (10000) in overlapping\n"
+      "segments on every core, equal to one whole-log solve to 1 % of the std (the summary\n"
+      "gives the segments and how closely they joined).");
 
   EvaluateArgs evaluate;
   CLI::App* evaluate_cmd = app.add_subcommand(
@@ -504,6 +515,7 @@ int main(int argc, char** argv) {
   }
   simulate.seed_given = simulate_cmd->count("--seed") > 0;
   estimate.window_given = estimate_cmd->count("--window") > 0;
+  estimate.threads_given = estimate_cmd->count("--threads") > 0;
 
   if (*simulate_cmd) return RunSimulate(simulate);
   if (*estimate_cmd) return RunEstimate(estimate);

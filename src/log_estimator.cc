@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <array>
 #include <limits>
+#include <system_error>
+#include <thread>
 #include <vector>
 
+#include "batch_estimator.h"
 #include "chain.h"
 #include "cradle/direct_estimator.h"
 #include "motion_prior_tuner.h"
@@ -84,95 +87,6 @@ bool EstimateFixedLag(const Model& model, const TactileLog& log, const Estimator
     estimator.CalculateEstimate(i, &smoothed);
     add(smoothed.row);
   }
-  return true;
-}
-
-bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOptions& options,
-                   const MotionPrior& prior, std::uint32_t psd_flags, StateTrajectory* estimate,
-                   LogEstimationReport* report, std::string* error, Progress* progress) {
-  const auto start = Clock::now();
-  internal::Chain chain(model, options);
-  chain.SetMotionPrior(prior);
-  // Start from a running median of each sensor's readings (robust to the
-  // outliers a plain start would put into the first linearization), l from
-  // eq. 11 and the slip by eq. 12.
-  const std::size_t n = log.samples.size();
-  std::array<std::vector<double>, 2> start_theta;
-  for (int j = 0; j < 2; ++j) {
-    std::vector<std::size_t> rows;
-    std::vector<double> readings;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double r = j == 0 ? log.samples[k].theta1 : log.samples[k].theta2;
-      if (!std::isnan(r)) {
-        rows.push_back(k);
-        readings.push_back(r);
-      }
-    }
-    start_theta[j].assign(n, std::nan(""));
-    if (readings.empty()) continue;
-    constexpr std::size_t kHalfWidth = 4;  // median of 9 readings
-    std::size_t next = 0;                  // first reading after row k
-    for (std::size_t k = 0; k < n; ++k) {
-      while (next < rows.size() && rows[next] <= k) ++next;
-      const std::size_t centre = next == 0 ? 0 : next - 1;
-      const std::size_t lo = centre >= kHalfWidth ? centre - kHalfWidth : 0;
-      const std::size_t hi = std::min(readings.size(), centre + kHalfWidth + 1);
-      std::vector<double> window(readings.begin() + static_cast<long>(lo),
-                                 readings.begin() + static_cast<long>(hi));
-      std::nth_element(window.begin(), window.begin() + static_cast<long>(window.size() / 2),
-                       window.end());
-      start_theta[j][k] = window[window.size() / 2];
-    }
-  }
-  Eigen::Vector2d offset = model.arm_offset;
-  std::vector<Eigen::Vector2d> offsets(n);
-  StateVector previous = StateVector::Zero();
-  internal::StuckSensorWatch stuck_watch(options.stuck_seconds);
-  for (std::size_t k = 0; k < n; ++k) {
-    const TactileSample& s = log.samples[k];
-    const std::array<double, 2> reading = {s.theta1, s.theta2};
-    if (s.has_arm_offset()) offset = s.arm_offset;
-    offsets[k] = offset;
-    const Eigen::Vector2d guess =
-        internal::FirstAngleGuess({start_theta[0][k], start_theta[1][k]});
-    StateVector x = internal::InitialState(model, guess, offset);
-    if (k > 0) {
-      x.segment<2>(StateIndex::kSlip) =
-          previous.segment<2>(StateIndex::kSlip) +
-          Slip<double>(x.segment<2>(StateIndex::kL) - previous.segment<2>(StateIndex::kL),
-                       x.segment<2>(StateIndex::kTheta) - previous.segment<2>(StateIndex::kTheta),
-                       model.arm_radius);
-    }
-    chain.Append(s.t, reading, offset, k == 0, guess, x, stuck_watch.Add(s.t, reading));
-    previous = x;
-  }
-  // The arm offset's rate: central differences, one-sided at the ends.
-  for (std::size_t k = 0; k < n && n > 1; ++k) {
-    const std::size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? k : k + 1;
-    chain.SetArmOffsetRate(k, (offsets[b] - offsets[a]) / (log.samples[b].t - log.samples[a].t));
-  }
-  internal::ChainSolveResult result;
-  if (!chain.Solve(&result, error)) {
-    *error = "batch solve failed: " + *error;
-    return false;
-  }
-  // Rows straight from the backward pass: no copy of every covariance.
-  chain.ReleaseSolveMemory();
-  estimate->rows.resize(n);
-  chain.VisitCovariances([&](std::size_t k, const StateMatrix& covariance) {
-    const internal::ChainSample& s = chain.sample(k);
-    estimate->rows[k] = internal::MakeStateRow(s.t, s.x, covariance, model.arm_radius);
-    estimate->rows[k].flags = internal::SampleFlags(s, model) | psd_flags;
-  });
-  progress->Done(n);
-  report->solves = 1;
-  report->iterations = result.iterations;
-  report->max_iterations = result.iterations;
-  report->iteration_limit = result.termination == SolveTermination::kIterationLimit ? 1 : 0;
-  report->no_descent = result.termination == SolveTermination::kNoDescent ? 1 : 0;
-  report->bounds_active = result.bounds_active;
-  report->motion_prior = chain.motion_prior();
-  report->solve_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return true;
 }
 
@@ -277,6 +191,13 @@ std::string LogEstimationReport::BriefReport() const {
                   incremental, static_cast<double>(relinearized) / incremental);
     report += inc;
   }
+  if (batch_segments > 1) {
+    char segments[192];
+    std::snprintf(segments, sizeof(segments),
+                  ", %d segments of %zu samples overlapping by %zu (joins agree to %.2g sigma)",
+                  batch_segments, batch_segment_samples, batch_overlap, batch_join_sigmas);
+    report += segments;
+  }
   if (bounds_active > 0) {
     report += ", up to " + std::to_string(bounds_active) + " lengths held at a link end";
   }
@@ -296,9 +217,25 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
   if (options.motion_psd > 0.0 && !options.estimate_theta_std) return start;
   MotionPriorTuner tuner(model.theta_std, internal::TunedModels(options),
                          options.estimate_theta_std, model.taxel_pitch / std::sqrt(12.0));
-  for (const TactileSample& s : log.samples) {
-    if (s.has_theta1()) tuner.Add(0, s.t, s.theta1);
-    if (s.has_theta2()) tuner.Add(1, s.t, s.theta2);
+  // The sensors' filters are independent: one thread each.
+  const auto feed = [&](int j) {
+    for (const TactileSample& s : log.samples) {
+      const double reading = j == 0 ? s.theta1 : s.theta2;
+      if (!std::isnan(reading)) tuner.Add(j, s.t, reading);
+    }
+  };
+  std::thread second;
+  if (options.batch_threads != 1) {
+    try {
+      second = std::thread(feed, 1);
+    } catch (const std::system_error&) {
+    }
+  }
+  feed(0);
+  if (second.joinable()) {
+    second.join();
+  } else {
+    feed(1);
   }
   MotionPrior best =
       tuner.Choose(start, options.motion_psd > 0.0, kOfflinePsdMinReadings, at_limit);
@@ -414,7 +351,8 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
       psd_at_limit[0] || psd_at_limit[1] ? StateFlag::kMotionPsdAtLimit : 0u;
   const bool ok =
       mode == EstimationMode::kBatch
-          ? EstimateBatch(model, log, options, prior, psd_flags, &out, report, error, &tracker)
+          ? internal::EstimateBatch(model, log, options, prior, psd_flags, &out, report, error,
+                                    progress)
           : EstimateFixedLag(model, log, options, prior, psd_flags, &out, report, error,
                              &tracker);
   if (!ok) return false;

@@ -94,7 +94,8 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
   if (estimator) {
     EstimatorOptions& o = parsed.estimator;
     double window_size = o.window_size, max_iterations = o.max_iterations,
-           per_update = o.max_iterations_per_update;
+           per_update = o.max_iterations_per_update, segment = o.batch_segment_samples,
+           threads = o.batch_threads;
     if (!reader.CheckKeys(estimator, "'estimator'",
                           {"window_size", "motion_psd", "initial_motion_psd", "link_motion_psd",
                            "huber_width", "stuck_seconds", "position_constraint_std", "velocity_constraint_std",
@@ -102,7 +103,8 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
                            "max_iterations", "max_iterations_per_update", "function_tolerance",
                            "step_tolerance", "incremental", "relinearize_threshold",
                            "relinearize_skip", "motion_model", "estimate_theta_std",
-                           "theta_std_warning_factor", "initial_acceleration_std"},
+                           "theta_std_warning_factor", "initial_acceleration_std",
+                           "batch_segment_samples", "batch_threads"},
                           error) ||
         !reader.GetDouble(estimator, "window_size", false, &window_size, error) ||
         !reader.GetDouble(estimator, "motion_psd", false, &o.motion_psd, error) ||
@@ -126,7 +128,9 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
         !reader.GetDouble(estimator, "theta_std_warning_factor", false,
                           &o.theta_std_warning_factor, error) ||
         !reader.GetDouble(estimator, "initial_acceleration_std", false,
-                          &o.initial_acceleration_std, error)) {
+                          &o.initial_acceleration_std, error) ||
+        !reader.GetDouble(estimator, "batch_segment_samples", false, &segment, error) ||
+        !reader.GetDouble(estimator, "batch_threads", false, &threads, error)) {
       return false;
     }
     std::string motion_model = MotionModelChoiceName(o.motion_model);
@@ -173,6 +177,17 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
         return false;
       }
     }
+    const std::pair<const char*, double> counts[] = {{"batch_segment_samples", segment},
+                                                     {"batch_threads", threads}};
+    for (const auto& [key, v] : counts) {
+      if (v != std::floor(v) || std::abs(v) > 1e9) {
+        *error = reader.Where(estimator[key]) + "estimator." + key + " must be an integer, got " +
+                 internal::FormatNumber(v);
+        return false;
+      }
+    }
+    o.batch_segment_samples = static_cast<int>(segment);
+    o.batch_threads = static_cast<int>(threads);
     o.window_size = static_cast<int>(window_size);
     o.max_iterations = static_cast<int>(max_iterations);
     o.max_iterations_per_update = static_cast<int>(per_update);
@@ -244,6 +259,8 @@ std::string FormatModel(const Model& model) {
       {"relinearize_skip", o.relinearize_skip},
       {"theta_std_warning_factor", o.theta_std_warning_factor},
       {"initial_acceleration_std", o.initial_acceleration_std},
+      {"batch_segment_samples", o.batch_segment_samples},
+      {"batch_threads", o.batch_threads},
   };
   for (const auto& [key, value] : settings) {
     text += std::string("  ") + key + ": " + FormatNumber(value) + "\n";

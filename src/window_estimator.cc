@@ -41,6 +41,11 @@ bool EstimatorOptions::IsValid(std::string* error) const {
              !std::isfinite(function_tolerance) || function_tolerance < 0.0) {
     why << "estimator.max_iterations and max_iterations_per_update must be >= 1, "
            "step_tolerance and function_tolerance >= 0";
+  } else if (batch_segment_samples < 0 || (batch_segment_samples > 0 && batch_segment_samples < 1000) ||
+             batch_threads < 0 || batch_threads > 1024) {
+    why << "estimator.batch_segment_samples must be 0 (one solve) or >= 1000, got "
+        << batch_segment_samples << ", and batch_threads in [0, 1024] (0: one per core), got "
+        << batch_threads;
   } else {
     return true;
   }

@@ -18,6 +18,7 @@ add_executable(cradle_tests
   motion_prior_tuner_test.cc
   chain_test.cc
   window_estimator_test.cc
+  batch_estimator_test.cc
   log_estimator_test.cc
   plot_test.cc
   hostile_input_test.cc

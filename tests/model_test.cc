@@ -66,6 +66,8 @@ TEST(Model, YamlRoundTrip) {
   o.estimate_theta_std = false;
   o.theta_std_warning_factor = 3.5;
   o.initial_acceleration_std = 12.5;
+  o.batch_segment_samples = 4321;
+  o.batch_threads = 3;
   const std::string path = testing::ScratchDir() + "/model.yaml";
   testing::WriteText(path, FormatModel(model));
   Model loaded;
@@ -100,8 +102,18 @@ TEST(Model, YamlRoundTrip) {
   EXPECT_EQ(l.estimate_theta_std, o.estimate_theta_std);
   EXPECT_EQ(l.theta_std_warning_factor, o.theta_std_warning_factor);
   EXPECT_EQ(l.initial_acceleration_std, o.initial_acceleration_std);
+  EXPECT_EQ(l.batch_segment_samples, o.batch_segment_samples);
+  EXPECT_EQ(l.batch_threads, o.batch_threads);
   // And the text is a fixed point.
   EXPECT_EQ(FormatModel(loaded), FormatModel(model));
+}
+
+TEST(Model, BatchCountsMustBeIntegers) {
+  const std::string error = LoadError(
+      "arm_radius: 0.1\narm_offset: [-0.6, 0]\nlink_lengths: [0.8, 0.8]\n"
+      "sensor:\n  theta_std: 0.01\nestimator:\n  batch_segment_samples: 2500.5\n");
+  EXPECT_NE(error.find(":7:"), std::string::npos) << error;
+  EXPECT_NE(error.find("batch_segment_samples must be an integer"), std::string::npos) << error;
 }
 
 TEST(Model, ZeroSensorNoiseIsRejectedWithItsLine) {

@@ -120,6 +120,16 @@ struct EstimatorOptions {
   int relinearize_skip = 10;            // updates
   double function_tolerance = 1e-6;
   double step_tolerance = 1e-9;
+  // Batch: a log longer than this many samples is solved in segments of
+  // this length (plus an overlap on each side, at least 500 samples, doubled
+  // until neighbouring segments agree on their join row to 1 % of its std),
+  // in parallel: memory then grows with the segment, not the log. The rows
+  // equal the whole-log solve to within that 1 %. 0: one solve over the
+  // whole log.
+  int batch_segment_samples = 10000;
+  // Threads for the batch segments (and, offline, for the two sensors'
+  // prior choice); 0: one per core. The result does not depend on it.
+  int batch_threads = 0;
 
   bool IsValid(std::string* error) const;
 };

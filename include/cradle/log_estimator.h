@@ -47,13 +47,21 @@ struct LogEstimationReport {
   int bounds_active = 0;     // most link lengths held at a link end in any solve
   int incremental = 0;       // online / fixed-lag updates solved incrementally
   long relinearized = 0;     // samples they relinearized, all together
+  // Batch: the segments solved (1: the whole log at once), their kept
+  // samples, the overlap on each side, and how far apart neighbouring
+  // segments' estimates of a join row were (in their std; at most 0.01).
+  int batch_segments = 0;
+  std::size_t batch_segment_samples = 0;
+  std::size_t batch_overlap = 0;
+  double batch_join_sigmas = 0.0;
   std::array<int, 2> readings{};  // readings of theta1, theta2 in the log
   double solve_seconds = 0.0;
 
   std::string BriefReport() const;
 };
 
-// Called now and then with the rows done so far.
+// Called now and then with the rows done so far, always on the thread that
+// called EstimateLog.
 using ProgressCallback = std::function<void(std::size_t done, std::size_t total)>;
 
 // The motion prior of each contact angle over the whole log: its model, q

@@ -1,0 +1,400 @@
+#include "batch_estimator.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <limits>
+#include <mutex>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+#include "chain.h"
+#include "cradle/kinematics.h"
+#include "cradle/state.h"
+
+namespace cradle {
+namespace internal {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// What every segment reads per log row, computed once over the whole log so
+// that where a segment starts changes none of it.
+struct BatchInputs {
+  // A running median of each sensor's readings (robust to the outliers a
+  // plain start would put into the first linearization): the angles Gauss-
+  // Newton starts from.
+  std::array<std::vector<double>, 2> start_theta;
+  std::vector<Eigen::Vector2d> arm_offset;
+  std::vector<Eigen::Vector2d> arm_offset_dot;  // central differences, one-sided at the ends
+  std::vector<char> stuck;
+};
+
+BatchInputs PrepareInputs(const TactileLog& log, const EstimatorOptions& options,
+                          const Model& model) {
+  const std::size_t n = log.samples.size();
+  BatchInputs in;
+  for (int j = 0; j < 2; ++j) {
+    std::vector<std::size_t> rows;
+    std::vector<double> readings;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double r = j == 0 ? log.samples[k].theta1 : log.samples[k].theta2;
+      if (!std::isnan(r)) {
+        rows.push_back(k);
+        readings.push_back(r);
+      }
+    }
+    in.start_theta[j].assign(n, std::nan(""));
+    if (readings.empty()) continue;
+    constexpr std::size_t kHalfWidth = 4;  // median of 9 readings
+    std::size_t next = 0;                  // first reading after row k
+    std::vector<double> window;
+    for (std::size_t k = 0; k < n; ++k) {
+      while (next < rows.size() && rows[next] <= k) ++next;
+      const std::size_t centre = next == 0 ? 0 : next - 1;
+      const std::size_t lo = centre >= kHalfWidth ? centre - kHalfWidth : 0;
+      const std::size_t hi = std::min(readings.size(), centre + kHalfWidth + 1);
+      window.assign(readings.begin() + static_cast<long>(lo),
+                    readings.begin() + static_cast<long>(hi));
+      std::nth_element(window.begin(), window.begin() + static_cast<long>(window.size() / 2),
+                       window.end());
+      in.start_theta[j][k] = window[window.size() / 2];
+    }
+  }
+  in.arm_offset.resize(n);
+  in.arm_offset_dot.resize(n, Eigen::Vector2d::Zero());
+  in.stuck.resize(n);
+  Eigen::Vector2d offset = model.arm_offset;
+  StuckSensorWatch stuck_watch(options.stuck_seconds);
+  for (std::size_t k = 0; k < n; ++k) {
+    const TactileSample& s = log.samples[k];
+    if (s.has_arm_offset()) offset = s.arm_offset;
+    in.arm_offset[k] = offset;
+    in.stuck[k] = stuck_watch.Add(s.t, {s.theta1, s.theta2});
+  }
+  for (std::size_t k = 0; k < n && n > 1; ++k) {
+    const std::size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? k : k + 1;
+    in.arm_offset_dot[k] =
+        (in.arm_offset[b] - in.arm_offset[a]) / (log.samples[b].t - log.samples[a].t);
+  }
+  return in;
+}
+
+// Rows [begin, end) are solved; rows [keep_begin, keep_end) are kept.
+struct Segment {
+  std::size_t begin = 0, keep_begin = 0, keep_end = 0, end = 0;
+};
+
+std::vector<Segment> Split(std::size_t n, std::size_t kept, std::size_t overlap) {
+  std::vector<Segment> segments;
+  for (std::size_t keep_begin = 0; keep_begin < n; keep_begin += kept) {
+    Segment s;
+    s.keep_begin = keep_begin;
+    s.keep_end = std::min(n, keep_begin + kept);
+    s.begin = keep_begin > overlap ? keep_begin - overlap : 0;
+    s.end = std::min(n, s.keep_end + overlap);
+    segments.push_back(s);
+  }
+  return segments;
+}
+
+struct SegmentOutcome {
+  bool ok = false;
+  std::string error;
+  ChainSolveResult result;
+  // Row keep_end (the next segment's first kept row) as this one estimates it.
+  bool has_join_row = false;
+  StateRow join_row;
+  // The first segment: row 0's state and covariance, the slip's origin.
+  StateVector origin_x = StateVector::Zero();
+  StateMatrix origin_covariance = StateMatrix::Zero();
+};
+
+// d = S x: Slip(l, theta) of eq. 12 as a row operator on the state.
+Eigen::Matrix<double, 2, kStateSize> SlipOperator(double arm_radius) {
+  Eigen::Matrix<double, 2, kStateSize> s = Eigen::Matrix<double, 2, kStateSize>::Zero();
+  s(0, StateIndex::kL) = 1.0;
+  s(0, StateIndex::kTheta) = arm_radius;
+  s(1, StateIndex::kL + 1) = 1.0;
+  s(1, StateIndex::kTheta + 1) = -arm_radius;
+  return s;
+}
+
+// A later segment's row k: d and its covariance from l and theta alone,
+// d = S x (the origin's share is added when the segments are joined), with
+// the k + 1 slip terms' model error (the log's first sample and k increments).
+void SlipFromStates(const Model& model, const EstimatorOptions& options, std::size_t k,
+                    StateVector* x, StateMatrix* covariance) {
+  const Eigen::Matrix<double, 2, kStateSize> s = SlipOperator(model.arm_radius);
+  const Eigen::Matrix<double, 2, kStateSize> s_sigma = s * *covariance;
+  const Eigen::Matrix2d slip_covariance =
+      s_sigma * s.transpose() + static_cast<double>(k + 1) * options.slip_increment_std *
+                                    options.slip_increment_std * Eigen::Matrix2d::Identity();
+  x->segment<2>(StateIndex::kSlip) = s * *x;
+  covariance->block<2, kStateSize>(StateIndex::kSlip, 0) = s_sigma;
+  covariance->block<kStateSize, 2>(0, StateIndex::kSlip) = s_sigma.transpose();
+  covariance->block<2, 2>(StateIndex::kSlip, StateIndex::kSlip) = slip_covariance;
+}
+
+// Solves one segment; writes its kept rows into `rows` (indexed by log row).
+void SolveSegment(const Model& model, const EstimatorOptions& options, const MotionPrior& prior,
+                  const TactileLog& log, const BatchInputs& in, const Segment& segment,
+                  std::uint32_t psd_flags, std::vector<StateRow>* rows, SegmentOutcome* outcome) {
+  EstimatorOptions segment_options = options;
+  if (segment.begin > 0 || segment.end < log.samples.size()) {
+    // Converged 100 times tighter than one solve would be: the default
+    // tolerance leaves the estimates up to ~0.007 sigma from the optimum,
+    // most of the join check's 0.01, which is meant for the boundaries.
+    segment_options.function_tolerance *= 0.01;
+  }
+  Chain chain(model, segment_options);
+  chain.SetMotionPrior(prior);
+  StateVector previous = StateVector::Zero();
+  // The segment's first sample carries the initial prior (its weak bounds
+  // and d = 0): its effect on the kept rows is what the overlap forgets.
+  for (std::size_t k = segment.begin; k < segment.end; ++k) {
+    const TactileSample& s = log.samples[k];
+    const std::array<double, 2> reading = {s.theta1, s.theta2};
+    const Eigen::Vector2d guess = FirstAngleGuess({in.start_theta[0][k], in.start_theta[1][k]});
+    StateVector x = InitialState(model, guess, in.arm_offset[k]);
+    if (k > segment.begin) {
+      x.segment<2>(StateIndex::kSlip) =
+          previous.segment<2>(StateIndex::kSlip) +
+          Slip<double>(x.segment<2>(StateIndex::kL) - previous.segment<2>(StateIndex::kL),
+                       x.segment<2>(StateIndex::kTheta) - previous.segment<2>(StateIndex::kTheta),
+                       model.arm_radius);
+    }
+    chain.Append(s.t, reading, in.arm_offset[k], k == segment.begin, guess, x, in.stuck[k] != 0);
+    previous = x;
+  }
+  for (std::size_t k = segment.begin; k < segment.end; ++k) {
+    chain.SetArmOffsetRate(k - segment.begin, in.arm_offset_dot[k]);
+  }
+  if (!chain.Solve(&outcome->result, &outcome->error)) return;
+  // Rows straight from the backward pass: no copy of every covariance.
+  chain.ReleaseSolveMemory();
+  const bool from_log_start = segment.begin == 0;
+  outcome->has_join_row = segment.keep_end < segment.end;
+  chain.VisitCovariances([&](std::size_t i, const StateMatrix& sample_covariance) {
+    const std::size_t k = segment.begin + i;
+    if (k == 0) {
+      outcome->origin_x = chain.sample(i).x;
+      outcome->origin_covariance = sample_covariance;
+    }
+    if (k < segment.keep_begin || k > segment.keep_end) return;
+    if (k == segment.keep_end && !outcome->has_join_row) return;
+    const ChainSample& s = chain.sample(i);
+    StateVector x = s.x;
+    StateMatrix covariance = sample_covariance;
+    if (!from_log_start) SlipFromStates(model, options, k, &x, &covariance);
+    StateRow row = MakeStateRow(s.t, x, covariance, model.arm_radius);
+    row.flags = SampleFlags(s, model) | psd_flags;
+    if (k == segment.keep_end) {
+      outcome->join_row = row;
+    } else {
+      (*rows)[k] = row;
+    }
+  });
+  outcome->ok = true;
+}
+
+// Adds the slip's origin (row 0) to a later segment's row: d -= S x_0,
+// var(d) += S Sigma_0 S^T.
+void AddSlipOrigin(const Eigen::Vector2d& origin_slip, const Eigen::Vector2d& origin_variance,
+                   StateRow* row) {
+  const int column[2] = {StateColumn::kD1, StateColumn::kD2};
+  for (int i = 0; i < 2; ++i) {
+    row->value[column[i]] -= origin_slip(i);
+    row->std[column[i]] =
+        std::sqrt(row->std[column[i]] * row->std[column[i]] + origin_variance(i));
+  }
+}
+
+// The largest disagreement of two estimates of one row, in their std.
+double JoinDifference(const StateRow& a, const StateRow& b) {
+  double worst = 0.0;
+  for (int c = 0; c < kNumStateColumns; ++c) {
+    const double std = std::max(a.std[c], b.std[c]);
+    if (!(std > 0.0)) continue;  // both held at a bound
+    worst = std::max({worst, std::abs(a.value[c] - b.value[c]) / std,
+                      std::abs(a.std[c] - b.std[c]) / std});
+  }
+  return worst;
+}
+
+// The samples over which a segment boundary's effect on the estimates
+// decays to about 1e-3 of its size, from the prior. Each angle's smoother
+// has a time constant of about lambda^(-1/(m + 1)) samples, lambda =
+// sqrt(q dt^(2m + 1)) / sigma (m = 1 constant velocity, 2 constant
+// acceleration), and its slowest decay (the complex poles' real part) is
+// about twice that: 18 time constants leave about 1e-3 of a boundary error
+// of a few sigma. (Measured: 1000 samples left 0.007 sigma on a 1 kHz
+// constant-acceleration angle whose time constant is 75 samples.)
+std::size_t PriorOverlap(const MotionPrior& prior, double dt) {
+  double samples = 0.0;
+  for (int j = 0; j < 2; ++j) {
+    const int m = prior.model[j] == MotionModel::kConstantAcceleration ? 2 : 1;
+    const double lambda = std::sqrt(prior.psd(j) * std::pow(dt, 2 * m + 1)) / prior.reading_std(j);
+    if (!(lambda > 0.0)) return std::numeric_limits<std::size_t>::max();
+    samples = std::max(samples, 18.0 * std::pow(lambda, -1.0 / (m + 1)));
+  }
+  if (!(samples < 1e9)) return std::numeric_limits<std::size_t>::max();
+  return std::max(kInitialSegmentOverlap, static_cast<std::size_t>(std::ceil(samples)));
+}
+
+int ThreadCount(const EstimatorOptions& options, std::size_t segments) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int wanted = options.batch_threads > 0 ? options.batch_threads : cores;
+  return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(wanted), segments));
+}
+
+// Solves every segment, on up to ThreadCount threads; `progress` is called
+// on this thread as segments finish.
+void SolveSegments(const Model& model, const EstimatorOptions& options, const MotionPrior& prior,
+                   const TactileLog& log, const BatchInputs& in,
+                   const std::vector<Segment>& segments, std::uint32_t psd_flags,
+                   std::vector<StateRow>* rows, std::vector<SegmentOutcome>* outcomes,
+                   const ProgressCallback& progress) {
+  outcomes->assign(segments.size(), SegmentOutcome());
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::mutex mutex;
+  std::condition_variable finished_one;
+  std::size_t finished = 0, rows_done = 0;
+  const auto work = [&]() {
+    for (std::size_t i = next++; i < segments.size(); i = next++) {
+      if (!failed) {
+        SolveSegment(model, options, prior, log, in, segments[i], psd_flags, rows,
+                     &(*outcomes)[i]);
+      }
+      if (!(*outcomes)[i].ok) failed = true;
+      std::lock_guard<std::mutex> lock(mutex);
+      ++finished;
+      rows_done += segments[i].keep_end - segments[i].keep_begin;
+      finished_one.notify_one();
+    }
+  };
+  std::vector<std::thread> threads;
+  const int wanted = ThreadCount(options, segments.size());
+  for (int t = 0; t < wanted && wanted > 1; ++t) {
+    try {
+      threads.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;  // fewer threads: the segments still all get solved
+    }
+  }
+  if (threads.empty()) {
+    // One thread: this one, reporting as it goes.
+    for (std::size_t i = next++; i < segments.size(); i = next++) {
+      if (!failed) {
+        SolveSegment(model, options, prior, log, in, segments[i], psd_flags, rows,
+                     &(*outcomes)[i]);
+      }
+      if (!(*outcomes)[i].ok) failed = true;
+      rows_done += segments[i].keep_end - segments[i].keep_begin;
+      if (progress) progress(rows_done, log.samples.size());
+    }
+    return;
+  }
+  // This thread reports progress while the workers solve.
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    std::size_t reported = 0;
+    while (finished < segments.size()) {
+      finished_one.wait(lock, [&] { return finished > reported; });
+      reported = finished;
+      if (progress) {
+        const std::size_t done = rows_done;
+        lock.unlock();
+        progress(done, log.samples.size());
+        lock.lock();
+      }
+    }
+  }
+  for (std::thread& thread : threads) thread.join();
+}
+
+}  // namespace
+
+bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOptions& options,
+                   const MotionPrior& prior, std::uint32_t psd_flags, StateTrajectory* estimate,
+                   LogEstimationReport* report, std::string* error,
+                   const ProgressCallback& progress) {
+  const auto start = Clock::now();
+  const std::size_t n = log.samples.size();
+  const BatchInputs in = PrepareInputs(log, options, model);
+  estimate->rows.assign(n, StateRow());
+  const std::size_t segment_samples =
+      options.batch_segment_samples > 0 ? static_cast<std::size_t>(options.batch_segment_samples)
+                                        : n;
+  const double dt = n > 1 ? (log.samples[n - 1].t - log.samples[0].t) / static_cast<double>(n - 1)
+                           : 1.0;
+  std::size_t overlap = std::min(PriorOverlap(prior, dt), segment_samples);
+  std::vector<Segment> segments;
+  std::vector<SegmentOutcome> outcomes;
+  double join_sigmas = 0.0;
+  for (int attempt = 0;; ++attempt) {
+    segments = segment_samples >= n ? std::vector<Segment>{{0, 0, n, n}}
+                                    : Split(n, segment_samples, overlap);
+    SolveSegments(model, options, prior, log, in, segments, psd_flags, &estimate->rows, &outcomes,
+                  progress);
+    for (std::size_t i = 0; i < segments.size(); ++i) {
+      if (!outcomes[i].ok) {
+        char where[128];
+        std::snprintf(where, sizeof(where), "batch solve failed (log rows %zu to %zu): ",
+                      segments[i].begin + 1, segments[i].end);
+        *error = where + outcomes[i].error;
+        return false;
+      }
+    }
+    // Join: the slip's origin into the later segments, then the check.
+    const Eigen::Matrix<double, 2, kStateSize> s = SlipOperator(model.arm_radius);
+    const Eigen::Vector2d origin_slip = s * outcomes[0].origin_x;
+    const Eigen::Vector2d origin_variance =
+        (s * outcomes[0].origin_covariance * s.transpose()).diagonal();
+    join_sigmas = 0.0;
+    for (std::size_t i = 0; i < segments.size(); ++i) {
+      if (segments[i].begin == 0) continue;
+      for (std::size_t k = segments[i].keep_begin; k < segments[i].keep_end; ++k) {
+        AddSlipOrigin(origin_slip, origin_variance, &estimate->rows[k]);
+      }
+      if (outcomes[i].has_join_row) {
+        AddSlipOrigin(origin_slip, origin_variance, &outcomes[i].join_row);
+      }
+    }
+    for (std::size_t i = 1; i < segments.size(); ++i) {
+      join_sigmas = std::max(join_sigmas, JoinDifference(outcomes[i - 1].join_row,
+                                                         estimate->rows[segments[i].keep_begin]));
+    }
+    // The boundaries not forgotten yet: a longer overlap, up to twice, and
+    // at most the segment's length (the report gives what was reached).
+    if (join_sigmas <= kSegmentJoinTolerance || segments.size() == 1 ||
+        attempt == kMaxOverlapDoublings || overlap >= segment_samples) {
+      break;
+    }
+    overlap = std::min(2 * overlap, segment_samples);
+  }
+  report->solves = static_cast<int>(segments.size());
+  for (const SegmentOutcome& o : outcomes) {
+    report->iterations += o.result.iterations;
+    report->max_iterations = std::max(report->max_iterations, o.result.iterations);
+    report->iteration_limit += o.result.termination == SolveTermination::kIterationLimit ? 1 : 0;
+    report->no_descent += o.result.termination == SolveTermination::kNoDescent ? 1 : 0;
+    report->bounds_active = std::max(report->bounds_active, o.result.bounds_active);
+  }
+  report->batch_segments = static_cast<int>(segments.size());
+  report->batch_segment_samples = segments.size() > 1 ? segments[0].keep_end : n;
+  report->batch_overlap = segments.size() > 1 ? overlap : 0;
+  report->batch_join_sigmas = join_sigmas;
+  report->motion_prior = prior;
+  report->solve_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return true;
+}
+
+}  // namespace internal
+}  // namespace cradle
