@@ -46,8 +46,25 @@ cradle::Scenario Rocking(double duration, double rate_hz) {
 struct Measurement {
   double seconds = 0.0;
   double peak_mb = 0.0;
+  double l_rmse_mm = 0.0;  // NaN: not measured
   bool ok = false;
 };
+
+// Set by a child's work: the RMSE of l1, l2 against the truth (mm).
+double child_l_rmse_mm = std::nan("");
+
+double LinkRmseMm(const cradle::StateTrajectory& truth, const cradle::StateTrajectory& estimate) {
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < truth.rows.size() && k < estimate.rows.size(); ++k) {
+    for (const int c : {cradle::StateColumn::kL1, cradle::StateColumn::kL2}) {
+      const double e = estimate.rows[k].value[c] - truth.rows[k].value[c];
+      sum += e * e;
+      ++count;
+    }
+  }
+  return count > 0 ? 1e3 * std::sqrt(sum / static_cast<double>(count)) : std::nan("");
+}
 
 // Runs `work` in a child; it returns the seconds to report (or < 0 on error).
 template <typename Work>
@@ -60,12 +77,13 @@ Measurement InChild(Work work) {
     const double seconds = work();
     struct rusage usage;
     ::getrusage(RUSAGE_SELF, &usage);
-    const double result[2] = {seconds, static_cast<double>(usage.ru_maxrss) / 1024.0};
+    const double result[3] = {seconds, static_cast<double>(usage.ru_maxrss) / 1024.0,
+                              child_l_rmse_mm};
     const ssize_t written = ::write(pipe_fd[1], result, sizeof(result));
     ::_exit(written == static_cast<ssize_t>(sizeof(result)) ? 0 : 1);
   }
   ::close(pipe_fd[1]);
-  double result[2] = {-1.0, 0.0};
+  double result[3] = {-1.0, 0.0, 0.0};
   const ssize_t got = ::read(pipe_fd[0], result, sizeof(result));
   ::close(pipe_fd[0]);
   int status = 0;
@@ -75,6 +93,7 @@ Measurement InChild(Work work) {
          WEXITSTATUS(status) == 0 && result[0] >= 0.0;
   m.seconds = result[0];
   m.peak_mb = result[1];
+  m.l_rmse_mm = result[2];
   return m;
 }
 
@@ -98,7 +117,8 @@ int main(int argc, char** argv) {
     }
   }
   std::ostringstream table;
-  table << "| mode | rows | seconds | rows/s | peak memory (MB) |\n| --- | --- | --- | --- | --- |\n";
+  table << "| mode | rows | seconds | rows/s | peak memory (MB) | l RMSE (mm) |\n"
+           "| --- | --- | --- | --- | --- | --- |\n";
   struct Case {
     cradle::EstimationMode mode;
     long max_rows;  // the window modes cost ~0.2 ms a row: keep them to 1e5
@@ -121,15 +141,17 @@ int main(int argc, char** argv) {
                                  &estimate, &report, &error)) {
           return -1.0;
         }
-        return std::chrono::duration<double>(Clock::now() - start).count();
+        const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+        child_l_rmse_mm = LinkRmseMm(sim.truth, estimate);
+        return seconds;
       });
       char line[200];
       if (m.ok) {
-        std::snprintf(line, sizeof(line), "| %s | %ld | %.3f | %.3g | %.0f |\n",
+        std::snprintf(line, sizeof(line), "| %s | %ld | %.3f | %.3g | %.0f | %.2f |\n",
                       cradle::EstimationModeName(c.mode), rows, m.seconds,
-                      static_cast<double>(rows) / m.seconds, m.peak_mb);
+                      static_cast<double>(rows) / m.seconds, m.peak_mb, m.l_rmse_mm);
       } else {
-        std::snprintf(line, sizeof(line), "| %s | %ld | failed | - | - |\n",
+        std::snprintf(line, sizeof(line), "| %s | %ld | failed | - | - | - |\n",
                       cradle::EstimationModeName(c.mode), rows);
       }
       table << line;
@@ -159,6 +181,20 @@ int main(int argc, char** argv) {
         !cradle::EstimateLog(fast.model, log, cradle::EstimationMode::kOnline,
                              cradle::EstimatorOptions(), &estimate, &report, &child_error) ||
         !cradle::WriteStateFile(dir + "/estimate.csv", estimate, &child_error)) {
+      return -1.0;
+    }
+    return std::chrono::duration<double>(Clock::now() - start).count();
+  });
+  const Measurement batch_e2e = InChild([&]() -> double {
+    const auto start = Clock::now();
+    cradle::TactileLog log;
+    cradle::StateTrajectory estimate;
+    cradle::LogEstimationReport report;
+    std::string child_error;
+    if (!cradle::ReadTactileLog(dir + "/log.csv", &log, &child_error) ||
+        !cradle::EstimateLog(fast.model, log, cradle::EstimationMode::kBatch,
+                             cradle::EstimatorOptions(), &estimate, &report, &child_error) ||
+        !cradle::WriteStateFile(dir + "/batch.csv", estimate, &child_error)) {
       return -1.0;
     }
     return std::chrono::duration<double>(Clock::now() - start).count();
@@ -212,12 +248,14 @@ int main(int argc, char** argv) {
                 sim.log.samples.size(), read_log.seconds, rate(read_log), write_state.seconds,
                 rate(write_state), direct_e2e.seconds, rate(direct_e2e));
   std::fprintf(stderr, "%s", io_line);
-  char e2e_line[256];
+  char e2e_line[512];
   std::snprintf(e2e_line, sizeof(e2e_line),
-                "Online end to end (CSV in, CSV out), %.0f s of 1 kHz data (%zu rows): %.2f s, "
-                "%.1f x faster than real time, peak memory %.0f MB.\n",
+                "End to end (CSV in, CSV out), %.0f s of 1 kHz data (%zu rows): online %.2f s, "
+                "%.1f x faster than real time, peak memory %.0f MB; batch %.2f s, %.1f x, "
+                "peak memory %.0f MB.\n",
                 duration_s, sim.log.samples.size(), e2e.seconds, duration_s / e2e.seconds,
-                e2e.peak_mb);
+                e2e.peak_mb, batch_e2e.seconds, duration_s / batch_e2e.seconds,
+                batch_e2e.peak_mb);
   std::ostringstream header;
   header << "Machine: " << cradle::benchmarks::MachineDescription() << "\n\nBuild type: " << CRADLE_BUILD_TYPE
          << "\n\nCommand: `" << command << "`\n\n";

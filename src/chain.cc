@@ -372,28 +372,27 @@ void Chain::set_incremental(bool incremental) {
 }
 
 void Chain::SaveUndo(std::size_t from) {
+  // The undo buffers keep their capacity from update to update: a window's
+  // worth of 12 x 12 blocks freed and allocated again at every update cost
+  // more in page faults than the update itself.
   IncrementalUndo& u = undo_;
   const std::size_t old_size = u.old_size;
   if (u.active && from >= u.from) return;
   const std::size_t to = u.active ? u.from : old_size;
-  std::vector<StateMatrix> diag, upper;
-  std::vector<StateVector> grad, x;
-  std::vector<UnaryTerms> unary;
-  std::vector<std::array<bool, 2>> outlier;
+  const auto at = [](auto& container, std::size_t k) {
+    return container.begin() + static_cast<long>(k);
+  };
+  const std::size_t upper_to = std::max(from, std::min(to, old_size > 0 ? old_size - 1 : 0));
+  u.diag.insert(u.diag.begin(), at(system_.diagonal, from), at(system_.diagonal, to));
+  u.grad.insert(u.grad.begin(), at(system_.gradient, from), at(system_.gradient, to));
+  u.upper.insert(u.upper.begin(), at(system_.upper, from), at(system_.upper, upper_to));
+  u.unary.insert(u.unary.begin(), at(unary_, from), at(unary_, to));
+  u.x.insert(u.x.begin(), to - from, StateVector::Zero());
+  u.outlier.insert(u.outlier.begin(), to - from, std::array<bool, 2>{});
   for (std::size_t k = from; k < to; ++k) {
-    diag.push_back(system_.diagonal[k]);
-    grad.push_back(system_.gradient[k]);
-    if (k + 1 < old_size) upper.push_back(system_.upper[k]);
-    x.push_back(samples_[k].x);
-    unary.push_back(unary_[k]);
-    outlier.push_back(samples_[k].outlier);
+    u.x[k - from] = samples_[k].x;
+    u.outlier[k - from] = samples_[k].outlier;
   }
-  u.diag.insert(u.diag.begin(), diag.begin(), diag.end());
-  u.grad.insert(u.grad.begin(), grad.begin(), grad.end());
-  u.upper.insert(u.upper.begin(), upper.begin(), upper.end());
-  u.x.insert(u.x.begin(), x.begin(), x.end());
-  u.unary.insert(u.unary.begin(), unary.begin(), unary.end());
-  u.outlier.insert(u.outlier.begin(), outlier.begin(), outlier.end());
   // The factorization's tail is saved whole from the new start (it was not
   // modified yet below `to`, and above it the saved one is the original).
   if (!u.active) {
@@ -416,6 +415,22 @@ void Chain::SaveUndo(std::size_t from) {
   u.active = true;
 }
 
+void Chain::IncrementalUndo::Clear() {
+  active = false;
+  from = 0;
+  old_size = 0;
+  diag.clear();
+  upper.clear();
+  grad.clear();
+  x.clear();
+  unary.clear();
+  outlier.clear();
+  factorization.first = factorization.size = 0;
+  factorization.lower.clear();
+  factorization.coupling.clear();
+  factorization.forward.clear();
+}
+
 void Chain::RestoreUndo() {
   IncrementalUndo& u = undo_;
   if (!u.active) return;
@@ -433,7 +448,7 @@ void Chain::RestoreUndo() {
     samples_[k].outlier = u.outlier[i];
   }
   factorization_.RestoreTail(u.factorization);
-  u = IncrementalUndo();
+  u.Clear();
 }
 
 bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
@@ -452,7 +467,7 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   }
   *result = ChainSolveResult();
   revert_.available = false;
-  undo_ = IncrementalUndo();
+  undo_.Clear();
   undo_.old_size = n - 1;
   const bool undo_factorized = factorized_;
   const bool undo_cache_valid = covariance_cache_valid_;
@@ -555,13 +570,20 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
       return fail();
     }
   }
-  // Every estimate (linearization point plus pending step) must respect the
-  // bounds; where one does not, the active set of the full solve decides.
-  factorization_.Solve(&delta);
-  for (std::size_t k = 0; k < n; ++k) {
+  // The estimates (linearization point plus pending step) must stay in the
+  // incremental region (away from the bounds and the singularity); where one
+  // does not, the active set of the full solve decides. Checked for the
+  // samples whose steps this update computes (the newest, or all of them
+  // every relinearize_skip-th update): an older sample's step moves by less
+  // than the relinearization threshold between those checks, far less than
+  // the region's margins. The other steps are back-substituted when an
+  // estimate is asked for (Estimate).
+  factorization_.SolveTail(checked, &delta);
+  for (std::size_t k = n - checked; k < n; ++k) {
     if (!InIncrementalRegion(samples_[k], samples_[k].x + delta[k])) return full_solve();
   }
   delta_.assign(delta.begin(), delta.end());
+  delta_from_ = n - checked;
   double cost = 0.0;
   for (std::size_t k = 0; k < n; ++k) cost += AssembleCost(k);
   result->initial_cost = result->final_cost = cost;
@@ -612,11 +634,12 @@ bool Chain::InIncrementalRegion(const ChainSample& s, const StateVector& x) cons
 
 StateVector Chain::Estimate(std::size_t i) const {
   if (!pending_steps()) return samples_[i].x;
-  if (!delta_valid_) {
+  if (!delta_valid_ || i < delta_from_) {
     std::vector<StateVector> delta;
     factorization_.Solve(&delta);
     delta_.assign(delta.begin(), delta.end());
     delta_valid_ = true;
+    delta_from_ = 0;
   }
   return samples_[i].x + delta_[i];
 }
@@ -941,7 +964,10 @@ bool Chain::MarginalizeOldest(std::string* error) {
     has_prior_ = true;
     samples_.pop_front();
     if (!unary_.empty()) unary_.pop_front();
-    if (delta_valid_) delta_.pop_front();
+    if (delta_valid_) {
+      delta_.pop_front();
+      if (delta_from_ > 0) --delta_from_;
+    }
     factorization_.DropFirst();
     system_.diagonal.erase(system_.diagonal.begin());
     system_.gradient.erase(system_.gradient.begin());

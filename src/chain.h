@@ -263,6 +263,7 @@ class Chain {
     std::vector<UnaryTerms> unary;
     std::vector<std::array<bool, 2>> outlier;
     BlockTridiagonalFactorization::Tail factorization;
+    void Clear();  // keeps the buffers' capacity
   };
   void SaveUndo(std::size_t from);
   void RestoreUndo();
@@ -307,8 +308,12 @@ class Chain {
   std::deque<UnaryTerms> unary_, work_unary_;
   bool pending_steps_ = false;
   long updates_ = 0;  // successful incremental solves, for relinearize_skip
+  // The pending steps; when delta_valid_, entries from delta_from_ on are
+  // exact (an update back-substitutes only the samples it checks; Estimate
+  // of an older one completes the back substitution).
   mutable std::deque<StateVector> delta_;
   mutable bool delta_valid_ = false;
+  mutable std::size_t delta_from_ = 0;
   IncrementalUndo undo_;
   struct Revert {
     bool available = false;

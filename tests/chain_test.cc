@@ -239,6 +239,96 @@ Eigen::MatrixXd DenseInformation(const Chain& chain, double huber_width, double 
   return h;
 }
 
+// The gradient of the same problem at the current states (readings
+// Huber-weighted as in DenseInformation, the prior's linear term included).
+Eigen::VectorXd DenseGradient(const Chain& chain, double huber_width) {
+  const int n = static_cast<int>(chain.size());
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(kStateSize * n);
+  const auto add = [&](const ceres::CostFunction& f, const std::vector<int>& blocks,
+                       bool robust) {
+    std::vector<const double*> parameters;
+    for (int b : blocks) parameters.push_back(chain.sample(b).x.data());
+    const int m = f.num_residuals();
+    Eigen::VectorXd r(m);
+    std::vector<Eigen::Matrix<double, Eigen::Dynamic, kStateSize, Eigen::RowMajor>> j(
+        blocks.size(), Eigen::Matrix<double, Eigen::Dynamic, kStateSize, Eigen::RowMajor>(m, kStateSize));
+    std::vector<double*> jacobians;
+    for (auto& block : j) jacobians.push_back(block.data());
+    ASSERT_TRUE(f.Evaluate(parameters.data(), r.data(), jacobians.data()));
+    double weight = 1.0;
+    if (robust && huber_width > 0.0 && r.norm() > huber_width) weight = huber_width / r.norm();
+    for (std::size_t a = 0; a < blocks.size(); ++a) {
+      g.segment<kStateSize>(kStateSize * blocks[a]) += weight * j[a].transpose() * r;
+    }
+  };
+  for (int k = 0; k < n; ++k) {
+    const ChainSample& s = chain.sample(static_cast<std::size_t>(k));
+    for (const auto& m : s.measurement) {
+      if (m) add(*m, {k}, true);
+    }
+    add(*s.position, {k}, false);
+    add(*s.velocity, {k}, false);
+    if (s.initial_prior) add(*s.initial_prior, {k}, false);
+    add(*s.acceleration_hold, {k}, false);
+    if (k > 0) {
+      add(*s.motion, {k - 1, k}, false);
+      add(*s.slip_increment, {k - 1, k}, false);
+    }
+  }
+  if (chain.has_prior()) {
+    const LinearPrior& prior = chain.prior();
+    g.head<kStateSize>() +=
+        prior.gradient + prior.information * (chain.sample(0).x - prior.linearization_point);
+  }
+  return g;
+}
+
+// After incremental updates every estimate is its linearization point plus
+// the Gauss-Newton step of the whole window, though an update
+// back-substitutes only the samples it checks: asked newest first (as a
+// control loop asks), then the older ones, each equals x + step from the
+// dense normal equations.
+TEST(Chain, IncrementalEstimatesCarryTheWholeWindowsStep) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  EstimatorOptions options;
+  for (const std::size_t n : {std::size_t{61}, std::size_t{87}, std::size_t{123}}) {
+    Chain chain(scenario.model, options);
+    chain.set_incremental(true);
+    chain.SetMotionPrior(MixedPrior(scenario.model, 30.0, 0.2));
+    FeedLikeTheWindow(scenario.model, sim.log, n, 30, 1, &chain, true);
+    ASSERT_TRUE(chain.pending_steps()) << n;
+    const Eigen::MatrixXd information = DenseInformation(chain, options.huber_width, 0.0);
+    // Solved on the unit-diagonal scaling with iterative refinement: the
+    // slip terms (std 1e-6 m) make the system stiff.
+    const Eigen::VectorXd gradient = DenseGradient(chain, options.huber_width);
+    const Eigen::VectorXd scale = information.diagonal().cwiseSqrt().cwiseInverse();
+    const Eigen::MatrixXd scaled = scale.asDiagonal() * information * scale.asDiagonal();
+    const Eigen::VectorXd rhs = -(scale.asDiagonal() * gradient);
+    const Eigen::FullPivLU<Eigen::MatrixXd> lu(scaled);
+    Eigen::VectorXd scaled_step = lu.solve(rhs);
+    for (int refinement = 0; refinement < 3; ++refinement) {
+      scaled_step += lu.solve(rhs - scaled * scaled_step);
+    }
+    const Eigen::VectorXd step = scale.asDiagonal() * scaled_step;
+    double largest_step = 0.0, worst = 0.0;
+    for (std::size_t i = chain.size(); i-- > 0;) {
+      const StateVector estimate = chain.Estimate(i);
+      const StateMatrix covariance = chain.Covariance(i);
+      for (int e = 0; e < kStateSize; ++e) {
+        const double sigma = std::sqrt(covariance(e, e));
+        const double expected_step = step(kStateSize * static_cast<int>(i) + e);
+        largest_step = std::max(largest_step, std::abs(expected_step) / sigma);
+        worst = std::max(worst,
+                         std::abs(estimate(e) - chain.sample(i).x(e) - expected_step) / sigma);
+      }
+    }
+    EXPECT_LT(worst, 1e-6) << "after " << n << " samples";
+    // Not vacuous: the older samples do carry steps.
+    EXPECT_GT(largest_step, 1e-4) << "after " << n << " samples";
+  }
+}
+
 // After marginalizations, the covariance of every window sample is the
 // dense inverse of that window's linearized problem with its prior (a
 // factorization indexed by the samples it was built from, not shifted by
