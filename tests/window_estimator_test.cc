@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "Eigen/Eigenvalues"
 #include "cradle/direct_estimator.h"
@@ -143,6 +144,34 @@ TEST(WindowEstimator, WindowWithMarginalizationMatchesBatchAtEveryStep) {
   }
 }
 
+// Online with a window holding the whole log and batch solve the same
+// problem: at the last sample they must agree, to `relative` of batch's std
+// on `columns`. The slip is tied from sample to sample with a model-error
+// std, so the model itself only fixes it to sqrt(n) times that std; the two
+// solutions may differ at that level.
+void ExpectWholeLogWindowEqualsBatch(const Model& model, const TactileLog& log,
+                                     const EstimatorOptions& options,
+                                     const std::vector<int>& columns, double relative) {
+  StateTrajectory online, batch;
+  LogEstimationReport report;
+  std::string error;
+  ASSERT_EQ(static_cast<std::size_t>(options.window_size), log.samples.size());
+  ASSERT_TRUE(EstimateLog(model, log, EstimationMode::kOnline, options, &online, &report, &error))
+      << error;
+  ASSERT_TRUE(EstimateLog(model, log, EstimationMode::kBatch, options, &batch, &report, &error))
+      << error;
+  const double slip_resolution =
+      std::sqrt(static_cast<double>(log.samples.size())) * options.slip_increment_std;
+  const StateRow& a = online.rows.back();
+  const StateRow& b = batch.rows.back();
+  for (const int c : columns) {
+    const bool slip = c == StateColumn::kD1 || c == StateColumn::kD2;
+    EXPECT_NEAR(a.value[c], b.value[c], relative * b.std[c] + (slip ? slip_resolution : 1e-12))
+        << StateColumnName(c);
+    EXPECT_NEAR(a.std[c], b.std[c], relative * b.std[c] + 1e-12) << StateColumnName(c);
+  }
+}
+
 TEST(WindowEstimator, WholeLogWindowEqualsBatchAtTheLastSample) {
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled("sample_async.yaml", &scenario);
@@ -152,30 +181,9 @@ TEST(WindowEstimator, WholeLogWindowEqualsBatchAtTheLastSample) {
   options.estimate_theta_std = false;  // online's causal choice differs from batch's
   options.function_tolerance = 1e-14;
   options.max_iterations = 30;
-  StateTrajectory online, batch;
-  LogEstimationReport report;
-  std::string error;
-  ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kOnline, options, &online,
-                          &report, &error))
-      << error;
-  ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kBatch, options, &batch,
-                          &report, &error))
-      << error;
-  // Both solve the same problem to tight tolerances. The slip is tied from
-  // sample to sample with a model-error std, so the model itself only fixes
-  // it to sqrt(n) times that std (2.5e-5 m here); the two solutions may
-  // differ at that level.
-  const double slip_resolution =
-      std::sqrt(static_cast<double>(sim.log.samples.size())) * options.slip_increment_std;
-  for (int c = 0; c < kNumStateColumns; ++c) {
-    const bool slip = c == StateColumn::kD1 || c == StateColumn::kD2;
-    EXPECT_NEAR(online.rows.back().value[c], batch.rows.back().value[c],
-                1e-4 * batch.rows.back().std[c] + (slip ? slip_resolution : 1e-12))
-        << StateColumnName(c);
-    EXPECT_NEAR(online.rows.back().std[c], batch.rows.back().std[c],
-                1e-4 * batch.rows.back().std[c] + 1e-12)
-        << StateColumnName(c);
-  }
+  std::vector<int> every_column;
+  for (int c = 0; c < kNumStateColumns; ++c) every_column.push_back(c);
+  ExpectWholeLogWindowEqualsBatch(scenario.model, sim.log, options, every_column, 1e-4);
 }
 
 // The constant-acceleration prior at 1 kHz with a small q is a very stiff
@@ -200,26 +208,12 @@ TEST(WindowEstimator, StiffJerkPriorAtOneKilohertzStaysSolvable) {
   options.window_size = static_cast<int>(sim.log.samples.size());
   options.function_tolerance = 1e-14;
   options.max_iterations = 30;
-  StateTrajectory online, batch;
+  ExpectWholeLogWindowEqualsBatch(scenario.model, sim.log, options,
+                                  {StateColumn::kL1, StateColumn::kL2, StateColumn::kTheta1Dot,
+                                   StateColumn::kL1Dot, StateColumn::kD1},
+                                  1e-3);
+  StateTrajectory online;
   LogEstimationReport report;
-  ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kOnline, options, &online,
-                          &report, &error))
-      << error;
-  ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kBatch, options, &batch,
-                          &report, &error))
-      << error;
-  const double slip_resolution =
-      std::sqrt(static_cast<double>(sim.log.samples.size())) * options.slip_increment_std;
-  for (const int c : {StateColumn::kL1, StateColumn::kL2, StateColumn::kTheta1Dot,
-                      StateColumn::kL1Dot, StateColumn::kD1}) {
-    const bool slip = c == StateColumn::kD1;
-    EXPECT_NEAR(online.rows.back().value[c], batch.rows.back().value[c],
-                1e-3 * batch.rows.back().std[c] + (slip ? slip_resolution : 1e-12))
-        << StateColumnName(c);
-    EXPECT_NEAR(online.rows.back().std[c], batch.rows.back().std[c],
-                1e-3 * batch.rows.back().std[c])
-        << StateColumnName(c);
-  }
   options.window_size = 50;  // with marginalization, 350 of them
   ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kOnline, options, &online,
                           &report, &error))
