@@ -1,6 +1,7 @@
 #include "motion_prior_tuner.h"
 
 #include "Eigen/Cholesky"
+#include "white_noise.h"
 
 #include <algorithm>
 #include <cmath>
@@ -26,16 +27,14 @@ double Median(std::vector<double>* values) {
   return *middle;
 }
 
-// The transition over dt and the unit-PSD discrete noise (see residuals.h).
+// The transition over dt and the unit-PSD discrete noise (white_noise.h).
 void Discretize(double dt, Eigen::Matrix2d* transition, Eigen::Matrix2d* noise) {
-  *transition << 1.0, dt, 0.0, 1.0;
-  *noise << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
+  *transition = internal::ConstantVelocityTransition(dt);
+  *noise = internal::WhiteNoiseAccelerationCovariance(dt);
 }
 void Discretize(double dt, Eigen::Matrix3d* transition, Eigen::Matrix3d* noise) {
-  const double dt2 = dt * dt, dt3 = dt2 * dt;
-  *transition << 1.0, dt, 0.5 * dt2, 0.0, 1.0, dt, 0.0, 0.0, 1.0;
-  *noise << dt2 * dt3 / 20.0, dt2 * dt2 / 8.0, dt3 / 6.0, dt2 * dt2 / 8.0, dt3 / 3.0, dt2 / 2.0,
-      dt3 / 6.0, dt2 / 2.0, dt;
+  *transition = internal::ConstantAccelerationTransition(dt);
+  *noise = internal::WhiteNoiseJerkCovariance(dt);
 }
 
 // The grid value at argmax, moved to the vertex of the parabola through it

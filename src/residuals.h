@@ -16,6 +16,7 @@
 #include "cradle/kinematics.h"
 #include "cradle/motion_prior.h"
 #include "cradle/state.h"
+#include "white_noise.h"
 
 namespace cradle {
 
@@ -112,17 +113,8 @@ class VelocityConstraintResidual {
 };
 
 // Square-root information W (W^T W = Q^-1) of one angle's motion model over
-// dt with PSD q, with the exact discrete covariance:
-//
-//   white-noise acceleration (state y, y_dot):
-//     Q = q [dt^3/3  dt^2/2]
-//           [dt^2/2  dt    ]
-//   white-noise jerk (state y, y_dot, y_ddot):
-//     Q = q [dt^5/20  dt^4/8  dt^3/6]
-//           [dt^4/8   dt^3/3  dt^2/2]
-//           [dt^3/6   dt^2/2  dt    ]
-//
-// plus a floor on the position, Q_yy += eps^2, eps = kMotionNoiseFloor
+// dt with PSD q, with the exact discrete covariance Q of white_noise.h
+// (white-noise acceleration or jerk), plus a floor on the position, Q_yy += eps^2, eps = kMotionNoiseFloor
 // times the reading std: a position jitter far below the readings' noise
 // (its effect on a rate over n samples, eps / (sqrt(n) dt), is far below
 // any rate's std) that keeps the prior's information within about 1e8 times
@@ -134,9 +126,7 @@ inline constexpr double kMotionNoiseFloor = 1e-4;
 
 inline Eigen::Matrix2d WhiteNoiseAccelerationSqrtInformation(double dt, double q,
                                                              double floor_std = 0.0) {
-  Eigen::Matrix2d covariance;
-  covariance << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
-  covariance *= q;
+  Eigen::Matrix2d covariance = q * internal::WhiteNoiseAccelerationCovariance(dt);
   covariance(0, 0) += floor_std * floor_std;
   const Eigen::Matrix2d lower = covariance.llt().matrixL();
   return lower.inverse();
@@ -144,12 +134,7 @@ inline Eigen::Matrix2d WhiteNoiseAccelerationSqrtInformation(double dt, double q
 
 inline Eigen::Matrix3d WhiteNoiseJerkSqrtInformation(double dt, double q,
                                                      double floor_std = 0.0) {
-  const double dt2 = dt * dt, dt3 = dt2 * dt;
-  Eigen::Matrix3d covariance;
-  covariance << dt2 * dt3 / 20.0, dt2 * dt2 / 8.0, dt3 / 6.0,  //
-      dt2 * dt2 / 8.0, dt3 / 3.0, dt2 / 2.0,                     //
-      dt3 / 6.0, dt2 / 2.0, dt;
-  covariance *= q;
+  Eigen::Matrix3d covariance = q * internal::WhiteNoiseJerkCovariance(dt);
   covariance(0, 0) += floor_std * floor_std;
   const Eigen::Matrix3d lower = covariance.llt().matrixL();
   return lower.inverse();
@@ -173,8 +158,9 @@ class MotionPriorResidual {
   MotionPriorResidual(double dt, const std::array<MotionModel, 2>& model,
                       const Eigen::Vector2d& q_theta, double q_l,
                       const Eigen::Vector2d& reading_std)
-      : dt_(dt),
-        model_(model),
+      : model_(model),
+        velocity_transition_(internal::ConstantVelocityTransition(dt)),
+        acceleration_transition_(internal::ConstantAccelerationTransition(dt)),
         link_sqrt_information_(WhiteNoiseAccelerationSqrtInformation(dt, q_l)) {
     for (int j = 0; j < 2; ++j) {
       angle_sqrt_information_[j].setZero();
@@ -190,28 +176,26 @@ class MotionPriorResidual {
 
   template <typename T>
   bool operator()(const T* const x_a, const T* const x_b, T* residual) const {
-    const T dt(dt_);
     for (int j = 0; j < 2; ++j) {
       const int th = StateIndex::kTheta + j, rate = StateIndex::kThetaDot + j,
                 acc = StateIndex::kThetaDdot + j;
       Eigen::Map<Vector3<T>> r(residual + 3 * j);
       if (model_[j] == MotionModel::kConstantAcceleration) {
-        const Vector3<T> error(
-            x_b[th] - x_a[th] - dt * x_a[rate] - T(0.5) * dt * dt * x_a[acc],
-            x_b[rate] - x_a[rate] - dt * x_a[acc], x_b[acc] - x_a[acc]);
-        r = angle_sqrt_information_[j].cast<T>() * error;
+        const Vector3<T> y_a(x_a[th], x_a[rate], x_a[acc]), y_b(x_b[th], x_b[rate], x_b[acc]);
+        r = angle_sqrt_information_[j].cast<T>() *
+            (y_b - acceleration_transition_.cast<T>() * y_a);
       } else {
-        const Vector2<T> error(x_b[th] - x_a[th] - dt * x_a[rate], x_b[rate] - x_a[rate]);
-        r.template head<2>() =
-            angle_sqrt_information_[j].topLeftCorner<2, 2>().cast<T>() * error;
+        const Vector2<T> y_a(x_a[th], x_a[rate]), y_b(x_b[th], x_b[rate]);
+        r.template head<2>() = angle_sqrt_information_[j].topLeftCorner<2, 2>().cast<T>() *
+                               (y_b - velocity_transition_.cast<T>() * y_a);
         r(2) = T(0.0);
       }
     }
     for (int i = 0; i < 2; ++i) {
       const int l = StateIndex::kL + i, rate = StateIndex::kLDot + i;
-      const Vector2<T> error(x_b[l] - x_a[l] - dt * x_a[rate], x_b[rate] - x_a[rate]);
+      const Vector2<T> y_a(x_a[l], x_a[rate]), y_b(x_b[l], x_b[rate]);
       Eigen::Map<Vector2<T>> r(residual + 6 + 2 * i);
-      r = link_sqrt_information_.cast<T>() * error;
+      r = link_sqrt_information_.cast<T>() * (y_b - velocity_transition_.cast<T>() * y_a);
     }
     return true;
   }
@@ -224,8 +208,9 @@ class MotionPriorResidual {
   }
 
  private:
-  double dt_;
   std::array<MotionModel, 2> model_;
+  Eigen::Matrix2d velocity_transition_;
+  Eigen::Matrix3d acceleration_transition_;
   std::array<Eigen::Matrix3d, 2> angle_sqrt_information_;  // 2x2 top-left for CV
   Eigen::Matrix2d link_sqrt_information_;
 };
