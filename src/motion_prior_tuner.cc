@@ -37,6 +37,47 @@ void Discretize(double dt, Eigen::Matrix3d* transition, Eigen::Matrix3d* noise) 
   *noise = internal::WhiteNoiseJerkCovariance(dt);
 }
 
+// The prediction x = F x, P = F P F^T + lambda Q_unit for the transitions
+// of white_noise.h (unit upper triangular: F = [1 dt; 0 1] or
+// [1 dt dt^2/2; 0 1 dt; 0 0 1]), written out on the upper triangle: the
+// filter banks run about 200 of these per reading, and the general 3 x 3
+// products cost twice as much.
+void Predict(const Eigen::Matrix2d& f, double lambda, const Eigen::Matrix2d& unit_noise,
+             Eigen::Vector2d* mean, Eigen::Matrix2d* covariance) {
+  const double dt = f(0, 1);
+  Eigen::Matrix2d& p = *covariance;
+  (*mean)(0) += dt * (*mean)(1);
+  const double p01 = p(0, 1) + dt * p(1, 1);
+  p(0, 0) += dt * (p(0, 1) + p01) + lambda * unit_noise(0, 0);
+  p(0, 1) = p01 + lambda * unit_noise(0, 1);
+  p(1, 1) += lambda * unit_noise(1, 1);
+  p(1, 0) = p(0, 1);
+}
+void Predict(const Eigen::Matrix3d& f, double lambda, const Eigen::Matrix3d& unit_noise,
+             Eigen::Vector3d* mean, Eigen::Matrix3d* covariance) {
+  const double dt = f(0, 1), h = f(0, 2);
+  Eigen::Matrix3d& p = *covariance;
+  Eigen::Vector3d& m = *mean;
+  m(0) += dt * m(1) + h * m(2);
+  m(1) += dt * m(2);
+  // Rows of F P: r0 = P0 + dt P1 + h P2, r1 = P1 + dt P2, r2 = P2.
+  const double r00 = p(0, 0) + dt * p(1, 0) + h * p(2, 0);
+  const double r01 = p(0, 1) + dt * p(1, 1) + h * p(2, 1);
+  const double r02 = p(0, 2) + dt * p(1, 2) + h * p(2, 2);
+  const double r11 = p(1, 1) + dt * p(2, 1);
+  const double r12 = p(1, 2) + dt * p(2, 2);
+  // (F P) F^T, upper triangle.
+  p(0, 0) = r00 + dt * r01 + h * r02 + lambda * unit_noise(0, 0);
+  p(0, 1) = r01 + dt * r02 + lambda * unit_noise(0, 1);
+  p(0, 2) = r02 + lambda * unit_noise(0, 2);
+  p(1, 1) = r11 + dt * r12 + lambda * unit_noise(1, 1);
+  p(1, 2) = r12 + lambda * unit_noise(1, 2);
+  p(2, 2) += lambda * unit_noise(2, 2);
+  p(1, 0) = p(0, 1);
+  p(2, 0) = p(0, 2);
+  p(2, 1) = p(1, 2);
+}
+
 // The grid value at argmax, moved to the vertex of the parabola through it
 // and its neighbours (by at most a grid step) where both are finite and the
 // parabola opens downwards.
@@ -162,8 +203,7 @@ void MotionPriorTuner::Step(Filter<N>* f, double lambda,
                             const Eigen::Matrix<double, N, N>& transition,
                             const Eigen::Matrix<double, N, N>& unit_noise, double reading,
                             bool own_sigma) const {
-  f->mean = transition * f->mean;
-  f->covariance = transition * f->covariance * transition.transpose() + lambda * unit_noise;
+  Predict(transition, lambda, unit_noise, &f->mean, &f->covariance);
   const double innovation = reading / theta_std_ - f->mean(0);  // in units of theta_std_
   const double s = f->covariance(0, 0) + 1.0;
   // The outlier test at this filter's own sigma so far (in units of
@@ -202,10 +242,16 @@ void MotionPriorTuner::Step(Filter<N>* f, double lambda,
     f->sum_log_variance += std::log(f->variance_product);
     f->variance_product = 1.0;
   }
-  const Eigen::Matrix<double, N, 1> gain = f->covariance.col(0) / s;
-  f->mean += gain * innovation;
-  f->covariance -= gain * f->covariance.row(0);
-  f->covariance = 0.5 * (f->covariance + f->covariance.transpose());
+  // The measurement update of the first state, P -= P e0 e0^T P / s, on
+  // the upper triangle, mirrored (symmetric by construction).
+  const Eigen::Matrix<double, N, 1> p0 = f->covariance.col(0);
+  f->mean += p0 * (innovation / s);
+  for (int c = 0; c < N; ++c) {
+    for (int r = 0; r <= c; ++r) {
+      f->covariance(r, c) -= p0(r) * p0(c) / s;
+      f->covariance(c, r) = f->covariance(r, c);
+    }
+  }
 }
 
 template <int N>
