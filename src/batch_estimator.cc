@@ -80,7 +80,7 @@ BatchInputs PrepareInputs(const TactileLog& log, const EstimatorOptions& options
   for (std::size_t k = 0; k < n && n > 1; ++k) {
     const std::size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? k : k + 1;
     in.arm_offset_dot[k] =
-        (in.arm_offset[b] - in.arm_offset[a]) / (log.samples[b].t - log.samples[a].t);
+        ArmOffsetRate(log.samples[a].t, in.arm_offset[a], log.samples[b].t, in.arm_offset[b]);
   }
   return in;
 }

@@ -272,9 +272,13 @@ class WindowEstimator::Impl {
     const std::size_t n = chain_.size();
     if (n >= 2) {
       const internal::ChainSample& previous = chain_.sample(n - 2);
-      chain_.SetArmOffsetRate(n - 1, (offset - previous.arm_offset) / (t - previous.t));
+      // internal::ArmOffsetRate's rule, as the samples come: the newest
+      // one-sided, the one before it now central.
+      chain_.SetArmOffsetRate(
+          n - 1, internal::ArmOffsetRate(previous.t, previous.arm_offset, t, offset));
       if (history_.valid) {
-        chain_.SetArmOffsetRate(n - 2, (offset - history_.offset) / (t - history_.t));
+        chain_.SetArmOffsetRate(
+            n - 2, internal::ArmOffsetRate(history_.t, history_.offset, t, offset));
       }
       history_ = {true, previous.t, previous.arm_offset};
     }
