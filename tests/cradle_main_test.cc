@@ -200,6 +200,16 @@ TEST(CradleTool, EveryModeWritesOneRowPerLogRow) {
                         testing::DataPath("sample_log.csv") + " --out " + dir + "/e.csv --window 1",
                     &output),
             2);
+  // --threads changes nothing but the time.
+  for (const char* threads : {"1", "2"}) {
+    ASSERT_EQ(RunTool("estimate --quiet --model " + testing::DataPath("sample.yaml") + " --log " +
+                          testing::DataPath("sample_log.csv") + " --out " + dir + "/threads" +
+                          threads + ".csv --threads " + threads,
+                      &output),
+              0)
+        << output;
+  }
+  EXPECT_EQ(testing::ReadText(dir + "/threads1.csv"), testing::ReadText(dir + "/threads2.csv"));
 }
 
 TEST(CradleTool, PlotWritesFiguresAndRejectsMismatchedInputs) {
@@ -552,6 +562,8 @@ TEST(CradleTool, UsageErrorsFollowTheDocumentedFormat) {
       {base + " --window 1", "--window"},
       {base + " --window 20", "--window applies to --mode online and fixed-lag"},
       {base + " --window 20 --mode direct", "--window applies to --mode online and fixed-lag"},
+      {base + " --threads -1", "--threads"},
+      {base + " --threads many", "--threads"},
       {"simulate --scenario " + model + " --truth " + out, "--log is required"},
       {"plot --model " + model + " --out " + dir + "/figures", "nothing to plot"},
       {"plot --model " + model + " --estimate " + log + " --label a --label b --out " + dir,
