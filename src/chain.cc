@@ -528,8 +528,10 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   constexpr std::size_t kRecentSamples = 8;
   const bool check_all = relinearize_skip <= 1 || updates_ % relinearize_skip == 0;
   const std::size_t checked = check_all ? n : std::min(n, kRecentSamples);
+  bool delta_current = false;  // delta is the current factorization's
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
     factorization_.SolveTail(checked, &delta);
+    delta_current = true;
     ++result->iterations;
     // Relinearize, from the oldest on, the samples whose estimate moved
     // more than the threshold (in sigmas of the newest sample) from their
@@ -569,6 +571,7 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
     if (first_new_block < n && !factorization_.FactorizeFrom(system_, first_new_block, error)) {
       return fail();
     }
+    delta_current = false;
   }
   // The estimates (linearization point plus pending step) must stay in the
   // incremental region (away from the bounds and the singularity); where one
@@ -578,7 +581,7 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   // than the relinearization threshold between those checks, far less than
   // the region's margins. The other steps are back-substituted when an
   // estimate is asked for (Estimate).
-  factorization_.SolveTail(checked, &delta);
+  if (!delta_current) factorization_.SolveTail(checked, &delta);
   for (std::size_t k = n - checked; k < n; ++k) {
     if (!InIncrementalRegion(samples_[k], samples_[k].x + delta[k])) return full_solve();
   }
