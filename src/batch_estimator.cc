@@ -7,6 +7,8 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <exception>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <system_error>
@@ -253,26 +255,45 @@ int ThreadCount(const EstimatorOptions& options, std::size_t segments) {
   return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(wanted), segments));
 }
 
-// Solves every segment, on up to ThreadCount threads; `progress` is called
-// on this thread as segments finish.
+// Solves every segment, on up to ThreadCount threads; `progress` (rows of
+// this attempt done) is called on this thread as segments finish. After a
+// failure, segments above the lowest failed one are skipped, so the lowest
+// failing segment is always solved and reported, whatever the timing. An
+// exception in a worker (out of memory) or in `progress` is rethrown here
+// once every worker has stopped.
 void SolveSegments(const Model& model, const EstimatorOptions& options, const MotionPrior& prior,
                    const TactileLog& log, const BatchInputs& in,
                    const std::vector<Segment>& segments, std::uint32_t psd_flags,
                    std::vector<StateRow>* rows, std::vector<SegmentOutcome>* outcomes,
-                   const ProgressCallback& progress) {
+                   const std::function<void(std::size_t)>& progress) {
   outcomes->assign(segments.size(), SegmentOutcome());
+  constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
   std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
+  std::atomic<std::size_t> lowest_failed{kNone};
   std::mutex mutex;
   std::condition_variable finished_one;
   std::size_t finished = 0, rows_done = 0;
+  std::exception_ptr exception;
+  // Solves segment i unless a lower one has failed; true when it is done.
+  const auto solve = [&](std::size_t i) {
+    if (i > lowest_failed) return;
+    try {
+      SolveSegment(model, options, prior, log, in, segments[i], psd_flags, rows,
+                   &(*outcomes)[i]);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!exception) exception = std::current_exception();
+      (*outcomes)[i].error = "out of resources";
+    }
+    if (!(*outcomes)[i].ok) {
+      std::size_t current = lowest_failed;
+      while (i < current && !lowest_failed.compare_exchange_weak(current, i)) {
+      }
+    }
+  };
   const auto work = [&]() {
     for (std::size_t i = next++; i < segments.size(); i = next++) {
-      if (!failed) {
-        SolveSegment(model, options, prior, log, in, segments[i], psd_flags, rows,
-                     &(*outcomes)[i]);
-      }
-      if (!(*outcomes)[i].ok) failed = true;
+      solve(i);
       std::lock_guard<std::mutex> lock(mutex);
       ++finished;
       rows_done += segments[i].keep_end - segments[i].keep_begin;
@@ -281,23 +302,20 @@ void SolveSegments(const Model& model, const EstimatorOptions& options, const Mo
   };
   std::vector<std::thread> threads;
   const int wanted = ThreadCount(options, segments.size());
-  for (int t = 0; t < wanted && wanted > 1; ++t) {
+  if (wanted > 1) {
     try {
-      threads.emplace_back(work);
-    } catch (const std::system_error&) {
-      break;  // fewer threads: the segments still all get solved
+      threads.reserve(static_cast<std::size_t>(wanted));
+      for (int t = 0; t < wanted; ++t) threads.emplace_back(work);
+    } catch (...) {
+      // Fewer threads (or none: this one solves them all below).
     }
   }
   if (threads.empty()) {
-    // One thread: this one, reporting as it goes.
     for (std::size_t i = next++; i < segments.size(); i = next++) {
-      if (!failed) {
-        SolveSegment(model, options, prior, log, in, segments[i], psd_flags, rows,
-                     &(*outcomes)[i]);
-      }
-      if (!(*outcomes)[i].ok) failed = true;
+      solve(i);
+      if (exception) std::rethrow_exception(exception);
       rows_done += segments[i].keep_end - segments[i].keep_begin;
-      if (progress) progress(rows_done, log.samples.size());
+      if (progress) progress(rows_done);
     }
     return;
   }
@@ -308,15 +326,23 @@ void SolveSegments(const Model& model, const EstimatorOptions& options, const Mo
     while (finished < segments.size()) {
       finished_one.wait(lock, [&] { return finished > reported; });
       reported = finished;
-      if (progress) {
+      if (progress && !exception) {
         const std::size_t done = rows_done;
         lock.unlock();
-        progress(done, log.samples.size());
+        try {
+          progress(done);
+        } catch (...) {
+          lock.lock();
+          if (!exception) exception = std::current_exception();
+          lowest_failed = 0;  // the workers skip what is left
+          continue;
+        }
         lock.lock();
       }
     }
   }
   for (std::thread& thread : threads) thread.join();
+  if (exception) std::rethrow_exception(exception);
 }
 
 }  // namespace
@@ -338,11 +364,21 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
   std::vector<Segment> segments;
   std::vector<SegmentOutcome> outcomes;
   double join_sigmas = 0.0;
+  // Progress never goes back (a longer overlap solves the log again) and
+  // reaches the total only at the end.
+  std::size_t reported = 0;
+  const auto report_rows = [&](std::size_t done) {
+    done = std::min(done, n - 1);
+    if (progress && done > reported) {
+      reported = done;
+      progress(done, n);
+    }
+  };
   for (int attempt = 0;; ++attempt) {
     segments = segment_samples >= n ? std::vector<Segment>{{0, 0, n, n}}
                                     : Split(n, segment_samples, overlap);
     SolveSegments(model, options, prior, log, in, segments, psd_flags, &estimate->rows, &outcomes,
-                  progress);
+                  report_rows);
     for (std::size_t i = 0; i < segments.size(); ++i) {
       if (!outcomes[i].ok) {
         char where[128];
@@ -386,6 +422,17 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
     report->iteration_limit += o.result.termination == SolveTermination::kIterationLimit ? 1 : 0;
     report->no_descent += o.result.termination == SolveTermination::kNoDescent ? 1 : 0;
     report->bounds_active = std::max(report->bounds_active, o.result.bounds_active);
+  }
+  if (progress) progress(n, n);
+  if (join_sigmas > kSegmentJoinTolerance) {
+    char text[320];
+    std::snprintf(text, sizeof(text),
+                  "the batch segments' estimates of their join rows differ by up to %.3g of "
+                  "their std (more than the %.2g the overlap of %zu samples was to reach): the "
+                  "rows near the joins may differ from one whole-log solve by as much; set "
+                  "estimator.batch_segment_samples larger, or 0 for one solve",
+                  join_sigmas, kSegmentJoinTolerance, overlap);
+    report->warnings.push_back(text);
   }
   report->batch_segments = static_cast<int>(segments.size());
   report->batch_segment_samples = segments.size() > 1 ? segments[0].keep_end : n;

@@ -577,16 +577,21 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   // incremental region (away from the bounds and the singularity); where one
   // does not, the active set of the full solve decides. Checked for the
   // samples whose steps this update computes (the newest, or all of them
-  // every relinearize_skip-th update): an older sample's step moves by less
-  // than the relinearization threshold between those checks, far less than
-  // the region's margins. The other steps are back-substituted when an
-  // estimate is asked for (Estimate).
-  if (!delta_current) factorization_.SolveTail(checked, &delta);
-  for (std::size_t k = n - checked; k < n; ++k) {
+  // every relinearize_skip-th update): with the factorization redone only
+  // over those, an older sample's step moves by less than the
+  // relinearization threshold between checks, far less than the region's
+  // margins. The other steps are back-substituted when an estimate is asked
+  // for (Estimate).
+  // Where the factorization was redone from before the checked samples (a
+  // new motion PSD or arm offset rate), every step may have moved: all are
+  // checked against the region then.
+  const std::size_t in_region = first + kRecentSamples < n ? n : checked;
+  if (!delta_current || in_region > checked) factorization_.SolveTail(in_region, &delta);
+  for (std::size_t k = n - in_region; k < n; ++k) {
     if (!InIncrementalRegion(samples_[k], samples_[k].x + delta[k])) return full_solve();
   }
   delta_.assign(delta.begin(), delta.end());
-  delta_from_ = n - checked;
+  delta_from_ = n - in_region;
   double cost = 0.0;
   for (std::size_t k = 0; k < n; ++k) cost += AssembleCost(k);
   result->initial_cost = result->final_cost = cost;

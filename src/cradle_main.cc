@@ -279,6 +279,7 @@ int RunEstimate(const EstimateArgs& args) {
   }
   if (!cradle::WriteStateFile(args.out, estimate, &error)) return Fail(error);
   for (const std::string& warning : report.theta_std_warnings) Warn(args.log + ": " + warning);
+  for (const std::string& warning : report.warnings) Warn(args.log + ": " + warning);
   if (!args.quiet) {
     std::cerr << "cradle: " << args.mode << " estimate of " << estimate.rows.size()
               << " rows written to " << Shown(args.out);

@@ -88,6 +88,34 @@ TEST(BatchEstimator, SegmentsEqualTheWholeLogSolve) {
   EXPECT_LT(worst_slip, 0.01);
 }
 
+// Where the overlap cannot reach the join tolerance (capped at the segment
+// length: a stiff prior whose smoother remembers more than a segment), the
+// result still comes back, and the report warns with the figure reached.
+TEST(BatchEstimator, JoinsBeyondTheToleranceAreReported) {
+  const Scenario scenario = LongScenario();
+  SimulationResult sim;
+  std::string error;
+  ASSERT_TRUE(Simulate(scenario, 3, &sim, &error)) << error;
+  sim.log.samples.resize(4000);
+  EstimatorOptions options;
+  options.batch_segment_samples = 1000;
+  options.motion_model = MotionModelChoice::kConstantAcceleration;
+  options.motion_psd = 1e-4;  // rad^2/s^5: a smoother memory of ~2000 samples at 200 Hz
+  options.estimate_theta_std = false;
+  StateTrajectory estimate;
+  LogEstimationReport report;
+  ASSERT_TRUE(Estimate(scenario, sim.log, options, &estimate, &report));
+  EXPECT_EQ(report.batch_overlap, 1000u);
+  ASSERT_GT(report.batch_join_sigmas, internal::kSegmentJoinTolerance);
+  ASSERT_EQ(report.warnings.size(), 1u);
+  EXPECT_NE(report.warnings[0].find("join rows differ"), std::string::npos) << report.warnings[0];
+  // Within the tolerance there is no warning.
+  options.motion_psd = 100.0;
+  ASSERT_TRUE(Estimate(scenario, sim.log, options, &estimate, &report));
+  EXPECT_LE(report.batch_join_sigmas, internal::kSegmentJoinTolerance);
+  EXPECT_TRUE(report.warnings.empty());
+}
+
 // Segments solved on one thread or several give the same bytes.
 TEST(BatchEstimator, ThreadsDoNotChangeTheResult) {
   const Scenario scenario = LongScenario();

@@ -156,10 +156,10 @@ TEST(Chain, MatchesCeresWithTheRobustLossOnOutliers) {
 // Gauss-Newton steps per sample), marginalizing beyond `window` samples.
 void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,
                        std::size_t window, int iterations, Chain* chain,
-                       bool incremental = false) {
+                       bool incremental = false, std::size_t from = 0) {
   std::string error;
   ChainSolveResult result;
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = from; k < n; ++k) {
     const TactileSample& s = log.samples[k];
     const std::array<double, 2> reading = {s.theta1, s.theta2};
     const Eigen::Vector2d offset = s.has_arm_offset() ? s.arm_offset : model.arm_offset;
@@ -292,11 +292,16 @@ TEST(Chain, IncrementalEstimatesCarryTheWholeWindowsStep) {
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
   EstimatorOptions options;
-  for (const std::size_t n : {std::size_t{61}, std::size_t{87}, std::size_t{123}}) {
+  for (const std::size_t n : {std::size_t{61}, std::size_t{87}, std::size_t{123}})
+  for (const bool new_prior : {false, true}) {
+    SCOPED_TRACE(new_prior ? "the last update after a new motion prior" : "one prior");
     Chain chain(scenario.model, options);
     chain.set_incremental(true);
     chain.SetMotionPrior(MixedPrior(scenario.model, 30.0, 0.2));
-    FeedLikeTheWindow(scenario.model, sim.log, n, 30, 1, &chain, true);
+    FeedLikeTheWindow(scenario.model, sim.log, n - 1, 30, 1, &chain, true);
+    // A new PSD refactorizes the whole window in the next update.
+    if (new_prior) chain.SetMotionPrior(MixedPrior(scenario.model, 90.0, 0.6));
+    FeedLikeTheWindow(scenario.model, sim.log, n, 30, 1, &chain, true, n - 1);
     ASSERT_TRUE(chain.pending_steps()) << n;
     const Eigen::MatrixXd information = DenseInformation(chain, options.huber_width, 0.0);
     // Solved on the unit-diagonal scaling with iterative refinement: the

@@ -124,8 +124,8 @@ struct EstimatorOptions {
   // this length (plus an overlap on each side, at least 500 samples, doubled
   // until neighbouring segments agree on their join row to 1 % of its std),
   // in parallel: memory then grows with the segment, not the log. The rows
-  // equal the whole-log solve to within that 1 %. 0: one solve over the
-  // whole log.
+  // equal the whole-log solve to within that 1 % (where two doublings do
+  // not reach it, the report warns). 0: one solve over the whole log.
   int batch_segment_samples = 10000;
   // Threads for the batch segments (and, offline, for the two sensors'
   // prior choice); 0: one per core. The result does not depend on it.

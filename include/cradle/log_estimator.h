@@ -47,9 +47,13 @@ struct LogEstimationReport {
   int bounds_active = 0;     // most link lengths held at a link end in any solve
   int incremental = 0;       // online / fixed-lag updates solved incrementally
   long relinearized = 0;     // samples they relinearized, all together
+  // Other conditions a user should see (one sentence each): batch
+  // segments whose joins stayed further apart than 0.01 of their std.
+  std::vector<std::string> warnings;
   // Batch: the segments solved (1: the whole log at once), their kept
   // samples, the overlap on each side, and how far apart neighbouring
-  // segments' estimates of a join row were (in their std; at most 0.01).
+  // segments' estimates of a join row were (in their std; 0.01 or less
+  // unless `warnings` says otherwise).
   int batch_segments = 0;
   std::size_t batch_segment_samples = 0;
   std::size_t batch_overlap = 0;
