@@ -171,34 +171,25 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return 1;
   }
-  const Measurement e2e = InChild([&]() -> double {
-    const auto start = Clock::now();
-    cradle::TactileLog log;
-    cradle::StateTrajectory estimate;
-    cradle::LogEstimationReport report;
-    std::string child_error;
-    if (!cradle::ReadTactileLog(dir + "/log.csv", &log, &child_error) ||
-        !cradle::EstimateLog(fast.model, log, cradle::EstimationMode::kOnline,
-                             cradle::EstimatorOptions(), &estimate, &report, &child_error) ||
-        !cradle::WriteStateFile(dir + "/estimate.csv", estimate, &child_error)) {
-      return -1.0;
-    }
-    return std::chrono::duration<double>(Clock::now() - start).count();
-  });
-  const Measurement batch_e2e = InChild([&]() -> double {
-    const auto start = Clock::now();
-    cradle::TactileLog log;
-    cradle::StateTrajectory estimate;
-    cradle::LogEstimationReport report;
-    std::string child_error;
-    if (!cradle::ReadTactileLog(dir + "/log.csv", &log, &child_error) ||
-        !cradle::EstimateLog(fast.model, log, cradle::EstimationMode::kBatch,
-                             cradle::EstimatorOptions(), &estimate, &report, &child_error) ||
-        !cradle::WriteStateFile(dir + "/batch.csv", estimate, &child_error)) {
-      return -1.0;
-    }
-    return std::chrono::duration<double>(Clock::now() - start).count();
-  });
+  // One mode end to end in a child: read the CSV, estimate, write the CSV.
+  const auto end_to_end = [&](cradle::EstimationMode mode) {
+    return InChild([&]() -> double {
+      const auto start = Clock::now();
+      cradle::TactileLog log;
+      cradle::StateTrajectory estimate;
+      cradle::LogEstimationReport report;
+      std::string child_error;
+      if (!cradle::ReadTactileLog(dir + "/log.csv", &log, &child_error) ||
+          !cradle::EstimateLog(fast.model, log, mode, cradle::EstimatorOptions(), &estimate,
+                               &report, &child_error) ||
+          !cradle::WriteStateFile(dir + "/estimate.csv", estimate, &child_error)) {
+        return -1.0;
+      }
+      return std::chrono::duration<double>(Clock::now() - start).count();
+    });
+  };
+  const Measurement e2e = end_to_end(cradle::EstimationMode::kOnline);
+  const Measurement batch_e2e = end_to_end(cradle::EstimationMode::kBatch);
   // CSV I/O on the same log: reading the tactile log, writing a state file
   // (the direct estimate: 30 numbers a row), and direct end to end.
   const auto seconds_since = [](Clock::time_point start) {
@@ -223,20 +214,7 @@ int main(int argc, char** argv) {
     if (!cradle::WriteStateFile(dir + "/direct.csv", estimate, &child_error)) return -1.0;
     return seconds_since(start);
   });
-  const Measurement direct_e2e = InChild([&]() -> double {
-    const auto start = Clock::now();
-    cradle::TactileLog log;
-    cradle::StateTrajectory estimate;
-    cradle::LogEstimationReport report;
-    std::string child_error;
-    if (!cradle::ReadTactileLog(dir + "/log.csv", &log, &child_error) ||
-        !cradle::EstimateLog(fast.model, log, cradle::EstimationMode::kDirect,
-                             cradle::EstimatorOptions(), &estimate, &report, &child_error) ||
-        !cradle::WriteStateFile(dir + "/direct.csv", estimate, &child_error)) {
-      return -1.0;
-    }
-    return seconds_since(start);
-  });
+  const Measurement direct_e2e = end_to_end(cradle::EstimationMode::kDirect);
   std::filesystem::remove_all(dir);
   const double io_rows = static_cast<double>(sim.log.samples.size());
   const auto rate = [&](const Measurement& m) { return m.ok ? io_rows / m.seconds : 0.0; };

@@ -3,6 +3,7 @@
 // same marginal covariances as the block-tridiagonal Gauss-Newton.
 #include "chain.h"
 
+#include <functional>
 #include <random>
 
 #include "ceres/ceres.h"
@@ -183,10 +184,6 @@ void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,
   }
 }
 
-// The normal equations of a chain's window built independently of the
-// chain's own linearization: every residual block's Jacobian from Ceres at
-// the current states (readings Huber-weighted as in ceres::HuberLoss), and
-// the marginalization prior's information, as one dense matrix.
 // The inverse of an information matrix, computed on its unit-diagonal
 // scaling D^-1/2 H D^-1/2: the states' units span many orders of magnitude
 // (slip in um, accelerations in rad/s^2), and unscaled LU would lose digits
@@ -197,30 +194,29 @@ Eigen::MatrixXd ScaledInverse(const Eigen::MatrixXd& information) {
   return scale.asDiagonal() * scaled.inverse() * scale.asDiagonal();
 }
 
-Eigen::MatrixXd DenseInformation(const Chain& chain, double huber_width, double theta_std) {
-  const int n = static_cast<int>(chain.size());
-  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(kStateSize * n, kStateSize * n);
+// Every residual block of a chain's window evaluated by Ceres at the current
+// states: `visit(blocks, weight, r, jacobians)` with the Huber weight of a
+// reading (as ceres::HuberLoss gives it), 1 otherwise.
+using BlockJacobian = Eigen::Matrix<double, Eigen::Dynamic, kStateSize, Eigen::RowMajor>;
+void VisitResidualBlocks(
+    const Chain& chain, double huber_width,
+    const std::function<void(const std::vector<int>&, double, const Eigen::VectorXd&,
+                             const std::vector<BlockJacobian>&)>& visit) {
   const auto add = [&](const ceres::CostFunction& f, const std::vector<int>& blocks,
                        bool robust) {
     std::vector<const double*> parameters;
     for (int b : blocks) parameters.push_back(chain.sample(b).x.data());
     const int m = f.num_residuals();
     Eigen::VectorXd r(m);
-    std::vector<Eigen::Matrix<double, Eigen::Dynamic, kStateSize, Eigen::RowMajor>> j(
-        blocks.size(), Eigen::Matrix<double, Eigen::Dynamic, kStateSize, Eigen::RowMajor>(m, kStateSize));
+    std::vector<BlockJacobian> j(blocks.size(), BlockJacobian(m, kStateSize));
     std::vector<double*> jacobians;
     for (auto& block : j) jacobians.push_back(block.data());
     ASSERT_TRUE(f.Evaluate(parameters.data(), r.data(), jacobians.data()));
     double weight = 1.0;
     if (robust && huber_width > 0.0 && r.norm() > huber_width) weight = huber_width / r.norm();
-    for (std::size_t a = 0; a < blocks.size(); ++a) {
-      for (std::size_t b = 0; b < blocks.size(); ++b) {
-        h.block<kStateSize, kStateSize>(kStateSize * blocks[a], kStateSize * blocks[b]) +=
-            weight * j[a].transpose() * j[b];
-      }
-    }
+    visit(blocks, weight, r, j);
   };
-  (void)theta_std;
+  const int n = static_cast<int>(chain.size());
   for (int k = 0; k < n; ++k) {
     const ChainSample& s = chain.sample(static_cast<std::size_t>(k));
     for (const auto& m : s.measurement) {
@@ -235,46 +231,42 @@ Eigen::MatrixXd DenseInformation(const Chain& chain, double huber_width, double 
       add(*s.slip_increment, {k - 1, k}, false);
     }
   }
+}
+
+// The normal equations' information of a chain's window built independently
+// of the chain's own linearization (VisitResidualBlocks), with the
+// marginalization prior's information, as one dense matrix.
+Eigen::MatrixXd DenseInformation(const Chain& chain, double huber_width) {
+  const int n = static_cast<int>(chain.size());
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(kStateSize * n, kStateSize * n);
+  VisitResidualBlocks(chain, huber_width,
+                      [&](const std::vector<int>& blocks, double weight, const Eigen::VectorXd&,
+                          const std::vector<BlockJacobian>& j) {
+                        for (std::size_t a = 0; a < blocks.size(); ++a) {
+                          for (std::size_t b = 0; b < blocks.size(); ++b) {
+                            h.block<kStateSize, kStateSize>(kStateSize * blocks[a],
+                                                            kStateSize * blocks[b]) +=
+                                weight * j[a].transpose() * j[b];
+                          }
+                        }
+                      });
   if (chain.has_prior()) h.topLeftCorner<kStateSize, kStateSize>() += chain.prior().information;
   return h;
 }
 
-// The gradient of the same problem at the current states (readings
-// Huber-weighted as in DenseInformation, the prior's linear term included).
+// The gradient of the same problem at the current states, the prior's
+// linear term included.
 Eigen::VectorXd DenseGradient(const Chain& chain, double huber_width) {
   const int n = static_cast<int>(chain.size());
   Eigen::VectorXd g = Eigen::VectorXd::Zero(kStateSize * n);
-  const auto add = [&](const ceres::CostFunction& f, const std::vector<int>& blocks,
-                       bool robust) {
-    std::vector<const double*> parameters;
-    for (int b : blocks) parameters.push_back(chain.sample(b).x.data());
-    const int m = f.num_residuals();
-    Eigen::VectorXd r(m);
-    std::vector<Eigen::Matrix<double, Eigen::Dynamic, kStateSize, Eigen::RowMajor>> j(
-        blocks.size(), Eigen::Matrix<double, Eigen::Dynamic, kStateSize, Eigen::RowMajor>(m, kStateSize));
-    std::vector<double*> jacobians;
-    for (auto& block : j) jacobians.push_back(block.data());
-    ASSERT_TRUE(f.Evaluate(parameters.data(), r.data(), jacobians.data()));
-    double weight = 1.0;
-    if (robust && huber_width > 0.0 && r.norm() > huber_width) weight = huber_width / r.norm();
-    for (std::size_t a = 0; a < blocks.size(); ++a) {
-      g.segment<kStateSize>(kStateSize * blocks[a]) += weight * j[a].transpose() * r;
-    }
-  };
-  for (int k = 0; k < n; ++k) {
-    const ChainSample& s = chain.sample(static_cast<std::size_t>(k));
-    for (const auto& m : s.measurement) {
-      if (m) add(*m, {k}, true);
-    }
-    add(*s.position, {k}, false);
-    add(*s.velocity, {k}, false);
-    if (s.initial_prior) add(*s.initial_prior, {k}, false);
-    add(*s.acceleration_hold, {k}, false);
-    if (k > 0) {
-      add(*s.motion, {k - 1, k}, false);
-      add(*s.slip_increment, {k - 1, k}, false);
-    }
-  }
+  VisitResidualBlocks(chain, huber_width,
+                      [&](const std::vector<int>& blocks, double weight,
+                          const Eigen::VectorXd& r, const std::vector<BlockJacobian>& j) {
+                        for (std::size_t a = 0; a < blocks.size(); ++a) {
+                          g.segment<kStateSize>(kStateSize * blocks[a]) +=
+                              weight * j[a].transpose() * r;
+                        }
+                      });
   if (chain.has_prior()) {
     const LinearPrior& prior = chain.prior();
     g.head<kStateSize>() +=
@@ -303,7 +295,7 @@ TEST(Chain, IncrementalEstimatesCarryTheWholeWindowsStep) {
     if (new_prior) chain.SetMotionPrior(MixedPrior(scenario.model, 90.0, 0.6));
     FeedLikeTheWindow(scenario.model, sim.log, n, 30, 1, &chain, true, n - 1);
     ASSERT_TRUE(chain.pending_steps()) << n;
-    const Eigen::MatrixXd information = DenseInformation(chain, options.huber_width, 0.0);
+    const Eigen::MatrixXd information = DenseInformation(chain, options.huber_width);
     // Solved on the unit-diagonal scaling with iterative refinement: the
     // slip terms (std 1e-6 m) make the system stiff.
     const Eigen::VectorXd gradient = DenseGradient(chain, options.huber_width);
@@ -353,7 +345,7 @@ TEST(Chain, WindowCovariancesAfterMarginalizationEqualTheDenseInverse) {
     ASSERT_EQ(fresh.size(), 12u);
     ASSERT_TRUE(fresh.has_prior());
     const Eigen::MatrixXd covariance =
-        ScaledInverse(DenseInformation(fresh, options.huber_width, scenario.model.theta_std));
+        ScaledInverse(DenseInformation(fresh, options.huber_width));
     std::vector<StateMatrix> all;
     fresh.AllCovariances(&all);
     for (std::size_t i = 0; i < fresh.size(); ++i) {
