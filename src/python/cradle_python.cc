@@ -291,6 +291,12 @@ py::dict Estimate(const cradle::Model& model, const py::handle& t, const py::han
     ok = cradle::EstimateLog(model, log, mode, options, &estimate, &report, &error);
   }
   if (!ok) Fail(error);
+  // What the tool prints as "cradle: warning: ..." becomes a RuntimeWarning.
+  std::vector<std::string> warnings = report.theta_std_warnings;
+  warnings.insert(warnings.end(), report.warnings.begin(), report.warnings.end());
+  for (const std::string& warning : warnings) {
+    if (PyErr_WarnEx(PyExc_RuntimeWarning, warning.c_str(), 1) != 0) throw py::error_already_set();
+  }
   return TrajectoryToDict(estimate);
 }
 
@@ -477,7 +483,9 @@ PYBIND11_MODULE(cradle, m) {
         "`cradle estimate --mode MODE [--window N]` does: mode is batch, fixed-lag, online or "
         "direct; window overrides the model's estimator.window_size; x_rl, y_rl (both or "
         "neither) are the arm offset per row (NaN: keep the last). Returns a dict of numpy "
-        "arrays: t, the state columns, their _std columns and flags.");
+        "arrays: t, the state columns, their _std columns and flags. What the tool prints "
+        "as warnings (a reading std far from the model's, batch joins beyond their "
+        "tolerance) is issued as RuntimeWarning.");
 
   py::class_<PyWindowEstimator>(m, "WindowEstimator",
                                 "The online estimator, one sample at a time. One per thread.")

@@ -105,6 +105,24 @@ class EstimateTest(unittest.TestCase):
         fixed = cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="online")
         self.assertFalse(same(est["l1"], fixed["l1"]))
 
+    def test_warnings_are_runtime_warnings(self):
+        log = cradle.read_log(LOG)
+        with open(MODEL) as f:
+            text = f.read()
+        self.assertIn("  theta_std: 0.01745", text)
+        with tempfile.TemporaryDirectory() as work:
+            told = os.path.join(work, "model.yaml")
+            with open(told, "w") as f:
+                f.write(text.replace("  theta_std: 0.01745", "  theta_std: 0.004", 1))
+            model = cradle.load_model(told)
+        with self.assertWarnsRegex(RuntimeWarning, "readings of theta1 scatter"):
+            cradle.estimate(model, log["t"], log["theta1"], log["theta2"])
+        import warnings
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            self.estimate_sample("batch")
+        self.assertEqual([str(w.message) for w in caught], [])
+
     def test_lists_are_accepted(self):
         model = cradle.load_model(MODEL)
         log = cradle.read_log(LOG)
