@@ -186,6 +186,18 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
         return false;
       }
     }
+    if (segment < 0 || (segment > 0 && segment < 1000)) {
+      *error = reader.Where(estimator["batch_segment_samples"]) +
+               "estimator.batch_segment_samples must be 0 (one solve over the whole log) or at "
+               "least 1000, got " + internal::FormatNumber(segment);
+      return false;
+    }
+    if (threads < 0 || threads > 1024) {
+      *error = reader.Where(estimator["batch_threads"]) +
+               "estimator.batch_threads must be in [0, 1024] (0: one per core), got " +
+               internal::FormatNumber(threads);
+      return false;
+    }
     o.batch_segment_samples = static_cast<int>(segment);
     o.batch_threads = static_cast<int>(threads);
     o.window_size = static_cast<int>(window_size);
