@@ -1,6 +1,5 @@
 #include "cradle/log_estimator.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <algorithm>
@@ -19,7 +18,6 @@
 namespace cradle {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
 // Reports progress at most every 1 % of the rows.
 class Progress {
