@@ -291,32 +291,37 @@ void SolveSegments(const Model& model, const EstimatorOptions& options, const Mo
       }
     }
   };
-  const auto work = [&]() {
+  // Solves segments until none is left; `finished_rows(rows)` after each.
+  const auto work = [&](const auto& finished_rows) {
     for (std::size_t i = next++; i < segments.size(); i = next++) {
       solve(i);
+      finished_rows(segments[i].keep_end - segments[i].keep_begin);
+    }
+  };
+  const auto worker = [&]() {
+    work([&](std::size_t segment_rows) {
       std::lock_guard<std::mutex> lock(mutex);
       ++finished;
-      rows_done += segments[i].keep_end - segments[i].keep_begin;
+      rows_done += segment_rows;
       finished_one.notify_one();
-    }
+    });
   };
   std::vector<std::thread> threads;
   const int wanted = ThreadCount(options, segments.size());
   if (wanted > 1) {
     try {
       threads.reserve(static_cast<std::size_t>(wanted));
-      for (int t = 0; t < wanted; ++t) threads.emplace_back(work);
+      for (int t = 0; t < wanted; ++t) threads.emplace_back(worker);
     } catch (...) {
       // Fewer threads (or none: this one solves them all below).
     }
   }
   if (threads.empty()) {
-    for (std::size_t i = next++; i < segments.size(); i = next++) {
-      solve(i);
+    work([&](std::size_t segment_rows) {
       if (exception) std::rethrow_exception(exception);
-      rows_done += segments[i].keep_end - segments[i].keep_begin;
+      rows_done += segment_rows;
       if (progress) progress(rows_done);
-    }
+    });
     return;
   }
   // This thread reports progress while the workers solve.

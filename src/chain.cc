@@ -191,7 +191,7 @@ void Chain::Append(double t, const std::array<double, 2>& reading,
 void Chain::RemoveNewest() {
   samples_.pop_back();
   if (unary_.size() > samples_.size()) unary_.resize(samples_.size());
-  delta_valid_ = false;
+  delta_from_ = kNoExactSteps;
 }
 
 std::vector<StateVector> Chain::states() const {
@@ -475,7 +475,7 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   std::deque<StateMatrix> undo_cache;
   std::swap(undo_cache, covariance_cache_);
   covariance_cache_valid_ = false;
-  delta_valid_ = false;
+  delta_from_ = kNoExactSteps;
   // Everything back to before the call.
   const auto undo = [&]() {
     RestoreUndo();
@@ -607,7 +607,6 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   system_motion_version_ = motion_version_;
   factorized_ = true;
   pending_steps_ = true;
-  delta_valid_ = true;
   ++updates_;
   return true;
 }
@@ -642,11 +641,10 @@ bool Chain::InIncrementalRegion(const ChainSample& s, const StateVector& x) cons
 
 StateVector Chain::Estimate(std::size_t i) const {
   if (!pending_steps()) return samples_[i].x;
-  if (!delta_valid_ || i < delta_from_) {
+  if (i < delta_from_) {
     std::vector<StateVector> delta;
     factorization_.Solve(&delta);
     delta_.assign(delta.begin(), delta.end());
-    delta_valid_ = true;
     delta_from_ = 0;
   }
   return samples_[i].x + delta_[i];
@@ -812,7 +810,7 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
   }
   revert_.pending_steps = pending_steps_;
   pending_steps_ = false;
-  delta_valid_ = false;
+  delta_from_ = kNoExactSteps;
   revert_.incremental = false;
   revert_.available = true;
   revert_.factorized = factorized_;
@@ -845,7 +843,7 @@ void Chain::RevertSolve() {
   factorized_ = revert_.factorized;
   covariance_cache_valid_ = revert_.covariance_cache_valid;
   pending_steps_ = revert_.pending_steps;
-  delta_valid_ = false;
+  delta_from_ = kNoExactSteps;
 }
 
 namespace {
@@ -966,13 +964,13 @@ bool Chain::MarginalizeOldest(std::string* error) {
     std::swap(factorization_, refactored);
     if (incremental_) std::swap(unary_, work_unary_);
     covariance_cache_valid_ = false;
-    delta_valid_ = false;
+    delta_from_ = kNoExactSteps;
   } else {
     prior_ = prior;
     has_prior_ = true;
     samples_.pop_front();
     if (!unary_.empty()) unary_.pop_front();
-    if (delta_valid_) {
+    if (delta_from_ != kNoExactSteps) {
       delta_.pop_front();
       if (delta_from_ > 0) --delta_from_;
     }

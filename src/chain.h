@@ -308,12 +308,12 @@ class Chain {
   std::deque<UnaryTerms> unary_, work_unary_;
   bool pending_steps_ = false;
   long updates_ = 0;  // successful incremental solves, for relinearize_skip
-  // The pending steps; when delta_valid_, entries from delta_from_ on are
-  // exact (an update back-substitutes only the samples it checks; Estimate
-  // of an older one completes the back substitution).
+  // The pending steps: entries from delta_from_ on are exact (an update
+  // back-substitutes only the samples it checks; Estimate of an older one
+  // completes the back substitution); kNoExactSteps: none is.
+  static constexpr std::size_t kNoExactSteps = static_cast<std::size_t>(-1);
   mutable std::deque<StateVector> delta_;
-  mutable bool delta_valid_ = false;
-  mutable std::size_t delta_from_ = 0;
+  mutable std::size_t delta_from_ = kNoExactSteps;
   IncrementalUndo undo_;
   struct Revert {
     bool available = false;

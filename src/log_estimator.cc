@@ -18,7 +18,6 @@
 namespace cradle {
 namespace {
 
-
 // Reports progress at most every 1 % of the rows.
 class Progress {
  public:
