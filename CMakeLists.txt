@@ -62,6 +62,7 @@ add_library(cradle
   src/motion_prior.cc
   src/motion_prior_tuner.cc
   src/chain.cc
+  src/chain_problem.cc
   src/window_estimator.cc
   src/batch_estimator.cc
   src/log_estimator.cc

@@ -6,81 +6,6 @@
 
 namespace cradle {
 namespace internal {
-namespace {
-
-constexpr int kMaxResiduals = 12;
-
-// Huber weight and cost of a whitened residual of squared norm s, as in
-// ceres::HuberLoss(width): rho(s) = s inside, 2 width sqrt(s) - width^2 outside.
-void Huber(double s, double width, double* weight, double* rho) {
-  if (width <= 0.0 || s <= width * width) {
-    *weight = 1.0;
-    *rho = s;
-    return;
-  }
-  const double norm = std::sqrt(s);
-  *weight = width / norm;
-  *rho = 2.0 * width * norm - width * width;
-}
-
-// Gauss-Newton terms of a residual block with M residuals, with fixed-size
-// products (the blocks are small; dynamic-size products dominated the time).
-template <int M>
-double AccumulateUnary(const double* residual, const double* jacobian, double robust_width,
-                       StateMatrix* h, StateVector* g, bool* down_weighted) {
-  const Eigen::Map<const Eigen::Matrix<double, M, 1>> r(residual);
-  const Eigen::Map<const Eigen::Matrix<double, M, kStateSize, Eigen::RowMajor>> j(jacobian);
-  double weight = 1.0, rho = 0.0;
-  Huber(r.squaredNorm(), robust_width, &weight, &rho);
-  if (down_weighted != nullptr) *down_weighted = weight < 1.0;
-  h->noalias() += weight * j.transpose().lazyProduct(j);
-  g->noalias() += weight * j.transpose().lazyProduct(r);
-  return 0.5 * rho;
-}
-
-
-// Adds a unary residual's Gauss-Newton terms; returns its cost 1/2 rho.
-// `robust_width` > 0 applies the Huber loss by iteratively reweighting.
-double AddUnary(const ceres::CostFunction& f, const StateVector& x, double robust_width,
-                StateMatrix* h, StateVector* g, bool* down_weighted = nullptr) {
-  double residual[kMaxResiduals];
-  double jacobian[kMaxResiduals * kStateSize];
-  const double* parameters[] = {x.data()};
-  double* jacobians[] = {jacobian};
-  f.Evaluate(parameters, residual, jacobians);
-  switch (f.num_residuals()) {
-    case 1:
-      return AccumulateUnary<1>(residual, jacobian, robust_width, h, g, down_weighted);
-    case 2:
-      return AccumulateUnary<2>(residual, jacobian, robust_width, h, g, down_weighted);
-    default:
-      return AccumulateUnary<kMaxResiduals>(residual, jacobian, robust_width, h, g,
-                                            down_weighted);
-  }
-}
-
-
-}  // namespace
-
-MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& options) {
-  MotionPrior prior;
-  const MotionModel start = options.motion_model == MotionModelChoice::kConstantAcceleration
-                                ? MotionModel::kConstantAcceleration
-                                : MotionModel::kConstantVelocity;
-  prior.model = {start, start};
-  prior.psd.setConstant(options.motion_psd > 0.0 ? options.motion_psd
-                                                 : options.initial_motion_psd);
-  prior.reading_std.setConstant(std::max(model.theta_std, 1e-9));
-  return prior;
-}
-
-MotionModelChoice TunedModels(const EstimatorOptions& options) {
-  if (options.motion_psd <= 0.0) return options.motion_model;
-  return options.motion_model == MotionModelChoice::kConstantAcceleration
-             ? MotionModelChoice::kConstantAcceleration
-             : MotionModelChoice::kConstantVelocity;
-}
-
 ChainFaults& ChainFaultsForTesting() {
   thread_local ChainFaults faults;
   return faults;
@@ -96,273 +21,30 @@ bool FaultFires(int* counter) {
 
 }  // namespace
 
-Chain::Chain(const Model& model, const EstimatorOptions& options)
-    : model_(model),
-      options_(options),
-      motion_(StartingMotionPrior(model, options)) {}
-
-double Chain::LinkPsd() const {
-  return options_.link_motion_psd;
-}
-
-void Chain::BuildMotionResidual(ChainSample* sample) {
-  sample->motion.reset(
-      MotionPriorResidual::Create(sample->motion_dt, motion_.model, motion_.psd, LinkPsd(),
-                                  motion_.reading_std));
-  if (!sample->slip_increment) {
-    sample->slip_increment.reset(
-        SlipIncrementResidual::Create(model_.arm_radius, options_.slip_increment_std));
-  }
-  std::uint64_t key = 0;
-  std::memcpy(&key, &sample->motion_dt, sizeof(key));
-  const auto cached = pair_cache_.find(key);
-  if (cached != pair_cache_.end()) {
-    sample->pair = cached->second;
-    return;
-  }
-  // Linear residuals: the Jacobians at any point are the Jacobians.
-  auto blocks = std::make_shared<PairBlocks>();
-  const StateVector zero = StateVector::Zero();
-  int row = 0;
-  for (const ceres::CostFunction* f : {sample->motion.get(), sample->slip_increment.get()}) {
-    const int m = f->num_residuals();
-    double residual[kMaxResiduals];
-    Eigen::Matrix<double, kMaxResiduals, kStateSize, Eigen::RowMajor> j_a, j_b;
-    const double* parameters[] = {zero.data(), zero.data()};
-    double* jacobians[] = {j_a.data(), j_b.data()};
-    f->Evaluate(parameters, residual, jacobians);
-    blocks->j_a.middleRows(row, m) = j_a.topRows(m);
-    blocks->j_b.middleRows(row, m) = j_b.topRows(m);
-    row += m;
-  }
-  blocks->h_aa = blocks->j_a.transpose() * blocks->j_a;
-  blocks->h_ab = blocks->j_a.transpose() * blocks->j_b;
-  blocks->h_bb = blocks->j_b.transpose() * blocks->j_b;
-  constexpr std::size_t kMaxCachedPairs = 1024;
-  if (pair_cache_.size() >= kMaxCachedPairs) pair_cache_.clear();
-  pair_cache_.emplace(key, blocks);
-  sample->pair = std::move(blocks);
-}
-
-double Chain::AddPairTerms(const ChainSample& sample, const StateVector& x_a, StateMatrix* h_aa,
-                           StateMatrix* h_ab, StateMatrix* h_bb, StateVector* g_a,
-                           StateVector* g_b) {
-  const StateVector& x_b = sample.x;
-  const PairBlocks& p = *sample.pair;
-  // The residual itself, not the quadratic form x^T H x: its terms are up to
-  // 1e12 times larger than the residual (slip increment std 1e-6 m) and
-  // would cancel to rounding noise far above a converged step's decrease.
-  const PairBlocks::Residual r = p.j_a.lazyProduct(x_a) + p.j_b.lazyProduct(x_b);
-  *h_aa += p.h_aa;
-  *h_ab += p.h_ab;
-  *h_bb += p.h_bb;
-  g_a->noalias() += p.j_a.transpose().lazyProduct(r);
-  g_b->noalias() += p.j_b.transpose().lazyProduct(r);
-  return 0.5 * r.squaredNorm();
-}
-
-void Chain::Append(double t, const std::array<double, 2>& reading,
-                   const Eigen::Vector2d& arm_offset, bool first_of_log,
-                   const Eigen::Vector2d& angle_guess, const StateVector& x, bool stuck) {
-  ChainSample sample;
-  sample.t = t;
-  sample.stuck = stuck;
-  sample.reading = reading;
-  sample.arm_offset = arm_offset;
-  sample.first_of_log = first_of_log;
-  sample.x = x;
-  BuildPriorUnaryResiduals(&sample);
-  sample.position.reset(PositionConstraintResidual::Create(model_.arm_radius, arm_offset,
-                                                           options_.position_constraint_std));
-  sample.velocity.reset(VelocityConstraintResidual::Create(
-      model_.arm_radius, Eigen::Vector2d::Zero(), options_.velocity_constraint_std));
-  if (first_of_log) {
-    sample.initial_prior.reset(InitialPriorResidual::Create(
-        options_.slip_increment_std, options_.initial_rate_std, angle_guess,
-        options_.initial_angle_std, model_.link_lengths, options_.initial_acceleration_std));
-  }
-  if (!samples_.empty()) {
-    sample.motion_dt = t - samples_.back().t;
-    BuildMotionResidual(&sample);
-  }
-  samples_.push_back(std::move(sample));
-}
+Chain::Chain(const Model& model, const EstimatorOptions& options) : problem_(model, options) {}
 
 void Chain::RemoveNewest() {
-  samples_.pop_back();
-  if (unary_.size() > samples_.size()) unary_.resize(samples_.size());
+  problem_.RemoveNewest();
+  if (unary_.size() > samples().size()) unary_.resize(samples().size());
   delta_from_ = kNoExactSteps;
 }
 
 std::vector<StateVector> Chain::states() const {
   std::vector<StateVector> x;
-  x.reserve(samples_.size());
-  for (const ChainSample& s : samples_) x.push_back(s.x);
+  x.reserve(samples().size());
+  for (const ChainSample& s : samples()) x.push_back(s.x);
   return x;
 }
 
-void Chain::SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot) {
-  ChainSample& sample = samples_[i];
-  sample.arm_offset_dot = arm_offset_dot;
-  sample.velocity.reset(VelocityConstraintResidual::Create(model_.arm_radius, arm_offset_dot,
-                                                           options_.velocity_constraint_std));
-}
-
-void Chain::BuildPriorUnaryResiduals(ChainSample* sample) const {
-  for (int j = 0; j < 2; ++j) {
-    if (!std::isnan(sample->reading[j])) {
-      sample->measurement[j].reset(
-          AngleMeasurementResidual::Create(j, sample->reading[j], motion_.reading_std(j)));
-    }
-  }
-  sample->acceleration_hold.reset(
-      AccelerationHoldResidual::Create({motion_.model[0] == MotionModel::kConstantVelocity,
-                                        motion_.model[1] == MotionModel::kConstantVelocity}));
-}
-
-void Chain::DropFromPrior(int e) {
-  // Minimizing the prior's quadratic over entry e: its Schur complement on
-  // the others, and no information on e.
-  StateMatrix& h = prior_.information;
-  StateVector& g = prior_.gradient;
-  const double pivot = h(e, e);
-  if (pivot > 0.0) {
-    const StateVector column = h.col(e);
-    h -= column * column.transpose() / pivot;
-    g -= column * (g(e) / pivot);
-  }
-  h.row(e).setZero();
-  h.col(e).setZero();
-  g(e) = 0.0;
-}
-
 void Chain::SetMotionPrior(const MotionPrior& prior) {
-  // (the reading std sets the motion prior's noise floor)
-  const bool pairs_change = prior != motion_;
-  const bool unary_change =
-      prior.model != motion_.model || prior.reading_std != motion_.reading_std;
-  if (has_prior_) {
-    for (int j = 0; j < 2; ++j) {
-      if (prior.model[j] != motion_.model[j]) DropFromPrior(StateIndex::kThetaDdot + j);
-    }
-  }
-  motion_ = prior;
-  if (unary_change) {
-    // Every sample's reading terms (their std) or acceleration hold (the
-    // model) change: the stored unary terms are stale, so the next solve
-    // relinearizes in full.
-    unary_valid_ = false;
-    for (ChainSample& sample : samples_) BuildPriorUnaryResiduals(&sample);
-  }
-  if (!pairs_change) return;
-  ++motion_version_;
-  pair_cache_.clear();
-  for (std::size_t i = 1; i < samples_.size(); ++i) BuildMotionResidual(&samples_[i]);
-}
-
-void Chain::ClampToBounds(StateVector* x) const {
-  for (int i = 0; i < 2; ++i) {
-    (*x)(StateIndex::kL + i) = std::clamp((*x)(StateIndex::kL + i), 0.0, model_.link_lengths(i));
-  }
-}
-
-double Chain::AddReading(const ChainSample& s, int j, StateMatrix* h, StateVector* g) const {
-  // The angle reading, AngleMeasurementResidual written out: a residual
-  // with one nonzero Jacobian entry, 1 / sigma, needs no autodiff.
-  const double inverse_sigma = 1.0 / motion_.reading_std(j);
-  const double r = (s.x(StateIndex::kTheta + j) - s.reading[j]) * inverse_sigma;
-  double weight = 1.0, rho = 0.0;
-  Huber(r * r, options_.huber_width, &weight, &rho);
-  (*h)(StateIndex::kTheta + j, StateIndex::kTheta + j) += weight * inverse_sigma * inverse_sigma;
-  (*g)(StateIndex::kTheta + j) += weight * inverse_sigma * r;
-  return 0.5 * rho;
+  // Every sample's reading terms (their std) or acceleration hold (the
+  // model) changed: the stored unary terms are stale, so the next solve
+  // relinearizes in full.
+  if (problem_.SetMotionPrior(prior)) unary_valid_ = false;
 }
 
 double Chain::Linearize(BlockTridiagonalSystem* system) {
-  const std::size_t n = samples_.size();
-  system->Resize(n);
-  double cost = 0.0;
-  if (has_prior_) {
-    const StateVector delta = samples_.front().x - prior_.linearization_point;
-    system->diagonal[0] += prior_.information;
-    system->gradient[0] += prior_.gradient + prior_.information * delta;
-    cost += prior_.gradient.dot(delta) + 0.5 * delta.dot(prior_.information * delta);
-  }
-  if (incremental_) work_unary_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    ChainSample& s = samples_[k];
-    UnaryTerms unary;
-    LinearizeUnary(&s, &unary);
-    cost += unary.cost;
-    system->diagonal[k] += unary.h;
-    system->gradient[k] += unary.g;
-    if (incremental_) work_unary_[k] = unary;
-    StateMatrix* h = &system->diagonal[k];
-    StateVector* g = &system->gradient[k];
-    if (k > 0) {
-      cost += AddPairTerms(s, samples_[k - 1].x, &system->diagonal[k - 1],
-                           &system->upper[k - 1], h, &system->gradient[k - 1], g);
-    }
-  }
-  return cost;
-}
-
-void Chain::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const {
-  ChainSample& s = *sample;
-  unary->h.setZero();
-  unary->g.setZero();
-  unary->cost = 0.0;
-  for (int j = 0; j < 2; ++j) {
-    if (!s.measurement[j]) continue;
-    unary->cost += AddReading(s, j, &unary->h, &unary->g);
-    s.outlier[j] = options_.huber_width > 0.0 &&
-                   std::abs(s.x(StateIndex::kTheta + j) - s.reading[j]) >
-                       options_.huber_width * motion_.reading_std(j);
-  }
-  // AccelerationHoldResidual written out (one entry per held angle).
-  for (int j = 0; j < 2; ++j) {
-    if (motion_.model[j] != MotionModel::kConstantVelocity) continue;
-    const int e = StateIndex::kThetaDdot + j;
-    constexpr double kInverseHoldStd = 1.0 / kHeldAccelerationStd;
-    const double r = s.x(e) * kInverseHoldStd;
-    unary->h(e, e) += kInverseHoldStd * kInverseHoldStd;
-    unary->g(e) += kInverseHoldStd * r;
-    unary->cost += 0.5 * r * r;
-  }
-  unary->cost += AddUnary(*s.position, s.x, 0.0, &unary->h, &unary->g);
-  unary->cost += AddUnary(*s.velocity, s.x, 0.0, &unary->h, &unary->g);
-  if (s.initial_prior) unary->cost += AddUnary(*s.initial_prior, s.x, 0.0, &unary->h, &unary->g);
-  unary->arm_offset_dot = s.arm_offset_dot;
-}
-
-double Chain::AssembleBlock(std::size_t k) {
-  const std::size_t n = samples_.size();
-  StateMatrix& d = system_.diagonal[k];
-  StateVector& g = system_.gradient[k];
-  d = unary_[k].h;
-  g = unary_[k].g;
-  double cost = unary_[k].cost;
-  if (k == 0 && has_prior_) {
-    const StateVector delta = samples_[0].x - prior_.linearization_point;
-    d += prior_.information;
-    g += prior_.gradient + prior_.information * delta;
-    cost += prior_.gradient.dot(delta) + 0.5 * delta.dot(prior_.information * delta);
-  }
-  if (k > 0) {
-    const PairBlocks& p = *samples_[k].pair;
-    const PairBlocks::Residual r = p.j_a.lazyProduct(samples_[k - 1].x) + p.j_b.lazyProduct(samples_[k].x);
-    d += p.h_bb;
-    g.noalias() += p.j_b.transpose().lazyProduct(r);
-    system_.upper[k - 1] = p.h_ab;
-    cost += 0.5 * r.squaredNorm();  // the pair (k - 1, k) counts with k
-  }
-  if (k + 1 < n) {
-    const PairBlocks& p = *samples_[k + 1].pair;
-    const PairBlocks::Residual r = p.j_a.lazyProduct(samples_[k].x) + p.j_b.lazyProduct(samples_[k + 1].x);
-    d += p.h_aa;
-    g.noalias() += p.j_a.transpose().lazyProduct(r);
-  }
-  return cost;
+  return problem_.Linearize(system, incremental_ ? &work_unary_ : nullptr);
 }
 
 void Chain::set_incremental(bool incremental) {
@@ -390,8 +72,8 @@ void Chain::SaveUndo(std::size_t from) {
   u.x.insert(u.x.begin(), to - from, StateVector::Zero());
   u.outlier.insert(u.outlier.begin(), to - from, std::array<bool, 2>{});
   for (std::size_t k = from; k < to; ++k) {
-    u.x[k - from] = samples_[k].x;
-    u.outlier[k - from] = samples_[k].outlier;
+    u.x[k - from] = samples()[k].x;
+    u.outlier[k - from] = samples()[k].outlier;
   }
   // The factorization's tail is saved whole from the new start (it was not
   // modified yet below `to`, and above it the saved one is the original).
@@ -443,9 +125,9 @@ void Chain::RestoreUndo() {
     system_.diagonal[k] = u.diag[i];
     system_.gradient[k] = u.grad[i];
     if (i < u.upper.size()) system_.upper[k] = u.upper[i];
-    samples_[k].x = u.x[i];
+    samples()[k].x = u.x[i];
     unary_[k] = u.unary[i];
-    samples_[k].outlier = u.outlier[i];
+    samples()[k].outlier = u.outlier[i];
   }
   factorization_.RestoreTail(u.factorization);
   u.Clear();
@@ -453,13 +135,15 @@ void Chain::RestoreUndo() {
 
 bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
                              int relinearize_skip, ChainSolveResult* result, std::string* error) {
-  const std::size_t n = samples_.size();
+  const std::size_t n = samples().size();
   // The incremental path extends a factorization of every sample but the
   // newest, with no length at a bound (the active set needs the full solve).
   bool can = incremental_ && unary_valid_ && factorized_ && n >= 2 &&
              factorization_.size() + 1 == n && system_.diagonal.size() + 1 == n &&
              unary_.size() + 1 == n;
-  for (std::size_t k = 0; can && k < n; ++k) can = InIncrementalRegion(samples_[k], samples_[k].x);
+  for (std::size_t k = 0; can && k < n; ++k) {
+    can = InIncrementalRegion(samples()[k], samples()[k].x);
+  }
   if (!can) {
     const bool ok = Solve(max_iterations, result, error);
     if (ok && incremental_) unary_valid_ = true;
@@ -498,17 +182,17 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   // the samples whose eq. 17 was rebuilt with a new arm offset rate. A new
   // motion PSD changes every pair block (constant ones: no relinearization,
   // but forward elimination from the start).
-  std::size_t first = system_motion_version_ == motion_version_ ? n - 2 : 0;
+  std::size_t first = system_motion_version_ == problem_.motion_version() ? n - 2 : 0;
   for (std::size_t k = 0; k + 1 < n; ++k) {
-    if (unary_[k].arm_offset_dot != samples_[k].arm_offset_dot) {
+    if (unary_[k].arm_offset_dot != samples()[k].arm_offset_dot) {
       first = std::min(first, k);
     }
   }
   SaveUndo(first);
   unary_.resize(n);
   for (std::size_t k = first; k < n; ++k) {
-    if (k + 1 == n || unary_[k].arm_offset_dot != samples_[k].arm_offset_dot) {
-      LinearizeUnary(&samples_[k], &unary_[k]);
+    if (k + 1 == n || unary_[k].arm_offset_dot != samples()[k].arm_offset_dot) {
+      problem_.LinearizeUnary(&samples()[k], &unary_[k]);
     }
   }
   system_.diagonal.resize(n);
@@ -553,9 +237,9 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
     std::size_t first_new_block = n;
     std::vector<bool> assemble(n, false);
     for (const std::size_t k : moved) {
-      samples_[k].x += delta[k];
-      if (!InIncrementalRegion(samples_[k], samples_[k].x)) return full_solve();
-      LinearizeUnary(&samples_[k], &unary_[k]);
+      samples()[k].x += delta[k];
+      if (!InIncrementalRegion(samples()[k], samples()[k].x)) return full_solve();
+      problem_.LinearizeUnary(&samples()[k], &unary_[k]);
       first_new_block = std::min(first_new_block, k);
       ++result->relinearized;
       for (std::size_t b = k == 0 ? 0 : k - 1; b <= k + 1 && b < n; ++b) assemble[b] = true;
@@ -588,12 +272,12 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   const std::size_t in_region = first + kRecentSamples < n ? n : checked;
   if (!delta_current || in_region > checked) factorization_.SolveTail(in_region, &delta);
   for (std::size_t k = n - in_region; k < n; ++k) {
-    if (!InIncrementalRegion(samples_[k], samples_[k].x + delta[k])) return full_solve();
+    if (!InIncrementalRegion(samples()[k], samples()[k].x + delta[k])) return full_solve();
   }
   delta_.assign(delta.begin(), delta.end());
   delta_from_ = n - in_region;
   double cost = 0.0;
-  for (std::size_t k = 0; k < n; ++k) cost += AssembleCost(k);
+  for (std::size_t k = 0; k < n; ++k) cost += problem_.BlockCost(k, unary_);
   result->initial_cost = result->final_cost = cost;
   result->incremental = true;
   revert_.available = true;
@@ -604,25 +288,11 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   revert_.updates = updates_;
   std::swap(revert_.covariance_cache, undo_cache);
   revert_.system_motion_version = system_motion_version_;
-  system_motion_version_ = motion_version_;
+  system_motion_version_ = problem_.motion_version();
   factorized_ = true;
   pending_steps_ = true;
   ++updates_;
   return true;
-}
-
-double Chain::AssembleCost(std::size_t k) const {
-  double cost = unary_[k].cost;
-  if (k == 0 && has_prior_) {
-    const StateVector delta = samples_[0].x - prior_.linearization_point;
-    cost += prior_.gradient.dot(delta) + 0.5 * delta.dot(prior_.information * delta);
-  }
-  if (k > 0) {
-    const PairBlocks& p = *samples_[k].pair;
-    cost += 0.5 * (p.j_a.lazyProduct(samples_[k - 1].x) + p.j_b.lazyProduct(samples_[k].x))
-                      .squaredNorm();
-  }
-  return cost;
 }
 
 bool Chain::InIncrementalRegion(const ChainSample& s, const StateVector& x) const {
@@ -632,28 +302,28 @@ bool Chain::InIncrementalRegion(const ChainSample& s, const StateVector& x) cons
   constexpr double kLinkEndMargin = 0.01;   // of the link length
   constexpr double kSingularMargin = 10.0;  // times min_abs_sin
   for (int i = 0; i < 2; ++i) {
-    const double l = x(StateIndex::kL + i), a = model_.link_lengths(i);
+    const double l = x(StateIndex::kL + i), a = model().link_lengths(i);
     if (s.at_bound[i] || !(l > kLinkEndMargin * a && l < (1.0 - kLinkEndMargin) * a)) return false;
   }
   return std::abs(ConstraintDeterminant(x(StateIndex::kTheta), x(StateIndex::kTheta + 1))) >=
-         kSingularMargin * model_.min_abs_sin;
+         kSingularMargin * model().min_abs_sin;
 }
 
 StateVector Chain::Estimate(std::size_t i) const {
-  if (!pending_steps()) return samples_[i].x;
+  if (!pending_steps()) return samples()[i].x;
   if (i < delta_from_) {
     std::vector<StateVector> delta;
     factorization_.Solve(&delta);
     delta_.assign(delta.begin(), delta.end());
     delta_from_ = 0;
   }
-  return samples_[i].x + delta_[i];
+  return samples()[i].x + delta_[i];
 }
 
 void Chain::ApplyActiveBounds(BlockTridiagonalSystem* system) const {
-  const std::size_t n = samples_.size();
+  const std::size_t n = samples().size();
   for (std::size_t k = 0; k < n; ++k) {
-    const ChainSample& s = samples_[k];
+    const ChainSample& s = samples()[k];
     for (int i = 0; i < 2; ++i) {
       const int e = StateIndex::kL + i;
       if (!s.at_bound[i]) continue;
@@ -680,11 +350,11 @@ bool Chain::FactorizeWithBounds(BlockTridiagonalSystem* system,
                                 BlockTridiagonalFactorization* factorization,
                                 std::vector<StateVector>* step, std::string* error) {
   bool any_at_bound = false;
-  for (ChainSample& s : samples_) {
+  for (ChainSample& s : samples()) {
     s.at_bound = {false, false};
     for (int i = 0; i < 2; ++i) {
       const double l = s.x(StateIndex::kL + i);
-      any_at_bound = any_at_bound || l <= 0.0 || l >= model_.link_lengths(i);
+      any_at_bound = any_at_bound || l <= 0.0 || l >= model().link_lengths(i);
     }
   }
   if (!Factorize(*system, factorization, error)) return false;
@@ -694,12 +364,12 @@ bool Chain::FactorizeWithBounds(BlockTridiagonalSystem* system,
   // take it out of [0, a] (the sign of the step, not of the gradient: in
   // this coupled problem the other states' moves decide where l goes).
   bool any_held = false;
-  for (std::size_t k = 0; k < samples_.size(); ++k) {
-    ChainSample& s = samples_[k];
+  for (std::size_t k = 0; k < samples().size(); ++k) {
+    ChainSample& s = samples()[k];
     for (int i = 0; i < 2; ++i) {
       const int e = StateIndex::kL + i;
       const double l = s.x(e), dl = (*step)[k](e);
-      s.at_bound[i] = (l <= 0.0 && dl < 0.0) || (l >= model_.link_lengths(i) && dl > 0.0);
+      s.at_bound[i] = (l <= 0.0 && dl < 0.0) || (l >= model().link_lengths(i) && dl > 0.0);
       any_held = any_held || s.at_bound[i];
     }
   }
@@ -711,22 +381,22 @@ bool Chain::FactorizeWithBounds(BlockTridiagonalSystem* system,
 }
 
 void Chain::SaveSolveStates(std::vector<SampleSolveState>* saved) const {
-  saved->resize(samples_.size());
-  for (std::size_t k = 0; k < samples_.size(); ++k) {
-    (*saved)[k] = {samples_[k].x, samples_[k].outlier, samples_[k].at_bound};
+  saved->resize(samples().size());
+  for (std::size_t k = 0; k < samples().size(); ++k) {
+    (*saved)[k] = {samples()[k].x, samples()[k].outlier, samples()[k].at_bound};
   }
 }
 
 void Chain::RestoreSolveStates(const std::vector<SampleSolveState>& saved) {
-  for (std::size_t k = 0; k < samples_.size() && k < saved.size(); ++k) {
-    samples_[k].x = saved[k].x;
-    samples_[k].outlier = saved[k].outlier;
-    samples_[k].at_bound = saved[k].at_bound;
+  for (std::size_t k = 0; k < samples().size() && k < saved.size(); ++k) {
+    samples()[k].x = saved[k].x;
+    samples()[k].outlier = saved[k].outlier;
+    samples()[k].at_bound = saved[k].at_bound;
   }
 }
 
 bool Chain::Solve(ChainSolveResult* result, std::string* error) {
-  return Solve(options_.max_iterations, result, error);
+  return Solve(options().max_iterations, result, error);
 }
 
 bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* error) {
@@ -743,13 +413,13 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
   result->termination = SolveTermination::kIterationLimit;
   bool factorized_here = false;
   std::vector<StateVector> step;
-  std::vector<StateVector> accepted(samples_.size());
-  for (int iteration = 0; iteration < max_iterations && !samples_.empty(); ++iteration) {
+  std::vector<StateVector> accepted(samples().size());
+  for (int iteration = 0; iteration < max_iterations && !samples().empty(); ++iteration) {
     if (!FactorizeWithBounds(&work_system_, &work_factorization_, &step, error)) return fail();
     factorized_here = true;
     ++result->iterations;
     double max_step = 0.0, predicted_decrease = 0.0;
-    for (std::size_t k = 0; k < samples_.size(); ++k) {
+    for (std::size_t k = 0; k < samples().size(); ++k) {
       max_step = std::max(max_step, step[k].cwiseAbs().maxCoeff());
       // Gauss-Newton model: with H dx = -g the decrease is -1/2 g . dx.
       predicted_decrease -= 0.5 * work_system_.gradient[k].dot(step[k]);
@@ -758,20 +428,20 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
       *error = "the Gauss-Newton step is not finite";
       return fail();
     }
-    if (max_step < options_.step_tolerance ||
-        predicted_decrease <= options_.function_tolerance * std::max(cost, 1e-300)) {
+    if (max_step < options().step_tolerance ||
+        predicted_decrease <= options().function_tolerance * std::max(cost, 1e-300)) {
       // Nothing worth taking: the factorization at hand is the solution's.
       result->termination = SolveTermination::kConverged;
       break;
     }
-    for (std::size_t k = 0; k < samples_.size(); ++k) accepted[k] = samples_[k].x;
+    for (std::size_t k = 0; k < samples().size(); ++k) accepted[k] = samples()[k].x;
     // Step halving: take the largest fraction of the step that does not
     // raise the cost, projected onto 0 <= l <= a.
     bool descended = false;
     for (double fraction = 1.0; fraction > 1.0 / 4096.0; fraction *= 0.5) {
-      for (std::size_t k = 0; k < samples_.size(); ++k) {
-        samples_[k].x = accepted[k] + fraction * step[k];
-        ClampToBounds(&samples_[k].x);
+      for (std::size_t k = 0; k < samples().size(); ++k) {
+        samples()[k].x = accepted[k] + fraction * step[k];
+        problem_.ClampToBounds(&samples()[k].x);
       }
       const double new_cost = Linearize(&work_system_);
       if (new_cost <= cost) {
@@ -786,7 +456,7 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
     }
     // Back to the states this iteration started from, whose normal
     // equations the factorization at hand still is.
-    for (std::size_t k = 0; k < samples_.size(); ++k) samples_[k].x = accepted[k];
+    for (std::size_t k = 0; k < samples().size(); ++k) samples()[k].x = accepted[k];
     Linearize(&work_system_);
     ApplyActiveBounds(&work_system_);
     result->termination = SolveTermination::kNoDescent;
@@ -797,7 +467,7 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
     return fail();
   }
   result->final_cost = cost;
-  for (const ChainSample& s : samples_) result->bounds_active += s.at_bound[0] + s.at_bound[1];
+  for (const ChainSample& s : samples()) result->bounds_active += s.at_bound[0] + s.at_bound[1];
   // Commit; keep what was replaced for RevertSolve.
   std::swap(system_, work_system_);
   std::swap(factorization_, work_factorization_);
@@ -806,7 +476,7 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
     revert_.unary_valid = unary_valid_;
     revert_.system_motion_version = system_motion_version_;
     unary_valid_ = true;
-    system_motion_version_ = motion_version_;
+    system_motion_version_ = problem_.motion_version();
   }
   revert_.pending_steps = pending_steps_;
   pending_steps_ = false;
@@ -860,12 +530,12 @@ void ZeroHeldEntries(const ChainSample& s, StateMatrix* covariance) {
 
 StateMatrix Chain::NewestCovariance() const {
   StateMatrix covariance = factorization_.LastCovariance();
-  ZeroHeldEntries(samples_.back(), &covariance);
+  ZeroHeldEntries(samples().back(), &covariance);
   return covariance;
 }
 
 StateMatrix Chain::Covariance(std::size_t i) const {
-  if (i + 1 == samples_.size()) return NewestCovariance();
+  if (i + 1 == samples().size()) return NewestCovariance();
   if (!covariance_cache_valid_) {
     std::vector<StateMatrix> all;
     factorization_.MarginalCovariances(&all);
@@ -873,7 +543,7 @@ StateMatrix Chain::Covariance(std::size_t i) const {
     covariance_cache_valid_ = true;
   }
   StateMatrix covariance = covariance_cache_[i];
-  ZeroHeldEntries(samples_[i], &covariance);
+  ZeroHeldEntries(samples()[i], &covariance);
   return covariance;
 }
 
@@ -881,7 +551,7 @@ void Chain::VisitCovariances(
     const std::function<void(std::size_t, const StateMatrix&)>& visit) const {
   factorization_.VisitMarginalCovariances([&](std::size_t k, const StateMatrix& sigma) {
     StateMatrix held = sigma;
-    ZeroHeldEntries(samples_[k], &held);
+    ZeroHeldEntries(samples()[k], &held);
     visit(k, held);
   });
 }
@@ -900,12 +570,12 @@ void Chain::ReleaseSolveMemory() {
 void Chain::AllCovariances(std::vector<StateMatrix>* covariances) const {
   factorization_.MarginalCovariances(covariances);
   for (std::size_t k = 0; k < covariances->size(); ++k) {
-    ZeroHeldEntries(samples_[k], &(*covariances)[k]);
+    ZeroHeldEntries(samples()[k], &(*covariances)[k]);
   }
 }
 
 bool Chain::MarginalizeOldest(std::string* error) {
-  if (samples_.size() < 2) {
+  if (samples().size() < 2) {
     *error = "cannot marginalize the only sample of the window";
     return false;
   }
@@ -921,8 +591,8 @@ bool Chain::MarginalizeOldest(std::string* error) {
   // equations at the current states (its held bounds applied); only the
   // b-side of the pair (a, b) has to be added, from the pair's constant
   // blocks, so no residual can be left out here that the solve used.
-  const ChainSample& a = samples_[0];
-  const ChainSample& b = samples_[1];
+  const ChainSample& a = samples()[0];
+  const ChainSample& b = samples()[1];
   const PairBlocks& pair = *b.pair;
   StateMatrix h_ab = pair.h_ab;
   for (int i = 0; i < 2; ++i) {
@@ -942,21 +612,18 @@ bool Chain::MarginalizeOldest(std::string* error) {
   BlockTridiagonalSystem refactored_system;
   BlockTridiagonalFactorization refactored;
   if (b_held) {
-    ChainSample leaving = std::move(samples_.front());
-    samples_.pop_front();
-    const LinearPrior old_prior = prior_;
-    const bool old_has_prior = has_prior_;
-    prior_ = prior;
-    has_prior_ = true;
+    const LinearPrior old_prior = problem_.prior();
+    const bool old_has_prior = problem_.has_prior();
+    ChainSample leaving = problem_.PopOldest();
+    problem_.SetPrior(prior);
     std::vector<SampleSolveState> flags;
     SaveSolveStates(&flags);
     Linearize(&refactored_system);
     std::vector<StateVector> step;
     const bool ok = FactorizeWithBounds(&refactored_system, &refactored, &step, error);
     if (!ok) {
-      prior_ = old_prior;
-      has_prior_ = old_has_prior;
-      samples_.push_front(std::move(leaving));
+      problem_.RestorePrior(old_prior, old_has_prior);
+      problem_.PushOldest(std::move(leaving));
       RestoreSolveStates(flags);
       return false;
     }
@@ -966,9 +633,8 @@ bool Chain::MarginalizeOldest(std::string* error) {
     covariance_cache_valid_ = false;
     delta_from_ = kNoExactSteps;
   } else {
-    prior_ = prior;
-    has_prior_ = true;
-    samples_.pop_front();
+    problem_.SetPrior(prior);
+    problem_.PopOldest();
     if (!unary_.empty()) unary_.pop_front();
     if (delta_from_ != kNoExactSteps) {
       delta_.pop_front();
@@ -984,10 +650,7 @@ bool Chain::MarginalizeOldest(std::string* error) {
     system_.gradient[0] += prior.gradient - g_b;
     if (covariance_cache_valid_) covariance_cache_.pop_front();
   }
-  ChainSample& first = samples_.front();
-  first.motion.reset();
-  first.pair.reset();
-  first.slip_increment.reset();
+  problem_.DropFirstPair();
   revert_.available = false;
   return true;
 }

@@ -1,7 +1,10 @@
-// Internal: the least-squares problem over a chain of consecutive samples,
-// shared by the online / fixed-lag window and the batch solve. Residuals
-// touch one sample or two consecutive ones, so the Gauss-Newton normal
-// equations are block tridiagonal and every step costs O(samples).
+// Internal: the Gauss-Newton solver of the least-squares problem over a
+// chain of consecutive samples (the problem: chain_problem.h), shared by
+// the online / fixed-lag window and the batch solve. The normal equations
+// are block tridiagonal, so every step costs O(samples); the solver keeps
+// their factorization (block_tridiagonal.h), extends it incrementally,
+// gives the marginal covariances and marginalizes the oldest sample
+// (MarginalizeFirstState).
 #ifndef CRADLE_SRC_CHAIN_H_
 #define CRADLE_SRC_CHAIN_H_
 
@@ -14,58 +17,16 @@
 #include <string>
 #include <vector>
 
-#include "ceres/cost_function.h"
 #include "block_tridiagonal.h"
+#include "chain_problem.h"
 #include "cradle/estimator_options.h"
 #include "cradle/model.h"
 #include "cradle/motion_prior.h"
-#include "residuals.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
 
 namespace cradle {
 namespace internal {
-
-// The pair residuals between two samples (motion prior, 10 rows; slip
-// increment, 2 rows), linear and homogeneous: r = J_a x_a + J_b x_b. Their
-// Jacobians and J_a^T J_a, J_a^T J_b, J_b^T J_b.
-struct PairBlocks {
-  static constexpr int kRows = MotionPriorResidual::kRows + 2;
-  using Jacobian = Eigen::Matrix<double, kRows, kStateSize>;
-  using Residual = Eigen::Matrix<double, kRows, 1>;
-  Jacobian j_a = Jacobian::Zero();
-  Jacobian j_b = Jacobian::Zero();
-  StateMatrix h_aa = StateMatrix::Zero();
-  StateMatrix h_ab = StateMatrix::Zero();
-  StateMatrix h_bb = StateMatrix::Zero();
-};
-
-struct ChainSample {
-  double t = 0.0;
-  std::array<double, 2> reading{};  // NaN: none
-  Eigen::Vector2d arm_offset = Eigen::Vector2d::Zero();
-  Eigen::Vector2d arm_offset_dot = Eigen::Vector2d::Zero();
-  bool first_of_log = false;  // carries the initial prior
-  StateVector x = StateVector::Zero();
-
-  // Residual blocks: unary ones on this sample, binary ones to the previous.
-  std::array<std::unique_ptr<ceres::CostFunction>, 2> measurement;
-  std::unique_ptr<ceres::CostFunction> position;
-  std::unique_ptr<ceres::CostFunction> velocity;
-  std::unique_ptr<ceres::CostFunction> initial_prior;
-  std::unique_ptr<ceres::CostFunction> acceleration_hold;  // the constant-velocity angles'
-  std::unique_ptr<ceres::CostFunction> motion;          // to the previous sample
-  std::unique_ptr<ceres::CostFunction> slip_increment;  // to the previous sample
-  double motion_dt = 0.0;
-  // The motion prior and the slip increment are linear and homogeneous in
-  // (x_previous, x), r = J_a x_a + J_b x_b, so their Gauss-Newton blocks are
-  // constant; they depend only on dt and q, and samples with the same dt
-  // share them.
-  std::shared_ptr<const PairBlocks> pair;
-  std::array<bool, 2> outlier{};   // reading down-weighted at the last linearization
-  std::array<bool, 2> at_bound{};  // l_i held at a bound (active set) there
-  bool stuck = false;              // a sensor repeated its reading for stuck_seconds
-};
 
 // Watches each sensor for readings that stay exactly equal (a stuck taxel).
 class StuckSensorWatch {
@@ -113,8 +74,8 @@ struct ChainFaults {
 // This thread's hooks (thread_local, off by default).
 ChainFaults& ChainFaultsForTesting();
 
-// The problem over a chain of samples and its Gauss-Newton solve. After a
-// successful Solve or MarginalizeOldest, the normal equations and their
+// The Gauss-Newton solve of a chain's problem (a ChainProblem, which it
+// owns and every sample enters through Append). After a successful Solve or MarginalizeOldest, the normal equations and their
 // factorization are those of the current states (with the active bounds
 // applied), so every covariance query refers to the samples held now.
 class Chain {
@@ -126,14 +87,18 @@ class Chain {
   // initial prior, its angles centred on `angle_guess`.
   void Append(double t, const std::array<double, 2>& reading, const Eigen::Vector2d& arm_offset,
               bool first_of_log, const Eigen::Vector2d& angle_guess, const StateVector& x,
-              bool stuck = false);
+              bool stuck = false) {
+    problem_.Append(t, reading, arm_offset, first_of_log, angle_guess, x, stuck);
+  }
   // Undoes the last Append.
   void RemoveNewest();
 
   std::vector<StateVector> states() const;
 
   // Sets the arm offset rate of sample i (rebuilding its eq. 17 residual).
-  void SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot);
+  void SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot) {
+    problem_.SetArmOffsetRate(i, arm_offset_dot);
+  }
 
   // Sets the angles' motion prior (models, PSDs: rebuilding the motion
   // residuals) and the readings' std (every sample's reading terms). Where
@@ -143,8 +108,8 @@ class Chain {
   // formed with; it fades as the window moves on.
   void SetMotionPrior(const MotionPrior& prior);
   // Puts back a marginalization prior (prior()), to undo SetMotionPrior.
-  void RestorePrior(const LinearPrior& prior) { prior_ = prior; }
-  const MotionPrior& motion_prior() const { return motion_; }
+  void RestorePrior(const LinearPrior& prior) { problem_.RestorePrior(prior, has_prior()); }
+  const MotionPrior& motion_prior() const { return problem_.motion_prior(); }
 
   // Projected Gauss-Newton from the current states, at most
   // options.max_iterations (or `max_iterations`) steps. Each step is taken
@@ -184,7 +149,7 @@ class Chain {
   // Whether the factorization is that of the samples held now (after an
   // Append, once they are solved). Changing residuals (arm offset rate,
   // motion PSD) is for the moment before a Solve, or to undo a change.
-  bool factorized() const { return factorized_ && factorization_.size() == samples_.size(); }
+  bool factorized() const { return factorized_ && factorization_.size() == problem_.size(); }
   // Marginal covariance of sample i (requires factorized()); an entry held
   // at a bound has zero variance.
   StateMatrix Covariance(std::size_t i) const;
@@ -204,14 +169,16 @@ class Chain {
   // On failure nothing changes.
   bool MarginalizeOldest(std::string* error);
 
-  std::size_t size() const { return samples_.size(); }
-  const ChainSample& sample(std::size_t i) const { return samples_[i]; }
-  bool has_prior() const { return has_prior_; }
-  const LinearPrior& prior() const { return prior_; }  // on sample(0), when has_prior()
+  std::size_t size() const { return problem_.size(); }
+  const ChainSample& sample(std::size_t i) const { return problem_.sample(i); }
+  bool has_prior() const { return problem_.has_prior(); }
+  const LinearPrior& prior() const { return problem_.prior(); }  // on sample(0), when has_prior()
 
  private:
-  // Builds `system` at the current states; returns the cost.
-  double Linearize(BlockTridiagonalSystem* system);
+  std::deque<ChainSample>& samples() { return problem_.samples(); }
+  const std::deque<ChainSample>& samples() const { return problem_.samples(); }
+  const Model& model() const { return problem_.model(); }
+  const EstimatorOptions& options() const { return problem_.options(); }
   // Holds the lengths flagged at_bound: their rows and columns become unit
   // ones with zero gradient, so the step leaves them and their covariance
   // is that of the problem constrained to the bound.
@@ -219,40 +186,17 @@ class Chain {
   // Factorizes `system` and solves for the step, holding at its bound each
   // length there whose unconstrained step leaves [0, a] (the active set;
   // sets at_bound and modifies `system` accordingly).
-  // Removes entry e from the marginalization prior (its Schur complement).
-  void DropFromPrior(int e);
   bool FactorizeWithBounds(BlockTridiagonalSystem* system,
                            BlockTridiagonalFactorization* factorization,
                            std::vector<StateVector>* step, std::string* error);
-  // Adds reading j of sample s (Huber-weighted); returns its cost.
-  double AddReading(const ChainSample& s, int j, StateMatrix* h, StateVector* g) const;
-  void BuildMotionResidual(ChainSample* sample);
-  // The sample's reading and acceleration-hold residuals, for the current prior.
-  void BuildPriorUnaryResiduals(ChainSample* sample) const;
-  // Adds the previous-to-this pair terms of `sample` (index k >= 1 holds the
-  // pair (k - 1, k)); returns their cost.
-  static double AddPairTerms(const ChainSample& sample, const StateVector& x_a,
-                             StateMatrix* h_aa, StateMatrix* h_ab, StateMatrix* h_bb,
-                             StateVector* g_a, StateVector* g_b);
-  double LinkPsd() const;
-  void ClampToBounds(StateVector* x) const;
+  // The normal equations at the current states (and, incrementally, the
+  // unary terms into work_unary_); returns the cost.
+  double Linearize(BlockTridiagonalSystem* system);
   bool Factorize(const BlockTridiagonalSystem& system, BlockTridiagonalFactorization* factorization,
                  std::string* error) const;
 
-  // A sample's own (unary) terms linearized at its state: readings
-  // (Huber-weighted; sets the outlier flags), eqs. 11 and 17, the first
-  // sample's prior.
-  struct UnaryTerms {
-    StateMatrix h = StateMatrix::Zero();
-    StateVector g = StateVector::Zero();
-    double cost = 0.0;
-    Eigen::Vector2d arm_offset_dot = Eigen::Vector2d::Zero();  // eq. 17 built with it
-  };
-  void LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const;
-  // Block k of system_ from the stored unary terms, the pairs' constant
-  // blocks and the prior; returns block k's share of the cost.
-  double AssembleBlock(std::size_t k);
-  double AssembleCost(std::size_t k) const;
+  // Block k of system_ from the stored unary terms (ChainProblem::AssembleBlock).
+  double AssembleBlock(std::size_t k) { return problem_.AssembleBlock(k, unary_, &system_); }
   // What SolveIncremental changed, from block `from` on, to undo it.
   struct IncrementalUndo {
     bool active = false;
@@ -277,18 +221,7 @@ class Chain {
   void SaveSolveStates(std::vector<SampleSolveState>* saved) const;
   void RestoreSolveStates(const std::vector<SampleSolveState>& saved);
 
-  Model model_;
-  EstimatorOptions options_;
-  MotionPrior motion_;
-  // Bumped whenever motion_'s models, PSDs or reading std change (the pair
-  // blocks do: the std sets the noise floor).
-  std::uint64_t motion_version_ = 0;
-  // Pair blocks by dt (its bit pattern), for the current prior; cleared when it
-  // changes or when it holds kMaxCachedPairs entries (jittery timing).
-  std::unordered_map<std::uint64_t, std::shared_ptr<const PairBlocks>> pair_cache_;
-  std::deque<ChainSample> samples_;
-  bool has_prior_ = false;
-  LinearPrior prior_;  // on samples_.front()
+  ChainProblem problem_;
   // The normal equations and factorization of the current states, valid
   // when factorized_.
   BlockTridiagonalSystem system_;
@@ -328,13 +261,6 @@ class Chain {
     std::vector<SampleSolveState> states;
   } revert_;
 };
-
-// The motion prior before the data have chosen one: options.motion_psd
-// (when > 0) or options.initial_motion_psd in the model options.motion_model
-// names (constant velocity for kAuto), sensor.theta_std for the readings.
-MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& options);
-// The models the tuner considers: the fixed one when options.motion_psd > 0.
-MotionModelChoice TunedModels(const EstimatorOptions& options);
 
 // The arm offset's rate at a sample, which eq. 17 needs and the log does
 // not give: the difference quotient of the offsets of its neighbours,

@@ -17,6 +17,7 @@ add_executable(cradle_tests
   residuals_test.cc
   motion_prior_tuner_test.cc
   chain_test.cc
+  chain_problem_test.cc
   window_estimator_test.cc
   batch_estimator_test.cc
   log_estimator_test.cc

@@ -8,22 +8,12 @@
 
 #include "ceres/ceres.h"
 #include "gtest/gtest.h"
+#include "chain_test_util.h"
 #include "test_util.h"
 
 namespace cradle {
 namespace internal {
 namespace {
-
-// theta1 under the constant-acceleration prior (q_acceleration, rad^2/s^5),
-// theta2 under the constant-velocity one (q_velocity, rad^2/s^3): every
-// check below covers both models.
-MotionPrior MixedPrior(const Model& model, double q_acceleration, double q_velocity) {
-  MotionPrior prior;
-  prior.model = {MotionModel::kConstantAcceleration, MotionModel::kConstantVelocity};
-  prior.psd = Eigen::Vector2d(q_acceleration, q_velocity);
-  prior.reading_std.setConstant(model.theta_std);
-  return prior;
-}
 
 // With the robust loss on, an outlier reading (|r| > width sigma) enters
 // the normal equations with the Huber weight rho'(r^2) = width / |r| (its
@@ -194,87 +184,6 @@ Eigen::MatrixXd ScaledInverse(const Eigen::MatrixXd& information) {
   return scale.asDiagonal() * scaled.inverse() * scale.asDiagonal();
 }
 
-// Every residual block of a chain's window evaluated by Ceres at the current
-// states: `visit(blocks, weight, r, jacobians)` with the Huber weight of a
-// reading (as ceres::HuberLoss gives it), 1 otherwise.
-using BlockJacobian = Eigen::Matrix<double, Eigen::Dynamic, kStateSize, Eigen::RowMajor>;
-void VisitResidualBlocks(
-    const Chain& chain, double huber_width,
-    const std::function<void(const std::vector<int>&, double, const Eigen::VectorXd&,
-                             const std::vector<BlockJacobian>&)>& visit) {
-  const auto add = [&](const ceres::CostFunction& f, const std::vector<int>& blocks,
-                       bool robust) {
-    std::vector<const double*> parameters;
-    for (int b : blocks) parameters.push_back(chain.sample(b).x.data());
-    const int m = f.num_residuals();
-    Eigen::VectorXd r(m);
-    std::vector<BlockJacobian> j(blocks.size(), BlockJacobian(m, kStateSize));
-    std::vector<double*> jacobians;
-    for (auto& block : j) jacobians.push_back(block.data());
-    ASSERT_TRUE(f.Evaluate(parameters.data(), r.data(), jacobians.data()));
-    double weight = 1.0;
-    if (robust && huber_width > 0.0 && r.norm() > huber_width) weight = huber_width / r.norm();
-    visit(blocks, weight, r, j);
-  };
-  const int n = static_cast<int>(chain.size());
-  for (int k = 0; k < n; ++k) {
-    const ChainSample& s = chain.sample(static_cast<std::size_t>(k));
-    for (const auto& m : s.measurement) {
-      if (m) add(*m, {k}, true);
-    }
-    add(*s.position, {k}, false);
-    add(*s.velocity, {k}, false);
-    if (s.initial_prior) add(*s.initial_prior, {k}, false);
-    add(*s.acceleration_hold, {k}, false);
-    if (k > 0) {
-      add(*s.motion, {k - 1, k}, false);
-      add(*s.slip_increment, {k - 1, k}, false);
-    }
-  }
-}
-
-// The normal equations' information of a chain's window built independently
-// of the chain's own linearization (VisitResidualBlocks), with the
-// marginalization prior's information, as one dense matrix.
-Eigen::MatrixXd DenseInformation(const Chain& chain, double huber_width) {
-  const int n = static_cast<int>(chain.size());
-  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(kStateSize * n, kStateSize * n);
-  VisitResidualBlocks(chain, huber_width,
-                      [&](const std::vector<int>& blocks, double weight, const Eigen::VectorXd&,
-                          const std::vector<BlockJacobian>& j) {
-                        for (std::size_t a = 0; a < blocks.size(); ++a) {
-                          for (std::size_t b = 0; b < blocks.size(); ++b) {
-                            h.block<kStateSize, kStateSize>(kStateSize * blocks[a],
-                                                            kStateSize * blocks[b]) +=
-                                weight * j[a].transpose() * j[b];
-                          }
-                        }
-                      });
-  if (chain.has_prior()) h.topLeftCorner<kStateSize, kStateSize>() += chain.prior().information;
-  return h;
-}
-
-// The gradient of the same problem at the current states, the prior's
-// linear term included.
-Eigen::VectorXd DenseGradient(const Chain& chain, double huber_width) {
-  const int n = static_cast<int>(chain.size());
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(kStateSize * n);
-  VisitResidualBlocks(chain, huber_width,
-                      [&](const std::vector<int>& blocks, double weight,
-                          const Eigen::VectorXd& r, const std::vector<BlockJacobian>& j) {
-                        for (std::size_t a = 0; a < blocks.size(); ++a) {
-                          g.segment<kStateSize>(kStateSize * blocks[a]) +=
-                              weight * j[a].transpose() * r;
-                        }
-                      });
-  if (chain.has_prior()) {
-    const LinearPrior& prior = chain.prior();
-    g.head<kStateSize>() +=
-        prior.gradient + prior.information * (chain.sample(0).x - prior.linearization_point);
-  }
-  return g;
-}
-
 // After incremental updates every estimate is its linearization point plus
 // the Gauss-Newton step of the whole window, though an update
 // back-substitutes only the samples it checks: asked newest first (as a
@@ -410,31 +319,6 @@ TEST(Chain, AModelSwitchDropsTheAccelerationFromThePrior) {
   std::string error;
   ASSERT_TRUE(chain.Solve(&result, &error)) << error;
   EXPECT_LT(std::abs(chain.sample(chain.size() - 1).x(e)), 1e-6);
-}
-
-// The Gauss-Newton cost of the chain's problem, evaluated by Ceres.
-double CeresCost(const Chain& chain, double huber_width) {
-  std::vector<StateVector> x = chain.states();
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  for (std::size_t k = 0; k < chain.size(); ++k) {
-    const ChainSample& s = chain.sample(k);
-    for (const auto& m : s.measurement) {
-      if (m) problem.AddResidualBlock(m.get(), new ceres::HuberLoss(huber_width), x[k].data());
-    }
-    problem.AddResidualBlock(s.position.get(), nullptr, x[k].data());
-    problem.AddResidualBlock(s.velocity.get(), nullptr, x[k].data());
-    if (s.initial_prior) problem.AddResidualBlock(s.initial_prior.get(), nullptr, x[k].data());
-    problem.AddResidualBlock(s.acceleration_hold.get(), nullptr, x[k].data());
-    if (k > 0) {
-      problem.AddResidualBlock(s.motion.get(), nullptr, x[k - 1].data(), x[k].data());
-      problem.AddResidualBlock(s.slip_increment.get(), nullptr, x[k - 1].data(), x[k].data());
-    }
-  }
-  double cost = 0.0;
-  problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
-  return cost;
 }
 
 // From a poor start (angles 0.3 rad off, where eq. 11 is far from linear),

@@ -1,0 +1,357 @@
+#include "chain_problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace cradle {
+namespace internal {
+namespace {
+
+constexpr int kMaxResiduals = 12;
+
+// Huber weight and cost of a whitened residual of squared norm s, as in
+// ceres::HuberLoss(width): rho(s) = s inside, 2 width sqrt(s) - width^2 outside.
+void Huber(double s, double width, double* weight, double* rho) {
+  if (width <= 0.0 || s <= width * width) {
+    *weight = 1.0;
+    *rho = s;
+    return;
+  }
+  const double norm = std::sqrt(s);
+  *weight = width / norm;
+  *rho = 2.0 * width * norm - width * width;
+}
+
+// Gauss-Newton terms of a residual block with M residuals, with fixed-size
+// products (the blocks are small; dynamic-size products dominated the time).
+template <int M>
+double AccumulateUnary(const double* residual, const double* jacobian, double robust_width,
+                       StateMatrix* h, StateVector* g, bool* down_weighted) {
+  const Eigen::Map<const Eigen::Matrix<double, M, 1>> r(residual);
+  const Eigen::Map<const Eigen::Matrix<double, M, kStateSize, Eigen::RowMajor>> j(jacobian);
+  double weight = 1.0, rho = 0.0;
+  Huber(r.squaredNorm(), robust_width, &weight, &rho);
+  if (down_weighted != nullptr) *down_weighted = weight < 1.0;
+  h->noalias() += weight * j.transpose().lazyProduct(j);
+  g->noalias() += weight * j.transpose().lazyProduct(r);
+  return 0.5 * rho;
+}
+
+
+// Adds a unary residual's Gauss-Newton terms; returns its cost 1/2 rho.
+// `robust_width` > 0 applies the Huber loss by iteratively reweighting.
+double AddUnary(const ceres::CostFunction& f, const StateVector& x, double robust_width,
+                StateMatrix* h, StateVector* g, bool* down_weighted = nullptr) {
+  double residual[kMaxResiduals];
+  double jacobian[kMaxResiduals * kStateSize];
+  const double* parameters[] = {x.data()};
+  double* jacobians[] = {jacobian};
+  f.Evaluate(parameters, residual, jacobians);
+  switch (f.num_residuals()) {
+    case 1:
+      return AccumulateUnary<1>(residual, jacobian, robust_width, h, g, down_weighted);
+    case 2:
+      return AccumulateUnary<2>(residual, jacobian, robust_width, h, g, down_weighted);
+    default:
+      return AccumulateUnary<kMaxResiduals>(residual, jacobian, robust_width, h, g,
+                                            down_weighted);
+  }
+}
+
+// Adds the previous-to-this pair terms of `sample` (index k >= 1 holds the
+// pair (k - 1, k)); returns their cost.
+double AddPairTerms(const ChainSample& sample, const StateVector& x_a, StateMatrix* h_aa,
+                   StateMatrix* h_ab, StateMatrix* h_bb, StateVector* g_a,
+                   StateVector* g_b) {
+  const StateVector& x_b = sample.x;
+  const PairBlocks& p = *sample.pair;
+  // The residual itself, not the quadratic form x^T H x: its terms are up to
+  // 1e12 times larger than the residual (slip increment std 1e-6 m) and
+  // would cancel to rounding noise far above a converged step's decrease.
+  const PairBlocks::Residual r = p.j_a.lazyProduct(x_a) + p.j_b.lazyProduct(x_b);
+  *h_aa += p.h_aa;
+  *h_ab += p.h_ab;
+  *h_bb += p.h_bb;
+  g_a->noalias() += p.j_a.transpose().lazyProduct(r);
+  g_b->noalias() += p.j_b.transpose().lazyProduct(r);
+  return 0.5 * r.squaredNorm();
+}
+
+}  // namespace
+
+MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& options) {
+  MotionPrior prior;
+  const MotionModel start = options.motion_model == MotionModelChoice::kConstantAcceleration
+                                ? MotionModel::kConstantAcceleration
+                                : MotionModel::kConstantVelocity;
+  prior.model = {start, start};
+  prior.psd.setConstant(options.motion_psd > 0.0 ? options.motion_psd
+                                                 : options.initial_motion_psd);
+  prior.reading_std.setConstant(std::max(model.theta_std, 1e-9));
+  return prior;
+}
+
+MotionModelChoice TunedModels(const EstimatorOptions& options) {
+  if (options.motion_psd <= 0.0) return options.motion_model;
+  return options.motion_model == MotionModelChoice::kConstantAcceleration
+             ? MotionModelChoice::kConstantAcceleration
+             : MotionModelChoice::kConstantVelocity;
+}
+
+ChainProblem::ChainProblem(const Model& model, const EstimatorOptions& options)
+    : model_(model), options_(options), motion_(StartingMotionPrior(model, options)) {}
+
+void ChainProblem::Append(double t, const std::array<double, 2>& reading,
+                          const Eigen::Vector2d& arm_offset, bool first_of_log,
+                          const Eigen::Vector2d& angle_guess, const StateVector& x, bool stuck) {
+  ChainSample sample;
+  sample.t = t;
+  sample.stuck = stuck;
+  sample.reading = reading;
+  sample.arm_offset = arm_offset;
+  sample.first_of_log = first_of_log;
+  sample.x = x;
+  BuildPriorUnaryResiduals(&sample);
+  sample.position.reset(PositionConstraintResidual::Create(model_.arm_radius, arm_offset,
+                                                           options_.position_constraint_std));
+  sample.velocity.reset(VelocityConstraintResidual::Create(
+      model_.arm_radius, Eigen::Vector2d::Zero(), options_.velocity_constraint_std));
+  if (first_of_log) {
+    sample.initial_prior.reset(InitialPriorResidual::Create(
+        options_.slip_increment_std, options_.initial_rate_std, angle_guess,
+        options_.initial_angle_std, model_.link_lengths, options_.initial_acceleration_std));
+  }
+  if (!samples_.empty()) {
+    sample.motion_dt = t - samples_.back().t;
+    BuildMotionResidual(&sample);
+  }
+  samples_.push_back(std::move(sample));
+}
+
+void ChainProblem::SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot) {
+  ChainSample& sample = samples_[i];
+  sample.arm_offset_dot = arm_offset_dot;
+  sample.velocity.reset(VelocityConstraintResidual::Create(model_.arm_radius, arm_offset_dot,
+                                                           options_.velocity_constraint_std));
+}
+
+void ChainProblem::BuildPriorUnaryResiduals(ChainSample* sample) const {
+  for (int j = 0; j < 2; ++j) {
+    if (!std::isnan(sample->reading[j])) {
+      sample->measurement[j].reset(
+          AngleMeasurementResidual::Create(j, sample->reading[j], motion_.reading_std(j)));
+    }
+  }
+  sample->acceleration_hold.reset(
+      AccelerationHoldResidual::Create({motion_.model[0] == MotionModel::kConstantVelocity,
+                                        motion_.model[1] == MotionModel::kConstantVelocity}));
+}
+
+void ChainProblem::DropFromPrior(int e) {
+  // Minimizing the prior's quadratic over entry e: its Schur complement on
+  // the others, and no information on e.
+  StateMatrix& h = prior_.information;
+  StateVector& g = prior_.gradient;
+  const double pivot = h(e, e);
+  if (pivot > 0.0) {
+    const StateVector column = h.col(e);
+    h -= column * column.transpose() / pivot;
+    g -= column * (g(e) / pivot);
+  }
+  h.row(e).setZero();
+  h.col(e).setZero();
+  g(e) = 0.0;
+}
+
+bool ChainProblem::SetMotionPrior(const MotionPrior& prior) {
+  // (the reading std sets the motion prior's noise floor)
+  const bool pairs_change = prior != motion_;
+  const bool unary_change =
+      prior.model != motion_.model || prior.reading_std != motion_.reading_std;
+  if (has_prior_) {
+    for (int j = 0; j < 2; ++j) {
+      if (prior.model[j] != motion_.model[j]) DropFromPrior(StateIndex::kThetaDdot + j);
+    }
+  }
+  motion_ = prior;
+  if (unary_change) {
+    for (ChainSample& sample : samples_) BuildPriorUnaryResiduals(&sample);
+  }
+  if (pairs_change) {
+    ++motion_version_;
+    pair_cache_.clear();
+    for (std::size_t i = 1; i < samples_.size(); ++i) BuildMotionResidual(&samples_[i]);
+  }
+  return unary_change;
+}
+
+ChainSample ChainProblem::PopOldest() {
+  ChainSample leaving = std::move(samples_.front());
+  samples_.pop_front();
+  return leaving;
+}
+
+void ChainProblem::DropFirstPair() {
+  ChainSample& first = samples_.front();
+  first.motion.reset();
+  first.pair.reset();
+  first.slip_increment.reset();
+}
+
+void ChainProblem::BuildMotionResidual(ChainSample* sample) {
+  sample->motion.reset(MotionPriorResidual::Create(sample->motion_dt, motion_.model, motion_.psd,
+                                                   options_.link_motion_psd, motion_.reading_std));
+  if (!sample->slip_increment) {
+    sample->slip_increment.reset(
+        SlipIncrementResidual::Create(model_.arm_radius, options_.slip_increment_std));
+  }
+  std::uint64_t key = 0;
+  std::memcpy(&key, &sample->motion_dt, sizeof(key));
+  const auto cached = pair_cache_.find(key);
+  if (cached != pair_cache_.end()) {
+    sample->pair = cached->second;
+    return;
+  }
+  // Linear residuals: the Jacobians at any point are the Jacobians.
+  auto blocks = std::make_shared<PairBlocks>();
+  const StateVector zero = StateVector::Zero();
+  int row = 0;
+  for (const ceres::CostFunction* f : {sample->motion.get(), sample->slip_increment.get()}) {
+    const int m = f->num_residuals();
+    double residual[kMaxResiduals];
+    Eigen::Matrix<double, kMaxResiduals, kStateSize, Eigen::RowMajor> j_a, j_b;
+    const double* parameters[] = {zero.data(), zero.data()};
+    double* jacobians[] = {j_a.data(), j_b.data()};
+    f->Evaluate(parameters, residual, jacobians);
+    blocks->j_a.middleRows(row, m) = j_a.topRows(m);
+    blocks->j_b.middleRows(row, m) = j_b.topRows(m);
+    row += m;
+  }
+  blocks->h_aa = blocks->j_a.transpose() * blocks->j_a;
+  blocks->h_ab = blocks->j_a.transpose() * blocks->j_b;
+  blocks->h_bb = blocks->j_b.transpose() * blocks->j_b;
+  constexpr std::size_t kMaxCachedPairs = 1024;
+  if (pair_cache_.size() >= kMaxCachedPairs) pair_cache_.clear();
+  pair_cache_.emplace(key, blocks);
+  sample->pair = std::move(blocks);
+}
+
+void ChainProblem::ClampToBounds(StateVector* x) const {
+  for (int i = 0; i < 2; ++i) {
+    (*x)(StateIndex::kL + i) = std::clamp((*x)(StateIndex::kL + i), 0.0, model_.link_lengths(i));
+  }
+}
+
+double ChainProblem::AddReading(const ChainSample& s, int j, StateMatrix* h,
+                                StateVector* g) const {
+  // The angle reading, AngleMeasurementResidual written out: a residual
+  // with one nonzero Jacobian entry, 1 / sigma, needs no autodiff.
+  const double inverse_sigma = 1.0 / motion_.reading_std(j);
+  const double r = (s.x(StateIndex::kTheta + j) - s.reading[j]) * inverse_sigma;
+  double weight = 1.0, rho = 0.0;
+  Huber(r * r, options_.huber_width, &weight, &rho);
+  (*h)(StateIndex::kTheta + j, StateIndex::kTheta + j) += weight * inverse_sigma * inverse_sigma;
+  (*g)(StateIndex::kTheta + j) += weight * inverse_sigma * r;
+  return 0.5 * rho;
+}
+
+double ChainProblem::AddPrior(StateMatrix* h, StateVector* g) const {
+  if (!has_prior_) return 0.0;
+  const StateVector delta = samples_.front().x - prior_.linearization_point;
+  if (h != nullptr) *h += prior_.information;
+  if (g != nullptr) *g += prior_.gradient + prior_.information * delta;
+  return prior_.gradient.dot(delta) + 0.5 * delta.dot(prior_.information * delta);
+}
+
+double ChainProblem::Linearize(BlockTridiagonalSystem* system, std::deque<UnaryTerms>* unary) {
+  const std::size_t n = samples_.size();
+  system->Resize(n);
+  if (n == 0) return 0.0;
+  double cost = AddPrior(&system->diagonal[0], &system->gradient[0]);
+  if (unary != nullptr) unary->resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    ChainSample& s = samples_[k];
+    UnaryTerms terms;
+    LinearizeUnary(&s, &terms);
+    cost += terms.cost;
+    system->diagonal[k] += terms.h;
+    system->gradient[k] += terms.g;
+    if (unary != nullptr) (*unary)[k] = terms;
+    if (k > 0) {
+      cost += AddPairTerms(s, samples_[k - 1].x, &system->diagonal[k - 1], &system->upper[k - 1],
+                           &system->diagonal[k], &system->gradient[k - 1], &system->gradient[k]);
+    }
+  }
+  return cost;
+}
+
+void ChainProblem::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const {
+  ChainSample& s = *sample;
+  unary->h.setZero();
+  unary->g.setZero();
+  unary->cost = 0.0;
+  for (int j = 0; j < 2; ++j) {
+    if (!s.measurement[j]) continue;
+    unary->cost += AddReading(s, j, &unary->h, &unary->g);
+    s.outlier[j] = options_.huber_width > 0.0 &&
+                   std::abs(s.x(StateIndex::kTheta + j) - s.reading[j]) >
+                       options_.huber_width * motion_.reading_std(j);
+  }
+  // AccelerationHoldResidual written out (one entry per held angle).
+  for (int j = 0; j < 2; ++j) {
+    if (motion_.model[j] != MotionModel::kConstantVelocity) continue;
+    const int e = StateIndex::kThetaDdot + j;
+    constexpr double kInverseHoldStd = 1.0 / kHeldAccelerationStd;
+    const double r = s.x(e) * kInverseHoldStd;
+    unary->h(e, e) += kInverseHoldStd * kInverseHoldStd;
+    unary->g(e) += kInverseHoldStd * r;
+    unary->cost += 0.5 * r * r;
+  }
+  unary->cost += AddUnary(*s.position, s.x, 0.0, &unary->h, &unary->g);
+  unary->cost += AddUnary(*s.velocity, s.x, 0.0, &unary->h, &unary->g);
+  if (s.initial_prior) unary->cost += AddUnary(*s.initial_prior, s.x, 0.0, &unary->h, &unary->g);
+  unary->arm_offset_dot = s.arm_offset_dot;
+}
+
+double ChainProblem::AssembleBlock(std::size_t k, const std::deque<UnaryTerms>& unary,
+                                   BlockTridiagonalSystem* system) const {
+  const std::size_t n = samples_.size();
+  StateMatrix& d = system->diagonal[k];
+  StateVector& g = system->gradient[k];
+  d = unary[k].h;
+  g = unary[k].g;
+  double cost = unary[k].cost;
+  if (k == 0) cost += AddPrior(&d, &g);
+  if (k > 0) {
+    const PairBlocks& p = *samples_[k].pair;
+    const PairBlocks::Residual r =
+        p.j_a.lazyProduct(samples_[k - 1].x) + p.j_b.lazyProduct(samples_[k].x);
+    d += p.h_bb;
+    g.noalias() += p.j_b.transpose().lazyProduct(r);
+    system->upper[k - 1] = p.h_ab;
+    cost += 0.5 * r.squaredNorm();  // the pair (k - 1, k) counts with k
+  }
+  if (k + 1 < n) {
+    const PairBlocks& p = *samples_[k + 1].pair;
+    const PairBlocks::Residual r =
+        p.j_a.lazyProduct(samples_[k].x) + p.j_b.lazyProduct(samples_[k + 1].x);
+    d += p.h_aa;
+    g.noalias() += p.j_a.transpose().lazyProduct(r);
+  }
+  return cost;
+}
+
+double ChainProblem::BlockCost(std::size_t k, const std::deque<UnaryTerms>& unary) const {
+  double cost = unary[k].cost;
+  if (k == 0) cost += AddPrior(nullptr, nullptr);
+  if (k > 0) {
+    const PairBlocks& p = *samples_[k].pair;
+    cost += 0.5 * (p.j_a.lazyProduct(samples_[k - 1].x) + p.j_b.lazyProduct(samples_[k].x))
+                      .squaredNorm();
+  }
+  return cost;
+}
+
+}  // namespace internal
+}  // namespace cradle

@@ -1,0 +1,193 @@
+// Internal: the least-squares problem over a chain of consecutive samples,
+// without its solver. It holds the samples and, per sample, the residuals on
+// it and on the pair (previous sample, it): the one registry that the
+// linearization reads, so a residual the solve uses cannot be missing from
+// the normal equations the marginalization reads (chain.h). Residuals touch
+// one sample or two consecutive ones, so the normal equations are block
+// tridiagonal.
+//
+//   cost = sum_k [ readings_k (Huber) + eq. 11_k + eq. 17_k + hold_k ]
+//        + sum_k>0 [ motion prior (k-1, k) + eq. 12 (k-1, k) ]
+//        + initial prior (first sample of the log)
+//        + marginalization prior on the first sample held (when any)
+#ifndef CRADLE_SRC_CHAIN_PROBLEM_H_
+#define CRADLE_SRC_CHAIN_PROBLEM_H_
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <unordered_map>
+
+#include "block_tridiagonal.h"
+#include "ceres/cost_function.h"
+#include "cradle/estimator_options.h"
+#include "cradle/model.h"
+#include "cradle/motion_prior.h"
+#include "cradle/state.h"
+#include "residuals.h"
+
+namespace cradle {
+namespace internal {
+
+// The pair residuals between two samples (motion prior, 10 rows; slip
+// increment, 2 rows), linear and homogeneous: r = J_a x_a + J_b x_b. Their
+// Jacobians and J_a^T J_a, J_a^T J_b, J_b^T J_b.
+struct PairBlocks {
+  static constexpr int kRows = MotionPriorResidual::kRows + 2;
+  using Jacobian = Eigen::Matrix<double, kRows, kStateSize>;
+  using Residual = Eigen::Matrix<double, kRows, 1>;
+  Jacobian j_a = Jacobian::Zero();
+  Jacobian j_b = Jacobian::Zero();
+  StateMatrix h_aa = StateMatrix::Zero();
+  StateMatrix h_ab = StateMatrix::Zero();
+  StateMatrix h_bb = StateMatrix::Zero();
+};
+
+struct ChainSample {
+  double t = 0.0;
+  std::array<double, 2> reading{};  // NaN: none
+  Eigen::Vector2d arm_offset = Eigen::Vector2d::Zero();
+  Eigen::Vector2d arm_offset_dot = Eigen::Vector2d::Zero();
+  bool first_of_log = false;  // carries the initial prior
+  StateVector x = StateVector::Zero();
+
+  // Residual blocks: unary ones on this sample, binary ones to the previous.
+  std::array<std::unique_ptr<ceres::CostFunction>, 2> measurement;
+  std::unique_ptr<ceres::CostFunction> position;
+  std::unique_ptr<ceres::CostFunction> velocity;
+  std::unique_ptr<ceres::CostFunction> initial_prior;
+  std::unique_ptr<ceres::CostFunction> acceleration_hold;  // the constant-velocity angles'
+  std::unique_ptr<ceres::CostFunction> motion;          // to the previous sample
+  std::unique_ptr<ceres::CostFunction> slip_increment;  // to the previous sample
+  double motion_dt = 0.0;
+  // The motion prior and the slip increment are linear and homogeneous in
+  // (x_previous, x), r = J_a x_a + J_b x_b, so their Gauss-Newton blocks are
+  // constant; they depend only on dt and q, and samples with the same dt
+  // share them.
+  std::shared_ptr<const PairBlocks> pair;
+  std::array<bool, 2> outlier{};   // reading down-weighted at the last linearization
+  std::array<bool, 2> at_bound{};  // l_i held at a bound (active set) there
+  bool stuck = false;              // a sensor repeated its reading for stuck_seconds
+};
+
+// A sample's own (unary) terms linearized at its state: readings
+// (Huber-weighted), eqs. 11 and 17, the acceleration hold, the first
+// sample's prior.
+struct UnaryTerms {
+  StateMatrix h = StateMatrix::Zero();
+  StateVector g = StateVector::Zero();
+  double cost = 0.0;
+  Eigen::Vector2d arm_offset_dot = Eigen::Vector2d::Zero();  // eq. 17 built with it
+};
+
+// The motion prior before the data have chosen one: options.motion_psd
+// (when > 0) or options.initial_motion_psd in the model options.motion_model
+// names (constant velocity for kAuto), sensor.theta_std for the readings.
+MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& options);
+// The models the tuner considers: the fixed one when options.motion_psd > 0.
+MotionModelChoice TunedModels(const EstimatorOptions& options);
+
+class ChainProblem {
+ public:
+  ChainProblem(const Model& model, const EstimatorOptions& options);
+
+  const Model& model() const { return model_; }
+  const EstimatorOptions& options() const { return options_; }
+
+  // Appends a sample (its readings, its arm offset) with initial state x,
+  // building its residuals. The caller keeps times increasing. The log's
+  // first sample carries the initial prior, its angles centred on
+  // `angle_guess`.
+  void Append(double t, const std::array<double, 2>& reading, const Eigen::Vector2d& arm_offset,
+              bool first_of_log, const Eigen::Vector2d& angle_guess, const StateVector& x,
+              bool stuck);
+  void RemoveNewest() { samples_.pop_back(); }
+  // Removes the oldest sample (whose terms the caller puts into a
+  // marginalization prior, SetPrior) and returns it; PushOldest undoes
+  // this. The new oldest sample keeps its residuals to the one removed,
+  // unused (no pair ends at the first sample), until DropFirstPair.
+  ChainSample PopOldest();
+  void PushOldest(ChainSample sample) { samples_.push_front(std::move(sample)); }
+  void DropFirstPair();
+
+  std::size_t size() const { return samples_.size(); }
+  ChainSample& sample(std::size_t i) { return samples_[i]; }
+  const ChainSample& sample(std::size_t i) const { return samples_[i]; }
+  std::deque<ChainSample>& samples() { return samples_; }
+  const std::deque<ChainSample>& samples() const { return samples_; }
+
+  // Sets the arm offset rate of sample i (rebuilding its eq. 17 residual).
+  void SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot);
+
+  // Sets the angles' motion prior (rebuilding the motion residuals) and the
+  // readings' std (every sample's reading terms). Where an angle's model
+  // changes, the marginalization prior forgets that angle's acceleration
+  // (it was held at zero, or is now): its Schur complement on the rest.
+  // Returns whether the unary terms changed (readings' std or a model):
+  // terms linearized before are then stale.
+  bool SetMotionPrior(const MotionPrior& prior);
+  const MotionPrior& motion_prior() const { return motion_; }
+  // Bumped whenever the pair blocks change (the motion prior's models,
+  // PSDs or reading std: the std sets the noise floor).
+  std::uint64_t motion_version() const { return motion_version_; }
+
+  // The marginalization prior on the first sample, when has_prior().
+  bool has_prior() const { return has_prior_; }
+  const LinearPrior& prior() const { return prior_; }
+  void SetPrior(const LinearPrior& prior) {
+    prior_ = prior;
+    has_prior_ = true;
+  }
+  // Puts back an earlier prior (and whether there was one).
+  void RestorePrior(const LinearPrior& prior, bool has_prior) {
+    prior_ = prior;
+    has_prior_ = has_prior;
+  }
+
+  // The normal equations at the current states, with every residual and
+  // the prior; returns the cost. `unary` (optional) receives each sample's
+  // unary terms. Sets the samples' outlier flags.
+  double Linearize(BlockTridiagonalSystem* system, std::deque<UnaryTerms>* unary = nullptr);
+  // Sample `sample`'s unary terms at its state (sets its outlier flags).
+  void LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const;
+  // Block k of `system` (diagonal, gradient, and the upper block to k - 1)
+  // from stored unary terms, the pairs' constant blocks and the prior, at
+  // the current states; returns block k's share of the cost (its unary
+  // terms, the prior on k = 0, the pair (k - 1, k)).
+  double AssembleBlock(std::size_t k, const std::deque<UnaryTerms>& unary,
+                       BlockTridiagonalSystem* system) const;
+  // That share of the cost alone.
+  double BlockCost(std::size_t k, const std::deque<UnaryTerms>& unary) const;
+
+  // Projects the link lengths of x onto 0 <= l_i <= a_i.
+  void ClampToBounds(StateVector* x) const;
+
+ private:
+  // Adds reading j of sample s (Huber-weighted); returns its cost.
+  double AddReading(const ChainSample& s, int j, StateMatrix* h, StateVector* g) const;
+  void BuildMotionResidual(ChainSample* sample);
+  // The sample's reading and acceleration-hold residuals, for the current prior.
+  void BuildPriorUnaryResiduals(ChainSample* sample) const;
+  // Removes entry e from the marginalization prior (its Schur complement).
+  void DropFromPrior(int e);
+  // Adds the marginalization prior's terms at the first sample's state
+  // (h, g: optional); returns its cost.
+  double AddPrior(StateMatrix* h, StateVector* g) const;
+
+  Model model_;
+  EstimatorOptions options_;
+  MotionPrior motion_;
+  std::uint64_t motion_version_ = 0;
+  // Pair blocks by dt (its bit pattern), for the current prior; cleared when it
+  // changes or when it holds kMaxCachedPairs entries (jittery timing).
+  std::unordered_map<std::uint64_t, std::shared_ptr<const PairBlocks>> pair_cache_;
+  std::deque<ChainSample> samples_;
+  bool has_prior_ = false;
+  LinearPrior prior_;  // on samples_.front()
+};
+
+}  // namespace internal
+}  // namespace cradle
+
+#endif  // CRADLE_SRC_CHAIN_PROBLEM_H_

@@ -1,0 +1,185 @@
+// The problem's linearization against Ceres evaluating the same residual
+// blocks: every residual of the registry must be in the normal equations,
+// and the blocks assembled from stored unary terms must be the same ones.
+#include "chain_problem.h"
+
+#include <cmath>
+#include <random>
+
+#include "chain.h"
+#include "chain_test_util.h"
+#include "gtest/gtest.h"
+#include "test_util.h"
+
+namespace cradle {
+namespace internal {
+namespace {
+
+// A problem over the first n samples of the bundled sample (2 % outliers),
+// both motion models, moving arms' rates, states scattered around the
+// prediction (so every residual is non-zero and some readings are
+// down-weighted), and a marginalization prior on the first sample.
+void BuildProblem(std::size_t n, ChainProblem* problem) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  problem->SetMotionPrior(MixedPrior(scenario.model, 20.0, 0.3));
+  std::mt19937 random(5);
+  std::normal_distribution<double> normal;
+  StateVector previous = StateVector::Zero();
+  for (std::size_t k = 0; k < n; ++k) {
+    const TactileSample& s = sim.log.samples[k];
+    const std::array<double, 2> reading = {s.theta1, s.theta2};
+    const Eigen::Vector2d offset = scenario.model.arm_offset;
+    const Eigen::Vector2d guess = FirstAngleGuess(reading);
+    StateVector x = k == 0 ? InitialState(scenario.model, guess, offset)
+                           : PredictState(scenario.model, previous, s.t - sim.log.samples[k - 1].t,
+                                          offset);
+    for (int e = 0; e < kStateSize; ++e) x(e) += 0.01 * normal(random);
+    problem->Append(s.t, reading, offset, k == 0, guess, x, false);
+    problem->SetArmOffsetRate(k, Eigen::Vector2d(0.01 * normal(random), 0.01 * normal(random)));
+    previous = x;
+  }
+  LinearPrior prior;
+  const StateMatrix a = StateMatrix::Random();
+  prior.information = a * a.transpose() + StateMatrix::Identity();
+  prior.gradient = StateVector::Random();
+  prior.linearization_point = problem->sample(0).x + 0.01 * StateVector::Random();
+  problem->SetPrior(prior);
+}
+
+// |a_ij - b_ij| / sqrt(h_ii h_jj): the states' units span many orders of
+// magnitude (slip in um, accelerations in rad/s^2).
+double WorstScaledDifference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
+                             const Eigen::VectorXd& scale) {
+  return (scale.asDiagonal() * (a - b) * scale.asDiagonal()).cwiseAbs().maxCoeff();
+}
+
+Eigen::MatrixXd DenseOf(const BlockTridiagonalSystem& system) {
+  const int n = static_cast<int>(system.diagonal.size());
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(kStateSize * n, kStateSize * n);
+  for (int k = 0; k < n; ++k) {
+    h.block<kStateSize, kStateSize>(kStateSize * k, kStateSize * k) = system.diagonal[k];
+    if (k + 1 < n) {
+      h.block<kStateSize, kStateSize>(kStateSize * k, kStateSize * (k + 1)) = system.upper[k];
+      h.block<kStateSize, kStateSize>(kStateSize * (k + 1), kStateSize * k) =
+          system.upper[k].transpose();
+    }
+  }
+  return h;
+}
+
+Eigen::VectorXd GradientOf(const BlockTridiagonalSystem& system) {
+  Eigen::VectorXd g(kStateSize * system.gradient.size());
+  for (std::size_t k = 0; k < system.gradient.size(); ++k) {
+    g.segment<kStateSize>(kStateSize * static_cast<long>(k)) = system.gradient[k];
+  }
+  return g;
+}
+
+TEST(ChainProblem, LinearizeHoldsEveryResidualBlockOfTheRegistry) {
+  Scenario scenario;
+  testing::SimulateBundled("sample.yaml", &scenario);
+  EstimatorOptions options;  // Huber 3 sigma
+  ChainProblem problem(scenario.model, options);
+  BuildProblem(80, &problem);
+  BlockTridiagonalSystem system;
+  const double cost = problem.Linearize(&system);
+  int outliers = 0;
+  for (std::size_t k = 0; k < problem.size(); ++k) {
+    outliers += problem.sample(k).outlier[0] + problem.sample(k).outlier[1];
+  }
+  EXPECT_GE(outliers, 1) << "the problem must exercise the robust loss";
+
+  const Eigen::MatrixXd expected = DenseInformation(problem, options.huber_width);
+  const Eigen::VectorXd scale = expected.diagonal().cwiseSqrt().cwiseInverse();
+  EXPECT_LT(WorstScaledDifference(DenseOf(system), expected, scale), 1e-9);
+  const Eigen::VectorXd expected_gradient = DenseGradient(problem, options.huber_width);
+  EXPECT_LT((scale.asDiagonal() * (GradientOf(system) - expected_gradient)).cwiseAbs().maxCoeff(),
+            1e-9 * std::max(1.0, (scale.asDiagonal() * expected_gradient).cwiseAbs().maxCoeff()));
+  const LinearPrior& prior = problem.prior();
+  const StateVector delta = problem.sample(0).x - prior.linearization_point;
+  const double expected_cost = CeresCost(problem, options.huber_width) +
+                               prior.gradient.dot(delta) +
+                               0.5 * delta.dot(prior.information * delta);
+  EXPECT_NEAR(cost, expected_cost, 1e-10 * expected_cost);
+}
+
+TEST(ChainProblem, BlocksAssembledFromStoredUnaryTermsAreTheLinearization) {
+  Scenario scenario;
+  testing::SimulateBundled("sample.yaml", &scenario);
+  ChainProblem problem(scenario.model, EstimatorOptions());
+  BuildProblem(40, &problem);
+  BlockTridiagonalSystem linearized, assembled;
+  std::deque<UnaryTerms> unary;
+  const double cost = problem.Linearize(&linearized, &unary);
+  ASSERT_EQ(unary.size(), problem.size());
+  assembled.Resize(problem.size());
+  double assembled_cost = 0.0, block_cost = 0.0;
+  for (std::size_t k = 0; k < problem.size(); ++k) {
+    assembled_cost += problem.AssembleBlock(k, unary, &assembled);
+    block_cost += problem.BlockCost(k, unary);
+  }
+  const Eigen::MatrixXd h = DenseOf(linearized);
+  const Eigen::VectorXd scale = h.diagonal().cwiseSqrt().cwiseInverse();
+  EXPECT_LT(WorstScaledDifference(DenseOf(assembled), h, scale), 1e-12);
+  EXPECT_LT((scale.asDiagonal() * (GradientOf(assembled) - GradientOf(linearized)))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-9);
+  EXPECT_NEAR(assembled_cost, cost, 1e-12 * cost);
+  EXPECT_NEAR(block_cost, cost, 1e-12 * cost);
+}
+
+TEST(ChainProblem, WhatAMotionPriorChangeInvalidates) {
+  Scenario scenario;
+  testing::SimulateBundled("sample.yaml", &scenario);
+  ChainProblem problem(scenario.model, EstimatorOptions());
+  BuildProblem(10, &problem);
+  const MotionPrior start = problem.motion_prior();
+  const std::uint64_t version = problem.motion_version();
+  EXPECT_FALSE(problem.SetMotionPrior(start));
+  EXPECT_EQ(problem.motion_version(), version) << "the same prior changes nothing";
+
+  MotionPrior psd = start;
+  psd.psd *= 2.0;
+  const PairBlocks* before = problem.sample(1).pair.get();
+  EXPECT_FALSE(problem.SetMotionPrior(psd)) << "a PSD leaves the unary terms as they were";
+  EXPECT_EQ(problem.motion_version(), version + 1);
+  EXPECT_NE(problem.sample(1).pair.get(), before) << "the pair blocks are rebuilt";
+
+  MotionPrior std_change = psd;
+  std_change.reading_std *= 1.5;
+  EXPECT_TRUE(problem.SetMotionPrior(std_change)) << "the readings' weights change";
+
+  MotionPrior model_change = std_change;
+  model_change.model[0] = MotionModel::kConstantVelocity;
+  ASSERT_NE(problem.prior().information(StateIndex::kThetaDdot, StateIndex::kThetaDdot), 0.0);
+  EXPECT_TRUE(problem.SetMotionPrior(model_change)) << "theta1's acceleration is now held";
+  EXPECT_EQ(problem.prior().information.row(StateIndex::kThetaDdot).cwiseAbs().maxCoeff(), 0.0)
+      << "the marginalization prior forgets the acceleration whose model changed";
+}
+
+TEST(ChainProblem, TheOldestSampleLeavesAndComesBack) {
+  Scenario scenario;
+  testing::SimulateBundled("sample.yaml", &scenario);
+  ChainProblem problem(scenario.model, EstimatorOptions());
+  BuildProblem(5, &problem);
+  const double t0 = problem.sample(0).t, t1 = problem.sample(1).t;
+  ChainSample leaving = problem.PopOldest();
+  EXPECT_EQ(leaving.t, t0);
+  ASSERT_EQ(problem.size(), 4u);
+  EXPECT_EQ(problem.sample(0).t, t1);
+  EXPECT_TRUE(problem.sample(0).pair) << "kept until DropFirstPair";
+  problem.PushOldest(std::move(leaving));
+  EXPECT_EQ(problem.sample(0).t, t0);
+  EXPECT_TRUE(problem.sample(1).pair);
+  problem.PopOldest();
+  problem.DropFirstPair();
+  EXPECT_FALSE(problem.sample(0).pair);
+  EXPECT_FALSE(problem.sample(0).motion);
+  EXPECT_FALSE(problem.sample(0).slip_increment);
+}
+
+}  // namespace
+}  // namespace internal
+}  // namespace cradle
