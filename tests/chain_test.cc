@@ -52,27 +52,11 @@ void ExpectChainMatchesCeres(const char* scenario_file, std::size_t n, double hu
   }
 
   // The same problem in Ceres, from the same starting states.
-  std::vector<StateVector> x = chain.states();
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  for (std::size_t k = 0; k < n; ++k) {
-    const ChainSample& s = chain.sample(k);
-    for (const auto& m : s.measurement) {
-      if (m) {
-        problem.AddResidualBlock(
-            m.get(), huber_width > 0.0 ? new ceres::HuberLoss(huber_width) : nullptr, x[k].data());
-      }
-    }
-    problem.AddResidualBlock(s.position.get(), nullptr, x[k].data());
-    problem.AddResidualBlock(s.velocity.get(), nullptr, x[k].data());
-    if (s.initial_prior) problem.AddResidualBlock(s.initial_prior.get(), nullptr, x[k].data());
-    problem.AddResidualBlock(s.acceleration_hold.get(), nullptr, x[k].data());
-    if (k > 0) {
-      problem.AddResidualBlock(s.motion.get(), nullptr, x[k - 1].data(), x[k].data());
-      problem.AddResidualBlock(s.slip_increment.get(), nullptr, x[k - 1].data(), x[k].data());
-    }
-  }
+  std::vector<StateVector> x;
+  AddToCeresProblem(chain, huber_width, &x, &problem);
   ChainSolveResult result;
   std::string error;
   ASSERT_TRUE(chain.Solve(&result, &error)) << error;

@@ -109,28 +109,43 @@ Eigen::VectorXd DenseGradient(const ChainLike& chain, double huber_width) {
   return g;
 }
 
+// Every residual block of the registry added to `problem` over the states
+// *x (one per sample; they start as the chain's), the readings with a
+// ceres::HuberLoss when huber_width > 0. The problem must not own the cost
+// functions (ceres::DO_NOT_TAKE_OWNERSHIP): the chain does.
+template <typename ChainLike>
+void AddToCeresProblem(const ChainLike& chain, double huber_width, std::vector<StateVector>* x,
+                       ceres::Problem* problem) {
+  x->clear();
+  for (std::size_t k = 0; k < chain.size(); ++k) x->push_back(chain.sample(k).x);
+  for (std::size_t k = 0; k < chain.size(); ++k) {
+    const ChainSample& s = chain.sample(k);
+    double* x_k = (*x)[k].data();
+    for (const auto& m : s.measurement) {
+      if (m) {
+        problem->AddResidualBlock(
+            m.get(), huber_width > 0.0 ? new ceres::HuberLoss(huber_width) : nullptr, x_k);
+      }
+    }
+    problem->AddResidualBlock(s.position.get(), nullptr, x_k);
+    problem->AddResidualBlock(s.velocity.get(), nullptr, x_k);
+    if (s.initial_prior) problem->AddResidualBlock(s.initial_prior.get(), nullptr, x_k);
+    problem->AddResidualBlock(s.acceleration_hold.get(), nullptr, x_k);
+    if (k > 0) {
+      problem->AddResidualBlock(s.motion.get(), nullptr, (*x)[k - 1].data(), x_k);
+      problem->AddResidualBlock(s.slip_increment.get(), nullptr, (*x)[k - 1].data(), x_k);
+    }
+  }
+}
+
 // The Gauss-Newton cost of the chain's problem, evaluated by Ceres.
 template <typename ChainLike>
 double CeresCost(const ChainLike& chain, double huber_width) {
-  std::vector<StateVector> x;
-  for (std::size_t k = 0; k < chain.size(); ++k) x.push_back(chain.sample(k).x);
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  for (std::size_t k = 0; k < chain.size(); ++k) {
-    const ChainSample& s = chain.sample(k);
-    for (const auto& m : s.measurement) {
-      if (m) problem.AddResidualBlock(m.get(), new ceres::HuberLoss(huber_width), x[k].data());
-    }
-    problem.AddResidualBlock(s.position.get(), nullptr, x[k].data());
-    problem.AddResidualBlock(s.velocity.get(), nullptr, x[k].data());
-    if (s.initial_prior) problem.AddResidualBlock(s.initial_prior.get(), nullptr, x[k].data());
-    problem.AddResidualBlock(s.acceleration_hold.get(), nullptr, x[k].data());
-    if (k > 0) {
-      problem.AddResidualBlock(s.motion.get(), nullptr, x[k - 1].data(), x[k].data());
-      problem.AddResidualBlock(s.slip_increment.get(), nullptr, x[k - 1].data(), x[k].data());
-    }
-  }
+  std::vector<StateVector> x;
+  AddToCeresProblem(chain, huber_width, &x, &problem);
   double cost = 0.0;
   problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
   return cost;
