@@ -78,6 +78,7 @@ using cradle::StateTrajectory;
 constexpr double kDegree = 3.14159265358979323846 / 180.0;
 const char* const kGroups[] = {"l", "l_dot", "d", "d_dot", "theta_dot", "p3"};
 constexpr int kNumGroups = 6;
+constexpr int kThetaDotGroup = 4;
 
 // ---------------------------------------------------------------------------
 // Scenarios
@@ -194,6 +195,7 @@ double GridPsd(int order, int i) { return std::pow(10.0, kGridLowest[order] + kG
 
 struct AngleTrack {
   std::vector<double> theta, theta_dot, sin, cos;  // sin, cos of theta
+  std::vector<double> theta_dot_std;  // the model's own (filtered or smoothed covariance)
 };
 
 // One angle's readings on the row timeline, NaN where it has none.
@@ -232,6 +234,7 @@ void KalmanTracks(const AngleReadings& in, double q, double r, AngleTrack* filte
   using Matrix = Eigen::Matrix<double, N, N>;
   const std::size_t n = in.t.size();
   std::vector<Vector> mean_f(n), mean_p(n);
+  std::vector<Matrix> cov_f(n), cov_p(n);
   std::vector<Matrix> rts_gain(n);  // row k's: P_f(k) F(k+1)' P_p(k+1)^-1
   Vector mean = Vector::Zero();
   Matrix cov = Matrix::Zero(), f, w;
@@ -246,6 +249,7 @@ void KalmanTracks(const AngleReadings& in, double q, double r, AngleTrack* filte
       rts_gain[k - 1] = cov_previous * f.transpose() * cov.inverse();
     }
     mean_p[k] = mean;
+    cov_p[k] = cov;
     if (!std::isnan(z)) {
       if (first == n) {
         first = k;
@@ -264,19 +268,28 @@ void KalmanTracks(const AngleReadings& in, double q, double r, AngleTrack* filte
       }
     }
     mean_f[k] = mean;
+    cov_f[k] = cov;
   }
   filtered->theta.assign(n, std::nan(""));
   filtered->theta_dot.assign(n, std::nan(""));
+  filtered->theta_dot_std.assign(n, 0.0);
   *smoothed = *filtered;
   if (first == n) return;
   Vector x = mean_f[n - 1];
+  Matrix p = cov_f[n - 1];  // the RTS smoother's covariance
   for (std::size_t k = n; k-- > first;) {
-    if (k + 1 < n) x = mean_f[k] + rts_gain[k] * (x - mean_p[k + 1]);
+    if (k + 1 < n) {
+      x = mean_f[k] + rts_gain[k] * (x - mean_p[k + 1]);
+      p = cov_f[k] + rts_gain[k] * (p - cov_p[k + 1]) * rts_gain[k].transpose();
+    }
     smoothed->theta[k] = x(0);
     smoothed->theta_dot[k] = x(1);
+    smoothed->theta_dot_std[k] = std::sqrt(std::max(p(1, 1), 0.0));
     filtered->theta[k] = mean_f[k](0);
     filtered->theta_dot[k] = mean_f[k](1);
+    filtered->theta_dot_std[k] = std::sqrt(std::max(cov_f[k](1, 1), 0.0));
   }
+  // (rows before the first reading: no std, left out of the NEES)
   for (std::size_t k = 0; k < first; ++k) {
     MotionModel<N>(in.t[k] - in.t[first], q, &f, &w);
     const Vector back_f = f * mean_f[first], back_s = f * x;
@@ -405,12 +418,15 @@ std::array<double, kNumGroups> MappedRmse(const Problem& p, const AngleTrack& a1
 }
 
 // The same through cradle's own kinematics functions and cradle::Evaluate,
-// for the values reported.
+// for the values reported; and the NEES and 2-sigma coverage of theta_dot
+// by the tracks' own std (optional).
 std::array<double, kNumGroups> LibraryRmse(const Problem& p, const AngleTrack& a1,
-                                           const AngleTrack& a2) {
+                                           const AngleTrack& a2,
+                                           cradle::ErrorMetrics* theta_dot_metrics = nullptr) {
   const double r_a = p.model.arm_radius;
   const cradle::TactileLog& log = p.sim->log;
   StateTrajectory mapped;
+  mapped.has_std = true;  // theta_dot's only; a std of 0 is left out of the NEES
   Eigen::Vector2d l = 0.5 * p.model.link_lengths, l_dot = Eigen::Vector2d::Zero();
   Eigen::Vector2d theta0, l0;
   for (std::size_t k = 0; k < log.samples.size(); ++k) {
@@ -433,6 +449,9 @@ std::array<double, kNumGroups> LibraryRmse(const Problem& p, const AngleTrack& a
     row.t = log.samples[k].t;
     row.value = {theta(0), theta(1), l(0),     l(1),     theta_dot(0), theta_dot(1), l_dot(0),
                  l_dot(1), d(0),     d(1),     d_dot(0), d_dot(1),     p3(0),        p3(1)};
+    row.std.fill(0.0);
+    row.std[cradle::StateColumn::kTheta1Dot] = a1.theta_dot_std[k];
+    row.std[cradle::StateColumn::kTheta2Dot] = a2.theta_dot_std[k];
     mapped.rows.push_back(row);
   }
   std::array<double, kNumGroups> rmse;
@@ -443,6 +462,9 @@ std::array<double, kNumGroups> LibraryRmse(const Problem& p, const AngleTrack& a
   for (int g = 0; g < kNumGroups; ++g) {
     for (const cradle::ErrorMetrics& m : report.groups) {
       if (m.name == kGroups[g] && m.non_finite == 0 && std::isfinite(m.rmse)) rmse[g] = m.rmse;
+      if (m.name == kGroups[g] && g == kThetaDotGroup && theta_dot_metrics != nullptr) {
+        *theta_dot_metrics = m;
+      }
     }
   }
   return rmse;
@@ -451,6 +473,9 @@ std::array<double, kNumGroups> LibraryRmse(const Problem& p, const AngleTrack& a
 // Per group, the reference's smallest RMSE over order and per-angle PSDs and
 // the order that reached it; per order its best RMSE and grid indices.
 struct ReferenceResult {
+  // theta_dot's NEES and coverage by the winning tracks' own std (the
+  // model's claim of its error, as cradle's std is).
+  cradle::ErrorMetrics theta_dot;
   std::array<double, kNumGroups> rmse;
   std::array<int, kNumGroups> order;
   std::array<std::array<double, kNumGroups>, kNumOrders> order_rmse;
@@ -622,13 +647,15 @@ std::array<ReferenceResult, 2> Reference(const Scenario& scenario,
       }
       // The winners' values through the library.
       for (int g = 0; g < kNumGroups; ++g) {
+        cradle::ErrorMetrics theta_dot;
         const std::array<double, kNumGroups> exact =
-            LibraryRmse(problem, tracks1[index[g][0]], tracks2[index[g][1]]);
+            LibraryRmse(problem, tracks1[index[g][0]], tracks2[index[g][1]], &theta_dot);
         result.order_rmse[order][g] = exact[g];
         if (!(std::abs(exact[g] - best[g]) <= 1e-9 * best[g])) ++fast_mapping_mismatches;
         if (exact[g] < result.rmse[g]) {  // a tie goes to CV
           result.rmse[g] = exact[g];
           result.order[g] = order;
+          if (g == kThetaDotGroup) result.theta_dot = theta_dot;
         }
       }
     }
@@ -641,32 +668,35 @@ std::array<ReferenceResult, 2> Reference(const Scenario& scenario,
 struct Accumulator {
   std::array<double, kNumGroups> sum_squared_rmse{};  // mean of per-run MSE -> RMSE
   std::array<double, kNumGroups> nees{}, coverage{};
-  int runs = 0, failures = 0, consistency_runs = 0;
+  std::array<int, kNumGroups> consistency_runs{};  // runs with a NEES of group g
+  int runs = 0, failures = 0;
   double seconds = 0.0;
 
   void Add(const cradle::EvaluationReport& report) {
     ++runs;
-    bool has_consistency = true, failed = false;
+    bool failed = false;
     for (int g = 0; g < kNumGroups; ++g) {
       for (const cradle::ErrorMetrics& m : report.groups) {
         if (m.name != kGroups[g]) continue;
         failed = failed || m.non_finite > 0;
         sum_squared_rmse[g] += m.rmse * m.rmse;
-        if (std::isfinite(m.mean_nees)) {
-          nees[g] += m.mean_nees;
-          coverage[g] += m.coverage_2sigma;
-        } else {
-          has_consistency = false;
-        }
+        AddConsistency(g, m);
       }
     }
-    if (has_consistency) ++consistency_runs;
     if (failed) ++failures;  // non-finite outputs in this run
   }
+  void AddConsistency(int g, const cradle::ErrorMetrics& m) {
+    if (!std::isfinite(m.mean_nees)) return;
+    nees[g] += m.mean_nees;
+    coverage[g] += m.coverage_2sigma;
+    ++consistency_runs[g];
+  }
   double Rmse(int g) const { return runs > 0 ? std::sqrt(sum_squared_rmse[g] / runs) : std::nan(""); }
-  double Nees(int g) const { return consistency_runs > 0 ? nees[g] / consistency_runs : std::nan(""); }
+  double Nees(int g) const {
+    return consistency_runs[g] > 0 ? nees[g] / consistency_runs[g] : std::nan("");
+  }
   double Coverage(int g) const {
-    return consistency_runs > 0 ? coverage[g] / consistency_runs : std::nan("");
+    return consistency_runs[g] > 0 ? coverage[g] / consistency_runs[g] : std::nan("");
   }
 };
 
@@ -713,8 +743,9 @@ int main(int argc, char** argv) {
   csv << "\n";
   markdown << "| cell | estimator | l (mm) | l̇ (mm/s) | d (mm) | ḋ (mm/s) | θ̇ (mrad/s) | p3 (mm) "
               "| ÷ direct l, l̇, d, ḋ | ÷ reference l, l̇, d, ḋ | NEES l / l̇ / d | in 2σ l / l̇ / d "
-              "| failures | reference order l, l̇, d, ḋ, θ̇, p3 |\n"
-              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+              "| NEES θ̇, in 2σ | failures | reference order l, l̇, d, ḋ, θ̇, p3 |\n"
+              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
+              "| --- |\n";
   const double scale[kNumGroups] = {1e3, 1e3, 1e3, 1e3, 1e3, 1e3};
   for (const Cell& cell : Cells()) {
     // After the modes: the reference smoother, then the reference filter.
@@ -752,6 +783,7 @@ int main(int argc, char** argv) {
       for (int kind = 0; kind < 2; ++kind) {  // the smoother, then the filter
         Accumulator& ref = acc[modes.size() + kind];
         ++ref.runs;
+        ref.AddConsistency(kThetaDotGroup, reference[kind].theta_dot);
         for (int g = 0; g < kNumGroups; ++g) {
           const ReferenceResult& result = reference[kind];
           ref.sum_squared_rmse[g] += result.rmse[g] * result.rmse[g];
@@ -821,6 +853,8 @@ int main(int argc, char** argv) {
       markdown << " | " << Number(a.Nees(0), "%.2f") << " / " << Number(a.Nees(1), "%.2f") << " / "
                << Number(a.Nees(2), "%.2f") << " | " << Number(100 * a.Coverage(0), "%.0f") << " / "
                << Number(100 * a.Coverage(1), "%.0f") << " / " << Number(100 * a.Coverage(2), "%.0f")
+               << " | " << Number(a.Nees(kThetaDotGroup), "%.2f") << ", "
+               << Number(100 * a.Coverage(kThetaDotGroup), "%.0f") << " %"
                << " | " << a.failures << " | " << orders << " |\n";
     }
     std::fprintf(stderr, "done: %s (best PSDs at the grid's bottom / top: CV %d / %d, CA %d / %d of %d)\n",
@@ -838,7 +872,9 @@ int main(int argc, char** argv) {
          << "\n\nCommand: `" << command << "` (" << runs << " runs per cell, seeds 1.." << runs
          << ", " << Number(seconds, "%.0f") << " s)\n\n"
          << "RMSE over all runs; ÷ columns are RMSE ratios; NEES is the mean per component "
-            "(1 if consistent), 2σ the share of errors inside ±2σ (95 % if consistent). The "
+            "(1 if consistent), 2σ the share of errors inside ±2σ (95 % if consistent); for the "
+            "references only θ̇'s, by the winning (θ̇-best) filter's or smoother's own covariance, "
+            "what its model claims of its error. The "
             "references are a Kalman filter (causal) and a Kalman filter + RTS smoother per angle, "
             "constant-velocity (CV, white-noise acceleration) or constant-acceleration (CA, "
             "white-noise jerk), whose order and per-angle PSDs (61 log-spaced values from 1e-4 to "
