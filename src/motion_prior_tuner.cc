@@ -294,12 +294,28 @@ MotionPriorTuner::Choice MotionPriorTuner::BestOf(const std::vector<Filter<N>>& 
   }
   choice.at_edge = argmax == 0 || argmax + 1 == filters.size();
   choice.log_likelihood = log_likelihood[argmax];
-  const double e = RefinedLog10Psd(candidates.log10_psd, log_likelihood, argmax);
+  double e = RefinedLog10Psd(candidates.log10_psd, log_likelihood, argmax);
+  std::size_t chosen = argmax;
+  if (psd_upper_margin_ > 0.0 && log_likelihood[0] >= choice.log_likelihood - psd_upper_margin_) {
+    // The likelihood-ratio interval's upper end, where the log-likelihood
+    // crosses max - margin (linear between grid points).
+    const double floor = choice.log_likelihood - psd_upper_margin_;
+    while (chosen + 1 < filters.size() && log_likelihood[chosen + 1] >= floor) ++chosen;
+    e = std::max(e, candidates.log10_psd[chosen]);
+    if (chosen + 1 < filters.size() && std::isfinite(log_likelihood[chosen + 1])) {
+      const double drop = log_likelihood[chosen] - log_likelihood[chosen + 1];
+      const double h = candidates.log10_psd[chosen + 1] - candidates.log10_psd[chosen];
+      if (drop > 0.0) {
+        e = std::max(e, candidates.log10_psd[chosen] +
+                            h * std::clamp((log_likelihood[chosen] - floor) / drop, 0.0, 1.0));
+      }
+    }
+  }
   // q = lambda sigma^2: the grid's q at the model's std, rescaled to the
   // std the data chose.
-  const double std_ratio_squared = variance[argmax] / (theta_std_ * theta_std_);
+  const double std_ratio_squared = variance[chosen] / (theta_std_ * theta_std_);
   choice.psd = std::pow(10.0, e) * std_ratio_squared;
-  choice.reading_std = std::sqrt(variance[argmax]);
+  choice.reading_std = std::sqrt(variance[chosen]);
   return choice;
 }
 

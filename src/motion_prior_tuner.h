@@ -72,6 +72,19 @@ class MotionPriorTuner {
 
   int readings(int sensor) const { return sensors_[sensor].readings; }
 
+  // With a margin m > 0, where the readings cannot rule out the grid's
+  // smallest q (its log-likelihood within m of the maximum), Best (and
+  // Choose) take per model not the most likely q but the largest q within
+  // m of the maximum: the upper end of the likelihood-ratio interval. The
+  // model is still the more likely one. What a causal choice needs: on the
+  // first second or so of slow motion the readings cannot tell q from 0,
+  // the most likely q falls towards the grid's bottom, and the rates' std
+  // with it, far below their error. Once the data bound q from below, the
+  // choice is the most likely q again.
+  void set_psd_upper_margin(double nats) { psd_upper_margin_ = nats; }
+  // The 95 % likelihood-ratio interval of one parameter: chi^2_1(0.95) / 2.
+  static constexpr double kCausalPsdMarginNats = 1.92;
+
   // Candidate PSDs, log10 of q in rad^2/s^3 (constant velocity) and
   // rad^2/s^5 (constant acceleration) at the model's theta_std.
   static constexpr double kMinLog10PsdVelocity = -6.0, kMaxLog10PsdVelocity = 6.0;
@@ -141,6 +154,7 @@ class MotionPriorTuner {
 
   double theta_std_;
   bool estimate_std_;
+  double psd_upper_margin_ = 0.0;
   double min_variance_;  // of the estimated std, in units of theta_std_^2
   double max_variance_;
   double log_inlier_weight_;

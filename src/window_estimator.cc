@@ -92,6 +92,10 @@ class WindowEstimator::Impl {
         tuner_(model.theta_std, internal::TunedModels(options), options.estimate_theta_std,
                model.taxel_pitch / std::sqrt(12.0)) {
     chain_.set_incremental(options.incremental);
+    // Causal: q from the readings so far, at the upper end of its
+    // likelihood interval (a rate std never far below its error while the
+    // readings are few).
+    tuner_.set_psd_upper_margin(MotionPriorTuner::kCausalPsdMarginNats);
     valid_ = model.IsValid(&invalid_reason_) && options.IsValid(&invalid_reason_);
   }
 

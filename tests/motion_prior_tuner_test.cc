@@ -179,6 +179,47 @@ TEST(MotionPriorTuner, ConsidersOnlyTheModelAsked) {
   EXPECT_TRUE(std::isinf(tuner.BestLogLikelihood(1, MotionModel::kConstantAcceleration)));
 }
 
+// A short stretch of smooth motion (0.15 s of a slow sine at 1 kHz,
+// 1 degree noise) cannot tell q from 0: the most likely q sits at the
+// grid's bottom, which would claim rates known far better than they are.
+// With the causal margin the choice is the upper end of the likelihood
+// interval instead, inside the grid and within the margin of the maximum.
+TEST(MotionPriorTuner, TheCausalMarginKeepsQWhereTheReadingsCannotRuleItOut) {
+  std::mt19937 engine(3);
+  std::normal_distribution<double> normal;
+  const double sigma = 0.01745;
+  MotionPriorTuner most_likely(sigma, MotionModelChoice::kConstantVelocity);
+  MotionPriorTuner cautious(sigma, MotionModelChoice::kConstantVelocity);
+  cautious.set_psd_upper_margin(MotionPriorTuner::kCausalPsdMarginNats);
+  for (int k = 0; k < 150; ++k) {
+    const double t = 0.001 * k, reading = 1.0 + 0.3 * std::sin(1.2 * t) + sigma * normal(engine);
+    most_likely.Add(0, t, reading);
+    cautious.Add(0, t, reading);
+  }
+  std::array<bool, 2> at_edge{};
+  const double q_most_likely = most_likely.Best(Fallback(), 100, &at_edge).psd(0);
+  ASSERT_TRUE(at_edge[0]) << "the case the margin is for: q " << q_most_likely;
+  const double q_cautious = cautious.Best(Fallback(), 100).psd(0);
+  EXPECT_GT(q_cautious, 1e3 * q_most_likely);
+  EXPECT_LT(q_cautious, 1e6) << "still bounded by the data";
+}
+
+// Where the readings do bound q from below the margin changes nothing: the
+// causal choice converges on the most likely q.
+TEST(MotionPriorTuner, TheCausalMarginLeavesABoundedQAsTheMostLikely) {
+  const std::vector<double> readings = Integrated(1, 0.5, 0.002, 2000, 4);
+  MotionPriorTuner most_likely(0.002), cautious(0.002);
+  cautious.set_psd_upper_margin(MotionPriorTuner::kCausalPsdMarginNats);
+  for (std::size_t k = 0; k < readings.size(); ++k) {
+    for (MotionPriorTuner* tuner : {&most_likely, &cautious}) {
+      tuner->Add(0, 0.005 * static_cast<double>(k), readings[k]);
+    }
+  }
+  const MotionPrior chosen = cautious.Best(Fallback(), kOfflinePsdMinReadings);
+  EXPECT_EQ(chosen, most_likely.Best(Fallback(), kOfflinePsdMinReadings));
+  EXPECT_GT(chosen.psd(0), 0.1) << "a q bounded away from the grid's bottom";
+}
+
 TEST(MotionPriorTuner, FallsBackUntilEnoughReadings) {
   MotionPriorTuner tuner(0.01);
   for (int k = 0; k < 5; ++k) tuner.Add(0, 0.01 * k, 1.0 + 0.01 * k);

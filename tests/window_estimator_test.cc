@@ -586,6 +586,45 @@ TEST(WindowEstimator, ASensorThatNeverReadsIsNamed) {
 
 // A motion the grid cannot follow (the object at rest: q -> 0) is said so:
 // the summary names the angle and every row carries the flag.
+// Online at 1 kHz on slow rocking motion, the first few hundred readings
+// cannot tell q from 0: the most likely q fell to the grid's bottom and the
+// rates' std to a tenth of their error (theta_dot NEES 3 to 30 between 0.2
+// and 0.8 s). The causal choice takes q at the upper end of its likelihood
+// interval there (MotionPriorTuner::set_psd_upper_margin).
+TEST(WindowEstimator, OnlineRatesAreNotOverconfidentWhileTheReadingsCannotBoundQ) {
+  constexpr double kDegree = 3.14159265358979323846 / 180.0;
+  Scenario rocking = testing::SubstituteScenario(1.0, 1.0 * kDegree);
+  rocking.sensor1.rate_hz = rocking.sensor2.rate_hz = 1000.0;
+  rocking.theta1_rate.sines = {{0.35, 0.3, 3.14159}, {0.1, 0.9, 0.0}};
+  rocking.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
+  double sum_nees = 0.0;
+  int count = 0, inside = 0;
+  for (unsigned long long seed = 1; seed <= 3; ++seed) {
+    SimulationResult sim;
+    std::string error;
+    ASSERT_TRUE(Simulate(rocking, seed, &sim, &error)) << error;
+    StateTrajectory estimate;
+    LogEstimationReport report;
+    ASSERT_TRUE(EstimateLog(rocking.model, sim.log, EstimationMode::kOnline, EstimatorOptions(),
+                            &estimate, &report, &error)) << error;
+    for (std::size_t k = 0; k < estimate.rows.size(); ++k) {
+      const StateRow& row = estimate.rows[k];
+      if (row.t < 0.15 || row.t > 0.8) continue;
+      for (const int c : {StateColumn::kTheta1Dot, StateColumn::kTheta2Dot}) {
+        const double z = (row.value[c] - sim.truth.rows[k].value[c]) / row.std[c];
+        sum_nees += z * z;
+        inside += std::abs(z) <= 2.0 ? 1 : 0;
+        ++count;
+      }
+    }
+  }
+  const double nees = sum_nees / count, coverage = static_cast<double>(inside) / count;
+  std::printf("online theta_dot, 0.15 to 0.8 s at 1 kHz: NEES %.2f, %.0f %% inside 2 sigma\n", nees,
+              100.0 * coverage);
+  EXPECT_LT(nees, 2.0);
+  EXPECT_GT(coverage, 0.9);
+}
+
 TEST(WindowEstimator, AMotionPsdAtTheEdgeOfItsGridIsReported) {
   Scenario resting = testing::SubstituteScenario(3.0, 0.01);
   SimulationResult sim;
