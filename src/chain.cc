@@ -616,20 +616,24 @@ bool Chain::MarginalizeOldest(std::string* error) {
     const bool old_has_prior = problem_.has_prior();
     ChainSample leaving = problem_.PopOldest();
     problem_.SetPrior(prior);
+    // The flags of the samples that stay (the factorization below sets
+    // them); the unary terms go to a buffer of their own: work_unary_
+    // holds what RevertSolve needs if the caller undoes the solve.
     std::vector<SampleSolveState> flags;
     SaveSolveStates(&flags);
-    Linearize(&refactored_system);
+    std::deque<UnaryTerms> refactored_unary;
+    problem_.Linearize(&refactored_system, incremental_ ? &refactored_unary : nullptr);
     std::vector<StateVector> step;
     const bool ok = FactorizeWithBounds(&refactored_system, &refactored, &step, error);
     if (!ok) {
+      RestoreSolveStates(flags);
       problem_.RestorePrior(old_prior, old_has_prior);
       problem_.PushOldest(std::move(leaving));
-      RestoreSolveStates(flags);
       return false;
     }
     std::swap(system_, refactored_system);
     std::swap(factorization_, refactored);
-    if (incremental_) std::swap(unary_, work_unary_);
+    if (incremental_) std::swap(unary_, refactored_unary);
     covariance_cache_valid_ = false;
     delta_from_ = kNoExactSteps;
   } else {

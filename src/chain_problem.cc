@@ -267,9 +267,9 @@ double ChainProblem::AddPrior(StateMatrix* h, StateVector* g) const {
 double ChainProblem::Linearize(BlockTridiagonalSystem* system, std::deque<UnaryTerms>* unary) {
   const std::size_t n = samples_.size();
   system->Resize(n);
+  if (unary != nullptr) unary->resize(n);
   if (n == 0) return 0.0;
   double cost = AddPrior(&system->diagonal[0], &system->gradient[0]);
-  if (unary != nullptr) unary->resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     ChainSample& s = samples_[k];
     UnaryTerms terms;

@@ -292,11 +292,11 @@ MotionPriorTuner::Choice MotionPriorTuner::BestOf(const std::vector<Filter<N>>& 
     log_likelihood[i] = LogLikelihood(filters[i], profile_std, &variance[i]);
     if (log_likelihood[i] > log_likelihood[argmax]) argmax = i;
   }
-  choice.at_edge = argmax == 0 || argmax + 1 == filters.size();
   choice.log_likelihood = log_likelihood[argmax];
   double e = RefinedLog10Psd(candidates.log10_psd, log_likelihood, argmax);
   std::size_t chosen = argmax;
-  if (psd_upper_margin_ > 0.0 && log_likelihood[0] >= choice.log_likelihood - psd_upper_margin_) {
+  if (psd_upper_margin_ > 0.0 && std::isfinite(choice.log_likelihood) &&
+      log_likelihood[0] >= choice.log_likelihood - psd_upper_margin_) {
     // The likelihood-ratio interval's upper end, where the log-likelihood
     // crosses max - margin (linear between grid points).
     const double floor = choice.log_likelihood - psd_upper_margin_;
@@ -311,8 +311,12 @@ MotionPriorTuner::Choice MotionPriorTuner::BestOf(const std::vector<Filter<N>>& 
       }
     }
   }
+  // Whether the q used is an end of the grid (the likelihood may go on
+  // rising beyond it).
+  choice.at_edge = chosen == 0 || chosen + 1 == filters.size();
   // q = lambda sigma^2: the grid's q at the model's std, rescaled to the
-  // std the data chose.
+  // std the data chose at that lambda (sigma is profiled per lambda, so
+  // (lambda, sigma) is a point of the profile likelihood).
   const double std_ratio_squared = variance[chosen] / (theta_std_ * theta_std_);
   choice.psd = std::pow(10.0, e) * std_ratio_squared;
   choice.reading_std = std::sqrt(variance[chosen]);

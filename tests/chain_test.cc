@@ -305,6 +305,49 @@ TEST(Chain, AModelSwitchDropsTheAccelerationFromThePrior) {
   EXPECT_LT(std::abs(chain.sample(chain.size() - 1).x(e)), 1e-6);
 }
 
+// Marginalizing when the next sample's length is held at a bound
+// refactorizes what remains (the prior keeps the coupling the held row had
+// cut). Where that fails the chain must be as it was: every sample's state
+// and flags where they were (not shifted by the sample put back), the
+// prior, and what RevertSolve restores.
+TEST(Chain, AFailedRefactorizationAtALinkEndLeavesTheChainAsItWas) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  Model short_links = scenario.model;
+  short_links.link_lengths = Eigen::Vector2d(0.3, 0.3);  // the contacts beyond the link ends
+  EstimatorOptions options;
+  Chain chain(short_links, options), twin(short_links, options);
+  for (Chain* c : {&chain, &twin}) {
+    c->set_incremental(true);
+    FeedLikeTheWindow(short_links, sim.log, 40, 1000, 3, c, true);
+  }
+  ASSERT_TRUE(chain.sample(1).at_bound[0] || chain.sample(1).at_bound[1])
+      << "the case under test: the next sample's length held";
+  const std::vector<StateVector> states = chain.states();
+  ChainFaultsForTesting().fail_factorization_in = 1;
+  std::string error;
+  EXPECT_FALSE(chain.MarginalizeOldest(&error));
+  ChainFaultsForTesting().fail_factorization_in = 0;
+  ASSERT_EQ(chain.size(), twin.size());
+  for (std::size_t k = 0; k < chain.size(); ++k) {
+    EXPECT_EQ(chain.sample(k).t, twin.sample(k).t);
+    EXPECT_EQ(chain.sample(k).x, states[k]) << "sample " << k;
+    EXPECT_EQ(chain.sample(k).at_bound, twin.sample(k).at_bound) << "sample " << k;
+    EXPECT_EQ(chain.sample(k).outlier, twin.sample(k).outlier) << "sample " << k;
+  }
+  EXPECT_EQ(chain.has_prior(), twin.has_prior());
+  // Undoing the last solve and going on gives what the twin, which never
+  // tried to marginalize, gives.
+  chain.RevertSolve();
+  twin.RevertSolve();
+  for (Chain* c : {&chain, &twin}) {
+    FeedLikeTheWindow(short_links, sim.log, 45, 1000, 3, c, true, 40);
+  }
+  for (std::size_t k = 0; k < chain.size(); ++k) {
+    EXPECT_EQ(chain.Estimate(k), twin.Estimate(k)) << "sample " << k;
+  }
+}
+
 // From a poor start (angles 0.3 rad off, where eq. 11 is far from linear),
 // single Gauss-Newton iterations: no accepted step may raise the cost, and
 // the reported costs are the costs of the states the chain holds.

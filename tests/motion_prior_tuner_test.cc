@@ -199,9 +199,12 @@ TEST(MotionPriorTuner, TheCausalMarginKeepsQWhereTheReadingsCannotRuleItOut) {
   std::array<bool, 2> at_edge{};
   const double q_most_likely = most_likely.Best(Fallback(), 100, &at_edge).psd(0);
   ASSERT_TRUE(at_edge[0]) << "the case the margin is for: q " << q_most_likely;
-  const double q_cautious = cautious.Best(Fallback(), 100).psd(0);
+  const double q_cautious = cautious.Best(Fallback(), 100, &at_edge).psd(0);
+  std::printf("q most likely %.3g, at the interval's upper end %.3g rad^2/s^3\n", q_most_likely,
+              q_cautious);
+  EXPECT_FALSE(at_edge[0]) << "the q used is inside the grid";
   EXPECT_GT(q_cautious, 1e3 * q_most_likely);
-  EXPECT_LT(q_cautious, 1e6) << "still bounded by the data";
+  EXPECT_LT(q_cautious, 1e2) << "still bounded by the data";
 }
 
 // Where the readings do bound q from below the margin changes nothing: the

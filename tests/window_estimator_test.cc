@@ -584,12 +584,11 @@ TEST(WindowEstimator, ASensorThatNeverReadsIsNamed) {
       << estimator.summary().BriefReport();
 }
 
-// A motion the grid cannot follow (the object at rest: q -> 0) is said so:
-// the summary names the angle and every row carries the flag.
 // Online at 1 kHz on slow rocking motion, the first few hundred readings
 // cannot tell q from 0: the most likely q fell to the grid's bottom and the
-// rates' std to a tenth of their error (theta_dot NEES 3 to 30 between 0.2
-// and 0.8 s). The causal choice takes q at the upper end of its likelihood
+// rates' std to a tenth of their error (theta_dot NEES 3 to 38 in 0.1 s
+// bins between 0.2 and 0.8 s; 9.6 with 72 % inside 2 sigma over the span
+// below). The causal choice takes q at the upper end of its likelihood
 // interval there (MotionPriorTuner::set_psd_upper_margin).
 TEST(WindowEstimator, OnlineRatesAreNotOverconfidentWhileTheReadingsCannotBoundQ) {
   constexpr double kDegree = 3.14159265358979323846 / 180.0;
@@ -625,6 +624,8 @@ TEST(WindowEstimator, OnlineRatesAreNotOverconfidentWhileTheReadingsCannotBoundQ
   EXPECT_GT(coverage, 0.9);
 }
 
+// A motion the grid cannot follow (the object at rest: q -> 0) is said so:
+// the summary names the angle and every row carries the flag.
 TEST(WindowEstimator, AMotionPsdAtTheEdgeOfItsGridIsReported) {
   Scenario resting = testing::SubstituteScenario(3.0, 0.01);
   SimulationResult sim;
