@@ -22,6 +22,11 @@ namespace {
 
 constexpr int kMaxSymlinkHops = 40;
 
+// When the disk writes of an output start: a temporary file, synced before
+// it is renamed into place, starts them as each piece is written; a stream
+// or a descriptor leaves them to the system.
+enum class Writeback { kStartEarly, kAtClose };
+
 std::string Errno() { return std::strerror(errno); }
 
 // "dir/" of "dir/name" ("" for a bare name), and "name".
@@ -66,14 +71,33 @@ std::string Normal(const std::string& path) {
   return (ec ? std::filesystem::path(path) : absolute).lexically_normal().string();
 }
 
-// Writes everything, in chunks, through interrupted and non-blocking writes.
-bool WriteAll(int fd, const std::string& contents) {
+// A file that will be synced: the disk writes of what was just written
+// start now, while the next piece is produced, rather than all at the
+// final fsync. Only a hint; the fsync reports any failure.
+void StartWriteback(int fd, Writeback writeback, off_t offset, std::size_t n) {
+#ifdef SYNC_FILE_RANGE_WRITE
+  if (writeback == Writeback::kStartEarly) {
+    static_cast<void>(::sync_file_range(fd, offset, static_cast<off_t>(n), SYNC_FILE_RANGE_WRITE));
+  }
+#else
+  static_cast<void>(fd);
+  static_cast<void>(writeback);
+  static_cast<void>(offset);
+  static_cast<void>(n);
+#endif
+}
+
+// Writes everything, in chunks, through interrupted and non-blocking writes;
+// `offset`: where in the file the contents start.
+bool WriteAll(int fd, const std::string& contents, Writeback writeback, off_t offset = 0) {
   constexpr std::size_t kChunk = std::size_t{1} << 20;
   std::size_t done = 0;
   while (done < contents.size()) {
     const std::size_t n = std::min(kChunk, contents.size() - done);
     const ssize_t written = ::write(fd, contents.data() + done, n);
     if (written > 0) {
+      StartWriteback(fd, writeback, offset + static_cast<off_t>(done),
+                     static_cast<std::size_t>(written));
       done += static_cast<std::size_t>(written);
       continue;
     }
@@ -90,20 +114,22 @@ bool WriteAll(int fd, const std::string& contents) {
 }
 
 // Writes a source's pieces, one reused buffer at a time.
-bool WriteAll(int fd, const ContentSource& source) {
+bool WriteAll(int fd, const ContentSource& source, Writeback writeback) {
   std::string chunk;
   chunk.reserve(kContentChunk + 4096);
+  off_t offset = 0;
   bool more = true;
   while (more) {
     chunk.clear();
     more = source(&chunk);
-    if (!WriteAll(fd, chunk)) return false;
+    if (!WriteAll(fd, chunk, writeback, offset)) return false;
+    offset += static_cast<off_t>(chunk.size());
   }
   return true;
 }
 
 // An output's contents, written to a descriptor: a string or a source.
-using ContentWriter = std::function<bool(int fd)>;
+using ContentWriter = std::function<bool(int fd, Writeback writeback)>;
 
 // Writes `contents` to a new hidden file beside `target` (same directory, so
 // the rename is atomic), with the permissions of the file it replaces, and
@@ -140,7 +166,7 @@ bool WriteTemporary(const std::string& shown, const std::string& target,
     static_cast<void>(owned);
     static_cast<void>(moded);
   }
-  if (!contents(fd) || ::fsync(fd) != 0) {
+  if (!contents(fd, Writeback::kStartEarly) || ::fsync(fd) != 0) {
     *error = shown + ": write failed: " + Errno();
     ::close(fd);
     ::unlink(temporary->c_str());
@@ -162,7 +188,7 @@ bool WriteStream(const std::string& shown, const OutputTarget& target,
       *error = shown + ": descriptor " + std::to_string(target.fd) + " is not open";
       return false;
     }
-    if (!contents(target.fd)) {
+    if (!contents(target.fd, Writeback::kAtClose)) {
       *error = shown + ": write failed: " + Errno();
       return false;
     }
@@ -174,7 +200,7 @@ bool WriteStream(const std::string& shown, const OutputTarget& target,
     *error = shown + ": cannot open for writing: " + Errno();
     return false;
   }
-  const bool ok = contents(fd);
+  const bool ok = contents(fd, Writeback::kAtClose);
   const std::string why = Errno();
   if (::close(fd) != 0 || !ok) {
     *error = shown + ": write failed: " + (ok ? Errno() : why);
@@ -339,13 +365,13 @@ bool WriteAllAtomically(const std::vector<std::string>& paths,
 
 bool WriteFileAtomically(const std::string& path, const std::string& contents,
                          std::string* error) {
-  return WriteAllAtomically({path}, {[&contents](int fd) { return WriteAll(fd, contents); }},
+  return WriteAllAtomically({path}, {[&contents](int fd, Writeback writeback) { return WriteAll(fd, contents, writeback); }},
                             error);
 }
 
 bool WriteFileAtomically(const std::string& path, const ContentSource& source,
                          std::string* error) {
-  return WriteAllAtomically({path}, {[&source](int fd) { return WriteAll(fd, source); }}, error);
+  return WriteAllAtomically({path}, {[&source](int fd, Writeback writeback) { return WriteAll(fd, source, writeback); }}, error);
 }
 
 bool WriteFilesAtomically(const std::vector<std::string>& paths,
@@ -358,7 +384,7 @@ bool WriteFilesAtomically(const std::vector<std::string>& paths,
   }
   std::vector<ContentWriter> writers;
   for (const std::string& text : contents) {
-    writers.push_back([&text](int fd) { return WriteAll(fd, text); });
+    writers.push_back([&text](int fd, Writeback writeback) { return WriteAll(fd, text, writeback); });
   }
   return WriteAllAtomically(paths, writers, error);
 }

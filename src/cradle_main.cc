@@ -441,7 +441,7 @@ int main(int argc, char** argv) {
                            "(default: the model file's estimator.window_size, else 50)")
       ->check(CLI::Range(2, 100000));
   estimate_cmd->add_option("--threads", estimate.threads,
-                           "Threads for --mode batch and fixed-lag (0: one per core; default: "
+                           "Threads for --mode batch, fixed-lag and direct (0: one per core; default: "
                            "the model file's estimator.batch_threads, else 0); the estimate "
                            "does not depend on it")
       ->check(CLI::Range(0, 1024));

@@ -1,15 +1,23 @@
 #include "cradle/direct_estimator.h"
 
+#include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <system_error>
+#include <thread>
 #include <utility>
 #include <vector>
 
 #include "ceres/jet.h"
 #include "cradle/kinematics.h"
+#include "direct_estimator_internal.h"
 
 namespace cradle {
 namespace {
+
+// Rows solved by one thread at a time.
+constexpr std::size_t kRowsPerPiece = 4096;
 
 // The inputs of one row's outputs: the current, previous and reference
 // readings of both sensors, in that order.
@@ -99,6 +107,20 @@ class LatestReadings {
 
 bool EstimateDirect(const Model& model, const TactileLog& log,
                     StateTrajectory* estimate, std::string* error) {
+  return internal::EstimateDirect(model, log, model.estimator.batch_threads, kRowsPerPiece,
+                                  estimate, error);
+}
+
+bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
+                    StateTrajectory* estimate, std::string* error) {
+  return internal::EstimateDirect(model, log, threads, kRowsPerPiece, estimate, error);
+}
+
+namespace internal {
+
+bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
+                    std::size_t rows_per_piece, StateTrajectory* estimate, std::string* error) {
+  rows_per_piece = std::max<std::size_t>(1, rows_per_piece);
   std::string problem;
   if (!model.IsValid(&problem)) {
     *error = "invalid model: " + problem;
@@ -171,51 +193,93 @@ bool EstimateDirect(const Model& model, const TactileLog& log,
   out.has_std = true;
   out.has_flags = true;
   out.rows.resize(n);
-  std::vector<bool> solved(n, false);
-  std::array<LatestReadings, 2> readings = first_readings;
-  LatestReadings offsets = first_offsets;
-  for (std::size_t k = 0; k < n; ++k) {
-    StateRow& row = out.rows[k];
-    const Offset offset = offset_at(&offsets, k);
-    row.t = samples[k].t;
-    if (!samples[k].has_theta1()) row.flags |= StateFlag::kTheta1Missing;
-    if (!samples[k].has_theta2()) row.flags |= StateFlag::kTheta2Missing;
-    std::array<Jet, kNumInputs> inputs;
-    std::array<std::size_t, kNumInputs> input_source;
-    Eigen::Vector2d dt;
-    for (int sensor = 0; sensor < 2; ++sensor) {
-      const ReadingPair pair = readings[sensor].Advance(k, has_reading(sensor, k));
-      const std::array<std::size_t, 3> rows_used = {pair.current, pair.previous,
-                                                    reference_reading[sensor]};
-      for (int use = 0; use < 3; ++use) {
-        const int i = 2 * use + sensor;
-        inputs[i] = Jet(reading(sensor, rows_used[use]), i);
-        // Readings are independent; equal ids mean one reading entered twice.
-        input_source[i] = 2 * rows_used[use] + static_cast<std::size_t>(sensor);
+  // One byte per row, not std::vector<bool>: the pieces below write it from
+  // several threads.
+  std::vector<unsigned char> solved(n, 0);
+  // Where each piece's rows start: the readings and offsets before them.
+  // Advancing them is cheap; the rows' outputs (about 2 µs a row with their
+  // derivatives) are what the threads share.
+  struct Cursor {
+    std::array<LatestReadings, 2> readings;
+    LatestReadings offsets;
+  };
+  std::vector<Cursor> piece_start;
+  {
+    Cursor cursor{first_readings, first_offsets};
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k % rows_per_piece == 0) piece_start.push_back(cursor);
+      for (int sensor = 0; sensor < 2; ++sensor) {
+        cursor.readings[sensor].Advance(k, has_reading(sensor, k));
       }
-      dt(sensor) = samples[pair.current].t - samples[pair.previous].t;
-    }
-    std::array<Jet, kNumStateColumns> outputs;
-    solved[k] = RowOutputs(inputs, dt, model.arm_radius, offset.value, offset.rate,
-                           reference_offset, model.min_abs_sin, &outputs);
-    for (int c = 0; c < kNumStateColumns; ++c) {
-      row.value[c] = outputs[c].a;
-      // Sum the derivative entries that belong to one reading, then add the
-      // independent readings' variances.
-      double var = 0.0;
-      for (int i = 0; i < kNumInputs; ++i) {
-        bool seen = false;
-        for (int j = 0; j < i; ++j) seen = seen || input_source[j] == input_source[i];
-        if (seen) continue;
-        double derivative = 0.0;
-        for (int j = i; j < kNumInputs; ++j) {
-          if (input_source[j] == input_source[i]) derivative += outputs[c].v[j];
-        }
-        var += variance * derivative * derivative;
-      }
-      row.std[c] = std::sqrt(var);
+      cursor.offsets.Advance(k, has_offset(k));
     }
   }
+  const auto solve_piece = [&](std::size_t piece) {
+    Cursor cursor = piece_start[piece];
+    const std::size_t end_row = std::min(n, (piece + 1) * rows_per_piece);
+    for (std::size_t k = piece * rows_per_piece; k < end_row; ++k) {
+      StateRow& row = out.rows[k];
+      const Offset offset = offset_at(&cursor.offsets, k);
+      row.t = samples[k].t;
+      if (!samples[k].has_theta1()) row.flags |= StateFlag::kTheta1Missing;
+      if (!samples[k].has_theta2()) row.flags |= StateFlag::kTheta2Missing;
+      std::array<Jet, kNumInputs> inputs;
+      std::array<std::size_t, kNumInputs> input_source;
+      Eigen::Vector2d dt;
+      for (int sensor = 0; sensor < 2; ++sensor) {
+        const ReadingPair pair = cursor.readings[sensor].Advance(k, has_reading(sensor, k));
+        const std::array<std::size_t, 3> rows_used = {pair.current, pair.previous,
+                                                      reference_reading[sensor]};
+        for (int use = 0; use < 3; ++use) {
+          const int i = 2 * use + sensor;
+          inputs[i] = Jet(reading(sensor, rows_used[use]), i);
+          // Readings are independent; equal ids mean one reading entered twice.
+          input_source[i] = 2 * rows_used[use] + static_cast<std::size_t>(sensor);
+        }
+        dt(sensor) = samples[pair.current].t - samples[pair.previous].t;
+      }
+      std::array<Jet, kNumStateColumns> outputs;
+      solved[k] = RowOutputs(inputs, dt, model.arm_radius, offset.value, offset.rate,
+                             reference_offset, model.min_abs_sin, &outputs);
+      for (int c = 0; c < kNumStateColumns; ++c) {
+        row.value[c] = outputs[c].a;
+        // Sum the derivative entries that belong to one reading, then add the
+        // independent readings' variances.
+        double var = 0.0;
+        for (int i = 0; i < kNumInputs; ++i) {
+          bool seen = false;
+          for (int j = 0; j < i; ++j) seen = seen || input_source[j] == input_source[i];
+          if (seen) continue;
+          double derivative = 0.0;
+          for (int j = i; j < kNumInputs; ++j) {
+            if (input_source[j] == input_source[i]) derivative += outputs[c].v[j];
+          }
+          var += variance * derivative * derivative;
+        }
+        row.std[c] = std::sqrt(var);
+      }
+    }
+  };
+  // Pieces are taken in order by whichever thread is free; every row's
+  // outputs depend only on the log, so the result is the same for any
+  // number of threads.
+  std::atomic<std::size_t> next_piece{0};
+  const auto work = [&] {
+    for (std::size_t p = next_piece++; p < piece_start.size(); p = next_piece++) solve_piece(p);
+  };
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t wanted = std::min<std::size_t>(
+      threads > 0 ? static_cast<std::size_t>(threads) : cores, piece_start.size());
+  std::vector<std::thread> workers;
+  for (std::size_t t = 1; t < wanted; ++t) {
+    try {
+      workers.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;  // fewer threads; this one takes what is left
+    }
+  }
+  work();
+  for (std::thread& worker : workers) worker.join();
   for (std::size_t k = 0; k < n; ++k) {
     for (int i = 0; i < 2; ++i) {
       const double l = out.rows[k].value[StateColumn::kL1 + i];
@@ -242,4 +306,5 @@ bool EstimateDirect(const Model& model, const TactileLog& log,
   return true;
 }
 
+}  // namespace internal
 }  // namespace cradle

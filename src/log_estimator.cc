@@ -313,7 +313,9 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
     *error = silent;
     return false;
   }
-  if (mode == EstimationMode::kDirect) return EstimateDirect(model, log, estimate, error);
+  if (mode == EstimationMode::kDirect) {
+    return EstimateDirect(model, log, options.batch_threads, estimate, error);
+  }
   if (mode == EstimationMode::kOnline) {
     // The streaming path, fed from memory: one code path for both.
     StateTrajectory out;

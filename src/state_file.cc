@@ -1,8 +1,13 @@
 #include "cradle/state_file.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <system_error>
+#include <thread>
+#include <utility>
+#include <vector>
 
 #include "atomic_file.h"
 #include "csv.h"
@@ -139,18 +144,88 @@ void AppendStateRow(const StateRow& row, bool has_std, bool has_flags, std::stri
   out->append(buffer, static_cast<std::size_t>(at - buffer));
 }
 
+namespace {
+
+// Rows a thread formats at a time: about half a megabyte of text with the
+// std columns.
+constexpr std::size_t kRowsPerPiece = 1024;
+
+// The shortest round-trip conversion of 30 numbers a row is most of the time
+// of writing an estimate, so long files are formatted on
+// several threads, a piece of kRowsPerPiece rows each, and the pieces are
+// joined in row order: the text is the same for any number of threads.
+class RowFormatter {
+ public:
+  explicit RowFormatter(const StateTrajectory& trajectory)
+      : trajectory_(trajectory),
+        threads_(static_cast<std::size_t>(
+            std::clamp(std::thread::hardware_concurrency(), 1u, 4u))),
+        pieces_(threads_) {}
+
+  // Rows formatted per call of AppendRound: one piece per thread.
+  std::size_t rows_per_round() const { return threads_ * kRowsPerPiece; }
+
+  // Appends rows [first, min(first + rows_per_round(), end)) to *out.
+  void AppendRound(std::size_t first, std::string* out) {
+    const std::size_t n = trajectory_.rows.size();
+    const std::size_t last = std::min(n, first + rows_per_round());
+    const auto piece_range = [&](std::size_t p) {
+      const std::size_t begin = std::min(last, first + p * kRowsPerPiece);
+      return std::make_pair(begin, std::min(last, begin + kRowsPerPiece));
+    };
+    // Piece 0 is formatted straight into *out on this thread; pieces whose
+    // thread could not be started are formatted here after it.
+    std::vector<std::thread> workers;
+    std::size_t started = 1;
+    for (; started < threads_ && piece_range(started).first < last; ++started) {
+      pieces_[started].clear();
+      const auto range = piece_range(started);
+      try {
+        workers.emplace_back([this, range, started] {
+          Append(range.first, range.second, &pieces_[started]);
+        });
+      } catch (const std::system_error&) {
+        break;
+      }
+    }
+    const auto first_piece = piece_range(0);
+    Append(first_piece.first, first_piece.second, out);
+    for (std::thread& worker : workers) worker.join();
+    for (std::size_t p = 1; p < started; ++p) out->append(pieces_[p]);
+    for (std::size_t p = started; p < threads_; ++p) {
+      const auto range = piece_range(p);
+      Append(range.first, range.second, out);
+    }
+  }
+
+ private:
+  void Append(std::size_t begin, std::size_t end, std::string* out) const {
+    for (std::size_t k = begin; k < end; ++k) {
+      AppendStateRow(trajectory_.rows[k], trajectory_.has_std, trajectory_.has_flags, out);
+    }
+  }
+
+  const StateTrajectory& trajectory_;
+  const std::size_t threads_;
+  std::vector<std::string> pieces_;  // kept between rounds, with their capacity
+};
+
+}  // namespace
+
 std::string FormatStateFile(const StateTrajectory& trajectory) {
   std::string out = FormatStateHeader(trajectory.has_std, trajectory.has_flags);
-  for (const StateRow& row : trajectory.rows) {
-    AppendStateRow(row, trajectory.has_std, trajectory.has_flags, &out);
+  RowFormatter formatter(trajectory);
+  for (std::size_t k = 0; k < trajectory.rows.size(); k += formatter.rows_per_round()) {
+    formatter.AppendRound(k, &out);
   }
   return out;
 }
 
 bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory,
                     std::string* error) {
-  // Formatted a chunk at a time into one reused buffer: the text of a long
+  // Formatted a round at a time into one reused buffer: the text of a long
   // estimate is never held whole (FormatStateFile's bytes, written so).
+  RowFormatter formatter(trajectory);
   std::size_t next = 0;
   bool header = true;
   const internal::ContentSource source = [&](std::string* chunk) {
@@ -158,8 +233,9 @@ bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory,
       chunk->append(FormatStateHeader(trajectory.has_std, trajectory.has_flags));
       header = false;
     }
-    while (next < trajectory.rows.size() && chunk->size() < internal::kContentChunk) {
-      AppendStateRow(trajectory.rows[next++], trajectory.has_std, trajectory.has_flags, chunk);
+    if (next < trajectory.rows.size()) {
+      formatter.AppendRound(next, chunk);
+      next += formatter.rows_per_round();
     }
     return next < trajectory.rows.size();
   };

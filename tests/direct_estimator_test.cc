@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "cradle/kinematics.h"
+#include "direct_estimator_internal.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
 
@@ -120,6 +121,44 @@ TEST(DirectEstimator, MissingReadingsHoldTheLastOneAndAreFlagged) {
   const double expected = (sim.log.samples[12].theta1 - sim.log.samples[9].theta1) /
                           (sim.log.samples[12].t - sim.log.samples[9].t);
   EXPECT_NEAR(estimate.rows[12].value[StateColumn::kTheta1Dot], expected, 1e-12);
+}
+
+// Rows are solved in pieces on several threads, each piece starting from the
+// readings and offsets before it. Every piece size and thread count must give
+// the one-piece result, on a log whose readings and arm offsets alternate
+// between rows (so most piece boundaries fall on a missing reading), with
+// gaps and a singular stretch.
+TEST(DirectEstimator, PiecesAndThreadsGiveTheOnePieceResult) {
+  SimulationResult sim = testing::SimulateBundled("sample_async.yaml");
+  const Model model = LoadBundledModel("sample_async.yaml");
+  std::vector<TactileSample>& samples = sim.log.samples;
+  for (std::size_t k = 200; k < 230; ++k) samples[k].theta1 = std::nan("");
+  for (std::size_t k = 300; k < 320; ++k) samples[k].arm_offset.setConstant(std::nan(""));
+  for (std::size_t k = 400; k < 410; ++k) samples[k].theta2 = samples[k].theta1;  // singular
+  const std::size_t n = samples.size();
+  StateTrajectory whole;
+  std::string error;
+  ASSERT_TRUE(internal::EstimateDirect(model, sim.log, 1, n, &whole, &error)) << error;
+  int singular = 0;
+  for (const StateRow& row : whole.rows) singular += (row.flags & StateFlag::kSingular) ? 1 : 0;
+  ASSERT_GT(singular, 0);
+  for (const std::size_t piece : {std::size_t{1}, std::size_t{7}, std::size_t{100}}) {
+    for (const int threads : {1, 3}) {
+      StateTrajectory pieces;
+      ASSERT_TRUE(internal::EstimateDirect(model, sim.log, threads, piece, &pieces, &error))
+          << error;
+      ASSERT_EQ(pieces.rows.size(), n);
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::string where =
+            "row " + std::to_string(k) + ", pieces of " + std::to_string(piece) + ", " +
+            std::to_string(threads) + " threads";
+        ASSERT_EQ(pieces.rows[k].t, whole.rows[k].t) << where;
+        ASSERT_EQ(pieces.rows[k].value, whole.rows[k].value) << where;
+        ASSERT_EQ(pieces.rows[k].std, whole.rows[k].std) << where;
+        ASSERT_EQ(pieces.rows[k].flags, whole.rows[k].flags) << where;
+      }
+    }
+  }
 }
 
 TEST(DirectEstimator, SingularRowsAreFlaggedAndHeldFinite) {

@@ -57,6 +57,37 @@ TEST(StateFile, RoundTripIsExact) {
   }
 }
 
+// Long files are formatted in pieces on several threads and joined; the text
+// must be the rows formatted one after the other, in order, whatever the
+// number of pieces (several rounds of every thread, and a short last one).
+TEST(StateFile, LongFilesAreTheRowsInOrder) {
+  for (const bool with_std : {false, true}) {
+    StateTrajectory trajectory;
+    trajectory.has_std = with_std;
+    trajectory.has_flags = with_std;
+    for (int k = 0; k < 3 * 4 * 1024 + 17; ++k) {
+      StateRow row;
+      row.t = 1e-3 * k;
+      for (int c = 0; c < kNumStateColumns; ++c) {
+        row.value[c] = std::sin(0.001 * k + 0.37 * c) * std::pow(10.0, c % 7 - 3);
+        row.std[c] = 1e-3 * (c + 1 + k % 13) / 7.0;
+      }
+      row.value[k % kNumStateColumns] = std::nan("");
+      row.flags = static_cast<std::uint32_t>(k % 9);
+      trajectory.rows.push_back(row);
+    }
+    std::string expected = FormatStateHeader(with_std, with_std);
+    for (const StateRow& row : trajectory.rows) {
+      AppendStateRow(row, with_std, with_std, &expected);
+    }
+    EXPECT_TRUE(FormatStateFile(trajectory) == expected) << with_std;
+    const std::string path = testing::ScratchDir() + "/long_state.csv";
+    std::string error;
+    ASSERT_TRUE(WriteStateFile(path, trajectory, &error)) << error;
+    EXPECT_TRUE(testing::ReadText(path) == expected) << with_std;
+  }
+}
+
 TEST(StateFile, RejectsIncompleteFiles) {
   const std::string path = testing::ScratchDir() + "/state.csv";
   std::string text = FormatStateFile(MakeTrajectory(true));

@@ -28,7 +28,11 @@
 namespace cradle {
 
 // Fails (with a message) when a sensor has fewer than two readings or no row
-// is solvable.
+// is solvable. The rows are solved on `threads` threads (0: one per core);
+// the result does not depend on it. Without `threads`, the model file's
+// estimator.batch_threads.
+bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
+                    StateTrajectory* estimate, std::string* error);
 bool EstimateDirect(const Model& model, const TactileLog& log,
                     StateTrajectory* estimate, std::string* error);
 
