@@ -19,10 +19,12 @@ namespace cradle {
 // H x = -g with H symmetric block tridiagonal:
 //   H(k, k)     = diagonal[k]
 //   H(k, k + 1) = upper[k]   (upper.size() == diagonal.size() - 1)
+// Deques: a sliding window drops its first block at every update, which a
+// vector would pay for by moving the whole window.
 struct BlockTridiagonalSystem {
-  std::vector<StateMatrix> diagonal;
-  std::vector<StateMatrix> upper;
-  std::vector<StateVector> gradient;  // g
+  std::deque<StateMatrix> diagonal;
+  std::deque<StateMatrix> upper;
+  std::deque<StateVector> gradient;  // g
 
   void Resize(std::size_t blocks);  // and zero
 };

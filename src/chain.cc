@@ -645,9 +645,9 @@ bool Chain::MarginalizeOldest(std::string* error) {
       if (delta_from_ > 0) --delta_from_;
     }
     factorization_.DropFirst();
-    system_.diagonal.erase(system_.diagonal.begin());
-    system_.gradient.erase(system_.gradient.begin());
-    if (!system_.upper.empty()) system_.upper.erase(system_.upper.begin());
+    system_.diagonal.pop_front();
+    system_.gradient.pop_front();
+    if (!system_.upper.empty()) system_.upper.pop_front();
     // The new first block: the pair with the sample that left is now inside
     // the prior (what the factorization's S_1 already was).
     system_.diagonal[0] += prior.information - pair.h_bb;
