@@ -277,7 +277,7 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   delta_.assign(delta.begin(), delta.end());
   delta_from_ = n - in_region;
   double cost = 0.0;
-  for (std::size_t k = 0; k < n; ++k) cost += problem_.BlockCost(k, unary_);
+  for (std::size_t k = 0; k < n; ++k) cost += unary_[k].block_cost;
   result->initial_cost = result->final_cost = cost;
   result->incremental = true;
   revert_.available = true;
@@ -640,6 +640,8 @@ bool Chain::MarginalizeOldest(std::string* error) {
     problem_.SetPrior(prior);
     problem_.PopOldest();
     if (!unary_.empty()) unary_.pop_front();
+    // The new first block's cost: its pair left with the sample, the prior came.
+    if (!unary_.empty()) unary_[0].block_cost = problem_.BlockCost(0, unary_);
     if (delta_from_ != kNoExactSteps) {
       delta_.pop_front();
       if (delta_from_ > 0) --delta_from_;

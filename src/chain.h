@@ -196,7 +196,9 @@ class Chain {
                  std::string* error) const;
 
   // Block k of system_ from the stored unary terms (ChainProblem::AssembleBlock).
-  double AssembleBlock(std::size_t k) { return problem_.AssembleBlock(k, unary_, &system_); }
+  double AssembleBlock(std::size_t k) {
+    return unary_[k].block_cost = problem_.AssembleBlock(k, unary_, &system_);
+  }
   // What SolveIncremental changed, from block `from` on, to undo it.
   struct IncrementalUndo {
     bool active = false;

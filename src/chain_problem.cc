@@ -283,6 +283,9 @@ double ChainProblem::Linearize(BlockTridiagonalSystem* system, std::deque<UnaryT
                            &system->diagonal[k], &system->gradient[k - 1], &system->gradient[k]);
     }
   }
+  if (unary != nullptr) {
+    for (std::size_t k = 0; k < n; ++k) (*unary)[k].block_cost = BlockCost(k, *unary);
+  }
   return cost;
 }
 

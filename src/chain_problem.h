@@ -79,6 +79,10 @@ struct UnaryTerms {
   StateVector g = StateVector::Zero();
   double cost = 0.0;
   Eigen::Vector2d arm_offset_dot = Eigen::Vector2d::Zero();  // eq. 17 built with it
+  // Block k's cost when it was last assembled (BlockCost: these terms, the
+  // pair (k - 1, k), the prior at k = 0), so that an incremental update sums
+  // the window's cost without evaluating every pair again.
+  double block_cost = 0.0;
 };
 
 // The motion prior before the data have chosen one: options.motion_psd

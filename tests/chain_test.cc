@@ -129,9 +129,12 @@ TEST(Chain, MatchesCeresWithTheRobustLossOnOutliers) {
 // Feeds samples [0, n) of a log to a chain the way the online window does
 // (predicted start, arm offset rate by backward differences, a few
 // Gauss-Newton steps per sample), marginalizing beyond `window` samples.
+// `after_solve`, when given, sees each solve's result before the oldest
+// sample leaves.
 void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,
                        std::size_t window, int iterations, Chain* chain,
-                       bool incremental = false, std::size_t from = 0) {
+                       bool incremental = false, std::size_t from = 0,
+                       const std::function<void(const ChainSolveResult&)>& after_solve = {}) {
   std::string error;
   ChainSolveResult result;
   for (std::size_t k = from; k < n; ++k) {
@@ -152,6 +155,7 @@ void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,
     } else {
       ASSERT_TRUE(chain->Solve(iterations, &result, &error)) << error;
     }
+    if (after_solve) after_solve(result);
     if (chain->size() > window) {
       ASSERT_TRUE(chain->MarginalizeOldest(&error)) << error;
     }
@@ -166,6 +170,40 @@ Eigen::MatrixXd ScaledInverse(const Eigen::MatrixXd& information) {
   const Eigen::VectorXd scale = information.diagonal().cwiseSqrt().cwiseInverse();
   const Eigen::MatrixXd scaled = scale.asDiagonal() * information * scale.asDiagonal();
   return scale.asDiagonal() * scaled.inverse() * scale.asDiagonal();
+}
+
+// An incremental update reports the window's cost at the linearization
+// points from the block costs it kept; each must be the block's cost now,
+// after marginalizations (the first block's pair leaves, the prior comes),
+// relinearizations, new samples, a full solve and a new motion prior: the cost Ceres
+// evaluates, plus the marginalization prior.
+TEST(Chain, IncrementalUpdatesReportTheWindowsCost) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample_async.yaml", &scenario);
+  EstimatorOptions options;
+  Chain chain(scenario.model, options);
+  chain.set_incremental(true);
+  chain.SetMotionPrior(MixedPrior(scenario.model, 30.0, 0.2));
+  int incremental = 0;
+  const auto check = [&](const ChainSolveResult& result) {
+    double expected = CeresCost(chain, options.huber_width);
+    if (chain.has_prior()) {
+      const LinearPrior& prior = chain.prior();
+      const StateVector delta = chain.sample(0).x - prior.linearization_point;
+      expected += prior.gradient.dot(delta) + 0.5 * delta.dot(prior.information * delta);
+    }
+    incremental += result.incremental ? 1 : 0;
+    ASSERT_NEAR(result.final_cost, expected, 1e-9 * std::abs(expected))
+        << "sample " << chain.size() << (result.incremental ? ", incremental" : ", full solve");
+  };
+  FeedLikeTheWindow(scenario.model, sim.log, 100, 30, 2, &chain, true, 0, check);
+  // One full solve (as when an update leaves the incremental region), whose
+  // linearization the next updates keep.
+  FeedLikeTheWindow(scenario.model, sim.log, 101, 30, 2, &chain, false, 100, check);
+  FeedLikeTheWindow(scenario.model, sim.log, 150, 30, 2, &chain, true, 101, check);
+  chain.SetMotionPrior(MixedPrior(scenario.model, 90.0, 0.6));
+  FeedLikeTheWindow(scenario.model, sim.log, 200, 30, 2, &chain, true, 150, check);
+  EXPECT_GT(incremental, 150);
 }
 
 // After incremental updates every estimate is its linearization point plus
