@@ -141,8 +141,9 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   bool can = incremental_ && unary_valid_ && factorized_ && n >= 2 &&
              factorization_.size() + 1 == n && system_.diagonal.size() + 1 == n &&
              unary_.size() + 1 == n;
-  for (std::size_t k = 0; can && k < n; ++k) {
-    can = InIncrementalRegion(samples()[k], samples()[k].x);
+  // (Iterators, not indices: indexing a deque costs more than the check.)
+  for (auto s = samples().begin(); can && s != samples().end(); ++s) {
+    can = InIncrementalRegion(*s, s->x);
   }
   if (!can) {
     const bool ok = Solve(max_iterations, result, error);
@@ -183,9 +184,14 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   // motion PSD changes every pair block (constant ones: no relinearization,
   // but forward elimination from the start).
   std::size_t first = system_motion_version_ == problem_.motion_version() ? n - 2 : 0;
-  for (std::size_t k = 0; k + 1 < n; ++k) {
-    if (unary_[k].arm_offset_dot != samples()[k].arm_offset_dot) {
-      first = std::min(first, k);
+  {
+    auto s = samples().begin();
+    auto u = unary_.begin();
+    for (std::size_t k = 0; k < first; ++k, ++s, ++u) {
+      if (u->arm_offset_dot != s->arm_offset_dot) {
+        first = k;
+        break;
+      }
     }
   }
   SaveUndo(first);
@@ -277,7 +283,7 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   delta_.assign(delta.begin(), delta.end());
   delta_from_ = n - in_region;
   double cost = 0.0;
-  for (std::size_t k = 0; k < n; ++k) cost += unary_[k].block_cost;
+  for (const UnaryTerms& u : unary_) cost += u.block_cost;
   result->initial_cost = result->final_cost = cost;
   result->incremental = true;
   revert_.available = true;
