@@ -55,8 +55,8 @@ bool WriteFileAtomically(const std::string& path, const std::string& contents,
 
 // An output's contents produced piece by piece, so that a large file needs
 // no copy of itself in memory: each call appends the next piece (about
-// kContentChunk bytes; *chunk is empty and has that capacity) and returns
-// whether more pieces follow.
+// kContentChunk bytes, a few times that at most; *chunk is empty and has at
+// least that capacity) and returns whether more pieces follow.
 using ContentSource = std::function<bool(std::string* chunk)>;
 inline constexpr std::size_t kContentChunk = std::size_t{1} << 20;
 // WriteFileAtomically with the contents from `source`.

@@ -269,7 +269,8 @@ double ChainProblem::Linearize(BlockTridiagonalSystem* system, std::deque<UnaryT
   system->Resize(n);
   if (unary != nullptr) unary->resize(n);
   if (n == 0) return 0.0;
-  double cost = AddPrior(&system->diagonal[0], &system->gradient[0]);
+  const double prior_cost = AddPrior(&system->diagonal[0], &system->gradient[0]);
+  double cost = prior_cost;
   for (std::size_t k = 0; k < n; ++k) {
     ChainSample& s = samples_[k];
     UnaryTerms terms;
@@ -277,14 +278,17 @@ double ChainProblem::Linearize(BlockTridiagonalSystem* system, std::deque<UnaryT
     cost += terms.cost;
     system->diagonal[k] += terms.h;
     system->gradient[k] += terms.g;
-    if (unary != nullptr) (*unary)[k] = terms;
+    // Block k's cost as BlockCost counts it: its terms, the pair (k - 1, k),
+    // the prior at k = 0.
+    terms.block_cost = terms.cost + (k == 0 ? prior_cost : 0.0);
     if (k > 0) {
-      cost += AddPairTerms(s, samples_[k - 1].x, &system->diagonal[k - 1], &system->upper[k - 1],
-                           &system->diagonal[k], &system->gradient[k - 1], &system->gradient[k]);
+      const double pair_cost =
+          AddPairTerms(s, samples_[k - 1].x, &system->diagonal[k - 1], &system->upper[k - 1],
+                       &system->diagonal[k], &system->gradient[k - 1], &system->gradient[k]);
+      cost += pair_cost;
+      terms.block_cost += pair_cost;
     }
-  }
-  if (unary != nullptr) {
-    for (std::size_t k = 0; k < n; ++k) (*unary)[k].block_cost = BlockCost(k, *unary);
+    if (unary != nullptr) (*unary)[k] = terms;
   }
   return cost;
 }

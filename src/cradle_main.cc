@@ -277,7 +277,9 @@ int RunEstimate(const EstimateArgs& args) {
   if (!cradle::EstimateLog(model, log, mode, options, &estimate, &report, &error, progress)) {
     return Fail(args.log + ": " + error);
   }
-  if (!cradle::WriteStateFile(args.out, estimate, &error)) return Fail(error);
+  if (!cradle::WriteStateFile(args.out, estimate, options.batch_threads, &error)) {
+    return Fail(error);
+  }
   for (const std::string& warning : report.theta_std_warnings) Warn(args.log + ": " + warning);
   for (const std::string& warning : report.warnings) Warn(args.log + ": " + warning);
   if (!args.quiet) {

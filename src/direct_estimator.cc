@@ -271,6 +271,7 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
   const std::size_t wanted = std::min<std::size_t>(
       threads > 0 ? static_cast<std::size_t>(threads) : cores, piece_start.size());
   std::vector<std::thread> workers;
+  workers.reserve(wanted);  // no allocation (and no throw) once threads run
   for (std::size_t t = 1; t < wanted; ++t) {
     try {
       workers.emplace_back(work);

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <system_error>
 #include <thread>
 #include <utility>
@@ -149,23 +150,29 @@ namespace {
 // Rows a thread formats at a time: about half a megabyte of text with the
 // std columns.
 constexpr std::size_t kRowsPerPiece = 1024;
+// At most this many threads (a round holds a piece per thread in memory).
+constexpr int kMaxFormatThreads = 4;
 
 // The shortest round-trip conversion of 30 numbers a row is most of the time
-// of writing an estimate, so long files are formatted on
-// several threads, a piece of kRowsPerPiece rows each, and the pieces are
-// joined in row order: the text is the same for any number of threads.
+// of writing an estimate, so long files are formatted on several threads, a
+// piece of kRowsPerPiece rows each, and the pieces are joined in row order:
+// the text is the same for any number of threads.
 class RowFormatter {
  public:
-  explicit RowFormatter(const StateTrajectory& trajectory)
+  // threads: 0 for one per core; at most kMaxFormatThreads.
+  RowFormatter(const StateTrajectory& trajectory, int threads)
       : trajectory_(trajectory),
-        threads_(static_cast<std::size_t>(
-            std::clamp(std::thread::hardware_concurrency(), 1u, 4u))),
+        threads_(static_cast<std::size_t>(std::clamp(
+            threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()), 1,
+            kMaxFormatThreads))),
         pieces_(threads_) {}
 
   // Rows formatted per call of AppendRound: one piece per thread.
   std::size_t rows_per_round() const { return threads_ * kRowsPerPiece; }
 
-  // Appends rows [first, min(first + rows_per_round(), end)) to *out.
+  // Appends rows [first, min(first + rows_per_round(), end)) to *out. An
+  // exception in any piece (out of memory) reaches the caller, after every
+  // thread of the round has finished.
   void AppendRound(std::size_t first, std::string* out) {
     const std::size_t n = trajectory_.rows.size();
     const std::size_t last = std::min(n, first + rows_per_round());
@@ -175,23 +182,40 @@ class RowFormatter {
     };
     // Piece 0 is formatted straight into *out on this thread; pieces whose
     // thread could not be started are formatted here after it.
+    std::vector<std::exception_ptr> failed(threads_);
     std::vector<std::thread> workers;
+    workers.reserve(threads_);
+    const auto join = [&workers] {
+      for (std::thread& worker : workers) worker.join();
+    };
     std::size_t started = 1;
     for (; started < threads_ && piece_range(started).first < last; ++started) {
       pieces_[started].clear();
       const auto range = piece_range(started);
       try {
-        workers.emplace_back([this, range, started] {
-          Append(range.first, range.second, &pieces_[started]);
+        workers.emplace_back([this, range, started, &failed] {
+          try {
+            Append(range.first, range.second, &pieces_[started]);
+          } catch (...) {
+            failed[started] = std::current_exception();
+          }
         });
       } catch (const std::system_error&) {
         break;
       }
     }
-    const auto first_piece = piece_range(0);
-    Append(first_piece.first, first_piece.second, out);
-    for (std::thread& worker : workers) worker.join();
-    for (std::size_t p = 1; p < started; ++p) out->append(pieces_[p]);
+    try {
+      const auto first_piece = piece_range(0);
+      Append(first_piece.first, first_piece.second, out);
+    } catch (...) {
+      join();
+      throw;
+    }
+    join();
+    for (std::size_t p = 1; p < started; ++p) {
+      if (failed[p]) std::rethrow_exception(failed[p]);
+      out->append(pieces_[p]);
+    }
     for (std::size_t p = started; p < threads_; ++p) {
       const auto range = piece_range(p);
       Append(range.first, range.second, out);
@@ -212,20 +236,24 @@ class RowFormatter {
 
 }  // namespace
 
-std::string FormatStateFile(const StateTrajectory& trajectory) {
+std::string FormatStateFile(const StateTrajectory& trajectory, int threads) {
   std::string out = FormatStateHeader(trajectory.has_std, trajectory.has_flags);
-  RowFormatter formatter(trajectory);
+  RowFormatter formatter(trajectory, threads);
   for (std::size_t k = 0; k < trajectory.rows.size(); k += formatter.rows_per_round()) {
     formatter.AppendRound(k, &out);
   }
   return out;
 }
 
-bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory,
+std::string FormatStateFile(const StateTrajectory& trajectory) {
+  return FormatStateFile(trajectory, 0);
+}
+
+bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory, int threads,
                     std::string* error) {
   // Formatted a round at a time into one reused buffer: the text of a long
   // estimate is never held whole (FormatStateFile's bytes, written so).
-  RowFormatter formatter(trajectory);
+  RowFormatter formatter(trajectory, threads);
   std::size_t next = 0;
   bool header = true;
   const internal::ContentSource source = [&](std::string* chunk) {
@@ -240,6 +268,11 @@ bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory,
     return next < trajectory.rows.size();
   };
   return internal::WriteFileAtomically(path, source, error);
+}
+
+bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory,
+                    std::string* error) {
+  return WriteStateFile(path, trajectory, 0, error);
 }
 
 }  // namespace cradle

@@ -59,7 +59,8 @@ TEST(StateFile, RoundTripIsExact) {
 
 // Long files are formatted in pieces on several threads and joined; the text
 // must be the rows formatted one after the other, in order, whatever the
-// number of pieces (several rounds of every thread, and a short last one).
+// number of threads and pieces (several rounds of every thread, and a short
+// last one).
 TEST(StateFile, LongFilesAreTheRowsInOrder) {
   for (const bool with_std : {false, true}) {
     StateTrajectory trajectory;
@@ -85,6 +86,11 @@ TEST(StateFile, LongFilesAreTheRowsInOrder) {
     std::string error;
     ASSERT_TRUE(WriteStateFile(path, trajectory, &error)) << error;
     EXPECT_TRUE(testing::ReadText(path) == expected) << with_std;
+    for (const int threads : {1, 2, 3, 4, 64}) {
+      EXPECT_TRUE(FormatStateFile(trajectory, threads) == expected) << threads << " threads";
+      ASSERT_TRUE(WriteStateFile(path, trajectory, threads, &error)) << error;
+      EXPECT_TRUE(testing::ReadText(path) == expected) << threads << " threads";
+    }
   }
 }
 

@@ -127,8 +127,10 @@ struct EstimatorOptions {
   // equal the whole-log solve to within that 1 % (where two doublings do
   // not reach it, the report warns). 0: one solve over the whole log.
   int batch_segment_samples = 10000;
-  // Threads for the batch segments, direct's rows (and, offline, for the two sensors'
-  // prior choice); 0: one per core. The result does not depend on it.
+  // Threads for the batch segments, direct's rows and the formatting of the
+  // state file `cradle estimate` writes (at most 4 there), and offline for
+  // the two sensors' prior choice; 0: one per core. The result does not
+  // depend on it.
   int batch_threads = 0;
 
   bool IsValid(std::string* error) const;

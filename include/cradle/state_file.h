@@ -79,10 +79,15 @@ struct StateTrajectory {
 bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
                    std::string* error);
 
-// Writes atomically (temporary file, then rename).
+// Writes atomically (temporary file, then rename). The rows are formatted
+// on `threads` threads (0, or without it: one per core; at most 4); the
+// text does not depend on it.
 bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory,
                     std::string* error);
+bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory, int threads,
+                    std::string* error);
 std::string FormatStateFile(const StateTrajectory& trajectory);
+std::string FormatStateFile(const StateTrajectory& trajectory, int threads);
 // Its header line, and one row appended to `out` (what FormatStateFile
 // writes, for output written row by row).
 std::string FormatStateHeader(bool has_std, bool has_flags);
