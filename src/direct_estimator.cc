@@ -197,8 +197,8 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
   // several threads.
   std::vector<unsigned char> solved(n, 0);
   // Where each piece's rows start: the readings and offsets before them.
-  // Advancing them is cheap; the rows' outputs (about 2 µs a row with their
-  // derivatives) are what the threads share.
+  // Advancing them is cheap; the rows' outputs (about a microsecond a row,
+  // with their derivatives) are what the threads share.
   struct Cursor {
     std::array<LatestReadings, 2> readings;
     LatestReadings offsets;
