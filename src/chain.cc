@@ -82,10 +82,12 @@ void Chain::SaveUndo(std::size_t from) {
   } else {
     BlockTridiagonalFactorization::Tail head;
     factorization_.SaveTail(from, &head);
-    head.lower.resize(to - from);
+    head.inverse_transpose.resize(to - from);
     head.coupling.resize(to - from);
     head.forward.resize(to - from);
-    head.lower.insert(head.lower.end(), u.factorization.lower.begin(), u.factorization.lower.end());
+    head.inverse_transpose.insert(head.inverse_transpose.end(),
+                                  u.factorization.inverse_transpose.begin(),
+                                  u.factorization.inverse_transpose.end());
     head.coupling.insert(head.coupling.end(), u.factorization.coupling.begin(),
                          u.factorization.coupling.end());
     head.forward.insert(head.forward.end(), u.factorization.forward.begin(),
@@ -108,7 +110,7 @@ void Chain::IncrementalUndo::Clear() {
   unary.clear();
   outlier.clear();
   factorization.first = factorization.size = 0;
-  factorization.lower.clear();
+  factorization.inverse_transpose.clear();
   factorization.coupling.clear();
   factorization.forward.clear();
 }
@@ -767,15 +769,19 @@ StateRow MakeStateRow(double t, const StateVector& x, const StateMatrix& covaria
 
   StateRow row;
   row.t = t;
-  const Eigen::Matrix<double, kNumStateColumns, 1> linear = jacobian * x;
+  const Eigen::Matrix<double, kNumStateColumns, 1> linear = jacobian.lazyProduct(x);
   for (int c = 0; c < kNumStateColumns; ++c) row.value[c] = linear(c);
   const Eigen::Vector2d p3 = JointFromRightArm(theta1, l1, arm_radius);
   row.value[StateColumn::kP3x] = p3(0);
   row.value[StateColumn::kP3y] = p3(1);
-  const Eigen::Matrix<double, kNumStateColumns, kNumStateColumns> output_covariance =
-      jacobian * covariance * jacobian.transpose();
+  // Only the diagonal of J Sigma J^T: (J Sigma)_c . J_c for each output c
+  // (the whole 14x14 product took Eigen's general matrix product, several
+  // times the work, at every output row).
+  const Eigen::Matrix<double, kNumStateColumns, kStateSize> jacobian_covariance =
+      jacobian.lazyProduct(covariance);
   for (int c = 0; c < kNumStateColumns; ++c) {
-    row.std[c] = std::sqrt(std::max(output_covariance(c, c), 0.0));
+    const double variance = jacobian_covariance.row(c).dot(jacobian.row(c));
+    row.std[c] = std::sqrt(std::max(variance, 0.0));
   }
   return row;
 }

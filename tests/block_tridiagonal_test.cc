@@ -1,5 +1,6 @@
 #include "block_tridiagonal.h"
 
+#include <limits>
 #include <random>
 
 #include "Eigen/Dense"
@@ -70,6 +71,74 @@ TEST(BlockTridiagonal, SolveAndCovariancesMatchTheDenseInverse) {
   EXPECT_LT((factorization.LastCovariance() - covariances.back()).norm(), 1e-12);
 }
 
+TEST(BlockTridiagonal, RefactorizingTheTailMatchesTheDenseSolution) {
+  // What the incremental update does: blocks from k on change (a
+  // relinearized sample), then only the gradient from j on (a moved prior
+  // point); the factorization is redone from k, the forward vectors from j,
+  // and the newest `count` steps are back-substituted.
+  BlockTridiagonalSystem system;
+  Eigen::MatrixXd h;
+  Eigen::VectorXd g;
+  RandomChain(9, 5, &system, &h, &g);
+  BlockTridiagonalFactorization factorization;
+  std::string error;
+  ASSERT_TRUE(factorization.Factorize(system, &error)) << error;
+  const std::size_t changed_from = 4, gradient_from = 2, count = 3;
+  // New pair terms from block changed_from - 1 on (they change that block,
+  // its coupling and every later block), then new gradients from
+  // gradient_from on.
+  std::mt19937 engine(8);
+  std::normal_distribution<double> normal;
+  const auto random = [&](auto* m) {
+    for (int i = 0; i < m->size(); ++i) m->data()[i] = normal(engine);
+  };
+  for (std::size_t k = changed_from - 1; k + 1 < 9; ++k) {
+    Eigen::Matrix<double, 6, kStateSize> j_a, j_b;
+    random(&j_a);
+    random(&j_b);
+    system.diagonal[k] += j_a.transpose() * j_a;
+    system.upper[k] += j_a.transpose() * j_b;
+    system.diagonal[k + 1] += j_b.transpose() * j_b;
+  }
+  ASSERT_TRUE(factorization.FactorizeFrom(system, changed_from - 1, &error)) << error;
+  for (std::size_t k = gradient_from; k < 9; ++k) {
+    StateVector shift;
+    random(&shift);
+    system.gradient[k] += shift;
+  }
+  factorization.ForwardFrom(system, gradient_from);
+  // The dense system of what `system` now holds.
+  Eigen::MatrixXd dense_h = Eigen::MatrixXd::Zero(9 * kStateSize, 9 * kStateSize);
+  Eigen::VectorXd dense_g(9 * kStateSize);
+  for (std::size_t k = 0; k < 9; ++k) {
+    const int o = static_cast<int>(k) * kStateSize;
+    dense_h.block(o, o, kStateSize, kStateSize) = system.diagonal[k];
+    dense_g.segment(o, kStateSize) = system.gradient[k];
+    if (k + 1 < 9) {
+      dense_h.block(o, o + kStateSize, kStateSize, kStateSize) = system.upper[k];
+      dense_h.block(o + kStateSize, o, kStateSize, kStateSize) = system.upper[k].transpose();
+    }
+  }
+  const Eigen::VectorXd dense_step = dense_h.ldlt().solve(-dense_g);
+  std::vector<StateVector> step(9, StateVector::Constant(7.0));
+  factorization.SolveTail(count, &step);
+  for (std::size_t k = 0; k < 9; ++k) {
+    const int o = static_cast<int>(k) * kStateSize;
+    if (k < 9 - count) {
+      EXPECT_EQ(step[k], StateVector::Constant(7.0)) << k;  // left as it was
+    } else {
+      EXPECT_LT((step[k] - dense_step.segment(o, kStateSize)).norm(), 1e-9 * dense_step.norm())
+          << k;
+    }
+  }
+  EXPECT_LT((factorization.SolveLast() - step.back()).norm(), 1e-12 * dense_step.norm());
+  const Eigen::MatrixXd dense_inverse = dense_h.inverse();
+  EXPECT_LT((factorization.LastCovariance() -
+             dense_inverse.bottomRightCorner(kStateSize, kStateSize))
+                .norm(),
+            1e-9 * dense_inverse.norm());
+}
+
 TEST(BlockTridiagonal, MarginalizingTheFirstStateIsExactOnALinearProblem) {
   // Eliminate state 0 into a prior on state 1; the reduced system must give
   // the same solution and covariances for states 1.. as the full one.
@@ -130,6 +199,9 @@ TEST(BlockTridiagonal, ReportsAnIndefiniteSystem) {
                                      StateMatrix::Identity(), StateVector::Zero(),
                                      StateVector::Zero(), StateVector::Zero(), &prior, &error));
   EXPECT_NE(error.find("cannot marginalize"), std::string::npos) << error;
+  system.diagonal[2](4, 4) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(factorization.Factorize(system, &error));
+  EXPECT_NE(error.find("not positive definite at state 2"), std::string::npos) << error;
 }
 
 }  // namespace
