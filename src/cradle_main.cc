@@ -1,4 +1,5 @@
 // The `cradle` command-line tool: simulate, estimate, evaluate, plot.
+#include <malloc.h>
 #include <signal.h>
 #include <sys/stat.h>
 
@@ -385,6 +386,15 @@ int main(int argc, char** argv) {
   // A closed pipe on an output is a write error (reported, temporary files
   // removed), not a silent death.
   ::signal(SIGPIPE, SIG_IGN);
+  // batch solves its segments one after another on each thread, each
+  // allocating and freeing the blocks of 10^4 samples (about 100 MB). By
+  // default glibc hands the freed top of the heap back to the system after
+  // each, and the next segment faults every page in again: 15 % of batch's
+  // time on a 60 s, 1 kHz log. The heap keeps up to 256 MB and grows in
+  // 64 MB steps instead (peak memory unchanged). A program's choice: the
+  // library leaves the allocator alone.
+  ::mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  ::mallopt(M_TOP_PAD, 64 << 20);
 
   CLI::App app{
       "cradle: how a two-link object held in both arms lies and slips, estimated from the\n"
