@@ -8,6 +8,7 @@
 // resident memory (getrusage) is its own. Logs are the rocking motion of the
 // bundled sample at 100 Hz (1 kHz for the end-to-end run), simulated in the
 // child; the peak memory includes the simulated log and truth.
+#include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -100,6 +101,10 @@ Measurement InChild(Work work) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The heap as the CLI sets it (cradle_main.cc): freed segments' memory
+  // kept for the next segment instead of faulted in again.
+  ::mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  ::mallopt(M_TOP_PAD, 64 << 20);
   long max_rows = 1000000;
   std::string out_dir = "benchmarks/results";
   std::string command = argv[0];

@@ -184,18 +184,22 @@ bool MarginalizeFirstState(const StateMatrix& h_aa, const StateMatrix& h_ab,
                            const StateMatrix& h_bb, const StateVector& g_a,
                            const StateVector& g_b, const StateVector& x_b,
                            LinearPrior* prior, std::string* error) {
-  const Eigen::LLT<StateMatrix> factor(h_aa);
-  if (factor.info() != Eigen::Success) {
+  StateMatrix lower;
+  if (!CholeskyLower(h_aa, &lower)) {
     if (error != nullptr) {
       *error = "cannot marginalize: the information of the leaving state is not positive definite";
     }
     return false;
   }
-  const StateMatrix h_aa_inv_h_ab = factor.solve(h_ab);
+  // H_ab^T H_aa^-1 H_ab = W^T W and H_ab^T H_aa^-1 g_a = W^T L^-1 g_a, W = L^-1 H_ab.
+  const StateMatrix w_transpose = RightSolveLowerTranspose(lower, h_ab.transpose());
+  const StateVector z = lower.triangularView<Eigen::Lower>().solve(g_a);
   LinearPrior result;
-  result.information = h_bb - h_ab.transpose() * h_aa_inv_h_ab;
+  result.information = h_bb;
+  result.information.noalias() -= w_transpose.lazyProduct(w_transpose.transpose());
   result.information = 0.5 * (result.information + result.information.transpose());
-  result.gradient = g_b - h_aa_inv_h_ab.transpose() * g_a;
+  result.gradient = g_b;
+  result.gradient.noalias() -= w_transpose.lazyProduct(z);
   result.linearization_point = x_b;
   *prior = result;
   return true;

@@ -315,8 +315,14 @@ void ChainProblem::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const 
     unary->g(e) += kInverseHoldStd * r;
     unary->cost += 0.5 * r * r;
   }
-  unary->cost += AddUnary(*s.position, s.x, 0.0, &unary->h, &unary->g);
-  unary->cost += AddUnary(*s.velocity, s.x, 0.0, &unary->h, &unary->g);
+  // Eqs. 11 and 17 (s.position, s.velocity) with their Jacobians written out.
+  ConstraintLinearization c;
+  LinearizeConstraints(s.x, model_.arm_radius, s.arm_offset, s.arm_offset_dot,
+                       options_.position_constraint_std, options_.velocity_constraint_std, &c);
+  constexpr int kC = ConstraintLinearization::kStates;
+  unary->h.topLeftCorner<kC, kC>().noalias() += c.jacobian.transpose().lazyProduct(c.jacobian);
+  unary->g.head<kC>().noalias() += c.jacobian.transpose().lazyProduct(c.residual);
+  unary->cost += 0.5 * c.residual.squaredNorm();
   if (s.initial_prior) unary->cost += AddUnary(*s.initial_prior, s.x, 0.0, &unary->h, &unary->g);
   unary->arm_offset_dot = s.arm_offset_dot;
 }

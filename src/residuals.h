@@ -112,6 +112,68 @@ class VelocityConstraintResidual {
   double inverse_sigma_;
 };
 
+// Eqs. 11 and 17 whitened, as PositionConstraintResidual and
+// VelocityConstraintResidual compute them, with their Jacobians written out
+// for the solver's linearization (autodiff over 12-entry jets was a seventh
+// of an online update; a test holds the two forms together). Both depend
+// on theta, theta_dot, l and l_dot only: the state's first 8 entries. Arm
+// i's terms, with rho = +r_a for arm 1 and -r_a for arm 2:
+//
+//   eq. 11:  [ s l - rho c ]      d/d theta = a = [ l c + rho s ],   d/d l = [ s ]
+//            [-c l - rho s ]                      [ l s - rho c ]            [-c ]
+//   eq. 17:  [ s ] l_dot + a theta_dot,  d/d theta_dot = a,  d/d l_dot = [ s, -c ]^T,
+//            [-c ]
+//            d/d l = [ c, s ]^T theta_dot,  d/d theta = [ c, s ]^T l_dot + [ -a_y, a_x ]^T theta_dot
+struct ConstraintLinearization {
+  static constexpr int kStates = 8;
+  Eigen::Matrix<double, 4, 1> residual;        // eq. 11 (2), eq. 17 (2)
+  Eigen::Matrix<double, 4, kStates> jacobian;  // over x[0..8)
+};
+
+inline void LinearizeConstraints(const StateVector& x, double arm_radius,
+                                 const Eigen::Vector2d& arm_offset,
+                                 const Eigen::Vector2d& arm_offset_dot, double position_std,
+                                 double velocity_std, ConstraintLinearization* out) {
+  static_assert(StateIndex::kTheta == 0 && StateIndex::kThetaDot == 2 && StateIndex::kL == 4 &&
+                    StateIndex::kLDot == 6,
+                "the constraints' Jacobian spans the state's first 8 entries");
+  const double inverse_position_std = 1.0 / position_std;
+  const double inverse_velocity_std = 1.0 / velocity_std;
+  out->jacobian.setZero();
+  double p[2] = {arm_offset(0), arm_offset(1)};
+  double v[2] = {arm_offset_dot(0), arm_offset_dot(1)};
+  for (int i = 0; i < 2; ++i) {
+    // Arm i's term of eqs. 11 and 17; r_a enters with + for arm 1, - for 2.
+    const double r_a = i == 0 ? arm_radius : -arm_radius;
+    const double theta = x(StateIndex::kTheta + i), l = x(StateIndex::kL + i);
+    const double theta_dot = x(StateIndex::kThetaDot + i), l_dot = x(StateIndex::kLDot + i);
+    const double s = std::sin(theta), c = std::cos(theta);
+    // d(eq. 11)/d theta_i, which is also eq. 17's coefficient of theta_dot_i.
+    const double a_x = l * c + r_a * s, a_y = l * s - r_a * c;
+    p[0] += s * l - r_a * c;
+    p[1] += -c * l - r_a * s;
+    v[0] += s * l_dot + a_x * theta_dot;
+    v[1] += -c * l_dot + a_y * theta_dot;
+    const int e_theta = StateIndex::kTheta + i, e_l = StateIndex::kL + i;
+    const int e_theta_dot = StateIndex::kThetaDot + i, e_l_dot = StateIndex::kLDot + i;
+    out->jacobian(0, e_theta) = a_x * inverse_position_std;
+    out->jacobian(1, e_theta) = a_y * inverse_position_std;
+    out->jacobian(0, e_l) = s * inverse_position_std;
+    out->jacobian(1, e_l) = -c * inverse_position_std;
+    // d a_x / d theta = -l s + r_a c = -a_y, d a_y / d theta = l c + r_a s = a_x.
+    out->jacobian(2, e_theta) = (c * l_dot - a_y * theta_dot) * inverse_velocity_std;
+    out->jacobian(3, e_theta) = (s * l_dot + a_x * theta_dot) * inverse_velocity_std;
+    out->jacobian(2, e_l) = c * theta_dot * inverse_velocity_std;
+    out->jacobian(3, e_l) = s * theta_dot * inverse_velocity_std;
+    out->jacobian(2, e_theta_dot) = a_x * inverse_velocity_std;
+    out->jacobian(3, e_theta_dot) = a_y * inverse_velocity_std;
+    out->jacobian(2, e_l_dot) = s * inverse_velocity_std;
+    out->jacobian(3, e_l_dot) = -c * inverse_velocity_std;
+  }
+  out->residual << p[0] * inverse_position_std, p[1] * inverse_position_std,
+      v[0] * inverse_velocity_std, v[1] * inverse_velocity_std;
+}
+
 // Square-root information W (W^T W = Q^-1) of one angle's motion model over
 // dt with PSD q, with the exact discrete covariance Q of white_noise.h
 // (white-noise acceleration or jerk), plus a floor on the position, Q_yy += eps^2, eps = kMotionNoiseFloor

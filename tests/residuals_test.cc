@@ -104,6 +104,48 @@ TEST(Residuals, AutodiffJacobiansMatchNumericDifferences) {
   }
 }
 
+TEST(Residuals, WrittenOutConstraintJacobiansMatchAutodiff) {
+  // LinearizeConstraints against PositionConstraintResidual and
+  // VelocityConstraintResidual, at random states with moving arms.
+  std::mt19937 engine(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    StateVector x = RandomState(&engine);
+    if (trial % 2 == 1) x.head<2>() += Eigen::Vector2d(3.0 * u(engine), 3.0 * u(engine));
+    const double arm_radius = 0.1 + 0.05 * u(engine);
+    const Eigen::Vector2d arm_offset(-0.6 + 0.1 * u(engine), 0.05 * u(engine));
+    const Eigen::Vector2d arm_offset_dot(0.2 * u(engine), 0.2 * u(engine));
+    const double position_std = 1e-4, velocity_std = 2e-3;
+    ConstraintLinearization c;
+    LinearizeConstraints(x, arm_radius, arm_offset, arm_offset_dot, position_std, velocity_std,
+                         &c);
+    const std::unique_ptr<ceres::CostFunction> position(
+        PositionConstraintResidual::Create(arm_radius, arm_offset, position_std));
+    const std::unique_ptr<ceres::CostFunction> velocity(
+        VelocityConstraintResidual::Create(arm_radius, arm_offset_dot, velocity_std));
+    const ceres::CostFunction* functions[] = {position.get(), velocity.get()};
+    for (int f = 0; f < 2; ++f) {
+      double residual[2];
+      Eigen::Matrix<double, 2, kStateSize, Eigen::RowMajor> jacobian;
+      const double* parameters[] = {x.data()};
+      double* jacobians[] = {jacobian.data()};
+      ASSERT_TRUE(functions[f]->Evaluate(parameters, residual, jacobians));
+      for (int r = 0; r < 2; ++r) {
+        const double scale = std::max(1.0, std::abs(residual[r]));
+        EXPECT_NEAR(c.residual(2 * f + r), residual[r], 1e-12 * scale) << trial << " " << f;
+        const double jacobian_scale = std::max(1.0, jacobian.row(r).cwiseAbs().maxCoeff());
+        for (int e = 0; e < kStateSize; ++e) {
+          const double written =
+              e < ConstraintLinearization::kStates ? c.jacobian(2 * f + r, e) : 0.0;
+          EXPECT_NEAR(written, jacobian(r, e), 1e-12 * jacobian_scale)
+              << "trial " << trial << ", eq. " << (f == 0 ? 11 : 17) << ", row " << r
+              << ", state entry " << e;
+        }
+      }
+    }
+  }
+}
+
 TEST(Residuals, MotionPriorIsTheExactDiscreteWhiteNoiseAcceleration) {
   const double dt = 0.013, q = 0.4;
   const Eigen::Matrix2d w = WhiteNoiseAccelerationSqrtInformation(dt, q);
