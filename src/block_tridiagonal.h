@@ -59,7 +59,7 @@ class BlockTridiagonalFactorization {
   struct Tail {
     std::size_t first = 0;
     std::size_t size = 0;
-    std::vector<StateMatrix> inverse_transpose, coupling;
+    std::vector<StateMatrix> factor, coupling;
     std::vector<StateVector> forward;
   };
   void SaveTail(std::size_t first, Tail* tail) const;
@@ -82,16 +82,15 @@ class BlockTridiagonalFactorization {
   // forward elimination has already folded state 0 into S_1.
   void DropFirst();
 
-  std::size_t size() const { return inverse_transpose_.size(); }
+  std::size_t size() const { return factor_.size(); }
 
  private:
-  // With S_k = L_k L_k^T: N_k = L_k^-T (upper triangular), W_k^T where
-  // W_k = L_k^-1 U_k, and z_k = L_k^-1 y_k, where
-  // y_k = -g_k - U_{k-1}^T S_{k-1}^-1 y_{k-1}. Keeping the inverse factor, not
-  // L_k, makes every solve with it a fixed-size product (vectorized, no
-  // dependent divisions); W_k is kept transposed because W^T W and W^T z run
-  // down the columns of W^T.
-  std::deque<StateMatrix> inverse_transpose_;
+  // With S_k = L_k L_k^T: L_k with its diagonal stored inverted (every solve
+  // multiplies), W_k^T where W_k = L_k^-1 U_k, and z_k = L_k^-1 y_k, where
+  // y_k = -g_k - U_{k-1}^T S_{k-1}^-1 y_{k-1}. W_k is kept transposed because
+  // W^T W and W^T z run down the columns of W^T. Fixed-size loops written out
+  // (block_tridiagonal.cc): Eigen's general ones are built for large matrices.
+  std::deque<StateMatrix> factor_;
   std::deque<StateMatrix> coupling_transpose_;
   std::deque<StateVector> forward_;
 };

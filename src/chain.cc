@@ -82,12 +82,11 @@ void Chain::SaveUndo(std::size_t from) {
   } else {
     BlockTridiagonalFactorization::Tail head;
     factorization_.SaveTail(from, &head);
-    head.inverse_transpose.resize(to - from);
+    head.factor.resize(to - from);
     head.coupling.resize(to - from);
     head.forward.resize(to - from);
-    head.inverse_transpose.insert(head.inverse_transpose.end(),
-                                  u.factorization.inverse_transpose.begin(),
-                                  u.factorization.inverse_transpose.end());
+    head.factor.insert(head.factor.end(), u.factorization.factor.begin(),
+                       u.factorization.factor.end());
     head.coupling.insert(head.coupling.end(), u.factorization.coupling.begin(),
                          u.factorization.coupling.end());
     head.forward.insert(head.forward.end(), u.factorization.forward.begin(),
@@ -110,7 +109,7 @@ void Chain::IncrementalUndo::Clear() {
   unary.clear();
   outlier.clear();
   factorization.first = factorization.size = 0;
-  factorization.inverse_transpose.clear();
+  factorization.factor.clear();
   factorization.coupling.clear();
   factorization.forward.clear();
 }
