@@ -227,11 +227,18 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
     // Relinearize, from the oldest on, the samples whose estimate moved
     // more than the threshold (in sigmas of the newest sample) from their
     // linearization point: their unary terms were built at the wrong point.
+    // Only the entries that a nonlinear term depends on count (theta,
+    // theta_dot, l, l_dot: eqs. 11 and 17, and the readings' Huber weights);
+    // in the slips and the accelerations every term is linear, so a step
+    // there is exact without relinearizing.
+    constexpr int kNonlinear = ConstraintLinearization::kStates;
     const StateMatrix newest_covariance = factorization_.LastCovariance();
-    const StateVector scale = newest_covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+    const Eigen::Matrix<double, kNonlinear, 1> threshold =
+        relinearize_threshold *
+        newest_covariance.diagonal().head<kNonlinear>().cwiseMax(0.0).cwiseSqrt();
     std::vector<std::size_t> moved;
     for (std::size_t k = n - checked; k < n; ++k) {
-      if (((delta[k].cwiseAbs() - relinearize_threshold * scale).array() > 0.0).any()) {
+      if (((delta[k].head<kNonlinear>().cwiseAbs() - threshold).array() > 0.0).any()) {
         moved.push_back(k);
       }
     }

@@ -106,7 +106,8 @@ struct EstimatorOptions {
   // each new sample (the newest estimate and covariance then cost O(1)),
   // and an older sample is relinearized only when its estimate has moved
   // more than relinearize_threshold standard deviations (of the newest
-  // sample) from the point its residuals were evaluated at (forward
+  // sample) from the point its residuals were evaluated at, in an entry a
+  // nonlinear residual depends on (theta, theta_dot, l, l_dot; forward
   // elimination then reruns from it); older samples are checked every
   // relinearize_skip-th update, the newest at every one (as GTSAM's
   // ISAM2Params relinearizeThreshold and relinearizeSkip). The estimate is
