@@ -10,7 +10,6 @@
 #include <string>
 #include <vector>
 
-#include "Eigen/Cholesky"
 #include "Eigen/Core"
 #include "cradle/state.h"
 

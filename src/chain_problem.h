@@ -1,8 +1,12 @@
 // Internal: the least-squares problem over a chain of consecutive samples,
 // without its solver. It holds the samples and, per sample, the residuals on
-// it and on the pair (previous sample, it): the one registry that the
-// linearization reads, so a residual the solve uses cannot be missing from
-// the normal equations the marginalization reads (chain.h). Residuals touch
+// it and on the pair (previous sample, it): the one registry of what the
+// linearization includes, so a residual the solve uses cannot be missing
+// from the normal equations the marginalization reads (chain.h). The
+// readings, the acceleration hold and eqs. 11 and 17 are linearized in
+// closed form from the sample's own fields (LinearizeUnary), the pairs from
+// their constant blocks; tests hold every block to the registry's Ceres
+// functors (chain_problem_test.cc). Residuals touch
 // one sample or two consecutive ones, so the normal equations are block
 // tridiagonal.
 //

@@ -387,12 +387,16 @@ int main(int argc, char** argv) {
   // removed), not a silent death.
   ::signal(SIGPIPE, SIG_IGN);
   // batch solves its segments one after another on each thread, each
-  // allocating and freeing the blocks of 10^4 samples (about 100 MB). By
-  // default glibc hands the freed top of the heap back to the system after
-  // each, and the next segment faults every page in again: 15 % of batch's
-  // time on a 60 s, 1 kHz log. The heap keeps up to 256 MB and grows in
-  // 64 MB steps instead (peak memory unchanged). A program's choice: the
-  // library leaves the allocator alone.
+  // allocating and freeing the blocks of 10^4 samples (about 100 MB, one
+  // 1.2 kB allocation per 12x12 block). By default glibc hands the freed top
+  // of the heap back to the system after each, and the next segment faults
+  // every page in again: batch on a 60 s, 1 kHz log took 1.93 s instead of
+  // 1.50-1.62 s. The heap keeps up to 256 MB and grows in 64 MB steps
+  // instead (batch's peak memory unchanged; online's resident memory 47 ->
+  // 81 MB). Setting these fixes glibc's mmap threshold at 128 kB: larger
+  // buffers are still mapped and unmapped per solve (raising it to 32 MB
+  // made no measurable difference). A program's choice: the library leaves
+  // the allocator alone.
   ::mallopt(M_TRIM_THRESHOLD, 256 << 20);
   ::mallopt(M_TOP_PAD, 64 << 20);
 

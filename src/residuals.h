@@ -1,6 +1,9 @@
 // The residuals of cradle's least-squares problem, one functor each, each
 // whitened by its square-root information so that a residual of 1 is a
-// 1-sigma deviation. All are templated for Ceres' automatic differentiation.
+// 1-sigma deviation. All are templated for Ceres' automatic differentiation;
+// the solver linearizes eqs. 11 and 17 with LinearizeConstraints below (and
+// the readings and the acceleration hold in chain_problem.cc), with the
+// Jacobians written out, which tests hold to these functors' autodiff.
 //
 // Internal: the state layout is in cradle/state.h.
 #ifndef CRADLE_SRC_RESIDUALS_H_
