@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace cradle {
 
@@ -155,6 +156,20 @@ void BlockTridiagonalFactorization::SaveTail(std::size_t first, Tail* tail) cons
   tail->coupling.assign(coupling_transpose_.begin() + static_cast<long>(first),
                         coupling_transpose_.end());
   tail->forward.assign(forward_.begin() + static_cast<long>(first), forward_.end());
+}
+
+void BlockTridiagonalFactorization::ExtendTail(std::size_t first, Tail* tail) const {
+  const auto range = [first, tail](const auto& blocks) {
+    return std::make_pair(blocks.begin() + static_cast<long>(first),
+                          blocks.begin() + static_cast<long>(tail->first));
+  };
+  const auto [factor_from, factor_to] = range(factor_);
+  const auto [coupling_from, coupling_to] = range(coupling_transpose_);
+  const auto [forward_from, forward_to] = range(forward_);
+  tail->factor.insert(tail->factor.begin(), factor_from, factor_to);
+  tail->coupling.insert(tail->coupling.begin(), coupling_from, coupling_to);
+  tail->forward.insert(tail->forward.begin(), forward_from, forward_to);
+  tail->first = first;
 }
 
 void BlockTridiagonalFactorization::RestoreTail(const Tail& tail) {

@@ -62,6 +62,10 @@ class BlockTridiagonalFactorization {
     std::vector<StateVector> forward;
   };
   void SaveTail(std::size_t first, Tail* tail) const;
+  // Moves a saved tail's start back to `first` (< tail->first), with the
+  // blocks [first, tail->first) as they are now: for blocks not modified
+  // since the tail was saved.
+  void ExtendTail(std::size_t first, Tail* tail) const;
   void RestoreTail(const Tail& tail);
 
   // Marginal covariance of the last block, S_N^-1.

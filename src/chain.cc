@@ -75,24 +75,13 @@ void Chain::SaveUndo(std::size_t from) {
     u.x[k - from] = samples()[k].x;
     u.outlier[k - from] = samples()[k].outlier;
   }
-  // The factorization's tail is saved whole from the new start (it was not
-  // modified yet below `to`, and above it the saved one is the original).
+  // The factorization's tail is saved whole from the new start: blocks
+  // [from, to) were not modified yet, and from `to` on the saved ones are
+  // the originals.
   if (!u.active) {
     factorization_.SaveTail(from, &u.factorization);
   } else {
-    BlockTridiagonalFactorization::Tail head;
-    factorization_.SaveTail(from, &head);
-    head.factor.resize(to - from);
-    head.coupling.resize(to - from);
-    head.forward.resize(to - from);
-    head.factor.insert(head.factor.end(), u.factorization.factor.begin(),
-                       u.factorization.factor.end());
-    head.coupling.insert(head.coupling.end(), u.factorization.coupling.begin(),
-                         u.factorization.coupling.end());
-    head.forward.insert(head.forward.end(), u.factorization.forward.begin(),
-                        u.factorization.forward.end());
-    head.size = u.factorization.size;
-    u.factorization = std::move(head);
+    factorization_.ExtendTail(from, &u.factorization);
   }
   u.from = from;
   u.active = true;
