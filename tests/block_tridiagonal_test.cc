@@ -137,6 +137,18 @@ TEST(BlockTridiagonal, RefactorizingTheTailMatchesTheDenseSolution) {
              dense_inverse.bottomRightCorner(kStateSize, kStateSize))
                 .norm(),
             1e-9 * dense_inverse.norm());
+  // Every block's marginal covariance, the refactorized ones and the kept
+  // ones before them, and the whole step.
+  std::vector<StateMatrix> covariances;
+  factorization.MarginalCovariances(&covariances);
+  factorization.Solve(&step);
+  for (std::size_t k = 0; k < 9; ++k) {
+    const int o = static_cast<int>(k) * kStateSize;
+    const StateMatrix expected = dense_inverse.block(o, o, kStateSize, kStateSize);
+    EXPECT_LT((covariances[k] - expected).norm(), 1e-9 * expected.norm()) << k;
+    EXPECT_LT((step[k] - dense_step.segment(o, kStateSize)).norm(), 1e-9 * dense_step.norm())
+        << k;
+  }
 }
 
 TEST(BlockTridiagonal, MarginalizingTheFirstStateIsExactOnALinearProblem) {
@@ -202,6 +214,18 @@ TEST(BlockTridiagonal, ReportsAnIndefiniteSystem) {
   system.diagonal[2](4, 4) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(factorization.Factorize(system, &error));
   EXPECT_NE(error.find("not positive definite at state 2"), std::string::npos) << error;
+  // A NaN off the diagonal, in the coupling of blocks 0 and 1, reaches
+  // block 1's pivots through its Schur complement.
+  system.diagonal[2](4, 4) = 1.0;
+  ASSERT_TRUE(factorization.Factorize(system, &error)) << error;
+  system.upper[0](3, 7) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(factorization.Factorize(system, &error));
+  EXPECT_NE(error.find("not positive definite at state 1"), std::string::npos) << error;
+  EXPECT_FALSE(MarginalizeFirstState(StateMatrix::Identity(), system.upper[0],
+                                     StateMatrix::Identity(), StateVector::Zero(),
+                                     StateVector::Zero(), StateVector::Zero(), &prior, &error) &&
+               prior.information.allFinite())
+      << "a NaN coupling must not give a finite prior";
 }
 
 }  // namespace
