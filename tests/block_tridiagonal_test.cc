@@ -9,6 +9,22 @@
 namespace cradle {
 namespace {
 
+// The block tridiagonal system as one dense matrix and vector.
+void Dense(const BlockTridiagonalSystem& system, Eigen::MatrixXd* h, Eigen::VectorXd* g) {
+  const int n = static_cast<int>(system.diagonal.size()), s = kStateSize;
+  h->setZero(n * s, n * s);
+  g->setZero(n * s);
+  for (int k = 0; k < n; ++k) {
+    const int o = k * s;
+    h->block(o, o, s, s) = system.diagonal[k];
+    g->segment(o, s) = system.gradient[k];
+    if (k + 1 < n) {
+      h->block(o, o + s, s, s) = system.upper[k];
+      h->block(o + s, o, s, s) = system.upper[k].transpose();
+    }
+  }
+}
+
 // A random chain of n states: H = J^T J + I/10 from random unary and binary
 // blocks, and the same matrix densely.
 void RandomChain(std::size_t n, unsigned seed, BlockTridiagonalSystem* system,
@@ -22,8 +38,6 @@ void RandomChain(std::size_t n, unsigned seed, BlockTridiagonalSystem* system,
   };
   system->Resize(n);
   const int s = kStateSize;
-  dense_h->setZero(static_cast<int>(n) * s, static_cast<int>(n) * s);
-  dense_g->setZero(static_cast<int>(n) * s);
   for (std::size_t k = 0; k < n; ++k) {
     const Eigen::MatrixXd j = random_matrix(4, s);
     const StateMatrix h = j.transpose() * j + 0.1 * StateMatrix::Identity();
@@ -37,15 +51,7 @@ void RandomChain(std::size_t n, unsigned seed, BlockTridiagonalSystem* system,
       system->diagonal[k + 1] += j_b.transpose() * j_b;
     }
   }
-  for (std::size_t k = 0; k < n; ++k) {
-    const int o = static_cast<int>(k) * s;
-    dense_h->block(o, o, s, s) = system->diagonal[k];
-    dense_g->segment(o, s) = system->gradient[k];
-    if (k + 1 < n) {
-      dense_h->block(o, o + s, s, s) = system->upper[k];
-      dense_h->block(o + s, o, s, s) = system->upper[k].transpose();
-    }
-  }
+  Dense(*system, dense_h, dense_g);
 }
 
 TEST(BlockTridiagonal, SolveAndCovariancesMatchTheDenseInverse) {
@@ -108,17 +114,9 @@ TEST(BlockTridiagonal, RefactorizingTheTailMatchesTheDenseSolution) {
   }
   factorization.ForwardFrom(system, gradient_from);
   // The dense system of what `system` now holds.
-  Eigen::MatrixXd dense_h = Eigen::MatrixXd::Zero(9 * kStateSize, 9 * kStateSize);
-  Eigen::VectorXd dense_g(9 * kStateSize);
-  for (std::size_t k = 0; k < 9; ++k) {
-    const int o = static_cast<int>(k) * kStateSize;
-    dense_h.block(o, o, kStateSize, kStateSize) = system.diagonal[k];
-    dense_g.segment(o, kStateSize) = system.gradient[k];
-    if (k + 1 < 9) {
-      dense_h.block(o, o + kStateSize, kStateSize, kStateSize) = system.upper[k];
-      dense_h.block(o + kStateSize, o, kStateSize, kStateSize) = system.upper[k].transpose();
-    }
-  }
+  Eigen::MatrixXd dense_h;
+  Eigen::VectorXd dense_g;
+  Dense(system, &dense_h, &dense_g);
   const Eigen::VectorXd dense_step = dense_h.ldlt().solve(-dense_g);
   std::vector<StateVector> step(9, StateVector::Constant(7.0));
   factorization.SolveTail(count, &step);
