@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
   // kept for the next segment instead of faulted in again.
   ::mallopt(M_TRIM_THRESHOLD, 256 << 20);
   ::mallopt(M_TOP_PAD, 64 << 20);
+  ::mallopt(M_MMAP_THRESHOLD, 32 << 20);
   long max_rows = 1000000;
   std::string out_dir = "benchmarks/results";
   std::string command = argv[0];

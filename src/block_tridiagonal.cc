@@ -176,9 +176,9 @@ void BlockTridiagonalFactorization::RestoreTail(const Tail& tail) {
   factor_.resize(tail.first);
   coupling_transpose_.resize(tail.first);
   forward_.resize(tail.first);
-  factor_.insert(factor_.end(), tail.factor.begin(), tail.factor.end());
-  coupling_transpose_.insert(coupling_transpose_.end(), tail.coupling.begin(), tail.coupling.end());
-  forward_.insert(forward_.end(), tail.forward.begin(), tail.forward.end());
+  factor_.append(tail.factor.begin(), tail.factor.end());
+  coupling_transpose_.append(tail.coupling.begin(), tail.coupling.end());
+  forward_.append(tail.forward.begin(), tail.forward.end());
 }
 
 void BlockTridiagonalFactorization::Solve(std::vector<StateVector>* step) const {

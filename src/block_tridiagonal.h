@@ -5,25 +5,25 @@
 #ifndef CRADLE_SRC_BLOCK_TRIDIAGONAL_H_
 #define CRADLE_SRC_BLOCK_TRIDIAGONAL_H_
 
-#include <deque>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "Eigen/Core"
 #include "cradle/state.h"
+#include "ring_deque.h"
 
 namespace cradle {
 
 // H x = -g with H symmetric block tridiagonal:
 //   H(k, k)     = diagonal[k]
 //   H(k, k + 1) = upper[k]   (upper.size() == diagonal.size() - 1)
-// Deques: a sliding window drops its first block at every update, which a
+// Rings: a sliding window drops its first block at every update, which a
 // vector would pay for by moving the whole window.
 struct BlockTridiagonalSystem {
-  std::deque<StateMatrix> diagonal;
-  std::deque<StateMatrix> upper;
-  std::deque<StateVector> gradient;  // g
+  internal::RingDeque<StateMatrix> diagonal;
+  internal::RingDeque<StateMatrix> upper;
+  internal::RingDeque<StateVector> gradient;  // g
 
   void Resize(std::size_t blocks);  // and zero
 };
@@ -93,9 +93,9 @@ class BlockTridiagonalFactorization {
   // y_k = -g_k - U_{k-1}^T S_{k-1}^-1 y_{k-1}. W_k is kept transposed because
   // W^T W and W^T z run down the columns of W^T. Fixed-size loops written out
   // (block_tridiagonal.cc): Eigen's general ones are built for large matrices.
-  std::deque<StateMatrix> factor_;
-  std::deque<StateMatrix> coupling_transpose_;
-  std::deque<StateVector> forward_;
+  internal::RingDeque<StateMatrix> factor_;
+  internal::RingDeque<StateMatrix> coupling_transpose_;
+  internal::RingDeque<StateVector> forward_;
 };
 
 // A Gaussian prior on one state, in information form about a linearization

@@ -131,7 +131,6 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   bool can = incremental_ && unary_valid_ && factorized_ && n >= 2 &&
              factorization_.size() + 1 == n && system_.diagonal.size() + 1 == n &&
              unary_.size() + 1 == n;
-  // (Iterators, not indices: indexing a deque costs more than the check.)
   for (auto s = samples().begin(); can && s != samples().end(); ++s) {
     can = InIncrementalRegion(*s, s->x);
   }
@@ -147,7 +146,7 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   const bool undo_factorized = factorized_;
   const bool undo_cache_valid = covariance_cache_valid_;
   const bool undo_pending = pending_steps_;
-  std::deque<StateMatrix> undo_cache;
+  RingDeque<StateMatrix> undo_cache;
   std::swap(undo_cache, covariance_cache_);
   covariance_cache_valid_ = false;
   delta_from_ = kNoExactSteps;
@@ -624,7 +623,7 @@ bool Chain::MarginalizeOldest(std::string* error) {
     // holds what RevertSolve needs if the caller undoes the solve.
     std::vector<SampleSolveState> flags;
     SaveSolveStates(&flags);
-    std::deque<UnaryTerms> refactored_unary;
+    RingDeque<UnaryTerms> refactored_unary;
     problem_.Linearize(&refactored_system, incremental_ ? &refactored_unary : nullptr);
     std::vector<StateVector> step;
     const bool ok = FactorizeWithBounds(&refactored_system, &refactored, &step, error);

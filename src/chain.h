@@ -10,7 +10,6 @@
 
 #include <array>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <unordered_map>
 #include <memory>
@@ -175,8 +174,8 @@ class Chain {
   const LinearPrior& prior() const { return problem_.prior(); }  // on sample(0), when has_prior()
 
  private:
-  std::deque<ChainSample>& samples() { return problem_.samples(); }
-  const std::deque<ChainSample>& samples() const { return problem_.samples(); }
+  RingDeque<ChainSample>& samples() { return problem_.samples(); }
+  const RingDeque<ChainSample>& samples() const { return problem_.samples(); }
   const Model& model() const { return problem_.model(); }
   const EstimatorOptions& options() const { return problem_.options(); }
   // Holds the lengths flagged at_bound: their rows and columns become unit
@@ -229,7 +228,7 @@ class Chain {
   BlockTridiagonalSystem system_;
   BlockTridiagonalFactorization factorization_;
   bool factorized_ = false;
-  mutable std::deque<StateMatrix> covariance_cache_;
+  mutable RingDeque<StateMatrix> covariance_cache_;
   mutable bool covariance_cache_valid_ = false;
   // Solve works here and swaps into place on success; what it replaced
   // stays here for RevertSolve.
@@ -240,14 +239,14 @@ class Chain {
   bool incremental_ = false;
   bool unary_valid_ = false;
   std::uint64_t system_motion_version_ = 0;  // the motion prior system_ was built with
-  std::deque<UnaryTerms> unary_, work_unary_;
+  RingDeque<UnaryTerms> unary_, work_unary_;
   bool pending_steps_ = false;
   long updates_ = 0;  // successful incremental solves, for relinearize_skip
   // The pending steps: entries from delta_from_ on are exact (an update
   // back-substitutes only the samples it checks; Estimate of an older one
   // completes the back substitution); kNoExactSteps: none is.
   static constexpr std::size_t kNoExactSteps = static_cast<std::size_t>(-1);
-  mutable std::deque<StateVector> delta_;
+  mutable RingDeque<StateVector> delta_;
   mutable std::size_t delta_from_ = kNoExactSteps;
   IncrementalUndo undo_;
   struct Revert {
@@ -259,7 +258,7 @@ class Chain {
     std::uint64_t system_motion_version = 0;
     bool factorized = false;
     bool covariance_cache_valid = false;
-    std::deque<StateMatrix> covariance_cache;
+    RingDeque<StateMatrix> covariance_cache;
     std::vector<SampleSolveState> states;
   } revert_;
 };

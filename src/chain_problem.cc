@@ -264,7 +264,7 @@ double ChainProblem::AddPrior(StateMatrix* h, StateVector* g) const {
   return prior_.gradient.dot(delta) + 0.5 * delta.dot(prior_.information * delta);
 }
 
-double ChainProblem::Linearize(BlockTridiagonalSystem* system, std::deque<UnaryTerms>* unary) {
+double ChainProblem::Linearize(BlockTridiagonalSystem* system, RingDeque<UnaryTerms>* unary) {
   const std::size_t n = samples_.size();
   system->Resize(n);
   if (unary != nullptr) unary->resize(n);
@@ -327,7 +327,7 @@ void ChainProblem::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const 
   unary->arm_offset_dot = s.arm_offset_dot;
 }
 
-double ChainProblem::AssembleBlock(std::size_t k, const std::deque<UnaryTerms>& unary,
+double ChainProblem::AssembleBlock(std::size_t k, const RingDeque<UnaryTerms>& unary,
                                    BlockTridiagonalSystem* system) const {
   const std::size_t n = samples_.size();
   StateMatrix& d = system->diagonal[k];
@@ -355,7 +355,7 @@ double ChainProblem::AssembleBlock(std::size_t k, const std::deque<UnaryTerms>& 
   return cost;
 }
 
-double ChainProblem::BlockCost(std::size_t k, const std::deque<UnaryTerms>& unary) const {
+double ChainProblem::BlockCost(std::size_t k, const RingDeque<UnaryTerms>& unary) const {
   double cost = unary[k].cost;
   if (k == 0) cost += AddPrior(nullptr, nullptr);
   if (k > 0) {

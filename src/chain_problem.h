@@ -19,7 +19,6 @@
 
 #include <array>
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <unordered_map>
 
@@ -30,6 +29,7 @@
 #include "cradle/motion_prior.h"
 #include "cradle/state.h"
 #include "residuals.h"
+#include "ring_deque.h"
 
 namespace cradle {
 namespace internal {
@@ -122,8 +122,8 @@ class ChainProblem {
   std::size_t size() const { return samples_.size(); }
   ChainSample& sample(std::size_t i) { return samples_[i]; }
   const ChainSample& sample(std::size_t i) const { return samples_[i]; }
-  std::deque<ChainSample>& samples() { return samples_; }
-  const std::deque<ChainSample>& samples() const { return samples_; }
+  RingDeque<ChainSample>& samples() { return samples_; }
+  const RingDeque<ChainSample>& samples() const { return samples_; }
 
   // Sets the arm offset rate of sample i (rebuilding its eq. 17 residual).
   void SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot);
@@ -156,17 +156,17 @@ class ChainProblem {
   // The normal equations at the current states, with every residual and
   // the prior; returns the cost. `unary` (optional) receives each sample's
   // unary terms. Sets the samples' outlier flags.
-  double Linearize(BlockTridiagonalSystem* system, std::deque<UnaryTerms>* unary = nullptr);
+  double Linearize(BlockTridiagonalSystem* system, RingDeque<UnaryTerms>* unary = nullptr);
   // Sample `sample`'s unary terms at its state (sets its outlier flags).
   void LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const;
   // Block k of `system` (diagonal, gradient, and the upper block to k - 1)
   // from stored unary terms, the pairs' constant blocks and the prior, at
   // the current states; returns block k's share of the cost (its unary
   // terms, the prior on k = 0, the pair (k - 1, k)).
-  double AssembleBlock(std::size_t k, const std::deque<UnaryTerms>& unary,
+  double AssembleBlock(std::size_t k, const RingDeque<UnaryTerms>& unary,
                        BlockTridiagonalSystem* system) const;
   // That share of the cost alone.
-  double BlockCost(std::size_t k, const std::deque<UnaryTerms>& unary) const;
+  double BlockCost(std::size_t k, const RingDeque<UnaryTerms>& unary) const;
 
   // Projects the link lengths of x onto 0 <= l_i <= a_i.
   void ClampToBounds(StateVector* x) const;
@@ -190,7 +190,7 @@ class ChainProblem {
   // Pair blocks by dt (its bit pattern), for the current prior; cleared when it
   // changes or when it holds kMaxCachedPairs entries (jittery timing).
   std::unordered_map<std::uint64_t, std::shared_ptr<const PairBlocks>> pair_cache_;
-  std::deque<ChainSample> samples_;
+  RingDeque<ChainSample> samples_;
   bool has_prior_ = false;
   LinearPrior prior_;  // on samples_.front()
 };

@@ -387,18 +387,19 @@ int main(int argc, char** argv) {
   // removed), not a silent death.
   ::signal(SIGPIPE, SIG_IGN);
   // batch solves its segments one after another on each thread, each
-  // allocating and freeing the blocks of 10^4 samples (about 100 MB, one
-  // 1.2 kB allocation per 12x12 block). By default glibc hands the freed top
-  // of the heap back to the system after each, and the next segment faults
-  // every page in again: batch on a 60 s, 1 kHz log took 1.93 s instead of
-  // 1.50-1.62 s. The heap keeps up to 256 MB and grows in 64 MB steps
-  // instead (batch's peak memory unchanged; online's resident memory 47 ->
-  // 81 MB). Setting these fixes glibc's mmap threshold at 128 kB: larger
-  // buffers are still mapped and unmapped per solve (raising it to 32 MB
-  // made no measurable difference). A program's choice: the library leaves
-  // the allocator alone.
+  // allocating and freeing the blocks of 10^4 samples (about 100 MB, in
+  // arrays of up to 15 MB). By default glibc maps such arrays afresh and
+  // hands the freed top of the heap back to the system after each segment,
+  // and the next one faults every page in again (a fault costs about 5 us
+  // on a virtual machine). Here the heap keeps up to 256 MB, grows in 64 MB
+  // steps, and serves buffers below 32 MB (glibc's largest threshold): the
+  // segments after the first reuse the first one's pages. Batch on a 60 s,
+  // 1 kHz log: 77k -> 26k page faults on one thread. Peak memory is
+  // unchanged; online's resident memory rises (47 -> 81 MB). A program's
+  // choice: the library leaves the allocator alone.
   ::mallopt(M_TRIM_THRESHOLD, 256 << 20);
   ::mallopt(M_TOP_PAD, 64 << 20);
+  ::mallopt(M_MMAP_THRESHOLD, 32 << 20);
 
   CLI::App app{
       "cradle: how a two-link object held in both arms lies and slips, estimated from the\n"

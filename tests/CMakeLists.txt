@@ -14,6 +14,7 @@ add_executable(cradle_tests
   direct_estimator_test.cc
   evaluation_test.cc
   block_tridiagonal_test.cc
+  ring_deque_test.cc
   residuals_test.cc
   motion_prior_tuner_test.cc
   chain_test.cc

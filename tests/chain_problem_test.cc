@@ -110,7 +110,7 @@ TEST(ChainProblem, BlocksAssembledFromStoredUnaryTermsAreTheLinearization) {
   ChainProblem problem(scenario.model, EstimatorOptions());
   BuildProblem(40, &problem);
   BlockTridiagonalSystem linearized, assembled;
-  std::deque<UnaryTerms> unary;
+  RingDeque<UnaryTerms> unary;
   const double cost = problem.Linearize(&linearized, &unary);
   ASSERT_EQ(unary.size(), problem.size());
   assembled.Resize(problem.size());
