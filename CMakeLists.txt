@@ -79,6 +79,11 @@ target_include_directories(cradle PUBLIC
 target_link_libraries(cradle PUBLIC Eigen3::Eigen PRIVATE Ceres::ceres yaml-cpp Threads::Threads)
 target_compile_features(cradle PUBLIC cxx_std_17)
 target_compile_options(cradle PRIVATE ${CRADLE_WARNINGS})
+# The motion-prior tuner steps its filter banks in vector registers only
+# where the compiler may compute both outcomes of an outlier test. No value
+# changes: cradle never enables floating-point traps.
+set_source_files_properties(src/motion_prior_tuner.cc PROPERTIES
+  COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-fno-trapping-math>")
 # 0.x: every minor version may change the ABI.
 set_target_properties(cradle PROPERTIES
   VERSION ${PROJECT_VERSION}

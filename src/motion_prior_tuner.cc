@@ -10,6 +10,16 @@
 namespace cradle {
 namespace {
 
+// The bank's fields are distinct arrays, which the compiler cannot tell
+// from their pointers: its loops may run in vector registers.
+#if defined(__GNUC__) && !defined(__clang__)
+#define CRADLE_INDEPENDENT_ITERATIONS _Pragma("GCC ivdep")
+#elif defined(__clang__)
+#define CRADLE_INDEPENDENT_ITERATIONS _Pragma("clang loop vectorize(assume_safety)")
+#else
+#define CRADLE_INDEPENDENT_ITERATIONS
+#endif
+
 constexpr double kLogTwoPi = 1.8378770664093453;
 constexpr double kPi = 3.14159265358979323846;
 // Readings through which the filters' start is fitted.
@@ -35,47 +45,6 @@ void Discretize(double dt, Eigen::Matrix2d* transition, Eigen::Matrix2d* noise) 
 void Discretize(double dt, Eigen::Matrix3d* transition, Eigen::Matrix3d* noise) {
   *transition = internal::ConstantAccelerationTransition(dt);
   *noise = internal::WhiteNoiseJerkCovariance(dt);
-}
-
-// The prediction x = F x, P = F P F^T + lambda Q_unit for the transitions
-// of white_noise.h (unit upper triangular: F = [1 dt; 0 1] or
-// [1 dt dt^2/2; 0 1 dt; 0 0 1]), written out on the upper triangle: the
-// filter banks run about 200 of these per reading, and the general 3 x 3
-// products cost twice as much.
-void Predict(const Eigen::Matrix2d& f, double lambda, const Eigen::Matrix2d& unit_noise,
-             Eigen::Vector2d* mean, Eigen::Matrix2d* covariance) {
-  const double dt = f(0, 1);
-  Eigen::Matrix2d& p = *covariance;
-  (*mean)(0) += dt * (*mean)(1);
-  const double p01 = p(0, 1) + dt * p(1, 1);
-  p(0, 0) += dt * (p(0, 1) + p01) + lambda * unit_noise(0, 0);
-  p(0, 1) = p01 + lambda * unit_noise(0, 1);
-  p(1, 1) += lambda * unit_noise(1, 1);
-  p(1, 0) = p(0, 1);
-}
-void Predict(const Eigen::Matrix3d& f, double lambda, const Eigen::Matrix3d& unit_noise,
-             Eigen::Vector3d* mean, Eigen::Matrix3d* covariance) {
-  const double dt = f(0, 1), h = f(0, 2);
-  Eigen::Matrix3d& p = *covariance;
-  Eigen::Vector3d& m = *mean;
-  m(0) += dt * m(1) + h * m(2);
-  m(1) += dt * m(2);
-  // Rows of F P: r0 = P0 + dt P1 + h P2, r1 = P1 + dt P2, r2 = P2.
-  const double r00 = p(0, 0) + dt * p(1, 0) + h * p(2, 0);
-  const double r01 = p(0, 1) + dt * p(1, 1) + h * p(2, 1);
-  const double r02 = p(0, 2) + dt * p(1, 2) + h * p(2, 2);
-  const double r11 = p(1, 1) + dt * p(2, 1);
-  const double r12 = p(1, 2) + dt * p(2, 2);
-  // (F P) F^T, upper triangle.
-  p(0, 0) = r00 + dt * r01 + h * r02 + lambda * unit_noise(0, 0);
-  p(0, 1) = r01 + dt * r02 + lambda * unit_noise(0, 1);
-  p(0, 2) = r02 + lambda * unit_noise(0, 2);
-  p(1, 1) = r11 + dt * r12 + lambda * unit_noise(1, 1);
-  p(1, 2) = r12 + lambda * unit_noise(1, 2);
-  p(2, 2) += lambda * unit_noise(2, 2);
-  p(1, 0) = p(0, 1);
-  p(2, 0) = p(0, 2);
-  p(2, 1) = p(1, 2);
 }
 
 // The grid value at argmax, moved to the vertex of the parabola through it
@@ -122,26 +91,41 @@ MotionPriorTuner::MotionPriorTuner(double theta_std, MotionModelChoice choice, b
     fill(&acceleration_, kMinLog10PsdAcceleration, kMaxLog10PsdAcceleration);
   }
   for (Sensor& sensor : sensors_) {
-    sensor.velocity.resize(velocity_.ratio.size());
-    sensor.acceleration.resize(acceleration_.ratio.size());
+    sensor.velocity.Resize(velocity_.ratio.size());
+    sensor.acceleration.Resize(acceleration_.ratio.size());
     if (estimate_std_) {
-      sensor.stated_velocity.resize(velocity_.ratio.size());
-      sensor.stated_acceleration.resize(acceleration_.ratio.size());
+      sensor.stated_velocity.Resize(velocity_.ratio.size());
+      sensor.stated_acceleration.Resize(acceleration_.ratio.size());
     }
   }
 }
 
 template <int N>
-void MotionPriorTuner::Start(Filter<N>* f, double intercept, double slope, double span) const {
+void MotionPriorTuner::Bank<N>::Resize(std::size_t n) {
+  size = n;
+  for (auto& m : mean) m.assign(n, 0.0);
+  for (auto& p : covariance) p.assign(n, 0.0);
+  for (std::vector<double>* v :
+       {&inliers, &outliers, &sum_normalized_squares, &sum_log_variance, &log_argument,
+        &log_of_argument, &innovation, &s, &sigma_squared}) {
+    v->assign(n, 0.0);
+  }
+  variance_product.assign(n, 1.0);
+}
+
+template <int N>
+void MotionPriorTuner::Start(Bank<N>* bank, double intercept, double slope, double span) const {
   // In units of sigma: the line's value and slope to about its own
   // uncertainty, the acceleration loosely (a few sigma over the span).
-  f->mean.setZero();
-  f->mean(0) = intercept / theta_std_;
-  f->mean(1) = slope / theta_std_;
-  f->covariance.setZero();
-  f->covariance(0, 0) = 2.0;
-  f->covariance(1, 1) = 8.0 / (span * span);
-  if constexpr (N == 3) f->covariance(2, 2) = 64.0 / (span * span * span * span);
+  for (auto& m : bank->mean) m.assign(bank->size, 0.0);
+  for (auto& p : bank->covariance) p.assign(bank->size, 0.0);
+  bank->mean[0].assign(bank->size, intercept / theta_std_);
+  bank->mean[1].assign(bank->size, slope / theta_std_);
+  bank->covariance[0].assign(bank->size, 2.0);  // (0, 0)
+  bank->covariance[N].assign(bank->size, 8.0 / (span * span));  // (1, 1)
+  if constexpr (N == 3) {
+    bank->covariance[5].assign(bank->size, 64.0 / (span * span * span * span));  // (2, 2)
+  }
 }
 
 void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
@@ -153,20 +137,10 @@ void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
     Eigen::Matrix3d transition3, noise3;
     Discretize(dt, &transition2, &noise2);
     Discretize(dt, &transition3, &noise3);
-    for (std::size_t i = 0; i < sensor.velocity.size(); ++i) {
-      Step(&sensor.velocity[i], velocity_.ratio[i], transition2, noise2, value, estimate_std_);
-    }
-    for (std::size_t i = 0; i < sensor.acceleration.size(); ++i) {
-      Step(&sensor.acceleration[i], acceleration_.ratio[i], transition3, noise3, value,
-           estimate_std_);
-    }
-    for (std::size_t i = 0; i < sensor.stated_velocity.size(); ++i) {
-      Step(&sensor.stated_velocity[i], velocity_.ratio[i], transition2, noise2, value, false);
-    }
-    for (std::size_t i = 0; i < sensor.stated_acceleration.size(); ++i) {
-      Step(&sensor.stated_acceleration[i], acceleration_.ratio[i], transition3, noise3, value,
-           false);
-    }
+    Step(&sensor.velocity, velocity_.ratio, transition2, noise2, value, estimate_std_);
+    Step(&sensor.acceleration, acceleration_.ratio, transition3, noise3, value, estimate_std_);
+    Step(&sensor.stated_velocity, velocity_.ratio, transition2, noise2, value, false);
+    Step(&sensor.stated_acceleration, acceleration_.ratio, transition3, noise3, value, false);
     sensor.last_t = time;
   };
   if (sensor.first.size() < kStartReadings) {
@@ -187,10 +161,10 @@ void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
     for (const auto& [time, value] : first) intercepts.push_back(value - slope * (time - t0));
     const double intercept = Median(&intercepts);
     const double span = std::max(first.back().first - t0, 1e-6);
-    for (Filter<2>& f : sensor.velocity) Start(&f, intercept, slope, span);
-    for (Filter<3>& f : sensor.acceleration) Start(&f, intercept, slope, span);
-    for (Filter<2>& f : sensor.stated_velocity) Start(&f, intercept, slope, span);
-    for (Filter<3>& f : sensor.stated_acceleration) Start(&f, intercept, slope, span);
+    Start(&sensor.velocity, intercept, slope, span);
+    Start(&sensor.acceleration, intercept, slope, span);
+    Start(&sensor.stated_velocity, intercept, slope, span);
+    Start(&sensor.stated_acceleration, intercept, slope, span);
     sensor.last_t = t0;
     for (const auto& [time, value] : first) step_all(time, value);
     return;
@@ -199,97 +173,189 @@ void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
 }
 
 template <int N>
-void MotionPriorTuner::Step(Filter<N>* f, double lambda,
+void MotionPriorTuner::Step(Bank<N>* bank, const std::vector<double>& lambda,
                             const Eigen::Matrix<double, N, N>& transition,
                             const Eigen::Matrix<double, N, N>& unit_noise, double reading,
                             bool own_sigma) const {
-  Predict(transition, lambda, unit_noise, &f->mean, &f->covariance);
-  const double innovation = reading / theta_std_ - f->mean(0);  // in units of theta_std_
-  const double s = f->covariance(0, 0) + 1.0;
+  const std::size_t n = bank->size;
+  if (n == 0) return;
+  // Raw pointers: the fields are distinct arrays, which lets the loops run
+  // in vector registers.
+  double* __restrict m0 = bank->mean[0].data();
+  double* __restrict m1 = bank->mean[1].data();
+  double* __restrict m2 = N == 3 ? bank->mean[N - 1].data() : nullptr;
+  // The upper triangle by rows: (0 0, 0 1, 1 1) or (0 0, 0 1, 0 2, 1 1, 1 2, 2 2).
+  double* __restrict c0 = bank->covariance[0].data();
+  double* __restrict c1 = bank->covariance[1].data();
+  double* __restrict c2 = bank->covariance[2].data();
+  double* __restrict c3 = N == 3 ? bank->covariance[Bank<N>::kCovariances - 3].data() : nullptr;
+  double* __restrict c4 = N == 3 ? bank->covariance[Bank<N>::kCovariances - 2].data() : nullptr;
+  double* __restrict c5 = N == 3 ? bank->covariance[Bank<N>::kCovariances - 1].data() : nullptr;
+  double* __restrict inliers = bank->inliers.data();
+  double* __restrict outliers = bank->outliers.data();
+  double* __restrict sum_normalized_squares = bank->sum_normalized_squares.data();
+  double* __restrict variance_product = bank->variance_product.data();
+  double* __restrict log_argument = bank->log_argument.data();
+  double* __restrict log_of_argument = bank->log_of_argument.data();
+  double* __restrict innovation = bank->innovation.data();
+  double* __restrict innovation_variance = bank->s.data();
+  double* __restrict sigma_squared = bank->sigma_squared.data();
+  const double* __restrict ratio = lambda.data();
+  const double dt = transition(0, 1);
+  const double h = N == 3 ? transition(0, N - 1) : 0.0;
+  const double y = reading / theta_std_;  // in units of theta_std_
+  const double theta_std = theta_std_;
+  const double min_variance = min_variance_, max_variance = max_variance_;
+  const double log_inlier_weight = log_inlier_weight_, log_outlier_density = log_outlier_density_;
+  // Q_unit's upper triangle by rows, as the covariance's.
+  double q[6] = {};
+  for (int r = 0, e = 0; r < N; ++r) {
+    for (int c = r; c < N; ++c) q[e++] = unit_noise(r, c);
+  }
+  const double q0 = q[0], q1 = q[1], q2 = q[2], q3 = q[3], q4 = q[4], q5 = q[5];
+
+  // The prediction x = F x, P = F P F^T + lambda Q_unit for the unit upper
+  // triangular transitions of white_noise.h (F = [1 dt; 0 1] or
+  // [1 dt dt^2/2; 0 1 dt; 0 0 1]), written out on the upper triangle (the
+  // general products cost twice as much), and the outlier test's inputs.
+  CRADLE_INDEPENDENT_ITERATIONS
+  for (std::size_t i = 0; i < n; ++i) {
+    if constexpr (N == 2) {
+      m0[i] += dt * m1[i];
+      const double p01 = c1[i] + dt * c2[i];
+      c0[i] += dt * (c1[i] + p01) + ratio[i] * q0;
+      c1[i] = p01 + ratio[i] * q1;
+      c2[i] += ratio[i] * q2;
+    } else {
+      m0[i] += dt * m1[i] + h * m2[i];
+      m1[i] += dt * m2[i];
+      // Rows of F P: r0 = P0 + dt P1 + h P2, r1 = P1 + dt P2, r2 = P2.
+      const double r00 = c0[i] + dt * c1[i] + h * c2[i];
+      const double r01 = c1[i] + dt * c3[i] + h * c4[i];
+      const double r02 = c2[i] + dt * c4[i] + h * c5[i];
+      const double r11 = c3[i] + dt * c4[i];
+      const double r12 = c4[i] + dt * c5[i];
+      // (F P) F^T, upper triangle.
+      c0[i] = r00 + dt * r01 + h * r02 + ratio[i] * q0;
+      c1[i] = r01 + dt * r02 + ratio[i] * q1;
+      c2[i] = r02 + ratio[i] * q2;
+      c3[i] = r11 + dt * r12 + ratio[i] * q3;
+      c4[i] = r12 + ratio[i] * q4;
+      c5[i] += ratio[i] * q5;
+    }
+    innovation[i] = y - m0[i];
+    innovation_variance[i] = c0[i] + 1.0;
+  }
   // The outlier test at this filter's own sigma so far (in units of
   // theta_std_), once it has kOwnSigmaAfter inliers.
   // Until then, with the std estimated, against kEarlyStdFactor times the
   // stated one: tested against an understated std, too many readings would
   // be outliers and bias every later choice; against a much larger one, an
   // early outlier would inflate the filter's own std for good.
-  double sigma_squared = 1.0;
   if (own_sigma) {
-    sigma_squared = f->inliers >= kOwnSigmaAfter
-                        ? std::clamp(f->sum_normalized_squares / f->inliers, min_variance_,
-                                     max_variance_)
-                        : kEarlyStdFactor * kEarlyStdFactor;
+    CRADLE_INDEPENDENT_ITERATIONS
+    for (std::size_t i = 0; i < n; ++i) {
+      double own = sum_normalized_squares[i] / inliers[i];
+      own = own < min_variance ? min_variance : (max_variance < own ? max_variance : own);
+      sigma_squared[i] =
+          inliers[i] >= kOwnSigmaAfter ? own : kEarlyStdFactor * kEarlyStdFactor;
+    }
+  } else {
+    std::fill(sigma_squared, sigma_squared + n, 1.0);
   }
   // log(sigma^2 s theta_std^2), recomputed only when its argument moves by
   // 0.1 % (s and sigma settle quickly; a log per filter and reading was
   // most of the tuner's time).
-  const double argument = sigma_squared * s * theta_std_ * theta_std_;
-  if (std::abs(argument - f->log_argument) > 1e-3 * f->log_argument) {
-    f->log_argument = argument;
-    f->log_of_argument = std::log(argument);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double argument = sigma_squared[i] * innovation_variance[i] * theta_std * theta_std;
+    if (std::abs(argument - log_argument[i]) > 1e-3 * log_argument[i]) {
+      log_argument[i] = argument;
+      log_of_argument[i] = std::log(argument);
+    }
   }
-  const double log_inlier =
-      log_inlier_weight_ -
-      0.5 * (kLogTwoPi + f->log_of_argument + innovation * innovation / (sigma_squared * s));
-  if (log_outlier_density_ > log_inlier) {  // an outlier: no update
-    ++f->outliers;
-    return;
+  // Innovations a uniform outlier density explains better are not updated
+  // with; an inlier updates the first state, P -= P e0 e0^T P / s. The
+  // update is weighted by w = 1 (inlier) or 0, which leaves an outlier's
+  // filter exactly as it was: a branch, or a select the compiler turns into
+  // one, would keep the loop out of vector registers.
+  CRADLE_INDEPENDENT_ITERATIONS
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = innovation[i], s = innovation_variance[i];
+    const double log_inlier =
+        log_inlier_weight - 0.5 * (kLogTwoPi + log_of_argument[i] + v * v / (sigma_squared[i] * s));
+    const double w = log_outlier_density > log_inlier ? 0.0 : 1.0;
+    outliers[i] += 1.0 - w;
+    inliers[i] += w;
+    sum_normalized_squares[i] += w * (v * v / s);
+    variance_product[i] *= w * s + (1.0 - w);  // s or 1
+    const double gain = v / s;
+    const double p00 = c0[i], p01 = c1[i];
+    if constexpr (N == 2) {
+      const double p11 = c2[i];
+      m0[i] += w * (p00 * gain);
+      m1[i] += w * (p01 * gain);
+      c0[i] = p00 - w * (p00 * p00 / s);
+      c1[i] = p01 - w * (p00 * p01 / s);
+      c2[i] = p11 - w * (p01 * p01 / s);
+    } else {
+      const double p02 = c2[i], p11 = c3[i], p12 = c4[i], p22 = c5[i];
+      m0[i] += w * (p00 * gain);
+      m1[i] += w * (p01 * gain);
+      m2[i] += w * (p02 * gain);
+      c0[i] = p00 - w * (p00 * p00 / s);
+      c1[i] = p01 - w * (p00 * p01 / s);
+      c2[i] = p02 - w * (p00 * p02 / s);
+      c3[i] = p11 - w * (p01 * p01 / s);
+      c4[i] = p12 - w * (p01 * p02 / s);
+      c5[i] = p22 - w * (p02 * p02 / s);
+    }
   }
-  ++f->inliers;
-  f->sum_normalized_squares += innovation * innovation / s;
   // sum log s as a product, its log taken before it could overflow (s >= 1).
-  f->variance_product *= s;
-  if (f->variance_product > 1e150) {
-    f->sum_log_variance += std::log(f->variance_product);
-    f->variance_product = 1.0;
-  }
-  // The measurement update of the first state, P -= P e0 e0^T P / s, on
-  // the upper triangle, mirrored (symmetric by construction).
-  const Eigen::Matrix<double, N, 1> p0 = f->covariance.col(0);
-  f->mean += p0 * (innovation / s);
-  for (int c = 0; c < N; ++c) {
-    for (int r = 0; r <= c; ++r) {
-      f->covariance(r, c) -= p0(r) * p0(c) / s;
-      f->covariance(c, r) = f->covariance(r, c);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (variance_product[i] > 1e150) {
+      bank->sum_log_variance[i] += std::log(variance_product[i]);
+      variance_product[i] = 1.0;
     }
   }
 }
 
 template <int N>
-double MotionPriorTuner::LogLikelihood(const Filter<N>& f, bool profile_std,
+double MotionPriorTuner::LogLikelihood(const Bank<N>& bank, std::size_t i, bool profile_std,
                                        double* variance) const {
   double sigma_squared = 1.0;
-  if (profile_std && f.inliers > 0) {
+  if (profile_std && bank.inliers[i] > 0) {
     // Within kStdRange of the stated std either way (noise-free readings
     // would otherwise drive it to zero), and at least the quantization's.
-    sigma_squared =
-        std::clamp(f.sum_normalized_squares / f.inliers, min_variance_, max_variance_);
+    sigma_squared = std::clamp(bank.sum_normalized_squares[i] / bank.inliers[i], min_variance_,
+                               max_variance_);
   }
-  return LogLikelihoodAt(f, sigma_squared, variance);
+  return LogLikelihoodAt(bank, i, sigma_squared, variance);
 }
 
 template <int N>
-double MotionPriorTuner::LogLikelihoodAt(const Filter<N>& f, double sigma_squared,
-                                         double* variance) const {
+double MotionPriorTuner::LogLikelihoodAt(const Bank<N>& bank, std::size_t i,
+                                         double sigma_squared, double* variance) const {
   // The densities per radian, like the outliers' (candidates differ in how
   // many readings they call outliers).
-  const double n = f.inliers;
+  const double n = bank.inliers[i];
   *variance = sigma_squared * theta_std_ * theta_std_;
-  return n * log_inlier_weight_ + f.outliers * log_outlier_density_ -
-         0.5 * (n * (kLogTwoPi + std::log(*variance)) + f.sum_log_variance +
-                std::log(f.variance_product) +
-                f.sum_normalized_squares / sigma_squared);
+  return n * log_inlier_weight_ + bank.outliers[i] * log_outlier_density_ -
+         0.5 * (n * (kLogTwoPi + std::log(*variance)) + bank.sum_log_variance[i] +
+                std::log(bank.variance_product[i]) +
+                bank.sum_normalized_squares[i] / sigma_squared);
 }
 
 template <int N>
-MotionPriorTuner::Choice MotionPriorTuner::BestOf(const std::vector<Filter<N>>& filters,
+MotionPriorTuner::Choice MotionPriorTuner::BestOf(const Bank<N>& bank,
                                                   const Candidates& candidates,
                                                   bool profile_std) const {
   Choice choice{-std::numeric_limits<double>::infinity(), 0.0, theta_std_, false};
-  if (filters.empty()) return choice;
-  std::vector<double> log_likelihood(filters.size()), variance(filters.size());
+  const std::size_t filters = bank.size;
+  if (filters == 0) return choice;
+  std::vector<double> log_likelihood(filters), variance(filters);
   std::size_t argmax = 0;
-  for (std::size_t i = 0; i < filters.size(); ++i) {
-    log_likelihood[i] = LogLikelihood(filters[i], profile_std, &variance[i]);
+  for (std::size_t i = 0; i < filters; ++i) {
+    log_likelihood[i] = LogLikelihood(bank, i, profile_std, &variance[i]);
     if (log_likelihood[i] > log_likelihood[argmax]) argmax = i;
   }
   choice.log_likelihood = log_likelihood[argmax];
@@ -300,9 +366,9 @@ MotionPriorTuner::Choice MotionPriorTuner::BestOf(const std::vector<Filter<N>>& 
     // The likelihood-ratio interval's upper end, where the log-likelihood
     // crosses max - margin (linear between grid points).
     const double floor = choice.log_likelihood - psd_upper_margin_;
-    while (chosen + 1 < filters.size() && log_likelihood[chosen + 1] >= floor) ++chosen;
+    while (chosen + 1 < filters && log_likelihood[chosen + 1] >= floor) ++chosen;
     e = std::max(e, candidates.log10_psd[chosen]);
-    if (chosen + 1 < filters.size() && std::isfinite(log_likelihood[chosen + 1])) {
+    if (chosen + 1 < filters && std::isfinite(log_likelihood[chosen + 1])) {
       const double drop = log_likelihood[chosen] - log_likelihood[chosen + 1];
       const double h = candidates.log10_psd[chosen + 1] - candidates.log10_psd[chosen];
       if (drop > 0.0) {
@@ -313,7 +379,7 @@ MotionPriorTuner::Choice MotionPriorTuner::BestOf(const std::vector<Filter<N>>& 
   }
   // Whether the q used is an end of the grid (the likelihood may go on
   // rising beyond it).
-  choice.at_edge = chosen == 0 || chosen + 1 == filters.size();
+  choice.at_edge = chosen == 0 || chosen + 1 == filters;
   // q = lambda sigma^2: the grid's q at the model's std, rescaled to the
   // std the data chose at that lambda (sigma is profiled per lambda, so
   // (lambda, sigma) is a point of the profile likelihood).
@@ -396,19 +462,19 @@ bool MotionPriorTuner::BestFor(int sensor, MotionModel model, double* psd, doubl
 }
 
 template <int N>
-double MotionPriorTuner::StdAtPsdOf(const std::vector<Filter<N>>& filters,
+double MotionPriorTuner::StdAtPsdOf(const Bank<N>& bank,
                                     const Candidates& candidates, double psd) const {
   // Filter i runs lambda_i = 10^e_i / theta_std^2; with q fixed it is the
   // filter of sigma^2 = q / lambda_i, i.e. q / 10^e_i in units of
   // theta_std^2. The most likely of those.
-  const std::size_t n = filters.size();
+  const std::size_t n = bank.size;
   std::vector<double> log_likelihood(n, -std::numeric_limits<double>::infinity());
   std::size_t argmax = n;
   for (std::size_t i = 0; i < n; ++i) {
     const double sigma_squared = psd / std::pow(10.0, candidates.log10_psd[i]);
     if (sigma_squared < min_variance_ || sigma_squared > max_variance_) continue;
     double variance = 0.0;
-    log_likelihood[i] = LogLikelihoodAt(filters[i], sigma_squared, &variance);
+    log_likelihood[i] = LogLikelihoodAt(bank, i, sigma_squared, &variance);
     if (argmax == n || log_likelihood[i] > log_likelihood[argmax]) argmax = i;
   }
   if (argmax == n) return theta_std_;

@@ -98,17 +98,24 @@ class MotionPriorTuner {
   static constexpr double kKeepStatedStdFactor = 1.5;
 
  private:
-  // A filter in units of sigma (unit reading variance), N = 2 or 3 states.
+  // One filter per candidate lambda, in units of sigma (unit reading
+  // variance), N = 2 or 3 states, stored by field: a reading steps every
+  // candidate of a bank in one loop the compiler vectorizes (Step), the
+  // arithmetic of each filter as it would be alone.
   template <int N>
-  struct Filter {
-    Eigen::Matrix<double, N, 1> mean = Eigen::Matrix<double, N, 1>::Zero();
-    Eigen::Matrix<double, N, N> covariance = Eigen::Matrix<double, N, N>::Zero();
-    int inliers = 0;
-    int outliers = 0;
-    double sum_normalized_squares = 0.0;  // sum of innovation^2 / s
-    double sum_log_variance = 0.0;        // sum of log s: this plus log(variance_product)
-    double variance_product = 1.0;
-    double log_argument = 0.0, log_of_argument = 0.0;  // a cached log for the outlier test
+  struct Bank {
+    static constexpr int kCovariances = N * (N + 1) / 2;  // upper triangle, by rows
+    std::size_t size = 0;
+    std::array<std::vector<double>, N> mean;
+    std::array<std::vector<double>, kCovariances> covariance;
+    std::vector<double> inliers, outliers;  // counts (exact in doubles)
+    std::vector<double> sum_normalized_squares;  // sum of innovation^2 / s
+    std::vector<double> sum_log_variance;        // sum of log s: this plus log(variance_product)
+    std::vector<double> variance_product;
+    std::vector<double> log_argument, log_of_argument;  // a cached log for the outlier test
+    // One reading's intermediate values, per filter.
+    std::vector<double> innovation, s, sigma_squared;
+    void Resize(std::size_t n);
   };
   struct Candidates {
     bool enabled = false;
@@ -116,29 +123,33 @@ class MotionPriorTuner {
     std::vector<double> ratio;      // lambda = q / theta_std^2
   };
   struct Sensor {
-    std::vector<Filter<2>> velocity;
-    std::vector<Filter<3>> acceleration;
+    Bank<2> velocity;
+    Bank<3> acceleration;
     // With the std estimated: the same filters with the stated std (their
     // outlier test too), used when the estimate is near the stated std.
-    std::vector<Filter<2>> stated_velocity;
-    std::vector<Filter<3>> stated_acceleration;
+    Bank<2> stated_velocity;
+    Bank<3> stated_acceleration;
     std::vector<std::pair<double, double>> first;  // (t, reading) until started
     double last_t = 0.0;
     int readings = 0;
   };
+  // Every filter of the bank over one reading: prediction, outlier test,
+  // update. `lambda`: the bank's candidate ratios.
   template <int N>
-  void Step(Filter<N>* f, double lambda, const Eigen::Matrix<double, N, N>& transition,
+  void Step(Bank<N>* bank, const std::vector<double>& lambda,
+            const Eigen::Matrix<double, N, N>& transition,
             const Eigen::Matrix<double, N, N>& unit_noise, double reading, bool own_sigma) const;
   template <int N>
-  double LogLikelihood(const Filter<N>& f, bool profile_std, double* variance) const;
+  double LogLikelihood(const Bank<N>& bank, std::size_t i, bool profile_std,
+                       double* variance) const;
   // At sigma^2 (in units of theta_std_^2).
   template <int N>
-  double LogLikelihoodAt(const Filter<N>& f, double sigma_squared, double* variance) const;
+  double LogLikelihoodAt(const Bank<N>& bank, std::size_t i, double sigma_squared,
+                         double* variance) const;
   template <int N>
-  double StdAtPsdOf(const std::vector<Filter<N>>& filters, const Candidates& candidates,
-                    double psd) const;
+  double StdAtPsdOf(const Bank<N>& bank, const Candidates& candidates, double psd) const;
   template <int N>
-  void Start(Filter<N>* f, double intercept, double slope, double span) const;
+  void Start(Bank<N>* bank, double intercept, double slope, double span) const;
   // The best of one model's candidates: log-likelihood, q, reading std.
   struct Choice {
     double log_likelihood;
@@ -147,8 +158,7 @@ class MotionPriorTuner {
     bool at_edge;
   };
   template <int N>
-  Choice BestOf(const std::vector<Filter<N>>& filters, const Candidates& candidates,
-                bool profile_std) const;
+  Choice BestOf(const Bank<N>& bank, const Candidates& candidates, bool profile_std) const;
   Choice BestModel(const Sensor& sensor, bool stated, MotionModel* model) const;
   bool KeepsStatedStd(double reading_std) const;
 
