@@ -131,53 +131,74 @@ bool WriteAll(int fd, const ContentSource& source, Writeback writeback) {
 // An output's contents, written to a descriptor: a string or a source.
 using ContentWriter = std::function<bool(int fd, Writeback writeback)>;
 
-// Writes `contents` to a new hidden file beside `target` (same directory, so
-// the rename is atomic), with the permissions of the file it replaces, and
-// syncs it. Fills *temporary with its name.
-bool WriteTemporary(const std::string& shown, const std::string& target,
-                    const ContentWriter& contents, std::string* temporary, std::string* error) {
+// Creates a new hidden file beside `target` (same directory, so the rename
+// is atomic), with the permissions of the file it replaces. Fills *fd and
+// *temporary with it and its name.
+bool CreateTemporary(const std::string& shown, const std::string& target, int* fd,
+                     std::string* temporary, std::string* error) {
   static std::atomic<unsigned> counter{0};  // several threads may write at once
   const std::string directory = DirectoryPart(target);
   std::string name = NamePart(target);
   if (name.size() > 200) name.resize(200);  // stay below NAME_MAX with the suffix
   struct stat existing {};
   const bool replaces = ::stat(target.c_str(), &existing) == 0 && S_ISREG(existing.st_mode);
-  int fd = -1;
-  for (int attempt = 0; attempt < 1000 && fd < 0; ++attempt) {
+  *fd = -1;
+  for (int attempt = 0; attempt < 1000 && *fd < 0; ++attempt) {
     *temporary = directory + "." + name + ".tmp." + std::to_string(static_cast<long>(::getpid())) +
                  "." + std::to_string(counter++);
-    fd = ::open(temporary->c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) {
+    *fd = ::open(temporary->c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (*fd < 0 && errno != EEXIST) {
       *error = shown + ": cannot create a temporary file in " +
                (directory.empty() ? std::string("the current directory") : directory) + ": " +
                Errno();
       return false;
     }
   }
-  if (fd < 0) {
+  if (*fd < 0) {
     *error = shown + ": cannot create a temporary file: " + Errno();
     return false;
   }
   if (replaces) {
     // Owner and mode of the file replaced, as far as this user may set
     // them (an unprivileged user cannot give a file away: no error).
-    const bool owned = ::fchown(fd, existing.st_uid, existing.st_gid) == 0;
-    const bool moded = ::fchmod(fd, existing.st_mode & 07777) == 0;
+    const bool owned = ::fchown(*fd, existing.st_uid, existing.st_gid) == 0;
+    const bool moded = ::fchmod(*fd, existing.st_mode & 07777) == 0;
     static_cast<void>(owned);
     static_cast<void>(moded);
   }
-  if (!contents(fd, Writeback::kStartEarly) || ::fsync(fd) != 0) {
+  return true;
+}
+
+// Syncs and closes a written temporary file; on failure removes it.
+bool FinishTemporary(const std::string& shown, int fd, const std::string& temporary,
+                     std::string* error) {
+  if (::fsync(fd) != 0) {
+    *error = shown + ": write failed: " + Errno();
+    ::close(fd);
+    ::unlink(temporary.c_str());
+    return false;
+  }
+  if (::close(fd) != 0) {
+    *error = shown + ": write failed: " + Errno();
+    ::unlink(temporary.c_str());
+    return false;
+  }
+  return true;
+}
+
+// Writes `contents` to a new temporary file beside `target` and syncs it.
+// Fills *temporary with its name.
+bool WriteTemporary(const std::string& shown, const std::string& target,
+                    const ContentWriter& contents, std::string* temporary, std::string* error) {
+  int fd = -1;
+  if (!CreateTemporary(shown, target, &fd, temporary, error)) return false;
+  if (!contents(fd, Writeback::kStartEarly)) {
     *error = shown + ": write failed: " + Errno();
     ::close(fd);
     ::unlink(temporary->c_str());
     return false;
   }
-  if (::close(fd) != 0) {
-    *error = shown + ": write failed: " + Errno();
-    ::unlink(temporary->c_str());
-    return false;
-  }
-  return true;
+  return FinishTemporary(shown, fd, *temporary, error);
 }
 
 bool WriteStream(const std::string& shown, const OutputTarget& target,
@@ -387,6 +408,55 @@ bool WriteFilesAtomically(const std::vector<std::string>& paths,
     writers.push_back([&text](int fd, Writeback writeback) { return WriteAll(fd, text, writeback); });
   }
   return WriteAllAtomically(paths, writers, error);
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!temporary_.empty()) ::unlink(temporary_.c_str());
+}
+
+bool AtomicFileWriter::Open(const std::string& shown, const std::string& target,
+                            std::string* error) {
+  shown_ = shown;
+  target_ = target;
+  offset_ = 0;
+  if (!CreateTemporary(shown_, target_, &fd_, &temporary_, error)) {
+    temporary_.clear();
+    return false;
+  }
+  return true;
+}
+
+bool AtomicFileWriter::Write(const std::string& contents, std::string* error) {
+  if (fd_ < 0) {
+    *error = shown_ + ": write failed: the file is not open";
+    return false;
+  }
+  if (!WriteAll(fd_, contents, Writeback::kStartEarly, offset_)) {
+    *error = shown_ + ": write failed: " + Errno();
+    return false;
+  }
+  offset_ += static_cast<off_t>(contents.size());
+  return true;
+}
+
+bool AtomicFileWriter::Commit(std::string* error) {
+  if (fd_ < 0) {
+    *error = shown_ + ": write failed: the file is not open";
+    return false;
+  }
+  const int fd = fd_;
+  fd_ = -1;
+  if (!FinishTemporary(shown_, fd, temporary_, error)) {
+    temporary_.clear();  // removed
+    return false;
+  }
+  if (std::rename(temporary_.c_str(), target_.c_str()) != 0) {
+    *error = shown_ + ": cannot rename the temporary file into place: " + Errno();
+    return false;  // the destructor removes it
+  }
+  temporary_.clear();
+  return SyncDirectory(DirectoryPart(target_), error);
 }
 
 }  // namespace internal

@@ -4,6 +4,8 @@
 #ifndef CRADLE_SRC_ATOMIC_FILE_H_
 #define CRADLE_SRC_ATOMIC_FILE_H_
 
+#include <sys/types.h>
+
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -70,6 +72,33 @@ bool WriteFileAtomically(const std::string& path, const ContentSource& source,
 bool WriteFilesAtomically(const std::vector<std::string>& paths,
                           const std::vector<std::string>& contents,
                           std::string* error);
+
+// A regular file replaced atomically but written piece by piece, for an
+// output produced over a long run: the pieces go to the hidden temporary
+// file beside the target as they come (no copy of the whole in memory), and
+// Commit syncs it, renames it into place and syncs the directory. Until
+// Commit succeeds the target is as it was; a writer destroyed before then (a
+// failed run) removes its temporary file. (A killed process may leave it,
+// as WriteFileAtomically may.)
+class AtomicFileWriter {
+ public:
+  AtomicFileWriter() = default;
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  ~AtomicFileWriter();
+
+  // `shown`: the path errors name; `target`: the file replaced (a kReplace
+  // OutputTarget's path). Creates the temporary file.
+  bool Open(const std::string& shown, const std::string& target, std::string* error);
+  bool Write(const std::string& contents, std::string* error);
+  bool Commit(std::string* error);
+
+ private:
+  std::string shown_, target_;
+  std::string temporary_;  // to remove unless committed
+  int fd_ = -1;
+  off_t offset_ = 0;
+};
 
 }  // namespace internal
 }  // namespace cradle

@@ -18,7 +18,8 @@ bool OutputStream::Open(const std::string& path, std::string* error) {
   if (!ResolveOutput(path, &target_, error)) return false;
   switch (target_.kind) {
     case OutputTarget::Kind::kReplace:
-      return true;
+      pending_.reserve(kContentChunk + 4096);
+      return file_.Open(path, target_.path, error);
     case OutputTarget::Kind::kDescriptor:
       fd_ = target_.fd;
       return true;
@@ -37,7 +38,10 @@ bool OutputStream::Open(const std::string& path, std::string* error) {
 bool OutputStream::Write(const std::string& text, std::string* error) {
   if (target_.kind == OutputTarget::Kind::kReplace) {
     pending_ += text;
-    return true;
+    if (pending_.size() < kContentChunk) return true;
+    const bool ok = file_.Write(pending_, error);
+    pending_.clear();
+    return ok;
   }
   std::size_t done = 0;
   while (done < text.size()) {
@@ -55,7 +59,9 @@ bool OutputStream::Write(const std::string& text, std::string* error) {
 
 bool OutputStream::Commit(std::string* error) {
   if (target_.kind == OutputTarget::Kind::kReplace) {
-    return WriteFileAtomically(path_, pending_, error);
+    if (!file_.Write(pending_, error)) return false;
+    pending_.clear();
+    return file_.Commit(error);
   }
   return true;
 }

@@ -1,6 +1,7 @@
 // Internal: an output written piece by piece. A regular file (or a symbolic
-// link to one) still appears whole or not at all: the pieces are collected
-// and written atomically by Commit. A pipe, a FIFO, a terminal or "-"
+// link to one) still appears whole or not at all: the pieces go to a hidden
+// temporary file (AtomicFileWriter, about a megabyte at a time), which
+// Commit renames into place. A pipe, a FIFO, a terminal or "-"
 // (standard output) gets each piece as soon as it is written, so a process
 // reading it sees rows while they are computed.
 #ifndef CRADLE_SRC_OUTPUT_STREAM_H_
@@ -30,7 +31,8 @@ class OutputStream {
  private:
   std::string path_;
   OutputTarget target_;
-  std::string pending_;  // kReplace: everything, written at Commit
+  AtomicFileWriter file_;  // kReplace
+  std::string pending_;    // kReplace: not written to file_ yet
   int fd_ = -1;          // kStream: opened here; kDescriptor: the process's
   bool own_fd_ = false;
 };

@@ -58,6 +58,67 @@ TEST(AtomicFile, KeepsThePermissionsOfTheFileReplaced) {
   EXPECT_EQ(st.st_mode & 07777, 0604u);
 }
 
+// The one entry of `dir` other than `except`, or "" when there is none or
+// more than one.
+std::string OtherEntry(const std::string& dir, const std::string& except) {
+  std::string other;
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name == except) continue;
+    other = name;
+    ++count;
+  }
+  return count == 1 ? other : "";
+}
+
+TEST(AtomicFileWriter, PiecesReachTheFileOnlyAtCommit) {
+  const std::string dir = testing::ScratchDir();
+  const std::string path = dir + "/out.csv";
+  testing::WriteText(path, "old\n");
+  ASSERT_EQ(::chmod(path.c_str(), 0640), 0);
+  std::string error;
+  AtomicFileWriter writer;
+  ASSERT_TRUE(writer.Open(path, path, &error)) << error;
+  const std::string big(3 << 20, 'x');  // several of WriteAll's chunks
+  ASSERT_TRUE(writer.Write("head\n", &error)) << error;
+  ASSERT_TRUE(writer.Write(big, &error)) << error;
+  ASSERT_TRUE(writer.Write("tail\n", &error)) << error;
+  // Written so far: in a hidden file beside the output, which is untouched.
+  EXPECT_EQ(testing::ReadText(path), "old\n");
+  const std::string temporary = OtherEntry(dir, "out.csv");
+  ASSERT_FALSE(temporary.empty());
+  EXPECT_EQ(temporary[0], '.');
+  EXPECT_EQ(fs::file_size(dir + "/" + temporary), 5 + big.size() + 5);
+  ASSERT_TRUE(writer.Commit(&error)) << error;
+  EXPECT_EQ(testing::ReadText(path), "head\n" + big + "tail\n");
+  EXPECT_EQ(CountEntries(dir), 1) << "the temporary file became the output";
+  struct stat st {};
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0640u) << "the permissions of the file replaced";
+}
+
+TEST(AtomicFileWriter, AWriterDroppedBeforeCommitLeavesTheOldFileAndNoTemporary) {
+  const std::string dir = testing::ScratchDir();
+  const std::string path = dir + "/out.csv";
+  testing::WriteText(path, "old\n");
+  std::string error;
+  {
+    AtomicFileWriter writer;
+    ASSERT_TRUE(writer.Open(path, path, &error)) << error;
+    ASSERT_TRUE(writer.Write("partial", &error)) << error;
+    EXPECT_EQ(CountEntries(dir), 2);
+  }
+  EXPECT_EQ(testing::ReadText(path), "old\n");
+  EXPECT_EQ(CountEntries(dir), 1);
+  // A directory it cannot create its temporary file in: the error names the output.
+  AtomicFileWriter writer;
+  EXPECT_FALSE(writer.Open("shown.csv", dir + "/missing/out.csv", &error));
+  EXPECT_NE(error.find("shown.csv"), std::string::npos) << error;
+  EXPECT_FALSE(writer.Write("x", &error));
+  EXPECT_FALSE(writer.Commit(&error));
+}
+
 TEST(AtomicFile, ResolvesEachKindOfOutput) {
   const std::string dir = testing::ScratchDir();
   OutputTarget target;

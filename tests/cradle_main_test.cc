@@ -244,6 +244,9 @@ TEST(CradleTool, PlotWritesFiguresAndRejectsMismatchedInputs) {
 // is killed while it writes the output (a large estimate, so writing takes a
 // while), as soon as anything new appears in the output's directory or the
 // output itself changes.
+// direct writes its estimate at the end; online writes each row to a hidden
+// temporary file as it is estimated. Killed while either writes, the run
+// leaves the old output as it was.
 TEST(CradleTool, KilledRunLeavesTheOldOutput) {
   const std::string dir = testing::ScratchDir();
   Scenario scenario;
@@ -256,58 +259,61 @@ TEST(CradleTool, KilledRunLeavesTheOldOutput) {
   ASSERT_TRUE(WriteTactileLog(log, sim.log, &error)) << error;
   const std::string out = dir + "/estimate.csv";
   const std::string old_contents = "old\n";
-  bool killed_while_writing = false;
-  for (int attempt = 0; attempt < 3 && !killed_while_writing; ++attempt) {
-    for (const std::string& name : Entries(dir)) {
-      if (name != "long.csv") std::filesystem::remove(dir + "/" + name);
-    }
-    testing::WriteText(out, old_contents);
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-      ::execl(CRADLE_TOOL_PATH, "cradle", "estimate", "--model",
-              testing::DataPath("sample.yaml").c_str(), "--log", log.c_str(), "--out",
-              out.c_str(), "--mode", "direct", "--quiet", static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    // Writing has begun when a new file with contents appears beside the
-    // output (a temporary file) or the output is no longer the old one.
-    bool writing = false;
-    int status = 0;
-    bool exited = false;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-    while (!writing && std::chrono::steady_clock::now() < deadline) {
-      if (::waitpid(pid, &status, WNOHANG) == pid) {
-        exited = true;
-        break;
+  for (const char* mode : {"direct", "online"}) {
+    SCOPED_TRACE(mode);
+    bool killed_while_writing = false;
+    for (int attempt = 0; attempt < 3 && !killed_while_writing; ++attempt) {
+      for (const std::string& name : Entries(dir)) {
+        if (name != "long.csv") std::filesystem::remove(dir + "/" + name);
       }
-      std::error_code ec;
-      for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
-        const std::string name = entry.path().filename().string();
-        std::error_code size_ec;
-        const auto size = std::filesystem::file_size(entry.path(), size_ec);
-        if (size_ec) continue;
-        if ((name == "estimate.csv" && size != old_contents.size()) ||
-            (name != "estimate.csv" && name != "long.csv" && size > 0)) {
-          writing = true;
+      testing::WriteText(out, old_contents);
+      const pid_t pid = ::fork();
+      if (pid == 0) {
+        ::execl(CRADLE_TOOL_PATH, "cradle", "estimate", "--model",
+                testing::DataPath("sample.yaml").c_str(), "--log", log.c_str(), "--out",
+                out.c_str(), "--mode", mode, "--quiet", static_cast<char*>(nullptr));
+        ::_exit(127);
+      }
+      // Writing has begun when a new file with contents appears beside the
+      // output (a temporary file) or the output is no longer the old one.
+      bool writing = false;
+      int status = 0;
+      bool exited = false;
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+      while (!writing && std::chrono::steady_clock::now() < deadline) {
+        if (::waitpid(pid, &status, WNOHANG) == pid) {
+          exited = true;
+          break;
         }
+        std::error_code ec;
+        for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+          const std::string name = entry.path().filename().string();
+          std::error_code size_ec;
+          const auto size = std::filesystem::file_size(entry.path(), size_ec);
+          if (size_ec) continue;
+          if ((name == "estimate.csv" && size != old_contents.size()) ||
+              (name != "estimate.csv" && name != "long.csv" && size > 0)) {
+            writing = true;
+          }
+        }
+        if (!writing) std::this_thread::sleep_for(std::chrono::microseconds(200));
       }
-      if (!writing) std::this_thread::sleep_for(std::chrono::microseconds(200));
+      if (!exited) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, &status, 0);
+      }
+      if (!writing || !WIFSIGNALED(status)) continue;  // finished first: try again
+      killed_while_writing = true;
+      const std::string left = testing::ReadText(out);
+      EXPECT_TRUE(left == old_contents)
+          << "a killed run left a partial output of " << left.size() << " bytes";
+      // Whatever it left is hidden beside the output, never at the output.
+      for (const std::string& name : Entries(dir)) {
+        EXPECT_TRUE(name == "long.csv" || name == "estimate.csv" || name[0] == '.') << name;
+      }
     }
-    if (!exited) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-    }
-    if (!writing || !WIFSIGNALED(status)) continue;  // finished first: try again
-    killed_while_writing = true;
-    const std::string left = testing::ReadText(out);
-    EXPECT_TRUE(left == old_contents)
-        << "a killed run left a partial output of " << left.size() << " bytes";
-    // Whatever it left is hidden beside the output, never at the output.
-    for (const std::string& name : Entries(dir)) {
-      EXPECT_TRUE(name == "long.csv" || name == "estimate.csv" || name[0] == '.') << name;
-    }
+    ASSERT_TRUE(killed_while_writing) << "the run was never caught writing its output";
   }
-  ASSERT_TRUE(killed_while_writing) << "the run was never caught writing its output";
   // Uninterrupted, the same run replaces the file whole.
   std::string output;
   ASSERT_EQ(RunTool("estimate --model " + testing::DataPath("sample.yaml") + " --log " + log +

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -164,6 +165,11 @@ TEST(Streaming, ABadRowMidStreamFailsWithItsLineAndWritesNoFile) {
                               out + " --mode online 2>" + dir + "/err.txt";
   EXPECT_NE(std::system(command.c_str()), 0);
   EXPECT_FALSE(testing::FileExists(out));
+  // The rows before the bad one went to a temporary file, removed on failure.
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_TRUE(name == "bad.csv" || name == "err.txt") << name << " left behind";
+  }
   EXPECT_NE(ReadAll(dir + "/err.txt").find("bad.csv:32: column 'theta1'"), std::string::npos)
       << ReadAll(dir + "/err.txt");
 }
