@@ -83,7 +83,8 @@ class Chain {
 
   // Appends a sample (its readings, its arm offset) with initial state x.
   // The caller keeps times increasing. The log's first sample carries the
-  // initial prior, its angles centred on `angle_guess`.
+  // initial prior, its angles centred on `angle_guess`. References to
+  // samples taken before may not survive it (their storage may grow).
   void Append(double t, const std::array<double, 2>& reading, const Eigen::Vector2d& arm_offset,
               bool first_of_log, const Eigen::Vector2d& angle_guess, const StateVector& x,
               bool stuck = false) {

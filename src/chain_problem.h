@@ -106,7 +106,7 @@ class ChainProblem {
   // Appends a sample (its readings, its arm offset) with initial state x,
   // building its residuals. The caller keeps times increasing. The log's
   // first sample carries the initial prior, its angles centred on
-  // `angle_guess`.
+  // `angle_guess`. References to samples may not survive it (RingDeque).
   void Append(double t, const std::array<double, 2>& reading, const Eigen::Vector2d& arm_offset,
               bool first_of_log, const Eigen::Vector2d& angle_guess, const StateVector& x,
               bool stuck);

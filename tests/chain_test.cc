@@ -145,10 +145,13 @@ void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,
       const Eigen::Vector2d guess = FirstAngleGuess(reading);
       chain->Append(s.t, reading, offset, true, guess, InitialState(model, guess, offset));
     } else {
-      const ChainSample& last = chain->sample(chain->size() - 1);
+      // Copied first: appending may move the samples (their storage grows).
+      const ChainSample& newest = chain->sample(chain->size() - 1);
+      const double last_t = newest.t;
+      const Eigen::Vector2d last_offset = newest.arm_offset;
       chain->Append(s.t, reading, offset, false, Eigen::Vector2d::Zero(),
-                    PredictState(model, last.x, s.t - last.t, offset));
-      chain->SetArmOffsetRate(chain->size() - 1, (offset - last.arm_offset) / (s.t - last.t));
+                    PredictState(model, newest.x, s.t - last_t, offset));
+      chain->SetArmOffsetRate(chain->size() - 1, (offset - last_offset) / (s.t - last_t));
     }
     if (incremental) {
       ASSERT_TRUE(chain->SolveIncremental(iterations, 0.05, 10, &result, &error)) << error;
