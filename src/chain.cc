@@ -49,7 +49,7 @@ double Chain::Linearize(BlockTridiagonalSystem* system) {
 
 void Chain::set_incremental(bool incremental) {
   incremental_ = incremental;
-  if (!incremental_) unary_.clear();
+  if (!incremental_) unary_ = RingDeque<UnaryTerms>();  // its storage too
   unary_valid_ = false;
 }
 
@@ -563,7 +563,7 @@ void Chain::ReleaseSolveMemory() {
   work_system_ = BlockTridiagonalSystem();
   work_factorization_ = BlockTridiagonalFactorization();
   revert_ = Revert();
-  covariance_cache_.clear();
+  covariance_cache_ = RingDeque<StateMatrix>();
   covariance_cache_valid_ = false;
   // The chain can still report covariances; a new solve rebuilds the rest.
   unary_valid_ = false;

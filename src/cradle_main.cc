@@ -171,16 +171,20 @@ int RunOnlineStream(const EstimateArgs& args, const cradle::Model& model,
     return stream.Next(sample, end, problem);
   };
   std::string text;
+  bool write_failed = false;
   const cradle::RowSink sink = [&](const cradle::StateRow& row, std::string* problem) {
     text.clear();
     cradle::AppendStateRow(row, true, true, &text);
     ++rows;
-    return out.Write(text, problem);
+    write_failed = !out.Write(text, problem);
+    return !write_failed;
   };
   cradle::LogEstimationReport report;
   if (!cradle::EstimateOnlineStream(model, options, next, sink, &report, &error)) {
-    // A parse error names its line already; an estimation error gets the log's name.
-    return Fail(error.compare(0, log_name.size(), log_name) == 0 ? error : log_name + ": " + error);
+    // A parse error names its line already and a write error its output; an
+    // estimation error gets the log's name.
+    if (write_failed || error.compare(0, log_name.size(), log_name) == 0) return Fail(error);
+    return Fail(log_name + ": " + error);
   }
   if (!out.Commit(&error)) return Fail(error);
   for (const std::string& warning : report.theta_std_warnings) Warn(log_name + ": " + warning);
@@ -394,9 +398,8 @@ int main(int argc, char** argv) {
   // on a virtual machine). Here the heap keeps up to 256 MB, grows in 64 MB
   // steps, and serves buffers below 32 MB (glibc's largest threshold): the
   // segments after the first reuse the first one's pages. Batch on a 60 s,
-  // 1 kHz log: 77k -> 26k page faults on one thread. Peak memory is
-  // unchanged; online's resident memory rises (47 -> 81 MB). A program's
-  // choice: the library leaves the allocator alone.
+  // 1 kHz log: 77k -> 26k page faults on one thread, 215 MB peak memory.
+  // A program's choice: the library leaves the allocator alone.
   ::mallopt(M_TRIM_THRESHOLD, 256 << 20);
   ::mallopt(M_TOP_PAD, 64 << 20);
   ::mallopt(M_MMAP_THRESHOLD, 32 << 20);

@@ -107,7 +107,7 @@ void MotionPriorTuner::Bank<N>::Resize(std::size_t n) {
   for (auto& p : covariance) p.assign(n, 0.0);
   for (std::vector<double>* v :
        {&inliers, &outliers, &sum_normalized_squares, &sum_log_variance, &log_argument,
-        &log_of_argument, &innovation, &s, &sigma_squared}) {
+        &log_of_argument, &innovation, &innovation_variance, &sigma_squared}) {
     v->assign(n, 0.0);
   }
   variance_product.assign(n, 1.0);
@@ -198,7 +198,7 @@ void MotionPriorTuner::Step(Bank<N>* bank, const std::vector<double>& lambda,
   double* __restrict log_argument = bank->log_argument.data();
   double* __restrict log_of_argument = bank->log_of_argument.data();
   double* __restrict innovation = bank->innovation.data();
-  double* __restrict innovation_variance = bank->s.data();
+  double* __restrict innovation_variance = bank->innovation_variance.data();
   double* __restrict sigma_squared = bank->sigma_squared.data();
   const double* __restrict ratio = lambda.data();
   const double dt = transition(0, 1);
@@ -288,20 +288,20 @@ void MotionPriorTuner::Step(Bank<N>* bank, const std::vector<double>& lambda,
     inliers[i] += w;
     sum_normalized_squares[i] += w * (v * v / s);
     variance_product[i] *= w * s + (1.0 - w);  // s or 1
-    const double gain = v / s;
+    const double gain = w * (v / s);  // (the old mean + p0 (v / s), contracted alike)
     const double p00 = c0[i], p01 = c1[i];
     if constexpr (N == 2) {
       const double p11 = c2[i];
-      m0[i] += w * (p00 * gain);
-      m1[i] += w * (p01 * gain);
+      m0[i] += p00 * gain;
+      m1[i] += p01 * gain;
       c0[i] = p00 - w * (p00 * p00 / s);
       c1[i] = p01 - w * (p00 * p01 / s);
       c2[i] = p11 - w * (p01 * p01 / s);
     } else {
       const double p02 = c2[i], p11 = c3[i], p12 = c4[i], p22 = c5[i];
-      m0[i] += w * (p00 * gain);
-      m1[i] += w * (p01 * gain);
-      m2[i] += w * (p02 * gain);
+      m0[i] += p00 * gain;
+      m1[i] += p01 * gain;
+      m2[i] += p02 * gain;
       c0[i] = p00 - w * (p00 * p00 / s);
       c1[i] = p01 - w * (p00 * p01 / s);
       c2[i] = p02 - w * (p00 * p02 / s);

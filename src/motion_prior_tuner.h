@@ -114,7 +114,7 @@ class MotionPriorTuner {
     std::vector<double> variance_product;
     std::vector<double> log_argument, log_of_argument;  // a cached log for the outlier test
     // One reading's intermediate values, per filter.
-    std::vector<double> innovation, s, sigma_squared;
+    std::vector<double> innovation, innovation_variance, sigma_squared;
     void Resize(std::size_t n);
   };
   struct Candidates {

@@ -37,11 +37,15 @@ bool OutputStream::Open(const std::string& path, std::string* error) {
 
 bool OutputStream::Write(const std::string& text, std::string* error) {
   if (target_.kind == OutputTarget::Kind::kReplace) {
+    if (failed_) {
+      *error = path_ + ": write failed earlier; the output is incomplete";
+      return false;
+    }
     pending_ += text;
     if (pending_.size() < kContentChunk) return true;
-    const bool ok = file_.Write(pending_, error);
+    failed_ = !file_.Write(pending_, error);
     pending_.clear();
-    return ok;
+    return !failed_;
   }
   std::size_t done = 0;
   while (done < text.size()) {
@@ -59,6 +63,11 @@ bool OutputStream::Write(const std::string& text, std::string* error) {
 
 bool OutputStream::Commit(std::string* error) {
   if (target_.kind == OutputTarget::Kind::kReplace) {
+    // A file missing a failed piece is never put in place.
+    if (failed_) {
+      *error = path_ + ": write failed earlier; the output is incomplete";
+      return false;
+    }
     if (!file_.Write(pending_, error)) return false;
     pending_.clear();
     return file_.Commit(error);

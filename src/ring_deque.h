@@ -8,9 +8,11 @@
 // leave, and a batch allocates each block array once.
 //
 // What differs from std::deque: growing (push_back / push_front / resize /
-// append beyond the capacity) invalidates references as well as iterators,
-// and a popped element of a trivially destructible type stays in its slot
-// until overwritten. Only the operations the chain uses are provided.
+// append beyond the capacity) moves the elements, so references to them do
+// not survive it; an iterator is a position from the front (it survives
+// growth, and shifts with push_front / pop_front); a popped element of a
+// trivially destructible type stays in its slot until overwritten. Only
+// the operations the chain uses are provided.
 #ifndef CRADLE_SRC_RING_DEQUE_H_
 #define CRADLE_SRC_RING_DEQUE_H_
 

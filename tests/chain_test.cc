@@ -145,7 +145,8 @@ void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,
       const Eigen::Vector2d guess = FirstAngleGuess(reading);
       chain->Append(s.t, reading, offset, true, guess, InitialState(model, guess, offset));
     } else {
-      // Copied first: appending may move the samples (their storage grows).
+      // t and the offset copied first: appending may move the samples (their
+      // storage grows); newest.x is read as an argument, before the call.
       const ChainSample& newest = chain->sample(chain->size() - 1);
       const double last_t = newest.t;
       const Eigen::Vector2d last_offset = newest.arm_offset;

@@ -16,6 +16,8 @@
 #include <string>
 
 #include "cradle/log_estimator.h"
+#include "cradle/scenario.h"
+#include "cradle/simulator.h"
 #include "cradle/tactile_log.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
@@ -148,6 +150,61 @@ TEST(Streaming, EveryModeReadsStandardInput) {
     ASSERT_EQ(std::system((base + " --log " + log + " --out " + a).c_str()), 0) << mode;
     ASSERT_EQ(std::system((base + " --log - --out - < " + log + " > " + b).c_str()), 0) << mode;
     EXPECT_EQ(ReadAll(a), ReadAll(b)) << mode;
+  }
+}
+
+// An online estimate of 10 001 rows (about 6 MB, written to the output's
+// temporary file a megabyte at a time) is byte for byte the one streamed to
+// stdout.
+TEST(Streaming, ALongOnlineFileIsTheStreamedRows) {
+  const std::string dir = testing::ScratchDir();
+  Scenario scenario;
+  std::string error;
+  ASSERT_TRUE(LoadScenario(testing::DataPath("sample.yaml"), &scenario, &error)) << error;
+  scenario.duration = 100.0;
+  SimulationResult sim;
+  ASSERT_TRUE(Simulate(scenario, 3, &sim, &error)) << error;
+  const std::string log = dir + "/long.csv";
+  ASSERT_TRUE(WriteTactileLog(log, sim.log, &error)) << error;
+  const std::string base = std::string(CRADLE_TOOL_PATH) + " estimate --quiet --model " +
+                           testing::DataPath("sample.yaml") + " --mode online --log " + log;
+  ASSERT_EQ(std::system((base + " --out " + dir + "/file.csv").c_str()), 0);
+  ASSERT_EQ(std::system((base + " --out - > " + dir + "/stdout.csv").c_str()), 0);
+  const std::string file = ReadAll(dir + "/file.csv");
+  EXPECT_GT(file.size(), std::size_t{3} << 20) << "several of the writer's pieces";
+  EXPECT_TRUE(file == ReadAll(dir + "/stdout.csv"));
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    EXPECT_NE(entry.path().filename().string()[0], '.') << "a temporary file left behind";
+  }
+}
+
+// A write that fails mid-run (the file-size limit: EFBIG) fails the run with
+// the output's name, leaves no output and removes the temporary file.
+TEST(Streaming, AWriteThatFailsMidRunNamesTheOutputAndLeavesNothing) {
+  const std::string dir = testing::ScratchDir();
+  Scenario scenario;
+  std::string error;
+  ASSERT_TRUE(LoadScenario(testing::DataPath("sample.yaml"), &scenario, &error)) << error;
+  scenario.duration = 100.0;
+  SimulationResult sim;
+  ASSERT_TRUE(Simulate(scenario, 3, &sim, &error)) << error;
+  const std::string log = dir + "/long.csv", out = dir + "/out.csv";
+  ASSERT_TRUE(WriteTactileLog(log, sim.log, &error)) << error;
+  // 2048 blocks of 1 kB: the log fits, the estimate does not. SIGXFSZ
+  // ignored (inherited through exec), so the write returns EFBIG.
+  const std::string command = "bash -c \"ulimit -f 2048; trap '' XFSZ; " +
+                              std::string(CRADLE_TOOL_PATH) + " estimate --quiet --model " +
+                              testing::DataPath("sample.yaml") + " --mode online --log " + log +
+                              " --out " + out + " 2> " + dir + "/err.txt\"";
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string message = ReadAll(dir + "/err.txt");
+  EXPECT_EQ(message.rfind("cradle: error: " + out + ": write failed: ", 0), 0u) << message;
+  EXPECT_FALSE(testing::FileExists(out));
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_TRUE(name == "long.csv" || name == "err.txt") << name << " left behind";
   }
 }
 
