@@ -153,19 +153,24 @@ TEST(Streaming, EveryModeReadsStandardInput) {
   }
 }
 
-// An online estimate of 10 001 rows (about 6 MB, written to the output's
-// temporary file a megabyte at a time) is byte for byte the one streamed to
-// stdout.
-TEST(Streaming, ALongOnlineFileIsTheStreamedRows) {
-  const std::string dir = testing::ScratchDir();
+// The bundled sample's scenario for 100 s (10 001 rows), written to `path`.
+void WriteLongLog(const std::string& path) {
   Scenario scenario;
   std::string error;
   ASSERT_TRUE(LoadScenario(testing::DataPath("sample.yaml"), &scenario, &error)) << error;
   scenario.duration = 100.0;
   SimulationResult sim;
   ASSERT_TRUE(Simulate(scenario, 3, &sim, &error)) << error;
+  ASSERT_TRUE(WriteTactileLog(path, sim.log, &error)) << error;
+}
+
+// An online estimate of 10 001 rows (about 6 MB, written to the output's
+// temporary file a megabyte at a time) is byte for byte the one streamed to
+// stdout.
+TEST(Streaming, ALongOnlineFileIsTheStreamedRows) {
+  const std::string dir = testing::ScratchDir();
   const std::string log = dir + "/long.csv";
-  ASSERT_TRUE(WriteTactileLog(log, sim.log, &error)) << error;
+  ASSERT_NO_FATAL_FAILURE(WriteLongLog(log));
   const std::string base = std::string(CRADLE_TOOL_PATH) + " estimate --quiet --model " +
                            testing::DataPath("sample.yaml") + " --mode online --log " + log;
   ASSERT_EQ(std::system((base + " --out " + dir + "/file.csv").c_str()), 0);
@@ -182,14 +187,8 @@ TEST(Streaming, ALongOnlineFileIsTheStreamedRows) {
 // the output's name, leaves no output and removes the temporary file.
 TEST(Streaming, AWriteThatFailsMidRunNamesTheOutputAndLeavesNothing) {
   const std::string dir = testing::ScratchDir();
-  Scenario scenario;
-  std::string error;
-  ASSERT_TRUE(LoadScenario(testing::DataPath("sample.yaml"), &scenario, &error)) << error;
-  scenario.duration = 100.0;
-  SimulationResult sim;
-  ASSERT_TRUE(Simulate(scenario, 3, &sim, &error)) << error;
   const std::string log = dir + "/long.csv", out = dir + "/out.csv";
-  ASSERT_TRUE(WriteTactileLog(log, sim.log, &error)) << error;
+  ASSERT_NO_FATAL_FAILURE(WriteLongLog(log));
   // 2048 blocks of 1 kB: the log fits, the estimate does not. SIGXFSZ
   // ignored (inherited through exec), so the write returns EFBIG.
   const std::string command = "bash -c \"ulimit -f 2048; trap '' XFSZ; " +
