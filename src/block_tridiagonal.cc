@@ -21,8 +21,9 @@ namespace {
 // S = L L^T for a 12x12 block, column by column:
 //   c = S_j - sum_{k<j} L_jk L_k,   L_j = c / sqrt(c_j)   (rows below j).
 // Written out for the fixed size: Eigen's LLT runs its loop on dynamic-size
-// views (about 5000 instructions a block, twice this). False unless S
-// is positive definite (a NaN fails too).
+// views (about 5000 instructions a block, twice this). Reads only the lower
+// triangle of S (with the diagonal). False unless S is positive definite
+// (a NaN fails too).
 bool CholeskyFactor(const StateMatrix& s, StateMatrix* factor) {
   for (int j = 0; j < kStateSize; ++j) {
     StateVector column = s.col(j);
@@ -54,6 +55,26 @@ StateMatrix RightSolveTranspose(const StateMatrix& factor, const Rhs& b) {
     x.col(i) = column * factor(i, i);
   }
   return x;
+}
+
+// S -= W^T W on the lower triangle only (CholeskyFactor reads no more), a
+// column at a time: S(J:, J) -= W^T(J:, :) W^T(J, :)^T, in about half the
+// multiplications. Each entry is summed over k in order, as Eigen sums the
+// whole product's coefficients, so the result is the same to the bit.
+template <int J>
+void SubtractLowerColumn(const StateMatrix& w_transpose, StateMatrix* s) {
+  constexpr int kRows = kStateSize - J;
+  Eigen::Matrix<double, kRows, 1> sum =
+      w_transpose.template block<kRows, 1>(J, 0) * w_transpose(J, 0);
+  for (int k = 1; k < kStateSize; ++k) {
+    sum.noalias() += w_transpose.template block<kRows, 1>(J, k) * w_transpose(J, k);
+  }
+  s->template block<kRows, 1>(J, J) -= sum;
+}
+template <std::size_t... J>
+void SubtractLowerProduct(const StateMatrix& w_transpose, StateMatrix* s,
+                          std::index_sequence<J...>) {
+  (SubtractLowerColumn<static_cast<int>(J)>(w_transpose, s), ...);
 }
 
 // L^-1 y, by columns of L (full-length axpys: the entries above the
@@ -104,9 +125,10 @@ bool BlockTridiagonalFactorization::FactorizeFrom(const BlockTridiagonalSystem& 
     StateMatrix schur = system.diagonal[k];
     StateVector y = -system.gradient[k];
     if (k > 0) {
-      // U^T S^-1 U = W^T W and U^T S^-1 y = W^T z of the previous block.
+      // U^T S^-1 U = W^T W and U^T S^-1 y = W^T z of the previous block
+      // (the Schur complement's lower triangle: all the Cholesky reads).
       const StateMatrix& w_transpose = coupling_transpose_[k - 1];
-      schur.noalias() -= w_transpose.lazyProduct(w_transpose.transpose());
+      SubtractLowerProduct(w_transpose, &schur, std::make_index_sequence<kStateSize>());
       y.noalias() -= w_transpose.lazyProduct(forward_[k - 1]);
     }
     StateMatrix& factor = factor_[k];
