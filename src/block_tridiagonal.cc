@@ -218,6 +218,16 @@ StateMatrix BlockTridiagonalFactorization::LastCovariance() const {
   return InverseFromFactor(factor_.back());
 }
 
+StateVector BlockTridiagonalFactorization::LastVariances() const {
+  // (L^-T L^-1)_ii = sum_k (L^-T)_ik^2, summed over k in order as
+  // InverseFromFactor's product sums it.
+  const StateMatrix inverse_transpose =
+      RightSolveTranspose(factor_.back(), StateMatrix::Identity());
+  StateVector variances = inverse_transpose.col(0).cwiseAbs2();
+  for (int k = 1; k < kStateSize; ++k) variances += inverse_transpose.col(k).cwiseAbs2();
+  return variances;
+}
+
 void BlockTridiagonalFactorization::MarginalCovariances(
     std::vector<StateMatrix>* covariances) const {
   covariances->resize(factor_.size());

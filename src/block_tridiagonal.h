@@ -70,6 +70,8 @@ class BlockTridiagonalFactorization {
 
   // Marginal covariance of the last block, S_N^-1.
   StateMatrix LastCovariance() const;
+  // Its diagonal alone (the same to the bit), in a tenth of the products.
+  StateVector LastVariances() const;
 
   // Marginal covariances of every block, by the backward recursion
   //   Sigma_k = S_k^-1 + G_k Sigma_{k+1} G_k^T,  G_k = S_k^-1 U_k.

@@ -193,7 +193,8 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   system_.diagonal.resize(n);
   system_.gradient.resize(n);
   system_.upper.resize(n - 1);
-  for (std::size_t k = first; k < n; ++k) AssembleBlock(k);
+  ChainProblem::PairResidual pair;
+  for (std::size_t k = first; k < n; ++k) AssembleBlock(k, &pair);
   if (FaultFires(&ChainFaultsForTesting().fail_factorization_in)) {
     *error = "normal equations not positive definite (forced by a test)";
     return fail();
@@ -220,10 +221,9 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
     // in the slips and the accelerations every term is linear, so a step
     // there is exact without relinearizing.
     constexpr int kNonlinear = ConstraintLinearization::kStates;
-    const StateMatrix newest_covariance = factorization_.LastCovariance();
+    const StateVector newest_variances = factorization_.LastVariances();
     const Eigen::Matrix<double, kNonlinear, 1> threshold =
-        relinearize_threshold *
-        newest_covariance.diagonal().head<kNonlinear>().cwiseMax(0.0).cwiseSqrt();
+        relinearize_threshold * newest_variances.head<kNonlinear>().cwiseMax(0.0).cwiseSqrt();
     std::vector<std::size_t> moved;
     for (std::size_t k = n - checked; k < n; ++k) {
       if (((delta[k].head<kNonlinear>().cwiseAbs() - threshold).array() > 0.0).any()) {
@@ -246,8 +246,9 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
       ++result->relinearized;
       for (std::size_t b = k == 0 ? 0 : k - 1; b <= k + 1 && b < n; ++b) assemble[b] = true;
     }
+    pair = ChainProblem::PairResidual();  // the states have moved; they stay so meanwhile
     for (std::size_t k = oldest == 0 ? 0 : oldest - 1; k < n; ++k) {
-      if (assemble[k]) AssembleBlock(k);
+      if (assemble[k]) AssembleBlock(k, &pair);
     }
     if (FaultFires(&ChainFaultsForTesting().fail_factorization_in)) {
       *error = "normal equations not positive definite (forced by a test)";

@@ -195,9 +195,10 @@ class Chain {
   bool Factorize(const BlockTridiagonalSystem& system, BlockTridiagonalFactorization* factorization,
                  std::string* error) const;
 
-  // Block k of system_ from the stored unary terms (ChainProblem::AssembleBlock).
-  double AssembleBlock(std::size_t k) {
-    return unary_[k].block_cost = problem_.AssembleBlock(k, unary_, &system_);
+  // Block k of system_ from the stored unary terms (ChainProblem::AssembleBlock;
+  // `pair` carries a pair residual from one block to the next).
+  double AssembleBlock(std::size_t k, ChainProblem::PairResidual* pair) {
+    return unary_[k].block_cost = problem_.AssembleBlock(k, unary_, &system_, pair);
   }
   // What SolveIncremental changed, from block `from` on, to undo it.
   struct IncrementalUndo {

@@ -328,8 +328,12 @@ void ChainProblem::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const 
 }
 
 double ChainProblem::AssembleBlock(std::size_t k, const RingDeque<UnaryTerms>& unary,
-                                   BlockTridiagonalSystem* system) const {
+                                   BlockTridiagonalSystem* system, PairResidual* pair) const {
   const std::size_t n = samples_.size();
+  const auto residual = [&](std::size_t b) -> PairBlocks::Residual {  // of the pair (b - 1, b)
+    const PairBlocks& p = *samples_[b].pair;
+    return p.j_a.lazyProduct(samples_[b - 1].x) + p.j_b.lazyProduct(samples_[b].x);
+  };
   StateMatrix& d = system->diagonal[k];
   StateVector& g = system->gradient[k];
   d = unary[k].h;
@@ -338,8 +342,7 @@ double ChainProblem::AssembleBlock(std::size_t k, const RingDeque<UnaryTerms>& u
   if (k == 0) cost += AddPrior(&d, &g);
   if (k > 0) {
     const PairBlocks& p = *samples_[k].pair;
-    const PairBlocks::Residual r =
-        p.j_a.lazyProduct(samples_[k - 1].x) + p.j_b.lazyProduct(samples_[k].x);
+    const PairBlocks::Residual r = pair != nullptr && pair->k == k ? pair->r : residual(k);
     d += p.h_bb;
     g.noalias() += p.j_b.transpose().lazyProduct(r);
     system->upper[k - 1] = p.h_ab;
@@ -347,10 +350,10 @@ double ChainProblem::AssembleBlock(std::size_t k, const RingDeque<UnaryTerms>& u
   }
   if (k + 1 < n) {
     const PairBlocks& p = *samples_[k + 1].pair;
-    const PairBlocks::Residual r =
-        p.j_a.lazyProduct(samples_[k].x) + p.j_b.lazyProduct(samples_[k + 1].x);
+    const PairBlocks::Residual r = residual(k + 1);
     d += p.h_aa;
     g.noalias() += p.j_a.transpose().lazyProduct(r);
+    if (pair != nullptr) *pair = {k + 1, r};
   }
   return cost;
 }

@@ -159,12 +159,20 @@ class ChainProblem {
   double Linearize(BlockTridiagonalSystem* system, RingDeque<UnaryTerms>* unary = nullptr);
   // Sample `sample`'s unary terms at its state (sets its outlier flags).
   void LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const;
+  // The residual of the pair (k - 1, k), which blocks k - 1 and k both
+  // use: assembling block k - 1 leaves it here for block k, when the states
+  // do not change in between.
+  struct PairResidual {
+    std::size_t k = static_cast<std::size_t>(-1);  // none
+    PairBlocks::Residual r = PairBlocks::Residual::Zero();
+  };
   // Block k of `system` (diagonal, gradient, and the upper block to k - 1)
   // from stored unary terms, the pairs' constant blocks and the prior, at
   // the current states; returns block k's share of the cost (its unary
-  // terms, the prior on k = 0, the pair (k - 1, k)).
+  // terms, the prior on k = 0, the pair (k - 1, k)). `pair` (optional)
+  // passes the pair residual from one block to the next.
   double AssembleBlock(std::size_t k, const RingDeque<UnaryTerms>& unary,
-                       BlockTridiagonalSystem* system) const;
+                       BlockTridiagonalSystem* system, PairResidual* pair = nullptr) const;
   // That share of the cost alone.
   double BlockCost(std::size_t k, const RingDeque<UnaryTerms>& unary) const;
 
