@@ -19,26 +19,34 @@ namespace {
 // ten times a multiplication, and in a dependent chain) is done once.
 
 // S = L L^T for a 12x12 block, column by column:
-//   c = S_j - sum_{k<j} L_jk L_k,   L_j = c / sqrt(c_j)   (rows below j).
+//   c = S_j - sum_{k<j} L_jk L_k,   L_j = c / sqrt(c_j)   (rows j and below).
 // Written out for the fixed size: Eigen's LLT runs its loop on dynamic-size
-// views (about 5000 instructions a block, twice this). Reads only the lower
-// triangle of S (with the diagonal). False unless S is positive definite
-// (a NaN fails too).
-bool CholeskyFactor(const StateMatrix& s, StateMatrix* factor) {
-  for (int j = 0; j < kStateSize; ++j) {
-    StateVector column = s.col(j);
-    // (Rows above j, where the earlier columns hold their inverted
-    // diagonals, are zeroed below.)
-    for (int k = 0; k < j; ++k) column.noalias() -= (*factor)(j, k) * factor->col(k);
-    const double pivot = column(j);
-    if (!(pivot > 0.0)) return false;
-    const double inverse_diagonal = 1.0 / std::sqrt(pivot);
-    column *= inverse_diagonal;
-    column.head(j).setZero();
-    column(j) = inverse_diagonal;
-    factor->col(j) = column;
+// views (about 5000 instructions a block, twice this). Column J works on
+// its rows J.. alone (a fixed-size segment), so the lengths shrink with J.
+// Reads only the lower triangle of S (with the diagonal). False unless S is
+// positive definite (a NaN fails too).
+template <int J>
+bool CholeskyColumn(const StateMatrix& s, StateMatrix* factor) {
+  constexpr int kRows = kStateSize - J;
+  Eigen::Matrix<double, kRows, 1> column = s.template block<kRows, 1>(J, J);
+  for (int k = 0; k < J; ++k) {
+    column.noalias() -= (*factor)(J, k) * factor->template block<kRows, 1>(J, k);
   }
+  const double pivot = column(0);
+  if (!(pivot > 0.0)) return false;
+  const double inverse_diagonal = 1.0 / std::sqrt(pivot);
+  column *= inverse_diagonal;
+  column(0) = inverse_diagonal;
+  if constexpr (J > 0) factor->template block<J, 1>(0, J).setZero();
+  factor->template block<kRows, 1>(J, J) = column;
   return true;
+}
+template <std::size_t... J>
+bool CholeskyColumns(const StateMatrix& s, StateMatrix* factor, std::index_sequence<J...>) {
+  return (CholeskyColumn<static_cast<int>(J)>(s, factor) && ...);
+}
+bool CholeskyFactor(const StateMatrix& s, StateMatrix* factor) {
+  return CholeskyColumns(s, factor, std::make_index_sequence<kStateSize>());
 }
 
 // X = B L^-T, from X L^T = B column by column:
