@@ -75,6 +75,11 @@ TEST(BlockTridiagonal, SolveAndCovariancesMatchTheDenseInverse) {
     EXPECT_LT((covariances[k] - expected).norm(), 1e-9 * expected.norm()) << k;
   }
   EXPECT_LT((factorization.LastCovariance() - covariances.back()).norm(), 1e-12);
+  // The variances alone are the covariance's diagonal to the bit (the
+  // incremental update's relinearization test uses them).
+  const StateVector variances = factorization.LastVariances();
+  const StateMatrix last = factorization.LastCovariance();
+  for (int i = 0; i < kStateSize; ++i) EXPECT_EQ(variances(i), last(i, i)) << i;
 }
 
 TEST(BlockTridiagonal, RefactorizingTheTailMatchesTheDenseSolution) {

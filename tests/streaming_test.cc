@@ -189,8 +189,9 @@ TEST(Streaming, AWriteThatFailsMidRunNamesTheOutputAndLeavesNothing) {
   const std::string dir = testing::ScratchDir();
   const std::string log = dir + "/long.csv", out = dir + "/out.csv";
   ASSERT_NO_FATAL_FAILURE(WriteLongLog(log));
-  // 2048 blocks of 1 kB: the log fits, the estimate does not. SIGXFSZ
-  // ignored (inherited through exec), so the write returns EFBIG.
+  // Files of at most 2048 blocks of 1 kB for the tool (it only reads the
+  // log), less than its estimate. SIGXFSZ ignored (inherited through exec),
+  // so the write returns EFBIG.
   const std::string command = "bash -c \"ulimit -f 2048; trap '' XFSZ; " +
                               std::string(CRADLE_TOOL_PATH) + " estimate --quiet --model " +
                               testing::DataPath("sample.yaml") + " --mode online --log " + log +
@@ -199,7 +200,9 @@ TEST(Streaming, AWriteThatFailsMidRunNamesTheOutputAndLeavesNothing) {
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 1);
   const std::string message = ReadAll(dir + "/err.txt");
-  EXPECT_EQ(message.rfind("cradle: error: " + out + ": write failed: ", 0), 0u) << message;
+  EXPECT_NE(message.find("cradle: error: " + out + ": write failed: "), std::string::npos)
+      << message;
+  EXPECT_EQ(message.find("long.csv: "), std::string::npos) << "blames the log: " << message;
   EXPECT_FALSE(testing::FileExists(out));
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
