@@ -427,13 +427,20 @@ bool AtomicFileWriter::Open(const std::string& shown, const std::string& target,
   return true;
 }
 
-bool AtomicFileWriter::Write(const std::string& contents, std::string* error) {
-  if (fd_ < 0) {
+bool AtomicFileWriter::Usable(std::string* error) const {
+  if (failed_) {
+    *error = shown_ + ": write failed earlier; the output is incomplete";
+  } else if (fd_ < 0) {
     *error = shown_ + ": write failed: the file is not open";
-    return false;
   }
+  return !failed_ && fd_ >= 0;
+}
+
+bool AtomicFileWriter::Write(const std::string& contents, std::string* error) {
+  if (!Usable(error)) return false;
   if (!WriteAll(fd_, contents, Writeback::kStartEarly, offset_)) {
     *error = shown_ + ": write failed: " + Errno();
+    failed_ = true;  // a file missing this piece is never put in place
     return false;
   }
   offset_ += static_cast<off_t>(contents.size());
@@ -441,10 +448,7 @@ bool AtomicFileWriter::Write(const std::string& contents, std::string* error) {
 }
 
 bool AtomicFileWriter::Commit(std::string* error) {
-  if (fd_ < 0) {
-    *error = shown_ + ": write failed: the file is not open";
-    return false;
-  }
+  if (!Usable(error)) return false;
   const int fd = fd_;
   fd_ = -1;
   if (!FinishTemporary(shown_, fd, temporary_, error)) {

@@ -90,14 +90,18 @@ class AtomicFileWriter {
   // `shown`: the path errors name; `target`: the file replaced (a kReplace
   // OutputTarget's path). Creates the temporary file.
   bool Open(const std::string& shown, const std::string& target, std::string* error);
+  // After a failed Write, every later Write and Commit fails too.
   bool Write(const std::string& contents, std::string* error);
   bool Commit(std::string* error);
 
  private:
+  bool Usable(std::string* error) const;  // open, and no Write has failed
+
   std::string shown_, target_;
   std::string temporary_;  // to remove unless committed
   int fd_ = -1;
   off_t offset_ = 0;
+  bool failed_ = false;
 };
 
 }  // namespace internal

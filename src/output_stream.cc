@@ -37,15 +37,11 @@ bool OutputStream::Open(const std::string& path, std::string* error) {
 
 bool OutputStream::Write(const std::string& text, std::string* error) {
   if (target_.kind == OutputTarget::Kind::kReplace) {
-    if (failed_) {
-      *error = path_ + ": write failed earlier; the output is incomplete";
-      return false;
-    }
     pending_ += text;
     if (pending_.size() < kContentChunk) return true;
-    failed_ = !file_.Write(pending_, error);
+    const bool ok = file_.Write(pending_, error);
     pending_.clear();
-    return !failed_;
+    return ok;
   }
   std::size_t done = 0;
   while (done < text.size()) {
@@ -63,14 +59,8 @@ bool OutputStream::Write(const std::string& text, std::string* error) {
 
 bool OutputStream::Commit(std::string* error) {
   if (target_.kind == OutputTarget::Kind::kReplace) {
-    // A file missing a failed piece is never put in place.
-    if (failed_) {
-      *error = path_ + ": write failed earlier; the output is incomplete";
-      return false;
-    }
-    if (!file_.Write(pending_, error)) return false;
-    pending_.clear();
-    return file_.Commit(error);
+    // (After a failed piece both fail: the file is never put in place.)
+    return file_.Write(pending_, error) && file_.Commit(error);
   }
   return true;
 }

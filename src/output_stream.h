@@ -33,7 +33,6 @@ class OutputStream {
   OutputTarget target_;
   AtomicFileWriter file_;  // kReplace
   std::string pending_;    // kReplace: not written to file_ yet
-  bool failed_ = false;    // kReplace: a write failed (Commit refuses)
   int fd_ = -1;          // kStream: opened here; kDescriptor: the process's
   bool own_fd_ = false;
 };
