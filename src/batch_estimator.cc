@@ -155,6 +155,7 @@ void SolveSegment(const Model& model, const EstimatorOptions& options, const Mot
     segment_options.function_tolerance *= 0.01;
   }
   Chain chain(model, segment_options);
+  chain.set_keep_normal_equations(false);  // nothing is marginalized
   chain.SetMotionPrior(prior);
   StateVector previous = StateVector::Zero();
   // The segment's first sample carries the initial prior (its weak bounds

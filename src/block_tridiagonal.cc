@@ -126,30 +126,45 @@ bool BlockTridiagonalFactorization::FactorizeFrom(const BlockTridiagonalSystem& 
                                                   std::size_t first, std::string* error) {
   const std::size_t n = system.diagonal.size();
   first = std::min(first, factor_.size());
-  factor_.resize(n);
-  coupling_transpose_.resize(n);
-  forward_.resize(n);
+  Resize(n);
   for (std::size_t k = first; k < n; ++k) {
-    StateMatrix schur = system.diagonal[k];
-    StateVector y = -system.gradient[k];
-    if (k > 0) {
-      // U^T S^-1 U = W^T W and U^T S^-1 y = W^T z of the previous block
-      // (the Schur complement's lower triangle: all the Cholesky reads).
-      const StateMatrix& w_transpose = coupling_transpose_[k - 1];
-      SubtractLowerProduct(w_transpose, &schur, std::make_index_sequence<kStateSize>());
-      y.noalias() -= w_transpose.lazyProduct(forward_[k - 1]);
-    }
-    StateMatrix& factor = factor_[k];
-    if (!CholeskyFactor(schur, &factor)) {
-      if (error != nullptr) {
-        *error = "normal equations not positive definite at state " + std::to_string(k) +
-                 " of " + std::to_string(n);
-      }
+    if (!FactorizeBlock(k, system.diagonal[k], k + 1 < n ? &system.upper[k] : nullptr,
+                        system.gradient[k], error)) {
       return false;
     }
-    forward_[k] = ForwardSolve(factor, y);
-    if (k + 1 < n) coupling_transpose_[k] = RightSolveTranspose(factor, system.upper[k].transpose());
   }
+  return true;
+}
+
+void BlockTridiagonalFactorization::Resize(std::size_t blocks) {
+  factor_.resize(blocks);
+  coupling_transpose_.resize(blocks);
+  forward_.resize(blocks);
+}
+
+bool BlockTridiagonalFactorization::FactorizeBlock(std::size_t k, const StateMatrix& diagonal,
+                                                   const StateMatrix* upper,
+                                                   const StateVector& gradient,
+                                                   std::string* error) {
+  StateMatrix schur = diagonal;
+  StateVector y = -gradient;
+  if (k > 0) {
+    // U^T S^-1 U = W^T W and U^T S^-1 y = W^T z of the previous block
+    // (the Schur complement's lower triangle: all the Cholesky reads).
+    const StateMatrix& w_transpose = coupling_transpose_[k - 1];
+    SubtractLowerProduct(w_transpose, &schur, std::make_index_sequence<kStateSize>());
+    y.noalias() -= w_transpose.lazyProduct(forward_[k - 1]);
+  }
+  StateMatrix& factor = factor_[k];
+  if (!CholeskyFactor(schur, &factor)) {
+    if (error != nullptr) {
+      *error = "normal equations not positive definite at state " + std::to_string(k) + " of " +
+               std::to_string(factor_.size());
+    }
+    return false;
+  }
+  forward_[k] = ForwardSolve(factor, y);
+  if (upper != nullptr) coupling_transpose_[k] = RightSolveTranspose(factor, upper->transpose());
   return true;
 }
 

@@ -42,6 +42,15 @@ class BlockTridiagonalFactorization {
   // the last block and adds one; a relinearized sample k changes k on).
   bool FactorizeFrom(const BlockTridiagonalSystem& system, std::size_t first, std::string* error);
 
+  // The same one block at a time, for a system formed block by block and
+  // not stored: Resize(N), then FactorizeBlock(k, ...) for k = 0, ..., N - 1
+  // in order, with H(k, k), H(k, k + 1) (null for the last block) and g_k.
+  // The same arithmetic as Factorize. After a failed block, the later ones
+  // are not valid.
+  void Resize(std::size_t blocks);
+  bool FactorizeBlock(std::size_t k, const StateMatrix& diagonal, const StateMatrix* upper,
+                      const StateVector& gradient, std::string* error);
+
   // Only the forward vectors z from block `first` on, for a system whose
   // gradient changed there but whose matrix did not.
   void ForwardFrom(const BlockTridiagonalSystem& system, std::size_t first);

@@ -383,6 +383,48 @@ bool Chain::FactorizeWithBounds(BlockTridiagonalSystem* system,
   return true;
 }
 
+double Chain::LinearizeForSolve() {
+  factorized_as_linearized_ = !keep_normal_equations_ && !incremental_;
+  for (const ChainSample& s : samples()) {
+    for (int i = 0; i < 2 && factorized_as_linearized_; ++i) {
+      const double l = s.x(StateIndex::kL + i);
+      if (l <= 0.0 || l >= model().link_lengths(i)) factorized_as_linearized_ = false;
+    }
+  }
+  if (!factorized_as_linearized_) return Linearize(&work_system_);
+  const std::size_t n = samples().size();
+  work_factorization_.Resize(n);
+  linearized_gradient_.resize(n);
+  linearized_factorization_ok_ = true;
+  return problem_.LinearizeBlocks([this](std::size_t k, const StateMatrix& diagonal,
+                                         const StateMatrix* upper, const StateVector& gradient) {
+    linearized_gradient_[k] = gradient;
+    // After a failed block the cost is still wanted (the line search may
+    // reject this point); the factorization is not.
+    if (!linearized_factorization_ok_) return;
+    linearized_factorization_ok_ = work_factorization_.FactorizeBlock(
+        k, diagonal, upper, gradient, &linearized_factorization_error_);
+  });
+}
+
+bool Chain::StepForSolve(std::vector<StateVector>* step, std::string* error) {
+  if (!factorized_as_linearized_) {
+    return FactorizeWithBounds(&work_system_, &work_factorization_, step, error);
+  }
+  if (FaultFires(&ChainFaultsForTesting().fail_factorization_in)) {
+    *error = "normal equations not positive definite (forced by a test)";
+    return false;
+  }
+  if (!linearized_factorization_ok_) {
+    *error = linearized_factorization_error_;
+    return false;
+  }
+  // No length is at a bound (LinearizeForSolve checked): no active set.
+  for (ChainSample& s : samples()) s.at_bound = {false, false};
+  work_factorization_.Solve(step);
+  return true;
+}
+
 void Chain::SaveSolveStates(std::vector<SampleSolveState>* saved) const {
   saved->resize(samples().size());
   for (std::size_t k = 0; k < samples().size(); ++k) {
@@ -411,21 +453,23 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
     RestoreSolveStates(before);
     return false;
   };
-  double cost = Linearize(&work_system_);
+  double cost = LinearizeForSolve();
   result->initial_cost = cost;
   result->termination = SolveTermination::kIterationLimit;
   bool factorized_here = false;
   std::vector<StateVector> step;
   std::vector<StateVector> accepted(samples().size());
   for (int iteration = 0; iteration < max_iterations && !samples().empty(); ++iteration) {
-    if (!FactorizeWithBounds(&work_system_, &work_factorization_, &step, error)) return fail();
+    if (!StepForSolve(&step, error)) return fail();
     factorized_here = true;
     ++result->iterations;
+    const RingDeque<StateVector>& gradient =
+        factorized_as_linearized_ ? linearized_gradient_ : work_system_.gradient;
     double max_step = 0.0, predicted_decrease = 0.0;
     for (std::size_t k = 0; k < samples().size(); ++k) {
       max_step = std::max(max_step, step[k].cwiseAbs().maxCoeff());
       // Gauss-Newton model: with H dx = -g the decrease is -1/2 g . dx.
-      predicted_decrease -= 0.5 * work_system_.gradient[k].dot(step[k]);
+      predicted_decrease -= 0.5 * gradient[k].dot(step[k]);
     }
     if (!std::isfinite(max_step)) {
       *error = "the Gauss-Newton step is not finite";
@@ -446,7 +490,7 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
         samples()[k].x = accepted[k] + fraction * step[k];
         problem_.ClampToBounds(&samples()[k].x);
       }
-      const double new_cost = Linearize(&work_system_);
+      const double new_cost = LinearizeForSolve();
       if (new_cost <= cost) {
         cost = new_cost;
         descended = true;
@@ -458,17 +502,15 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
       continue;
     }
     // Back to the states this iteration started from, whose normal
-    // equations the factorization at hand still is.
+    // equations the factorization at hand still is (or, factorized as
+    // linearized, is again: the same arithmetic on the same states).
     for (std::size_t k = 0; k < samples().size(); ++k) samples()[k].x = accepted[k];
-    Linearize(&work_system_);
-    ApplyActiveBounds(&work_system_);
+    LinearizeForSolve();
+    if (!factorized_as_linearized_) ApplyActiveBounds(&work_system_);
     result->termination = SolveTermination::kNoDescent;
     break;
   }
-  if (!factorized_here &&
-      !FactorizeWithBounds(&work_system_, &work_factorization_, &step, error)) {
-    return fail();
-  }
+  if (!factorized_here && !StepForSolve(&step, error)) return fail();
   result->final_cost = cost;
   for (const ChainSample& s : samples()) result->bounds_active += s.at_bound[0] + s.at_bound[1];
   // Commit; keep what was replaced for RevertSolve.
@@ -566,6 +608,7 @@ void Chain::ReleaseSolveMemory() {
   revert_ = Revert();
   covariance_cache_ = RingDeque<StateMatrix>();
   covariance_cache_valid_ = false;
+  linearized_gradient_ = RingDeque<StateVector>();
   // The chain can still report covariances; a new solve rebuilds the rest.
   unary_valid_ = false;
 }
@@ -584,6 +627,10 @@ bool Chain::MarginalizeOldest(std::string* error) {
   }
   if (!factorized()) {
     *error = "cannot marginalize before the window is solved";
+    return false;
+  }
+  if (!keep_normal_equations_) {
+    *error = "cannot marginalize: the chain keeps no normal equations";
     return false;
   }
   if (FaultFires(&ChainFaultsForTesting().fail_marginalization_in)) {

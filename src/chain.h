@@ -158,6 +158,14 @@ class Chain {
   void AllCovariances(std::vector<StateMatrix>* covariances) const;
   // The same, one sample at a time (last to first), without storing them.
   void VisitCovariances(const std::function<void(std::size_t, const StateMatrix&)>& visit) const;
+  // Whether Solve keeps the normal equations (default true): what
+  // MarginalizeOldest and SolveIncremental start from. Without them (a
+  // batch segment), Solve factorizes each block as soon as it is
+  // linearized: the normal equations are never stored, a pass over
+  // memory less per iteration. Where a length is at a bound, the active
+  // set needs them; that iteration stores them as before.
+  void set_keep_normal_equations(bool keep) { keep_normal_equations_ = keep; }
+
   // Frees what only a later Solve, SolveIncremental or RevertSolve needs
   // (the normal equations, the revert copies), keeping the factorization:
   // a long batch's covariances then need no more than it.
@@ -192,6 +200,14 @@ class Chain {
   // The normal equations at the current states (and, incrementally, the
   // unary terms into work_unary_); returns the cost.
   double Linearize(BlockTridiagonalSystem* system);
+  // Solve's linearization at the current states, returning the cost: into
+  // work_system_, or, without kept normal equations and with no length at
+  // a bound, straight into work_factorization_ (factorized_as_linearized_).
+  double LinearizeForSolve();
+  // The step from that linearization (FactorizeWithBounds on work_system_,
+  // or the factorization formed with it); false when it is not positive
+  // definite.
+  bool StepForSolve(std::vector<StateVector>* step, std::string* error);
   bool Factorize(const BlockTridiagonalSystem& system, BlockTridiagonalFactorization* factorization,
                  std::string* error) const;
 
@@ -236,6 +252,14 @@ class Chain {
   // stays here for RevertSolve.
   BlockTridiagonalSystem work_system_;
   BlockTridiagonalFactorization work_factorization_;
+  // Without kept normal equations: whether the last LinearizeForSolve
+  // factorized as it went, its gradient (for the predicted decrease), and
+  // whether that factorization succeeded (else why not).
+  bool keep_normal_equations_ = true;
+  bool factorized_as_linearized_ = false;
+  RingDeque<StateVector> linearized_gradient_;
+  bool linearized_factorization_ok_ = false;
+  std::string linearized_factorization_error_;
   // Incremental solve: the unary terms of system_ per sample, and the
   // pending steps from the last back substitution.
   bool incremental_ = false;

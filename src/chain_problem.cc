@@ -266,30 +266,58 @@ double ChainProblem::AddPrior(StateMatrix* h, StateVector* g) const {
 
 double ChainProblem::Linearize(BlockTridiagonalSystem* system, RingDeque<UnaryTerms>* unary) {
   const std::size_t n = samples_.size();
-  system->Resize(n);
+  // Every entry is written below: no need to zero them first.
+  system->diagonal.resize(n);
+  system->upper.resize(n > 0 ? n - 1 : 0);
+  system->gradient.resize(n);
+  return LinearizeBlocks(
+      [system](std::size_t k, const StateMatrix& diagonal, const StateMatrix* upper,
+               const StateVector& gradient) {
+        system->diagonal[k] = diagonal;
+        if (upper != nullptr) system->upper[k] = *upper;
+        system->gradient[k] = gradient;
+      },
+      unary);
+}
+
+double ChainProblem::LinearizeBlocks(const BlockSink& block, RingDeque<UnaryTerms>* unary) {
+  const std::size_t n = samples_.size();
   if (unary != nullptr) unary->resize(n);
   if (n == 0) return 0.0;
-  const double prior_cost = AddPrior(&system->diagonal[0], &system->gradient[0]);
+  // Block k's sums, each term added in the order of the residuals:
+  //   H_kk = prior (k = 0) + unary_k + pair (k - 1, k) + pair (k, k + 1),
+  // so block k is complete, and handed on, once pair (k, k + 1) is in.
+  StateMatrix diagonal = StateMatrix::Zero(), previous_diagonal, upper;
+  StateVector gradient = StateVector::Zero(), previous_gradient;
+  const double prior_cost = AddPrior(&diagonal, &gradient);
   double cost = prior_cost;
   for (std::size_t k = 0; k < n; ++k) {
+    if (k > 0) {
+      previous_diagonal = diagonal;
+      previous_gradient = gradient;
+      diagonal.setZero();
+      gradient.setZero();
+    }
     ChainSample& s = samples_[k];
     UnaryTerms terms;
     LinearizeUnary(&s, &terms);
     cost += terms.cost;
-    system->diagonal[k] += terms.h;
-    system->gradient[k] += terms.g;
+    diagonal += terms.h;
+    gradient += terms.g;
     // Block k's cost as BlockCost counts it: its terms, the pair (k - 1, k),
     // the prior at k = 0.
     terms.block_cost = terms.cost + (k == 0 ? prior_cost : 0.0);
     if (k > 0) {
-      const double pair_cost =
-          AddPairTerms(s, samples_[k - 1].x, &system->diagonal[k - 1], &system->upper[k - 1],
-                       &system->diagonal[k], &system->gradient[k - 1], &system->gradient[k]);
+      upper.setZero();
+      const double pair_cost = AddPairTerms(s, samples_[k - 1].x, &previous_diagonal, &upper,
+                                            &diagonal, &previous_gradient, &gradient);
       cost += pair_cost;
       terms.block_cost += pair_cost;
+      block(k - 1, previous_diagonal, &upper, previous_gradient);
     }
     if (unary != nullptr) (*unary)[k] = terms;
   }
+  block(n - 1, diagonal, nullptr, gradient);
   return cost;
 }
 

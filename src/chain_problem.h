@@ -19,6 +19,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <unordered_map>
 
@@ -157,6 +158,13 @@ class ChainProblem {
   // the prior; returns the cost. `unary` (optional) receives each sample's
   // unary terms. Sets the samples' outlier flags.
   double Linearize(BlockTridiagonalSystem* system, RingDeque<UnaryTerms>* unary = nullptr);
+  // The same normal equations handed over block by block, k = 0, 1, ...,
+  // each once it is complete (`upper`: H(k, k + 1), null for the last
+  // block; the references are valid during the call only), without storing
+  // them: what a factorization that runs along needs (Chain::Solve).
+  using BlockSink = std::function<void(std::size_t k, const StateMatrix& diagonal,
+                                       const StateMatrix* upper, const StateVector& gradient)>;
+  double LinearizeBlocks(const BlockSink& block, RingDeque<UnaryTerms>* unary = nullptr);
   // Sample `sample`'s unary terms at its state (sets its outlier flags).
   void LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const;
   // The residual of the pair (k - 1, k), which blocks k - 1 and k both

@@ -6,6 +6,7 @@
 #include <array>
 #include <limits>
 #include <system_error>
+#include <exception>
 #include <thread>
 #include <vector>
 
@@ -214,55 +215,81 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
   if (options.motion_psd > 0.0 && !options.estimate_theta_std) return start;
   MotionPriorTuner tuner(model.theta_std, internal::TunedModels(options),
                          options.estimate_theta_std, model.taxel_pitch / std::sqrt(12.0));
-  // The sensors' filters are independent: one thread each.
-  const auto feed = [&](int j) {
+  const bool leave_one_out =
+      options.motion_model == MotionModelChoice::kLeaveOneOut && options.motion_psd <= 0.0;
+  // Offline the model is chosen by the smoothed readings' leave-one-out
+  // error, each model with its most likely q and std: the smoothed rates are
+  // what counts, and the likelihood (one-step prediction) prefers constant
+  // velocity where constant acceleration smooths better.
+  struct LeaveOneOutChoice {
+    bool found = false;
+    MotionModel model = MotionModel::kConstantVelocity;
+    double psd = 0.0, reading_std = 0.0;
+    bool at_edge = false;
+  };
+  std::array<LeaveOneOutChoice, 2> by_leave_one_out;
+  // A sensor's filters and its leave-one-out scores read only its own
+  // readings (and BestFor only its own filters): one thread per sensor.
+  const auto run_sensor = [&](int j) {
     for (const TactileSample& s : log.samples) {
       const double reading = j == 0 ? s.theta1 : s.theta2;
       if (!std::isnan(reading)) tuner.Add(j, s.t, reading);
     }
+    if (!leave_one_out || tuner.readings(j) < kOfflinePsdMinReadings) return;
+    std::vector<std::pair<double, double>> readings;
+    readings.reserve(static_cast<std::size_t>(tuner.readings(j)));
+    for (const TactileSample& s : log.samples) {
+      const double r = j == 0 ? s.theta1 : s.theta2;
+      if (!std::isnan(r)) readings.emplace_back(s.t, r);
+    }
+    double best_error = std::numeric_limits<double>::infinity();
+    for (const MotionModel m : {MotionModel::kConstantVelocity, MotionModel::kConstantAcceleration}) {
+      double psd = 0.0, reading_std = 0.0;
+      bool edge = false;
+      if (!tuner.BestFor(j, m, &psd, &reading_std, &edge)) continue;
+      const double error = LeaveOneOutError(readings, m, psd, reading_std, model.theta_std);
+      if (error < best_error) {
+        best_error = error;
+        by_leave_one_out[j] = {true, m, psd, reading_std, edge};
+      }
+    }
   };
   std::thread second;
+  std::exception_ptr second_failed;  // (out of memory) rethrown here, not in the thread
   if (options.batch_threads != 1) {
     try {
-      second = std::thread(feed, 1);
+      second = std::thread([&]() {
+        try {
+          run_sensor(1);
+        } catch (...) {
+          second_failed = std::current_exception();
+        }
+      });
     } catch (const std::system_error&) {
     }
   }
-  feed(0);
   if (second.joinable()) {
+    try {
+      run_sensor(0);
+    } catch (...) {
+      second.join();
+      throw;
+    }
     second.join();
+    if (second_failed) std::rethrow_exception(second_failed);
   } else {
-    feed(1);
+    run_sensor(0);
+    run_sensor(1);
   }
   MotionPrior best =
       tuner.Choose(start, options.motion_psd > 0.0, kOfflinePsdMinReadings, at_limit);
-  if (options.motion_model == MotionModelChoice::kLeaveOneOut && options.motion_psd <= 0.0) {
-    // The model by the smoothed readings' leave-one-out error, each with its
-    // most likely q and std: offline the smoothed rates are what counts, and
-    // the likelihood (one-step prediction) prefers constant velocity where
-    // constant acceleration smooths better.
-    for (int j = 0; j < 2; ++j) {
-      if (tuner.readings(j) < kOfflinePsdMinReadings) continue;
-      std::vector<std::pair<double, double>> readings;
-      for (const TactileSample& s : log.samples) {
-        const double r = j == 0 ? s.theta1 : s.theta2;
-        if (!std::isnan(r)) readings.emplace_back(s.t, r);
-      }
-      double best_error = std::numeric_limits<double>::infinity();
-      for (const MotionModel m : {MotionModel::kConstantVelocity, MotionModel::kConstantAcceleration}) {
-        double psd = 0.0, reading_std = 0.0;
-        bool edge = false;
-        if (!tuner.BestFor(j, m, &psd, &reading_std, &edge)) continue;
-        const double error = LeaveOneOutError(readings, m, psd, reading_std, model.theta_std);
-        if (error < best_error) {
-          best_error = error;
-          best.model[j] = m;
-          best.psd(j) = psd;
-          best.reading_std(j) = reading_std;
-          if (at_limit != nullptr) (*at_limit)[j] = edge;
-        }
-      }
-    }
+  for (int j = 0; j < 2; ++j) {
+    const LeaveOneOutChoice& c = by_leave_one_out[j];
+    if (!c.found) continue;
+    best.model[j] = c.model;
+    best.psd(j) = c.psd;
+    best.reading_std(j) = c.reading_std;
+    if (at_limit != nullptr) (*at_limit)[j] = c.at_edge;
   }
   return best;
 }

@@ -427,6 +427,80 @@ TEST(Chain, EveryStepIsCheckedEvenWithOneIterationPerSolve) {
   (void)no_descent;
 }
 
+// Without kept normal equations (batch), Solve factorizes each block as it
+// is linearized: the same arithmetic, so the same solve to the bit. Cases:
+// links long enough (every iteration runs along), links so short that the
+// contacts sit at their ends (the active set: those iterations store the
+// normal equations), single iterations from a poor start (halved steps),
+// and no tolerance at all, so that the last steps are rounding noise that
+// raises the cost (no descent).
+TEST(Chain, FactorizingAsItLinearizesIsTheSameSolve) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  Model short_links = scenario.model;
+  short_links.link_lengths = Eigen::Vector2d(0.3, 0.3);
+  const Eigen::Vector2d no_offset(0.0, 0.0), poor_start(0.3, -0.3);
+  struct Case {
+    const char* name;
+    const Model* model;
+    Eigen::Vector2d start_offset;
+    int iterations_per_solve;
+    bool to_rounding;
+  };
+  for (const Case& c : {Case{"long links", &scenario.model, no_offset, 10, false},
+                        Case{"at the link ends", &short_links, no_offset, 10, false},
+                        Case{"poor start", &scenario.model, poor_start, 1, false},
+                        Case{"to rounding", &scenario.model, no_offset, 50, true}}) {
+    SCOPED_TRACE(c.name);
+    EstimatorOptions options;
+    if (c.to_rounding) options.function_tolerance = options.step_tolerance = 0.0;
+    Chain kept(*c.model, options), running(*c.model, options);
+    running.set_keep_normal_equations(false);
+    for (Chain* chain : {&kept, &running}) {
+      chain->SetMotionPrior(MixedPrior(*c.model, 30.0, 0.2));
+      for (std::size_t k = 0; k < 60; ++k) {
+        const TactileSample& s = sim.log.samples[k];
+        const Eigen::Vector2d guess = FirstAngleGuess({s.theta1, s.theta2});
+        const Eigen::Vector2d start =
+            std::isnan(guess(0)) || std::isnan(guess(1)) ? Eigen::Vector2d(2.36, 0.79) : guess;
+        chain->Append(s.t, {s.theta1, s.theta2}, c.model->arm_offset, k == 0, start,
+                      InitialState(*c.model, start + c.start_offset, c.model->arm_offset));
+      }
+    }
+    int at_bound = 0, no_descent = 0;
+    for (int solve = 0; solve < (c.iterations_per_solve == 1 ? 20 : 1); ++solve) {
+      ChainSolveResult a, b;
+      std::string error;
+      ASSERT_TRUE(kept.Solve(c.iterations_per_solve, &a, &error)) << error;
+      ASSERT_TRUE(running.Solve(c.iterations_per_solve, &b, &error)) << error;
+      EXPECT_EQ(a.iterations, b.iterations);
+      EXPECT_EQ(a.termination, b.termination);
+      EXPECT_EQ(a.initial_cost, b.initial_cost);
+      EXPECT_EQ(a.final_cost, b.final_cost);
+      EXPECT_EQ(a.bounds_active, b.bounds_active);
+      at_bound += a.bounds_active;
+      no_descent += a.termination == SolveTermination::kNoDescent;
+      for (std::size_t k = 0; k < kept.size(); ++k) {
+        ASSERT_EQ(kept.sample(k).x, running.sample(k).x) << "solve " << solve << " sample " << k;
+        EXPECT_EQ(kept.sample(k).at_bound, running.sample(k).at_bound) << "sample " << k;
+        EXPECT_EQ(kept.sample(k).outlier, running.sample(k).outlier) << "sample " << k;
+      }
+      std::vector<StateMatrix> covariance_kept, covariance_running;
+      kept.AllCovariances(&covariance_kept);
+      running.AllCovariances(&covariance_running);
+      for (std::size_t k = 0; k < kept.size(); ++k) {
+        ASSERT_EQ(covariance_kept[k], covariance_running[k]) << "sample " << k;
+      }
+    }
+    if (c.model == &short_links) EXPECT_GT(at_bound, 0) << "the case under test";
+    if (c.to_rounding) EXPECT_GT(no_descent, 0) << "the case under test";
+    std::string error;
+    EXPECT_FALSE(running.MarginalizeOldest(&error));
+    EXPECT_NE(error.find("keeps no normal equations"), std::string::npos) << error;
+    EXPECT_TRUE(kept.MarginalizeOldest(&error)) << error;
+  }
+}
+
 }  // namespace
 }  // namespace internal
 }  // namespace cradle
