@@ -95,7 +95,7 @@ class Chain {
 
   std::vector<StateVector> states() const;
 
-  // Sets the arm offset rate of sample i (rebuilding its eq. 17 residual).
+  // Sets the arm offset rate of sample i (its eq. 17 residual's).
   void SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot) {
     problem_.SetArmOffsetRate(i, arm_offset_dot);
   }
@@ -179,6 +179,7 @@ class Chain {
 
   std::size_t size() const { return problem_.size(); }
   const ChainSample& sample(std::size_t i) const { return problem_.sample(i); }
+  SampleResiduals Residuals(std::size_t i) const { return problem_.Residuals(i); }
   bool has_prior() const { return problem_.has_prior(); }
   const LinearPrior& prior() const { return problem_.prior(); }  // on sample(0), when has_prior()
 

@@ -111,17 +111,8 @@ void ChainProblem::Append(double t, const std::array<double, 2>& reading,
   sample.reading = reading;
   sample.arm_offset = arm_offset;
   sample.first_of_log = first_of_log;
+  sample.angle_guess = angle_guess;
   sample.x = x;
-  BuildPriorUnaryResiduals(&sample);
-  sample.position.reset(PositionConstraintResidual::Create(model_.arm_radius, arm_offset,
-                                                           options_.position_constraint_std));
-  sample.velocity.reset(VelocityConstraintResidual::Create(
-      model_.arm_radius, Eigen::Vector2d::Zero(), options_.velocity_constraint_std));
-  if (first_of_log) {
-    sample.initial_prior.reset(InitialPriorResidual::Create(
-        options_.slip_increment_std, options_.initial_rate_std, angle_guess,
-        options_.initial_angle_std, model_.link_lengths, options_.initial_acceleration_std));
-  }
   if (!samples_.empty()) {
     sample.motion_dt = t - samples_.back().t;
     BuildMotionResidual(&sample);
@@ -129,23 +120,43 @@ void ChainProblem::Append(double t, const std::array<double, 2>& reading,
   samples_.push_back(std::move(sample));
 }
 
-void ChainProblem::SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot) {
-  ChainSample& sample = samples_[i];
-  sample.arm_offset_dot = arm_offset_dot;
-  sample.velocity.reset(VelocityConstraintResidual::Create(model_.arm_radius, arm_offset_dot,
-                                                           options_.velocity_constraint_std));
+std::unique_ptr<ceres::CostFunction> ChainProblem::MotionResidual(double dt) const {
+  return std::unique_ptr<ceres::CostFunction>(MotionPriorResidual::Create(
+      dt, motion_.model, motion_.psd, options_.link_motion_psd, motion_.reading_std));
 }
 
-void ChainProblem::BuildPriorUnaryResiduals(ChainSample* sample) const {
+std::unique_ptr<ceres::CostFunction> ChainProblem::SlipIncrement() const {
+  return std::unique_ptr<ceres::CostFunction>(
+      SlipIncrementResidual::Create(model_.arm_radius, options_.slip_increment_std));
+}
+
+std::unique_ptr<ceres::CostFunction> ChainProblem::InitialPrior(const ChainSample& s) const {
+  return std::unique_ptr<ceres::CostFunction>(InitialPriorResidual::Create(
+      options_.slip_increment_std, options_.initial_rate_std, s.angle_guess,
+      options_.initial_angle_std, model_.link_lengths, options_.initial_acceleration_std));
+}
+
+SampleResiduals ChainProblem::Residuals(std::size_t k) const {
+  const ChainSample& s = samples_[k];
+  SampleResiduals r;
   for (int j = 0; j < 2; ++j) {
-    if (!std::isnan(sample->reading[j])) {
-      sample->measurement[j].reset(
-          AngleMeasurementResidual::Create(j, sample->reading[j], motion_.reading_std(j)));
+    if (!std::isnan(s.reading[j])) {
+      r.measurement[j].reset(AngleMeasurementResidual::Create(j, s.reading[j], motion_.reading_std(j)));
     }
   }
-  sample->acceleration_hold.reset(
+  r.position.reset(PositionConstraintResidual::Create(model_.arm_radius, s.arm_offset,
+                                                      options_.position_constraint_std));
+  r.velocity.reset(VelocityConstraintResidual::Create(model_.arm_radius, s.arm_offset_dot,
+                                                      options_.velocity_constraint_std));
+  if (s.first_of_log) r.initial_prior = InitialPrior(s);
+  r.acceleration_hold.reset(
       AccelerationHoldResidual::Create({motion_.model[0] == MotionModel::kConstantVelocity,
                                         motion_.model[1] == MotionModel::kConstantVelocity}));
+  if (s.pair) {
+    r.motion = MotionResidual(s.motion_dt);
+    r.slip_increment = SlipIncrement();
+  }
+  return r;
 }
 
 void ChainProblem::DropFromPrior(int e) {
@@ -175,9 +186,6 @@ bool ChainProblem::SetMotionPrior(const MotionPrior& prior) {
     }
   }
   motion_ = prior;
-  if (unary_change) {
-    for (ChainSample& sample : samples_) BuildPriorUnaryResiduals(&sample);
-  }
   if (pairs_change) {
     ++motion_version_;
     pair_cache_.clear();
@@ -193,19 +201,10 @@ ChainSample ChainProblem::PopOldest() {
 }
 
 void ChainProblem::DropFirstPair() {
-  ChainSample& first = samples_.front();
-  first.motion.reset();
-  first.pair.reset();
-  first.slip_increment.reset();
+  samples_.front().pair.reset();
 }
 
 void ChainProblem::BuildMotionResidual(ChainSample* sample) {
-  sample->motion.reset(MotionPriorResidual::Create(sample->motion_dt, motion_.model, motion_.psd,
-                                                   options_.link_motion_psd, motion_.reading_std));
-  if (!sample->slip_increment) {
-    sample->slip_increment.reset(
-        SlipIncrementResidual::Create(model_.arm_radius, options_.slip_increment_std));
-  }
   std::uint64_t key = 0;
   std::memcpy(&key, &sample->motion_dt, sizeof(key));
   const auto cached = pair_cache_.find(key);
@@ -217,7 +216,9 @@ void ChainProblem::BuildMotionResidual(ChainSample* sample) {
   auto blocks = std::make_shared<PairBlocks>();
   const StateVector zero = StateVector::Zero();
   int row = 0;
-  for (const ceres::CostFunction* f : {sample->motion.get(), sample->slip_increment.get()}) {
+  const std::unique_ptr<ceres::CostFunction> motion = MotionResidual(sample->motion_dt);
+  const std::unique_ptr<ceres::CostFunction> slip_increment = SlipIncrement();
+  for (const ceres::CostFunction* f : {motion.get(), slip_increment.get()}) {
     const int m = f->num_residuals();
     double residual[kMaxResiduals];
     Eigen::Matrix<double, kMaxResiduals, kStateSize, Eigen::RowMajor> j_a, j_b;
@@ -327,7 +328,7 @@ void ChainProblem::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const 
   unary->g.setZero();
   unary->cost = 0.0;
   for (int j = 0; j < 2; ++j) {
-    if (!s.measurement[j]) continue;
+    if (std::isnan(s.reading[j])) continue;
     unary->cost += AddReading(s, j, &unary->h, &unary->g);
     s.outlier[j] = options_.huber_width > 0.0 &&
                    std::abs(s.x(StateIndex::kTheta + j) - s.reading[j]) >
@@ -343,7 +344,8 @@ void ChainProblem::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const 
     unary->g(e) += kInverseHoldStd * r;
     unary->cost += 0.5 * r * r;
   }
-  // Eqs. 11 and 17 (s.position, s.velocity) with their Jacobians written out.
+  // Eqs. 11 and 17 (the position and velocity residuals) with their
+  // Jacobians written out.
   ConstraintLinearization c;
   LinearizeConstraints(s.x, model_.arm_radius, s.arm_offset, s.arm_offset_dot,
                        options_.position_constraint_std, options_.velocity_constraint_std, &c);
@@ -351,7 +353,7 @@ void ChainProblem::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const 
   unary->h.topLeftCorner<kC, kC>().noalias() += c.jacobian.transpose().lazyProduct(c.jacobian);
   unary->g.head<kC>().noalias() += c.jacobian.transpose().lazyProduct(c.residual);
   unary->cost += 0.5 * c.residual.squaredNorm();
-  if (s.initial_prior) unary->cost += AddUnary(*s.initial_prior, s.x, 0.0, &unary->h, &unary->g);
+  if (s.first_of_log) unary->cost += AddUnary(*InitialPrior(s), s.x, 0.0, &unary->h, &unary->g);
   unary->arm_offset_dot = s.arm_offset_dot;
 }
 

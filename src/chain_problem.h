@@ -1,7 +1,7 @@
 // Internal: the least-squares problem over a chain of consecutive samples,
 // without its solver. It holds the samples and, per sample, the residuals on
-// it and on the pair (previous sample, it): the one registry of what the
-// linearization includes, so a residual the solve uses cannot be missing
+// it and on the pair (previous sample, it; Residuals): the one registry of
+// what the linearization includes, so a residual the solve uses cannot be missing
 // from the normal equations the marginalization reads (chain.h). The
 // readings, the acceleration hold and eqs. 11 and 17 are linearized in
 // closed form from the sample's own fields (LinearizeUnary), the pairs from
@@ -55,25 +55,35 @@ struct ChainSample {
   Eigen::Vector2d arm_offset = Eigen::Vector2d::Zero();
   Eigen::Vector2d arm_offset_dot = Eigen::Vector2d::Zero();
   bool first_of_log = false;  // carries the initial prior
+  Eigen::Vector2d angle_guess = Eigen::Vector2d::Zero();  // the initial prior's angles
   StateVector x = StateVector::Zero();
 
-  // Residual blocks: unary ones on this sample, binary ones to the previous.
-  std::array<std::unique_ptr<ceres::CostFunction>, 2> measurement;
-  std::unique_ptr<ceres::CostFunction> position;
-  std::unique_ptr<ceres::CostFunction> velocity;
-  std::unique_ptr<ceres::CostFunction> initial_prior;
-  std::unique_ptr<ceres::CostFunction> acceleration_hold;  // the constant-velocity angles'
-  std::unique_ptr<ceres::CostFunction> motion;          // to the previous sample
-  std::unique_ptr<ceres::CostFunction> slip_increment;  // to the previous sample
   double motion_dt = 0.0;
-  // The motion prior and the slip increment are linear and homogeneous in
-  // (x_previous, x), r = J_a x_a + J_b x_b, so their Gauss-Newton blocks are
-  // constant; they depend only on dt and q, and samples with the same dt
-  // share them.
+  // The pair residuals to the previous sample (null: none; the first
+  // sample's). The motion prior and the slip increment are linear and
+  // homogeneous in (x_previous, x), r = J_a x_a + J_b x_b, so their
+  // Gauss-Newton blocks are constant; they depend only on dt and q, and
+  // samples with the same dt share them.
   std::shared_ptr<const PairBlocks> pair;
   std::array<bool, 2> outlier{};   // reading down-weighted at the last linearization
   std::array<bool, 2> at_bound{};  // l_i held at a bound (active set) there
   bool stuck = false;              // a sensor repeated its reading for stuck_seconds
+};
+
+// The registry entry of sample k: the residual blocks on it and on the pair
+// (k - 1, k), as Ceres cost functions built from the sample's fields and
+// the problem's prior (ChainProblem::Residuals). The linearization uses
+// their closed forms (and the pairs' constant blocks); the tests hold those
+// to these. Built on demand, not stored: a batch segment's samples would
+// otherwise carry eight heap objects each.
+struct SampleResiduals {
+  std::array<std::unique_ptr<ceres::CostFunction>, 2> measurement;  // null: no reading
+  std::unique_ptr<ceres::CostFunction> position;
+  std::unique_ptr<ceres::CostFunction> velocity;
+  std::unique_ptr<ceres::CostFunction> initial_prior;      // the log's first sample only
+  std::unique_ptr<ceres::CostFunction> acceleration_hold;  // the constant-velocity angles'
+  std::unique_ptr<ceres::CostFunction> motion;             // to the previous sample, if paired
+  std::unique_ptr<ceres::CostFunction> slip_increment;     // to the previous sample, if paired
 };
 
 // A sample's own (unary) terms linearized at its state: readings
@@ -105,7 +115,7 @@ class ChainProblem {
   const EstimatorOptions& options() const { return options_; }
 
   // Appends a sample (its readings, its arm offset) with initial state x,
-  // building its residuals. The caller keeps times increasing. The log's
+  // building its pair blocks. The caller keeps times increasing. The log's
   // first sample carries the initial prior, its angles centred on
   // `angle_guess`. References to samples may not survive it (RingDeque).
   void Append(double t, const std::array<double, 2>& reading, const Eigen::Vector2d& arm_offset,
@@ -126,8 +136,13 @@ class ChainProblem {
   RingDeque<ChainSample>& samples() { return samples_; }
   const RingDeque<ChainSample>& samples() const { return samples_; }
 
-  // Sets the arm offset rate of sample i (rebuilding its eq. 17 residual).
-  void SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot);
+  // Sets the arm offset rate of sample i (its eq. 17 residual's).
+  void SetArmOffsetRate(std::size_t i, const Eigen::Vector2d& arm_offset_dot) {
+    samples_[i].arm_offset_dot = arm_offset_dot;
+  }
+
+  // Sample k's registry entry (SampleResiduals).
+  SampleResiduals Residuals(std::size_t k) const;
 
   // Sets the angles' motion prior (rebuilding the motion residuals) and the
   // readings' std (every sample's reading terms). Where an angle's model
@@ -190,9 +205,12 @@ class ChainProblem {
  private:
   // Adds reading j of sample s (Huber-weighted); returns its cost.
   double AddReading(const ChainSample& s, int j, StateMatrix* h, StateVector* g) const;
+  // The pair blocks of `sample` and its previous one, for the current prior.
   void BuildMotionResidual(ChainSample* sample);
-  // The sample's reading and acceleration-hold residuals, for the current prior.
-  void BuildPriorUnaryResiduals(ChainSample* sample) const;
+  // The pair residuals' cost functions for a pair dt apart.
+  std::unique_ptr<ceres::CostFunction> MotionResidual(double dt) const;
+  std::unique_ptr<ceres::CostFunction> SlipIncrement() const;
+  std::unique_ptr<ceres::CostFunction> InitialPrior(const ChainSample& sample) const;
   // Removes entry e from the marginalization prior (its Schur complement).
   void DropFromPrior(int e);
   // Adds the marginalization prior's terms at the first sample's state

@@ -176,8 +176,10 @@ TEST(ChainProblem, TheOldestSampleLeavesAndComesBack) {
   problem.PopOldest();
   problem.DropFirstPair();
   EXPECT_FALSE(problem.sample(0).pair);
-  EXPECT_FALSE(problem.sample(0).motion);
-  EXPECT_FALSE(problem.sample(0).slip_increment);
+  const SampleResiduals first = problem.Residuals(0);
+  EXPECT_FALSE(first.motion);
+  EXPECT_FALSE(first.slip_increment);
+  EXPECT_TRUE(problem.Residuals(1).motion);
 }
 
 }  // namespace

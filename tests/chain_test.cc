@@ -53,7 +53,6 @@ void ExpectChainMatchesCeres(const char* scenario_file, std::size_t n, double hu
 
   // The same problem in Ceres, from the same starting states.
   ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
   std::vector<StateVector> x;
   AddToCeresProblem(chain, huber_width, &x, &problem);
@@ -492,8 +491,12 @@ TEST(Chain, FactorizingAsItLinearizesIsTheSameSolve) {
         ASSERT_EQ(covariance_kept[k], covariance_running[k]) << "sample " << k;
       }
     }
-    if (c.model == &short_links) EXPECT_GT(at_bound, 0) << "the case under test";
-    if (c.to_rounding) EXPECT_GT(no_descent, 0) << "the case under test";
+    if (c.model == &short_links) {
+      EXPECT_GT(at_bound, 0) << "the case under test";
+    }
+    if (c.to_rounding) {
+      EXPECT_GT(no_descent, 0) << "the case under test";
+    }
     std::string error;
     EXPECT_FALSE(running.MarginalizeOldest(&error));
     EXPECT_NE(error.find("keeps no normal equations"), std::string::npos) << error;

@@ -50,7 +50,7 @@ void VisitResidualBlocks(
   };
   const int n = static_cast<int>(chain.size());
   for (int k = 0; k < n; ++k) {
-    const ChainSample& s = chain.sample(static_cast<std::size_t>(k));
+    const SampleResiduals s = chain.Residuals(static_cast<std::size_t>(k));
     for (const auto& m : s.measurement) {
       if (m) add(*m, {k}, true);
     }
@@ -111,29 +111,29 @@ Eigen::VectorXd DenseGradient(const ChainLike& chain, double huber_width) {
 
 // Every residual block of the registry added to `problem` over the states
 // *x (one per sample; they start as the chain's), the readings with a
-// ceres::HuberLoss when huber_width > 0. The problem must not own the cost
-// functions (ceres::DO_NOT_TAKE_OWNERSHIP): the chain does.
+// ceres::HuberLoss when huber_width > 0. The problem owns them (built for
+// it by the registry, ChainProblem::Residuals).
 template <typename ChainLike>
 void AddToCeresProblem(const ChainLike& chain, double huber_width, std::vector<StateVector>* x,
                        ceres::Problem* problem) {
   x->clear();
   for (std::size_t k = 0; k < chain.size(); ++k) x->push_back(chain.sample(k).x);
   for (std::size_t k = 0; k < chain.size(); ++k) {
-    const ChainSample& s = chain.sample(k);
+    SampleResiduals s = chain.Residuals(k);
     double* x_k = (*x)[k].data();
-    for (const auto& m : s.measurement) {
+    for (auto& m : s.measurement) {
       if (m) {
         problem->AddResidualBlock(
-            m.get(), huber_width > 0.0 ? new ceres::HuberLoss(huber_width) : nullptr, x_k);
+            m.release(), huber_width > 0.0 ? new ceres::HuberLoss(huber_width) : nullptr, x_k);
       }
     }
-    problem->AddResidualBlock(s.position.get(), nullptr, x_k);
-    problem->AddResidualBlock(s.velocity.get(), nullptr, x_k);
-    if (s.initial_prior) problem->AddResidualBlock(s.initial_prior.get(), nullptr, x_k);
-    problem->AddResidualBlock(s.acceleration_hold.get(), nullptr, x_k);
+    problem->AddResidualBlock(s.position.release(), nullptr, x_k);
+    problem->AddResidualBlock(s.velocity.release(), nullptr, x_k);
+    if (s.initial_prior) problem->AddResidualBlock(s.initial_prior.release(), nullptr, x_k);
+    problem->AddResidualBlock(s.acceleration_hold.release(), nullptr, x_k);
     if (k > 0) {
-      problem->AddResidualBlock(s.motion.get(), nullptr, (*x)[k - 1].data(), x_k);
-      problem->AddResidualBlock(s.slip_increment.get(), nullptr, (*x)[k - 1].data(), x_k);
+      problem->AddResidualBlock(s.motion.release(), nullptr, (*x)[k - 1].data(), x_k);
+      problem->AddResidualBlock(s.slip_increment.release(), nullptr, (*x)[k - 1].data(), x_k);
     }
   }
 }
@@ -142,7 +142,6 @@ void AddToCeresProblem(const ChainLike& chain, double huber_width, std::vector<S
 template <typename ChainLike>
 double CeresCost(const ChainLike& chain, double huber_width) {
   ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
   std::vector<StateVector> x;
   AddToCeresProblem(chain, huber_width, &x, &problem);
