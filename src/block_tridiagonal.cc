@@ -109,9 +109,14 @@ StateVector BackSolve(const StateMatrix& factor, StateVector r) {
   return x;
 }
 
+// L^-T, from the factor.
+StateMatrix InverseTransposeOfFactor(const StateMatrix& factor) {
+  return RightSolveTranspose(factor, StateMatrix::Identity());
+}
+
 // S^-1 = L^-T L^-1.
 StateMatrix InverseFromFactor(const StateMatrix& factor) {
-  const StateMatrix inverse_transpose = RightSolveTranspose(factor, StateMatrix::Identity());
+  const StateMatrix inverse_transpose = InverseTransposeOfFactor(factor);
   return inverse_transpose.lazyProduct(inverse_transpose.transpose());
 }
 
@@ -244,8 +249,7 @@ StateMatrix BlockTridiagonalFactorization::LastCovariance() const {
 StateVector BlockTridiagonalFactorization::LastVariances() const {
   // (L^-T L^-1)_ii = sum_k (L^-T)_ik^2, summed over k in order as
   // InverseFromFactor's product sums it.
-  const StateMatrix inverse_transpose =
-      RightSolveTranspose(factor_.back(), StateMatrix::Identity());
+  const StateMatrix inverse_transpose = InverseTransposeOfFactor(factor_.back());
   StateVector variances = inverse_transpose.col(0).cwiseAbs2();
   for (int k = 1; k < kStateSize; ++k) variances += inverse_transpose.col(k).cwiseAbs2();
   return variances;
@@ -267,7 +271,7 @@ void BlockTridiagonalFactorization::VisitMarginalCovariances(
   visit(n - 1, next);
   for (std::size_t k = n - 1; k-- > 0;) {
     // G_k = S_k^-1 U_k = L_k^-T W_k.
-    const StateMatrix inverse_transpose = RightSolveTranspose(factor_[k], StateMatrix::Identity());
+    const StateMatrix inverse_transpose = InverseTransposeOfFactor(factor_[k]);
     const StateMatrix gain = inverse_transpose.lazyProduct(coupling_transpose_[k].transpose());
     const StateMatrix gain_sigma = gain.lazyProduct(next);
     StateMatrix sigma = inverse_transpose.lazyProduct(inverse_transpose.transpose());

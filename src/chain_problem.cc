@@ -69,7 +69,7 @@ double AddPairTerms(const ChainSample& sample, const StateVector& x_a, StateMatr
   // The residual itself, not the quadratic form x^T H x: its terms are up to
   // 1e12 times larger than the residual (slip increment std 1e-6 m) and
   // would cancel to rounding noise far above a converged step's decrease.
-  const PairBlocks::Residual r = p.j_a.lazyProduct(x_a) + p.j_b.lazyProduct(x_b);
+  const PairBlocks::Residual r = p.At(x_a, x_b);
   *h_aa += p.h_aa;
   *h_ab += p.h_ab;
   *h_bb += p.h_bb;
@@ -360,9 +360,8 @@ void ChainProblem::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const 
 double ChainProblem::AssembleBlock(std::size_t k, const RingDeque<UnaryTerms>& unary,
                                    BlockTridiagonalSystem* system, PairResidual* pair) const {
   const std::size_t n = samples_.size();
-  const auto residual = [&](std::size_t b) -> PairBlocks::Residual {  // of the pair (b - 1, b)
-    const PairBlocks& p = *samples_[b].pair;
-    return p.j_a.lazyProduct(samples_[b - 1].x) + p.j_b.lazyProduct(samples_[b].x);
+  const auto residual = [&](std::size_t b) {  // of the pair (b - 1, b)
+    return samples_[b].pair->At(samples_[b - 1].x, samples_[b].x);
   };
   StateMatrix& d = system->diagonal[k];
   StateVector& g = system->gradient[k];
@@ -392,9 +391,7 @@ double ChainProblem::BlockCost(std::size_t k, const RingDeque<UnaryTerms>& unary
   double cost = unary[k].cost;
   if (k == 0) cost += AddPrior(nullptr, nullptr);
   if (k > 0) {
-    const PairBlocks& p = *samples_[k].pair;
-    cost += 0.5 * (p.j_a.lazyProduct(samples_[k - 1].x) + p.j_b.lazyProduct(samples_[k].x))
-                      .squaredNorm();
+    cost += 0.5 * samples_[k].pair->At(samples_[k - 1].x, samples_[k].x).squaredNorm();
   }
   return cost;
 }

@@ -44,6 +44,10 @@ struct PairBlocks {
   using Residual = Eigen::Matrix<double, kRows, 1>;
   Jacobian j_a = Jacobian::Zero();
   Jacobian j_b = Jacobian::Zero();
+  // r at the states x_a (the earlier sample) and x_b.
+  Residual At(const StateVector& x_a, const StateVector& x_b) const {
+    return j_a.lazyProduct(x_a) + j_b.lazyProduct(x_b);
+  }
   StateMatrix h_aa = StateMatrix::Zero();
   StateMatrix h_ab = StateMatrix::Zero();
   StateMatrix h_bb = StateMatrix::Zero();
