@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "chain.h"
+#include "huge_pages.h"
 #include "cradle/kinematics.h"
 #include "cradle/state.h"
 
@@ -156,6 +157,7 @@ void SolveSegment(const Model& model, const EstimatorOptions& options, const Mot
   }
   Chain chain(model, segment_options);
   chain.set_keep_normal_equations(false);  // nothing is marginalized
+  chain.Reserve(segment.end - segment.begin);
   chain.SetMotionPrior(prior);
   StateVector previous = StateVector::Zero();
   // The segment's first sample carries the initial prior (its weak bounds
@@ -183,7 +185,7 @@ void SolveSegment(const Model& model, const EstimatorOptions& options, const Mot
   chain.ReleaseSolveMemory();
   const bool from_log_start = segment.begin == 0;
   outcome->has_join_row = segment.keep_end < segment.end;
-  chain.VisitCovariances([&](std::size_t i, const StateMatrix& sample_covariance) {
+  const auto kept_row = [&](std::size_t i, const StateMatrix& sample_covariance) {
     const std::size_t k = segment.begin + i;
     if (k == 0) {
       outcome->origin_x = chain.sample(i).x;
@@ -202,7 +204,10 @@ void SolveSegment(const Model& model, const EstimatorOptions& options, const Mot
     } else {
       (*rows)[k] = row;
     }
-  });
+  };
+  // Down to the first kept row (row 0, the slip's origin, in the first
+  // segment): the leading overlap's covariances are not wanted.
+  chain.VisitCovariances(kept_row, segment.keep_begin - segment.begin);
   outcome->ok = true;
 }
 
@@ -360,6 +365,9 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
   const auto start = Clock::now();
   const std::size_t n = log.samples.size();
   const BatchInputs in = PrepareInputs(log, options, model);
+  estimate->rows = std::vector<StateRow>();
+  estimate->rows.reserve(n);
+  AdviseHugePages(estimate->rows.data(), n * sizeof(StateRow));
   estimate->rows.assign(n, StateRow());
   const std::size_t segment_samples =
       options.batch_segment_samples > 0 ? static_cast<std::size_t>(options.batch_segment_samples)

@@ -263,13 +263,13 @@ void BlockTridiagonalFactorization::MarginalCovariances(
 }
 
 void BlockTridiagonalFactorization::VisitMarginalCovariances(
-    const std::function<void(std::size_t, const StateMatrix&)>& visit) const {
+    const std::function<void(std::size_t, const StateMatrix&)>& visit, std::size_t first) const {
   const std::size_t n = factor_.size();
-  if (n == 0) return;
+  if (n == 0 || first >= n) return;
   // Only Sigma_{k+1} is needed for Sigma_k: the pass keeps one block.
   StateMatrix next = LastCovariance();
   visit(n - 1, next);
-  for (std::size_t k = n - 1; k-- > 0;) {
+  for (std::size_t k = n - 1; k-- > first;) {
     // G_k = S_k^-1 U_k = L_k^-T W_k.
     const StateMatrix inverse_transpose = InverseTransposeOfFactor(factor_[k]);
     const StateMatrix gain = inverse_transpose.lazyProduct(coupling_transpose_[k].transpose());

@@ -85,10 +85,10 @@ class BlockTridiagonalFactorization {
   // Marginal covariances of every block, by the backward recursion
   //   Sigma_k = S_k^-1 + G_k Sigma_{k+1} G_k^T,  G_k = S_k^-1 U_k.
   void MarginalCovariances(std::vector<StateMatrix>* covariances) const;
-  // The same, handed block by block (last to first) to `visit`, keeping
-  // one block in memory: for long chains.
-  void VisitMarginalCovariances(
-      const std::function<void(std::size_t, const StateMatrix&)>& visit) const;
+  // The same, handed block by block (last to first, down to block `first`)
+  // to `visit`, keeping one block in memory: for long chains.
+  void VisitMarginalCovariances(const std::function<void(std::size_t, const StateMatrix&)>& visit,
+                                std::size_t first = 0) const;
 
   // Drops the first block: what remains is the factorization of the system
   // with state 0 marginalized out (the Schur complement of its block, which

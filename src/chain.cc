@@ -592,13 +592,15 @@ StateMatrix Chain::Covariance(std::size_t i) const {
   return covariance;
 }
 
-void Chain::VisitCovariances(
-    const std::function<void(std::size_t, const StateMatrix&)>& visit) const {
-  factorization_.VisitMarginalCovariances([&](std::size_t k, const StateMatrix& sigma) {
-    StateMatrix held = sigma;
-    ZeroHeldEntries(samples()[k], &held);
-    visit(k, held);
-  });
+void Chain::VisitCovariances(const std::function<void(std::size_t, const StateMatrix&)>& visit,
+                             std::size_t first) const {
+  factorization_.VisitMarginalCovariances(
+      [&](std::size_t k, const StateMatrix& sigma) {
+        StateMatrix held = sigma;
+        ZeroHeldEntries(samples()[k], &held);
+        visit(k, held);
+      },
+      first);
 }
 
 void Chain::ReleaseSolveMemory() {

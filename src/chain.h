@@ -92,6 +92,8 @@ class Chain {
   }
   // Undoes the last Append.
   void RemoveNewest();
+  // Room for n samples, allocated at once.
+  void Reserve(std::size_t n) { problem_.Reserve(n); }
 
   std::vector<StateVector> states() const;
 
@@ -156,8 +158,10 @@ class Chain {
   StateMatrix NewestCovariance() const;
   // All marginal covariances at once, O(samples).
   void AllCovariances(std::vector<StateMatrix>* covariances) const;
-  // The same, one sample at a time (last to first), without storing them.
-  void VisitCovariances(const std::function<void(std::size_t, const StateMatrix&)>& visit) const;
+  // The same, one sample at a time (last to first, down to sample
+  // `first`), without storing them.
+  void VisitCovariances(const std::function<void(std::size_t, const StateMatrix&)>& visit,
+                        std::size_t first = 0) const;
   // Whether Solve keeps the normal equations (default true): what
   // MarginalizeOldest and SolveIncremental start from. Without them (a
   // batch segment), Solve factorizes each block as soon as it is

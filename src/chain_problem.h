@@ -126,6 +126,8 @@ class ChainProblem {
               bool first_of_log, const Eigen::Vector2d& angle_guess, const StateVector& x,
               bool stuck);
   void RemoveNewest() { samples_.pop_back(); }
+  // Room for n samples, allocated at once (a batch segment knows its length).
+  void Reserve(std::size_t n) { samples_.Reserve(n); }
   // Removes the oldest sample (whose terms the caller puts into a
   // marginalization prior, SetPrior) and returns it; PushOldest undoes
   // this. The new oldest sample keeps its residuals to the one removed,

@@ -12,6 +12,7 @@
 #include "ceres/jet.h"
 #include "cradle/kinematics.h"
 #include "direct_estimator_internal.h"
+#include "huge_pages.h"
 
 namespace cradle {
 namespace {
@@ -192,6 +193,8 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
   StateTrajectory out;
   out.has_std = true;
   out.has_flags = true;
+  out.rows.reserve(n);
+  internal::AdviseHugePages(out.rows.data(), n * sizeof(StateRow));
   out.rows.resize(n);
   // One byte per row, not std::vector<bool>: the pieces below write it from
   // several threads.

@@ -12,6 +12,7 @@
 
 #include "batch_estimator.h"
 #include "chain.h"
+#include "huge_pages.h"
 #include "cradle/direct_estimator.h"
 #include "motion_prior_tuner.h"
 #include "cradle/window_estimator.h"
@@ -64,8 +65,9 @@ bool EstimateFixedLag(const Model& model, const TactileLog& log, const Estimator
   WindowEstimator estimator(model, options);
   estimator.FixMotionPrior(prior);
   estimator.set_report_leaving(true);
-  estimate->rows.clear();
+  estimate->rows = std::vector<StateRow>();  // fresh storage for the hint below
   estimate->rows.reserve(log.samples.size());
+  internal::AdviseHugePages(estimate->rows.data(), log.samples.size() * sizeof(StateRow));
   const auto add = [&](const StateRow& row) {
     estimate->rows.push_back(row);
     estimate->rows.back().flags |= fixed_psd_flags;

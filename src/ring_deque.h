@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "Eigen/Core"
+#include "huge_pages.h"
 
 namespace cradle {
 namespace internal {
@@ -171,7 +172,11 @@ class RingDeque {
   // sequence of push_backs costs O(1) each).
   void Reserve(std::size_t n) {
     if (n <= slots_.size()) return;
-    std::vector<T> grown(std::max(n, 2 * slots_.size()));
+    const std::size_t capacity = std::max(n, 2 * slots_.size());
+    std::vector<T> grown;
+    grown.reserve(capacity);
+    AdviseHugePages(grown.data(), capacity * sizeof(T));  // before the first write
+    grown.resize(capacity);
     for (std::size_t i = 0; i < size_; ++i) grown[i] = std::move((*this)[i]);
     slots_.swap(grown);
     head_ = 0;

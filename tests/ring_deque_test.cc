@@ -2,9 +2,12 @@
 // and growth, and the release of a popped element's resources.
 #include "ring_deque.h"
 
+#include <cstdint>
 #include <deque>
+#include <fstream>
 #include <memory>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "cradle/state.h"
@@ -150,6 +153,43 @@ TEST(RingDeque, APoppedElementsResourcesAreFreed) {
   EXPECT_EQ(shared.use_count(), 2);
   ring.resize(0);
   EXPECT_EQ(shared.use_count(), 1);
+}
+
+// The VmFlags of the mapping that holds `address` (/proc/self/smaps), or ""
+// when none is found.
+std::string MappingFlags(const void* address) {
+  std::ifstream smaps("/proc/self/smaps");
+  const auto at = reinterpret_cast<std::uintptr_t>(address);
+  std::string line;
+  bool inside = false;
+  while (std::getline(smaps, line)) {
+    unsigned long begin = 0, end = 0;
+    char dash = 0;
+    std::istringstream fields(line);
+    if (fields >> std::hex >> begin >> dash >> end && dash == '-') {
+      inside = begin <= at && at < end;
+    } else if (inside && line.rfind("VmFlags:", 0) == 0) {
+      return line;
+    }
+  }
+  return "";
+}
+
+// A large ring asks for transparent huge pages before its storage is first
+// written (huge_pages.h), where the kernel grants them on request.
+TEST(RingDeque, LargeStorageAsksForHugePages) {
+  std::ifstream setting("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string modes;
+  std::getline(setting, modes);
+  if (modes.find("[never]") != std::string::npos || modes.empty()) {
+    GTEST_SKIP() << "transparent huge pages are off here: " << modes;
+  }
+  RingDeque<StateMatrix> ring;
+  ring.Reserve(8192);  // 9 MB
+  ring.resize(8192);
+  const std::string flags = MappingFlags(&ring[4096]);
+  ASSERT_FALSE(flags.empty()) << "no mapping found";
+  EXPECT_NE((flags + " ").find(" hg "), std::string::npos) << flags;
 }
 
 }  // namespace
