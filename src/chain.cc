@@ -485,13 +485,18 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
     // Step halving: take the largest fraction of the step that does not
     // raise the cost, projected onto 0 <= l <= a.
     bool descended = false;
+    // Whether a trial point was factorized as it was linearized, over the
+    // factorization at hand.
+    bool trial_factorized = false;
+    const bool reject_every_step = FaultFires(&ChainFaultsForTesting().reject_every_step_in);
     for (double fraction = 1.0; fraction > 1.0 / 4096.0; fraction *= 0.5) {
       for (std::size_t k = 0; k < samples().size(); ++k) {
         samples()[k].x = accepted[k] + fraction * step[k];
         problem_.ClampToBounds(&samples()[k].x);
       }
       const double new_cost = LinearizeForSolve();
-      if (new_cost <= cost) {
+      trial_factorized = trial_factorized || factorized_as_linearized_;
+      if (new_cost <= cost && !reject_every_step) {
         cost = new_cost;
         descended = true;
         break;
@@ -502,11 +507,17 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
       continue;
     }
     // Back to the states this iteration started from, whose normal
-    // equations the factorization at hand still is (or, factorized as
-    // linearized, is again: the same arithmetic on the same states).
+    // equations the factorization at hand still is, or is again: factorized
+    // as linearized, or (where a length at a bound that the step left made
+    // the iteration store them, but a trial inside the bounds did not) from
+    // the same system with the same active set. The same arithmetic on the
+    // same states: a factorization that succeeded, to the bit.
     for (std::size_t k = 0; k < samples().size(); ++k) samples()[k].x = accepted[k];
     LinearizeForSolve();
-    if (!factorized_as_linearized_) ApplyActiveBounds(&work_system_);
+    if (!factorized_as_linearized_) {
+      ApplyActiveBounds(&work_system_);
+      if (trial_factorized && !work_factorization_.Factorize(work_system_, error)) return fail();
+    }
     result->termination = SolveTermination::kNoDescent;
     break;
   }
@@ -516,6 +527,8 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
   // Commit; keep what was replaced for RevertSolve.
   std::swap(system_, work_system_);
   std::swap(factorization_, work_factorization_);
+  // Factorized as linearized, the system at hand is not these states'.
+  if (factorized_as_linearized_) system_ = BlockTridiagonalSystem();
   if (incremental_) {
     std::swap(unary_, work_unary_);
     revert_.unary_valid = unary_valid_;
@@ -631,7 +644,7 @@ bool Chain::MarginalizeOldest(std::string* error) {
     *error = "cannot marginalize before the window is solved";
     return false;
   }
-  if (!keep_normal_equations_) {
+  if (system_.diagonal.size() != samples().size()) {
     *error = "cannot marginalize: the chain keeps no normal equations";
     return false;
   }

@@ -69,6 +69,7 @@ struct ChainSolveResult {
 struct ChainFaults {
   int fail_factorization_in = 0;  // counts Factorize calls inside Solve
   int fail_marginalization_in = 0;
+  int reject_every_step_in = 0;  // counts Solve's line searches: none descends
 };
 // This thread's hooks (thread_local, off by default).
 ChainFaults& ChainFaultsForTesting();
@@ -167,7 +168,9 @@ class Chain {
   // batch segment), Solve factorizes each block as soon as it is
   // linearized: the normal equations are never stored, a pass over
   // memory less per iteration. Where a length is at a bound, the active
-  // set needs them; that iteration stores them as before.
+  // set needs them; that linearization stores them as before. After a
+  // solve that ended without them, MarginalizeOldest fails until the next
+  // solve with them.
   void set_keep_normal_equations(bool keep) { keep_normal_equations_ = keep; }
 
   // Frees what only a later Solve, SolveIncremental or RevertSolve needs

@@ -14,6 +14,7 @@
 
 #if defined(__linux__)
 #include <sys/mman.h>
+#include <unistd.h>
 #endif
 
 namespace cradle {
@@ -28,9 +29,12 @@ inline constexpr std::size_t kHugePageBufferBytes = std::size_t{2} << 20;
 inline void AdviseHugePages(void* data, std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   if (data == nullptr || bytes < kHugePageBufferBytes) return;
-  constexpr std::uintptr_t kPage = 4096;  // madvise wants a page-aligned start
-  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kPage - 1) & ~(kPage - 1);
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kPage - 1);
+  // madvise wants a start on a page boundary: the buffer's pages within it.
+  static const long page_bytes = sysconf(_SC_PAGESIZE);
+  if (page_bytes <= 0) return;
+  const std::uintptr_t page = static_cast<std::uintptr_t>(page_bytes);
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + page - 1) & ~(page - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(page - 1);
   if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 #else
   (void)data;

@@ -449,7 +449,8 @@ TEST(Chain, FactorizingAsItLinearizesIsTheSameSolve) {
   for (const Case& c : {Case{"long links", &scenario.model, no_offset, 10, false},
                         Case{"at the link ends", &short_links, no_offset, 10, false},
                         Case{"poor start", &scenario.model, poor_start, 1, false},
-                        Case{"to rounding", &scenario.model, no_offset, 50, true}}) {
+                        Case{"to rounding", &scenario.model, no_offset, 50, true},
+                        Case{"to rounding at the link ends", &short_links, no_offset, 50, true}}) {
     SCOPED_TRACE(c.name);
     EstimatorOptions options;
     if (c.to_rounding) options.function_tolerance = options.step_tolerance = 0.0;
@@ -497,11 +498,88 @@ TEST(Chain, FactorizingAsItLinearizesIsTheSameSolve) {
     if (c.to_rounding) {
       EXPECT_GT(no_descent, 0) << "the case under test";
     }
-    std::string error;
-    EXPECT_FALSE(running.MarginalizeOldest(&error));
-    EXPECT_NE(error.find("keeps no normal equations"), std::string::npos) << error;
-    EXPECT_TRUE(kept.MarginalizeOldest(&error)) << error;
+    if (c.model == &scenario.model) {
+      // Solved without them, the chain has no normal equations to
+      // marginalize from, whatever it is asked to keep from now on.
+      running.set_keep_normal_equations(true);
+      std::string error;
+      EXPECT_FALSE(running.MarginalizeOldest(&error));
+      EXPECT_NE(error.find("keeps no normal equations"), std::string::npos) << error;
+      EXPECT_TRUE(kept.MarginalizeOldest(&error)) << error;
+    }
   }
+}
+
+// Normal equations from an earlier solve are not the current states':
+// after solves without them, marginalizing fails until a solve keeps them.
+TEST(Chain, NoStaleNormalEquationsAfterSolvesWithoutThem) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  EstimatorOptions options;
+  Chain chain(scenario.model, options);
+  chain.SetMotionPrior(MixedPrior(scenario.model, 30.0, 0.2));
+  for (std::size_t k = 0; k < 30; ++k) {
+    const TactileSample& s = sim.log.samples[k];
+    const Eigen::Vector2d start(2.36, 0.79);
+    chain.Append(s.t, {s.theta1, s.theta2}, scenario.model.arm_offset, k == 0, start,
+                 InitialState(scenario.model, start, scenario.model.arm_offset));
+  }
+  ChainSolveResult result;
+  std::string error;
+  ASSERT_TRUE(chain.Solve(1, &result, &error)) << error;  // kept
+  chain.set_keep_normal_equations(false);
+  for (int solve = 0; solve < 2; ++solve) {
+    ASSERT_TRUE(chain.Solve(1, &result, &error)) << error;
+  }
+  chain.set_keep_normal_equations(true);
+  EXPECT_FALSE(chain.MarginalizeOldest(&error));
+  EXPECT_NE(error.find("keeps no normal equations"), std::string::npos) << error;
+  ASSERT_TRUE(chain.Solve(1, &result, &error)) << error;
+  EXPECT_TRUE(chain.MarginalizeOldest(&error)) << error;
+}
+
+// An iteration that starts with a length exactly at its bound stores the
+// normal equations; where its step leaves the bound, its trial points lie
+// inside and are factorized as linearized, over the factorization the
+// iteration started with. When no trial descends, the solve ends at the
+// iteration's start, and its factorization must be that start's again.
+TEST(Chain, ANoDescentAfterTrialsInsideTheBoundsKeepsTheStartsFactorization) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  EstimatorOptions options;
+  Chain kept(scenario.model, options), running(scenario.model, options);
+  running.set_keep_normal_equations(false);
+  for (Chain* chain : {&kept, &running}) {
+    chain->SetMotionPrior(MixedPrior(scenario.model, 30.0, 0.2));
+    for (std::size_t k = 0; k < 40; ++k) {
+      const TactileSample& s = sim.log.samples[k];
+      const Eigen::Vector2d guess = FirstAngleGuess({s.theta1, s.theta2});
+      const Eigen::Vector2d start =
+          std::isnan(guess(0)) || std::isnan(guess(1)) ? Eigen::Vector2d(2.36, 0.79) : guess;
+      StateVector x = InitialState(scenario.model, start, scenario.model.arm_offset);
+      if (k == 20) x(StateIndex::kL) = 0.0;  // at its bound; the readings put it well inside
+      chain->Append(s.t, {s.theta1, s.theta2}, scenario.model.arm_offset, k == 0, start, x);
+    }
+  }
+  ChainSolveResult a, b;
+  std::string error;
+  ChainFaultsForTesting().reject_every_step_in = 1;
+  ASSERT_TRUE(kept.Solve(&a, &error)) << error;
+  ChainFaultsForTesting().reject_every_step_in = 1;
+  ASSERT_TRUE(running.Solve(&b, &error)) << error;
+  ChainFaultsForTesting().reject_every_step_in = 0;
+  ASSERT_EQ(a.termination, SolveTermination::kNoDescent);
+  ASSERT_EQ(b.termination, SolveTermination::kNoDescent);
+  EXPECT_EQ(a.bounds_active, 0) << "the case under test: the step leaves the bound";
+  std::vector<StateMatrix> covariance_kept, covariance_running;
+  kept.AllCovariances(&covariance_kept);
+  running.AllCovariances(&covariance_running);
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    ASSERT_EQ(kept.sample(k).x, running.sample(k).x) << "sample " << k;
+    ASSERT_EQ(covariance_kept[k], covariance_running[k]) << "sample " << k;
+  }
+  // And the stored system is these states': marginalizing from it works.
+  EXPECT_TRUE(running.MarginalizeOldest(&error)) << error;
 }
 
 }  // namespace
