@@ -365,9 +365,7 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
   const auto start = Clock::now();
   const std::size_t n = log.samples.size();
   const BatchInputs in = PrepareInputs(log, options, model);
-  estimate->rows = std::vector<StateRow>();
-  estimate->rows.reserve(n);
-  AdviseHugePages(estimate->rows.data(), n * sizeof(StateRow));
+  ReserveOnHugePages(n, &estimate->rows);
   estimate->rows.assign(n, StateRow());
   const std::size_t segment_samples =
       options.batch_segment_samples > 0 ? static_cast<std::size_t>(options.batch_segment_samples)

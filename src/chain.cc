@@ -19,6 +19,13 @@ bool FaultFires(int* counter) {
   return --*counter == 0;
 }
 
+// The fail_factorization_in hook, at a factorization inside a solve.
+bool FactorizationFailureForced(std::string* error) {
+  if (!FaultFires(&ChainFaultsForTesting().fail_factorization_in)) return false;
+  *error = "normal equations not positive definite (forced by a test)";
+  return true;
+}
+
 }  // namespace
 
 Chain::Chain(const Model& model, const EstimatorOptions& options) : problem_(model, options) {}
@@ -195,10 +202,7 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
   system_.upper.resize(n - 1);
   ChainProblem::PairResidual pair;
   for (std::size_t k = first; k < n; ++k) AssembleBlock(k, &pair);
-  if (FaultFires(&ChainFaultsForTesting().fail_factorization_in)) {
-    *error = "normal equations not positive definite (forced by a test)";
-    return fail();
-  }
+  if (FactorizationFailureForced(error)) return fail();
   if (!factorization_.FactorizeFrom(system_, first, error)) return fail();
   result->termination = SolveTermination::kIterationLimit;
   std::vector<StateVector> delta(n, StateVector::Zero());
@@ -250,10 +254,7 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
     for (std::size_t k = oldest == 0 ? 0 : oldest - 1; k < n; ++k) {
       if (assemble[k]) AssembleBlock(k, &pair);
     }
-    if (FaultFires(&ChainFaultsForTesting().fail_factorization_in)) {
-      *error = "normal equations not positive definite (forced by a test)";
-      return fail();
-    }
+    if (FactorizationFailureForced(error)) return fail();
     factorization_.ForwardFrom(system_, oldest == 0 ? 0 : oldest - 1);
     if (first_new_block < n && !factorization_.FactorizeFrom(system_, first_new_block, error)) {
       return fail();
@@ -342,24 +343,15 @@ void Chain::ApplyActiveBounds(BlockTridiagonalSystem* system) const {
 
 bool Chain::Factorize(const BlockTridiagonalSystem& system,
                       BlockTridiagonalFactorization* factorization, std::string* error) const {
-  if (FaultFires(&ChainFaultsForTesting().fail_factorization_in)) {
-    *error = "normal equations not positive definite (forced by a test)";
-    return false;
-  }
+  if (FactorizationFailureForced(error)) return false;
   return factorization->Factorize(system, error);
 }
 
 bool Chain::FactorizeWithBounds(BlockTridiagonalSystem* system,
                                 BlockTridiagonalFactorization* factorization,
                                 std::vector<StateVector>* step, std::string* error) {
-  bool any_at_bound = false;
-  for (ChainSample& s : samples()) {
-    s.at_bound = {false, false};
-    for (int i = 0; i < 2; ++i) {
-      const double l = s.x(StateIndex::kL + i);
-      any_at_bound = any_at_bound || l <= 0.0 || l >= model().link_lengths(i);
-    }
-  }
+  for (ChainSample& s : samples()) s.at_bound = {false, false};
+  const bool any_at_bound = AnyLengthAtBound();
   if (!Factorize(*system, factorization, error)) return false;
   factorization->Solve(step);
   if (!any_at_bound) return true;
@@ -383,14 +375,18 @@ bool Chain::FactorizeWithBounds(BlockTridiagonalSystem* system,
   return true;
 }
 
-double Chain::LinearizeForSolve() {
-  factorized_as_linearized_ = !keep_normal_equations_ && !incremental_;
+bool Chain::AnyLengthAtBound() const {
   for (const ChainSample& s : samples()) {
-    for (int i = 0; i < 2 && factorized_as_linearized_; ++i) {
+    for (int i = 0; i < 2; ++i) {
       const double l = s.x(StateIndex::kL + i);
-      if (l <= 0.0 || l >= model().link_lengths(i)) factorized_as_linearized_ = false;
+      if (l <= 0.0 || l >= model().link_lengths(i)) return true;
     }
   }
+  return false;
+}
+
+double Chain::LinearizeForSolve() {
+  factorized_as_linearized_ = !keep_normal_equations_ && !incremental_ && !AnyLengthAtBound();
   if (!factorized_as_linearized_) return Linearize(&work_system_);
   const std::size_t n = samples().size();
   work_factorization_.Resize(n);
@@ -411,10 +407,7 @@ bool Chain::StepForSolve(std::vector<StateVector>* step, std::string* error) {
   if (!factorized_as_linearized_) {
     return FactorizeWithBounds(&work_system_, &work_factorization_, step, error);
   }
-  if (FaultFires(&ChainFaultsForTesting().fail_factorization_in)) {
-    *error = "normal equations not positive definite (forced by a test)";
-    return false;
-  }
+  if (FactorizationFailureForced(error)) return false;
   if (!linearized_factorization_ok_) {
     *error = linearized_factorization_error_;
     return false;

@@ -208,6 +208,8 @@ class Chain {
   // The normal equations at the current states (and, incrementally, the
   // unary terms into work_unary_); returns the cost.
   double Linearize(BlockTridiagonalSystem* system);
+  // Whether some sample's length is at (or beyond) one of its bounds.
+  bool AnyLengthAtBound() const;
   // Solve's linearization at the current states, returning the cost: into
   // work_system_, or, without kept normal equations and with no length at
   // a bound, straight into work_factorization_ (factorized_as_linearized_).

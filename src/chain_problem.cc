@@ -1,6 +1,7 @@
 #include "chain_problem.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 
@@ -288,14 +289,20 @@ double ChainProblem::LinearizeBlocks(const BlockSink& block, RingDeque<UnaryTerm
   // Block k's sums, each term added in the order of the residuals:
   //   H_kk = prior (k = 0) + unary_k + pair (k - 1, k) + pair (k, k + 1),
   // so block k is complete, and handed on, once pair (k, k + 1) is in.
-  StateMatrix diagonal = StateMatrix::Zero(), previous_diagonal, upper;
-  StateVector gradient = StateVector::Zero(), previous_gradient;
-  const double prior_cost = AddPrior(&diagonal, &gradient);
+  // Blocks k - 1 and k in two buffers taking turns (slot k % 2).
+  std::array<StateMatrix, 2> diagonals;
+  std::array<StateVector, 2> gradients;
+  StateMatrix upper;
+  diagonals[0].setZero();
+  gradients[0].setZero();
+  const double prior_cost = AddPrior(&diagonals[0], &gradients[0]);
   double cost = prior_cost;
   for (std::size_t k = 0; k < n; ++k) {
+    StateMatrix& diagonal = diagonals[k % 2];
+    StateVector& gradient = gradients[k % 2];
+    StateMatrix& previous_diagonal = diagonals[(k + 1) % 2];
+    StateVector& previous_gradient = gradients[(k + 1) % 2];
     if (k > 0) {
-      previous_diagonal = diagonal;
-      previous_gradient = gradient;
       diagonal.setZero();
       gradient.setZero();
     }
@@ -318,7 +325,7 @@ double ChainProblem::LinearizeBlocks(const BlockSink& block, RingDeque<UnaryTerm
     }
     if (unary != nullptr) (*unary)[k] = terms;
   }
-  block(n - 1, diagonal, nullptr, gradient);
+  block(n - 1, diagonals[(n - 1) % 2], nullptr, gradients[(n - 1) % 2]);
   return cost;
 }
 

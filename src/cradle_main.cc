@@ -230,37 +230,21 @@ int RunEstimate(const EstimateArgs& args) {
   if (args.window_given) options.window_size = args.window;
   if (args.threads_given) options.batch_threads = args.threads;
   if (!options.IsValid(&error)) return Fail(args.model + ": " + error);
-  const std::string log_name = args.log == "-" ? "stdin" : args.log;
-  std::ifstream log_file;
-  std::istream* log_in = &std::cin;
-  if (args.log != "-") {
-    log_file.open(args.log, std::ios::binary);
-    if (!log_file) return Fail(args.log + ": cannot open file for reading");
-    log_in = &log_file;
+  if (mode == cradle::EstimationMode::kOnline) {
+    std::ifstream log_file;
+    std::istream* log_in = &std::cin;
+    if (args.log != "-") {
+      log_file.open(args.log, std::ios::binary);
+      if (!log_file) return Fail(args.log + ": cannot open file for reading");
+      log_in = &log_file;
+    }
+    return RunOnlineStream(args, model, options, log_in);
   }
-  if (mode == cradle::EstimationMode::kOnline) return RunOnlineStream(args, model, options, log_in);
   // The other modes need the whole log: batch and fixed-lag choose the
   // motion prior from it, direct's first rows use the second reading.
-  {
-    // Room for the rows of a log file up front (a row is at least 4 bytes,
-    // most are over 12): pages never touched cost nothing, while growing
-    // the vector copies it and touches new memory at every doubling.
-    std::error_code size_error;
-    const std::uintmax_t log_bytes =
-        args.log == "-" ? 0 : std::filesystem::file_size(args.log, size_error);
-    if (!size_error && log_bytes > 0) {
-      log.samples.reserve(static_cast<std::size_t>(std::min<std::uintmax_t>(log_bytes / 12 + 16, 1u << 22)));
-    }
-    cradle::TactileLogStream stream(log_in, log_name);
-    cradle::TactileSample sample;
-    bool end = false;
-    while (true) {
-      if (!stream.Next(&sample, &end, &error)) return Fail(error);
-      if (end) break;
-      log.samples.push_back(sample);
-    }
-    log.has_arm_offset_columns = stream.has_arm_offset_columns();
-  }
+  const bool read = args.log == "-" ? cradle::ReadTactileLog(&std::cin, "stdin", &log, &error)
+                                    : cradle::ReadTactileLog(args.log, &log, &error);
+  if (!read) return Fail(error);
   if (windowed && static_cast<std::size_t>(options.window_size) > log.samples.size()) {
     Warn("the window (" + std::to_string(options.window_size) + " samples, from " +
          (args.window_given ? std::string("--window") : "estimator.window_size in " + args.model) +

@@ -193,8 +193,7 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
   StateTrajectory out;
   out.has_std = true;
   out.has_flags = true;
-  out.rows.reserve(n);
-  internal::AdviseHugePages(out.rows.data(), n * sizeof(StateRow));
+  internal::ReserveOnHugePages(n, &out.rows);
   out.rows.resize(n);
   // One byte per row, not std::vector<bool>: the pieces below write it from
   // several threads.

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -40,6 +41,15 @@ inline void AdviseHugePages(void* data, std::size_t bytes) {
   (void)data;
   (void)bytes;
 #endif
+}
+
+// Fresh storage for n elements in *v (emptied), asked for huge pages
+// before anything is written to it.
+template <typename T, typename Allocator>
+void ReserveOnHugePages(std::size_t n, std::vector<T, Allocator>* v) {
+  *v = std::vector<T, Allocator>();
+  v->reserve(n);
+  AdviseHugePages(v->data(), n * sizeof(T));
 }
 
 }  // namespace internal

@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <algorithm>
 #include <array>
+#include <exception>
 #include <limits>
 #include <system_error>
-#include <exception>
 #include <thread>
 #include <vector>
 
@@ -65,9 +65,7 @@ bool EstimateFixedLag(const Model& model, const TactileLog& log, const Estimator
   WindowEstimator estimator(model, options);
   estimator.FixMotionPrior(prior);
   estimator.set_report_leaving(true);
-  estimate->rows = std::vector<StateRow>();  // fresh storage for the hint below
-  estimate->rows.reserve(log.samples.size());
-  internal::AdviseHugePages(estimate->rows.data(), log.samples.size() * sizeof(StateRow));
+  internal::ReserveOnHugePages(log.samples.size(), &estimate->rows);
   const auto add = [&](const StateRow& row) {
     estimate->rows.push_back(row);
     estimate->rows.back().flags |= fixed_psd_flags;

@@ -174,8 +174,7 @@ class RingDeque {
     if (n <= slots_.size()) return;
     const std::size_t capacity = std::max(n, 2 * slots_.size());
     std::vector<T> grown;
-    grown.reserve(capacity);
-    AdviseHugePages(grown.data(), capacity * sizeof(T));  // before the first write
+    ReserveOnHugePages(capacity, &grown);
     grown.resize(capacity);
     for (std::size_t i = 0; i < size_; ++i) grown[i] = std::move((*this)[i]);
     slots_.swap(grown);

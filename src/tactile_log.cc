@@ -1,8 +1,12 @@
 #include "cradle/tactile_log.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <system_error>
 #include <tuple>
 
 #include "atomic_file.h"
@@ -101,10 +105,13 @@ namespace {
 
 // Row by row as they are read (TactileLogStream), not through a table of
 // every cell's text first: about twice as fast (1.9e6 rows/s on a 60 000-row
-// log), and a file's text is never held whole.
-bool ReadStream(std::istream* in, const std::string& name, TactileLog* log, std::string* error) {
+// log), and a file's text is never held whole. `expected_rows`: room made
+// up front (growing the vector copies it at every doubling).
+bool ReadStream(std::istream* in, const std::string& name, std::size_t expected_rows,
+                TactileLog* log, std::string* error) {
   TactileLogStream stream(in, name);
   TactileLog parsed;
+  parsed.samples.reserve(expected_rows);
   TactileSample sample;
   bool end = false;
   while (true) {
@@ -125,13 +132,25 @@ bool ReadTactileLog(const std::string& path, TactileLog* log, std::string* error
     *error = path + ": cannot open file for reading";
     return false;
   }
-  return ReadStream(&in, path, log, error);
+  // A row is at least 4 bytes, most are over 12: room for the file's rows
+  // (pages never touched cost nothing).
+  std::error_code size_error;
+  const std::uintmax_t bytes = std::filesystem::file_size(path, size_error);
+  const std::size_t expected_rows =
+      size_error ? 0
+                 : static_cast<std::size_t>(std::min<std::uintmax_t>(bytes / 12 + 16, 1u << 22));
+  return ReadStream(&in, path, expected_rows, log, error);
+}
+
+bool ReadTactileLog(std::istream* in, const std::string& name, TactileLog* log,
+                    std::string* error) {
+  return ReadStream(in, name, 0, log, error);
 }
 
 bool ParseTactileLog(const std::string& text, const std::string& name, TactileLog* log,
                      std::string* error) {
   std::istringstream in(text);
-  return ReadStream(&in, name, log, error);
+  return ReadStream(&in, name, text.size() / 12 + 16, log, error);
 }
 
 TactileLogStream::TactileLogStream(std::istream* in, const std::string& name)

@@ -47,7 +47,11 @@ inline constexpr double kMaxAbsTheta = 4.0 * 3.14159265358979323846;
 // Reads and validates a log. Errors read "path:line: problem".
 bool ReadTactileLog(const std::string& path, TactileLog* log,
                     std::string* error);
-// The same for a log already in memory; `name` stands for the path in errors.
+// The same from a stream (standard input, a pipe); `name` stands for the
+// path in errors.
+bool ReadTactileLog(std::istream* in, const std::string& name, TactileLog* log,
+                    std::string* error);
+// The same for a log already in memory.
 bool ParseTactileLog(const std::string& text, const std::string& name, TactileLog* log,
                      std::string* error);
 
