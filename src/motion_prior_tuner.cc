@@ -4,6 +4,7 @@
 #include "white_noise.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -18,6 +19,18 @@ namespace {
 #define CRADLE_INDEPENDENT_ITERATIONS _Pragma("clang loop vectorize(assume_safety)")
 #else
 #define CRADLE_INDEPENDENT_ITERATIONS
+#endif
+#if defined(__GNUC__) || defined(__clang__)
+#define CRADLE_ALWAYS_INLINE __attribute__((always_inline))
+#else
+#define CRADLE_ALWAYS_INLINE
+#endif
+// x86-64 builds carry AVX2 and AVX-512 copies of the bank's loops beside
+// the baseline (SSE2) one.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define CRADLE_BANK_COPIES 1
+#else
+#define CRADLE_BANK_COPIES 0
 #endif
 
 constexpr double kLogTwoPi = 1.8378770664093453;
@@ -65,7 +78,236 @@ double RefinedLog10Psd(const std::vector<double>& log10_psd,
   return e;
 }
 
+// One bank's fields as raw arrays (distinct, which lets the loops run in
+// vector registers) and what one reading brings to every filter of it.
+template <int N>
+struct BankArrays {
+  std::size_t size = 0;
+  std::array<double*, N> mean{};
+  std::array<double*, N*(N + 1) / 2> covariance{};  // upper triangle, by rows
+  double* inliers = nullptr;
+  double* outliers = nullptr;
+  double* sum_normalized_squares = nullptr;
+  double* sum_log_variance = nullptr;
+  double* variance_product = nullptr;
+  double* log_argument = nullptr;
+  double* log_of_argument = nullptr;
+  double* innovation = nullptr;
+  double* innovation_variance = nullptr;
+  double* sigma_squared = nullptr;
+  const double* ratio = nullptr;  // lambda per filter
+};
+struct StepInputs {
+  double dt = 0.0, h = 0.0;  // F(0, 1) and, for N = 3, F(0, 2)
+  double reading = 0.0;      // in units of theta_std
+  double theta_std = 1.0;
+  double min_variance = 0.0, max_variance = 0.0;
+  double log_inlier_weight = 0.0, log_outlier_density = 0.0;
+  bool own_sigma = false;
+  double unit_noise[6] = {};  // Q_unit's upper triangle by rows
+};
+
+// Every filter of a bank over one reading: prediction, outlier test,
+// update. Each filter's arithmetic is that of the filter alone, in the same
+// order at any vector width (no reductions across filters, and this file is
+// compiled without contracting a * b + c into FMA), so every instruction-set
+// copy below gives the same bits.
+template <int N>
+CRADLE_ALWAYS_INLINE inline void StepFiltersOf(const BankArrays<N>& bank, const StepInputs& in) {
+  const std::size_t n = bank.size;
+  double* __restrict m0 = bank.mean[0];
+  double* __restrict m1 = bank.mean[1];
+  double* __restrict m2 = N == 3 ? bank.mean[N - 1] : nullptr;
+  // The upper triangle by rows: (0 0, 0 1, 1 1) or (0 0, 0 1, 0 2, 1 1, 1 2, 2 2).
+  double* __restrict c0 = bank.covariance[0];
+  double* __restrict c1 = bank.covariance[1];
+  double* __restrict c2 = bank.covariance[2];
+  double* __restrict c3 = N == 3 ? bank.covariance[N * (N + 1) / 2 - 3] : nullptr;
+  double* __restrict c4 = N == 3 ? bank.covariance[N * (N + 1) / 2 - 2] : nullptr;
+  double* __restrict c5 = N == 3 ? bank.covariance[N * (N + 1) / 2 - 1] : nullptr;
+  double* __restrict inliers = bank.inliers;
+  double* __restrict outliers = bank.outliers;
+  double* __restrict sum_normalized_squares = bank.sum_normalized_squares;
+  double* __restrict sum_log_variance = bank.sum_log_variance;
+  double* __restrict variance_product = bank.variance_product;
+  double* __restrict log_argument = bank.log_argument;
+  double* __restrict log_of_argument = bank.log_of_argument;
+  double* __restrict innovation = bank.innovation;
+  double* __restrict innovation_variance = bank.innovation_variance;
+  double* __restrict sigma_squared = bank.sigma_squared;
+  const double* __restrict ratio = bank.ratio;
+  const double dt = in.dt, h = in.h, y = in.reading, theta_std = in.theta_std;
+  const double min_variance = in.min_variance, max_variance = in.max_variance;
+  const double log_inlier_weight = in.log_inlier_weight;
+  const double log_outlier_density = in.log_outlier_density;
+  const bool own_sigma = in.own_sigma;
+  const double q0 = in.unit_noise[0], q1 = in.unit_noise[1], q2 = in.unit_noise[2],
+               q3 = in.unit_noise[3], q4 = in.unit_noise[4], q5 = in.unit_noise[5];
+
+  // The prediction x = F x, P = F P F^T + lambda Q_unit for the unit upper
+  // triangular transitions of white_noise.h (F = [1 dt; 0 1] or
+  // [1 dt dt^2/2; 0 1 dt; 0 0 1]), written out on the upper triangle (the
+  // general products cost twice as much), and the outlier test's inputs.
+  CRADLE_INDEPENDENT_ITERATIONS
+  for (std::size_t i = 0; i < n; ++i) {
+    if constexpr (N == 2) {
+      m0[i] += dt * m1[i];
+      const double p01 = c1[i] + dt * c2[i];
+      c0[i] += dt * (c1[i] + p01) + ratio[i] * q0;
+      c1[i] = p01 + ratio[i] * q1;
+      c2[i] += ratio[i] * q2;
+    } else {
+      m0[i] += dt * m1[i] + h * m2[i];
+      m1[i] += dt * m2[i];
+      // Rows of F P: r0 = P0 + dt P1 + h P2, r1 = P1 + dt P2, r2 = P2.
+      const double r00 = c0[i] + dt * c1[i] + h * c2[i];
+      const double r01 = c1[i] + dt * c3[i] + h * c4[i];
+      const double r02 = c2[i] + dt * c4[i] + h * c5[i];
+      const double r11 = c3[i] + dt * c4[i];
+      const double r12 = c4[i] + dt * c5[i];
+      // (F P) F^T, upper triangle.
+      c0[i] = r00 + dt * r01 + h * r02 + ratio[i] * q0;
+      c1[i] = r01 + dt * r02 + ratio[i] * q1;
+      c2[i] = r02 + ratio[i] * q2;
+      c3[i] = r11 + dt * r12 + ratio[i] * q3;
+      c4[i] = r12 + ratio[i] * q4;
+      c5[i] += ratio[i] * q5;
+    }
+    innovation[i] = y - m0[i];
+    innovation_variance[i] = c0[i] + 1.0;
+  }
+  // The outlier test at this filter's own sigma so far (in units of
+  // theta_std_), once it has kOwnSigmaAfter inliers.
+  // Until then, with the std estimated, against kEarlyStdFactor times the
+  // stated one: tested against an understated std, too many readings would
+  // be outliers and bias every later choice; against a much larger one, an
+  // early outlier would inflate the filter's own std for good.
+  if (own_sigma) {
+    CRADLE_INDEPENDENT_ITERATIONS
+    for (std::size_t i = 0; i < n; ++i) {
+      double own = sum_normalized_squares[i] / inliers[i];
+      own = own < min_variance ? min_variance : (max_variance < own ? max_variance : own);
+      sigma_squared[i] =
+          inliers[i] >= kOwnSigmaAfter ? own : kEarlyStdFactor * kEarlyStdFactor;
+    }
+  } else {
+    std::fill(sigma_squared, sigma_squared + n, 1.0);
+  }
+  // log(sigma^2 s theta_std^2), recomputed only when its argument moves by
+  // 0.1 % (s and sigma settle quickly; a log per filter and reading was
+  // most of the tuner's time).
+  for (std::size_t i = 0; i < n; ++i) {
+    const double argument = sigma_squared[i] * innovation_variance[i] * theta_std * theta_std;
+    if (std::abs(argument - log_argument[i]) > 1e-3 * log_argument[i]) {
+      log_argument[i] = argument;
+      log_of_argument[i] = std::log(argument);
+    }
+  }
+  // Innovations a uniform outlier density explains better are not updated
+  // with; an inlier updates the first state, P -= P e0 e0^T P / s. The
+  // update is weighted by w = 1 (inlier) or 0, which leaves an outlier's
+  // filter exactly as it was: a branch, or a select the compiler turns into
+  // one, would keep the loop out of vector registers.
+  CRADLE_INDEPENDENT_ITERATIONS
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = innovation[i], s = innovation_variance[i];
+    const double log_inlier =
+        log_inlier_weight - 0.5 * (kLogTwoPi + log_of_argument[i] + v * v / (sigma_squared[i] * s));
+    const double w = log_outlier_density > log_inlier ? 0.0 : 1.0;
+    outliers[i] += 1.0 - w;
+    inliers[i] += w;
+    sum_normalized_squares[i] += w * (v * v / s);
+    variance_product[i] *= w * s + (1.0 - w);  // s or 1
+    const double gain = w * (v / s);  // (the old mean + p0 (v / s), contracted alike)
+    const double p00 = c0[i], p01 = c1[i];
+    if constexpr (N == 2) {
+      const double p11 = c2[i];
+      m0[i] += p00 * gain;
+      m1[i] += p01 * gain;
+      c0[i] = p00 - w * (p00 * p00 / s);
+      c1[i] = p01 - w * (p00 * p01 / s);
+      c2[i] = p11 - w * (p01 * p01 / s);
+    } else {
+      const double p02 = c2[i], p11 = c3[i], p12 = c4[i], p22 = c5[i];
+      m0[i] += p00 * gain;
+      m1[i] += p01 * gain;
+      m2[i] += p02 * gain;
+      c0[i] = p00 - w * (p00 * p00 / s);
+      c1[i] = p01 - w * (p00 * p01 / s);
+      c2[i] = p02 - w * (p00 * p02 / s);
+      c3[i] = p11 - w * (p01 * p01 / s);
+      c4[i] = p12 - w * (p01 * p02 / s);
+      c5[i] = p22 - w * (p02 * p02 / s);
+    }
+  }
+  // sum log s as a product, its log taken before it could overflow (s >= 1).
+  for (std::size_t i = 0; i < n; ++i) {
+    if (variance_product[i] > 1e150) {
+      sum_log_variance[i] += std::log(variance_product[i]);
+      variance_product[i] = 1.0;
+    }
+  }
+}
+
+// The bank is the tuner's whole cost (a quarter of batch's), and wider
+// vectors step more filters per instruction: 4 or 8 of them instead of 2.
+template <int N>
+void StepFiltersBaseline(const BankArrays<N>& bank, const StepInputs& in) {
+  StepFiltersOf<N>(bank, in);
+}
+#if CRADLE_BANK_COPIES
+template <int N>
+__attribute__((target("avx2"))) void StepFiltersAvx2(const BankArrays<N>& bank,
+                                                     const StepInputs& in) {
+  StepFiltersOf<N>(bank, in);
+}
+template <int N>
+__attribute__((target("avx512f"))) void StepFiltersAvx512(const BankArrays<N>& bank,
+                                                          const StepInputs& in) {
+  StepFiltersOf<N>(bank, in);
+}
+#endif
+
+template <int N>
+void StepFilters(BankInstructionSet set, const BankArrays<N>& bank, const StepInputs& in) {
+#if CRADLE_BANK_COPIES
+  if (set == BankInstructionSet::kAvx512) return StepFiltersAvx512<N>(bank, in);
+  if (set == BankInstructionSet::kAvx2) return StepFiltersAvx2<N>(bank, in);
+#endif
+  (void)set;
+  StepFiltersBaseline<N>(bank, in);
+}
+
 }  // namespace
+
+bool BankInstructionSetSupported(BankInstructionSet set) {
+  switch (set) {
+    case BankInstructionSet::kBaseline:
+      return true;
+#if CRADLE_BANK_COPIES
+    case BankInstructionSet::kAvx2:
+      return __builtin_cpu_supports("avx2");
+    case BankInstructionSet::kAvx512:
+      return __builtin_cpu_supports("avx512f");
+#endif
+    default:
+      return false;
+  }
+}
+
+BankInstructionSet WidestBankInstructionSet() {
+  static const BankInstructionSet widest =
+      BankInstructionSetSupported(BankInstructionSet::kAvx512) ? BankInstructionSet::kAvx512
+      : BankInstructionSetSupported(BankInstructionSet::kAvx2) ? BankInstructionSet::kAvx2
+                                                               : BankInstructionSet::kBaseline;
+  return widest;
+}
+
+bool MotionPriorTuner::set_instruction_set(BankInstructionSet set) {
+  if (!BankInstructionSetSupported(set)) return false;
+  instruction_set_ = set;
+  return true;
+}
 
 MotionPriorTuner::MotionPriorTuner(double theta_std, MotionModelChoice choice, bool estimate_std,
                                    double min_std, double outlier_share)
@@ -177,146 +419,37 @@ void MotionPriorTuner::Step(Bank<N>* bank, const std::vector<double>& lambda,
                             const Eigen::Matrix<double, N, N>& transition,
                             const Eigen::Matrix<double, N, N>& unit_noise, double reading,
                             bool own_sigma) const {
-  const std::size_t n = bank->size;
-  if (n == 0) return;
-  // Raw pointers: the fields are distinct arrays, which lets the loops run
-  // in vector registers.
-  double* __restrict m0 = bank->mean[0].data();
-  double* __restrict m1 = bank->mean[1].data();
-  double* __restrict m2 = N == 3 ? bank->mean[N - 1].data() : nullptr;
-  // The upper triangle by rows: (0 0, 0 1, 1 1) or (0 0, 0 1, 0 2, 1 1, 1 2, 2 2).
-  double* __restrict c0 = bank->covariance[0].data();
-  double* __restrict c1 = bank->covariance[1].data();
-  double* __restrict c2 = bank->covariance[2].data();
-  double* __restrict c3 = N == 3 ? bank->covariance[Bank<N>::kCovariances - 3].data() : nullptr;
-  double* __restrict c4 = N == 3 ? bank->covariance[Bank<N>::kCovariances - 2].data() : nullptr;
-  double* __restrict c5 = N == 3 ? bank->covariance[Bank<N>::kCovariances - 1].data() : nullptr;
-  double* __restrict inliers = bank->inliers.data();
-  double* __restrict outliers = bank->outliers.data();
-  double* __restrict sum_normalized_squares = bank->sum_normalized_squares.data();
-  double* __restrict variance_product = bank->variance_product.data();
-  double* __restrict log_argument = bank->log_argument.data();
-  double* __restrict log_of_argument = bank->log_of_argument.data();
-  double* __restrict innovation = bank->innovation.data();
-  double* __restrict innovation_variance = bank->innovation_variance.data();
-  double* __restrict sigma_squared = bank->sigma_squared.data();
-  const double* __restrict ratio = lambda.data();
-  const double dt = transition(0, 1);
-  const double h = N == 3 ? transition(0, N - 1) : 0.0;
-  const double y = reading / theta_std_;  // in units of theta_std_
-  const double theta_std = theta_std_;
-  const double min_variance = min_variance_, max_variance = max_variance_;
-  const double log_inlier_weight = log_inlier_weight_, log_outlier_density = log_outlier_density_;
+  if (bank->size == 0) return;
+  BankArrays<N> arrays;
+  arrays.size = bank->size;
+  for (int j = 0; j < N; ++j) arrays.mean[j] = bank->mean[j].data();
+  for (int j = 0; j < Bank<N>::kCovariances; ++j) arrays.covariance[j] = bank->covariance[j].data();
+  arrays.inliers = bank->inliers.data();
+  arrays.outliers = bank->outliers.data();
+  arrays.sum_normalized_squares = bank->sum_normalized_squares.data();
+  arrays.sum_log_variance = bank->sum_log_variance.data();
+  arrays.variance_product = bank->variance_product.data();
+  arrays.log_argument = bank->log_argument.data();
+  arrays.log_of_argument = bank->log_of_argument.data();
+  arrays.innovation = bank->innovation.data();
+  arrays.innovation_variance = bank->innovation_variance.data();
+  arrays.sigma_squared = bank->sigma_squared.data();
+  arrays.ratio = lambda.data();
+  StepInputs in;
+  in.dt = transition(0, 1);
+  in.h = N == 3 ? transition(0, N - 1) : 0.0;
+  in.reading = reading / theta_std_;  // in units of theta_std_
+  in.theta_std = theta_std_;
+  in.min_variance = min_variance_;
+  in.max_variance = max_variance_;
+  in.log_inlier_weight = log_inlier_weight_;
+  in.log_outlier_density = log_outlier_density_;
+  in.own_sigma = own_sigma;
   // Q_unit's upper triangle by rows, as the covariance's.
-  double q[6] = {};
   for (int r = 0, e = 0; r < N; ++r) {
-    for (int c = r; c < N; ++c) q[e++] = unit_noise(r, c);
+    for (int c = r; c < N; ++c) in.unit_noise[e++] = unit_noise(r, c);
   }
-  const double q0 = q[0], q1 = q[1], q2 = q[2], q3 = q[3], q4 = q[4], q5 = q[5];
-
-  // The prediction x = F x, P = F P F^T + lambda Q_unit for the unit upper
-  // triangular transitions of white_noise.h (F = [1 dt; 0 1] or
-  // [1 dt dt^2/2; 0 1 dt; 0 0 1]), written out on the upper triangle (the
-  // general products cost twice as much), and the outlier test's inputs.
-  CRADLE_INDEPENDENT_ITERATIONS
-  for (std::size_t i = 0; i < n; ++i) {
-    if constexpr (N == 2) {
-      m0[i] += dt * m1[i];
-      const double p01 = c1[i] + dt * c2[i];
-      c0[i] += dt * (c1[i] + p01) + ratio[i] * q0;
-      c1[i] = p01 + ratio[i] * q1;
-      c2[i] += ratio[i] * q2;
-    } else {
-      m0[i] += dt * m1[i] + h * m2[i];
-      m1[i] += dt * m2[i];
-      // Rows of F P: r0 = P0 + dt P1 + h P2, r1 = P1 + dt P2, r2 = P2.
-      const double r00 = c0[i] + dt * c1[i] + h * c2[i];
-      const double r01 = c1[i] + dt * c3[i] + h * c4[i];
-      const double r02 = c2[i] + dt * c4[i] + h * c5[i];
-      const double r11 = c3[i] + dt * c4[i];
-      const double r12 = c4[i] + dt * c5[i];
-      // (F P) F^T, upper triangle.
-      c0[i] = r00 + dt * r01 + h * r02 + ratio[i] * q0;
-      c1[i] = r01 + dt * r02 + ratio[i] * q1;
-      c2[i] = r02 + ratio[i] * q2;
-      c3[i] = r11 + dt * r12 + ratio[i] * q3;
-      c4[i] = r12 + ratio[i] * q4;
-      c5[i] += ratio[i] * q5;
-    }
-    innovation[i] = y - m0[i];
-    innovation_variance[i] = c0[i] + 1.0;
-  }
-  // The outlier test at this filter's own sigma so far (in units of
-  // theta_std_), once it has kOwnSigmaAfter inliers.
-  // Until then, with the std estimated, against kEarlyStdFactor times the
-  // stated one: tested against an understated std, too many readings would
-  // be outliers and bias every later choice; against a much larger one, an
-  // early outlier would inflate the filter's own std for good.
-  if (own_sigma) {
-    CRADLE_INDEPENDENT_ITERATIONS
-    for (std::size_t i = 0; i < n; ++i) {
-      double own = sum_normalized_squares[i] / inliers[i];
-      own = own < min_variance ? min_variance : (max_variance < own ? max_variance : own);
-      sigma_squared[i] =
-          inliers[i] >= kOwnSigmaAfter ? own : kEarlyStdFactor * kEarlyStdFactor;
-    }
-  } else {
-    std::fill(sigma_squared, sigma_squared + n, 1.0);
-  }
-  // log(sigma^2 s theta_std^2), recomputed only when its argument moves by
-  // 0.1 % (s and sigma settle quickly; a log per filter and reading was
-  // most of the tuner's time).
-  for (std::size_t i = 0; i < n; ++i) {
-    const double argument = sigma_squared[i] * innovation_variance[i] * theta_std * theta_std;
-    if (std::abs(argument - log_argument[i]) > 1e-3 * log_argument[i]) {
-      log_argument[i] = argument;
-      log_of_argument[i] = std::log(argument);
-    }
-  }
-  // Innovations a uniform outlier density explains better are not updated
-  // with; an inlier updates the first state, P -= P e0 e0^T P / s. The
-  // update is weighted by w = 1 (inlier) or 0, which leaves an outlier's
-  // filter exactly as it was: a branch, or a select the compiler turns into
-  // one, would keep the loop out of vector registers.
-  CRADLE_INDEPENDENT_ITERATIONS
-  for (std::size_t i = 0; i < n; ++i) {
-    const double v = innovation[i], s = innovation_variance[i];
-    const double log_inlier =
-        log_inlier_weight - 0.5 * (kLogTwoPi + log_of_argument[i] + v * v / (sigma_squared[i] * s));
-    const double w = log_outlier_density > log_inlier ? 0.0 : 1.0;
-    outliers[i] += 1.0 - w;
-    inliers[i] += w;
-    sum_normalized_squares[i] += w * (v * v / s);
-    variance_product[i] *= w * s + (1.0 - w);  // s or 1
-    const double gain = w * (v / s);  // (the old mean + p0 (v / s), contracted alike)
-    const double p00 = c0[i], p01 = c1[i];
-    if constexpr (N == 2) {
-      const double p11 = c2[i];
-      m0[i] += p00 * gain;
-      m1[i] += p01 * gain;
-      c0[i] = p00 - w * (p00 * p00 / s);
-      c1[i] = p01 - w * (p00 * p01 / s);
-      c2[i] = p11 - w * (p01 * p01 / s);
-    } else {
-      const double p02 = c2[i], p11 = c3[i], p12 = c4[i], p22 = c5[i];
-      m0[i] += p00 * gain;
-      m1[i] += p01 * gain;
-      m2[i] += p02 * gain;
-      c0[i] = p00 - w * (p00 * p00 / s);
-      c1[i] = p01 - w * (p00 * p01 / s);
-      c2[i] = p02 - w * (p00 * p02 / s);
-      c3[i] = p11 - w * (p01 * p01 / s);
-      c4[i] = p12 - w * (p01 * p02 / s);
-      c5[i] = p22 - w * (p02 * p02 / s);
-    }
-  }
-  // sum log s as a product, its log taken before it could overflow (s >= 1).
-  for (std::size_t i = 0; i < n; ++i) {
-    if (variance_product[i] > 1e150) {
-      bank->sum_log_variance[i] += std::log(variance_product[i]);
-      variance_product[i] = 1.0;
-    }
-  }
+  StepFilters<N>(instruction_set_, arrays, in);
 }
 
 template <int N>

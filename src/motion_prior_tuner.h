@@ -32,6 +32,15 @@
 
 namespace cradle {
 
+// The instruction sets the tuner's filter bank has a copy of its loops for
+// (the AVX ones on x86-64 only). Each gives the same bits: a filter's
+// arithmetic does not depend on how many filters one instruction steps.
+enum class BankInstructionSet { kBaseline, kAvx2, kAvx512 };
+// Whether this build has that copy and this processor can run it.
+bool BankInstructionSetSupported(BankInstructionSet set);
+// The widest supported one: every tuner's default.
+BankInstructionSet WidestBankInstructionSet();
+
 class MotionPriorTuner {
  public:
   // `theta_std`: the model's reading std (the start, and the value used
@@ -82,6 +91,10 @@ class MotionPriorTuner {
   // with it, far below their error. Once the data bound q from below, the
   // choice is the most likely q again.
   void set_psd_upper_margin(double nats) { psd_upper_margin_ = nats; }
+  // The copy of the bank's loops to run (tests compare them); false, and
+  // no change, when it is not supported.
+  bool set_instruction_set(BankInstructionSet set);
+  BankInstructionSet instruction_set() const { return instruction_set_; }
   // The 95 % likelihood-ratio interval of one parameter: chi^2_1(0.95) / 2.
   static constexpr double kCausalPsdMarginNats = 1.92;
 
@@ -165,6 +178,7 @@ class MotionPriorTuner {
   double theta_std_;
   bool estimate_std_;
   double psd_upper_margin_ = 0.0;
+  BankInstructionSet instruction_set_ = WidestBankInstructionSet();
   double min_variance_;  // of the estimated std, in units of theta_std_^2
   double max_variance_;
   double log_inlier_weight_;

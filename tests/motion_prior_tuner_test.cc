@@ -69,6 +69,68 @@ TEST(MotionPriorTuner, FindsThePsdOfTheMotion) {
   }
 }
 
+// Everything the tuner reports of each sensor and model, for comparison.
+std::vector<double> Report(const MotionPriorTuner& tuner) {
+  std::vector<double> report;
+  std::array<bool, 2> at_edge{};
+  const MotionPrior best = tuner.Best(Fallback(), 20, &at_edge);
+  for (int j = 0; j < 2; ++j) {
+    report.insert(report.end(), {best.psd(j), best.reading_std(j),
+                                 static_cast<double>(best.model[j]),
+                                 static_cast<double>(at_edge[j])});
+    for (const MotionModel model :
+         {MotionModel::kConstantVelocity, MotionModel::kConstantAcceleration}) {
+      double psd = 0.0, reading_std = 0.0;
+      bool edge = false;
+      EXPECT_TRUE(tuner.BestFor(j, model, &psd, &reading_std, &edge));
+      report.insert(report.end(), {psd, reading_std, static_cast<double>(edge),
+                                   tuner.BestLogLikelihood(j, model),
+                                   tuner.StdAtPsd(j, model, 0.05)});
+    }
+  }
+  return report;
+}
+
+TEST(MotionPriorTuner, EveryInstructionSetGivesTheSameBits) {
+  // Outliers (both outcomes of the test in one vector), a mis-stated std
+  // (the own-sigma test, and the stated-std filters kept apart) and uneven
+  // time steps; compared early (the first filters still settling) and at
+  // the end.
+  SimulationResult sim = RandomMotion(0.04, 0.003, 0.05, 7);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> jitter(0.0, 0.004);
+  for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
+    sim.log.samples[k].t = 0.01 * static_cast<double>(k) + jitter(rng);
+  }
+  std::vector<BankInstructionSet> sets;
+  for (const BankInstructionSet set : {BankInstructionSet::kBaseline, BankInstructionSet::kAvx2,
+                                       BankInstructionSet::kAvx512}) {
+    if (BankInstructionSetSupported(set)) sets.push_back(set);
+  }
+  if (sets.size() < 2) GTEST_SKIP() << "this build or processor has only the baseline copy";
+  EXPECT_EQ(MotionPriorTuner(0.002).instruction_set(), sets.back());
+  std::vector<std::vector<double>> early, late;
+  for (const BankInstructionSet set : sets) {
+    MotionPriorTuner tuner(0.002);
+    ASSERT_TRUE(tuner.set_instruction_set(set));
+    for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
+      tuner.Add(0, sim.log.samples[k].t, sim.log.samples[k].theta1);
+      tuner.Add(1, sim.log.samples[k].t, sim.log.samples[k].theta2);
+      if (k == 40) early.push_back(Report(tuner));
+    }
+    late.push_back(Report(tuner));
+  }
+  for (std::size_t i = 1; i < sets.size(); ++i) {
+    SCOPED_TRACE(static_cast<int>(sets[i]));
+    for (const auto* reports : {&early, &late}) {
+      ASSERT_EQ((*reports)[i].size(), (*reports)[0].size());
+      for (std::size_t e = 0; e < (*reports)[0].size(); ++e) {
+        EXPECT_EQ((*reports)[i][e], (*reports)[0][e]) << "entry " << e;  // bit for bit
+      }
+    }
+  }
+}
+
 TEST(MotionPriorTuner, OutliersDoNotInflateThePsdOrTheStd) {
   const Means means = MeanChoice(0.04, 0.05, 0.003, MotionModelChoice::kConstantVelocity, true);
   EXPECT_NEAR(std::log10(means.psd), std::log10(0.04), 0.3);
