@@ -81,11 +81,11 @@ target_compile_features(cradle PUBLIC cxx_std_17)
 target_compile_options(cradle PRIVATE ${CRADLE_WARNINGS})
 # The motion-prior tuner steps its filter banks in vector registers only
 # where the compiler may compute both outcomes of an outlier test. No value
-# changes: cradle never enables floating-point traps. Its AVX2 and AVX-512
-# copies of those loops give the baseline's bits only without a * b + c
-# contracted into one rounding (FMA).
+# changes: cradle never enables floating-point traps. Its AVX-512 copy of
+# those loops gives the baseline's bits only without a * b + c contracted
+# into one rounding (FMA; AVX2 alone has none).
 set_source_files_properties(src/motion_prior_tuner.cc PROPERTIES
-  COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-fno-trapping-math;-ffp-contract=off>")
+  COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-fno-trapping-math;-ffp-contract=off>")
 # 0.x: every minor version may change the ABI.
 set_target_properties(cradle PROPERTIES
   VERSION ${PROJECT_VERSION}

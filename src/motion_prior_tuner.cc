@@ -26,8 +26,11 @@ namespace {
 #define CRADLE_ALWAYS_INLINE
 #endif
 // x86-64 builds carry AVX2 and AVX-512 copies of the bank's loops beside
-// the baseline (SSE2) one.
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+// the one for the build's own target. Not on Windows (GCC there does not
+// align the stack for AVX spills), nor with -ffast-math (which would let
+// each copy reorder the arithmetic its own way).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(_WIN32) && \
+    !defined(__FAST_MATH__)
 #define CRADLE_BANK_COPIES 1
 #else
 #define CRADLE_BANK_COPIES 0
@@ -109,11 +112,14 @@ struct StepInputs {
 
 // Every filter of a bank over one reading: prediction, outlier test,
 // update. Each filter's arithmetic is that of the filter alone, in the same
-// order at any vector width (no reductions across filters, and this file is
-// compiled without contracting a * b + c into FMA), so every instruction-set
-// copy below gives the same bits.
+// order at any vector width (no reductions across filters, and no a * b + c
+// contracted into one rounding: AVX-512 has FMA, the baseline has not), so
+// every instruction-set copy below gives the same bits.
 template <int N>
 CRADLE_ALWAYS_INLINE inline void StepFiltersOf(const BankArrays<N>& bank, const StepInputs& in) {
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#endif
   const std::size_t n = bank.size;
   double* __restrict m0 = bank.mean[0];
   double* __restrict m1 = bank.mean[1];
@@ -249,8 +255,8 @@ CRADLE_ALWAYS_INLINE inline void StepFiltersOf(const BankArrays<N>& bank, const 
   }
 }
 
-// The bank is the tuner's whole cost (a quarter of batch's), and wider
-// vectors step more filters per instruction: 4 or 8 of them instead of 2.
+// The bank is nearly all of the tuner's cost, and wider vectors step more
+// filters per instruction: 4 or 8 of them instead of 2.
 template <int N>
 void StepFiltersBaseline(const BankArrays<N>& bank, const StepInputs& in) {
   StepFiltersOf<N>(bank, in);
@@ -281,6 +287,9 @@ void StepFilters(BankInstructionSet set, const BankArrays<N>& bank, const StepIn
 }  // namespace
 
 bool BankInstructionSetSupported(BankInstructionSet set) {
+#if CRADLE_BANK_COPIES
+  __builtin_cpu_init();  // (a no-op once run; needed before constructors have)
+#endif
   switch (set) {
     case BankInstructionSet::kBaseline:
       return true;

@@ -33,8 +33,10 @@
 namespace cradle {
 
 // The instruction sets the tuner's filter bank has a copy of its loops for
-// (the AVX ones on x86-64 only). Each gives the same bits: a filter's
-// arithmetic does not depend on how many filters one instruction steps.
+// (the AVX ones on x86-64 Linux and macOS only). Each gives the same bits:
+// a filter's arithmetic does not depend on how many filters one
+// instruction steps (motion_prior_tuner.cc is compiled without FMA
+// contraction, and the copies are left out under -ffast-math).
 enum class BankInstructionSet { kBaseline, kAvx2, kAvx512 };
 // Whether this build has that copy and this processor can run it.
 bool BankInstructionSetSupported(BankInstructionSet set);
@@ -185,6 +187,8 @@ class MotionPriorTuner {
   double log_outlier_density_;
   Candidates velocity_, acceleration_;
   std::array<Sensor, 2> sensors_;
+
+  friend struct MotionPriorTunerTestPeer;  // reads every bank's fields
 };
 
 // The leave-one-out error of a Kalman filter + RTS smoother of one

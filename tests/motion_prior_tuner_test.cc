@@ -1,5 +1,7 @@
 #include "motion_prior_tuner.h"
 
+#include <cstdint>
+#include <cstring>
 #include <random>
 
 #include "Eigen/Cholesky"
@@ -69,6 +71,43 @@ TEST(MotionPriorTuner, FindsThePsdOfTheMotion) {
   }
 }
 
+}  // namespace
+
+// Every field of every filter of every bank, as bits (-0 and +0 differ,
+// NaN equals itself).
+struct MotionPriorTunerTestPeer {
+  template <int N>
+  static void Append(const MotionPriorTuner::Bank<N>& bank, std::vector<std::uint64_t>* bits) {
+    std::vector<const std::vector<double>*> fields = {
+        &bank.inliers,          &bank.outliers,     &bank.sum_normalized_squares,
+        &bank.sum_log_variance, &bank.variance_product, &bank.log_argument,
+        &bank.log_of_argument,  &bank.innovation,   &bank.innovation_variance,
+        &bank.sigma_squared};
+    for (const auto& m : bank.mean) fields.push_back(&m);
+    for (const auto& c : bank.covariance) fields.push_back(&c);
+    for (const std::vector<double>* field : fields) {
+      EXPECT_EQ(field->size(), bank.size);
+      for (const double v : *field) {
+        std::uint64_t b = 0;
+        std::memcpy(&b, &v, sizeof(b));
+        bits->push_back(b);
+      }
+    }
+  }
+  static std::vector<std::uint64_t> Bits(const MotionPriorTuner& tuner) {
+    std::vector<std::uint64_t> bits;
+    for (const MotionPriorTuner::Sensor& s : tuner.sensors_) {
+      Append(s.velocity, &bits);
+      Append(s.acceleration, &bits);
+      Append(s.stated_velocity, &bits);
+      Append(s.stated_acceleration, &bits);
+    }
+    return bits;
+  }
+};
+
+namespace {
+
 // Everything the tuner reports of each sensor and model, for comparison.
 std::vector<double> Report(const MotionPriorTuner& tuner) {
   std::vector<double> report;
@@ -92,10 +131,11 @@ std::vector<double> Report(const MotionPriorTuner& tuner) {
 }
 
 TEST(MotionPriorTuner, EveryInstructionSetGivesTheSameBits) {
-  // Outliers (both outcomes of the test in one vector), a mis-stated std
-  // (the own-sigma test, and the stated-std filters kept apart) and uneven
-  // time steps; compared early (the first filters still settling) and at
-  // the end.
+  // Outliers (both outcomes of the test in one vector), uneven time steps,
+  // and a stated std both far from the readings' (0.003) and at it (the
+  // own-sigma test, and the stated-std filters kept); every field of every
+  // filter compared early (the filters still settling) and at the end, and
+  // what the tuner reports from them.
   SimulationResult sim = RandomMotion(0.04, 0.003, 0.05, 7);
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> jitter(0.0, 0.004);
@@ -109,24 +149,27 @@ TEST(MotionPriorTuner, EveryInstructionSetGivesTheSameBits) {
   }
   if (sets.size() < 2) GTEST_SKIP() << "this build or processor has only the baseline copy";
   EXPECT_EQ(MotionPriorTuner(0.002).instruction_set(), sets.back());
-  std::vector<std::vector<double>> early, late;
-  for (const BankInstructionSet set : sets) {
-    MotionPriorTuner tuner(0.002);
-    ASSERT_TRUE(tuner.set_instruction_set(set));
-    for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
-      tuner.Add(0, sim.log.samples[k].t, sim.log.samples[k].theta1);
-      tuner.Add(1, sim.log.samples[k].t, sim.log.samples[k].theta2);
-      if (k == 40) early.push_back(Report(tuner));
-    }
-    late.push_back(Report(tuner));
-  }
-  for (std::size_t i = 1; i < sets.size(); ++i) {
-    SCOPED_TRACE(static_cast<int>(sets[i]));
-    for (const auto* reports : {&early, &late}) {
-      ASSERT_EQ((*reports)[i].size(), (*reports)[0].size());
-      for (std::size_t e = 0; e < (*reports)[0].size(); ++e) {
-        EXPECT_EQ((*reports)[i][e], (*reports)[0][e]) << "entry " << e;  // bit for bit
+  for (const double stated_std : {0.001, 0.003}) {
+    std::vector<std::vector<std::uint64_t>> early, late;
+    std::vector<std::vector<double>> reports;
+    for (const BankInstructionSet set : sets) {
+      MotionPriorTuner tuner(stated_std);
+      ASSERT_TRUE(tuner.set_instruction_set(set));
+      for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
+        tuner.Add(0, sim.log.samples[k].t, sim.log.samples[k].theta1);
+        tuner.Add(1, sim.log.samples[k].t, sim.log.samples[k].theta2);
+        if (k == 40) early.push_back(MotionPriorTunerTestPeer::Bits(tuner));
       }
+      late.push_back(MotionPriorTunerTestPeer::Bits(tuner));
+      reports.push_back(Report(tuner));
+    }
+    ASSERT_GT(late[0].size(), 1000u);
+    for (std::size_t i = 1; i < sets.size(); ++i) {
+      SCOPED_TRACE(::testing::Message() << "stated std " << stated_std << ", instruction set "
+                                        << static_cast<int>(sets[i]));
+      EXPECT_TRUE(early[i] == early[0]);
+      EXPECT_TRUE(late[i] == late[0]);
+      EXPECT_EQ(reports[i], reports[0]);
     }
   }
 }
