@@ -103,6 +103,14 @@ std::vector<Segment> Split(std::size_t n, std::size_t kept, std::size_t overlap)
     s.end = std::min(n, s.keep_end + overlap);
     segments.push_back(s);
   }
+  // A remainder no longer than the overlap joins the segment before it: a
+  // log of m * kept + 1 samples (t = 0 to T inclusive) would otherwise
+  // solve a whole overlap for its one last row.
+  if (segments.size() >= 2 && segments.back().keep_end - segments.back().keep_begin <= overlap) {
+    segments.pop_back();
+    segments.back().keep_end = n;
+    segments.back().end = n;
+  }
   return segments;
 }
 

@@ -61,7 +61,9 @@ TEST(BatchEstimator, SegmentsEqualTheWholeLogSolve) {
   ASSERT_TRUE(Estimate(scenario, sim.log, Tight(0), &whole, &whole_report));
   ASSERT_TRUE(Estimate(scenario, sim.log, Tight(1000), &segmented, &segmented_report));
   EXPECT_EQ(whole_report.batch_segments, 1);
-  EXPECT_GE(segmented_report.batch_segments, 8);
+  // 8001 rows: the last one, a remainder shorter than the overlap, is kept
+  // by the eighth segment rather than solved in a ninth of its own.
+  EXPECT_EQ(segmented_report.batch_segments, 8);
   EXPECT_GE(segmented_report.batch_overlap, internal::kInitialSegmentOverlap);
   EXPECT_LE(segmented_report.batch_join_sigmas, internal::kSegmentJoinTolerance);
   EXPECT_NE(segmented_report.BriefReport().find("segments of 1000 samples"), std::string::npos);

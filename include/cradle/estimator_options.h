@@ -123,7 +123,8 @@ struct EstimatorOptions {
   double step_tolerance = 1e-9;
   // Batch: a log longer than this many samples is solved in segments of
   // this length (plus an overlap on each side, at least 500 samples, doubled
-  // until neighbouring segments agree on their join row to 1 % of its std),
+  // until neighbouring segments agree on their join row to 1 % of its std;
+  // a remainder no longer than the overlap joins the last segment),
   // in parallel: memory then grows with the segment, not the log. The rows
   // equal the whole-log solve to within that 1 % (where two doublings do
   // not reach it, the report warns). 0: one solve over the whole log.
