@@ -1,5 +1,7 @@
 #include "motion_prior_tuner.h"
 
+#include <cmath>
+
 #include <cstdint>
 #include <cstring>
 #include <random>
@@ -11,6 +13,7 @@
 #include "cradle/simulator.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
+#include "white_noise.h"
 
 namespace cradle {
 namespace {
@@ -94,6 +97,39 @@ struct MotionPriorTunerTestPeer {
       }
     }
   }
+  // Filter i of a bank: its state and covariance (in units of the stated
+  // std), and what its likelihood is summed from.
+  template <int N>
+  struct Filter {
+    Eigen::Matrix<double, N, 1> mean;
+    Eigen::Matrix<double, N, N> covariance;
+    double inliers, outliers, sum_normalized_squares, sum_log_variance;
+  };
+  template <int N>
+  static Filter<N> FilterOf(const MotionPriorTuner::Bank<N>& bank, std::size_t i) {
+    Filter<N> f;
+    for (int r = 0, e = 0; r < N; ++r) {
+      f.mean(r) = bank.mean[static_cast<std::size_t>(r)][i];
+      for (int c = r; c < N; ++c, ++e) {
+        f.covariance(r, c) = f.covariance(c, r) = bank.covariance[static_cast<std::size_t>(e)][i];
+      }
+    }
+    f.inliers = bank.inliers[i];
+    f.outliers = bank.outliers[i];
+    f.sum_normalized_squares = bank.sum_normalized_squares[i];
+    f.sum_log_variance = bank.sum_log_variance[i] + std::log(bank.variance_product[i]);
+    return f;
+  }
+  static const MotionPriorTuner::Bank<2>& Velocity(const MotionPriorTuner& t, int sensor) {
+    return t.sensors_[static_cast<std::size_t>(sensor)].velocity;
+  }
+  static const MotionPriorTuner::Bank<3>& Acceleration(const MotionPriorTuner& t, int sensor) {
+    return t.sensors_[static_cast<std::size_t>(sensor)].acceleration;
+  }
+  static const std::vector<double>& Ratios(const MotionPriorTuner& t, int model_states) {
+    return model_states == 2 ? t.velocity_.ratio : t.acceleration_.ratio;
+  }
+
   static std::vector<std::uint64_t> Bits(const MotionPriorTuner& tuner) {
     std::vector<std::uint64_t> bits;
     for (const MotionPriorTuner::Sensor& s : tuner.sensors_) {
@@ -128,6 +164,104 @@ std::vector<double> Report(const MotionPriorTuner& tuner) {
     }
   }
   return report;
+}
+
+// One filter alone, in units of the stated std (unit reading variance):
+// x = F x, P = F P F^T + lambda Q, then the update with the reading; every
+// reading an inlier.
+template <int N>
+void StepAlone(double dt, double lambda, double reading,
+               MotionPriorTunerTestPeer::Filter<N>* f) {
+  Eigen::Matrix<double, N, N> transition, unit_noise;
+  if constexpr (N == 2) {
+    transition = internal::ConstantVelocityTransition(dt);
+    unit_noise = internal::WhiteNoiseAccelerationCovariance(dt);
+  } else {
+    transition = internal::ConstantAccelerationTransition(dt);
+    unit_noise = internal::WhiteNoiseJerkCovariance(dt);
+  }
+  f->mean = transition * f->mean;
+  f->covariance = transition * f->covariance * transition.transpose() + lambda * unit_noise;
+  const double innovation = reading - f->mean(0);
+  const double s = f->covariance(0, 0) + 1.0;
+  const Eigen::Matrix<double, N, 1> gain = f->covariance.col(0) / s;
+  f->mean += gain * innovation;
+  f->covariance -= gain * f->covariance.row(0);
+  f->inliers += 1.0;
+  f->sum_normalized_squares += innovation * innovation / s;
+  f->sum_log_variance += std::log(s);
+}
+
+template <int N>
+void ExpectSameFilter(const MotionPriorTunerTestPeer::Filter<N>& bank,
+                      const MotionPriorTunerTestPeer::Filter<N>& alone) {
+  for (int r = 0; r < N; ++r) {
+    EXPECT_NEAR(bank.mean(r), alone.mean(r), 1e-9 * (1.0 + std::abs(alone.mean(r)))) << r;
+    for (int c = 0; c < N; ++c) {
+      const double scale = std::sqrt(alone.covariance(r, r) * alone.covariance(c, c));
+      EXPECT_NEAR(bank.covariance(r, c), alone.covariance(r, c), 1e-9 * scale) << r << c;
+    }
+  }
+  EXPECT_EQ(bank.inliers, alone.inliers);
+  EXPECT_EQ(bank.outliers, alone.outliers);
+  EXPECT_NEAR(bank.sum_normalized_squares, alone.sum_normalized_squares,
+              1e-9 * alone.sum_normalized_squares);
+  EXPECT_NEAR(bank.sum_log_variance, alone.sum_log_variance,
+              1e-9 * (1.0 + std::abs(alone.sum_log_variance)));
+}
+
+TEST(MotionPriorTuner, EachFilterOfABankIsTheKalmanFilterAlone) {
+  // The bank's written-out prediction and update, against the textbook
+  // filter in matrix form, for every candidate of both models: from the
+  // bank's state at reading 30 (after its robust start) over the remaining
+  // readings, at uneven time steps. The stated std is used (no own-sigma
+  // test) and the outlier share is tiny, so that every reading updates.
+  SimulationResult sim = RandomMotion(0.04, 0.003, 0.0, 5);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> jitter(0.0, 0.006);
+  for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
+    sim.log.samples[k].t = 0.01 * static_cast<double>(k) + jitter(rng);
+  }
+  constexpr double kStd = 0.003;
+  MotionPriorTuner tuner(kStd, MotionModelChoice::kAuto, /*estimate_std=*/false, 0.0, 1e-12);
+  constexpr std::size_t kFrom = 30;
+  using Peer = MotionPriorTunerTestPeer;
+  std::vector<Peer::Filter<2>> velocity;
+  std::vector<Peer::Filter<3>> acceleration;
+  const std::vector<double>& velocity_ratio = Peer::Ratios(tuner, 2);
+  const std::vector<double>& acceleration_ratio = Peer::Ratios(tuner, 3);
+  ASSERT_GT(velocity_ratio.size(), 40u);
+  ASSERT_GT(acceleration_ratio.size(), 40u);
+  for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
+    const TactileSample& sample = sim.log.samples[k];
+    if (k > kFrom) {
+      const double dt = sample.t - sim.log.samples[k - 1].t;
+      for (std::size_t i = 0; i < velocity.size(); ++i) {
+        StepAlone<2>(dt, velocity_ratio[i], sample.theta1 / kStd, &velocity[i]);
+      }
+      for (std::size_t i = 0; i < acceleration.size(); ++i) {
+        StepAlone<3>(dt, acceleration_ratio[i], sample.theta1 / kStd, &acceleration[i]);
+      }
+    }
+    tuner.Add(0, sample.t, sample.theta1);
+    if (k == kFrom) {
+      for (std::size_t i = 0; i < velocity_ratio.size(); ++i) {
+        velocity.push_back(Peer::FilterOf(Peer::Velocity(tuner, 0), i));
+      }
+      for (std::size_t i = 0; i < acceleration_ratio.size(); ++i) {
+        acceleration.push_back(Peer::FilterOf(Peer::Acceleration(tuner, 0), i));
+      }
+    }
+  }
+  ASSERT_GT(sim.log.samples.size(), kFrom + 200);
+  for (std::size_t i = 0; i < velocity.size(); ++i) {
+    SCOPED_TRACE(::testing::Message() << "constant velocity, filter " << i);
+    ExpectSameFilter(Peer::FilterOf(Peer::Velocity(tuner, 0), i), velocity[i]);
+  }
+  for (std::size_t i = 0; i < acceleration.size(); ++i) {
+    SCOPED_TRACE(::testing::Message() << "constant acceleration, filter " << i);
+    ExpectSameFilter(Peer::FilterOf(Peer::Acceleration(tuner, 0), i), acceleration[i]);
+  }
 }
 
 TEST(MotionPriorTuner, EveryInstructionSetGivesTheSameBits) {
