@@ -166,6 +166,18 @@ std::vector<double> Report(const MotionPriorTuner& tuner) {
   return report;
 }
 
+// RandomMotion (q 0.04, sigma 0.003) read 10 ms apart plus up to `jitter`
+// seconds.
+SimulationResult UnevenRandomMotion(double outliers, unsigned long long seed, double jitter) {
+  SimulationResult sim = RandomMotion(0.04, 0.003, outliers, seed);
+  std::mt19937_64 rng(seed + 1);
+  std::uniform_real_distribution<double> delay(0.0, jitter);
+  for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
+    sim.log.samples[k].t = 0.01 * static_cast<double>(k) + delay(rng);
+  }
+  return sim;
+}
+
 // One filter alone, in units of the stated std (unit reading variance):
 // x = F x, P = F P F^T + lambda Q, then the update with the reading; every
 // reading an inlier.
@@ -216,12 +228,7 @@ TEST(MotionPriorTuner, EachFilterOfABankIsTheKalmanFilterAlone) {
   // bank's state at reading 30 (after its robust start) over the remaining
   // readings, at uneven time steps. The stated std is used (no own-sigma
   // test) and the outlier share is tiny, so that every reading updates.
-  SimulationResult sim = RandomMotion(0.04, 0.003, 0.0, 5);
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> jitter(0.0, 0.006);
-  for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
-    sim.log.samples[k].t = 0.01 * static_cast<double>(k) + jitter(rng);
-  }
+  const SimulationResult sim = UnevenRandomMotion(0.0, 5, 0.006);
   constexpr double kStd = 0.003;
   MotionPriorTuner tuner(kStd, MotionModelChoice::kAuto, /*estimate_std=*/false, 0.0, 1e-12);
   constexpr std::size_t kFrom = 30;
@@ -270,12 +277,7 @@ TEST(MotionPriorTuner, EveryInstructionSetGivesTheSameBits) {
   // own-sigma test, and the stated-std filters kept); every field of every
   // filter compared early (the filters still settling) and at the end, and
   // what the tuner reports from them.
-  SimulationResult sim = RandomMotion(0.04, 0.003, 0.05, 7);
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> jitter(0.0, 0.004);
-  for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
-    sim.log.samples[k].t = 0.01 * static_cast<double>(k) + jitter(rng);
-  }
+  const SimulationResult sim = UnevenRandomMotion(0.05, 7, 0.004);
   std::vector<BankInstructionSet> sets;
   for (const BankInstructionSet set : {BankInstructionSet::kBaseline, BankInstructionSet::kAvx2,
                                        BankInstructionSet::kAvx512}) {
