@@ -81,25 +81,7 @@ double RefinedLog10Psd(const std::vector<double>& log10_psd,
   return e;
 }
 
-// One bank's fields as raw arrays (distinct, which lets the loops run in
-// vector registers) and what one reading brings to every filter of it.
-template <int N>
-struct BankArrays {
-  std::size_t size = 0;
-  std::array<double*, N> mean{};
-  std::array<double*, N*(N + 1) / 2> covariance{};  // upper triangle, by rows
-  double* inliers = nullptr;
-  double* outliers = nullptr;
-  double* sum_normalized_squares = nullptr;
-  double* sum_log_variance = nullptr;
-  double* variance_product = nullptr;
-  double* log_argument = nullptr;
-  double* log_of_argument = nullptr;
-  double* innovation = nullptr;
-  double* innovation_variance = nullptr;
-  double* sigma_squared = nullptr;
-  const double* ratio = nullptr;  // lambda per filter
-};
+// What one reading brings to every filter of a bank.
 struct StepInputs {
   double dt = 0.0, h = 0.0;  // F(0, 1) and, for N = 3, F(0, 2)
   double reading = 0.0;      // in units of theta_std
@@ -116,32 +98,37 @@ struct StepInputs {
 // contracted into one rounding: AVX-512 has FMA, the baseline has not), so
 // every instruction-set copy below gives the same bits.
 template <int N>
-CRADLE_ALWAYS_INLINE inline void StepFiltersOf(const BankArrays<N>& bank, const StepInputs& in) {
+CRADLE_ALWAYS_INLINE inline void StepFiltersOf(internal::FilterBank<N>* bank,
+                                               const std::vector<double>& lambda,
+                                               const StepInputs& in) {
 #if defined(__clang__)
 #pragma clang fp contract(off)
 #endif
-  const std::size_t n = bank.size;
-  double* __restrict m0 = bank.mean[0];
-  double* __restrict m1 = bank.mean[1];
-  double* __restrict m2 = N == 3 ? bank.mean[N - 1] : nullptr;
+  const std::size_t n = bank->size;
+  // Raw pointers: the fields are distinct arrays, which lets the loops run
+  // in vector registers.
+  double* __restrict m0 = bank->mean[0].data();
+  double* __restrict m1 = bank->mean[1].data();
+  double* __restrict m2 = N == 3 ? bank->mean[N - 1].data() : nullptr;
   // The upper triangle by rows: (0 0, 0 1, 1 1) or (0 0, 0 1, 0 2, 1 1, 1 2, 2 2).
-  double* __restrict c0 = bank.covariance[0];
-  double* __restrict c1 = bank.covariance[1];
-  double* __restrict c2 = bank.covariance[2];
-  double* __restrict c3 = N == 3 ? bank.covariance[N * (N + 1) / 2 - 3] : nullptr;
-  double* __restrict c4 = N == 3 ? bank.covariance[N * (N + 1) / 2 - 2] : nullptr;
-  double* __restrict c5 = N == 3 ? bank.covariance[N * (N + 1) / 2 - 1] : nullptr;
-  double* __restrict inliers = bank.inliers;
-  double* __restrict outliers = bank.outliers;
-  double* __restrict sum_normalized_squares = bank.sum_normalized_squares;
-  double* __restrict sum_log_variance = bank.sum_log_variance;
-  double* __restrict variance_product = bank.variance_product;
-  double* __restrict log_argument = bank.log_argument;
-  double* __restrict log_of_argument = bank.log_of_argument;
-  double* __restrict innovation = bank.innovation;
-  double* __restrict innovation_variance = bank.innovation_variance;
-  double* __restrict sigma_squared = bank.sigma_squared;
-  const double* __restrict ratio = bank.ratio;
+  constexpr int kLast = internal::FilterBank<N>::kCovariances - 1;
+  double* __restrict c0 = bank->covariance[0].data();
+  double* __restrict c1 = bank->covariance[1].data();
+  double* __restrict c2 = bank->covariance[2].data();
+  double* __restrict c3 = N == 3 ? bank->covariance[kLast - 2].data() : nullptr;
+  double* __restrict c4 = N == 3 ? bank->covariance[kLast - 1].data() : nullptr;
+  double* __restrict c5 = N == 3 ? bank->covariance[kLast].data() : nullptr;
+  double* __restrict inliers = bank->inliers.data();
+  double* __restrict outliers = bank->outliers.data();
+  double* __restrict sum_normalized_squares = bank->sum_normalized_squares.data();
+  double* __restrict sum_log_variance = bank->sum_log_variance.data();
+  double* __restrict variance_product = bank->variance_product.data();
+  double* __restrict log_argument = bank->log_argument.data();
+  double* __restrict log_of_argument = bank->log_of_argument.data();
+  double* __restrict innovation = bank->innovation.data();
+  double* __restrict innovation_variance = bank->innovation_variance.data();
+  double* __restrict sigma_squared = bank->sigma_squared.data();
+  const double* __restrict ratio = lambda.data();
   const double dt = in.dt, h = in.h, y = in.reading, theta_std = in.theta_std;
   const double min_variance = in.min_variance, max_variance = in.max_variance;
   const double log_inlier_weight = in.log_inlier_weight;
@@ -257,31 +244,30 @@ CRADLE_ALWAYS_INLINE inline void StepFiltersOf(const BankArrays<N>& bank, const 
 
 // The bank is nearly all of the tuner's cost, and wider vectors step more
 // filters per instruction: 4 or 8 of them instead of 2.
-template <int N>
-void StepFiltersBaseline(const BankArrays<N>& bank, const StepInputs& in) {
-  StepFiltersOf<N>(bank, in);
-}
 #if CRADLE_BANK_COPIES
 template <int N>
-__attribute__((target("avx2"))) void StepFiltersAvx2(const BankArrays<N>& bank,
+__attribute__((target("avx2"))) void StepFiltersAvx2(internal::FilterBank<N>* bank,
+                                                     const std::vector<double>& lambda,
                                                      const StepInputs& in) {
-  StepFiltersOf<N>(bank, in);
+  StepFiltersOf<N>(bank, lambda, in);
 }
 template <int N>
-__attribute__((target("avx512f"))) void StepFiltersAvx512(const BankArrays<N>& bank,
+__attribute__((target("avx512f"))) void StepFiltersAvx512(internal::FilterBank<N>* bank,
+                                                          const std::vector<double>& lambda,
                                                           const StepInputs& in) {
-  StepFiltersOf<N>(bank, in);
+  StepFiltersOf<N>(bank, lambda, in);
 }
 #endif
 
 template <int N>
-void StepFilters(BankInstructionSet set, const BankArrays<N>& bank, const StepInputs& in) {
+void StepFilters(BankInstructionSet set, internal::FilterBank<N>* bank,
+                 const std::vector<double>& lambda, const StepInputs& in) {
 #if CRADLE_BANK_COPIES
-  if (set == BankInstructionSet::kAvx512) return StepFiltersAvx512<N>(bank, in);
-  if (set == BankInstructionSet::kAvx2) return StepFiltersAvx2<N>(bank, in);
+  if (set == BankInstructionSet::kAvx512) return StepFiltersAvx512<N>(bank, lambda, in);
+  if (set == BankInstructionSet::kAvx2) return StepFiltersAvx2<N>(bank, lambda, in);
 #endif
   (void)set;
-  StepFiltersBaseline<N>(bank, in);
+  StepFiltersOf<N>(bank, lambda, in);
 }
 
 }  // namespace
@@ -352,7 +338,7 @@ MotionPriorTuner::MotionPriorTuner(double theta_std, MotionModelChoice choice, b
 }
 
 template <int N>
-void MotionPriorTuner::Bank<N>::Resize(std::size_t n) {
+void internal::FilterBank<N>::Resize(std::size_t n) {
   size = n;
   for (auto& m : mean) m.assign(n, 0.0);
   for (auto& p : covariance) p.assign(n, 0.0);
@@ -429,21 +415,6 @@ void MotionPriorTuner::Step(Bank<N>* bank, const std::vector<double>& lambda,
                             const Eigen::Matrix<double, N, N>& unit_noise, double reading,
                             bool own_sigma) const {
   if (bank->size == 0) return;
-  BankArrays<N> arrays;
-  arrays.size = bank->size;
-  for (int j = 0; j < N; ++j) arrays.mean[j] = bank->mean[j].data();
-  for (int j = 0; j < Bank<N>::kCovariances; ++j) arrays.covariance[j] = bank->covariance[j].data();
-  arrays.inliers = bank->inliers.data();
-  arrays.outliers = bank->outliers.data();
-  arrays.sum_normalized_squares = bank->sum_normalized_squares.data();
-  arrays.sum_log_variance = bank->sum_log_variance.data();
-  arrays.variance_product = bank->variance_product.data();
-  arrays.log_argument = bank->log_argument.data();
-  arrays.log_of_argument = bank->log_of_argument.data();
-  arrays.innovation = bank->innovation.data();
-  arrays.innovation_variance = bank->innovation_variance.data();
-  arrays.sigma_squared = bank->sigma_squared.data();
-  arrays.ratio = lambda.data();
   StepInputs in;
   in.dt = transition(0, 1);
   in.h = N == 3 ? transition(0, N - 1) : 0.0;
@@ -458,7 +429,7 @@ void MotionPriorTuner::Step(Bank<N>* bank, const std::vector<double>& lambda,
   for (int r = 0, e = 0; r < N; ++r) {
     for (int c = r; c < N; ++c) in.unit_noise[e++] = unit_noise(r, c);
   }
-  StepFilters<N>(instruction_set_, arrays, in);
+  StepFilters<N>(instruction_set_, bank, lambda, in);
 }
 
 template <int N>

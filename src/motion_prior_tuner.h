@@ -43,6 +43,31 @@ bool BankInstructionSetSupported(BankInstructionSet set);
 // The widest supported one: every tuner's default.
 BankInstructionSet WidestBankInstructionSet();
 
+namespace internal {
+
+// One filter per candidate lambda, in units of sigma (unit reading
+// variance), N = 2 or 3 states, stored by field: a reading steps every
+// candidate of a bank in one loop the compiler vectorizes
+// (MotionPriorTuner::Step), the arithmetic of each filter as it would be
+// alone.
+template <int N>
+struct FilterBank {
+  static constexpr int kCovariances = N * (N + 1) / 2;  // upper triangle, by rows
+  std::size_t size = 0;
+  std::array<std::vector<double>, N> mean;
+  std::array<std::vector<double>, kCovariances> covariance;
+  std::vector<double> inliers, outliers;  // counts (exact in doubles)
+  std::vector<double> sum_normalized_squares;  // sum of innovation^2 / s
+  std::vector<double> sum_log_variance;        // sum of log s: this plus log(variance_product)
+  std::vector<double> variance_product;
+  std::vector<double> log_argument, log_of_argument;  // a cached log for the outlier test
+  // One reading's intermediate values, per filter.
+  std::vector<double> innovation, innovation_variance, sigma_squared;
+  void Resize(std::size_t n);
+};
+
+}  // namespace internal
+
 class MotionPriorTuner {
  public:
   // `theta_std`: the model's reading std (the start, and the value used
@@ -113,25 +138,8 @@ class MotionPriorTuner {
   static constexpr double kKeepStatedStdFactor = 1.5;
 
  private:
-  // One filter per candidate lambda, in units of sigma (unit reading
-  // variance), N = 2 or 3 states, stored by field: a reading steps every
-  // candidate of a bank in one loop the compiler vectorizes (Step), the
-  // arithmetic of each filter as it would be alone.
   template <int N>
-  struct Bank {
-    static constexpr int kCovariances = N * (N + 1) / 2;  // upper triangle, by rows
-    std::size_t size = 0;
-    std::array<std::vector<double>, N> mean;
-    std::array<std::vector<double>, kCovariances> covariance;
-    std::vector<double> inliers, outliers;  // counts (exact in doubles)
-    std::vector<double> sum_normalized_squares;  // sum of innovation^2 / s
-    std::vector<double> sum_log_variance;        // sum of log s: this plus log(variance_product)
-    std::vector<double> variance_product;
-    std::vector<double> log_argument, log_of_argument;  // a cached log for the outlier test
-    // One reading's intermediate values, per filter.
-    std::vector<double> innovation, innovation_variance, sigma_squared;
-    void Resize(std::size_t n);
-  };
+  using Bank = internal::FilterBank<N>;
   struct Candidates {
     bool enabled = false;
     std::vector<double> log10_psd;  // at the model's theta_std
