@@ -61,6 +61,13 @@ add_library(cradle
   src/block_tridiagonal.cc
   src/motion_prior.cc
   src/motion_prior_tuner.cc
+  src/solver_faults.cc
+  src/sample_start.cc
+  src/estimate_row.cc
+  src/gauss_newton.cc
+  src/incremental_smoother.cc
+  src/marginalization.cc
+  src/chain_undo.cc
   src/chain.cc
   src/chain_problem.cc
   src/window_estimator.cc

@@ -43,7 +43,11 @@ done
 
 "$build/benchmarks/cradle_accuracy_benchmark" --out "$work/accuracy" > /dev/null
 # Everything but the comment lines (machine, command) and the seconds column.
-awk -F, '/^#/ {next} NR == 1 || !c {for (i = 1; i <= NF; ++i) if ($i == "seconds") c = i}
-         {out = ""; for (i = 1; i <= NF; ++i) if (i != c) out = out $i ","; print out}' \
-  "$work/accuracy/accuracy.csv" > "$work/accuracy.csv"
+python3 - "$work/accuracy/accuracy.csv" "$work/accuracy.csv" <<'PY'
+import csv, sys
+rows = [r for r in csv.reader(l for l in open(sys.argv[1], encoding="utf-8") if not l.startswith("#"))]
+drop = rows[0].index("seconds")
+with open(sys.argv[2], "w", newline="", encoding="utf-8") as out:
+    csv.writer(out).writerows([c for i, c in enumerate(r) if i != drop] for r in rows)
+PY
 echo "accuracy-benchmark $(digest "$work/accuracy.csv")"

@@ -16,6 +16,10 @@
 #include <vector>
 
 #include "chain.h"
+#include "arm_offset_rate.h"
+#include "estimate_row.h"
+#include "sample_start.h"
+#include "stuck_sensor_watch.h"
 #include "huge_pages.h"
 #include "cradle/kinematics.h"
 #include "cradle/state.h"

@@ -11,10 +11,11 @@
 #include <vector>
 
 #include "batch_estimator.h"
-#include "chain.h"
+#include "chain_problem.h"
 #include "huge_pages.h"
 #include "cradle/direct_estimator.h"
 #include "motion_prior_tuner.h"
+#include "offline_prior.h"
 #include "cradle/window_estimator.h"
 
 namespace cradle {

@@ -32,6 +32,12 @@
 
 namespace cradle {
 
+// Readings a sensor must have given before its motion PSD is chosen from
+// the data: offline (batch, fixed-lag) over the whole log, and online over
+// the readings so far; until then initial_motion_psd is used.
+inline constexpr int kOfflinePsdMinReadings = 20;
+inline constexpr int kOnlinePsdMinReadings = 100;
+
 // The instruction sets the tuner's filter bank has a copy of its loops for
 // (the AVX ones on x86-64 Linux and macOS only). Each gives the same bits:
 // a filter's arithmetic does not depend on how many filters one

@@ -16,6 +16,13 @@ namespace cradle {
 
 namespace internal {
 
+// Where a log's columns are in its header.
+struct TactileColumns {
+  int t = -1, theta1 = -1, theta2 = -1, x = -1, y = -1;
+  bool Resolve(const std::string& path, const std::vector<std::string>& header,
+               std::string* error);
+};
+
 bool TactileColumns::Resolve(const std::string& path, const std::vector<std::string>& header,
                              std::string* error) {
   const auto index = [&](const char* name) {
@@ -153,45 +160,67 @@ bool ParseTactileLog(const std::string& text, const std::string& name, TactileLo
   return ReadStream(&in, name, text.size() / 12 + 16, log, error);
 }
 
+// The reader, the header's columns and the previous row (times must increase).
+class TactileLogStream::Impl {
+ public:
+  Impl(std::istream* in, const std::string& name) : reader_(in, name) {}
+
+  bool Next(TactileSample* sample, bool* end, std::string* error) {
+    *end = false;
+    if (!started_) {
+      started_ = true;
+      if (!reader_.ReadHeader(error) || !columns_.Resolve(reader_.path(), reader_.header(), error)) {
+        failed_ = true;
+        return false;
+      }
+    }
+    if (failed_) {
+      *error = reader_.path() + ": the log could not be read further";
+      return false;
+    }
+    const internal::CsvTable::Row* row = nullptr;
+    if (!reader_.NextRow(&row, end, error)) {
+      failed_ = true;
+      return false;
+    }
+    if (*end) {
+      if (rows_ == 0) {
+        *error = reader_.path() + ": no data rows after the header";
+        failed_ = true;
+        return false;
+      }
+      return true;
+    }
+    if (!internal::ParseTactileRow(reader_.path(), columns_, *row, rows_ > 0 ? &previous_ : nullptr,
+                                   sample, error)) {
+      failed_ = true;
+      return false;
+    }
+    previous_ = *sample;
+    ++rows_;
+    return true;
+  }
+
+  bool has_arm_offset_columns() const { return columns_.x >= 0; }
+
+ private:
+  internal::CsvStreamReader reader_;
+  internal::TactileColumns columns_;
+  TactileSample previous_;
+  std::size_t rows_ = 0;
+  bool started_ = false;
+  bool failed_ = false;
+};
+
 TactileLogStream::TactileLogStream(std::istream* in, const std::string& name)
-    : reader_(std::make_unique<internal::CsvStreamReader>(in, name)) {}
+    : impl_(std::make_unique<Impl>(in, name)) {}
 TactileLogStream::~TactileLogStream() = default;
 
 bool TactileLogStream::Next(TactileSample* sample, bool* end, std::string* error) {
-  *end = false;
-  if (!started_) {
-    started_ = true;
-    if (!reader_->ReadHeader(error) || !columns_.Resolve(reader_->path(), reader_->header(), error)) {
-      failed_ = true;
-      return false;
-    }
-  }
-  if (failed_) {
-    *error = reader_->path() + ": the log could not be read further";
-    return false;
-  }
-  const internal::CsvTable::Row* row = nullptr;
-  if (!reader_->NextRow(&row, end, error)) {
-    failed_ = true;
-    return false;
-  }
-  if (*end) {
-    if (rows_ == 0) {
-      *error = reader_->path() + ": no data rows after the header";
-      failed_ = true;
-      return false;
-    }
-    return true;
-  }
-  if (!internal::ParseTactileRow(reader_->path(), columns_, *row, rows_ > 0 ? &previous_ : nullptr,
-                                 sample, error)) {
-    failed_ = true;
-    return false;
-  }
-  previous_ = *sample;
-  ++rows_;
-  return true;
+  return impl_->Next(sample, end, error);
 }
+
+bool TactileLogStream::has_arm_offset_columns() const { return impl_->has_arm_offset_columns(); }
 
 std::string FormatTactileLog(const TactileLog& log) {
   using internal::FormatNumber;

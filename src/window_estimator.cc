@@ -6,6 +6,10 @@
 #include <sstream>
 
 #include "chain.h"
+#include "arm_offset_rate.h"
+#include "estimate_row.h"
+#include "sample_start.h"
+#include "stuck_sensor_watch.h"
 #include "motion_prior_tuner.h"
 
 namespace cradle {
@@ -111,98 +115,17 @@ class WindowEstimator::Impl {
     if (!CheckSample(sample, error)) return false;
     const Eigen::Vector2d offset = sample.has_arm_offset() ? sample.arm_offset : last_offset_;
     const std::array<double, 2> reading = {sample.theta1, sample.theta2};
-
-    // The prior is chosen from the readings before this sample (which the
-    // tuner takes once the sample is accepted: nothing to undo), revisited
-    // every kPriorCheckInterval accepted samples.
-    const MotionPrior saved_prior = chain_.motion_prior();
-    const LinearPrior saved_marginal = chain_.prior();
-    const std::array<bool, 2> saved_psd_at_edge = psd_at_edge_;
-    const bool tuned = !prior_fixed_ && (options_.motion_psd <= 0.0 || options_.estimate_theta_std);
-    if (tuned && accepted_ % kPriorCheckInterval == 0) {
-      const MotionPrior best = tuner_.Choose(starting_prior_, options_.motion_psd > 0.0,
-                                             kOnlinePsdMinReadings, &psd_at_edge_);
-      if (NoticeablyDifferent(best, chain_.motion_prior())) chain_.SetMotionPrior(best);
-    }
-    const internal::StuckSensorWatch saved_watch = stuck_watch_;
-    const bool stuck = stuck_watch_.Add(sample.t, reading);
-    if (chain_.size() == 0) {
-      const Eigen::Vector2d guess = internal::FirstAngleGuess(reading);
-      chain_.Append(sample.t, reading, offset, !started_, guess,
-                    internal::InitialState(model_, guess, offset), stuck);
-    } else {
-      const internal::ChainSample& last = chain_.sample(chain_.size() - 1);
-      const StateVector last_estimate = chain_.Estimate(chain_.size() - 1);
-      chain_.Append(sample.t, reading, offset, false, Eigen::Vector2d::Zero(),
-                    internal::PredictState(model_, last_estimate, sample.t - last.t, offset),
-                    stuck);
-    }
-    const ArmOffsetHistory saved_history = history_;
-    const std::size_t n = chain_.size();
-    const Eigen::Vector2d saved_previous_rate =
-        n >= 2 ? chain_.sample(n - 2).arm_offset_dot : Eigen::Vector2d::Zero();
-    UpdateArmOffsetRates(sample.t, offset);
-    const auto roll_back = [&]() {
-      chain_.RemoveNewest();
-      if (n >= 2) chain_.SetArmOffsetRate(n - 2, saved_previous_rate);
-      history_ = saved_history;
-      if (chain_.motion_prior() != saved_prior) {
-        chain_.SetMotionPrior(saved_prior);
-        chain_.RestorePrior(saved_marginal);
-      }
-      psd_at_edge_ = saved_psd_at_edge;
-      stuck_watch_ = saved_watch;
-      return false;
-    };
-
+    const UpdateUndo undo = SaveForUndo();
+    RetunePrior();
+    AppendSample(sample.t, reading, offset);
     internal::ChainSolveResult result;
-    // The start (a window still filling, estimates far from their basin)
-    // is solved in full, with checked steps; the incremental update after.
-    const bool incremental =
-        options_.incremental && chain_.size() > static_cast<std::size_t>(options_.window_size);
-    const bool solved =
-        incremental
-            ? chain_.SolveIncremental(options_.max_iterations_per_update,
-                                      options_.relinearize_threshold,
-                                      options_.relinearize_skip, &result, error)
-            : chain_.Solve(options_.max_iterations_per_update, &result, error);
-    if (!solved) return roll_back();
-    // A fixed window size lets at most one sample leave per update.
-    const bool leaves = chain_.size() > static_cast<std::size_t>(options_.window_size);
-    SampleEstimate leaving;
-    if (leaves) {
-      if (report_leaving_) Estimate(0, &leaving);
-      if (!chain_.MarginalizeOldest(error)) {
-        chain_.RevertSolve();
-        return roll_back();
-      }
-      if (report_leaving_) leaving_.push_back(leaving);
+    if (!SolveWindow(&result, error)) return RollBack(undo);
+    if (!MarginalizeLeaving(error)) {
+      chain_.RevertSolve();
+      return RollBack(undo);
     }
-    if (tuned) {
-      for (int j = 0; j < 2; ++j) {
-        if (!std::isnan(reading[j])) tuner_.Add(j, sample.t, reading[j]);
-      }
-    }
-    ++accepted_;
-    started_ = true;
-    last_t_ = sample.t;
-    last_offset_ = offset;
-    for (int j = 0; j < 2; ++j) {
-      if (!std::isnan(reading[j])) ++readings_[j];
-    }
-    const auto stop = std::chrono::steady_clock::now();
-    summary_.iterations = result.iterations;
-    summary_.initial_cost = result.initial_cost;
-    summary_.final_cost = result.final_cost;
-    summary_.termination = result.termination;
-    summary_.bounds_active = result.bounds_active;
-    summary_.relinearized = result.relinearized;
-    summary_.incremental = result.incremental;
-    summary_.window_samples = static_cast<int>(chain_.size());
-    summary_.motion_prior = chain_.motion_prior();
-    summary_.motion_psd_at_limit = psd_at_edge_;
-    summary_.readings = readings_;
-    summary_.solve_time_us = std::chrono::duration<double, std::micro>(stop - start).count();
+    Accept(sample.t, reading, offset);
+    Summarize(result, std::chrono::steady_clock::now() - start);
     return true;
   }
 
@@ -256,6 +179,131 @@ class WindowEstimator::Impl {
     return false;
   }
 
+  // The arm offset's rate from its own history: the central difference at
+  // the previous sample, the backward difference at the newest.
+  struct ArmOffsetHistory {
+    bool valid = false;  // the sample before the previous one is known
+    double t = 0.0;
+    Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+  };
+  // What an update changes outside the chain's own undo (chain_undo.h), as
+  // it was before the update.
+  struct UpdateUndo {
+    MotionPrior motion_prior;
+    LinearPrior marginal_prior;
+    std::array<bool, 2> psd_at_edge;
+    internal::StuckSensorWatch stuck_watch;
+    ArmOffsetHistory history;
+    bool had_newest = false;  // a sample was in the window before the update
+    Eigen::Vector2d newest_arm_offset_rate = Eigen::Vector2d::Zero();  // that sample's
+  };
+  UpdateUndo SaveForUndo() const {
+    UpdateUndo undo{chain_.motion_prior(), chain_.prior(), psd_at_edge_, stuck_watch_, history_};
+    undo.had_newest = chain_.size() > 0;
+    if (undo.had_newest) undo.newest_arm_offset_rate = chain_.sample(chain_.size() - 1).arm_offset_dot;
+    return undo;
+  }
+  // Puts back what the update changed; returns false (the update's result).
+  bool RollBack(const UpdateUndo& undo) {
+    chain_.RemoveNewest();
+    if (undo.had_newest) chain_.SetArmOffsetRate(chain_.size() - 1, undo.newest_arm_offset_rate);
+    history_ = undo.history;
+    if (chain_.motion_prior() != undo.motion_prior) {
+      chain_.SetMotionPrior(undo.motion_prior);
+      chain_.RestorePrior(undo.marginal_prior);
+    }
+    psd_at_edge_ = undo.psd_at_edge;
+    stuck_watch_ = undo.stuck_watch;
+    return false;
+  }
+
+  // Whether the motion prior is chosen from the readings (not fixed).
+  bool tuned() const {
+    return !prior_fixed_ && (options_.motion_psd <= 0.0 || options_.estimate_theta_std);
+  }
+  // The prior is chosen from the readings before this sample (which the
+  // tuner takes once the sample is accepted: nothing to undo), revisited
+  // every kPriorCheckInterval accepted samples.
+  void RetunePrior() {
+    if (!tuned() || accepted_ % kPriorCheckInterval != 0) return;
+    const MotionPrior best = tuner_.Choose(starting_prior_, options_.motion_psd > 0.0,
+                                           kOnlinePsdMinReadings, &psd_at_edge_);
+    if (NoticeablyDifferent(best, chain_.motion_prior())) chain_.SetMotionPrior(best);
+  }
+
+  // The sample into the chain, started from the prediction of the newest
+  // estimate (the log's first from its readings), with the arm offset rates
+  // it changes.
+  void AppendSample(double t, const std::array<double, 2>& reading,
+                    const Eigen::Vector2d& offset) {
+    const bool stuck = stuck_watch_.Add(t, reading);
+    if (chain_.size() == 0) {
+      const Eigen::Vector2d guess = internal::FirstAngleGuess(reading);
+      chain_.Append(t, reading, offset, !started_, guess,
+                    internal::InitialState(model_, guess, offset), stuck);
+    } else {
+      const internal::ChainSample& last = chain_.sample(chain_.size() - 1);
+      const StateVector last_estimate = chain_.Estimate(chain_.size() - 1);
+      chain_.Append(t, reading, offset, false, Eigen::Vector2d::Zero(),
+                    internal::PredictState(model_, last_estimate, t - last.t, offset), stuck);
+    }
+    UpdateArmOffsetRates(t, offset);
+  }
+
+  // The start (a window still filling, estimates far from their basin) is
+  // solved in full, with checked steps; the incremental update after.
+  bool SolveWindow(internal::ChainSolveResult* result, std::string* error) {
+    const bool incremental =
+        options_.incremental && chain_.size() > static_cast<std::size_t>(options_.window_size);
+    return incremental ? chain_.SolveIncremental(options_.max_iterations_per_update,
+                                                 options_.relinearize_threshold,
+                                                 options_.relinearize_skip, result, error)
+                       : chain_.Solve(options_.max_iterations_per_update, result, error);
+  }
+
+  // A fixed window size lets at most one sample leave per update; its
+  // smoothed estimate is recorded first when report_leaving_ is set.
+  bool MarginalizeLeaving(std::string* error) {
+    if (chain_.size() <= static_cast<std::size_t>(options_.window_size)) return true;
+    SampleEstimate leaving;
+    if (report_leaving_) Estimate(0, &leaving);
+    if (!chain_.MarginalizeOldest(error)) return false;
+    if (report_leaving_) leaving_.push_back(leaving);
+    return true;
+  }
+
+  // The update succeeded: the tuner takes the readings, the counts move on.
+  void Accept(double t, const std::array<double, 2>& reading, const Eigen::Vector2d& offset) {
+    if (tuned()) {
+      for (int j = 0; j < 2; ++j) {
+        if (!std::isnan(reading[j])) tuner_.Add(j, t, reading[j]);
+      }
+    }
+    ++accepted_;
+    started_ = true;
+    last_t_ = t;
+    last_offset_ = offset;
+    for (int j = 0; j < 2; ++j) {
+      if (!std::isnan(reading[j])) ++readings_[j];
+    }
+  }
+
+  void Summarize(const internal::ChainSolveResult& result,
+                 std::chrono::steady_clock::duration elapsed) {
+    summary_.iterations = result.iterations;
+    summary_.initial_cost = result.initial_cost;
+    summary_.final_cost = result.final_cost;
+    summary_.termination = result.termination;
+    summary_.bounds_active = result.bounds_active;
+    summary_.relinearized = result.relinearized;
+    summary_.incremental = result.incremental;
+    summary_.window_samples = static_cast<int>(chain_.size());
+    summary_.motion_prior = chain_.motion_prior();
+    summary_.motion_psd_at_limit = psd_at_edge_;
+    summary_.readings = readings_;
+    summary_.solve_time_us = std::chrono::duration<double, std::micro>(elapsed).count();
+  }
+
   // Rebuilding the motion residuals (and, for a new reading std, every
   // sample's reading terms) costs a full relinearization: only when the
   // data's choice has moved noticeably.
@@ -265,13 +313,6 @@ class WindowEstimator::Impl {
            ((a.reading_std - b.reading_std).array().abs() > 0.05 * b.reading_std.array()).any();
   }
 
-  // The arm offset's rate from its own history: the central difference at
-  // the previous sample, the backward difference at the newest.
-  struct ArmOffsetHistory {
-    bool valid = false;  // the sample before the previous one is known
-    double t = 0.0;
-    Eigen::Vector2d offset = Eigen::Vector2d::Zero();
-  };
   void UpdateArmOffsetRates(double t, const Eigen::Vector2d& offset) {
     const std::size_t n = chain_.size();
     if (n >= 2) {
@@ -317,7 +358,8 @@ WindowEstimator::WindowEstimator(WindowEstimator&&) noexcept = default;
 WindowEstimator& WindowEstimator::operator=(WindowEstimator&&) noexcept = default;
 
 bool WindowEstimator::Update(const TactileSample& sample, std::string* error) {
-  return impl_->Update(sample, error);
+  std::string ignored;
+  return impl_->Update(sample, error != nullptr ? error : &ignored);
 }
 
 bool WindowEstimator::initialized() const { return impl_->started(); }
@@ -329,6 +371,21 @@ bool WindowEstimator::CalculateEstimate(SampleEstimate* estimate) const {
 
 bool WindowEstimator::CalculateEstimate(std::size_t i, SampleEstimate* estimate) const {
   return impl_->Estimate(i, estimate);
+}
+
+bool WindowEstimator::CalculateEstimateAt(double t, SampleEstimate* estimate) const {
+  // The window's times increase (Update rejects any other order).
+  const internal::Chain& chain = impl_->chain();
+  std::size_t lo = 0, hi = chain.size();
+  while (lo < hi) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if (chain.sample(mid).t < t) {
+      lo = mid + 1;
+    } else {
+      hi = mid;
+    }
+  }
+  return lo < chain.size() && chain.sample(lo).t == t && impl_->Estimate(lo, estimate);
 }
 
 std::size_t WindowEstimator::window_samples() const { return impl_->chain().size(); }

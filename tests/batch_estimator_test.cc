@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "chain.h"
+#include "solver_faults.h"
 #include "cradle/log_estimator.h"
 #include "gtest/gtest.h"
 #include "test_util.h"

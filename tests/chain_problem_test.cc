@@ -6,7 +6,9 @@
 #include <cmath>
 #include <random>
 
+#include "arm_offset_rate.h"
 #include "chain.h"
+#include "sample_start.h"
 #include "chain_test_util.h"
 #include "gtest/gtest.h"
 #include "test_util.h"

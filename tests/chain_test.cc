@@ -3,6 +3,10 @@
 // same marginal covariances as the block-tridiagonal Gauss-Newton.
 #include "chain.h"
 
+#include "arm_offset_rate.h"
+#include "sample_start.h"
+#include "solver_faults.h"
+
 #include <functional>
 #include <random>
 

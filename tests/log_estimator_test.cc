@@ -1,6 +1,7 @@
 #include "cradle/log_estimator.h"
 
 #include "gtest/gtest.h"
+#include "offline_prior.h"
 #include "test_util.h"
 
 namespace cradle {

@@ -33,12 +33,6 @@ enum class MotionModelChoice {
 const char* MotionModelChoiceName(MotionModelChoice choice);
 bool ParseMotionModelChoice(const std::string& name, MotionModelChoice* choice);
 
-// Readings a sensor must have given before its motion PSD is chosen from
-// the data: offline (batch, fixed-lag) over the whole log, and online over
-// the readings so far; until then initial_motion_psd is used.
-inline constexpr int kOfflinePsdMinReadings = 20;
-inline constexpr int kOnlinePsdMinReadings = 100;
-
 struct EstimatorOptions {
   // Samples kept in the online / fixed-lag window; older samples are
   // marginalized into a prior. A fixed-lag smoother is within 1 % of the full
@@ -55,9 +49,9 @@ struct EstimatorOptions {
   // kLeaveOneOut).
   // <= 0: chosen from the data by maximum marginal likelihood per sensor.
   double motion_psd = 0.0;
-  // The q used online until a sensor has given kOnlinePsdMinReadings (100)
+  // The q used online until a sensor has given 100
   // readings, and offline for a sensor with fewer than
-  // kOfflinePsdMinReadings (20) in the whole log: in rad^2/s^3 for the
+  // 20 in the whole log: in rad^2/s^3 for the
   // constant-velocity start (kAuto, kLeaveOneOut, kConstantVelocity), in
   // rad^2/s^5 when motion_model is kConstantAcceleration.
   double initial_motion_psd = 1.0;

@@ -68,22 +68,8 @@ struct LogEstimationReport {
 // called EstimateLog.
 using ProgressCallback = std::function<void(std::size_t done, std::size_t total)>;
 
-// The motion prior of each contact angle over the whole log: its model, q
-// and the readings' std by maximum marginal likelihood (MotionPriorTuner),
-// within what `options` leaves open (motion_model, motion_psd > 0,
-// estimate_theta_std); the starting prior's entries for a sensor with fewer
-// than kOfflinePsdMinReadings readings. `at_limit` (optional): q is at the
-// edge of its search grid.
-MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
-                              const EstimatorOptions& options,
-                              std::array<bool, 2>* at_limit = nullptr);
-
-// The report's warnings for an estimated reading std far from the model's.
-std::vector<std::string> ThetaStdWarnings(const Model& model, const EstimatorOptions& options,
-                                          const MotionPrior& prior);
-
-// Estimates every row of `log`. The offline modes (fixed-lag, batch) use
-// ChooseMotionPrior and online the running maximum-likelihood choice over
+// Estimates every row of `log`. The offline modes (fixed-lag, batch) choose
+// the motion prior from the whole log and online the running maximum-likelihood choice over
 // the readings so far. Fails, naming the
 // sensor, when a sensor gives no reading in the whole log: eq. 11 needs
 // both angles, and a sensor that never reads leaves the configuration

@@ -55,16 +55,6 @@ bool ReadTactileLog(std::istream* in, const std::string& name, TactileLog* log,
 bool ParseTactileLog(const std::string& text, const std::string& name, TactileLog* log,
                      std::string* error);
 
-namespace internal {
-class CsvStreamReader;
-// Where a log's columns are in its header.
-struct TactileColumns {
-  int t = -1, theta1 = -1, theta2 = -1, x = -1, y = -1;
-  bool Resolve(const std::string& path, const std::vector<std::string>& header,
-               std::string* error);
-};
-}  // namespace internal
-
 // A log read row by row as it arrives (standard input, a pipe from a sensor
 // driver), with every check of ReadTactileLog:
 //
@@ -81,15 +71,11 @@ class TactileLogStream {
   // is read with the first call. Errors read "name:line: problem".
   bool Next(TactileSample* sample, bool* end, std::string* error);
   // Whether the log has x_rl, y_rl columns (known after the first call).
-  bool has_arm_offset_columns() const { return columns_.x >= 0; }
+  bool has_arm_offset_columns() const;
 
  private:
-  std::unique_ptr<internal::CsvStreamReader> reader_;
-  internal::TactileColumns columns_;
-  TactileSample previous_;
-  std::size_t rows_ = 0;
-  bool started_ = false;
-  bool failed_ = false;
+  class Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // Writes atomically (temporary file, then rename).

@@ -79,6 +79,7 @@ class WindowEstimator {
   // failed solve or marginalization. A sensor that has not read yet is
   // carried by a weak prior, its angle's std says so, and summary().readings
   // counts each sensor's readings.
+  // `error` may be null.
   bool Update(const TactileSample& sample, std::string* error);
 
   // True once a sample has been accepted.
@@ -86,8 +87,12 @@ class WindowEstimator {
 
   // The newest sample's estimate (causal), with its marginal covariance.
   bool CalculateEstimate(SampleEstimate* estimate) const;
-  // The estimate of window sample i (0: oldest), smoothed by every sample in
-  // the window.
+  // The estimate of the sample that Update gave at time t (the same double),
+  // smoothed by every sample in the window; false once that sample has left
+  // the window (or for a time no Update gave).
+  bool CalculateEstimateAt(double t, SampleEstimate* estimate) const;
+  // The same by position: window sample i (0: the oldest). Positions shift
+  // by one whenever a sample leaves; the time above does not.
   bool CalculateEstimate(std::size_t i, SampleEstimate* estimate) const;
   std::size_t window_samples() const;
 
