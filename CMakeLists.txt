@@ -18,7 +18,7 @@ if(CRADLE_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPE
 endif()
 
 if(CRADLE_IS_TOP_LEVEL AND NOT DEFINED BUILD_SHARED_LIBS)
-  option(BUILD_SHARED_LIBS "Build libcradle as a shared library" ON)
+  option(BUILD_SHARED_LIBS "Build libcradle and libcradle_tools as shared libraries" ON)
 endif()
 option(CRADLE_BUILD_TOOL "Build the cradle command-line tool" ON)
 option(CRADLE_BUILD_TESTS "Build the unit tests" ${CRADLE_IS_TOP_LEVEL})
@@ -45,6 +45,8 @@ set(CRADLE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-con
 set(CRADLE_GENERATED_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
 configure_file(include/cradle/version.h.in ${CRADLE_GENERATED_INCLUDE_DIR}/cradle/version.h @ONLY)
 
+# libcradle is what a robot links into its control process: the model, the
+# kinematics, the estimators and the file formats they read and write.
 add_library(cradle
   src/csv.cc
   src/atomic_file.cc
@@ -52,12 +54,9 @@ add_library(cradle
   src/yaml_util.cc
   src/kinematics.cc
   src/model.cc
-  src/scenario.cc
-  src/simulator.cc
   src/tactile_log.cc
   src/state_file.cc
   src/direct_estimator.cc
-  src/evaluation.cc
   src/block_tridiagonal.cc
   src/motion_prior.cc
   src/motion_prior_tuner.cc
@@ -66,7 +65,6 @@ add_library(cradle
   src/window_estimator.cc
   src/batch_estimator.cc
   src/log_estimator.cc
-  src/plot.cc
 )
 add_library(cradle::cradle ALIAS cradle)
 target_include_directories(cradle PUBLIC
@@ -86,18 +84,35 @@ target_compile_options(cradle PRIVATE ${CRADLE_WARNINGS})
 # into one rounding (FMA; AVX2 alone has none).
 set_source_files_properties(src/motion_prior_tuner.cc PROPERTIES
   COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-fno-trapping-math;-ffp-contract=off>")
+
+# libcradle_tools is what the estimators do not need: the simulator, the
+# scenario files, the evaluation against a ground truth and the plots (which
+# run gnuplot). The scenario loader reads its model keys with libcradle's
+# internal YAML helpers, hence the source directory and yaml-cpp.
+add_library(cradle_tools
+  src/scenario.cc
+  src/simulator.cc
+  src/evaluation.cc
+  src/plot.cc
+)
+add_library(cradle::tools ALIAS cradle_tools)
+target_include_directories(cradle_tools PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(cradle_tools PUBLIC cradle::cradle PRIVATE yaml-cpp)
+target_compile_options(cradle_tools PRIVATE ${CRADLE_WARNINGS})
 # 0.x: every minor version may change the ABI.
-set_target_properties(cradle PROPERTIES
+set_target_properties(cradle cradle_tools PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   POSITION_INDEPENDENT_CODE ON)
+# The installed package names the tools target cradle::tools.
+set_target_properties(cradle_tools PROPERTIES EXPORT_NAME tools)
 
 if(CRADLE_BUILD_TOOL)
   add_executable(cradle_tool src/cradle_main.cc)
   set_target_properties(cradle_tool PROPERTIES OUTPUT_NAME cradle)
-  target_link_libraries(cradle_tool PRIVATE cradle::cradle CLI11::CLI11)
+  target_link_libraries(cradle_tool PRIVATE cradle::tools CLI11::CLI11)
   target_compile_options(cradle_tool PRIVATE ${CRADLE_WARNINGS})
-  # The installed tool finds the installed libcradle beside it.
+  # The installed tool finds the installed libraries beside it.
   file(RELATIVE_PATH CRADLE_BIN_TO_LIB
        ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
   set_target_properties(cradle_tool PROPERTIES INSTALL_RPATH "$ORIGIN/${CRADLE_BIN_TO_LIB}")
@@ -153,7 +168,7 @@ if(CRADLE_BUILD_PYTHON)
   set_target_properties(cradle_python PROPERTIES
     OUTPUT_NAME cradle
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-  target_link_libraries(cradle_python PRIVATE cradle::cradle)
+  target_link_libraries(cradle_python PRIVATE cradle::tools)
   target_compile_options(cradle_python PRIVATE ${CRADLE_WARNINGS})
   message(STATUS "cradle: Python module for ${Python_EXECUTABLE} (${Python_VERSION}) "
                  "in ${CMAKE_BINARY_DIR}/python")
@@ -162,7 +177,7 @@ endif()
 if(CRADLE_INSTALL)
   include(CMakePackageConfigHelpers)
   set(CRADLE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cradle)
-  install(TARGETS cradle EXPORT cradleTargets
+  install(TARGETS cradle cradle_tools EXPORT cradleTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,23 +1,23 @@
 add_executable(cradle_mode_table mode_table.cc)
-target_link_libraries(cradle_mode_table PRIVATE cradle::cradle)
+target_link_libraries(cradle_mode_table PRIVATE cradle::tools)
 target_compile_options(cradle_mode_table PRIVATE ${CRADLE_WARNINGS})
 
 find_package(benchmark REQUIRED)
 add_executable(cradle_online_benchmark online_update_benchmark.cc)
-target_link_libraries(cradle_online_benchmark PRIVATE cradle::cradle benchmark::benchmark)
+target_link_libraries(cradle_online_benchmark PRIVATE cradle::tools benchmark::benchmark)
 target_compile_options(cradle_online_benchmark PRIVATE ${CRADLE_WARNINGS})
 
 add_executable(cradle_accuracy_benchmark accuracy_benchmark.cc)
-target_link_libraries(cradle_accuracy_benchmark PRIVATE cradle::cradle)
+target_link_libraries(cradle_accuracy_benchmark PRIVATE cradle::tools)
 target_compile_options(cradle_accuracy_benchmark PRIVATE ${CRADLE_WARNINGS})
 target_compile_definitions(cradle_accuracy_benchmark PRIVATE CRADLE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 
 add_executable(cradle_throughput_benchmark throughput_benchmark.cc)
-target_link_libraries(cradle_throughput_benchmark PRIVATE cradle::cradle)
+target_link_libraries(cradle_throughput_benchmark PRIVATE cradle::tools)
 target_compile_options(cradle_throughput_benchmark PRIVATE ${CRADLE_WARNINGS})
 target_compile_definitions(cradle_throughput_benchmark PRIVATE CRADLE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 
 add_executable(cradle_soak_benchmark soak_benchmark.cc)
-target_link_libraries(cradle_soak_benchmark PRIVATE cradle::cradle)
+target_link_libraries(cradle_soak_benchmark PRIVATE cradle::tools)
 target_compile_options(cradle_soak_benchmark PRIVATE ${CRADLE_WARNINGS})
 target_compile_definitions(cradle_soak_benchmark PRIVATE CRADLE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")

@@ -30,7 +30,7 @@ add_executable(cradle_tests
 )
 target_include_directories(cradle_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # Ceres: the tests compare against ceres::Solver (libcradle keeps Ceres private).
-target_link_libraries(cradle_tests PRIVATE cradle::cradle Ceres::ceres GTest::gtest_main)
+target_link_libraries(cradle_tests PRIVATE cradle::tools Ceres::ceres GTest::gtest_main)
 target_compile_options(cradle_tests PRIVATE ${CRADLE_WARNINGS})
 target_compile_definitions(cradle_tests PRIVATE
   CRADLE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"

@@ -21,5 +21,8 @@ else()
   message(STATUS "cradle ${cradle_VERSION} from ${cradle_DIR}")
 endif()
 
+# The estimator needs the core library alone; the evaluation is a tool's.
 add_executable(cradle_consumer main.cc)
 target_link_libraries(cradle_consumer PRIVATE cradle::cradle)
+add_executable(cradle_consumer_evaluate evaluate.cc)
+target_link_libraries(cradle_consumer_evaluate PRIVATE cradle::tools)

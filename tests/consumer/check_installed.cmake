@@ -1,7 +1,7 @@
 # ctest's installed_package test (cmake -P): installs the build tree into a
 # temporary prefix, builds tests/consumer against it with find_package alone,
 # runs it on the bundled sample and requires the tool's `--mode online`
-# estimate, number for number.
+# estimate, number for number, and the tool's evaluation of it (cradle::tools).
 #   -DCRADLE_BUILD_DIR= -DCRADLE_SOURCE_DIR= -DWORK_DIR= -DCRADLE_TOOL=
 #   -DCONSUMER_GENERATOR= -DCONSUMER_CXX_COMPILER= -DCONSUMER_CXX_FLAGS= -DCONSUMER_BUILD_TYPE=
 cmake_minimum_required(VERSION 3.18)
@@ -77,3 +77,15 @@ run(${consumer} ${CRADLE_SOURCE_DIR}/data/sample.yaml ${CRADLE_SOURCE_DIR}/data/
 message(STATUS "${last_output}")
 # The same numbers with the same writer: the same file.
 run(${CMAKE_COMMAND} -E compare_files ${WORK_DIR}/consumer_online.csv ${WORK_DIR}/tool_online.csv)
+
+# cradle::tools: the consumer's evaluation of its estimate is the tool's.
+run(${prefix}/bin/cradle evaluate --truth ${CRADLE_SOURCE_DIR}/data/sample_truth.csv
+    --estimate ${WORK_DIR}/tool_online.csv)
+set(tool_table "${last_output}")
+file(GLOB_RECURSE consumer_evaluate ${build}/cradle_consumer_evaluate)
+run(${consumer_evaluate} ${CRADLE_SOURCE_DIR}/data/sample_truth.csv
+    ${WORK_DIR}/consumer_online.csv)
+if(NOT last_output STREQUAL tool_table)
+  message(FATAL_ERROR "the consumer's evaluation differs from the tool's:\n"
+                      "${last_output}\n${tool_table}")
+endif()

@@ -2,7 +2,8 @@
 # add_subdirectory(cradle) and no build type; its CMakeLists fails if cradle
 # defines tests, benchmarks, the Python module or the README figures, or sets
 # the build type. With -DBUILD=ON (CI) it also builds and runs the consumer
-# and compares its output with the tool's built beside it.
+# and compares its output and its evaluation (cradle::tools) with the tool's
+# built beside it.
 #   -DCRADLE_SOURCE_DIR= -DWORK_DIR= [-DCONSUMER_GENERATOR=] [-DCONSUMER_CXX_COMPILER=] [-DBUILD=ON]
 cmake_minimum_required(VERSION 3.18)
 
@@ -35,4 +36,11 @@ if(BUILD)
   run(${build}/cradle_consumer ${sample}.yaml ${sample}_log.csv ${WORK_DIR}/consumer_online.csv
       ${WORK_DIR}/tool_online.csv)
   message(STATUS "${last_output}")
+  run(${build}/cradle/cradle evaluate --truth ${sample}_truth.csv --estimate ${WORK_DIR}/tool_online.csv)
+  set(tool_table "${last_output}")
+  run(${build}/cradle_consumer_evaluate ${sample}_truth.csv ${WORK_DIR}/consumer_online.csv)
+  if(NOT last_output STREQUAL tool_table)
+    message(FATAL_ERROR "the consumer's evaluation differs from the tool's:\n"
+                        "${last_output}\n${tool_table}")
+  endif()
 endif()
