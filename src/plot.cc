@@ -228,26 +228,37 @@ struct PanelScale {
   std::vector<double> reach;
 };
 
-PanelScale ScalePanel(const std::vector<Series>& series, int column, bool error) {
-  const int c = column - 2;
-  PanelScale scale;
-  scale.far.assign(series.size(), false);
-  scale.reach.assign(series.size(), std::numeric_limits<double>::quiet_NaN());
-  const Series* truth = nullptr;
+// The truth's values in a panel: their extent (low > high if none is
+// finite), and the span the panel's floors scale with.
+struct TruthExtent {
+  const Series* series = nullptr;
+  double low = std::numeric_limits<double>::infinity();
+  double high = -std::numeric_limits<double>::infinity();
+  double span = 0.0;
+};
+
+TruthExtent FindTruthExtent(const std::vector<Series>& series, int c) {
+  TruthExtent truth;
   for (const Series& s : series) {
-    if (s.is_truth) truth = &s;
+    if (s.is_truth) truth.series = &s;
   }
-  double truth_low = std::numeric_limits<double>::infinity();
-  double truth_high = -truth_low;
-  if (truth != nullptr) {
-    for (const Values& v : truth->values) {
+  if (truth.series != nullptr) {
+    for (const Values& v : truth.series->values) {
       if (!std::isfinite(v[c])) continue;
-      truth_low = std::min(truth_low, v[c]);
-      truth_high = std::max(truth_high, v[c]);
+      truth.low = std::min(truth.low, v[c]);
+      truth.high = std::max(truth.high, v[c]);
     }
   }
-  const double truth_span =
-      truth_high >= truth_low ? std::max(truth_high - truth_low, std::abs(truth_high)) : 0.0;
+  truth.span =
+      truth.high >= truth.low ? std::max(truth.high - truth.low, std::abs(truth.high)) : 0.0;
+  return truth;
+}
+
+// Each estimate's reach in value column c, and which are far off.
+void FindFarEstimates(const std::vector<Series>& series, int c, const TruthExtent& truth,
+                      PanelScale* scale) {
+  scale->far.assign(series.size(), false);
+  scale->reach.assign(series.size(), std::numeric_limits<double>::quiet_NaN());
   // With a truth, each estimate's reach is its 99th-percentile |error|;
   // without one, half the spread of its central 98 % (an estimate whose
   // values scatter ten times wider than another's flattens it just as well).
@@ -255,67 +266,76 @@ PanelScale ScalePanel(const std::vector<Series>& series, int column, bool error)
   for (std::size_t i = 0; i < series.size(); ++i) {
     if (series[i].is_truth) continue;
     std::vector<double> e;
-    if (truth != nullptr) {
+    if (truth.series != nullptr) {
       for (const Values& v : series[i].errors) e.push_back(std::abs(v[c]));
-      scale.reach[i] = Quantile(e, kReach);
+      scale->reach[i] = Quantile(e, kReach);
     } else {
       for (const Values& v : series[i].values) e.push_back(v[c]);
-      scale.reach[i] = 0.5 * (Quantile(e, kReach) - Quantile(e, 1.0 - kReach));
+      scale->reach[i] = 0.5 * (Quantile(e, kReach) - Quantile(e, 1.0 - kReach));
     }
-    if (std::isfinite(scale.reach[i])) best = std::min(best, scale.reach[i]);
+    if (std::isfinite(scale->reach[i])) best = std::min(best, scale->reach[i]);
   }
   if (std::isfinite(best)) {
-    const double floor = std::max(1e-3 * truth_span, 1e-12);
+    const double floor = std::max(1e-3 * truth.span, 1e-12);
     for (std::size_t i = 0; i < series.size(); ++i) {
       if (series[i].is_truth) continue;
-      scale.far[i] = !(scale.reach[i] <= kFarRatio * std::max(best, floor));
+      scale->far[i] = !(scale->reach[i] <= kFarRatio * std::max(best, floor));
     }
   }
-  // The range covers the near estimates' values or errors with their bands
-  // (and the truth's values).
-  auto set_range = [&] {
-    // Each near estimate's own 1st and 99th percentiles (pooled ones would
-    // let one estimate's wide band be outvoted by another's narrow one).
-    std::vector<double> lows, highs;
-    for (std::size_t i = 0; i < series.size(); ++i) {
-      const Series& s = series[i];
-      if (s.is_truth || scale.far[i]) continue;
-      const std::vector<Values>& v = error ? s.errors : s.values;
-      std::vector<double> low_edge, high_edge;
-      for (std::size_t k = 0; k < v.size(); ++k) {
-        const double band = 2.0 * s.sds[k][c];
-        if (error) {
-          high_edge.push_back(std::abs(v[k][c]) + band);
-        } else {
-          low_edge.push_back(v[k][c] - band);
-          high_edge.push_back(v[k][c] + band);
-        }
-      }
-      if (!low_edge.empty()) lows.push_back(Quantile(low_edge, 1.0 - kBandShare));
-      if (!high_edge.empty()) highs.push_back(Quantile(high_edge, kBandShare));
-    }
-    double low, high;
-    if (error) {
-      high = Quantile(highs, 1.0);
-      if (!std::isfinite(high) || high <= 0.0) high = std::max(1e-3 * truth_span, 1e-9);
-      low = -high;
-    } else {
-      low = Quantile(lows, 0.0);
-      high = Quantile(highs, 1.0);
-      if (truth != nullptr && truth_high >= truth_low) {
-        low = std::isfinite(low) ? std::min(low, truth_low) : truth_low;
-        high = std::isfinite(high) ? std::max(high, truth_high) : truth_high;
-      }
-      if (!std::isfinite(low) || !std::isfinite(high)) {
-        low = -1.0;
-        high = 1.0;
+}
+
+// The range covers the near estimates' values or errors with their bands
+// (and the truth's values).
+void SetPanelRange(const std::vector<Series>& series, int c, bool error, const TruthExtent& truth,
+                   PanelScale* scale) {
+  // Each near estimate's own 1st and 99th percentiles (pooled ones would
+  // let one estimate's wide band be outvoted by another's narrow one).
+  std::vector<double> lows, highs;
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    const Series& s = series[i];
+    if (s.is_truth || scale->far[i]) continue;
+    const std::vector<Values>& v = error ? s.errors : s.values;
+    std::vector<double> low_edge, high_edge;
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      const double band = 2.0 * s.sds[k][c];
+      if (error) {
+        high_edge.push_back(std::abs(v[k][c]) + band);
+      } else {
+        low_edge.push_back(v[k][c] - band);
+        high_edge.push_back(v[k][c] + band);
       }
     }
-    const double margin = std::max(0.08 * (high - low), 1e-6 * std::max(1.0, std::abs(high)));
-    scale.low = low - margin;
-    scale.high = high + margin;
-  };
-  set_range();
+    if (!low_edge.empty()) lows.push_back(Quantile(low_edge, 1.0 - kBandShare));
+    if (!high_edge.empty()) highs.push_back(Quantile(high_edge, kBandShare));
+  }
+  double low, high;
+  if (error) {
+    high = Quantile(highs, 1.0);
+    if (!std::isfinite(high) || high <= 0.0) high = std::max(1e-3 * truth.span, 1e-9);
+    low = -high;
+  } else {
+    low = Quantile(lows, 0.0);
+    high = Quantile(highs, 1.0);
+    if (truth.series != nullptr && truth.high >= truth.low) {
+      low = std::isfinite(low) ? std::min(low, truth.low) : truth.low;
+      high = std::isfinite(high) ? std::max(high, truth.high) : truth.high;
+    }
+    if (!std::isfinite(low) || !std::isfinite(high)) {
+      low = -1.0;
+      high = 1.0;
+    }
+  }
+  const double margin = std::max(0.08 * (high - low), 1e-6 * std::max(1.0, std::abs(high)));
+  scale->low = low - margin;
+  scale->high = high + margin;
+}
+
+PanelScale ScalePanel(const std::vector<Series>& series, int column, bool error) {
+  const int c = column - 2;
+  const TruthExtent truth = FindTruthExtent(series, c);
+  PanelScale scale;
+  FindFarEstimates(series, c, truth, &scale);
+  SetPanelRange(series, c, error, truth, &scale);
   // An estimate far worse than the best whose errors still fit the panel
   // flattens nothing: it is drawn like the others.
   bool readmitted = false;
@@ -325,7 +345,7 @@ PanelScale ScalePanel(const std::vector<Series>& series, int column, bool error)
       readmitted = true;
     }
   }
-  if (readmitted) set_range();
+  if (readmitted) SetPanelRange(series, c, error, truth, &scale);
   return scale;
 }
 
@@ -543,6 +563,328 @@ std::string ReadBytes(const std::string& path) {
   return bytes.str();
 }
 
+// Every estimate must have the truth's rows: the same count at the same times.
+bool CheckRowsMatchTruth(const StateTrajectory& truth, const std::vector<PlotSeries>& estimates,
+                         std::string* error) {
+  for (const PlotSeries& e : estimates) {
+    if (e.trajectory.rows.size() != truth.rows.size()) {
+      *error = "estimate '" + e.label + "' has " + std::to_string(e.trajectory.rows.size()) +
+               " rows, the truth " + std::to_string(truth.rows.size()) +
+               "; they must match row for row";
+      return false;
+    }
+    for (std::size_t k = 0; k < truth.rows.size(); ++k) {
+      if (!(std::abs(e.trajectory.rows[k].t - truth.rows[k].t) <= 1e-9)) {
+        *error = "estimate '" + e.label + "' data row " + std::to_string(k + 1) + " is at t = " +
+                 TimeNum(e.trajectory.rows[k].t) + " s, the truth at t = " +
+                 TimeNum(truth.rows[k].t) + " s";
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+// The truth (if any), then each estimate, each with its data file in `files`.
+std::vector<Series> GatherSeries(const Model& model, const StateTrajectory* truth,
+                                 const std::vector<PlotSeries>& estimates, Files* files) {
+  std::vector<Series> series;
+  if (truth != nullptr) {
+    series.push_back({"truth.dat", "truth", "#000000", true, false, {}, {}, {}});
+    files->emplace_back("truth.dat", SeriesData(*truth, nullptr, model.arm_radius, &series.back()));
+  }
+  for (std::size_t i = 0; i < estimates.size(); ++i) {
+    const std::string name = "estimate" + std::to_string(i) + ".dat";
+    series.push_back({name, estimates[i].label, Colour(i), false, estimates[i].trajectory.has_std,
+                      {}, {}, {}});
+    files->emplace_back(
+        name, SeriesData(estimates[i].trajectory, truth, model.arm_radius, &series.back()));
+  }
+  return series;
+}
+
+// Snapshots at evenly spaced rows; the joint path marks the same times.
+std::vector<std::size_t> SnapshotRows(const StateTrajectory& reference, int snapshots) {
+  std::vector<std::size_t> rows;
+  const int count = std::max(snapshots, 2);
+  for (int i = 0; i < count; ++i) {
+    rows.push_back(static_cast<std::size_t>(
+        std::lround(static_cast<double>(i) * static_cast<double>(reference.rows.size() - 1) /
+                    (count - 1))));
+  }
+  return rows;
+}
+
+std::string SnapshotTime(const StateRow& row) {
+  char label[48];
+  std::snprintf(label, sizeof(label), "%.2f s", row.t);
+  return label;
+}
+
+// The snapshots' configurations (the reference's and, if `dashed`, that
+// estimate's) and the joint path's time marks, into `files`; returns the
+// configurations' bounding box [min x, max x, min y, max y].
+std::array<double, 4> AddSnapshotData(const Model& model, const StateTrajectory& reference,
+                                      const StateTrajectory* dashed,
+                                      const std::vector<std::size_t>& rows, Files* files) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::array<double, 4> box = {inf, -inf, inf, -inf};
+  files->emplace_back("snapshots_reference.dat", SnapshotData(reference, rows, model, &box));
+  if (dashed != nullptr) {
+    files->emplace_back("snapshots_estimate.dat", SnapshotData(*dashed, rows, model, &box));
+  }
+  std::string marks;
+  for (std::size_t k : rows) {
+    const StateRow& row = reference.rows[k];
+    marks += Num(row.value[StateColumn::kP3x]) + ' ' + Num(row.value[StateColumn::kP3y]) + " \"" +
+             SnapshotTime(row) + "\"\n";
+  }
+  files->emplace_back("time_marks.dat", marks);
+  return box;
+}
+
+// The joint path's frame [x0, x1] x [y0, y1]: the truth's extent, else the
+// central 98 % of the estimates', padded.
+struct Frame {
+  double x0, x1, y0, y1;
+};
+
+Frame JointPathFrame(const std::vector<Series>& series, bool has_truth) {
+  std::vector<double> xs, ys;
+  for (const Series& s : series) {
+    if (has_truth && !s.is_truth) continue;
+    for (const Values& v : s.values) {
+      xs.push_back(v[kColP3x - 2]);
+      ys.push_back(v[kColP3y - 2]);
+    }
+  }
+  const double q = has_truth ? 0.0 : 0.01;
+  Frame frame{Quantile(xs, q), Quantile(xs, 1.0 - q), Quantile(ys, q), Quantile(ys, 1.0 - q)};
+  const double pad = 0.08 * std::max({frame.x1 - frame.x0, frame.y1 - frame.y0, 1e-6});
+  frame.x0 -= pad, frame.x1 += pad, frame.y0 -= pad, frame.y1 += pad;
+  return frame;
+}
+
+bool LeavesFrame(const Series& s, const Frame& frame) {
+  bool clipped = false;
+  for (const Values& v : s.values) {
+    const double x = v[kColP3x - 2], y = v[kColP3y - 2];
+    clipped = clipped || x < frame.x0 || x > frame.x1 || y < frame.y0 || y > frame.y1;
+  }
+  return clipped;
+}
+
+// The joint path's curves, far-off estimates (by their 99th-percentile
+// distance from the truth) beneath the others, then the time marks.
+std::vector<std::string> JointPathCurves(const std::vector<Series>& series) {
+  std::vector<double> reach(series.size(), std::numeric_limits<double>::quiet_NaN());
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    if (series[i].errors.empty()) continue;
+    std::vector<double> d;
+    for (const Values& e : series[i].errors) {
+      d.push_back(std::hypot(e[kColP3x - 2], e[kColP3y - 2]));
+    }
+    reach[i] = Quantile(d, kReach);
+    if (std::isfinite(reach[i])) best = std::min(best, reach[i]);
+  }
+  std::vector<std::string> far_items, near_items;
+  std::vector<std::size_t> order = DrawOrder(reach);
+  std::stable_partition(order.begin(), order.end(),
+                        [&](std::size_t i) { return series[i].is_truth; });
+  for (std::size_t i : order) {
+    const Series& s = series[i];
+    const bool far = std::isfinite(best) && !s.is_truth &&
+                     !(reach[i] <= kFarRatio * std::max(best, 1e-12));
+    const std::string item = Quote(s.file) + " using " + std::to_string(kColP3x) + ":" +
+                             std::to_string(kColP3y) + " with lines lw " +
+                             (s.is_truth ? "2.5" : far ? "1" : "1.5") + " lc rgb " +
+                             Quote(far ? "#80" + s.colour.substr(1) : s.colour) + " notitle";
+    (far ? far_items : near_items).push_back(item);
+  }
+  std::vector<std::string> items = far_items;
+  items.insert(items.end(), near_items.begin(), near_items.end());
+  items.push_back(
+      "\"time_marks.dat\" using 1:2:3 with labels point pt 7 ps 1.2 lc rgb \"#000000\" "
+      "offset char 0.7,0.7 left boxed font \",9\" notitle");
+  return items;
+}
+
+Figure JointPathFigure(const std::vector<Series>& series, bool has_truth,
+                       const PlotOptions& options) {
+  const Frame frame = JointPathFrame(series, has_truth);
+  std::vector<std::string> items = JointPathCurves(series);
+  // The key in the series' order; a series leaving the frame says so.
+  for (const Series& s : series) {
+    items.push_back(std::string("NaN with lines lw ") + (s.is_truth ? "2.5" : "1.5") +
+                    " lc rgb " + Quote(s.colour) + " title " +
+                    Quote(s.label + (LeavesFrame(s, frame) ? " (partly off scale)" : "")));
+  }
+  std::ostringstream path;
+  path << "set title \"Path of joint 3\"\nset xlabel \"p3x (m)\"\nset ylabel \"p3y (m)\"\n"
+       << "set size ratio -1\n" << Range("x", frame.x0, frame.x1) << Range("y", frame.y0, frame.y1)
+       << "set key outside below center horizontal noenhanced\nplot ";
+  for (std::size_t i = 0; i < items.size(); ++i) path << (i ? ", \\\n     " : "") << items[i];
+  path << "\nset size noratio\n";
+  Figure figure{"joint_path", path.str(), 0, 0};
+  FitCanvas(frame.x1 - frame.x0, frame.y1 - frame.y0, options, &figure);
+  return figure;
+}
+
+// Both arms, where they are at each snapshot: the right arm's centre is the
+// origin, the left arm's each distinct offset.
+std::vector<Eigen::Vector2d> ArmCentres(const StateTrajectory& reference,
+                                        const std::vector<std::size_t>& rows, double r_a) {
+  std::vector<Eigen::Vector2d> centres = {Eigen::Vector2d(0.0, 0.0)};
+  for (std::size_t k : rows) {
+    const Eigen::Vector2d offset = ArmOffset(reference.rows[k], r_a);
+    bool known = false;
+    for (const Eigen::Vector2d& c : centres) known = known || (c - offset).norm() < 1e-6;
+    if (!known && offset.allFinite()) centres.push_back(offset);
+  }
+  return centres;
+}
+
+// The configurations at the snapshot rows, the arms part of the scene; with
+// `dashed`, the first estimate's over the reference's.
+Figure SnapshotsFigure(const Model& model, const StateTrajectory& reference,
+                       const std::vector<std::size_t>& rows, const std::string& title, bool dashed,
+                       std::array<double, 4> box, const PlotOptions& options) {
+  const std::vector<Eigen::Vector2d> centres = ArmCentres(reference, rows, model.arm_radius);
+  for (const Eigen::Vector2d& c : centres) {
+    box[0] = std::min(box[0], c(0) - model.arm_radius);
+    box[1] = std::max(box[1], c(0) + model.arm_radius);
+    box[2] = std::min(box[2], c(1) - model.arm_radius);
+    box[3] = std::max(box[3], c(1) + model.arm_radius);
+  }
+  const double pad = 0.03 * std::max(box[1] - box[0], box[3] - box[2]);
+  std::ostringstream snap;
+  snap << "set title " << Quote(title)
+       << " noenhanced\nset xlabel \"x (m)\"\nset ylabel \"y (m)\"\nset size ratio -1\n"
+       << Range("x", box[0] - pad, box[1] + pad) << Range("y", box[2] - pad, box[3] + pad)
+       << "set key outside below center horizontal\n";
+  int object = 1;
+  for (const Eigen::Vector2d& c : centres) {
+    snap << "set object " << object++ << " circle at " << Num(c(0)) << "," << Num(c(1))
+         << " size " << Num(model.arm_radius)
+         << " fs empty border lc rgb \"#808080\" lw 1.5 back\n";
+  }
+  snap << "plot ";
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const std::string colour = kSnapshotColours[i % 7];
+    snap << (i ? ", \\\n     " : "") << "\"snapshots_reference.dat\" index " << 2 * i
+         << " with lines lw 2 lc rgb " << Quote(colour) << " title "
+         << Quote("t = " + SnapshotTime(reference.rows[rows[i]]))
+         << ", \"snapshots_reference.dat\" index " << 2 * i + 1
+         << " with points pt 7 ps 0.9 lc rgb " << Quote(colour) << " notitle";
+    if (dashed) {
+      snap << ", \"snapshots_estimate.dat\" index " << 2 * i << " with lines lw 1.2 dt 2 lc rgb "
+           << Quote(colour) << " notitle";
+    }
+  }
+  snap << "\nunset object\nset size noratio\n";
+  Figure figure{"snapshots", snap.str(), 0, 0};
+  FitCanvas(box[1] - box[0] + 2 * pad, box[3] - box[2] + 2 * pad, options, &figure);
+  return figure;
+}
+
+// One script, both terminals, every name relative to its directory;
+// `outputs` gets the files it draws.
+std::string FigureScript(const std::vector<Figure>& figures, std::vector<std::string>* outputs) {
+  std::ostringstream script;
+  script << "# cradle plot: the figures' gnuplot script; `gnuplot figures.gp` in this\n"
+            "# directory redraws them from the .dat files beside it.\n"
+            "set encoding utf8\n";
+  const std::string defaults = "set grid\nset border lw 1\nset style textbox opaque noborder\n";
+  for (const Figure& figure : figures) {
+    for (const char* extension : {"png", "svg"}) {
+      const bool png = std::string(extension) == "png";
+      const std::string output = figure.name + "." + extension;
+      script << "\nset terminal " << (png ? "pngcairo" : "svg") << " size " << figure.width << ","
+             << figure.height << " font \"DejaVu Sans,10\"" << (png ? "" : " dynamic")
+             << "\nset output " << Quote(output) << "\n" << defaults
+             << figure.commands << "unset output\nreset\n";
+      outputs->push_back(output);
+    }
+  }
+  return script.str();
+}
+
+bool CreateDirectories(const std::vector<std::string>& dirs, std::string* error) {
+  std::error_code ec;
+  for (const std::string& dir : dirs) {
+    if (dir.empty()) continue;
+    fs::create_directories(dir, ec);
+    if (ec) {
+      *error = dir + ": cannot create directory: " + ec.message();
+      return false;
+    }
+  }
+  return true;
+}
+
+// Writes `files` into a working directory in out_dir (removed when done),
+// runs gnuplot on figures.gp there and reads back the `outputs` it drew.
+bool DrawFigures(const Files& files, const std::vector<std::string>& outputs,
+                 const std::string& out_dir, const std::string& gnuplot,
+                 std::vector<std::string>* drawn, std::string* error) {
+  std::string pattern = (fs::path(out_dir) / ".cradle-plot-XXXXXX").string();
+  if (::mkdtemp(&pattern[0]) == nullptr) {
+    *error = out_dir + ": cannot create a working directory: " + std::strerror(errno);
+    return false;
+  }
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() {
+      std::error_code ignored;
+      fs::remove_all(dir, ignored);
+    }
+  } cleanup{pattern};
+  for (const auto& [name, contents] : files) {
+    std::ofstream out(fs::path(pattern) / name, std::ios::binary);
+    out << contents;
+    out.close();
+    if (!out) {
+      *error = (fs::path(pattern) / name).string() + ": cannot write plot data";
+      return false;
+    }
+  }
+  if (!RunGnuplot(gnuplot, pattern, "figures.gp", error)) return false;
+  for (const std::string& output : outputs) {
+    drawn->push_back(ReadBytes((fs::path(pattern) / output).string()));
+    if (drawn->back().empty()) {
+      *error = "gnuplot wrote no " + output;
+      return false;
+    }
+  }
+  return true;
+}
+
+// Replaces the figures in out_dir and, with a script_dir, the data there
+// (in the order PlotOutputPaths lists them) and the script last, all
+// together; `written` lists the figures.
+bool InstallFigures(const std::vector<std::string>& outputs, std::vector<std::string> contents,
+                    const Files& files, bool has_truth, std::size_t estimates,
+                    const std::string& out_dir, const PlotOptions& options,
+                    std::vector<std::string>* written, std::string* error) {
+  std::vector<std::string> paths;
+  for (const std::string& output : outputs) paths.push_back((fs::path(out_dir) / output).string());
+  auto add_to_script_dir = [&](const std::string& name) {
+    for (const auto& [file, text] : files) {
+      if (file != name) continue;
+      paths.push_back((fs::path(options.script_dir) / name).string());
+      contents.push_back(text);
+    }
+  };
+  if (!options.script_dir.empty()) {
+    for (const std::string& name : DataNames(has_truth, estimates)) add_to_script_dir(name);
+    add_to_script_dir("figures.gp");
+  }
+  if (!internal::WriteFilesAtomically(paths, contents, error)) return false;
+  written->assign(paths.begin(), paths.begin() + static_cast<std::ptrdiff_t>(outputs.size()));
+  return true;
+}
+
 }  // namespace
 
 std::vector<std::string> PlotOutputPaths(const std::string& out_dir, const PlotOptions& options,
@@ -576,69 +918,18 @@ bool WriteFigures(const Model& model, const StateTrajectory* truth,
     *error = "a plot needs at least two rows";
     return false;
   }
-  for (const PlotSeries& e : estimates) {
-    if (truth == nullptr) break;
-    if (e.trajectory.rows.size() != truth->rows.size()) {
-      *error = "estimate '" + e.label + "' has " + std::to_string(e.trajectory.rows.size()) +
-               " rows, the truth " + std::to_string(truth->rows.size()) +
-               "; they must match row for row";
-      return false;
-    }
-    for (std::size_t k = 0; k < truth->rows.size(); ++k) {
-      if (!(std::abs(e.trajectory.rows[k].t - truth->rows[k].t) <= 1e-9)) {
-        *error = "estimate '" + e.label + "' data row " + std::to_string(k + 1) + " is at t = " +
-                 TimeNum(e.trajectory.rows[k].t) + " s, the truth at t = " +
-                 TimeNum(truth->rows[k].t) + " s";
-        return false;
-      }
-    }
-  }
+  if (truth != nullptr && !CheckRowsMatchTruth(*truth, estimates, error)) return false;
   const bool with_errors = truth != nullptr && !estimates.empty();
+
   Files files;  // the script's inputs, by name
-
-  std::vector<Series> series;
-  if (truth != nullptr) {
-    series.push_back({"truth.dat", "truth", "#000000", true, false, {}, {}, {}});
-    files.emplace_back("truth.dat", SeriesData(*truth, nullptr, model.arm_radius, &series.back()));
-  }
-  for (std::size_t i = 0; i < estimates.size(); ++i) {
-    const std::string name = "estimate" + std::to_string(i) + ".dat";
-    series.push_back({name, estimates[i].label, Colour(i), false, estimates[i].trajectory.has_std,
-                      {}, {}, {}});
-    files.emplace_back(name,
-                       SeriesData(estimates[i].trajectory, truth, model.arm_radius, &series.back()));
-  }
-
-  // Snapshots at evenly spaced rows; the joint path marks the same times.
-  std::vector<std::size_t> snapshot_rows;
-  const int count = std::max(options.snapshots, 2);
-  for (int i = 0; i < count; ++i) {
-    snapshot_rows.push_back(static_cast<std::size_t>(
-        std::lround(static_cast<double>(i) * static_cast<double>(reference.rows.size() - 1) /
-                    (count - 1))));
-  }
-  auto time_label = [&](std::size_t i) {
-    char label[48];
-    std::snprintf(label, sizeof(label), "%.2f s", reference.rows[snapshot_rows[i]].t);
-    return std::string(label);
-  };
-  const double inf = std::numeric_limits<double>::infinity();
-  std::array<double, 4> box = {inf, -inf, inf, -inf};
-  files.emplace_back("snapshots_reference.dat",
-                     SnapshotData(reference, snapshot_rows, model, &box));
-  if (with_errors) {
-    files.emplace_back("snapshots_estimate.dat",
-                       SnapshotData(estimates.front().trajectory, snapshot_rows, model, &box));
-  }
-  {
-    std::string marks;
-    for (std::size_t i = 0; i < snapshot_rows.size(); ++i) {
-      const StateRow& row = reference.rows[snapshot_rows[i]];
-      marks += Num(row.value[StateColumn::kP3x]) + ' ' + Num(row.value[StateColumn::kP3y]) +
-               " \"" + time_label(i) + "\"\n";
-    }
-    files.emplace_back("time_marks.dat", marks);
-  }
+  const std::vector<Series> series = GatherSeries(model, truth, estimates, &files);
+  const std::vector<std::size_t> snapshot_rows = SnapshotRows(reference, options.snapshots);
+  const std::array<double, 4> box =
+      AddSnapshotData(model, reference, with_errors ? &estimates.front().trajectory : nullptr,
+                      snapshot_rows, &files);
+  const std::string scene =
+      std::string("Configurations (") + (truth ? "truth" : estimates.front().label) +
+      (with_errors ? "; " + estimates.front().label + " dashed" : "") + ")";
 
   // The figures' gnuplot commands, terminal-independent.
   std::vector<Figure> figures;
@@ -652,126 +943,9 @@ bool WriteFigures(const Model& model, const StateTrajectory* truth,
                                 {kColLDot1, "link velocity dl/dt", "m/s"},
                                 {kColDDot1, "slip velocity dd/dt", "m/s"}},
                                false, "Roll, link and slip velocities", options));
-  {
-    // The path's extent: the truth's, else the central 98 % of the estimates'.
-    std::vector<double> xs, ys;
-    for (const Series& s : series) {
-      if (truth != nullptr && !s.is_truth) continue;
-      for (const Values& v : s.values) {
-        xs.push_back(v[kColP3x - 2]);
-        ys.push_back(v[kColP3y - 2]);
-      }
-    }
-    const double q = truth != nullptr ? 0.0 : 0.01;
-    double x0 = Quantile(xs, q), x1 = Quantile(xs, 1.0 - q);
-    double y0 = Quantile(ys, q), y1 = Quantile(ys, 1.0 - q);
-    const double pad = 0.08 * std::max({x1 - x0, y1 - y0, 1e-6});
-    x0 -= pad, x1 += pad, y0 -= pad, y1 += pad;
-    // Far-off estimates (by their 99th-percentile distance from the truth)
-    // go beneath the others; a series leaving the frame says so in the key.
-    std::vector<double> reach(series.size(), std::numeric_limits<double>::quiet_NaN());
-    double best = inf;
-    for (std::size_t i = 0; i < series.size(); ++i) {
-      if (series[i].errors.empty()) continue;
-      std::vector<double> d;
-      for (const Values& e : series[i].errors) d.push_back(std::hypot(e[kColP3x - 2], e[kColP3y - 2]));
-      reach[i] = Quantile(d, kReach);
-      if (std::isfinite(reach[i])) best = std::min(best, reach[i]);
-    }
-    std::vector<std::string> far_items, near_items;
-    std::vector<std::size_t> order = DrawOrder(reach);
-    std::stable_partition(order.begin(), order.end(),
-                          [&](std::size_t i) { return series[i].is_truth; });
-    for (std::size_t i : order) {
-      const Series& s = series[i];
-      const bool far = std::isfinite(best) && !s.is_truth &&
-                       !(reach[i] <= kFarRatio * std::max(best, 1e-12));
-      bool clipped = false;
-      for (const Values& v : s.values) {
-        const double x = v[kColP3x - 2], y = v[kColP3y - 2];
-        clipped = clipped || x < x0 || x > x1 || y < y0 || y > y1;
-      }
-      const std::string item = Quote(s.file) + " using " + std::to_string(kColP3x) + ":" +
-                               std::to_string(kColP3y) + " with lines lw " +
-                               (s.is_truth ? "2.5" : far ? "1" : "1.5") + " lc rgb " +
-                               Quote(far ? "#80" + s.colour.substr(1) : s.colour) + " notitle";
-      (far ? far_items : near_items).push_back(item);
-    }
-    // The key in the series' order.
-    std::vector<std::string> key_items;
-    for (std::size_t i = 0; i < series.size(); ++i) {
-      const Series& s = series[i];
-      bool clipped = false;
-      for (const Values& v : s.values) {
-        const double x = v[kColP3x - 2], y = v[kColP3y - 2];
-        clipped = clipped || x < x0 || x > x1 || y < y0 || y > y1;
-      }
-      key_items.push_back(std::string("NaN with lines lw ") + (s.is_truth ? "2.5" : "1.5") +
-                          " lc rgb " + Quote(s.colour) + " title " +
-                          Quote(s.label + (clipped ? " (partly off scale)" : "")));
-    }
-    std::ostringstream path;
-    path << "set title \"Path of joint 3\"\nset xlabel \"p3x (m)\"\nset ylabel \"p3y (m)\"\n"
-         << "set size ratio -1\n" << Range("x", x0, x1) << Range("y", y0, y1)
-         << "set key outside below center horizontal noenhanced\nplot ";
-    std::vector<std::string> items = far_items;
-    items.insert(items.end(), near_items.begin(), near_items.end());
-    items.push_back(
-        "\"time_marks.dat\" using 1:2:3 with labels point pt 7 ps 1.2 lc rgb \"#000000\" "
-        "offset char 0.7,0.7 left boxed font \",9\" notitle");
-    items.insert(items.end(), key_items.begin(), key_items.end());
-    for (std::size_t i = 0; i < items.size(); ++i) path << (i ? ", \\\n     " : "") << items[i];
-    path << "\nset size noratio\n";
-    Figure figure{"joint_path", path.str(), 0, 0};
-    FitCanvas(x1 - x0, y1 - y0, options, &figure);
-    figures.push_back(figure);
-  }
-  {
-    // Both arms (where they are at each snapshot) are part of the scene.
-    std::vector<Eigen::Vector2d> centres = {Eigen::Vector2d(0.0, 0.0)};
-    for (std::size_t k : snapshot_rows) {
-      const Eigen::Vector2d offset = ArmOffset(reference.rows[k], model.arm_radius);
-      bool known = false;
-      for (const Eigen::Vector2d& c : centres) known = known || (c - offset).norm() < 1e-6;
-      if (!known && offset.allFinite()) centres.push_back(offset);
-    }
-    for (const Eigen::Vector2d& c : centres) {
-      box[0] = std::min(box[0], c(0) - model.arm_radius);
-      box[1] = std::max(box[1], c(0) + model.arm_radius);
-      box[2] = std::min(box[2], c(1) - model.arm_radius);
-      box[3] = std::max(box[3], c(1) + model.arm_radius);
-    }
-    const double pad = 0.03 * std::max(box[1] - box[0], box[3] - box[2]);
-    std::ostringstream snap;
-    snap << "set title "
-         << Quote(std::string("Configurations (") + (truth ? "truth" : estimates.front().label) +
-                  (with_errors ? "; " + estimates.front().label + " dashed" : "") + ")")
-         << " noenhanced\nset xlabel \"x (m)\"\nset ylabel \"y (m)\"\nset size ratio -1\n"
-         << Range("x", box[0] - pad, box[1] + pad) << Range("y", box[2] - pad, box[3] + pad)
-         << "set key outside below center horizontal\n";
-    int object = 1;
-    for (const Eigen::Vector2d& c : centres) {
-      snap << "set object " << object++ << " circle at " << Num(c(0)) << "," << Num(c(1))
-           << " size " << Num(model.arm_radius)
-           << " fs empty border lc rgb \"#808080\" lw 1.5 back\n";
-    }
-    snap << "plot ";
-    for (std::size_t i = 0; i < snapshot_rows.size(); ++i) {
-      const std::string colour = kSnapshotColours[i % 7];
-      snap << (i ? ", \\\n     " : "") << "\"snapshots_reference.dat\" index " << 2 * i
-           << " with lines lw 2 lc rgb " << Quote(colour) << " title " << Quote("t = " + time_label(i))
-           << ", \"snapshots_reference.dat\" index " << 2 * i + 1
-           << " with points pt 7 ps 0.9 lc rgb " << Quote(colour) << " notitle";
-      if (with_errors) {
-        snap << ", \"snapshots_estimate.dat\" index " << 2 * i << " with lines lw 1.2 dt 2 lc rgb "
-             << Quote(colour) << " notitle";
-      }
-    }
-    snap << "\nunset object\nset size noratio\n";
-    Figure figure{"snapshots", snap.str(), 0, 0};
-    FitCanvas(box[1] - box[0] + 2 * pad, box[3] - box[2] + 2 * pad, options, &figure);
-    figures.push_back(figure);
-  }
+  figures.push_back(JointPathFigure(series, truth != nullptr, options));
+  figures.push_back(
+      SnapshotsFigure(model, reference, snapshot_rows, scene, with_errors, box, options));
   if (with_errors) {
     figures.push_back(TimeFigure("errors", series,
                                  {{kColL1, "l", "m"},
@@ -781,85 +955,12 @@ bool WriteFigures(const Model& model, const StateTrajectory* truth,
                                  true, "Estimation errors against the truth", options));
   }
 
-  // One script, both terminals, every name relative to its directory.
-  std::ostringstream script;
-  script << "# cradle plot: the figures' gnuplot script; `gnuplot figures.gp` in this\n"
-            "# directory redraws them from the .dat files beside it.\n"
-            "set encoding utf8\n";
-  const std::string defaults = "set grid\nset border lw 1\nset style textbox opaque noborder\n";
-  std::vector<std::string> outputs;
-  for (const Figure& figure : figures) {
-    for (const char* extension : {"png", "svg"}) {
-      const bool png = std::string(extension) == "png";
-      const std::string output = figure.name + "." + extension;
-      script << "\nset terminal " << (png ? "pngcairo" : "svg") << " size " << figure.width << ","
-             << figure.height << " font \"DejaVu Sans,10\"" << (png ? "" : " dynamic")
-             << "\nset output " << Quote(output) << "\n" << defaults
-             << figure.commands << "unset output\nreset\n";
-      outputs.push_back(output);
-    }
-  }
-  const std::string script_text = script.str();
-
-  std::error_code ec;
-  for (const std::string& dir : {out_dir, options.script_dir}) {
-    if (dir.empty()) continue;
-    fs::create_directories(dir, ec);
-    if (ec) {
-      *error = dir + ": cannot create directory: " + ec.message();
-      return false;
-    }
-  }
-  std::string pattern = (fs::path(out_dir) / ".cradle-plot-XXXXXX").string();
-  if (::mkdtemp(&pattern[0]) == nullptr) {
-    *error = out_dir + ": cannot create a working directory: " + std::strerror(errno);
-    return false;
-  }
-  struct Cleanup {
-    fs::path dir;
-    ~Cleanup() {
-      std::error_code ignored;
-      fs::remove_all(dir, ignored);
-    }
-  } cleanup{pattern};
-  files.emplace_back("figures.gp", script_text);
-  for (const auto& [name, contents] : files) {
-    std::ofstream out(fs::path(pattern) / name, std::ios::binary);
-    out << contents;
-    out.close();
-    if (!out) {
-      *error = (fs::path(pattern) / name).string() + ": cannot write plot data";
-      return false;
-    }
-  }
-  if (!RunGnuplot(options.gnuplot, pattern, "figures.gp", error)) return false;
-
-  std::vector<std::string> paths, contents;
-  for (const std::string& output : outputs) {
-    std::string bytes = ReadBytes((fs::path(pattern) / output).string());
-    if (bytes.empty()) {
-      *error = "gnuplot wrote no " + output;
-      return false;
-    }
-    paths.push_back((fs::path(out_dir) / output).string());
-    contents.push_back(std::move(bytes));
-  }
-  const std::size_t figure_files = paths.size();
-  if (!options.script_dir.empty()) {
-    // The script last, the data in the order PlotOutputPaths lists them.
-    for (const std::string& name : DataNames(truth != nullptr, estimates.size())) {
-      for (const auto& [file, text] : files) {
-        if (file != name) continue;
-        paths.push_back((fs::path(options.script_dir) / name).string());
-        contents.push_back(text);
-      }
-    }
-    paths.push_back((fs::path(options.script_dir) / "figures.gp").string());
-    contents.push_back(script_text);
-  }
-  if (!internal::WriteFilesAtomically(paths, contents, error)) return false;
-  written->assign(paths.begin(), paths.begin() + static_cast<std::ptrdiff_t>(figure_files));
-  return true;
+  std::vector<std::string> outputs, drawn;
+  files.emplace_back("figures.gp", FigureScript(figures, &outputs));
+  return CreateDirectories({out_dir, options.script_dir}, error) &&
+         DrawFigures(files, outputs, out_dir, options.gnuplot, &drawn, error) &&
+         InstallFigures(outputs, std::move(drawn), files, truth != nullptr, estimates.size(),
+                        out_dir, options, written, error);
 }
 
 }  // namespace cradle
