@@ -48,6 +48,7 @@ configure_file(include/cradle/version.h.in ${CRADLE_GENERATED_INCLUDE_DIR}/cradl
 add_library(cradle
   src/csv.cc
   src/atomic_file.cc
+  src/parallel_for.cc
   src/output_stream.cc
   src/yaml_util.cc
   src/kinematics.cc

@@ -5,18 +5,14 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
-#include <exception>
 #include <functional>
 #include <limits>
-#include <mutex>
-#include <system_error>
-#include <thread>
 #include <vector>
 
 #include "chain.h"
 #include "huge_pages.h"
+#include "parallel_for.h"
 #include "cradle/kinematics.h"
 #include "cradle/state.h"
 
@@ -263,105 +259,35 @@ std::size_t PriorOverlap(const MotionPrior& prior, double dt) {
   return std::max(kInitialSegmentOverlap, static_cast<std::size_t>(std::ceil(samples)));
 }
 
-int ThreadCount(const EstimatorOptions& options, std::size_t segments) {
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int wanted = options.batch_threads > 0 ? options.batch_threads : cores;
-  return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(wanted), segments));
-}
-
-// Solves every segment, on up to ThreadCount threads; `progress` (rows of
-// this attempt done) is called on this thread as segments finish. After a
-// failure, segments above the lowest failed one are skipped, so the lowest
-// failing segment is always solved and reported, whatever the timing. An
-// exception in a worker (out of memory) or in `progress` is rethrown here
-// once every worker has stopped.
+// Solves every segment, on up to internal::ThreadCount threads; `progress`
+// (rows of this attempt done) is called on this thread as segments finish.
+// After a failure, segments above the lowest failed one are skipped, so the
+// lowest failing segment is always solved and reported, whatever the
+// timing. An exception in a worker (out of memory) or in `progress` is
+// rethrown here once every worker has stopped (ParallelFor's policy).
 void SolveSegments(const Model& model, const EstimatorOptions& options, const MotionPrior& prior,
                    const TactileLog& log, const BatchInputs& in,
                    const std::vector<Segment>& segments, std::uint32_t psd_flags,
                    std::vector<StateRow>* rows, std::vector<SegmentOutcome>* outcomes,
                    const std::function<void(std::size_t)>& progress) {
   outcomes->assign(segments.size(), SegmentOutcome());
-  constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
-  std::atomic<std::size_t> next{0};
-  std::atomic<std::size_t> lowest_failed{kNone};
-  std::mutex mutex;
-  std::condition_variable finished_one;
-  std::size_t finished = 0, rows_done = 0;
-  std::exception_ptr exception;
-  // Solves segment i unless a lower one has failed; true when it is done.
+  std::atomic<std::size_t> lowest_failed{std::numeric_limits<std::size_t>::max()};
   const auto solve = [&](std::size_t i) {
     if (i > lowest_failed) return;
-    try {
-      SolveSegment(model, options, prior, log, in, segments[i], psd_flags, rows,
-                   &(*outcomes)[i]);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!exception) exception = std::current_exception();
-      (*outcomes)[i].error = "out of resources";
-    }
+    SolveSegment(model, options, prior, log, in, segments[i], psd_flags, rows, &(*outcomes)[i]);
     if (!(*outcomes)[i].ok) {
       std::size_t current = lowest_failed;
       while (i < current && !lowest_failed.compare_exchange_weak(current, i)) {
       }
     }
   };
-  // Solves segments until none is left; `finished_rows(rows)` after each.
-  const auto work = [&](const auto& finished_rows) {
-    for (std::size_t i = next++; i < segments.size(); i = next++) {
-      solve(i);
-      finished_rows(segments[i].keep_end - segments[i].keep_begin);
-    }
+  std::size_t rows_done = 0;  // of the segments finished, skipped ones too
+  const auto finished = [&](std::size_t i) {
+    rows_done += segments[i].keep_end - segments[i].keep_begin;
+    if (progress) progress(rows_done);
   };
-  const auto worker = [&]() {
-    work([&](std::size_t segment_rows) {
-      std::lock_guard<std::mutex> lock(mutex);
-      ++finished;
-      rows_done += segment_rows;
-      finished_one.notify_one();
-    });
-  };
-  std::vector<std::thread> threads;
-  const int wanted = ThreadCount(options, segments.size());
-  if (wanted > 1) {
-    try {
-      threads.reserve(static_cast<std::size_t>(wanted));
-      for (int t = 0; t < wanted; ++t) threads.emplace_back(worker);
-    } catch (...) {
-      // Fewer threads (or none: this one solves them all below).
-    }
-  }
-  if (threads.empty()) {
-    work([&](std::size_t segment_rows) {
-      if (exception) std::rethrow_exception(exception);
-      rows_done += segment_rows;
-      if (progress) progress(rows_done);
-    });
-    return;
-  }
-  // This thread reports progress while the workers solve.
-  {
-    std::unique_lock<std::mutex> lock(mutex);
-    std::size_t reported = 0;
-    while (finished < segments.size()) {
-      finished_one.wait(lock, [&] { return finished > reported; });
-      reported = finished;
-      if (progress && !exception) {
-        const std::size_t done = rows_done;
-        lock.unlock();
-        try {
-          progress(done);
-        } catch (...) {
-          lock.lock();
-          if (!exception) exception = std::current_exception();
-          lowest_failed = 0;  // the workers skip what is left
-          continue;
-        }
-        lock.lock();
-      }
-    }
-  }
-  for (std::thread& thread : threads) thread.join();
-  if (exception) std::rethrow_exception(exception);
+  ParallelFor(segments.size(), ThreadCount(options.batch_threads, segments.size()), solve,
+              finished);
 }
 
 }  // namespace

@@ -2,10 +2,7 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
-#include <system_error>
-#include <thread>
 #include <utility>
 #include <vector>
 
@@ -13,6 +10,7 @@
 #include "cradle/kinematics.h"
 #include "direct_estimator_internal.h"
 #include "huge_pages.h"
+#include "parallel_for.h"
 
 namespace cradle {
 namespace {
@@ -262,27 +260,9 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
       }
     }
   };
-  // Pieces are taken in order by whichever thread is free; every row's
-  // outputs depend only on the log, so the result is the same for any
-  // number of threads.
-  std::atomic<std::size_t> next_piece{0};
-  const auto work = [&] {
-    for (std::size_t p = next_piece++; p < piece_start.size(); p = next_piece++) solve_piece(p);
-  };
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t wanted = std::min<std::size_t>(
-      threads > 0 ? static_cast<std::size_t>(threads) : cores, piece_start.size());
-  std::vector<std::thread> workers;
-  workers.reserve(wanted);  // no allocation (and no throw) once threads run
-  for (std::size_t t = 1; t < wanted; ++t) {
-    try {
-      workers.emplace_back(work);
-    } catch (const std::system_error&) {
-      break;  // fewer threads; this one takes what is left
-    }
-  }
-  work();
-  for (std::thread& worker : workers) worker.join();
+  // Every row's outputs depend only on the log, so the result is the same
+  // for any number of threads.
+  ParallelFor(piece_start.size(), ThreadCount(threads, piece_start.size()), solve_piece);
   for (std::size_t k = 0; k < n; ++k) {
     for (int i = 0; i < 2; ++i) {
       const double l = out.rows[k].value[StateColumn::kL1 + i];

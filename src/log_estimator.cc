@@ -4,10 +4,7 @@
 #include <cstdio>
 #include <algorithm>
 #include <array>
-#include <exception>
 #include <limits>
-#include <system_error>
-#include <thread>
 #include <vector>
 
 #include "batch_estimator.h"
@@ -15,6 +12,7 @@
 #include "huge_pages.h"
 #include "cradle/direct_estimator.h"
 #include "motion_prior_tuner.h"
+#include "parallel_for.h"
 #include "cradle/window_estimator.h"
 
 namespace cradle {
@@ -254,33 +252,8 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
       }
     }
   };
-  std::thread second;
-  std::exception_ptr second_failed;  // (out of memory) rethrown here, not in the thread
-  if (options.batch_threads != 1) {
-    try {
-      second = std::thread([&]() {
-        try {
-          run_sensor(1);
-        } catch (...) {
-          second_failed = std::current_exception();
-        }
-      });
-    } catch (const std::system_error&) {
-    }
-  }
-  if (second.joinable()) {
-    try {
-      run_sensor(0);
-    } catch (...) {
-      second.join();
-      throw;
-    }
-    second.join();
-    if (second_failed) std::rethrow_exception(second_failed);
-  } else {
-    run_sensor(0);
-    run_sensor(1);
-  }
+  internal::ParallelFor(2, internal::ThreadCount(options.batch_threads, 2),
+                        [&](std::size_t j) { run_sensor(static_cast<int>(j)); });
   MotionPrior best =
       tuner.Choose(start, options.motion_psd > 0.0, kOfflinePsdMinReadings, at_limit);
   for (int j = 0; j < 2; ++j) {

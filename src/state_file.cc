@@ -4,14 +4,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <exception>
-#include <system_error>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include "atomic_file.h"
 #include "csv.h"
+#include "parallel_for.h"
 
 namespace cradle {
 namespace {
@@ -162,9 +160,7 @@ class RowFormatter {
   // threads: 0 for one per core; at most kMaxFormatThreads.
   RowFormatter(const StateTrajectory& trajectory, int threads)
       : trajectory_(trajectory),
-        threads_(static_cast<std::size_t>(std::clamp(
-            threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()), 1,
-            kMaxFormatThreads))),
+        threads_(static_cast<std::size_t>(internal::ThreadCount(threads, kMaxFormatThreads))),
         pieces_(threads_) {}
 
   // Rows formatted per call of AppendRound: one piece per thread.
@@ -176,50 +172,21 @@ class RowFormatter {
   void AppendRound(std::size_t first, std::string* out) {
     const std::size_t n = trajectory_.rows.size();
     const std::size_t last = std::min(n, first + rows_per_round());
-    const auto piece_range = [&](std::size_t p) {
-      const std::size_t begin = std::min(last, first + p * kRowsPerPiece);
-      return std::make_pair(begin, std::min(last, begin + kRowsPerPiece));
-    };
-    // Piece 0 is formatted straight into *out on this thread; pieces whose
-    // thread could not be started are formatted here after it.
-    std::vector<std::exception_ptr> failed(threads_);
-    std::vector<std::thread> workers;
-    workers.reserve(threads_);
-    const auto join = [&workers] {
-      for (std::thread& worker : workers) worker.join();
-    };
-    std::size_t started = 1;
-    for (; started < threads_ && piece_range(started).first < last; ++started) {
-      pieces_[started].clear();
-      const auto range = piece_range(started);
-      try {
-        workers.emplace_back([this, range, started, &failed] {
-          try {
-            Append(range.first, range.second, &pieces_[started]);
-          } catch (...) {
-            failed[started] = std::current_exception();
-          }
-        });
-      } catch (const std::system_error&) {
-        break;
+    const std::size_t pieces =
+        last > first ? (last - first + kRowsPerPiece - 1) / kRowsPerPiece : 0;
+    // Piece 0 is formatted straight into *out, the others into pieces_ to
+    // be appended after it in order.
+    internal::ParallelFor(pieces, static_cast<int>(threads_), [&](std::size_t p) {
+      const std::size_t begin = first + p * kRowsPerPiece;
+      const std::size_t end = std::min(last, begin + kRowsPerPiece);
+      if (p == 0) {
+        Append(begin, end, out);
+      } else {
+        pieces_[p].clear();
+        Append(begin, end, &pieces_[p]);
       }
-    }
-    try {
-      const auto first_piece = piece_range(0);
-      Append(first_piece.first, first_piece.second, out);
-    } catch (...) {
-      join();
-      throw;
-    }
-    join();
-    for (std::size_t p = 1; p < started; ++p) {
-      if (failed[p]) std::rethrow_exception(failed[p]);
-      out->append(pieces_[p]);
-    }
-    for (std::size_t p = started; p < threads_; ++p) {
-      const auto range = piece_range(p);
-      Append(range.first, range.second, out);
-    }
+    });
+    for (std::size_t p = 1; p < pieces; ++p) out->append(pieces_[p]);
   }
 
  private:

@@ -5,6 +5,7 @@ add_executable(cradle_tests
   test_util.cc
   csv_test.cc
   atomic_file_test.cc
+  parallel_for_test.cc
   kinematics_test.cc
   model_test.cc
   scenario_test.cc
