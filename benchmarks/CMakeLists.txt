@@ -10,6 +10,8 @@ target_compile_options(cradle_online_benchmark PRIVATE ${CRADLE_WARNINGS})
 add_executable(cradle_accuracy_benchmark accuracy_benchmark.cc)
 target_link_libraries(cradle_accuracy_benchmark PRIVATE cradle::cradle)
 target_compile_options(cradle_accuracy_benchmark PRIVATE ${CRADLE_WARNINGS})
+# Its reference filters use the motion models of src/white_noise.h (Eigen only).
+target_include_directories(cradle_accuracy_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(cradle_accuracy_benchmark PRIVATE CRADLE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 
 add_executable(cradle_throughput_benchmark throughput_benchmark.cc)

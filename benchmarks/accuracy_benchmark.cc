@@ -64,6 +64,7 @@
 #include "cradle/kinematics.h"
 #include "cradle/log_estimator.h"
 #include "cradle/simulator.h"
+#include "white_noise.h"
 
 #ifndef CRADLE_BUILD_TYPE
 #define CRADLE_BUILD_TYPE "unknown"
@@ -205,21 +206,21 @@ struct AngleReadings {
 
 // The white-noise-acceleration (N = 2: theta, rate) or white-noise-jerk
 // (N = 3: theta, rate, acceleration) model over dt: transition and the exact
-// discrete process covariance for PSD q.
+// discrete process covariance for PSD q (white_noise.h's).
 template <int N>
 void MotionModel(double dt, double q, Eigen::Matrix<double, N, N>* f,
                  Eigen::Matrix<double, N, N>* w) {
   f->setIdentity();
   (*f)(0, 1) = dt;
-  const double dt2 = dt * dt, dt3 = dt2 * dt;
   if constexpr (N == 2) {
-    *w << dt3 / 3.0, dt2 / 2.0, dt2 / 2.0, dt;
+    *w = cradle::internal::WhiteNoiseAccelerationCovariance(dt);
   } else {
+    const double dt2 = dt * dt, dt3 = dt2 * dt;
     (*f)(0, 2) = dt2 / 2.0;
     (*f)(1, 2) = dt;
+    // The powers with which the reference tables were made.
     const double dt4 = dt3 * dt, dt5 = dt4 * dt;
-    *w << dt5 / 20.0, dt4 / 8.0, dt3 / 6.0, dt4 / 8.0, dt3 / 3.0, dt2 / 2.0, dt3 / 6.0, dt2 / 2.0,
-        dt;
+    *w = cradle::internal::WhiteNoiseJerkCovariance(dt, dt2, dt3, dt4, dt5);
   }
   *w *= q;
 }

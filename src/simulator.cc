@@ -9,6 +9,7 @@
 #include "cradle/kinematics.h"
 #include "atomic_file.h"
 #include "random.h"
+#include "white_noise.h"
 
 namespace cradle {
 namespace {
@@ -63,9 +64,8 @@ class RandomWalkRate {
   Eigen::Vector2d At(double t) {
     const double dt = t - t_;
     if (psd_ > 0.0 && dt > 0.0) {
-      Eigen::Matrix2d covariance;
-      covariance << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
-      const Eigen::Matrix2d lower = (psd_ * covariance).llt().matrixL();
+      const Eigen::Matrix2d lower =
+          (psd_ * internal::WhiteNoiseAccelerationCovariance(dt)).llt().matrixL();
       const Eigen::Vector2d draw(random_.Gaussian(), random_.Gaussian());
       state_ = Eigen::Vector2d(state_(0) + dt * state_(1), state_(1)) + lower * draw;
     }

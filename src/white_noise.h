@@ -1,6 +1,7 @@
 // Internal: the discrete white-noise motion models of one coordinate over a
-// step dt, defined once for the estimator's motion prior (residuals.h) and
-// the prior's tuner (motion_prior_tuner.cc). Eigen only.
+// step dt, defined once for the estimator's motion prior (residuals.h), the
+// prior's tuner (motion_prior_tuner.cc), the simulator's random rate
+// (simulator.cc) and the accuracy benchmark's reference filters. Eigen only.
 //
 //   constant velocity (white-noise acceleration, state y, y_dot):
 //     F = [1 dt]      Q = q [dt^3/3  dt^2/2]
@@ -38,13 +39,21 @@ inline Eigen::Matrix3d ConstantAccelerationTransition(double dt) {
   return f;
 }
 
-inline Eigen::Matrix3d WhiteNoiseJerkCovariance(double dt) {
-  const double dt2 = dt * dt, dt3 = dt2 * dt;
+// Q from the powers dt^2 .. dt^5 as the caller computed them: products of
+// dt in another order round differently, and the accuracy benchmark's
+// reference filters keep their own (dt^4 = dt^3 dt, dt^5 = dt^4 dt).
+inline Eigen::Matrix3d WhiteNoiseJerkCovariance(double dt, double dt2, double dt3, double dt4,
+                                                double dt5) {
   Eigen::Matrix3d q;
-  q << dt2 * dt3 / 20.0, dt2 * dt2 / 8.0, dt3 / 6.0,  //
-      dt2 * dt2 / 8.0, dt3 / 3.0, dt2 / 2.0,           //
+  q << dt5 / 20.0, dt4 / 8.0, dt3 / 6.0,  //
+      dt4 / 8.0, dt3 / 3.0, dt2 / 2.0,     //
       dt3 / 6.0, dt2 / 2.0, dt;
   return q;
+}
+
+inline Eigen::Matrix3d WhiteNoiseJerkCovariance(double dt) {
+  const double dt2 = dt * dt, dt3 = dt2 * dt;
+  return WhiteNoiseJerkCovariance(dt, dt2, dt3, dt2 * dt2, dt2 * dt3);
 }
 
 }  // namespace internal
