@@ -10,6 +10,7 @@
 #include <limits>
 #include <vector>
 
+#include "arm_offset_rate.h"
 #include "chain.h"
 #include "huge_pages.h"
 #include "parallel_for.h"

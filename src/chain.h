@@ -299,17 +299,6 @@ class Chain {
   } revert_;
 };
 
-// The arm offset's rate at a sample, which eq. 17 needs and the log does
-// not give: the difference quotient of the offsets of its neighbours,
-// (r_(k+1) - r_(k-1)) / (t_(k+1) - t_(k-1)), one-sided where a neighbour is
-// missing (the log's ends; online, the newest sample until the next one
-// arrives). Every mode uses this rule (batch_estimator.cc,
-// window_estimator.cc).
-inline Eigen::Vector2d ArmOffsetRate(double t_before, const Eigen::Vector2d& offset_before,
-                                     double t_after, const Eigen::Vector2d& offset_after) {
-  return (offset_after - offset_before) / (t_after - t_before);
-}
-
 // Starting states for Gauss-Newton. The first: angles from the readings (or
 // the guess), rates zero, l from eq. 11 (clamped to the links), slip zero.
 StateVector InitialState(const Model& model, const Eigen::Vector2d& angles,

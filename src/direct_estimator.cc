@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ceres/jet.h"
+#include "arm_offset_rate.h"
 #include "cradle/kinematics.h"
 #include "direct_estimator_internal.h"
 #include "huge_pages.h"
@@ -145,7 +146,8 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
     return sensor == 0 ? samples[row].theta1 : samples[row].theta2;
   };
   // The arm offset: the latest logged value (the model's before the first),
-  // its rate from the two latest logged values (zero before there are two).
+  // its rate the backward difference of the two latest logged values (zero
+  // before there are two; arm_offset_rate.h).
   struct Offset {
     Eigen::Vector2d value, rate;
   };
@@ -157,8 +159,8 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
     if (offsets->seen() == 0) return o;
     o.value = samples[pair.current].arm_offset;
     if (offsets->seen() >= 2) {
-      o.rate = (samples[pair.current].arm_offset - samples[pair.previous].arm_offset) /
-               (samples[pair.current].t - samples[pair.previous].t);
+      o.rate = ArmOffsetRate(samples[pair.previous].t, samples[pair.previous].arm_offset,
+                             samples[pair.current].t, samples[pair.current].arm_offset);
     }
     return o;
   };

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "arm_offset_rate.h"
 #include "chain.h"
 #include "motion_prior_tuner.h"
 
@@ -276,7 +277,7 @@ class WindowEstimator::Impl {
     const std::size_t n = chain_.size();
     if (n >= 2) {
       const internal::ChainSample& previous = chain_.sample(n - 2);
-      // internal::ArmOffsetRate's rule, as the samples come: the newest
+      // arm_offset_rate.h's rule, as the samples come: the newest
       // one-sided, the one before it now central.
       chain_.SetArmOffsetRate(
           n - 1, internal::ArmOffsetRate(previous.t, previous.arm_offset, t, offset));
