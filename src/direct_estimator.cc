@@ -2,17 +2,16 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
-#include <system_error>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include "ceres/jet.h"
+#include "arm_offset_rate.h"
 #include "cradle/kinematics.h"
 #include "direct_estimator_internal.h"
 #include "huge_pages.h"
+#include "parallel_for.h"
 
 namespace cradle {
 namespace {
@@ -147,7 +146,8 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
     return sensor == 0 ? samples[row].theta1 : samples[row].theta2;
   };
   // The arm offset: the latest logged value (the model's before the first),
-  // its rate from the two latest logged values (zero before there are two).
+  // its rate the backward difference of the two latest logged values (zero
+  // before there are two; arm_offset_rate.h).
   struct Offset {
     Eigen::Vector2d value, rate;
   };
@@ -159,8 +159,8 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
     if (offsets->seen() == 0) return o;
     o.value = samples[pair.current].arm_offset;
     if (offsets->seen() >= 2) {
-      o.rate = (samples[pair.current].arm_offset - samples[pair.previous].arm_offset) /
-               (samples[pair.current].t - samples[pair.previous].t);
+      o.rate = ArmOffsetRate(samples[pair.previous].t, samples[pair.previous].arm_offset,
+                             samples[pair.current].t, samples[pair.current].arm_offset);
     }
     return o;
   };
@@ -262,27 +262,9 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
       }
     }
   };
-  // Pieces are taken in order by whichever thread is free; every row's
-  // outputs depend only on the log, so the result is the same for any
-  // number of threads.
-  std::atomic<std::size_t> next_piece{0};
-  const auto work = [&] {
-    for (std::size_t p = next_piece++; p < piece_start.size(); p = next_piece++) solve_piece(p);
-  };
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t wanted = std::min<std::size_t>(
-      threads > 0 ? static_cast<std::size_t>(threads) : cores, piece_start.size());
-  std::vector<std::thread> workers;
-  workers.reserve(wanted);  // no allocation (and no throw) once threads run
-  for (std::size_t t = 1; t < wanted; ++t) {
-    try {
-      workers.emplace_back(work);
-    } catch (const std::system_error&) {
-      break;  // fewer threads; this one takes what is left
-    }
-  }
-  work();
-  for (std::thread& worker : workers) worker.join();
+  // Every row's outputs depend only on the log, so the result is the same
+  // for any number of threads.
+  ParallelFor(piece_start.size(), ThreadCount(threads, piece_start.size()), solve_piece);
   for (std::size_t k = 0; k < n; ++k) {
     for (int i = 0; i < 2; ++i) {
       const double l = out.rows[k].value[StateColumn::kL1 + i];
