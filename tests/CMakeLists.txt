@@ -37,7 +37,14 @@ target_compile_definitions(cradle_tests PRIVATE
   CRADLE_HOSTILE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/hostile"
   CRADLE_TOOL_PATH="$<TARGET_FILE:cradle_tool>")
 add_dependencies(cradle_tests cradle_tool)
-gtest_discover_tests(cradle_tests DISCOVERY_TIMEOUT 60)
+# Golden tests (suites named *Golden) compare outputs byte for byte with
+# committed files (the bundled logs, the README figures' data): any change
+# of the numerics fails them until those files are regenerated. They carry
+# the CTest label `golden`, so `ctest -LE golden` runs everything else while
+# numerics change; plain `ctest` runs them too.
+gtest_discover_tests(cradle_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-*Golden.*")
+gtest_discover_tests(cradle_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "*Golden.*"
+  PROPERTIES LABELS golden)
 add_subdirectory(fuzz)
 
 # The installed package: `cmake --install` into a temporary prefix, then a

@@ -8,9 +8,12 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -92,10 +95,6 @@ TEST(CradleTool, SimulateEstimateEvaluate) {
                     &output),
             0)
       << output;
-  // The bundled sample is what the current simulator writes for it.
-  EXPECT_EQ(testing::ReadText(dir + "/log.csv"), testing::ReadText(testing::DataPath("sample_log.csv")));
-  EXPECT_EQ(testing::ReadText(dir + "/truth.csv"),
-            testing::ReadText(testing::DataPath("sample_truth.csv")));
   ASSERT_EQ(RunTool("estimate --model " + testing::DataPath("sample.yaml") + " --log " + dir +
                         "/log.csv --out " + dir + "/estimate.csv --mode direct",
                     &output),
@@ -118,6 +117,28 @@ TEST(CradleTool, SimulateEstimateEvaluate) {
                     &output),
             0);
   EXPECT_NE(testing::ReadText(dir + "/log2.csv"), testing::ReadText(dir + "/log.csv"));
+}
+
+// Golden (label `golden`): the bundled logs and truths are, byte for byte,
+// what the current simulator writes for their scenarios; any change of the
+// simulated numbers, to the last digit, fails it until data/ is
+// regenerated with `cradle simulate`.
+TEST(CradleToolGolden, BundledLogsAreWhatTheSimulatorWrites) {
+  const std::string dir = testing::ScratchDir();
+  std::string output;
+  for (const std::string name : {"sample", "sample_async"}) {
+    ASSERT_EQ(RunTool("simulate --scenario " + testing::DataPath(name + ".yaml") + " --truth " +
+                          dir + "/truth.csv --log " + dir + "/log.csv",
+                      &output),
+              0)
+        << output;
+    EXPECT_EQ(testing::ReadText(dir + "/log.csv"),
+              testing::ReadText(testing::DataPath(name + "_log.csv")))
+        << "data/" << name << "_log.csv";
+    EXPECT_EQ(testing::ReadText(dir + "/truth.csv"),
+              testing::ReadText(testing::DataPath(name + "_truth.csv")))
+        << "data/" << name << "_truth.csv";
+  }
 }
 
 TEST(CradleTool, BadInputFailsWithFileAndLineAndWritesNothing) {
@@ -432,9 +453,16 @@ TEST(CradleTool, OutputsThatAreNotRegularFilesAreWrittenThrough) {
                                 &output);
   truth_reader.join();
   EXPECT_EQ(simulated, 0) << output;
-  EXPECT_EQ(truth, testing::ReadText(testing::DataPath("sample_truth.csv")));
-  EXPECT_EQ(testing::ReadText(dir + "/links/log.csv"),
-            testing::ReadText(testing::DataPath("sample_log.csv")));
+  // What the same run writes to regular files.
+  ASSERT_EQ(RunTool("simulate --scenario " + testing::DataPath("sample.yaml") + " --truth " + dir +
+                        "/plain_truth.csv --log " + dir + "/plain_log.csv",
+                    &output),
+            0)
+      << output;
+  EXPECT_EQ(truth, testing::ReadText(dir + "/plain_truth.csv"));
+  EXPECT_EQ(testing::ReadText(dir + "/links/log.csv"), testing::ReadText(dir + "/plain_log.csv"));
+  std::remove((dir + "/plain_truth.csv").c_str());
+  std::remove((dir + "/plain_log.csv").c_str());
   // A directory cannot be an output, nor a file in a directory that is not
   // there; nothing is written and nothing runs.
   EXPECT_EQ(RunTool(estimate + " --out " + dir + "/real", &output), 1);
@@ -607,28 +635,99 @@ TEST(CradleTool, UsageErrorsFollowTheDocumentedFormat) {
   }
 }
 
-// Each subcommand's help has examples, with units.
-TEST(CradleTool, HelpHasExamplesWithUnits) {
+// The example commands of `help` (the lines of its "Examples:" section
+// that start with "cradle", continuation lines joined, comments dropped),
+// without the leading "cradle ". Examples fed by a pipe need a sensor and
+// are left out.
+std::vector<std::string> HelpExamples(const std::string& help) {
+  std::vector<std::string> examples;
+  const std::size_t section = help.find("\nExamples:\n");
+  if (section == std::string::npos) return examples;
+  std::istringstream lines(help.substr(section + 11));
+  std::string line, command;
+  while (std::getline(lines, line) && line.rfind("  ", 0) == 0) {
+    const std::size_t comment = line.find('#');
+    if (comment != std::string::npos) line.erase(comment);
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    const bool continued = !line.empty() && line.back() == '\\';
+    if (continued) line.pop_back();
+    command += line;
+    if (continued) continue;
+    const std::size_t begin = command.find_first_not_of(' ');
+    if (begin != std::string::npos && command.compare(begin, 7, "cradle ") == 0 &&
+        command.find('|') == std::string::npos) {
+      examples.push_back(command.substr(begin + 7));
+    }
+    command.clear();
+  }
+  return examples;
+}
+
+// The words of `text`, split at anything but letters, digits, '/' and '_'
+// ("(m/s)," gives "m/s").
+std::set<std::string> Words(const std::string& text) {
+  std::set<std::string> words;
+  std::string word;
+  for (const char c : text + " ") {
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '_') {
+      word += c;
+    } else if (!word.empty()) {
+      words.insert(word);
+      word.clear();
+    }
+  }
+  return words;
+}
+
+// Each subcommand's help exits 0 and has examples that run as written
+// (from a directory whose data/ is the bundled data, in the order simulate,
+// estimate, evaluate, plot: the later ones read what the earlier ones
+// wrote), and names the unit of every quantity its files hold (angles,
+// lengths, times and their rates; the scenario's sensor rates).
+TEST(CradleTool, HelpExamplesRunAndNameTheUnits) {
+  const std::string dir = testing::ScratchDir();
+  std::filesystem::create_directory_symlink(CRADLE_DATA_DIR, dir + "/data");
   struct Case {
     std::string sub;
     std::vector<std::string> units;
   };
   const std::vector<Case> cases = {
-      {"simulate", {"lengths in m", "angles in rad", "rates in rad/s", "t (s)"}},
-      {"estimate", {"t (s)", "theta (rad)", "l (m)", "l_dot (m/s)", "0.25 s of a 100 Hz log"}},
-      {"evaluate", {"rad/s for theta_dot", "m for l", "m/s for l_dot"}},
-      {"plot", {"t in s", "in m", "m/s"}},
+      {"simulate", {"m", "rad", "rad/s", "s", "Hz"}},
+      {"estimate", {"s", "rad", "m", "rad/s", "m/s"}},
+      {"evaluate", {"rad/s", "m", "m/s"}},
+      {"plot", {"s", "m", "m/s"}},
   };
   std::string output;
   for (const Case& c : cases) {
-    ASSERT_EQ(RunTool(c.sub + " --help", &output), 0);
-    EXPECT_NE(output.find("Examples:\n  cradle " + c.sub + " "), std::string::npos) << output;
+    ASSERT_EQ(RunTool(c.sub + " --help", &output), 0) << output;
+    const std::string help = output;
+    const std::vector<std::string> examples = HelpExamples(help);
+    EXPECT_FALSE(examples.empty()) << c.sub << " --help has no runnable example:\n" << help;
+    for (const std::string& example : examples) {
+      EXPECT_EQ(example.rfind(c.sub + " ", 0), 0u) << c.sub << " --help shows: " << example;
+      EXPECT_EQ(RunCommand("cd " + dir + " && " + CRADLE_TOOL_PATH + " " + example + " 2>&1",
+                           &output),
+                0)
+          << "cradle " << example << ":\n" << output;
+    }
+    const std::set<std::string> words = Words(help);
     for (const std::string& unit : c.units) {
-      EXPECT_NE(output.find(unit), std::string::npos) << c.sub << " --help lacks '" << unit << "'";
+      EXPECT_EQ(words.count(unit), 1u) << c.sub << " --help names no quantity in " << unit;
     }
   }
+  // A window is counted in log rows, not seconds: its option's entry (its
+  // line and the description under it) says so.
   ASSERT_EQ(RunTool("estimate --help", &output), 0);
-  EXPECT_NE(output.find("Samples (log rows, not seconds)"), std::string::npos) << output;
+  std::istringstream lines(output);
+  std::string entry;
+  bool in_entry = false;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("  -", 0) == 0 || line.find_first_not_of(' ') < 4) {
+      in_entry = line.rfind("  --window ", 0) == 0;
+    }
+    if (in_entry) entry += line + "\n";
+  }
+  EXPECT_NE(entry.find("rows"), std::string::npos) << "--window's entry:\n" << entry;
 }
 
 TEST(CradleTool, EvaluateRejectsMismatchedFiles) {

@@ -2,6 +2,8 @@
 // rows, widen their uncertainty where information is lacking, and recover
 // when good data returns.
 #include <cmath>
+#include <cstdio>
+#include <initializer_list>
 
 #include "cradle/evaluation.h"
 #include "cradle/kinematics.h"
@@ -47,6 +49,22 @@ void ExpectFinite(const StateTrajectory& estimate, const char* what) {
           << what << " t = " << row.t << " " << StateColumnName(c);
     }
   }
+}
+
+// RMS error of `columns` over rows with t in [from, to).
+double RmsError(const StateTrajectory& estimate, const StateTrajectory& truth,
+                std::initializer_list<int> columns, double from, double to) {
+  double sum = 0.0;
+  int count = 0;
+  for (std::size_t k = 0; k < truth.rows.size(); ++k) {
+    if (truth.rows[k].t < from || truth.rows[k].t >= to) continue;
+    for (int c : columns) {
+      const double e = estimate.rows[k].value[c] - truth.rows[k].value[c];
+      sum += e * e;
+      ++count;
+    }
+  }
+  return std::sqrt(sum / count);
 }
 
 // RMS of l's error over rows with t in [from, to).
@@ -195,6 +213,34 @@ TEST(Degenerate, BurstOfOutliers) {
     EXPECT_GE(flagged, burst / 2) << EstimationModeName(mode);
     EXPECT_LT(LError(estimate, sim.truth, 3.0, 5.0), 3.0 * LError(estimate, sim.truth, 0.5, 2.0))
         << EstimationModeName(mode);
+    // During the burst itself: 15 readings in a row moved by 0.3 rad look
+    // like a step of theta1, which the estimates follow in part (online
+    // most: it cannot see the return). Their RMS error over the burst,
+    // today (printed below) and without the robust loss (huber_width 0),
+    // theta1 / l:
+    //   online     0.2296 rad / 0.0424 m   without: 0.267 rad / 0.0495 m
+    //   fixed-lag  0.0934 rad / 0.0216 m   without: 0.178 rad / 0.0367 m
+    //   batch      0.0851 rad / 0.0199 m   without: 0.178 rad / 0.0367 m
+    // Bounds about 8 % (online) and 15-20 % (offline) above today's: each
+    // fails where the burst is taken in as readings.
+    struct Bound {
+      EstimationMode mode;
+      double theta1, l;  // rad, m
+    };
+    const Bound bounds[] = {{EstimationMode::kOnline, 0.25, 0.046},
+                            {EstimationMode::kFixedLag, 0.11, 0.025},
+                            {EstimationMode::kBatch, 0.10, 0.023}};
+    const double theta_in_burst = RmsError(estimate, sim.truth, {StateColumn::kTheta1}, 2.0, 2.15);
+    const double l_in_burst = LError(estimate, sim.truth, 2.0, 2.15);
+    const double l_before = LError(estimate, sim.truth, 0.5, 2.0);
+    for (const Bound& bound : bounds) {
+      if (bound.mode != mode) continue;
+      EXPECT_LT(theta_in_burst, bound.theta1) << EstimationModeName(mode);
+      EXPECT_LT(l_in_burst, bound.l) << EstimationModeName(mode);
+    }
+    std::printf("burst, %s: RMS error in the burst theta1 %.4g rad, l %.4g m (l before it "
+                "%.3g m)\n",
+                EstimationModeName(mode), theta_in_burst, l_in_burst, l_before);
   }
 }
 

@@ -1,6 +1,11 @@
 #include "cradle/log_estimator.h"
 
+#include <cmath>
+#include <cstdio>
+
+#include "cradle/simulator.h"
 #include "gtest/gtest.h"
+#include "motion_prior_tuner.h"
 #include "test_util.h"
 
 namespace cradle {
@@ -42,17 +47,40 @@ TEST(LogEstimator, OneRowPerLogRowInEveryMode) {
   }
 }
 
+// The prior of a MotionPriorTuner fed every reading of `log` (the first
+// `rows` rows), with the settings the offline modes document for the
+// default options: both models, the std estimated, floored at the taxels'
+// quantization std.
+MotionPrior TunedOn(const Model& model, const TactileLog& log, std::size_t rows) {
+  MotionPriorTuner tuner(model.theta_std, MotionModelChoice::kAuto, true,
+                         model.taxel_pitch / std::sqrt(12.0));
+  for (std::size_t k = 0; k < rows; ++k) {
+    const TactileSample& s = log.samples[k];
+    if (!std::isnan(s.theta1)) tuner.Add(0, s.t, s.theta1);
+    if (!std::isnan(s.theta2)) tuner.Add(1, s.t, s.theta2);
+  }
+  return tuner.Best(MotionPrior(), kOfflinePsdMinReadings);
+}
+
 TEST(LogEstimator, OfflineModesChooseThePriorFromTheWholeLog) {
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
-  const MotionPrior chosen = ChooseMotionPrior(scenario.model, sim.log, EstimatorOptions());
+  const std::size_t rows = sim.log.samples.size();
+  const MotionPrior whole = TunedOn(scenario.model, sim.log, rows);
+  // What a mode that read part of the log would report differs from it.
+  EXPECT_NE(TunedOn(scenario.model, sim.log, rows / 2), whole);
+  EXPECT_NE(TunedOn(scenario.model, sim.log, rows - 50), whole);
   StateTrajectory estimate;
   LogEstimationReport report;
   std::string error;
-  ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kBatch, EstimatorOptions(),
-                          &estimate, &report, &error))
-      << error;
-  EXPECT_EQ(report.motion_prior, chosen);
+  for (const EstimationMode mode : {EstimationMode::kBatch, EstimationMode::kFixedLag}) {
+    ASSERT_TRUE(EstimateLog(scenario.model, sim.log, mode, EstimatorOptions(), &estimate, &report,
+                            &error))
+        << error;
+    EXPECT_EQ(report.motion_prior, whole) << EstimationModeName(mode);
+  }
+  const MotionPrior chosen = ChooseMotionPrior(scenario.model, sim.log, EstimatorOptions());
+  EXPECT_EQ(chosen, whole);
   // The sample log's noise is the model's: no warning.
   EXPECT_TRUE(report.theta_std_warnings.empty());
   // A fixed q keeps the model it names (constant velocity for auto); the
@@ -72,6 +100,42 @@ TEST(LogEstimator, OfflineModesChooseThePriorFromTheWholeLog) {
       << error;
   EXPECT_EQ(report.motion_prior.model[1], MotionModel::kConstantAcceleration);
   EXPECT_EQ(report.motion_prior.reading_std(1), scenario.model.theta_std);
+}
+
+// A log whose answer is known: theta1 at constant acceleration (a rate
+// ramp, which only the constant-acceleration model follows with q -> 0),
+// theta2 a random walk of the rate (white-noise acceleration, what the
+// constant-velocity model assumes), both read with Gaussian noise of
+// 0.003 rad while the model states twice that (outside the factor within
+// which the stated std is kept). Both offline modes pick each angle's
+// generating model and the readings' true std (to 10 %: 600 readings per
+// angle pin a std to about 3 %).
+TEST(LogEstimator, OfflineModesFindTheModelAndStdThatGeneratedTheLog) {
+  Scenario s = testing::SubstituteScenario(3.0, 0.003);
+  s.sensor1.rate_hz = s.sensor2.rate_hz = 200.0;
+  s.theta1_rate.slope = 0.05;         // rad/s^2
+  s.theta2_rate.random_psd = 0.004;   // rad^2/s^3
+  s.model.theta_std = 0.006;
+  SimulationResult sim;
+  std::string error;
+  ASSERT_TRUE(Simulate(s, 4, &sim, &error)) << error;
+  for (const EstimationMode mode : {EstimationMode::kBatch, EstimationMode::kFixedLag}) {
+    SCOPED_TRACE(EstimationModeName(mode));
+    StateTrajectory estimate;
+    LogEstimationReport report;
+    ASSERT_TRUE(EstimateLog(s.model, sim.log, mode, EstimatorOptions(), &estimate, &report, &error))
+        << error;
+    EXPECT_EQ(report.motion_prior.model[0], MotionModel::kConstantAcceleration);
+    EXPECT_EQ(report.motion_prior.model[1], MotionModel::kConstantVelocity);
+    for (int j = 0; j < 2; ++j) {
+      EXPECT_NEAR(report.motion_prior.reading_std(j), 0.003, 0.1 * 0.003) << "theta" << j + 1;
+    }
+    std::printf("%s: theta1 %s q %.3g, std %.4g; theta2 %s q %.3g, std %.4g\n",
+                EstimationModeName(mode), MotionModelName(report.motion_prior.model[0]),
+                report.motion_prior.psd(0), report.motion_prior.reading_std(0),
+                MotionModelName(report.motion_prior.model[1]), report.motion_prior.psd(1),
+                report.motion_prior.reading_std(1));
+  }
 }
 
 TEST(LogEstimator, WarnsWhenTheReadingsDisagreeWithTheStatedStd) {

@@ -171,7 +171,10 @@ TEST(Plot, Sha256MatchesTheStandard) {
 // script and the data it hands gnuplot, must be what the current code
 // writes (`cmake --build build --target readme_figures` regenerates them);
 // the PNG bytes also depend on the gnuplot, cairo and font versions.
-TEST(Plot, ReadmeFiguresAreCurrent) {
+// Golden (label `golden`): the data are estimates, so any change of an
+// estimate, to the last digit written, fails it until the figures are
+// regenerated.
+TEST(PlotGolden, ReadmeFiguresAreCurrent) {
   const Sample s = EstimatedSample();
   const std::string dir = testing::ScratchDir();
   PlotOptions options;

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "Eigen/Eigenvalues"
@@ -78,6 +81,28 @@ TEST(WindowEstimator, NoiselessLogsGiveTheTruthBack) {
   }
 }
 
+// Today's RMSE of each mode on each bundled log, simulated with its own
+// seed and estimated with the default options (printed by the test below).
+struct BundledRmse {
+  const char* log;
+  EstimationMode mode;
+  double l, l_dot, d, d_dot;  // m, m/s, m, m/s
+};
+const BundledRmse kBundledRmse[] = {
+    {"sample.yaml", EstimationMode::kOnline, 0.004152, 0.05461, 0.003791, 0.04817},
+    {"sample.yaml", EstimationMode::kFixedLag, 0.001737, 0.01472, 0.001676, 0.01331},
+    {"sample.yaml", EstimationMode::kBatch, 0.001731, 0.01466, 0.001670, 0.01326},
+    {"sample_async.yaml", EstimationMode::kOnline, 0.004103, 0.06991, 0.008721, 0.06549},
+    {"sample_async.yaml", EstimationMode::kFixedLag, 0.001403, 0.01363, 0.002896, 0.01187},
+    {"sample_async.yaml", EstimationMode::kBatch, 0.001307, 0.01139, 0.002700, 0.01009},
+};
+// The margin above today's figure: the runs are deterministic (fixed seeds,
+// the same bits on every instruction set), so what moves a figure is a
+// change of the numerics; 15 % lets a harmless one through and fails on a
+// regression of the accuracy (a 50x one, or a lost model term). A change
+// that improves a figure should lower the table's entry.
+constexpr double kBundledRmseMargin = 1.15;
+
 TEST(WindowEstimator, EveryModeBeatsTheDirectSolveOnTheBundledLogs) {
   for (const char* name : {"sample.yaml", "sample_async.yaml"}) {
     Scenario scenario;
@@ -95,6 +120,21 @@ TEST(WindowEstimator, EveryModeBeatsTheDirectSolveOnTheBundledLogs) {
             << name << " " << EstimationModeName(mode) << " " << group;
         EXPECT_EQ(Group(report, group).non_finite, 0);
       }
+      const BundledRmse* today = nullptr;
+      for (const BundledRmse& entry : kBundledRmse) {
+        if (std::string(entry.log) == name && entry.mode == mode) today = &entry;
+      }
+      ASSERT_NE(today, nullptr) << name << " " << EstimationModeName(mode);
+      const std::pair<const char*, double> pinned[] = {
+          {"l", today->l}, {"l_dot", today->l_dot}, {"d", today->d}, {"d_dot", today->d_dot}};
+      for (const auto& [group, figure] : pinned) {
+        EXPECT_LT(Group(report, group).rmse, kBundledRmseMargin * figure)
+            << name << " " << EstimationModeName(mode) << " " << group << ": today's RMSE is "
+            << figure;
+      }
+      std::printf("%s %s: RMSE l %.4g m, l_dot %.4g m/s, d %.4g m, d_dot %.4g m/s\n", name,
+                  EstimationModeName(mode), Group(report, "l").rmse, Group(report, "l_dot").rmse,
+                  Group(report, "d").rmse, Group(report, "d_dot").rmse);
     }
   }
 }
@@ -222,9 +262,32 @@ TEST(WindowEstimator, StiffJerkPriorAtOneKilohertzStaysSolvable) {
     EXPECT_TRUE(std::isfinite(online.rows.back().value[c]));
     EXPECT_GT(online.rows.back().std[c], 0.0);
   }
+  // And accurate: finite numbers that lost their digits in the stiff
+  // marginalizations would be far off. Online's RMSE against the truth over
+  // the whole log, today (printed below): l 7.925e-4 m, l_dot 0.05854 m/s,
+  // theta_dot 0.2014 rad/s; pinned 20 % above it (a deterministic run:
+  // only a change of the numerics moves it).
+  EvaluationReport report_online;
+  ASSERT_TRUE(Evaluate(sim.truth, online, &report_online, &error)) << error;
+  const std::pair<const char*, double> pinned[] = {
+      {"l", 7.925e-4}, {"l_dot", 0.05854}, {"theta_dot", 0.2014}};
+  for (const auto& [group, figure] : pinned) {
+    EXPECT_EQ(Group(report_online, group).non_finite, 0) << group;
+    EXPECT_LT(Group(report_online, group).rmse, 1.2 * figure)
+        << group << ": today's RMSE is " << figure;
+  }
+  std::printf("online, 1 kHz, stiff jerk prior: RMSE l %.4g m, l_dot %.4g m/s, theta_dot %.4g "
+              "rad/s\n",
+              Group(report_online, "l").rmse, Group(report_online, "l_dot").rmse,
+              Group(report_online, "theta_dot").rmse);
 }
 
-TEST(WindowEstimator, MarginalCovariancesAreSymmetricPositiveDefinite) {
+// Every window sample's covariance (CalculateEstimate(i), not only the
+// newest) is positive definite. Symmetry is not checked here: the backward
+// recursion symmetrizes each block as it forms it, so it cannot fail; what
+// can (a wrong term of the recursion, a stale or shifted block after a
+// marginalization) is checked against batch in the test below.
+TEST(WindowEstimator, MarginalCovariancesArePositiveDefinite) {
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
   WindowEstimator estimator(scenario.model, EstimatorOptions());
@@ -237,10 +300,76 @@ TEST(WindowEstimator, MarginalCovariancesAreSymmetricPositiveDefinite) {
     SampleEstimate estimate;
     ASSERT_TRUE(estimator.CalculateEstimate(i, &estimate));
     const StateMatrix& p = estimate.covariance;
-    EXPECT_LT((p - p.transpose()).cwiseAbs().maxCoeff(), 1e-12 * p.cwiseAbs().maxCoeff());
     const Eigen::SelfAdjointEigenSolver<StateMatrix> eigen(0.5 * (p + p.transpose()));
     EXPECT_GT(eigen.eigenvalues().minCoeff(), 0.0) << "window sample " << i;
   }
+}
+
+// On a nearly linear problem (the setting of
+// WindowWithMarginalizationMatchesBatchAtEveryStep) the window with its
+// marginalization prior is exact: the marginal covariance of every sample
+// in the window equals what batch gives for that sample from all samples so
+// far, to 1e-3 of its std (as for the newest there). Checked at every step
+// from before the first marginalization to 30 after it, on every window
+// sample, on every output column (d_dot and p3 combine the state's
+// covariances: off-diagonal entries count too). Fails on a block of the
+// wrong sample (the neighbour's std differs by far more, printed below) or
+// one left from before the last update.
+TEST(WindowEstimator, EveryWindowSamplesCovarianceEqualsBatchOnTheSamples) {
+  Scenario scenario;
+  SimulationResult sim = testing::SimulateBundled("paper_case3.yaml", &scenario);
+  Model model = scenario.model;
+  model.theta_std = 1e-4;
+  EstimatorOptions options;
+  options.window_size = 8;
+  options.motion_psd = 0.05;
+  options.estimate_theta_std = false;
+  options.huber_width = 0.0;
+  options.function_tolerance = 1e-14;
+  options.max_iterations = 30;
+  WindowEstimator estimator(model, options);
+  TactileLog prefix;
+  std::string error;
+  double worst_same = 0.0, worst_neighbour = 0.0, worst_stale = 0.0;
+  StateTrajectory previous;  // batch's at the step before
+  for (std::size_t k = 0; k < 40; ++k) {
+    ASSERT_TRUE(estimator.Update(sim.log.samples[k], &error)) << error;
+    prefix.samples.push_back(sim.log.samples[k]);
+    if (k < 4) continue;
+    StateTrajectory batch;
+    LogEstimationReport report;
+    ASSERT_TRUE(EstimateLog(model, prefix, EstimationMode::kBatch, options, &batch, &report, &error))
+        << error;
+    const std::size_t n = estimator.window_samples();
+    ASSERT_EQ(n, std::min<std::size_t>(k + 1, 8));
+    for (std::size_t i = 0; i < n; ++i) {
+      SampleEstimate estimate;
+      ASSERT_TRUE(estimator.CalculateEstimate(i, &estimate));
+      const std::size_t row = k + 1 - n + i;
+      const StateRow& expected = batch.rows[row];
+      ASSERT_EQ(estimate.t, expected.t);
+      for (int c = 0; c < kNumStateColumns; ++c) {
+        const double tolerance = 1e-3 * expected.std[c] + 1e-12;
+        EXPECT_NEAR(estimate.row.std[c], expected.std[c], tolerance)
+            << "step " << k << " window sample " << i << " " << StateColumnName(c);
+        worst_same = std::max(worst_same, std::abs(estimate.row.std[c] - expected.std[c]) /
+                                              (expected.std[c] + 1e-12));
+        const std::size_t other = row + 1 < prefix.samples.size() ? row + 1 : row - 1;
+        worst_neighbour =
+            std::max(worst_neighbour, std::abs(estimate.row.std[c] - batch.rows[other].std[c]) /
+                                          (batch.rows[other].std[c] + 1e-12));
+        if (row < previous.rows.size()) {
+          worst_stale = std::max(worst_stale,
+                                 std::abs(estimate.row.std[c] - previous.rows[row].std[c]) /
+                                     (previous.rows[row].std[c] + 1e-12));
+        }
+      }
+    }
+    previous = batch;
+  }
+  std::printf("window covariances vs batch: worst relative std difference %.2e on the same "
+              "sample, %.2e against a neighbouring sample, %.2e against the step before\n",
+              worst_same, worst_neighbour, worst_stale);
 }
 
 TEST(WindowEstimator, AsynchronousAndMissingReadings) {
@@ -539,20 +668,39 @@ TEST(WindowEstimator, FailedUpdatesLeaveTheEstimatorAsItWas) {
   }
 }
 
+// Guards the test above against hooks that never fire, and against a
+// failure that is not the hook's: each rejected update says it was forced
+// (and by which hook), consumed its hook, and a twin in the same state
+// without hooks accepts the same sample, as the estimator itself does once
+// the hooks are off.
 TEST(WindowEstimator, FaultHooksFireWhereTheyShould) {
-  // Guards the test above against hooks that never fire.
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled("sample_async.yaml", &scenario);
   EstimatorOptions options;
   options.window_size = 20;
-  WindowEstimator estimator(scenario.model, options);
+  WindowEstimator estimator(scenario.model, options), twin(scenario.model, options);
   std::string error;
-  for (std::size_t k = 0; k < 30; ++k) ASSERT_TRUE(estimator.Update(sim.log.samples[k], &error));
-  internal::ChainFaultsForTesting().fail_marginalization_in = 1;
+  for (std::size_t k = 0; k < 30; ++k) {
+    ASSERT_TRUE(estimator.Update(sim.log.samples[k], &error)) << error;
+    ASSERT_TRUE(twin.Update(sim.log.samples[k], &error)) << error;
+  }
+  internal::ChainFaults& faults = internal::ChainFaultsForTesting();
+  faults.fail_marginalization_in = 1;
+  error.clear();
   EXPECT_FALSE(estimator.Update(sim.log.samples[30], &error));
-  internal::ChainFaultsForTesting().fail_factorization_in = 1;
+  EXPECT_EQ(faults.fail_marginalization_in, 0) << "the marginalization hook did not fire";
+  EXPECT_NE(error.find("marginalize"), std::string::npos) << error;
+  EXPECT_NE(error.find("forced by a test"), std::string::npos) << error;
+  faults.fail_factorization_in = 1;
+  error.clear();
   EXPECT_FALSE(estimator.Update(sim.log.samples[30], &error));
-  internal::ChainFaultsForTesting() = internal::ChainFaults();
+  EXPECT_EQ(faults.fail_factorization_in, 0) << "the factorization hook did not fire";
+  EXPECT_NE(error.find("not positive definite"), std::string::npos) << error;
+  EXPECT_NE(error.find("forced by a test"), std::string::npos) << error;
+  faults = internal::ChainFaults();
+  // Without a hook the same sample is accepted, by the twin and by the
+  // estimator the hooks failed.
+  EXPECT_TRUE(twin.Update(sim.log.samples[30], &error)) << error;
   EXPECT_TRUE(estimator.Update(sim.log.samples[30], &error)) << error;
 }
 
