@@ -221,7 +221,7 @@ TEST(Degenerate, BurstOfOutliers) {
     //   online     0.2296 rad / 0.0424 m   without: 0.267 rad / 0.0495 m
     //   fixed-lag  0.0934 rad / 0.0216 m   without: 0.178 rad / 0.0367 m
     //   batch      0.0851 rad / 0.0199 m   without: 0.178 rad / 0.0367 m
-    // Bounds about 8 % (online) and 15-20 % (offline) above today's: each
+    // Bounds about 9 % (online) and 16-18 % (offline) above today's: each
     // fails where the burst is taken in as readings.
     struct Bound {
       EstimationMode mode;
