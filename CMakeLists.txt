@@ -67,6 +67,8 @@ add_library(cradle
   src/batch_estimator.cc
   src/log_estimator.cc
   src/plot.cc
+  src/contact_forces.cc
+  src/slip_events.cc
 )
 add_library(cradle::cradle ALIAS cradle)
 target_include_directories(cradle PUBLIC

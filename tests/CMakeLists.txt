@@ -27,6 +27,8 @@ add_executable(cradle_tests
   degenerate_test.cc
   cradle_main_test.cc
   streaming_test.cc
+  contact_forces_test.cc
+  slip_events_test.cc
 )
 target_include_directories(cradle_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # Ceres: the tests compare against ceres::Solver (libcradle keeps Ceres private).
