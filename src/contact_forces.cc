@@ -437,9 +437,9 @@ bool ContactForcesWithCovariance(const StateVector& x,
     result.opening_probability(i) =
         sd_n > 0.0 ? StandardNormalCdf(-normal / sd_n) : (normal <= 0.0 ? 1.0 : 0.0);
   }
-  if (object.friction_coefficients.allFinite()) {
-    result.has_slip_probability = true;
-  }
+  result.has_slip_probability =
+      std::isfinite(object.friction_coefficients(0)) ||
+      std::isfinite(object.friction_coefficients(1));
   for (int i = 0; i < 2; ++i) {
     if (std::isfinite(object.friction_coefficients(i))) {
       Eigen::Matrix2d nf;

@@ -194,8 +194,8 @@ struct ContactForceEstimate {
   // Std of mu_i = |F_i| / N_i; +infinity when N_i <= 0.
   Eigen::Vector2d required_friction_std = Eigen::Vector2d::Zero();
   // P(|F_i| > mu_avail N_i) under the Gaussian of (N_i, F_i): the contact
-  // cannot be held by friction (it slides or opens). NaN when the available
-  // friction is not given (has_slip_probability false).
+  // cannot be held by friction (it slides or opens). NaN at a contact whose
+  // available friction is not given (has_slip_probability: at least one is).
   Eigen::Vector2d slip_probability =
       Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   bool has_slip_probability = false;
