@@ -73,6 +73,8 @@ add_library(cradle
   src/window_estimator.cc
   src/batch_estimator.cc
   src/log_estimator.cc
+  src/contact_forces.cc
+  src/slip_events.cc
 )
 add_library(cradle::cradle ALIAS cradle)
 target_include_directories(cradle PUBLIC
