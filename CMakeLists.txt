@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(cradle VERSION 0.1.0 LANGUAGES CXX)
+project(cradle VERSION 0.2.0 LANGUAGES CXX)
 
 # Built on its own, cradle builds its tests, benchmarks, the Python module and
 # the README figures; inside another project (add_subdirectory) only the
@@ -54,6 +54,7 @@ add_library(cradle
   src/output_stream.cc
   src/yaml_util.cc
   src/kinematics.cc
+  src/estimator_options.cc
   src/model.cc
   src/tactile_log.cc
   src/state_file.cc

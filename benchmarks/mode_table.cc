@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
       cradle::StateTrajectory estimate;
       cradle::LogEstimationReport log_report;
       cradle::EvaluationReport report;
-      if (!cradle::EstimateLog(scenario.model, sim.log, mode, scenario.model.estimator, &estimate,
+      if (!cradle::EstimateLog(scenario.model, sim.log, mode, scenario.estimator, &estimate,
                                &log_report, &error) ||
           !cradle::Evaluate(sim.truth, estimate, &report, &error)) {
         std::fprintf(stderr, "cradle_mode_table: %s %s: %s\n", name.c_str(),

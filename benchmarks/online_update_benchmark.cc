@@ -1,7 +1,7 @@
 // Latency of one online update (WindowEstimator::Update, then the newest
 // estimate with its covariance) for several window sizes, on simulated
 // 100 Hz and 1 kHz logs, side by side: the incremental update (the default)
-// and the full re-solve of the window (estimator.incremental: false).
+// and the full re-solve of the window (estimator.window.incremental: false).
 // Besides Google Benchmark's mean, each case reports the distribution of
 // single-update times: p50, p90, p99 and max (us), and the share of updates
 // the incremental path took (the others fell back to a full solve).
@@ -37,8 +37,8 @@ void BM_OnlineUpdate(benchmark::State& state) {
   const cradle::SimulationResult& sim = rate_hz < 500.0 ? slow : fast;
   const cradle::Model model = cradle::benchmarks::SubstituteScenario(1.0, rate_hz, 0.0087).model;
   cradle::EstimatorOptions options;
-  options.window_size = window;
-  options.incremental = incremental;
+  options.window.size = window;
+  options.window.incremental = incremental;
   cradle::WindowEstimator estimator(model, options);
   std::string error;
   // Warm up: fill the window and let the motion prior settle.

@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
   }
   const cradle::Scenario scenario = Minute();
   cradle::EstimatorOptions options;
-  options.window_size = window;
+  options.window.size = window;
   cradle::WindowEstimator estimator(scenario.model, options);
   std::vector<MinuteStats> stats;
   std::string error;

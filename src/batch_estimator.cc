@@ -144,8 +144,8 @@ void SlipFromStates(const Model& model, const EstimatorOptions& options, std::si
   const Eigen::Matrix<double, 2, kStateSize> s = SlipOperator(model.arm_radius);
   const Eigen::Matrix<double, 2, kStateSize> s_sigma = s * *covariance;
   const Eigen::Matrix2d slip_covariance =
-      s_sigma * s.transpose() + static_cast<double>(k + 1) * options.slip_increment_std *
-                                    options.slip_increment_std * Eigen::Matrix2d::Identity();
+      s_sigma * s.transpose() + static_cast<double>(k + 1) * options.residuals.slip_increment_std *
+                                    options.residuals.slip_increment_std * Eigen::Matrix2d::Identity();
   x->segment<2>(StateIndex::kSlip) = s * *x;
   covariance->block<2, kStateSize>(StateIndex::kSlip, 0) = s_sigma;
   covariance->block<kStateSize, 2>(0, StateIndex::kSlip) = s_sigma.transpose();
@@ -161,7 +161,7 @@ void SolveSegment(const Model& model, const EstimatorOptions& options, const Mot
     // Converged 100 times tighter than one solve would be: the default
     // tolerance leaves the estimates up to ~0.007 sigma from the optimum,
     // most of the join check's 0.01, which is meant for the boundaries.
-    segment_options.function_tolerance *= 0.01;
+    segment_options.solver.function_tolerance *= 0.01;
   }
   Chain chain(model, segment_options);
   chain.set_keep_normal_equations(false);  // nothing is marginalized
@@ -290,8 +290,62 @@ void SolveSegments(const Model& model, const EstimatorOptions& options, const Mo
     rows_done += segments[i].keep_end - segments[i].keep_begin;
     if (progress) progress(rows_done);
   };
-  ParallelFor(segments.size(), ThreadCount(options.batch_threads, segments.size()), solve,
+  ParallelFor(segments.size(), ThreadCount(options.batch.threads, segments.size()), solve,
               finished);
+}
+
+// Joins the segments' rows: the slip's origin (row 0, in the first segment)
+// into the later segments' rows and join rows. Returns how far apart
+// neighbouring segments' estimates of their join rows are, in their std.
+double JoinSegments(const Model& model, const std::vector<Segment>& segments,
+                    std::vector<SegmentOutcome>* outcomes, std::vector<StateRow>* rows) {
+  const Eigen::Matrix<double, 2, kStateSize> s = SlipOperator(model.arm_radius);
+  const Eigen::Vector2d origin_slip = s * (*outcomes)[0].origin_x;
+  const Eigen::Vector2d origin_variance =
+      (s * (*outcomes)[0].origin_covariance * s.transpose()).diagonal();
+  double join_sigmas = 0.0;
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    if (segments[i].begin == 0) continue;
+    for (std::size_t k = segments[i].keep_begin; k < segments[i].keep_end; ++k) {
+      AddSlipOrigin(origin_slip, origin_variance, &(*rows)[k]);
+    }
+    if ((*outcomes)[i].has_join_row) {
+      AddSlipOrigin(origin_slip, origin_variance, &(*outcomes)[i].join_row);
+    }
+  }
+  for (std::size_t i = 1; i < segments.size(); ++i) {
+    join_sigmas = std::max(join_sigmas, JoinDifference((*outcomes)[i - 1].join_row,
+                                                       (*rows)[segments[i].keep_begin]));
+  }
+  return join_sigmas;
+}
+
+// The report's counts of the segments' solves, and how they were joined.
+void ReportSegments(const std::vector<Segment>& segments,
+                    const std::vector<SegmentOutcome>& outcomes, std::size_t n,
+                    std::size_t overlap, double join_sigmas, LogEstimationReport* report) {
+  report->solves = static_cast<int>(segments.size());
+  for (const SegmentOutcome& o : outcomes) {
+    report->iterations += o.result.iterations;
+    report->max_iterations = std::max(report->max_iterations, o.result.iterations);
+    report->iteration_limit += o.result.termination == SolveTermination::kIterationLimit ? 1 : 0;
+    report->no_descent += o.result.termination == SolveTermination::kNoDescent ? 1 : 0;
+    report->bounds_active = std::max(report->bounds_active, o.result.bounds_active);
+  }
+  if (join_sigmas > kSegmentJoinTolerance) {
+    char text[320];
+    std::snprintf(text, sizeof(text),
+                  "the batch segments' estimates of their join rows differ by up to %.3g of "
+                  "their std (more than the %.2g the overlap of %zu samples was to reach): the "
+                  "rows near the joins may differ from one whole-log solve by as much; set "
+                  "estimator.batch_segment_samples larger, or 0 for one solve",
+                  join_sigmas, kSegmentJoinTolerance, overlap);
+    report->warnings.push_back(text);
+  }
+  report->batch_segments = static_cast<int>(segments.size());
+  report->batch_segment_samples = segments.size() > 1 ? segments[0].keep_end : n;
+  report->batch_overlap = segments.size() > 1 ? overlap : 0;
+  report->batch_join_sigmas = join_sigmas;
 }
 
 }  // namespace
@@ -306,7 +360,7 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
   ReserveOnHugePages(n, &estimate->rows);
   estimate->rows.assign(n, StateRow());
   const std::size_t segment_samples =
-      options.batch_segment_samples > 0 ? static_cast<std::size_t>(options.batch_segment_samples)
+      options.batch.segment_samples > 0 ? static_cast<std::size_t>(options.batch.segment_samples)
                                         : n;
   const double dt = n > 1 ? (log.samples[n - 1].t - log.samples[0].t) / static_cast<double>(n - 1)
                            : 1.0;
@@ -338,25 +392,7 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
         return false;
       }
     }
-    // Join: the slip's origin into the later segments, then the check.
-    const Eigen::Matrix<double, 2, kStateSize> s = SlipOperator(model.arm_radius);
-    const Eigen::Vector2d origin_slip = s * outcomes[0].origin_x;
-    const Eigen::Vector2d origin_variance =
-        (s * outcomes[0].origin_covariance * s.transpose()).diagonal();
-    join_sigmas = 0.0;
-    for (std::size_t i = 0; i < segments.size(); ++i) {
-      if (segments[i].begin == 0) continue;
-      for (std::size_t k = segments[i].keep_begin; k < segments[i].keep_end; ++k) {
-        AddSlipOrigin(origin_slip, origin_variance, &estimate->rows[k]);
-      }
-      if (outcomes[i].has_join_row) {
-        AddSlipOrigin(origin_slip, origin_variance, &outcomes[i].join_row);
-      }
-    }
-    for (std::size_t i = 1; i < segments.size(); ++i) {
-      join_sigmas = std::max(join_sigmas, JoinDifference(outcomes[i - 1].join_row,
-                                                         estimate->rows[segments[i].keep_begin]));
-    }
+    join_sigmas = JoinSegments(model, segments, &outcomes, &estimate->rows);
     // The boundaries not forgotten yet: a longer overlap, up to twice, and
     // at most the segment's length (the report gives what was reached).
     if (join_sigmas <= kSegmentJoinTolerance || segments.size() == 1 ||
@@ -365,29 +401,8 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
     }
     overlap = std::min(2 * overlap, segment_samples);
   }
-  report->solves = static_cast<int>(segments.size());
-  for (const SegmentOutcome& o : outcomes) {
-    report->iterations += o.result.iterations;
-    report->max_iterations = std::max(report->max_iterations, o.result.iterations);
-    report->iteration_limit += o.result.termination == SolveTermination::kIterationLimit ? 1 : 0;
-    report->no_descent += o.result.termination == SolveTermination::kNoDescent ? 1 : 0;
-    report->bounds_active = std::max(report->bounds_active, o.result.bounds_active);
-  }
   if (progress) progress(n, n);
-  if (join_sigmas > kSegmentJoinTolerance) {
-    char text[320];
-    std::snprintf(text, sizeof(text),
-                  "the batch segments' estimates of their join rows differ by up to %.3g of "
-                  "their std (more than the %.2g the overlap of %zu samples was to reach): the "
-                  "rows near the joins may differ from one whole-log solve by as much; set "
-                  "estimator.batch_segment_samples larger, or 0 for one solve",
-                  join_sigmas, kSegmentJoinTolerance, overlap);
-    report->warnings.push_back(text);
-  }
-  report->batch_segments = static_cast<int>(segments.size());
-  report->batch_segment_samples = segments.size() > 1 ? segments[0].keep_end : n;
-  report->batch_overlap = segments.size() > 1 ? overlap : 0;
-  report->batch_join_sigmas = join_sigmas;
+  ReportSegments(segments, outcomes, n, overlap, join_sigmas, report);
   report->motion_prior = prior;
   report->solve_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return true;

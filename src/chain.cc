@@ -49,7 +49,7 @@ void Chain::set_incremental(bool incremental) {
 }
 
 bool Chain::Solve(ChainSolveResult* result, std::string* error) {
-  return Solve(problem_.options().max_iterations, result, error);
+  return Solve(problem_.options().solver.max_iterations, result, error);
 }
 
 bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* error) {

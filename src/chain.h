@@ -78,7 +78,7 @@ class Chain {
   const MotionPrior& motion_prior() const { return problem_.motion_prior(); }
 
   // The full solve (gauss_newton.h) from the current states, at most
-  // options.max_iterations (or `max_iterations`) steps. On failure the
+  // options.solver.max_iterations (or `max_iterations`) steps. On failure the
   // chain is as it was before the call.
   bool Solve(ChainSolveResult* result, std::string* error);
   bool Solve(int max_iterations, ChainSolveResult* result, std::string* error);

@@ -83,19 +83,19 @@ double AddPairTerms(const ChainSample& sample, const StateVector& x_a, StateMatr
 
 MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& options) {
   MotionPrior prior;
-  const MotionModel start = options.motion_model == MotionModelChoice::kConstantAcceleration
+  const MotionModel start = options.prior.motion_model == MotionModelChoice::kConstantAcceleration
                                 ? MotionModel::kConstantAcceleration
                                 : MotionModel::kConstantVelocity;
   prior.model = {start, start};
-  prior.psd.setConstant(options.motion_psd > 0.0 ? options.motion_psd
-                                                 : options.initial_motion_psd);
+  prior.psd.setConstant(options.prior.motion_psd > 0.0 ? options.prior.motion_psd
+                                                 : options.prior.initial_motion_psd);
   prior.reading_std.setConstant(std::max(model.theta_std, 1e-9));
   return prior;
 }
 
 MotionModelChoice TunedModels(const EstimatorOptions& options) {
-  if (options.motion_psd <= 0.0) return options.motion_model;
-  return options.motion_model == MotionModelChoice::kConstantAcceleration
+  if (options.prior.motion_psd <= 0.0) return options.prior.motion_model;
+  return options.prior.motion_model == MotionModelChoice::kConstantAcceleration
              ? MotionModelChoice::kConstantAcceleration
              : MotionModelChoice::kConstantVelocity;
 }
@@ -123,18 +123,18 @@ void ChainProblem::Append(double t, const std::array<double, 2>& reading,
 
 std::unique_ptr<ceres::CostFunction> ChainProblem::MotionResidual(double dt) const {
   return std::unique_ptr<ceres::CostFunction>(MotionPriorResidual::Create(
-      dt, motion_.model, motion_.psd, options_.link_motion_psd, motion_.reading_std));
+      dt, motion_.model, motion_.psd, options_.prior.link_motion_psd, motion_.reading_std));
 }
 
 std::unique_ptr<ceres::CostFunction> ChainProblem::SlipIncrement() const {
   return std::unique_ptr<ceres::CostFunction>(
-      SlipIncrementResidual::Create(model_.arm_radius, options_.slip_increment_std));
+      SlipIncrementResidual::Create(model_.arm_radius, options_.residuals.slip_increment_std));
 }
 
 std::unique_ptr<ceres::CostFunction> ChainProblem::InitialPrior(const ChainSample& s) const {
   return std::unique_ptr<ceres::CostFunction>(InitialPriorResidual::Create(
-      options_.slip_increment_std, options_.initial_rate_std, s.angle_guess,
-      options_.initial_angle_std, model_.link_lengths, options_.initial_acceleration_std));
+      options_.residuals.slip_increment_std, options_.prior.initial_rate_std, s.angle_guess,
+      options_.prior.initial_angle_std, model_.link_lengths, options_.prior.initial_acceleration_std));
 }
 
 SampleResiduals ChainProblem::Residuals(std::size_t k) const {
@@ -146,9 +146,9 @@ SampleResiduals ChainProblem::Residuals(std::size_t k) const {
     }
   }
   r.position.reset(PositionConstraintResidual::Create(model_.arm_radius, s.arm_offset,
-                                                      options_.position_constraint_std));
+                                                      options_.residuals.position_constraint_std));
   r.velocity.reset(VelocityConstraintResidual::Create(model_.arm_radius, s.arm_offset_dot,
-                                                      options_.velocity_constraint_std));
+                                                      options_.residuals.velocity_constraint_std));
   if (s.first_of_log) r.initial_prior = InitialPrior(s);
   r.acceleration_hold.reset(
       AccelerationHoldResidual::Create({motion_.model[0] == MotionModel::kConstantVelocity,
@@ -252,7 +252,7 @@ double ChainProblem::AddReading(const ChainSample& s, int j, StateMatrix* h,
   const double inverse_sigma = 1.0 / motion_.reading_std(j);
   const double r = (s.x(StateIndex::kTheta + j) - s.reading[j]) * inverse_sigma;
   double weight = 1.0, rho = 0.0;
-  Huber(r * r, options_.huber_width, &weight, &rho);
+  Huber(r * r, options_.residuals.huber_width, &weight, &rho);
   (*h)(StateIndex::kTheta + j, StateIndex::kTheta + j) += weight * inverse_sigma * inverse_sigma;
   (*g)(StateIndex::kTheta + j) += weight * inverse_sigma * r;
   return 0.5 * rho;
@@ -337,9 +337,9 @@ void ChainProblem::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const 
   for (int j = 0; j < 2; ++j) {
     if (std::isnan(s.reading[j])) continue;
     unary->cost += AddReading(s, j, &unary->h, &unary->g);
-    s.outlier[j] = options_.huber_width > 0.0 &&
+    s.outlier[j] = options_.residuals.huber_width > 0.0 &&
                    std::abs(s.x(StateIndex::kTheta + j) - s.reading[j]) >
-                       options_.huber_width * motion_.reading_std(j);
+                       options_.residuals.huber_width * motion_.reading_std(j);
   }
   // AccelerationHoldResidual written out (one entry per held angle).
   for (int j = 0; j < 2; ++j) {
@@ -355,7 +355,7 @@ void ChainProblem::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const 
   // Jacobians written out.
   ConstraintLinearization c;
   LinearizeConstraints(s.x, model_.arm_radius, s.arm_offset, s.arm_offset_dot,
-                       options_.position_constraint_std, options_.velocity_constraint_std, &c);
+                       options_.residuals.position_constraint_std, options_.residuals.velocity_constraint_std, &c);
   constexpr int kC = ConstraintLinearization::kStates;
   unary->h.topLeftCorner<kC, kC>().noalias() += c.jacobian.transpose().lazyProduct(c.jacobian);
   unary->g.head<kC>().noalias() += c.jacobian.transpose().lazyProduct(c.residual);

@@ -104,11 +104,11 @@ struct UnaryTerms {
   double block_cost = 0.0;
 };
 
-// The motion prior before the data have chosen one: options.motion_psd
-// (when > 0) or options.initial_motion_psd in the model options.motion_model
+// The motion prior before the data have chosen one: options.prior.motion_psd
+// (when > 0) or options.prior.initial_motion_psd in the model options.prior.motion_model
 // names (constant velocity for kAuto), sensor.theta_std for the readings.
 MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& options);
-// The models the tuner considers: the fixed one when options.motion_psd > 0.
+// The models the tuner considers: the fixed one when options.prior.motion_psd > 0.
 MotionModelChoice TunedModels(const EstimatorOptions& options);
 
 class ChainProblem {

@@ -147,9 +147,9 @@ int RunSimulate(const SimulateArgs& args) {
 
 struct EstimateArgs {
   std::string model, log, out, mode = "batch";
-  int window = 0;  // 0: the model file's estimator.window_size
+  int window = 0;  // 0: the model file's estimator.window.size
   bool window_given = false;
-  int threads = 0;  // 0: the model file's estimator.batch_threads
+  int threads = 0;  // 0: the model file's estimator.batch.threads
   bool threads_given = false;
   bool quiet = false;
 };
@@ -188,8 +188,8 @@ int RunOnlineStream(const EstimateArgs& args, const cradle::Model& model,
   }
   if (!out.Commit(&error)) return Fail(error);
   for (const std::string& warning : report.theta_std_warnings) Warn(log_name + ": " + warning);
-  if (static_cast<std::size_t>(options.window_size) > rows) {
-    Warn("the window (" + std::to_string(options.window_size) + " samples, from " +
+  if (static_cast<std::size_t>(options.window.size) > rows) {
+    Warn("the window (" + std::to_string(options.window.size) + " samples, from " +
          (args.window_given ? std::string("--window") : "estimator.window_size in " + args.model) +
          ") is longer than the log (" + std::to_string(rows) +
          " rows): every sample stays in the window");
@@ -225,10 +225,10 @@ int RunEstimate(const EstimateArgs& args) {
   cradle::Model model;
   cradle::TactileLog log;
   std::string error;
-  if (!cradle::LoadModel(args.model, &model, &error)) return Fail(error);
-  cradle::EstimatorOptions options = model.estimator;
-  if (args.window_given) options.window_size = args.window;
-  if (args.threads_given) options.batch_threads = args.threads;
+  cradle::EstimatorOptions options;
+  if (!cradle::LoadModel(args.model, &model, &options, &error)) return Fail(error);
+  if (args.window_given) options.window.size = args.window;
+  if (args.threads_given) options.batch.threads = args.threads;
   if (!options.IsValid(&error)) return Fail(args.model + ": " + error);
   if (mode == cradle::EstimationMode::kOnline) {
     std::ifstream log_file;
@@ -245,8 +245,8 @@ int RunEstimate(const EstimateArgs& args) {
   const bool read = args.log == "-" ? cradle::ReadTactileLog(&std::cin, "stdin", &log, &error)
                                     : cradle::ReadTactileLog(args.log, &log, &error);
   if (!read) return Fail(error);
-  if (windowed && static_cast<std::size_t>(options.window_size) > log.samples.size()) {
-    Warn("the window (" + std::to_string(options.window_size) + " samples, from " +
+  if (windowed && static_cast<std::size_t>(options.window.size) > log.samples.size()) {
+    Warn("the window (" + std::to_string(options.window.size) + " samples, from " +
          (args.window_given ? std::string("--window") : "estimator.window_size in " + args.model) +
          ") is longer than the log (" + std::to_string(log.samples.size()) +
          " rows): every sample stays in the window");
@@ -266,7 +266,7 @@ int RunEstimate(const EstimateArgs& args) {
   if (!cradle::EstimateLog(model, log, mode, options, &estimate, &report, &error, progress)) {
     return Fail(args.log + ": " + error);
   }
-  if (!cradle::WriteStateFile(args.out, estimate, options.batch_threads, &error)) {
+  if (!cradle::WriteStateFile(args.out, estimate, options.batch.threads, &error)) {
     return Fail(error);
   }
   for (const std::string& warning : report.theta_std_warnings) Warn(args.log + ": " + warning);

@@ -107,7 +107,7 @@ class LatestReadings {
 
 bool EstimateDirect(const Model& model, const TactileLog& log,
                     StateTrajectory* estimate, std::string* error) {
-  return internal::EstimateDirect(model, log, model.estimator.batch_threads, kRowsPerPiece,
+  return internal::EstimateDirect(model, log, /*threads=*/0, kRowsPerPiece,
                                   estimate, error);
 }
 

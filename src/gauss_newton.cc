@@ -108,6 +108,45 @@ bool GaussNewtonSolver::Step(std::vector<StateVector>* step, std::string* error)
   return true;
 }
 
+GaussNewtonSolver::LineSearchOutcome GaussNewtonSolver::LineSearch(
+    const std::vector<StateVector>& step, std::vector<StateVector>* accepted, double* cost,
+    std::string* error) {
+  const std::size_t n = problem_.size();
+  for (std::size_t k = 0; k < n; ++k) (*accepted)[k] = problem_.sample(k).x;
+  // Whether a trial point was factorized as it was linearized, over the
+  // factorization at hand.
+  bool trial_factorized = false;
+  const bool reject_every_step = FaultFires(&ChainFaultsForTesting().reject_every_step_in);
+  for (double fraction = 1.0; fraction > 1.0 / 4096.0; fraction *= 0.5) {
+    for (std::size_t k = 0; k < n; ++k) {
+      problem_.sample(k).x = (*accepted)[k] + fraction * step[k];
+      problem_.ClampToBounds(&problem_.sample(k).x);
+    }
+    const double new_cost = Linearize();
+    trial_factorized = trial_factorized || factorized_as_linearized_;
+    if (new_cost <= *cost && !reject_every_step) {
+      *cost = new_cost;
+      return LineSearchOutcome::kDescended;
+    }
+  }
+  // Back to the states this iteration started from, whose normal
+  // equations the factorization at hand still is, or is again: factorized
+  // as linearized, or (where a length at a bound that the step left made
+  // the iteration store them, but a trial inside the bounds did not) from
+  // the same system with the same active set. The same arithmetic on the
+  // same states: a factorization that succeeded, to the bit.
+  for (std::size_t k = 0; k < n; ++k) problem_.sample(k).x = (*accepted)[k];
+  Linearize();
+  if (!factorized_as_linearized_) {
+    ApplyActiveBounds(problem_, &workspace_.linear.system);
+    if (trial_factorized &&
+        !workspace_.linear.factorization.Factorize(workspace_.linear.system, error)) {
+      return LineSearchOutcome::kFailed;
+    }
+  }
+  return LineSearchOutcome::kNoDescent;
+}
+
 bool GaussNewtonSolver::Solve(int max_iterations, ChainSolveResult* result, std::string* error) {
   *result = ChainSolveResult();
   const EstimatorOptions& options = problem_.options();
@@ -134,51 +173,17 @@ bool GaussNewtonSolver::Solve(int max_iterations, ChainSolveResult* result, std:
       *error = "the Gauss-Newton step is not finite";
       return false;
     }
-    if (max_step < options.step_tolerance ||
-        predicted_decrease <= options.function_tolerance * std::max(cost, 1e-300)) {
+    if (max_step < options.solver.step_tolerance ||
+        predicted_decrease <= options.solver.function_tolerance * std::max(cost, 1e-300)) {
       // Nothing worth taking: the factorization at hand is the solution's.
       result->termination = SolveTermination::kConverged;
       break;
     }
-    for (std::size_t k = 0; k < n; ++k) accepted[k] = problem_.sample(k).x;
-    // Step halving: take the largest fraction of the step that does not
-    // raise the cost, projected onto 0 <= l <= a.
-    bool descended = false;
-    // Whether a trial point was factorized as it was linearized, over the
-    // factorization at hand.
-    bool trial_factorized = false;
-    const bool reject_every_step = FaultFires(&ChainFaultsForTesting().reject_every_step_in);
-    for (double fraction = 1.0; fraction > 1.0 / 4096.0; fraction *= 0.5) {
-      for (std::size_t k = 0; k < n; ++k) {
-        problem_.sample(k).x = accepted[k] + fraction * step[k];
-        problem_.ClampToBounds(&problem_.sample(k).x);
-      }
-      const double new_cost = Linearize();
-      trial_factorized = trial_factorized || factorized_as_linearized_;
-      if (new_cost <= cost && !reject_every_step) {
-        cost = new_cost;
-        descended = true;
-        break;
-      }
-    }
-    if (descended) {
+    const LineSearchOutcome outcome = LineSearch(step, &accepted, &cost, error);
+    if (outcome == LineSearchOutcome::kFailed) return false;
+    if (outcome == LineSearchOutcome::kDescended) {
       factorized_here = false;
       continue;
-    }
-    // Back to the states this iteration started from, whose normal
-    // equations the factorization at hand still is, or is again: factorized
-    // as linearized, or (where a length at a bound that the step left made
-    // the iteration store them, but a trial inside the bounds did not) from
-    // the same system with the same active set. The same arithmetic on the
-    // same states: a factorization that succeeded, to the bit.
-    for (std::size_t k = 0; k < n; ++k) problem_.sample(k).x = accepted[k];
-    Linearize();
-    if (!factorized_as_linearized_) {
-      ApplyActiveBounds(problem_, &workspace_.linear.system);
-      if (trial_factorized &&
-          !workspace_.linear.factorization.Factorize(workspace_.linear.system, error)) {
-        return false;
-      }
     }
     result->termination = SolveTermination::kNoDescent;
     break;

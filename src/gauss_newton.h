@@ -81,6 +81,14 @@ class GaussNewtonSolver {
   double Linearize();
   // The step from that linearization; false when H is not positive definite.
   bool Step(std::vector<StateVector>* step, std::string* error);
+  // Step halving from the states (saved in `accepted`): the largest
+  // fraction of `step` in 1, 1/2, ..., 1/4096 that does not raise `cost`,
+  // projected onto 0 <= l <= a (kDescended, with `cost` updated); else the
+  // states and their factorization are put back (kNoDescent).
+  enum class LineSearchOutcome { kDescended, kNoDescent, kFailed };
+  LineSearchOutcome LineSearch(const std::vector<StateVector>& step,
+                               std::vector<StateVector>* accepted, double* cost,
+                               std::string* error);
 
   ChainProblem& problem_;
   GaussNewtonWorkspace& workspace_;

@@ -113,7 +113,7 @@ bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
     *error = "invalid settings: " + problem;
     return false;
   }
-  // The estimator chooses the prior causally (or keeps options.motion_psd).
+  // The estimator chooses the prior causally (or keeps options.prior.motion_psd).
   WindowEstimator estimator(model, options);
   std::size_t rows = 0;
   while (true) {
@@ -211,11 +211,11 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
                               const EstimatorOptions& options, std::array<bool, 2>* at_limit) {
   const MotionPrior start = internal::StartingMotionPrior(model, options);
   if (at_limit != nullptr) *at_limit = {false, false};
-  if (options.motion_psd > 0.0 && !options.estimate_theta_std) return start;
+  if (options.prior.motion_psd > 0.0 && !options.prior.estimate_theta_std) return start;
   MotionPriorTuner tuner(model.theta_std, internal::TunedModels(options),
-                         options.estimate_theta_std, model.taxel_pitch / std::sqrt(12.0));
+                         options.prior.estimate_theta_std, model.taxel_pitch / std::sqrt(12.0));
   const bool leave_one_out =
-      options.motion_model == MotionModelChoice::kLeaveOneOut && options.motion_psd <= 0.0;
+      options.prior.motion_model == MotionModelChoice::kLeaveOneOut && options.prior.motion_psd <= 0.0;
   // Offline the model is chosen by the smoothed readings' leave-one-out
   // error, each model with its most likely q and std: the smoothed rates are
   // what counts, and the likelihood (one-step prediction) prefers constant
@@ -253,10 +253,10 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
       }
     }
   };
-  internal::ParallelFor(2, internal::ThreadCount(options.batch_threads, 2),
+  internal::ParallelFor(2, internal::ThreadCount(options.batch.threads, 2),
                         [&](std::size_t j) { run_sensor(static_cast<int>(j)); });
   MotionPrior best =
-      tuner.Choose(start, options.motion_psd > 0.0, kOfflinePsdMinReadings, at_limit);
+      tuner.Choose(start, options.prior.motion_psd > 0.0, kOfflinePsdMinReadings, at_limit);
   for (int j = 0; j < 2; ++j) {
     const LeaveOneOutChoice& c = by_leave_one_out[j];
     if (!c.found) continue;
@@ -271,8 +271,8 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
 std::vector<std::string> ThetaStdWarnings(const Model& model, const EstimatorOptions& options,
                                           const MotionPrior& prior) {
   std::vector<std::string> warnings;
-  if (!options.estimate_theta_std) return warnings;
-  const double factor = options.theta_std_warning_factor;
+  if (!options.prior.estimate_theta_std) return warnings;
+  const double factor = options.prior.theta_std_warning_factor;
   for (int j = 0; j < 2; ++j) {
     const double ratio = prior.reading_std(j) / model.theta_std;
     if (ratio > factor || ratio < 1.0 / factor) {
@@ -315,7 +315,7 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
     return false;
   }
   if (mode == EstimationMode::kDirect) {
-    return EstimateDirect(model, log, options.batch_threads, estimate, error);
+    return EstimateDirect(model, log, options.batch.threads, estimate, error);
   }
   if (mode == EstimationMode::kOnline) {
     // The streaming path, fed from memory: one code path for both.

@@ -55,8 +55,125 @@ bool Model::IsValid(std::string* error) const {
 
 namespace internal {
 
+// The `estimator:` section (flat keys, as EstimatorOptions documents them).
+bool ParseEstimatorOptions(const YamlReader& reader, const YAML::Node& estimator,
+                           EstimatorOptions* options, std::string* error) {
+  EstimatorOptions& o = *options;
+  double window_size = o.window.size, max_iterations = o.solver.max_iterations,
+         per_update = o.window.max_iterations_per_update, segment = o.batch.segment_samples,
+         threads = o.batch.threads;
+  if (!reader.CheckKeys(estimator, "'estimator'",
+                        {"window_size", "motion_psd", "initial_motion_psd", "link_motion_psd",
+                         "huber_width", "stuck_seconds", "position_constraint_std", "velocity_constraint_std",
+                         "slip_increment_std", "initial_rate_std", "initial_angle_std",
+                         "max_iterations", "max_iterations_per_update", "function_tolerance",
+                         "step_tolerance", "incremental", "relinearize_threshold",
+                         "relinearize_skip", "motion_model", "estimate_theta_std",
+                         "theta_std_warning_factor", "initial_acceleration_std",
+                         "batch_segment_samples", "batch_threads"},
+                        error) ||
+      !reader.GetDouble(estimator, "window_size", false, &window_size, error) ||
+      !reader.GetDouble(estimator, "motion_psd", false, &o.prior.motion_psd, error) ||
+      !reader.GetDouble(estimator, "initial_motion_psd", false, &o.prior.initial_motion_psd, error) ||
+      !reader.GetDouble(estimator, "link_motion_psd", false, &o.prior.link_motion_psd, error) ||
+      !reader.GetDouble(estimator, "huber_width", false, &o.residuals.huber_width, error) ||
+      !reader.GetDouble(estimator, "stuck_seconds", false, &o.stuck_seconds, error) ||
+      !reader.GetDouble(estimator, "position_constraint_std", false,
+                        &o.residuals.position_constraint_std, error) ||
+      !reader.GetDouble(estimator, "velocity_constraint_std", false,
+                        &o.residuals.velocity_constraint_std, error) ||
+      !reader.GetDouble(estimator, "slip_increment_std", false, &o.residuals.slip_increment_std, error) ||
+      !reader.GetDouble(estimator, "initial_rate_std", false, &o.prior.initial_rate_std, error) ||
+      !reader.GetDouble(estimator, "initial_angle_std", false, &o.prior.initial_angle_std, error) ||
+      !reader.GetDouble(estimator, "max_iterations", false, &max_iterations, error) ||
+      !reader.GetDouble(estimator, "max_iterations_per_update", false, &per_update, error) ||
+      !reader.GetDouble(estimator, "function_tolerance", false, &o.solver.function_tolerance, error) ||
+      !reader.GetDouble(estimator, "step_tolerance", false, &o.solver.step_tolerance, error) ||
+      !reader.GetDouble(estimator, "relinearize_threshold", false, &o.window.relinearize_threshold,
+                        error) ||
+      !reader.GetDouble(estimator, "theta_std_warning_factor", false,
+                        &o.prior.theta_std_warning_factor, error) ||
+      !reader.GetDouble(estimator, "initial_acceleration_std", false,
+                        &o.prior.initial_acceleration_std, error) ||
+      !reader.GetDouble(estimator, "batch_segment_samples", false, &segment, error) ||
+      !reader.GetDouble(estimator, "batch_threads", false, &threads, error)) {
+    return false;
+  }
+  std::string motion_model = MotionModelChoiceName(o.prior.motion_model);
+  std::string estimate_std = o.prior.estimate_theta_std ? "true" : "false";
+  if (!reader.GetString(estimator, "motion_model", false, &motion_model, error) ||
+      !reader.GetString(estimator, "estimate_theta_std", false, &estimate_std, error)) {
+    return false;
+  }
+  if (!ParseMotionModelChoice(motion_model, &o.prior.motion_model)) {
+    *error = reader.Where(estimator["motion_model"]) +
+             "estimator.motion_model must be auto, constant-velocity, constant-acceleration "
+             "or leave-one-out, got '" + motion_model + "'";
+    return false;
+  }
+  if (estimate_std != "true" && estimate_std != "false") {
+    *error = reader.Where(estimator["estimate_theta_std"]) +
+             "estimator.estimate_theta_std must be true or false, got '" + estimate_std + "'";
+    return false;
+  }
+  o.prior.estimate_theta_std = estimate_std == "true";
+  std::string incremental = o.window.incremental ? "true" : "false";
+  double skip = o.window.relinearize_skip;
+  if (!reader.GetString(estimator, "incremental", false, &incremental, error) ||
+      !reader.GetDouble(estimator, "relinearize_skip", false, &skip, error)) {
+    return false;
+  }
+  if (incremental != "true" && incremental != "false") {
+    *error = reader.Where(estimator["incremental"]) +
+             "estimator.incremental must be true or false, got '" + incremental + "'";
+    return false;
+  }
+  o.window.incremental = incremental == "true";
+  if (skip != std::floor(skip) || skip < 1 || skip > 1e6) {
+    *error = reader.Where(estimator["relinearize_skip"]) +
+             "estimator.relinearize_skip must be an integer >= 1";
+    return false;
+  }
+  o.window.relinearize_skip = static_cast<int>(skip);
+  for (const double v : {window_size, max_iterations, per_update}) {
+    if (v != std::floor(v) || std::abs(v) > 1e6) {
+      *error = reader.Where(estimator) +
+               "estimator.window_size, max_iterations and max_iterations_per_update must be "
+               "integers";
+      return false;
+    }
+  }
+  const std::pair<const char*, double> counts[] = {{"batch_segment_samples", segment},
+                                                   {"batch_threads", threads}};
+  for (const auto& [key, v] : counts) {
+    if (v != std::floor(v) || std::abs(v) > 1e9) {
+      *error = reader.Where(estimator[key]) + "estimator." + key + " must be an integer, got " +
+               internal::FormatNumber(v);
+      return false;
+    }
+  }
+  if (segment < 0 || (segment > 0 && segment < 1000)) {
+    *error = reader.Where(estimator["batch_segment_samples"]) +
+             "estimator.batch_segment_samples must be 0 (one solve over the whole log) or at "
+             "least 1000, got " + internal::FormatNumber(segment);
+    return false;
+  }
+  if (threads < 0 || threads > 1024) {
+    *error = reader.Where(estimator["batch_threads"]) +
+             "estimator.batch_threads must be in [0, 1024] (0: one per core), got " +
+             internal::FormatNumber(threads);
+    return false;
+  }
+  o.batch.segment_samples = static_cast<int>(segment);
+  o.batch.threads = static_cast<int>(threads);
+  o.window.size = static_cast<int>(window_size);
+  o.solver.max_iterations = static_cast<int>(max_iterations);
+  o.window.max_iterations_per_update = static_cast<int>(per_update);
+  return true;
+}
+
 bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
-                std::string* error) {
+                EstimatorOptions* options, std::string* error) {
   if (!reader.CheckKeys(root, "the model",
                         {"arm_radius", "arm_offset", "link_lengths", "sensor",
                          "min_abs_sin", "simulation", "estimator"},
@@ -90,137 +207,35 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
     return false;
   }
   YAML::Node estimator;
-  if (!reader.GetMap(root, "estimator", false, &estimator, error)) return false;
-  if (estimator) {
-    EstimatorOptions& o = parsed.estimator;
-    double window_size = o.window_size, max_iterations = o.max_iterations,
-           per_update = o.max_iterations_per_update, segment = o.batch_segment_samples,
-           threads = o.batch_threads;
-    if (!reader.CheckKeys(estimator, "'estimator'",
-                          {"window_size", "motion_psd", "initial_motion_psd", "link_motion_psd",
-                           "huber_width", "stuck_seconds", "position_constraint_std", "velocity_constraint_std",
-                           "slip_increment_std", "initial_rate_std", "initial_angle_std",
-                           "max_iterations", "max_iterations_per_update", "function_tolerance",
-                           "step_tolerance", "incremental", "relinearize_threshold",
-                           "relinearize_skip", "motion_model", "estimate_theta_std",
-                           "theta_std_warning_factor", "initial_acceleration_std",
-                           "batch_segment_samples", "batch_threads"},
-                          error) ||
-        !reader.GetDouble(estimator, "window_size", false, &window_size, error) ||
-        !reader.GetDouble(estimator, "motion_psd", false, &o.motion_psd, error) ||
-        !reader.GetDouble(estimator, "initial_motion_psd", false, &o.initial_motion_psd, error) ||
-        !reader.GetDouble(estimator, "link_motion_psd", false, &o.link_motion_psd, error) ||
-        !reader.GetDouble(estimator, "huber_width", false, &o.huber_width, error) ||
-        !reader.GetDouble(estimator, "stuck_seconds", false, &o.stuck_seconds, error) ||
-        !reader.GetDouble(estimator, "position_constraint_std", false,
-                          &o.position_constraint_std, error) ||
-        !reader.GetDouble(estimator, "velocity_constraint_std", false,
-                          &o.velocity_constraint_std, error) ||
-        !reader.GetDouble(estimator, "slip_increment_std", false, &o.slip_increment_std, error) ||
-        !reader.GetDouble(estimator, "initial_rate_std", false, &o.initial_rate_std, error) ||
-        !reader.GetDouble(estimator, "initial_angle_std", false, &o.initial_angle_std, error) ||
-        !reader.GetDouble(estimator, "max_iterations", false, &max_iterations, error) ||
-        !reader.GetDouble(estimator, "max_iterations_per_update", false, &per_update, error) ||
-        !reader.GetDouble(estimator, "function_tolerance", false, &o.function_tolerance, error) ||
-        !reader.GetDouble(estimator, "step_tolerance", false, &o.step_tolerance, error) ||
-        !reader.GetDouble(estimator, "relinearize_threshold", false, &o.relinearize_threshold,
-                          error) ||
-        !reader.GetDouble(estimator, "theta_std_warning_factor", false,
-                          &o.theta_std_warning_factor, error) ||
-        !reader.GetDouble(estimator, "initial_acceleration_std", false,
-                          &o.initial_acceleration_std, error) ||
-        !reader.GetDouble(estimator, "batch_segment_samples", false, &segment, error) ||
-        !reader.GetDouble(estimator, "batch_threads", false, &threads, error)) {
-      return false;
-    }
-    std::string motion_model = MotionModelChoiceName(o.motion_model);
-    std::string estimate_std = o.estimate_theta_std ? "true" : "false";
-    if (!reader.GetString(estimator, "motion_model", false, &motion_model, error) ||
-        !reader.GetString(estimator, "estimate_theta_std", false, &estimate_std, error)) {
-      return false;
-    }
-    if (!ParseMotionModelChoice(motion_model, &o.motion_model)) {
-      *error = reader.Where(estimator["motion_model"]) +
-               "estimator.motion_model must be auto, constant-velocity, constant-acceleration "
-               "or leave-one-out, got '" + motion_model + "'";
-      return false;
-    }
-    if (estimate_std != "true" && estimate_std != "false") {
-      *error = reader.Where(estimator["estimate_theta_std"]) +
-               "estimator.estimate_theta_std must be true or false, got '" + estimate_std + "'";
-      return false;
-    }
-    o.estimate_theta_std = estimate_std == "true";
-    std::string incremental = o.incremental ? "true" : "false";
-    double skip = o.relinearize_skip;
-    if (!reader.GetString(estimator, "incremental", false, &incremental, error) ||
-        !reader.GetDouble(estimator, "relinearize_skip", false, &skip, error)) {
-      return false;
-    }
-    if (incremental != "true" && incremental != "false") {
-      *error = reader.Where(estimator["incremental"]) +
-               "estimator.incremental must be true or false, got '" + incremental + "'";
-      return false;
-    }
-    o.incremental = incremental == "true";
-    if (skip != std::floor(skip) || skip < 1 || skip > 1e6) {
-      *error = reader.Where(estimator["relinearize_skip"]) +
-               "estimator.relinearize_skip must be an integer >= 1";
-      return false;
-    }
-    o.relinearize_skip = static_cast<int>(skip);
-    for (const double v : {window_size, max_iterations, per_update}) {
-      if (v != std::floor(v) || std::abs(v) > 1e6) {
-        *error = reader.Where(estimator) +
-                 "estimator.window_size, max_iterations and max_iterations_per_update must be "
-                 "integers";
-        return false;
-      }
-    }
-    const std::pair<const char*, double> counts[] = {{"batch_segment_samples", segment},
-                                                     {"batch_threads", threads}};
-    for (const auto& [key, v] : counts) {
-      if (v != std::floor(v) || std::abs(v) > 1e9) {
-        *error = reader.Where(estimator[key]) + "estimator." + key + " must be an integer, got " +
-                 internal::FormatNumber(v);
-        return false;
-      }
-    }
-    if (segment < 0 || (segment > 0 && segment < 1000)) {
-      *error = reader.Where(estimator["batch_segment_samples"]) +
-               "estimator.batch_segment_samples must be 0 (one solve over the whole log) or at "
-               "least 1000, got " + internal::FormatNumber(segment);
-      return false;
-    }
-    if (threads < 0 || threads > 1024) {
-      *error = reader.Where(estimator["batch_threads"]) +
-               "estimator.batch_threads must be in [0, 1024] (0: one per core), got " +
-               internal::FormatNumber(threads);
-      return false;
-    }
-    o.batch_segment_samples = static_cast<int>(segment);
-    o.batch_threads = static_cast<int>(threads);
-    o.window_size = static_cast<int>(window_size);
-    o.max_iterations = static_cast<int>(max_iterations);
-    o.max_iterations_per_update = static_cast<int>(per_update);
+  EstimatorOptions parsed_options;
+  if (!reader.GetMap(root, "estimator", false, &estimator, error) ||
+      (estimator && !ParseEstimatorOptions(reader, estimator, &parsed_options, error))) {
+    return false;
   }
   std::string problem;
-  if (!parsed.IsValid(&problem) || !parsed.estimator.IsValid(&problem)) {
+  if (!parsed.IsValid(&problem) || !parsed_options.IsValid(&problem)) {
     *error = reader.path() + ": " + problem;
     return false;
   }
   *model = parsed;
+  *options = parsed_options;
   return true;
 }
 
 }  // namespace internal
 
 bool LoadModel(const std::string& path, Model* model, std::string* error) {
+  EstimatorOptions ignored;
+  return LoadModel(path, model, &ignored, error);
+}
+
+bool LoadModel(const std::string& path, Model* model, EstimatorOptions* options,
+               std::string* error) {
   try {
     internal::YamlReader reader(path);
     YAML::Node root;
     return reader.Load(&root, error) &&
-           internal::ParseModel(reader, root, model, error);
+           internal::ParseModel(reader, root, model, options, error);
   } catch (const YAML::Exception& e) {
     *error = path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
     return false;
@@ -229,20 +244,25 @@ bool LoadModel(const std::string& path, Model* model, std::string* error) {
 
 bool ParseModelText(const std::string& text, const std::string& name, Model* model,
                     std::string* error) {
+  EstimatorOptions ignored;
+  return ParseModelText(text, name, model, &ignored, error);
+}
+
+bool ParseModelText(const std::string& text, const std::string& name, Model* model,
+                    EstimatorOptions* options, std::string* error) {
   try {
     internal::YamlReader reader(name);
     YAML::Node root;
     return reader.LoadText(text, &root, error) &&
-           internal::ParseModel(reader, root, model, error);
+           internal::ParseModel(reader, root, model, options, error);
   } catch (const YAML::Exception& e) {
     *error = name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
     return false;
   }
 }
 
-std::string FormatModel(const Model& model) {
+std::string FormatModel(const Model& model, const EstimatorOptions& o) {
   using internal::FormatNumber;
-  const EstimatorOptions& o = model.estimator;
   std::string text = "arm_radius: " + FormatNumber(model.arm_radius) + "\n" +
                      "arm_offset: [" + FormatNumber(model.arm_offset(0)) + ", " +
                      FormatNumber(model.arm_offset(1)) + "]\n" +
@@ -252,34 +272,34 @@ std::string FormatModel(const Model& model) {
                      "  taxel_pitch: " + FormatNumber(model.taxel_pitch) + "\n" +
                      "min_abs_sin: " + FormatNumber(model.min_abs_sin) + "\n" + "estimator:\n";
   const std::pair<const char*, double> settings[] = {
-      {"window_size", o.window_size},
-      {"motion_psd", o.motion_psd},
-      {"initial_motion_psd", o.initial_motion_psd},
-      {"link_motion_psd", o.link_motion_psd},
-      {"huber_width", o.huber_width},
+      {"window_size", o.window.size},
+      {"motion_psd", o.prior.motion_psd},
+      {"initial_motion_psd", o.prior.initial_motion_psd},
+      {"link_motion_psd", o.prior.link_motion_psd},
+      {"huber_width", o.residuals.huber_width},
       {"stuck_seconds", o.stuck_seconds},
-      {"position_constraint_std", o.position_constraint_std},
-      {"velocity_constraint_std", o.velocity_constraint_std},
-      {"slip_increment_std", o.slip_increment_std},
-      {"initial_rate_std", o.initial_rate_std},
-      {"initial_angle_std", o.initial_angle_std},
-      {"max_iterations", o.max_iterations},
-      {"max_iterations_per_update", o.max_iterations_per_update},
-      {"function_tolerance", o.function_tolerance},
-      {"step_tolerance", o.step_tolerance},
-      {"relinearize_threshold", o.relinearize_threshold},
-      {"relinearize_skip", o.relinearize_skip},
-      {"theta_std_warning_factor", o.theta_std_warning_factor},
-      {"initial_acceleration_std", o.initial_acceleration_std},
-      {"batch_segment_samples", o.batch_segment_samples},
-      {"batch_threads", o.batch_threads},
+      {"position_constraint_std", o.residuals.position_constraint_std},
+      {"velocity_constraint_std", o.residuals.velocity_constraint_std},
+      {"slip_increment_std", o.residuals.slip_increment_std},
+      {"initial_rate_std", o.prior.initial_rate_std},
+      {"initial_angle_std", o.prior.initial_angle_std},
+      {"max_iterations", o.solver.max_iterations},
+      {"max_iterations_per_update", o.window.max_iterations_per_update},
+      {"function_tolerance", o.solver.function_tolerance},
+      {"step_tolerance", o.solver.step_tolerance},
+      {"relinearize_threshold", o.window.relinearize_threshold},
+      {"relinearize_skip", o.window.relinearize_skip},
+      {"theta_std_warning_factor", o.prior.theta_std_warning_factor},
+      {"initial_acceleration_std", o.prior.initial_acceleration_std},
+      {"batch_segment_samples", o.batch.segment_samples},
+      {"batch_threads", o.batch.threads},
   };
   for (const auto& [key, value] : settings) {
     text += std::string("  ") + key + ": " + FormatNumber(value) + "\n";
   }
-  text += std::string("  incremental: ") + (o.incremental ? "true" : "false") + "\n";
-  text += std::string("  motion_model: ") + MotionModelChoiceName(o.motion_model) + "\n";
-  text += std::string("  estimate_theta_std: ") + (o.estimate_theta_std ? "true" : "false") + "\n";
+  text += std::string("  incremental: ") + (o.window.incremental ? "true" : "false") + "\n";
+  text += std::string("  motion_model: ") + MotionModelChoiceName(o.prior.motion_model) + "\n";
+  text += std::string("  estimate_theta_std: ") + (o.prior.estimate_theta_std ? "true" : "false") + "\n";
   return text;
 }
 

@@ -11,8 +11,9 @@
 namespace cradle {
 namespace internal {
 
+// The model at `root`, and its `estimator:` section into `options`.
 bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
-                std::string* error);
+                EstimatorOptions* options, std::string* error);
 
 }  // namespace internal
 }  // namespace cradle

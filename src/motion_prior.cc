@@ -21,32 +21,6 @@ bool ParseMotionModel(const std::string& name, MotionModel* model) {
   return false;
 }
 
-const char* MotionModelChoiceName(MotionModelChoice choice) {
-  switch (choice) {
-    case MotionModelChoice::kAuto:
-      return "auto";
-    case MotionModelChoice::kConstantVelocity:
-      return "constant-velocity";
-    case MotionModelChoice::kConstantAcceleration:
-      return "constant-acceleration";
-    case MotionModelChoice::kLeaveOneOut:
-      return "leave-one-out";
-  }
-  return "?";
-}
-
-bool ParseMotionModelChoice(const std::string& name, MotionModelChoice* choice) {
-  for (MotionModelChoice c : {MotionModelChoice::kAuto, MotionModelChoice::kConstantVelocity,
-                              MotionModelChoice::kConstantAcceleration,
-                              MotionModelChoice::kLeaveOneOut}) {
-    if (name == MotionModelChoiceName(c)) {
-      *choice = c;
-      return true;
-    }
-  }
-  return false;
-}
-
 std::string DescribeMotionPrior(const MotionPrior& prior) {
   std::string text;
   for (int j = 0; j < 2; ++j) {

@@ -204,7 +204,7 @@ bool ParseScenarioDocument(const internal::YamlReader& reader, const YAML::Node&
                            Scenario* scenario, std::string* error) {
   YAML::Node sim;
   Scenario parsed;
-  if (!internal::ParseModel(reader, root, &parsed.model, error) ||
+  if (!internal::ParseModel(reader, root, &parsed.model, &parsed.estimator, error) ||
       !reader.GetMap(root, "simulation", true, &sim, error) ||
       !ParseSimulation(reader, sim, &parsed, error)) {
     return false;

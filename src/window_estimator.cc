@@ -14,61 +14,6 @@
 
 namespace cradle {
 
-bool EstimatorOptions::IsValid(std::string* error) const {
-  std::ostringstream why;
-  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (window_size < 2 || window_size > 100000) {
-    why << "estimator.window_size must be in [2, 100000], got " << window_size;
-  } else if (!std::isfinite(motion_psd)) {
-    why << "estimator.motion_psd must be finite (<= 0 chooses it from the data)";
-  } else if (!positive(initial_motion_psd) || !positive(link_motion_psd)) {
-    why << "estimator.initial_motion_psd and estimator.link_motion_psd must be positive";
-  } else if (!std::isfinite(stuck_seconds) || stuck_seconds <= 0.0) {
-    why << "estimator.stuck_seconds must be positive";
-  } else if (!std::isfinite(huber_width) || huber_width < 0.0) {
-    why << "estimator.huber_width must be >= 0 (0: no robust loss)";
-  } else if (!positive(position_constraint_std) || !positive(velocity_constraint_std) ||
-             !positive(slip_increment_std)) {
-    why << "estimator constraint stds must be positive";
-  } else if (!positive(initial_rate_std) || !positive(initial_angle_std) ||
-             !positive(initial_acceleration_std)) {
-    why << "estimator.initial_rate_std, initial_angle_std and initial_acceleration_std must be "
-           "positive";
-  } else if (!std::isfinite(theta_std_warning_factor) || theta_std_warning_factor < 1.5) {
-    why << "estimator.theta_std_warning_factor must be >= 1.5 (a ratio either way; an "
-           "estimate within 1.5 times the stated std keeps the stated one)";
-  } else if (!std::isfinite(relinearize_threshold) || relinearize_threshold < 0.0 ||
-             relinearize_skip < 1 || relinearize_skip > 1000000) {
-    why << "estimator.relinearize_threshold must be >= 0 (sigmas) and relinearize_skip >= 1";
-  } else if (max_iterations < 1 || max_iterations_per_update < 1 ||
-             !std::isfinite(step_tolerance) || step_tolerance < 0.0 ||
-             !std::isfinite(function_tolerance) || function_tolerance < 0.0) {
-    why << "estimator.max_iterations and max_iterations_per_update must be >= 1, "
-           "step_tolerance and function_tolerance >= 0";
-  } else if (batch_segment_samples < 0 || (batch_segment_samples > 0 && batch_segment_samples < 1000) ||
-             batch_threads < 0 || batch_threads > 1024) {
-    why << "estimator.batch_segment_samples must be 0 (one solve) or >= 1000, got "
-        << batch_segment_samples << ", and batch_threads in [0, 1024] (0: one per core), got "
-        << batch_threads;
-  } else {
-    return true;
-  }
-  if (error != nullptr) *error = why.str();
-  return false;
-}
-
-const char* SolveTerminationName(SolveTermination termination) {
-  switch (termination) {
-    case SolveTermination::kConverged:
-      return "converged";
-    case SolveTermination::kIterationLimit:
-      return "iteration limit";
-    case SolveTermination::kNoDescent:
-      return "no descent";
-  }
-  return "?";
-}
-
 std::string SolveSummary::BriefReport() const {
   char text[256];
   std::snprintf(text, sizeof(text),
@@ -93,9 +38,9 @@ class WindowEstimator::Impl {
       : model_(model),
         options_(options),
         chain_(model, options),
-        tuner_(model.theta_std, internal::TunedModels(options), options.estimate_theta_std,
+        tuner_(model.theta_std, internal::TunedModels(options), options.prior.estimate_theta_std,
                model.taxel_pitch / std::sqrt(12.0)) {
-    chain_.set_incremental(options.incremental);
+    chain_.set_incremental(options.window.incremental);
     // Causal: q from the readings so far, at the upper end of its
     // likelihood interval (a rate std never far below its error while the
     // readings are few).
@@ -219,14 +164,14 @@ class WindowEstimator::Impl {
 
   // Whether the motion prior is chosen from the readings (not fixed).
   bool tuned() const {
-    return !prior_fixed_ && (options_.motion_psd <= 0.0 || options_.estimate_theta_std);
+    return !prior_fixed_ && (options_.prior.motion_psd <= 0.0 || options_.prior.estimate_theta_std);
   }
   // The prior is chosen from the readings before this sample (which the
   // tuner takes once the sample is accepted: nothing to undo), revisited
   // every kPriorCheckInterval accepted samples.
   void RetunePrior() {
     if (!tuned() || accepted_ % kPriorCheckInterval != 0) return;
-    const MotionPrior best = tuner_.Choose(starting_prior_, options_.motion_psd > 0.0,
+    const MotionPrior best = tuner_.Choose(starting_prior_, options_.prior.motion_psd > 0.0,
                                            kOnlinePsdMinReadings, &psd_at_edge_);
     if (NoticeablyDifferent(best, chain_.motion_prior())) chain_.SetMotionPrior(best);
   }
@@ -254,17 +199,17 @@ class WindowEstimator::Impl {
   // solved in full, with checked steps; the incremental update after.
   bool SolveWindow(internal::ChainSolveResult* result, std::string* error) {
     const bool incremental =
-        options_.incremental && chain_.size() > static_cast<std::size_t>(options_.window_size);
-    return incremental ? chain_.SolveIncremental(options_.max_iterations_per_update,
-                                                 options_.relinearize_threshold,
-                                                 options_.relinearize_skip, result, error)
-                       : chain_.Solve(options_.max_iterations_per_update, result, error);
+        options_.window.incremental && chain_.size() > static_cast<std::size_t>(options_.window.size);
+    return incremental ? chain_.SolveIncremental(options_.window.max_iterations_per_update,
+                                                 options_.window.relinearize_threshold,
+                                                 options_.window.relinearize_skip, result, error)
+                       : chain_.Solve(options_.window.max_iterations_per_update, result, error);
   }
 
   // A fixed window size lets at most one sample leave per update; its
   // smoothed estimate is recorded first when report_leaving_ is set.
   bool MarginalizeLeaving(std::string* error) {
-    if (chain_.size() <= static_cast<std::size_t>(options_.window_size)) return true;
+    if (chain_.size() <= static_cast<std::size_t>(options_.window.size)) return true;
     SampleEstimate leaving;
     if (report_leaving_) Estimate(0, &leaving);
     if (!chain_.MarginalizeOldest(error)) return false;

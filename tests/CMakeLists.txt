@@ -7,6 +7,7 @@ add_executable(cradle_tests
   atomic_file_test.cc
   parallel_for_test.cc
   kinematics_test.cc
+  estimator_options_test.cc
   model_test.cc
   scenario_test.cc
   simulator_test.cc

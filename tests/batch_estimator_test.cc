@@ -33,9 +33,9 @@ Scenario LongScenario() {
 // the segments' (the default tolerance leaves ~0.007 sigma in either solve).
 EstimatorOptions Tight(int segment_samples) {
   EstimatorOptions options;
-  options.function_tolerance = 1e-14;
-  options.max_iterations = 50;
-  options.batch_segment_samples = segment_samples;
+  options.solver.function_tolerance = 1e-14;
+  options.solver.max_iterations = 50;
+  options.batch.segment_samples = segment_samples;
   return options;
 }
 
@@ -101,10 +101,10 @@ TEST(BatchEstimator, JoinsBeyondTheToleranceAreReported) {
   ASSERT_TRUE(Simulate(scenario, 3, &sim, &error)) << error;
   sim.log.samples.resize(4000);
   EstimatorOptions options;
-  options.batch_segment_samples = 1000;
-  options.motion_model = MotionModelChoice::kConstantAcceleration;
-  options.motion_psd = 1e-4;  // rad^2/s^5: a smoother memory of ~2000 samples at 200 Hz
-  options.estimate_theta_std = false;
+  options.batch.segment_samples = 1000;
+  options.prior.motion_model = MotionModelChoice::kConstantAcceleration;
+  options.prior.motion_psd = 1e-4;  // rad^2/s^5: a smoother memory of ~2000 samples at 200 Hz
+  options.prior.estimate_theta_std = false;
   StateTrajectory estimate;
   LogEstimationReport report;
   ASSERT_TRUE(Estimate(scenario, sim.log, options, &estimate, &report));
@@ -113,7 +113,7 @@ TEST(BatchEstimator, JoinsBeyondTheToleranceAreReported) {
   ASSERT_EQ(report.warnings.size(), 1u);
   EXPECT_NE(report.warnings[0].find("join rows differ"), std::string::npos) << report.warnings[0];
   // Within the tolerance there is no warning.
-  options.motion_psd = 100.0;
+  options.prior.motion_psd = 100.0;
   ASSERT_TRUE(Estimate(scenario, sim.log, options, &estimate, &report));
   EXPECT_LE(report.batch_join_sigmas, internal::kSegmentJoinTolerance);
   EXPECT_TRUE(report.warnings.empty());
@@ -129,8 +129,8 @@ TEST(BatchEstimator, ThreadsDoNotChangeTheResult) {
   std::vector<StateTrajectory> estimates;
   for (const int threads : {1, 2, 3}) {
     EstimatorOptions options;
-    options.batch_segment_samples = 1000;
-    options.batch_threads = threads;
+    options.batch.segment_samples = 1000;
+    options.batch.threads = threads;
     StateTrajectory estimate;
     LogEstimationReport report;
     ASSERT_TRUE(Estimate(scenario, sim.log, options, &estimate, &report));
@@ -150,8 +150,8 @@ TEST(BatchEstimator, ProgressOnTheCallingThread) {
   ASSERT_TRUE(Simulate(scenario, 3, &sim, &error)) << error;
   sim.log.samples.resize(6000);
   EstimatorOptions options;
-  options.batch_segment_samples = 1000;
-  options.batch_threads = 2;
+  options.batch.segment_samples = 1000;
+  options.batch.threads = 2;
   const std::thread::id caller = std::this_thread::get_id();
   std::vector<std::size_t> done;
   bool elsewhere = false;
@@ -179,8 +179,8 @@ TEST(BatchEstimator, AFailedSegmentNamesItsRows) {
   ASSERT_TRUE(Simulate(scenario, 3, &sim, &error)) << error;
   sim.log.samples.resize(3000);
   EstimatorOptions options;
-  options.batch_segment_samples = 1000;
-  options.batch_threads = 1;  // the fault hook is this thread's
+  options.batch.segment_samples = 1000;
+  options.batch.threads = 1;  // the fault hook is this thread's
   internal::ChainFaultsForTesting().fail_factorization_in = 1;
   StateTrajectory estimate;
   LogEstimationReport report;
@@ -195,14 +195,14 @@ TEST(BatchEstimator, AFailedSegmentNamesItsRows) {
 TEST(BatchEstimator, OptionsAreChecked) {
   std::string error;
   EstimatorOptions options;
-  options.batch_segment_samples = 999;
+  options.batch.segment_samples = 999;
   EXPECT_FALSE(options.IsValid(&error));
   EXPECT_NE(error.find("batch_segment_samples"), std::string::npos) << error;
-  options.batch_segment_samples = 0;
-  options.batch_threads = -1;
+  options.batch.segment_samples = 0;
+  options.batch.threads = -1;
   EXPECT_FALSE(options.IsValid(&error));
   EXPECT_NE(error.find("batch_threads"), std::string::npos) << error;
-  options.batch_threads = 0;
+  options.batch.threads = 0;
   EXPECT_TRUE(options.IsValid(&error)) << error;
 }
 

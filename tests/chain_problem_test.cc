@@ -92,15 +92,15 @@ TEST(ChainProblem, LinearizeHoldsEveryResidualBlockOfTheRegistry) {
   }
   EXPECT_GE(outliers, 1) << "the problem must exercise the robust loss";
 
-  const Eigen::MatrixXd expected = DenseInformation(problem, options.huber_width);
+  const Eigen::MatrixXd expected = DenseInformation(problem, options.residuals.huber_width);
   const Eigen::VectorXd scale = expected.diagonal().cwiseSqrt().cwiseInverse();
   EXPECT_LT(WorstScaledDifference(DenseOf(system), expected, scale), 1e-9);
-  const Eigen::VectorXd expected_gradient = DenseGradient(problem, options.huber_width);
+  const Eigen::VectorXd expected_gradient = DenseGradient(problem, options.residuals.huber_width);
   EXPECT_LT((scale.asDiagonal() * (GradientOf(system) - expected_gradient)).cwiseAbs().maxCoeff(),
             1e-9 * std::max(1.0, (scale.asDiagonal() * expected_gradient).cwiseAbs().maxCoeff()));
   const LinearPrior& prior = problem.prior();
   const StateVector delta = problem.sample(0).x - prior.linearization_point;
-  const double expected_cost = CeresCost(problem, options.huber_width) +
+  const double expected_cost = CeresCost(problem, options.residuals.huber_width) +
                                prior.gradient.dot(delta) +
                                0.5 * delta.dot(prior.information * delta);
   EXPECT_NEAR(cost, expected_cost, 1e-10 * expected_cost);

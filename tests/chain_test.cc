@@ -29,9 +29,9 @@ void ExpectChainMatchesCeres(const char* scenario_file, std::size_t n, double hu
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled(scenario_file, &scenario);
   EstimatorOptions options;
-  options.huber_width = huber_width;
-  options.max_iterations = 50;
-  options.function_tolerance = 1e-15;
+  options.residuals.huber_width = huber_width;
+  options.solver.max_iterations = 50;
+  options.solver.function_tolerance = 1e-15;
   Chain chain(scenario.model, options);
   chain.SetMotionPrior(MixedPrior(scenario.model, 20.0, 0.3));
   StateVector previous = StateVector::Zero();
@@ -193,7 +193,7 @@ TEST(Chain, IncrementalUpdatesReportTheWindowsCost) {
   chain.SetMotionPrior(MixedPrior(scenario.model, 30.0, 0.2));
   int incremental = 0;
   const auto check = [&](const ChainSolveResult& result) {
-    double expected = CeresCost(chain, options.huber_width);
+    double expected = CeresCost(chain, options.residuals.huber_width);
     if (chain.has_prior()) {
       const LinearPrior& prior = chain.prior();
       const StateVector delta = chain.sample(0).x - prior.linearization_point;
@@ -233,10 +233,10 @@ TEST(Chain, IncrementalEstimatesCarryTheWholeWindowsStep) {
     if (new_prior) chain.SetMotionPrior(MixedPrior(scenario.model, 90.0, 0.6));
     FeedLikeTheWindow(scenario.model, sim.log, n, 30, 1, &chain, true, n - 1);
     ASSERT_TRUE(chain.pending_steps()) << n;
-    const Eigen::MatrixXd information = DenseInformation(chain, options.huber_width);
+    const Eigen::MatrixXd information = DenseInformation(chain, options.residuals.huber_width);
     // Solved on the unit-diagonal scaling with iterative refinement: the
     // slip terms (std 1e-6 m) make the system stiff.
-    const Eigen::VectorXd gradient = DenseGradient(chain, options.huber_width);
+    const Eigen::VectorXd gradient = DenseGradient(chain, options.residuals.huber_width);
     const Eigen::VectorXd scale = information.diagonal().cwiseSqrt().cwiseInverse();
     const Eigen::MatrixXd scaled = scale.asDiagonal() * information * scale.asDiagonal();
     const Eigen::VectorXd rhs = -(scale.asDiagonal() * gradient);
@@ -283,7 +283,7 @@ TEST(Chain, WindowCovariancesAfterMarginalizationEqualTheDenseInverse) {
     ASSERT_EQ(fresh.size(), 12u);
     ASSERT_TRUE(fresh.has_prior());
     const Eigen::MatrixXd covariance =
-        ScaledInverse(DenseInformation(fresh, options.huber_width));
+        ScaledInverse(DenseInformation(fresh, options.residuals.huber_width));
     std::vector<StateMatrix> all;
     fresh.AllCovariances(&all);
     for (std::size_t i = 0; i < fresh.size(); ++i) {
@@ -411,12 +411,12 @@ TEST(Chain, EveryStepIsCheckedEvenWithOneIterationPerSolve) {
                  InitialState(scenario.model, guess + offset, scenario.model.arm_offset));
   }
   std::string error;
-  double previous = CeresCost(chain, options.huber_width);
+  double previous = CeresCost(chain, options.residuals.huber_width);
   int no_descent = 0, stepped = 0;
   for (int solve = 0; solve < 12; ++solve) {
     ChainSolveResult result;
     ASSERT_TRUE(chain.Solve(1, &result, &error)) << error;
-    const double now = CeresCost(chain, options.huber_width);
+    const double now = CeresCost(chain, options.residuals.huber_width);
     EXPECT_NEAR(result.initial_cost, previous, 1e-9 * previous) << "solve " << solve;
     EXPECT_NEAR(result.final_cost, now, 1e-9 * now) << "solve " << solve;
     EXPECT_LE(now, previous) << "solve " << solve;
@@ -457,7 +457,7 @@ TEST(Chain, FactorizingAsItLinearizesIsTheSameSolve) {
                         Case{"to rounding at the link ends", &short_links, no_offset, 50, true}}) {
     SCOPED_TRACE(c.name);
     EstimatorOptions options;
-    if (c.to_rounding) options.function_tolerance = options.step_tolerance = 0.0;
+    if (c.to_rounding) options.solver.function_tolerance = options.solver.step_tolerance = 0.0;
     Chain kept(*c.model, options), running(*c.model, options);
     running.set_keep_normal_equations(false);
     for (Chain* chain : {&kept, &running}) {

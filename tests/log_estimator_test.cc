@@ -87,15 +87,15 @@ TEST(LogEstimator, OfflineModesChooseThePriorFromTheWholeLog) {
   // A fixed q keeps the model it names (constant velocity for auto); the
   // std is still estimated.
   EstimatorOptions fixed;
-  fixed.motion_psd = 0.5;
+  fixed.prior.motion_psd = 0.5;
   ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kBatch, fixed, &estimate,
                           &report, &error))
       << error;
   EXPECT_EQ(report.motion_prior.psd, Eigen::Vector2d(0.5, 0.5));
   EXPECT_EQ(report.motion_prior.model[0], MotionModel::kConstantVelocity);
   EXPECT_EQ(report.motion_prior.reading_std, chosen.reading_std);
-  fixed.motion_model = MotionModelChoice::kConstantAcceleration;
-  fixed.estimate_theta_std = false;
+  fixed.prior.motion_model = MotionModelChoice::kConstantAcceleration;
+  fixed.prior.estimate_theta_std = false;
   ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kFixedLag, fixed, &estimate,
                           &report, &error))
       << error;
@@ -164,7 +164,7 @@ TEST(LogEstimator, RejectsInvalidSettingsAndEmptyLogs) {
   LogEstimationReport report;
   std::string error;
   EstimatorOptions bad;
-  bad.window_size = 1;
+  bad.window.size = 1;
   EXPECT_FALSE(EstimateLog(scenario.model, sim.log, EstimationMode::kOnline, bad, &estimate,
                            &report, &error));
   EXPECT_NE(error.find("window_size"), std::string::npos) << error;

@@ -29,21 +29,23 @@ bool IsSvg(const std::string& path) {
 
 struct Sample {
   Model model;
+  EstimatorOptions estimator;
   StateTrajectory truth, batch, online;
 };
 
 Sample EstimatedSample() {
   Sample s;
   std::string error;
-  EXPECT_TRUE(LoadModel(testing::DataPath("sample.yaml"), &s.model, &error)) << error;
+  EXPECT_TRUE(LoadModel(testing::DataPath("sample.yaml"), &s.model, &s.estimator, &error))
+      << error;
   EXPECT_TRUE(ReadStateFile(testing::DataPath("sample_truth.csv"), &s.truth, &error)) << error;
   TactileLog log;
   EXPECT_TRUE(ReadTactileLog(testing::DataPath("sample_log.csv"), &log, &error)) << error;
   LogEstimationReport report;
-  EXPECT_TRUE(EstimateLog(s.model, log, EstimationMode::kBatch, s.model.estimator, &s.batch,
+  EXPECT_TRUE(EstimateLog(s.model, log, EstimationMode::kBatch, s.estimator, &s.batch,
                           &report, &error))
       << error;
-  EXPECT_TRUE(EstimateLog(s.model, log, EstimationMode::kOnline, s.model.estimator, &s.online,
+  EXPECT_TRUE(EstimateLog(s.model, log, EstimationMode::kOnline, s.estimator, &s.online,
                           &report, &error))
       << error;
   return s;
@@ -278,7 +280,7 @@ TEST(Plot, ErrorBandsFitAndAFarEstimateIsClippedAndNoted) {
   ASSERT_TRUE(ReadTactileLog(testing::DataPath("sample_log.csv"), &log, &error)) << error;
   StateTrajectory direct;
   LogEstimationReport report;
-  ASSERT_TRUE(EstimateLog(s.model, log, EstimationMode::kDirect, s.model.estimator, &direct,
+  ASSERT_TRUE(EstimateLog(s.model, log, EstimationMode::kDirect, s.estimator, &direct,
                           &report, &error))
       << error;
   const std::string dir = testing::ScratchDir();
@@ -338,7 +340,7 @@ TEST(Plot, WithoutATruthAScatteredEstimateIsClippedAndNoted) {
   ASSERT_TRUE(ReadTactileLog(testing::DataPath("sample_log.csv"), &log, &error)) << error;
   StateTrajectory direct;
   LogEstimationReport report;
-  ASSERT_TRUE(EstimateLog(s.model, log, EstimationMode::kDirect, s.model.estimator, &direct,
+  ASSERT_TRUE(EstimateLog(s.model, log, EstimationMode::kDirect, s.estimator, &direct,
                           &report, &error))
       << error;
   const std::string dir = testing::ScratchDir();

@@ -152,14 +152,14 @@ TEST(WindowEstimator, WindowWithMarginalizationMatchesBatchAtEveryStep) {
   Model model = scenario.model;
   model.theta_std = 1e-4;
   EstimatorOptions options;
-  options.window_size = 8;
-  options.motion_model = motion_model;
-  options.motion_psd =
+  options.window.size = 8;
+  options.prior.motion_model = motion_model;
+  options.prior.motion_psd =
       motion_model == MotionModelChoice::kConstantAcceleration ? 5.0 : 0.05;
-  options.estimate_theta_std = false;  // the same problem for both
-  options.huber_width = 0.0;
-  options.function_tolerance = 1e-14;
-  options.max_iterations = 30;
+  options.prior.estimate_theta_std = false;  // the same problem for both
+  options.residuals.huber_width = 0.0;
+  options.solver.function_tolerance = 1e-14;
+  options.solver.max_iterations = 30;
   WindowEstimator estimator(model, options);
   TactileLog prefix;
   std::string error;
@@ -196,13 +196,13 @@ void ExpectWholeLogWindowEqualsBatch(const Model& model, const TactileLog& log,
   StateTrajectory online, batch;
   LogEstimationReport report;
   std::string error;
-  ASSERT_EQ(static_cast<std::size_t>(options.window_size), log.samples.size());
+  ASSERT_EQ(static_cast<std::size_t>(options.window.size), log.samples.size());
   ASSERT_TRUE(EstimateLog(model, log, EstimationMode::kOnline, options, &online, &report, &error))
       << error;
   ASSERT_TRUE(EstimateLog(model, log, EstimationMode::kBatch, options, &batch, &report, &error))
       << error;
   const double slip_resolution =
-      std::sqrt(static_cast<double>(log.samples.size())) * options.slip_increment_std;
+      std::sqrt(static_cast<double>(log.samples.size())) * options.residuals.slip_increment_std;
   const StateRow& a = online.rows.back();
   const StateRow& b = batch.rows.back();
   for (const int c : columns) {
@@ -217,11 +217,11 @@ TEST(WindowEstimator, WholeLogWindowEqualsBatchAtTheLastSample) {
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled("sample_async.yaml", &scenario);
   EstimatorOptions options;
-  options.window_size = static_cast<int>(sim.log.samples.size());
-  options.motion_psd = 0.2;
-  options.estimate_theta_std = false;  // online's causal choice differs from batch's
-  options.function_tolerance = 1e-14;
-  options.max_iterations = 30;
+  options.window.size = static_cast<int>(sim.log.samples.size());
+  options.prior.motion_psd = 0.2;
+  options.prior.estimate_theta_std = false;  // online's causal choice differs from batch's
+  options.solver.function_tolerance = 1e-14;
+  options.solver.max_iterations = 30;
   std::vector<int> every_column;
   for (int c = 0; c < kNumStateColumns; ++c) every_column.push_back(c);
   ExpectWholeLogWindowEqualsBatch(scenario.model, sim.log, options, every_column, 1e-4);
@@ -243,19 +243,19 @@ TEST(WindowEstimator, StiffJerkPriorAtOneKilohertzStaysSolvable) {
   std::string error;
   ASSERT_TRUE(Simulate(scenario, 3, &sim, &error)) << error;
   EstimatorOptions options;
-  options.motion_model = MotionModelChoice::kConstantAcceleration;
-  options.motion_psd = 0.01;
-  options.estimate_theta_std = false;
-  options.window_size = static_cast<int>(sim.log.samples.size());
-  options.function_tolerance = 1e-14;
-  options.max_iterations = 30;
+  options.prior.motion_model = MotionModelChoice::kConstantAcceleration;
+  options.prior.motion_psd = 0.01;
+  options.prior.estimate_theta_std = false;
+  options.window.size = static_cast<int>(sim.log.samples.size());
+  options.solver.function_tolerance = 1e-14;
+  options.solver.max_iterations = 30;
   ExpectWholeLogWindowEqualsBatch(scenario.model, sim.log, options,
                                   {StateColumn::kL1, StateColumn::kL2, StateColumn::kTheta1Dot,
                                    StateColumn::kL1Dot, StateColumn::kD1},
                                   1e-3);
   StateTrajectory online;
   LogEstimationReport report;
-  options.window_size = 50;  // with marginalization, 350 of them
+  options.window.size = 50;  // with marginalization, 350 of them
   ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kOnline, options, &online,
                           &report, &error))
       << error;
@@ -322,12 +322,12 @@ TEST(WindowEstimator, EveryWindowSamplesCovarianceEqualsBatchOnTheSamples) {
   Model model = scenario.model;
   model.theta_std = 1e-4;
   EstimatorOptions options;
-  options.window_size = 8;
-  options.motion_psd = 0.05;
-  options.estimate_theta_std = false;
-  options.huber_width = 0.0;
-  options.function_tolerance = 1e-14;
-  options.max_iterations = 30;
+  options.window.size = 8;
+  options.prior.motion_psd = 0.05;
+  options.prior.estimate_theta_std = false;
+  options.residuals.huber_width = 0.0;
+  options.solver.function_tolerance = 1e-14;
+  options.solver.max_iterations = 30;
   WindowEstimator estimator(model, options);
   TactileLog prefix;
   std::string error;
@@ -445,7 +445,7 @@ TEST(WindowEstimator, FixedLagReportsEverySampleOnceInOrder) {
   LogEstimationReport report;
   std::string error;
   EstimatorOptions options;
-  options.window_size = 20;
+  options.window.size = 20;
   std::size_t progress_calls = 0, last_done = 0;
   ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kFixedLag, options, &estimate,
                           &report, &error,
@@ -519,9 +519,9 @@ TEST(WindowEstimator, FixedLagTailCovariancesEqualBatchOnTheSameRows) {
   ASSERT_TRUE(Simulate(s, 5, &sim, &error)) << error;
   ASSERT_EQ(sim.log.samples.size(), 300u);
   EstimatorOptions options;
-  options.window_size = 50;
-  options.motion_psd = 0.5;  // the same prior for both
-  options.max_iterations_per_update = 5;
+  options.window.size = 50;
+  options.prior.motion_psd = 0.5;  // the same prior for both
+  options.window.max_iterations_per_update = 5;
   StateTrajectory fixed_lag, batch;
   LogEstimationReport report;
   ASSERT_TRUE(EstimateLog(s.model, sim.log, EstimationMode::kFixedLag, options, &fixed_lag,
@@ -551,8 +551,8 @@ TEST(WindowEstimator, IncrementalUpdatesMatchAConvergedFullResolve) {
     Scenario scenario;
     const SimulationResult sim = testing::SimulateBundled(name, &scenario);
     EstimatorOptions incremental, full;
-    full.incremental = false;
-    full.max_iterations_per_update = 20;
+    full.window.incremental = false;
+    full.window.max_iterations_per_update = 20;
     WindowEstimator a(scenario.model, incremental), b(scenario.model, full);
     std::vector<double> row_worst;
     std::string error;
@@ -634,8 +634,8 @@ TEST(WindowEstimator, FailedUpdatesLeaveTheEstimatorAsItWas) {
   };
   for (const bool incremental : {false, true}) {
     EstimatorOptions options;
-    options.window_size = 20;
-    options.incremental = incremental;
+    options.window.size = 20;
+    options.window.incremental = incremental;
     SCOPED_TRACE(incremental ? "incremental updates" : "full re-solves");
     for (const Case& c : {Case{"first factorization", 1, 0}, Case{"second factorization", 2, 0},
                           Case{"third factorization", 3, 0}, Case{"marginalization", 0, 1}}) {
@@ -678,7 +678,7 @@ TEST(WindowEstimator, FaultHooksFireWhereTheyShould) {
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled("sample_async.yaml", &scenario);
   EstimatorOptions options;
-  options.window_size = 20;
+  options.window.size = 20;
   WindowEstimator estimator(scenario.model, options), twin(scenario.model, options);
   std::string error;
   for (std::size_t k = 0; k < 30; ++k) {

@@ -33,101 +33,134 @@ enum class MotionModelChoice {
 const char* MotionModelChoiceName(MotionModelChoice choice);
 bool ParseMotionModelChoice(const std::string& name, MotionModelChoice* choice);
 
+// The settings, in groups: the online / fixed-lag window, the motion prior
+// and the first sample's prior, the residuals' stds, the Gauss-Newton
+// solver, and the batch segments. The model file's `estimator:` section
+// names them flat (window_size, motion_model, ..., batch_threads: the
+// README's "Model file").
 struct EstimatorOptions {
-  // Samples kept in the online / fixed-lag window; older samples are
-  // marginalized into a prior. A fixed-lag smoother is within 1 % of the full
-  // smoother's variance after about 4 lambda^-1/2 samples, lambda =
-  // sqrt(q T^3) / sigma; 50 covers 100 Hz logs down to q ~ 0.05 rad^2/s^3.
-  int window_size = 50;
-  // The contact angles' motion prior: white-noise acceleration (constant
-  // velocity, PSD in rad^2/s^3) or white-noise jerk (constant acceleration,
-  // rad^2/s^5). kAuto: per angle, the model whose maximum marginal
-  // likelihood of that sensor's readings is higher (over the whole log
-  // offline; over the readings so far online); kLeaveOneOut: see above.
-  MotionModelChoice motion_model = MotionModelChoice::kAuto;
-  // PSD q of that model (constant velocity when motion_model is kAuto or
-  // kLeaveOneOut).
-  // <= 0: chosen from the data by maximum marginal likelihood per sensor.
-  double motion_psd = 0.0;
-  // The q used online until a sensor has given 100
-  // readings, and offline for a sensor with fewer than
-  // 20 in the whole log: in rad^2/s^3 for the
-  // constant-velocity start (kAuto, kLeaveOneOut, kConstantVelocity), in
-  // rad^2/s^5 when motion_model is kConstantAcceleration.
-  double initial_motion_psd = 1.0;
-  // Estimate each sensor's reading std from the data, jointly with the
-  // motion prior (maximum marginal likelihood), starting from the model's
-  // sensor.theta_std (which is used until there are enough readings, as
-  // for q). false: sensor.theta_std as stated.
-  bool estimate_theta_std = true;
-  // Warn (in the report) when the estimated reading std differs from the
-  // model's theta_std by more than this factor either way (>= 1.5: within
-  // 1.5 times the stated std is kept).
-  double theta_std_warning_factor = 2.0;
-  // Prior std of the angular accelerations at the log's first sample
-  // (rad/s^2; the constant-acceleration model's start).
-  double initial_acceleration_std = 30.0;
-  // PSD of the link lengths' own white-noise-acceleration prior (m^2/s^3), a
-  // weak regularizer that matters only near the singular configuration,
-  // where eq. 11 leaves l undetermined.
-  double link_motion_psd = 10.0;
+  // The online / fixed-lag window and its incremental update.
+  struct Window {
+    // Samples kept in the window (`window_size`); older samples are
+    // marginalized into a prior. A fixed-lag smoother is within 1 % of the
+    // full smoother's variance after about 4 lambda^-1/2 samples, lambda =
+    // sqrt(q T^3) / sigma; 50 covers 100 Hz logs down to q ~ 0.05 rad^2/s^3.
+    int size = 50;
+    // Gauss-Newton iterations per update (`max_iterations_per_update`).
+    // Each update starts from the previous solution, so a couple of
+    // iterations per new sample track the optimum (a real-time iteration
+    // scheme) at a bounded cost.
+    int max_iterations_per_update = 2;
+    // Updates are incremental (iSAM2-style): the window's forward
+    // factorization is kept between updates and extended by each new sample
+    // (the newest estimate and covariance then cost O(1)), and an older
+    // sample is relinearized only when its estimate has moved more than
+    // relinearize_threshold standard deviations (of the newest sample) from
+    // the point its residuals were evaluated at, in an entry a nonlinear
+    // residual depends on (theta, theta_dot, l, l_dot; forward elimination
+    // then reruns from it); older samples are checked every
+    // relinearize_skip-th update, the newest at every one (as GTSAM's
+    // ISAM2Params relinearizeThreshold and relinearizeSkip). The estimate is
+    // that point plus the pending step. Up to max_iterations_per_update
+    // rounds per update.
+    // false: every update re-solves the whole window with
+    // max_iterations_per_update checked Gauss-Newton steps (the reference
+    // the incremental update is tested against).
+    bool incremental = true;
+    double relinearize_threshold = 0.05;  // sigmas
+    int relinearize_skip = 10;            // updates
+  };
+
+  // The contact angles' motion prior, the readings' std, and the prior on
+  // the log's first sample.
+  struct Prior {
+    // White-noise acceleration (constant velocity, PSD in rad^2/s^3) or
+    // white-noise jerk (constant acceleration, rad^2/s^5). kAuto: per angle,
+    // the model whose maximum marginal likelihood of that sensor's readings
+    // is higher (over the whole log offline; over the readings so far
+    // online); kLeaveOneOut: see MotionModelChoice.
+    MotionModelChoice motion_model = MotionModelChoice::kAuto;
+    // PSD q of that model (constant velocity when motion_model is kAuto or
+    // kLeaveOneOut). <= 0: chosen from the data by maximum marginal
+    // likelihood per sensor.
+    double motion_psd = 0.0;
+    // The q used online until a sensor has given 100 readings, and offline
+    // for a sensor with fewer than 20 in the whole log: in rad^2/s^3 for the
+    // constant-velocity start (kAuto, kLeaveOneOut, kConstantVelocity), in
+    // rad^2/s^5 when motion_model is kConstantAcceleration.
+    double initial_motion_psd = 1.0;
+    // Estimate each sensor's reading std from the data, jointly with the
+    // motion prior (maximum marginal likelihood), starting from the model's
+    // sensor.theta_std (which is used until there are enough readings, as
+    // for q). false: sensor.theta_std as stated.
+    bool estimate_theta_std = true;
+    // Warn (in the report) when the estimated reading std differs from the
+    // model's theta_std by more than this factor either way (>= 1.5: within
+    // 1.5 times the stated std is kept).
+    double theta_std_warning_factor = 2.0;
+    // PSD of the link lengths' own white-noise-acceleration prior (m^2/s^3),
+    // a weak regularizer that matters only near the singular configuration,
+    // where eq. 11 leaves l undetermined.
+    double link_motion_psd = 10.0;
+    // Prior std at the log's first sample of the angular accelerations
+    // (rad/s^2; the constant-acceleration model's start), of the rolling
+    // rates (rad/s) and of the angles (rad). The angle prior is centred on
+    // the first reading, or for a sensor that has not read yet on the other
+    // angle -+ pi/2.
+    double initial_acceleration_std = 30.0;
+    double initial_rate_std = 3.0;
+    double initial_angle_std = 1.0;
+  };
+
+  // The residuals' robust loss and model-error stds.
+  struct Residuals {
+    // Huber loss on the angle readings, in sigmas; 0 turns it off.
+    double huber_width = 3.0;
+    // Model-error std of eq. 11 (m) and eq. 17 (m/s): near-hard constraints.
+    double position_constraint_std = 1e-4;
+    double velocity_constraint_std = 1e-3;
+    // Model-error std of eq. 12 between consecutive samples (m).
+    double slip_increment_std = 1e-6;
+  };
+
+  // The Gauss-Newton solve (gauss_newton.h): at most max_iterations steps
+  // per solve (batch; the window's updates take Window's); a solve has
+  // converged when a step would lower the cost by less than
+  // function_tolerance (relative, predicted by the Gauss-Newton model) or
+  // move no state entry by more than step_tolerance. Every step taken is
+  // checked not to raise the cost.
+  struct Solver {
+    int max_iterations = 10;
+    double function_tolerance = 1e-6;
+    double step_tolerance = 1e-9;
+  };
+
+  // Batch mode.
+  struct Batch {
+    // A log longer than this many samples (`batch_segment_samples`) is
+    // solved in segments of this length (plus an overlap on each side, at
+    // least 500 samples, doubled until neighbouring segments agree on their
+    // join row to 1 % of its std; a remainder no longer than the overlap
+    // joins the last segment), in parallel: memory then grows with the
+    // segment, not the log. The rows equal the whole-log solve to within
+    // that 1 % (where two doublings do not reach it, the report warns).
+    // 0: one solve over the whole log.
+    int segment_samples = 10000;
+    // Threads (`batch_threads`) for the batch segments, direct's rows and
+    // the formatting of the state file `cradle estimate` writes (at most 4
+    // there), and offline for the two sensors' prior choice; 0: one per
+    // core. The result does not depend on it.
+    int threads = 0;
+  };
+
+  Window window;
+  Prior prior;
+  Residuals residuals;
+  Solver solver;
+  Batch batch;
   // A sensor whose readings stay exactly equal this long (s) is flagged as
   // possibly stuck (StateFlag::kSensorStuck); the readings are still used.
   double stuck_seconds = 2.0;
-  // Huber loss on the angle readings, in sigmas; 0 turns it off.
-  double huber_width = 3.0;
-  // Model-error std of eq. 11 (m) and eq. 17 (m/s): near-hard constraints.
-  double position_constraint_std = 1e-4;
-  double velocity_constraint_std = 1e-3;
-  // Model-error std of eq. 12 between consecutive samples (m).
-  double slip_increment_std = 1e-6;
-  // Prior std of the rolling rates (rad/s) and of the angles (rad) at the
-  // log's first sample. The angle prior is centred on the first reading, or
-  // for a sensor that has not read yet on the other angle -+ pi/2.
-  double initial_rate_std = 3.0;
-  double initial_angle_std = 1.0;
-  // Gauss-Newton steps per solve; a solve has converged when a step would
-  // lower the cost by less than function_tolerance (relative, predicted by
-  // the Gauss-Newton model) or move no state entry by more than
-  // step_tolerance. Every step taken is checked not to raise the cost.
-  int max_iterations = 10;
-  // Iterations per window update (online, fixed-lag). Each update starts
-  // from the previous solution, so a couple of iterations per new sample
-  // track the optimum (a real-time iteration scheme) at a bounded cost.
-  int max_iterations_per_update = 2;
-  // Online and fixed-lag updates are incremental (iSAM2-style): the
-  // window's forward factorization is kept between updates and extended by
-  // each new sample (the newest estimate and covariance then cost O(1)),
-  // and an older sample is relinearized only when its estimate has moved
-  // more than relinearize_threshold standard deviations (of the newest
-  // sample) from the point its residuals were evaluated at, in an entry a
-  // nonlinear residual depends on (theta, theta_dot, l, l_dot; forward
-  // elimination then reruns from it); older samples are checked every
-  // relinearize_skip-th update, the newest at every one (as GTSAM's
-  // ISAM2Params relinearizeThreshold and relinearizeSkip). The estimate is
-  // that point plus the pending step. Up to max_iterations_per_update
-  // rounds per update.
-  // false: every update re-solves the whole window with
-  // max_iterations_per_update checked Gauss-Newton steps (the reference the
-  // incremental update is tested against).
-  bool incremental = true;
-  double relinearize_threshold = 0.05;  // sigmas
-  int relinearize_skip = 10;            // updates
-  double function_tolerance = 1e-6;
-  double step_tolerance = 1e-9;
-  // Batch: a log longer than this many samples is solved in segments of
-  // this length (plus an overlap on each side, at least 500 samples, doubled
-  // until neighbouring segments agree on their join row to 1 % of its std;
-  // a remainder no longer than the overlap joins the last segment),
-  // in parallel: memory then grows with the segment, not the log. The rows
-  // equal the whole-log solve to within that 1 % (where two doublings do
-  // not reach it, the report warns). 0: one solve over the whole log.
-  int batch_segment_samples = 10000;
-  // Threads for the batch segments, direct's rows and the formatting of the
-  // state file `cradle estimate` writes (at most 4 there), and offline for
-  // the two sensors' prior choice; 0: one per core. The result does not
-  // depend on it.
-  int batch_threads = 0;
 
   bool IsValid(std::string* error) const;
 };

@@ -33,7 +33,7 @@ struct LogEstimationReport {
   // The motion prior used (online: at the end): models, q and reading std.
   MotionPrior motion_prior;
   // Where the estimated reading std disagrees with the model's theta_std by
-  // more than options.theta_std_warning_factor: one sentence per sensor.
+  // more than options.prior.theta_std_warning_factor: one sentence per sensor.
   std::vector<std::string> theta_std_warnings;
   // q of that angle at the edge of its search grid (rows flagged
   // StateFlag::kMotionPsdAtLimit).

@@ -21,7 +21,9 @@ namespace cradle {
 //                                 # includes the quantization, >= pitch/sqrt(12))
 //   min_abs_sin: 0.01             # optional; |sin(theta2 - theta1)| below
 //                                 # which eq. 11 counts as singular
-//   estimator: {window_size: 50}  # optional; EstimatorOptions, same names
+//   estimator: {window_size: 50}  # optional: the estimators' settings
+//                                 # (EstimatorOptions), kept apart from the
+//                                 # model (LoadModel's `options`)
 // A scenario file (cradle simulate) is also a model file: the loader accepts
 // and ignores its `simulation` section.
 struct Model {
@@ -35,21 +37,29 @@ struct Model {
   // above pitch / sqrt(12).
   double taxel_pitch = 0.0;
   double min_abs_sin = kDefaultMinAbsSin;
-  EstimatorOptions estimator;
 
   // Rejects non-finite or non-positive sizes, overlapping arms, and values
   // whose magnitude suggests the wrong unit (mm for m, degrees for rad).
   bool IsValid(std::string* error) const;
 };
 
-// Loads and validates a model file. Errors name the file, the line and the key.
+// Loads and validates a model file: the model, and its `estimator:` section
+// into `options` (the defaults for keys it does not give). Errors name the
+// file, the line and the key.
+bool LoadModel(const std::string& path, Model* model, EstimatorOptions* options,
+               std::string* error);
+// The same where only the model is wanted (the `estimator:` section is
+// still checked).
 bool LoadModel(const std::string& path, Model* model, std::string* error);
 // The same for a model file's text; `name` stands for the path in errors.
 bool ParseModelText(const std::string& text, const std::string& name, Model* model,
+                    EstimatorOptions* options, std::string* error);
+bool ParseModelText(const std::string& text, const std::string& name, Model* model,
                     std::string* error);
 
-// The model as a YAML model file that LoadModel reads back exactly.
-std::string FormatModel(const Model& model);
+// The model and the estimator's settings as a YAML model file that
+// LoadModel reads back exactly.
+std::string FormatModel(const Model& model, const EstimatorOptions& options = EstimatorOptions());
 
 }  // namespace cradle
 

@@ -75,6 +75,7 @@ enum class Integration {
 
 struct Scenario {
   Model model;
+  EstimatorOptions estimator;  // the file's `estimator:` section
   double duration = 1.0;
   Eigen::Vector2d initial_theta = Eigen::Vector2d::Zero();
   RateProfile theta1_rate;

@@ -5,7 +5,10 @@
 // marginalized into a Gaussian prior on the ones that remain. Memory and time
 // per update are bounded by the window size, however long the stream.
 //
-//   cradle::WindowEstimator estimator(model, model.estimator);
+//   cradle::Model model;
+//   cradle::EstimatorOptions options;
+//   cradle::LoadModel("model.yaml", &model, &options, &error);
+//   cradle::WindowEstimator estimator(model, options);
 //   for (const cradle::TactileSample& sample : stream) {
 //     if (!estimator.Update(sample, &error)) { /* rejected: error says why */ }
 //     cradle::SampleEstimate newest;

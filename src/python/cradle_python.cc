@@ -265,22 +265,30 @@ py::dict MetricsToDict(const std::vector<cradle::ErrorMetrics>& metrics) {
 
 // ---- estimators ----
 
-cradle::EstimatorOptions Options(const cradle::Model& model, const py::object& window) {
-  cradle::EstimatorOptions options = model.estimator;
-  if (!window.is_none()) options.window_size = window.cast<int>();
+// What `load_model` returns: a model file's model and its `estimator:`
+// section (the library keeps the two apart; Python users pass one object).
+struct ModelFile {
+  cradle::Model model;
+  cradle::EstimatorOptions estimator;
+};
+
+cradle::EstimatorOptions Options(const ModelFile& file, const py::object& window) {
+  cradle::EstimatorOptions options = file.estimator;
+  if (!window.is_none()) options.window.size = window.cast<int>();
   std::string error;
   if (!options.IsValid(&error)) Fail(error);
   return options;
 }
 
-py::dict Estimate(const cradle::Model& model, const py::handle& t, const py::handle& theta1,
+py::dict Estimate(const ModelFile& file, const py::handle& t, const py::handle& theta1,
                   const py::handle& theta2, const std::string& mode_name,
                   const py::object& window, const py::handle& x_rl, const py::handle& y_rl) {
   cradle::EstimationMode mode;
   if (!cradle::ParseEstimationMode(mode_name, &mode)) {
     Fail("mode '" + mode_name + "': expected batch, fixed-lag, online or direct");
   }
-  const cradle::EstimatorOptions options = Options(model, window);
+  const cradle::Model& model = file.model;
+  const cradle::EstimatorOptions options = Options(file, window);
   const cradle::TactileLog log = LogFromArrays(t, theta1, theta2, x_rl, y_rl);
   cradle::StateTrajectory estimate;
   cradle::LogEstimationReport report;
@@ -304,8 +312,8 @@ py::dict Estimate(const cradle::Model& model, const py::handle& t, const py::han
 // mode does per row.
 class PyWindowEstimator {
  public:
-  PyWindowEstimator(const cradle::Model& model, const py::object& window)
-      : options_(Options(model, window)), estimator_(model, options_) {
+  PyWindowEstimator(const ModelFile& file, const py::object& window)
+      : options_(Options(file, window)), estimator_(file.model, options_) {
     Configure();
   }
 
@@ -378,25 +386,25 @@ class PyWindowEstimator {
 
 py::dict OptionsToDict(const cradle::EstimatorOptions& o) {
   py::dict out;
-  out["window_size"] = o.window_size;
-  out["motion_psd"] = o.motion_psd;
-  out["initial_motion_psd"] = o.initial_motion_psd;
-  out["link_motion_psd"] = o.link_motion_psd;
+  out["window_size"] = o.window.size;
+  out["motion_psd"] = o.prior.motion_psd;
+  out["initial_motion_psd"] = o.prior.initial_motion_psd;
+  out["link_motion_psd"] = o.prior.link_motion_psd;
   out["stuck_seconds"] = o.stuck_seconds;
-  out["huber_width"] = o.huber_width;
-  out["position_constraint_std"] = o.position_constraint_std;
-  out["velocity_constraint_std"] = o.velocity_constraint_std;
-  out["slip_increment_std"] = o.slip_increment_std;
-  out["initial_rate_std"] = o.initial_rate_std;
-  out["initial_angle_std"] = o.initial_angle_std;
-  out["max_iterations"] = o.max_iterations;
-  out["max_iterations_per_update"] = o.max_iterations_per_update;
-  out["function_tolerance"] = o.function_tolerance;
-  out["step_tolerance"] = o.step_tolerance;
-  out["motion_model"] = cradle::MotionModelChoiceName(o.motion_model);
-  out["estimate_theta_std"] = o.estimate_theta_std;
-  out["theta_std_warning_factor"] = o.theta_std_warning_factor;
-  out["initial_acceleration_std"] = o.initial_acceleration_std;
+  out["huber_width"] = o.residuals.huber_width;
+  out["position_constraint_std"] = o.residuals.position_constraint_std;
+  out["velocity_constraint_std"] = o.residuals.velocity_constraint_std;
+  out["slip_increment_std"] = o.residuals.slip_increment_std;
+  out["initial_rate_std"] = o.prior.initial_rate_std;
+  out["initial_angle_std"] = o.prior.initial_angle_std;
+  out["max_iterations"] = o.solver.max_iterations;
+  out["max_iterations_per_update"] = o.window.max_iterations_per_update;
+  out["function_tolerance"] = o.solver.function_tolerance;
+  out["step_tolerance"] = o.solver.step_tolerance;
+  out["motion_model"] = cradle::MotionModelChoiceName(o.prior.motion_model);
+  out["estimate_theta_std"] = o.prior.estimate_theta_std;
+  out["theta_std_warning_factor"] = o.prior.theta_std_warning_factor;
+  out["initial_acceleration_std"] = o.prior.initial_acceleration_std;
   return out;
 }
 
@@ -422,32 +430,32 @@ PYBIND11_MODULE(cradle, m) {
   for (int c = 0; c < cradle::kNumStateColumns; ++c) columns.append(cradle::StateColumnName(c));
   m.attr("STATE_COLUMNS") = columns;
 
-  py::class_<cradle::Model>(m, "Model", "A model file: arm and link geometry, sensor noise, "
+  py::class_<ModelFile>(m, "Model", "A model file: arm and link geometry, sensor noise, "
                                         "estimator settings (read-only; see load_model)")
-      .def_property_readonly("arm_radius", [](const cradle::Model& x) { return x.arm_radius; })
-      .def_property_readonly("arm_offset", [](const cradle::Model& x) {
-        return py::make_tuple(x.arm_offset(0), x.arm_offset(1));
+      .def_property_readonly("arm_radius", [](const ModelFile& x) { return x.model.arm_radius; })
+      .def_property_readonly("arm_offset", [](const ModelFile& x) {
+        return py::make_tuple(x.model.arm_offset(0), x.model.arm_offset(1));
       })
-      .def_property_readonly("link_lengths", [](const cradle::Model& x) {
-        return py::make_tuple(x.link_lengths(0), x.link_lengths(1));
+      .def_property_readonly("link_lengths", [](const ModelFile& x) {
+        return py::make_tuple(x.model.link_lengths(0), x.model.link_lengths(1));
       })
-      .def_property_readonly("theta_std", [](const cradle::Model& x) { return x.theta_std; })
-      .def_property_readonly("taxel_pitch", [](const cradle::Model& x) { return x.taxel_pitch; })
-      .def_property_readonly("min_abs_sin", [](const cradle::Model& x) { return x.min_abs_sin; })
+      .def_property_readonly("theta_std", [](const ModelFile& x) { return x.model.theta_std; })
+      .def_property_readonly("taxel_pitch", [](const ModelFile& x) { return x.model.taxel_pitch; })
+      .def_property_readonly("min_abs_sin", [](const ModelFile& x) { return x.model.min_abs_sin; })
       .def_property_readonly("estimator",
-                             [](const cradle::Model& x) { return OptionsToDict(x.estimator); })
-      .def("__str__", [](const cradle::Model& x) { return cradle::FormatModel(x); })
-      .def("__repr__", [](const cradle::Model& x) {
-        return "<cradle.Model r_a=" + Number(x.arm_radius) + " m>";
+                             [](const ModelFile& x) { return OptionsToDict(x.estimator); })
+      .def("__str__", [](const ModelFile& x) { return cradle::FormatModel(x.model, x.estimator); })
+      .def("__repr__", [](const ModelFile& x) {
+        return "<cradle.Model r_a=" + Number(x.model.arm_radius) + " m>";
       });
 
   m.def(
       "load_model",
       [](const std::string& path) {
-        cradle::Model model;
+        ModelFile file;
         std::string error;
-        if (!cradle::LoadModel(path, &model, &error)) Fail(error);
-        return model;
+        if (!cradle::LoadModel(path, &file.model, &file.estimator, &error)) Fail(error);
+        return file;
       },
       py::arg("path"),
       "Loads a model (or scenario) YAML file. A bad file raises ValueError 'FILE:LINE: problem'.");
@@ -489,7 +497,7 @@ PYBIND11_MODULE(cradle, m) {
 
   py::class_<PyWindowEstimator>(m, "WindowEstimator",
                                 "The online estimator, one sample at a time. One per thread.")
-      .def(py::init<const cradle::Model&, const py::object&>(), py::arg("model"),
+      .def(py::init<const ModelFile&, const py::object&>(), py::arg("model"),
            py::arg("window") = py::none())
       .def("update", &PyWindowEstimator::Update, py::arg("t"), py::arg("theta1"),
            py::arg("theta2"), py::arg("x_rl") = std::nan(""), py::arg("y_rl") = std::nan(""),

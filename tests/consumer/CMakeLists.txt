@@ -17,7 +17,7 @@ if(CRADLE_SOURCE_DIR)
     message(FATAL_ERROR "cradle as a subproject changed the build type to '${CMAKE_BUILD_TYPE}'")
   endif()
 else()
-  find_package(cradle 0.1 CONFIG REQUIRED)
+  find_package(cradle 0.2 CONFIG REQUIRED)
   message(STATUS "cradle ${cradle_VERSION} from ${cradle_DIR}")
 endif()
 

@@ -29,11 +29,12 @@ int main(int argc, char** argv) {
 
   cradle::Model model;
   std::string error;
-  if (!cradle::LoadModel(argv[1], &model, &error)) return Fail(error);
+  cradle::EstimatorOptions options;
+  if (!cradle::LoadModel(argv[1], &model, &options, &error)) return Fail(error);
   cradle::TactileLog stream;
   if (!cradle::ReadTactileLog(argv[2], &stream, &error)) return Fail(error);
 
-  cradle::WindowEstimator estimator(model, model.estimator);
+  cradle::WindowEstimator estimator(model, options);
   cradle::StateTrajectory online;
   online.has_std = true;
   online.has_flags = true;

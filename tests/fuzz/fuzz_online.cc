@@ -82,10 +82,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   model.link_lengths = (settings & 0x04) ? Eigen::Vector2d(0.40, 0.40) : Eigen::Vector2d(0.80, 0.80);
   model.theta_std = 0.01;
   cradle::EstimatorOptions options;
-  options.window_size = 2 + (settings & 0x03) % 3;
-  options.max_iterations_per_update = (settings & 0x08) ? 2 : 1;
-  if (settings & 0x20) options.motion_psd = 1.0;
-  if (settings & 0x40) options.huber_width = 0.0;
+  options.window.size = 2 + (settings & 0x03) % 3;
+  options.window.max_iterations_per_update = (settings & 0x08) ? 2 : 1;
+  if (settings & 0x20) options.prior.motion_psd = 1.0;
+  if (settings & 0x40) options.residuals.huber_width = 0.0;
   options.stuck_seconds = (settings & 0x80) ? 0.05 : 2.0;
   cradle::WindowEstimator estimator(model, options);
   estimator.set_report_leaving((settings & 0x10) != 0);
