@@ -108,6 +108,29 @@ TEST(Model, YamlRoundTrip) {
   EXPECT_EQ(FormatModel(loaded, l), FormatModel(model, o));
 }
 
+// docs/configuration.md lists every key of the `estimator:` section: each key
+// the model file writer emits must appear there as `key`, so a setting added
+// without its documentation fails here.
+TEST(Model, EveryEstimatorKeyIsDocumented) {
+  const std::string text = FormatModel(Model(), EstimatorOptions());
+  const std::string docs = testing::ReadText(testing::DataPath("../docs/configuration.md"));
+  ASSERT_FALSE(docs.empty());
+  const std::size_t section = text.find("estimator:\n");
+  ASSERT_NE(section, std::string::npos);
+  int keys = 0;
+  std::size_t at = section + 11;
+  while (at < text.size()) {
+    const std::size_t end = text.find('\n', at);
+    const std::string line = text.substr(at, end - at);
+    at = end == std::string::npos ? text.size() : end + 1;
+    if (line.rfind("  ", 0) != 0) break;  // the section's end
+    const std::string key = line.substr(2, line.find(':') - 2);
+    ++keys;
+    EXPECT_NE(docs.find("`" + key + "`"), std::string::npos) << key << " is not in configuration.md";
+  }
+  EXPECT_GE(keys, 24);
+}
+
 TEST(Model, BatchCountsMustBeIntegers) {
   const std::string error = LoadError(
       "arm_radius: 0.1\narm_offset: [-0.6, 0]\nlink_lengths: [0.8, 0.8]\n"

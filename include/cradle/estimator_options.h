@@ -26,7 +26,7 @@ enum class MotionModelChoice {
   // likely q (LeaveOneOutError); online as kAuto. Smoother rates on smooth
   // motion than kAuto, but where the data cannot tell the models apart it
   // may pick constant acceleration for motion that is not, and then
-  // understate the rates' std (README, "Accuracy").
+  // understate the rates' std (docs/benchmarks.md, "The motion model rule").
   kLeaveOneOut,
 };
 // "auto", "constant-velocity", "constant-acceleration", "leave-one-out".
@@ -37,7 +37,7 @@ bool ParseMotionModelChoice(const std::string& name, MotionModelChoice* choice);
 // and the first sample's prior, the residuals' stds, the Gauss-Newton
 // solver, and the batch segments. The model file's `estimator:` section
 // names them flat (window_size, motion_model, ..., batch_threads: the
-// README's "Model file").
+// docs/configuration.md).
 struct EstimatorOptions {
   // The online / fixed-lag window and its incremental update.
   struct Window {

@@ -2,7 +2,7 @@
 // (Zyada 2009, eqs. 7-18). Everything here is templated on the scalar type so
 // that the same expressions serve doubles and ceres::Jet (autodiff).
 //
-// Frames and symbols (see README "Model"):
+// Frames and symbols (see docs/design.md, "The model"):
 //   base frame b = right-arm frame: origin at the right arm's centre.
 //   theta_i      contact angle, from x_b to the outward normal at contact s_i,
 //                counter-clockwise positive (rad).

@@ -43,7 +43,7 @@ struct PlotOptions {
 // beneath the others, clipped to their scale and noted in the panel. Labels
 // are drawn as written. Every estimate must have the truth's rows (same
 // count, same times). Files appear only when all figures were drawn, each
-// replaced atomically (or written through: see the README's "Reliability");
+// replaced atomically (or written through: see docs/cli.md);
 // `written` lists the figures.
 bool WriteFigures(const Model& model, const StateTrajectory* truth,
                   const std::vector<PlotSeries>& estimates, const std::string& out_dir,
