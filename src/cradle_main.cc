@@ -154,6 +154,21 @@ struct EstimateArgs {
   bool quiet = false;
 };
 
+// A window longer than the log keeps every sample: what the whole log
+// allows, which the user may not expect of a window.
+void WarnIfWindowCoversTheLog(const EstimateArgs& args, const cradle::LogEstimationReport& report,
+                              std::size_t rows) {
+  if (static_cast<std::size_t>(report.window_samples) <= rows) return;
+  const std::string from =
+      args.window_given ? std::string("--window")
+                        : report.window_derived ? "derived from the prior"
+                                                : "estimator.window_size in " + args.model;
+  Warn("the window (" + std::to_string(report.window_samples) + " samples, " +
+       (args.window_given || !report.window_derived ? "from " : "") + from +
+       ") is longer than the log (" + std::to_string(rows) +
+       " rows): every sample stays in the window");
+}
+
 // Online: each row read is estimated and written at once, so a process on
 // the other end of a pipe sees the estimate of a reading as soon as it is
 // computed (a regular output file still appears whole, at the end).
@@ -188,12 +203,7 @@ int RunOnlineStream(const EstimateArgs& args, const cradle::Model& model,
   }
   if (!out.Commit(&error)) return Fail(error);
   for (const std::string& warning : report.theta_std_warnings) Warn(log_name + ": " + warning);
-  if (static_cast<std::size_t>(options.window.size) > rows) {
-    Warn("the window (" + std::to_string(options.window.size) + " samples, from " +
-         (args.window_given ? std::string("--window") : "estimator.window_size in " + args.model) +
-         ") is longer than the log (" + std::to_string(rows) +
-         " rows): every sample stays in the window");
-  }
+  WarnIfWindowCoversTheLog(args, report, rows);
   if (!args.quiet) {
     std::cerr << "cradle: online estimate of " << rows << " rows written to " << Shown(args.out)
               << " (" << report.BriefReport() << ")\n";
@@ -245,12 +255,6 @@ int RunEstimate(const EstimateArgs& args) {
   const bool read = args.log == "-" ? cradle::ReadTactileLog(&std::cin, "stdin", &log, &error)
                                     : cradle::ReadTactileLog(args.log, &log, &error);
   if (!read) return Fail(error);
-  if (windowed && static_cast<std::size_t>(options.window.size) > log.samples.size()) {
-    Warn("the window (" + std::to_string(options.window.size) + " samples, from " +
-         (args.window_given ? std::string("--window") : "estimator.window_size in " + args.model) +
-         ") is longer than the log (" + std::to_string(log.samples.size()) +
-         " rows): every sample stays in the window");
-  }
   // Long logs show their progress on stderr.
   const bool show_progress = !args.quiet && log.samples.size() >= 20000;
   cradle::ProgressCallback progress;
@@ -271,6 +275,7 @@ int RunEstimate(const EstimateArgs& args) {
   }
   for (const std::string& warning : report.theta_std_warnings) Warn(args.log + ": " + warning);
   for (const std::string& warning : report.warnings) Warn(args.log + ": " + warning);
+  if (windowed) WarnIfWindowCoversTheLog(args, report, log.samples.size());
   if (!args.quiet) {
     std::cerr << "cradle: " << args.mode << " estimate of " << estimate.rows.size()
               << " rows written to " << Shown(args.out);
@@ -442,7 +447,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   estimate_cmd->add_option("--window", estimate.window,
                            "Samples (log rows, not seconds) in the online / fixed-lag window "
-                           "(default: the model file's estimator.window_size, else 50)")
+                           "(default: the model file's estimator.window_size; 0 or none: online 50, "
+                           "fixed-lag 4 time constants of the chosen prior, 50 to 2000)")
       ->check(CLI::Range(2, 100000));
   estimate_cmd->add_option("--threads", estimate.threads,
                            "Threads for --mode batch, fixed-lag and direct (0: one per core; default: "

@@ -8,8 +8,8 @@ namespace cradle {
 bool EstimatorOptions::IsValid(std::string* error) const {
   std::ostringstream why;
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (window.size < 2 || window.size > 100000) {
-    why << "estimator.window_size must be in [2, 100000], got " << window.size;
+  if (window.size != 0 && (window.size < 2 || window.size > 100000)) {
+    why << "estimator.window_size must be 0 (derived) or in [2, 100000], got " << window.size;
   } else if (!std::isfinite(prior.motion_psd)) {
     why << "estimator.motion_psd must be finite (<= 0 chooses it from the data)";
   } else if (!positive(prior.initial_motion_psd) || !positive(prior.link_motion_psd)) {

@@ -57,10 +57,21 @@ std::string AtRow(const TactileLog& log, std::size_t k) {
 // Fixed-lag: each row is its sample's estimate when it leaves the window.
 // `prior`: the motion prior chosen from the whole log; `fixed_psd_flags`:
 // flags for every row that come with it. (Online runs EstimateOnlineStream.)
-bool EstimateFixedLag(const Model& model, const TactileLog& log, const EstimatorOptions& options,
+bool EstimateFixedLag(const Model& model, const TactileLog& log, const EstimatorOptions& given_options,
                       const MotionPrior& prior, std::uint32_t fixed_psd_flags,
                       StateTrajectory* estimate, LogEstimationReport* report, std::string* error,
                       Progress* progress) {
+  // A derived window covers the chosen prior's memory at the log's mean
+  // sample interval.
+  EstimatorOptions options = given_options;
+  const std::size_t n = log.samples.size();
+  report->window_derived = options.window.size == 0;
+  if (report->window_derived) {
+    const double dt =
+        n > 1 ? (log.samples[n - 1].t - log.samples[0].t) / static_cast<double>(n - 1) : 1.0;
+    options.window.size = WindowForPrior(prior, dt);
+  }
+  report->window_samples = options.window.size;
   WindowEstimator estimator(model, options);
   estimator.FixMotionPrior(prior);
   estimator.set_report_leaving(true);
@@ -115,6 +126,9 @@ bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
   }
   // The estimator chooses the prior causally (or keeps options.prior.motion_psd).
   WindowEstimator estimator(model, options);
+  report->window_derived = options.window.size == 0;
+  report->window_samples =
+      report->window_derived ? EstimatorOptions::Window::kOnlineSamples : options.window.size;
   std::size_t rows = 0;
   while (true) {
     TactileSample sample;
@@ -197,6 +211,10 @@ std::string LogEstimationReport::BriefReport() const {
   }
   if (bounds_active > 0) {
     report += ", up to " + std::to_string(bounds_active) + " lengths held at a link end";
+  }
+  if (window_samples > 0) {
+    report += ", window " + std::to_string(window_samples) + " samples" +
+              (window_derived ? ", derived from the prior" : "");
   }
   for (int j = 0; j < 2; ++j) {
     if (motion_psd_at_limit[j]) {

@@ -1,5 +1,6 @@
 #include "cradle/window_estimator.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -32,20 +33,43 @@ std::string SolveSummary::BriefReport() const {
   return report;
 }
 
+int WindowForPrior(const MotionPrior& prior, double dt) {
+  using Window = EstimatorOptions::Window;
+  double samples = 0.0;
+  for (int j = 0; j < 2; ++j) {
+    const int m = prior.model[j] == MotionModel::kConstantAcceleration ? 2 : 1;
+    const double lambda = std::sqrt(prior.psd(j) * std::pow(dt, 2 * m + 1)) / prior.reading_std(j);
+    if (!(lambda > 0.0)) return Window::kMaxDerivedSamples;
+    samples = std::max(samples, Window::kMemoryTimeConstants * std::pow(lambda, -1.0 / (m + 1)));
+  }
+  if (!(samples < Window::kMaxDerivedSamples)) return Window::kMaxDerivedSamples;
+  return std::max(Window::kOnlineSamples, static_cast<int>(std::ceil(samples)));
+}
+
+namespace {
+
+// Online, a derived window is kOnlineSamples: the prior is not known yet.
+EstimatorOptions WithOnlineWindow(EstimatorOptions options) {
+  if (options.window.size == 0) options.window.size = EstimatorOptions::Window::kOnlineSamples;
+  return options;
+}
+
+}  // namespace
+
 class WindowEstimator::Impl {
  public:
-  Impl(const Model& model, const EstimatorOptions& options)
+  Impl(const Model& model, const EstimatorOptions& given_options)
       : model_(model),
-        options_(options),
-        chain_(model, options),
-        tuner_(model.theta_std, internal::TunedModels(options), options.prior.estimate_theta_std,
+        options_(WithOnlineWindow(given_options)),
+        chain_(model, options_),
+        tuner_(model.theta_std, internal::TunedModels(options_), options_.prior.estimate_theta_std,
                model.taxel_pitch / std::sqrt(12.0)) {
-    chain_.set_incremental(options.window.incremental);
+    chain_.set_incremental(options_.window.incremental);
     // Causal: q from the readings so far, at the upper end of its
     // likelihood interval (a rate std never far below its error while the
     // readings are few).
     tuner_.set_psd_upper_margin(MotionPriorTuner::kCausalPsdMarginNats);
-    valid_ = model.IsValid(&invalid_reason_) && options.IsValid(&invalid_reason_);
+    valid_ = model.IsValid(&invalid_reason_) && options_.IsValid(&invalid_reason_);
   }
 
   // Transactional: every change is tentative until the solve and the

@@ -42,10 +42,18 @@ struct EstimatorOptions {
   // The online / fixed-lag window and its incremental update.
   struct Window {
     // Samples kept in the window (`window_size`); older samples are
-    // marginalized into a prior. A fixed-lag smoother is within 1 % of the
-    // full smoother's variance after about 4 lambda^-1/2 samples, lambda =
-    // sqrt(q T^3) / sigma; 50 covers 100 Hz logs down to q ~ 0.05 rad^2/s^3.
-    int size = 50;
+    // marginalized into a prior. 0 (the default): derived. Online keeps
+    // kOnlineSamples, which bounds the update's cost (p99 about 110 us at
+    // 1 kHz); fixed-lag covers the smoother's memory, kMemoryTimeConstants
+    // time constants lambda^(-1/(m+1)) of the chosen prior (lambda =
+    // sqrt(q T^(2m+1)) / sigma, m = 1 constant velocity, 2 constant
+    // acceleration), within [kOnlineSamples, kMaxDerivedSamples]
+    // (WindowForPrior, window_estimator.h): at 1 kHz on slow motion about
+    // 200 samples, where 50 would give rates 1.8 times batch's error.
+    int size = 0;
+    static constexpr int kOnlineSamples = 50;
+    static constexpr double kMemoryTimeConstants = 4.0;
+    static constexpr int kMaxDerivedSamples = 2000;
     // Gauss-Newton iterations per update (`max_iterations_per_update`).
     // Each update starts from the previous solution, so a couple of
     // iterations per new sample track the optimum (a real-time iteration

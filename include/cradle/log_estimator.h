@@ -59,6 +59,10 @@ struct LogEstimationReport {
   std::size_t batch_overlap = 0;
   double batch_join_sigmas = 0.0;
   std::array<int, 2> readings{};  // readings of theta1, theta2 in the log
+  // Online and fixed-lag: the window's samples, and whether they were
+  // derived (estimator.window_size 0) rather than given.
+  int window_samples = 0;
+  bool window_derived = false;
   double solve_seconds = 0.0;
 
   std::string BriefReport() const;

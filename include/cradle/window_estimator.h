@@ -61,6 +61,12 @@ struct SolveSummary {
   std::string BriefReport() const;
 };
 
+// The window a fixed-lag smoother with this prior needs to match the full
+// smoother (EstimatorOptions::Window::size's rule for 0): its memory,
+// kMemoryTimeConstants time constants of the slower angle, for samples dt
+// apart, within [kOnlineSamples, kMaxDerivedSamples].
+int WindowForPrior(const MotionPrior& prior, double dt);
+
 // Thread safety: one estimator per thread. The const queries
 // (CalculateEstimate) fill a covariance cache inside the estimator, so they
 // must not run concurrently with each other or with Update on one object;

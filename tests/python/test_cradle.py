@@ -229,7 +229,8 @@ class WindowEstimatorTest(unittest.TestCase):
                                 (math.isnan(row[key]) and math.isnan(batch[key][k])),
                                 f"row {k}, {key}: {row[key]!r} != {batch[key][k]!r}")
         self.assertTrue(online.initialized)
-        self.assertEqual(online.window_samples, model.estimator["window_size"])
+        # window_size 0 (the default) is derived: online keeps 50 samples.
+        self.assertEqual(online.window_samples, model.estimator["window_size"] or 50)
         self.assertEqual(online.estimate(), row)
         summary = online.summary()
         self.assertIn("iterations", summary)
