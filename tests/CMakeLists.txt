@@ -21,6 +21,13 @@ add_executable(cradle_tests
   motion_prior_tuner_test.cc
   chain_test.cc
   chain_problem_test.cc
+  gauss_newton_test.cc
+  incremental_smoother_test.cc
+  marginalization_test.cc
+  chain_undo_test.cc
+  sample_start_test.cc
+  estimate_row_test.cc
+  stuck_sensor_watch_test.cc
   window_estimator_test.cc
   batch_estimator_test.cc
   log_estimator_test.cc

@@ -129,46 +129,6 @@ TEST(Chain, MatchesCeresWithTheRobustLossOnOutliers) {
   ExpectChainMatchesCeres("sample.yaml", 100, 3.0, 1);
 }
 
-// Feeds samples [0, n) of a log to a chain the way the online window does
-// (predicted start, arm offset rate by backward differences, a few
-// Gauss-Newton steps per sample), marginalizing beyond `window` samples.
-// `after_solve`, when given, sees each solve's result before the oldest
-// sample leaves.
-void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,
-                       std::size_t window, int iterations, Chain* chain,
-                       bool incremental = false, std::size_t from = 0,
-                       const std::function<void(const ChainSolveResult&)>& after_solve = {}) {
-  std::string error;
-  ChainSolveResult result;
-  for (std::size_t k = from; k < n; ++k) {
-    const TactileSample& s = log.samples[k];
-    const std::array<double, 2> reading = {s.theta1, s.theta2};
-    const Eigen::Vector2d offset = s.has_arm_offset() ? s.arm_offset : model.arm_offset;
-    if (chain->size() == 0) {
-      const Eigen::Vector2d guess = FirstAngleGuess(reading);
-      chain->Append(s.t, reading, offset, true, guess, InitialState(model, guess, offset));
-    } else {
-      // t and the offset copied first: appending may move the samples (their
-      // storage grows); newest.x is read as an argument, before the call.
-      const ChainSample& newest = chain->sample(chain->size() - 1);
-      const double last_t = newest.t;
-      const Eigen::Vector2d last_offset = newest.arm_offset;
-      chain->Append(s.t, reading, offset, false, Eigen::Vector2d::Zero(),
-                    PredictState(model, newest.x, s.t - last_t, offset));
-      chain->SetArmOffsetRate(chain->size() - 1, (offset - last_offset) / (s.t - last_t));
-    }
-    if (incremental) {
-      ASSERT_TRUE(chain->SolveIncremental(iterations, 0.05, 10, &result, &error)) << error;
-    } else {
-      ASSERT_TRUE(chain->Solve(iterations, &result, &error)) << error;
-    }
-    if (after_solve) after_solve(result);
-    if (chain->size() > window) {
-      ASSERT_TRUE(chain->MarginalizeOldest(&error)) << error;
-    }
-  }
-}
-
 // The inverse of an information matrix, computed on its unit-diagonal
 // scaling D^-1/2 H D^-1/2: the states' units span many orders of magnitude
 // (slip in um, accelerations in rad/s^2), and unscaled LU would lose digits
@@ -430,90 +390,6 @@ TEST(Chain, EveryStepIsCheckedEvenWithOneIterationPerSolve) {
   (void)no_descent;
 }
 
-// Without kept normal equations (batch), Solve factorizes each block as it
-// is linearized: the same arithmetic, so the same solve to the bit. Cases:
-// links long enough (every iteration runs along), links so short that the
-// contacts sit at their ends (the active set: those iterations store the
-// normal equations), single iterations from a poor start (halved steps),
-// and no tolerance at all, so that the last steps are rounding noise that
-// raises the cost (no descent).
-TEST(Chain, FactorizingAsItLinearizesIsTheSameSolve) {
-  Scenario scenario;
-  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
-  Model short_links = scenario.model;
-  short_links.link_lengths = Eigen::Vector2d(0.3, 0.3);
-  const Eigen::Vector2d no_offset(0.0, 0.0), poor_start(0.3, -0.3);
-  struct Case {
-    const char* name;
-    const Model* model;
-    Eigen::Vector2d start_offset;
-    int iterations_per_solve;
-    bool to_rounding;
-  };
-  for (const Case& c : {Case{"long links", &scenario.model, no_offset, 10, false},
-                        Case{"at the link ends", &short_links, no_offset, 10, false},
-                        Case{"poor start", &scenario.model, poor_start, 1, false},
-                        Case{"to rounding", &scenario.model, no_offset, 50, true},
-                        Case{"to rounding at the link ends", &short_links, no_offset, 50, true}}) {
-    SCOPED_TRACE(c.name);
-    EstimatorOptions options;
-    if (c.to_rounding) options.solver.function_tolerance = options.solver.step_tolerance = 0.0;
-    Chain kept(*c.model, options), running(*c.model, options);
-    running.set_keep_normal_equations(false);
-    for (Chain* chain : {&kept, &running}) {
-      chain->SetMotionPrior(MixedPrior(*c.model, 30.0, 0.2));
-      for (std::size_t k = 0; k < 60; ++k) {
-        const TactileSample& s = sim.log.samples[k];
-        const Eigen::Vector2d guess = FirstAngleGuess({s.theta1, s.theta2});
-        const Eigen::Vector2d start =
-            std::isnan(guess(0)) || std::isnan(guess(1)) ? Eigen::Vector2d(2.36, 0.79) : guess;
-        chain->Append(s.t, {s.theta1, s.theta2}, c.model->arm_offset, k == 0, start,
-                      InitialState(*c.model, start + c.start_offset, c.model->arm_offset));
-      }
-    }
-    int at_bound = 0, no_descent = 0;
-    for (int solve = 0; solve < (c.iterations_per_solve == 1 ? 20 : 1); ++solve) {
-      ChainSolveResult a, b;
-      std::string error;
-      ASSERT_TRUE(kept.Solve(c.iterations_per_solve, &a, &error)) << error;
-      ASSERT_TRUE(running.Solve(c.iterations_per_solve, &b, &error)) << error;
-      EXPECT_EQ(a.iterations, b.iterations);
-      EXPECT_EQ(a.termination, b.termination);
-      EXPECT_EQ(a.initial_cost, b.initial_cost);
-      EXPECT_EQ(a.final_cost, b.final_cost);
-      EXPECT_EQ(a.bounds_active, b.bounds_active);
-      at_bound += a.bounds_active;
-      no_descent += a.termination == SolveTermination::kNoDescent;
-      for (std::size_t k = 0; k < kept.size(); ++k) {
-        ASSERT_EQ(kept.sample(k).x, running.sample(k).x) << "solve " << solve << " sample " << k;
-        EXPECT_EQ(kept.sample(k).at_bound, running.sample(k).at_bound) << "sample " << k;
-        EXPECT_EQ(kept.sample(k).outlier, running.sample(k).outlier) << "sample " << k;
-      }
-      std::vector<StateMatrix> covariance_kept, covariance_running;
-      kept.AllCovariances(&covariance_kept);
-      running.AllCovariances(&covariance_running);
-      for (std::size_t k = 0; k < kept.size(); ++k) {
-        ASSERT_EQ(covariance_kept[k], covariance_running[k]) << "sample " << k;
-      }
-    }
-    if (c.model == &short_links) {
-      EXPECT_GT(at_bound, 0) << "the case under test";
-    }
-    if (c.to_rounding) {
-      EXPECT_GT(no_descent, 0) << "the case under test";
-    }
-    if (c.model == &scenario.model) {
-      // Solved without them, the chain has no normal equations to
-      // marginalize from, whatever it is asked to keep from now on.
-      running.set_keep_normal_equations(true);
-      std::string error;
-      EXPECT_FALSE(running.MarginalizeOldest(&error));
-      EXPECT_NE(error.find("keeps no normal equations"), std::string::npos) << error;
-      EXPECT_TRUE(kept.MarginalizeOldest(&error)) << error;
-    }
-  }
-}
-
 // Normal equations from an earlier solve are not the current states':
 // after solves without them, marginalizing fails until a solve keeps them.
 TEST(Chain, NoStaleNormalEquationsAfterSolvesWithoutThem) {
@@ -540,50 +416,6 @@ TEST(Chain, NoStaleNormalEquationsAfterSolvesWithoutThem) {
   EXPECT_NE(error.find("keeps no normal equations"), std::string::npos) << error;
   ASSERT_TRUE(chain.Solve(1, &result, &error)) << error;
   EXPECT_TRUE(chain.MarginalizeOldest(&error)) << error;
-}
-
-// An iteration that starts with a length exactly at its bound stores the
-// normal equations; where its step leaves the bound, its trial points lie
-// inside and are factorized as linearized, over the factorization the
-// iteration started with. When no trial descends, the solve ends at the
-// iteration's start, and its factorization must be that start's again.
-TEST(Chain, ANoDescentAfterTrialsInsideTheBoundsKeepsTheStartsFactorization) {
-  Scenario scenario;
-  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
-  EstimatorOptions options;
-  Chain kept(scenario.model, options), running(scenario.model, options);
-  running.set_keep_normal_equations(false);
-  for (Chain* chain : {&kept, &running}) {
-    chain->SetMotionPrior(MixedPrior(scenario.model, 30.0, 0.2));
-    for (std::size_t k = 0; k < 40; ++k) {
-      const TactileSample& s = sim.log.samples[k];
-      const Eigen::Vector2d guess = FirstAngleGuess({s.theta1, s.theta2});
-      const Eigen::Vector2d start =
-          std::isnan(guess(0)) || std::isnan(guess(1)) ? Eigen::Vector2d(2.36, 0.79) : guess;
-      StateVector x = InitialState(scenario.model, start, scenario.model.arm_offset);
-      if (k == 20) x(StateIndex::kL) = 0.0;  // at its bound; the readings put it well inside
-      chain->Append(s.t, {s.theta1, s.theta2}, scenario.model.arm_offset, k == 0, start, x);
-    }
-  }
-  ChainSolveResult a, b;
-  std::string error;
-  ChainFaultsForTesting().reject_every_step_in = 1;
-  ASSERT_TRUE(kept.Solve(&a, &error)) << error;
-  ChainFaultsForTesting().reject_every_step_in = 1;
-  ASSERT_TRUE(running.Solve(&b, &error)) << error;
-  ChainFaultsForTesting().reject_every_step_in = 0;
-  ASSERT_EQ(a.termination, SolveTermination::kNoDescent);
-  ASSERT_EQ(b.termination, SolveTermination::kNoDescent);
-  EXPECT_EQ(a.bounds_active, 0) << "the case under test: the step leaves the bound";
-  std::vector<StateMatrix> covariance_kept, covariance_running;
-  kept.AllCovariances(&covariance_kept);
-  running.AllCovariances(&covariance_running);
-  for (std::size_t k = 0; k < kept.size(); ++k) {
-    ASSERT_EQ(kept.sample(k).x, running.sample(k).x) << "sample " << k;
-    ASSERT_EQ(covariance_kept[k], covariance_running[k]) << "sample " << k;
-  }
-  // And the stored system is these states': marginalizing from it works.
-  EXPECT_TRUE(running.MarginalizeOldest(&error)) << error;
 }
 
 }  // namespace

@@ -4,15 +4,132 @@
 #ifndef CRADLE_TESTS_CHAIN_TEST_UTIL_H_
 #define CRADLE_TESTS_CHAIN_TEST_UTIL_H_
 
+#include <array>
+#include <cstring>
+#include <utility>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "ceres/ceres.h"
+#include "chain.h"
 #include "chain_problem.h"
+#include "chain_solution.h"
+#include "chain_undo.h"
+#include "cradle/tactile_log.h"
+#include "gauss_newton.h"
 #include "gtest/gtest.h"
+#include "incremental_smoother.h"
+#include "sample_start.h"
 
 namespace cradle {
 namespace internal {
+
+// Whether two values hold the same bits (NaN readings included, which ==
+// would call different).
+template <typename T>
+bool SameBits(const T& a, const T& b) {
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+// Appends sample k of a log to a chain (Chain or ChainProblem) the way the
+// online window does: the first from its readings (FirstAngleGuess,
+// InitialState), the others predicted from the newest (PredictState), with
+// the arm offset rate by backward differences.
+template <typename ChainLike>
+void AppendLikeTheWindow(const Model& model, const TactileLog& log, std::size_t k,
+                         ChainLike* chain) {
+  const TactileSample& s = log.samples[k];
+  const std::array<double, 2> reading = {s.theta1, s.theta2};
+  const Eigen::Vector2d offset = s.has_arm_offset() ? s.arm_offset : model.arm_offset;
+  if (chain->size() == 0) {
+    const Eigen::Vector2d guess = FirstAngleGuess(reading);
+    chain->Append(s.t, reading, offset, true, guess, InitialState(model, guess, offset), false);
+    return;
+  }
+  // t and the offset copied first: appending may move the samples (their
+  // storage grows); newest.x is read as an argument, before the call.
+  const ChainSample& newest = chain->sample(chain->size() - 1);
+  const double last_t = newest.t;
+  const Eigen::Vector2d last_offset = newest.arm_offset;
+  chain->Append(s.t, reading, offset, false, Eigen::Vector2d::Zero(),
+                PredictState(model, newest.x, s.t - last_t, offset), false);
+  chain->SetArmOffsetRate(chain->size() - 1, (offset - last_offset) / (s.t - last_t));
+}
+
+// Feeds samples [0, n) of a log to a chain the way the online window does
+// (predicted start, arm offset rate by backward differences, a few
+// Gauss-Newton steps per sample), marginalizing beyond `window` samples.
+// `after_solve`, when given, sees each solve's result before the oldest
+// sample leaves.
+inline void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,
+                              std::size_t window, int iterations, Chain* chain,
+                              bool incremental = false, std::size_t from = 0,
+                              const std::function<void(const ChainSolveResult&)>& after_solve = {}) {
+  std::string error;
+  ChainSolveResult result;
+  for (std::size_t k = from; k < n; ++k) {
+    AppendLikeTheWindow(model, log, k, chain);
+    if (incremental) {
+      ASSERT_TRUE(chain->SolveIncremental(iterations, 0.05, 10, &result, &error)) << error;
+    } else {
+      ASSERT_TRUE(chain->Solve(iterations, &result, &error)) << error;
+    }
+    if (after_solve) after_solve(result);
+    if (chain->size() > window) {
+      ASSERT_TRUE(chain->MarginalizeOldest(&error)) << error;
+    }
+  }
+}
+
+// The rooms of a chain (chain.h) driven one by one, as Chain drives them,
+// so that a test can look at the problem, the solution and the undo between
+// the steps. The commits mirror Chain's (chain.cc).
+struct ChainRooms {
+  ChainRooms(const Model& model, const EstimatorOptions& options) : problem(model, options) {}
+
+  // A full solve (collecting the unary terms, as an incremental chain's),
+  // committed when it succeeds and `commit`, rolled back when it fails.
+  bool FullSolve(int max_iterations, bool commit, ChainSolveResult* result, std::string* error) {
+    undo.BeginFullSolve(problem, &solution);
+    GaussNewtonSolver solver(&problem, &workspace, true, true);
+    if (!solver.Solve(max_iterations, result, error)) {
+      undo.Rollback(&problem, &solution);
+      return false;
+    }
+    if (!commit) return true;
+    std::swap(solution.linear.system, workspace.linear.system);
+    std::swap(solution.linear.factorization, workspace.linear.factorization);
+    std::swap(solution.linear.unary, workspace.linear.unary);
+    solution.unary_state = UnaryTermsState::kCurrent;
+    solution.motion_version = problem.motion_version();
+    solution.factorization_state = FactorizationState::kAtStates;
+    solution.pending_exact_from = ChainSolution::kNoExactSteps;
+    solution.covariance_cache_valid = false;
+    undo.CommitFullSolve(true);
+    return true;
+  }
+
+  // An incremental update of the newest sample, committed when it solves
+  // and `commit`; rolled back otherwise.
+  IncrementalOutcome Incremental(const IncrementalSettings& settings, bool commit,
+                                 ChainSolveResult* result, std::string* error) {
+    undo.BeginIncremental(problem, &solution);
+    const IncrementalOutcome outcome =
+        UpdateIncrementally(settings, &problem, &solution, &undo, result, error);
+    if (outcome != IncrementalOutcome::kSolved) {
+      undo.Rollback(&problem, &solution);
+    } else if (commit) {
+      undo.CommitIncremental();
+    }
+    return outcome;
+  }
+
+  ChainProblem problem;
+  ChainSolution solution;
+  GaussNewtonWorkspace workspace;
+  ChainUndo undo;
+};
 
 // theta1 under the constant-acceleration prior (q_acceleration, rad^2/s^5),
 // theta2 under the constant-velocity one (q_velocity, rad^2/s^3): every
