@@ -102,43 +102,38 @@ std::string Short(double value) {
   return text;
 }
 
+// The 14 plotted columns (2..15) of a row's values or std `v`: theta as arc
+// length from `origin` (r_a (theta - origin)), the rates likewise scaled.
+Values PlottedColumns(const std::array<double, kNumStateColumns>& v, const double origin[2],
+                      double r_a) {
+  return {r_a * (v[StateColumn::kTheta1] - origin[0]),
+          r_a * (v[StateColumn::kTheta2] - origin[1]),
+          v[StateColumn::kL1],
+          v[StateColumn::kL2],
+          v[StateColumn::kD1],
+          v[StateColumn::kD2],
+          r_a * v[StateColumn::kTheta1Dot],
+          r_a * v[StateColumn::kTheta2Dot],
+          v[StateColumn::kL1Dot],
+          v[StateColumn::kL2Dot],
+          v[StateColumn::kD1Dot],
+          v[StateColumn::kD2Dot],
+          v[StateColumn::kP3x],
+          v[StateColumn::kP3y]};
+}
+
 // The 14 plotted values of a row (columns 2..15) and their std.
 void PlotValues(const StateRow& row, const StateRow& first, double r_a, bool has_std,
                 Values* value, Values* sd) {
-  const auto& v = row.value;
-  *value = {r_a * (v[StateColumn::kTheta1] - first.value[StateColumn::kTheta1]),
-            r_a * (v[StateColumn::kTheta2] - first.value[StateColumn::kTheta2]),
-            v[StateColumn::kL1],
-            v[StateColumn::kL2],
-            v[StateColumn::kD1],
-            v[StateColumn::kD2],
-            r_a * v[StateColumn::kTheta1Dot],
-            r_a * v[StateColumn::kTheta2Dot],
-            v[StateColumn::kL1Dot],
-            v[StateColumn::kL2Dot],
-            v[StateColumn::kD1Dot],
-            v[StateColumn::kD2Dot],
-            v[StateColumn::kP3x],
-            v[StateColumn::kP3y]};
+  const double start[2] = {first.value[StateColumn::kTheta1], first.value[StateColumn::kTheta2]};
+  *value = PlottedColumns(row.value, start, r_a);
   if (!has_std) {
     sd->fill(0.0);
     return;
   }
-  const auto& s = row.std;
-  *sd = {r_a * s[StateColumn::kTheta1],
-         r_a * s[StateColumn::kTheta2],
-         s[StateColumn::kL1],
-         s[StateColumn::kL2],
-         s[StateColumn::kD1],
-         s[StateColumn::kD2],
-         r_a * s[StateColumn::kTheta1Dot],
-         r_a * s[StateColumn::kTheta2Dot],
-         s[StateColumn::kL1Dot],
-         s[StateColumn::kL2Dot],
-         s[StateColumn::kD1Dot],
-         s[StateColumn::kD2Dot],
-         s[StateColumn::kP3x],
-         s[StateColumn::kP3y]};
+  // A std is not shifted (s - 0 is s, bit for bit).
+  const double none[2] = {0.0, 0.0};
+  *sd = PlottedColumns(row.std, none, r_a);
 }
 
 // The arm offset at a row, from eq. 8 solved for r_rl (the state file does not

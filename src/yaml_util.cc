@@ -10,6 +10,18 @@
 
 namespace cradle {
 namespace internal {
+namespace {
+
+// A key missing from its mapping (`where`): an error when it is required
+// ("missing required key 'k'", or section), else fine (its default
+// stands). Returns whether the lookup succeeds.
+bool Absent(const std::string& where, const char* what, const std::string& key, bool required,
+            std::string* error) {
+  if (required) *error = where + "missing required " + what + " '" + key + "'";
+  return !required;
+}
+
+}  // namespace
 
 bool YamlReader::Load(YAML::Node* root, std::string* error) const {
   std::ifstream in(path_, std::ios::binary);
@@ -88,10 +100,7 @@ bool YamlReader::GetDouble(const YAML::Node& map, const std::string& key,
                            bool required, double* value,
                            std::string* error) const {
   const YAML::Node node = map[key];
-  if (!node) {
-    if (required) *error = Where(map) + "missing required key '" + key + "'";
-    return !required;
-  }
+  if (!node) return Absent(Where(map), "key", key, required, error);
   return ScalarToDouble(node, key, value, error);
 }
 
@@ -99,10 +108,7 @@ bool YamlReader::GetVector2(const YAML::Node& map, const std::string& key,
                             bool required, Eigen::Vector2d* value,
                             std::string* error) const {
   const YAML::Node node = map[key];
-  if (!node) {
-    if (required) *error = Where(map) + "missing required key '" + key + "'";
-    return !required;
-  }
+  if (!node) return Absent(Where(map), "key", key, required, error);
   if (!node.IsSequence() || node.size() != 2) {
     *error = Where(node) + "'" + key + "' must be a list of two numbers, e.g. [0.1, 0.2]";
     return false;
@@ -119,10 +125,7 @@ bool YamlReader::GetUint64(const YAML::Node& map, const std::string& key,
                            bool required, unsigned long long* value,
                            std::string* error) const {
   const YAML::Node node = map[key];
-  if (!node) {
-    if (required) *error = Where(map) + "missing required key '" + key + "'";
-    return !required;
-  }
+  if (!node) return Absent(Where(map), "key", key, required, error);
   const std::string text = node.IsScalar() ? node.Scalar() : "";
   if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos ||
       text.size() > 19) {
@@ -137,10 +140,7 @@ bool YamlReader::GetString(const YAML::Node& map, const std::string& key,
                            bool required, std::string* value,
                            std::string* error) const {
   const YAML::Node node = map[key];
-  if (!node) {
-    if (required) *error = Where(map) + "missing required key '" + key + "'";
-    return !required;
-  }
+  if (!node) return Absent(Where(map), "key", key, required, error);
   if (!node.IsScalar()) {
     *error = Where(node) + "'" + key + "' must be a single word";
     return false;
@@ -154,9 +154,8 @@ bool YamlReader::GetMap(const YAML::Node& map, const std::string& key,
                         std::string* error) const {
   const YAML::Node node = map[key];
   if (!node) {
-    if (required) *error = Where(map) + "missing required section '" + key + "'";
     *value = YAML::Node(YAML::NodeType::Undefined);
-    return !required;
+    return Absent(Where(map), "section", key, required, error);
   }
   if (!node.IsMap()) {
     *error = Where(node) + "'" + key + "' must be a mapping (key: value entries)";
