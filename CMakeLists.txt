@@ -129,7 +129,8 @@ if(CRADLE_BUILD_TOOL)
   set_target_properties(cradle_tool PROPERTIES INSTALL_RPATH "$ORIGIN/${CRADLE_BIN_TO_LIB}")
 endif()
 
-# The Python module (pybind11): `import cradle` with PYTHONPATH=<build>/python.
+# The Python module (pybind11): `import cradle` with PYTHONPATH=<build>/python
+# (or `pip install .`: setup.py builds this target alone, libraries static).
 # It is built by default when pybind11, the Python headers and an interpreter
 # with numpy are found. Python_EXECUTABLE chooses the interpreter; without it,
 # the first python3 on PATH (then /usr/bin/python3) that imports numpy.
@@ -175,14 +176,27 @@ if(CRADLE_BUILD_PYTHON)
                         "(python3-dev) and a python3 with numpy (python3-numpy); "
                         "Python_EXECUTABLE chooses the interpreter")
   endif()
+  # The package `cradle` (src/python/cradle: __init__.py, the estimate_files
+  # helpers, the type stubs) around the extension `cradle._cradle`, in
+  # <build>/python/cradle: `import cradle` with PYTHONPATH=<build>/python.
+  set(CRADLE_PYTHON_PACKAGE_FILES __init__.py __init__.pyi _archive.py py.typed)
+  set(CRADLE_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/cradle)
+  foreach(file IN LISTS CRADLE_PYTHON_PACKAGE_FILES)
+    configure_file(src/python/cradle/${file} ${CRADLE_PYTHON_PACKAGE_DIR}/${file} COPYONLY)
+  endforeach()
   pybind11_add_module(cradle_python MODULE NO_EXTRAS src/python/cradle_python.cc)
   set_target_properties(cradle_python PROPERTIES
-    OUTPUT_NAME cradle
-    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+    OUTPUT_NAME _cradle
+    LIBRARY_OUTPUT_DIRECTORY ${CRADLE_PYTHON_PACKAGE_DIR})
   target_link_libraries(cradle_python PRIVATE cradle::tools)
+  # Linked statically (pip install: BUILD_SHARED_LIBS=OFF), the libraries'
+  # symbols stay inside the extension.
+  if(NOT BUILD_SHARED_LIBS AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_link_options(cradle_python PRIVATE "LINKER:--exclude-libs,ALL")
+  endif()
   target_compile_options(cradle_python PRIVATE ${CRADLE_WARNINGS})
   message(STATUS "cradle: Python module for ${Python_EXECUTABLE} (${Python_VERSION}) "
-                 "in ${CMAKE_BINARY_DIR}/python")
+                 "in ${CRADLE_PYTHON_PACKAGE_DIR}")
 endif()
 
 if(CRADLE_INSTALL)
@@ -199,6 +213,30 @@ if(CRADLE_INSTALL)
     install(TARGETS cradle_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
   install(EXPORT cradleTargets NAMESPACE cradle:: DESTINATION ${CRADLE_CMAKE_DIR})
+  # The Python package, where the prefix's python3 finds it: on Debian's
+  # Python (it has the deb_system scheme) lib/python3/dist-packages, found by
+  # /usr/bin/python3 from /usr and /usr/local; elsewhere the interpreter's
+  # own platlib below the prefix (lib/python3.X/site-packages).
+  if(CRADLE_BUILD_PYTHON)
+    if(NOT DEFINED CRADLE_PYTHON_INSTALL_DIR)
+      execute_process(
+        COMMAND ${Python_EXECUTABLE} -c "import sysconfig; print('lib/python3/dist-packages' if 'deb_system' in sysconfig.get_scheme_names() else sysconfig.get_path('platlib', 'posix_prefix', vars={'base': '', 'platbase': ''}).lstrip('/'))"
+        OUTPUT_VARIABLE python_dir OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE python_dir_code)
+      if(NOT python_dir_code EQUAL 0 OR NOT python_dir)
+        set(python_dir lib/python3/dist-packages)
+      endif()
+      set(CRADLE_PYTHON_INSTALL_DIR ${python_dir} CACHE STRING
+          "Where `cmake --install` puts the Python package cradle, relative to the prefix")
+    endif()
+    install(TARGETS cradle_python LIBRARY DESTINATION ${CRADLE_PYTHON_INSTALL_DIR}/cradle)
+    list(TRANSFORM CRADLE_PYTHON_PACKAGE_FILES PREPEND ${PROJECT_SOURCE_DIR}/src/python/cradle/
+         OUTPUT_VARIABLE python_files)
+    install(FILES ${python_files} DESTINATION ${CRADLE_PYTHON_INSTALL_DIR}/cradle)
+    # The installed extension finds the installed libraries.
+    file(RELATIVE_PATH CRADLE_PYTHON_TO_LIB
+         ${CMAKE_INSTALL_PREFIX}/${CRADLE_PYTHON_INSTALL_DIR}/cradle ${CMAKE_INSTALL_FULL_LIBDIR})
+    set_target_properties(cradle_python PROPERTIES INSTALL_RPATH "$ORIGIN/${CRADLE_PYTHON_TO_LIB}")
+  endif()
   # A static libcradle brings its private dependencies into the user's link.
   get_target_property(CRADLE_LIBRARY_TYPE cradle TYPE)
   if(CRADLE_LIBRARY_TYPE STREQUAL "STATIC_LIBRARY")

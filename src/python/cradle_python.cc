@@ -1,4 +1,5 @@
-// The Python module `cradle`: the library's file readers, estimators,
+// The extension `cradle._cradle` of the Python package `cradle`
+// (src/python/cradle/__init__.py re-exports it): the library's file readers, estimators,
 // simulator and evaluation on numpy arrays. Every estimate goes through the
 // same functions as the `cradle` tool (EstimateLog; WindowEstimator::Update
 // and CalculateEstimate online), so the numbers are the tool's, bit for bit.
@@ -8,6 +9,7 @@
 #include <cstdio>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "cradle/evaluation.h"
 #include "cradle/log_estimator.h"
@@ -308,6 +310,67 @@ py::dict Estimate(const ModelFile& file, const py::handle& t, const py::handle& 
   return TrajectoryToDict(estimate);
 }
 
+// `cradle estimate --model MODEL --log LOG --out OUT --mode MODE [--window N]`
+// without the console: the same reader, EstimateLog and atomic writer, so
+// OUT holds the tool's bytes (and nothing when it fails). Returns the tool's
+// warnings, each prefixed with the log as the tool prints them.
+std::vector<std::string> EstimateFile(const std::string& model_path, const std::string& log_path,
+                                      const std::string& out_path, const std::string& mode_name,
+                                      const py::object& window) {
+  cradle::EstimationMode mode;
+  if (!cradle::ParseEstimationMode(mode_name, &mode)) {
+    Fail("mode '" + mode_name + "': expected batch, fixed-lag, online or direct");
+  }
+  const bool windowed =
+      mode == cradle::EstimationMode::kOnline || mode == cradle::EstimationMode::kFixedLag;
+  if (!window.is_none() && !windowed) {
+    Fail("window applies to mode online and fixed-lag, not " + mode_name);
+  }
+  const bool window_given = !window.is_none();
+  const int window_size = window_given ? window.cast<int>() : 0;
+  std::vector<std::string> warnings;
+  std::string error;
+  bool ok = true;
+  {
+    py::gil_scoped_release release;
+    cradle::Model model;
+    cradle::EstimatorOptions options;
+    cradle::TactileLog log;
+    cradle::StateTrajectory estimate;
+    cradle::LogEstimationReport report;
+    if (!cradle::LoadModel(model_path, &model, &options, &error)) {
+      ok = false;
+    } else {
+      if (window_given) options.window.size = window_size;
+      if (!options.IsValid(&error)) {
+        error = model_path + ": " + error;
+        ok = false;
+      }
+    }
+    if (ok && !cradle::ReadTactileLog(log_path, &log, &error)) ok = false;
+    if (ok && windowed && static_cast<std::size_t>(options.window.size) > log.samples.size()) {
+      warnings.push_back("the window (" + std::to_string(options.window.size) + " samples, from " +
+                         (window_given ? std::string("window") :
+                                         "estimator.window_size in " + model_path) +
+                         ") is longer than the log (" + std::to_string(log.samples.size()) +
+                         " rows): every sample stays in the window");
+    }
+    if (ok && !cradle::EstimateLog(model, log, mode, options, &estimate, &report, &error)) {
+      error = log_path + ": " + error;
+      ok = false;
+    }
+    if (ok && !cradle::WriteStateFile(out_path, estimate, options.batch.threads, &error)) {
+      ok = false;
+    }
+    if (ok) {
+      for (const std::string& w : report.theta_std_warnings) warnings.push_back(log_path + ": " + w);
+      for (const std::string& w : report.warnings) warnings.push_back(log_path + ": " + w);
+    }
+  }
+  if (!ok) Fail(error);
+  return warnings;
+}
+
 // The online estimator, one sample at a time: what EstimateLog's online
 // mode does per row.
 class PyWindowEstimator {
@@ -410,7 +473,7 @@ py::dict OptionsToDict(const cradle::EstimatorOptions& o) {
 
 }  // namespace
 
-PYBIND11_MODULE(cradle, m) {
+PYBIND11_MODULE(_cradle, m) {
   m.doc() =
       "cradle: how a two-link object held in both arms lies and slips, estimated from the\n"
       "contact angles of the arms' tactile skins. Results equal the cradle tool's.";
@@ -482,6 +545,30 @@ PYBIND11_MODULE(cradle, m) {
       },
       py::arg("path"),
       "Reads a state file (a truth or an estimate): a dict of numpy arrays, one per column.");
+
+  m.def(
+      "write_state",
+      [](const std::string& path, const py::dict& estimate) {
+        const cradle::StateTrajectory trajectory = TrajectoryFromDict(estimate, "estimate");
+        std::string error;
+        bool ok;
+        {
+          py::gil_scoped_release release;
+          ok = cradle::WriteStateFile(path, trajectory, &error);
+        }
+        if (!ok) Fail(error);
+      },
+      py::arg("path"), py::arg("estimate"),
+      "Writes a state file (a dict of arrays as estimate() or read_state() returns: t, the "
+      "state columns, optionally all their _std columns and flags) as the cradle tool writes "
+      "it, atomically: a failed write leaves no file.");
+
+  m.def("estimate_file", &EstimateFile, py::arg("model"), py::arg("log"), py::arg("out"),
+        py::kw_only(), py::arg("mode") = "batch", py::arg("window") = py::none(),
+        "Estimates one log file into a state file, as `cradle estimate --model MODEL --log LOG "
+        "--out OUT --mode MODE [--window N]` does: the same bytes, written atomically (a "
+        "failure leaves no file and raises ValueError with the tool's message). Returns the "
+        "warnings the tool would print (a list of str). Releases the GIL while it runs.");
 
   m.def("estimate", &Estimate, py::arg("model"), py::arg("t"), py::arg("theta1"),
         py::arg("theta2"), py::kw_only(), py::arg("mode") = "batch",
