@@ -1,4 +1,5 @@
-"""Tests of the Python module `cradle`, run by ctest as
+"""Tests of the Python module `cradle` (with estimate_files on a Dask LocalCluster
+when python3-distributed is installed), run by ctest as
 
     PYTHONPATH=<build>/python CRADLE_TOOL=<build>/cradle CRADLE_DATA_DIR=data \
         python3 tests/python/test_cradle.py
@@ -378,6 +379,206 @@ class SimulateEvaluateTest(unittest.TestCase):
             cradle.evaluate(truth, {k: v[:-1] for k, v in batch.items()})
         with self.assertRaisesRegex(ValueError, "'_std' columns"):
             cradle.evaluate(truth, {k: v for k, v in batch.items() if k != "l1_std"})
+
+
+def write_log(path, log):
+    """A tactile log file: t, theta1, theta2, every value exact (repr), NaN empty."""
+    with open(path, "w") as f:
+        f.write("t,theta1,theta2\n")
+        for row in zip(log["t"], log["theta1"], log["theta2"]):
+            f.write(",".join("" if math.isnan(v) else repr(float(v)) for v in row) + "\n")
+
+
+def read_bytes(path):
+    with open(path, "rb") as f:
+        return f.read()
+
+
+try:
+    import distributed
+except ImportError:  # optional: python3-distributed
+    distributed = None
+
+
+class EstimateFilesTest(unittest.TestCase):
+    """estimate_files on an archive of 8 simulated logs and a bad one: every output is
+    the tool's file, byte for byte; the bad log is reported by name."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.work = tempfile.TemporaryDirectory()
+        work = cls.work.name
+        cls.logs = []
+        for seed in range(1, 9):
+            _, log = cradle.simulate(MODEL, seed=seed)
+            path = os.path.join(work, "logs", f"run{seed}.csv")
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            write_log(path, log)
+            cls.logs.append(path)
+        # Times going back at row 50: the reader refuses the file.
+        _, log = cradle.simulate(MODEL, seed=9)
+        log["t"][50] = log["t"][48]
+        cls.bad = os.path.join(work, "logs", "backwards.csv")
+        write_log(cls.bad, log)
+        cls.expected = {}
+        for path in cls.logs:
+            out = os.path.join(work, "tool", os.path.basename(path))
+            os.makedirs(os.path.dirname(out), exist_ok=True)
+            run_tool("estimate", "--model", MODEL, "--log", path, "--out", out,
+                     "--mode", "batch", "--quiet")
+            cls.expected[path] = read_bytes(out)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.work.cleanup()
+
+    def check_archive(self, out_dir, **kwargs):
+        archive = self.logs[:4] + [self.bad] + self.logs[4:]
+        summary = cradle.estimate_files(archive, MODEL, out_dir, **kwargs)
+        self.assertEqual(list(summary), archive)
+        for path in self.logs:
+            self.assertEqual(summary[path], "written")
+            out = cradle.estimate_output_path(path, out_dir)
+            self.assertEqual(os.path.basename(out),
+                             os.path.splitext(os.path.basename(path))[0] + "_estimate.csv")
+            self.assertEqual(read_bytes(out), self.expected[path], path)
+        # The reader's message, naming the file and the line.
+        self.assertTrue(summary[self.bad].startswith(self.bad + ":"), summary[self.bad])
+        self.assertIn("increasing", summary[self.bad])
+        # Nothing else in out_dir: no partial or temporary file.
+        self.assertEqual(sorted(os.listdir(out_dir)),
+                         sorted(os.path.basename(cradle.estimate_output_path(p, out_dir))
+                                for p in self.logs))
+        # Again: the written ones are skipped, the bad one fails again.
+        again = cradle.estimate_files(archive, MODEL, out_dir, **kwargs)
+        self.assertEqual(again, dict(summary, **{p: "skipped" for p in self.logs}))
+        # Without skip_existing, a log is estimated again.
+        third = cradle.estimate_files(self.logs[:1], MODEL, out_dir, skip_existing=False,
+                                      **kwargs)
+        self.assertEqual(third, {self.logs[0]: "written"})
+        self.assertEqual(read_bytes(cradle.estimate_output_path(self.logs[0], out_dir)),
+                         self.expected[self.logs[0]])
+
+    def test_thread_pool(self):
+        self.check_archive(os.path.join(self.work.name, "threads"), threads=3)
+
+    @unittest.skipIf(distributed is None, "dask.distributed is not installed (python3-distributed)")
+    def test_dask_local_cluster(self):
+        import logging
+        import warnings
+        warnings.filterwarnings("ignore", category=DeprecationWarning, module="tornado")
+        with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                      host="127.0.0.1", dashboard_address=None,
+                                      silence_logs=logging.ERROR) as cluster, \
+                distributed.Client(cluster) as client:
+            self.check_archive(os.path.join(self.work.name, "dask"), client=client)
+
+    def test_other_modes_equal_tool(self):
+        out_dir = os.path.join(self.work.name, "modes")
+        for mode, extra in (("online", ["--window", "20"]), ("fixed-lag", []), ("direct", [])):
+            window = int(extra[1]) if extra else None
+            summary = cradle.estimate_files(self.logs[:2], MODEL, os.path.join(out_dir, mode),
+                                            mode=mode, window=window)
+            self.assertEqual(set(summary.values()), {"written"}, summary)
+            for path in self.logs[:2]:
+                tool_out = os.path.join(out_dir, mode + "_tool.csv")
+                run_tool("estimate", "--model", MODEL, "--log", path, "--out", tool_out,
+                         "--mode", mode, "--quiet", *extra)
+                self.assertEqual(
+                    read_bytes(cradle.estimate_output_path(path, os.path.join(out_dir, mode))),
+                    read_bytes(tool_out), f"{mode} {path}")
+
+    def test_problems_reported_by_name(self):
+        out_dir = os.path.join(self.work.name, "problems")
+        missing = os.path.join(self.work.name, "logs", "missing.csv")
+        same_stem = os.path.join(self.work.name, "run1.csv")
+        with open(same_stem, "w") as f:
+            f.write("t,theta1,theta2\n")
+        summary = cradle.estimate_files([self.logs[0], missing, same_stem], MODEL, out_dir)
+        self.assertEqual(summary[self.logs[0]], "written")
+        self.assertIn(missing, summary[missing])
+        self.assertIn("is that of " + self.logs[0], summary[same_stem])
+        # A bad model: every log says so; nothing is written.
+        summary = cradle.estimate_files(self.logs[:2], os.path.join(self.work.name, "none.yaml"),
+                                        os.path.join(out_dir, "no_model"))
+        for path in self.logs[:2]:
+            self.assertIn("none.yaml", summary[path])
+        self.assertFalse(os.path.exists(cradle.estimate_output_path(self.logs[0],
+                                                                    os.path.join(out_dir, "no_model"))))
+        # Arguments that are wrong for every log raise.
+        with self.assertRaisesRegex(ValueError, "mode 'smooth'"):
+            cradle.estimate_files(self.logs, MODEL, out_dir, mode="smooth")
+        with self.assertRaisesRegex(ValueError, "window applies"):
+            cradle.estimate_files(self.logs, MODEL, out_dir, window=10)
+        with self.assertRaises(TypeError):
+            cradle.estimate_files(self.logs, cradle.load_model(MODEL), out_dir)
+        with self.assertRaises(TypeError):
+            cradle.estimate_files(self.logs[0], MODEL, out_dir)
+
+    def test_estimate_file_and_write_state(self):
+        out_dir = os.path.join(self.work.name, "single")
+        os.makedirs(out_dir)
+        out = os.path.join(out_dir, "e.csv")
+        self.assertEqual(cradle.estimate_file(MODEL, self.logs[0], out), [])
+        self.assertEqual(read_bytes(out), self.expected[self.logs[0]])
+        with self.assertRaisesRegex(ValueError, "^" + re.escape(self.bad) + ":"):
+            cradle.estimate_file(MODEL, self.bad, os.path.join(out_dir, "bad.csv"))
+        self.assertEqual(os.listdir(out_dir), ["e.csv"])
+        # write_state writes what the tool writes for the same estimate.
+        model = cradle.load_model(MODEL)
+        log = cradle.read_log(self.logs[0])
+        est = cradle.estimate(model, log["t"], log["theta1"], log["theta2"])
+        cradle.write_state(os.path.join(out_dir, "w.csv"), est)
+        self.assertEqual(read_bytes(os.path.join(out_dir, "w.csv")), self.expected[self.logs[0]])
+        with self.assertRaisesRegex(ValueError, "no 't' column"):
+            cradle.write_state(os.path.join(out_dir, "x.csv"), {})
+
+
+class StubTest(unittest.TestCase):
+    """The type stubs (cradle/__init__.pyi) name everything the module exposes, with
+    its docstrings."""
+
+    def test_stubs_cover_the_module(self):
+        import ast
+        import inspect
+        package = os.path.dirname(cradle.__file__)
+        self.assertTrue(os.path.exists(os.path.join(package, "py.typed")))
+        with open(os.path.join(package, "__init__.pyi")) as f:
+            tree = ast.parse(f.read())
+        stubbed = {}
+        for node in tree.body:
+            if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+                stubbed[node.name] = node
+            elif isinstance(node, ast.AnnAssign):
+                stubbed[node.target.id] = node
+
+        def words(text):
+            return " ".join((text or "").split())
+
+        def check_doc(node, obj, name):
+            doc = ast.get_docstring(node)
+            runtime = words(inspect.getdoc(obj))
+            if doc is None:
+                self.assertFalse(runtime and not isinstance(obj, property), name)
+                return
+            self.assertIn(words(doc), runtime, name)
+
+        public = set(cradle.__all__)
+        self.assertEqual(public, {n for n in dir(cradle) if not n.startswith("_")}
+                         | {"__version__"})
+        self.assertEqual(set(stubbed), public)
+        for name in public:
+            obj = getattr(cradle, name)
+            if isinstance(stubbed[name], ast.AnnAssign):
+                continue
+            check_doc(stubbed[name], obj, name)
+            if isinstance(stubbed[name], ast.ClassDef):
+                members = {m.name: m for m in stubbed[name].body
+                           if isinstance(m, ast.FunctionDef) and m.name != "__init__"}
+                runtime = {m for m in vars(obj) if not m.startswith("_")}
+                self.assertEqual(set(members), runtime, name)
+                for member, node in members.items():
+                    check_doc(node, getattr(obj, member), f"{name}.{member}")
 
 
 @unittest.skipUnless(README, "CRADLE_README not set")
