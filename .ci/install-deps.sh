@@ -16,6 +16,8 @@ packages=("$@")
   gnuplot-nox fonts-dejavu-core  # gnuplot and the font of the figures
   pybind11-dev python3-dev       # the Python module
   python3-numpy                  # its arrays, and its tests
+  python3-setuptools python3-wheel python3-venv python3-pip  # pip install . (its test)
+  python3-distributed            # optional: estimate_files on a Dask cluster (its test)
 )
 missing=()
 for package in "${packages[@]}"; do

@@ -83,5 +83,19 @@ if(CRADLE_BUILD_PYTHON)
   add_test(NAME python_module
     COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_cradle.py -v)
   set_tests_properties(python_module PROPERTIES ENVIRONMENT
-    "PYTHONPATH=$<TARGET_FILE_DIR:cradle_python>;CRADLE_TOOL=$<TARGET_FILE:cradle_tool>;CRADLE_DATA_DIR=${PROJECT_SOURCE_DIR}/data;CRADLE_README=${PROJECT_SOURCE_DIR}/README.md")
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CRADLE_TOOL=$<TARGET_FILE:cradle_tool>;CRADLE_DATA_DIR=${PROJECT_SOURCE_DIR}/data;CRADLE_README=${PROJECT_SOURCE_DIR}/README.md")
+
+  # `pip install .` into a fresh venv in the build tree (a second, static
+  # build of the library and the module: several minutes), then the README's
+  # Python example with that venv's python.
+  set(pip_cmake_args "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}")
+  if(CMAKE_CXX_COMPILER_LAUNCHER)
+    string(APPEND pip_cmake_args " -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}")
+  endif()
+  add_test(NAME pip_install
+    COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_pip_install.py)
+  set_tests_properties(pip_install PROPERTIES
+    ENVIRONMENT "CRADLE_SOURCE_DIR=${PROJECT_SOURCE_DIR};WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/pip_install;CMAKE_ARGS=${pip_cmake_args}"
+    TIMEOUT 3600
+    LABELS slow)
 endif()
