@@ -53,7 +53,8 @@ add_subdirectory(fuzz)
 
 # The installed package: `cmake --install` into a temporary prefix, then a
 # small project using find_package(cradle) runs the README's online-API
-# example and must give the tool's `--mode online` numbers.
+# example and must give the tool's `--mode online` numbers (and the installed
+# Python package, when built, the tool's file).
 if(CRADLE_INSTALL)
   add_test(NAME installed_package
     COMMAND ${CMAKE_COMMAND}
@@ -65,6 +66,8 @@ if(CRADLE_INSTALL)
       -DCONSUMER_CXX_COMPILER=${CMAKE_CXX_COMPILER}
       "-DCONSUMER_CXX_FLAGS=${CMAKE_CXX_FLAGS}"
       -DCONSUMER_BUILD_TYPE=${CMAKE_BUILD_TYPE}
+      -DPYTHON_EXECUTABLE=$<$<BOOL:${CRADLE_BUILD_PYTHON}>:${Python_EXECUTABLE}>
+      -DCRADLE_PYTHON_INSTALL_DIR=${CRADLE_PYTHON_INSTALL_DIR}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_installed.cmake)
 endif()
 

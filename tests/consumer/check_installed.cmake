@@ -4,6 +4,7 @@
 # estimate, number for number, and the tool's evaluation of it (cradle::tools).
 #   -DCRADLE_BUILD_DIR= -DCRADLE_SOURCE_DIR= -DWORK_DIR= -DCRADLE_TOOL=
 #   -DCONSUMER_GENERATOR= -DCONSUMER_CXX_COMPILER= -DCONSUMER_CXX_FLAGS= -DCONSUMER_BUILD_TYPE=
+#   [-DPYTHON_EXECUTABLE= -DCRADLE_PYTHON_INSTALL_DIR=] (the Python package, when built)
 cmake_minimum_required(VERSION 3.18)
 
 function(run)
@@ -88,4 +89,30 @@ run(${consumer_evaluate} ${CRADLE_SOURCE_DIR}/data/sample_truth.csv
 if(NOT last_output STREQUAL tool_table)
   message(FATAL_ERROR "the consumer's evaluation differs from the tool's:\n"
                       "${last_output}\n${tool_table}")
+endif()
+
+# The Python package (when built): where the prefix's python3 finds it, its
+# stubs beside it, its extension finding the installed libraries, and its
+# estimate_file writing the installed tool's file.
+if(PYTHON_EXECUTABLE AND CRADLE_PYTHON_INSTALL_DIR)
+  set(python_dir ${prefix}/${CRADLE_PYTHON_INSTALL_DIR})
+  foreach(file __init__.py __init__.pyi py.typed _archive.py)
+    if(NOT EXISTS ${python_dir}/cradle/${file})
+      message(FATAL_ERROR "not installed: ${CRADLE_PYTHON_INSTALL_DIR}/cradle/${file}")
+    endif()
+  endforeach()
+  # (No semicolons in the code: run() would split it.)
+  run(${CMAKE_COMMAND} -E env PYTHONPATH=${python_dir} ${PYTHON_EXECUTABLE} -c
+      "import sys, cradle, cradle._cradle as c\ncradle.estimate_file(*sys.argv[1:], mode='online')\nprint(c.__file__)"
+      ${CRADLE_SOURCE_DIR}/data/sample.yaml ${CRADLE_SOURCE_DIR}/data/sample_log.csv
+      ${WORK_DIR}/python_online.csv)
+  string(STRIP "${last_output}" extension)
+  if(NOT extension MATCHES "^${python_dir}/cradle/_cradle")
+    message(FATAL_ERROR "cradle imported from ${extension}, not from ${python_dir}")
+  endif()
+  run(ldd ${extension})
+  if(NOT last_output MATCHES "libcradle[^\n]*=> ${prefix}/")
+    message(FATAL_ERROR "the installed extension does not use the installed libraries:\n${last_output}")
+  endif()
+  run(${CMAKE_COMMAND} -E compare_files ${WORK_DIR}/python_online.csv ${WORK_DIR}/tool_online.csv)
 endif()
