@@ -90,7 +90,8 @@ if(CRADLE_BUILD_PYTHON)
 
   # `pip install .` into a fresh venv in the build tree (a second, static
   # build of the library and the module: several minutes), then the README's
-  # Python example with that venv's python.
+  # Python example and estimate_file with that venv's python (its CMake build
+  # directory is kept: a rerun builds incrementally).
   set(pip_cmake_args "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}")
   if(CMAKE_CXX_COMPILER_LAUNCHER)
     string(APPEND pip_cmake_args " -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}")
@@ -98,7 +99,7 @@ if(CRADLE_BUILD_PYTHON)
   add_test(NAME pip_install
     COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_pip_install.py)
   set_tests_properties(pip_install PROPERTIES
-    ENVIRONMENT "CRADLE_SOURCE_DIR=${PROJECT_SOURCE_DIR};WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/pip_install;CMAKE_ARGS=${pip_cmake_args}"
+    ENVIRONMENT "CRADLE_SOURCE_DIR=${PROJECT_SOURCE_DIR};WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/pip_install;CRADLE_TOOL=$<TARGET_FILE:cradle_tool>;CRADLE_BUILD_PYTHONPATH=${CMAKE_BINARY_DIR}/python;CMAKE_ARGS=${pip_cmake_args}"
     TIMEOUT 3600
     LABELS slow)
 endif()
