@@ -60,7 +60,8 @@ add_subdirectory(fuzz)
 
 # The installed package: `cmake --install` into a temporary prefix, then a
 # small project using find_package(cradle) runs the README's online-API
-# example and must give the tool's `--mode online` numbers.
+# example and must give the tool's `--mode online` numbers (and the installed
+# Python package, when built, the tool's file).
 if(CRADLE_INSTALL)
   add_test(NAME installed_package
     COMMAND ${CMAKE_COMMAND}
@@ -73,6 +74,8 @@ if(CRADLE_INSTALL)
       -DCONSUMER_CXX_COMPILER=${CMAKE_CXX_COMPILER}
       "-DCONSUMER_CXX_FLAGS=${CMAKE_CXX_FLAGS}"
       -DCONSUMER_BUILD_TYPE=${CMAKE_BUILD_TYPE}
+      -DPYTHON_EXECUTABLE=$<$<BOOL:${CRADLE_BUILD_PYTHON}>:${Python_EXECUTABLE}>
+      -DCRADLE_PYTHON_INSTALL_DIR=${CRADLE_PYTHON_INSTALL_DIR}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_installed.cmake)
 endif()
 
@@ -91,5 +94,20 @@ if(CRADLE_BUILD_PYTHON)
   add_test(NAME python_module
     COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_cradle.py -v)
   set_tests_properties(python_module PROPERTIES ENVIRONMENT
-    "PYTHONPATH=$<TARGET_FILE_DIR:cradle_python>;CRADLE_TOOL=$<TARGET_FILE:cradle_tool>;CRADLE_DATA_DIR=${PROJECT_SOURCE_DIR}/data;CRADLE_README=${PROJECT_SOURCE_DIR}/README.md")
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CRADLE_TOOL=$<TARGET_FILE:cradle_tool>;CRADLE_DATA_DIR=${PROJECT_SOURCE_DIR}/data;CRADLE_README=${PROJECT_SOURCE_DIR}/README.md")
+
+  # `pip install .` into a fresh venv in the build tree (a second, static
+  # build of the library and the module: several minutes), then the README's
+  # Python example and estimate_file with that venv's python (its CMake build
+  # directory is kept: a rerun builds incrementally).
+  set(pip_cmake_args "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}")
+  if(CMAKE_CXX_COMPILER_LAUNCHER)
+    string(APPEND pip_cmake_args " -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}")
+  endif()
+  add_test(NAME pip_install
+    COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_pip_install.py)
+  set_tests_properties(pip_install PROPERTIES
+    ENVIRONMENT "CRADLE_SOURCE_DIR=${PROJECT_SOURCE_DIR};WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/pip_install;CRADLE_TOOL=$<TARGET_FILE:cradle_tool>;CRADLE_BUILD_PYTHONPATH=${CMAKE_BINARY_DIR}/python;CMAKE_ARGS=${pip_cmake_args}"
+    TIMEOUT 3600
+    LABELS slow)
 endif()
