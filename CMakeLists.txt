@@ -76,6 +76,7 @@ add_library(cradle
   src/log_estimator.cc
   src/contact_forces.cc
   src/slip_events.cc
+  src/force_file.cc
 )
 add_library(cradle::cradle ALIAS cradle)
 target_include_directories(cradle PUBLIC

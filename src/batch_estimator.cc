@@ -155,7 +155,8 @@ void SlipFromStates(const Model& model, const EstimatorOptions& options, std::si
 // Solves one segment; writes its kept rows into `rows` (indexed by log row).
 void SolveSegment(const Model& model, const EstimatorOptions& options, const MotionPrior& prior,
                   const TactileLog& log, const BatchInputs& in, const Segment& segment,
-                  std::uint32_t psd_flags, std::vector<StateRow>* rows, SegmentOutcome* outcome) {
+                  std::uint32_t psd_flags, const RowStateObserver& observer,
+                  std::vector<StateRow>* rows, SegmentOutcome* outcome) {
   EstimatorOptions segment_options = options;
   if (segment.begin > 0 || segment.end < log.samples.size()) {
     // Converged 100 times tighter than one solve would be: the default
@@ -211,6 +212,9 @@ void SolveSegment(const Model& model, const EstimatorOptions& options, const Mot
       outcome->join_row = row;
     } else {
       (*rows)[k] = row;
+      // Row k is kept by this segment alone: the observer's writes for it
+      // come from one thread, and from the same solve whatever the threads.
+      if (observer) observer(k, s.t, x, covariance);
     }
   };
   // Down to the first kept row (row 0, the slip's origin, in the first
@@ -272,13 +276,15 @@ std::size_t PriorOverlap(const MotionPrior& prior, double dt) {
 void SolveSegments(const Model& model, const EstimatorOptions& options, const MotionPrior& prior,
                    const TactileLog& log, const BatchInputs& in,
                    const std::vector<Segment>& segments, std::uint32_t psd_flags,
-                   std::vector<StateRow>* rows, std::vector<SegmentOutcome>* outcomes,
+                   const RowStateObserver& observer, std::vector<StateRow>* rows,
+                   std::vector<SegmentOutcome>* outcomes,
                    const std::function<void(std::size_t)>& progress) {
   outcomes->assign(segments.size(), SegmentOutcome());
   std::atomic<std::size_t> lowest_failed{std::numeric_limits<std::size_t>::max()};
   const auto solve = [&](std::size_t i) {
     if (i > lowest_failed) return;
-    SolveSegment(model, options, prior, log, in, segments[i], psd_flags, rows, &(*outcomes)[i]);
+    SolveSegment(model, options, prior, log, in, segments[i], psd_flags, observer, rows,
+                 &(*outcomes)[i]);
     if (!(*outcomes)[i].ok) {
       std::size_t current = lowest_failed;
       while (i < current && !lowest_failed.compare_exchange_weak(current, i)) {
@@ -353,7 +359,7 @@ void ReportSegments(const std::vector<Segment>& segments,
 bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOptions& options,
                    const MotionPrior& prior, std::uint32_t psd_flags, StateTrajectory* estimate,
                    LogEstimationReport* report, std::string* error,
-                   const ProgressCallback& progress) {
+                   const ProgressCallback& progress, const RowStateObserver& observer) {
   const auto start = Clock::now();
   const std::size_t n = log.samples.size();
   const BatchInputs in = PrepareInputs(log, options, model);
@@ -381,8 +387,8 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
   for (int attempt = 0;; ++attempt) {
     segments = segment_samples >= n ? std::vector<Segment>{{0, 0, n, n}}
                                     : Split(n, segment_samples, overlap);
-    SolveSegments(model, options, prior, log, in, segments, psd_flags, &estimate->rows, &outcomes,
-                  report_rows);
+    SolveSegments(model, options, prior, log, in, segments, psd_flags, observer, &estimate->rows,
+                  &outcomes, report_rows);
     for (std::size_t i = 0; i < segments.size(); ++i) {
       if (!outcomes[i].ok) {
         char where[128];

@@ -51,11 +51,13 @@ inline constexpr int kMaxOverlapDoublings = 2;
 
 // The batch estimate of every row of `log` (non-empty, both sensors read)
 // with the motion prior `prior`; `psd_flags` are added to every row's flags.
-// `progress` (optional) is called on the calling thread.
+// `progress` (optional) is called on the calling thread; `observer`
+// (optional) from the segments' threads, as EstimateLog documents.
 bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOptions& options,
                    const MotionPrior& prior, std::uint32_t psd_flags, StateTrajectory* estimate,
                    LogEstimationReport* report, std::string* error,
-                   const ProgressCallback& progress);
+                   const ProgressCallback& progress,
+                   const RowStateObserver& observer = RowStateObserver());
 
 }  // namespace internal
 }  // namespace cradle

@@ -16,11 +16,13 @@
 #include "atomic_file.h"
 #include "output_stream.h"
 #include "cradle/evaluation.h"
+#include "cradle/force_file.h"
 #include "cradle/log_estimator.h"
 #include "cradle/model.h"
 #include "cradle/plot.h"
 #include "cradle/scenario.h"
 #include "cradle/simulator.h"
+#include "cradle/slip_events.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
 #include "cradle/version.h"
@@ -147,12 +149,133 @@ int RunSimulate(const SimulateArgs& args) {
 
 struct EstimateArgs {
   std::string model, log, out, mode = "batch";
+  std::string forces, events;  // optional outputs; empty: not written
   int window = 0;  // 0: the model file's estimator.window.size
   bool window_given = false;
   int threads = 0;  // 0: the model file's estimator.batch.threads
   bool threads_given = false;
   bool quiet = false;
 };
+
+// Two outputs of one run must not be the same file (the second would
+// replace the first).
+bool RefuseSharedOutputs(const std::vector<NamedPath>& outputs, int* exit_code) {
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (!cradle::internal::SameFile(outputs[j].path, outputs[i].path)) continue;
+      *exit_code = Fail(outputs[j].option + " " + outputs[j].path + " and " + outputs[i].option +
+                        " " + outputs[i].path +
+                        " are the same file; give each output its own path (nothing was written)");
+      return true;
+    }
+  }
+  return false;
+}
+
+// The --forces and --events files of an estimate, written through the same
+// machinery as --out: a regular file appears whole when Commit succeeds and
+// not at all otherwise; a pipe gets each row as it is computed.
+class ForceAndEventFiles {
+ public:
+  ForceAndEventFiles(const EstimateArgs& args, const cradle::Model& model)
+      : args_(args),
+        model_(model),
+        has_slip_probability_(cradle::ForceFileHasSlipProbability(model)),
+        detector_(cradle::SlipEventOptionsFor(model)) {}
+
+  bool wants_forces() const { return !args_.forces.empty(); }
+  bool wants_events() const { return !args_.events.empty(); }
+
+  // Opens the files asked for and writes their headers.
+  bool Open(std::string* error) {
+    return (!wants_forces() ||
+            (forces_.Open(args_.forces, error) &&
+             forces_.Write(cradle::FormatForceHeader(has_slip_probability_), error))) &&
+           (!wants_events() || (events_.Open(args_.events, error) &&
+                                events_.Write(cradle::FormatSlipEpisodeHeader(), error)));
+  }
+
+  // One row's forces, computed from its state and covariance.
+  bool AddForces(std::size_t, double t, const cradle::StateVector& x,
+                 const cradle::StateMatrix& covariance, std::string* error) {
+    text_.clear();
+    cradle::AppendForceRow(cradle::ComputeForceRow(model_, t, x, covariance),
+                           has_slip_probability_, &text_);
+    return forces_.Write(text_, error);
+  }
+
+  // Online: the causal detector on each row as it arrives; an episode is
+  // written when the row that closes it arrives.
+  bool AddRow(const cradle::StateRow& row, std::string* error) {
+    cradle::SlipDetectorUpdate update;
+    if (!detector_.Add(cradle::SlipSamplesFromStateRows({row}, true).front(), &update, error)) {
+      return false;
+    }
+    return WriteEpisodes(update.closed, error);
+  }
+
+  // Online, at the end of the log: the episodes still open.
+  bool FinishRows(std::string* error) {
+    std::vector<cradle::SlipEpisode> open;
+    detector_.Finish(&open);
+    return WriteEpisodes(open, error);
+  }
+
+  // Offline: every row's forces (observed while estimating) and the
+  // episodes of the whole estimate (DetectSlipEpisodes, the same detector).
+  bool WriteAll(const std::vector<cradle::ForceRow>& force_rows,
+                const cradle::StateTrajectory& estimate, std::string* error) {
+    for (std::size_t k = 0; wants_forces() && k < force_rows.size(); ++k) {
+      if (text_.size() > (std::size_t{1} << 20)) {
+        if (!forces_.Write(text_, error)) return false;
+        text_.clear();
+      }
+      cradle::AppendForceRow(force_rows[k], has_slip_probability_, &text_);
+    }
+    if (wants_forces() && !forces_.Write(text_, error)) return false;
+    if (!wants_events()) return true;
+    std::vector<cradle::SlipEpisode> episodes;
+    return cradle::DetectSlipEpisodes(
+               cradle::SlipSamplesFromStateRows(estimate.rows, estimate.has_std),
+               cradle::SlipEventOptionsFor(model_), cradle::SlipCrossCovariance(), &episodes,
+               error) &&
+           WriteEpisodes(episodes, error);
+  }
+
+  bool Commit(std::string* error) {
+    return (!wants_forces() || forces_.Commit(error)) &&
+           (!wants_events() || events_.Commit(error));
+  }
+
+  std::size_t episodes() const { return episodes_; }
+
+ private:
+  bool WriteEpisodes(const std::vector<cradle::SlipEpisode>& episodes, std::string* error) {
+    if (episodes.empty()) return true;
+    text_.clear();
+    for (const cradle::SlipEpisode& e : episodes) cradle::AppendSlipEpisode(e, &text_);
+    episodes_ += episodes.size();
+    return events_.Write(text_, error);
+  }
+
+  const EstimateArgs& args_;
+  const cradle::Model& model_;
+  const bool has_slip_probability_;
+  cradle::SlipEventDetector detector_;
+  cradle::internal::OutputStream forces_, events_;
+  std::string text_;
+  std::size_t episodes_ = 0;
+};
+
+// What the summary line adds for the extra files.
+std::string ExtraOutputsNote(const EstimateArgs& args, const ForceAndEventFiles& files) {
+  std::string note;
+  if (!args.forces.empty()) note += ", forces to " + Shown(args.forces);
+  if (!args.events.empty()) {
+    note += ", " + std::to_string(files.episodes()) + " slip episodes to " + Shown(args.events);
+  }
+  return note;
+}
 
 // Online: each row read is estimated and written at once, so a process on
 // the other end of a pipe sees the estimate of a reading as soon as it is
@@ -164,6 +287,8 @@ int RunOnlineStream(const EstimateArgs& args, const cradle::Model& model,
   std::string error;
   if (!out.Open(args.out, &error)) return Fail(error);
   if (!out.Write(cradle::FormatStateHeader(true, true), &error)) return Fail(error);
+  ForceAndEventFiles extra(args, model);
+  if (!extra.Open(&error)) return Fail(error);
   cradle::TactileLogStream stream(log_in, log_name);
   std::size_t rows = 0;
   const cradle::SampleSource next = [&](cradle::TactileSample* sample, bool* end,
@@ -172,21 +297,39 @@ int RunOnlineStream(const EstimateArgs& args, const cradle::Model& model,
   };
   std::string text;
   bool write_failed = false;
+  // The forces of a row go out before its state row, the episodes it closes
+  // after it.
+  std::string force_error;
+  cradle::RowStateObserver observer;
+  if (extra.wants_forces()) {
+    observer = [&](std::size_t k, double t, const cradle::StateVector& x,
+                   const cradle::StateMatrix& covariance) {
+      if (force_error.empty() && !extra.AddForces(k, t, x, covariance, &force_error) &&
+          force_error.empty()) {
+        force_error = "cannot write " + args.forces;
+      }
+    };
+  }
   const cradle::RowSink sink = [&](const cradle::StateRow& row, std::string* problem) {
     text.clear();
     cradle::AppendStateRow(row, true, true, &text);
     ++rows;
-    write_failed = !out.Write(text, problem);
+    write_failed = !force_error.empty() || !out.Write(text, problem) ||
+                   (extra.wants_events() && !extra.AddRow(row, problem));
+    if (!force_error.empty()) *problem = force_error;
     return !write_failed;
   };
   cradle::LogEstimationReport report;
-  if (!cradle::EstimateOnlineStream(model, options, next, sink, &report, &error)) {
+  if (!cradle::EstimateOnlineStream(model, options, next, sink, &report, &error, observer)) {
     // A parse error names its line already and a write error its output; an
     // estimation error gets the log's name.
     if (write_failed || error.compare(0, log_name.size(), log_name) == 0) return Fail(error);
     return Fail(log_name + ": " + error);
   }
-  if (!out.Commit(&error)) return Fail(error);
+  if ((extra.wants_events() && !extra.FinishRows(&error)) || !out.Commit(&error) ||
+      !extra.Commit(&error)) {
+    return Fail(error);
+  }
   for (const std::string& warning : report.theta_std_warnings) Warn(log_name + ": " + warning);
   if (static_cast<std::size_t>(options.window.size) > rows) {
     Warn("the window (" + std::to_string(options.window.size) + " samples, from " +
@@ -196,7 +339,7 @@ int RunOnlineStream(const EstimateArgs& args, const cradle::Model& model,
   }
   if (!args.quiet) {
     std::cerr << "cradle: online estimate of " << rows << " rows written to " << Shown(args.out)
-              << " (" << report.BriefReport() << ")\n";
+              << ExtraOutputsNote(args, extra) << " (" << report.BriefReport() << ")\n";
   }
   return 0;
 }
@@ -217,8 +360,10 @@ int RunEstimate(const EstimateArgs& args) {
   inputs[0] = {"--model", args.model};
   inputs[1] = {"--log", args.log == "-" ? std::string() : args.log};
   outputs[0] = {"--out", args.out};
+  if (!args.forces.empty()) outputs.push_back({"--forces", args.forces});
+  if (!args.events.empty()) outputs.push_back({"--events", args.events});
   int code = 0;
-  if (RefuseOverwritingInputs(inputs, outputs, &code) ||
+  if (RefuseOverwritingInputs(inputs, outputs, &code) || RefuseSharedOutputs(outputs, &code) ||
       RefuseUnwritableOutputs(outputs, &code)) {
     return code;
   }
@@ -227,6 +372,12 @@ int RunEstimate(const EstimateArgs& args) {
   std::string error;
   cradle::EstimatorOptions options;
   if (!cradle::LoadModel(args.model, &model, &options, &error)) return Fail(error);
+  if (!args.forces.empty() && !model.has_object) {
+    return UsageError("--forces needs the model's 'object:' section (link_masses, optionally "
+                      "centers_of_mass, gravity, friction), which " + args.model +
+                          " does not have (nothing was written)",
+                      "estimate");
+  }
   if (args.window_given) options.window.size = args.window;
   if (args.threads_given) options.batch.threads = args.threads;
   if (!options.IsValid(&error)) return Fail(args.model + ": " + error);
@@ -261,19 +412,36 @@ int RunEstimate(const EstimateArgs& args) {
       if (done == total) std::fprintf(stderr, "\n");
     };
   }
+  // The forces of each row from its state and full covariance, into a slot
+  // per row (batch and direct observe from several threads).
+  std::vector<cradle::ForceRow> force_rows;
+  cradle::RowStateObserver observer;
+  if (!args.forces.empty()) {
+    force_rows.resize(log.samples.size());
+    observer = [&](std::size_t k, double t, const cradle::StateVector& x,
+                   const cradle::StateMatrix& covariance) {
+      force_rows[k] = cradle::ComputeForceRow(model, t, x, covariance);
+    };
+  }
   cradle::StateTrajectory estimate;
   cradle::LogEstimationReport report;
-  if (!cradle::EstimateLog(model, log, mode, options, &estimate, &report, &error, progress)) {
+  if (!cradle::EstimateLog(model, log, mode, options, &estimate, &report, &error, progress,
+                           observer)) {
     return Fail(args.log + ": " + error);
   }
-  if (!cradle::WriteStateFile(args.out, estimate, options.batch.threads, &error)) {
+  // The extra files are written to their temporary names first and renamed
+  // into place after --out, so that a failure leaves none of them.
+  ForceAndEventFiles extra(args, model);
+  if (!extra.Open(&error) || !extra.WriteAll(force_rows, estimate, &error) ||
+      !cradle::WriteStateFile(args.out, estimate, options.batch.threads, &error) ||
+      !extra.Commit(&error)) {
     return Fail(error);
   }
   for (const std::string& warning : report.theta_std_warnings) Warn(args.log + ": " + warning);
   for (const std::string& warning : report.warnings) Warn(args.log + ": " + warning);
   if (!args.quiet) {
     std::cerr << "cradle: " << args.mode << " estimate of " << estimate.rows.size()
-              << " rows written to " << Shown(args.out);
+              << " rows written to " << Shown(args.out) << ExtraOutputsNote(args, extra);
     if (mode != cradle::EstimationMode::kDirect) std::cerr << " (" << report.BriefReport() << ")";
     std::cerr << "\n";
   }
@@ -449,6 +617,14 @@ int main(int argc, char** argv) {
                            "the model file's estimator.batch_threads, else 0); the estimate "
                            "does not depend on it")
       ->check(CLI::Range(0, 1024));
+  estimate_cmd
+      ->add_option("--forces", estimate.forces,
+                   "Also write each row's contact forces, required friction and slip "
+                   "probability (CSV, below); needs the model's 'object:' section; '-': stdout");
+  estimate_cmd
+      ->add_option("--events", estimate.events,
+                   "Also write the slip episodes (CSV, below), from the model's "
+                   "slip_speed_threshold (default 0.01 m/s); '-': stdout");
   estimate_cmd->add_flag("--quiet", estimate.quiet, "No summary or progress on stderr");
   estimate_cmd->footer(
       "Examples:\n"
@@ -464,7 +640,19 @@ int main(int argc, char** argv) {
       "fixed-lag only; one longer than the log keeps every sample (a warning says so).\n"
       "Batch solves a log longer than estimator.batch_segment_samples (10000) in overlapping\n"
       "segments on every core, equal to one whole-log solve to 1 % of the std (the summary\n"
-      "gives the segments and how closely they joined).");
+      "gives the segments and how closely they joined).\n"
+      "--forces: one row per log row: t (s), N1, N2 (N, normal, > 0 while the contact holds),\n"
+      "F1, F2 (N, friction along the link towards joint 3), mu1_required, mu2_required, each\n"
+      "followed by its _std (first order, from the row's full covariance and the object's\n"
+      "tolerances), then p_slip1, p_slip2 (only when the object gives friction) and flags\n"
+      "(1, 2: contact 1, 2 opening; 4: singular; 8, 16: friction 1, 2 exceeded; 32: inertial\n"
+      "terms not negligible; 64: contact past a free end). 'inf': an opening contact's mu;\n"
+      "'nan': no value (singular row).\n"
+      "--events: one slip episode per row, in the order they closed: contact (1, 2), start,\n"
+      "end, duration (s), peak_slip_rate and _std (m/s), distance and _std (m),\n"
+      "distance_std_is_bound, peak_probability, open_at_end (0/1). An episode opens when\n"
+      "P(|d_dot| > slip_speed_threshold) >= 0.9 and closes below 0.5; online, from the causal\n"
+      "detector, each episode is written when the row that closes it arrives.");
 
   EvaluateArgs evaluate;
   CLI::App* evaluate_cmd = app.add_subcommand(

@@ -64,6 +64,42 @@ bool RowOutputs(const std::array<T, kNumInputs>& in, const Eigen::Vector2d& dt, 
   return true;
 }
 
+// The state entry (state.h) of each state-file column; -1: none (d_dot and p3
+// follow from the state).
+constexpr int kStateIndexOfColumn[kNumStateColumns] = {
+    StateIndex::kTheta,    StateIndex::kTheta + 1, StateIndex::kL,
+    StateIndex::kL + 1,    StateIndex::kThetaDot,  StateIndex::kThetaDot + 1,
+    StateIndex::kLDot,     StateIndex::kLDot + 1,  StateIndex::kSlip,
+    StateIndex::kSlip + 1, -1,                     -1,
+    -1,                    -1};
+
+// A row's outputs as a state and its covariance: G holds each output's
+// derivative by each independent reading (inputs with one source summed),
+// Cov = theta_std^2 G G^T.
+void RowStateAndCovariance(const std::array<Jet, kNumStateColumns>& outputs,
+                           const std::array<std::size_t, kNumInputs>& input_source,
+                           double theta_std, StateVector* x, StateMatrix* covariance) {
+  Eigen::Matrix<double, kStateSize, kNumInputs> g =
+      Eigen::Matrix<double, kStateSize, kNumInputs>::Zero();
+  x->setZero();
+  for (int c = 0; c < kNumStateColumns; ++c) {
+    const int i = kStateIndexOfColumn[c];
+    if (i < 0) continue;
+    (*x)(i) = outputs[c].a;
+    for (int in = 0; in < kNumInputs; ++in) {
+      int first = in;  // the first input with this one's source
+      for (int j = 0; j < in; ++j) {
+        if (input_source[j] == input_source[in]) {
+          first = j;
+          break;
+        }
+      }
+      g(i, first) += outputs[c].v[in];
+    }
+  }
+  *covariance = theta_std * theta_std * g * g.transpose();
+}
+
 // Per row, the two readings of one channel that its value and its rate come
 // from: the latest reading at or before the row and the one before it (the
 // first two readings, before the second one arrives). Advanced row by row,
@@ -112,14 +148,16 @@ bool EstimateDirect(const Model& model, const TactileLog& log,
 }
 
 bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
-                    StateTrajectory* estimate, std::string* error) {
-  return internal::EstimateDirect(model, log, threads, kRowsPerPiece, estimate, error);
+                    StateTrajectory* estimate, std::string* error,
+                    const RowStateObserver& observer) {
+  return internal::EstimateDirect(model, log, threads, kRowsPerPiece, estimate, error, observer);
 }
 
 namespace internal {
 
 bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
-                    std::size_t rows_per_piece, StateTrajectory* estimate, std::string* error) {
+                    std::size_t rows_per_piece, StateTrajectory* estimate, std::string* error,
+                    const RowStateObserver& observer) {
   rows_per_piece = std::max<std::size_t>(1, rows_per_piece);
   std::string problem;
   if (!model.IsValid(&problem)) {
@@ -243,6 +281,12 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
       std::array<Jet, kNumStateColumns> outputs;
       solved[k] = RowOutputs(inputs, dt, model.arm_radius, offset.value, offset.rate,
                              reference_offset, model.min_abs_sin, &outputs);
+      if (observer && solved[k]) {
+        StateVector x;
+        StateMatrix covariance;
+        RowStateAndCovariance(outputs, input_source, model.theta_std, &x, &covariance);
+        observer(k, row.t, x, covariance);
+      }
       for (int c = 0; c < kNumStateColumns; ++c) {
         row.value[c] = outputs[c].a;
         // Sum the derivative entries that belong to one reading, then add the
@@ -285,6 +329,17 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
     for (int c : {StateColumn::kL1, StateColumn::kL2, StateColumn::kL1Dot, StateColumn::kL2Dot, StateColumn::kD1, StateColumn::kD2, StateColumn::kD1Dot, StateColumn::kD2Dot, StateColumn::kP3x, StateColumn::kP3y}) {
       row.value[c] = held.value[c];
       row.std[c] = held.std[c];
+    }
+    if (observer) {
+      StateVector x = StateVector::Zero();
+      StateMatrix covariance = StateMatrix::Zero();
+      for (int c = 0; c < kNumStateColumns; ++c) {
+        const int i = kStateIndexOfColumn[c];
+        if (i < 0) continue;
+        x(i) = row.value[c];
+        covariance(i, i) = row.std[c] * row.std[c];
+      }
+      observer(k, row.t, x, covariance);
     }
   }
   *estimate = std::move(out);

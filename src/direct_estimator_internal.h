@@ -13,7 +13,8 @@ namespace cradle {
 namespace internal {
 
 bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
-                    std::size_t rows_per_piece, StateTrajectory* estimate, std::string* error);
+                    std::size_t rows_per_piece, StateTrajectory* estimate, std::string* error,
+                    const RowStateObserver& observer = RowStateObserver());
 
 }  // namespace internal
 }  // namespace cradle

@@ -60,13 +60,14 @@ std::string AtRow(const TactileLog& log, std::size_t k) {
 bool EstimateFixedLag(const Model& model, const TactileLog& log, const EstimatorOptions& options,
                       const MotionPrior& prior, std::uint32_t fixed_psd_flags,
                       StateTrajectory* estimate, LogEstimationReport* report, std::string* error,
-                      Progress* progress) {
+                      Progress* progress, const RowStateObserver& observer) {
   WindowEstimator estimator(model, options);
   estimator.FixMotionPrior(prior);
   estimator.set_report_leaving(true);
   internal::ReserveOnHugePages(log.samples.size(), &estimate->rows);
-  const auto add = [&](const StateRow& row) {
-    estimate->rows.push_back(row);
+  const auto add = [&](const SampleEstimate& sample) {
+    if (observer) observer(estimate->rows.size(), sample.t, sample.state, sample.covariance);
+    estimate->rows.push_back(sample.row);
     estimate->rows.back().flags |= fixed_psd_flags;
   };
   for (std::size_t k = 0; k < log.samples.size(); ++k) {
@@ -75,14 +76,14 @@ bool EstimateFixedLag(const Model& model, const TactileLog& log, const Estimator
       return false;
     }
     Count(estimator.summary(), report);
-    for (const SampleEstimate& leaving : estimator.TakeLeavingEstimates()) add(leaving.row);
+    for (const SampleEstimate& leaving : estimator.TakeLeavingEstimates()) add(leaving);
     progress->Done(k + 1);
   }
   // The samples still in the window leave it at the end of the log.
   for (std::size_t i = 0; i < estimator.window_samples(); ++i) {
     SampleEstimate smoothed;
     estimator.CalculateEstimate(i, &smoothed);
-    add(smoothed.row);
+    add(smoothed);
   }
   return true;
 }
@@ -106,7 +107,8 @@ std::string SilentSensorError(const std::array<int, 2>& readings, std::size_t ro
 
 bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
                           const SampleSource& next, const RowSink& row,
-                          LogEstimationReport* report, std::string* error) {
+                          LogEstimationReport* report, std::string* error,
+                          const RowStateObserver& observer) {
   *report = LogEstimationReport();
   std::string problem;
   if (!model.IsValid(&problem) || !options.IsValid(&problem)) {
@@ -133,6 +135,7 @@ bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
     Count(estimator.summary(), report);
     SampleEstimate newest;
     estimator.CalculateEstimate(&newest);
+    if (observer) observer(rows - 1, newest.t, newest.state, newest.covariance);
     if (!row(newest.row, error)) return false;
   }
   if (rows == 0) {
@@ -292,7 +295,7 @@ std::vector<std::string> ThetaStdWarnings(const Model& model, const EstimatorOpt
 bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
                  const EstimatorOptions& options, StateTrajectory* estimate,
                  LogEstimationReport* report, std::string* error,
-                 const ProgressCallback& progress) {
+                 const ProgressCallback& progress, const RowStateObserver& observer) {
   *report = LogEstimationReport();
   std::string problem;
   if (!model.IsValid(&problem) || !options.IsValid(&problem)) {
@@ -315,7 +318,7 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
     return false;
   }
   if (mode == EstimationMode::kDirect) {
-    return EstimateDirect(model, log, options.batch.threads, estimate, error);
+    return EstimateDirect(model, log, options.batch.threads, estimate, error, observer);
   }
   if (mode == EstimationMode::kOnline) {
     // The streaming path, fed from memory: one code path for both.
@@ -335,7 +338,7 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
       tracker.Done(out.rows.size());
       return true;
     };
-    if (!EstimateOnlineStream(model, options, source, sink, report, error)) return false;
+    if (!EstimateOnlineStream(model, options, source, sink, report, error, observer)) return false;
     *estimate = std::move(out);
     return true;
   }
@@ -352,9 +355,9 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
   const bool ok =
       mode == EstimationMode::kBatch
           ? internal::EstimateBatch(model, log, options, prior, psd_flags, &out, report, error,
-                                    progress)
+                                    progress, observer)
           : EstimateFixedLag(model, log, options, prior, psd_flags, &out, report, error,
-                             &tracker);
+                             &tracker, observer);
   if (!ok) return false;
   report->motion_prior = prior;
   report->motion_psd_at_limit = psd_at_limit;

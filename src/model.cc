@@ -9,8 +9,27 @@
 
 namespace cradle {
 
+namespace {
+
+// Bounds that catch a wrong unit (g for kg, mm/s for m/s) or a typo.
+constexpr double kMaxSlipSpeedThresholdMps = 10.0;
+constexpr double kMaxLinkMassKg = 1000.0;
+constexpr double kMaxGravityMps2 = 100.0;
+constexpr double kMaxFrictionCoefficient = 10.0;
+
+}  // namespace
+
+ContactGeometry Model::contact_geometry() const {
+  ContactGeometry geometry;
+  geometry.arm_radius_m = arm_radius;
+  geometry.arm_offset_m = arm_offset;
+  geometry.link_lengths_m = link_lengths;
+  return geometry;
+}
+
 bool Model::IsValid(std::string* error) const {
   std::ostringstream why;
+  std::string problem;
   if (!std::isfinite(arm_radius) || arm_radius <= 0.0) {
     why << "arm_radius must be a positive length in metres, got " << arm_radius;
   } else if (arm_radius > 2.0) {
@@ -46,6 +65,12 @@ bool Model::IsValid(std::string* error) const {
         << " rad): theta_std is the readings' whole std, quantization included";
   } else if (!std::isfinite(min_abs_sin) || min_abs_sin <= 0.0 || min_abs_sin >= 1.0) {
     why << "min_abs_sin must be in (0, 1), got " << min_abs_sin;
+  } else if (!std::isfinite(slip_speed_threshold_mps) || slip_speed_threshold_mps <= 0.0 ||
+             slip_speed_threshold_mps > kMaxSlipSpeedThresholdMps) {
+    why << "slip_speed_threshold must be a speed in (0, " << kMaxSlipSpeedThresholdMps
+        << "] m/s, got " << slip_speed_threshold_mps;
+  } else if (has_object && !object.IsValid(contact_geometry(), &problem)) {
+    why << "object: " << problem;
   } else {
     return true;
   }
@@ -172,11 +197,75 @@ bool ParseEstimatorOptions(const YamlReader& reader, const YAML::Node& estimator
   return true;
 }
 
+// The `object:` section (ObjectModel; the link lengths already parsed, for
+// the centres of mass). Each range is checked here, where the line of the
+// key is known; ObjectModel::IsValid checks the whole again.
+bool ParseObject(const YamlReader& reader, const YAML::Node& section,
+                 const Eigen::Vector2d& link_lengths, ObjectModel* object, std::string* error) {
+  ObjectModel o;
+  if (!reader.CheckKeys(section, "'object'",
+                        {"link_masses", "centers_of_mass", "gravity", "friction",
+                         "link_masses_std", "centers_of_mass_std"},
+                        error) ||
+      !reader.GetVector2(section, "link_masses", true, &o.link_masses_kg, error) ||
+      !reader.GetVector2(section, "centers_of_mass", false, &o.centers_of_mass_m, error) ||
+      !reader.GetVector2(section, "gravity", false, &o.gravity_mps2, error) ||
+      !reader.GetVector2(section, "friction", false, &o.friction_coefficients, error) ||
+      !reader.GetVector2(section, "link_masses_std", false, &o.link_masses_std_kg, error) ||
+      !reader.GetVector2(section, "centers_of_mass_std", false, &o.centers_of_mass_std_m,
+                         error)) {
+    return false;
+  }
+  const auto fail = [&](const char* key, const std::string& problem) {
+    *error = reader.Where(section[key]) + "object." + key + " " + problem;
+    return false;
+  };
+  const auto pair = [](const Eigen::Vector2d& v) {
+    return "[" + FormatNumber(v(0)) + ", " + FormatNumber(v(1)) + "]";
+  };
+  if (!(o.link_masses_kg.minCoeff() > 0.0)) {
+    return fail("link_masses", "must be two positive masses in kg, got " + pair(o.link_masses_kg));
+  }
+  if (o.link_masses_kg.maxCoeff() > kMaxLinkMassKg) {
+    return fail("link_masses", pair(o.link_masses_kg) + " is implausibly large (over " +
+                                   FormatNumber(kMaxLinkMassKg) + " kg: masses are in kg, not g)");
+  }
+  if (section["centers_of_mass"]) {
+    for (int i = 0; i < 2; ++i) {
+      if (!(o.centers_of_mass_m(i) >= 0.0 && o.centers_of_mass_m(i) <= link_lengths(i))) {
+        return fail("centers_of_mass",
+                    pair(o.centers_of_mass_m) + " must lie on the links, in [0, a_i] m from "
+                    "joint 3 (link_lengths " + pair(link_lengths) + "; lengths are in metres)");
+      }
+    }
+  }
+  if (o.gravity_mps2.norm() > kMaxGravityMps2) {
+    return fail("gravity", pair(o.gravity_mps2) + " m/s^2 is implausibly large (over " +
+                               FormatNumber(kMaxGravityMps2) + " m/s^2)");
+  }
+  if (section["friction"] &&
+      !(o.friction_coefficients.minCoeff() >= 0.0 &&
+        o.friction_coefficients.maxCoeff() <= kMaxFrictionCoefficient)) {
+    return fail("friction", "must be two coefficients in [0, " +
+                                FormatNumber(kMaxFrictionCoefficient) + "], got " +
+                                pair(o.friction_coefficients));
+  }
+  if (!(o.link_masses_std_kg.minCoeff() >= 0.0)) {
+    return fail("link_masses_std", "must be >= 0 kg, got " + pair(o.link_masses_std_kg));
+  }
+  if (!(o.centers_of_mass_std_m.minCoeff() >= 0.0)) {
+    return fail("centers_of_mass_std", "must be >= 0 m, got " + pair(o.centers_of_mass_std_m));
+  }
+  *object = o;
+  return true;
+}
+
 bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
                 EstimatorOptions* options, std::string* error) {
   if (!reader.CheckKeys(root, "the model",
                         {"arm_radius", "arm_offset", "link_lengths", "sensor",
-                         "min_abs_sin", "simulation", "estimator"},
+                         "min_abs_sin", "object", "slip_speed_threshold", "simulation",
+                         "estimator"},
                         error)) {
     return false;
   }
@@ -204,6 +293,22 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
              " rad is below the quantization of taxel_pitch alone (pitch / sqrt(12) = " +
              internal::FormatNumber(parsed.taxel_pitch / std::sqrt(12.0)) +
              " rad): theta_std is the readings' whole std, quantization included";
+    return false;
+  }
+  YAML::Node object;
+  if (!reader.GetMap(root, "object", false, &object, error) ||
+      (object && !ParseObject(reader, object, parsed.link_lengths, &parsed.object, error)) ||
+      !reader.GetDouble(root, "slip_speed_threshold", false, &parsed.slip_speed_threshold_mps,
+                        error)) {
+    return false;
+  }
+  parsed.has_object = static_cast<bool>(object);
+  if (!(parsed.slip_speed_threshold_mps > 0.0 &&
+        parsed.slip_speed_threshold_mps <= kMaxSlipSpeedThresholdMps)) {
+    *error = reader.Where(root["slip_speed_threshold"]) +
+             "slip_speed_threshold must be a speed in (0, " +
+             internal::FormatNumber(kMaxSlipSpeedThresholdMps) + "] m/s (not mm/s), got " +
+             internal::FormatNumber(parsed.slip_speed_threshold_mps);
     return false;
   }
   YAML::Node estimator;
@@ -270,7 +375,24 @@ std::string FormatModel(const Model& model, const EstimatorOptions& o) {
                      FormatNumber(model.link_lengths(1)) + "]\n" +
                      "sensor:\n  theta_std: " + FormatNumber(model.theta_std) + "\n" +
                      "  taxel_pitch: " + FormatNumber(model.taxel_pitch) + "\n" +
-                     "min_abs_sin: " + FormatNumber(model.min_abs_sin) + "\n" + "estimator:\n";
+                     "min_abs_sin: " + FormatNumber(model.min_abs_sin) + "\n" +
+                     "slip_speed_threshold: " + FormatNumber(model.slip_speed_threshold_mps) +
+                     "\n";
+  if (model.has_object) {
+    const ObjectModel& b = model.object;
+    const auto pair = [](const Eigen::Vector2d& v) {
+      return "[" + FormatNumber(v(0)) + ", " + FormatNumber(v(1)) + "]\n";
+    };
+    // Centres of mass and friction: NaN is the default (a_i / 2; not
+    // given), written by leaving the key out.
+    text += "object:\n  link_masses: " + pair(b.link_masses_kg);
+    if (b.centers_of_mass_m.allFinite()) text += "  centers_of_mass: " + pair(b.centers_of_mass_m);
+    text += "  gravity: " + pair(b.gravity_mps2);
+    if (b.friction_coefficients.allFinite()) text += "  friction: " + pair(b.friction_coefficients);
+    text += "  link_masses_std: " + pair(b.link_masses_std_kg) +
+            "  centers_of_mass_std: " + pair(b.centers_of_mass_std_m);
+  }
+  text += "estimator:\n";
   const std::pair<const char*, double> settings[] = {
       {"window_size", o.window.size},
       {"motion_psd", o.prior.motion_psd},

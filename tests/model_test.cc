@@ -68,6 +68,14 @@ TEST(Model, YamlRoundTrip) {
   o.prior.initial_acceleration_std = 12.5;
   o.batch.segment_samples = 4321;
   o.batch.threads = 3;
+  model.slip_speed_threshold_mps = 0.0125;
+  model.has_object = true;
+  model.object.link_masses_kg = Eigen::Vector2d(1.25, 0.875);
+  model.object.centers_of_mass_m = Eigen::Vector2d(0.4125, 0.3);
+  model.object.gravity_mps2 = Eigen::Vector2d(0.5, -9.80665);
+  model.object.friction_coefficients = Eigen::Vector2d(0.6, 0.75);
+  model.object.link_masses_std_kg = Eigen::Vector2d(0.01, 0.02);
+  model.object.centers_of_mass_std_m = Eigen::Vector2d(0.003, 0.004);
   const std::string path = testing::ScratchDir() + "/model.yaml";
   testing::WriteText(path, FormatModel(model, o));
   Model loaded;
@@ -104,8 +112,86 @@ TEST(Model, YamlRoundTrip) {
   EXPECT_EQ(l.prior.initial_acceleration_std, o.prior.initial_acceleration_std);
   EXPECT_EQ(l.batch.segment_samples, o.batch.segment_samples);
   EXPECT_EQ(l.batch.threads, o.batch.threads);
+  EXPECT_EQ(loaded.slip_speed_threshold_mps, model.slip_speed_threshold_mps);
+  EXPECT_TRUE(loaded.has_object);
+  EXPECT_EQ(loaded.object.link_masses_kg, model.object.link_masses_kg);
+  EXPECT_EQ(loaded.object.centers_of_mass_m, model.object.centers_of_mass_m);
+  EXPECT_EQ(loaded.object.gravity_mps2, model.object.gravity_mps2);
+  EXPECT_EQ(loaded.object.friction_coefficients, model.object.friction_coefficients);
+  EXPECT_EQ(loaded.object.link_masses_std_kg, model.object.link_masses_std_kg);
+  EXPECT_EQ(loaded.object.centers_of_mass_std_m, model.object.centers_of_mass_std_m);
   // And the text is a fixed point.
   EXPECT_EQ(FormatModel(loaded, l), FormatModel(model, o));
+}
+
+TEST(Model, AnObjectWithoutOptionalKeysKeepsTheirDefaultsThroughARoundTrip) {
+  const std::string path = testing::ScratchDir() + "/object.yaml";
+  testing::WriteText(path, std::string(kGoodModel) + "object:\n  link_masses: [1.0, 2.0]\n");
+  Model model;
+  std::string error;
+  ASSERT_TRUE(LoadModel(path, &model, &error)) << error;
+  ASSERT_TRUE(model.has_object);
+  EXPECT_EQ(model.object.link_masses_kg, Eigen::Vector2d(1.0, 2.0));
+  EXPECT_TRUE(model.object.centers_of_mass_m.array().isNaN().all());  // a_i / 2
+  EXPECT_TRUE(model.object.friction_coefficients.array().isNaN().all());  // not given
+  EXPECT_EQ(model.object.gravity_mps2, Eigen::Vector2d(0.0, -9.81));
+  EXPECT_EQ(model.object.link_masses_std_kg, Eigen::Vector2d::Zero());
+  EXPECT_EQ(model.slip_speed_threshold_mps, 0.01);
+  testing::WriteText(path, FormatModel(model));
+  Model loaded;
+  ASSERT_TRUE(LoadModel(path, &loaded, &error)) << error;
+  EXPECT_EQ(FormatModel(loaded), FormatModel(model));
+  EXPECT_TRUE(loaded.object.centers_of_mass_m.array().isNaN().all());
+  EXPECT_TRUE(loaded.object.friction_coefficients.array().isNaN().all());
+  // Without the section: no object, and none written.
+  Model plain;
+  ASSERT_TRUE(ParseModelText(kGoodModel, "plain.yaml", &plain, &error)) << error;
+  EXPECT_FALSE(plain.has_object);
+  EXPECT_EQ(FormatModel(plain).find("object:"), std::string::npos);
+}
+
+TEST(Model, BadObjectSectionsAreRejectedWithTheirLines) {
+  const std::string object = std::string(kGoodModel) + "object:\n";  // line 6
+  struct Case {
+    std::string text, where, what;
+  };
+  const Case cases[] = {
+      {object + "  centers_of_mass: [0.4, 0.3]\n", ":7:", "missing required key 'link_masses'"},
+      {object + "  link_masses: [1, 1]\n  mass: 2\n", ":8: unknown key 'mass' in 'object'", ""},
+      {object + "  link_masses: [1000, 1]\n", "", ""},  // 1000 kg is allowed
+      {object + "  link_masses: [1500, 1]\n", ":7:", "not g"},
+      {object + "  link_masses: [0, 1]\n", ":7:", "positive masses"},
+      {object + "  link_masses: [1, 1]\n  centers_of_mass: [0.4, 0.75]\n", ":8:",
+       "must lie on the links"},
+      {object + "  link_masses: [1, 1]\n  gravity: [0, -981]\n", ":8:", "implausibly large"},
+      {object + "  link_masses: [1, 1]\n  friction: [0.5, 12]\n", ":8:", "[0, 10]"},
+      {object + "  link_masses: [1, 1]\n  friction: [-0.1, 0.5]\n", ":8:", "[0, 10]"},
+      {object + "  link_masses: [1, 1]\n  link_masses_std: [-0.1, 0]\n", ":8:", ">= 0 kg"},
+      {object + "  link_masses: [1, 1]\n  centers_of_mass_std: [0, -1e-3]\n", ":8:", ">= 0 m"},
+      {std::string(kGoodModel) + "slip_speed_threshold: 10.5\n", ":6:", "not mm/s"},
+      {std::string(kGoodModel) + "slip_speed_threshold: 0\n", ":6:", "slip_speed_threshold"},
+      {std::string(kGoodModel) + "object: 3\n", ":6:", "object"},
+  };
+  for (const Case& c : cases) {
+    if (c.where.empty()) {
+      Model model;
+      std::string error;
+      EXPECT_TRUE(ParseModelText(c.text, "m.yaml", &model, &error)) << error;
+      continue;
+    }
+    const std::string error = LoadError(c.text);
+    EXPECT_NE(error.find(c.where), std::string::npos) << c.text << " -> " << error;
+    EXPECT_NE(error.find(c.what), std::string::npos) << c.text << " -> " << error;
+  }
+  // Model::IsValid checks a section set in code too.
+  Model model;
+  std::string problem;
+  ASSERT_TRUE(ParseModelText(kGoodModel, "m.yaml", &model, &problem)) << problem;
+  model.has_object = true;
+  EXPECT_FALSE(model.IsValid(&problem));  // no masses
+  EXPECT_NE(problem.find("object"), std::string::npos) << problem;
+  model.object.link_masses_kg = Eigen::Vector2d(1.0, 1.0);
+  EXPECT_TRUE(model.IsValid(&problem)) << problem;
 }
 
 TEST(Model, BatchCountsMustBeIntegers) {

@@ -22,6 +22,7 @@
 #include <string>
 
 #include "cradle/model.h"
+#include "cradle/state.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
 
@@ -31,8 +32,18 @@ namespace cradle {
 // is solvable. The rows are solved on `threads` threads (0: one per core);
 // the result does not depend on it. Without `threads`, the model file's
 // estimator.batch_threads.
+//
+// `observer` (optional) gets each row's state and the covariance of the
+// same propagation, cross terms included: every output is a function of the
+// row's readings (current, previous and the reference row's), so with G the
+// outputs' derivatives by the independent readings, Cov = theta_std^2 G G^T
+// (l = f(theta) by eq. 11 gives Sigma_l = J Sigma_theta J^T and
+// Cov(theta, l) = Sigma_theta J^T). theta_ddot is zero. Solved rows are
+// observed from the solving threads; singular rows afterwards, with their
+// held values and the diagonal covariance of their std.
 bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
-                    StateTrajectory* estimate, std::string* error);
+                    StateTrajectory* estimate, std::string* error,
+                    const RowStateObserver& observer = RowStateObserver());
 bool EstimateDirect(const Model& model, const TactileLog& log,
                     StateTrajectory* estimate, std::string* error);
 

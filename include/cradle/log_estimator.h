@@ -74,21 +74,42 @@ using ProgressCallback = std::function<void(std::size_t done, std::size_t total)
 // sensor, when a sensor gives no reading in the whole log: eq. 11 needs
 // both angles, and a sensor that never reads leaves the configuration
 // unobserved.
+//
+// `observer` (optional) gets every row's state and full covariance (see
+// RowStateObserver in state.h); unset, nothing extra is computed. What each
+// mode gives it:
+//   online, fixed-lag  the SampleEstimate each row's StateRow comes from;
+//   batch              the smoother's marginal of the segment that keeps the
+//                      row (rows solved on several threads; a re-solve with
+//                      a longer overlap calls again, and the last call holds
+//                      the estimate). The slip entries d of a later
+//                      segment's row lack the origin the join adds: use the
+//                      estimate's d columns for d;
+//   direct             the first-order propagation of the readings' noise
+//                      that gives its _std columns, with the cross terms
+//                      (l = f(theta) by eq. 11: Sigma_l = J Sigma_theta J^T
+//                      and Cov(theta, l) = Sigma_theta J^T); a singular row
+//                      gets its held values and a diagonal covariance of its
+//                      std.
 bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
                  const EstimatorOptions& options, StateTrajectory* estimate,
                  LogEstimationReport* report, std::string* error,
-                 const ProgressCallback& progress = ProgressCallback());
+                 const ProgressCallback& progress = ProgressCallback(),
+                 const RowStateObserver& observer = RowStateObserver());
 
 // The online mode on a log that arrives row by row: `next` gives the samples
 // (*end at the end of the input; false with an error), `row` receives each
 // row's newest-sample estimate as soon as it is computed (false with an
 // error stops). What EstimateLog's online mode runs, so the rows are the
 // same; the check that both sensors read happens at the end of the input.
+// `observer` (optional) gets each row's state and covariance just before
+// `row` gets the row, on the calling thread.
 using SampleSource = std::function<bool(TactileSample* sample, bool* end, std::string* error)>;
 using RowSink = std::function<bool(const StateRow& row, std::string* error)>;
 bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
                           const SampleSource& next, const RowSink& row,
-                          LogEstimationReport* report, std::string* error);
+                          LogEstimationReport* report, std::string* error,
+                          const RowStateObserver& observer = RowStateObserver());
 
 }  // namespace cradle
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "Eigen/Core"
+#include "cradle/contact_forces.h"
 #include "cradle/estimator_options.h"
 #include "cradle/kinematics.h"
 
@@ -21,6 +22,16 @@ namespace cradle {
 //                                 # includes the quantization, >= pitch/sqrt(12))
 //   min_abs_sin: 0.01             # optional; |sin(theta2 - theta1)| below
 //                                 # which eq. 11 counts as singular
+//   object:                       # optional: mass properties, for the contact
+//     link_masses: [1.0, 1.0]     # forces (contact_forces.h); kg, required
+//     centers_of_mass: [0.4, 0.4] # in the section. q_i, m from joint 3 along
+//                                 # link i (default a_i / 2)
+//     gravity: [0.0, -9.81]       # m/s^2, base frame (the default)
+//     friction: [0.8, 0.8]        # available mu_i, optional
+//     link_masses_std: [0, 0]     # 1-sigma tolerances, optional (default 0)
+//     centers_of_mass_std: [0, 0]
+//   slip_speed_threshold: 0.01    # optional, m/s: a contact slides when
+//                                 # |d_i'| exceeds it (slip_events.h)
 //   estimator: {window_size: 50}  # optional: the estimators' settings
 //                                 # (EstimatorOptions), kept apart from the
 //                                 # model (LoadModel's `options`)
@@ -37,6 +48,15 @@ struct Model {
   // above pitch / sqrt(12).
   double taxel_pitch = 0.0;
   double min_abs_sin = kDefaultMinAbsSin;
+  // The `object:` section, when has_object (else `object` keeps its
+  // defaults, which have no masses).
+  bool has_object = false;
+  ObjectModel object;
+  // v of slip_events.h (m/s): the slip speed an episode needs.
+  double slip_speed_threshold_mps = 0.01;
+
+  // The arms and links as contact_forces.h takes them.
+  ContactGeometry contact_geometry() const;
 
   // Rejects non-finite or non-positive sizes, overlapping arms, and values
   // whose magnitude suggests the wrong unit (mm for m, degrees for rad).

@@ -14,6 +14,9 @@
 #ifndef CRADLE_STATE_H_
 #define CRADLE_STATE_H_
 
+#include <cstddef>
+#include <functional>
+
 #include "Eigen/Core"
 
 namespace cradle {
@@ -32,6 +35,15 @@ struct StateIndex {
 
 using StateVector = Eigen::Matrix<double, kStateSize, 1>;
 using StateMatrix = Eigen::Matrix<double, kStateSize, kStateSize>;
+
+// Receives an estimate's rows as states with their full covariance, for what
+// needs more than the state file's per-column std (the contact forces' std
+// needs the theta-l correlation: contact_forces.h). `row` is the row's index
+// in the log, t its time (s). Called once per row, in any order and, where
+// an estimator solves rows on several threads, from those threads at once
+// (each row from one thread, so writes to a slot per row need no lock).
+using RowStateObserver = std::function<void(std::size_t row, double t, const StateVector& x,
+                                            const StateMatrix& covariance)>;
 
 }  // namespace cradle
 

@@ -1,0 +1,74 @@
+// The contact forces and slip episodes of an estimate as files: what
+// `cradle estimate --forces` and `--events` write, and what the Python
+// module's force columns and slip_events hold (the same numbers).
+//
+// Force file (CSV, one row per estimate row):
+//   t, N1, N1_std, N2, N2_std, F1, F1_std, F2, F2_std,
+//   mu1_required, mu1_required_std, mu2_required, mu2_required_std,
+//   [p_slip1, p_slip2,]  flags
+// s, N (normal forces, > 0 while the contact holds), N (friction along the
+// link towards joint 3), unitless; p_slip_i = P(|F_i| > mu_i N_i) only when
+// the model's object gives `friction`. `inf`: a contact that would open
+// (N_i <= 0: mu_i and its std are infinite); `nan`: no value (a singular
+// row, flags bit 4). flags: ContactForceFlag bits (contact_forces.h).
+//
+// Slip-event file (CSV, one episode per row, in the order they closed):
+//   contact, start, end, duration, peak_slip_rate, peak_slip_rate_std,
+//   distance, distance_std, distance_std_is_bound, peak_probability,
+//   open_at_end
+// contact 1 or 2; s, s, s; m/s (signed d_i' of the row of largest |d_i'|);
+// m (d_i(end) - d_i(start)); 0/1; unitless; 0/1 (the log ended inside the
+// episode).
+#ifndef CRADLE_FORCE_FILE_H_
+#define CRADLE_FORCE_FILE_H_
+
+#include <string>
+#include <vector>
+
+#include "cradle/contact_forces.h"
+#include "cradle/model.h"
+#include "cradle/slip_events.h"
+#include "cradle/state.h"
+
+namespace cradle {
+
+// The forces at one estimate row.
+struct ForceRow {
+  double t_s = 0.0;
+  // false: no forces (singular configuration or a non-finite state):
+  // estimate.forces.flags has kSingular and every value is NaN.
+  bool solved = false;
+  ContactForceEstimate estimate;
+};
+
+// ContactForcesWithCovariance at the state (theta, l and the covariance of
+// their full block) with the model's geometry and object, and
+// ContactForceOptions' defaults except min_abs_sin (the model's). The model
+// must have an object (has_object). Never fails: a row it cannot solve is
+// returned with solved = false.
+ForceRow ComputeForceRow(const Model& model, double t_s, const StateVector& x,
+                         const StateMatrix& covariance);
+
+// Whether the force file has the p_slip columns: the object gives friction.
+bool ForceFileHasSlipProbability(const Model& model);
+
+// The numeric columns of the force file (all but flags), in order.
+std::vector<std::string> ForceColumnNames(bool has_slip_probability);
+// A row's values in that order: NaN for a value the row does not have.
+std::vector<double> ForceRowValues(const ForceRow& row, bool has_slip_probability);
+
+// The header line (with flags) and one row, each ending in a newline.
+std::string FormatForceHeader(bool has_slip_probability);
+void AppendForceRow(const ForceRow& row, bool has_slip_probability, std::string* out);
+
+// The slip-event file's header and one episode, each ending in a newline.
+std::string FormatSlipEpisodeHeader();
+void AppendSlipEpisode(const SlipEpisode& episode, std::string* out);
+
+// The model's slip-event options (its slip_speed_threshold, the default
+// probabilities).
+SlipEventOptions SlipEventOptionsFor(const Model& model);
+
+}  // namespace cradle
+
+#endif  // CRADLE_FORCE_FILE_H_
