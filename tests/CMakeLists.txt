@@ -28,6 +28,7 @@ add_executable(cradle_tests
   hostile_input_test.cc
   degenerate_test.cc
   cradle_main_test.cc
+  forces_cli_test.cc
   streaming_test.cc
   contact_forces_test.cc
   slip_events_test.cc

@@ -10,10 +10,12 @@
 #include <utility>
 
 #include "cradle/evaluation.h"
+#include "cradle/force_file.h"
 #include "cradle/log_estimator.h"
 #include "cradle/model.h"
 #include "cradle/scenario.h"
 #include "cradle/simulator.h"
+#include "cradle/slip_events.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
 #include "cradle/version.h"
@@ -280,23 +282,60 @@ cradle::EstimatorOptions Options(const ModelFile& file, const py::object& window
   return options;
 }
 
+// The force file's columns (all but its t; its flags as force_flags) into
+// an estimate's dict.
+void AddForceColumns(const std::vector<cradle::ForceRow>& rows, bool has_slip_probability,
+                     py::dict* out) {
+  const std::vector<std::string> names = cradle::ForceColumnNames(has_slip_probability);
+  std::vector<py::array_t<double>> columns;
+  for (std::size_t c = 0; c < names.size(); ++c) columns.push_back(ColumnArray(rows.size()));
+  py::array_t<std::uint32_t> flags(static_cast<py::ssize_t>(rows.size()));
+  auto fv = flags.mutable_unchecked<1>();
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const std::vector<double> values = cradle::ForceRowValues(rows[k], has_slip_probability);
+    for (std::size_t c = 1; c < names.size(); ++c) {
+      columns[c].mutable_at(static_cast<py::ssize_t>(k)) = values[c];
+    }
+    fv(static_cast<py::ssize_t>(k)) = rows[k].estimate.forces.flags;
+  }
+  for (std::size_t c = 1; c < names.size(); ++c) (*out)[py::str(names[c])] = columns[c];
+  (*out)["force_flags"] = flags;
+}
+
 py::dict Estimate(const ModelFile& file, const py::handle& t, const py::handle& theta1,
                   const py::handle& theta2, const std::string& mode_name,
-                  const py::object& window, const py::handle& x_rl, const py::handle& y_rl) {
+                  const py::object& window, const py::handle& x_rl, const py::handle& y_rl,
+                  bool forces) {
   cradle::EstimationMode mode;
   if (!cradle::ParseEstimationMode(mode_name, &mode)) {
     Fail("mode '" + mode_name + "': expected batch, fixed-lag, online or direct");
   }
   const cradle::Model& model = file.model;
   const cradle::EstimatorOptions options = Options(file, window);
+  if (forces && !model.has_object) {
+    Fail("forces=True needs the model's 'object:' section (link_masses, optionally "
+         "centers_of_mass, gravity, friction), which this model does not have");
+  }
   const cradle::TactileLog log = LogFromArrays(t, theta1, theta2, x_rl, y_rl);
   cradle::StateTrajectory estimate;
   cradle::LogEstimationReport report;
   std::string error;
   bool ok;
+  // As `cradle estimate --forces`: each row's forces from its state and
+  // full covariance, into a slot per row.
+  std::vector<cradle::ForceRow> force_rows;
+  cradle::RowStateObserver observer;
+  if (forces) {
+    force_rows.resize(log.samples.size());
+    observer = [&](std::size_t k, double row_t, const cradle::StateVector& x,
+                   const cradle::StateMatrix& covariance) {
+      force_rows[k] = cradle::ComputeForceRow(model, row_t, x, covariance);
+    };
+  }
   {
     py::gil_scoped_release release;
-    ok = cradle::EstimateLog(model, log, mode, options, &estimate, &report, &error);
+    ok = cradle::EstimateLog(model, log, mode, options, &estimate, &report, &error,
+                             cradle::ProgressCallback(), observer);
   }
   if (!ok) Fail(error);
   // What the tool prints as "cradle: warning: ..." becomes a RuntimeWarning.
@@ -305,7 +344,43 @@ py::dict Estimate(const ModelFile& file, const py::handle& t, const py::handle& 
   for (const std::string& warning : warnings) {
     if (PyErr_WarnEx(PyExc_RuntimeWarning, warning.c_str(), 1) != 0) throw py::error_already_set();
   }
-  return TrajectoryToDict(estimate);
+  py::dict out = TrajectoryToDict(estimate);
+  if (forces) AddForceColumns(force_rows, cradle::ForceFileHasSlipProbability(model), &out);
+  return out;
+}
+
+// The slip episodes of an estimate dict, as `cradle estimate --events`
+// writes them: a list of dicts with the file's columns as keys.
+py::list SlipEvents(const py::dict& estimate, const py::object& threshold,
+                    const py::object& model) {
+  const cradle::StateTrajectory trajectory = TrajectoryFromDict(estimate, "estimate");
+  cradle::SlipEventOptions options;
+  if (!model.is_none()) options = cradle::SlipEventOptionsFor(model.cast<const ModelFile&>().model);
+  if (!threshold.is_none()) options.slip_speed_threshold_mps = threshold.cast<double>();
+  std::vector<cradle::SlipEpisode> episodes;
+  std::string error;
+  if (!cradle::DetectSlipEpisodes(cradle::SlipSamplesFromStateRows(trajectory.rows,
+                                                                   trajectory.has_std),
+                                  options, cradle::SlipCrossCovariance(), &episodes, &error)) {
+    Fail(error);
+  }
+  py::list out;
+  for (const cradle::SlipEpisode& e : episodes) {
+    py::dict row;
+    row["contact"] = e.contact + 1;
+    row["start"] = e.start_time_s;
+    row["end"] = e.end_time_s;
+    row["duration"] = e.duration_s;
+    row["peak_slip_rate"] = e.peak_slip_rate_mps;
+    row["peak_slip_rate_std"] = e.peak_slip_rate_std_mps;
+    row["distance"] = e.distance_m;
+    row["distance_std"] = e.distance_std_m;
+    row["distance_std_is_bound"] = e.distance_std_is_bound;
+    row["peak_probability"] = e.peak_probability;
+    row["open_at_end"] = e.open_at_end;
+    out.append(row);
+  }
+  return out;
 }
 
 // The online estimator, one sample at a time: what EstimateLog's online
@@ -426,6 +501,16 @@ PYBIND11_MODULE(cradle, m) {
   flags["sensor_stuck"] = static_cast<std::uint32_t>(cradle::StateFlag::kSensorStuck);
   flags["motion_psd_at_limit"] = static_cast<std::uint32_t>(cradle::StateFlag::kMotionPsdAtLimit);
   m.attr("FLAGS") = flags;
+  py::dict force_flags;
+  force_flags["contact1_opening"] = static_cast<std::uint32_t>(cradle::ContactForceFlag::kContact1Opening);
+  force_flags["contact2_opening"] = static_cast<std::uint32_t>(cradle::ContactForceFlag::kContact2Opening);
+  force_flags["singular"] = static_cast<std::uint32_t>(cradle::ContactForceFlag::kSingular);
+  force_flags["friction1_exceeded"] = static_cast<std::uint32_t>(cradle::ContactForceFlag::kFriction1Exceeded);
+  force_flags["friction2_exceeded"] = static_cast<std::uint32_t>(cradle::ContactForceFlag::kFriction2Exceeded);
+  force_flags["inertial_not_negligible"] =
+      static_cast<std::uint32_t>(cradle::ContactForceFlag::kInertialNotNegligible);
+  force_flags["contact_off_link"] = static_cast<std::uint32_t>(cradle::ContactForceFlag::kContactOffLink);
+  m.attr("FORCE_FLAGS") = force_flags;
   py::list columns;
   for (int c = 0; c < cradle::kNumStateColumns; ++c) columns.append(cradle::StateColumnName(c));
   m.attr("STATE_COLUMNS") = columns;
@@ -442,6 +527,9 @@ PYBIND11_MODULE(cradle, m) {
       .def_property_readonly("theta_std", [](const ModelFile& x) { return x.model.theta_std; })
       .def_property_readonly("taxel_pitch", [](const ModelFile& x) { return x.model.taxel_pitch; })
       .def_property_readonly("min_abs_sin", [](const ModelFile& x) { return x.model.min_abs_sin; })
+      .def_property_readonly("has_object", [](const ModelFile& x) { return x.model.has_object; })
+      .def_property_readonly("slip_speed_threshold",
+                             [](const ModelFile& x) { return x.model.slip_speed_threshold_mps; })
       .def_property_readonly("estimator",
                              [](const ModelFile& x) { return OptionsToDict(x.estimator); })
       .def("__str__", [](const ModelFile& x) { return cradle::FormatModel(x.model, x.estimator); })
@@ -486,14 +574,26 @@ PYBIND11_MODULE(cradle, m) {
   m.def("estimate", &Estimate, py::arg("model"), py::arg("t"), py::arg("theta1"),
         py::arg("theta2"), py::kw_only(), py::arg("mode") = "batch",
         py::arg("window") = py::none(), py::arg("x_rl") = py::none(),
-        py::arg("y_rl") = py::none(),
+        py::arg("y_rl") = py::none(), py::arg("forces") = false,
         "Estimates every row of a log given as arrays (NaN: no reading), as "
         "`cradle estimate --mode MODE [--window N]` does: mode is batch, fixed-lag, online or "
         "direct; window overrides the model's estimator.window_size; x_rl, y_rl (both or "
         "neither) are the arm offset per row (NaN: keep the last). Returns a dict of numpy "
         "arrays: t, the state columns, their _std columns and flags. What the tool prints "
         "as warnings (a reading std far from the model's, batch joins beyond their "
-        "tolerance) is issued as RuntimeWarning.");
+        "tolerance) is issued as RuntimeWarning. forces=True (the model needs an 'object:' "
+        "section) adds the columns of `cradle estimate --forces` with the same names (N1, "
+        "N1_std, ..., mu2_required_std, p_slip1, p_slip2 when the object gives friction; inf: "
+        "a contact that would open, NaN: a singular row) and their flags as force_flags.");
+
+  m.def("slip_events", &SlipEvents, py::arg("estimate"), py::kw_only(),
+        py::arg("threshold") = py::none(), py::arg("model") = py::none(),
+        "The slip episodes of an estimate dict (with its _std columns), as `cradle estimate "
+        "--events` writes them for the offline modes: a list of dicts, one per episode in the "
+        "order they closed, with keys contact (1, 2), start, end, duration (s), peak_slip_rate, "
+        "peak_slip_rate_std (m/s), distance, distance_std (m), distance_std_is_bound, "
+        "peak_probability, open_at_end. threshold (m/s): the slip speed; None: the model's "
+        "slip_speed_threshold when model is given, else 0.01.");
 
   py::class_<PyWindowEstimator>(m, "WindowEstimator",
                                 "The online estimator, one sample at a time. One per thread.")

@@ -1,0 +1,239 @@
+// `cradle estimate --forces` and `--events`, run as a user would run them.
+#include <sys/wait.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "csv.h"
+#include "cradle/contact_forces.h"
+#include "cradle/force_file.h"
+#include "cradle/model.h"
+#include "cradle/state_file.h"
+#include "gtest/gtest.h"
+#include "test_util.h"
+
+namespace cradle {
+namespace {
+
+// Runs the tool with `args`; returns its exit code, *output has stdout and
+// stderr together.
+int Tool(const std::string& args, std::string* output) {
+  FILE* pipe = ::popen((std::string(CRADLE_TOOL_PATH) + " " + args + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return -1;
+  std::array<char, 4096> buffer;
+  output->clear();
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output->append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// data/slipping.yaml simulated into `dir` (truth.csv, log.csv).
+void SimulateSlipping(const std::string& dir) {
+  std::string output;
+  ASSERT_EQ(Tool("simulate --scenario " + testing::DataPath("slipping.yaml") + " --truth " + dir +
+                     "/truth.csv --log " + dir + "/log.csv",
+                 &output),
+            0)
+      << output;
+}
+
+std::string Estimate(const std::string& dir, const std::string& mode, const std::string& extra) {
+  return "estimate --quiet --model " + testing::DataPath("slipping.yaml") + " --log " + dir +
+         "/log.csv --out " + dir + "/e.csv --mode " + mode + " " + extra;
+}
+
+internal::CsvTable ReadTable(const std::string& path) {
+  internal::CsvTable table;
+  std::string error;
+  EXPECT_TRUE(internal::ReadCsv(path, &table, &error)) << error;
+  return table;
+}
+
+double Cell(const internal::CsvTable& table, std::size_t row, const std::string& column) {
+  const int c = table.ColumnIndex(column);
+  EXPECT_GE(c, 0) << column;
+  if (c < 0) return std::nan("");
+  return std::stod(table.rows[row].cells[static_cast<std::size_t>(c)]);
+}
+
+TEST(ForcesCli, OneRowPerLogRowEqualToARecomputationFromTheStateFile) {
+  const std::string dir = testing::ScratchDir();
+  SimulateSlipping(dir);
+  Model model;
+  std::string error;
+  ASSERT_TRUE(LoadModel(testing::DataPath("slipping.yaml"), &model, &error)) << error;
+  const std::vector<std::string> columns = ForceColumnNames(true);
+  for (const std::string mode : {"batch", "online", "fixed-lag", "direct"}) {
+    std::string output;
+    ASSERT_EQ(Tool(Estimate(dir, mode, "--forces " + dir + "/f.csv"), &output), 0) << output;
+    StateTrajectory estimate;
+    ASSERT_TRUE(ReadStateFile(dir + "/e.csv", &estimate, &error)) << error;
+    const internal::CsvTable forces = ReadTable(dir + "/f.csv");
+    std::vector<std::string> header = columns;
+    header.push_back("flags");
+    EXPECT_EQ(forces.header, header) << mode;
+    EXPECT_EQ(testing::ReadText(dir + "/f.csv").rfind(FormatForceHeader(true), 0), 0u);
+    ASSERT_EQ(forces.rows.size(), 501u) << mode;
+    ASSERT_EQ(estimate.rows.size(), 501u) << mode;
+    for (std::size_t k = 0; k < forces.rows.size(); ++k) {
+      // Well clear of the singularity, both contacts holding: every number
+      // finite, the std positive.
+      for (const std::string& c : columns) {
+        ASSERT_TRUE(std::isfinite(Cell(forces, k, c))) << mode << " row " << k << " " << c;
+      }
+      EXPECT_GT(Cell(forces, k, "N1_std"), 0.0);
+      EXPECT_EQ(Cell(forces, k, "t"), estimate.rows[k].t);
+      // N_i from the state file's theta and l, independently.
+      const StateRow& row = estimate.rows[k];
+      ContactForces expected;
+      ContactForceOptions options;
+      options.min_abs_sin = model.min_abs_sin;
+      ASSERT_TRUE(SolveContactForces(
+          row.value[StateColumn::kTheta1], row.value[StateColumn::kTheta2],
+          Eigen::Vector2d(row.value[StateColumn::kL1], row.value[StateColumn::kL2]),
+          model.contact_geometry(), model.object, options, &expected, &error))
+          << error;
+      EXPECT_EQ(Cell(forces, k, "N1"), expected.normal_force_n(0)) << mode << " row " << k;
+      EXPECT_EQ(Cell(forces, k, "N2"), expected.normal_force_n(1)) << mode << " row " << k;
+      EXPECT_EQ(Cell(forces, k, "F1"), expected.friction_force_n(0)) << mode << " row " << k;
+      EXPECT_EQ(Cell(forces, k, "mu2_required"), expected.required_friction(1));
+    }
+  }
+}
+
+TEST(ForcesCli, TheForcesDoNotDependOnTheThreads) {
+  // Batch in three segments, and direct in pieces, on one and two threads.
+  const std::string dir = testing::ScratchDir();
+  std::string text = testing::ReadText(testing::DataPath("slipping.yaml"));
+  text.replace(text.find("duration: 5.0"), 13, "duration: 25.0");
+  testing::WriteText(dir + "/long.yaml", text + "estimator:\n  batch_segment_samples: 1000\n");
+  std::string output;
+  ASSERT_EQ(Tool("simulate --scenario " + dir + "/long.yaml --truth " + dir + "/truth.csv --log " +
+                     dir + "/log.csv",
+                 &output),
+            0)
+      << output;
+  for (const std::string mode : {"batch", "direct"}) {
+    for (const char* threads : {"1", "2"}) {
+      ASSERT_EQ(Tool("estimate --quiet --model " + dir + "/long.yaml --log " + dir + "/log.csv --out " +
+                         dir + "/e.csv --mode " + mode + " --threads " + threads + " --forces " +
+                         dir + "/f" + threads + ".csv",
+                     &output),
+                0)
+          << output;
+    }
+    EXPECT_EQ(testing::ReadText(dir + "/f1.csv"), testing::ReadText(dir + "/f2.csv")) << mode;
+    EXPECT_EQ(ReadTable(dir + "/f1.csv").rows.size(), 2501u);
+  }
+}
+
+TEST(ForcesCli, ForcesWithoutAnObjectSectionFailAndWriteNothing) {
+  const std::string dir = testing::ScratchDir();
+  std::string output;
+  for (const std::string mode : {"batch", "online"}) {
+    const int code = Tool("estimate --model " + testing::DataPath("sample.yaml") + " --log " +
+                              testing::DataPath("sample_log.csv") + " --out " + dir +
+                              "/e.csv --forces " + dir + "/f.csv --mode " + mode,
+                          &output);
+    EXPECT_EQ(code, 2) << output;
+    EXPECT_NE(output.find("cradle: error: --forces needs the model's 'object:' section"),
+              std::string::npos)
+        << output;
+    EXPECT_NE(output.find("sample.yaml does not have"), std::string::npos) << output;
+    EXPECT_FALSE(testing::FileExists(dir + "/e.csv"));
+    EXPECT_FALSE(testing::FileExists(dir + "/f.csv"));
+  }
+  // --events needs only the slip rates: no object section is fine.
+  EXPECT_EQ(Tool("estimate --quiet --model " + testing::DataPath("sample.yaml") + " --log " +
+                     testing::DataPath("sample_log.csv") + " --out " + dir + "/e.csv --events " +
+                     dir + "/v.csv",
+                 &output),
+            0)
+      << output;
+  EXPECT_EQ(testing::ReadText(dir + "/v.csv").rfind(FormatSlipEpisodeHeader(), 0), 0u);
+}
+
+TEST(ForcesCli, AForceOrEventFileThatIsAnotherFileIsRefused) {
+  const std::string dir = testing::ScratchDir();
+  SimulateSlipping(dir);
+  const std::string log_before = testing::ReadText(dir + "/log.csv");
+  std::string output;
+  const struct {
+    std::string extra, message;
+  } cases[] = {
+      {"--forces " + dir + "/log.csv", "--forces " + dir + "/log.csv and --log"},
+      {"--events " + dir + "/log.csv", "--events " + dir + "/log.csv and --log"},
+      {"--forces " + dir + "/e.csv", "--out " + dir + "/e.csv and --forces"},
+      {"--forces " + dir + "/x.csv --events " + dir + "/x.csv", "and --events"},
+  };
+  for (const auto& c : cases) {
+    EXPECT_EQ(Tool(Estimate(dir, "batch", c.extra), &output), 1) << c.extra << "\n" << output;
+    EXPECT_NE(output.find(c.message), std::string::npos) << output;
+    EXPECT_NE(output.find("nothing was written"), std::string::npos) << output;
+    EXPECT_FALSE(testing::FileExists(dir + "/e.csv"));
+    EXPECT_FALSE(testing::FileExists(dir + "/x.csv"));
+  }
+  EXPECT_EQ(testing::ReadText(dir + "/log.csv"), log_before);
+  // A forces file in a directory that does not exist: nothing written.
+  EXPECT_EQ(Tool(Estimate(dir, "online", "--forces " + dir + "/none/f.csv"), &output), 1);
+  EXPECT_FALSE(testing::FileExists(dir + "/e.csv"));
+}
+
+// Intervals of the truth where |d_i'| exceeds v, longer than 0.05 s.
+std::vector<std::array<double, 2>> TruthEpisodes(const StateTrajectory& truth, int contact,
+                                                  double v) {
+  std::vector<std::array<double, 2>> episodes;
+  bool in = false;
+  double start = 0.0;
+  for (const StateRow& row : truth.rows) {
+    const bool fast = std::abs(row.value[StateColumn::kD1Dot + contact]) > v;
+    if (fast && !in) start = row.t;
+    if (!fast && in && row.t - start > 0.05) episodes.push_back({start, row.t});
+    in = fast;
+  }
+  if (in) episodes.push_back({start, truth.rows.back().t});
+  return episodes;
+}
+
+TEST(ForcesCli, EventsFindTheEpisodesOfASlippingObject) {
+  const std::string dir = testing::ScratchDir();
+  SimulateSlipping(dir);
+  StateTrajectory truth;
+  std::string error;
+  ASSERT_TRUE(ReadStateFile(dir + "/truth.csv", &truth, &error)) << error;
+  for (const std::string mode : {"batch", "online", "fixed-lag"}) {
+    std::string output;
+    ASSERT_EQ(Tool(Estimate(dir, mode, "--events " + dir + "/v.csv"), &output), 0) << output;
+    const internal::CsvTable events = ReadTable(dir + "/v.csv");
+    std::string header = FormatSlipEpisodeHeader();
+    header.pop_back();
+    std::string joined;
+    for (const std::string& h : events.header) joined += (joined.empty() ? "" : ",") + h;
+    EXPECT_EQ(joined, header);
+    for (int contact = 0; contact < 2; ++contact) {
+      const std::vector<std::array<double, 2>> expected = TruthEpisodes(truth, contact, 0.01);
+      ASSERT_EQ(expected.size(), 3u);  // (0, 2), (2, 4), (4, 5] s roughly
+      std::vector<std::size_t> rows;
+      for (std::size_t r = 0; r < events.rows.size(); ++r) {
+        if (Cell(events, r, "contact") == contact + 1) rows.push_back(r);
+      }
+      ASSERT_EQ(rows.size(), expected.size()) << mode << " contact " << contact + 1;
+      for (std::size_t e = 0; e < rows.size(); ++e) {
+        // The estimate needs a few rows of evidence (and online starts
+        // uncertain, so at once): within 0.15 s of the truth.
+        EXPECT_NEAR(Cell(events, rows[e], "start"), expected[e][0], 0.15) << mode;
+        EXPECT_NEAR(Cell(events, rows[e], "end"), expected[e][1], 0.15) << mode;
+        EXPECT_GT(Cell(events, rows[e], "peak_probability"), 0.9);
+        EXPECT_GT(std::abs(Cell(events, rows[e], "distance")), 0.04);
+        EXPECT_EQ(Cell(events, rows[e], "open_at_end"), e + 1 == rows.size() ? 1.0 : 0.0);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cradle
