@@ -28,18 +28,7 @@
 namespace cradle {
 namespace {
 
-// Runs a shell command; returns its exit code (-1 if killed) and fills
-// *output with what it printed on stdout.
-int RunCommand(const std::string& command, std::string* output) {
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return -1;
-  std::array<char, 4096> buffer;
-  output->clear();
-  std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output->append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using testing::RunCommand;
 
 // Runs the tool with `args`; returns its exit code and fills *output with
 // stdout and stderr together.

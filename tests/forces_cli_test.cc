@@ -1,9 +1,6 @@
 // `cradle estimate --forces` and `--events`, run as a user would run them.
-#include <sys/wait.h>
-
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -21,14 +18,7 @@ namespace {
 // Runs the tool with `args`; returns its exit code, *output has stdout and
 // stderr together.
 int Tool(const std::string& args, std::string* output) {
-  FILE* pipe = ::popen((std::string(CRADLE_TOOL_PATH) + " " + args + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return -1;
-  std::array<char, 4096> buffer;
-  output->clear();
-  std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output->append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return testing::RunCommand(std::string(CRADLE_TOOL_PATH) + " " + args + " 2>&1", output);
 }
 
 // data/slipping.yaml simulated into `dir` (truth.csv, log.csv).

@@ -17,6 +17,10 @@ void WriteText(const std::string& path, const std::string& text);
 std::string ReadText(const std::string& path);
 bool FileExists(const std::string& path);
 
+// Runs a shell command; returns its exit code (-1 if killed) and fills
+// *output with what it printed on stdout.
+int RunCommand(const std::string& command, std::string* output);
+
 // Path of a bundled file in data/.
 std::string DataPath(const std::string& name);
 

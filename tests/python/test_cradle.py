@@ -178,6 +178,84 @@ class EstimateTest(unittest.TestCase):
             cradle.estimate(model, np.zeros((3, 1)), theta, theta - 1.5)
 
 
+SLIPPING = os.path.join(DATA, "slipping.yaml")
+FORCE_KEYS = ["N1", "N1_std", "N2", "N2_std", "F1", "F1_std", "F2", "F2_std",
+              "mu1_required", "mu1_required_std", "mu2_required", "mu2_required_std",
+              "p_slip1", "p_slip2"]
+
+
+class ForcesTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.work = tempfile.TemporaryDirectory()
+        cls.truth_path = os.path.join(cls.work.name, "truth.csv")
+        cls.log_path = os.path.join(cls.work.name, "log.csv")
+        run_tool("simulate", "--scenario", SLIPPING, "--truth", cls.truth_path,
+                 "--log", cls.log_path)
+        cls.model = cradle.load_model(SLIPPING)
+        cls.log = cradle.read_log(cls.log_path)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.work.cleanup()
+
+    def tool_files(self, mode):
+        out = os.path.join(self.work.name, "e.csv")
+        forces = os.path.join(self.work.name, "f.csv")
+        events = os.path.join(self.work.name, "v.csv")
+        run_tool("estimate", "--model", SLIPPING, "--log", self.log_path, "--out", out,
+                 "--mode", mode, "--quiet", "--forces", forces, "--events", events)
+        return read_csv(forces), read_csv(events)
+
+    def estimate(self, mode):
+        return cradle.estimate(self.model, self.log["t"], self.log["theta1"],
+                               self.log["theta2"], mode=mode, forces=True)
+
+    def test_force_columns_equal_the_tools_file(self):
+        self.assertTrue(self.model.has_object)
+        self.assertEqual(self.model.slip_speed_threshold, 0.01)
+        for mode in ["batch", "online", "fixed-lag", "direct"]:
+            est = self.estimate(mode)
+            forces, _ = self.tool_files(mode)
+            self.assertEqual(list(forces.keys()), ["t"] + FORCE_KEYS + ["flags"])
+            self.assertEqual(list(est.keys()), ESTIMATE_KEYS + FORCE_KEYS + ["force_flags"])
+            self.assertTrue(same(est["t"], forces["t"]))
+            for key in FORCE_KEYS:
+                self.assertTrue(same(est[key], forces[key]), f"{mode}: {key} differs")
+            self.assertTrue(same(est["force_flags"], forces["flags"]))
+            self.assertEqual(est["force_flags"].dtype, np.uint32)
+            self.assertTrue(np.all(np.isfinite(est["N1"])) and np.all(est["N1"] > 0))
+
+    def test_slip_events_equal_the_tools_file(self):
+        for mode in ["batch", "fixed-lag", "online"]:
+            est = self.estimate(mode)
+            _, events = self.tool_files(mode)
+            episodes = cradle.slip_events(est, model=self.model)
+            self.assertEqual(len(episodes), len(events["contact"]))
+            self.assertEqual(len(episodes), 6)  # three per contact
+            for i, episode in enumerate(episodes):
+                self.assertEqual(list(episode.keys()), list(events.keys()))
+                for key, value in episode.items():
+                    self.assertTrue(same([float(value)], [events[key][i]]), f"{mode}: {key}")
+            # The threshold: explicit over the model's, 0.01 without either.
+            self.assertEqual(cradle.slip_events(est), episodes)
+            self.assertLess(len(cradle.slip_events(est, threshold=1.0)), len(episodes))
+
+    def test_forces_need_an_object(self):
+        model = cradle.load_model(MODEL)
+        self.assertFalse(model.has_object)
+        log = cradle.read_log(LOG)
+        with self.assertRaisesRegex(ValueError, "object:"):
+            cradle.estimate(model, log["t"], log["theta1"], log["theta2"], forces=True)
+        est = cradle.estimate(model, log["t"], log["theta1"], log["theta2"])
+        self.assertNotIn("N1", est)
+        self.assertIsInstance(cradle.slip_events(est), list)
+        with self.assertRaises(ValueError):
+            cradle.slip_events(est, threshold=-1.0)
+        self.assertEqual(cradle.FORCE_FLAGS["contact1_opening"], 1)
+        self.assertEqual(cradle.FORCE_FLAGS["inertial_not_negligible"], 32)
+
+
 class FileErrorTest(unittest.TestCase):
     def test_bad_model_names_file_and_line(self):
         with tempfile.TemporaryDirectory() as work:
