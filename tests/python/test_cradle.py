@@ -174,7 +174,7 @@ class EstimateTest(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "mode 'smooth'"):
             cradle.estimate(model, t, theta, theta - 1.5, mode="smooth")
         with self.assertRaisesRegex(ValueError, "window_size"):
-            cradle.estimate(model, t, theta, theta - 1.5, window=0)
+            cradle.estimate(model, t, theta, theta - 1.5, window=1)
         with self.assertRaisesRegex(ValueError, "1-D"):
             cradle.estimate(model, np.zeros((3, 1)), theta, theta - 1.5)
 

@@ -7,6 +7,7 @@ on a thread pool or a Dask cluster.
 """
 from ._cradle import (
     FLAGS,
+    FORCE_FLAGS,
     STATE_COLUMNS,
     Model,
     WindowEstimator,
@@ -18,6 +19,7 @@ from ._cradle import (
     read_log,
     read_state,
     simulate,
+    slip_events,
     write_state,
 )
 from ._archive import estimate_files, estimate_output_path
@@ -29,6 +31,7 @@ del _class
 
 __all__ = [
     "FLAGS",
+    "FORCE_FLAGS",
     "STATE_COLUMNS",
     "Model",
     "WindowEstimator",
@@ -42,5 +45,6 @@ __all__ = [
     "read_log",
     "read_state",
     "simulate",
+    "slip_events",
     "write_state",
 ]

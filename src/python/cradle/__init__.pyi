@@ -13,6 +13,7 @@ _Metrics = Dict[str, Dict[str, float]]  # count, non_finite, rmse, mean_nees, ..
 
 __version__: str
 FLAGS: Dict[str, int]
+FORCE_FLAGS: Dict[str, int]
 STATE_COLUMNS: List[str]
 
 class Model:
@@ -31,6 +32,10 @@ class Model:
     def min_abs_sin(self) -> float: ...
     @property
     def estimator(self) -> Dict[str, Any]: ...
+    @property
+    def has_object(self) -> bool: ...
+    @property
+    def slip_speed_threshold(self) -> float: ...
 
 def load_model(path: str) -> Model:
     """Loads a model (or scenario) YAML file. A bad file raises ValueError 'FILE:LINE: problem'."""
@@ -51,8 +56,12 @@ def estimate_file(model: str, log: str, out: str, *, mode: _Mode = "batch",
 def estimate(model: Model, t: npt.ArrayLike, theta1: npt.ArrayLike, theta2: npt.ArrayLike, *,
              mode: _Mode = "batch", window: Optional[int] = None,
              x_rl: Optional[npt.ArrayLike] = None,
-             y_rl: Optional[npt.ArrayLike] = None) -> _Columns:
-    """Estimates every row of a log given as arrays (NaN: no reading), as `cradle estimate --mode MODE [--window N]` does: mode is batch, fixed-lag, online or direct; window overrides the model's estimator.window_size; x_rl, y_rl (both or neither) are the arm offset per row (NaN: keep the last). Returns a dict of numpy arrays: t, the state columns, their _std columns and flags. What the tool prints as warnings (a reading std far from the model's, batch joins beyond their tolerance) is issued as RuntimeWarning."""
+             y_rl: Optional[npt.ArrayLike] = None, forces: bool = False) -> _Columns:
+    """Estimates every row of a log given as arrays (NaN: no reading), as `cradle estimate --mode MODE [--window N]` does: mode is batch, fixed-lag, online or direct; window overrides the model's estimator.window_size; x_rl, y_rl (both or neither) are the arm offset per row (NaN: keep the last). Returns a dict of numpy arrays: t, the state columns, their _std columns and flags. What the tool prints as warnings (a reading std far from the model's, batch joins beyond their tolerance) is issued as RuntimeWarning. forces=True (the model needs an 'object:' section) adds the columns of `cradle estimate --forces` with the same names (N1, N1_std, ..., mu2_required_std, p_slip1, p_slip2 when the object gives friction; inf: a contact that would open, NaN: a singular row) and their flags as force_flags."""
+
+def slip_events(estimate: Mapping[str, npt.ArrayLike], *, threshold: Optional[float] = None,
+                model: Optional[Model] = None) -> List[Dict[str, Any]]:
+    """The slip episodes of an estimate dict (with its _std columns), as `cradle estimate --events` writes them for the offline modes: a list of dicts, one per episode in the order they closed, with keys contact (1, 2), start, end, duration (s), peak_slip_rate, peak_slip_rate_std (m/s), distance, distance_std (m), distance_std_is_bound, peak_probability, open_at_end. threshold (m/s): the slip speed; None: the model's slip_speed_threshold when model is given, else 0.01."""
 
 class WindowEstimator:
     """The online estimator, one sample at a time. One per thread."""
