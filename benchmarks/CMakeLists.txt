@@ -23,3 +23,9 @@ add_executable(cradle_soak_benchmark soak_benchmark.cc)
 target_link_libraries(cradle_soak_benchmark PRIVATE cradle::tools)
 target_compile_options(cradle_soak_benchmark PRIVATE ${CRADLE_WARNINGS})
 target_compile_definitions(cradle_soak_benchmark PRIVATE CRADLE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+
+# The results files name the commit they were measured at (SourceCommit).
+foreach(benchmark cradle_accuracy_benchmark cradle_throughput_benchmark cradle_soak_benchmark
+                  cradle_online_benchmark cradle_mode_table)
+  target_compile_definitions(${benchmark} PRIVATE CRADLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

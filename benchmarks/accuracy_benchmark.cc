@@ -869,7 +869,8 @@ int main(int argc, char** argv) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::ostringstream header;
-  header << "Machine: " << cradle::benchmarks::MachineDescription() << "\n\nBuild type: " << CRADLE_BUILD_TYPE
+  header << "Machine: " << cradle::benchmarks::MachineDescription() << "\n\nCommit: "
+         << cradle::benchmarks::SourceCommit() << "\n\nBuild type: " << CRADLE_BUILD_TYPE
          << "\n\nCommand: `" << command << "` (" << runs << " runs per cell, seeds 1.." << runs
          << ", " << Number(seconds, "%.0f") << " s)\n\n"
          << "RMSE over all runs; ÷ columns are RMSE ratios; NEES is the mean per component "
@@ -889,7 +890,8 @@ int main(int argc, char** argv) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   std::ofstream(out_dir + "/accuracy.md") << "# Accuracy benchmark\n\n" << header.str() << markdown.str();
-  std::ofstream(out_dir + "/accuracy.csv") << "# machine: " << cradle::benchmarks::MachineDescription() << "\n# build type: "
+  std::ofstream(out_dir + "/accuracy.csv") << "# machine: " << cradle::benchmarks::MachineDescription() << "\n# commit: "
+                                                << cradle::benchmarks::SourceCommit() << "\n# build type: "
                                            << CRADLE_BUILD_TYPE << "\n# command: " << command
                                            << "\n" << csv.str();
   return 0;

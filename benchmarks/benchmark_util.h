@@ -6,6 +6,7 @@
 #include <sys/utsname.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -28,6 +29,22 @@ inline std::string MachineDescription() {
   }
   return cpu + ", " + std::to_string(sysconf(_SC_NPROCESSORS_ONLN)) + " cores, " + u.sysname +
          " " + u.release + " " + u.machine;
+}
+
+// The commit the benchmarked build comes from (`git describe --always
+// --dirty` of the source tree), for the results files; "unknown" outside a
+// git checkout.
+inline std::string SourceCommit() {
+  std::string commit;
+  const std::string command =
+      std::string("git -C '") + CRADLE_SOURCE_DIR + "' describe --always --dirty 2>/dev/null";
+  if (FILE* pipe = popen(command.c_str(), "r")) {
+    char buffer[128];
+    while (fgets(buffer, sizeof(buffer), pipe) != nullptr) commit += buffer;
+    pclose(pipe);
+  }
+  while (!commit.empty() && (commit.back() == '\n' || commit.back() == '\r')) commit.pop_back();
+  return commit.empty() ? "unknown" : commit;
 }
 
 // The substitute geometry of data/ (r_a = 0.1 m, r_rl = (-0.6, 0) m,

@@ -95,4 +95,13 @@ BENCHMARK(BM_OnlineUpdate)
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// Google Benchmark's main, with the commit in the JSON's context (for
+// benchmarks/latency_table.py).
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::AddCustomContext("cradle_commit", cradle::benchmarks::SourceCommit());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

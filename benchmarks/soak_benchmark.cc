@@ -107,7 +107,8 @@ int main(int argc, char** argv) {
                  stats.back().rmse_l_mm);
   }
   std::ostringstream report;
-  report << "Machine: " << cradle::benchmarks::MachineDescription() << "; build type: "
+  report << "Machine: " << cradle::benchmarks::MachineDescription() << "; commit: "
+         << cradle::benchmarks::SourceCommit() << "; build type: "
          << CRADLE_BUILD_TYPE << "\n\nCommand: `" << command << "` (" << minutes
          << " minutes of 1 kHz data, window " << window << ")\n\n"
          << "| minute | p50 (µs) | p99 (µs) | resident memory (MB) | l RMSE (mm) |\n"

@@ -241,7 +241,8 @@ int main(int argc, char** argv) {
                 e2e.peak_mb, batch_e2e.seconds, duration_s / batch_e2e.seconds,
                 batch_e2e.peak_mb);
   std::ostringstream header;
-  header << "Machine: " << cradle::benchmarks::MachineDescription() << "\n\nBuild type: " << CRADLE_BUILD_TYPE
+  header << "Machine: " << cradle::benchmarks::MachineDescription() << "\n\nCommit: "
+         << cradle::benchmarks::SourceCommit() << "\n\nBuild type: " << CRADLE_BUILD_TYPE
          << "\n\nCommand: `" << command << "`\n\n";
   std::printf("%s%s\n%s\n%s", header.str().c_str(), table.str().c_str(), e2e_line, io_line);
   std::filesystem::create_directories(out_dir);
