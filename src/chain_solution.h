@@ -15,16 +15,8 @@
 namespace cradle {
 namespace internal {
 
-// What one solve did.
-struct ChainSolveResult {
-  int iterations = 0;  // Gauss-Newton steps computed
-  double initial_cost = 0.0;
-  double final_cost = 0.0;
-  SolveTermination termination = SolveTermination::kIterationLimit;
-  int bounds_active = 0;     // link lengths held at a bound at the solution
-  int relinearized = 0;      // incremental solve: samples relinearized, all iterations
-  bool incremental = false;  // solved incrementally (false: a full solve)
-};
+// What one solve did: the public SolveResult (estimator_options.h).
+using ChainSolveResult = SolveResult;
 
 // The normal equations at some states (with the active bounds applied), their
 // factorization, and, for the incremental smoother, the unary terms each

@@ -259,13 +259,7 @@ class WindowEstimator::Impl {
 
   void Summarize(const internal::ChainSolveResult& result,
                  std::chrono::steady_clock::duration elapsed) {
-    summary_.iterations = result.iterations;
-    summary_.initial_cost = result.initial_cost;
-    summary_.final_cost = result.final_cost;
-    summary_.termination = result.termination;
-    summary_.bounds_active = result.bounds_active;
-    summary_.relinearized = result.relinearized;
-    summary_.incremental = result.incremental;
+    static_cast<SolveResult&>(summary_) = result;
     summary_.window_samples = static_cast<int>(chain_.size());
     summary_.motion_prior = chain_.motion_prior();
     summary_.motion_psd_at_limit = psd_at_edge_;

@@ -16,6 +16,19 @@ enum class SolveTermination {
 // "converged", "iteration limit", "no descent".
 const char* SolveTerminationName(SolveTermination termination);
 
+// What one solve did: a batch segment's, or a window update's (which
+// SolveSummary extends with the window's state). LogEstimationReport adds
+// these up over a log.
+struct SolveResult {
+  int iterations = 0;  // Gauss-Newton steps computed
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  SolveTermination termination = SolveTermination::kIterationLimit;
+  int bounds_active = 0;     // link lengths held at a link end at the solution
+  int relinearized = 0;      // incremental update: samples relinearized
+  bool incremental = false;  // solved incrementally (false: a full solve)
+};
+
 // Which motion model the contact angles follow (cradle/motion_prior.h).
 enum class MotionModelChoice {
   kAuto,                  // per angle, the model of higher marginal likelihood

@@ -38,15 +38,9 @@ struct SampleEstimate {
   StateRow row;  // the state-file columns, their std and the flags
 };
 
-// What the last Update's solve did.
-struct SolveSummary {
-  int iterations = 0;  // Gauss-Newton steps computed
-  double initial_cost = 0.0;
-  double final_cost = 0.0;
-  SolveTermination termination = SolveTermination::kIterationLimit;
-  int bounds_active = 0;       // link lengths held at a link end in the window
-  bool incremental = false;    // this update was incremental (false: a full re-solve)
-  int relinearized = 0;        // incremental update: samples relinearized
+// What the last Update's solve did (its SolveResult), and the window's
+// state after it.
+struct SolveSummary : SolveResult {
   double solve_time_us = 0.0;  // the whole Update, wall clock
   int window_samples = 0;
   // The motion prior in use: each angle's model and q, and the readings' std
