@@ -59,25 +59,9 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
     undo_.Rollback(&problem_, &solution_);
     return false;
   }
-  CommitFullSolve(solver.factorized_as_linearized());
+  CommitFullSolve(problem_, solver.factorized_as_linearized(), incremental_, &workspace_,
+                  &solution_, &undo_);
   return true;
-}
-
-void Chain::CommitFullSolve(bool factorized_as_linearized) {
-  // What was replaced stays in the workspace, for RevertSolve.
-  std::swap(solution_.linear.system, workspace_.linear.system);
-  std::swap(solution_.linear.factorization, workspace_.linear.factorization);
-  // Factorized as linearized, the system at hand is not these states'.
-  if (factorized_as_linearized) solution_.linear.system = BlockTridiagonalSystem();
-  if (incremental_) {
-    std::swap(solution_.linear.unary, workspace_.linear.unary);
-    solution_.unary_state = UnaryTermsState::kCurrent;
-    solution_.motion_version = problem_.motion_version();
-  }
-  solution_.factorization_state = FactorizationState::kAtStates;
-  solution_.pending_exact_from = ChainSolution::kNoExactSteps;
-  solution_.covariance_cache_valid = false;
-  undo_.CommitFullSolve(incremental_);
 }
 
 void Chain::RevertSolve() { undo_.Revert(&problem_, &solution_, &workspace_); }

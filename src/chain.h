@@ -144,8 +144,6 @@ class Chain {
   const LinearPrior& prior() const { return problem_.prior(); }  // on sample(0), when has_prior()
 
  private:
-  // Swaps a successful full solve's linearization in from the workspace.
-  void CommitFullSolve(bool factorized_as_linearized);
   // Drops the oldest sample, its prior `prior` now on the next: refactorizes
   // what remains (where the next sample's length is held at a bound), or
   // keeps the factorization without its first block.

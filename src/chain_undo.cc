@@ -163,5 +163,22 @@ void ChainUndo::Revert(ChainProblem* problem, ChainSolution* solution,
   state_ = State::kNothing;
 }
 
+void CommitFullSolve(const ChainProblem& problem, bool factorized_as_linearized, bool with_unary,
+                     GaussNewtonWorkspace* workspace, ChainSolution* solution, ChainUndo* undo) {
+  std::swap(solution->linear.system, workspace->linear.system);
+  std::swap(solution->linear.factorization, workspace->linear.factorization);
+  // Factorized as linearized, the system at hand is not these states'.
+  if (factorized_as_linearized) solution->linear.system = BlockTridiagonalSystem();
+  if (with_unary) {
+    std::swap(solution->linear.unary, workspace->linear.unary);
+    solution->unary_state = UnaryTermsState::kCurrent;
+    solution->motion_version = problem.motion_version();
+  }
+  solution->factorization_state = FactorizationState::kAtStates;
+  solution->pending_exact_from = ChainSolution::kNoExactSteps;
+  solution->covariance_cache_valid = false;
+  undo->CommitFullSolve(with_unary);
+}
+
 }  // namespace internal
 }  // namespace cradle

@@ -104,6 +104,14 @@ class ChainUndo {
   BlockTridiagonalFactorization::Tail factorization_;
 };
 
+// Commits a successful full solve of `problem` (GaussNewtonSolver::Solve
+// into `workspace`): its linearization (and, when `with_unary`, its unary
+// terms) swapped into `solution`, what it replaced left in `workspace` for
+// ChainUndo::Revert. Without the normal equations (`factorized_as_linearized`)
+// the solution keeps none.
+void CommitFullSolve(const ChainProblem& problem, bool factorized_as_linearized, bool with_unary,
+                     GaussNewtonWorkspace* workspace, ChainSolution* solution, ChainUndo* undo);
+
 }  // namespace internal
 }  // namespace cradle
 

@@ -89,7 +89,8 @@ struct ChainRooms {
   ChainRooms(const Model& model, const EstimatorOptions& options) : problem(model, options) {}
 
   // A full solve (collecting the unary terms, as an incremental chain's),
-  // committed when it succeeds and `commit`, rolled back when it fails.
+  // committed when it succeeds and `commit` (as Chain::Solve commits), rolled
+  // back when it fails.
   bool FullSolve(int max_iterations, bool commit, ChainSolveResult* result, std::string* error) {
     undo.BeginFullSolve(problem, &solution);
     GaussNewtonSolver solver(&problem, &workspace, true, true);
@@ -97,16 +98,10 @@ struct ChainRooms {
       undo.Rollback(&problem, &solution);
       return false;
     }
-    if (!commit) return true;
-    std::swap(solution.linear.system, workspace.linear.system);
-    std::swap(solution.linear.factorization, workspace.linear.factorization);
-    std::swap(solution.linear.unary, workspace.linear.unary);
-    solution.unary_state = UnaryTermsState::kCurrent;
-    solution.motion_version = problem.motion_version();
-    solution.factorization_state = FactorizationState::kAtStates;
-    solution.pending_exact_from = ChainSolution::kNoExactSteps;
-    solution.covariance_cache_valid = false;
-    undo.CommitFullSolve(true);
+    if (commit) {
+      CommitFullSolve(problem, solver.factorized_as_linearized(), true, &workspace, &solution,
+                      &undo);
+    }
     return true;
   }
 
@@ -140,6 +135,19 @@ inline MotionPrior MixedPrior(const Model& model, double q_acceleration, double 
   prior.psd = Eigen::Vector2d(q_acceleration, q_velocity);
   prior.reading_std.setConstant(model.theta_std);
   return prior;
+}
+
+// `samples` samples of `log` under MixedPrior(model, 30, 0.2), solved in
+// full and committed, then the next sample appended: what an incremental
+// update starts from.
+inline void SolveThenAppendOne(const Model& model, const TactileLog& log, std::size_t samples,
+                               ChainRooms* rooms) {
+  rooms->problem.SetMotionPrior(MixedPrior(model, 30.0, 0.2));
+  for (std::size_t k = 0; k < samples; ++k) AppendLikeTheWindow(model, log, k, &rooms->problem);
+  ChainSolveResult result;
+  std::string error;
+  ASSERT_TRUE(rooms->FullSolve(5, true, &result, &error)) << error;
+  AppendLikeTheWindow(model, log, samples, &rooms->problem);
 }
 
 // Every residual block of a chain's window evaluated by Ceres at the current

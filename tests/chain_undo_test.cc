@@ -105,15 +105,8 @@ class ChainUndoTest : public ::testing::Test {
   void SetUp() override {
     sim_ = testing::SimulateBundled("sample.yaml", &scenario_);
     rooms_ = std::make_unique<ChainRooms>(scenario_.model, EstimatorOptions());
-    rooms_->problem.SetMotionPrior(MixedPrior(scenario_.model, 30.0, 0.2));
-    for (std::size_t k = 0; k < kSamples; ++k) {
-      AppendLikeTheWindow(scenario_.model, sim_.log, k, &rooms_->problem);
-    }
-    ChainSolveResult result;
-    std::string error;
-    ASSERT_TRUE(rooms_->FullSolve(5, true, &result, &error)) << error;
     // The solve under test sees a new sample, as the window's do.
-    AppendLikeTheWindow(scenario_.model, sim_.log, kSamples, &rooms_->problem);
+    ASSERT_NO_FATAL_FAILURE(SolveThenAppendOne(scenario_.model, sim_.log, kSamples, rooms_.get()));
   }
   void TearDown() override { ChainFaultsForTesting() = ChainFaults(); }
 
