@@ -8,9 +8,12 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <mutex>
+#include <utility>
 #include <vector>
 
 #include "arm_offset_rate.h"
+#include "calibration_tolerance.h"
 #include "chain.h"
 #include "estimate_row.h"
 #include "sample_start.h"
@@ -354,13 +357,68 @@ void ReportSegments(const std::vector<Segment>& segments,
   report->batch_join_sigmas = join_sigmas;
 }
 
+// The observer with the calibration tolerances' term added. A row's term for
+// d needs row 0's state (d's origin), which the first segment gives last
+// (its covariances are visited backwards) while other segments' rows may
+// already be coming on other threads: rows before it wait, at most the
+// segments in flight.
+class ObserverWithTolerance {
+ public:
+  ObserverWithTolerance(const Model& model, RowStateObserver observer)
+      : tolerance_(model), observer_(std::move(observer)) {}
+
+  void operator()(std::size_t row, double t, const StateVector& x, const StateMatrix& covariance) {
+    std::vector<Waiting> ready;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!origin_seen_) {
+        if (row != 0) {
+          waiting_.push_back({row, t, x, covariance});
+          return;
+        }
+        tolerance_.SetOrigin(x);
+        origin_seen_ = true;  // tolerance_ is read-only from here on
+        ready.swap(waiting_);
+      }
+    }
+    Deliver({row, t, x, covariance});
+    for (const Waiting& w : ready) Deliver(w);
+  }
+
+ private:
+  struct Waiting {
+    std::size_t row;
+    double t;
+    StateVector x;
+    StateMatrix covariance;
+  };
+  void Deliver(Waiting w) const {
+    tolerance_.AddToState(w.x, &w.covariance);
+    observer_(w.row, w.t, w.x, w.covariance);
+  }
+
+  CalibrationTolerance tolerance_;
+  RowStateObserver observer_;
+  std::mutex mutex_;
+  bool origin_seen_ = false;
+  std::vector<Waiting> waiting_;
+};
+
 }  // namespace
 
 bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOptions& options,
                    const MotionPrior& prior, std::uint32_t psd_flags, StateTrajectory* estimate,
                    LogEstimationReport* report, std::string* error,
-                   const ProgressCallback& progress, const RowStateObserver& observer) {
+                   const ProgressCallback& progress, const RowStateObserver& given_observer) {
   const auto start = Clock::now();
+  ObserverWithTolerance observer_with_tolerance(model, given_observer);
+  RowStateObserver observer = given_observer;
+  if (model.has_calibration_tolerance() && given_observer) {
+    observer = [&observer_with_tolerance](std::size_t row, double t, const StateVector& x,
+                                          const StateMatrix& covariance) {
+      observer_with_tolerance(row, t, x, covariance);
+    };
+  }
   const std::size_t n = log.samples.size();
   const BatchInputs in = PrepareInputs(log, options, model);
   ReserveOnHugePages(n, &estimate->rows);
@@ -407,6 +465,7 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
     }
     overlap = std::min(2 * overlap, segment_samples);
   }
+  CalibrationTolerance(model).AddToRows(0, &estimate->rows);
   if (progress) progress(n, n);
   ReportSegments(segments, outcomes, n, overlap, join_sigmas, report);
   report->motion_prior = prior;

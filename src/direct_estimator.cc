@@ -10,11 +10,15 @@
 #include "arm_offset_rate.h"
 #include "cradle/kinematics.h"
 #include "direct_estimator_internal.h"
+#include "calibration_tolerance.h"
+#include "estimate_row.h"
 #include "huge_pages.h"
 #include "parallel_for.h"
 
 namespace cradle {
 namespace {
+
+using internal::kStateIndexOfColumn;
 
 // Rows solved by one thread at a time.
 constexpr std::size_t kRowsPerPiece = 4096;
@@ -63,15 +67,6 @@ bool RowOutputs(const std::array<T, kNumInputs>& in, const Eigen::Vector2d& dt, 
   (*out)[StateColumn::kP3y] = p3(1);
   return true;
 }
-
-// The state entry (state.h) of each state-file column; -1: none (d_dot and p3
-// follow from the state).
-constexpr int kStateIndexOfColumn[kNumStateColumns] = {
-    StateIndex::kTheta,    StateIndex::kTheta + 1, StateIndex::kL,
-    StateIndex::kL + 1,    StateIndex::kThetaDot,  StateIndex::kThetaDot + 1,
-    StateIndex::kLDot,     StateIndex::kLDot + 1,  StateIndex::kSlip,
-    StateIndex::kSlip + 1, -1,                     -1,
-    -1,                    -1};
 
 // A row's outputs as a state and its covariance: G holds each output's
 // derivative by each independent reading (inputs with one source summed),
@@ -227,6 +222,20 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
     return false;
   }
 
+  // d's origin for the calibration tolerances' term: the reference row's
+  // angles and eq. 11's lengths (the rates do not enter it).
+  CalibrationTolerance tolerance(model);
+  if (tolerance.enabled()) {
+    StateVector x0 = StateVector::Zero();
+    x0(StateIndex::kTheta) = reading(0, reference_reading[0]);
+    x0(StateIndex::kTheta + 1) = reading(1, reference_reading[1]);
+    Eigen::Vector2d l0;
+    SolveLinkLengths(x0(StateIndex::kTheta), x0(StateIndex::kTheta + 1), model.arm_radius,
+                     reference_offset, model.min_abs_sin, &l0);
+    x0.segment<2>(StateIndex::kL) = l0;
+    tolerance.SetOrigin(x0);
+  }
+
   const double variance = model.theta_std * model.theta_std;
   StateTrajectory out;
   out.has_std = true;
@@ -285,6 +294,7 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
         StateVector x;
         StateMatrix covariance;
         RowStateAndCovariance(outputs, input_source, model.theta_std, &x, &covariance);
+        tolerance.AddToState(x, &covariance);
         observer(k, row.t, x, covariance);
       }
       for (int c = 0; c < kNumStateColumns; ++c) {
@@ -304,6 +314,7 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
         }
         row.std[c] = std::sqrt(var);
       }
+      if (solved[k]) tolerance.AddToRow(&row);
     }
   };
   // Every row's outputs depend only on the log, so the result is the same
@@ -330,6 +341,12 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
       row.value[c] = held.value[c];
       row.std[c] = held.std[c];
     }
+    // The angles are the row's own; their std gains the skins' bias.
+    if (model.theta_bias_std > 0.0) {
+      for (int c : {StateColumn::kTheta1, StateColumn::kTheta2}) {
+        row.std[c] = std::hypot(row.std[c], model.theta_bias_std);
+      }
+    }
     if (observer) {
       StateVector x = StateVector::Zero();
       StateMatrix covariance = StateMatrix::Zero();
@@ -339,6 +356,7 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
         x(i) = row.value[c];
         covariance(i, i) = row.std[c] * row.std[c];
       }
+      // The held row's std has the tolerances' term already.
       observer(k, row.t, x, covariance);
     }
   }

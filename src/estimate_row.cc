@@ -31,18 +31,12 @@ std::uint32_t SampleFlags(const ChainSample& s, const StateVector& x, const Mode
   return flags;
 }
 
-StateRow MakeStateRow(double t, const StateVector& x, const StateMatrix& covariance,
-                      double arm_radius) {
-  // Outputs as a linear(ized) function of the state: out = J x (+ p3's
-  // nonlinearity), so Cov(out) = J Sigma J^T.
-  Eigen::Matrix<double, kNumStateColumns, kStateSize> jacobian;
+StateRowJacobian StateRowJacobianAt(const StateVector& x, double arm_radius) {
+  StateRowJacobian jacobian;
   jacobian.setZero();
-  const int direct[][2] = {{StateColumn::kTheta1, StateIndex::kTheta},       {StateColumn::kTheta2, StateIndex::kTheta + 1},
-                           {StateColumn::kL1, StateIndex::kL},               {StateColumn::kL2, StateIndex::kL + 1},
-                           {StateColumn::kTheta1Dot, StateIndex::kThetaDot}, {StateColumn::kTheta2Dot, StateIndex::kThetaDot + 1},
-                           {StateColumn::kL1Dot, StateIndex::kLDot},         {StateColumn::kL2Dot, StateIndex::kLDot + 1},
-                           {StateColumn::kD1, StateIndex::kSlip},            {StateColumn::kD2, StateIndex::kSlip + 1}};
-  for (const auto& [column, entry] : direct) jacobian(column, entry) = 1.0;
+  for (int c = 0; c < kNumStateColumns; ++c) {
+    if (kStateIndexOfColumn[c] >= 0) jacobian(c, kStateIndexOfColumn[c]) = 1.0;
+  }
   // Eq. 18.
   jacobian(StateColumn::kD1Dot, StateIndex::kLDot) = 1.0;
   jacobian(StateColumn::kD1Dot, StateIndex::kThetaDot) = arm_radius;
@@ -55,6 +49,15 @@ StateRow MakeStateRow(double t, const StateVector& x, const StateMatrix& covaria
   jacobian(StateColumn::kP3y, StateIndex::kTheta) = arm_radius * c1 - l1 * s1;
   jacobian(StateColumn::kP3x, StateIndex::kL) = -s1;
   jacobian(StateColumn::kP3y, StateIndex::kL) = c1;
+  return jacobian;
+}
+
+StateRow MakeStateRow(double t, const StateVector& x, const StateMatrix& covariance,
+                      double arm_radius) {
+  // Outputs as a linear(ized) function of the state: out = J x (+ p3's
+  // nonlinearity), so Cov(out) = J Sigma J^T.
+  const StateRowJacobian jacobian = StateRowJacobianAt(x, arm_radius);
+  const double theta1 = x(StateIndex::kTheta), l1 = x(StateIndex::kL);
 
   StateRow row;
   row.t = t;

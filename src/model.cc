@@ -63,6 +63,15 @@ bool Model::IsValid(std::string* error) const {
     why << "sensor.theta_std " << theta_std << " rad is below the quantization of taxel_pitch "
         << taxel_pitch << " rad alone (pitch / sqrt(12) = " << taxel_pitch / std::sqrt(12.0)
         << " rad): theta_std is the readings' whole std, quantization included";
+  } else if (!(arm_radius_std >= 0.0 && arm_radius_std <= 0.5 * arm_radius)) {
+    why << "arm_radius_std must be a length in metres in [0, arm_radius / 2], got "
+        << arm_radius_std;
+  } else if (!(arm_offset_std.minCoeff() >= 0.0 && arm_offset_std.maxCoeff() <= 0.1)) {
+    why << "arm_offset_std must be lengths in metres in [0, 0.1] (not mm), got ("
+        << arm_offset_std(0) << ", " << arm_offset_std(1) << ")";
+  } else if (!(theta_bias_std >= 0.0 && theta_bias_std <= 0.2)) {
+    why << "sensor.theta_bias_std must be an angle in radians in [0, 0.2] (not degrees), got "
+        << theta_bias_std;
   } else if (!std::isfinite(min_abs_sin) || min_abs_sin <= 0.0 || min_abs_sin >= 1.0) {
     why << "min_abs_sin must be in (0, 1), got " << min_abs_sin;
   } else if (!std::isfinite(slip_speed_threshold_mps) || slip_speed_threshold_mps <= 0.0 ||
@@ -264,7 +273,7 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
                 EstimatorOptions* options, std::string* error) {
   if (!reader.CheckKeys(root, "the model",
                         {"arm_radius", "arm_offset", "link_lengths", "sensor",
-                         "min_abs_sin", "object", "slip_speed_threshold", "simulation",
+                         "arm_radius_std", "arm_offset_std", "min_abs_sin", "object", "slip_speed_threshold", "simulation",
                          "estimator"},
                         error)) {
     return false;
@@ -275,10 +284,35 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
       !reader.GetVector2(root, "arm_offset", true, &parsed.arm_offset, error) ||
       !reader.GetVector2(root, "link_lengths", true, &parsed.link_lengths, error) ||
       !reader.GetDouble(root, "min_abs_sin", false, &parsed.min_abs_sin, error) ||
+      !reader.GetDouble(root, "arm_radius_std", false, &parsed.arm_radius_std, error) ||
+      !reader.GetVector2(root, "arm_offset_std", false, &parsed.arm_offset_std, error) ||
       !reader.GetMap(root, "sensor", true, &sensor, error) ||
-      !reader.CheckKeys(sensor, "'sensor'", {"theta_std", "taxel_pitch"}, error) ||
+      !reader.CheckKeys(sensor, "'sensor'", {"theta_std", "taxel_pitch", "theta_bias_std"},
+                        error) ||
       !reader.GetDouble(sensor, "theta_std", true, &parsed.theta_std, error) ||
-      !reader.GetDouble(sensor, "taxel_pitch", false, &parsed.taxel_pitch, error)) {
+      !reader.GetDouble(sensor, "taxel_pitch", false, &parsed.taxel_pitch, error) ||
+      !reader.GetDouble(sensor, "theta_bias_std", false, &parsed.theta_bias_std, error)) {
+    return false;
+  }
+  // Tolerances, checked here for the key's own line (IsValid checks them again).
+  if (!(parsed.arm_radius_std >= 0.0) ||
+      (parsed.arm_radius_std > 0.0 && !(parsed.arm_radius_std <= 0.5 * parsed.arm_radius))) {
+    *error = reader.Where(root["arm_radius_std"]) +
+             "arm_radius_std must be a length in metres in [0, arm_radius / 2], got " +
+             internal::FormatNumber(parsed.arm_radius_std);
+    return false;
+  }
+  if (!(parsed.arm_offset_std.minCoeff() >= 0.0 && parsed.arm_offset_std.maxCoeff() <= 0.1)) {
+    *error = reader.Where(root["arm_offset_std"]) +
+             "arm_offset_std must be lengths in metres in [0, 0.1] (not mm), got [" +
+             internal::FormatNumber(parsed.arm_offset_std(0)) + ", " +
+             internal::FormatNumber(parsed.arm_offset_std(1)) + "]";
+    return false;
+  }
+  if (!(parsed.theta_bias_std >= 0.0 && parsed.theta_bias_std <= 0.2)) {
+    *error = reader.Where(sensor["theta_bias_std"]) +
+             "sensor.theta_bias_std must be an angle in radians in [0, 0.2] (not degrees), got " +
+             internal::FormatNumber(parsed.theta_bias_std);
     return false;
   }
   if (!(parsed.theta_std > 0.0)) {
@@ -375,6 +409,16 @@ std::string FormatModel(const Model& model, const EstimatorOptions& o) {
                      FormatNumber(model.link_lengths(1)) + "]\n" +
                      "sensor:\n  theta_std: " + FormatNumber(model.theta_std) + "\n" +
                      "  taxel_pitch: " + FormatNumber(model.taxel_pitch) + "\n" +
+                     (model.theta_bias_std > 0.0
+                          ? "  theta_bias_std: " + FormatNumber(model.theta_bias_std) + "\n"
+                          : std::string()) +
+                     (model.arm_radius_std > 0.0
+                          ? "arm_radius_std: " + FormatNumber(model.arm_radius_std) + "\n"
+                          : std::string()) +
+                     (model.arm_offset_std.maxCoeff() > 0.0
+                          ? "arm_offset_std: [" + FormatNumber(model.arm_offset_std(0)) + ", " +
+                                FormatNumber(model.arm_offset_std(1)) + "]\n"
+                          : std::string()) +
                      "min_abs_sin: " + FormatNumber(model.min_abs_sin) + "\n" +
                      "slip_speed_threshold: " + FormatNumber(model.slip_speed_threshold_mps) +
                      "\n";

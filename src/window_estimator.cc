@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "arm_offset_rate.h"
+#include "calibration_tolerance.h"
 #include "chain.h"
 #include "estimate_row.h"
 #include "sample_start.h"
@@ -62,6 +63,7 @@ class WindowEstimator::Impl {
       : model_(model),
         options_(WithOnlineWindow(given_options)),
         chain_(model, options_),
+        tolerance_(model),
         tuner_(model.theta_std, internal::TunedModels(options_), options_.prior.estimate_theta_std,
                model.taxel_pitch / std::sqrt(12.0)) {
     chain_.set_incremental(options_.window.incremental);
@@ -89,8 +91,15 @@ class WindowEstimator::Impl {
     AppendSample(sample.t, reading, offset);
     internal::ChainSolveResult result;
     if (!SolveWindow(&result, error)) return RollBack(undo);
+    const internal::CalibrationTolerance tolerance_before = tolerance_;
+    // d's origin is the log's first sample, re-estimated while it is in the
+    // window: the row it is reported with has d's std 0, as without tolerances.
+    if (tolerance_.enabled() && chain_.sample(0).first_of_log) {
+      tolerance_.SetOrigin(chain_.Estimate(0));
+    }
     if (!MarginalizeLeaving(error)) {
       chain_.RevertSolve();
+      tolerance_ = tolerance_before;
       return RollBack(undo);
     }
     Accept(sample.t, reading, offset);
@@ -107,6 +116,8 @@ class WindowEstimator::Impl {
         i + 1 == chain_.size() ? chain_.NewestCovariance() : chain_.Covariance(i);
     estimate->row = internal::MakeStateRow(s.t, estimate->state, estimate->covariance,
                                            model_.arm_radius);
+    tolerance_.AddToState(estimate->state, &estimate->covariance);
+    tolerance_.AddToRow(&estimate->row);
     estimate->row.flags = internal::SampleFlags(s, estimate->state, model_);
     if (psd_at_edge_[0] || psd_at_edge_[1]) estimate->row.flags |= StateFlag::kMotionPsdAtLimit;
     return true;
@@ -297,6 +308,7 @@ class WindowEstimator::Impl {
   bool valid_ = false;
   std::string invalid_reason_;
   internal::Chain chain_;
+  internal::CalibrationTolerance tolerance_;  // the model's; d's origin once seen
   MotionPriorTuner tuner_;
   internal::StuckSensorWatch stuck_watch_{options_.stuck_seconds};
   bool started_ = false;

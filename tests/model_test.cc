@@ -1,5 +1,7 @@
 #include "cradle/model.h"
 
+#include <cmath>
+
 #include "gtest/gtest.h"
 #include "test_util.h"
 
@@ -69,6 +71,9 @@ TEST(Model, YamlRoundTrip) {
   o.batch.segment_samples = 4321;
   o.batch.threads = 3;
   model.slip_speed_threshold_mps = 0.0125;
+  model.arm_radius_std = 0.0015;
+  model.arm_offset_std = Eigen::Vector2d(0.004, 0.0025);
+  model.theta_bias_std = 0.0075;
   model.has_object = true;
   model.object.link_masses_kg = Eigen::Vector2d(1.25, 0.875);
   model.object.centers_of_mass_m = Eigen::Vector2d(0.4125, 0.3);
@@ -113,6 +118,9 @@ TEST(Model, YamlRoundTrip) {
   EXPECT_EQ(l.batch.segment_samples, o.batch.segment_samples);
   EXPECT_EQ(l.batch.threads, o.batch.threads);
   EXPECT_EQ(loaded.slip_speed_threshold_mps, model.slip_speed_threshold_mps);
+  EXPECT_EQ(loaded.arm_radius_std, model.arm_radius_std);
+  EXPECT_EQ(loaded.arm_offset_std, model.arm_offset_std);
+  EXPECT_EQ(loaded.theta_bias_std, model.theta_bias_std);
   EXPECT_TRUE(loaded.has_object);
   EXPECT_EQ(loaded.object.link_masses_kg, model.object.link_masses_kg);
   EXPECT_EQ(loaded.object.centers_of_mass_m, model.object.centers_of_mass_m);
@@ -236,6 +244,38 @@ TEST(Model, ZeroSensorNoiseIsRejectedWithItsLine) {
   ASSERT_TRUE(LoadModel(testing::DataPath("sample.yaml"), &model, &problem)) << problem;
   model.theta_std = 0.0;
   EXPECT_FALSE(model.IsValid(&problem));
+}
+
+TEST(Model, CalibrationTolerancesDefaultToExactAndBadOnesNameTheirLines) {
+  Model model;
+  std::string error;
+  ASSERT_TRUE(ParseModelText(kGoodModel, "plain.yaml", &model, &error)) << error;
+  EXPECT_FALSE(model.has_calibration_tolerance());
+  EXPECT_EQ(FormatModel(model).find("_std: 0\n"), std::string::npos) << "zero tolerances are not written";
+  ASSERT_TRUE(ParseModelText(std::string(kGoodModel) + "  theta_bias_std: 0.01\n", "bias.yaml",
+                             &model, &error))
+      << error;
+  EXPECT_TRUE(model.has_calibration_tolerance());
+  const std::string base = "arm_radius: 0.1\narm_offset: [-0.6, 0]\nlink_lengths: [0.8, 0.8]\n"
+                           "sensor:\n  theta_std: 0.01\n";
+  struct Case {
+    std::string text, line, message;
+  };
+  const Case cases[] = {
+      {base + "arm_radius_std: 2\n", ":6:", "arm_radius_std must be a length in metres"},
+      {base + "arm_radius_std: -0.001\n", ":6:", "arm_radius_std"},
+      {base + "arm_offset_std: [5, 5]\n", ":6:", "arm_offset_std must be lengths in metres"},
+      {base + "arm_offset_std: [0.001]\n", ":6:", "arm_offset_std"},
+      {base + "  theta_bias_std: 1.5\n", ":6:", "theta_bias_std must be an angle in radians"},
+      {base + "  theta_bias: 0.01\n", ":6:", "theta_bias"},
+  };
+  for (const Case& c : cases) {
+    const std::string message = LoadError(c.text);
+    EXPECT_NE(message.find(c.line), std::string::npos) << message;
+    EXPECT_NE(message.find(c.message), std::string::npos) << message;
+  }
+  model.theta_bias_std = std::nan("");
+  EXPECT_FALSE(model.IsValid(&error));
 }
 
 TEST(Model, ATaxelPitchNeedsAStdThatIncludesItsQuantization) {

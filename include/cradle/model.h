@@ -20,6 +20,12 @@ namespace cradle {
 //   sensor: {theta_std: ..., taxel_pitch: 0.0349}  # optional: readings
 //                                 # quantized to this pitch (theta_std then
 //                                 # includes the quantization, >= pitch/sqrt(12))
+//   arm_radius_std: 0.002         # optional calibration tolerances (1 sigma,
+//   arm_offset_std: [0.005, 0.005] # default 0: exact): r_a (m), x_rl and
+//   sensor: {theta_bias_std: 0.01} # y_rl (m), a constant offset of each
+//                                 # skin's angle (rad). Not observable from
+//                                 # the angles; every reported std includes
+//                                 # their effect (calibration_tolerance.h)
 //   min_abs_sin: 0.01             # optional; |sin(theta2 - theta1)| below
 //                                 # which eq. 11 counts as singular
 //   object:                       # optional: mass properties, for the contact
@@ -48,6 +54,16 @@ struct Model {
   // above pitch / sqrt(12).
   double taxel_pitch = 0.0;
   double min_abs_sin = kDefaultMinAbsSin;
+  // Calibration tolerances, 1 sigma, independent Gaussians (0: exact). The
+  // estimators take the nominal values above as the truth; these add the
+  // first-order effect of the true values being off by that much to every
+  // reported covariance and std (calibration_tolerance.h).
+  double arm_radius_std = 0.0;                                // m
+  Eigen::Vector2d arm_offset_std = Eigen::Vector2d::Zero();   // m, (x_rl, y_rl)
+  double theta_bias_std = 0.0;                                // rad, each skin
+  bool has_calibration_tolerance() const {
+    return arm_radius_std > 0.0 || arm_offset_std.maxCoeff() > 0.0 || theta_bias_std > 0.0;
+  }
   // The `object:` section, when has_object (else `object` keeps its
   // defaults, which have no masses).
   bool has_object = false;

@@ -590,6 +590,13 @@ PYBIND11_MODULE(_cradle, m) {
       .def_property_readonly("theta_std", [](const ModelFile& x) { return x.model.theta_std; })
       .def_property_readonly("taxel_pitch", [](const ModelFile& x) { return x.model.taxel_pitch; })
       .def_property_readonly("min_abs_sin", [](const ModelFile& x) { return x.model.min_abs_sin; })
+      .def_property_readonly("arm_radius_std",
+                             [](const ModelFile& x) { return x.model.arm_radius_std; })
+      .def_property_readonly("arm_offset_std", [](const ModelFile& x) {
+        return py::make_tuple(x.model.arm_offset_std(0), x.model.arm_offset_std(1));
+      })
+      .def_property_readonly("theta_bias_std",
+                             [](const ModelFile& x) { return x.model.theta_bias_std; })
       .def_property_readonly("has_object", [](const ModelFile& x) { return x.model.has_object; })
       .def_property_readonly("slip_speed_threshold",
                              [](const ModelFile& x) { return x.model.slip_speed_threshold_mps; })

@@ -124,6 +124,32 @@ class EstimateTest(unittest.TestCase):
             self.estimate_sample("batch")
         self.assertEqual([str(w.message) for w in caught], [])
 
+    def test_calibration_tolerances_widen_the_std(self):
+        log = cradle.read_log(LOG)
+        with open(MODEL) as f:
+            text = f.read()
+        self.assertIn("  theta_std: 0.01745", text)
+        with tempfile.TemporaryDirectory() as work:
+            told = os.path.join(work, "model.yaml")
+            with open(told, "w") as f:
+                f.write(text.replace("  theta_std: 0.01745",
+                                     "  theta_std: 0.01745\n  theta_bias_std: 0.005", 1)
+                        + "arm_radius_std: 0.002\narm_offset_std: [0.005, 0.005]\n")
+            model = cradle.load_model(told)
+            self.assertEqual(model.arm_radius_std, 0.002)
+            self.assertEqual(model.arm_offset_std, (0.005, 0.005))
+            self.assertEqual(model.theta_bias_std, 0.005)
+            exact = cradle.estimate(cradle.load_model(MODEL), log["t"], log["theta1"],
+                                    log["theta2"], mode="batch")
+            for mode in ["batch", "online"]:
+                est = cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode=mode)
+                tool = tool_estimate(told, LOG, mode)
+                for key in ESTIMATE_KEYS:
+                    self.assertTrue(same(est[key], tool[key]), (mode, key))
+            est = cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="batch")
+            self.assertTrue(same(est["l1"], exact["l1"]))
+            self.assertTrue(all(a > b for a, b in zip(est["l1_std"], exact["l1_std"])))
+
     def test_lists_are_accepted(self):
         model = cradle.load_model(MODEL)
         log = cradle.read_log(LOG)
