@@ -65,7 +65,7 @@ add_library(cradle
   src/solver_faults.cc
   src/sample_start.cc
   src/estimate_row.cc
-  src/calibration_tolerance.cc
+  src/consider_covariance.cc
   src/gauss_newton.cc
   src/incremental_smoother.cc
   src/marginalization.cc

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "arm_offset_rate.h"
-#include "calibration_tolerance.h"
+#include "consider_covariance.h"
 #include "chain.h"
 #include "estimate_row.h"
 #include "sample_start.h"
@@ -357,15 +357,32 @@ void ReportSegments(const std::vector<Segment>& segments,
   report->batch_join_sigmas = join_sigmas;
 }
 
-// The observer with the calibration tolerances' term added. A row's term for
+// The observer with the consider covariance added (consider_covariance.h). A row's term for
 // d needs row 0's state (d's origin), which the first segment gives last
 // (its covariances are visited backwards) while other segments' rows may
 // already be coming on other threads: rows before it wait, at most the
 // segments in flight.
-class ObserverWithTolerance {
+// Each sensor's mean interval between its readings (s); 1 for a sensor with
+// fewer than two.
+Eigen::Vector2d MeanReadingIntervals(const TactileLog& log) {
+  Eigen::Vector2d interval = Eigen::Vector2d::Ones();
+  for (int j = 0; j < 2; ++j) {
+    double first = 0.0, last = 0.0;
+    long readings = 0;
+    for (const TactileSample& s : log.samples) {
+      if (std::isnan(j == 0 ? s.theta1 : s.theta2)) continue;
+      if (readings++ == 0) first = s.t;
+      last = s.t;
+    }
+    if (readings > 1) interval(j) = (last - first) / static_cast<double>(readings - 1);
+  }
+  return interval;
+}
+
+class ObserverWithConsider {
  public:
-  ObserverWithTolerance(const Model& model, RowStateObserver observer)
-      : tolerance_(model), observer_(std::move(observer)) {}
+  ObserverWithConsider(const ConsiderCovariance& consider, RowStateObserver observer)
+      : consider_(consider), observer_(std::move(observer)) {}
 
   void operator()(std::size_t row, double t, const StateVector& x, const StateMatrix& covariance) {
     std::vector<Waiting> ready;
@@ -376,8 +393,8 @@ class ObserverWithTolerance {
           waiting_.push_back({row, t, x, covariance});
           return;
         }
-        tolerance_.SetOrigin(x);
-        origin_seen_ = true;  // tolerance_ is read-only from here on
+        consider_.SetOrigin(x);
+        origin_seen_ = true;  // consider_ is read-only from here on
         ready.swap(waiting_);
       }
     }
@@ -393,11 +410,11 @@ class ObserverWithTolerance {
     StateMatrix covariance;
   };
   void Deliver(Waiting w) const {
-    tolerance_.AddToState(w.x, &w.covariance);
+    consider_.AddToState(w.x, &w.covariance);
     observer_(w.row, w.t, w.x, w.covariance);
   }
 
-  CalibrationTolerance tolerance_;
+  ConsiderCovariance consider_;  // d's origin set once row 0 is seen
   RowStateObserver observer_;
   std::mutex mutex_;
   bool origin_seen_ = false;
@@ -411,12 +428,14 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
                    LogEstimationReport* report, std::string* error,
                    const ProgressCallback& progress, const RowStateObserver& given_observer) {
   const auto start = Clock::now();
-  ObserverWithTolerance observer_with_tolerance(model, given_observer);
+  ConsiderCovariance consider(model);
+  consider.SetSmoothing(prior, MeanReadingIntervals(log));
+  ObserverWithConsider observer_with_consider(consider, given_observer);
   RowStateObserver observer = given_observer;
-  if (model.has_calibration_tolerance() && given_observer) {
-    observer = [&observer_with_tolerance](std::size_t row, double t, const StateVector& x,
-                                          const StateMatrix& covariance) {
-      observer_with_tolerance(row, t, x, covariance);
+  if (consider.enabled() && given_observer) {
+    observer = [&observer_with_consider](std::size_t row, double t, const StateVector& x,
+                                         const StateMatrix& covariance) {
+      observer_with_consider(row, t, x, covariance);
     };
   }
   const std::size_t n = log.samples.size();
@@ -465,7 +484,7 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
     }
     overlap = std::min(2 * overlap, segment_samples);
   }
-  CalibrationTolerance(model).AddToRows(0, &estimate->rows);
+  consider.AddToRows(0, &estimate->rows);
   if (progress) progress(n, n);
   ReportSegments(segments, outcomes, n, overlap, join_sigmas, report);
   report->motion_prior = prior;

@@ -10,7 +10,7 @@
 #include "arm_offset_rate.h"
 #include "cradle/kinematics.h"
 #include "direct_estimator_internal.h"
-#include "calibration_tolerance.h"
+#include "consider_covariance.h"
 #include "estimate_row.h"
 #include "huge_pages.h"
 #include "parallel_for.h"
@@ -224,7 +224,7 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
 
   // d's origin for the calibration tolerances' term: the reference row's
   // angles and eq. 11's lengths (the rates do not enter it).
-  CalibrationTolerance tolerance(model);
+  ConsiderCovariance tolerance(model);
   if (tolerance.enabled()) {
     StateVector x0 = StateVector::Zero();
     x0(StateIndex::kTheta) = reading(0, reference_reading[0]);

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "arm_offset_rate.h"
-#include "calibration_tolerance.h"
+#include "consider_covariance.h"
 #include "chain.h"
 #include "estimate_row.h"
 #include "sample_start.h"
@@ -63,7 +63,7 @@ class WindowEstimator::Impl {
       : model_(model),
         options_(WithOnlineWindow(given_options)),
         chain_(model, options_),
-        tolerance_(model),
+        consider_(model),
         tuner_(model.theta_std, internal::TunedModels(options_), options_.prior.estimate_theta_std,
                model.taxel_pitch / std::sqrt(12.0)) {
     chain_.set_incremental(options_.window.incremental);
@@ -91,15 +91,16 @@ class WindowEstimator::Impl {
     AppendSample(sample.t, reading, offset);
     internal::ChainSolveResult result;
     if (!SolveWindow(&result, error)) return RollBack(undo);
-    const internal::CalibrationTolerance tolerance_before = tolerance_;
+    const internal::ConsiderCovariance consider_before = consider_;
     // d's origin is the log's first sample, re-estimated while it is in the
-    // window: the row it is reported with has d's std 0, as without tolerances.
-    if (tolerance_.enabled() && chain_.sample(0).first_of_log) {
-      tolerance_.SetOrigin(chain_.Estimate(0));
+    // window: the row it is reported with gets no term for d.
+    if (consider_.enabled()) {
+      if (chain_.sample(0).first_of_log) consider_.SetOrigin(chain_.Estimate(0));
+      consider_.SetSmoothing(chain_.motion_prior(), MeanReadingIntervals(sample.t, reading));
     }
     if (!MarginalizeLeaving(error)) {
       chain_.RevertSolve();
-      tolerance_ = tolerance_before;
+      consider_ = consider_before;
       return RollBack(undo);
     }
     Accept(sample.t, reading, offset);
@@ -116,8 +117,11 @@ class WindowEstimator::Impl {
         i + 1 == chain_.size() ? chain_.NewestCovariance() : chain_.Covariance(i);
     estimate->row = internal::MakeStateRow(s.t, estimate->state, estimate->covariance,
                                            model_.arm_radius);
-    tolerance_.AddToState(estimate->state, &estimate->covariance);
-    tolerance_.AddToRow(&estimate->row);
+    // The newest sample's estimate is the filter's; older ones are smoothed
+    // (fully so by the time they leave a derived window).
+    const bool newest = i + 1 == chain_.size();
+    consider_.AddToState(estimate->state, &estimate->covariance, newest);
+    consider_.AddToRow(&estimate->row, newest);
     estimate->row.flags = internal::SampleFlags(s, estimate->state, model_);
     if (psd_at_edge_[0] || psd_at_edge_[1]) estimate->row.flags |= StateFlag::kMotionPsdAtLimit;
     return true;
@@ -264,8 +268,24 @@ class WindowEstimator::Impl {
     last_t_ = t;
     last_offset_ = offset;
     for (int j = 0; j < 2; ++j) {
-      if (!std::isnan(reading[j])) ++readings_[j];
+      if (std::isnan(reading[j])) continue;
+      if (readings_[j]++ == 0) first_reading_t_[j] = t;
+      last_reading_t_[j] = t;
     }
+  }
+
+  // Each sensor's mean interval between readings, counting this update's
+  // (s); 1 while a sensor has fewer than two.
+  Eigen::Vector2d MeanReadingIntervals(double t, const std::array<double, 2>& reading) const {
+    Eigen::Vector2d interval = Eigen::Vector2d::Ones();
+    for (int j = 0; j < 2; ++j) {
+      const int n = readings_[j] + (std::isnan(reading[j]) ? 0 : 1);
+      if (n > 1 && readings_[j] > 0) {
+        interval(j) = ((std::isnan(reading[j]) ? last_reading_t_[j] : t) - first_reading_t_[j]) /
+                      static_cast<double>(n - 1);
+      }
+    }
+    return interval;
   }
 
   void Summarize(const internal::ChainSolveResult& result,
@@ -308,7 +328,9 @@ class WindowEstimator::Impl {
   bool valid_ = false;
   std::string invalid_reason_;
   internal::Chain chain_;
-  internal::CalibrationTolerance tolerance_;  // the model's; d's origin once seen
+  internal::ConsiderCovariance consider_;  // the model's; d's origin once seen
+  std::array<double, 2> first_reading_t_{};  // s, each sensor's first accepted reading
+  std::array<double, 2> last_reading_t_{};   // and its latest
   MotionPriorTuner tuner_;
   internal::StuckSensorWatch stuck_watch_{options_.stuck_seconds};
   bool started_ = false;

@@ -27,7 +27,7 @@ add_executable(cradle_tests
   chain_undo_test.cc
   sample_start_test.cc
   estimate_row_test.cc
-  calibration_tolerance_test.cc
+  consider_covariance_test.cc
   stuck_sensor_watch_test.cc
   window_estimator_test.cc
   batch_estimator_test.cc

@@ -246,7 +246,7 @@ TEST(Model, ZeroSensorNoiseIsRejectedWithItsLine) {
   EXPECT_FALSE(model.IsValid(&problem));
 }
 
-TEST(Model, CalibrationTolerancesDefaultToExactAndBadOnesNameTheirLines) {
+TEST(Model, ConsiderCovariancesDefaultToExactAndBadOnesNameTheirLines) {
   Model model;
   std::string error;
   ASSERT_TRUE(ParseModelText(kGoodModel, "plain.yaml", &model, &error)) << error;

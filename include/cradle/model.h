@@ -25,7 +25,7 @@ namespace cradle {
 //   sensor: {theta_bias_std: 0.01} # y_rl (m), a constant offset of each
 //                                 # skin's angle (rad). Not observable from
 //                                 # the angles; every reported std includes
-//                                 # their effect (calibration_tolerance.h)
+//                                 # their effect (consider_covariance.h)
 //   min_abs_sin: 0.01             # optional; |sin(theta2 - theta1)| below
 //                                 # which eq. 11 counts as singular
 //   object:                       # optional: mass properties, for the contact
@@ -57,7 +57,7 @@ struct Model {
   // Calibration tolerances, 1 sigma, independent Gaussians (0: exact). The
   // estimators take the nominal values above as the truth; these add the
   // first-order effect of the true values being off by that much to every
-  // reported covariance and std (calibration_tolerance.h).
+  // reported covariance and std (consider_covariance.h).
   double arm_radius_std = 0.0;                                // m
   Eigen::Vector2d arm_offset_std = Eigen::Vector2d::Zero();   // m, (x_rl, y_rl)
   double theta_bias_std = 0.0;                                // rad, each skin

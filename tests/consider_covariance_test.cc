@@ -1,4 +1,4 @@
-#include "calibration_tolerance.h"
+#include "consider_covariance.h"
 
 #include <cmath>
 #include <string>
@@ -6,6 +6,7 @@
 
 #include "cradle/evaluation.h"
 #include "cradle/log_estimator.h"
+#include "cradle/motion_prior.h"
 #include "cradle/simulator.h"
 #include "cradle/window_estimator.h"
 #include "estimate_row.h"
@@ -17,7 +18,7 @@ namespace cradle {
 namespace {
 
 using internal::CalibrationSensitivity;
-using internal::CalibrationTolerance;
+using internal::ConsiderCovariance;
 using internal::kStateIndexOfColumn;
 
 constexpr EstimationMode kModes[] = {EstimationMode::kDirect, EstimationMode::kOnline,
@@ -52,7 +53,7 @@ StateTrajectory Estimate(const Model& model, const TactileLog& log, EstimationMo
 // skins' zero changes: estimating again with r_a + eps (or x_rl + eps,
 // y_rl + eps), or on readings minus eps (the truth behind readings from a
 // skin biased by eps), moves l, l_dot and d by S eps, signs included.
-TEST(CalibrationTolerance, SensitivityIsTheEstimatorsOwnResponse) {
+TEST(ConsiderCovariance, SensitivityIsTheEstimatorsOwnResponse) {
   const Scenario scenario = Rolling(1e-4);
   SimulationResult sim;
   std::string error;
@@ -61,7 +62,7 @@ TEST(CalibrationTolerance, SensitivityIsTheEstimatorsOwnResponse) {
   for (EstimationMode mode : {EstimationMode::kBatch, EstimationMode::kOnline}) {
     const StateTrajectory base = Estimate(scenario.model, sim.log, mode);
     ASSERT_EQ(base.rows.size(), sim.log.samples.size());
-    CalibrationTolerance tolerance(scenario.model);
+    ConsiderCovariance tolerance(scenario.model);
     tolerance.SetOrigin(base.rows[0]);
     for (int parameter = 0; parameter < internal::kCalibrationParameterCount; ++parameter) {
       Model model = scenario.model;
@@ -95,7 +96,7 @@ TEST(CalibrationTolerance, SensitivityIsTheEstimatorsOwnResponse) {
 
 // Tolerances widen the std and leave every estimate as it was; at d's
 // origin, the log's first row, they add nothing to d.
-TEST(CalibrationTolerance, WidensTheStdOnlyInEveryMode) {
+TEST(ConsiderCovariance, WidensTheStdOnlyInEveryMode) {
   const Scenario scenario = Rolling(0.005);
   SimulationResult sim;
   std::string error;
@@ -132,7 +133,7 @@ TEST(CalibrationTolerance, WidensTheStdOnlyInEveryMode) {
 
 // The online API's estimates and covariances carry the tolerances as the
 // log estimator's rows do.
-TEST(CalibrationTolerance, WindowEstimatorCovarianceIncludesThem) {
+TEST(ConsiderCovariance, WindowEstimatorCovarianceIncludesThem) {
   const Scenario scenario = Rolling(0.005);
   SimulationResult sim;
   std::string error;
@@ -161,7 +162,7 @@ TEST(CalibrationTolerance, WindowEstimatorCovarianceIncludesThem) {
 // not. The bias is one draw per run, so the pooled NEES scatters like a
 // mean of 60 chi-square(1) draws (std 0.18): [0.5, 1.6] is about three of
 // those from 1 on the low side and beyond on the high side.
-TEST(CalibrationTolerance, StdCoversGeometryDrawnFromTheTolerances) {
+TEST(ConsiderCovariance, StdCoversGeometryDrawnFromTheTolerances) {
   Scenario scenario = Rolling(0.005);
   Model stated = scenario.model;
   stated.arm_radius_std = 0.002;
@@ -207,6 +208,93 @@ TEST(CalibrationTolerance, StdCoversGeometryDrawnFromTheTolerances) {
       EXPECT_LT(nees_stated[g] / count, 1.6) << EstimationModeName(mode) << " " << group;
       // The test can tell: without the tolerances the std is far too small.
       EXPECT_GT(nees_exact[g] / count, 4.0) << EstimationModeName(mode) << " " << group;
+    }
+  }
+}
+
+// The part of the quantization error smoothing keeps: p^2 / 12 at rest
+// without dither, less with dither (the rounding of noisy angles
+// decorrelates), less the faster the angle sweeps the taxels; none before
+// the smoothing is known (the direct estimate).
+TEST(ConsiderCovariance, QuantizationVarianceFollowsDitherAndMotion) {
+  Model model = Rolling(0.001).model;
+  model.taxel_pitch = 0.0349;  // 2 degrees
+  model.theta_std = std::hypot(0.0017, model.taxel_pitch / std::sqrt(12.0));
+  ConsiderCovariance consider(model);
+  EXPECT_TRUE(consider.enabled());
+  EXPECT_EQ(consider.QuantizationVariance(0, 0.0), 0.0) << "no smoothing set yet";
+  MotionPrior prior;
+  prior.psd = Eigen::Vector2d(0.05, 0.05);
+  prior.reading_std = Eigen::Vector2d::Constant(model.theta_std);
+  consider.SetSmoothing(prior, Eigen::Vector2d(0.01, 0.01));
+  const double at_rest = consider.QuantizationVariance(0, 0.0);
+  const double full = model.taxel_pitch * model.taxel_pitch / 12.0;
+  // Dither s_n = 0.0017 rad, p = 0.0349: harmonic k keeps
+  // exp(-4 pi^2 k^2 (s_n / p)^2) of its share 6 / (pi^2 k^2): 0.91 of the
+  // first's 0.61, 0.69 of the second's 0.15, ...: 0.70 in all.
+  EXPECT_LT(at_rest, 0.72 * full);
+  EXPECT_GT(at_rest, 0.68 * full);
+  // Without dither, the sawtooth's whole variance (sum 1 / k^2 = pi^2 / 6).
+  Model undithered = model;
+  undithered.theta_std = model.taxel_pitch / std::sqrt(12.0);
+  ConsiderCovariance bare(undithered);
+  bare.SetSmoothing(prior, Eigen::Vector2d(0.01, 0.01));
+  EXPECT_NEAR(bare.QuantizationVariance(0, 0.0), full, 0.02 * full);
+  // A filter passes more than a smoother near its cutoff, never less.
+  for (double rate : {0.003, 0.01, 0.03}) {
+    EXPECT_GT(consider.QuantizationVariance(0, rate, true), consider.QuantizationVariance(0, rate))
+        << rate;
+  }
+  double previous = at_rest;
+  for (double rate : {0.01, 0.03, 0.1, 0.3, 1.0}) {
+    const double v = consider.QuantizationVariance(0, rate);
+    EXPECT_LT(v, previous) << rate;
+    previous = v;
+  }
+  EXPECT_LT(previous, 0.01 * full) << "sweeping 30 taxels a second averages it out";
+  // Heavy dither (s_n = p / 2) leaves almost nothing even at rest.
+  model.theta_std = std::hypot(model.taxel_pitch / 2.0, model.taxel_pitch / std::sqrt(12.0));
+  ConsiderCovariance dithered(model);
+  dithered.SetSmoothing(prior, Eigen::Vector2d(0.01, 0.01));
+  EXPECT_LT(dithered.QuantizationVariance(0, 0.0), 1e-4 * full);
+}
+
+// On coarse taxels (2 degrees, 0.1 degree of noise: no dither) the
+// quantization error is correlated in time and a white-noise std claimed
+// about half of l's and d's error (NEES 2.3 and 3.3 over 20 runs of this
+// scenario); with the quantization term the std covers them.
+TEST(ConsiderCovariance, CoarseTaxelStdCoversTheError) {
+  const double degree = 3.14159265358979323846 / 180.0;
+  Scenario scenario = testing::SubstituteScenario(5.0, 0.1 * degree);
+  scenario.theta1_rate.sines = {{0.35, 0.3, 3.14159}, {0.1, 0.9, 0.0}};
+  scenario.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
+  scenario.noise.taxel_pitch = scenario.model.taxel_pitch = 2.0 * degree;
+  scenario.model.theta_std = std::hypot(0.1 * degree, 2.0 * degree / std::sqrt(12.0));
+  constexpr int kRuns = 20;
+  for (EstimationMode mode : {EstimationMode::kBatch, EstimationMode::kOnline}) {
+    StateTrajectory estimates, truths;
+    for (int run = 1; run <= kRuns; ++run) {
+      SimulationResult sim;
+      std::string error;
+      ASSERT_TRUE(Simulate(scenario, static_cast<unsigned long long>(run), &sim, &error)) << error;
+      const StateTrajectory estimate = Estimate(scenario.model, sim.log, mode);
+      // Runs one after another, 10 s apart, for one evaluation.
+      for (std::size_t k = 0; k < estimate.rows.size(); ++k) {
+        StateRow e = estimate.rows[k], t = sim.truth.rows[k];
+        e.t = t.t = 10.0 * run + t.t;
+        estimates.rows.push_back(e);
+        truths.rows.push_back(t);
+      }
+      estimates.has_std = estimate.has_std;
+      estimates.has_flags = estimate.has_flags;
+    }
+    EvaluationReport report;
+    std::string error;
+    ASSERT_TRUE(Evaluate(truths, estimates, &report, &error)) << error;
+    for (const ErrorMetrics& g : report.groups) {
+      if (g.name != "l" && g.name != "d" && g.name != "p3") continue;
+      EXPECT_LE(g.mean_nees, 1.33) << EstimationModeName(mode) << " " << g.name;
+      EXPECT_GE(g.coverage_2sigma, 0.92) << EstimationModeName(mode) << " " << g.name;
     }
   }
 }
