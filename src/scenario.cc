@@ -11,15 +11,59 @@ namespace {
 
 constexpr double kTwoPi = 6.28318530717958647692;
 
+// A [min, max] pair of positive numbers, e.g. rest_duration: [0.4, 1.2].
+bool ParseRange(const internal::YamlReader& reader, const YAML::Node& map,
+                const std::string& key, double* min, double* max, std::string* error) {
+  Eigen::Vector2d range(*min, *max);
+  if (!reader.GetVector2(map, key, false, &range, error)) return false;
+  if (!(range(0) > 0.0 && range(0) <= range(1) && std::isfinite(range(1)))) {
+    *error = reader.Where(map[key]) + "'" + key + "' must be [min, max] with 0 < min <= max";
+    return false;
+  }
+  *min = range(0);
+  *max = range(1);
+  return true;
+}
+
+bool ParseRestAndMove(const internal::YamlReader& reader, const YAML::Node& map,
+                      RestAndMove* motion, std::string* error) {
+  YAML::Node node;
+  if (!reader.GetMap(map, "rest_and_move", false, &node, error)) return false;
+  if (!node) return true;
+  motion->enabled = true;
+  if (!reader.CheckKeys(node, "'rest_and_move'",
+                        {"rest_duration", "move_duration", "amplitude", "max_excursion"},
+                        error) ||
+      !ParseRange(reader, node, "rest_duration", &motion->rest_min, &motion->rest_max, error) ||
+      !ParseRange(reader, node, "move_duration", &motion->move_min, &motion->move_max, error) ||
+      !ParseRange(reader, node, "amplitude", &motion->amplitude_min, &motion->amplitude_max,
+                  error) ||
+      !reader.GetDouble(node, "max_excursion", false, &motion->max_excursion, error)) {
+    return false;
+  }
+  if (!(motion->max_excursion >= motion->amplitude_max) ||
+      !std::isfinite(motion->max_excursion)) {
+    *error = reader.Where(node["max_excursion"] ? node["max_excursion"] : node) +
+             "'max_excursion' must be at least the largest amplitude (rad), so that every "
+             "move stays inside the band";
+    return false;
+  }
+  return true;
+}
+
 bool ParseRateProfile(const internal::YamlReader& reader, const YAML::Node& map,
                       const std::string& key, bool required,
                       RateProfile* profile, std::string* error) {
   YAML::Node node;
   if (!reader.GetMap(map, key, required, &node, error)) return false;
   if (!node) return true;
-  if (!reader.CheckKeys(node, "'" + key + "'", {"constant", "slope", "sines", "random_psd"},
+  if (!reader.CheckKeys(node, "'" + key + "'",
+                        {"constant", "slope", "sines", "random_psd", "random_jerk_psd",
+                         "rest_and_move"},
                         error) ||
       !reader.GetDouble(node, "random_psd", false, &profile->random_psd, error) ||
+      !reader.GetDouble(node, "random_jerk_psd", false, &profile->random_jerk_psd, error) ||
+      !ParseRestAndMove(reader, node, &profile->rest_and_move, error) ||
       !reader.GetDouble(node, "constant", false, &profile->constant, error) ||
       !reader.GetDouble(node, "slope", false, &profile->slope, error)) {
     return false;
@@ -79,6 +123,16 @@ bool ParseSimulation(const internal::YamlReader& reader, const YAML::Node& sim,
         !ParseRateProfile(reader, offset_rate, "y", false, &scenario->arm_offset_y_rate, error)) {
       return false;
     }
+    for (const char* axis : {"x", "y"}) {
+      const YAML::Node profile = offset_rate[axis];
+      for (const char* key : {"random_jerk_psd", "rest_and_move"}) {
+        if (profile && profile[key]) {
+          *error = reader.Where(profile[key]) + "'" + key + "' applies to theta1_rate and " +
+                   "theta2_rate only, not to 'arm_offset_rate." + axis + "'";
+          return false;
+        }
+      }
+    }
   }
   YAML::Node integration;
   if (!reader.GetMap(sim, "integration", false, &integration, error)) return false;
@@ -113,8 +167,9 @@ bool ParseSimulation(const internal::YamlReader& reader, const YAML::Node& sim,
     SensorNoiseModel& n = scenario->noise;
     if (!reader.CheckKeys(noise, "'noise'",
                           {"theta_std", "taxel_pitch", "outlier_fraction",
-                           "outlier_amplitude", "dropout_fraction"},
+                           "outlier_amplitude", "dropout_fraction", "theta_bias"},
                           error) ||
+        !reader.GetVector2(noise, "theta_bias", false, &n.theta_bias, error) ||
         !reader.GetDouble(noise, "theta_std", false, &n.theta_std, error) ||
         !reader.GetDouble(noise, "taxel_pitch", false, &n.taxel_pitch, error) ||
         !reader.GetDouble(noise, "outlier_fraction", false, &n.outlier_fraction, error) ||
@@ -151,12 +206,22 @@ bool Scenario::IsValid(std::string* error) const {
   std::ostringstream why;
   auto finite_profile = [](const RateProfile& p) {
     bool ok = std::isfinite(p.constant) && std::isfinite(p.slope) &&
-              std::isfinite(p.random_psd) && p.random_psd >= 0.0;
+              std::isfinite(p.random_psd) && p.random_psd >= 0.0 &&
+              std::isfinite(p.random_jerk_psd) && p.random_jerk_psd >= 0.0;
     for (const auto& s : p.sines) {
       ok = ok && std::isfinite(s.amplitude) && std::isfinite(s.frequency) &&
            std::isfinite(s.phase) && s.frequency >= 0.0;
     }
     return ok;
+  };
+  auto valid_rest_and_move = [](const RestAndMove& m) {
+    auto range = [](double min, double max) {
+      return min > 0.0 && min <= max && std::isfinite(max);
+    };
+    return !m.enabled ||
+           (range(m.rest_min, m.rest_max) && range(m.move_min, m.move_max) &&
+            range(m.amplitude_min, m.amplitude_max) && m.max_excursion >= m.amplitude_max &&
+            std::isfinite(m.max_excursion));
   };
   if (!model.IsValid(error)) return false;
   if (!std::isfinite(duration) || duration <= 0.0 || duration > 1e5) {
@@ -167,9 +232,20 @@ bool Scenario::IsValid(std::string* error) const {
   } else if (!finite_profile(theta1_rate) || !finite_profile(theta2_rate) ||
              !finite_profile(arm_offset_x_rate) || !finite_profile(arm_offset_y_rate)) {
     why << "rate profiles must be finite with non-negative frequencies and random_psd";
+  } else if (!valid_rest_and_move(theta1_rate.rest_and_move) ||
+             !valid_rest_and_move(theta2_rate.rest_and_move)) {
+    why << "rest_and_move needs 0 < min <= max for rest_duration, move_duration and "
+           "amplitude, and max_excursion >= the largest amplitude";
+  } else if (arm_offset_x_rate.random_jerk_psd != 0.0 ||
+             arm_offset_y_rate.random_jerk_psd != 0.0 ||
+             arm_offset_x_rate.rest_and_move.enabled ||
+             arm_offset_y_rate.rest_and_move.enabled) {
+    why << "random_jerk_psd and rest_and_move apply to theta1_rate and theta2_rate only";
   } else if (integration == Integration::kEuler &&
-             (theta1_rate.random_psd > 0.0 || theta2_rate.random_psd > 0.0)) {
-    why << "random_psd needs integration method exact";
+             (theta1_rate.random_psd > 0.0 || theta2_rate.random_psd > 0.0 ||
+              theta1_rate.random_jerk_psd > 0.0 || theta2_rate.random_jerk_psd > 0.0 ||
+              theta1_rate.rest_and_move.enabled || theta2_rate.rest_and_move.enabled)) {
+    why << "random_psd, random_jerk_psd and rest_and_move need integration method exact";
   } else if (!(euler_step > 0.0) || !std::isfinite(euler_step)) {
     why << "simulation.integration.step must be a positive time in seconds";
   } else if (!(sensor1.rate_hz > 0.0) || !(sensor2.rate_hz > 0.0) ||
@@ -191,6 +267,8 @@ bool Scenario::IsValid(std::string* error) const {
   } else if (!std::isfinite(noise.outlier_amplitude) || noise.outlier_amplitude < 0.0 ||
              noise.outlier_amplitude > 3.2) {
     why << "noise.outlier_amplitude must be in [0, pi] rad";
+  } else if (!noise.theta_bias.allFinite() || noise.theta_bias.cwiseAbs().maxCoeff() > 0.5) {
+    why << "noise.theta_bias must be within [-0.5, 0.5] rad (angles are in radians)";
   } else {
     return true;
   }

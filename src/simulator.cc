@@ -9,6 +9,7 @@
 #include "cradle/kinematics.h"
 #include "atomic_file.h"
 #include "random.h"
+#include "simulated_motion.h"
 #include "white_noise.h"
 
 namespace cradle {
@@ -152,6 +153,14 @@ bool Simulate(const Scenario& scenario, unsigned long long seed,
   // Separate streams, so that the motion does not depend on the sensor model.
   RandomWalkRate random1(scenario.theta1_rate.random_psd, seed ^ 0x9E3779B97F4A7C15ull);
   RandomWalkRate random2(scenario.theta2_rate.random_psd, seed ^ 0xC2B2AE3D27D4EB4Full);
+  internal::RandomWalkAcceleration jerk1(scenario.theta1_rate.random_jerk_psd, seed ^ 0xA0761D6478BD642Full);
+  internal::RandomWalkAcceleration jerk2(scenario.theta2_rate.random_jerk_psd, seed ^ 0xE7037ED1A0B428DBull);
+  const internal::RestAndMovePath moves1(scenario.theta1_rate.rest_and_move, scenario.duration,
+                               seed ^ 0x8EBC6AF09C88C6E3ull);
+  const internal::RestAndMovePath moves2(scenario.theta2_rate.rest_and_move, scenario.duration,
+                               seed ^ 0x589965CC75374CC3ull);
+  const bool jerk = scenario.theta1_rate.random_jerk_psd > 0.0 ||
+                    scenario.theta2_rate.random_jerk_psd > 0.0;
   Eigen::Vector2d theta0 = Eigen::Vector2d::Zero(), l0 = Eigen::Vector2d::Zero();
   for (const RowTime& row : rows) {
     const double t = row.t;
@@ -166,6 +175,22 @@ bool Simulate(const Scenario& scenario, unsigned long long seed,
       const Eigen::Vector2d walk1 = random1.At(t), walk2 = random2.At(t);
       theta += Eigen::Vector2d(walk1(0), walk2(0));
       theta_dot += Eigen::Vector2d(walk1(1), walk2(1));
+      // (Added only where present, so that the other scenarios' bytes stay.)
+      if (jerk) {
+        const Eigen::Vector3d walk1_dot = jerk1.At(t), walk2_dot = jerk2.At(t);
+        theta += Eigen::Vector2d(walk1_dot(0), walk2_dot(0));
+        theta_dot += Eigen::Vector2d(walk1_dot(1), walk2_dot(1));
+      }
+      int i = 0;
+      for (const internal::RestAndMovePath* moves : {&moves1, &moves2}) {
+        if (moves->enabled()) {
+          double offset = 0.0, rate = 0.0;
+          moves->At(t, &offset, &rate);
+          theta(i) += offset;
+          theta_dot(i) += rate;
+        }
+        ++i;
+      }
     }
     Eigen::Vector2d offset = model.arm_offset, offset_dot = Eigen::Vector2d::Zero();
     if (scenario.arm_offset_moves) {
@@ -211,8 +236,10 @@ bool Simulate(const Scenario& scenario, unsigned long long seed,
     sample.t = t;
     // Draws happen for both sensors at every row so that a sensor's readings
     // do not depend on the other sensor's timing.
-    const double reading1 = measure(theta(0));
-    const double reading2 = measure(theta(1));
+    const double reading1 =
+        measure(noise.theta_bias(0) == 0.0 ? theta(0) : theta(0) + noise.theta_bias(0));
+    const double reading2 =
+        measure(noise.theta_bias(1) == 0.0 ? theta(1) : theta(1) + noise.theta_bias(1));
     sample.theta1 = row.sensor1 ? reading1 : std::nan("");
     sample.theta2 = row.sensor2 ? reading2 : std::nan("");
     if (scenario.arm_offset_moves) sample.arm_offset = offset;

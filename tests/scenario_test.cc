@@ -70,5 +70,72 @@ TEST(Scenario, BadScenariosAreRejectedWithTheirCause) {
             std::string::npos);
 }
 
+TEST(Scenario, LoadsRandomMotionsAndTheirBadKeysNameTheLine) {
+  const std::string path = testing::ScratchDir() + "/random_motion.yaml";
+  // Lines 1-4: the model; the simulation starts on line 5.
+  const std::string base =
+      "arm_radius: 0.1\narm_offset: [-0.6, 0]\nlink_lengths: [0.8, 0.8]\n"
+      "sensor: {theta_std: 0.01}\n"
+      "simulation:\n  duration: 1\n  initial_theta: [2.3, 0.8]\n";
+  auto load = [&](const std::string& rates, Scenario* scenario, std::string* error) {
+    testing::WriteText(path, base + rates);
+    return LoadScenario(path, scenario, error);
+  };
+  Scenario scenario;
+  std::string error;
+  ASSERT_TRUE(load("  theta1_rate:\n    rest_and_move: {rest_duration: [0.5, 1.0], "
+                   "amplitude: [0.1, 0.2], max_excursion: 0.3}\n"
+                   "  theta2_rate: {random_jerk_psd: 0.25, rest_and_move: {}}\n"
+                   "  noise: {theta_bias: [0.01, -0.02]}\n",
+                   &scenario, &error))
+      << error;
+  const RestAndMove& m1 = scenario.theta1_rate.rest_and_move;
+  EXPECT_TRUE(m1.enabled);
+  EXPECT_EQ(m1.rest_min, 0.5);
+  EXPECT_EQ(m1.rest_max, 1.0);
+  EXPECT_EQ(m1.move_min, RestAndMove().move_min);  // the default
+  EXPECT_EQ(m1.amplitude_max, 0.2);
+  EXPECT_EQ(m1.max_excursion, 0.3);
+  EXPECT_TRUE(scenario.theta2_rate.rest_and_move.enabled);
+  EXPECT_EQ(scenario.theta2_rate.random_jerk_psd, 0.25);
+  EXPECT_EQ(scenario.noise.theta_bias, Eigen::Vector2d(0.01, -0.02));
+
+  auto error_of = [&](const std::string& rates) {
+    std::string why;
+    EXPECT_FALSE(load(rates, &scenario, &why)) << rates;
+    return why;
+  };
+  const std::string theta2 = "  theta2_rate: {constant: 0}\n";
+  // Line 9 holds the rest_and_move map.
+  EXPECT_NE(error_of("  theta1_rate:\n    rest_and_move:\n      rest_duration: [1.2, 0.4]\n" + theta2)
+                .find(":10: 'rest_duration' must be [min, max] with 0 < min <= max"),
+            std::string::npos);
+  EXPECT_NE(error_of("  theta1_rate:\n    rest_and_move: {pause: 1}\n" + theta2)
+                .find(":9: unknown key 'pause' in 'rest_and_move'"),
+            std::string::npos);
+  EXPECT_NE(error_of("  theta1_rate:\n    rest_and_move: {max_excursion: 0.1}\n" + theta2)
+                .find(":9: 'max_excursion' must be at least the largest amplitude"),
+            std::string::npos);
+  EXPECT_NE(error_of("  theta1_rate:\n    random_jerk_psd: fast\n" + theta2)
+                .find(":9: 'random_jerk_psd'"),
+            std::string::npos);
+  EXPECT_NE(error_of("  theta1_rate: {random_jerk_psd: -1}\n" + theta2).find("random_psd"),
+            std::string::npos);
+  EXPECT_NE(error_of("  theta1_rate: {rest_and_move: {}}\n" + theta2 +
+                     "  integration: {method: euler}\n")
+                .find("need integration method exact"),
+            std::string::npos);
+  EXPECT_NE(error_of("  theta1_rate: {constant: 0}\n" + theta2 +
+                     "  arm_offset_rate:\n    x: {rest_and_move: {}}\n")
+                .find(":11: 'rest_and_move' applies to theta1_rate and theta2_rate only"),
+            std::string::npos);
+  EXPECT_NE(error_of("  theta1_rate: {constant: 0}\n" + theta2 + "  noise: {theta_bias: [0.01]}\n")
+                .find(":10: 'theta_bias' must be a list of two numbers"),
+            std::string::npos);
+  EXPECT_NE(error_of("  theta1_rate: {constant: 0}\n" + theta2 + "  noise: {theta_bias: [30, 0]}\n")
+                .find("noise.theta_bias must be within"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace cradle

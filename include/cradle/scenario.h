@@ -19,6 +19,7 @@
 //       outlier_fraction: 0.0           # share of readings hit by an outlier
 //       outlier_amplitude: 0.2          # rad, outliers uniform in +-amplitude
 //       dropout_fraction: 0.0           # share of readings lost
+//       theta_bias: [0.0, 0.0]          # rad, constant offset of each skin
 //     seed: 1                           # overridden by `simulate --seed`
 #ifndef CRADLE_SCENARIO_H_
 #define CRADLE_SCENARIO_H_
@@ -31,14 +32,44 @@
 
 namespace cradle {
 
+// Motion that starts and stops: the angle rests for a duration drawn
+// uniformly in rest_duration, then makes a minimum-jerk move,
+//   offset(t) = offset_0 + amplitude (10 tau^3 - 15 tau^4 + 6 tau^5),
+//   tau = (t - t_0) / move duration,
+// of an amplitude drawn uniformly in `amplitude` with a random sign, over a
+// duration drawn uniformly in move_duration, rests again, and so on. A move
+// that would take the angle more than max_excursion from its initial value
+// goes the other way instead (max_excursion >= the largest amplitude keeps
+// every move inside the band), so that the object neither reaches the
+// singular configuration nor runs off a link. The rate is the polynomial's
+// derivative in closed form, 0 at rest. YAML: rest_and_move: {rest_duration:
+// [min, max], move_duration: [min, max], amplitude: [min, max],
+// max_excursion}, every key optional (`rest_and_move: {}` takes the defaults).
+struct RestAndMove {
+  bool enabled = false;
+  double rest_min = 0.4, rest_max = 1.2;  // s
+  double move_min = 0.6, move_max = 1.4;  // s
+  double amplitude_min = 0.05235987755982989;  // rad, 3 deg
+  double amplitude_max = 0.20943951023931956;  // rad, 12 deg
+  double max_excursion = 0.3490658503988659;   // rad, 20 deg
+};
+
 // A rate as a function of time:
 //   rate(t) = constant + slope t + sum_k amplitude_k sin(2 pi frequency_k t + phase_k)
 // which covers the paper's constant (Figs. 4-6) and linear (Fig. 7) rolling
-// rates and smooth realistic motions, plus optionally a random part: a
-// random walk of the rate driven by white noise of PSD random_psd (units of
-// rate^2 / s), drawn from the simulation's seed. YAML keys: constant, slope,
-// sines (a list of {amplitude, frequency, phase}), random_psd; all optional,
-// default 0.
+// rates and smooth realistic motions, plus optionally random parts, each
+// drawn from the simulation's seed on a stream of its own and started at 0:
+//   random_psd: a random walk of the rate driven by white noise of that PSD
+//     (units of rate^2 / s; rad^2/s^3 for an angle), a sample of the
+//     estimator's constant-velocity prior;
+//   random_jerk_psd: a random walk of the rate's derivative driven by white
+//     noise of that PSD (units of rate^2 / s^3; rad^2/s^5 for an angle), a
+//     sample of the constant-acceleration prior;
+//   rest_and_move: see RestAndMove.
+// The parts add. YAML keys: constant, slope, sines (a list of {amplitude,
+// frequency, phase}), random_psd, random_jerk_psd, rest_and_move; all
+// optional, default 0 (none). The random parts and rest_and_move apply to the
+// angles' rates only, with integration method exact.
 struct RateProfile {
   struct Sine {
     double amplitude = 0.0;  // units of the rate
@@ -49,6 +80,8 @@ struct RateProfile {
   double slope = 0.0;  // per second
   std::vector<Sine> sines;
   double random_psd = 0.0;
+  double random_jerk_psd = 0.0;
+  RestAndMove rest_and_move;
 
   // The deterministic part's rate, and its integral from 0 to t in closed form.
   double Rate(double t) const;
@@ -66,6 +99,9 @@ struct SensorNoiseModel {
   double outlier_fraction = 0.0;    // in [0, 1)
   double outlier_amplitude = 0.2;   // rad
   double dropout_fraction = 0.0;    // in [0, 1)
+  // rad, added to every reading of skin i: a calibration error that does not
+  // average out. The truth holds the true angle.
+  Eigen::Vector2d theta_bias = Eigen::Vector2d::Zero();
 };
 
 enum class Integration {
