@@ -1,8 +1,17 @@
 // Accuracy benchmark: Monte Carlo over fixed seeds across scenarios x sensor
 // noise x estimator, against ground truth.
 //
-//   build/benchmarks/cradle_accuracy_benchmark [--runs N] [--out DIR] [--exhaustive]
+//   build/benchmarks/cradle_accuracy_benchmark [--runs N] [--consistency-runs N]
+//       [--cells SUBSTRING] [--out DIR] [--exhaustive]
 //
+// Two tables: the first one's cells (--runs, default 20 seeds each) and the
+// consistency cells (--consistency-runs, default 50): rest-and-move motion,
+// samples of the CV and CA priors, and geometry drawn from calibration
+// tolerances, each beside the targets it is held to (hit or miss) and its
+// NEES beside the 95 % band of a mean over that many runs (chi_square.h).
+// --cells runs only the cells whose name contains SUBSTRING. The second
+// table's rows are also written to accuracy_consistency.csv (accuracy.csv
+// keeps the first table's, which benchmarks/output_digests.sh compares).
 // Estimators: direct, online, fixed-lag, batch (cradle's modes, default
 // settings) and two references tuned on the ground truth, a causal filter and
 // a smoother: the best a linear Kalman filter (+ RTS smoother) per contact
@@ -56,14 +65,18 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "Eigen/LU"
 #include "benchmark_util.h"
+#include "chi_square.h"
 #include "cradle/evaluation.h"
 #include "cradle/kinematics.h"
 #include "cradle/log_estimator.h"
 #include "cradle/simulator.h"
+#include "random.h"
 #include "white_noise.h"
 
 #ifndef CRADLE_BUILD_TYPE
@@ -110,10 +123,35 @@ Scenario Paper(int which, double noise_deg) {
   return s;
 }
 
+// Calibration tolerances: per run the true geometry is drawn around the
+// cell's model (the nominal) with these stds, while every estimator and the
+// references are given the nominal model. Named as cradle::Model's fields
+// that state them (GivenModel).
+struct Tolerances {
+  double arm_radius_std = 0.0;                               // m
+  Eigen::Vector2d arm_offset_std = Eigen::Vector2d::Zero();  // m, per axis
+  double theta_bias_std = 0.0;                               // rad, per skin
+  bool Any() const {
+    return arm_radius_std > 0.0 || arm_offset_std.maxCoeff() > 0.0 || theta_bias_std > 0.0;
+  }
+};
+
+// The targets of issue 23 a consistency cell is held to (ConsistencyTargets).
+enum class Targets { kNone, kRestAndMove, kPriorSample, kGeometry };
+
 struct Cell {
+  Cell(std::string name_, Scenario scenario_, bool noise_only_, Targets targets_ = Targets::kNone,
+       Tolerances tolerances_ = Tolerances())
+      : name(std::move(name_)),
+        scenario(std::move(scenario_)),
+        noise_only(noise_only_),
+        targets(targets_),
+        tolerances(tolerances_) {}
   std::string name;
   Scenario scenario;
   bool noise_only;  // Gaussian noise only: the reference is the best smoother
+  Targets targets;  // kNone: the first table's cells
+  Tolerances tolerances;
 };
 
 std::vector<Cell> Cells() {
@@ -172,6 +210,83 @@ std::vector<Cell> Cells() {
   flat.theta2_rate.sines = {{amplitude, 0.2, 0.0}};
   cells.push_back({"near singular, 1°, sin(θ2 − θ1) down to 0.15", flat, true});
   return cells;
+}
+
+// The consistency cells (run --consistency-runs times, 50 by default): motion
+// that is not a sum of sines, and geometry known only to a tolerance.
+std::vector<Cell> ConsistencyCells() {
+  std::vector<Cell> cells;
+  // Both angles rest (0.4-1.2 s) and make minimum-jerk moves (3-12°, 0.6-1.4
+  // s) within ±20° of θ(0): about 10 moves per angle in 20 s, 4 in 8 s.
+  for (const auto& [duration, rate_hz, noise_deg, name] :
+       {std::tuple<double, double, double, const char*>{20.0, 100.0, 1.0,
+                                                         "rest-and-move 100 Hz, 1°, 20 s"},
+        {8.0, 1000.0, 0.5, "rest-and-move 1 kHz, 0.5°, 8 s"}}) {
+    Scenario s = Base(duration, rate_hz, noise_deg);
+    s.theta1_rate.rest_and_move.enabled = true;
+    s.theta2_rate.rest_and_move.enabled = true;
+    cells.push_back({name, s, true, Targets::kRestAndMove});
+  }
+  // Samples of the priors themselves, started at rest. The PSDs keep every
+  // seed's 4 s clear of the singular configuration and of the link ends: θ's
+  // std at 4 s is sqrt(q t³/3) = 0.21 rad (CV) and sqrt(q t⁵/20) = 0.23 rad
+  // (CA); at 2.5× (CV) and 3× (CA) these PSDs 2 and 8 of seeds 1..50 fail.
+  Scenario cv = Base(4.0, 100.0, 1.0);
+  cv.theta1_rate.random_psd = cv.theta2_rate.random_psd = 2e-3;  // rad²/s³
+  cells.push_back({"CV prior sample, q = 2e-3 rad²/s³, 100 Hz, 1°, 4 s", cv, true,
+                   Targets::kPriorSample});
+  Scenario ca = Base(4.0, 100.0, 1.0);
+  ca.theta1_rate.random_jerk_psd = ca.theta2_rate.random_jerk_psd = 1e-3;  // rad²/s⁵
+  cells.push_back({"CA prior sample, q = 1e-3 rad²/s⁵, 100 Hz, 1°, 4 s", ca, true,
+                   Targets::kPriorSample});
+  // The rocking motion on a geometry drawn per run from the tolerances of a
+  // robot's arm kinematics and a skin's mounting, together and one at a time
+  // (the same draws).
+  Tolerances all;
+  all.arm_radius_std = 0.002;
+  all.arm_offset_std = Eigen::Vector2d(0.005, 0.005);
+  all.theta_bias_std = 0.5 * kDegree;
+  Tolerances radius, offset, bias;
+  radius.arm_radius_std = all.arm_radius_std;
+  offset.arm_offset_std = all.arm_offset_std;
+  bias.theta_bias_std = all.theta_bias_std;
+  const Scenario rocking = Rocking(5.0, 100.0, 1.0);
+  cells.push_back({"rocking 100 Hz, 1°, geometry drawn: r_a ± 2 mm, offset ± 5 mm, θ bias ± 0.5°",
+                   rocking, true, Targets::kGeometry, all});
+  cells.push_back({"rocking 100 Hz, 1°, r_a ± 2 mm", rocking, true, Targets::kGeometry, radius});
+  cells.push_back({"rocking 100 Hz, 1°, arm offset ± 5 mm per axis", rocking, true,
+                   Targets::kGeometry, offset});
+  cells.push_back({"rocking 100 Hz, 1°, θ bias ± 0.5° per skin", rocking, true, Targets::kGeometry,
+                   bias});
+  return cells;
+}
+
+// The scenario run `run` simulates: the cell's, its geometry drawn from the
+// cell's tolerances (five draws per run from a stream of the run's own,
+// whichever tolerances are set, so that cells of one tolerance each share the
+// draws of the cell of all three). A biased skin reads θ_true + bias; the
+// truth holds the true state.
+Scenario TrueScenario(const Cell& cell, int run) {
+  Scenario s = cell.scenario;
+  const Tolerances& t = cell.tolerances;
+  if (!t.Any()) return s;
+  cradle::internal::Random random(static_cast<std::uint64_t>(run) ^ 0x2545F4914F6CDD1Dull);
+  const double radius = random.Gaussian(), x = random.Gaussian(), y = random.Gaussian();
+  const double bias1 = random.Gaussian(), bias2 = random.Gaussian();
+  s.model.arm_radius += t.arm_radius_std * radius;
+  s.model.arm_offset += t.arm_offset_std.cwiseProduct(Eigen::Vector2d(x, y));
+  s.noise.theta_bias = t.theta_bias_std * Eigen::Vector2d(bias1, bias2);
+  return s;
+}
+
+// The model every estimator and the references are given: the nominal one.
+// The estimators take the cell's tolerances into their σ once cradle::Model
+// states them (arm_radius_std, arm_offset_std, theta_bias_std): assign them
+// from cell.tolerances on the marked line.
+cradle::Model GivenModel(const Cell& cell) {
+  cradle::Model model = cell.scenario.model;
+  // model.arm_radius_std = cell.tolerances.arm_radius_std; model.arm_offset_std = cell.tolerances.arm_offset_std; model.theta_bias_std = cell.tolerances.theta_bias_std;
+  return model;
 }
 
 // ---------------------------------------------------------------------------
@@ -708,11 +823,60 @@ std::string Number(double v, const char* format) {
   return text;
 }
 
+// One of issue 23's targets for one estimator: each listed group's figure
+// (its RMSE divided by the reference's, its NEES, or its share inside 2σ)
+// within [low, high].
+struct Target {
+  enum Figure { kRatio, kNees, kCoverage };
+  EstimationMode mode;
+  Figure figure;
+  std::vector<int> groups;  // kGroups indices
+  double low, high;
+  std::string text;
+};
+
+std::vector<Target> ConsistencyTargets(Targets kind) {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  std::vector<Target> targets;
+  for (const EstimationMode mode : {EstimationMode::kBatch, EstimationMode::kOnline}) {
+    const bool batch = mode == EstimationMode::kBatch;
+    switch (kind) {
+      case Targets::kNone:
+        break;
+      case Targets::kRestAndMove:
+        if (batch) {
+          targets.push_back({mode, Target::kRatio, {0}, 0.0, 1.10, "l ÷ reference smoother ≤ 1.10"});
+          targets.push_back(
+              {mode, Target::kRatio, {1, 3}, 0.0, 1.25, "l̇, ḋ ÷ reference smoother ≤ 1.25"});
+        } else {
+          targets.push_back(
+              {mode, Target::kRatio, {0, 1}, 0.0, 1.05, "l, l̇ ÷ reference filter ≤ 1.05"});
+        }
+        targets.push_back(
+            {mode, Target::kNees, {1, 3, 4}, 0.5, 1.33, "rate NEES l̇ / ḋ / θ̇ in [0.5, 1.33]"});
+        targets.push_back(
+            {mode, Target::kCoverage, {1, 3, 4}, 0.92, kNone, "rates in 2σ l̇ / ḋ / θ̇ ≥ 92 %"});
+        break;
+      case Targets::kPriorSample:
+        targets.push_back(
+            {mode, Target::kNees, {0, 1, 3, 4}, 0.75, 1.33, "NEES l / l̇ / ḋ / θ̇ in [0.75, 1.33]"});
+        targets.push_back({mode, Target::kCoverage, {0, 1, 3, 4}, 0.92, 0.98,
+                           "in 2σ l / l̇ / ḋ / θ̇ in [92, 98] %"});
+        break;
+      case Targets::kGeometry:
+        targets.push_back({mode, Target::kNees, {0, 5}, 0.0, 1.33, "NEES l / p3 ≤ 1.33"});
+        targets.push_back({mode, Target::kCoverage, {0, 5}, 0.92, kNone, "in 2σ l / p3 ≥ 92 %"});
+        break;
+    }
+  }
+  return targets;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  int runs = 20;
-  std::string out_dir = "benchmarks/results";
+  int runs = 20, consistency_runs = 50;
+  std::string out_dir = "benchmarks/results", only_cells;
   bool exhaustive = false;
   std::string command = argv[0];
   for (int i = 1; i < argc; ++i) {
@@ -723,10 +887,19 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--out") == 0 && i + 1 < argc) {
       out_dir = argv[++i];
       command += std::string(" ") + argv[i];
+    } else if (std::strcmp(argv[i], "--consistency-runs") == 0 && i + 1 < argc) {
+      consistency_runs = std::max(2, std::atoi(argv[++i]));
+      command += std::string(" ") + argv[i];
+    } else if (std::strcmp(argv[i], "--cells") == 0 && i + 1 < argc) {
+      only_cells = argv[++i];  // the cells whose name contains it
+      command += std::string(" '") + argv[i] + "'";
     } else if (std::strcmp(argv[i], "--exhaustive") == 0) {
       exhaustive = true;  // the references' PSDs: every pair of the grid
     } else {
-      std::fprintf(stderr, "usage: %s [--runs N] [--out DIR] [--exhaustive]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--runs N] [--consistency-runs N] [--cells SUBSTRING] [--out DIR] "
+                   "[--exhaustive]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -748,7 +921,26 @@ int main(int argc, char** argv) {
               "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
               "| --- |\n";
   const double scale[kNumGroups] = {1e3, 1e3, 1e3, 1e3, 1e3, 1e3};
-  for (const Cell& cell : Cells()) {
+  // The consistency cells' table, its targets and its CSV rows (the first
+  // table's columns, then the simulations that failed and the NEES band).
+  std::ostringstream consistency_csv, consistency_markdown, targets_markdown;
+  consistency_csv << csv.str().substr(0, csv.str().size() - 1)
+                  << ",simulation_failures,nees_band_low,nees_band_high\n";
+  consistency_markdown
+      << "| cell | estimator | runs | l (mm) | l̇ (mm/s) | d (mm) | ḋ (mm/s) | θ̇ (mrad/s) | p3 (mm) "
+         "| ÷ reference l, l̇, ḋ, θ̇ | NEES l / l̇ / d / ḋ / θ̇ / p3 | in 2σ l / l̇ / d / ḋ / θ̇ / p3 "
+         "(%) | failures |\n"
+         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  targets_markdown << "| cell | estimator | target | measured | NEES 95 % band | |\n"
+                      "| --- | --- | --- | --- | --- | --- |\n";
+  int targets_hit = 0, targets_missed = 0;
+  std::vector<Cell> cells = Cells();
+  for (const Cell& cell : ConsistencyCells()) cells.push_back(cell);
+  for (const Cell& cell : cells) {
+    if (!only_cells.empty() && cell.name.find(only_cells) == std::string::npos) continue;
+    const bool consistency = cell.targets != Targets::kNone;
+    const int cell_runs = consistency ? consistency_runs : runs;
+    int simulation_failures = 0;
     // After the modes: the reference smoother, then the reference filter.
     std::vector<Accumulator> acc(modes.size() + 2);
     // Per reference (smoother, filter) and group: runs in which CA won. Per
@@ -759,19 +951,24 @@ int main(int argc, char** argv) {
     // Per reference, order and group: the sum over runs of that order's
     // squared best RMSE alone.
     std::array<std::array<std::array<double, kNumGroups>, kNumOrders>, 2> order_squared{};
-    for (int run = 1; run <= runs; ++run) {
+    for (int run = 1; run <= cell_runs; ++run) {
       cradle::SimulationResult sim;
       std::string error;
-      if (!cradle::Simulate(cell.scenario, static_cast<unsigned long long>(run), &sim, &error)) {
+      const Scenario truth = TrueScenario(cell, run);
+      Scenario given = truth;  // what the estimators and the references know
+      given.model = GivenModel(cell);
+      if (!cradle::Simulate(truth, static_cast<unsigned long long>(run), &sim, &error)) {
         std::fprintf(stderr, "%s, seed %d: %s\n", cell.name.c_str(), run, error.c_str());
-        return 1;
+        if (!consistency) return 1;
+        ++simulation_failures;  // counted and reported in the table
+        continue;
       }
       for (std::size_t m = 0; m < modes.size(); ++m) {
         const auto t0 = std::chrono::steady_clock::now();
         StateTrajectory estimate;
         cradle::LogEstimationReport log_report;
         cradle::EvaluationReport report;
-        if (!cradle::EstimateLog(cell.scenario.model, sim.log, modes[m],
+        if (!cradle::EstimateLog(given.model, sim.log, modes[m],
                                  cradle::EstimatorOptions(), &estimate, &log_report, &error) ||
             !cradle::Evaluate(sim.truth, estimate, &report, &error)) {
           ++acc[m].failures;  // a failed solve counts, and the run is left out
@@ -780,7 +977,7 @@ int main(int argc, char** argv) {
         acc[m].seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         acc[m].Add(report);
       }
-      const std::array<ReferenceResult, 2> reference = Reference(cell.scenario, sim, exhaustive);
+      const std::array<ReferenceResult, 2> reference = Reference(given, sim, exhaustive);
       for (int kind = 0; kind < 2; ++kind) {  // the smoother, then the filter
         Accumulator& ref = acc[modes.size() + kind];
         ++ref.runs;
@@ -801,12 +998,15 @@ int main(int argc, char** argv) {
     }
     for (std::size_t m = 0; m < acc.size(); ++m) {
       const Accumulator& a = acc[m];
+      const bool geometry = cell.tolerances.Any();
       const std::string name =
           m < modes.size()    ? cradle::EstimationModeName(modes[m])
-          : m == modes.size() ? (cell.noise_only ? "reference smoother (truth-tuned CV/CA KF+RTS)"
-                                                 : "truth-tuned CV/CA KF+RTS (not robust)")
-                              : (cell.noise_only ? "reference filter (truth-tuned CV/CA KF)"
-                                                 : "truth-tuned CV/CA KF (not robust)");
+          : m == modes.size() ? (geometry ? "reference smoother (truth-tuned CV/CA KF+RTS, nominal geometry)"
+                                 : cell.noise_only ? "reference smoother (truth-tuned CV/CA KF+RTS)"
+                                                   : "truth-tuned CV/CA KF+RTS (not robust)")
+                              : (geometry ? "reference filter (truth-tuned CV/CA KF, nominal geometry)"
+                                 : cell.noise_only ? "reference filter (truth-tuned CV/CA KF)"
+                                                   : "truth-tuned CV/CA KF (not robust)");
       // The references' winning order per group: CV or CA if unanimous over
       // the runs, else how many runs CA won.
       std::string orders = "-";
@@ -835,16 +1035,42 @@ int main(int argc, char** argv) {
                           m == modes.size() + 1;
       const std::size_t reference_index = modes.size() + (causal ? 1 : 0);
       auto ratio = [&](std::size_t other, int g) { return a.Rmse(g) / acc[other].Rmse(g); };
-      csv << '"' << cell.name << "\"," << name << "," << a.runs << "," << a.failures;
-      for (int g = 0; g < kNumGroups; ++g) csv << "," << a.Rmse(g);
+      std::ostringstream& row_csv = consistency ? consistency_csv : csv;
+      row_csv << '"' << cell.name << "\"," << name << "," << a.runs << "," << a.failures;
+      for (int g = 0; g < kNumGroups; ++g) row_csv << "," << a.Rmse(g);
       for (int g = 0; g < kNumGroups; ++g) {
-        csv << "," << ratio(0, g) << "," << ratio(reference_index, g);
+        row_csv << "," << ratio(0, g) << "," << ratio(reference_index, g);
       }
-      for (int g = 0; g < kNumGroups; ++g) csv << "," << a.Nees(g) << "," << a.Coverage(g);
-      csv << "," << a.seconds;
-      for (int g = 0; g < kNumGroups; ++g) csv << "," << ca_share[g];
-      for (int g = 0; g < kNumGroups; ++g) csv << "," << order_rmse[0][g] << "," << order_rmse[1][g];
-      csv << "\n";
+      for (int g = 0; g < kNumGroups; ++g) row_csv << "," << a.Nees(g) << "," << a.Coverage(g);
+      row_csv << "," << a.seconds;
+      for (int g = 0; g < kNumGroups; ++g) row_csv << "," << ca_share[g];
+      for (int g = 0; g < kNumGroups; ++g) row_csv << "," << order_rmse[0][g] << "," << order_rmse[1][g];
+      if (consistency) {
+        const cradle::benchmarks::NeesBand band = cradle::benchmarks::NeesBand95(a.runs);
+        row_csv << "," << simulation_failures << "," << band.low << "," << band.high;
+        consistency_markdown << "| " << cell.name << " | " << name << " | " << a.runs;
+        if (simulation_failures > 0) {
+          consistency_markdown << " (" << simulation_failures << " simulations failed)";
+        }
+        for (int g = 0; g < kNumGroups; ++g) {
+          consistency_markdown << " | " << Number(scale[g] * a.Rmse(g), "%.3g");
+        }
+        consistency_markdown << " | ";
+        for (int g : {0, 1, 3, 4}) {
+          consistency_markdown << (g ? ", " : "") << Number(ratio(reference_index, g), "%.2f");
+        }
+        consistency_markdown << " | ";
+        for (int g = 0; g < kNumGroups; ++g) {
+          consistency_markdown << (g ? " / " : "") << Number(a.Nees(g), "%.2f");
+        }
+        consistency_markdown << " | ";
+        for (int g = 0; g < kNumGroups; ++g) {
+          consistency_markdown << (g ? " / " : "") << Number(100 * a.Coverage(g), "%.0f");
+        }
+        consistency_markdown << " | " << a.failures << " |\n";
+      }
+      row_csv << "\n";
+      if (consistency) continue;
       markdown << "| " << cell.name << " | " << name;
       for (int g = 0; g < kNumGroups; ++g) markdown << " | " << Number(scale[g] * a.Rmse(g), "%.3g");
       markdown << " | ";
@@ -858,9 +1084,38 @@ int main(int argc, char** argv) {
                << Number(100 * a.Coverage(kThetaDotGroup), "%.0f") << " %"
                << " | " << a.failures << " | " << orders << " |\n";
     }
+    // The targets: batch against the reference smoother, online against the
+    // reference filter.
+    for (const Target& target : ConsistencyTargets(cell.targets)) {
+      const std::size_t m = static_cast<std::size_t>(
+          std::find(modes.begin(), modes.end(), target.mode) - modes.begin());
+      const std::size_t reference_index =
+          modes.size() + (target.mode == EstimationMode::kOnline ? 1 : 0);
+      std::string measured;
+      bool hit = true;
+      for (int g : target.groups) {
+        const double value = target.figure == Target::kRatio
+                                 ? acc[m].Rmse(g) / acc[reference_index].Rmse(g)
+                             : target.figure == Target::kNees ? acc[m].Nees(g)
+                                                              : acc[m].Coverage(g);
+        hit = hit && value >= target.low && value <= target.high;
+        measured += (measured.empty() ? "" : " / ") +
+                    (target.figure == Target::kCoverage ? Number(100 * value, "%.1f")
+                                                        : Number(value, "%.3f"));
+      }
+      const cradle::benchmarks::NeesBand band = cradle::benchmarks::NeesBand95(acc[m].runs);
+      (hit ? targets_hit : targets_missed) += 1;
+      targets_markdown << "| " << cell.name << " | " << cradle::EstimationModeName(target.mode)
+                       << " | " << target.text << " | " << measured
+                       << (target.figure == Target::kCoverage ? " %" : "") << " | "
+                       << (target.figure == Target::kNees ? "[" + Number(band.low, "%.2f") + ", " +
+                                                                Number(band.high, "%.2f") + "]"
+                                                          : std::string())
+                       << " | " << (hit ? "hit" : "**miss**") << " |\n";
+    }
     std::fprintf(stderr, "done: %s (best PSDs at the grid's bottom / top: CV %d / %d, CA %d / %d of %d)\n",
                  cell.name.c_str(), at_bottom[0], at_top[0], at_bottom[1], at_top[1],
-                 runs * 2 * kNumGroups * 2);
+                 cell_runs * 2 * kNumGroups * 2);
   }
   if (fast_mapping_mismatches > 0) {
     std::fprintf(stderr, "warning: the reference search's mapping and cradle's disagreed %d times\n",
@@ -872,7 +1127,8 @@ int main(int argc, char** argv) {
   header << "Machine: " << cradle::benchmarks::MachineDescription() << "\n\nCommit: "
          << cradle::benchmarks::SourceCommit() << "\n\nBuild type: " << CRADLE_BUILD_TYPE
          << "\n\nCommand: `" << command << "` (" << runs << " runs per cell, seeds 1.." << runs
-         << ", " << Number(seconds, "%.0f") << " s)\n\n"
+         << "; " << consistency_runs << " in the consistency cells; " << Number(seconds, "%.0f")
+         << " s)\n\n"
          << "RMSE over all runs; ÷ columns are RMSE ratios; NEES is the mean per component "
             "(1 if consistent), 2σ the share of errors inside ±2σ (95 % if consistent); for the "
             "references only θ̇'s, by the winning (θ̇-best) filter's or smoother's own covariance, "
@@ -886,10 +1142,42 @@ int main(int argc, char** argv) {
             "In cells with more than Gaussian noise they are not the best possible and are "
             "labelled not robust. Every estimator is given the same sensor std (in the taxel "
             "cells: the noise and the quantization together).\n\n";
-  std::printf("%s%s", header.str().c_str(), markdown.str().c_str());
+  const cradle::benchmarks::NeesBand band = cradle::benchmarks::NeesBand95(consistency_runs);
+  std::ostringstream consistency;
+  consistency
+      << "\n## Consistency cells\n\n"
+      << "Motion that is not a sum of sines, and geometry known only to a tolerance, "
+      << consistency_runs << " runs per cell (seeds 1.." << consistency_runs
+      << "; a run whose simulation fails is counted in the runs column and left out). "
+         "Rest-and-move: each angle rests 0.4-1.2 s, then makes a minimum-jerk move of 3-12° "
+         "(random sign, within ±20° of θ(0)) over 0.6-1.4 s, and so on. Prior samples: θ̇ a "
+         "random walk (white-noise acceleration, exactly the CV prior) or θ̈ one (white-noise "
+         "jerk, exactly the CA prior), started at rest. Geometry: the rocking motion, per run "
+         "the true arm radius, arm offset (per axis) and a constant bias of each skin's angle "
+         "drawn from Gaussians of the stds in the cell's name (the same draws in the four "
+         "cells), the log reading θ_true + bias; every estimator and both references are given "
+         "the nominal geometry. The references are those of the first table; ÷ reference "
+         "divides `online` by the filter, the others by the smoother.\n\n"
+         "NEES is the mean of (error / σ)² over runs × rows × both components, as in the first "
+         "table. Its 95 % band, ["
+      << Number(band.low, "%.2f") << ", " << Number(band.high, "%.2f")
+      << "] for " << consistency_runs
+      << " runs, is [χ²_N(0.025) / N, χ²_N(0.975) / N] with N the runs: the rows within a run "
+         "are correlated (a geometry's error is one draw for the whole log), so a run counts "
+         "as one independent draw, not its rows. A consistent σ gives a NEES inside it 95 % of "
+         "the time; outside it the σ is wrong.\n\n"
+      << consistency_markdown.str() << "\nTargets (rates: l̇, ḋ, θ̇; hit " << targets_hit << " of "
+      << targets_hit + targets_missed << "):\n\n"
+      << targets_markdown.str();
+  std::printf("%s%s%s", header.str().c_str(), markdown.str().c_str(), consistency.str().c_str());
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
-  std::ofstream(out_dir + "/accuracy.md") << "# Accuracy benchmark\n\n" << header.str() << markdown.str();
+  std::ofstream(out_dir + "/accuracy.md") << "# Accuracy benchmark\n\n" << header.str() << markdown.str()
+                                          << consistency.str();
+  std::ofstream(out_dir + "/accuracy_consistency.csv")
+      << "# machine: " << cradle::benchmarks::MachineDescription()
+      << "\n# commit: " << cradle::benchmarks::SourceCommit() << "\n# build type: " << CRADLE_BUILD_TYPE
+      << "\n# command: " << command << "\n" << consistency_csv.str();
   std::ofstream(out_dir + "/accuracy.csv") << "# machine: " << cradle::benchmarks::MachineDescription() << "\n# commit: "
                                                 << cradle::benchmarks::SourceCommit() << "\n# build type: "
                                            << CRADLE_BUILD_TYPE << "\n# command: " << command
