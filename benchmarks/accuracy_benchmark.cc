@@ -136,7 +136,7 @@ struct Tolerances {
   }
 };
 
-// The targets of issue 23 a consistency cell is held to (ConsistencyTargets).
+// The targets a consistency cell is held to (ConsistencyTargets).
 enum class Targets { kNone, kRestAndMove, kPriorSample, kGeometry };
 
 struct Cell {
@@ -279,13 +279,14 @@ Scenario TrueScenario(const Cell& cell, int run) {
   return s;
 }
 
-// The model every estimator and the references are given: the nominal one.
-// The estimators take the cell's tolerances into their σ once cradle::Model
-// states them (arm_radius_std, arm_offset_std, theta_bias_std): assign them
-// from cell.tolerances on the marked line.
+// The model every estimator and the references are given: the nominal
+// geometry, with the cell's tolerances stated (the estimators' σ includes
+// them; the references ignore them).
 cradle::Model GivenModel(const Cell& cell) {
   cradle::Model model = cell.scenario.model;
-  // model.arm_radius_std = cell.tolerances.arm_radius_std; model.arm_offset_std = cell.tolerances.arm_offset_std; model.theta_bias_std = cell.tolerances.theta_bias_std;
+  model.arm_radius_std = cell.tolerances.arm_radius_std;
+  model.arm_offset_std = cell.tolerances.arm_offset_std;
+  model.theta_bias_std = cell.tolerances.theta_bias_std;
   return model;
 }
 
@@ -823,7 +824,7 @@ std::string Number(double v, const char* format) {
   return text;
 }
 
-// One of issue 23's targets for one estimator: each listed group's figure
+// One target for one estimator: each listed group's figure
 // (its RMSE divided by the reference's, its NEES, or its share inside 2σ)
 // within [low, high].
 struct Target {
