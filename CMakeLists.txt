@@ -104,6 +104,7 @@ set_source_files_properties(src/motion_prior_tuner.cc PROPERTIES
 add_library(cradle_tools
   src/scenario.cc
   src/simulator.cc
+  src/ground_truth.cc
   src/evaluation.cc
   src/plot.cc
 )

@@ -39,6 +39,8 @@ add_executable(cradle_tests
   streaming_test.cc
   contact_forces_test.cc
   slip_events_test.cc
+  force_file_test.cc
+  ground_truth_test.cc
 )
 target_include_directories(cradle_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # Ceres: the tests compare against ceres::Solver (libcradle keeps Ceres private).

@@ -65,9 +65,38 @@ void AppendForceRow(const ForceRow& row, bool has_slip_probability, std::string*
 std::string FormatSlipEpisodeHeader();
 void AppendSlipEpisode(const SlipEpisode& episode, std::string* out);
 
+// The whole force file of `rows` (header and rows).
+std::string FormatForceFile(const std::vector<ForceRow>& rows, bool has_slip_probability);
+// The whole slip-event file of `episodes`.
+std::string FormatSlipEpisodeFile(const std::vector<SlipEpisode>& episodes);
+
 // The model's slip-event options (its slip_speed_threshold, the default
 // probabilities).
 SlipEventOptions SlipEventOptionsFor(const Model& model);
+
+// A force file read back: its rows (time strictly increasing) and whether
+// it has the p_slip columns.
+struct ForceFile {
+  bool has_slip_probability = false;
+  std::vector<ForceRow> rows;
+};
+
+// Reads a force file (an estimate's or a simulation's true forces: the same
+// columns; '#' comment lines skipped). Each row's solved is false when its
+// flags have kSingular; the joint force and the covariance are not in the
+// file and stay zero. `inf` is read where the file may have it (mu and its
+// std of an opening contact), `nan` or an empty cell as NaN. Fails, naming
+// the file and line, on a missing column, a number that does not parse,
+// flags that are not a 32-bit unsigned integer, or a time that is missing
+// or not after the previous row's.
+bool ReadForceFile(const std::string& path, ForceFile* file, std::string* error);
+
+// Reads a slip-event file. start_row and end_row are not in the file: 0.
+// Fails, naming the file and line, on a missing column, a contact other
+// than 1 or 2, a start or end that is not finite, an end before the start,
+// or a 0/1 column holding anything else. No rows is no episode (valid).
+bool ReadSlipEpisodeFile(const std::string& path, std::vector<SlipEpisode>* episodes,
+                         std::string* error);
 
 }  // namespace cradle
 

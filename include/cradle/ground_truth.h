@@ -1,0 +1,50 @@
+// What a simulation's ground truth says of the contact forces and of the
+// slip episodes, in the files `cradle estimate --forces` and `--events`
+// write, so that an estimate's can be scored against them (evaluation.h).
+#ifndef CRADLE_GROUND_TRUTH_H_
+#define CRADLE_GROUND_TRUTH_H_
+
+#include <string>
+#include <vector>
+
+#include "cradle/force_file.h"
+#include "cradle/model.h"
+#include "cradle/simulator.h"
+#include "cradle/slip_events.h"
+#include "cradle/state_file.h"
+
+namespace cradle {
+
+// The quasi-static forces at each truth row's (theta, l), with the model's
+// geometry and object (ComputeForceRow with a zero covariance and the
+// object's tolerances set to zero: every _std is 0, and p_slip_i is 1 where
+// the available friction cannot hold contact i, else 0). The model must
+// have an object (has_object); a singular row has solved = false.
+std::vector<ForceRow> TrueForceRows(const Model& model, const StateTrajectory& truth);
+
+// The maximal runs of rows in which the true |d_i'| exceeds
+// model.slip_speed_threshold_mps, per contact, in the order they end (as
+// the estimate's episodes are listed: in the order they close). Start and
+// end are the first and last rows of the run, the distance is d_i(end) -
+// d_i(start) from the truth's d, its std 0 (not a bound), the peak the
+// signed d_i' of largest magnitude with std 0, peak_probability 1, and
+// open_at_end where the run reaches the last row.
+std::vector<SlipEpisode> TrueSlipEpisodes(const Model& model, const StateTrajectory& truth);
+
+// Paths of the ground-truth files a simulation also writes; empty: not
+// written.
+struct GroundTruthPaths {
+  std::string forces;  // TrueForceRows, in the force file's format
+  std::string events;  // TrueSlipEpisodes, in the slip-event file's format
+};
+
+// Writes the truth, the log and the files `extra` names, all or none
+// (internal/atomic_file). Fails without writing anything when `extra`
+// asks for the forces and the model has no object.
+bool WriteSimulation(const Model& model, const SimulationResult& result,
+                     const std::string& truth_path, const std::string& log_path,
+                     const GroundTruthPaths& extra, std::string* error);
+
+}  // namespace cradle
+
+#endif  // CRADLE_GROUND_TRUTH_H_

@@ -1,0 +1,158 @@
+#include "cradle/ground_truth.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "cradle/force_file.h"
+#include "cradle/kinematics.h"
+#include "gtest/gtest.h"
+#include "test_util.h"
+
+namespace cradle {
+namespace {
+
+double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a(0) * b(1) - a(1) * b(0);
+}
+
+// The true forces hold each link in equilibrium: the sum of both links'
+// force balances (J cancels) and each link's moment balance about joint 3,
+// written out here from the free-body diagrams, not from the solver.
+TEST(GroundTruth, TrueForcesBalanceEveryLinkOfTheSlippingScenario) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("slipping.yaml", &scenario);
+  const Model& model = scenario.model;
+  ASSERT_TRUE(model.has_object);
+  const std::vector<ForceRow> rows = TrueForceRows(model, sim.truth);
+  ASSERT_EQ(rows.size(), sim.truth.rows.size());
+  const Eigen::Vector2d g = model.object.gravity_mps2;
+  const Eigen::Vector2d m = model.object.link_masses_kg;
+  const Eigen::Vector2d q = model.object.ResolvedCentersOfMass(model.contact_geometry());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const StateRow& truth = sim.truth.rows[k];
+    const ForceRow& row = rows[k];
+    ASSERT_TRUE(row.solved) << k;
+    EXPECT_EQ(row.t_s, truth.t);
+    const double t1 = truth.value[StateColumn::kTheta1], t2 = truth.value[StateColumn::kTheta2];
+    const Eigen::Vector2d n1(std::cos(t1), std::sin(t1)), n2(std::cos(t2), std::sin(t2));
+    const Eigen::Vector2d u1(-std::sin(t1), std::cos(t1)), u2(std::sin(t2), -std::cos(t2));
+    const double l1 = truth.value[StateColumn::kL1], l2 = truth.value[StateColumn::kL2];
+    const Eigen::Vector2d N = row.estimate.forces.normal_force_n;
+    const Eigen::Vector2d F = row.estimate.forces.friction_force_n;
+    const Eigen::Vector2d net = N(0) * n1 + F(0) * u1 + N(1) * n2 + F(1) * u2 + (m(0) + m(1)) * g;
+    EXPECT_NEAR(net.norm(), 0.0, 1e-9) << k;
+    EXPECT_NEAR(Cross(-l1 * u1, N(0) * n1) + Cross(-q(0) * u1, m(0) * g), 0.0, 1e-9) << k;
+    EXPECT_NEAR(Cross(-l2 * u2, N(1) * n2) + Cross(-q(1) * u2, m(1) * g), 0.0, 1e-9) << k;
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_GT(N(i), 0.0);
+      EXPECT_NEAR(row.estimate.forces.required_friction(i), std::abs(F(i)) / N(i), 1e-12);
+      EXPECT_EQ(row.estimate.normal_force_std_n(i), 0.0);
+      EXPECT_EQ(row.estimate.friction_force_std_n(i), 0.0);
+      EXPECT_EQ(row.estimate.required_friction_std(i), 0.0);
+      // Known exactly: the friction is exceeded or it is not.
+      const bool exceeded =
+          row.estimate.forces.required_friction(i) > model.object.friction_coefficients(i);
+      EXPECT_EQ(row.estimate.slip_probability(i), exceeded ? 1.0 : 0.0) << k;
+    }
+  }
+}
+
+StateTrajectory RatesTrajectory(const std::vector<double>& d1_dot,
+                                const std::vector<double>& d2_dot) {
+  StateTrajectory truth;
+  for (std::size_t k = 0; k < d1_dot.size(); ++k) {
+    StateRow row;
+    row.t = 0.1 * static_cast<double>(k);
+    row.value.fill(0.0);
+    row.value[StateColumn::kD1Dot] = d1_dot[k];
+    row.value[StateColumn::kD2Dot] = d2_dot[k];
+    row.value[StateColumn::kD1] = static_cast<double>(k * k);  // any d: distances from it
+    row.value[StateColumn::kD2] = -static_cast<double>(k);
+    truth.rows.push_back(row);
+  }
+  return truth;
+}
+
+TEST(GroundTruth, EpisodesAreTheMaximalRunsAboveTheThreshold) {
+  Model model;
+  model.slip_speed_threshold_mps = 0.01;
+  // Contact 1: rows 1-2 above (the 0.01 at row 3 is not: strictly above),
+  // rows 5-6 to the end. Contact 2: row 3 alone, negative.
+  const StateTrajectory truth = RatesTrajectory({0.0, 0.02, -0.05, 0.01, 0.0, 0.03, 0.04},
+                                                {0.0, 0.0, 0.0, -0.02, 0.0, 0.0, 0.0});
+  const std::vector<SlipEpisode> episodes = TrueSlipEpisodes(model, truth);
+  ASSERT_EQ(episodes.size(), 3u);
+  // In the order they end.
+  EXPECT_EQ(episodes[0].contact, 0);
+  EXPECT_EQ(episodes[0].start_row, 1u);
+  EXPECT_EQ(episodes[0].end_row, 2u);
+  EXPECT_DOUBLE_EQ(episodes[0].start_time_s, 0.1);
+  EXPECT_DOUBLE_EQ(episodes[0].duration_s, 0.2 - 0.1);
+  EXPECT_DOUBLE_EQ(episodes[0].peak_slip_rate_mps, -0.05);
+  EXPECT_DOUBLE_EQ(episodes[0].distance_m, 4.0 - 1.0);
+  EXPECT_FALSE(episodes[0].open_at_end);
+  EXPECT_EQ(episodes[1].contact, 1);
+  EXPECT_EQ(episodes[1].start_row, 3u);
+  EXPECT_EQ(episodes[1].end_row, 3u);
+  EXPECT_DOUBLE_EQ(episodes[1].duration_s, 0.0);
+  EXPECT_DOUBLE_EQ(episodes[1].distance_m, 0.0);
+  EXPECT_EQ(episodes[2].contact, 0);
+  EXPECT_EQ(episodes[2].start_row, 5u);
+  EXPECT_EQ(episodes[2].end_row, 6u);
+  EXPECT_DOUBLE_EQ(episodes[2].distance_m, 36.0 - 25.0);
+  EXPECT_TRUE(episodes[2].open_at_end);
+  for (const SlipEpisode& e : episodes) {
+    EXPECT_EQ(e.distance_std_m, 0.0);
+    EXPECT_FALSE(e.distance_std_is_bound);
+  }
+}
+
+TEST(GroundTruth, ForcesNeedAnObjectAndNothingIsWrittenWithout) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  ASSERT_FALSE(scenario.model.has_object);
+  const std::string dir = testing::ScratchDir();
+  GroundTruthPaths extra;
+  extra.forces = dir + "/forces.csv";
+  std::string error;
+  EXPECT_FALSE(
+      WriteSimulation(scenario.model, sim, dir + "/truth.csv", dir + "/log.csv", extra, &error));
+  EXPECT_NE(error.find("object"), std::string::npos) << error;
+  EXPECT_FALSE(testing::FileExists(dir + "/truth.csv"));
+  EXPECT_FALSE(testing::FileExists(dir + "/forces.csv"));
+}
+
+TEST(GroundTruth, WrittenFilesReadBackAsComputed) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("slipping.yaml", &scenario);
+  const std::string dir = testing::ScratchDir();
+  GroundTruthPaths extra{dir + "/forces.csv", dir + "/events.csv"};
+  std::string error;
+  ASSERT_TRUE(
+      WriteSimulation(scenario.model, sim, dir + "/truth.csv", dir + "/log.csv", extra, &error))
+      << error;
+  ForceFile forces;
+  ASSERT_TRUE(ReadForceFile(dir + "/forces.csv", &forces, &error)) << error;
+  const std::vector<ForceRow> expected = TrueForceRows(scenario.model, sim.truth);
+  ASSERT_EQ(forces.rows.size(), expected.size());
+  EXPECT_TRUE(forces.has_slip_probability);
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_EQ(forces.rows[k].estimate.forces.normal_force_n,
+              expected[k].estimate.forces.normal_force_n);
+    EXPECT_EQ(forces.rows[k].estimate.forces.flags, expected[k].estimate.forces.flags);
+  }
+  std::vector<SlipEpisode> events;
+  ASSERT_TRUE(ReadSlipEpisodeFile(dir + "/events.csv", &events, &error)) << error;
+  const std::vector<SlipEpisode> expected_events = TrueSlipEpisodes(scenario.model, sim.truth);
+  ASSERT_EQ(events.size(), expected_events.size());
+  ASSERT_FALSE(events.empty());  // the scenario slides
+  for (std::size_t k = 0; k < events.size(); ++k) {
+    EXPECT_EQ(events[k].contact, expected_events[k].contact);
+    EXPECT_EQ(events[k].start_time_s, expected_events[k].start_time_s);
+    EXPECT_EQ(events[k].distance_m, expected_events[k].distance_m);
+  }
+}
+
+}  // namespace
+}  // namespace cradle
