@@ -17,6 +17,7 @@
 #include "output_stream.h"
 #include "cradle/evaluation.h"
 #include "cradle/force_file.h"
+#include "cradle/ground_truth.h"
 #include "cradle/log_estimator.h"
 #include "cradle/model.h"
 #include "cradle/plot.h"
@@ -111,8 +112,24 @@ bool RefuseUnwritableOutputs(const std::vector<NamedPath>& outputs, int* exit_co
   return false;
 }
 
+// Two outputs of one run must not be the same file (the second would
+// replace the first).
+bool RefuseSharedOutputs(const std::vector<NamedPath>& outputs, int* exit_code) {
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (!cradle::internal::SameFile(outputs[j].path, outputs[i].path)) continue;
+      *exit_code = Fail(outputs[j].option + " " + outputs[j].path + " and " + outputs[i].option +
+                        " " + outputs[i].path +
+                        " are the same file; give each output its own path (nothing was written)");
+      return true;
+    }
+  }
+  return false;
+}
+
 struct SimulateArgs {
   std::string scenario, truth, log;
+  std::string forces_truth, events_truth;  // optional outputs; empty: not written
   unsigned long long seed = 0;
   bool seed_given = false;
 };
@@ -126,24 +143,38 @@ int RunSimulate(const SimulateArgs& args) {
   inputs[0] = {"--scenario", args.scenario};
   outputs[0] = {"--truth", args.truth};
   outputs[1] = {"--log", args.log};
+  if (!args.forces_truth.empty()) outputs.push_back({"--forces-truth", args.forces_truth});
+  if (!args.events_truth.empty()) outputs.push_back({"--events-truth", args.events_truth});
   int code = 0;
-  if (RefuseOverwritingInputs(inputs, outputs, &code) ||
+  if (RefuseOverwritingInputs(inputs, outputs, &code) || RefuseSharedOutputs(outputs, &code) ||
       RefuseUnwritableOutputs(outputs, &code)) {
     return code;
   }
   cradle::Scenario scenario;
   std::string error;
   if (!cradle::LoadScenario(args.scenario, &scenario, &error)) return Fail(error);
+  if (!args.forces_truth.empty() && !scenario.model.has_object) {
+    return UsageError("--forces-truth needs the scenario's 'object:' section (link_masses, "
+                      "optionally centers_of_mass, gravity, friction), which " + args.scenario +
+                          " does not have (nothing was written)",
+                      "simulate");
+  }
   cradle::SimulationResult result;
   const unsigned long long seed = args.seed_given ? args.seed : scenario.seed;
   if (!cradle::Simulate(scenario, seed, &result, &error)) {
     return Fail(args.scenario + ": " + error);
   }
-  if (!cradle::WriteSimulation(result, args.truth, args.log, &error)) {
+  cradle::GroundTruthPaths extra;
+  extra.forces = args.forces_truth;
+  extra.events = args.events_truth;
+  if (!cradle::WriteSimulation(scenario.model, result, args.truth, args.log, extra, &error)) {
     return Fail(error);
   }
   std::cerr << "cradle: simulated " << result.log.samples.size() << " rows (seed " << seed
-            << "): truth " << Shown(args.truth) << ", log " << Shown(args.log) << "\n";
+            << "): truth " << Shown(args.truth) << ", log " << Shown(args.log);
+  if (!args.forces_truth.empty()) std::cerr << ", true forces " << Shown(args.forces_truth);
+  if (!args.events_truth.empty()) std::cerr << ", true slip episodes " << Shown(args.events_truth);
+  std::cerr << "\n";
   return 0;
 }
 
@@ -170,21 +201,6 @@ void WarnIfWindowCoversTheLog(const EstimateArgs& args, const cradle::LogEstimat
        (args.window_given || !report.window_derived ? "from " : "") + from +
        ") is longer than the log (" + std::to_string(rows) +
        " rows): every sample stays in the window");
-}
-
-// Two outputs of one run must not be the same file (the second would
-// replace the first).
-bool RefuseSharedOutputs(const std::vector<NamedPath>& outputs, int* exit_code) {
-  for (std::size_t i = 0; i < outputs.size(); ++i) {
-    for (std::size_t j = 0; j < i; ++j) {
-      if (!cradle::internal::SameFile(outputs[j].path, outputs[i].path)) continue;
-      *exit_code = Fail(outputs[j].option + " " + outputs[j].path + " and " + outputs[i].option +
-                        " " + outputs[i].path +
-                        " are the same file; give each output its own path (nothing was written)");
-      return true;
-    }
-  }
-  return false;
 }
 
 // The --forces and --events files of an estimate, written through the same
@@ -455,19 +471,78 @@ int RunEstimate(const EstimateArgs& args) {
 
 struct EvaluateArgs {
   std::string truth, estimate;
+  std::string forces_truth, forces, events_truth, events;  // optional pairs
+  double min_episode_duration_s = 0.2;
   bool json = false;
 };
 
+// The state report's JSON object with the force and event reports' objects
+// added as members "forces" and "events".
+std::string JoinedJson(const std::string& state, const std::string& forces,
+                       const std::string& events) {
+  const auto body = [](const std::string& object) {  // without its last "\n"
+    return object.substr(0, object.size() - 1);
+  };
+  std::string joined = state.substr(0, state.size() - 3);  // drop "\n}\n"
+  if (!forces.empty()) joined += ",\n  \"forces\": " + body(forces);
+  if (!events.empty()) joined += ",\n  \"events\": " + body(events);
+  return joined + "\n}\n";
+}
+
 int RunEvaluate(const EvaluateArgs& args) {
-  cradle::StateTrajectory truth, estimate;
+  if (args.forces_truth.empty() != args.forces.empty()) {
+    return UsageError("give --forces-truth and --forces together", "evaluate");
+  }
+  if (args.events_truth.empty() != args.events.empty()) {
+    return UsageError("give --events-truth and --events together", "evaluate");
+  }
+  cradle::SlipEventEvaluationOptions event_options;
+  event_options.min_duration_s = args.min_episode_duration_s;
   std::string error;
+  if (!event_options.IsValid(&error)) return UsageError("--min-episode-duration: " + error, "evaluate");
+  cradle::StateTrajectory truth, estimate;
   if (!cradle::ReadStateFile(args.truth, &truth, &error)) return Fail(error);
   if (!cradle::ReadStateFile(args.estimate, &estimate, &error)) return Fail(error);
   cradle::EvaluationReport report;
   if (!cradle::Evaluate(truth, estimate, &report, &error)) {
     return Fail(args.estimate + " against " + args.truth + ": " + error);
   }
-  std::cout << (args.json ? report.Json() : report.Table());
+  std::string forces_text, events_text;
+  if (!args.forces.empty()) {
+    cradle::ForceFile forces_truth, forces;
+    if (!cradle::ReadForceFile(args.forces_truth, &forces_truth, &error) ||
+        !cradle::ReadForceFile(args.forces, &forces, &error)) {
+      return Fail(error);
+    }
+    cradle::ForceEvaluationReport forces_report;
+    if (!cradle::EvaluateForces(forces_truth, forces, &forces_report, &error)) {
+      return Fail(args.forces + " against " + args.forces_truth + ": " + error);
+    }
+    forces_text = args.json ? forces_report.Json() : "\nContact forces\n" + forces_report.Table();
+  }
+  if (!args.events.empty()) {
+    std::vector<cradle::SlipEpisode> events_truth, events;
+    if (!cradle::ReadSlipEpisodeFile(args.events_truth, &events_truth, &error) ||
+        !cradle::ReadSlipEpisodeFile(args.events, &events, &error)) {
+      return Fail(error);
+    }
+    // The false-episode rate is over the span of the log the truth covers.
+    const double duration_s = truth.rows.back().t - truth.rows.front().t;
+    cradle::SlipEventEvaluationReport events_report;
+    if (!cradle::EvaluateSlipEvents(events_truth, events, duration_s, event_options,
+                                    &events_report, &error)) {
+      return Fail(args.events + " against " + args.events_truth + ": " + error);
+    }
+    events_text = args.json ? events_report.Json() : "\nSlip episodes\n" + events_report.Table();
+  }
+  if (args.json) {
+    const std::string state = report.Json();
+    std::cout << (forces_text.empty() && events_text.empty()
+                      ? state
+                      : JoinedJson(state, forces_text, events_text));
+  } else {
+    std::cout << report.Table() << forces_text << events_text;
+  }
   return 0;
 }
 
@@ -581,6 +656,12 @@ int main(int argc, char** argv) {
   simulate_cmd->add_option("--truth", simulate.truth, "Ground-truth state file to write (CSV)")
       ->required();
   simulate_cmd->add_option("--log", simulate.log, "Tactile log to write (CSV)")->required();
+  simulate_cmd->add_option("--forces-truth", simulate.forces_truth,
+                           "Also write the true quasi-static contact forces (the force file's "
+                           "columns, every _std 0); needs the scenario's 'object:' section");
+  simulate_cmd->add_option("--events-truth", simulate.events_truth,
+                           "Also write the true slip episodes (the slip-event file's columns): "
+                           "the runs of rows with true |d_dot| > slip_speed_threshold");
   simulate_cmd->add_option("--seed", simulate.seed,
                            "Seed of the sensor noise (default: the scenario's `seed`, else 1)");
   simulate_cmd->footer(
@@ -590,7 +671,10 @@ int main(int argc, char** argv) {
       "The scenario gives lengths in m, angles in rad, rates in rad/s, sensor rates in Hz and\n"
       "the duration in s. The log has t (s), theta1, theta2 (rad; empty: no reading) and, when\n"
       "the arms move, x_rl, y_rl (m); the truth has every state column (rad, m, rad/s, m/s).\n"
-      "Both files are replaced or neither; they must be different files.");
+      "--forces-truth: the forces at the true theta, l (every _std 0; p_slip 1 where the\n"
+      "available friction cannot hold the contact, else 0). --events-truth: per contact, each\n"
+      "maximal run of rows with true |d_dot| > slip_speed_threshold (distance from the true\n"
+      "d, std 0). Every file is replaced or none is; they must be different files.");
 
   EstimateArgs estimate;
   CLI::App* estimate_cmd =
@@ -669,6 +753,27 @@ int main(int argc, char** argv) {
   evaluate_cmd->add_option("--estimate", evaluate.estimate, "Estimate state file (CSV)")
       ->required()
       ->check(kInputFile);
+  evaluate_cmd
+      ->add_option("--forces-truth", evaluate.forces_truth,
+                   "True forces (cradle simulate --forces-truth), with --forces")
+      ->check(kInputFile);
+  evaluate_cmd
+      ->add_option("--forces", evaluate.forces,
+                   "Estimated forces (cradle estimate --forces) to score against them")
+      ->check(kInputFile);
+  evaluate_cmd
+      ->add_option("--events-truth", evaluate.events_truth,
+                   "True slip episodes (cradle simulate --events-truth), with --events")
+      ->check(kInputFile);
+  evaluate_cmd
+      ->add_option("--events", evaluate.events,
+                   "Estimated slip episodes (cradle estimate --events) to score against them")
+      ->check(kInputFile);
+  evaluate_cmd
+      ->add_option("--min-episode-duration", evaluate.min_episode_duration_s,
+                   "True episodes longer than this (s) are scored for hits, onset delay and "
+                   "distance")
+      ->capture_default_str();
   evaluate_cmd->add_flag("--json", evaluate.json, "Print JSON instead of a table");
   evaluate_cmd->footer(
       "Examples:\n"
@@ -676,7 +781,15 @@ int main(int argc, char** argv) {
       "  cradle evaluate --truth data/sample_truth.csv --estimate batch.csv --json\n"
       "RMSE is in the column's unit: rad/s for theta_dot, m for l, d and p3, m/s for l_dot and\n"
       "d_dot. Mean NEES is unitless (1 for a consistent estimator); coverage is the share of\n"
-      "errors inside +-2 sigma (95.4 % expected). Prints to stdout; writes no file.");
+      "errors inside +-2 sigma (95.4 % expected). Prints to stdout; writes no file.\n"
+      "  cradle evaluate --truth truth.csv --estimate batch.csv --forces-truth forces_truth.csv \\\n"
+      "      --forces forces.csv --events-truth events_truth.csv --events events.csv\n"
+      "--forces: RMSE (N; mu unitless), NEES and coverage of N1, N2, F1, F2, mu1_required,\n"
+      "mu2_required; rows singular or opening in either file, or not finite, are left out and\n"
+      "counted. --events: the share of true episodes longer than --min-episode-duration that\n"
+      "an estimated episode of the same contact overlaps (hit), estimated episodes overlapping\n"
+      "no true one (false, per minute of log), onset delay of each hit (estimated start - true\n"
+      "start, s), and the error of the distance slid (m; NEES where its std is not a bound).");
 
   PlotArgs plot;
   CLI::App* plot_cmd = app.add_subcommand(

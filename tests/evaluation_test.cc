@@ -1,6 +1,8 @@
 #include "cradle/evaluation.h"
 
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "gtest/gtest.h"
 
@@ -71,6 +73,160 @@ TEST(Evaluation, MismatchedRowsAreAnError) {
   shifted.rows[2].t += 0.001;
   EXPECT_FALSE(Evaluate(truth, shifted, &report, &error));
   EXPECT_NE(error.find("data row 3"), std::string::npos) << error;
+}
+
+// A force file of `rows` rows at 0.1 s steps, every value `value`, every std
+// `sigma`.
+ForceFile ConstantForces(int rows, double value, double sigma) {
+  ForceFile file;
+  for (int k = 0; k < rows; ++k) {
+    ForceRow row;
+    row.t_s = 0.1 * k;
+    row.solved = true;
+    ContactForceEstimate& e = row.estimate;
+    e.forces.normal_force_n.setConstant(value);
+    e.forces.friction_force_n.setConstant(value);
+    e.forces.required_friction.setConstant(value);
+    e.normal_force_std_n.setConstant(sigma);
+    e.friction_force_std_n.setConstant(sigma);
+    e.required_friction_std.setConstant(sigma);
+    file.rows.push_back(row);
+  }
+  return file;
+}
+
+const ErrorMetrics& Named(const std::vector<ErrorMetrics>& metrics, const std::string& name) {
+  for (const ErrorMetrics& m : metrics) {
+    if (m.name == name) return m;
+  }
+  ADD_FAILURE() << "no " << name;
+  return metrics.front();
+}
+
+TEST(EvaluateForces, KnownErrorsAndLeftOutRows) {
+  const ForceFile truth = ConstantForces(6, 2.0, 0.0);
+  ForceFile estimate = ConstantForces(6, 2.0, 0.5);
+  // Errors on N1: +1, -1, +3 in rows 0-2 (2 sigma = 1); F2: +0.5 in row 0.
+  estimate.rows[0].estimate.forces.normal_force_n(0) += 1.0;
+  estimate.rows[1].estimate.forces.normal_force_n(0) -= 1.0;
+  estimate.rows[2].estimate.forces.normal_force_n(0) += 3.0;
+  estimate.rows[0].estimate.forces.friction_force_n(1) += 0.5;
+  // Rows 3-5 are left out, each for one reason (and its huge error with it).
+  estimate.rows[3].solved = false;
+  estimate.rows[3].estimate.forces.flags = ContactForceFlag::kSingular;
+  estimate.rows[4].estimate.forces.flags = ContactForceFlag::kContact2Opening;
+  estimate.rows[4].estimate.forces.normal_force_n(0) = 100.0;
+  estimate.rows[5].estimate.required_friction_std(1) = std::numeric_limits<double>::infinity();
+  estimate.rows[5].estimate.forces.normal_force_n(0) = 100.0;
+  ForceEvaluationReport report;
+  std::string error;
+  ASSERT_TRUE(EvaluateForces(truth, estimate, &report, &error)) << error;
+  EXPECT_EQ(report.rows, 3);
+  EXPECT_EQ(report.skipped_singular, 1);
+  EXPECT_EQ(report.skipped_opening, 1);
+  EXPECT_EQ(report.skipped_non_finite, 1);
+  const ErrorMetrics& n1 = Named(report.columns, "N1");
+  EXPECT_EQ(n1.count, 3);
+  EXPECT_DOUBLE_EQ(n1.rmse, std::sqrt((1.0 + 1.0 + 9.0) / 3.0));
+  EXPECT_DOUBLE_EQ(n1.mean_nees, (4.0 + 4.0 + 36.0) / 3.0);
+  EXPECT_DOUBLE_EQ(n1.coverage_2sigma, 2.0 / 3.0);
+  const ErrorMetrics& n = Named(report.groups, "N");
+  EXPECT_EQ(n.count, 6);
+  EXPECT_DOUBLE_EQ(n.rmse, std::sqrt(11.0 / 6.0));
+  const ErrorMetrics& forces = Named(report.groups, "forces");
+  EXPECT_EQ(forces.count, 12);
+  EXPECT_DOUBLE_EQ(forces.rmse, std::sqrt((11.0 + 0.25) / 12.0));
+  EXPECT_DOUBLE_EQ(forces.coverage_2sigma, 11.0 / 12.0);
+  EXPECT_DOUBLE_EQ(Named(report.groups, "mu_required").rmse, 0.0);
+  EXPECT_NE(report.Table().find("1 singular, 1 opening, 1 not finite"), std::string::npos)
+      << report.Table();
+  EXPECT_NE(report.Json().find("\"N1\": {\"count\": 3"), std::string::npos) << report.Json();
+}
+
+TEST(EvaluateForces, MismatchedRowsAreAnError) {
+  ForceEvaluationReport report;
+  std::string error;
+  EXPECT_FALSE(EvaluateForces(ConstantForces(3, 1.0, 0.0), ConstantForces(2, 1.0, 0.1), &report,
+                              &error));
+  EXPECT_NE(error.find("3 rows, the estimate 2"), std::string::npos) << error;
+}
+
+SlipEpisode Episode(int contact, double start, double end, double distance = 0.0,
+                    double distance_std = 0.0, bool bound = false) {
+  SlipEpisode e;
+  e.contact = contact;
+  e.start_time_s = start;
+  e.end_time_s = end;
+  e.duration_s = end - start;
+  e.distance_m = distance;
+  e.distance_std_m = distance_std;
+  e.distance_std_is_bound = bound;
+  return e;
+}
+
+TEST(EvaluateSlipEvents, HitsMissesFalseEpisodesDelaysAndDistances) {
+  const std::vector<SlipEpisode> truth = {
+      Episode(0, 1.0, 2.0, 0.10),  // hit, late by 0.25 s, split in two
+      Episode(1, 1.0, 3.0, 0.20),  // hit, early by 0.125 s
+      Episode(0, 4.0, 5.0, 0.30),  // missed: only contact 2 slides then
+      Episode(1, 6.0, 6.1, 0.01),  // too short to score, but excuses an estimate
+  };
+  const std::vector<SlipEpisode> estimate = {
+      Episode(0, 1.25, 1.5, 0.04, 0.01, true),
+      Episode(0, 1.75, 2.5, 0.07, 0.01, false),
+      Episode(1, 0.875, 2.5, 0.23, 0.015, false),
+      Episode(1, 4.0, 5.0, 0.3),   // false: contact 2 holds then
+      Episode(1, 6.05, 6.2, 0.0),  // overlaps the short true episode: not false
+      Episode(0, 7.0, 7.5, 0.1),   // false
+  };
+  SlipEventEvaluationReport report;
+  std::string error;
+  ASSERT_TRUE(EvaluateSlipEvents(truth, estimate, 30.0, SlipEventEvaluationOptions(), &report,
+                                 &error))
+      << error;
+  EXPECT_EQ(report.true_episodes, 4);
+  EXPECT_EQ(report.scored_episodes, 3);
+  EXPECT_EQ(report.hits, 2);
+  EXPECT_DOUBLE_EQ(report.hit_rate, 2.0 / 3.0);
+  EXPECT_EQ(report.estimated_episodes, 6);
+  EXPECT_EQ(report.false_episodes, 2);
+  EXPECT_DOUBLE_EQ(report.false_per_minute, 4.0);
+  ASSERT_EQ(report.onset_delays_s.size(), 2u);
+  EXPECT_DOUBLE_EQ(report.onset_delays_s[0], 0.25);
+  EXPECT_DOUBLE_EQ(report.onset_delays_s[1], -0.125);
+  EXPECT_DOUBLE_EQ(report.onset_delay_median_s, 0.0625);
+  EXPECT_DOUBLE_EQ(report.onset_delay_max_s, 0.25);
+  // Distances: 0.04 + 0.07 - 0.10 and 0.23 - 0.20; only the second has a
+  // known std (one episode, not a bound).
+  EXPECT_NEAR(report.distance_rmse_m, std::sqrt((0.01 * 0.01 + 0.03 * 0.03) / 2.0), 1e-15);
+  EXPECT_EQ(report.distance_nees_count, 1);
+  EXPECT_NEAR(report.distance_mean_nees, 4.0, 1e-12);
+  EXPECT_NE(report.Table().find("false episodes"), std::string::npos);
+  EXPECT_NE(report.Json().find("\"hits\": 2"), std::string::npos) << report.Json();
+}
+
+TEST(EvaluateSlipEvents, MinimumDurationDecidesWhatIsScored) {
+  const std::vector<SlipEpisode> truth = {Episode(0, 1.0, 1.3), Episode(0, 2.0, 2.1)};
+  SlipEventEvaluationOptions options;
+  SlipEventEvaluationReport report;
+  std::string error;
+  ASSERT_TRUE(EvaluateSlipEvents(truth, {}, 10.0, options, &report, &error)) << error;
+  EXPECT_EQ(report.scored_episodes, 1);
+  EXPECT_DOUBLE_EQ(report.hit_rate, 0.0);
+  EXPECT_TRUE(std::isnan(report.onset_delay_median_s));
+  options.min_duration_s = 0.0;
+  ASSERT_TRUE(EvaluateSlipEvents(truth, {}, 10.0, options, &report, &error)) << error;
+  EXPECT_EQ(report.scored_episodes, 2);
+  options.min_duration_s = -1.0;
+  EXPECT_FALSE(EvaluateSlipEvents(truth, {}, 10.0, options, &report, &error));
+  EXPECT_FALSE(EvaluateSlipEvents(truth, {}, std::nan(""), SlipEventEvaluationOptions(), &report,
+                                  &error));
+}
+
+TEST(Evaluation, MedianOfOddAndEvenCounts) {
+  EXPECT_DOUBLE_EQ(Median({3.0, 1.0, 2.0}), 2.0);
+  EXPECT_DOUBLE_EQ(Median({4.0, 1.0, 3.0, 2.0}), 2.5);
+  EXPECT_TRUE(std::isnan(Median({})));
 }
 
 }  // namespace

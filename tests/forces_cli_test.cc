@@ -225,5 +225,109 @@ TEST(ForcesCli, EventsFindTheEpisodesOfASlippingObject) {
   }
 }
 
+// data/slipping.yaml simulated with its true forces and episodes.
+void SimulateSlippingWithTruth(const std::string& dir) {
+  std::string output;
+  ASSERT_EQ(Tool("simulate --scenario " + testing::DataPath("slipping.yaml") + " --truth " + dir +
+                     "/truth.csv --log " + dir + "/log.csv --forces-truth " + dir +
+                     "/forces_truth.csv --events-truth " + dir + "/events_truth.csv",
+                 &output),
+            0)
+      << output;
+}
+
+TEST(ForcesCli, SimulateWritesTheTrueForcesAndEpisodes) {
+  const std::string dir = testing::ScratchDir();
+  SimulateSlippingWithTruth(dir);
+  const internal::CsvTable truth = ReadTable(dir + "/truth.csv");
+  const internal::CsvTable forces = ReadTable(dir + "/forces_truth.csv");
+  EXPECT_EQ(forces.header.size(), ForceColumnNames(true).size() + 1);
+  ASSERT_EQ(forces.rows.size(), truth.rows.size());
+  for (std::size_t k = 0; k < forces.rows.size(); ++k) {
+    EXPECT_EQ(Cell(forces, k, "t"), Cell(truth, k, "t"));
+    EXPECT_EQ(Cell(forces, k, "N1_std"), 0.0);
+    EXPECT_GT(Cell(forces, k, "N1"), 0.0);
+  }
+  // The scenario slides at both contacts in each of its three half periods.
+  const internal::CsvTable events = ReadTable(dir + "/events_truth.csv");
+  EXPECT_EQ(events.rows.size(), 6u);
+}
+
+TEST(ForcesCli, SimulateTrueForcesWithoutAnObjectFailAndWriteNothing) {
+  const std::string dir = testing::ScratchDir();
+  std::string output;
+  EXPECT_EQ(Tool("simulate --scenario " + testing::DataPath("sample.yaml") + " --truth " + dir +
+                     "/truth.csv --log " + dir + "/log.csv --forces-truth " + dir + "/f.csv",
+                 &output),
+            2);
+  EXPECT_NE(output.find("'object:' section"), std::string::npos) << output;
+  for (const char* name : {"/truth.csv", "/log.csv", "/f.csv"}) {
+    EXPECT_FALSE(testing::FileExists(dir + name)) << name;
+  }
+  // An events file in a directory that is not there: no file at all.
+  EXPECT_EQ(Tool("simulate --scenario " + testing::DataPath("slipping.yaml") + " --truth " + dir +
+                     "/truth.csv --log " + dir + "/log.csv --events-truth " + dir +
+                     "/missing/e.csv",
+                 &output),
+            1);
+  EXPECT_FALSE(testing::FileExists(dir + "/truth.csv"));
+  EXPECT_FALSE(testing::FileExists(dir + "/log.csv"));
+}
+
+TEST(ForcesCli, EvaluateScoresForcesAndEpisodes) {
+  const std::string dir = testing::ScratchDir();
+  SimulateSlippingWithTruth(dir);
+  std::string output;
+  ASSERT_EQ(Tool(Estimate(dir, "batch", "--forces " + dir + "/f.csv --events " + dir + "/v.csv"),
+                 &output),
+            0)
+      << output;
+  const std::string scored = "evaluate --truth " + dir + "/truth.csv --estimate " + dir +
+                             "/e.csv --forces-truth " + dir + "/forces_truth.csv --forces " + dir +
+                             "/f.csv --events-truth " + dir + "/events_truth.csv --events " + dir +
+                             "/v.csv";
+  ASSERT_EQ(Tool(scored, &output), 0) << output;
+  EXPECT_NE(output.find("Contact forces"), std::string::npos) << output;
+  EXPECT_NE(output.find("mu2_required"), std::string::npos) << output;
+  EXPECT_NE(output.find("rows compared: 501"), std::string::npos) << output;
+  EXPECT_NE(output.find("Slip episodes"), std::string::npos) << output;
+  ASSERT_EQ(Tool(scored + " --json", &output), 0) << output;
+  EXPECT_NE(output.find("\"forces\": {"), std::string::npos) << output;
+  EXPECT_NE(output.find("\"scored_episodes\": 6"), std::string::npos) << output;
+  // The estimate against itself as the truth: no error at all.
+  ASSERT_EQ(Tool("evaluate --truth " + dir + "/truth.csv --estimate " + dir + "/e.csv --forces-truth " +
+                     dir + "/f.csv --forces " + dir + "/f.csv --events-truth " + dir +
+                     "/v.csv --events " + dir + "/v.csv --json",
+                 &output),
+            0)
+      << output;
+  EXPECT_NE(output.find("\"hit_rate\": 1,"), std::string::npos) << output;
+  EXPECT_NE(output.find("\"false_episodes\": 0,"), std::string::npos) << output;
+  EXPECT_NE(output.find("\"N\": {\"count\": 1002, \"non_finite\": 0, \"rmse\": 0,"),
+            std::string::npos)
+      << output;
+}
+
+TEST(ForcesCli, EvaluateRefusesHalfAPairAndBadFiles) {
+  const std::string dir = testing::ScratchDir();
+  SimulateSlippingWithTruth(dir);
+  std::string output;
+  const std::string base = "evaluate --truth " + dir + "/truth.csv --estimate " + dir + "/truth.csv";
+  EXPECT_EQ(Tool(base + " --forces " + dir + "/forces_truth.csv", &output), 2);
+  EXPECT_NE(output.find("--forces-truth and --forces together"), std::string::npos) << output;
+  EXPECT_EQ(Tool(base + " --events " + dir + "/events_truth.csv", &output), 2);
+  EXPECT_EQ(Tool(base + " --events-truth " + dir + "/events_truth.csv --events " + dir +
+                     "/events_truth.csv --min-episode-duration -1",
+                 &output),
+            2);
+  std::string text = testing::ReadText(dir + "/forces_truth.csv");
+  text.replace(text.find("\n0.01,"), 6, "\n0.01,x");
+  testing::WriteText(dir + "/bad.csv", text);
+  EXPECT_EQ(Tool(base + " --forces-truth " + dir + "/forces_truth.csv --forces " + dir + "/bad.csv",
+                 &output),
+            1);
+  EXPECT_NE(output.find(dir + "/bad.csv:3: column 'N1'"), std::string::npos) << output;
+}
+
 }  // namespace
 }  // namespace cradle

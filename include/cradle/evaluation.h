@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "cradle/force_file.h"
+#include "cradle/slip_events.h"
 #include "cradle/state_file.h"
 
 namespace cradle {
@@ -37,6 +39,87 @@ struct EvaluationReport {
 // at the same times (within 1e-9 s), else the error names the first mismatch.
 bool Evaluate(const StateTrajectory& truth, const StateTrajectory& estimate,
               EvaluationReport* report, std::string* error);
+
+// --- Contact forces (force files: force_file.h) ------------------------------
+
+struct ForceEvaluationReport {
+  // N1, N2, F1, F2, mu1_required, mu2_required, with ErrorMetrics'
+  // conventions (an estimate std of 0 is left out of NEES and coverage).
+  std::vector<ErrorMetrics> columns;
+  // Both contacts together: N, F, mu_required; and N and F pooled (forces).
+  std::vector<ErrorMetrics> groups;
+  int rows = 0;  // rows compared
+  // Rows left out of every metric, by the first reason that applies: flagged
+  // singular (kSingular) in the truth or the estimate; a contact opening
+  // (kContact1Opening, kContact2Opening: mu is infinite) in either; a value
+  // or std that is not finite in either.
+  int skipped_singular = 0;
+  int skipped_opening = 0;
+  int skipped_non_finite = 0;
+
+  std::string Table() const;
+  // {"rows": ..., "skipped": {...}, "groups": {...}, "columns": {...}}
+  std::string Json() const;
+};
+
+// Rows are matched in order, as Evaluate's: the same count at the same
+// times (within 1e-9 s), else the error names the first mismatch.
+bool EvaluateForces(const ForceFile& truth, const ForceFile& estimate,
+                    ForceEvaluationReport* report, std::string* error);
+
+// --- Slip episodes (slip-event files: force_file.h) ----------------------------
+
+struct SlipEventEvaluationOptions {
+  // True episodes longer than this (s) are scored: the hit rate, the onset
+  // delay and the distance error are over them. Shorter true episodes
+  // still excuse the estimated episodes that overlap them (not false).
+  double min_duration_s = 0.2;
+
+  bool IsValid(std::string* error) const;
+};
+
+// An estimated episode hits a true one when it is of the same contact and
+// overlaps it in time (closed intervals [start, end]).
+struct SlipEventEvaluationReport {
+  double min_duration_s = 0.0;  // the option used
+  double log_duration_s = 0.0;  // what the false-episode rate is over
+  int true_episodes = 0;        // all of them, both contacts
+  int scored_episodes = 0;      // longer than min_duration_s
+  int hits = 0;                 // scored episodes hit
+  double hit_rate = 0.0;        // hits / scored_episodes (NaN: none scored)
+  int estimated_episodes = 0;
+  // Estimated episodes overlapping no true episode of their contact, and
+  // how many a minute of log that is (NaN when log_duration_s is 0).
+  int false_episodes = 0;
+  double false_per_minute = 0.0;
+  // Per hit: the start of the earliest overlapping estimated episode minus
+  // the true start (s; > 0: the estimate is late), and their median and max
+  // (NaN: no hit).
+  std::vector<double> onset_delays_s;
+  double onset_delay_median_s = 0.0;
+  double onset_delay_max_s = 0.0;
+  // Per hit: the estimated distance (the sum over the estimated episodes
+  // overlapping it) minus the true distance (m), and their RMSE.
+  std::vector<double> distance_errors_m;
+  double distance_rmse_m = 0.0;
+  // NEES of the distance where its std is known: a single overlapping
+  // estimated episode whose std is > 0 and not a bound (NaN: none).
+  int distance_nees_count = 0;
+  double distance_mean_nees = 0.0;
+
+  std::string Table() const;
+  std::string Json() const;  // one object, the fields above but the per-hit lists
+};
+
+// `log_duration_s`: the log's span (last time minus first), >= 0.
+bool EvaluateSlipEvents(const std::vector<SlipEpisode>& truth,
+                        const std::vector<SlipEpisode>& estimate, double log_duration_s,
+                        const SlipEventEvaluationOptions& options,
+                        SlipEventEvaluationReport* report, std::string* error);
+
+// The median of `values` (NaN if empty; the mean of the middle two for an
+// even count).
+double Median(std::vector<double> values);
 
 }  // namespace cradle
 
