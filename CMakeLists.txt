@@ -107,6 +107,7 @@ add_library(cradle_tools
   src/ground_truth.cc
   src/evaluation.cc
   src/plot.cc
+  src/plot_contacts.cc
 )
 add_library(cradle::tools ALIAS cradle_tools)
 target_include_directories(cradle_tools PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -548,6 +548,7 @@ int RunEvaluate(const EvaluateArgs& args) {
 
 struct PlotArgs {
   std::string model, truth, out, script_dir;
+  std::string forces, forces_truth, events, events_truth;  // the contacts figure
   std::vector<std::string> estimates, labels;
 };
 
@@ -560,20 +561,38 @@ int RunPlot(const PlotArgs& args) {
                           " estimates, " + std::to_string(args.labels.size()) + " labels)",
                       "plot");
   }
+  if (args.forces.empty() &&
+      !(args.forces_truth.empty() && args.events.empty() && args.events_truth.empty())) {
+    return UsageError("--forces-truth, --events and --events-truth go with --forces (the "
+                      "contacts figure)",
+                      "plot");
+  }
   cradle::PlotOptions options;
   options.script_dir = args.script_dir;
   std::vector<NamedPath> inputs(2);
   inputs[0] = {"--model", args.model};
   inputs[1] = {"--truth", args.truth};
   for (const std::string& e : args.estimates) inputs.push_back(NamedPath{"--estimate", e});
+  inputs.push_back({"--forces", args.forces});
+  inputs.push_back({"--forces-truth", args.forces_truth});
+  inputs.push_back({"--events", args.events});
+  inputs.push_back({"--events-truth", args.events_truth});
+  // Which contact inputs there are, for the paths (read below).
+  cradle::ForceFile forces, forces_truth;
+  std::vector<cradle::SlipEpisode> events, events_truth;
+  cradle::ContactPlotInputs contacts;
+  if (!args.forces.empty()) contacts.forces = &forces;
+  if (!args.forces_truth.empty()) contacts.forces_truth = &forces_truth;
+  if (!args.events.empty()) contacts.events = &events;
+  if (!args.events_truth.empty()) contacts.events_truth = &events_truth;
   // Every file the run writes: the figures, then the script and its data.
   const std::size_t figures =
       cradle::PlotOutputPaths(args.out, cradle::PlotOptions(), !args.truth.empty(),
-                              args.estimates.size())
+                              args.estimates.size(), contacts)
           .size();
   std::vector<NamedPath> outputs;
-  for (const std::string& path :
-       cradle::PlotOutputPaths(args.out, options, !args.truth.empty(), args.estimates.size())) {
+  for (const std::string& path : cradle::PlotOutputPaths(args.out, options, !args.truth.empty(),
+                                                         args.estimates.size(), contacts)) {
     outputs.push_back({outputs.size() < figures ? "--out" : "--script-dir", path});
   }
   int code = 0;
@@ -594,9 +613,17 @@ int RunPlot(const PlotArgs& args) {
     if (!cradle::ReadStateFile(args.estimates[i], &series.trajectory, &error)) return Fail(error);
     estimates.push_back(std::move(series));
   }
+  if ((contacts.forces != nullptr && !cradle::ReadForceFile(args.forces, &forces, &error)) ||
+      (contacts.forces_truth != nullptr &&
+       !cradle::ReadForceFile(args.forces_truth, &forces_truth, &error)) ||
+      (contacts.events != nullptr && !cradle::ReadSlipEpisodeFile(args.events, &events, &error)) ||
+      (contacts.events_truth != nullptr &&
+       !cradle::ReadSlipEpisodeFile(args.events_truth, &events_truth, &error))) {
+    return Fail(error);
+  }
   std::vector<std::string> written;
-  if (!cradle::WriteFigures(model, args.truth.empty() ? nullptr : &truth, estimates, args.out,
-                            options, &written, &error)) {
+  if (!cradle::WriteFigures(model, args.truth.empty() ? nullptr : &truth, estimates, contacts,
+                            args.out, options, &written, &error)) {
     return Fail(error);
   }
   std::cerr << "cradle: wrote " << written.size() << " figures to " << args.out;
@@ -804,6 +831,16 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("--label", plot.labels,
                        "Legend label of each --estimate, in order (default: the file name), "
                        "drawn as written");
+  plot_cmd
+      ->add_option("--forces", plot.forces,
+                   "Force file (cradle estimate --forces): adds the contacts figure")
+      ->check(kInputFile);
+  plot_cmd->add_option("--forces-truth", plot.forces_truth, "True forces, drawn dashed")
+      ->check(kInputFile);
+  plot_cmd->add_option("--events", plot.events, "Slip episodes (cradle estimate --events), shaded")
+      ->check(kInputFile);
+  plot_cmd->add_option("--events-truth", plot.events_truth, "True slip episodes, outlined dashed")
+      ->check(kInputFile);
   plot_cmd->add_option("--out", plot.out, "Directory for the figures (created if missing)")
       ->required();
   plot_cmd->add_option("--script-dir", plot.script_dir,
@@ -814,9 +851,15 @@ int main(int argc, char** argv) {
       "  cradle plot --model data/sample.yaml --truth data/sample_truth.csv \\\n"
       "      --estimate batch.csv --estimate online.csv --label batch --label online --out figures\n"
       "  cradle plot --model data/sample.yaml --estimate online.csv --out figures\n"
-      "Writes links, velocities, joint_path, snapshots and (with --truth and an estimate)\n"
-      "errors, each as .png and .svg. Axes: t in s, roll r_a*dtheta, l, d and p3 in m, their\n"
-      "rates in m/s. Every estimate must have the truth's rows.");
+      "  cradle plot --model data/slipping.yaml --truth truth.csv --estimate batch.csv \\\n"
+      "      --forces forces.csv --forces-truth forces_truth.csv --events events.csv \\\n"
+      "      --events-truth events_truth.csv --out figures\n"
+      "Writes links, velocities, joint_path, snapshots, (with --truth and an estimate)\n"
+      "errors and (with --forces) contacts, each as .png and .svg. contacts: per contact N\n"
+      "(N), required friction mu against the available one, P(|d_dot| > slip_speed_threshold)\n"
+      "from the first estimate, +-2 sigma bands, episodes shaded, truth dashed. Axes: t in s,\n"
+      "roll r_a*dtheta, l, d and p3 in m, their rates in m/s. Every estimate must have the\n"
+      "truth's rows.");
 
   try {
     app.parse(argc, argv);

@@ -19,6 +19,8 @@
 
 #include "atomic_file.h"
 #include "cradle/kinematics.h"
+#include "plot_contacts.h"
+#include "plot_util.h"
 
 namespace cradle {
 namespace {
@@ -61,40 +63,10 @@ constexpr double kBandShare = 0.98;
 
 const char* Colour(std::size_t estimate) { return kColours[estimate % 6]; }
 
-// Plot data need no more digits than a figure can show; fewer also keep the
-// script's inputs the same when an estimate changes in its last bits.
-std::string Num(double value) {
-  if (!std::isfinite(value)) return "NaN";
-  char text[32];
-  std::snprintf(text, sizeof(text), "%.6g", value);
-  return text;
-}
-std::string TimeNum(double t) {
-  char text[32];
-  std::snprintf(text, sizeof(text), "%.9g", t);
-  return text;
-}
-
-// A gnuplot string literal of `text`, drawn as written when the command
-// says `noenhanced` (control characters become spaces).
-std::string Quote(const std::string& text) {
-  std::string quoted = "\"";
-  for (char c : text) {
-    if (c == '"' || c == '\\') quoted += '\\';
-    quoted += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? ' ' : c;
-  }
-  return quoted + "\"";
-}
-
-// The q-quantile of the finite entries (NaN if none).
-double Quantile(std::vector<double> v, double q) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }),
-          v.end());
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
+using internal::Num;
+using internal::Quantile;
+using internal::Quote;
+using internal::TimeNum;
 
 std::string Short(double value) {
   char text[32];
@@ -490,19 +462,24 @@ void FitCanvas(double dx, double dy, const PlotOptions& options, Figure* figure)
 // Each file WriteFigures hands to gnuplot, by name.
 using Files = std::vector<std::pair<std::string, std::string>>;
 
-std::vector<std::string> FigureNames(bool errors) {
+std::vector<std::string> FigureNames(bool errors, bool contacts) {
   std::vector<std::string> names = {"links", "velocities", "joint_path", "snapshots"};
   if (errors) names.push_back("errors");
+  if (contacts) names.push_back("contacts");
   return names;
 }
 
-std::vector<std::string> DataNames(bool has_truth, std::size_t estimates) {
+std::vector<std::string> DataNames(bool has_truth, std::size_t estimates,
+                                   const ContactPlotInputs& contacts) {
   std::vector<std::string> names;
   if (has_truth) names.push_back("truth.dat");
   for (std::size_t i = 0; i < estimates; ++i) names.push_back("estimate" + std::to_string(i) + ".dat");
   names.push_back("snapshots_reference.dat");
   if (has_truth && estimates > 0) names.push_back("snapshots_estimate.dat");
   names.push_back("time_marks.dat");
+  for (const std::string& name : internal::ContactDataNames(contacts, has_truth)) {
+    names.push_back(name);
+  }
   return names;
 }
 
@@ -860,7 +837,7 @@ bool DrawFigures(const Files& files, const std::vector<std::string>& outputs,
 // together; `written` lists the figures.
 bool InstallFigures(const std::vector<std::string>& outputs, std::vector<std::string> contents,
                     const Files& files, bool has_truth, std::size_t estimates,
-                    const std::string& out_dir, const PlotOptions& options,
+                    const ContactPlotInputs& contacts, const std::string& out_dir, const PlotOptions& options,
                     std::vector<std::string>* written, std::string* error) {
   std::vector<std::string> paths;
   for (const std::string& output : outputs) paths.push_back((fs::path(out_dir) / output).string());
@@ -872,7 +849,9 @@ bool InstallFigures(const std::vector<std::string>& outputs, std::vector<std::st
     }
   };
   if (!options.script_dir.empty()) {
-    for (const std::string& name : DataNames(has_truth, estimates)) add_to_script_dir(name);
+    for (const std::string& name : DataNames(has_truth, estimates, contacts)) {
+      add_to_script_dir(name);
+    }
     add_to_script_dir("figures.gp");
   }
   if (!internal::WriteFilesAtomically(paths, contents, error)) return false;
@@ -883,16 +862,18 @@ bool InstallFigures(const std::vector<std::string>& outputs, std::vector<std::st
 }  // namespace
 
 std::vector<std::string> PlotOutputPaths(const std::string& out_dir, const PlotOptions& options,
-                                         bool has_truth, std::size_t estimates) {
+                                         bool has_truth, std::size_t estimates,
+                                         const ContactPlotInputs& contacts) {
   std::vector<std::string> paths;
-  for (const std::string& name : FigureNames(has_truth && estimates > 0)) {
+  for (const std::string& name :
+       FigureNames(has_truth && estimates > 0, contacts.forces != nullptr)) {
     for (const char* extension : {".png", ".svg"}) {
       paths.push_back((fs::path(out_dir) / (name + extension)).string());
     }
   }
   if (!options.script_dir.empty()) {
     paths.push_back((fs::path(options.script_dir) / "figures.gp").string());
-    for (const std::string& name : DataNames(has_truth, estimates)) {
+    for (const std::string& name : DataNames(has_truth, estimates, contacts)) {
       paths.push_back((fs::path(options.script_dir) / name).string());
     }
   }
@@ -903,6 +884,14 @@ bool WriteFigures(const Model& model, const StateTrajectory* truth,
                   const std::vector<PlotSeries>& estimates, const std::string& out_dir,
                   const PlotOptions& options, std::vector<std::string>* written,
                   std::string* error) {
+  return WriteFigures(model, truth, estimates, ContactPlotInputs(), out_dir, options, written,
+                      error);
+}
+
+bool WriteFigures(const Model& model, const StateTrajectory* truth,
+                  const std::vector<PlotSeries>& estimates, const ContactPlotInputs& contacts,
+                  const std::string& out_dir, const PlotOptions& options,
+                  std::vector<std::string>* written, std::string* error) {
   written->clear();
   if (estimates.empty() && truth == nullptr) {
     *error = "nothing to plot: give a truth or at least one estimate";
@@ -950,12 +939,24 @@ bool WriteFigures(const Model& model, const StateTrajectory* truth,
                                  true, "Estimation errors against the truth", options));
   }
 
+  if (contacts.forces != nullptr) {
+    if (contacts.forces->rows.size() < 2) {
+      *error = "the contacts figure needs at least two force rows";
+      return false;
+    }
+    const internal::ContactFigure contact = internal::MakeContactFigure(
+        model, contacts, truth, estimates.empty() ? nullptr : &estimates.front(),
+        options.height_px);
+    files.insert(files.end(), contact.files.begin(), contact.files.end());
+    figures.push_back(Figure{"contacts", contact.commands, options.width_px, options.height_px});
+  }
+
   std::vector<std::string> outputs, drawn;
   files.emplace_back("figures.gp", FigureScript(figures, &outputs));
   return CreateDirectories({out_dir, options.script_dir}, error) &&
          DrawFigures(files, outputs, out_dir, options.gnuplot, &drawn, error) &&
          InstallFigures(outputs, std::move(drawn), files, truth != nullptr, estimates.size(),
-                        out_dir, options, written, error);
+                        contacts, out_dir, options, written, error);
 }
 
 }  // namespace cradle

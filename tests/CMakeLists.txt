@@ -32,6 +32,7 @@ add_executable(cradle_tests
   batch_estimator_test.cc
   log_estimator_test.cc
   plot_test.cc
+  plot_contacts_test.cc
   hostile_input_test.cc
   degenerate_test.cc
   cradle_main_test.cc

@@ -6,7 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "cradle/force_file.h"
 #include "cradle/model.h"
+#include "cradle/slip_events.h"
 #include "cradle/state_file.h"
 
 namespace cradle {
@@ -50,11 +52,37 @@ bool WriteFigures(const Model& model, const StateTrajectory* truth,
                   const PlotOptions& options, std::vector<std::string>* written,
                   std::string* error);
 
-// Every file WriteFigures writes for this truth (or none) and number of
-// estimates: the figures in out_dir and, with options.script_dir, the script
-// and data files there.
+// What the `contacts` figure is drawn from; without `forces`, no figure.
+// The pointers are not owned and must outlive the call.
+struct ContactPlotInputs {
+  const ForceFile* forces = nullptr;        // an estimate's (cradle estimate --forces)
+  const ForceFile* forces_truth = nullptr;  // optional: drawn dashed
+  const std::vector<SlipEpisode>* events = nullptr;        // optional: shaded
+  const std::vector<SlipEpisode>* events_truth = nullptr;  // optional: dashed outlines
+};
+
+// WriteFigures above, and with contacts.forces also
+//   contacts    per contact (contact 1 left, contact 2 right): the normal
+//               force N_i; the required friction mu_i with the available
+//               friction (a horizontal line, when the object gives it); the
+//               probability P(|d_i'| > slip_speed_threshold) from the first
+//               estimate's d_dot and its std (SlipProbability; without an
+//               estimate with _std columns, the force file's p_slip_i =
+//               P(|F_i| > mu_i N_i) if it has it). Estimates with +-2 sigma
+//               bands, the truth's forces (and, with a truth, its
+//               [|d_i'| > v]) dashed, estimated episodes shaded and true
+//               episodes outlined dashed.
+bool WriteFigures(const Model& model, const StateTrajectory* truth,
+                  const std::vector<PlotSeries>& estimates, const ContactPlotInputs& contacts,
+                  const std::string& out_dir, const PlotOptions& options,
+                  std::vector<std::string>* written, std::string* error);
+
+// Every file WriteFigures writes for this truth (or none), number of
+// estimates and contact inputs: the figures in out_dir and, with
+// options.script_dir, the script and data files there.
 std::vector<std::string> PlotOutputPaths(const std::string& out_dir, const PlotOptions& options,
-                                         bool has_truth, std::size_t estimates);
+                                         bool has_truth, std::size_t estimates,
+                                         const ContactPlotInputs& contacts = ContactPlotInputs());
 
 }  // namespace cradle
 

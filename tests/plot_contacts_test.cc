@@ -1,0 +1,145 @@
+// The contacts figure of cradle plot: what it is drawn from and that it
+// appears with the other figures or not at all.
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cradle/force_file.h"
+#include "cradle/ground_truth.h"
+#include "cradle/log_estimator.h"
+#include "cradle/plot.h"
+#include "cradle/slip_events.h"
+#include "gtest/gtest.h"
+#include "test_util.h"
+
+namespace cradle {
+namespace {
+
+struct Slipping {
+  Scenario scenario;
+  SimulationResult sim;
+  StateTrajectory batch;
+  ForceFile forces, forces_truth;
+  std::vector<SlipEpisode> events, events_truth;
+};
+
+Slipping EstimatedSlipping() {
+  Slipping s;
+  s.sim = testing::SimulateBundled("slipping.yaml", &s.scenario);
+  const Model& model = s.scenario.model;
+  std::string error;
+  LogEstimationReport report;
+  std::vector<ForceRow> rows(s.sim.log.samples.size());
+  const RowStateObserver observer = [&](std::size_t k, double t, const StateVector& x,
+                                        const StateMatrix& covariance) {
+    rows[k] = ComputeForceRow(model, t, x, covariance);
+  };
+  EXPECT_TRUE(EstimateLog(model, s.sim.log, EstimationMode::kBatch, EstimatorOptions(), &s.batch,
+                          &report, &error, ProgressCallback(), observer))
+      << error;
+  s.forces.rows = rows;
+  s.forces.has_slip_probability = true;
+  s.forces_truth.rows = TrueForceRows(model, s.sim.truth);
+  s.forces_truth.has_slip_probability = true;
+  EXPECT_TRUE(DetectSlipEpisodes(SlipSamplesFromStateRows(s.batch.rows, true),
+                                 SlipEventOptionsFor(model), SlipCrossCovariance(), &s.events,
+                                 &error))
+      << error;
+  s.events_truth = TrueSlipEpisodes(model, s.sim.truth);
+  return s;
+}
+
+// Data rows of a whitespace-separated file, as numbers ("NaN" as NaN).
+std::vector<std::vector<double>> DataRows(const std::string& path) {
+  std::vector<std::vector<double>> rows;
+  std::istringstream text(testing::ReadText(path));
+  for (std::string line; std::getline(text, line);) {
+    std::istringstream cells(line);
+    std::vector<double> row;
+    for (std::string cell; cells >> cell;) {
+      row.push_back(cell == "NaN" ? std::nan("") : std::stod(cell));
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(PlotContacts, DrawsForcesFrictionProbabilityAndEpisodes) {
+  const Slipping s = EstimatedSlipping();
+  ContactPlotInputs contacts;
+  contacts.forces = &s.forces;
+  contacts.forces_truth = &s.forces_truth;
+  contacts.events = &s.events;
+  contacts.events_truth = &s.events_truth;
+  const std::string dir = testing::ScratchDir();
+  PlotOptions options;
+  options.script_dir = dir + "/script";
+  std::vector<std::string> written;
+  std::string error;
+  ASSERT_TRUE(WriteFigures(s.scenario.model, &s.sim.truth, {{"batch", s.batch}}, contacts,
+                           dir + "/figures", options, &written, &error))
+      << error;
+  EXPECT_EQ(written.size(), 12u);
+  EXPECT_TRUE(testing::FileExists(dir + "/figures/contacts.png"));
+  EXPECT_TRUE(testing::FileExists(dir + "/figures/contacts.svg"));
+  for (const std::string& path : PlotOutputPaths(dir + "/figures", options, true, 1, contacts)) {
+    EXPECT_TRUE(testing::FileExists(path)) << path;
+  }
+  // The probability columns are P(|d_i'| > v) of the batch estimate's rows.
+  const double v = s.scenario.model.slip_speed_threshold_mps;
+  const std::vector<std::vector<double>> data = DataRows(dir + "/script/contacts.dat");
+  ASSERT_EQ(data.size(), s.batch.rows.size());
+  for (std::size_t k = 0; k < data.size(); k += 50) {
+    const StateRow& row = s.batch.rows[k];
+    EXPECT_NEAR(data[k][13],
+                SlipProbability(row.value[StateColumn::kD1Dot], row.std[StateColumn::kD1Dot], v),
+                1e-5);
+    EXPECT_NEAR(data[k][14],
+                SlipProbability(row.value[StateColumn::kD2Dot], row.std[StateColumn::kD2Dot], v),
+                1e-5);
+    EXPECT_NEAR(data[k][1], s.forces.rows[k].estimate.forces.normal_force_n(0), 1e-5 * data[k][1]);
+  }
+  // The truth's [|d_i'| > v] beside it.
+  const std::vector<std::vector<double>> truth = DataRows(dir + "/script/contacts_truth.dat");
+  ASSERT_EQ(truth.size(), s.sim.truth.rows.size());
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    EXPECT_EQ(truth[k][13], std::abs(s.sim.truth.rows[k].value[StateColumn::kD1Dot]) > v ? 1 : 0);
+  }
+  // Every episode is drawn in its contact's three panels; the available
+  // friction is a line in each mu panel.
+  const std::string script = testing::ReadText(dir + "/script/figures.gp");
+  std::size_t rectangles = 0;
+  for (std::size_t at = script.find(" rect from "); at != std::string::npos;
+       at = script.find(" rect from ", at + 1)) {
+    ++rectangles;
+  }
+  EXPECT_EQ(rectangles, 2 * 3 * (s.events.size() + s.events_truth.size()));  // PNG and SVG
+  EXPECT_NE(script.find("0.8 with lines"), std::string::npos);
+}
+
+TEST(PlotContacts, NoFiguresAtAllWhenOneCannotBeDrawn) {
+  const Slipping s = EstimatedSlipping();
+  ContactPlotInputs contacts;
+  ForceFile one_row;
+  one_row.rows = {s.forces.rows.front()};
+  contacts.forces = &one_row;
+  const std::string dir = testing::ScratchDir() + "/figures";
+  std::vector<std::string> written;
+  std::string error;
+  EXPECT_FALSE(WriteFigures(s.scenario.model, &s.sim.truth, {{"batch", s.batch}}, contacts, dir,
+                            PlotOptions(), &written, &error));
+  EXPECT_NE(error.find("two force rows"), std::string::npos) << error;
+  EXPECT_FALSE(testing::FileExists(dir + "/links.png"));
+  // A gnuplot that fails leaves no figure either, the contacts one included.
+  contacts.forces = &s.forces;
+  PlotOptions broken;
+  broken.gnuplot = "false";
+  EXPECT_FALSE(WriteFigures(s.scenario.model, &s.sim.truth, {{"batch", s.batch}}, contacts, dir,
+                            broken, &written, &error));
+  EXPECT_FALSE(testing::FileExists(dir + "/contacts.png"));
+  EXPECT_FALSE(testing::FileExists(dir + "/links.png"));
+}
+
+}  // namespace
+}  // namespace cradle
