@@ -7,7 +7,7 @@ add_executable(cradle_online_benchmark online_update_benchmark.cc)
 target_link_libraries(cradle_online_benchmark PRIVATE cradle::tools benchmark::benchmark)
 target_compile_options(cradle_online_benchmark PRIVATE ${CRADLE_WARNINGS})
 
-add_executable(cradle_accuracy_benchmark accuracy_benchmark.cc)
+add_executable(cradle_accuracy_benchmark accuracy_benchmark.cc slipping_cells.cc)
 target_link_libraries(cradle_accuracy_benchmark PRIVATE cradle::tools)
 target_compile_options(cradle_accuracy_benchmark PRIVATE ${CRADLE_WARNINGS})
 # Its reference filters use the motion models of src/white_noise.h (Eigen only).

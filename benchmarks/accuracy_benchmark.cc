@@ -1,7 +1,7 @@
 // Accuracy benchmark: Monte Carlo over fixed seeds across scenarios x sensor
 // noise x estimator, against ground truth.
 //
-//   build/benchmarks/cradle_accuracy_benchmark [--runs N] [--out DIR] [--exhaustive]
+//   build/benchmarks/cradle_accuracy_benchmark [--runs N] [--out DIR] [--exhaustive] [--slipping-only]
 //
 // Estimators: direct, online, fixed-lag, batch (cradle's modes, default
 // settings) and two references tuned on the ground truth, a causal filter and
@@ -9,7 +9,7 @@
 // angle can do on that data, mapped through eqs. 11, 12, 17, 18 and 7. They
 // are yardsticks, not product features. Writes accuracy.md and accuracy.csv
 // to DIR (default benchmarks/results) with the machine, build type and
-// command beside them.
+// command beside them, then the slipping cells (slipping_cells.h).
 //
 // The references. Each angle alone on the log's row timeline (a prediction
 // at every row, an update where it has a reading), measurement variance
@@ -64,6 +64,7 @@
 #include "cradle/kinematics.h"
 #include "cradle/log_estimator.h"
 #include "cradle/simulator.h"
+#include "slipping_cells.h"
 #include "white_noise.h"
 
 #ifndef CRADLE_BUILD_TYPE
@@ -714,6 +715,7 @@ int main(int argc, char** argv) {
   int runs = 20;
   std::string out_dir = "benchmarks/results";
   bool exhaustive = false;
+  bool slipping_only = false;  // only the slipping cells (slipping_cells.h)
   std::string command = argv[0];
   for (int i = 1; i < argc; ++i) {
     command += std::string(" ") + argv[i];
@@ -725,11 +727,15 @@ int main(int argc, char** argv) {
       command += std::string(" ") + argv[i];
     } else if (std::strcmp(argv[i], "--exhaustive") == 0) {
       exhaustive = true;  // the references' PSDs: every pair of the grid
+    } else if (std::strcmp(argv[i], "--slipping-only") == 0) {
+      slipping_only = true;
     } else {
-      std::fprintf(stderr, "usage: %s [--runs N] [--out DIR] [--exhaustive]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--runs N] [--out DIR] [--exhaustive] [--slipping-only]\n",
+                   argv[0]);
       return 2;
     }
   }
+  if (slipping_only) return cradle::benchmarks::RunSlippingCells(runs, out_dir, command) ? 0 : 1;
   const auto start = std::chrono::steady_clock::now();
   const std::vector<EstimationMode> modes = {EstimationMode::kDirect, EstimationMode::kOnline,
                                              EstimationMode::kFixedLag, EstimationMode::kBatch};
@@ -894,5 +900,5 @@ int main(int argc, char** argv) {
                                                 << cradle::benchmarks::SourceCommit() << "\n# build type: "
                                            << CRADLE_BUILD_TYPE << "\n# command: " << command
                                            << "\n" << csv.str();
-  return 0;
+  return cradle::benchmarks::RunSlippingCells(runs, out_dir, command) ? 0 : 1;
 }

@@ -288,36 +288,43 @@ bool EvaluateSlipEvents(const std::vector<SlipEpisode>& truth,
   out.log_duration_s = log_duration_s;
   out.true_episodes = static_cast<int>(truth.size());
   out.estimated_episodes = static_cast<int>(estimate.size());
+  // How many true episodes (of any duration) each estimated one overlaps.
+  std::vector<int> true_overlaps(estimate.size(), 0);
+  for (std::size_t j = 0; j < estimate.size(); ++j) {
+    for (const SlipEpisode& t : truth) true_overlaps[j] += Overlap(t, estimate[j]) ? 1 : 0;
+    out.false_episodes += true_overlaps[j] == 0 ? 1 : 0;
+  }
   double sum_nees = 0.0;
   for (const SlipEpisode& t : truth) {
     if (!(t.duration_s > options.min_duration_s)) continue;
     ++out.scored_episodes;
-    const SlipEpisode* first = nullptr;
-    double distance = 0.0, variance = 0.0;
-    int overlapping = 0;
-    bool std_known = true;
-    for (const SlipEpisode& e : estimate) {
-      if (!Overlap(t, e)) continue;
+    std::size_t first = estimate.size(), overlapping = 0;
+    for (std::size_t j = 0; j < estimate.size(); ++j) {
+      if (!Overlap(t, estimate[j])) continue;
       ++overlapping;
-      if (first == nullptr || e.start_time_s < first->start_time_s) first = &e;
-      distance += e.distance_m;
-      variance += e.distance_std_m * e.distance_std_m;
-      std_known = std_known && !e.distance_std_is_bound;
+      if (first == estimate.size() || estimate[j].start_time_s < estimate[first].start_time_s) {
+        first = j;
+      }
     }
-    if (first == nullptr) continue;
+    if (overlapping == 0) continue;
     ++out.hits;
-    out.onset_delays_s.push_back(first->start_time_s - t.start_time_s);
-    const double distance_error = distance - t.distance_m;
+    const SlipEpisode& e = estimate[first];
+    bool merged = false;
+    for (const SlipEpisode& earlier : truth) {
+      merged = merged || (earlier.start_time_s < t.start_time_s && Overlap(earlier, e));
+    }
+    if (merged) {
+      ++out.merged_onsets;
+    } else {
+      out.onset_delays_s.push_back(e.start_time_s - t.start_time_s);
+    }
+    if (overlapping != 1 || true_overlaps[first] != 1) continue;
+    const double distance_error = e.distance_m - t.distance_m;
     out.distance_errors_m.push_back(distance_error);
-    if (overlapping == 1 && std_known && variance > 0.0 && std::isfinite(distance_error)) {
-      sum_nees += distance_error * distance_error / variance;
+    if (!e.distance_std_is_bound && e.distance_std_m > 0.0 && std::isfinite(distance_error)) {
+      sum_nees += distance_error * distance_error / (e.distance_std_m * e.distance_std_m);
       ++out.distance_nees_count;
     }
-  }
-  for (const SlipEpisode& e : estimate) {
-    bool matched = false;
-    for (const SlipEpisode& t : truth) matched = matched || Overlap(t, e);
-    out.false_episodes += matched ? 0 : 1;
   }
   const double nan = std::nan("");
   out.hit_rate = out.scored_episodes > 0 ? static_cast<double>(out.hits) / out.scored_episodes : nan;
@@ -356,8 +363,11 @@ std::string SlipEventEvaluationReport::Table() const {
                             Fixed(false_per_minute, "%.2f") + " per minute over " +
                             Fixed(log_duration_s, "%g") + " s)");
   row("onset delay median, max (s)",
-      Fixed(onset_delay_median_s, "%.4g") + ", " + Fixed(onset_delay_max_s, "%.4g"));
-  row("distance rmse (m)", Fixed(distance_rmse_m, "%.6g"));
+      Fixed(onset_delay_median_s, "%.4g") + ", " + Fixed(onset_delay_max_s, "%.4g") + " (" +
+          std::to_string(onset_delays_s.size()) + " hits; " + std::to_string(merged_onsets) +
+          " merged into an earlier episode)");
+  row("distance rmse (m)", Fixed(distance_rmse_m, "%.6g") + " (" +
+                               std::to_string(distance_errors_m.size()) + " matched one to one)");
   row("distance mean_nees", Fixed(distance_mean_nees, "%.3f") + " (" +
                                 std::to_string(distance_nees_count) + " with a known std)");
   return out.str();
@@ -374,6 +384,9 @@ std::string SlipEventEvaluationReport::Json() const {
       << ", \"false_per_minute\": " << JsonNumber(false_per_minute)
       << ", \"onset_delay_median_s\": " << JsonNumber(onset_delay_median_s)
       << ", \"onset_delay_max_s\": " << JsonNumber(onset_delay_max_s)
+      << ", \"onset_delays\": " << onset_delays_s.size()
+      << ", \"merged_onsets\": " << merged_onsets
+      << ", \"distance_errors\": " << distance_errors_m.size()
       << ", \"distance_rmse_m\": " << JsonNumber(distance_rmse_m)
       << ", \"distance_nees_count\": " << distance_nees_count
       << ", \"distance_mean_nees\": " << JsonNumber(distance_mean_nees) << "}\n";

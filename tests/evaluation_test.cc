@@ -166,10 +166,12 @@ SlipEpisode Episode(int contact, double start, double end, double distance = 0.0
 
 TEST(EvaluateSlipEvents, HitsMissesFalseEpisodesDelaysAndDistances) {
   const std::vector<SlipEpisode> truth = {
-      Episode(0, 1.0, 2.0, 0.10),  // hit, late by 0.25 s, split in two
-      Episode(1, 1.0, 3.0, 0.20),  // hit, early by 0.125 s
-      Episode(0, 4.0, 5.0, 0.30),  // missed: only contact 2 slides then
-      Episode(1, 6.0, 6.1, 0.01),  // too short to score, but excuses an estimate
+      Episode(0, 1.0, 2.0, 0.10),   // hit, late by 0.25 s, split in two: no distance
+      Episode(1, 1.0, 3.0, 0.20),   // hit one to one, early by 0.125 s
+      Episode(0, 4.0, 5.0, 0.30),   // missed: only contact 2 slides then
+      Episode(1, 6.0, 6.1, 0.01),   // too short to score, but excuses an estimate
+      Episode(1, 8.0, 9.0, 0.10),   // hit, late by 0.1 s, by an episode that ...
+      Episode(1, 9.05, 10.0, 0.10), // ... holds on through the hold: merged onset
   };
   const std::vector<SlipEpisode> estimate = {
       Episode(0, 1.25, 1.5, 0.04, 0.01, true),
@@ -178,31 +180,49 @@ TEST(EvaluateSlipEvents, HitsMissesFalseEpisodesDelaysAndDistances) {
       Episode(1, 4.0, 5.0, 0.3),   // false: contact 2 holds then
       Episode(1, 6.05, 6.2, 0.0),  // overlaps the short true episode: not false
       Episode(0, 7.0, 7.5, 0.1),   // false
+      Episode(1, 8.1, 10.0, 0.2, 0.01, false),
   };
   SlipEventEvaluationReport report;
   std::string error;
   ASSERT_TRUE(EvaluateSlipEvents(truth, estimate, 30.0, SlipEventEvaluationOptions(), &report,
                                  &error))
       << error;
-  EXPECT_EQ(report.true_episodes, 4);
-  EXPECT_EQ(report.scored_episodes, 3);
-  EXPECT_EQ(report.hits, 2);
-  EXPECT_DOUBLE_EQ(report.hit_rate, 2.0 / 3.0);
-  EXPECT_EQ(report.estimated_episodes, 6);
+  EXPECT_EQ(report.true_episodes, 6);
+  EXPECT_EQ(report.scored_episodes, 5);
+  EXPECT_EQ(report.hits, 4);
+  EXPECT_DOUBLE_EQ(report.hit_rate, 4.0 / 5.0);
+  EXPECT_EQ(report.estimated_episodes, 7);
   EXPECT_EQ(report.false_episodes, 2);
   EXPECT_DOUBLE_EQ(report.false_per_minute, 4.0);
-  ASSERT_EQ(report.onset_delays_s.size(), 2u);
+  ASSERT_EQ(report.onset_delays_s.size(), 3u);
   EXPECT_DOUBLE_EQ(report.onset_delays_s[0], 0.25);
   EXPECT_DOUBLE_EQ(report.onset_delays_s[1], -0.125);
-  EXPECT_DOUBLE_EQ(report.onset_delay_median_s, 0.0625);
+  EXPECT_NEAR(report.onset_delays_s[2], 0.1, 1e-15);
+  EXPECT_EQ(report.merged_onsets, 1);
+  EXPECT_NEAR(report.onset_delay_median_s, 0.1, 1e-15);
   EXPECT_DOUBLE_EQ(report.onset_delay_max_s, 0.25);
-  // Distances: 0.04 + 0.07 - 0.10 and 0.23 - 0.20; only the second has a
-  // known std (one episode, not a bound).
-  EXPECT_NEAR(report.distance_rmse_m, std::sqrt((0.01 * 0.01 + 0.03 * 0.03) / 2.0), 1e-15);
+  // Only the second true episode is matched one to one: 0.23 - 0.20, std
+  // 0.015 (not a bound).
+  ASSERT_EQ(report.distance_errors_m.size(), 1u);
+  EXPECT_NEAR(report.distance_rmse_m, 0.03, 1e-15);
   EXPECT_EQ(report.distance_nees_count, 1);
   EXPECT_NEAR(report.distance_mean_nees, 4.0, 1e-12);
-  EXPECT_NE(report.Table().find("false episodes"), std::string::npos);
-  EXPECT_NE(report.Json().find("\"hits\": 2"), std::string::npos) << report.Json();
+  EXPECT_NE(report.Table().find("1 merged"), std::string::npos) << report.Table();
+  EXPECT_NE(report.Json().find("\"hits\": 4"), std::string::npos) << report.Json();
+}
+
+TEST(EvaluateSlipEvents, AnEarlyEstimateHasAnOnsetOnlyForTheFirstTrueEpisodeItSpans) {
+  const std::vector<SlipEpisode> truth = {Episode(0, 1.0, 2.0), Episode(0, 2.1, 3.0)};
+  SlipEventEvaluationReport report;
+  std::string error;
+  ASSERT_TRUE(EvaluateSlipEvents(truth, {Episode(0, 0.5, 3.0)}, 10.0,
+                                 SlipEventEvaluationOptions(), &report, &error))
+      << error;
+  EXPECT_EQ(report.hits, 2);
+  ASSERT_EQ(report.onset_delays_s.size(), 1u);
+  EXPECT_DOUBLE_EQ(report.onset_delays_s[0], -0.5);
+  EXPECT_EQ(report.merged_onsets, 1);
+  EXPECT_TRUE(report.distance_errors_m.empty());  // one estimate over two true episodes
 }
 
 TEST(EvaluateSlipEvents, MinimumDurationDecidesWhatIsScored) {

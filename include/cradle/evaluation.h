@@ -94,21 +94,27 @@ struct SlipEventEvaluationReport {
   double false_per_minute = 0.0;
   // Per hit: the start of the earliest overlapping estimated episode minus
   // the true start (s; > 0: the estimate is late), and their median and max
-  // (NaN: no hit).
+  // (NaN: no delay). A hit whose earliest overlapping estimated episode began
+  // before it and overlaps an earlier true episode of the contact too (the
+  // estimate held on through a brief true hold) has no onset of its own:
+  // it is counted in merged_onsets instead.
   std::vector<double> onset_delays_s;
   double onset_delay_median_s = 0.0;
   double onset_delay_max_s = 0.0;
-  // Per hit: the estimated distance (the sum over the estimated episodes
-  // overlapping it) minus the true distance (m), and their RMSE.
+  int merged_onsets = 0;
+  // Per hit matched one to one (a single estimated episode overlaps it and
+  // overlaps no other true episode): the estimated distance minus the true
+  // distance (m), and their RMSE. Other hits have no distance to compare:
+  // an estimated episode spanning two true ones slides over both.
   std::vector<double> distance_errors_m;
   double distance_rmse_m = 0.0;
-  // NEES of the distance where its std is known: a single overlapping
-  // estimated episode whose std is > 0 and not a bound (NaN: none).
+  // NEES of those distances where the estimate's std is > 0 and not a bound
+  // (NaN: none).
   int distance_nees_count = 0;
   double distance_mean_nees = 0.0;
 
   std::string Table() const;
-  std::string Json() const;  // one object, the fields above but the per-hit lists
+  std::string Json() const;  // one object: the fields above, the lists' sizes
 };
 
 // `log_duration_s`: the log's span (last time minus first), >= 0.
