@@ -226,6 +226,8 @@ void ReplaceSection(const std::string& path, const std::string& section) {
 bool RunSlippingCells(int runs, const std::string& out_dir, const std::string& command) {
   std::vector<SlippingCell> cells;
   if (!Cells(&cells)) return false;
+  // Before any results file is written (a written one would make it dirty).
+  const std::string commit = SourceCommit();
   const auto start = std::chrono::steady_clock::now();
   const std::vector<EstimationMode> modes = {EstimationMode::kDirect, EstimationMode::kOnline,
                                              EstimationMode::kFixedLag, EstimationMode::kBatch};
@@ -298,7 +300,7 @@ bool RunSlippingCells(int runs, const std::string& out_dir, const std::string& c
   std::ostringstream section;
   section
       << kSectionTitle << "\n\nMachine: " << MachineDescription() << "\n\nCommit: "
-      << SourceCommit() << "\n\nBuild type: " << CRADLE_BUILD_TYPE << "\n\nCommand: `" << command
+      << commit << "\n\nBuild type: " << CRADLE_BUILD_TYPE << "\n\nCommand: `" << command
       << "` (" << runs << " runs per cell, seeds 1.." << runs << ", " << Number(seconds, "%.0f")
       << " s)\n\n"
       << "data/slipping.yaml (5 s at 100 Hz; both contacts slide for most of each 2 s half "
@@ -326,7 +328,7 @@ bool RunSlippingCells(int runs, const std::string& out_dir, const std::string& c
   std::filesystem::create_directories(out_dir, ec);
   ReplaceSection(out_dir + "/accuracy.md", section.str());
   std::ofstream(out_dir + "/slipping.csv") << "# machine: " << MachineDescription()
-                                           << "\n# commit: " << SourceCommit()
+                                           << "\n# commit: " << commit
                                            << "\n# build type: " << CRADLE_BUILD_TYPE
                                            << "\n# command: " << command << "\n" << csv.str();
   return true;
