@@ -254,14 +254,14 @@ class ForceAndEventFiles {
 
   // Offline: every row's forces (observed while estimating) and the
   // episodes of the whole estimate (DetectSlipEpisodes, the same detector).
-  bool WriteAll(const std::vector<cradle::ForceRow>& force_rows,
+  bool WriteAll(const std::vector<cradle::ForceFileRow>& force_rows,
                 const cradle::StateTrajectory& estimate, std::string* error) {
     for (std::size_t k = 0; wants_forces() && k < force_rows.size(); ++k) {
       if (text_.size() > (std::size_t{1} << 20)) {
         if (!forces_.Write(text_, error)) return false;
         text_.clear();
       }
-      cradle::AppendForceRow(force_rows[k], has_slip_probability_, &text_);
+      cradle::AppendForceRow(force_rows[k], &text_);
     }
     if (wants_forces() && !forces_.Write(text_, error)) return false;
     if (!wants_events()) return true;
@@ -433,14 +433,18 @@ int RunEstimate(const EstimateArgs& args) {
     };
   }
   // The forces of each row from its state and full covariance, into a slot
-  // per row (batch and direct observe from several threads).
-  std::vector<cradle::ForceRow> force_rows;
+  // per row (batch and direct observe from several threads). A slot holds
+  // only what the file needs: 128 bytes, not a ForceRow's 512 (8 MB for a
+  // 60 s, 1 kHz log, not 31 MB).
+  std::vector<cradle::ForceFileRow> force_rows;
   cradle::RowStateObserver observer;
+  const bool has_slip_probability = cradle::ForceFileHasSlipProbability(model);
   if (!args.forces.empty()) {
     force_rows.resize(log.samples.size());
     observer = [&](std::size_t k, double t, const cradle::StateVector& x,
                    const cradle::StateMatrix& covariance) {
-      force_rows[k] = cradle::ComputeForceRow(model, t, x, covariance);
+      force_rows[k] = cradle::MakeForceFileRow(cradle::ComputeForceRow(model, t, x, covariance),
+                                               has_slip_probability);
     };
   }
   cradle::StateTrajectory estimate;

@@ -1,5 +1,6 @@
 #include "cradle/force_file.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -109,12 +110,25 @@ std::string FormatForceHeader(bool has_slip_probability) {
   return header + "flags\n";
 }
 
-void AppendForceRow(const ForceRow& row, bool has_slip_probability, std::string* out) {
-  for (const double v : ForceRowValues(row, has_slip_probability)) {
-    AppendNumber(v, out);
+ForceFileRow MakeForceFileRow(const ForceRow& row, bool has_slip_probability) {
+  ForceFileRow file_row;
+  const std::vector<double> values = ForceRowValues(row, has_slip_probability);
+  file_row.count = static_cast<int>(values.size());
+  std::copy(values.begin(), values.end(), file_row.values.begin());
+  file_row.flags = row.estimate.forces.flags;
+  return file_row;
+}
+
+void AppendForceRow(const ForceFileRow& row, std::string* out) {
+  for (int i = 0; i < row.count; ++i) {
+    AppendNumber(row.values[static_cast<std::size_t>(i)], out);
     *out += ',';
   }
-  *out += std::to_string(row.estimate.forces.flags) + "\n";
+  *out += std::to_string(row.flags) + "\n";
+}
+
+void AppendForceRow(const ForceRow& row, bool has_slip_probability, std::string* out) {
+  AppendForceRow(MakeForceFileRow(row, has_slip_probability), out);
 }
 
 std::string FormatSlipEpisodeHeader() {

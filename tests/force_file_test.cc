@@ -62,6 +62,18 @@ TEST(ForceFile, RoundTripsSolvedSingularAndOpeningRows) {
   EXPECT_EQ(file.rows[2].estimate.forces.flags, ContactForceFlag::kContact1Opening);
 }
 
+TEST(ForceFile, AFileRowFormatsAsItsForceRow) {
+  for (const bool has_p : {true, false}) {
+    ForceRow row = SolvedRow(0.25, -2.0);
+    row.estimate.forces.required_friction(1) = std::numeric_limits<double>::infinity();
+    std::string from_row, from_file_row;
+    AppendForceRow(row, has_p, &from_row);
+    AppendForceRow(MakeForceFileRow(row, has_p), &from_file_row);
+    EXPECT_EQ(from_file_row, from_row);
+    EXPECT_EQ(MakeForceFileRow(row, has_p).count, has_p ? 15 : 13);
+  }
+}
+
 TEST(ForceFile, WithoutSlipProbabilityColumns) {
   const std::string path = Write(FormatForceFile({SolvedRow(0.0, 1.0)}, false));
   ForceFile file;

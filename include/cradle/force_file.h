@@ -22,6 +22,8 @@
 #ifndef CRADLE_FORCE_FILE_H_
 #define CRADLE_FORCE_FILE_H_
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -57,9 +59,20 @@ std::vector<std::string> ForceColumnNames(bool has_slip_probability);
 // A row's values in that order: NaN for a value the row does not have.
 std::vector<double> ForceRowValues(const ForceRow& row, bool has_slip_probability);
 
+// What the file holds of a row: its values (ForceRowValues, `count` of
+// them) and flags. A quarter of a ForceRow's size (no covariance), for
+// keeping every row of a long log until it is written.
+struct ForceFileRow {
+  std::array<double, 15> values{};
+  int count = 0;
+  std::uint32_t flags = 0;
+};
+ForceFileRow MakeForceFileRow(const ForceRow& row, bool has_slip_probability);
+
 // The header line (with flags) and one row, each ending in a newline.
 std::string FormatForceHeader(bool has_slip_probability);
 void AppendForceRow(const ForceRow& row, bool has_slip_probability, std::string* out);
+void AppendForceRow(const ForceFileRow& row, std::string* out);
 
 // The slip-event file's header and one episode, each ending in a newline.
 std::string FormatSlipEpisodeHeader();
