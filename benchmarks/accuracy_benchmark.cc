@@ -1,7 +1,8 @@
 // Accuracy benchmark: Monte Carlo over fixed seeds across scenarios x sensor
 // noise x estimator, against ground truth.
 //
-//   build/benchmarks/cradle_accuracy_benchmark [--runs N] [--out DIR] [--exhaustive] [--slipping-only]
+//   build/benchmarks/cradle_accuracy_benchmark [--runs N] [--out DIR] [--exhaustive]
+//                                              [--slipping-only]
 //
 // Estimators: direct, online, fixed-lag, batch (cradle's modes, default
 // settings) and two references tuned on the ground truth, a causal filter and

@@ -124,8 +124,8 @@ struct Totals {
   double DistanceRmse() const {
     double sum = 0.0;
     for (double e : distance_errors_m) sum += e * e;
-    return distance_errors_m.empty() ? std::nan("")
-                                     : std::sqrt(sum / static_cast<double>(distance_errors_m.size()));
+    const double errors = static_cast<double>(distance_errors_m.size());
+    return distance_errors_m.empty() ? std::nan("") : std::sqrt(sum / errors);
   }
 };
 
@@ -252,7 +252,8 @@ bool RunSlippingCells(int runs, const std::string& out_dir, const std::string& c
       }
       ForceFile forces_truth;
       forces_truth.rows = TrueForceRows(cell.scenario.model, sim.truth);
-      const std::vector<SlipEpisode> events_truth = TrueSlipEpisodes(cell.scenario.model, sim.truth);
+      const std::vector<SlipEpisode> events_truth =
+          TrueSlipEpisodes(cell.scenario.model, sim.truth);
       for (std::size_t m = 0; m < modes.size(); ++m) {
         ForceEvaluationReport forces_report;
         SlipEventEvaluationReport events_report;
@@ -270,7 +271,9 @@ bool RunSlippingCells(int runs, const std::string& out_dir, const std::string& c
       const Totals& a = totals[m];
       const double median = Median(a.onset_delays_s);
       double max_delay = std::nan("");
-      for (double d : a.onset_delays_s) max_delay = std::isnan(max_delay) ? d : std::max(max_delay, d);
+      for (double d : a.onset_delays_s) {
+        max_delay = std::isnan(max_delay) ? d : std::max(max_delay, d);
+      }
       csv << '"' << cell.name << "\"," << EstimationModeName(modes[m]) << "," << a.runs << ","
           << a.failures << "," << a.rows << "," << a.skipped << "," << a.n.Rmse() << ","
           << a.f.Rmse() << "," << a.forces.Rmse() << "," << a.n.Nees() << "," << a.f.Nees() << ","
@@ -278,16 +281,17 @@ bool RunSlippingCells(int runs, const std::string& out_dir, const std::string& c
           << a.forces.Coverage() << "," << a.mu.Rmse() << "," << a.mu.Nees() << ","
           << a.mu.Coverage() << "," << a.scored << "," << a.hits << "," << a.HitRate() << ","
           << a.false_episodes << "," << a.FalsePerMinute() << "," << median << "," << max_delay
-          << "," << a.merged_onsets << "," << a.distance_errors_m.size() << "," << a.DistanceRmse() << "," << a.seconds << "\n";
+          << "," << a.merged_onsets << "," << a.distance_errors_m.size() << ","
+          << a.DistanceRmse() << "," << a.seconds << "\n";
       table << "| " << cell.name << " | " << EstimationModeName(modes[m]) << " | "
             << Number(a.n.Rmse(), "%.3g") << ", " << Number(a.f.Rmse(), "%.3g") << " | "
             << Number(a.n.Nees(), "%.2f") << " / " << Number(a.f.Nees(), "%.2f") << " / "
             << Number(a.forces.Nees(), "%.2f") << " | " << Number(100 * a.n.Coverage(), "%.1f")
             << " / " << Number(100 * a.f.Coverage(), "%.1f") << " / "
             << Number(100 * a.forces.Coverage(), "%.1f") << " % | " << Number(a.mu.Rmse(), "%.3g")
-            << " | " << Number(a.mu.Nees(), "%.2f") << " | " << Number(100 * a.mu.Coverage(), "%.1f")
-            << " % | " << a.hits << " / " << a.scored << " (" << Number(100 * a.HitRate(), "%.1f")
-            << " %) | " << Number(a.FalsePerMinute(), "%.2f") << " | " << Number(median, "%.3f")
+            << " | " << Number(a.mu.Nees(), "%.2f") << " | "
+            << Number(100 * a.mu.Coverage(), "%.1f") << " % | " << a.hits << " / " << a.scored
+            << " (" << Number(100 * a.HitRate(), "%.1f") << " %) | " << Number(a.FalsePerMinute(), "%.2f") << " | " << Number(median, "%.3f")
             << ", " << Number(max_delay, "%.3f") << " [" << a.merged_onsets << "] | "
             << Number(1e3 * a.DistanceRmse(), "%.3g") << " [" << a.distance_errors_m.size()
             << "] | " << a.failures << " |\n";
@@ -308,8 +312,8 @@ bool RunSlippingCells(int runs, const std::string& out_dir, const std::string& c
          "masses are the nominal ones), at the given Gaussian angle noise, known to the model. "
          "Truth: the quasi-static forces at the true θ, l and the maximal runs of rows with true "
          "|ḋ_i| > 0.01 m/s (cradle simulate --forces-truth, --events-truth). Forces: RMSE, mean "
-         "NEES and share inside ±2σ of N1, N2 (N), F1, F2 (F) and both kinds together, pooled over "
-         "the runs; rows singular or with an opening contact left out. Episodes: each "
+         "NEES and share inside ±2σ of N1, N2 (N), F1, F2 (F) and both kinds together, pooled "
+         "over the runs; rows singular or with an opening contact left out. Episodes: each "
          "estimator's rows through the slip detector (online: the causal one), a hit an "
          "estimated episode of the same contact overlapping a true episode longer than 0.2 s, a "
          "false episode one overlapping no true episode of its contact, the onset delay the "

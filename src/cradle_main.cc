@@ -503,7 +503,9 @@ int RunEvaluate(const EvaluateArgs& args) {
   cradle::SlipEventEvaluationOptions event_options;
   event_options.min_duration_s = args.min_episode_duration_s;
   std::string error;
-  if (!event_options.IsValid(&error)) return UsageError("--min-episode-duration: " + error, "evaluate");
+  if (!event_options.IsValid(&error)) {
+    return UsageError("--min-episode-duration: " + error, "evaluate");
+  }
   cradle::StateTrajectory truth, estimate;
   if (!cradle::ReadStateFile(args.truth, &truth, &error)) return Fail(error);
   if (!cradle::ReadStateFile(args.estimate, &estimate, &error)) return Fail(error);

@@ -327,7 +327,8 @@ bool EvaluateSlipEvents(const std::vector<SlipEpisode>& truth,
     }
   }
   const double nan = std::nan("");
-  out.hit_rate = out.scored_episodes > 0 ? static_cast<double>(out.hits) / out.scored_episodes : nan;
+  out.hit_rate =
+      out.scored_episodes > 0 ? static_cast<double>(out.hits) / out.scored_episodes : nan;
   out.false_per_minute = log_duration_s > 0.0 ? 60.0 * out.false_episodes / log_duration_s : nan;
   out.onset_delay_median_s = Median(out.onset_delays_s);
   out.onset_delay_max_s =

@@ -837,7 +837,8 @@ bool DrawFigures(const Files& files, const std::vector<std::string>& outputs,
 // together; `written` lists the figures.
 bool InstallFigures(const std::vector<std::string>& outputs, std::vector<std::string> contents,
                     const Files& files, bool has_truth, std::size_t estimates,
-                    const ContactPlotInputs& contacts, const std::string& out_dir, const PlotOptions& options,
+                    const ContactPlotInputs& contacts, const std::string& out_dir,
+                    const PlotOptions& options,
                     std::vector<std::string>* written, std::string* error) {
   std::vector<std::string> paths;
   for (const std::string& output : outputs) paths.push_back((fs::path(out_dir) / output).string());

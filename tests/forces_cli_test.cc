@@ -295,9 +295,9 @@ TEST(ForcesCli, EvaluateScoresForcesAndEpisodes) {
   EXPECT_NE(output.find("\"forces\": {"), std::string::npos) << output;
   EXPECT_NE(output.find("\"scored_episodes\": 6"), std::string::npos) << output;
   // The estimate against itself as the truth: no error at all.
-  ASSERT_EQ(Tool("evaluate --truth " + dir + "/truth.csv --estimate " + dir + "/e.csv --forces-truth " +
-                     dir + "/f.csv --forces " + dir + "/f.csv --events-truth " + dir +
-                     "/v.csv --events " + dir + "/v.csv --json",
+  ASSERT_EQ(Tool("evaluate --truth " + dir + "/truth.csv --estimate " + dir +
+                     "/e.csv --forces-truth " + dir + "/f.csv --forces " + dir +
+                     "/f.csv --events-truth " + dir + "/v.csv --events " + dir + "/v.csv --json",
                  &output),
             0)
       << output;
@@ -312,7 +312,8 @@ TEST(ForcesCli, EvaluateRefusesHalfAPairAndBadFiles) {
   const std::string dir = testing::ScratchDir();
   SimulateSlippingWithTruth(dir);
   std::string output;
-  const std::string base = "evaluate --truth " + dir + "/truth.csv --estimate " + dir + "/truth.csv";
+  const std::string base =
+      "evaluate --truth " + dir + "/truth.csv --estimate " + dir + "/truth.csv";
   EXPECT_EQ(Tool(base + " --forces " + dir + "/forces_truth.csv", &output), 2);
   EXPECT_NE(output.find("--forces-truth and --forces together"), std::string::npos) << output;
   EXPECT_EQ(Tool(base + " --events " + dir + "/events_truth.csv", &output), 2);
