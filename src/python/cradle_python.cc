@@ -721,6 +721,73 @@ PYBIND11_MODULE(_cradle, m) {
       "Returns (truth, log), dicts of numpy arrays.");
 
   m.def(
+      "evaluate_forces",
+      [](const std::string& truth_path, const std::string& estimate_path) {
+        cradle::ForceFile truth, estimate;
+        std::string error;
+        if (!cradle::ReadForceFile(truth_path, &truth, &error) ||
+            !cradle::ReadForceFile(estimate_path, &estimate, &error)) {
+          Fail(error);
+        }
+        cradle::ForceEvaluationReport report;
+        if (!cradle::EvaluateForces(truth, estimate, &report, &error)) {
+          Fail(estimate_path + " against " + truth_path + ": " + error);
+        }
+        py::dict skipped;
+        skipped["singular"] = report.skipped_singular;
+        skipped["opening"] = report.skipped_opening;
+        skipped["non_finite"] = report.skipped_non_finite;
+        py::dict out;
+        out["rows"] = report.rows;
+        out["skipped"] = skipped;
+        out["groups"] = MetricsToDict(report.groups);
+        out["columns"] = MetricsToDict(report.columns);
+        return out;
+      },
+      py::arg("truth"), py::arg("estimate"),
+      "Scores a force file against the true one (file paths), as `cradle evaluate --forces-truth TRUTH --forces ESTIMATE --json` does under 'forces': {'rows': int, 'skipped': {'singular', 'opening', 'non_finite'}, 'groups': {name: metrics}, 'columns': {name: metrics}} (groups N, F, mu_required, forces; columns N1, N2, F1, F2, mu1_required, mu2_required). A bad file raises ValueError 'FILE:LINE: problem'.");
+
+  m.def(
+      "evaluate_slip_events",
+      [](const std::string& truth_path, const std::string& estimate_path, double log_duration,
+         double min_duration) {
+        std::vector<cradle::SlipEpisode> truth, estimate;
+        std::string error;
+        if (!cradle::ReadSlipEpisodeFile(truth_path, &truth, &error) ||
+            !cradle::ReadSlipEpisodeFile(estimate_path, &estimate, &error)) {
+          Fail(error);
+        }
+        cradle::SlipEventEvaluationOptions options;
+        options.min_duration_s = min_duration;
+        cradle::SlipEventEvaluationReport r;
+        if (!cradle::EvaluateSlipEvents(truth, estimate, log_duration, options, &r, &error)) {
+          Fail(error);
+        }
+        py::dict out;
+        out["min_duration_s"] = r.min_duration_s;
+        out["log_duration_s"] = r.log_duration_s;
+        out["true_episodes"] = r.true_episodes;
+        out["scored_episodes"] = r.scored_episodes;
+        out["hits"] = r.hits;
+        out["hit_rate"] = r.hit_rate;
+        out["estimated_episodes"] = r.estimated_episodes;
+        out["false_episodes"] = r.false_episodes;
+        out["false_per_minute"] = r.false_per_minute;
+        out["onset_delay_median_s"] = r.onset_delay_median_s;
+        out["onset_delay_max_s"] = r.onset_delay_max_s;
+        out["merged_onsets"] = r.merged_onsets;
+        out["distance_rmse_m"] = r.distance_rmse_m;
+        out["distance_nees_count"] = r.distance_nees_count;
+        out["distance_mean_nees"] = r.distance_mean_nees;
+        out["onset_delays_s"] = r.onset_delays_s;
+        out["distance_errors_m"] = r.distance_errors_m;
+        return out;
+      },
+      py::arg("truth"), py::arg("estimate"), py::arg("log_duration"), py::kw_only(),
+      py::arg("min_duration") = 0.2,
+      "Scores a slip-event file against the true one (file paths), as `cradle evaluate --events-truth TRUTH --events ESTIMATE --json` does under 'events': a dict with hits, hit_rate, false_episodes, false_per_minute, onset_delay_median_s, onset_delay_max_s, merged_onsets, distance_rmse_m, ... and the per-hit lists onset_delays_s and distance_errors_m. log_duration (s): what the false-episode rate is over (the tool takes the truth's span); min_duration (s): the true episodes scored.");
+
+  m.def(
       "evaluate",
       [](const py::dict& truth, const py::dict& estimate) {
         const cradle::StateTrajectory t = TrajectoryFromDict(truth, "truth");

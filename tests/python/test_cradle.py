@@ -242,6 +242,44 @@ class ForcesTest(unittest.TestCase):
             self.assertEqual(cradle.slip_events(est), episodes)
             self.assertLess(len(cradle.slip_events(est, threshold=1.0)), len(episodes))
 
+    def test_evaluations_equal_the_tools_json(self):
+        work = self.work.name
+        paths = {name: os.path.join(work, name + ".csv")
+                 for name in ("truth", "log", "forces_truth", "events_truth", "e", "f", "v")}
+        run_tool("simulate", "--scenario", SLIPPING, "--truth", paths["truth"], "--log",
+                 paths["log"], "--forces-truth", paths["forces_truth"], "--events-truth",
+                 paths["events_truth"])
+        run_tool("estimate", "--model", SLIPPING, "--log", paths["log"], "--out", paths["e"],
+                 "--mode", "online", "--quiet", "--forces", paths["f"], "--events", paths["v"])
+        tool = subprocess.run([TOOL, "evaluate", "--truth", paths["truth"], "--estimate",
+                               paths["e"], "--forces-truth", paths["forces_truth"], "--forces",
+                               paths["f"], "--events-truth", paths["events_truth"], "--events",
+                               paths["v"], "--json"],
+                              check=True, stdout=subprocess.PIPE, text=True)
+        expected = json.loads(tool.stdout)
+        forces = cradle.evaluate_forces(paths["forces_truth"], paths["f"])
+        self.assertEqual(forces["rows"], expected["forces"]["rows"])
+        self.assertEqual(forces["skipped"], expected["forces"]["skipped"])
+        for section in ("groups", "columns"):
+            self.assertEqual(list(forces[section]), list(expected["forces"][section]))
+            for name, metrics in expected["forces"][section].items():
+                for key, value in metrics.items():
+                    self.assertEqual(forces[section][name][key], value, f"{name} {key}")
+        truth = cradle.read_state(paths["truth"])
+        events = cradle.evaluate_slip_events(paths["events_truth"], paths["v"],
+                                             truth["t"][-1] - truth["t"][0])
+        for key, value in expected["events"].items():
+            if key in ("onset_delays", "distance_errors"):  # the lists' sizes
+                self.assertEqual(len(events[key + ("_s" if key == "onset_delays" else "_m")]),
+                                 value)
+            elif value is None:
+                self.assertTrue(math.isnan(events[key]), key)
+            else:
+                self.assertEqual(events[key], value, key)
+        self.assertEqual(events["scored_episodes"], 6)
+        with self.assertRaisesRegex(ValueError, paths["log"]):
+            cradle.evaluate_forces(paths["forces_truth"], paths["log"])
+
     def test_forces_need_an_object(self):
         model = cradle.load_model(MODEL)
         self.assertFalse(model.has_object)

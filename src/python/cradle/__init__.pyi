@@ -87,6 +87,15 @@ def evaluate(truth: Mapping[str, npt.ArrayLike],
              estimate: Mapping[str, npt.ArrayLike]) -> Dict[str, _Metrics]:
     """Errors of an estimate against a truth, as `cradle evaluate --json`: {'groups': {name: metrics}, 'columns': {name: metrics}}, metrics being count, non_finite, rmse, mean_nees, coverage_2sigma, consistency_count (NaN where the estimate has no _std columns)."""
 
+def evaluate_forces(truth: Union[str, "PathLike[str]"],
+                    estimate: Union[str, "PathLike[str]"]) -> Dict[str, Any]:
+    """Scores a force file against the true one (file paths), as `cradle evaluate --forces-truth TRUTH --forces ESTIMATE --json` does under 'forces': {'rows': int, 'skipped': {'singular', 'opening', 'non_finite'}, 'groups': {name: metrics}, 'columns': {name: metrics}} (groups N, F, mu_required, forces; columns N1, N2, F1, F2, mu1_required, mu2_required). A bad file raises ValueError 'FILE:LINE: problem'."""
+
+def evaluate_slip_events(truth: Union[str, "PathLike[str]"],
+                         estimate: Union[str, "PathLike[str]"], log_duration: float, *,
+                         min_duration: float = 0.2) -> Dict[str, Any]:
+    """Scores a slip-event file against the true one (file paths), as `cradle evaluate --events-truth TRUTH --events ESTIMATE --json` does under 'events': a dict with hits, hit_rate, false_episodes, false_per_minute, onset_delay_median_s, onset_delay_max_s, merged_onsets, distance_rmse_m, ... and the per-hit lists onset_delays_s and distance_errors_m. log_duration (s): what the false-episode rate is over (the tool takes the truth's span); min_duration (s): the true episodes scored."""
+
 def estimate_output_path(log: Union[str, "PathLike[str]"],
                          out_dir: Union[str, "PathLike[str]"]) -> str:
     """The file estimate_files writes for log in out_dir: out_dir/STEM_estimate.csv, STEM
