@@ -152,7 +152,10 @@ ContactFigure MakeContactFigure(const Model& model, const ContactPlotInputs& con
       empty.rows.push_back(blank);
     }
     const ForceFile& base = contacts.forces_truth != nullptr ? *contacts.forces_truth : empty;
-    const std::vector<Eigen::Vector2d> truth_p = Probabilities(base, truth, false, v);
+    // The same probability as the estimate's: the true [|d'| > v] beside
+    // P(|d'| > v), the true forces' p_slip beside the force file's.
+    const std::vector<Eigen::Vector2d> truth_p =
+        Probabilities(base, from_rates ? truth : nullptr, false, v);
     figure.files.emplace_back("contacts_truth.dat", Data(base, truth_p));
   }
 
@@ -211,7 +214,11 @@ ContactFigure MakeContactFigure(const Model& model, const ContactPlotInputs& con
       items.push_back("\"contacts.dat\" using 1:" + std::to_string(value) +
                       " with lines lw 1.5 lc rgb " + Quote(kEstimateColour) + " notitle");
       // The truth over the estimate, dashed, so that both stay visible.
-      const bool truth_drawn = panel.has_std ? contacts.forces_truth != nullptr : truth != nullptr;
+      const bool true_p_slip =
+          contacts.forces_truth != nullptr && contacts.forces_truth->has_slip_probability;
+      const bool truth_drawn = panel.has_std ? contacts.forces_truth != nullptr
+                               : from_rates  ? truth != nullptr
+                                             : true_p_slip;
       if (has_truth_file && truth_drawn) {
         items.push_back("\"contacts_truth.dat\" using 1:" + std::to_string(value) +
                         " with lines lw 1.5 dt 2 lc rgb \"#000000\" notitle");

@@ -25,7 +25,8 @@ struct ContactFigure {
 std::vector<std::string> ContactDataNames(const ContactPlotInputs& contacts, bool has_truth);
 
 // `estimate` (may be null): the series whose d_dot and std give the slip
-// probability; `truth` (may be null): the true [|d_i'| > v]. Laid out for a
+// probability; `truth` (may be null): the true [|d_i'| > v] beside it (with
+// an estimate's rates; else the true forces' p_slip is). Laid out for a
 // canvas height_px high.
 ContactFigure MakeContactFigure(const Model& model, const ContactPlotInputs& contacts,
                                 const StateTrajectory* truth, const PlotSeries* estimate,

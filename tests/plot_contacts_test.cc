@@ -118,6 +118,34 @@ TEST(PlotContacts, DrawsForcesFrictionProbabilityAndEpisodes) {
   EXPECT_NE(script.find("0.8 with lines"), std::string::npos);
 }
 
+TEST(PlotContacts, WithoutAnEstimateTheForceFilesProbabilitiesAreDrawn) {
+  const Slipping s = EstimatedSlipping();
+  ContactPlotInputs contacts;
+  contacts.forces = &s.forces;
+  contacts.forces_truth = &s.forces_truth;
+  const std::string dir = testing::ScratchDir();
+  PlotOptions options;
+  options.script_dir = dir + "/script";
+  std::vector<std::string> written;
+  std::string error;
+  ASSERT_TRUE(WriteFigures(s.scenario.model, &s.sim.truth, {}, contacts, dir + "/figures",
+                           options, &written, &error))
+      << error;
+  const std::vector<std::vector<double>> data = DataRows(dir + "/script/contacts.dat");
+  const std::vector<std::vector<double>> truth = DataRows(dir + "/script/contacts_truth.dat");
+  ASSERT_EQ(data.size(), s.forces.rows.size());
+  ASSERT_EQ(truth.size(), s.forces_truth.rows.size());
+  for (std::size_t k = 0; k < data.size(); k += 25) {
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_NEAR(data[k][13 + i], s.forces.rows[k].estimate.slip_probability(i), 1e-5);
+      // Not the true [|d'| > v]: the true forces' p_slip, the same quantity.
+      EXPECT_EQ(truth[k][13 + i], s.forces_truth.rows[k].estimate.slip_probability(i));
+    }
+  }
+  EXPECT_NE(testing::ReadText(dir + "/script/figures.gp").find("P(|F| > μ N)"),
+            std::string::npos);
+}
+
 TEST(PlotContacts, NoFiguresAtAllWhenOneCannotBeDrawn) {
   const Slipping s = EstimatedSlipping();
   ContactPlotInputs contacts;

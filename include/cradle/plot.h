@@ -69,8 +69,9 @@ struct ContactPlotInputs {
 //               estimate's d_dot and its std (SlipProbability; without an
 //               estimate with _std columns, the force file's p_slip_i =
 //               P(|F_i| > mu_i N_i) if it has it). Estimates with +-2 sigma
-//               bands, the truth's forces (and, with a truth, its
-//               [|d_i'| > v]) dashed, estimated episodes shaded and true
+//               bands, the truth's forces and its probability (with a
+//               truth, its [|d_i'| > v]; with the force file's p_slip,
+//               the true forces' p_slip) dashed, estimated episodes shaded and true
 //               episodes outlined dashed.
 bool WriteFigures(const Model& model, const StateTrajectory* truth,
                   const std::vector<PlotSeries>& estimates, const ContactPlotInputs& contacts,
