@@ -105,8 +105,10 @@ set_source_files_properties(src/motion_prior_tuner.cc PROPERTIES
 add_library(cradle_tools
   src/scenario.cc
   src/simulator.cc
+  src/ground_truth.cc
   src/evaluation.cc
   src/plot.cc
+  src/plot_contacts.cc
 )
 add_library(cradle::tools ALIAS cradle_tools)
 target_include_directories(cradle_tools PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -2,7 +2,7 @@
 // noise x estimator, against ground truth.
 //
 //   build/benchmarks/cradle_accuracy_benchmark [--runs N] [--consistency-runs N]
-//       [--cells SUBSTRING] [--out DIR] [--exhaustive]
+//       [--cells SUBSTRING] [--out DIR] [--exhaustive] [--slipping-only]
 //
 // Two tables: the first one's cells (--runs, default 20 seeds each) and the
 // consistency cells (--consistency-runs, default 50): rest-and-move motion,
@@ -18,7 +18,7 @@
 // angle can do on that data, mapped through eqs. 11, 12, 17, 18 and 7. They
 // are yardsticks, not product features. Writes accuracy.md and accuracy.csv
 // to DIR (default benchmarks/results) with the machine, build type and
-// command beside them.
+// command beside them, then the slipping cells (slipping_cells.h).
 //
 // The references. Each angle alone on the log's row timeline (a prediction
 // at every row, an update where it has a reading), measurement variance
@@ -77,6 +77,7 @@
 #include "cradle/log_estimator.h"
 #include "cradle/simulator.h"
 #include "random.h"
+#include "slipping_cells.h"
 #include "white_noise.h"
 
 #ifndef CRADLE_BUILD_TYPE
@@ -879,6 +880,7 @@ int main(int argc, char** argv) {
   int runs = 20, consistency_runs = 50;
   std::string out_dir = "benchmarks/results", only_cells;
   bool exhaustive = false;
+  bool slipping_only = false;  // only the slipping cells (slipping_cells.h)
   std::string command = argv[0];
   for (int i = 1; i < argc; ++i) {
     command += std::string(" ") + argv[i];
@@ -896,14 +898,17 @@ int main(int argc, char** argv) {
       command += std::string(" '") + argv[i] + "'";
     } else if (std::strcmp(argv[i], "--exhaustive") == 0) {
       exhaustive = true;  // the references' PSDs: every pair of the grid
+    } else if (std::strcmp(argv[i], "--slipping-only") == 0) {
+      slipping_only = true;
     } else {
       std::fprintf(stderr,
                    "usage: %s [--runs N] [--consistency-runs N] [--cells SUBSTRING] [--out DIR] "
-                   "[--exhaustive]\n",
+                   "[--exhaustive] [--slipping-only]\n",
                    argv[0]);
       return 2;
     }
   }
+  if (slipping_only) return cradle::benchmarks::RunSlippingCells(runs, out_dir, command) ? 0 : 1;
   const auto start = std::chrono::steady_clock::now();
   const std::vector<EstimationMode> modes = {EstimationMode::kDirect, EstimationMode::kOnline,
                                              EstimationMode::kFixedLag, EstimationMode::kBatch};
@@ -1183,5 +1188,5 @@ int main(int argc, char** argv) {
                                                 << cradle::benchmarks::SourceCommit() << "\n# build type: "
                                            << CRADLE_BUILD_TYPE << "\n# command: " << command
                                            << "\n" << csv.str();
-  return 0;
+  return cradle::benchmarks::RunSlippingCells(runs, out_dir, command) ? 0 : 1;
 }

@@ -33,6 +33,7 @@ add_executable(cradle_tests
   batch_estimator_test.cc
   log_estimator_test.cc
   plot_test.cc
+  plot_contacts_test.cc
   hostile_input_test.cc
   degenerate_test.cc
   cradle_main_test.cc
@@ -41,6 +42,8 @@ add_executable(cradle_tests
   contact_forces_test.cc
   slip_events_test.cc
   chi_square_test.cc
+  force_file_test.cc
+  ground_truth_test.cc
 )
 target_include_directories(cradle_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # Ceres: the tests compare against ceres::Solver (libcradle keeps Ceres private).
