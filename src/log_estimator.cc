@@ -235,6 +235,7 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
   if (options.prior.motion_psd > 0.0 && !options.prior.estimate_theta_std) return start;
   MotionPriorTuner tuner(model.theta_std, internal::TunedModels(options),
                          options.prior.estimate_theta_std, model.taxel_pitch / std::sqrt(12.0));
+  tuner.set_rate_variance_averaging(true);
   const bool leave_one_out =
       options.prior.motion_model == MotionModelChoice::kLeaveOneOut && options.prior.motion_psd <= 0.0;
   // Offline the model is chosen by the smoothed readings' leave-one-out

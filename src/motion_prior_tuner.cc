@@ -474,6 +474,22 @@ MotionPriorTuner::Choice MotionPriorTuner::BestOf(const Bank<N>& bank,
   choice.log_likelihood = log_likelihood[argmax];
   double e = RefinedLog10Psd(candidates.log10_psd, log_likelihood, argmax);
   std::size_t chosen = argmax;
+  if (rate_variance_averaging_ && std::isfinite(choice.log_likelihood)) {
+    const double alpha = N == 2 ? 0.75 : 0.5;
+    double weight_sum = 0.0, moment = 0.0;
+    for (std::size_t i = 0; i < filters; ++i) {
+      if (!std::isfinite(log_likelihood[i])) continue;
+      const double w = std::exp(log_likelihood[i] - choice.log_likelihood);
+      weight_sum += w;
+      moment += w * std::pow(10.0, alpha * candidates.log10_psd[i]);
+    }
+    e = std::log10(moment / weight_sum) / alpha;
+    // The grid point nearest it, for the std profiled there.
+    chosen = 0;
+    for (std::size_t i = 1; i < filters; ++i) {
+      if (std::abs(candidates.log10_psd[i] - e) < std::abs(candidates.log10_psd[chosen] - e)) chosen = i;
+    }
+  }
   if (psd_upper_margin_ > 0.0 && std::isfinite(choice.log_likelihood) &&
       log_likelihood[0] >= choice.log_likelihood - psd_upper_margin_) {
     // The likelihood-ratio interval's upper end, where the log-likelihood
@@ -491,8 +507,10 @@ MotionPriorTuner::Choice MotionPriorTuner::BestOf(const Bank<N>& bank,
     }
   }
   // Whether the q used is an end of the grid (the likelihood may go on
-  // rising beyond it).
-  choice.at_edge = chosen == 0 || chosen + 1 == filters;
+  // rising beyond it); averaged, whether the most likely one is (the
+  // average then depends on where the grid stops).
+  const std::size_t edge_index = rate_variance_averaging_ ? argmax : chosen;
+  choice.at_edge = edge_index == 0 || edge_index + 1 == filters;
   // q = lambda sigma^2: the grid's q at the model's std, rescaled to the
   // std the data chose at that lambda (sigma is profiled per lambda, so
   // (lambda, sigma) is a point of the profile likelihood).

@@ -124,6 +124,19 @@ class MotionPriorTuner {
   // with it, far below their error. Once the data bound q from below, the
   // choice is the most likely q again.
   void set_psd_upper_margin(double nats) { psd_upper_margin_ = nats; }
+  // With averaging on, Best (and Choose, BestFor) take per model not the
+  // most likely q but the q whose smoothed-rate variance is the mean of the
+  // rate variance over q's posterior (a uniform prior on log q over the
+  // grid, the likelihood at each grid point): in the interior of a log the
+  // smoother's rate variance grows as q^alpha, alpha = 3/4 (constant
+  // velocity) or 1/2 (constant acceleration), so
+  //
+  //   q_avg = (sum_i w_i q_i^alpha)^(1/alpha),  w_i ~ L(q_i).
+  //
+  // On a log that pins q down this is the most likely q; on one that does
+  // not (short, or slow motion) the rate std then covers the q's the data
+  // leave open instead of claiming the most likely one's.
+  void set_rate_variance_averaging(bool on) { rate_variance_averaging_ = on; }
   // The copy of the bank's loops to run (tests compare them); false, and
   // no change, when it is not supported.
   bool set_instruction_set(BankInstructionSet set);
@@ -194,6 +207,7 @@ class MotionPriorTuner {
   double theta_std_;
   bool estimate_std_;
   double psd_upper_margin_ = 0.0;
+  bool rate_variance_averaging_ = false;
   BankInstructionSet instruction_set_ = WidestBankInstructionSet();
   double min_variance_;  // of the estimated std, in units of theta_std_^2
   double max_variance_;

@@ -58,6 +58,7 @@ TEST(LogEstimator, OneRowPerLogRowInEveryMode) {
 MotionPrior TunedOn(const Model& model, const TactileLog& log, std::size_t rows) {
   MotionPriorTuner tuner(model.theta_std, MotionModelChoice::kAuto, true,
                          model.taxel_pitch / std::sqrt(12.0));
+  tuner.set_rate_variance_averaging(true);  // as offline
   for (std::size_t k = 0; k < rows; ++k) {
     const TactileSample& s = log.samples[k];
     if (!std::isnan(s.theta1)) tuner.Add(0, s.t, s.theta1);

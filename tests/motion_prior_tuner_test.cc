@@ -464,6 +464,48 @@ TEST(MotionPriorTuner, TheCausalMarginLeavesABoundedQAsTheMostLikely) {
   EXPECT_GT(chosen.psd(0), 0.1) << "a q bounded away from the grid's bottom";
 }
 
+// Averaged over q's posterior, the q where the readings leave it open (a
+// short, smooth log: the likelihood flat below its most likely q) is the
+// one whose rate variance is the posterior's mean: larger than the most
+// likely q, and the reported rate std with it.
+TEST(MotionPriorTuner, RateVarianceAveragingWidensAnUnboundedQ) {
+  std::mt19937 engine(3);
+  std::normal_distribution<double> normal;
+  const double sigma = 0.01745;
+  MotionPriorTuner most_likely(sigma, MotionModelChoice::kConstantVelocity);
+  MotionPriorTuner averaged(sigma, MotionModelChoice::kConstantVelocity);
+  averaged.set_rate_variance_averaging(true);
+  for (int k = 0; k < 150; ++k) {
+    const double t = 0.001 * k, reading = 1.0 + 0.3 * std::sin(1.2 * t) + sigma * normal(engine);
+    most_likely.Add(0, t, reading);
+    averaged.Add(0, t, reading);
+  }
+  std::array<bool, 2> at_edge{};
+  const double q_most_likely = most_likely.Best(Fallback(), 100, &at_edge).psd(0);
+  ASSERT_TRUE(at_edge[0]) << "the likelihood peaks at the grid's bottom";
+  const double q_averaged = averaged.Best(Fallback(), 100, &at_edge).psd(0);
+  std::printf("q most likely %.3g, rate-variance averaged %.3g rad^2/s^3\n", q_most_likely,
+              q_averaged);
+  EXPECT_GT(q_averaged, 100.0 * q_most_likely);
+  EXPECT_TRUE(at_edge[0]) << "the average depends on where the grid stops: still flagged";
+}
+
+// Where the readings pin q down, averaging changes it little: the
+// posterior is narrow around the most likely q.
+TEST(MotionPriorTuner, RateVarianceAveragingKeepsAPinnedQ) {
+  const std::vector<double> readings = Integrated(1, 0.5, 0.002, 2000, 4);
+  MotionPriorTuner most_likely(0.002), averaged(0.002);
+  averaged.set_rate_variance_averaging(true);
+  for (std::size_t k = 0; k < readings.size(); ++k) {
+    for (MotionPriorTuner* tuner : {&most_likely, &averaged}) {
+      tuner->Add(0, 0.005 * static_cast<double>(k), readings[k]);
+    }
+  }
+  const double q_most_likely = most_likely.Best(Fallback(), kOfflinePsdMinReadings).psd(0);
+  const double q_averaged = averaged.Best(Fallback(), kOfflinePsdMinReadings).psd(0);
+  EXPECT_NEAR(std::log10(q_averaged), std::log10(q_most_likely), 0.15);
+}
+
 TEST(MotionPriorTuner, FallsBackUntilEnoughReadings) {
   MotionPriorTuner tuner(0.01);
   for (int k = 0; k < 5; ++k) tuner.Add(0, 0.01 * k, 1.0 + 0.01 * k);

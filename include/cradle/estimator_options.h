@@ -102,8 +102,12 @@ struct EstimatorOptions {
     // online); kLeaveOneOut: see MotionModelChoice.
     MotionModelChoice motion_model = MotionModelChoice::kAuto;
     // PSD q of that model (constant velocity when motion_model is kAuto or
-    // kLeaveOneOut). <= 0: chosen from the data by maximum marginal
-    // likelihood per sensor.
+    // kLeaveOneOut). <= 0: chosen from the data per sensor, from its
+    // marginal likelihood: offline the q whose smoothed-rate variance is
+    // the mean over q's posterior (MotionPriorTuner's rate-variance
+    // averaging: a short or barely moving log gets the rate std of the q's
+    // it leaves open), online the most likely q (the upper end of its
+    // likelihood interval while the readings cannot bound it from below).
     double motion_psd = 0.0;
     // The q used online until a sensor has given 100 readings, and offline
     // for a sensor with fewer than 20 in the whole log: in rad^2/s^3 for the
