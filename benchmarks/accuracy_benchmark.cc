@@ -2,7 +2,8 @@
 // noise x estimator, against ground truth.
 //
 //   build/benchmarks/cradle_accuracy_benchmark [--runs N] [--consistency-runs N]
-//       [--cells SUBSTRING] [--out DIR] [--exhaustive] [--slipping-only]
+//       [--cells SUBSTRING] [--motion-model NAME] [--out DIR] [--exhaustive]
+//       [--slipping-only]
 //
 // Two tables: the first one's cells (--runs, default 20 seeds each) and the
 // consistency cells (--consistency-runs, default 50): rest-and-move motion,
@@ -881,6 +882,7 @@ int main(int argc, char** argv) {
   std::string out_dir = "benchmarks/results", only_cells;
   bool exhaustive = false;
   bool slipping_only = false;  // only the slipping cells (slipping_cells.h)
+  cradle::EstimatorOptions estimator_options;  // cradle's modes' settings
   std::string command = argv[0];
   for (int i = 1; i < argc; ++i) {
     command += std::string(" ") + argv[i];
@@ -896,14 +898,22 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--cells") == 0 && i + 1 < argc) {
       only_cells = argv[++i];  // the cells whose name contains it
       command += std::string(" '") + argv[i] + "'";
+    } else if (std::strcmp(argv[i], "--motion-model") == 0 && i + 1 < argc) {
+      // cradle's modes with another motion_model than the default (the
+      // references are unchanged).
+      if (!cradle::ParseMotionModelChoice(argv[++i], &estimator_options.prior.motion_model)) {
+        std::fprintf(stderr, "unknown motion model '%s'\n", argv[i]);
+        return 2;
+      }
+      command += std::string(" ") + argv[i];
     } else if (std::strcmp(argv[i], "--exhaustive") == 0) {
       exhaustive = true;  // the references' PSDs: every pair of the grid
     } else if (std::strcmp(argv[i], "--slipping-only") == 0) {
       slipping_only = true;
     } else {
       std::fprintf(stderr,
-                   "usage: %s [--runs N] [--consistency-runs N] [--cells SUBSTRING] [--out DIR] "
-                   "[--exhaustive] [--slipping-only]\n",
+                   "usage: %s [--runs N] [--consistency-runs N] [--cells SUBSTRING] "
+                   "[--motion-model NAME] [--out DIR] [--exhaustive] [--slipping-only]\n",
                    argv[0]);
       return 2;
     }
@@ -975,7 +985,7 @@ int main(int argc, char** argv) {
         cradle::LogEstimationReport log_report;
         cradle::EvaluationReport report;
         if (!cradle::EstimateLog(given.model, sim.log, modes[m],
-                                 cradle::EstimatorOptions(), &estimate, &log_report, &error) ||
+                                 estimator_options, &estimate, &log_report, &error) ||
             !cradle::Evaluate(sim.truth, estimate, &report, &error)) {
           ++acc[m].failures;  // a failed solve counts, and the run is left out
           continue;
