@@ -27,7 +27,7 @@ namespace {
 constexpr double kDegree = 3.14159265358979323846 / 180.0;
 const char* const kSectionTitle = "## Slipping cells: contact forces and slip episodes";
 
-// The issue's targets.
+// The targets the slipping cells are held to.
 constexpr double kNeesLow = 0.7, kNeesHigh = 1.4;
 constexpr double kCoverageLow = 0.90, kCoverageHigh = 0.98;
 constexpr double kBatchHitRate = 0.95;
@@ -59,7 +59,7 @@ bool Cells(std::vector<SlippingCell>* cells) {
     std::snprintf(name, sizeof(name), "slipping, 100 Hz, %g°", noise_deg);
     cell.name = name;
     cell.scenario = base;
-    // 1° as the issue gives it (0.01745 rad), 0.5° half of that.
+    // 1° (0.01745 rad), and 0.5°.
     const double theta_std = noise_deg == 1.0 ? 0.01745 : 0.5 * 0.01745;
     cell.scenario.noise.theta_std = theta_std;
     cell.scenario.model.theta_std = theta_std;
@@ -326,7 +326,7 @@ bool RunSlippingCells(int runs, const std::string& out_dir, const std::string& c
          "rate here says little. Where the std of ḋ is several times the 0.01 m/s threshold "
          "(direct, and online at 1°), P(|ḋ| > v) stays near 1 even at ḋ = 0, so the detector "
          "does not see the holds and its episodes run on (merged).\n\n"
-      << table.str() << "\nTargets (issue #24):\n\n" << targets.str();
+      << table.str() << "\nTargets:\n\n" << targets.str();
   std::printf("\n%s", section.str().c_str());
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
