@@ -212,6 +212,46 @@ TEST(ConsiderCovariance, StdCoversGeometryDrawnFromTheTolerances) {
   }
 }
 
+// Batch hands the observer its rows from several segments and threads; with
+// tolerances each row's covariance needs row 0's state (d's origin), so rows
+// seen before it wait. Every row still arrives once, with the tolerances'
+// term in it: the covariance's l variance is the state file's l std squared.
+TEST(ConsiderCovariance, BatchObserverGetsEveryRowOnceWithTheTerm) {
+  Scenario scenario = testing::SubstituteScenario(3.0, 0.005);
+  scenario.theta1_rate.sines = {{0.35, 0.3, 3.14159}, {0.1, 0.9, 0.0}};
+  scenario.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
+  scenario.sensor1.rate_hz = scenario.sensor2.rate_hz = 1000.0;
+  SimulationResult sim;
+  std::string error;
+  ASSERT_TRUE(Simulate(scenario, 4, &sim, &error)) << error;
+  Model tolerant = scenario.model;
+  tolerant.arm_offset_std = Eigen::Vector2d(0.005, 0.005);
+  tolerant.theta_bias_std = 0.005;
+  EstimatorOptions options;
+  options.batch.segment_samples = 1000;  // 3001 rows: several segments
+  options.batch.threads = 2;
+  for (EstimationMode mode : {EstimationMode::kBatch, EstimationMode::kDirect}) {
+    std::vector<int> seen(sim.log.samples.size(), 0);
+    std::vector<double> l_variance(sim.log.samples.size(), 0.0);
+    const RowStateObserver observer = [&](std::size_t row, double, const StateVector&,
+                                          const StateMatrix& covariance) {
+      ++seen[row];  // one thread per row: no lock needed
+      l_variance[row] = covariance(StateIndex::kL, StateIndex::kL);
+    };
+    StateTrajectory estimate;
+    LogEstimationReport report;
+    ASSERT_TRUE(EstimateLog(tolerant, sim.log, mode, options, &estimate, &report, &error,
+                            ProgressCallback(), observer))
+        << error;
+    for (std::size_t k = 0; k < seen.size(); ++k) {
+      ASSERT_EQ(seen[k], 1) << EstimationModeName(mode) << " row " << k;
+      const double l_std = estimate.rows[k].std[StateColumn::kL1];
+      EXPECT_NEAR(std::sqrt(l_variance[k]), l_std, 1e-9 + 1e-6 * l_std)
+          << EstimationModeName(mode) << " row " << k;
+    }
+  }
+}
+
 // The part of the quantization error smoothing keeps: p^2 / 12 at rest
 // without dither, less with dither (the rounding of noisy angles
 // decorrelates), less the faster the angle sweeps the taxels; none before
