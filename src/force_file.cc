@@ -1,6 +1,7 @@
 #include "cradle/force_file.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -14,11 +15,15 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The force file's numbers: shortest round-trip, `inf` for an opening
 // contact's mu, `nan` for a value the row has not.
+// Written in place (internal::FormatNumber's text, without its string).
 void AppendNumber(double v, std::string* out) {
   if (std::isinf(v)) {
     *out += v > 0.0 ? "inf" : "-inf";
+  } else if (std::isnan(v)) {
+    *out += "nan";
   } else {
-    *out += internal::FormatNumber(v);
+    char buffer[32];
+    out->append(buffer, std::to_chars(buffer, buffer + sizeof(buffer), v).ptr);
   }
 }
 
