@@ -75,6 +75,19 @@ ConsiderCovariance::ConsiderCovariance(const Model& model)
       model.theta_bias_std * model.theta_bias_std, model.theta_bias_std * model.theta_bias_std;
   origin_l_sensitivity_.setZero();
   enabled_ = has_tolerance_ || taxel_pitch_ > 0.0;
+  // The sawtooth's harmonics with their dither damping, at gain 1: they
+  // fall off as 1 / k^2 (and faster with dither), and kHarmonics of them
+  // leave under 2 % of p^2 / 12 at rest without dither.
+  harmonic_weight_.fill(0.0);
+  if (taxel_pitch_ > 0.0) {
+    constexpr double kPi = 3.14159265358979323846;
+    const double p = taxel_pitch_;
+    const double dither = dither_std_ / p;
+    for (int k = 1; k <= kHarmonics; ++k) {
+      harmonic_weight_[k - 1] = p * p / (2.0 * kPi * kPi * k * k) *
+                                std::exp(-4.0 * kPi * kPi * k * k * dither * dither);
+    }
+  }
 }
 
 void ConsiderCovariance::SetSmoothing(const MotionPrior& prior,
@@ -88,6 +101,7 @@ void ConsiderCovariance::SetSmoothing(const MotionPrior& prior,
     cutoff_(j) = std::pow(prior.psd(j) / noise_density, 1.0 / (2.0 * m));
     has_smoothing_ = has_smoothing_ && std::isfinite(cutoff_(j)) && cutoff_(j) > 0.0;
   }
+  for (int j = 0; j < 2; ++j) rest_variance_(j) = QuantizationVariance(j, 0.0);
 }
 
 namespace {
@@ -107,38 +121,25 @@ double CausalGainSquared(int m, double w) {
 double ConsiderCovariance::QuantizationVariance(int sensor, double theta_dot, bool causal) const {
   if (!has_smoothing_ || !std::isfinite(theta_dot)) return 0.0;
   constexpr double kPi = 3.14159265358979323846;
-  const double p = taxel_pitch_;
-  const double dither = dither_std_ / p;
   double variance = 0.0;
-  // The harmonics fall off as 1 / k^2 (and faster with dither or motion):
-  // 64 of them leave under 2 % of p^2 / 12 at rest without dither.
-  for (int k = 1; k <= 64; ++k) {
-    const double w = 2.0 * kPi * k * std::abs(theta_dot) / p;
+  for (int k = 1; k <= kHarmonics; ++k) {
+    const double w = 2.0 * kPi * k * std::abs(theta_dot) / taxel_pitch_;
     const double ratio = w / cutoff_(sensor);
     const double smoother_gain = 1.0 / (1.0 + std::pow(ratio, 2 * prior_order_(sensor)));
     const double gain_squared = causal ? CausalGainSquared(prior_order_(sensor), ratio)
                                        : smoother_gain * smoother_gain;
-    variance += p * p / (2.0 * kPi * kPi * k * k) *
-                std::exp(-4.0 * kPi * kPi * k * k * dither * dither) * gain_squared;
+    variance += harmonic_weight_[k - 1] * gain_squared;
   }
   return variance;
 }
 
-bool ConsiderCovariance::AddQuantization(
-    const StateVector& x, bool causal, StateMatrix* covariance,
+void ConsiderCovariance::AddQuantization(
+    const StateVector& x, const CalibrationSensitivity& raw, bool causal, StateMatrix* covariance,
     Eigen::Matrix<double, kNumStateColumns, 1>* row_variance) const {
-  if (!has_smoothing_) return true;
-  Vector2<Jet> l, l_dot;
-  if (!ImpliedLengthsAndRates(x, arm_radius_, min_abs_sin_, &l, &l_dot)) return false;
   const Eigen::Vector2d variance(QuantizationVariance(0, x(StateIndex::kThetaDot), causal),
                                  QuantizationVariance(1, x(StateIndex::kThetaDot + 1), causal));
   // The row's own error, like a skin bias (columns b1, b2).
-  Eigen::Matrix<double, kStateSize, 2> s = Eigen::Matrix<double, kStateSize, 2>::Zero();
-  s.block<2, 2>(StateIndex::kTheta, 0) = -Eigen::Matrix2d::Identity();
-  for (int i = 0; i < 2; ++i) {
-    s.row(StateIndex::kL + i) = l(i).v.segment<2>(kBias1).transpose();
-    s.row(StateIndex::kLDot + i) = l_dot(i).v.segment<2>(kBias1).transpose();
-  }
+  Eigen::Matrix<double, kStateSize, 2> s = raw.middleCols<2>(kBias1);
   // Eq. 12 at the row: d1 = l1 + r_a theta1, d2 = l2 - r_a theta2 (plus the
   // origin's, below).
   s.row(StateIndex::kSlip) = s.row(StateIndex::kL) + arm_radius_ * s.row(StateIndex::kTheta);
@@ -152,7 +153,7 @@ bool ConsiderCovariance::AddQuantization(
     origin.row(1) = origin_l_sensitivity_.row(1).segment<2>(kBias1);
     origin(0, 0) -= arm_radius_;  // r_a * (-1), theta1's entry
     origin(1, 1) += arm_radius_;
-    origin_variance << QuantizationVariance(0, 0.0), QuantizationVariance(1, 0.0);
+    origin_variance = rest_variance_;
   }
   if (covariance != nullptr) {
     *covariance += s * variance.asDiagonal() * s.transpose();
@@ -166,7 +167,6 @@ bool ConsiderCovariance::AddQuantization(
       (*row_variance)(StateColumn::kD1 + i) += origin.row(i).cwiseAbs2().dot(origin_variance);
     }
   }
-  return true;
 }
 
 void ConsiderCovariance::SetOrigin(const StateVector& x0) {
@@ -178,18 +178,6 @@ void ConsiderCovariance::SetOrigin(const StateVector& x0) {
   origin_l_sensitivity_.row(1) = l(1).v.transpose();
 }
 
-namespace {
-
-StateVector StateOfRow(const StateRow& row) {
-  StateVector x = StateVector::Zero();
-  for (int c = 0; c < kNumStateColumns; ++c) {
-    if (kStateIndexOfColumn[c] >= 0) x(kStateIndexOfColumn[c]) = row.value[c];
-  }
-  return x;
-}
-
-}  // namespace
-
 void ConsiderCovariance::SetOrigin(const StateRow& row) { SetOrigin(StateOfRow(row)); }
 
 void ConsiderCovariance::AddToRows(std::size_t origin_row, std::vector<StateRow>* rows) {
@@ -198,11 +186,11 @@ void ConsiderCovariance::AddToRows(std::size_t origin_row, std::vector<StateRow>
   for (StateRow& row : *rows) AddToRow(&row);
 }
 
-bool ConsiderCovariance::Sensitivity(const StateVector& x,
-                                       CalibrationSensitivity* sensitivity) const {
+bool ConsiderCovariance::RawSensitivity(const StateVector& x,
+                                        CalibrationSensitivity* raw) const {
   Vector2<Jet> l, l_dot;
   if (!ImpliedLengthsAndRates(x, arm_radius_, min_abs_sin_, &l, &l_dot)) return false;
-  CalibrationSensitivity& s = *sensitivity;
+  CalibrationSensitivity& s = *raw;
   s.setZero();
   s(StateIndex::kTheta, kBias1) = -1.0;
   s(StateIndex::kTheta + 1, kBias2) = -1.0;
@@ -210,37 +198,45 @@ bool ConsiderCovariance::Sensitivity(const StateVector& x,
     s.row(StateIndex::kL + i) = l(i).v.transpose();
     s.row(StateIndex::kLDot + i) = l_dot(i).v.transpose();
   }
-  if (has_origin_) {
-    // Eq. 12: d1 = dl1 + r_a dtheta1, d2 = dl2 - r_a dtheta2; the bias
-    // cancels in dtheta, r_a's tolerance does not.
-    for (int i = 0; i < 2; ++i) {
-      const double sign = i == 0 ? 1.0 : -1.0;
-      s.row(StateIndex::kSlip + i) = s.row(StateIndex::kL + i) - origin_l_sensitivity_.row(i);
-      s(StateIndex::kSlip + i, kArmRadius) +=
-          sign * (x(StateIndex::kTheta + i) - origin_(StateIndex::kTheta + i));
-    }
-  }
   return true;
 }
 
-bool ConsiderCovariance::AddToState(const StateVector& x, StateMatrix* covariance,
-                                    bool causal) const {
-  if (!has_tolerance_ && !has_smoothing_) return true;
-  if (has_tolerance_) {
-    CalibrationSensitivity s;
-    if (!Sensitivity(x, &s)) return false;
-    *covariance += s * variance_.asDiagonal() * s.transpose();
+void ConsiderCovariance::SlipRowsFromOrigin(const StateVector& x,
+                                            CalibrationSensitivity* s) const {
+  if (!has_origin_) return;
+  // Eq. 12: d1 = dl1 + r_a dtheta1, d2 = dl2 - r_a dtheta2; the bias
+  // cancels in dtheta, r_a's tolerance does not.
+  for (int i = 0; i < 2; ++i) {
+    const double sign = i == 0 ? 1.0 : -1.0;
+    s->row(StateIndex::kSlip + i) = s->row(StateIndex::kL + i) - origin_l_sensitivity_.row(i);
+    (*s)(StateIndex::kSlip + i, kArmRadius) +=
+        sign * (x(StateIndex::kTheta + i) - origin_(StateIndex::kTheta + i));
   }
-  return AddQuantization(x, causal, covariance, nullptr);
 }
 
-bool ConsiderCovariance::AddToRow(StateRow* row, bool causal) const {
+bool ConsiderCovariance::Sensitivity(const StateVector& x,
+                                     CalibrationSensitivity* sensitivity) const {
+  if (!RawSensitivity(x, sensitivity)) return false;
+  SlipRowsFromOrigin(x, sensitivity);
+  return true;
+}
+
+bool ConsiderCovariance::Add(const StateVector& x, bool causal, StateMatrix* covariance,
+                             StateRow* row) const {
   if (!has_tolerance_ && !has_smoothing_) return true;
-  const StateVector x = StateOfRow(*row);
+  // One evaluation of eqs. 11 and 17 for both terms.
+  CalibrationSensitivity raw;
+  if (!RawSensitivity(x, &raw)) return false;
+  CalibrationSensitivity s;
+  if (has_tolerance_) {
+    s = raw;
+    SlipRowsFromOrigin(x, &s);
+    if (covariance != nullptr) *covariance += s * variance_.asDiagonal() * s.transpose();
+  }
+  if (has_smoothing_ && covariance != nullptr) AddQuantization(x, raw, causal, covariance, nullptr);
+  if (row == nullptr) return true;
   Eigen::Matrix<double, kNumStateColumns, 1> added = Eigen::Matrix<double, kNumStateColumns, 1>::Zero();
   if (has_tolerance_) {
-    CalibrationSensitivity s;
-    if (!Sensitivity(x, &s)) return false;
     Eigen::Matrix<double, kNumStateColumns, kCalibrationParameterCount> s_row =
         StateRowJacobianAt(x, arm_radius_) * s;
     // The derived columns' own r_a: eq. 18's r_a theta_dot, eq. 7's r_a (c1, s1).
@@ -251,11 +247,20 @@ bool ConsiderCovariance::AddToRow(StateRow* row, bool causal) const {
     s_row(StateColumn::kP3y, kArmRadius) += std::sin(theta1);
     added += s_row.cwiseAbs2() * variance_;
   }
-  if (!AddQuantization(x, causal, nullptr, &added)) return false;
+  if (has_smoothing_) AddQuantization(x, raw, causal, nullptr, &added);
   for (int c = 0; c < kNumStateColumns; ++c) {
     row->std[c] = std::sqrt(row->std[c] * row->std[c] + added(c));
   }
   return true;
+}
+
+bool ConsiderCovariance::AddToState(const StateVector& x, StateMatrix* covariance,
+                                    bool causal) const {
+  return Add(x, causal, covariance, nullptr);
+}
+
+bool ConsiderCovariance::AddToRow(StateRow* row, bool causal) const {
+  return Add(StateOfRow(*row), causal, nullptr, row);
 }
 
 }  // namespace internal

@@ -85,6 +85,7 @@
 #ifndef CRADLE_SRC_CONSIDER_COVARIANCE_H_
 #define CRADLE_SRC_CONSIDER_COVARIANCE_H_
 
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -129,21 +130,33 @@ class ConsiderCovariance {
   // configuration.
   bool Sensitivity(const StateVector& x, CalibrationSensitivity* sensitivity) const;
 
-  // covariance += S Sigma_p S^T. false (nothing added) when singular.
+  // Both terms at the estimate x: covariance += S Sigma_p S^T (plus the
+  // quantization term's), and row->std^2 += the diagonal of the same for
+  // every state-file column (the derived columns with their own r_a); either
+  // may be null. false (nothing added) when singular.
+  bool Add(const StateVector& x, bool causal, StateMatrix* covariance, StateRow* row) const;
+
+  // Add for a covariance alone.
   bool AddToState(const StateVector& x, StateMatrix* covariance, bool causal = false) const;
 
-  // row->std^2 += the diagonal of S_row Sigma_p S_row^T for every state-file
-  // column, S_row from the row's own values. false (nothing added) when
-  // singular.
+  // Add for a row alone, at the row's own values.
   bool AddToRow(StateRow* row, bool causal = false) const;
 
   // A whole estimate's rows, d's origin at origin_row (the row where d = 0).
   void AddToRows(std::size_t origin_row, std::vector<StateRow>* rows);
 
  private:
+  static constexpr int kHarmonics = 64;
+
+  // dx_true/dp at x with d's rows left 0: eqs. 11 and 17 evaluated once.
+  bool RawSensitivity(const StateVector& x, CalibrationSensitivity* raw) const;
+  // d's rows of the sensitivity, relative to the origin (none without it).
+  void SlipRowsFromOrigin(const StateVector& x, CalibrationSensitivity* s) const;
   // The quantization term's share of the state covariance and of a row's
-  // variances (added to `covariance` / `row_variance` when not null).
-  bool AddQuantization(const StateVector& x, bool causal, StateMatrix* covariance,
+  // variances (added to `covariance` / `row_variance` when not null), from
+  // the raw sensitivity's bias columns.
+  void AddQuantization(const StateVector& x, const CalibrationSensitivity& raw, bool causal,
+                       StateMatrix* covariance,
                        Eigen::Matrix<double, kNumStateColumns, 1>* row_variance) const;
 
   bool enabled_ = false;
@@ -153,6 +166,8 @@ class ConsiderCovariance {
   bool has_smoothing_ = false;
   Eigen::Vector2i prior_order_ = Eigen::Vector2i::Zero();  // m per sensor
   Eigen::Vector2d cutoff_ = Eigen::Vector2d::Zero();       // w_c per sensor, rad/s
+  std::array<double, kHarmonics> harmonic_weight_{};        // rad^2, at gain 1
+  Eigen::Vector2d rest_variance_ = Eigen::Vector2d::Zero(); // sigma_q^2 at rest
   double arm_radius_ = 0.0;
   double min_abs_sin_ = 0.0;
   Eigen::Matrix<double, kCalibrationParameterCount, 1> variance_;

@@ -52,6 +52,14 @@ StateRowJacobian StateRowJacobianAt(const StateVector& x, double arm_radius) {
   return jacobian;
 }
 
+StateVector StateOfRow(const StateRow& row) {
+  StateVector x = StateVector::Zero();
+  for (int c = 0; c < kNumStateColumns; ++c) {
+    if (kStateIndexOfColumn[c] >= 0) x(kStateIndexOfColumn[c]) = row.value[c];
+  }
+  return x;
+}
+
 StateRow MakeStateRow(double t, const StateVector& x, const StateMatrix& covariance,
                       double arm_radius) {
   // Outputs as a linear(ized) function of the state: out = J x (+ p3's

@@ -34,6 +34,10 @@ using StateRowJacobian = Eigen::Matrix<double, kNumStateColumns, kStateSize>;
 // for d_dot, eq. 7 linearized for p3.
 StateRowJacobian StateRowJacobianAt(const StateVector& x, double arm_radius);
 
+// The state entries a state-file row holds (theta, l, their rates, d; the
+// accelerations 0): MakeStateRow's own columns read back.
+StateVector StateOfRow(const StateRow& row);
+
 // The state-file row of a state and its covariance: theta, l and their
 // rates and d directly, d_dot by eq. 18 and p3 by eq. 7, each std by
 // first-order propagation of the covariance.

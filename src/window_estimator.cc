@@ -120,8 +120,7 @@ class WindowEstimator::Impl {
     // The newest sample's estimate is the filter's; older ones are smoothed
     // (fully so by the time they leave a derived window).
     const bool newest = i + 1 == chain_.size();
-    consider_.AddToState(estimate->state, &estimate->covariance, newest);
-    consider_.AddToRow(&estimate->row, newest);
+    consider_.Add(estimate->state, newest, &estimate->covariance, &estimate->row);
     estimate->row.flags = internal::SampleFlags(s, estimate->state, model_);
     if (psd_at_edge_[0] || psd_at_edge_[1]) estimate->row.flags |= StateFlag::kMotionPsdAtLimit;
     return true;

@@ -19,7 +19,7 @@ namespace {
 
 using internal::CalibrationSensitivity;
 using internal::ConsiderCovariance;
-using internal::kStateIndexOfColumn;
+using internal::StateOfRow;
 
 constexpr EstimationMode kModes[] = {EstimationMode::kDirect, EstimationMode::kOnline,
                                      EstimationMode::kFixedLag, EstimationMode::kBatch};
@@ -30,14 +30,6 @@ Scenario Rolling(double theta_std) {
   s.theta1_rate.constant = -0.3;
   s.theta2_rate.sines = {{0.4, 0.5, 0.0}};
   return s;
-}
-
-StateVector StateOfRow(const StateRow& row) {
-  StateVector x = StateVector::Zero();
-  for (int c = 0; c < kNumStateColumns; ++c) {
-    if (kStateIndexOfColumn[c] >= 0) x(kStateIndexOfColumn[c]) = row.value[c];
-  }
-  return x;
 }
 
 StateTrajectory Estimate(const Model& model, const TactileLog& log, EstimationMode mode) {

@@ -4,7 +4,10 @@
 
 #include <cstdint>
 #include <cstring>
+#include <initializer_list>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "Eigen/Cholesky"
 #include "Eigen/LU"
@@ -420,23 +423,47 @@ TEST(MotionPriorTuner, ConsidersOnlyTheModelAsked) {
   EXPECT_TRUE(std::isinf(tuner.BestLogLikelihood(1, MotionModel::kConstantAcceleration)));
 }
 
+// 0.15 s of a slow sine at 1 kHz with noise sigma (seed 3): readings that
+// cannot rule out the grid's smallest q.
+std::vector<std::pair<double, double>> SlowSineReadings(double sigma) {
+  std::mt19937 engine(3);
+  std::normal_distribution<double> normal;
+  std::vector<std::pair<double, double>> readings;
+  for (int k = 0; k < 150; ++k) {
+    const double t = 0.001 * k;
+    readings.emplace_back(t, 1.0 + 0.3 * std::sin(1.2 * t) + sigma * normal(engine));
+  }
+  return readings;
+}
+
+// (t, reading) pairs of readings 5 ms apart.
+std::vector<std::pair<double, double>> EveryFiveMilliseconds(const std::vector<double>& readings) {
+  std::vector<std::pair<double, double>> timed;
+  for (std::size_t k = 0; k < readings.size(); ++k) {
+    timed.emplace_back(0.005 * static_cast<double>(k), readings[k]);
+  }
+  return timed;
+}
+
+// The same readings of sensor 0 into every tuner.
+void FeedSensor0(const std::vector<std::pair<double, double>>& readings,
+                 std::initializer_list<MotionPriorTuner*> tuners) {
+  for (const auto& [t, reading] : readings) {
+    for (MotionPriorTuner* tuner : tuners) tuner->Add(0, t, reading);
+  }
+}
+
 // A short stretch of smooth motion (0.15 s of a slow sine at 1 kHz,
 // 1 degree noise) cannot tell q from 0: the most likely q sits at the
 // grid's bottom, which would claim rates known far better than they are.
 // With the causal margin the choice is the upper end of the likelihood
 // interval instead, inside the grid and within the margin of the maximum.
 TEST(MotionPriorTuner, TheCausalMarginKeepsQWhereTheReadingsCannotRuleItOut) {
-  std::mt19937 engine(3);
-  std::normal_distribution<double> normal;
   const double sigma = 0.01745;
   MotionPriorTuner most_likely(sigma, MotionModelChoice::kConstantVelocity);
   MotionPriorTuner cautious(sigma, MotionModelChoice::kConstantVelocity);
   cautious.set_psd_upper_margin(MotionPriorTuner::kCausalPsdMarginNats);
-  for (int k = 0; k < 150; ++k) {
-    const double t = 0.001 * k, reading = 1.0 + 0.3 * std::sin(1.2 * t) + sigma * normal(engine);
-    most_likely.Add(0, t, reading);
-    cautious.Add(0, t, reading);
-  }
+  FeedSensor0(SlowSineReadings(sigma), {&most_likely, &cautious});
   std::array<bool, 2> at_edge{};
   const double q_most_likely = most_likely.Best(Fallback(), 100, &at_edge).psd(0);
   ASSERT_TRUE(at_edge[0]) << "the case the margin is for: q " << q_most_likely;
@@ -454,11 +481,7 @@ TEST(MotionPriorTuner, TheCausalMarginLeavesABoundedQAsTheMostLikely) {
   const std::vector<double> readings = Integrated(1, 0.5, 0.002, 2000, 4);
   MotionPriorTuner most_likely(0.002), cautious(0.002);
   cautious.set_psd_upper_margin(MotionPriorTuner::kCausalPsdMarginNats);
-  for (std::size_t k = 0; k < readings.size(); ++k) {
-    for (MotionPriorTuner* tuner : {&most_likely, &cautious}) {
-      tuner->Add(0, 0.005 * static_cast<double>(k), readings[k]);
-    }
-  }
+  FeedSensor0(EveryFiveMilliseconds(readings), {&most_likely, &cautious});
   const MotionPrior chosen = cautious.Best(Fallback(), kOfflinePsdMinReadings);
   EXPECT_EQ(chosen, most_likely.Best(Fallback(), kOfflinePsdMinReadings));
   EXPECT_GT(chosen.psd(0), 0.1) << "a q bounded away from the grid's bottom";
@@ -469,17 +492,11 @@ TEST(MotionPriorTuner, TheCausalMarginLeavesABoundedQAsTheMostLikely) {
 // one whose rate variance is the posterior's mean: larger than the most
 // likely q, and the reported rate std with it.
 TEST(MotionPriorTuner, RateVarianceAveragingWidensAnUnboundedQ) {
-  std::mt19937 engine(3);
-  std::normal_distribution<double> normal;
   const double sigma = 0.01745;
   MotionPriorTuner most_likely(sigma, MotionModelChoice::kConstantVelocity);
   MotionPriorTuner averaged(sigma, MotionModelChoice::kConstantVelocity);
   averaged.set_rate_variance_averaging(true);
-  for (int k = 0; k < 150; ++k) {
-    const double t = 0.001 * k, reading = 1.0 + 0.3 * std::sin(1.2 * t) + sigma * normal(engine);
-    most_likely.Add(0, t, reading);
-    averaged.Add(0, t, reading);
-  }
+  FeedSensor0(SlowSineReadings(sigma), {&most_likely, &averaged});
   std::array<bool, 2> at_edge{};
   const double q_most_likely = most_likely.Best(Fallback(), 100, &at_edge).psd(0);
   ASSERT_TRUE(at_edge[0]) << "the likelihood peaks at the grid's bottom";
@@ -496,11 +513,7 @@ TEST(MotionPriorTuner, RateVarianceAveragingKeepsAPinnedQ) {
   const std::vector<double> readings = Integrated(1, 0.5, 0.002, 2000, 4);
   MotionPriorTuner most_likely(0.002), averaged(0.002);
   averaged.set_rate_variance_averaging(true);
-  for (std::size_t k = 0; k < readings.size(); ++k) {
-    for (MotionPriorTuner* tuner : {&most_likely, &averaged}) {
-      tuner->Add(0, 0.005 * static_cast<double>(k), readings[k]);
-    }
-  }
+  FeedSensor0(EveryFiveMilliseconds(readings), {&most_likely, &averaged});
   const double q_most_likely = most_likely.Best(Fallback(), kOfflinePsdMinReadings).psd(0);
   const double q_averaged = averaged.Best(Fallback(), kOfflinePsdMinReadings).psd(0);
   EXPECT_NEAR(std::log10(q_averaged), std::log10(q_most_likely), 0.15);

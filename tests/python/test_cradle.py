@@ -57,6 +57,18 @@ def tool_estimate(model, log, mode, *extra):
         return read_csv(out)
 
 
+def write_sample_model(work, old, new, extra=""):
+    """data/sample.yaml with `old` replaced once by `new` and `extra` appended,
+    written into `work`; its path."""
+    with open(MODEL) as f:
+        text = f.read()
+    assert old in text, old
+    path = os.path.join(work, "model.yaml")
+    with open(path, "w") as f:
+        f.write(text.replace(old, new, 1) + extra)
+    return path
+
+
 def same(a, b):
     """Bit-for-bit equal float sequences (NaN equals NaN)."""
     a = np.asarray(a, dtype=float)
@@ -108,13 +120,8 @@ class EstimateTest(unittest.TestCase):
 
     def test_warnings_are_runtime_warnings(self):
         log = cradle.read_log(LOG)
-        with open(MODEL) as f:
-            text = f.read()
-        self.assertIn("  theta_std: 0.01745", text)
         with tempfile.TemporaryDirectory() as work:
-            told = os.path.join(work, "model.yaml")
-            with open(told, "w") as f:
-                f.write(text.replace("  theta_std: 0.01745", "  theta_std: 0.004", 1))
+            told = write_sample_model(work, "  theta_std: 0.01745", "  theta_std: 0.004")
             model = cradle.load_model(told)
         with self.assertWarnsRegex(RuntimeWarning, "readings of theta1 scatter"):
             cradle.estimate(model, log["t"], log["theta1"], log["theta2"])
@@ -126,15 +133,10 @@ class EstimateTest(unittest.TestCase):
 
     def test_calibration_tolerances_widen_the_std(self):
         log = cradle.read_log(LOG)
-        with open(MODEL) as f:
-            text = f.read()
-        self.assertIn("  theta_std: 0.01745", text)
         with tempfile.TemporaryDirectory() as work:
-            told = os.path.join(work, "model.yaml")
-            with open(told, "w") as f:
-                f.write(text.replace("  theta_std: 0.01745",
-                                     "  theta_std: 0.01745\n  theta_bias_std: 0.005", 1)
-                        + "arm_radius_std: 0.002\narm_offset_std: [0.005, 0.005]\n")
+            told = write_sample_model(work, "  theta_std: 0.01745",
+                                      "  theta_std: 0.01745\n  theta_bias_std: 0.005",
+                                      "arm_radius_std: 0.002\narm_offset_std: [0.005, 0.005]\n")
             model = cradle.load_model(told)
             self.assertEqual(model.arm_radius_std, 0.002)
             self.assertEqual(model.arm_offset_std, (0.005, 0.005))
