@@ -45,14 +45,54 @@ set(CRADLE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-con
 set(CRADLE_GENERATED_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
 configure_file(include/cradle/version.h.in ${CRADLE_GENERATED_INCLUDE_DIR}/cradle/version.h @ONLY)
 
-# libcradle is what a robot links into its control process: the model, the
-# kinematics, the estimators and the file formats they read and write.
-add_library(cradle
+include(GenerateExportHeader)
+
+# Only the public API (include/cradle, marked CRADLE_EXPORT and
+# CRADLE_TOOLS_EXPORT) leaves the shared libraries: everything is compiled
+# with hidden visibility, so that internals can change without changing the
+# ABI and cannot clash with a user's symbols.
+#
+# Each source is compiled once, into the object libraries below, and linked
+# from them into libcradle and libcradle_tools and into cradle_internal, a
+# static library of the same objects for what calls internal functions: the
+# tests, the fuzz targets, the accuracy benchmark, the tool and the Python
+# module (as Ceres links its tests to the objects, not to the shared
+# library). The tool and the module use it rather than the shared libraries
+# because the file writer keeps process-wide state (the temporary files a
+# signal removes, whether an output's reader has gone) that must be the one
+# the library's writers fill.
+set(CRADLE_HIDDEN_PROPERTIES
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  POSITION_INDEPENDENT_CODE ON)
+
+# The internal helpers both libraries and the tool share: files written
+# atomically, CSV numbers, typed YAML access, threads, general math, the
+# tool's output checks. A static library, so that each user links only the
+# pieces it calls; libcradle and libcradle_tools each hold their own hidden
+# copy.
+add_library(cradle_util STATIC
   src/csv.cc
   src/atomic_file.cc
+  src/output_checks.cc
   src/parallel_for.cc
   src/output_stream.cc
   src/yaml_util.cc
+  src/median.cc
+  src/normal_cdf.cc
+)
+target_include_directories(cradle_util PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CRADLE_GENERATED_INCLUDE_DIR}>)
+target_link_libraries(cradle_util PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads)
+target_compile_features(cradle_util PUBLIC cxx_std_17)
+target_compile_options(cradle_util PRIVATE ${CRADLE_WARNINGS})
+set_target_properties(cradle_util PROPERTIES ${CRADLE_HIDDEN_PROPERTIES} EXPORT_NAME util)
+
+# libcradle is what a robot links into its control process: the model, the
+# kinematics, the estimators and the file formats they read and write.
+add_library(cradle_objects OBJECT
   src/kinematics.cc
   src/estimator_options.cc
   src/model.cc
@@ -61,6 +101,7 @@ add_library(cradle
   src/direct_estimator.cc
   src/block_tridiagonal.cc
   src/motion_prior.cc
+  src/model_mixture.cc
   src/motion_prior_tuner.cc
   src/solver_faults.cc
   src/sample_start.cc
@@ -73,23 +114,16 @@ add_library(cradle
   src/chain.cc
   src/chain_problem.cc
   src/window_estimator.cc
+  src/time_unit.cc
   src/batch_estimator.cc
   src/log_estimator.cc
   src/contact_forces.cc
   src/slip_events.cc
   src/force_file.cc
 )
-add_library(cradle::cradle ALIAS cradle)
-target_include_directories(cradle PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${CRADLE_GENERATED_INCLUDE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# The public headers include Eigen only; the solver, its logging and the YAML
-# parser stay inside the library.
-target_link_libraries(cradle PUBLIC Eigen3::Eigen PRIVATE Ceres::ceres yaml-cpp Threads::Threads)
-target_compile_features(cradle PUBLIC cxx_std_17)
-target_compile_options(cradle PRIVATE ${CRADLE_WARNINGS})
+target_link_libraries(cradle_objects PRIVATE cradle_util Ceres::ceres)
+target_compile_options(cradle_objects PRIVATE ${CRADLE_WARNINGS})
+set_target_properties(cradle_objects PROPERTIES ${CRADLE_HIDDEN_PROPERTIES})
 # The motion-prior tuner steps its filter banks in vector registers only
 # where the compiler may compute both outcomes of an outlier test. No value
 # changes: cradle never enables floating-point traps. Its AVX-512 copy of
@@ -98,11 +132,23 @@ target_compile_options(cradle PRIVATE ${CRADLE_WARNINGS})
 set_source_files_properties(src/motion_prior_tuner.cc PROPERTIES
   COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-fno-trapping-math;-ffp-contract=off>")
 
+add_library(cradle $<TARGET_OBJECTS:cradle_objects>)
+add_library(cradle::cradle ALIAS cradle)
+target_include_directories(cradle PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CRADLE_GENERATED_INCLUDE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The public headers include Eigen only; the solver, its logging and the YAML
+# parser stay inside the library.
+target_link_libraries(cradle PUBLIC Eigen3::Eigen
+  PRIVATE cradle_util Ceres::ceres yaml-cpp Threads::Threads)
+target_compile_features(cradle PUBLIC cxx_std_17)
+
 # libcradle_tools is what the estimators do not need: the simulator, the
 # scenario files, the evaluation against a ground truth and the plots (which
-# run gnuplot). The scenario loader reads its model keys with libcradle's
-# internal YAML helpers, hence the source directory and yaml-cpp.
-add_library(cradle_tools
+# run gnuplot). It reads a scenario's model keys with libcradle's public
+# parser and its simulation keys with the YAML helpers of cradle_util.
+add_library(cradle_tools_objects OBJECT
   src/scenario.cc
   src/simulator.cc
   src/ground_truth.cc
@@ -110,27 +156,55 @@ add_library(cradle_tools
   src/plot.cc
   src/plot_contacts.cc
 )
+target_link_libraries(cradle_tools_objects PRIVATE cradle_util)
+target_compile_options(cradle_tools_objects PRIVATE ${CRADLE_WARNINGS})
+set_target_properties(cradle_tools_objects PROPERTIES ${CRADLE_HIDDEN_PROPERTIES})
+
+add_library(cradle_tools $<TARGET_OBJECTS:cradle_tools_objects>)
 add_library(cradle::tools ALIAS cradle_tools)
-target_include_directories(cradle_tools PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(cradle_tools PUBLIC cradle::cradle PRIVATE yaml-cpp)
-target_compile_options(cradle_tools PRIVATE ${CRADLE_WARNINGS})
+target_link_libraries(cradle_tools PUBLIC cradle::cradle PRIVATE cradle_util yaml-cpp)
 # 0.x: every minor version may change the ABI.
 set_target_properties(cradle cradle_tools PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
-  POSITION_INDEPENDENT_CODE ON)
+  ${CRADLE_HIDDEN_PROPERTIES})
 # The installed package names the tools target cradle::tools.
 set_target_properties(cradle_tools PROPERTIES EXPORT_NAME tools)
+
+# cradle/export.h and cradle/tools_export.h: CRADLE_EXPORT marks libcradle's
+# API, CRADLE_TOOLS_EXPORT libcradle_tools'. Static libraries define
+# CRADLE_STATIC_DEFINE (both headers' macros are then empty).
+generate_export_header(cradle
+  EXPORT_FILE_NAME ${CRADLE_GENERATED_INCLUDE_DIR}/cradle/export.h
+  EXPORT_MACRO_NAME CRADLE_EXPORT
+  STATIC_DEFINE CRADLE_STATIC_DEFINE)
+generate_export_header(cradle_tools
+  EXPORT_FILE_NAME ${CRADLE_GENERATED_INCLUDE_DIR}/cradle/tools_export.h
+  EXPORT_MACRO_NAME CRADLE_TOOLS_EXPORT
+  STATIC_DEFINE CRADLE_STATIC_DEFINE)
+get_target_property(CRADLE_LIBRARY_TYPE cradle TYPE)
+if(CRADLE_LIBRARY_TYPE STREQUAL "STATIC_LIBRARY")
+  set(CRADLE_STATIC ON)
+  target_compile_definitions(cradle_util PUBLIC CRADLE_STATIC_DEFINE)
+  target_compile_definitions(cradle PUBLIC CRADLE_STATIC_DEFINE)
+else()
+  set(CRADLE_STATIC OFF)
+  # What each object is compiled for (dllexport on Windows).
+  target_compile_definitions(cradle_objects PRIVATE cradle_EXPORTS)
+  target_compile_definitions(cradle_tools_objects PRIVATE cradle_tools_EXPORTS)
+endif()
+
+# The same objects as one static library, with the internal headers.
+add_library(cradle_internal STATIC
+  $<TARGET_OBJECTS:cradle_objects> $<TARGET_OBJECTS:cradle_tools_objects>)
+target_link_libraries(cradle_internal PUBLIC cradle_util Ceres::ceres)
+set_target_properties(cradle_internal PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(CRADLE_BUILD_TOOL)
   add_executable(cradle_tool src/cradle_main.cc)
   set_target_properties(cradle_tool PROPERTIES OUTPUT_NAME cradle)
-  target_link_libraries(cradle_tool PRIVATE cradle::tools CLI11::CLI11)
+  target_link_libraries(cradle_tool PRIVATE cradle_internal CLI11::CLI11)
   target_compile_options(cradle_tool PRIVATE ${CRADLE_WARNINGS})
-  # The installed tool finds the installed libraries beside it.
-  file(RELATIVE_PATH CRADLE_BIN_TO_LIB
-       ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
-  set_target_properties(cradle_tool PROPERTIES INSTALL_RPATH "$ORIGIN/${CRADLE_BIN_TO_LIB}")
 endif()
 
 # The Python module (pybind11): `import cradle` with PYTHONPATH=<build>/python
@@ -192,10 +266,12 @@ if(CRADLE_BUILD_PYTHON)
   set_target_properties(cradle_python PROPERTIES
     OUTPUT_NAME _cradle
     LIBRARY_OUTPUT_DIRECTORY ${CRADLE_PYTHON_PACKAGE_DIR})
-  target_link_libraries(cradle_python PRIVATE cradle::tools)
-  # Linked statically (pip install: BUILD_SHARED_LIBS=OFF), the libraries'
-  # symbols stay inside the extension.
-  if(NOT BUILD_SHARED_LIBS AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  # With the internal headers: the output checks, the atomic writer,
+  # FormatNumber.
+  target_link_libraries(cradle_python PRIVATE cradle_internal)
+  # The libraries' code is linked statically: its symbols stay inside the
+  # extension.
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_link_options(cradle_python PRIVATE "LINKER:--exclude-libs,ALL")
   endif()
   target_compile_options(cradle_python PRIVATE ${CRADLE_WARNINGS})
@@ -206,12 +282,19 @@ endif()
 if(CRADLE_INSTALL)
   include(CMakePackageConfigHelpers)
   set(CRADLE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cradle)
-  install(TARGETS cradle cradle_tools EXPORT cradleTargets
+  # Static, libcradle needs cradle_util's archive in the user's link too.
+  set(CRADLE_INSTALLED_TARGETS cradle cradle_tools)
+  if(CRADLE_STATIC)
+    list(APPEND CRADLE_INSTALLED_TARGETS cradle_util)
+  endif()
+  install(TARGETS ${CRADLE_INSTALLED_TARGETS} EXPORT cradleTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   file(GLOB CRADLE_PUBLIC_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/cradle/*.h)
   install(FILES ${CRADLE_PUBLIC_HEADERS} ${CRADLE_GENERATED_INCLUDE_DIR}/cradle/version.h
+                ${CRADLE_GENERATED_INCLUDE_DIR}/cradle/export.h
+                ${CRADLE_GENERATED_INCLUDE_DIR}/cradle/tools_export.h
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cradle)
   if(CRADLE_BUILD_TOOL)
     install(TARGETS cradle_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -236,17 +319,6 @@ if(CRADLE_INSTALL)
     list(TRANSFORM CRADLE_PYTHON_PACKAGE_FILES PREPEND ${PROJECT_SOURCE_DIR}/src/python/cradle/
          OUTPUT_VARIABLE python_files)
     install(FILES ${python_files} DESTINATION ${CRADLE_PYTHON_INSTALL_DIR}/cradle)
-    # The installed extension finds the installed libraries.
-    file(RELATIVE_PATH CRADLE_PYTHON_TO_LIB
-         ${CMAKE_INSTALL_PREFIX}/${CRADLE_PYTHON_INSTALL_DIR}/cradle ${CMAKE_INSTALL_FULL_LIBDIR})
-    set_target_properties(cradle_python PROPERTIES INSTALL_RPATH "$ORIGIN/${CRADLE_PYTHON_TO_LIB}")
-  endif()
-  # A static libcradle brings its private dependencies into the user's link.
-  get_target_property(CRADLE_LIBRARY_TYPE cradle TYPE)
-  if(CRADLE_LIBRARY_TYPE STREQUAL "STATIC_LIBRARY")
-    set(CRADLE_STATIC ON)
-  else()
-    set(CRADLE_STATIC OFF)
   endif()
   configure_package_config_file(src/cradleConfig.cmake.in
     ${PROJECT_BINARY_DIR}/cradleConfig.cmake INSTALL_DESTINATION ${CRADLE_CMAKE_DIR})

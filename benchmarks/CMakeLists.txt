@@ -8,10 +8,10 @@ target_link_libraries(cradle_online_benchmark PRIVATE cradle::tools benchmark::b
 target_compile_options(cradle_online_benchmark PRIVATE ${CRADLE_WARNINGS})
 
 add_executable(cradle_accuracy_benchmark accuracy_benchmark.cc slipping_cells.cc)
-target_link_libraries(cradle_accuracy_benchmark PRIVATE cradle::tools)
+# Its reference filters use the motion models of src/white_noise.h, its
+# tables src/median.h: the internal library and headers.
+target_link_libraries(cradle_accuracy_benchmark PRIVATE cradle_internal)
 target_compile_options(cradle_accuracy_benchmark PRIVATE ${CRADLE_WARNINGS})
-# Its reference filters use the motion models of src/white_noise.h (Eigen only).
-target_include_directories(cradle_accuracy_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(cradle_accuracy_benchmark PRIVATE CRADLE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 
 add_executable(cradle_throughput_benchmark throughput_benchmark.cc)

@@ -139,7 +139,16 @@ struct Tolerances {
 };
 
 // The targets a consistency cell is held to (ConsistencyTargets).
-enum class Targets { kNone, kRestAndMove, kPriorSample, kGeometry };
+enum class Targets {
+  kNone,
+  kGap,  // online l_dot after a sensor's gap
+  kRestAndMove,
+  kRestAndMoveFast,  // 1 kHz: kRestAndMove's and the model choice's
+  kCvPriorSample,
+  kCaPriorSample,
+  kGeometry,
+  kOutliers,
+};
 
 struct Cell {
   Cell(std::string name_, Scenario scenario_, bool noise_only_, Targets targets_ = Targets::kNone,
@@ -151,6 +160,9 @@ struct Cell {
         tolerances(tolerances_) {}
   std::string name;
   Scenario scenario;
+  // theta1 silent over [gap_start, gap_start + gap_seconds) (0: no gap);
+  // the cell's after-gap figures are over the next kAfterGapSeconds.
+  double gap_start = 0.0, gap_seconds = 0.0;
   bool noise_only;  // Gaussian noise only: the reference is the best smoother
   Targets targets;  // kNone: the first table's cells
   Tolerances tolerances;
@@ -227,7 +239,7 @@ std::vector<Cell> ConsistencyCells() {
     Scenario s = Base(duration, rate_hz, noise_deg);
     s.theta1_rate.rest_and_move.enabled = true;
     s.theta2_rate.rest_and_move.enabled = true;
-    cells.push_back({name, s, true, Targets::kRestAndMove});
+    cells.push_back({name, s, true, rate_hz > 500.0 ? Targets::kRestAndMoveFast : Targets::kRestAndMove});
   }
   // Samples of the priors themselves, started at rest. The PSDs keep every
   // seed's 4 s clear of the singular configuration and of the link ends: θ's
@@ -236,11 +248,11 @@ std::vector<Cell> ConsistencyCells() {
   Scenario cv = Base(4.0, 100.0, 1.0);
   cv.theta1_rate.random_psd = cv.theta2_rate.random_psd = 2e-3;  // rad²/s³
   cells.push_back({"CV prior sample, q = 2e-3 rad²/s³, 100 Hz, 1°, 4 s", cv, true,
-                   Targets::kPriorSample});
+                   Targets::kCvPriorSample});
   Scenario ca = Base(4.0, 100.0, 1.0);
   ca.theta1_rate.random_jerk_psd = ca.theta2_rate.random_jerk_psd = 1e-3;  // rad²/s⁵
   cells.push_back({"CA prior sample, q = 1e-3 rad²/s⁵, 100 Hz, 1°, 4 s", ca, true,
-                   Targets::kPriorSample});
+                   Targets::kCaPriorSample});
   // The rocking motion on a geometry drawn per run from the tolerances of a
   // robot's arm kinematics and a skin's mounting, together and one at a time
   // (the same draws).
@@ -260,6 +272,25 @@ std::vector<Cell> ConsistencyCells() {
                    Targets::kGeometry, offset});
   cells.push_back({"rocking 100 Hz, 1°, θ bias ± 0.5° per skin", rocking, true, Targets::kGeometry,
                    bias});
+  // Gross outliers on moving arms: 5 % of the readings uniform within ±0.3
+  // and ±0.5 rad of the truth. The references are not robust.
+  for (const double amplitude : {0.3, 0.5}) {
+    Scenario outliers = Rocking(5.0, 100.0, 1.0);
+    outliers.arm_offset_moves = true;
+    outliers.arm_offset_x_rate.sines = {{0.03, 0.5, 0.0}};
+    outliers.arm_offset_y_rate.sines = {{0.02, 0.4, 1.5}};
+    outliers.noise.outlier_fraction = 0.05;
+    outliers.noise.outlier_amplitude = amplitude;
+    char name[96];
+    std::snprintf(name, sizeof(name), "rocking, 1°, arms moving, 5 %% outliers ±%.1f rad", amplitude);
+    cells.push_back({name, outliers, false, Targets::kOutliers});
+  }
+  // A sensor that goes silent for 4 s and returns: theta1 from 3 to 7 s.
+  Cell gap("rocking 100 Hz, 1°, θ1 silent 3–7 s, 10 s", Rocking(10.0, 100.0, 1.0), false,
+           Targets::kGap);
+  gap.gap_start = 3.0;
+  gap.gap_seconds = 4.0;
+  cells.push_back(gap);
   return cells;
 }
 
@@ -784,7 +815,33 @@ std::array<ReferenceResult, 2> Reference(const Scenario& scenario,
 
 // ---------------------------------------------------------------------------
 
+constexpr double kAfterGapSeconds = 0.5;
+
 struct Accumulator {
+  // l_dot's NEES and share inside 2 sigma over the rows in the
+  // kAfterGapSeconds after a gap, pooled over runs (a gap cell's).
+  double after_gap_nees = 0.0, after_gap_inside = 0.0;
+  int after_gap_entries = 0;
+  void AddAfterGap(const StateTrajectory& truth, const StateTrajectory& estimate, double begin) {
+    for (std::size_t k = 0; k < estimate.rows.size() && k < truth.rows.size(); ++k) {
+      const double t = estimate.rows[k].t;
+      if (t < begin || t >= begin + kAfterGapSeconds) continue;
+      for (const int c : {cradle::StateColumn::kL1Dot, cradle::StateColumn::kL2Dot}) {
+        const double std = estimate.rows[k].std[c];
+        const double error = estimate.rows[k].value[c] - truth.rows[k].value[c];
+        if (!(std > 0.0) || !std::isfinite(error)) continue;
+        after_gap_nees += (error / std) * (error / std);
+        after_gap_inside += std::abs(error) <= 2.0 * std;
+        ++after_gap_entries;
+      }
+    }
+  }
+  double AfterGapNees() const {
+    return after_gap_entries > 0 ? after_gap_nees / after_gap_entries : std::nan("");
+  }
+  double AfterGapCoverage() const {
+    return after_gap_entries > 0 ? after_gap_inside / after_gap_entries : std::nan("");
+  }
   std::array<double, kNumGroups> sum_squared_rmse{};  // mean of per-run MSE -> RMSE
   std::array<double, kNumGroups> nees{}, coverage{};
   std::array<int, kNumGroups> consistency_runs{};  // runs with a NEES of group g
@@ -830,7 +887,7 @@ std::string Number(double v, const char* format) {
 // (its RMSE divided by the reference's, its NEES, or its share inside 2σ)
 // within [low, high].
 struct Target {
-  enum Figure { kRatio, kNees, kCoverage };
+  enum Figure { kRatio, kNees, kCoverage, kNeesAfterGap, kCoverageAfterGap };
   EstimationMode mode;
   Figure figure;
   std::vector<int> groups;  // kGroups indices
@@ -846,7 +903,22 @@ std::vector<Target> ConsistencyTargets(Targets kind) {
     switch (kind) {
       case Targets::kNone:
         break;
+      case Targets::kGap:
+        if (!batch) {
+          targets.push_back({mode, Target::kNeesAfterGap, {1}, 0.0, 1.5,
+                             "l̇ NEES over the 0.5 s after the gap ≤ 1.5"});
+          targets.push_back({mode, Target::kCoverageAfterGap, {1}, 0.0, kNone,
+                             "l̇ in 2σ over the 0.5 s after the gap (no target)"});
+        }
+        break;
       case Targets::kRestAndMove:
+      case Targets::kRestAndMoveFast:
+        if (batch && kind == Targets::kRestAndMoveFast) {
+          targets.push_back(
+              {mode, Target::kRatio, {1, 3}, 0.0, 1.35, "l̇, ḋ ÷ reference smoother ≤ 1.35"});
+          targets.push_back(
+              {mode, Target::kNees, {1, 3, 4}, 0.4, 1.33, "rate NEES l̇ / ḋ / θ̇ in [0.4, 1.33]"});
+        }
         if (batch) {
           targets.push_back({mode, Target::kRatio, {0}, 0.0, 1.10, "l ÷ reference smoother ≤ 1.10"});
           targets.push_back(
@@ -860,7 +932,22 @@ std::vector<Target> ConsistencyTargets(Targets kind) {
         targets.push_back(
             {mode, Target::kCoverage, {1, 3, 4}, 0.92, kNone, "rates in 2σ l̇ / ḋ / θ̇ ≥ 92 %"});
         break;
-      case Targets::kPriorSample:
+      case Targets::kCvPriorSample:
+        targets.push_back(
+            {mode, Target::kNees, {0, 1, 3, 4}, 0.0, 1.33, "NEES l / l̇ / ḋ / θ̇ ≤ 1.33"});
+        targets.push_back(
+            {mode, Target::kCoverage, {0, 1, 3, 4}, 0.92, kNone, "in 2σ l / l̇ / ḋ / θ̇ ≥ 92 %"});
+        break;
+      case Targets::kOutliers:
+        if (batch) {
+          targets.push_back({mode, Target::kRatio, {1}, 0.0, 0.9,
+                             "l̇ ÷ truth-tuned smoother (not robust) ≤ 0.9"});
+        }
+        break;
+      case Targets::kCaPriorSample:
+        if (batch) {
+          targets.push_back({mode, Target::kRatio, {4}, 0.0, 1.4, "θ̇ ÷ reference smoother ≤ 1.4"});
+        }
         targets.push_back(
             {mode, Target::kNees, {0, 1, 3, 4}, 0.75, 1.33, "NEES l / l̇ / ḋ / θ̇ in [0.75, 1.33]"});
         targets.push_back({mode, Target::kCoverage, {0, 1, 3, 4}, 0.92, 0.98,
@@ -979,6 +1066,13 @@ int main(int argc, char** argv) {
         ++simulation_failures;  // counted and reported in the table
         continue;
       }
+      if (cell.gap_seconds > 0.0) {
+        for (cradle::TactileSample& sample : sim.log.samples) {
+          if (sample.t >= cell.gap_start && sample.t < cell.gap_start + cell.gap_seconds) {
+            sample.theta1 = std::nan("");
+          }
+        }
+      }
       for (std::size_t m = 0; m < modes.size(); ++m) {
         const auto t0 = std::chrono::steady_clock::now();
         StateTrajectory estimate;
@@ -992,6 +1086,9 @@ int main(int argc, char** argv) {
         }
         acc[m].seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         acc[m].Add(report);
+        if (cell.gap_seconds > 0.0) {
+          acc[m].AddAfterGap(sim.truth, estimate, cell.gap_start + cell.gap_seconds);
+        }
       }
       const std::array<ReferenceResult, 2> reference = Reference(given, sim, exhaustive);
       for (int kind = 0; kind < 2; ++kind) {  // the smoother, then the filter
@@ -1110,20 +1207,27 @@ int main(int argc, char** argv) {
       std::string measured;
       bool hit = true;
       for (int g : target.groups) {
-        const double value = target.figure == Target::kRatio
-                                 ? acc[m].Rmse(g) / acc[reference_index].Rmse(g)
-                             : target.figure == Target::kNees ? acc[m].Nees(g)
-                                                              : acc[m].Coverage(g);
+        const double value =
+            target.figure == Target::kRatio ? acc[m].Rmse(g) / acc[reference_index].Rmse(g)
+            : target.figure == Target::kNees ? acc[m].Nees(g)
+            : target.figure == Target::kNeesAfterGap ? acc[m].AfterGapNees()
+            : target.figure == Target::kCoverageAfterGap ? acc[m].AfterGapCoverage()
+                                                         : acc[m].Coverage(g);
         hit = hit && value >= target.low && value <= target.high;
         measured += (measured.empty() ? "" : " / ") +
-                    (target.figure == Target::kCoverage ? Number(100 * value, "%.1f")
-                                                        : Number(value, "%.3f"));
+                    (target.figure == Target::kCoverage || target.figure == Target::kCoverageAfterGap
+                         ? Number(100 * value, "%.1f")
+                         : Number(value, "%.3f"));
       }
       const cradle::benchmarks::NeesBand band = cradle::benchmarks::NeesBand95(acc[m].runs);
       (hit ? targets_hit : targets_missed) += 1;
       targets_markdown << "| " << cell.name << " | " << cradle::EstimationModeName(target.mode)
                        << " | " << target.text << " | " << measured
-                       << (target.figure == Target::kCoverage ? " %" : "") << " | "
+                       << (target.figure == Target::kCoverage ||
+                                   target.figure == Target::kCoverageAfterGap
+                               ? " %"
+                               : "")
+                       << " | "
                        << (target.figure == Target::kNees ? "[" + Number(band.low, "%.2f") + ", " +
                                                                 Number(band.high, "%.2f") + "]"
                                                           : std::string())
@@ -1198,5 +1302,9 @@ int main(int argc, char** argv) {
                                                 << cradle::benchmarks::SourceCommit() << "\n# build type: "
                                            << CRADLE_BUILD_TYPE << "\n# command: " << command
                                            << "\n" << csv.str();
+  // (With --cells, only when it names slipping cells.)
+  if (!only_cells.empty() && std::string("slipping").find(only_cells) == std::string::npos) {
+    return 0;
+  }
   return cradle::benchmarks::RunSlippingCells(runs, out_dir, command) ? 0 : 1;
 }

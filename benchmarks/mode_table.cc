@@ -2,7 +2,10 @@
 // bundled scenarios: each scenario is simulated with its own seed, estimated
 // in each mode with default settings, and evaluated against its truth.
 //
-//   build/benchmarks/cradle_mode_table data
+//   build/benchmarks/cradle_mode_table [DATA_DIR [SCENARIO ...]]
+//
+// DATA_DIR defaults to data; naming scenarios prints their rows only (the
+// README's table is `cradle_mode_table data sample`).
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -25,8 +28,9 @@ const cradle::ErrorMetrics* Group(const cradle::EvaluationReport& report, const 
 
 int main(int argc, char** argv) {
   const std::string data = argc > 1 ? argv[1] : "data";
-  const std::vector<std::string> scenarios = {"sample",      "sample_async", "paper_case1",
-                                              "paper_case2", "paper_case3",  "paper_velocity"};
+  std::vector<std::string> scenarios = {"sample",      "sample_async", "paper_case1",
+                                        "paper_case2", "paper_case3",  "paper_velocity"};
+  if (argc > 2) scenarios.assign(argv + 2, argv + argc);
   std::printf(
       "| scenario | mode | l RMSE (mm) | l_dot RMSE (mm/s) | d RMSE (mm) | d_dot RMSE (mm/s) | "
       "NEES l / l_dot / d | inside 2 sigma l / l_dot / d |\n"

@@ -15,6 +15,7 @@
 #include "cradle/log_estimator.h"
 #include "cradle/simulator.h"
 #include "cradle/slip_events.h"
+#include "median.h"
 
 #ifndef CRADLE_BUILD_TYPE
 #define CRADLE_BUILD_TYPE "unknown"
@@ -197,7 +198,7 @@ void Targets(const std::string& cell, const std::vector<EstimationMode>& modes,
     *out << who << "false episodes ≤ 1 / min | " << Number(a.FalsePerMinute(), "%.2f") << " | "
          << Verdict(a.FalsePerMinute() <= kFalsePerMinute) << " |\n";
     if (online) {
-      const double median = Median(a.onset_delays_s);
+      const double median = internal::Median(a.onset_delays_s);
       *out << who << "onset delay median within 0.1 s | " << Number(median, "%.3f") << " s ("
            << a.onset_delays_s.size() << " onsets, " << a.merged_onsets << " merged) | "
            << Verdict(std::abs(median) <= kOnlineOnsetDelay_s) << " |\n";
@@ -269,7 +270,7 @@ bool RunSlippingCells(int runs, const std::string& out_dir, const std::string& c
     }
     for (std::size_t m = 0; m < modes.size(); ++m) {
       const Totals& a = totals[m];
-      const double median = Median(a.onset_delays_s);
+      const double median = internal::Median(a.onset_delays_s);
       double max_delay = std::nan("");
       for (double d : a.onset_delays_s) {
         max_delay = std::isnan(max_delay) ? d : std::max(max_delay, d);
@@ -307,9 +308,10 @@ bool RunSlippingCells(int runs, const std::string& out_dir, const std::string& c
       << commit << "\n\nBuild type: " << CRADLE_BUILD_TYPE << "\n\nCommand: `" << command
       << "` (" << runs << " runs per cell, seeds 1.." << runs << ", " << Number(seconds, "%.0f")
       << " s)\n\n"
-      << "data/slipping.yaml (5 s at 100 Hz; both contacts slide for most of each 2 s half "
-         "period) with its object, the masses known exactly (tolerances 0: the simulation's "
-         "masses are the nominal ones), at the given Gaussian angle noise, known to the model. "
+      << "data/slipping.yaml (5 s at 100 Hz; both contacts rest, slide out and back, and rest, "
+         "twice, sliding where the friction cannot hold them) with its object, the masses known "
+         "exactly (the simulation's masses are the nominal ones), at the given Gaussian angle "
+         "noise, known to the model. "
          "Truth: the quasi-static forces at the true θ, l and the maximal runs of rows with true "
          "|ḋ_i| > 0.01 m/s (cradle simulate --forces-truth, --events-truth). Forces: RMSE, mean "
          "NEES and share inside ±2σ of N1, N2 (N), F1, F2 (F) and both kinds together, pooled "
@@ -321,11 +323,12 @@ bool RunSlippingCells(int runs, const std::string& out_dir, const std::string& c
          "began in an earlier true episode and held on through the brief true hold between "
          "them: no onset of their own), the distance error the estimated minus the true "
          "distance slid of the hits matched one to one (matched). The episodes' distance std "
-         "is a bound (no cross-covariance), so no distance NEES. The scenario's true holds "
-         "last about 60 ms each, so that a false episode has little room: the false-episode "
-         "rate here says little. Where the std of ḋ is several times the 0.01 m/s threshold "
-         "(direct, and online at 1°), P(|ḋ| > v) stays near 1 even at ḋ = 0, so the detector "
-         "does not see the holds and its episodes run on (merged).\n\n"
+         "is a bound (no cross-covariance), so no distance NEES. The scenario holds about "
+         "0.5 s at each rest and pauses a slide for a single row where the rates reverse (two "
+         "true episodes, the second merged, unless the estimate sees that row). Where the std "
+         "of ḋ is several times the 0.01 m/s threshold (direct, and online at 1°), P(|ḋ| > v) "
+         "stays near 1 even at ḋ = 0, so the detector opens at the log's start, before the "
+         "true onset, and holds on through the reversal (merged).\n\n"
       << table.str() << "\nTargets:\n\n" << targets.str();
   std::printf("\n%s", section.str().c_str());
   std::error_code ec;

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -28,6 +29,59 @@ constexpr int kMaxSymlinkHops = 40;
 enum class Writeback { kStartEarly, kAtClose };
 
 std::string Errno() { return std::strerror(errno); }
+
+// The registry of temporary files: fixed slots of fixed buffers, so that a
+// signal handler can walk it without allocating or locking. A slot is free,
+// being filled (by one thread) or holding a path.
+constexpr int kTemporarySlots = 64;
+enum SlotState : int { kFree = 0, kFilling = 1, kHolding = 2 };
+struct TemporarySlot {
+  std::atomic<int> state{kFree};
+  char path[PATH_MAX];
+};
+TemporarySlot temporary_slots[kTemporarySlots];
+static_assert(std::atomic<int>::is_always_lock_free, "a handler needs lock-free atomics");
+
+std::atomic<bool> output_reader_gone{false};
+
+// Remembers `path` for RemoveTemporaryFiles. A path too long for a slot, or
+// a 65th file at once, is not remembered (it is still removed on failure,
+// only not on a signal).
+void RegisterTemporary(const std::string& path) {
+  if (path.size() >= PATH_MAX) return;
+  for (TemporarySlot& slot : temporary_slots) {
+    int expected = kFree;
+    if (!slot.state.compare_exchange_strong(expected, kFilling)) continue;
+    std::memcpy(slot.path, path.c_str(), path.size() + 1);
+    slot.state.store(kHolding);
+    return;
+  }
+}
+
+void UnregisterTemporary(const std::string& path) {
+  for (TemporarySlot& slot : temporary_slots) {
+    if (slot.state.load() == kHolding && path == slot.path) {
+      slot.state.store(kFree);
+      return;
+    }
+  }
+}
+
+// A temporary file's end: removed and forgotten.
+void RemoveTemporary(const std::string& path) {
+  ::unlink(path.c_str());
+  UnregisterTemporary(path);
+}
+
+void RemoveTemporariesAndEnd(int signal_number) {
+  const int saved_errno = errno;
+  RemoveTemporaryFiles();
+  // The default action, taken as the handler returns (the signal is
+  // blocked while it runs): the process ends as the signal ends it.
+  ::signal(signal_number, SIG_DFL);
+  ::raise(signal_number);
+  errno = saved_errno;
+}
 
 // "dir/" of "dir/name" ("" for a bare name), and "name".
 std::string DirectoryPart(const std::string& path) {
@@ -147,6 +201,7 @@ bool CreateTemporary(const std::string& shown, const std::string& target, int* f
     *temporary = directory + "." + name + ".tmp." + std::to_string(static_cast<long>(::getpid())) +
                  "." + std::to_string(counter++);
     *fd = ::open(temporary->c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (*fd >= 0) RegisterTemporary(*temporary);
     if (*fd < 0 && errno != EEXIST) {
       *error = shown + ": cannot create a temporary file in " +
                (directory.empty() ? std::string("the current directory") : directory) + ": " +
@@ -175,12 +230,12 @@ bool FinishTemporary(const std::string& shown, int fd, const std::string& tempor
   if (::fsync(fd) != 0) {
     *error = shown + ": write failed: " + Errno();
     ::close(fd);
-    ::unlink(temporary.c_str());
+    RemoveTemporary(temporary);
     return false;
   }
   if (::close(fd) != 0) {
     *error = shown + ": write failed: " + Errno();
-    ::unlink(temporary.c_str());
+    RemoveTemporary(temporary);
     return false;
   }
   return true;
@@ -195,7 +250,7 @@ bool WriteTemporary(const std::string& shown, const std::string& target,
   if (!contents(fd, Writeback::kStartEarly)) {
     *error = shown + ": write failed: " + Errno();
     ::close(fd);
-    ::unlink(temporary->c_str());
+    RemoveTemporary(*temporary);
     return false;
   }
   return FinishTemporary(shown, fd, *temporary, error);
@@ -210,6 +265,7 @@ bool WriteStream(const std::string& shown, const OutputTarget& target,
       return false;
     }
     if (!contents(target.fd, Writeback::kAtClose)) {
+      NoteOutputWriteFailed();
       *error = shown + ": write failed: " + Errno();
       return false;
     }
@@ -222,6 +278,7 @@ bool WriteStream(const std::string& shown, const OutputTarget& target,
     return false;
   }
   const bool ok = contents(fd, Writeback::kAtClose);
+  if (!ok) NoteOutputWriteFailed();
   const std::string why = Errno();
   if (::close(fd) != 0 || !ok) {
     *error = shown + ": write failed: " + (ok ? Errno() : why);
@@ -246,6 +303,31 @@ bool SyncDirectory(const std::string& directory, std::string* error) {
 }
 
 }  // namespace
+
+void RemoveTemporaryFiles() {
+  for (TemporarySlot& slot : temporary_slots) {
+    if (slot.state.load() == kHolding) ::unlink(slot.path);
+  }
+}
+
+void RemoveTemporaryFilesOnSignals() {
+  for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction action {};
+    if (::sigaction(signal_number, nullptr, &action) != 0 || action.sa_handler == SIG_IGN) {
+      continue;  // (nohup, a background job's SIGINT: left ignored)
+    }
+    action = {};
+    action.sa_handler = RemoveTemporariesAndEnd;
+    sigemptyset(&action.sa_mask);
+    ::sigaction(signal_number, &action, nullptr);
+  }
+}
+
+bool OutputReaderGone() { return output_reader_gone.load(); }
+
+void NoteOutputWriteFailed() {
+  if (errno == EPIPE) output_reader_gone.store(true);
+}
 
 bool ResolveOutput(const std::string& path, OutputTarget* target, std::string* error) {
   *target = OutputTarget();
@@ -347,7 +429,7 @@ bool WriteAllAtomically(const std::vector<std::string>& paths,
   std::vector<std::string> temporaries(paths.size());
   auto remove_temporaries = [&](std::size_t from) {
     for (std::size_t j = from; j < temporaries.size(); ++j) {
-      if (!temporaries[j].empty()) ::unlink(temporaries[j].c_str());
+      if (!temporaries[j].empty()) RemoveTemporary(temporaries[j]);
     }
   };
   for (std::size_t i = 0; i < paths.size(); ++i) {
@@ -373,6 +455,7 @@ bool WriteAllAtomically(const std::vector<std::string>& paths,
       remove_temporaries(i);
       return false;
     }
+    UnregisterTemporary(temporaries[i]);
     temporaries[i].clear();
     directories.insert(DirectoryPart(targets[i].path));
   }
@@ -412,7 +495,7 @@ bool WriteFilesAtomically(const std::vector<std::string>& paths,
 
 AtomicFileWriter::~AtomicFileWriter() {
   if (fd_ >= 0) ::close(fd_);
-  if (!temporary_.empty()) ::unlink(temporary_.c_str());
+  if (!temporary_.empty()) RemoveTemporary(temporary_);
 }
 
 bool AtomicFileWriter::Open(const std::string& shown, const std::string& target,
@@ -459,6 +542,7 @@ bool AtomicFileWriter::Commit(std::string* error) {
     *error = shown_ + ": cannot rename the temporary file into place: " + Errno();
     return false;  // the destructor removes it
   }
+  UnregisterTemporary(temporary_);
   temporary_.clear();
   return SyncDirectory(DirectoryPart(target_), error);
 }

@@ -50,10 +50,28 @@ bool SameFile(const std::string& input, const std::string& output);
 
 // Writes `contents` to `path` as ResolveOutput says: a regular file is
 // replaced atomically, so readers and an interrupted run see either the old
-// file or the complete new one (an interrupted run may leave a hidden
+// file or the complete new one (a killed run may leave a hidden
 // ".NAME.tmp.*" beside it); a replaced file keeps its permission bits.
 bool WriteFileAtomically(const std::string& path, const std::string& contents,
                          std::string* error);
+
+// Every temporary file of this process is registered from its creation
+// until it is renamed into place or removed. RemoveTemporaryFiles removes
+// those registered (async-signal-safe: for a signal handler, or a program
+// about to die by a signal). A program calls RemoveTemporaryFilesOnSignals
+// once to have SIGINT, SIGTERM and SIGHUP remove them and then end the
+// process by the signal's default action (its exit status is the
+// signal's); a signal the program was started ignoring stays ignored. The
+// library installs no handler itself.
+void RemoveTemporaryFiles();
+void RemoveTemporaryFilesOnSignals();
+
+// Whether a write to a pipe output (a FIFO, "-", a descriptor) failed
+// because its reader had gone (EPIPE): a program ignoring SIGPIPE may then
+// end as the signal would have ended it, quietly.
+bool OutputReaderGone();
+// For a writer of such an output, after a failed write (errno still its).
+void NoteOutputWriteFailed();
 
 // An output's contents produced piece by piece, so that a large file needs
 // no copy of itself in memory: each call appends the next piece (about
@@ -79,7 +97,7 @@ bool WriteFilesAtomically(const std::vector<std::string>& paths,
 // Commit syncs it, renames it into place and syncs the directory. Until
 // Commit succeeds the target is as it was; a writer destroyed before then (a
 // failed run) removes its temporary file. (A killed process may leave it,
-// as WriteFileAtomically may.)
+// as WriteFileAtomically may, unless RemoveTemporaryFiles runs first.)
 class AtomicFileWriter {
  public:
   AtomicFileWriter() = default;

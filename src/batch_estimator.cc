@@ -39,6 +39,7 @@ struct BatchInputs {
   std::vector<Eigen::Vector2d> arm_offset;
   std::vector<Eigen::Vector2d> arm_offset_dot;  // central differences, one-sided at the ends
   std::vector<char> stuck;
+  const ModelMixture* mixture = nullptr;  // (optional)
 };
 
 BatchInputs PrepareInputs(const TactileLog& log, const EstimatorOptions& options,
@@ -209,6 +210,7 @@ void SolveSegment(const Model& model, const EstimatorOptions& options, const Mot
     StateVector x = s.x;
     StateMatrix covariance = sample_covariance;
     if (!from_log_start) SlipFromStates(model, options, k, &x, &covariance);
+    if (in.mixture != nullptr) in.mixture->Apply(k, &x, &covariance);
     StateRow row = MakeStateRow(s.t, x, covariance, model.arm_radius);
     row.flags = SampleFlags(s, model) | psd_flags;
     if (k == segment.keep_end) {
@@ -424,8 +426,8 @@ class ObserverWithConsider {
 }  // namespace
 
 bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOptions& options,
-                   const MotionPrior& prior, std::uint32_t psd_flags, StateTrajectory* estimate,
-                   LogEstimationReport* report, std::string* error,
+                   const MotionPrior& prior, const ModelMixture* mixture, std::uint32_t psd_flags,
+                   StateTrajectory* estimate, LogEstimationReport* report, std::string* error,
                    const ProgressCallback& progress, const RowStateObserver& given_observer) {
   const auto start = Clock::now();
   ConsiderCovariance consider(model);
@@ -439,7 +441,8 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
     };
   }
   const std::size_t n = log.samples.size();
-  const BatchInputs in = PrepareInputs(log, options, model);
+  BatchInputs in = PrepareInputs(log, options, model);
+  in.mixture = mixture;
   ReserveOnHugePages(n, &estimate->rows);
   estimate->rows.assign(n, StateRow());
   const std::size_t segment_samples =

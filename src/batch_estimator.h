@@ -30,12 +30,13 @@
 #include <cstdint>
 #include <string>
 
+#include "cradle/estimation_report.h"
 #include "cradle/estimator_options.h"
-#include "cradle/log_estimator.h"
 #include "cradle/model.h"
 #include "cradle/motion_prior.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
+#include "model_mixture.h"
 
 namespace cradle {
 namespace internal {
@@ -50,12 +51,13 @@ inline constexpr std::size_t kInitialSegmentOverlap = 500;
 inline constexpr int kMaxOverlapDoublings = 2;
 
 // The batch estimate of every row of `log` (non-empty, both sensors read)
-// with the motion prior `prior`; `psd_flags` are added to every row's flags.
+// with the motion prior `prior`, as the mixture `mixture` (optional) over
+// the angles' models has it; `psd_flags` are added to every row's flags.
 // `progress` (optional) is called on the calling thread; `observer`
 // (optional) from the segments' threads, as EstimateLog documents.
 bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOptions& options,
-                   const MotionPrior& prior, std::uint32_t psd_flags, StateTrajectory* estimate,
-                   LogEstimationReport* report, std::string* error,
+                   const MotionPrior& prior, const ModelMixture* mixture, std::uint32_t psd_flags,
+                   StateTrajectory* estimate, LogEstimationReport* report, std::string* error,
                    const ProgressCallback& progress,
                    const RowStateObserver& observer = RowStateObserver());
 

@@ -14,6 +14,7 @@
 
 #include "CLI/CLI.hpp"
 #include "atomic_file.h"
+#include "output_checks.h"
 #include "output_stream.h"
 #include "cradle/evaluation.h"
 #include "cradle/force_file.h"
@@ -31,7 +32,15 @@
 namespace {
 
 // Bad input (a file's contents, an output that cannot be written): exit 1.
+// A pipe output whose reader has gone (`cradle estimate --out - | head`) is
+// no error: the run ends quietly, killed by SIGPIPE as `seq` would be (exit
+// status 141 in a shell), its temporary files removed.
 int Fail(const std::string& message) {
+  if (cradle::internal::OutputReaderGone()) {
+    cradle::internal::RemoveTemporaryFiles();
+    ::signal(SIGPIPE, SIG_DFL);
+    ::raise(SIGPIPE);
+  }
   std::cerr << "cradle: error: " << message << "\n";
   return 1;
 }
@@ -69,62 +78,30 @@ const CLI::Validator kInputFileOrStdin(
     },
     "FILE|-");
 
-struct NamedPath {
-  std::string option, path;
-};
+using cradle::internal::NamedPath;
 
-// An output that is one of the inputs would be overwritten by the run: the
-// same path, or the same file through a hard or symbolic link.
+// The shared output checks (output_checks.h), failing the run with their
+// message.
 bool RefuseOverwritingInputs(const std::vector<NamedPath>& inputs,
                              const std::vector<NamedPath>& outputs, int* exit_code) {
-  for (const NamedPath& out : outputs) {
-    for (const NamedPath& in : inputs) {
-      if (in.path.empty() || !cradle::internal::SameFile(in.path, out.path)) continue;
-      *exit_code = Fail(out.option + " " + out.path + " and " + in.option + " " + in.path +
-                        " are the same file; the run would overwrite its input (nothing "
-                        "was written)");
-      return true;
-    }
-  }
-  return false;
+  std::string error;
+  if (cradle::internal::CheckOutputsAreNotInputs(inputs, outputs, &error)) return false;
+  *exit_code = Fail(error);
+  return true;
 }
 
-// Fails early, before any work, on an output that could never be written
-// (a directory, a socket).
 bool RefuseUnwritableOutputs(const std::vector<NamedPath>& outputs, int* exit_code) {
-  for (const NamedPath& out : outputs) {
-    cradle::internal::OutputTarget target;
-    std::string error;
-    if (!cradle::internal::ResolveOutput(out.path, &target, &error)) {
-      *exit_code = Fail(out.option + ": " + error);
-      return true;
-    }
-    // A file is created in its directory, which must be there.
-    if (target.kind != cradle::internal::OutputTarget::Kind::kReplace) continue;
-    const std::filesystem::path directory = std::filesystem::path(target.path).parent_path();
-    std::error_code ec;
-    if (!directory.empty() && !std::filesystem::is_directory(directory, ec)) {
-      *exit_code = Fail(out.option + ": " + out.path + ": the directory " + directory.string() +
-                        " does not exist");
-      return true;
-    }
-  }
-  return false;
+  std::string error;
+  if (cradle::internal::CheckOutputsAreWritable(outputs, &error)) return false;
+  *exit_code = Fail(error);
+  return true;
 }
 
-// Two outputs of one run must not be the same file (the second would
-// replace the first).
 bool RefuseSharedOutputs(const std::vector<NamedPath>& outputs, int* exit_code) {
-  for (std::size_t i = 0; i < outputs.size(); ++i) {
-    for (std::size_t j = 0; j < i; ++j) {
-      if (!cradle::internal::SameFile(outputs[j].path, outputs[i].path)) continue;
-      *exit_code = Fail(outputs[j].option + " " + outputs[j].path + " and " + outputs[i].option +
-                        " " + outputs[i].path +
-                        " are the same file; give each output its own path (nothing was written)");
-      return true;
-    }
-  }
-  return false;
+  std::string error;
+  if (cradle::internal::CheckOutputsAreDistinct(outputs, &error)) return false;
+  *exit_code = Fail(error);
+  return true;
 }
 
 struct SimulateArgs {
@@ -559,8 +536,8 @@ struct PlotArgs {
 };
 
 int RunPlot(const PlotArgs& args) {
-  if (args.truth.empty() && args.estimates.empty()) {
-    return UsageError("nothing to plot: give --truth, --estimate or both", "plot");
+  if (args.truth.empty() && args.estimates.empty() && args.forces.empty()) {
+    return UsageError("nothing to plot: give --truth, --estimate or --forces", "plot");
   }
   if (!args.labels.empty() && args.labels.size() != args.estimates.size()) {
     return UsageError("give one --label per --estimate (" + std::to_string(args.estimates.size()) +
@@ -652,9 +629,12 @@ std::string SubcommandIn(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // A closed pipe on an output is a write error (reported, temporary files
-  // removed), not a silent death.
+  // A closed pipe is a write error where it happens (temporary files
+  // removed, a gnuplot that died reported), not a death in mid-write; Fail
+  // ends a run whose output's reader left as SIGPIPE would. SIGINT, SIGTERM
+  // and SIGHUP remove the temporary files, then end the run by the signal.
   ::signal(SIGPIPE, SIG_IGN);
+  cradle::internal::RemoveTemporaryFilesOnSignals();
   // batch solves its segments one after another on each thread, each
   // allocating and freeing the blocks of 10^4 samples (about 100 MB, in
   // arrays of up to 15 MB). By default glibc maps such arrays afresh and

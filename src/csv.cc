@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 namespace cradle {
 namespace internal {
@@ -90,6 +91,17 @@ bool CsvStreamReader::ReadHeader(std::string* error) {
   if (!NextLine(&cells, error, &failed)) {
     if (!failed) *error = path_ + ": empty file (no header row)";
     return false;
+  }
+  // One column whose name holds a ';' or a tab: a file of another
+  // delimiter, which would otherwise read as "missing column 't'".
+  if (cells.size() == 1) {
+    for (const auto& [delimiter, name] : {std::pair<char, const char*>{';', "';'"},
+                                          {'\t', "tabs"}}) {
+      if (cells[0].find(delimiter) == std::string::npos) continue;
+      *error = Where(path_, line_number_) + "the header's columns are separated by " + name +
+               "; cradle reads comma-separated files";
+      return false;
+    }
   }
   for (std::size_t i = 0; i < cells.size(); ++i) {
     if (cells[i].empty()) {

@@ -2,50 +2,99 @@
 
 #include <cmath>
 #include <sstream>
+#include <utility>
+
+#include "estimator_options_internal.h"
 
 namespace cradle {
 
-bool EstimatorOptions::IsValid(std::string* error) const {
+namespace internal {
+
+bool FindEstimatorOptionsProblem(const EstimatorOptions& o, std::string* key,
+                                 std::string* problem) {
   std::ostringstream why;
-  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (window.size != 0 && (window.size < 2 || window.size > 100000)) {
-    why << "estimator.window_size must be 0 (derived) or in [2, 100000], got " << window.size;
-  } else if (!std::isfinite(prior.motion_psd)) {
-    why << "estimator.motion_psd must be finite (<= 0 chooses it from the data)";
-  } else if (!positive(prior.initial_motion_psd) || !positive(prior.link_motion_psd)) {
-    why << "estimator.initial_motion_psd and estimator.link_motion_psd must be positive";
-  } else if (!std::isfinite(stuck_seconds) || stuck_seconds <= 0.0) {
-    why << "estimator.stuck_seconds must be positive";
-  } else if (!std::isfinite(residuals.huber_width) || residuals.huber_width < 0.0) {
-    why << "estimator.huber_width must be >= 0 (0: no robust loss)";
-  } else if (!positive(residuals.position_constraint_std) || !positive(residuals.velocity_constraint_std) ||
-             !positive(residuals.slip_increment_std)) {
-    why << "estimator constraint stds must be positive";
-  } else if (!positive(prior.initial_rate_std) || !positive(prior.initial_angle_std) ||
-             !positive(prior.initial_acceleration_std)) {
-    why << "estimator.initial_rate_std, initial_angle_std and initial_acceleration_std must be "
-           "positive";
-  } else if (!std::isfinite(prior.theta_std_warning_factor) || prior.theta_std_warning_factor < 1.5) {
-    why << "estimator.theta_std_warning_factor must be >= 1.5 (a ratio either way; an "
-           "estimate within 1.5 times the stated std keeps the stated one)";
-  } else if (!std::isfinite(window.relinearize_threshold) || window.relinearize_threshold < 0.0 ||
-             window.relinearize_skip < 1 || window.relinearize_skip > 1000000) {
-    why << "estimator.relinearize_threshold must be >= 0 (sigmas) and relinearize_skip >= 1";
-  } else if (solver.max_iterations < 1 || window.max_iterations_per_update < 1 ||
-             !std::isfinite(solver.step_tolerance) || solver.step_tolerance < 0.0 ||
-             !std::isfinite(solver.function_tolerance) || solver.function_tolerance < 0.0) {
-    why << "estimator.max_iterations and max_iterations_per_update must be >= 1, "
-           "step_tolerance and function_tolerance >= 0";
-  } else if (batch.segment_samples < 0 || (batch.segment_samples > 0 && batch.segment_samples < 1000) ||
-             batch.threads < 0 || batch.threads > 1024) {
-    why << "estimator.batch_segment_samples must be 0 (one solve) or >= 1000, got "
-        << batch.segment_samples << ", and batch_threads in [0, 1024] (0: one per core), got "
-        << batch.threads;
-  } else {
+  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  const auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  const auto bad = [&](const char* name) {
+    *key = std::string("estimator.") + name;
+    why << *key;
+  };
+  const std::pair<const char*, double> positives[] = {
+      {"initial_motion_psd", o.prior.initial_motion_psd},
+      {"link_motion_psd", o.prior.link_motion_psd},
+      {"stuck_seconds", o.stuck_seconds},
+      {"position_constraint_std", o.residuals.position_constraint_std},
+      {"velocity_constraint_std", o.residuals.velocity_constraint_std},
+      {"slip_increment_std", o.residuals.slip_increment_std},
+      {"initial_rate_std", o.prior.initial_rate_std},
+      {"initial_angle_std", o.prior.initial_angle_std},
+      {"initial_acceleration_std", o.prior.initial_acceleration_std}};
+  const std::pair<const char*, double> non_negatives[] = {
+      {"huber_width", o.residuals.huber_width},
+      {"relinearize_threshold", o.window.relinearize_threshold},
+      {"step_tolerance", o.solver.step_tolerance},
+      {"function_tolerance", o.solver.function_tolerance}};
+  if (o.window.size != 0 && (o.window.size < 2 || o.window.size > 100000)) {
+    bad("window_size");
+    why << " must be 0 (derived) or in [2, 100000], got " << o.window.size;
+    *problem = why.str();
     return true;
   }
-  if (error != nullptr) *error = why.str();
-  return false;
+  if (!std::isfinite(o.prior.motion_psd)) {
+    bad("motion_psd");
+    why << " must be finite (<= 0 chooses it from the data)";
+    *problem = why.str();
+    return true;
+  }
+  for (const auto& [name, value] : positives) {
+    if (positive(value)) continue;
+    bad(name);
+    why << " must be positive, got " << value;
+    *problem = why.str();
+    return true;
+  }
+  for (const auto& [name, value] : non_negatives) {
+    if (non_negative(value)) continue;
+    bad(name);
+    why << " must be >= 0" << (name == std::string("huber_width") ? " (0: no robust loss)" : "")
+        << ", got " << value;
+    *problem = why.str();
+    return true;
+  }
+  if (!std::isfinite(o.prior.theta_std_warning_factor) ||
+      o.prior.theta_std_warning_factor < 1.5) {
+    bad("theta_std_warning_factor");
+    why << " must be >= 1.5 (a ratio either way; an estimate within 1.5 times the stated std "
+           "keeps the stated one), got "
+        << o.prior.theta_std_warning_factor;
+  } else if (o.window.relinearize_skip < 1 || o.window.relinearize_skip > 1000000) {
+    bad("relinearize_skip");
+    why << " must be in [1, 1000000], got " << o.window.relinearize_skip;
+  } else if (o.solver.max_iterations < 1) {
+    bad("max_iterations");
+    why << " must be >= 1, got " << o.solver.max_iterations;
+  } else if (o.window.max_iterations_per_update < 1) {
+    bad("max_iterations_per_update");
+    why << " must be >= 1, got " << o.window.max_iterations_per_update;
+  } else if (o.batch.segment_samples < 0 ||
+             (o.batch.segment_samples > 0 && o.batch.segment_samples < 1000)) {
+    bad("batch_segment_samples");
+    why << " must be 0 (one solve over the whole log) or at least 1000, got "
+        << o.batch.segment_samples;
+  } else if (o.batch.threads < 0 || o.batch.threads > 1024) {
+    bad("batch_threads");
+    why << " must be in [0, 1024] (0: one per core), got " << o.batch.threads;
+  } else {
+    return false;
+  }
+  *problem = why.str();
+  return true;
+}
+
+}  // namespace internal
+
+bool EstimatorOptions::IsValid(std::string* error) const {
+  return internal::HasNoProblem(*this, internal::FindEstimatorOptionsProblem, error);
 }
 
 const char* SolveTerminationName(SolveTermination termination) {

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "csv.h"
+#include "median.h"
 
 namespace cradle {
 namespace {
@@ -147,13 +148,6 @@ bool Overlap(const SlipEpisode& a, const SlipEpisode& b) {
 }
 
 }  // namespace
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return std::nan("");
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
 
 bool Evaluate(const StateTrajectory& truth, const StateTrajectory& estimate,
               EvaluationReport* report, std::string* error) {
@@ -330,7 +324,7 @@ bool EvaluateSlipEvents(const std::vector<SlipEpisode>& truth,
   out.hit_rate =
       out.scored_episodes > 0 ? static_cast<double>(out.hits) / out.scored_episodes : nan;
   out.false_per_minute = log_duration_s > 0.0 ? 60.0 * out.false_episodes / log_duration_s : nan;
-  out.onset_delay_median_s = Median(out.onset_delays_s);
+  out.onset_delay_median_s = internal::Median(out.onset_delays_s);
   out.onset_delay_max_s =
       out.onset_delays_s.empty()
           ? nan

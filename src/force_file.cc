@@ -4,6 +4,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 #include "csv.h"
@@ -124,6 +126,27 @@ ForceFileRow MakeForceFileRow(const ForceRow& row, bool has_slip_probability) {
   return file_row;
 }
 
+ForceRow ForceRowFromFileRow(const ForceFileRow& row) {
+  const auto& v = row.values;
+  const bool has_slip_probability = row.count == 15;
+  ForceRow out;
+  out.t_s = v[0];
+  ContactForceEstimate& e = out.estimate;
+  e.forces.flags = row.flags;
+  out.solved = (e.forces.flags & ContactForceFlag::kSingular) == 0;
+  for (int i = 0; i < 2; ++i) {
+    e.forces.normal_force_n(i) = v[1 + 2 * i];
+    e.normal_force_std_n(i) = v[2 + 2 * i];
+    e.forces.friction_force_n(i) = v[5 + 2 * i];
+    e.friction_force_std_n(i) = v[6 + 2 * i];
+    e.forces.required_friction(i) = v[9 + 2 * i];
+    e.required_friction_std(i) = v[10 + 2 * i];
+    if (has_slip_probability) e.slip_probability(i) = v[13 + i];
+  }
+  e.has_slip_probability = has_slip_probability;
+  return out;
+}
+
 void AppendForceRow(const ForceFileRow& row, std::string* out) {
   for (int i = 0; i < row.count; ++i) {
     AppendNumber(row.values[static_cast<std::size_t>(i)], out);
@@ -141,10 +164,22 @@ std::string FormatSlipEpisodeHeader() {
          "distance_std_is_bound,peak_probability,open_at_end\n";
 }
 
+// A difference of two times in doubles carries their rounding (1.87 - 0 is
+// 1.87, but 2.07 - 0.2 is 1.8699999999999999): rounded to 12 significant
+// digits, far above the times' resolution and far below any spacing of
+// rows, it reads as the person expects.
+double SlipEpisodeFileDuration(double duration_s) {
+  if (!std::isfinite(duration_s)) return duration_s;
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.12g", duration_s);
+  return std::strtod(text, nullptr);
+}
+
 void AppendSlipEpisode(const SlipEpisode& e, std::string* out) {
   *out += std::to_string(e.contact + 1);
-  for (const double v : {e.start_time_s, e.end_time_s, e.duration_s, e.peak_slip_rate_mps,
-                         e.peak_slip_rate_std_mps, e.distance_m, e.distance_std_m}) {
+  for (const double v : {e.start_time_s, e.end_time_s, SlipEpisodeFileDuration(e.duration_s),
+                         e.peak_slip_rate_mps, e.peak_slip_rate_std_mps, e.distance_m,
+                         e.distance_std_m}) {
     *out += ',';
     AppendNumber(v, out);
   }
@@ -209,22 +244,11 @@ bool ReadForceFile(const std::string& path, ForceFile* file, std::string* error)
       *error = path + ":" + std::to_string(row.line) + ": t must be strictly increasing";
       return false;
     }
-    ForceRow out;
-    out.t_s = v[0];
-    ContactForceEstimate& e = out.estimate;
-    e.forces.flags = static_cast<std::uint32_t>(flags);
-    out.solved = (e.forces.flags & ContactForceFlag::kSingular) == 0;
-    for (int i = 0; i < 2; ++i) {
-      e.forces.normal_force_n(i) = v[1 + 2 * i];
-      e.normal_force_std_n(i) = v[2 + 2 * i];
-      e.forces.friction_force_n(i) = v[5 + 2 * i];
-      e.friction_force_std_n(i) = v[6 + 2 * i];
-      e.forces.required_friction(i) = v[9 + 2 * i];
-      e.required_friction_std(i) = v[10 + 2 * i];
-      if (p1) e.slip_probability(i) = v[13 + i];
-    }
-    e.has_slip_probability = p1;
-    parsed.rows.push_back(out);
+    ForceFileRow file_row;
+    file_row.count = static_cast<int>(v.size());
+    std::copy(v.begin(), v.end(), file_row.values.begin());
+    file_row.flags = static_cast<std::uint32_t>(flags);
+    parsed.rows.push_back(ForceRowFromFileRow(file_row));
   }
   *file = std::move(parsed);
   return true;

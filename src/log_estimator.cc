@@ -2,13 +2,17 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <algorithm>
 #include <array>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "batch_estimator.h"
 #include "chain_problem.h"
+#include "csv.h"
+#include "time_unit.h"
 #include "huge_pages.h"
 #include "cradle/direct_estimator.h"
 #include "motion_prior_tuner.h"
@@ -49,16 +53,16 @@ void Count(const SolveSummary& summary, LogEstimationReport* report) {
 }
 
 std::string AtRow(const TactileLog& log, std::size_t k) {
-  char text[96];
-  std::snprintf(text, sizeof(text), "data row %zu (t = %.17g s): ", k + 1, log.samples[k].t);
-  return text;
+  return "data row " + std::to_string(k + 1) + " (t = " +
+         internal::FormatNumber(log.samples[k].t) + " s): ";
 }
 
 // Fixed-lag: each row is its sample's estimate when it leaves the window.
 // `prior`: the motion prior chosen from the whole log; `fixed_psd_flags`:
 // flags for every row that come with it. (Online runs EstimateOnlineStream.)
 bool EstimateFixedLag(const Model& model, const TactileLog& log, const EstimatorOptions& given_options,
-                      const MotionPrior& prior, std::uint32_t fixed_psd_flags,
+                      const MotionPrior& prior, const internal::ModelMixture& mixture,
+                      std::uint32_t fixed_psd_flags,
                       StateTrajectory* estimate, LogEstimationReport* report, std::string* error,
                       Progress* progress, const RowStateObserver& observer) {
   // A derived window covers the chosen prior's memory at the log's mean
@@ -76,6 +80,17 @@ bool EstimateFixedLag(const Model& model, const TactileLog& log, const Estimator
   estimator.FixMotionPrior(prior);
   estimator.set_report_leaving(true);
   internal::ReserveOnHugePages(log.samples.size(), &estimate->rows);
+  if (mixture.active()) {
+    // Each estimate's row by its time (rows with the same time: the first).
+    std::vector<double> times;
+    times.reserve(n);
+    for (const TactileSample& s : log.samples) times.push_back(s.t);
+    estimator.SetEstimateAdjustment(
+        [&mixture, times](double t, StateVector* state, StateMatrix* covariance) {
+          const auto row = std::lower_bound(times.begin(), times.end(), t) - times.begin();
+          mixture.Apply(static_cast<std::size_t>(row), state, covariance);
+        });
+  }
   const auto add = [&](const SampleEstimate& sample) {
     if (observer) observer(estimate->rows.size(), sample.t, sample.state, sample.covariance);
     estimate->rows.push_back(sample.row);
@@ -114,6 +129,15 @@ std::string SilentSensorError(const std::array<int, 2>& readings, std::size_t ro
   return "";
 }
 
+std::string TimeUnitError(const std::vector<TactileSample>& samples) {
+  std::vector<double> steps_s;
+  for (std::size_t k = 1; k < samples.size() && steps_s.size() < internal::kTimeUnitSteps;
+       ++k) {
+    steps_s.push_back(samples[k].t - samples[k - 1].t);
+  }
+  return internal::TimeUnitError(std::move(steps_s));
+}
+
 }  // namespace
 
 bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
@@ -132,6 +156,10 @@ bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
   report->window_samples =
       report->window_derived ? EstimatorOptions::Window::kOnlineSamples : options.window.size;
   std::size_t rows = 0;
+  // The estimator judges the time unit at the row that completes the steps
+  // it looks at; a stream that ends before is judged on the steps it has.
+  std::vector<double> first_steps_s;
+  double previous_t = 0;
   while (true) {
     TactileSample sample;
     bool end = false;
@@ -139,10 +167,13 @@ bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
     if (end) break;
     report->readings[0] += sample.has_theta1();
     report->readings[1] += sample.has_theta2();
+    if (rows > 0 && first_steps_s.size() < internal::kTimeUnitSteps) {
+      first_steps_s.push_back(sample.t - previous_t);
+    }
+    previous_t = sample.t;
     if (!estimator.Update(sample, error)) {
-      char where[96];
-      std::snprintf(where, sizeof(where), "data row %zu (t = %.17g s): ", rows + 1, sample.t);
-      *error = where + *error;
+      *error = "data row " + std::to_string(rows + 1) + " (t = " +
+               internal::FormatNumber(sample.t) + " s): " + *error;
       return false;
     }
     ++rows;
@@ -155,6 +186,10 @@ bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
   if (rows == 0) {
     *error = "the log has no rows";
     return false;
+  }
+  if (first_steps_s.size() < internal::kTimeUnitSteps) {
+    *error = internal::TimeUnitError(first_steps_s);
+    if (!error->empty()) return false;
   }
   const std::string silent = SilentSensorError(report->readings, rows);
   if (!silent.empty()) {
@@ -228,20 +263,51 @@ std::string LogEstimationReport::BriefReport() const {
   return report;
 }
 
+bool WeighMotionModels(const MotionPriorTuner& tuner, int sensor, const std::vector<double>& times,
+                       const std::vector<double>& readings, MotionModelWeights* weights) {
+  const MotionModel models[2] = {MotionModel::kConstantVelocity,
+                                 MotionModel::kConstantAcceleration};
+  for (int m = 0; m < 2; ++m) {
+    if (!tuner.BestFor(sensor, models[m], &weights->psd[m], &weights->reading_std[m],
+                       &weights->at_edge[m]) ||
+        !SmoothAngle(times, readings, models[m], weights->psd[m], weights->reading_std[m],
+                     &weights->smoothing[m])) {
+      return false;
+    }
+  }
+  weights->acceleration_weight = internal::StackingWeight(
+      weights->smoothing[0].leave_one_out_log_density,
+      weights->smoothing[1].leave_one_out_log_density);
+  // The fair likelihood where the readings outlast its conditioning span;
+  // else the whole log's (which favours constant velocity).
+  double log_ratio = tuner.ConditionalLogLikelihood(sensor, models[1]) -
+                     tuner.ConditionalLogLikelihood(sensor, models[0]);
+  if (!std::isfinite(log_ratio)) {
+    log_ratio = tuner.BestLogLikelihood(sensor, models[1]) -
+                tuner.BestLogLikelihood(sensor, models[0]);
+  }
+  if (std::isnan(log_ratio)) return false;
+  weights->acceleration_probability = 1.0 / (1.0 + std::exp(-log_ratio));
+  return true;
+}
+
 MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
-                              const EstimatorOptions& options, std::array<bool, 2>* at_limit) {
+                              const EstimatorOptions& options, std::array<bool, 2>* at_limit,
+                              internal::ModelMixture* mixture) {
   const MotionPrior start = internal::StartingMotionPrior(model, options);
   if (at_limit != nullptr) *at_limit = {false, false};
+  if (mixture != nullptr) *mixture = internal::ModelMixture();
   if (options.prior.motion_psd > 0.0 && !options.prior.estimate_theta_std) return start;
   MotionPriorTuner tuner(model.theta_std, internal::TunedModels(options),
                          options.prior.estimate_theta_std, model.taxel_pitch / std::sqrt(12.0));
   tuner.set_rate_variance_averaging(true);
   const bool leave_one_out =
       options.prior.motion_model == MotionModelChoice::kLeaveOneOut && options.prior.motion_psd <= 0.0;
-  // Offline the model is chosen by the smoothed readings' leave-one-out
-  // error, each model with its most likely q and std: the smoothed rates are
-  // what counts, and the likelihood (one-step prediction) prefers constant
-  // velocity where constant acceleration smooths better.
+  const bool weigh_models =
+      options.prior.motion_model == MotionModelChoice::kAuto && options.prior.motion_psd <= 0.0;
+  if (weigh_models) tuner.set_conditioning_span(kModelConditioningSpan);
+  // With leave-one-out the model is chosen by the smoothed readings'
+  // leave-one-out error, each model with its most likely q and std.
   struct LeaveOneOutChoice {
     bool found = false;
     MotionModel model = MotionModel::kConstantVelocity;
@@ -249,14 +315,30 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
     bool at_edge = false;
   };
   std::array<LeaveOneOutChoice, 2> by_leave_one_out;
-  // A sensor's filters and its leave-one-out scores read only its own
-  // readings (and BestFor only its own filters): one thread per sensor.
+  std::array<MotionModelWeights, 2> weights;
+  std::array<bool, 2> weighed = {false, false};
+  std::vector<double> times;
+  if (weigh_models) {
+    times.reserve(log.samples.size());
+    for (const TactileSample& s : log.samples) times.push_back(s.t);
+  }
+  // A sensor's filters, its smoothers and its leave-one-out scores read only
+  // its own readings (and BestFor only its own filters): one thread per
+  // sensor.
   const auto run_sensor = [&](int j) {
     for (const TactileSample& s : log.samples) {
       const double reading = j == 0 ? s.theta1 : s.theta2;
       if (!std::isnan(reading)) tuner.Add(j, s.t, reading);
     }
-    if (!leave_one_out || tuner.readings(j) < kOfflinePsdMinReadings) return;
+    if (tuner.readings(j) < kOfflinePsdMinReadings) return;
+    if (weigh_models) {
+      std::vector<double> values;
+      values.reserve(log.samples.size());
+      for (const TactileSample& s : log.samples) values.push_back(j == 0 ? s.theta1 : s.theta2);
+      weighed[j] = WeighMotionModels(tuner, j, times, values, &weights[j]);
+      return;
+    }
+    if (!leave_one_out) return;
     std::vector<std::pair<double, double>> readings;
     readings.reserve(static_cast<std::size_t>(tuner.readings(j)));
     for (const TactileSample& s : log.samples) {
@@ -286,6 +368,23 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
     best.psd(j) = c.psd;
     best.reading_std(j) = c.reading_std;
     if (at_limit != nullptr) (*at_limit)[j] = c.at_edge;
+  }
+  for (int j = 0; j < 2; ++j) {
+    if (!weighed[j]) continue;
+    const MotionModelWeights& w = weights[j];
+    // The solve's model: the one of higher stacking weight.
+    const int chosen = w.acceleration_weight > 0.5 ? 1 : 0, other = 1 - chosen;
+    best.model[j] = chosen == 1 ? MotionModel::kConstantAcceleration : MotionModel::kConstantVelocity;
+    best.psd(j) = w.psd[chosen];
+    best.reading_std(j) = w.reading_std[chosen];
+    if (at_limit != nullptr) (*at_limit)[j] = w.at_edge[chosen];
+    if (mixture == nullptr) continue;
+    const auto of_other = [&](double acceleration_share) {
+      return chosen == 1 ? 1.0 - acceleration_share : acceleration_share;
+    };
+    mixture->SetAngle(j, of_other(w.acceleration_weight), of_other(w.acceleration_probability),
+                      w.smoothing[chosen].mean, w.smoothing[chosen].covariance,
+                      w.smoothing[other].mean, w.smoothing[other].covariance);
   }
   return best;
 }
@@ -323,6 +422,10 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
   }
   if (log.samples.empty()) {
     *error = "the log has no rows";
+    return false;
+  }
+  if (const std::string unit = TimeUnitError(log.samples); !unit.empty()) {
+    *error = unit;
     return false;
   }
   std::array<int, 2> readings{};
@@ -368,14 +471,16 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
   // Offline, the prior is chosen from the whole log; online, as the
   // readings come.
   std::array<bool, 2> psd_at_limit{};
-  const MotionPrior prior = ChooseMotionPrior(model, log, options, &psd_at_limit);
+  internal::ModelMixture mixture;
+  const MotionPrior prior = ChooseMotionPrior(model, log, options, &psd_at_limit, &mixture);
   const std::uint32_t psd_flags =
       psd_at_limit[0] || psd_at_limit[1] ? StateFlag::kMotionPsdAtLimit : 0u;
   const bool ok =
       mode == EstimationMode::kBatch
-          ? internal::EstimateBatch(model, log, options, prior, psd_flags, &out, report, error,
+          ? internal::EstimateBatch(model, log, options, prior, &mixture, psd_flags, &out, report,
+                                    error,
                                     progress, observer)
-          : EstimateFixedLag(model, log, options, prior, psd_flags, &out, report, error,
+          : EstimateFixedLag(model, log, options, prior, mixture, psd_flags, &out, report, error,
                              &tracker, observer);
   if (!ok) return false;
   report->motion_prior = prior;

@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "csv.h"
-#include "model_parse.h"
+#include "estimator_options_internal.h"
 #include "yaml_util.h"
 
 namespace cradle {
@@ -27,64 +27,103 @@ ContactGeometry Model::contact_geometry() const {
   return geometry;
 }
 
-bool Model::IsValid(std::string* error) const {
+namespace internal {
+
+// The first value out of range (Model::IsValid): true with the problem and
+// the key it concerns, dotted as in the file ("sensor.theta_std"), so that
+// the parser names the key's line; false when every value is in range.
+bool FindModelProblem(const Model& model, std::string* key, std::string* problem) {
   std::ostringstream why;
-  std::string problem;
+  std::string object_problem;
+  const double arm_radius = model.arm_radius, taxel_pitch = model.taxel_pitch,
+               theta_std = model.theta_std;
+  const Eigen::Vector2d& arm_offset = model.arm_offset;
+  const Eigen::Vector2d& link_lengths = model.link_lengths;
+  const Eigen::Vector2d& arm_offset_std = model.arm_offset_std;
+  const auto pair = [](const Eigen::Vector2d& v) {
+    return "[" + FormatNumber(v(0)) + ", " + FormatNumber(v(1)) + "]";
+  };
   if (!std::isfinite(arm_radius) || arm_radius <= 0.0) {
+    *key = "arm_radius";
     why << "arm_radius must be a positive length in metres, got " << arm_radius;
   } else if (arm_radius > 2.0) {
+    *key = "arm_radius";
     why << "arm_radius " << arm_radius
         << " m is implausibly large (lengths are in metres, not mm)";
   } else if (!arm_offset.allFinite() || arm_offset.norm() > 20.0) {
+    *key = "arm_offset";
     why << "arm_offset must be finite and within 20 m (lengths are in metres)";
   } else if (arm_offset.norm() <= 2.0 * arm_radius) {
+    *key = "arm_offset";
     why << "arm_offset (" << arm_offset(0) << ", " << arm_offset(1)
         << ") puts the arm centres " << arm_offset.norm()
         << " m apart, less than two arm radii: the arms overlap";
   } else if (!link_lengths.allFinite() || link_lengths.minCoeff() <= 0.0) {
+    *key = "link_lengths";
     why << "link_lengths must be two positive lengths in metres";
   } else if (link_lengths.maxCoeff() > 20.0) {
+    *key = "link_lengths";
     why << "link_lengths are implausibly large (lengths are in metres, not mm)";
   } else if (link_lengths.sum() < arm_offset.norm() - 2.0 * arm_radius) {
+    *key = "link_lengths";
     why << "link_lengths " << link_lengths(0) << " + " << link_lengths(1) << " m cannot span the "
         << arm_offset.norm() - 2.0 * arm_radius << " m gap between the arms";
   } else if (!std::isfinite(theta_std) || theta_std <= 0.0) {
+    *key = "sensor.theta_std";
     why << "sensor.theta_std must be a positive angle in radians (the estimators weight each "
            "reading by 1 / theta_std^2), got "
         << theta_std;
   } else if (theta_std > 0.5) {
+    *key = "sensor.theta_std";
     why << "sensor.theta_std " << theta_std
         << " rad is implausibly large (angles are in radians, not degrees)";
   } else if (!std::isfinite(taxel_pitch) || taxel_pitch < 0.0 || taxel_pitch > 0.5) {
+    *key = "sensor.taxel_pitch";
     why << "sensor.taxel_pitch must be an angle in radians in [0, 0.5] (0: readings not "
            "quantized), got "
         << taxel_pitch;
   } else if (theta_std < 0.999 * taxel_pitch / std::sqrt(12.0)) {
-    why << "sensor.theta_std " << theta_std << " rad is below the quantization of taxel_pitch "
-        << taxel_pitch << " rad alone (pitch / sqrt(12) = " << taxel_pitch / std::sqrt(12.0)
+    *key = "sensor.theta_std";
+    why << "sensor.theta_std " << theta_std
+        << " rad is below the quantization of taxel_pitch alone (pitch / sqrt(12) = "
+        << taxel_pitch / std::sqrt(12.0)
         << " rad): theta_std is the readings' whole std, quantization included";
-  } else if (!(arm_radius_std >= 0.0 && arm_radius_std <= 0.5 * arm_radius)) {
+  } else if (!(model.arm_radius_std >= 0.0 && model.arm_radius_std <= 0.5 * arm_radius)) {
+    *key = "arm_radius_std";
     why << "arm_radius_std must be a length in metres in [0, arm_radius / 2], got "
-        << arm_radius_std;
+        << model.arm_radius_std;
   } else if (!(arm_offset_std.minCoeff() >= 0.0 && arm_offset_std.maxCoeff() <= 0.1)) {
-    why << "arm_offset_std must be lengths in metres in [0, 0.1] (not mm), got ("
-        << arm_offset_std(0) << ", " << arm_offset_std(1) << ")";
-  } else if (!(theta_bias_std >= 0.0 && theta_bias_std <= 0.2)) {
+    *key = "arm_offset_std";
+    why << "arm_offset_std must be lengths in metres in [0, 0.1] (not mm), got "
+        << pair(arm_offset_std);
+  } else if (!(model.theta_bias_std >= 0.0 && model.theta_bias_std <= 0.2)) {
+    *key = "sensor.theta_bias_std";
     why << "sensor.theta_bias_std must be an angle in radians in [0, 0.2] (not degrees), got "
-        << theta_bias_std;
-  } else if (!std::isfinite(min_abs_sin) || min_abs_sin <= 0.0 || min_abs_sin >= 1.0) {
-    why << "min_abs_sin must be in (0, 1), got " << min_abs_sin;
-  } else if (!std::isfinite(slip_speed_threshold_mps) || slip_speed_threshold_mps <= 0.0 ||
-             slip_speed_threshold_mps > kMaxSlipSpeedThresholdMps) {
+        << model.theta_bias_std;
+  } else if (!std::isfinite(model.min_abs_sin) || model.min_abs_sin <= 0.0 ||
+             model.min_abs_sin >= 1.0) {
+    *key = "min_abs_sin";
+    why << "min_abs_sin must be in (0, 1), got " << model.min_abs_sin;
+  } else if (!(model.slip_speed_threshold_mps > 0.0 &&
+               model.slip_speed_threshold_mps <= kMaxSlipSpeedThresholdMps)) {
+    *key = "slip_speed_threshold";
     why << "slip_speed_threshold must be a speed in (0, " << kMaxSlipSpeedThresholdMps
-        << "] m/s, got " << slip_speed_threshold_mps;
-  } else if (has_object && !object.IsValid(contact_geometry(), &problem)) {
-    why << "object: " << problem;
+        << "] m/s (not mm/s), got " << model.slip_speed_threshold_mps;
+  } else if (model.has_object &&
+             !model.object.IsValid(model.contact_geometry(), &object_problem)) {
+    *key = "object";
+    why << "object: " << object_problem;
   } else {
-    return true;
+    return false;
   }
-  if (error != nullptr) *error = why.str();
-  return false;
+  *problem = why.str();
+  return true;
+}
+
+}  // namespace internal
+
+bool Model::IsValid(std::string* error) const {
+  return internal::HasNoProblem(*this, internal::FindModelProblem, error);
 }
 
 namespace internal {
@@ -269,6 +308,7 @@ bool ParseObject(const YamlReader& reader, const YAML::Node& section,
   return true;
 }
 
+// The model at `root`, and its `estimator:` section into `options`.
 bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
                 EstimatorOptions* options, std::string* error) {
   if (!reader.CheckKeys(root, "the model",
@@ -294,41 +334,6 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
       !reader.GetDouble(sensor, "theta_bias_std", false, &parsed.theta_bias_std, error)) {
     return false;
   }
-  // Tolerances, checked here for the key's own line (IsValid checks them again).
-  if (!(parsed.arm_radius_std >= 0.0) ||
-      (parsed.arm_radius_std > 0.0 && !(parsed.arm_radius_std <= 0.5 * parsed.arm_radius))) {
-    *error = reader.Where(root["arm_radius_std"]) +
-             "arm_radius_std must be a length in metres in [0, arm_radius / 2], got " +
-             internal::FormatNumber(parsed.arm_radius_std);
-    return false;
-  }
-  if (!(parsed.arm_offset_std.minCoeff() >= 0.0 && parsed.arm_offset_std.maxCoeff() <= 0.1)) {
-    *error = reader.Where(root["arm_offset_std"]) +
-             "arm_offset_std must be lengths in metres in [0, 0.1] (not mm), got [" +
-             internal::FormatNumber(parsed.arm_offset_std(0)) + ", " +
-             internal::FormatNumber(parsed.arm_offset_std(1)) + "]";
-    return false;
-  }
-  if (!(parsed.theta_bias_std >= 0.0 && parsed.theta_bias_std <= 0.2)) {
-    *error = reader.Where(sensor["theta_bias_std"]) +
-             "sensor.theta_bias_std must be an angle in radians in [0, 0.2] (not degrees), got " +
-             internal::FormatNumber(parsed.theta_bias_std);
-    return false;
-  }
-  if (!(parsed.theta_std > 0.0)) {
-    *error = reader.Where(sensor["theta_std"]) +
-             "sensor.theta_std must be a positive angle in radians (the estimators weight each "
-             "reading by 1 / theta_std^2), got " + internal::FormatNumber(parsed.theta_std);
-    return false;
-  }
-  if (parsed.taxel_pitch > 0.0 && parsed.theta_std < 0.999 * parsed.taxel_pitch / std::sqrt(12.0)) {
-    *error = reader.Where(sensor["theta_std"]) + "sensor.theta_std " +
-             internal::FormatNumber(parsed.theta_std) +
-             " rad is below the quantization of taxel_pitch alone (pitch / sqrt(12) = " +
-             internal::FormatNumber(parsed.taxel_pitch / std::sqrt(12.0)) +
-             " rad): theta_std is the readings' whole std, quantization included";
-    return false;
-  }
   YAML::Node object;
   if (!reader.GetMap(root, "object", false, &object, error) ||
       (object && !ParseObject(reader, object, parsed.link_lengths, &parsed.object, error)) ||
@@ -337,23 +342,16 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
     return false;
   }
   parsed.has_object = static_cast<bool>(object);
-  if (!(parsed.slip_speed_threshold_mps > 0.0 &&
-        parsed.slip_speed_threshold_mps <= kMaxSlipSpeedThresholdMps)) {
-    *error = reader.Where(root["slip_speed_threshold"]) +
-             "slip_speed_threshold must be a speed in (0, " +
-             internal::FormatNumber(kMaxSlipSpeedThresholdMps) + "] m/s (not mm/s), got " +
-             internal::FormatNumber(parsed.slip_speed_threshold_mps);
-    return false;
-  }
   YAML::Node estimator;
   EstimatorOptions parsed_options;
   if (!reader.GetMap(root, "estimator", false, &estimator, error) ||
       (estimator && !ParseEstimatorOptions(reader, estimator, &parsed_options, error))) {
     return false;
   }
-  std::string problem;
-  if (!parsed.IsValid(&problem) || !parsed_options.IsValid(&problem)) {
-    *error = reader.path() + ": " + problem;
+  std::string key, problem;
+  if (FindModelProblem(parsed, &key, &problem) ||
+      FindEstimatorOptionsProblem(parsed_options, &key, &problem)) {
+    *error = reader.WhereKey(root, key) + problem;
     return false;
   }
   *model = parsed;

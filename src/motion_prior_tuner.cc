@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 namespace cradle {
 namespace {
@@ -51,6 +52,23 @@ double Median(std::vector<double>* values) {
   const auto middle = values->begin() + static_cast<long>(values->size() / 2);
   std::nth_element(values->begin(), middle, values->end());
   return *middle;
+}
+
+// A robust line through (t, value) pairs, its value at the first t
+// (Theil-Sen: the median of the pairwise slopes, then the median
+// intercept), which one or two outliers among five cannot move.
+void TheilSenLine(const std::vector<std::pair<double, double>>& points, double* intercept,
+                  double* slope) {
+  const double t0 = points.front().first;
+  std::vector<double> slopes, intercepts;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    for (std::size_t j = i + 1; j < points.size(); ++j) {
+      slopes.push_back((points[j].second - points[i].second) / (points[j].first - points[i].first));
+    }
+  }
+  *slope = Median(&slopes);
+  for (const auto& [time, value] : points) intercepts.push_back(value - *slope * (time - t0));
+  *intercept = Median(&intercepts);
 }
 
 // The transition over dt and the unit-PSD discrete noise (white_noise.h).
@@ -348,6 +366,20 @@ void internal::FilterBank<N>::Resize(std::size_t n) {
     v->assign(n, 0.0);
   }
   variance_product.assign(n, 1.0);
+  for (std::vector<double>* v : {&first_inliers, &first_outliers, &first_sum_normalized_squares,
+                                 &first_sum_log_variance}) {
+    v->assign(n, 0.0);
+  }
+}
+
+template <int N>
+void internal::FilterBank<N>::KeepFirstSums() {
+  first_inliers = inliers;
+  first_outliers = outliers;
+  first_sum_normalized_squares = sum_normalized_squares;
+  for (std::size_t i = 0; i < size; ++i) {
+    first_sum_log_variance[i] = sum_log_variance[i] + std::log(variance_product[i]);
+  }
 }
 
 template <int N>
@@ -369,6 +401,14 @@ void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
   Sensor& sensor = sensors_[sensor_index];
   ++sensor.readings;
   const auto step_all = [&](double time, double value) {
+    if (conditioning_span_ > 0.0 && !sensor.conditioned &&
+        time - sensor.first.front().first > conditioning_span_) {
+      sensor.velocity.KeepFirstSums();
+      sensor.acceleration.KeepFirstSums();
+      sensor.stated_velocity.KeepFirstSums();
+      sensor.stated_acceleration.KeepFirstSums();
+      sensor.conditioned = true;
+    }
     const double dt = time - sensor.last_t;
     Eigen::Matrix2d transition2, noise2;
     Eigen::Matrix3d transition3, noise3;
@@ -383,20 +423,11 @@ void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
   if (sensor.first.size() < kStartReadings) {
     sensor.first.emplace_back(t, reading);
     if (sensor.first.size() < kStartReadings) return;
-    // Start every filter on a robust line through the first readings
-    // (Theil-Sen: the median of the pairwise slopes, then the median
-    // intercept), which one or two outliers among them cannot move.
+    // Start every filter on a robust line through the first readings.
     const auto& first = sensor.first;
     const double t0 = first.front().first;
-    std::vector<double> slopes, intercepts;
-    for (std::size_t i = 0; i < first.size(); ++i) {
-      for (std::size_t j = i + 1; j < first.size(); ++j) {
-        slopes.push_back((first[j].second - first[i].second) / (first[j].first - first[i].first));
-      }
-    }
-    const double slope = Median(&slopes);
-    for (const auto& [time, value] : first) intercepts.push_back(value - slope * (time - t0));
-    const double intercept = Median(&intercepts);
+    double intercept = 0.0, slope = 0.0;
+    TheilSenLine(first, &intercept, &slope);
     const double span = std::max(first.back().first - t0, 1e-6);
     Start(&sensor.velocity, intercept, slope, span);
     Start(&sensor.acceleration, intercept, slope, span);
@@ -624,6 +655,42 @@ double MotionPriorTuner::StdAtPsd(int sensor, MotionModel model, double psd) con
   return KeepsStatedStd(reading_std) ? theta_std_ : reading_std;
 }
 
+template <int N>
+double MotionPriorTuner::ConditionalLogLikelihoodOf(const Bank<N>& bank, bool profile_std) const {
+  double best = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < bank.size; ++i) {
+    const double n = bank.inliers[i] - bank.first_inliers[i];
+    if (n <= 0.0) continue;
+    const double sum_squares = bank.sum_normalized_squares[i] - bank.first_sum_normalized_squares[i];
+    const double sigma_squared =
+        profile_std ? std::clamp(sum_squares / n, min_variance_, max_variance_) : 1.0;
+    const double sum_log_variance = bank.sum_log_variance[i] + std::log(bank.variance_product[i]) -
+                                    bank.first_sum_log_variance[i];
+    const double log_likelihood =
+        n * log_inlier_weight_ + (bank.outliers[i] - bank.first_outliers[i]) * log_outlier_density_ -
+        0.5 * (n * (kLogTwoPi + std::log(sigma_squared * theta_std_ * theta_std_)) +
+               sum_log_variance + sum_squares / sigma_squared);
+    best = std::max(best, log_likelihood);
+  }
+  return best;
+}
+
+double MotionPriorTuner::ConditionalLogLikelihood(int sensor_index, MotionModel model) const {
+  const Sensor& sensor = sensors_[sensor_index];
+  if (!sensor.conditioned) return -std::numeric_limits<double>::infinity();
+  // The banks Best would read: the stated std's where the estimate is near it.
+  MotionModel best_model = MotionModel::kConstantVelocity;
+  const bool stated =
+      estimate_std_ && KeepsStatedStd(BestModel(sensor, false, &best_model).reading_std);
+  const bool profile_std = estimate_std_ && !stated;
+  if (model == MotionModel::kConstantVelocity) {
+    return ConditionalLogLikelihoodOf(stated ? sensor.stated_velocity : sensor.velocity,
+                                      profile_std);
+  }
+  return ConditionalLogLikelihoodOf(stated ? sensor.stated_acceleration : sensor.acceleration,
+                                    profile_std);
+}
+
 double MotionPriorTuner::BestLogLikelihood(int sensor, MotionModel model) const {
   return model == MotionModel::kConstantVelocity
              ? BestOf(sensors_[sensor].velocity, velocity_, estimate_std_).log_likelihood
@@ -632,13 +699,27 @@ double MotionPriorTuner::BestLogLikelihood(int sensor, MotionModel model) const 
 
 namespace {
 
-template <int N>
-double LeaveOneOutErrorOf(const std::vector<std::pair<double, double>>& readings, double psd,
-                          double reading_std, double score_std, std::size_t max_readings) {
+// A Kalman filter + RTS smoother of one sensor's readings `values` at
+// `times` (NaN: no reading at that time, a prediction only) under PSD q and
+// reading std sigma, from the first reading on (with `robust_start`, the
+// tuner's robust line through the first readings; else the line through
+// the first and fifth). Readings the filter takes for outliers (as the
+// tuner does) are not updated with. `visit(k, mean,
+// covariance, updated)` is called for every k from the last to the first
+// reading's, with the smoothed state there; false with fewer than
+// kStartReadings + 2 readings.
+template <int N, typename Visit>
+bool SmoothReadings(const std::vector<double>& times, const std::vector<double>& values,
+                    double psd, double reading_std, bool robust_start, const Visit& visit) {
   using Vector = Eigen::Matrix<double, N, 1>;
   using Matrix = Eigen::Matrix<double, N, N>;
-  const std::size_t n = std::min(readings.size(), max_readings);
-  if (n < kStartReadings + 2) return std::numeric_limits<double>::infinity();
+  const std::size_t n = times.size();
+  std::vector<std::size_t> reading_index;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!std::isnan(values[k])) reading_index.push_back(k);
+  }
+  if (reading_index.size() < kStartReadings + 2) return false;
+  const std::size_t begin = reading_index[0];
   const double variance = reading_std * reading_std;
   const double log_outlier_density = std::log(0.01 / (2.0 * kPi));
   const double log_inlier_weight = std::log1p(-0.01);
@@ -646,58 +727,129 @@ double LeaveOneOutErrorOf(const std::vector<std::pair<double, double>>& readings
   std::vector<Matrix> cov_f(n), cov_p(n), transition(n);
   std::vector<char> used(n, 0);
   // Start near what the tuner does: the line through the first and fifth
-  // readings (the start matters little to a whole-log score).
-  const double t0 = readings[0].first;
-  const double span = std::max(readings[kStartReadings - 1].first - t0, 1e-6);
+  // readings (the start matters little to a whole-log smoother).
+  const double t0 = times[begin];
+  const std::size_t fifth = reading_index[kStartReadings - 1];
+  const double span = std::max(times[fifth] - t0, 1e-6);
   Vector mean = Vector::Zero();
-  mean(0) = readings[0].second;
-  mean(1) = (readings[kStartReadings - 1].second - readings[0].second) / span;
+  mean(0) = values[begin];
+  mean(1) = (values[fifth] - values[begin]) / span;
+  if (robust_start) {
+    std::vector<std::pair<double, double>> first;
+    for (std::size_t i = 0; i < kStartReadings; ++i) {
+      first.emplace_back(times[reading_index[i]], values[reading_index[i]]);
+    }
+    TheilSenLine(first, &mean(0), &mean(1));
+  }
   Matrix cov = Matrix::Zero();
   cov(0, 0) = 2.0 * variance;
   cov(1, 1) = 8.0 * variance / (span * span);
   if constexpr (N == 3) cov(2, 2) = 64.0 * variance / (span * span * span * span);
   double last_t = t0;
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = begin; k < n; ++k) {
     Matrix f, unit_noise;
-    Discretize(readings[k].first - last_t, &f, &unit_noise);
-    last_t = readings[k].first;
+    Discretize(times[k] - last_t, &f, &unit_noise);
+    last_t = times[k];
     transition[k] = f;
     mean = f * mean;
     cov = f * cov * f.transpose() + psd * unit_noise;
     mean_p[k] = mean;
     cov_p[k] = cov;
-    const double innovation = readings[k].second - mean(0);
-    const double s = cov(0, 0) + variance;
-    const double log_inlier =
-        log_inlier_weight - 0.5 * (kLogTwoPi + std::log(s) + innovation * innovation / s);
-    if (log_inlier >= log_outlier_density) {
-      used[k] = 1;
-      const Vector gain = cov.col(0) / s;
-      mean += gain * innovation;
-      cov -= gain * cov.row(0);
-      cov = 0.5 * (cov + cov.transpose());
+    if (!std::isnan(values[k])) {
+      const double innovation = values[k] - mean(0);
+      const double s = cov(0, 0) + variance;
+      const double log_inlier =
+          log_inlier_weight - 0.5 * (kLogTwoPi + std::log(s) + innovation * innovation / s);
+      if (log_inlier >= log_outlier_density) {
+        used[k] = 1;
+        const Vector gain = cov.col(0) / s;
+        mean += gain * innovation;
+        cov -= gain * cov.row(0);
+        cov = 0.5 * (cov + cov.transpose());
+      }
     }
     mean_f[k] = mean;
     cov_f[k] = cov;
   }
-  // RTS backwards, scoring each reading on its smoothed marginal.
-  double sum = 0.0;
   Vector mean_s = mean_f[n - 1];
   Matrix cov_s = cov_f[n - 1];
-  for (std::size_t i = n; i-- > 0;) {
-    if (i + 1 < n) {
-      const Matrix gain = cov_f[i] * transition[i + 1].transpose() *
-                          cov_p[i + 1].ldlt().solve(Matrix::Identity());
-      mean_s = mean_f[i] + gain * (mean_s - mean_p[i + 1]);
-      cov_s = cov_f[i] + gain * (cov_s - cov_p[i + 1]) * gain.transpose();
+  for (std::size_t k = n; k-- > begin;) {
+    if (k + 1 < n) {
+      const Matrix gain = cov_f[k] * transition[k + 1].transpose() *
+                          cov_p[k + 1].ldlt().solve(Matrix::Identity());
+      mean_s = mean_f[k] + gain * (mean_s - mean_p[k + 1]);
+      cov_s = cov_f[k] + gain * (cov_s - cov_p[k + 1]) * gain.transpose();
     }
-    const double e = readings[i].second - mean_s(0);
+    visit(k, mean_s, cov_s, used[k] != 0);
+  }
+  return true;
+}
+
+template <int N>
+double LeaveOneOutErrorOf(const std::vector<std::pair<double, double>>& readings, double psd,
+                          double reading_std, double score_std, std::size_t max_readings) {
+  const std::size_t n = std::min(readings.size(), max_readings);
+  std::vector<double> times(n), values(n);
+  for (std::size_t i = 0; i < n; ++i) std::tie(times[i], values[i]) = readings[i];
+  const double variance = reading_std * reading_std;
+  // Each reading scored on its smoothed marginal.
+  double sum = 0.0;
+  const auto score = [&](std::size_t i, const Eigen::Matrix<double, N, 1>& mean_s,
+                         const Eigen::Matrix<double, N, N>& cov_s, bool used) {
+    const double e = values[i] - mean_s(0);
     // A reading not updated with is already left out of the smoother.
-    const double h = used[i] ? std::min(cov_s(0, 0) / variance, 0.999) : 0.0;
+    const double h = used ? std::min(cov_s(0, 0) / variance, 0.999) : 0.0;
     const double r = e / (1.0 - h) / score_std;
     sum += std::min(r * r, 9.0);
+  };
+  if (!SmoothReadings<N>(times, values, psd, reading_std, false, score)) {
+    return std::numeric_limits<double>::infinity();
   }
   return sum / static_cast<double>(n);
+}
+
+template <int N>
+bool SmoothAngleOf(const std::vector<double>& times, const std::vector<double>& values,
+                   double psd, double reading_std, AngleSmoothing* out) {
+  const std::size_t n = times.size();
+  out->mean.assign(n, Eigen::Vector2d::Zero());
+  out->covariance.assign(n, Eigen::Matrix2d::Zero());
+  out->leave_one_out_log_density.clear();
+  const double variance = reading_std * reading_std;
+  const double log_outlier_density = std::log(0.01 / (2.0 * kPi));
+  const double log_inlier_weight = std::log1p(-0.01);
+  std::size_t first = n, readings = 0, updated = 0;
+  const auto keep = [&](std::size_t k, const Eigen::Matrix<double, N, 1>& mean_s,
+                        const Eigen::Matrix<double, N, N>& cov_s, bool used) {
+    first = k;
+    readings += !std::isnan(values[k]);
+    updated += used;
+    out->mean[k] = mean_s.template head<2>();
+    out->covariance[k] = cov_s.template topLeftCorner<2, 2>();
+    if (std::isnan(values[k])) return;
+    // The leave-one-out predictive density of the reading: for a reading
+    // updated with, mean z - e / (1 - h) and variance sigma^2 / (1 - h)
+    // (h = P_s(theta) / sigma^2); else the smoothed marginal plus sigma^2.
+    // With the outlier density's share, as the filter's test.
+    const double e = values[k] - mean_s(0);
+    const double h = used ? std::min(cov_s(0, 0) / variance, 0.999) : 0.0;
+    const double r = used ? e / (1.0 - h) : e;
+    const double v = used ? variance / (1.0 - h) : variance + cov_s(0, 0);
+    const double log_inlier = log_inlier_weight - 0.5 * (kLogTwoPi + std::log(v) + r * r / v);
+    out->leave_one_out_log_density.push_back(
+        std::max(log_inlier, log_outlier_density) +
+        std::log1p(std::exp(-std::abs(log_inlier - log_outlier_density))));
+  };
+  if (!SmoothReadings<N>(times, values, psd, reading_std, true, keep)) return false;
+  // A filter that took most readings for outliers has lost the angle.
+  if (2 * updated < readings) return false;
+  // Before the first reading: its smoothed state.
+  for (std::size_t k = 0; k < first; ++k) {
+    out->mean[k] = out->mean[first];
+    out->covariance[k] = out->covariance[first];
+  }
+  std::reverse(out->leave_one_out_log_density.begin(), out->leave_one_out_log_density.end());
+  return true;
 }
 
 }  // namespace
@@ -708,6 +860,13 @@ double LeaveOneOutError(const std::vector<std::pair<double, double>>& readings, 
   return model == MotionModel::kConstantAcceleration
              ? LeaveOneOutErrorOf<3>(readings, psd, reading_std, score_std, max_readings)
              : LeaveOneOutErrorOf<2>(readings, psd, reading_std, score_std, max_readings);
+}
+
+bool SmoothAngle(const std::vector<double>& times, const std::vector<double>& readings,
+                 MotionModel model, double psd, double reading_std, AngleSmoothing* smoothing) {
+  return model == MotionModel::kConstantAcceleration
+             ? SmoothAngleOf<3>(times, readings, psd, reading_std, smoothing)
+             : SmoothAngleOf<2>(times, readings, psd, reading_std, smoothing);
 }
 
 }  // namespace cradle

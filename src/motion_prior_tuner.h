@@ -69,7 +69,13 @@ struct FilterBank {
   std::vector<double> log_argument, log_of_argument;  // a cached log for the outlier test
   // One reading's intermediate values, per filter.
   std::vector<double> innovation, innovation_variance, sigma_squared;
+  // The sums above over the readings before the conditioning span's end
+  // (MotionPriorTuner::set_conditioning_span): what the conditional
+  // likelihood subtracts.
+  std::vector<double> first_inliers, first_outliers, first_sum_normalized_squares,
+      first_sum_log_variance;
   void Resize(std::size_t n);
+  void KeepFirstSums();
 };
 
 }  // namespace internal
@@ -113,6 +119,22 @@ class MotionPriorTuner {
   double BestLogLikelihood(int sensor, MotionModel model) const;
 
   int readings(int sensor) const { return sensors_[sensor].readings; }
+
+  // The models compared on the readings after the first `seconds` of each
+  // sensor's readings, given those (a partial Bayes factor): the
+  // log-likelihood of z(t > t0 + span) given z(t <= t0 + span), q and the
+  // std per model the most likely of that conditional likelihood. Neither
+  // model's start then decides the comparison: the whole-log likelihood
+  // makes constant acceleration pay for its vague start of theta_ddot
+  // (log(start width / posterior width), 7-11 nats at 100 Hz - 1 kHz),
+  // which constant velocity never pays. Set before the first Add; 0 (the
+  // default): no conditional likelihood is kept.
+  void set_conditioning_span(double seconds) { conditioning_span_ = seconds; }
+  // The conditional log-likelihood of `sensor`'s readings under `model`
+  // (the highest over its q grid, with the bank Best would use: the stated
+  // std's near it); -inf when that model is not considered or the readings
+  // do not outlast the conditioning span.
+  double ConditionalLogLikelihood(int sensor, MotionModel model) const;
 
   // With a margin m > 0, where the readings cannot rule out the grid's
   // smallest q (its log-likelihood within m of the maximum), Best (and
@@ -172,6 +194,8 @@ class MotionPriorTuner {
     Bank<2> stated_velocity;
     Bank<3> stated_acceleration;
     std::vector<std::pair<double, double>> first;  // (t, reading) until started
+    double first_t = 0.0;
+    bool conditioned = false;  // the first sums are kept
     double last_t = 0.0;
     int readings = 0;
   };
@@ -188,6 +212,8 @@ class MotionPriorTuner {
   template <int N>
   double LogLikelihoodAt(const Bank<N>& bank, std::size_t i, double sigma_squared,
                          double* variance) const;
+  template <int N>
+  double ConditionalLogLikelihoodOf(const Bank<N>& bank, bool profile_std) const;
   template <int N>
   double StdAtPsdOf(const Bank<N>& bank, const Candidates& candidates, double psd) const;
   template <int N>
@@ -207,6 +233,7 @@ class MotionPriorTuner {
   double theta_std_;
   bool estimate_std_;
   double psd_upper_margin_ = 0.0;
+  double conditioning_span_ = 0.0;
   bool rate_variance_averaging_ = false;
   BankInstructionSet instruction_set_ = WidestBankInstructionSet();
   double min_variance_;  // of the estimated std, in units of theta_std_^2
@@ -234,6 +261,23 @@ class MotionPriorTuner {
 double LeaveOneOutError(const std::vector<std::pair<double, double>>& readings, MotionModel model,
                         double psd, double reading_std, double score_std,
                         std::size_t max_readings = 50000);
+
+// One sensor's angle smoothed (Kalman filter + RTS, started on the tuner's
+// robust line through the first readings, the outlier test as
+// LeaveOneOutError's) under `model` with PSD q and reading
+// std sigma: at each of `times` (NaN readings: none at that time) the
+// smoothed theta and theta_dot and their covariance (before the first
+// reading, the first reading's), and per reading, in order, the log of
+// its leave-one-out predictive density (with the 1 % outlier density).
+struct AngleSmoothing {
+  std::vector<Eigen::Vector2d> mean;
+  std::vector<Eigen::Matrix2d> covariance;
+  std::vector<double> leave_one_out_log_density;
+};
+// False (and `smoothing` not usable) with fewer than 7 readings, or when
+// the filter took most readings for outliers (it lost the angle).
+bool SmoothAngle(const std::vector<double>& times, const std::vector<double>& readings,
+                 MotionModel model, double psd, double reading_std, AngleSmoothing* smoothing);
 
 }  // namespace cradle
 

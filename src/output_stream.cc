@@ -48,6 +48,7 @@ bool OutputStream::Write(const std::string& text, std::string* error) {
     const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
+      NoteOutputWriteFailed();
       *error = (path_ == "-" ? std::string("stdout") : path_) +
                ": write failed: " + std::strerror(errno);
       return false;

@@ -94,10 +94,14 @@ Values PlottedColumns(const std::array<double, kNumStateColumns>& v, const doubl
           v[StateColumn::kP3y]};
 }
 
-// The 14 plotted values of a row (columns 2..15) and their std.
-void PlotValues(const StateRow& row, const StateRow& first, double r_a, bool has_std,
+// The 14 plotted values of a row (columns 2..15) and their std. The roll
+// is measured from `origin`, a row shared by every curve: an origin of the
+// curve's own would shift each by its own first error, and its band, of
+// theta alone, would not be the band of the difference drawn.
+void PlotValues(const StateRow& row, const StateRow& origin, double r_a, bool has_std,
                 Values* value, Values* sd) {
-  const double start[2] = {first.value[StateColumn::kTheta1], first.value[StateColumn::kTheta2]};
+  const double start[2] = {origin.value[StateColumn::kTheta1],
+                           origin.value[StateColumn::kTheta2]};
   *value = PlottedColumns(row.value, start, r_a);
   if (!has_std) {
     sd->fill(0.0);
@@ -127,19 +131,19 @@ struct Series {
   std::vector<Values> values, sds, errors;
 };
 
-std::string SeriesData(const StateTrajectory& trajectory, const StateTrajectory* truth, double r_a,
-                       Series* series) {
+std::string SeriesData(const StateTrajectory& trajectory, const StateTrajectory* truth,
+                       const StateRow& origin, double r_a, Series* series) {
   std::string out;
   Values value, sd, truth_value, truth_sd, difference;
   for (std::size_t k = 0; k < trajectory.rows.size(); ++k) {
-    PlotValues(trajectory.rows[k], trajectory.rows.front(), r_a, trajectory.has_std, &value, &sd);
+    PlotValues(trajectory.rows[k], origin, r_a, trajectory.has_std, &value, &sd);
     out += TimeNum(trajectory.rows[k].t);
     for (double v : value) out += ' ' + Num(v);
     for (double s : sd) out += ' ' + Num(s);
     series->values.push_back(value);
     series->sds.push_back(sd);
     if (truth != nullptr) {
-      PlotValues(truth->rows[k], truth->rows.front(), r_a, false, &truth_value, &truth_sd);
+      PlotValues(truth->rows[k], origin, r_a, false, &truth_value, &truth_sd);
       for (int c = 0; c < kValueColumns; ++c) {
         difference[c] = value[c] - truth_value[c];
         out += ' ' + Num(difference[c]);
@@ -398,44 +402,28 @@ struct Figure {
   int width = 0, height = 0;
 };
 
-std::string ScreenMargins(double left, double right, double bottom, double top) {
-  return "set lmargin at screen " + Num(left) + "\nset rmargin at screen " + Num(right) +
-         "\nset bmargin at screen " + Num(bottom) + "\nset tmargin at screen " + Num(top) + "\n";
-}
-
 // Panels of `rows` quantities, link 1 left and link 2 right, under one key
 // on a line of its own beneath the title.
 Figure TimeFigure(const std::string& name, const std::vector<Series>& series,
                   const std::vector<Quantity>& rows, bool error, const std::string& title,
                   const PlotOptions& options) {
   Figure figure{name, "", options.width_px, options.height_px};
-  const double px = 1.0 / options.height_px;  // one pixel, in screen units
-  const double left = 0.07, right = 0.98, gap = 0.08;
-  const double bottom = 50 * px, top = 1.0 - 92 * px, vgap = 62 * px;
-  const double width = (right - left - gap) / 2;
-  const double count = static_cast<double>(rows.size());
-  const double height = (top - bottom - (count - 1) * vgap) / count;
+  const internal::PanelGrid grid(rows.size(), options.height_px);
   std::ostringstream out;
   out << "set multiplot title " << Quote(title) << "\n";
   for (std::size_t r = 0; r < rows.size(); ++r) {
     // Time runs along every panel; the bottom row says so.
     out << (r + 1 == rows.size() ? "set xlabel \"t (s)\"\n" : "unset xlabel\n");
     for (int link = 0; link < 2; ++link) {
-      const double x0 = left + link * (width + gap);
-      const double y1 = top - static_cast<double>(r) * (height + vgap);
-      out << ScreenMargins(x0, x0 + width, y1 - height, y1);
+      out << grid.Margins(r, link);
       const std::string what = std::string(rows[r].name) + ", link " + std::to_string(link + 1);
       out << TimePanel(series, rows[r].column + link, error ? "error of " + what : what,
                        std::string(error ? "error (" : "") + rows[r].unit + (error ? ")" : ""),
                        rows[r].unit, error);
     }
   }
-  // The key: an empty plot across the figure, its entries in the series' order.
-  out << ScreenMargins(0.02, 0.98, top + 34 * px, top + 54 * px)
-      << "unset title\nunset xlabel\nunset ylabel\nunset border\nunset tics\nunset grid\n"
-         "set xrange [0:1]\nset yrange [0:1]\n"
-         "set key at screen 0.5,"
-      << Num(top + 44 * px) << " center center horizontal noenhanced samplen 3\nplot ";
+  // The key's entries in the series' order.
+  out << grid.KeyPlot();
   bool first = true;
   for (const Series& s : series) {
     if (error && s.is_truth) continue;
@@ -462,9 +450,12 @@ void FitCanvas(double dx, double dy, const PlotOptions& options, Figure* figure)
 // Each file WriteFigures hands to gnuplot, by name.
 using Files = std::vector<std::pair<std::string, std::string>>;
 
-std::vector<std::string> FigureNames(bool errors, bool contacts) {
-  std::vector<std::string> names = {"links", "velocities", "joint_path", "snapshots"};
-  if (errors) names.push_back("errors");
+// The figures drawn: those of the states where there are any (a truth or
+// an estimate), the errors where there are both, the contacts with forces.
+std::vector<std::string> FigureNames(bool has_truth, std::size_t estimates, bool contacts) {
+  std::vector<std::string> names;
+  if (has_truth || estimates > 0) names = {"links", "velocities", "joint_path", "snapshots"};
+  if (has_truth && estimates > 0) names.push_back("errors");
   if (contacts) names.push_back("contacts");
   return names;
 }
@@ -474,10 +465,12 @@ std::vector<std::string> DataNames(bool has_truth, std::size_t estimates,
   std::vector<std::string> names;
   if (has_truth) names.push_back("truth.dat");
   for (std::size_t i = 0; i < estimates; ++i) names.push_back("estimate" + std::to_string(i) + ".dat");
-  names.push_back("snapshots_reference.dat");
-  if (has_truth && estimates > 0) names.push_back("snapshots_estimate.dat");
-  names.push_back("time_marks.dat");
-  for (const std::string& name : internal::ContactDataNames(contacts, has_truth)) {
+  if (has_truth || estimates > 0) {
+    names.push_back("snapshots_reference.dat");
+    if (has_truth && estimates > 0) names.push_back("snapshots_estimate.dat");
+    names.push_back("time_marks.dat");
+  }
+  for (const std::string& name : internal::ContactDataNames(contacts, has_truth, estimates > 0)) {
     names.push_back(name);
   }
   return names;
@@ -557,20 +550,26 @@ bool CheckRowsMatchTruth(const StateTrajectory& truth, const std::vector<PlotSer
   return true;
 }
 
-// The truth (if any), then each estimate, each with its data file in `files`.
+// The truth (if any), then each estimate, each with its data file in
+// `files`; every roll from one origin: the truth's first row, else the
+// first estimate's.
 std::vector<Series> GatherSeries(const Model& model, const StateTrajectory* truth,
                                  const std::vector<PlotSeries>& estimates, Files* files) {
   std::vector<Series> series;
+  if (truth == nullptr && estimates.empty()) return series;
+  const StateRow origin =
+      truth != nullptr ? truth->rows.front() : estimates.front().trajectory.rows.front();
   if (truth != nullptr) {
     series.push_back({"truth.dat", "truth", "#000000", true, false, {}, {}, {}});
-    files->emplace_back("truth.dat", SeriesData(*truth, nullptr, model.arm_radius, &series.back()));
+    files->emplace_back("truth.dat",
+                        SeriesData(*truth, nullptr, origin, model.arm_radius, &series.back()));
   }
   for (std::size_t i = 0; i < estimates.size(); ++i) {
     const std::string name = "estimate" + std::to_string(i) + ".dat";
     series.push_back({name, estimates[i].label, Colour(i), false, estimates[i].trajectory.has_std,
                       {}, {}, {}});
-    files->emplace_back(
-        name, SeriesData(estimates[i].trajectory, truth, model.arm_radius, &series.back()));
+    files->emplace_back(name, SeriesData(estimates[i].trajectory, truth, origin,
+                                         model.arm_radius, &series.back()));
   }
   return series;
 }
@@ -860,14 +859,85 @@ bool InstallFigures(const std::vector<std::string>& outputs, std::vector<std::st
   return true;
 }
 
+// Something to draw, each part drawable: at least two rows of the states
+// and of the forces, and every estimate on the truth's rows.
+bool CheckPlotInputs(const StateTrajectory* truth, const std::vector<PlotSeries>& estimates,
+                     const ContactPlotInputs& contacts, std::string* error) {
+  if (estimates.empty() && truth == nullptr && contacts.forces == nullptr) {
+    *error = "nothing to plot: give a truth, an estimate or a force file";
+    return false;
+  }
+  if (truth != nullptr || !estimates.empty()) {
+    const StateTrajectory& reference = truth != nullptr ? *truth : estimates.front().trajectory;
+    if (reference.rows.size() < 2) {
+      *error = "a plot needs at least two rows";
+      return false;
+    }
+    if (truth != nullptr && !CheckRowsMatchTruth(*truth, estimates, error)) return false;
+  }
+  if (contacts.forces != nullptr && contacts.forces->rows.size() < 2) {
+    *error = "the contacts figure needs at least two force rows";
+    return false;
+  }
+  return true;
+}
+
+// The figures of the states (links, velocities, joint path, snapshots and,
+// with a truth and an estimate, errors) and their data.
+void AddStateFigures(const Model& model, const StateTrajectory* truth,
+                     const std::vector<PlotSeries>& estimates, const PlotOptions& options,
+                     Files* files, std::vector<Figure>* figures) {
+  const StateTrajectory& reference = truth != nullptr ? *truth : estimates.front().trajectory;
+  const bool with_errors = truth != nullptr && !estimates.empty();
+  const std::vector<Series> series = GatherSeries(model, truth, estimates, files);
+  const std::vector<std::size_t> snapshot_rows = SnapshotRows(reference, options.snapshots);
+  const std::array<double, 4> box =
+      AddSnapshotData(model, reference, with_errors ? &estimates.front().trajectory : nullptr,
+                      snapshot_rows, files);
+  const std::string scene =
+      std::string("Configurations (") + (truth ? "truth" : estimates.front().label) +
+      (with_errors ? "; " + estimates.front().label + " dashed" : "") + ")";
+  figures->push_back(TimeFigure("links", series,
+                                {{kColRoll1, "roll r_a Δθ", "m"},
+                                 {kColL1, "length l", "m"},
+                                 {kColD1, "slip d", "m"}},
+                                false, "Roll, link length and slip", options));
+  figures->push_back(TimeFigure("velocities", series,
+                                {{kColRollRate1, "roll velocity r_a dθ/dt", "m/s"},
+                                 {kColLDot1, "link velocity dl/dt", "m/s"},
+                                 {kColDDot1, "slip velocity dd/dt", "m/s"}},
+                                false, "Roll, link and slip velocities", options));
+  figures->push_back(JointPathFigure(series, truth != nullptr, options));
+  figures->push_back(
+      SnapshotsFigure(model, reference, snapshot_rows, scene, with_errors, box, options));
+  if (with_errors) {
+    figures->push_back(TimeFigure("errors", series,
+                                  {{kColL1, "l", "m"},
+                                   {kColLDot1, "dl/dt", "m/s"},
+                                   {kColD1, "d", "m"},
+                                   {kColDDot1, "dd/dt", "m/s"}},
+                                  true, "Estimation errors against the truth", options));
+  }
+}
+
+// The contacts figure (plot_contacts.h) and its data; its slip probability
+// from the first estimate.
+void AddContactFigure(const Model& model, const StateTrajectory* truth,
+                      const std::vector<PlotSeries>& estimates, const ContactPlotInputs& contacts,
+                      const PlotOptions& options, Files* files, std::vector<Figure>* figures) {
+  const internal::ContactFigure contact = internal::MakeContactFigure(
+      model, contacts, truth, estimates.empty() ? nullptr : &estimates.front(), options.height_px);
+  files->insert(files->end(), contact.files.begin(), contact.files.end());
+  figures->push_back(Figure{"contacts", contact.commands, options.width_px, options.height_px});
+}
+
 }  // namespace
 
 std::vector<std::string> PlotOutputPaths(const std::string& out_dir, const PlotOptions& options,
                                          bool has_truth, std::size_t estimates,
                                          const ContactPlotInputs& contacts) {
   std::vector<std::string> paths;
-  for (const std::string& name :
-       FigureNames(has_truth && estimates > 0, contacts.forces != nullptr)) {
+  for (const std::string& name : FigureNames(has_truth, estimates, contacts.forces != nullptr)) {
     for (const char* extension : {".png", ".svg"}) {
       paths.push_back((fs::path(out_dir) / (name + extension)).string());
     }
@@ -894,64 +964,15 @@ bool WriteFigures(const Model& model, const StateTrajectory* truth,
                   const std::string& out_dir, const PlotOptions& options,
                   std::vector<std::string>* written, std::string* error) {
   written->clear();
-  if (estimates.empty() && truth == nullptr) {
-    *error = "nothing to plot: give a truth or at least one estimate";
-    return false;
-  }
-  const StateTrajectory& reference = truth != nullptr ? *truth : estimates.front().trajectory;
-  if (reference.rows.size() < 2) {
-    *error = "a plot needs at least two rows";
-    return false;
-  }
-  if (truth != nullptr && !CheckRowsMatchTruth(*truth, estimates, error)) return false;
-  const bool with_errors = truth != nullptr && !estimates.empty();
-
+  if (!CheckPlotInputs(truth, estimates, contacts, error)) return false;
   Files files;  // the script's inputs, by name
-  const std::vector<Series> series = GatherSeries(model, truth, estimates, &files);
-  const std::vector<std::size_t> snapshot_rows = SnapshotRows(reference, options.snapshots);
-  const std::array<double, 4> box =
-      AddSnapshotData(model, reference, with_errors ? &estimates.front().trajectory : nullptr,
-                      snapshot_rows, &files);
-  const std::string scene =
-      std::string("Configurations (") + (truth ? "truth" : estimates.front().label) +
-      (with_errors ? "; " + estimates.front().label + " dashed" : "") + ")";
-
-  // The figures' gnuplot commands, terminal-independent.
-  std::vector<Figure> figures;
-  figures.push_back(TimeFigure("links", series,
-                               {{kColRoll1, "roll r_a Δθ", "m"},
-                                {kColL1, "length l", "m"},
-                                {kColD1, "slip d", "m"}},
-                               false, "Roll, link length and slip", options));
-  figures.push_back(TimeFigure("velocities", series,
-                               {{kColRollRate1, "roll velocity r_a dθ/dt", "m/s"},
-                                {kColLDot1, "link velocity dl/dt", "m/s"},
-                                {kColDDot1, "slip velocity dd/dt", "m/s"}},
-                               false, "Roll, link and slip velocities", options));
-  figures.push_back(JointPathFigure(series, truth != nullptr, options));
-  figures.push_back(
-      SnapshotsFigure(model, reference, snapshot_rows, scene, with_errors, box, options));
-  if (with_errors) {
-    figures.push_back(TimeFigure("errors", series,
-                                 {{kColL1, "l", "m"},
-                                  {kColLDot1, "dl/dt", "m/s"},
-                                  {kColD1, "d", "m"},
-                                  {kColDDot1, "dd/dt", "m/s"}},
-                                 true, "Estimation errors against the truth", options));
+  std::vector<Figure> figures;  // their gnuplot commands, terminal-independent
+  if (truth != nullptr || !estimates.empty()) {
+    AddStateFigures(model, truth, estimates, options, &files, &figures);
   }
-
   if (contacts.forces != nullptr) {
-    if (contacts.forces->rows.size() < 2) {
-      *error = "the contacts figure needs at least two force rows";
-      return false;
-    }
-    const internal::ContactFigure contact = internal::MakeContactFigure(
-        model, contacts, truth, estimates.empty() ? nullptr : &estimates.front(),
-        options.height_px);
-    files.insert(files.end(), contact.files.begin(), contact.files.end());
-    figures.push_back(Figure{"contacts", contact.commands, options.width_px, options.height_px});
+    AddContactFigure(model, truth, estimates, contacts, options, &files, &figures);
   }
-
   std::vector<std::string> outputs, drawn;
   files.emplace_back("figures.gp", FigureScript(figures, &outputs));
   return CreateDirectories({out_dir, options.script_dir}, error) &&

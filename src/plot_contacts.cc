@@ -13,54 +13,68 @@ namespace internal {
 namespace {
 
 // Columns of contacts.dat and contacts_truth.dat (1-based, as gnuplot
-// counts): t, then per quantity contact 1's value and std, contact 2's.
+// counts): t, then per quantity contact 1's value and std, contact 2's
+// (the force file's order), then the two probabilities of each kind.
 enum ContactColumn {
-  kColN = 2,    // N1 at 2 (std 3), N2 at 4 (std 5)
-  kColMu = 10,  // mu1 at 10 (std 11), mu2 at 12 (std 13)
-  kColP = 14,   // P1 at 14, P2 at 15 (no std)
+  kColN = 2,       // N1 at 2 (std 3), N2 at 4 (std 5)
+  kColMu = 10,     // mu1 at 10 (std 11), mu2 at 12 (std 13)
+  kColPForce = 14, // P(|F_i| > mu_i N_i) at 14, 15 (no std)
+  kColPRate = 16,  // P(|d_i'| > v) at 16, 17 (no std)
 };
 
 const char* const kEstimateColour = "#1f77b4";
 const char* const kEpisodeColour = "#ff7f0e";
 const char* const kAvailableColour = "#d62728";
 
-// One row: t, N1, sN1, N2, sN2, F1, sF1, F2, sF2, mu1, smu1, mu2, smu2 (the
-// force file's order) and the two probabilities.
-std::string Row(const ForceRow& row, double p1, double p2) {
+using Probabilities = std::vector<Eigen::Vector2d>;
+
+std::string Row(const ForceRow& row, const Eigen::Vector2d& p_force,
+                const Eigen::Vector2d& p_rate) {
   std::vector<double> values = ForceRowValues(row, false);
   std::string out = TimeNum(values[0]);
   for (std::size_t i = 1; i < values.size(); ++i) out += ' ' + Num(values[i]);
-  return out + ' ' + Num(p1) + ' ' + Num(p2) + '\n';
+  for (const Eigen::Vector2d* p : {&p_force, &p_rate}) out += ' ' + Num((*p)(0)) + ' ' + Num((*p)(1));
+  return out + '\n';
 }
 
-// The probability of each force row: from the estimate's row at the same
-// time when it has one, else the force file's p_slip.
-std::vector<Eigen::Vector2d> Probabilities(const ForceFile& forces, const StateTrajectory* rates,
-                                           bool rates_have_std, double threshold) {
-  std::vector<Eigen::Vector2d> p(forces.rows.size(),
-                                 Eigen::Vector2d::Constant(std::nan("")));
+// The force file's P(|F_i| > mu_i N_i) per row (NaN without it).
+Probabilities ForceProbabilities(const ForceFile& forces) {
+  Probabilities p(forces.rows.size(), Eigen::Vector2d::Constant(std::nan("")));
+  if (!forces.has_slip_probability) return p;
+  for (std::size_t k = 0; k < forces.rows.size(); ++k) {
+    p[k] = forces.rows[k].estimate.slip_probability;
+  }
+  return p;
+}
+
+// P(|d_i'| > v) at each force row's time from the state row at that time
+// (NaN where none; with `with_std` false, or no std, the indicator).
+Probabilities RateProbabilities(const ForceFile& forces, const StateTrajectory* rates,
+                                bool with_std, double threshold) {
+  Probabilities p(forces.rows.size(), Eigen::Vector2d::Constant(std::nan("")));
+  if (rates == nullptr) return p;
+  const bool has_std = with_std && rates->has_std;
   std::size_t j = 0;
   for (std::size_t k = 0; k < forces.rows.size(); ++k) {
     const double t = forces.rows[k].t_s;
-    if (rates == nullptr) {
-      if (forces.has_slip_probability) p[k] = forces.rows[k].estimate.slip_probability;
-      continue;
-    }
     while (j < rates->rows.size() && rates->rows[j].t < t - 1e-9) ++j;
     if (j == rates->rows.size() || std::abs(rates->rows[j].t - t) > 1e-9) continue;
     const StateRow& row = rates->rows[j];
     const int columns[2] = {StateColumn::kD1Dot, StateColumn::kD2Dot};
     for (int i = 0; i < 2; ++i) {
-      const double sigma = rates_have_std ? row.std[columns[i]] : 0.0;
-      p[k](i) = SlipProbability(row.value[columns[i]], sigma, threshold);
+      p[k](i) = SlipProbability(row.value[columns[i]], has_std ? row.std[columns[i]] : 0.0,
+                                threshold);
     }
   }
   return p;
 }
 
-std::string Data(const ForceFile& forces, const std::vector<Eigen::Vector2d>& p) {
+std::string Data(const ForceFile& forces, const Probabilities& p_force,
+                 const Probabilities& p_rate) {
   std::string out;
-  for (std::size_t k = 0; k < forces.rows.size(); ++k) out += Row(forces.rows[k], p[k](0), p[k](1));
+  for (std::size_t k = 0; k < forces.rows.size(); ++k) {
+    out += Row(forces.rows[k], p_force[k], p_rate[k]);
+  }
   return out;
 }
 
@@ -98,6 +112,14 @@ void ValueRange(const ForceFile& forces, const ForceFile* truth, int column, dou
   *high += margin;
 }
 
+bool HasEpisodes(const std::vector<SlipEpisode>* episodes) {
+  if (episodes == nullptr) return false;
+  for (const SlipEpisode& e : *episodes) {
+    if (e.contact == 0 || e.contact == 1) return true;
+  }
+  return false;
+}
+
 // The episodes of `contact` as rectangles behind the panel's curves.
 std::string Episodes(const std::vector<SlipEpisode>* episodes, int contact, bool truth,
                      int* object) {
@@ -116,18 +138,143 @@ std::string Episodes(const std::vector<SlipEpisode>* episodes, int contact, bool
   return out.str();
 }
 
+// One quantity, in a row of two panels (contact 1 left).
 struct PanelSpec {
   std::string title, ylabel;
-  int column;        // contact 1's value column; contact 2's is column + 2 (P: + 1)
-  bool has_std;
+  int column;            // contact 1's value column; contact 2's is column + 2 (P: + 1)
+  bool has_std;          // drawn with a +-2 sigma band
+  bool truth_drawn;      // contacts_truth.dat's column drawn dashed beside it
+  Eigen::Vector2d line;  // a horizontal line per contact (NaN: none)
 };
+
+// Whether a truth is drawn: the true forces, or with an estimate's rates
+// the truth's [|d_i'| > v].
+bool DrawsTruth(const ContactPlotInputs& contacts, bool has_truth, bool has_estimate) {
+  return contacts.forces_truth != nullptr || (has_truth && has_estimate);
+}
+
+// The panels, each one quantity: N; the required friction with the
+// available one; the force file's P(|F| > mu N) where it has it; the
+// estimate's P(|d'| > v) where one is given.
+std::vector<PanelSpec> ContactPanels(const Model& model, const ContactPlotInputs& contacts,
+                                     const StateTrajectory* truth, const PlotSeries* estimate) {
+  const Eigen::Vector2d none = Eigen::Vector2d::Constant(std::nan(""));
+  const Eigen::Vector2d available =
+      model.has_object ? model.object.friction_coefficients : none;
+  const bool true_forces = contacts.forces_truth != nullptr;
+  std::vector<PanelSpec> panels = {
+      {"normal force N", "N (N)", kColN, true, true_forces, none},
+      {"required friction μ", "μ", kColMu, true, true_forces, available},
+  };
+  if (contacts.forces->has_slip_probability) {
+    panels.push_back({"friction exceeded, P(|F| > μ N)", "probability", kColPForce, false,
+                      true_forces && contacts.forces_truth->has_slip_probability, none});
+  }
+  if (estimate != nullptr) {
+    panels.push_back({"slip, P(|dd/dt| > " + Num(model.slip_speed_threshold_mps) + " m/s) of " +
+                          estimate->label,
+                      "probability", kColPRate, false, truth != nullptr, none});
+  }
+  return panels;
+}
+
+// The data files: the estimate's forces and probabilities, and where a
+// truth is drawn the truth's in the same columns (NaN where it has none).
+std::vector<std::pair<std::string, std::string>> ContactFiles(const Model& model,
+                                                              const ContactPlotInputs& contacts,
+                                                              const StateTrajectory* truth,
+                                                              const PlotSeries* estimate) {
+  const ForceFile& forces = *contacts.forces;
+  const double v = model.slip_speed_threshold_mps;
+  std::vector<std::pair<std::string, std::string>> files;
+  files.emplace_back(
+      "contacts.dat",
+      Data(forces, ForceProbabilities(forces),
+           RateProbabilities(forces, estimate ? &estimate->trajectory : nullptr, true, v)));
+  if (!DrawsTruth(contacts, truth != nullptr, estimate != nullptr)) return files;
+  ForceFile blank;  // the estimate's times, no forces
+  for (const ForceRow& row : forces.rows) {
+    blank.rows.emplace_back();
+    blank.rows.back().t_s = row.t_s;
+  }
+  const ForceFile& base = contacts.forces_truth != nullptr ? *contacts.forces_truth : blank;
+  files.emplace_back("contacts_truth.dat",
+                     Data(base, ForceProbabilities(base),
+                          RateProbabilities(base, estimate ? truth : nullptr, false, v)));
+  return files;
+}
+
+// The commands of one panel: its range, episodes and curves.
+std::string PanelCommands(const PanelSpec& panel, int contact, const ContactPlotInputs& contacts) {
+  const int value = panel.has_std ? panel.column + 2 * contact : panel.column + contact;
+  const double line = panel.line(contact);
+  double low = -0.05, high = 1.05;
+  if (panel.has_std) ValueRange(*contacts.forces, contacts.forces_truth, value, line, &low, &high);
+  std::ostringstream out;
+  out << "set title " << Quote(panel.title + ", contact " + std::to_string(contact + 1))
+      << " noenhanced\nset ylabel " << Quote(panel.ylabel) << "\nset yrange [" << Num(low) << ":"
+      << Num(high) << "]\n";
+  int object = 1;
+  out << Episodes(contacts.events, contact, false, &object)
+      << Episodes(contacts.events_truth, contact, true, &object);
+  const std::string v = std::to_string(value), s = std::to_string(value + 1);
+  std::vector<std::string> items;
+  if (panel.has_std) {
+    items.push_back("\"contacts.dat\" using 1:($" + v + "-2*$" + s + "):($" + v + "+2*$" + s +
+                    ") with filledcurves fc rgb " + Quote(kEstimateColour) +
+                    " fs transparent solid 0.18 noborder notitle");
+  }
+  if (std::isfinite(line)) {
+    items.push_back(Num(line) + " with lines lw 1.5 lc rgb " + Quote(kAvailableColour) +
+                    " notitle");
+  }
+  items.push_back("\"contacts.dat\" using 1:" + v + " with lines lw 1.5 lc rgb " +
+                  Quote(kEstimateColour) + " notitle");
+  // The truth over the estimate, dashed, so that both stay visible.
+  if (panel.truth_drawn) {
+    items.push_back("\"contacts_truth.dat\" using 1:" + v +
+                    " with lines lw 1.5 dt 2 lc rgb \"#000000\" notitle");
+  }
+  out << "plot ";
+  for (std::size_t i = 0; i < items.size(); ++i) out << (i ? ", \\\n     " : "") << items[i];
+  out << "\nunset object\n";
+  return out.str();
+}
+
+// The legend: what the panels draw, and nothing they do not.
+std::string ContactKey(const std::vector<PanelSpec>& panels, const ContactPlotInputs& contacts,
+                       const PlotSeries* estimate) {
+  std::ostringstream out;
+  out << "NaN with lines lw 1.5 lc rgb " << Quote(kEstimateColour) << " title "
+      << Quote(std::string(estimate != nullptr ? estimate->label : "estimate") + " (±2σ)");
+  bool truth = false, available = false;
+  for (const PanelSpec& panel : panels) {
+    truth = truth || panel.truth_drawn;
+    available = available || std::isfinite(panel.line(0)) || std::isfinite(panel.line(1));
+  }
+  if (truth) out << ", NaN with lines lw 1.5 dt 2 lc rgb \"#000000\" title \"truth\"";
+  if (available) {
+    out << ", NaN with lines lw 1.5 lc rgb " << Quote(kAvailableColour)
+        << " title \"available μ\"";
+  }
+  if (HasEpisodes(contacts.events)) {
+    out << ", NaN with boxes fs transparent solid 0.2 noborder fc rgb " << Quote(kEpisodeColour)
+        << " title \"estimated slip episode\"";
+  }
+  if (HasEpisodes(contacts.events_truth)) {
+    out << ", NaN with boxes fs empty border lc rgb \"#000000\" lc rgb \"#000000\" dt 2 "
+           "title \"true slip episode\"";
+  }
+  return out.str();
+}
 
 }  // namespace
 
-std::vector<std::string> ContactDataNames(const ContactPlotInputs& contacts, bool has_truth) {
+std::vector<std::string> ContactDataNames(const ContactPlotInputs& contacts, bool has_truth,
+                                          bool has_estimate) {
   if (contacts.forces == nullptr) return {};
   std::vector<std::string> names = {"contacts.dat"};
-  if (contacts.forces_truth != nullptr || has_truth) names.push_back("contacts_truth.dat");
+  if (DrawsTruth(contacts, has_truth, has_estimate)) names.push_back("contacts_truth.dat");
   return names;
 }
 
@@ -135,121 +282,22 @@ ContactFigure MakeContactFigure(const Model& model, const ContactPlotInputs& con
                                 const StateTrajectory* truth, const PlotSeries* estimate,
                                 int height_px) {
   ContactFigure figure;
-  const ForceFile& forces = *contacts.forces;
-  const double v = model.slip_speed_threshold_mps;
-  const bool from_rates = estimate != nullptr && estimate->trajectory.has_std;
-  const std::vector<Eigen::Vector2d> p =
-      Probabilities(forces, from_rates ? &estimate->trajectory : nullptr, true, v);
-  figure.files.emplace_back("contacts.dat", Data(forces, p));
-  const bool has_truth_file = contacts.forces_truth != nullptr || truth != nullptr;
-  if (has_truth_file) {
-    // The truth's forces where given, else only its [|d'| > v] on the
-    // estimate's rows (NaN forces are not drawn).
-    ForceFile empty;
-    for (const ForceRow& row : forces.rows) {
-      ForceRow blank;
-      blank.t_s = row.t_s;
-      empty.rows.push_back(blank);
-    }
-    const ForceFile& base = contacts.forces_truth != nullptr ? *contacts.forces_truth : empty;
-    // The same probability as the estimate's: the true [|d'| > v] beside
-    // P(|d'| > v), the true forces' p_slip beside the force file's.
-    const std::vector<Eigen::Vector2d> truth_p =
-        Probabilities(base, from_rates ? truth : nullptr, false, v);
-    figure.files.emplace_back("contacts_truth.dat", Data(base, truth_p));
-  }
-
-  const Eigen::Vector2d available = model.has_object ? model.object.friction_coefficients
-                                                     : Eigen::Vector2d::Constant(std::nan(""));
-  const std::string p_label = from_rates ? "P(|dd/dt| > " + Num(v) + " m/s)"
-                                         : "P(|F| > μ N) (force file)";
-  const std::vector<PanelSpec> panels = {
-      {"normal force N", "N (N)", kColN, true},
-      {"required friction μ (available: red line)", "μ", kColMu, true},
-      {"slip probability " + p_label, "probability", kColP, false},
-  };
-  const double t0 = forces.rows.front().t_s, t1 = forces.rows.back().t_s;
-  const double px = 1.0 / height_px;
-  const double left = 0.07, right = 0.98, gap = 0.08;
-  const double bottom = 50 * px, top = 1.0 - 92 * px, vgap = 62 * px;
-  const double width = (right - left - gap) / 2;
-  const double height = (top - bottom - 2 * vgap) / 3;
-  std::ostringstream out;
+  figure.files = ContactFiles(model, contacts, truth, estimate);
+  const std::vector<PanelSpec> panels = ContactPanels(model, contacts, truth, estimate);
+  const PanelGrid grid(panels.size(), height_px);
   std::string title = "Contact forces, required friction and slip";
   if (estimate != nullptr) title += " (" + estimate->label + ")";
-  out << "set multiplot title " << Quote(title) << " noenhanced\n"
-      << "set xrange [" << Num(t0) << ":" << Num(t1) << "]\n";
+  std::ostringstream out;
+  out << "set multiplot title " << Quote(title) << " noenhanced\nset xrange ["
+      << Num(contacts.forces->rows.front().t_s) << ":" << Num(contacts.forces->rows.back().t_s)
+      << "]\n";
   for (std::size_t r = 0; r < panels.size(); ++r) {
-    const PanelSpec& panel = panels[r];
     out << (r + 1 == panels.size() ? "set xlabel \"t (s)\"\n" : "unset xlabel\n");
     for (int contact = 0; contact < 2; ++contact) {
-      const double x0 = left + contact * (width + gap);
-      const double y1 = top - static_cast<double>(r) * (height + vgap);
-      out << "set lmargin at screen " << Num(x0) << "\nset rmargin at screen " << Num(x0 + width)
-          << "\nset bmargin at screen " << Num(y1 - height) << "\nset tmargin at screen "
-          << Num(y1) << "\n";
-      const int value = panel.has_std ? panel.column + 2 * contact : panel.column + contact;
-      double low = -0.05, high = 1.05;
-      const double line = panel.column == kColMu ? available(contact) : std::nan("");
-      if (panel.has_std) {
-        ValueRange(forces, contacts.forces_truth, value, line, &low, &high);
-      }
-      out << "set title " << Quote(panel.title + ", contact " + std::to_string(contact + 1))
-          << " noenhanced\nset ylabel " << Quote(panel.ylabel) << "\nset yrange [" << Num(low)
-          << ":" << Num(high) << "]\n";
-      int object = 1;
-      out << Episodes(contacts.events, contact, false, &object)
-          << Episodes(contacts.events_truth, contact, true, &object);
-      std::vector<std::string> items;
-      if (panel.has_std) {
-        items.push_back("\"contacts.dat\" using 1:($" + std::to_string(value) + "-2*$" +
-                        std::to_string(value + 1) + "):($" + std::to_string(value) + "+2*$" +
-                        std::to_string(value + 1) + ") with filledcurves fc rgb " +
-                        Quote(kEstimateColour) + " fs transparent solid 0.18 noborder notitle");
-      }
-      if (std::isfinite(line)) {
-        items.push_back(Num(line) + " with lines lw 1.5 lc rgb " + Quote(kAvailableColour) +
-                        " notitle");
-      }
-      items.push_back("\"contacts.dat\" using 1:" + std::to_string(value) +
-                      " with lines lw 1.5 lc rgb " + Quote(kEstimateColour) + " notitle");
-      // The truth over the estimate, dashed, so that both stay visible.
-      const bool true_p_slip =
-          contacts.forces_truth != nullptr && contacts.forces_truth->has_slip_probability;
-      const bool truth_drawn = panel.has_std ? contacts.forces_truth != nullptr
-                               : from_rates  ? truth != nullptr
-                                             : true_p_slip;
-      if (has_truth_file && truth_drawn) {
-        items.push_back("\"contacts_truth.dat\" using 1:" + std::to_string(value) +
-                        " with lines lw 1.5 dt 2 lc rgb \"#000000\" notitle");
-      }
-      out << "plot ";
-      for (std::size_t i = 0; i < items.size(); ++i) out << (i ? ", \\\n     " : "") << items[i];
-      out << "\nunset object\n";
+      out << grid.Margins(r, contact) << PanelCommands(panels[r], contact, contacts);
     }
   }
-  // The key on a line of its own beneath the title.
-  out << "set lmargin at screen 0.02\nset rmargin at screen 0.98\nset bmargin at screen "
-      << Num(top + 34 * px) << "\nset tmargin at screen " << Num(top + 54 * px)
-      << "\nunset title\nunset xlabel\nunset ylabel\nunset border\nunset tics\nunset grid\n"
-         "set xrange [0:1]\nset yrange [0:1]\nset key at screen 0.5,"
-      << Num(top + 44 * px) << " center center horizontal noenhanced samplen 3\nplot "
-      << "NaN with lines lw 1.5 lc rgb " << Quote(kEstimateColour) << " title "
-      << Quote(std::string(estimate != nullptr ? estimate->label : "estimate") + " (±2σ)");
-  if (has_truth_file) out << ", NaN with lines lw 1.5 dt 2 lc rgb \"#000000\" title \"truth\"";
-  if (std::isfinite(available(0)) || std::isfinite(available(1))) {
-    out << ", NaN with lines lw 1.5 lc rgb " << Quote(kAvailableColour)
-        << " title \"available μ\"";
-  }
-  if (contacts.events != nullptr) {
-    out << ", NaN with boxes fs transparent solid 0.2 noborder fc rgb " << Quote(kEpisodeColour)
-        << " title \"estimated slip episode\"";
-  }
-  if (contacts.events_truth != nullptr) {
-    out << ", NaN with boxes fs empty border lc rgb \"#000000\" lc rgb \"#000000\" dt 2 "
-           "title \"true slip episode\"";
-  }
-  out << "\nunset multiplot\n";
+  out << grid.KeyPlot() << ContactKey(panels, contacts, estimate) << "\nunset multiplot\n";
   figure.commands = out.str();
   return figure;
 }

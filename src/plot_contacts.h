@@ -1,4 +1,4 @@
-// Internal: the `contacts` figure of cradle plot (plot.h), as gnuplot
+// Internal: the `contacts` figure of cradle plot (cradle/plot.h), as gnuplot
 // commands and the data files they read, for plot.cc to draw with its other
 // figures (all in one script, installed together).
 #ifndef CRADLE_SRC_PLOT_CONTACTS_H_
@@ -8,8 +8,9 @@
 #include <utility>
 #include <vector>
 
+#include "cradle/force_file.h"
 #include "cradle/model.h"
-#include "cradle/plot.h"
+#include "cradle/plot_inputs.h"
 #include "cradle/state_file.h"
 
 namespace cradle {
@@ -22,11 +23,13 @@ struct ContactFigure {
 };
 
 // The data files' names for these inputs (none without contacts.forces).
-std::vector<std::string> ContactDataNames(const ContactPlotInputs& contacts, bool has_truth);
+std::vector<std::string> ContactDataNames(const ContactPlotInputs& contacts, bool has_truth,
+                                          bool has_estimate);
 
 // `estimate` (may be null): the series whose d_dot and std give the slip
-// probability; `truth` (may be null): the true [|d_i'| > v] beside it (with
-// an estimate's rates; else the true forces' p_slip is). Laid out for a
+// probability P(|d_i'| > v), a panel of its own; `truth` (may be null): the
+// true [|d_i'| > v] beside it. The force file's P(|F_i| > mu_i N_i), where
+// it has it, is another panel, the true forces' beside it. Laid out for a
 // canvas height_px high.
 ContactFigure MakeContactFigure(const Model& model, const ContactPlotInputs& contacts,
                                 const StateTrajectory* truth, const PlotSeries* estimate,

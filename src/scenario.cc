@@ -2,8 +2,8 @@
 
 #include <cmath>
 #include <sstream>
+#include <utility>
 
-#include "model_parse.h"
 #include "yaml_util.h"
 
 namespace cradle {
@@ -202,19 +202,24 @@ double RateProfile::Integral(double t) const {
   return integral;
 }
 
-bool Scenario::IsValid(std::string* error) const {
+namespace {
+
+// The first value of the simulation out of range: true with the problem and
+// the key it concerns, dotted as in the file ("simulation.noise.theta_std"),
+// for the parser to name its line.
+bool FindSimulationProblem(const Scenario& s, std::string* key, std::string* problem) {
   std::ostringstream why;
-  auto finite_profile = [](const RateProfile& p) {
+  const auto finite_profile = [](const RateProfile& p) {
     bool ok = std::isfinite(p.constant) && std::isfinite(p.slope) &&
               std::isfinite(p.random_psd) && p.random_psd >= 0.0 &&
               std::isfinite(p.random_jerk_psd) && p.random_jerk_psd >= 0.0;
-    for (const auto& s : p.sines) {
-      ok = ok && std::isfinite(s.amplitude) && std::isfinite(s.frequency) &&
-           std::isfinite(s.phase) && s.frequency >= 0.0;
+    for (const auto& sine : p.sines) {
+      ok = ok && std::isfinite(sine.amplitude) && std::isfinite(sine.frequency) &&
+           std::isfinite(sine.phase) && sine.frequency >= 0.0;
     }
     return ok;
   };
-  auto valid_rest_and_move = [](const RestAndMove& m) {
+  const auto valid_rest_and_move = [](const RestAndMove& m) {
     auto range = [](double min, double max) {
       return min > 0.0 && min <= max && std::isfinite(max);
     };
@@ -223,103 +228,170 @@ bool Scenario::IsValid(std::string* error) const {
             range(m.amplitude_min, m.amplitude_max) && m.max_excursion >= m.amplitude_max &&
             std::isfinite(m.max_excursion));
   };
-  if (!model.IsValid(error)) return false;
-  if (!std::isfinite(duration) || duration <= 0.0 || duration > 1e5) {
-    why << "simulation.duration must be in (0, 1e5] s, got " << duration;
-  } else if (!initial_theta.allFinite() ||
-             initial_theta.cwiseAbs().maxCoeff() > 4.0 * 3.14159265358979323846) {
-    why << "simulation.initial_theta must be finite angles in radians (|theta| <= 4 pi)";
-  } else if (!finite_profile(theta1_rate) || !finite_profile(theta2_rate) ||
-             !finite_profile(arm_offset_x_rate) || !finite_profile(arm_offset_y_rate)) {
-    why << "rate profiles must be finite with non-negative frequencies and random_psd";
-  } else if (!valid_rest_and_move(theta1_rate.rest_and_move) ||
-             !valid_rest_and_move(theta2_rate.rest_and_move)) {
-    why << "rest_and_move needs 0 < min <= max for rest_duration, move_duration and "
-           "amplitude, and max_excursion >= the largest amplitude";
-  } else if (arm_offset_x_rate.random_jerk_psd != 0.0 ||
-             arm_offset_y_rate.random_jerk_psd != 0.0 ||
-             arm_offset_x_rate.rest_and_move.enabled ||
-             arm_offset_y_rate.rest_and_move.enabled) {
-    why << "random_jerk_psd and rest_and_move apply to theta1_rate and theta2_rate only";
-  } else if (integration == Integration::kEuler &&
-             (theta1_rate.random_psd > 0.0 || theta2_rate.random_psd > 0.0 ||
-              theta1_rate.random_jerk_psd > 0.0 || theta2_rate.random_jerk_psd > 0.0 ||
-              theta1_rate.rest_and_move.enabled || theta2_rate.rest_and_move.enabled)) {
-    why << "random_psd, random_jerk_psd and rest_and_move need integration method exact";
-  } else if (!(euler_step > 0.0) || !std::isfinite(euler_step)) {
-    why << "simulation.integration.step must be a positive time in seconds";
-  } else if (!(sensor1.rate_hz > 0.0) || !(sensor2.rate_hz > 0.0) ||
-             !std::isfinite(sensor1.rate_hz) || !std::isfinite(sensor2.rate_hz) ||
-             duration * (sensor1.rate_hz + sensor2.rate_hz) > 5e7) {
-    why << "sensor rates must be positive and give at most 5e7 samples";
-  } else if (!std::isfinite(sensor1.time_offset) || !std::isfinite(sensor2.time_offset) ||
-             sensor1.time_offset < 0.0 || sensor2.time_offset < 0.0 ||
-             sensor1.time_offset > duration || sensor2.time_offset > duration) {
-    why << "sensor time_offset must be within [0, duration]";
-  } else if (!std::isfinite(noise.theta_std) || noise.theta_std < 0.0 || noise.theta_std > 0.5) {
-    why << "noise.theta_std must be in [0, 0.5] rad (angles are in radians)";
-  } else if (!std::isfinite(noise.taxel_pitch) || noise.taxel_pitch < 0.0 ||
-             noise.taxel_pitch > 0.5) {
-    why << "noise.taxel_pitch must be in [0, 0.5] rad";
-  } else if (!(noise.outlier_fraction >= 0.0 && noise.outlier_fraction < 1.0) ||
-             !(noise.dropout_fraction >= 0.0 && noise.dropout_fraction < 1.0)) {
-    why << "noise.outlier_fraction and noise.dropout_fraction must be in [0, 1)";
-  } else if (!std::isfinite(noise.outlier_amplitude) || noise.outlier_amplitude < 0.0 ||
-             noise.outlier_amplitude > 3.2) {
-    why << "noise.outlier_amplitude must be in [0, pi] rad";
-  } else if (!noise.theta_bias.allFinite() || noise.theta_bias.cwiseAbs().maxCoeff() > 0.5) {
-    why << "noise.theta_bias must be within [-0.5, 0.5] rad (angles are in radians)";
-  } else {
+  const std::pair<const char*, const RateProfile*> profiles[] = {
+      {"simulation.theta1_rate", &s.theta1_rate},
+      {"simulation.theta2_rate", &s.theta2_rate},
+      {"simulation.arm_offset_rate.x", &s.arm_offset_x_rate},
+      {"simulation.arm_offset_rate.y", &s.arm_offset_y_rate}};
+  const std::pair<const char*, const SensorTiming*> sensors[] = {
+      {"simulation.sensors.theta1", &s.sensor1}, {"simulation.sensors.theta2", &s.sensor2}};
+  const SensorNoiseModel& noise = s.noise;
+  const bool random_motion = s.theta1_rate.random_psd > 0.0 || s.theta2_rate.random_psd > 0.0 ||
+                             s.theta1_rate.random_jerk_psd > 0.0 ||
+                             s.theta2_rate.random_jerk_psd > 0.0 ||
+                             s.theta1_rate.rest_and_move.enabled ||
+                             s.theta2_rate.rest_and_move.enabled;
+  if (!std::isfinite(s.duration) || s.duration <= 0.0 || s.duration > 1e5) {
+    *key = "simulation.duration";
+    why << "simulation.duration must be in (0, 1e5] s, got " << s.duration;
+    *problem = why.str();
     return true;
   }
-  if (error != nullptr) *error = why.str();
+  if (!s.initial_theta.allFinite() ||
+      s.initial_theta.cwiseAbs().maxCoeff() > 4.0 * 3.14159265358979323846) {
+    *key = "simulation.initial_theta";
+    *problem = "simulation.initial_theta must be finite angles in radians (|theta| <= 4 pi)";
+    return true;
+  }
+  for (const auto& [name, profile] : profiles) {
+    *key = name;
+    if (!finite_profile(*profile)) {
+      *problem = std::string(name) +
+                 ": rate profiles must be finite with non-negative frequencies and random_psd";
+      return true;
+    }
+    if (!valid_rest_and_move(profile->rest_and_move)) {
+      *key += ".rest_and_move";
+      *problem = *key + " needs 0 < min <= max for rest_duration, move_duration and "
+                 "amplitude, and max_excursion >= the largest amplitude";
+      return true;
+    }
+    if (profile != &s.theta1_rate && profile != &s.theta2_rate &&
+        (profile->random_jerk_psd != 0.0 || profile->rest_and_move.enabled)) {
+      *problem = *key + ": random_jerk_psd and rest_and_move apply to theta1_rate and "
+                        "theta2_rate only";
+      return true;
+    }
+  }
+  for (const auto& [name, timing] : sensors) {
+    *key = std::string(name) + ".rate";
+    if (!(timing->rate_hz > 0.0) || !std::isfinite(timing->rate_hz)) {
+      why << *key << " must be a positive rate in Hz, got " << timing->rate_hz;
+      *problem = why.str();
+      return true;
+    }
+    *key = std::string(name) + ".time_offset";
+    if (!(timing->time_offset >= 0.0 && timing->time_offset <= s.duration)) {
+      why << *key << " must be within [0, duration] s, got " << timing->time_offset;
+      *problem = why.str();
+      return true;
+    }
+  }
+  if (s.integration == Integration::kEuler && random_motion) {
+    *key = "simulation.integration.method";
+    why << "simulation.integration.method euler: random_psd, random_jerk_psd and rest_and_move "
+           "need integration method exact";
+  } else if (!(s.euler_step > 0.0) || !std::isfinite(s.euler_step)) {
+    *key = "simulation.integration.step";
+    why << "simulation.integration.step must be a positive time in seconds";
+  } else if (s.duration * (s.sensor1.rate_hz + s.sensor2.rate_hz) > 5e7) {
+    *key = "simulation.duration";
+    why << "simulation.duration " << s.duration << " s at the sensor rates gives "
+        << s.duration * (s.sensor1.rate_hz + s.sensor2.rate_hz)
+        << " samples; at most 5e7 are simulated";
+  } else if (!std::isfinite(noise.theta_std) || noise.theta_std < 0.0 || noise.theta_std > 0.5) {
+    *key = "simulation.noise.theta_std";
+    why << "simulation.noise.theta_std must be in [0, 0.5] rad (angles are in radians)";
+  } else if (!std::isfinite(noise.taxel_pitch) || noise.taxel_pitch < 0.0 ||
+             noise.taxel_pitch > 0.5) {
+    *key = "simulation.noise.taxel_pitch";
+    why << "simulation.noise.taxel_pitch must be in [0, 0.5] rad";
+  } else if (!(noise.outlier_fraction >= 0.0 && noise.outlier_fraction < 1.0)) {
+    *key = "simulation.noise.outlier_fraction";
+    why << "simulation.noise.outlier_fraction must be in [0, 1)";
+  } else if (!(noise.dropout_fraction >= 0.0 && noise.dropout_fraction < 1.0)) {
+    *key = "simulation.noise.dropout_fraction";
+    why << "simulation.noise.dropout_fraction must be in [0, 1)";
+  } else if (!std::isfinite(noise.outlier_amplitude) || noise.outlier_amplitude < 0.0 ||
+             noise.outlier_amplitude > 3.2) {
+    *key = "simulation.noise.outlier_amplitude";
+    why << "simulation.noise.outlier_amplitude must be in [0, pi] rad";
+  } else if (!noise.theta_bias.allFinite() || noise.theta_bias.cwiseAbs().maxCoeff() > 0.5) {
+    *key = "simulation.noise.theta_bias";
+    why << "simulation.noise.theta_bias must be within [-0.5, 0.5] rad (angles are in radians)";
+  } else {
+    return false;
+  }
+  *problem = why.str();
+  return true;
+}
+
+}  // namespace
+
+bool Scenario::IsValid(std::string* error) const {
+  if (!model.IsValid(error)) return false;
+  std::string key, problem;
+  if (!FindSimulationProblem(*this, &key, &problem)) return true;
+  if (error != nullptr) *error = problem;
   return false;
 }
 
 namespace {
 
-bool ParseScenarioDocument(const internal::YamlReader& reader, const YAML::Node& root,
-                           Scenario* scenario, std::string* error) {
+// The `simulation:` section of a document whose model keys `parsed`
+// already holds (the model file's parser reads them, and the
+// document's errors in them, first).
+bool ParseSimulationDocument(const internal::YamlReader& reader, const YAML::Node& root,
+                             Scenario* parsed, std::string* error) {
   YAML::Node sim;
-  Scenario parsed;
-  if (!internal::ParseModel(reader, root, &parsed.model, &parsed.estimator, error) ||
-      !reader.GetMap(root, "simulation", true, &sim, error) ||
-      !ParseSimulation(reader, sim, &parsed, error)) {
+  if (!reader.GetMap(root, "simulation", true, &sim, error) ||
+      !ParseSimulation(reader, sim, parsed, error)) {
     return false;
   }
-  std::string problem;
-  if (!parsed.IsValid(&problem)) {
-    *error = reader.path() + ": " + problem;
+  std::string key, problem;
+  if (FindSimulationProblem(*parsed, &key, &problem)) {
+    *error = reader.WhereKey(root, key) + problem;
     return false;
   }
-  *scenario = std::move(parsed);
   return true;
 }
 
 }  // namespace
 
 bool LoadScenario(const std::string& path, Scenario* scenario, std::string* error) {
+  Scenario parsed;
+  if (!LoadModel(path, &parsed.model, &parsed.estimator, error)) return false;
   try {
     internal::YamlReader reader(path);
     YAML::Node root;
-    return reader.Load(&root, error) && ParseScenarioDocument(reader, root, scenario, error);
+    if (!reader.Load(&root, error) || !ParseSimulationDocument(reader, root, &parsed, error)) {
+      return false;
+    }
   } catch (const YAML::Exception& e) {
     *error = path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
     return false;
   }
+  *scenario = std::move(parsed);
+  return true;
 }
 
 bool ParseScenarioText(const std::string& text, const std::string& name, Scenario* scenario,
                        std::string* error) {
+  Scenario parsed;
+  if (!ParseModelText(text, name, &parsed.model, &parsed.estimator, error)) return false;
   try {
     internal::YamlReader reader(name);
     YAML::Node root;
-    return reader.LoadText(text, &root, error) &&
-           ParseScenarioDocument(reader, root, scenario, error);
+    if (!reader.LoadText(text, &root, error) ||
+        !ParseSimulationDocument(reader, root, &parsed, error)) {
+      return false;
+    }
   } catch (const YAML::Exception& e) {
     *error = name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
     return false;
   }
+  *scenario = std::move(parsed);
+  return true;
 }
 
 }  // namespace cradle

@@ -67,7 +67,8 @@ bool ParseTactileRow(const std::string& path, const TactileColumns& columns,
   bool missing = false;
   if (!cell(columns.t, "t", &sample->t, &missing)) return false;
   if (missing) {
-    *error = where() + "column 't': every row needs a time";
+    *error = where() + (row.cells[columns.t].empty() ? "t is empty" : "t is nan") +
+             "; every row needs a finite time";
     return false;
   }
   if (previous != nullptr && !(sample->t > previous->t)) {

@@ -8,10 +8,12 @@
 
 #include "arm_offset_rate.h"
 #include "consider_covariance.h"
+#include "csv.h"
 #include "chain.h"
 #include "estimate_row.h"
 #include "sample_start.h"
 #include "stuck_sensor_watch.h"
+#include "time_unit.h"
 #include "motion_prior_tuner.h"
 
 namespace cradle {
@@ -84,13 +86,33 @@ class WindowEstimator::Impl {
       return false;
     }
     if (!CheckSample(sample, error)) return false;
+    // The time unit, judged by the first steps (internal::TimeUnitError): a
+    // log in milliseconds is refused at the sample that completes them, or
+    // at a failed solve before, rather than estimated as a very slow one.
+    const bool judging_unit = started_ && first_steps_s_.size() < internal::kTimeUnitSteps;
+    std::vector<double> steps_s;
+    if (judging_unit) {
+      steps_s = first_steps_s_;
+      steps_s.push_back(sample.t - last_t_);
+      if (steps_s.size() == internal::kTimeUnitSteps) {
+        *error = internal::TimeUnitError(steps_s);
+        if (!error->empty()) return false;
+      }
+    }
+    const auto unit_or = [&](bool ok) {
+      if (ok || !judging_unit) return ok;
+      if (std::string unit = internal::TimeUnitError(steps_s); !unit.empty()) {
+        *error = std::move(unit);
+      }
+      return false;
+    };
     const Eigen::Vector2d offset = sample.has_arm_offset() ? sample.arm_offset : last_offset_;
     const std::array<double, 2> reading = {sample.theta1, sample.theta2};
     const UpdateUndo undo = SaveForUndo();
     RetunePrior();
     AppendSample(sample.t, reading, offset);
     internal::ChainSolveResult result;
-    if (!SolveWindow(&result, error)) return RollBack(undo);
+    if (!SolveWindow(&result, error)) return unit_or(RollBack(undo));
     const internal::ConsiderCovariance consider_before = consider_;
     // d's origin is the log's first sample, re-estimated while it is in the
     // window: the row it is reported with gets no term for d.
@@ -101,9 +123,10 @@ class WindowEstimator::Impl {
     if (!MarginalizeLeaving(error)) {
       chain_.RevertSolve();
       consider_ = consider_before;
-      return RollBack(undo);
+      return unit_or(RollBack(undo));
     }
     Accept(sample.t, reading, offset);
+    if (judging_unit) first_steps_s_ = std::move(steps_s);
     Summarize(result, std::chrono::steady_clock::now() - start);
     return true;
   }
@@ -115,6 +138,7 @@ class WindowEstimator::Impl {
     estimate->state = chain_.Estimate(i);
     estimate->covariance =
         i + 1 == chain_.size() ? chain_.NewestCovariance() : chain_.Covariance(i);
+    if (adjustment_) adjustment_(s.t, &estimate->state, &estimate->covariance);
     estimate->row = internal::MakeStateRow(s.t, estimate->state, estimate->covariance,
                                            model_.arm_radius);
     // The newest sample's estimate is the filter's; older ones are smoothed
@@ -130,6 +154,10 @@ class WindowEstimator::Impl {
   const Model& model() const { return model_; }
   const EstimatorOptions& options() const { return options_; }
   bool report_leaving() const { return report_leaving_; }
+  void set_adjustment(WindowEstimator::EstimateAdjustment adjustment) {
+    adjustment_ = std::move(adjustment);
+  }
+
   void FixMotionPrior(const MotionPrior& prior) {
     prior_fixed_ = true;
     chain_.SetMotionPrior(prior);
@@ -141,24 +169,24 @@ class WindowEstimator::Impl {
 
  private:
   bool CheckSample(const TactileSample& sample, std::string* error) const {
-    std::ostringstream why;
-    why.precision(17);
+    const auto number = [](double v) { return internal::FormatNumber(v); };
     if (!std::isfinite(sample.t)) {
-      why << "time " << sample.t << " is not finite";
+      *error = "time " + number(sample.t) + " is not finite";
     } else if (started_ && !(sample.t > last_t_)) {
-      why << "time " << sample.t << (sample.t == last_t_ ? " repeats" : " is before")
-          << " the previous sample's " << last_t_ << "; times must increase";
+      *error = "time " + number(sample.t) + (sample.t == last_t_ ? " repeats" : " is before") +
+               " the previous sample's " + number(last_t_) + "; times must increase";
     } else if (std::isinf(sample.theta1) || std::isinf(sample.theta2) ||
                std::abs(sample.theta1) > kMaxAbsTheta || std::abs(sample.theta2) > kMaxAbsTheta) {
-      why << "at t = " << sample.t << ": contact angles must be finite radians within +-4 pi";
+      *error = "at t = " + number(sample.t) +
+               ": contact angles must be finite radians within +-4 pi";
     } else if (std::isnan(sample.arm_offset(0)) != std::isnan(sample.arm_offset(1)) ||
                (sample.has_arm_offset() &&
                 (!sample.arm_offset.allFinite() || sample.arm_offset.norm() > 20.0))) {
-      why << "at t = " << sample.t << ": the arm offset must be two finite lengths within 20 m";
+      *error = "at t = " + number(sample.t) +
+               ": the arm offset must be two finite lengths within 20 m";
     } else {
       return true;
     }
-    *error = why.str();
     return false;
   }
 
@@ -334,9 +362,11 @@ class WindowEstimator::Impl {
   internal::StuckSensorWatch stuck_watch_{options_.stuck_seconds};
   bool started_ = false;
   double last_t_ = 0.0;
+  std::vector<double> first_steps_s_;  // the first kTimeUnitSteps between accepted samples
   Eigen::Vector2d last_offset_ = model_.arm_offset;
   ArmOffsetHistory history_;
   std::array<bool, 2> psd_at_edge_{};  // the running q at its grid's edge
+  WindowEstimator::EstimateAdjustment adjustment_;  // (SetEstimateAdjustment)
   std::array<int, 2> readings_{};      // readings accepted per sensor
   bool report_leaving_ = false;
   bool prior_fixed_ = false;
@@ -369,19 +399,30 @@ bool WindowEstimator::CalculateEstimate(std::size_t i, SampleEstimate* estimate)
   return impl_->Estimate(i, estimate);
 }
 
-bool WindowEstimator::CalculateEstimateAt(double t, SampleEstimate* estimate) const {
-  // The window's times increase (Update rejects any other order).
+bool WindowEstimator::CalculateEstimateAt(double t, SampleEstimate* estimate,
+                                          double tolerance_s) const {
+  if (!std::isfinite(t) || !std::isfinite(tolerance_s) || tolerance_s < 0) return false;
+  // The window's times increase (Update rejects any other order): the first
+  // sample at or after t - tolerance_s, then the nearest of those up to
+  // t + tolerance_s.
   const internal::Chain& chain = impl_->chain();
   std::size_t lo = 0, hi = chain.size();
   while (lo < hi) {
     const std::size_t mid = lo + (hi - lo) / 2;
-    if (chain.sample(mid).t < t) {
+    if (chain.sample(mid).t < t - tolerance_s) {
       lo = mid + 1;
     } else {
       hi = mid;
     }
   }
-  return lo < chain.size() && chain.sample(lo).t == t && impl_->Estimate(lo, estimate);
+  std::size_t nearest = chain.size();
+  for (std::size_t k = lo; k < chain.size() && chain.sample(k).t <= t + tolerance_s; ++k) {
+    if (nearest == chain.size() ||
+        std::abs(chain.sample(k).t - t) < std::abs(chain.sample(nearest).t - t)) {
+      nearest = k;
+    }
+  }
+  return nearest < chain.size() && impl_->Estimate(nearest, estimate);
 }
 
 std::size_t WindowEstimator::window_samples() const { return impl_->chain().size(); }
@@ -400,6 +441,10 @@ void WindowEstimator::Reset() {
 }
 
 void WindowEstimator::FixMotionPrior(const MotionPrior& prior) { impl_->FixMotionPrior(prior); }
+
+void WindowEstimator::SetEstimateAdjustment(EstimateAdjustment adjustment) {
+  impl_->set_adjustment(std::move(adjustment));
+}
 
 const SolveSummary& WindowEstimator::summary() const { return impl_->summary(); }
 

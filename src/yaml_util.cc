@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "csv.h"
 
@@ -19,6 +20,33 @@ bool Absent(const std::string& where, const char* what, const std::string& key, 
             std::string* error) {
   if (required) *error = where + "missing required " + what + " '" + key + "'";
   return !required;
+}
+
+// A key given twice in one mapping, anywhere under `node`: yaml-cpp keeps
+// both entries (lookups find the first), so a repeated key would pass
+// silently. Returns the repeat and sets *first to the key first given.
+bool FindRepeatedKey(const YAML::Node& node, YAML::Node* first, YAML::Node* repeat) {
+  if (node.IsSequence()) {
+    for (const YAML::Node& item : node) {
+      if (FindRepeatedKey(item, first, repeat)) return true;
+    }
+    return false;
+  }
+  if (!node.IsMap()) return false;
+  std::vector<YAML::Node> keys;
+  for (const auto& entry : node) {
+    for (const YAML::Node& earlier : keys) {
+      if (entry.first.IsScalar() && earlier.IsScalar() &&
+          earlier.Scalar() == entry.first.Scalar()) {
+        first->reset(earlier);
+        repeat->reset(entry.first);
+        return true;
+      }
+    }
+    keys.push_back(entry.first);
+    if (FindRepeatedKey(entry.second, first, repeat)) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -53,7 +81,27 @@ bool YamlReader::LoadText(const std::string& text, YAML::Node* root, std::string
     *error = Where(*root) + "expected a mapping of keys (key: value) at the top level";
     return false;
   }
+  YAML::Node first, repeat;
+  if (FindRepeatedKey(*root, &first, &repeat)) {
+    *error = Where(repeat) + "key '" + repeat.Scalar() + "' repeats the one on line " +
+             std::to_string(first.Mark().line + 1);
+    return false;
+  }
   return true;
+}
+
+std::string YamlReader::WhereKey(const YAML::Node& root, const std::string& dotted_key) const {
+  YAML::Node node = root;
+  std::string::size_type begin = 0;
+  while (node && node.IsMap() && begin <= dotted_key.size()) {
+    std::string::size_type end = dotted_key.find('.', begin);
+    if (end == std::string::npos) end = dotted_key.size();
+    // (Lookups through a const node: they never add the key.)
+    const YAML::Node& parent = node;
+    node.reset(parent[dotted_key.substr(begin, end - begin)]);
+    begin = end + 1;
+  }
+  return node && begin > dotted_key.size() ? Where(node) : path_ + ": ";
 }
 
 std::string YamlReader::Where(const YAML::Node& node) const {

@@ -17,12 +17,16 @@ class YamlReader {
   explicit YamlReader(std::string path) : path_(std::move(path)) {}
 
   // Parses the file (or, with LoadText, `text` under the reader's name);
-  // the document must be a mapping.
+  // the document must be a mapping, and no mapping in it may give a key
+  // twice (yaml-cpp would keep the first silently).
   bool Load(YAML::Node* root, std::string* error) const;
   bool LoadText(const std::string& text, YAML::Node* root, std::string* error) const;
 
   // "path:line: " for a node (line of the node itself), or "path: ".
   std::string Where(const YAML::Node& node) const;
+  // Where of the value at a dotted key under `root` ("sensor.theta_std"),
+  // or "path: " when the file does not give that key.
+  std::string WhereKey(const YAML::Node& root, const std::string& dotted_key) const;
 
   // Fails if `map` holds a key not in `allowed` (catches typos).
   bool CheckKeys(const YAML::Node& map, const std::string& context,

@@ -5,6 +5,7 @@ add_executable(cradle_tests
   test_util.cc
   csv_test.cc
   atomic_file_test.cc
+  output_checks_test.cc
   parallel_for_test.cc
   kinematics_test.cc
   estimator_options_test.cc
@@ -15,10 +16,12 @@ add_executable(cradle_tests
   state_file_test.cc
   direct_estimator_test.cc
   evaluation_test.cc
+  median_test.cc
   block_tridiagonal_test.cc
   ring_deque_test.cc
   residuals_test.cc
   motion_prior_tuner_test.cc
+  model_mixture_test.cc
   chain_test.cc
   chain_problem_test.cc
   gauss_newton_test.cc
@@ -32,6 +35,7 @@ add_executable(cradle_tests
   window_estimator_test.cc
   batch_estimator_test.cc
   log_estimator_test.cc
+  time_unit_test.cc
   plot_test.cc
   plot_contacts_test.cc
   hostile_input_test.cc
@@ -40,14 +44,17 @@ add_executable(cradle_tests
   forces_cli_test.cc
   streaming_test.cc
   contact_forces_test.cc
+  normal_cdf_test.cc
   slip_events_test.cc
   chi_square_test.cc
   force_file_test.cc
   ground_truth_test.cc
 )
-target_include_directories(cradle_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
-# Ceres: the tests compare against ceres::Solver (libcradle keeps Ceres private).
-target_link_libraries(cradle_tests PRIVATE cradle::tools Ceres::ceres GTest::gtest_main)
+# The tests reach internals (the chain, the block-tridiagonal solver, the
+# atomic writer): they link the objects, with the internal headers, rather
+# than the shared libraries, which export the public API only. Ceres: the
+# tests compare against ceres::Solver (libcradle keeps Ceres private).
+target_link_libraries(cradle_tests PRIVATE cradle_internal Ceres::ceres GTest::gtest_main)
 target_compile_options(cradle_tests PRIVATE ${CRADLE_WARNINGS})
 target_compile_definitions(cradle_tests PRIVATE
   CRADLE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
@@ -116,4 +123,25 @@ if(CRADLE_BUILD_PYTHON)
     ENVIRONMENT "CRADLE_SOURCE_DIR=${PROJECT_SOURCE_DIR};WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/pip_install;CRADLE_TOOL=$<TARGET_FILE:cradle_tool>;CRADLE_BUILD_PYTHONPATH=${CMAKE_BINARY_DIR}/python;CMAKE_ARGS=${pip_cmake_args}"
     TIMEOUT 3600
     LABELS slow)
+endif()
+
+# The README's and docs/' examples rerun, their printed numbers compared with
+# the text, and their C++ snippets compiled (tests/docs/check_docs.py says
+# how a document marks them). The examples call the tool, the mode table and
+# the Python module, so it needs all three.
+if(CRADLE_BUILD_PYTHON AND TARGET cradle_mode_table)
+  add_test(NAME docs_examples
+    COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py
+      --source ${PROJECT_SOURCE_DIR} --build ${PROJECT_BINARY_DIR}
+      --cxx ${CMAKE_CXX_COMPILER} -I ${PROJECT_SOURCE_DIR}/include
+      -I ${CRADLE_GENERATED_INCLUDE_DIR} -I ${EIGEN3_INCLUDE_DIR})
+  set_tests_properties(docs_examples PROPERTIES
+    DEPENDS python_module TIMEOUT 900)
+endif()
+# The checker itself: it must fail on each kind of drift it guards against.
+if(CRADLE_BUILD_PYTHON)
+  add_test(NAME docs_checker
+    COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs_test.py)
+  set_tests_properties(docs_checker PROPERTIES
+    ENVIRONMENT "CXX_FOR_SNIPPETS=${CMAKE_CXX_COMPILER}")
 endif()

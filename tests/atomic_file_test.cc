@@ -119,6 +119,24 @@ TEST(AtomicFileWriter, AWriterDroppedBeforeCommitLeavesTheOldFileAndNoTemporary)
   EXPECT_FALSE(writer.Commit(&error));
 }
 
+// RemoveTemporaryFiles (what a signal handler calls) removes the temporary
+// files of writers still open, and nothing a writer has committed.
+TEST(AtomicFileWriter, RemoveTemporaryFilesRemovesOnlyTheOpenWritersFiles) {
+  const std::string dir = testing::ScratchDir();
+  std::string error;
+  AtomicFileWriter committed, open;
+  ASSERT_TRUE(committed.Open(dir + "/done.csv", dir + "/done.csv", &error)) << error;
+  ASSERT_TRUE(committed.Write("done\n", &error) && committed.Commit(&error)) << error;
+  testing::WriteText(dir + "/old.csv", "old\n");
+  ASSERT_TRUE(open.Open(dir + "/old.csv", dir + "/old.csv", &error)) << error;
+  ASSERT_TRUE(open.Write("new\n", &error)) << error;
+  EXPECT_EQ(CountEntries(dir), 3);  // done.csv, old.csv and the temporary file
+  RemoveTemporaryFiles();
+  EXPECT_EQ(CountEntries(dir), 2);
+  EXPECT_EQ(testing::ReadText(dir + "/done.csv"), "done\n");
+  EXPECT_EQ(testing::ReadText(dir + "/old.csv"), "old\n");
+}
+
 TEST(AtomicFile, ResolvesEachKindOfOutput) {
   const std::string dir = testing::ScratchDir();
   OutputTarget target;

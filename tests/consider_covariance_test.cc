@@ -105,7 +105,8 @@ TEST(ConsiderCovariance, WidensTheStdOnlyInEveryMode) {
       for (int c = 0; c < kNumStateColumns; ++c) {
         ASSERT_EQ(exact.rows[k].value[c], widened.rows[k].value[c])
             << EstimationModeName(mode) << " row " << k << " column " << StateColumnName(c);
-        ASSERT_GE(widened.rows[k].std[c], exact.rows[k].std[c]);
+        ASSERT_GE(widened.rows[k].std[c], exact.rows[k].std[c])
+            << EstimationModeName(mode) << " row " << k << " column " << StateColumnName(c);
       }
       for (int c : {StateColumn::kTheta1, StateColumn::kTheta2}) {
         EXPECT_GE(widened.rows[k].std[c], tolerant.theta_bias_std);

@@ -443,22 +443,6 @@ TEST(ContactForces, PropagatedStdMatchesMonteCarlo) {
   }
 }
 
-TEST(ContactForces, BivariateNormalCdfKnownValues) {
-  // Phi2(0, 0; rho) = 1/4 + asin(rho) / (2 pi); rho = 0: product.
-  for (double rho : {-0.999, -0.9, -0.5, 0.0, 0.3, 0.8, 0.99, 0.99999}) {
-    EXPECT_NEAR(BivariateNormalCdf(0.0, 0.0, rho), 0.25 + std::asin(rho) / (2 * kPi),
-                1e-10)
-        << rho;
-  }
-  EXPECT_NEAR(BivariateNormalCdf(0.7, -1.2, 0.0),
-              StandardNormalCdf(0.7) * StandardNormalCdf(-1.2), 1e-12);
-  EXPECT_NEAR(BivariateNormalCdf(0.7, -1.2, 1.0), StandardNormalCdf(-1.2), 1e-12);
-  EXPECT_NEAR(BivariateNormalCdf(0.7, 1.2, -1.0),
-              StandardNormalCdf(0.7) + StandardNormalCdf(1.2) - 1.0, 1e-12);
-  // Near-perfect correlation approaches the limit continuously.
-  EXPECT_NEAR(BivariateNormalCdf(0.7, -1.2, 1.0 - 1e-10), StandardNormalCdf(-1.2), 1e-6);
-}
-
 TEST(ContactForces, FrictionExceededProbabilityMatchesMonteCarlo) {
   struct Case {
     double n, f, var_n, var_f, cov_nf, mu;

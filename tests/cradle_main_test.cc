@@ -141,7 +141,8 @@ TEST(CradleTool, BadInputFailsWithFileAndLineAndWritesNothing) {
   };
   const std::vector<Case> cases = {
       {"empty", "", "log.csv: empty file"},
-      {"nan time", "t,theta1,theta2\n0,2.3,0.8\nnan,2.3,0.8\n", "log.csv:3: column 't'"},
+      {"nan time", "t,theta1,theta2\n0,2.3,0.8\nnan,2.3,0.8\n",
+       "log.csv:3: t is nan; every row needs a finite time"},
       {"non-increasing", "t,theta1,theta2\n0,2.3,0.8\n0,2.3,0.8\n", "log.csv:3: time 0 repeats"},
       {"degrees", "t,theta1,theta2\n0,135,45\n0.1,135,45\n", "log.csv:2: column 'theta1'"},
       {"singular", "t,theta1,theta2\n0,1,1\n0.1,1,1\n", "singular geometry in every row"},
@@ -250,69 +251,81 @@ TEST(CradleTool, PlotWritesFiguresAndRejectsMismatchedInputs) {
   EXPECT_EQ(RunTool(base + " --estimate " + dir + "/missing.csv", &output), 2);
 }
 
-// An interrupted run leaves the old output, never a partial file: the run
-// is killed while it writes the output (a large estimate, so writing takes a
-// while), as soon as anything new appears in the output's directory or the
-// output itself changes.
-// direct writes its estimate at the end; online writes each row to a hidden
-// temporary file as it is estimated. Killed while either writes, the run
-// leaves the old output as it was.
-TEST(CradleTool, KilledRunLeavesTheOldOutput) {
-  const std::string dir = testing::ScratchDir();
+// A long log (100001 rows: an estimate of about 60 MB) in `dir`.
+std::string WriteLongLog(const std::string& dir, std::size_t* rows) {
   Scenario scenario;
   std::string error;
-  ASSERT_TRUE(LoadScenario(testing::DataPath("sample.yaml"), &scenario, &error)) << error;
-  scenario.duration = 1000.0;  // 100001 rows: an estimate of about 60 MB
+  EXPECT_TRUE(LoadScenario(testing::DataPath("sample.yaml"), &scenario, &error)) << error;
+  scenario.duration = 1000.0;
   SimulationResult sim;
-  ASSERT_TRUE(Simulate(scenario, 1, &sim, &error)) << error;
+  EXPECT_TRUE(Simulate(scenario, 1, &sim, &error)) << error;
   const std::string log = dir + "/long.csv";
-  ASSERT_TRUE(WriteTactileLog(log, sim.log, &error)) << error;
+  EXPECT_TRUE(WriteTactileLog(log, sim.log, &error)) << error;
+  *rows = sim.log.samples.size();
+  return log;
+}
+
+// Runs `cradle estimate` of `log` in `mode` onto dir/estimate.csv (first
+// holding `old_contents`, every other file of `dir` but the log removed) and
+// sends it `signal_number` as soon as it writes: a new file with contents
+// appears beside the output (a temporary file) or the output is no longer
+// the old one. Returns whether it was caught writing (not finished first),
+// with its wait status.
+bool SignalWhileWriting(const std::string& dir, const std::string& log, const char* mode,
+                        const std::string& old_contents, int signal_number, int* status) {
+  const std::string out = dir + "/estimate.csv";
+  const std::string log_name = std::filesystem::path(log).filename().string();
+  for (const std::string& name : Entries(dir)) {
+    if (name != log_name) std::filesystem::remove(dir + "/" + name);
+  }
+  testing::WriteText(out, old_contents);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl(CRADLE_TOOL_PATH, "cradle", "estimate", "--model",
+            testing::DataPath("sample.yaml").c_str(), "--log", log.c_str(), "--out", out.c_str(),
+            "--mode", mode, "--quiet", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  bool writing = false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!writing && std::chrono::steady_clock::now() < deadline) {
+    if (::waitpid(pid, status, WNOHANG) == pid) return false;
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+      const std::string name = entry.path().filename().string();
+      std::error_code size_ec;
+      const auto size = std::filesystem::file_size(entry.path(), size_ec);
+      if (size_ec) continue;
+      if ((name == "estimate.csv" && size != old_contents.size()) ||
+          (name != "estimate.csv" && name != log_name && size > 0)) {
+        writing = true;
+      }
+    }
+    if (!writing) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  ::kill(pid, writing ? signal_number : SIGKILL);
+  ::waitpid(pid, status, 0);
+  // (Signalled but exited 0: it finished before the signal came.)
+  return writing && WIFSIGNALED(*status);
+}
+
+// An interrupted run leaves the old output, never a partial file: the run
+// is killed while it writes the output (a large estimate, so writing takes a
+// while). direct writes its estimate at the end; online writes each row to a
+// hidden temporary file as it is estimated. Killed while either writes, the
+// run leaves the old output as it was.
+TEST(CradleTool, KilledRunLeavesTheOldOutput) {
+  const std::string dir = testing::ScratchDir();
+  std::size_t rows = 0;
+  const std::string log = WriteLongLog(dir, &rows);
   const std::string out = dir + "/estimate.csv";
   const std::string old_contents = "old\n";
   for (const char* mode : {"direct", "online"}) {
     SCOPED_TRACE(mode);
     bool killed_while_writing = false;
     for (int attempt = 0; attempt < 3 && !killed_while_writing; ++attempt) {
-      for (const std::string& name : Entries(dir)) {
-        if (name != "long.csv") std::filesystem::remove(dir + "/" + name);
-      }
-      testing::WriteText(out, old_contents);
-      const pid_t pid = ::fork();
-      if (pid == 0) {
-        ::execl(CRADLE_TOOL_PATH, "cradle", "estimate", "--model",
-                testing::DataPath("sample.yaml").c_str(), "--log", log.c_str(), "--out",
-                out.c_str(), "--mode", mode, "--quiet", static_cast<char*>(nullptr));
-        ::_exit(127);
-      }
-      // Writing has begun when a new file with contents appears beside the
-      // output (a temporary file) or the output is no longer the old one.
-      bool writing = false;
       int status = 0;
-      bool exited = false;
-      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-      while (!writing && std::chrono::steady_clock::now() < deadline) {
-        if (::waitpid(pid, &status, WNOHANG) == pid) {
-          exited = true;
-          break;
-        }
-        std::error_code ec;
-        for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
-          const std::string name = entry.path().filename().string();
-          std::error_code size_ec;
-          const auto size = std::filesystem::file_size(entry.path(), size_ec);
-          if (size_ec) continue;
-          if ((name == "estimate.csv" && size != old_contents.size()) ||
-              (name != "estimate.csv" && name != "long.csv" && size > 0)) {
-            writing = true;
-          }
-        }
-        if (!writing) std::this_thread::sleep_for(std::chrono::microseconds(200));
-      }
-      if (!exited) {
-        ::kill(pid, SIGKILL);
-        ::waitpid(pid, &status, 0);
-      }
-      if (!writing || !WIFSIGNALED(status)) continue;  // finished first: try again
+      if (!SignalWhileWriting(dir, log, mode, old_contents, SIGKILL, &status)) continue;
       killed_while_writing = true;
       const std::string left = testing::ReadText(out);
       EXPECT_TRUE(left == old_contents)
@@ -332,8 +345,79 @@ TEST(CradleTool, KilledRunLeavesTheOldOutput) {
             0)
       << output;
   StateTrajectory estimate;
+  std::string error;
   ASSERT_TRUE(ReadStateFile(out, &estimate, &error)) << error;
-  EXPECT_EQ(estimate.rows.size(), sim.log.samples.size());
+  EXPECT_EQ(estimate.rows.size(), rows);
+}
+
+// SIGTERM or SIGINT (kill, Ctrl-C) while the output is written: the run
+// ends by that signal, the old output stays, and no temporary file is left.
+TEST(CradleTool, TerminatedRunRemovesItsTemporaryFiles) {
+  const std::string dir = testing::ScratchDir();
+  std::size_t rows = 0;
+  const std::string log = WriteLongLog(dir, &rows);
+  const std::string old_contents = "old\n";
+  for (const int signal_number : {SIGTERM, SIGINT}) {
+    for (const char* mode : {"direct", "online"}) {
+      SCOPED_TRACE(std::string(mode) + ", signal " + std::to_string(signal_number));
+      bool caught = false;
+      int status = 0;
+      for (int attempt = 0; attempt < 3 && !caught; ++attempt) {
+        caught = SignalWhileWriting(dir, log, mode, old_contents, signal_number, &status);
+      }
+      ASSERT_TRUE(caught) << "the run was never caught writing its output";
+      EXPECT_EQ(WTERMSIG(status), signal_number);
+      EXPECT_EQ(testing::ReadText(dir + "/estimate.csv"), old_contents);
+      EXPECT_EQ(Entries(dir), (std::vector<std::string>{"estimate.csv", "long.csv"}));
+    }
+  }
+}
+
+// `cradle estimate --out - | head -1`: when the reader of stdout leaves,
+// the run ends as other tools do, killed by SIGPIPE, with no message, and
+// removes its other outputs' temporary files.
+TEST(CradleTool, AClosedStdoutEndsTheRunQuietly) {
+  const std::string dir = testing::ScratchDir();
+  Scenario scenario;
+  std::string error;
+  ASSERT_TRUE(LoadScenario(testing::DataPath("slipping.yaml"), &scenario, &error)) << error;
+  SimulationResult sim;
+  ASSERT_TRUE(Simulate(scenario, 1, &sim, &error)) << error;
+  const std::string log = dir + "/slipping_log.csv";
+  const std::string out_dir = dir + "/out";  // --events goes here
+  std::filesystem::create_directory(out_dir);
+  ASSERT_TRUE(WriteTactileLog(log, sim.log, &error)) << error;
+  for (const char* mode : {"direct", "online"}) {
+    SCOPED_TRACE(mode);
+    int pipe_fds[2];
+    ASSERT_EQ(::pipe(pipe_fds), 0);
+    const std::string err = dir + "/stderr.txt";
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::close(pipe_fds[0]);
+      ::dup2(pipe_fds[1], STDOUT_FILENO);
+      const int err_fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(err_fd, STDERR_FILENO);
+      ::execl(CRADLE_TOOL_PATH, "cradle", "estimate", "--model",
+              testing::DataPath("slipping.yaml").c_str(), "--log", log.c_str(), "--out", "-",
+              "--mode", mode,
+              "--events", (out_dir + "/events.csv").c_str(), "--quiet", static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    ::close(pipe_fds[1]);
+    // The header line, as `head -1` reads it, then the reader goes.
+    char c = 0;
+    std::string line;
+    while (::read(pipe_fds[0], &c, 1) == 1 && c != '\n') line += c;
+    ::close(pipe_fds[0]);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    EXPECT_EQ(line.rfind("t,theta1,theta2,", 0), 0u) << line;
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGPIPE)
+        << "exit status " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+    EXPECT_EQ(testing::ReadText(err), "");
+    EXPECT_EQ(Entries(out_dir), std::vector<std::string>{});
+  }
 }
 
 // Reads a FIFO until its writer closes it, without blocking forever if no

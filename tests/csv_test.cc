@@ -54,6 +54,25 @@ TEST(Csv, ReadsCommentsCrlfAndBom) {
   EXPECT_EQ(table.rows[1].line, 6);
 }
 
+// A file of another delimiter is named as such (any of cradle's CSV
+// files: its header reads as one column); a single column without one
+// reads.
+TEST(Csv, AnotherDelimiterIsNamed) {
+  const std::string path = testing::ScratchDir() + "/table.csv";
+  CsvTable table;
+  std::string error;
+  testing::WriteText(path, "# comment\nt;theta1\n0;1\n");
+  EXPECT_FALSE(ReadCsv(path, &table, &error));
+  EXPECT_EQ(error, path + ":2: the header's columns are separated by ';'; cradle reads "
+                          "comma-separated files");
+  testing::WriteText(path, "t\tl1\n0\t1\n");
+  EXPECT_FALSE(ReadCsv(path, &table, &error));
+  EXPECT_NE(error.find(":1: the header's columns are separated by tabs"), std::string::npos)
+      << error;
+  testing::WriteText(path, "t\n0\n");
+  EXPECT_TRUE(ReadCsv(path, &table, &error)) << error;
+}
+
 }  // namespace
 }  // namespace internal
 }  // namespace cradle

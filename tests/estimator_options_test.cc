@@ -28,7 +28,7 @@ TEST(EstimatorOptions, EachGroupsBadValueIsRefusedByItsKey) {
        "theta_std_warning_factor"},
       {[](EstimatorOptions* o) { o->prior.initial_angle_std = 0.0; }, "initial_angle_std"},
       {[](EstimatorOptions* o) { o->residuals.huber_width = -1.0; }, "huber_width"},
-      {[](EstimatorOptions* o) { o->residuals.slip_increment_std = 0.0; }, "constraint stds"},
+      {[](EstimatorOptions* o) { o->residuals.slip_increment_std = 0.0; }, "slip_increment_std"},
       {[](EstimatorOptions* o) { o->solver.step_tolerance = -1.0; }, "step_tolerance"},
       {[](EstimatorOptions* o) { o->batch.segment_samples = 999; }, "batch_segment_samples"},
       {[](EstimatorOptions* o) { o->batch.threads = -1; }, "batch_threads"},

@@ -243,11 +243,5 @@ TEST(EvaluateSlipEvents, MinimumDurationDecidesWhatIsScored) {
                                   &error));
 }
 
-TEST(Evaluation, MedianOfOddAndEvenCounts) {
-  EXPECT_DOUBLE_EQ(Median({3.0, 1.0, 2.0}), 2.0);
-  EXPECT_DOUBLE_EQ(Median({4.0, 1.0, 3.0, 2.0}), 2.5);
-  EXPECT_TRUE(std::isnan(Median({})));
-}
-
 }  // namespace
 }  // namespace cradle

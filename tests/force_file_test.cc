@@ -74,6 +74,23 @@ TEST(ForceFile, AFileRowFormatsAsItsForceRow) {
   }
 }
 
+TEST(ForceFile, AFileRowReadsBackAsItsForceRow) {
+  for (const bool has_p : {true, false}) {
+    ForceRow row = SolvedRow(0.25, -2.0);
+    row.estimate.forces.required_friction(1) = std::numeric_limits<double>::infinity();
+    const ForceRow back = ForceRowFromFileRow(MakeForceFileRow(row, has_p));
+    EXPECT_TRUE(back.solved);
+    EXPECT_EQ(back.estimate.has_slip_probability, has_p);
+    std::string from_row, from_back;
+    AppendForceRow(row, has_p, &from_row);
+    AppendForceRow(back, has_p, &from_back);
+    EXPECT_EQ(from_back, from_row);
+    ForceRow singular;
+    singular.estimate.forces.flags = ContactForceFlag::kSingular;
+    EXPECT_FALSE(ForceRowFromFileRow(MakeForceFileRow(singular, has_p)).solved);
+  }
+}
+
 TEST(ForceFile, WithoutSlipProbabilityColumns) {
   const std::string path = Write(FormatForceFile({SolvedRow(0.0, 1.0)}, false));
   ForceFile file;
@@ -151,6 +168,19 @@ TEST(SlipEpisodeFile, RoundTripsAndAcceptsNoEpisode) {
   }
   ASSERT_TRUE(ReadSlipEpisodeFile(Write(FormatSlipEpisodeFile({})), &read, &error)) << error;
   EXPECT_TRUE(read.empty());
+}
+
+// The duration is end - start in doubles (2.07 - 0.2 = 1.8699999999999999);
+// the file gives it to 12 significant digits, and the times as they are.
+TEST(SlipEpisodeFile, TheDurationReadsAsTheTimesDifference) {
+  SlipEpisode e = Episode(0, 0.2, 2.07);
+  e.duration_s = e.end_time_s - e.start_time_s;
+  ASSERT_NE(e.duration_s, 1.87);  // the doubles' rounding this test is about
+  const std::string text = FormatSlipEpisodeFile({e});
+  EXPECT_NE(text.find("\n1,0.2,2.07,1.87,"), std::string::npos) << text;
+  SlipEpisode fine = Episode(1, 0.5, 0.623456789012345);
+  fine.duration_s = 0.123456789012345;
+  EXPECT_NE(FormatSlipEpisodeFile({fine}).find(",0.123456789012,"), std::string::npos);
 }
 
 TEST(SlipEpisodeFile, BadInputNamesFileLineAndProblem) {

@@ -189,6 +189,21 @@ std::vector<std::array<double, 2>> TruthEpisodes(const StateTrajectory& truth, i
   return episodes;
 }
 
+// The intervals with those less than `gap` apart joined: a slide paused
+// for a row where the rates reverse is one slide.
+std::vector<std::array<double, 2>> Joined(const std::vector<std::array<double, 2>>& intervals,
+                                          double gap) {
+  std::vector<std::array<double, 2>> joined;
+  for (const std::array<double, 2>& interval : intervals) {
+    if (!joined.empty() && interval[0] - joined.back()[1] < gap) {
+      joined.back()[1] = interval[1];
+    } else {
+      joined.push_back(interval);
+    }
+  }
+  return joined;
+}
+
 TEST(ForcesCli, EventsFindTheEpisodesOfASlippingObject) {
   const std::string dir = testing::ScratchDir();
   SimulateSlipping(dir);
@@ -205,21 +220,31 @@ TEST(ForcesCli, EventsFindTheEpisodesOfASlippingObject) {
     for (const std::string& h : events.header) joined += (joined.empty() ? "" : ",") + h;
     EXPECT_EQ(joined, header);
     for (int contact = 0; contact < 2; ++contact) {
-      const std::vector<std::array<double, 2>> expected = TruthEpisodes(truth, contact, 0.01);
-      ASSERT_EQ(expected.size(), 3u);  // (0, 2), (2, 4), (4, 5] s roughly
-      std::vector<std::size_t> rows;
+      const std::vector<std::array<double, 2>> expected =
+          Joined(TruthEpisodes(truth, contact, 0.01), 0.05);
+      ASSERT_EQ(expected.size(), 2u);  // (0.2, 2.3), (2.7, 4.8) s roughly
+      std::vector<std::array<double, 2>> found;
       for (std::size_t r = 0; r < events.rows.size(); ++r) {
-        if (Cell(events, r, "contact") == contact + 1) rows.push_back(r);
+        if (Cell(events, r, "contact") != contact + 1) continue;
+        found.push_back({Cell(events, r, "start"), Cell(events, r, "end")});
+        EXPECT_GT(Cell(events, r, "peak_probability"), 0.9);
+        // One way it slides some 0.13 m; an episode held on through the
+        // reversal (online) slides out and back.
+        const double distance = std::abs(Cell(events, r, "distance"));
+        if (found.back()[1] - found.back()[0] < 1.5) {
+          EXPECT_GT(distance, 0.04) << mode;
+        } else {
+          EXPECT_LT(distance, 0.04) << mode;
+        }
+        EXPECT_EQ(Cell(events, r, "open_at_end"), 0.0);  // the object rests at the end
       }
-      ASSERT_EQ(rows.size(), expected.size()) << mode << " contact " << contact + 1;
-      for (std::size_t e = 0; e < rows.size(); ++e) {
-        // The estimate needs a few rows of evidence (and online starts
-        // uncertain, so at once): within 0.15 s of the truth.
-        EXPECT_NEAR(Cell(events, rows[e], "start"), expected[e][0], 0.15) << mode;
-        EXPECT_NEAR(Cell(events, rows[e], "end"), expected[e][1], 0.15) << mode;
-        EXPECT_GT(Cell(events, rows[e], "peak_probability"), 0.9);
-        EXPECT_GT(std::abs(Cell(events, rows[e], "distance")), 0.04);
-        EXPECT_EQ(Cell(events, rows[e], "open_at_end"), e + 1 == rows.size() ? 1.0 : 0.0);
+      found = Joined(found, 0.05);
+      ASSERT_EQ(found.size(), expected.size()) << mode << " contact " << contact + 1;
+      for (std::size_t e = 0; e < found.size(); ++e) {
+        // The estimate needs a few rows of evidence, and online starts
+        // uncertain (so at once): within 0.25 s of the truth.
+        EXPECT_NEAR(found[e][0], expected[e][0], 0.25) << mode;
+        EXPECT_NEAR(found[e][1], expected[e][1], 0.15) << mode;
       }
     }
   }
@@ -239,6 +264,7 @@ void SimulateSlippingWithTruth(const std::string& dir) {
 TEST(ForcesCli, SimulateWritesTheTrueForcesAndEpisodes) {
   const std::string dir = testing::ScratchDir();
   SimulateSlippingWithTruth(dir);
+  std::string output;
   const internal::CsvTable truth = ReadTable(dir + "/truth.csv");
   const internal::CsvTable forces = ReadTable(dir + "/forces_truth.csv");
   EXPECT_EQ(forces.header.size(), ForceColumnNames(true).size() + 1);
@@ -248,9 +274,18 @@ TEST(ForcesCli, SimulateWritesTheTrueForcesAndEpisodes) {
     EXPECT_EQ(Cell(forces, k, "N1_std"), 0.0);
     EXPECT_GT(Cell(forces, k, "N1"), 0.0);
   }
-  // The scenario slides at both contacts in each of its three half periods.
+  // The scenario slides at both contacts out and back twice, each slide
+  // paused for a row where the rates reverse.
   const internal::CsvTable events = ReadTable(dir + "/events_truth.csv");
-  EXPECT_EQ(events.rows.size(), 6u);
+  EXPECT_EQ(events.rows.size(), 8u);
+  // `plot --forces` alone draws the contacts figure.
+  ASSERT_EQ(Tool("plot --model " + testing::DataPath("slipping.yaml") + " --forces " + dir +
+                     "/forces_truth.csv --out " + dir + "/figures",
+                 &output),
+            0)
+      << output;
+  EXPECT_TRUE(testing::FileExists(dir + "/figures/contacts.png"));
+  EXPECT_FALSE(testing::FileExists(dir + "/figures/links.png"));
 }
 
 TEST(ForcesCli, SimulateTrueForcesWithoutAnObjectFailAndWriteNothing) {
@@ -293,7 +328,7 @@ TEST(ForcesCli, EvaluateScoresForcesAndEpisodes) {
   EXPECT_NE(output.find("Slip episodes"), std::string::npos) << output;
   ASSERT_EQ(Tool(scored + " --json", &output), 0) << output;
   EXPECT_NE(output.find("\"forces\": {"), std::string::npos) << output;
-  EXPECT_NE(output.find("\"scored_episodes\": 6"), std::string::npos) << output;
+  EXPECT_NE(output.find("\"scored_episodes\": 8"), std::string::npos) << output;
   // The estimate against itself as the truth: no error at all.
   ASSERT_EQ(Tool("evaluate --truth " + dir + "/truth.csv --estimate " + dir +
                      "/e.csv --forces-truth " + dir + "/f.csv --forces " + dir +

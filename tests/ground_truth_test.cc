@@ -1,5 +1,6 @@
 #include "cradle/ground_truth.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -14,6 +15,35 @@ namespace {
 
 double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a(0) * b(1) - a(1) * b(0);
+}
+
+// data/slipping.yaml's motion agrees with its friction: a contact slides
+// (true |d_i'| > v) where the true forces need more friction than it has,
+// and holds where they do not, but for a row at each crossing and the row
+// where the rates reverse. Its masses are known exactly, as simulated.
+TEST(GroundTruth, TheSlippingScenarioSlidesWhereItsFrictionCannotHold) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("slipping.yaml", &scenario);
+  const Model& model = scenario.model;
+  EXPECT_EQ(model.object.link_masses_std_kg, Eigen::Vector2d::Zero());
+  EXPECT_EQ(model.object.centers_of_mass_std_m, Eigen::Vector2d::Zero());
+  const std::vector<ForceRow> rows = TrueForceRows(model, sim.truth);
+  const int columns[2] = {StateColumn::kD1Dot, StateColumn::kD2Dot};
+  for (int i = 0; i < 2; ++i) {
+    int slides = 0, disagree = 0, run = 0, longest_run = 0;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const bool slide =
+          std::abs(sim.truth.rows[k].value[columns[i]]) > model.slip_speed_threshold_mps;
+      const bool exceeded = rows[k].estimate.slip_probability(i) == 1.0;
+      slides += slide;
+      run = slide != exceeded ? run + 1 : 0;
+      disagree += slide != exceeded;
+      longest_run = std::max(longest_run, run);
+    }
+    EXPECT_GT(slides, static_cast<int>(rows.size()) / 2) << "contact " << i + 1;
+    EXPECT_LE(longest_run, 1) << "contact " << i + 1;
+    EXPECT_LE(disagree, 8) << "contact " << i + 1;  // 4 crossings each way, 2 reversals
+  }
 }
 
 // The true forces hold each link in equilibrium: the sum of both links'

@@ -1,8 +1,12 @@
 #include "cradle/log_estimator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <random>
+#include <utility>
+#include <vector>
 
 #include "cradle/evaluation.h"
 #include "cradle/simulator.h"
@@ -59,12 +63,28 @@ MotionPrior TunedOn(const Model& model, const TactileLog& log, std::size_t rows)
   MotionPriorTuner tuner(model.theta_std, MotionModelChoice::kAuto, true,
                          model.taxel_pitch / std::sqrt(12.0));
   tuner.set_rate_variance_averaging(true);  // as offline
+  tuner.set_conditioning_span(kModelConditioningSpan);
+  std::vector<double> times;
+  std::array<std::vector<double>, 2> readings;
   for (std::size_t k = 0; k < rows; ++k) {
     const TactileSample& s = log.samples[k];
     if (!std::isnan(s.theta1)) tuner.Add(0, s.t, s.theta1);
     if (!std::isnan(s.theta2)) tuner.Add(1, s.t, s.theta2);
+    times.push_back(s.t);
+    readings[0].push_back(s.theta1);
+    readings[1].push_back(s.theta2);
   }
-  return tuner.Best(MotionPrior(), kOfflinePsdMinReadings);
+  MotionPrior best = tuner.Best(MotionPrior(), kOfflinePsdMinReadings);
+  // Each angle's model: the one of higher stacking weight, at its own q and std.
+  for (int j = 0; j < 2; ++j) {
+    MotionModelWeights weights;
+    if (!WeighMotionModels(tuner, j, times, readings[j], &weights)) continue;
+    const int m = weights.acceleration_weight > 0.5 ? 1 : 0;
+    best.model[j] = m == 1 ? MotionModel::kConstantAcceleration : MotionModel::kConstantVelocity;
+    best.psd(j) = weights.psd[m];
+    best.reading_std(j) = weights.reading_std[m];
+  }
+  return best;
 }
 
 TEST(LogEstimator, OfflineModesChooseThePriorFromTheWholeLog) {
@@ -177,6 +197,57 @@ TEST(LogEstimator, RejectsInvalidSettingsAndEmptyLogs) {
   EXPECT_NE(error.find("no rows"), std::string::npos) << error;
 }
 
+// A log in milliseconds or microseconds is refused by its sample rate, in
+// every mode and streamed, before a row is estimated wrongly; the same log
+// in seconds runs.
+TEST(LogEstimator, TimesInMillisecondsOrMicrosecondsAreNamed) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  for (const auto& [scale, unit] : {std::pair<double, const char*>{1e3, "milliseconds"},
+                                    {1e6, "microseconds"}}) {
+    TactileLog scaled = sim.log;
+    for (TactileSample& s : scaled.samples) s.t *= scale;
+    for (EstimationMode mode : {EstimationMode::kDirect, EstimationMode::kOnline,
+                                EstimationMode::kFixedLag, EstimationMode::kBatch}) {
+      StateTrajectory estimate;
+      LogEstimationReport report;
+      std::string error;
+      EXPECT_FALSE(EstimateLog(scenario.model, scaled, mode, scenario.estimator, &estimate,
+                               &report, &error))
+          << unit << " " << EstimationModeName(mode);
+      EXPECT_NE(error.find(unit), std::string::npos) << error;
+    }
+    // Streamed, the run ends by the row that completes the steps looked at
+    // (or earlier, where the wrong unit fails a solve first).
+    std::size_t next = 0, written = 0;
+    const SampleSource source = [&](TactileSample* sample, bool* end, std::string*) {
+      *end = next == scaled.samples.size();
+      if (!*end) *sample = scaled.samples[next++];
+      return true;
+    };
+    const RowSink sink = [&](const StateRow&, std::string*) { return ++written > 0; };
+    LogEstimationReport report;
+    std::string error;
+    EXPECT_FALSE(EstimateOnlineStream(scenario.model, scenario.estimator, source, sink, &report,
+                                      &error));
+    EXPECT_NE(error.find(unit), std::string::npos) << error;
+    EXPECT_LE(written, 10u);
+  }
+  // Two rows in milliseconds are enough to tell; the bundled log in seconds runs.
+  TactileLog two;
+  two.samples.assign(sim.log.samples.begin(), sim.log.samples.begin() + 2);
+  for (TactileSample& s : two.samples) s.t *= 1e3;
+  StateTrajectory estimate;
+  LogEstimationReport report;
+  std::string error;
+  EXPECT_FALSE(EstimateLog(scenario.model, two, EstimationMode::kOnline, scenario.estimator,
+                           &estimate, &report, &error));
+  EXPECT_NE(error.find("milliseconds"), std::string::npos) << error;
+  EXPECT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kOnline, scenario.estimator,
+                          &estimate, &report, &error))
+      << error;
+}
+
 // WindowForPrior against the rule written out: kMemoryTimeConstants time
 // constants lambda^(-1/(m+1)) of the slower angle, within [50, 2000].
 TEST(LogEstimator, WindowForPriorCoversTheSlowerAnglesMemory) {
@@ -238,6 +309,132 @@ TEST(LogEstimator, FixedLagDerivesItsWindowFromThePrior) {
   };
   EXPECT_LT(rmse(fixed_lag_errors, "l_dot"), 1.10 * rmse(batch_errors, "l_dot"));
   EXPECT_LT(rmse(fixed_lag_errors, "l"), 1.10 * rmse(batch_errors, "l"));
+}
+
+}  // namespace
+}  // namespace cradle
+
+namespace cradle {
+namespace {
+
+// 4 s at 100 Hz of an angle started at rest and driven by white noise of
+// PSD q in its acceleration (order 1: the constant-velocity prior's sample)
+// or its jerk (order 2: the constant-acceleration prior's), read with noise
+// sigma: the accuracy benchmark's prior-sample cells.
+std::vector<double> PriorSample(int order, double q, double sigma, unsigned seed) {
+  std::mt19937 engine(seed);
+  std::normal_distribution<double> normal;
+  const double dt = 0.01;
+  double theta = 1.0, rate = 0.0, acceleration = 0.0;
+  std::vector<double> readings;
+  for (int k = 0; k < 400; ++k) {
+    readings.push_back(theta + sigma * normal(engine));
+    for (int s = 0; s < 10; ++s) {  // sub-steps of the continuous process
+      const double h = dt / 10.0, kick = std::sqrt(q * h) * normal(engine);
+      theta += h * rate + 0.5 * h * h * acceleration;
+      rate += h * acceleration + (order == 1 ? kick : 0.0);
+      acceleration += order == 2 ? kick : 0.0;
+    }
+  }
+  return readings;
+}
+
+struct ModelCounts {
+  int angles = 0;
+  int by_likelihood = 0;  // constant acceleration chosen by the whole-log likelihood
+  int by_stacking = 0;    // ... by the stacking weight
+  double mean_probability = 0.0;  // of constant acceleration, by the fair likelihood
+  double mean_whole_log_probability = 0.0;  // ... by the whole log's
+  int by_probability = 0;  // fair probability above 1/2
+};
+
+// 40 angles (20 seeds, two sensors) of `order`'s prior samples.
+ModelCounts CountAcceleration(int order, double q) {
+  const double sigma = 3.14159265358979 / 180.0;
+  ModelCounts counts;
+  std::vector<double> times(400);
+  for (int k = 0; k < 400; ++k) times[k] = 0.01 * k;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    MotionPriorTuner tuner(sigma);
+    tuner.set_rate_variance_averaging(true);
+    tuner.set_conditioning_span(kModelConditioningSpan);
+    const std::array<std::vector<double>, 2> readings = {PriorSample(order, q, sigma, seed),
+                                                         PriorSample(order, q, sigma, seed + 100)};
+    for (int k = 0; k < 400; ++k) {
+      for (int j = 0; j < 2; ++j) tuner.Add(j, times[k], readings[j][k]);
+    }
+    const MotionPrior by_likelihood = tuner.Best(MotionPrior(), kOfflinePsdMinReadings);
+    for (int j = 0; j < 2; ++j) {
+      MotionModelWeights weights;
+      EXPECT_TRUE(WeighMotionModels(tuner, j, times, readings[j], &weights));
+      ++counts.angles;
+      counts.by_likelihood += by_likelihood.model[j] == MotionModel::kConstantAcceleration;
+      counts.by_stacking += weights.acceleration_weight > 0.5;
+      counts.mean_probability += weights.acceleration_probability;
+      counts.by_probability += weights.acceleration_probability > 0.5;
+      counts.mean_whole_log_probability +=
+          1.0 / (1.0 + std::exp(tuner.BestLogLikelihood(j, MotionModel::kConstantVelocity) -
+                                tuner.BestLogLikelihood(j, MotionModel::kConstantAcceleration)));
+    }
+  }
+  counts.mean_probability /= counts.angles;
+  counts.mean_whole_log_probability /= counts.angles;
+  return counts;
+}
+
+// On samples of the constant-acceleration prior itself the whole-log
+// likelihood picks constant velocity: its start of theta_ddot costs
+// constant acceleration several nats that constant velocity never pays.
+// The stacking weight and the fair likelihood do not depend on the start.
+TEST(WeighMotionModels, ConstantAccelerationSamplesAreNotDecidedByTheStart) {
+  const ModelCounts counts = CountAcceleration(2, 1e-3);
+  // Measured: 0, 25 and 12 of 40; mean probabilities 0.019 and 0.29.
+  EXPECT_LE(counts.by_likelihood, 2);
+  EXPECT_LE(counts.mean_whole_log_probability, 0.05);
+  EXPECT_GE(counts.by_stacking, 22);
+  EXPECT_GE(counts.by_probability, 8);
+  EXPECT_GE(counts.mean_probability, 0.2);
+}
+
+// On constant-velocity samples the fair likelihood still gives constant
+// acceleration little probability, which keeps the rates' std from
+// shrinking to the constant-acceleration smoother's. Stacking picks it on
+// about as many of these angles as on the constant-acceleration samples
+// (both smooth about as well: its weight is for the mean, not the std).
+TEST(WeighMotionModels, ConstantVelocitySamplesKeepALowProbabilityOfConstantAcceleration) {
+  const ModelCounts counts = CountAcceleration(1, 2e-3);
+  // Measured: mean probability 0.094, above 1/2 on 1 of 40.
+  EXPECT_LE(counts.mean_probability, 0.15);
+  EXPECT_LE(counts.by_probability, 3);
+}
+
+}  // namespace
+}  // namespace cradle
+
+namespace cradle {
+namespace {
+
+// The bundled asynchronous log's theta2 starts with an outlier; the offline
+// modes' mixture over the models stays on the angle (its smoother once
+// diverged there by several rad, and took batch and fixed-lag with it).
+TEST(LogEstimator, OfflineModesStayOnTheAnglesOfTheAsynchronousSample) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample_async.yaml", &scenario);
+  for (const EstimationMode mode : {EstimationMode::kBatch, EstimationMode::kFixedLag}) {
+    StateTrajectory estimate;
+    LogEstimationReport report;
+    EvaluationReport evaluation;
+    std::string error;
+    ASSERT_TRUE(EstimateLog(scenario.model, sim.log, mode, EstimatorOptions(), &estimate, &report,
+                            &error))
+        << error;
+    ASSERT_TRUE(Evaluate(sim.truth, estimate, &evaluation, &error)) << error;
+    for (const ErrorMetrics& m : evaluation.columns) {
+      if (m.name == "theta2" || m.name == "l1") {
+        EXPECT_LT(m.rmse, 0.01) << EstimationModeName(mode) << " " << m.name;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -1,6 +1,10 @@
 #include "cradle/model.h"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "gtest/gtest.h"
 #include "test_util.h"
@@ -303,6 +307,78 @@ TEST(Model, AnUnknownMotionModelIsRejectedWithItsLine) {
   const std::string flag =
       LoadError(std::string(kGoodModel) + "estimator:\n  estimate_theta_std: maybe\n");
   EXPECT_NE(flag.find(":7:"), std::string::npos) << flag;
+}
+
+// Every range-checked key of a model file, out of range on a line of its
+// own: the error names the file, that line and the key.
+TEST(Model, EveryOutOfRangeValueNamesItsKeysLine) {
+  const std::string head = "arm_radius: 0.1\narm_offset: [-0.6, 0.0]\nlink_lengths: [0.8, 0.7]\n";
+  const std::string sensor = "sensor:\n  theta_std: 0.01\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      // (the file, its bad value on its last line; the key named)
+      {"arm_offset: [0, 0]\nlink_lengths: [0.8, 0.7]\n" + sensor + "arm_radius: -0.1\n",
+       "arm_radius"},
+      {"arm_offset: [0, 0]\nlink_lengths: [0.8, 0.7]\n" + sensor + "arm_radius: 3\n",
+       "arm_radius"},
+      {"arm_radius: 0.1\nlink_lengths: [0.8, 0.7]\n" + sensor + "arm_offset: [-0.1, 0]\n",
+       "arm_offset"},
+      {"arm_radius: 0.1\narm_offset: [-0.6, 0.0]\n" + sensor + "link_lengths: [0.8, -1]\n",
+       "link_lengths"},
+      {"arm_radius: 0.1\narm_offset: [-0.6, 0.0]\n" + sensor + "link_lengths: [0.1, 0.1]\n",
+       "link_lengths"},
+      {head + "sensor:\n  theta_std: -0.01\n", "sensor.theta_std"},
+      {head + "sensor:\n  theta_std: 0.01\n  taxel_pitch: 0.9\n", "sensor.taxel_pitch"},
+      {head + "sensor:\n  theta_std: 0.01\n  theta_bias_std: 0.3\n", "sensor.theta_bias_std"},
+      {head + "sensor:\n  taxel_pitch: 0.2\n  theta_std: 0.01\n", "sensor.theta_std"},
+      {head + sensor + "arm_radius_std: 0.2\n", "arm_radius_std"},
+      {head + sensor + "arm_offset_std: [0, 0.2]\n", "arm_offset_std"},
+      {head + sensor + "min_abs_sin: 1.5\n", "min_abs_sin"},
+      {head + sensor + "slip_speed_threshold: 20\n", "slip_speed_threshold"},
+  };
+  std::vector<std::pair<std::string, std::string>> all = cases;
+  for (const char* key :
+       {"initial_motion_psd", "link_motion_psd", "stuck_seconds", "position_constraint_std",
+        "velocity_constraint_std", "slip_increment_std", "initial_rate_std",
+        "initial_angle_std", "initial_acceleration_std"}) {
+    all.push_back({head + sensor + "estimator:\n  " + key + ": -1\n",
+                   std::string("estimator.") + key});
+  }
+  for (const char* key :
+       {"huber_width", "relinearize_threshold", "step_tolerance", "function_tolerance"}) {
+    all.push_back({head + sensor + "estimator:\n  " + key + ": -0.5\n",
+                   std::string("estimator.") + key});
+  }
+  for (const auto& [key, value] :
+       std::vector<std::pair<std::string, std::string>>{{"window_size", "1"},
+                                                        {"theta_std_warning_factor", "1.2"},
+                                                        {"max_iterations", "0"},
+                                                        {"max_iterations_per_update", "0"}}) {
+    all.push_back({head + sensor + "estimator:\n  " + key + ": " + value + "\n",
+                   "estimator." + key});
+  }
+  for (const auto& [text, key] : all) {
+    const std::string error = LoadError(text);
+    const int last_line = static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+    const std::string expected = "model.yaml:" + std::to_string(last_line) + ": " + key;
+    EXPECT_NE(error.find(expected), std::string::npos) << "want '" << expected << "' in: " << error;
+  }
+}
+
+// A key given twice in one mapping is refused, naming both lines.
+TEST(Model, ARepeatedKeyIsRefusedWithBothLines) {
+  EXPECT_NE(LoadError(std::string(kGoodModel) + "arm_radius: 0.2\n")
+                .find("model.yaml:6: key 'arm_radius' repeats the one on line 1"),
+            std::string::npos);
+  EXPECT_NE(LoadError(std::string(kGoodModel) + "  theta_std: 0.02\n")
+                .find("model.yaml:6: key 'theta_std' repeats the one on line 5"),
+            std::string::npos);
+  // The same key in two different mappings is fine.
+  Model model;
+  std::string error;
+  EXPECT_TRUE(ParseModelText(std::string(kGoodModel) + "object:\n  link_masses: [1, 1]\n"
+                             "  gravity: [0, -9.81]\nestimator: {link_motion_psd: 1}\n",
+                             "good.yaml", &model, &error))
+      << error;
 }
 
 TEST(Model, BadFilesGiveTheirDocumentedErrors) {

@@ -596,3 +596,57 @@ TEST(LeaveOneOutError, EqualsDroppingEachReadingInTurn) {
 
 }  // namespace
 }  // namespace cradle
+
+namespace cradle {
+namespace {
+
+// A gross outlier among the first readings: a start on the line through
+// the first and fifth readings would take its slope for the rate, and then
+// the following readings for outliers, for good. SmoothAngle starts on the
+// tuner's robust line and follows the angle (on the bundled sample_async
+// log the first start diverged by several rad).
+TEST(SmoothAngle, AnOutlierAmongTheFirstReadingsDoesNotLoseTheAngle) {
+  std::mt19937 engine(11);
+  std::normal_distribution<double> normal;
+  const double sigma = 0.00873;
+  std::vector<double> times, readings, truth;
+  for (int k = 0; k < 300; ++k) {
+    const double t = k / 60.0;
+    times.push_back(t);
+    truth.push_back(0.8 + 0.1 * t);
+    readings.push_back(truth.back() + sigma * normal(engine) + (k == 0 ? 0.13 : 0.0));
+  }
+  for (const MotionModel model :
+       {MotionModel::kConstantVelocity, MotionModel::kConstantAcceleration}) {
+    AngleSmoothing smoothing;
+    ASSERT_TRUE(SmoothAngle(times, readings, model, 0.1, sigma, &smoothing));
+    double worst = 0.0;
+    for (std::size_t k = 1; k < times.size(); ++k) {
+      worst = std::max(worst, std::abs(smoothing.mean[k](0) - truth[k]));
+    }
+    EXPECT_LT(worst, 5.0 * sigma) << static_cast<int>(model);
+    EXPECT_EQ(smoothing.leave_one_out_log_density.size(), readings.size());
+  }
+}
+
+// Rows without a reading (NaN) are predicted through; the leave-one-out
+// densities are one per reading; too few readings is a failure.
+TEST(SmoothAngle, RowsWithoutReadingsAndTooFewReadings) {
+  std::vector<double> times, readings;
+  for (int k = 0; k < 40; ++k) {
+    times.push_back(0.01 * k);
+    readings.push_back(k % 2 == 0 ? 0.5 + 0.2 * 0.01 * k : std::nan(""));
+  }
+  AngleSmoothing smoothing;
+  ASSERT_TRUE(SmoothAngle(times, readings, MotionModel::kConstantVelocity, 0.01, 0.001,
+                          &smoothing));
+  EXPECT_EQ(smoothing.mean.size(), times.size());
+  EXPECT_EQ(smoothing.leave_one_out_log_density.size(), 20u);
+  EXPECT_NEAR(smoothing.mean[21](0), 0.5 + 0.2 * 0.21, 0.002);
+  EXPECT_NEAR(smoothing.mean[21](1), 0.2, 0.05);
+  EXPECT_FALSE(SmoothAngle({0.0, 0.1, 0.2}, {1.0, 1.0, 1.0}, MotionModel::kConstantVelocity, 0.01,
+                           0.001, &smoothing));
+}
+
+}  // namespace
+}  // namespace cradle

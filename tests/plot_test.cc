@@ -11,6 +11,7 @@
 
 #include "cradle/log_estimator.h"
 #include "gtest/gtest.h"
+#include "plot_test_util.h"
 #include "test_util.h"
 
 namespace cradle {
@@ -169,6 +170,48 @@ TEST(Plot, Sha256MatchesTheStandard) {
             "41edece42d63e8d9bf515a9ba6932e1c20cbc9f5a5d134645adb5db1b9737ea3");
 }
 
+// Every roll curve is r_a (theta - theta_origin) with one origin, the
+// truth's first row (else the first estimate's), so a curve starts where
+// its first error puts it, and its band, r_a sigma_theta, is that of the
+// quantity drawn.
+TEST(Plot, EveryRollIsDrawnFromOneOrigin) {
+  const Sample s = EstimatedSample();
+  const double r_a = s.model.arm_radius;
+  const auto expect_rolls = [&](const std::string& file, const StateTrajectory& trajectory,
+                                const StateRow& origin) {
+    const std::vector<std::vector<double>> data = testing::DataRows(file);
+    ASSERT_EQ(data.size(), trajectory.rows.size()) << file;
+    for (std::size_t k = 0; k < data.size(); ++k) {
+      for (int i = 0; i < 2; ++i) {
+        const int column = i == 0 ? StateColumn::kTheta1 : StateColumn::kTheta2;
+        const double roll = r_a * (trajectory.rows[k].value[column] - origin.value[column]);
+        ASSERT_NEAR(data[k][1 + i], roll, 1e-5 * std::abs(roll) + 1e-12) << file << " row " << k;
+      }
+    }
+  };
+  const std::string dir = testing::ScratchDir();
+  PlotOptions options;
+  options.script_dir = dir + "/with_truth";
+  std::vector<std::string> written;
+  std::string error;
+  ASSERT_TRUE(WriteFigures(s.model, &s.truth, {{"batch", s.batch}, {"online", s.online}},
+                           dir + "/figures", options, &written, &error))
+      << error;
+  const StateRow& truth_origin = s.truth.rows.front();
+  expect_rolls(options.script_dir + "/truth.dat", s.truth, truth_origin);
+  expect_rolls(options.script_dir + "/estimate0.dat", s.batch, truth_origin);
+  expect_rolls(options.script_dir + "/estimate1.dat", s.online, truth_origin);
+  // Online's first row is its first reading: it starts off the truth by
+  // the reading's error, not on it.
+  EXPECT_GT(std::abs(testing::DataRows(options.script_dir + "/estimate1.dat")[0][1]), 1e-5);
+  options.script_dir = dir + "/without_truth";
+  ASSERT_TRUE(WriteFigures(s.model, nullptr, {{"batch", s.batch}, {"online", s.online}},
+                           dir + "/figures", options, &written, &error))
+      << error;
+  expect_rolls(options.script_dir + "/estimate0.dat", s.batch, s.batch.rows.front());
+  expect_rolls(options.script_dir + "/estimate1.dat", s.online, s.batch.rows.front());
+}
+
 // The README shows data/figures/*.png. What cradle controls, the gnuplot
 // script and the data it hands gnuplot, must be what the current code
 // writes (`cmake --build build --target readme_figures` regenerates them);
@@ -323,9 +366,12 @@ TEST(Plot, ErrorBandsFitAndAFarEstimateIsClippedAndNoted) {
         EXPECT_LE(panels[p].low, -band[i]) << "panel " << p << ": " << estimates[i].label;
       }
       // The direct rates are two orders of magnitude off: clipped; the
-      // window estimators never are, here.
+      // window estimators never are, here. Direct's positions are clipped
+      // where they reach ten times the best (batch's l and d errors are a
+      // tenth of direct's or less since batch mixes the motion models).
       const bool rate = p == 2 || p == 3 || p == 6 || p == 7;
-      EXPECT_EQ(noted, i == 2 && rate) << "panel " << p << ": " << estimates[i].label;
+      const bool expected = i == 2 && (rate || reach[i] > 10.0 * best);
+      EXPECT_EQ(noted, expected) << "panel " << p << ": " << estimates[i].label;
     }
   }
 }

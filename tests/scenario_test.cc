@@ -1,6 +1,10 @@
 #include "cradle/scenario.h"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "gtest/gtest.h"
 #include "test_util.h"
@@ -63,11 +67,57 @@ TEST(Scenario, BadScenariosAreRejectedWithTheirCause) {
   EXPECT_NE(error_of(rates + "  noise: {outlier_fraction: 1.5}\n").find("outlier_fraction"),
             std::string::npos);
   EXPECT_NE(error_of(rates + "  noise: {theta_std: 2}\n").find("radians"), std::string::npos);
-  EXPECT_NE(error_of(rates + "  sensors: {theta1: {rate: 0}}\n").find("sensor rates"),
+  EXPECT_NE(error_of(rates + "  sensors: {theta1: {rate: 0}}\n")
+                .find(":10: simulation.sensors.theta1.rate"),
             std::string::npos);
   EXPECT_NE(error_of(rates + "  seed: -3\n").find("non-negative integer"), std::string::npos);
   EXPECT_NE(error_of(rates + "  spam: 1\n").find(":10: unknown key 'spam' in 'simulation'"),
             std::string::npos);
+}
+
+// Every range-checked key of the simulation section, out of range on the
+// file's last line: the error names the file, that line and the key; and a
+// key given twice is refused with both lines.
+TEST(Scenario, EveryOutOfRangeValueNamesItsKeysLine) {
+  const std::string path = testing::ScratchDir() + "/scenario.yaml";
+  const std::string model =
+      "arm_radius: 0.1\narm_offset: [-0.6, 0]\nlink_lengths: [0.8, 0.8]\nsensor: {theta_std: 0.01}\n"
+      "simulation:\n  initial_theta: [2.3, 0.8]\n  theta1_rate: {constant: 0}\n";
+  const std::string rest = "  duration: 1\n  theta2_rate: {constant: 0}\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"  theta2_rate: {constant: 0}\n  duration: -1\n", "simulation.duration"},
+      {rest + "  sensors:\n    theta1:\n      rate: -5\n", "simulation.sensors.theta1.rate"},
+      {rest + "  sensors:\n    theta2:\n      time_offset: 2\n",
+       "simulation.sensors.theta2.time_offset"},
+      {rest + "  integration:\n    method: euler\n    step: -0.1\n",
+       "simulation.integration.step"},
+      {rest + "  noise:\n    theta_std: 0.9\n", "simulation.noise.theta_std"},
+      {rest + "  noise:\n    taxel_pitch: 0.9\n", "simulation.noise.taxel_pitch"},
+      {rest + "  noise:\n    outlier_fraction: 1\n", "simulation.noise.outlier_fraction"},
+      {rest + "  noise:\n    dropout_fraction: -0.1\n", "simulation.noise.dropout_fraction"},
+      {rest + "  noise:\n    outlier_amplitude: 4\n", "simulation.noise.outlier_amplitude"},
+      {rest + "  noise:\n    theta_bias: [0, 0.7]\n", "simulation.noise.theta_bias"},
+      {"  duration: 1\n  theta2_rate:\n    random_psd: -1\n", "simulation.theta2_rate"},
+      {"  duration: 1\n  theta2_rate:\n    sines: [{amplitude: 1, frequency: -2}]\n",
+       "simulation.theta2_rate"},
+      {"  duration: 1\n  theta2_rate:\n    random_psd: 1\n  integration:\n    method: euler\n",
+       "simulation.integration.method"},
+      {"  theta2_rate: {constant: 0}\n  sensors: {theta1: {rate: 5e4}}\n  duration: 1e3\n",
+       "simulation.duration"},
+      {rest + "  noise:\n    theta_std: 0.01\n    theta_std: 0.02\n",
+       "key 'theta_std' repeats the one on line 11"},
+      {rest + "  duration: 2\n", "key 'duration' repeats the one on line 8"},
+  };
+  for (const auto& [simulation, key] : cases) {
+    const std::string text = model + simulation;
+    testing::WriteText(path, text);
+    Scenario scenario;
+    std::string error;
+    EXPECT_FALSE(LoadScenario(path, &scenario, &error)) << text;
+    const int last_line = static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+    const std::string expected = "scenario.yaml:" + std::to_string(last_line) + ": " + key;
+    EXPECT_NE(error.find(expected), std::string::npos) << "want '" << expected << "' in: " << error;
+  }
 }
 
 TEST(Scenario, LoadsRandomMotionsAndTheirBadKeysNameTheLine) {

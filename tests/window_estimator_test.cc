@@ -438,6 +438,69 @@ TEST(WindowEstimator, RejectsOutOfOrderAndDuplicateTimesAndStaysUsable) {
   EXPECT_TRUE(estimator.Update(sim.log.samples[5], &error)) << error;
 }
 
+// An estimate by time finds the window sample within the tolerance of the
+// time asked for, the nearest one, and no sample that has left the window.
+TEST(WindowEstimator, EstimateByTimeFindsTheNearestSampleWithinTheTolerance) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  EstimatorOptions options;
+  options.window.size = 20;
+  WindowEstimator estimator(scenario.model, options);
+  std::string error;
+  for (std::size_t k = 0; k < 60; ++k) {
+    ASSERT_TRUE(estimator.Update(sim.log.samples[k], &error)) << error;
+  }
+  ASSERT_EQ(estimator.window_samples(), 20u);
+  // Window sample 5 is log row 45; its time computed otherwise than the log's.
+  SampleEstimate by_position, by_time;
+  ASSERT_TRUE(estimator.CalculateEstimate(5, &by_position));
+  const double t = sim.log.samples[45].t;
+  const double dt = sim.log.samples[46].t - t;
+  ASSERT_TRUE(estimator.CalculateEstimateAt(t, &by_time));
+  EXPECT_EQ(by_time.row.value, by_position.row.value);
+  for (const double off : {0.4e-6, -0.4e-6}) {
+    SampleEstimate near;
+    ASSERT_TRUE(estimator.CalculateEstimateAt(t + off, &near)) << off;
+    EXPECT_EQ(near.row.t, t);
+  }
+  SampleEstimate none;
+  EXPECT_FALSE(estimator.CalculateEstimateAt(t + 2e-6, &none));
+  EXPECT_FALSE(estimator.CalculateEstimateAt(t + 0.5 * dt, &none));
+  // A wide tolerance gives the nearest sample, not the first within it.
+  ASSERT_TRUE(estimator.CalculateEstimateAt(t + 0.4 * dt, &by_time, 2 * dt));
+  EXPECT_EQ(by_time.row.t, t);
+  ASSERT_TRUE(estimator.CalculateEstimateAt(t + 0.6 * dt, &by_time, 2 * dt));
+  EXPECT_EQ(by_time.row.t, sim.log.samples[46].t);
+  // Log row 30 has left the window; bad arguments find nothing.
+  EXPECT_FALSE(estimator.CalculateEstimateAt(sim.log.samples[30].t, &none));
+  EXPECT_FALSE(estimator.CalculateEstimateAt(t, &none, -1.0));
+  EXPECT_FALSE(estimator.CalculateEstimateAt(std::nan(""), &none));
+}
+
+// The online API judges the time unit as the tool does: a stream in
+// milliseconds is refused at the sample that completes the first ten steps
+// (the estimator stays as it was), and the same stream in seconds runs.
+TEST(WindowEstimator, ASampleStreamInMillisecondsIsRefusedByItsTimeUnit) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  WindowEstimator estimator(scenario.model, EstimatorOptions());
+  std::string error;
+  for (std::size_t k = 0; k < 10; ++k) {
+    TactileSample sample = sim.log.samples[k];
+    sample.t *= 1e3;
+    ASSERT_TRUE(estimator.Update(sample, &error)) << k << ": " << error;
+  }
+  TactileSample eleventh = sim.log.samples[10];
+  eleventh.t *= 1e3;
+  EXPECT_FALSE(estimator.Update(eleventh, &error));
+  EXPECT_NE(error.find("milliseconds"), std::string::npos) << error;
+  EXPECT_EQ(estimator.window_samples(), 10u);
+  WindowEstimator in_seconds(scenario.model, EstimatorOptions());
+  for (std::size_t k = 0; k < 30; ++k) {
+    ASSERT_TRUE(in_seconds.Update(sim.log.samples[k], &error)) << error;
+  }
+}
+
 TEST(WindowEstimator, FixedLagReportsEverySampleOnceInOrder) {
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
@@ -796,6 +859,44 @@ TEST(WindowEstimator, AMotionPsdAtTheEdgeOfItsGridIsReported) {
                           &estimate, &report, &error)) << error;
   EXPECT_FALSE(report.motion_psd_at_limit[0] || report.motion_psd_at_limit[1]);
   EXPECT_EQ(report.BriefReport().find("edge"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cradle
+
+namespace cradle {
+namespace {
+
+// An estimate adjustment changes each estimate's state and covariance
+// before its row is made, at that sample's time; without one the rows are
+// the window's own.
+TEST(WindowEstimator, AnEstimateAdjustmentReachesTheRows) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  EstimatorOptions options;
+  options.window.size = 20;
+  WindowEstimator plain(scenario.model, options), adjusted(scenario.model, options);
+  std::vector<double> times_seen;
+  adjusted.SetEstimateAdjustment([&](double t, StateVector* x, StateMatrix* covariance) {
+    times_seen.push_back(t);
+    (*x)(StateIndex::kL) += 0.01;
+    (*covariance)(StateIndex::kL, StateIndex::kL) += 1e-4;
+  });
+  std::string error;
+  for (std::size_t k = 0; k < 60; ++k) {
+    ASSERT_TRUE(plain.Update(sim.log.samples[k], &error)) << error;
+    ASSERT_TRUE(adjusted.Update(sim.log.samples[k], &error)) << error;
+  }
+  SampleEstimate a, b;
+  ASSERT_TRUE(plain.CalculateEstimate(5, &a));
+  times_seen.clear();
+  ASSERT_TRUE(adjusted.CalculateEstimate(5, &b));
+  ASSERT_EQ(times_seen.size(), 1u);
+  EXPECT_EQ(times_seen[0], a.t);
+  EXPECT_NEAR(b.row.value[StateColumn::kL1], a.row.value[StateColumn::kL1] + 0.01, 1e-12);
+  EXPECT_NEAR(b.row.std[StateColumn::kL1] * b.row.std[StateColumn::kL1],
+              a.row.std[StateColumn::kL1] * a.row.std[StateColumn::kL1] + 1e-4, 1e-12);
+  EXPECT_EQ(b.row.value[StateColumn::kL2], a.row.value[StateColumn::kL2]);
 }
 
 }  // namespace

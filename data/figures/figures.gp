@@ -15,7 +15,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll r_a Δθ, link 1"
 set ylabel "m"
-set yrange [-0.0419801:0.0034962]
+set yrange [-0.0391069:0.00506562]
 plot "estimate0.dat" using 1:($2-2*$16):($2+2*$16) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($2-2*$16):($2+2*$16) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:2 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -27,7 +27,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll r_a Δθ, link 2"
 set ylabel "m"
-set yrange [-0.00664302:0.0709434]
+set yrange [-0.00633672:0.0712497]
 plot "estimate0.dat" using 1:($3-2*$17):($3+2*$17) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($3-2*$17):($3+2*$17) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:3 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -114,7 +114,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll r_a Δθ, link 1"
 set ylabel "m"
-set yrange [-0.0419801:0.0034962]
+set yrange [-0.0391069:0.00506562]
 plot "estimate0.dat" using 1:($2-2*$16):($2+2*$16) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($2-2*$16):($2+2*$16) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:2 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -126,7 +126,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll r_a Δθ, link 2"
 set ylabel "m"
-set yrange [-0.00664302:0.0709434]
+set yrange [-0.00633672:0.0712497]
 plot "estimate0.dat" using 1:($3-2*$17):($3+2*$17) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($3-2*$17):($3+2*$17) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:3 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -453,8 +453,8 @@ set title "Configurations (truth; batch dashed)" noenhanced
 set xlabel "x (m)"
 set ylabel "y (m)"
 set size ratio -1
-set xrange [-1.02776:0.5807]
-set yrange [-0.205054:0.616753]
+set xrange [-1.02772:0.579353]
+set yrange [-0.204457:0.616714]
 set key outside below center horizontal
 set object 1 circle at 0,0 size 0.1 fs empty border lc rgb "#808080" lw 1.5 back
 set object 2 circle at -0.6,0 size 0.1 fs empty border lc rgb "#808080" lw 1.5 back
@@ -478,8 +478,8 @@ set title "Configurations (truth; batch dashed)" noenhanced
 set xlabel "x (m)"
 set ylabel "y (m)"
 set size ratio -1
-set xrange [-1.02776:0.5807]
-set yrange [-0.205054:0.616753]
+set xrange [-1.02772:0.579353]
+set yrange [-0.204457:0.616714]
 set key outside below center horizontal
 set object 1 circle at 0,0 size 0.1 fs empty border lc rgb "#808080" lw 1.5 back
 set object 2 circle at -0.6,0 size 0.1 fs empty border lc rgb "#808080" lw 1.5 back

@@ -57,13 +57,14 @@
 #include <string>
 
 #include "Eigen/Core"
+#include "cradle/export.h"
 #include "cradle/kinematics.h"
 #include "cradle/state.h"
 
 namespace cradle {
 
 // The arms and the object's link lengths, base frame.
-struct ContactGeometry {
+struct CRADLE_EXPORT ContactGeometry {
   double arm_radius_m = std::numeric_limits<double>::quiet_NaN();  // r_a > 0
   // r_rl = left-arm centre minus right-arm centre.
   Eigen::Vector2d arm_offset_m =
@@ -76,7 +77,7 @@ struct ContactGeometry {
 };
 
 // Mass properties of the object, and the friction available at the contacts.
-struct ObjectModel {
+struct CRADLE_EXPORT ObjectModel {
   // m_1, m_2 > 0.
   Eigen::Vector2d link_masses_kg =
       Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -107,7 +108,7 @@ struct ObjectModel {
   Eigen::Vector2d ResolvedInertias(const ContactGeometry& geometry) const;
 };
 
-struct ContactForceOptions {
+struct CRADLE_EXPORT ContactForceOptions {
   // |sin(theta2 - theta1)| below this: singular (as eq. 11's solve).
   double min_abs_sin = kDefaultMinAbsSin;
   // l_i below this (m): the contact is at joint 3, N_i unbounded: singular.
@@ -154,18 +155,17 @@ struct LinkLoads {
 // Eqs. (1)-(4) for a general load. l = (l1, l2) m, centers_of_mass = (q1, q2).
 // false (and *forces untouched) with a message on non-finite input or a
 // singular configuration.
-bool SolveContactForces(double theta1, double theta2, const Eigen::Vector2d& l,
-                        const Eigen::Vector2d& centers_of_mass_m,
-                        const LinkLoads& loads, const ContactForceOptions& options,
-                        ContactForces* forces, std::string* error);
+CRADLE_EXPORT bool SolveContactForces(double theta1, double theta2, const Eigen::Vector2d& l,
+                                      const Eigen::Vector2d& centers_of_mass_m,
+                                      const LinkLoads& loads, const ContactForceOptions& options,
+                                      ContactForces* forces, std::string* error);
 
 // Quasi-static: f_i = m_i g, tau_i = 0. Also sets the opening, friction and
 // off-link flags from the object's available friction and link lengths.
-bool SolveContactForces(double theta1, double theta2, const Eigen::Vector2d& l,
-                        const ContactGeometry& geometry,
-                        const ObjectModel& object,
-                        const ContactForceOptions& options,
-                        ContactForces* forces, std::string* error);
+CRADLE_EXPORT bool SolveContactForces(double theta1, double theta2, const Eigen::Vector2d& l,
+                                      const ContactGeometry& geometry, const ObjectModel& object,
+                                      const ContactForceOptions& options, ContactForces* forces,
+                                      std::string* error);
 
 // The inputs the forces depend on, in this order, and the outputs:
 //   p = (theta1, theta2, l1, l2, m1, m2, q1, q2)
@@ -176,11 +176,10 @@ using ForceJacobian =
     Eigen::Matrix<double, kForceOutputCount, kForceParameterCount>;
 
 // dy/dp of the quasi-static forces (forward-mode automatic differentiation).
-bool ContactForceJacobian(double theta1, double theta2, const Eigen::Vector2d& l,
-                          const ContactGeometry& geometry,
-                          const ObjectModel& object,
-                          const ContactForceOptions& options,
-                          ForceJacobian* jacobian, std::string* error);
+CRADLE_EXPORT bool ContactForceJacobian(double theta1, double theta2, const Eigen::Vector2d& l,
+                                        const ContactGeometry& geometry, const ObjectModel& object,
+                                        const ContactForceOptions& options, ForceJacobian* jacobian,
+                                        std::string* error);
 
 // Quasi-static forces with first-order uncertainty.
 struct ContactForceEstimate {
@@ -215,18 +214,11 @@ struct ContactForceEstimate {
 // Also fills the inertial ratio from the state's rates and accelerations
 // (theta_ddot is zero under the constant-velocity prior: the ratio then has
 // the velocity terms only) with the arms at rest relative to each other.
-bool ContactForcesWithCovariance(const StateVector& x,
-                                 const StateMatrix& covariance,
-                                 const ContactGeometry& geometry,
-                                 const ObjectModel& object,
-                                 const ContactForceOptions& options,
-                                 ContactForceEstimate* estimate,
-                                 std::string* error);
-
-// P(X <= h, Y <= k) for standard normals with correlation rho in [-1, 1]
-// (Plackett / Drezner: integral over asin(rho), adaptive Simpson, abs.
-// error < 1e-10).
-double BivariateNormalCdf(double h, double k, double rho);
+CRADLE_EXPORT bool ContactForcesWithCovariance(const StateVector& x, const StateMatrix& covariance,
+                                               const ContactGeometry& geometry,
+                                               const ObjectModel& object,
+                                               const ContactForceOptions& options,
+                                               ContactForceEstimate* estimate, std::string* error);
 
 // P(|F| > mu N) for (N, F) Gaussian with the given mean and covariance
 // (entries (0, 0) = Var N, (1, 1) = Var F):
@@ -238,12 +230,12 @@ double BivariateNormalCdf(double h, double k, double rho);
 // Var Z1,2 = Var F -/+ 2 mu Cov(N, F) + mu^2 Var N,
 // Cov(Z1, Z2) = mu^2 Var N - Var F. Exact for the Gaussian (no
 // approximation beyond the Gaussian itself); degenerate variances handled.
-double FrictionExceededProbability(double normal_mean, double friction_mean,
-                                   const Eigen::Matrix2d& covariance,
-                                   double friction_coefficient);
+CRADLE_EXPORT double FrictionExceededProbability(double normal_mean, double friction_mean,
+                                                 const Eigen::Matrix2d& covariance,
+                                                 double friction_coefficient);
 
 // Standard normal CDF.
-double StandardNormalCdf(double z);
+CRADLE_EXPORT double StandardNormalCdf(double z);
 
 // --- Inertial terms -----------------------------------------------------------
 
@@ -257,14 +249,11 @@ double StandardNormalCdf(double z);
 //         (r_a s1 + l1 c1) w1 + l1' s1, (-r_a s2 + l2 c2) w2 + l2' s2]
 //
 // solved as eq. 11 is (A^-1 = [-c2 -s2; c1 s1] / S). false when singular.
-bool SolveLinkAccelerations(const Eigen::Vector2d& theta,
-                            const Eigen::Vector2d& theta_dot,
-                            const Eigen::Vector2d& theta_ddot,
-                            const Eigen::Vector2d& l,
-                            const Eigen::Vector2d& l_dot, double arm_radius_m,
-                            const Eigen::Vector2d& arm_offset_ddot_mps2,
-                            double min_abs_sin, Eigen::Vector2d* l_ddot,
-                            std::string* error);
+CRADLE_EXPORT bool SolveLinkAccelerations(
+    const Eigen::Vector2d& theta, const Eigen::Vector2d& theta_dot,
+    const Eigen::Vector2d& theta_ddot, const Eigen::Vector2d& l, const Eigen::Vector2d& l_dot,
+    double arm_radius_m, const Eigen::Vector2d& arm_offset_ddot_mps2, double min_abs_sin,
+    Eigen::Vector2d* l_ddot, std::string* error);
 
 // Accelerations of each link and the d'Alembert loads they imply.
 struct InertialLoads {
@@ -285,11 +274,11 @@ struct InertialLoads {
 
 // From the state's theta, theta', theta'', l, l' (l'' from
 // SolveLinkAccelerations, not from the state). false when singular.
-bool ComputeInertialLoads(const StateVector& x, const ContactGeometry& geometry,
-                          const ObjectModel& object,
-                          const Eigen::Vector2d& arm_offset_ddot_mps2,
-                          const ContactForceOptions& options,
-                          InertialLoads* inertial, std::string* error);
+CRADLE_EXPORT bool ComputeInertialLoads(const StateVector& x, const ContactGeometry& geometry,
+                                        const ObjectModel& object,
+                                        const Eigen::Vector2d& arm_offset_ddot_mps2,
+                                        const ContactForceOptions& options, InertialLoads* inertial,
+                                        std::string* error);
 
 }  // namespace cradle
 

@@ -21,6 +21,7 @@
 
 #include <string>
 
+#include "cradle/export.h"
 #include "cradle/model.h"
 #include "cradle/state.h"
 #include "cradle/state_file.h"
@@ -41,11 +42,11 @@ namespace cradle {
 // Cov(theta, l) = Sigma_theta J^T). theta_ddot is zero. Solved rows are
 // observed from the solving threads; singular rows afterwards, with their
 // held values and the diagonal covariance of their std.
-bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
-                    StateTrajectory* estimate, std::string* error,
-                    const RowStateObserver& observer = RowStateObserver());
-bool EstimateDirect(const Model& model, const TactileLog& log,
-                    StateTrajectory* estimate, std::string* error);
+CRADLE_EXPORT bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
+                                  StateTrajectory* estimate, std::string* error,
+                                  const RowStateObserver& observer = RowStateObserver());
+CRADLE_EXPORT bool EstimateDirect(const Model& model, const TactileLog& log,
+                                  StateTrajectory* estimate, std::string* error);
 
 }  // namespace cradle
 

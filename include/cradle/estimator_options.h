@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "cradle/export.h"
+
 namespace cradle {
 
 // How a Gauss-Newton solve ended.
@@ -14,7 +16,7 @@ enum class SolveTermination {
   kNoDescent,       // no fraction of the last step lowered the cost: kept the previous states
 };
 // "converged", "iteration limit", "no descent".
-const char* SolveTerminationName(SolveTermination termination);
+CRADLE_EXPORT const char* SolveTerminationName(SolveTermination termination);
 
 // What one solve did: a batch segment's, or a window update's (which
 // SolveSummary extends with the window's state). LogEstimationReport adds
@@ -31,7 +33,12 @@ struct SolveResult {
 
 // Which motion model the contact angles follow (cradle/motion_prior.h).
 enum class MotionModelChoice {
-  kAuto,                  // per angle, the model of higher marginal likelihood
+  // Per angle. Offline (batch, fixed-lag): the mixture of both models, the
+  // mean by the stacking weights of their smoothers' leave-one-out
+  // densities, the covariance covering the models' probabilities by the
+  // likelihood conditioned on the first 0.5 s (docs/design.md, "The model
+  // offline"); online the model of higher marginal likelihood.
+  kAuto,
   kConstantVelocity,      // white-noise acceleration
   kConstantAcceleration,  // white-noise jerk
   // Offline (batch, fixed-lag): per angle, the model whose smoother has the
@@ -43,15 +50,15 @@ enum class MotionModelChoice {
   kLeaveOneOut,
 };
 // "auto", "constant-velocity", "constant-acceleration", "leave-one-out".
-const char* MotionModelChoiceName(MotionModelChoice choice);
-bool ParseMotionModelChoice(const std::string& name, MotionModelChoice* choice);
+CRADLE_EXPORT const char* MotionModelChoiceName(MotionModelChoice choice);
+CRADLE_EXPORT bool ParseMotionModelChoice(const std::string& name, MotionModelChoice* choice);
 
 // The settings, in groups: the online / fixed-lag window, the motion prior
 // and the first sample's prior, the residuals' stds, the Gauss-Newton
 // solver, and the batch segments. The model file's `estimator:` section
 // names them flat (window_size, motion_model, ..., batch_threads: the
 // docs/configuration.md).
-struct EstimatorOptions {
+struct CRADLE_EXPORT EstimatorOptions {
   // The online / fixed-lag window and its incremental update.
   struct Window {
     // Samples kept in the window (`window_size`); older samples are
@@ -97,9 +104,9 @@ struct EstimatorOptions {
   struct Prior {
     // White-noise acceleration (constant velocity, PSD in rad^2/s^3) or
     // white-noise jerk (constant acceleration, rad^2/s^5). kAuto: per angle,
-    // the model whose maximum marginal likelihood of that sensor's readings
-    // is higher (over the whole log offline; over the readings so far
-    // online); kLeaveOneOut: see MotionModelChoice.
+    // offline both models mixed, online the model whose maximum marginal
+    // likelihood of the readings so far is higher; kLeaveOneOut: see
+    // MotionModelChoice.
     MotionModelChoice motion_model = MotionModelChoice::kAuto;
     // PSD q of that model (constant velocity when motion_model is kAuto or
     // kLeaveOneOut). <= 0: chosen from the data per sensor, from its

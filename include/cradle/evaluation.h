@@ -8,6 +8,7 @@
 #include "cradle/force_file.h"
 #include "cradle/slip_events.h"
 #include "cradle/state_file.h"
+#include "cradle/tools_export.h"
 
 namespace cradle {
 
@@ -24,7 +25,7 @@ struct ErrorMetrics {
   int consistency_count = 0;     // entries behind mean_nees and coverage
 };
 
-struct EvaluationReport {
+struct CRADLE_TOOLS_EXPORT EvaluationReport {
   std::vector<ErrorMetrics> columns;  // one per state column, file order
   // Groups, both links together: theta_dot, l, l_dot, d, d_dot, p3.
   std::vector<ErrorMetrics> groups;
@@ -37,12 +38,12 @@ struct EvaluationReport {
 
 // Rows are matched in order; the two files must have the same number of rows
 // at the same times (within 1e-9 s), else the error names the first mismatch.
-bool Evaluate(const StateTrajectory& truth, const StateTrajectory& estimate,
-              EvaluationReport* report, std::string* error);
+CRADLE_TOOLS_EXPORT bool Evaluate(const StateTrajectory& truth, const StateTrajectory& estimate,
+                                  EvaluationReport* report, std::string* error);
 
 // --- Contact forces (force files: force_file.h) ------------------------------
 
-struct ForceEvaluationReport {
+struct CRADLE_TOOLS_EXPORT ForceEvaluationReport {
   // N1, N2, F1, F2, mu1_required, mu2_required, with ErrorMetrics'
   // conventions (an estimate std of 0 is left out of NEES and coverage).
   std::vector<ErrorMetrics> columns;
@@ -64,12 +65,12 @@ struct ForceEvaluationReport {
 
 // Rows are matched in order, as Evaluate's: the same count at the same
 // times (within 1e-9 s), else the error names the first mismatch.
-bool EvaluateForces(const ForceFile& truth, const ForceFile& estimate,
-                    ForceEvaluationReport* report, std::string* error);
+CRADLE_TOOLS_EXPORT bool EvaluateForces(const ForceFile& truth, const ForceFile& estimate,
+                                        ForceEvaluationReport* report, std::string* error);
 
 // --- Slip episodes (slip-event files: force_file.h) ----------------------------
 
-struct SlipEventEvaluationOptions {
+struct CRADLE_TOOLS_EXPORT SlipEventEvaluationOptions {
   // True episodes longer than this (s) are scored: the hit rate, the onset
   // delay and the distance error are over them. Shorter true episodes
   // still excuse the estimated episodes that overlap them (not false).
@@ -80,7 +81,7 @@ struct SlipEventEvaluationOptions {
 
 // An estimated episode hits a true one when it is of the same contact and
 // overlaps it in time (closed intervals [start, end]).
-struct SlipEventEvaluationReport {
+struct CRADLE_TOOLS_EXPORT SlipEventEvaluationReport {
   double min_duration_s = 0.0;  // the option used
   double log_duration_s = 0.0;  // what the false-episode rate is over
   int true_episodes = 0;        // all of them, both contacts
@@ -118,14 +119,11 @@ struct SlipEventEvaluationReport {
 };
 
 // `log_duration_s`: the log's span (last time minus first), >= 0.
-bool EvaluateSlipEvents(const std::vector<SlipEpisode>& truth,
-                        const std::vector<SlipEpisode>& estimate, double log_duration_s,
-                        const SlipEventEvaluationOptions& options,
-                        SlipEventEvaluationReport* report, std::string* error);
-
-// The median of `values` (NaN if empty; the mean of the middle two for an
-// even count).
-double Median(std::vector<double> values);
+CRADLE_TOOLS_EXPORT bool EvaluateSlipEvents(const std::vector<SlipEpisode>& truth,
+                                            const std::vector<SlipEpisode>& estimate,
+                                            double log_duration_s,
+                                            const SlipEventEvaluationOptions& options,
+                                            SlipEventEvaluationReport* report, std::string* error);
 
 }  // namespace cradle
 

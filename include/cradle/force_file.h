@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "cradle/contact_forces.h"
+#include "cradle/export.h"
 #include "cradle/model.h"
 #include "cradle/slip_events.h"
 #include "cradle/state.h"
@@ -48,16 +49,16 @@ struct ForceRow {
 // ContactForceOptions' defaults except min_abs_sin (the model's). The model
 // must have an object (has_object). Never fails: a row it cannot solve is
 // returned with solved = false.
-ForceRow ComputeForceRow(const Model& model, double t_s, const StateVector& x,
-                         const StateMatrix& covariance);
+CRADLE_EXPORT ForceRow ComputeForceRow(const Model& model, double t_s, const StateVector& x,
+                                       const StateMatrix& covariance);
 
 // Whether the force file has the p_slip columns: the object gives friction.
-bool ForceFileHasSlipProbability(const Model& model);
+CRADLE_EXPORT bool ForceFileHasSlipProbability(const Model& model);
 
 // The numeric columns of the force file (all but flags), in order.
-std::vector<std::string> ForceColumnNames(bool has_slip_probability);
+CRADLE_EXPORT std::vector<std::string> ForceColumnNames(bool has_slip_probability);
 // A row's values in that order: NaN for a value the row does not have.
-std::vector<double> ForceRowValues(const ForceRow& row, bool has_slip_probability);
+CRADLE_EXPORT std::vector<double> ForceRowValues(const ForceRow& row, bool has_slip_probability);
 
 // What the file holds of a row: its values (ForceRowValues, `count` of
 // them) and flags. A quarter of a ForceRow's size (no covariance), for
@@ -67,25 +68,34 @@ struct ForceFileRow {
   int count = 0;
   std::uint32_t flags = 0;
 };
-ForceFileRow MakeForceFileRow(const ForceRow& row, bool has_slip_probability);
+CRADLE_EXPORT ForceFileRow MakeForceFileRow(const ForceRow& row, bool has_slip_probability);
+// The ForceRow a file row holds, as ReadForceFile reads it: has the p_slip
+// columns when `count` is 15; solved unless the flags have kSingular; the
+// joint force and the covariance (not in the file) zero.
+CRADLE_EXPORT ForceRow ForceRowFromFileRow(const ForceFileRow& row);
 
 // The header line (with flags) and one row, each ending in a newline.
-std::string FormatForceHeader(bool has_slip_probability);
-void AppendForceRow(const ForceRow& row, bool has_slip_probability, std::string* out);
-void AppendForceRow(const ForceFileRow& row, std::string* out);
+CRADLE_EXPORT std::string FormatForceHeader(bool has_slip_probability);
+CRADLE_EXPORT void AppendForceRow(const ForceRow& row, bool has_slip_probability, std::string* out);
+CRADLE_EXPORT void AppendForceRow(const ForceFileRow& row, std::string* out);
 
 // The slip-event file's header and one episode, each ending in a newline.
-std::string FormatSlipEpisodeHeader();
-void AppendSlipEpisode(const SlipEpisode& episode, std::string* out);
+CRADLE_EXPORT std::string FormatSlipEpisodeHeader();
+// The duration the slip-event file gives an episode: end - start rounded to
+// 12 significant digits, so that it reads as the times' difference (1.87,
+// not the 1.8699999999999999 that 2.07 - 0.2 is in doubles).
+CRADLE_EXPORT double SlipEpisodeFileDuration(double duration_s);
+CRADLE_EXPORT void AppendSlipEpisode(const SlipEpisode& episode, std::string* out);
 
 // The whole force file of `rows` (header and rows).
-std::string FormatForceFile(const std::vector<ForceRow>& rows, bool has_slip_probability);
+CRADLE_EXPORT std::string FormatForceFile(const std::vector<ForceRow>& rows,
+                                          bool has_slip_probability);
 // The whole slip-event file of `episodes`.
-std::string FormatSlipEpisodeFile(const std::vector<SlipEpisode>& episodes);
+CRADLE_EXPORT std::string FormatSlipEpisodeFile(const std::vector<SlipEpisode>& episodes);
 
 // The model's slip-event options (its slip_speed_threshold, the default
 // probabilities).
-SlipEventOptions SlipEventOptionsFor(const Model& model);
+CRADLE_EXPORT SlipEventOptions SlipEventOptionsFor(const Model& model);
 
 // A force file read back: its rows (time strictly increasing) and whether
 // it has the p_slip columns.
@@ -102,14 +112,14 @@ struct ForceFile {
 // the file and line, on a missing column, a number that does not parse,
 // flags that are not a 32-bit unsigned integer, or a time that is missing
 // or not after the previous row's.
-bool ReadForceFile(const std::string& path, ForceFile* file, std::string* error);
+CRADLE_EXPORT bool ReadForceFile(const std::string& path, ForceFile* file, std::string* error);
 
 // Reads a slip-event file. start_row and end_row are not in the file: 0.
 // Fails, naming the file and line, on a missing column, a contact other
 // than 1 or 2, a start or end that is not finite, an end before the start,
 // or a 0/1 column holding anything else. No rows is no episode (valid).
-bool ReadSlipEpisodeFile(const std::string& path, std::vector<SlipEpisode>* episodes,
-                         std::string* error);
+CRADLE_EXPORT bool ReadSlipEpisodeFile(const std::string& path, std::vector<SlipEpisode>* episodes,
+                                       std::string* error);
 
 }  // namespace cradle
 

@@ -12,6 +12,7 @@
 #include "cradle/simulator.h"
 #include "cradle/slip_events.h"
 #include "cradle/state_file.h"
+#include "cradle/tools_export.h"
 
 namespace cradle {
 
@@ -20,7 +21,8 @@ namespace cradle {
 // object's tolerances set to zero: every _std is 0, and p_slip_i is 1 where
 // the available friction cannot hold contact i, else 0). The model must
 // have an object (has_object); a singular row has solved = false.
-std::vector<ForceRow> TrueForceRows(const Model& model, const StateTrajectory& truth);
+CRADLE_TOOLS_EXPORT std::vector<ForceRow> TrueForceRows(const Model& model,
+                                                        const StateTrajectory& truth);
 
 // The maximal runs of rows in which the true |d_i'| exceeds
 // model.slip_speed_threshold_mps, per contact, in the order they end (as
@@ -29,7 +31,8 @@ std::vector<ForceRow> TrueForceRows(const Model& model, const StateTrajectory& t
 // d_i(start) from the truth's d, its std 0 (not a bound), the peak the
 // signed d_i' of largest magnitude with std 0, peak_probability 1, and
 // open_at_end where the run reaches the last row.
-std::vector<SlipEpisode> TrueSlipEpisodes(const Model& model, const StateTrajectory& truth);
+CRADLE_TOOLS_EXPORT std::vector<SlipEpisode> TrueSlipEpisodes(const Model& model,
+                                                              const StateTrajectory& truth);
 
 // Paths of the ground-truth files a simulation also writes; empty: not
 // written.
@@ -41,9 +44,9 @@ struct GroundTruthPaths {
 // Writes the truth, the log and the files `extra` names, all or none
 // (internal/atomic_file). Fails without writing anything when `extra`
 // asks for the forces and the model has no object.
-bool WriteSimulation(const Model& model, const SimulationResult& result,
-                     const std::string& truth_path, const std::string& log_path,
-                     const GroundTruthPaths& extra, std::string* error);
+CRADLE_TOOLS_EXPORT bool WriteSimulation(const Model& model, const SimulationResult& result,
+                                         const std::string& truth_path, const std::string& log_path,
+                                         const GroundTruthPaths& extra, std::string* error);
 
 }  // namespace cradle
 

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "Eigen/Core"
+#include "cradle/export.h"
 
 namespace cradle {
 
@@ -187,15 +188,14 @@ struct ObjectPose {
   Eigen::Vector2d free_end2;  // end of link 2 beyond s2, a2 - l2 from it
 };
 
-ObjectPose ComputeObjectPose(double theta1, double theta2, double l1,
-                             double l2, double arm_radius,
-                             const Eigen::Vector2d& arm_offset,
-                             const Eigen::Vector2d& link_lengths);
+CRADLE_EXPORT ObjectPose ComputeObjectPose(double theta1, double theta2, double l1, double l2,
+                                           double arm_radius, const Eigen::Vector2d& arm_offset,
+                                           const Eigen::Vector2d& link_lengths);
 
 // Double-precision solve of eq. 11 with a message naming the cause on failure.
-bool SolveLinkLengths(double theta1, double theta2, double arm_radius,
-                      const Eigen::Vector2d& arm_offset, double min_abs_sin,
-                      Eigen::Vector2d* l, std::string* error);
+CRADLE_EXPORT bool SolveLinkLengths(double theta1, double theta2, double arm_radius,
+                                    const Eigen::Vector2d& arm_offset, double min_abs_sin,
+                                    Eigen::Vector2d* l, std::string* error);
 
 }  // namespace cradle
 

@@ -3,14 +3,12 @@
 #ifndef CRADLE_LOG_ESTIMATOR_H_
 #define CRADLE_LOG_ESTIMATOR_H_
 
-#include <array>
-#include <cstddef>
 #include <functional>
 #include <string>
-#include <vector>
 
-#include "Eigen/Core"
+#include "cradle/estimation_report.h"
 #include "cradle/estimator_options.h"
+#include "cradle/export.h"
 #include "cradle/model.h"
 #include "cradle/motion_prior.h"
 #include "cradle/state_file.h"
@@ -26,51 +24,8 @@ enum class EstimationMode {
 };
 
 // "direct", "online", "fixed-lag", "batch".
-const char* EstimationModeName(EstimationMode mode);
-bool ParseEstimationMode(const std::string& name, EstimationMode* mode);
-
-struct LogEstimationReport {
-  // The motion prior used (online: at the end): models, q and reading std.
-  MotionPrior motion_prior;
-  // Where the estimated reading std disagrees with the model's theta_std by
-  // more than options.prior.theta_std_warning_factor: one sentence per sensor.
-  std::vector<std::string> theta_std_warnings;
-  // q of that angle at the edge of its search grid (rows flagged
-  // StateFlag::kMotionPsdAtLimit).
-  std::array<bool, 2> motion_psd_at_limit{};
-  int solves = 0;
-  int iterations = 0;        // Gauss-Newton steps, all solves together
-  int max_iterations = 0;    // most Gauss-Newton steps of any solve
-  int iteration_limit = 0;   // solves that stopped at their iteration limit (online and
-                             // fixed-lag updates often do: see max_iterations_per_update)
-  int no_descent = 0;        // solves that stopped because no step lowered the cost
-  int bounds_active = 0;     // most link lengths held at a link end in any solve
-  int incremental = 0;       // online / fixed-lag updates solved incrementally
-  long relinearized = 0;     // samples they relinearized, all together
-  // Other conditions a user should see (one sentence each): batch
-  // segments whose joins stayed further apart than 0.01 of their std.
-  std::vector<std::string> warnings;
-  // Batch: the segments solved (1: the whole log at once), their kept
-  // samples, the overlap on each side, and how far apart neighbouring
-  // segments' estimates of a join row were (in their std; 0.01 or less
-  // unless `warnings` says otherwise).
-  int batch_segments = 0;
-  std::size_t batch_segment_samples = 0;
-  std::size_t batch_overlap = 0;
-  double batch_join_sigmas = 0.0;
-  std::array<int, 2> readings{};  // readings of theta1, theta2 in the log
-  // Online and fixed-lag: the window's samples, and whether they were
-  // derived (estimator.window_size 0) rather than given.
-  int window_samples = 0;
-  bool window_derived = false;
-  double solve_seconds = 0.0;
-
-  std::string BriefReport() const;
-};
-
-// Called now and then with the rows done so far, always on the thread that
-// called EstimateLog.
-using ProgressCallback = std::function<void(std::size_t done, std::size_t total)>;
+CRADLE_EXPORT const char* EstimationModeName(EstimationMode mode);
+CRADLE_EXPORT bool ParseEstimationMode(const std::string& name, EstimationMode* mode);
 
 // Estimates every row of `log`. The offline modes (fixed-lag, batch) choose
 // the motion prior from the whole log and online the running maximum-likelihood choice over
@@ -95,11 +50,11 @@ using ProgressCallback = std::function<void(std::size_t done, std::size_t total)
 //                      and Cov(theta, l) = Sigma_theta J^T); a singular row
 //                      gets its held values and a diagonal covariance of its
 //                      std.
-bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
-                 const EstimatorOptions& options, StateTrajectory* estimate,
-                 LogEstimationReport* report, std::string* error,
-                 const ProgressCallback& progress = ProgressCallback(),
-                 const RowStateObserver& observer = RowStateObserver());
+CRADLE_EXPORT bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
+                               const EstimatorOptions& options, StateTrajectory* estimate,
+                               LogEstimationReport* report, std::string* error,
+                               const ProgressCallback& progress = ProgressCallback(),
+                               const RowStateObserver& observer = RowStateObserver());
 
 // The online mode on a log that arrives row by row: `next` gives the samples
 // (*end at the end of the input; false with an error), `row` receives each
@@ -110,10 +65,10 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
 // `row` gets the row, on the calling thread.
 using SampleSource = std::function<bool(TactileSample* sample, bool* end, std::string* error)>;
 using RowSink = std::function<bool(const StateRow& row, std::string* error)>;
-bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
-                          const SampleSource& next, const RowSink& row,
-                          LogEstimationReport* report, std::string* error,
-                          const RowStateObserver& observer = RowStateObserver());
+CRADLE_EXPORT bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
+                                        const SampleSource& next, const RowSink& row,
+                                        LogEstimationReport* report, std::string* error,
+                                        const RowStateObserver& observer = RowStateObserver());
 
 }  // namespace cradle
 

@@ -7,6 +7,7 @@
 #include "Eigen/Core"
 #include "cradle/contact_forces.h"
 #include "cradle/estimator_options.h"
+#include "cradle/export.h"
 #include "cradle/kinematics.h"
 
 namespace cradle {
@@ -43,7 +44,7 @@ namespace cradle {
 //                                 # model (LoadModel's `options`)
 // A scenario file (cradle simulate) is also a model file: the loader accepts
 // and ignores its `simulation` section.
-struct Model {
+struct CRADLE_EXPORT Model {
   double arm_radius = 0.0;
   Eigen::Vector2d arm_offset = Eigen::Vector2d::Zero();
   Eigen::Vector2d link_lengths = Eigen::Vector2d::Zero();
@@ -82,20 +83,21 @@ struct Model {
 // Loads and validates a model file: the model, and its `estimator:` section
 // into `options` (the defaults for keys it does not give). Errors name the
 // file, the line and the key.
-bool LoadModel(const std::string& path, Model* model, EstimatorOptions* options,
-               std::string* error);
+CRADLE_EXPORT bool LoadModel(const std::string& path, Model* model, EstimatorOptions* options,
+                             std::string* error);
 // The same where only the model is wanted (the `estimator:` section is
 // still checked).
-bool LoadModel(const std::string& path, Model* model, std::string* error);
+CRADLE_EXPORT bool LoadModel(const std::string& path, Model* model, std::string* error);
 // The same for a model file's text; `name` stands for the path in errors.
-bool ParseModelText(const std::string& text, const std::string& name, Model* model,
-                    EstimatorOptions* options, std::string* error);
-bool ParseModelText(const std::string& text, const std::string& name, Model* model,
-                    std::string* error);
+CRADLE_EXPORT bool ParseModelText(const std::string& text, const std::string& name, Model* model,
+                                  EstimatorOptions* options, std::string* error);
+CRADLE_EXPORT bool ParseModelText(const std::string& text, const std::string& name, Model* model,
+                                  std::string* error);
 
 // The model and the estimator's settings as a YAML model file that
 // LoadModel reads back exactly.
-std::string FormatModel(const Model& model, const EstimatorOptions& options = EstimatorOptions());
+CRADLE_EXPORT std::string FormatModel(const Model& model,
+                                      const EstimatorOptions& options = EstimatorOptions());
 
 }  // namespace cradle
 

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "Eigen/Core"
+#include "cradle/export.h"
 
 namespace cradle {
 
@@ -20,8 +21,8 @@ enum class MotionModel {
 };
 
 // "constant-velocity", "constant-acceleration".
-const char* MotionModelName(MotionModel model);
-bool ParseMotionModel(const std::string& name, MotionModel* model);
+CRADLE_EXPORT const char* MotionModelName(MotionModel model);
+CRADLE_EXPORT bool ParseMotionModel(const std::string& name, MotionModel* model);
 
 struct MotionPrior {
   std::array<MotionModel, 2> model{MotionModel::kConstantVelocity,
@@ -39,7 +40,7 @@ struct MotionPrior {
 
 // "theta1 constant-acceleration q = 12.5 rad^2/s^5, theta2 ..., reading std
 // (0.0174, 0.0175) rad".
-std::string DescribeMotionPrior(const MotionPrior& prior);
+CRADLE_EXPORT std::string DescribeMotionPrior(const MotionPrior& prior);
 
 }  // namespace cradle
 

@@ -8,15 +8,12 @@
 
 #include "cradle/force_file.h"
 #include "cradle/model.h"
+#include "cradle/plot_inputs.h"
 #include "cradle/slip_events.h"
 #include "cradle/state_file.h"
+#include "cradle/tools_export.h"
 
 namespace cradle {
-
-struct PlotSeries {
-  std::string label;  // legend text, e.g. the estimation mode
-  StateTrajectory trajectory;
-};
 
 struct PlotOptions {
   int snapshots = 6;        // configurations drawn in snapshots.*
@@ -32,7 +29,8 @@ struct PlotOptions {
 
 // Writes into out_dir (created if missing), each as .png and .svg:
 //   links       per link, as in Figs. 4a/b-6a/b: roll r_a (theta_i - theta_i(0)),
-//               length l_i and slip d_i over time;
+//               theta_i(0) the truth's first row (else the first estimate's)
+//               for every curve, length l_i and slip d_i over time;
 //   velocities  as in Fig. 7a/b: roll velocity r_a theta_dot_i, l_dot_i, d_dot_i;
 //   joint_path  the path of joint 3 (Figs. 4c-7c);
 //   snapshots   the arms to scale, both links with their free ends, the
@@ -47,43 +45,36 @@ struct PlotOptions {
 // count, same times). Files appear only when all figures were drawn, each
 // replaced atomically (or written through: see docs/cli.md);
 // `written` lists the figures.
-bool WriteFigures(const Model& model, const StateTrajectory* truth,
-                  const std::vector<PlotSeries>& estimates, const std::string& out_dir,
-                  const PlotOptions& options, std::vector<std::string>* written,
-                  std::string* error);
-
-// What the `contacts` figure is drawn from; without `forces`, no figure.
-// The pointers are not owned and must outlive the call.
-struct ContactPlotInputs {
-  const ForceFile* forces = nullptr;        // an estimate's (cradle estimate --forces)
-  const ForceFile* forces_truth = nullptr;  // optional: drawn dashed
-  const std::vector<SlipEpisode>* events = nullptr;        // optional: shaded
-  const std::vector<SlipEpisode>* events_truth = nullptr;  // optional: dashed outlines
-};
+CRADLE_TOOLS_EXPORT bool WriteFigures(const Model& model, const StateTrajectory* truth,
+                                      const std::vector<PlotSeries>& estimates,
+                                      const std::string& out_dir, const PlotOptions& options,
+                                      std::vector<std::string>* written, std::string* error);
 
 // WriteFigures above, and with contacts.forces also
-//   contacts    per contact (contact 1 left, contact 2 right): the normal
-//               force N_i; the required friction mu_i with the available
-//               friction (a horizontal line, when the object gives it); the
-//               probability P(|d_i'| > slip_speed_threshold) from the first
-//               estimate's d_dot and its std (SlipProbability; without an
-//               estimate with _std columns, the force file's p_slip_i =
-//               P(|F_i| > mu_i N_i) if it has it). Estimates with +-2 sigma
-//               bands, the truth's forces and its probability (with a
-//               truth, its [|d_i'| > v]; with the force file's p_slip,
-//               the true forces' p_slip) dashed, estimated episodes shaded and true
-//               episodes outlined dashed.
-bool WriteFigures(const Model& model, const StateTrajectory* truth,
-                  const std::vector<PlotSeries>& estimates, const ContactPlotInputs& contacts,
-                  const std::string& out_dir, const PlotOptions& options,
-                  std::vector<std::string>* written, std::string* error);
+//   contacts    per contact (contact 1 left, contact 2 right), one quantity
+//               per row of panels: the normal force N_i; the required
+//               friction mu_i with the available friction (a horizontal
+//               line, when the object gives it); the force file's p_slip_i =
+//               P(|F_i| > mu_i N_i) if it has it; with an estimate,
+//               P(|d_i'| > slip_speed_threshold) from the first estimate's
+//               d_dot and its std (SlipProbability). Estimates with +-2 sigma
+//               bands, the truth dashed where there is one (the true forces
+//               and their p_slip; with a truth, its [|d_i'| > v]), estimated
+//               episodes shaded and true episodes outlined dashed; the key
+//               lists only what is drawn. With neither a truth nor an
+//               estimate, the contacts figure alone.
+CRADLE_TOOLS_EXPORT bool WriteFigures(const Model& model, const StateTrajectory* truth,
+                                      const std::vector<PlotSeries>& estimates,
+                                      const ContactPlotInputs& contacts, const std::string& out_dir,
+                                      const PlotOptions& options, std::vector<std::string>* written,
+                                      std::string* error);
 
 // Every file WriteFigures writes for this truth (or none), number of
 // estimates and contact inputs: the figures in out_dir and, with
 // options.script_dir, the script and data files there.
-std::vector<std::string> PlotOutputPaths(const std::string& out_dir, const PlotOptions& options,
-                                         bool has_truth, std::size_t estimates,
-                                         const ContactPlotInputs& contacts = ContactPlotInputs());
+CRADLE_TOOLS_EXPORT std::vector<std::string> PlotOutputPaths(
+    const std::string& out_dir, const PlotOptions& options, bool has_truth, std::size_t estimates,
+    const ContactPlotInputs& contacts = ContactPlotInputs());
 
 }  // namespace cradle
 

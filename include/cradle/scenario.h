@@ -29,6 +29,7 @@
 
 #include "Eigen/Core"
 #include "cradle/model.h"
+#include "cradle/tools_export.h"
 
 namespace cradle {
 
@@ -70,7 +71,7 @@ struct RestAndMove {
 // frequency, phase}), random_psd, random_jerk_psd, rest_and_move; all
 // optional, default 0 (none). The random parts and rest_and_move apply to the
 // angles' rates only, with integration method exact.
-struct RateProfile {
+struct CRADLE_TOOLS_EXPORT RateProfile {
   struct Sine {
     double amplitude = 0.0;  // units of the rate
     double frequency = 0.0;  // Hz
@@ -109,7 +110,7 @@ enum class Integration {
   kEuler,  // theta advanced by forward Euler with a fixed step, as in Fig. 7
 };
 
-struct Scenario {
+struct CRADLE_TOOLS_EXPORT Scenario {
   Model model;
   EstimatorOptions estimator;  // the file's `estimator:` section
   double duration = 1.0;
@@ -130,11 +131,11 @@ struct Scenario {
 };
 
 // Loads and validates a scenario file. Errors name the file, line and key.
-bool LoadScenario(const std::string& path, Scenario* scenario,
-                  std::string* error);
+CRADLE_TOOLS_EXPORT bool LoadScenario(const std::string& path, Scenario* scenario,
+                                      std::string* error);
 // The same for a scenario file's text; `name` stands for the path in errors.
-bool ParseScenarioText(const std::string& text, const std::string& name, Scenario* scenario,
-                       std::string* error);
+CRADLE_TOOLS_EXPORT bool ParseScenarioText(const std::string& text, const std::string& name,
+                                           Scenario* scenario, std::string* error);
 
 }  // namespace cradle
 

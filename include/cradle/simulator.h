@@ -7,6 +7,7 @@
 #include "cradle/scenario.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
+#include "cradle/tools_export.h"
 
 namespace cradle {
 
@@ -22,12 +23,13 @@ struct SimulationResult {
 // Fails, naming the time, if the motion reaches the singular configuration
 // (|sin(theta2 - theta1)| < min_abs_sin) or a contact runs off its link
 // (l_i outside [0, a_i]).
-bool Simulate(const Scenario& scenario, unsigned long long seed,
-              SimulationResult* result, std::string* error);
+CRADLE_TOOLS_EXPORT bool Simulate(const Scenario& scenario, unsigned long long seed,
+                                  SimulationResult* result, std::string* error);
 
 // Writes the truth and the log; either both files are replaced or neither.
-bool WriteSimulation(const SimulationResult& result, const std::string& truth_path,
-                     const std::string& log_path, std::string* error);
+CRADLE_TOOLS_EXPORT bool WriteSimulation(const SimulationResult& result,
+                                         const std::string& truth_path, const std::string& log_path,
+                                         std::string* error);
 
 }  // namespace cradle
 

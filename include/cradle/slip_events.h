@@ -27,11 +27,12 @@
 #include <vector>
 
 #include "Eigen/Core"
+#include "cradle/export.h"
 #include "cradle/state_file.h"
 
 namespace cradle {
 
-struct SlipEventOptions {
+struct CRADLE_EXPORT SlipEventOptions {
   // v: a contact slides when |d_i'| > v (m/s).
   double slip_speed_threshold_mps = 0.01;
   // An episode opens when P(|d_i'| > v) >= open_probability ...
@@ -58,13 +59,12 @@ struct SlipSample {
 
 // The rows of a state file as slip samples (columns d1_dot, d2_dot, d1, d2;
 // the stds when has_std, zero otherwise).
-std::vector<SlipSample> SlipSamplesFromStateRows(const std::vector<StateRow>& rows,
-                                                 bool has_std);
+CRADLE_EXPORT std::vector<SlipSample> SlipSamplesFromStateRows(const std::vector<StateRow>& rows,
+                                                               bool has_std);
 
 // P(|rate| > threshold) for rate ~ N(rate_mps, rate_std_mps^2). NaN when the
 // rate or its std is not finite or the std is negative (a missing row).
-double SlipProbability(double rate_mps, double rate_std_mps,
-                       double threshold_mps);
+CRADLE_EXPORT double SlipProbability(double rate_mps, double rate_std_mps, double threshold_mps);
 
 // Cov(d_i(start_row), d_i(end_row)) for contact i (0 or 1), when the caller
 // has it (a batch smoother's cross-covariance). Returns false when it cannot
@@ -121,7 +121,7 @@ struct SlipDetectorUpdate {
 // Causal detector, fed row by row. A row whose rate or std at a contact is
 // not finite (or std < 0) leaves that contact's state as it is (neither opens
 // nor closes; it is not an episode row either).
-class SlipEventDetector {
+class CRADLE_EXPORT SlipEventDetector {
  public:
   explicit SlipEventDetector(const SlipEventOptions& options = SlipEventOptions());
 
@@ -162,10 +162,10 @@ class SlipEventDetector {
 
 // All episodes of a trajectory, in the order they close (the detector over
 // every row, then Finish). cross_covariance may be empty.
-bool DetectSlipEpisodes(const std::vector<SlipSample>& samples,
-                        const SlipEventOptions& options,
-                        const SlipCrossCovariance& cross_covariance,
-                        std::vector<SlipEpisode>* episodes, std::string* error);
+CRADLE_EXPORT bool DetectSlipEpisodes(const std::vector<SlipSample>& samples,
+                                      const SlipEventOptions& options,
+                                      const SlipCrossCovariance& cross_covariance,
+                                      std::vector<SlipEpisode>* episodes, std::string* error);
 
 }  // namespace cradle
 

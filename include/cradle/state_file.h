@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "cradle/export.h"
+
 namespace cradle {
 
 // Column indices of StateRow::value and ::std, scoped: StateColumn::kL1.
@@ -40,7 +42,7 @@ struct StateColumn {
 inline constexpr int kNumStateColumns = StateColumn::kCount;
 
 // Column name as written in the header ("theta1", ..., "p3y").
-const char* StateColumnName(int column);
+CRADLE_EXPORT const char* StateColumnName(int column);
 
 // Bits of the `flags` column. A flagged value is still finite; it says why
 // the value carries less information than usual.
@@ -76,22 +78,23 @@ struct StateTrajectory {
 
 // Reads a state file; columns are found by name, extra columns are ignored.
 // The `_std` columns must be all present or all absent.
-bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
-                   std::string* error);
+CRADLE_EXPORT bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
+                                 std::string* error);
 
 // Writes atomically (temporary file, then rename). The rows are formatted
 // on `threads` threads (0, or without it: one per core; at most 4); the
 // text does not depend on it.
-bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory,
-                    std::string* error);
-bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory, int threads,
-                    std::string* error);
-std::string FormatStateFile(const StateTrajectory& trajectory);
-std::string FormatStateFile(const StateTrajectory& trajectory, int threads);
+CRADLE_EXPORT bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory,
+                                  std::string* error);
+CRADLE_EXPORT bool WriteStateFile(const std::string& path, const StateTrajectory& trajectory,
+                                  int threads, std::string* error);
+CRADLE_EXPORT std::string FormatStateFile(const StateTrajectory& trajectory);
+CRADLE_EXPORT std::string FormatStateFile(const StateTrajectory& trajectory, int threads);
 // Its header line, and one row appended to `out` (what FormatStateFile
 // writes, for output written row by row).
-std::string FormatStateHeader(bool has_std, bool has_flags);
-void AppendStateRow(const StateRow& row, bool has_std, bool has_flags, std::string* out);
+CRADLE_EXPORT std::string FormatStateHeader(bool has_std, bool has_flags);
+CRADLE_EXPORT void AppendStateRow(const StateRow& row, bool has_std, bool has_flags,
+                                  std::string* out);
 
 }  // namespace cradle
 

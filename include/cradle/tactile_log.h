@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "Eigen/Core"
+#include "cradle/export.h"
 
 namespace cradle {
 
@@ -45,15 +46,14 @@ struct TactileLog {
 inline constexpr double kMaxAbsTheta = 4.0 * 3.14159265358979323846;
 
 // Reads and validates a log. Errors read "path:line: problem".
-bool ReadTactileLog(const std::string& path, TactileLog* log,
-                    std::string* error);
+CRADLE_EXPORT bool ReadTactileLog(const std::string& path, TactileLog* log, std::string* error);
 // The same from a stream (standard input, a pipe); `name` stands for the
 // path in errors.
-bool ReadTactileLog(std::istream* in, const std::string& name, TactileLog* log,
-                    std::string* error);
+CRADLE_EXPORT bool ReadTactileLog(std::istream* in, const std::string& name, TactileLog* log,
+                                  std::string* error);
 // The same for a log already in memory.
-bool ParseTactileLog(const std::string& text, const std::string& name, TactileLog* log,
-                     std::string* error);
+CRADLE_EXPORT bool ParseTactileLog(const std::string& text, const std::string& name,
+                                   TactileLog* log, std::string* error);
 
 // A log read row by row as it arrives (standard input, a pipe from a sensor
 // driver), with every check of ReadTactileLog:
@@ -62,7 +62,7 @@ bool ParseTactileLog(const std::string& text, const std::string& name, TactileLo
 //   cradle::TactileSample sample;
 //   bool end = false;
 //   while (stream.Next(&sample, &end, &error) && !end) { ... }
-class TactileLogStream {
+class CRADLE_EXPORT TactileLogStream {
  public:
   // `name` stands for the path in errors. `in` must outlive the stream.
   TactileLogStream(std::istream* in, const std::string& name);
@@ -79,9 +79,9 @@ class TactileLogStream {
 };
 
 // Writes atomically (temporary file, then rename).
-bool WriteTactileLog(const std::string& path, const TactileLog& log,
-                     std::string* error);
-std::string FormatTactileLog(const TactileLog& log);
+CRADLE_EXPORT bool WriteTactileLog(const std::string& path, const TactileLog& log,
+                                   std::string* error);
+CRADLE_EXPORT std::string FormatTactileLog(const TactileLog& log);
 
 }  // namespace cradle
 

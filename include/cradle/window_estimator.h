@@ -19,10 +19,12 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
 #include "cradle/estimator_options.h"
+#include "cradle/export.h"
 #include "cradle/model.h"
 #include "cradle/motion_prior.h"
 #include "cradle/state.h"
@@ -40,7 +42,7 @@ struct SampleEstimate {
 
 // What the last Update's solve did (its SolveResult), and the window's
 // state after it.
-struct SolveSummary : SolveResult {
+struct CRADLE_EXPORT SolveSummary : SolveResult {
   double solve_time_us = 0.0;  // the whole Update, wall clock
   int window_samples = 0;
   // The motion prior in use: each angle's model and q, and the readings' std
@@ -59,13 +61,13 @@ struct SolveSummary : SolveResult {
 // smoother (EstimatorOptions::Window::size's rule for 0): its memory,
 // kMemoryTimeConstants time constants of the slower angle, for samples dt
 // apart, within [kOnlineSamples, kMaxDerivedSamples].
-int WindowForPrior(const MotionPrior& prior, double dt);
+CRADLE_EXPORT int WindowForPrior(const MotionPrior& prior, double dt);
 
 // Thread safety: one estimator per thread. The const queries
 // (CalculateEstimate) fill a covariance cache inside the estimator, so they
 // must not run concurrently with each other or with Update on one object;
 // distinct estimators share nothing.
-class WindowEstimator {
+class CRADLE_EXPORT WindowEstimator {
  public:
   // The options must be valid (EstimatorOptions::IsValid); an invalid set
   // makes every Update fail with the reason.
@@ -90,10 +92,15 @@ class WindowEstimator {
 
   // The newest sample's estimate (causal), with its marginal covariance.
   bool CalculateEstimate(SampleEstimate* estimate) const;
-  // The estimate of the sample that Update gave at time t (the same double),
-  // smoothed by every sample in the window; false once that sample has left
-  // the window (or for a time no Update gave).
-  bool CalculateEstimateAt(double t, SampleEstimate* estimate) const;
+  // The estimate of the window sample nearest to time t (s), smoothed by
+  // every sample in the window, if its time is within tolerance_s of t: a
+  // time computed as k * dt finds its sample though the double differs from
+  // the one Update was given. False when no window sample is that close
+  // (it has left the window, or no Update gave such a time), or when t or
+  // tolerance_s is not finite or tolerance_s is negative.
+  static constexpr double kDefaultTimeTolerance = 1e-6;  // s, far below any sample period
+  bool CalculateEstimateAt(double t, SampleEstimate* estimate,
+                           double tolerance_s = kDefaultTimeTolerance) const;
   // The same by position: window sample i (0: the oldest). Positions shift
   // by one whenever a sample leaves; the time above does not.
   bool CalculateEstimate(std::size_t i, SampleEstimate* estimate) const;
@@ -109,6 +116,14 @@ class WindowEstimator {
   // Fixes the motion prior (models, PSDs and reading std per angle),
   // overriding the options and the running maximum-likelihood choice.
   void FixMotionPrior(const MotionPrior& prior);
+
+  // A change of every estimate's state and covariance (at the sample's
+  // time t) before its row is made and the model's tolerances are added:
+  // how fixed-lag applies the offline modes' mixture over the motion models.
+  // Empty (the default): none.
+  using EstimateAdjustment =
+      std::function<void(double t, StateVector* state, StateMatrix* covariance)>;
+  void SetEstimateAdjustment(EstimateAdjustment adjustment);
 
   // Forgets everything, as if newly constructed.
   void Reset();

@@ -6,13 +6,19 @@
 // Errors raise ValueError with the library's message ("FILE:LINE: problem").
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
+#include <climits>
+#include <functional>
+#include <type_traits>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "atomic_file.h"
+#include "csv.h"
+#include "output_checks.h"
 #include "cradle/evaluation.h"
 #include "cradle/force_file.h"
+#include "cradle/ground_truth.h"
 #include "cradle/log_estimator.h"
 #include "cradle/model.h"
 #include "cradle/scenario.h"
@@ -22,6 +28,7 @@
 #include "cradle/tactile_log.h"
 #include "cradle/version.h"
 #include "cradle/window_estimator.h"
+#include "pybind11/eval.h"
 #include "pybind11/numpy.h"
 #include "pybind11/pybind11.h"
 #include "pybind11/stl.h"
@@ -34,10 +41,27 @@ using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecas
 
 [[noreturn]] void Fail(const std::string& message) { throw py::value_error(message); }
 
-std::string Number(double v) {
-  char text[32];
-  std::snprintf(text, sizeof(text), "%.17g", v);
-  return text;
+// The shortest text that reads back as v (as the files are written).
+std::string Number(double v) { return cradle::internal::FormatNumber(v); }
+
+using cradle::internal::NamedPath;
+
+std::string Repr(const py::handle& value) { return py::repr(value).cast<std::string>(); }
+
+// The tool's output checks (output_checks.h), and files only: the module
+// has no console for "-" and a FIFO would block it.
+void CheckOutputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs) {
+  std::string error;
+  if (!cradle::internal::CheckOutputs(inputs, outputs, &error) ||
+      !cradle::internal::CheckOutputsAreFiles(outputs, &error)) {
+    Fail(error);
+  }
+}
+
+std::vector<NamedPath> NamedPaths(const std::vector<std::pair<std::string, std::string>>& pairs) {
+  std::vector<NamedPath> paths;
+  for (const auto& [option, path] : pairs) paths.push_back({option, path});
+  return paths;
 }
 
 // A 1-D array of doubles from any sequence of numbers.
@@ -51,6 +75,80 @@ DoubleArray ToArray(const py::handle& object, const std::string& name) {
 }
 
 py::array_t<double> ColumnArray(std::size_t n) { return py::array_t<double>(static_cast<py::ssize_t>(n)); }
+
+// ---- usage ----
+
+bool Windowed(cradle::EstimationMode mode) {
+  return mode == cradle::EstimationMode::kOnline || mode == cradle::EstimationMode::kFixedLag;
+}
+
+// What `cradle estimate --window N --mode batch|direct` says, for window=.
+std::string WindowUsageError(const std::string& mode_name) {
+  return "window applies to mode online and fixed-lag; mode " + mode_name +
+         (mode_name == "batch" ? " solves the whole log at once" : " solves each row on its own");
+}
+
+// What `cradle estimate --forces` (`cradle simulate --forces-truth`) says of
+// a model (scenario) without an object; `which` names the file.
+std::string NeedsObject(const std::string& what, const std::string& file = "model",
+                        const std::string& which = "this model") {
+  return what + " needs the " + file + "'s 'object:' section (link_masses, optionally "
+         "centers_of_mass, gravity, friction), which " + which + " does not have";
+}
+
+// What `cradle estimate --window N` says of N outside its range (CLI11's
+// check, before any other).
+void CheckWindowRange(const py::object& window) {
+  if (window.is_none() || py::isinstance<py::bool_>(window) || !PyIndex_Check(window.ptr())) {
+    return;  // None, or a type SetOptions refuses with TypeError
+  }
+  const py::int_ value(py::reinterpret_borrow<py::object>(window));
+  if (value < py::int_(2) || value > py::int_(100000)) {
+    Fail("window: Value " + Repr(value) + " not in range 2 to 100000");
+  }
+}
+
+// `cradle estimate`'s usage checks of --window and --mode, with its words
+// (the option names without "--").
+cradle::EstimationMode CheckUsage(const std::string& mode_name, const py::object& window) {
+  CheckWindowRange(window);
+  cradle::EstimationMode mode;
+  if (!cradle::ParseEstimationMode(mode_name, &mode)) {
+    Fail("mode: " + mode_name + " not in {online,fixed-lag,batch,direct}");
+  }
+  if (!window.is_none() && !Windowed(mode)) Fail(WindowUsageError(mode_name));
+  return mode;
+}
+
+// ---- columns ----
+
+// cradle.Columns, the dict of arrays the readers and estimators return: a
+// dict whose repr is one line (rows and column names), not every array.
+py::object& ColumnsType() {
+  static py::object* type = new py::object();  // never destroyed: outlives the interpreter
+  return *type;
+}
+
+void DefineColumns(py::module_& m) {
+  py::dict scope;
+  scope["__builtins__"] = py::module_::import("builtins");
+  py::exec(R"(
+class Columns(dict):
+    """A dict of numpy arrays, one per column (a log, a state file, an estimate), which shows itself as its length and column names."""
+    __slots__ = ()
+
+    def __repr__(self):
+        names = list(self)
+        rows = len(next(iter(self.values()))) if names else 0
+        shown = ", ".join(names[:8]) + (", ..." if len(names) > 8 else "")
+        return f"<cradle.Columns: {rows} rows, {len(names)} columns: {shown}>"
+)", scope);
+  ColumnsType() = scope["Columns"];
+  ColumnsType().attr("__module__") = "cradle";
+  m.attr("Columns") = ColumnsType();
+}
+
+py::dict AsColumns(const py::dict& columns) { return ColumnsType()(columns); }
 
 // ---- logs ----
 
@@ -86,6 +184,22 @@ py::dict LogToDict(const cradle::TactileLog& log) {
 
 // Checks what ReadTactileLog checks of a file, with the row (0-based) in
 // place of the line.
+// The times a file must have to be read back (ReadStateFile, ReadForceFile):
+// finite and strictly increasing, row by row.
+void CheckTimes(const std::vector<double>& t, const std::string& what) {
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (!std::isfinite(t[k])) {
+      Fail(what + " row " + std::to_string(k) + ": t = " + Number(t[k]) + " is not a finite time");
+    }
+    if (k > 0 && !(t[k] > t[k - 1])) {
+      Fail(what + " row " + std::to_string(k) + " (t = " + Number(t[k]) + "): " +
+           (t[k] == t[k - 1] ? "repeats the previous row's time"
+                             : "is before the previous row's " + Number(t[k - 1])) +
+           "; t must be strictly increasing");
+    }
+  }
+}
+
 void CheckSample(const cradle::TactileSample& s, std::size_t k, const cradle::TactileSample* previous) {
   const std::string where = "row " + std::to_string(k) + " (t = " + Number(s.t) + "): ";
   if (!std::isfinite(s.t)) Fail("row " + std::to_string(k) + ": t = " + Number(s.t) + " is not a finite time");
@@ -267,6 +381,174 @@ py::dict MetricsToDict(const std::vector<cradle::ErrorMetrics>& metrics) {
   return out;
 }
 
+// ---- estimator options ----
+
+using Options = cradle::EstimatorOptions;
+
+// One `estimator:` key of a model file as an attribute of EstimatorOptions.
+struct OptionField {
+  const char* name;
+  std::function<py::object(const Options&)> get;
+  // Converts and stores a value, raising TypeError for one of the wrong
+  // type; the ranges are IsValid's.
+  std::function<void(Options*, const py::handle&)> set;
+};
+
+template <typename T>
+OptionField Field(const char* name, T& (*member)(Options&)) {
+  OptionField field{name, nullptr, nullptr};
+  field.get = [member](const Options& o) {
+    return py::cast(member(const_cast<Options&>(o)));
+  };
+  field.set = [member, name](Options* o, const py::handle& value) {
+    const bool is_bool = py::isinstance<py::bool_>(value);
+    if constexpr (std::is_same_v<T, bool>) {
+      if (!is_bool) {
+        throw py::type_error(std::string("estimator.") + name + " must be True or False, got " +
+                             Repr(value));
+      }
+    } else if constexpr (std::is_same_v<T, int>) {
+      if (is_bool || !PyIndex_Check(value.ptr())) {
+        throw py::type_error(std::string("estimator.") + name + " must be an integer, got " +
+                             Repr(value));
+      }
+      const long long v = py::int_(py::reinterpret_borrow<py::object>(value)).cast<long long>();
+      if (v < INT_MIN || v > INT_MAX) {
+        Fail(std::string("estimator.") + name + " = " + std::to_string(v) + " is out of range");
+      }
+      member(*o) = static_cast<int>(v);
+      return;
+    } else {
+      if (is_bool || !(py::isinstance<py::float_>(value) || PyIndex_Check(value.ptr()) ||
+                       PyFloat_Check(value.ptr()))) {
+        throw py::type_error(std::string("estimator.") + name + " must be a number, got " +
+                             Repr(value));
+      }
+    }
+    member(*o) = value.cast<T>();
+  };
+  return field;
+}
+
+// In the order FormatModel writes them.
+const std::vector<OptionField>& OptionFields() {
+  static const std::vector<OptionField> fields = [] {
+    std::vector<OptionField> f = {
+        Field<int>("window_size", [](Options& o) -> int& { return o.window.size; }),
+        Field<double>("motion_psd", [](Options& o) -> double& { return o.prior.motion_psd; }),
+        Field<double>("initial_motion_psd",
+                      [](Options& o) -> double& { return o.prior.initial_motion_psd; }),
+        Field<double>("link_motion_psd",
+                      [](Options& o) -> double& { return o.prior.link_motion_psd; }),
+        Field<double>("huber_width",
+                      [](Options& o) -> double& { return o.residuals.huber_width; }),
+        Field<double>("stuck_seconds", [](Options& o) -> double& { return o.stuck_seconds; }),
+        Field<double>("position_constraint_std",
+                      [](Options& o) -> double& { return o.residuals.position_constraint_std; }),
+        Field<double>("velocity_constraint_std",
+                      [](Options& o) -> double& { return o.residuals.velocity_constraint_std; }),
+        Field<double>("slip_increment_std",
+                      [](Options& o) -> double& { return o.residuals.slip_increment_std; }),
+        Field<double>("initial_rate_std",
+                      [](Options& o) -> double& { return o.prior.initial_rate_std; }),
+        Field<double>("initial_angle_std",
+                      [](Options& o) -> double& { return o.prior.initial_angle_std; }),
+        Field<int>("max_iterations", [](Options& o) -> int& { return o.solver.max_iterations; }),
+        Field<int>("max_iterations_per_update",
+                   [](Options& o) -> int& { return o.window.max_iterations_per_update; }),
+        Field<double>("function_tolerance",
+                      [](Options& o) -> double& { return o.solver.function_tolerance; }),
+        Field<double>("step_tolerance",
+                      [](Options& o) -> double& { return o.solver.step_tolerance; }),
+        Field<double>("relinearize_threshold",
+                      [](Options& o) -> double& { return o.window.relinearize_threshold; }),
+        Field<int>("relinearize_skip",
+                   [](Options& o) -> int& { return o.window.relinearize_skip; }),
+        Field<double>("theta_std_warning_factor",
+                      [](Options& o) -> double& { return o.prior.theta_std_warning_factor; }),
+        Field<double>("initial_acceleration_std",
+                      [](Options& o) -> double& { return o.prior.initial_acceleration_std; }),
+        Field<int>("batch_segment_samples",
+                   [](Options& o) -> int& { return o.batch.segment_samples; }),
+        Field<int>("batch_threads", [](Options& o) -> int& { return o.batch.threads; }),
+        Field<bool>("incremental", [](Options& o) -> bool& { return o.window.incremental; }),
+        Field<bool>("estimate_theta_std",
+                    [](Options& o) -> bool& { return o.prior.estimate_theta_std; }),
+    };
+    OptionField motion_model{"motion_model", nullptr, nullptr};
+    motion_model.get = [](const Options& o) {
+      return py::cast(std::string(cradle::MotionModelChoiceName(o.prior.motion_model)));
+    };
+    motion_model.set = [](Options* o, const py::handle& value) {
+      const std::string name = py::isinstance<py::str>(value) ? value.cast<std::string>() : "";
+      if (!cradle::ParseMotionModelChoice(name, &o->prior.motion_model)) {
+        Fail("estimator.motion_model must be auto, constant-velocity, constant-acceleration or "
+             "leave-one-out, got " + Repr(value));
+      }
+    };
+    f.insert(f.end() - 1, motion_model);
+    return f;
+  }();
+  return fields;
+}
+
+// `name`'s field; an unknown key raises `Error` (KeyError for options[name],
+// TypeError for a keyword argument) naming the known keys.
+template <typename Error = py::type_error>
+const OptionField& FindOptionField(const std::string& name) {
+  for (const OptionField& field : OptionFields()) {
+    if (name == field.name) return field;
+  }
+  std::string known;
+  for (const OptionField& field : OptionFields()) {
+    known += (known.empty() ? "" : ", ") + std::string(field.name);
+  }
+  throw Error("unknown key '" + name + "' in 'estimator' (known keys: " + known + ")");
+}
+
+// Sets keys of a copy and keeps it only when IsValid accepts it, so that
+// options never hold what the estimators refuse.
+void SetOptions(Options* options, const py::dict& values) {
+  Options changed = *options;
+  for (const auto& [key, value] : values) {
+    FindOptionField(py::str(key).cast<std::string>()).set(&changed, value);
+  }
+  std::string error;
+  if (!changed.IsValid(&error)) Fail(error);
+  *options = changed;
+}
+
+py::dict OptionsToDict(const Options& o) {
+  py::dict out;
+  for (const OptionField& field : OptionFields()) out[field.name] = field.get(o);
+  return out;
+}
+
+// An EstimatorOptions, or a mapping of `estimator:` keys over the defaults.
+Options OptionsFrom(const py::handle& object) {
+  if (py::isinstance<Options>(object)) return object.cast<Options>();
+  if (!PyMapping_Check(object.ptr()) || py::isinstance<py::str>(object)) {
+    throw py::type_error("options: expected a cradle.EstimatorOptions or a dict of estimator: "
+                         "keys, got " + std::string(py::str(py::type::of(object).attr("__name__"))));
+  }
+  Options options;
+  SetOptions(&options, py::dict(py::reinterpret_borrow<py::object>(object)));
+  return options;
+}
+
+// Only the keys that differ from the defaults: short, and enough to rebuild.
+std::string OptionsRepr(const Options& o) {
+  const py::dict defaults = OptionsToDict(Options());
+  std::string text;
+  for (const OptionField& field : OptionFields()) {
+    const py::object value = field.get(o);
+    if (value.equal(defaults[field.name])) continue;
+    text += (text.empty() ? "" : ", ") + std::string(field.name) + "=" +
+            (py::isinstance<py::float_>(value) ? Number(value.cast<double>()) : Repr(value));
+  }
+  return "cradle.EstimatorOptions(" + text + ")";
+}
+
 // ---- estimators ----
 
 // What `load_model` returns: a model file's model and its `estimator:`
@@ -276,12 +558,19 @@ struct ModelFile {
   cradle::EstimatorOptions estimator;
 };
 
-cradle::EstimatorOptions Options(const ModelFile& file, const py::object& window) {
-  cradle::EstimatorOptions options = file.estimator;
-  if (!window.is_none()) options.window.size = window.cast<int>();
+// The settings of a run: `options` (an EstimatorOptions or a dict; None:
+// `base`, the model file's) with `window` for window_size, as --window
+// overrides the file's.
+Options OptionsFor(const Options& base, const py::object& options, const py::object& window) {
+  Options chosen = options.is_none() ? base : OptionsFrom(options);
+  if (!window.is_none()) {
+    py::dict size;
+    size["window_size"] = window;
+    SetOptions(&chosen, size);
+  }
   std::string error;
-  if (!options.IsValid(&error)) Fail(error);
-  return options;
+  if (!chosen.IsValid(&error)) Fail(error);
+  return chosen;
 }
 
 // The force file's columns (all but its t; its flags as force_flags) into
@@ -307,17 +596,11 @@ void AddForceColumns(const std::vector<cradle::ForceRow>& rows, bool has_slip_pr
 py::dict Estimate(const ModelFile& file, const py::handle& t, const py::handle& theta1,
                   const py::handle& theta2, const std::string& mode_name,
                   const py::object& window, const py::handle& x_rl, const py::handle& y_rl,
-                  bool forces) {
-  cradle::EstimationMode mode;
-  if (!cradle::ParseEstimationMode(mode_name, &mode)) {
-    Fail("mode '" + mode_name + "': expected batch, fixed-lag, online or direct");
-  }
+                  bool forces, const py::object& options_object) {
+  const cradle::EstimationMode mode = CheckUsage(mode_name, window);
   const cradle::Model& model = file.model;
-  const cradle::EstimatorOptions options = Options(file, window);
-  if (forces && !model.has_object) {
-    Fail("forces=True needs the model's 'object:' section (link_masses, optionally "
-         "centers_of_mass, gravity, friction), which this model does not have");
-  }
+  const Options options = OptionsFor(file.estimator, options_object, window);
+  if (forces && !model.has_object) Fail(NeedsObject("forces=True"));
   const cradle::TactileLog log = LogFromArrays(t, theta1, theta2, x_rl, y_rl);
   cradle::StateTrajectory estimate;
   cradle::LogEstimationReport report;
@@ -346,10 +629,12 @@ py::dict Estimate(const ModelFile& file, const py::handle& t, const py::handle& 
   for (const std::string& warning : warnings) {
     if (PyErr_WarnEx(PyExc_RuntimeWarning, warning.c_str(), 1) != 0) throw py::error_already_set();
   }
-  py::dict out = TrajectoryToDict(estimate);
+  py::dict out = AsColumns(TrajectoryToDict(estimate));
   if (forces) AddForceColumns(force_rows, cradle::ForceFileHasSlipProbability(model), &out);
   return out;
 }
+
+py::list EpisodesToList(const std::vector<cradle::SlipEpisode>& episodes);
 
 // The slip episodes of an estimate dict, as `cradle estimate --events`
 // writes them: a list of dicts with the file's columns as keys.
@@ -366,13 +651,17 @@ py::list SlipEvents(const py::dict& estimate, const py::object& threshold,
                                   options, cradle::SlipCrossCovariance(), &episodes, &error)) {
     Fail(error);
   }
+  return EpisodesToList(episodes);
+}
+
+py::list EpisodesToList(const std::vector<cradle::SlipEpisode>& episodes) {
   py::list out;
   for (const cradle::SlipEpisode& e : episodes) {
     py::dict row;
     row["contact"] = e.contact + 1;
     row["start"] = e.start_time_s;
     row["end"] = e.end_time_s;
-    row["duration"] = e.duration_s;
+    row["duration"] = cradle::SlipEpisodeFileDuration(e.duration_s);  // as the file reads
     row["peak_slip_rate"] = e.peak_slip_rate_mps;
     row["peak_slip_rate_std"] = e.peak_slip_rate_std_mps;
     row["distance"] = e.distance_m;
@@ -385,24 +674,213 @@ py::list SlipEvents(const py::dict& estimate, const py::object& threshold,
   return out;
 }
 
+// ---- force and slip-event files ----
+
+// isinstance(object, collections.abc.Mapping): a dict, not a list (which
+// PyMapping_Check accepts too).
+bool IsMapping(const py::handle& object) {
+  static py::object* mapping =  // never destroyed: outlives the interpreter
+      new py::object(py::module_::import("collections.abc").attr("Mapping"));
+  return py::isinstance(object, *mapping);
+}
+
+// A str, bytes or os.PathLike as a path; false for anything else (data).
+bool AsPath(const py::handle& object, std::string* path) {
+  if (!py::isinstance<py::str>(object) && !py::isinstance<py::bytes>(object) &&
+      !py::hasattr(object, "__fspath__")) {
+    return false;
+  }
+  const py::object fspath = py::module_::import("os").attr("fsdecode")(object);
+  *path = fspath.cast<std::string>();
+  return true;
+}
+
+// The force file's rows of a dict as AddForceColumns writes it (t, the
+// force columns, force_flags; p_slip1, p_slip2 both or neither; other keys,
+// such as an estimate's state columns, ignored), checked as ReadForceFile
+// checks a file so that what is written reads back.
+std::vector<cradle::ForceFileRow> ForceRowsFromColumns(const py::handle& object,
+                                                       const std::string& what) {
+  if (!IsMapping(object)) {
+    throw py::type_error(what + ": expected a dict of force columns (estimate(..., "
+                         "forces=True) or simulate(..., forces=True)) or a file path");
+  }
+  const py::dict columns(py::reinterpret_borrow<py::object>(object));
+  const bool p1 = columns.contains("p_slip1"), p2 = columns.contains("p_slip2");
+  if (p1 != p2) Fail(what + ": has only one of 'p_slip1' and 'p_slip2'; give both or none");
+  std::vector<std::string> names = cradle::ForceColumnNames(p1);
+  std::vector<DoubleArray> arrays;
+  for (const std::string& name : names) {
+    if (!columns.contains(name)) {
+      Fail(what + ": no '" + name + "' column" +
+           (name == "N1" ? " (an estimate without forces=True?)" : ""));
+    }
+    arrays.push_back(ToArray(columns[py::str(name)], what + "['" + name + "']"));
+  }
+  const py::ssize_t n = arrays[0].shape(0);
+  for (std::size_t c = 1; c < arrays.size(); ++c) {
+    if (arrays[c].shape(0) != n) {
+      Fail(what + "['" + names[c] + "'] has " + std::to_string(arrays[c].shape(0)) +
+           " entries, 't' has " + std::to_string(n));
+    }
+  }
+  if (!columns.contains("force_flags")) Fail(what + ": no 'force_flags' column");
+  const auto flags = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(
+      columns["force_flags"]);
+  if (!flags || flags.ndim() != 1 || flags.shape(0) != n) {
+    Fail(what + "['force_flags']: expected " + std::to_string(n) + " unsigned 32-bit integers");
+  }
+  std::vector<cradle::ForceFileRow> rows(static_cast<std::size_t>(n));
+  for (py::ssize_t k = 0; k < n; ++k) {
+    cradle::ForceFileRow& row = rows[static_cast<std::size_t>(k)];
+    const std::string where = "row " + std::to_string(k) + ": ";
+    row.count = static_cast<int>(names.size());
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      const double v = arrays[c].at(k);
+      // As in the file: only mu and its std may be infinite (an opening contact).
+      if (std::isinf(v) && names[c].compare(0, 2, "mu") != 0) {
+        Fail(what + " " + where + names[c] + " = " + Number(v) + " is not finite");
+      }
+      row.values[c] = v;
+    }
+    const double t = row.values[0];
+    if (!std::isfinite(t)) Fail(what + " " + where + "t = " + Number(t) + " is not a finite time");
+    if (k > 0 && !(t > rows[static_cast<std::size_t>(k - 1)].values[0])) {
+      Fail(what + " " + where + "t = " + Number(t) + " is not after the previous row's; t must "
+           "be strictly increasing");
+    }
+    const std::int64_t f = flags.at(k);
+    if (f < 0 || f > 4294967295LL) {
+      Fail(what + " " + where + "force_flags = " + std::to_string(f) +
+           " is not an unsigned 32-bit integer");
+    }
+    row.flags = static_cast<std::uint32_t>(f);
+  }
+  return rows;
+}
+
+// A force file, or force columns (ForceRowsFromColumns), read as ReadForceFile.
+cradle::ForceFile ForceFileFrom(const py::handle& object, const std::string& what,
+                                std::string* name) {
+  cradle::ForceFile file;
+  std::string error;
+  if (AsPath(object, name)) {
+    if (!cradle::ReadForceFile(*name, &file, &error)) Fail(error);
+    return file;
+  }
+  *name = what;
+  const std::vector<cradle::ForceFileRow> rows = ForceRowsFromColumns(object, what);
+  file.has_slip_probability = !rows.empty() && rows.front().count == 15;
+  for (const cradle::ForceFileRow& row : rows) {
+    file.rows.push_back(cradle::ForceRowFromFileRow(row));
+  }
+  return file;
+}
+
+// Slip episodes from a list of dicts as EpisodesToList writes them, checked
+// as ReadSlipEpisodeFile checks a file.
+std::vector<cradle::SlipEpisode> EpisodesFromList(const py::handle& object,
+                                                  const std::string& what) {
+  if (!py::isinstance<py::sequence>(object) || py::isinstance<py::str>(object)) {
+    throw py::type_error(what + ": expected a list of episode dicts (slip_events()) or a "
+                         "file path");
+  }
+  std::vector<cradle::SlipEpisode> episodes;
+  const py::sequence list = py::reinterpret_borrow<py::sequence>(object);
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string where = what + "[" + std::to_string(i) + "]";
+    const py::object item = list[i];
+    if (!IsMapping(item)) throw py::type_error(where + ": expected a dict");
+    const auto get = [&](const char* key) -> double {
+      if (!item.contains(key)) Fail(where + ": no '" + key + "'");
+      try {
+        return item[key].cast<double>();
+      } catch (const py::cast_error&) {
+        throw py::type_error(where + "['" + key + "'] must be a number, got " + Repr(item[key]));
+      }
+    };
+    const auto zero_or_one = [&](const char* key) {
+      const double v = get(key);
+      if (v != 0.0 && v != 1.0) Fail(where + "['" + key + "'] = " + Number(v) + " is not 0 or 1");
+      return v == 1.0;
+    };
+    cradle::SlipEpisode e;
+    const double contact = get("contact");
+    if (contact != 1.0 && contact != 2.0) {
+      Fail(where + "['contact'] = " + Number(contact) + " is not 1 or 2");
+    }
+    e.contact = static_cast<int>(contact) - 1;
+    e.start_time_s = get("start");
+    e.end_time_s = get("end");
+    if (!std::isfinite(e.start_time_s) || !std::isfinite(e.end_time_s)) {
+      Fail(where + ": an episode needs a finite start and end");
+    }
+    if (e.end_time_s < e.start_time_s) Fail(where + ": the episode ends before it starts");
+    e.duration_s = get("duration");
+    e.peak_slip_rate_mps = get("peak_slip_rate");
+    e.peak_slip_rate_std_mps = get("peak_slip_rate_std");
+    e.distance_m = get("distance");
+    e.distance_std_m = get("distance_std");
+    e.distance_std_is_bound = zero_or_one("distance_std_is_bound");
+    e.peak_probability = get("peak_probability");
+    e.open_at_end = zero_or_one("open_at_end");
+    episodes.push_back(e);
+  }
+  return episodes;
+}
+
+// A slip-event file, or episodes (EpisodesFromList), read as
+// ReadSlipEpisodeFile.
+std::vector<cradle::SlipEpisode> EpisodesFrom(const py::handle& object, const std::string& what,
+                                              std::string* name) {
+  if (!AsPath(object, name)) {
+    *name = what;
+    return EpisodesFromList(object, what);
+  }
+  std::vector<cradle::SlipEpisode> episodes;
+  std::string error;
+  if (!cradle::ReadSlipEpisodeFile(*name, &episodes, &error)) Fail(error);
+  return episodes;
+}
+
+// Writes `contents` to `path` as the tool writes its outputs: the output
+// checks first, then atomically.
+void WriteOutput(const std::string& path, const std::string& contents) {
+  CheckOutputs({}, {{"path", path}});
+  std::string error;
+  bool ok;
+  {
+    py::gil_scoped_release release;
+    ok = cradle::internal::WriteFileAtomically(path, contents, &error);
+  }
+  if (!ok) Fail(error);
+}
+
+void WriteForces(const std::string& path, const py::dict& columns) {
+  const std::vector<cradle::ForceFileRow> rows = ForceRowsFromColumns(columns, "columns");
+  std::string text = cradle::FormatForceHeader(columns.contains("p_slip1"));
+  for (const cradle::ForceFileRow& row : rows) cradle::AppendForceRow(row, &text);
+  WriteOutput(path, text);
+}
+
+void WriteSlipEvents(const std::string& path, const py::object& episodes) {
+  WriteOutput(path, cradle::FormatSlipEpisodeFile(EpisodesFromList(episodes, "episodes")));
+}
+
 // `cradle estimate --model MODEL --log LOG --out OUT --mode MODE [--window N]`
 // without the console: the same reader, EstimateLog and atomic writer, so
 // OUT holds the tool's bytes (and nothing when it fails). Returns the tool's
 // warnings, each prefixed with the log as the tool prints them.
 std::vector<std::string> EstimateFile(const std::string& model_path, const std::string& log_path,
                                       const std::string& out_path, const std::string& mode_name,
-                                      const py::object& window) {
-  cradle::EstimationMode mode;
-  if (!cradle::ParseEstimationMode(mode_name, &mode)) {
-    Fail("mode '" + mode_name + "': expected batch, fixed-lag, online or direct");
-  }
-  const bool windowed =
-      mode == cradle::EstimationMode::kOnline || mode == cradle::EstimationMode::kFixedLag;
-  if (!window.is_none() && !windowed) {
-    Fail("window applies to mode online and fixed-lag, not " + mode_name);
-  }
+                                      const py::object& window, const py::object& options_object) {
+  const cradle::EstimationMode mode = CheckUsage(mode_name, window);
+  const bool windowed = Windowed(mode);
   const bool window_given = !window.is_none();
-  const int window_size = window_given ? window.cast<int>() : 0;
+  // Converted and checked here, with the GIL; None: the model file's.
+  const bool options_given = !options_object.is_none();
+  const Options given = OptionsFor(Options(), options_object, window);
+  CheckOutputs({{"model", model_path}, {"log", log_path}}, {{"out", out_path}});
   std::vector<std::string> warnings;
   std::string error;
   bool ok = true;
@@ -416,7 +894,8 @@ std::vector<std::string> EstimateFile(const std::string& model_path, const std::
     if (!cradle::LoadModel(model_path, &model, &options, &error)) {
       ok = false;
     } else {
-      if (window_given) options.window.size = window_size;
+      if (options_given) options = given;
+      if (window_given) options.window.size = given.window.size;
       if (!options.IsValid(&error)) {
         error = model_path + ": " + error;
         ok = false;
@@ -450,8 +929,16 @@ std::vector<std::string> EstimateFile(const std::string& model_path, const std::
 // mode does per row.
 class PyWindowEstimator {
  public:
-  PyWindowEstimator(const ModelFile& file, const py::object& window)
-      : options_(Options(file, window)), estimator_(file.model, options_) {
+  PyWindowEstimator(const ModelFile& file, const py::object& window, const py::object& options,
+                    bool forces, bool events)
+      : model_(file.model),
+        options_((CheckWindowRange(window), OptionsFor(file.estimator, options, window))),
+        estimator_(model_, options_),
+        forces_(forces),
+        events_(events),
+        has_slip_probability_(cradle::ForceFileHasSlipProbability(model_)),
+        detector_(cradle::SlipEventOptionsFor(model_)) {
+    if (forces && !model_.has_object) Fail(NeedsObject("forces=True"));
     Configure();
   }
 
@@ -465,7 +952,40 @@ class PyWindowEstimator {
     if (!estimator_.Update(sample, &error)) Fail(error);
     cradle::SampleEstimate newest;
     if (!estimator_.CalculateEstimate(&newest)) throw std::runtime_error("no estimate after an update");
-    return RowToDict(newest.row);
+    py::dict row = RowToDict(newest.row);
+    // As `cradle estimate --mode online --forces --events`: the row's forces
+    // from its state and covariance, the causal detector fed the row.
+    if (forces_) {
+      const cradle::ForceRow force =
+          cradle::ComputeForceRow(model_, newest.t, newest.state, newest.covariance);
+      const std::vector<std::string> names = cradle::ForceColumnNames(has_slip_probability_);
+      const std::vector<double> values = cradle::ForceRowValues(force, has_slip_probability_);
+      for (std::size_t c = 1; c < names.size(); ++c) row[py::str(names[c])] = values[c];
+      row["force_flags"] = force.estimate.forces.flags;
+    }
+    if (events_) {
+      cradle::SlipDetectorUpdate update;
+      if (!detector_.Add(cradle::SlipSamplesFromStateRows({newest.row}, true).front(), &update,
+                         &error)) {
+        Fail(error);
+      }
+      episodes_.insert(episodes_.end(), update.closed.begin(), update.closed.end());
+    }
+    return row;
+  }
+
+  py::list Episodes() const {
+    if (!events_) Fail("episodes: this estimator was made without events=True");
+    return EpisodesToList(episodes_);
+  }
+
+  // At the end of a log: the episodes still open are closed (open_at_end).
+  py::list Finish() {
+    if (!events_) Fail("finish: this estimator was made without events=True");
+    std::vector<cradle::SlipEpisode> open;
+    detector_.Finish(&open);
+    episodes_.insert(episodes_.end(), open.begin(), open.end());
+    return EpisodesToList(episodes_);
   }
 
   py::dict EstimateAt(const py::object& index) const {
@@ -485,11 +1005,27 @@ class PyWindowEstimator {
     return RowToDict(estimate.row);
   }
 
+  // CalculateEstimateAt: the window sample nearest to t within tolerance_s.
+  py::dict EstimateAtTime(double t, double tolerance_s) const {
+    if (!std::isfinite(t)) Fail("t = " + Number(t) + " is not a finite time");
+    if (!std::isfinite(tolerance_s) || tolerance_s < 0) {
+      Fail("tolerance: " + Number(tolerance_s) + " s must be a finite time >= 0");
+    }
+    cradle::SampleEstimate estimate;
+    if (!estimator_.CalculateEstimateAt(t, &estimate, tolerance_s)) {
+      throw py::key_error("no window sample within " + Number(tolerance_s) + " s of t = " +
+                          Number(t) + " s");
+    }
+    return RowToDict(estimate.row);
+  }
+
   std::size_t WindowSamples() const { return estimator_.window_samples(); }
   bool Initialized() const { return estimator_.initialized(); }
 
   void Reset() {
     estimator_.Reset();
+    detector_ = cradle::SlipEventDetector(cradle::SlipEventOptionsFor(model_));
+    episodes_.clear();
     Configure();
   }
 
@@ -518,33 +1054,13 @@ class PyWindowEstimator {
   // As EstimateLog's online mode (the estimator reads the options itself).
   void Configure() {}
 
+  const cradle::Model model_;
   cradle::EstimatorOptions options_;
   cradle::WindowEstimator estimator_;
+  const bool forces_, events_, has_slip_probability_;
+  cradle::SlipEventDetector detector_;
+  std::vector<cradle::SlipEpisode> episodes_;  // closed so far
 };
-
-py::dict OptionsToDict(const cradle::EstimatorOptions& o) {
-  py::dict out;
-  out["window_size"] = o.window.size;
-  out["motion_psd"] = o.prior.motion_psd;
-  out["initial_motion_psd"] = o.prior.initial_motion_psd;
-  out["link_motion_psd"] = o.prior.link_motion_psd;
-  out["stuck_seconds"] = o.stuck_seconds;
-  out["huber_width"] = o.residuals.huber_width;
-  out["position_constraint_std"] = o.residuals.position_constraint_std;
-  out["velocity_constraint_std"] = o.residuals.velocity_constraint_std;
-  out["slip_increment_std"] = o.residuals.slip_increment_std;
-  out["initial_rate_std"] = o.prior.initial_rate_std;
-  out["initial_angle_std"] = o.prior.initial_angle_std;
-  out["max_iterations"] = o.solver.max_iterations;
-  out["max_iterations_per_update"] = o.window.max_iterations_per_update;
-  out["function_tolerance"] = o.solver.function_tolerance;
-  out["step_tolerance"] = o.solver.step_tolerance;
-  out["motion_model"] = cradle::MotionModelChoiceName(o.prior.motion_model);
-  out["estimate_theta_std"] = o.prior.estimate_theta_std;
-  out["theta_std_warning_factor"] = o.prior.theta_std_warning_factor;
-  out["initial_acceleration_std"] = o.prior.initial_acceleration_std;
-  return out;
-}
 
 }  // namespace
 
@@ -553,6 +1069,7 @@ PYBIND11_MODULE(_cradle, m) {
       "cradle: how a two-link object held in both arms lies and slips, estimated from the\n"
       "contact angles of the arms' tactile skins. Results equal the cradle tool's.";
   m.attr("__version__") = CRADLE_VERSION_STRING;
+  DefineColumns(m);
 
   py::dict flags;
   flags["theta1_missing"] = static_cast<std::uint32_t>(cradle::StateFlag::kTheta1Missing);
@@ -578,8 +1095,65 @@ PYBIND11_MODULE(_cradle, m) {
   for (int c = 0; c < cradle::kNumStateColumns; ++c) columns.append(cradle::StateColumnName(c));
   m.attr("STATE_COLUMNS") = columns;
 
+  py::class_<Options> options_class(
+      m, "EstimatorOptions",
+      "The estimator settings: a model file's estimator: section, one attribute per key "
+      "(window_size, motion_psd, ..., motion_model, incremental, estimate_theta_std). "
+      "EstimatorOptions(**keys) starts from the defaults; a value the estimators refuse "
+      "raises ValueError with the library's message (and is not kept), one of the wrong "
+      "type TypeError. Also a mapping: options['window_size'], keys(), to_dict().");
+  options_class
+      .def(py::init([](const py::kwargs& keys) {
+             Options options;
+             SetOptions(&options, keys);
+             return options;
+           }))
+      .def("to_dict", &OptionsToDict, "Every key and its value, as a plain dict.")
+      .def("keys", [](const Options&) {
+        py::list keys;
+        for (const OptionField& field : OptionFields()) keys.append(field.name);
+        return keys;
+      }, "The keys, in the order a model file lists them.")
+      .def("__getitem__", [](const Options& o, const std::string& key) {
+        return FindOptionField<py::key_error>(key).get(o);
+      })
+      .def("__setitem__", [](Options* o, const std::string& key, const py::object& value) {
+        py::dict one;
+        one[py::str(key)] = value;
+        SetOptions(o, one);
+      })
+      .def("__iter__", [](const Options&) {
+        py::list keys;
+        for (const OptionField& field : OptionFields()) keys.append(field.name);
+        return keys.attr("__iter__")();
+      })
+      .def("__len__", [](const Options&) { return OptionFields().size(); })
+      .def("__eq__", [](const Options& a, const py::object& b) {
+        return py::isinstance<Options>(b) &&
+               OptionsToDict(a).equal(OptionsToDict(b.cast<const Options&>()));
+      })
+      .def("__repr__", &OptionsRepr)
+      .def(py::pickle([](const Options& o) { return OptionsToDict(o); },
+                      [](const py::dict& keys) {
+                        Options options;
+                        SetOptions(&options, keys);
+                        return options;
+                      }));
+  options_class.attr("__hash__") = py::none();
+  for (const OptionField& field : OptionFields()) {
+    const std::string name = field.name;
+    options_class.def_property(
+        field.name, [name](const Options& o) { return FindOptionField(name).get(o); },
+        [name](Options* o, const py::object& value) {
+          py::dict one;
+          one[py::str(name)] = value;
+          SetOptions(o, one);
+        });
+  }
+
   py::class_<ModelFile>(m, "Model", "A model file: arm and link geometry, sensor noise, "
-                                        "estimator settings (read-only; see load_model)")
+                                        "estimator settings (see load_model; the estimator "
+                                        "settings can be changed)")
       .def_property_readonly("arm_radius", [](const ModelFile& x) { return x.model.arm_radius; })
       .def_property_readonly("arm_offset", [](const ModelFile& x) {
         return py::make_tuple(x.model.arm_offset(0), x.model.arm_offset(1));
@@ -600,11 +1174,19 @@ PYBIND11_MODULE(_cradle, m) {
       .def_property_readonly("has_object", [](const ModelFile& x) { return x.model.has_object; })
       .def_property_readonly("slip_speed_threshold",
                              [](const ModelFile& x) { return x.model.slip_speed_threshold_mps; })
-      .def_property_readonly("estimator",
-                             [](const ModelFile& x) { return OptionsToDict(x.estimator); })
+      .def_property(
+          "estimator", [](ModelFile& x) -> Options& { return x.estimator; },
+          [](ModelFile& x, const py::object& options) { x.estimator = OptionsFrom(options); },
+          py::return_value_policy::reference_internal,
+          "The model file's estimator: section, an EstimatorOptions that this model's "
+          "estimates use: model.estimator.window_size = 20 changes it, model.estimator = "
+          "EstimatorOptions(...) (or a dict) replaces it.")
       .def("__str__", [](const ModelFile& x) { return cradle::FormatModel(x.model, x.estimator); })
       .def("__repr__", [](const ModelFile& x) {
-        return "<cradle.Model r_a=" + Number(x.model.arm_radius) + " m>";
+        return "<cradle.Model r_a=" + Number(x.model.arm_radius) + " m, a=(" +
+               Number(x.model.link_lengths(0)) + ", " + Number(x.model.link_lengths(1)) +
+               ") m, theta_std=" + Number(x.model.theta_std) + " rad" +
+               (x.model.has_object ? ", with object" : "") + ">";
       });
 
   m.def(
@@ -624,7 +1206,7 @@ PYBIND11_MODULE(_cradle, m) {
         cradle::TactileLog log;
         std::string error;
         if (!cradle::ReadTactileLog(path, &log, &error)) Fail(error);
-        return LogToDict(log);
+        return AsColumns(LogToDict(log));
       },
       py::arg("path"),
       "Reads a tactile log (CSV): a dict of numpy arrays t, theta1, theta2 (NaN: no reading) "
@@ -636,7 +1218,7 @@ PYBIND11_MODULE(_cradle, m) {
         cradle::StateTrajectory trajectory;
         std::string error;
         if (!cradle::ReadStateFile(path, &trajectory, &error)) Fail(error);
-        return TrajectoryToDict(trajectory);
+        return AsColumns(TrajectoryToDict(trajectory));
       },
       py::arg("path"),
       "Reads a state file (a truth or an estimate): a dict of numpy arrays, one per column.");
@@ -645,6 +1227,10 @@ PYBIND11_MODULE(_cradle, m) {
       "write_state",
       [](const std::string& path, const py::dict& estimate) {
         const cradle::StateTrajectory trajectory = TrajectoryFromDict(estimate, "estimate");
+        std::vector<double> t;
+        for (const cradle::StateRow& row : trajectory.rows) t.push_back(row.t);
+        CheckTimes(t, "estimate");  // what read_state and cradle evaluate would refuse
+        CheckOutputs({}, {{"path", path}});
         std::string error;
         bool ok;
         {
@@ -658,17 +1244,51 @@ PYBIND11_MODULE(_cradle, m) {
       "state columns, optionally all their _std columns and flags) as the cradle tool writes "
       "it, atomically: a failed write leaves no file.");
 
+  // For estimate_files (cradle/_archive.py): the tool's output checks, and
+  // its atomic writer for the manifests.
+  m.def(
+      "_check_outputs",
+      [](const std::vector<std::pair<std::string, std::string>>& inputs,
+         const std::vector<std::pair<std::string, std::string>>& outputs) {
+        CheckOutputs(NamedPaths(inputs), NamedPaths(outputs));
+      },
+      py::arg("inputs"), py::arg("outputs"));
+  m.def(
+      "_check_outputs_are_not_inputs",
+      [](const std::vector<std::pair<std::string, std::string>>& inputs,
+         const std::vector<std::pair<std::string, std::string>>& outputs) {
+        std::string error;
+        if (!cradle::internal::CheckOutputsAreNotInputs(NamedPaths(inputs), NamedPaths(outputs),
+                                                        &error)) {
+          Fail(error);
+        }
+      },
+      py::arg("inputs"), py::arg("outputs"));
+  m.def(
+      "_check_usage",
+      [](const std::string& mode, const py::object& window) { CheckUsage(mode, window); },
+      py::arg("mode"), py::arg("window"));
+  m.def(
+      "_write_file_atomically",
+      [](const std::string& path, const std::string& contents) {
+        CheckOutputs({}, {{"path", path}});
+        std::string error;
+        if (!cradle::internal::WriteFileAtomically(path, contents, &error)) Fail(error);
+      },
+      py::arg("path"), py::arg("contents"));
+
   m.def("estimate_file", &EstimateFile, py::arg("model"), py::arg("log"), py::arg("out"),
         py::kw_only(), py::arg("mode") = "batch", py::arg("window") = py::none(),
+        py::arg("options") = py::none(),
         "Estimates one log file into a state file, as `cradle estimate --model MODEL --log LOG "
         "--out OUT --mode MODE [--window N]` does: the same bytes, written atomically (a "
         "failure leaves no file and raises ValueError with the tool's message). Returns the "
-        "warnings the tool would print (a list of str). Releases the GIL while it runs.");
+        "warnings the tool would print (a list of str). Releases the GIL while it runs. options (an EstimatorOptions or a dict of estimator: keys) replaces the model file's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error.");
 
   m.def("estimate", &Estimate, py::arg("model"), py::arg("t"), py::arg("theta1"),
         py::arg("theta2"), py::kw_only(), py::arg("mode") = "batch",
         py::arg("window") = py::none(), py::arg("x_rl") = py::none(),
-        py::arg("y_rl") = py::none(), py::arg("forces") = false,
+        py::arg("y_rl") = py::none(), py::arg("forces") = false, py::arg("options") = py::none(),
         "Estimates every row of a log given as arrays (NaN: no reading), as "
         "`cradle estimate --mode MODE [--window N]` does: mode is batch, fixed-lag, online or "
         "direct; window overrides the model's estimator.window_size; x_rl, y_rl (both or "
@@ -678,7 +1298,7 @@ PYBIND11_MODULE(_cradle, m) {
         "tolerance) is issued as RuntimeWarning. forces=True (the model needs an 'object:' "
         "section) adds the columns of `cradle estimate --forces` with the same names (N1, "
         "N1_std, ..., mu2_required_std, p_slip1, p_slip2 when the object gives friction; inf: "
-        "a contact that would open, NaN: a singular row) and their flags as force_flags.");
+        "a contact that would open, NaN: a singular row) and their flags as force_flags. options (an EstimatorOptions or a dict of estimator: keys) replaces the model's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error.");
 
   m.def("slip_events", &SlipEvents, py::arg("estimate"), py::kw_only(),
         py::arg("threshold") = py::none(), py::arg("model") = py::none(),
@@ -691,8 +1311,20 @@ PYBIND11_MODULE(_cradle, m) {
 
   py::class_<PyWindowEstimator>(m, "WindowEstimator",
                                 "The online estimator, one sample at a time. One per thread.")
-      .def(py::init<const ModelFile&, const py::object&>(), py::arg("model"),
-           py::arg("window") = py::none())
+      .def(py::init<const ModelFile&, const py::object&, const py::object&, bool, bool>(),
+           py::arg("model"), py::arg("window") = py::none(), py::kw_only(),
+           py::arg("options") = py::none(), py::arg("forces") = false,
+           py::arg("events") = false,
+           "forces=True (the model needs an 'object:' section) adds to each row of update() "
+           "the columns of `cradle estimate --mode online --forces` (N1, ..., force_flags); "
+           "events=True runs that mode's causal slip detector on each row (episodes(), "
+           "finish()).")
+      .def("episodes", &PyWindowEstimator::Episodes,
+           "The slip episodes closed so far (events=True), as slip_events() gives them: what "
+           "`cradle estimate --mode online --events` has written by this row.")
+      .def("finish", &PyWindowEstimator::Finish,
+           "At the end of a log: closes the episodes still open (open_at_end) and returns "
+           "every episode, the whole of `cradle estimate --mode online --events`'s file.")
       .def("update", &PyWindowEstimator::Update, py::arg("t"), py::arg("theta1"),
            py::arg("theta2"), py::arg("x_rl") = std::nan(""), py::arg("y_rl") = std::nan(""),
            "Adds one sample (NaN: no reading; arm offset NaN: keep the last) and returns the "
@@ -701,6 +1333,12 @@ PYBIND11_MODULE(_cradle, m) {
       .def("estimate", &PyWindowEstimator::EstimateAt, py::arg("i") = py::none(),
            "The newest sample's estimate, or with i that of window sample i (0: the oldest), "
            "smoothed by the whole window.")
+      .def("estimate_at", &PyWindowEstimator::EstimateAtTime, py::arg("t"),
+           py::arg("tolerance") = cradle::WindowEstimator::kDefaultTimeTolerance,
+           "The estimate of the window sample nearest to time t (s) within tolerance (s; "
+           "default 1e-6, so a time computed as k * dt finds its sample), smoothed by the "
+           "whole window. KeyError when no window sample is that close (it has left the "
+           "window); ValueError for a negative tolerance.")
       .def_property_readonly("window_samples", &PyWindowEstimator::WindowSamples)
       .def_property_readonly("initialized", &PyWindowEstimator::Initialized)
       .def("summary", &PyWindowEstimator::Summary, "What the last update's solve did.")
@@ -708,37 +1346,90 @@ PYBIND11_MODULE(_cradle, m) {
 
   m.def(
       "simulate",
-      [](const std::string& path, const py::object& seed) {
+      [](const std::string& path, const py::object& seed, bool forces) {
+        unsigned long long s = 0;
+        if (!seed.is_none()) {
+          if (py::isinstance<py::bool_>(seed) || !PyIndex_Check(seed.ptr())) {
+            throw py::type_error("seed must be an integer, got " + Repr(seed));
+          }
+          const py::int_ value(seed);
+          if (value < py::int_(0) || value > py::int_(ULLONG_MAX)) {
+            Fail("seed: " + Repr(value) +
+                 " is not in range 0 to " + std::to_string(ULLONG_MAX));
+          }
+          s = value.cast<unsigned long long>();
+        }
         cradle::Scenario scenario;
         std::string error;
         if (!cradle::LoadScenario(path, &scenario, &error)) Fail(error);
-        const unsigned long long s =
-            seed.is_none() ? scenario.seed : seed.cast<unsigned long long>();
+        if (forces && !scenario.model.has_object) {
+          Fail(NeedsObject("forces=True", "scenario", path));
+        }
+        if (seed.is_none()) s = scenario.seed;
         cradle::SimulationResult result;
         bool ok;
+        std::vector<cradle::ForceRow> force_rows;
+        std::vector<cradle::SlipEpisode> episodes;
         {
           py::gil_scoped_release release;
           ok = cradle::Simulate(scenario, s, &result, &error);
+          // What `cradle simulate --forces-truth --events-truth` writes.
+          if (ok && forces) {
+            force_rows = cradle::TrueForceRows(scenario.model, result.truth);
+            episodes = cradle::TrueSlipEpisodes(scenario.model, result.truth);
+          }
         }
         if (!ok) Fail(path + ": " + error);
-        return py::make_tuple(TrajectoryToDict(result.truth), LogToDict(result.log));
+        py::object truth = AsColumns(TrajectoryToDict(result.truth));
+        py::object log = AsColumns(LogToDict(result.log));
+        if (!forces) return py::make_tuple(truth, log);
+        py::dict true_forces;
+        py::array_t<double> t = ColumnArray(force_rows.size());
+        for (std::size_t k = 0; k < force_rows.size(); ++k) {
+          t.mutable_at(static_cast<py::ssize_t>(k)) = force_rows[k].t_s;
+        }
+        true_forces["t"] = t;
+        AddForceColumns(force_rows, cradle::ForceFileHasSlipProbability(scenario.model),
+                        &true_forces);
+        return py::make_tuple(truth, log, AsColumns(true_forces), EpisodesToList(episodes));
       },
-      py::arg("scenario"), py::arg("seed") = py::none(),
+      py::arg("scenario"), py::arg("seed") = py::none(), py::kw_only(),
+      py::arg("forces") = false,
       "Simulates a scenario file as `cradle simulate` does (seed: the scenario's if None). "
-      "Returns (truth, log), dicts of numpy arrays.");
+      "Returns (truth, log), dicts of numpy arrays. forces=True (the scenario needs an "
+      "'object:' section) returns (truth, log, true_forces, true_episodes) as `cradle "
+      "simulate --forces-truth --events-truth` writes them: true_forces a dict of t and the "
+      "force columns of estimate(..., forces=True) (every _std 0) with force_flags, "
+      "true_episodes a list of episode dicts as slip_events() returns.");
+
+  m.def(
+      "write_forces",
+      &WriteForces, py::arg("path"), py::arg("columns"),
+      "Writes a force file as `cradle estimate --forces` (or `cradle simulate "
+      "--forces-truth`) writes it, byte for byte, atomically (a failed write leaves no "
+      "file), through the output checks of write_state. columns: a dict with t, the force "
+      "columns (N1, N1_std, ..., mu2_required_std, and p_slip1, p_slip2 both or neither) "
+      "and force_flags, as estimate(..., forces=True) or simulate(..., forces=True) "
+      "return; other keys are ignored.");
+
+  m.def(
+      "write_slip_events",
+      &WriteSlipEvents, py::arg("path"), py::arg("episodes"),
+      "Writes a slip-event file as `cradle estimate --events` (or `cradle simulate "
+      "--events-truth`) writes it, byte for byte, atomically, through the output checks of "
+      "write_state. episodes: a list of episode dicts as slip_events(), "
+      "WindowEstimator.finish() or simulate(..., forces=True) return.");
 
   m.def(
       "evaluate_forces",
-      [](const std::string& truth_path, const std::string& estimate_path) {
-        cradle::ForceFile truth, estimate;
-        std::string error;
-        if (!cradle::ReadForceFile(truth_path, &truth, &error) ||
-            !cradle::ReadForceFile(estimate_path, &estimate, &error)) {
-          Fail(error);
-        }
+      [](const py::object& truth_object, const py::object& estimate_object) {
+        std::string truth_name, estimate_name, error;
+        const cradle::ForceFile truth = ForceFileFrom(truth_object, "truth", &truth_name);
+        const cradle::ForceFile estimate =
+            ForceFileFrom(estimate_object, "estimate", &estimate_name);
         cradle::ForceEvaluationReport report;
         if (!cradle::EvaluateForces(truth, estimate, &report, &error)) {
-          Fail(estimate_path + " against " + truth_path + ": " + error);
+          Fail(estimate_name + " against " + truth_name + ": " + error);
         }
         py::dict skipped;
         skipped["singular"] = report.skipped_singular;
@@ -752,23 +1443,56 @@ PYBIND11_MODULE(_cradle, m) {
         return out;
       },
       py::arg("truth"), py::arg("estimate"),
-      "Scores a force file against the true one (file paths), as `cradle evaluate --forces-truth TRUTH --forces ESTIMATE --json` does under 'forces': {'rows': int, 'skipped': {'singular', 'opening', 'non_finite'}, 'groups': {name: metrics}, 'columns': {name: metrics}} (groups N, F, mu_required, forces; columns N1, N2, F1, F2, mu1_required, mu2_required). A bad file raises ValueError 'FILE:LINE: problem'.");
+      "Scores estimated forces against the true ones, as `cradle evaluate --forces-truth TRUTH "
+      "--forces ESTIMATE --json` does under 'forces': {'rows': int, 'skipped': {'singular', "
+      "'opening', 'non_finite'}, 'groups': {name: metrics}, 'columns': {name: metrics}} (groups N, "
+      "F, mu_required, forces; columns N1, N2, F1, F2, mu1_required, mu2_required). Each of truth "
+      "and estimate is a force file's path or force columns (a dict as simulate(..., forces=True) "
+      "or estimate(..., forces=True) return). A bad file raises ValueError 'FILE:LINE: problem'.");
 
   m.def(
       "evaluate_slip_events",
-      [](const std::string& truth_path, const std::string& estimate_path, double log_duration,
-         double min_duration) {
-        std::vector<cradle::SlipEpisode> truth, estimate;
-        std::string error;
-        if (!cradle::ReadSlipEpisodeFile(truth_path, &truth, &error) ||
-            !cradle::ReadSlipEpisodeFile(estimate_path, &estimate, &error)) {
-          Fail(error);
-        }
+      [](const py::object& truth_object, const py::object& estimate_object,
+         const py::object& log_duration, const py::object& truth_state, double min_duration) {
         cradle::SlipEventEvaluationOptions options;
         options.min_duration_s = min_duration;
+        std::string error;
+        if (!options.IsValid(&error)) Fail("min_duration: " + error);
+        if (log_duration.is_none() == truth_state.is_none()) {
+          Fail("evaluate_slip_events: give log_duration (s) or truth_state (the state truth, "
+               "whose time span `cradle evaluate --events` uses), not " +
+               std::string(log_duration.is_none() ? "neither" : "both"));
+        }
+        std::string truth_name, estimate_name;
+        const std::vector<cradle::SlipEpisode> truth =
+            EpisodesFrom(truth_object, "truth", &truth_name);
+        const std::vector<cradle::SlipEpisode> estimate =
+            EpisodesFrom(estimate_object, "estimate", &estimate_name);
+        double duration_s;
+        if (!log_duration.is_none()) {
+          if (!PyFloat_Check(log_duration.ptr()) && !PyIndex_Check(log_duration.ptr())) {
+            throw py::type_error("log_duration must be a number (s), got " + Repr(log_duration));
+          }
+          duration_s = log_duration.cast<double>();
+        } else {
+          // As the tool: the span of the log the truth covers.
+          std::string state_path;
+          cradle::StateTrajectory state;
+          if (AsPath(truth_state, &state_path)) {
+            if (!cradle::ReadStateFile(state_path, &state, &error)) Fail(error);
+          } else {
+            if (!IsMapping(truth_state)) {
+              throw py::type_error("truth_state: expected a state file's path or a dict of "
+                                   "its columns (simulate(), read_state())");
+            }
+            state = TrajectoryFromDict(py::dict(truth_state), "truth_state");
+          }
+          if (state.rows.empty()) Fail("truth_state: no rows");
+          duration_s = state.rows.back().t - state.rows.front().t;
+        }
         cradle::SlipEventEvaluationReport r;
-        if (!cradle::EvaluateSlipEvents(truth, estimate, log_duration, options, &r, &error)) {
-          Fail(error);
+        if (!cradle::EvaluateSlipEvents(truth, estimate, duration_s, options, &r, &error)) {
+          Fail(estimate_name + " against " + truth_name + ": " + error);
         }
         py::dict out;
         out["min_duration_s"] = r.min_duration_s;
@@ -790,9 +1514,17 @@ PYBIND11_MODULE(_cradle, m) {
         out["distance_errors_m"] = r.distance_errors_m;
         return out;
       },
-      py::arg("truth"), py::arg("estimate"), py::arg("log_duration"), py::kw_only(),
-      py::arg("min_duration") = 0.2,
-      "Scores a slip-event file against the true one (file paths), as `cradle evaluate --events-truth TRUTH --events ESTIMATE --json` does under 'events': a dict with hits, hit_rate, false_episodes, false_per_minute, onset_delay_median_s, onset_delay_max_s, merged_onsets, distance_rmse_m, ... and the per-hit lists onset_delays_s and distance_errors_m. log_duration (s): what the false-episode rate is over (the tool takes the truth's span); min_duration (s): the true episodes scored.");
+      py::arg("truth"), py::arg("estimate"), py::arg("log_duration") = py::none(),
+      py::kw_only(), py::arg("truth_state") = py::none(), py::arg("min_duration") = 0.2,
+      "Scores estimated slip episodes against the true ones, as `cradle evaluate --events-truth "
+      "TRUTH --events ESTIMATE --json` does under 'events': a dict with hits, hit_rate, "
+      "false_episodes, false_per_minute, onset_delay_median_s, onset_delay_max_s, merged_onsets, "
+      "distance_rmse_m, ... and the per-hit lists onset_delays_s and distance_errors_m. Each of "
+      "truth and estimate is a slip-event file's path or a list of episode dicts (slip_events(), "
+      "simulate(..., forces=True)). The false-episode rate is per minute of log_duration (s), or, "
+      "as the tool takes it, of the time span of truth_state (the state truth: its path or "
+      "columns, last t - first t); give one of the two. min_duration (s): the true episodes longer "
+      "than it are scored (--min-episode-duration).");
 
   m.def(
       "evaluate",

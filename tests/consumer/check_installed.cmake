@@ -46,7 +46,7 @@ foreach(header ${headers})
   endforeach()
 endforeach()
 
-# The installed tool runs from the prefix (its RPATH finds the installed library).
+# The installed tool runs from the prefix (the libraries' code is linked into it).
 run(${prefix}/bin/cradle --version)
 run(${prefix}/bin/cradle estimate --model ${CRADLE_SOURCE_DIR}/data/sample.yaml
     --log ${CRADLE_SOURCE_DIR}/data/sample_log.csv --out ${WORK_DIR}/tool_online.csv

@@ -8,7 +8,9 @@ on a thread pool or a Dask cluster.
 from ._cradle import (
     FLAGS,
     FORCE_FLAGS,
+    Columns,
     STATE_COLUMNS,
+    EstimatorOptions,
     Model,
     WindowEstimator,
     __version__,
@@ -22,25 +24,30 @@ from ._cradle import (
     read_state,
     simulate,
     slip_events,
+    write_forces,
+    write_slip_events,
     write_state,
 )
-from ._archive import estimate_files, estimate_output_path
+from ._archive import estimate_files, estimate_manifest_path, estimate_output_path
 
-# Shown as cradle.Model and cradle.WindowEstimator, where users find them.
-for _class in (Model, WindowEstimator):
+# Shown as cradle.Model and so on, where users find them.
+for _class in (EstimatorOptions, Model, WindowEstimator):
     _class.__module__ = __name__
 del _class
 
 __all__ = [
     "FLAGS",
     "FORCE_FLAGS",
+    "Columns",
     "STATE_COLUMNS",
+    "EstimatorOptions",
     "Model",
     "WindowEstimator",
     "__version__",
     "estimate",
     "estimate_file",
     "estimate_files",
+    "estimate_manifest_path",
     "estimate_output_path",
     "evaluate",
     "evaluate_forces",
@@ -50,5 +57,7 @@ __all__ = [
     "read_state",
     "simulate",
     "slip_events",
+    "write_forces",
+    "write_slip_events",
     "write_state",
 ]
