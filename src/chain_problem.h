@@ -1,16 +1,17 @@
 // Internal: the least-squares problem over a chain of consecutive samples,
-// without its solver. It holds the samples and, per sample, the residuals on
-// it and on the pair (previous sample, it; Residuals): the one registry of
-// what the linearization includes, so a residual the solve uses cannot be missing
-// from the normal equations the marginalization reads (chain.h). The
-// readings, the acceleration hold and eqs. 11 and 17 are linearized in
-// closed form from the sample's own fields (LinearizeUnary), the pairs from
-// their constant blocks; tests hold every block to the registry's Ceres
-// functors (chain_problem_test.cc). Residuals touch
-// one sample or two consecutive ones, so the normal equations are block
-// tridiagonal.
+// without its solver. It holds the samples and linearizes, per sample, the
+// residuals residuals.h lists for it (VisitUnaryResiduals) and for the pair
+// (previous sample, it; VisitPairResiduals): one loop over each list, for
+// the Gauss-Newton solver, the incremental smoother and the
+// marginalization alike, so a residual the solve uses cannot be missing
+// from the normal equations the marginalization reads (chain.h). The same
+// lists yield the residuals' Ceres cost functions (Residuals), which the
+// tests hold the blocks to (chain_problem_test.cc). Residuals touch one
+// sample or two consecutive ones, so the normal equations are block
+// tridiagonal; one function assembles a block (AssembleBlockTerms) for
+// every caller.
 //
-//   cost = sum_k [ readings_k (Huber) + eq. 11_k + eq. 17_k + hold_k ]
+//   cost = sum_k [ readings_k (Huber) + hold_k + eqs. 11 and 17_k ]
 //        + sum_k>0 [ motion prior (k-1, k) + eq. 12 (k-1, k) ]
 //        + initial prior (first sample of the log)
 //        + marginalization prior on the first sample held (when any)
@@ -22,6 +23,7 @@
 #include <functional>
 #include <memory>
 #include <unordered_map>
+#include <vector>
 
 #include "block_tridiagonal.h"
 #include "ceres/cost_function.h"
@@ -35,11 +37,11 @@
 namespace cradle {
 namespace internal {
 
-// The pair residuals between two samples (motion prior, 10 rows; slip
-// increment, 2 rows), linear and homogeneous: r = J_a x_a + J_b x_b. Their
-// Jacobians and J_a^T J_a, J_a^T J_b, J_b^T J_b.
+// The pair residuals between two samples (VisitPairResiduals' rows, in its
+// order), linear and homogeneous: r = J_a x_a + J_b x_b. Their Jacobians
+// and J_a^T J_a, J_a^T J_b, J_b^T J_b.
 struct PairBlocks {
-  static constexpr int kRows = MotionPriorResidual::kRows + 2;
+  static constexpr int kRows = kPairRows;
   using Jacobian = Eigen::Matrix<double, kRows, kStateSize>;
   using Residual = Eigen::Matrix<double, kRows, 1>;
   Jacobian j_a = Jacobian::Zero();
@@ -74,25 +76,20 @@ struct ChainSample {
   bool stuck = false;              // a sensor repeated its reading for stuck_seconds
 };
 
-// The registry entry of sample k: the residual blocks on it and on the pair
-// (k - 1, k), as Ceres cost functions built from the sample's fields and
-// the problem's prior (ChainProblem::Residuals). The linearization uses
-// their closed forms (and the pairs' constant blocks); the tests hold those
-// to these. Built on demand, not stored: a batch segment's samples would
-// otherwise carry eight heap objects each.
-struct SampleResiduals {
-  std::array<std::unique_ptr<ceres::CostFunction>, 2> measurement;  // null: no reading
-  std::unique_ptr<ceres::CostFunction> position;
-  std::unique_ptr<ceres::CostFunction> velocity;
-  std::unique_ptr<ceres::CostFunction> initial_prior;      // the log's first sample only
-  std::unique_ptr<ceres::CostFunction> acceleration_hold;  // the constant-velocity angles'
-  std::unique_ptr<ceres::CostFunction> motion;             // to the previous sample, if paired
-  std::unique_ptr<ceres::CostFunction> slip_increment;     // to the previous sample, if paired
+// One residual of sample k's registry entry: a Ceres cost function built
+// from the residuals' lists (ChainProblem::Residuals), with its loss, on
+// sample k or on the pair (k - 1, k). Built on demand, not stored (a batch
+// segment's samples would otherwise carry eight heap objects each): the
+// tests hold the solver's blocks to these.
+struct RegisteredResidual {
+  std::unique_ptr<ceres::CostFunction> cost_function;
+  double huber_width = 0.0;  // a ceres::HuberLoss of this width when > 0
+  bool on_pair = false;      // parameters (x_(k-1), x_k); else x_k alone
 };
+using SampleResiduals = std::vector<RegisteredResidual>;
 
-// A sample's own (unary) terms linearized at its state: readings
-// (Huber-weighted), eqs. 11 and 17, the acceleration hold, the first
-// sample's prior.
+// A sample's own (unary) terms linearized at its state: those
+// VisitUnaryResiduals lists.
 struct UnaryTerms {
   StateMatrix h = StateMatrix::Zero();
   StateVector g = StateVector::Zero();
@@ -147,8 +144,11 @@ class ChainProblem {
     samples_[i].arm_offset_dot = arm_offset_dot;
   }
 
-  // Sample k's registry entry (SampleResiduals).
+  // Sample k's registry entry: its unary residuals, then those of the pair
+  // (k - 1, k) when it has one.
   SampleResiduals Residuals(std::size_t k) const;
+  // What the residuals are built from beside a sample's fields.
+  ResidualContext residual_context() const { return {model_, options_, motion_}; }
 
   // Sets the angles' motion prior (rebuilding the motion residuals) and the
   // readings' std (every sample's reading terms). Where an angle's model
@@ -186,7 +186,8 @@ class ChainProblem {
   using BlockSink = std::function<void(std::size_t k, const StateMatrix& diagonal,
                                        const StateMatrix* upper, const StateVector& gradient)>;
   double LinearizeBlocks(const BlockSink& block, RingDeque<UnaryTerms>* unary = nullptr);
-  // Sample `sample`'s unary terms at its state (sets its outlier flags).
+  // Sample `sample`'s unary terms at its state (sets its outlier flags):
+  // each residual of VisitUnaryResiduals added in its order.
   void LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const;
   // The residual of the pair (k - 1, k), which blocks k - 1 and k both
   // use: assembling block k - 1 leaves it here for block k, when the states
@@ -195,11 +196,11 @@ class ChainProblem {
     std::size_t k = static_cast<std::size_t>(-1);  // none
     PairBlocks::Residual r = PairBlocks::Residual::Zero();
   };
-  // Block k of `system` (diagonal, gradient, and the upper block to k - 1)
+  // Block k of `system` (diagonal, gradient, and the upper block to k + 1)
   // from stored unary terms, the pairs' constant blocks and the prior, at
-  // the current states; returns block k's share of the cost (its unary
-  // terms, the prior on k = 0, the pair (k - 1, k)). `pair` (optional)
-  // passes the pair residual from one block to the next.
+  // the current states (AssembleBlockTerms); returns block k's share of the
+  // cost. `pair` (optional) passes the pair residual from one block to the
+  // next.
   double AssembleBlock(std::size_t k, const RingDeque<UnaryTerms>& unary,
                        BlockTridiagonalSystem* system, PairResidual* pair = nullptr) const;
   // That share of the cost alone.
@@ -209,14 +210,26 @@ class ChainProblem {
   void ClampToBounds(StateVector* x) const;
 
  private:
-  // Adds reading j of sample s (Huber-weighted); returns its cost.
-  double AddReading(const ChainSample& s, int j, StateMatrix* h, StateVector* g) const;
+  // The one assembly of block k, for LinearizeBlocks, AssembleBlock and
+  // BlockCost: from sample k's unary terms, the prior (k = 0), the pair
+  // (k - 1, k) at its residual r_in (null for k = 0) and the pair (k, k + 1)
+  // at r_out (null for the last block),
+  //   H(k, k)     = unary_k + prior + H_bb(k - 1, k) + H_aa(k, k + 1),
+  //   g_k         = unary_k + prior + J_b^T r_in + J_a^T r_out,
+  //   H(k, k + 1) = H_ab(k, k + 1),
+  // each summed in this order. Returns block k's share of the cost: its
+  // unary terms, the prior, the pair (k - 1, k). Null diagonal: the cost
+  // alone (gradient and upper are then not read); null upper: none.
+  double AssembleBlockTerms(std::size_t k, const UnaryTerms& unary,
+                            const PairBlocks::Residual* r_in, const PairBlocks::Residual* r_out,
+                            StateMatrix* diagonal, StateMatrix* upper,
+                            StateVector* gradient) const;
+  // The residual of the pair (b - 1, b) at the current states.
+  PairBlocks::Residual PairResidualAt(std::size_t b) const {
+    return samples_[b].pair->At(samples_[b - 1].x, samples_[b].x);
+  }
   // The pair blocks of `sample` and its previous one, for the current prior.
   void BuildMotionResidual(ChainSample* sample);
-  // The pair residuals' cost functions for a pair dt apart.
-  std::unique_ptr<ceres::CostFunction> MotionResidual(double dt) const;
-  std::unique_ptr<ceres::CostFunction> SlipIncrement() const;
-  std::unique_ptr<ceres::CostFunction> InitialPrior(const ChainSample& sample) const;
   // Removes entry e from the marginalization prior (its Schur complement).
   void DropFromPrior(int e);
   // Adds the marginalization prior's terms at the first sample's state

@@ -103,7 +103,7 @@ class IncrementalUpdate {
   // 17, and the readings' Huber weights); in the slips and the accelerations
   // every term is linear, so a step there is exact without relinearizing.
   std::vector<std::size_t> MovedSamples(std::size_t checked) const {
-    constexpr int kNonlinear = ConstraintLinearization::kStates;
+    constexpr int kNonlinear = ClosureResidual::kSpan;
     const StateVector newest_variances = linear_.factorization.LastVariances();
     const Eigen::Matrix<double, kNonlinear, 1> threshold =
         settings_.relinearize_threshold *

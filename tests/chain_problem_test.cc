@@ -178,10 +178,13 @@ TEST(ChainProblem, TheOldestSampleLeavesAndComesBack) {
   problem.PopOldest();
   problem.DropFirstPair();
   EXPECT_FALSE(problem.sample(0).pair);
-  const SampleResiduals first = problem.Residuals(0);
-  EXPECT_FALSE(first.motion);
-  EXPECT_FALSE(first.slip_increment);
-  EXPECT_TRUE(problem.Residuals(1).motion);
+  const auto pair_residuals = [&problem](std::size_t k) {
+    int count = 0;
+    for (const RegisteredResidual& residual : problem.Residuals(k)) count += residual.on_pair;
+    return count;
+  };
+  EXPECT_EQ(pair_residuals(0), 0);
+  EXPECT_EQ(pair_residuals(1), 2) << "the motion prior and eq. 12";
 }
 
 }  // namespace

@@ -175,17 +175,13 @@ void VisitResidualBlocks(
   };
   const int n = static_cast<int>(chain.size());
   for (int k = 0; k < n; ++k) {
-    const SampleResiduals s = chain.Residuals(static_cast<std::size_t>(k));
-    for (const auto& m : s.measurement) {
-      if (m) add(*m, {k}, true);
-    }
-    add(*s.position, {k}, false);
-    add(*s.velocity, {k}, false);
-    if (s.initial_prior) add(*s.initial_prior, {k}, false);
-    add(*s.acceleration_hold, {k}, false);
-    if (k > 0) {
-      add(*s.motion, {k - 1, k}, false);
-      add(*s.slip_increment, {k - 1, k}, false);
+    for (const RegisteredResidual& residual : chain.Residuals(static_cast<std::size_t>(k))) {
+      // The registry's loss is the one the caller expects of a reading.
+      const bool robust = residual.huber_width > 0.0;
+      if (robust) EXPECT_EQ(residual.huber_width, huber_width);
+      ASSERT_TRUE(!residual.on_pair || k > 0) << "a pair residual on the first sample";
+      add(*residual.cost_function, residual.on_pair ? std::vector<int>{k - 1, k} : std::vector<int>{k},
+          robust);
     }
   }
 }
@@ -244,21 +240,16 @@ void AddToCeresProblem(const ChainLike& chain, double huber_width, std::vector<S
   x->clear();
   for (std::size_t k = 0; k < chain.size(); ++k) x->push_back(chain.sample(k).x);
   for (std::size_t k = 0; k < chain.size(); ++k) {
-    SampleResiduals s = chain.Residuals(k);
     double* x_k = (*x)[k].data();
-    for (auto& m : s.measurement) {
-      if (m) {
-        problem->AddResidualBlock(
-            m.release(), huber_width > 0.0 ? new ceres::HuberLoss(huber_width) : nullptr, x_k);
+    for (RegisteredResidual& residual : chain.Residuals(k)) {
+      if (residual.huber_width > 0.0) EXPECT_EQ(residual.huber_width, huber_width);
+      ceres::LossFunction* loss =
+          residual.huber_width > 0.0 ? new ceres::HuberLoss(huber_width) : nullptr;
+      if (residual.on_pair) {
+        problem->AddResidualBlock(residual.cost_function.release(), loss, (*x)[k - 1].data(), x_k);
+      } else {
+        problem->AddResidualBlock(residual.cost_function.release(), loss, x_k);
       }
-    }
-    problem->AddResidualBlock(s.position.release(), nullptr, x_k);
-    problem->AddResidualBlock(s.velocity.release(), nullptr, x_k);
-    if (s.initial_prior) problem->AddResidualBlock(s.initial_prior.release(), nullptr, x_k);
-    problem->AddResidualBlock(s.acceleration_hold.release(), nullptr, x_k);
-    if (k > 0) {
-      problem->AddResidualBlock(s.motion.release(), nullptr, (*x)[k - 1].data(), x_k);
-      problem->AddResidualBlock(s.slip_increment.release(), nullptr, (*x)[k - 1].data(), x_k);
     }
   }
 }

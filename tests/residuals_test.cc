@@ -2,7 +2,10 @@
 
 #include <memory>
 #include <random>
+#include <string>
+#include <vector>
 
+#include "ceres/loss_function.h"
 #include "ceres/numeric_diff_cost_function.h"
 #include "gtest/gtest.h"
 
@@ -51,23 +54,16 @@ TEST(Residuals, AutodiffJacobiansMatchNumericDifferences) {
     const StateVector a = RandomState(&engine), b = RandomState(&engine);
     using ceres::CENTRAL;
     using ceres::NumericDiffCostFunction;
-    const std::unique_ptr<ceres::CostFunction> measurement(
-        AngleMeasurementResidual::Create(1, 0.8, 0.01));
+    const AngleMeasurementResidual measurement(1, 0.8, 0.01);
     const NumericDiffCostFunction<AngleMeasurementResidual, CENTRAL, 1, kStateSize>
-        measurement_numeric(new AngleMeasurementResidual(1, 0.8, 0.01));
-    EXPECT_LT(JacobianMismatch(*measurement, measurement_numeric, {a.data()}), 1e-7);
+        measurement_numeric(new AngleMeasurementResidual(measurement));
+    EXPECT_LT(JacobianMismatch(*measurement.MakeCostFunction(), measurement_numeric, {a.data()}),
+              1e-7);
 
-    const std::unique_ptr<ceres::CostFunction> position(
-        PositionConstraintResidual::Create(0.1, offset, 1e-4));
-    const NumericDiffCostFunction<PositionConstraintResidual, CENTRAL, 2, kStateSize>
-        position_numeric(new PositionConstraintResidual(0.1, offset, 1e-4));
-    EXPECT_LT(JacobianMismatch(*position, position_numeric, {a.data()}), 1e-7);
-
-    const std::unique_ptr<ceres::CostFunction> velocity(
-        VelocityConstraintResidual::Create(0.1, offset_dot, 1e-3));
-    const NumericDiffCostFunction<VelocityConstraintResidual, CENTRAL, 2, kStateSize>
-        velocity_numeric(new VelocityConstraintResidual(0.1, offset_dot, 1e-3));
-    EXPECT_LT(JacobianMismatch(*velocity, velocity_numeric, {a.data()}), 1e-7);
+    const ClosureResidual closure(0.1, offset, offset_dot, 1e-4, 1e-3);
+    const NumericDiffCostFunction<ClosureResidual, CENTRAL, ClosureResidual::kRows, kStateSize>
+        closure_numeric(new ClosureResidual(closure));
+    EXPECT_LT(JacobianMismatch(*closure.MakeCostFunction(), closure_numeric, {a.data()}), 1e-7);
 
     // Both models, and one of each.
     for (const std::array<MotionModel, 2> models :
@@ -76,37 +72,66 @@ TEST(Residuals, AutodiffJacobiansMatchNumericDifferences) {
                                      MotionModel::kConstantVelocity},
           std::array<MotionModel, 2>{MotionModel::kConstantAcceleration,
                                      MotionModel::kConstantAcceleration}}) {
-      const std::unique_ptr<ceres::CostFunction> motion(
-          MotionPriorResidual::Create(0.01, models, q, 5.0, Eigen::Vector2d(0.01, 0.02)));
+      const MotionPriorResidual motion(0.01, models, q, 5.0, Eigen::Vector2d(0.01, 0.02));
       const NumericDiffCostFunction<MotionPriorResidual, CENTRAL, MotionPriorResidual::kRows,
                                     kStateSize, kStateSize>
-          motion_numeric(new MotionPriorResidual(0.01, models, q, 5.0, Eigen::Vector2d(0.01, 0.02)));
-      EXPECT_LT(JacobianMismatch(*motion, motion_numeric, {a.data(), b.data()}), 1e-7);
+          motion_numeric(new MotionPriorResidual(motion));
+      EXPECT_LT(JacobianMismatch(*motion.MakeCostFunction(), motion_numeric, {a.data(), b.data()}),
+                1e-7);
     }
 
-    const std::unique_ptr<ceres::CostFunction> slip(SlipIncrementResidual::Create(0.1, 1e-6));
+    const SlipIncrementResidual slip(0.1, 1e-6);
     const NumericDiffCostFunction<SlipIncrementResidual, CENTRAL, 2, kStateSize, kStateSize>
-        slip_numeric(new SlipIncrementResidual(0.1, 1e-6));
-    EXPECT_LT(JacobianMismatch(*slip, slip_numeric, {a.data(), b.data()}), 1e-7);
+        slip_numeric(new SlipIncrementResidual(slip));
+    EXPECT_LT(JacobianMismatch(*slip.MakeCostFunction(), slip_numeric, {a.data(), b.data()}), 1e-7);
 
-    const std::unique_ptr<ceres::CostFunction> hold(AccelerationHoldResidual::Create({true, false}));
-    const NumericDiffCostFunction<AccelerationHoldResidual, CENTRAL, 2, kStateSize> hold_numeric(
-        new AccelerationHoldResidual({true, false}));
-    EXPECT_LT(JacobianMismatch(*hold, hold_numeric, {a.data()}), 1e-7);
+    const AccelerationHoldResidual hold(1);
+    const NumericDiffCostFunction<AccelerationHoldResidual, CENTRAL, 1, kStateSize> hold_numeric(
+        new AccelerationHoldResidual(hold));
+    EXPECT_LT(JacobianMismatch(*hold.MakeCostFunction(), hold_numeric, {a.data()}), 1e-7);
 
     const Eigen::Vector2d guess(2.3, 0.8), links(0.8, 0.8);
-    const std::unique_ptr<ceres::CostFunction> initial(
-        InitialPriorResidual::Create(1e-6, 3.0, guess, 1.0, links, 30.0));
+    const InitialPriorResidual initial(1e-6, 3.0, guess, 1.0, links, 30.0);
     const NumericDiffCostFunction<InitialPriorResidual, CENTRAL, InitialPriorResidual::kRows,
                                   kStateSize>
-        initial_numeric(new InitialPriorResidual(1e-6, 3.0, guess, 1.0, links, 30.0));
-    EXPECT_LT(JacobianMismatch(*initial, initial_numeric, {a.data()}), 1e-7);
+        initial_numeric(new InitialPriorResidual(initial));
+    EXPECT_LT(JacobianMismatch(*initial.MakeCostFunction(), initial_numeric, {a.data()}), 1e-7);
   }
 }
 
-TEST(Residuals, WrittenOutConstraintJacobiansMatchAutodiff) {
-  // LinearizeConstraints against PositionConstraintResidual and
-  // VelocityConstraintResidual, at random states with moving arms.
+// A unary residual's Linearize (its Jacobian written out, or its own
+// autodiff) against the autodiff of its Ceres cost function at x: the
+// residual, and every Jacobian column (zero outside the entries it spans).
+template <typename Residual>
+void ExpectLinearizationMatchesAutodiff(const Residual& residual, const StateVector& x,
+                                        const std::string& what) {
+  constexpr int m = Residual::kRows;
+  const auto written = residual.Linearize(x);
+  static_assert(decltype(written)::kRows == m, "Linearize gives kRows rows");
+  Eigen::Matrix<double, m, kStateSize, Eigen::RowMajor> jacobian;
+  Eigen::Matrix<double, m, 1> r;
+  const double* parameters[] = {x.data()};
+  double* jacobians[] = {jacobian.data()};
+  ASSERT_TRUE(residual.MakeCostFunction()->Evaluate(parameters, r.data(), jacobians));
+  constexpr int span = decltype(written)::kSpan;
+  ASSERT_GE(written.first, 0);
+  ASSERT_LE(written.first + span, kStateSize);
+  for (int i = 0; i < m; ++i) {
+    EXPECT_NEAR(written.residual(i), r(i), 1e-12 * std::max(1.0, std::abs(r(i))))
+        << what << ", row " << i;
+    const double scale = std::max(1.0, jacobian.row(i).cwiseAbs().maxCoeff());
+    for (int e = 0; e < kStateSize; ++e) {
+      const bool spanned = e >= written.first && e < written.first + span;
+      const double entry = spanned ? written.jacobian(i, e - written.first) : 0.0;
+      EXPECT_NEAR(entry, jacobian(i, e), 1e-12 * scale)
+          << what << ", row " << i << ", state entry " << e;
+    }
+  }
+}
+
+TEST(Residuals, WrittenOutJacobiansMatchAutodiff) {
+  // Every unary residual's Linearize, at random states with moving arms
+  // (the angles also beyond one turn).
   std::mt19937 engine(23);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int trial = 0; trial < 50; ++trial) {
@@ -115,35 +140,108 @@ TEST(Residuals, WrittenOutConstraintJacobiansMatchAutodiff) {
     const double arm_radius = 0.1 + 0.05 * u(engine);
     const Eigen::Vector2d arm_offset(-0.6 + 0.1 * u(engine), 0.05 * u(engine));
     const Eigen::Vector2d arm_offset_dot(0.2 * u(engine), 0.2 * u(engine));
-    const double position_std = 1e-4, velocity_std = 2e-3;
-    ConstraintLinearization c;
-    LinearizeConstraints(x, arm_radius, arm_offset, arm_offset_dot, position_std, velocity_std,
-                         &c);
-    const std::unique_ptr<ceres::CostFunction> position(
-        PositionConstraintResidual::Create(arm_radius, arm_offset, position_std));
-    const std::unique_ptr<ceres::CostFunction> velocity(
-        VelocityConstraintResidual::Create(arm_radius, arm_offset_dot, velocity_std));
-    const ceres::CostFunction* functions[] = {position.get(), velocity.get()};
-    for (int f = 0; f < 2; ++f) {
-      double residual[2];
-      Eigen::Matrix<double, 2, kStateSize, Eigen::RowMajor> jacobian;
-      const double* parameters[] = {x.data()};
-      double* jacobians[] = {jacobian.data()};
-      ASSERT_TRUE(functions[f]->Evaluate(parameters, residual, jacobians));
-      for (int r = 0; r < 2; ++r) {
-        const double scale = std::max(1.0, std::abs(residual[r]));
-        EXPECT_NEAR(c.residual(2 * f + r), residual[r], 1e-12 * scale) << trial << " " << f;
-        const double jacobian_scale = std::max(1.0, jacobian.row(r).cwiseAbs().maxCoeff());
-        for (int e = 0; e < kStateSize; ++e) {
-          const double written =
-              e < ConstraintLinearization::kStates ? c.jacobian(2 * f + r, e) : 0.0;
-          EXPECT_NEAR(written, jacobian(r, e), 1e-12 * jacobian_scale)
-              << "trial " << trial << ", eq. " << (f == 0 ? 11 : 17) << ", row " << r
-              << ", state entry " << e;
-        }
-      }
+    const std::string at = "trial " + std::to_string(trial);
+    ExpectLinearizationMatchesAutodiff(
+        ClosureResidual(arm_radius, arm_offset, arm_offset_dot, 1e-4, 2e-3), x,
+        "eqs. 11 and 17, " + at);
+    for (int j = 0; j < 2; ++j) {
+      ExpectLinearizationMatchesAutodiff(AngleMeasurementResidual(j, 1.0 + u(engine), 0.01, 3.0),
+                                         x, "reading " + std::to_string(j) + ", " + at);
+      ExpectLinearizationMatchesAutodiff(AccelerationHoldResidual(j), x,
+                                         "hold " + std::to_string(j) + ", " + at);
     }
+    ExpectLinearizationMatchesAutodiff(
+        InitialPriorResidual(1e-6, 3.0, Eigen::Vector2d(2.3, 0.8), 1.0,
+                             Eigen::Vector2d(0.8, 0.7), 30.0),
+        x, "initial prior, " + at);
   }
+}
+
+TEST(Residuals, HuberIsCeresHuberLossAndFlagsWhereItDownWeights) {
+  const double width = 3.0;
+  const ceres::HuberLoss ceres_huber(width);
+  for (const double norm : {0.0, 1.0, 2.999, 3.001, 4.0, 30.0}) {
+    const double s = norm * norm;
+    double rho[3];
+    ceres_huber.Evaluate(s, rho);
+    const RobustLoss loss = Huber(s, width);
+    EXPECT_NEAR(loss.rho, rho[0], 1e-12 * std::max(1.0, rho[0])) << norm;
+    EXPECT_NEAR(loss.weight, rho[1], 1e-15) << norm;
+    EXPECT_EQ(loss.outside, norm > width) << norm;
+    EXPECT_EQ(loss.outside, loss.weight < 1.0) << norm;
+  }
+  const RobustLoss off = Huber(100.0, 0.0);
+  EXPECT_EQ(off.weight, 1.0);
+  EXPECT_EQ(off.rho, 100.0);
+  EXPECT_FALSE(off.outside);
+}
+
+TEST(Residuals, NormalEquationsOfAReadingCarryTheHuberWeight) {
+  // A reading 5 sigma off: weight 3/5 on its one entry, flagged.
+  StateVector x = StateVector::Zero();
+  x(StateIndex::kTheta + 1) = 0.85;
+  const AngleMeasurementResidual reading(1, 0.8, 0.01, 3.0);
+  StateMatrix h = StateMatrix::Zero();
+  StateVector g = StateVector::Zero();
+  bool outside = false;
+  const double cost = AddToNormalEquations(reading.Linearize(x), reading.huber_width(), &h, &g,
+                                           &outside);
+  EXPECT_TRUE(outside);
+  EXPECT_EQ(reading.outlier_flag(), 1);
+  const int e = StateIndex::kTheta + 1;
+  EXPECT_NEAR(h(e, e), 0.6 * 1e4, 1e-6);
+  EXPECT_NEAR(g(e), 0.6 * 100.0 * 5.0, 1e-9);
+  EXPECT_NEAR(cost, 0.5 * (2.0 * 3.0 * 5.0 - 9.0), 1e-9);
+  h(e, e) = 0.0;
+  g(e) = 0.0;
+  EXPECT_EQ(h.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(g.cwiseAbs().maxCoeff(), 0.0);
+}
+
+// The lists' inputs, as ChainSample has them.
+struct ListedSample {
+  std::array<double, 2> reading{};
+  Eigen::Vector2d arm_offset = Eigen::Vector2d::Zero();
+  Eigen::Vector2d arm_offset_dot = Eigen::Vector2d::Zero();
+  bool first_of_log = false;
+  Eigen::Vector2d angle_guess = Eigen::Vector2d::Zero();
+};
+
+TEST(Residuals, TheListsHoldWhatASampleAndAPairHave) {
+  Model model;
+  model.arm_radius = 0.1;
+  model.link_lengths = Eigen::Vector2d(0.8, 0.8);
+  const EstimatorOptions options;
+  MotionPrior motion;
+  motion.model = {MotionModel::kConstantAcceleration, MotionModel::kConstantVelocity};
+  const ResidualContext context{model, options, motion};
+  ListedSample sample;
+  sample.reading = {std::nan(""), 0.7};
+  std::vector<int> rows, flags;
+  std::vector<double> widths;
+  const auto list = [&](const ListedSample& s) {
+    rows.clear();
+    flags.clear();
+    widths.clear();
+    VisitUnaryResiduals(context, s, [&](const auto& residual) {
+      rows.push_back(residual.kRows);
+      flags.push_back(residual.outlier_flag());
+      widths.push_back(residual.huber_width());
+    });
+  };
+  list(sample);
+  // Reading 2 (Huber, its flag), the held acceleration of angle 2, eqs. 11 and 17.
+  EXPECT_EQ(rows, (std::vector<int>{1, 1, 4}));
+  EXPECT_EQ(flags, (std::vector<int>{1, -1, -1}));
+  EXPECT_EQ(widths, (std::vector<double>{options.residuals.huber_width, 0.0, 0.0}));
+  sample.reading[0] = 2.3;
+  sample.first_of_log = true;
+  list(sample);
+  EXPECT_EQ(rows, (std::vector<int>{1, 1, 1, 4, InitialPriorResidual::kRows}));
+  EXPECT_EQ(flags, (std::vector<int>{0, 1, -1, -1, -1}));
+  int pair_rows = 0;
+  VisitPairResiduals(context, 0.01, [&](const auto& residual) { pair_rows += residual.kRows; });
+  EXPECT_EQ(pair_rows, kPairRows);
 }
 
 TEST(Residuals, MotionPriorIsTheExactDiscreteWhiteNoiseAcceleration) {
