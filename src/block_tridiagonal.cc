@@ -17,17 +17,24 @@ namespace {
 // The factors below are stored as L with its diagonal replaced by 1 / L_ii
 // ("factor"): every solve then multiplies, and a division per entry (about
 // ten times a multiplication, and in a dependent chain) is done once.
+// Written for any fixed block size N (the state's, kStateSize, here), so
+// every loop below has its length at compile time.
+template <int N>
+using Block = Eigen::Matrix<double, N, N>;
+template <int N>
+using BlockVector = Eigen::Matrix<double, N, 1>;
 
-// S = L L^T for a 12x12 block, column by column:
+// S = L L^T for an N x N block, column by column:
 //   c = S_j - sum_{k<j} L_jk L_k,   L_j = c / sqrt(c_j)   (rows j and below).
 // Written out for the fixed size: Eigen's LLT runs its loop on dynamic-size
-// views (about 5000 instructions a block, twice this). Column J works on
+// views (about 5000 instructions a 12x12 block, twice this), and sums and
+// divides in another order (its outputs differ in the last bits). Column J works on
 // its rows J.. alone (a fixed-size segment), so the lengths shrink with J.
 // Reads only the lower triangle of S (with the diagonal). False unless S is
 // positive definite (a NaN fails too).
-template <int J>
-bool CholeskyColumn(const StateMatrix& s, StateMatrix* factor) {
-  constexpr int kRows = kStateSize - J;
+template <int J, int N>
+bool CholeskyColumn(const Block<N>& s, Block<N>* factor) {
+  constexpr int kRows = N - J;
   Eigen::Matrix<double, kRows, 1> column = s.template block<kRows, 1>(J, J);
   for (int k = 0; k < J; ++k) {
     column.noalias() -= (*factor)(J, k) * factor->template block<kRows, 1>(J, k);
@@ -41,12 +48,13 @@ bool CholeskyColumn(const StateMatrix& s, StateMatrix* factor) {
   factor->template block<kRows, 1>(J, J) = column;
   return true;
 }
-template <std::size_t... J>
-bool CholeskyColumns(const StateMatrix& s, StateMatrix* factor, std::index_sequence<J...>) {
+template <int N, std::size_t... J>
+bool CholeskyColumns(const Block<N>& s, Block<N>* factor, std::index_sequence<J...>) {
   return (CholeskyColumn<static_cast<int>(J)>(s, factor) && ...);
 }
-bool CholeskyFactor(const StateMatrix& s, StateMatrix* factor) {
-  return CholeskyColumns(s, factor, std::make_index_sequence<kStateSize>());
+template <int N>
+bool CholeskyFactor(const Block<N>& s, Block<N>* factor) {
+  return CholeskyColumns(s, factor, std::make_index_sequence<N>());
 }
 
 // X = B L^-T, from X L^T = B column by column:
@@ -54,11 +62,11 @@ bool CholeskyFactor(const StateMatrix& s, StateMatrix* factor) {
 // Columns are contiguous in Eigen's storage, so each step is a vectorized
 // axpy. With B = U^T it is W^T = (L^-1 U)^T, kept transposed so that the
 // products below run down its columns; with B = I it is L^-T.
-template <typename Rhs>
-StateMatrix RightSolveTranspose(const StateMatrix& factor, const Rhs& b) {
-  StateMatrix x;
-  for (int i = 0; i < kStateSize; ++i) {
-    StateVector column = b.col(i);
+template <int N, typename Rhs>
+Block<N> RightSolveTranspose(const Block<N>& factor, const Rhs& b) {
+  Block<N> x;
+  for (int i = 0; i < N; ++i) {
+    BlockVector<N> column = b.col(i);
     for (int k = 0; k < i; ++k) column.noalias() -= factor(i, k) * x.col(k);
     x.col(i) = column * factor(i, i);
   }
@@ -69,26 +77,26 @@ StateMatrix RightSolveTranspose(const StateMatrix& factor, const Rhs& b) {
 // column at a time: S(J:, J) -= W^T(J:, :) W^T(J, :)^T, in about half the
 // multiplications. Each entry is summed over k in order, as Eigen sums the
 // whole product's coefficients, so the result is the same to the bit.
-template <int J>
-void SubtractLowerColumn(const StateMatrix& w_transpose, StateMatrix* s) {
-  constexpr int kRows = kStateSize - J;
+template <int J, int N>
+void SubtractLowerColumn(const Block<N>& w_transpose, Block<N>* s) {
+  constexpr int kRows = N - J;
   Eigen::Matrix<double, kRows, 1> sum =
       w_transpose.template block<kRows, 1>(J, 0) * w_transpose(J, 0);
-  for (int k = 1; k < kStateSize; ++k) {
+  for (int k = 1; k < N; ++k) {
     sum.noalias() += w_transpose.template block<kRows, 1>(J, k) * w_transpose(J, k);
   }
   s->template block<kRows, 1>(J, J) -= sum;
 }
-template <std::size_t... J>
-void SubtractLowerProduct(const StateMatrix& w_transpose, StateMatrix* s,
-                          std::index_sequence<J...>) {
+template <int N, std::size_t... J>
+void SubtractLowerProduct(const Block<N>& w_transpose, Block<N>* s, std::index_sequence<J...>) {
   (SubtractLowerColumn<static_cast<int>(J)>(w_transpose, s), ...);
 }
 
 // L^-1 y, by columns of L (full-length axpys: the entries above the
 // diagonal are zero, and entry k is set after its own column's).
-StateVector ForwardSolve(const StateMatrix& factor, StateVector y) {
-  for (int k = 0; k < kStateSize; ++k) {
+template <int N>
+BlockVector<N> ForwardSolve(const Block<N>& factor, BlockVector<N> y) {
+  for (int k = 0; k < N; ++k) {
     const double z_k = y(k) * factor(k, k);
     y.noalias() -= factor.col(k) * z_k;
     y(k) = z_k;
@@ -99,9 +107,10 @@ StateVector ForwardSolve(const StateMatrix& factor, StateVector y) {
 // L^-T r, from the last entry up: x_k = r_k / L_kk, then r_i -= L_ki x_k
 // for i < k. (Each step waits for one product; as dot products of the
 // columns of L with x, each step waited for a whole sum: 3x the time.)
-StateVector BackSolve(const StateMatrix& factor, StateVector r) {
-  StateVector x;
-  for (int k = kStateSize; k-- > 0;) {
+template <int N>
+BlockVector<N> BackSolve(const Block<N>& factor, BlockVector<N> r) {
+  BlockVector<N> x;
+  for (int k = N; k-- > 0;) {
     const double x_k = r(k) * factor(k, k);
     x(k) = x_k;
     for (int i = 0; i < k; ++i) r(i) -= factor(k, i) * x_k;
@@ -110,13 +119,15 @@ StateVector BackSolve(const StateMatrix& factor, StateVector r) {
 }
 
 // L^-T, from the factor.
-StateMatrix InverseTransposeOfFactor(const StateMatrix& factor) {
-  return RightSolveTranspose(factor, StateMatrix::Identity());
+template <int N>
+Block<N> InverseTransposeOfFactor(const Block<N>& factor) {
+  return RightSolveTranspose(factor, Block<N>::Identity());
 }
 
 // S^-1 = L^-T L^-1.
-StateMatrix InverseFromFactor(const StateMatrix& factor) {
-  const StateMatrix inverse_transpose = InverseTransposeOfFactor(factor);
+template <int N>
+Block<N> InverseFromFactor(const Block<N>& factor) {
+  const Block<N> inverse_transpose = InverseTransposeOfFactor(factor);
   return inverse_transpose.lazyProduct(inverse_transpose.transpose());
 }
 

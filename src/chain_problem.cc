@@ -10,9 +10,6 @@
 
 namespace cradle {
 namespace internal {
-namespace {
-
-}  // namespace
 
 MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& options) {
   MotionPrior prior;
