@@ -8,20 +8,21 @@
 #include <vector>
 
 #include "atomic_file.h"
+#include "cradle/state_layout.h"
 #include "csv.h"
 #include "parallel_for.h"
 
 namespace cradle {
 namespace {
 
-constexpr std::array<const char*, kNumStateColumns> kColumnNames = {
-    "theta1",     "theta2", "l1",     "l2",  "theta1_dot", "theta2_dot", "l1_dot",
-    "l2_dot",     "d1",     "d2",     "d1_dot", "d2_dot",  "p3x",        "p3y"};
+// The paper's object's columns (cradle/state_layout.h), as StateColumn
+// numbers them (state_layout_test.cc holds the two together).
+const std::string& ColumnName(int column) { return StateLayout::TwoLink().column_name(column); }
 
 }  // namespace
 
 const char* StateColumnName(int column) {
-  return (column >= 0 && column < kNumStateColumns) ? kColumnNames[column] : "?";
+  return (column >= 0 && column < kNumStateColumns) ? ColumnName(column).c_str() : "?";
 }
 
 bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
@@ -36,10 +37,10 @@ bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
   std::array<int, kNumStateColumns> value_col{}, std_col{};
   int std_count = 0;
   for (int c = 0; c < kNumStateColumns; ++c) {
-    value_col[c] = table.ColumnIndex(kColumnNames[c]);
-    std_col[c] = table.ColumnIndex(std::string(kColumnNames[c]) + "_std");
+    value_col[c] = table.ColumnIndex(ColumnName(c));
+    std_col[c] = table.ColumnIndex(ColumnName(c) + "_std");
     if (value_col[c] < 0) {
-      *error = path + ": missing required column '" + kColumnNames[c] + "' in the header";
+      *error = path + ": missing required column '" + ColumnName(c) + "' in the header";
       return false;
     }
     std_count += std_col[c] >= 0 ? 1 : 0;
@@ -100,14 +101,7 @@ bool ReadStateFile(const std::string& path, StateTrajectory* trajectory,
 }
 
 std::string FormatStateHeader(bool has_std, bool has_flags) {
-  std::string out = "t";
-  for (const char* name : kColumnNames) out += std::string(",") + name;
-  if (has_std) {
-    for (const char* name : kColumnNames) out += std::string(",") + name + "_std";
-  }
-  if (has_flags) out += ",flags";
-  out += "\n";
-  return out;
+  return StateLayout::TwoLink().Header(has_std, has_flags) + "\n";
 }
 
 void AppendStateRow(const StateRow& row, bool has_std, bool has_flags, std::string* out) {

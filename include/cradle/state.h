@@ -18,20 +18,24 @@
 #include <functional>
 
 #include "Eigen/Core"
+#include "cradle/state_layout.h"
 
 namespace cradle {
 
-inline constexpr int kStateSize = 12;
+// The paper's object (two contacts); the layout for any object is in
+// cradle/state_layout.h, whose rule these are.
+inline constexpr int kStateSize = StateSizeFor(2);
 
 // Offsets of the two-entry groups in the state: x[StateIndex::kL + i] is l_(i+1).
 struct StateIndex {
-  static constexpr int kTheta = 0;
-  static constexpr int kThetaDot = 2;
-  static constexpr int kL = 4;
-  static constexpr int kLDot = 6;
-  static constexpr int kSlip = 8;
-  static constexpr int kThetaDdot = 10;
+  static constexpr int kTheta = StateEntryFor(StateQuantity::kTheta, 0, 2);
+  static constexpr int kThetaDot = StateEntryFor(StateQuantity::kThetaDot, 0, 2);
+  static constexpr int kL = StateEntryFor(StateQuantity::kL, 0, 2);
+  static constexpr int kLDot = StateEntryFor(StateQuantity::kLDot, 0, 2);
+  static constexpr int kSlip = StateEntryFor(StateQuantity::kSlip, 0, 2);
+  static constexpr int kThetaDdot = StateEntryFor(StateQuantity::kThetaDdot, 0, 2);
 };
+static_assert(kStateSize == 12 && StateIndex::kThetaDdot == 10, "the paper's object's state");
 
 using StateVector = Eigen::Matrix<double, kStateSize, 1>;
 using StateMatrix = Eigen::Matrix<double, kStateSize, kStateSize>;
