@@ -98,7 +98,7 @@ add_library(cradle_objects OBJECT
   src/model.cc
   src/tactile_log.cc
   src/state_file.cc
-  src/state_layout.cc
+  src/state.cc
   src/direct_estimator.cc
   src/block_tridiagonal.cc
   src/motion_prior.cc

@@ -8,15 +8,15 @@
 #include <vector>
 
 #include "atomic_file.h"
-#include "cradle/state_layout.h"
+#include "cradle/state.h"
 #include "csv.h"
 #include "parallel_for.h"
 
 namespace cradle {
 namespace {
 
-// The paper's object's columns (cradle/state_layout.h), as StateColumn
-// numbers them (state_layout_test.cc holds the two together).
+// The paper's object's columns (StateLayout, cradle/state.h), as StateColumn
+// numbers them (state_test.cc holds the two together).
 const std::string& ColumnName(int column) { return StateLayout::TwoLink().column_name(column); }
 
 }  // namespace

@@ -14,7 +14,7 @@ add_executable(cradle_tests
   simulator_test.cc
   tactile_log_test.cc
   state_file_test.cc
-  state_layout_test.cc
+  state_test.cc
   direct_estimator_test.cc
   evaluation_test.cc
   median_test.cc

@@ -1,4 +1,4 @@
-#include "cradle/state_layout.h"
+#include "cradle/state.h"
 
 #include <string>
 
