@@ -110,7 +110,7 @@ add_library(cradle_objects OBJECT
   src/gauss_newton.cc
   src/incremental_smoother.cc
   src/marginalization.cc
-  src/chain_undo.cc
+  src/update_transaction.cc
   src/chain.cc
   src/chain_problem.cc
   src/window_estimator.cc

@@ -19,14 +19,36 @@ void ZeroHeldEntries(const ChainSample& s, StateMatrix* covariance) {
 
 }  // namespace
 
-Chain::Chain(const Model& model, const EstimatorOptions& options) : problem_(model, options) {}
-
-void Chain::RemoveNewest() {
-  problem_.RemoveNewest();
-  RingDeque<UnaryTerms>& unary = solution_.linear.unary;
-  if (unary.size() > problem_.size()) unary.resize(problem_.size());
-  solution_.pending_exact_from = ChainSolution::kNoExactSteps;
+bool SolveInTransaction(int max_iterations, bool with_unary, bool keep_normal_equations,
+                        ChainProblem* problem, ChainSolution* solution,
+                        GaussNewtonWorkspace* workspace, UpdateTransaction* transaction,
+                        ChainSolveResult* result, std::string* error) {
+  transaction->BeginFullSolve(*problem, solution);
+  GaussNewtonSolver solver(problem, workspace, with_unary, keep_normal_equations);
+  if (!solver.Solve(max_iterations, result, error)) {
+    transaction->Rollback(problem, solution);
+    return false;
+  }
+  CommitFullSolve(*problem, solver.factorized_as_linearized(), with_unary, workspace, solution,
+                  transaction);
+  return true;
 }
+
+IncrementalOutcome UpdateInTransaction(const IncrementalSettings& settings, ChainProblem* problem,
+                                       ChainSolution* solution, UpdateTransaction* transaction,
+                                       ChainSolveResult* result, std::string* error) {
+  transaction->BeginIncremental(*problem, solution);
+  const IncrementalOutcome outcome =
+      UpdateIncrementally(settings, problem, solution, transaction, result, error);
+  if (outcome == IncrementalOutcome::kSolved) {
+    transaction->CommitIncremental();
+  } else {
+    transaction->Rollback(problem, solution);
+  }
+  return outcome;
+}
+
+Chain::Chain(const Model& model, const EstimatorOptions& options) : problem_(model, options) {}
 
 std::vector<StateVector> Chain::states() const {
   std::vector<StateVector> x;
@@ -53,18 +75,11 @@ bool Chain::Solve(ChainSolveResult* result, std::string* error) {
 }
 
 bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* error) {
-  undo_.BeginFullSolve(problem_, &solution_);
-  GaussNewtonSolver solver(&problem_, &workspace_, incremental_, keep_normal_equations_);
-  if (!solver.Solve(max_iterations, result, error)) {
-    undo_.Rollback(&problem_, &solution_);
-    return false;
-  }
-  CommitFullSolve(problem_, solver.factorized_as_linearized(), incremental_, &workspace_,
-                  &solution_, &undo_);
-  return true;
+  return SolveInTransaction(max_iterations, incremental_, keep_normal_equations_, &problem_,
+                            &solution_, &workspace_, &transaction_, result, error);
 }
 
-void Chain::RevertSolve() { undo_.Revert(&problem_, &solution_, &workspace_); }
+void Chain::RevertSolve() { transaction_.Revert(&problem_, &solution_, &workspace_); }
 
 bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
                              int relinearize_skip, ChainSolveResult* result, std::string* error) {
@@ -72,19 +87,15 @@ bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
     return Solve(max_iterations, result, error);
   }
   *result = ChainSolveResult();
-  undo_.BeginIncremental(problem_, &solution_);
   const IncrementalSettings settings{max_iterations, relinearize_threshold, relinearize_skip};
-  switch (UpdateIncrementally(settings, &problem_, &solution_, &undo_, result, error)) {
+  switch (UpdateInTransaction(settings, &problem_, &solution_, &transaction_, result, error)) {
     case IncrementalOutcome::kSolved:
-      undo_.CommitIncremental();
       return true;
     case IncrementalOutcome::kFailed:
-      undo_.Rollback(&problem_, &solution_);
       return false;
     case IncrementalOutcome::kNeedsFullSolve:
       // Outside the region the update is built for, the full solve decides
       // (and leaves the chain as it was if it fails).
-      undo_.Rollback(&problem_, &solution_);
       return Solve(max_iterations, result, error);
   }
   return false;
@@ -135,7 +146,7 @@ void Chain::AllCovariances(std::vector<StateMatrix>* covariances) const {
 void Chain::ReleaseSolveMemory() {
   solution_.linear.system = BlockTridiagonalSystem();
   workspace_ = GaussNewtonWorkspace();
-  undo_ = ChainUndo();
+  transaction_ = UpdateTransaction();
   solution_.covariance_cache = RingDeque<StateMatrix>();
   solution_.covariance_cache_valid = false;
   // The chain can still report covariances; a new solve rebuilds the rest.
@@ -177,28 +188,21 @@ bool Chain::MarginalizeOldest(std::string* error) {
     DropOldestKeepingFactorization(prior, pair_information_b, pair_gradient_b);
   }
   problem_.DropFirstPair();
-  undo_.Clear();
+  transaction_.Clear();
   return true;
 }
 
 bool Chain::DropOldestRefactorizing(const LinearPrior& prior, std::string* error) {
-  const LinearPrior old_prior = problem_.prior();
-  const bool old_has_prior = problem_.has_prior();
-  ChainSample leaving = problem_.PopOldest();
-  problem_.SetPrior(prior);
-  // The flags of the samples that stay (the factorization below sets them);
-  // the unary terms go to a buffer of their own: the workspace holds what
+  // The factorization below sets the flags of the samples that stay; the
+  // unary terms go to a buffer of their own: the workspace holds what
   // RevertSolve needs if the caller undoes the solve.
-  std::vector<SampleSolveState> flags;
-  SaveSampleStates(problem_, &flags);
+  transaction_.BeginMarginalization(prior, &problem_);
   LinearizedChain refactored;
   problem_.Linearize(&refactored.system, incremental_ ? &refactored.unary : nullptr);
   std::vector<StateVector> step;
   if (!FactorizeWithBounds(&problem_, &refactored.system, &refactored.factorization, &step,
                            error)) {
-    RestoreSampleStates(flags, &problem_);
-    problem_.RestorePrior(old_prior, old_has_prior);
-    problem_.PushOldest(std::move(leaving));
+    transaction_.RollbackMarginalization(&problem_);
     return false;
   }
   std::swap(solution_.linear.system, refactored.system);

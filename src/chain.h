@@ -12,7 +12,7 @@
 //                           extended, samples relinearized, lazy back
 //                           substitution
 //   marginalization.h       the oldest sample into a prior on the next
-//   chain_undo.h            undoing a solve
+//   update_transaction.h    undoing an update or a solve
 //   block_tridiagonal.h     the factorization, solves and covariances
 //   chain.h (here)          the chain as the estimators see it: it runs
 //                           those and keeps what they leave (chain_solution.h)
@@ -31,15 +31,33 @@
 #include "block_tridiagonal.h"
 #include "chain_problem.h"
 #include "chain_solution.h"
-#include "chain_undo.h"
 #include "cradle/estimator_options.h"
 #include "cradle/model.h"
 #include "cradle/motion_prior.h"
 #include "gauss_newton.h"
 #include "incremental_smoother.h"
+#include "update_transaction.h"
 
 namespace cradle {
 namespace internal {
+
+// The solves of a chain, each within `transaction`: committed when they
+// succeed, rolled back (the chain as before) when they fail. Chain's own;
+// here for the tests that look at the problem and the solution between the
+// steps.
+//
+// The full solve (gauss_newton.h) from the current states, at most
+// `max_iterations` steps; `with_unary`: collecting the unary terms for a
+// later incremental update; `keep_normal_equations`: see Chain.
+bool SolveInTransaction(int max_iterations, bool with_unary, bool keep_normal_equations,
+                        ChainProblem* problem, ChainSolution* solution,
+                        GaussNewtonWorkspace* workspace, UpdateTransaction* transaction,
+                        ChainSolveResult* result, std::string* error);
+// The incremental update of the newest sample (incremental_smoother.h),
+// from a solution CanUpdateIncrementally accepts.
+IncrementalOutcome UpdateInTransaction(const IncrementalSettings& settings, ChainProblem* problem,
+                                       ChainSolution* solution, UpdateTransaction* transaction,
+                                       ChainSolveResult* result, std::string* error);
 
 class Chain {
  public:
@@ -54,8 +72,6 @@ class Chain {
               bool stuck = false) {
     problem_.Append(t, reading, arm_offset, first_of_log, angle_guess, x, stuck);
   }
-  // Undoes the last Append.
-  void RemoveNewest();
   // Room for n samples, allocated at once.
   void Reserve(std::size_t n) { problem_.Reserve(n); }
 
@@ -73,8 +89,6 @@ class Chain {
   // says of the rest. The readings' share of the prior keeps the std it was
   // formed with; it fades as the window moves on.
   void SetMotionPrior(const MotionPrior& prior);
-  // Puts back a marginalization prior (prior()), to undo SetMotionPrior.
-  void RestorePrior(const LinearPrior& prior) { problem_.RestorePrior(prior, has_prior()); }
   const MotionPrior& motion_prior() const { return problem_.motion_prior(); }
 
   // The full solve (gauss_newton.h) from the current states, at most
@@ -86,6 +100,21 @@ class Chain {
   // equations and factorization), for a caller whose later step failed.
   // Once only; not after a MarginalizeOldest.
   void RevertSolve();
+
+  // An update of the window (update_transaction.h): everything it changes
+  // from here on, in the chain and in `own`, is tentative. Commit it once
+  // every step succeeded, or roll it back (after any failed step; a
+  // committed solve is undone too): the chain and `own` are then as they
+  // were at BeginUpdate. A MarginalizeOldest commits it.
+  void BeginUpdate(const WindowOwnState& own) {
+    transaction_.BeginUpdate(problem_, solution_, own);
+  }
+  void CommitUpdate() { transaction_.CommitUpdate(); }
+  void RollbackUpdate(WindowOwnState* own) {
+    transaction_.RollbackUpdate(&problem_, &solution_, &workspace_, own);
+  }
+  // For the tests: where the transaction is.
+  UpdateTransaction::State transaction_state() const { return transaction_.state(); }
 
   // The incremental update (incremental_smoother.h), after
   // set_incremental(true) and one Solve. Falls back to Solve where a length
@@ -127,7 +156,7 @@ class Chain {
   void set_keep_normal_equations(bool keep) { keep_normal_equations_ = keep; }
 
   // Frees what only a later Solve, SolveIncremental or RevertSolve needs
-  // (the normal equations, the undo), keeping the factorization: a long
+  // (the normal equations, the transaction), keeping the factorization: a long
   // batch's covariances then need no more than it.
   void ReleaseSolveMemory();
 
@@ -155,7 +184,7 @@ class Chain {
   ChainProblem problem_;
   ChainSolution solution_;
   GaussNewtonWorkspace workspace_;
-  ChainUndo undo_;
+  UpdateTransaction transaction_;
   bool incremental_ = false;
   bool keep_normal_equations_ = true;
 };

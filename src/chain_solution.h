@@ -1,6 +1,6 @@
 // Internal: what a solve of a chain (chain.h) leaves behind, and what it
 // reports. The solvers (gauss_newton.h, incremental_smoother.h) write these;
-// the undo (chain_undo.h) saves and restores them.
+// the update's transaction (update_transaction.h) saves and restores them.
 #ifndef CRADLE_SRC_CHAIN_SOLUTION_H_
 #define CRADLE_SRC_CHAIN_SOLUTION_H_
 

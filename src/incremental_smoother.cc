@@ -20,7 +20,7 @@ constexpr std::size_t kRecentSamples = 8;
 class IncrementalUpdate {
  public:
   IncrementalUpdate(const IncrementalSettings& settings, ChainProblem* problem,
-                    ChainSolution* solution, ChainUndo* undo, ChainSolveResult* result,
+                    ChainSolution* solution, UpdateTransaction* undo, ChainSolveResult* result,
                     std::string* error)
       : settings_(settings),
         problem_(*problem),
@@ -185,7 +185,7 @@ class IncrementalUpdate {
   ChainProblem& problem_;
   ChainSolution& solution_;
   LinearizedChain& linear_;
-  ChainUndo& undo_;
+  UpdateTransaction& undo_;
   ChainSolveResult& result_;
   std::string* error_;
   const std::size_t n_;
@@ -208,7 +208,7 @@ bool CanUpdateIncrementally(const ChainProblem& problem, const ChainSolution& so
 }
 
 IncrementalOutcome UpdateIncrementally(const IncrementalSettings& settings, ChainProblem* problem,
-                                       ChainSolution* solution, ChainUndo* undo,
+                                       ChainSolution* solution, UpdateTransaction* undo,
                                        ChainSolveResult* result, std::string* error) {
   return IncrementalUpdate(settings, problem, solution, undo, result, error).Run();
 }

@@ -26,7 +26,7 @@
 
 #include "chain_problem.h"
 #include "chain_solution.h"
-#include "chain_undo.h"
+#include "update_transaction.h"
 #include "cradle/model.h"
 
 namespace cradle {
@@ -54,7 +54,7 @@ bool CanUpdateIncrementally(const ChainProblem& problem, const ChainSolution& so
 // solution is that of the samples' linearization points with their pending
 // steps; otherwise the caller rolls `undo` back.
 IncrementalOutcome UpdateIncrementally(const IncrementalSettings& settings, ChainProblem* problem,
-                                       ChainSolution* solution, ChainUndo* undo,
+                                       ChainSolution* solution, UpdateTransaction* undo,
                                        ChainSolveResult* result, std::string* error);
 
 // Whether an estimate x of sample s is where the incremental update may

@@ -65,7 +65,7 @@ class WindowEstimator::Impl {
       : model_(model),
         options_(WithOnlineWindow(given_options)),
         chain_(model, options_),
-        consider_(model),
+        own_(model, options_.stuck_seconds),
         tuner_(model.theta_std, internal::TunedModels(options_), options_.prior.estimate_theta_std,
                model.taxel_pitch / std::sqrt(12.0)) {
     chain_.set_incremental(options_.window.incremental);
@@ -76,9 +76,10 @@ class WindowEstimator::Impl {
     valid_ = model.IsValid(&invalid_reason_) && options_.IsValid(&invalid_reason_);
   }
 
-  // Transactional: every change is tentative until the solve and the
-  // marginalization have both succeeded; on any failure each one is undone,
-  // so a rejected sample leaves the estimator exactly as it was.
+  // Transactional (update_transaction.h): every change is tentative until
+  // the solve and the marginalization have both succeeded; on any failure
+  // the update is rolled back, so a rejected sample leaves the estimator
+  // exactly as it was.
   bool Update(const TactileSample& sample, std::string* error) {
     const auto start = std::chrono::steady_clock::now();
     if (!valid_) {
@@ -108,23 +109,20 @@ class WindowEstimator::Impl {
     };
     const Eigen::Vector2d offset = sample.has_arm_offset() ? sample.arm_offset : last_offset_;
     const std::array<double, 2> reading = {sample.theta1, sample.theta2};
-    const UpdateUndo undo = SaveForUndo();
+    chain_.BeginUpdate(own_);
     RetunePrior();
     AppendSample(sample.t, reading, offset);
     internal::ChainSolveResult result;
-    if (!SolveWindow(&result, error)) return unit_or(RollBack(undo));
-    const internal::ConsiderCovariance consider_before = consider_;
+    if (!SolveWindow(&result, error)) return unit_or(RollBack());
     // d's origin is the log's first sample, re-estimated while it is in the
     // window: the row it is reported with gets no term for d.
-    if (consider_.enabled()) {
-      if (chain_.sample(0).first_of_log) consider_.SetOrigin(chain_.Estimate(0));
-      consider_.SetSmoothing(chain_.motion_prior(), MeanReadingIntervals(sample.t, reading));
+    internal::ConsiderCovariance& consider = own_.consider;
+    if (consider.enabled()) {
+      if (chain_.sample(0).first_of_log) consider.SetOrigin(chain_.Estimate(0));
+      consider.SetSmoothing(chain_.motion_prior(), MeanReadingIntervals(sample.t, reading));
     }
-    if (!MarginalizeLeaving(error)) {
-      chain_.RevertSolve();
-      consider_ = consider_before;
-      return unit_or(RollBack(undo));
-    }
+    if (!MarginalizeLeaving(error)) return unit_or(RollBack());
+    chain_.CommitUpdate();
     Accept(sample.t, reading, offset);
     if (judging_unit) first_steps_s_ = std::move(steps_s);
     Summarize(result, std::chrono::steady_clock::now() - start);
@@ -144,9 +142,11 @@ class WindowEstimator::Impl {
     // The newest sample's estimate is the filter's; older ones are smoothed
     // (fully so by the time they leave a derived window).
     const bool newest = i + 1 == chain_.size();
-    consider_.Add(estimate->state, newest, &estimate->covariance, &estimate->row);
+    own_.consider.Add(estimate->state, newest, &estimate->covariance, &estimate->row);
     estimate->row.flags = internal::SampleFlags(s, estimate->state, model_);
-    if (psd_at_edge_[0] || psd_at_edge_[1]) estimate->row.flags |= StateFlag::kMotionPsdAtLimit;
+    if (own_.psd_at_edge[0] || own_.psd_at_edge[1]) {
+      estimate->row.flags |= StateFlag::kMotionPsdAtLimit;
+    }
     return true;
   }
 
@@ -190,41 +190,9 @@ class WindowEstimator::Impl {
     return false;
   }
 
-  // The arm offset's rate from its own history: the central difference at
-  // the previous sample, the backward difference at the newest.
-  struct ArmOffsetHistory {
-    bool valid = false;  // the sample before the previous one is known
-    double t = 0.0;
-    Eigen::Vector2d offset = Eigen::Vector2d::Zero();
-  };
-  // What an update changes outside the chain's own undo (chain_undo.h), as
-  // it was before the update.
-  struct UpdateUndo {
-    MotionPrior motion_prior;
-    LinearPrior marginal_prior;
-    std::array<bool, 2> psd_at_edge;
-    internal::StuckSensorWatch stuck_watch;
-    ArmOffsetHistory history;
-    bool had_newest = false;  // a sample was in the window before the update
-    Eigen::Vector2d newest_arm_offset_rate = Eigen::Vector2d::Zero();  // that sample's
-  };
-  UpdateUndo SaveForUndo() const {
-    UpdateUndo undo{chain_.motion_prior(), chain_.prior(), psd_at_edge_, stuck_watch_, history_};
-    undo.had_newest = chain_.size() > 0;
-    if (undo.had_newest) undo.newest_arm_offset_rate = chain_.sample(chain_.size() - 1).arm_offset_dot;
-    return undo;
-  }
   // Puts back what the update changed; returns false (the update's result).
-  bool RollBack(const UpdateUndo& undo) {
-    chain_.RemoveNewest();
-    if (undo.had_newest) chain_.SetArmOffsetRate(chain_.size() - 1, undo.newest_arm_offset_rate);
-    history_ = undo.history;
-    if (chain_.motion_prior() != undo.motion_prior) {
-      chain_.SetMotionPrior(undo.motion_prior);
-      chain_.RestorePrior(undo.marginal_prior);
-    }
-    psd_at_edge_ = undo.psd_at_edge;
-    stuck_watch_ = undo.stuck_watch;
+  bool RollBack() {
+    chain_.RollbackUpdate(&own_);
     return false;
   }
 
@@ -238,7 +206,7 @@ class WindowEstimator::Impl {
   void RetunePrior() {
     if (!tuned() || accepted_ % kPriorCheckInterval != 0) return;
     const MotionPrior best = tuner_.Choose(starting_prior_, options_.prior.motion_psd > 0.0,
-                                           kOnlinePsdMinReadings, &psd_at_edge_);
+                                           kOnlinePsdMinReadings, &own_.psd_at_edge);
     if (NoticeablyDifferent(best, chain_.motion_prior())) chain_.SetMotionPrior(best);
   }
 
@@ -247,7 +215,7 @@ class WindowEstimator::Impl {
   // it changes.
   void AppendSample(double t, const std::array<double, 2>& reading,
                     const Eigen::Vector2d& offset) {
-    const bool stuck = stuck_watch_.Add(t, reading);
+    const bool stuck = own_.stuck_watch.Add(t, reading);
     if (chain_.size() == 0) {
       const Eigen::Vector2d guess = internal::FirstAngleGuess(reading);
       chain_.Append(t, reading, offset, !started_, guess,
@@ -320,7 +288,7 @@ class WindowEstimator::Impl {
     static_cast<SolveResult&>(summary_) = result;
     summary_.window_samples = static_cast<int>(chain_.size());
     summary_.motion_prior = chain_.motion_prior();
-    summary_.motion_psd_at_limit = psd_at_edge_;
+    summary_.motion_psd_at_limit = own_.psd_at_edge;
     summary_.readings = readings_;
     summary_.solve_time_us = std::chrono::duration<double, std::micro>(elapsed).count();
   }
@@ -342,11 +310,12 @@ class WindowEstimator::Impl {
       // one-sided, the one before it now central.
       chain_.SetArmOffsetRate(
           n - 1, internal::ArmOffsetRate(previous.t, previous.arm_offset, t, offset));
-      if (history_.valid) {
+      internal::ArmOffsetHistory& history = own_.history;
+      if (history.valid) {
         chain_.SetArmOffsetRate(
-            n - 2, internal::ArmOffsetRate(history_.t, history_.offset, t, offset));
+            n - 2, internal::ArmOffsetRate(history.t, history.offset, t, offset));
       }
-      history_ = {true, previous.t, previous.arm_offset};
+      history = {true, previous.t, previous.arm_offset};
     }
   }
 
@@ -355,17 +324,14 @@ class WindowEstimator::Impl {
   bool valid_ = false;
   std::string invalid_reason_;
   internal::Chain chain_;
-  internal::ConsiderCovariance consider_;  // the model's; d's origin once seen
+  internal::WindowOwnState own_;  // what an update changes besides the chain
   std::array<double, 2> first_reading_t_{};  // s, each sensor's first accepted reading
   std::array<double, 2> last_reading_t_{};   // and its latest
   MotionPriorTuner tuner_;
-  internal::StuckSensorWatch stuck_watch_{options_.stuck_seconds};
   bool started_ = false;
   double last_t_ = 0.0;
   std::vector<double> first_steps_s_;  // the first kTimeUnitSteps between accepted samples
   Eigen::Vector2d last_offset_ = model_.arm_offset;
-  ArmOffsetHistory history_;
-  std::array<bool, 2> psd_at_edge_{};  // the running q at its grid's edge
   WindowEstimator::EstimateAdjustment adjustment_;  // (SetEstimateAdjustment)
   std::array<int, 2> readings_{};      // readings accepted per sensor
   bool report_leaving_ = false;

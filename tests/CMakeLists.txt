@@ -27,7 +27,7 @@ add_executable(cradle_tests
   gauss_newton_test.cc
   incremental_smoother_test.cc
   marginalization_test.cc
-  chain_undo_test.cc
+  update_transaction_test.cc
   sample_start_test.cc
   estimate_row_test.cc
   consider_covariance_test.cc

@@ -15,12 +15,12 @@
 #include "chain.h"
 #include "chain_problem.h"
 #include "chain_solution.h"
-#include "chain_undo.h"
 #include "cradle/tactile_log.h"
 #include "gauss_newton.h"
 #include "gtest/gtest.h"
 #include "incremental_smoother.h"
 #include "sample_start.h"
+#include "update_transaction.h"
 
 namespace cradle {
 namespace internal {
@@ -82,48 +82,30 @@ inline void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::si
   }
 }
 
-// The rooms of a chain (chain.h) driven one by one, as Chain drives them,
-// so that a test can look at the problem, the solution and the undo between
-// the steps. The commits mirror Chain's (chain.cc).
+// The rooms of a chain (chain.h) driven one by one, by the solves Chain
+// runs (SolveInTransaction, UpdateInTransaction), so that a test can look at
+// the problem, the solution and the transaction between the steps.
 struct ChainRooms {
   ChainRooms(const Model& model, const EstimatorOptions& options) : problem(model, options) {}
 
-  // A full solve (collecting the unary terms, as an incremental chain's),
-  // committed when it succeeds and `commit` (as Chain::Solve commits), rolled
-  // back when it fails.
-  bool FullSolve(int max_iterations, bool commit, ChainSolveResult* result, std::string* error) {
-    undo.BeginFullSolve(problem, &solution);
-    GaussNewtonSolver solver(&problem, &workspace, true, true);
-    if (!solver.Solve(max_iterations, result, error)) {
-      undo.Rollback(&problem, &solution);
-      return false;
-    }
-    if (commit) {
-      CommitFullSolve(problem, solver.factorized_as_linearized(), true, &workspace, &solution,
-                      &undo);
-    }
-    return true;
+  // A full solve collecting the unary terms (as an incremental chain's),
+  // committed when it succeeds, rolled back when it fails.
+  bool FullSolve(int max_iterations, ChainSolveResult* result, std::string* error) {
+    return SolveInTransaction(max_iterations, true, true, &problem, &solution, &workspace,
+                              &transaction, result, error);
   }
 
-  // An incremental update of the newest sample, committed when it solves
-  // and `commit`; rolled back otherwise.
-  IncrementalOutcome Incremental(const IncrementalSettings& settings, bool commit,
-                                 ChainSolveResult* result, std::string* error) {
-    undo.BeginIncremental(problem, &solution);
-    const IncrementalOutcome outcome =
-        UpdateIncrementally(settings, &problem, &solution, &undo, result, error);
-    if (outcome != IncrementalOutcome::kSolved) {
-      undo.Rollback(&problem, &solution);
-    } else if (commit) {
-      undo.CommitIncremental();
-    }
-    return outcome;
+  // An incremental update of the newest sample, committed when it solves,
+  // rolled back otherwise.
+  IncrementalOutcome Incremental(const IncrementalSettings& settings, ChainSolveResult* result,
+                                 std::string* error) {
+    return UpdateInTransaction(settings, &problem, &solution, &transaction, result, error);
   }
 
   ChainProblem problem;
   ChainSolution solution;
   GaussNewtonWorkspace workspace;
-  ChainUndo undo;
+  UpdateTransaction transaction;
 };
 
 // theta1 under the constant-acceleration prior (q_acceleration, rad^2/s^5),
@@ -146,7 +128,7 @@ inline void SolveThenAppendOne(const Model& model, const TactileLog& log, std::s
   for (std::size_t k = 0; k < samples; ++k) AppendLikeTheWindow(model, log, k, &rooms->problem);
   ChainSolveResult result;
   std::string error;
-  ASSERT_TRUE(rooms->FullSolve(5, true, &result, &error)) << error;
+  ASSERT_TRUE(rooms->FullSolve(5, &result, &error)) << error;
   AppendLikeTheWindow(model, log, samples, &rooms->problem);
 }
 

@@ -147,11 +147,11 @@ TEST_F(IncrementalSmootherTest, EstimateWithPendingStepCompletesTheBackSubstitut
   std::string error;
   // The first update checks every sample (incremental_updates % skip == 0);
   // the second only the newest.
-  ASSERT_EQ(rooms_->Incremental(settings, true, &result, &error), IncrementalOutcome::kSolved)
+  ASSERT_EQ(rooms_->Incremental(settings, &result, &error), IncrementalOutcome::kSolved)
       << error;
   AppendLikeTheWindow(scenario_.model, sim_.log, kSamples + 1, &rooms_->problem);
   ASSERT_TRUE(Can());
-  ASSERT_EQ(rooms_->Incremental(settings, true, &result, &error), IncrementalOutcome::kSolved)
+  ASSERT_EQ(rooms_->Incremental(settings, &result, &error), IncrementalOutcome::kSolved)
       << error;
   const ChainSolution& solution = rooms_->solution;
   ASSERT_EQ(solution.factorization_state, FactorizationState::kAtLinearizationPoints);

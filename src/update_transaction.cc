@@ -1,4 +1,4 @@
-#include "chain_undo.h"
+#include "update_transaction.h"
 
 #include <algorithm>
 #include <utility>
@@ -23,13 +23,52 @@ void RestoreSampleStates(const std::vector<SampleSolveState>& saved, ChainProble
   }
 }
 
-void ChainUndo::BeginFullSolve(const ChainProblem& problem, ChainSolution* solution) {
+void UpdateTransaction::BeginUpdate(const ChainProblem& problem, const ChainSolution& solution,
+                                    const WindowOwnState& own) {
+  own_ = own;
+  motion_prior_ = problem.motion_prior();
+  marginal_prior_ = problem.prior();
+  update_unary_state_ = solution.unary_state;
+  linear_of_motion_prior_ = solution.motion_version == problem.motion_version();
+  had_newest_ = problem.size() > 0;
+  if (had_newest_) newest_arm_offset_rate_ = problem.sample(problem.size() - 1).arm_offset_dot;
+  update_open_ = true;
+  state_ = State::kUpdateOpen;
+}
+
+void UpdateTransaction::RollbackUpdate(ChainProblem* problem, ChainSolution* solution,
+                                       GaussNewtonWorkspace* workspace, WindowOwnState* own) {
+  if (!update_open_) return;
+  // A solve that failed rolled itself back; a committed one (the step
+  // after it failed) is undone here.
+  Revert(problem, solution, workspace);
+  // The sample the update appended (and the unary terms a solve of it may
+  // have left).
+  problem->RemoveNewest();
+  RingDeque<UnaryTerms>& unary = solution->linear.unary;
+  if (unary.size() > problem->size()) unary.resize(problem->size());
+  solution->pending_exact_from = ChainSolution::kNoExactSteps;
+  if (had_newest_) problem->SetArmOffsetRate(problem->size() - 1, newest_arm_offset_rate_);
+  if (problem->motion_prior() != motion_prior_) {
+    // The pair blocks are rebuilt for the prior put back: what the solution
+    // held at BeginUpdate (the solve is undone) is of that prior again, so
+    // the next incremental update goes on from it as it would have.
+    problem->SetMotionPrior(motion_prior_);
+    problem->RestorePrior(marginal_prior_, problem->has_prior());
+    solution->unary_state = update_unary_state_;
+    if (linear_of_motion_prior_) solution->motion_version = problem->motion_version();
+  }
+  *own = *own_;
+  CommitUpdate();  // nothing left to undo
+}
+
+void UpdateTransaction::BeginFullSolve(const ChainProblem& problem, ChainSolution* solution) {
   SaveSampleStates(problem, &states_);
   SaveBookkeeping(solution);
   state_ = State::kFullSolveOpen;
 }
 
-void ChainUndo::BeginIncremental(const ChainProblem& problem, ChainSolution* solution) {
+void UpdateTransaction::BeginIncremental(const ChainProblem& problem, ChainSolution* solution) {
   ClearTail();
   old_size_ = problem.size() - 1;
   SaveBookkeeping(solution);
@@ -37,7 +76,7 @@ void ChainUndo::BeginIncremental(const ChainProblem& problem, ChainSolution* sol
   state_ = State::kIncrementalOpen;
 }
 
-void ChainUndo::SaveFrom(std::size_t from, const ChainProblem& problem,
+void UpdateTransaction::SaveFrom(std::size_t from, const ChainProblem& problem,
                          const ChainSolution& solution) {
   // The buffers keep their capacity from update to update: a window's worth
   // of 12 x 12 blocks freed and allocated again at every update cost more in
@@ -71,7 +110,7 @@ void ChainUndo::SaveFrom(std::size_t from, const ChainProblem& problem,
   tail_saved_ = true;
 }
 
-void ChainUndo::ClearTail() {
+void UpdateTransaction::ClearTail() {
   tail_saved_ = false;
   tail_from_ = 0;
   old_size_ = 0;
@@ -87,7 +126,7 @@ void ChainUndo::ClearTail() {
   factorization_.forward.clear();
 }
 
-void ChainUndo::RestoreTail(ChainProblem* problem, ChainSolution* solution) {
+void UpdateTransaction::RestoreTail(ChainProblem* problem, ChainSolution* solution) {
   if (!tail_saved_) return;
   BlockTridiagonalSystem& system = solution->linear.system;
   system.diagonal.resize(old_size_);
@@ -106,7 +145,7 @@ void ChainUndo::RestoreTail(ChainProblem* problem, ChainSolution* solution) {
   ClearTail();
 }
 
-void ChainUndo::SaveBookkeeping(ChainSolution* solution) {
+void UpdateTransaction::SaveBookkeeping(ChainSolution* solution) {
   factorization_state_ = solution->factorization_state;
   unary_state_ = solution->unary_state;
   motion_version_ = solution->motion_version;
@@ -116,7 +155,7 @@ void ChainUndo::SaveBookkeeping(ChainSolution* solution) {
   solution->covariance_cache_valid = false;
 }
 
-void ChainUndo::RestoreBookkeeping(ChainSolution* solution) {
+void UpdateTransaction::RestoreBookkeeping(ChainSolution* solution) {
   solution->factorization_state = factorization_state_;
   solution->unary_state = unary_state_;
   solution->motion_version = motion_version_;
@@ -125,7 +164,7 @@ void ChainUndo::RestoreBookkeeping(ChainSolution* solution) {
   std::swap(solution->covariance_cache, covariance_cache_);
 }
 
-void ChainUndo::Rollback(ChainProblem* problem, ChainSolution* solution) {
+void UpdateTransaction::Rollback(ChainProblem* problem, ChainSolution* solution) {
   switch (state_) {
     case State::kFullSolveOpen:
       // The solve worked in the workspace: only the states moved.
@@ -140,10 +179,10 @@ void ChainUndo::Rollback(ChainProblem* problem, ChainSolution* solution) {
     default:
       return;
   }
-  state_ = State::kNothing;
+  state_ = AfterSolve();
 }
 
-void ChainUndo::Revert(ChainProblem* problem, ChainSolution* solution,
+void UpdateTransaction::Revert(ChainProblem* problem, ChainSolution* solution,
                        GaussNewtonWorkspace* workspace) {
   switch (state_) {
     case State::kFullSolveCommitted:
@@ -160,11 +199,26 @@ void ChainUndo::Revert(ChainProblem* problem, ChainSolution* solution,
   }
   RestoreBookkeeping(solution);
   solution->pending_exact_from = ChainSolution::kNoExactSteps;
-  state_ = State::kNothing;
+  state_ = AfterSolve();
+}
+
+void UpdateTransaction::BeginMarginalization(const LinearPrior& prior, ChainProblem* problem) {
+  old_prior_ = problem->prior();
+  old_has_prior_ = problem->has_prior();
+  leaving_ = problem->PopOldest();
+  problem->SetPrior(prior);
+  SaveSampleStates(*problem, &staying_flags_);
+}
+
+void UpdateTransaction::RollbackMarginalization(ChainProblem* problem) {
+  RestoreSampleStates(staying_flags_, problem);
+  problem->RestorePrior(old_prior_, old_has_prior_);
+  problem->PushOldest(std::move(leaving_));
 }
 
 void CommitFullSolve(const ChainProblem& problem, bool factorized_as_linearized, bool with_unary,
-                     GaussNewtonWorkspace* workspace, ChainSolution* solution, ChainUndo* undo) {
+                     GaussNewtonWorkspace* workspace, ChainSolution* solution,
+                     UpdateTransaction* transaction) {
   std::swap(solution->linear.system, workspace->linear.system);
   std::swap(solution->linear.factorization, workspace->linear.factorization);
   // Factorized as linearized, the system at hand is not these states'.
@@ -177,7 +231,7 @@ void CommitFullSolve(const ChainProblem& problem, bool factorized_as_linearized,
   solution->factorization_state = FactorizationState::kAtStates;
   solution->pending_exact_from = ChainSolution::kNoExactSteps;
   solution->covariance_cache_valid = false;
-  undo->CommitFullSolve(with_unary);
+  transaction->CommitFullSolve(with_unary);
 }
 
 }  // namespace internal
