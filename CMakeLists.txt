@@ -111,6 +111,7 @@ add_library(cradle_objects OBJECT
   src/incremental_smoother.cc
   src/marginalization.cc
   src/update_transaction.cc
+  src/chain_inputs.cc
   src/chain.cc
   src/chain_problem.cc
   src/window_estimator.cc

@@ -12,15 +12,12 @@
 #include <utility>
 #include <vector>
 
-#include "arm_offset_rate.h"
-#include "consider_covariance.h"
 #include "chain.h"
+#include "chain_inputs.h"
+#include "consider_covariance.h"
 #include "estimate_row.h"
-#include "sample_start.h"
-#include "stuck_sensor_watch.h"
 #include "huge_pages.h"
 #include "parallel_for.h"
-#include "cradle/kinematics.h"
 #include "cradle/state.h"
 
 namespace cradle {
@@ -29,68 +26,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// What every segment reads per log row, computed once over the whole log so
-// that where a segment starts changes none of it.
-struct BatchInputs {
-  // A running median of each sensor's readings (robust to the outliers a
-  // plain start would put into the first linearization): the angles Gauss-
-  // Newton starts from.
-  std::array<std::vector<double>, 2> start_theta;
-  std::vector<Eigen::Vector2d> arm_offset;
-  std::vector<Eigen::Vector2d> arm_offset_dot;  // central differences, one-sided at the ends
-  std::vector<char> stuck;
+// What every segment reads per log row (chain_inputs.h), with the model
+// mixture applied to its rows.
+struct BatchInputs : LogInputs {
   const ModelMixture* mixture = nullptr;  // (optional)
 };
-
-BatchInputs PrepareInputs(const TactileLog& log, const EstimatorOptions& options,
-                          const Model& model) {
-  const std::size_t n = log.samples.size();
-  BatchInputs in;
-  for (int j = 0; j < 2; ++j) {
-    std::vector<std::size_t> rows;
-    std::vector<double> readings;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double r = j == 0 ? log.samples[k].theta1 : log.samples[k].theta2;
-      if (!std::isnan(r)) {
-        rows.push_back(k);
-        readings.push_back(r);
-      }
-    }
-    in.start_theta[j].assign(n, std::nan(""));
-    if (readings.empty()) continue;
-    constexpr std::size_t kHalfWidth = 4;  // median of 9 readings
-    std::size_t next = 0;                  // first reading after row k
-    std::vector<double> window;
-    for (std::size_t k = 0; k < n; ++k) {
-      while (next < rows.size() && rows[next] <= k) ++next;
-      const std::size_t centre = next == 0 ? 0 : next - 1;
-      const std::size_t lo = centre >= kHalfWidth ? centre - kHalfWidth : 0;
-      const std::size_t hi = std::min(readings.size(), centre + kHalfWidth + 1);
-      window.assign(readings.begin() + static_cast<long>(lo),
-                    readings.begin() + static_cast<long>(hi));
-      std::nth_element(window.begin(), window.begin() + static_cast<long>(window.size() / 2),
-                       window.end());
-      in.start_theta[j][k] = window[window.size() / 2];
-    }
-  }
-  in.arm_offset.resize(n);
-  in.arm_offset_dot.resize(n, Eigen::Vector2d::Zero());
-  in.stuck.resize(n);
-  Eigen::Vector2d offset = model.arm_offset;
-  StuckSensorWatch stuck_watch(options.stuck_seconds);
-  for (std::size_t k = 0; k < n; ++k) {
-    const TactileSample& s = log.samples[k];
-    if (s.has_arm_offset()) offset = s.arm_offset;
-    in.arm_offset[k] = offset;
-    in.stuck[k] = stuck_watch.Add(s.t, {s.theta1, s.theta2});
-  }
-  for (std::size_t k = 0; k < n && n > 1; ++k) {
-    const std::size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? k : k + 1;
-    in.arm_offset_dot[k] =
-        ArmOffsetRate(log.samples[a].t, in.arm_offset[a], log.samples[b].t, in.arm_offset[b]);
-  }
-  return in;
-}
 
 // Rows [begin, end) are solved; rows [keep_begin, keep_end) are kept.
 struct Segment {
@@ -178,15 +118,8 @@ void SolveSegment(const Model& model, const EstimatorOptions& options, const Mot
   for (std::size_t k = segment.begin; k < segment.end; ++k) {
     const TactileSample& s = log.samples[k];
     const std::array<double, 2> reading = {s.theta1, s.theta2};
-    const Eigen::Vector2d guess = FirstAngleGuess({in.start_theta[0][k], in.start_theta[1][k]});
-    StateVector x = InitialState(model, guess, in.arm_offset[k]);
-    if (k > segment.begin) {
-      x.segment<2>(StateIndex::kSlip) =
-          previous.segment<2>(StateIndex::kSlip) +
-          Slip<double>(x.segment<2>(StateIndex::kL) - previous.segment<2>(StateIndex::kL),
-                       x.segment<2>(StateIndex::kTheta) - previous.segment<2>(StateIndex::kTheta),
-                       model.arm_radius);
-    }
+    Eigen::Vector2d guess;
+    const StateVector x = BatchStart(model, in, k, k > segment.begin ? &previous : nullptr, &guess);
     chain.Append(s.t, reading, in.arm_offset[k], k == segment.begin, guess, x, in.stuck[k] != 0);
     previous = x;
   }
@@ -253,21 +186,14 @@ double JoinDifference(const StateRow& a, const StateRow& b) {
 }
 
 // The samples over which a segment boundary's effect on the estimates
-// decays to about 1e-3 of its size, from the prior. Each angle's smoother
-// has a time constant of about lambda^(-1/(m + 1)) samples, lambda =
-// sqrt(q dt^(2m + 1)) / sigma (m = 1 constant velocity, 2 constant
-// acceleration), and its slowest decay (the complex poles' real part) is
-// about twice that: 18 time constants leave about 1e-3 of a boundary error
-// of a few sigma. (Measured: 1000 samples left 0.007 sigma on a 1 kHz
-// constant-acceleration angle whose time constant is 75 samples.)
+// decays to about 1e-3 of its size, from the prior: the smoother's slowest
+// decay (the complex poles' real part) is about twice its time constant
+// (PriorTimeConstantSamples), so 18 time constants leave about 1e-3 of a
+// boundary error of a few sigma. (Measured: 1000 samples left 0.007 sigma
+// on a 1 kHz constant-acceleration angle whose time constant is 75
+// samples.)
 std::size_t PriorOverlap(const MotionPrior& prior, double dt) {
-  double samples = 0.0;
-  for (int j = 0; j < 2; ++j) {
-    const int m = prior.model[j] == MotionModel::kConstantAcceleration ? 2 : 1;
-    const double lambda = std::sqrt(prior.psd(j) * std::pow(dt, 2 * m + 1)) / prior.reading_std(j);
-    if (!(lambda > 0.0)) return std::numeric_limits<std::size_t>::max();
-    samples = std::max(samples, 18.0 * std::pow(lambda, -1.0 / (m + 1)));
-  }
+  const double samples = 18.0 * PriorTimeConstantSamples(prior, dt);
   if (!(samples < 1e9)) return std::numeric_limits<std::size_t>::max();
   return std::max(kInitialSegmentOverlap, static_cast<std::size_t>(std::ceil(samples)));
 }
@@ -359,28 +285,11 @@ void ReportSegments(const std::vector<Segment>& segments,
   report->batch_join_sigmas = join_sigmas;
 }
 
-// The observer with the consider covariance added (consider_covariance.h). A row's term for
-// d needs row 0's state (d's origin), which the first segment gives last
-// (its covariances are visited backwards) while other segments' rows may
-// already be coming on other threads: rows before it wait, at most the
-// segments in flight.
-// Each sensor's mean interval between its readings (s); 1 for a sensor with
-// fewer than two.
-Eigen::Vector2d MeanReadingIntervals(const TactileLog& log) {
-  Eigen::Vector2d interval = Eigen::Vector2d::Ones();
-  for (int j = 0; j < 2; ++j) {
-    double first = 0.0, last = 0.0;
-    long readings = 0;
-    for (const TactileSample& s : log.samples) {
-      if (std::isnan(j == 0 ? s.theta1 : s.theta2)) continue;
-      if (readings++ == 0) first = s.t;
-      last = s.t;
-    }
-    if (readings > 1) interval(j) = (last - first) / static_cast<double>(readings - 1);
-  }
-  return interval;
-}
-
+// The observer with the consider covariance added (consider_covariance.h).
+// A row's term for d needs row 0's state (d's origin), which the first
+// segment gives last (its covariances are visited backwards) while other
+// segments' rows may already be coming on other threads: rows before it
+// wait, at most the segments in flight.
 class ObserverWithConsider {
  public:
   ObserverWithConsider(const ConsiderCovariance& consider, RowStateObserver observer)
@@ -430,8 +339,11 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
                    StateTrajectory* estimate, LogEstimationReport* report, std::string* error,
                    const ProgressCallback& progress, const RowStateObserver& given_observer) {
   const auto start = Clock::now();
+  BatchInputs in;
+  static_cast<LogInputs&>(in) = BuildLogInputs(model, log, options.stuck_seconds);
+  in.mixture = mixture;
   ConsiderCovariance consider(model);
-  consider.SetSmoothing(prior, MeanReadingIntervals(log));
+  consider.SetSmoothing(prior, in.reading_intervals);
   ObserverWithConsider observer_with_consider(consider, given_observer);
   RowStateObserver observer = given_observer;
   if (consider.enabled() && given_observer) {
@@ -441,16 +353,12 @@ bool EstimateBatch(const Model& model, const TactileLog& log, const EstimatorOpt
     };
   }
   const std::size_t n = log.samples.size();
-  BatchInputs in = PrepareInputs(log, options, model);
-  in.mixture = mixture;
   ReserveOnHugePages(n, &estimate->rows);
   estimate->rows.assign(n, StateRow());
   const std::size_t segment_samples =
       options.batch.segment_samples > 0 ? static_cast<std::size_t>(options.batch.segment_samples)
                                         : n;
-  const double dt = n > 1 ? (log.samples[n - 1].t - log.samples[0].t) / static_cast<double>(n - 1)
-                           : 1.0;
-  std::size_t overlap = std::min(PriorOverlap(prior, dt), segment_samples);
+  std::size_t overlap = std::min(PriorOverlap(prior, MeanSampleInterval(log)), segment_samples);
   std::vector<Segment> segments;
   std::vector<SegmentOutcome> outcomes;
   double join_sigmas = 0.0;

@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 
 #include "ceres/jet.h"
-#include "arm_offset_rate.h"
 #include "cradle/kinematics.h"
+#include "chain_inputs.h"
 #include "direct_estimator_internal.h"
 #include "consider_covariance.h"
 #include "estimate_row.h"
@@ -125,8 +126,6 @@ class LatestReadings {
     if (seen_ < 2) return {first_[0], first_[1]};
     return {last_, before_last_};
   }
-  // Readings at or before the rows passed so far.
-  std::size_t seen() const { return seen_; }
 
  private:
   std::size_t first_[2] = {0, 0};
@@ -178,38 +177,23 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
   auto reading = [&](int sensor, std::size_t row) {
     return sensor == 0 ? samples[row].theta1 : samples[row].theta2;
   };
-  // The arm offset: the latest logged value (the model's before the first),
-  // its rate the backward difference of the two latest logged values (zero
-  // before there are two; arm_offset_rate.h).
-  struct Offset {
-    Eigen::Vector2d value, rate;
-  };
-  const auto has_offset = [&](std::size_t k) { return samples[k].has_arm_offset(); };
-  const LatestReadings first_offsets(n, has_offset);
-  const auto offset_at = [&](LatestReadings* offsets, std::size_t k) {
-    const ReadingPair pair = offsets->Advance(k, has_offset(k));
-    Offset o{model.arm_offset, Eigen::Vector2d::Zero()};
-    if (offsets->seen() == 0) return o;
-    o.value = samples[pair.current].arm_offset;
-    if (offsets->seen() >= 2) {
-      o.rate = ArmOffsetRate(samples[pair.previous].t, samples[pair.previous].arm_offset,
-                             samples[pair.current].t, samples[pair.current].arm_offset);
-    }
-    return o;
-  };
+  // The arm offset (chain_inputs.h): the latest logged value (the model's
+  // before the first), its rate the backward difference of the two latest
+  // logged values (zero before there are two). Direct flags no stuck sensor.
+  const InputBuilder first_inputs(model.arm_offset, std::numeric_limits<double>::infinity());
   // The first solvable row, and its readings and offset (the reference of d).
   std::size_t reference = 0;
   std::array<std::size_t, 2> reference_reading{};
   Eigen::Vector2d reference_offset = model.arm_offset;
   {
     std::array<LatestReadings, 2> readings = first_readings;
-    LatestReadings offsets = first_offsets;
+    InputBuilder inputs = first_inputs;
     for (; reference < n; ++reference) {
       for (int sensor = 0; sensor < 2; ++sensor) {
         reference_reading[sensor] =
             readings[sensor].Advance(reference, has_reading(sensor, reference)).current;
       }
-      reference_offset = offset_at(&offsets, reference).value;
+      reference_offset = inputs.Add(samples[reference]).arm_offset;
       if (std::abs(ConstraintDeterminant(reading(0, reference_reading[0]),
                                          reading(1, reference_reading[1]))) >= model.min_abs_sin) {
         break;
@@ -250,17 +234,17 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
   // with their derivatives) are what the threads share.
   struct Cursor {
     std::array<LatestReadings, 2> readings;
-    LatestReadings offsets;
+    InputBuilder inputs;
   };
   std::vector<Cursor> piece_start;
   {
-    Cursor cursor{first_readings, first_offsets};
+    Cursor cursor{first_readings, first_inputs};
     for (std::size_t k = 0; k < n; ++k) {
       if (k % rows_per_piece == 0) piece_start.push_back(cursor);
       for (int sensor = 0; sensor < 2; ++sensor) {
         cursor.readings[sensor].Advance(k, has_reading(sensor, k));
       }
-      cursor.offsets.Advance(k, has_offset(k));
+      cursor.inputs.Add(samples[k]);
     }
   }
   const auto solve_piece = [&](std::size_t piece) {
@@ -268,7 +252,8 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
     const std::size_t end_row = std::min(n, (piece + 1) * rows_per_piece);
     for (std::size_t k = piece * rows_per_piece; k < end_row; ++k) {
       StateRow& row = out.rows[k];
-      const Offset offset = offset_at(&cursor.offsets, k);
+      const Eigen::Vector2d offset = cursor.inputs.Add(samples[k]).arm_offset;
+      const Eigen::Vector2d offset_rate = cursor.inputs.LoggedArmOffsetRate();
       row.t = samples[k].t;
       if (!samples[k].has_theta1()) row.flags |= StateFlag::kTheta1Missing;
       if (!samples[k].has_theta2()) row.flags |= StateFlag::kTheta2Missing;
@@ -288,7 +273,7 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
         dt(sensor) = samples[pair.current].t - samples[pair.previous].t;
       }
       std::array<Jet, kNumStateColumns> outputs;
-      solved[k] = RowOutputs(inputs, dt, model.arm_radius, offset.value, offset.rate,
+      solved[k] = RowOutputs(inputs, dt, model.arm_radius, offset, offset_rate,
                              reference_offset, model.min_abs_sin, &outputs);
       if (observer && solved[k]) {
         StateVector x;

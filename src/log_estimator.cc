@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "batch_estimator.h"
+#include "chain_inputs.h"
 #include "chain_problem.h"
 #include "csv.h"
 #include "time_unit.h"
@@ -71,9 +72,7 @@ bool EstimateFixedLag(const Model& model, const TactileLog& log, const Estimator
   const std::size_t n = log.samples.size();
   report->window_derived = options.window.size == 0;
   if (report->window_derived) {
-    const double dt =
-        n > 1 ? (log.samples[n - 1].t - log.samples[0].t) / static_cast<double>(n - 1) : 1.0;
-    options.window.size = WindowForPrior(prior, dt);
+    options.window.size = WindowForPrior(prior, internal::MeanSampleInterval(log));
   }
   report->window_samples = options.window.size;
   WindowEstimator estimator(model, options);

@@ -4,9 +4,9 @@
 // it fails, so that a rejected sample leaves the estimator exactly as it
 // was:
 //
-//   the window's own state   its readings' bookkeeping, the running q's
-//                            edge flags, the consider covariance
-//                            (WindowOwnState)
+//   the window's own state   its inputs' bookkeeping (chain_inputs.h), the
+//                            running q's edge flags, the consider
+//                            covariance (WindowOwnState)
 //   the chain's problem      the sample appended (removed again), the arm
 //                            offset rate of the one before it, the motion
 //                            prior and the marginalization prior
@@ -43,12 +43,12 @@
 #include <vector>
 
 #include "block_tridiagonal.h"
+#include "chain_inputs.h"
 #include "chain_problem.h"
 #include "chain_solution.h"
 #include "consider_covariance.h"
 #include "cradle/motion_prior.h"
 #include "gauss_newton.h"
-#include "stuck_sensor_watch.h"
 
 namespace cradle {
 namespace internal {
@@ -62,25 +62,16 @@ struct SampleSolveState {
 void SaveSampleStates(const ChainProblem& problem, std::vector<SampleSolveState>* saved);
 void RestoreSampleStates(const std::vector<SampleSolveState>& saved, ChainProblem* problem);
 
-// The arm offset's rate from its own history: the central difference at
-// the previous sample, the backward difference at the newest.
-struct ArmOffsetHistory {
-  bool valid = false;  // the sample before the previous one is known
-  double t = 0.0;
-  Eigen::Vector2d offset = Eigen::Vector2d::Zero();
-};
-
 // What a window update changes of the window estimator's own (outside its
 // chain): saved and put back whole, so a field added here is undone with
 // the rest.
 struct WindowOwnState {
   WindowOwnState(const Model& model, double stuck_seconds)
-      : consider(model), stuck_watch(stuck_seconds) {}
+      : consider(model), inputs(model.arm_offset, stuck_seconds) {}
 
-  ConsiderCovariance consider;     // the model's; d's origin once seen, the smoothing
+  ConsiderCovariance consider;        // the model's; d's origin once seen, the smoothing
   std::array<bool, 2> psd_at_edge{};  // the running q at its grid's edge
-  StuckSensorWatch stuck_watch;
-  ArmOffsetHistory history;
+  InputBuilder inputs;                // the samples so far: offsets, stuck watch, intervals
 };
 
 class UpdateTransaction {

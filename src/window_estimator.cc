@@ -6,13 +6,11 @@
 #include <cstdio>
 #include <sstream>
 
-#include "arm_offset_rate.h"
 #include "consider_covariance.h"
 #include "csv.h"
 #include "chain.h"
+#include "chain_inputs.h"
 #include "estimate_row.h"
-#include "sample_start.h"
-#include "stuck_sensor_watch.h"
 #include "time_unit.h"
 #include "motion_prior_tuner.h"
 
@@ -38,13 +36,8 @@ std::string SolveSummary::BriefReport() const {
 
 int WindowForPrior(const MotionPrior& prior, double dt) {
   using Window = EstimatorOptions::Window;
-  double samples = 0.0;
-  for (int j = 0; j < 2; ++j) {
-    const int m = prior.model[j] == MotionModel::kConstantAcceleration ? 2 : 1;
-    const double lambda = std::sqrt(prior.psd(j) * std::pow(dt, 2 * m + 1)) / prior.reading_std(j);
-    if (!(lambda > 0.0)) return Window::kMaxDerivedSamples;
-    samples = std::max(samples, Window::kMemoryTimeConstants * std::pow(lambda, -1.0 / (m + 1)));
-  }
+  const double samples =
+      Window::kMemoryTimeConstants * internal::PriorTimeConstantSamples(prior, dt);
   if (!(samples < Window::kMaxDerivedSamples)) return Window::kMaxDerivedSamples;
   return std::max(Window::kOnlineSamples, static_cast<int>(std::ceil(samples)));
 }
@@ -107,11 +100,9 @@ class WindowEstimator::Impl {
       }
       return false;
     };
-    const Eigen::Vector2d offset = sample.has_arm_offset() ? sample.arm_offset : last_offset_;
-    const std::array<double, 2> reading = {sample.theta1, sample.theta2};
     chain_.BeginUpdate(own_);
     RetunePrior();
-    AppendSample(sample.t, reading, offset);
+    AppendSample(sample);
     internal::ChainSolveResult result;
     if (!SolveWindow(&result, error)) return unit_or(RollBack());
     // d's origin is the log's first sample, re-estimated while it is in the
@@ -119,11 +110,11 @@ class WindowEstimator::Impl {
     internal::ConsiderCovariance& consider = own_.consider;
     if (consider.enabled()) {
       if (chain_.sample(0).first_of_log) consider.SetOrigin(chain_.Estimate(0));
-      consider.SetSmoothing(chain_.motion_prior(), MeanReadingIntervals(sample.t, reading));
+      consider.SetSmoothing(chain_.motion_prior(), own_.inputs.MeanReadingIntervals());
     }
     if (!MarginalizeLeaving(error)) return unit_or(RollBack());
     chain_.CommitUpdate();
-    Accept(sample.t, reading, offset);
+    Accept(sample);
     if (judging_unit) first_steps_s_ = std::move(steps_s);
     Summarize(result, std::chrono::steady_clock::now() - start);
     return true;
@@ -210,23 +201,14 @@ class WindowEstimator::Impl {
     if (NoticeablyDifferent(best, chain_.motion_prior())) chain_.SetMotionPrior(best);
   }
 
-  // The sample into the chain, started from the prediction of the newest
-  // estimate (the log's first from its readings), with the arm offset rates
-  // it changes.
-  void AppendSample(double t, const std::array<double, 2>& reading,
-                    const Eigen::Vector2d& offset) {
-    const bool stuck = own_.stuck_watch.Add(t, reading);
-    if (chain_.size() == 0) {
-      const Eigen::Vector2d guess = internal::FirstAngleGuess(reading);
-      chain_.Append(t, reading, offset, !started_, guess,
-                    internal::InitialState(model_, guess, offset), stuck);
-    } else {
-      const internal::ChainSample& last = chain_.sample(chain_.size() - 1);
-      const StateVector last_estimate = chain_.Estimate(chain_.size() - 1);
-      chain_.Append(t, reading, offset, false, Eigen::Vector2d::Zero(),
-                    internal::PredictState(model_, last_estimate, t - last.t, offset), stuck);
-    }
-    UpdateArmOffsetRates(t, offset);
+  // The sample into the chain (chain_inputs.h): started from the
+  // prediction of the newest estimate (the log's first from its readings),
+  // with the arm offset rates it changes.
+  void AppendSample(const TactileSample& sample) {
+    const internal::SampleInputs in = own_.inputs.Add(sample);
+    const StateVector newest =
+        chain_.size() == 0 ? StateVector::Zero() : chain_.Estimate(chain_.size() - 1);
+    internal::AppendOnline(model_, in, own_.inputs, newest, &chain_);
   }
 
   // The start (a window still filling, estimates far from their basin) is
@@ -252,35 +234,14 @@ class WindowEstimator::Impl {
   }
 
   // The update succeeded: the tuner takes the readings, the counts move on.
-  void Accept(double t, const std::array<double, 2>& reading, const Eigen::Vector2d& offset) {
+  void Accept(const TactileSample& sample) {
     if (tuned()) {
-      for (int j = 0; j < 2; ++j) {
-        if (!std::isnan(reading[j])) tuner_.Add(j, t, reading[j]);
-      }
+      if (sample.has_theta1()) tuner_.Add(0, sample.t, sample.theta1);
+      if (sample.has_theta2()) tuner_.Add(1, sample.t, sample.theta2);
     }
     ++accepted_;
     started_ = true;
-    last_t_ = t;
-    last_offset_ = offset;
-    for (int j = 0; j < 2; ++j) {
-      if (std::isnan(reading[j])) continue;
-      if (readings_[j]++ == 0) first_reading_t_[j] = t;
-      last_reading_t_[j] = t;
-    }
-  }
-
-  // Each sensor's mean interval between readings, counting this update's
-  // (s); 1 while a sensor has fewer than two.
-  Eigen::Vector2d MeanReadingIntervals(double t, const std::array<double, 2>& reading) const {
-    Eigen::Vector2d interval = Eigen::Vector2d::Ones();
-    for (int j = 0; j < 2; ++j) {
-      const int n = readings_[j] + (std::isnan(reading[j]) ? 0 : 1);
-      if (n > 1 && readings_[j] > 0) {
-        interval(j) = ((std::isnan(reading[j]) ? last_reading_t_[j] : t) - first_reading_t_[j]) /
-                      static_cast<double>(n - 1);
-      }
-    }
-    return interval;
+    last_t_ = sample.t;
   }
 
   void Summarize(const internal::ChainSolveResult& result,
@@ -289,7 +250,7 @@ class WindowEstimator::Impl {
     summary_.window_samples = static_cast<int>(chain_.size());
     summary_.motion_prior = chain_.motion_prior();
     summary_.motion_psd_at_limit = own_.psd_at_edge;
-    summary_.readings = readings_;
+    summary_.readings = own_.inputs.readings();
     summary_.solve_time_us = std::chrono::duration<double, std::micro>(elapsed).count();
   }
 
@@ -302,38 +263,17 @@ class WindowEstimator::Impl {
            ((a.reading_std - b.reading_std).array().abs() > 0.05 * b.reading_std.array()).any();
   }
 
-  void UpdateArmOffsetRates(double t, const Eigen::Vector2d& offset) {
-    const std::size_t n = chain_.size();
-    if (n >= 2) {
-      const internal::ChainSample& previous = chain_.sample(n - 2);
-      // arm_offset_rate.h's rule, as the samples come: the newest
-      // one-sided, the one before it now central.
-      chain_.SetArmOffsetRate(
-          n - 1, internal::ArmOffsetRate(previous.t, previous.arm_offset, t, offset));
-      internal::ArmOffsetHistory& history = own_.history;
-      if (history.valid) {
-        chain_.SetArmOffsetRate(
-            n - 2, internal::ArmOffsetRate(history.t, history.offset, t, offset));
-      }
-      history = {true, previous.t, previous.arm_offset};
-    }
-  }
-
   Model model_;
   EstimatorOptions options_;
   bool valid_ = false;
   std::string invalid_reason_;
   internal::Chain chain_;
   internal::WindowOwnState own_;  // what an update changes besides the chain
-  std::array<double, 2> first_reading_t_{};  // s, each sensor's first accepted reading
-  std::array<double, 2> last_reading_t_{};   // and its latest
   MotionPriorTuner tuner_;
   bool started_ = false;
   double last_t_ = 0.0;
   std::vector<double> first_steps_s_;  // the first kTimeUnitSteps between accepted samples
-  Eigen::Vector2d last_offset_ = model_.arm_offset;
   WindowEstimator::EstimateAdjustment adjustment_;  // (SetEstimateAdjustment)
-  std::array<int, 2> readings_{};      // readings accepted per sensor
   bool report_leaving_ = false;
   bool prior_fixed_ = false;
   long accepted_ = 0;  // samples accepted

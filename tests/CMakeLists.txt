@@ -28,6 +28,7 @@ add_executable(cradle_tests
   incremental_smoother_test.cc
   marginalization_test.cc
   update_transaction_test.cc
+  chain_inputs_test.cc
   sample_start_test.cc
   estimate_row_test.cc
   consider_covariance_test.cc

@@ -13,6 +13,7 @@
 
 #include "ceres/ceres.h"
 #include "chain.h"
+#include "chain_inputs.h"
 #include "chain_problem.h"
 #include "chain_solution.h"
 #include "cradle/tactile_log.h"
@@ -32,34 +33,29 @@ bool SameBits(const T& a, const T& b) {
   return std::memcmp(&a, &b, sizeof(T)) == 0;
 }
 
+// The newest sample's estimate, which the window predicts the next one
+// from: its state, plus its pending step in a Chain.
+inline StateVector NewestEstimate(const Chain& chain) { return chain.Estimate(chain.size() - 1); }
+inline StateVector NewestEstimate(const ChainProblem& problem) {
+  return problem.sample(problem.size() - 1).x;
+}
+
 // Appends sample k of a log to a chain (Chain or ChainProblem) the way the
-// online window does: the first from its readings (FirstAngleGuess,
-// InitialState), the others predicted from the newest (PredictState), with
-// the arm offset rate by backward differences.
+// online window does (AppendOnline, its inputs from the log's samples up to
+// k).
 template <typename ChainLike>
 void AppendLikeTheWindow(const Model& model, const TactileLog& log, std::size_t k,
                          ChainLike* chain) {
-  const TactileSample& s = log.samples[k];
-  const std::array<double, 2> reading = {s.theta1, s.theta2};
-  const Eigen::Vector2d offset = s.has_arm_offset() ? s.arm_offset : model.arm_offset;
-  if (chain->size() == 0) {
-    const Eigen::Vector2d guess = FirstAngleGuess(reading);
-    chain->Append(s.t, reading, offset, true, guess, InitialState(model, guess, offset), false);
-    return;
-  }
-  // t and the offset copied first: appending may move the samples (their
-  // storage grows); newest.x is read as an argument, before the call.
-  const ChainSample& newest = chain->sample(chain->size() - 1);
-  const double last_t = newest.t;
-  const Eigen::Vector2d last_offset = newest.arm_offset;
-  chain->Append(s.t, reading, offset, false, Eigen::Vector2d::Zero(),
-                PredictState(model, newest.x, s.t - last_t, offset), false);
-  chain->SetArmOffsetRate(chain->size() - 1, (offset - last_offset) / (s.t - last_t));
+  InputBuilder inputs(model.arm_offset, EstimatorOptions().stuck_seconds);
+  for (std::size_t i = 0; i < k; ++i) inputs.Add(log.samples[i]);
+  const SampleInputs in = inputs.Add(log.samples[k]);
+  const StateVector newest = chain->size() == 0 ? StateVector::Zero() : NewestEstimate(*chain);
+  AppendOnline(model, in, inputs, newest, chain);
 }
 
-// Feeds samples [0, n) of a log to a chain the way the online window does
-// (predicted start, arm offset rate by backward differences, a few
-// Gauss-Newton steps per sample), marginalizing beyond `window` samples.
+// Feeds samples [from, n) of a log to a chain the way the online window
+// does (AppendLikeTheWindow, a few Gauss-Newton steps per sample),
+// marginalizing beyond `window` samples.
 // `after_solve`, when given, sees each solve's result before the oldest
 // sample leaves.
 inline void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,

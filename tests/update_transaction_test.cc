@@ -6,6 +6,7 @@
 #include "update_transaction.h"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -250,6 +251,7 @@ class FailedUpdateTest : public ::testing::TestWithParam<bool> {
     for (auto* own : {&own_, &twin_own_}) {
       own->reset(new WindowOwnState(scenario_.model, 2.0));
       (*own)->consider.SetOrigin(chain_->Estimate(0));
+      for (std::size_t k = 0; k < kFed; ++k) (*own)->inputs.Add(sim_.log.samples[k]);
     }
     ASSERT_TRUE(chain_->has_prior()) << "the case under test";
   }
@@ -262,8 +264,9 @@ class FailedUpdateTest : public ::testing::TestWithParam<bool> {
     EXPECT_EQ(chain_->transaction_state(), UpdateTransaction::State::kUpdateOpen);
     const TactileSample& s = sim_.log.samples[kFed];
     own_->psd_at_edge = {true, true};
-    own_->stuck_watch.Add(s.t, {s.theta1, s.theta2});
-    own_->history = {true, s.t, Eigen::Vector2d(1.0, 2.0)};
+    TactileSample moved = s;
+    moved.arm_offset = Eigen::Vector2d(-0.5, 0.1);
+    own_->inputs.Add(moved);
     MotionPrior other = MixedPrior(scenario_.model, 30.0, 0.2);
     other.model[0] = MotionModel::kConstantVelocity;
     other.psd(0) = 0.5;
@@ -283,21 +286,29 @@ class FailedUpdateTest : public ::testing::TestWithParam<bool> {
     ASSERT_EQ(chain_->transaction_state(), UpdateTransaction::State::kNothing);
     ExpectChainsAgree();
     EXPECT_EQ(own_->psd_at_edge, twin_own_->psd_at_edge);
-    EXPECT_EQ(own_->history.valid, twin_own_->history.valid);
-    EXPECT_TRUE(SameBits(own_->history.t, twin_own_->history.t));
-    EXPECT_TRUE(SameBits(own_->history.offset, twin_own_->history.offset));
+    EXPECT_EQ(own_->inputs.samples(), twin_own_->inputs.samples());
+    EXPECT_EQ(own_->inputs.readings(), twin_own_->inputs.readings());
+    EXPECT_TRUE(SameBits(own_->inputs.MeanReadingIntervals(),
+                         twin_own_->inputs.MeanReadingIntervals()));
     // The consider covariance at the newest estimate, as a row would get it.
     const StateVector x = chain_->Estimate(chain_->size() - 1);
     StateMatrix a = chain_->NewestCovariance(), b = a;
     ASSERT_TRUE(own_->consider.Add(x, false, &a, nullptr));
     ASSERT_TRUE(twin_own_->consider.Add(x, false, &b, nullptr));
     EXPECT_TRUE(SameBits(a, b)) << "the consider covariance";
-    // The stuck watch: the same readings held from here on flag at the same
-    // sample.
-    const TactileSample& s = sim_.log.samples[kFed];
-    for (double t = s.t; t < s.t + 3.0; t += 0.25) {
-      ASSERT_EQ(own_->stuck_watch.Add(t, {s.theta1, s.theta2}),
-                twin_own_->stuck_watch.Add(t, {s.theta1, s.theta2}))
+    // The inputs: the same readings held from here on (without an arm
+    // offset) give the same offsets and rates, and flag a stuck sensor at
+    // the same sample.
+    TactileSample held = sim_.log.samples[kFed];
+    held.arm_offset.setConstant(std::nan(""));
+    const double from_t = held.t;
+    for (double t = from_t; t < from_t + 3.0; t += 0.25) {
+      held.t = t;
+      const SampleInputs mine = own_->inputs.Add(held), twins = twin_own_->inputs.Add(held);
+      ASSERT_EQ(mine.stuck, twins.stuck) << "t = " << t;
+      ASSERT_TRUE(SameBits(mine.arm_offset, twins.arm_offset)) << "t = " << t;
+      ASSERT_TRUE(SameBits(own_->inputs.PreviousArmOffsetRate(),
+                           twin_own_->inputs.PreviousArmOffsetRate()))
           << "t = " << t;
     }
     for (auto* chain : {&chain_, &twin_}) {
