@@ -1,15 +1,16 @@
 // Internal: the arm offset's rate at a sample, which eq. 17 needs and the
 // log does not give.
 //
-// Batch (batch_estimator.cc) and the online / fixed-lag window
-// (window_estimator.cc) take the difference quotient of the offsets held at
-// the sample's neighbours, (r_(k+1) - r_(k-1)) / (t_(k+1) - t_(k-1)),
-// one-sided where a neighbour is missing: at the log's ends, and online at
-// the newest sample until the next one arrives, when it becomes central.
+// Both rules are applied in one place, InputBuilder (chain_inputs.h).
+// Batch and the online / fixed-lag window take the difference quotient of
+// the offsets held at the sample's neighbours, (r_(k+1) - r_(k-1)) /
+// (t_(k+1) - t_(k-1)), one-sided where a neighbour is missing: at the log's
+// ends, and online at the newest sample until the next one arrives, when
+// it becomes central (online, the log's first sample keeps a rate of zero).
 //
-// Direct (direct_estimator.cc) deliberately takes the backward difference of
-// the two latest logged offsets instead: like the paper's per-sample solve,
-// a row uses only the readings up to it. Both are this one quotient.
+// Direct deliberately takes the backward difference of the two latest
+// logged offsets instead: like the paper's per-sample solve, a row uses
+// only the readings up to it. Both are this one quotient.
 #ifndef CRADLE_SRC_ARM_OFFSET_RATE_H_
 #define CRADLE_SRC_ARM_OFFSET_RATE_H_
 
