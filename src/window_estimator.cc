@@ -6,13 +6,11 @@
 #include <cstdio>
 #include <sstream>
 
-#include "arm_offset_rate.h"
 #include "consider_covariance.h"
 #include "csv.h"
 #include "chain.h"
+#include "chain_inputs.h"
 #include "estimate_row.h"
-#include "sample_start.h"
-#include "stuck_sensor_watch.h"
 #include "time_unit.h"
 #include "motion_prior_tuner.h"
 
@@ -38,13 +36,8 @@ std::string SolveSummary::BriefReport() const {
 
 int WindowForPrior(const MotionPrior& prior, double dt) {
   using Window = EstimatorOptions::Window;
-  double samples = 0.0;
-  for (int j = 0; j < 2; ++j) {
-    const int m = prior.model[j] == MotionModel::kConstantAcceleration ? 2 : 1;
-    const double lambda = std::sqrt(prior.psd(j) * std::pow(dt, 2 * m + 1)) / prior.reading_std(j);
-    if (!(lambda > 0.0)) return Window::kMaxDerivedSamples;
-    samples = std::max(samples, Window::kMemoryTimeConstants * std::pow(lambda, -1.0 / (m + 1)));
-  }
+  const double samples =
+      Window::kMemoryTimeConstants * internal::PriorTimeConstantSamples(prior, dt);
   if (!(samples < Window::kMaxDerivedSamples)) return Window::kMaxDerivedSamples;
   return std::max(Window::kOnlineSamples, static_cast<int>(std::ceil(samples)));
 }
@@ -65,7 +58,7 @@ class WindowEstimator::Impl {
       : model_(model),
         options_(WithOnlineWindow(given_options)),
         chain_(model, options_),
-        consider_(model),
+        own_(model, options_.stuck_seconds),
         tuner_(model.theta_std, internal::TunedModels(options_), options_.prior.estimate_theta_std,
                model.taxel_pitch / std::sqrt(12.0)) {
     chain_.set_incremental(options_.window.incremental);
@@ -76,9 +69,10 @@ class WindowEstimator::Impl {
     valid_ = model.IsValid(&invalid_reason_) && options_.IsValid(&invalid_reason_);
   }
 
-  // Transactional: every change is tentative until the solve and the
-  // marginalization have both succeeded; on any failure each one is undone,
-  // so a rejected sample leaves the estimator exactly as it was.
+  // Transactional (update_transaction.h): every change is tentative until
+  // the solve and the marginalization have both succeeded; on any failure
+  // the update is rolled back, so a rejected sample leaves the estimator
+  // exactly as it was.
   bool Update(const TactileSample& sample, std::string* error) {
     const auto start = std::chrono::steady_clock::now();
     if (!valid_) {
@@ -106,26 +100,21 @@ class WindowEstimator::Impl {
       }
       return false;
     };
-    const Eigen::Vector2d offset = sample.has_arm_offset() ? sample.arm_offset : last_offset_;
-    const std::array<double, 2> reading = {sample.theta1, sample.theta2};
-    const UpdateUndo undo = SaveForUndo();
+    chain_.BeginUpdate(own_);
     RetunePrior();
-    AppendSample(sample.t, reading, offset);
+    AppendSample(sample);
     internal::ChainSolveResult result;
-    if (!SolveWindow(&result, error)) return unit_or(RollBack(undo));
-    const internal::ConsiderCovariance consider_before = consider_;
+    if (!SolveWindow(&result, error)) return unit_or(RollBack());
     // d's origin is the log's first sample, re-estimated while it is in the
     // window: the row it is reported with gets no term for d.
-    if (consider_.enabled()) {
-      if (chain_.sample(0).first_of_log) consider_.SetOrigin(chain_.Estimate(0));
-      consider_.SetSmoothing(chain_.motion_prior(), MeanReadingIntervals(sample.t, reading));
+    internal::ConsiderCovariance& consider = own_.consider;
+    if (consider.enabled()) {
+      if (chain_.sample(0).first_of_log) consider.SetOrigin(chain_.Estimate(0));
+      consider.SetSmoothing(chain_.motion_prior(), own_.inputs.MeanReadingIntervals());
     }
-    if (!MarginalizeLeaving(error)) {
-      chain_.RevertSolve();
-      consider_ = consider_before;
-      return unit_or(RollBack(undo));
-    }
-    Accept(sample.t, reading, offset);
+    if (!MarginalizeLeaving(error)) return unit_or(RollBack());
+    chain_.CommitUpdate();
+    Accept(sample);
     if (judging_unit) first_steps_s_ = std::move(steps_s);
     Summarize(result, std::chrono::steady_clock::now() - start);
     return true;
@@ -144,9 +133,11 @@ class WindowEstimator::Impl {
     // The newest sample's estimate is the filter's; older ones are smoothed
     // (fully so by the time they leave a derived window).
     const bool newest = i + 1 == chain_.size();
-    consider_.Add(estimate->state, newest, &estimate->covariance, &estimate->row);
+    own_.consider.Add(estimate->state, newest, &estimate->covariance, &estimate->row);
     estimate->row.flags = internal::SampleFlags(s, estimate->state, model_);
-    if (psd_at_edge_[0] || psd_at_edge_[1]) estimate->row.flags |= StateFlag::kMotionPsdAtLimit;
+    if (own_.psd_at_edge[0] || own_.psd_at_edge[1]) {
+      estimate->row.flags |= StateFlag::kMotionPsdAtLimit;
+    }
     return true;
   }
 
@@ -190,41 +181,9 @@ class WindowEstimator::Impl {
     return false;
   }
 
-  // The arm offset's rate from its own history: the central difference at
-  // the previous sample, the backward difference at the newest.
-  struct ArmOffsetHistory {
-    bool valid = false;  // the sample before the previous one is known
-    double t = 0.0;
-    Eigen::Vector2d offset = Eigen::Vector2d::Zero();
-  };
-  // What an update changes outside the chain's own undo (chain_undo.h), as
-  // it was before the update.
-  struct UpdateUndo {
-    MotionPrior motion_prior;
-    LinearPrior marginal_prior;
-    std::array<bool, 2> psd_at_edge;
-    internal::StuckSensorWatch stuck_watch;
-    ArmOffsetHistory history;
-    bool had_newest = false;  // a sample was in the window before the update
-    Eigen::Vector2d newest_arm_offset_rate = Eigen::Vector2d::Zero();  // that sample's
-  };
-  UpdateUndo SaveForUndo() const {
-    UpdateUndo undo{chain_.motion_prior(), chain_.prior(), psd_at_edge_, stuck_watch_, history_};
-    undo.had_newest = chain_.size() > 0;
-    if (undo.had_newest) undo.newest_arm_offset_rate = chain_.sample(chain_.size() - 1).arm_offset_dot;
-    return undo;
-  }
   // Puts back what the update changed; returns false (the update's result).
-  bool RollBack(const UpdateUndo& undo) {
-    chain_.RemoveNewest();
-    if (undo.had_newest) chain_.SetArmOffsetRate(chain_.size() - 1, undo.newest_arm_offset_rate);
-    history_ = undo.history;
-    if (chain_.motion_prior() != undo.motion_prior) {
-      chain_.SetMotionPrior(undo.motion_prior);
-      chain_.RestorePrior(undo.marginal_prior);
-    }
-    psd_at_edge_ = undo.psd_at_edge;
-    stuck_watch_ = undo.stuck_watch;
+  bool RollBack() {
+    chain_.RollbackUpdate(&own_);
     return false;
   }
 
@@ -238,27 +197,18 @@ class WindowEstimator::Impl {
   void RetunePrior() {
     if (!tuned() || accepted_ % kPriorCheckInterval != 0) return;
     const MotionPrior best = tuner_.Choose(starting_prior_, options_.prior.motion_psd > 0.0,
-                                           kOnlinePsdMinReadings, &psd_at_edge_);
+                                           kOnlinePsdMinReadings, &own_.psd_at_edge);
     if (NoticeablyDifferent(best, chain_.motion_prior())) chain_.SetMotionPrior(best);
   }
 
-  // The sample into the chain, started from the prediction of the newest
-  // estimate (the log's first from its readings), with the arm offset rates
-  // it changes.
-  void AppendSample(double t, const std::array<double, 2>& reading,
-                    const Eigen::Vector2d& offset) {
-    const bool stuck = stuck_watch_.Add(t, reading);
-    if (chain_.size() == 0) {
-      const Eigen::Vector2d guess = internal::FirstAngleGuess(reading);
-      chain_.Append(t, reading, offset, !started_, guess,
-                    internal::InitialState(model_, guess, offset), stuck);
-    } else {
-      const internal::ChainSample& last = chain_.sample(chain_.size() - 1);
-      const StateVector last_estimate = chain_.Estimate(chain_.size() - 1);
-      chain_.Append(t, reading, offset, false, Eigen::Vector2d::Zero(),
-                    internal::PredictState(model_, last_estimate, t - last.t, offset), stuck);
-    }
-    UpdateArmOffsetRates(t, offset);
+  // The sample into the chain (chain_inputs.h): started from the
+  // prediction of the newest estimate (the log's first from its readings),
+  // with the arm offset rates it changes.
+  void AppendSample(const TactileSample& sample) {
+    const internal::SampleInputs in = own_.inputs.Add(sample);
+    const StateVector newest =
+        chain_.size() == 0 ? StateVector::Zero() : chain_.Estimate(chain_.size() - 1);
+    internal::AppendOnline(model_, in, own_.inputs, newest, &chain_);
   }
 
   // The start (a window still filling, estimates far from their basin) is
@@ -284,35 +234,14 @@ class WindowEstimator::Impl {
   }
 
   // The update succeeded: the tuner takes the readings, the counts move on.
-  void Accept(double t, const std::array<double, 2>& reading, const Eigen::Vector2d& offset) {
+  void Accept(const TactileSample& sample) {
     if (tuned()) {
-      for (int j = 0; j < 2; ++j) {
-        if (!std::isnan(reading[j])) tuner_.Add(j, t, reading[j]);
-      }
+      if (sample.has_theta1()) tuner_.Add(0, sample.t, sample.theta1);
+      if (sample.has_theta2()) tuner_.Add(1, sample.t, sample.theta2);
     }
     ++accepted_;
     started_ = true;
-    last_t_ = t;
-    last_offset_ = offset;
-    for (int j = 0; j < 2; ++j) {
-      if (std::isnan(reading[j])) continue;
-      if (readings_[j]++ == 0) first_reading_t_[j] = t;
-      last_reading_t_[j] = t;
-    }
-  }
-
-  // Each sensor's mean interval between readings, counting this update's
-  // (s); 1 while a sensor has fewer than two.
-  Eigen::Vector2d MeanReadingIntervals(double t, const std::array<double, 2>& reading) const {
-    Eigen::Vector2d interval = Eigen::Vector2d::Ones();
-    for (int j = 0; j < 2; ++j) {
-      const int n = readings_[j] + (std::isnan(reading[j]) ? 0 : 1);
-      if (n > 1 && readings_[j] > 0) {
-        interval(j) = ((std::isnan(reading[j]) ? last_reading_t_[j] : t) - first_reading_t_[j]) /
-                      static_cast<double>(n - 1);
-      }
-    }
-    return interval;
+    last_t_ = sample.t;
   }
 
   void Summarize(const internal::ChainSolveResult& result,
@@ -320,8 +249,8 @@ class WindowEstimator::Impl {
     static_cast<SolveResult&>(summary_) = result;
     summary_.window_samples = static_cast<int>(chain_.size());
     summary_.motion_prior = chain_.motion_prior();
-    summary_.motion_psd_at_limit = psd_at_edge_;
-    summary_.readings = readings_;
+    summary_.motion_psd_at_limit = own_.psd_at_edge;
+    summary_.readings = own_.inputs.readings();
     summary_.solve_time_us = std::chrono::duration<double, std::micro>(elapsed).count();
   }
 
@@ -334,40 +263,17 @@ class WindowEstimator::Impl {
            ((a.reading_std - b.reading_std).array().abs() > 0.05 * b.reading_std.array()).any();
   }
 
-  void UpdateArmOffsetRates(double t, const Eigen::Vector2d& offset) {
-    const std::size_t n = chain_.size();
-    if (n >= 2) {
-      const internal::ChainSample& previous = chain_.sample(n - 2);
-      // arm_offset_rate.h's rule, as the samples come: the newest
-      // one-sided, the one before it now central.
-      chain_.SetArmOffsetRate(
-          n - 1, internal::ArmOffsetRate(previous.t, previous.arm_offset, t, offset));
-      if (history_.valid) {
-        chain_.SetArmOffsetRate(
-            n - 2, internal::ArmOffsetRate(history_.t, history_.offset, t, offset));
-      }
-      history_ = {true, previous.t, previous.arm_offset};
-    }
-  }
-
   Model model_;
   EstimatorOptions options_;
   bool valid_ = false;
   std::string invalid_reason_;
   internal::Chain chain_;
-  internal::ConsiderCovariance consider_;  // the model's; d's origin once seen
-  std::array<double, 2> first_reading_t_{};  // s, each sensor's first accepted reading
-  std::array<double, 2> last_reading_t_{};   // and its latest
+  internal::WindowOwnState own_;  // what an update changes besides the chain
   MotionPriorTuner tuner_;
-  internal::StuckSensorWatch stuck_watch_{options_.stuck_seconds};
   bool started_ = false;
   double last_t_ = 0.0;
   std::vector<double> first_steps_s_;  // the first kTimeUnitSteps between accepted samples
-  Eigen::Vector2d last_offset_ = model_.arm_offset;
-  ArmOffsetHistory history_;
-  std::array<bool, 2> psd_at_edge_{};  // the running q at its grid's edge
   WindowEstimator::EstimateAdjustment adjustment_;  // (SetEstimateAdjustment)
-  std::array<int, 2> readings_{};      // readings accepted per sensor
   bool report_leaving_ = false;
   bool prior_fixed_ = false;
   long accepted_ = 0;  // samples accepted

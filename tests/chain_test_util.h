@@ -13,14 +13,15 @@
 
 #include "ceres/ceres.h"
 #include "chain.h"
+#include "chain_inputs.h"
 #include "chain_problem.h"
 #include "chain_solution.h"
-#include "chain_undo.h"
 #include "cradle/tactile_log.h"
 #include "gauss_newton.h"
 #include "gtest/gtest.h"
 #include "incremental_smoother.h"
 #include "sample_start.h"
+#include "update_transaction.h"
 
 namespace cradle {
 namespace internal {
@@ -32,34 +33,29 @@ bool SameBits(const T& a, const T& b) {
   return std::memcmp(&a, &b, sizeof(T)) == 0;
 }
 
+// The newest sample's estimate, which the window predicts the next one
+// from: its state, plus its pending step in a Chain.
+inline StateVector NewestEstimate(const Chain& chain) { return chain.Estimate(chain.size() - 1); }
+inline StateVector NewestEstimate(const ChainProblem& problem) {
+  return problem.sample(problem.size() - 1).x;
+}
+
 // Appends sample k of a log to a chain (Chain or ChainProblem) the way the
-// online window does: the first from its readings (FirstAngleGuess,
-// InitialState), the others predicted from the newest (PredictState), with
-// the arm offset rate by backward differences.
+// online window does (AppendOnline, its inputs from the log's samples up to
+// k).
 template <typename ChainLike>
 void AppendLikeTheWindow(const Model& model, const TactileLog& log, std::size_t k,
                          ChainLike* chain) {
-  const TactileSample& s = log.samples[k];
-  const std::array<double, 2> reading = {s.theta1, s.theta2};
-  const Eigen::Vector2d offset = s.has_arm_offset() ? s.arm_offset : model.arm_offset;
-  if (chain->size() == 0) {
-    const Eigen::Vector2d guess = FirstAngleGuess(reading);
-    chain->Append(s.t, reading, offset, true, guess, InitialState(model, guess, offset), false);
-    return;
-  }
-  // t and the offset copied first: appending may move the samples (their
-  // storage grows); newest.x is read as an argument, before the call.
-  const ChainSample& newest = chain->sample(chain->size() - 1);
-  const double last_t = newest.t;
-  const Eigen::Vector2d last_offset = newest.arm_offset;
-  chain->Append(s.t, reading, offset, false, Eigen::Vector2d::Zero(),
-                PredictState(model, newest.x, s.t - last_t, offset), false);
-  chain->SetArmOffsetRate(chain->size() - 1, (offset - last_offset) / (s.t - last_t));
+  InputBuilder inputs(model.arm_offset, EstimatorOptions().stuck_seconds);
+  for (std::size_t i = 0; i < k; ++i) inputs.Add(log.samples[i]);
+  const SampleInputs in = inputs.Add(log.samples[k]);
+  const StateVector newest = chain->size() == 0 ? StateVector::Zero() : NewestEstimate(*chain);
+  AppendOnline(model, in, inputs, newest, chain);
 }
 
-// Feeds samples [0, n) of a log to a chain the way the online window does
-// (predicted start, arm offset rate by backward differences, a few
-// Gauss-Newton steps per sample), marginalizing beyond `window` samples.
+// Feeds samples [from, n) of a log to a chain the way the online window
+// does (AppendLikeTheWindow, a few Gauss-Newton steps per sample),
+// marginalizing beyond `window` samples.
 // `after_solve`, when given, sees each solve's result before the oldest
 // sample leaves.
 inline void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::size_t n,
@@ -82,48 +78,30 @@ inline void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::si
   }
 }
 
-// The rooms of a chain (chain.h) driven one by one, as Chain drives them,
-// so that a test can look at the problem, the solution and the undo between
-// the steps. The commits mirror Chain's (chain.cc).
+// The rooms of a chain (chain.h) driven one by one, by the solves Chain
+// runs (SolveInTransaction, UpdateInTransaction), so that a test can look at
+// the problem, the solution and the transaction between the steps.
 struct ChainRooms {
   ChainRooms(const Model& model, const EstimatorOptions& options) : problem(model, options) {}
 
-  // A full solve (collecting the unary terms, as an incremental chain's),
-  // committed when it succeeds and `commit` (as Chain::Solve commits), rolled
-  // back when it fails.
-  bool FullSolve(int max_iterations, bool commit, ChainSolveResult* result, std::string* error) {
-    undo.BeginFullSolve(problem, &solution);
-    GaussNewtonSolver solver(&problem, &workspace, true, true);
-    if (!solver.Solve(max_iterations, result, error)) {
-      undo.Rollback(&problem, &solution);
-      return false;
-    }
-    if (commit) {
-      CommitFullSolve(problem, solver.factorized_as_linearized(), true, &workspace, &solution,
-                      &undo);
-    }
-    return true;
+  // A full solve collecting the unary terms (as an incremental chain's),
+  // committed when it succeeds, rolled back when it fails.
+  bool FullSolve(int max_iterations, ChainSolveResult* result, std::string* error) {
+    return SolveInTransaction(max_iterations, true, true, &problem, &solution, &workspace,
+                              &transaction, result, error);
   }
 
-  // An incremental update of the newest sample, committed when it solves
-  // and `commit`; rolled back otherwise.
-  IncrementalOutcome Incremental(const IncrementalSettings& settings, bool commit,
-                                 ChainSolveResult* result, std::string* error) {
-    undo.BeginIncremental(problem, &solution);
-    const IncrementalOutcome outcome =
-        UpdateIncrementally(settings, &problem, &solution, &undo, result, error);
-    if (outcome != IncrementalOutcome::kSolved) {
-      undo.Rollback(&problem, &solution);
-    } else if (commit) {
-      undo.CommitIncremental();
-    }
-    return outcome;
+  // An incremental update of the newest sample, committed when it solves,
+  // rolled back otherwise.
+  IncrementalOutcome Incremental(const IncrementalSettings& settings, ChainSolveResult* result,
+                                 std::string* error) {
+    return UpdateInTransaction(settings, &problem, &solution, &transaction, result, error);
   }
 
   ChainProblem problem;
   ChainSolution solution;
   GaussNewtonWorkspace workspace;
-  ChainUndo undo;
+  UpdateTransaction transaction;
 };
 
 // theta1 under the constant-acceleration prior (q_acceleration, rad^2/s^5),
@@ -146,7 +124,7 @@ inline void SolveThenAppendOne(const Model& model, const TactileLog& log, std::s
   for (std::size_t k = 0; k < samples; ++k) AppendLikeTheWindow(model, log, k, &rooms->problem);
   ChainSolveResult result;
   std::string error;
-  ASSERT_TRUE(rooms->FullSolve(5, true, &result, &error)) << error;
+  ASSERT_TRUE(rooms->FullSolve(5, &result, &error)) << error;
   AppendLikeTheWindow(model, log, samples, &rooms->problem);
 }
 
