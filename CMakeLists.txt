@@ -72,14 +72,14 @@ set(CRADLE_HIDDEN_PROPERTIES
 # pieces it calls; libcradle and libcradle_tools each hold their own hidden
 # copy.
 add_library(cradle_util STATIC
-  src/csv.cc
-  src/atomic_file.cc
-  src/output_checks.cc
-  src/parallel_for.cc
-  src/output_stream.cc
-  src/yaml_util.cc
-  src/median.cc
-  src/normal_cdf.cc
+  src/util/csv.cc
+  src/util/atomic_file.cc
+  src/util/output_checks.cc
+  src/util/parallel_for.cc
+  src/util/output_stream.cc
+  src/util/yaml_util.cc
+  src/util/median.cc
+  src/util/normal_cdf.cc
 )
 target_include_directories(cradle_util PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
@@ -93,35 +93,35 @@ set_target_properties(cradle_util PROPERTIES ${CRADLE_HIDDEN_PROPERTIES} EXPORT_
 # libcradle is what a robot links into its control process: the model, the
 # kinematics, the estimators and the file formats they read and write.
 add_library(cradle_objects OBJECT
-  src/kinematics.cc
-  src/estimator_options.cc
-  src/model.cc
-  src/tactile_log.cc
-  src/state_file.cc
-  src/state.cc
-  src/direct_estimator.cc
-  src/block_tridiagonal.cc
-  src/motion_prior.cc
-  src/model_mixture.cc
-  src/motion_prior_tuner.cc
-  src/solver_faults.cc
-  src/sample_start.cc
-  src/estimate_row.cc
-  src/consider_covariance.cc
-  src/gauss_newton.cc
-  src/incremental_smoother.cc
-  src/marginalization.cc
-  src/update_transaction.cc
-  src/chain_inputs.cc
-  src/chain.cc
-  src/chain_problem.cc
-  src/window_estimator.cc
-  src/time_unit.cc
-  src/batch_estimator.cc
-  src/log_estimator.cc
-  src/contact_forces.cc
-  src/slip_events.cc
-  src/force_file.cc
+  src/model/kinematics.cc
+  src/model/estimator_options.cc
+  src/model/model.cc
+  src/model/tactile_log.cc
+  src/model/state_file.cc
+  src/model/state.cc
+  src/estimators/direct_estimator.cc
+  src/solver/block_tridiagonal.cc
+  src/model/motion_prior.cc
+  src/estimators/model_mixture.cc
+  src/estimators/motion_prior_tuner.cc
+  src/solver/solver_faults.cc
+  src/solver/sample_start.cc
+  src/solver/estimate_row.cc
+  src/solver/consider_covariance.cc
+  src/solver/gauss_newton.cc
+  src/solver/incremental_smoother.cc
+  src/solver/marginalization.cc
+  src/solver/update_transaction.cc
+  src/solver/chain_inputs.cc
+  src/solver/chain.cc
+  src/solver/chain_problem.cc
+  src/estimators/window_estimator.cc
+  src/model/time_unit.cc
+  src/estimators/batch_estimator.cc
+  src/estimators/log_estimator.cc
+  src/model/contact_forces.cc
+  src/model/slip_events.cc
+  src/model/force_file.cc
 )
 target_link_libraries(cradle_objects PRIVATE cradle_util Ceres::ceres)
 target_compile_options(cradle_objects PRIVATE ${CRADLE_WARNINGS})
@@ -131,7 +131,7 @@ set_target_properties(cradle_objects PROPERTIES ${CRADLE_HIDDEN_PROPERTIES})
 # changes: cradle never enables floating-point traps. Its AVX-512 copy of
 # those loops gives the baseline's bits only without a * b + c contracted
 # into one rounding (FMA; AVX2 alone has none).
-set_source_files_properties(src/motion_prior_tuner.cc PROPERTIES
+set_source_files_properties(src/estimators/motion_prior_tuner.cc PROPERTIES
   COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-fno-trapping-math;-ffp-contract=off>")
 
 add_library(cradle $<TARGET_OBJECTS:cradle_objects>)
@@ -151,12 +151,12 @@ target_compile_features(cradle PUBLIC cxx_std_17)
 # run gnuplot). It reads a scenario's model keys with libcradle's public
 # parser and its simulation keys with the YAML helpers of cradle_util.
 add_library(cradle_tools_objects OBJECT
-  src/scenario.cc
-  src/simulator.cc
-  src/ground_truth.cc
-  src/evaluation.cc
-  src/plot.cc
-  src/plot_contacts.cc
+  src/tools/scenario.cc
+  src/tools/simulator.cc
+  src/tools/ground_truth.cc
+  src/tools/evaluation.cc
+  src/tools/plot.cc
+  src/tools/plot_contacts.cc
 )
 target_link_libraries(cradle_tools_objects PRIVATE cradle_util)
 target_compile_options(cradle_tools_objects PRIVATE ${CRADLE_WARNINGS})
@@ -203,7 +203,7 @@ target_link_libraries(cradle_internal PUBLIC cradle_util Ceres::ceres)
 set_target_properties(cradle_internal PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(CRADLE_BUILD_TOOL)
-  add_executable(cradle_tool src/cradle_main.cc)
+  add_executable(cradle_tool src/cli/cradle_main.cc)
   set_target_properties(cradle_tool PROPERTIES OUTPUT_NAME cradle)
   target_link_libraries(cradle_tool PRIVATE cradle_internal CLI11::CLI11)
   target_compile_options(cradle_tool PRIVATE ${CRADLE_WARNINGS})

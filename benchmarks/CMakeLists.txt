@@ -8,8 +8,8 @@ target_link_libraries(cradle_online_benchmark PRIVATE cradle::tools benchmark::b
 target_compile_options(cradle_online_benchmark PRIVATE ${CRADLE_WARNINGS})
 
 add_executable(cradle_accuracy_benchmark accuracy_benchmark.cc slipping_cells.cc)
-# Its reference filters use the motion models of src/white_noise.h, its
-# tables src/median.h: the internal library and headers.
+# Its reference filters use the motion models of src/solver/white_noise.h, its
+# tables src/util/median.h: the internal library and headers.
 target_link_libraries(cradle_accuracy_benchmark PRIVATE cradle_internal)
 target_compile_options(cradle_accuracy_benchmark PRIVATE ${CRADLE_WARNINGS})
 target_compile_definitions(cradle_accuracy_benchmark PRIVATE CRADLE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")

@@ -15,7 +15,7 @@
 #include "cradle/log_estimator.h"
 #include "cradle/simulator.h"
 #include "cradle/slip_events.h"
-#include "median.h"
+#include "util/median.h"
 
 #ifndef CRADLE_BUILD_TYPE
 #define CRADLE_BUILD_TYPE "unknown"

@@ -1,12 +1,12 @@
-#include "batch_estimator.h"
+#include "estimators/batch_estimator.h"
 
 #include <cmath>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include "chain.h"
-#include "solver_faults.h"
+#include "solver/chain.h"
+#include "solver/solver_faults.h"
 #include "cradle/log_estimator.h"
 #include "gtest/gtest.h"
 #include "test_util.h"

@@ -1,4 +1,4 @@
-#include "block_tridiagonal.h"
+#include "solver/block_tridiagonal.h"
 
 #include <limits>
 #include <random>

@@ -2,19 +2,19 @@
 // its rates, the stuck flags and the reading intervals, whether the samples
 // come one at a time (the window, direct) or as a whole log (batch); where
 // the window starts a sample; the prior's time constant.
-#include "chain_inputs.h"
+#include "solver/chain_inputs.h"
 
 #include <cmath>
 #include <limits>
 #include <vector>
 
-#include "arm_offset_rate.h"
-#include "chain_problem.h"
+#include "solver/arm_offset_rate.h"
+#include "solver/chain_problem.h"
 #include "chain_test_util.h"
 #include "cradle/window_estimator.h"
 #include "gtest/gtest.h"
-#include "sample_start.h"
-#include "stuck_sensor_watch.h"
+#include "solver/sample_start.h"
+#include "solver/stuck_sensor_watch.h"
 #include "test_util.h"
 
 namespace cradle {

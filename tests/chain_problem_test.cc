@@ -1,14 +1,14 @@
 // The problem's linearization against Ceres evaluating the same residual
 // blocks: every residual of the registry must be in the normal equations,
 // and the blocks assembled from stored unary terms must be the same ones.
-#include "chain_problem.h"
+#include "solver/chain_problem.h"
 
 #include <cmath>
 #include <random>
 
-#include "arm_offset_rate.h"
-#include "chain.h"
-#include "sample_start.h"
+#include "solver/arm_offset_rate.h"
+#include "solver/chain.h"
+#include "solver/sample_start.h"
 #include "chain_test_util.h"
 #include "gtest/gtest.h"
 #include "test_util.h"

@@ -1,11 +1,11 @@
 // The chain solver against Ceres itself: the same residual blocks handed to
 // ceres::Solver and ceres::Covariance must give the same solution and the
 // same marginal covariances as the block-tridiagonal Gauss-Newton.
-#include "chain.h"
+#include "solver/chain.h"
 
-#include "arm_offset_rate.h"
-#include "sample_start.h"
-#include "solver_faults.h"
+#include "solver/arm_offset_rate.h"
+#include "solver/sample_start.h"
+#include "solver/solver_faults.h"
 
 #include <functional>
 #include <random>

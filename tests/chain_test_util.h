@@ -12,16 +12,16 @@
 #include <vector>
 
 #include "ceres/ceres.h"
-#include "chain.h"
-#include "chain_inputs.h"
-#include "chain_problem.h"
-#include "chain_solution.h"
+#include "solver/chain.h"
+#include "solver/chain_inputs.h"
+#include "solver/chain_problem.h"
+#include "solver/chain_solution.h"
 #include "cradle/tactile_log.h"
-#include "gauss_newton.h"
+#include "solver/gauss_newton.h"
 #include "gtest/gtest.h"
-#include "incremental_smoother.h"
-#include "sample_start.h"
-#include "update_transaction.h"
+#include "solver/incremental_smoother.h"
+#include "solver/sample_start.h"
+#include "solver/update_transaction.h"
 
 namespace cradle {
 namespace internal {

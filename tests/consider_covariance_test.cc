@@ -1,4 +1,4 @@
-#include "consider_covariance.h"
+#include "solver/consider_covariance.h"
 
 #include <cmath>
 #include <string>
@@ -9,9 +9,9 @@
 #include "cradle/motion_prior.h"
 #include "cradle/simulator.h"
 #include "cradle/window_estimator.h"
-#include "estimate_row.h"
+#include "solver/estimate_row.h"
 #include "gtest/gtest.h"
-#include "random.h"
+#include "util/random.h"
 #include "test_util.h"
 
 namespace cradle {

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "cradle/kinematics.h"
-#include "direct_estimator_internal.h"
+#include "estimators/direct_estimator_internal.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
 

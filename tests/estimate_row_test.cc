@@ -1,6 +1,6 @@
 // A solved sample as a state-file row (estimate_row.h): its std by
 // first-order propagation, and its flags.
-#include "estimate_row.h"
+#include "solver/estimate_row.h"
 
 #include <cmath>
 #include <limits>

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "csv.h"
+#include "util/csv.h"
 #include "cradle/contact_forces.h"
 #include "cradle/force_file.h"
 #include "cradle/model.h"

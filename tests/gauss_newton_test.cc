@@ -1,6 +1,6 @@
 // The full solve (gauss_newton.h): the streamed factorization against the
 // stored one, the active set of the link ends, and the step halving.
-#include "gauss_newton.h"
+#include "solver/gauss_newton.h"
 
 #include <cmath>
 #include <string>
@@ -8,7 +8,7 @@
 
 #include "chain_test_util.h"
 #include "gtest/gtest.h"
-#include "solver_faults.h"
+#include "solver/solver_faults.h"
 #include "test_util.h"
 
 namespace cradle {

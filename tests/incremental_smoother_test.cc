@@ -1,7 +1,7 @@
 // The incremental smoother (incremental_smoother.h): where it may extend a
 // solution (its region and preconditions), and the lazy back substitution
 // of its pending steps.
-#include "incremental_smoother.h"
+#include "solver/incremental_smoother.h"
 
 #include <cmath>
 #include <memory>

@@ -12,8 +12,8 @@
 #include "cradle/simulator.h"
 #include "cradle/window_estimator.h"
 #include "gtest/gtest.h"
-#include "motion_prior_tuner.h"
-#include "offline_prior.h"
+#include "estimators/motion_prior_tuner.h"
+#include "estimators/offline_prior.h"
 #include "test_util.h"
 
 namespace cradle {

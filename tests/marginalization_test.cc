@@ -1,6 +1,6 @@
 // OldestSamplePrior against an independent dense Schur complement of the
 // terms that touch the oldest sample, and its promise of no side effects.
-#include "marginalization.h"
+#include "solver/marginalization.h"
 
 #include <algorithm>
 #include <cmath>

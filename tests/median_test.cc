@@ -1,4 +1,4 @@
-#include "median.h"
+#include "util/median.h"
 
 #include <cmath>
 #include <limits>

@@ -1,4 +1,4 @@
-#include "model_mixture.h"
+#include "estimators/model_mixture.h"
 
 #include <cmath>
 #include <random>

@@ -1,4 +1,4 @@
-#include "motion_prior_tuner.h"
+#include "estimators/motion_prior_tuner.h"
 
 #include <cmath>
 
@@ -16,7 +16,7 @@
 #include "cradle/simulator.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
-#include "white_noise.h"
+#include "solver/white_noise.h"
 
 namespace cradle {
 namespace {

@@ -1,4 +1,4 @@
-#include "normal_cdf.h"
+#include "util/normal_cdf.h"
 
 #include <cmath>
 #include <limits>

@@ -1,4 +1,4 @@
-#include "output_checks.h"
+#include "util/output_checks.h"
 
 #include <sys/stat.h>
 #include <unistd.h>

@@ -3,7 +3,7 @@
 // reports on the calling thread after their item, and the exception policy:
 // the first exception rethrown on the caller after every thread has
 // stopped, with the items not yet started skipped.
-#include "parallel_for.h"
+#include "util/parallel_for.h"
 
 #include <algorithm>
 #include <atomic>

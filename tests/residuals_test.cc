@@ -1,4 +1,4 @@
-#include "residuals.h"
+#include "solver/residuals.h"
 
 #include <memory>
 #include <random>

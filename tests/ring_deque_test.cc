@@ -1,7 +1,7 @@
 // The ring against std::deque under random operations, across wrap-around
 // and growth, the release of a popped element's resources, and the
 // request for huge pages of a large ring.
-#include "ring_deque.h"
+#include "util/ring_deque.h"
 
 #include <cstdint>
 #include <deque>

@@ -1,6 +1,6 @@
 // The states a sample starts from (sample_start.h): the first sample's
 // angle guess and state, and the prediction of the next.
-#include "sample_start.h"
+#include "solver/sample_start.h"
 
 #include <cmath>
 #include <limits>

@@ -4,10 +4,10 @@
 
 #include "Eigen/Cholesky"
 #include "gtest/gtest.h"
-#include "random.h"
-#include "simulated_motion.h"
+#include "util/random.h"
+#include "tools/simulated_motion.h"
 #include "test_util.h"
-#include "white_noise.h"
+#include "solver/white_noise.h"
 
 namespace cradle {
 namespace {

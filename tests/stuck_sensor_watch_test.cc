@@ -1,6 +1,6 @@
 // The stuck-sensor watch (stuck_sensor_watch.h): exactly equal readings for
 // stuck_seconds flag a sensor; missing readings neither reset nor count.
-#include "stuck_sensor_watch.h"
+#include "solver/stuck_sensor_watch.h"
 
 #include <limits>
 

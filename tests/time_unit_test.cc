@@ -1,4 +1,4 @@
-#include "time_unit.h"
+#include "model/time_unit.h"
 
 #include <string>
 #include <vector>

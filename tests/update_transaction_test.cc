@@ -3,7 +3,7 @@
 // unary terms, the factorization and the solution's bookkeeping); a failed
 // update leaves every output of the chain and of the window's own state as
 // before; and each ends in the state its documentation names.
-#include "update_transaction.h"
+#include "solver/update_transaction.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,7 +13,7 @@
 
 #include "chain_test_util.h"
 #include "gtest/gtest.h"
-#include "solver_faults.h"
+#include "solver/solver_faults.h"
 #include "test_util.h"
 
 namespace cradle {

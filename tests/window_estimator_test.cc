@@ -1,7 +1,7 @@
 #include "cradle/window_estimator.h"
 
-#include "chain.h"
-#include "solver_faults.h"
+#include "solver/chain.h"
+#include "solver/solver_faults.h"
 
 #include <algorithm>
 #include <cmath>

@@ -13,9 +13,9 @@
 #include <utility>
 #include <vector>
 
-#include "atomic_file.h"
-#include "csv.h"
-#include "output_checks.h"
+#include "util/atomic_file.h"
+#include "util/csv.h"
+#include "util/output_checks.h"
 #include "cradle/evaluation.h"
 #include "cradle/force_file.h"
 #include "cradle/ground_truth.h"

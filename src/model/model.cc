@@ -1,0 +1,470 @@
+#include "cradle/model.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "util/csv.h"
+#include "model/estimator_options_internal.h"
+#include "util/yaml_util.h"
+
+namespace cradle {
+
+namespace {
+
+// Bounds that catch a wrong unit (g for kg, mm/s for m/s) or a typo.
+constexpr double kMaxSlipSpeedThresholdMps = 10.0;
+constexpr double kMaxLinkMassKg = 1000.0;
+constexpr double kMaxGravityMps2 = 100.0;
+constexpr double kMaxFrictionCoefficient = 10.0;
+
+}  // namespace
+
+ContactGeometry Model::contact_geometry() const {
+  ContactGeometry geometry;
+  geometry.arm_radius_m = arm_radius;
+  geometry.arm_offset_m = arm_offset;
+  geometry.link_lengths_m = link_lengths;
+  return geometry;
+}
+
+namespace internal {
+
+// The first value out of range (Model::IsValid): true with the problem and
+// the key it concerns, dotted as in the file ("sensor.theta_std"), so that
+// the parser names the key's line; false when every value is in range.
+bool FindModelProblem(const Model& model, std::string* key, std::string* problem) {
+  std::ostringstream why;
+  std::string object_problem;
+  const double arm_radius = model.arm_radius, taxel_pitch = model.taxel_pitch,
+               theta_std = model.theta_std;
+  const Eigen::Vector2d& arm_offset = model.arm_offset;
+  const Eigen::Vector2d& link_lengths = model.link_lengths;
+  const Eigen::Vector2d& arm_offset_std = model.arm_offset_std;
+  const auto pair = [](const Eigen::Vector2d& v) {
+    return "[" + FormatNumber(v(0)) + ", " + FormatNumber(v(1)) + "]";
+  };
+  if (!std::isfinite(arm_radius) || arm_radius <= 0.0) {
+    *key = "arm_radius";
+    why << "arm_radius must be a positive length in metres, got " << arm_radius;
+  } else if (arm_radius > 2.0) {
+    *key = "arm_radius";
+    why << "arm_radius " << arm_radius
+        << " m is implausibly large (lengths are in metres, not mm)";
+  } else if (!arm_offset.allFinite() || arm_offset.norm() > 20.0) {
+    *key = "arm_offset";
+    why << "arm_offset must be finite and within 20 m (lengths are in metres)";
+  } else if (arm_offset.norm() <= 2.0 * arm_radius) {
+    *key = "arm_offset";
+    why << "arm_offset (" << arm_offset(0) << ", " << arm_offset(1)
+        << ") puts the arm centres " << arm_offset.norm()
+        << " m apart, less than two arm radii: the arms overlap";
+  } else if (!link_lengths.allFinite() || link_lengths.minCoeff() <= 0.0) {
+    *key = "link_lengths";
+    why << "link_lengths must be two positive lengths in metres";
+  } else if (link_lengths.maxCoeff() > 20.0) {
+    *key = "link_lengths";
+    why << "link_lengths are implausibly large (lengths are in metres, not mm)";
+  } else if (link_lengths.sum() < arm_offset.norm() - 2.0 * arm_radius) {
+    *key = "link_lengths";
+    why << "link_lengths " << link_lengths(0) << " + " << link_lengths(1) << " m cannot span the "
+        << arm_offset.norm() - 2.0 * arm_radius << " m gap between the arms";
+  } else if (!std::isfinite(theta_std) || theta_std <= 0.0) {
+    *key = "sensor.theta_std";
+    why << "sensor.theta_std must be a positive angle in radians (the estimators weight each "
+           "reading by 1 / theta_std^2), got "
+        << theta_std;
+  } else if (theta_std > 0.5) {
+    *key = "sensor.theta_std";
+    why << "sensor.theta_std " << theta_std
+        << " rad is implausibly large (angles are in radians, not degrees)";
+  } else if (!std::isfinite(taxel_pitch) || taxel_pitch < 0.0 || taxel_pitch > 0.5) {
+    *key = "sensor.taxel_pitch";
+    why << "sensor.taxel_pitch must be an angle in radians in [0, 0.5] (0: readings not "
+           "quantized), got "
+        << taxel_pitch;
+  } else if (theta_std < 0.999 * taxel_pitch / std::sqrt(12.0)) {
+    *key = "sensor.theta_std";
+    why << "sensor.theta_std " << theta_std
+        << " rad is below the quantization of taxel_pitch alone (pitch / sqrt(12) = "
+        << taxel_pitch / std::sqrt(12.0)
+        << " rad): theta_std is the readings' whole std, quantization included";
+  } else if (!(model.arm_radius_std >= 0.0 && model.arm_radius_std <= 0.5 * arm_radius)) {
+    *key = "arm_radius_std";
+    why << "arm_radius_std must be a length in metres in [0, arm_radius / 2], got "
+        << model.arm_radius_std;
+  } else if (!(arm_offset_std.minCoeff() >= 0.0 && arm_offset_std.maxCoeff() <= 0.1)) {
+    *key = "arm_offset_std";
+    why << "arm_offset_std must be lengths in metres in [0, 0.1] (not mm), got "
+        << pair(arm_offset_std);
+  } else if (!(model.theta_bias_std >= 0.0 && model.theta_bias_std <= 0.2)) {
+    *key = "sensor.theta_bias_std";
+    why << "sensor.theta_bias_std must be an angle in radians in [0, 0.2] (not degrees), got "
+        << model.theta_bias_std;
+  } else if (!std::isfinite(model.min_abs_sin) || model.min_abs_sin <= 0.0 ||
+             model.min_abs_sin >= 1.0) {
+    *key = "min_abs_sin";
+    why << "min_abs_sin must be in (0, 1), got " << model.min_abs_sin;
+  } else if (!(model.slip_speed_threshold_mps > 0.0 &&
+               model.slip_speed_threshold_mps <= kMaxSlipSpeedThresholdMps)) {
+    *key = "slip_speed_threshold";
+    why << "slip_speed_threshold must be a speed in (0, " << kMaxSlipSpeedThresholdMps
+        << "] m/s (not mm/s), got " << model.slip_speed_threshold_mps;
+  } else if (model.has_object &&
+             !model.object.IsValid(model.contact_geometry(), &object_problem)) {
+    *key = "object";
+    why << "object: " << object_problem;
+  } else {
+    return false;
+  }
+  *problem = why.str();
+  return true;
+}
+
+}  // namespace internal
+
+bool Model::IsValid(std::string* error) const {
+  return internal::HasNoProblem(*this, internal::FindModelProblem, error);
+}
+
+namespace internal {
+
+// The `estimator:` section (flat keys, as EstimatorOptions documents them).
+bool ParseEstimatorOptions(const YamlReader& reader, const YAML::Node& estimator,
+                           EstimatorOptions* options, std::string* error) {
+  EstimatorOptions& o = *options;
+  double window_size = o.window.size, max_iterations = o.solver.max_iterations,
+         per_update = o.window.max_iterations_per_update, segment = o.batch.segment_samples,
+         threads = o.batch.threads;
+  if (!reader.CheckKeys(estimator, "'estimator'",
+                        {"window_size", "motion_psd", "initial_motion_psd", "link_motion_psd",
+                         "huber_width", "stuck_seconds", "position_constraint_std", "velocity_constraint_std",
+                         "slip_increment_std", "initial_rate_std", "initial_angle_std",
+                         "max_iterations", "max_iterations_per_update", "function_tolerance",
+                         "step_tolerance", "incremental", "relinearize_threshold",
+                         "relinearize_skip", "motion_model", "estimate_theta_std",
+                         "theta_std_warning_factor", "initial_acceleration_std",
+                         "batch_segment_samples", "batch_threads"},
+                        error) ||
+      !reader.GetDouble(estimator, "window_size", false, &window_size, error) ||
+      !reader.GetDouble(estimator, "motion_psd", false, &o.prior.motion_psd, error) ||
+      !reader.GetDouble(estimator, "initial_motion_psd", false, &o.prior.initial_motion_psd, error) ||
+      !reader.GetDouble(estimator, "link_motion_psd", false, &o.prior.link_motion_psd, error) ||
+      !reader.GetDouble(estimator, "huber_width", false, &o.residuals.huber_width, error) ||
+      !reader.GetDouble(estimator, "stuck_seconds", false, &o.stuck_seconds, error) ||
+      !reader.GetDouble(estimator, "position_constraint_std", false,
+                        &o.residuals.position_constraint_std, error) ||
+      !reader.GetDouble(estimator, "velocity_constraint_std", false,
+                        &o.residuals.velocity_constraint_std, error) ||
+      !reader.GetDouble(estimator, "slip_increment_std", false, &o.residuals.slip_increment_std, error) ||
+      !reader.GetDouble(estimator, "initial_rate_std", false, &o.prior.initial_rate_std, error) ||
+      !reader.GetDouble(estimator, "initial_angle_std", false, &o.prior.initial_angle_std, error) ||
+      !reader.GetDouble(estimator, "max_iterations", false, &max_iterations, error) ||
+      !reader.GetDouble(estimator, "max_iterations_per_update", false, &per_update, error) ||
+      !reader.GetDouble(estimator, "function_tolerance", false, &o.solver.function_tolerance, error) ||
+      !reader.GetDouble(estimator, "step_tolerance", false, &o.solver.step_tolerance, error) ||
+      !reader.GetDouble(estimator, "relinearize_threshold", false, &o.window.relinearize_threshold,
+                        error) ||
+      !reader.GetDouble(estimator, "theta_std_warning_factor", false,
+                        &o.prior.theta_std_warning_factor, error) ||
+      !reader.GetDouble(estimator, "initial_acceleration_std", false,
+                        &o.prior.initial_acceleration_std, error) ||
+      !reader.GetDouble(estimator, "batch_segment_samples", false, &segment, error) ||
+      !reader.GetDouble(estimator, "batch_threads", false, &threads, error)) {
+    return false;
+  }
+  std::string motion_model = MotionModelChoiceName(o.prior.motion_model);
+  std::string estimate_std = o.prior.estimate_theta_std ? "true" : "false";
+  if (!reader.GetString(estimator, "motion_model", false, &motion_model, error) ||
+      !reader.GetString(estimator, "estimate_theta_std", false, &estimate_std, error)) {
+    return false;
+  }
+  if (!ParseMotionModelChoice(motion_model, &o.prior.motion_model)) {
+    *error = reader.Where(estimator["motion_model"]) +
+             "estimator.motion_model must be auto, constant-velocity, constant-acceleration "
+             "or leave-one-out, got '" + motion_model + "'";
+    return false;
+  }
+  if (estimate_std != "true" && estimate_std != "false") {
+    *error = reader.Where(estimator["estimate_theta_std"]) +
+             "estimator.estimate_theta_std must be true or false, got '" + estimate_std + "'";
+    return false;
+  }
+  o.prior.estimate_theta_std = estimate_std == "true";
+  std::string incremental = o.window.incremental ? "true" : "false";
+  double skip = o.window.relinearize_skip;
+  if (!reader.GetString(estimator, "incremental", false, &incremental, error) ||
+      !reader.GetDouble(estimator, "relinearize_skip", false, &skip, error)) {
+    return false;
+  }
+  if (incremental != "true" && incremental != "false") {
+    *error = reader.Where(estimator["incremental"]) +
+             "estimator.incremental must be true or false, got '" + incremental + "'";
+    return false;
+  }
+  o.window.incremental = incremental == "true";
+  if (skip != std::floor(skip) || skip < 1 || skip > 1e6) {
+    *error = reader.Where(estimator["relinearize_skip"]) +
+             "estimator.relinearize_skip must be an integer >= 1";
+    return false;
+  }
+  o.window.relinearize_skip = static_cast<int>(skip);
+  for (const double v : {window_size, max_iterations, per_update}) {
+    if (v != std::floor(v) || std::abs(v) > 1e6) {
+      *error = reader.Where(estimator) +
+               "estimator.window_size, max_iterations and max_iterations_per_update must be "
+               "integers";
+      return false;
+    }
+  }
+  const std::pair<const char*, double> counts[] = {{"batch_segment_samples", segment},
+                                                   {"batch_threads", threads}};
+  for (const auto& [key, v] : counts) {
+    if (v != std::floor(v) || std::abs(v) > 1e9) {
+      *error = reader.Where(estimator[key]) + "estimator." + key + " must be an integer, got " +
+               internal::FormatNumber(v);
+      return false;
+    }
+  }
+  if (segment < 0 || (segment > 0 && segment < 1000)) {
+    *error = reader.Where(estimator["batch_segment_samples"]) +
+             "estimator.batch_segment_samples must be 0 (one solve over the whole log) or at "
+             "least 1000, got " + internal::FormatNumber(segment);
+    return false;
+  }
+  if (threads < 0 || threads > 1024) {
+    *error = reader.Where(estimator["batch_threads"]) +
+             "estimator.batch_threads must be in [0, 1024] (0: one per core), got " +
+             internal::FormatNumber(threads);
+    return false;
+  }
+  o.batch.segment_samples = static_cast<int>(segment);
+  o.batch.threads = static_cast<int>(threads);
+  o.window.size = static_cast<int>(window_size);
+  o.solver.max_iterations = static_cast<int>(max_iterations);
+  o.window.max_iterations_per_update = static_cast<int>(per_update);
+  return true;
+}
+
+// The `object:` section (ObjectModel; the link lengths already parsed, for
+// the centres of mass). Each range is checked here, where the line of the
+// key is known; ObjectModel::IsValid checks the whole again.
+bool ParseObject(const YamlReader& reader, const YAML::Node& section,
+                 const Eigen::Vector2d& link_lengths, ObjectModel* object, std::string* error) {
+  ObjectModel o;
+  if (!reader.CheckKeys(section, "'object'",
+                        {"link_masses", "centers_of_mass", "gravity", "friction",
+                         "link_masses_std", "centers_of_mass_std"},
+                        error) ||
+      !reader.GetVector2(section, "link_masses", true, &o.link_masses_kg, error) ||
+      !reader.GetVector2(section, "centers_of_mass", false, &o.centers_of_mass_m, error) ||
+      !reader.GetVector2(section, "gravity", false, &o.gravity_mps2, error) ||
+      !reader.GetVector2(section, "friction", false, &o.friction_coefficients, error) ||
+      !reader.GetVector2(section, "link_masses_std", false, &o.link_masses_std_kg, error) ||
+      !reader.GetVector2(section, "centers_of_mass_std", false, &o.centers_of_mass_std_m,
+                         error)) {
+    return false;
+  }
+  const auto fail = [&](const char* key, const std::string& problem) {
+    *error = reader.Where(section[key]) + "object." + key + " " + problem;
+    return false;
+  };
+  const auto pair = [](const Eigen::Vector2d& v) {
+    return "[" + FormatNumber(v(0)) + ", " + FormatNumber(v(1)) + "]";
+  };
+  if (!(o.link_masses_kg.minCoeff() > 0.0)) {
+    return fail("link_masses", "must be two positive masses in kg, got " + pair(o.link_masses_kg));
+  }
+  if (o.link_masses_kg.maxCoeff() > kMaxLinkMassKg) {
+    return fail("link_masses", pair(o.link_masses_kg) + " is implausibly large (over " +
+                                   FormatNumber(kMaxLinkMassKg) + " kg: masses are in kg, not g)");
+  }
+  if (section["centers_of_mass"]) {
+    for (int i = 0; i < 2; ++i) {
+      if (!(o.centers_of_mass_m(i) >= 0.0 && o.centers_of_mass_m(i) <= link_lengths(i))) {
+        return fail("centers_of_mass",
+                    pair(o.centers_of_mass_m) + " must lie on the links, in [0, a_i] m from "
+                    "joint 3 (link_lengths " + pair(link_lengths) + "; lengths are in metres)");
+      }
+    }
+  }
+  if (o.gravity_mps2.norm() > kMaxGravityMps2) {
+    return fail("gravity", pair(o.gravity_mps2) + " m/s^2 is implausibly large (over " +
+                               FormatNumber(kMaxGravityMps2) + " m/s^2)");
+  }
+  if (section["friction"] &&
+      !(o.friction_coefficients.minCoeff() >= 0.0 &&
+        o.friction_coefficients.maxCoeff() <= kMaxFrictionCoefficient)) {
+    return fail("friction", "must be two coefficients in [0, " +
+                                FormatNumber(kMaxFrictionCoefficient) + "], got " +
+                                pair(o.friction_coefficients));
+  }
+  if (!(o.link_masses_std_kg.minCoeff() >= 0.0)) {
+    return fail("link_masses_std", "must be >= 0 kg, got " + pair(o.link_masses_std_kg));
+  }
+  if (!(o.centers_of_mass_std_m.minCoeff() >= 0.0)) {
+    return fail("centers_of_mass_std", "must be >= 0 m, got " + pair(o.centers_of_mass_std_m));
+  }
+  *object = o;
+  return true;
+}
+
+// The model at `root`, and its `estimator:` section into `options`.
+bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
+                EstimatorOptions* options, std::string* error) {
+  if (!reader.CheckKeys(root, "the model",
+                        {"arm_radius", "arm_offset", "link_lengths", "sensor",
+                         "arm_radius_std", "arm_offset_std", "min_abs_sin", "object", "slip_speed_threshold", "simulation",
+                         "estimator"},
+                        error)) {
+    return false;
+  }
+  Model parsed;
+  YAML::Node sensor;
+  if (!reader.GetDouble(root, "arm_radius", true, &parsed.arm_radius, error) ||
+      !reader.GetVector2(root, "arm_offset", true, &parsed.arm_offset, error) ||
+      !reader.GetVector2(root, "link_lengths", true, &parsed.link_lengths, error) ||
+      !reader.GetDouble(root, "min_abs_sin", false, &parsed.min_abs_sin, error) ||
+      !reader.GetDouble(root, "arm_radius_std", false, &parsed.arm_radius_std, error) ||
+      !reader.GetVector2(root, "arm_offset_std", false, &parsed.arm_offset_std, error) ||
+      !reader.GetMap(root, "sensor", true, &sensor, error) ||
+      !reader.CheckKeys(sensor, "'sensor'", {"theta_std", "taxel_pitch", "theta_bias_std"},
+                        error) ||
+      !reader.GetDouble(sensor, "theta_std", true, &parsed.theta_std, error) ||
+      !reader.GetDouble(sensor, "taxel_pitch", false, &parsed.taxel_pitch, error) ||
+      !reader.GetDouble(sensor, "theta_bias_std", false, &parsed.theta_bias_std, error)) {
+    return false;
+  }
+  YAML::Node object;
+  if (!reader.GetMap(root, "object", false, &object, error) ||
+      (object && !ParseObject(reader, object, parsed.link_lengths, &parsed.object, error)) ||
+      !reader.GetDouble(root, "slip_speed_threshold", false, &parsed.slip_speed_threshold_mps,
+                        error)) {
+    return false;
+  }
+  parsed.has_object = static_cast<bool>(object);
+  YAML::Node estimator;
+  EstimatorOptions parsed_options;
+  if (!reader.GetMap(root, "estimator", false, &estimator, error) ||
+      (estimator && !ParseEstimatorOptions(reader, estimator, &parsed_options, error))) {
+    return false;
+  }
+  std::string key, problem;
+  if (FindModelProblem(parsed, &key, &problem) ||
+      FindEstimatorOptionsProblem(parsed_options, &key, &problem)) {
+    *error = reader.WhereKey(root, key) + problem;
+    return false;
+  }
+  *model = parsed;
+  *options = parsed_options;
+  return true;
+}
+
+}  // namespace internal
+
+bool LoadModel(const std::string& path, Model* model, std::string* error) {
+  EstimatorOptions ignored;
+  return LoadModel(path, model, &ignored, error);
+}
+
+bool LoadModel(const std::string& path, Model* model, EstimatorOptions* options,
+               std::string* error) {
+  try {
+    internal::YamlReader reader(path);
+    YAML::Node root;
+    return reader.Load(&root, error) &&
+           internal::ParseModel(reader, root, model, options, error);
+  } catch (const YAML::Exception& e) {
+    *error = path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
+    return false;
+  }
+}
+
+bool ParseModelText(const std::string& text, const std::string& name, Model* model,
+                    std::string* error) {
+  EstimatorOptions ignored;
+  return ParseModelText(text, name, model, &ignored, error);
+}
+
+bool ParseModelText(const std::string& text, const std::string& name, Model* model,
+                    EstimatorOptions* options, std::string* error) {
+  try {
+    internal::YamlReader reader(name);
+    YAML::Node root;
+    return reader.LoadText(text, &root, error) &&
+           internal::ParseModel(reader, root, model, options, error);
+  } catch (const YAML::Exception& e) {
+    *error = name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
+    return false;
+  }
+}
+
+std::string FormatModel(const Model& model, const EstimatorOptions& o) {
+  using internal::FormatNumber;
+  std::string text = "arm_radius: " + FormatNumber(model.arm_radius) + "\n" +
+                     "arm_offset: [" + FormatNumber(model.arm_offset(0)) + ", " +
+                     FormatNumber(model.arm_offset(1)) + "]\n" +
+                     "link_lengths: [" + FormatNumber(model.link_lengths(0)) + ", " +
+                     FormatNumber(model.link_lengths(1)) + "]\n" +
+                     "sensor:\n  theta_std: " + FormatNumber(model.theta_std) + "\n" +
+                     "  taxel_pitch: " + FormatNumber(model.taxel_pitch) + "\n" +
+                     (model.theta_bias_std > 0.0
+                          ? "  theta_bias_std: " + FormatNumber(model.theta_bias_std) + "\n"
+                          : std::string()) +
+                     (model.arm_radius_std > 0.0
+                          ? "arm_radius_std: " + FormatNumber(model.arm_radius_std) + "\n"
+                          : std::string()) +
+                     (model.arm_offset_std.maxCoeff() > 0.0
+                          ? "arm_offset_std: [" + FormatNumber(model.arm_offset_std(0)) + ", " +
+                                FormatNumber(model.arm_offset_std(1)) + "]\n"
+                          : std::string()) +
+                     "min_abs_sin: " + FormatNumber(model.min_abs_sin) + "\n" +
+                     "slip_speed_threshold: " + FormatNumber(model.slip_speed_threshold_mps) +
+                     "\n";
+  if (model.has_object) {
+    const ObjectModel& b = model.object;
+    const auto pair = [](const Eigen::Vector2d& v) {
+      return "[" + FormatNumber(v(0)) + ", " + FormatNumber(v(1)) + "]\n";
+    };
+    // Centres of mass and friction: NaN is the default (a_i / 2; not
+    // given), written by leaving the key out.
+    text += "object:\n  link_masses: " + pair(b.link_masses_kg);
+    if (b.centers_of_mass_m.allFinite()) text += "  centers_of_mass: " + pair(b.centers_of_mass_m);
+    text += "  gravity: " + pair(b.gravity_mps2);
+    if (b.friction_coefficients.allFinite()) text += "  friction: " + pair(b.friction_coefficients);
+    text += "  link_masses_std: " + pair(b.link_masses_std_kg) +
+            "  centers_of_mass_std: " + pair(b.centers_of_mass_std_m);
+  }
+  text += "estimator:\n";
+  const std::pair<const char*, double> settings[] = {
+      {"window_size", o.window.size},
+      {"motion_psd", o.prior.motion_psd},
+      {"initial_motion_psd", o.prior.initial_motion_psd},
+      {"link_motion_psd", o.prior.link_motion_psd},
+      {"huber_width", o.residuals.huber_width},
+      {"stuck_seconds", o.stuck_seconds},
+      {"position_constraint_std", o.residuals.position_constraint_std},
+      {"velocity_constraint_std", o.residuals.velocity_constraint_std},
+      {"slip_increment_std", o.residuals.slip_increment_std},
+      {"initial_rate_std", o.prior.initial_rate_std},
+      {"initial_angle_std", o.prior.initial_angle_std},
+      {"max_iterations", o.solver.max_iterations},
+      {"max_iterations_per_update", o.window.max_iterations_per_update},
+      {"function_tolerance", o.solver.function_tolerance},
+      {"step_tolerance", o.solver.step_tolerance},
+      {"relinearize_threshold", o.window.relinearize_threshold},
+      {"relinearize_skip", o.window.relinearize_skip},
+      {"theta_std_warning_factor", o.prior.theta_std_warning_factor},
+      {"initial_acceleration_std", o.prior.initial_acceleration_std},
+      {"batch_segment_samples", o.batch.segment_samples},
+      {"batch_threads", o.batch.threads},
+  };
+  for (const auto& [key, value] : settings) {
+    text += std::string("  ") + key + ": " + FormatNumber(value) + "\n";
+  }
+  text += std::string("  incremental: ") + (o.window.incremental ? "true" : "false") + "\n";
+  text += std::string("  motion_model: ") + MotionModelChoiceName(o.prior.motion_model) + "\n";
+  text += std::string("  estimate_theta_std: ") + (o.prior.estimate_theta_std ? "true" : "false") + "\n";
+  return text;
+}
+
+}  // namespace cradle

@@ -1,0 +1,280 @@
+#include "solver/chain_problem.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <type_traits>
+
+#include "glog/logging.h"
+
+namespace cradle {
+namespace internal {
+
+MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& options) {
+  MotionPrior prior;
+  const MotionModel start = options.prior.motion_model == MotionModelChoice::kConstantAcceleration
+                                ? MotionModel::kConstantAcceleration
+                                : MotionModel::kConstantVelocity;
+  prior.model = {start, start};
+  prior.psd.setConstant(options.prior.motion_psd > 0.0 ? options.prior.motion_psd
+                                                 : options.prior.initial_motion_psd);
+  prior.reading_std.setConstant(std::max(model.theta_std, 1e-9));
+  return prior;
+}
+
+MotionModelChoice TunedModels(const EstimatorOptions& options) {
+  if (options.prior.motion_psd <= 0.0) return options.prior.motion_model;
+  return options.prior.motion_model == MotionModelChoice::kConstantAcceleration
+             ? MotionModelChoice::kConstantAcceleration
+             : MotionModelChoice::kConstantVelocity;
+}
+
+ChainProblem::ChainProblem(const Model& model, const EstimatorOptions& options)
+    : model_(model), options_(options), motion_(StartingMotionPrior(model, options)) {}
+
+void ChainProblem::Append(double t, const std::array<double, 2>& reading,
+                          const Eigen::Vector2d& arm_offset, bool first_of_log,
+                          const Eigen::Vector2d& angle_guess, const StateVector& x, bool stuck) {
+  ChainSample sample;
+  sample.t = t;
+  sample.stuck = stuck;
+  sample.reading = reading;
+  sample.arm_offset = arm_offset;
+  sample.first_of_log = first_of_log;
+  sample.angle_guess = angle_guess;
+  sample.x = x;
+  if (!samples_.empty()) {
+    sample.motion_dt = t - samples_.back().t;
+    BuildMotionResidual(&sample);
+  }
+  samples_.push_back(std::move(sample));
+}
+
+SampleResiduals ChainProblem::Residuals(std::size_t k) const {
+  const ChainSample& s = samples_[k];
+  SampleResiduals residuals;
+  VisitUnaryResiduals(residual_context(), s, [&residuals](const auto& residual) {
+    residuals.push_back({residual.MakeCostFunction(), residual.huber_width(), false});
+  });
+  if (s.pair) {
+    VisitPairResiduals(residual_context(), s.motion_dt, [&residuals](const auto& residual) {
+      residuals.push_back({residual.MakeCostFunction(), 0.0, true});
+    });
+  }
+  return residuals;
+}
+
+void ChainProblem::DropFromPrior(int e) {
+  // Minimizing the prior's quadratic over entry e: its Schur complement on
+  // the others, and no information on e.
+  StateMatrix& h = prior_.information;
+  StateVector& g = prior_.gradient;
+  const double pivot = h(e, e);
+  if (pivot > 0.0) {
+    const StateVector column = h.col(e);
+    h -= column * column.transpose() / pivot;
+    g -= column * (g(e) / pivot);
+  }
+  h.row(e).setZero();
+  h.col(e).setZero();
+  g(e) = 0.0;
+}
+
+bool ChainProblem::SetMotionPrior(const MotionPrior& prior) {
+  // (the reading std sets the motion prior's noise floor)
+  const bool pairs_change = prior != motion_;
+  const bool unary_change =
+      prior.model != motion_.model || prior.reading_std != motion_.reading_std;
+  if (has_prior_) {
+    for (int j = 0; j < 2; ++j) {
+      if (prior.model[j] != motion_.model[j]) DropFromPrior(StateIndex::kThetaDdot + j);
+    }
+  }
+  motion_ = prior;
+  if (pairs_change) {
+    ++motion_version_;
+    pair_cache_.clear();
+    for (std::size_t i = 1; i < samples_.size(); ++i) BuildMotionResidual(&samples_[i]);
+  }
+  return unary_change;
+}
+
+ChainSample ChainProblem::PopOldest() {
+  ChainSample leaving = std::move(samples_.front());
+  samples_.pop_front();
+  return leaving;
+}
+
+void ChainProblem::DropFirstPair() {
+  samples_.front().pair.reset();
+}
+
+void ChainProblem::BuildMotionResidual(ChainSample* sample) {
+  std::uint64_t key = 0;
+  std::memcpy(&key, &sample->motion_dt, sizeof(key));
+  const auto cached = pair_cache_.find(key);
+  if (cached != pair_cache_.end()) {
+    sample->pair = cached->second;
+    return;
+  }
+  // Linear residuals: the Jacobians at any point are the Jacobians.
+  auto blocks = std::make_shared<PairBlocks>();
+  const StateVector zero = StateVector::Zero();
+  int row = 0;
+  VisitPairResiduals(residual_context(), sample->motion_dt, [&](const auto& residual) {
+    constexpr int m = std::decay_t<decltype(residual)>::kRows;
+    double r[m];
+    Eigen::Matrix<double, m, kStateSize, Eigen::RowMajor> j_a, j_b;
+    const double* parameters[] = {zero.data(), zero.data()};
+    double* jacobians[] = {j_a.data(), j_b.data()};
+    residual.MakeCostFunction()->Evaluate(parameters, r, jacobians);
+    blocks->j_a.template middleRows<m>(row) = j_a;
+    blocks->j_b.template middleRows<m>(row) = j_b;
+    row += m;
+  });
+  CHECK_EQ(row, PairBlocks::kRows) << "kPairRows counts VisitPairResiduals' rows";
+  blocks->h_aa = blocks->j_a.transpose() * blocks->j_a;
+  blocks->h_ab = blocks->j_a.transpose() * blocks->j_b;
+  blocks->h_bb = blocks->j_b.transpose() * blocks->j_b;
+  constexpr std::size_t kMaxCachedPairs = 1024;
+  if (pair_cache_.size() >= kMaxCachedPairs) pair_cache_.clear();
+  pair_cache_.emplace(key, blocks);
+  sample->pair = std::move(blocks);
+}
+
+void ChainProblem::ClampToBounds(StateVector* x) const {
+  for (int i = 0; i < 2; ++i) {
+    (*x)(StateIndex::kL + i) = std::clamp((*x)(StateIndex::kL + i), 0.0, model_.link_lengths(i));
+  }
+}
+
+double ChainProblem::AddPrior(StateMatrix* h, StateVector* g) const {
+  if (!has_prior_) return 0.0;
+  const StateVector delta = samples_.front().x - prior_.linearization_point;
+  if (h != nullptr) *h += prior_.information;
+  if (g != nullptr) *g += prior_.gradient + prior_.information * delta;
+  return prior_.gradient.dot(delta) + 0.5 * delta.dot(prior_.information * delta);
+}
+
+double ChainProblem::Linearize(BlockTridiagonalSystem* system, RingDeque<UnaryTerms>* unary) {
+  const std::size_t n = samples_.size();
+  // Every entry is written below: no need to zero them first.
+  system->diagonal.resize(n);
+  system->upper.resize(n > 0 ? n - 1 : 0);
+  system->gradient.resize(n);
+  return LinearizeBlocks(
+      [system](std::size_t k, const StateMatrix& diagonal, const StateMatrix* upper,
+               const StateVector& gradient) {
+        system->diagonal[k] = diagonal;
+        if (upper != nullptr) system->upper[k] = *upper;
+        system->gradient[k] = gradient;
+      },
+      unary);
+}
+
+double ChainProblem::LinearizeBlocks(const BlockSink& block, RingDeque<UnaryTerms>* unary) {
+  const std::size_t n = samples_.size();
+  if (unary != nullptr) unary->resize(n);
+  if (n == 0) return 0.0;
+  // Block k - 1 is complete once sample k's unary terms and the pair
+  // (k - 1, k) are in: assembled then (AssembleBlockTerms) and handed on.
+  // Samples k - 1 and k take turns in two slots (k % 2). The cost is summed
+  // in the order of the residuals: prior, unary_0, then per k unary_k and
+  // pair (k - 1, k).
+  std::array<UnaryTerms, 2> terms;
+  std::array<PairBlocks::Residual, 2> pair_residuals;  // of (k - 1, k), in slot k
+  StateMatrix diagonal, upper;
+  StateVector gradient;
+  double cost = AddPrior(nullptr, nullptr);
+  const auto hand_on = [&](std::size_t b, bool last) {
+    const std::size_t slot = b % 2;
+    terms[slot].block_cost = AssembleBlockTerms(
+        b, terms[slot], b > 0 ? &pair_residuals[slot] : nullptr,
+        last ? nullptr : &pair_residuals[(b + 1) % 2], &diagonal, last ? nullptr : &upper,
+        &gradient);
+    block(b, diagonal, last ? nullptr : &upper, gradient);
+    if (unary != nullptr) (*unary)[b] = terms[slot];
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    UnaryTerms& t = terms[k % 2];
+    LinearizeUnary(&samples_[k], &t);
+    cost += t.cost;
+    if (k > 0) {
+      PairBlocks::Residual& r = pair_residuals[k % 2];
+      r = PairResidualAt(k);
+      cost += 0.5 * r.squaredNorm();
+      hand_on(k - 1, false);
+    }
+  }
+  hand_on(n - 1, true);
+  return cost;
+}
+
+void ChainProblem::LinearizeUnary(ChainSample* sample, UnaryTerms* unary) const {
+  ChainSample& s = *sample;
+  unary->h.setZero();
+  unary->g.setZero();
+  unary->cost = 0.0;
+  VisitUnaryResiduals(residual_context(), s, [&](const auto& residual) {
+    bool outside = false;
+    unary->cost += AddToNormalEquations(residual.Linearize(s.x), residual.huber_width(),
+                                        &unary->h, &unary->g, &outside);
+    if (residual.outlier_flag() >= 0) s.outlier[residual.outlier_flag()] = outside;
+  });
+  unary->arm_offset_dot = s.arm_offset_dot;
+}
+
+double ChainProblem::AssembleBlockTerms(std::size_t k, const UnaryTerms& unary,
+                                        const PairBlocks::Residual* r_in,
+                                        const PairBlocks::Residual* r_out, StateMatrix* diagonal,
+                                        StateMatrix* upper, StateVector* gradient) const {
+  double cost = unary.cost;
+  if (diagonal != nullptr) {
+    *diagonal = unary.h;
+    *gradient = unary.g;
+  }
+  if (k == 0) cost += AddPrior(diagonal, diagonal != nullptr ? gradient : nullptr);
+  if (r_in != nullptr) {
+    const PairBlocks& p = *samples_[k].pair;
+    if (diagonal != nullptr) {
+      *diagonal += p.h_bb;
+      gradient->noalias() += p.j_b.transpose().lazyProduct(*r_in);
+    }
+    cost += 0.5 * r_in->squaredNorm();  // the pair (k - 1, k) counts with k
+  }
+  if (r_out != nullptr && diagonal != nullptr) {
+    const PairBlocks& p = *samples_[k + 1].pair;
+    *diagonal += p.h_aa;
+    gradient->noalias() += p.j_a.transpose().lazyProduct(*r_out);
+    if (upper != nullptr) *upper = p.h_ab;
+  }
+  return cost;
+}
+
+double ChainProblem::AssembleBlock(std::size_t k, const RingDeque<UnaryTerms>& unary,
+                                   BlockTridiagonalSystem* system, PairResidual* pair) const {
+  const std::size_t n = samples_.size();
+  PairBlocks::Residual r_in, r_out;
+  if (k > 0) {
+    r_in = pair != nullptr && pair->k == k ? pair->r : PairResidualAt(k);
+  }
+  const bool last = k + 1 == n;
+  if (!last) {
+    r_out = PairResidualAt(k + 1);
+    if (pair != nullptr) *pair = {k + 1, r_out};
+  }
+  return AssembleBlockTerms(k, unary[k], k > 0 ? &r_in : nullptr, last ? nullptr : &r_out,
+                            &system->diagonal[k], last ? nullptr : &system->upper[k],
+                            &system->gradient[k]);
+}
+
+double ChainProblem::BlockCost(std::size_t k, const RingDeque<UnaryTerms>& unary) const {
+  PairBlocks::Residual r_in;
+  if (k > 0) r_in = PairResidualAt(k);
+  return AssembleBlockTerms(k, unary[k], k > 0 ? &r_in : nullptr, nullptr, nullptr, nullptr,
+                            nullptr);
+}
+
+}  // namespace internal
+}  // namespace cradle

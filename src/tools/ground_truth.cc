@@ -1,0 +1,97 @@
+#include "cradle/ground_truth.h"
+
+#include <cmath>
+
+#include "util/atomic_file.h"
+
+namespace cradle {
+
+std::vector<ForceRow> TrueForceRows(const Model& model, const StateTrajectory& truth) {
+  // The true forces are known exactly: no state error, no mass tolerance.
+  Model exact = model;
+  exact.object.link_masses_std_kg.setZero();
+  exact.object.centers_of_mass_std_m.setZero();
+  std::vector<ForceRow> rows;
+  rows.reserve(truth.rows.size());
+  // theta'' is not in the state file: 0, as under the constant-velocity
+  // prior (it enters only the inertial-ratio flag).
+  StateVector x = StateVector::Zero();
+  for (const StateRow& row : truth.rows) {
+    const auto& v = row.value;
+    x.segment<2>(StateIndex::kTheta) << v[StateColumn::kTheta1], v[StateColumn::kTheta2];
+    x.segment<2>(StateIndex::kThetaDot) << v[StateColumn::kTheta1Dot], v[StateColumn::kTheta2Dot];
+    x.segment<2>(StateIndex::kL) << v[StateColumn::kL1], v[StateColumn::kL2];
+    x.segment<2>(StateIndex::kLDot) << v[StateColumn::kL1Dot], v[StateColumn::kL2Dot];
+    x.segment<2>(StateIndex::kSlip) << v[StateColumn::kD1], v[StateColumn::kD2];
+    rows.push_back(ComputeForceRow(exact, row.t, x, StateMatrix::Zero()));
+  }
+  return rows;
+}
+
+std::vector<SlipEpisode> TrueSlipEpisodes(const Model& model, const StateTrajectory& truth) {
+  constexpr int kRate[2] = {StateColumn::kD1Dot, StateColumn::kD2Dot};
+  constexpr int kSlip[2] = {StateColumn::kD1, StateColumn::kD2};
+  const double v = model.slip_speed_threshold_mps;
+  std::vector<SlipEpisode> episodes;
+  SlipEpisode open[2];
+  bool active[2] = {false, false};
+  const auto close = [&](int i, bool at_end) {
+    SlipEpisode& e = open[i];
+    e.duration_s = e.end_time_s - e.start_time_s;
+    e.distance_m = truth.rows[e.end_row].value[kSlip[i]] - truth.rows[e.start_row].value[kSlip[i]];
+    e.open_at_end = at_end;
+    episodes.push_back(e);
+    active[i] = false;
+  };
+  for (std::size_t k = 0; k < truth.rows.size(); ++k) {
+    const StateRow& row = truth.rows[k];
+    for (int i = 0; i < 2; ++i) {
+      const double rate = row.value[kRate[i]];
+      if (!(std::abs(rate) > v)) {
+        if (active[i]) close(i, false);
+        continue;
+      }
+      if (!active[i]) {
+        active[i] = true;
+        open[i] = SlipEpisode();
+        open[i].contact = i;
+        open[i].start_row = k;
+        open[i].start_time_s = row.t;
+        open[i].peak_slip_rate_mps = rate;
+        open[i].peak_probability = 1.0;
+      } else if (std::abs(rate) > std::abs(open[i].peak_slip_rate_mps)) {
+        open[i].peak_slip_rate_mps = rate;
+      }
+      open[i].end_row = k;
+      open[i].end_time_s = row.t;
+    }
+  }
+  for (int i = 0; i < 2; ++i) {
+    if (active[i]) close(i, true);
+  }
+  return episodes;
+}
+
+bool WriteSimulation(const Model& model, const SimulationResult& result,
+                     const std::string& truth_path, const std::string& log_path,
+                     const GroundTruthPaths& extra, std::string* error) {
+  std::vector<std::string> paths = {truth_path, log_path};
+  std::vector<std::string> contents = {FormatStateFile(result.truth),
+                                       FormatTactileLog(result.log)};
+  if (!extra.forces.empty()) {
+    if (!model.has_object) {
+      *error = "the true forces need the model's 'object:' section (nothing was written)";
+      return false;
+    }
+    paths.push_back(extra.forces);
+    contents.push_back(FormatForceFile(TrueForceRows(model, result.truth),
+                                       ForceFileHasSlipProbability(model)));
+  }
+  if (!extra.events.empty()) {
+    paths.push_back(extra.events);
+    contents.push_back(FormatSlipEpisodeFile(TrueSlipEpisodes(model, result.truth)));
+  }
+  return internal::WriteFilesAtomically(paths, contents, error);
+}
+
+}  // namespace cradle
