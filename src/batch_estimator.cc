@@ -36,10 +36,25 @@ struct BatchInputs {
   // plain start would put into the first linearization): the angles Gauss-
   // Newton starts from.
   std::array<std::vector<double>, 2> start_theta;
+  // Each row's arm offset: the log's last at or before it, the model's
+  // before the first; empty where the log gives none (the model's on every
+  // row, with no array of the log's length for it).
   std::vector<Eigen::Vector2d> arm_offset;
-  std::vector<Eigen::Vector2d> arm_offset_dot;  // central differences, one-sided at the ends
+  Eigen::Vector2d model_arm_offset = Eigen::Vector2d::Zero();
   std::vector<char> stuck;
   const ModelMixture* mixture = nullptr;  // (optional)
+
+  Eigen::Vector2d ArmOffset(std::size_t k) const {
+    return arm_offset.empty() ? model_arm_offset : arm_offset[k];
+  }
+  // Row k's arm offset rate: central differences, one-sided at the ends
+  // (computed where used; cheaper than an array of them).
+  Eigen::Vector2d ArmOffsetDot(const TactileLog& log, std::size_t k) const {
+    const std::size_t n = log.samples.size();
+    if (n <= 1) return Eigen::Vector2d::Zero();
+    const std::size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? k : k + 1;
+    return ArmOffsetRate(log.samples[a].t, ArmOffset(a), log.samples[b].t, ArmOffset(b));
+  }
 };
 
 BatchInputs PrepareInputs(const TactileLog& log, const EstimatorOptions& options,
@@ -73,21 +88,20 @@ BatchInputs PrepareInputs(const TactileLog& log, const EstimatorOptions& options
       in.start_theta[j][k] = window[window.size() / 2];
     }
   }
-  in.arm_offset.resize(n);
-  in.arm_offset_dot.resize(n, Eigen::Vector2d::Zero());
+  in.model_arm_offset = model.arm_offset;
+  const bool any_arm_offset = std::any_of(log.samples.begin(), log.samples.end(),
+                                          [](const TactileSample& s) { return s.has_arm_offset(); });
+  if (any_arm_offset) in.arm_offset.resize(n);
   in.stuck.resize(n);
   Eigen::Vector2d offset = model.arm_offset;
   StuckSensorWatch stuck_watch(options.stuck_seconds);
   for (std::size_t k = 0; k < n; ++k) {
     const TactileSample& s = log.samples[k];
-    if (s.has_arm_offset()) offset = s.arm_offset;
-    in.arm_offset[k] = offset;
+    if (any_arm_offset) {
+      if (s.has_arm_offset()) offset = s.arm_offset;
+      in.arm_offset[k] = offset;
+    }
     in.stuck[k] = stuck_watch.Add(s.t, {s.theta1, s.theta2});
-  }
-  for (std::size_t k = 0; k < n && n > 1; ++k) {
-    const std::size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? k : k + 1;
-    in.arm_offset_dot[k] =
-        ArmOffsetRate(log.samples[a].t, in.arm_offset[a], log.samples[b].t, in.arm_offset[b]);
   }
   return in;
 }
@@ -179,7 +193,8 @@ void SolveSegment(const Model& model, const EstimatorOptions& options, const Mot
     const TactileSample& s = log.samples[k];
     const std::array<double, 2> reading = {s.theta1, s.theta2};
     const Eigen::Vector2d guess = FirstAngleGuess({in.start_theta[0][k], in.start_theta[1][k]});
-    StateVector x = InitialState(model, guess, in.arm_offset[k]);
+    const Eigen::Vector2d arm_offset = in.ArmOffset(k);
+    StateVector x = InitialState(model, guess, arm_offset);
     if (k > segment.begin) {
       x.segment<2>(StateIndex::kSlip) =
           previous.segment<2>(StateIndex::kSlip) +
@@ -187,11 +202,11 @@ void SolveSegment(const Model& model, const EstimatorOptions& options, const Mot
                        x.segment<2>(StateIndex::kTheta) - previous.segment<2>(StateIndex::kTheta),
                        model.arm_radius);
     }
-    chain.Append(s.t, reading, in.arm_offset[k], k == segment.begin, guess, x, in.stuck[k] != 0);
+    chain.Append(s.t, reading, arm_offset, k == segment.begin, guess, x, in.stuck[k] != 0);
     previous = x;
   }
   for (std::size_t k = segment.begin; k < segment.end; ++k) {
-    chain.SetArmOffsetRate(k - segment.begin, in.arm_offset_dot[k]);
+    chain.SetArmOffsetRate(k - segment.begin, in.ArmOffsetDot(log, k));
   }
   if (!chain.Solve(&outcome->result, &outcome->error)) return;
   // Rows straight from the backward pass: no copy of every covariance.

@@ -269,15 +269,22 @@ bool WeighMotionModels(const MotionPriorTuner& tuner, int sensor, const std::vec
                                  MotionModel::kConstantAcceleration};
   for (int m = 0; m < 2; ++m) {
     if (!tuner.BestFor(sensor, models[m], &weights->psd[m], &weights->reading_std[m],
-                       &weights->at_edge[m]) ||
-        !SmoothAngle(times, readings, models[m], weights->psd[m], weights->reading_std[m],
-                     &weights->smoothing[m])) {
+                       &weights->at_edge[m])) {
+      return false;
+    }
+  }
+  // Constant velocity's rows, then constant acceleration's minus them in
+  // their place: one row's worth of storage for the two smoothers.
+  std::array<std::vector<double>, 2>& leave_one_out_log_density =
+      weights->leave_one_out_log_density;
+  for (int m = 0; m < 2; ++m) {
+    if (!SmoothAngleInto(times, readings, models[m], weights->psd[m], weights->reading_std[m],
+                         m == 1, &weights->difference, &leave_one_out_log_density[m])) {
       return false;
     }
   }
   weights->acceleration_weight = internal::StackingWeight(
-      weights->smoothing[0].leave_one_out_log_density,
-      weights->smoothing[1].leave_one_out_log_density);
+      std::move(leave_one_out_log_density[0]), std::move(leave_one_out_log_density[1]));
   // The fair likelihood where the readings outlast its conditioning span;
   // else the whole log's (which favours constant velocity).
   double log_ratio = tuner.ConditionalLogLikelihood(sensor, models[1]) -
@@ -318,9 +325,21 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
   std::array<MotionModelWeights, 2> weights;
   std::array<bool, 2> weighed = {false, false};
   std::vector<double> times;
+  // Each sensor's readings by row and its smoothers' densities: allocated
+  // here, on the calling thread, so that once freed their memory serves the
+  // solve's per-row inputs that follow on it (a sensor's thread would keep
+  // freed memory to itself: at 10^6 rows, 30 MB more resident after the
+  // choice).
+  std::array<std::vector<double>, 2> values;
   if (weigh_models) {
     times.reserve(log.samples.size());
     for (const TactileSample& s : log.samples) times.push_back(s.t);
+    for (int j = 0; j < 2; ++j) {
+      values[j].reserve(log.samples.size());
+      for (std::vector<double>& density : weights[j].leave_one_out_log_density) {
+        density.reserve(log.samples.size());
+      }
+    }
   }
   // A sensor's filters, its smoothers and its leave-one-out scores read only
   // its own readings (and BestFor only its own filters): one thread per
@@ -332,10 +351,10 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
     }
     if (tuner.readings(j) < kOfflinePsdMinReadings) return;
     if (weigh_models) {
-      std::vector<double> values;
-      values.reserve(log.samples.size());
-      for (const TactileSample& s : log.samples) values.push_back(j == 0 ? s.theta1 : s.theta2);
-      weighed[j] = WeighMotionModels(tuner, j, times, values, &weights[j]);
+      for (const TactileSample& s : log.samples) {
+        values[j].push_back(j == 0 ? s.theta1 : s.theta2);
+      }
+      weighed[j] = WeighMotionModels(tuner, j, times, values[j], &weights[j]);
       return;
     }
     if (!leave_one_out) return;
@@ -371,9 +390,9 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
   }
   for (int j = 0; j < 2; ++j) {
     if (!weighed[j]) continue;
-    const MotionModelWeights& w = weights[j];
+    MotionModelWeights& w = weights[j];
     // The solve's model: the one of higher stacking weight.
-    const int chosen = w.acceleration_weight > 0.5 ? 1 : 0, other = 1 - chosen;
+    const int chosen = w.acceleration_weight > 0.5 ? 1 : 0;
     best.model[j] = chosen == 1 ? MotionModel::kConstantAcceleration : MotionModel::kConstantVelocity;
     best.psd(j) = w.psd[chosen];
     best.reading_std(j) = w.reading_std[chosen];
@@ -382,9 +401,9 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
     const auto of_other = [&](double acceleration_share) {
       return chosen == 1 ? 1.0 - acceleration_share : acceleration_share;
     };
+    // The differences are constant acceleration's minus constant velocity's.
     mixture->SetAngle(j, of_other(w.acceleration_weight), of_other(w.acceleration_probability),
-                      w.smoothing[chosen].mean, w.smoothing[chosen].covariance,
-                      w.smoothing[other].mean, w.smoothing[other].covariance);
+                      chosen == 1, std::move(w.difference));
   }
   return best;
 }

@@ -2,32 +2,33 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "Eigen/Cholesky"
 
 namespace cradle {
 namespace internal {
 
-void ModelMixture::SetAngle(int j, double weight, double probability,
-                            const std::vector<Eigen::Vector2d>& chosen_mean,
-                            const std::vector<Eigen::Matrix2d>& chosen_covariance,
-                            const std::vector<Eigen::Vector2d>& other_mean,
-                            const std::vector<Eigen::Matrix2d>& other_covariance) {
-  mean_change[j].clear();
-  covariance_change[j].clear();
+void ModelMixture::SetAngle(int j, double weight, double probability, bool negated,
+                            std::vector<AngleMoments> difference) {
   mixes[j] = std::max(weight, probability) >= kMinMixtureWeight;
-  if (!mixes[j]) return;
+  if (!mixes[j]) {
+    // Not kept: the estimate is the chosen model's.
+    change[j] = {};
+    return;
+  }
   const double w = weight, p = probability;
   const double spread = (1.0 - p) * w * w + p * (1.0 - w) * (1.0 - w);
-  const std::size_t n = chosen_mean.size();
-  mean_change[j].resize(n);
-  covariance_change[j].resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const Eigen::Vector2d difference = other_mean[k] - chosen_mean[k];
-    mean_change[j][k] = w * difference;
-    covariance_change[j][k] = p * (other_covariance[k] - chosen_covariance[k]) +
-                              spread * difference * difference.transpose();
+  for (AngleMoments& row : difference) {
+    // 0 - (a - b) is b - a to the bit (0 too, which -(a - b) is not).
+    const Eigen::Vector2d mean =
+        negated ? (Eigen::Vector2d::Zero() - row.mean).eval() : row.mean;
+    const Eigen::Matrix2d covariance =
+        negated ? (Eigen::Matrix2d::Zero() - row.covariance).eval() : row.covariance;
+    row.mean = w * mean;
+    row.covariance = p * covariance + spread * mean * mean.transpose();
   }
+  change[j] = std::move(difference);
 }
 
 void ModelMixture::Apply(std::size_t row, StateVector* x, StateMatrix* covariance) const {
@@ -37,11 +38,12 @@ void ModelMixture::Apply(std::size_t row, StateVector* x, StateMatrix* covarianc
   Eigen::Vector4d mean_shift = Eigen::Vector4d::Zero();
   Eigen::Matrix4d added = Eigen::Matrix4d::Zero();
   for (int j = 0; j < 2; ++j) {
-    if (!mixes[j] || row >= mean_change[j].size()) continue;
+    if (!mixes[j] || row >= change[j].size()) continue;
+    const AngleMoments& angle = change[j][row];
     const int index[2] = {StateIndex::kTheta + j, StateIndex::kThetaDot + j};
     for (int r = 0; r < 2; ++r) {
-      mean_shift(index[r]) = mean_change[j][row](r);
-      for (int c = 0; c < 2; ++c) added(index[r], index[c]) = covariance_change[j][row](r, c);
+      mean_shift(index[r]) = angle.mean(r);
+      for (int c = 0; c < 2; ++c) added(index[r], index[c]) = angle.covariance(r, c);
     }
   }
   const Eigen::LDLT<Eigen::Matrix4d> angles(covariance->topLeftCorner<4, 4>());
@@ -58,19 +60,19 @@ void ModelMixture::Apply(std::size_t row, StateVector* x, StateMatrix* covarianc
   *covariance = 0.5 * (changed + changed.transpose());
 }
 
-double StackingWeight(const std::vector<double>& log_density_a,
-                      const std::vector<double>& log_density_b) {
+double StackingWeight(std::vector<double> log_density_a, std::vector<double> log_density_b) {
   // sum_i log((1 - w) a_i + w b_i) is concave in w: its derivative
   // sum_i (b_i - a_i) / ((1 - w) a_i + w b_i) falls with w, so bisect on
   // its sign. Densities relative to the larger of each pair, so no
   // reading's underflows.
   const std::size_t n = std::min(log_density_a.size(), log_density_b.size());
   if (n == 0) return 0.0;
-  std::vector<double> a(n), b(n);
+  std::vector<double>& a = log_density_a;
+  std::vector<double>& b = log_density_b;
   for (std::size_t i = 0; i < n; ++i) {
-    const double top = std::max(log_density_a[i], log_density_b[i]);
-    a[i] = std::exp(std::max(log_density_a[i] - top, -700.0));
-    b[i] = std::exp(std::max(log_density_b[i] - top, -700.0));
+    const double top = std::max(a[i], b[i]);
+    a[i] = std::exp(std::max(a[i] - top, -700.0));
+    b[i] = std::exp(std::max(b[i] - top, -700.0));
   }
   const auto slope = [&](double w) {
     double sum = 0.0;

@@ -30,6 +30,7 @@
 
 #include "Eigen/Core"
 #include "cradle/state.h"
+#include "motion_prior_tuner.h"
 
 namespace cradle {
 namespace internal {
@@ -43,19 +44,18 @@ struct ModelMixture {
   // at least kMinMixtureWeight).
   std::array<bool, 2> mixes{};
   // Per angle and log row: the mixture's change of (theta, theta_dot)'s
-  // mean and covariance (the bracket above).
-  std::array<std::vector<Eigen::Vector2d>, 2> mean_change;
-  std::array<std::vector<Eigen::Matrix2d>, 2> covariance_change;
+  // mean and covariance (the bracket above); empty where the angle does not
+  // mix.
+  std::array<std::vector<AngleMoments>, 2> change;
 
   bool active() const { return mixes[0] || mixes[1]; }
-  // Sets angle `j`'s changes from its two smoothers (each row's mean and
-  // covariance under the chosen and the other model), the other's weight w
-  // and probability p (both < kMinMixtureWeight: none).
-  void SetAngle(int j, double weight, double probability,
-                const std::vector<Eigen::Vector2d>& chosen_mean,
-                const std::vector<Eigen::Matrix2d>& chosen_covariance,
-                const std::vector<Eigen::Vector2d>& other_mean,
-                const std::vector<Eigen::Matrix2d>& other_covariance);
+  // Sets angle `j`'s changes from its two smoothers' difference at each
+  // row, (theta, theta_dot)'s mean and covariance under the other model
+  // minus the chosen one's (`negated`: the chosen minus the other's), the
+  // other's weight w and probability p (both < kMinMixtureWeight: none).
+  // The changes take the differences' place.
+  void SetAngle(int j, double weight, double probability, bool negated,
+                std::vector<AngleMoments> difference);
   // Row `row`'s state and covariance from the chosen model's to the
   // mixture's; unchanged where no angle mixes or the angles' covariance is
   // not positive definite.
@@ -65,9 +65,9 @@ struct ModelMixture {
 // The stacking weight of model b against model a (Yao, Vehtari, Simpson and
 // Gelman 2018): the w in [0, 1] maximizing sum_i log((1 - w) p_a,i + w p_b,i)
 // over the readings' leave-one-out predictive densities (logs given, one per
-// reading, the same readings for both).
-double StackingWeight(const std::vector<double>& log_density_a,
-                      const std::vector<double>& log_density_b);
+// reading, the same readings for both; taken by value, as the densities are
+// worked out in their place).
+double StackingWeight(std::vector<double> log_density_a, std::vector<double> log_density_b);
 
 }  // namespace internal
 }  // namespace cradle

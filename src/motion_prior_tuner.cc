@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <tuple>
 
@@ -699,6 +700,25 @@ double MotionPriorTuner::BestLogLikelihood(int sensor, MotionModel model) const 
 
 namespace {
 
+// The transition over dt alone (Discretize's first output).
+Eigen::Matrix2d Transition(double dt, const Eigen::Matrix2d*) {
+  return internal::ConstantVelocityTransition(dt);
+}
+Eigen::Matrix3d Transition(double dt, const Eigen::Matrix3d*) {
+  return internal::ConstantAccelerationTransition(dt);
+}
+
+// The Kalman update of (mean, cov) with a reading of theta of the given
+// variance whose innovation is `innovation`. The smoother's forward and
+// backward passes both call it: the same operations, the same bits.
+template <typename Vector, typename Matrix>
+void UpdateWithReading(double innovation, double variance, Vector* mean, Matrix* cov) {
+  const Vector gain = cov->col(0) / ((*cov)(0, 0) + variance);
+  *mean += gain * innovation;
+  *cov -= gain * cov->row(0);
+  *cov = 0.5 * (*cov + cov->transpose());
+}
+
 // A Kalman filter + RTS smoother of one sensor's readings `values` at
 // `times` (NaN: no reading at that time, a prediction only) under PSD q and
 // reading std sigma, from the first reading on (with `robust_start`, the
@@ -708,37 +728,51 @@ namespace {
 // covariance, updated)` is called for every k from the last to the first
 // reading's, with the smoothed state there; false with fewer than
 // kStartReadings + 2 readings.
+//
+// Only the predictions are kept between the passes (with whether each row
+// was updated with): the backward pass redoes each row's update and
+// transition from them, which the forward pass computed by the same
+// operations, rather than keep the filtered states and transitions too
+// (N = 3: 12 doubles a row instead of 33, on logs of 10^6 rows).
 template <int N, typename Visit>
 bool SmoothReadings(const std::vector<double>& times, const std::vector<double>& values,
                     double psd, double reading_std, bool robust_start, const Visit& visit) {
   using Vector = Eigen::Matrix<double, N, 1>;
   using Matrix = Eigen::Matrix<double, N, N>;
   const std::size_t n = times.size();
-  std::vector<std::size_t> reading_index;
+  // The first kStartReadings readings' rows, and the count of readings.
+  std::array<std::size_t, kStartReadings> first_index{};
+  std::size_t reading_count = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    if (!std::isnan(values[k])) reading_index.push_back(k);
+    if (std::isnan(values[k])) continue;
+    if (reading_count < kStartReadings) first_index[reading_count] = k;
+    ++reading_count;
   }
-  if (reading_index.size() < kStartReadings + 2) return false;
-  const std::size_t begin = reading_index[0];
+  if (reading_count < kStartReadings + 2) return false;
+  const std::size_t begin = first_index[0];
   const double variance = reading_std * reading_std;
   const double log_outlier_density = std::log(0.01 / (2.0 * kPi));
   const double log_inlier_weight = std::log1p(-0.01);
-  std::vector<Vector> mean_f(n), mean_p(n);
-  std::vector<Matrix> cov_f(n), cov_p(n), transition(n);
+  // One block for both (on a long log, one the allocator maps and unmaps
+  // whole rather than keeps).
+  struct Prediction {
+    Prediction() {}  // unset, not zeroed: every row from begin on is set
+    Matrix cov;
+    Vector mean;
+  };
+  std::vector<Prediction> predicted(n);
   std::vector<char> used(n, 0);
   // Start near what the tuner does: the line through the first and fifth
   // readings (the start matters little to a whole-log smoother).
   const double t0 = times[begin];
-  const std::size_t fifth = reading_index[kStartReadings - 1];
+  const std::size_t fifth = first_index[kStartReadings - 1];
   const double span = std::max(times[fifth] - t0, 1e-6);
   Vector mean = Vector::Zero();
   mean(0) = values[begin];
   mean(1) = (values[fifth] - values[begin]) / span;
   if (robust_start) {
     std::vector<std::pair<double, double>> first;
-    for (std::size_t i = 0; i < kStartReadings; ++i) {
-      first.emplace_back(times[reading_index[i]], values[reading_index[i]]);
-    }
+    for (const std::size_t k : first_index) first.emplace_back(times[k], values[k]);
     TheilSenLine(first, &mean(0), &mean(1));
   }
   Matrix cov = Matrix::Zero();
@@ -750,11 +784,10 @@ bool SmoothReadings(const std::vector<double>& times, const std::vector<double>&
     Matrix f, unit_noise;
     Discretize(times[k] - last_t, &f, &unit_noise);
     last_t = times[k];
-    transition[k] = f;
     mean = f * mean;
     cov = f * cov * f.transpose() + psd * unit_noise;
-    mean_p[k] = mean;
-    cov_p[k] = cov;
+    predicted[k].mean = mean;
+    predicted[k].cov = cov;
     if (!std::isnan(values[k])) {
       const double innovation = values[k] - mean(0);
       const double s = cov(0, 0) + variance;
@@ -762,23 +795,27 @@ bool SmoothReadings(const std::vector<double>& times, const std::vector<double>&
           log_inlier_weight - 0.5 * (kLogTwoPi + std::log(s) + innovation * innovation / s);
       if (log_inlier >= log_outlier_density) {
         used[k] = 1;
-        const Vector gain = cov.col(0) / s;
-        mean += gain * innovation;
-        cov -= gain * cov.row(0);
-        cov = 0.5 * (cov + cov.transpose());
+        UpdateWithReading(innovation, variance, &mean, &cov);
       }
     }
-    mean_f[k] = mean;
-    cov_f[k] = cov;
   }
-  Vector mean_s = mean_f[n - 1];
-  Matrix cov_s = cov_f[n - 1];
+  Vector mean_s = Vector::Zero();
+  Matrix cov_s = Matrix::Zero();
   for (std::size_t k = n; k-- > begin;) {
+    // Row k's filtered state, as the forward pass had it.
+    Vector mean_f = predicted[k].mean;
+    Matrix cov_f = predicted[k].cov;
+    if (used[k] != 0) UpdateWithReading(values[k] - mean_f(0), variance, &mean_f, &cov_f);
     if (k + 1 < n) {
-      const Matrix gain = cov_f[k] * transition[k + 1].transpose() *
-                          cov_p[k + 1].ldlt().solve(Matrix::Identity());
-      mean_s = mean_f[k] + gain * (mean_s - mean_p[k + 1]);
-      cov_s = cov_f[k] + gain * (cov_s - cov_p[k + 1]) * gain.transpose();
+      const Matrix transition = Transition(times[k + 1] - times[k], &cov_f);
+      const Prediction& next = predicted[k + 1];
+      const Matrix gain =
+          cov_f * transition.transpose() * next.cov.ldlt().solve(Matrix::Identity());
+      mean_s = mean_f + gain * (mean_s - next.mean);
+      cov_s = cov_f + gain * (cov_s - next.cov) * gain.transpose();
+    } else {
+      mean_s = mean_f;
+      cov_s = cov_f;
     }
     visit(k, mean_s, cov_s, used[k] != 0);
   }
@@ -808,24 +845,26 @@ double LeaveOneOutErrorOf(const std::vector<std::pair<double, double>>& readings
   return sum / static_cast<double>(n);
 }
 
-template <int N>
-bool SmoothAngleOf(const std::vector<double>& times, const std::vector<double>& values,
-                   double psd, double reading_std, AngleSmoothing* out) {
-  const std::size_t n = times.size();
-  out->mean.assign(n, Eigen::Vector2d::Zero());
-  out->covariance.assign(n, Eigen::Matrix2d::Zero());
-  out->leave_one_out_log_density.clear();
+// SmoothAngle's rows: `row(k, mean, covariance)` for every k from the last
+// row to the first reading's, `*first` that reading's row (the caller's rows
+// before it are its).
+template <int N, typename Row>
+bool SmoothAngleRowsOf(const std::vector<double>& times, const std::vector<double>& values,
+                       double psd, double reading_std, const Row& row, std::size_t* first,
+                       std::vector<double>* leave_one_out_log_density) {
+  leave_one_out_log_density->clear();
+  leave_one_out_log_density->reserve(static_cast<std::size_t>(
+      std::count_if(values.begin(), values.end(), [](double v) { return !std::isnan(v); })));
   const double variance = reading_std * reading_std;
   const double log_outlier_density = std::log(0.01 / (2.0 * kPi));
   const double log_inlier_weight = std::log1p(-0.01);
-  std::size_t first = n, readings = 0, updated = 0;
+  std::size_t readings = 0, updated = 0;
   const auto keep = [&](std::size_t k, const Eigen::Matrix<double, N, 1>& mean_s,
                         const Eigen::Matrix<double, N, N>& cov_s, bool used) {
-    first = k;
+    *first = k;
     readings += !std::isnan(values[k]);
     updated += used;
-    out->mean[k] = mean_s.template head<2>();
-    out->covariance[k] = cov_s.template topLeftCorner<2, 2>();
+    row(k, mean_s.template head<2>(), cov_s.template topLeftCorner<2, 2>());
     if (std::isnan(values[k])) return;
     // The leave-one-out predictive density of the reading: for a reading
     // updated with, mean z - e / (1 - h) and variance sigma^2 / (1 - h)
@@ -836,20 +875,29 @@ bool SmoothAngleOf(const std::vector<double>& times, const std::vector<double>& 
     const double r = used ? e / (1.0 - h) : e;
     const double v = used ? variance / (1.0 - h) : variance + cov_s(0, 0);
     const double log_inlier = log_inlier_weight - 0.5 * (kLogTwoPi + std::log(v) + r * r / v);
-    out->leave_one_out_log_density.push_back(
+    leave_one_out_log_density->push_back(
         std::max(log_inlier, log_outlier_density) +
         std::log1p(std::exp(-std::abs(log_inlier - log_outlier_density))));
   };
   if (!SmoothReadings<N>(times, values, psd, reading_std, true, keep)) return false;
   // A filter that took most readings for outliers has lost the angle.
   if (2 * updated < readings) return false;
-  // Before the first reading: its smoothed state.
-  for (std::size_t k = 0; k < first; ++k) {
-    out->mean[k] = out->mean[first];
-    out->covariance[k] = out->covariance[first];
-  }
-  std::reverse(out->leave_one_out_log_density.begin(), out->leave_one_out_log_density.end());
+  std::reverse(leave_one_out_log_density->begin(), leave_one_out_log_density->end());
   return true;
+}
+
+// One smoother per model whatever the caller keeps of its rows (a call
+// per row: the smoother's own loops stay as compact as they were).
+using AngleRow = std::function<void(std::size_t k, const Eigen::Vector2d& mean,
+                                    const Eigen::Matrix2d& covariance)>;
+bool SmoothAngleRowsBy(const std::vector<double>& times, const std::vector<double>& readings,
+                       MotionModel model, double psd, double reading_std, const AngleRow& row,
+                       std::size_t* first, std::vector<double>* leave_one_out_log_density) {
+  return model == MotionModel::kConstantAcceleration
+             ? SmoothAngleRowsOf<3>(times, readings, psd, reading_std, row, first,
+                                    leave_one_out_log_density)
+             : SmoothAngleRowsOf<2>(times, readings, psd, reading_std, row, first,
+                                    leave_one_out_log_density);
 }
 
 }  // namespace
@@ -864,9 +912,50 @@ double LeaveOneOutError(const std::vector<std::pair<double, double>>& readings, 
 
 bool SmoothAngle(const std::vector<double>& times, const std::vector<double>& readings,
                  MotionModel model, double psd, double reading_std, AngleSmoothing* smoothing) {
-  return model == MotionModel::kConstantAcceleration
-             ? SmoothAngleOf<3>(times, readings, psd, reading_std, smoothing)
-             : SmoothAngleOf<2>(times, readings, psd, reading_std, smoothing);
+  smoothing->mean.resize(times.size());
+  smoothing->covariance.resize(times.size());
+  std::size_t first = 0;
+  if (!SmoothAngleRowsBy(
+          times, readings, model, psd, reading_std,
+          [smoothing](std::size_t k, const Eigen::Vector2d& mean, const Eigen::Matrix2d& covariance) {
+            smoothing->mean[k] = mean;
+            smoothing->covariance[k] = covariance;
+          },
+          &first, &smoothing->leave_one_out_log_density)) {
+    return false;
+  }
+  // Before the first reading: its smoothed state.
+  for (std::size_t k = 0; k < first; ++k) {
+    smoothing->mean[k] = smoothing->mean[first];
+    smoothing->covariance[k] = smoothing->covariance[first];
+  }
+  return true;
+}
+
+bool SmoothAngleInto(const std::vector<double>& times, const std::vector<double>& readings,
+                     MotionModel model, double psd, double reading_std, bool subtract,
+                     std::vector<AngleMoments>* rows,
+                     std::vector<double>* leave_one_out_log_density) {
+  rows->resize(times.size());
+  std::size_t first = 0;
+  const AngleRow keep =
+      [rows](std::size_t k, const Eigen::Vector2d& mean, const Eigen::Matrix2d& covariance) {
+        (*rows)[k] = {mean, covariance};
+      };
+  const AngleRow subtract_from_kept =
+      [rows](std::size_t k, const Eigen::Vector2d& mean, const Eigen::Matrix2d& covariance) {
+        AngleMoments& r = (*rows)[k];
+        r = {mean - r.mean, covariance - r.covariance};
+      };
+  if (!SmoothAngleRowsBy(times, readings, model, psd, reading_std,
+                         subtract ? subtract_from_kept : keep, &first,
+                         leave_one_out_log_density)) {
+    return false;
+  }
+  // Rows before the first reading hold its row (as stored, or the difference
+  // of what both models had there: its own difference, to the bit).
+  std::fill(rows->begin(), rows->begin() + static_cast<std::ptrdiff_t>(first), (*rows)[first]);
+  return true;
 }
 
 }  // namespace cradle

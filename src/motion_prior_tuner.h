@@ -279,6 +279,25 @@ struct AngleSmoothing {
 bool SmoothAngle(const std::vector<double>& times, const std::vector<double>& readings,
                  MotionModel model, double psd, double reading_std, AngleSmoothing* smoothing);
 
+// (theta, theta_dot)'s mean and covariance at one row, or a difference or
+// change of them (48 bytes a row, in one block per array).
+struct AngleMoments {
+  // Left unset (as Eigen's own), not zeroed: every row is set.
+  AngleMoments() {}
+  AngleMoments(const Eigen::Vector2d& mean_of, const Eigen::Matrix2d& covariance_of)
+      : mean(mean_of), covariance(covariance_of) {}
+  Eigen::Vector2d mean;
+  Eigen::Matrix2d covariance;
+};
+// SmoothAngle's rows into `rows` (resized to the rows of `times`), or with
+// `subtract` each row's mean and covariance minus what `rows` holds there:
+// a difference of two models' smoothers in the space of one, with no
+// second array. False as SmoothAngle (`rows` then not usable).
+bool SmoothAngleInto(const std::vector<double>& times, const std::vector<double>& readings,
+                     MotionModel model, double psd, double reading_std, bool subtract,
+                     std::vector<AngleMoments>* rows,
+                     std::vector<double>* leave_one_out_log_density);
+
 }  // namespace cradle
 
 #endif  // CRADLE_SRC_MOTION_PRIOR_TUNER_H_

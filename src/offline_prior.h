@@ -36,7 +36,13 @@ struct MotionModelWeights {
   // By model: constant velocity, constant acceleration.
   std::array<double, 2> psd{}, reading_std{};
   std::array<bool, 2> at_edge{};
-  std::array<AngleSmoothing, 2> smoothing;
+  // Per log row, the constant-acceleration smoother's (theta, theta_dot)
+  // mean and covariance minus the constant-velocity one's (SmoothAngleInto):
+  // what the mixture needs of the two, in the space of one.
+  std::vector<AngleMoments> difference;
+  // By model, the smoother's leave-one-out log densities (SmoothAngleInto);
+  // given up to StackingWeight. A caller may reserve them beforehand.
+  std::array<std::vector<double>, 2> leave_one_out_log_density;
 };
 // `tuner`: every reading of `sensor` added (the conditioning span set);
 // `times`: the log's rows, `readings` that sensor's at them (NaN: none).

@@ -78,8 +78,8 @@ void ExpectMixtureMoments(double weight, double variance_weight, unsigned seed) 
   const double mean_weight[2] = {weight, 0.3}, loss_weight[2] = {variance_weight, 0.3};
   ModelMixture mixture;
   for (int j = 0; j < 2; ++j) {
-    mixture.SetAngle(j, mean_weight[j], loss_weight[j], {mean[j][0]}, {covariance[j][0]},
-                     {mean[j][1]}, {covariance[j][1]});
+    mixture.SetAngle(j, mean_weight[j], loss_weight[j], false,
+                     {{mean[j][1] - mean[j][0], covariance[j][1] - covariance[j][0]}});
   }
   const Component chosen = StateOf({mean[0][0], mean[1][0]}, {covariance[0][0], covariance[1][0]},
                                    b, e);
@@ -124,16 +124,31 @@ TEST(ModelMixture, IsTheExpectedSquaredErrorAboutTheMeanOfOtherWeights) {
 
 TEST(ModelMixture, NegligibleWeightsLeaveTheEstimate) {
   ModelMixture mixture;
-  const std::vector<Eigen::Vector2d> m = {Eigen::Vector2d(1.0, 2.0)};
-  const std::vector<Eigen::Matrix2d> p = {Eigen::Matrix2d::Identity()};
-  mixture.SetAngle(0, 0.5 * kMinMixtureWeight, 0.5 * kMinMixtureWeight, m, p,
-                   {Eigen::Vector2d(3.0, 4.0)}, {4.0 * Eigen::Matrix2d::Identity()});
+  mixture.SetAngle(0, 0.5 * kMinMixtureWeight, 0.5 * kMinMixtureWeight, false,
+                   {{Eigen::Vector2d(2.0, 2.0), 3.0 * Eigen::Matrix2d::Identity()}});
   EXPECT_FALSE(mixture.active());
   StateVector x = StateVector::Constant(0.5);
   StateMatrix covariance = StateMatrix::Identity();
   mixture.Apply(0, &x, &covariance);
   EXPECT_EQ(x, StateVector::Constant(0.5));
   EXPECT_EQ(covariance, StateMatrix::Identity());
+}
+
+// Given the chosen model's minus the other's (negated), the changes are
+// those of the other minus the chosen, to the bit: a zero difference stays
+// +0 (as b - a is for b == a), not -0.
+TEST(ModelMixture, NegatedDifferencesAreTheOtherMinusTheChosen) {
+  const Eigen::Vector2d d(0.25, 0.0);
+  Eigen::Matrix2d e;
+  e << 0.5, 0.0, -0.125, 2.0;
+  ModelMixture given, negated;
+  given.SetAngle(0, 0.3, 0.2, false, {{-d + Eigen::Vector2d::Zero(), Eigen::Matrix2d::Zero() - e}});
+  negated.SetAngle(0, 0.3, 0.2, true, {{d, e}});
+  ASSERT_TRUE(negated.mixes[0]);
+  EXPECT_EQ(negated.change[0][0].mean, given.change[0][0].mean);
+  EXPECT_EQ(negated.change[0][0].covariance, given.change[0][0].covariance);
+  EXPECT_FALSE(std::signbit(negated.change[0][0].mean(1)));
+  EXPECT_FALSE(std::signbit(negated.change[0][0].covariance(0, 1)));
 }
 
 // The stacking weight against a fine grid's maximum of the objective.

@@ -648,5 +648,41 @@ TEST(SmoothAngle, RowsWithoutReadingsAndTooFewReadings) {
                            0.001, &smoothing));
 }
 
+// SmoothAngleInto keeps one array for two models: the second smoother's
+// rows minus the first's, in place, are the two SmoothAngle runs' difference
+// to the bit (rows before the first reading, rows without a reading and an
+// outlier the filters do not update with included).
+TEST(SmoothAngle, IntoOneArrayIsTheDifferenceOfTwoSmoothings) {
+  std::mt19937 engine(5);
+  std::normal_distribution<double> normal;
+  const double sigma = 0.01;
+  std::vector<double> times, readings;
+  for (int k = 0; k < 200; ++k) {
+    const double t = 0.01 * k;
+    times.push_back(t);
+    const bool none = k < 3 || k % 7 == 0;
+    readings.push_back(none ? std::nan("") : 0.4 + 0.3 * t * t + sigma * normal(engine) +
+                                                 (k == 50 ? 0.5 : 0.0));
+  }
+  AngleSmoothing velocity, acceleration;
+  ASSERT_TRUE(SmoothAngle(times, readings, MotionModel::kConstantVelocity, 0.02, sigma,
+                          &velocity));
+  ASSERT_TRUE(SmoothAngle(times, readings, MotionModel::kConstantAcceleration, 0.5, sigma,
+                          &acceleration));
+  std::vector<AngleMoments> rows;
+  std::vector<double> density[2];
+  ASSERT_TRUE(SmoothAngleInto(times, readings, MotionModel::kConstantVelocity, 0.02, sigma, false,
+                              &rows, &density[0]));
+  ASSERT_TRUE(SmoothAngleInto(times, readings, MotionModel::kConstantAcceleration, 0.5, sigma,
+                              true, &rows, &density[1]));
+  ASSERT_EQ(rows.size(), times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    EXPECT_EQ(rows[k].mean, acceleration.mean[k] - velocity.mean[k]) << k;
+    EXPECT_EQ(rows[k].covariance, acceleration.covariance[k] - velocity.covariance[k]) << k;
+  }
+  EXPECT_EQ(density[0], velocity.leave_one_out_log_density);
+  EXPECT_EQ(density[1], acceleration.leave_one_out_log_density);
+}
+
 }  // namespace
 }  // namespace cradle
