@@ -853,8 +853,6 @@ bool SmoothAngleRowsOf(const std::vector<double>& times, const std::vector<doubl
                        double psd, double reading_std, const Row& row, std::size_t* first,
                        std::vector<double>* leave_one_out_log_density) {
   leave_one_out_log_density->clear();
-  leave_one_out_log_density->reserve(static_cast<std::size_t>(
-      std::count_if(values.begin(), values.end(), [](double v) { return !std::isnan(v); })));
   const double variance = reading_std * reading_std;
   const double log_outlier_density = std::log(0.01 / (2.0 * kPi));
   const double log_inlier_weight = std::log1p(-0.01);
