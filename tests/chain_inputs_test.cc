@@ -72,6 +72,27 @@ TEST(ChainInputs, BatchRatesAreTheNeighboursQuotientOfTheHeldOffsets) {
   }
 }
 
+// A log without arm offsets keeps no per-row arrays: every row's offset is
+// the model's and its rate is exactly +0, the bits a rate of two equal
+// offsets gives (so batch's outputs do not change).
+TEST(ChainInputs, LogWithoutOffsetsHoldsTheModelsWithoutArrays) {
+  TactileLog log = GappyLog();
+  for (TactileSample& s : log.samples) s.arm_offset = Eigen::Vector2d(kNaN, kNaN);
+  ASSERT_FALSE(log.samples[1].has_arm_offset());
+  const Model model = TestModel();
+  const LogInputs in = BuildLogInputs(model, log, 2.0);
+  EXPECT_TRUE(in.arm_offset.empty());
+  EXPECT_TRUE(in.arm_offset_dot.empty());
+  ASSERT_EQ(in.stuck.size(), log.samples.size());
+  for (std::size_t k = 0; k < log.samples.size(); ++k) {
+    EXPECT_TRUE(SameBits(in.ArmOffset(k), model.arm_offset)) << "row " << k;
+    EXPECT_TRUE(SameBits(in.ArmOffsetDot(k), ArmOffsetRate(0.0, model.arm_offset, 0.01,
+                                                           model.arm_offset)))
+        << "row " << k;
+    EXPECT_FALSE(std::signbit(in.ArmOffsetDot(k)(0)));
+  }
+}
+
 // Online, the rates come as the samples do: the newest one-sided, the one
 // before it then the batch's (the same rule, not a second one).
 TEST(ChainInputs, OnlineRatesBecomeTheBatchRatesOneSampleLater) {

@@ -120,11 +120,11 @@ void SolveSegment(const Model& model, const EstimatorOptions& options, const Mot
     const std::array<double, 2> reading = {s.theta1, s.theta2};
     Eigen::Vector2d guess;
     const StateVector x = BatchStart(model, in, k, k > segment.begin ? &previous : nullptr, &guess);
-    chain.Append(s.t, reading, in.arm_offset[k], k == segment.begin, guess, x, in.stuck[k] != 0);
+    chain.Append(s.t, reading, in.ArmOffset(k), k == segment.begin, guess, x, in.stuck[k] != 0);
     previous = x;
   }
   for (std::size_t k = segment.begin; k < segment.end; ++k) {
-    chain.SetArmOffsetRate(k - segment.begin, in.arm_offset_dot[k]);
+    chain.SetArmOffsetRate(k - segment.begin, in.ArmOffsetDot(k));
   }
   if (!chain.Solve(&outcome->result, &outcome->error)) return;
   // Rows straight from the backward pass: no copy of every covariance.

@@ -117,18 +117,24 @@ LogInputs BuildLogInputs(const Model& model, const TactileLog& log, double stuck
   const std::size_t n = log.samples.size();
   LogInputs in;
   RunningMedians(log, &in);
-  in.arm_offset.resize(n);
-  in.arm_offset_dot.resize(n, Eigen::Vector2d::Zero());
+  in.model_arm_offset = model.arm_offset;
+  const bool any_arm_offset = std::any_of(log.samples.begin(), log.samples.end(),
+                                          [](const TactileSample& s) { return s.has_arm_offset(); });
+  if (any_arm_offset) {
+    in.arm_offset.resize(n);
+    in.arm_offset_dot.resize(n, Eigen::Vector2d::Zero());
+  }
   in.stuck.resize(n);
   InputBuilder builder(model.arm_offset, stuck_seconds);
   for (std::size_t k = 0; k < n; ++k) {
     const SampleInputs s = builder.Add(log.samples[k]);
-    in.arm_offset[k] = s.arm_offset;
     in.stuck[k] = s.stuck;
+    if (!any_arm_offset) continue;
+    in.arm_offset[k] = s.arm_offset;
     // Row k - 1's neighbours are both known now.
     if (k > 0) in.arm_offset_dot[k - 1] = builder.PreviousArmOffsetRate();
   }
-  if (n > 1) in.arm_offset_dot[n - 1] = builder.NewestArmOffsetRate();
+  if (any_arm_offset && n > 1) in.arm_offset_dot[n - 1] = builder.NewestArmOffsetRate();
   in.reading_intervals = builder.MeanReadingIntervals();
   return in;
 }
@@ -136,7 +142,7 @@ LogInputs BuildLogInputs(const Model& model, const TactileLog& log, double stuck
 StateVector BatchStart(const Model& model, const LogInputs& in, std::size_t k,
                        const StateVector* previous, Eigen::Vector2d* angle_guess) {
   *angle_guess = FirstAngleGuess({in.start_theta[0][k], in.start_theta[1][k]});
-  StateVector x = InitialState(model, *angle_guess, in.arm_offset[k]);
+  StateVector x = InitialState(model, *angle_guess, in.ArmOffset(k));
   if (previous != nullptr) {
     x.segment<2>(StateIndex::kSlip) =
         previous->segment<2>(StateIndex::kSlip) +

@@ -125,9 +125,20 @@ struct LogInputs {
   // plain start would put into the first linearization): the angles
   // Gauss-Newton starts from.
   std::array<std::vector<double>, 2> start_theta;
+  // Each row's held arm offset and its rate (central differences, one-sided
+  // at the ends); both empty where the log gives no offset: the model's on
+  // every row, its rate exactly 0, with no arrays of the log's length.
   std::vector<Eigen::Vector2d> arm_offset;
-  std::vector<Eigen::Vector2d> arm_offset_dot;  // central differences, one-sided at the ends
+  std::vector<Eigen::Vector2d> arm_offset_dot;
+  Eigen::Vector2d model_arm_offset = Eigen::Vector2d::Zero();
   std::vector<char> stuck;
+
+  Eigen::Vector2d ArmOffset(std::size_t k) const {
+    return arm_offset.empty() ? model_arm_offset : arm_offset[k];
+  }
+  Eigen::Vector2d ArmOffsetDot(std::size_t k) const {
+    return arm_offset_dot.empty() ? Eigen::Vector2d::Zero() : arm_offset_dot[k];
+  }
   Eigen::Vector2d reading_intervals = Eigen::Vector2d::Ones();  // MeanReadingIntervals
 };
 LogInputs BuildLogInputs(const Model& model, const TactileLog& log, double stuck_seconds);
