@@ -77,9 +77,9 @@
 #include "cradle/kinematics.h"
 #include "cradle/log_estimator.h"
 #include "cradle/simulator.h"
-#include "util/random.h"
 #include "slipping_cells.h"
 #include "solver/white_noise.h"
+#include "util/random.h"
 
 #ifndef CRADLE_BUILD_TYPE
 #define CRADLE_BUILD_TYPE "unknown"

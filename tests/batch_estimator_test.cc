@@ -5,10 +5,10 @@
 #include <thread>
 #include <vector>
 
-#include "solver/chain.h"
-#include "solver/solver_faults.h"
 #include "cradle/log_estimator.h"
 #include "gtest/gtest.h"
+#include "solver/chain.h"
+#include "solver/solver_faults.h"
 #include "test_util.h"
 
 namespace cradle {

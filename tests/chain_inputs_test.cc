@@ -8,11 +8,11 @@
 #include <limits>
 #include <vector>
 
-#include "solver/arm_offset_rate.h"
-#include "solver/chain_problem.h"
 #include "chain_test_util.h"
 #include "cradle/window_estimator.h"
 #include "gtest/gtest.h"
+#include "solver/arm_offset_rate.h"
+#include "solver/chain_problem.h"
 #include "solver/sample_start.h"
 #include "solver/stuck_sensor_watch.h"
 #include "test_util.h"

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <random>
 
+#include "chain_test_util.h"
+#include "gtest/gtest.h"
 #include "solver/arm_offset_rate.h"
 #include "solver/chain.h"
 #include "solver/sample_start.h"
-#include "chain_test_util.h"
-#include "gtest/gtest.h"
 #include "test_util.h"
 
 namespace cradle {

@@ -11,8 +11,8 @@
 #include <random>
 
 #include "ceres/ceres.h"
-#include "gtest/gtest.h"
 #include "chain_test_util.h"
+#include "gtest/gtest.h"
 #include "test_util.h"
 
 namespace cradle {

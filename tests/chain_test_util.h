@@ -12,13 +12,13 @@
 #include <vector>
 
 #include "ceres/ceres.h"
+#include "cradle/tactile_log.h"
+#include "gtest/gtest.h"
 #include "solver/chain.h"
 #include "solver/chain_inputs.h"
 #include "solver/chain_problem.h"
 #include "solver/chain_solution.h"
-#include "cradle/tactile_log.h"
 #include "solver/gauss_newton.h"
-#include "gtest/gtest.h"
 #include "solver/incremental_smoother.h"
 #include "solver/sample_start.h"
 #include "solver/update_transaction.h"
@@ -156,7 +156,9 @@ void VisitResidualBlocks(
     for (const RegisteredResidual& residual : chain.Residuals(static_cast<std::size_t>(k))) {
       // The registry's loss is the one the caller expects of a reading.
       const bool robust = residual.huber_width > 0.0;
-      if (robust) EXPECT_EQ(residual.huber_width, huber_width);
+      if (robust) {
+        EXPECT_EQ(residual.huber_width, huber_width);
+      }
       ASSERT_TRUE(!residual.on_pair || k > 0) << "a pair residual on the first sample";
       add(*residual.cost_function, residual.on_pair ? std::vector<int>{k - 1, k} : std::vector<int>{k},
           robust);
@@ -220,7 +222,9 @@ void AddToCeresProblem(const ChainLike& chain, double huber_width, std::vector<S
   for (std::size_t k = 0; k < chain.size(); ++k) {
     double* x_k = (*x)[k].data();
     for (RegisteredResidual& residual : chain.Residuals(k)) {
-      if (residual.huber_width > 0.0) EXPECT_EQ(residual.huber_width, huber_width);
+      if (residual.huber_width > 0.0) {
+        EXPECT_EQ(residual.huber_width, huber_width);
+      }
       ceres::LossFunction* loss =
           residual.huber_width > 0.0 ? new ceres::HuberLoss(huber_width) : nullptr;
       if (residual.on_pair) {

@@ -9,10 +9,10 @@
 #include "cradle/motion_prior.h"
 #include "cradle/simulator.h"
 #include "cradle/window_estimator.h"
-#include "solver/estimate_row.h"
 #include "gtest/gtest.h"
-#include "util/random.h"
+#include "solver/estimate_row.h"
 #include "test_util.h"
+#include "util/random.h"
 
 namespace cradle {
 namespace {

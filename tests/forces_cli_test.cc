@@ -4,13 +4,13 @@
 #include <string>
 #include <vector>
 
-#include "util/csv.h"
 #include "cradle/contact_forces.h"
 #include "cradle/force_file.h"
 #include "cradle/model.h"
 #include "cradle/state_file.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
+#include "util/csv.h"
 
 namespace cradle {
 namespace {

@@ -11,9 +11,9 @@
 #include "cradle/evaluation.h"
 #include "cradle/simulator.h"
 #include "cradle/window_estimator.h"
-#include "gtest/gtest.h"
 #include "estimators/motion_prior_tuner.h"
 #include "estimators/offline_prior.h"
+#include "gtest/gtest.h"
 #include "test_util.h"
 
 namespace cradle {

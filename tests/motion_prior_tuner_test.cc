@@ -15,8 +15,8 @@
 #include "cradle/estimator_options.h"
 #include "cradle/simulator.h"
 #include "gtest/gtest.h"
-#include "test_util.h"
 #include "solver/white_noise.h"
+#include "test_util.h"
 
 namespace cradle {
 namespace {

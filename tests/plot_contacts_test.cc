@@ -10,10 +10,10 @@
 #include "cradle/log_estimator.h"
 #include "cradle/plot.h"
 #include "cradle/slip_events.h"
-#include "tools/plot_util.h"
 #include "gtest/gtest.h"
 #include "plot_test_util.h"
 #include "test_util.h"
+#include "tools/plot_util.h"
 
 namespace cradle {
 namespace {

@@ -4,10 +4,10 @@
 
 #include "Eigen/Cholesky"
 #include "gtest/gtest.h"
-#include "util/random.h"
-#include "tools/simulated_motion.h"
-#include "test_util.h"
 #include "solver/white_noise.h"
+#include "test_util.h"
+#include "tools/simulated_motion.h"
+#include "util/random.h"
 
 namespace cradle {
 namespace {

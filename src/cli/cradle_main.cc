@@ -13,9 +13,6 @@
 #include <vector>
 
 #include "CLI/CLI.hpp"
-#include "util/atomic_file.h"
-#include "util/output_checks.h"
-#include "util/output_stream.h"
 #include "cradle/evaluation.h"
 #include "cradle/force_file.h"
 #include "cradle/ground_truth.h"
@@ -28,6 +25,9 @@
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
 #include "cradle/version.h"
+#include "util/atomic_file.h"
+#include "util/output_checks.h"
+#include "util/output_stream.h"
 
 namespace {
 

@@ -12,13 +12,13 @@
 #include <utility>
 #include <vector>
 
+#include "cradle/state.h"
 #include "solver/chain.h"
 #include "solver/chain_inputs.h"
 #include "solver/consider_covariance.h"
 #include "solver/estimate_row.h"
 #include "util/huge_pages.h"
 #include "util/parallel_for.h"
-#include "cradle/state.h"
 
 namespace cradle {
 namespace internal {

@@ -9,8 +9,8 @@
 
 #include "ceres/jet.h"
 #include "cradle/kinematics.h"
-#include "solver/chain_inputs.h"
 #include "estimators/direct_estimator_internal.h"
+#include "solver/chain_inputs.h"
 #include "solver/consider_covariance.h"
 #include "solver/estimate_row.h"
 #include "util/huge_pages.h"

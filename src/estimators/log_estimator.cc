@@ -9,17 +9,17 @@
 #include <utility>
 #include <vector>
 
+#include "cradle/direct_estimator.h"
+#include "cradle/window_estimator.h"
 #include "estimators/batch_estimator.h"
+#include "estimators/motion_prior_tuner.h"
+#include "estimators/offline_prior.h"
+#include "model/time_unit.h"
 #include "solver/chain_inputs.h"
 #include "solver/chain_problem.h"
 #include "util/csv.h"
-#include "model/time_unit.h"
 #include "util/huge_pages.h"
-#include "cradle/direct_estimator.h"
-#include "estimators/motion_prior_tuner.h"
-#include "estimators/offline_prior.h"
 #include "util/parallel_for.h"
-#include "cradle/window_estimator.h"
 
 namespace cradle {
 namespace {

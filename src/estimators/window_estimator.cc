@@ -6,13 +6,13 @@
 #include <cstdio>
 #include <sstream>
 
-#include "solver/consider_covariance.h"
-#include "util/csv.h"
+#include "estimators/motion_prior_tuner.h"
+#include "model/time_unit.h"
 #include "solver/chain.h"
 #include "solver/chain_inputs.h"
+#include "solver/consider_covariance.h"
 #include "solver/estimate_row.h"
-#include "model/time_unit.h"
-#include "estimators/motion_prior_tuner.h"
+#include "util/csv.h"
 
 namespace cradle {
 

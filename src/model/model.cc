@@ -3,8 +3,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "util/csv.h"
 #include "model/estimator_options_internal.h"
+#include "util/csv.h"
 #include "util/yaml_util.h"
 
 namespace cradle {

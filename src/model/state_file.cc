@@ -7,8 +7,8 @@
 #include <utility>
 #include <vector>
 
-#include "util/atomic_file.h"
 #include "cradle/state.h"
+#include "util/atomic_file.h"
 #include "util/csv.h"
 #include "util/parallel_for.h"
 

@@ -13,9 +13,6 @@
 #include <utility>
 #include <vector>
 
-#include "util/atomic_file.h"
-#include "util/csv.h"
-#include "util/output_checks.h"
 #include "cradle/evaluation.h"
 #include "cradle/force_file.h"
 #include "cradle/ground_truth.h"
@@ -32,6 +29,9 @@
 #include "pybind11/numpy.h"
 #include "pybind11/pybind11.h"
 #include "pybind11/stl.h"
+#include "util/atomic_file.h"
+#include "util/csv.h"
+#include "util/output_checks.h"
 
 namespace py = pybind11;
 

@@ -28,12 +28,12 @@
 #include <string>
 #include <vector>
 
-#include "solver/block_tridiagonal.h"
-#include "solver/chain_problem.h"
-#include "solver/chain_solution.h"
 #include "cradle/estimator_options.h"
 #include "cradle/model.h"
 #include "cradle/motion_prior.h"
+#include "solver/block_tridiagonal.h"
+#include "solver/chain_problem.h"
+#include "solver/chain_solution.h"
 #include "solver/gauss_newton.h"
 #include "solver/incremental_smoother.h"
 #include "solver/update_transaction.h"

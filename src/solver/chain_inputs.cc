@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "solver/arm_offset_rate.h"
 #include "cradle/kinematics.h"
+#include "solver/arm_offset_rate.h"
 #include "solver/sample_start.h"
 
 namespace cradle {

@@ -25,12 +25,12 @@
 #include <unordered_map>
 #include <vector>
 
-#include "solver/block_tridiagonal.h"
 #include "ceres/cost_function.h"
 #include "cradle/estimator_options.h"
 #include "cradle/model.h"
 #include "cradle/motion_prior.h"
 #include "cradle/state.h"
+#include "solver/block_tridiagonal.h"
 #include "solver/residuals.h"
 #include "util/ring_deque.h"
 

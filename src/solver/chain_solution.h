@@ -7,9 +7,9 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "cradle/estimator_options.h"
 #include "solver/block_tridiagonal.h"
 #include "solver/chain_problem.h"
-#include "cradle/estimator_options.h"
 #include "util/ring_deque.h"
 
 namespace cradle {

@@ -5,10 +5,10 @@
 
 #include <cstdint>
 
-#include "solver/chain_problem.h"
 #include "cradle/model.h"
 #include "cradle/state.h"
 #include "cradle/state_file.h"
+#include "solver/chain_problem.h"
 
 namespace cradle {
 namespace internal {

@@ -24,10 +24,10 @@
 #include <cstddef>
 #include <string>
 
+#include "cradle/model.h"
 #include "solver/chain_problem.h"
 #include "solver/chain_solution.h"
 #include "solver/update_transaction.h"
-#include "cradle/model.h"
 
 namespace cradle {
 namespace internal {

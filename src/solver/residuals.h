@@ -32,8 +32,8 @@
 #include <cmath>
 #include <memory>
 
-#include "Eigen/Core"
 #include "Eigen/Cholesky"
+#include "Eigen/Core"
 #include "Eigen/LU"
 #include "ceres/autodiff_cost_function.h"
 #include "cradle/estimator_options.h"

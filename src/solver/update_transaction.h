@@ -42,12 +42,12 @@
 #include <optional>
 #include <vector>
 
+#include "cradle/motion_prior.h"
 #include "solver/block_tridiagonal.h"
 #include "solver/chain_inputs.h"
 #include "solver/chain_problem.h"
 #include "solver/chain_solution.h"
 #include "solver/consider_covariance.h"
-#include "cradle/motion_prior.h"
 #include "solver/gauss_newton.h"
 
 namespace cradle {

@@ -17,10 +17,10 @@
 #include <sstream>
 #include <utility>
 
-#include "util/atomic_file.h"
 #include "cradle/kinematics.h"
 #include "tools/plot_contacts.h"
 #include "tools/plot_util.h"
+#include "util/atomic_file.h"
 
 namespace cradle {
 namespace {

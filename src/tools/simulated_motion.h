@@ -13,8 +13,8 @@
 #include "Eigen/Cholesky"
 #include "Eigen/Core"
 #include "cradle/scenario.h"
-#include "util/random.h"
 #include "solver/white_noise.h"
+#include "util/random.h"
 
 namespace cradle {
 namespace internal {

@@ -7,10 +7,10 @@
 #include "Eigen/Cholesky"
 
 #include "cradle/kinematics.h"
+#include "solver/white_noise.h"
+#include "tools/simulated_motion.h"
 #include "util/atomic_file.h"
 #include "util/random.h"
-#include "tools/simulated_motion.h"
-#include "solver/white_noise.h"
 
 namespace cradle {
 namespace {
