@@ -94,6 +94,7 @@ set_target_properties(cradle_util PROPERTIES ${CRADLE_HIDDEN_PROPERTIES} EXPORT_
 # kinematics, the estimators and the file formats they read and write.
 add_library(cradle_objects OBJECT
   src/model/kinematics.cc
+  src/model/chain_geometry.cc
   src/model/estimator_options.cc
   src/model/model.cc
   src/model/tactile_log.cc

@@ -8,6 +8,7 @@ add_executable(cradle_tests
   output_checks_test.cc
   parallel_for_test.cc
   kinematics_test.cc
+  chain_geometry_test.cc
   estimator_options_test.cc
   model_test.cc
   scenario_test.cc
