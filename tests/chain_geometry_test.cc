@@ -112,17 +112,18 @@ Placed Person() {
 Placed Pinched() {
   return Place({0.8, 0.6}, {20, -30}, {{0, +1, 0.05, 0.4}, {0, -1, 0.05, 0.6}, {1, -1, 0.1, 0.5}});
 }
-// Two links with the second one touching twice; three links, all contacts on link 1.
+// Two links with the second one touching twice.
 Placed SecondLinkTwice() {
   return Place({0.7, 0.9}, {-45, 25}, {{0, +1, 0.1, 0.5}, {1, -1, 0.1, 0.3}, {1, -1, 0.07, 0.8}});
 }
+// Three links, all contacts on link 1 (refused: it slides along itself unseen).
 Placed FirstLinkOnly() {
   return Place({0.9, 0.4, 0.3}, {10, -60, -95}, {{0, +1, 0.1, 0.2}, {0, +1, 0.12, 0.7}});
 }
 
 std::vector<Placed> ValidObjects() {
   return {TwoLinksTwoArms(), ThreeLinksThreeArms(), TwoLinksThreeContacts(), Person(), Pinched(),
-          SecondLinkTwice(), FirstLinkOnly()};
+          SecondLinkTwice()};
 }
 
 std::vector<double> HangingAngles(const ChainGeometry& g, const ChainConfiguration<double>& c) {
@@ -383,7 +384,8 @@ TEST(ChainGeometryTest, ObservabilityCountsOfTheDesignNote) {
   const std::vector<RankCase> cases = {{TwoLinksTwoArms(), 4, 4, 4},
                                        {ThreeLinksThreeArms(), 6, 5, 5},
                                        {TwoLinksThreeContacts(), 6, 4, 4},
-                                       {ThreeLinksOuterContacts(), 4, 5, 4}};
+                                       {ThreeLinksOuterContacts(), 4, 5, 4},
+                                       {FirstLinkOnly(), 4, 3, 2}};
   for (const RankCase& c : cases) {
     for (int k = 0; k < c.placed.geometry.contact_count(); ++k) {
       ASSERT_NEAR(Tangency(c.placed.geometry, k, c.placed.configuration), 0, 1e-12);
@@ -424,11 +426,13 @@ Eigen::MatrixXd StateJacobian(const Placed& placed, bool without_along_row = fal
 
 TEST(ChainGeometryTest, ObservabilityFromTheClosures) {
   // Rank = unknowns where the note finds the object observable; the link
-  // between contacts on links 1 and 3 leaves one direction free.
+  // between contacts on links 1 and 3 leaves one direction free, a single
+  // contacted link its slide along itself.
   ExpectRanks({{TwoLinksTwoArms(), 4, 4, 4},
                {ThreeLinksThreeArms(), 7, 6, 6},
                {TwoLinksThreeContacts(), 8, 6, 6},
-               {ThreeLinksOuterContacts(), 4, 5, 4}},
+               {ThreeLinksOuterContacts(), 4, 5, 4},
+               {FirstLinkOnly(), 5, 4, 3}},
               [](const Placed& placed) { return StateJacobian(placed); });
   // Two rows for two contacts on one link (direction and line) leave the
   // lengths' difference free.
@@ -437,10 +441,44 @@ TEST(ChainGeometryTest, ObservabilityFromTheClosures) {
   EXPECT_EQ(Rank(two_rows), 5);
 }
 
+TEST(ChainGeometryTest, LengthsFollowFromTheAngles) {
+  for (const Placed& placed : ValidObjects()) {
+    const ChainGeometry& g = placed.geometry;
+    std::vector<double> theta(g.contact_count()), l(g.contact_count());
+    SimulateContacts(g, placed.configuration, theta.data(), l.data());
+    std::vector<double> solved(g.contact_count(), 0.0);
+    std::string error;
+    ASSERT_TRUE(SolveContactLengths(g, theta.data(), 0.05, solved.data(), &error)) << error;
+    for (int k = 0; k < g.contact_count(); ++k) EXPECT_NEAR(solved[k], l[k], 1e-12) << k;
+  }
+  // Two links: SolveLinkLengths (eq. 11 solved), and its singular point.
+  for (double theta2 : {0.79, 0.3, 2.6}) {
+    const double theta[] = {2.36, theta2};
+    const ChainGeometry g = ChainGeometry::TwoLink(kRadius, kOffset, kLengths);
+    double solved[2];
+    std::string error;
+    ASSERT_TRUE(SolveContactLengths(g, theta, 0.01, solved, &error)) << error;
+    Eigen::Vector2d paper;
+    ASSERT_TRUE(SolveLinkLengths(theta[0], theta[1], kRadius, kOffset, 0.01, &paper, &error));
+    EXPECT_NEAR(solved[0], paper(0), 1e-14 * paper.norm());
+    EXPECT_NEAR(solved[1], paper(1), 1e-14 * paper.norm());
+  }
+  const ChainGeometry g = ChainGeometry::TwoLink(kRadius, kOffset, kLengths);
+  const double parallel[] = {2.36, 2.36 + 1e-3};
+  double solved[2] = {-7, -7};
+  std::string error;
+  EXPECT_FALSE(SolveContactLengths(g, parallel, 0.01, solved, &error));
+  EXPECT_NE(error.find("parallel"), std::string::npos) << error;
+  EXPECT_EQ(solved[0], -7);
+  EXPECT_EQ(solved[1], -7);
+}
+
 TEST(ChainGeometryTest, ValidationRefusesWhatCannotBeObservedOrIsNotAnObject) {
   std::string error;
   EXPECT_FALSE(ValidateChainGeometry(ThreeLinksOuterContacts().geometry, &error));
   EXPECT_NE(error.find("link 2"), std::string::npos) << error;
+  EXPECT_FALSE(ValidateChainGeometry(FirstLinkOnly().geometry, &error));
+  EXPECT_NE(error.find("every contact is on link 1"), std::string::npos) << error;
   ChainGeometry g = ChainGeometry::TwoLink(kRadius, kOffset, kLengths);
   g.contacts[1].side = 0;
   EXPECT_FALSE(ValidateChainGeometry(g, &error));

@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
+
+#include "Eigen/Dense"
 
 namespace cradle {
 namespace internal {
@@ -25,6 +28,13 @@ ChainGeometry ChainGeometry::TwoLink(double arm_radius, const Eigen::Vector2d& a
 
 bool ValidateChainGeometry(const ChainGeometry& geometry, std::string* error) {
   if (!ValidateObjectTopology(geometry.topology(), error)) return false;
+  if (geometry.contacts.front().link == geometry.contacts.back().link) {
+    // No closure reaches a joint: the link slides along its own line
+    // without changing any contact angle.
+    *error = "every contact is on link " + std::to_string(geometry.contacts.front().link + 1) +
+             ": its position along itself cannot be observed from contact angles";
+    return false;
+  }
   for (int j = 0; j < geometry.links(); ++j) {
     const double a = geometry.link_lengths_m[j];
     if (!(std::isfinite(a) && a > 0)) {
@@ -75,6 +85,41 @@ ClosureKind ClosureKindOf(const ChainGeometry& geometry, int k) {
 
 int ClosureRows(const ChainGeometry& geometry, int k) {
   return ClosureKindOf(geometry, k) == ClosureKind::kSameLink ? 3 : 2;
+}
+
+bool SolveContactLengths(const ChainGeometry& geometry, const double* theta,
+                         double min_singular_value, double* l, std::string* error) {
+  const int m = geometry.contact_count();
+  int rows = 0;
+  for (int k = 0; k + 1 < m; ++k) rows += ClosureRows(geometry, k);
+  // The closures at l = 0 give b, at each unit length a column of A + b.
+  auto closures = [&](const std::vector<double>& lengths, Eigen::VectorXd* out) {
+    int row = 0;
+    for (int k = 0; k + 1 < m; ++k) {
+      row += ClosureResidual<double>(geometry, k, theta, lengths.data(), nullptr, out->data() + row);
+    }
+  };
+  Eigen::VectorXd b(rows), column(rows);
+  Eigen::MatrixXd a(rows, m);
+  std::vector<double> lengths(m, 0.0);
+  closures(lengths, &b);
+  for (int k = 0; k < m; ++k) {
+    lengths[k] = 1.0;
+    closures(lengths, &column);
+    a.col(k) = column - b;
+    lengths[k] = 0.0;
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const double smallest = svd.singularValues()(m - 1);
+  if (!(smallest >= min_singular_value)) {
+    *error = "the contacts' lengths are undetermined by the angles (smallest singular value " +
+             std::to_string(smallest) + " of the closures in the lengths, below " +
+             std::to_string(min_singular_value) + "): links near parallel";
+    return false;
+  }
+  const Eigen::VectorXd solution = svd.solve(-b);
+  for (int k = 0; k < m; ++k) l[k] = solution(k);
+  return true;
 }
 
 }  // namespace internal

@@ -126,8 +126,10 @@ struct ChainGeometry {
                                const Eigen::Vector2d& link_lengths);
 };
 
-// A geometry the skins observe: a valid topology (ValidateObjectTopology),
-// sides +-1, radii and lengths positive and finite. False with a message.
+// A geometry the skins observe: a valid topology (ValidateObjectTopology)
+// with contacts on at least two links (on one link only, it slides along
+// itself unseen), sides +-1, radii and lengths positive and finite. False
+// with a message.
 bool ValidateChainGeometry(const ChainGeometry& geometry, std::string* error);
 
 // R_k, the joint l_k measures to (0-based: joint i joins links i, i + 1),
@@ -242,6 +244,17 @@ int ClosureResidual(const ChainGeometry& geometry, int k, const T* theta, const 
   residual[1] = c(1);
   return 2;
 }
+
+// The lengths from the angles alone (the paper's claim that the
+// configuration follows from the contact angles, SolveLinkLengths for any
+// chain): given theta, every closure row is affine in l, A l + b = 0, and l
+// is its least-squares solution (exact for the readings of a configuration;
+// rows of the angles alone, C_0 and C_1, do not take part). False, l
+// untouched, when A's smallest singular value is below min_singular_value:
+// for two links it is sqrt(1 - |cos(theta2 - theta1)|), near parallel links
+// |sin(theta2 - theta1)| / sqrt(2), zero where the lengths are undetermined.
+bool SolveContactLengths(const ChainGeometry& geometry, const double* theta,
+                         double min_singular_value, double* l, std::string* error);
 
 // One contact's values and rates for the closures' time derivatives.
 template <typename T>
