@@ -66,7 +66,7 @@
 //   [u_(k+1), -u_k], singular when the link is one line (u_k = u_(k+1)).
 //   Instead, three rows, each well-conditioned:
 //
-//     C_0 = u_k x u_(k+1)             the link's direction read twice (1)
+//     C_0 = u_k x u_(k+1)             the link's direction read twice (unitless)
 //     C_1 = u_k x (s_(k+1) - s_k)     both contact points on its line (m)
 //     C_2 = l_(k+1) - l_k + u_k . (s_(k+1) - s_k)
 //                                     the same joint from both, along it (m)
@@ -74,9 +74,9 @@
 //   with a x b = a_x b_y - a_y b_x. C_0 and C_1 involve the angles only
 //   (the link is the arms' common tangent); C_2 relates the two lengths.
 //   Two rows would not do: without C_2 the lengths' difference is free
-//   (the rank test shows it). C_0 also vanishes with the two directions
-//   opposed (sides inconsistent with the readings), a branch a solve
-//   started near the configuration does not reach.
+//   (the ranks in tests/chain_geometry_test.cc). C_0 also vanishes with
+//   the two directions opposed (sides inconsistent with the readings), a
+//   branch a solve started near the configuration does not reach.
 //
 // Their time derivatives (eq. 17 generalized), with u' = -sigma theta' n,
 // s' = c' + r theta' t:
