@@ -143,6 +143,8 @@ TEST(StateLayout, RefusesWhatTheSkinsCannotObserve) {
   EXPECT_NE(Refusal(2, {0}).find("1 contacts"), std::string::npos);
   EXPECT_NE(Refusal(3, {0, 1, 2, 2, 1}).find("5 contacts"), std::string::npos);
   EXPECT_NE(Refusal(2, {1, 0}).find("chain order"), std::string::npos);
+  // Two arms under one link: it slides along its own line unseen.
+  EXPECT_NE(Refusal(3, {1, 1}).find("every contact is on link 2"), std::string::npos);
 }
 
 }  // namespace

@@ -99,7 +99,8 @@ struct ObjectTopology {
 // Whether the skins can observe `topology` (multi-link design note): N and
 // M in range, every contact on a link that exists, contacts in chain order
 // (link indices non-decreasing), and consecutive contacts on the same or
-// adjacent links. A link without a contact between two contacted links is
+// adjacent links, and not all on one link (it could slide along itself
+// unseen). A link without a contact between two contacted links is
 // refused with a message naming it (1-based, as in model files): its angle
 // would be one unknown more than the closure equations give.
 CRADLE_EXPORT bool ValidateObjectTopology(const ObjectTopology& topology, std::string* error);

@@ -46,6 +46,13 @@ bool ValidateObjectTopology(const ObjectTopology& topology, std::string* error) 
       return false;
     }
   }
+  if (topology.contact_link.front() == topology.contact_link.back()) {
+    // Every contact on one link: the link can slide along its own line
+    // without any contact angle changing (its pose is observed 2 of 3).
+    *error = "every contact is on " + LinkName(topology.contact_link.front()) +
+             ": the object could slide along that link unseen; give a contact on another link";
+    return false;
+  }
   return true;
 }
 
