@@ -90,16 +90,11 @@ bool RefuseOverwritingInputs(const std::vector<NamedPath>& inputs,
   return true;
 }
 
-bool RefuseUnwritableOutputs(const std::vector<NamedPath>& outputs, int* exit_code) {
+// All of the tool's checks (CheckOutputs), in its order.
+bool RefuseUnsafeOutputs(const std::vector<NamedPath>& inputs,
+                         const std::vector<NamedPath>& outputs, int* exit_code) {
   std::string error;
-  if (cradle::internal::CheckOutputsAreWritable(outputs, &error)) return false;
-  *exit_code = Fail(error);
-  return true;
-}
-
-bool RefuseSharedOutputs(const std::vector<NamedPath>& outputs, int* exit_code) {
-  std::string error;
-  if (cradle::internal::CheckOutputsAreDistinct(outputs, &error)) return false;
+  if (cradle::internal::CheckOutputs(inputs, outputs, &error)) return false;
   *exit_code = Fail(error);
   return true;
 }
@@ -123,10 +118,7 @@ int RunSimulate(const SimulateArgs& args) {
   if (!args.forces_truth.empty()) outputs.push_back({"--forces-truth", args.forces_truth});
   if (!args.events_truth.empty()) outputs.push_back({"--events-truth", args.events_truth});
   int code = 0;
-  if (RefuseOverwritingInputs(inputs, outputs, &code) || RefuseSharedOutputs(outputs, &code) ||
-      RefuseUnwritableOutputs(outputs, &code)) {
-    return code;
-  }
+  if (RefuseUnsafeOutputs(inputs, outputs, &code)) return code;
   cradle::Scenario scenario;
   std::string error;
   if (!cradle::LoadScenario(args.scenario, &scenario, &error)) return Fail(error);
@@ -366,10 +358,7 @@ int RunEstimate(const EstimateArgs& args) {
   if (!args.forces.empty()) outputs.push_back({"--forces", args.forces});
   if (!args.events.empty()) outputs.push_back({"--events", args.events});
   int code = 0;
-  if (RefuseOverwritingInputs(inputs, outputs, &code) || RefuseSharedOutputs(outputs, &code) ||
-      RefuseUnwritableOutputs(outputs, &code)) {
-    return code;
-  }
+  if (RefuseUnsafeOutputs(inputs, outputs, &code)) return code;
   cradle::Model model;
   cradle::TactileLog log;
   std::string error;
