@@ -1,10 +1,16 @@
 // Latency of one online update (WindowEstimator::Update, then the newest
-// estimate with its covariance) for several window sizes, on simulated
-// 100 Hz and 1 kHz logs, side by side: the incremental update (the default)
-// and the full re-solve of the window (estimator.window.incremental: false).
-// Besides Google Benchmark's mean, each case reports the distribution of
-// single-update times: p50, p90, p99 and max (us), and the share of updates
-// the incremental path took (the others fell back to a full solve).
+// estimate with its covariance) for windows of 10 to 400 samples, on
+// simulated 100 Hz and 1 kHz logs, side by side: the incremental update
+// (the default) and the full re-solve of the window
+// (estimator.window.incremental: false). Each case times 2000 consecutive
+// updates after the window has filled (and 200 more), in the thread's CPU
+// time, replayed 5 times by fresh estimators: per update the least of the
+// replays, whose distribution (p50, p90, p99, max, us) is the case's. Also:
+// the share of updates the incremental path took (the others fell back to a
+// full solve), the share that reached max_relinearized_depth, and the
+// incremental estimates' distance from a window re-solved to convergence
+// at every update (vs_converged_*_sigma: the worst column of the newest
+// row, in the converged row's sigmas).
 // BM_OnlineForcesAndSlip: what `cradle estimate --mode online --forces
 // --events` adds to each update: the row's contact forces with their
 // covariance (ComputeForceRow) and the slip detector fed the row; its
@@ -12,8 +18,11 @@
 // (update_p50_us).
 //
 //   build/benchmarks/cradle_online_benchmark
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -22,6 +31,7 @@
 #include "cradle/force_file.h"
 #include "cradle/simulator.h"
 #include "cradle/slip_events.h"
+#include "cradle/state_file.h"
 #include "cradle/window_estimator.h"
 
 namespace {
@@ -36,6 +46,46 @@ cradle::SimulationResult Stream(double rate_hz, double duration) {
   return result;
 }
 
+// The percentiles of `values` as the state's counters, named prefix, p50..max, unit.
+void Percentiles(std::vector<double> values, const std::string& prefix, benchmark::State* state,
+                 const std::string& unit = "_us") {
+  if (values.empty()) return;
+  std::sort(values.begin(), values.end());
+  auto percentile = [&](double p) {
+    const auto index = static_cast<std::size_t>(p * static_cast<double>(values.size()));
+    return values[std::min(values.size() - 1, index)];
+  };
+  state->counters[prefix + "p50" + unit] = percentile(0.50);
+  state->counters[prefix + "p90" + unit] = percentile(0.90);
+  state->counters[prefix + "p99" + unit] = percentile(0.99);
+  state->counters[prefix + "max" + unit] = values.back();
+}
+
+// The newest estimate's distance from `reference`'s: its worst column, in
+// sigmas of the reference.
+double WorstColumnSigmas(const cradle::SampleEstimate& x, const cradle::SampleEstimate& reference) {
+  double worst = 0.0;
+  for (int c = 0; c < cradle::kNumStateColumns; ++c) {
+    if (reference.row.std[c] <= 0.0) continue;
+    worst = std::max(worst, std::abs(x.row.value[c] - reference.row.value[c]) / reference.row.std[c]);
+  }
+  return worst;
+}
+
+// The thread's CPU time (us): what another process takes of the machine
+// does not count.
+double ThreadMicros() {
+  timespec now;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) * 1e6 + static_cast<double>(now.tv_nsec) * 1e-3;
+}
+
+// kReplays replays of the same stream, each by a fresh estimator: per
+// update the least time of the replays (the update's own cost; what other
+// processes took from it in one replay does not recur in all).
+constexpr int kReplays = 5;
+constexpr int kTimedUpdates = 2000;
+
 void BM_OnlineUpdate(benchmark::State& state) {
   const int window = static_cast<int>(state.range(0));
   const double rate_hz = static_cast<double>(state.range(1));
@@ -47,58 +97,56 @@ void BM_OnlineUpdate(benchmark::State& state) {
   cradle::EstimatorOptions options;
   options.window.size = window;
   options.window.incremental = incremental;
-  cradle::WindowEstimator estimator(model, options);
-  std::string error;
-  // Warm up: fill the window and let the motion prior settle.
-  std::size_t next = 0;
-  for (; next < static_cast<std::size_t>(window) + 200; ++next) {
-    if (!estimator.Update(sim.log.samples[next], &error)) std::abort();
+  // The reference of the incremental update: the window re-solved to
+  // convergence at every update.
+  cradle::EstimatorOptions converged = options;
+  converged.window.incremental = false;
+  converged.window.max_iterations_per_update = 20;
+  const std::size_t warm_up = static_cast<std::size_t>(window) + 200;
+  if (warm_up + kTimedUpdates > sim.log.samples.size()) {
+    state.SkipWithError("stream too short");
+    return;
   }
-  std::vector<double> micros;
-  int incremental_updates = 0;
+  std::vector<double> micros(kTimedUpdates, 1e300), sigmas;
+  int incremental_updates = 0, depth_limited = 0;
   for (auto _ : state) {
-    if (next == sim.log.samples.size()) {
-      state.SkipWithError("stream exhausted");
-      break;
+    for (int replay = 0; replay < kReplays; ++replay) {
+      cradle::WindowEstimator estimator(model, options), reference(model, converged);
+      const bool compare = incremental && replay == 0;
+      std::string error;
+      for (std::size_t k = 0; k < warm_up; ++k) {
+        if (!estimator.Update(sim.log.samples[k], &error)) std::abort();
+        if (compare && !reference.Update(sim.log.samples[k], &error)) std::abort();
+      }
+      for (int i = 0; i < kTimedUpdates; ++i) {
+        const cradle::TactileSample& sample = sim.log.samples[warm_up + i];
+        const double start = ThreadMicros();
+        if (!estimator.Update(sample, &error)) std::abort();
+        cradle::SampleEstimate newest;
+        estimator.CalculateEstimate(&newest);
+        benchmark::DoNotOptimize(newest.row);
+        micros[i] = std::min(micros[i], ThreadMicros() - start);
+        if (replay > 0) continue;
+        incremental_updates += estimator.summary().incremental ? 1 : 0;
+        depth_limited += estimator.summary().depth_limited ? 1 : 0;
+        if (!compare) continue;
+        if (!reference.Update(sample, &error)) std::abort();
+        cradle::SampleEstimate best;
+        reference.CalculateEstimate(&best);
+        sigmas.push_back(WorstColumnSigmas(newest, best));
+      }
     }
-    const auto start = std::chrono::steady_clock::now();
-    if (!estimator.Update(sim.log.samples[next++], &error)) std::abort();
-    cradle::SampleEstimate newest;
-    estimator.CalculateEstimate(&newest);
-    benchmark::DoNotOptimize(newest.row);
-    incremental_updates += estimator.summary().incremental ? 1 : 0;
-    const auto stop = std::chrono::steady_clock::now();
-    const double us = std::chrono::duration<double, std::micro>(stop - start).count();
-    micros.push_back(us);
-    state.SetIterationTime(us * 1e-6);
+    double total = 0.0;
+    for (const double us : micros) total += us;
+    state.SetIterationTime(total * 1e-6);
   }
-  if (micros.empty()) return;
-  std::sort(micros.begin(), micros.end());
-  auto percentile = [&](double p) {
-    const auto index = static_cast<std::size_t>(p * static_cast<double>(micros.size()));
-    return micros[std::min(micros.size() - 1, index)];
-  };
-  state.counters["p50_us"] = percentile(0.50);
-  state.counters["p90_us"] = percentile(0.90);
-  state.counters["p99_us"] = percentile(0.99);
-  state.counters["max_us"] = micros.back();
-  state.counters["incremental_share"] =
-      static_cast<double>(incremental_updates) / static_cast<double>(micros.size());
-}
-
-// The percentiles of `micros` as the state's counters, with `prefix`.
-void Percentiles(std::vector<double> micros, const std::string& prefix,
-                 benchmark::State* state) {
-  if (micros.empty()) return;
-  std::sort(micros.begin(), micros.end());
-  auto percentile = [&](double p) {
-    const auto index = static_cast<std::size_t>(p * static_cast<double>(micros.size()));
-    return micros[std::min(micros.size() - 1, index)];
-  };
-  state->counters[prefix + "p50_us"] = percentile(0.50);
-  state->counters[prefix + "p90_us"] = percentile(0.90);
-  state->counters[prefix + "p99_us"] = percentile(0.99);
-  state->counters[prefix + "max_us"] = micros.back();
+  Percentiles(micros, "", &state);
+  const double updates = static_cast<double>(kTimedUpdates);
+  state.counters["incremental_share"] = incremental_updates / updates;
+  state.counters["depth_limited_share"] = depth_limited / updates;
+  if (!sigmas.empty()) {
+    Percentiles(sigmas, "vs_converged_", &state, "_sigma");
+  }
 }
 
 void BM_OnlineForcesAndSlip(benchmark::State& state) {
@@ -162,7 +210,7 @@ BENCHMARK(BM_OnlineForcesAndSlip)
 
 void Arguments(benchmark::internal::Benchmark* b) {
   for (int rate : {100, 1000}) {
-    for (int window : {10, 25, 50, 100, 200}) {
+    for (int window : {10, 25, 50, 100, 200, 400}) {
       for (int incremental : {1, 0}) b->Args({window, rate, incremental});
     }
   }
@@ -172,7 +220,7 @@ BENCHMARK(BM_OnlineUpdate)
     ->Apply(Arguments)
     ->ArgNames({"window", "rate_hz", "incremental"})
     ->UseManualTime()
-    ->Iterations(2000)
+    ->Iterations(1)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -161,6 +161,66 @@ TEST(ChainProblem, WhatAMotionPriorChangeInvalidates) {
       << "the marginalization prior forgets the acceleration whose model changed";
 }
 
+// The online window's retunes (set_new_prior_for_new_samples): a new PSD
+// or model reaches the samples appended from then on, each older sample
+// keeping its held accelerations and its pair blocks, so that nothing of
+// the window's linearization changes; a new reading std still reaches every
+// sample (their reading terms carry it).
+TEST(ChainProblem, ANewPriorForNewSamplesLeavesTheWindowAsItWas) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  ChainProblem problem(scenario.model, EstimatorOptions());
+  BuildProblem(10, &problem);
+  problem.set_new_prior_for_new_samples(true);
+  const MotionPrior start = problem.motion_prior();
+  const std::uint64_t version = problem.motion_version();
+  const LinearPrior marginal = problem.prior();
+  std::vector<const PairBlocks*> pairs;
+  for (std::size_t k = 1; k < problem.size(); ++k) pairs.push_back(problem.sample(k).pair.get());
+
+  MotionPrior retuned = start;
+  retuned.psd *= 2.0;
+  retuned.model[0] = MotionModel::kConstantVelocity;  // was constant acceleration
+  EXPECT_FALSE(problem.SetMotionPrior(retuned)) << "no sample's unary terms change";
+  EXPECT_EQ(problem.motion_version(), version) << "no pair block changes";
+  EXPECT_EQ(problem.motion_prior(), retuned);
+  for (std::size_t k = 1; k < problem.size(); ++k) {
+    EXPECT_EQ(problem.sample(k).pair.get(), pairs[k - 1]) << "sample " << k;
+    EXPECT_EQ(problem.sample(k).motion_model, start.model) << "sample " << k;
+  }
+  EXPECT_EQ(problem.prior().information, marginal.information)
+      << "the marginalization prior's sample keeps its model and what is said of it";
+
+  // The next sample follows the new prior: its held acceleration and its
+  // pair blocks are those of a problem that had it all along.
+  const TactileSample& s = sim.log.samples[10];
+  const std::array<double, 2> reading = {s.theta1, s.theta2};
+  const StateVector x = problem.sample(9).x;
+  problem.Append(s.t, reading, scenario.model.arm_offset, false, FirstAngleGuess(reading), x,
+                 false);
+  EXPECT_EQ(problem.sample(10).motion_model, retuned.model);
+  ChainProblem fresh(scenario.model, EstimatorOptions());
+  fresh.SetMotionPrior(retuned);
+  fresh.Append(problem.sample(9).t, problem.sample(9).reading, scenario.model.arm_offset, false,
+               FirstAngleGuess(reading), x, false);
+  fresh.Append(s.t, reading, scenario.model.arm_offset, false, FirstAngleGuess(reading), x, false);
+  EXPECT_EQ(problem.sample(10).pair->j_a, fresh.sample(1).pair->j_a);
+  EXPECT_EQ(problem.sample(10).pair->j_b, fresh.sample(1).pair->j_b);
+  UnaryTerms held, expected;
+  problem.LinearizeUnary(&problem.sample(10), &held);
+  fresh.LinearizeUnary(&fresh.sample(1), &expected);
+  EXPECT_EQ(held.h, expected.h) << "theta1's acceleration held from the new sample on";
+
+  MotionPrior std_change = retuned;
+  std_change.reading_std *= 1.5;
+  EXPECT_TRUE(problem.SetMotionPrior(std_change)) << "the readings' weights change";
+  EXPECT_EQ(problem.motion_version(), version + 1);
+  for (std::size_t k = 0; k < problem.size(); ++k) {
+    EXPECT_EQ(problem.sample(k).motion_model, std_change.model) << "sample " << k;
+  }
+  EXPECT_NE(problem.sample(1).pair.get(), pairs[0]) << "every pair rebuilt";
+}
+
 TEST(ChainProblem, TheOldestSampleLeavesAndComesBack) {
   Scenario scenario;
   testing::SimulateBundled("sample.yaml", &scenario);

@@ -67,7 +67,7 @@ inline void FeedLikeTheWindow(const Model& model, const TactileLog& log, std::si
   for (std::size_t k = from; k < n; ++k) {
     AppendLikeTheWindow(model, log, k, chain);
     if (incremental) {
-      ASSERT_TRUE(chain->SolveIncremental(iterations, 0.05, 10, &result, &error)) << error;
+      ASSERT_TRUE(chain->SolveIncremental({iterations, 0.05, 10}, &result, &error)) << error;
     } else {
       ASSERT_TRUE(chain->Solve(iterations, &result, &error)) << error;
     }

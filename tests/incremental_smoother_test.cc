@@ -136,6 +136,35 @@ TEST(IncrementalRegion, Margins) {
   }
 }
 
+// max_relinearized_depth bounds what one update relinearizes: with every
+// step over the threshold (0) on an update that checks the whole window,
+// the newest `depth` samples move to their estimates and the older ones
+// keep their linearization points bit for bit, reported; without the bound
+// every sample moves.
+TEST_F(IncrementalSmootherTest, MaxRelinearizedDepthKeepsOlderSamplesWhereTheyWere) {
+  constexpr int kDepth = 5;
+  const std::size_t n = rooms_->problem.size();
+  ASSERT_EQ(rooms_->solution.incremental_updates % 10, 0) << "the case under test: checks all";
+  std::vector<StateVector> before;
+  for (std::size_t k = 0; k < n; ++k) before.push_back(rooms_->problem.sample(k).x);
+  for (const int depth : {kDepth, 0}) {
+    SCOPED_TRACE(depth);
+    ChainRooms rooms = *rooms_;
+    ChainSolveResult result;
+    std::string error;
+    ASSERT_EQ(rooms.Incremental({1, 0.0, 10, depth}, &result, &error),
+              IncrementalOutcome::kSolved)
+        << error;
+    const std::size_t kept = depth == 0 ? 0 : n - depth;
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool moved = !SameBits(rooms.problem.sample(k).x, before[k]);
+      EXPECT_EQ(moved, k >= kept) << "sample " << k;
+    }
+    EXPECT_EQ(result.relinearized, depth == 0 ? static_cast<int>(n) : depth);
+    EXPECT_EQ(result.depth_limited, depth != 0);
+  }
+}
+
 // An update back-substitutes only the steps it checks (the newest
 // samples); an estimate of an older sample must complete the back
 // substitution, giving what a full Solve of the factorization gives (a

@@ -205,6 +205,8 @@ struct ListedSample {
   Eigen::Vector2d arm_offset_dot = Eigen::Vector2d::Zero();
   bool first_of_log = false;
   Eigen::Vector2d angle_guess = Eigen::Vector2d::Zero();
+  std::array<MotionModel, 2> motion_model{MotionModel::kConstantVelocity,
+                                          MotionModel::kConstantVelocity};
 };
 
 TEST(Residuals, TheListsHoldWhatASampleAndAPairHave) {
@@ -216,6 +218,7 @@ TEST(Residuals, TheListsHoldWhatASampleAndAPairHave) {
   motion.model = {MotionModel::kConstantAcceleration, MotionModel::kConstantVelocity};
   const ResidualContext context{model, options, motion};
   ListedSample sample;
+  sample.motion_model = motion.model;  // its accelerations held as the prior says
   sample.reading = {std::nan(""), 0.7};
   std::vector<int> rows, flags;
   std::vector<double> widths;

@@ -348,7 +348,7 @@ TEST_P(FailedUpdateTest, AFailedSolveIsRolledBackWithTheUpdate) {
   ChainFaultsForTesting().fail_factorization_in = 2;
   ChainSolveResult result;
   std::string error;
-  EXPECT_FALSE(chain_->SolveIncremental(3, 0.05, 10, &result, &error));
+  EXPECT_FALSE(chain_->SolveIncremental({3, 0.05, 10}, &result, &error));
   ASSERT_EQ(ChainFaultsForTesting().fail_factorization_in, 0) << "the hook fired";
   EXPECT_EQ(chain_->transaction_state(), UpdateTransaction::State::kUpdateOpen);
   chain_->RollbackUpdate(own_.get());
@@ -361,7 +361,7 @@ TEST_P(FailedUpdateTest, AFailedStepAfterTheSolveUndoesTheSolveToo) {
   ASSERT_NO_FATAL_FAILURE(ChangeEverything());
   ChainSolveResult result;
   std::string error;
-  ASSERT_TRUE(chain_->SolveIncremental(3, 0.05, 10, &result, &error)) << error;
+  ASSERT_TRUE(chain_->SolveIncremental({3, 0.05, 10}, &result, &error)) << error;
   EXPECT_NE(chain_->transaction_state(), UpdateTransaction::State::kUpdateOpen);
   ChainFaultsForTesting().fail_marginalization_in = 1;
   EXPECT_FALSE(chain_->MarginalizeOldest(&error));
@@ -375,7 +375,7 @@ TEST_P(FailedUpdateTest, ACommittedUpdateStays) {
   ASSERT_NO_FATAL_FAILURE(ChangeEverything());
   ChainSolveResult result;
   std::string error;
-  ASSERT_TRUE(chain_->SolveIncremental(3, 0.05, 10, &result, &error)) << error;
+  ASSERT_TRUE(chain_->SolveIncremental({3, 0.05, 10}, &result, &error)) << error;
   chain_->CommitUpdate();
   EXPECT_EQ(chain_->transaction_state(), UpdateTransaction::State::kNothing);
   const std::size_t size = chain_->size();

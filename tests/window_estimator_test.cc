@@ -650,6 +650,53 @@ TEST(WindowEstimator, IncrementalUpdatesMatchAConvergedFullResolve) {
   }
 }
 
+// The same at 1 kHz with a window of 200 (the fixed-lag length slow motion
+// at 1 kHz derives), where max_relinearized_depth (20) leaves most of the
+// window at the points it was last linearized at (online: the derived
+// depth): the newest estimates
+// stay within 0.05 sigma of the converged re-solve's at every update. With
+// the bound at 1 sample they do not (the case the bound's default guards).
+TEST(WindowEstimator, BoundedRelinearizationMatchesAConvergedFullResolveAt1kHz) {
+  Scenario scenario;
+  testing::SimulateBundled("sample.yaml", &scenario);
+  scenario.duration = 1.6;
+  scenario.sensor1.rate_hz = scenario.sensor2.rate_hz = 1000.0;
+  SimulationResult sim;
+  std::string error;
+  ASSERT_TRUE(Simulate(scenario, 3, &sim, &error)) << error;
+  std::vector<double> worst_by_depth;
+  for (const int depth : {0, 1}) {  // derived (20 online), 1
+    EstimatorOptions bounded, full;
+    bounded.window.size = full.window.size = 200;
+    bounded.window.max_relinearized_depth = depth;
+    full.window.incremental = false;
+    full.window.max_iterations_per_update = 20;
+    WindowEstimator a(scenario.model, bounded), b(scenario.model, full);
+    double worst = 0.0;
+    int limited = 0;
+    for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
+      ASSERT_TRUE(a.Update(sim.log.samples[k], &error)) << error;
+      ASSERT_TRUE(b.Update(sim.log.samples[k], &error)) << error;
+      limited += a.summary().depth_limited ? 1 : 0;
+      SampleEstimate x, y;
+      ASSERT_TRUE(a.CalculateEstimate(&x));
+      ASSERT_TRUE(b.CalculateEstimate(&y));
+      if (k < 300) continue;
+      for (int c = 0; c < kNumStateColumns; ++c) {
+        if (y.row.std[c] <= 0.0) continue;
+        worst = std::max(worst, std::abs(x.row.value[c] - y.row.value[c]) / y.row.std[c]);
+      }
+    }
+    EXPECT_GT(limited, 0) << "the case under test: the bound is reached";
+    worst_by_depth.push_back(worst);
+    std::printf("max_relinearized_depth %d: worst column %.4f sigma from the converged "
+                "re-solve; %d updates reached the bound\n",
+                depth, worst, limited);
+  }
+  EXPECT_LT(worst_by_depth[0], 0.05);
+  EXPECT_GT(worst_by_depth[1], 0.05) << "a bound of one sample is too stale to pass";
+}
+
 // Feeds `log` rows [from, to) to both estimators, which must then agree
 // bit for bit on everything they report.
 void ExpectTwins(WindowEstimator* a, WindowEstimator* b, const TactileLog& log, std::size_t from,

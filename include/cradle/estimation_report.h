@@ -32,6 +32,7 @@ struct CRADLE_EXPORT LogEstimationReport {
   int bounds_active = 0;     // most link lengths held at a link end in any solve
   int incremental = 0;       // online / fixed-lag updates solved incrementally
   long relinearized = 0;     // samples they relinearized, all together
+  int depth_limited = 0;     // of them, updates that reached max_relinearized_depth
   // Other conditions a user should see (one sentence each): batch
   // segments whose joins stayed further apart than 0.01 of their std.
   std::vector<std::string> warnings;

@@ -29,6 +29,9 @@ struct SolveResult {
   int bounds_active = 0;     // link lengths held at a link end at the solution
   int relinearized = 0;      // incremental update: samples relinearized
   bool incremental = false;  // solved incrementally (false: a full solve)
+  // Incremental update: a sample at the window's max_relinearized_depth had
+  // moved, so older ones may have too and kept their linearization point.
+  bool depth_limited = false;
 };
 
 // Which motion model the contact angles follow (cradle/motion_prior.h).
@@ -97,6 +100,20 @@ struct CRADLE_EXPORT EstimatorOptions {
     bool incremental = true;
     double relinearize_threshold = 0.05;  // sigmas
     int relinearize_skip = 10;            // updates
+    // The newest samples one incremental update may relinearize
+    // (`max_relinearized_depth`). Relinearizing the sample j from the
+    // newest reruns forward elimination over j + 1 blocks, so this bounds an
+    // update's work whatever the window: older samples keep the point they
+    // were last linearized at (their estimates stay exact for it;
+    // benchmarks/results/online_latency.md measures what that costs against
+    // the full re-solve). SolveResult::depth_limited reports an update that
+    // would have reached further. 0 (the default): derived,
+    // kOnlineRelinearizedDepth for the newest estimate, the whole window
+    // where the leaving samples' estimates are taken (fixed-lag: they are
+    // the oldest, whose points the bound would leave stale, with their
+    // robust weights).
+    int max_relinearized_depth = 0;  // samples
+    static constexpr int kOnlineRelinearizedDepth = 20;
   };
 
   // The contact angles' motion prior, the readings' std, and the prior on

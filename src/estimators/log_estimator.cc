@@ -48,6 +48,7 @@ void Count(const SolveSummary& summary, LogEstimationReport* report) {
   report->bounds_active = std::max(report->bounds_active, summary.bounds_active);
   report->incremental += summary.incremental ? 1 : 0;
   report->relinearized += summary.relinearized;
+  report->depth_limited += summary.depth_limited ? 1 : 0;
   report->solve_seconds += 1e-6 * summary.solve_time_us;
   report->motion_prior = summary.motion_prior;
   report->motion_psd_at_limit = summary.motion_psd_at_limit;
@@ -234,9 +235,11 @@ std::string LogEstimationReport::BriefReport() const {
   std::string report = text;
   report += "; " + DescribeMotionPrior(motion_prior);
   if (incremental > 0) {
-    char inc[128];
-    std::snprintf(inc, sizeof(inc), ", %d incremental (%.2f samples relinearized per update)",
-                  incremental, static_cast<double>(relinearized) / incremental);
+    char inc[160];
+    std::snprintf(inc, sizeof(inc),
+                  ", %d incremental (%.2f samples relinearized per update, %d at "
+                  "max_relinearized_depth)",
+                  incremental, static_cast<double>(relinearized) / incremental, depth_limited);
     report += inc;
   }
   if (batch_segments > 1) {

@@ -24,7 +24,10 @@ std::string SolveSummary::BriefReport() const {
                 SolveTerminationName(termination), solve_time_us);
   std::string report = text;
   report += ", " + DescribeMotionPrior(motion_prior);
-  if (incremental) report += ", incremental (" + std::to_string(relinearized) + " relinearized)";
+  if (incremental) {
+    report += ", incremental (" + std::to_string(relinearized) + " relinearized" +
+              (depth_limited ? ", older ones kept at max_relinearized_depth" : "") + ")";
+  }
   if (bounds_active > 0) report += ", " + std::to_string(bounds_active) + " lengths held at a link end";
   for (int j = 0; j < 2; ++j) {
     const std::string sensor = j == 0 ? "theta1" : "theta2";
@@ -62,6 +65,7 @@ class WindowEstimator::Impl {
         tuner_(model.theta_std, internal::TunedModels(options_), options_.prior.estimate_theta_std,
                model.taxel_pitch / std::sqrt(12.0)) {
     chain_.set_incremental(options_.window.incremental);
+    chain_.set_new_prior_for_new_samples(true);
     // Causal: q from the readings so far, at the upper end of its
     // likelihood interval (a rate std never far below its error while the
     // readings are few).
@@ -216,10 +220,15 @@ class WindowEstimator::Impl {
   bool SolveWindow(internal::ChainSolveResult* result, std::string* error) {
     const bool incremental =
         options_.window.incremental && chain_.size() > static_cast<std::size_t>(options_.window.size);
-    return incremental ? chain_.SolveIncremental(options_.window.max_iterations_per_update,
-                                                 options_.window.relinearize_threshold,
-                                                 options_.window.relinearize_skip, result, error)
-                       : chain_.Solve(options_.window.max_iterations_per_update, result, error);
+    const EstimatorOptions::Window& w = options_.window;
+    const int depth = w.max_relinearized_depth > 0 ? w.max_relinearized_depth
+                      : report_leaving_          ? 0  // the whole window
+                                                 : EstimatorOptions::Window::kOnlineRelinearizedDepth;
+    const internal::IncrementalSettings settings{w.max_iterations_per_update,
+                                                 w.relinearize_threshold, w.relinearize_skip,
+                                                 depth};
+    return incremental ? chain_.SolveIncremental(settings, result, error)
+                       : chain_.Solve(w.max_iterations_per_update, result, error);
   }
 
   // A fixed window size lets at most one sample leave per update; its

@@ -70,6 +70,10 @@ bool FindEstimatorOptionsProblem(const EstimatorOptions& o, std::string* key,
   } else if (o.window.relinearize_skip < 1 || o.window.relinearize_skip > 1000000) {
     bad("relinearize_skip");
     why << " must be in [1, 1000000], got " << o.window.relinearize_skip;
+  } else if (o.window.max_relinearized_depth < 0 || o.window.max_relinearized_depth > 1000000) {
+    bad("max_relinearized_depth");
+    why << " must be 0 (derived) or in [1, 1000000], got "
+        << o.window.max_relinearized_depth;
   } else if (o.solver.max_iterations < 1) {
     bad("max_iterations");
     why << " must be >= 1, got " << o.solver.max_iterations;

@@ -141,7 +141,7 @@ bool ParseEstimatorOptions(const YamlReader& reader, const YAML::Node& estimator
                          "slip_increment_std", "initial_rate_std", "initial_angle_std",
                          "max_iterations", "max_iterations_per_update", "function_tolerance",
                          "step_tolerance", "incremental", "relinearize_threshold",
-                         "relinearize_skip", "motion_model", "estimate_theta_std",
+                         "relinearize_skip", "max_relinearized_depth", "motion_model", "estimate_theta_std",
                          "theta_std_warning_factor", "initial_acceleration_std",
                          "batch_segment_samples", "batch_threads"},
                         error) ||
@@ -192,8 +192,10 @@ bool ParseEstimatorOptions(const YamlReader& reader, const YAML::Node& estimator
   o.prior.estimate_theta_std = estimate_std == "true";
   std::string incremental = o.window.incremental ? "true" : "false";
   double skip = o.window.relinearize_skip;
+  double depth = o.window.max_relinearized_depth;
   if (!reader.GetString(estimator, "incremental", false, &incremental, error) ||
-      !reader.GetDouble(estimator, "relinearize_skip", false, &skip, error)) {
+      !reader.GetDouble(estimator, "relinearize_skip", false, &skip, error) ||
+      !reader.GetDouble(estimator, "max_relinearized_depth", false, &depth, error)) {
     return false;
   }
   if (incremental != "true" && incremental != "false") {
@@ -208,6 +210,12 @@ bool ParseEstimatorOptions(const YamlReader& reader, const YAML::Node& estimator
     return false;
   }
   o.window.relinearize_skip = static_cast<int>(skip);
+  if (depth != std::floor(depth) || depth < 0 || depth > 1e6) {
+    *error = reader.Where(estimator["max_relinearized_depth"]) +
+             "estimator.max_relinearized_depth must be an integer >= 0 (0: derived)";
+    return false;
+  }
+  o.window.max_relinearized_depth = static_cast<int>(depth);
   for (const double v : {window_size, max_iterations, per_update}) {
     if (v != std::floor(v) || std::abs(v) > 1e6) {
       *error = reader.Where(estimator) +
@@ -453,6 +461,7 @@ std::string FormatModel(const Model& model, const EstimatorOptions& o) {
       {"step_tolerance", o.solver.step_tolerance},
       {"relinearize_threshold", o.window.relinearize_threshold},
       {"relinearize_skip", o.window.relinearize_skip},
+      {"max_relinearized_depth", o.window.max_relinearized_depth},
       {"theta_std_warning_factor", o.prior.theta_std_warning_factor},
       {"initial_acceleration_std", o.prior.initial_acceleration_std},
       {"batch_segment_samples", o.batch.segment_samples},

@@ -464,6 +464,8 @@ const std::vector<OptionField>& OptionFields() {
                       [](Options& o) -> double& { return o.window.relinearize_threshold; }),
         Field<int>("relinearize_skip",
                    [](Options& o) -> int& { return o.window.relinearize_skip; }),
+        Field<int>("max_relinearized_depth",
+                   [](Options& o) -> int& { return o.window.max_relinearized_depth; }),
         Field<double>("theta_std_warning_factor",
                       [](Options& o) -> double& { return o.prior.theta_std_warning_factor; }),
         Field<double>("initial_acceleration_std",

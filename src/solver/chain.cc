@@ -81,13 +81,13 @@ bool Chain::Solve(int max_iterations, ChainSolveResult* result, std::string* err
 
 void Chain::RevertSolve() { transaction_.Revert(&problem_, &solution_, &workspace_); }
 
-bool Chain::SolveIncremental(int max_iterations, double relinearize_threshold,
-                             int relinearize_skip, ChainSolveResult* result, std::string* error) {
+bool Chain::SolveIncremental(const IncrementalSettings& settings, ChainSolveResult* result,
+                             std::string* error) {
+  const int max_iterations = settings.max_iterations;
   if (!incremental_ || !CanUpdateIncrementally(problem_, solution_)) {
     return Solve(max_iterations, result, error);
   }
   *result = ChainSolveResult();
-  const IncrementalSettings settings{max_iterations, relinearize_threshold, relinearize_skip};
   switch (UpdateInTransaction(settings, &problem_, &solution_, &transaction_, result, error)) {
     case IncrementalOutcome::kSolved:
       return true;

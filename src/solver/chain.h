@@ -90,6 +90,10 @@ class Chain {
   // formed with; it fades as the window moves on.
   void SetMotionPrior(const MotionPrior& prior);
   const MotionPrior& motion_prior() const { return problem_.motion_prior(); }
+  // A new prior (same reading std) reaches only the samples appended from
+  // then on (ChainProblem::set_new_prior_for_new_samples): the online
+  // window's retunes.
+  void set_new_prior_for_new_samples(bool on) { problem_.set_new_prior_for_new_samples(on); }
 
   // The full solve (gauss_newton.h) from the current states, at most
   // options.solver.max_iterations (or `max_iterations`) steps. On failure the
@@ -122,8 +126,8 @@ class Chain {
   // incremental state is at hand. On failure the chain is as it was before
   // the call.
   void set_incremental(bool incremental);
-  bool SolveIncremental(int max_iterations, double relinearize_threshold, int relinearize_skip,
-                        ChainSolveResult* result, std::string* error);
+  bool SolveIncremental(const IncrementalSettings& settings, ChainSolveResult* result,
+                        std::string* error);
   // Whether the estimates carry pending steps (the last solve was incremental).
   bool pending_steps() const {
     return solution_.factorization_state == FactorizationState::kAtLinearizationPoints;

@@ -44,6 +44,7 @@ void ChainProblem::Append(double t, const std::array<double, 2>& reading,
   sample.first_of_log = first_of_log;
   sample.angle_guess = angle_guess;
   sample.x = x;
+  sample.motion_model = motion_.model;
   if (!samples_.empty()) {
     sample.motion_dt = t - samples_.back().t;
     BuildMotionResidual(&sample);
@@ -83,19 +84,24 @@ void ChainProblem::DropFromPrior(int e) {
 
 bool ChainProblem::SetMotionPrior(const MotionPrior& prior) {
   // (the reading std sets the motion prior's noise floor)
-  const bool pairs_change = prior != motion_;
+  if (prior == motion_) return false;
   const bool unary_change =
       prior.model != motion_.model || prior.reading_std != motion_.reading_std;
-  if (has_prior_) {
+  // Every sample's reading terms carry the reading std: a new one reaches
+  // every sample.
+  const bool new_samples_only = new_prior_for_new_samples_ && prior.reading_std == motion_.reading_std;
+  if (has_prior_ && !new_samples_only) {
     for (int j = 0; j < 2; ++j) {
       if (prior.model[j] != motion_.model[j]) DropFromPrior(StateIndex::kThetaDdot + j);
     }
   }
   motion_ = prior;
-  if (pairs_change) {
-    ++motion_version_;
-    pair_cache_.clear();
-    for (std::size_t i = 1; i < samples_.size(); ++i) BuildMotionResidual(&samples_[i]);
+  pair_cache_.clear();  // of the prior before
+  if (new_samples_only) return false;
+  ++motion_version_;
+  for (std::size_t i = 0; i < samples_.size(); ++i) {
+    samples_[i].motion_model = motion_.model;
+    if (i > 0) BuildMotionResidual(&samples_[i]);
   }
   return unary_change;
 }

@@ -71,6 +71,11 @@ struct ChainSample {
   // Gauss-Newton blocks are constant; they depend only on dt and q, and
   // samples with the same dt share them.
   std::shared_ptr<const PairBlocks> pair;
+  // Per angle, the motion model of its acceleration (held at zero under
+  // constant velocity) and of the pair to the previous sample: the prior's
+  // when the sample was appended (ChainProblem::set_new_prior_for_new_samples).
+  std::array<MotionModel, 2> motion_model{MotionModel::kConstantVelocity,
+                                          MotionModel::kConstantVelocity};
   std::array<bool, 2> outlier{};   // reading down-weighted at the last linearization
   std::array<bool, 2> at_bound{};  // l_i held at a bound (active set) there
   bool stuck = false;              // a sensor repeated its reading for stuck_seconds
@@ -150,14 +155,26 @@ class ChainProblem {
   // What the residuals are built from beside a sample's fields.
   ResidualContext residual_context() const { return {model_, options_, motion_}; }
 
-  // Sets the angles' motion prior (rebuilding the motion residuals) and the
-  // readings' std (every sample's reading terms). Where an angle's model
+  // Sets the angles' motion prior (rebuilding the motion residuals, unless
+  // set_new_prior_for_new_samples) and the readings' std (every sample's
+  // reading terms). Where an angle's model
   // changes, the marginalization prior forgets that angle's acceleration
   // (it was held at zero, or is now): its Schur complement on the rest.
   // Returns whether the unary terms changed (readings' std or a model):
   // terms linearized before are then stale.
   bool SetMotionPrior(const MotionPrior& prior);
   const MotionPrior& motion_prior() const { return motion_; }
+  // Whether a new prior with the same reading std (new PSDs or models)
+  // reaches only the samples appended from then on: each sample keeps the
+  // model it was appended with (its held accelerations) and each pair the
+  // prior it was built with, a causal estimator's time-varying process
+  // noise. A retune then changes no block of the window (O(1) for the
+  // incremental update instead of a forward elimination over the window, or
+  // a full relinearization for a new model), and the marginalization prior
+  // keeps what it says of the accelerations (its sample keeps its model).
+  // Residuals(k) lists the pairs of the current prior. Off (the default):
+  // every sample and pair follows the new prior.
+  void set_new_prior_for_new_samples(bool on) { new_prior_for_new_samples_ = on; }
   // Bumped whenever the pair blocks change (the motion prior's models,
   // PSDs or reading std: the std sets the noise floor).
   std::uint64_t motion_version() const { return motion_version_; }
@@ -240,6 +257,7 @@ class ChainProblem {
   EstimatorOptions options_;
   MotionPrior motion_;
   std::uint64_t motion_version_ = 0;
+  bool new_prior_for_new_samples_ = false;
   // Pair blocks by dt (its bit pattern), for the current prior; cleared when it
   // changes or when it holds kMaxCachedPairs entries (jittery timing).
   std::unordered_map<std::uint64_t, std::shared_ptr<const PairBlocks>> pair_cache_;

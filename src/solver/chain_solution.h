@@ -60,6 +60,9 @@ struct ChainSolution {
   static constexpr std::size_t kNoExactSteps = static_cast<std::size_t>(-1);
   mutable RingDeque<StateVector> pending_step;
   mutable std::size_t pending_exact_from = kNoExactSteps;
+  // The incremental update's steps while it runs (scratch, no state: kept
+  // so that an update allocates nothing of the window's size).
+  std::vector<StateVector> step_scratch;
 
   // Every sample's marginal covariance, filled on the first query after a
   // solve (the held bounds not yet zeroed).

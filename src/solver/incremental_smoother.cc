@@ -30,7 +30,10 @@ class IncrementalUpdate {
         result_(*result),
         error_(error),
         n_(problem->size()),
-        delta_(n_, StateVector::Zero()) {}
+        delta_(solution->step_scratch) {
+    // Only the entries SolveTail writes are read.
+    delta_.resize(n_);
+  }
 
   IncrementalOutcome Run() {
     const std::size_t first = FirstChangedBlock();
@@ -38,13 +41,22 @@ class IncrementalUpdate {
     result_.termination = SolveTermination::kIterationLimit;
     const bool check_all = settings_.relinearize_skip <= 1 ||
                            solution_.incremental_updates % settings_.relinearize_skip == 0;
-    const std::size_t checked = check_all ? n_ : std::min(n_, kRecentSamples);
+    const std::size_t reachable =
+        settings_.max_relinearized_depth > 0
+            ? std::min(n_, static_cast<std::size_t>(settings_.max_relinearized_depth))
+            : n_;
+    const std::size_t checked = std::min(reachable, check_all ? n_ : kRecentSamples);
     bool delta_current = false;  // delta_ is the current factorization's
     for (int iteration = 0; iteration < settings_.max_iterations; ++iteration) {
       linear_.factorization.SolveTail(checked, &delta_);
       delta_current = true;
       ++result_.iterations;
       const std::vector<std::size_t> moved = MovedSamples(checked);
+      // The oldest sample it may relinearize has moved: older ones may have
+      // too, and keep their point (reported).
+      if (check_all && checked < n_ && !moved.empty() && moved.front() == n_ - checked) {
+        result_.depth_limited = true;
+      }
       if (moved.empty()) {
         result_.termination = SolveTermination::kConverged;
         break;
@@ -169,8 +181,12 @@ class IncrementalUpdate {
         return IncrementalOutcome::kNeedsFullSolve;
       }
     }
-    solution_.pending_step.assign(delta_.begin(), delta_.end());
+    // The exact steps only: the others are completed when asked for.
     solution_.pending_exact_from = n_ - in_region;
+    solution_.pending_step.resize(n_);
+    for (std::size_t k = solution_.pending_exact_from; k < n_; ++k) {
+      solution_.pending_step[k] = delta_[k];
+    }
     double cost = 0.0;
     for (const UnaryTerms& u : linear_.unary) cost += u.block_cost;
     result_.initial_cost = result_.final_cost = cost;
@@ -189,7 +205,7 @@ class IncrementalUpdate {
   ChainSolveResult& result_;
   std::string* error_;
   const std::size_t n_;
-  std::vector<StateVector> delta_;  // the pending steps
+  std::vector<StateVector>& delta_;  // the pending steps
 };
 
 }  // namespace
@@ -197,14 +213,22 @@ class IncrementalUpdate {
 bool CanUpdateIncrementally(const ChainProblem& problem, const ChainSolution& solution) {
   const std::size_t n = problem.size();
   const LinearizedChain& linear = solution.linear;
-  bool can = solution.unary_state == UnaryTermsState::kCurrent &&
-             solution.factorization_state != FactorizationState::kNone && n >= 2 &&
-             linear.factorization.size() + 1 == n && linear.system.diagonal.size() + 1 == n &&
-             linear.unary.size() + 1 == n;
-  for (auto s = problem.samples().begin(); can && s != problem.samples().end(); ++s) {
-    can = InIncrementalRegion(problem.model(), *s, s->x);
+  const bool can = solution.unary_state == UnaryTermsState::kCurrent &&
+                   solution.factorization_state != FactorizationState::kNone && n >= 2 &&
+                   linear.factorization.size() + 1 == n &&
+                   linear.system.diagonal.size() + 1 == n && linear.unary.size() + 1 == n;
+  if (!can) return false;
+  // After an incremental update every sample is in the region (it checks
+  // each point it moves): only the new sample is to check then, so that the
+  // check costs O(1), not O(window).
+  const std::size_t from =
+      solution.factorization_state == FactorizationState::kAtLinearizationPoints ? n - 1 : 0;
+  for (std::size_t k = from; k < n; ++k) {
+    if (!InIncrementalRegion(problem.model(), problem.sample(k), problem.sample(k).x)) {
+      return false;
+    }
   }
-  return can;
+  return true;
 }
 
 IncrementalOutcome UpdateIncrementally(const IncrementalSettings& settings, ChainProblem* problem,

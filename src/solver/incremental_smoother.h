@@ -12,9 +12,9 @@
 //       relinearize_threshold sigmas (of the newest sample) in theta,
 //       theta_dot, l or l_dot, and rerun forward elimination from it
 //
-// The newest samples are checked at every update, all of them every
-// relinearize_skip-th (GTSAM's ISAM2Params relinearizeThreshold and
-// relinearizeSkip). The estimate is the linearization point plus the
+// The newest samples are checked at every update, all of them (or the
+// newest max_relinearized_depth) every relinearize_skip-th (GTSAM's
+// ISAM2Params relinearizeThreshold and relinearizeSkip). The estimate is the linearization point plus the
 // pending step (EstimateWithPendingStep). Where the update leaves the
 // region it is built for (a length near a link end, the singular
 // configuration), it hands over to the full solve (gauss_newton.h).
@@ -36,6 +36,11 @@ struct IncrementalSettings {
   int max_iterations = 2;
   double relinearize_threshold = 0.05;  // sigmas of the newest sample
   int relinearize_skip = 10;            // updates
+  // The newest samples an update may relinearize (0: all). Relinearizing
+  // the sample j from the newest reruns forward elimination over j + 1
+  // blocks: this bounds one update's work whatever the window. Older
+  // samples keep their linearization point (their steps stay exact for it).
+  int max_relinearized_depth = 0;
 };
 
 enum class IncrementalOutcome {

@@ -502,7 +502,8 @@ struct ResidualContext {
 // their terms are summed into the normal equations:
 //   readings (Huber) + held accelerations + eqs. 11 and 17 + the log's
 //   initial prior (its first sample).
-// Sample: ChainSample (chain_problem.h), from whose fields they are built.
+// Sample: ChainSample (chain_problem.h), from whose fields they are built
+// (its motion_model holds its accelerations).
 template <typename Sample, typename Visit>
 void VisitUnaryResiduals(const ResidualContext& c, const Sample& s, Visit&& visit) {
   for (int j = 0; j < 2; ++j) {
@@ -511,7 +512,7 @@ void VisitUnaryResiduals(const ResidualContext& c, const Sample& s, Visit&& visi
                                    c.options.residuals.huber_width));
   }
   for (int j = 0; j < 2; ++j) {
-    if (c.motion.model[j] == MotionModel::kConstantVelocity) visit(AccelerationHoldResidual(j));
+    if (s.motion_model[j] == MotionModel::kConstantVelocity) visit(AccelerationHoldResidual(j));
   }
   visit(ClosureResidual(c.model.arm_radius, s.arm_offset, s.arm_offset_dot,
                         c.options.residuals.position_constraint_std,

@@ -42,6 +42,7 @@ class EstimatorOptions:
     step_tolerance: float
     relinearize_threshold: float
     relinearize_skip: int
+    max_relinearized_depth: int
     theta_std_warning_factor: float
     initial_acceleration_std: float
     batch_segment_samples: int
