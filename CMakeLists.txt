@@ -71,7 +71,10 @@ set(CRADLE_HIDDEN_PROPERTIES
 # tool's output checks. A static library, so that each user links only the
 # pieces it calls; libcradle and libcradle_tools each hold their own hidden
 # copy.
+# The chain geometry (internal) is here too: libcradle and the simulator in
+# libcradle_tools both use it, each with its own hidden copy.
 add_library(cradle_util STATIC
+  src/model/chain_geometry.cc
   src/util/csv.cc
   src/util/atomic_file.cc
   src/util/output_checks.cc
@@ -94,7 +97,6 @@ set_target_properties(cradle_util PROPERTIES ${CRADLE_HIDDEN_PROPERTIES} EXPORT_
 # kinematics, the estimators and the file formats they read and write.
 add_library(cradle_objects OBJECT
   src/model/kinematics.cc
-  src/model/chain_geometry.cc
   src/model/estimator_options.cc
   src/model/model.cc
   src/model/tactile_log.cc
@@ -153,6 +155,7 @@ target_compile_features(cradle PUBLIC cxx_std_17)
 # parser and its simulation keys with the YAML helpers of cradle_util.
 add_library(cradle_tools_objects OBJECT
   src/tools/scenario.cc
+  src/tools/chain_simulator.cc
   src/tools/simulator.cc
   src/tools/ground_truth.cc
   src/tools/evaluation.cc

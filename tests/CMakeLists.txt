@@ -9,6 +9,7 @@ add_executable(cradle_tests
   parallel_for_test.cc
   kinematics_test.cc
   chain_geometry_test.cc
+  chain_simulator_test.cc
   estimator_options_test.cc
   model_test.cc
   scenario_test.cc

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "cradle/scenario.h"
@@ -106,6 +107,49 @@ TEST(CradleTool, SimulateEstimateEvaluate) {
                     &output),
             0);
   EXPECT_NE(testing::ReadText(dir + "/log2.csv"), testing::ReadText(dir + "/log.csv"));
+}
+
+// Objects of N links: the bundled person and three-arm object simulate;
+// every estimation mode refuses them, naming the model's line, with a
+// non-zero exit and no output file.
+TEST(CradleTool, SimulatesObjectsOfNLinksAndRefusesToEstimateThem) {
+  const std::string dir = testing::ScratchDir();
+  std::string output;
+  // Each file's name, its log's header and the line of its `contacts:`.
+  for (const auto& [name, header, line] :
+       {std::make_tuple("person.yaml", "t,theta1,theta2\n", ":9: "),
+        std::make_tuple("three_arms.yaml", "t,theta1,theta2,theta3\n", ":10: ")}) {
+    const std::string log = dir + "/" + name + ".log.csv", truth = dir + "/" + name + ".truth.csv";
+    ASSERT_EQ(RunTool("simulate --scenario " + testing::DataPath(name) + " --truth " + truth +
+                          " --log " + log,
+                      &output),
+              0)
+        << output;
+    EXPECT_NE(output.find("cradle: simulated 501 rows of an object of "), std::string::npos)
+        << output;
+    EXPECT_EQ(testing::ReadText(log).rfind(header, 0), 0u) << name;
+    EXPECT_NE(testing::ReadText(truth).find(",joint1_x,joint1_y,"), std::string::npos) << name;
+    for (const char* mode : {"direct", "online", "fixed-lag", "batch"}) {
+      const std::string out = dir + "/" + name + "." + mode + ".csv";
+      EXPECT_NE(RunTool("estimate --model " + testing::DataPath(name) + " --log " + log +
+                            " --out " + out + " --mode " + mode,
+                        &output),
+                0)
+          << mode;
+      EXPECT_NE(output.find(testing::DataPath(name) + line + "objects of "), std::string::npos)
+          << output;
+      EXPECT_NE(output.find("can be simulated but not yet estimated"), std::string::npos) << output;
+      EXPECT_FALSE(std::filesystem::exists(out)) << out;
+    }
+  }
+  EXPECT_NE(RunTool("simulate --scenario " + testing::DataPath("person.yaml") + " --truth " + dir +
+                        "/p.csv --log " + dir + "/pl.csv --forces-truth " + dir + "/pf.csv",
+                    &output),
+            0);
+  EXPECT_NE(output.find("--forces-truth is not yet available for objects of 4 links"),
+            std::string::npos)
+      << output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/p.csv"));
 }
 
 // Golden (label `golden`): the bundled logs and truths are, byte for byte,

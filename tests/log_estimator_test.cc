@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "cradle/direct_estimator.h"
 #include "cradle/evaluation.h"
 #include "cradle/simulator.h"
 #include "cradle/window_estimator.h"
@@ -435,6 +436,54 @@ TEST(LogEstimator, OfflineModesStayOnTheAnglesOfTheAsynchronousSample) {
       }
     }
   }
+}
+
+
+// An object of N links on M arms can be simulated, not yet estimated: every
+// mode and the online API refuse it with the model's file and line, and
+// write nothing.
+TEST(LogEstimator, EveryModeRefusesAnObjectOfNLinks) {
+  Model model;
+  std::string error;
+  ASSERT_TRUE(LoadModel(testing::DataPath("person.yaml"), &model, &error)) << error;
+  TactileLog log;
+  for (int k = 0; k < 20; ++k) {
+    TactileSample sample;
+    sample.t = 0.01 * k;
+    sample.theta1 = 2.356;
+    sample.theta2 = 0.785;
+    log.samples.push_back(sample);
+  }
+  const std::string refusal = testing::DataPath("person.yaml") +
+                              ":9: objects of 4 links on 2 arms can be simulated but not yet "
+                              "estimated (cradle estimates the two-link object on two arms)";
+  for (EstimationMode mode : {EstimationMode::kDirect, EstimationMode::kOnline,
+                              EstimationMode::kFixedLag, EstimationMode::kBatch}) {
+    StateTrajectory estimate;
+    LogEstimationReport report;
+    error.clear();
+    EXPECT_FALSE(EstimateLog(model, log, mode, EstimatorOptions(), &estimate, &report, &error))
+        << EstimationModeName(mode);
+    EXPECT_EQ(error, refusal) << EstimationModeName(mode);
+    EXPECT_TRUE(estimate.rows.empty()) << EstimationModeName(mode);
+  }
+  StateTrajectory direct;
+  EXPECT_FALSE(EstimateDirect(model, log, &direct, &error));
+  EXPECT_EQ(error, refusal);
+  std::size_t next = 0;
+  LogEstimationReport report;
+  EXPECT_FALSE(EstimateOnlineStream(
+      model, EstimatorOptions(),
+      [&](TactileSample* sample, bool* end, std::string*) {
+        *end = next == log.samples.size();
+        if (!*end) *sample = log.samples[next++];
+        return true;
+      },
+      [](const StateRow&, std::string*) { return true; }, &report, &error));
+  EXPECT_EQ(error, refusal);
+  WindowEstimator estimator(model, EstimatorOptions());
+  EXPECT_FALSE(estimator.Update(log.samples[0], &error));
+  EXPECT_NE(error.find(refusal), std::string::npos) << error;
 }
 
 }  // namespace

@@ -423,5 +423,164 @@ TEST(Model, BadFilesGiveTheirDocumentedErrors) {
   EXPECT_NE(error.find("cannot open"), std::string::npos);
 }
 
+
+// An object of N links on M arms (the multi-link design note). Line 1 is
+// link_lengths, 2 contacts:, 3 and 4 its entries.
+const char* kPerson =
+    "link_lengths: [0.45, 0.45, 0.60, 0.25]\n"
+    "contacts:\n"
+    "  - {link: 2, side: 1, radius: 0.05}\n"
+    "  - {link: 3, side: -1, radius: 0.05, offset: [-0.55, 0.0]}\n"
+    "sensor:\n"
+    "  theta_std: 0.01\n";
+
+// kPerson with `from` replaced by `to` (the first occurrence).
+std::string Person(const std::string& from, const std::string& to) {
+  std::string text = kPerson;
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+// The refusal names the file's line and the key, and says why.
+void ExpectRefused(const std::string& text, int line, const std::string& key,
+                   const std::string& why) {
+  const std::string error = LoadError(text);
+  EXPECT_NE(error.find("model.yaml:" + std::to_string(line) + ": "), std::string::npos)
+      << text << " -> " << error;
+  EXPECT_NE(error.find(key), std::string::npos) << text << " -> " << error;
+  EXPECT_NE(error.find(why), std::string::npos) << text << " -> " << error;
+}
+
+TEST(ModelChain, LoadsTheBundledObjectsOfNLinks) {
+  Model person, three;
+  std::string error;
+  ASSERT_TRUE(LoadModel(testing::DataPath("person.yaml"), &person, &error)) << error;
+  ASSERT_TRUE(LoadModel(testing::DataPath("three_arms.yaml"), &three, &error)) << error;
+  ASSERT_TRUE(person.is_chain());
+  EXPECT_EQ(person.chain.link_lengths, (std::vector<double>{0.45, 0.45, 0.60, 0.25}));
+  ASSERT_EQ(person.chain.contact_count(), 2);
+  EXPECT_EQ(person.chain.contacts[0].link, 1);  // the thigh, 0-based
+  EXPECT_EQ(person.chain.contacts[1].side, -1);
+  EXPECT_EQ(person.chain.contacts[1].offset, Eigen::Vector2d(-0.55, 0.0));
+  EXPECT_EQ(person.chain.joint_stiffness, (std::vector<double>{0.0, 0.0, 20.0}));
+  EXPECT_TRUE(person.has_object);
+  EXPECT_EQ(three.topology().contact_link, (std::vector<int>{0, 1, 2}));
+  // The paper's model is not one.
+  Model sample;
+  ASSERT_TRUE(LoadModel(testing::DataPath("sample.yaml"), &sample, &error)) << error;
+  EXPECT_FALSE(sample.is_chain());
+  EXPECT_TRUE(sample.IsEstimable(&error));
+}
+
+TEST(ModelChain, DefaultsToFrictionlessJointsAndRoundTrips) {
+  Model model;
+  std::string error;
+  ASSERT_TRUE(ParseModelText(kPerson, "person", &model, &error)) << error;
+  EXPECT_EQ(model.chain.joint_stiffness, std::vector<double>(3, 0.0));
+  EXPECT_EQ(model.chain.joint_rest_angle, std::vector<double>(3, 0.0));
+  EXPECT_FALSE(model.has_object);
+  Model person, back;
+  ASSERT_TRUE(LoadModel(testing::DataPath("person.yaml"), &person, &error)) << error;
+  ASSERT_TRUE(ParseModelText(FormatModel(person), "formatted", &back, &error)) << error;
+  EXPECT_EQ(FormatModel(back), FormatModel(person));
+  EXPECT_EQ(back.chain.centers_of_mass, person.chain.centers_of_mass);
+  EXPECT_EQ(back.chain.contacts[1].offset, person.chain.contacts[1].offset);
+}
+
+TEST(ModelChain, TheEstimatorsRefuseItNamingTheFileAndLine) {
+  Model model;
+  std::string error;
+  ASSERT_TRUE(ParseModelText(kPerson, "person.yaml", &model, &error)) << error;
+  EXPECT_TRUE(model.IsValid(&error)) << error;
+  EXPECT_FALSE(model.IsEstimable(&error));
+  EXPECT_EQ(error, "person.yaml:2: objects of 4 links on 2 arms can be simulated but not yet "
+                   "estimated (cradle estimates the two-link object on two arms)");
+}
+
+TEST(ModelChain, RefusesOneLink) {
+  ExpectRefused(Person("[0.45, 0.45, 0.60, 0.25]", "[0.45]"), 1, "link_lengths",
+                "1 links; cradle takes 2 to 6");
+}
+
+TEST(ModelChain, RefusesMoreThanSixLinks) {
+  ExpectRefused(Person("[0.45, 0.45, 0.60, 0.25]", "[0.4, 0.4, 0.4, 0.4, 0.4, 0.4, 0.4]"), 1,
+                "link_lengths", "7 links; cradle takes 2 to 6");
+}
+
+TEST(ModelChain, RefusesOneArm) {
+  ExpectRefused(Person("  - {link: 3, side: -1, radius: 0.05, offset: [-0.55, 0.0]}\n", ""), 2,
+                "contacts", "1 contacts; cradle takes 2 to 4");
+}
+
+TEST(ModelChain, RefusesMoreThanFourArms) {
+  std::string more;
+  for (int k = 2; k <= 5; ++k) {
+    more += "  - {link: 3, side: -1, radius: 0.05, offset: [" + std::to_string(-0.55 * k) +
+            ", 0.0]}\n";
+  }
+  ExpectRefused(Person("  - {link: 3, side: -1, radius: 0.05, offset: [-0.55, 0.0]}\n", more), 2,
+                "contacts", "5 contacts; cradle takes 2 to 4");
+}
+
+TEST(ModelChain, RefusesAContactOnALinkThatDoesNotExist) {
+  ExpectRefused(Person("link: 3", "link: 5"), 4, "contacts",
+                "arm 2 is on link 5, which the object does not have");
+}
+
+TEST(ModelChain, RefusesAnUnobservableLayoutNamingTheLink) {
+  ExpectRefused(Person("link: 2", "link: 1"), 2, "contacts",
+                "link 2 has no contact but lies between contacted link 1 and link 3");
+}
+
+TEST(ModelChain, RefusesContactsOutOfChainOrder) {
+  ExpectRefused(Person("link: 2", "link: 4"), 2, "contacts",
+                "contact 2 is on link 3, before contact 1's link 4: give the contacts in chain "
+                "order");
+}
+
+TEST(ModelChain, RefusesASideOtherThanPlusOrMinusOne) {
+  ExpectRefused(Person("side: 1", "side: 0"), 3, "contacts", "arm 1's side is 0; a side is +1 or -1");
+  ExpectRefused(Person("side: 1", "side: 0.5"), 3, "'side' must be an integer", "0.5");
+}
+
+TEST(ModelChain, RefusesANonPositiveRadius) {
+  ExpectRefused(Person("radius: 0.05, offset", "radius: -0.05, offset"), 4, "contacts",
+                "arm 2's radius must be a positive length");
+}
+
+TEST(ModelChain, RefusesAnArmOneOffsetOtherThanTheOrigin) {
+  ExpectRefused(Person("radius: 0.05}", "radius: 0.05, offset: [0.1, 0]}"), 3, "contacts",
+                "arm 1's offset must be the origin");
+}
+
+TEST(ModelChain, RefusesLengthsThatCannotClose) {
+  ExpectRefused(Person("[-0.55, 0.0]", "[-2.5, 0.0]"), 1, "link_lengths",
+                "links 2 to 3 (1.05 m) cannot span the 2.4 m gap between arms 1 and 2");
+}
+
+TEST(ModelChain, RefusesNLinksWithoutContacts) {
+  ExpectRefused("link_lengths: [0.4, 0.4, 0.4]\narm_radius: 0.1\narm_offset: [-0.6, 0]\n"
+                "sensor: {theta_std: 0.01}\n",
+                1, "link_lengths gives 3 links", "needs a 'contacts:' list");
+}
+
+TEST(ModelChain, RefusesTheTwoLinkArmKeysBesideContacts) {
+  ExpectRefused(std::string(kPerson) + "arm_radius: 0.1\n", 7, "'arm_radius'",
+                "does not apply with 'contacts:'");
+}
+
+TEST(ModelChain, RefusesStiffnessBetweenContactedLinks) {
+  ExpectRefused(std::string(kPerson) + "object:\n  link_masses: [8, 20, 34, 5]\n"
+                                       "  joint_stiffness: [0, 5, 0]\n",
+                9, "object.joint_stiffness", "joint 2 joins contacted links 2 and 3");
+}
+
+TEST(ModelChain, RefusesJointListsOfTheWrongSize) {
+  ExpectRefused(std::string(kPerson) + "object:\n  link_masses: [8, 20, 34, 5]\n"
+                                       "  joint_rest_angle: [0, 0]\n",
+                9, "object.joint_rest_angle", "needs 3 entries (one per joint), got 2");
+}
+
 }  // namespace
 }  // namespace cradle

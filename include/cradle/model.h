@@ -3,12 +3,14 @@
 #define CRADLE_MODEL_H_
 
 #include <string>
+#include <vector>
 
 #include "Eigen/Core"
 #include "cradle/contact_forces.h"
 #include "cradle/estimator_options.h"
 #include "cradle/export.h"
 #include "cradle/kinematics.h"
+#include "cradle/state.h"
 
 namespace cradle {
 
@@ -42,8 +44,54 @@ namespace cradle {
 //   estimator: {window_size: 50}  # optional: the estimators' settings
 //                                 # (EstimatorOptions), kept apart from the
 //                                 # model (LoadModel's `options`)
+// An object of N links on M arms (2 to 6 links, 2 to 4 arms; the
+// multi-link design note) replaces arm_radius and arm_offset by one entry
+// per arm, in the log's column order (links counted from 1, as in errors):
+//   link_lengths: [0.45, 0.45, 0.60, 0.25]   # [a_1 .. a_N]
+//   contacts:
+//     - {link: 2, side: 1, radius: 0.06}     # arm 1: its centre is the origin
+//     - {link: 3, side: -1, radius: 0.06, offset: [-0.55, 0.0]}
+//   object:                       # optional, as above with N entries, plus
+//     joint_stiffness: [0, 0, 0]  # N m/rad per joint (default 0: frictionless)
+//     joint_rest_angle: [0, 0, 0] # rad, joint j: phi_(j+1) - phi_j at rest
+// `side` is which way along the contact's tangent the link runs to the
+// joint l measures to (chain_geometry.h; the paper's link 1: +1, link 2:
+// -1). Such a model can be simulated (scenario.h); the estimators refuse it
+// (Model::IsEstimable), even for two links: the paper's object is the one
+// given by arm_radius and arm_offset.
 // A scenario file (cradle simulate) is also a model file: the loader accepts
 // and ignores its `simulation` section.
+
+// One arm of an object of N links: the contact it makes (`contacts:`).
+struct CRADLE_EXPORT ModelContact {
+  int link = 0;                                    // 0-based (1-based in the file)
+  int side = 1;                                    // +1 or -1
+  double radius = 0.0;                             // m, this arm's radius
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();  // m, its centre in arm 1's frame
+};
+
+// An object of N links on M arms, other than the paper's (Model::chain).
+struct CRADLE_EXPORT ModelChain {
+  std::vector<double> link_lengths;    // m, a_1 .. a_N
+  std::vector<ModelContact> contacts;  // M entries, the log's column order
+  // The `object:` section (Model::has_object): per link its mass (kg) and
+  // the distance of its centre of mass from the link's proximal end (m;
+  // link 1's proximal end is its free end), gravity (m/s^2, base frame).
+  std::vector<double> link_masses;
+  std::vector<double> centers_of_mass;
+  Eigen::Vector2d gravity = Eigen::Vector2d(0.0, -9.81);
+  // Per joint (N - 1): its rotational stiffness (N m/rad; 0: frictionless)
+  // and rest angle (rad). Only joints that carry a hanging link may be stiff.
+  std::vector<double> joint_stiffness;
+  std::vector<double> joint_rest_angle;
+  // "file:line: " of the model's `contacts:` key (empty when built in code),
+  // so that a refusal elsewhere can name it.
+  std::string where;
+
+  int links() const { return static_cast<int>(link_lengths.size()); }
+  int contact_count() const { return static_cast<int>(contacts.size()); }
+};
+
 struct CRADLE_EXPORT Model {
   double arm_radius = 0.0;
   Eigen::Vector2d arm_offset = Eigen::Vector2d::Zero();
@@ -71,6 +119,17 @@ struct CRADLE_EXPORT Model {
   ObjectModel object;
   // v of slip_events.h (m/s): the slip speed an episode needs.
   double slip_speed_threshold_mps = 0.01;
+
+  // An object other than the paper's two links on two arms, when
+  // is_chain(); arm_radius, arm_offset, link_lengths and `object` are then
+  // unused (zero).
+  ModelChain chain;
+  bool is_chain() const { return !chain.link_lengths.empty(); }
+  // How the contacts sit on the links (the paper's object when !is_chain()).
+  ObjectTopology topology() const;
+  // Whether the estimators take this model: the paper's object only, for
+  // now. False with a message naming the file and line of `contacts:`.
+  bool IsEstimable(std::string* error) const;
 
   // The arms and links as contact_forces.h takes them.
   ContactGeometry contact_geometry() const;

@@ -127,6 +127,29 @@ struct CRADLE_TOOLS_EXPORT Scenario {
   SensorNoiseModel noise;
   unsigned long long seed = 1;
 
+  // An object of N links on M arms (model.is_chain()), in place of
+  // initial_theta, theta1_rate, theta2_rate, sensor1, sensor2 and
+  // noise.theta_bias: one entry per contact. The motion drives the angles
+  // given a rate (`theta{k}_rate`), as many as the object has degrees of
+  // freedom (N_c + 2 - M for N_c contacted links); the other angles, the
+  // lengths and their rates follow from closure (eqs. 11, 17). A dependent
+  // angle's initial_theta entry is where the solve for it starts.
+  //   simulation:
+  //     initial_theta: [2.36, 1.57, 0.79]
+  //     theta1_rate: {sines: [{amplitude: 0.2, frequency: 0.3}]}
+  //     theta3_rate: {constant: 0.0}
+  //     sensors: {theta1: {rate: 100}, theta2: {rate: 100}, theta3: {rate: 100}}
+  //     noise: {theta_std: 0.01745, theta_bias: [0, 0, 0]}
+  // Integration is exact and the arms do not move (no arm_offset_rate).
+  struct Chain {
+    std::vector<double> initial_theta;  // rad, M
+    std::vector<RateProfile> rates;     // M; those of driven angles apply
+    std::vector<bool> driven;           // M
+    std::vector<SensorTiming> sensors;  // M
+    std::vector<double> theta_bias;     // rad, M
+  };
+  Chain chain;
+
   bool IsValid(std::string* error) const;
 };
 

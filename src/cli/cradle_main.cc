@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "CLI/CLI.hpp"
@@ -106,6 +107,32 @@ struct SimulateArgs {
   bool seed_given = false;
 };
 
+// An object of N links on M arms: its truth and log (no forces or slip
+// episodes yet).
+int RunSimulateChain(const SimulateArgs& args, const cradle::Scenario& scenario) {
+  for (const auto& [option, path] : {std::make_pair("--forces-truth", &args.forces_truth),
+                                     std::make_pair("--events-truth", &args.events_truth)}) {
+    if (!path->empty()) {
+      return UsageError(std::string(option) + " is not yet available for objects of " +
+                            std::to_string(scenario.model.chain.links()) +
+                            " links (nothing was written)",
+                        "simulate");
+    }
+  }
+  cradle::ChainSimulationResult result;
+  std::string error;
+  const unsigned long long seed = args.seed_given ? args.seed : scenario.seed;
+  if (!cradle::SimulateChain(scenario, seed, &result, &error)) {
+    return Fail(args.scenario + ": " + error);
+  }
+  if (!cradle::WriteChainSimulation(result, args.truth, args.log, &error)) return Fail(error);
+  std::cerr << "cradle: simulated " << result.t.size() << " rows of an object of "
+            << scenario.model.chain.links() << " links on " << scenario.model.chain.contact_count()
+            << " arms (seed " << seed << "): truth " << Shown(args.truth) << ", log "
+            << Shown(args.log) << "\n";
+  return 0;
+}
+
 int RunSimulate(const SimulateArgs& args) {
   if (cradle::internal::SameFile(args.truth, args.log)) {
     return Fail("--truth " + args.truth + " and --log " + args.log +
@@ -122,6 +149,7 @@ int RunSimulate(const SimulateArgs& args) {
   cradle::Scenario scenario;
   std::string error;
   if (!cradle::LoadScenario(args.scenario, &scenario, &error)) return Fail(error);
+  if (scenario.model.is_chain()) return RunSimulateChain(args, scenario);
   if (!args.forces_truth.empty() && !scenario.model.has_object) {
     return UsageError("--forces-truth needs the scenario's 'object:' section (link_masses, "
                       "optionally centers_of_mass, gravity, friction), which " + args.scenario +
@@ -364,6 +392,7 @@ int RunEstimate(const EstimateArgs& args) {
   std::string error;
   cradle::EstimatorOptions options;
   if (!cradle::LoadModel(args.model, &model, &options, &error)) return Fail(error);
+  if (!model.IsEstimable(&error)) return Fail(error);
   if (!args.forces.empty() && !model.has_object) {
     return UsageError("--forces needs the model's 'object:' section (link_masses, optionally "
                       "centers_of_mass, gravity, friction), which " + args.model +
@@ -572,6 +601,7 @@ int RunPlot(const PlotArgs& args) {
   cradle::Model model;
   std::string error;
   if (!cradle::LoadModel(args.model, &model, &error)) return Fail(error);
+  if (!model.IsEstimable(&error)) return Fail(error);
   cradle::StateTrajectory truth;
   if (!args.truth.empty() && !cradle::ReadStateFile(args.truth, &truth, &error)) {
     return Fail(error);

@@ -154,6 +154,7 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
                     const RowStateObserver& observer) {
   rows_per_piece = std::max<std::size_t>(1, rows_per_piece);
   std::string problem;
+  if (!model.IsEstimable(error)) return false;
   if (!model.IsValid(&problem)) {
     *error = "invalid model: " + problem;
     return false;

@@ -145,6 +145,7 @@ bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
                           const RowStateObserver& observer) {
   *report = LogEstimationReport();
   std::string problem;
+  if (!model.IsEstimable(error)) return false;
   if (!model.IsValid(&problem) || !options.IsValid(&problem)) {
     *error = "invalid settings: " + problem;
     return false;
@@ -434,6 +435,7 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
                  const ProgressCallback& progress, const RowStateObserver& observer) {
   *report = LogEstimationReport();
   std::string problem;
+  if (!model.IsEstimable(error)) return false;
   if (!model.IsValid(&problem) || !options.IsValid(&problem)) {
     *error = "invalid settings: " + problem;
     return false;

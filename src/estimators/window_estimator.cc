@@ -66,7 +66,8 @@ class WindowEstimator::Impl {
     // likelihood interval (a rate std never far below its error while the
     // readings are few).
     tuner_.set_psd_upper_margin(MotionPriorTuner::kCausalPsdMarginNats);
-    valid_ = model.IsValid(&invalid_reason_) && options_.IsValid(&invalid_reason_);
+    valid_ = model.IsEstimable(&invalid_reason_) && model.IsValid(&invalid_reason_) &&
+             options_.IsValid(&invalid_reason_);
   }
 
   // Transactional (update_transaction.h): every change is tentative until

@@ -26,6 +26,18 @@ ChainGeometry ChainGeometry::TwoLink(double arm_radius, const Eigen::Vector2d& a
   return geometry;
 }
 
+ChainGeometry ChainGeometryOfModel(const Model& model) {
+  if (!model.is_chain()) {
+    return ChainGeometry::TwoLink(model.arm_radius, model.arm_offset, model.link_lengths);
+  }
+  ChainGeometry geometry;
+  geometry.link_lengths_m = model.chain.link_lengths;
+  for (const ModelContact& c : model.chain.contacts) {
+    geometry.contacts.push_back({c.link, c.side, c.radius, c.offset});
+  }
+  return geometry;
+}
+
 bool ValidateChainGeometry(const ChainGeometry& geometry, std::string* error) {
   if (!ValidateObjectTopology(geometry.topology(), error)) return false;
   if (geometry.contacts.front().link == geometry.contacts.back().link) {

@@ -97,6 +97,7 @@
 
 #include "Eigen/Core"
 #include "cradle/kinematics.h"
+#include "cradle/model.h"
 #include "cradle/state.h"
 
 namespace cradle {
@@ -125,6 +126,10 @@ struct ChainGeometry {
   static ChainGeometry TwoLink(double arm_radius, const Eigen::Vector2d& arm_offset,
                                const Eigen::Vector2d& link_lengths);
 };
+
+// A model's object (cradle/model.h): its chain, or the paper's two links
+// (TwoLink) when it has none. Arm k's centre is its offset.
+ChainGeometry ChainGeometryOfModel(const Model& model);
 
 // A geometry the skins observe: a valid topology (ValidateObjectTopology)
 // with contacts on at least two links (on one link only, it slides along

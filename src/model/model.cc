@@ -29,20 +29,14 @@ ContactGeometry Model::contact_geometry() const {
 
 namespace internal {
 
-// The first value out of range (Model::IsValid): true with the problem and
-// the key it concerns, dotted as in the file ("sensor.theta_std"), so that
-// the parser names the key's line; false when every value is in range.
-bool FindModelProblem(const Model& model, std::string* key, std::string* problem) {
-  std::ostringstream why;
-  std::string object_problem;
-  const double arm_radius = model.arm_radius, taxel_pitch = model.taxel_pitch,
-               theta_std = model.theta_std;
+namespace {
+
+// The paper's arms and links (FindModelProblem's first checks).
+bool FindTwoLinkProblem(const Model& model, std::string* key, std::ostringstream* out) {
+  std::ostringstream& why = *out;
+  const double arm_radius = model.arm_radius;
   const Eigen::Vector2d& arm_offset = model.arm_offset;
   const Eigen::Vector2d& link_lengths = model.link_lengths;
-  const Eigen::Vector2d& arm_offset_std = model.arm_offset_std;
-  const auto pair = [](const Eigen::Vector2d& v) {
-    return "[" + FormatNumber(v(0)) + ", " + FormatNumber(v(1)) + "]";
-  };
   if (!std::isfinite(arm_radius) || arm_radius <= 0.0) {
     *key = "arm_radius";
     why << "arm_radius must be a positive length in metres, got " << arm_radius;
@@ -68,7 +62,198 @@ bool FindModelProblem(const Model& model, std::string* key, std::string* problem
     *key = "link_lengths";
     why << "link_lengths " << link_lengths(0) << " + " << link_lengths(1) << " m cannot span the "
         << arm_offset.norm() - 2.0 * arm_radius << " m gap between the arms";
-  } else if (!std::isfinite(theta_std) || theta_std <= 0.0) {
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// The object section of an object of N links (FindChainProblem).
+bool FindChainObjectProblem(const Model& model, std::string* key, std::ostringstream* out) {
+  std::ostringstream& why = *out;
+  const ModelChain& chain = model.chain;
+  const int n = chain.links();
+  const auto sized = [&](const std::vector<double>& v, int size, const char* name) {
+    if (static_cast<int>(v.size()) == size) return true;
+    *key = std::string("object.") + name;
+    why << *key << " needs " << size << " entries (" << (size == n ? "one per link" : "one per joint")
+        << "), got " << v.size();
+    return false;
+  };
+  if (!sized(chain.joint_stiffness, n - 1, "joint_stiffness") ||
+      !sized(chain.joint_rest_angle, n - 1, "joint_rest_angle")) {
+    return true;
+  }
+  if (model.has_object && (!sized(chain.link_masses, n, "link_masses") ||
+                           !sized(chain.centers_of_mass, n, "centers_of_mass"))) {
+    return true;
+  }
+  for (int j = 0; j < static_cast<int>(chain.link_masses.size()); ++j) {
+    if (!(chain.link_masses[j] > 0.0 && chain.link_masses[j] <= kMaxLinkMassKg)) {
+      *key = "object.link_masses";
+      why << "object.link_masses: link " << j + 1 << "'s mass must be in (0, " << kMaxLinkMassKg
+          << "] kg (masses are in kg, not g), got " << chain.link_masses[j];
+      return true;
+    }
+    const double q = chain.centers_of_mass[j];
+    if (!(q >= 0.0 && q <= chain.link_lengths[j])) {
+      *key = "object.centers_of_mass";
+      why << "object.centers_of_mass: link " << j + 1 << "'s " << q
+          << " m must lie on the link, in [0, " << chain.link_lengths[j]
+          << "] m from its proximal end";
+      return true;
+    }
+  }
+  if (!chain.gravity.allFinite() || chain.gravity.norm() > kMaxGravityMps2 ||
+      chain.gravity.norm() == 0.0) {
+    *key = "object.gravity";
+    why << "object.gravity must be non-zero and at most " << kMaxGravityMps2
+        << " m/s^2 (the hanging links hang along it)";
+    return true;
+  }
+  const ObjectTopology topology = model.topology();
+  const int first = topology.contact_link.front(), last = topology.contact_link.back();
+  for (int i = 0; i + 1 < n; ++i) {
+    const double k = chain.joint_stiffness[i];
+    if (!(k >= 0.0 && std::isfinite(k))) {
+      *key = "object.joint_stiffness";
+      why << "object.joint_stiffness: joint " << i + 1 << "'s must be >= 0 N m/rad, got " << k;
+      return true;
+    }
+    // Joint i joins links i and i + 1; it carries a hanging link when one
+    // of the two lies outside the contacted links.
+    if (k > 0.0 && i >= first && i + 1 <= last) {
+      *key = "object.joint_stiffness";
+      why << "object.joint_stiffness: joint " << i + 1 << " joins contacted links " << i + 1
+          << " and " << i + 2 << "; cradle models stiffness only at a hanging link's joint";
+      return true;
+    }
+    if (!(std::abs(chain.joint_rest_angle[i]) <= 2.0 * 3.14159265358979323846)) {
+      *key = "object.joint_rest_angle";
+      why << "object.joint_rest_angle: joint " << i + 1 << "'s must be within [-2 pi, 2 pi] rad";
+      return true;
+    }
+  }
+  return false;
+}
+
+// An object of N links on M arms (model.chain): the topology by
+// ValidateObjectTopology, the sizes, lengths that cannot close and the
+// object section. Keys as FindModelProblem's, a list entry by its index.
+bool FindChainProblem(const Model& model, std::string* key, std::ostringstream* out) {
+  std::ostringstream& why = *out;
+  const ModelChain& chain = model.chain;
+  const int n = chain.links(), m = chain.contact_count();
+  std::string topology_problem;
+  const bool valid_topology = ValidateObjectTopology(model.topology(), &topology_problem);
+  const auto contact_key = [](int k, const char* name) {
+    return "contacts." + std::to_string(k) + "." + name;
+  };
+  if (n < 2 || n > ObjectTopology::kMaxLinks) {
+    *key = "link_lengths";
+    why << "link_lengths: " << topology_problem;
+    return true;
+  }
+  for (int j = 0; j < n; ++j) {
+    const double a = chain.link_lengths[j];
+    if (!(std::isfinite(a) && a > 0.0 && a <= 20.0)) {
+      *key = "link_lengths";
+      why << "link_lengths: link " << j + 1 << " has length " << a
+          << "; a link's length must be positive and at most 20 m (lengths are in metres)";
+      return true;
+    }
+  }
+  if (m < 2 || m > ObjectTopology::kMaxContacts) {
+    *key = "contacts";
+    why << "contacts: " << topology_problem;
+    return true;
+  }
+  for (int k = 0; k < m; ++k) {
+    const ModelContact& c = chain.contacts[k];
+    if (c.link < 0 || c.link >= n) {
+      *key = contact_key(k, "link");
+      why << "contacts: arm " << k + 1 << " is on link " << c.link + 1
+          << ", which the object does not have (link_lengths gives links 1 to " << n << ")";
+    } else if (c.side != 1 && c.side != -1) {
+      *key = contact_key(k, "side");
+      why << "contacts: arm " << k + 1 << "'s side is " << c.side << "; a side is +1 or -1";
+    } else if (!(std::isfinite(c.radius) && c.radius > 0.0 && c.radius <= 2.0)) {
+      *key = contact_key(k, "radius");
+      why << "contacts: arm " << k + 1 << "'s radius must be a positive length in metres, at "
+          << "most 2 m, got " << c.radius;
+    } else if (!c.offset.allFinite() || c.offset.norm() > 20.0 ||
+               (k == 0 && c.offset.norm() != 0.0)) {
+      *key = contact_key(k, "offset");
+      why << "contacts: arm " << k + 1 << "'s offset "
+          << (k == 0 ? "must be the origin (arm 1's frame is the base frame) or omitted"
+                     : "must be finite and within 20 m (lengths are in metres)");
+    } else {
+      continue;
+    }
+    return true;
+  }
+  if (!valid_topology) {
+    *key = "contacts";
+    why << "contacts: " << topology_problem;
+    return true;
+  }
+  for (int k = 0; k < m; ++k) {
+    for (int i = 0; i < k; ++i) {
+      const ModelContact &a = chain.contacts[i], &b = chain.contacts[k];
+      if ((b.offset - a.offset).norm() <= a.radius + b.radius) {
+        *key = contact_key(k, "offset");
+        why << "contacts: arms " << i + 1 << " and " << k + 1 << " overlap (centres "
+            << (b.offset - a.offset).norm() << " m apart, radii " << a.radius << " + " << b.radius
+            << " m)";
+        return true;
+      }
+    }
+  }
+  for (int k = 0; k + 1 < m; ++k) {
+    // The links from contact k's to contact k + 1's must reach across the
+    // gap between the two arms' surfaces for the closure (eq. 11) to hold.
+    const ModelContact &a = chain.contacts[k], &b = chain.contacts[k + 1];
+    const double gap = (b.offset - a.offset).norm() - a.radius - b.radius;
+    double span = 0.0;
+    for (int j = a.link; j <= b.link; ++j) span += chain.link_lengths[j];
+    if (span < gap) {
+      *key = "link_lengths";
+      why << "link_lengths: links " << a.link + 1 << " to " << b.link + 1 << " (" << span
+          << " m) cannot span the " << gap << " m gap between arms " << k + 1 << " and " << k + 2;
+      return true;
+    }
+  }
+  if (model.arm_radius_std > 0.0 || model.arm_offset_std.maxCoeff() > 0.0) {
+    *key = model.arm_radius_std > 0.0 ? "arm_radius_std" : "arm_offset_std";
+    why << *key << ": calibration tolerances of the arms are not yet supported for objects of "
+        << n << " links on " << m << " arms";
+    return true;
+  }
+  return FindChainObjectProblem(model, key, out);
+}
+
+}  // namespace
+
+// The first value out of range (Model::IsValid): true with the problem and
+// the key it concerns, dotted as in the file ("sensor.theta_std"; a list
+// entry by its index, "contacts.1.side"), so that the parser names the
+// key's line; false when every value is in range.
+bool FindModelProblem(const Model& model, std::string* key, std::string* problem) {
+  std::ostringstream why;
+  std::string object_problem;
+  const double taxel_pitch = model.taxel_pitch, theta_std = model.theta_std;
+  const double arm_radius = model.arm_radius;
+  const Eigen::Vector2d& arm_offset_std = model.arm_offset_std;
+  const auto pair = [](const Eigen::Vector2d& v) {
+    return "[" + FormatNumber(v(0)) + ", " + FormatNumber(v(1)) + "]";
+  };
+  if (model.is_chain() ? FindChainProblem(model, key, &why)
+                       : FindTwoLinkProblem(model, key, &why)) {
+    *problem = why.str();
+    return true;
+  }
+  if (!std::isfinite(theta_std) || theta_std <= 0.0) {
+
     *key = "sensor.theta_std";
     why << "sensor.theta_std must be a positive angle in radians (the estimators weight each "
            "reading by 1 / theta_std^2), got "
@@ -88,7 +273,8 @@ bool FindModelProblem(const Model& model, std::string* key, std::string* problem
         << " rad is below the quantization of taxel_pitch alone (pitch / sqrt(12) = "
         << taxel_pitch / std::sqrt(12.0)
         << " rad): theta_std is the readings' whole std, quantization included";
-  } else if (!(model.arm_radius_std >= 0.0 && model.arm_radius_std <= 0.5 * arm_radius)) {
+  } else if (!model.is_chain() &&
+             !(model.arm_radius_std >= 0.0 && model.arm_radius_std <= 0.5 * arm_radius)) {
     *key = "arm_radius_std";
     why << "arm_radius_std must be a length in metres in [0, arm_radius / 2], got "
         << model.arm_radius_std;
@@ -109,7 +295,7 @@ bool FindModelProblem(const Model& model, std::string* key, std::string* problem
     *key = "slip_speed_threshold";
     why << "slip_speed_threshold must be a speed in (0, " << kMaxSlipSpeedThresholdMps
         << "] m/s (not mm/s), got " << model.slip_speed_threshold_mps;
-  } else if (model.has_object &&
+  } else if (model.has_object && !model.is_chain() &&
              !model.object.IsValid(model.contact_geometry(), &object_problem)) {
     *key = "object";
     why << "object: " << object_problem;
@@ -121,6 +307,24 @@ bool FindModelProblem(const Model& model, std::string* key, std::string* problem
 }
 
 }  // namespace internal
+
+ObjectTopology Model::topology() const {
+  if (!is_chain()) return ObjectTopology::TwoLink();
+  ObjectTopology topology;
+  topology.links = chain.links();
+  topology.contact_link.clear();
+  for (const ModelContact& contact : chain.contacts) topology.contact_link.push_back(contact.link);
+  return topology;
+}
+
+bool Model::IsEstimable(std::string* error) const {
+  if (!is_chain()) return true;
+  *error = chain.where + "objects of " + std::to_string(chain.links()) + " links on " +
+           std::to_string(chain.contact_count()) +
+           " arms can be simulated but not yet estimated (cradle estimates the two-link object "
+           "on two arms)";
+  return false;
+}
 
 bool Model::IsValid(std::string* error) const {
   return internal::HasNoProblem(*this, internal::FindModelProblem, error);
@@ -308,21 +512,108 @@ bool ParseObject(const YamlReader& reader, const YAML::Node& section,
   return true;
 }
 
+// The object of N links on M arms at `root` (link_lengths and contacts;
+// Model::chain). The ranges are FindChainProblem's, after parsing.
+bool ParseChain(const YamlReader& reader, const YAML::Node& root, ModelChain* chain,
+                std::string* error) {
+  ModelChain parsed;
+  if (!reader.GetList(root, "link_lengths", true, &parsed.link_lengths, error)) return false;
+  const YAML::Node contacts = root["contacts"];
+  if (!contacts) {
+    *error = reader.Where(root["link_lengths"]) + "link_lengths gives " +
+             std::to_string(parsed.links()) +
+             " links: an object other than the paper's two links needs a 'contacts:' list, "
+             "one entry {link, side, radius, offset} per arm";
+    return false;
+  }
+  for (const char* key : {"arm_radius", "arm_offset"}) {
+    if (root[key]) {
+      *error = reader.Where(root[key]) + "'" + key +
+               "' does not apply with 'contacts:' (each arm gives its own radius and offset)";
+      return false;
+    }
+  }
+  if (!contacts.IsSequence()) {
+    *error = reader.Where(contacts) +
+             "'contacts' must be a list, one entry {link, side, radius, offset} per arm";
+    return false;
+  }
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const YAML::Node entry = contacts[k];
+    const std::string name = "contacts entry " + std::to_string(k + 1);
+    if (!entry.IsMap()) {
+      *error = reader.Where(entry) + name + " must be {link, side, radius, offset}";
+      return false;
+    }
+    ModelContact contact;
+    double link = 0.0, side = 0.0;
+    if (!reader.CheckKeys(entry, name, {"link", "side", "radius", "offset"}, error) ||
+        !reader.GetDouble(entry, "link", true, &link, error) ||
+        !reader.GetDouble(entry, "side", true, &side, error) ||
+        !reader.GetDouble(entry, "radius", true, &contact.radius, error) ||
+        !reader.GetVector2(entry, "offset", k > 0, &contact.offset, error)) {
+      return false;
+    }
+    for (const auto& [key, value] : {std::pair<const char*, double>{"link", link}, {"side", side}}) {
+      if (value != std::floor(value) || std::abs(value) > 1000.0) {
+        *error = reader.Where(entry[key]) + name + ": '" + key + "' must be an integer, got " +
+                 FormatNumber(value);
+        return false;
+      }
+    }
+    contact.link = static_cast<int>(link) - 1;
+    contact.side = static_cast<int>(side);
+    parsed.contacts.push_back(contact);
+  }
+  parsed.joint_stiffness.assign(parsed.link_lengths.size() - 1, 0.0);
+  parsed.joint_rest_angle.assign(parsed.link_lengths.size() - 1, 0.0);
+  for (const auto& entry : root) {
+    // The key's own line (a block list's node starts at its first entry).
+    if (entry.first.Scalar() == "contacts") parsed.where = reader.Where(entry.first);
+  }
+  *chain = std::move(parsed);
+  return true;
+}
+
+// The `object:` section of an object of N links (ModelChain's masses,
+// gravity and joints); the ranges are FindChainProblem's.
+bool ParseChainObject(const YamlReader& reader, const YAML::Node& section, ModelChain* chain,
+                      std::string* error) {
+  if (!reader.CheckKeys(section, "'object' of an object of N links",
+                        {"link_masses", "centers_of_mass", "gravity", "joint_stiffness",
+                         "joint_rest_angle"},
+                        error) ||
+      !reader.GetList(section, "link_masses", true, &chain->link_masses, error) ||
+      !reader.GetVector2(section, "gravity", false, &chain->gravity, error) ||
+      !reader.GetList(section, "joint_stiffness", false, &chain->joint_stiffness, error) ||
+      !reader.GetList(section, "joint_rest_angle", false, &chain->joint_rest_angle, error)) {
+    return false;
+  }
+  // Default: each centre of mass half way along its link.
+  chain->centers_of_mass.clear();
+  for (double a : chain->link_lengths) chain->centers_of_mass.push_back(0.5 * a);
+  return reader.GetList(section, "centers_of_mass", false, &chain->centers_of_mass, error);
+}
+
 // The model at `root`, and its `estimator:` section into `options`.
 bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
                 EstimatorOptions* options, std::string* error) {
   if (!reader.CheckKeys(root, "the model",
                         {"arm_radius", "arm_offset", "link_lengths", "sensor",
                          "arm_radius_std", "arm_offset_std", "min_abs_sin", "object", "slip_speed_threshold", "simulation",
-                         "estimator"},
+                         "estimator", "contacts"},
                         error)) {
     return false;
   }
   Model parsed;
   YAML::Node sensor;
-  if (!reader.GetDouble(root, "arm_radius", true, &parsed.arm_radius, error) ||
-      !reader.GetVector2(root, "arm_offset", true, &parsed.arm_offset, error) ||
-      !reader.GetVector2(root, "link_lengths", true, &parsed.link_lengths, error) ||
+  // `contacts:`, or link lengths other than two, make an object of N links.
+  const YAML::Node lengths = root["link_lengths"];
+  const bool chain = root["contacts"] || (lengths && lengths.IsSequence() && lengths.size() != 2);
+  if (!(chain ? ParseChain(reader, root, &parsed.chain, error)
+              : reader.GetDouble(root, "arm_radius", true, &parsed.arm_radius, error) &&
+                    reader.GetVector2(root, "arm_offset", true, &parsed.arm_offset, error) &&
+                    reader.GetVector2(root, "link_lengths", true, &parsed.link_lengths, error)) ||
       !reader.GetDouble(root, "min_abs_sin", false, &parsed.min_abs_sin, error) ||
       !reader.GetDouble(root, "arm_radius_std", false, &parsed.arm_radius_std, error) ||
       !reader.GetVector2(root, "arm_offset_std", false, &parsed.arm_offset_std, error) ||
@@ -336,7 +627,9 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
   }
   YAML::Node object;
   if (!reader.GetMap(root, "object", false, &object, error) ||
-      (object && !ParseObject(reader, object, parsed.link_lengths, &parsed.object, error)) ||
+      (object && !chain &&
+       !ParseObject(reader, object, parsed.link_lengths, &parsed.object, error)) ||
+      (object && chain && !ParseChainObject(reader, object, &parsed.chain, error)) ||
       !reader.GetDouble(root, "slip_speed_threshold", false, &parsed.slip_speed_threshold_mps,
                         error)) {
     return false;
@@ -351,7 +644,7 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
   std::string key, problem;
   if (FindModelProblem(parsed, &key, &problem) ||
       FindEstimatorOptionsProblem(parsed_options, &key, &problem)) {
-    *error = reader.WhereKey(root, key) + problem;
+    *error = (key == "contacts" ? parsed.chain.where : reader.WhereKey(root, key)) + problem;
     return false;
   }
   *model = parsed;
@@ -398,13 +691,51 @@ bool ParseModelText(const std::string& text, const std::string& name, Model* mod
   }
 }
 
+namespace {
+
+std::string FormatList(const std::vector<double>& values) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    text += (i > 0 ? ", " : "") + internal::FormatNumber(values[i]);
+  }
+  return text + "]";
+}
+
+// The keys of an object of N links (Model::chain) that replace arm_radius,
+// arm_offset and link_lengths, and its object section.
+std::string FormatChain(const Model& model) {
+  using internal::FormatNumber;
+  const ModelChain& chain = model.chain;
+  std::string text = "link_lengths: " + FormatList(chain.link_lengths) + "\ncontacts:\n";
+  for (const ModelContact& c : chain.contacts) {
+    text += "  - {link: " + std::to_string(c.link + 1) + ", side: " + std::to_string(c.side) +
+            ", radius: " + FormatNumber(c.radius) + ", offset: [" + FormatNumber(c.offset(0)) +
+            ", " + FormatNumber(c.offset(1)) + "]}\n";
+  }
+  return text;
+}
+
+std::string FormatChainObject(const ModelChain& chain) {
+  using internal::FormatNumber;
+  return "object:\n  link_masses: " + FormatList(chain.link_masses) +
+         "\n  centers_of_mass: " + FormatList(chain.centers_of_mass) + "\n  gravity: [" +
+         FormatNumber(chain.gravity(0)) + ", " + FormatNumber(chain.gravity(1)) +
+         "]\n  joint_stiffness: " + FormatList(chain.joint_stiffness) +
+         "\n  joint_rest_angle: " + FormatList(chain.joint_rest_angle) + "\n";
+}
+
+}  // namespace
+
 std::string FormatModel(const Model& model, const EstimatorOptions& o) {
   using internal::FormatNumber;
-  std::string text = "arm_radius: " + FormatNumber(model.arm_radius) + "\n" +
-                     "arm_offset: [" + FormatNumber(model.arm_offset(0)) + ", " +
-                     FormatNumber(model.arm_offset(1)) + "]\n" +
-                     "link_lengths: [" + FormatNumber(model.link_lengths(0)) + ", " +
-                     FormatNumber(model.link_lengths(1)) + "]\n" +
+  const std::string geometry =
+      model.is_chain() ? FormatChain(model)
+                       : "arm_radius: " + FormatNumber(model.arm_radius) + "\n" +
+                             "arm_offset: [" + FormatNumber(model.arm_offset(0)) + ", " +
+                             FormatNumber(model.arm_offset(1)) + "]\n" +
+                             "link_lengths: [" + FormatNumber(model.link_lengths(0)) + ", " +
+                             FormatNumber(model.link_lengths(1)) + "]\n";
+  std::string text = geometry +
                      "sensor:\n  theta_std: " + FormatNumber(model.theta_std) + "\n" +
                      "  taxel_pitch: " + FormatNumber(model.taxel_pitch) + "\n" +
                      (model.theta_bias_std > 0.0
@@ -420,7 +751,9 @@ std::string FormatModel(const Model& model, const EstimatorOptions& o) {
                      "min_abs_sin: " + FormatNumber(model.min_abs_sin) + "\n" +
                      "slip_speed_threshold: " + FormatNumber(model.slip_speed_threshold_mps) +
                      "\n";
-  if (model.has_object) {
+  if (model.has_object && model.is_chain()) {
+    text += FormatChainObject(model.chain);
+  } else if (model.has_object) {
     const ObjectModel& b = model.object;
     const auto pair = [](const Eigen::Vector2d& v) {
       return "[" + FormatNumber(v(0)) + ", " + FormatNumber(v(1)) + "]\n";

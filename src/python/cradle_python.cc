@@ -600,6 +600,8 @@ py::dict Estimate(const ModelFile& file, const py::handle& t, const py::handle& 
   const cradle::EstimationMode mode = CheckUsage(mode_name, window);
   const cradle::Model& model = file.model;
   const Options options = OptionsFor(file.estimator, options_object, window);
+  std::string refusal;
+  if (!model.IsEstimable(&refusal)) Fail(refusal);
   if (forces && !model.has_object) Fail(NeedsObject("forces=True"));
   const cradle::TactileLog log = LogFromArrays(t, theta1, theta2, x_rl, y_rl);
   cradle::StateTrajectory estimate;
@@ -891,7 +893,8 @@ std::vector<std::string> EstimateFile(const std::string& model_path, const std::
     cradle::TactileLog log;
     cradle::StateTrajectory estimate;
     cradle::LogEstimationReport report;
-    if (!cradle::LoadModel(model_path, &model, &options, &error)) {
+    if (!cradle::LoadModel(model_path, &model, &options, &error) ||
+        !model.IsEstimable(&error)) {
       ok = false;
     } else {
       if (options_given) options = given;
@@ -938,6 +941,8 @@ class PyWindowEstimator {
         events_(events),
         has_slip_probability_(cradle::ForceFileHasSlipProbability(model_)),
         detector_(cradle::SlipEventOptionsFor(model_)) {
+    std::string error;
+    if (!model_.IsEstimable(&error)) Fail(error);
     if (forces && !model_.has_object) Fail(NeedsObject("forces=True"));
     Configure();
   }

@@ -1,8 +1,10 @@
 #include "cradle/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <utility>
+#include <vector>
 
 #include "util/yaml_util.h"
 
@@ -101,8 +103,96 @@ bool ParseTiming(const internal::YamlReader& reader, const YAML::Node& sensors,
          reader.GetDouble(node, "time_offset", false, &timing->time_offset, error);
 }
 
+// The `noise:` section but its theta_bias (one entry per skin).
+bool ParseNoise(const internal::YamlReader& reader, const YAML::Node& noise, SensorNoiseModel* n,
+                std::string* error) {
+  return reader.CheckKeys(noise, "'noise'",
+                          {"theta_std", "taxel_pitch", "outlier_fraction", "outlier_amplitude",
+                           "dropout_fraction", "theta_bias"},
+                          error) &&
+         reader.GetDouble(noise, "theta_std", false, &n->theta_std, error) &&
+         reader.GetDouble(noise, "taxel_pitch", false, &n->taxel_pitch, error) &&
+         reader.GetDouble(noise, "outlier_fraction", false, &n->outlier_fraction, error) &&
+         reader.GetDouble(noise, "outlier_amplitude", false, &n->outlier_amplitude, error) &&
+         reader.GetDouble(noise, "dropout_fraction", false, &n->dropout_fraction, error);
+}
+
+// The `simulation:` section of an object of N links (Scenario::Chain).
+bool ParseChainSimulation(const internal::YamlReader& reader, const YAML::Node& sim,
+                          Scenario* scenario, std::string* error) {
+  const int m = scenario->model.chain.contact_count();
+  Scenario::Chain& chain = scenario->chain;
+  if (!reader.CheckKeys(sim, "'simulation'",
+                        {"duration", "initial_theta", "theta1_rate", "theta2_rate", "theta3_rate",
+                         "theta4_rate", "sensors", "noise", "seed", "integration",
+                         "arm_offset_rate"},
+                        error) ||
+      !reader.GetDouble(sim, "duration", true, &scenario->duration, error) ||
+      !reader.GetList(sim, "initial_theta", true, &chain.initial_theta, error) ||
+      !reader.GetUint64(sim, "seed", false, &scenario->seed, error)) {
+    return false;
+  }
+  for (const char* key : {"integration", "arm_offset_rate"}) {
+    if (sim[key]) {
+      *error = reader.Where(sim[key]) + "simulation." + key +
+               " is not yet supported for objects of N links (the motion is integrated "
+               "exactly and the arms keep their offsets)";
+      return false;
+    }
+  }
+  if (static_cast<int>(chain.initial_theta.size()) != m) {
+    *error = reader.Where(sim["initial_theta"]) + "simulation.initial_theta needs " +
+             std::to_string(m) + " angles, one per arm, got " +
+             std::to_string(chain.initial_theta.size());
+    return false;
+  }
+  chain.rates.assign(m, RateProfile());
+  chain.driven.assign(m, false);
+  chain.sensors.assign(m, SensorTiming());
+  chain.theta_bias.assign(m, 0.0);
+  YAML::Node sensors, noise;
+  if (!reader.GetMap(sim, "sensors", false, &sensors, error) ||
+      (sensors &&
+       !reader.CheckKeys(sensors, "'sensors'", {"theta1", "theta2", "theta3", "theta4"}, error))) {
+    return false;
+  }
+  for (int k = 0; k < ObjectTopology::kMaxContacts; ++k) {
+    const std::string rate = "theta" + std::to_string(k + 1) + "_rate";
+    const std::string sensor = "theta" + std::to_string(k + 1);
+    const YAML::Node none(YAML::NodeType::Undefined);
+    for (const auto& [node, name] : {std::make_pair(sim[rate], rate),
+                                     std::make_pair(sensors ? sensors[sensor] : none, sensor)}) {
+      if (node && k >= m) {
+        *error = reader.Where(node) + "'" + name + "': the object has " + std::to_string(m) +
+                 " arms";
+        return false;
+      }
+    }
+    if (k >= m) continue;
+    chain.driven[k] = static_cast<bool>(sim[rate]);
+    if (!ParseRateProfile(reader, sim, rate, false, &chain.rates[k], error) ||
+        (sensors && !ParseTiming(reader, sensors, sensor, &chain.sensors[k], error))) {
+      return false;
+    }
+  }
+  scenario->noise.theta_std = scenario->model.theta_std;
+  if (!reader.GetMap(sim, "noise", false, &noise, error)) return false;
+  if (!noise) return true;
+  if (!ParseNoise(reader, noise, &scenario->noise, error) ||
+      !reader.GetList(noise, "theta_bias", false, &chain.theta_bias, error)) {
+    return false;
+  }
+  if (static_cast<int>(chain.theta_bias.size()) != m) {
+    *error = reader.Where(noise["theta_bias"]) + "simulation.noise.theta_bias needs " +
+             std::to_string(m) + " angles, one per arm";
+    return false;
+  }
+  return true;
+}
+
 bool ParseSimulation(const internal::YamlReader& reader, const YAML::Node& sim,
                      Scenario* scenario, std::string* error) {
+  if (scenario->model.is_chain()) return ParseChainSimulation(reader, sim, scenario, error);
   if (!reader.CheckKeys(sim, "'simulation'",
                         {"duration", "initial_theta", "theta1_rate", "theta2_rate",
                          "arm_offset_rate", "integration", "sensors", "noise", "seed"},
@@ -164,17 +254,8 @@ bool ParseSimulation(const internal::YamlReader& reader, const YAML::Node& sim,
   YAML::Node noise;
   if (!reader.GetMap(sim, "noise", false, &noise, error)) return false;
   if (noise) {
-    SensorNoiseModel& n = scenario->noise;
-    if (!reader.CheckKeys(noise, "'noise'",
-                          {"theta_std", "taxel_pitch", "outlier_fraction",
-                           "outlier_amplitude", "dropout_fraction", "theta_bias"},
-                          error) ||
-        !reader.GetVector2(noise, "theta_bias", false, &n.theta_bias, error) ||
-        !reader.GetDouble(noise, "theta_std", false, &n.theta_std, error) ||
-        !reader.GetDouble(noise, "taxel_pitch", false, &n.taxel_pitch, error) ||
-        !reader.GetDouble(noise, "outlier_fraction", false, &n.outlier_fraction, error) ||
-        !reader.GetDouble(noise, "outlier_amplitude", false, &n.outlier_amplitude, error) ||
-        !reader.GetDouble(noise, "dropout_fraction", false, &n.dropout_fraction, error)) {
+    if (!ParseNoise(reader, noise, &scenario->noise, error) ||
+        !reader.GetVector2(noise, "theta_bias", false, &scenario->noise.theta_bias, error)) {
       return false;
     }
   }
@@ -207,6 +288,14 @@ namespace {
 // The first value of the simulation out of range: true with the problem and
 // the key it concerns, dotted as in the file ("simulation.noise.theta_std"),
 // for the parser to name its line.
+// Degrees of freedom of a valid object of N links on M arms: N_c + 2 - M
+// for its N_c contacted links (the multi-link design note's count).
+int ChainDegreesOfFreedom(const Model& model) {
+  const ObjectTopology topology = model.topology();
+  return topology.contact_link.back() - topology.contact_link.front() + 1 + 2 -
+         topology.contacts();
+}
+
 bool FindSimulationProblem(const Scenario& s, std::string* key, std::string* problem) {
   std::ostringstream why;
   const auto finite_profile = [](const RateProfile& p) {
@@ -228,35 +317,64 @@ bool FindSimulationProblem(const Scenario& s, std::string* key, std::string* pro
             range(m.amplitude_min, m.amplitude_max) && m.max_excursion >= m.amplitude_max &&
             std::isfinite(m.max_excursion));
   };
-  const std::pair<const char*, const RateProfile*> profiles[] = {
-      {"simulation.theta1_rate", &s.theta1_rate},
-      {"simulation.theta2_rate", &s.theta2_rate},
-      {"simulation.arm_offset_rate.x", &s.arm_offset_x_rate},
-      {"simulation.arm_offset_rate.y", &s.arm_offset_y_rate}};
-  const std::pair<const char*, const SensorTiming*> sensors[] = {
-      {"simulation.sensors.theta1", &s.sensor1}, {"simulation.sensors.theta2", &s.sensor2}};
+  // The angles' rates (angle: true) and the arm offset's, the sensors, the
+  // initial angles and the skins' biases: two of each for the paper's
+  // object, one per contact for an object of N links.
+  struct NamedProfile {
+    std::string name;
+    const RateProfile* profile;
+    bool angle;
+  };
+  std::vector<NamedProfile> profiles;
+  std::vector<std::pair<std::string, const SensorTiming*>> sensors;
+  std::vector<double> initial_theta, theta_bias;
+  const bool chain = s.model.is_chain();
+  if (chain) {
+    for (std::size_t k = 0; k < s.chain.rates.size(); ++k) {
+      const std::string name = "simulation.theta" + std::to_string(k + 1);
+      if (s.chain.driven[k]) profiles.push_back({name + "_rate", &s.chain.rates[k], true});
+      sensors.emplace_back("simulation.sensors.theta" + std::to_string(k + 1), &s.chain.sensors[k]);
+    }
+    initial_theta = s.chain.initial_theta;
+    theta_bias = s.chain.theta_bias;
+  } else {
+    profiles = {{"simulation.theta1_rate", &s.theta1_rate, true},
+                {"simulation.theta2_rate", &s.theta2_rate, true},
+                {"simulation.arm_offset_rate.x", &s.arm_offset_x_rate, false},
+                {"simulation.arm_offset_rate.y", &s.arm_offset_y_rate, false}};
+    sensors = {{"simulation.sensors.theta1", &s.sensor1}, {"simulation.sensors.theta2", &s.sensor2}};
+    initial_theta = {s.initial_theta(0), s.initial_theta(1)};
+    theta_bias = {s.noise.theta_bias(0), s.noise.theta_bias(1)};
+  }
   const SensorNoiseModel& noise = s.noise;
-  const bool random_motion = s.theta1_rate.random_psd > 0.0 || s.theta2_rate.random_psd > 0.0 ||
-                             s.theta1_rate.random_jerk_psd > 0.0 ||
-                             s.theta2_rate.random_jerk_psd > 0.0 ||
-                             s.theta1_rate.rest_and_move.enabled ||
-                             s.theta2_rate.rest_and_move.enabled;
+  bool random_motion = false;
+  double samples_per_second = 0.0;
+  for (const NamedProfile& p : profiles) {
+    random_motion = random_motion || (p.angle && (p.profile->random_psd > 0.0 ||
+                                                  p.profile->random_jerk_psd > 0.0 ||
+                                                  p.profile->rest_and_move.enabled));
+  }
+  for (const auto& sensor : sensors) samples_per_second += sensor.second->rate_hz;
+  const auto max_abs = [](const std::vector<double>& v) {
+    double largest = 0.0;
+    for (double x : v) largest = std::isfinite(x) ? std::max(largest, std::abs(x)) : x;
+    return largest;
+  };
   if (!std::isfinite(s.duration) || s.duration <= 0.0 || s.duration > 1e5) {
     *key = "simulation.duration";
     why << "simulation.duration must be in (0, 1e5] s, got " << s.duration;
     *problem = why.str();
     return true;
   }
-  if (!s.initial_theta.allFinite() ||
-      s.initial_theta.cwiseAbs().maxCoeff() > 4.0 * 3.14159265358979323846) {
+  if (!(max_abs(initial_theta) <= 4.0 * 3.14159265358979323846)) {
     *key = "simulation.initial_theta";
     *problem = "simulation.initial_theta must be finite angles in radians (|theta| <= 4 pi)";
     return true;
   }
-  for (const auto& [name, profile] : profiles) {
+  for (const auto& [name, profile, angle] : profiles) {
     *key = name;
     if (!finite_profile(*profile)) {
-      *problem = std::string(name) +
+      *problem = name +
                  ": rate profiles must be finite with non-negative frequencies and random_psd";
       return true;
     }
@@ -266,21 +384,20 @@ bool FindSimulationProblem(const Scenario& s, std::string* key, std::string* pro
                  "amplitude, and max_excursion >= the largest amplitude";
       return true;
     }
-    if (profile != &s.theta1_rate && profile != &s.theta2_rate &&
-        (profile->random_jerk_psd != 0.0 || profile->rest_and_move.enabled)) {
+    if (!angle && (profile->random_jerk_psd != 0.0 || profile->rest_and_move.enabled)) {
       *problem = *key + ": random_jerk_psd and rest_and_move apply to theta1_rate and "
                         "theta2_rate only";
       return true;
     }
   }
   for (const auto& [name, timing] : sensors) {
-    *key = std::string(name) + ".rate";
+    *key = name + ".rate";
     if (!(timing->rate_hz > 0.0) || !std::isfinite(timing->rate_hz)) {
       why << *key << " must be a positive rate in Hz, got " << timing->rate_hz;
       *problem = why.str();
       return true;
     }
-    *key = std::string(name) + ".time_offset";
+    *key = name + ".time_offset";
     if (!(timing->time_offset >= 0.0 && timing->time_offset <= s.duration)) {
       why << *key << " must be within [0, duration] s, got " << timing->time_offset;
       *problem = why.str();
@@ -294,10 +411,10 @@ bool FindSimulationProblem(const Scenario& s, std::string* key, std::string* pro
   } else if (!(s.euler_step > 0.0) || !std::isfinite(s.euler_step)) {
     *key = "simulation.integration.step";
     why << "simulation.integration.step must be a positive time in seconds";
-  } else if (s.duration * (s.sensor1.rate_hz + s.sensor2.rate_hz) > 5e7) {
+  } else if (s.duration * samples_per_second > 5e7) {
     *key = "simulation.duration";
     why << "simulation.duration " << s.duration << " s at the sensor rates gives "
-        << s.duration * (s.sensor1.rate_hz + s.sensor2.rate_hz)
+        << s.duration * samples_per_second
         << " samples; at most 5e7 are simulated";
   } else if (!std::isfinite(noise.theta_std) || noise.theta_std < 0.0 || noise.theta_std > 0.5) {
     *key = "simulation.noise.theta_std";
@@ -316,9 +433,19 @@ bool FindSimulationProblem(const Scenario& s, std::string* key, std::string* pro
              noise.outlier_amplitude > 3.2) {
     *key = "simulation.noise.outlier_amplitude";
     why << "simulation.noise.outlier_amplitude must be in [0, pi] rad";
-  } else if (!noise.theta_bias.allFinite() || noise.theta_bias.cwiseAbs().maxCoeff() > 0.5) {
+  } else if (!(max_abs(theta_bias) <= 0.5)) {
     *key = "simulation.noise.theta_bias";
     why << "simulation.noise.theta_bias must be within [-0.5, 0.5] rad (angles are in radians)";
+  } else if (chain && static_cast<int>(profiles.size()) != ChainDegreesOfFreedom(s.model)) {
+    // The closures fix the rest: 2 rows per pair of contacts on adjacent
+    // links, 3 on one link (chain_geometry.h).
+    // The line of the first rate given (of initial_theta when none is).
+    *key = profiles.empty() ? std::string("simulation.initial_theta") : profiles.front().name;
+    why << "simulation: the object of " << s.model.chain.links() << " links on "
+        << s.model.chain.contact_count() << " arms moves with " << ChainDegreesOfFreedom(s.model)
+        << " degrees of freedom: give that many of theta1_rate..theta"
+        << s.model.chain.contact_count() << "_rate (got " << profiles.size()
+        << "); the other angles follow from closure";
   } else {
     return false;
   }

@@ -1,5 +1,7 @@
-// Internal: the simulator's motions that are drawn at random (scenario.h's
-// RateProfile): a white-noise-jerk random walk and rest-and-move motion.
+// Internal: the parts of a simulation shared by the paper's object and an
+// object of N links: sensors' sample times, the readings' noise, and the
+// motions that are drawn at random (scenario.h's RateProfile): white-noise-
+// acceleration and white-noise-jerk random walks and rest-and-move motion.
 // Each draws from a stream of its own, so that switching one on leaves the
 // other draws of a simulation alone.
 #ifndef CRADLE_SRC_SIMULATED_MOTION_H_
@@ -8,6 +10,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "Eigen/Cholesky"
@@ -51,6 +55,69 @@ class RandomWalkAcceleration {
   double t_ = 0.0;
   Eigen::Vector3d state_ = Eigen::Vector3d::Zero();
 };
+
+// Times at which a sensor samples within [0, duration].
+inline std::vector<double> SampleTimes(const SensorTiming& timing, double duration) {
+  std::vector<double> times;
+  const double slack = 1e-9 * std::max(1.0, duration);
+  for (long k = 0;; ++k) {
+    const double t = timing.time_offset + static_cast<double>(k) / timing.rate_hz;
+    if (t > duration + slack) break;
+    times.push_back(t);
+  }
+  return times;
+}
+
+// The random part of a rate profile: a white-noise-acceleration process
+// (value, rate) advanced exactly between increasing times.
+class RandomWalkRate {
+ public:
+  RandomWalkRate(double psd, std::uint64_t seed) : psd_(psd), random_(seed) {}
+  // Advances to time t and returns (angle offset, rate offset).
+  Eigen::Vector2d At(double t) {
+    const double dt = t - t_;
+    if (psd_ > 0.0 && dt > 0.0) {
+      const Eigen::Matrix2d lower =
+          (psd_ * internal::WhiteNoiseAccelerationCovariance(dt)).llt().matrixL();
+      const Eigen::Vector2d draw(random_.Gaussian(), random_.Gaussian());
+      state_ = Eigen::Vector2d(state_(0) + dt * state_(1), state_(1)) + lower * draw;
+    }
+    t_ = t;
+    return state_;
+  }
+
+ private:
+  double psd_;
+  internal::Random random_;
+  double t_ = 0.0;
+  Eigen::Vector2d state_ = Eigen::Vector2d::Zero();
+};
+
+// "at t = 0.5 s: ", the start of a simulation error.
+inline std::string AtTime(double t) {
+  std::ostringstream out;
+  out << "at t = " << t << " s: ";
+  return out.str();
+}
+
+// One reading of a skin under `noise` (Gaussian, outliers, taxel
+// quantization, dropouts: NaN). Every reading consumes the same number of
+// draws whatever the noise settings, so that switching one effect on leaves
+// the others' draws alone.
+inline double Measure(const SensorNoiseModel& noise, double theta_true, Random* random) {
+  const double gaussian = random->Gaussian();
+  const double outlier_draw = random->Uniform();
+  const double outlier_value = 2.0 * random->Uniform() - 1.0;
+  const double dropout_draw = random->Uniform();
+  double reading = theta_true + noise.theta_std * gaussian;
+  if (outlier_draw < noise.outlier_fraction) {
+    reading += noise.outlier_amplitude * outlier_value;
+  }
+  if (noise.taxel_pitch > 0.0) {
+    reading = noise.taxel_pitch * std::round(reading / noise.taxel_pitch);
+  }
+  return dropout_draw < noise.dropout_fraction ? std::nan("") : reading;
+}
 
 // The rest-and-move part of a rate profile (RestAndMove), its moves drawn
 // up front for the whole duration.

@@ -15,18 +15,6 @@
 namespace cradle {
 namespace {
 
-// Times at which a sensor samples within [0, duration].
-std::vector<double> SampleTimes(const SensorTiming& timing, double duration) {
-  std::vector<double> times;
-  const double slack = 1e-9 * std::max(1.0, duration);
-  for (long k = 0;; ++k) {
-    const double t = timing.time_offset + static_cast<double>(k) / timing.rate_hz;
-    if (t > duration + slack) break;
-    times.push_back(t);
-  }
-  return times;
-}
-
 // Forward Euler on a fixed grid, theta_{n+1} = theta_n + h rate(t_n), read at
 // any t as the piecewise-linear path the integration defines.
 class EulerPath {
@@ -56,37 +44,6 @@ class EulerPath {
   std::vector<double> grid_;
 };
 
-// The random part of a rate profile: a white-noise-acceleration process
-// (value, rate) advanced exactly between increasing times.
-class RandomWalkRate {
- public:
-  RandomWalkRate(double psd, std::uint64_t seed) : psd_(psd), random_(seed) {}
-  // Advances to time t and returns (angle offset, rate offset).
-  Eigen::Vector2d At(double t) {
-    const double dt = t - t_;
-    if (psd_ > 0.0 && dt > 0.0) {
-      const Eigen::Matrix2d lower =
-          (psd_ * internal::WhiteNoiseAccelerationCovariance(dt)).llt().matrixL();
-      const Eigen::Vector2d draw(random_.Gaussian(), random_.Gaussian());
-      state_ = Eigen::Vector2d(state_(0) + dt * state_(1), state_(1)) + lower * draw;
-    }
-    t_ = t;
-    return state_;
-  }
-
- private:
-  double psd_;
-  internal::Random random_;
-  double t_ = 0.0;
-  Eigen::Vector2d state_ = Eigen::Vector2d::Zero();
-};
-
-std::string AtTime(double t) {
-  std::ostringstream out;
-  out << "at t = " << t << " s: ";
-  return out.str();
-}
-
 }  // namespace
 
 bool Simulate(const Scenario& scenario, unsigned long long seed,
@@ -96,11 +53,17 @@ bool Simulate(const Scenario& scenario, unsigned long long seed,
     *error = "invalid scenario: " + problem;
     return false;
   }
+  if (scenario.model.is_chain()) {
+    *error = "objects of " + std::to_string(scenario.model.chain.links()) + " links on " +
+             std::to_string(scenario.model.chain.contact_count()) +
+             " arms are simulated by SimulateChain (cradle simulate), not Simulate";
+    return false;
+  }
   const Model& model = scenario.model;
 
   // Row times: the union of both sensors' sample times.
-  const std::vector<double> times1 = SampleTimes(scenario.sensor1, scenario.duration);
-  const std::vector<double> times2 = SampleTimes(scenario.sensor2, scenario.duration);
+  const std::vector<double> times1 = internal::SampleTimes(scenario.sensor1, scenario.duration);
+  const std::vector<double> times2 = internal::SampleTimes(scenario.sensor2, scenario.duration);
   const double same = 1e-9;
   struct RowTime {
     double t;
@@ -133,26 +96,11 @@ bool Simulate(const Scenario& scenario, unsigned long long seed,
   out.log.samples.reserve(rows.size());
   internal::Random random(seed);
   const SensorNoiseModel& noise = scenario.noise;
-  // Every reading consumes the same number of draws whatever the noise
-  // settings, so that switching one effect on leaves the others' draws alone.
-  auto measure = [&](double theta_true) {
-    const double gaussian = random.Gaussian();
-    const double outlier_draw = random.Uniform();
-    const double outlier_value = 2.0 * random.Uniform() - 1.0;
-    const double dropout_draw = random.Uniform();
-    double reading = theta_true + noise.theta_std * gaussian;
-    if (outlier_draw < noise.outlier_fraction) {
-      reading += noise.outlier_amplitude * outlier_value;
-    }
-    if (noise.taxel_pitch > 0.0) {
-      reading = noise.taxel_pitch * std::round(reading / noise.taxel_pitch);
-    }
-    return dropout_draw < noise.dropout_fraction ? std::nan("") : reading;
-  };
+  auto measure = [&](double theta_true) { return internal::Measure(noise, theta_true, &random); };
 
   // Separate streams, so that the motion does not depend on the sensor model.
-  RandomWalkRate random1(scenario.theta1_rate.random_psd, seed ^ 0x9E3779B97F4A7C15ull);
-  RandomWalkRate random2(scenario.theta2_rate.random_psd, seed ^ 0xC2B2AE3D27D4EB4Full);
+  internal::RandomWalkRate random1(scenario.theta1_rate.random_psd, seed ^ 0x9E3779B97F4A7C15ull);
+  internal::RandomWalkRate random2(scenario.theta2_rate.random_psd, seed ^ 0xC2B2AE3D27D4EB4Full);
   internal::RandomWalkAcceleration jerk1(scenario.theta1_rate.random_jerk_psd, seed ^ 0xA0761D6478BD642Full);
   internal::RandomWalkAcceleration jerk2(scenario.theta2_rate.random_jerk_psd, seed ^ 0xE7037ED1A0B428DBull);
   const internal::RestAndMovePath moves1(scenario.theta1_rate.rest_and_move, scenario.duration,
@@ -198,7 +146,7 @@ bool Simulate(const Scenario& scenario, unsigned long long seed,
                                 scenario.arm_offset_y_rate.Integral(t));
       offset_dot << scenario.arm_offset_x_rate.Rate(t), scenario.arm_offset_y_rate.Rate(t);
       if (offset.norm() <= 2.0 * r_a) {
-        *error = AtTime(t) + "the moving arms overlap (centres closer than two radii)";
+        *error = internal::AtTime(t) + "the moving arms overlap (centres closer than two radii)";
         return false;
       }
     }
@@ -206,13 +154,13 @@ bool Simulate(const Scenario& scenario, unsigned long long seed,
     if (!SolveLinkLengths(theta(0), theta(1), r_a, offset, model.min_abs_sin, &l, &problem) ||
         !SolveLinkVelocities(theta(0), theta(1), l(0), l(1), theta_dot(0), theta_dot(1), r_a,
                              Eigen::Vector2d(offset_dot), model.min_abs_sin, &l_dot)) {
-      *error = AtTime(t) + "the motion reaches " + problem;
+      *error = internal::AtTime(t) + "the motion reaches " + problem;
       return false;
     }
     for (int i = 0; i < 2; ++i) {
       if (l(i) < 0.0 || l(i) > model.link_lengths(i)) {
         std::ostringstream why;
-        why << AtTime(t) << "contact " << i + 1 << " runs off link " << i + 1 << " (l" << i + 1
+        why << internal::AtTime(t) << "contact " << i + 1 << " runs off link " << i + 1 << " (l" << i + 1
             << " = " << l(i) << " m outside [0, " << model.link_lengths(i) << "])";
         *error = why.str();
         return false;

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 #include "util/csv.h"
@@ -93,12 +94,20 @@ bool YamlReader::LoadText(const std::string& text, YAML::Node* root, std::string
 std::string YamlReader::WhereKey(const YAML::Node& root, const std::string& dotted_key) const {
   YAML::Node node = root;
   std::string::size_type begin = 0;
-  while (node && node.IsMap() && begin <= dotted_key.size()) {
+  while (node && (node.IsMap() || node.IsSequence()) && begin <= dotted_key.size()) {
     std::string::size_type end = dotted_key.find('.', begin);
     if (end == std::string::npos) end = dotted_key.size();
+    const std::string part = dotted_key.substr(begin, end - begin);
     // (Lookups through a const node: they never add the key.)
     const YAML::Node& parent = node;
-    node.reset(parent[dotted_key.substr(begin, end - begin)]);
+    if (parent.IsSequence()) {
+      // A list entry by its 0-based index ("contacts.1.side").
+      const bool index = !part.empty() && part.find_first_not_of("0123456789") == std::string::npos &&
+                         std::stoul(part) < parent.size();
+      node.reset(index ? parent[std::stoul(part)] : YAML::Node(YAML::NodeType::Undefined));
+    } else {
+      node.reset(parent[part]);
+    }
     begin = end + 1;
   }
   return node && begin > dotted_key.size() ? Where(node) : path_ + ": ";
@@ -166,6 +175,22 @@ bool YamlReader::GetVector2(const YAML::Node& map, const std::string& key,
       return false;
     }
   }
+  return true;
+}
+
+bool YamlReader::GetList(const YAML::Node& map, const std::string& key, bool required,
+                         std::vector<double>* value, std::string* error) const {
+  const YAML::Node node = map[key];
+  if (!node) return Absent(Where(map), "key", key, required, error);
+  if (!node.IsSequence() || node.size() == 0) {
+    *error = Where(node) + "'" + key + "' must be a list of numbers, e.g. [0.4, 0.5, 0.6]";
+    return false;
+  }
+  std::vector<double> values(node.size());
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    if (!ScalarToDouble(node[i], key, &values[i], error)) return false;
+  }
+  *value = std::move(values);
   return true;
 }
 

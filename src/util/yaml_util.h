@@ -5,6 +5,7 @@
 
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 #include "Eigen/Core"
 #include "yaml-cpp/yaml.h"
@@ -24,8 +25,9 @@ class YamlReader {
 
   // "path:line: " for a node (line of the node itself), or "path: ".
   std::string Where(const YAML::Node& node) const;
-  // Where of the value at a dotted key under `root` ("sensor.theta_std"),
-  // or "path: " when the file does not give that key.
+  // Where of the value at a dotted key under `root` ("sensor.theta_std";
+  // a list's entry by its 0-based index, "contacts.1.side"), or "path: "
+  // when the file does not give that key.
   std::string WhereKey(const YAML::Node& root, const std::string& dotted_key) const;
 
   // Fails if `map` holds a key not in `allowed` (catches typos).
@@ -39,6 +41,9 @@ class YamlReader {
                  double* value, std::string* error) const;
   bool GetVector2(const YAML::Node& map, const std::string& key, bool required,
                   Eigen::Vector2d* value, std::string* error) const;
+  // A list of numbers of any length (at least one).
+  bool GetList(const YAML::Node& map, const std::string& key, bool required,
+               std::vector<double>* value, std::string* error) const;
   bool GetUint64(const YAML::Node& map, const std::string& key, bool required,
                  unsigned long long* value, std::string* error) const;
   bool GetString(const YAML::Node& map, const std::string& key, bool required,

@@ -109,6 +109,23 @@ class EstimateTest(unittest.TestCase):
         self.assert_equals_tool(self.estimate_sample("direct"),
                                 tool_estimate(MODEL, LOG, "direct"))
 
+    def test_objects_of_n_links_are_refused(self):
+        # Simulated, not yet estimated: every mode, the online estimator and
+        # estimate_files refuse the model, naming the line of `contacts:`.
+        person = os.path.join(DATA, "person.yaml")
+        model = cradle.load_model(person)
+        log = cradle.read_log(LOG)
+        refusal = re.escape(person) + r":9: objects of 4 links on 2 arms can be simulated but not yet estimated"
+        for mode in ("batch", "online", "fixed-lag", "direct"):
+            with self.assertRaisesRegex(ValueError, refusal):
+                cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode=mode)
+        with self.assertRaisesRegex(ValueError, refusal):
+            cradle.WindowEstimator(model)
+        with tempfile.TemporaryDirectory() as out_dir:
+            results = cradle.estimate_files([LOG], person, out_dir, mode="batch")
+            self.assertRegex(results[LOG], refusal)
+            self.assertEqual(os.listdir(out_dir), [])
+
     def test_moving_arms_equal_tool(self):
         model = cradle.load_model(ASYNC_MODEL)
         log = cradle.read_log(ASYNC_LOG)
