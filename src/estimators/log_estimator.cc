@@ -146,6 +146,7 @@ bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
                           const RowStateObserver& observer) {
   *report = LogEstimationReport();
   std::string problem;
+  if (!model.IsEstimable(error)) return false;
   if (!model.IsValid(&problem) || !options.IsValid(&problem)) {
     *error = "invalid settings: " + problem;
     return false;
@@ -437,6 +438,7 @@ bool EstimateLog(const Model& model, const TactileLog& log, EstimationMode mode,
                  const ProgressCallback& progress, const RowStateObserver& observer) {
   *report = LogEstimationReport();
   std::string problem;
+  if (!model.IsEstimable(error)) return false;
   if (!model.IsValid(&problem) || !options.IsValid(&problem)) {
     *error = "invalid settings: " + problem;
     return false;
