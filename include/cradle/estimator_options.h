@@ -66,8 +66,9 @@ struct CRADLE_EXPORT EstimatorOptions {
   struct Window {
     // Samples kept in the window (`window_size`); older samples are
     // marginalized into a prior. 0 (the default): derived. Online keeps
-    // kOnlineSamples, which bounds the update's cost (p99 about 110 us at
-    // 1 kHz); fixed-lag covers the smoother's memory, kMemoryTimeConstants
+    // kOnlineSamples (its newest estimate, the filter's, needs no more; the
+    // update's cost does not grow with the window: max_relinearized_depth);
+    // fixed-lag covers the smoother's memory, kMemoryTimeConstants
     // time constants lambda^(-1/(m+1)) of the chosen prior (lambda =
     // sqrt(q T^(2m+1)) / sigma, m = 1 constant velocity, 2 constant
     // acceleration), within [kOnlineSamples, kMaxDerivedSamples]
