@@ -333,6 +333,11 @@ class FailedUpdateTest : public ::testing::TestWithParam<bool> {
       EXPECT_TRUE(SameBits(chain_->Covariance(k), twin_->Covariance(k))) << "sample " << k;
       EXPECT_EQ(a.outlier, b.outlier) << "sample " << k;
       EXPECT_EQ(a.at_bound, b.at_bound) << "sample " << k;
+      EXPECT_EQ(a.motion_model, b.motion_model) << "sample " << k;
+      ASSERT_EQ(a.pair == nullptr, b.pair == nullptr) << "sample " << k;
+      if (a.pair) {
+        EXPECT_TRUE(SameBits(a.pair->h_bb, b.pair->h_bb)) << "sample " << k;
+      }
     }
   }
 
@@ -384,6 +389,72 @@ TEST_P(FailedUpdateTest, ACommittedUpdateStays) {
   EXPECT_EQ(chain_->size(), size);
   EXPECT_EQ(own_->psd_at_edge, edge);
 }
+
+// The online window's priors (set_new_prior_for_new_samples): a window of
+// samples appended under two priors (theta1 constant acceleration, then
+// constant velocity), then an update that sets a new reading std, which
+// rebuilds every sample under one prior, and fails: the mix is put back,
+// bit for bit. The rebuild forgets the marginalization prior's theta1
+// acceleration, since the first sample's own model changes (the current
+// prior's does not).
+class FailedUpdateOfAMixedWindowTest : public FailedUpdateTest {
+ protected:
+  static constexpr std::size_t kLater = 10;  // of the kFed, under the second prior
+
+  void SetUp() override {
+    sim_ = testing::SimulateBundled("sample_async.yaml", &scenario_);
+    scenario_.model.taxel_pitch = 0.0349;
+    later_ = MixedPrior(scenario_.model, 30.0, 0.2);
+    later_.model[0] = MotionModel::kConstantVelocity;
+    later_.psd(0) = 0.5;
+    for (auto* chain : {&chain_, &twin_}) {
+      chain->reset(new Chain(scenario_.model, EstimatorOptions()));
+      (*chain)->set_incremental(GetParam());
+      (*chain)->set_new_prior_for_new_samples(true);
+      (*chain)->SetMotionPrior(MixedPrior(scenario_.model, 30.0, 0.2));
+      ASSERT_NO_FATAL_FAILURE(FeedLikeTheWindow(scenario_.model, sim_.log, kFed - kLater, kWindow,
+                                                3, chain->get(), GetParam()));
+      (*chain)->SetMotionPrior(later_);
+      ASSERT_NO_FATAL_FAILURE(FeedLikeTheWindow(scenario_.model, sim_.log, kFed, kWindow, 3,
+                                                chain->get(), GetParam(), kFed - kLater));
+    }
+    for (auto* own : {&own_, &twin_own_}) {
+      own->reset(new WindowOwnState(scenario_.model, 2.0));
+      (*own)->consider.SetOrigin(chain_->Estimate(0));
+      for (std::size_t k = 0; k < kFed; ++k) (*own)->inputs.Add(sim_.log.samples[k]);
+    }
+    ASSERT_EQ(chain_->sample(0).motion_model[0], MotionModel::kConstantAcceleration)
+        << "the case under test: the window mixes two priors";
+    ASSERT_EQ(chain_->sample(chain_->size() - 1).motion_model[0],
+              MotionModel::kConstantVelocity);
+  }
+
+  MotionPrior later_;
+};
+
+TEST_P(FailedUpdateOfAMixedWindowTest, ANewReadingStdIsRolledBackToTheMix) {
+  chain_->BeginUpdate(*own_);
+  MotionPrior new_std = later_;
+  new_std.reading_std *= 1.5;
+  ASSERT_NE(chain_->prior().information.row(StateIndex::kThetaDdot).cwiseAbs().maxCoeff(), 0.0);
+  chain_->SetMotionPrior(new_std);
+  EXPECT_EQ(chain_->prior().information.row(StateIndex::kThetaDdot).cwiseAbs().maxCoeff(), 0.0)
+      << "the first sample's theta1 acceleration is held now: the prior forgets it";
+  EXPECT_EQ(chain_->sample(0).motion_model, new_std.model);
+  AppendLikeTheWindow(scenario_.model, sim_.log, kFed, chain_.get());
+  ChainFaultsForTesting().fail_factorization_in = 2;
+  ChainSolveResult result;
+  std::string error;
+  EXPECT_FALSE(chain_->SolveIncremental({3, 0.05, 10}, &result, &error));
+  ASSERT_EQ(ChainFaultsForTesting().fail_factorization_in, 0) << "the hook fired";
+  chain_->RollbackUpdate(own_.get());
+  ExpectAsTheTwin();
+}
+
+INSTANTIATE_TEST_SUITE_P(FullAndIncremental, FailedUpdateOfAMixedWindowTest, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& param) {
+                           return param.param ? "Incremental" : "Full";
+                         });
 
 INSTANTIATE_TEST_SUITE_P(FullAndIncremental, FailedUpdateTest, ::testing::Bool(),
                          [](const ::testing::TestParamInfo<bool>& param) {

@@ -61,6 +61,7 @@ void Chain::SetMotionPrior(const MotionPrior& prior) {
   // Every sample's reading terms (their std) or acceleration hold (the
   // model) changed: the stored unary terms are stale, so the next solve
   // relinearizes in full.
+  transaction_.BeforeMotionPriorChange(problem_, prior);
   if (problem_.SetMotionPrior(prior)) solution_.unary_state = UnaryTermsState::kStale;
 }
 

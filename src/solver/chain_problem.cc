@@ -90,9 +90,13 @@ bool ChainProblem::SetMotionPrior(const MotionPrior& prior) {
   // Every sample's reading terms carry the reading std: a new one reaches
   // every sample.
   const bool new_samples_only = new_prior_for_new_samples_ && prior.reading_std == motion_.reading_std;
-  if (has_prior_ && !new_samples_only) {
+  // The marginalization prior is on the first sample, whose model is its
+  // own (it may predate the current prior's).
+  if (has_prior_ && !new_samples_only && !samples_.empty()) {
     for (int j = 0; j < 2; ++j) {
-      if (prior.model[j] != motion_.model[j]) DropFromPrior(StateIndex::kThetaDdot + j);
+      if (prior.model[j] != samples_.front().motion_model[j]) {
+        DropFromPrior(StateIndex::kThetaDdot + j);
+      }
     }
   }
   motion_ = prior;
@@ -104,6 +108,27 @@ bool ChainProblem::SetMotionPrior(const MotionPrior& prior) {
     if (i > 0) BuildMotionResidual(&samples_[i]);
   }
   return unary_change;
+}
+
+void ChainProblem::SaveMotionState(MotionState* state) const {
+  state->prior = motion_;
+  state->version = motion_version_;
+  state->models.resize(samples_.size());
+  state->pairs.resize(samples_.size());
+  for (std::size_t i = 0; i < samples_.size(); ++i) {
+    state->models[i] = samples_[i].motion_model;
+    state->pairs[i] = samples_[i].pair;
+  }
+}
+
+void ChainProblem::RestoreMotionState(const MotionState& state) {
+  motion_ = state.prior;
+  motion_version_ = state.version;
+  pair_cache_.clear();  // of the prior replaced
+  for (std::size_t i = 0; i < samples_.size() && i < state.models.size(); ++i) {
+    samples_[i].motion_model = state.models[i];
+    samples_[i].pair = state.pairs[i];
+  }
 }
 
 ChainSample ChainProblem::PopOldest() {

@@ -175,6 +175,27 @@ class ChainProblem {
   // Residuals(k) lists the pairs of the current prior. Off (the default):
   // every sample and pair follows the new prior.
   void set_new_prior_for_new_samples(bool on) { new_prior_for_new_samples_ = on; }
+  // Whether SetMotionPrior(prior) would rebuild every sample's model and
+  // pair blocks (always, unless set_new_prior_for_new_samples and the
+  // reading std stays).
+  bool RebuildsEverySample(const MotionPrior& prior) const {
+    return prior != motion_ &&
+           !(new_prior_for_new_samples_ && prior.reading_std == motion_.reading_std);
+  }
+  // The prior and what it set in each sample (its model and pair blocks),
+  // to put back exactly what a rebuild replaced (a window mixing samples
+  // appended under several priors cannot be rebuilt from one). The
+  // marginalization prior is not in it.
+  struct MotionState {
+    MotionPrior prior;
+    std::uint64_t version = 0;
+    std::vector<std::array<MotionModel, 2>> models;
+    std::vector<std::shared_ptr<const PairBlocks>> pairs;
+  };
+  void SaveMotionState(MotionState* state) const;
+  // Puts it back on the samples the state was saved with (the first
+  // state.models.size()).
+  void RestoreMotionState(const MotionState& state);
   // Bumped whenever the pair blocks change (the motion prior's models,
   // PSDs or reading std: the std sets the noise floor).
   std::uint64_t motion_version() const { return motion_version_; }

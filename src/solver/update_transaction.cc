@@ -26,6 +26,7 @@ void RestoreSampleStates(const std::vector<SampleSolveState>& saved, ChainProble
 void UpdateTransaction::BeginUpdate(const ChainProblem& problem, const ChainSolution& solution,
                                     const WindowOwnState& own) {
   own_ = own;
+  rebuilt_motion_ = false;
   motion_prior_ = problem.motion_prior();
   marginal_prior_ = problem.prior();
   update_unary_state_ = solution.unary_state;
@@ -49,17 +50,30 @@ void UpdateTransaction::RollbackUpdate(ChainProblem* problem, ChainSolution* sol
   if (unary.size() > problem->size()) unary.resize(problem->size());
   solution->pending_exact_from = ChainSolution::kNoExactSteps;
   if (had_newest_) problem->SetArmOffsetRate(problem->size() - 1, newest_arm_offset_rate_);
-  if (problem->motion_prior() != motion_prior_) {
-    // The pair blocks are rebuilt for the prior put back: what the solution
-    // held at BeginUpdate (the solve is undone) is of that prior again, so
-    // the next incremental update goes on from it as it would have.
-    problem->SetMotionPrior(motion_prior_);
+  if (rebuilt_motion_ || problem->motion_prior() != motion_prior_) {
+    // The samples' priors as they were (put back as saved where the update
+    // rebuilt them all; else the prior alone, which reached only the sample
+    // removed): what the solution held at BeginUpdate (the solve is undone)
+    // is of them again, so the next incremental update goes on from it as
+    // it would have.
+    if (rebuilt_motion_) {
+      problem->RestoreMotionState(motion_state_);
+    } else {
+      problem->SetMotionPrior(motion_prior_);
+    }
     problem->RestorePrior(marginal_prior_, problem->has_prior());
     solution->unary_state = update_unary_state_;
     if (linear_of_motion_prior_) solution->motion_version = problem->motion_version();
   }
   *own = *own_;
   CommitUpdate();  // nothing left to undo
+}
+
+void UpdateTransaction::BeforeMotionPriorChange(const ChainProblem& problem,
+                                                const MotionPrior& prior) {
+  if (!update_open_ || rebuilt_motion_ || !problem.RebuildsEverySample(prior)) return;
+  problem.SaveMotionState(&motion_state_);
+  rebuilt_motion_ = true;
 }
 
 void UpdateTransaction::BeginFullSolve(const ChainProblem& problem, ChainSolution* solution) {

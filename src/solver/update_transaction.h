@@ -93,9 +93,15 @@ class UpdateTransaction {
   // (whether its linearization is of the motion prior and reading std).
   void BeginUpdate(const ChainProblem& problem, const ChainSolution& solution,
                    const WindowOwnState& own);
+  // The update is about to set `prior` on `problem`: where that rebuilds
+  // every sample (a new reading std), their models and pair blocks are
+  // saved (O(window), then only), so that a rollback puts back the window's
+  // mix of priors exactly.
+  void BeforeMotionPriorChange(const ChainProblem& problem, const MotionPrior& prior);
   // It succeeded.
   void CommitUpdate() {
     update_open_ = false;
+    rebuilt_motion_ = false;
     state_ = State::kNothing;
   }
   // It failed at any step after BeginUpdate (a committed solve is undone
@@ -160,6 +166,8 @@ class UpdateTransaction {
   std::optional<WindowOwnState> own_;
   MotionPrior motion_prior_;
   LinearPrior marginal_prior_;
+  bool rebuilt_motion_ = false;  // the update rebuilt every sample's prior
+  ChainProblem::MotionState motion_state_;  // what that rebuild replaced
   // Whether the solution's unary terms and pair blocks were those of that
   // motion prior: a prior put back makes them so again.
   UnaryTermsState update_unary_state_ = UnaryTermsState::kStale;
