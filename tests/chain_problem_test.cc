@@ -4,6 +4,7 @@
 #include "solver/chain_problem.h"
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "chain_test_util.h"
@@ -219,6 +220,41 @@ TEST(ChainProblem, ANewPriorForNewSamplesLeavesTheWindowAsItWas) {
     EXPECT_EQ(problem.sample(k).motion_model, std_change.model) << "sample " << k;
   }
   EXPECT_NE(problem.sample(1).pair.get(), pairs[0]) << "every pair rebuilt";
+}
+
+// A new PSD with a reach (the online window's retunes): the pairs of the
+// newest `reach` samples are rebuilt, older ones keep theirs, and
+// PairsChangedSince says from which sample's time the blocks changed (what
+// the incremental update re-eliminates from).
+TEST(ChainProblem, ANewPsdReachesTheNewestPairsOnly) {
+  Scenario scenario;
+  testing::SimulateBundled("sample.yaml", &scenario);
+  ChainProblem problem(scenario.model, EstimatorOptions());
+  BuildProblem(10, &problem);
+  constexpr std::size_t kReach = 3;
+  problem.set_new_prior_for_new_samples(true, kReach);
+  const std::uint64_t version = problem.motion_version();
+  std::vector<const PairBlocks*> pairs;
+  for (std::size_t k = 1; k < problem.size(); ++k) pairs.push_back(problem.sample(k).pair.get());
+  MotionPrior psd = problem.motion_prior();
+  psd.psd *= 2.0;
+  EXPECT_EQ(problem.FirstRebuiltBy(psd), problem.size() - kReach);
+  EXPECT_FALSE(problem.SetMotionPrior(psd));
+  EXPECT_EQ(problem.motion_version(), version + 1);
+  for (std::size_t k = 1; k < problem.size(); ++k) {
+    const bool rebuilt = problem.sample(k).pair.get() != pairs[k - 1];
+    EXPECT_EQ(rebuilt, k >= problem.size() - kReach) << "sample " << k;
+  }
+  EXPECT_EQ(problem.PairsChangedSince(version), problem.sample(problem.size() - kReach).t);
+  EXPECT_EQ(problem.PairsChangedSince(version + 1), std::numeric_limits<double>::infinity());
+  // Past the rebuilds it keeps, the first one is forgotten: from then on
+  // every pair may have changed.
+  for (int i = 0; i < 8; ++i) {
+    psd.psd *= 2.0;
+    problem.SetMotionPrior(psd);
+  }
+  EXPECT_EQ(problem.PairsChangedSince(version + 1), problem.sample(problem.size() - kReach).t);
+  EXPECT_EQ(problem.PairsChangedSince(version), -std::numeric_limits<double>::infinity());
 }
 
 TEST(ChainProblem, TheOldestSampleLeavesAndComesBack) {

@@ -15,7 +15,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll r_a Δθ, link 1"
 set ylabel "m"
-set yrange [-0.0390768:0.00505941]
+set yrange [-0.0391114:0.00506441]
 plot "estimate0.dat" using 1:($2-2*$16):($2+2*$16) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($2-2*$16):($2+2*$16) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:2 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -27,7 +27,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll r_a Δθ, link 2"
 set ylabel "m"
-set yrange [-0.00633688:0.0712519]
+set yrange [-0.0063368:0.0712508]
 plot "estimate0.dat" using 1:($3-2*$17):($3+2*$17) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($3-2*$17):($3+2*$17) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:3 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -40,7 +40,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "length l, link 1"
 set ylabel "m"
-set yrange [0.0454073:0.404407]
+set yrange [0.0454067:0.404407]
 plot "estimate0.dat" using 1:($4-2*$18):($4+2*$18) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($4-2*$18):($4+2*$18) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:4 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -52,7 +52,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "length l, link 2"
 set ylabel "m"
-set yrange [0.178266:0.495813]
+set yrange [0.178267:0.495807]
 plot "estimate0.dat" using 1:($5-2*$19):($5+2*$19) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($5-2*$19):($5+2*$19) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:5 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -65,7 +65,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip d, link 1"
 set ylabel "m"
-set yrange [-0.29075:0.047325]
+set yrange [-0.290791:0.0473279]
 plot "estimate0.dat" using 1:($6-2*$20):($6+2*$20) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($6-2*$20):($6+2*$20) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:6 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -77,7 +77,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip d, link 2"
 set ylabel "m"
-set yrange [-0.146255:0.103682]
+set yrange [-0.146255:0.103686]
 plot "estimate0.dat" using 1:($7-2*$21):($7+2*$21) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($7-2*$21):($7+2*$21) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:7 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -114,7 +114,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll r_a Δθ, link 1"
 set ylabel "m"
-set yrange [-0.0390768:0.00505941]
+set yrange [-0.0391114:0.00506441]
 plot "estimate0.dat" using 1:($2-2*$16):($2+2*$16) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($2-2*$16):($2+2*$16) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:2 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -126,7 +126,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll r_a Δθ, link 2"
 set ylabel "m"
-set yrange [-0.00633688:0.0712519]
+set yrange [-0.0063368:0.0712508]
 plot "estimate0.dat" using 1:($3-2*$17):($3+2*$17) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($3-2*$17):($3+2*$17) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:3 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -139,7 +139,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "length l, link 1"
 set ylabel "m"
-set yrange [0.0454073:0.404407]
+set yrange [0.0454067:0.404407]
 plot "estimate0.dat" using 1:($4-2*$18):($4+2*$18) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($4-2*$18):($4+2*$18) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:4 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -151,7 +151,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "length l, link 2"
 set ylabel "m"
-set yrange [0.178266:0.495813]
+set yrange [0.178267:0.495807]
 plot "estimate0.dat" using 1:($5-2*$19):($5+2*$19) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($5-2*$19):($5+2*$19) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:5 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -164,7 +164,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip d, link 1"
 set ylabel "m"
-set yrange [-0.29075:0.047325]
+set yrange [-0.290791:0.0473279]
 plot "estimate0.dat" using 1:($6-2*$20):($6+2*$20) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($6-2*$20):($6+2*$20) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:6 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -176,7 +176,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip d, link 2"
 set ylabel "m"
-set yrange [-0.146255:0.103682]
+set yrange [-0.146255:0.103686]
 plot "estimate0.dat" using 1:($7-2*$21):($7+2*$21) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($7-2*$21):($7+2*$21) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:7 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -213,7 +213,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll velocity r_a dθ/dt, link 1"
 set ylabel "m/s"
-set yrange [-0.119531:0.0834548]
+set yrange [-0.11953:0.0834442]
 plot "estimate0.dat" using 1:($8-2*$22):($8+2*$22) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($8-2*$22):($8+2*$22) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:8 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -225,7 +225,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll velocity r_a dθ/dt, link 2"
 set ylabel "m/s"
-set yrange [-0.0852814:0.115528]
+set yrange [-0.085349:0.116152]
 plot "estimate0.dat" using 1:($9-2*$23):($9+2*$23) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($9-2*$23):($9+2*$23) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:9 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -238,7 +238,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "link velocity dl/dt, link 1"
 set ylabel "m/s"
-set yrange [-0.502795:0.383499]
+set yrange [-0.504314:0.38364]
 plot "estimate0.dat" using 1:($10-2*$24):($10+2*$24) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($10-2*$24):($10+2*$24) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:10 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -250,7 +250,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "link velocity dl/dt, link 2"
 set ylabel "m/s"
-set yrange [-0.411814:0.472276]
+set yrange [-0.411925:0.473768]
 plot "estimate0.dat" using 1:($11-2*$25):($11+2*$25) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($11-2*$25):($11+2*$25) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:11 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -263,7 +263,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip velocity dd/dt, link 1"
 set ylabel "m/s"
-set yrange [-0.482968:0.349352]
+set yrange [-0.484812:0.352633]
 plot "estimate0.dat" using 1:($12-2*$26):($12+2*$26) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($12-2*$26):($12+2*$26) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:12 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -275,7 +275,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip velocity dd/dt, link 2"
 set ylabel "m/s"
-set yrange [-0.383365:0.410894]
+set yrange [-0.38346:0.412176]
 plot "estimate0.dat" using 1:($13-2*$27):($13+2*$27) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($13-2*$27):($13+2*$27) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:13 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -312,7 +312,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll velocity r_a dθ/dt, link 1"
 set ylabel "m/s"
-set yrange [-0.119531:0.0834548]
+set yrange [-0.11953:0.0834442]
 plot "estimate0.dat" using 1:($8-2*$22):($8+2*$22) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($8-2*$22):($8+2*$22) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:8 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -324,7 +324,7 @@ set bmargin at screen 0.662963
 set tmargin at screen 0.897778
 set title "roll velocity r_a dθ/dt, link 2"
 set ylabel "m/s"
-set yrange [-0.0852814:0.115528]
+set yrange [-0.085349:0.116152]
 plot "estimate0.dat" using 1:($9-2*$23):($9+2*$23) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($9-2*$23):($9+2*$23) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:9 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -337,7 +337,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "link velocity dl/dt, link 1"
 set ylabel "m/s"
-set yrange [-0.502795:0.383499]
+set yrange [-0.504314:0.38364]
 plot "estimate0.dat" using 1:($10-2*$24):($10+2*$24) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($10-2*$24):($10+2*$24) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:10 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -349,7 +349,7 @@ set bmargin at screen 0.359259
 set tmargin at screen 0.594074
 set title "link velocity dl/dt, link 2"
 set ylabel "m/s"
-set yrange [-0.411814:0.472276]
+set yrange [-0.411925:0.473768]
 plot "estimate0.dat" using 1:($11-2*$25):($11+2*$25) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($11-2*$25):($11+2*$25) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:11 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -362,7 +362,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip velocity dd/dt, link 1"
 set ylabel "m/s"
-set yrange [-0.482968:0.349352]
+set yrange [-0.484812:0.352633]
 plot "estimate0.dat" using 1:($12-2*$26):($12+2*$26) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($12-2*$26):($12+2*$26) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:12 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -374,7 +374,7 @@ set bmargin at screen 0.0555556
 set tmargin at screen 0.29037
 set title "slip velocity dd/dt, link 2"
 set ylabel "m/s"
-set yrange [-0.383365:0.410894]
+set yrange [-0.38346:0.412176]
 plot "estimate0.dat" using 1:($13-2*$27):($13+2*$27) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($13-2*$27):($13+2*$27) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      "truth.dat" using 1:13 with lines lw 2.5 lc rgb "#000000" notitle, \
@@ -507,7 +507,7 @@ set bmargin at screen 0.738889
 set tmargin at screen 0.897778
 set title "error of l, link 1"
 set ylabel "error (m)"
-set yrange [-0.0237935:0.0237935]
+set yrange [-0.02393:0.02393]
 plot "estimate0.dat" using 1:($32-2*$18):($32+2*$18) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($32-2*$18):($32+2*$18) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -519,7 +519,7 @@ set bmargin at screen 0.738889
 set tmargin at screen 0.897778
 set title "error of l, link 2"
 set ylabel "error (m)"
-set yrange [-0.0208362:0.0208362]
+set yrange [-0.0213467:0.0213467]
 plot "estimate0.dat" using 1:($33-2*$19):($33+2*$19) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($33-2*$19):($33+2*$19) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -532,7 +532,7 @@ set bmargin at screen 0.511111
 set tmargin at screen 0.67
 set title "error of dl/dt, link 1"
 set ylabel "error (m/s)"
-set yrange [-0.375402:0.375402]
+set yrange [-0.377249:0.377249]
 plot "estimate0.dat" using 1:($38-2*$24):($38+2*$24) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($38-2*$24):($38+2*$24) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -544,7 +544,7 @@ set bmargin at screen 0.511111
 set tmargin at screen 0.67
 set title "error of dl/dt, link 2"
 set ylabel "error (m/s)"
-set yrange [-0.379614:0.379614]
+set yrange [-0.383474:0.383474]
 plot "estimate0.dat" using 1:($39-2*$25):($39+2*$25) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($39-2*$25):($39+2*$25) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -569,7 +569,7 @@ set bmargin at screen 0.283333
 set tmargin at screen 0.442222
 set title "error of d, link 2"
 set ylabel "error (m)"
-set yrange [-0.0219904:0.0219904]
+set yrange [-0.0221216:0.0221216]
 plot "estimate0.dat" using 1:($35-2*$21):($35+2*$21) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($35-2*$21):($35+2*$21) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -631,7 +631,7 @@ set bmargin at screen 0.738889
 set tmargin at screen 0.897778
 set title "error of l, link 1"
 set ylabel "error (m)"
-set yrange [-0.0237935:0.0237935]
+set yrange [-0.02393:0.02393]
 plot "estimate0.dat" using 1:($32-2*$18):($32+2*$18) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($32-2*$18):($32+2*$18) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -643,7 +643,7 @@ set bmargin at screen 0.738889
 set tmargin at screen 0.897778
 set title "error of l, link 2"
 set ylabel "error (m)"
-set yrange [-0.0208362:0.0208362]
+set yrange [-0.0213467:0.0213467]
 plot "estimate0.dat" using 1:($33-2*$19):($33+2*$19) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($33-2*$19):($33+2*$19) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -656,7 +656,7 @@ set bmargin at screen 0.511111
 set tmargin at screen 0.67
 set title "error of dl/dt, link 1"
 set ylabel "error (m/s)"
-set yrange [-0.375402:0.375402]
+set yrange [-0.377249:0.377249]
 plot "estimate0.dat" using 1:($38-2*$24):($38+2*$24) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($38-2*$24):($38+2*$24) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -668,7 +668,7 @@ set bmargin at screen 0.511111
 set tmargin at screen 0.67
 set title "error of dl/dt, link 2"
 set ylabel "error (m/s)"
-set yrange [-0.379614:0.379614]
+set yrange [-0.383474:0.383474]
 plot "estimate0.dat" using 1:($39-2*$25):($39+2*$25) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($39-2*$25):($39+2*$25) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \
@@ -693,7 +693,7 @@ set bmargin at screen 0.283333
 set tmargin at screen 0.442222
 set title "error of d, link 2"
 set ylabel "error (m)"
-set yrange [-0.0219904:0.0219904]
+set yrange [-0.0221216:0.0221216]
 plot "estimate0.dat" using 1:($35-2*$21):($35+2*$21) with filledcurves fc rgb "#1f77b4" fs transparent solid 0.18 noborder notitle, \
      "estimate1.dat" using 1:($35-2*$21):($35+2*$21) with filledcurves fc rgb "#d62728" fs transparent solid 0.18 noborder notitle, \
      0 with lines lc rgb "#000000" dt 3 notitle, \

@@ -115,6 +115,9 @@ class CRADLE_EXPORT WindowEstimator {
 
   // Fixes the motion prior (models, PSDs and reading std per angle),
   // overriding the options and the running maximum-likelihood choice.
+  // Before the first Update it holds for every sample; later, as the
+  // running choice's changes do, it reaches the samples appended from then
+  // on (the window's own keep theirs), unless its reading std differs.
   void FixMotionPrior(const MotionPrior& prior);
 
   // A change of every estimate's state and covariance (at the sample's

@@ -65,7 +65,6 @@ class WindowEstimator::Impl {
         tuner_(model.theta_std, internal::TunedModels(options_), options_.prior.estimate_theta_std,
                model.taxel_pitch / std::sqrt(12.0)) {
     chain_.set_incremental(options_.window.incremental);
-    chain_.set_new_prior_for_new_samples(true);
     // Causal: q from the readings so far, at the upper end of its
     // likelihood interval (a rate std never far below its error while the
     // readings are few).
@@ -156,7 +155,7 @@ class WindowEstimator::Impl {
 
   void FixMotionPrior(const MotionPrior& prior) {
     prior_fixed_ = true;
-    chain_.SetMotionPrior(prior);
+    SetMotionPrior(prior);
   }
   bool started() const { return started_; }
   void set_report_leaving(bool on) { report_leaving_ = on; }
@@ -198,12 +197,38 @@ class WindowEstimator::Impl {
   }
   // The prior is chosen from the readings before this sample (which the
   // tuner takes once the sample is accepted: nothing to undo), revisited
-  // every kPriorCheckInterval accepted samples.
+  // every kPriorCheckInterval accepted samples, and set at the update after
+  // the one that chose it (own_.pending_prior), so that no update both
+  // chooses and re-eliminates.
   void RetunePrior() {
-    if (!tuned() || accepted_ % kPriorCheckInterval != 0) return;
+    if (!tuned()) return;
+    if (own_.pending_prior) {
+      SetMotionPrior(*own_.pending_prior);
+      own_.pending_prior.reset();
+      return;
+    }
+    if (accepted_ % kPriorCheckInterval != 0) return;
     const MotionPrior best = tuner_.Choose(starting_prior_, options_.prior.motion_psd > 0.0,
                                            kOnlinePsdMinReadings, &own_.psd_at_edge);
-    if (NoticeablyDifferent(best, chain_.motion_prior())) chain_.SetMotionPrior(best);
+    if (NoticeablyDifferent(best, chain_.motion_prior())) own_.pending_prior = best;
+  }
+
+  // max_relinearized_depth, derived (0: the whole window): online
+  // kOnlineRelinearizedDepth, where the leaving estimates are taken the
+  // whole window (they are the oldest samples).
+  int RelinearizedDepth() const {
+    const int depth = options_.window.max_relinearized_depth;
+    if (depth > 0) return depth;
+    return report_leaving_ ? 0 : EstimatorOptions::Window::kOnlineRelinearizedDepth;
+  }
+
+  // A new prior reaches the samples appended from then on, and a new PSD
+  // the pairs of the newest RelinearizedDepth() (ChainProblem::
+  // set_new_prior_for_new_samples): a retune costs what a relinearization
+  // of those does.
+  void SetMotionPrior(const MotionPrior& prior) {
+    chain_.set_new_prior_for_new_samples(true, static_cast<std::size_t>(RelinearizedDepth()));
+    chain_.SetMotionPrior(prior);
   }
 
   // The sample into the chain (chain_inputs.h): started from the
@@ -222,12 +247,9 @@ class WindowEstimator::Impl {
     const bool incremental =
         options_.window.incremental && chain_.size() > static_cast<std::size_t>(options_.window.size);
     const EstimatorOptions::Window& w = options_.window;
-    const int depth = w.max_relinearized_depth > 0 ? w.max_relinearized_depth
-                      : report_leaving_          ? 0  // the whole window
-                                                 : EstimatorOptions::Window::kOnlineRelinearizedDepth;
     const internal::IncrementalSettings settings{w.max_iterations_per_update,
                                                  w.relinearize_threshold, w.relinearize_skip,
-                                                 depth};
+                                                 RelinearizedDepth()};
     return incremental ? chain_.SolveIncremental(settings, result, error)
                        : chain_.Solve(w.max_iterations_per_update, result, error);
   }

@@ -93,7 +93,9 @@ class Chain {
   // A new prior (same reading std) reaches only the samples appended from
   // then on (ChainProblem::set_new_prior_for_new_samples): the online
   // window's retunes.
-  void set_new_prior_for_new_samples(bool on) { problem_.set_new_prior_for_new_samples(on); }
+  void set_new_prior_for_new_samples(bool on, std::size_t psd_reach = 0) {
+    problem_.set_new_prior_for_new_samples(on, psd_reach);
+  }
 
   // The full solve (gauss_newton.h) from the current states, at most
   // options.solver.max_iterations (or `max_iterations`) steps. On failure the

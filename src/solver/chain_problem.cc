@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <type_traits>
 
 #include "glog/logging.h"
@@ -90,9 +91,10 @@ bool ChainProblem::SetMotionPrior(const MotionPrior& prior) {
   // Every sample's reading terms carry the reading std: a new one reaches
   // every sample.
   const bool new_samples_only = new_prior_for_new_samples_ && prior.reading_std == motion_.reading_std;
+  const std::size_t first_rebuilt = FirstRebuiltBy(prior);
   // The marginalization prior is on the first sample, whose model is its
   // own (it may predate the current prior's).
-  if (has_prior_ && !new_samples_only && !samples_.empty()) {
+  if (has_prior_ && !new_samples_only && !samples_.empty()) {  // every sample's model
     for (int j = 0; j < 2; ++j) {
       if (prior.model[j] != samples_.front().motion_model[j]) {
         DropFromPrior(StateIndex::kThetaDdot + j);
@@ -101,33 +103,75 @@ bool ChainProblem::SetMotionPrior(const MotionPrior& prior) {
   }
   motion_ = prior;
   pair_cache_.clear();  // of the prior before
-  if (new_samples_only) return false;
-  ++motion_version_;
-  for (std::size_t i = 0; i < samples_.size(); ++i) {
-    samples_[i].motion_model = motion_.model;
-    if (i > 0) BuildMotionResidual(&samples_[i]);
+  if (first_rebuilt >= samples_.size()) return false;
+  if (!new_samples_only) {
+    for (std::size_t i = 0; i < samples_.size(); ++i) {
+      samples_[i].motion_model = motion_.model;
+      if (i > 0) BuildMotionResidual(&samples_[i]);
+    }
+    NoteRebuild(-std::numeric_limits<double>::infinity());
+    return unary_change;
   }
-  return unary_change;
+  // A new PSD: the reached pairs of samples appended under these models (an
+  // older model's keep theirs, as its samples keep their held
+  // accelerations).
+  for (std::size_t i = std::max<std::size_t>(first_rebuilt, 1); i < samples_.size(); ++i) {
+    if (samples_[i].motion_model == motion_.model) BuildMotionResidual(&samples_[i]);
+  }
+  NoteRebuild(first_rebuilt == 0 ? -std::numeric_limits<double>::infinity()
+                                 : samples_[first_rebuilt].t);
+  return false;
 }
 
-void ChainProblem::SaveMotionState(MotionState* state) const {
+std::size_t ChainProblem::FirstRebuiltBy(const MotionPrior& prior) const {
+  const std::size_t n = samples_.size();
+  if (prior == motion_) return n;
+  if (!new_prior_for_new_samples_ || prior.reading_std != motion_.reading_std) return 0;
+  if (prior.model != motion_.model) return n;  // the samples to come
+  return psd_reach_ == 0 || psd_reach_ >= n ? 0 : n - psd_reach_;
+}
+
+void ChainProblem::NoteRebuild(double t_from) {
+  ++motion_version_;
+  if (rebuilds_.size() == kKeptRebuilds) rebuilds_.erase(rebuilds_.begin());
+  rebuilds_.push_back({motion_version_, t_from});
+}
+
+double ChainProblem::PairsChangedSince(std::uint64_t version) const {
+  if (version == motion_version_) return std::numeric_limits<double>::infinity();
+  // Every rebuild after `version` must be among those kept.
+  if (rebuilds_.empty() || rebuilds_.front().version > version + 1) {
+    return -std::numeric_limits<double>::infinity();
+  }
+  double t_from = std::numeric_limits<double>::infinity();
+  for (const PairRebuild& r : rebuilds_) {
+    if (r.version > version) t_from = std::min(t_from, r.t_from);
+  }
+  return t_from;
+}
+
+void ChainProblem::SaveMotionState(std::size_t from, MotionState* state) const {
   state->prior = motion_;
   state->version = motion_version_;
-  state->models.resize(samples_.size());
-  state->pairs.resize(samples_.size());
-  for (std::size_t i = 0; i < samples_.size(); ++i) {
-    state->models[i] = samples_[i].motion_model;
-    state->pairs[i] = samples_[i].pair;
+  state->rebuilds = rebuilds_;
+  state->from = from;
+  const std::size_t count = from < samples_.size() ? samples_.size() - from : 0;
+  state->models.resize(count);
+  state->pairs.resize(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    state->models[i] = samples_[from + i].motion_model;
+    state->pairs[i] = samples_[from + i].pair;
   }
 }
 
 void ChainProblem::RestoreMotionState(const MotionState& state) {
   motion_ = state.prior;
   motion_version_ = state.version;
+  rebuilds_ = state.rebuilds;
   pair_cache_.clear();  // of the prior replaced
-  for (std::size_t i = 0; i < samples_.size() && i < state.models.size(); ++i) {
-    samples_[i].motion_model = state.models[i];
-    samples_[i].pair = state.pairs[i];
+  for (std::size_t i = 0; i < state.models.size() && state.from + i < samples_.size(); ++i) {
+    samples_[state.from + i].motion_model = state.models[i];
+    samples_[state.from + i].pair = state.pairs[i];
   }
 }
 

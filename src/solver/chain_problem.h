@@ -165,36 +165,45 @@ class ChainProblem {
   bool SetMotionPrior(const MotionPrior& prior);
   const MotionPrior& motion_prior() const { return motion_; }
   // Whether a new prior with the same reading std (new PSDs or models)
-  // reaches only the samples appended from then on: each sample keeps the
-  // model it was appended with (its held accelerations) and each pair the
-  // prior it was built with, a causal estimator's time-varying process
-  // noise. A retune then changes no block of the window (O(1) for the
-  // incremental update instead of a forward elimination over the window, or
-  // a full relinearization for a new model), and the marginalization prior
-  // keeps what it says of the accelerations (its sample keeps its model).
-  // Residuals(k) lists the pairs of the current prior. Off (the default):
-  // every sample and pair follows the new prior.
-  void set_new_prior_for_new_samples(bool on) { new_prior_for_new_samples_ = on; }
-  // Whether SetMotionPrior(prior) would rebuild every sample's model and
-  // pair blocks (always, unless set_new_prior_for_new_samples and the
-  // reading std stays).
-  bool RebuildsEverySample(const MotionPrior& prior) const {
-    return prior != motion_ &&
-           !(new_prior_for_new_samples_ && prior.reading_std == motion_.reading_std);
+  // reaches only the samples appended from then on, and a new PSD alone
+  // also the pairs of the newest `psd_reach` samples (0: every pair): each
+  // sample keeps the model it was appended with (its held accelerations)
+  // and each older pair the prior it was built with, a causal estimator's
+  // time-varying process noise. A retune then changes at most the newest
+  // psd_reach + 1 blocks (instead of every block, or a full relinearization
+  // for a new model), and the marginalization prior keeps what it says of
+  // the accelerations (its sample keeps its model). Residuals(k) lists the
+  // pairs of the current prior. Off (the default): every sample and pair
+  // follows the new prior.
+  void set_new_prior_for_new_samples(bool on, std::size_t psd_reach = 0) {
+    new_prior_for_new_samples_ = on;
+    psd_reach_ = psd_reach;
   }
+  // The first sample whose model or pair blocks SetMotionPrior(prior)
+  // would rebuild (size(): none).
+  std::size_t FirstRebuiltBy(const MotionPrior& prior) const;
+  // The time from which the samples' pair blocks changed since
+  // motion_version() was `version` (+inf: none; -inf: all, or not known).
+  double PairsChangedSince(std::uint64_t version) const;
   // The prior and what it set in each sample (its model and pair blocks),
   // to put back exactly what a rebuild replaced (a window mixing samples
   // appended under several priors cannot be rebuilt from one). The
   // marginalization prior is not in it.
+  struct PairRebuild {
+    std::uint64_t version = 0;  // motion_version() it made
+    double t_from = 0.0;        // of the samples from this time on
+  };
   struct MotionState {
     MotionPrior prior;
     std::uint64_t version = 0;
+    std::vector<PairRebuild> rebuilds;
+    std::size_t from = 0;  // the samples saved: from here on
     std::vector<std::array<MotionModel, 2>> models;
     std::vector<std::shared_ptr<const PairBlocks>> pairs;
   };
-  void SaveMotionState(MotionState* state) const;
-  // Puts it back on the samples the state was saved with (the first
-  // state.models.size()).
+  // Saves the samples from `from` on.
+  void SaveMotionState(std::size_t from, MotionState* state) const;
+  // Puts it back on the samples it was saved from (the same indices).
   void RestoreMotionState(const MotionState& state);
   // Bumped whenever the pair blocks change (the motion prior's models,
   // PSDs or reading std: the std sets the noise floor).
@@ -279,6 +288,11 @@ class ChainProblem {
   MotionPrior motion_;
   std::uint64_t motion_version_ = 0;
   bool new_prior_for_new_samples_ = false;
+  std::size_t psd_reach_ = 0;
+  // The latest pair rebuilds, oldest first (PairsChangedSince).
+  std::vector<PairRebuild> rebuilds_;
+  static constexpr std::size_t kKeptRebuilds = 8;
+  void NoteRebuild(double t_from);
   // Pair blocks by dt (its bit pattern), for the current prior; cleared when it
   // changes or when it holds kMaxCachedPairs entries (jittery timing).
   std::unordered_map<std::uint64_t, std::shared_ptr<const PairBlocks>> pair_cache_;

@@ -52,6 +52,7 @@ struct ChainSolution {
   UnaryTermsState unary_state = UnaryTermsState::kStale;
   std::uint64_t motion_version = 0;  // of the motion prior `linear` was built with
   long incremental_updates = 0;      // successful incremental solves, for relinearize_skip
+  long deferred_checks = 0;          // of them, checks moved to the next update
 
   // The pending steps (kAtLinearizationPoints): entries from
   // pending_exact_from on are exact (an update back-substitutes only the

@@ -39,8 +39,15 @@ class IncrementalUpdate {
     const std::size_t first = FirstChangedBlock();
     if (!Extend(first)) return IncrementalOutcome::kFailed;
     result_.termination = SolveTermination::kIterationLimit;
-    const bool check_all = settings_.relinearize_skip <= 1 ||
-                           solution_.incremental_updates % settings_.relinearize_skip == 0;
+    // Every relinearize_skip-th update checks the deeper samples, or the
+    // next one where that one re-eliminates retuned pairs already: the two
+    // together would be the slowest update.
+    const bool due = settings_.relinearize_skip <= 1 ||
+                     (solution_.incremental_updates - solution_.deferred_checks) %
+                             settings_.relinearize_skip == 0;
+    const bool retuned = first_pair_block_ + 2 < n_;
+    const bool check_all = due && !retuned;
+    if (due && retuned) ++solution_.deferred_checks;
     const std::size_t reachable =
         settings_.max_relinearized_depth > 0
             ? std::min(n_, static_cast<std::size_t>(settings_.max_relinearized_depth))
@@ -70,11 +77,19 @@ class IncrementalUpdate {
 
  private:
   // The first block the update changes: the new sample's pair with the
-  // previous one, or an older sample whose eq. 17 was rebuilt with a new
-  // arm offset rate. A new motion PSD changes every pair block (constant
-  // ones: no relinearization, but forward elimination from the start).
-  std::size_t FirstChangedBlock() const {
-    std::size_t first = solution_.motion_version == problem_.motion_version() ? n_ - 2 : 0;
+  // previous one, an older sample whose eq. 17 was rebuilt with a new arm
+  // offset rate, or the first of the pairs a new motion PSD rebuilt
+  // (constant blocks: no relinearization, but forward elimination from
+  // there; the online window's retunes reach the newest samples only).
+  std::size_t FirstChangedBlock() {
+    std::size_t first = n_ - 2;
+    if (solution_.motion_version != problem_.motion_version()) {
+      const double t_from = problem_.PairsChangedSince(solution_.motion_version);
+      std::size_t k = n_ - 1;  // the oldest sample whose pair changed
+      while (k > 0 && problem_.sample(k - 1).t >= t_from) --k;
+      first = std::min(first, k == 0 ? std::size_t{0} : k - 1);
+    }
+    first_pair_block_ = first;
     auto s = problem_.samples().begin();
     auto u = linear_.unary.begin();
     for (std::size_t k = 0; k < first; ++k, ++s, ++u) {
@@ -171,9 +186,11 @@ class IncrementalUpdate {
   // estimate is asked for (EstimateWithPendingStep). Where the
   // factorization was redone from before the checked samples (a new motion
   // PSD or arm offset rate), every step may have moved: all are checked
-  // against the region then.
+  // against the region then; where only the newest pairs were rebuilt (a
+  // retune online), the samples from the first of them.
   IncrementalOutcome Finish(std::size_t first, std::size_t checked, bool delta_current) {
-    const std::size_t in_region = first + kRecentSamples < n_ ? n_ : checked;
+    const bool arm_offset_rate_early = first < first_pair_block_ && first + kRecentSamples < n_;
+    const std::size_t in_region = arm_offset_rate_early ? n_ : std::max(checked, n_ - first);
     if (!delta_current || in_region > checked) linear_.factorization.SolveTail(in_region, &delta_);
     for (std::size_t k = n_ - in_region; k < n_; ++k) {
       if (!InIncrementalRegion(problem_.model(), problem_.sample(k),
@@ -206,6 +223,7 @@ class IncrementalUpdate {
   std::string* error_;
   const std::size_t n_;
   std::vector<StateVector>& delta_;  // the pending steps
+  std::size_t first_pair_block_ = 0;  // the first block whose pairs changed
 };
 
 }  // namespace

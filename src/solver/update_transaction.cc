@@ -71,8 +71,10 @@ void UpdateTransaction::RollbackUpdate(ChainProblem* problem, ChainSolution* sol
 
 void UpdateTransaction::BeforeMotionPriorChange(const ChainProblem& problem,
                                                 const MotionPrior& prior) {
-  if (!update_open_ || rebuilt_motion_ || !problem.RebuildsEverySample(prior)) return;
-  problem.SaveMotionState(&motion_state_);
+  if (!update_open_ || rebuilt_motion_) return;
+  const std::size_t from = problem.FirstRebuiltBy(prior);
+  if (from >= problem.size()) return;
+  problem.SaveMotionState(from, &motion_state_);
   rebuilt_motion_ = true;
 }
 
@@ -164,6 +166,7 @@ void UpdateTransaction::SaveBookkeeping(ChainSolution* solution) {
   unary_state_ = solution->unary_state;
   motion_version_ = solution->motion_version;
   incremental_updates_ = solution->incremental_updates;
+  deferred_checks_ = solution->deferred_checks;
   covariance_cache_valid_ = solution->covariance_cache_valid;
   std::swap(covariance_cache_, solution->covariance_cache);
   solution->covariance_cache_valid = false;
@@ -174,6 +177,7 @@ void UpdateTransaction::RestoreBookkeeping(ChainSolution* solution) {
   solution->unary_state = unary_state_;
   solution->motion_version = motion_version_;
   solution->incremental_updates = incremental_updates_;
+  solution->deferred_checks = deferred_checks_;
   solution->covariance_cache_valid = covariance_cache_valid_;
   std::swap(solution->covariance_cache, covariance_cache_);
 }

@@ -72,6 +72,9 @@ struct WindowOwnState {
   ConsiderCovariance consider;        // the model's; d's origin once seen, the smoothing
   std::array<bool, 2> psd_at_edge{};  // the running q at its grid's edge
   InputBuilder inputs;                // the samples so far: offsets, stuck watch, intervals
+  // A motion prior the data chose, set at the next update (choosing it and
+  // re-eliminating the pairs it reaches would be the slowest update).
+  std::optional<MotionPrior> pending_prior;
 };
 
 class UpdateTransaction {
@@ -93,10 +96,10 @@ class UpdateTransaction {
   // (whether its linearization is of the motion prior and reading std).
   void BeginUpdate(const ChainProblem& problem, const ChainSolution& solution,
                    const WindowOwnState& own);
-  // The update is about to set `prior` on `problem`: where that rebuilds
-  // every sample (a new reading std), their models and pair blocks are
-  // saved (O(window), then only), so that a rollback puts back the window's
-  // mix of priors exactly.
+  // The update is about to set `prior` on `problem`: the samples it
+  // rebuilds (every one for a new reading std, the newest for a new PSD)
+  // have their models and pair blocks saved, then only, so that a rollback
+  // puts back the window's mix of priors exactly.
   void BeforeMotionPriorChange(const ChainProblem& problem, const MotionPrior& prior);
   // It succeeded.
   void CommitUpdate() {
@@ -166,7 +169,7 @@ class UpdateTransaction {
   std::optional<WindowOwnState> own_;
   MotionPrior motion_prior_;
   LinearPrior marginal_prior_;
-  bool rebuilt_motion_ = false;  // the update rebuilt every sample's prior
+  bool rebuilt_motion_ = false;  // the update rebuilt samples' priors
   ChainProblem::MotionState motion_state_;  // what that rebuild replaced
   // Whether the solution's unary terms and pair blocks were those of that
   // motion prior: a prior put back makes them so again.
@@ -179,6 +182,7 @@ class UpdateTransaction {
   UnaryTermsState unary_state_ = UnaryTermsState::kStale;
   std::uint64_t motion_version_ = 0;
   long incremental_updates_ = 0;
+  long deferred_checks_ = 0;
   bool covariance_cache_valid_ = false;
   RingDeque<StateMatrix> covariance_cache_;
   // A full solve: every sample's state when it began, and whether it
