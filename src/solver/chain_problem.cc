@@ -88,13 +88,11 @@ bool ChainProblem::SetMotionPrior(const MotionPrior& prior) {
   if (prior == motion_) return false;
   const bool unary_change =
       prior.model != motion_.model || prior.reading_std != motion_.reading_std;
-  // Every sample's reading terms carry the reading std: a new one reaches
-  // every sample.
-  const bool new_samples_only = new_prior_for_new_samples_ && prior.reading_std == motion_.reading_std;
+  const bool every_sample = ReachesEverySample(prior);
   const std::size_t first_rebuilt = FirstRebuiltBy(prior);
   // The marginalization prior is on the first sample, whose model is its
   // own (it may predate the current prior's).
-  if (has_prior_ && !new_samples_only && !samples_.empty()) {  // every sample's model
+  if (has_prior_ && every_sample && !samples_.empty()) {
     for (int j = 0; j < 2; ++j) {
       if (prior.model[j] != samples_.front().motion_model[j]) {
         DropFromPrior(StateIndex::kThetaDdot + j);
@@ -104,7 +102,7 @@ bool ChainProblem::SetMotionPrior(const MotionPrior& prior) {
   motion_ = prior;
   pair_cache_.clear();  // of the prior before
   if (first_rebuilt >= samples_.size()) return false;
-  if (!new_samples_only) {
+  if (every_sample) {
     for (std::size_t i = 0; i < samples_.size(); ++i) {
       samples_[i].motion_model = motion_.model;
       if (i > 0) BuildMotionResidual(&samples_[i]);
@@ -123,10 +121,16 @@ bool ChainProblem::SetMotionPrior(const MotionPrior& prior) {
   return false;
 }
 
+bool ChainProblem::ReachesEverySample(const MotionPrior& prior) const {
+  // Every sample's reading terms carry the reading std: a new one reaches
+  // every sample.
+  return !new_prior_for_new_samples_ || prior.reading_std != motion_.reading_std;
+}
+
 std::size_t ChainProblem::FirstRebuiltBy(const MotionPrior& prior) const {
   const std::size_t n = samples_.size();
   if (prior == motion_) return n;
-  if (!new_prior_for_new_samples_ || prior.reading_std != motion_.reading_std) return 0;
+  if (ReachesEverySample(prior)) return 0;
   if (prior.model != motion_.model) return n;  // the samples to come
   return psd_reach_ == 0 || psd_reach_ >= n ? 0 : n - psd_reach_;
 }

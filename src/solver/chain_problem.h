@@ -293,6 +293,9 @@ class ChainProblem {
   std::vector<PairRebuild> rebuilds_;
   static constexpr std::size_t kKeptRebuilds = 8;
   void NoteRebuild(double t_from);
+  // Whether `prior` rebuilds every sample's model and pairs (not only the
+  // newest or the ones to come).
+  bool ReachesEverySample(const MotionPrior& prior) const;
   // Pair blocks by dt (its bit pattern), for the current prior; cleared when it
   // changes or when it holds kMaxCachedPairs entries (jittery timing).
   std::unordered_map<std::uint64_t, std::shared_ptr<const PairBlocks>> pair_cache_;

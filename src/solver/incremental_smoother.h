@@ -14,8 +14,8 @@
 //
 // The newest samples are checked at every update, all of them (or the
 // newest max_relinearized_depth) every relinearize_skip-th (GTSAM's
-// ISAM2Params relinearizeThreshold and relinearizeSkip). The estimate is the linearization point plus the
-// pending step (EstimateWithPendingStep). Where the update leaves the
+// ISAM2Params relinearizeThreshold and relinearizeSkip). The estimate is
+// the linearization point plus the pending step (EstimateWithPendingStep). Where the update leaves the
 // region it is built for (a length near a link end, the singular
 // configuration), it hands over to the full solve (gauss_newton.h).
 #ifndef CRADLE_SRC_INCREMENTAL_SMOOTHER_H_
