@@ -75,6 +75,7 @@ set(CRADLE_HIDDEN_PROPERTIES
 # libcradle_tools both use it, each with its own hidden copy.
 add_library(cradle_util STATIC
   src/model/chain_geometry.cc
+  src/model/chain_statics.cc
   src/util/csv.cc
   src/util/atomic_file.cc
   src/util/output_checks.cc
@@ -103,6 +104,8 @@ add_library(cradle_objects OBJECT
   src/model/state_file.cc
   src/model/state.cc
   src/estimators/direct_estimator.cc
+  src/estimators/chain_direct_estimator.cc
+  src/model/chain_state_file.cc
   src/solver/block_tridiagonal.cc
   src/model/motion_prior.cc
   src/estimators/model_mixture.cc

@@ -9,6 +9,9 @@ add_executable(cradle_tests
   parallel_for_test.cc
   kinematics_test.cc
   chain_geometry_test.cc
+  chain_direct_estimator_test.cc
+  chain_state_file_test.cc
+  chain_statics_test.cc
   chain_simulator_test.cc
   estimator_options_test.cc
   model_test.cc

@@ -109,10 +109,11 @@ TEST(CradleTool, SimulateEstimateEvaluate) {
   EXPECT_NE(testing::ReadText(dir + "/log2.csv"), testing::ReadText(dir + "/log.csv"));
 }
 
-// Objects of N links: the bundled person and three-arm object simulate;
-// every estimation mode refuses them, naming the model's line, with a
-// non-zero exit and no output file.
-TEST(CradleTool, SimulatesObjectsOfNLinksAndRefusesToEstimateThem) {
+// Objects of N links: the bundled person and three-arm object simulate and
+// are estimated in direct mode (the truth's columns, each with its _std,
+// then flags); the window modes refuse them, naming the model's line, with
+// a non-zero exit and no output file.
+TEST(CradleTool, SimulatesObjectsOfNLinksAndEstimatesThemDirectly) {
   const std::string dir = testing::ScratchDir();
   std::string output;
   // Each file's name, its log's header and the line of its `contacts:`.
@@ -129,7 +130,32 @@ TEST(CradleTool, SimulatesObjectsOfNLinksAndRefusesToEstimateThem) {
         << output;
     EXPECT_EQ(testing::ReadText(log).rfind(header, 0), 0u) << name;
     EXPECT_NE(testing::ReadText(truth).find(",joint1_x,joint1_y,"), std::string::npos) << name;
-    for (const char* mode : {"direct", "online", "fixed-lag", "batch"}) {
+    const std::string direct = dir + "/" + name + ".direct.csv";
+    ASSERT_EQ(RunTool("estimate --model " + testing::DataPath(name) + " --log " + log +
+                          " --out " + direct + " --mode direct",
+                      &output),
+              0)
+        << output;
+    EXPECT_NE(output.find("cradle: direct estimate of 501 rows of an object of "),
+              std::string::npos)
+        << output;
+    const std::string truth_header = testing::ReadText(truth).substr(
+        0, testing::ReadText(truth).find('\n'));
+    const std::string direct_header = testing::ReadText(direct).substr(
+        0, testing::ReadText(direct).find('\n'));
+    EXPECT_EQ(direct_header.rfind(truth_header + ",", 0), 0u) << direct_header;
+    EXPECT_NE(direct_header.find(",l1_std,"), std::string::npos) << direct_header;
+    EXPECT_EQ(direct_header.substr(direct_header.size() - 6), ",flags") << direct_header;
+    EXPECT_NE(RunTool("estimate --model " + testing::DataPath(name) + " --log " + log +
+                          " --out " + dir + "/forces_out.csv --mode direct --forces " + dir +
+                          "/f.csv",
+                      &output),
+              0);
+    EXPECT_NE(output.find("--forces is for the paper's two-link object"), std::string::npos)
+        << output;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/forces_out.csv"));
+    EXPECT_FALSE(std::filesystem::exists(dir + "/f.csv"));
+    for (const char* mode : {"online", "fixed-lag", "batch"}) {
       const std::string out = dir + "/" + name + "." + mode + ".csv";
       EXPECT_NE(RunTool("estimate --model " + testing::DataPath(name) + " --log " + log +
                             " --out " + out + " --mode " + mode,
@@ -138,7 +164,9 @@ TEST(CradleTool, SimulatesObjectsOfNLinksAndRefusesToEstimateThem) {
           << mode;
       EXPECT_NE(output.find(testing::DataPath(name) + line + "objects of "), std::string::npos)
           << output;
-      EXPECT_NE(output.find("can be simulated but not yet estimated"), std::string::npos) << output;
+      EXPECT_NE(output.find("are estimated only by the direct baseline for now"),
+                std::string::npos)
+          << output;
       EXPECT_FALSE(std::filesystem::exists(out)) << out;
     }
   }

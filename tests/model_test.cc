@@ -494,8 +494,9 @@ TEST(ModelChain, TheEstimatorsRefuseItNamingTheFileAndLine) {
   ASSERT_TRUE(ParseModelText(kPerson, "person.yaml", &model, &error)) << error;
   EXPECT_TRUE(model.IsValid(&error)) << error;
   EXPECT_FALSE(model.IsEstimable(&error));
-  EXPECT_EQ(error, "person.yaml:2: objects of 4 links on 2 arms can be simulated but not yet "
-                   "estimated (cradle estimates the two-link object on two arms)");
+  EXPECT_EQ(error, "person.yaml:2: objects of 4 links on 2 arms are estimated only by the "
+                   "direct baseline for now (cradle estimate --mode direct; EstimateChainDirect "
+                   "in the library)");
 }
 
 TEST(ModelChain, RefusesOneLink) {

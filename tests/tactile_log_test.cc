@@ -107,5 +107,40 @@ TEST(TactileLog, EachKindOfBadInputGivesItsError) {
   EXPECT_NE(error.find("cannot open"), std::string::npos);
 }
 
+// A log of three or four arms: theta3 (and theta4) read when asked for, with
+// theta1's checks and errors; ignored by a two-arm read; written back.
+TEST(TactileLog, ReadsTheReadingsOfMoreArms) {
+  const std::string dir = testing::ScratchDir();
+  const std::string path = dir + "/three.csv";
+  testing::WriteText(path, "t,theta3,theta1,theta2\n0,0.5,1,2\n0.01,,1.1,2.1\n");
+  TactileLog log;
+  std::string error;
+  ASSERT_TRUE(ReadTactileLog(path, 3, &log, &error)) << error;
+  ASSERT_EQ(log.samples.size(), 2u);
+  EXPECT_EQ(log.contacts, 3);
+  EXPECT_EQ(log.samples[0].theta3, 0.5);
+  EXPECT_EQ(log.samples[0].theta(2), 0.5);
+  EXPECT_FALSE(log.samples[1].has_theta(2));
+  EXPECT_FALSE(log.samples[0].has_theta(3));
+  EXPECT_EQ(FormatTactileLog(log), "t,theta1,theta2,theta3\n0,1,2,0.5\n0.01,1.1,2.1,\n");
+  TactileLog two;
+  ASSERT_TRUE(ReadTactileLog(path, &two, &error)) << error;
+  EXPECT_EQ(two.contacts, 2);
+  EXPECT_FALSE(two.samples[0].has_theta(2));
+  EXPECT_EQ(FormatTactileLog(two), "t,theta1,theta2\n0,1,2\n0.01,1.1,2.1\n");
+
+  EXPECT_FALSE(ReadTactileLog(path, 4, &log, &error));
+  EXPECT_EQ(error, path + ": missing required column 'theta4' in the header");
+  testing::WriteText(path, "t,theta1,theta2,theta3\n0,1,2,57\n");
+  EXPECT_FALSE(ReadTactileLog(path, 3, &log, &error));
+  EXPECT_EQ(error, path + ":2: column 'theta3': 57 rad is outside +-4 pi; angles are in radians "
+                          "(degrees given?)");
+  testing::WriteText(path, "t,theta1,theta2,theta3\n0,1,2,x\n");
+  EXPECT_FALSE(ReadTactileLog(path, 3, &log, &error));
+  EXPECT_EQ(error.rfind(path + ":2: column 'theta3' (4): ", 0), 0u) << error;
+  EXPECT_FALSE(ReadTactileLog(path, 5, &log, &error));
+  EXPECT_EQ(error, path + ": a log has the readings of 2 to 4 arms, not 5");
+}
+
 }  // namespace
 }  // namespace cradle

@@ -21,6 +21,7 @@
 
 #include <string>
 
+#include "cradle/chain_state_file.h"
 #include "cradle/export.h"
 #include "cradle/model.h"
 #include "cradle/state.h"
@@ -47,6 +48,32 @@ CRADLE_EXPORT bool EstimateDirect(const Model& model, const TactileLog& log, int
                                   const RowStateObserver& observer = RowStateObserver());
 CRADLE_EXPORT bool EstimateDirect(const Model& model, const TactileLog& log,
                                   StateTrajectory* estimate, std::string* error);
+
+// The same baseline for an object of N links on M arms (a model with
+// `contacts:`; the log read with its M theta columns, ReadTactileLog's
+// `contacts`), per row:
+//   theta, theta_dot  per arm, as above;
+//   l                 the closures of every pair of consecutive contacts
+//                     (eq. 11 per pair, chain_geometry.h) solved for the M
+//                     lengths by least squares: exact for consistent
+//                     angles, and where arms over-determine the object (a
+//                     link with two contacts, three links on three arms)
+//                     the readings' angles are taken as read;
+//   l_dot             the closures' rates (eq. 17 per pair), the same way;
+//   d, d_dot          eqs. 12 and 18 per contact (d_k = Delta l_k +
+//                     side_k r_k Delta theta_k), d from the first solvable row;
+//   joints            from contact 1's joint (eq. 7) along the links;
+//   hanging links     along gravity from a frictionless joint, where a stiff
+//                     joint's moment balances the weight beyond it otherwise
+//                     (their derivatives by central differences).
+// Every _std is the first-order propagation of the readings' noise
+// (model.theta_std) as above. A row whose closures do not fix the lengths
+// (smallest singular value of their matrix in l below min_abs_sin: links
+// near parallel) holds everything but the angles and their rates from the
+// last solvable row and is flagged singular. The log's arm offset columns
+// and the calibration tolerances are refused for now.
+CRADLE_EXPORT bool EstimateChainDirect(const Model& model, const TactileLog& log,
+                                       ChainStateTrajectory* estimate, std::string* error);
 
 }  // namespace cradle
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "CLI/CLI.hpp"
+#include "cradle/direct_estimator.h"
 #include "cradle/evaluation.h"
 #include "cradle/force_file.h"
 #include "cradle/ground_truth.h"
@@ -367,6 +368,36 @@ int RunOnlineStream(const EstimateArgs& args, const cradle::Model& model,
   return 0;
 }
 
+// An object of N links on M arms, estimated by the direct baseline: its
+// own state file (cradle/chain_state_file.h).
+int RunChainDirectEstimate(const EstimateArgs& args, const cradle::Model& model) {
+  if (!args.forces.empty() || !args.events.empty()) {
+    return UsageError(std::string(args.forces.empty() ? "--events" : "--forces") +
+                          " is for the paper's two-link object, not yet for an object of " +
+                          std::to_string(model.chain.links()) + " links (" + args.model +
+                          "); nothing was written",
+                      "estimate");
+  }
+  const int contacts = model.chain.contact_count();
+  cradle::TactileLog log;
+  std::string error;
+  const bool read = args.log == "-"
+                        ? cradle::ReadTactileLog(&std::cin, "stdin", contacts, &log, &error)
+                        : cradle::ReadTactileLog(args.log, contacts, &log, &error);
+  if (!read) return Fail(error);
+  cradle::ChainStateTrajectory estimate;
+  if (!cradle::EstimateChainDirect(model, log, &estimate, &error)) {
+    return Fail(args.log + ": " + error);
+  }
+  if (!cradle::WriteChainStateFile(args.out, estimate, &error)) return Fail(error);
+  if (!args.quiet) {
+    std::cerr << "cradle: direct estimate of " << estimate.t.size() << " rows of an object of "
+              << model.chain.links() << " links on " << contacts << " arms written to "
+              << Shown(args.out) << "\n";
+  }
+  return 0;
+}
+
 int RunEstimate(const EstimateArgs& args) {
   cradle::EstimationMode mode = cradle::EstimationMode::kOnline;
   cradle::ParseEstimationMode(args.mode, &mode);  // CLI11 checked the name
@@ -392,6 +423,9 @@ int RunEstimate(const EstimateArgs& args) {
   std::string error;
   cradle::EstimatorOptions options;
   if (!cradle::LoadModel(args.model, &model, &options, &error)) return Fail(error);
+  if (model.is_chain() && mode == cradle::EstimationMode::kDirect) {
+    return RunChainDirectEstimate(args, model);
+  }
   if (!model.IsEstimable(&error)) return Fail(error);
   if (!args.forces.empty() && !model.has_object) {
     return UsageError("--forces needs the model's 'object:' section (link_masses, optionally "

@@ -6,8 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <array>
 #include <system_error>
-#include <tuple>
+#include <utility>
 
 #include "util/atomic_file.h"
 #include "util/csv.h"
@@ -18,26 +19,29 @@ namespace internal {
 
 // Where a log's columns are in its header.
 struct TactileColumns {
-  int t = -1, theta1 = -1, theta2 = -1, x = -1, y = -1;
+  int t = -1, x = -1, y = -1;
+  int contacts = 2;
+  std::array<int, kMaxLogContacts> theta{-1, -1, -1, -1};
+  std::array<std::string, kMaxLogContacts> theta_name{"theta1", "theta2", "theta3", "theta4"};
   bool Resolve(const std::string& path, const std::vector<std::string>& header,
                std::string* error);
 };
 
 bool TactileColumns::Resolve(const std::string& path, const std::vector<std::string>& header,
                              std::string* error) {
-  const auto index = [&](const char* name) {
+  const auto index = [&](const std::string& name) {
     for (std::size_t i = 0; i < header.size(); ++i) {
       if (header[i] == name) return static_cast<int>(i);
     }
     return -1;
   };
   t = index("t");
-  theta1 = index("theta1");
-  theta2 = index("theta2");
+  for (int k = 0; k < contacts; ++k) theta[k] = index(theta_name[k]);
   x = index("x_rl");
   y = index("y_rl");
-  for (const auto& [name, col] :
-       {std::pair<const char*, int>{"t", t}, {"theta1", theta1}, {"theta2", theta2}}) {
+  std::vector<std::pair<std::string, int>> required = {{"t", t}};
+  for (int k = 0; k < contacts; ++k) required.emplace_back(theta_name[k], theta[k]);
+  for (const auto& [name, col] : required) {
     if (col < 0) {
       *error = path + ": missing required column '" + name + "' in the header";
       return false;
@@ -79,9 +83,12 @@ bool ParseTactileRow(const std::string& path, const TactileColumns& columns,
              "; t must be strictly increasing";
     return false;
   }
-  for (const auto& [col, name, value] :
-       {std::tuple<int, const char*, double*>{columns.theta1, "theta1", &sample->theta1},
-        {columns.theta2, "theta2", &sample->theta2}}) {
+  const std::array<double*, kMaxLogContacts> values = {&sample->theta1, &sample->theta2,
+                                                         &sample->theta3, &sample->theta4};
+  for (int k = 0; k < columns.contacts; ++k) {
+    const int col = columns.theta[k];
+    const char* name = columns.theta_name[k].c_str();
+    double* value = values[k];
     if (!cell(col, name, value, &missing)) return false;
     if (!missing && std::abs(*value) > kMaxAbsTheta) {
       *error = where() + "column '" + name + "': " + row.cells[col] +
@@ -115,9 +122,14 @@ namespace {
 // every cell's text first: about twice as fast (1.9e6 rows/s on a 60 000-row
 // log), and a file's text is never held whole. `expected_rows`: room made
 // up front (growing the vector copies it at every doubling).
-bool ReadStream(std::istream* in, const std::string& name, std::size_t expected_rows,
-                TactileLog* log, std::string* error) {
-  TactileLogStream stream(in, name);
+bool ReadStream(std::istream* in, const std::string& name, int contacts,
+                std::size_t expected_rows, TactileLog* log, std::string* error) {
+  if (contacts < 2 || contacts > kMaxLogContacts) {
+    *error = name + ": a log has the readings of 2 to " + std::to_string(kMaxLogContacts) +
+             " arms, not " + std::to_string(contacts);
+    return false;
+  }
+  TactileLogStream stream(in, name, contacts);
   TactileLog parsed;
   parsed.samples.reserve(expected_rows);
   TactileSample sample;
@@ -128,6 +140,7 @@ bool ReadStream(std::istream* in, const std::string& name, std::size_t expected_
     parsed.samples.push_back(sample);
   }
   parsed.has_arm_offset_columns = stream.has_arm_offset_columns();
+  parsed.contacts = contacts;
   *log = std::move(parsed);
   return true;
 }
@@ -135,6 +148,10 @@ bool ReadStream(std::istream* in, const std::string& name, std::size_t expected_
 }  // namespace
 
 bool ReadTactileLog(const std::string& path, TactileLog* log, std::string* error) {
+  return ReadTactileLog(path, 2, log, error);
+}
+
+bool ReadTactileLog(const std::string& path, int contacts, TactileLog* log, std::string* error) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     *error = path + ": cannot open file for reading";
@@ -147,24 +164,31 @@ bool ReadTactileLog(const std::string& path, TactileLog* log, std::string* error
   const std::size_t expected_rows =
       size_error ? 0
                  : static_cast<std::size_t>(std::min<std::uintmax_t>(bytes / 12 + 16, 1u << 22));
-  return ReadStream(&in, path, expected_rows, log, error);
+  return ReadStream(&in, path, contacts, expected_rows, log, error);
 }
 
 bool ReadTactileLog(std::istream* in, const std::string& name, TactileLog* log,
                     std::string* error) {
-  return ReadStream(in, name, 0, log, error);
+  return ReadStream(in, name, 2, 0, log, error);
+}
+
+bool ReadTactileLog(std::istream* in, const std::string& name, int contacts, TactileLog* log,
+                    std::string* error) {
+  return ReadStream(in, name, contacts, 0, log, error);
 }
 
 bool ParseTactileLog(const std::string& text, const std::string& name, TactileLog* log,
                      std::string* error) {
   std::istringstream in(text);
-  return ReadStream(&in, name, text.size() / 12 + 16, log, error);
+  return ReadStream(&in, name, 2, text.size() / 12 + 16, log, error);
 }
 
 // The reader, the header's columns and the previous row (times must increase).
 class TactileLogStream::Impl {
  public:
-  Impl(std::istream* in, const std::string& name) : reader_(in, name) {}
+  Impl(std::istream* in, const std::string& name, int contacts) : reader_(in, name) {
+    columns_.contacts = std::clamp(contacts, 2, kMaxLogContacts);
+  }
 
   bool Next(TactileSample* sample, bool* end, std::string* error) {
     *end = false;
@@ -213,8 +237,8 @@ class TactileLogStream::Impl {
   bool failed_ = false;
 };
 
-TactileLogStream::TactileLogStream(std::istream* in, const std::string& name)
-    : impl_(std::make_unique<Impl>(in, name)) {}
+TactileLogStream::TactileLogStream(std::istream* in, const std::string& name, int contacts)
+    : impl_(std::make_unique<Impl>(in, name, contacts)) {}
 TactileLogStream::~TactileLogStream() = default;
 
 bool TactileLogStream::Next(TactileSample* sample, bool* end, std::string* error) {
@@ -225,11 +249,14 @@ bool TactileLogStream::has_arm_offset_columns() const { return impl_->has_arm_of
 
 std::string FormatTactileLog(const TactileLog& log) {
   using internal::FormatNumber;
-  std::string out = log.has_arm_offset_columns ? "t,theta1,theta2,x_rl,y_rl\n"
-                                               : "t,theta1,theta2\n";
+  const int contacts = std::clamp(log.contacts, 2, kMaxLogContacts);
+  std::string out = "t";
+  for (int k = 0; k < contacts; ++k) out += ",theta" + std::to_string(k + 1);
+  out += log.has_arm_offset_columns ? ",x_rl,y_rl\n" : "\n";
   auto optional = [](double v) { return std::isnan(v) ? std::string() : FormatNumber(v); };
   for (const TactileSample& s : log.samples) {
-    out += FormatNumber(s.t) + "," + optional(s.theta1) + "," + optional(s.theta2);
+    out += FormatNumber(s.t);
+    for (int k = 0; k < contacts; ++k) out += "," + optional(s.theta(k));
     if (log.has_arm_offset_columns) {
       out += "," + optional(s.arm_offset(0)) + "," + optional(s.arm_offset(1));
     }

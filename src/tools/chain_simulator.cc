@@ -4,7 +4,6 @@
 // (model/chain_geometry.h).
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -12,6 +11,7 @@
 #include "Eigen/Dense"
 #include "cradle/simulator.h"
 #include "model/chain_geometry.h"
+#include "model/chain_statics.h"
 #include "tools/simulated_motion.h"
 #include "util/atomic_file.h"
 #include "util/csv.h"
@@ -21,6 +21,8 @@ namespace cradle {
 namespace {
 
 using internal::ChainGeometry;
+using internal::HangingAngles;
+using internal::SolveNewton;
 
 // Stream seeds per contact: those of contacts 1 and 2 are Simulate's.
 constexpr std::uint64_t kWalkSeeds[] = {0x9E3779B97F4A7C15ull, 0xC2B2AE3D27D4EB4Full,
@@ -29,51 +31,6 @@ constexpr std::uint64_t kJerkSeeds[] = {0xA0761D6478BD642Full, 0xE7037ED1A0B428D
                                         0x94D049BB133111EBull, 0x1D8E4E27C47D124Full};
 constexpr std::uint64_t kMoveSeeds[] = {0x8EBC6AF09C88C6E3ull, 0x589965CC75374CC3ull,
                                         0xF1357AEA2E62A9C5ull, 0x9FB21C651E98DF25ull};
-
-// Newton's method on a square system r(z) = 0 with a central-difference
-// Jacobian: the closures are smooth and the previous row's solution is
-// close. False with the reason when the Jacobian's smallest singular value
-// falls below min_singular_value or it does not converge.
-template <typename Residual>
-bool SolveNewton(const Residual& residual, double min_singular_value, Eigen::VectorXd* z,
-                 std::string* problem) {
-  const Eigen::Index n = z->size();
-  Eigen::VectorXd r(n), plus(n), minus(n);
-  for (int iteration = 0; iteration < 50; ++iteration) {
-    residual(*z, &r);
-    Eigen::MatrixXd jacobian(n, n);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double h = 1e-7 * std::max(1.0, std::abs((*z)(i)));
-      Eigen::VectorXd probe = *z;
-      probe(i) += h;
-      residual(probe, &plus);
-      probe(i) -= 2.0 * h;
-      residual(probe, &minus);
-      jacobian.col(i) = (plus - minus) / (2.0 * h);
-    }
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jacobian,
-                                                Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const double smallest = svd.singularValues()(n - 1);
-    if (!(smallest >= min_singular_value)) {
-      std::ostringstream why;
-      why << "a singular configuration (smallest singular value " << smallest
-          << " of the closures' Jacobian, below min_abs_sin " << min_singular_value << ")";
-      *problem = why.str();
-      return false;
-    }
-    const Eigen::VectorXd step = svd.solve(-r);
-    *z += step;
-    if (step.lpNorm<Eigen::Infinity>() < 1e-14 * std::max(1.0, z->lpNorm<Eigen::Infinity>())) {
-      residual(*z, &r);
-      if (r.lpNorm<Eigen::Infinity>() < 1e-11) return true;
-    }
-  }
-  residual(*z, &r);
-  if (r.lpNorm<Eigen::Infinity>() < 1e-11) return true;
-  *problem = "closures that Newton's method does not close (residual " +
-             internal::FormatNumber(r.lpNorm<Eigen::Infinity>()) + ")";
-  return false;
-}
 
 // The driven angles' motion, one contact: the profile's deterministic part,
 // its random walks and rest-and-move part (Simulate's, per contact).
@@ -131,77 +88,6 @@ void RowTimes(const Scenario& scenario, std::vector<double>* times,
     }
     sampled->back()[k] = true;
   }
-}
-
-constexpr double kTwoPi = 4.0 * internal::kHalfPi;
-
-// An angle in [-pi, pi].
-double WrapAngle(double angle) { return std::remainder(angle, kTwoPi); }
-
-// The hanging links' angles (StateLayout::hanging_links() order). A
-// frictionless joint leaves its link hanging along gravity from it (a link
-// before the contacted ones points from its free end to its joint, so
-// against gravity); stiff joints hold their links where, for each joint,
-// the stiffness moment k (phi_(j+1) - phi_j - rest) balances the moment of
-// the weight beyond it (solved by Newton's method from `angles`).
-bool HangingAngles(const Model& model, const ChainGeometry& geometry, const StateLayout& layout,
-                   const std::vector<double>& theta, const std::vector<double>& l,
-                   std::vector<double>* angles, std::string* problem) {
-  const std::vector<int>& hanging = layout.hanging_links();
-  if (hanging.empty()) return true;
-  const ModelChain& chain = model.chain;
-  const Eigen::Vector2d g = chain.gravity;
-  const int last = layout.contact_link(layout.contacts() - 1);
-  bool stiff = false;
-  const bool frictionless_start = angles->empty();
-  if (frictionless_start) angles->resize(hanging.size());
-  for (std::size_t i = 0; i < hanging.size(); ++i) {
-    const int link = hanging[i];
-    // Joint link - 1 carries a link after the contacted ones, joint `link`
-    // one before them.
-    const int joint = link > last ? link - 1 : link;
-    stiff = stiff || chain.joint_stiffness[joint] > 0.0;
-    if (frictionless_start) {
-      (*angles)[i] = link > last ? std::atan2(g(1), g(0)) : std::atan2(-g(1), -g(0));
-    }
-  }
-  if (!stiff) return true;
-  const int n = geometry.links();
-  auto residual = [&](const Eigen::VectorXd& z, Eigen::VectorXd* r) {
-    const std::vector<double> phi = internal::LinkAngles(geometry, theta.data(), z.data());
-    const std::vector<Eigen::Vector2d> joints =
-        internal::JointsFromState(geometry, theta.data(), l.data(), z.data());
-    std::vector<Eigen::Vector2d> com(n);
-    for (int j = 0; j < n; ++j) {
-      const Eigen::Vector2d e = internal::Normal(phi[j]);
-      const Eigen::Vector2d proximal =
-          j > 0 ? joints[j - 1] : Eigen::Vector2d(joints[0] - chain.link_lengths[0] * e);
-      com[j] = proximal + chain.centers_of_mass[j] * e;
-    }
-    for (std::size_t i = 0; i < hanging.size(); ++i) {
-      const int link = hanging[i];
-      const bool after = link > last;
-      const int joint = after ? link - 1 : link;
-      const double bend = WrapAngle(phi[joint + 1] - phi[joint] - chain.joint_rest_angle[joint]);
-      // The stiffness moment on the hanging side: -k bend on link joint + 1,
-      // +k bend on link joint.
-      double moment = (after ? -1.0 : 1.0) * chain.joint_stiffness[joint] * bend;
-      for (int j = after ? link : 0; after ? j < n : j <= link; ++j) {
-        moment += internal::Cross<double>(com[j] - joints[joint], chain.link_masses[j] * g);
-      }
-      (*r)(static_cast<Eigen::Index>(i)) = moment;
-    }
-  };
-  Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(angles->data(),
-                                                         static_cast<Eigen::Index>(angles->size()));
-  if (!SolveNewton(residual, 1e-12, &z, problem)) {
-    *problem = "the hanging links' statics: " + *problem;
-    return false;
-  }
-  for (std::size_t i = 0; i < hanging.size(); ++i) {
-    (*angles)[i] = WrapAngle(z(static_cast<Eigen::Index>(i)));
-  }
-  return true;
 }
 
 }  // namespace

@@ -1,0 +1,42 @@
+// The state file of an object of N links on M arms: the columns its
+// StateLayout names (cradle/state.h), for ground truth and estimates alike.
+//
+//   t, theta1..M, l1..M, theta1_dot..M_dot, l1_dot..M_dot, d1..M,
+//   d1_dot..M_dot, joint{j}_x, joint{j}_y per joint, phi{j} per hanging link
+//
+// (s, rad, m, rad/s, m/s, m, m/s, m in the base frame, rad). An estimate
+// adds `<column>_std` (1 sigma) for each non-t column, then `flags`
+// (StateFlag's bits for contacts 1 and 2, StateLayout::MissingFlag and
+// OutlierFlag for the others). For the paper's object (StateLayout::TwoLink)
+// the text is that of cradle/state_file.h.
+#ifndef CRADLE_CHAIN_STATE_FILE_H_
+#define CRADLE_CHAIN_STATE_FILE_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cradle/export.h"
+#include "cradle/state.h"
+
+namespace cradle {
+
+struct ChainStateTrajectory {
+  StateLayout layout;
+  bool has_std = false;
+  bool has_flags = false;
+  std::vector<double> t;                   // s, per row
+  std::vector<std::vector<double>> value;  // per row, layout.columns() values
+  std::vector<std::vector<double>> std;    // per row, when has_std
+  std::vector<std::uint32_t> flags;        // per row, when has_flags
+};
+
+CRADLE_EXPORT std::string FormatChainStateFile(const ChainStateTrajectory& trajectory);
+// Writes atomically (temporary file, then rename): the whole file or none.
+CRADLE_EXPORT bool WriteChainStateFile(const std::string& path,
+                                       const ChainStateTrajectory& trajectory,
+                                       std::string* error);
+
+}  // namespace cradle
+
+#endif  // CRADLE_CHAIN_STATE_FILE_H_

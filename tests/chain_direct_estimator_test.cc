@@ -1,0 +1,255 @@
+// EstimateChainDirect (cradle/direct_estimator.h): the direct baseline for
+// an object of N links on M arms.
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "cradle/direct_estimator.h"
+#include "cradle/simulator.h"
+#include "gtest/gtest.h"
+#include "model/chain_geometry.h"
+#include "test_util.h"
+
+namespace cradle {
+namespace {
+
+constexpr char kBundledNoise[] =
+    "  noise:\n"
+    "    theta_std: 0.01745\n"
+    "    outlier_fraction: 0.02\n"
+    "    outlier_amplitude: 0.2\n"
+    "    dropout_fraction: 0.05\n";
+
+// A bundled N-link scenario with its noise section replaced by `noise`.
+Scenario WithNoise(const std::string& name, const std::string& noise) {
+  std::string text = testing::ReadText(testing::DataPath(name));
+  const std::size_t at = text.find(kBundledNoise);
+  EXPECT_NE(at, std::string::npos) << name;
+  if (at != std::string::npos) text.replace(at, sizeof(kBundledNoise) - 1, noise);
+  Scenario scenario;
+  std::string error;
+  EXPECT_TRUE(ParseScenarioText(text, name, &scenario, &error)) << error;
+  return scenario;
+}
+
+TactileLog LogOf(const ChainSimulationResult& result) {
+  TactileLog log;
+  log.contacts = result.layout.contacts();
+  for (std::size_t row = 0; row < result.t.size(); ++row) {
+    TactileSample sample;
+    sample.t = result.t[row];
+    double* theta[] = {&sample.theta1, &sample.theta2, &sample.theta3, &sample.theta4};
+    for (int k = 0; k < log.contacts; ++k) *theta[k] = result.theta[row][k];
+    log.samples.push_back(sample);
+  }
+  return log;
+}
+
+ChainSimulationResult Simulated(const Scenario& scenario, unsigned long long seed) {
+  ChainSimulationResult result;
+  std::string error;
+  EXPECT_TRUE(SimulateChain(scenario, seed, &result, &error)) << error;
+  return result;
+}
+
+ChainStateTrajectory Estimated(const Model& model, const TactileLog& log) {
+  ChainStateTrajectory estimate;
+  std::string error;
+  EXPECT_TRUE(EstimateChainDirect(model, log, &estimate, &error)) << error;
+  return estimate;
+}
+
+const char* const kLayouts[] = {"person.yaml", "three_arms.yaml"};
+
+// Noiseless readings of a configuration are its angles: the lengths, the
+// slips, the joints and the hanging links' angles are the truth's (eq. 11
+// per pair is exact for consistent angles), and every column is the
+// truth's in name and order.
+TEST(ChainDirectEstimator, NoiselessReadingsGiveTheTruthsConfiguration) {
+  for (const char* name : kLayouts) {
+    const Scenario scenario = WithNoise(name, "  noise:\n    theta_std: 0.0\n");
+    const ChainSimulationResult truth = Simulated(scenario, 1);
+    const ChainStateTrajectory estimate = Estimated(scenario.model, LogOf(truth));
+    const StateLayout& layout = estimate.layout;
+    ASSERT_EQ(layout.Header(false, false), truth.layout.Header(false, false)) << name;
+    ASSERT_EQ(estimate.t.size(), truth.t.size()) << name;
+    std::vector<int> configuration;
+    for (int k = 0; k < layout.contacts(); ++k) {
+      configuration.push_back(layout.theta_column(k));
+      configuration.push_back(layout.l_column(k));
+      configuration.push_back(layout.d_column(k));
+    }
+    for (int j = 0; j + 1 < layout.links(); ++j) {
+      configuration.push_back(layout.joint_x_column(j));
+      configuration.push_back(layout.joint_y_column(j));
+    }
+    for (std::size_t i = 0; i < layout.hanging_links().size(); ++i) {
+      configuration.push_back(layout.hanging_angle_column(static_cast<int>(i)));
+    }
+    double worst = 0.0;
+    for (std::size_t row = 0; row < truth.t.size(); ++row) {
+      EXPECT_EQ(estimate.flags[row] & StateFlag::kSingular, 0u) << name << " row " << row;
+      for (int col : configuration) {
+        worst = std::max(worst, std::abs(estimate.value[row][col] - truth.truth[row][col]));
+      }
+    }
+    EXPECT_LT(worst, 1e-9) << name;
+  }
+}
+
+// The rates: with one closure per pair of unknowns (the person) l_dot
+// solves eq. 17 at the readings' theta_dot exactly, and on both layouts the
+// backward differences' error shrinks with the step: l_dot's error against
+// the truth at 1 kHz is under a fifth of that at 100 Hz (first order in dt).
+TEST(ChainDirectEstimator, RatesSolveEq17AndConvergeWithTheStep) {
+  for (const char* name : kLayouts) {
+    std::vector<double> rms;
+    for (const char* rate : {"100", "1000"}) {
+      std::string noise = std::string("  noise:\n    theta_std: 0.0\n");
+      Scenario scenario = WithNoise(name, noise);
+      for (SensorTiming& sensor : scenario.chain.sensors) sensor.rate_hz = std::stod(rate);
+      const ChainSimulationResult truth = Simulated(scenario, 1);
+      const ChainStateTrajectory estimate = Estimated(scenario.model, LogOf(truth));
+      const StateLayout& layout = estimate.layout;
+      const internal::ChainGeometry geometry = internal::ChainGeometryOfModel(scenario.model);
+      const int m = layout.contacts();
+      double sum = 0.0, worst_closure_rate = 0.0;
+      std::size_t count = 0;
+      for (std::size_t row = 1; row < truth.t.size(); ++row) {
+        std::vector<internal::ContactMotion<double>> motion(m);
+        for (int k = 0; k < m; ++k) {
+          const std::vector<double>& v = estimate.value[row];
+          motion[k] = {v[layout.theta_column(k)], v[layout.theta_dot_column(k)],
+                       v[layout.l_column(k)], v[layout.l_dot_column(k)]};
+          const double error =
+              v[layout.l_dot_column(k)] - truth.truth[row][layout.l_dot_column(k)];
+          sum += error * error;
+          ++count;
+        }
+        double residual[internal::kMaxClosureRows];
+        for (int k = 0; k + 1 < m; ++k) {
+          const int rows =
+              internal::ClosureRateResidual<double>(geometry, k, motion[k], motion[k + 1], residual);
+          for (int r = 0; r < rows; ++r) {
+            worst_closure_rate = std::max(worst_closure_rate, std::abs(residual[r]));
+          }
+        }
+      }
+      if (std::string(name) == "person.yaml") EXPECT_LT(worst_closure_rate, 1e-12) << rate;
+      rms.push_back(std::sqrt(sum / static_cast<double>(count)));
+    }
+    EXPECT_GT(rms[0], 0.0) << name;
+    EXPECT_LT(rms[1], 0.2 * rms[0]) << name << ": " << rms[0] << " -> " << rms[1];
+  }
+}
+
+// Every _std is theta_std times the norm of the row's derivatives by the
+// readings it uses (this row's, the one before and the reference row's):
+// checked against central differences of the whole estimate, one reading
+// moved at a time.
+TEST(ChainDirectEstimator, StdsAreTheReadingsNoisePropagatedToFirstOrder) {
+  for (const char* name : kLayouts) {
+    const Scenario scenario = WithNoise(name, "  noise:\n    theta_std: 0.01745\n");
+    const TactileLog log = LogOf(Simulated(scenario, 3));
+    const ChainStateTrajectory estimate = Estimated(scenario.model, log);
+    const StateLayout& layout = estimate.layout;
+    const std::size_t row = 200;
+    std::vector<double> variance(layout.columns(), 0.0);
+    constexpr double kStep = 1e-6;
+    for (std::size_t used : {std::size_t{0}, row - 1, row}) {
+      for (int k = 0; k < layout.contacts(); ++k) {
+        std::vector<std::vector<double>> at;
+        for (double step : {kStep, -kStep}) {
+          TactileLog moved = log;
+          double* theta[] = {&moved.samples[used].theta1, &moved.samples[used].theta2,
+                             &moved.samples[used].theta3, &moved.samples[used].theta4};
+          *theta[k] += step;
+          at.push_back(Estimated(scenario.model, moved).value[row]);
+        }
+        for (int col = 0; col < layout.columns(); ++col) {
+          const double derivative = (at[0][col] - at[1][col]) / (2.0 * kStep);
+          variance[col] += scenario.model.theta_std * scenario.model.theta_std * derivative *
+                           derivative;
+        }
+      }
+    }
+    for (int col = 0; col < layout.columns(); ++col) {
+      const double expected = std::sqrt(variance[col]);
+      EXPECT_NEAR(estimate.std[row][col], expected, 1e-5 * expected + 1e-12)
+          << name << " " << layout.column_name(col);
+    }
+    // The rates' std is far above the angles' (a difference over dt).
+    EXPECT_GT(estimate.std[row][layout.theta_dot_column(0)],
+              50.0 * estimate.std[row][layout.theta_column(0)])
+        << name;
+  }
+}
+
+// The std is honest: over 20 noisy logs (Gaussian noise only) the lengths'
+// and the joints' errors, in units of their std, have a mean square within
+// the 95 % band of the runs' chi-square (each run's rows share its draws,
+// so a run counts once: [0.59, 1.59] for 20 runs, widened to [0.5, 1.7]
+// for the joints' two correlated axes).
+TEST(ChainDirectEstimator, ErrorsMatchTheirStd) {
+  for (const char* name : kLayouts) {
+    const Scenario scenario = WithNoise(name, "  noise:\n    theta_std: 0.01745\n");
+    double l_sum = 0.0, joint_sum = 0.0;
+    std::size_t l_count = 0, joint_count = 0;
+    for (unsigned long long seed = 1; seed <= 20; ++seed) {
+      const ChainSimulationResult truth = Simulated(scenario, seed);
+      const ChainStateTrajectory estimate = Estimated(scenario.model, LogOf(truth));
+      const StateLayout& layout = estimate.layout;
+      for (std::size_t row = 0; row < truth.t.size(); ++row) {
+        if (estimate.flags[row] & StateFlag::kSingular) continue;
+        const auto z2 = [&](int col) {
+          const double z = (estimate.value[row][col] - truth.truth[row][col]) /
+                           estimate.std[row][col];
+          return z * z;
+        };
+        for (int k = 0; k < layout.contacts(); ++k, ++l_count) l_sum += z2(layout.l_column(k));
+        for (int j = 0; j + 1 < layout.links(); ++j, joint_count += 2) {
+          joint_sum += z2(layout.joint_x_column(j)) + z2(layout.joint_y_column(j));
+        }
+      }
+    }
+    const double l_nees = l_sum / static_cast<double>(l_count);
+    const double joint_nees = joint_sum / static_cast<double>(joint_count);
+    EXPECT_GT(l_nees, 0.59) << name;
+    EXPECT_LT(l_nees, 1.59) << name;
+    EXPECT_GT(joint_nees, 0.5) << name;
+    EXPECT_LT(joint_nees, 1.7) << name;
+  }
+}
+
+// Missing readings hold the last one and flag the row (contact 3's own
+// bit); a log with fewer theta columns than arms, or one reading of an arm,
+// is refused with the reason, and nothing is returned.
+TEST(ChainDirectEstimator, FlagsMissingReadingsAndRefusesAShortLog) {
+  const Scenario scenario = WithNoise("three_arms.yaml", "  noise:\n    theta_std: 0.0\n");
+  TactileLog log = LogOf(Simulated(scenario, 1));
+  log.samples[10].theta3 = std::nan("");
+  const ChainStateTrajectory estimate = Estimated(scenario.model, log);
+  EXPECT_EQ(estimate.flags[10], StateLayout::MissingFlag(2));
+  EXPECT_EQ(estimate.value[10][estimate.layout.theta_column(2)],
+            log.samples[9].theta3);
+  EXPECT_EQ(estimate.flags[11], 0u);
+
+  ChainStateTrajectory refused;
+  std::string error;
+  TactileLog two = log;
+  two.contacts = 2;
+  EXPECT_FALSE(EstimateChainDirect(scenario.model, two, &refused, &error));
+  EXPECT_EQ(error, "the log has the readings of 2 arms; the model's object rests on 3");
+  TactileLog once = log;
+  for (std::size_t k = 1; k < once.samples.size(); ++k) once.samples[k].theta2 = std::nan("");
+  EXPECT_FALSE(EstimateChainDirect(scenario.model, once, &refused, &error));
+  EXPECT_EQ(error, "the log has fewer than two theta2 readings; a rate needs two");
+  EXPECT_TRUE(refused.t.empty());
+  Model two_link;
+  ASSERT_TRUE(LoadModel(testing::DataPath("sample.yaml"), &two_link, &error)) << error;
+  EXPECT_FALSE(EstimateChainDirect(two_link, log, &refused, &error));
+  EXPECT_NE(error.find("estimated by EstimateDirect"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace cradle
