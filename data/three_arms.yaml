@@ -4,8 +4,8 @@
 # not fixed to first order by the outer angles). Three angles for two degrees of freedom: the motion
 # drives theta1 and theta3, theta2 follows from closure, so the three skins
 # over-determine the object. Sensors: 1 deg Gaussian noise, 2 % outliers,
-# 5 % dropouts, all at 100 Hz; a slow rocking motion. cradle simulates it;
-# it does not yet estimate it.
+# 5 % dropouts, all at 100 Hz; a slow rocking motion. cradle simulates it
+# and estimates it in direct mode only.
 link_lengths: [0.60, 0.40, 0.60]   # m
 contacts:
   - {link: 1, side: 1, radius: 0.10}

@@ -185,16 +185,16 @@ TEST(ChainDirectEstimator, StdsAreTheReadingsNoisePropagatedToFirstOrder) {
   }
 }
 
-// The std is honest: over 20 noisy logs (Gaussian noise only) the lengths'
-// and the joints' errors, in units of their std, have a mean square within
+// The std is honest: over 20 noisy logs (Gaussian noise only) the lengths',
+// the joints' and the held head's errors, in units of their std, have a mean square within
 // the 95 % band of the runs' chi-square (each run's rows share its draws,
 // so a run counts once: [0.59, 1.59] for 20 runs, widened to [0.5, 1.7]
 // for the joints' two correlated axes).
 TEST(ChainDirectEstimator, ErrorsMatchTheirStd) {
   for (const char* name : kLayouts) {
     const Scenario scenario = WithNoise(name, "  noise:\n    theta_std: 0.01745\n");
-    double l_sum = 0.0, joint_sum = 0.0;
-    std::size_t l_count = 0, joint_count = 0;
+    double l_sum = 0.0, joint_sum = 0.0, phi_sum = 0.0;
+    std::size_t l_count = 0, joint_count = 0, phi_count = 0;
     for (unsigned long long seed = 1; seed <= 20; ++seed) {
       const ChainSimulationResult truth = Simulated(scenario, seed);
       const ChainStateTrajectory estimate = Estimated(scenario.model, LogOf(truth));
@@ -210,6 +210,20 @@ TEST(ChainDirectEstimator, ErrorsMatchTheirStd) {
         for (int j = 0; j + 1 < layout.links(); ++j, joint_count += 2) {
           joint_sum += z2(layout.joint_x_column(j)) + z2(layout.joint_y_column(j));
         }
+        // A hanging link held by a stiff joint (the person's head) moves
+        // with the readings; a frictionless one hangs, std 0, exactly.
+        for (std::size_t i = 0; i < layout.hanging_links().size(); ++i) {
+          const int col = layout.hanging_angle_column(static_cast<int>(i));
+          if (estimate.std[row][col] == 0.0) {
+            EXPECT_NEAR(estimate.value[row][col], truth.truth[row][col], 1e-12);
+            continue;
+          }
+          const double z = std::remainder(estimate.value[row][col] - truth.truth[row][col],
+                                          2.0 * 3.14159265358979323846) /
+                           estimate.std[row][col];
+          phi_sum += z * z;
+          ++phi_count;
+        }
       }
     }
     const double l_nees = l_sum / static_cast<double>(l_count);
@@ -218,6 +232,12 @@ TEST(ChainDirectEstimator, ErrorsMatchTheirStd) {
     EXPECT_LT(l_nees, 1.59) << name;
     EXPECT_GT(joint_nees, 0.5) << name;
     EXPECT_LT(joint_nees, 1.7) << name;
+    if (phi_count > 0) {
+      const double phi_nees = phi_sum / static_cast<double>(phi_count);
+      EXPECT_GT(phi_nees, 0.59) << name;
+      EXPECT_LT(phi_nees, 1.59) << name;
+    }
+    EXPECT_EQ(phi_count > 0, std::string(name) == "person.yaml") << name;
   }
 }
 

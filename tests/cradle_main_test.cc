@@ -146,6 +146,15 @@ TEST(CradleTool, SimulatesObjectsOfNLinksAndEstimatesThemDirectly) {
     EXPECT_EQ(direct_header.rfind(truth_header + ",", 0), 0u) << direct_header;
     EXPECT_NE(direct_header.find(",l1_std,"), std::string::npos) << direct_header;
     EXPECT_EQ(direct_header.substr(direct_header.size() - 6), ",flags") << direct_header;
+    // evaluate scores it column by column, by name.
+    ASSERT_EQ(RunTool("evaluate --truth " + truth + " --estimate " + direct, &output), 0)
+        << output;
+    EXPECT_EQ(output.rfind("quantity ", 0), 0u) << output;
+    EXPECT_NE(output.find("\njoints "), std::string::npos) << output;
+    EXPECT_NE(output.find("\njoint2_y "), std::string::npos) << output;
+    EXPECT_NE(output.find("\nl" + std::to_string(std::string(header).size() > 20 ? 3 : 2) + " "),
+              std::string::npos)
+        << output;
     EXPECT_NE(RunTool("estimate --model " + testing::DataPath(name) + " --log " + log +
                           " --out " + dir + "/forces_out.csv --mode direct --forces " + dir +
                           "/f.csv",

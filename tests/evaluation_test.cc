@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "gtest/gtest.h"
+#include "test_util.h"
 
 namespace cradle {
 namespace {
@@ -241,6 +243,59 @@ TEST(EvaluateSlipEvents, MinimumDurationDecidesWhatIsScored) {
   EXPECT_FALSE(EvaluateSlipEvents(truth, {}, 10.0, options, &report, &error));
   EXPECT_FALSE(EvaluateSlipEvents(truth, {}, std::nan(""), SlipEventEvaluationOptions(), &report,
                                   &error));
+}
+
+}  // namespace
+}  // namespace cradle
+
+namespace cradle {
+namespace {
+
+// An object of N links: every truth column scored by name, grouped over the
+// contacts (joints, hanging links); a hanging link's direction the short
+// way round; a column the estimate lacks named.
+TEST(EvaluateChainStateFiles, ScoresEveryColumnByName) {
+  const std::string dir = testing::ScratchDir();
+  const std::string truth = dir + "/truth.csv", estimate = dir + "/estimate.csv";
+  testing::WriteText(truth,
+                     "t,theta1,theta2,l1,l2,joint1_x,joint1_y,phi3\n"
+                     "0,1,2,0.1,0.2,0,0,3.14\n"
+                     "0.01,1,2,0.1,0.2,0,0,-3.14\n");
+  testing::WriteText(estimate,
+                     "t,theta1,theta2,l1,l2,joint1_x,joint1_y,phi3,theta1_std,theta2_std,"
+                     "l1_std,l2_std,joint1_x_std,joint1_y_std,phi3_std,flags\n"
+                     "0,1.1,2,0.1,0.2,0,0.003,-3.14,0.1,1,1,1,1,0.001,0.01,0\n"
+                     "0.01,0.9,2,0.1,0.2,0,0.004,3.14,0.1,1,1,1,1,0.001,0.01,0\n");
+  EXPECT_TRUE(IsChainStateFile(truth));
+  EXPECT_FALSE(IsChainStateFile(testing::DataPath("sample_truth.csv")));
+  EvaluationReport report;
+  std::string error;
+  ASSERT_TRUE(EvaluateChainStateFiles(truth, estimate, &report, &error)) << error;
+  ASSERT_EQ(report.columns.size(), 7u);
+  EXPECT_EQ(report.columns[0].name, "theta1");
+  EXPECT_NEAR(report.columns[0].rmse, 0.1, 1e-12);
+  EXPECT_NEAR(report.columns[0].mean_nees, 1.0, 1e-12);
+  ASSERT_EQ(report.groups.size(), 4u);
+  EXPECT_EQ(report.groups[0].name, "theta");
+  EXPECT_EQ(report.groups[0].count, 4);
+  EXPECT_EQ(report.groups[2].name, "joints");
+  EXPECT_NEAR(report.groups[2].rmse, std::sqrt((9e-6 + 16e-6) / 4.0), 1e-12);
+  EXPECT_NEAR(report.groups[2].mean_nees, (9.0 + 16.0) / 4.0, 1e-9);
+  EXPECT_EQ(report.groups[3].name, "phi");
+  const double wrapped = 2.0 * 3.14159265358979323846 - 6.28;
+  EXPECT_NEAR(report.groups[3].rmse, wrapped, 1e-12);
+
+  testing::WriteText(estimate, "t,theta1,theta2,l1,l2,joint1_x,joint1_y\n0,1,2,0.1,0.2,0,0\n"
+                               "0.01,1,2,0.1,0.2,0,0\n");
+  EXPECT_FALSE(EvaluateChainStateFiles(truth, estimate, &report, &error));
+  EXPECT_EQ(error, estimate + ": missing column 'phi3' that " + truth + " has");
+  testing::WriteText(estimate, "t,theta1,theta2,l1,l2,joint1_x,joint1_y,phi3\n0,1,2,0.1,0.2,0,0,x\n"
+                               "0.01,1,2,0.1,0.2,0,0,0\n");
+  EXPECT_FALSE(EvaluateChainStateFiles(truth, estimate, &report, &error));
+  EXPECT_EQ(error.rfind(estimate + ":2: column 'phi3' (8): ", 0), 0u) << error;
+  testing::WriteText(estimate, "t,theta1,theta2,l1,l2,joint1_x,joint1_y,phi3\n0,1,2,0.1,0.2,0,0,0\n");
+  EXPECT_FALSE(EvaluateChainStateFiles(truth, estimate, &report, &error));
+  EXPECT_NE(error.find("the truth has 2 rows, the estimate 1"), std::string::npos) << error;
 }
 
 }  // namespace

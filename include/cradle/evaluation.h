@@ -41,6 +41,22 @@ struct CRADLE_TOOLS_EXPORT EvaluationReport {
 CRADLE_TOOLS_EXPORT bool Evaluate(const StateTrajectory& truth, const StateTrajectory& estimate,
                                   EvaluationReport* report, std::string* error);
 
+// --- Objects of N links on M arms (cradle/chain_state_file.h) ------------------
+
+// Whether a state file's header names the joints of an object of N links
+// (`joint1_x`) rather than the paper's p3; false when it cannot be read.
+CRADLE_TOOLS_EXPORT bool IsChainStateFile(const std::string& path);
+// Every column of the truth's file (but t) scored in the estimate's, by
+// name, its `_std` where the estimate has one: `columns` in the truth's
+// order, `groups` every contact (or joint, or hanging link) together, in
+// the file's order: theta, l, theta_dot, l_dot, d, d_dot, joints (x and y),
+// phi. Rows are
+// matched as Evaluate's; a truth column the estimate lacks is an error
+// naming it, as is a cell that is not a number (file, line, column).
+CRADLE_TOOLS_EXPORT bool EvaluateChainStateFiles(const std::string& truth_path,
+                                                 const std::string& estimate_path,
+                                                 EvaluationReport* report, std::string* error);
+
 // --- Contact forces (force files: force_file.h) ------------------------------
 
 struct CRADLE_TOOLS_EXPORT ForceEvaluationReport {

@@ -535,6 +535,21 @@ int RunEvaluate(const EvaluateArgs& args) {
   if (!event_options.IsValid(&error)) {
     return UsageError("--min-episode-duration: " + error, "evaluate");
   }
+  if (cradle::IsChainStateFile(args.truth)) {
+    // An object of N links: its columns by name (no force or event files yet).
+    if (!args.forces.empty() || !args.events.empty()) {
+      return UsageError(std::string(args.forces.empty() ? "--events-truth" : "--forces-truth") +
+                            " is for the paper's two-link object, not yet for an object of N "
+                            "links (" + args.truth + ")",
+                        "evaluate");
+    }
+    cradle::EvaluationReport report;
+    if (!cradle::EvaluateChainStateFiles(args.truth, args.estimate, &report, &error)) {
+      return Fail(error);
+    }
+    std::cout << (args.json ? report.Json() : report.Table());
+    return 0;
+  }
   cradle::StateTrajectory truth, estimate;
   if (!cradle::ReadStateFile(args.truth, &truth, &error)) return Fail(error);
   if (!cradle::ReadStateFile(args.estimate, &estimate, &error)) return Fail(error);
@@ -798,6 +813,8 @@ int main(int argc, char** argv) {
       "theta (rad), l (m), theta_dot (rad/s), l_dot (m/s), slip d (m), d_dot (m/s), joint p3x,\n"
       "p3y (m), each with its 1-sigma '_std', then 'flags'. --window is for online and\n"
       "fixed-lag only; one longer than the log keeps every sample (a warning says so).\n"
+      "A model of N links on M arms ('contacts:') is estimated in --mode direct only: its\n"
+      "log has theta1..thetaM, its estimate the columns of its truth (docs/formats.md).\n"
       "Batch solves a log longer than estimator.batch_segment_samples (10000) in overlapping\n"
       "segments on every core, equal to one whole-log solve to 1 % of the std (the summary\n"
       "gives the segments and how closely they joined).\n"

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <initializer_list>
 #include <sstream>
 
@@ -11,6 +12,8 @@
 
 namespace cradle {
 namespace {
+
+constexpr double kPi = 3.14159265358979323846;
 
 std::string Fixed(double v, const char* format) {
   if (std::isnan(v)) return "-";
@@ -27,14 +30,19 @@ std::string JsonNumber(double v) {
 // Measure's conventions.
 class MetricsSum {
  public:
-  explicit MetricsSum(std::string name) { m_.name = std::move(name); }
+  // `direction`: an angle given in [-pi, pi] (a hanging link's phi), whose
+  // error is taken the short way round.
+  explicit MetricsSum(std::string name, bool direction = false) : direction_(direction) {
+    m_.name = std::move(name);
+  }
   void Add(double value, double sigma, double reference) {
     if (!std::isfinite(value)) {
       ++m_.non_finite;
       return;
     }
     if (!std::isfinite(reference)) return;
-    const double error = value - reference;
+    const double error =
+        direction_ ? std::remainder(value - reference, 2.0 * kPi) : value - reference;
     sum_squared_ += error * error;
     ++m_.count;
     if (!std::isfinite(sigma)) {
@@ -58,6 +66,7 @@ class MetricsSum {
 
  private:
   ErrorMetrics m_;
+  bool direction_ = false;
   double sum_squared_ = 0.0, sum_nees_ = 0.0;
   int inside_ = 0;
 };
@@ -183,6 +192,130 @@ std::string EvaluationReport::Json() const {
   MetricsJson("columns", columns, &out);
   out << "\n}\n";
   return out.str();
+}
+
+namespace {
+
+// A state file's columns by name: the values of each, per row.
+struct NamedColumns {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;  // per row, names.size() values
+  int Index(const std::string& name) const {
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == name) return static_cast<int>(i);
+    }
+    return -1;
+  }
+};
+
+bool ReadNamedColumns(const std::string& path, NamedColumns* out, std::string* error) {
+  internal::CsvTable table;
+  if (!internal::ReadCsv(path, &table, error)) return false;
+  if (table.ColumnIndex("t") != 0) {
+    *error = path + ": the state file's first column must be 't'";
+    return false;
+  }
+  if (table.rows.empty()) {
+    *error = path + ": no data rows after the header";
+    return false;
+  }
+  NamedColumns parsed;
+  parsed.names = table.header;
+  for (const internal::CsvTable::Row& row : table.rows) {
+    std::vector<double> values(table.header.size());
+    for (std::size_t col = 0; col < values.size(); ++col) {
+      bool missing = false;
+      std::string problem;
+      if (!internal::ParseCell(row.cells[col], &values[col], &missing, &problem)) {
+        *error = path + ":" + std::to_string(row.line) + ": column '" + table.header[col] +
+                 "' (" + std::to_string(col + 1) + "): " + problem;
+        return false;
+      }
+    }
+    parsed.rows.push_back(std::move(values));
+  }
+  *out = std::move(parsed);
+  return true;
+}
+
+// A column's group: its name without the contact's or joint's number
+// (theta2_dot: theta_dot; joint3_x: joints; phi4: phi).
+std::string GroupOf(const std::string& name) {
+  if (name.rfind("joint", 0) == 0) return "joints";
+  std::string group;
+  for (char c : name) {
+    if (c < '0' || c > '9') group += c;
+  }
+  return group;
+}
+
+}  // namespace
+
+bool IsChainStateFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string header;
+  while (std::getline(in, header)) {
+    if (!header.empty() && header[0] != '#') break;
+  }
+  const std::string needle = "joint1_x";
+  for (std::size_t at = header.find(needle); at != std::string::npos;
+       at = header.find(needle, at + 1)) {
+    const bool starts = at == 0 || header[at - 1] == ',';
+    const std::size_t end = at + needle.size();
+    const bool ends = end == header.size() || header[end] == ',' || header[end] == '\r';
+    if (starts && ends) return true;
+  }
+  return false;
+}
+
+bool EvaluateChainStateFiles(const std::string& truth_path, const std::string& estimate_path,
+                             EvaluationReport* report, std::string* error) {
+  NamedColumns truth, estimate;
+  if (!ReadNamedColumns(truth_path, &truth, error) ||
+      !ReadNamedColumns(estimate_path, &estimate, error)) {
+    return false;
+  }
+  if (!RowsMatch(truth.rows.size(), estimate.rows.size(),
+                 [&](std::size_t k, double* t_truth, double* t_estimate) {
+                   *t_truth = truth.rows[k][0];
+                   *t_estimate = estimate.rows[k][0];
+                 },
+                 error)) {
+    *error = estimate_path + " against " + truth_path + ": " + *error;
+    return false;
+  }
+  EvaluationReport out;
+  std::vector<std::string> group_names;
+  std::vector<MetricsSum> groups;
+  for (std::size_t col = 1; col < truth.names.size(); ++col) {
+    const std::string& name = truth.names[col];
+    if (name == "flags" || (name.size() > 4 && name.compare(name.size() - 4, 4, "_std") == 0)) {
+      continue;
+    }
+    const int value = estimate.Index(name), sigma = estimate.Index(name + "_std");
+    if (value < 0) {
+      *error = estimate_path + ": missing column '" + name + "' that " + truth_path + " has";
+      return false;
+    }
+    const std::string group = GroupOf(name);
+    std::size_t g = 0;
+    while (g < group_names.size() && group_names[g] != group) ++g;
+    const bool direction = group == "phi";
+    if (g == group_names.size()) {
+      group_names.push_back(group);
+      groups.emplace_back(group, direction);
+    }
+    MetricsSum sum(name, direction);
+    for (std::size_t k = 0; k < truth.rows.size(); ++k) {
+      const double s = sigma >= 0 ? estimate.rows[k][sigma] : 0.0;
+      sum.Add(estimate.rows[k][value], s, truth.rows[k][col]);
+      groups[g].Add(estimate.rows[k][value], s, truth.rows[k][col]);
+    }
+    out.columns.push_back(sum.Result());
+  }
+  for (const MetricsSum& g : groups) out.groups.push_back(g.Result());
+  *report = std::move(out);
+  return true;
 }
 
 bool EvaluateForces(const ForceFile& truth, const ForceFile& estimate,
