@@ -135,7 +135,9 @@ TEST(ChainDirectEstimator, RatesSolveEq17AndConvergeWithTheStep) {
           }
         }
       }
-      if (std::string(name) == "person.yaml") EXPECT_LT(worst_closure_rate, 1e-12) << rate;
+      if (std::string(name) == "person.yaml") {
+        EXPECT_LT(worst_closure_rate, 1e-12) << rate;
+      }
       rms.push_back(std::sqrt(sum / static_cast<double>(count)));
     }
     EXPECT_GT(rms[0], 0.0) << name;

@@ -111,9 +111,10 @@ TEST(CradleTool, SimulateEstimateEvaluate) {
 
 // Objects of N links: the bundled person and three-arm object simulate and
 // are estimated in direct mode (the truth's columns, each with its _std,
-// then flags); the window modes refuse them, naming the model's line, with
-// a non-zero exit and no output file.
-TEST(CradleTool, SimulatesObjectsOfNLinksAndEstimatesThemDirectly) {
+// then flags), the person in every mode; the window modes refuse the
+// three-arm object, naming the model's line, with a non-zero exit and no
+// output file.
+TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
   const std::string dir = testing::ScratchDir();
   std::string output;
   // Each file's name, its log's header and the line of its `contacts:`.
@@ -164,17 +165,38 @@ TEST(CradleTool, SimulatesObjectsOfNLinksAndEstimatesThemDirectly) {
         << output;
     EXPECT_FALSE(std::filesystem::exists(dir + "/forces_out.csv"));
     EXPECT_FALSE(std::filesystem::exists(dir + "/f.csv"));
+    EXPECT_NE(RunTool("plot --model " + testing::DataPath(name) + " --truth " + truth +
+                          " --out " + dir + "/figures_" + name,
+                      &output),
+              0);
+    EXPECT_NE(output.find(testing::DataPath(name) + line + "plot draws the paper's two-link "
+                          "object"),
+              std::string::npos)
+        << output;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/figures_" + name));
+    // The window modes: the person's contacted part is the paper's object;
+    // the three-arm object is refused, naming its line.
+    const bool person = std::string(name) == "person.yaml";
     for (const char* mode : {"online", "fixed-lag", "batch"}) {
       const std::string out = dir + "/" + name + "." + mode + ".csv";
-      EXPECT_NE(RunTool("estimate --model " + testing::DataPath(name) + " --log " + log +
-                            " --out " + out + " --mode " + mode,
-                        &output),
-                0)
-          << mode;
+      const int code = RunTool("estimate --model " + testing::DataPath(name) + " --log " + log +
+                                   " --out " + out + " --mode " + mode,
+                               &output);
+      if (person) {
+        ASSERT_EQ(code, 0) << mode << ": " << output;
+        EXPECT_NE(output.find(std::string("cradle: ") + mode + " estimate of 501 rows of an "
+                              "object of 4 links on 2 arms written to "),
+                  std::string::npos)
+            << output;
+        EXPECT_EQ(testing::ReadText(out).substr(0, direct_header.size() + 1),
+                  direct_header + "\n")
+            << mode;
+        continue;
+      }
+      EXPECT_NE(code, 0) << mode;
       EXPECT_NE(output.find(testing::DataPath(name) + line + "objects of "), std::string::npos)
           << output;
-      EXPECT_NE(output.find("are estimated only by the direct baseline for now"),
-                std::string::npos)
+      EXPECT_NE(output.find("are estimated by --mode direct only for now"), std::string::npos)
           << output;
       EXPECT_FALSE(std::filesystem::exists(out)) << out;
     }

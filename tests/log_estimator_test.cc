@@ -439,10 +439,9 @@ TEST(LogEstimator, OfflineModesStayOnTheAnglesOfTheAsynchronousSample) {
 }
 
 
-// An object of N links on M arms is estimated by EstimateChainDirect only:
-// every mode of EstimateLog (whose trajectory is the paper's object's) and
-// the online API refuse it with the model's file and line, and write
-// nothing.
+// An object of N links on M arms is EstimateChainLog's: every mode of
+// EstimateLog (whose trajectory is the paper's object's) and the online API
+// refuse it with the model's file and line, and write nothing.
 TEST(LogEstimator, EveryModeRefusesAnObjectOfNLinks) {
   Model model;
   std::string error;
@@ -456,9 +455,9 @@ TEST(LogEstimator, EveryModeRefusesAnObjectOfNLinks) {
     log.samples.push_back(sample);
   }
   const std::string refusal = testing::DataPath("person.yaml") +
-                              ":9: objects of 4 links on 2 arms are estimated only by the "
-                              "direct baseline for now (cradle estimate --mode direct; "
-                              "EstimateChainDirect in the library)";
+                              ":9: objects of 4 links on 2 arms are estimated by cradle "
+                              "estimate and EstimateChainLog; the paper's object's API "
+                              "(EstimateLog, WindowEstimator, Python) does not take them";
   for (EstimationMode mode : {EstimationMode::kDirect, EstimationMode::kOnline,
                               EstimationMode::kFixedLag, EstimationMode::kBatch}) {
     StateTrajectory estimate;

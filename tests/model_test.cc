@@ -494,9 +494,9 @@ TEST(ModelChain, TheEstimatorsRefuseItNamingTheFileAndLine) {
   ASSERT_TRUE(ParseModelText(kPerson, "person.yaml", &model, &error)) << error;
   EXPECT_TRUE(model.IsValid(&error)) << error;
   EXPECT_FALSE(model.IsEstimable(&error));
-  EXPECT_EQ(error, "person.yaml:2: objects of 4 links on 2 arms are estimated only by the "
-                   "direct baseline for now (cradle estimate --mode direct; EstimateChainDirect "
-                   "in the library)");
+  EXPECT_EQ(error, "person.yaml:2: objects of 4 links on 2 arms are estimated by cradle "
+                   "estimate and EstimateChainLog; the paper's object's API (EstimateLog, "
+                   "WindowEstimator, Python) does not take them");
 }
 
 TEST(ModelChain, RefusesOneLink) {

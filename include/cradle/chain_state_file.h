@@ -31,7 +31,17 @@ struct ChainStateTrajectory {
   std::vector<std::uint32_t> flags;        // per row, when has_flags
 };
 
+// One row, for output written row by row (online).
+struct ChainStateRow {
+  double t = 0.0;
+  std::vector<double> value, std;  // layout.columns() each
+  std::uint32_t flags = 0;
+};
+
 CRADLE_EXPORT std::string FormatChainStateFile(const ChainStateTrajectory& trajectory);
+// What FormatChainStateFile writes for one row, appended to `out`.
+CRADLE_EXPORT void AppendChainStateRow(const ChainStateRow& row, bool has_std, bool has_flags,
+                                       std::string* out);
 // Writes atomically (temporary file, then rename): the whole file or none.
 CRADLE_EXPORT bool WriteChainStateFile(const std::string& path,
                                        const ChainStateTrajectory& trajectory,

@@ -6,6 +6,8 @@
 #include <functional>
 #include <string>
 
+#include "cradle/chain_state_file.h"
+#include "cradle/direct_estimator.h"
 #include "cradle/estimation_report.h"
 #include "cradle/estimator_options.h"
 #include "cradle/export.h"
@@ -69,6 +71,33 @@ CRADLE_EXPORT bool EstimateOnlineStream(const Model& model, const EstimatorOptio
                                         const SampleSource& next, const RowSink& row,
                                         LogEstimationReport* report, std::string* error,
                                         const RowStateObserver& observer = RowStateObserver());
+
+// An object of N links on M arms (a model with `contacts:`) in `mode`:
+// direct by EstimateChainDirect (any layout). The other modes take a layout
+// whose contacted part is the paper's object: two adjacent links, contact 1
+// on the nearer one with side +1, contact 2 with side -1, both arms of one
+// radius (the bundled person); others are refused naming the model's line.
+// That part is estimated as the paper's object is (EstimateLog with arm 2's
+// offset and the two contacted links' lengths): its twelve columns and
+// flags are that estimate's, and the joints and the hanging links' angles
+// (from statics, chain_statics.h) follow from its theta and l, their std
+// from the row's full covariance. The log's theta columns: 2 (M for
+// direct). Forces and the calibration tolerances are not yet available for
+// such objects (the tolerances are refused).
+CRADLE_EXPORT bool EstimateChainLog(const Model& model, const TactileLog& log,
+                                    EstimationMode mode, const EstimatorOptions& options,
+                                    ChainStateTrajectory* estimate, LogEstimationReport* report,
+                                    std::string* error,
+                                    const ProgressCallback& progress = ProgressCallback());
+
+// The online mode of EstimateChainLog on a log that arrives row by row, as
+// EstimateOnlineStream: `row` gets each row as soon as it is computed;
+// `layout` (optional) is set before the first row.
+using ChainRowSink = std::function<bool(const ChainStateRow& row, std::string* error)>;
+CRADLE_EXPORT bool EstimateChainOnlineStream(const Model& model, const EstimatorOptions& options,
+                                             const SampleSource& next, const ChainRowSink& row,
+                                             StateLayout* layout, LogEstimationReport* report,
+                                             std::string* error);
 
 }  // namespace cradle
 

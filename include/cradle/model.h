@@ -56,8 +56,9 @@ namespace cradle {
 //     joint_rest_angle: [0, 0, 0] # rad, joint j: phi_(j+1) - phi_j at rest
 // `side` is which way along the contact's tangent the link runs to the
 // joint l measures to (chain_geometry.h; the paper's link 1: +1, link 2:
-// -1). Such a model can be simulated (scenario.h); the estimators refuse it
-// (Model::IsEstimable), even for two links: the paper's object is the one
+// -1). Such a model is simulated (scenario.h) and estimated by
+// EstimateChainLog (log_estimator.h); the paper's object's estimators refuse
+// it (Model::IsEstimable), even for two links: the paper's object is the one
 // given by arm_radius and arm_offset.
 // A scenario file (cradle simulate) is also a model file: the loader accepts
 // and ignores its `simulation` section.
@@ -127,8 +128,10 @@ struct CRADLE_EXPORT Model {
   bool is_chain() const { return !chain.link_lengths.empty(); }
   // How the contacts sit on the links (the paper's object when !is_chain()).
   ObjectTopology topology() const;
-  // Whether the estimators take this model: the paper's object only, for
-  // now. False with a message naming the file and line of `contacts:`.
+  // Whether the paper's object's estimators (EstimateLog, WindowEstimator,
+  // EstimateDirect) take this model: false for an object of N links on M
+  // arms (EstimateChainLog's), with a message naming the file and line of
+  // `contacts:`.
   bool IsEstimable(std::string* error) const;
 
   // The arms and links as contact_forces.h takes them.

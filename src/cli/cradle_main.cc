@@ -368,9 +368,11 @@ int RunOnlineStream(const EstimateArgs& args, const cradle::Model& model,
   return 0;
 }
 
-// An object of N links on M arms, estimated by the direct baseline: its
-// own state file (cradle/chain_state_file.h).
-int RunChainDirectEstimate(const EstimateArgs& args, const cradle::Model& model) {
+// An object of N links on M arms: its own state file
+// (cradle/chain_state_file.h), every mode through EstimateChainLog (online
+// row by row, as for the paper's object).
+int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
+                     const cradle::EstimatorOptions& options, cradle::EstimationMode mode) {
   if (!args.forces.empty() || !args.events.empty()) {
     return UsageError(std::string(args.forces.empty() ? "--events" : "--forces") +
                           " is for the paper's two-link object, not yet for an object of " +
@@ -379,21 +381,71 @@ int RunChainDirectEstimate(const EstimateArgs& args, const cradle::Model& model)
                       "estimate");
   }
   const int contacts = model.chain.contact_count();
-  cradle::TactileLog log;
+  const std::string log_name = args.log == "-" ? "stdin" : args.log;
   std::string error;
-  const bool read = args.log == "-"
-                        ? cradle::ReadTactileLog(&std::cin, "stdin", contacts, &log, &error)
-                        : cradle::ReadTactileLog(args.log, contacts, &log, &error);
-  if (!read) return Fail(error);
-  cradle::ChainStateTrajectory estimate;
-  if (!cradle::EstimateChainDirect(model, log, &estimate, &error)) {
-    return Fail(args.log + ": " + error);
+  cradle::LogEstimationReport report;
+  std::size_t rows = 0;
+  if (mode == cradle::EstimationMode::kOnline) {
+    cradle::StateLayout layout;
+    if (!cradle::StateLayout::Create(model.topology(), &layout, &error)) {
+      return Fail(args.model + ": " + error);
+    }
+    std::ifstream log_file;
+    std::istream* log_in = &std::cin;
+    if (args.log != "-") {
+      log_file.open(args.log, std::ios::binary);
+      if (!log_file) return Fail(args.log + ": cannot open file for reading");
+      log_in = &log_file;
+    }
+    cradle::internal::OutputStream out;
+    if (!out.Open(args.out, &error) || !out.Write(layout.Header(true, true) + "\n", &error)) {
+      return Fail(error);
+    }
+    cradle::TactileLogStream stream(log_in, log_name, contacts);
+    const cradle::SampleSource next = [&](cradle::TactileSample* sample, bool* end,
+                                          std::string* problem) {
+      return stream.Next(sample, end, problem);
+    };
+    std::string text;
+    bool write_failed = false;
+    const cradle::ChainRowSink sink = [&](const cradle::ChainStateRow& row, std::string* problem) {
+      text.clear();
+      cradle::AppendChainStateRow(row, true, true, &text);
+      ++rows;
+      write_failed = !out.Write(text, problem);
+      return !write_failed;
+    };
+    if (!cradle::EstimateChainOnlineStream(model, options, next, sink, nullptr, &report,
+                                           &error)) {
+      if (write_failed || error.compare(0, log_name.size(), log_name) == 0 ||
+          error.compare(0, model.chain.where.size(), model.chain.where) == 0) {
+        return Fail(error);
+      }
+      return Fail(log_name + ": " + error);
+    }
+    if (!out.Commit(&error)) return Fail(error);
+  } else {
+    cradle::TactileLog log;
+    const bool read = args.log == "-"
+                          ? cradle::ReadTactileLog(&std::cin, "stdin", contacts, &log, &error)
+                          : cradle::ReadTactileLog(args.log, contacts, &log, &error);
+    if (!read) return Fail(error);
+    cradle::ChainStateTrajectory estimate;
+    if (!cradle::EstimateChainLog(model, log, mode, options, &estimate, &report, &error)) {
+      if (error.compare(0, model.chain.where.size(), model.chain.where) == 0) return Fail(error);
+      return Fail(args.log + ": " + error);
+    }
+    if (!cradle::WriteChainStateFile(args.out, estimate, &error)) return Fail(error);
+    rows = estimate.t.size();
   }
-  if (!cradle::WriteChainStateFile(args.out, estimate, &error)) return Fail(error);
+  for (const std::string& warning : report.theta_std_warnings) Warn(log_name + ": " + warning);
+  for (const std::string& warning : report.warnings) Warn(log_name + ": " + warning);
   if (!args.quiet) {
-    std::cerr << "cradle: direct estimate of " << estimate.t.size() << " rows of an object of "
+    std::cerr << "cradle: " << args.mode << " estimate of " << rows << " rows of an object of "
               << model.chain.links() << " links on " << contacts << " arms written to "
-              << Shown(args.out) << "\n";
+              << Shown(args.out);
+    if (mode != cradle::EstimationMode::kDirect) std::cerr << " (" << report.BriefReport() << ")";
+    std::cerr << "\n";
   }
   return 0;
 }
@@ -423,10 +475,11 @@ int RunEstimate(const EstimateArgs& args) {
   std::string error;
   cradle::EstimatorOptions options;
   if (!cradle::LoadModel(args.model, &model, &options, &error)) return Fail(error);
-  if (model.is_chain() && mode == cradle::EstimationMode::kDirect) {
-    return RunChainDirectEstimate(args, model);
+  if (model.is_chain()) {
+    if (args.window_given) options.window.size = args.window;
+    if (!options.IsValid(&error)) return Fail(args.model + ": " + error);
+    return RunChainEstimate(args, model, options, mode);
   }
-  if (!model.IsEstimable(&error)) return Fail(error);
   if (!args.forces.empty() && !model.has_object) {
     return UsageError("--forces needs the model's 'object:' section (link_masses, optionally "
                       "centers_of_mass, gravity, friction), which " + args.model +
@@ -650,7 +703,11 @@ int RunPlot(const PlotArgs& args) {
   cradle::Model model;
   std::string error;
   if (!cradle::LoadModel(args.model, &model, &error)) return Fail(error);
-  if (!model.IsEstimable(&error)) return Fail(error);
+  if (model.is_chain()) {
+    return Fail(model.chain.where + "plot draws the paper's two-link object; objects of " +
+                std::to_string(model.chain.links()) + " links on " +
+                std::to_string(model.chain.contact_count()) + " arms not yet");
+  }
   cradle::StateTrajectory truth;
   if (!args.truth.empty() && !cradle::ReadStateFile(args.truth, &truth, &error)) {
     return Fail(error);

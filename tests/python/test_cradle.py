@@ -110,13 +110,13 @@ class EstimateTest(unittest.TestCase):
                                 tool_estimate(MODEL, LOG, "direct"))
 
     def test_objects_of_n_links_are_refused(self):
-        # Estimated by the tool's direct mode only: every mode here, the
-        # online estimator and estimate_files refuse the model, naming the
-        # line of `contacts:`.
+        # Estimated by the tool (EstimateChainLog), not yet from Python:
+        # every mode here, the online estimator and estimate_files refuse
+        # the model, naming the line of `contacts:`.
         person = os.path.join(DATA, "person.yaml")
         model = cradle.load_model(person)
         log = cradle.read_log(LOG)
-        refusal = re.escape(person) + r":9: objects of 4 links on 2 arms are estimated only by the direct baseline"
+        refusal = re.escape(person) + r":9: objects of 4 links on 2 arms are estimated by cradle estimate and EstimateChainLog"
         for mode in ("batch", "online", "fixed-lag", "direct"):
             with self.assertRaisesRegex(ValueError, refusal):
                 cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode=mode)

@@ -1,0 +1,277 @@
+// An object of N links on M arms in every mode (EstimateChainLog,
+// EstimateChainOnlineStream). Direct solves every layout on its own
+// (chain_direct_estimator.cc). The window estimators take a layout whose
+// contacted part is the paper's object: two adjacent links on two arms of
+// one radius, contact 1 on the nearer link, both lengths to the joint they
+// share (chain_geometry.h's rule gives exactly that for sides +1, -1). The
+// hanging links never change the contact kinematics (multi-link design
+// note), so that part's estimate is the object's: the state, its
+// covariance and every flag are the paper's solve's, and the joints and
+// hanging links are functions of (theta, l) with their std from the row's
+// covariance.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ceres/jet.h"
+#include "cradle/log_estimator.h"
+#include "model/chain_geometry.h"
+#include "model/chain_statics.h"
+
+namespace cradle {
+namespace {
+
+using internal::ChainGeometry;
+
+// The entries of the paper's state the joints and hanging links depend on.
+constexpr int kConfigurationEntries = 4;  // theta1, theta2, l1, l2
+using Jet = ceres::Jet<double, kConfigurationEntries>;
+constexpr int kConfigurationIndex[kConfigurationEntries] = {
+    StateIndex::kTheta, StateIndex::kTheta + 1, StateIndex::kL, StateIndex::kL + 1};
+
+// The paper's object that `model`'s contacted part is; false with why not.
+bool ContactedPairModel(const Model& model, Model* pair, std::string* why) {
+  const ModelChain& chain = model.chain;
+  const std::string name = "objects of " + std::to_string(chain.links()) + " links on " +
+                           std::to_string(chain.contact_count()) + " arms";
+  const std::string only = " are estimated by --mode direct only for now (the window "
+                           "estimators take two adjacent contacted links";
+  if (chain.contact_count() != 2) {
+    *why = chain.where + name + only + ", each on its own arm)";
+    return false;
+  }
+  const ModelContact& first = chain.contacts[0];
+  const ModelContact& second = chain.contacts[1];
+  if (second.link != first.link + 1 || first.side != 1 || second.side != -1) {
+    *why = chain.where + "this layout of " + name + only +
+           ", contact 1 with side +1 and contact 2 with side -1, as the paper's)";
+    return false;
+  }
+  if (first.radius != second.radius) {
+    *why = chain.where + "arms of different radii" + only + " on arms of one radius)";
+    return false;
+  }
+  Model out = model;
+  out.chain = ModelChain();
+  out.arm_radius = first.radius;
+  out.arm_offset = second.offset;
+  out.link_lengths = Eigen::Vector2d(chain.link_lengths[first.link],
+                                     chain.link_lengths[second.link]);
+  // The forces of an N-link object need its hanging links' loads: refused
+  // before here, so the pair carries no object.
+  out.has_object = false;
+  out.object = ObjectModel();
+  *pair = std::move(out);
+  return true;
+}
+
+// The columns after the paper's twelve: every joint, then every hanging
+// link's angle, their values and std at one row.
+class ChainColumns {
+ public:
+  ChainColumns(const Model& model, const StateLayout& layout)
+      : model_(model), geometry_(internal::ChainGeometryOfModel(model)), layout_(layout) {}
+
+  int count() const { return layout_.columns() - first(); }
+  int first() const { return layout_.joint_x_column(0); }
+
+  // From the paper's state x and covariance: values and std (count() each).
+  bool Compute(const StateVector& x, const StateMatrix& covariance, double* value, double* std,
+               std::string* problem) const {
+    std::array<Jet, kConfigurationEntries> q;
+    for (int i = 0; i < kConfigurationEntries; ++i) q[i] = Jet(x(kConfigurationIndex[i]), i);
+    const Jet theta[2] = {q[0], q[1]}, l[2] = {q[2], q[3]};
+    std::vector<Jet> hanging;
+    if (!HangingJets(x, &hanging, problem)) return false;
+    const std::vector<Vector2<Jet>> joints =
+        internal::JointsFromState<Jet>(geometry_, theta, l, hanging.data());
+    std::vector<Jet> columns;
+    for (const Vector2<Jet>& joint : joints) {
+      columns.push_back(joint(0));
+      columns.push_back(joint(1));
+    }
+    columns.insert(columns.end(), hanging.begin(), hanging.end());
+    Eigen::Matrix4d block;
+    for (int i = 0; i < kConfigurationEntries; ++i) {
+      for (int j = 0; j < kConfigurationEntries; ++j) {
+        block(i, j) = covariance(kConfigurationIndex[i], kConfigurationIndex[j]);
+      }
+    }
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      value[c] = columns[c].a;
+      const Eigen::Vector4d g = columns[c].v;
+      std[c] = std::sqrt(std::max(0.0, g.dot(block * g)));
+    }
+    return true;
+  }
+
+ private:
+  // Where the hanging links hang at (theta, l), started from hanging
+  // straight down at every row (rows may come in any order, from several
+  // threads: no warm start, so the result does not depend on their order),
+  // and its derivatives by theta and l by central differences.
+  bool HangingJets(const StateVector& x, std::vector<Jet>* out, std::string* problem) const {
+    const auto solve = [&](const double* q, std::vector<double>* angles) {
+      angles->clear();
+      return internal::HangingAngles(model_, geometry_, layout_, {q[0], q[1]}, {q[2], q[3]},
+                                     angles, problem);
+    };
+    double q[kConfigurationEntries];
+    for (int i = 0; i < kConfigurationEntries; ++i) q[i] = x(kConfigurationIndex[i]);
+    std::vector<double> angles;
+    if (!solve(q, &angles)) return false;
+    out->assign(angles.size(), Jet(0.0));
+    for (std::size_t h = 0; h < angles.size(); ++h) (*out)[h].a = angles[h];
+    bool stiff = false;
+    for (double k : model_.chain.joint_stiffness) stiff = stiff || k > 0.0;
+    if (!stiff) return true;
+    for (int i = 0; i < kConfigurationEntries; ++i) {
+      const double step = i < 2 ? 1e-6 : 1e-7;  // rad, m
+      std::array<std::vector<double>, 2> at;
+      for (int side = 0; side < 2; ++side) {
+        double probe[kConfigurationEntries];
+        std::copy(q, q + kConfigurationEntries, probe);
+        probe[i] += side == 0 ? step : -step;
+        if (!solve(probe, &at[side])) return false;
+      }
+      for (std::size_t h = 0; h < angles.size(); ++h) {
+        (*out)[h].v[i] = internal::WrapAngle(at[0][h] - at[1][h]) / (2.0 * step);
+      }
+    }
+    return true;
+  }
+
+  const Model& model_;
+  ChainGeometry geometry_;
+  const StateLayout& layout_;
+};
+
+// A chain row from the paper's row (its twelve columns, in the layout's
+// order for two contacts) and the chain's own columns.
+void ChainRowOf(const StateRow& row, const ChainColumns& columns, const double* value,
+                const double* std, int layout_columns, ChainStateRow* out) {
+  out->t = row.t;
+  out->value.assign(row.value.begin(), row.value.end());
+  out->std.assign(row.std.begin(), row.std.end());
+  // p3 is joint 3 of the paper's numbering: the chain's own joints replace it.
+  out->value.resize(columns.first());
+  out->std.resize(columns.first());
+  out->value.insert(out->value.end(), value, value + columns.count());
+  out->std.insert(out->std.end(), std, std + columns.count());
+  out->value.resize(layout_columns);
+  out->std.resize(layout_columns);
+  out->flags = row.flags;
+}
+
+bool Prepare(const Model& model, Model* pair, StateLayout* layout, std::string* error) {
+  if (!model.is_chain()) {
+    *error = "EstimateChainLog takes an object of N links on M arms (a model with "
+             "'contacts:'); the paper's object is estimated by EstimateLog";
+    return false;
+  }
+  std::string problem;
+  if (!model.IsValid(&problem)) {
+    *error = "invalid model: " + problem;
+    return false;
+  }
+  if (model.has_calibration_tolerance()) {
+    *error = "calibration tolerances (arm_radius_std, arm_offset_std, theta_bias_std) are not "
+             "yet supported for an object of N links";
+    return false;
+  }
+  return ContactedPairModel(model, pair, error) &&
+         StateLayout::Create(model.topology(), layout, error);
+}
+
+}  // namespace
+
+bool EstimateChainLog(const Model& model, const TactileLog& log, EstimationMode mode,
+                      const EstimatorOptions& options, ChainStateTrajectory* estimate,
+                      LogEstimationReport* report, std::string* error,
+                      const ProgressCallback& progress) {
+  if (mode == EstimationMode::kDirect) {
+    *report = LogEstimationReport();
+    return EstimateChainDirect(model, log, estimate, error);
+  }
+  Model pair;
+  StateLayout layout;
+  if (!Prepare(model, &pair, &layout, error)) return false;
+  if (log.contacts != 2) {
+    *error = "the log has the readings of " + std::to_string(log.contacts) +
+             " arms; the model's object rests on 2";
+    return false;
+  }
+  const ChainColumns columns(model, layout);
+  const std::size_t n = log.samples.size();
+  const std::size_t width = static_cast<std::size_t>(columns.count());
+  std::vector<double> values(n * width), stds(n * width);
+  // One slot per row (the observer may run on several threads), and the
+  // first failure's row (a failed statics solve stops nothing midway: it is
+  // reported after the solve).
+  std::vector<unsigned char> failed(n, 0);
+  std::vector<std::string> problems(n);
+  const RowStateObserver observer = [&](std::size_t k, double, const StateVector& x,
+                                        const StateMatrix& covariance) {
+    failed[k] = columns.Compute(x, covariance, &values[k * width], &stds[k * width], &problems[k])
+                    ? 0
+                    : 1;
+  };
+  StateTrajectory paper;
+  if (!EstimateLog(pair, log, mode, options, &paper, report, error, progress, observer)) {
+    return false;
+  }
+  ChainStateTrajectory out;
+  out.layout = layout;
+  out.has_std = out.has_flags = true;
+  ChainStateRow row;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (failed[k]) {
+      *error = "row " + std::to_string(k + 1) + " (t = " + std::to_string(paper.rows[k].t) +
+               " s): " + problems[k];
+      return false;
+    }
+    ChainRowOf(paper.rows[k], columns, &values[k * width], &stds[k * width], layout.columns(),
+               &row);
+    out.t.push_back(row.t);
+    out.value.push_back(row.value);
+    out.std.push_back(row.std);
+    out.flags.push_back(row.flags);
+  }
+  *estimate = std::move(out);
+  return true;
+}
+
+bool EstimateChainOnlineStream(const Model& model, const EstimatorOptions& options,
+                               const SampleSource& next, const ChainRowSink& sink,
+                               StateLayout* layout_out, LogEstimationReport* report,
+                               std::string* error) {
+  Model pair;
+  StateLayout layout;
+  if (!Prepare(model, &pair, &layout, error)) return false;
+  if (layout_out != nullptr) *layout_out = layout;
+  const ChainColumns columns(model, layout);
+  std::vector<double> values(static_cast<std::size_t>(columns.count()));
+  std::vector<double> stds(values.size());
+  std::string problem;
+  bool computed = false;
+  const RowStateObserver observer = [&](std::size_t, double, const StateVector& x,
+                                        const StateMatrix& covariance) {
+    computed = columns.Compute(x, covariance, values.data(), stds.data(), &problem);
+  };
+  ChainStateRow chain_row;
+  const RowSink row_sink = [&](const StateRow& row, std::string* sink_error) {
+    if (!computed) {
+      *sink_error = "t = " + std::to_string(row.t) + " s: " + problem;
+      return false;
+    }
+    ChainRowOf(row, columns, values.data(), stds.data(), layout.columns(), &chain_row);
+    computed = false;
+    return sink(chain_row, sink_error);
+  };
+  return EstimateOnlineStream(pair, options, next, row_sink, report, error, observer);
+}
+
+}  // namespace cradle

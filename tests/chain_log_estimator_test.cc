@@ -1,0 +1,213 @@
+// EstimateChainLog and EstimateChainOnlineStream (cradle/log_estimator.h):
+// an object of N links on M arms in every mode.
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "cradle/log_estimator.h"
+#include "cradle/simulator.h"
+#include "gtest/gtest.h"
+#include "test_util.h"
+
+namespace cradle {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+constexpr char kBundledNoise[] =
+    "  noise:\n"
+    "    theta_std: 0.01745\n"
+    "    outlier_fraction: 0.02\n"
+    "    outlier_amplitude: 0.2\n"
+    "    dropout_fraction: 0.05\n";
+
+Scenario PersonWithNoise(const std::string& noise) {
+  std::string text = testing::ReadText(testing::DataPath("person.yaml"));
+  const std::size_t at = text.find(kBundledNoise);
+  EXPECT_NE(at, std::string::npos);
+  if (at != std::string::npos) text.replace(at, sizeof(kBundledNoise) - 1, noise);
+  Scenario scenario;
+  std::string error;
+  EXPECT_TRUE(ParseScenarioText(text, "person.yaml", &scenario, &error)) << error;
+  return scenario;
+}
+
+TactileLog LogOf(const ChainSimulationResult& result) {
+  TactileLog log;
+  log.contacts = result.layout.contacts();
+  for (std::size_t row = 0; row < result.t.size(); ++row) {
+    TactileSample sample;
+    sample.t = result.t[row];
+    sample.theta1 = result.theta[row][0];
+    sample.theta2 = result.theta[row][1];
+    log.samples.push_back(sample);
+  }
+  return log;
+}
+
+ChainSimulationResult Simulated(const Scenario& scenario, unsigned long long seed) {
+  ChainSimulationResult result;
+  std::string error;
+  EXPECT_TRUE(SimulateChain(scenario, seed, &result, &error)) << error;
+  return result;
+}
+
+// The person's contacted part (thigh on arm 1, torso on arm 2) as the
+// paper's object, written out here.
+Model ThighAndTorso(const Model& person) {
+  Model pair = person;
+  pair.chain = ModelChain();
+  pair.has_object = false;
+  pair.object = ObjectModel();
+  pair.arm_radius = 0.05;
+  pair.arm_offset = Eigen::Vector2d(-0.55, 0.0);
+  pair.link_lengths = Eigen::Vector2d(0.45, 0.60);
+  return pair;
+}
+
+// The person's contacted part is the paper's object: in every window mode
+// the twelve columns and the flags are the paper's estimate of it, bit for
+// bit, and its joint 3 (the hip) is joint 2 of the chain.
+TEST(ChainLogEstimator, TheContactedPartIsThePapersEstimate) {
+  const Scenario scenario = PersonWithNoise(kBundledNoise);
+  const TactileLog log = LogOf(Simulated(scenario, 11));
+  const Model pair = ThighAndTorso(scenario.model);
+  for (EstimationMode mode :
+       {EstimationMode::kOnline, EstimationMode::kFixedLag, EstimationMode::kBatch}) {
+    ChainStateTrajectory chain;
+    StateTrajectory paper;
+    LogEstimationReport report;
+    std::string error;
+    ASSERT_TRUE(EstimateChainLog(scenario.model, log, mode, EstimatorOptions(), &chain, &report,
+                                 &error))
+        << error;
+    ASSERT_TRUE(EstimateLog(pair, log, mode, EstimatorOptions(), &paper, &report, &error))
+        << error;
+    const StateLayout& layout = chain.layout;
+    ASSERT_EQ(chain.t.size(), paper.rows.size());
+    for (std::size_t k = 0; k < paper.rows.size(); ++k) {
+      for (int c = 0; c < StateColumn::kP3x; ++c) {
+        ASSERT_EQ(chain.value[k][c], paper.rows[k].value[c]) << k << " " << c;
+        ASSERT_EQ(chain.std[k][c], paper.rows[k].std[c]) << k << " " << c;
+      }
+      ASSERT_EQ(chain.flags[k], paper.rows[k].flags) << k;
+      EXPECT_NEAR(chain.value[k][layout.joint_x_column(1)], paper.rows[k].value[StateColumn::kP3x],
+                  1e-12);
+      EXPECT_NEAR(chain.value[k][layout.joint_y_column(1)], paper.rows[k].value[StateColumn::kP3y],
+                  1e-12);
+      // p3's std is the paper's (eq. 7 through arm 1, as the chain's joints).
+      EXPECT_NEAR(chain.std[k][layout.joint_x_column(1)], paper.rows[k].std[StateColumn::kP3x],
+                  1e-9 + 1e-6 * paper.rows[k].std[StateColumn::kP3x]);
+    }
+  }
+}
+
+// Over 20 logs of Gaussian noise (1 deg, 100 Hz, 5 s) the person's lengths,
+// slips, knee and neck and held head are as accurate as their std says, in
+// batch and online: mean (error / std)^2 inside [0.5, 1.6] (the runs'
+// 95 % band, widened for the columns' correlation), and a batch estimate
+// far better than direct's.
+TEST(ChainLogEstimator, ThePersonsErrorsMatchTheirStd) {
+  const Scenario scenario = PersonWithNoise("  noise:\n    theta_std: 0.01745\n");
+  for (EstimationMode mode : {EstimationMode::kBatch, EstimationMode::kOnline}) {
+    double sum[4] = {0, 0, 0, 0};
+    std::size_t count[4] = {0, 0, 0, 0};
+    double batch_l_error = 0.0, direct_l_error = 0.0;
+    for (unsigned long long seed = 1; seed <= 20; ++seed) {
+      const ChainSimulationResult truth = Simulated(scenario, seed);
+      const TactileLog log = LogOf(truth);
+      ChainStateTrajectory estimate, direct;
+      LogEstimationReport report;
+      std::string error;
+      ASSERT_TRUE(EstimateChainLog(scenario.model, log, mode, EstimatorOptions(), &estimate,
+                                   &report, &error))
+          << error;
+      ASSERT_TRUE(EstimateChainLog(scenario.model, log, EstimationMode::kDirect,
+                                   EstimatorOptions(), &direct, &report, &error))
+          << error;
+      const StateLayout& layout = estimate.layout;
+      for (std::size_t k = 0; k < truth.t.size(); ++k) {
+        const auto add = [&](int group, int col, bool angle) {
+          double e = estimate.value[k][col] - truth.truth[k][col];
+          if (angle) e = std::remainder(e, 2.0 * kPi);
+          if (estimate.std[k][col] <= 0.0) return;
+          sum[group] += (e / estimate.std[k][col]) * (e / estimate.std[k][col]);
+          ++count[group];
+        };
+        for (int c = 0; c < 2; ++c) {
+          add(0, layout.l_column(c), false);
+          add(1, layout.d_column(c), false);
+          batch_l_error += std::abs(estimate.value[k][layout.l_column(c)] -
+                                    truth.truth[k][layout.l_column(c)]);
+          direct_l_error += std::abs(direct.value[k][layout.l_column(c)] -
+                                     truth.truth[k][layout.l_column(c)]);
+        }
+        for (int j : {0, 2}) {  // the knee and the neck
+          add(2, layout.joint_x_column(j), false);
+          add(2, layout.joint_y_column(j), false);
+        }
+        add(3, layout.hanging_angle_column(1), true);  // the head
+      }
+    }
+    const char* names[] = {"l", "d", "knee and neck", "head"};
+    for (int g = 0; g < 4; ++g) {
+      ASSERT_GT(count[g], 0u) << names[g];
+      const double nees = sum[g] / static_cast<double>(count[g]);
+      EXPECT_GT(nees, 0.5) << EstimationModeName(mode) << " " << names[g];
+      EXPECT_LT(nees, 1.6) << EstimationModeName(mode) << " " << names[g];
+    }
+    EXPECT_LT(batch_l_error, 0.5 * direct_l_error) << EstimationModeName(mode);
+  }
+}
+
+// Online row by row gives EstimateChainLog's online rows; layouts the window
+// estimators do not take yet are refused naming the model's line.
+TEST(ChainLogEstimator, OnlineStreamAndRefusals) {
+  const Scenario scenario = PersonWithNoise(kBundledNoise);
+  const TactileLog log = LogOf(Simulated(scenario, 11));
+  ChainStateTrajectory whole;
+  LogEstimationReport report;
+  std::string error;
+  ASSERT_TRUE(EstimateChainLog(scenario.model, log, EstimationMode::kOnline, EstimatorOptions(),
+                               &whole, &report, &error))
+      << error;
+  std::size_t next_row = 0, rows = 0;
+  const SampleSource next = [&](TactileSample* sample, bool* end, std::string*) {
+    *end = next_row == log.samples.size();
+    if (!*end) *sample = log.samples[next_row++];
+    return true;
+  };
+  StateLayout layout;
+  const ChainRowSink sink = [&](const ChainStateRow& row, std::string*) {
+    EXPECT_EQ(row.value, whole.value[rows]) << rows;
+    EXPECT_EQ(row.std, whole.std[rows]) << rows;
+    EXPECT_EQ(row.flags, whole.flags[rows]) << rows;
+    ++rows;
+    return true;
+  };
+  ASSERT_TRUE(EstimateChainOnlineStream(scenario.model, EstimatorOptions(), next, sink, &layout,
+                                        &report, &error))
+      << error;
+  EXPECT_EQ(rows, log.samples.size());
+  EXPECT_EQ(layout.Header(true, true), whole.layout.Header(true, true));
+
+  Model three_arms;
+  ASSERT_TRUE(LoadModel(testing::DataPath("three_arms.yaml"), &three_arms, &error)) << error;
+  ChainStateTrajectory refused;
+  EXPECT_FALSE(EstimateChainLog(three_arms, log, EstimationMode::kBatch, EstimatorOptions(),
+                                &refused, &report, &error));
+  EXPECT_EQ(error, testing::DataPath("three_arms.yaml") +
+                       ":10: objects of 3 links on 3 arms are estimated by --mode direct only "
+                       "for now (the window estimators take two adjacent contacted links, each "
+                       "on its own arm)");
+  Model other_sides = scenario.model;
+  other_sides.chain.contacts[0].side = -1;
+  EXPECT_FALSE(EstimateChainLog(other_sides, log, EstimationMode::kBatch, EstimatorOptions(),
+                                &refused, &report, &error));
+  EXPECT_NE(error.find("contact 1 with side +1 and contact 2 with side -1"), std::string::npos)
+      << error;
+  EXPECT_TRUE(refused.t.empty());
+}
+
+}  // namespace
+}  // namespace cradle
