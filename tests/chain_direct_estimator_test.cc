@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "chain_scenario_util.h"
 #include "cradle/direct_estimator.h"
 #include "cradle/simulator.h"
 #include "gtest/gtest.h"
@@ -13,44 +14,9 @@
 namespace cradle {
 namespace {
 
-constexpr char kBundledNoise[] =
-    "  noise:\n"
-    "    theta_std: 0.01745\n"
-    "    outlier_fraction: 0.02\n"
-    "    outlier_amplitude: 0.2\n"
-    "    dropout_fraction: 0.05\n";
-
-// A bundled N-link scenario with its noise section replaced by `noise`.
-Scenario WithNoise(const std::string& name, const std::string& noise) {
-  std::string text = testing::ReadText(testing::DataPath(name));
-  const std::size_t at = text.find(kBundledNoise);
-  EXPECT_NE(at, std::string::npos) << name;
-  if (at != std::string::npos) text.replace(at, sizeof(kBundledNoise) - 1, noise);
-  Scenario scenario;
-  std::string error;
-  EXPECT_TRUE(ParseScenarioText(text, name, &scenario, &error)) << error;
-  return scenario;
-}
-
-TactileLog LogOf(const ChainSimulationResult& result) {
-  TactileLog log;
-  log.contacts = result.layout.contacts();
-  for (std::size_t row = 0; row < result.t.size(); ++row) {
-    TactileSample sample;
-    sample.t = result.t[row];
-    double* theta[] = {&sample.theta1, &sample.theta2, &sample.theta3, &sample.theta4};
-    for (int k = 0; k < log.contacts; ++k) *theta[k] = result.theta[row][k];
-    log.samples.push_back(sample);
-  }
-  return log;
-}
-
-ChainSimulationResult Simulated(const Scenario& scenario, unsigned long long seed) {
-  ChainSimulationResult result;
-  std::string error;
-  EXPECT_TRUE(SimulateChain(scenario, seed, &result, &error)) << error;
-  return result;
-}
+using testing::ChainLogOf;
+using testing::ChainScenarioWithNoise;
+using testing::SimulatedChain;
 
 ChainStateTrajectory Estimated(const Model& model, const TactileLog& log) {
   ChainStateTrajectory estimate;
@@ -67,9 +33,9 @@ const char* const kLayouts[] = {"person.yaml", "three_arms.yaml"};
 // truth's in name and order.
 TEST(ChainDirectEstimator, NoiselessReadingsGiveTheTruthsConfiguration) {
   for (const char* name : kLayouts) {
-    const Scenario scenario = WithNoise(name, "  noise:\n    theta_std: 0.0\n");
-    const ChainSimulationResult truth = Simulated(scenario, 1);
-    const ChainStateTrajectory estimate = Estimated(scenario.model, LogOf(truth));
+    const Scenario scenario = ChainScenarioWithNoise(name, "  noise:\n    theta_std: 0.0\n");
+    const ChainSimulationResult truth = SimulatedChain(scenario, 1);
+    const ChainStateTrajectory estimate = Estimated(scenario.model, ChainLogOf(truth));
     const StateLayout& layout = estimate.layout;
     ASSERT_EQ(layout.Header(false, false), truth.layout.Header(false, false)) << name;
     ASSERT_EQ(estimate.t.size(), truth.t.size()) << name;
@@ -106,10 +72,10 @@ TEST(ChainDirectEstimator, RatesSolveEq17AndConvergeWithTheStep) {
     std::vector<double> rms;
     for (const char* rate : {"100", "1000"}) {
       std::string noise = std::string("  noise:\n    theta_std: 0.0\n");
-      Scenario scenario = WithNoise(name, noise);
+      Scenario scenario = ChainScenarioWithNoise(name, noise);
       for (SensorTiming& sensor : scenario.chain.sensors) sensor.rate_hz = std::stod(rate);
-      const ChainSimulationResult truth = Simulated(scenario, 1);
-      const ChainStateTrajectory estimate = Estimated(scenario.model, LogOf(truth));
+      const ChainSimulationResult truth = SimulatedChain(scenario, 1);
+      const ChainStateTrajectory estimate = Estimated(scenario.model, ChainLogOf(truth));
       const StateLayout& layout = estimate.layout;
       const internal::ChainGeometry geometry = internal::ChainGeometryOfModel(scenario.model);
       const int m = layout.contacts();
@@ -121,15 +87,14 @@ TEST(ChainDirectEstimator, RatesSolveEq17AndConvergeWithTheStep) {
           const std::vector<double>& v = estimate.value[row];
           motion[k] = {v[layout.theta_column(k)], v[layout.theta_dot_column(k)],
                        v[layout.l_column(k)], v[layout.l_dot_column(k)]};
-          const double error =
-              v[layout.l_dot_column(k)] - truth.truth[row][layout.l_dot_column(k)];
+          const double error = v[layout.l_dot_column(k)] - truth.truth[row][layout.l_dot_column(k)];
           sum += error * error;
           ++count;
         }
         double residual[internal::kMaxClosureRows];
         for (int k = 0; k + 1 < m; ++k) {
-          const int rows =
-              internal::ClosureRateResidual<double>(geometry, k, motion[k], motion[k + 1], residual);
+          const int rows = internal::ClosureRateResidual<double>(geometry, k, motion[k],
+                                                                 motion[k + 1], residual);
           for (int r = 0; r < rows; ++r) {
             worst_closure_rate = std::max(worst_closure_rate, std::abs(residual[r]));
           }
@@ -151,8 +116,8 @@ TEST(ChainDirectEstimator, RatesSolveEq17AndConvergeWithTheStep) {
 // moved at a time.
 TEST(ChainDirectEstimator, StdsAreTheReadingsNoisePropagatedToFirstOrder) {
   for (const char* name : kLayouts) {
-    const Scenario scenario = WithNoise(name, "  noise:\n    theta_std: 0.01745\n");
-    const TactileLog log = LogOf(Simulated(scenario, 3));
+    const Scenario scenario = ChainScenarioWithNoise(name, "  noise:\n    theta_std: 0.01745\n");
+    const TactileLog log = ChainLogOf(SimulatedChain(scenario, 3));
     const ChainStateTrajectory estimate = Estimated(scenario.model, log);
     const StateLayout& layout = estimate.layout;
     const std::size_t row = 200;
@@ -170,8 +135,8 @@ TEST(ChainDirectEstimator, StdsAreTheReadingsNoisePropagatedToFirstOrder) {
         }
         for (int col = 0; col < layout.columns(); ++col) {
           const double derivative = (at[0][col] - at[1][col]) / (2.0 * kStep);
-          variance[col] += scenario.model.theta_std * scenario.model.theta_std * derivative *
-                           derivative;
+          variance[col] +=
+              scenario.model.theta_std * scenario.model.theta_std * derivative * derivative;
         }
       }
     }
@@ -188,24 +153,24 @@ TEST(ChainDirectEstimator, StdsAreTheReadingsNoisePropagatedToFirstOrder) {
 }
 
 // The std is honest: over 20 noisy logs (Gaussian noise only) the lengths',
-// the joints' and the held head's errors, in units of their std, have a mean square within
-// the 95 % band of the runs' chi-square (each run's rows share its draws,
-// so a run counts once: [0.59, 1.59] for 20 runs, widened to [0.5, 1.7]
-// for the joints' two correlated axes).
+// the joints' and the held head's errors, in units of their std, have a mean
+// square within the 95 % band of the runs' chi-square (each run's rows share
+// its draws, so a run counts once: [0.59, 1.59] for 20 runs, widened to
+// [0.5, 1.7] for the joints' two correlated axes).
 TEST(ChainDirectEstimator, ErrorsMatchTheirStd) {
   for (const char* name : kLayouts) {
-    const Scenario scenario = WithNoise(name, "  noise:\n    theta_std: 0.01745\n");
+    const Scenario scenario = ChainScenarioWithNoise(name, "  noise:\n    theta_std: 0.01745\n");
     double l_sum = 0.0, joint_sum = 0.0, phi_sum = 0.0;
     std::size_t l_count = 0, joint_count = 0, phi_count = 0;
     for (unsigned long long seed = 1; seed <= 20; ++seed) {
-      const ChainSimulationResult truth = Simulated(scenario, seed);
-      const ChainStateTrajectory estimate = Estimated(scenario.model, LogOf(truth));
+      const ChainSimulationResult truth = SimulatedChain(scenario, seed);
+      const ChainStateTrajectory estimate = Estimated(scenario.model, ChainLogOf(truth));
       const StateLayout& layout = estimate.layout;
       for (std::size_t row = 0; row < truth.t.size(); ++row) {
         if (estimate.flags[row] & StateFlag::kSingular) continue;
         const auto z2 = [&](int col) {
-          const double z = (estimate.value[row][col] - truth.truth[row][col]) /
-                           estimate.std[row][col];
+          const double z =
+              (estimate.value[row][col] - truth.truth[row][col]) / estimate.std[row][col];
           return z * z;
         };
         for (int k = 0; k < layout.contacts(); ++k, ++l_count) l_sum += z2(layout.l_column(k));
@@ -247,13 +212,13 @@ TEST(ChainDirectEstimator, ErrorsMatchTheirStd) {
 // bit); a log with fewer theta columns than arms, or one reading of an arm,
 // is refused with the reason, and nothing is returned.
 TEST(ChainDirectEstimator, FlagsMissingReadingsAndRefusesAShortLog) {
-  const Scenario scenario = WithNoise("three_arms.yaml", "  noise:\n    theta_std: 0.0\n");
-  TactileLog log = LogOf(Simulated(scenario, 1));
+  const Scenario scenario =
+      ChainScenarioWithNoise("three_arms.yaml", "  noise:\n    theta_std: 0.0\n");
+  TactileLog log = ChainLogOf(SimulatedChain(scenario, 1));
   log.samples[10].theta3 = std::nan("");
   const ChainStateTrajectory estimate = Estimated(scenario.model, log);
   EXPECT_EQ(estimate.flags[10], StateLayout::MissingFlag(2));
-  EXPECT_EQ(estimate.value[10][estimate.layout.theta_column(2)],
-            log.samples[9].theta3);
+  EXPECT_EQ(estimate.value[10][estimate.layout.theta_column(2)], log.samples[9].theta3);
   EXPECT_EQ(estimate.flags[11], 0u);
 
   ChainStateTrajectory refused;

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "chain_scenario_util.h"
 #include "cradle/log_estimator.h"
 #include "cradle/simulator.h"
 #include "gtest/gtest.h"
@@ -12,45 +13,11 @@
 namespace cradle {
 namespace {
 
+using testing::ChainLogOf;
+using testing::ChainScenarioWithNoise;
+using testing::SimulatedChain;
+
 constexpr double kPi = 3.14159265358979323846;
-
-constexpr char kBundledNoise[] =
-    "  noise:\n"
-    "    theta_std: 0.01745\n"
-    "    outlier_fraction: 0.02\n"
-    "    outlier_amplitude: 0.2\n"
-    "    dropout_fraction: 0.05\n";
-
-Scenario PersonWithNoise(const std::string& noise) {
-  std::string text = testing::ReadText(testing::DataPath("person.yaml"));
-  const std::size_t at = text.find(kBundledNoise);
-  EXPECT_NE(at, std::string::npos);
-  if (at != std::string::npos) text.replace(at, sizeof(kBundledNoise) - 1, noise);
-  Scenario scenario;
-  std::string error;
-  EXPECT_TRUE(ParseScenarioText(text, "person.yaml", &scenario, &error)) << error;
-  return scenario;
-}
-
-TactileLog LogOf(const ChainSimulationResult& result) {
-  TactileLog log;
-  log.contacts = result.layout.contacts();
-  for (std::size_t row = 0; row < result.t.size(); ++row) {
-    TactileSample sample;
-    sample.t = result.t[row];
-    sample.theta1 = result.theta[row][0];
-    sample.theta2 = result.theta[row][1];
-    log.samples.push_back(sample);
-  }
-  return log;
-}
-
-ChainSimulationResult Simulated(const Scenario& scenario, unsigned long long seed) {
-  ChainSimulationResult result;
-  std::string error;
-  EXPECT_TRUE(SimulateChain(scenario, seed, &result, &error)) << error;
-  return result;
-}
 
 // The person's contacted part (thigh on arm 1, torso on arm 2) as the
 // paper's object, written out here.
@@ -69,8 +36,8 @@ Model ThighAndTorso(const Model& person) {
 // the twelve columns and the flags are the paper's estimate of it, bit for
 // bit, and its joint 3 (the hip) is joint 2 of the chain.
 TEST(ChainLogEstimator, TheContactedPartIsThePapersEstimate) {
-  const Scenario scenario = PersonWithNoise(kBundledNoise);
-  const TactileLog log = LogOf(Simulated(scenario, 11));
+  const Scenario scenario = ChainScenarioWithNoise("person.yaml", testing::kBundledChainNoise);
+  const TactileLog log = ChainLogOf(SimulatedChain(scenario, 11));
   const Model pair = ThighAndTorso(scenario.model);
   for (EstimationMode mode :
        {EstimationMode::kOnline, EstimationMode::kFixedLag, EstimationMode::kBatch}) {
@@ -78,11 +45,10 @@ TEST(ChainLogEstimator, TheContactedPartIsThePapersEstimate) {
     StateTrajectory paper;
     LogEstimationReport report;
     std::string error;
-    ASSERT_TRUE(EstimateChainLog(scenario.model, log, mode, EstimatorOptions(), &chain, &report,
-                                 &error))
+    ASSERT_TRUE(
+        EstimateChainLog(scenario.model, log, mode, EstimatorOptions(), &chain, &report, &error))
         << error;
-    ASSERT_TRUE(EstimateLog(pair, log, mode, EstimatorOptions(), &paper, &report, &error))
-        << error;
+    ASSERT_TRUE(EstimateLog(pair, log, mode, EstimatorOptions(), &paper, &report, &error)) << error;
     const StateLayout& layout = chain.layout;
     ASSERT_EQ(chain.t.size(), paper.rows.size());
     for (std::size_t k = 0; k < paper.rows.size(); ++k) {
@@ -108,22 +74,23 @@ TEST(ChainLogEstimator, TheContactedPartIsThePapersEstimate) {
 // 95 % band, widened for the columns' correlation), and a batch estimate
 // far better than direct's.
 TEST(ChainLogEstimator, ThePersonsErrorsMatchTheirStd) {
-  const Scenario scenario = PersonWithNoise("  noise:\n    theta_std: 0.01745\n");
+  const Scenario scenario =
+      ChainScenarioWithNoise("person.yaml", "  noise:\n    theta_std: 0.01745\n");
   for (EstimationMode mode : {EstimationMode::kBatch, EstimationMode::kOnline}) {
     double sum[4] = {0, 0, 0, 0};
     std::size_t count[4] = {0, 0, 0, 0};
     double batch_l_error = 0.0, direct_l_error = 0.0;
     for (unsigned long long seed = 1; seed <= 20; ++seed) {
-      const ChainSimulationResult truth = Simulated(scenario, seed);
-      const TactileLog log = LogOf(truth);
+      const ChainSimulationResult truth = SimulatedChain(scenario, seed);
+      const TactileLog log = ChainLogOf(truth);
       ChainStateTrajectory estimate, direct;
       LogEstimationReport report;
       std::string error;
       ASSERT_TRUE(EstimateChainLog(scenario.model, log, mode, EstimatorOptions(), &estimate,
                                    &report, &error))
           << error;
-      ASSERT_TRUE(EstimateChainLog(scenario.model, log, EstimationMode::kDirect,
-                                   EstimatorOptions(), &direct, &report, &error))
+      ASSERT_TRUE(EstimateChainLog(scenario.model, log, EstimationMode::kDirect, EstimatorOptions(),
+                                   &direct, &report, &error))
           << error;
       const StateLayout& layout = estimate.layout;
       for (std::size_t k = 0; k < truth.t.size(); ++k) {
@@ -137,10 +104,10 @@ TEST(ChainLogEstimator, ThePersonsErrorsMatchTheirStd) {
         for (int c = 0; c < 2; ++c) {
           add(0, layout.l_column(c), false);
           add(1, layout.d_column(c), false);
-          batch_l_error += std::abs(estimate.value[k][layout.l_column(c)] -
-                                    truth.truth[k][layout.l_column(c)]);
-          direct_l_error += std::abs(direct.value[k][layout.l_column(c)] -
-                                     truth.truth[k][layout.l_column(c)]);
+          batch_l_error +=
+              std::abs(estimate.value[k][layout.l_column(c)] - truth.truth[k][layout.l_column(c)]);
+          direct_l_error +=
+              std::abs(direct.value[k][layout.l_column(c)] - truth.truth[k][layout.l_column(c)]);
         }
         for (int j : {0, 2}) {  // the knee and the neck
           add(2, layout.joint_x_column(j), false);
@@ -163,8 +130,8 @@ TEST(ChainLogEstimator, ThePersonsErrorsMatchTheirStd) {
 // Online row by row gives EstimateChainLog's online rows; layouts the window
 // estimators do not take yet are refused naming the model's line.
 TEST(ChainLogEstimator, OnlineStreamAndRefusals) {
-  const Scenario scenario = PersonWithNoise(kBundledNoise);
-  const TactileLog log = LogOf(Simulated(scenario, 11));
+  const Scenario scenario = ChainScenarioWithNoise("person.yaml", testing::kBundledChainNoise);
+  const TactileLog log = ChainLogOf(SimulatedChain(scenario, 11));
   ChainStateTrajectory whole;
   LogEstimationReport report;
   std::string error;
@@ -197,8 +164,10 @@ TEST(ChainLogEstimator, OnlineStreamAndRefusals) {
   EXPECT_FALSE(EstimateChainLog(three_arms, log, EstimationMode::kBatch, EstimatorOptions(),
                                 &refused, &report, &error));
   EXPECT_EQ(error, testing::DataPath("three_arms.yaml") +
-                       ":10: objects of 3 links on 3 arms are estimated by --mode direct only "
-                       "for now (the window estimators take two adjacent contacted links, each "
+                       ":10: objects of 3 links on 3 arms are estimated by "
+                       "--mode direct only "
+                       "for now (the window estimators take two adjacent "
+                       "contacted links, each "
                        "on its own arm)");
   Model other_sides = scenario.model;
   other_sides.chain.contacts[0].side = -1;
