@@ -4,7 +4,7 @@
 # neck. Lengths, masses and arm radii are plausible values for an adult (the
 # two shanks and thighs as one link each), not measurements. Sensors: 1 deg
 # Gaussian noise, 2 % outliers, 5 % dropouts, both skins at 100 Hz; a slow
-# rocking motion. cradle simulates it and estimates it in direct mode only.
+# rocking motion. cradle simulates it and estimates it in every mode.
 link_lengths: [0.45, 0.45, 0.60, 0.25]   # m: shank, thigh, torso (hip to neck), head
 contacts:
   - {link: 2, side: 1, radius: 0.05}                        # arm 1 under the knees

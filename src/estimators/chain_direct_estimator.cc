@@ -159,38 +159,27 @@ class ReadingCursor {
   std::size_t last_ = 0, before_last_ = 0, seen_ = 0;
 };
 
-// Where one row's hanging links hang (chain_statics.h), and their
-// derivatives by the row's latest readings by central differences: the
-// statics are solved by Newton's method, not in Jets. Constant (and
-// derivatives zero) when every joint that carries one is frictionless.
+// Where one row's hanging links hang (chain_statics.h, started from the
+// previous row's), with their derivatives by the readings: the implicit
+// function theorem's by theta and l, chained with theta's and l's own.
 bool HangingAngleJets(const Model& model, const ChainGeometry& geometry,
-                      const StateLayout& layout, const std::vector<double>& theta,
-                      std::vector<double>* start, std::vector<Jet>* angles, std::string* problem) {
-  std::vector<double> l(theta.size());
-  if (!internal::SolveContactLengths(geometry, theta.data(), 0.0, l.data(), problem) ||
-      !internal::HangingAngles(model, geometry, layout, theta, l, start, problem)) {
+                      const StateLayout& layout, const std::vector<Jet>& theta,
+                      const std::vector<Jet>& l, std::vector<double>* start,
+                      std::vector<Jet>* angles, std::string* problem) {
+  const std::vector<double> theta_values = Values(theta), l_values = Values(l);
+  Eigen::MatrixXd by_theta, by_l;
+  if (!internal::HangingAngles(model, geometry, layout, theta_values, l_values, start, problem) ||
+      !internal::HangingAngleDerivatives(model, geometry, layout, theta_values, l_values, *start,
+                                         &by_theta, &by_l, problem)) {
     return false;
   }
   angles->assign(start->size(), Jet(0.0));
-  for (std::size_t i = 0; i < start->size(); ++i) (*angles)[i].a = (*start)[i];
-  bool stiff = false;
-  for (double k : model.chain.joint_stiffness) stiff = stiff || k > 0.0;
-  if (!stiff || start->empty()) return true;
-  constexpr double kStep = 1e-6;  // rad
-  for (std::size_t c = 0; c < theta.size(); ++c) {
-    std::array<std::vector<double>, 2> at;
-    for (int side = 0; side < 2; ++side) {
-      std::vector<double> probe = theta, probe_l(theta.size());
-      probe[c] += side == 0 ? kStep : -kStep;
-      at[side] = *start;
-      if (!internal::SolveContactLengths(geometry, probe.data(), 0.0, probe_l.data(), problem) ||
-          !internal::HangingAngles(model, geometry, layout, probe, probe_l, &at[side], problem)) {
-        return false;
-      }
-    }
-    for (std::size_t i = 0; i < start->size(); ++i) {
-      (*angles)[i].v[InputIndex(static_cast<int>(c), 0)] =
-          internal::WrapAngle(at[0][i] - at[1][i]) / (2.0 * kStep);
+  for (std::size_t h = 0; h < start->size(); ++h) {
+    Jet& angle = (*angles)[h];
+    angle.a = (*start)[h];
+    for (std::size_t c = 0; c < theta.size(); ++c) {
+      const Eigen::Index row = static_cast<Eigen::Index>(h), col = static_cast<Eigen::Index>(c);
+      angle.v += by_theta(row, col) * theta[c].v + by_l(row, col) * l[c].v;
     }
   }
   return true;
@@ -298,19 +287,21 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
       theta_dot[c] = (in[0] - in[1]) / (samples[rows[0]].t - samples[rows[1]].t);
     }
     std::vector<double> l_check(m);
-    std::vector<Jet> hanging;
     const std::vector<double> theta_values = Values(theta);
     solved[k] = internal::SolveContactLengths(geometry, theta_values.data(), model.min_abs_sin,
-                                              l_check.data(), &problem) &&
-                HangingAngleJets(model, geometry, layout, theta_values, &hanging_start, &hanging,
-                                 &problem);
+                                              l_check.data(), &problem);
     std::vector<Jet> column(layout.columns(), Jet(0.0));
     for (int c = 0; c < m; ++c) {
       column[layout.theta_column(c)] = theta[c];
       column[layout.theta_dot_column(c)] = theta_dot[c];
     }
+    std::vector<Jet> l, hanging;
     if (solved[k]) {
-      const std::vector<Jet> l = ContactLengths(geometry, theta);
+      l = ContactLengths(geometry, theta);
+      solved[k] =
+          HangingAngleJets(model, geometry, layout, theta, l, &hanging_start, &hanging, &problem);
+    }
+    if (solved[k]) {
       const std::vector<Jet> l_reference = ContactLengths(geometry, theta_reference);
       const std::vector<Jet> l_dot = ContactLengthRates(geometry, theta, theta_dot, l);
       for (int c = 0; c < m; ++c) {

@@ -78,72 +78,56 @@ class ChainColumns {
   int count() const { return layout_.columns() - first(); }
   int first() const { return layout_.joint_x_column(0); }
 
-  // From the paper's state x and covariance: values and std (count() each).
-  bool Compute(const StateVector& x, const StateMatrix& covariance, double* value, double* std,
+  // From the contacted part's theta and l (`q`) and their covariance: values
+  // and std (count() each). `start`: the previous row's hanging angles, or
+  // empty (hanging straight down); set to this row's.
+  bool Compute(const Eigen::Vector4d& q, const Eigen::Matrix4d& covariance,
+               std::vector<double>* start, double* value, double* std,
                std::string* problem) const {
-    std::array<Jet, kConfigurationEntries> q;
-    for (int i = 0; i < kConfigurationEntries; ++i) q[i] = Jet(x(kConfigurationIndex[i]), i);
-    const Jet theta[2] = {q[0], q[1]}, l[2] = {q[2], q[3]};
-    std::vector<Jet> hanging;
-    if (!HangingJets(x, &hanging, problem)) return false;
+    const std::vector<double> theta = {q(0), q(1)}, l = {q(2), q(3)};
+    Eigen::MatrixXd by_theta, by_l;
+    if (!internal::HangingAngles(model_, geometry_, layout_, theta, l, start, problem) ||
+        !internal::HangingAngleDerivatives(model_, geometry_, layout_, theta, l, *start,
+                                           &by_theta, &by_l, problem)) {
+      return false;
+    }
+    std::array<Jet, kConfigurationEntries> jets;
+    for (int i = 0; i < kConfigurationEntries; ++i) jets[i] = Jet(q(i), i);
+    const Jet theta_jets[2] = {jets[0], jets[1]}, l_jets[2] = {jets[2], jets[3]};
+    std::vector<Jet> hanging(start->size(), Jet(0.0));
+    for (std::size_t h = 0; h < hanging.size(); ++h) {
+      const Eigen::Index row = static_cast<Eigen::Index>(h);
+      hanging[h].a = (*start)[h];
+      hanging[h].v << by_theta(row, 0), by_theta(row, 1), by_l(row, 0), by_l(row, 1);
+    }
     const std::vector<Vector2<Jet>> joints =
-        internal::JointsFromState<Jet>(geometry_, theta, l, hanging.data());
+        internal::JointsFromState<Jet>(geometry_, theta_jets, l_jets, hanging.data());
     std::vector<Jet> columns;
     for (const Vector2<Jet>& joint : joints) {
       columns.push_back(joint(0));
       columns.push_back(joint(1));
     }
     columns.insert(columns.end(), hanging.begin(), hanging.end());
-    Eigen::Matrix4d block;
-    for (int i = 0; i < kConfigurationEntries; ++i) {
-      for (int j = 0; j < kConfigurationEntries; ++j) {
-        block(i, j) = covariance(kConfigurationIndex[i], kConfigurationIndex[j]);
-      }
-    }
     for (std::size_t c = 0; c < columns.size(); ++c) {
       value[c] = columns[c].a;
       const Eigen::Vector4d g = columns[c].v;
-      std[c] = std::sqrt(std::max(0.0, g.dot(block * g)));
+      std[c] = std::sqrt(std::max(0.0, g.dot(covariance * g)));
     }
     return true;
+  }
+
+  // theta and l of the paper's state and their covariance.
+  static void Configuration(const StateVector& x, const StateMatrix& covariance,
+                            Eigen::Vector4d* q, Eigen::Matrix4d* block) {
+    for (int i = 0; i < kConfigurationEntries; ++i) {
+      (*q)(i) = x(kConfigurationIndex[i]);
+      for (int j = 0; j < kConfigurationEntries; ++j) {
+        (*block)(i, j) = covariance(kConfigurationIndex[i], kConfigurationIndex[j]);
+      }
+    }
   }
 
  private:
-  // Where the hanging links hang at (theta, l), started from hanging
-  // straight down at every row (rows may come in any order, from several
-  // threads: no warm start, so the result does not depend on their order),
-  // and its derivatives by theta and l by central differences.
-  bool HangingJets(const StateVector& x, std::vector<Jet>* out, std::string* problem) const {
-    const auto solve = [&](const double* q, std::vector<double>* angles) {
-      angles->clear();
-      return internal::HangingAngles(model_, geometry_, layout_, {q[0], q[1]}, {q[2], q[3]},
-                                     angles, problem);
-    };
-    double q[kConfigurationEntries];
-    for (int i = 0; i < kConfigurationEntries; ++i) q[i] = x(kConfigurationIndex[i]);
-    std::vector<double> angles;
-    if (!solve(q, &angles)) return false;
-    out->assign(angles.size(), Jet(0.0));
-    for (std::size_t h = 0; h < angles.size(); ++h) (*out)[h].a = angles[h];
-    bool stiff = false;
-    for (double k : model_.chain.joint_stiffness) stiff = stiff || k > 0.0;
-    if (!stiff) return true;
-    for (int i = 0; i < kConfigurationEntries; ++i) {
-      const double step = i < 2 ? 1e-6 : 1e-7;  // rad, m
-      std::array<std::vector<double>, 2> at;
-      for (int side = 0; side < 2; ++side) {
-        double probe[kConfigurationEntries];
-        std::copy(q, q + kConfigurationEntries, probe);
-        probe[i] += side == 0 ? step : -step;
-        if (!solve(probe, &at[side])) return false;
-      }
-      for (std::size_t h = 0; h < angles.size(); ++h) {
-        (*out)[h].v[i] = internal::WrapAngle(at[0][h] - at[1][h]) / (2.0 * step);
-      }
-    }
-    return true;
-  }
-
   const Model& model_;
   ChainGeometry geometry_;
   const StateLayout& layout_;
@@ -206,18 +190,15 @@ bool EstimateChainLog(const Model& model, const TactileLog& log, EstimationMode 
   }
   const ChainColumns columns(model, layout);
   const std::size_t n = log.samples.size();
-  const std::size_t width = static_cast<std::size_t>(columns.count());
-  std::vector<double> values(n * width), stds(n * width);
-  // One slot per row (the observer may run on several threads), and the
-  // first failure's row (a failed statics solve stops nothing midway: it is
-  // reported after the solve).
-  std::vector<unsigned char> failed(n, 0);
-  std::vector<std::string> problems(n);
+  // Each row's theta, l and their covariance, in a slot per row (the
+  // observer may run on several threads); the joints and hanging links
+  // after the solve, in row order, each statics solve started from the
+  // row before's: the same result for any number of threads.
+  std::vector<Eigen::Vector4d> q(n);
+  std::vector<Eigen::Matrix4d> block(n);
   const RowStateObserver observer = [&](std::size_t k, double, const StateVector& x,
                                         const StateMatrix& covariance) {
-    failed[k] = columns.Compute(x, covariance, &values[k * width], &stds[k * width], &problems[k])
-                    ? 0
-                    : 1;
+    ChainColumns::Configuration(x, covariance, &q[k], &block[k]);
   };
   StateTrajectory paper;
   if (!EstimateLog(pair, log, mode, options, &paper, report, error, progress, observer)) {
@@ -227,14 +208,16 @@ bool EstimateChainLog(const Model& model, const TactileLog& log, EstimationMode 
   out.layout = layout;
   out.has_std = out.has_flags = true;
   ChainStateRow row;
+  std::vector<double> values(static_cast<std::size_t>(columns.count()));
+  std::vector<double> stds(values.size()), start;
+  std::string problem;
   for (std::size_t k = 0; k < n; ++k) {
-    if (failed[k]) {
+    if (!columns.Compute(q[k], block[k], &start, values.data(), stds.data(), &problem)) {
       *error = "row " + std::to_string(k + 1) + " (t = " + std::to_string(paper.rows[k].t) +
-               " s): " + problems[k];
+               " s): " + problem;
       return false;
     }
-    ChainRowOf(paper.rows[k], columns, &values[k * width], &stds[k * width], layout.columns(),
-               &row);
+    ChainRowOf(paper.rows[k], columns, values.data(), stds.data(), layout.columns(), &row);
     out.t.push_back(row.t);
     out.value.push_back(row.value);
     out.std.push_back(row.std);
@@ -254,12 +237,15 @@ bool EstimateChainOnlineStream(const Model& model, const EstimatorOptions& optio
   if (layout_out != nullptr) *layout_out = layout;
   const ChainColumns columns(model, layout);
   std::vector<double> values(static_cast<std::size_t>(columns.count()));
-  std::vector<double> stds(values.size());
+  std::vector<double> stds(values.size()), start;
   std::string problem;
   bool computed = false;
   const RowStateObserver observer = [&](std::size_t, double, const StateVector& x,
                                         const StateMatrix& covariance) {
-    computed = columns.Compute(x, covariance, values.data(), stds.data(), &problem);
+    Eigen::Vector4d q;
+    Eigen::Matrix4d block;
+    ChainColumns::Configuration(x, covariance, &q, &block);
+    computed = columns.Compute(q, block, &start, values.data(), stds.data(), &problem);
   };
   ChainStateRow chain_row;
   const RowSink row_sink = [&](const StateRow& row, std::string* sink_error) {

@@ -325,11 +325,12 @@ int ClosureRateResidual(const ChainGeometry& geometry, int k, const ContactMotio
 }
 
 // Every link's angle: a contacted link's from its first contact (eq. (3)),
-// a hanging link's (StateLayout::hanging_links(), chain order) as given.
+// a hanging link's (StateLayout::hanging_links(), chain order) as given;
+// into angles[0 .. N) (no allocation: the statics call it per row).
 template <typename T>
-std::vector<T> LinkAngles(const ChainGeometry& geometry, const T* theta, const T* hanging_angles) {
-  std::vector<T> angles(geometry.links());
-  std::vector<bool> set(geometry.links(), false);
+void LinkAnglesInto(const ChainGeometry& geometry, const T* theta, const T* hanging_angles,
+                    T* angles) {
+  bool set[ObjectTopology::kMaxLinks] = {};
   for (int k = 0; k < geometry.contact_count(); ++k) {
     const int link = geometry.contacts[k].link;
     if (set[link]) continue;
@@ -340,23 +341,36 @@ std::vector<T> LinkAngles(const ChainGeometry& geometry, const T* theta, const T
   for (int link = 0; link < geometry.links(); ++link) {
     if (!set[link]) angles[link] = hanging_angles[hanging++];
   }
+}
+
+template <typename T>
+std::vector<T> LinkAngles(const ChainGeometry& geometry, const T* theta, const T* hanging_angles) {
+  std::vector<T> angles(geometry.links());
+  LinkAnglesInto(geometry, theta, hanging_angles, angles.data());
   return angles;
 }
 
-// Joints 0..N-2 by eq. (1) from joint `anchor` at anchor_position.
+// Joints 0..N-2 by eq. (1) from joint `anchor` at anchor_position, into
+// joints[0 .. N-1).
+template <typename T>
+void JointsFromAnchorInto(const std::vector<double>& link_lengths_m, const T* link_angles,
+                          int anchor, const Vector2<T>& anchor_position, Vector2<T>* joints) {
+  const int count = static_cast<int>(link_lengths_m.size()) - 1;
+  joints[anchor] = anchor_position;
+  for (int i = anchor + 1; i < count; ++i) {
+    joints[i] = joints[i - 1] + T(link_lengths_m[i]) * Normal(link_angles[i]);
+  }
+  for (int i = anchor - 1; i >= 0; --i) {
+    joints[i] = joints[i + 1] - T(link_lengths_m[i + 1]) * Normal(link_angles[i + 1]);
+  }
+}
+
 template <typename T>
 std::vector<Vector2<T>> JointsFromAnchor(const std::vector<double>& link_lengths_m,
                                          const std::vector<T>& link_angles, int anchor,
                                          const Vector2<T>& anchor_position) {
-  const int joints = static_cast<int>(link_lengths_m.size()) - 1;
-  std::vector<Vector2<T>> out(joints);
-  out[anchor] = anchor_position;
-  for (int i = anchor + 1; i < joints; ++i) {
-    out[i] = out[i - 1] + T(link_lengths_m[i]) * Normal(link_angles[i]);
-  }
-  for (int i = anchor - 1; i >= 0; --i) {
-    out[i] = out[i + 1] - T(link_lengths_m[i + 1]) * Normal(link_angles[i + 1]);
-  }
+  std::vector<Vector2<T>> out(link_lengths_m.size() - 1);
+  JointsFromAnchorInto(link_lengths_m, link_angles.data(), anchor, anchor_position, out.data());
   return out;
 }
 

@@ -80,6 +80,24 @@ bool HangingAngles(const Model& model, const ChainGeometry& geometry, const Stat
                    const std::vector<double>& theta, const std::vector<double>& l,
                    std::vector<double>* angles, std::string* problem);
 
+// The balance HangingAngles solves, one moment per hanging link (N m, about
+// its joint: the stiffness moment plus that of the weight beyond it; zero
+// at the solution) at contact angles `theta`, lengths `l` and hanging
+// angles `angles` (StateLayout::hanging_links() order).
+void HangingMoments(const Model& model, const ChainGeometry& geometry, const StateLayout& layout,
+                    const double* theta, const double* l, const double* angles, double* moments);
+
+// The derivatives of HangingAngles' solution `angles` by the contact angles
+// and by the lengths (rows: hanging links; columns: contacts), by the
+// implicit function theorem on the balance, dz/dq = -(dr/dz)^-1 dr/dq, its
+// derivatives by central differences: no solve is repeated. Zero where
+// every joint that carries a hanging link is frictionless.
+bool HangingAngleDerivatives(const Model& model, const ChainGeometry& geometry,
+                             const StateLayout& layout, const std::vector<double>& theta,
+                             const std::vector<double>& l, const std::vector<double>& angles,
+                             Eigen::MatrixXd* by_theta, Eigen::MatrixXd* by_l,
+                             std::string* problem);
+
 }  // namespace internal
 }  // namespace cradle
 
