@@ -456,8 +456,8 @@ TEST(LogEstimator, EveryModeRefusesAnObjectOfNLinks) {
   }
   const std::string refusal = testing::DataPath("person.yaml") +
                               ":9: objects of 4 links on 2 arms are estimated by cradle "
-                              "estimate and EstimateChainLog; the paper's object's API "
-                              "(EstimateLog, WindowEstimator, Python) does not take them";
+                              "estimate, EstimateChainLog and cradle.estimate(); this "
+                              "estimator takes the paper's two-link object";
   for (EstimationMode mode : {EstimationMode::kDirect, EstimationMode::kOnline,
                               EstimationMode::kFixedLag, EstimationMode::kBatch}) {
     StateTrajectory estimate;

@@ -495,8 +495,8 @@ TEST(ModelChain, TheEstimatorsRefuseItNamingTheFileAndLine) {
   EXPECT_TRUE(model.IsValid(&error)) << error;
   EXPECT_FALSE(model.IsEstimable(&error));
   EXPECT_EQ(error, "person.yaml:2: objects of 4 links on 2 arms are estimated by cradle "
-                   "estimate and EstimateChainLog; the paper's object's API (EstimateLog, "
-                   "WindowEstimator, Python) does not take them");
+                   "estimate, EstimateChainLog and cradle.estimate(); this estimator takes the "
+                   "paper's two-link object");
 }
 
 TEST(ModelChain, RefusesOneLink) {

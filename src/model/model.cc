@@ -321,8 +321,8 @@ bool Model::IsEstimable(std::string* error) const {
   if (!is_chain()) return true;
   *error = chain.where + "objects of " + std::to_string(chain.links()) + " links on " +
            std::to_string(chain.contact_count()) +
-           " arms are estimated by cradle estimate and EstimateChainLog; the paper's object's "
-           "API (EstimateLog, WindowEstimator, Python) does not take them";
+           " arms are estimated by cradle estimate, EstimateChainLog and cradle.estimate(); "
+           "this estimator takes the paper's two-link object";
   return false;
 }
 

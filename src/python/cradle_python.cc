@@ -175,6 +175,12 @@ py::dict LogToDict(const cradle::TactileLog& log) {
   out["t"] = t;
   out["theta1"] = theta1;
   out["theta2"] = theta2;
+  for (int c = 2; c < log.contacts; ++c) {
+    py::array_t<double> theta = ColumnArray(n);
+    auto v = theta.mutable_unchecked<1>();
+    for (std::size_t k = 0; k < n; ++k) v(static_cast<py::ssize_t>(k)) = log.samples[k].theta(c);
+    out[py::str("theta" + std::to_string(c + 1))] = theta;
+  }
   if (log.has_arm_offset_columns) {
     out["x_rl"] = x;
     out["y_rl"] = y;
@@ -208,8 +214,9 @@ void CheckSample(const cradle::TactileSample& s, std::size_t k, const cradle::Ta
                                      : "is before the previous row's " + Number(previous->t)) +
          "; t must be strictly increasing");
   }
-  for (const auto& [name, value] : {std::pair<const char*, double>{"theta1", s.theta1},
-                                    {"theta2", s.theta2}}) {
+  for (int c = 0; c < cradle::kMaxLogContacts; ++c) {
+    const std::string name = "theta" + std::to_string(c + 1);
+    const double value = s.theta(c);
     if (std::isinf(value)) Fail(where + name + " = " + Number(value) + " is not finite (NaN: no reading)");
     if (std::abs(value) > cradle::kMaxAbsTheta) {
       Fail(where + name + " = " + Number(value) +
@@ -226,7 +233,8 @@ void CheckSample(const cradle::TactileSample& s, std::size_t k, const cradle::Ta
 
 cradle::TactileLog LogFromArrays(const py::handle& t_object, const py::handle& theta1_object,
                                  const py::handle& theta2_object, const py::handle& x_object,
-                                 const py::handle& y_object) {
+                                 const py::handle& y_object,
+                                 const std::vector<py::handle>& more_thetas = {}) {
   const DoubleArray t = ToArray(t_object, "t");
   const DoubleArray theta1 = ToArray(theta1_object, "theta1");
   const DoubleArray theta2 = ToArray(theta2_object, "theta2");
@@ -250,8 +258,16 @@ cradle::TactileLog LogFromArrays(const py::handle& t_object, const py::handle& t
     same_length(x, "x_rl");
     same_length(y, "y_rl");
   }
+  // theta3, theta4 of an object on more arms.
+  std::vector<DoubleArray> more;
+  for (std::size_t c = 0; c < more_thetas.size(); ++c) {
+    const std::string name = "theta" + std::to_string(c + 3);
+    more.push_back(ToArray(more_thetas[c], name.c_str()));
+    same_length(more.back(), name.c_str());
+  }
   cradle::TactileLog log;
   log.has_arm_offset_columns = offsets;
+  log.contacts = 2 + static_cast<int>(more.size());
   log.samples.resize(static_cast<std::size_t>(n));
   auto tv = t.unchecked<1>(), t1 = theta1.unchecked<1>(), t2 = theta2.unchecked<1>();
   for (py::ssize_t i = 0; i < n; ++i) {
@@ -259,6 +275,8 @@ cradle::TactileLog LogFromArrays(const py::handle& t_object, const py::handle& t
     s.t = tv(i);
     s.theta1 = t1(i);
     s.theta2 = t2(i);
+    if (more.size() > 0) s.theta3 = more[0].at(i);
+    if (more.size() > 1) s.theta4 = more[1].at(i);
     if (offsets) s.arm_offset = Eigen::Vector2d(x.at(i), y.at(i));
     CheckSample(s, static_cast<std::size_t>(i),
                 i > 0 ? &log.samples[static_cast<std::size_t>(i - 1)] : nullptr);
@@ -267,6 +285,32 @@ cradle::TactileLog LogFromArrays(const py::handle& t_object, const py::handle& t
 }
 
 // ---- state files ----
+
+// An object of N links' estimate: t, its layout's columns, their _std, flags.
+py::dict ChainTrajectoryToDict(const cradle::ChainStateTrajectory& trajectory) {
+  const std::size_t n = trajectory.t.size();
+  const cradle::StateLayout& layout = trajectory.layout;
+  py::dict out;
+  py::array_t<double> t = ColumnArray(n);
+  for (std::size_t k = 0; k < n; ++k) t.mutable_at(static_cast<py::ssize_t>(k)) = trajectory.t[k];
+  out["t"] = t;
+  for (int pass = 0; pass < (trajectory.has_std ? 2 : 1); ++pass) {
+    for (int c = 0; c < layout.columns(); ++c) {
+      py::array_t<double> a = ColumnArray(n);
+      auto av = a.mutable_unchecked<1>();
+      const std::vector<std::vector<double>>& source = pass == 0 ? trajectory.value : trajectory.std;
+      for (std::size_t k = 0; k < n; ++k) av(static_cast<py::ssize_t>(k)) = source[k][c];
+      out[py::str(layout.column_name(c) + (pass == 0 ? "" : "_std"))] = a;
+    }
+  }
+  if (trajectory.has_flags) {
+    py::array_t<std::uint32_t> flags(static_cast<py::ssize_t>(n));
+    auto fv = flags.mutable_unchecked<1>();
+    for (std::size_t k = 0; k < n; ++k) fv(static_cast<py::ssize_t>(k)) = trajectory.flags[k];
+    out["flags"] = flags;
+  }
+  return out;
+}
 
 std::string StdName(int column) { return std::string(cradle::StateColumnName(column)) + "_std"; }
 
@@ -595,13 +639,65 @@ void AddForceColumns(const std::vector<cradle::ForceRow>& rows, bool has_slip_pr
   (*out)["force_flags"] = flags;
 }
 
+// An object of N links on M arms: EstimateChainLog, theta3 and theta4 for
+// its arms beyond two.
+py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::handle& theta1,
+                       const py::handle& theta2, cradle::EstimationMode mode,
+                       const Options& options, const py::handle& x_rl, const py::handle& y_rl,
+                       bool forces, const py::object& theta3, const py::object& theta4) {
+  const cradle::Model& model = file.model;
+  const int contacts = model.chain.contact_count();
+  if (forces) {
+    Fail("forces=True is for the paper's two-link object, not yet for an object of " +
+         std::to_string(model.chain.links()) + " links");
+  }
+  std::vector<py::handle> more;
+  const py::object more_given[] = {theta3, theta4};
+  for (int c = 2; c < cradle::kMaxLogContacts; ++c) {
+    const bool given = !more_given[c - 2].is_none();
+    const std::string name = "theta" + std::to_string(c + 1);
+    if (given != (c < contacts)) {
+      Fail(given ? name + " is given, but the model's object rests on " + std::to_string(contacts) +
+                       " arms"
+                 : "the model's object rests on " + std::to_string(contacts) + " arms: give " +
+                       name);
+    }
+    if (given) more.push_back(more_given[c - 2]);
+  }
+  const cradle::TactileLog log = LogFromArrays(t, theta1, theta2, x_rl, y_rl, more);
+  cradle::ChainStateTrajectory estimate;
+  cradle::LogEstimationReport report;
+  std::string error;
+  bool ok;
+  {
+    py::gil_scoped_release release;
+    ok = cradle::EstimateChainLog(model, log, mode, options, &estimate, &report, &error);
+  }
+  if (!ok) Fail(error);
+  std::vector<std::string> warnings = report.theta_std_warnings;
+  warnings.insert(warnings.end(), report.warnings.begin(), report.warnings.end());
+  for (const std::string& warning : warnings) {
+    if (PyErr_WarnEx(PyExc_RuntimeWarning, warning.c_str(), 1) != 0) throw py::error_already_set();
+  }
+  return AsColumns(ChainTrajectoryToDict(estimate));
+}
+
 py::dict Estimate(const ModelFile& file, const py::handle& t, const py::handle& theta1,
                   const py::handle& theta2, const std::string& mode_name,
                   const py::object& window, const py::handle& x_rl, const py::handle& y_rl,
-                  bool forces, const py::object& options_object) {
+                  bool forces, const py::object& options_object, const py::object& theta3,
+                  const py::object& theta4) {
   const cradle::EstimationMode mode = CheckUsage(mode_name, window);
   const cradle::Model& model = file.model;
   const Options options = OptionsFor(file.estimator, options_object, window);
+  if (model.is_chain()) {
+    return EstimateChain(file, t, theta1, theta2, mode, options, x_rl, y_rl, forces, theta3,
+                         theta4);
+  }
+  if (!theta3.is_none() || !theta4.is_none()) {
+    Fail(std::string(theta3.is_none() ? "theta4" : "theta3") +
+         " is for an object on more than two arms (a model with 'contacts:')");
+  }
   std::string refusal;
   if (!model.IsEstimable(&refusal)) Fail(refusal);
   if (forces && !model.has_object) Fail(NeedsObject("forces=True"));
@@ -1209,15 +1305,16 @@ PYBIND11_MODULE(_cradle, m) {
 
   m.def(
       "read_log",
-      [](const std::string& path) {
+      [](const std::string& path, int contacts) {
         cradle::TactileLog log;
         std::string error;
-        if (!cradle::ReadTactileLog(path, &log, &error)) Fail(error);
+        if (!cradle::ReadTactileLog(path, contacts, &log, &error)) Fail(error);
         return AsColumns(LogToDict(log));
       },
-      py::arg("path"),
+      py::arg("path"), py::kw_only(), py::arg("contacts") = 2,
       "Reads a tactile log (CSV): a dict of numpy arrays t, theta1, theta2 (NaN: no reading) "
-      "and, when the file has them, x_rl, y_rl.");
+      "and, when the file has them, x_rl, y_rl; with contacts=3 or 4 (an object on that many "
+      "arms) theta3 and theta4 as well.");
 
   m.def(
       "read_state",
@@ -1296,6 +1393,7 @@ PYBIND11_MODULE(_cradle, m) {
         py::arg("theta2"), py::kw_only(), py::arg("mode") = "batch",
         py::arg("window") = py::none(), py::arg("x_rl") = py::none(),
         py::arg("y_rl") = py::none(), py::arg("forces") = false, py::arg("options") = py::none(),
+        py::arg("theta3") = py::none(), py::arg("theta4") = py::none(),
         "Estimates every row of a log given as arrays (NaN: no reading), as "
         "`cradle estimate --mode MODE [--window N]` does: mode is batch, fixed-lag, online or "
         "direct; window overrides the model's estimator.window_size; x_rl, y_rl (both or "
@@ -1305,7 +1403,7 @@ PYBIND11_MODULE(_cradle, m) {
         "tolerance) is issued as RuntimeWarning. forces=True (the model needs an 'object:' "
         "section) adds the columns of `cradle estimate --forces` with the same names (N1, "
         "N1_std, ..., mu2_required_std, p_slip1, p_slip2 when the object gives friction; inf: "
-        "a contact that would open, NaN: a singular row) and their flags as force_flags. options (an EstimatorOptions or a dict of estimator: keys) replaces the model's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error.");
+        "a contact that would open, NaN: a singular row) and their flags as force_flags. options (an EstimatorOptions or a dict of estimator: keys) replaces the model's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error. A model of N links on M arms ('contacts:') takes theta3 (and theta4) for its arms beyond two and returns its layout's columns (joint{j}_x, joint{j}_y, phi{j}, each with _std), as `cradle estimate` writes them; forces=True is not yet available for it.");
 
   m.def("slip_events", &SlipEvents, py::arg("estimate"), py::kw_only(),
         py::arg("threshold") = py::none(), py::arg("model") = py::none(),

@@ -109,19 +109,49 @@ class EstimateTest(unittest.TestCase):
         self.assert_equals_tool(self.estimate_sample("direct"),
                                 tool_estimate(MODEL, LOG, "direct"))
 
-    def test_objects_of_n_links_are_refused(self):
-        # Estimated by the tool (EstimateChainLog), not yet from Python:
-        # every mode here, the online estimator and estimate_files refuse
-        # the model, naming the line of `contacts:`.
+    def test_objects_of_n_links_equal_tool(self):
+        # estimate() takes them as `cradle estimate` does, every mode for the
+        # person, direct for three arms (theta3 given), the same columns and
+        # bits; the online estimator and estimate_files refuse them, naming
+        # the line of `contacts:`.
+        with tempfile.TemporaryDirectory() as work:
+            for name, modes in (("person.yaml", ("batch", "online", "fixed-lag", "direct")),
+                                ("three_arms.yaml", ("direct",))):
+                scenario = os.path.join(DATA, name)
+                log_path = os.path.join(work, name + ".log.csv")
+                run_tool("simulate", "--scenario", scenario, "--truth",
+                         os.path.join(work, name + ".truth.csv"), "--log", log_path)
+                model = cradle.load_model(scenario)
+                contacts = 3 if name == "three_arms.yaml" else 2
+                log = cradle.read_log(log_path, contacts=contacts)
+                more = {"theta3": log["theta3"]} if contacts == 3 else {}
+                for mode in modes:
+                    est = cradle.estimate(model, log["t"], log["theta1"], log["theta2"],
+                                          mode=mode, **more)
+                    tool = tool_estimate(scenario, log_path, mode)
+                    self.assertEqual(list(est), list(tool), mode)
+                    for column in tool:
+                        self.assertTrue(same(est[column], tool[column]), (name, mode, column))
+            model = cradle.load_model(os.path.join(DATA, "three_arms.yaml"))
+            with self.assertRaisesRegex(ValueError, "rests on 3 arms: give theta3"):
+                cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="direct")
+            with self.assertRaisesRegex(ValueError, "are estimated by --mode direct only"):
+                cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="batch",
+                                theta3=log["theta3"])
+        sample = cradle.load_model(MODEL)
+        sample_log = cradle.read_log(LOG)
+        with self.assertRaisesRegex(ValueError, "theta3 is for an object on more than two arms"):
+            cradle.estimate(sample, sample_log["t"], sample_log["theta1"], sample_log["theta2"],
+                            theta3=sample_log["theta1"])
         person = os.path.join(DATA, "person.yaml")
         model = cradle.load_model(person)
-        log = cradle.read_log(LOG)
-        refusal = re.escape(person) + r":9: objects of 4 links on 2 arms are estimated by cradle estimate and EstimateChainLog"
-        for mode in ("batch", "online", "fixed-lag", "direct"):
-            with self.assertRaisesRegex(ValueError, refusal):
-                cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode=mode)
+        refusal = (re.escape(person) + r":9: objects of 4 links on 2 arms are estimated by "
+                   r"cradle estimate, EstimateChainLog and cradle.estimate\(\)")
         with self.assertRaisesRegex(ValueError, refusal):
             cradle.WindowEstimator(model)
+        with self.assertRaisesRegex(ValueError, "forces=True is for the paper's two-link object"):
+            cradle.estimate(model, sample_log["t"], sample_log["theta1"], sample_log["theta2"],
+                            forces=True)
         with tempfile.TemporaryDirectory() as out_dir:
             results = cradle.estimate_files([LOG], person, out_dir, mode="batch")
             self.assertRegex(results[LOG], refusal)

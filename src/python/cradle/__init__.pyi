@@ -92,8 +92,8 @@ class Model:
 def load_model(path: str) -> Model:
     """Loads a model (or scenario) YAML file. A bad file raises ValueError 'FILE:LINE: problem'."""
 
-def read_log(path: str) -> _Columns:
-    """Reads a tactile log (CSV): a dict of numpy arrays t, theta1, theta2 (NaN: no reading) and, when the file has them, x_rl, y_rl."""
+def read_log(path: str, *, contacts: int = 2) -> _Columns:
+    """Reads a tactile log (CSV): a dict of numpy arrays t, theta1, theta2 (NaN: no reading) and, when the file has them, x_rl, y_rl; with contacts=3 or 4 (an object on that many arms) theta3 and theta4 as well."""
 
 def read_state(path: str) -> _Columns:
     """Reads a state file (a truth or an estimate): a dict of numpy arrays, one per column."""
@@ -110,8 +110,9 @@ def estimate(model: Model, t: npt.ArrayLike, theta1: npt.ArrayLike, theta2: npt.
              mode: _Mode = "batch", window: Optional[int] = None,
              x_rl: Optional[npt.ArrayLike] = None,
              y_rl: Optional[npt.ArrayLike] = None, forces: bool = False,
-             options: Optional[_Options] = None) -> _Columns:
-    """Estimates every row of a log given as arrays (NaN: no reading), as `cradle estimate --mode MODE [--window N]` does: mode is batch, fixed-lag, online or direct; window overrides the model's estimator.window_size; x_rl, y_rl (both or neither) are the arm offset per row (NaN: keep the last). Returns a dict of numpy arrays: t, the state columns, their _std columns and flags. What the tool prints as warnings (a reading std far from the model's, batch joins beyond their tolerance) is issued as RuntimeWarning. forces=True (the model needs an 'object:' section) adds the columns of `cradle estimate --forces` with the same names (N1, N1_std, ..., mu2_required_std, p_slip1, p_slip2 when the object gives friction; inf: a contact that would open, NaN: a singular row) and their flags as force_flags. options (an EstimatorOptions or a dict of estimator: keys) replaces the model's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error."""
+             options: Optional[_Options] = None, theta3: Optional[npt.ArrayLike] = None,
+             theta4: Optional[npt.ArrayLike] = None) -> _Columns:
+    """Estimates every row of a log given as arrays (NaN: no reading), as `cradle estimate --mode MODE [--window N]` does: mode is batch, fixed-lag, online or direct; window overrides the model's estimator.window_size; x_rl, y_rl (both or neither) are the arm offset per row (NaN: keep the last). Returns a dict of numpy arrays: t, the state columns, their _std columns and flags. What the tool prints as warnings (a reading std far from the model's, batch joins beyond their tolerance) is issued as RuntimeWarning. forces=True (the model needs an 'object:' section) adds the columns of `cradle estimate --forces` with the same names (N1, N1_std, ..., mu2_required_std, p_slip1, p_slip2 when the object gives friction; inf: a contact that would open, NaN: a singular row) and their flags as force_flags. options (an EstimatorOptions or a dict of estimator: keys) replaces the model's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error. A model of N links on M arms ('contacts:') takes theta3 (and theta4) for its arms beyond two and returns its layout's columns (joint{j}_x, joint{j}_y, phi{j}, each with _std), as `cradle estimate` writes them; forces=True is not yet available for it."""
 
 def slip_events(estimate: Mapping[str, npt.ArrayLike], *, threshold: Optional[float] = None,
                 model: Optional[Model] = None) -> List[Dict[str, Any]]:
