@@ -16,6 +16,8 @@
 // covariance (ComputeForceRow) and the slip detector fed the row; its
 // timings are of that part alone, the update's own beside them
 // (update_p50_us).
+// BM_PersonOnlineUpdate: the bundled four-link person online against its
+// contacted part alone (below).
 //
 //   build/benchmarks/cradle_online_benchmark
 #include <time.h>
@@ -29,6 +31,8 @@
 #include "benchmark/benchmark.h"
 #include "benchmark_util.h"
 #include "cradle/force_file.h"
+#include "cradle/log_estimator.h"
+#include "cradle/scenario.h"
 #include "cradle/simulator.h"
 #include "cradle/slip_events.h"
 #include "cradle/state_file.h"
@@ -206,6 +210,99 @@ BENCHMARK(BM_OnlineForcesAndSlip)
     ->ArgNames({"window", "rate_hz"})
     ->UseManualTime()
     ->Iterations(2000)
+    ->Unit(benchmark::kMicrosecond);
+
+// BM_PersonOnlineUpdate: the bundled person (data/person.yaml at 1 kHz,
+// Gaussian noise) online through EstimateChainOnlineStream (person = 1),
+// against its contacted part alone, the paper's object on the same
+// readings through EstimateOnlineStream (person = 0): per row the thread
+// CPU time from the sample handed over to its row received, so both carry
+// the same stream machinery; the person's adds its joints and hanging
+// links. 2000 rows after window + 200, the least of 5 replays per row.
+void BM_PersonOnlineUpdate(benchmark::State& state) {
+  const int window = static_cast<int>(state.range(0));
+  const bool person = state.range(1) != 0;
+  static const cradle::Scenario scenario = [] {
+    cradle::Scenario s;
+    std::string error;
+    if (!cradle::LoadScenario(std::string(CRADLE_SOURCE_DIR) + "/data/person.yaml", &s, &error)) {
+      std::abort();
+    }
+    s.duration = 3.0;
+    for (cradle::SensorTiming& sensor : s.chain.sensors) sensor.rate_hz = 1000.0;
+    s.noise.outlier_fraction = 0.0;
+    s.noise.dropout_fraction = 0.0;
+    return s;
+  }();
+  static const cradle::ChainSimulationResult sim = [] {
+    cradle::ChainSimulationResult result;
+    std::string error;
+    if (!cradle::SimulateChain(scenario, 1, &result, &error)) std::abort();
+    return result;
+  }();
+  // The thigh and the torso as the paper's object (arm 2's offset, their
+  // lengths, one radius).
+  cradle::Model pair = scenario.model;
+  pair.chain = cradle::ModelChain();
+  pair.has_object = false;
+  pair.arm_radius = scenario.model.chain.contacts[0].radius;
+  pair.arm_offset = scenario.model.chain.contacts[1].offset;
+  pair.link_lengths = Eigen::Vector2d(scenario.model.chain.link_lengths[1],
+                                      scenario.model.chain.link_lengths[2]);
+  cradle::EstimatorOptions options;
+  options.window.size = window;
+  const std::size_t first = static_cast<std::size_t>(window) + 200, rows = 2000;
+  std::vector<double> least(rows, 1e300);
+  for (auto _ : state) {
+    for (int replay = 0; replay < 5; ++replay) {
+      std::size_t next = 0, received = 0;
+      double handed = 0.0;
+      const cradle::SampleSource source = [&](cradle::TactileSample* sample, bool* end,
+                                              std::string*) {
+        *end = next == first + rows;
+        if (*end) return true;
+        sample->t = sim.t[next];
+        sample->theta1 = sim.theta[next][0];
+        sample->theta2 = sim.theta[next][1];
+        ++next;
+        handed = ThreadMicros();
+        return true;
+      };
+      const auto received_row = [&]() {
+        const double us = ThreadMicros() - handed;
+        if (received >= first) least[received - first] = std::min(least[received - first], us);
+        ++received;
+        return true;
+      };
+      std::string error;
+      cradle::LogEstimationReport report;
+      const bool ok =
+          person ? cradle::EstimateChainOnlineStream(
+                       scenario.model, options, source,
+                       [&](const cradle::ChainStateRow&, std::string*) { return received_row(); },
+                       nullptr, &report, &error)
+                 : cradle::EstimateOnlineStream(
+                       pair, options, source,
+                       [&](const cradle::StateRow&, std::string*) { return received_row(); },
+                       &report, &error);
+      if (!ok) {
+        state.SkipWithError(error.c_str());
+        return;
+      }
+    }
+  }
+  double total = 0.0;
+  for (double us : least) total += us;
+  state.SetIterationTime(total * 1e-6);
+  Percentiles(least, "", &state);
+}
+
+BENCHMARK(BM_PersonOnlineUpdate)
+    ->Args({50, 0})
+    ->Args({50, 1})
+    ->ArgNames({"window", "person"})
+    ->UseManualTime()
+    ->Iterations(1)
     ->Unit(benchmark::kMicrosecond);
 
 void Arguments(benchmark::internal::Benchmark* b) {
