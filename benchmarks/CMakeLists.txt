@@ -19,6 +19,9 @@ target_link_libraries(cradle_throughput_benchmark PRIVATE cradle::tools)
 target_compile_options(cradle_throughput_benchmark PRIVATE ${CRADLE_WARNINGS})
 target_compile_definitions(cradle_throughput_benchmark PRIVATE CRADLE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 
+add_executable(cradle_person_benchmark person_cells.cc)
+target_link_libraries(cradle_person_benchmark PRIVATE cradle::tools)
+target_compile_options(cradle_person_benchmark PRIVATE ${CRADLE_WARNINGS})
 add_executable(cradle_soak_benchmark soak_benchmark.cc)
 target_link_libraries(cradle_soak_benchmark PRIVATE cradle::tools)
 target_compile_options(cradle_soak_benchmark PRIVATE ${CRADLE_WARNINGS})
@@ -26,6 +29,7 @@ target_compile_definitions(cradle_soak_benchmark PRIVATE CRADLE_BUILD_TYPE="${CM
 
 # The results files name the commit they were measured at (SourceCommit).
 foreach(benchmark cradle_accuracy_benchmark cradle_throughput_benchmark cradle_soak_benchmark
+                  cradle_person_benchmark
                   cradle_online_benchmark cradle_mode_table)
   target_compile_definitions(${benchmark} PRIVATE CRADLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

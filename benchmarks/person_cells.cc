@@ -1,0 +1,194 @@
+// Accuracy and consistency on the bundled four-link person (data/person.yaml:
+// the shank hanging from the knee, the thigh on arm 1, the torso on arm 2,
+// the head held by a stiff neck), 20 runs a cell (seeds 1..20): rocking
+// (the bundled sines) and rest-and-move motion of both driven angles, at
+// 100 Hz / 1 deg and 1 kHz / 0.5 deg, Gaussian noise. Per mode (direct,
+// online, batch) the RMSE, the mean NEES and the share inside 2 sigma of
+// l, d, the knee and the neck, and the head's angle, over every run's rows;
+// then the consistency target (l and d NEES in [0.7, 1.33] and at
+// least 92 % inside 2 sigma, batch and online) per cell, hit or miss. A run
+// whose simulation fails (a contact off its link) is counted and left out.
+//
+//   build/benchmarks/cradle_person_benchmark > benchmarks/results/person.md
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "benchmark_util.h"
+#include "cradle/log_estimator.h"
+#include "cradle/scenario.h"
+#include "cradle/simulator.h"
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kRuns = 20;
+
+struct Cell {
+  std::string name;
+  bool rest_and_move;
+  double rate_hz, noise_deg, duration_s;
+};
+
+cradle::Scenario CellScenario(const Cell& cell) {
+  cradle::Scenario s;
+  std::string error;
+  if (!cradle::LoadScenario(std::string(CRADLE_SOURCE_DIR) + "/data/person.yaml", &s, &error)) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    std::exit(1);
+  }
+  s.duration = cell.duration_s;
+  for (cradle::SensorTiming& sensor : s.chain.sensors) sensor.rate_hz = cell.rate_hz;
+  s.noise = cradle::SensorNoiseModel();
+  s.noise.theta_std = cell.noise_deg * kPi / 180.0;
+  s.model.theta_std = s.noise.theta_std;
+  if (cell.rest_and_move) {
+    for (cradle::RateProfile& rate : s.chain.rates) {
+      rate = cradle::RateProfile();
+      rate.rest_and_move.enabled = true;
+    }
+  }
+  return s;
+}
+
+// (error / std)^2, |error| <= 2 std and error^2 summed over a group's entries.
+struct Sums {
+  double squared = 0.0, nees = 0.0;
+  long inside = 0, count = 0, consistency = 0;
+  void Add(double error, double std) {
+    squared += error * error;
+    ++count;
+    if (!(std > 0.0)) return;
+    nees += (error / std) * (error / std);
+    inside += std::abs(error) <= 2.0 * std ? 1 : 0;
+    ++consistency;
+  }
+  double Rmse() const { return std::sqrt(squared / static_cast<double>(count)); }
+  double Nees() const { return nees / static_cast<double>(consistency); }
+  double Inside() const {
+    return 100.0 * static_cast<double>(inside) / static_cast<double>(consistency);
+  }
+};
+
+enum Group { kL, kD, kKneeNeck, kHead, kGroups };
+const char* const kGroupNames[kGroups] = {"l (mm)", "d (mm)", "knee, neck (mm)", "head (mrad)"};
+const double kGroupScale[kGroups] = {1e3, 1e3, 1e3, 1e3};
+
+}  // namespace
+
+int main() {
+  const std::vector<Cell> cells = {
+      {"rocking 100 Hz, 1°, 5 s", false, 100.0, 1.0, 5.0},
+      {"rocking 1 kHz, 0.5°, 5 s", false, 1000.0, 0.5, 5.0},
+      {"rest-and-move 100 Hz, 1°, 20 s", true, 100.0, 1.0, 20.0},
+      {"rest-and-move 1 kHz, 0.5°, 8 s", true, 1000.0, 0.5, 8.0},
+  };
+  const cradle::EstimationMode modes[] = {cradle::EstimationMode::kDirect,
+                                          cradle::EstimationMode::kOnline,
+                                          cradle::EstimationMode::kBatch};
+  std::printf("# The four-link person\n\n");
+  std::printf("Commit: %s\n\n", cradle::benchmarks::SourceCommit().c_str());
+  std::printf(
+      "Command: `build/benchmarks/cradle_person_benchmark > benchmarks/results/person.md`\n\n");
+  std::printf(
+      "data/person.yaml (shank hanging, thigh on arm 1, torso on arm 2, head held by a stiff "
+      "neck), %d runs a cell (seeds 1..%d), Gaussian noise only, the model's theta_std the "
+      "noise's, default estimator settings. Rocking: the file's sines; rest-and-move: both "
+      "driven angles rest 0.4-1.2 s, then move 3-12 deg (minimum jerk, 0.6-1.4 s), within "
+      "20 deg of the start. The window modes estimate the thigh and torso as the paper's object "
+      "and the knee, neck and head from them (docs/formats.md). RMSE, NEES (mean of (error / "
+      "sigma)^2) and the share inside 2 sigma over every run's rows; the head's angle the short "
+      "way round. A run whose simulation fails (a contact off its link) is counted in the runs "
+      "column and left out.\n\n",
+      kRuns, kRuns);
+  std::printf(
+      "| cell | mode | runs | RMSE l / d / knee, neck / head | NEES l / d / knee, neck / head | in "
+      "2σ (%%) l / d / knee, neck / head |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- |\n");
+  std::vector<std::string> targets;
+  for (const Cell& cell : cells) {
+    const cradle::Scenario scenario = CellScenario(cell);
+    std::vector<cradle::ChainSimulationResult> runs;
+    int failed = 0;
+    for (int seed = 1; seed <= kRuns; ++seed) {
+      cradle::ChainSimulationResult result;
+      std::string error;
+      if (!cradle::SimulateChain(scenario, static_cast<unsigned long long>(seed), &result,
+                                 &error)) {
+        ++failed;
+        continue;
+      }
+      runs.push_back(std::move(result));
+    }
+    for (cradle::EstimationMode mode : modes) {
+      Sums sums[kGroups];
+      for (const cradle::ChainSimulationResult& truth : runs) {
+        cradle::TactileLog log;
+        for (std::size_t k = 0; k < truth.t.size(); ++k) {
+          cradle::TactileSample sample;
+          sample.t = truth.t[k];
+          sample.theta1 = truth.theta[k][0];
+          sample.theta2 = truth.theta[k][1];
+          log.samples.push_back(sample);
+        }
+        cradle::ChainStateTrajectory estimate;
+        cradle::LogEstimationReport report;
+        std::string error;
+        if (!cradle::EstimateChainLog(scenario.model, log, mode, cradle::EstimatorOptions(),
+                                      &estimate, &report, &error)) {
+          std::fprintf(stderr, "%s: %s\n", cell.name.c_str(), error.c_str());
+          return 1;
+        }
+        const cradle::StateLayout& layout = estimate.layout;
+        for (std::size_t k = 0; k < truth.t.size(); ++k) {
+          const auto add = [&](Group g, int column, bool angle) {
+            double e = estimate.value[k][column] - truth.truth[k][column];
+            if (angle) e = std::remainder(e, 2.0 * kPi);
+            sums[g].Add(e, estimate.std[k][column]);
+          };
+          for (int c = 0; c < 2; ++c) {
+            add(kL, layout.l_column(c), false);
+            add(kD, layout.d_column(c), false);
+          }
+          for (int j : {0, 2}) {
+            add(kKneeNeck, layout.joint_x_column(j), false);
+            add(kKneeNeck, layout.joint_y_column(j), false);
+          }
+          add(kHead, layout.hanging_angle_column(1), true);
+        }
+      }
+      std::string rmse, nees, inside;
+      for (int g = 0; g < kGroups; ++g) {
+        char buffer[64];
+        std::snprintf(buffer, sizeof(buffer), "%s%.3g", g ? " / " : "",
+                      kGroupScale[g] * sums[g].Rmse());
+        rmse += buffer;
+        std::snprintf(buffer, sizeof(buffer), "%s%.2f", g ? " / " : "", sums[g].Nees());
+        nees += buffer;
+        std::snprintf(buffer, sizeof(buffer), "%s%.1f", g ? " / " : "", sums[g].Inside());
+        inside += buffer;
+      }
+      std::printf("| %s | %s | %zu of %d | %s | %s | %s |\n", cell.name.c_str(),
+                  cradle::EstimationModeName(mode), runs.size(), kRuns, rmse.c_str(), nees.c_str(),
+                  inside.c_str());
+      if (mode == cradle::EstimationMode::kDirect) continue;
+      const bool hit = sums[kL].Nees() >= 0.7 && sums[kL].Nees() <= 1.33 &&
+                       sums[kD].Nees() >= 0.7 && sums[kD].Nees() <= 1.33 &&
+                       sums[kL].Inside() >= 92.0 && sums[kD].Inside() >= 92.0;
+      char line[256];
+      std::snprintf(line, sizeof(line), "| %s | %s | %.2f / %.2f | %.1f / %.1f | %s |",
+                    cell.name.c_str(), cradle::EstimationModeName(mode), sums[kL].Nees(),
+                    sums[kD].Nees(), sums[kL].Inside(), sums[kD].Inside(),
+                    hit ? "hit" : "**miss**");
+      targets.push_back(line);
+    }
+    (void)failed;
+  }
+  std::printf(
+      "\nTarget: l and d NEES in [0.7, 1.33] and at least 92 %% inside 2σ, batch and online.\n\n");
+  std::printf(
+      "| cell | mode | NEES l / d | in 2σ (%%) l / d | |\n| --- | --- | --- | --- | --- |\n");
+  for (const std::string& line : targets) std::printf("%s\n", line.c_str());
+  return 0;
+}
