@@ -477,6 +477,7 @@ int RunEstimate(const EstimateArgs& args) {
   if (!cradle::LoadModel(args.model, &model, &options, &error)) return Fail(error);
   if (model.is_chain()) {
     if (args.window_given) options.window.size = args.window;
+    if (args.threads_given) options.batch.threads = args.threads;
     if (!options.IsValid(&error)) return Fail(args.model + ": " + error);
     return RunChainEstimate(args, model, options, mode);
   }
