@@ -232,10 +232,36 @@ TEST(ChainDirectEstimator, FlagsMissingReadingsAndRefusesAShortLog) {
   EXPECT_FALSE(EstimateChainDirect(scenario.model, once, &refused, &error));
   EXPECT_EQ(error, "the log has fewer than two theta2 readings; a rate needs two");
   EXPECT_TRUE(refused.t.empty());
+  // A log in milliseconds, as EstimateLog refuses it.
+  TactileLog milliseconds = log;
+  for (TactileSample& sample : milliseconds.samples) sample.t *= 1000.0;
+  EXPECT_FALSE(EstimateChainDirect(scenario.model, milliseconds, &refused, &error));
+  EXPECT_NE(error.find("milliseconds"), std::string::npos) << error;
   Model two_link;
   ASSERT_TRUE(LoadModel(testing::DataPath("sample.yaml"), &two_link, &error)) << error;
   EXPECT_FALSE(EstimateChainDirect(two_link, log, &refused, &error));
   EXPECT_NE(error.find("estimated by EstimateDirect"), std::string::npos) << error;
+}
+
+// Statics without a regular solution in every row (the shank's centre of
+// mass on the frictionless knee: any angle balances it) are an error naming
+// the cause, not a file of zeros; in every mode.
+TEST(ChainDirectEstimator, StaticsThatHaveNoSolutionAreRefused) {
+  Scenario scenario = ChainScenarioWithNoise("person.yaml", "  noise:\n    theta_std: 0.0\n");
+  const TactileLog log = ChainLogOf(SimulatedChain(scenario, 1));
+  scenario.model.chain.centers_of_mass[0] = scenario.model.chain.link_lengths[0];
+  ChainStateTrajectory estimate;
+  std::string error;
+  EXPECT_FALSE(EstimateChainDirect(scenario.model, log, &estimate, &error));
+  EXPECT_EQ(error.rfind("no row could be solved: the hanging links' statics: a singular "
+                        "configuration (smallest singular value ",
+                        0),
+            0u)
+      << error;
+  EXPECT_NE(error.find("of the moment balance's Jacobian in the hanging angles, below its floor"),
+            std::string::npos)
+      << error;
+  EXPECT_TRUE(estimate.t.empty());
 }
 
 }  // namespace

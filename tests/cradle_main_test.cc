@@ -199,6 +199,13 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
       EXPECT_NE(output.find("are estimated by --mode direct only for now"), std::string::npos)
           << output;
       EXPECT_FALSE(std::filesystem::exists(out)) << out;
+      // To stdout: nothing at all, not even the header.
+      std::string out_text, err_text;
+      EXPECT_NE(RunToolSplit("estimate --model " + testing::DataPath(name) + " --log " + log +
+                                 " --out - --mode " + mode,
+                             dir + "/stderr.txt", &out_text, &err_text),
+                0);
+      EXPECT_EQ(out_text, "") << mode;
     }
   }
   EXPECT_NE(RunTool("simulate --scenario " + testing::DataPath("person.yaml") + " --truth " + dir +

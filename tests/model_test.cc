@@ -577,6 +577,25 @@ TEST(ModelChain, RefusesStiffnessBetweenContactedLinks) {
                 9, "object.joint_stiffness", "joint 2 joins contacted links 2 and 3");
 }
 
+// The calibration tolerances are the paper's object's for now: refused at
+// their own key, so that every estimator's refusal names the model file.
+TEST(ModelChain, RefusesCalibrationTolerances) {
+  ExpectRefused(Person("  theta_std: 0.01\n", "  theta_std: 0.01\n  theta_bias_std: 0.01\n"), 7,
+                "sensor.theta_bias_std", "not yet supported for objects of 4 links on 2 arms");
+  ExpectRefused(std::string(kPerson) + "arm_radius_std: 0.001\n", 7, "arm_radius_std",
+                "not yet supported for objects of 4 links on 2 arms");
+}
+
+// A stiff joint needs the masses it holds up (a model built in code).
+TEST(ModelChain, AStiffJointNeedsTheMasses) {
+  Model model;
+  std::string error;
+  ASSERT_TRUE(ParseModelText(kPerson, "person.yaml", &model, &error)) << error;
+  model.chain.joint_stiffness = {0.0, 0.0, 20.0};
+  EXPECT_FALSE(model.IsValid(&error));
+  EXPECT_NE(error.find("object.link_masses needs 4 entries"), std::string::npos) << error;
+}
+
 TEST(ModelChain, RefusesJointListsOfTheWrongSize) {
   ExpectRefused(std::string(kPerson) + "object:\n  link_masses: [8, 20, 34, 5]\n"
                                        "  joint_rest_angle: [0, 0]\n",

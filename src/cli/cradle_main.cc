@@ -397,10 +397,10 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
       if (!log_file) return Fail(args.log + ": cannot open file for reading");
       log_in = &log_file;
     }
+    // The header goes out with the first row: a model the window modes
+    // refuse writes nothing, not even to stdout.
     cradle::internal::OutputStream out;
-    if (!out.Open(args.out, &error) || !out.Write(layout.Header(true, true) + "\n", &error)) {
-      return Fail(error);
-    }
+    if (!out.Open(args.out, &error)) return Fail(error);
     cradle::TactileLogStream stream(log_in, log_name, contacts);
     const cradle::SampleSource next = [&](cradle::TactileSample* sample, bool* end,
                                           std::string* problem) {
@@ -409,7 +409,7 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
     std::string text;
     bool write_failed = false;
     const cradle::ChainRowSink sink = [&](const cradle::ChainStateRow& row, std::string* problem) {
-      text.clear();
+      text = rows == 0 ? layout.Header(true, true) + "\n" : std::string();
       cradle::AppendChainStateRow(row, true, true, &text);
       ++rows;
       write_failed = !out.Write(text, problem);
@@ -440,6 +440,9 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
   }
   for (const std::string& warning : report.theta_std_warnings) Warn(log_name + ": " + warning);
   for (const std::string& warning : report.warnings) Warn(log_name + ": " + warning);
+  if (mode == cradle::EstimationMode::kOnline || mode == cradle::EstimationMode::kFixedLag) {
+    WarnIfWindowCoversTheLog(args, report, rows);
+  }
   if (!args.quiet) {
     std::cerr << "cradle: " << args.mode << " estimate of " << rows << " rows of an object of "
               << model.chain.links() << " links on " << contacts << " arms written to "
@@ -871,8 +874,9 @@ int main(int argc, char** argv) {
       "theta (rad), l (m), theta_dot (rad/s), l_dot (m/s), slip d (m), d_dot (m/s), joint p3x,\n"
       "p3y (m), each with its 1-sigma '_std', then 'flags'. --window is for online and\n"
       "fixed-lag only; one longer than the log keeps every sample (a warning says so).\n"
-      "A model of N links on M arms ('contacts:') is estimated in --mode direct only: its\n"
-      "log has theta1..thetaM, its estimate the columns of its truth (docs/formats.md).\n"
+      "A model of N links on M arms ('contacts:'): its log has theta1..thetaM, its estimate\n"
+      "the columns of its truth; every mode where its contacted part is the paper's object\n"
+      "(data/person.yaml), --mode direct for other layouts (docs/formats.md).\n"
       "Batch solves a log longer than estimator.batch_segment_samples (10000) in overlapping\n"
       "segments on every core, equal to one whole-log solve to 1 % of the std (the summary\n"
       "gives the segments and how closely they joined).\n"

@@ -14,6 +14,7 @@
 #include "estimators/direct_estimator_internal.h"
 #include "model/chain_geometry.h"
 #include "model/chain_statics.h"
+#include "model/time_unit.h"
 
 namespace cradle {
 namespace {
@@ -220,6 +221,20 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
   if (!StateLayout::Create(model.topology(), &layout, error)) return false;
   const std::vector<TactileSample>& samples = log.samples;
   const std::size_t n = samples.size();
+  if (n == 0) {
+    *error = "the log has no rows";
+    return false;
+  }
+  // The time unit as EstimateLog checks it (a log in ms would make every
+  // rate a thousandth of its value).
+  std::vector<double> steps_s;
+  for (std::size_t k = 1; k < n && steps_s.size() < internal::kTimeUnitSteps; ++k) {
+    steps_s.push_back(samples[k].t - samples[k - 1].t);
+  }
+  if (const std::string unit = internal::TimeUnitError(std::move(steps_s)); !unit.empty()) {
+    *error = unit;
+    return false;
+  }
   std::vector<ReadingCursor> first;
   for (int c = 0; c < m; ++c) {
     first.emplace_back(log, c);
@@ -347,7 +362,13 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
   for (int c = 0; c < m; ++c) {
     own_column[layout.theta_column(c)] = own_column[layout.theta_dot_column(c)] = true;
   }
+  // The first row solved whole (its closures and its statics).
   std::size_t last_solved = reference;
+  while (last_solved < n && !solved[last_solved]) ++last_solved;
+  if (last_solved == n) {
+    *error = "no row could be solved: " + problem;
+    return false;
+  }
   for (std::size_t k = 0; k < n; ++k) {
     if (solved[k]) {
       last_solved = k;

@@ -109,7 +109,8 @@ bool HangingAngles(const Model& model, const ChainGeometry& geometry, const Stat
   };
   Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(angles->data(),
                                                          static_cast<Eigen::Index>(angles->size()));
-  if (!SolveNewton(residual, 1e-12, &z, problem)) {
+  if (!SolveNewton(residual, 1e-12, &z, problem, "moment balance's Jacobian in the hanging angles",
+                   "its floor")) {
     *problem = "the hanging links' statics: " + *problem;
     return false;
   }

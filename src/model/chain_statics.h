@@ -22,10 +22,12 @@ namespace internal {
 // Newton's method on a square system r(z) = 0 with a central-difference
 // Jacobian: the closures are smooth and the previous row's solution is
 // close. False with the reason when the Jacobian's smallest singular value
-// falls below min_singular_value or it does not converge.
+// falls below min_singular_value or it does not converge; `system` and
+// `bound` name the equations and the bound in the message.
 template <typename Residual>
 bool SolveNewton(const Residual& residual, double min_singular_value, Eigen::VectorXd* z,
-                 std::string* problem) {
+                 std::string* problem, const char* system = "closures' Jacobian",
+                 const char* bound = "min_abs_sin") {
   const Eigen::Index n = z->size();
   Eigen::VectorXd r(n), plus(n), minus(n);
   for (int iteration = 0; iteration < 50; ++iteration) {
@@ -46,7 +48,7 @@ bool SolveNewton(const Residual& residual, double min_singular_value, Eigen::Vec
     if (!(smallest >= min_singular_value)) {
       std::ostringstream why;
       why << "a singular configuration (smallest singular value " << smallest
-          << " of the closures' Jacobian, below min_abs_sin " << min_singular_value << ")";
+          << " of the " << system << ", below " << bound << " " << min_singular_value << ")";
       *problem = why.str();
       return false;
     }

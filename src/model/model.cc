@@ -84,8 +84,12 @@ bool FindChainObjectProblem(const Model& model, std::string* key, std::ostringst
       !sized(chain.joint_rest_angle, n - 1, "joint_rest_angle")) {
     return true;
   }
-  if (model.has_object && (!sized(chain.link_masses, n, "link_masses") ||
-                           !sized(chain.centers_of_mass, n, "centers_of_mass"))) {
+  bool stiff = false;
+  for (double k : chain.joint_stiffness) stiff = stiff || k > 0.0;
+  // A stiff joint holds its link against the weight beyond it: the masses
+  // are needed (in a file, joint_stiffness comes with them in `object:`).
+  if ((model.has_object || stiff) && (!sized(chain.link_masses, n, "link_masses") ||
+                                      !sized(chain.centers_of_mass, n, "centers_of_mass"))) {
     return true;
   }
   for (int j = 0; j < static_cast<int>(chain.link_masses.size()); ++j) {
@@ -223,10 +227,13 @@ bool FindChainProblem(const Model& model, std::string* key, std::ostringstream* 
       return true;
     }
   }
-  if (model.arm_radius_std > 0.0 || model.arm_offset_std.maxCoeff() > 0.0) {
-    *key = model.arm_radius_std > 0.0 ? "arm_radius_std" : "arm_offset_std";
-    why << *key << ": calibration tolerances of the arms are not yet supported for objects of "
-        << n << " links on " << m << " arms";
+  if (model.arm_radius_std > 0.0 || model.arm_offset_std.maxCoeff() > 0.0 ||
+      model.theta_bias_std > 0.0) {
+    *key = model.arm_radius_std > 0.0         ? "arm_radius_std"
+           : model.arm_offset_std.maxCoeff() > 0.0 ? "arm_offset_std"
+                                                  : "sensor.theta_bias_std";
+    why << *key << ": calibration tolerances are not yet supported for objects of " << n
+        << " links on " << m << " arms";
     return true;
   }
   return FindChainObjectProblem(model, key, out);
