@@ -368,6 +368,14 @@ int RunOnlineStream(const EstimateArgs& args, const cradle::Model& model,
   return 0;
 }
 
+// The log an online run reads row by row: stdin for '-', else the file
+// opened into `file`; nullptr when it cannot be opened.
+std::istream* OpenLogStream(const EstimateArgs& args, std::ifstream* file) {
+  if (args.log == "-") return &std::cin;
+  file->open(args.log, std::ios::binary);
+  return *file ? file : nullptr;
+}
+
 // An object of N links on M arms: its own state file
 // (cradle/chain_state_file.h), every mode through EstimateChainLog (online
 // row by row, as for the paper's object).
@@ -391,12 +399,8 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
       return Fail(args.model + ": " + error);
     }
     std::ifstream log_file;
-    std::istream* log_in = &std::cin;
-    if (args.log != "-") {
-      log_file.open(args.log, std::ios::binary);
-      if (!log_file) return Fail(args.log + ": cannot open file for reading");
-      log_in = &log_file;
-    }
+    std::istream* log_in = OpenLogStream(args, &log_file);
+    if (log_in == nullptr) return Fail(args.log + ": cannot open file for reading");
     // The header goes out with the first row: a model the window modes
     // refuse writes nothing, not even to stdout.
     cradle::internal::OutputStream out;
@@ -495,12 +499,8 @@ int RunEstimate(const EstimateArgs& args) {
   if (!options.IsValid(&error)) return Fail(args.model + ": " + error);
   if (mode == cradle::EstimationMode::kOnline) {
     std::ifstream log_file;
-    std::istream* log_in = &std::cin;
-    if (args.log != "-") {
-      log_file.open(args.log, std::ios::binary);
-      if (!log_file) return Fail(args.log + ": cannot open file for reading");
-      log_in = &log_file;
-    }
+    std::istream* log_in = OpenLogStream(args, &log_file);
+    if (log_in == nullptr) return Fail(args.log + ": cannot open file for reading");
     return RunOnlineStream(args, model, options, log_in);
   }
   // The other modes need the whole log: batch and fixed-lag choose the

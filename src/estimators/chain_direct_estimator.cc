@@ -212,11 +212,6 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
              "arms' offsets from the model only, for now";
     return false;
   }
-  if (model.has_calibration_tolerance()) {
-    *error = "calibration tolerances (arm_radius_std, arm_offset_std, theta_bias_std) are not "
-             "yet supported for an object of N links";
-    return false;
-  }
   StateLayout layout;
   if (!StateLayout::Create(model.topology(), &layout, error)) return false;
   const std::vector<TactileSample>& samples = log.samples;
@@ -279,9 +274,16 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
   std::vector<double> hanging_start;  // the previous row's hanging angles
   std::vector<ReadingCursor> cursor = first;
   const double variance = model.theta_std * model.theta_std;
+  // The slip's origin: the reference row's angles and lengths, the same
+  // inputs (InputIndex(c, 2)) at every row.
+  std::vector<Jet> theta_reference(m);
+  for (int c = 0; c < m; ++c) {
+    theta_reference[c] = Jet(samples[reference_reading[c]].theta(c), InputIndex(c, 2));
+  }
+  const std::vector<Jet> l_reference = ContactLengths(geometry, theta_reference);
   for (std::size_t k = 0; k < n; ++k) {
     out.t[k] = samples[k].t;
-    std::vector<Jet> theta(m), theta_previous(m), theta_reference(m), theta_dot(m);
+    std::vector<Jet> theta(m), theta_dot(m);
     // Which reading each input is (arm, row): one reading entering twice
     // (the reference row's is the latest) counts once, its derivatives summed.
     std::array<std::size_t, kMaxInputs> source{};
@@ -297,8 +299,6 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
         source[i] = rows[use] * kMaxLogContacts + static_cast<std::size_t>(c);
       }
       theta[c] = in[0];
-      theta_previous[c] = in[1];
-      theta_reference[c] = in[2];
       theta_dot[c] = (in[0] - in[1]) / (samples[rows[0]].t - samples[rows[1]].t);
     }
     std::vector<double> l_check(m);
@@ -317,7 +317,6 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
           HangingAngleJets(model, geometry, layout, theta, l, &hanging_start, &hanging, &problem);
     }
     if (solved[k]) {
-      const std::vector<Jet> l_reference = ContactLengths(geometry, theta_reference);
       const std::vector<Jet> l_dot = ContactLengthRates(geometry, theta, theta_dot, l);
       for (int c = 0; c < m; ++c) {
         const internal::ChainContact& contact = geometry.contacts[c];

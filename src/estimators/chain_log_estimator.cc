@@ -161,11 +161,6 @@ bool Prepare(const Model& model, Model* pair, StateLayout* layout, std::string* 
     *error = "invalid model: " + problem;
     return false;
   }
-  if (model.has_calibration_tolerance()) {
-    *error = "calibration tolerances (arm_radius_std, arm_offset_std, theta_bias_std) are not "
-             "yet supported for an object of N links";
-    return false;
-  }
   return ContactedPairModel(model, pair, error) &&
          StateLayout::Create(model.topology(), layout, error);
 }
