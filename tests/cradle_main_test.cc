@@ -165,15 +165,24 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
         << output;
     EXPECT_FALSE(std::filesystem::exists(dir + "/forces_out.csv"));
     EXPECT_FALSE(std::filesystem::exists(dir + "/f.csv"));
+    // plot draws its files; a force file is refused, naming the line, and
+    // nothing is drawn.
+    ASSERT_EQ(RunTool("plot --model " + testing::DataPath(name) + " --truth " + truth +
+                          " --estimate " + direct + " --out " + dir + "/figures_" + name,
+                      &output),
+              0)
+        << output;
+    EXPECT_NE(output.find("cradle: wrote 10 figures to "), std::string::npos) << output;
+    EXPECT_TRUE(testing::FileExists(dir + "/figures_" + name + "/snapshots.png"));
     EXPECT_NE(RunTool("plot --model " + testing::DataPath(name) + " --truth " + truth +
-                          " --out " + dir + "/figures_" + name,
+                          " --forces " + truth + " --out " + dir + "/forces_figures_" + name,
                       &output),
               0);
-    EXPECT_NE(output.find(testing::DataPath(name) + line + "plot draws the paper's two-link "
-                          "object"),
+    EXPECT_NE(output.find(testing::DataPath(name) + line + "--forces: the contacts figure is "
+                          "the paper's two-link object's"),
               std::string::npos)
         << output;
-    EXPECT_FALSE(std::filesystem::exists(dir + "/figures_" + name));
+    EXPECT_FALSE(std::filesystem::exists(dir + "/forces_figures_" + name));
     // The window modes: the person's contacted part is the paper's object;
     // the three-arm object is refused, naming its line.
     const bool person = std::string(name) == "person.yaml";

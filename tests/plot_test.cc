@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include "chain_scenario_util.h"
+#include "cradle/direct_estimator.h"
 #include "cradle/log_estimator.h"
 #include "gtest/gtest.h"
 #include "plot_test_util.h"
@@ -506,6 +508,193 @@ TEST(Plot, SnapshotsAreDistinctAndTheJointPathHasTimeMarks) {
   const std::size_t path = script.find("set output \"joint_path.png\"");
   EXPECT_LT(script.find("\"time_marks.dat\" using 1:2:3 with labels", path),
             script.find("unset output", path));
+}
+
+// An object of N links: the bundled scenario's truth and its direct
+// estimate (the quickest that has every column with a std).
+struct ChainSample {
+  Model model;
+  ChainStateTrajectory truth, estimate;
+};
+
+ChainSample EstimatedChain(const std::string& name) {
+  ChainSample s;
+  const Scenario scenario = testing::ChainScenarioWithNoise(name, "  noise:\n    theta_std: 0.005\n");
+  s.model = scenario.model;
+  const ChainSimulationResult result = testing::SimulatedChain(scenario, 3);
+  s.truth.layout = result.layout;
+  s.truth.t = result.t;
+  s.truth.value = result.truth;
+  std::string error;
+  EXPECT_TRUE(EstimateChainDirect(s.model, testing::ChainLogOf(result), &s.estimate, &error))
+      << error;
+  return s;
+}
+
+// The numbers of each line of a gnuplot data file, its blank lines (block
+// ends) as empty entries.
+std::vector<std::vector<double>> DataLines(const std::string& text) {
+  std::vector<std::vector<double>> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream fields(line);
+    std::vector<double> numbers;
+    for (double v; fields >> v;) numbers.push_back(v);
+    lines.push_back(numbers);
+  }
+  return lines;
+}
+
+// The circles the snapshots draw: centre x, y and radius.
+std::vector<std::array<double, 3>> SnapshotCircles(const std::string& script) {
+  std::vector<std::array<double, 3>> circles;
+  const std::size_t start = script.find("set output \"snapshots.png\"");
+  const std::size_t end = script.find("unset output", start);
+  for (std::size_t at = script.find(" circle at ", start); at < end;
+       at = script.find(" circle at ", at + 1)) {
+    std::array<double, 3> c{};
+    char comma = 0;
+    std::string size_word;
+    std::istringstream(script.substr(at + 11)) >> c[0] >> comma >> c[1] >> size_word >> c[2];
+    circles.push_back(c);
+  }
+  return circles;
+}
+
+// The snapshots draw the object as the state file has it: the polyline
+// runs free end, every joint (the row's own columns), free end, each link
+// its length long; every contact lies on its arm's circle, and the circles
+// are the model's arms (fixed in these scenarios). A sign slip in a
+// contact's direction or side puts the contacts and circles elsewhere.
+void ExpectSnapshotsDrawTheObject(const ChainSample& s, const std::string& gnuplot_dir) {
+  const std::string script = testing::ReadText(gnuplot_dir + "/figures.gp");
+  const std::vector<std::array<double, 3>> circles = SnapshotCircles(script);
+  const ModelChain& chain = s.model.chain;
+  ASSERT_EQ(circles.size(), chain.contacts.size());
+  for (std::size_t k = 0; k < circles.size(); ++k) {
+    EXPECT_NEAR(circles[k][0], chain.contacts[k].offset.x(), 1e-5) << "arm " << k + 1;
+    EXPECT_NEAR(circles[k][1], chain.contacts[k].offset.y(), 1e-5) << "arm " << k + 1;
+    EXPECT_NEAR(circles[k][2], chain.contacts[k].radius, 1e-9) << "arm " << k + 1;
+  }
+  const std::vector<std::vector<double>> lines =
+      DataLines(testing::ReadText(gnuplot_dir + "/snapshots_reference.dat"));
+  const StateLayout& layout = s.truth.layout;
+  const int n = layout.links(), m = layout.contacts();
+  const std::vector<std::size_t> rows = {0, (s.truth.t.size() - 1) / 5};  // snapshots 0 and 1
+  std::size_t at = 0;
+  for (std::size_t shot = 0; shot < rows.size(); ++shot) {
+    const std::vector<double>& truth = s.truth.value[rows[shot]];
+    // The polyline: n + 1 points.
+    ASSERT_LE(at + n + 1, lines.size());
+    for (int j = 0; j + 1 < n; ++j) {
+      EXPECT_NEAR(lines[at + 1 + j][0], truth[layout.joint_x_column(j)], 1e-5);
+      EXPECT_NEAR(lines[at + 1 + j][1], truth[layout.joint_y_column(j)], 1e-5);
+    }
+    for (int link = 0; link < n; ++link) {
+      const double dx = lines[at + link + 1][0] - lines[at + link][0];
+      const double dy = lines[at + link + 1][1] - lines[at + link][1];
+      EXPECT_NEAR(std::hypot(dx, dy), chain.link_lengths[link], 1e-5) << "link " << link + 1;
+      // A hanging link points along its angle.
+      const std::vector<int>& hanging = layout.hanging_links();
+      const auto it = std::find(hanging.begin(), hanging.end(), link);
+      if (it != hanging.end()) {
+        const double phi = truth[layout.hanging_angle_column(static_cast<int>(it - hanging.begin()))];
+        EXPECT_NEAR(std::remainder(std::atan2(dy, dx) - phi, 2 * M_PI), 0.0, 1e-4)
+            << "link " << link + 1;
+      }
+    }
+    at += n + 1;
+    ASSERT_TRUE(lines[at].empty() && lines[at + 1].empty());
+    at += 2;
+    // The marks: the m contacts, each on its arm, then the joints.
+    ASSERT_LE(at + m + n - 1, lines.size());
+    for (int k = 0; k < m; ++k) {
+      const double gap = std::hypot(lines[at + k][0] - chain.contacts[k].offset.x(),
+                                    lines[at + k][1] - chain.contacts[k].offset.y());
+      EXPECT_NEAR(gap, chain.contacts[k].radius, 1e-5) << "contact " << k + 1;
+    }
+    at += m + n - 1 + 2;
+  }
+}
+
+TEST(PlotChain, ThePersonsFiguresDrawEveryLinkJointAndArm) {
+  const ChainSample s = EstimatedChain("person.yaml");
+  const std::string dir = testing::ScratchDir();
+  PlotOptions options;
+  options.script_dir = dir + "/gnuplot";
+  std::vector<std::string> written;
+  std::string error;
+  ASSERT_TRUE(WriteChainFigures(s.model, &s.truth, {{"direct", s.estimate}}, dir + "/figures",
+                                options, &written, &error))
+      << error;
+  // The same files as the paper's object's, each a drawing.
+  const std::vector<std::string> paths = PlotOutputPaths(dir + "/figures", options, true, 1);
+  EXPECT_EQ(written, std::vector<std::string>(paths.begin(), paths.begin() + 10));
+  for (const std::string& path : written) {
+    EXPECT_TRUE(path.substr(path.size() - 4) == ".png" ? IsPng(path) : IsSvg(path)) << path;
+  }
+  ExpectSnapshotsDrawTheObject(s, options.script_dir);
+  const std::string script = testing::ReadText(options.script_dir + "/figures.gp");
+  // A column of panels per contact; every joint's path, each named.
+  EXPECT_NE(script.find("\"length l, contact 2\""), std::string::npos);
+  EXPECT_EQ(script.find("contact 3"), std::string::npos);
+  for (const char* joint : {"\"joint 1\"", "\"joint 2\"", "\"joint 3\""}) {
+    EXPECT_NE(script.find(joint), std::string::npos) << joint;
+  }
+  // The time marks sit on contact 1's joint (the hip, joint 2).
+  const std::vector<std::vector<double>> marks =
+      DataLines(testing::ReadText(options.script_dir + "/time_marks.dat"));
+  ASSERT_FALSE(marks.empty());
+  EXPECT_NEAR(marks[0][0], s.truth.value[0][s.truth.layout.joint_x_column(1)], 1e-5);
+  EXPECT_NEAR(marks[0][1], s.truth.value[0][s.truth.layout.joint_y_column(1)], 1e-5);
+  // The errors are the estimate's minus the truth's, column by column:
+  // contact 1's l at data column 2 + M + 0, its error 2 widths further.
+  const std::vector<std::vector<double>> estimate =
+      DataLines(testing::ReadText(options.script_dir + "/estimate0.dat"));
+  const int width = s.truth.layout.columns(), l1 = 1 + s.truth.layout.l_column(0);
+  ASSERT_EQ(estimate.size(), s.truth.t.size());
+  EXPECT_NEAR(estimate[7][l1 + 2 * width], s.estimate.value[7][l1 - 1] - s.truth.value[7][l1 - 1],
+              1e-6);
+}
+
+TEST(PlotChain, ThreeArmsGetThreeColumnsOfPanels) {
+  const ChainSample s = EstimatedChain("three_arms.yaml");
+  const std::string dir = testing::ScratchDir();
+  PlotOptions options;
+  options.script_dir = dir + "/gnuplot";
+  std::vector<std::string> written;
+  std::string error;
+  ASSERT_TRUE(WriteChainFigures(s.model, nullptr, {{"direct", s.estimate}}, dir + "/figures",
+                                options, &written, &error))
+      << error;
+  EXPECT_EQ(written.size(), 8u);  // no errors figure without a truth
+  const std::string script = testing::ReadText(options.script_dir + "/figures.gp");
+  // Without a truth the arms are the model's, each once (the direct
+  // estimate meets the three closures in the least-squares sense only).
+  const std::vector<std::array<double, 3>> circles = SnapshotCircles(script);
+  ASSERT_EQ(circles.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(circles[k][0], s.model.chain.contacts[k].offset.x());
+    EXPECT_EQ(circles[k][1], s.model.chain.contacts[k].offset.y());
+  }
+  EXPECT_NE(script.find("\"slip d, contact 3\""), std::string::npos);
+  EXPECT_NE(script.find("\"slip velocity dd/dt, contact 3\""), std::string::npos);
+  EXPECT_EQ(script.find("contact 4"), std::string::npos);
+}
+
+// A file of another object is refused, and nothing is written.
+TEST(PlotChain, AFileOfAnotherObjectIsRefused) {
+  const ChainSample person = EstimatedChain("person.yaml");
+  const ChainSample arms = EstimatedChain("three_arms.yaml");
+  const std::string dir = testing::ScratchDir() + "/figures";
+  std::vector<std::string> written;
+  std::string error;
+  EXPECT_FALSE(WriteChainFigures(person.model, &person.truth, {{"direct", arms.estimate}}, dir,
+                                 PlotOptions(), &written, &error));
+  EXPECT_NE(error.find("estimate 'direct' is not of the model's object (4 links on 2 arms)"),
+            std::string::npos)
+      << error;
+  EXPECT_FALSE(std::filesystem::exists(dir));
 }
 
 }  // namespace

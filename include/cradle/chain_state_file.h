@@ -42,6 +42,13 @@ CRADLE_EXPORT std::string FormatChainStateFile(const ChainStateTrajectory& traje
 // What FormatChainStateFile writes for one row, appended to `out`.
 CRADLE_EXPORT void AppendChainStateRow(const ChainStateRow& row, bool has_std, bool has_flags,
                                        std::string* out);
+// Reads a state file of `layout`'s object (what FormatChainStateFile
+// writes, a truth or an estimate): every column the layout names, by name,
+// with all its `_std` columns or none, `flags` optional; t strictly
+// increasing; an empty or "nan" cell reads as NaN. False with a message
+// naming the file, line and column.
+CRADLE_EXPORT bool ReadChainStateFile(const std::string& path, const StateLayout& layout,
+                                      ChainStateTrajectory* trajectory, std::string* error);
 // Writes atomically (temporary file, then rename): the whole file or none.
 CRADLE_EXPORT bool WriteChainStateFile(const std::string& path,
                                        const ChainStateTrajectory& trajectory,

@@ -69,6 +69,19 @@ CRADLE_TOOLS_EXPORT bool WriteFigures(const Model& model, const StateTrajectory*
                                       const PlotOptions& options, std::vector<std::string>* written,
                                       std::string* error);
 
+// The figures of an object of N links on M arms (Model::is_chain()), from
+// its state files (ReadChainStateFile), as WriteFigures draws the paper's
+// object's: links and velocities with a column of panels per contact (the
+// roll r_k (theta_k - theta_k(0)) on arm k of radius r_k), joint_path with
+// every joint's path (the snapshot times on contact 1's joint), snapshots
+// with every link from free end to free end, its joints, contacts and
+// arms, and errors. No contacts figure (no forces for N links). Every file
+// must be of the model's layout.
+CRADLE_TOOLS_EXPORT bool WriteChainFigures(const Model& model, const ChainStateTrajectory* truth,
+                                           const std::vector<ChainPlotSeries>& estimates,
+                                           const std::string& out_dir, const PlotOptions& options,
+                                           std::vector<std::string>* written, std::string* error);
+
 // Every file WriteFigures writes for this truth (or none), number of
 // estimates and contact inputs: the figures in out_dir and, with
 // options.script_dir, the script and data files there.

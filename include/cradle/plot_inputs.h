@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "cradle/chain_state_file.h"
 #include "cradle/state_file.h"
 
 namespace cradle {
@@ -17,6 +18,12 @@ struct SlipEpisode;
 struct PlotSeries {
   std::string label;  // legend text, e.g. the estimation mode
   StateTrajectory trajectory;
+};
+
+// An estimate of an object of N links on M arms (chain_state_file.h).
+struct ChainPlotSeries {
+  std::string label;
+  ChainStateTrajectory trajectory;
 };
 
 // What the `contacts` figure is drawn from; without `forces`, no figure.

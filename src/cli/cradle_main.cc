@@ -659,6 +659,51 @@ struct PlotArgs {
   std::vector<std::string> estimates, labels;
 };
 
+// The legend of estimate i: the label given, else the file name without
+// its extension.
+std::string PlotLabel(const PlotArgs& args, std::size_t i) {
+  return args.labels.empty() ? std::filesystem::path(args.estimates[i]).stem().string()
+                             : args.labels[i];
+}
+
+int ReportFigures(const PlotArgs& args, const std::vector<std::string>& written) {
+  std::cerr << "cradle: wrote " << written.size() << " figures to " << args.out;
+  if (!args.script_dir.empty()) std::cerr << ", their gnuplot script and data to " << args.script_dir;
+  std::cerr << "\n";
+  return 0;
+}
+
+// cradle plot for an object of N links on M arms: its state files.
+int PlotChain(const PlotArgs& args, const cradle::Model& model,
+              const cradle::PlotOptions& options, const cradle::ContactPlotInputs& contacts) {
+  if (contacts.forces != nullptr) {
+    return Fail(model.chain.where + "--forces: the contacts figure is the paper's two-link "
+                "object's; objects of " + std::to_string(model.chain.links()) + " links on " +
+                std::to_string(model.chain.contact_count()) + " arms have no forces yet");
+  }
+  std::string error;
+  cradle::StateLayout layout;
+  if (!cradle::StateLayout::Create(model.topology(), &layout, &error)) return Fail(error);
+  cradle::ChainStateTrajectory truth;
+  if (!args.truth.empty() && !cradle::ReadChainStateFile(args.truth, layout, &truth, &error)) {
+    return Fail(error);
+  }
+  std::vector<cradle::ChainPlotSeries> estimates(args.estimates.size());
+  for (std::size_t i = 0; i < args.estimates.size(); ++i) {
+    estimates[i].label = PlotLabel(args, i);
+    if (!cradle::ReadChainStateFile(args.estimates[i], layout, &estimates[i].trajectory,
+                                    &error)) {
+      return Fail(error);
+    }
+  }
+  std::vector<std::string> written;
+  if (!cradle::WriteChainFigures(model, args.truth.empty() ? nullptr : &truth, estimates, args.out,
+                                 options, &written, &error)) {
+    return Fail(error);
+  }
+  return ReportFigures(args, written);
+}
+
 int RunPlot(const PlotArgs& args) {
   if (args.truth.empty() && args.estimates.empty() && args.forces.empty()) {
     return UsageError("nothing to plot: give --truth, --estimate or --forces", "plot");
@@ -707,11 +752,7 @@ int RunPlot(const PlotArgs& args) {
   cradle::Model model;
   std::string error;
   if (!cradle::LoadModel(args.model, &model, &error)) return Fail(error);
-  if (model.is_chain()) {
-    return Fail(model.chain.where + "plot draws the paper's two-link object; objects of " +
-                std::to_string(model.chain.links()) + " links on " +
-                std::to_string(model.chain.contact_count()) + " arms not yet");
-  }
+  if (model.is_chain()) return PlotChain(args, model, options, contacts);
   cradle::StateTrajectory truth;
   if (!args.truth.empty() && !cradle::ReadStateFile(args.truth, &truth, &error)) {
     return Fail(error);
@@ -719,9 +760,7 @@ int RunPlot(const PlotArgs& args) {
   std::vector<cradle::PlotSeries> estimates;
   for (std::size_t i = 0; i < args.estimates.size(); ++i) {
     cradle::PlotSeries series;
-    // The legend: the label given, else the file name without its extension.
-    series.label = args.labels.empty() ? std::filesystem::path(args.estimates[i]).stem().string()
-                                       : args.labels[i];
+    series.label = PlotLabel(args, i);
     if (!cradle::ReadStateFile(args.estimates[i], &series.trajectory, &error)) return Fail(error);
     estimates.push_back(std::move(series));
   }
@@ -738,10 +777,7 @@ int RunPlot(const PlotArgs& args) {
                             args.out, options, &written, &error)) {
     return Fail(error);
   }
-  std::cerr << "cradle: wrote " << written.size() << " figures to " << args.out;
-  if (!args.script_dir.empty()) std::cerr << ", their gnuplot script and data to " << args.script_dir;
-  std::cerr << "\n";
-  return 0;
+  return ReportFigures(args, written);
 }
 
 // The subcommand named on the command line, for the usage hint.
@@ -982,7 +1018,9 @@ int main(int argc, char** argv) {
       "(N), required friction mu against the available one, P(|d_dot| > slip_speed_threshold)\n"
       "from the first estimate, +-2 sigma bands, episodes shaded, truth dashed. Axes: t in s,\n"
       "roll r_a*dtheta, l, d and p3 in m, their rates in m/s. Every estimate must have the\n"
-      "truth's rows.");
+      "truth's rows. A model of N links on M arms (contacts:) takes its own state files:\n"
+      "a column of panels per contact (roll r_k*dtheta_k on arm k), every joint's path,\n"
+      "every link, joint and arm in the snapshots; no contacts figure.");
 
   try {
     app.parse(argc, argv);

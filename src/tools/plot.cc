@@ -17,7 +17,9 @@
 #include <sstream>
 #include <utility>
 
+#include "cradle/chain_state_file.h"
 #include "cradle/kinematics.h"
+#include "model/chain_geometry.h"
 #include "tools/plot_contacts.h"
 #include "tools/plot_util.h"
 #include "util/atomic_file.h"
@@ -27,7 +29,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Columns of the data files handed to gnuplot (1-based, as gnuplot counts).
+// Columns of the paper's object's data files handed to gnuplot (1-based,
+// as gnuplot counts).
 enum PlotColumn {
   kColT = 1,
   kColRoll1 = 2,  // r_a (theta1 - theta1(0)), m
@@ -40,9 +43,29 @@ enum PlotColumn {
   kColP3y = 15,
 };
 constexpr int kValueColumns = 14;  // columns 2..15
-constexpr int kStdOffset = 14;     // std of column c at c + 14
-constexpr int kErrorOffset = 28;   // error of column c at c + 28
-using Values = std::array<double, kValueColumns>;
+// A row's plotted values (data columns 2, 3, ...), or their std or errors.
+using Values = std::vector<double>;
+
+// Where a data file's columns are: t in 1, the `width` plotted values from
+// 2, their std `width` further on and, with a truth, their errors `2 width`
+// further. The time figures repeat their panels per link (the paper's
+// object) or per contact: panel i's quantity q is at column q + i.
+struct DataColumns {
+  int width = kValueColumns;
+  int panels = 2;
+  std::string panel = "link";  // what each column of panels is of
+  int roll = kColRoll1, l = kColL1, d = kColD1;
+  int roll_rate = kColRollRate1, l_dot = kColLDot1, d_dot = kColDDot1;
+  const char* roll_name = "roll r_a Δθ";
+  const char* roll_rate_name = "roll velocity r_a dθ/dt";
+  // The joints joint_path draws, by their x and y columns; the snapshot
+  // times are marked on joints[0]'s path.
+  struct Joint {
+    int x, y;
+    std::string name;
+  };
+  std::vector<Joint> joints = {{kColP3x, kColP3y, "3"}};
+};
 
 // Estimates, in order (tab10); the truth is black.
 const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b"};
@@ -104,7 +127,7 @@ void PlotValues(const StateRow& row, const StateRow& origin, double r_a, bool ha
                            origin.value[StateColumn::kTheta2]};
   *value = PlottedColumns(row.value, start, r_a);
   if (!has_std) {
-    sd->fill(0.0);
+    sd->assign(kValueColumns, 0.0);
     return;
   }
   // A std is not shifted (s - 0 is s, bit for bit).
@@ -120,8 +143,50 @@ Eigen::Vector2d ArmOffset(const StateRow& row, double r_a) {
          r_a * Eigen::Vector2d(std::cos(theta2), std::sin(theta2)) - l2 * Link2Direction(theta2);
 }
 
+// A curve's rows as plotted: their times, values and std (zeros without).
+struct PlottedRows {
+  std::vector<double> t;
+  std::vector<Values> values, sds;
+};
+
+// The paper's object's rows, the roll from `origin`.
+PlottedRows TwoLinkRows(const StateTrajectory& trajectory, const StateRow& origin, double r_a) {
+  PlottedRows rows;
+  Values value, sd;
+  for (const StateRow& row : trajectory.rows) {
+    PlotValues(row, origin, r_a, trajectory.has_std, &value, &sd);
+    rows.t.push_back(row.t);
+    rows.values.push_back(value);
+    rows.sds.push_back(sd);
+  }
+  return rows;
+}
+
+// An object of N links' rows: its state file's columns in their order,
+// contact k's angle as its arm's roll r_k (theta_k - origin_k) and its rate
+// as r_k theta_k_dot.
+PlottedRows ChainRows(const ChainStateTrajectory& trajectory, const std::vector<double>& origin,
+                      const std::vector<double>& radii) {
+  const StateLayout& layout = trajectory.layout;
+  PlottedRows rows;
+  rows.t = trajectory.t;
+  for (std::size_t row = 0; row < trajectory.t.size(); ++row) {
+    Values value = trajectory.value[row];
+    Values sd = trajectory.has_std ? trajectory.std[row] : Values(value.size(), 0.0);
+    for (int k = 0; k < layout.contacts(); ++k) {
+      value[layout.theta_column(k)] = radii[k] * (value[layout.theta_column(k)] - origin[k]);
+      value[layout.theta_dot_column(k)] *= radii[k];
+      sd[layout.theta_column(k)] *= radii[k];
+      sd[layout.theta_dot_column(k)] *= radii[k];
+    }
+    rows.values.push_back(std::move(value));
+    rows.sds.push_back(std::move(sd));
+  }
+  return rows;
+}
+
 // A series drawn in the time figures and the joint path: its data file
-// (t, columns 2..15, their std and, with a truth, their errors).
+// (t, the plotted columns, their std and, with a truth, their errors).
 struct Series {
   std::string file;  // name in the script's directory
   std::string label;
@@ -131,24 +196,22 @@ struct Series {
   std::vector<Values> values, sds, errors;
 };
 
-std::string SeriesData(const StateTrajectory& trajectory, const StateTrajectory* truth,
-                       const StateRow& origin, double r_a, Series* series) {
+std::string SeriesData(const PlottedRows& rows, const PlottedRows* truth, Series* series) {
   std::string out;
-  Values value, sd, truth_value, truth_sd, difference;
-  for (std::size_t k = 0; k < trajectory.rows.size(); ++k) {
-    PlotValues(trajectory.rows[k], origin, r_a, trajectory.has_std, &value, &sd);
-    out += TimeNum(trajectory.rows[k].t);
+  for (std::size_t k = 0; k < rows.t.size(); ++k) {
+    const Values& value = rows.values[k];
+    out += TimeNum(rows.t[k]);
     for (double v : value) out += ' ' + Num(v);
-    for (double s : sd) out += ' ' + Num(s);
+    for (double s : rows.sds[k]) out += ' ' + Num(s);
     series->values.push_back(value);
-    series->sds.push_back(sd);
+    series->sds.push_back(rows.sds[k]);
     if (truth != nullptr) {
-      PlotValues(truth->rows[k], origin, r_a, false, &truth_value, &truth_sd);
-      for (int c = 0; c < kValueColumns; ++c) {
-        difference[c] = value[c] - truth_value[c];
+      Values difference(value.size());
+      for (std::size_t c = 0; c < value.size(); ++c) {
+        difference[c] = value[c] - truth->values[k][c];
         out += ' ' + Num(difference[c]);
       }
-      series->errors.push_back(difference);
+      series->errors.push_back(std::move(difference));
     }
     out += '\n';
   }
@@ -158,18 +221,22 @@ std::string SeriesData(const StateTrajectory& trajectory, const StateTrajectory*
 // Polylines free end 1 - contact 1 - joint - contact 2 - free end 2, one
 // gnuplot data block per snapshot, then the three marked points. Extends
 // the bounding box [min x, max x, min y, max y].
+// A point of a snapshot, onto `out`; extends `box` [min x, max x, min y,
+// max y].
+void AddPoint(const Eigen::Vector2d& p, std::string* out, std::array<double, 4>* box) {
+  *out += Num(p(0)) + ' ' + Num(p(1)) + '\n';
+  if (std::isfinite(p(0)) && std::isfinite(p(1))) {
+    (*box)[0] = std::min((*box)[0], p(0));
+    (*box)[1] = std::max((*box)[1], p(0));
+    (*box)[2] = std::min((*box)[2], p(1));
+    (*box)[3] = std::max((*box)[3], p(1));
+  }
+}
+
 std::string SnapshotData(const StateTrajectory& trajectory, const std::vector<std::size_t>& rows,
                          const Model& model, std::array<double, 4>* box) {
   std::string out;
-  auto add = [&](const Eigen::Vector2d& p) {
-    out += Num(p(0)) + ' ' + Num(p(1)) + '\n';
-    if (std::isfinite(p(0)) && std::isfinite(p(1))) {
-      (*box)[0] = std::min((*box)[0], p(0));
-      (*box)[1] = std::max((*box)[1], p(0));
-      (*box)[2] = std::min((*box)[2], p(1));
-      (*box)[3] = std::max((*box)[3], p(1));
-    }
-  };
+  auto add = [&](const Eigen::Vector2d& p) { AddPoint(p, &out, box); };
   for (std::size_t k : rows) {
     const StateRow& row = trajectory.rows[k];
     const ObjectPose pose = ComputeObjectPose(
@@ -182,6 +249,61 @@ std::string SnapshotData(const StateTrajectory& trajectory, const std::vector<st
     }
     out += "\n\n";
     for (const Eigen::Vector2d& p : {pose.contact1, pose.joint, pose.contact2}) add(p);
+    out += "\n\n";
+  }
+  return out;
+}
+
+// An object of N links at one state file row: every link's angle (eq. 3
+// of chain_geometry.h from its contact, a hanging link's from its column),
+// the joints as the row gives them, the free ends and contact points on
+// the links through them (eqs. 1, 2) and each arm's centre beneath its
+// contact (the arms may move; the state file does not carry them).
+struct ChainPose {
+  std::vector<Eigen::Vector2d> joints, contacts, centres;
+  Eigen::Vector2d free_end_first, free_end_last;
+};
+
+ChainPose ChainPoseAt(const internal::ChainGeometry& geometry, const StateLayout& layout,
+                      const std::vector<double>& v) {
+  const int n = geometry.links(), m = geometry.contact_count();
+  std::vector<double> theta(m), hanging(layout.hanging_links().size()), phi(n);
+  for (int k = 0; k < m; ++k) theta[k] = v[layout.theta_column(k)];
+  for (std::size_t i = 0; i < hanging.size(); ++i) {
+    hanging[i] = v[layout.hanging_angle_column(static_cast<int>(i))];
+  }
+  internal::LinkAnglesInto(geometry, theta.data(), hanging.data(), phi.data());
+  ChainPose pose;
+  for (int j = 0; j + 1 < n; ++j) {
+    pose.joints.emplace_back(v[layout.joint_x_column(j)], v[layout.joint_y_column(j)]);
+  }
+  const auto e = [&](int link) { return internal::Normal(phi[link]); };
+  pose.free_end_first = pose.joints.front() - geometry.link_lengths_m[0] * e(0);
+  pose.free_end_last = pose.joints.back() + geometry.link_lengths_m[n - 1] * e(n - 1);
+  for (int k = 0; k < m; ++k) {
+    const internal::ChainContact& contact = geometry.contacts[k];
+    const Eigen::Vector2d s = pose.joints[internal::ReferenceJoint(geometry, k)] -
+                              v[layout.l_column(k)] * internal::ContactDirection(contact, theta[k]);
+    pose.contacts.push_back(s);
+    pose.centres.push_back(s - contact.radius_m * internal::Normal(theta[k]));
+  }
+  return pose;
+}
+
+// As SnapshotData, for an object of N links: the polyline free end, joints,
+// free end; then the contacts and joints marked.
+std::string ChainSnapshotData(const internal::ChainGeometry& geometry,
+                              const ChainStateTrajectory& trajectory,
+                              const std::vector<std::size_t>& rows, std::array<double, 4>* box) {
+  std::string out;
+  for (std::size_t k : rows) {
+    const ChainPose pose = ChainPoseAt(geometry, trajectory.layout, trajectory.value[k]);
+    AddPoint(pose.free_end_first, &out, box);
+    for (const Eigen::Vector2d& p : pose.joints) AddPoint(p, &out, box);
+    AddPoint(pose.free_end_last, &out, box);
+    out += "\n\n";
+    for (const Eigen::Vector2d& p : pose.contacts) AddPoint(p, &out, box);
+    for (const Eigen::Vector2d& p : pose.joints) AddPoint(p, &out, box);
     out += "\n\n";
   }
   return out;
@@ -336,8 +458,9 @@ std::vector<std::size_t> DrawOrder(const std::vector<double>& reach) {
 // One panel: the value (or, with `error`, each estimate's error) of data
 // column `column` over time, with +-2 sigma bands; estimates far off are
 // drawn first, without bands, and noted.
-std::string TimePanel(const std::vector<Series>& series, int column, const std::string& title,
-                      const std::string& ylabel, const std::string& unit, bool error) {
+std::string TimePanel(const std::vector<Series>& series, int width, int column,
+                      const std::string& title, const std::string& ylabel,
+                      const std::string& unit, bool error) {
   const PanelScale scale = ScalePanel(series, column, error);
   std::ostringstream plot;
   plot << "set title " << Quote(title) << "\nset ylabel " << Quote(ylabel) << "\n"
@@ -354,8 +477,8 @@ std::string TimePanel(const std::vector<Series>& series, int column, const std::
          << " at graph 0.99," << 0.93 - 0.1 * (note - 1) << " right front noenhanced boxed tc rgb "
          << Quote(series[i].colour) << "\n";
   }
-  const int value_column = error ? column + kErrorOffset : column;
-  const int std_column = column + kStdOffset;
+  const int value_column = error ? column + 2 * width : column;
+  const int std_column = column + width;
   std::vector<std::string> items;
   for (std::size_t i = 0; i < series.size(); ++i) {
     const Series& s = series[i];
@@ -392,7 +515,7 @@ std::string TimePanel(const std::vector<Series>& series, int column, const std::
 }
 
 struct Quantity {
-  int column;  // link 1's; link 2's is the next
+  int column;  // link or contact 1's; the next's is the next
   const char* name;
   const char* unit;
 };
@@ -402,22 +525,24 @@ struct Figure {
   int width = 0, height = 0;
 };
 
-// Panels of `rows` quantities, link 1 left and link 2 right, under one key
-// on a line of its own beneath the title.
+// Panels of `rows` quantities, link or contact 1 left, under one key on a
+// line of its own beneath the title.
 Figure TimeFigure(const std::string& name, const std::vector<Series>& series,
-                  const std::vector<Quantity>& rows, bool error, const std::string& title,
-                  const PlotOptions& options) {
+                  const DataColumns& columns, const std::vector<Quantity>& rows, bool error,
+                  const std::string& title, const PlotOptions& options) {
   Figure figure{name, "", options.width_px, options.height_px};
-  const internal::PanelGrid grid(rows.size(), options.height_px);
+  const internal::PanelGrid grid(rows.size(), options.height_px, columns.panels);
   std::ostringstream out;
   out << "set multiplot title " << Quote(title) << "\n";
   for (std::size_t r = 0; r < rows.size(); ++r) {
     // Time runs along every panel; the bottom row says so.
     out << (r + 1 == rows.size() ? "set xlabel \"t (s)\"\n" : "unset xlabel\n");
-    for (int link = 0; link < 2; ++link) {
+    for (int link = 0; link < columns.panels; ++link) {
       out << grid.Margins(r, link);
-      const std::string what = std::string(rows[r].name) + ", link " + std::to_string(link + 1);
-      out << TimePanel(series, rows[r].column + link, error ? "error of " + what : what,
+      const std::string what =
+          std::string(rows[r].name) + ", " + columns.panel + " " + std::to_string(link + 1);
+      out << TimePanel(series, columns.width, rows[r].column + link,
+                       error ? "error of " + what : what,
                        std::string(error ? "error (" : "") + rows[r].unit + (error ? ")" : ""),
                        rows[r].unit, error);
     }
@@ -529,89 +654,221 @@ std::string ReadBytes(const std::string& path) {
 }
 
 // Every estimate must have the truth's rows: the same count at the same times.
-bool CheckRowsMatchTruth(const StateTrajectory& truth, const std::vector<PlotSeries>& estimates,
-                         std::string* error) {
-  for (const PlotSeries& e : estimates) {
-    if (e.trajectory.rows.size() != truth.rows.size()) {
-      *error = "estimate '" + e.label + "' has " + std::to_string(e.trajectory.rows.size()) +
-               " rows, the truth " + std::to_string(truth.rows.size()) +
-               "; they must match row for row";
+bool CheckRowsMatchTruth(const std::vector<double>& truth_t, const std::string& label,
+                         const std::vector<double>& t, std::string* error) {
+  if (t.size() != truth_t.size()) {
+    *error = "estimate '" + label + "' has " + std::to_string(t.size()) + " rows, the truth " +
+             std::to_string(truth_t.size()) + "; they must match row for row";
+    return false;
+  }
+  for (std::size_t k = 0; k < truth_t.size(); ++k) {
+    if (!(std::abs(t[k] - truth_t[k]) <= 1e-9)) {
+      *error = "estimate '" + label + "' data row " + std::to_string(k + 1) + " is at t = " +
+               TimeNum(t[k]) + " s, the truth at t = " + TimeNum(truth_t[k]) + " s";
       return false;
-    }
-    for (std::size_t k = 0; k < truth.rows.size(); ++k) {
-      if (!(std::abs(e.trajectory.rows[k].t - truth.rows[k].t) <= 1e-9)) {
-        *error = "estimate '" + e.label + "' data row " + std::to_string(k + 1) + " is at t = " +
-                 TimeNum(e.trajectory.rows[k].t) + " s, the truth at t = " +
-                 TimeNum(truth.rows[k].t) + " s";
-        return false;
-      }
     }
   }
   return true;
 }
 
-// The truth (if any), then each estimate, each with its data file in
-// `files`; every roll from one origin: the truth's first row, else the
-// first estimate's.
-std::vector<Series> GatherSeries(const Model& model, const StateTrajectory* truth,
-                                 const std::vector<PlotSeries>& estimates, Files* files) {
+// The truth (if any), then each estimate (its label, rows and whether it
+// has std), each with its data file in `files`.
+struct Curve {
+  std::string label;
+  PlottedRows rows;
+  bool has_std = false;
+};
+
+std::vector<Series> GatherSeries(const PlottedRows* truth, const std::vector<Curve>& estimates,
+                                 Files* files) {
   std::vector<Series> series;
-  if (truth == nullptr && estimates.empty()) return series;
-  const StateRow origin =
-      truth != nullptr ? truth->rows.front() : estimates.front().trajectory.rows.front();
   if (truth != nullptr) {
     series.push_back({"truth.dat", "truth", "#000000", true, false, {}, {}, {}});
-    files->emplace_back("truth.dat",
-                        SeriesData(*truth, nullptr, origin, model.arm_radius, &series.back()));
+    files->emplace_back("truth.dat", SeriesData(*truth, nullptr, &series.back()));
   }
   for (std::size_t i = 0; i < estimates.size(); ++i) {
     const std::string name = "estimate" + std::to_string(i) + ".dat";
-    series.push_back({name, estimates[i].label, Colour(i), false, estimates[i].trajectory.has_std,
-                      {}, {}, {}});
-    files->emplace_back(name, SeriesData(estimates[i].trajectory, truth, origin,
-                                         model.arm_radius, &series.back()));
+    series.push_back({name, estimates[i].label, Colour(i), false, estimates[i].has_std, {}, {}, {}});
+    files->emplace_back(name, SeriesData(estimates[i].rows, truth, &series.back()));
   }
   return series;
 }
 
-// Snapshots at evenly spaced rows; the joint path marks the same times.
-std::vector<std::size_t> SnapshotRows(const StateTrajectory& reference, int snapshots) {
+// Snapshots at evenly spaced rows of `count`; the joint path marks the same
+// times.
+std::vector<std::size_t> SnapshotRows(std::size_t count, int snapshots) {
   std::vector<std::size_t> rows;
-  const int count = std::max(snapshots, 2);
-  for (int i = 0; i < count; ++i) {
-    rows.push_back(static_cast<std::size_t>(
-        std::lround(static_cast<double>(i) * static_cast<double>(reference.rows.size() - 1) /
-                    (count - 1))));
+  const int shots = std::max(snapshots, 2);
+  for (int i = 0; i < shots; ++i) {
+    rows.push_back(static_cast<std::size_t>(std::lround(
+        static_cast<double>(i) * static_cast<double>(count - 1) / (shots - 1))));
   }
   return rows;
 }
 
-std::string SnapshotTime(const StateRow& row) {
+std::string SnapshotTime(double t) {
   char label[48];
-  std::snprintf(label, sizeof(label), "%.2f s", row.t);
+  std::snprintf(label, sizeof(label), "%.2f s", t);
   return label;
 }
 
-// The snapshots' configurations (the reference's and, if `dashed`, that
-// estimate's) and the joint path's time marks, into `files`; returns the
-// configurations' bounding box [min x, max x, min y, max y].
-std::array<double, 4> AddSnapshotData(const Model& model, const StateTrajectory& reference,
-                                      const StateTrajectory* dashed,
-                                      const std::vector<std::size_t>& rows, Files* files) {
-  const double inf = std::numeric_limits<double>::infinity();
-  std::array<double, 4> box = {inf, -inf, inf, -inf};
-  files->emplace_back("snapshots_reference.dat", SnapshotData(reference, rows, model, &box));
-  if (dashed != nullptr) {
-    files->emplace_back("snapshots_estimate.dat", SnapshotData(*dashed, rows, model, &box));
-  }
+// An arm drawn in the snapshots: its centre and radius.
+struct ArmCircle {
+  Eigen::Vector2d centre;
+  double radius_m;
+};
+
+// What the state figures draw, for either object: the series, where their
+// columns are, and the snapshots' rows, configurations' bounding box
+// [min x, max x, min y, max y], arms and title.
+struct StateScene {
+  std::vector<Series> series;
+  DataColumns columns;
+  bool has_truth = false;
+  bool with_errors = false;  // a truth and an estimate: the first estimate dashed
+  std::vector<double> reference_t;
+  std::vector<std::size_t> snapshot_rows;
+  std::array<double, 4> box = {std::numeric_limits<double>::infinity(),
+                               -std::numeric_limits<double>::infinity(),
+                               std::numeric_limits<double>::infinity(),
+                               -std::numeric_limits<double>::infinity()};
+  std::vector<ArmCircle> arms;
+  std::string title;
+};
+
+// The joint path's time marks: joints[0] of the reference (the truth, else
+// the first estimate) at the snapshot rows.
+std::string TimeMarks(const StateScene& scene) {
+  const Series& reference = scene.series.front();
+  const DataColumns::Joint& joint = scene.columns.joints.front();
   std::string marks;
-  for (std::size_t k : rows) {
-    const StateRow& row = reference.rows[k];
-    marks += Num(row.value[StateColumn::kP3x]) + ' ' + Num(row.value[StateColumn::kP3y]) + " \"" +
-             SnapshotTime(row) + "\"\n";
+  for (std::size_t k : scene.snapshot_rows) {
+    marks += Num(reference.values[k][joint.x - 2]) + ' ' + Num(reference.values[k][joint.y - 2]) +
+             " \"" + SnapshotTime(scene.reference_t[k]) + "\"\n";
   }
-  files->emplace_back("time_marks.dat", marks);
-  return box;
+  return marks;
+}
+
+// The configurations' title: the reference's, the first estimate dashed.
+std::string SceneTitle(bool has_truth, bool with_errors, const std::string& first_label) {
+  return std::string("Configurations (") + (has_truth ? "truth" : first_label) +
+         (with_errors ? "; " + first_label + " dashed" : "") + ")";
+}
+
+// Each arm once, where it is at each snapshot (arms may move).
+void AddArm(const Eigen::Vector2d& centre, double radius_m, std::vector<ArmCircle>* arms) {
+  bool known = false;
+  for (const ArmCircle& a : *arms) {
+    known = known || ((a.centre - centre).norm() < 1e-6 && a.radius_m == radius_m);
+  }
+  if (!known && centre.allFinite()) arms->push_back({centre, radius_m});
+}
+
+// The paper's object: both arms, the right one's centre the origin, the
+// left one's from eq. 8 at each snapshot.
+StateScene TwoLinkScene(const Model& model, const StateTrajectory* truth,
+                        const std::vector<PlotSeries>& estimates, const PlotOptions& options,
+                        Files* files) {
+  StateScene scene;
+  const StateTrajectory& reference = truth != nullptr ? *truth : estimates.front().trajectory;
+  scene.has_truth = truth != nullptr;
+  scene.with_errors = truth != nullptr && !estimates.empty();
+  // Every roll from one origin: the reference's first row.
+  const StateRow& origin = reference.rows.front();
+  const double r_a = model.arm_radius;
+  PlottedRows truth_rows;
+  if (truth != nullptr) truth_rows = TwoLinkRows(*truth, origin, r_a);
+  std::vector<Curve> curves;
+  for (const PlotSeries& e : estimates) {
+    curves.push_back({e.label, TwoLinkRows(e.trajectory, origin, r_a), e.trajectory.has_std});
+  }
+  scene.series = GatherSeries(truth != nullptr ? &truth_rows : nullptr, curves, files);
+  for (const StateRow& row : reference.rows) scene.reference_t.push_back(row.t);
+  scene.snapshot_rows = SnapshotRows(reference.rows.size(), options.snapshots);
+  files->emplace_back("snapshots_reference.dat",
+                      SnapshotData(reference, scene.snapshot_rows, model, &scene.box));
+  if (scene.with_errors) {
+    files->emplace_back("snapshots_estimate.dat", SnapshotData(estimates.front().trajectory,
+                                                               scene.snapshot_rows, model,
+                                                               &scene.box));
+  }
+  files->emplace_back("time_marks.dat", TimeMarks(scene));
+  scene.arms.push_back({Eigen::Vector2d(0.0, 0.0), r_a});
+  for (std::size_t k : scene.snapshot_rows) AddArm(ArmOffset(reference.rows[k], r_a), r_a, &scene.arms);
+  scene.title = SceneTitle(scene.has_truth, scene.with_errors,
+                           estimates.empty() ? "" : estimates.front().label);
+  return scene;
+}
+
+// An object of N links on M arms: the time figures' panels per contact,
+// every joint's path, every link and arm in the snapshots.
+StateScene ChainScene(const Model& model, const ChainStateTrajectory* truth,
+                      const std::vector<ChainPlotSeries>& estimates, const PlotOptions& options,
+                      Files* files) {
+  const internal::ChainGeometry geometry = internal::ChainGeometryOfModel(model);
+  const ChainStateTrajectory& reference =
+      truth != nullptr ? *truth : estimates.front().trajectory;
+  const StateLayout& layout = reference.layout;
+  StateScene scene;
+  scene.has_truth = truth != nullptr;
+  scene.with_errors = truth != nullptr && !estimates.empty();
+  DataColumns& columns = scene.columns;
+  columns.width = layout.columns();
+  columns.panels = layout.contacts();
+  columns.panel = "contact";
+  columns.roll = 2 + layout.theta_column(0);
+  columns.l = 2 + layout.l_column(0);
+  columns.d = 2 + layout.d_column(0);
+  columns.roll_rate = 2 + layout.theta_dot_column(0);
+  columns.l_dot = 2 + layout.l_dot_column(0);
+  columns.d_dot = 2 + layout.d_dot_column(0);
+  columns.roll_name = "roll r Δθ";
+  columns.roll_rate_name = "roll velocity r dθ/dt";
+  // Contact 1's joint (the paper's joint 3) first: it carries the times.
+  const int marked = internal::ReferenceJoint(geometry, 0);
+  columns.joints.clear();
+  for (int j = -1; j + 1 < layout.links(); ++j) {
+    const int joint = j < 0 ? marked : j;
+    if (j >= 0 && j == marked) continue;
+    columns.joints.push_back({2 + layout.joint_x_column(joint), 2 + layout.joint_y_column(joint),
+                              std::to_string(joint + 1)});
+  }
+  std::vector<double> origin(layout.contacts()), radii(layout.contacts());
+  for (int k = 0; k < layout.contacts(); ++k) {
+    origin[k] = reference.value.front()[layout.theta_column(k)];
+    radii[k] = geometry.contacts[k].radius_m;
+  }
+  PlottedRows truth_rows;
+  if (truth != nullptr) truth_rows = ChainRows(*truth, origin, radii);
+  std::vector<Curve> curves;
+  for (const ChainPlotSeries& e : estimates) {
+    curves.push_back({e.label, ChainRows(e.trajectory, origin, radii), e.trajectory.has_std});
+  }
+  scene.series = GatherSeries(truth != nullptr ? &truth_rows : nullptr, curves, files);
+  scene.reference_t = reference.t;
+  scene.snapshot_rows = SnapshotRows(reference.t.size(), options.snapshots);
+  files->emplace_back("snapshots_reference.dat",
+                      ChainSnapshotData(geometry, reference, scene.snapshot_rows, &scene.box));
+  if (scene.with_errors) {
+    files->emplace_back("snapshots_estimate.dat",
+                        ChainSnapshotData(geometry, estimates.front().trajectory,
+                                          scene.snapshot_rows, &scene.box));
+  }
+  files->emplace_back("time_marks.dat", TimeMarks(scene));
+  // The arms where the truth has them at each snapshot (arms may move);
+  // without a truth, at the model's offsets: an estimate that meets its
+  // contacts' closures only in the least-squares sense (three arms, direct)
+  // would scatter copies of each arm.
+  for (std::size_t row : scene.snapshot_rows) {
+    const ChainPose pose = ChainPoseAt(geometry, layout, reference.value[row]);
+    for (int k = 0; k < layout.contacts(); ++k) {
+      const internal::ChainContact& contact = geometry.contacts[k];
+      AddArm(truth != nullptr ? pose.centres[k] : contact.centre_m, contact.radius_m, &scene.arms);
+    }
+  }
+  scene.title = SceneTitle(scene.has_truth, scene.with_errors,
+                           estimates.empty() ? "" : estimates.front().label);
+  return scene;
 }
 
 // The joint path's frame [x0, x1] x [y0, y1]: the truth's extent, else the
@@ -620,13 +877,16 @@ struct Frame {
   double x0, x1, y0, y1;
 };
 
-Frame JointPathFrame(const std::vector<Series>& series, bool has_truth) {
+Frame JointPathFrame(const std::vector<Series>& series, const DataColumns& columns,
+                     bool has_truth) {
   std::vector<double> xs, ys;
   for (const Series& s : series) {
     if (has_truth && !s.is_truth) continue;
-    for (const Values& v : s.values) {
-      xs.push_back(v[kColP3x - 2]);
-      ys.push_back(v[kColP3y - 2]);
+    for (const DataColumns::Joint& joint : columns.joints) {
+      for (const Values& v : s.values) {
+        xs.push_back(v[joint.x - 2]);
+        ys.push_back(v[joint.y - 2]);
+      }
     }
   }
   const double q = has_truth ? 0.0 : 0.01;
@@ -636,25 +896,29 @@ Frame JointPathFrame(const std::vector<Series>& series, bool has_truth) {
   return frame;
 }
 
-bool LeavesFrame(const Series& s, const Frame& frame) {
+bool LeavesFrame(const Series& s, const DataColumns& columns, const Frame& frame) {
   bool clipped = false;
-  for (const Values& v : s.values) {
-    const double x = v[kColP3x - 2], y = v[kColP3y - 2];
-    clipped = clipped || x < frame.x0 || x > frame.x1 || y < frame.y0 || y > frame.y1;
+  for (const DataColumns::Joint& joint : columns.joints) {
+    for (const Values& v : s.values) {
+      const double x = v[joint.x - 2], y = v[joint.y - 2];
+      clipped = clipped || x < frame.x0 || x > frame.x1 || y < frame.y0 || y > frame.y1;
+    }
   }
   return clipped;
 }
 
-// The joint path's curves, far-off estimates (by their 99th-percentile
-// distance from the truth) beneath the others, then the time marks.
-std::vector<std::string> JointPathCurves(const std::vector<Series>& series) {
+// The joint paths' curves, far-off estimates (by their 99th-percentile
+// distance from the truth, over every joint) beneath the others, then the
+// time marks.
+std::vector<std::string> JointPathCurves(const std::vector<Series>& series,
+                                         const DataColumns& columns) {
   std::vector<double> reach(series.size(), std::numeric_limits<double>::quiet_NaN());
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < series.size(); ++i) {
     if (series[i].errors.empty()) continue;
     std::vector<double> d;
-    for (const Values& e : series[i].errors) {
-      d.push_back(std::hypot(e[kColP3x - 2], e[kColP3y - 2]));
+    for (const DataColumns::Joint& joint : columns.joints) {
+      for (const Values& e : series[i].errors) d.push_back(std::hypot(e[joint.x - 2], e[joint.y - 2]));
     }
     reach[i] = Quantile(d, kReach);
     if (std::isfinite(reach[i])) best = std::min(best, reach[i]);
@@ -667,11 +931,13 @@ std::vector<std::string> JointPathCurves(const std::vector<Series>& series) {
     const Series& s = series[i];
     const bool far = std::isfinite(best) && !s.is_truth &&
                      !(reach[i] <= kFarRatio * std::max(best, 1e-12));
-    const std::string item = Quote(s.file) + " using " + std::to_string(kColP3x) + ":" +
-                             std::to_string(kColP3y) + " with lines lw " +
-                             (s.is_truth ? "2.5" : far ? "1" : "1.5") + " lc rgb " +
-                             Quote(far ? "#80" + s.colour.substr(1) : s.colour) + " notitle";
-    (far ? far_items : near_items).push_back(item);
+    for (const DataColumns::Joint& joint : columns.joints) {
+      const std::string item = Quote(s.file) + " using " + std::to_string(joint.x) + ":" +
+                               std::to_string(joint.y) + " with lines lw " +
+                               (s.is_truth ? "2.5" : far ? "1" : "1.5") + " lc rgb " +
+                               Quote(far ? "#80" + s.colour.substr(1) : s.colour) + " notitle";
+      (far ? far_items : near_items).push_back(item);
+    }
   }
   std::vector<std::string> items = far_items;
   items.insert(items.end(), near_items.begin(), near_items.end());
@@ -681,74 +947,76 @@ std::vector<std::string> JointPathCurves(const std::vector<Series>& series) {
   return items;
 }
 
-Figure JointPathFigure(const std::vector<Series>& series, bool has_truth,
-                       const PlotOptions& options) {
-  const Frame frame = JointPathFrame(series, has_truth);
-  std::vector<std::string> items = JointPathCurves(series);
+Figure JointPathFigure(const std::vector<Series>& series, const DataColumns& columns,
+                       bool has_truth, const PlotOptions& options) {
+  const Frame frame = JointPathFrame(series, columns, has_truth);
+  std::vector<std::string> items = JointPathCurves(series, columns);
   // The key in the series' order; a series leaving the frame says so.
   for (const Series& s : series) {
     items.push_back(std::string("NaN with lines lw ") + (s.is_truth ? "2.5" : "1.5") +
                     " lc rgb " + Quote(s.colour) + " title " +
-                    Quote(s.label + (LeavesFrame(s, frame) ? " (partly off scale)" : "")));
+                    Quote(s.label + (LeavesFrame(s, columns, frame) ? " (partly off scale)" : "")));
   }
   std::ostringstream path;
-  path << "set title \"Path of joint 3\"\nset xlabel \"p3x (m)\"\nset ylabel \"p3y (m)\"\n"
-       << "set size ratio -1\n" << Range("x", frame.x0, frame.x1) << Range("y", frame.y0, frame.y1)
+  if (columns.joints.size() == 1) {
+    const std::string& name = columns.joints.front().name;
+    path << "set title \"Path of joint " << name << "\"\nset xlabel \"p" << name
+         << "x (m)\"\nset ylabel \"p" << name << "y (m)\"\n";
+  } else {
+    // Each path named where the reference's starts.
+    path << "set title \"Paths of the joints (times on joint " << columns.joints.front().name
+         << ")\"\nset xlabel \"x (m)\"\nset ylabel \"y (m)\"\n";
+    const Series& reference = series.front();
+    for (std::size_t j = 0; j < columns.joints.size(); ++j) {
+      const DataColumns::Joint& joint = columns.joints[j];
+      path << "set label " << j + 1 << " " << Quote("joint " + joint.name) << " at "
+           << Num(reference.values.front()[joint.x - 2]) << ","
+           << Num(reference.values.front()[joint.y - 2])
+           << " offset char -0.7,-0.9 right front noenhanced font \",9\"\n";
+    }
+  }
+  path << "set size ratio -1\n" << Range("x", frame.x0, frame.x1) << Range("y", frame.y0, frame.y1)
        << "set key outside below center horizontal noenhanced\nplot ";
   for (std::size_t i = 0; i < items.size(); ++i) path << (i ? ", \\\n     " : "") << items[i];
   path << "\nset size noratio\n";
+  if (columns.joints.size() > 1) path << "unset label\n";
   Figure figure{"joint_path", path.str(), 0, 0};
   FitCanvas(frame.x1 - frame.x0, frame.y1 - frame.y0, options, &figure);
   return figure;
 }
 
-// Both arms, where they are at each snapshot: the right arm's centre is the
-// origin, the left arm's each distinct offset.
-std::vector<Eigen::Vector2d> ArmCentres(const StateTrajectory& reference,
-                                        const std::vector<std::size_t>& rows, double r_a) {
-  std::vector<Eigen::Vector2d> centres = {Eigen::Vector2d(0.0, 0.0)};
-  for (std::size_t k : rows) {
-    const Eigen::Vector2d offset = ArmOffset(reference.rows[k], r_a);
-    bool known = false;
-    for (const Eigen::Vector2d& c : centres) known = known || (c - offset).norm() < 1e-6;
-    if (!known && offset.allFinite()) centres.push_back(offset);
-  }
-  return centres;
-}
-
 // The configurations at the snapshot rows, the arms part of the scene; with
-// `dashed`, the first estimate's over the reference's.
-Figure SnapshotsFigure(const Model& model, const StateTrajectory& reference,
-                       const std::vector<std::size_t>& rows, const std::string& title, bool dashed,
-                       std::array<double, 4> box, const PlotOptions& options) {
-  const std::vector<Eigen::Vector2d> centres = ArmCentres(reference, rows, model.arm_radius);
-  for (const Eigen::Vector2d& c : centres) {
-    box[0] = std::min(box[0], c(0) - model.arm_radius);
-    box[1] = std::max(box[1], c(0) + model.arm_radius);
-    box[2] = std::min(box[2], c(1) - model.arm_radius);
-    box[3] = std::max(box[3], c(1) + model.arm_radius);
+// errors, the first estimate's dashed over the reference's.
+Figure SnapshotsFigure(const StateScene& scene, const PlotOptions& options) {
+  std::array<double, 4> box = scene.box;
+  for (const ArmCircle& arm : scene.arms) {
+    box[0] = std::min(box[0], arm.centre(0) - arm.radius_m);
+    box[1] = std::max(box[1], arm.centre(0) + arm.radius_m);
+    box[2] = std::min(box[2], arm.centre(1) - arm.radius_m);
+    box[3] = std::max(box[3], arm.centre(1) + arm.radius_m);
   }
   const double pad = 0.03 * std::max(box[1] - box[0], box[3] - box[2]);
   std::ostringstream snap;
-  snap << "set title " << Quote(title)
+  snap << "set title " << Quote(scene.title)
        << " noenhanced\nset xlabel \"x (m)\"\nset ylabel \"y (m)\"\nset size ratio -1\n"
        << Range("x", box[0] - pad, box[1] + pad) << Range("y", box[2] - pad, box[3] + pad)
        << "set key outside below center horizontal\n";
   int object = 1;
-  for (const Eigen::Vector2d& c : centres) {
-    snap << "set object " << object++ << " circle at " << Num(c(0)) << "," << Num(c(1))
-         << " size " << Num(model.arm_radius)
+  for (const ArmCircle& arm : scene.arms) {
+    snap << "set object " << object++ << " circle at " << Num(arm.centre(0)) << ","
+         << Num(arm.centre(1)) << " size " << Num(arm.radius_m)
          << " fs empty border lc rgb \"#808080\" lw 1.5 back\n";
   }
   snap << "plot ";
+  const std::vector<std::size_t>& rows = scene.snapshot_rows;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const std::string colour = kSnapshotColours[i % 7];
     snap << (i ? ", \\\n     " : "") << "\"snapshots_reference.dat\" index " << 2 * i
          << " with lines lw 2 lc rgb " << Quote(colour) << " title "
-         << Quote("t = " + SnapshotTime(reference.rows[rows[i]]))
+         << Quote("t = " + SnapshotTime(scene.reference_t[rows[i]]))
          << ", \"snapshots_reference.dat\" index " << 2 * i + 1
          << " with points pt 7 ps 0.9 lc rgb " << Quote(colour) << " notitle";
-    if (dashed) {
+    if (scene.with_errors) {
       snap << ", \"snapshots_estimate.dat\" index " << 2 * i << " with lines lw 1.2 dt 2 lc rgb "
            << Quote(colour) << " notitle";
     }
@@ -861,19 +1129,22 @@ bool InstallFigures(const std::vector<std::string>& outputs, std::vector<std::st
 
 // Something to draw, each part drawable: at least two rows of the states
 // and of the forces, and every estimate on the truth's rows.
-bool CheckPlotInputs(const StateTrajectory* truth, const std::vector<PlotSeries>& estimates,
+bool CheckPlotInputs(const std::vector<double>* truth_t,
+                     const std::vector<std::pair<std::string, const std::vector<double>*>>& estimates,
                      const ContactPlotInputs& contacts, std::string* error) {
-  if (estimates.empty() && truth == nullptr && contacts.forces == nullptr) {
+  if (estimates.empty() && truth_t == nullptr && contacts.forces == nullptr) {
     *error = "nothing to plot: give a truth, an estimate or a force file";
     return false;
   }
-  if (truth != nullptr || !estimates.empty()) {
-    const StateTrajectory& reference = truth != nullptr ? *truth : estimates.front().trajectory;
-    if (reference.rows.size() < 2) {
+  if (truth_t != nullptr || !estimates.empty()) {
+    const std::vector<double>& reference = truth_t != nullptr ? *truth_t : *estimates.front().second;
+    if (reference.size() < 2) {
       *error = "a plot needs at least two rows";
       return false;
     }
-    if (truth != nullptr && !CheckRowsMatchTruth(*truth, estimates, error)) return false;
+    for (const auto& [label, t] : estimates) {
+      if (truth_t != nullptr && !CheckRowsMatchTruth(*truth_t, label, *t, error)) return false;
+    }
   }
   if (contacts.forces != nullptr && contacts.forces->rows.size() < 2) {
     *error = "the contacts figure needs at least two force rows";
@@ -883,39 +1154,29 @@ bool CheckPlotInputs(const StateTrajectory* truth, const std::vector<PlotSeries>
 }
 
 // The figures of the states (links, velocities, joint path, snapshots and,
-// with a truth and an estimate, errors) and their data.
-void AddStateFigures(const Model& model, const StateTrajectory* truth,
-                     const std::vector<PlotSeries>& estimates, const PlotOptions& options,
-                     Files* files, std::vector<Figure>* figures) {
-  const StateTrajectory& reference = truth != nullptr ? *truth : estimates.front().trajectory;
-  const bool with_errors = truth != nullptr && !estimates.empty();
-  const std::vector<Series> series = GatherSeries(model, truth, estimates, files);
-  const std::vector<std::size_t> snapshot_rows = SnapshotRows(reference, options.snapshots);
-  const std::array<double, 4> box =
-      AddSnapshotData(model, reference, with_errors ? &estimates.front().trajectory : nullptr,
-                      snapshot_rows, files);
-  const std::string scene =
-      std::string("Configurations (") + (truth ? "truth" : estimates.front().label) +
-      (with_errors ? "; " + estimates.front().label + " dashed" : "") + ")";
-  figures->push_back(TimeFigure("links", series,
-                                {{kColRoll1, "roll r_a Δθ", "m"},
-                                 {kColL1, "length l", "m"},
-                                 {kColD1, "slip d", "m"}},
-                                false, "Roll, link length and slip", options));
-  figures->push_back(TimeFigure("velocities", series,
-                                {{kColRollRate1, "roll velocity r_a dθ/dt", "m/s"},
-                                 {kColLDot1, "link velocity dl/dt", "m/s"},
-                                 {kColDDot1, "slip velocity dd/dt", "m/s"}},
+// with a truth and an estimate, errors).
+void AddStateFigures(const StateScene& scene, const PlotOptions& options,
+                     std::vector<Figure>* figures) {
+  const DataColumns& c = scene.columns;
+  const std::string panel = c.panel == "link" ? "link length" : "length";
+  figures->push_back(TimeFigure("links", scene.series, c,
+                                {{c.roll, c.roll_name, "m"},
+                                 {c.l, "length l", "m"},
+                                 {c.d, "slip d", "m"}},
+                                false, "Roll, " + panel + " and slip", options));
+  figures->push_back(TimeFigure("velocities", scene.series, c,
+                                {{c.roll_rate, c.roll_rate_name, "m/s"},
+                                 {c.l_dot, "link velocity dl/dt", "m/s"},
+                                 {c.d_dot, "slip velocity dd/dt", "m/s"}},
                                 false, "Roll, link and slip velocities", options));
-  figures->push_back(JointPathFigure(series, truth != nullptr, options));
-  figures->push_back(
-      SnapshotsFigure(model, reference, snapshot_rows, scene, with_errors, box, options));
-  if (with_errors) {
-    figures->push_back(TimeFigure("errors", series,
-                                  {{kColL1, "l", "m"},
-                                   {kColLDot1, "dl/dt", "m/s"},
-                                   {kColD1, "d", "m"},
-                                   {kColDDot1, "dd/dt", "m/s"}},
+  figures->push_back(JointPathFigure(scene.series, c, scene.has_truth, options));
+  figures->push_back(SnapshotsFigure(scene, options));
+  if (scene.with_errors) {
+    figures->push_back(TimeFigure("errors", scene.series, c,
+                                  {{c.l, "l", "m"},
+                                   {c.l_dot, "dl/dt", "m/s"},
+                                   {c.d, "d", "m"},
+                                   {c.d_dot, "dd/dt", "m/s"}},
                                   true, "Estimation errors against the truth", options));
   }
 }
@@ -929,6 +1190,20 @@ void AddContactFigure(const Model& model, const StateTrajectory* truth,
       model, contacts, truth, estimates.empty() ? nullptr : &estimates.front(), options.height_px);
   files->insert(files->end(), contact.files.begin(), contact.files.end());
   figures->push_back(Figure{"contacts", contact.commands, options.width_px, options.height_px});
+}
+
+// The script of `figures` into `files`, gnuplot run on it, the figures
+// (and with a script_dir the script and data) installed.
+bool DrawAndInstall(const std::vector<Figure>& figures, Files* files, bool has_truth,
+                    std::size_t estimates, const ContactPlotInputs& contacts,
+                    const std::string& out_dir, const PlotOptions& options,
+                    std::vector<std::string>* written, std::string* error) {
+  std::vector<std::string> outputs, drawn;
+  files->emplace_back("figures.gp", FigureScript(figures, &outputs));
+  return CreateDirectories({out_dir, options.script_dir}, error) &&
+         DrawFigures(*files, outputs, out_dir, options.gnuplot, &drawn, error) &&
+         InstallFigures(outputs, std::move(drawn), *files, has_truth, estimates, contacts, out_dir,
+                        options, written, error);
 }
 
 }  // namespace
@@ -964,21 +1239,60 @@ bool WriteFigures(const Model& model, const StateTrajectory* truth,
                   const std::string& out_dir, const PlotOptions& options,
                   std::vector<std::string>* written, std::string* error) {
   written->clear();
-  if (!CheckPlotInputs(truth, estimates, contacts, error)) return false;
+  std::vector<double> truth_t;
+  if (truth != nullptr) {
+    for (const StateRow& row : truth->rows) truth_t.push_back(row.t);
+  }
+  std::vector<std::vector<double>> times(estimates.size());
+  std::vector<std::pair<std::string, const std::vector<double>*>> timed;
+  for (std::size_t i = 0; i < estimates.size(); ++i) {
+    for (const StateRow& row : estimates[i].trajectory.rows) times[i].push_back(row.t);
+    timed.emplace_back(estimates[i].label, &times[i]);
+  }
+  if (!CheckPlotInputs(truth != nullptr ? &truth_t : nullptr, timed, contacts, error)) {
+    return false;
+  }
   Files files;  // the script's inputs, by name
   std::vector<Figure> figures;  // their gnuplot commands, terminal-independent
   if (truth != nullptr || !estimates.empty()) {
-    AddStateFigures(model, truth, estimates, options, &files, &figures);
+    AddStateFigures(TwoLinkScene(model, truth, estimates, options, &files), options, &figures);
   }
   if (contacts.forces != nullptr) {
     AddContactFigure(model, truth, estimates, contacts, options, &files, &figures);
   }
-  std::vector<std::string> outputs, drawn;
-  files.emplace_back("figures.gp", FigureScript(figures, &outputs));
-  return CreateDirectories({out_dir, options.script_dir}, error) &&
-         DrawFigures(files, outputs, out_dir, options.gnuplot, &drawn, error) &&
-         InstallFigures(outputs, std::move(drawn), files, truth != nullptr, estimates.size(),
-                        contacts, out_dir, options, written, error);
+  return DrawAndInstall(figures, &files, truth != nullptr, estimates.size(), contacts, out_dir,
+                        options, written, error);
+}
+
+bool WriteChainFigures(const Model& model, const ChainStateTrajectory* truth,
+                       const std::vector<ChainPlotSeries>& estimates, const std::string& out_dir,
+                       const PlotOptions& options, std::vector<std::string>* written,
+                       std::string* error) {
+  written->clear();
+  std::vector<std::pair<std::string, const std::vector<double>*>> timed;
+  for (const ChainPlotSeries& e : estimates) timed.emplace_back(e.label, &e.trajectory.t);
+  if (!CheckPlotInputs(truth != nullptr ? &truth->t : nullptr, timed, ContactPlotInputs(),
+                       error)) {
+    return false;
+  }
+  // Every file must be of the model's object.
+  StateLayout layout;
+  if (!StateLayout::Create(model.topology(), &layout, error)) return false;
+  auto same_layout = [&](const ChainStateTrajectory& t, const std::string& what) {
+    if (t.layout.Header(false, false) == layout.Header(false, false)) return true;
+    *error = what + " is not of the model's object (" + std::to_string(layout.links()) +
+             " links on " + std::to_string(layout.contacts()) + " arms)";
+    return false;
+  };
+  if (truth != nullptr && !same_layout(*truth, "the truth")) return false;
+  for (const ChainPlotSeries& e : estimates) {
+    if (!same_layout(e.trajectory, "estimate '" + e.label + "'")) return false;
+  }
+  Files files;
+  std::vector<Figure> figures;
+  AddStateFigures(ChainScene(model, truth, estimates, options, &files), options, &figures);
+  return DrawAndInstall(figures, &files, truth != nullptr, estimates.size(), ContactPlotInputs(),
+                        out_dir, options, written, error);
 }
 
 }  // namespace cradle

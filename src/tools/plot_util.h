@@ -47,14 +47,14 @@ inline double Quantile(std::vector<double> v, double q) {
   return v[k];
 }
 
-// The time figures' layout: `rows` panels high and two wide (link or
+// The time figures' layout: `rows` panels high and `columns` wide (link or
 // contact 1 left), under a key on a line of its own beneath the title, on a
 // canvas height_px high. Positions in screen units.
 class PanelGrid {
  public:
-  PanelGrid(std::size_t rows, int height_px)
+  PanelGrid(std::size_t rows, int height_px, int columns = 2)
       : px_(1.0 / height_px),
-        width_((kRight - kLeft - kGap) / 2),
+        width_((kRight - kLeft - (columns - 1) * kGap) / columns),
         height_((Top() - 50 * px_ - (static_cast<double>(rows) - 1) * 62 * px_) /
                 static_cast<double>(rows)) {}
 
