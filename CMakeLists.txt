@@ -126,6 +126,7 @@ add_library(cradle_objects OBJECT
   src/model/time_unit.cc
   src/estimators/batch_estimator.cc
   src/estimators/log_estimator.cc
+  src/model/chain_forces.cc
   src/model/contact_forces.cc
   src/model/slip_events.cc
   src/model/force_file.cc

@@ -11,6 +11,7 @@ add_executable(cradle_tests
   chain_geometry_test.cc
   chain_direct_estimator_test.cc
   chain_log_estimator_test.cc
+  chain_forces_test.cc
   chain_state_file_test.cc
   chain_statics_test.cc
   chain_simulator_test.cc

@@ -23,6 +23,7 @@
 #include "cradle/simulator.h"
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
+#include "cradle/force_file.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
 
@@ -161,12 +162,16 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
                           "/f.csv",
                       &output),
               0);
-    EXPECT_NE(output.find("--forces is for the paper's two-link object"), std::string::npos)
+    // Direct has no covariance of the contacted part for the forces; the
+    // three-arm scenario has no masses.
+    EXPECT_NE(output.find(std::string(name) == "person.yaml" ? "--forces for an object of 4 links takes the window modes"
+                                        : "--forces needs the model's 'object:' section"),
+              std::string::npos)
         << output;
     EXPECT_FALSE(std::filesystem::exists(dir + "/forces_out.csv"));
     EXPECT_FALSE(std::filesystem::exists(dir + "/f.csv"));
-    // plot draws its files; a force file is refused, naming the line, and
-    // nothing is drawn.
+    // plot draws its files; a --forces that cannot be drawn is refused and
+    // nothing is drawn
     ASSERT_EQ(RunTool("plot --model " + testing::DataPath(name) + " --truth " + truth +
                           " --estimate " + direct + " --out " + dir + "/figures_" + name,
                       &output),
@@ -178,8 +183,12 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
                           " --forces " + truth + " --out " + dir + "/forces_figures_" + name,
                       &output),
               0);
-    EXPECT_NE(output.find(testing::DataPath(name) + line + "--forces: the contacts figure is "
-                          "the paper's two-link object's"),
+    // (the truth is no force file: the person's plot refuses it reading it,
+    // the three-arm one before, naming the model's line).
+    EXPECT_NE(output.find(std::string(name) == "person.yaml"
+                              ? truth + ": "
+                              : testing::DataPath(name) + line +
+                                    "--forces: the contacts figure takes the forces of two"),
               std::string::npos)
         << output;
     EXPECT_FALSE(std::filesystem::exists(dir + "/forces_figures_" + name));
@@ -188,8 +197,10 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
     const bool person = std::string(name) == "person.yaml";
     for (const char* mode : {"online", "fixed-lag", "batch"}) {
       const std::string out = dir + "/" + name + "." + mode + ".csv";
+      const std::string forces = dir + "/" + name + "." + mode + ".forces.csv";
       const int code = RunTool("estimate --model " + testing::DataPath(name) + " --log " + log +
-                                   " --out " + out + " --mode " + mode,
+                                   " --out " + out + " --mode " + mode +
+                                   (person ? " --forces " + forces : std::string()),
                                &output);
       if (person) {
         ASSERT_EQ(code, 0) << mode << ": " << output;
@@ -197,9 +208,20 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
                               "object of 4 links on 2 arms written to "),
                   std::string::npos)
             << output;
+        EXPECT_NE(output.find(", forces to " + forces), std::string::npos) << output;
         EXPECT_EQ(testing::ReadText(out).substr(0, direct_header.size() + 1),
                   direct_header + "\n")
             << mode;
+        // The force file of the paper's object: a row per estimate row.
+        ForceFile read;
+        std::string error;
+        ASSERT_TRUE(ReadForceFile(forces, &read, &error)) << error;
+        ASSERT_EQ(read.rows.size(), 501u) << mode;
+        EXPECT_FALSE(read.has_slip_probability);
+        int solved = 0;
+        for (const ForceRow& row : read.rows) solved += row.solved ? 1 : 0;
+        EXPECT_EQ(solved, 501) << mode;
+        EXPECT_GT(read.rows[100].estimate.forces.normal_force_n(1), 0.0) << mode;
         continue;
       }
       EXPECT_NE(code, 0) << mode;
@@ -217,6 +239,16 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
       EXPECT_EQ(out_text, "") << mode;
     }
   }
+  // The person's forces drawn beside its states: the contacts figure too.
+  const std::string person = dir + "/person.yaml";
+  ASSERT_EQ(RunTool("plot --model " + testing::DataPath("person.yaml") + " --truth " + person +
+                        ".truth.csv --estimate " + person + ".batch.csv --forces " + person +
+                        ".batch.forces.csv --out " + dir + "/person_contacts",
+                    &output),
+            0)
+      << output;
+  EXPECT_NE(output.find("cradle: wrote 12 figures to "), std::string::npos) << output;
+  EXPECT_TRUE(testing::FileExists(dir + "/person_contacts/contacts.png"));
   EXPECT_NE(RunTool("simulate --scenario " + testing::DataPath("person.yaml") + " --truth " + dir +
                         "/p.csv --log " + dir + "/pl.csv --forces-truth " + dir + "/pf.csv",
                     &output),

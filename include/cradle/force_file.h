@@ -52,6 +52,18 @@ struct ForceRow {
 CRADLE_EXPORT ForceRow ComputeForceRow(const Model& model, double t_s, const StateVector& x,
                                        const StateMatrix& covariance);
 
+// The same for an object of N links whose contacted part is the paper's
+// object (EstimateChainLog's window modes, the bundled person; `x` and
+// `covariance` that part's state, as EstimateChainLog's observer gets
+// them): the forces on the two contacted links (contacts 1 and 2; J at the
+// joint they share) with the hanging links' weights as loads, each hanging
+// chain's weight at its centre of mass where its joints' statics hold it
+// (docs/contact_forces.md). No available friction yet (no p_slip). Every
+// other model, or a row whose statics cannot be solved, gives solved =
+// false.
+CRADLE_EXPORT ForceRow ComputeChainForceRow(const Model& model, double t_s, const StateVector& x,
+                                            const StateMatrix& covariance);
+
 // Whether the force file has the p_slip columns: the object gives friction.
 CRADLE_EXPORT bool ForceFileHasSlipProbability(const Model& model);
 

@@ -82,13 +82,16 @@ CRADLE_EXPORT bool EstimateOnlineStream(const Model& model, const EstimatorOptio
 // flags are that estimate's, and the joints and the hanging links' angles
 // (from statics, chain_statics.h) follow from its theta and l, their std
 // from the row's full covariance. The log's theta columns: 2 (M for
-// direct). Forces and the calibration tolerances are not yet available for
-// such objects (the tolerances are refused).
+// direct). The calibration tolerances are not yet available for such
+// objects (refused). `observer` (window modes) gets each row's state and
+// covariance of the contacted part, as EstimateLog's does: what
+// ComputeChainForceRow (force_file.h) takes.
 CRADLE_EXPORT bool EstimateChainLog(const Model& model, const TactileLog& log,
                                     EstimationMode mode, const EstimatorOptions& options,
                                     ChainStateTrajectory* estimate, LogEstimationReport* report,
                                     std::string* error,
-                                    const ProgressCallback& progress = ProgressCallback());
+                                    const ProgressCallback& progress = ProgressCallback(),
+                                    const RowStateObserver& observer = RowStateObserver());
 
 // The online mode of EstimateChainLog on a log that arrives row by row, as
 // EstimateOnlineStream: `row` gets each row as soon as it is computed;
@@ -97,7 +100,8 @@ using ChainRowSink = std::function<bool(const ChainStateRow& row, std::string* e
 CRADLE_EXPORT bool EstimateChainOnlineStream(const Model& model, const EstimatorOptions& options,
                                              const SampleSource& next, const ChainRowSink& row,
                                              StateLayout* layout, LogEstimationReport* report,
-                                             std::string* error);
+                                             std::string* error,
+                                             const RowStateObserver& observer = RowStateObserver());
 
 }  // namespace cradle
 

@@ -75,10 +75,16 @@ CRADLE_TOOLS_EXPORT bool WriteFigures(const Model& model, const StateTrajectory*
 // roll r_k (theta_k - theta_k(0)) on arm k of radius r_k), joint_path with
 // every joint's path (the snapshot times on contact 1's joint), snapshots
 // with every link from free end to free end, its joints, contacts and
-// arms, and errors. No contacts figure (no forces for N links). Every file
-// must be of the model's layout.
+// arms, and errors. Every file must be of the model's layout. With
+// contacts.forces (an object on two arms: ComputeChainForceRow's force
+// file), also the contacts figure, as WriteFigures draws it.
 CRADLE_TOOLS_EXPORT bool WriteChainFigures(const Model& model, const ChainStateTrajectory* truth,
                                            const std::vector<ChainPlotSeries>& estimates,
+                                           const std::string& out_dir, const PlotOptions& options,
+                                           std::vector<std::string>* written, std::string* error);
+CRADLE_TOOLS_EXPORT bool WriteChainFigures(const Model& model, const ChainStateTrajectory* truth,
+                                           const std::vector<ChainPlotSeries>& estimates,
+                                           const ContactPlotInputs& contacts,
                                            const std::string& out_dir, const PlotOptions& options,
                                            std::vector<std::string>* written, std::string* error);
 

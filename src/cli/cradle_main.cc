@@ -201,6 +201,14 @@ void WarnIfWindowCoversTheLog(const EstimateArgs& args, const cradle::LogEstimat
        " rows): every sample stays in the window");
 }
 
+// A row's forces from its state: the paper's object's, or those of the
+// contacted part of an object of N links (the state is that part's).
+cradle::ForceRow ForceRowOf(const cradle::Model& model, double t, const cradle::StateVector& x,
+                            const cradle::StateMatrix& covariance) {
+  return model.is_chain() ? cradle::ComputeChainForceRow(model, t, x, covariance)
+                          : cradle::ComputeForceRow(model, t, x, covariance);
+}
+
 // The --forces and --events files of an estimate, written through the same
 // machinery as --out: a regular file appears whole when Commit succeeds and
 // not at all otherwise; a pipe gets each row as it is computed.
@@ -228,8 +236,7 @@ class ForceAndEventFiles {
   bool AddForces(std::size_t, double t, const cradle::StateVector& x,
                  const cradle::StateMatrix& covariance, std::string* error) {
     text_.clear();
-    cradle::AppendForceRow(cradle::ComputeForceRow(model_, t, x, covariance),
-                           has_slip_probability_, &text_);
+    cradle::AppendForceRow(ForceRowOf(model_, t, x, covariance), has_slip_probability_, &text_);
     return forces_.Write(text_, error);
   }
 
@@ -381,13 +388,25 @@ std::istream* OpenLogStream(const EstimateArgs& args, std::ifstream* file) {
 // row by row, as for the paper's object).
 int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
                      const cradle::EstimatorOptions& options, cradle::EstimationMode mode) {
-  if (!args.forces.empty() || !args.events.empty()) {
-    return UsageError(std::string(args.forces.empty() ? "--events" : "--forces") +
-                          " is for the paper's two-link object, not yet for an object of " +
+  if (!args.events.empty()) {
+    return UsageError("--events is for the paper's two-link object, not yet for an object of " +
                           std::to_string(model.chain.links()) + " links (" + args.model +
                           "); nothing was written",
                       "estimate");
   }
+  if (!args.forces.empty() && !model.has_object) {
+    return UsageError("--forces needs the model's 'object:' section (link_masses, optionally "
+                      "centers_of_mass, gravity), which " + args.model +
+                          " does not have (nothing was written)",
+                      "estimate");
+  }
+  if (!args.forces.empty() && mode == cradle::EstimationMode::kDirect) {
+    return UsageError("--forces for an object of " + std::to_string(model.chain.links()) +
+                          " links takes the window modes (online, fixed-lag, batch: the "
+                          "covariance of its contacted part); nothing was written",
+                      "estimate");
+  }
+  ForceAndEventFiles extra(args, model);
   const int contacts = model.chain.contact_count();
   const std::string log_name = args.log == "-" ? "stdin" : args.log;
   std::string error;
@@ -412,34 +431,69 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
     };
     std::string text;
     bool write_failed = false;
+    // The forces of a row go out before its state row, as for the paper's
+    // object; the force file too is opened with the first row.
+    std::string force_error;
+    bool forces_open = false;
+    cradle::RowStateObserver observer;
+    if (extra.wants_forces()) {
+      observer = [&](std::size_t k, double t, const cradle::StateVector& x,
+                     const cradle::StateMatrix& covariance) {
+        if (!forces_open && force_error.empty()) {
+          forces_open = extra.Open(&force_error);
+          if (!forces_open) return;
+        }
+        if (force_error.empty() && !extra.AddForces(k, t, x, covariance, &force_error) &&
+            force_error.empty()) {
+          force_error = "cannot write " + args.forces;
+        }
+      };
+    }
     const cradle::ChainRowSink sink = [&](const cradle::ChainStateRow& row, std::string* problem) {
       text = rows == 0 ? layout.Header(true, true) + "\n" : std::string();
       cradle::AppendChainStateRow(row, true, true, &text);
       ++rows;
-      write_failed = !out.Write(text, problem);
+      write_failed = !force_error.empty() || !out.Write(text, problem);
+      if (!force_error.empty()) *problem = force_error;
       return !write_failed;
     };
     if (!cradle::EstimateChainOnlineStream(model, options, next, sink, nullptr, &report,
-                                           &error)) {
+                                           &error, observer)) {
       if (write_failed || error.compare(0, log_name.size(), log_name) == 0 ||
           error.compare(0, model.chain.where.size(), model.chain.where) == 0) {
         return Fail(error);
       }
       return Fail(log_name + ": " + error);
     }
-    if (!out.Commit(&error)) return Fail(error);
+    if (!out.Commit(&error) || (forces_open && !extra.Commit(&error))) return Fail(error);
   } else {
     cradle::TactileLog log;
     const bool read = args.log == "-"
                           ? cradle::ReadTactileLog(&std::cin, "stdin", contacts, &log, &error)
                           : cradle::ReadTactileLog(args.log, contacts, &log, &error);
     if (!read) return Fail(error);
+    // Each row's forces into a slot per row (batch observes from several
+    // threads).
+    std::vector<cradle::ForceFileRow> force_rows;
+    cradle::RowStateObserver observer;
+    if (extra.wants_forces()) {
+      force_rows.resize(log.samples.size());
+      observer = [&](std::size_t k, double t, const cradle::StateVector& x,
+                     const cradle::StateMatrix& covariance) {
+        force_rows[k] = cradle::MakeForceFileRow(ForceRowOf(model, t, x, covariance), false);
+      };
+    }
     cradle::ChainStateTrajectory estimate;
-    if (!cradle::EstimateChainLog(model, log, mode, options, &estimate, &report, &error)) {
+    if (!cradle::EstimateChainLog(model, log, mode, options, &estimate, &report, &error,
+                                  cradle::ProgressCallback(), observer)) {
       if (error.compare(0, model.chain.where.size(), model.chain.where) == 0) return Fail(error);
       return Fail(args.log + ": " + error);
     }
-    if (!cradle::WriteChainStateFile(args.out, estimate, &error)) return Fail(error);
+    // The force file first to its temporary name, renamed after --out.
+    if (!extra.Open(&error) || !extra.WriteAll(force_rows, cradle::StateTrajectory(), &error) ||
+        !cradle::WriteChainStateFile(args.out, estimate, &error) || !extra.Commit(&error)) {
+      return Fail(error);
+    }
     rows = estimate.t.size();
   }
   for (const std::string& warning : report.theta_std_warnings) Warn(log_name + ": " + warning);
@@ -450,7 +504,7 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
   if (!args.quiet) {
     std::cerr << "cradle: " << args.mode << " estimate of " << rows << " rows of an object of "
               << model.chain.links() << " links on " << contacts << " arms written to "
-              << Shown(args.out);
+              << Shown(args.out) << ExtraOutputsNote(args, extra);
     if (mode != cradle::EstimationMode::kDirect) std::cerr << " (" << report.BriefReport() << ")";
     std::cerr << "\n";
   }
@@ -676,10 +730,10 @@ int ReportFigures(const PlotArgs& args, const std::vector<std::string>& written)
 // cradle plot for an object of N links on M arms: its state files.
 int PlotChain(const PlotArgs& args, const cradle::Model& model,
               const cradle::PlotOptions& options, const cradle::ContactPlotInputs& contacts) {
-  if (contacts.forces != nullptr) {
-    return Fail(model.chain.where + "--forces: the contacts figure is the paper's two-link "
-                "object's; objects of " + std::to_string(model.chain.links()) + " links on " +
-                std::to_string(model.chain.contact_count()) + " arms have no forces yet");
+  if (contacts.forces != nullptr && model.chain.contact_count() != 2) {
+    return Fail(model.chain.where + "--forces: the contacts figure takes the forces of two "
+                "contacts (cradle estimate --forces); objects on " +
+                std::to_string(model.chain.contact_count()) + " arms have none yet");
   }
   std::string error;
   cradle::StateLayout layout;
@@ -696,9 +750,24 @@ int PlotChain(const PlotArgs& args, const cradle::Model& model,
       return Fail(error);
     }
   }
+  cradle::ForceFile forces, forces_truth;
+  std::vector<cradle::SlipEpisode> events, events_truth;
+  cradle::ContactPlotInputs read = contacts;
+  if ((read.forces != nullptr && !cradle::ReadForceFile(args.forces, &forces, &error)) ||
+      (read.forces_truth != nullptr &&
+       !cradle::ReadForceFile(args.forces_truth, &forces_truth, &error)) ||
+      (read.events != nullptr && !cradle::ReadSlipEpisodeFile(args.events, &events, &error)) ||
+      (read.events_truth != nullptr &&
+       !cradle::ReadSlipEpisodeFile(args.events_truth, &events_truth, &error))) {
+    return Fail(error);
+  }
+  if (read.forces != nullptr) read.forces = &forces;
+  if (read.forces_truth != nullptr) read.forces_truth = &forces_truth;
+  if (read.events != nullptr) read.events = &events;
+  if (read.events_truth != nullptr) read.events_truth = &events_truth;
   std::vector<std::string> written;
-  if (!cradle::WriteChainFigures(model, args.truth.empty() ? nullptr : &truth, estimates, args.out,
-                                 options, &written, &error)) {
+  if (!cradle::WriteChainFigures(model, args.truth.empty() ? nullptr : &truth, estimates, read,
+                                 args.out, options, &written, &error)) {
     return Fail(error);
   }
   return ReportFigures(args, written);

@@ -60,8 +60,8 @@ bool ContactedPairModel(const Model& model, Model* pair, std::string* why) {
   out.arm_offset = second.offset;
   out.link_lengths = Eigen::Vector2d(chain.link_lengths[first.link],
                                      chain.link_lengths[second.link]);
-  // The forces of an N-link object need its hanging links' loads: refused
-  // before here, so the pair carries no object.
+  // The forces of an N-link object need its hanging links' loads
+  // (ComputeChainForceRow): the pair carries no object.
   out.has_object = false;
   out.object = ObjectModel();
   *pair = std::move(out);
@@ -170,7 +170,7 @@ bool Prepare(const Model& model, Model* pair, StateLayout* layout, std::string* 
 bool EstimateChainLog(const Model& model, const TactileLog& log, EstimationMode mode,
                       const EstimatorOptions& options, ChainStateTrajectory* estimate,
                       LogEstimationReport* report, std::string* error,
-                      const ProgressCallback& progress) {
+                      const ProgressCallback& progress, const RowStateObserver& pair_observer) {
   if (mode == EstimationMode::kDirect) {
     *report = LogEstimationReport();
     return EstimateChainDirect(model, log, estimate, error);
@@ -191,9 +191,10 @@ bool EstimateChainLog(const Model& model, const TactileLog& log, EstimationMode 
   // row before's: the same result for any number of threads.
   std::vector<Eigen::Vector4d> q(n);
   std::vector<Eigen::Matrix4d> block(n);
-  const RowStateObserver observer = [&](std::size_t k, double, const StateVector& x,
+  const RowStateObserver observer = [&](std::size_t k, double t, const StateVector& x,
                                         const StateMatrix& covariance) {
     ChainColumns::Configuration(x, covariance, &q[k], &block[k]);
+    if (pair_observer) pair_observer(k, t, x, covariance);
   };
   StateTrajectory paper;
   if (!EstimateLog(pair, log, mode, options, &paper, report, error, progress, observer)) {
@@ -225,7 +226,7 @@ bool EstimateChainLog(const Model& model, const TactileLog& log, EstimationMode 
 bool EstimateChainOnlineStream(const Model& model, const EstimatorOptions& options,
                                const SampleSource& next, const ChainRowSink& sink,
                                StateLayout* layout_out, LogEstimationReport* report,
-                               std::string* error) {
+                               std::string* error, const RowStateObserver& pair_observer) {
   Model pair;
   StateLayout layout;
   if (!Prepare(model, &pair, &layout, error)) return false;
@@ -235,12 +236,13 @@ bool EstimateChainOnlineStream(const Model& model, const EstimatorOptions& optio
   std::vector<double> stds(values.size()), start;
   std::string problem;
   bool computed = false;
-  const RowStateObserver observer = [&](std::size_t, double, const StateVector& x,
+  const RowStateObserver observer = [&](std::size_t k, double t, const StateVector& x,
                                         const StateMatrix& covariance) {
     Eigen::Vector4d q;
     Eigen::Matrix4d block;
     ChainColumns::Configuration(x, covariance, &q, &block);
     computed = columns.Compute(q, block, &start, values.data(), stds.data(), &problem);
+    if (pair_observer) pair_observer(k, t, x, covariance);
   };
   ChainStateRow chain_row;
   const RowSink row_sink = [&](const StateRow& row, std::string* sink_error) {

@@ -7,6 +7,7 @@
 #include "Eigen/Core"
 #include "unsupported/Eigen/AutoDiff"
 
+#include "model/contact_forces_internal.h"
 #include "util/normal_cdf.h"
 
 namespace cradle {
@@ -20,30 +21,7 @@ void SetError(std::string* error, const std::string& message) {
   if (error != nullptr) *error = message;
 }
 
-// Eqs. (1)-(4) of the header, templated for forward-mode differentiation.
-// Returns N (2), F (2), J (2) in *y. The caller has checked the singularity.
-template <typename T>
-void ForcesT(const T& theta1, const T& theta2, const T& l1, const T& l2,
-             const T& q1, const T& q2, const Vector2<T>& f1,
-             const Vector2<T>& f2, const T& tau1, const T& tau2,
-             Eigen::Matrix<T, 6, 1>* y) {
-  using std::cos;
-  using std::sin;
-  const Vector2<T> n1(cos(theta1), sin(theta1));
-  const Vector2<T> n2(cos(theta2), sin(theta2));
-  const Vector2<T> u1 = Link1Direction(theta1);
-  // (1), (2): moment balances about joint 3.
-  const T normal1 = -(q1 * n1.dot(f1) + tau1) / l1;
-  const T normal2 = (tau2 - q2 * n2.dot(f2)) / l2;
-  // (3): the summed force balance, projected on n2 and n1.
-  const Vector2<T> b = -(normal1 * n1 + normal2 * n2 + f1 + f2);
-  const T s = sin(theta2 - theta1);
-  const T friction1 = n2.dot(b) / s;
-  const T friction2 = n1.dot(b) / s;
-  // (4): link 1's force balance.
-  const Vector2<T> joint = -(normal1 * n1 + friction1 * u1 + f1);
-  (*y) << normal1, normal2, friction1, friction2, joint(0), joint(1);
-}
+using internal::ForcesT;
 
 bool CheckConfiguration(double theta1, double theta2, const Eigen::Vector2d& l,
                         const ContactForceOptions& options, std::string* error) {
@@ -316,6 +294,54 @@ double FrictionExceededProbability(double normal_mean, double friction_mean,
   return std::max(0.0, std::min(1.0, 1.0 - held));
 }
 
+namespace internal {
+
+void FillForceUncertainty(const Eigen::Vector2d& friction_coefficients,
+                          ContactForceEstimate* estimate) {
+  const auto sd = [estimate](int i) {
+    return std::sqrt(std::max(0.0, estimate->covariance(i, i)));
+  };
+  estimate->normal_force_std_n << sd(0), sd(1);
+  estimate->friction_force_std_n << sd(2), sd(3);
+  estimate->joint_force_std_n << sd(4), sd(5);
+
+  for (int i = 0; i < 2; ++i) {
+    const double normal = estimate->forces.normal_force_n(i);
+    const double friction = estimate->forces.friction_force_n(i);
+    Eigen::Matrix2d nf;  // Cov of (N_i, F_i)
+    nf << estimate->covariance(i, i), estimate->covariance(i, 2 + i),
+        estimate->covariance(2 + i, i), estimate->covariance(2 + i, 2 + i);
+    // mu = |F| / N: d mu = (sign(F) dF - mu dN) / N.
+    if (normal > 0.0) {
+      const double mu = estimate->forces.required_friction(i);
+      const double sign = friction >= 0.0 ? 1.0 : -1.0;
+      const Eigen::Vector2d grad(-mu / normal, sign / normal);
+      estimate->required_friction_std(i) =
+          std::sqrt(std::max(0.0, grad.dot(nf * grad)));
+    } else {
+      estimate->required_friction_std(i) = kInf;
+    }
+    const double sd_n = std::sqrt(std::max(0.0, nf(0, 0)));
+    estimate->opening_probability(i) =
+        sd_n > 0.0 ? StandardNormalCdf(-normal / sd_n) : (normal <= 0.0 ? 1.0 : 0.0);
+  }
+  estimate->has_slip_probability =
+      std::isfinite(friction_coefficients(0)) ||
+      std::isfinite(friction_coefficients(1));
+  for (int i = 0; i < 2; ++i) {
+    if (std::isfinite(friction_coefficients(i))) {
+      Eigen::Matrix2d nf;
+      nf << estimate->covariance(i, i), estimate->covariance(i, 2 + i),
+          estimate->covariance(2 + i, i), estimate->covariance(2 + i, 2 + i);
+      estimate->slip_probability(i) = FrictionExceededProbability(
+          estimate->forces.normal_force_n(i), estimate->forces.friction_force_n(i), nf,
+          friction_coefficients(i));
+    }
+  }
+}
+
+}  // namespace internal
+
 bool ContactForcesWithCovariance(const StateVector& x,
                                  const StateMatrix& covariance,
                                  const ContactGeometry& geometry,
@@ -360,46 +386,7 @@ bool ContactForcesWithCovariance(const StateVector& x,
         object.centers_of_mass_std_m(i) * object.centers_of_mass_std_m(i);
   }
   result.covariance = jacobian * p * jacobian.transpose();
-  const auto sd = [&result](int i) {
-    return std::sqrt(std::max(0.0, result.covariance(i, i)));
-  };
-  result.normal_force_std_n << sd(0), sd(1);
-  result.friction_force_std_n << sd(2), sd(3);
-  result.joint_force_std_n << sd(4), sd(5);
-
-  for (int i = 0; i < 2; ++i) {
-    const double normal = result.forces.normal_force_n(i);
-    const double friction = result.forces.friction_force_n(i);
-    Eigen::Matrix2d nf;  // Cov of (N_i, F_i)
-    nf << result.covariance(i, i), result.covariance(i, 2 + i),
-        result.covariance(2 + i, i), result.covariance(2 + i, 2 + i);
-    // mu = |F| / N: d mu = (sign(F) dF - mu dN) / N.
-    if (normal > 0.0) {
-      const double mu = result.forces.required_friction(i);
-      const double sign = friction >= 0.0 ? 1.0 : -1.0;
-      const Eigen::Vector2d grad(-mu / normal, sign / normal);
-      result.required_friction_std(i) =
-          std::sqrt(std::max(0.0, grad.dot(nf * grad)));
-    } else {
-      result.required_friction_std(i) = kInf;
-    }
-    const double sd_n = std::sqrt(std::max(0.0, nf(0, 0)));
-    result.opening_probability(i) =
-        sd_n > 0.0 ? StandardNormalCdf(-normal / sd_n) : (normal <= 0.0 ? 1.0 : 0.0);
-  }
-  result.has_slip_probability =
-      std::isfinite(object.friction_coefficients(0)) ||
-      std::isfinite(object.friction_coefficients(1));
-  for (int i = 0; i < 2; ++i) {
-    if (std::isfinite(object.friction_coefficients(i))) {
-      Eigen::Matrix2d nf;
-      nf << result.covariance(i, i), result.covariance(i, 2 + i),
-          result.covariance(2 + i, i), result.covariance(2 + i, 2 + i);
-      result.slip_probability(i) = FrictionExceededProbability(
-          result.forces.normal_force_n(i), result.forces.friction_force_n(i), nf,
-          object.friction_coefficients(i));
-    }
-  }
+  internal::FillForceUncertainty(object.friction_coefficients, &result);
 
   InertialLoads inertial;
   if (ComputeInertialLoads(x, geometry, object, Eigen::Vector2d::Zero(), options,

@@ -1192,6 +1192,31 @@ void AddContactFigure(const Model& model, const StateTrajectory* truth,
   figures->push_back(Figure{"contacts", contact.commands, options.width_px, options.height_px});
 }
 
+// An object on two arms as the paper's: its contacts' twelve columns (the
+// layout's order for two contacts is the paper's), p3 the joint contact 1
+// measures to, no flags.
+StateTrajectory PairTrajectory(const Model& model, const ChainStateTrajectory& chain) {
+  const StateLayout& layout = chain.layout;
+  const int joint = internal::ReferenceJoint(internal::ChainGeometryOfModel(model), 0);
+  StateTrajectory out;
+  out.has_std = chain.has_std;
+  for (std::size_t k = 0; k < chain.t.size(); ++k) {
+    StateRow row;
+    row.t = chain.t[k];
+    for (int c = 0; c < StateColumn::kP3x; ++c) {
+      row.value[c] = chain.value[k][c];
+      row.std[c] = chain.has_std ? chain.std[k][c] : 0.0;
+    }
+    const int x = layout.joint_x_column(joint), y = layout.joint_y_column(joint);
+    row.value[StateColumn::kP3x] = chain.value[k][x];
+    row.value[StateColumn::kP3y] = chain.value[k][y];
+    row.std[StateColumn::kP3x] = chain.has_std ? chain.std[k][x] : 0.0;
+    row.std[StateColumn::kP3y] = chain.has_std ? chain.std[k][y] : 0.0;
+    out.rows.push_back(row);
+  }
+  return out;
+}
+
 // The script of `figures` into `files`, gnuplot run on it, the figures
 // (and with a script_dir the script and data) installed.
 bool DrawAndInstall(const std::vector<Figure>& figures, Files* files, bool has_truth,
@@ -1268,11 +1293,19 @@ bool WriteChainFigures(const Model& model, const ChainStateTrajectory* truth,
                        const std::vector<ChainPlotSeries>& estimates, const std::string& out_dir,
                        const PlotOptions& options, std::vector<std::string>* written,
                        std::string* error) {
+  return WriteChainFigures(model, truth, estimates, ContactPlotInputs(), out_dir, options,
+                           written, error);
+}
+
+bool WriteChainFigures(const Model& model, const ChainStateTrajectory* truth,
+                       const std::vector<ChainPlotSeries>& estimates,
+                       const ContactPlotInputs& contacts, const std::string& out_dir,
+                       const PlotOptions& options, std::vector<std::string>* written,
+                       std::string* error) {
   written->clear();
   std::vector<std::pair<std::string, const std::vector<double>*>> timed;
   for (const ChainPlotSeries& e : estimates) timed.emplace_back(e.label, &e.trajectory.t);
-  if (!CheckPlotInputs(truth != nullptr ? &truth->t : nullptr, timed, ContactPlotInputs(),
-                       error)) {
+  if (!CheckPlotInputs(truth != nullptr ? &truth->t : nullptr, timed, contacts, error)) {
     return false;
   }
   // Every file must be of the model's object.
@@ -1288,11 +1321,29 @@ bool WriteChainFigures(const Model& model, const ChainStateTrajectory* truth,
   for (const ChainPlotSeries& e : estimates) {
     if (!same_layout(e.trajectory, "estimate '" + e.label + "'")) return false;
   }
+  if (contacts.forces != nullptr && layout.contacts() != 2) {
+    *error = "the contacts figure takes the forces of two contacts; the model's object has " +
+             std::to_string(layout.contacts());
+    return false;
+  }
   Files files;
   std::vector<Figure> figures;
-  AddStateFigures(ChainScene(model, truth, estimates, options, &files), options, &figures);
-  return DrawAndInstall(figures, &files, truth != nullptr, estimates.size(), ContactPlotInputs(),
-                        out_dir, options, written, error);
+  if (truth != nullptr || !estimates.empty()) {
+    AddStateFigures(ChainScene(model, truth, estimates, options, &files), options, &figures);
+  }
+  if (contacts.forces != nullptr) {
+    // Two contacts: the contacted part's twelve columns are the paper's.
+    const StateTrajectory pair_truth =
+        truth != nullptr ? PairTrajectory(model, *truth) : StateTrajectory();
+    std::vector<PlotSeries> pair_estimates;
+    for (const ChainPlotSeries& e : estimates) {
+      pair_estimates.push_back({e.label, PairTrajectory(model, e.trajectory)});
+    }
+    AddContactFigure(model, truth != nullptr ? &pair_truth : nullptr, pair_estimates, contacts,
+                     options, &files, &figures);
+  }
+  return DrawAndInstall(figures, &files, truth != nullptr, estimates.size(), contacts, out_dir,
+                        options, written, error);
 }
 
 }  // namespace cradle

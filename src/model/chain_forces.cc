@@ -1,0 +1,143 @@
+// The contact forces of an object of N links whose contacted part is the
+// paper's object (ComputeChainForceRow, force_file.h): that part's statics
+// (contact_forces.h, eqs. 1-4) with the hanging links' weights as loads.
+//
+// In equilibrium a hanging chain passes its whole weight to the contacted
+// link it hangs from, through their joint, with the moment of that weight
+// about the joint (zero for a frictionless joint: the weight hangs below
+// it; a stiff joint's torque otherwise). On contacted link i, with centre
+// of mass C_i and the hanging links h beyond it of masses m_h and centres
+// P_h, that is a load
+//
+//   f_i   = m_i g + sum_h m_h g                 through C_i
+//   tau_i = sum_h cross(P_h - C_i, m_h g)       a couple
+//
+// which eqs. 1-4 take as they are. The hanging angles (chain_statics.h)
+// depend on (theta, l): the forces' derivatives carry their derivatives
+// (the implicit function theorem, HangingAngleDerivatives).
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "ceres/jet.h"
+#include "cradle/force_file.h"
+#include "model/chain_geometry.h"
+#include "model/chain_statics.h"
+#include "model/contact_forces_internal.h"
+
+namespace cradle {
+namespace {
+
+using Jet = ceres::Jet<double, 4>;  // by theta1, theta2, l1, l2
+
+// Contacted link i's load (f_i, tau_i) and q_i (its centre of mass from the
+// joint the two share, along the link towards its contact), at `phi` and
+// `joints` (every link's angle and every joint).
+template <typename T>
+void PairLoad(const ModelChain& chain, int pair_link, int link, int last_contacted,
+              const std::vector<T>& phi, const std::vector<Vector2<T>>& joints, T* q,
+              Vector2<T>* force, T* couple) {
+  const int n = chain.links();
+  const Vector2<T> g = chain.gravity.cast<T>();
+  const auto com = [&](int j) -> Vector2<T> {
+    const Vector2<T> e = internal::Normal(phi[j]);
+    const Vector2<T> proximal = j > 0 ? joints[j - 1] : Vector2<T>(joints[0] - T(chain.link_lengths[0]) * e);
+    return proximal + T(chain.centers_of_mass[j]) * e;
+  };
+  // Pair link 1 meets link 2 at its distal joint, link 2 at its proximal.
+  *q = pair_link == 0 ? T(chain.link_lengths[link] - chain.centers_of_mass[link])
+                      : T(chain.centers_of_mass[link]);
+  *force = T(chain.link_masses[link]) * g;
+  *couple = T(0.0);
+  const Vector2<T> centre = com(link);
+  const int first = pair_link == 0 ? 0 : last_contacted + 1;
+  const int end = pair_link == 0 ? link : n;
+  for (int h = first; h < end; ++h) {
+    const Vector2<T> weight = T(chain.link_masses[h]) * g;
+    *force += weight;
+    *couple += internal::Cross<T>(com(h) - centre, weight);
+  }
+}
+
+}  // namespace
+
+ForceRow ComputeChainForceRow(const Model& model, double t_s, const StateVector& x,
+                              const StateMatrix& covariance) {
+  ForceRow row;
+  row.t_s = t_s;
+  row.estimate.forces.flags = ContactForceFlag::kSingular;
+  const ModelChain& chain = model.chain;
+  StateLayout layout;
+  std::string problem;
+  if (!model.is_chain() || !model.has_object || chain.contact_count() != 2 ||
+      !x.allFinite() || !covariance.allFinite() ||
+      !StateLayout::Create(model.topology(), &layout, &problem)) {
+    return row;
+  }
+  const internal::ChainGeometry geometry = internal::ChainGeometryOfModel(model);
+  const std::vector<double> theta = {x(StateIndex::kTheta), x(StateIndex::kTheta + 1)};
+  const std::vector<double> l = {x(StateIndex::kL), x(StateIndex::kL + 1)};
+  std::vector<double> hanging;
+  Eigen::MatrixXd by_theta, by_l;
+  if (!internal::HangingAngles(model, geometry, layout, theta, l, &hanging, &problem) ||
+      !internal::HangingAngleDerivatives(model, geometry, layout, theta, l, hanging, &by_theta,
+                                         &by_l, &problem)) {
+    return row;
+  }
+  const Jet theta_jets[2] = {Jet(theta[0], 0), Jet(theta[1], 1)};
+  const Jet l_jets[2] = {Jet(l[0], 2), Jet(l[1], 3)};
+  std::vector<Jet> hanging_jets(hanging.size());
+  for (std::size_t h = 0; h < hanging.size(); ++h) {
+    const Eigen::Index r = static_cast<Eigen::Index>(h);
+    hanging_jets[h].a = hanging[h];
+    hanging_jets[h].v << by_theta(r, 0), by_theta(r, 1), by_l(r, 0), by_l(r, 1);
+  }
+  const std::vector<Jet> phi = internal::LinkAngles(geometry, theta_jets, hanging_jets.data());
+  const std::vector<Vector2<Jet>> joints =
+      internal::JointsFromState<Jet>(geometry, theta_jets, l_jets, hanging_jets.data());
+  const int last = chain.contacts[1].link;
+  Jet q[2], couple[2];
+  Vector2<Jet> force[2];
+  for (int i = 0; i < 2; ++i) {
+    PairLoad(chain, i, chain.contacts[i].link, last, phi, joints, &q[i], &force[i], &couple[i]);
+  }
+  // The forces and their flags at the mean (the singularity checked there).
+  ContactForceOptions options;
+  options.min_abs_sin = model.min_abs_sin;
+  LinkLoads loads;
+  loads.force1_n = Eigen::Vector2d(force[0](0).a, force[0](1).a);
+  loads.force2_n = Eigen::Vector2d(force[1](0).a, force[1](1).a);
+  loads.couple_nm = Eigen::Vector2d(couple[0].a, couple[1].a);
+  ContactForceEstimate estimate;
+  if (!SolveContactForces(theta[0], theta[1], Eigen::Vector2d(l[0], l[1]),
+                          Eigen::Vector2d(q[0].a, q[1].a), loads, options, &estimate.forces,
+                          &problem)) {
+    return row;
+  }
+  for (int i = 0; i < 2; ++i) {
+    if (l[i] > chain.link_lengths[chain.contacts[i].link]) {
+      estimate.forces.flags |= ContactForceFlag::kContactOffLink;
+    }
+  }
+  Eigen::Matrix<Jet, 6, 1> y;
+  internal::ForcesT<Jet>(theta_jets[0], theta_jets[1], l_jets[0], l_jets[1], q[0], q[1],
+                         force[0], force[1], couple[0], couple[1], &y);
+  Eigen::Matrix<double, 6, 4> jacobian;
+  for (int r = 0; r < 6; ++r) jacobian.row(r) = y(r).v.transpose();
+  const int index[4] = {StateIndex::kTheta, StateIndex::kTheta + 1, StateIndex::kL,
+                        StateIndex::kL + 1};
+  Eigen::Matrix4d block;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      block(r, c) = 0.5 * (covariance(index[r], index[c]) + covariance(index[c], index[r]));
+    }
+  }
+  estimate.covariance = jacobian * block * jacobian.transpose();
+  internal::FillForceUncertainty(
+      Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()), &estimate);
+  row.estimate = estimate;
+  row.solved = true;
+  return row;
+}
+
+}  // namespace cradle

@@ -1,0 +1,252 @@
+// ComputeChainForceRow (cradle/force_file.h): the forces on an object of N
+// links whose contacted part is the paper's object, checked against an
+// independent statics solve of every link and against numeric derivatives.
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "Eigen/Dense"
+#include "chain_scenario_util.h"
+#include "cradle/force_file.h"
+#include "cradle/log_estimator.h"
+#include "gtest/gtest.h"
+#include "model/chain_statics.h"
+#include "test_util.h"
+
+namespace cradle {
+namespace {
+
+double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+Eigen::Vector2d Along(double angle) { return Eigen::Vector2d(std::cos(angle), std::sin(angle)); }
+
+// The person's batch estimate with, per row, its contacted part's state
+// and covariance (what the forces take).
+struct Estimated {
+  Model model;
+  ChainStateTrajectory estimate;
+  std::vector<StateVector> x;
+  std::vector<StateMatrix> covariance;
+};
+
+Estimated EstimatedPerson(const std::string& noise) {
+  Estimated out;
+  const Scenario scenario = testing::ChainScenarioWithNoise("person.yaml", noise);
+  out.model = scenario.model;
+  const TactileLog log = testing::ChainLogOf(testing::SimulatedChain(scenario, 11));
+  out.x.resize(log.samples.size());
+  out.covariance.resize(log.samples.size());
+  const RowStateObserver observer = [&](std::size_t k, double, const StateVector& x,
+                                        const StateMatrix& covariance) {
+    out.x[k] = x;
+    out.covariance[k] = covariance;
+  };
+  LogEstimationReport report;
+  std::string error;
+  EXPECT_TRUE(EstimateChainLog(out.model, log, EstimationMode::kBatch, EstimatorOptions(),
+                               &out.estimate, &report, &error, ProgressCallback(), observer))
+      << error;
+  return out;
+}
+
+// Every link's force and moment balance (about the origin) at contact
+// angles `theta`, lengths `l` (meeting eq. 11 exactly) and hanging angles
+// `hanging`, the configuration built here from the contacts (the hip at
+// s_1 + l_1 u_1, eqs. 7, 8, the rest along the links), in the unknowns
+//   z = (N1, F1, N2, F2, J_1x, J_1y, ..., J_(N-1)x, J_(N-1)y)
+// with J_j the force of link j on link j + 1 at joint j (and -J_j on link
+// j), a stiff joint's torque k (phi_(j+1) - phi_j - rest) on link j and its
+// opposite on link j + 1, the arms pushing along n_k and friction along the
+// contacted link towards the hip (the force file's convention). 3 N
+// equations, 2 N + 2 unknowns: solved by least squares, the residual
+// returned (zero where the hanging links hang in equilibrium).
+Eigen::VectorXd IndependentStatics(const Model& model, const StateLayout& layout,
+                                   const double theta[2], const double l[2],
+                                   const std::vector<double>& hanging, double* residual) {
+  const ModelChain& chain = model.chain;
+  const int n = chain.links();
+  std::vector<double> phi(n);
+  for (std::size_t i = 0; i < layout.hanging_links().size(); ++i) {
+    phi[layout.hanging_links()[i]] = hanging[i];
+  }
+  const ModelContact& first = chain.contacts[0];
+  const ModelContact& second = chain.contacts[1];
+  // The paper's link directions: link 1 (-s1, c1) towards the hip, link 2
+  // from the hip (-s2, c2).
+  phi[first.link] = theta[0] + M_PI / 2;
+  phi[second.link] = theta[1] + M_PI / 2;
+  std::vector<Eigen::Vector2d> joints(n - 1);
+  const Eigen::Vector2d hip =
+      first.offset + first.radius * Along(theta[0]) + l[0] * Along(phi[first.link]);
+  joints[first.link] = hip;
+  for (int j = first.link + 1; j + 1 < n; ++j) joints[j] = joints[j - 1] + chain.link_lengths[j] * Along(phi[j]);
+  for (int j = first.link - 1; j >= 0; --j) joints[j] = joints[j + 1] - chain.link_lengths[j + 1] * Along(phi[j + 1]);
+  const auto proximal = [&](int j) {
+    return j > 0 ? joints[j - 1] : Eigen::Vector2d(joints[0] - chain.link_lengths[0] * Along(phi[0]));
+  };
+  const int unknowns = 4 + 2 * (n - 1);
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(3 * n, unknowns);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(3 * n);
+  // A force `column` of z (or a known force `known`) at point p on link j.
+  const auto add = [&](int j, const Eigen::Vector2d& p, const Eigen::Vector2d& direction,
+                       int column, double sign) {
+    a(3 * j, column) += sign * direction.x();
+    a(3 * j + 1, column) += sign * direction.y();
+    a(3 * j + 2, column) += sign * Cross(p, direction);
+  };
+  for (int j = 0; j < n; ++j) {
+    // Weight at the centre of mass: known, to the right-hand side.
+    const Eigen::Vector2d centre = proximal(j) + chain.centers_of_mass[j] * Along(phi[j]);
+    const Eigen::Vector2d weight = chain.link_masses[j] * chain.gravity;
+    b(3 * j) -= weight.x();
+    b(3 * j + 1) -= weight.y();
+    b(3 * j + 2) -= Cross(centre, weight);
+  }
+  for (int j = 0; j + 1 < n; ++j) {
+    for (int axis = 0; axis < 2; ++axis) {
+      const Eigen::Vector2d e = axis == 0 ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1);
+      add(j + 1, joints[j], e, 4 + 2 * j + axis, 1.0);
+      add(j, joints[j], e, 4 + 2 * j + axis, -1.0);
+    }
+    const double bend = std::remainder(phi[j + 1] - phi[j] - chain.joint_rest_angle[j], 2 * M_PI);
+    const double torque = chain.joint_stiffness[j] * bend;
+    b(3 * j + 2) -= torque;
+    b(3 * (j + 1) + 2) += torque;
+  }
+  for (int k = 0; k < 2; ++k) {
+    const ModelContact& contact = chain.contacts[k];
+    const Eigen::Vector2d normal = Along(theta[k]);
+    const Eigen::Vector2d point = contact.offset + contact.radius * normal;
+    // Towards the hip (the joint both lengths measure to): +t for contact 1,
+    // -t for contact 2.
+    const Eigen::Vector2d towards_hip = (joints[chain.contacts[0].link] - point).normalized();
+    add(contact.link, point, normal, 2 * k, 1.0);
+    add(contact.link, point, towards_hip, 2 * k + 1, 1.0);
+  }
+  const Eigen::VectorXd z = a.colPivHouseholderQr().solve(b);
+  *residual = (a * z - b).lpNorm<Eigen::Infinity>();
+  return z;
+}
+
+// The forces on the estimator's own state equal those of every link's
+// statics solved on its own, to 1e-9 of the weight: the hanging links'
+// weights and the stiff neck's torque enter as they should (the hanging
+// angles are checked there too: the residual is zero only where they hang
+// in equilibrium).
+TEST(ChainForces, EqualAnIndependentStaticsSolveOfEveryLink) {
+  const Estimated e = EstimatedPerson("  noise:\n    theta_std: 0.01\n");
+  double mass = 0.0;
+  for (double m : e.model.chain.link_masses) mass += m;
+  const double weight = mass * e.model.chain.gravity.norm();
+  int checked = 0;
+  StateLayout layout;
+  std::string error;
+  ASSERT_TRUE(StateLayout::Create(e.model.topology(), &layout, &error)) << error;
+  const ModelContact& second = e.model.chain.contacts[1];
+  for (std::size_t k = 0; k < e.x.size(); k += 25) {
+    // The estimator's angles with lengths that close eq. 11 exactly: batch
+    // meets it to about 2e-8 m, which moves N2 by about 2e-5 N (N2 times
+    // the gap over l2), above the 1e-9 of the weight this compares at.
+    StateVector x = e.x[k];
+    const double theta[2] = {x(StateIndex::kTheta), x(StateIndex::kTheta + 1)};
+    Eigen::Matrix2d a;
+    a.col(0) = Along(theta[0] + M_PI / 2);
+    a.col(1) = -Along(theta[1] - M_PI / 2);
+    const Eigen::Vector2d lengths = a.lu().solve(
+        second.offset + second.radius * Along(theta[1]) - e.model.chain.contacts[0].radius * Along(theta[0]));
+    const double l[2] = {lengths(0), lengths(1)};
+    EXPECT_LT(std::abs(l[0] - x(StateIndex::kL)) + std::abs(l[1] - x(StateIndex::kL + 1)), 1e-6);
+    x(StateIndex::kL) = l[0];
+    x(StateIndex::kL + 1) = l[1];
+    std::vector<double> hanging;
+    std::string problem;
+    ASSERT_TRUE(internal::HangingAngles(e.model, internal::ChainGeometryOfModel(e.model), layout,
+                                        {theta[0], theta[1]}, {l[0], l[1]}, &hanging, &problem))
+        << problem;
+    const ForceRow row = ComputeChainForceRow(e.model, e.estimate.t[k], x, e.covariance[k]);
+    ASSERT_TRUE(row.solved) << k;
+    double residual = 0.0;
+    const Eigen::VectorXd z = IndependentStatics(e.model, layout, theta, l, hanging, &residual);
+    EXPECT_LT(residual, 1e-9 * weight) << k;
+    const ContactForces& f = row.estimate.forces;
+    EXPECT_NEAR(f.normal_force_n(0), z(0), 1e-9 * weight) << k;
+    EXPECT_NEAR(f.friction_force_n(0), z(1), 1e-9 * weight) << k;
+    EXPECT_NEAR(f.normal_force_n(1), z(2), 1e-9 * weight) << k;
+    EXPECT_NEAR(f.friction_force_n(1), z(3), 1e-9 * weight) << k;
+    // J on the thigh from the torso at the hip (joint 2): -J_2 of z.
+    EXPECT_NEAR(f.joint_force_n(0), -z(4 + 2), 1e-9 * weight) << k;
+    EXPECT_NEAR(f.joint_force_n(1), -z(4 + 3), 1e-9 * weight) << k;
+    EXPECT_NEAR(f.required_friction(0), std::abs(z(1)) / z(0), 1e-9) << k;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 21);
+}
+
+// The forces' std is the first-order propagation of the contacted part's
+// (theta, l) covariance through everything the forces depend on, the
+// hanging angles' statics included: checked against central differences of
+// the whole computation (each perturbed state solves its statics anew).
+TEST(ChainForces, StdIsTheCovariancePropagatedThroughTheStatics) {
+  const Estimated e = EstimatedPerson("  noise:\n    theta_std: 0.01\n");
+  const int index[4] = {StateIndex::kTheta, StateIndex::kTheta + 1, StateIndex::kL,
+                        StateIndex::kL + 1};
+  for (std::size_t k : {std::size_t{40}, std::size_t{260}}) {
+    const ForceRow row = ComputeChainForceRow(e.model, e.estimate.t[k], e.x[k], e.covariance[k]);
+    ASSERT_TRUE(row.solved);
+    Eigen::Matrix<double, 6, 4> jacobian;
+    for (int i = 0; i < 4; ++i) {
+      const double h = i < 2 ? 1e-6 : 1e-7;
+      StateVector plus = e.x[k], minus = e.x[k];
+      plus(index[i]) += h;
+      minus(index[i]) -= h;
+      const ForceRow p = ComputeChainForceRow(e.model, 0.0, plus, e.covariance[k]);
+      const ForceRow m = ComputeChainForceRow(e.model, 0.0, minus, e.covariance[k]);
+      ASSERT_TRUE(p.solved && m.solved);
+      const auto y = [](const ForceRow& r) {
+        Eigen::Matrix<double, 6, 1> out;
+        out << r.estimate.forces.normal_force_n, r.estimate.forces.friction_force_n,
+            r.estimate.forces.joint_force_n;
+        return out;
+      };
+      jacobian.col(i) = (y(p) - y(m)) / (2 * h);
+    }
+    Eigen::Matrix4d block;
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) block(r, c) = e.covariance[k](index[r], index[c]);
+    }
+    const Eigen::Matrix<double, 6, 6> numeric = jacobian * block * jacobian.transpose();
+    const ContactForceEstimate& est = row.estimate;
+    const double reported[4] = {est.normal_force_std_n(0), est.normal_force_std_n(1),
+                                est.friction_force_std_n(0), est.friction_force_std_n(1)};
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_NEAR(reported[i], std::sqrt(numeric(i, i)), 1e-4 * std::sqrt(numeric(i, i)))
+          << "row " << k << " output " << i;
+    }
+  }
+}
+
+// A stiff neck changes the forces (its torque reaches the torso): the same
+// state with the neck made frictionless gives other normal forces, and a
+// model without masses has no forces.
+TEST(ChainForces, TheHangingLoadsMatterAndMassesAreNeeded) {
+  const Estimated e = EstimatedPerson("  noise:\n    theta_std: 0.01\n");
+  const std::size_t k = 100;
+  const ForceRow stiff = ComputeChainForceRow(e.model, 0.0, e.x[k], e.covariance[k]);
+  Model limp = e.model;
+  limp.chain.joint_stiffness.assign(limp.chain.joint_stiffness.size(), 0.0);
+  const ForceRow frictionless = ComputeChainForceRow(limp, 0.0, e.x[k], e.covariance[k]);
+  ASSERT_TRUE(stiff.solved && frictionless.solved);
+  EXPECT_GT(std::abs(stiff.estimate.forces.normal_force_n(1) -
+                     frictionless.estimate.forces.normal_force_n(1)),
+            1.0);
+  Model massless = e.model;
+  massless.has_object = false;
+  const ForceRow none = ComputeChainForceRow(massless, 0.0, e.x[k], e.covariance[k]);
+  EXPECT_FALSE(none.solved);
+  EXPECT_TRUE(none.estimate.forces.flags & ContactForceFlag::kSingular);
+}
+
+}  // namespace
+}  // namespace cradle
