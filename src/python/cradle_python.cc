@@ -647,9 +647,11 @@ py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::han
                        bool forces, const py::object& theta3, const py::object& theta4) {
   const cradle::Model& model = file.model;
   const int contacts = model.chain.contact_count();
-  if (forces) {
-    Fail("forces=True is for the paper's two-link object, not yet for an object of " +
-         std::to_string(model.chain.links()) + " links");
+  if (forces && !model.has_object) Fail(NeedsObject("forces=True"));
+  if (forces && mode == cradle::EstimationMode::kDirect) {
+    Fail("forces=True for an object of " + std::to_string(model.chain.links()) +
+         " links takes the window modes (online, fixed-lag, batch: the covariance of its "
+         "contacted part)");
   }
   std::vector<py::handle> more;
   const py::object more_given[] = {theta3, theta4};
@@ -669,9 +671,21 @@ py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::han
   cradle::LogEstimationReport report;
   std::string error;
   bool ok;
+  // As `cradle estimate --forces`: the contacted part's state and
+  // covariance, each row's forces into a slot of its own.
+  std::vector<cradle::ForceRow> force_rows;
+  cradle::RowStateObserver observer;
+  if (forces) {
+    force_rows.resize(log.samples.size());
+    observer = [&](std::size_t k, double row_t, const cradle::StateVector& x,
+                   const cradle::StateMatrix& covariance) {
+      force_rows[k] = cradle::ComputeChainForceRow(model, row_t, x, covariance);
+    };
+  }
   {
     py::gil_scoped_release release;
-    ok = cradle::EstimateChainLog(model, log, mode, options, &estimate, &report, &error);
+    ok = cradle::EstimateChainLog(model, log, mode, options, &estimate, &report, &error,
+                                  cradle::ProgressCallback(), observer);
   }
   if (!ok) Fail(error);
   std::vector<std::string> warnings = report.theta_std_warnings;
@@ -679,7 +693,9 @@ py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::han
   for (const std::string& warning : warnings) {
     if (PyErr_WarnEx(PyExc_RuntimeWarning, warning.c_str(), 1) != 0) throw py::error_already_set();
   }
-  return AsColumns(ChainTrajectoryToDict(estimate));
+  py::dict out = AsColumns(ChainTrajectoryToDict(estimate));
+  if (forces) AddForceColumns(force_rows, false, &out);
+  return out;
 }
 
 py::dict Estimate(const ModelFile& file, const py::handle& t, const py::handle& theta1,
@@ -1403,7 +1419,7 @@ PYBIND11_MODULE(_cradle, m) {
         "tolerance) is issued as RuntimeWarning. forces=True (the model needs an 'object:' "
         "section) adds the columns of `cradle estimate --forces` with the same names (N1, "
         "N1_std, ..., mu2_required_std, p_slip1, p_slip2 when the object gives friction; inf: "
-        "a contact that would open, NaN: a singular row) and their flags as force_flags. options (an EstimatorOptions or a dict of estimator: keys) replaces the model's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error. A model of N links on M arms ('contacts:') takes theta3 (and theta4) for its arms beyond two and returns its layout's columns (joint{j}_x, joint{j}_y, phi{j}, each with _std), as `cradle estimate` writes them; forces=True is not yet available for it.");
+        "a contact that would open, NaN: a singular row) and their flags as force_flags. options (an EstimatorOptions or a dict of estimator: keys) replaces the model's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error. A model of N links on M arms ('contacts:') takes theta3 (and theta4) for its arms beyond two and returns its layout's columns (joint{j}_x, joint{j}_y, phi{j}, each with _std), as `cradle estimate` writes them; forces=True takes a window mode for it (the forces of its two contacted links, the hanging links' weights as loads).");
 
   m.def("slip_events", &SlipEvents, py::arg("estimate"), py::kw_only(),
         py::arg("threshold") = py::none(), py::arg("model") = py::none(),

@@ -132,6 +132,19 @@ class EstimateTest(unittest.TestCase):
                     self.assertEqual(list(est), list(tool), mode)
                     for column in tool:
                         self.assertTrue(same(est[column], tool[column]), (name, mode, column))
+                    if name != "person.yaml" or mode == "direct":
+                        continue
+                    # forces=True: the columns of the tool's force file.
+                    est = cradle.estimate(model, log["t"], log["theta1"], log["theta2"],
+                                          mode=mode, forces=True)
+                    forces_path = os.path.join(work, "forces.csv")
+                    tool_estimate(scenario, log_path, mode, "--forces", forces_path)
+                    forces = read_csv(forces_path)
+                    for key in forces:
+                        if key in ("t", "flags"):
+                            continue
+                        self.assertTrue(same(est[key], forces[key]), (mode, key))
+                    self.assertTrue(same(est["force_flags"], forces["flags"]), mode)
             model = cradle.load_model(os.path.join(DATA, "three_arms.yaml"))
             with self.assertRaisesRegex(ValueError, "rests on 3 arms: give theta3"):
                 cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="direct")
@@ -149,9 +162,10 @@ class EstimateTest(unittest.TestCase):
                    r"cradle estimate, EstimateChainLog and cradle.estimate\(\)")
         with self.assertRaisesRegex(ValueError, refusal):
             cradle.WindowEstimator(model)
-        with self.assertRaisesRegex(ValueError, "forces=True is for the paper's two-link object"):
+        with self.assertRaisesRegex(ValueError, "forces=True for an object of 4 links takes "
+                                                "the window modes"):
             cradle.estimate(model, sample_log["t"], sample_log["theta1"], sample_log["theta2"],
-                            forces=True)
+                            mode="direct", forces=True)
         with tempfile.TemporaryDirectory() as out_dir:
             results = cradle.estimate_files([LOG], person, out_dir, mode="batch")
             self.assertRegex(results[LOG], refusal)
