@@ -249,14 +249,51 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
       << output;
   EXPECT_NE(output.find("cradle: wrote 12 figures to "), std::string::npos) << output;
   EXPECT_TRUE(testing::FileExists(dir + "/person_contacts/contacts.png"));
-  EXPECT_NE(RunTool("simulate --scenario " + testing::DataPath("person.yaml") + " --truth " + dir +
-                        "/p.csv --log " + dir + "/pl.csv --forces-truth " + dir + "/pf.csv",
+  // The person's true forces and slip episodes, its estimate's, scored.
+  ASSERT_EQ(RunTool("simulate --scenario " + testing::DataPath("person.yaml") + " --truth " + dir +
+                        "/p.csv --log " + dir + "/pl.csv --forces-truth " + dir +
+                        "/pf.csv --events-truth " + dir + "/pv.csv",
                     &output),
-            0);
-  EXPECT_NE(output.find("--forces-truth is not yet available for objects of 4 links"),
+            0)
+      << output;
+  EXPECT_NE(output.find(", true forces " + dir + "/pf.csv, true slip episodes " + dir + "/pv.csv"),
             std::string::npos)
       << output;
-  EXPECT_FALSE(std::filesystem::exists(dir + "/p.csv"));
+  ASSERT_EQ(RunTool("estimate --model " + testing::DataPath("person.yaml") + " --log " + dir +
+                        "/pl.csv --out " + dir + "/pe.csv --forces " + dir + "/pef.csv --events " +
+                        dir + "/pev.csv",
+                    &output),
+            0)
+      << output;
+  ASSERT_EQ(RunTool("evaluate --truth " + dir + "/p.csv --estimate " + dir + "/pe.csv --forces-truth " +
+                        dir + "/pf.csv --forces " + dir + "/pef.csv --events-truth " + dir +
+                        "/pv.csv --events " + dir + "/pev.csv",
+                    &output),
+            0)
+      << output;
+  EXPECT_NE(output.find("\nContact forces\n"), std::string::npos) << output;
+  EXPECT_NE(output.find("\nSlip episodes\n"), std::string::npos) << output;
+  EXPECT_NE(output.find("false episodes "), std::string::npos) << output;
+  // Three arms have neither (the files are of two contacts), and nothing
+  // is written.
+  for (const char* option : {"--forces-truth", "--events-truth"}) {
+    EXPECT_NE(RunTool("simulate --scenario " + testing::DataPath("three_arms.yaml") + " --truth " +
+                          dir + "/t.csv --log " + dir + "/tl.csv " + option + " " + dir + "/tx.csv",
+                      &output),
+              0);
+    EXPECT_NE(output.find("are for objects on two arms; this one rests on 3 (nothing was "
+                          "written)"),
+              std::string::npos)
+        << output;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/t.csv"));
+  }
+  EXPECT_NE(RunTool("estimate --model " + testing::DataPath("three_arms.yaml") + " --log " + dir +
+                        "/three_arms.yaml.log.csv --out " + dir + "/te.csv --mode direct --events " +
+                        dir + "/tev.csv",
+                    &output),
+            0);
+  EXPECT_NE(output.find("--events is for objects on two arms"), std::string::npos) << output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/te.csv"));
 }
 
 // Golden (label `golden`): the bundled logs and truths are, byte for byte,

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cradle/force_file.h"
+#include "chain_scenario_util.h"
 #include "cradle/kinematics.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
@@ -182,6 +183,55 @@ TEST(GroundTruth, WrittenFilesReadBackAsComputed) {
     EXPECT_EQ(events[k].start_time_s, expected_events[k].start_time_s);
     EXPECT_EQ(events[k].distance_m, expected_events[k].distance_m);
   }
+}
+
+// The person (an object on two arms): its true forces are those of its
+// truth rows (every std 0), its episodes those of its contacts' columns as
+// the paper's object's would be, and the files are written all or none.
+TEST(GroundTruth, ThePersonsForcesAndEpisodesAreOfItsTruth) {
+  const Scenario scenario =
+      testing::ChainScenarioWithNoise("person.yaml", testing::kBundledChainNoise);
+  const ChainSimulationResult result = testing::SimulatedChain(scenario, 11);
+  const std::vector<ForceRow> forces = TrueChainForceRows(scenario.model, result);
+  ASSERT_EQ(forces.size(), result.t.size());
+  const StateLayout& layout = result.layout;
+  for (std::size_t k = 0; k < forces.size(); k += 50) {
+    ASSERT_TRUE(forces[k].solved) << k;
+    StateVector x = StateVector::Zero();
+    x(StateIndex::kTheta) = result.truth[k][layout.theta_column(0)];
+    x(StateIndex::kTheta + 1) = result.truth[k][layout.theta_column(1)];
+    x(StateIndex::kL) = result.truth[k][layout.l_column(0)];
+    x(StateIndex::kL + 1) = result.truth[k][layout.l_column(1)];
+    const ForceRow direct = ComputeChainForceRow(scenario.model, result.t[k], x, StateMatrix::Zero());
+    EXPECT_EQ(forces[k].estimate.forces.normal_force_n, direct.estimate.forces.normal_force_n);
+    EXPECT_EQ(forces[k].estimate.forces.friction_force_n, direct.estimate.forces.friction_force_n);
+    EXPECT_EQ(forces[k].estimate.normal_force_std_n, Eigen::Vector2d::Zero());
+  }
+  // The episodes: the maximal runs of |d_k'| above the threshold.
+  const std::vector<SlipEpisode> episodes = TrueChainSlipEpisodes(scenario.model, result);
+  ASSERT_FALSE(episodes.empty());
+  const double v = scenario.model.slip_speed_threshold_mps;
+  for (const SlipEpisode& e : episodes) {
+    for (std::size_t k = e.start_row; k <= e.end_row; ++k) {
+      EXPECT_GT(std::abs(result.truth[k][layout.d_dot_column(e.contact)]), v);
+    }
+    if (e.start_row > 0) {
+      EXPECT_LE(std::abs(result.truth[e.start_row - 1][layout.d_dot_column(e.contact)]), v);
+    }
+  }
+  // Three arms have neither file; the refusal writes nothing.
+  const Scenario arms = testing::ChainScenarioWithNoise("three_arms.yaml", testing::kBundledChainNoise);
+  GroundTruthPaths extra;
+  extra.events = testing::ScratchDir() + "/events.csv";
+  std::string error;
+  EXPECT_FALSE(CanWriteChainGroundTruth(arms.model, extra, &error));
+  EXPECT_NE(error.find("this one rests on 3"), std::string::npos) << error;
+  const std::string truth = testing::ScratchDir() + "/truth.csv";
+  EXPECT_FALSE(WriteChainSimulation(arms.model, testing::SimulatedChain(arms, 5), truth,
+                                    testing::ScratchDir() + "/log.csv", extra, &error));
+  EXPECT_FALSE(testing::FileExists(truth));
+  EXPECT_FALSE(testing::FileExists(extra.events));
+  EXPECT_TRUE(TrueChainForceRows(arms.model, testing::SimulatedChain(arms, 5)).empty());
 }
 
 }  // namespace

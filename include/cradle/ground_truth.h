@@ -34,6 +34,17 @@ CRADLE_TOOLS_EXPORT std::vector<ForceRow> TrueForceRows(const Model& model,
 CRADLE_TOOLS_EXPORT std::vector<SlipEpisode> TrueSlipEpisodes(const Model& model,
                                                               const StateTrajectory& truth);
 
+// The same for an object of N links on two arms (Model::is_chain()): the
+// forces of ComputeChainForceRow at each truth row (zero covariance: every
+// _std 0; no p_slip), for a model whose contacted part is the paper's
+// object and that has masses (else every row solved = false), and the
+// episodes of its contacts 1 and 2 by the rule above. Empty unless the
+// object rests on two arms.
+CRADLE_TOOLS_EXPORT std::vector<ForceRow> TrueChainForceRows(const Model& model,
+                                                             const ChainSimulationResult& result);
+CRADLE_TOOLS_EXPORT std::vector<SlipEpisode> TrueChainSlipEpisodes(
+    const Model& model, const ChainSimulationResult& result);
+
 // Paths of the ground-truth files a simulation also writes; empty: not
 // written.
 struct GroundTruthPaths {
@@ -47,6 +58,22 @@ struct GroundTruthPaths {
 CRADLE_TOOLS_EXPORT bool WriteSimulation(const Model& model, const SimulationResult& result,
                                          const std::string& truth_path, const std::string& log_path,
                                          const GroundTruthPaths& extra, std::string* error);
+
+// Whether an object of N links has the files `extra` names: the slip
+// episodes on two arms, the forces on two arms of a layout whose contacted
+// part is the paper's object and with masses. False with why not.
+CRADLE_TOOLS_EXPORT bool CanWriteChainGroundTruth(const Model& model,
+                                                  const GroundTruthPaths& extra,
+                                                  std::string* why);
+
+// WriteSimulation for an object of N links (WriteChainSimulation's truth
+// and log): fails without writing anything where CanWriteChainGroundTruth
+// does.
+CRADLE_TOOLS_EXPORT bool WriteChainSimulation(const Model& model,
+                                              const ChainSimulationResult& result,
+                                              const std::string& truth_path,
+                                              const std::string& log_path,
+                                              const GroundTruthPaths& extra, std::string* error);
 
 }  // namespace cradle
 

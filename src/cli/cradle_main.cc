@@ -27,6 +27,7 @@
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
 #include "cradle/version.h"
+#include "tools/chain_pair.h"
 #include "util/atomic_file.h"
 #include "util/output_checks.h"
 #include "util/output_stream.h"
@@ -108,29 +109,33 @@ struct SimulateArgs {
   bool seed_given = false;
 };
 
-// An object of N links on M arms: its truth and log (no forces or slip
-// episodes yet).
+// An object of N links on M arms: its truth and log and, on two arms, its
+// true forces and slip episodes.
 int RunSimulateChain(const SimulateArgs& args, const cradle::Scenario& scenario) {
-  for (const auto& [option, path] : {std::make_pair("--forces-truth", &args.forces_truth),
-                                     std::make_pair("--events-truth", &args.events_truth)}) {
-    if (!path->empty()) {
-      return UsageError(std::string(option) + " is not yet available for objects of " +
-                            std::to_string(scenario.model.chain.links()) +
-                            " links (nothing was written)",
-                        "simulate");
-    }
-  }
+  const cradle::Model& model = scenario.model;
   cradle::ChainSimulationResult result;
   std::string error;
   const unsigned long long seed = args.seed_given ? args.seed : scenario.seed;
+  // What the ground truth cannot hold is refused before simulating.
+  cradle::GroundTruthPaths extra;
+  extra.forces = args.forces_truth;
+  extra.events = args.events_truth;
+  if (!cradle::CanWriteChainGroundTruth(model, extra, &error)) {
+    return UsageError(args.scenario + ": " + error, "simulate");
+  }
   if (!cradle::SimulateChain(scenario, seed, &result, &error)) {
     return Fail(args.scenario + ": " + error);
   }
-  if (!cradle::WriteChainSimulation(result, args.truth, args.log, &error)) return Fail(error);
+  if (!cradle::WriteChainSimulation(model, result, args.truth, args.log, extra, &error)) {
+    return Fail(error);
+  }
   std::cerr << "cradle: simulated " << result.t.size() << " rows of an object of "
-            << scenario.model.chain.links() << " links on " << scenario.model.chain.contact_count()
+            << model.chain.links() << " links on " << model.chain.contact_count()
             << " arms (seed " << seed << "): truth " << Shown(args.truth) << ", log "
-            << Shown(args.log) << "\n";
+            << Shown(args.log);
+  if (!args.forces_truth.empty()) std::cerr << ", true forces " << Shown(args.forces_truth);
+  if (!args.events_truth.empty()) std::cerr << ", true slip episodes " << Shown(args.events_truth);
+  std::cerr << "\n";
   return 0;
 }
 
@@ -388,10 +393,9 @@ std::istream* OpenLogStream(const EstimateArgs& args, std::ifstream* file) {
 // row by row, as for the paper's object).
 int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
                      const cradle::EstimatorOptions& options, cradle::EstimationMode mode) {
-  if (!args.events.empty()) {
-    return UsageError("--events is for the paper's two-link object, not yet for an object of " +
-                          std::to_string(model.chain.links()) + " links (" + args.model +
-                          "); nothing was written",
+  if (!args.events.empty() && model.chain.contact_count() != 2) {
+    return UsageError("--events is for objects on two arms; " + args.model + "'s rests on " +
+                          std::to_string(model.chain.contact_count()) + " (nothing was written)",
                       "estimate");
   }
   if (!args.forces.empty() && !model.has_object) {
@@ -431,29 +435,36 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
     };
     std::string text;
     bool write_failed = false;
-    // The forces of a row go out before its state row, as for the paper's
-    // object; the force file too is opened with the first row.
+    // The forces of a row go out before its state row and the episodes it
+    // closes after it, as for the paper's object; the files are opened with
+    // the first row.
     std::string force_error;
-    bool forces_open = false;
+    bool extra_open = false;
+    const auto open_extra = [&]() {
+      if (!extra_open && force_error.empty()) extra_open = extra.Open(&force_error);
+      return extra_open;
+    };
     cradle::RowStateObserver observer;
     if (extra.wants_forces()) {
       observer = [&](std::size_t k, double t, const cradle::StateVector& x,
                      const cradle::StateMatrix& covariance) {
-        if (!forces_open && force_error.empty()) {
-          forces_open = extra.Open(&force_error);
-          if (!forces_open) return;
-        }
-        if (force_error.empty() && !extra.AddForces(k, t, x, covariance, &force_error) &&
+        if (open_extra() && !extra.AddForces(k, t, x, covariance, &force_error) &&
             force_error.empty()) {
           force_error = "cannot write " + args.forces;
         }
       };
     }
+    const int pair_joint = cradle::internal::PairJoint(model);
     const cradle::ChainRowSink sink = [&](const cradle::ChainStateRow& row, std::string* problem) {
       text = rows == 0 ? layout.Header(true, true) + "\n" : std::string();
       cradle::AppendChainStateRow(row, true, true, &text);
       ++rows;
-      write_failed = !force_error.empty() || !out.Write(text, problem);
+      const bool extra_ready = !extra.wants_events() || open_extra();
+      write_failed = !force_error.empty() || !extra_ready || !out.Write(text, problem) ||
+                     (extra.wants_events() &&
+                      !extra.AddRow(cradle::internal::PairRow(layout, pair_joint, row.t,
+                                                              row.value, &row.std, row.flags),
+                                    problem));
       if (!force_error.empty()) *problem = force_error;
       return !write_failed;
     };
@@ -465,7 +476,10 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
       }
       return Fail(log_name + ": " + error);
     }
-    if (!out.Commit(&error) || (forces_open && !extra.Commit(&error))) return Fail(error);
+    if ((extra_open && extra.wants_events() && !extra.FinishRows(&error)) ||
+        !out.Commit(&error) || (extra_open && !extra.Commit(&error))) {
+      return Fail(error);
+    }
   } else {
     cradle::TactileLog log;
     const bool read = args.log == "-"
@@ -490,7 +504,10 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
       return Fail(args.log + ": " + error);
     }
     // The force file first to its temporary name, renamed after --out.
-    if (!extra.Open(&error) || !extra.WriteAll(force_rows, cradle::StateTrajectory(), &error) ||
+    const cradle::StateTrajectory pair = extra.wants_events()
+                                             ? cradle::internal::PairTrajectory(model, estimate)
+                                             : cradle::StateTrajectory();
+    if (!extra.Open(&error) || !extra.WriteAll(force_rows, pair, &error) ||
         !cradle::WriteChainStateFile(args.out, estimate, &error) || !extra.Commit(&error)) {
       return Fail(error);
     }
@@ -633,6 +650,59 @@ std::string JoinedJson(const std::string& state, const std::string& forces,
   return joined + "\n}\n";
 }
 
+// The force and slip-episode reports evaluate adds, when asked: the text
+// (or JSON) of each; false after printing the error. `duration_s`: the span
+// the truth covers, for the false-episode rate.
+bool EvaluateForcesAndEvents(const EvaluateArgs& args,
+                             const cradle::SlipEventEvaluationOptions& event_options,
+                             double duration_s, std::string* forces_text,
+                             std::string* events_text, int* code) {
+  std::string error;
+  if (!args.forces.empty()) {
+    cradle::ForceFile forces_truth, forces;
+    if (!cradle::ReadForceFile(args.forces_truth, &forces_truth, &error) ||
+        !cradle::ReadForceFile(args.forces, &forces, &error)) {
+      *code = Fail(error);
+      return false;
+    }
+    cradle::ForceEvaluationReport forces_report;
+    if (!cradle::EvaluateForces(forces_truth, forces, &forces_report, &error)) {
+      *code = Fail(args.forces + " against " + args.forces_truth + ": " + error);
+      return false;
+    }
+    *forces_text = args.json ? forces_report.Json() : "\nContact forces\n" + forces_report.Table();
+  }
+  if (!args.events.empty()) {
+    std::vector<cradle::SlipEpisode> events_truth, events;
+    if (!cradle::ReadSlipEpisodeFile(args.events_truth, &events_truth, &error) ||
+        !cradle::ReadSlipEpisodeFile(args.events, &events, &error)) {
+      *code = Fail(error);
+      return false;
+    }
+    cradle::SlipEventEvaluationReport events_report;
+    if (!cradle::EvaluateSlipEvents(events_truth, events, duration_s, event_options,
+                                    &events_report, &error)) {
+      *code = Fail(args.events + " against " + args.events_truth + ": " + error);
+      return false;
+    }
+    *events_text = args.json ? events_report.Json() : "\nSlip episodes\n" + events_report.Table();
+  }
+  return true;
+}
+
+// The state report and the extra ones, as text or one JSON document.
+void PrintEvaluation(const EvaluateArgs& args, const cradle::EvaluationReport& report,
+                     const std::string& forces_text, const std::string& events_text) {
+  if (args.json) {
+    const std::string state = report.Json();
+    std::cout << (forces_text.empty() && events_text.empty()
+                      ? state
+                      : JoinedJson(state, forces_text, events_text));
+  } else {
+    std::cout << report.Table() << forces_text << events_text;
+  }
+}
+
 int RunEvaluate(const EvaluateArgs& args) {
   if (args.forces_truth.empty() != args.forces.empty()) {
     return UsageError("give --forces-truth and --forces together", "evaluate");
@@ -646,64 +716,30 @@ int RunEvaluate(const EvaluateArgs& args) {
   if (!event_options.IsValid(&error)) {
     return UsageError("--min-episode-duration: " + error, "evaluate");
   }
+  cradle::EvaluationReport report;
+  double duration_s = 0.0;
   if (cradle::IsChainStateFile(args.truth)) {
-    // An object of N links: its columns by name (no force or event files yet).
-    if (!args.forces.empty() || !args.events.empty()) {
-      return UsageError(std::string(args.forces.empty() ? "--events-truth" : "--forces-truth") +
-                            " is for the paper's two-link object, not yet for an object of N "
-                            "links (" + args.truth + ")",
-                        "evaluate");
-    }
-    cradle::EvaluationReport report;
-    if (!cradle::EvaluateChainStateFiles(args.truth, args.estimate, &report, &error)) {
+    // An object of N links: its columns by name.
+    if (!cradle::EvaluateChainStateFiles(args.truth, args.estimate, &report, &error,
+                                         &duration_s)) {
       return Fail(error);
     }
-    std::cout << (args.json ? report.Json() : report.Table());
-    return 0;
-  }
-  cradle::StateTrajectory truth, estimate;
-  if (!cradle::ReadStateFile(args.truth, &truth, &error)) return Fail(error);
-  if (!cradle::ReadStateFile(args.estimate, &estimate, &error)) return Fail(error);
-  cradle::EvaluationReport report;
-  if (!cradle::Evaluate(truth, estimate, &report, &error)) {
-    return Fail(args.estimate + " against " + args.truth + ": " + error);
+  } else {
+    cradle::StateTrajectory truth, estimate;
+    if (!cradle::ReadStateFile(args.truth, &truth, &error)) return Fail(error);
+    if (!cradle::ReadStateFile(args.estimate, &estimate, &error)) return Fail(error);
+    if (!cradle::Evaluate(truth, estimate, &report, &error)) {
+      return Fail(args.estimate + " against " + args.truth + ": " + error);
+    }
+    duration_s = truth.rows.back().t - truth.rows.front().t;
   }
   std::string forces_text, events_text;
-  if (!args.forces.empty()) {
-    cradle::ForceFile forces_truth, forces;
-    if (!cradle::ReadForceFile(args.forces_truth, &forces_truth, &error) ||
-        !cradle::ReadForceFile(args.forces, &forces, &error)) {
-      return Fail(error);
-    }
-    cradle::ForceEvaluationReport forces_report;
-    if (!cradle::EvaluateForces(forces_truth, forces, &forces_report, &error)) {
-      return Fail(args.forces + " against " + args.forces_truth + ": " + error);
-    }
-    forces_text = args.json ? forces_report.Json() : "\nContact forces\n" + forces_report.Table();
+  int code = 0;
+  if (!EvaluateForcesAndEvents(args, event_options, duration_s, &forces_text, &events_text,
+                               &code)) {
+    return code;
   }
-  if (!args.events.empty()) {
-    std::vector<cradle::SlipEpisode> events_truth, events;
-    if (!cradle::ReadSlipEpisodeFile(args.events_truth, &events_truth, &error) ||
-        !cradle::ReadSlipEpisodeFile(args.events, &events, &error)) {
-      return Fail(error);
-    }
-    // The false-episode rate is over the span of the log the truth covers.
-    const double duration_s = truth.rows.back().t - truth.rows.front().t;
-    cradle::SlipEventEvaluationReport events_report;
-    if (!cradle::EvaluateSlipEvents(events_truth, events, duration_s, event_options,
-                                    &events_report, &error)) {
-      return Fail(args.events + " against " + args.events_truth + ": " + error);
-    }
-    events_text = args.json ? events_report.Json() : "\nSlip episodes\n" + events_report.Table();
-  }
-  if (args.json) {
-    const std::string state = report.Json();
-    std::cout << (forces_text.empty() && events_text.empty()
-                      ? state
-                      : JoinedJson(state, forces_text, events_text));
-  } else {
-    std::cout << report.Table() << forces_text << events_text;
-  }
+  PrintEvaluation(args, report, forces_text, events_text);
   return 0;
 }
 

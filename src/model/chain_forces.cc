@@ -69,8 +69,11 @@ ForceRow ComputeChainForceRow(const Model& model, double t_s, const StateVector&
   const ModelChain& chain = model.chain;
   StateLayout layout;
   std::string problem;
+  // The paper's statics: contact 1 on the nearer of two adjacent links with
+  // side +1, contact 2 with side -1 (both lengths to the joint they share).
   if (!model.is_chain() || !model.has_object || chain.contact_count() != 2 ||
-      !x.allFinite() || !covariance.allFinite() ||
+      chain.contacts[1].link != chain.contacts[0].link + 1 || chain.contacts[0].side != 1 ||
+      chain.contacts[1].side != -1 || !x.allFinite() || !covariance.allFinite() ||
       !StateLayout::Create(model.topology(), &layout, &problem)) {
     return row;
   }

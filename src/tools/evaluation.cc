@@ -269,7 +269,7 @@ bool IsChainStateFile(const std::string& path) {
 }
 
 bool EvaluateChainStateFiles(const std::string& truth_path, const std::string& estimate_path,
-                             EvaluationReport* report, std::string* error) {
+                             EvaluationReport* report, std::string* error, double* duration_s) {
   NamedColumns truth, estimate;
   if (!ReadNamedColumns(truth_path, &truth, error) ||
       !ReadNamedColumns(estimate_path, &estimate, error)) {
@@ -315,6 +315,7 @@ bool EvaluateChainStateFiles(const std::string& truth_path, const std::string& e
   }
   for (const MetricsSum& g : groups) out.groups.push_back(g.Result());
   *report = std::move(out);
+  if (duration_s != nullptr) *duration_s = truth.rows.back()[0] - truth.rows.front()[0];
   return true;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "tools/chain_pair.h"
 #include "util/atomic_file.h"
 
 namespace cradle {
@@ -70,6 +71,82 @@ std::vector<SlipEpisode> TrueSlipEpisodes(const Model& model, const StateTraject
     if (active[i]) close(i, true);
   }
   return episodes;
+}
+
+namespace {
+
+// The truth of an object on two arms as the paper's trajectory.
+StateTrajectory PairTruth(const Model& model, const ChainSimulationResult& result) {
+  ChainStateTrajectory chain;
+  chain.layout = result.layout;
+  chain.t = result.t;
+  chain.value = result.truth;
+  return internal::PairTrajectory(model, chain);
+}
+
+}  // namespace
+
+bool CanWriteChainGroundTruth(const Model& model, const GroundTruthPaths& extra,
+                              std::string* why) {
+  const ModelChain& chain = model.chain;
+  const std::string what = extra.forces.empty() ? "slip episodes" : "forces";
+  if ((!extra.forces.empty() || !extra.events.empty()) && chain.contact_count() != 2) {
+    *why = "the true " + what + " are for objects on two arms; this one rests on " +
+           std::to_string(chain.contact_count()) + " (nothing was written)";
+    return false;
+  }
+  if (extra.forces.empty()) return true;
+  if (!model.has_object) {
+    *why = "the true forces need the model's 'object:' section (link_masses, optionally "
+           "centers_of_mass, gravity; nothing was written)";
+    return false;
+  }
+  if (chain.contacts[1].link != chain.contacts[0].link + 1 || chain.contacts[0].side != 1 ||
+      chain.contacts[1].side != -1) {
+    *why = "the true forces are for a layout whose contacted part is the paper's object (two "
+           "adjacent links, sides +1 and -1; nothing was written)";
+    return false;
+  }
+  return true;
+}
+
+std::vector<ForceRow> TrueChainForceRows(const Model& model, const ChainSimulationResult& result) {
+  std::vector<ForceRow> rows;
+  if (model.chain.contact_count() != 2) return rows;
+  StateVector x = StateVector::Zero();
+  for (const StateRow& row : PairTruth(model, result).rows) {
+    const auto& v = row.value;
+    x.segment<2>(StateIndex::kTheta) << v[StateColumn::kTheta1], v[StateColumn::kTheta2];
+    x.segment<2>(StateIndex::kThetaDot) << v[StateColumn::kTheta1Dot], v[StateColumn::kTheta2Dot];
+    x.segment<2>(StateIndex::kL) << v[StateColumn::kL1], v[StateColumn::kL2];
+    x.segment<2>(StateIndex::kLDot) << v[StateColumn::kL1Dot], v[StateColumn::kL2Dot];
+    x.segment<2>(StateIndex::kSlip) << v[StateColumn::kD1], v[StateColumn::kD2];
+    rows.push_back(ComputeChainForceRow(model, row.t, x, StateMatrix::Zero()));
+  }
+  return rows;
+}
+
+std::vector<SlipEpisode> TrueChainSlipEpisodes(const Model& model,
+                                               const ChainSimulationResult& result) {
+  if (model.chain.contact_count() != 2) return {};
+  return TrueSlipEpisodes(model, PairTruth(model, result));
+}
+
+bool WriteChainSimulation(const Model& model, const ChainSimulationResult& result,
+                          const std::string& truth_path, const std::string& log_path,
+                          const GroundTruthPaths& extra, std::string* error) {
+  if (!CanWriteChainGroundTruth(model, extra, error)) return false;
+  std::vector<std::string> paths = {truth_path, log_path};
+  std::vector<std::string> contents = {FormatChainTruth(result), FormatChainLog(result)};
+  if (!extra.forces.empty()) {
+    paths.push_back(extra.forces);
+    contents.push_back(FormatForceFile(TrueChainForceRows(model, result), false));
+  }
+  if (!extra.events.empty()) {
+    paths.push_back(extra.events);
+    contents.push_back(FormatSlipEpisodeFile(TrueChainSlipEpisodes(model, result)));
+  }
+  return internal::WriteFilesAtomically(paths, contents, error);
 }
 
 bool WriteSimulation(const Model& model, const SimulationResult& result,

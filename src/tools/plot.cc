@@ -20,6 +20,7 @@
 #include "cradle/chain_state_file.h"
 #include "cradle/kinematics.h"
 #include "model/chain_geometry.h"
+#include "tools/chain_pair.h"
 #include "tools/plot_contacts.h"
 #include "tools/plot_util.h"
 #include "util/atomic_file.h"
@@ -1192,31 +1193,6 @@ void AddContactFigure(const Model& model, const StateTrajectory* truth,
   figures->push_back(Figure{"contacts", contact.commands, options.width_px, options.height_px});
 }
 
-// An object on two arms as the paper's: its contacts' twelve columns (the
-// layout's order for two contacts is the paper's), p3 the joint contact 1
-// measures to, no flags.
-StateTrajectory PairTrajectory(const Model& model, const ChainStateTrajectory& chain) {
-  const StateLayout& layout = chain.layout;
-  const int joint = internal::ReferenceJoint(internal::ChainGeometryOfModel(model), 0);
-  StateTrajectory out;
-  out.has_std = chain.has_std;
-  for (std::size_t k = 0; k < chain.t.size(); ++k) {
-    StateRow row;
-    row.t = chain.t[k];
-    for (int c = 0; c < StateColumn::kP3x; ++c) {
-      row.value[c] = chain.value[k][c];
-      row.std[c] = chain.has_std ? chain.std[k][c] : 0.0;
-    }
-    const int x = layout.joint_x_column(joint), y = layout.joint_y_column(joint);
-    row.value[StateColumn::kP3x] = chain.value[k][x];
-    row.value[StateColumn::kP3y] = chain.value[k][y];
-    row.std[StateColumn::kP3x] = chain.has_std ? chain.std[k][x] : 0.0;
-    row.std[StateColumn::kP3y] = chain.has_std ? chain.std[k][y] : 0.0;
-    out.rows.push_back(row);
-  }
-  return out;
-}
-
 // The script of `figures` into `files`, gnuplot run on it, the figures
 // (and with a script_dir the script and data) installed.
 bool DrawAndInstall(const std::vector<Figure>& figures, Files* files, bool has_truth,
@@ -1334,10 +1310,10 @@ bool WriteChainFigures(const Model& model, const ChainStateTrajectory* truth,
   if (contacts.forces != nullptr) {
     // Two contacts: the contacted part's twelve columns are the paper's.
     const StateTrajectory pair_truth =
-        truth != nullptr ? PairTrajectory(model, *truth) : StateTrajectory();
+        truth != nullptr ? internal::PairTrajectory(model, *truth) : StateTrajectory();
     std::vector<PlotSeries> pair_estimates;
     for (const ChainPlotSeries& e : estimates) {
-      pair_estimates.push_back({e.label, PairTrajectory(model, e.trajectory)});
+      pair_estimates.push_back({e.label, internal::PairTrajectory(model, e.trajectory)});
     }
     AddContactFigure(model, truth != nullptr ? &pair_truth : nullptr, pair_estimates, contacts,
                      options, &files, &figures);
