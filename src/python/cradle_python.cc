@@ -698,6 +698,60 @@ py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::han
   return out;
 }
 
+py::list EpisodesToList(const std::vector<cradle::SlipEpisode>& episodes);
+
+// simulate() for an object of N links on M arms: its truth in its layout's
+// columns and its log; with forces, on two arms, the true forces and
+// episodes as `cradle simulate --forces-truth --events-truth`.
+py::tuple SimulateChain(const std::string& path, const cradle::Scenario& scenario,
+                        unsigned long long seed, bool forces) {
+  const cradle::Model& model = scenario.model;
+  cradle::GroundTruthPaths extra;
+  if (forces) extra.forces = extra.events = "requested";
+  std::string error;
+  if (!cradle::CanWriteChainGroundTruth(model, extra, &error)) {
+    Fail(path + ": forces=True: " + error);
+  }
+  cradle::ChainSimulationResult result;
+  bool ok;
+  std::vector<cradle::ForceRow> force_rows;
+  std::vector<cradle::SlipEpisode> episodes;
+  {
+    py::gil_scoped_release release;
+    ok = cradle::SimulateChain(scenario, seed, &result, &error);
+    if (ok && forces) {
+      force_rows = cradle::TrueChainForceRows(model, result);
+      episodes = cradle::TrueChainSlipEpisodes(model, result);
+    }
+  }
+  if (!ok) Fail(path + ": " + error);
+  cradle::ChainStateTrajectory truth;
+  truth.layout = result.layout;
+  truth.t = result.t;
+  truth.value = result.truth;
+  cradle::TactileLog log;
+  log.contacts = result.layout.contacts();
+  for (std::size_t row = 0; row < result.t.size(); ++row) {
+    cradle::TactileSample sample;
+    sample.t = result.t[row];
+    double* theta[] = {&sample.theta1, &sample.theta2, &sample.theta3, &sample.theta4};
+    for (int k = 0; k < log.contacts; ++k) *theta[k] = result.theta[row][k];
+    log.samples.push_back(sample);
+  }
+  py::object truth_columns = AsColumns(ChainTrajectoryToDict(truth));
+  py::object log_columns = AsColumns(LogToDict(log));
+  if (!forces) return py::make_tuple(truth_columns, log_columns);
+  py::dict true_forces;
+  py::array_t<double> t = ColumnArray(force_rows.size());
+  for (std::size_t k = 0; k < force_rows.size(); ++k) {
+    t.mutable_at(static_cast<py::ssize_t>(k)) = force_rows[k].t_s;
+  }
+  true_forces["t"] = t;
+  AddForceColumns(force_rows, false, &true_forces);
+  return py::make_tuple(truth_columns, log_columns, AsColumns(true_forces),
+                        EpisodesToList(episodes));
+}
+
 py::dict Estimate(const ModelFile& file, const py::handle& t, const py::handle& theta1,
                   const py::handle& theta2, const std::string& mode_name,
                   const py::object& window, const py::handle& x_rl, const py::handle& y_rl,
@@ -1483,10 +1537,11 @@ PYBIND11_MODULE(_cradle, m) {
         cradle::Scenario scenario;
         std::string error;
         if (!cradle::LoadScenario(path, &scenario, &error)) Fail(error);
+        if (seed.is_none()) s = scenario.seed;
+        if (scenario.model.is_chain()) return SimulateChain(path, scenario, s, forces);
         if (forces && !scenario.model.has_object) {
           Fail(NeedsObject("forces=True", "scenario", path));
         }
-        if (seed.is_none()) s = scenario.seed;
         cradle::SimulationResult result;
         bool ok;
         std::vector<cradle::ForceRow> force_rows;
@@ -1521,7 +1576,10 @@ PYBIND11_MODULE(_cradle, m) {
       "'object:' section) returns (truth, log, true_forces, true_episodes) as `cradle "
       "simulate --forces-truth --events-truth` writes them: true_forces a dict of t and the "
       "force columns of estimate(..., forces=True) (every _std 0) with force_flags, "
-      "true_episodes a list of episode dicts as slip_events() returns.");
+      "true_episodes a list of episode dicts as slip_events() returns. A scenario of N "
+      "links on M arms ('contacts:') returns its layout's truth columns and a log of t, "
+      "theta1..thetaM; forces=True takes one on two arms (as the tool's --forces-truth "
+      "--events-truth).");
 
   m.def(
       "write_forces",

@@ -145,6 +145,30 @@ class EstimateTest(unittest.TestCase):
                             continue
                         self.assertTrue(same(est[key], forces[key]), (mode, key))
                     self.assertTrue(same(est["force_flags"], forces["flags"]), mode)
+            # simulate(): the tool's truth, log, true forces and episodes.
+            person = os.path.join(DATA, "person.yaml")
+            truth, log_columns, true_forces, episodes = cradle.simulate(person, forces=True)
+            paths = {k: os.path.join(work, k + ".csv") for k in ("truth", "log", "forces", "events")}
+            run_tool("simulate", "--scenario", person, "--truth", paths["truth"], "--log",
+                     paths["log"], "--forces-truth", paths["forces"], "--events-truth",
+                     paths["events"])
+            for columns, path in ((truth, paths["truth"]), (log_columns, paths["log"])):
+                tool = read_csv(path)
+                self.assertEqual(list(columns), list(tool))
+                for column in tool:
+                    self.assertTrue(same(columns[column], tool[column]), column)
+            tool = read_csv(paths["forces"])
+            for key in tool:
+                got = true_forces["force_flags" if key == "flags" else key]
+                self.assertTrue(same(got, tool[key]), key)
+            self.assertEqual(len(episodes), len(read_csv(paths["events"])["contact"]))
+            arms = os.path.join(DATA, "three_arms.yaml")
+            truth, log_columns = cradle.simulate(arms)
+            self.assertIn("theta3", log_columns)
+            self.assertIn("joint2_y", truth)
+            with self.assertRaisesRegex(ValueError, "are for objects on two arms; this one "
+                                                    "rests on 3"):
+                cradle.simulate(arms, forces=True)
             model = cradle.load_model(os.path.join(DATA, "three_arms.yaml"))
             with self.assertRaisesRegex(ValueError, "rests on 3 arms: give theta3"):
                 cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="direct")

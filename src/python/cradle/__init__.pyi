@@ -162,7 +162,9 @@ def simulate(scenario: str, seed: Optional[int] = None, *, forces: bool = False
     returns (truth, log, true_forces, true_episodes) as `cradle simulate --forces-truth
     --events-truth` writes them: true_forces a dict of t and the force columns of estimate(...,
     forces=True) (every _std 0) with force_flags, true_episodes a list of episode dicts as
-    slip_events() returns."""
+    slip_events() returns. A scenario of N links on M arms ('contacts:') returns its layout's
+    truth columns and a log of t, theta1..thetaM; forces=True takes one on two arms (as the
+    tool's --forces-truth --events-truth)."""
 
 def write_forces(path: str, columns: Mapping[str, npt.ArrayLike]) -> None:
     """Writes a force file as `cradle estimate --forces` (or `cradle simulate --forces-truth`)
