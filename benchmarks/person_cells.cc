@@ -8,6 +8,9 @@
 // then the consistency target (l and d NEES in [0.7, 1.33] and at
 // least 92 % inside 2 sigma, batch and online) per cell, hit or miss. A run
 // whose simulation fails (a contact off its link) is counted and left out.
+// Then the contact forces of the window modes (ComputeChainForceRow on each
+// row's state and covariance) against the true forces at the truth's rows
+// (TrueChainForceRows): RMSE, NEES and the share inside 2 sigma of N and F.
 //
 //   build/benchmarks/cradle_person_benchmark > benchmarks/results/person.md
 #include <cmath>
@@ -16,6 +19,8 @@
 #include <vector>
 
 #include "benchmark_util.h"
+#include "cradle/force_file.h"
+#include "cradle/ground_truth.h"
 #include "cradle/log_estimator.h"
 #include "cradle/scenario.h"
 #include "cradle/simulator.h"
@@ -106,7 +111,7 @@ int main() {
       "| cell | mode | runs | RMSE l / d / knee, neck / head | NEES l / d / knee, neck / head | in "
       "2σ (%%) l / d / knee, neck / head |\n");
   std::printf("| --- | --- | --- | --- | --- | --- |\n");
-  std::vector<std::string> targets;
+  std::vector<std::string> targets, force_lines;
   for (const Cell& cell : cells) {
     const cradle::Scenario scenario = CellScenario(cell);
     std::vector<cradle::ChainSimulationResult> runs;
@@ -123,6 +128,8 @@ int main() {
     }
     for (cradle::EstimationMode mode : modes) {
       Sums sums[kGroups];
+      Sums normal, friction;  // over both contacts
+      const bool forces = mode != cradle::EstimationMode::kDirect;
       for (const cradle::ChainSimulationResult& truth : runs) {
         cradle::TactileLog log;
         for (std::size_t k = 0; k < truth.t.size(); ++k) {
@@ -135,8 +142,17 @@ int main() {
         cradle::ChainStateTrajectory estimate;
         cradle::LogEstimationReport report;
         std::string error;
+        std::vector<cradle::ForceRow> force_rows(log.samples.size());
+        cradle::RowStateObserver observer;
+        if (forces) {
+          observer = [&](std::size_t k, double t, const cradle::StateVector& x,
+                         const cradle::StateMatrix& covariance) {
+            force_rows[k] = cradle::ComputeChainForceRow(scenario.model, t, x, covariance);
+          };
+        }
         if (!cradle::EstimateChainLog(scenario.model, log, mode, cradle::EstimatorOptions(),
-                                      &estimate, &report, &error)) {
+                                      &estimate, &report, &error, cradle::ProgressCallback(),
+                                      observer)) {
           std::fprintf(stderr, "%s: %s\n", cell.name.c_str(), error.c_str());
           return 1;
         }
@@ -157,6 +173,27 @@ int main() {
           }
           add(kHead, layout.hanging_angle_column(1), true);
         }
+        if (!forces) continue;
+        const std::vector<cradle::ForceRow> true_rows =
+            cradle::TrueChainForceRows(scenario.model, truth);
+        for (std::size_t k = 0; k < true_rows.size(); ++k) {
+          if (!force_rows[k].solved || !true_rows[k].solved) continue;
+          const cradle::ContactForceEstimate& e = force_rows[k].estimate;
+          const cradle::ContactForces& t = true_rows[k].estimate.forces;
+          for (int c = 0; c < 2; ++c) {
+            normal.Add(e.forces.normal_force_n(c) - t.normal_force_n(c), e.normal_force_std_n(c));
+            friction.Add(e.forces.friction_force_n(c) - t.friction_force_n(c),
+                         e.friction_force_std_n(c));
+          }
+        }
+      }
+      if (forces) {
+        char line[256];
+        std::snprintf(line, sizeof(line), "| %s | %s | %.3g / %.3g | %.2f / %.2f | %.1f / %.1f |",
+                      cell.name.c_str(), cradle::EstimationModeName(mode), normal.Rmse(),
+                      friction.Rmse(), normal.Nees(), friction.Nees(), normal.Inside(),
+                      friction.Inside());
+        force_lines.push_back(line);
       }
       std::string rmse, nees, inside;
       for (int g = 0; g < kGroups; ++g) {
@@ -190,5 +227,13 @@ int main() {
   std::printf(
       "| cell | mode | NEES l / d | in 2σ (%%) l / d | |\n| --- | --- | --- | --- | --- |\n");
   for (const std::string& line : targets) std::printf("%s\n", line.c_str());
+  std::printf(
+      "\nContact forces of the window modes (both contacts; the hanging links' weights as "
+      "loads) against the true forces at the truth's rows: RMSE (N), NEES and the share inside "
+      "2σ of the normal force N and the friction force F.\n\n");
+  std::printf(
+      "| cell | mode | RMSE N / F (N) | NEES N / F | in 2σ (%%) N / F |\n| --- | --- | --- | --- "
+      "| --- |\n");
+  for (const std::string& line : force_lines) std::printf("%s\n", line.c_str());
   return 0;
 }
