@@ -218,11 +218,21 @@ TEST(ChainForces, StdIsTheCovariancePropagatedThroughTheStatics) {
     }
     const Eigen::Matrix<double, 6, 6> numeric = jacobian * block * jacobian.transpose();
     const ContactForceEstimate& est = row.estimate;
-    const double reported[4] = {est.normal_force_std_n(0), est.normal_force_std_n(1),
-                                est.friction_force_std_n(0), est.friction_force_std_n(1)};
-    for (int i = 0; i < 4; ++i) {
+    const double reported[6] = {est.normal_force_std_n(0),   est.normal_force_std_n(1),
+                                est.friction_force_std_n(0), est.friction_force_std_n(1),
+                                est.joint_force_std_n(0),    est.joint_force_std_n(1)};
+    for (int i = 0; i < 6; ++i) {
       EXPECT_NEAR(reported[i], std::sqrt(numeric(i, i)), 1e-4 * std::sqrt(numeric(i, i)))
           << "row " << k << " output " << i;
+    }
+    // mu_i = |F_i| / N_i: its std from the same numeric covariance.
+    for (int i = 0; i < 2; ++i) {
+      const double n = est.forces.normal_force_n(i), f = est.forces.friction_force_n(i);
+      const Eigen::Vector2d grad(-std::abs(f) / (n * n), (f >= 0 ? 1.0 : -1.0) / n);
+      Eigen::Matrix2d nf;
+      nf << numeric(i, i), numeric(i, 2 + i), numeric(2 + i, i), numeric(2 + i, 2 + i);
+      const double expected = std::sqrt(grad.dot(nf * grad));
+      EXPECT_NEAR(est.required_friction_std(i), expected, 1e-4 * expected) << "row " << k;
     }
   }
 }
@@ -246,6 +256,18 @@ TEST(ChainForces, TheHangingLoadsMatterAndMassesAreNeeded) {
   const ForceRow none = ComputeChainForceRow(massless, 0.0, e.x[k], e.covariance[k]);
   EXPECT_FALSE(none.solved);
   EXPECT_TRUE(none.estimate.forces.flags & ContactForceFlag::kSingular);
+  std::string why;
+  EXPECT_FALSE(ChainForcesApply(massless, &why));
+  EXPECT_NE(why.find("'object:' section"), std::string::npos) << why;
+  // Arms of two radii, or a layout whose contacted part is not the paper's
+  // object: refused, saying which layout the forces take.
+  Model radii = e.model;
+  radii.chain.contacts[1].radius = 0.06;
+  EXPECT_FALSE(ChainForcesApply(radii, &why));
+  EXPECT_NE(why.find("a layout whose contacted part is the paper's object"), std::string::npos)
+      << why;
+  EXPECT_FALSE(ComputeChainForceRow(radii, 0.0, e.x[k], e.covariance[k]).solved);
+  EXPECT_TRUE(ChainForcesApply(e.model, &why));
 }
 
 }  // namespace

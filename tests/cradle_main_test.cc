@@ -165,7 +165,7 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
     // Direct has no covariance of the contacted part for the forces; the
     // three-arm scenario has no masses.
     EXPECT_NE(output.find(std::string(name) == "person.yaml" ? "--forces for an object of 4 links takes the window modes"
-                                        : "--forces needs the model's 'object:' section"),
+                                        : "the forces need the model's 'object:' section"),
               std::string::npos)
         << output;
     EXPECT_FALSE(std::filesystem::exists(dir + "/forces_out.csv"));

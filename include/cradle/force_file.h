@@ -63,8 +63,14 @@ CRADLE_EXPORT ForceRow ComputeForceRow(const Model& model, double t_s, const Sta
 // false.
 CRADLE_EXPORT ForceRow ComputeChainForceRow(const Model& model, double t_s, const StateVector& x,
                                             const StateMatrix& covariance);
+// Whether ComputeChainForceRow takes `model`: an object of N links with
+// masses (`object:`) on two arms of one radius, contact 1 on the nearer of
+// two adjacent links with side +1, contact 2 with side -1. False with why
+// not.
+CRADLE_EXPORT bool ChainForcesApply(const Model& model, std::string* why);
 
-// Whether the force file has the p_slip columns: the object gives friction.
+// Whether the force file has the p_slip columns: the object gives friction
+// (never yet for an object of N links).
 CRADLE_EXPORT bool ForceFileHasSlipProbability(const Model& model);
 
 // The numeric columns of the force file (all but flags), in order.

@@ -398,10 +398,9 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
                           std::to_string(model.chain.contact_count()) + " (nothing was written)",
                       "estimate");
   }
-  if (!args.forces.empty() && !model.has_object) {
-    return UsageError("--forces needs the model's 'object:' section (link_masses, optionally "
-                      "centers_of_mass, gravity), which " + args.model +
-                          " does not have (nothing was written)",
+  std::string why;
+  if (!args.forces.empty() && !cradle::ChainForcesApply(model, &why)) {
+    return UsageError("--forces: " + args.model + ": " + why + " (nothing was written)",
                       "estimate");
   }
   if (!args.forces.empty() && mode == cradle::EstimationMode::kDirect) {
@@ -1125,7 +1124,7 @@ int main(int argc, char** argv) {
       "roll r_a*dtheta, l, d and p3 in m, their rates in m/s. Every estimate must have the\n"
       "truth's rows. A model of N links on M arms (contacts:) takes its own state files:\n"
       "a column of panels per contact (roll r_k*dtheta_k on arm k), every joint's path,\n"
-      "every link, joint and arm in the snapshots; no contacts figure.");
+      "every link, joint and arm in the snapshots; with --forces (two arms) contacts.");
 
   try {
     app.parse(argc, argv);

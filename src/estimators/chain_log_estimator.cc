@@ -242,7 +242,8 @@ bool EstimateChainOnlineStream(const Model& model, const EstimatorOptions& optio
     Eigen::Matrix4d block;
     ChainColumns::Configuration(x, covariance, &q, &block);
     computed = columns.Compute(q, block, &start, values.data(), stds.data(), &problem);
-    if (pair_observer) pair_observer(k, t, x, covariance);
+    // A row refused below gets nothing observed either.
+    if (computed && pair_observer) pair_observer(k, t, x, covariance);
   };
   ChainStateRow chain_row;
   const RowSink row_sink = [&](const StateRow& row, std::string* sink_error) {

@@ -61,6 +61,29 @@ void PairLoad(const ModelChain& chain, int pair_link, int link, int last_contact
 
 }  // namespace
 
+bool ChainForcesApply(const Model& model, std::string* why) {
+  const ModelChain& chain = model.chain;
+  if (!model.is_chain()) {
+    *why = "the paper's object's forces are ComputeForceRow's";
+    return false;
+  }
+  if (!model.has_object) {
+    *why = "the forces need the model's 'object:' section (link_masses, optionally "
+           "centers_of_mass, gravity)";
+    return false;
+  }
+  if (chain.contact_count() != 2 || chain.contacts[1].link != chain.contacts[0].link + 1 ||
+      chain.contacts[0].side != 1 || chain.contacts[1].side != -1 ||
+      chain.contacts[0].radius != chain.contacts[1].radius) {
+    *why = "the forces of objects of N links are for a layout whose contacted part is the "
+           "paper's object (two arms of one radius, contacts on two adjacent links with sides "
+           "+1 and -1); this one has " + std::to_string(chain.links()) + " links on " +
+           std::to_string(chain.contact_count()) + " arms";
+    return false;
+  }
+  return true;
+}
+
 ForceRow ComputeChainForceRow(const Model& model, double t_s, const StateVector& x,
                               const StateMatrix& covariance) {
   ForceRow row;
@@ -71,9 +94,7 @@ ForceRow ComputeChainForceRow(const Model& model, double t_s, const StateVector&
   std::string problem;
   // The paper's statics: contact 1 on the nearer of two adjacent links with
   // side +1, contact 2 with side -1 (both lengths to the joint they share).
-  if (!model.is_chain() || !model.has_object || chain.contact_count() != 2 ||
-      chain.contacts[1].link != chain.contacts[0].link + 1 || chain.contacts[0].side != 1 ||
-      chain.contacts[1].side != -1 || !x.allFinite() || !covariance.allFinite() ||
+  if (!ChainForcesApply(model, &problem) || !x.allFinite() || !covariance.allFinite() ||
       !StateLayout::Create(model.topology(), &layout, &problem)) {
     return row;
   }

@@ -60,6 +60,7 @@ bool FindColumns(const std::string& path, const internal::CsvTable& table,
 }  // namespace
 
 bool ForceFileHasSlipProbability(const Model& model) {
+  if (model.is_chain()) return false;
   const Eigen::Vector2d& mu = model.object.friction_coefficients;
   return model.has_object && (std::isfinite(mu(0)) || std::isfinite(mu(1)));
 }

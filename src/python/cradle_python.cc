@@ -647,7 +647,8 @@ py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::han
                        bool forces, const py::object& theta3, const py::object& theta4) {
   const cradle::Model& model = file.model;
   const int contacts = model.chain.contact_count();
-  if (forces && !model.has_object) Fail(NeedsObject("forces=True"));
+  std::string why;
+  if (forces && !cradle::ChainForcesApply(model, &why)) Fail("forces=True: " + why);
   if (forces && mode == cradle::EstimationMode::kDirect) {
     Fail("forces=True for an object of " + std::to_string(model.chain.links()) +
          " links takes the window modes (online, fixed-lag, batch: the covariance of its "
@@ -710,7 +711,7 @@ py::tuple SimulateChain(const std::string& path, const cradle::Scenario& scenari
   if (forces) extra.forces = extra.events = "requested";
   std::string error;
   if (!cradle::CanWriteChainGroundTruth(model, extra, &error)) {
-    Fail(path + ": forces=True: " + error);
+    Fail(path + ": forces=True: " + error.substr(0, error.find(" (nothing was written)")));
   }
   cradle::ChainSimulationResult result;
   bool ok;

@@ -96,15 +96,8 @@ bool CanWriteChainGroundTruth(const Model& model, const GroundTruthPaths& extra,
     return false;
   }
   if (extra.forces.empty()) return true;
-  if (!model.has_object) {
-    *why = "the true forces need the model's 'object:' section (link_masses, optionally "
-           "centers_of_mass, gravity; nothing was written)";
-    return false;
-  }
-  if (chain.contacts[1].link != chain.contacts[0].link + 1 || chain.contacts[0].side != 1 ||
-      chain.contacts[1].side != -1) {
-    *why = "the true forces are for a layout whose contacted part is the paper's object (two "
-           "adjacent links, sides +1 and -1; nothing was written)";
+  if (!ChainForcesApply(model, why)) {
+    *why = "true forces: " + *why + " (nothing was written)";
     return false;
   }
   return true;

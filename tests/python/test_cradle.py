@@ -161,7 +161,11 @@ class EstimateTest(unittest.TestCase):
             for key in tool:
                 got = true_forces["force_flags" if key == "flags" else key]
                 self.assertTrue(same(got, tool[key]), key)
-            self.assertEqual(len(episodes), len(read_csv(paths["events"])["contact"]))
+            tool = read_csv(paths["events"])
+            self.assertEqual(len(episodes), len(tool["contact"]))
+            for i, episode in enumerate(episodes):
+                for key in ("contact", "start", "end", "peak_slip_rate", "distance"):
+                    self.assertEqual(episode[key], tool[key][i], (i, key))
             arms = os.path.join(DATA, "three_arms.yaml")
             truth, log_columns = cradle.simulate(arms)
             self.assertIn("theta3", log_columns)
