@@ -76,6 +76,7 @@ set(CRADLE_HIDDEN_PROPERTIES
 add_library(cradle_util STATIC
   src/model/chain_geometry.cc
   src/model/chain_statics.cc
+  src/model/least_friction.cc
   src/util/csv.cc
   src/util/atomic_file.cc
   src/util/output_checks.cc

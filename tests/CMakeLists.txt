@@ -12,6 +12,7 @@ add_executable(cradle_tests
   chain_direct_estimator_test.cc
   chain_log_estimator_test.cc
   chain_forces_test.cc
+  least_friction_test.cc
   chain_state_file_test.cc
   chain_statics_test.cc
   chain_simulator_test.cc

@@ -1,7 +1,9 @@
 // ComputeChainForceRow (cradle/force_file.h): the forces on an object of N
 // links whose contacted part is the paper's object, checked against an
 // independent statics solve of every link and against numeric derivatives.
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -11,6 +13,8 @@
 #include "cradle/log_estimator.h"
 #include "gtest/gtest.h"
 #include "model/chain_statics.h"
+#include "model/least_friction.h"
+#include "util/random.h"
 #include "test_util.h"
 
 namespace cradle {
@@ -268,6 +272,101 @@ TEST(ChainForces, TheHangingLoadsMatterAndMassesAreNeeded) {
       << why;
   EXPECT_FALSE(ComputeChainForceRow(radii, 0.0, e.x[k], e.covariance[k]).solved);
   EXPECT_TRUE(ChainForcesApply(e.model, &why));
+}
+
+// Three links on three arms with masses: the forces from the angles alone.
+Scenario ThreeArmsWithMasses() {
+  Scenario scenario =
+      testing::ChainScenarioWithNoise("three_arms.yaml", "  noise:\n    theta_std: 0.01745\n");
+  scenario.model.has_object = true;
+  scenario.model.chain.link_masses = {2.0, 1.5, 2.5};
+  scenario.model.chain.centers_of_mass = {0.30, 0.20, 0.25};
+  return scenario;
+}
+
+// At the true angles the forces are the least-friction distribution of the
+// true configuration (the lengths from the angles by the closures' least
+// squares, exact there), flagged indeterminate; their std with the angles
+// known exactly is 0.
+TEST(ChainForces, FromTheAnglesTheyAreTheLeastFrictionDistribution) {
+  const Scenario scenario = ThreeArmsWithMasses();
+  const ChainSimulationResult result = testing::SimulatedChain(scenario, 5);
+  const StateLayout& layout = result.layout;
+  const internal::ChainGeometry geometry = internal::ChainGeometryOfModel(scenario.model);
+  for (std::size_t k = 0; k < result.t.size(); k += 100) {
+    std::vector<double> theta(3);
+    for (int c = 0; c < 3; ++c) theta[c] = result.truth[k][layout.theta_column(c)];
+    const ChainForceRow row = ComputeChainForceRowFromAngles(scenario.model, result.t[k], theta, 0.0);
+    ASSERT_TRUE(row.solved) << k;
+    EXPECT_TRUE(row.flags & ChainForceFlag::kChainIndeterminate);
+    internal::ChainConfiguration<double> c;
+    c.link_angles = internal::LinkAngles(geometry, theta.data(), static_cast<double*>(nullptr));
+    for (int j = 0; j < 2; ++j) {
+      c.joints.emplace_back(result.truth[k][layout.joint_x_column(j)],
+                            result.truth[k][layout.joint_y_column(j)]);
+    }
+    internal::EquilibriumFamily family;
+    internal::LeastFriction least;
+    std::string problem;
+    ASSERT_TRUE(internal::EquilibriumFamilyAt(scenario.model, geometry, theta, c, &family,
+                                              &problem))
+        << problem;
+    ASSERT_TRUE(internal::SolveLeastFriction(family, 3, &least, &problem));
+    EXPECT_NEAR(row.least_friction, least.coefficient, 1e-9) << k;
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(row.normal_n[i], least.normal_n[i], 1e-6) << k;
+    EXPECT_EQ(row.least_friction_std, 0.0);
+  }
+  // A row without every angle has no forces, and says so.
+  const ChainForceRow none = ComputeChainForceRowFromAngles(
+      scenario.model, 0.0, {0.1, std::numeric_limits<double>::quiet_NaN(), 0.2}, 0.01);
+  EXPECT_FALSE(none.solved);
+  EXPECT_TRUE(none.flags & ChainForceFlag::kSingular);
+  EXPECT_TRUE(std::isnan(none.least_friction));
+}
+
+// The least friction's std is the spread the reading noise gives it: 2000
+// draws of angles 0.002 rad off the truth (small enough for first order).
+TEST(ChainForces, TheLeastFrictionStdIsItsSpreadUnderReadingNoise) {
+  const Scenario scenario = ThreeArmsWithMasses();
+  const ChainSimulationResult result = testing::SimulatedChain(scenario, 5);
+  const StateLayout& layout = result.layout;
+  const double sigma = 0.002;
+  internal::Random random(7);
+  for (std::size_t k : {std::size_t{50}, std::size_t{300}}) {
+    std::vector<double> theta(3);
+    for (int c = 0; c < 3; ++c) theta[c] = result.truth[k][layout.theta_column(c)];
+    const ChainForceRow row = ComputeChainForceRowFromAngles(scenario.model, 0.0, theta, sigma);
+    ASSERT_TRUE(row.solved);
+    double sum = 0.0, squares = 0.0;
+    constexpr int kDraws = 2000;
+    for (int draw = 0; draw < kDraws; ++draw) {
+      std::vector<double> noisy = theta;
+      for (double& v : noisy) v += sigma * random.Gaussian();
+      const ChainForceRow r = ComputeChainForceRowFromAngles(scenario.model, 0.0, noisy, 0.0);
+      ASSERT_TRUE(r.solved);
+      sum += r.least_friction;
+      squares += r.least_friction * r.least_friction;
+    }
+    const double mean = sum / kDraws;
+    const double spread = std::sqrt(squares / kDraws - mean * mean);
+    EXPECT_NEAR(row.least_friction_std, spread, 0.1 * spread) << "row " << k;
+  }
+}
+
+// The file of M arms: a header and rows of as many fields.
+TEST(ChainForces, TheForceFileOfMArmsHasAFieldPerColumn) {
+  const Scenario scenario = ThreeArmsWithMasses();
+  const ChainSimulationResult result = testing::SimulatedChain(scenario, 5);
+  const std::string header = FormatChainForceHeader(3);
+  EXPECT_EQ(header.rfind("t,N1,N2,N3,F1,F2,F3,mu1_required,", 0), 0u) << header;
+  EXPECT_NE(header.find(",mu3_required,mu_least,mu_least_std,flags\n"),
+            std::string::npos)
+      << header;
+  std::vector<double> theta(3);
+  for (int c = 0; c < 3; ++c) theta[c] = result.truth[0][result.layout.theta_column(c)];
+  std::string text;
+  AppendChainForceRow(ComputeChainForceRowFromAngles(scenario.model, 0.0, theta, 0.01), &text);
+  EXPECT_EQ(std::count(text.begin(), text.end(), ','), std::count(header.begin(), header.end(), ','));
 }
 
 }  // namespace

@@ -274,19 +274,47 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
   EXPECT_NE(output.find("\nContact forces\n"), std::string::npos) << output;
   EXPECT_NE(output.find("\nSlip episodes\n"), std::string::npos) << output;
   EXPECT_NE(output.find("false episodes "), std::string::npos) << output;
-  // Three arms have neither (the files are of two contacts), and nothing
-  // is written.
-  for (const char* option : {"--forces-truth", "--events-truth"}) {
+  // Three arms: no slip episodes (their file is of two contacts); forces
+  // need masses; nothing is written.
+  for (const auto& [option, message] :
+       {std::make_pair("--events-truth", "are for objects on two arms; this one rests on 3"),
+        std::make_pair("--forces-truth", "the true forces need the model's 'object:' section")}) {
     EXPECT_NE(RunTool("simulate --scenario " + testing::DataPath("three_arms.yaml") + " --truth " +
                           dir + "/t.csv --log " + dir + "/tl.csv " + option + " " + dir + "/tx.csv",
                       &output),
               0);
-    EXPECT_NE(output.find("are for objects on two arms; this one rests on 3 (nothing was "
-                          "written)"),
-              std::string::npos)
-        << output;
+    EXPECT_NE(output.find(message), std::string::npos) << output;
     EXPECT_FALSE(std::filesystem::exists(dir + "/t.csv"));
   }
+  // With masses, three arms' forces: the least friction over the family,
+  // true and estimated (direct), scored by name.
+  testing::WriteText(dir + "/arms.yaml",
+                     testing::ReadText(testing::DataPath("three_arms.yaml")) +
+                         "object:\n  link_masses: [2.0, 1.5, 2.5]\n");
+  ASSERT_EQ(RunTool("simulate --scenario " + dir + "/arms.yaml --truth " + dir + "/at.csv --log " +
+                        dir + "/al.csv --forces-truth " + dir + "/aft.csv",
+                    &output),
+            0)
+      << output;
+  EXPECT_EQ(testing::ReadText(dir + "/aft.csv").rfind("t,N1,N2,N3,F1,F2,F3,", 0), 0u);
+  EXPECT_NE(RunTool("estimate --model " + dir + "/arms.yaml --log " + dir + "/al.csv --out " + dir +
+                        "/ab.csv --mode batch --forces " + dir + "/abf.csv",
+                    &output),
+            0);
+  EXPECT_NE(output.find("takes --mode direct"), std::string::npos) << output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/abf.csv"));
+  ASSERT_EQ(RunTool("estimate --model " + dir + "/arms.yaml --log " + dir + "/al.csv --out " + dir +
+                        "/ad.csv --mode direct --forces " + dir + "/af.csv",
+                    &output),
+            0)
+      << output;
+  ASSERT_EQ(RunTool("evaluate --truth " + dir + "/at.csv --estimate " + dir + "/ad.csv " +
+                        "--forces-truth " + dir + "/aft.csv --forces " + dir + "/af.csv",
+                    &output),
+            0)
+      << output;
+  EXPECT_NE(output.find("\nContact forces\n"), std::string::npos) << output;
+  EXPECT_NE(output.find("\nmu_least "), std::string::npos) << output;
   EXPECT_NE(RunTool("estimate --model " + testing::DataPath("three_arms.yaml") + " --log " + dir +
                         "/three_arms.yaml.log.csv --out " + dir + "/te.csv --mode direct --events " +
                         dir + "/tev.csv",

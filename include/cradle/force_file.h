@@ -69,6 +69,54 @@ CRADLE_EXPORT ForceRow ComputeChainForceRow(const Model& model, double t_s, cons
 // not.
 CRADLE_EXPORT bool ChainForcesApply(const Model& model, std::string* why);
 
+// --- Objects on three or four arms --------------------------------------
+//
+// Where the friction split is indeterminate (three links on three arms,
+// two contacts on one link) the forces are a family; what holds the object
+// is the least friction coefficient over every distribution in equilibrium
+// with N_k >= 0, mu_least = min over the family of max_k |F_k| / N_k
+// (docs/contact_forces.md, "Objects on three or four arms"). The force file
+// of such an object (CSV, one row per estimate row):
+//
+//   t, N1, ..., NM, F1, ..., FM, mu1_required, ..., muM_required,
+//   mu_least, mu_least_std, flags
+//
+// (N, N, unitless) the N_k, F_k and mu_k = |F_k| / N_k of the middle of the
+// distributions that reach mu_least, without a std: where several reach
+// it, which one the middle is changes with the angles (a reading's noise
+// moves it by several times what a first-order std would say); mu_least
+// with its first-order std from the reading noise; flags: kSingular (no forces:
+// the closures' lengths or the hanging links' statics cannot be solved, or
+// no forces hold the configuration), kChainCannotRest (no distribution has
+// every N_k >= 0: mu_least inf), kChainIndeterminate.
+struct ChainForceFlag {
+  enum : std::uint32_t {
+    kChainCannotRest = 1u << 0,
+    kSingular = ContactForceFlag::kSingular,
+    kChainIndeterminate = 1u << 7,
+  };
+};
+
+struct ChainForceRow {
+  double t_s = 0.0;
+  bool solved = false;
+  std::vector<double> normal_n, friction_n, required_friction;  // per contact
+  double least_friction = 0.0, least_friction_std = 0.0;
+  std::uint32_t flags = 0;
+};
+
+// The forces of an object of N links on M arms at contact angles `theta`
+// (M, rad; the lengths, joints and hanging links follow from them as in
+// EstimateChainDirect), mu_least's std by central differences over each
+// angle with independent reading noise `theta_std` (rad; 0: std 0).
+// Never fails: a row it cannot solve has solved = false and kSingular.
+CRADLE_EXPORT ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
+                                                           const std::vector<double>& theta,
+                                                           double theta_std);
+// The header (with flags) and one row, each ending in a newline.
+CRADLE_EXPORT std::string FormatChainForceHeader(int contacts);
+CRADLE_EXPORT void AppendChainForceRow(const ChainForceRow& row, std::string* out);
+
 // Whether the force file has the p_slip columns: the object gives friction
 // (never yet for an object of N links).
 CRADLE_EXPORT bool ForceFileHasSlipProbability(const Model& model);

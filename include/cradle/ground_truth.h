@@ -60,8 +60,10 @@ CRADLE_TOOLS_EXPORT bool WriteSimulation(const Model& model, const SimulationRes
                                          const GroundTruthPaths& extra, std::string* error);
 
 // Whether an object of N links has the files `extra` names: the slip
-// episodes on two arms, the forces on two arms of a layout whose contacted
-// part is the paper's object and with masses. False with why not.
+// episodes on two arms, the forces with masses (the paper's force file for
+// a layout whose contacted part is the paper's object, that of M arms,
+// ComputeChainForceRowFromAngles at the true angles, for the others).
+// False with why not.
 CRADLE_TOOLS_EXPORT bool CanWriteChainGroundTruth(const Model& model,
                                                   const GroundTruthPaths& extra,
                                                   std::string* why);

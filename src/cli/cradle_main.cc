@@ -388,6 +388,25 @@ std::istream* OpenLogStream(const EstimateArgs& args, std::ifstream* file) {
   return *file ? file : nullptr;
 }
 
+// The state file and, from each row's angles, the force file of an object
+// on M arms (ComputeChainForceRowFromAngles, the model's theta_std), the
+// forces first to their temporary name and renamed after --out.
+bool WriteAnglesForceFile(const EstimateArgs& args, const cradle::Model& model,
+                          const cradle::ChainStateTrajectory& estimate, std::string* error) {
+  const cradle::StateLayout& layout = estimate.layout;
+  std::string text = cradle::FormatChainForceHeader(layout.contacts());
+  std::vector<double> theta(layout.contacts());
+  for (std::size_t k = 0; k < estimate.t.size(); ++k) {
+    for (int c = 0; c < layout.contacts(); ++c) theta[c] = estimate.value[k][layout.theta_column(c)];
+    cradle::AppendChainForceRow(
+        cradle::ComputeChainForceRowFromAngles(model, estimate.t[k], theta, model.theta_std),
+        &text);
+  }
+  cradle::internal::OutputStream forces;
+  return forces.Open(args.forces, error) && forces.Write(text, error) &&
+         cradle::WriteChainStateFile(args.out, estimate, error) && forces.Commit(error);
+}
+
 // An object of N links on M arms: its own state file
 // (cradle/chain_state_file.h), every mode through EstimateChainLog (online
 // row by row, as for the paper's object).
@@ -398,12 +417,24 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
                           std::to_string(model.chain.contact_count()) + " (nothing was written)",
                       "estimate");
   }
+  // The forces of the person's layout come from the window modes' state
+  // and covariance (the paper's force file); those of other layouts from
+  // each row's angles in direct mode (the force file of M arms, with the
+  // least friction where the split is indeterminate).
   std::string why;
-  if (!args.forces.empty() && !cradle::ChainForcesApply(model, &why)) {
+  const bool pair_forces = cradle::ChainForcesApply(model, &why);
+  if (!args.forces.empty() && !model.has_object) {
     return UsageError("--forces: " + args.model + ": " + why + " (nothing was written)",
                       "estimate");
   }
-  if (!args.forces.empty() && mode == cradle::EstimationMode::kDirect) {
+  if (!args.forces.empty() && !pair_forces && mode != cradle::EstimationMode::kDirect) {
+    return UsageError("--forces for this layout of " + std::to_string(model.chain.links()) +
+                          " links on " + std::to_string(model.chain.contact_count()) +
+                          " arms takes --mode direct, the mode that estimates it (" + args.model +
+                          "); nothing was written",
+                      "estimate");
+  }
+  if (!args.forces.empty() && pair_forces && mode == cradle::EstimationMode::kDirect) {
     return UsageError("--forces for an object of " + std::to_string(model.chain.links()) +
                           " links takes the window modes (online, fixed-lag, batch: the "
                           "covariance of its contacted part); nothing was written",
@@ -506,8 +537,11 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
     const cradle::StateTrajectory pair = extra.wants_events()
                                              ? cradle::internal::PairTrajectory(model, estimate)
                                              : cradle::StateTrajectory();
-    if (!extra.Open(&error) || !extra.WriteAll(force_rows, pair, &error) ||
-        !cradle::WriteChainStateFile(args.out, estimate, &error) || !extra.Commit(&error)) {
+    if (extra.wants_forces() && !pair_forces) {
+      if (!WriteAnglesForceFile(args, model, estimate, &error)) return Fail(error);
+    } else if (!extra.Open(&error) || !extra.WriteAll(force_rows, pair, &error) ||
+               !cradle::WriteChainStateFile(args.out, estimate, &error) ||
+               !extra.Commit(&error)) {
       return Fail(error);
     }
     rows = estimate.t.size();
@@ -649,6 +683,17 @@ std::string JoinedJson(const std::string& state, const std::string& forces,
   return joined + "\n}\n";
 }
 
+// Whether the first line of `path` that is not a comment names `column`.
+bool HeaderHas(const std::string& path, const std::string& column) {
+  std::ifstream in(path, std::ios::binary);
+  std::string header;
+  while (std::getline(in, header)) {
+    if (!header.empty() && header[0] != '#') break;
+  }
+  if (!header.empty() && header.back() == '\r') header.pop_back();
+  return ("," + header + ",").find("," + column + ",") != std::string::npos;
+}
+
 // The force and slip-episode reports evaluate adds, when asked: the text
 // (or JSON) of each; false after printing the error. `duration_s`: the span
 // the truth covers, for the false-episode rate.
@@ -657,7 +702,15 @@ bool EvaluateForcesAndEvents(const EvaluateArgs& args,
                              double duration_s, std::string* forces_text,
                              std::string* events_text, int* code) {
   std::string error;
-  if (!args.forces.empty()) {
+  if (!args.forces.empty() && HeaderHas(args.forces_truth, "mu_least")) {
+    // An object on M arms' force files: every column by name.
+    cradle::EvaluationReport forces_report;
+    if (!cradle::EvaluateChainStateFiles(args.forces_truth, args.forces, &forces_report, &error)) {
+      *code = Fail(error);
+      return false;
+    }
+    *forces_text = args.json ? forces_report.Json() : "\nContact forces\n" + forces_report.Table();
+  } else if (!args.forces.empty()) {
     cradle::ForceFile forces_truth, forces;
     if (!cradle::ReadForceFile(args.forces_truth, &forces_truth, &error) ||
         !cradle::ReadForceFile(args.forces, &forces, &error)) {

@@ -15,7 +15,9 @@
 // which eqs. 1-4 take as they are. The hanging angles (chain_statics.h)
 // depend on (theta, l): the forces' derivatives carry their derivatives
 // (the implicit function theorem, HangingAngleDerivatives).
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,8 @@
 #include "model/chain_geometry.h"
 #include "model/chain_statics.h"
 #include "model/contact_forces_internal.h"
+#include "model/least_friction.h"
+#include "util/csv.h"
 
 namespace cradle {
 namespace {
@@ -162,6 +166,119 @@ ForceRow ComputeChainForceRow(const Model& model, double t_s, const StateVector&
   row.estimate = estimate;
   row.solved = true;
   return row;
+}
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The least-friction distribution at contact angles `theta`: the lengths
+// by the closures' least squares, the hanging links by their statics (from
+// `start`, the previous solve's angles, or straight down when empty).
+bool LeastFrictionAt(const Model& model, const internal::ChainGeometry& geometry,
+                     const StateLayout& layout, const std::vector<double>& theta,
+                     std::vector<double>* start, internal::LeastFriction* least,
+                     std::string* problem) {
+  const int m = geometry.contact_count();
+  std::vector<double> l(m);
+  if (!internal::SolveContactLengths(geometry, theta.data(), model.min_abs_sin, l.data(),
+                                     problem) ||
+      !internal::HangingAngles(model, geometry, layout, theta, l, start, problem)) {
+    return false;
+  }
+  internal::ChainConfiguration<double> configuration;
+  configuration.link_angles = internal::LinkAngles(geometry, theta.data(), start->data());
+  configuration.joints = internal::JointsFromState(geometry, theta.data(), l.data(), start->data());
+  internal::EquilibriumFamily family;
+  return internal::EquilibriumFamilyAt(model, geometry, theta, configuration, &family, problem) &&
+         internal::SolveLeastFriction(family, m, least, problem);
+}
+
+}  // namespace
+
+ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
+                                             const std::vector<double>& theta,
+                                             double theta_std) {
+  ChainForceRow row;
+  row.t_s = t_s;
+  const int m = model.chain.contact_count();
+  row.normal_n.assign(m, kNaN);
+  row.friction_n.assign(m, kNaN);
+  row.required_friction.assign(m, kNaN);
+  row.least_friction = row.least_friction_std = kNaN;
+  row.flags = ChainForceFlag::kSingular;
+  StateLayout layout;
+  std::string problem;
+  bool finite = static_cast<int>(theta.size()) == m;
+  for (double v : theta) finite = finite && std::isfinite(v);
+  if (!model.is_chain() || !model.has_object || !finite ||
+      !StateLayout::Create(model.topology(), &layout, &problem)) {
+    return row;
+  }
+  const internal::ChainGeometry geometry = internal::ChainGeometryOfModel(model);
+  std::vector<double> start;
+  internal::LeastFriction least;
+  if (!LeastFrictionAt(model, geometry, layout, theta, &start, &least, &problem)) return row;
+  const std::vector<double> solved_hanging = start;
+  const auto demand = [](const internal::LeastFriction& f, int k) {
+    return f.normal_n[k] > 0.0 ? std::abs(f.friction_n[k]) / f.normal_n[k]
+                               : std::numeric_limits<double>::infinity();
+  };
+  row.flags = least.indeterminacy > 0 ? ChainForceFlag::kChainIndeterminate : 0u;
+  if (!std::isfinite(least.coefficient)) row.flags |= ChainForceFlag::kChainCannotRest;
+  for (int k = 0; k < m; ++k) {
+    row.normal_n[k] = least.normal_n[k];
+    row.friction_n[k] = least.friction_n[k];
+    row.required_friction[k] = demand(least, k);
+  }
+  row.least_friction = least.coefficient;
+  // mu_least's std: first-order propagation of independent reading noise
+  // by central differences over each angle (each solve anew, from this
+  // row's hanging angles).
+  double var_least = 0.0;
+  bool differentiable = true;
+  for (int i = 0; i < m && theta_std > 0.0 && differentiable; ++i) {
+    internal::LeastFriction plus, minus;
+    std::vector<double> t_plus = theta, t_minus = theta;
+    constexpr double kStep = 1e-6;
+    t_plus[i] += kStep;
+    t_minus[i] -= kStep;
+    std::vector<double> s_plus = solved_hanging, s_minus = solved_hanging;
+    differentiable =
+        LeastFrictionAt(model, geometry, layout, t_plus, &s_plus, &plus, &problem) &&
+        LeastFrictionAt(model, geometry, layout, t_minus, &s_minus, &minus, &problem);
+    if (!differentiable) break;
+    const auto add = [&](double a, double b, double* variance) {
+      const double derivative = (a - b) / (2.0 * kStep);
+      *variance += derivative * derivative * theta_std * theta_std;
+    };
+    add(plus.coefficient, minus.coefficient, &var_least);
+  }
+  // Angles known exactly (a truth): std 0.
+  if (!(theta_std > 0.0)) row.least_friction_std = 0.0;
+  if (theta_std > 0.0 && differentiable) row.least_friction_std = std::sqrt(var_least);
+  row.solved = true;
+  return row;
+}
+
+std::string FormatChainForceHeader(int contacts) {
+  std::string header = "t";
+  for (const char* name : {"N", "F", "mu"}) {
+    for (int k = 1; k <= contacts; ++k) {
+      header += "," + std::string(name) + std::to_string(k) + (name[0] == 'm' ? "_required" : "");
+    }
+  }
+  return header + ",mu_least,mu_least_std,flags\n";
+}
+
+void AppendChainForceRow(const ChainForceRow& row, std::string* out) {
+  using internal::FormatNumber;
+  *out += FormatNumber(row.t_s);
+  for (const std::vector<double>* values : {&row.normal_n, &row.friction_n, &row.required_friction}) {
+    for (double v : *values) *out += "," + FormatNumber(v);
+  }
+  *out += "," + FormatNumber(row.least_friction) + "," + FormatNumber(row.least_friction_std) +
+          "," + std::to_string(row.flags) + "\n";
 }
 
 }  // namespace cradle

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <fstream>
 #include <initializer_list>
@@ -226,6 +227,13 @@ bool ReadNamedColumns(const std::string& path, NamedColumns* out, std::string* e
     for (std::size_t col = 0; col < values.size(); ++col) {
       bool missing = false;
       std::string problem;
+      // A force file's infinite demand (a contact that would open) reads as
+      // such, and is scored as not finite.
+      if (col > 0 && (row.cells[col] == "inf" || row.cells[col] == "-inf")) {
+        values[col] = (row.cells[col][0] == '-' ? -1.0 : 1.0) *
+                      std::numeric_limits<double>::infinity();
+        continue;
+      }
       if (!internal::ParseCell(row.cells[col], &values[col], &missing, &problem)) {
         *error = path + ":" + std::to_string(row.line) + ": column '" + table.header[col] +
                  "' (" + std::to_string(col + 1) + "): " + problem;

@@ -89,15 +89,14 @@ StateTrajectory PairTruth(const Model& model, const ChainSimulationResult& resul
 bool CanWriteChainGroundTruth(const Model& model, const GroundTruthPaths& extra,
                               std::string* why) {
   const ModelChain& chain = model.chain;
-  const std::string what = extra.forces.empty() ? "slip episodes" : "forces";
-  if ((!extra.forces.empty() || !extra.events.empty()) && chain.contact_count() != 2) {
-    *why = "the true " + what + " are for objects on two arms; this one rests on " +
+  if (!extra.events.empty() && chain.contact_count() != 2) {
+    *why = "the true slip episodes are for objects on two arms; this one rests on " +
            std::to_string(chain.contact_count()) + " (nothing was written)";
     return false;
   }
-  if (extra.forces.empty()) return true;
-  if (!ChainForcesApply(model, why)) {
-    *why = "true forces: " + *why + " (nothing was written)";
+  if (!extra.forces.empty() && !model.has_object) {
+    *why = "the true forces need the model's 'object:' section (link_masses, optionally "
+           "centers_of_mass, gravity; nothing was written)";
     return false;
   }
   return true;
@@ -133,7 +132,21 @@ bool WriteChainSimulation(const Model& model, const ChainSimulationResult& resul
   std::vector<std::string> contents = {FormatChainTruth(result), FormatChainLog(result)};
   if (!extra.forces.empty()) {
     paths.push_back(extra.forces);
-    contents.push_back(FormatForceFile(TrueChainForceRows(model, result), false));
+    std::string why;
+    if (ChainForcesApply(model, &why)) {
+      contents.push_back(FormatForceFile(TrueChainForceRows(model, result), false));
+    } else {
+      // Any other layout: the force file of M arms at the true angles.
+      std::string text = FormatChainForceHeader(result.layout.contacts());
+      std::vector<double> theta(result.layout.contacts());
+      for (std::size_t k = 0; k < result.t.size(); ++k) {
+        for (int c = 0; c < result.layout.contacts(); ++c) {
+          theta[c] = result.truth[k][result.layout.theta_column(c)];
+        }
+        AppendChainForceRow(ComputeChainForceRowFromAngles(model, result.t[k], theta, 0.0), &text);
+      }
+      contents.push_back(std::move(text));
+    }
   }
   if (!extra.events.empty()) {
     paths.push_back(extra.events);
