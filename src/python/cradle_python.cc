@@ -1061,9 +1061,10 @@ std::vector<std::string> EstimateFile(const std::string& model_path, const std::
     cradle::EstimatorOptions options;
     cradle::TactileLog log;
     cradle::StateTrajectory estimate;
+    cradle::ChainStateTrajectory chain_estimate;
     cradle::LogEstimationReport report;
     if (!cradle::LoadModel(model_path, &model, &options, &error) ||
-        !model.IsEstimable(&error)) {
+        (!model.is_chain() && !model.IsEstimable(&error))) {
       ok = false;
     } else {
       if (options_given) options = given;
@@ -1073,7 +1074,9 @@ std::vector<std::string> EstimateFile(const std::string& model_path, const std::
         ok = false;
       }
     }
-    if (ok && !cradle::ReadTactileLog(log_path, &log, &error)) ok = false;
+    // An object of N links on M arms: its log's M theta columns.
+    const int contacts = model.is_chain() ? model.chain.contact_count() : 2;
+    if (ok && !cradle::ReadTactileLog(log_path, contacts, &log, &error)) ok = false;
     if (ok && windowed && static_cast<std::size_t>(options.window.size) > log.samples.size()) {
       warnings.push_back("the window (" + std::to_string(options.window.size) + " samples, from " +
                          (window_given ? std::string("window") :
@@ -1081,12 +1084,24 @@ std::vector<std::string> EstimateFile(const std::string& model_path, const std::
                          ") is longer than the log (" + std::to_string(log.samples.size()) +
                          " rows): every sample stays in the window");
     }
-    if (ok && !cradle::EstimateLog(model, log, mode, options, &estimate, &report, &error)) {
-      error = log_path + ": " + error;
-      ok = false;
-    }
-    if (ok && !cradle::WriteStateFile(out_path, estimate, options.batch.threads, &error)) {
-      ok = false;
+    if (ok && model.is_chain()) {
+      // As `cradle estimate`: a refusal of the model names its line.
+      if (!cradle::EstimateChainLog(model, log, mode, options, &chain_estimate, &report,
+                                    &error)) {
+        if (error.compare(0, model.chain.where.size(), model.chain.where) != 0) {
+          error = log_path + ": " + error;
+        }
+        ok = false;
+      }
+      if (ok && !cradle::WriteChainStateFile(out_path, chain_estimate, &error)) ok = false;
+    } else {
+      if (ok && !cradle::EstimateLog(model, log, mode, options, &estimate, &report, &error)) {
+        error = log_path + ": " + error;
+        ok = false;
+      }
+      if (ok && !cradle::WriteStateFile(out_path, estimate, options.batch.threads, &error)) {
+        ok = false;
+      }
     }
     if (ok) {
       for (const std::string& w : report.theta_std_warnings) warnings.push_back(log_path + ": " + w);
@@ -1458,7 +1473,7 @@ PYBIND11_MODULE(_cradle, m) {
         "Estimates one log file into a state file, as `cradle estimate --model MODEL --log LOG "
         "--out OUT --mode MODE [--window N]` does: the same bytes, written atomically (a "
         "failure leaves no file and raises ValueError with the tool's message). Returns the "
-        "warnings the tool would print (a list of str). Releases the GIL while it runs. options (an EstimatorOptions or a dict of estimator: keys) replaces the model file's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error.");
+        "warnings the tool would print (a list of str). Releases the GIL while it runs. options (an EstimatorOptions or a dict of estimator: keys) replaces the model file's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error. A model of N links on M arms ('contacts:') reads the log's M theta columns and writes its layout's state file, as the tool does.");
 
   m.def("estimate", &Estimate, py::arg("model"), py::arg("t"), py::arg("theta1"),
         py::arg("theta2"), py::kw_only(), py::arg("mode") = "batch",

@@ -195,8 +195,19 @@ class EstimateTest(unittest.TestCase):
             cradle.estimate(model, sample_log["t"], sample_log["theta1"], sample_log["theta2"],
                             mode="direct", forces=True)
         with tempfile.TemporaryDirectory() as out_dir:
-            results = cradle.estimate_files([LOG], person, out_dir, mode="batch")
-            self.assertRegex(results[LOG], refusal)
+            # estimate_file(s): the tool's file for the person; a log
+            # without the third arm's column refused for three arms, no file.
+            out = os.path.join(out_dir, "person.csv")
+            cradle.estimate_file(person, LOG, out, mode="batch")
+            tool = tool_estimate(person, LOG, "batch")
+            est = read_csv(out)
+            self.assertEqual(list(est), list(tool))
+            for column in tool:
+                self.assertTrue(same(est[column], tool[column]), column)
+            os.remove(out)
+            arms = os.path.join(DATA, "three_arms.yaml")
+            results = cradle.estimate_files([LOG], arms, out_dir, mode="batch")
+            self.assertRegex(results[LOG], re.escape(LOG) + ": missing required column 'theta3'")
             self.assertEqual(os.listdir(out_dir), [])
 
     def test_moving_arms_equal_tool(self):

@@ -104,7 +104,7 @@ def write_state(path: str, estimate: Mapping[str, npt.ArrayLike]) -> None:
 def estimate_file(model: str, log: str, out: str, *, mode: _Mode = "batch",
                   window: Optional[int] = None,
                   options: Optional[_Options] = None) -> List[str]:
-    """Estimates one log file into a state file, as `cradle estimate --model MODEL --log LOG --out OUT --mode MODE [--window N]` does: the same bytes, written atomically (a failure leaves no file and raises ValueError with the tool's message). Returns the warnings the tool would print (a list of str). Releases the GIL while it runs. options (an EstimatorOptions or a dict of estimator: keys) replaces the model file's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error."""
+    """Estimates one log file into a state file, as `cradle estimate --model MODEL --log LOG --out OUT --mode MODE [--window N]` does: the same bytes, written atomically (a failure leaves no file and raises ValueError with the tool's message). Returns the warnings the tool would print (a list of str). Releases the GIL while it runs. options (an EstimatorOptions or a dict of estimator: keys) replaces the model file's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error. A model of N links on M arms ('contacts:') reads the log's M theta columns and writes its layout's state file, as the tool does."""
 
 def estimate(model: Model, t: npt.ArrayLike, theta1: npt.ArrayLike, theta2: npt.ArrayLike, *,
              mode: _Mode = "batch", window: Optional[int] = None,
