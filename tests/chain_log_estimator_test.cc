@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "chain_scenario_util.h"
+#include "cradle/chain_window_estimator.h"
 #include "cradle/log_estimator.h"
 #include "cradle/simulator.h"
 #include "gtest/gtest.h"
@@ -176,6 +177,50 @@ TEST(ChainLogEstimator, OnlineStreamAndRefusals) {
   EXPECT_NE(error.find("contact 1 with side +1 and contact 2 with side -1"), std::string::npos)
       << error;
   EXPECT_TRUE(refused.t.empty());
+}
+
+// The online API: one Update and one CalculateEstimate per log row give
+// EstimateChainOnlineStream's rows bit for bit; a row the contacted part's
+// estimator refuses (time that does not increase) changes nothing.
+TEST(ChainWindowEstimator, RowByRowItIsTheOnlineStream) {
+  const Scenario scenario = ChainScenarioWithNoise("person.yaml", testing::kBundledChainNoise);
+  const TactileLog log = ChainLogOf(SimulatedChain(scenario, 11));
+  ChainStateTrajectory online;
+  LogEstimationReport report;
+  std::string error;
+  ASSERT_TRUE(EstimateChainLog(scenario.model, log, EstimationMode::kOnline, EstimatorOptions(),
+                               &online, &report, &error))
+      << error;
+  std::unique_ptr<ChainWindowEstimator> estimator;
+  ASSERT_TRUE(ChainWindowEstimator::Create(scenario.model, EstimatorOptions(), &estimator, &error))
+      << error;
+  ChainStateRow row;
+  EXPECT_FALSE(estimator->CalculateEstimate(&row, &error));
+  EXPECT_NE(error.find("no sample has been accepted"), std::string::npos) << error;
+  EXPECT_EQ(estimator->layout().Header(true, true), online.layout.Header(true, true));
+  for (std::size_t k = 0; k < log.samples.size(); ++k) {
+    ASSERT_TRUE(estimator->Update(log.samples[k], &error)) << k << ": " << error;
+    ASSERT_TRUE(estimator->CalculateEstimate(&row, &error)) << k << ": " << error;
+    ASSERT_EQ(row.t, online.t[k]);
+    ASSERT_EQ(row.value, online.value[k]) << k;
+    ASSERT_EQ(row.std, online.std[k]) << k;
+    ASSERT_EQ(row.flags, online.flags[k]) << k;
+    if (k == 100) {
+      // A repeated time is refused and the next row is as before.
+      TactileSample again = log.samples[k];
+      EXPECT_FALSE(estimator->Update(again, &error));
+    }
+  }
+  EXPECT_EQ(estimator->contacted_part().summary().readings[0] > 0, true);
+  // A layout whose contacted part is not the paper's object is refused as
+  // EstimateChainLog refuses it, naming the model's line.
+  Model three_arms;
+  ASSERT_TRUE(LoadModel(testing::DataPath("three_arms.yaml"), &three_arms, &error)) << error;
+  std::unique_ptr<ChainWindowEstimator> refused;
+  EXPECT_FALSE(ChainWindowEstimator::Create(three_arms, EstimatorOptions(), &refused, &error));
+  EXPECT_EQ(error.rfind(testing::DataPath("three_arms.yaml") + ":10: objects of 3 links", 0), 0u)
+      << error;
+  EXPECT_EQ(refused, nullptr);
 }
 
 }  // namespace

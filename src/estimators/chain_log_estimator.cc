@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "ceres/jet.h"
+#include "cradle/chain_window_estimator.h"
 #include "cradle/log_estimator.h"
 #include "model/chain_geometry.h"
 #include "model/chain_statics.h"
@@ -257,5 +258,68 @@ bool EstimateChainOnlineStream(const Model& model, const EstimatorOptions& optio
   };
   return EstimateOnlineStream(pair, options, next, row_sink, report, error, observer);
 }
+
+class ChainWindowEstimator::Impl {
+ public:
+  Impl(const Model& chain_model, const Model& pair, const StateLayout& chain_layout,
+       const EstimatorOptions& options)
+      : model(chain_model), layout(chain_layout), columns(model, layout), estimator(pair, options) {}
+
+  Model model;
+  StateLayout layout;
+  ChainColumns columns;
+  WindowEstimator estimator;
+  std::vector<double> start;  // the previous row's hanging angles
+};
+
+ChainWindowEstimator::ChainWindowEstimator() = default;
+ChainWindowEstimator::~ChainWindowEstimator() = default;
+
+bool ChainWindowEstimator::Create(const Model& model, const EstimatorOptions& options,
+                                  std::unique_ptr<ChainWindowEstimator>* estimator,
+                                  std::string* error) {
+  Model pair;
+  StateLayout layout;
+  if (!Prepare(model, &pair, &layout, error)) return false;
+  std::string problem;
+  if (!options.IsValid(&problem)) {
+    *error = "invalid settings: " + problem;
+    return false;
+  }
+  std::unique_ptr<ChainWindowEstimator> out(new ChainWindowEstimator());
+  out->impl_ = std::make_unique<Impl>(model, pair, layout, options);
+  *estimator = std::move(out);
+  return true;
+}
+
+bool ChainWindowEstimator::Update(const TactileSample& sample, std::string* error) {
+  return impl_->estimator.Update(sample, error);
+}
+
+bool ChainWindowEstimator::CalculateEstimate(ChainStateRow* row, std::string* error) {
+  SampleEstimate newest;
+  if (!impl_->estimator.CalculateEstimate(&newest)) {
+    *error = "no estimate yet: no sample has been accepted";
+    return false;
+  }
+  Eigen::Vector4d q;
+  Eigen::Matrix4d block;
+  ChainColumns::Configuration(newest.state, newest.covariance, &q, &block);
+  std::vector<double> values(static_cast<std::size_t>(impl_->columns.count()));
+  std::vector<double> stds(values.size());
+  std::vector<double> start = impl_->start;
+  std::string problem;
+  if (!impl_->columns.Compute(q, block, &start, values.data(), stds.data(), &problem)) {
+    *error = "t = " + std::to_string(newest.t) + " s: " + problem;
+    return false;
+  }
+  impl_->start = std::move(start);
+  ChainRowOf(newest.row, impl_->columns, values.data(), stds.data(), impl_->layout.columns(), row);
+  return true;
+}
+
+const StateLayout& ChainWindowEstimator::layout() const { return impl_->layout; }
+
+const WindowEstimator& ChainWindowEstimator::contacted_part() const { return impl_->estimator; }
 
 }  // namespace cradle
