@@ -62,6 +62,7 @@ double Demand(const Eigen::VectorXd& z, int contacts) {
 // space's coordinates, zoomed ten times around its best point.
 double BruteForce(const EquilibriumFamily& family, int contacts) {
   const int p = static_cast<int>(family.null.cols());
+  EXPECT_LE(p, 2) << "the search covers one or two dimensions";
   Eigen::VectorXd centre = Eigen::VectorXd::Zero(p);
   double half = 10.0 * std::max(1.0, family.z0.lpNorm<Eigen::Infinity>());
   double best = Demand(family.z0, contacts);
@@ -155,16 +156,21 @@ TEST(LeastFriction, ThreeArmsMatchABruteForceSearchOverTheFamily) {
         family.null.topRows(6).colPivHouseholderQr().solve(forces - family.z0.head(6));
     EXPECT_LT((family.z0.head(6) + family.null.topRows(6) * s - forces).norm(), 1e-6);
     for (int k = 0; k < 3; ++k) EXPECT_GE(least.normal_n[k], 0.0) << row;
-    EXPECT_NEAR(Demand(family.z0 + family.null * s, 3), least.coefficient, 1e-9) << row;
+    // Its demand is the coefficient to the solver's feasibility tolerance
+    // (1e-9 of the largest force) over the smallest normal force.
+    EXPECT_NEAR(Demand(family.z0 + family.null * s, 3), least.coefficient, 1e-7) << row;
     ++checked;
   }
   EXPECT_EQ(checked, 11);
 }
 
 // Two links with a third contact on one of them: indeterminate by two,
-// against the brute-force search in two dimensions. The configuration is
-// built by hand: arms placed beneath the links.
-TEST(LeastFriction, AThirdContactOnOneLinkIsIndeterminateByTwo) {
+// against the brute-force search in two dimensions, over a grid of
+// configurations (the link angles 30-70 deg up and down; at 60 / -60 the
+// least-friction distribution unloads a contact, which a first version
+// took for one that would pull). Each configuration is built by hand: arms
+// placed beneath the links.
+double ThirdContactLeastFriction(double up_deg, double down_deg, double* brute) {
   Model model;
   ModelChain& chain = model.chain;
   chain.link_lengths = {0.6, 0.6};
@@ -173,12 +179,10 @@ TEST(LeastFriction, AThirdContactOnOneLinkIsIndeterminateByTwo) {
   chain.joint_stiffness = {0.0};
   chain.joint_rest_angle = {0.0};
   model.has_object = true;
-  // Link 1 rising to the right at 40 deg from its free end, link 2 falling
-  // to the right at 35 deg from the joint (a V on its head: both on top of
-  // their arms).
+  // Link 1 rising to the joint, link 2 falling from it (a V on its head).
   ChainConfiguration<double> c;
   const double pi = 3.14159265358979323846;
-  c.link_angles = {40.0 * pi / 180.0, -35.0 * pi / 180.0};
+  c.link_angles = {up_deg * pi / 180.0, down_deg * pi / 180.0};
   c.joints = {Eigen::Vector2d(0.0, 0.0)};
   // Contacts 1 and 2 on link 1, 3 on link 2, the sides that put each arm
   // beneath its link (eq. 3: the normal n(theta) points up); each arm's
@@ -205,20 +209,34 @@ TEST(LeastFriction, AThirdContactOnOneLinkIsIndeterminateByTwo) {
     const Eigen::Vector2d proximal =
         link == 0 ? Eigen::Vector2d(c.joints[0] - chain.link_lengths[0] * e) : c.joints[0];
     const Eigen::Vector2d point = proximal + along[k] * e;
-    geometry.contacts[k].centre_m = point - radius * Eigen::Vector2d(std::cos(theta[k]), std::sin(theta[k]));
+    geometry.contacts[k].centre_m =
+        point - radius * Eigen::Vector2d(std::cos(theta[k]), std::sin(theta[k]));
+    EXPECT_GT(std::sin(theta[k]), 0.0) << k;  // the arm lies below its link
   }
-  // The arms lie below the links: each normal points up.
-  for (int k = 0; k < 3; ++k) ASSERT_GT(std::sin(theta[k]), 0.0) << k;
   EquilibriumFamily family;
   LeastFriction least;
   std::string problem;
-  ASSERT_TRUE(internal::EquilibriumFamilyAt(model, geometry, theta, c, &family, &problem))
+  EXPECT_TRUE(internal::EquilibriumFamilyAt(model, geometry, theta, c, &family, &problem))
       << problem;
-  ASSERT_TRUE(internal::SolveLeastFriction(family, 3, &least, &problem)) << problem;
+  EXPECT_TRUE(internal::SolveLeastFriction(family, 3, &least, &problem)) << problem;
   EXPECT_EQ(least.indeterminacy, 2);
-  const double brute = BruteForce(family, 3);
-  ASSERT_TRUE(std::isfinite(brute));
-  EXPECT_NEAR(least.coefficient, brute, 1e-6 * std::max(1.0, brute));
+  for (int k = 0; k < 3; ++k) EXPECT_GE(least.normal_n[k], 0.0) << k;
+  *brute = BruteForce(family, 3);
+  return least.coefficient;
+}
+
+TEST(LeastFriction, AThirdContactOnOneLinkIsIndeterminateByTwo) {
+  int configurations = 0;
+  for (double up : {30.0, 40.0, 50.0, 60.0, 70.0}) {
+    for (double down : {-30.0, -40.0, -50.0, -60.0, -70.0}) {
+      double brute = 0.0;
+      const double mu = ThirdContactLeastFriction(up, down, &brute);
+      ASSERT_TRUE(std::isfinite(brute)) << up << " " << down;
+      EXPECT_NEAR(mu, brute, 1e-6 * std::max(1.0, brute)) << up << " " << down;
+      ++configurations;
+    }
+  }
+  EXPECT_EQ(configurations, 25);
 }
 
 }  // namespace

@@ -53,11 +53,14 @@ CRADLE_TOOLS_EXPORT bool IsChainStateFile(const std::string& path);
 // phi. Rows are
 // matched as Evaluate's; a truth column the estimate lacks is an error
 // naming it, as is a cell that is not a number (file, line, column).
-// `duration_s` (optional): the span of time the truth covers.
+// `duration_s` (optional): the span of time the truth covers. With
+// `infinite_allowed` (force files of M arms: an infinite demand), `inf`
+// cells read as such and score as not finite; otherwise they are errors.
 CRADLE_TOOLS_EXPORT bool EvaluateChainStateFiles(const std::string& truth_path,
                                                  const std::string& estimate_path,
                                                  EvaluationReport* report, std::string* error,
-                                                 double* duration_s = nullptr);
+                                                 double* duration_s = nullptr,
+                                                 bool infinite_allowed = false);
 
 // --- Contact forces (force files: force_file.h) ------------------------------
 

@@ -88,11 +88,14 @@ CRADLE_EXPORT bool ChainForcesApply(const Model& model, std::string* why);
 // with its first-order std from the reading noise; flags: kSingular (no forces:
 // the closures' lengths or the hanging links' statics cannot be solved, or
 // no forces hold the configuration), kChainCannotRest (no distribution has
-// every N_k >= 0: mu_least inf), kChainIndeterminate.
+// every N_k >= 0: mu_least inf), kContactOffLink (a contact past an end of
+// its link, l_k outside [0, a]: the link taken as extended),
+// kChainIndeterminate.
 struct ChainForceFlag {
   enum : std::uint32_t {
     kChainCannotRest = 1u << 0,
     kSingular = ContactForceFlag::kSingular,
+    kContactOffLink = ContactForceFlag::kContactOffLink,
     kChainIndeterminate = 1u << 7,
   };
 };

@@ -705,7 +705,8 @@ bool EvaluateForcesAndEvents(const EvaluateArgs& args,
   if (!args.forces.empty() && HeaderHas(args.forces_truth, "mu_least")) {
     // An object on M arms' force files: every column by name.
     cradle::EvaluationReport forces_report;
-    if (!cradle::EvaluateChainStateFiles(args.forces_truth, args.forces, &forces_report, &error)) {
+    if (!cradle::EvaluateChainStateFiles(args.forces_truth, args.forces, &forces_report, &error,
+                                         nullptr, /*infinite_allowed=*/true)) {
       *code = Fail(error);
       return false;
     }

@@ -178,9 +178,10 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 bool LeastFrictionAt(const Model& model, const internal::ChainGeometry& geometry,
                      const StateLayout& layout, const std::vector<double>& theta,
                      std::vector<double>* start, internal::LeastFriction* least,
-                     std::string* problem) {
+                     std::string* problem, std::vector<double>* lengths = nullptr) {
   const int m = geometry.contact_count();
   std::vector<double> l(m);
+  if (lengths != nullptr) lengths->clear();
   if (!internal::SolveContactLengths(geometry, theta.data(), model.min_abs_sin, l.data(),
                                      problem) ||
       !internal::HangingAngles(model, geometry, layout, theta, l, start, problem)) {
@@ -190,6 +191,7 @@ bool LeastFrictionAt(const Model& model, const internal::ChainGeometry& geometry
   configuration.link_angles = internal::LinkAngles(geometry, theta.data(), start->data());
   configuration.joints = internal::JointsFromState(geometry, theta.data(), l.data(), start->data());
   internal::EquilibriumFamily family;
+  if (lengths != nullptr) *lengths = l;
   return internal::EquilibriumFamilyAt(model, geometry, theta, configuration, &family, problem) &&
          internal::SolveLeastFriction(family, m, least, problem);
 }
@@ -216,16 +218,21 @@ ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
     return row;
   }
   const internal::ChainGeometry geometry = internal::ChainGeometryOfModel(model);
-  std::vector<double> start;
+  std::vector<double> start, l;
   internal::LeastFriction least;
-  if (!LeastFrictionAt(model, geometry, layout, theta, &start, &least, &problem)) return row;
+  if (!LeastFrictionAt(model, geometry, layout, theta, &start, &least, &problem, &l)) return row;
   const std::vector<double> solved_hanging = start;
   const auto demand = [](const internal::LeastFriction& f, int k) {
-    return f.normal_n[k] > 0.0 ? std::abs(f.friction_n[k]) / f.normal_n[k]
-                               : std::numeric_limits<double>::infinity();
+    return internal::ContactDemand(f, k);
   };
   row.flags = least.indeterminacy > 0 ? ChainForceFlag::kChainIndeterminate : 0u;
   if (!std::isfinite(least.coefficient)) row.flags |= ChainForceFlag::kChainCannotRest;
+  // A contact off its link: the link taken as extended past its end.
+  for (int k = 0; k < m; ++k) {
+    if (l[k] < 0.0 || l[k] > geometry.link_lengths_m[geometry.contacts[k].link]) {
+      row.flags |= ChainForceFlag::kContactOffLink;
+    }
+  }
   for (int k = 0; k < m; ++k) {
     row.normal_n[k] = least.normal_n[k];
     row.friction_n[k] = least.friction_n[k];

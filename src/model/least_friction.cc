@@ -38,7 +38,7 @@ bool Feasible(const Eigen::MatrixXd& c, const Eigen::VectorXd& d, double box, do
   const int rows = static_cast<int>(all.rows());
   std::vector<int> pick(p);
   for (int i = 0; i < p; ++i) pick[i] = i;
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(p);
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(p), first;
   int found = 0;
   while (true) {
     Eigen::MatrixXd m(p, p);
@@ -55,8 +55,13 @@ bool Feasible(const Eigen::MatrixXd& c, const Eigen::VectorXd& d, double box, do
           *point = s;
           return true;
         }
-        sum += s;
-        ++found;
+        if (first.size() == 0) first = s;
+        // A vertex on the box belongs to no distribution (the face runs on
+        // without bound): left out of the middle.
+        if (s.lpNorm<Eigen::Infinity>() < 0.5 * box) {
+          sum += s;
+          ++found;
+        }
       }
     }
     // The next p-subset in lexicographic order.
@@ -64,7 +69,8 @@ bool Feasible(const Eigen::MatrixXd& c, const Eigen::VectorXd& d, double box, do
     while (i >= 0 && pick[i] == rows - p + i) --i;
     if (i < 0) {
       if (found > 0) *point = sum / found;
-      return found > 0;
+      if (found == 0 && first.size() > 0) *point = first;
+      return first.size() > 0;
     }
     ++pick[i];
     for (int j = i + 1; j < p; ++j) pick[j] = pick[j - 1] + 1;
@@ -72,6 +78,12 @@ bool Feasible(const Eigen::MatrixXd& c, const Eigen::VectorXd& d, double box, do
 }
 
 }  // namespace
+
+double ContactDemand(const LeastFriction& forces, int k) {
+  const double normal = forces.normal_n[k], friction = forces.friction_n[k];
+  if (normal > 0.0) return std::abs(friction) / normal;
+  return normal == 0.0 && friction == 0.0 ? 0.0 : std::numeric_limits<double>::infinity();
+}
 
 bool EquilibriumFamilyAt(const Model& model, const ChainGeometry& geometry,
                          const std::vector<double>& theta,
@@ -124,15 +136,15 @@ bool EquilibriumFamilyAt(const Model& model, const ChainGeometry& geometry,
     add(contact.link, point, Normal(theta[k]), 2 * k, 1.0);
     add(contact.link, point, ContactDirection(contact, theta[k]), 2 * k + 1, 1.0);
   }
-  const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(a);
+  // One SVD, one rank, for the least-norm solution and the null space (the
+  // right singular vectors past the rank).
+  constexpr double kRankThreshold = 1e-10;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  svd.setThreshold(kRankThreshold);
   EquilibriumFamily out;
-  out.z0 = cod.solve(b);
+  out.z0 = svd.solve(b);
   out.residual = (a * out.z0 - b).lpNorm<Eigen::Infinity>();
-  // The null space from the SVD: the right singular vectors past the rank.
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
-  const Eigen::VectorXd& sv = svd.singularValues();
-  int rank = 0;
-  for (Eigen::Index i = 0; i < sv.size(); ++i) rank += sv(i) > 1e-10 * sv(0) ? 1 : 0;
+  const int rank = static_cast<int>(svd.rank());
   out.null = svd.matrixV().rightCols(unknowns - rank);
   out.a = std::move(a);
   out.b = std::move(b);
@@ -153,20 +165,23 @@ bool SolveLeastFriction(const EquilibriumFamily& family, int contacts, LeastFric
   result.normal_n.assign(contacts, 0.0);
   result.friction_n.assign(contacts, 0.0);
   const double scale = std::max(1.0, family.z0.lpNorm<Eigen::Infinity>());
+  // Vertices on the box's faces are 1e3 times the forces: the tolerance
+  // covers their rounding.
+  const double box = 1e3 * scale, tol = 1e-9 * scale;
+  // A contact the distribution unloads (N_k and F_k within the tolerance of
+  // 0, as a vertex of the polytope gives it) is taken as unloaded, not as
+  // one that would pull.
   const auto distribution = [&](const Eigen::VectorXd& s) {
     const Eigen::VectorXd z = p > 0 ? Eigen::VectorXd(family.z0 + family.null * s) : family.z0;
     for (int k = 0; k < contacts; ++k) {
-      result.normal_n[k] = z(2 * k);
-      result.friction_n[k] = z(2 * k + 1);
+      const bool unloaded = p > 0 && std::abs(z(2 * k)) <= tol && std::abs(z(2 * k + 1)) <= tol;
+      result.normal_n[k] = unloaded ? 0.0 : z(2 * k);
+      result.friction_n[k] = unloaded ? 0.0 : z(2 * k + 1);
     }
   };
   const auto demand = [&]() {
     double mu = 0.0;
-    for (int k = 0; k < contacts; ++k) {
-      mu = std::max(mu, result.normal_n[k] > 0.0
-                            ? std::abs(result.friction_n[k]) / result.normal_n[k]
-                            : std::numeric_limits<double>::infinity());
-    }
+    for (int k = 0; k < contacts; ++k) mu = std::max(mu, ContactDemand(result, k));
     return mu;
   };
   if (p == 0) {
@@ -175,24 +190,26 @@ bool SolveLeastFriction(const EquilibriumFamily& family, int contacts, LeastFric
     *out = result;
     return true;
   }
-  // Rows of the feasibility problem at mu: c(mu) s <= d(mu).
+  // Rows of the feasibility problem at mu: c(mu) s <= d(mu). For mu > 0
+  // the two friction rows imply N_k >= 0 (their sum is -2 mu N_k <= 0):
+  // the N_k rows only at mu = 0 (fewer rows, fewer vertices to try).
   const auto rows = [&](double mu, Eigen::MatrixXd* c, Eigen::VectorXd* d) {
-    c->resize(3 * contacts, p);
-    d->resize(3 * contacts);
+    const int per = mu > 0.0 ? 2 : 3;
+    c->resize(per * contacts, p);
+    d->resize(per * contacts);
     for (int k = 0; k < contacts; ++k) {
       const Eigen::RowVectorXd vn = family.null.row(2 * k), vf = family.null.row(2 * k + 1);
       const double n0 = family.z0(2 * k), f0 = family.z0(2 * k + 1);
-      c->row(3 * k) = vf - mu * vn;
-      (*d)(3 * k) = -(f0 - mu * n0);
-      c->row(3 * k + 1) = -vf - mu * vn;
-      (*d)(3 * k + 1) = -(-f0 - mu * n0);
-      c->row(3 * k + 2) = -vn;
-      (*d)(3 * k + 2) = n0;
+      c->row(per * k) = vf - mu * vn;
+      (*d)(per * k) = -(f0 - mu * n0);
+      c->row(per * k + 1) = -vf - mu * vn;
+      (*d)(per * k + 1) = -(-f0 - mu * n0);
+      if (per == 3) {
+        c->row(per * k + 2) = -vn;
+        (*d)(per * k + 2) = n0;
+      }
     }
   };
-  // Vertices on the box's faces are 1e3 times the forces: the tolerance
-  // covers their rounding.
-  const double box = 1e3 * scale, tol = 1e-9 * scale;
   Eigen::MatrixXd c;
   Eigen::VectorXd d, s;
   double high = 1e6;
@@ -228,8 +245,11 @@ bool SolveLeastFriction(const EquilibriumFamily& family, int contacts, LeastFric
   rows(high, &c, &d);
   if (Feasible(c, d, box, tol, &s, /*middle=*/true)) best = s;
   distribution(best);
-  result.coefficient = demand();
+  // The coefficient the bisection certified (the distribution's own demand
+  // can exceed it by the feasibility tolerance over a small N).
+  result.coefficient = high;
   (void)problem;
+  (void)demand;
   *out = result;
   return true;
 }

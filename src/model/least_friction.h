@@ -61,9 +61,14 @@ struct LeastFriction {
   std::vector<double> normal_n, friction_n;  // per contact, at that distribution
 };
 
-// mu_req of `family` (M contacts) to a relative 1e-12.
+// mu_req of `family` (M contacts), to the feasibility tolerance (1e-9 of
+// the largest force) over the smallest normal force.
 bool SolveLeastFriction(const EquilibriumFamily& family, int contacts, LeastFriction* out,
                         std::string* problem);
+
+// |F_k| / N_k of a distribution: 0 for a contact it unloads (N_k = F_k =
+// 0), +infinity for one that would pull.
+double ContactDemand(const LeastFriction& forces, int k);
 
 }  // namespace internal
 }  // namespace cradle

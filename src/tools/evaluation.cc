@@ -209,7 +209,8 @@ struct NamedColumns {
   }
 };
 
-bool ReadNamedColumns(const std::string& path, NamedColumns* out, std::string* error) {
+bool ReadNamedColumns(const std::string& path, bool infinite_allowed, NamedColumns* out,
+                      std::string* error) {
   internal::CsvTable table;
   if (!internal::ReadCsv(path, &table, error)) return false;
   if (table.ColumnIndex("t") != 0) {
@@ -229,7 +230,7 @@ bool ReadNamedColumns(const std::string& path, NamedColumns* out, std::string* e
       std::string problem;
       // A force file's infinite demand (a contact that would open) reads as
       // such, and is scored as not finite.
-      if (col > 0 && (row.cells[col] == "inf" || row.cells[col] == "-inf")) {
+      if (infinite_allowed && col > 0 && (row.cells[col] == "inf" || row.cells[col] == "-inf")) {
         values[col] = (row.cells[col][0] == '-' ? -1.0 : 1.0) *
                       std::numeric_limits<double>::infinity();
         continue;
@@ -277,10 +278,11 @@ bool IsChainStateFile(const std::string& path) {
 }
 
 bool EvaluateChainStateFiles(const std::string& truth_path, const std::string& estimate_path,
-                             EvaluationReport* report, std::string* error, double* duration_s) {
+                             EvaluationReport* report, std::string* error, double* duration_s,
+                             bool infinite_allowed) {
   NamedColumns truth, estimate;
-  if (!ReadNamedColumns(truth_path, &truth, error) ||
-      !ReadNamedColumns(estimate_path, &estimate, error)) {
+  if (!ReadNamedColumns(truth_path, infinite_allowed, &truth, error) ||
+      !ReadNamedColumns(estimate_path, infinite_allowed, &estimate, error)) {
     return false;
   }
   if (!RowsMatch(truth.rows.size(), estimate.rows.size(),
