@@ -701,6 +701,19 @@ py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::han
 
 py::list EpisodesToList(const std::vector<cradle::SlipEpisode>& episodes);
 
+// simulate(..., forces=True)'s true forces: t and the force columns.
+py::object TrueForcesColumns(const std::vector<cradle::ForceRow>& rows,
+                             bool has_slip_probability) {
+  py::dict columns;
+  py::array_t<double> t = ColumnArray(rows.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    t.mutable_at(static_cast<py::ssize_t>(k)) = rows[k].t_s;
+  }
+  columns["t"] = t;
+  AddForceColumns(rows, has_slip_probability, &columns);
+  return AsColumns(columns);
+}
+
 // simulate() for an object of N links on M arms: its truth in its layout's
 // columns and its log; with forces, on two arms, the true forces and
 // episodes as `cradle simulate --forces-truth --events-truth`.
@@ -712,6 +725,12 @@ py::tuple SimulateChain(const std::string& path, const cradle::Scenario& scenari
   std::string error;
   if (!cradle::CanWriteChainGroundTruth(model, extra, &error)) {
     Fail(path + ": forces=True: " + error.substr(0, error.find(" (nothing was written)")));
+  }
+  // The force file of M arms (layouts other than the person's) has other
+  // columns than the dict forces=True returns.
+  if (forces && !cradle::ChainForcesApply(model, &error)) {
+    Fail(path + ": forces=True: " + error + "; `cradle simulate --forces-truth` writes its "
+         "force file of M arms");
   }
   cradle::ChainSimulationResult result;
   bool ok;
@@ -742,14 +761,7 @@ py::tuple SimulateChain(const std::string& path, const cradle::Scenario& scenari
   py::object truth_columns = AsColumns(ChainTrajectoryToDict(truth));
   py::object log_columns = AsColumns(LogToDict(log));
   if (!forces) return py::make_tuple(truth_columns, log_columns);
-  py::dict true_forces;
-  py::array_t<double> t = ColumnArray(force_rows.size());
-  for (std::size_t k = 0; k < force_rows.size(); ++k) {
-    t.mutable_at(static_cast<py::ssize_t>(k)) = force_rows[k].t_s;
-  }
-  true_forces["t"] = t;
-  AddForceColumns(force_rows, false, &true_forces);
-  return py::make_tuple(truth_columns, log_columns, AsColumns(true_forces),
+  return py::make_tuple(truth_columns, log_columns, TrueForcesColumns(force_rows, false),
                         EpisodesToList(episodes));
 }
 
@@ -1575,15 +1587,10 @@ PYBIND11_MODULE(_cradle, m) {
         py::object truth = AsColumns(TrajectoryToDict(result.truth));
         py::object log = AsColumns(LogToDict(result.log));
         if (!forces) return py::make_tuple(truth, log);
-        py::dict true_forces;
-        py::array_t<double> t = ColumnArray(force_rows.size());
-        for (std::size_t k = 0; k < force_rows.size(); ++k) {
-          t.mutable_at(static_cast<py::ssize_t>(k)) = force_rows[k].t_s;
-        }
-        true_forces["t"] = t;
-        AddForceColumns(force_rows, cradle::ForceFileHasSlipProbability(scenario.model),
-                        &true_forces);
-        return py::make_tuple(truth, log, AsColumns(true_forces), EpisodesToList(episodes));
+        return py::make_tuple(
+            truth, log,
+            TrueForcesColumns(force_rows, cradle::ForceFileHasSlipProbability(scenario.model)),
+            EpisodesToList(episodes));
       },
       py::arg("scenario"), py::arg("seed") = py::none(), py::kw_only(),
       py::arg("forces") = false,

@@ -6,6 +6,24 @@
 #include "util/atomic_file.h"
 
 namespace cradle {
+namespace {
+
+// A truth row's state (what libcradle's internal StateOfRow gives, which
+// the tools library cannot reach). theta'' is not in the state file: 0, as
+// under the constant-velocity prior (it enters only the inertial-ratio
+// flag).
+StateVector TruthState(const StateRow& row) {
+  StateVector x = StateVector::Zero();
+  const auto& v = row.value;
+  x.segment<2>(StateIndex::kTheta) << v[StateColumn::kTheta1], v[StateColumn::kTheta2];
+  x.segment<2>(StateIndex::kThetaDot) << v[StateColumn::kTheta1Dot], v[StateColumn::kTheta2Dot];
+  x.segment<2>(StateIndex::kL) << v[StateColumn::kL1], v[StateColumn::kL2];
+  x.segment<2>(StateIndex::kLDot) << v[StateColumn::kL1Dot], v[StateColumn::kL2Dot];
+  x.segment<2>(StateIndex::kSlip) << v[StateColumn::kD1], v[StateColumn::kD2];
+  return x;
+}
+
+}  // namespace
 
 std::vector<ForceRow> TrueForceRows(const Model& model, const StateTrajectory& truth) {
   // The true forces are known exactly: no state error, no mass tolerance.
@@ -14,17 +32,8 @@ std::vector<ForceRow> TrueForceRows(const Model& model, const StateTrajectory& t
   exact.object.centers_of_mass_std_m.setZero();
   std::vector<ForceRow> rows;
   rows.reserve(truth.rows.size());
-  // theta'' is not in the state file: 0, as under the constant-velocity
-  // prior (it enters only the inertial-ratio flag).
-  StateVector x = StateVector::Zero();
   for (const StateRow& row : truth.rows) {
-    const auto& v = row.value;
-    x.segment<2>(StateIndex::kTheta) << v[StateColumn::kTheta1], v[StateColumn::kTheta2];
-    x.segment<2>(StateIndex::kThetaDot) << v[StateColumn::kTheta1Dot], v[StateColumn::kTheta2Dot];
-    x.segment<2>(StateIndex::kL) << v[StateColumn::kL1], v[StateColumn::kL2];
-    x.segment<2>(StateIndex::kLDot) << v[StateColumn::kL1Dot], v[StateColumn::kL2Dot];
-    x.segment<2>(StateIndex::kSlip) << v[StateColumn::kD1], v[StateColumn::kD2];
-    rows.push_back(ComputeForceRow(exact, row.t, x, StateMatrix::Zero()));
+    rows.push_back(ComputeForceRow(exact, row.t, TruthState(row), StateMatrix::Zero()));
   }
   return rows;
 }
@@ -105,15 +114,8 @@ bool CanWriteChainGroundTruth(const Model& model, const GroundTruthPaths& extra,
 std::vector<ForceRow> TrueChainForceRows(const Model& model, const ChainSimulationResult& result) {
   std::vector<ForceRow> rows;
   if (model.chain.contact_count() != 2) return rows;
-  StateVector x = StateVector::Zero();
   for (const StateRow& row : PairTruth(model, result).rows) {
-    const auto& v = row.value;
-    x.segment<2>(StateIndex::kTheta) << v[StateColumn::kTheta1], v[StateColumn::kTheta2];
-    x.segment<2>(StateIndex::kThetaDot) << v[StateColumn::kTheta1Dot], v[StateColumn::kTheta2Dot];
-    x.segment<2>(StateIndex::kL) << v[StateColumn::kL1], v[StateColumn::kL2];
-    x.segment<2>(StateIndex::kLDot) << v[StateColumn::kL1Dot], v[StateColumn::kL2Dot];
-    x.segment<2>(StateIndex::kSlip) << v[StateColumn::kD1], v[StateColumn::kD2];
-    rows.push_back(ComputeChainForceRow(model, row.t, x, StateMatrix::Zero()));
+    rows.push_back(ComputeChainForceRow(model, row.t, TruthState(row), StateMatrix::Zero()));
   }
   return rows;
 }
