@@ -3,6 +3,7 @@
 // and the blocks assembled from stored unary terms must be the same ones.
 #include "solver/chain_problem.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -255,6 +256,74 @@ TEST(ChainProblem, ANewPsdReachesTheNewestPairsOnly) {
   }
   EXPECT_EQ(problem.PairsChangedSince(version + 1), problem.sample(problem.size() - kReach).t);
   EXPECT_EQ(problem.PairsChangedSince(version), -std::numeric_limits<double>::infinity());
+}
+
+// A sensor's return after a gap (RestartAngle): the prior's cost, as a
+// function of the first sample's state, is the old one minimized over the
+// restarted angle's entries and both lengths and their rates, plus the
+// first sample's start prior on those (up to a constant), computed here by
+// the dense Schur complement.
+TEST(ChainProblem, ARestartedAngleKeepsThePriorOfTheRestOnly) {
+  Scenario scenario;
+  testing::SimulateBundled("sample.yaml", &scenario);
+  const EstimatorOptions options;
+  for (int j = 0; j < 2; ++j) {
+    ChainProblem problem(scenario.model, options);
+    BuildProblem(5, &problem);
+    const LinearPrior before = problem.prior();
+    ASSERT_TRUE(problem.RestartAngle(j));
+    const LinearPrior after = problem.prior();
+    const std::vector<int> dropped = {StateIndex::kTheta + j, StateIndex::kThetaDot + j,
+                                      StateIndex::kThetaDdot + j, StateIndex::kL,
+                                      StateIndex::kL + 1, StateIndex::kLDot, StateIndex::kLDot + 1};
+    const auto cost = [](const LinearPrior& p, const StateVector& x) {
+      const StateVector d = x - p.linearization_point;
+      return p.gradient.dot(d) + 0.5 * d.dot(p.information * d);
+    };
+    // The old cost minimized over the dropped entries, at x's kept ones.
+    const auto profiled = [&](const StateVector& x) {
+      Eigen::Matrix<double, 7, 7> h_dd;
+      Eigen::Matrix<double, 7, 1> g_d;
+      const StateVector d = x - before.linearization_point;
+      for (int a = 0; a < 7; ++a) {
+        g_d(a) = before.gradient(dropped[a]);
+        for (int e = 0; e < kStateSize; ++e) {
+          if (std::find(dropped.begin(), dropped.end(), e) == dropped.end()) {
+            g_d(a) += before.information(dropped[a], e) * d(e);
+          }
+        }
+        for (int b = 0; b < 7; ++b) h_dd(a, b) = before.information(dropped[a], dropped[b]);
+      }
+      const Eigen::Matrix<double, 7, 1> step = -h_dd.ldlt().solve(g_d);
+      StateVector y = x;
+      for (int a = 0; a < 7; ++a) y(dropped[a]) = before.linearization_point(dropped[a]) + step(a);
+      return cost(before, y);
+    };
+    const EstimatorOptions::Prior& start = options.prior;
+    const auto start_cost = [&](const StateVector& x) {
+      const auto term = [](double e, double sigma) { return 0.5 * e * e / (sigma * sigma); };
+      double c = term(x(StateIndex::kThetaDot + j), start.initial_rate_std);
+      if (problem.sample(0).motion_model[j] == MotionModel::kConstantAcceleration) {
+        c += term(x(StateIndex::kThetaDdot + j), start.initial_acceleration_std);
+      }
+      c += term(x(StateIndex::kTheta + j) - problem.sample(0).x(StateIndex::kTheta + j),
+                start.initial_angle_std);
+      for (int i = 0; i < 2; ++i) {
+        const double half = 0.5 * scenario.model.link_lengths(i);
+        c += term(x(StateIndex::kL + i) - half, half);
+        c += term(x(StateIndex::kLDot + i), start.initial_rate_std * 2.0 * half);
+      }
+      return c;
+    };
+    const StateVector x0 = problem.sample(0).x;
+    const double offset = cost(after, x0) - profiled(x0) - start_cost(x0);
+    for (int trial = 0; trial < 20; ++trial) {
+      const StateVector x = x0 + 0.05 * StateVector::Random();
+      const double expected = profiled(x) + start_cost(x) + offset;
+      EXPECT_NEAR(cost(after, x), expected, 1e-9 * (1.0 + std::abs(expected)))
+          << "angle " << j << ", trial " << trial;
+    }
+  }
 }
 
 TEST(ChainProblem, TheOldestSampleLeavesAndComesBack) {

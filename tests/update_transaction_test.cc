@@ -274,6 +274,11 @@ class FailedUpdateTest : public ::testing::TestWithParam<bool> {
     chain_->SetMotionPrior(other);
     ASSERT_FALSE(SameBits(marginal.information, chain_->prior().information))
         << "the case under test: the new model changes the marginalization prior";
+    // A sensor's return after a gap (WindowEstimator): every state and the
+    // marginalization prior move.
+    const StateVector oldest = chain_->Estimate(0);
+    chain_->RestartAngle(0, chain_->Estimate(chain_->size() - 1)(StateIndex::kTheta) + 0.3);
+    ASSERT_FALSE(SameBits(oldest, chain_->Estimate(0))) << "the case under test: the restart";
     AppendLikeTheWindow(scenario_.model, sim_.log, kFed, chain_.get());
     chain_->SetArmOffsetRate(chain_->size() - 2, Eigen::Vector2d(0.5, -0.5));
     own_->consider.SetSmoothing(other, Eigen::Vector2d(0.01, 0.01));

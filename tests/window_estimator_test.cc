@@ -402,6 +402,66 @@ TEST(WindowEstimator, AsynchronousAndMissingReadings) {
   EXPECT_GT(std_in_gap, 3.0 * std_before);
 }
 
+// A 4 s silence of sensor 1 in the rocking motion, 100 Hz, 1 deg: its angle
+// drifts by the extrapolation of its rate (up to 0.8 rad), on some seeds
+// until a length is held at its link end. Where the returning readings
+// were fitted to the window's extrapolated states, the rates jumped and
+// their std did not cover it (l_dot NEES over the next 0.5 s 8.6-18 on
+// seeds 1, 3, 5, 6); restarted from the reading the std covers the error.
+// The restart is reported at the return, and at no other update; a sensor
+// slower than the other (sample_async.yaml, 60 Hz beside 100 Hz) never
+// restarts.
+TEST(WindowEstimator, RatesAfterASensorGapAreCoveredByTheirStd) {
+  Scenario scenario;
+  testing::SimulateBundled("sample.yaml", &scenario);
+  scenario.duration = 10.0;
+  constexpr double kGapStart = 3.0, kGapEnd = 7.0, kAfter = 0.5;
+  double nees = 0.0;
+  int entries = 0;
+  for (unsigned long long seed = 1; seed <= 8; ++seed) {
+    SimulationResult sim;
+    std::string error;
+    ASSERT_TRUE(Simulate(scenario, seed, &sim, &error)) << error;
+    WindowEstimator estimator(scenario.model, EstimatorOptions());
+    int restarts = 0;
+    for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
+      TactileSample sample = sim.log.samples[k];
+      if (sample.t >= kGapStart && sample.t < kGapEnd) sample.theta1 = std::nan("");
+      ASSERT_TRUE(estimator.Update(sample, &error)) << error;
+      const bool first_back = sample.t >= kGapEnd && sim.log.samples[k - 1].t < kGapEnd;
+      EXPECT_EQ(estimator.summary().restarted[0], first_back) << "seed " << seed << ", t " << sample.t;
+      EXPECT_FALSE(estimator.summary().restarted[1]) << "seed " << seed << ", t " << sample.t;
+      restarts += estimator.summary().restarted[0];
+      if (first_back) {
+        EXPECT_NE(estimator.summary().BriefReport().find("theta1 restarted"), std::string::npos);
+      }
+      if (sample.t < kGapEnd || sample.t >= kGapEnd + kAfter) continue;
+      SampleEstimate estimate;
+      ASSERT_TRUE(estimator.CalculateEstimate(&estimate));
+      const StateRow& truth = sim.truth.rows[k];
+      for (int c : {StateColumn::kL1Dot, StateColumn::kL2Dot}) {
+        const double z = (estimate.row.value[c] - truth.value[c]) / estimate.row.std[c];
+        nees += z * z;
+        ++entries;
+      }
+    }
+    EXPECT_EQ(restarts, 1) << "seed " << seed;
+  }
+  nees /= entries;
+  std::printf("l_dot NEES over the 0.5 s after a 4 s gap, 8 seeds: %.2f\n", nees);
+  EXPECT_LE(nees, 1.5);
+
+  Scenario async;
+  const SimulationResult sim = testing::SimulateBundled("sample_async.yaml", &async);
+  WindowEstimator estimator(async.model, EstimatorOptions());
+  std::string error;
+  for (const TactileSample& sample : sim.log.samples) {
+    ASSERT_TRUE(estimator.Update(sample, &error)) << error;
+    ASSERT_FALSE(estimator.summary().restarted[0] || estimator.summary().restarted[1])
+        << "t " << sample.t;
+  }
+}
+
 TEST(WindowEstimator, RejectsOutOfOrderAndDuplicateTimesAndStaysUsable) {
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);

@@ -53,6 +53,10 @@ struct CRADLE_EXPORT SolveSummary : SolveResult {
   // allows (rows get StateFlag::kMotionPsdAtLimit).
   std::array<bool, 2> motion_psd_at_limit{};
   std::array<int, 2> readings{};  // readings accepted so far, per sensor (0: silent)
+  // The angle restarted from this update's reading: its sensor read again
+  // after a gap over which the motion prior alone lets the angle wander
+  // beyond huber_width reading stds (docs/design.md, "A sensor's return").
+  std::array<bool, 2> restarted{};
 
   std::string BriefReport() const;
 };

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "estimators/motion_prior_tuner.h"
@@ -33,6 +34,7 @@ std::string SolveSummary::BriefReport() const {
     const std::string sensor = j == 0 ? "theta1" : "theta2";
     if (readings[j] == 0) report += "; " + sensor + " has given no reading yet";
     if (motion_psd_at_limit[j]) report += "; q of " + sensor + " is at the edge of its search grid";
+    if (restarted[j]) report += "; " + sensor + " restarted from its reading after a gap";
   }
   return report;
 }
@@ -106,6 +108,7 @@ class WindowEstimator::Impl {
     };
     chain_.BeginUpdate(own_);
     RetunePrior();
+    RestartReturningAngles(sample);
     AppendSample(sample);
     internal::ChainSolveResult result;
     if (!SolveWindow(&result, error)) return unit_or(RollBack());
@@ -231,6 +234,40 @@ class WindowEstimator::Impl {
     chain_.SetMotionPrior(prior);
   }
 
+  // A sensor that reads again after a gap: a silence longer than the window
+  // and than kGapIntervals of its mean reading interval, over which the
+  // motion prior alone lets its angle wander more than huber_width reading
+  // stds (a reading of the truth would be taken for an outlier). Every
+  // estimate of that angle held is then an extrapolation, linearized at
+  // angles the reading contradicts (or held at a link end it drove the
+  // length to, with no variance), and the rate the window would fit to the
+  // jump is not the motion's. The angle restarts from the reading
+  // (Chain::RestartAngle), as at a track's start.
+  void RestartReturningAngles(const TactileSample& sample) {
+    if (chain_.size() == 0 || !chain_.has_prior()) return;
+    const std::array<double, 2> reading{sample.theta1, sample.theta2};
+    restarted_ = {false, false};
+    const MotionPrior& prior = chain_.motion_prior();
+    const Eigen::Vector2d intervals = own_.inputs.MeanReadingIntervals();
+    for (int j = 0; j < 2; ++j) {
+      if (std::isnan(reading[j]) || !(last_reading_t_[j] < chain_.sample(0).t)) continue;
+      const double silence = sample.t - last_reading_t_[j];
+      if (!(silence > kGapIntervals * intervals(j))) continue;
+      // The angle's variance after `silence` from a known state: q s^3 / 3
+      // (white-noise acceleration), q s^5 / 20 (white-noise jerk).
+      const double wander_variance =
+          prior.model[j] == MotionModel::kConstantAcceleration
+              ? prior.psd(j) * std::pow(silence, 5) / 20.0
+              : prior.psd(j) * std::pow(silence, 3) / 3.0;
+      const double outlier_std = options_.residuals.huber_width * prior.reading_std(j);
+      if (wander_variance > outlier_std * outlier_std) {
+        chain_.RestartAngle(j, reading[j]);
+        restarted_[j] = true;
+      }
+    }
+  }
+  static constexpr double kGapIntervals = 5.0;
+
   // The sample into the chain (chain_inputs.h): started from the
   // prediction of the newest estimate (the log's first from its readings),
   // with the arm offset rates it changes.
@@ -271,6 +308,8 @@ class WindowEstimator::Impl {
       if (sample.has_theta1()) tuner_.Add(0, sample.t, sample.theta1);
       if (sample.has_theta2()) tuner_.Add(1, sample.t, sample.theta2);
     }
+    if (sample.has_theta1()) last_reading_t_[0] = sample.t;
+    if (sample.has_theta2()) last_reading_t_[1] = sample.t;
     ++accepted_;
     started_ = true;
     last_t_ = sample.t;
@@ -283,6 +322,7 @@ class WindowEstimator::Impl {
     summary_.motion_prior = chain_.motion_prior();
     summary_.motion_psd_at_limit = own_.psd_at_edge;
     summary_.readings = own_.inputs.readings();
+    summary_.restarted = restarted_;
     summary_.solve_time_us = std::chrono::duration<double, std::micro>(elapsed).count();
   }
 
@@ -304,6 +344,9 @@ class WindowEstimator::Impl {
   MotionPriorTuner tuner_;
   bool started_ = false;
   double last_t_ = 0.0;
+  std::array<double, 2> last_reading_t_{-std::numeric_limits<double>::infinity(),
+                                        -std::numeric_limits<double>::infinity()};
+  std::array<bool, 2> restarted_{};  // by the update under way (SolveSummary::restarted)
   std::vector<double> first_steps_s_;  // the first kTimeUnitSteps between accepted samples
   WindowEstimator::EstimateAdjustment adjustment_;  // (SetEstimateAdjustment)
   bool report_leaving_ = false;

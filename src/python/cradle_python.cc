@@ -1247,6 +1247,7 @@ class PyWindowEstimator {
     out["reading_std"] = py::make_tuple(prior.reading_std(0), prior.reading_std(1));
     out["motion_psd_at_limit"] = py::make_tuple(s.motion_psd_at_limit[0], s.motion_psd_at_limit[1]);
     out["readings"] = py::make_tuple(s.readings[0], s.readings[1]);
+    out["restarted"] = py::make_tuple(s.restarted[0], s.restarted[1]);
     out["report"] = s.BriefReport();
     return out;
   }

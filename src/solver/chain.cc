@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "solver/marginalization.h"
+#include "solver/sample_start.h"
 #include "solver/solver_faults.h"
 
 namespace cradle {
@@ -63,6 +64,23 @@ void Chain::SetMotionPrior(const MotionPrior& prior) {
   // relinearizes in full.
   transaction_.BeforeMotionPriorChange(problem_, prior);
   if (problem_.SetMotionPrior(prior)) solution_.unary_state = UnaryTermsState::kStale;
+}
+
+void Chain::RestartAngle(int j, double reading) {
+  const std::size_t n = problem_.size();
+  if (n == 0) return;
+  transaction_.BeforeRestart(problem_);
+  const double shift = reading - Estimate(n - 1)(StateIndex::kTheta + j);
+  std::vector<StateVector> x(n);
+  for (std::size_t k = 0; k < n; ++k) x[k] = Estimate(k);  // with the pending steps
+  for (std::size_t k = 0; k < n; ++k) {
+    ChainSample& s = problem_.sample(k);
+    x[k](StateIndex::kTheta + j) += shift;
+    s.x = WithClosedLinkLengths(problem_.model(), x[k], s.arm_offset);
+    problem_.ClampToBounds(&s.x);
+  }
+  problem_.RestartAngle(j);
+  solution_.unary_state = UnaryTermsState::kStale;
 }
 
 void Chain::set_incremental(bool incremental) {

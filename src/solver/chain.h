@@ -82,6 +82,14 @@ class Chain {
     problem_.SetArmOffsetRate(i, arm_offset_dot);
   }
 
+  // Restarts angle j from a reading after a silence (the window's are all
+  // extrapolations): every held sample's estimate of it is moved by the
+  // same step, to the reading at the newest one, its link lengths closed by
+  // eq. 11 there, and the marginalization prior forgets what it said of that
+  // angle and the lengths (ChainProblem::RestartAngle). The next solve is a
+  // full one. Within the update's transaction: a rollback puts it all back.
+  void RestartAngle(int j, double reading);
+
   // Sets the angles' motion prior (models, PSDs: rebuilding the motion
   // residuals) and the readings' std (every sample's reading terms). Where
   // an angle's model changes, the marginalization prior forgets that

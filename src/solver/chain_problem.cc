@@ -83,6 +83,40 @@ void ChainProblem::DropFromPrior(int e) {
   g(e) = 0.0;
 }
 
+bool ChainProblem::RestartAngle(int j) {
+  if (!has_prior_ || samples_.empty()) return false;
+  const int forgotten[] = {StateIndex::kTheta + j, StateIndex::kThetaDot + j,
+                           StateIndex::kThetaDdot + j, StateIndex::kL,
+                           StateIndex::kL + 1, StateIndex::kLDot,
+                           StateIndex::kLDot + 1};
+  // Once dropped, an entry has no row in the prior: its linearization
+  // point may move to the first sample's (restarted) state.
+  const StateVector& x0 = samples_.front().x;
+  for (const int e : forgotten) {
+    DropFromPrior(e);
+    prior_.linearization_point(e) = x0(e);
+  }
+  // The start prior's terms, sigma^-2 (e - centre)^2 / 2, linear: their
+  // gradient at that point.
+  const auto add = [&](int e, double centre, double sigma) {
+    const double information = 1.0 / (sigma * sigma);
+    prior_.information(e, e) += information;
+    prior_.gradient(e) += information * (x0(e) - centre);
+  };
+  const EstimatorOptions::Prior& start = options_.prior;
+  add(StateIndex::kTheta + j, x0(StateIndex::kTheta + j), start.initial_angle_std);
+  add(StateIndex::kThetaDot + j, 0.0, start.initial_rate_std);
+  if (samples_.front().motion_model[j] == MotionModel::kConstantAcceleration) {
+    add(StateIndex::kThetaDdot + j, 0.0, start.initial_acceleration_std);
+  }
+  for (int i = 0; i < 2; ++i) {
+    const double half = 0.5 * model_.link_lengths(i);
+    add(StateIndex::kL + i, half, half);
+    add(StateIndex::kLDot + i, 0.0, start.initial_rate_std * 2.0 * half);
+  }
+  return true;
+}
+
 bool ChainProblem::SetMotionPrior(const MotionPrior& prior) {
   // (the reading std sets the motion prior's noise floor)
   if (prior == motion_) return false;

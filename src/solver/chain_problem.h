@@ -216,6 +216,14 @@ class ChainProblem {
     prior_ = prior;
     has_prior_ = true;
   }
+  // Angle j's sensor reads again after a silence the whole window and the
+  // prior's sample lie in: what the prior says of that angle (its rate and
+  // acceleration) and of the link lengths and their rates was extrapolated
+  // through eq. 11 at angles the readings now contradict. It is forgotten
+  // (the Schur complement on the rest) and the first sample's weak start
+  // prior put in its place (InitialPriorResidual's terms for those
+  // entries), as at a track's start. Returns whether the prior changed.
+  bool RestartAngle(int j);
   // Puts back an earlier prior (and whether there was one).
   void RestorePrior(const LinearPrior& prior, bool has_prior) {
     prior_ = prior;

@@ -47,6 +47,13 @@ StateVector PredictState(const Model& model, const StateVector& previous, double
   return x;
 }
 
+StateVector WithClosedLinkLengths(const Model& model, StateVector x,
+                                  const Eigen::Vector2d& arm_offset) {
+  x.segment<2>(StateIndex::kL) = LinkLengthsOr(model, x.segment<2>(StateIndex::kTheta), arm_offset,
+                                               x.segment<2>(StateIndex::kL));
+  return x;
+}
+
 Eigen::Vector2d FirstAngleGuess(const std::array<double, 2>& reading) {
   constexpr double kHalfPi = 1.57079632679489661923;
   const bool has1 = !std::isnan(reading[0]), has2 = !std::isnan(reading[1]);

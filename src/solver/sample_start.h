@@ -22,6 +22,11 @@ StateVector InitialState(const Model& model, const Eigen::Vector2d& angles,
 StateVector PredictState(const Model& model, const StateVector& previous, double dt,
                          const Eigen::Vector2d& arm_offset);
 
+// x with its link lengths from eq. 11 at its angles (clamped to the links),
+// where solvable; x unchanged otherwise.
+StateVector WithClosedLinkLengths(const Model& model, StateVector x,
+                                  const Eigen::Vector2d& arm_offset);
+
 // The angle guess for the log's first sample: the readings that exist, and
 // for a sensor that has none the other angle -+ pi/2 (the best-conditioned
 // configuration, links perpendicular); (3 pi / 4, pi / 4) with no reading.

@@ -27,6 +27,7 @@ void UpdateTransaction::BeginUpdate(const ChainProblem& problem, const ChainSolu
                                     const WindowOwnState& own) {
   own_ = own;
   rebuilt_motion_ = false;
+  restarted_ = false;
   motion_prior_ = problem.motion_prior();
   marginal_prior_ = problem.prior();
   update_unary_state_ = solution.unary_state;
@@ -65,8 +66,19 @@ void UpdateTransaction::RollbackUpdate(ChainProblem* problem, ChainSolution* sol
     solution->unary_state = update_unary_state_;
     if (linear_of_motion_prior_) solution->motion_version = problem->motion_version();
   }
+  if (restarted_) {
+    RestoreSampleStates(restart_states_, problem);
+    problem->RestorePrior(marginal_prior_, problem->has_prior());
+    solution->unary_state = update_unary_state_;
+  }
   *own = *own_;
   CommitUpdate();  // nothing left to undo
+}
+
+void UpdateTransaction::BeforeRestart(const ChainProblem& problem) {
+  if (!update_open_ || restarted_) return;
+  SaveSampleStates(problem, &restart_states_);
+  restarted_ = true;
 }
 
 void UpdateTransaction::BeforeMotionPriorChange(const ChainProblem& problem,

@@ -101,10 +101,15 @@ class UpdateTransaction {
   // have their models and pair blocks saved, then only, so that a rollback
   // puts back the window's mix of priors exactly.
   void BeforeMotionPriorChange(const ChainProblem& problem, const MotionPrior& prior);
+  // The update is about to restart an angle (Chain::RestartAngle), moving
+  // every sample's state and the marginalization prior: the states are
+  // saved (the prior was at BeginUpdate).
+  void BeforeRestart(const ChainProblem& problem);
   // It succeeded.
   void CommitUpdate() {
     update_open_ = false;
     rebuilt_motion_ = false;
+    restarted_ = false;
     state_ = State::kNothing;
   }
   // It failed at any step after BeginUpdate (a committed solve is undone
@@ -170,6 +175,8 @@ class UpdateTransaction {
   MotionPrior motion_prior_;
   LinearPrior marginal_prior_;
   bool rebuilt_motion_ = false;  // the update rebuilt samples' priors
+  bool restarted_ = false;       // it restarted an angle: the states before
+  std::vector<SampleSolveState> restart_states_;
   ChainProblem::MotionState motion_state_;  // what that rebuild replaced
   // Whether the solution's unary terms and pair blocks were those of that
   // motion prior: a prior put back makes them so again.

@@ -890,6 +890,7 @@ class WindowEstimatorTest(unittest.TestCase):
             self.assertIn(name, ("constant-velocity", "constant-acceleration"))
         self.assertTrue(all(q > 0 for q in summary["motion_psd"]))
         self.assertTrue(all(0 < s < 0.5 for s in summary["reading_std"]))
+        self.assertEqual(summary["restarted"], (False, False))  # no sensor gap
         self.assertEqual(model.estimator["motion_model"], "auto")
 
     def test_window_and_smoothed_samples(self):
