@@ -328,8 +328,8 @@ bool Model::IsEstimable(std::string* error) const {
   if (!is_chain()) return true;
   *error = chain.where + "objects of " + std::to_string(chain.links()) + " links on " +
            std::to_string(chain.contact_count()) +
-           " arms are estimated by cradle estimate, EstimateChainLog and cradle.estimate(); "
-           "this estimator takes the paper's two-link object";
+           " arms are estimated by cradle estimate, EstimateChainLog, ChainWindowEstimator and "
+           "cradle.estimate(); this estimator takes the paper's two-link object";
   return false;
 }
 

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "cradle/chain_window_estimator.h"
 #include "cradle/evaluation.h"
 #include "cradle/force_file.h"
 #include "cradle/ground_truth.h"
@@ -29,6 +30,7 @@
 #include "pybind11/numpy.h"
 #include "pybind11/pybind11.h"
 #include "pybind11/stl.h"
+#include "tools/chain_pair.h"
 #include "util/atomic_file.h"
 #include "util/csv.h"
 #include "util/output_checks.h"
@@ -1138,7 +1140,15 @@ class PyWindowEstimator {
         has_slip_probability_(cradle::ForceFileHasSlipProbability(model_)),
         detector_(cradle::SlipEventOptionsFor(model_)) {
     std::string error;
-    if (!model_.IsEstimable(&error)) Fail(error);
+    if (model_.is_chain()) {
+      // An object of N links on two arms (the person's layout): its rows,
+      // forces and episodes as `cradle estimate --mode online` writes them.
+      if (!cradle::ChainWindowEstimator::Create(model_, options_, &chain_, &error)) Fail(error);
+      if (forces && !cradle::ChainForcesApply(model_, &error)) Fail("forces=True: " + error);
+      pair_joint_ = cradle::internal::PairJoint(model_);
+    } else if (!model_.IsEstimable(&error)) {
+      Fail(error);
+    }
     if (forces && !model_.has_object) Fail(NeedsObject("forces=True"));
     Configure();
   }
@@ -1150,6 +1160,7 @@ class PyWindowEstimator {
     sample.theta2 = theta2;
     sample.arm_offset = Eigen::Vector2d(x_rl, y_rl);
     std::string error;
+    if (chain_) return UpdateChain(sample);
     if (!estimator_.Update(sample, &error)) Fail(error);
     cradle::SampleEstimate newest;
     if (!estimator_.CalculateEstimate(&newest)) throw std::runtime_error("no estimate after an update");
@@ -1175,6 +1186,62 @@ class PyWindowEstimator {
     return row;
   }
 
+  // An object of N links: the layout's row, once per update (each row's
+  // hanging links are solved from the previous row's), its contacted
+  // part's forces, the causal detector fed the contacts' twelve columns.
+  py::dict UpdateChain(const cradle::TactileSample& sample) {
+    std::string error;
+    if (!chain_->Update(sample, &error)) Fail(error);
+    if (!chain_->CalculateEstimate(&chain_row_, &error)) Fail(error);
+    has_chain_row_ = true;
+    py::dict row = ChainRowToDict(chain_row_);
+    if (forces_) {
+      cradle::SampleEstimate part;
+      if (!chain_->contacted_part().CalculateEstimate(&part)) {
+        throw std::runtime_error("no estimate after an update");
+      }
+      const cradle::ForceRow force =
+          cradle::ComputeChainForceRow(model_, part.t, part.state, part.covariance);
+      const std::vector<std::string> names = cradle::ForceColumnNames(has_slip_probability_);
+      const std::vector<double> values = cradle::ForceRowValues(force, has_slip_probability_);
+      for (std::size_t c = 1; c < names.size(); ++c) row[py::str(names[c])] = values[c];
+      row["force_flags"] = force.estimate.forces.flags;
+    }
+    if (events_) {
+      const cradle::StateRow pair = cradle::internal::PairRow(
+          chain_->layout(), pair_joint_, chain_row_.t, chain_row_.value, &chain_row_.std,
+          chain_row_.flags);
+      cradle::SlipDetectorUpdate update;
+      if (!detector_.Add(cradle::SlipSamplesFromStateRows({pair}, true).front(), &update,
+                         &error)) {
+        Fail(error);
+      }
+      episodes_.insert(episodes_.end(), update.closed.begin(), update.closed.end());
+    }
+    return row;
+  }
+
+  py::dict ChainRowToDict(const cradle::ChainStateRow& row) const {
+    const cradle::StateLayout& layout = chain_->layout();
+    py::dict out;
+    out["t"] = row.t;
+    for (int c = 0; c < layout.columns(); ++c) out[py::str(layout.column_name(c))] = row.value[c];
+    for (int c = 0; c < layout.columns(); ++c) {
+      out[py::str(layout.column_name(c) + "_std")] = row.std[c];
+    }
+    out["flags"] = row.flags;
+    return out;
+  }
+
+  // The window samples' smoothed estimates are the contacted part's alone
+  // (its joints and hanging links are solved row by row, for the newest).
+  void NewestOnlyForChains(const char* what) const {
+    if (chain_) {
+      Fail(std::string(what) + ": an object of " + std::to_string(model_.chain.links()) +
+           " links has the newest sample's estimate only (estimate() without i)");
+    }
+  }
+
   py::list Episodes() const {
     if (!events_) Fail("episodes: this estimator was made without events=True");
     return EpisodesToList(episodes_);
@@ -1190,6 +1257,11 @@ class PyWindowEstimator {
   }
 
   py::dict EstimateAt(const py::object& index) const {
+    if (chain_) {
+      if (!index.is_none()) NewestOnlyForChains("estimate(i)");
+      if (!has_chain_row_) Fail("no estimate: no sample has been accepted yet");
+      return ChainRowToDict(chain_row_);
+    }
     cradle::SampleEstimate estimate;
     bool ok;
     if (index.is_none()) {
@@ -1208,6 +1280,7 @@ class PyWindowEstimator {
 
   // CalculateEstimateAt: the window sample nearest to t within tolerance_s.
   py::dict EstimateAtTime(double t, double tolerance_s) const {
+    NewestOnlyForChains("estimate_at");
     if (!std::isfinite(t)) Fail("t = " + Number(t) + " is not a finite time");
     if (!std::isfinite(tolerance_s) || tolerance_s < 0) {
       Fail("tolerance: " + Number(tolerance_s) + " s must be a finite time >= 0");
@@ -1220,18 +1293,27 @@ class PyWindowEstimator {
     return RowToDict(estimate.row);
   }
 
-  std::size_t WindowSamples() const { return estimator_.window_samples(); }
-  bool Initialized() const { return estimator_.initialized(); }
+  const cradle::WindowEstimator& Estimator() const {
+    return chain_ ? chain_->contacted_part() : estimator_;
+  }
+  std::size_t WindowSamples() const { return Estimator().window_samples(); }
+  bool Initialized() const { return Estimator().initialized(); }
 
   void Reset() {
     estimator_.Reset();
+    if (chain_) {
+      std::string error;
+      chain_.reset();
+      if (!cradle::ChainWindowEstimator::Create(model_, options_, &chain_, &error)) Fail(error);
+      has_chain_row_ = false;
+    }
     detector_ = cradle::SlipEventDetector(cradle::SlipEventOptionsFor(model_));
     episodes_.clear();
     Configure();
   }
 
   py::dict Summary() const {
-    const cradle::SolveSummary& s = estimator_.summary();
+    const cradle::SolveSummary& s = Estimator().summary();
     py::dict out;
     out["iterations"] = s.iterations;
     out["initial_cost"] = s.initial_cost;
@@ -1262,6 +1344,12 @@ class PyWindowEstimator {
   const bool forces_, events_, has_slip_probability_;
   cradle::SlipEventDetector detector_;
   std::vector<cradle::SlipEpisode> episodes_;  // closed so far
+  // An object of N links on two arms: its estimator, the joint contact 1
+  // measures to, the newest row.
+  std::unique_ptr<cradle::ChainWindowEstimator> chain_;
+  int pair_joint_ = 0;
+  cradle::ChainStateRow chain_row_;
+  bool has_chain_row_ = false;
 };
 
 }  // namespace
@@ -1522,7 +1610,10 @@ PYBIND11_MODULE(_cradle, m) {
            "forces=True (the model needs an 'object:' section) adds to each row of update() "
            "the columns of `cradle estimate --mode online --forces` (N1, ..., force_flags); "
            "events=True runs that mode's causal slip detector on each row (episodes(), "
-           "finish()).")
+           "finish()). A model of N links on two arms whose contacted part is the paper's "
+           "object (data/person.yaml) gives its layout's columns, as `cradle estimate --mode "
+           "online` writes them, and the newest sample's estimate only (estimate(i) and "
+           "estimate_at raise ValueError).")
       .def("episodes", &PyWindowEstimator::Episodes,
            "The slip episodes closed so far (events=True), as slip_events() gives them: what "
            "`cradle estimate --mode online --events` has written by this row.")

@@ -109,6 +109,49 @@ class EstimateTest(unittest.TestCase):
         self.assert_equals_tool(self.estimate_sample("direct"),
                                 tool_estimate(MODEL, LOG, "direct"))
 
+    def test_window_estimator_of_n_links_equals_the_tools_files(self):
+        # The person row by row: the layout's columns, the forces and the
+        # slip episodes of `cradle estimate --mode online --forces --events`,
+        # bit for bit; older window samples are the contacted part's only.
+        person = os.path.join(DATA, "person.yaml")
+        with tempfile.TemporaryDirectory() as work:
+            log_path = os.path.join(work, "log.csv")
+            run_tool("simulate", "--scenario", person, "--truth", os.path.join(work, "t.csv"),
+                     "--log", log_path)
+            forces_path = os.path.join(work, "forces.csv")
+            events_path = os.path.join(work, "events.csv")
+            tool = tool_estimate(person, log_path, "online", "--forces", forces_path,
+                                 "--events", events_path)
+            forces, events = read_csv(forces_path), read_csv(events_path)
+            log = cradle.read_log(log_path)
+        online = cradle.WindowEstimator(cradle.load_model(person), forces=True, events=True)
+        for k in range(len(log["t"])):
+            row = online.update(log["t"][k], log["theta1"][k], log["theta2"][k])
+            for column in tool:
+                self.assertTrue(same([row[column]], [tool[column][k]]), f"row {k}: {column}")
+            for key in forces:
+                got = row["force_flags" if key == "flags" else key]
+                self.assertTrue(same([got], [forces[key][k]]), f"row {k}: {key}")
+        # estimate(): the state columns of update()'s row, without the forces.
+        self.assertEqual(online.estimate(), {key: row[key] for key in ["t"] + list(tool)[1:]})
+        episodes = online.finish()
+        self.assertEqual(len(episodes), len(events["contact"]))
+        self.assertGreater(len(episodes), 0)
+        for i, episode in enumerate(episodes):
+            for key in ("contact", "start", "end", "peak_slip_rate", "distance"):
+                self.assertTrue(same([float(episode[key])], [events[key][i]]), (i, key))
+        self.assertEqual(online.window_samples, 50)
+        self.assertIn("constant-", online.summary()["report"])
+        with self.assertRaisesRegex(ValueError, "an object of 4 links has the newest sample's "
+                                                "estimate only"):
+            online.estimate(0)
+        with self.assertRaisesRegex(ValueError, "newest sample's estimate only"):
+            online.estimate_at(log["t"][-1])
+        online.reset()
+        self.assertFalse(online.initialized)
+        self.assertTrue(same([online.update(log["t"][0], log["theta1"][0],
+                                            log["theta2"][0])["l1"]], [tool["l1"][0]]))
+
     def test_objects_of_n_links_equal_tool(self):
         # estimate() takes them as `cradle estimate` does, every mode for the
         # person, direct for three arms (theta3 given), the same columns and
@@ -186,10 +229,9 @@ class EstimateTest(unittest.TestCase):
                             theta3=sample_log["theta1"])
         person = os.path.join(DATA, "person.yaml")
         model = cradle.load_model(person)
-        refusal = (re.escape(person) + r":9: objects of 4 links on 2 arms are estimated by "
-                   r"cradle estimate, EstimateChainLog and cradle.estimate\(\)")
-        with self.assertRaisesRegex(ValueError, refusal):
-            cradle.WindowEstimator(model)
+        with self.assertRaisesRegex(ValueError, re.escape(arms) + r":10: objects of 3 links on 3 "
+                                    r"arms are estimated by --mode direct only for now"):
+            cradle.WindowEstimator(cradle.load_model(arms))
         with self.assertRaisesRegex(ValueError, "forces=True for an object of 4 links takes "
                                                 "the window modes"):
             cradle.estimate(model, sample_log["t"], sample_log["theta1"], sample_log["theta2"],

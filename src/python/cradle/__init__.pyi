@@ -123,7 +123,7 @@ class WindowEstimator:
     def __init__(self, model: Model, window: Optional[int] = None, *,
                  options: Optional[_Options] = None, forces: bool = False,
                  events: bool = False) -> None:
-        """forces=True (the model needs an 'object:' section) adds to each row of update() the columns of `cradle estimate --mode online --forces` (N1, ..., force_flags); events=True runs that mode's causal slip detector on each row (episodes(), finish())."""
+        """forces=True (the model needs an 'object:' section) adds to each row of update() the columns of `cradle estimate --mode online --forces` (N1, ..., force_flags); events=True runs that mode's causal slip detector on each row (episodes(), finish()). A model of N links on two arms whose contacted part is the paper's object (data/person.yaml) gives its layout's columns, as `cradle estimate --mode online` writes them, and the newest sample's estimate only (estimate(i) and estimate_at raise ValueError)."""
     def episodes(self) -> List[Dict[str, Any]]:
         """The slip episodes closed so far (events=True), as slip_events() gives them: what `cradle estimate --mode online --events` has written by this row."""
     def finish(self) -> List[Dict[str, Any]]:
