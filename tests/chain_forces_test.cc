@@ -244,6 +244,53 @@ TEST(ChainForces, StdIsTheCovariancePropagatedThroughTheStatics) {
 // A stiff neck changes the forces (its torque reaches the torso): the same
 // state with the neck made frictionless gives other normal forces, and a
 // model without masses has no forces.
+// With the object's available friction per contact (`object.friction`),
+// each row's P(slip) of contact i is the probability that |F_i| exceeds
+// mu_i N_i under the Gaussian of (N_i, F_i) the row reports: checked by
+// drawing from that Gaussian at rows where it is neither 0 nor 1, each
+// contact with its own coefficient (a swap fails). Without it, none.
+TEST(ChainForces, SlipProbabilityIsOfEachContactsOwnFriction) {
+  Estimated e = EstimatedPerson("  noise:\n    theta_std: 0.03\n");
+  EXPECT_FALSE(ForceFileHasSlipProbability(e.model));
+  const ForceRow without = ComputeChainForceRow(e.model, 0.0, e.x[0], e.covariance[0]);
+  EXPECT_FALSE(without.estimate.has_slip_probability);
+  // Coefficients near the person's required friction (about 0.98), so
+  // that some rows are uncertain.
+  e.model.chain.friction = {0.985, 0.975};
+  ASSERT_TRUE(ForceFileHasSlipProbability(e.model));
+  internal::Random random(7);
+  int checked = 0;
+  for (std::size_t k = 0; k < e.x.size(); ++k) {
+    const ForceRow row = ComputeChainForceRow(e.model, 0.0, e.x[k], e.covariance[k]);
+    ASSERT_TRUE(row.solved) << "row " << k;
+    ASSERT_TRUE(row.estimate.has_slip_probability);
+    for (int i = 0; i < 2; ++i) {
+      const double p = row.estimate.slip_probability(i);
+      if (!(p > 0.05 && p < 0.95)) continue;
+      Eigen::Matrix2d cov;
+      cov << row.estimate.covariance(i, i), row.estimate.covariance(i, 2 + i),
+          row.estimate.covariance(2 + i, i), row.estimate.covariance(2 + i, 2 + i);
+      const Eigen::Matrix2d root = cov.llt().matrixL();
+      const Eigen::Vector2d mean(row.estimate.forces.normal_force_n(i),
+                                 row.estimate.forces.friction_force_n(i));
+      constexpr int kDraws = 20000;
+      int exceeded = 0;
+      for (int d = 0; d < kDraws; ++d) {
+        const Eigen::Vector2d z(random.Gaussian(), random.Gaussian());
+        const Eigen::Vector2d nf = mean + root * z;
+        exceeded += std::abs(nf(1)) > e.model.chain.friction[i] * nf(0);
+      }
+      const double drawn = static_cast<double>(exceeded) / kDraws;
+      // 4 binomial sigmas of the draws, plus the first-order slack of the
+      // probability's own computation.
+      EXPECT_NEAR(p, drawn, 4.0 * std::sqrt(0.25 / kDraws) + 0.01)
+          << "row " << k << ", contact " << i + 1;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 10) << "the case under test: uncertain rows";
+}
+
 TEST(ChainForces, TheHangingLoadsMatterAndMassesAreNeeded) {
   const Estimated e = EstimatedPerson("  noise:\n    theta_std: 0.01\n");
   const std::size_t k = 100;

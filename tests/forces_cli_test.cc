@@ -288,6 +288,61 @@ TEST(ForcesCli, SimulateWritesTheTrueForcesAndEpisodes) {
   EXPECT_FALSE(testing::FileExists(dir + "/figures/links.png"));
 }
 
+// The person with its available friction per contact (object.friction):
+// the true forces' p_slip is 1 exactly where a contact's required friction
+// exceeds its own coefficient, and the estimate's force file carries
+// p_slip in every window mode, near the truth's share of slipping rows.
+TEST(ForcesCli, APersonWithFrictionHasTheSlipProbability) {
+  const std::string dir = testing::ScratchDir();
+  std::string text = testing::ReadText(testing::DataPath("person.yaml"));
+  const std::string rest = "  joint_rest_angle: [0.0, 0.0, 0.0]";
+  const std::size_t at = text.find(rest);
+  ASSERT_NE(at, std::string::npos);
+  text.insert(text.find('\n', at) + 1, "  friction: [0.985, 0.975]\n");
+  testing::WriteText(dir + "/person.yaml", text);
+  std::string output;
+  ASSERT_EQ(Tool("simulate --scenario " + dir + "/person.yaml --truth " + dir + "/truth.csv --log " +
+                     dir + "/log.csv --forces-truth " + dir + "/forces_truth.csv",
+                 &output),
+            0)
+      << output;
+  const internal::CsvTable truth = ReadTable(dir + "/forces_truth.csv");
+  EXPECT_EQ(truth.header.size(), ForceColumnNames(true).size() + 1);
+  const double mu[] = {0.985, 0.975};
+  std::array<double, 2> slipping{};
+  std::array<bool, 2> both{};
+  for (std::size_t k = 0; k < truth.rows.size(); ++k) {
+    for (int i = 0; i < 2; ++i) {
+      const std::string c = std::to_string(i + 1);
+      const bool exceeded = Cell(truth, k, "mu" + c + "_required") > mu[i];
+      EXPECT_EQ(Cell(truth, k, "p_slip" + c), exceeded ? 1.0 : 0.0) << "row " << k;
+      slipping[i] += exceeded;
+      both[i] = both[i] || exceeded != (Cell(truth, 0, "mu" + c + "_required") > mu[i]);
+    }
+  }
+  EXPECT_TRUE(both[0] && both[1]) << "the case under test: each contact holds and slips";
+  for (const std::string mode : {"batch", "online", "fixed-lag"}) {
+    ASSERT_EQ(Tool("estimate --quiet --model " + dir + "/person.yaml --log " + dir +
+                       "/log.csv --out " + dir + "/e.csv --mode " + mode + " --forces " + dir +
+                       "/f.csv",
+                   &output),
+              0)
+        << output;
+    const internal::CsvTable forces = ReadTable(dir + "/f.csv");
+    ASSERT_EQ(forces.header.size(), ForceColumnNames(true).size() + 1) << mode;
+    ASSERT_EQ(forces.rows.size(), truth.rows.size()) << mode;
+    for (int i = 0; i < 2; ++i) {
+      double expected_slipping = 0.0;
+      for (std::size_t k = 0; k < forces.rows.size(); ++k) {
+        expected_slipping += Cell(forces, k, "p_slip" + std::to_string(i + 1));
+      }
+      // The expected number of slipping rows against the true count.
+      EXPECT_NEAR(expected_slipping, slipping[i], 0.1 * forces.rows.size())
+          << mode << ", contact " << i + 1;
+    }
+  }
+}
+
 TEST(ForcesCli, SimulateTrueForcesWithoutAnObjectFailAndWriteNothing) {
   const std::string dir = testing::ScratchDir();
   std::string output;

@@ -456,7 +456,7 @@ TEST(LogEstimator, EveryModeRefusesAnObjectOfNLinks) {
   }
   const std::string refusal = testing::DataPath("person.yaml") +
                               ":9: objects of 4 links on 2 arms are estimated by cradle "
-                              "estimate, EstimateChainLog and cradle.estimate(); this "
+                              "estimate, EstimateChainLog, ChainWindowEstimator and cradle.estimate(); this "
                               "estimator takes the paper's two-link object";
   for (EstimationMode mode : {EstimationMode::kDirect, EstimationMode::kOnline,
                               EstimationMode::kFixedLag, EstimationMode::kBatch}) {

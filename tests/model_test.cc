@@ -495,8 +495,8 @@ TEST(ModelChain, TheEstimatorsRefuseItNamingTheFileAndLine) {
   EXPECT_TRUE(model.IsValid(&error)) << error;
   EXPECT_FALSE(model.IsEstimable(&error));
   EXPECT_EQ(error, "person.yaml:2: objects of 4 links on 2 arms are estimated by cradle "
-                   "estimate, EstimateChainLog and cradle.estimate(); this estimator takes the "
-                   "paper's two-link object");
+                   "estimate, EstimateChainLog, ChainWindowEstimator and cradle.estimate(); this "
+                   "estimator takes the paper's two-link object");
 }
 
 TEST(ModelChain, RefusesOneLink) {
@@ -594,6 +594,26 @@ TEST(ModelChain, AStiffJointNeedsTheMasses) {
   model.chain.joint_stiffness = {0.0, 0.0, 20.0};
   EXPECT_FALSE(model.IsValid(&error));
   EXPECT_NE(error.find("object.link_masses needs 4 entries"), std::string::npos) << error;
+}
+
+// The available friction per contact: read, written back, and refused
+// with the wrong count or out of range at its key's line.
+TEST(ModelChain, TakesTheAvailableFrictionPerContact) {
+  Model model, back;
+  std::string error;
+  ASSERT_TRUE(ParseModelText(std::string(kPerson) + "object:\n  link_masses: [8, 20, 34, 5]\n"
+                                                    "  friction: [0.6, 0.3]\n",
+                             "person.yaml", &model, &error))
+      << error;
+  EXPECT_EQ(model.chain.friction, (std::vector<double>{0.6, 0.3}));
+  ASSERT_TRUE(ParseModelText(FormatModel(model), "formatted", &back, &error)) << error;
+  EXPECT_EQ(back.chain.friction, model.chain.friction);
+  ExpectRefused(std::string(kPerson) + "object:\n  link_masses: [8, 20, 34, 5]\n"
+                                       "  friction: [0.6]\n",
+                9, "object.friction", "needs 2 entries (one per contact), got 1");
+  ExpectRefused(std::string(kPerson) + "object:\n  link_masses: [8, 20, 34, 5]\n"
+                                       "  friction: [0.6, -0.1]\n",
+                9, "object.friction", "contact 2's must be in [0, 10], got -0.1");
 }
 
 TEST(ModelChain, RefusesJointListsOfTheWrongSize) {

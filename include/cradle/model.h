@@ -54,6 +54,7 @@ namespace cradle {
 //   object:                       # optional, as above with N entries, plus
 //     joint_stiffness: [0, 0, 0]  # N m/rad per joint (default 0: frictionless)
 //     joint_rest_angle: [0, 0, 0] # rad, joint j: phi_(j+1) - phi_j at rest
+//     friction: [0.5, 0.5]        # available mu per contact (M entries), optional
 // `side` is which way along the contact's tangent the link runs to the
 // joint l measures to (chain_geometry.h; the paper's link 1: +1, link 2:
 // -1). Such a model is simulated (scenario.h) and estimated by
@@ -85,6 +86,9 @@ struct CRADLE_EXPORT ModelChain {
   // and rest angle (rad). Only joints that carry a hanging link may be stiff.
   std::vector<double> joint_stiffness;
   std::vector<double> joint_rest_angle;
+  // Per contact (M, or none): the available friction coefficient, whose
+  // P(slip) the force file of an object on two arms reports.
+  std::vector<double> friction;
   // "file:line: " of the model's `contacts:` key (empty when built in code),
   // so that a refusal elsewhere can name it.
   std::string where;

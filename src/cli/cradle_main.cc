@@ -524,7 +524,8 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
       force_rows.resize(log.samples.size());
       observer = [&](std::size_t k, double t, const cradle::StateVector& x,
                      const cradle::StateMatrix& covariance) {
-        force_rows[k] = cradle::MakeForceFileRow(ForceRowOf(model, t, x, covariance), false);
+        force_rows[k] = cradle::MakeForceFileRow(ForceRowOf(model, t, x, covariance),
+                                                 cradle::ForceFileHasSlipProbability(model));
       };
     }
     cradle::ChainStateTrajectory estimate;

@@ -161,8 +161,10 @@ ForceRow ComputeChainForceRow(const Model& model, double t_s, const StateVector&
     }
   }
   estimate.covariance = jacobian * block * jacobian.transpose();
-  internal::FillForceUncertainty(
-      Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()), &estimate);
+  // The available friction per contact (NaN: none), for P(slip).
+  Eigen::Vector2d available = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  if (!chain.friction.empty()) available = Eigen::Vector2d(chain.friction[0], chain.friction[1]);
+  internal::FillForceUncertainty(available, &estimate);
   row.estimate = estimate;
   row.solved = true;
   return row;

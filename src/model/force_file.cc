@@ -60,7 +60,10 @@ bool FindColumns(const std::string& path, const internal::CsvTable& table,
 }  // namespace
 
 bool ForceFileHasSlipProbability(const Model& model) {
-  if (model.is_chain()) return false;
+  if (model.is_chain()) {
+    std::string why;
+    return model.has_object && !model.chain.friction.empty() && ChainForcesApply(model, &why);
+  }
   const Eigen::Vector2d& mu = model.object.friction_coefficients;
   return model.has_object && (std::isfinite(mu(0)) || std::isfinite(mu(1)));
 }

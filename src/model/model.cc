@@ -115,6 +115,23 @@ bool FindChainObjectProblem(const Model& model, std::string* key, std::ostringst
         << " m/s^2 (the hanging links hang along it)";
     return true;
   }
+  if (!chain.friction.empty()) {
+    const int m = chain.contact_count();
+    if (static_cast<int>(chain.friction.size()) != m) {
+      *key = "object.friction";
+      why << "object.friction needs " << m << " entries (one per contact), got "
+          << chain.friction.size();
+      return true;
+    }
+    for (int k = 0; k < m; ++k) {
+      if (!(chain.friction[k] >= 0.0 && chain.friction[k] <= kMaxFrictionCoefficient)) {
+        *key = "object.friction";
+        why << "object.friction: contact " << k + 1 << "'s must be in [0, "
+            << kMaxFrictionCoefficient << "], got " << chain.friction[k];
+        return true;
+      }
+    }
+  }
   const ObjectTopology topology = model.topology();
   const int first = topology.contact_link.front(), last = topology.contact_link.back();
   for (int i = 0; i + 1 < n; ++i) {
@@ -596,8 +613,9 @@ bool ParseChainObject(const YamlReader& reader, const YAML::Node& section, Model
                       std::string* error) {
   if (!reader.CheckKeys(section, "'object' of an object of N links",
                         {"link_masses", "centers_of_mass", "gravity", "joint_stiffness",
-                         "joint_rest_angle"},
+                         "joint_rest_angle", "friction"},
                         error) ||
+      !reader.GetList(section, "friction", false, &chain->friction, error) ||
       !reader.GetList(section, "link_masses", true, &chain->link_masses, error) ||
       !reader.GetVector2(section, "gravity", false, &chain->gravity, error) ||
       !reader.GetList(section, "joint_stiffness", false, &chain->joint_stiffness, error) ||
@@ -736,7 +754,8 @@ std::string FormatChainObject(const ModelChain& chain) {
          "\n  centers_of_mass: " + FormatList(chain.centers_of_mass) + "\n  gravity: [" +
          FormatNumber(chain.gravity(0)) + ", " + FormatNumber(chain.gravity(1)) +
          "]\n  joint_stiffness: " + FormatList(chain.joint_stiffness) +
-         "\n  joint_rest_angle: " + FormatList(chain.joint_rest_angle) + "\n";
+         "\n  joint_rest_angle: " + FormatList(chain.joint_rest_angle) + "\n" +
+         (chain.friction.empty() ? "" : "  friction: " + FormatList(chain.friction) + "\n");
 }
 
 }  // namespace

@@ -697,7 +697,7 @@ py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::han
     if (PyErr_WarnEx(PyExc_RuntimeWarning, warning.c_str(), 1) != 0) throw py::error_already_set();
   }
   py::dict out = AsColumns(ChainTrajectoryToDict(estimate));
-  if (forces) AddForceColumns(force_rows, false, &out);
+  if (forces) AddForceColumns(force_rows, cradle::ForceFileHasSlipProbability(model), &out);
   return out;
 }
 
@@ -763,7 +763,8 @@ py::tuple SimulateChain(const std::string& path, const cradle::Scenario& scenari
   py::object truth_columns = AsColumns(ChainTrajectoryToDict(truth));
   py::object log_columns = AsColumns(LogToDict(log));
   if (!forces) return py::make_tuple(truth_columns, log_columns);
-  return py::make_tuple(truth_columns, log_columns, TrueForcesColumns(force_rows, false),
+  return py::make_tuple(truth_columns, log_columns,
+                        TrueForcesColumns(force_rows, cradle::ForceFileHasSlipProbability(model)),
                         EpisodesToList(episodes));
 }
 

@@ -136,7 +136,8 @@ bool WriteChainSimulation(const Model& model, const ChainSimulationResult& resul
     paths.push_back(extra.forces);
     std::string why;
     if (ChainForcesApply(model, &why)) {
-      contents.push_back(FormatForceFile(TrueChainForceRows(model, result), false));
+      contents.push_back(FormatForceFile(TrueChainForceRows(model, result),
+                                                ForceFileHasSlipProbability(model)));
     } else {
       // Any other layout: the force file of M arms at the true angles.
       std::string text = FormatChainForceHeader(result.layout.contacts());
