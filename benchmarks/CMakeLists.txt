@@ -7,7 +7,7 @@ add_executable(cradle_online_benchmark online_update_benchmark.cc)
 target_link_libraries(cradle_online_benchmark PRIVATE cradle::tools benchmark::benchmark)
 target_compile_options(cradle_online_benchmark PRIVATE ${CRADLE_WARNINGS})
 
-add_executable(cradle_accuracy_benchmark accuracy_benchmark.cc slipping_cells.cc)
+add_executable(cradle_accuracy_benchmark accuracy_benchmark.cc slipping_cells.cc truth_reference.cc)
 # Its reference filters use the motion models of src/solver/white_noise.h, its
 # tables src/util/median.h: the internal library and headers.
 target_link_libraries(cradle_accuracy_benchmark PRIVATE cradle_internal)
@@ -19,8 +19,10 @@ target_link_libraries(cradle_throughput_benchmark PRIVATE cradle::tools)
 target_compile_options(cradle_throughput_benchmark PRIVATE ${CRADLE_WARNINGS})
 target_compile_definitions(cradle_throughput_benchmark PRIVATE CRADLE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 
-add_executable(cradle_person_benchmark person_cells.cc)
-target_link_libraries(cradle_person_benchmark PRIVATE cradle::tools)
+add_executable(cradle_person_benchmark person_cells.cc truth_reference.cc)
+# The references of the accuracy benchmark (truth_reference.h) and the
+# contacted part's model: the internal library and headers.
+target_link_libraries(cradle_person_benchmark PRIVATE cradle_internal)
 target_compile_options(cradle_person_benchmark PRIVATE ${CRADLE_WARNINGS})
 add_executable(cradle_soak_benchmark soak_benchmark.cc)
 target_link_libraries(cradle_soak_benchmark PRIVATE cradle::tools)

@@ -11,6 +11,10 @@
 // Then the contact forces of the window modes (ComputeChainForceRow on each
 // row's state and covariance) against the true forces at the truth's rows
 // (TrueChainForceRows): RMSE, NEES and the share inside 2 sigma of N and F.
+// Last, the window modes' RMSE of the contacted part's l, l_dot, d, d_dot,
+// theta_dot against the truth-tuned references of the accuracy benchmark
+// (truth_reference.h) run on the same readings: online divided by the
+// filter, batch by the smoother, each RMSE over every run's rows.
 //
 //   build/benchmarks/cradle_person_benchmark > benchmarks/results/person.md
 #include <cmath>
@@ -19,11 +23,15 @@
 #include <vector>
 
 #include "benchmark_util.h"
+#include "cradle/evaluation.h"
 #include "cradle/force_file.h"
 #include "cradle/ground_truth.h"
 #include "cradle/log_estimator.h"
 #include "cradle/scenario.h"
 #include "cradle/simulator.h"
+#include "estimators/contacted_pair.h"
+#include "tools/chain_pair.h"
+#include "truth_reference.h"
 
 namespace {
 
@@ -111,7 +119,7 @@ int main() {
       "| cell | mode | runs | RMSE l / d / knee, neck / head | NEES l / d / knee, neck / head | in "
       "2σ (%%) l / d / knee, neck / head |\n");
   std::printf("| --- | --- | --- | --- | --- | --- |\n");
-  std::vector<std::string> targets, force_lines;
+  std::vector<std::string> targets, force_lines, reference_lines;
   for (const Cell& cell : cells) {
     const cradle::Scenario scenario = CellScenario(cell);
     std::vector<cradle::ChainSimulationResult> runs;
@@ -126,11 +134,49 @@ int main() {
       }
       runs.push_back(std::move(result));
     }
+    // The contacted part as the paper's object, its truth and the
+    // references (smoother, filter) of each run's readings.
+    cradle::Scenario pair_scenario;
+    pair_scenario.noise = scenario.noise;
+    std::string why;
+    if (!cradle::internal::ContactedPairModel(scenario.model, &pair_scenario.model, &why)) {
+      std::fprintf(stderr, "%s\n", why.c_str());
+      return 1;
+    }
+    std::vector<cradle::StateTrajectory> pair_truths;
+    // Per kind (0 smoother, 1 filter) and group: the sum over runs of the
+    // reference's mean squared error.
+    double reference_mse[2][cradle::benchmarks::kNumGroups] = {};
+    for (const cradle::ChainSimulationResult& truth : runs) {
+      cradle::ChainStateTrajectory chain_truth;
+      chain_truth.layout = truth.layout;
+      chain_truth.t = truth.t;
+      chain_truth.value = truth.truth;
+      cradle::SimulationResult pair_sim;
+      pair_sim.truth = cradle::internal::PairTrajectory(scenario.model, chain_truth);
+      for (std::size_t k = 0; k < truth.t.size(); ++k) {
+        cradle::TactileSample sample;
+        sample.t = truth.t[k];
+        sample.theta1 = truth.theta[k][0];
+        sample.theta2 = truth.theta[k][1];
+        pair_sim.log.samples.push_back(sample);
+      }
+      const std::array<cradle::benchmarks::ReferenceResult, 2> reference =
+          cradle::benchmarks::Reference(pair_scenario, pair_sim, false);
+      for (int kind = 0; kind < 2; ++kind) {
+        for (int g = 0; g < cradle::benchmarks::kNumGroups; ++g) {
+          reference_mse[kind][g] += reference[kind].rmse[g] * reference[kind].rmse[g];
+        }
+      }
+      pair_truths.push_back(std::move(pair_sim.truth));
+    }
     for (cradle::EstimationMode mode : modes) {
       Sums sums[kGroups];
       Sums normal, friction;  // over both contacts
       const bool forces = mode != cradle::EstimationMode::kDirect;
-      for (const cradle::ChainSimulationResult& truth : runs) {
+      double mse[cradle::benchmarks::kNumGroups] = {};  // summed over runs
+      for (std::size_t run = 0; run < runs.size(); ++run) {
+        const cradle::ChainSimulationResult& truth = runs[run];
         cradle::TactileLog log;
         for (std::size_t k = 0; k < truth.t.size(); ++k) {
           cradle::TactileSample sample;
@@ -155,6 +201,20 @@ int main() {
                                       observer)) {
           std::fprintf(stderr, "%s: %s\n", cell.name.c_str(), error.c_str());
           return 1;
+        }
+        if (forces) {
+          cradle::EvaluationReport evaluation;
+          if (!cradle::Evaluate(pair_truths[run],
+                                cradle::internal::PairTrajectory(scenario.model, estimate),
+                                &evaluation, &error)) {
+            std::fprintf(stderr, "%s: %s\n", cell.name.c_str(), error.c_str());
+            return 1;
+          }
+          for (int g = 0; g < cradle::benchmarks::kNumGroups; ++g) {
+            for (const cradle::ErrorMetrics& m : evaluation.groups) {
+              if (m.name == cradle::benchmarks::kGroups[g]) mse[g] += m.rmse * m.rmse;
+            }
+          }
         }
         const cradle::StateLayout& layout = estimate.layout;
         for (std::size_t k = 0; k < truth.t.size(); ++k) {
@@ -188,6 +248,18 @@ int main() {
         }
       }
       if (forces) {
+        // l, l_dot, d, d_dot, theta_dot: online against the filter, batch
+        // against the smoother.
+        const int kind = mode == cradle::EstimationMode::kOnline ? 1 : 0;
+        std::string ratios;
+        for (int g = 0; g < cradle::benchmarks::kThetaDotGroup + 1; ++g) {
+          char buffer[32];
+          std::snprintf(buffer, sizeof(buffer), "%s%.2f", g ? ", " : "",
+                        std::sqrt(mse[g] / reference_mse[kind][g]));
+          ratios += buffer;
+        }
+        reference_lines.push_back("| " + cell.name + " | " + cradle::EstimationModeName(mode) +
+                                  " | " + ratios + " |");
         char line[256];
         std::snprintf(line, sizeof(line), "| %s | %s | %.3g / %.3g | %.2f / %.2f | %.1f / %.1f |",
                       cell.name.c_str(), cradle::EstimationModeName(mode), normal.Rmse(),
@@ -235,5 +307,14 @@ int main() {
       "| cell | mode | RMSE N / F (N) | NEES N / F | in 2σ (%%) N / F |\n| --- | --- | --- | --- "
       "| --- |\n");
   for (const std::string& line : force_lines) std::printf("%s\n", line.c_str());
+  std::printf(
+      "\nAgainst the truth-tuned references of the accuracy benchmark "
+      "(benchmarks/truth_reference.h), run on the same readings of the contacted part "
+      "(thigh and torso as the paper's object): per angle a constant-velocity or "
+      "constant-acceleration Kalman filter (+ RTS smoother), order and PSDs picked on the "
+      "truth per quantity and run, mapped through eqs. 11, 12, 17, 18. RMSE ratio over every "
+      "run's rows; online ÷ the filter, batch ÷ the smoother.\n\n");
+  std::printf("| cell | mode | ÷ reference l, l̇, d, ḋ, θ̇ |\n| --- | --- | --- |\n");
+  for (const std::string& line : reference_lines) std::printf("%s\n", line.c_str());
   return 0;
 }

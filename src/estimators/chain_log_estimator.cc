@@ -19,21 +19,13 @@
 #include "ceres/jet.h"
 #include "cradle/chain_window_estimator.h"
 #include "cradle/log_estimator.h"
+#include "estimators/contacted_pair.h"
 #include "model/chain_geometry.h"
 #include "model/chain_statics.h"
 
 namespace cradle {
-namespace {
+namespace internal {
 
-using internal::ChainGeometry;
-
-// The entries of the paper's state the joints and hanging links depend on.
-constexpr int kConfigurationEntries = 4;  // theta1, theta2, l1, l2
-using Jet = ceres::Jet<double, kConfigurationEntries>;
-constexpr int kConfigurationIndex[kConfigurationEntries] = {
-    StateIndex::kTheta, StateIndex::kTheta + 1, StateIndex::kL, StateIndex::kL + 1};
-
-// The paper's object that `model`'s contacted part is; false with why not.
 bool ContactedPairModel(const Model& model, Model* pair, std::string* why) {
   const ModelChain& chain = model.chain;
   const std::string name = "objects of " + std::to_string(chain.links()) + " links on " +
@@ -68,6 +60,20 @@ bool ContactedPairModel(const Model& model, Model* pair, std::string* why) {
   *pair = std::move(out);
   return true;
 }
+
+}  // namespace internal
+
+namespace {
+
+using internal::ContactedPairModel;
+
+using internal::ChainGeometry;
+
+// The entries of the paper's state the joints and hanging links depend on.
+constexpr int kConfigurationEntries = 4;  // theta1, theta2, l1, l2
+using Jet = ceres::Jet<double, kConfigurationEntries>;
+constexpr int kConfigurationIndex[kConfigurationEntries] = {
+    StateIndex::kTheta, StateIndex::kTheta + 1, StateIndex::kL, StateIndex::kL + 1};
 
 // The columns after the paper's twelve: every joint, then every hanging
 // link's angle, their values and std at one row.
