@@ -1169,22 +1169,28 @@ class PyWindowEstimator {
     // As `cradle estimate --mode online --forces --events`: the row's forces
     // from its state and covariance, the causal detector fed the row.
     if (forces_) {
-      const cradle::ForceRow force =
-          cradle::ComputeForceRow(model_, newest.t, newest.state, newest.covariance);
-      const std::vector<std::string> names = cradle::ForceColumnNames(has_slip_probability_);
-      const std::vector<double> values = cradle::ForceRowValues(force, has_slip_probability_);
-      for (std::size_t c = 1; c < names.size(); ++c) row[py::str(names[c])] = values[c];
-      row["force_flags"] = force.estimate.forces.flags;
+      AddForces(cradle::ComputeForceRow(model_, newest.t, newest.state, newest.covariance), &row);
     }
-    if (events_) {
-      cradle::SlipDetectorUpdate update;
-      if (!detector_.Add(cradle::SlipSamplesFromStateRows({newest.row}, true).front(), &update,
-                         &error)) {
-        Fail(error);
-      }
-      episodes_.insert(episodes_.end(), update.closed.begin(), update.closed.end());
-    }
+    if (events_) Detect(newest.row);
     return row;
+  }
+
+  // The force file's columns of `force` into `row`, as the tool writes them.
+  void AddForces(const cradle::ForceRow& force, py::dict* row) const {
+    const std::vector<std::string> names = cradle::ForceColumnNames(has_slip_probability_);
+    const std::vector<double> values = cradle::ForceRowValues(force, has_slip_probability_);
+    for (std::size_t c = 1; c < names.size(); ++c) (*row)[py::str(names[c])] = values[c];
+    (*row)["force_flags"] = force.estimate.forces.flags;
+  }
+
+  // The causal detector fed `row`; the episodes it closes kept.
+  void Detect(const cradle::StateRow& row) {
+    cradle::SlipDetectorUpdate update;
+    std::string error;
+    if (!detector_.Add(cradle::SlipSamplesFromStateRows({row}, true).front(), &update, &error)) {
+      Fail(error);
+    }
+    episodes_.insert(episodes_.end(), update.closed.begin(), update.closed.end());
   }
 
   // An object of N links: the layout's row, once per update (each row's
@@ -1201,23 +1207,11 @@ class PyWindowEstimator {
       if (!chain_->contacted_part().CalculateEstimate(&part)) {
         throw std::runtime_error("no estimate after an update");
       }
-      const cradle::ForceRow force =
-          cradle::ComputeChainForceRow(model_, part.t, part.state, part.covariance);
-      const std::vector<std::string> names = cradle::ForceColumnNames(has_slip_probability_);
-      const std::vector<double> values = cradle::ForceRowValues(force, has_slip_probability_);
-      for (std::size_t c = 1; c < names.size(); ++c) row[py::str(names[c])] = values[c];
-      row["force_flags"] = force.estimate.forces.flags;
+      AddForces(cradle::ComputeChainForceRow(model_, part.t, part.state, part.covariance), &row);
     }
     if (events_) {
-      const cradle::StateRow pair = cradle::internal::PairRow(
-          chain_->layout(), pair_joint_, chain_row_.t, chain_row_.value, &chain_row_.std,
-          chain_row_.flags);
-      cradle::SlipDetectorUpdate update;
-      if (!detector_.Add(cradle::SlipSamplesFromStateRows({pair}, true).front(), &update,
-                         &error)) {
-        Fail(error);
-      }
-      episodes_.insert(episodes_.end(), update.closed.begin(), update.closed.end());
+      Detect(cradle::internal::PairRow(chain_->layout(), pair_joint_, chain_row_.t,
+                                       chain_row_.value, &chain_row_.std, chain_row_.flags));
     }
     return row;
   }
