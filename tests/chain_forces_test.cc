@@ -291,6 +291,44 @@ TEST(ChainForces, SlipProbabilityIsOfEachContactsOwnFriction) {
   EXPECT_GE(checked, 10) << "the case under test: uncertain rows";
 }
 
+// The quasi-static check of the contacted links (flags bit 5): their
+// inertial ratio is the paper's object's made by hand from the person's
+// numbers (thigh and torso, arm 2 at (-0.55, 0), radius 0.05; centres of
+// mass from the hip: 0.45 - 0.20 and 0.30), and it flags a row whose
+// accelerations pass a tenth of gravity, not one at rest.
+TEST(ChainForces, TheInertialCheckIsOfTheContactedLinks) {
+  const Estimated e = EstimatedPerson("  noise:\n    theta_std: 0.01\n");
+  ContactGeometry pair;
+  pair.arm_radius_m = 0.05;
+  pair.arm_offset_m = Eigen::Vector2d(-0.55, 0.0);
+  pair.link_lengths_m = Eigen::Vector2d(0.45, 0.60);
+  ObjectModel object;
+  object.link_masses_kg = Eigen::Vector2d(20.0, 34.0);
+  object.centers_of_mass_m = Eigen::Vector2d(0.45 - 0.20, 0.30);
+  const ContactForceOptions options;
+  for (const double scale : {0.0, 1.0, 30.0}) {
+    StateVector x = e.x[100];
+    x.segment<2>(StateIndex::kThetaDot) *= scale;
+    x.segment<2>(StateIndex::kLDot) *= scale;
+    x.segment<2>(StateIndex::kThetaDdot) = scale * Eigen::Vector2d(0.4, -0.3);
+    const ForceRow row = ComputeChainForceRow(e.model, 0.0, x, e.covariance[100]);
+    ASSERT_TRUE(row.solved);
+    InertialLoads expected;
+    std::string error;
+    ASSERT_TRUE(ComputeInertialLoads(x, pair, object, Eigen::Vector2d::Zero(), options,
+                                     &expected, &error))
+        << error;
+    EXPECT_NEAR((row.estimate.inertial_ratio - expected.inertial_ratio).norm(), 0.0,
+                1e-12 * (1.0 + expected.inertial_ratio.norm()))
+        << "scale " << scale;
+    const bool flagged = (row.estimate.forces.flags & ContactForceFlag::kInertialNotNegligible) != 0;
+    EXPECT_EQ(flagged, expected.inertial_ratio.maxCoeff() > options.inertial_ratio_threshold)
+        << "scale " << scale;
+    if (scale == 0.0) EXPECT_FALSE(flagged);
+    if (scale == 30.0) EXPECT_TRUE(flagged);
+  }
+}
+
 TEST(ChainForces, TheHangingLoadsMatterAndMassesAreNeeded) {
   const Estimated e = EstimatedPerson("  noise:\n    theta_std: 0.01\n");
   const std::size_t k = 100;

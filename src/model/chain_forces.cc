@@ -165,6 +165,28 @@ ForceRow ComputeChainForceRow(const Model& model, double t_s, const StateVector&
   Eigen::Vector2d available = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   if (!chain.friction.empty()) available = Eigen::Vector2d(chain.friction[0], chain.friction[1]);
   internal::FillForceUncertainty(available, &estimate);
+  // The quasi-static check (kInertialNotNegligible) of the contacted links,
+  // as the paper's object's: each one's centre of mass acceleration and
+  // angular acceleration against gravity (ComputeInertialLoads; the
+  // hanging links' own accelerations are not counted).
+  ContactGeometry part_geometry;
+  part_geometry.arm_radius_m = chain.contacts[0].radius;
+  part_geometry.arm_offset_m = chain.contacts[1].offset;
+  part_geometry.link_lengths_m = Eigen::Vector2d(chain.link_lengths[chain.contacts[0].link],
+                                                 chain.link_lengths[last]);
+  ObjectModel part;
+  part.link_masses_kg = Eigen::Vector2d(chain.link_masses[chain.contacts[0].link],
+                                        chain.link_masses[last]);
+  part.centers_of_mass_m = Eigen::Vector2d(q[0].a, q[1].a);
+  part.gravity_mps2 = chain.gravity;
+  InertialLoads inertial;
+  if (ComputeInertialLoads(x, part_geometry, part, Eigen::Vector2d::Zero(), options, &inertial,
+                           nullptr)) {
+    estimate.inertial_ratio = inertial.inertial_ratio;
+    if (inertial.inertial_ratio.maxCoeff() > options.inertial_ratio_threshold) {
+      estimate.forces.flags |= ContactForceFlag::kInertialNotNegligible;
+    }
+  }
   row.estimate = estimate;
   row.solved = true;
   return row;
