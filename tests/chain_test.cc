@@ -224,6 +224,46 @@ TEST(Chain, IncrementalEstimatesCarryTheWholeWindowsStep) {
   }
 }
 
+// A restart (a sensor's return after a gap) on a window whose estimates
+// carry pending incremental steps: every estimate of the angle moves by
+// the one step that brings the newest to the reading, the other angle's
+// entries stay where they were, and restarting both angles lands both on
+// their readings (the pending steps counted once, not again).
+TEST(Chain, ARestartMovesTheEstimatesOnceWithTheirPendingSteps) {
+  Scenario scenario;
+  const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);
+  for (const bool both : {false, true}) {
+    Chain chain(scenario.model, EstimatorOptions());
+    chain.set_incremental(true);
+    chain.SetMotionPrior(MixedPrior(scenario.model, 30.0, 0.2));
+    FeedLikeTheWindow(scenario.model, sim.log, 87, 30, 1, &chain, true);
+    ASSERT_TRUE(chain.pending_steps()) << "the case under test";
+    const std::size_t n = chain.size();
+    std::vector<StateVector> before(n);
+    double largest_pending = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      before[k] = chain.Estimate(k);
+      largest_pending = std::max(largest_pending, (before[k] - chain.sample(k).x).cwiseAbs().maxCoeff());
+    }
+    ASSERT_GT(largest_pending, 1e-9) << "the case under test: pending steps";
+    const double reading0 = before[n - 1](StateIndex::kTheta) + 0.3;
+    const double reading1 = before[n - 1](StateIndex::kTheta + 1) - 0.2;
+    chain.RestartAngle(0, reading0);
+    if (both) chain.RestartAngle(1, reading1);
+    EXPECT_NEAR(chain.Estimate(n - 1)(StateIndex::kTheta), reading0, 1e-12);
+    if (both) EXPECT_NEAR(chain.Estimate(n - 1)(StateIndex::kTheta + 1), reading1, 1e-12);
+    for (std::size_t k = 0; k < n; ++k) {
+      const StateVector x = chain.Estimate(k);
+      EXPECT_NEAR(x(StateIndex::kTheta) - before[k](StateIndex::kTheta), 0.3, 1e-12) << k;
+      for (int e : {StateIndex::kThetaDot, StateIndex::kThetaDot + 1, StateIndex::kSlip,
+                    StateIndex::kSlip + 1}) {
+        EXPECT_EQ(x(e), before[k](e)) << "sample " << k << ", entry " << e;
+      }
+      if (!both) EXPECT_EQ(x(StateIndex::kTheta + 1), before[k](StateIndex::kTheta + 1)) << k;
+    }
+  }
+}
+
 // After marginalizations, the covariance of every window sample is the
 // dense inverse of that window's linearized problem with its prior (a
 // factorization indexed by the samples it was built from, not shifted by

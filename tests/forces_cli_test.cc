@@ -316,6 +316,10 @@ TEST(ForcesCli, APersonWithFrictionHasTheSlipProbability) {
       const std::string c = std::to_string(i + 1);
       const bool exceeded = Cell(truth, k, "mu" + c + "_required") > mu[i];
       EXPECT_EQ(Cell(truth, k, "p_slip" + c), exceeded ? 1.0 : 0.0) << "row " << k;
+      const auto flags = static_cast<std::uint32_t>(Cell(truth, k, "flags"));
+      const std::uint32_t bit = i == 0 ? ContactForceFlag::kFriction1Exceeded
+                                       : ContactForceFlag::kFriction2Exceeded;
+      EXPECT_EQ((flags & bit) != 0, exceeded) << "row " << k << ": the friction flag";
       slipping[i] += exceeded;
       both[i] = both[i] || exceeded != (Cell(truth, 0, "mu" + c + "_required") > mu[i]);
     }

@@ -462,6 +462,55 @@ TEST(WindowEstimator, RatesAfterASensorGapAreCoveredByTheirStd) {
   }
 }
 
+// A sensor silent from the log's start until 2 s (none of its readings in
+// the window nor the prior's, its angle the start prior's), or with one
+// reading at the start: its first reading after the silence starts the
+// angle, reported as such, and the rates' std covers their error over the
+// next 0.5 s (before: l_dot NEES about 4).
+TEST(WindowEstimator, ASensorThatStartsLateStartsFromItsReading) {
+  Scenario scenario;
+  testing::SimulateBundled("sample.yaml", &scenario);
+  scenario.duration = 4.0;
+  for (const bool one_reading : {false, true}) {
+    double nees = 0.0;
+    int entries = 0;
+    for (unsigned long long seed = 1; seed <= 6; ++seed) {
+      SimulationResult sim;
+      std::string error;
+      ASSERT_TRUE(Simulate(scenario, seed, &sim, &error)) << error;
+      WindowEstimator estimator(scenario.model, EstimatorOptions());
+      int restarts = 0;
+      for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
+        TactileSample sample = sim.log.samples[k];
+        if (sample.t < 2.0 && !(one_reading && k == 0)) sample.theta2 = std::nan("");
+        ASSERT_TRUE(estimator.Update(sample, &error)) << error;
+        const bool first_back = sample.t >= 2.0 && sim.log.samples[k - 1].t < 2.0;
+        EXPECT_EQ(estimator.summary().restarted[1], first_back) << "t " << sample.t;
+        restarts += estimator.summary().restarted[1];
+        if (first_back) {
+          EXPECT_NE(estimator.summary().BriefReport().find(
+                        one_reading ? "theta2 restarted" : "theta2 started from its first"),
+                    std::string::npos)
+              << estimator.summary().BriefReport();
+        }
+        if (sample.t < 2.0 || sample.t >= 2.5) continue;
+        SampleEstimate estimate;
+        ASSERT_TRUE(estimator.CalculateEstimate(&estimate));
+        for (int c : {StateColumn::kL1Dot, StateColumn::kL2Dot}) {
+          const double z = (estimate.row.value[c] - sim.truth.rows[k].value[c]) / estimate.row.std[c];
+          nees += z * z;
+          ++entries;
+        }
+      }
+      EXPECT_EQ(restarts, 1) << "seed " << seed;
+    }
+    nees /= entries;
+    std::printf("l_dot NEES over the 0.5 s after theta2 %s: %.2f\n",
+                one_reading ? "returns to a second reading" : "first reads", nees);
+    EXPECT_LE(nees, 1.5);
+  }
+}
+
 TEST(WindowEstimator, RejectsOutOfOrderAndDuplicateTimesAndStaysUsable) {
   Scenario scenario;
   const SimulationResult sim = testing::SimulateBundled("sample.yaml", &scenario);

@@ -55,7 +55,8 @@ struct CRADLE_EXPORT SolveSummary : SolveResult {
   std::array<int, 2> readings{};  // readings accepted so far, per sensor (0: silent)
   // The angle restarted from this update's reading: its sensor read again
   // after a gap over which the motion prior alone lets the angle wander
-  // beyond huber_width reading stds (docs/design.md, "A sensor's return").
+  // beyond huber_width reading stds, or for the first time once the window
+  // has left the log's first sample (docs/design.md, "A sensor's return").
   std::array<bool, 2> restarted{};
 
   std::string BriefReport() const;

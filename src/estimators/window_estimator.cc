@@ -34,7 +34,11 @@ std::string SolveSummary::BriefReport() const {
     const std::string sensor = j == 0 ? "theta1" : "theta2";
     if (readings[j] == 0) report += "; " + sensor + " has given no reading yet";
     if (motion_psd_at_limit[j]) report += "; q of " + sensor + " is at the edge of its search grid";
-    if (restarted[j]) report += "; " + sensor + " restarted from its reading after a gap";
+    if (restarted[j]) {
+      report += "; " + sensor +
+                (readings[j] == 1 ? " started from its first reading"
+                                  : " restarted from its reading after a gap");
+    }
   }
   return report;
 }
@@ -251,8 +255,11 @@ class WindowEstimator::Impl {
     const Eigen::Vector2d intervals = own_.inputs.MeanReadingIntervals();
     for (int j = 0; j < 2; ++j) {
       if (std::isnan(reading[j]) || !(last_reading_t_[j] < chain_.sample(0).t)) continue;
+      // A sensor with fewer than two readings has no interval of its own
+      // (its first reading once the window has left the log's start, or
+      // its second after a silence: the wander alone decides).
       const double silence = sample.t - last_reading_t_[j];
-      if (!(silence > kGapIntervals * intervals(j))) continue;
+      if (own_.inputs.readings()[j] >= 2 && !(silence > kGapIntervals * intervals(j))) continue;
       // The angle's variance after `silence` from a known state: q s^3 / 3
       // (white-noise acceleration), q s^5 / 20 (white-noise jerk).
       const double wander_variance =

@@ -161,9 +161,17 @@ ForceRow ComputeChainForceRow(const Model& model, double t_s, const StateVector&
     }
   }
   estimate.covariance = jacobian * block * jacobian.transpose();
-  // The available friction per contact (NaN: none), for P(slip).
+  // The available friction per contact (NaN: none), for P(slip) and the
+  // flags of a contact whose required friction exceeds it.
   Eigen::Vector2d available = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   if (!chain.friction.empty()) available = Eigen::Vector2d(chain.friction[0], chain.friction[1]);
+  for (int i = 0; i < 2; ++i) {
+    if (std::isfinite(available(i)) &&
+        !(estimate.forces.required_friction(i) <= available(i))) {
+      estimate.forces.flags |=
+          i == 0 ? ContactForceFlag::kFriction1Exceeded : ContactForceFlag::kFriction2Exceeded;
+    }
+  }
   internal::FillForceUncertainty(available, &estimate);
   // The quasi-static check (kInertialNotNegligible) of the contacted links,
   // as the paper's object's: each one's centre of mass acceleration and

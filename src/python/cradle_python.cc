@@ -1199,8 +1199,9 @@ class PyWindowEstimator {
   py::dict UpdateChain(const cradle::TactileSample& sample) {
     std::string error;
     if (!chain_->Update(sample, &error)) Fail(error);
-    if (!chain_->CalculateEstimate(&chain_row_, &error)) Fail(error);
-    has_chain_row_ = true;
+    // The sample is in: a row it has none of is no row (not the one before).
+    has_chain_row_ = chain_->CalculateEstimate(&chain_row_, &error);
+    if (!has_chain_row_) Fail(error);
     py::dict row = ChainRowToDict(chain_row_);
     if (forces_) {
       cradle::SampleEstimate part;

@@ -79,6 +79,12 @@ void Chain::RestartAngle(int j, double reading) {
     s.x = WithClosedLinkLengths(problem_.model(), x[k], s.arm_offset);
     problem_.ClampToBounds(&s.x);
   }
+  // The states now hold the pending steps: none is left to add (a rollback
+  // recomputes them from the factorization it puts back).
+  if (pending_steps()) {
+    solution_.pending_step.assign(n, StateVector::Zero());
+    solution_.pending_exact_from = 0;
+  }
   problem_.RestartAngle(j);
   solution_.unary_state = UnaryTermsState::kStale;
 }
