@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -402,6 +403,48 @@ TEST(WindowEstimator, AsynchronousAndMissingReadings) {
   EXPECT_GT(std_in_gap, 3.0 * std_before);
 }
 
+// One run of a sensor's silence, `silent(k, &sample)` blanking its
+// readings: every update's restart flags (sensor `j` restarted exactly at
+// its first reading from `t_back` on, saying `report`; the other never),
+// and the l_dot NEES terms over the kAfterReturn s from there.
+struct SilenceRun {
+  double nees = 0.0;
+  int entries = 0, restarts = 0;
+};
+constexpr double kAfterReturn = 0.5;
+SilenceRun RunSilence(const Scenario& scenario, unsigned long long seed, int j, double t_back,
+                      const std::string& report,
+                      const std::function<void(std::size_t, TactileSample*)>& silent) {
+  SilenceRun run;
+  SimulationResult sim;
+  std::string error;
+  EXPECT_TRUE(Simulate(scenario, seed, &sim, &error)) << error;
+  WindowEstimator estimator(scenario.model, EstimatorOptions());
+  for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
+    TactileSample sample = sim.log.samples[k];
+    silent(k, &sample);
+    EXPECT_TRUE(estimator.Update(sample, &error)) << error;
+    const bool first_back = sample.t >= t_back && sim.log.samples[k - 1].t < t_back;
+    EXPECT_EQ(estimator.summary().restarted[j], first_back) << "seed " << seed << ", t " << sample.t;
+    EXPECT_FALSE(estimator.summary().restarted[1 - j]) << "seed " << seed << ", t " << sample.t;
+    run.restarts += estimator.summary().restarted[j];
+    if (first_back) {
+      EXPECT_NE(estimator.summary().BriefReport().find(report), std::string::npos)
+          << estimator.summary().BriefReport();
+    }
+    if (sample.t < t_back || sample.t >= t_back + kAfterReturn) continue;
+    SampleEstimate estimate;
+    EXPECT_TRUE(estimator.CalculateEstimate(&estimate));
+    for (int c : {StateColumn::kL1Dot, StateColumn::kL2Dot}) {
+      const double z = (estimate.row.value[c] - sim.truth.rows[k].value[c]) / estimate.row.std[c];
+      run.nees += z * z;
+      ++run.entries;
+    }
+  }
+  EXPECT_EQ(run.restarts, 1) << "seed " << seed;
+  return run;
+}
+
 // A 4 s silence of sensor 1 in the rocking motion, 100 Hz, 1 deg: its angle
 // drifts by the extrapolation of its rate (up to 0.8 rad), on some seeds
 // until a length is held at its link end. Where the returning readings
@@ -415,37 +458,16 @@ TEST(WindowEstimator, RatesAfterASensorGapAreCoveredByTheirStd) {
   Scenario scenario;
   testing::SimulateBundled("sample.yaml", &scenario);
   scenario.duration = 10.0;
-  constexpr double kGapStart = 3.0, kGapEnd = 7.0, kAfter = 0.5;
+  constexpr double kGapStart = 3.0, kGapEnd = 7.0;
   double nees = 0.0;
   int entries = 0;
   for (unsigned long long seed = 1; seed <= 8; ++seed) {
-    SimulationResult sim;
-    std::string error;
-    ASSERT_TRUE(Simulate(scenario, seed, &sim, &error)) << error;
-    WindowEstimator estimator(scenario.model, EstimatorOptions());
-    int restarts = 0;
-    for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
-      TactileSample sample = sim.log.samples[k];
-      if (sample.t >= kGapStart && sample.t < kGapEnd) sample.theta1 = std::nan("");
-      ASSERT_TRUE(estimator.Update(sample, &error)) << error;
-      const bool first_back = sample.t >= kGapEnd && sim.log.samples[k - 1].t < kGapEnd;
-      EXPECT_EQ(estimator.summary().restarted[0], first_back) << "seed " << seed << ", t " << sample.t;
-      EXPECT_FALSE(estimator.summary().restarted[1]) << "seed " << seed << ", t " << sample.t;
-      restarts += estimator.summary().restarted[0];
-      if (first_back) {
-        EXPECT_NE(estimator.summary().BriefReport().find("theta1 restarted"), std::string::npos);
-      }
-      if (sample.t < kGapEnd || sample.t >= kGapEnd + kAfter) continue;
-      SampleEstimate estimate;
-      ASSERT_TRUE(estimator.CalculateEstimate(&estimate));
-      const StateRow& truth = sim.truth.rows[k];
-      for (int c : {StateColumn::kL1Dot, StateColumn::kL2Dot}) {
-        const double z = (estimate.row.value[c] - truth.value[c]) / estimate.row.std[c];
-        nees += z * z;
-        ++entries;
-      }
-    }
-    EXPECT_EQ(restarts, 1) << "seed " << seed;
+    const SilenceRun run =
+        RunSilence(scenario, seed, 0, kGapEnd, "theta1 restarted", [](std::size_t, TactileSample* s) {
+          if (s->t >= kGapStart && s->t < kGapEnd) s->theta1 = std::nan("");
+        });
+    nees += run.nees;
+    entries += run.entries;
   }
   nees /= entries;
   std::printf("l_dot NEES over the 0.5 s after a 4 s gap, 8 seeds: %.2f\n", nees);
@@ -475,34 +497,13 @@ TEST(WindowEstimator, ASensorThatStartsLateStartsFromItsReading) {
     double nees = 0.0;
     int entries = 0;
     for (unsigned long long seed = 1; seed <= 6; ++seed) {
-      SimulationResult sim;
-      std::string error;
-      ASSERT_TRUE(Simulate(scenario, seed, &sim, &error)) << error;
-      WindowEstimator estimator(scenario.model, EstimatorOptions());
-      int restarts = 0;
-      for (std::size_t k = 0; k < sim.log.samples.size(); ++k) {
-        TactileSample sample = sim.log.samples[k];
-        if (sample.t < 2.0 && !(one_reading && k == 0)) sample.theta2 = std::nan("");
-        ASSERT_TRUE(estimator.Update(sample, &error)) << error;
-        const bool first_back = sample.t >= 2.0 && sim.log.samples[k - 1].t < 2.0;
-        EXPECT_EQ(estimator.summary().restarted[1], first_back) << "t " << sample.t;
-        restarts += estimator.summary().restarted[1];
-        if (first_back) {
-          EXPECT_NE(estimator.summary().BriefReport().find(
-                        one_reading ? "theta2 restarted" : "theta2 started from its first"),
-                    std::string::npos)
-              << estimator.summary().BriefReport();
-        }
-        if (sample.t < 2.0 || sample.t >= 2.5) continue;
-        SampleEstimate estimate;
-        ASSERT_TRUE(estimator.CalculateEstimate(&estimate));
-        for (int c : {StateColumn::kL1Dot, StateColumn::kL2Dot}) {
-          const double z = (estimate.row.value[c] - sim.truth.rows[k].value[c]) / estimate.row.std[c];
-          nees += z * z;
-          ++entries;
-        }
-      }
-      EXPECT_EQ(restarts, 1) << "seed " << seed;
+      const SilenceRun run = RunSilence(
+          scenario, seed, 1, 2.0, one_reading ? "theta2 restarted" : "theta2 started from its first",
+          [one_reading](std::size_t k, TactileSample* s) {
+            if (s->t < 2.0 && !(one_reading && k == 0)) s->theta2 = std::nan("");
+          });
+      nees += run.nees;
+      entries += run.entries;
     }
     nees /= entries;
     std::printf("l_dot NEES over the 0.5 s after theta2 %s: %.2f\n",
