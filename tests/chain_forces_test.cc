@@ -324,8 +324,12 @@ TEST(ChainForces, TheInertialCheckIsOfTheContactedLinks) {
     const bool flagged = (row.estimate.forces.flags & ContactForceFlag::kInertialNotNegligible) != 0;
     EXPECT_EQ(flagged, expected.inertial_ratio.maxCoeff() > options.inertial_ratio_threshold)
         << "scale " << scale;
-    if (scale == 0.0) EXPECT_FALSE(flagged);
-    if (scale == 30.0) EXPECT_TRUE(flagged);
+    if (scale == 0.0) {
+      EXPECT_FALSE(flagged);
+    }
+    if (scale == 30.0) {
+      EXPECT_TRUE(flagged);
+    }
   }
 }
 

@@ -251,7 +251,9 @@ TEST(Chain, ARestartMovesTheEstimatesOnceWithTheirPendingSteps) {
     chain.RestartAngle(0, reading0);
     if (both) chain.RestartAngle(1, reading1);
     EXPECT_NEAR(chain.Estimate(n - 1)(StateIndex::kTheta), reading0, 1e-12);
-    if (both) EXPECT_NEAR(chain.Estimate(n - 1)(StateIndex::kTheta + 1), reading1, 1e-12);
+    if (both) {
+      EXPECT_NEAR(chain.Estimate(n - 1)(StateIndex::kTheta + 1), reading1, 1e-12);
+    }
     for (std::size_t k = 0; k < n; ++k) {
       const StateVector x = chain.Estimate(k);
       EXPECT_NEAR(x(StateIndex::kTheta) - before[k](StateIndex::kTheta), 0.3, 1e-12) << k;
@@ -259,7 +261,9 @@ TEST(Chain, ARestartMovesTheEstimatesOnceWithTheirPendingSteps) {
                     StateIndex::kSlip + 1}) {
         EXPECT_EQ(x(e), before[k](e)) << "sample " << k << ", entry " << e;
       }
-      if (!both) EXPECT_EQ(x(StateIndex::kTheta + 1), before[k](StateIndex::kTheta + 1)) << k;
+      if (!both) {
+        EXPECT_EQ(x(StateIndex::kTheta + 1), before[k](StateIndex::kTheta + 1)) << k;
+      }
     }
   }
 }

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <sstream>
 
 #include "estimators/motion_prior_tuner.h"
@@ -252,14 +251,18 @@ class WindowEstimator::Impl {
     const std::array<double, 2> reading{sample.theta1, sample.theta2};
     restarted_ = {false, false};
     const MotionPrior& prior = chain_.motion_prior();
-    const Eigen::Vector2d intervals = own_.inputs.MeanReadingIntervals();
+    const internal::InputBuilder& inputs = own_.inputs;  // the samples before this one
     for (int j = 0; j < 2; ++j) {
-      if (std::isnan(reading[j]) || !(last_reading_t_[j] < chain_.sample(0).t)) continue;
+      const double last_t = inputs.LastReadingTime(j);
+      if (std::isnan(reading[j]) || !(last_t < chain_.sample(0).t)) continue;
       // A sensor with fewer than two readings has no interval of its own
       // (its first reading once the window has left the log's start, or
       // its second after a silence: the wander alone decides).
-      const double silence = sample.t - last_reading_t_[j];
-      if (own_.inputs.readings()[j] >= 2 && !(silence > kGapIntervals * intervals(j))) continue;
+      const double silence = sample.t - last_t;
+      if (inputs.readings()[j] >= 2 &&
+          !(silence > kGapIntervals * inputs.MeanReadingIntervals()(j))) {
+        continue;
+      }
       // The angle's variance after `silence` from a known state: q s^3 / 3
       // (white-noise acceleration), q s^5 / 20 (white-noise jerk).
       const double wander_variance =
@@ -315,8 +318,6 @@ class WindowEstimator::Impl {
       if (sample.has_theta1()) tuner_.Add(0, sample.t, sample.theta1);
       if (sample.has_theta2()) tuner_.Add(1, sample.t, sample.theta2);
     }
-    if (sample.has_theta1()) last_reading_t_[0] = sample.t;
-    if (sample.has_theta2()) last_reading_t_[1] = sample.t;
     ++accepted_;
     started_ = true;
     last_t_ = sample.t;
@@ -351,8 +352,6 @@ class WindowEstimator::Impl {
   MotionPriorTuner tuner_;
   bool started_ = false;
   double last_t_ = 0.0;
-  std::array<double, 2> last_reading_t_{-std::numeric_limits<double>::infinity(),
-                                        -std::numeric_limits<double>::infinity()};
   std::array<bool, 2> restarted_{};  // by the update under way (SolveSummary::restarted)
   std::vector<double> first_steps_s_;  // the first kTimeUnitSteps between accepted samples
   WindowEstimator::EstimateAdjustment adjustment_;  // (SetEstimateAdjustment)

@@ -19,6 +19,7 @@
 #define CRADLE_SRC_CHAIN_INPUTS_H_
 
 #include <array>
+#include <limits>
 #include <cstddef>
 #include <vector>
 
@@ -68,6 +69,10 @@ class InputBuilder {
   Eigen::Vector2d MeanReadingIntervals() const;
   // Readings per sensor so far.
   const std::array<int, 2>& readings() const { return readings_; }
+  // The time of each sensor's latest reading so far (s); -inf before its first.
+  double LastReadingTime(int j) const {
+    return readings_[j] > 0 ? last_reading_t_[j] : -std::numeric_limits<double>::infinity();
+  }
 
  private:
   struct HeldOffset {
