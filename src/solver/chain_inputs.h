@@ -19,8 +19,8 @@
 #define CRADLE_SRC_CHAIN_INPUTS_H_
 
 #include <array>
-#include <limits>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "Eigen/Core"
