@@ -2,6 +2,7 @@
 // an object of N links on M arms in every mode.
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "chain_scenario_util.h"
@@ -126,6 +127,77 @@ TEST(ChainLogEstimator, ThePersonsErrorsMatchTheirStd) {
     }
     EXPECT_LT(batch_l_error, 0.5 * direct_l_error) << EstimationModeName(mode);
   }
+}
+
+// The person with arm 2's skin three times as noisy as arm 1's, stated as
+// its contact's theta_std: the simulation draws each skin's noise at its
+// std, direct reports it, and batch and online weight each skin's readings
+// by it: each angle's errors match its std (mean (error / std)^2 pooled over
+// 10 logs, inside [0.6, 1.6], with the std not estimated, so that only the
+// stated one can give it), and with it estimated the stated stds are kept
+// without a warning (3 times sensor.theta_std would be warned of).
+TEST(ChainLogEstimator, EachSkinIsWeightedByItsOwnStd) {
+  constexpr double kArm1Std = 0.01745, kArm2Std = 0.0524;
+  std::string text = testing::ReadText(testing::DataPath("person.yaml"));
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{testing::kBundledChainNoise,
+                                            "  noise:\n    dropout_fraction: 0.05\n"},
+        {"offset: [-0.55, 0.0]}", "offset: [-0.55, 0.0], theta_std: 0.0524}"}}) {
+    const std::size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  }
+  Scenario scenario;
+  std::string error;
+  ASSERT_TRUE(ParseScenarioText(text, "person.yaml", &scenario, &error)) << error;
+  double scatter[2] = {0, 0};
+  std::size_t readings[2] = {0, 0};
+  for (EstimationMode mode :
+       {EstimationMode::kDirect, EstimationMode::kBatch, EstimationMode::kOnline}) {
+    double sum[2] = {0, 0};
+    std::size_t count[2] = {0, 0};
+    for (unsigned long long seed = 1; seed <= 10; ++seed) {
+      const ChainSimulationResult truth = SimulatedChain(scenario, seed);
+      const TactileLog log = ChainLogOf(truth);
+      EstimatorOptions options;
+      options.prior.estimate_theta_std = false;
+      ChainStateTrajectory estimate, estimated_std;
+      LogEstimationReport report;
+      ASSERT_TRUE(EstimateChainLog(scenario.model, log, mode, options, &estimate, &report, &error))
+          << error;
+      const StateLayout& layout = estimate.layout;
+      for (std::size_t k = 0; k < truth.t.size(); ++k) {
+        for (int c = 0; c < 2; ++c) {
+          const int col = layout.theta_column(c);
+          if (mode == EstimationMode::kDirect && !std::isnan(truth.theta[k][c])) {
+            const double e = truth.theta[k][c] - truth.truth[k][col];
+            scatter[c] += e * e;
+            ++readings[c];
+            EXPECT_EQ(estimate.std[k][col], c == 0 ? kArm1Std : kArm2Std) << k;
+          }
+          const double e = std::remainder(estimate.value[k][col] - truth.truth[k][col], 2.0 * kPi);
+          sum[c] += (e / estimate.std[k][col]) * (e / estimate.std[k][col]);
+          ++count[c];
+        }
+      }
+      if (mode == EstimationMode::kDirect) continue;
+      ASSERT_TRUE(EstimateChainLog(scenario.model, log, mode, EstimatorOptions(), &estimated_std,
+                                   &report, &error))
+          << error;
+      EXPECT_NEAR(report.motion_prior.reading_std(0), kArm1Std, 1e-15) << seed;
+      EXPECT_NEAR(report.motion_prior.reading_std(1), kArm2Std, 1e-15) << seed;
+      EXPECT_TRUE(report.theta_std_warnings.empty()) << report.theta_std_warnings.front();
+    }
+    if (mode == EstimationMode::kDirect) continue;
+    for (int c = 0; c < 2; ++c) {
+      const double nees = sum[c] / static_cast<double>(count[c]);
+      EXPECT_GT(nees, 0.6) << EstimationModeName(mode) << " theta" << c + 1;
+      EXPECT_LT(nees, 1.6) << EstimationModeName(mode) << " theta" << c + 1;
+    }
+  }
+  // The simulated readings' scatter is each skin's std (2 % on ~4750 readings each).
+  EXPECT_NEAR(std::sqrt(scatter[0] / static_cast<double>(readings[0])), kArm1Std, 0.05 * kArm1Std);
+  EXPECT_NEAR(std::sqrt(scatter[1] / static_cast<double>(readings[1])), kArm2Std, 0.05 * kArm2Std);
 }
 
 // Online row by row gives EstimateChainLog's online rows; layouts the window

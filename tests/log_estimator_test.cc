@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -179,6 +180,79 @@ TEST(LogEstimator, WarnsWhenTheReadingsDisagreeWithTheStatedStd) {
     EXPECT_NE(report.theta_std_warnings[0].find("theta1"), std::string::npos);
     EXPECT_NEAR(report.motion_prior.reading_std(0), scenario.noise.theta_std,
                 0.2 * scenario.noise.theta_std);
+  }
+}
+
+// The paper's object with skin 2 three times as noisy as skin 1, stated
+// as sensor.arm_theta_std: the simulation draws each skin's noise at its
+// std (the scenario leaves noise.theta_std out), direct reports it, every
+// window mode weights each skin by it (each angle's mean (error / std)^2
+// over 10 logs inside [0.6, 1.6] with the std not estimated), and with it
+// estimated the stated stds are kept without a warning.
+TEST(LogEstimator, EachOfThePapersSkinsIsWeightedByItsOwnStd) {
+  constexpr double kSkin1Std = 0.01745, kSkin2Std = 0.0524;
+  std::string text = testing::ReadText(testing::DataPath("sample.yaml"));
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{
+                                     "  theta_std: 0.01745          # rad (1 deg)\n",
+                                     "  theta_std: 0.01745\n  arm_theta_std: [0, 0.0524]\n"},
+                                 {"    theta_std: 0.01745\n", ""}}) {
+    const std::size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  }
+  Scenario scenario;
+  std::string error;
+  ASSERT_TRUE(ParseScenarioText(text, "sample.yaml", &scenario, &error)) << error;
+  const double stated[2] = {kSkin1Std, kSkin2Std};
+  for (const EstimationMode mode : {EstimationMode::kDirect, EstimationMode::kBatch,
+                                    EstimationMode::kFixedLag, EstimationMode::kOnline}) {
+    SCOPED_TRACE(EstimationModeName(mode));
+    double sum[2] = {0, 0}, scatter[2] = {0, 0};
+    std::size_t count[2] = {0, 0}, readings[2] = {0, 0};
+    for (unsigned long long seed = 1; seed <= 10; ++seed) {
+      SimulationResult sim;
+      ASSERT_TRUE(Simulate(scenario, seed, &sim, &error)) << error;
+      EstimatorOptions options;
+      options.prior.estimate_theta_std = false;
+      StateTrajectory estimate;
+      LogEstimationReport report;
+      ASSERT_TRUE(EstimateLog(scenario.model, sim.log, mode, options, &estimate, &report, &error))
+          << error;
+      for (std::size_t k = 0; k < estimate.rows.size(); ++k) {
+        const TactileSample& sample = sim.log.samples[k];
+        for (int j = 0; j < 2; ++j) {
+          const int column = StateColumn::kTheta1 + j;
+          const double truth = sim.truth.rows[k].value[column];
+          const double reading = j == 0 ? sample.theta1 : sample.theta2;
+          if (mode == EstimationMode::kDirect && !std::isnan(reading)) {
+            // Outliers (2 % of the readings, up to 0.2 rad) left out.
+            if (std::abs(reading - truth) < 5.0 * stated[j]) {
+              scatter[j] += (reading - truth) * (reading - truth);
+              ++readings[j];
+            }
+            EXPECT_EQ(estimate.rows[k].std[column], stated[j]) << k;
+          }
+          const double e = (estimate.rows[k].value[column] - truth) / estimate.rows[k].std[column];
+          sum[j] += e * e;
+          ++count[j];
+        }
+      }
+      if (mode == EstimationMode::kDirect) continue;
+      ASSERT_TRUE(EstimateLog(scenario.model, sim.log, mode, EstimatorOptions(), &estimate, &report,
+                              &error))
+          << error;
+      for (int j = 0; j < 2; ++j) EXPECT_NEAR(report.motion_prior.reading_std(j), stated[j], 1e-15);
+      EXPECT_TRUE(report.theta_std_warnings.empty()) << report.theta_std_warnings.front();
+    }
+    for (int j = 0; j < 2 && mode == EstimationMode::kDirect; ++j) {
+      EXPECT_NEAR(std::sqrt(scatter[j] / static_cast<double>(readings[j])), stated[j],
+                  0.05 * stated[j]) << "theta" << j + 1;
+    }
+    for (int j = 0; j < 2 && mode != EstimationMode::kDirect; ++j) {
+      const double nees = sum[j] / static_cast<double>(count[j]);
+      EXPECT_GT(nees, 0.6) << "theta" << j + 1;
+      EXPECT_LT(nees, 1.6) << "theta" << j + 1;
+    }
   }
 }
 

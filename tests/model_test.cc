@@ -297,6 +297,38 @@ TEST(Model, ATaxelPitchNeedsAStdThatIncludesItsQuantization) {
   EXPECT_NE(problem.find("taxel_pitch"), std::string::npos) << problem;
 }
 
+// Each of the paper's skins may state its own std (sensor.arm_theta_std):
+// read, used by skin_theta_std, written back, and held to theta_std's rules
+// at its line.
+TEST(Model, EachSkinMayStateItsOwnStd) {
+  Model model, back;
+  std::string error;
+  ASSERT_TRUE(ParseModelText(kGoodModel, "plain.yaml", &model, &error)) << error;
+  EXPECT_EQ(model.skin_theta_std(0), 0.01);
+  EXPECT_EQ(model.skin_theta_std(1), 0.01);
+  EXPECT_EQ(FormatModel(model).find("arm_theta_std"), std::string::npos);
+  ASSERT_TRUE(ParseModelText(std::string(kGoodModel) + "  arm_theta_std: [0, 0.03]\n", "own.yaml",
+                             &model, &error))
+      << error;
+  EXPECT_EQ(model.skin_theta_std(0), 0.01);
+  EXPECT_EQ(model.skin_theta_std(1), 0.03);
+  ASSERT_TRUE(ParseModelText(FormatModel(model), "formatted", &back, &error)) << error;
+  EXPECT_EQ(back.arm_theta_std, model.arm_theta_std);
+  const std::string base = std::string(kGoodModel) + "  taxel_pitch: 0.02\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {"  arm_theta_std: [0.01, -0.02]\n", "sensor.arm_theta_std must be a positive angle"},
+      {"  arm_theta_std: [0.01, 1.2]\n", "sensor.arm_theta_std 1.2 rad is implausibly large"},
+      {"  arm_theta_std: [0.005, 0.011]\n", "sensor.arm_theta_std 0.005 rad is below the "
+                                           "quantization"},
+      {"  arm_theta_std: [0.01]\n", "arm_theta_std"},
+  };
+  for (const auto& [line, why] : cases) {
+    const std::string message = LoadError(base + line);
+    EXPECT_NE(message.find(":7: "), std::string::npos) << message;
+    EXPECT_NE(message.find(why), std::string::npos) << message;
+  }
+}
+
 TEST(Model, AnUnknownMotionModelIsRejectedWithItsLine) {
   const std::string error =
       LoadError(std::string(kGoodModel) + "estimator:\n  window_size: 20\n  motion_model: jerk\n");
@@ -614,6 +646,29 @@ TEST(ModelChain, TakesTheAvailableFrictionPerContact) {
   ExpectRefused(std::string(kPerson) + "object:\n  link_masses: [8, 20, 34, 5]\n"
                                        "  friction: [0.6, -0.1]\n",
                 9, "object.friction", "contact 2's must be in [0, 10], got -0.1");
+}
+
+// Each arm's skin may state its own std (contacts[k].theta_std, default
+// sensor.theta_std): read, written back, refused out of range at its line;
+// sensor.arm_theta_std is the paper's object's and refused beside contacts.
+TEST(ModelChain, EachArmsSkinMayStateItsOwnStd) {
+  Model model, back;
+  std::string error;
+  ASSERT_TRUE(ParseModelText(Person("offset: [-0.55, 0.0]}", "offset: [-0.55, 0.0], "
+                                                            "theta_std: 0.03}"),
+                             "person.yaml", &model, &error))
+      << error;
+  EXPECT_EQ(model.skin_theta_std(0), 0.01);
+  EXPECT_EQ(model.skin_theta_std(1), 0.03);
+  ASSERT_TRUE(ParseModelText(FormatModel(model), "formatted", &back, &error)) << error;
+  EXPECT_EQ(back.chain.contacts[1].theta_std, 0.03);
+  EXPECT_EQ(back.chain.contacts[0].theta_std, 0.0);
+  ExpectRefused(Person("radius: 0.05}", "radius: 0.05, theta_std: 0.9}"), 3, "arm 1's theta_std",
+                "contacts: arm 1's theta_std 0.9 rad is implausibly large");
+  ExpectRefused(Person("offset: [-0.55, 0.0]}", "offset: [-0.55, 0.0], theta_std: -1}"), 4,
+                "arm 2's theta_std", "contacts: arm 2's theta_std must be a positive angle");
+  ExpectRefused(std::string(kPerson) + "  arm_theta_std: [0.01, 0.02]\n", 7,
+                "sensor.arm_theta_std", "gives each skin's std as its contact's theta_std");
 }
 
 TEST(ModelChain, RefusesJointListsOfTheWrongSize) {

@@ -130,7 +130,7 @@ struct MotionPriorTunerTestPeer {
     return t.sensors_[static_cast<std::size_t>(sensor)].acceleration;
   }
   static const std::vector<double>& Ratios(const MotionPriorTuner& t, int model_states) {
-    return model_states == 2 ? t.velocity_.ratio : t.acceleration_.ratio;
+    return model_states == 2 ? t.sensors_[0].velocity.lambda : t.sensors_[0].acceleration.lambda;
   }
 
   static std::vector<std::uint64_t> Bits(const MotionPriorTuner& tuner) {

@@ -111,8 +111,13 @@ struct ChainForceRow {
 // The forces of an object of N links on M arms at contact angles `theta`
 // (M, rad; the lengths, joints and hanging links follow from them as in
 // EstimateChainDirect), mu_least's std by central differences over each
-// angle with independent reading noise `theta_std` (rad; 0: std 0).
-// Never fails: a row it cannot solve has solved = false and kSingular.
+// angle with independent noise of std `theta_std` (rad, one per contact;
+// all 0: std 0). Never fails: a row it cannot solve has solved = false and
+// kSingular.
+CRADLE_EXPORT ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
+                                                           const std::vector<double>& theta,
+                                                           const std::vector<double>& theta_std);
+// Every angle with the same std.
 CRADLE_EXPORT ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
                                                            const std::vector<double>& theta,
                                                            double theta_std);

@@ -23,6 +23,9 @@ namespace cradle {
 //   sensor: {theta_std: ..., taxel_pitch: 0.0349}  # optional: readings
 //                                 # quantized to this pitch (theta_std then
 //                                 # includes the quantization, >= pitch/sqrt(12))
+//   sensor: {theta_std: ..., arm_theta_std: [0.0087, 0.0175]}  # optional:
+//                                 # each skin's own std where they differ
+//                                 # (0: theta_std); the same rules apply
 //   arm_radius_std: 0.002         # optional calibration tolerances (1 sigma,
 //   arm_offset_std: [0.005, 0.005] # default 0: exact): r_a (m), x_rl and
 //   sensor: {theta_bias_std: 0.01} # y_rl (m), a constant offset of each
@@ -50,11 +53,13 @@ namespace cradle {
 //   link_lengths: [0.45, 0.45, 0.60, 0.25]   # [a_1 .. a_N]
 //   contacts:
 //     - {link: 2, side: 1, radius: 0.06}     # arm 1: its centre is the origin
-//     - {link: 3, side: -1, radius: 0.06, offset: [-0.55, 0.0]}
+//     - {link: 3, side: -1, radius: 0.06, offset: [-0.55, 0.0], theta_std: 0.0175}
 //   object:                       # optional, as above with N entries, plus
 //     joint_stiffness: [0, 0, 0]  # N m/rad per joint (default 0: frictionless)
 //     joint_rest_angle: [0, 0, 0] # rad, joint j: phi_(j+1) - phi_j at rest
 //     friction: [0.5, 0.5]        # available mu per contact (M entries), optional
+// A contact's optional theta_std is its skin's reading std (default
+// sensor.theta_std), as arm_theta_std is for the paper's two skins.
 // `side` is which way along the contact's tangent the link runs to the
 // joint l measures to (chain_geometry.h; the paper's link 1: +1, link 2:
 // -1). Such a model is simulated (scenario.h) and estimated by
@@ -70,6 +75,7 @@ struct CRADLE_EXPORT ModelContact {
   int side = 1;                                    // +1 or -1
   double radius = 0.0;                             // m, this arm's radius
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();  // m, its centre in arm 1's frame
+  double theta_std = 0.0;  // rad, this skin's reading std (0: sensor.theta_std)
 };
 
 // An object of N links on M arms, other than the paper's (Model::chain).
@@ -102,6 +108,13 @@ struct CRADLE_EXPORT Model {
   Eigen::Vector2d arm_offset = Eigen::Vector2d::Zero();
   Eigen::Vector2d link_lengths = Eigen::Vector2d::Zero();
   double theta_std = 0.0;
+  // The paper's two skins' own reading std (rad; an entry 0: theta_std).
+  // An object of N links gives its skins' in `chain.contacts`.
+  Eigen::Vector2d arm_theta_std = Eigen::Vector2d::Zero();
+  // The stated reading std of skin k (contact k's; 0 or 1 for the paper's
+  // object): its own where given, else theta_std. What every estimator
+  // weights that skin's readings by.
+  double skin_theta_std(int k) const;
   // The taxel pitch the readings are quantized to (rad); 0: not quantized.
   // Quantization errors are correlated in time, which a white-noise
   // likelihood reads as less noise: the estimated reading std stays at or

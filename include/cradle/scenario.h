@@ -103,6 +103,9 @@ struct SensorNoiseModel {
   // rad, added to every reading of skin i: a calibration error that does not
   // average out. The truth holds the true angle.
   Eigen::Vector2d theta_bias = Eigen::Vector2d::Zero();
+  // rad, skin i's own Gaussian std where nonzero (else theta_std): the
+  // model's sensor.arm_theta_std unless the file gives noise.theta_std.
+  Eigen::Vector2d arm_theta_std = Eigen::Vector2d::Zero();
 };
 
 enum class Integration {
@@ -147,6 +150,10 @@ struct CRADLE_TOOLS_EXPORT Scenario {
     std::vector<bool> driven;           // M
     std::vector<SensorTiming> sensors;  // M
     std::vector<double> theta_bias;     // rad, M
+    // rad, M: each skin's Gaussian noise std (empty: noise.theta_std for
+    // every skin). The file's noise.theta_std sets every skin's; without it
+    // each skin has its stated std (Model::skin_theta_std).
+    std::vector<double> theta_std;
   };
   Chain chain;
 

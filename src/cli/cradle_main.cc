@@ -389,18 +389,18 @@ std::istream* OpenLogStream(const EstimateArgs& args, std::ifstream* file) {
 }
 
 // The state file and, from each row's angles, the force file of an object
-// on M arms (ComputeChainForceRowFromAngles, the model's theta_std), the
+// on M arms (ComputeChainForceRowFromAngles, each skin's stated std), the
 // forces first to their temporary name and renamed after --out.
 bool WriteAnglesForceFile(const EstimateArgs& args, const cradle::Model& model,
                           const cradle::ChainStateTrajectory& estimate, std::string* error) {
   const cradle::StateLayout& layout = estimate.layout;
   std::string text = cradle::FormatChainForceHeader(layout.contacts());
-  std::vector<double> theta(layout.contacts());
+  std::vector<double> theta(layout.contacts()), theta_std(layout.contacts());
+  for (int c = 0; c < layout.contacts(); ++c) theta_std[c] = model.skin_theta_std(c);
   for (std::size_t k = 0; k < estimate.t.size(); ++k) {
     for (int c = 0; c < layout.contacts(); ++c) theta[c] = estimate.value[k][layout.theta_column(c)];
     cradle::AppendChainForceRow(
-        cradle::ComputeChainForceRowFromAngles(model, estimate.t[k], theta, model.theta_std),
-        &text);
+        cradle::ComputeChainForceRowFromAngles(model, estimate.t[k], theta, theta_std), &text);
   }
   cradle::internal::OutputStream forces;
   return forces.Open(args.forces, error) && forces.Write(text, error) &&

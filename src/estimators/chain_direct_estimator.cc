@@ -273,7 +273,9 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
   std::vector<bool> solved(n, false);
   std::vector<double> hanging_start;  // the previous row's hanging angles
   std::vector<ReadingCursor> cursor = first;
-  const double variance = model.theta_std * model.theta_std;
+  // Input i is a reading of contact i / kReadingUses: its skin's variance.
+  std::vector<double> variance(m);
+  for (int c = 0; c < m; ++c) variance[c] = model.skin_theta_std(c) * model.skin_theta_std(c);
   // The slip's origin: the reference row's angles and lengths, the same
   // inputs (InputIndex(c, 2)) at every row.
   std::vector<Jet> theta_reference(m);
@@ -349,7 +351,7 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
         for (int j = i; j < kReadingUses * m; ++j) {
           if (source[j] == source[i]) derivative += column[col].v[j];
         }
-        var += variance * derivative * derivative;
+        var += variance[i / kReadingUses] * derivative * derivative;
       }
       out.std[k][col] = std::sqrt(var);
     }

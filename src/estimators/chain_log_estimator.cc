@@ -53,6 +53,7 @@ bool ContactedPairModel(const Model& model, Model* pair, std::string* why) {
   out.arm_offset = second.offset;
   out.link_lengths = Eigen::Vector2d(chain.link_lengths[first.link],
                                      chain.link_lengths[second.link]);
+  out.arm_theta_std = Eigen::Vector2d(first.theta_std, second.theta_std);
   // The forces of an N-link object need its hanging links' loads
   // (ComputeChainForceRow): the pair carries no object.
   out.has_object = false;

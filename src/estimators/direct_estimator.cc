@@ -71,10 +71,13 @@ bool RowOutputs(const std::array<T, kNumInputs>& in, const Eigen::Vector2d& dt, 
 
 // A row's outputs as a state and its covariance: G holds each output's
 // derivative by each independent reading (inputs with one source summed),
-// Cov = theta_std^2 G G^T.
+// scaled by its skin's std relative to skin 1's, s_j / s_1 (input i is skin
+// i % 2's): Cov = s_1^2 G G^T.
 void RowStateAndCovariance(const std::array<Jet, kNumStateColumns>& outputs,
                            const std::array<std::size_t, kNumInputs>& input_source,
-                           double theta_std, StateVector* x, StateMatrix* covariance) {
+                           const Eigen::Vector2d& theta_std, StateVector* x,
+                           StateMatrix* covariance) {
+  const Eigen::Vector2d relative_std(1.0, theta_std(1) / theta_std(0));
   Eigen::Matrix<double, kStateSize, kNumInputs> g =
       Eigen::Matrix<double, kStateSize, kNumInputs>::Zero();
   x->setZero();
@@ -90,10 +93,10 @@ void RowStateAndCovariance(const std::array<Jet, kNumStateColumns>& outputs,
           break;
         }
       }
-      g(i, first) += outputs[c].v[in];
+      g(i, first) += outputs[c].v[in] * relative_std(in % 2);
     }
   }
-  *covariance = theta_std * theta_std * g * g.transpose();
+  *covariance = theta_std(0) * theta_std(0) * g * g.transpose();
 }
 
 // Per row, the two readings of one channel that its value and its rate come
@@ -221,7 +224,8 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
     tolerance.SetOrigin(x0);
   }
 
-  const double variance = model.theta_std * model.theta_std;
+  const Eigen::Vector2d theta_std(model.skin_theta_std(0), model.skin_theta_std(1));
+  const Eigen::Vector2d variance = theta_std.cwiseProduct(theta_std);  // input i: skin i % 2's
   StateTrajectory out;
   out.has_std = true;
   out.has_flags = true;
@@ -279,7 +283,7 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
       if (observer && solved[k]) {
         StateVector x;
         StateMatrix covariance;
-        RowStateAndCovariance(outputs, input_source, model.theta_std, &x, &covariance);
+        RowStateAndCovariance(outputs, input_source, theta_std, &x, &covariance);
         tolerance.AddToState(x, &covariance);
         observer(k, row.t, x, covariance);
       }
@@ -296,7 +300,7 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
           for (int j = i; j < kNumInputs; ++j) {
             if (input_source[j] == input_source[i]) derivative += outputs[c].v[j];
           }
-          var += variance * derivative * derivative;
+          var += variance(i % 2) * derivative * derivative;
         }
         row.std[c] = std::sqrt(var);
       }

@@ -308,7 +308,8 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
   if (at_limit != nullptr) *at_limit = {false, false};
   if (mixture != nullptr) *mixture = internal::ModelMixture();
   if (options.prior.motion_psd > 0.0 && !options.prior.estimate_theta_std) return start;
-  MotionPriorTuner tuner(model.theta_std, internal::TunedModels(options),
+  MotionPriorTuner tuner({model.skin_theta_std(0), model.skin_theta_std(1)},
+                         internal::TunedModels(options),
                          options.prior.estimate_theta_std, model.taxel_pitch / std::sqrt(12.0));
   tuner.set_rate_variance_averaging(true);
   const bool leave_one_out =
@@ -372,7 +373,8 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
       double psd = 0.0, reading_std = 0.0;
       bool edge = false;
       if (!tuner.BestFor(j, m, &psd, &reading_std, &edge)) continue;
-      const double error = LeaveOneOutError(readings, m, psd, reading_std, model.theta_std);
+      const double error =
+          LeaveOneOutError(readings, m, psd, reading_std, model.skin_theta_std(j));
       if (error < best_error) {
         best_error = error;
         by_leave_one_out[j] = {true, m, psd, reading_std, edge};
@@ -417,15 +419,16 @@ std::vector<std::string> ThetaStdWarnings(const Model& model, const EstimatorOpt
   if (!options.prior.estimate_theta_std) return warnings;
   const double factor = options.prior.theta_std_warning_factor;
   for (int j = 0; j < 2; ++j) {
-    const double ratio = prior.reading_std(j) / model.theta_std;
+    const double stated = model.skin_theta_std(j);
+    const double ratio = prior.reading_std(j) / stated;
     if (ratio > factor || ratio < 1.0 / factor) {
-      char text[256];
+      char text[320];
       std::snprintf(text, sizeof(text),
                     "the readings of theta%d scatter with std %.3g rad, %.2f times the model's "
-                    "sensor.theta_std %.3g rad (beyond the warning factor %.3g); the estimate "
-                    "uses %.3g rad",
-                    j + 1, prior.reading_std(j), ratio, model.theta_std, factor,
-                    prior.reading_std(j));
+                    "%s %.3g rad (beyond the warning factor %.3g); the estimate uses %.3g rad",
+                    j + 1, prior.reading_std(j), ratio,
+                    model.arm_theta_std(j) > 0.0 ? "std of that skin" : "sensor.theta_std",
+                    stated, factor, prior.reading_std(j));
       warnings.push_back(text);
     }
   }

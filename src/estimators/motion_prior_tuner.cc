@@ -189,7 +189,7 @@ CRADLE_ALWAYS_INLINE inline void StepFiltersOf(internal::FilterBank<N>* bank,
     innovation_variance[i] = c0[i] + 1.0;
   }
   // The outlier test at this filter's own sigma so far (in units of
-  // theta_std_), once it has kOwnSigmaAfter inliers.
+  // unit_std), once it has kOwnSigmaAfter inliers.
   // Until then, with the std estimated, against kEarlyStdFactor times the
   // stated one: tested against an understated std, too many readings would
   // be outliers and bias every later choice; against a much larger one, an
@@ -323,22 +323,16 @@ bool MotionPriorTuner::set_instruction_set(BankInstructionSet set) {
   return true;
 }
 
-MotionPriorTuner::MotionPriorTuner(double theta_std, MotionModelChoice choice, bool estimate_std,
-                                   double min_std, double outlier_share)
-    : theta_std_(std::max(theta_std, 1e-9)),
-      estimate_std_(estimate_std),
-      min_variance_(std::min(std::max(1.0 / (kStdRange * kStdRange),
-                                      min_std * min_std / (theta_std_ * theta_std_)),
-                             1.0)),
+MotionPriorTuner::MotionPriorTuner(const std::array<double, 2>& theta_std,
+                                   MotionModelChoice choice, bool estimate_std, double min_std,
+                                   double outlier_share)
+    : estimate_std_(estimate_std),
       max_variance_(kStdRange * kStdRange),
       log_inlier_weight_(std::log1p(-std::clamp(outlier_share, 1e-12, 0.5))),
       log_outlier_density_(std::log(std::clamp(outlier_share, 1e-12, 0.5) / (2.0 * kPi))) {
   const auto fill = [&](Candidates* c, double min_e, double max_e) {
     c->enabled = true;
-    for (double e = min_e; e <= max_e + 1e-9; e += kLog10PsdStep) {
-      c->log10_psd.push_back(e);
-      c->ratio.push_back(std::pow(10.0, e) / (theta_std_ * theta_std_));
-    }
+    for (double e = min_e; e <= max_e + 1e-9; e += kLog10PsdStep) c->log10_psd.push_back(e);
   };
   if (choice != MotionModelChoice::kConstantAcceleration) {
     fill(&velocity_, kMinLog10PsdVelocity, kMaxLog10PsdVelocity);
@@ -346,18 +340,33 @@ MotionPriorTuner::MotionPriorTuner(double theta_std, MotionModelChoice choice, b
   if (choice != MotionModelChoice::kConstantVelocity) {
     fill(&acceleration_, kMinLog10PsdAcceleration, kMaxLog10PsdAcceleration);
   }
-  for (Sensor& sensor : sensors_) {
-    sensor.velocity.Resize(velocity_.ratio.size());
-    sensor.acceleration.Resize(acceleration_.ratio.size());
-    if (estimate_std_) {
-      sensor.stated_velocity.Resize(velocity_.ratio.size());
-      sensor.stated_acceleration.Resize(acceleration_.ratio.size());
-    }
+  for (int j = 0; j < 2; ++j) {
+    Sensor& sensor = sensors_[j];
+    sensor.theta_std = std::max(theta_std[j], 1e-9);
+    const double unit = sensor.theta_std;
+    const double min_variance = std::min(
+        std::max(1.0 / (kStdRange * kStdRange), min_std * min_std / (unit * unit)), 1.0);
+    const auto lambda = [&](const Candidates& c) {
+      std::vector<double> ratio;
+      for (double e : c.log10_psd) ratio.push_back(std::pow(10.0, e) / (unit * unit));
+      return ratio;
+    };
+    const std::vector<double> velocity = lambda(velocity_), acceleration = lambda(acceleration_);
+    const std::vector<double> none;
+    sensor.velocity.Reset(velocity, unit, min_variance);
+    sensor.acceleration.Reset(acceleration, unit, min_variance);
+    sensor.stated_velocity.Reset(estimate_std_ ? velocity : none, unit, min_variance);
+    sensor.stated_acceleration.Reset(estimate_std_ ? acceleration : none, unit, min_variance);
   }
 }
 
 template <int N>
-void internal::FilterBank<N>::Resize(std::size_t n) {
+void internal::FilterBank<N>::Reset(const std::vector<double>& candidates, double unit,
+                                    double min_sigma_squared) {
+  lambda = candidates;
+  unit_std = unit;
+  min_variance = min_sigma_squared;
+  const std::size_t n = candidates.size();
   size = n;
   for (auto& m : mean) m.assign(n, 0.0);
   for (auto& p : covariance) p.assign(n, 0.0);
@@ -389,8 +398,8 @@ void MotionPriorTuner::Start(Bank<N>* bank, double intercept, double slope, doub
   // uncertainty, the acceleration loosely (a few sigma over the span).
   for (auto& m : bank->mean) m.assign(bank->size, 0.0);
   for (auto& p : bank->covariance) p.assign(bank->size, 0.0);
-  bank->mean[0].assign(bank->size, intercept / theta_std_);
-  bank->mean[1].assign(bank->size, slope / theta_std_);
+  bank->mean[0].assign(bank->size, intercept / bank->unit_std);
+  bank->mean[1].assign(bank->size, slope / bank->unit_std);
   bank->covariance[0].assign(bank->size, 2.0);  // (0, 0)
   bank->covariance[N].assign(bank->size, 8.0 / (span * span));  // (1, 1)
   if constexpr (N == 3) {
@@ -415,10 +424,10 @@ void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
     Eigen::Matrix3d transition3, noise3;
     Discretize(dt, &transition2, &noise2);
     Discretize(dt, &transition3, &noise3);
-    Step(&sensor.velocity, velocity_.ratio, transition2, noise2, value, estimate_std_);
-    Step(&sensor.acceleration, acceleration_.ratio, transition3, noise3, value, estimate_std_);
-    Step(&sensor.stated_velocity, velocity_.ratio, transition2, noise2, value, false);
-    Step(&sensor.stated_acceleration, acceleration_.ratio, transition3, noise3, value, false);
+    Step(&sensor.velocity, transition2, noise2, value, estimate_std_);
+    Step(&sensor.acceleration, transition3, noise3, value, estimate_std_);
+    Step(&sensor.stated_velocity, transition2, noise2, value, false);
+    Step(&sensor.stated_acceleration, transition3, noise3, value, false);
     sensor.last_t = time;
   };
   if (sensor.first.size() < kStartReadings) {
@@ -442,17 +451,16 @@ void MotionPriorTuner::Add(int sensor_index, double t, double reading) {
 }
 
 template <int N>
-void MotionPriorTuner::Step(Bank<N>* bank, const std::vector<double>& lambda,
-                            const Eigen::Matrix<double, N, N>& transition,
+void MotionPriorTuner::Step(Bank<N>* bank, const Eigen::Matrix<double, N, N>& transition,
                             const Eigen::Matrix<double, N, N>& unit_noise, double reading,
                             bool own_sigma) const {
   if (bank->size == 0) return;
   StepInputs in;
   in.dt = transition(0, 1);
   in.h = N == 3 ? transition(0, N - 1) : 0.0;
-  in.reading = reading / theta_std_;  // in units of theta_std_
-  in.theta_std = theta_std_;
-  in.min_variance = min_variance_;
+  in.reading = reading / bank->unit_std;  // in units of unit_std
+  in.theta_std = bank->unit_std;
+  in.min_variance = bank->min_variance;
   in.max_variance = max_variance_;
   in.log_inlier_weight = log_inlier_weight_;
   in.log_outlier_density = log_outlier_density_;
@@ -461,7 +469,7 @@ void MotionPriorTuner::Step(Bank<N>* bank, const std::vector<double>& lambda,
   for (int r = 0, e = 0; r < N; ++r) {
     for (int c = r; c < N; ++c) in.unit_noise[e++] = unit_noise(r, c);
   }
-  StepFilters<N>(instruction_set_, bank, lambda, in);
+  StepFilters<N>(instruction_set_, bank, bank->lambda, in);
 }
 
 template <int N>
@@ -471,7 +479,7 @@ double MotionPriorTuner::LogLikelihood(const Bank<N>& bank, std::size_t i, bool 
   if (profile_std && bank.inliers[i] > 0) {
     // Within kStdRange of the stated std either way (noise-free readings
     // would otherwise drive it to zero), and at least the quantization's.
-    sigma_squared = std::clamp(bank.sum_normalized_squares[i] / bank.inliers[i], min_variance_,
+    sigma_squared = std::clamp(bank.sum_normalized_squares[i] / bank.inliers[i], bank.min_variance,
                                max_variance_);
   }
   return LogLikelihoodAt(bank, i, sigma_squared, variance);
@@ -483,7 +491,7 @@ double MotionPriorTuner::LogLikelihoodAt(const Bank<N>& bank, std::size_t i,
   // The densities per radian, like the outliers' (candidates differ in how
   // many readings they call outliers).
   const double n = bank.inliers[i];
-  *variance = sigma_squared * theta_std_ * theta_std_;
+  *variance = sigma_squared * bank.unit_std * bank.unit_std;
   return n * log_inlier_weight_ + bank.outliers[i] * log_outlier_density_ -
          0.5 * (n * (kLogTwoPi + std::log(*variance)) + bank.sum_log_variance[i] +
                 std::log(bank.variance_product[i]) +
@@ -494,7 +502,7 @@ template <int N>
 MotionPriorTuner::Choice MotionPriorTuner::BestOf(const Bank<N>& bank,
                                                   const Candidates& candidates,
                                                   bool profile_std) const {
-  Choice choice{-std::numeric_limits<double>::infinity(), 0.0, theta_std_, false};
+  Choice choice{-std::numeric_limits<double>::infinity(), 0.0, bank.unit_std, false};
   const std::size_t filters = bank.size;
   if (filters == 0) return choice;
   std::vector<double> log_likelihood(filters), variance(filters);
@@ -546,7 +554,7 @@ MotionPriorTuner::Choice MotionPriorTuner::BestOf(const Bank<N>& bank,
   // q = lambda sigma^2: the grid's q at the model's std, rescaled to the
   // std the data chose at that lambda (sigma is profiled per lambda, so
   // (lambda, sigma) is a point of the profile likelihood).
-  const double std_ratio_squared = variance[chosen] / (theta_std_ * theta_std_);
+  const double std_ratio_squared = variance[chosen] / (bank.unit_std * bank.unit_std);
   choice.psd = std::pow(10.0, e) * std_ratio_squared;
   choice.reading_std = std::sqrt(variance[chosen]);
   return choice;
@@ -563,8 +571,8 @@ MotionPriorTuner::Choice MotionPriorTuner::BestModel(const Sensor& sensor, bool 
   return use_acceleration ? acceleration : velocity;
 }
 
-bool MotionPriorTuner::KeepsStatedStd(double reading_std) const {
-  const double ratio = reading_std / theta_std_;
+bool MotionPriorTuner::KeepsStatedStd(const Sensor& sensor, double reading_std) const {
+  const double ratio = reading_std / sensor.theta_std;
   return ratio <= kKeepStatedStdFactor && ratio >= 1.0 / kKeepStatedStdFactor;
 }
 
@@ -579,7 +587,7 @@ MotionPrior MotionPriorTuner::Best(const MotionPrior& fallback, int min_readings
     Choice chosen = BestModel(sensor, false, &model);
     // Near the stated std the stated one is kept (and q chosen at it, by
     // the filters that test outliers against it).
-    if (estimate_std_ && KeepsStatedStd(chosen.reading_std)) {
+    if (estimate_std_ && KeepsStatedStd(sensor, chosen.reading_std)) {
       chosen = BestModel(sensor, true, &model);
     }
     best.model[j] = model;
@@ -616,7 +624,7 @@ bool MotionPriorTuner::BestFor(int sensor, MotionModel model, double* psd, doubl
                   : BestOf(s.acceleration, acceleration_, estimate_std_);
   };
   Choice choice = best_of(false);
-  if (estimate_std_ && KeepsStatedStd(choice.reading_std)) choice = best_of(true);
+  if (estimate_std_ && KeepsStatedStd(s, choice.reading_std)) choice = best_of(true);
   if (!std::isfinite(choice.log_likelihood)) return false;
   *psd = choice.psd;
   *reading_std = choice.reading_std;
@@ -635,25 +643,26 @@ double MotionPriorTuner::StdAtPsdOf(const Bank<N>& bank,
   std::size_t argmax = n;
   for (std::size_t i = 0; i < n; ++i) {
     const double sigma_squared = psd / std::pow(10.0, candidates.log10_psd[i]);
-    if (sigma_squared < min_variance_ || sigma_squared > max_variance_) continue;
+    if (sigma_squared < bank.min_variance || sigma_squared > max_variance_) continue;
     double variance = 0.0;
     log_likelihood[i] = LogLikelihoodAt(bank, i, sigma_squared, &variance);
     if (argmax == n || log_likelihood[i] > log_likelihood[argmax]) argmax = i;
   }
-  if (argmax == n) return theta_std_;
+  if (argmax == n) return bank.unit_std;
   // Between grid points (a step is 10^(kLog10PsdStep / 2) in sigma).
   const double e = RefinedLog10Psd(candidates.log10_psd, log_likelihood, argmax);
-  const double sigma_squared = std::clamp(psd / std::pow(10.0, e), min_variance_, max_variance_);
-  return theta_std_ * std::sqrt(sigma_squared);
+  const double sigma_squared =
+      std::clamp(psd / std::pow(10.0, e), bank.min_variance, max_variance_);
+  return bank.unit_std * std::sqrt(sigma_squared);
 }
 
 double MotionPriorTuner::StdAtPsd(int sensor, MotionModel model, double psd) const {
   const Sensor& s = sensors_[sensor];
-  if (!estimate_std_ || s.first.size() < kStartReadings) return theta_std_;
+  if (!estimate_std_ || s.first.size() < kStartReadings) return s.theta_std;
   const double reading_std = model == MotionModel::kConstantVelocity
                                  ? StdAtPsdOf(s.velocity, velocity_, psd)
                                  : StdAtPsdOf(s.acceleration, acceleration_, psd);
-  return KeepsStatedStd(reading_std) ? theta_std_ : reading_std;
+  return KeepsStatedStd(s, reading_std) ? s.theta_std : reading_std;
 }
 
 template <int N>
@@ -664,12 +673,12 @@ double MotionPriorTuner::ConditionalLogLikelihoodOf(const Bank<N>& bank, bool pr
     if (n <= 0.0) continue;
     const double sum_squares = bank.sum_normalized_squares[i] - bank.first_sum_normalized_squares[i];
     const double sigma_squared =
-        profile_std ? std::clamp(sum_squares / n, min_variance_, max_variance_) : 1.0;
+        profile_std ? std::clamp(sum_squares / n, bank.min_variance, max_variance_) : 1.0;
     const double sum_log_variance = bank.sum_log_variance[i] + std::log(bank.variance_product[i]) -
                                     bank.first_sum_log_variance[i];
     const double log_likelihood =
         n * log_inlier_weight_ + (bank.outliers[i] - bank.first_outliers[i]) * log_outlier_density_ -
-        0.5 * (n * (kLogTwoPi + std::log(sigma_squared * theta_std_ * theta_std_)) +
+        0.5 * (n * (kLogTwoPi + std::log(sigma_squared * bank.unit_std * bank.unit_std)) +
                sum_log_variance + sum_squares / sigma_squared);
     best = std::max(best, log_likelihood);
   }
@@ -682,7 +691,7 @@ double MotionPriorTuner::ConditionalLogLikelihood(int sensor_index, MotionModel 
   // The banks Best would read: the stated std's where the estimate is near it.
   MotionModel best_model = MotionModel::kConstantVelocity;
   const bool stated =
-      estimate_std_ && KeepsStatedStd(BestModel(sensor, false, &best_model).reading_std);
+      estimate_std_ && KeepsStatedStd(sensor, BestModel(sensor, false, &best_model).reading_std);
   const bool profile_std = estimate_std_ && !stated;
   if (model == MotionModel::kConstantVelocity) {
     return ConditionalLogLikelihoodOf(stated ? sensor.stated_velocity : sensor.velocity,

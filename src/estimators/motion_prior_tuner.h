@@ -60,6 +60,12 @@ template <int N>
 struct FilterBank {
   static constexpr int kCovariances = N * (N + 1) / 2;  // upper triangle, by rows
   std::size_t size = 0;
+  // The candidates' lambda = q / unit_std^2. Readings, means and sigma are
+  // in units of unit_std (rad: the sensor's stated std); an estimated
+  // sigma^2 stays at or above min_variance.
+  std::vector<double> lambda;
+  double unit_std = 1.0;
+  double min_variance = 0.0;
   std::array<std::vector<double>, N> mean;
   std::array<std::vector<double>, kCovariances> covariance;
   std::vector<double> inliers, outliers;  // counts (exact in doubles)
@@ -74,7 +80,8 @@ struct FilterBank {
   // likelihood subtracts.
   std::vector<double> first_inliers, first_outliers, first_sum_normalized_squares,
       first_sum_log_variance;
-  void Resize(std::size_t n);
+  // `lambda`'s candidates, all at the start.
+  void Reset(const std::vector<double>& lambda, double unit_std, double min_variance);
   void KeepFirstSums();
 };
 
@@ -82,12 +89,18 @@ struct FilterBank {
 
 class MotionPriorTuner {
  public:
-  // `theta_std`: the model's reading std (the start, and the value used
-  // when `estimate_std` is false); `choice`: the models to consider.
-  // `min_std`: the estimated std stays at or above it (taxel quantization).
+  // `theta_std`: per sensor, the model's reading std (the start, and the
+  // value used when `estimate_std` is false); `choice`: the models to
+  // consider. `min_std`: the estimated std stays at or above it (taxel
+  // quantization).
+  MotionPriorTuner(const std::array<double, 2>& theta_std,
+                   MotionModelChoice choice = MotionModelChoice::kAuto, bool estimate_std = true,
+                   double min_std = 0.0, double outlier_share = 0.01);
+  // Both sensors at one std.
   explicit MotionPriorTuner(double theta_std, MotionModelChoice choice = MotionModelChoice::kAuto,
                             bool estimate_std = true, double min_std = 0.0,
-                            double outlier_share = 0.01);
+                            double outlier_share = 0.01)
+      : MotionPriorTuner({theta_std, theta_std}, choice, estimate_std, min_std, outlier_share) {}
 
   // One reading of `sensor` (0 or 1) at time t (increasing per sensor).
   void Add(int sensor, double t, double reading);
@@ -167,7 +180,7 @@ class MotionPriorTuner {
   static constexpr double kCausalPsdMarginNats = 1.92;
 
   // Candidate PSDs, log10 of q in rad^2/s^3 (constant velocity) and
-  // rad^2/s^5 (constant acceleration) at the model's theta_std.
+  // rad^2/s^5 (constant acceleration) at each sensor's stated std.
   static constexpr double kMinLog10PsdVelocity = -6.0, kMaxLog10PsdVelocity = 6.0;
   static constexpr double kMinLog10PsdAcceleration = -4.0, kMaxLog10PsdAcceleration = 10.0;
   static constexpr double kLog10PsdStep = 0.25;
@@ -183,10 +196,10 @@ class MotionPriorTuner {
   using Bank = internal::FilterBank<N>;
   struct Candidates {
     bool enabled = false;
-    std::vector<double> log10_psd;  // at the model's theta_std
-    std::vector<double> ratio;      // lambda = q / theta_std^2
+    std::vector<double> log10_psd;  // at the sensor's stated std
   };
   struct Sensor {
+    double theta_std = 1.0;  // rad, stated (every bank's unit_std)
     Bank<2> velocity;
     Bank<3> acceleration;
     // With the std estimated: the same filters with the stated std (their
@@ -200,15 +213,14 @@ class MotionPriorTuner {
     int readings = 0;
   };
   // Every filter of the bank over one reading: prediction, outlier test,
-  // update. `lambda`: the bank's candidate ratios.
+  // update.
   template <int N>
-  void Step(Bank<N>* bank, const std::vector<double>& lambda,
-            const Eigen::Matrix<double, N, N>& transition,
+  void Step(Bank<N>* bank, const Eigen::Matrix<double, N, N>& transition,
             const Eigen::Matrix<double, N, N>& unit_noise, double reading, bool own_sigma) const;
   template <int N>
   double LogLikelihood(const Bank<N>& bank, std::size_t i, bool profile_std,
                        double* variance) const;
-  // At sigma^2 (in units of theta_std_^2).
+  // At sigma^2 (in units of the bank's unit_std^2).
   template <int N>
   double LogLikelihoodAt(const Bank<N>& bank, std::size_t i, double sigma_squared,
                          double* variance) const;
@@ -228,16 +240,14 @@ class MotionPriorTuner {
   template <int N>
   Choice BestOf(const Bank<N>& bank, const Candidates& candidates, bool profile_std) const;
   Choice BestModel(const Sensor& sensor, bool stated, MotionModel* model) const;
-  bool KeepsStatedStd(double reading_std) const;
+  bool KeepsStatedStd(const Sensor& sensor, double reading_std) const;
 
-  double theta_std_;
   bool estimate_std_;
   double psd_upper_margin_ = 0.0;
   double conditioning_span_ = 0.0;
   bool rate_variance_averaging_ = false;
   BankInstructionSet instruction_set_ = WidestBankInstructionSet();
-  double min_variance_;  // of the estimated std, in units of theta_std_^2
-  double max_variance_;
+  double max_variance_;  // of the estimated std, in units of the stated std^2
   double log_inlier_weight_;
   double log_outlier_density_;
   Candidates velocity_, acceleration_;

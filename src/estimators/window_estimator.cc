@@ -67,8 +67,8 @@ class WindowEstimator::Impl {
         options_(WithOnlineWindow(given_options)),
         chain_(model, options_),
         own_(model, options_.stuck_seconds),
-        tuner_(model.theta_std, internal::TunedModels(options_), options_.prior.estimate_theta_std,
-               model.taxel_pitch / std::sqrt(12.0)) {
+        tuner_({model.skin_theta_std(0), model.skin_theta_std(1)}, internal::TunedModels(options_),
+               options_.prior.estimate_theta_std, model.taxel_pitch / std::sqrt(12.0)) {
     chain_.set_incremental(options_.window.incremental);
     // Causal: q from the readings so far, at the upper end of its
     // likelihood interval (a rate std never far below its error while the

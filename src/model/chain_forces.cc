@@ -231,8 +231,14 @@ bool LeastFrictionAt(const Model& model, const internal::ChainGeometry& geometry
 }  // namespace
 
 ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
+                                             const std::vector<double>& theta, double theta_std) {
+  return ComputeChainForceRowFromAngles(model, t_s, theta,
+                                        std::vector<double>(theta.size(), theta_std));
+}
+
+ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
                                              const std::vector<double>& theta,
-                                             double theta_std) {
+                                             const std::vector<double>& theta_std) {
   ChainForceRow row;
   row.t_s = t_s;
   const int m = model.chain.contact_count();
@@ -243,7 +249,7 @@ ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
   row.flags = ChainForceFlag::kSingular;
   StateLayout layout;
   std::string problem;
-  bool finite = static_cast<int>(theta.size()) == m;
+  bool finite = static_cast<int>(theta.size()) == m && theta_std.size() == theta.size();
   for (double v : theta) finite = finite && std::isfinite(v);
   if (!model.is_chain() || !model.has_object || !finite ||
       !StateLayout::Create(model.topology(), &layout, &problem)) {
@@ -274,9 +280,11 @@ ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
   // mu_least's std: first-order propagation of independent reading noise
   // by central differences over each angle (each solve anew, from this
   // row's hanging angles).
+  const bool exact = std::all_of(theta_std.begin(), theta_std.end(), [](double s) { return !(s > 0.0); });
   double var_least = 0.0;
   bool differentiable = true;
-  for (int i = 0; i < m && theta_std > 0.0 && differentiable; ++i) {
+  for (int i = 0; i < m && !exact && differentiable; ++i) {
+    if (!(theta_std[i] > 0.0)) continue;
     internal::LeastFriction plus, minus;
     std::vector<double> t_plus = theta, t_minus = theta;
     constexpr double kStep = 1e-6;
@@ -289,13 +297,13 @@ ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
     if (!differentiable) break;
     const auto add = [&](double a, double b, double* variance) {
       const double derivative = (a - b) / (2.0 * kStep);
-      *variance += derivative * derivative * theta_std * theta_std;
+      *variance += derivative * derivative * theta_std[i] * theta_std[i];
     };
     add(plus.coefficient, minus.coefficient, &var_least);
   }
   // Angles known exactly (a truth): std 0.
-  if (!(theta_std > 0.0)) row.least_friction_std = 0.0;
-  if (theta_std > 0.0 && differentiable) row.least_friction_std = std::sqrt(var_least);
+  if (exact) row.least_friction_std = 0.0;
+  if (!exact && differentiable) row.least_friction_std = std::sqrt(var_least);
   row.solved = true;
   return row;
 }

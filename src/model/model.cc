@@ -258,6 +258,79 @@ bool FindChainProblem(const Model& model, std::string* key, std::ostringstream* 
 
 }  // namespace
 
+namespace {
+
+// A stated reading std (sensor.theta_std, or one skin's own) out of range:
+// true with its key and the problem, which calls it `name`.
+bool FindReadingStdProblem(const std::string& key_name, const std::string& name, double theta_std,
+                           std::string* key, std::ostringstream* why) {
+  if (!std::isfinite(theta_std) || theta_std <= 0.0) {
+    *why << name << " must be a positive angle in radians (the estimators weight each "
+                    "reading by 1 / theta_std^2), got "
+         << theta_std;
+  } else if (theta_std > 0.5) {
+    *why << name << " " << theta_std
+         << " rad is implausibly large (angles are in radians, not degrees)";
+  } else {
+    return false;
+  }
+  *key = key_name;
+  return true;
+}
+
+// A stated reading std below the quantization of a valid taxel pitch.
+bool FindQuantizationProblem(const std::string& key_name, const std::string& name,
+                             double theta_std, double taxel_pitch, std::string* key,
+                             std::ostringstream* why) {
+  if (theta_std >= 0.999 * taxel_pitch / std::sqrt(12.0)) return false;
+  *key = key_name;
+  *why << name << " " << theta_std
+       << " rad is below the quantization of taxel_pitch alone (pitch / sqrt(12) = "
+       << taxel_pitch / std::sqrt(12.0)
+       << " rad): theta_std is the readings' whole std, quantization included";
+  return true;
+}
+
+// The `sensor:` values and the skins' own stds (a contact's theta_std).
+bool FindSensorProblem(const Model& model, std::string* key, std::ostringstream* why) {
+  const double taxel_pitch = model.taxel_pitch;
+  const std::string stated = "sensor.theta_std";
+  if (FindReadingStdProblem(stated, stated, model.theta_std, key, why)) return true;
+  if (!std::isfinite(taxel_pitch) || taxel_pitch < 0.0 || taxel_pitch > 0.5) {
+    *key = "sensor.taxel_pitch";
+    *why << "sensor.taxel_pitch must be an angle in radians in [0, 0.5] (0: readings not "
+            "quantized), got "
+         << taxel_pitch;
+    return true;
+  }
+  if (FindQuantizationProblem(stated, stated, model.theta_std, taxel_pitch, key, why)) {
+    return true;
+  }
+  if (model.is_chain() && model.arm_theta_std != Eigen::Vector2d::Zero()) {
+    *key = "sensor.arm_theta_std";
+    *why << "sensor.arm_theta_std is the paper's two skins'; an object with 'contacts:' gives "
+            "each skin's std as its contact's theta_std";
+    return true;
+  }
+  const int skins = model.is_chain() ? model.chain.contact_count() : 2;
+  for (int k = 0; k < skins; ++k) {
+    const double own = model.is_chain() ? model.chain.contacts[k].theta_std : model.arm_theta_std(k);
+    if (own == 0.0) continue;  // the stated std
+    const bool chain = model.is_chain();
+    const std::string key_name =
+        chain ? "contacts." + std::to_string(k) + ".theta_std" : "sensor.arm_theta_std";
+    const std::string name =
+        chain ? "contacts: arm " + std::to_string(k + 1) + "'s theta_std" : key_name;
+    if (FindReadingStdProblem(key_name, name, own, key, why) ||
+        FindQuantizationProblem(key_name, name, own, taxel_pitch, key, why)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
 // The first value out of range (Model::IsValid): true with the problem and
 // the key it concerns, dotted as in the file ("sensor.theta_std"; a list
 // entry by its index, "contacts.1.side"), so that the parser names the
@@ -265,40 +338,19 @@ bool FindChainProblem(const Model& model, std::string* key, std::ostringstream* 
 bool FindModelProblem(const Model& model, std::string* key, std::string* problem) {
   std::ostringstream why;
   std::string object_problem;
-  const double taxel_pitch = model.taxel_pitch, theta_std = model.theta_std;
   const double arm_radius = model.arm_radius;
   const Eigen::Vector2d& arm_offset_std = model.arm_offset_std;
   const auto pair = [](const Eigen::Vector2d& v) {
     return "[" + FormatNumber(v(0)) + ", " + FormatNumber(v(1)) + "]";
   };
-  if (model.is_chain() ? FindChainProblem(model, key, &why)
-                       : FindTwoLinkProblem(model, key, &why)) {
+  if ((model.is_chain() ? FindChainProblem(model, key, &why)
+                        : FindTwoLinkProblem(model, key, &why)) ||
+      FindSensorProblem(model, key, &why)) {
     *problem = why.str();
     return true;
   }
-  if (!std::isfinite(theta_std) || theta_std <= 0.0) {
-
-    *key = "sensor.theta_std";
-    why << "sensor.theta_std must be a positive angle in radians (the estimators weight each "
-           "reading by 1 / theta_std^2), got "
-        << theta_std;
-  } else if (theta_std > 0.5) {
-    *key = "sensor.theta_std";
-    why << "sensor.theta_std " << theta_std
-        << " rad is implausibly large (angles are in radians, not degrees)";
-  } else if (!std::isfinite(taxel_pitch) || taxel_pitch < 0.0 || taxel_pitch > 0.5) {
-    *key = "sensor.taxel_pitch";
-    why << "sensor.taxel_pitch must be an angle in radians in [0, 0.5] (0: readings not "
-           "quantized), got "
-        << taxel_pitch;
-  } else if (theta_std < 0.999 * taxel_pitch / std::sqrt(12.0)) {
-    *key = "sensor.theta_std";
-    why << "sensor.theta_std " << theta_std
-        << " rad is below the quantization of taxel_pitch alone (pitch / sqrt(12) = "
-        << taxel_pitch / std::sqrt(12.0)
-        << " rad): theta_std is the readings' whole std, quantization included";
-  } else if (!model.is_chain() &&
-             !(model.arm_radius_std >= 0.0 && model.arm_radius_std <= 0.5 * arm_radius)) {
+  if (!model.is_chain() &&
+      !(model.arm_radius_std >= 0.0 && model.arm_radius_std <= 0.5 * arm_radius)) {
     *key = "arm_radius_std";
     why << "arm_radius_std must be a length in metres in [0, arm_radius / 2], got "
         << model.arm_radius_std;
@@ -331,6 +383,11 @@ bool FindModelProblem(const Model& model, std::string* key, std::string* problem
 }
 
 }  // namespace internal
+
+double Model::skin_theta_std(int k) const {
+  const double own = is_chain() ? chain.contacts[k].theta_std : arm_theta_std(k);
+  return own > 0.0 ? own : theta_std;
+}
 
 ObjectTopology Model::topology() const {
   if (!is_chain()) return ObjectTopology::TwoLink();
@@ -579,11 +636,12 @@ bool ParseChain(const YamlReader& reader, const YAML::Node& root, ModelChain* ch
     }
     ModelContact contact;
     double link = 0.0, side = 0.0;
-    if (!reader.CheckKeys(entry, name, {"link", "side", "radius", "offset"}, error) ||
+    if (!reader.CheckKeys(entry, name, {"link", "side", "radius", "offset", "theta_std"}, error) ||
         !reader.GetDouble(entry, "link", true, &link, error) ||
         !reader.GetDouble(entry, "side", true, &side, error) ||
         !reader.GetDouble(entry, "radius", true, &contact.radius, error) ||
-        !reader.GetVector2(entry, "offset", k > 0, &contact.offset, error)) {
+        !reader.GetVector2(entry, "offset", k > 0, &contact.offset, error) ||
+        !reader.GetDouble(entry, "theta_std", false, &contact.theta_std, error)) {
       return false;
     }
     for (const auto& [key, value] : {std::pair<const char*, double>{"link", link}, {"side", side}}) {
@@ -651,9 +709,10 @@ bool ParseModel(const YamlReader& reader, const YAML::Node& root, Model* model,
       !reader.GetDouble(root, "arm_radius_std", false, &parsed.arm_radius_std, error) ||
       !reader.GetVector2(root, "arm_offset_std", false, &parsed.arm_offset_std, error) ||
       !reader.GetMap(root, "sensor", true, &sensor, error) ||
-      !reader.CheckKeys(sensor, "'sensor'", {"theta_std", "taxel_pitch", "theta_bias_std"},
-                        error) ||
+      !reader.CheckKeys(sensor, "'sensor'",
+                        {"theta_std", "arm_theta_std", "taxel_pitch", "theta_bias_std"}, error) ||
       !reader.GetDouble(sensor, "theta_std", true, &parsed.theta_std, error) ||
+      !reader.GetVector2(sensor, "arm_theta_std", false, &parsed.arm_theta_std, error) ||
       !reader.GetDouble(sensor, "taxel_pitch", false, &parsed.taxel_pitch, error) ||
       !reader.GetDouble(sensor, "theta_bias_std", false, &parsed.theta_bias_std, error)) {
     return false;
@@ -743,7 +802,9 @@ std::string FormatChain(const Model& model) {
   for (const ModelContact& c : chain.contacts) {
     text += "  - {link: " + std::to_string(c.link + 1) + ", side: " + std::to_string(c.side) +
             ", radius: " + FormatNumber(c.radius) + ", offset: [" + FormatNumber(c.offset(0)) +
-            ", " + FormatNumber(c.offset(1)) + "]}\n";
+            ", " + FormatNumber(c.offset(1)) + "]" +
+            (c.theta_std > 0.0 ? ", theta_std: " + FormatNumber(c.theta_std) : std::string()) +
+            "}\n";
   }
   return text;
 }
@@ -771,6 +832,10 @@ std::string FormatModel(const Model& model, const EstimatorOptions& o) {
                              FormatNumber(model.link_lengths(1)) + "]\n";
   std::string text = geometry +
                      "sensor:\n  theta_std: " + FormatNumber(model.theta_std) + "\n" +
+                     (model.arm_theta_std != Eigen::Vector2d::Zero()
+                          ? "  arm_theta_std: [" + FormatNumber(model.arm_theta_std(0)) + ", " +
+                                FormatNumber(model.arm_theta_std(1)) + "]\n"
+                          : std::string()) +
                      "  taxel_pitch: " + FormatNumber(model.taxel_pitch) + "\n" +
                      (model.theta_bias_std > 0.0
                           ? "  theta_bias_std: " + FormatNumber(model.theta_bias_std) + "\n"

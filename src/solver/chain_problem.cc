@@ -20,7 +20,7 @@ MotionPrior StartingMotionPrior(const Model& model, const EstimatorOptions& opti
   prior.model = {start, start};
   prior.psd.setConstant(options.prior.motion_psd > 0.0 ? options.prior.motion_psd
                                                  : options.prior.initial_motion_psd);
-  prior.reading_std.setConstant(std::max(model.theta_std, 1e-9));
+  for (int j = 0; j < 2; ++j) prior.reading_std(j) = std::max(model.skin_theta_std(j), 1e-9);
   return prior;
 }
 

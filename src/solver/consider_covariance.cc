@@ -65,8 +65,6 @@ bool ImpliedLengthsAndRates(const StateVector& x, double arm_radius, double min_
 ConsiderCovariance::ConsiderCovariance(const Model& model)
     : has_tolerance_(model.has_calibration_tolerance()),
       taxel_pitch_(model.taxel_pitch),
-      dither_std_(std::sqrt(std::max(0.0, model.theta_std * model.theta_std -
-                                              model.taxel_pitch * model.taxel_pitch / 12.0))),
       arm_radius_(model.arm_radius),
       min_abs_sin_(model.min_abs_sin) {
   variance_ << model.arm_radius_std * model.arm_radius_std,
@@ -78,14 +76,18 @@ ConsiderCovariance::ConsiderCovariance(const Model& model)
   // The sawtooth's harmonics with their dither damping, at gain 1: they
   // fall off as 1 / k^2 (and faster with dither), and kHarmonics of them
   // leave under 2 % of p^2 / 12 at rest without dither.
-  harmonic_weight_.fill(0.0);
-  if (taxel_pitch_ > 0.0) {
+  for (int j = 0; j < 2; ++j) {
+    const double theta_std = model.skin_theta_std(j);
+    dither_std_(j) = std::sqrt(
+        std::max(0.0, theta_std * theta_std - model.taxel_pitch * model.taxel_pitch / 12.0));
+    harmonic_weight_[j].fill(0.0);
+    if (!(taxel_pitch_ > 0.0)) continue;
     constexpr double kPi = 3.14159265358979323846;
     const double p = taxel_pitch_;
-    const double dither = dither_std_ / p;
+    const double dither = dither_std_(j) / p;
     for (int k = 1; k <= kHarmonics; ++k) {
-      harmonic_weight_[k - 1] = p * p / (2.0 * kPi * kPi * k * k) *
-                                std::exp(-4.0 * kPi * kPi * k * k * dither * dither);
+      harmonic_weight_[j][k - 1] = p * p / (2.0 * kPi * kPi * k * k) *
+                                   std::exp(-4.0 * kPi * kPi * k * k * dither * dither);
     }
   }
 }
@@ -128,7 +130,7 @@ double ConsiderCovariance::QuantizationVariance(int sensor, double theta_dot, bo
     const double smoother_gain = 1.0 / (1.0 + std::pow(ratio, 2 * prior_order_(sensor)));
     const double gain_squared = causal ? CausalGainSquared(prior_order_(sensor), ratio)
                                        : smoother_gain * smoother_gain;
-    variance += harmonic_weight_[k - 1] * gain_squared;
+    variance += harmonic_weight_[sensor][k - 1] * gain_squared;
   }
   return variance;
 }

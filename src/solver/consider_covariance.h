@@ -162,11 +162,12 @@ class ConsiderCovariance {
   bool enabled_ = false;
   bool has_tolerance_ = false;
   double taxel_pitch_ = 0.0;
-  double dither_std_ = 0.0;  // s_n: theta_std without the quantization
+  Eigen::Vector2d dither_std_ = Eigen::Vector2d::Zero();  // s_n per skin: its std without
+                                                          // the quantization
   bool has_smoothing_ = false;
   Eigen::Vector2i prior_order_ = Eigen::Vector2i::Zero();  // m per sensor
   Eigen::Vector2d cutoff_ = Eigen::Vector2d::Zero();       // w_c per sensor, rad/s
-  std::array<double, kHarmonics> harmonic_weight_{};        // rad^2, at gain 1
+  std::array<std::array<double, kHarmonics>, 2> harmonic_weight_{};  // rad^2 per skin, gain 1
   Eigen::Vector2d rest_variance_ = Eigen::Vector2d::Zero(); // sigma_q^2 at rest
   double arm_radius_ = 0.0;
   double min_abs_sin_ = 0.0;

@@ -115,6 +115,9 @@ bool SimulateChain(const Scenario& scenario, unsigned long long seed,
   const int m = geometry.contact_count();
   std::vector<std::vector<bool>> sampled;
   RowTimes(scenario, &out.t, &sampled);
+  // Each skin's noise: its own Gaussian std where the scenario gives one.
+  std::vector<SensorNoiseModel> skin_noise(m, scenario.noise);
+  for (int k = 0; k < m && !motion.theta_std.empty(); ++k) skin_noise[k].theta_std = motion.theta_std[k];
 
   // Unknowns per row: every length, then the angles no rate drives.
   std::vector<int> dependent;
@@ -227,8 +230,8 @@ bool SimulateChain(const Scenario& scenario, unsigned long long seed,
     std::vector<double> readings(m);
     for (int k = 0; k < m; ++k) {
       const double bias = motion.theta_bias[k];
-      const double reading =
-          internal::Measure(scenario.noise, bias == 0.0 ? theta[k] : theta[k] + bias, &random);
+      const double reading = internal::Measure(skin_noise[k],
+                                               bias == 0.0 ? theta[k] : theta[k] + bias, &random);
       readings[k] = sampled[row][k] ? reading : std::nan("");
     }
     out.theta.push_back(std::move(readings));

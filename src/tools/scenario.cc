@@ -177,11 +177,14 @@ bool ParseChainSimulation(const internal::YamlReader& reader, const YAML::Node& 
   }
   scenario->noise.theta_std = scenario->model.theta_std;
   if (!reader.GetMap(sim, "noise", false, &noise, error)) return false;
+  chain.theta_std.clear();
+  for (int k = 0; k < m; ++k) chain.theta_std.push_back(scenario->model.skin_theta_std(k));
   if (!noise) return true;
   if (!ParseNoise(reader, noise, &scenario->noise, error) ||
       !reader.GetList(noise, "theta_bias", false, &chain.theta_bias, error)) {
     return false;
   }
+  if (noise["theta_std"]) chain.theta_std.assign(m, scenario->noise.theta_std);
   if (static_cast<int>(chain.theta_bias.size()) != m) {
     *error = reader.Where(noise["theta_bias"]) + "simulation.noise.theta_bias needs " +
              std::to_string(m) + " angles, one per arm";
@@ -253,11 +256,13 @@ bool ParseSimulation(const internal::YamlReader& reader, const YAML::Node& sim,
   scenario->noise.theta_std = scenario->model.theta_std;
   YAML::Node noise;
   if (!reader.GetMap(sim, "noise", false, &noise, error)) return false;
+  scenario->noise.arm_theta_std = scenario->model.arm_theta_std;
   if (noise) {
     if (!ParseNoise(reader, noise, &scenario->noise, error) ||
         !reader.GetVector2(noise, "theta_bias", false, &scenario->noise.theta_bias, error)) {
       return false;
     }
+    if (noise["theta_std"]) scenario->noise.arm_theta_std.setZero();
   }
   return true;
 }
@@ -416,9 +421,15 @@ bool FindSimulationProblem(const Scenario& s, std::string* key, std::string* pro
     why << "simulation.duration " << s.duration << " s at the sensor rates gives "
         << s.duration * samples_per_second
         << " samples; at most 5e7 are simulated";
-  } else if (!std::isfinite(noise.theta_std) || noise.theta_std < 0.0 || noise.theta_std > 0.5) {
+  } else if (!std::isfinite(noise.theta_std) || noise.theta_std < 0.0 || noise.theta_std > 0.5 ||
+             !(noise.arm_theta_std.minCoeff() >= 0.0 && noise.arm_theta_std.maxCoeff() <= 0.5) ||
+             (chain && !s.chain.theta_std.empty() &&
+              !(s.chain.theta_std.size() == s.chain.initial_theta.size() &&
+                std::all_of(s.chain.theta_std.begin(), s.chain.theta_std.end(),
+                            [](double v) { return v >= 0.0 && v <= 0.5; })))) {
     *key = "simulation.noise.theta_std";
-    why << "simulation.noise.theta_std must be in [0, 0.5] rad (angles are in radians)";
+    why << "simulation.noise.theta_std must be in [0, 0.5] rad (angles are in radians)"
+        << (chain ? ", one per arm or none" : "");
   } else if (!std::isfinite(noise.taxel_pitch) || noise.taxel_pitch < 0.0 ||
              noise.taxel_pitch > 0.5) {
     *key = "simulation.noise.taxel_pitch";

@@ -1,6 +1,7 @@
 #include "cradle/simulator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -96,7 +97,13 @@ bool Simulate(const Scenario& scenario, unsigned long long seed,
   out.log.samples.reserve(rows.size());
   internal::Random random(seed);
   const SensorNoiseModel& noise = scenario.noise;
-  auto measure = [&](double theta_true) { return internal::Measure(noise, theta_true, &random); };
+  std::array<SensorNoiseModel, 2> skin_noise{noise, noise};
+  for (int j = 0; j < 2; ++j) {
+    if (noise.arm_theta_std(j) > 0.0) skin_noise[j].theta_std = noise.arm_theta_std(j);
+  }
+  auto measure = [&](int skin, double theta_true) {
+    return internal::Measure(skin_noise[skin], theta_true, &random);
+  };
 
   // Separate streams, so that the motion does not depend on the sensor model.
   internal::RandomWalkRate random1(scenario.theta1_rate.random_psd, seed ^ 0x9E3779B97F4A7C15ull);
@@ -185,9 +192,9 @@ bool Simulate(const Scenario& scenario, unsigned long long seed,
     // Draws happen for both sensors at every row so that a sensor's readings
     // do not depend on the other sensor's timing.
     const double reading1 =
-        measure(noise.theta_bias(0) == 0.0 ? theta(0) : theta(0) + noise.theta_bias(0));
+        measure(0, noise.theta_bias(0) == 0.0 ? theta(0) : theta(0) + noise.theta_bias(0));
     const double reading2 =
-        measure(noise.theta_bias(1) == 0.0 ? theta(1) : theta(1) + noise.theta_bias(1));
+        measure(1, noise.theta_bias(1) == 0.0 ? theta(1) : theta(1) + noise.theta_bias(1));
     sample.theta1 = row.sensor1 ? reading1 : std::nan("");
     sample.theta2 = row.sensor2 ? reading2 : std::nan("");
     if (scenario.arm_offset_moves) sample.arm_offset = offset;
