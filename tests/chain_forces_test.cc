@@ -439,6 +439,20 @@ TEST(ChainForces, TheLeastFrictionStdIsItsSpreadUnderReadingNoise) {
     const double mean = sum / kDraws;
     const double spread = std::sqrt(squares / kDraws - mean * mean);
     EXPECT_NEAR(row.least_friction_std, spread, 0.1 * spread) << "row " << k;
+    // Angles of different std (each skin's own): the variance is the sum
+    // of each angle's alone.
+    const std::vector<double> stds = {0.001, 0.004, 0.002};
+    const ChainForceRow mixed = ComputeChainForceRowFromAngles(scenario.model, 0.0, theta, stds);
+    double variance = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      std::vector<double> alone(3, 0.0);
+      alone[c] = stds[c];
+      const double s = ComputeChainForceRowFromAngles(scenario.model, 0.0, theta, alone)
+                           .least_friction_std;
+      variance += s * s;
+    }
+    EXPECT_GT(mixed.least_friction_std, 0.0);
+    EXPECT_NEAR(mixed.least_friction_std, std::sqrt(variance), 1e-12 * std::sqrt(variance));
   }
 }
 

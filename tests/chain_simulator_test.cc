@@ -212,6 +212,32 @@ TEST(ChainSimulator, TheReadingsHaveTheNoiseModelsStatistics) {
   EXPECT_NEAR(std::sqrt(sum2 / readings), scenario.noise.theta_std, 0.02 * scenario.noise.theta_std);
 }
 
+// Each skin's noise is its own std where the scenario gives one
+// (chain.theta_std, from the contacts' theta_std), else noise.theta_std,
+// also when that is set in code after loading (the benchmarks' cells do).
+TEST(ChainSimulator, EachSkinsNoiseIsItsOwnStdOrTheScenarios) {
+  Scenario scenario = Load("three_arms.yaml");
+  scenario.duration = 100.0;
+  for (RateProfile& rate : scenario.chain.rates) rate.sines.clear();  // at rest
+  scenario.noise.outlier_fraction = 0.0;
+  scenario.noise.theta_std = 0.004;
+  ASSERT_EQ(scenario.chain.theta_std, std::vector<double>(3, 0.0));
+  scenario.chain.theta_std[2] = 0.03;
+  const ChainSimulationResult result = Simulated(scenario, 9);
+  for (int k = 0; k < 3; ++k) {
+    double sum2 = 0.0;
+    int readings = 0;
+    for (std::size_t row = 0; row < result.t.size(); ++row) {
+      const double error = result.theta[row][k] - result.truth[row][result.layout.theta_column(k)];
+      if (std::isnan(error)) continue;
+      sum2 += error * error;
+      ++readings;
+    }
+    const double expected = k == 2 ? 0.03 : 0.004;
+    EXPECT_NEAR(std::sqrt(sum2 / readings), expected, 0.03 * expected) << "theta" << k + 1;
+  }
+}
+
 TEST(ChainSimulator, RefusesMotionsThatLeaveTheGeometry) {
   Scenario scenario;
   std::string error;

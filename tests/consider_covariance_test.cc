@@ -292,6 +292,31 @@ TEST(ConsiderCovariance, QuantizationVarianceFollowsDitherAndMotion) {
   EXPECT_LT(dithered.QuantizationVariance(0, 0.0), 1e-4 * full);
 }
 
+// Each skin's dither is its own std's (sensor.arm_theta_std): skin 2's
+// quantization term is that of a model whose stated std is skin 2's, skin
+// 1's that of the stated one.
+TEST(ConsiderCovariance, EachSkinsDitherIsItsOwnStds) {
+  Model model = Rolling(0.001).model;
+  model.taxel_pitch = 0.0349;
+  model.theta_std = std::hypot(0.0017, model.taxel_pitch / std::sqrt(12.0));
+  Model noisier = model;
+  noisier.theta_std = std::hypot(0.006, model.taxel_pitch / std::sqrt(12.0));
+  Model both = model;
+  both.arm_theta_std = Eigen::Vector2d(0.0, noisier.theta_std);
+  MotionPrior prior;
+  prior.psd = Eigen::Vector2d(0.05, 0.05);
+  prior.reading_std = Eigen::Vector2d::Constant(model.theta_std);
+  ConsiderCovariance per_skin(both), one(model), other(noisier);
+  for (ConsiderCovariance* c : {&per_skin, &one, &other}) {
+    c->SetSmoothing(prior, Eigen::Vector2d(0.01, 0.01));
+  }
+  for (double rate : {0.0, 0.01, 0.1}) {
+    EXPECT_EQ(per_skin.QuantizationVariance(0, rate), one.QuantizationVariance(0, rate)) << rate;
+    EXPECT_EQ(per_skin.QuantizationVariance(1, rate), other.QuantizationVariance(1, rate)) << rate;
+  }
+  EXPECT_LT(per_skin.QuantizationVariance(1, 0.0), 0.5 * per_skin.QuantizationVariance(0, 0.0));
+}
+
 // On coarse taxels (2 degrees, 0.1 degree of noise: no dither) the
 // quantization error is correlated in time and a white-noise std claimed
 // about half of l's and d's error (NEES 2.3 and 3.3 over 20 runs of this

@@ -316,10 +316,11 @@ TEST(Model, EachSkinMayStateItsOwnStd) {
   EXPECT_EQ(back.arm_theta_std, model.arm_theta_std);
   const std::string base = std::string(kGoodModel) + "  taxel_pitch: 0.02\n";
   const std::pair<std::string, std::string> cases[] = {
-      {"  arm_theta_std: [0.01, -0.02]\n", "sensor.arm_theta_std must be a positive angle"},
-      {"  arm_theta_std: [0.01, 1.2]\n", "sensor.arm_theta_std 1.2 rad is implausibly large"},
-      {"  arm_theta_std: [0.005, 0.011]\n", "sensor.arm_theta_std 0.005 rad is below the "
-                                           "quantization"},
+      {"  arm_theta_std: [0.01, -0.02]\n",
+       "sensor.arm_theta_std (skin 2) must be a positive angle"},
+      {"  arm_theta_std: [0.01, 1.2]\n", "sensor.arm_theta_std (skin 2) 1.2 rad is implausibly large"},
+      {"  arm_theta_std: [0.005, 0.011]\n",
+       "sensor.arm_theta_std (skin 1) 0.005 rad is below the quantization"},
       {"  arm_theta_std: [0.01]\n", "arm_theta_std"},
   };
   for (const auto& [line, why] : cases) {

@@ -150,9 +150,9 @@ struct CRADLE_TOOLS_EXPORT Scenario {
     std::vector<bool> driven;           // M
     std::vector<SensorTiming> sensors;  // M
     std::vector<double> theta_bias;     // rad, M
-    // rad, M: each skin's Gaussian noise std (empty: noise.theta_std for
-    // every skin). The file's noise.theta_std sets every skin's; without it
-    // each skin has its stated std (Model::skin_theta_std).
+    // rad, M (or none): skin k's own Gaussian std where nonzero, else
+    // noise.theta_std: the model's contacts' theta_std unless the file gives
+    // noise.theta_std.
     std::vector<double> theta_std;
   };
   Chain chain;

@@ -319,8 +319,8 @@ bool FindSensorProblem(const Model& model, std::string* key, std::ostringstream*
     const bool chain = model.is_chain();
     const std::string key_name =
         chain ? "contacts." + std::to_string(k) + ".theta_std" : "sensor.arm_theta_std";
-    const std::string name =
-        chain ? "contacts: arm " + std::to_string(k + 1) + "'s theta_std" : key_name;
+    const std::string name = chain ? "contacts: arm " + std::to_string(k + 1) + "'s theta_std"
+                                   : key_name + " (skin " + std::to_string(k + 1) + ")";
     if (FindReadingStdProblem(key_name, name, own, key, why) ||
         FindQuantizationProblem(key_name, name, own, taxel_pitch, key, why)) {
       return true;
@@ -385,7 +385,11 @@ bool FindModelProblem(const Model& model, std::string* key, std::string* problem
 }  // namespace internal
 
 double Model::skin_theta_std(int k) const {
-  const double own = is_chain() ? chain.contacts[k].theta_std : arm_theta_std(k);
+  // (A skin the model does not have: the stated std; IsValid refuses such a
+  // model, but estimators ask before they check it.)
+  double own = 0.0;
+  if (is_chain() && k >= 0 && k < chain.contact_count()) own = chain.contacts[k].theta_std;
+  if (!is_chain() && (k == 0 || k == 1)) own = arm_theta_std(k);
   return own > 0.0 ? own : theta_std;
 }
 

@@ -1448,6 +1448,15 @@ PYBIND11_MODULE(_cradle, m) {
         return py::make_tuple(x.model.link_lengths(0), x.model.link_lengths(1));
       })
       .def_property_readonly("theta_std", [](const ModelFile& x) { return x.model.theta_std; })
+      .def_property_readonly(
+          "skin_theta_std",
+          [](const ModelFile& x) {
+            const int skins = x.model.is_chain() ? x.model.chain.contact_count() : 2;
+            py::tuple out(skins);
+            for (int k = 0; k < skins; ++k) out[k] = x.model.skin_theta_std(k);
+            return out;
+          },
+          "Each skin's stated reading std (rad), one per arm: its own where the model gives one (sensor.arm_theta_std, a contact's theta_std), else theta_std.")
       .def_property_readonly("taxel_pitch", [](const ModelFile& x) { return x.model.taxel_pitch; })
       .def_property_readonly("min_abs_sin", [](const ModelFile& x) { return x.model.min_abs_sin; })
       .def_property_readonly("arm_radius_std",

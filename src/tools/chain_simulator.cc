@@ -117,7 +117,9 @@ bool SimulateChain(const Scenario& scenario, unsigned long long seed,
   RowTimes(scenario, &out.t, &sampled);
   // Each skin's noise: its own Gaussian std where the scenario gives one.
   std::vector<SensorNoiseModel> skin_noise(m, scenario.noise);
-  for (int k = 0; k < m && !motion.theta_std.empty(); ++k) skin_noise[k].theta_std = motion.theta_std[k];
+  for (int k = 0; k < m && !motion.theta_std.empty(); ++k) {
+    if (motion.theta_std[k] > 0.0) skin_noise[k].theta_std = motion.theta_std[k];
+  }
 
   // Unknowns per row: every length, then the angles no rate drives.
   std::vector<int> dependent;

@@ -178,13 +178,15 @@ bool ParseChainSimulation(const internal::YamlReader& reader, const YAML::Node& 
   scenario->noise.theta_std = scenario->model.theta_std;
   if (!reader.GetMap(sim, "noise", false, &noise, error)) return false;
   chain.theta_std.clear();
-  for (int k = 0; k < m; ++k) chain.theta_std.push_back(scenario->model.skin_theta_std(k));
+  for (const ModelContact& contact : scenario->model.chain.contacts) {
+    chain.theta_std.push_back(contact.theta_std);
+  }
   if (!noise) return true;
   if (!ParseNoise(reader, noise, &scenario->noise, error) ||
       !reader.GetList(noise, "theta_bias", false, &chain.theta_bias, error)) {
     return false;
   }
-  if (noise["theta_std"]) chain.theta_std.assign(m, scenario->noise.theta_std);
+  if (noise["theta_std"]) chain.theta_std.assign(m, 0.0);
   if (static_cast<int>(chain.theta_bias.size()) != m) {
     *error = reader.Where(noise["theta_bias"]) + "simulation.noise.theta_bias needs " +
              std::to_string(m) + " angles, one per arm";

@@ -217,6 +217,10 @@ class EstimateTest(unittest.TestCase):
                                                     "rests on 3"):
                 cradle.simulate(arms, forces=True)
             model = cradle.load_model(os.path.join(DATA, "three_arms.yaml"))
+            self.assertEqual(model.skin_theta_std, (model.theta_std,) * 3)
+            own = write_sample_model(work, "  theta_std: 0.01745", "  theta_std: 0.01745\n"
+                                     "  arm_theta_std: [0, 0.03]")
+            self.assertEqual(cradle.load_model(own).skin_theta_std, (0.01745, 0.03))
             with self.assertRaisesRegex(ValueError, "rests on 3 arms: give theta3"):
                 cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="direct")
             with self.assertRaisesRegex(ValueError, "are estimated by --mode direct only"):

@@ -70,6 +70,9 @@ class Model:
     @property
     def theta_std(self) -> float: ...
     @property
+    def skin_theta_std(self) -> Tuple[float, ...]:
+        """Each skin's stated reading std (rad), one per arm: its own where the model gives one (sensor.arm_theta_std, a contact's theta_std), else theta_std."""
+    @property
     def taxel_pitch(self) -> float: ...
     @property
     def min_abs_sin(self) -> float: ...
