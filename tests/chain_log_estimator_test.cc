@@ -11,6 +11,7 @@
 #include "cradle/simulator.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
+#include "util/random.h"
 
 namespace cradle {
 namespace {
@@ -198,6 +199,77 @@ TEST(ChainLogEstimator, EachSkinIsWeightedByItsOwnStd) {
   // The simulated readings' scatter is each skin's std (2 % on ~4750 readings each).
   EXPECT_NEAR(std::sqrt(scatter[0] / static_cast<double>(readings[0])), kArm1Std, 0.05 * kArm1Std);
   EXPECT_NEAR(std::sqrt(scatter[1] / static_cast<double>(readings[1])), kArm2Std, 0.05 * kArm2Std);
+}
+
+// Each arm's calibration tolerances (contacts[k].radius_std, offset_std,
+// theta_bias_std): over 40 logs whose true radii, arm 2's offset and skin
+// zeros are drawn from them (independently per arm, of different stds),
+// the person's lengths and hip are as accurate as their std says in batch
+// and online (mean (error / std)^2 inside [0.5, 1.6]); without the
+// tolerances the std is far too small (above 4). Direct mode refuses them.
+TEST(ChainLogEstimator, EachArmsCalibrationTolerancesAreInTheStd) {
+  const Scenario scenario = ChainScenarioWithNoise("person.yaml", "  noise:\n    theta_std: 0.005\n");
+  Model stated = scenario.model;
+  stated.chain.contacts[0].radius_std = 0.002;
+  stated.chain.contacts[1].radius_std = 0.004;
+  stated.chain.contacts[1].offset_std = Eigen::Vector2d(0.005, 0.003);
+  stated.chain.contacts[0].theta_bias_std = 0.004;
+  stated.chain.contacts[1].theta_bias_std = 0.008;
+  std::string error;
+  ASSERT_TRUE(stated.IsValid(&error)) << error;
+  constexpr int kRuns = 40;
+  for (EstimationMode mode : {EstimationMode::kBatch, EstimationMode::kOnline}) {
+    double nees_stated[2] = {0.0, 0.0}, nees_exact[2] = {0.0, 0.0};
+    std::size_t count[2] = {0, 0};
+    internal::Random random(23);
+    for (int run = 1; run <= kRuns; ++run) {
+      Scenario truth = scenario;
+      for (int k = 0; k < 2; ++k) {
+        const ModelContact& tolerance = stated.chain.contacts[k];
+        ModelContact& contact = truth.model.chain.contacts[k];
+        contact.radius += tolerance.radius_std * random.Gaussian();
+        contact.offset(0) += tolerance.offset_std(0) * random.Gaussian();
+        contact.offset(1) += tolerance.offset_std(1) * random.Gaussian();
+        truth.chain.theta_bias[k] = tolerance.theta_bias_std * random.Gaussian();
+      }
+      const ChainSimulationResult sim = SimulatedChain(truth, static_cast<unsigned long long>(run));
+      const TactileLog log = ChainLogOf(sim);
+      ChainStateTrajectory with, without;
+      LogEstimationReport report;
+      ASSERT_TRUE(EstimateChainLog(stated, log, mode, EstimatorOptions(), &with, &report, &error))
+          << error;
+      ASSERT_TRUE(EstimateChainLog(scenario.model, log, mode, EstimatorOptions(), &without,
+                                   &report, &error))
+          << error;
+      const StateLayout& layout = with.layout;
+      const int groups[2][2] = {{layout.l_column(0), layout.l_column(1)},
+                                {layout.joint_x_column(1), layout.joint_y_column(1)}};
+      for (std::size_t k = 0; k < sim.t.size(); ++k) {
+        for (int g = 0; g < 2; ++g) {
+          for (int c : groups[g]) {
+            const double e = with.value[k][c] - sim.truth[k][c];
+            nees_stated[g] += e * e / (with.std[k][c] * with.std[k][c]);
+            const double e_exact = without.value[k][c] - sim.truth[k][c];
+            nees_exact[g] += e_exact * e_exact / (without.std[k][c] * without.std[k][c]);
+            ++count[g];
+          }
+        }
+      }
+    }
+    for (int g = 0; g < 2; ++g) {
+      const char* group = g == 0 ? "l" : "hip";
+      const double n = static_cast<double>(count[g]);
+      EXPECT_GT(nees_stated[g] / n, 0.5) << EstimationModeName(mode) << " " << group;
+      EXPECT_LT(nees_stated[g] / n, 1.6) << EstimationModeName(mode) << " " << group;
+      EXPECT_GT(nees_exact[g] / n, 4.0) << EstimationModeName(mode) << " " << group;
+    }
+  }
+  const TactileLog log = ChainLogOf(SimulatedChain(scenario, 1));
+  ChainStateTrajectory direct;
+  LogEstimationReport report;
+  EXPECT_FALSE(EstimateChainLog(stated, log, EstimationMode::kDirect, EstimatorOptions(), &direct,
+                                &report, &error));
+  EXPECT_NE(error.find("taken by the window modes"), std::string::npos) << error;
 }
 
 // Online row by row gives EstimateChainLog's online rows; layouts the window

@@ -612,11 +612,39 @@ TEST(ModelChain, RefusesStiffnessBetweenContactedLinks) {
 
 // The calibration tolerances are the paper's object's for now: refused at
 // their own key, so that every estimator's refusal names the model file.
-TEST(ModelChain, RefusesCalibrationTolerances) {
+// Each arm's calibration tolerances are its contacts entry's: read, written
+// back, refused out of range at the entry's line; the paper's model-wide
+// keys are refused beside contacts, pointing to them.
+TEST(ModelChain, TakesEachArmsCalibrationTolerances) {
+  Model model, back;
+  std::string error;
+  ASSERT_TRUE(ParseModelText(Person("offset: [-0.55, 0.0]}",
+                                    "offset: [-0.55, 0.0], radius_std: 0.002, "
+                                    "offset_std: [0.005, 0.004], theta_bias_std: 0.01}"),
+                             "person.yaml", &model, &error))
+      << error;
+  EXPECT_TRUE(model.has_calibration_tolerance());
+  EXPECT_EQ(model.chain.contacts[1].radius_std, 0.002);
+  EXPECT_EQ(model.chain.contacts[1].offset_std, Eigen::Vector2d(0.005, 0.004));
+  EXPECT_EQ(model.chain.contacts[1].theta_bias_std, 0.01);
+  ASSERT_TRUE(ParseModelText(FormatModel(model), "formatted", &back, &error)) << error;
+  EXPECT_EQ(FormatModel(back), FormatModel(model));
+  EXPECT_EQ(back.chain.contacts[1].offset_std, model.chain.contacts[1].offset_std);
+  ParseModelText(kPerson, "person.yaml", &model, &error);
+  EXPECT_FALSE(model.has_calibration_tolerance());
+  ExpectRefused(Person("radius: 0.05}", "radius: 0.05, offset_std: [0.001, 0]}"), 3,
+                "arm 1's offset_std", "arm 1's centre is the origin, exactly");
+  ExpectRefused(Person("offset: [-0.55, 0.0]}", "offset: [-0.55, 0.0], radius_std: 0.03}"), 4,
+                "arm 2's radius_std", "in [0, radius / 2], got 0.03");
+  ExpectRefused(Person("offset: [-0.55, 0.0]}", "offset: [-0.55, 0.0], offset_std: [5, 5]}"), 4,
+                "arm 2's offset_std", "must be lengths in metres in [0, 0.1] (not mm)");
+  ExpectRefused(Person("offset: [-0.55, 0.0]}", "offset: [-0.55, 0.0], theta_bias_std: 1}"), 4,
+                "arm 2's theta_bias_std", "[0, 0.2] (not degrees), got 1");
   ExpectRefused(Person("  theta_std: 0.01\n", "  theta_std: 0.01\n  theta_bias_std: 0.01\n"), 7,
-                "sensor.theta_bias_std", "not yet supported for objects of 4 links on 2 arms");
+                "sensor.theta_bias_std", "gives each arm's calibration tolerances in its contacts "
+                                         "entry (radius_std, offset_std, theta_bias_std)");
   ExpectRefused(std::string(kPerson) + "arm_radius_std: 0.001\n", 7, "arm_radius_std",
-                "not yet supported for objects of 4 links on 2 arms");
+                "is the paper's object's; an object of 4 links on 2 arms gives each arm's");
 }
 
 // A stiff joint needs the masses it holds up (a model built in code).

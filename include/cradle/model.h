@@ -59,7 +59,13 @@ namespace cradle {
 //     joint_rest_angle: [0, 0, 0] # rad, joint j: phi_(j+1) - phi_j at rest
 //     friction: [0.5, 0.5]        # available mu per contact (M entries), optional
 // A contact's optional theta_std is its skin's reading std (default
-// sensor.theta_std), as arm_theta_std is for the paper's two skins.
+// sensor.theta_std), as arm_theta_std is for the paper's two skins. Its
+// optional calibration tolerances (1 sigma, default 0, independent per
+// arm): radius_std (m), offset_std ([x, y], m, of its centre relative to
+// arm 1's: arm 1's is exact) and theta_bias_std (rad, its skin's zero);
+// the model-wide arm_radius_std, arm_offset_std and sensor.theta_bias_std
+// are the paper's object's only. The window estimators take them on the
+// layouts they take; direct mode refuses them for now.
 // `side` is which way along the contact's tangent the link runs to the
 // joint l measures to (chain_geometry.h; the paper's link 1: +1, link 2:
 // -1). Such a model is simulated (scenario.h) and estimated by
@@ -76,6 +82,10 @@ struct CRADLE_EXPORT ModelContact {
   double radius = 0.0;                             // m, this arm's radius
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();  // m, its centre in arm 1's frame
   double theta_std = 0.0;  // rad, this skin's reading std (0: sensor.theta_std)
+  // Calibration tolerances, 1 sigma (0: exact), independent of other arms'.
+  double radius_std = 0.0;                                 // m
+  Eigen::Vector2d offset_std = Eigen::Vector2d::Zero();    // m, of `offset`
+  double theta_bias_std = 0.0;                             // rad, the skin's zero
 };
 
 // An object of N links on M arms, other than the paper's (Model::chain).
@@ -128,9 +138,15 @@ struct CRADLE_EXPORT Model {
   double arm_radius_std = 0.0;                                // m
   Eigen::Vector2d arm_offset_std = Eigen::Vector2d::Zero();   // m, (x_rl, y_rl)
   double theta_bias_std = 0.0;                                // rad, each skin
-  bool has_calibration_tolerance() const {
-    return arm_radius_std > 0.0 || arm_offset_std.maxCoeff() > 0.0 || theta_bias_std > 0.0;
-  }
+  // Per arm of the paper's object, independent of each other and of the
+  // above: arm i's own radius tolerance (m) and skin i's own zero's (rad).
+  // No model file key: an object of N links on two arms gives them per
+  // contact (contacts[k].radius_std, theta_bias_std), and the window
+  // estimators of its contacted part read them here.
+  Eigen::Vector2d arm_own_radius_std = Eigen::Vector2d::Zero();
+  Eigen::Vector2d skin_own_theta_bias_std = Eigen::Vector2d::Zero();
+  // Whether any tolerance above, or a contact's, is nonzero.
+  bool has_calibration_tolerance() const;
   // The `object:` section, when has_object (else `object` keeps its
   // defaults, which have no masses).
   bool has_object = false;

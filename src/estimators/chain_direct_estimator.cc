@@ -200,6 +200,13 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
     *error = "invalid model: " + problem;
     return false;
   }
+  if (model.has_calibration_tolerance()) {
+    *error = model.chain.where +
+             "the contacts' calibration tolerances (radius_std, offset_std, theta_bias_std) are "
+             "taken by the window modes (online, fixed-lag, batch) only for now; direct mode "
+             "would report a std without them";
+    return false;
+  }
   const ChainGeometry geometry = internal::ChainGeometryOfModel(model);
   const int m = geometry.contact_count();
   if (log.contacts < m) {

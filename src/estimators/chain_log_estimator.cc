@@ -54,6 +54,11 @@ bool ContactedPairModel(const Model& model, Model* pair, std::string* why) {
   out.link_lengths = Eigen::Vector2d(chain.link_lengths[first.link],
                                      chain.link_lengths[second.link]);
   out.arm_theta_std = Eigen::Vector2d(first.theta_std, second.theta_std);
+  // Each arm's calibration tolerances: arm 2's offset is the paper's r_rl,
+  // the radii and the skins' zeros each arm's own (independent).
+  out.arm_offset_std = second.offset_std;
+  out.arm_own_radius_std = Eigen::Vector2d(first.radius_std, second.radius_std);
+  out.skin_own_theta_bias_std = Eigen::Vector2d(first.theta_bias_std, second.theta_bias_std);
   // The forces of an N-link object need its hanging links' loads
   // (ComputeChainForceRow): the pair carries no object.
   out.has_object = false;

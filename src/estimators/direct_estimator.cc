@@ -332,10 +332,10 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
       row.std[c] = held.std[c];
     }
     // The angles are the row's own; their std gains the skins' bias.
-    if (model.theta_bias_std > 0.0) {
-      for (int c : {StateColumn::kTheta1, StateColumn::kTheta2}) {
-        row.std[c] = std::hypot(row.std[c], model.theta_bias_std);
-      }
+    for (int j = 0; j < 2; ++j) {
+      const double own = model.skin_own_theta_bias_std(j);
+      const double bias_std = own > 0.0 ? std::hypot(model.theta_bias_std, own) : model.theta_bias_std;
+      if (bias_std > 0.0) row.std[StateColumn::kTheta1 + j] = std::hypot(row.std[StateColumn::kTheta1 + j], bias_std);
     }
     if (observer) {
       StateVector x = StateVector::Zero();

@@ -208,6 +208,21 @@ bool FindChainProblem(const Model& model, std::string* key, std::ostringstream* 
       why << "contacts: arm " << k + 1 << "'s offset "
           << (k == 0 ? "must be the origin (arm 1's frame is the base frame) or omitted"
                      : "must be finite and within 20 m (lengths are in metres)");
+    } else if (!(c.radius_std >= 0.0 && c.radius_std <= 0.5 * c.radius)) {
+      *key = contact_key(k, "radius_std");
+      why << "contacts: arm " << k + 1 << "'s radius_std must be a length in metres in [0, "
+          << "radius / 2], got " << c.radius_std;
+    } else if (!(c.offset_std.minCoeff() >= 0.0 && c.offset_std.maxCoeff() <= 0.1) ||
+               (k == 0 && c.offset_std.maxCoeff() > 0.0)) {
+      *key = contact_key(k, "offset_std");
+      why << "contacts: arm " << k + 1 << "'s offset_std "
+          << (k == 0 ? "must be 0 or omitted (arm 1's centre is the origin, exactly; the other "
+                       "arms' offset_std is relative to it)"
+                     : "must be lengths in metres in [0, 0.1] (not mm)");
+    } else if (!(c.theta_bias_std >= 0.0 && c.theta_bias_std <= 0.2)) {
+      *key = contact_key(k, "theta_bias_std");
+      why << "contacts: arm " << k + 1 << "'s theta_bias_std must be an angle in radians in "
+          << "[0, 0.2] (not degrees), got " << c.theta_bias_std;
     } else {
       continue;
     }
@@ -249,8 +264,9 @@ bool FindChainProblem(const Model& model, std::string* key, std::ostringstream* 
     *key = model.arm_radius_std > 0.0         ? "arm_radius_std"
            : model.arm_offset_std.maxCoeff() > 0.0 ? "arm_offset_std"
                                                   : "sensor.theta_bias_std";
-    why << *key << ": calibration tolerances are not yet supported for objects of " << n
-        << " links on " << m << " arms";
+    why << *key << " is the paper's object's; an object of " << n << " links on " << m
+        << " arms gives each arm's calibration tolerances in its contacts entry (radius_std, "
+           "offset_std, theta_bias_std)";
     return true;
   }
   return FindChainObjectProblem(model, key, out);
@@ -362,6 +378,16 @@ bool FindModelProblem(const Model& model, std::string* key, std::string* problem
     *key = "sensor.theta_bias_std";
     why << "sensor.theta_bias_std must be an angle in radians in [0, 0.2] (not degrees), got "
         << model.theta_bias_std;
+  } else if (!(model.arm_own_radius_std.minCoeff() >= 0.0 &&
+               (model.is_chain() ? model.arm_own_radius_std.maxCoeff() == 0.0
+                                 : model.arm_own_radius_std.maxCoeff() <= 0.5 * arm_radius)) ||
+             !(model.skin_own_theta_bias_std.minCoeff() >= 0.0 &&
+               model.skin_own_theta_bias_std.maxCoeff() <= (model.is_chain() ? 0.0 : 0.2))) {
+    *key = "contacts";
+    why << "each arm's own radius_std (in [0, arm_radius / 2]) and theta_bias_std (in [0, 0.2] "
+           "rad) of the paper's object, got "
+        << pair(model.arm_own_radius_std) << " and " << pair(model.skin_own_theta_bias_std)
+        << (model.is_chain() ? " (an object of N links gives them in its contacts entries)" : "");
   } else if (!std::isfinite(model.min_abs_sin) || model.min_abs_sin <= 0.0 ||
              model.min_abs_sin >= 1.0) {
     *key = "min_abs_sin";
@@ -383,6 +409,15 @@ bool FindModelProblem(const Model& model, std::string* key, std::string* problem
 }
 
 }  // namespace internal
+
+bool Model::has_calibration_tolerance() const {
+  bool any = arm_radius_std > 0.0 || arm_offset_std.maxCoeff() > 0.0 || theta_bias_std > 0.0 ||
+             arm_own_radius_std.maxCoeff() > 0.0 || skin_own_theta_bias_std.maxCoeff() > 0.0;
+  for (const ModelContact& c : chain.contacts) {
+    any = any || c.radius_std > 0.0 || c.offset_std.maxCoeff() > 0.0 || c.theta_bias_std > 0.0;
+  }
+  return any;
+}
 
 double Model::skin_theta_std(int k) const {
   // (A skin the model does not have: the stated std; IsValid refuses such a
@@ -640,7 +675,13 @@ bool ParseChain(const YamlReader& reader, const YAML::Node& root, ModelChain* ch
     }
     ModelContact contact;
     double link = 0.0, side = 0.0;
-    if (!reader.CheckKeys(entry, name, {"link", "side", "radius", "offset", "theta_std"}, error) ||
+    if (!reader.CheckKeys(entry, name,
+                          {"link", "side", "radius", "offset", "theta_std", "radius_std",
+                           "offset_std", "theta_bias_std"},
+                          error) ||
+        !reader.GetDouble(entry, "radius_std", false, &contact.radius_std, error) ||
+        !reader.GetVector2(entry, "offset_std", false, &contact.offset_std, error) ||
+        !reader.GetDouble(entry, "theta_bias_std", false, &contact.theta_bias_std, error) ||
         !reader.GetDouble(entry, "link", true, &link, error) ||
         !reader.GetDouble(entry, "side", true, &side, error) ||
         !reader.GetDouble(entry, "radius", true, &contact.radius, error) ||
@@ -808,6 +849,12 @@ std::string FormatChain(const Model& model) {
             ", radius: " + FormatNumber(c.radius) + ", offset: [" + FormatNumber(c.offset(0)) +
             ", " + FormatNumber(c.offset(1)) + "]" +
             (c.theta_std > 0.0 ? ", theta_std: " + FormatNumber(c.theta_std) : std::string()) +
+            (c.radius_std > 0.0 ? ", radius_std: " + FormatNumber(c.radius_std) : std::string()) +
+            (c.offset_std.maxCoeff() > 0.0 ? ", offset_std: [" + FormatNumber(c.offset_std(0)) +
+                                                 ", " + FormatNumber(c.offset_std(1)) + "]"
+                                           : std::string()) +
+            (c.theta_bias_std > 0.0 ? ", theta_bias_std: " + FormatNumber(c.theta_bias_std)
+                                    : std::string()) +
             "}\n";
   }
   return text;

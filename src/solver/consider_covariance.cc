@@ -13,15 +13,24 @@ namespace internal {
 namespace {
 
 using Jet = ceres::Jet<double, kCalibrationParameterCount>;
-enum Parameter { kArmRadius = 0, kOffsetX = 1, kOffsetY = 2, kBias1 = 3, kBias2 = 4 };
+enum Parameter {
+  kArmRadius = 0,  // both arms' radius (the paper's one r_a)
+  kOffsetX = 1,
+  kOffsetY = 2,
+  kBias1 = 3,
+  kBias2 = 4,
+  kRadius1 = 5,  // arm 1's radius alone (Model::arm_own_radius_std)
+  kRadius2 = 6,
+};
 
 // The lengths and their rates that the readings behind x imply when the
 // geometry and the skins' zero are off by p (the jets' parameters):
 //   theta = theta^ - b, r_a = r_a^ + dr_a, r_rl = r_rl^ + (dx, dy),
 // with r_rl^ and its rate those x^ satisfies (eqs. 11 and 17 at x^), so
-// that p = 0 gives x^'s own l and l_dot.
+// that p = 0 gives x^'s own l and l_dot. With `own_radii` each arm's radius
+// is also off by its own dr_i: arm i's terms r_a (eqs. 11, 17) gain dr_i.
 bool ImpliedLengthsAndRates(const StateVector& x, double arm_radius, double min_abs_sin,
-                            Vector2<Jet>* l, Vector2<Jet>* l_dot) {
+                            bool own_radii, Vector2<Jet>* l, Vector2<Jet>* l_dot) {
   const double theta1_hat = x(StateIndex::kTheta), theta2_hat = x(StateIndex::kTheta + 1);
   if (!(std::abs(ConstraintDeterminant(theta1_hat, theta2_hat)) >= min_abs_sin)) return false;
   const Eigen::Vector2d l_hat = x.segment<2>(StateIndex::kL);
@@ -46,15 +55,25 @@ bool ImpliedLengthsAndRates(const StateVector& x, double arm_radius, double min_
   const Jet s1 = sin(theta1), c1 = cos(theta1), s2 = sin(theta2), c2 = cos(theta2);
   const Jet det = ConstraintDeterminant(theta1, theta2);
   // Eq. 11: A l = -b, A = [s1 s2; -c1 -c2], A^-1 = [-c2 -s2; c1 s1] / det.
-  const Jet b0 = arm_offset(0) - r_a * (c1 - c2);
-  const Jet b1 = arm_offset(1) - r_a * (s1 - s2);
+  Jet b0 = arm_offset(0) - r_a * (c1 - c2);
+  Jet b1 = arm_offset(1) - r_a * (s1 - s2);
+  const Jet dr1(0.0, kRadius1), dr2(0.0, kRadius2);
+  if (own_radii) {
+    // b = r_rl - (r_1 c1 - r_2 c2, r_1 s1 - r_2 s2), r_i = r_a + dr_i.
+    b0 += dr2 * c2 - dr1 * c1;
+    b1 += dr2 * s2 - dr1 * s1;
+  }
   (*l)(0) = (c2 * b0 + s2 * b1) / det;
   (*l)(1) = -(c1 * b0 + s1 * b1) / det;
   // Eq. 17: A l_dot = -(B theta_dot + r_rl'), B as in VelocityConstraint.
-  const Jet v0 = (r_a * s1 + (*l)(0) * c1) * theta_dot(0) +
-                 (-r_a * s2 + (*l)(1) * c2) * theta_dot(1) + arm_offset_dot_hat(0);
-  const Jet v1 = (-r_a * c1 + (*l)(0) * s1) * theta_dot(0) +
-                 (r_a * c2 + (*l)(1) * s2) * theta_dot(1) + arm_offset_dot_hat(1);
+  Jet v0 = (r_a * s1 + (*l)(0) * c1) * theta_dot(0) +
+           (-r_a * s2 + (*l)(1) * c2) * theta_dot(1) + arm_offset_dot_hat(0);
+  Jet v1 = (-r_a * c1 + (*l)(0) * s1) * theta_dot(0) +
+           (r_a * c2 + (*l)(1) * s2) * theta_dot(1) + arm_offset_dot_hat(1);
+  if (own_radii) {
+    v0 += dr1 * s1 * theta_dot(0) - dr2 * s2 * theta_dot(1);
+    v1 += dr2 * c2 * theta_dot(1) - dr1 * c1 * theta_dot(0);
+  }
   (*l_dot)(0) = (c2 * v0 + s2 * v1) / det;
   (*l_dot)(1) = -(c1 * v0 + s1 * v1) / det;
   return true;
@@ -64,13 +83,19 @@ bool ImpliedLengthsAndRates(const StateVector& x, double arm_radius, double min_
 
 ConsiderCovariance::ConsiderCovariance(const Model& model)
     : has_tolerance_(model.has_calibration_tolerance()),
+      has_own_radii_(model.arm_own_radius_std.maxCoeff() > 0.0),
       taxel_pitch_(model.taxel_pitch),
       arm_radius_(model.arm_radius),
       min_abs_sin_(model.min_abs_sin) {
+  // Skin i's zero: the shared tolerance's and its own, independent.
+  const Eigen::Vector2d& own_bias = model.skin_own_theta_bias_std;
+  const double bias_variance = model.theta_bias_std * model.theta_bias_std;
   variance_ << model.arm_radius_std * model.arm_radius_std,
       model.arm_offset_std(0) * model.arm_offset_std(0),
-      model.arm_offset_std(1) * model.arm_offset_std(1),
-      model.theta_bias_std * model.theta_bias_std, model.theta_bias_std * model.theta_bias_std;
+      model.arm_offset_std(1) * model.arm_offset_std(1), bias_variance + own_bias(0) * own_bias(0),
+      bias_variance + own_bias(1) * own_bias(1),
+      model.arm_own_radius_std(0) * model.arm_own_radius_std(0),
+      model.arm_own_radius_std(1) * model.arm_own_radius_std(1);
   origin_l_sensitivity_.setZero();
   enabled_ = has_tolerance_ || taxel_pitch_ > 0.0;
   // The sawtooth's harmonics with their dither damping, at gain 1: they
@@ -174,7 +199,7 @@ void ConsiderCovariance::AddQuantization(
 void ConsiderCovariance::SetOrigin(const StateVector& x0) {
   Vector2<Jet> l, l_dot;
   origin_ = x0;
-  has_origin_ = ImpliedLengthsAndRates(x0, arm_radius_, min_abs_sin_, &l, &l_dot);
+  has_origin_ = ImpliedLengthsAndRates(x0, arm_radius_, min_abs_sin_, has_own_radii_, &l, &l_dot);
   if (!has_origin_) return;
   origin_l_sensitivity_.row(0) = l(0).v.transpose();
   origin_l_sensitivity_.row(1) = l(1).v.transpose();
@@ -191,7 +216,9 @@ void ConsiderCovariance::AddToRows(std::size_t origin_row, std::vector<StateRow>
 bool ConsiderCovariance::RawSensitivity(const StateVector& x,
                                         CalibrationSensitivity* raw) const {
   Vector2<Jet> l, l_dot;
-  if (!ImpliedLengthsAndRates(x, arm_radius_, min_abs_sin_, &l, &l_dot)) return false;
+  if (!ImpliedLengthsAndRates(x, arm_radius_, min_abs_sin_, has_own_radii_, &l, &l_dot)) {
+    return false;
+  }
   CalibrationSensitivity& s = *raw;
   s.setZero();
   s(StateIndex::kTheta, kBias1) = -1.0;
@@ -211,8 +238,9 @@ void ConsiderCovariance::SlipRowsFromOrigin(const StateVector& x,
   for (int i = 0; i < 2; ++i) {
     const double sign = i == 0 ? 1.0 : -1.0;
     s->row(StateIndex::kSlip + i) = s->row(StateIndex::kL + i) - origin_l_sensitivity_.row(i);
-    (*s)(StateIndex::kSlip + i, kArmRadius) +=
-        sign * (x(StateIndex::kTheta + i) - origin_(StateIndex::kTheta + i));
+    const double dtheta = x(StateIndex::kTheta + i) - origin_(StateIndex::kTheta + i);
+    (*s)(StateIndex::kSlip + i, kArmRadius) += sign * dtheta;
+    if (has_own_radii_) (*s)(StateIndex::kSlip + i, kRadius1 + i) += sign * dtheta;
   }
 }
 
@@ -247,6 +275,12 @@ bool ConsiderCovariance::Add(const StateVector& x, bool causal, StateMatrix* cov
     s_row(StateColumn::kD2Dot, kArmRadius) -= x(StateIndex::kThetaDot + 1);
     s_row(StateColumn::kP3x, kArmRadius) += std::cos(theta1);
     s_row(StateColumn::kP3y, kArmRadius) += std::sin(theta1);
+    if (has_own_radii_) {
+      s_row(StateColumn::kD1Dot, kRadius1) += x(StateIndex::kThetaDot);
+      s_row(StateColumn::kD2Dot, kRadius2) -= x(StateIndex::kThetaDot + 1);
+      s_row(StateColumn::kP3x, kRadius1) += std::cos(theta1);
+      s_row(StateColumn::kP3y, kRadius1) += std::sin(theta1);
+    }
     added += s_row.cwiseAbs2() * variance_;
   }
   if (has_smoothing_) AddQuantization(x, raw, causal, nullptr, &added);

@@ -8,7 +8,8 @@
 // The estimators take the model's geometry and the skins' zero angle as
 // exact. If the true values differ by
 //
-//   p = (dr_a, dx_rl, dy_rl, b1, b2)     (skin i reads theta_i + b_i)
+//   p = (dr_a, dx_rl, dy_rl, b1, b2, dr_1, dr_2)   (skin i reads theta_i + b_i;
+//                                                  arm i's radius r_a + dr_a + dr_i)
 //
 // the same readings belong to another trajectory: angles theta - b and,
 // through eqs. 11 and 17, other lengths and rates. Angles alone cannot tell
@@ -17,9 +18,12 @@
 // error of an estimate x^ gains -S p, S = dx_true/dp at x^, and
 //
 //   Sigma_total = Sigma + S Sigma_p S^T,
-//   Sigma_p = diag(s_ra^2, s_x^2, s_y^2, s_b^2, s_b^2)
+//   Sigma_p = diag(s_ra^2, s_x^2, s_y^2, s_b^2 + s_b1^2, s_b^2 + s_b2^2, s_r1^2, s_r2^2)
 //
-// (a consider covariance: p is carried, not estimated). S per sample, with
+// (a consider covariance: p is carried, not estimated; s_ra and s_b are the
+// paper's one radius and both skins' shared tolerance, s_ri and s_bi arm
+// i's own, Model::arm_own_radius_std and skin_own_theta_bias_std, which an
+// object of N links gives per contact). S per sample, with
 // the readings' smoothed angles and rates held:
 //
 //   theta_true      = theta^ - b                         S = -[0 0 0 I]
@@ -98,7 +102,8 @@
 namespace cradle {
 namespace internal {
 
-inline constexpr int kCalibrationParameterCount = 5;  // dr_a, dx_rl, dy_rl, b1, b2
+// dr_a, dx_rl, dy_rl, b1, b2, dr_1, dr_2
+inline constexpr int kCalibrationParameterCount = 7;
 using CalibrationSensitivity = Eigen::Matrix<double, kStateSize, kCalibrationParameterCount>;
 
 class ConsiderCovariance {
@@ -161,6 +166,7 @@ class ConsiderCovariance {
 
   bool enabled_ = false;
   bool has_tolerance_ = false;
+  bool has_own_radii_ = false;  // Model::arm_own_radius_std nonzero
   double taxel_pitch_ = 0.0;
   Eigen::Vector2d dither_std_ = Eigen::Vector2d::Zero();  // s_n per skin: its std without
                                                           // the quantization
