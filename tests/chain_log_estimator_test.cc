@@ -1,5 +1,6 @@
 // EstimateChainLog and EstimateChainOnlineStream (cradle/log_estimator.h):
 // an object of N links on M arms in every mode.
+#include <array>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -201,12 +202,67 @@ TEST(ChainLogEstimator, EachSkinIsWeightedByItsOwnStd) {
   EXPECT_NEAR(std::sqrt(scatter[1] / static_cast<double>(readings[1])), kArm2Std, 0.05 * kArm2Std);
 }
 
+// Over `runs` logs whose true radii, arm 2's offset and skin zeros are drawn
+// from `stated`'s tolerances (independently per arm), mean (error / std)^2
+// of the person's lengths [0] and joints (knee, hip, neck) [1], with the
+// tolerances ([0]) and without them ([1]).
+std::array<std::array<double, 2>, 2> NeesUnderDrawnGeometry(const Scenario& scenario,
+                                                            const Model& stated,
+                                                            EstimationMode mode, int runs) {
+  double nees[2][2] = {{0.0, 0.0}, {0.0, 0.0}};
+  std::size_t count[2] = {0, 0};
+  internal::Random random(23);
+  std::string error;
+  for (int run = 1; run <= runs; ++run) {
+    Scenario truth = scenario;
+    for (int k = 0; k < 2; ++k) {
+      const ModelContact& tolerance = stated.chain.contacts[k];
+      ModelContact& contact = truth.model.chain.contacts[k];
+      contact.radius += tolerance.radius_std * random.Gaussian();
+      contact.offset(0) += tolerance.offset_std(0) * random.Gaussian();
+      contact.offset(1) += tolerance.offset_std(1) * random.Gaussian();
+      truth.chain.theta_bias[k] = tolerance.theta_bias_std * random.Gaussian();
+    }
+    const ChainSimulationResult sim = SimulatedChain(truth, static_cast<unsigned long long>(run));
+    const TactileLog log = ChainLogOf(sim);
+    const Model* models[2] = {&stated, &scenario.model};
+    for (int m = 0; m < 2; ++m) {
+      ChainStateTrajectory estimate;
+      LogEstimationReport report;
+      EXPECT_TRUE(EstimateChainLog(*models[m], log, mode, EstimatorOptions(), &estimate, &report,
+                                   &error))
+          << error;
+      const StateLayout& layout = estimate.layout;
+      std::vector<int> groups[2] = {{layout.l_column(0), layout.l_column(1)}, {}};
+      for (int j = 0; j < 3; ++j) {
+        groups[1].push_back(layout.joint_x_column(j));
+        groups[1].push_back(layout.joint_y_column(j));
+      }
+      for (std::size_t k = 0; k < sim.t.size() && k < estimate.t.size(); ++k) {
+        for (int g = 0; g < 2; ++g) {
+          for (int c : groups[g]) {
+            const double e = (estimate.value[k][c] - sim.truth[k][c]) / estimate.std[k][c];
+            nees[m][g] += e * e;
+            if (m == 0) ++count[g];
+          }
+        }
+      }
+    }
+  }
+  std::array<std::array<double, 2>, 2> out;
+  for (int m = 0; m < 2; ++m) {
+    for (int g = 0; g < 2; ++g) out[m][g] = nees[m][g] / static_cast<double>(count[g]);
+  }
+  return out;
+}
+
 // Each arm's calibration tolerances (contacts[k].radius_std, offset_std,
-// theta_bias_std): over 40 logs whose true radii, arm 2's offset and skin
-// zeros are drawn from them (independently per arm, of different stds),
-// the person's lengths and hip are as accurate as their std says in batch
-// and online (mean (error / std)^2 inside [0.5, 1.6]); without the
-// tolerances the std is far too small (above 4). Direct mode refuses them.
+// theta_bias_std, of different stds per arm): the person's lengths and
+// joints are as accurate as their std says in batch and online (mean
+// (error / std)^2 over 40 logs of drawn geometry inside [0.5, 1.6]);
+// without the tolerances the std is far too small (above 4). Arm 1's radius
+// alone, which moves every joint along its normal besides l: the joints
+// still inside [0.5, 1.6]. Direct mode refuses the tolerances.
 TEST(ChainLogEstimator, EachArmsCalibrationTolerancesAreInTheStd) {
   const Scenario scenario = ChainScenarioWithNoise("person.yaml", "  noise:\n    theta_std: 0.005\n");
   Model stated = scenario.model;
@@ -217,59 +273,36 @@ TEST(ChainLogEstimator, EachArmsCalibrationTolerancesAreInTheStd) {
   stated.chain.contacts[1].theta_bias_std = 0.008;
   std::string error;
   ASSERT_TRUE(stated.IsValid(&error)) << error;
-  constexpr int kRuns = 40;
+  const char* names[2] = {"l", "joints"};
   for (EstimationMode mode : {EstimationMode::kBatch, EstimationMode::kOnline}) {
-    double nees_stated[2] = {0.0, 0.0}, nees_exact[2] = {0.0, 0.0};
-    std::size_t count[2] = {0, 0};
-    internal::Random random(23);
-    for (int run = 1; run <= kRuns; ++run) {
-      Scenario truth = scenario;
-      for (int k = 0; k < 2; ++k) {
-        const ModelContact& tolerance = stated.chain.contacts[k];
-        ModelContact& contact = truth.model.chain.contacts[k];
-        contact.radius += tolerance.radius_std * random.Gaussian();
-        contact.offset(0) += tolerance.offset_std(0) * random.Gaussian();
-        contact.offset(1) += tolerance.offset_std(1) * random.Gaussian();
-        truth.chain.theta_bias[k] = tolerance.theta_bias_std * random.Gaussian();
-      }
-      const ChainSimulationResult sim = SimulatedChain(truth, static_cast<unsigned long long>(run));
-      const TactileLog log = ChainLogOf(sim);
-      ChainStateTrajectory with, without;
-      LogEstimationReport report;
-      ASSERT_TRUE(EstimateChainLog(stated, log, mode, EstimatorOptions(), &with, &report, &error))
-          << error;
-      ASSERT_TRUE(EstimateChainLog(scenario.model, log, mode, EstimatorOptions(), &without,
-                                   &report, &error))
-          << error;
-      const StateLayout& layout = with.layout;
-      const int groups[2][2] = {{layout.l_column(0), layout.l_column(1)},
-                                {layout.joint_x_column(1), layout.joint_y_column(1)}};
-      for (std::size_t k = 0; k < sim.t.size(); ++k) {
-        for (int g = 0; g < 2; ++g) {
-          for (int c : groups[g]) {
-            const double e = with.value[k][c] - sim.truth[k][c];
-            nees_stated[g] += e * e / (with.std[k][c] * with.std[k][c]);
-            const double e_exact = without.value[k][c] - sim.truth[k][c];
-            nees_exact[g] += e_exact * e_exact / (without.std[k][c] * without.std[k][c]);
-            ++count[g];
-          }
-        }
-      }
-    }
+    const auto nees = NeesUnderDrawnGeometry(scenario, stated, mode, 40);
     for (int g = 0; g < 2; ++g) {
-      const char* group = g == 0 ? "l" : "hip";
-      const double n = static_cast<double>(count[g]);
-      EXPECT_GT(nees_stated[g] / n, 0.5) << EstimationModeName(mode) << " " << group;
-      EXPECT_LT(nees_stated[g] / n, 1.6) << EstimationModeName(mode) << " " << group;
-      EXPECT_GT(nees_exact[g] / n, 4.0) << EstimationModeName(mode) << " " << group;
+      EXPECT_GT(nees[0][g], 0.5) << EstimationModeName(mode) << " " << names[g];
+      EXPECT_LT(nees[0][g], 1.6) << EstimationModeName(mode) << " " << names[g];
+      EXPECT_GT(nees[1][g], 4.0) << EstimationModeName(mode) << " " << names[g];
     }
   }
+  Model arm1 = scenario.model;
+  arm1.chain.contacts[0].radius_std = 0.01;
+  const auto nees = NeesUnderDrawnGeometry(scenario, arm1, EstimationMode::kBatch, 30);
+  EXPECT_GT(nees[0][1], 0.5) << "joints, arm 1's radius alone";
+  EXPECT_LT(nees[0][1], 1.6) << "joints, arm 1's radius alone";
+  EXPECT_GT(nees[1][1], 4.0) << "joints, arm 1's radius alone";
   const TactileLog log = ChainLogOf(SimulatedChain(scenario, 1));
   ChainStateTrajectory direct;
   LogEstimationReport report;
   EXPECT_FALSE(EstimateChainLog(stated, log, EstimationMode::kDirect, EstimatorOptions(), &direct,
                                 &report, &error));
   EXPECT_NE(error.find("taken by the window modes"), std::string::npos) << error;
+  // A layout the window modes do not take says that no mode takes them.
+  Scenario three = ChainScenarioWithNoise("three_arms.yaml", testing::kBundledChainNoise);
+  three.model.chain.contacts[1].radius_std = 0.001;
+  EXPECT_FALSE(EstimateChainLog(three.model, ChainLogOf(SimulatedChain(three, 1)),
+                                EstimationMode::kDirect, EstimatorOptions(), &direct, &report,
+                                &error));
+  EXPECT_NE(error.find("which this object's is not: no mode estimates it with them yet"),
+            std::string::npos)
+      << error;
 }
 
 // Online row by row gives EstimateChainLog's online rows; layouts the window

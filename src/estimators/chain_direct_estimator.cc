@@ -11,6 +11,7 @@
 
 #include "ceres/jet.h"
 #include "cradle/direct_estimator.h"
+#include "estimators/contacted_pair.h"
 #include "estimators/direct_estimator_internal.h"
 #include "model/chain_geometry.h"
 #include "model/chain_statics.h"
@@ -201,10 +202,16 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
     return false;
   }
   if (model.has_calibration_tolerance()) {
+    Model pair;
+    std::string why;
+    const bool window_layout = internal::ContactedPairModel(model, &pair, &why);
     *error = model.chain.where +
              "the contacts' calibration tolerances (radius_std, offset_std, theta_bias_std) are "
-             "taken by the window modes (online, fixed-lag, batch) only for now; direct mode "
-             "would report a std without them";
+             "taken by the window modes (online, fixed-lag, batch) only for now, on the "
+             "person's layout" +
+             (window_layout ? std::string("; direct mode would report a std without them")
+                            : std::string(", which this object's is not: no mode estimates it "
+                                          "with them yet (leave them out, or 0)"));
     return false;
   }
   const ChainGeometry geometry = internal::ChainGeometryOfModel(model);

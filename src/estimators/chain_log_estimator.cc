@@ -22,6 +22,7 @@
 #include "estimators/contacted_pair.h"
 #include "model/chain_geometry.h"
 #include "model/chain_statics.h"
+#include "solver/consider_covariance.h"
 
 namespace cradle {
 namespace internal {
@@ -83,10 +84,21 @@ constexpr int kConfigurationIndex[kConfigurationEntries] = {
 
 // The columns after the paper's twelve: every joint, then every hanging
 // link's angle, their values and std at one row.
+//
+// Arm 1's own radius tolerance (contacts[0].radius_std, s_r1) moves the
+// whole object along arm 1's normal n = (cos theta1, sin theta1) at fixed
+// theta and l, and l through eq. 11 (s_q = dq/dr_1, the consider
+// covariance's sensitivity, whose s_q s_q^T s_r1^2 the state covariance
+// holds already): a joint's variance gains the rest of
+// (g_r + g . s_q)^2 s_r1^2, i.e. (g_r^2 + 2 g_r g . s_q) s_r1^2.
 class ChainColumns {
  public:
-  ChainColumns(const Model& model, const StateLayout& layout)
-      : model_(model), geometry_(internal::ChainGeometryOfModel(model)), layout_(layout) {}
+  ChainColumns(const Model& model, const Model& pair, const StateLayout& layout)
+      : model_(model),
+        geometry_(internal::ChainGeometryOfModel(model)),
+        layout_(layout),
+        radius1_std_(model.chain.contacts[0].radius_std),
+        consider_(pair) {}
 
   int count() const { return layout_.columns() - first(); }
   int first() const { return layout_.joint_x_column(0); }
@@ -95,8 +107,8 @@ class ChainColumns {
   // and std (count() each). `start`: the previous row's hanging angles, or
   // empty (hanging straight down); set to this row's.
   bool Compute(const Eigen::Vector4d& q, const Eigen::Matrix4d& covariance,
-               std::vector<double>* start, double* value, double* std,
-               std::string* problem) const {
+               const Eigen::Vector4d& by_radius1, std::vector<double>* start, double* value,
+               double* std, std::string* problem) const {
     const std::vector<double> theta = {q(0), q(1)}, l = {q(2), q(3)};
     Eigen::MatrixXd by_theta, by_l;
     if (!internal::HangingAngles(model_, geometry_, layout_, theta, l, start, problem) ||
@@ -121,19 +133,30 @@ class ChainColumns {
       columns.push_back(joint(1));
     }
     columns.insert(columns.end(), hanging.begin(), hanging.end());
+    const std::size_t joint_columns = 2 * joints.size();
     for (std::size_t c = 0; c < columns.size(); ++c) {
       value[c] = columns[c].a;
       const Eigen::Vector4d g = columns[c].v;
-      std[c] = std::sqrt(std::max(0.0, g.dot(covariance * g)));
+      double variance = g.dot(covariance * g);
+      if (radius1_std_ > 0.0 && c < joint_columns) {
+        const double g_r = c % 2 == 0 ? std::cos(q(0)) : std::sin(q(0));
+        variance += (g_r * g_r + 2.0 * g_r * g.dot(by_radius1)) * radius1_std_ * radius1_std_;
+      }
+      std[c] = std::sqrt(std::max(0.0, variance));
     }
     return true;
   }
 
-  // theta and l of the paper's state and their covariance.
-  static void Configuration(const StateVector& x, const StateMatrix& covariance,
-                            Eigen::Vector4d* q, Eigen::Matrix4d* block) {
+  // theta and l of the paper's state, their covariance and their
+  // sensitivity to arm 1's own radius (zero without its tolerance).
+  void Configuration(const StateVector& x, const StateMatrix& covariance, Eigen::Vector4d* q,
+                     Eigen::Matrix4d* block, Eigen::Vector4d* by_radius1) const {
+    by_radius1->setZero();
+    internal::CalibrationSensitivity s;
+    const bool sensitive = radius1_std_ > 0.0 && consider_.Sensitivity(x, &s);
     for (int i = 0; i < kConfigurationEntries; ++i) {
       (*q)(i) = x(kConfigurationIndex[i]);
+      if (sensitive) (*by_radius1)(i) = s(kConfigurationIndex[i], internal::kArmOwnRadius1);
       for (int j = 0; j < kConfigurationEntries; ++j) {
         (*block)(i, j) = covariance(kConfigurationIndex[i], kConfigurationIndex[j]);
       }
@@ -144,6 +167,8 @@ class ChainColumns {
   const Model& model_;
   ChainGeometry geometry_;
   const StateLayout& layout_;
+  double radius1_std_;
+  internal::ConsiderCovariance consider_;  // the contacted pair's
 };
 
 // A chain row from the paper's row (its twelve columns, in the layout's
@@ -196,17 +221,17 @@ bool EstimateChainLog(const Model& model, const TactileLog& log, EstimationMode 
              " arms; the model's object rests on 2";
     return false;
   }
-  const ChainColumns columns(model, layout);
+  const ChainColumns columns(model, pair, layout);
   const std::size_t n = log.samples.size();
   // Each row's theta, l and their covariance, in a slot per row (the
   // observer may run on several threads); the joints and hanging links
   // after the solve, in row order, each statics solve started from the
   // row before's: the same result for any number of threads.
-  std::vector<Eigen::Vector4d> q(n);
+  std::vector<Eigen::Vector4d> q(n), by_radius1(n);
   std::vector<Eigen::Matrix4d> block(n);
   const RowStateObserver observer = [&](std::size_t k, double t, const StateVector& x,
                                         const StateMatrix& covariance) {
-    ChainColumns::Configuration(x, covariance, &q[k], &block[k]);
+    columns.Configuration(x, covariance, &q[k], &block[k], &by_radius1[k]);
     if (pair_observer) pair_observer(k, t, x, covariance);
   };
   StateTrajectory paper;
@@ -221,7 +246,8 @@ bool EstimateChainLog(const Model& model, const TactileLog& log, EstimationMode 
   std::vector<double> stds(values.size()), start;
   std::string problem;
   for (std::size_t k = 0; k < n; ++k) {
-    if (!columns.Compute(q[k], block[k], &start, values.data(), stds.data(), &problem)) {
+    if (!columns.Compute(q[k], block[k], by_radius1[k], &start, values.data(), stds.data(),
+                         &problem)) {
       *error = "row " + std::to_string(k + 1) + " (t = " + std::to_string(paper.rows[k].t) +
                " s): " + problem;
       return false;
@@ -244,17 +270,17 @@ bool EstimateChainOnlineStream(const Model& model, const EstimatorOptions& optio
   StateLayout layout;
   if (!Prepare(model, &pair, &layout, error)) return false;
   if (layout_out != nullptr) *layout_out = layout;
-  const ChainColumns columns(model, layout);
+  const ChainColumns columns(model, pair, layout);
   std::vector<double> values(static_cast<std::size_t>(columns.count()));
   std::vector<double> stds(values.size()), start;
   std::string problem;
   bool computed = false;
   const RowStateObserver observer = [&](std::size_t k, double t, const StateVector& x,
                                         const StateMatrix& covariance) {
-    Eigen::Vector4d q;
+    Eigen::Vector4d q, by_radius1;
     Eigen::Matrix4d block;
-    ChainColumns::Configuration(x, covariance, &q, &block);
-    computed = columns.Compute(q, block, &start, values.data(), stds.data(), &problem);
+    columns.Configuration(x, covariance, &q, &block, &by_radius1);
+    computed = columns.Compute(q, block, by_radius1, &start, values.data(), stds.data(), &problem);
     // A row refused below gets nothing observed either.
     if (computed && pair_observer) pair_observer(k, t, x, covariance);
   };
@@ -275,7 +301,10 @@ class ChainWindowEstimator::Impl {
  public:
   Impl(const Model& chain_model, const Model& pair, const StateLayout& chain_layout,
        const EstimatorOptions& options)
-      : model(chain_model), layout(chain_layout), columns(model, layout), estimator(pair, options) {}
+      : model(chain_model),
+        layout(chain_layout),
+        columns(model, pair, layout),
+        estimator(pair, options) {}
 
   Model model;
   StateLayout layout;
@@ -314,14 +343,15 @@ bool ChainWindowEstimator::CalculateEstimate(ChainStateRow* row, std::string* er
     *error = "no estimate yet: no sample has been accepted";
     return false;
   }
-  Eigen::Vector4d q;
+  Eigen::Vector4d q, by_radius1;
   Eigen::Matrix4d block;
-  ChainColumns::Configuration(newest.state, newest.covariance, &q, &block);
+  impl_->columns.Configuration(newest.state, newest.covariance, &q, &block, &by_radius1);
   std::vector<double> values(static_cast<std::size_t>(impl_->columns.count()));
   std::vector<double> stds(values.size());
   std::vector<double> start = impl_->start;
   std::string problem;
-  if (!impl_->columns.Compute(q, block, &start, values.data(), stds.data(), &problem)) {
+  if (!impl_->columns.Compute(q, block, by_radius1, &start, values.data(), stds.data(),
+                              &problem)) {
     *error = "t = " + std::to_string(newest.t) + " s: " + problem;
     return false;
   }

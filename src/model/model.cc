@@ -212,13 +212,15 @@ bool FindChainProblem(const Model& model, std::string* key, std::ostringstream* 
       *key = contact_key(k, "radius_std");
       why << "contacts: arm " << k + 1 << "'s radius_std must be a length in metres in [0, "
           << "radius / 2], got " << c.radius_std;
-    } else if (!(c.offset_std.minCoeff() >= 0.0 && c.offset_std.maxCoeff() <= 0.1) ||
+    } else if (!c.offset_std.allFinite() ||
+               !(c.offset_std.minCoeff() >= 0.0 && c.offset_std.maxCoeff() <= 0.1) ||
                (k == 0 && c.offset_std.maxCoeff() > 0.0)) {
       *key = contact_key(k, "offset_std");
       why << "contacts: arm " << k + 1 << "'s offset_std "
           << (k == 0 ? "must be 0 or omitted (arm 1's centre is the origin, exactly; the other "
                        "arms' offset_std is relative to it)"
-                     : "must be lengths in metres in [0, 0.1] (not mm)");
+                     : "must be lengths in metres in [0, 0.1] (not mm)")
+          << ", got [" << c.offset_std(0) << ", " << c.offset_std(1) << "]";
     } else if (!(c.theta_bias_std >= 0.0 && c.theta_bias_std <= 0.2)) {
       *key = contact_key(k, "theta_bias_std");
       why << "contacts: arm " << k + 1 << "'s theta_bias_std must be an angle in radians in "
@@ -378,7 +380,9 @@ bool FindModelProblem(const Model& model, std::string* key, std::string* problem
     *key = "sensor.theta_bias_std";
     why << "sensor.theta_bias_std must be an angle in radians in [0, 0.2] (not degrees), got "
         << model.theta_bias_std;
-  } else if (!(model.arm_own_radius_std.minCoeff() >= 0.0 &&
+  } else if (!model.arm_own_radius_std.allFinite() ||
+             !model.skin_own_theta_bias_std.allFinite() ||
+             !(model.arm_own_radius_std.minCoeff() >= 0.0 &&
                (model.is_chain() ? model.arm_own_radius_std.maxCoeff() == 0.0
                                  : model.arm_own_radius_std.maxCoeff() <= 0.5 * arm_radius)) ||
              !(model.skin_own_theta_bias_std.minCoeff() >= 0.0 &&

@@ -19,7 +19,7 @@ enum Parameter {
   kOffsetY = 2,
   kBias1 = 3,
   kBias2 = 4,
-  kRadius1 = 5,  // arm 1's radius alone (Model::arm_own_radius_std)
+  kRadius1 = kArmOwnRadius1,  // arm 1's radius alone (Model::arm_own_radius_std)
   kRadius2 = 6,
 };
 

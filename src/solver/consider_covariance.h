@@ -104,6 +104,7 @@ namespace internal {
 
 // dr_a, dx_rl, dy_rl, b1, b2, dr_1, dr_2
 inline constexpr int kCalibrationParameterCount = 7;
+inline constexpr int kArmOwnRadius1 = 5;  // dr_1's column of a sensitivity
 using CalibrationSensitivity = Eigen::Matrix<double, kStateSize, kCalibrationParameterCount>;
 
 class ConsiderCovariance {
