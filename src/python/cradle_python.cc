@@ -1444,9 +1444,39 @@ PYBIND11_MODULE(_cradle, m) {
       .def_property_readonly("arm_offset", [](const ModelFile& x) {
         return py::make_tuple(x.model.arm_offset(0), x.model.arm_offset(1));
       })
-      .def_property_readonly("link_lengths", [](const ModelFile& x) {
-        return py::make_tuple(x.model.link_lengths(0), x.model.link_lengths(1));
-      })
+      .def_property_readonly(
+          "link_lengths",
+          [](const ModelFile& x) {
+            if (!x.model.is_chain()) {
+              return py::make_tuple(x.model.link_lengths(0), x.model.link_lengths(1));
+            }
+            py::tuple out(x.model.chain.link_lengths.size());
+            for (std::size_t j = 0; j < x.model.chain.link_lengths.size(); ++j) {
+              out[j] = x.model.chain.link_lengths[j];
+            }
+            return out;
+          },
+          "The links' lengths (m): (a1, a2) for the paper's object, one per link for an object of N links.")
+      .def_property_readonly(
+          "contacts",
+          [](const ModelFile& x) {
+            py::list out;
+            for (int k = 0; k < x.model.chain.contact_count(); ++k) {
+              const cradle::ModelContact& c = x.model.chain.contacts[k];
+              py::dict entry;
+              entry["link"] = c.link + 1;
+              entry["side"] = c.side;
+              entry["radius"] = c.radius;
+              entry["offset"] = py::make_tuple(c.offset(0), c.offset(1));
+              entry["theta_std"] = x.model.skin_theta_std(k);
+              entry["radius_std"] = c.radius_std;
+              entry["offset_std"] = py::make_tuple(c.offset_std(0), c.offset_std(1));
+              entry["theta_bias_std"] = c.theta_bias_std;
+              out.append(entry);
+            }
+            return out;
+          },
+          "An object of N links' arms, one dict per contact in the log's column order: link (counted from 1), side, radius, offset, theta_std (its skin's stated std) and the calibration tolerances radius_std, offset_std, theta_bias_std; empty for the paper's object.")
       .def_property_readonly("theta_std", [](const ModelFile& x) { return x.model.theta_std; })
       .def_property_readonly(
           "skin_theta_std",

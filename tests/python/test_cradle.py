@@ -218,6 +218,11 @@ class EstimateTest(unittest.TestCase):
                 cradle.simulate(arms, forces=True)
             model = cradle.load_model(os.path.join(DATA, "three_arms.yaml"))
             self.assertEqual(model.skin_theta_std, (model.theta_std,) * 3)
+            self.assertEqual(len(model.link_lengths), 3)
+            self.assertEqual([c["link"] for c in model.contacts], [1, 2, 3])
+            self.assertEqual(model.contacts[1]["theta_std"], model.theta_std)
+            self.assertEqual(model.contacts[0]["offset_std"], (0.0, 0.0))
+            self.assertEqual(cradle.load_model(MODEL).contacts, [])
             own = write_sample_model(work, "  theta_std: 0.01745", "  theta_std: 0.01745\n"
                                      "  arm_theta_std: [0, 0.03]")
             self.assertEqual(cradle.load_model(own).skin_theta_std, (0.01745, 0.03))

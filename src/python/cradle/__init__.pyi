@@ -66,7 +66,11 @@ class Model:
     @property
     def arm_offset(self) -> Tuple[float, float]: ...
     @property
-    def link_lengths(self) -> Tuple[float, float]: ...
+    def link_lengths(self) -> Tuple[float, ...]:
+        """The links' lengths (m): (a1, a2) for the paper's object, one per link for an object of N links."""
+    @property
+    def contacts(self) -> List[Dict[str, Any]]:
+        """An object of N links' arms, one dict per contact in the log's column order: link (counted from 1), side, radius, offset, theta_std (its skin's stated std) and the calibration tolerances radius_std, offset_std, theta_bias_std; empty for the paper's object."""
     @property
     def theta_std(self) -> float: ...
     @property
