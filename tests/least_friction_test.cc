@@ -5,6 +5,7 @@
 #include "model/least_friction.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -237,6 +238,83 @@ TEST(LeastFriction, AThirdContactOnOneLinkIsIndeterminateByTwo) {
     }
   }
   EXPECT_EQ(configurations, 25);
+}
+
+// Four links on four arms, one contact per link (a W of links: angles up,
+// down, up, down): indeterminate by 2 M - N_c - 2 = 2, against the
+// brute-force search in two dimensions over a grid of configurations. Each
+// arm is placed beneath its contact point, its side the one that puts it
+// there (sigma_k = -rho_k for a link within 90 deg of level).
+double FourArmsLeastFriction(const std::array<double, 4>& phi_deg, double* brute) {
+  Model model;
+  ModelChain& chain = model.chain;
+  chain.link_lengths = {0.5, 0.5, 0.5, 0.5};
+  chain.link_masses = {2.0, 3.0, 3.0, 2.0};
+  chain.centers_of_mass = {0.25, 0.25, 0.25, 0.25};
+  chain.joint_stiffness = {0.0, 0.0, 0.0};
+  chain.joint_rest_angle = {0.0, 0.0, 0.0};
+  model.has_object = true;
+  const double pi = 3.14159265358979323846;
+  ChainConfiguration<double> c;
+  for (double deg : phi_deg) c.link_angles.push_back(deg * pi / 180.0);
+  // Joint j at the distal end of link j, link 0's proximal end at the origin.
+  Eigen::Vector2d end(0.0, 0.0);
+  std::vector<Eigen::Vector2d> proximal;
+  for (int j = 0; j < 4; ++j) {
+    proximal.push_back(end);
+    end += chain.link_lengths[j] * Eigen::Vector2d(std::cos(c.link_angles[j]),
+                                                   std::sin(c.link_angles[j]));
+    if (j < 3) c.joints.push_back(end);
+  }
+  const double radius = 0.06;
+  for (int k = 0; k < 4; ++k) {
+    ModelContact contact;
+    contact.link = k;
+    contact.radius = radius;
+    chain.contacts.push_back(contact);
+  }
+  ChainGeometry geometry = internal::ChainGeometryOfModel(model);
+  std::vector<double> theta(4);
+  for (int k = 0; k < 4; ++k) {
+    geometry.contacts[k].side = -internal::ReferenceEnd(geometry, k);
+    const double phi = c.link_angles[k];
+    theta[k] = internal::LinkAngleFromContact(geometry, k, 0.0);  // rho sigma pi / 2
+    theta[k] = phi - theta[k];
+    const Eigen::Vector2d point =
+        proximal[k] + (k == 1 || k == 2 ? 0.4 : 0.25) * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+    geometry.contacts[k].centre_m =
+        point - radius * Eigen::Vector2d(std::cos(theta[k]), std::sin(theta[k]));
+    EXPECT_GT(std::sin(theta[k]), 0.0) << k;  // the arm lies below its link
+  }
+  EquilibriumFamily family;
+  LeastFriction least;
+  std::string problem;
+  EXPECT_TRUE(internal::EquilibriumFamilyAt(model, geometry, theta, c, &family, &problem))
+      << problem;
+  EXPECT_TRUE(internal::SolveLeastFriction(family, 4, &least, &problem)) << problem;
+  EXPECT_EQ(least.indeterminacy, 2);
+  for (int k = 0; k < 4; ++k) EXPECT_GE(least.normal_n[k], 0.0) << k;
+  *brute = BruteForce(family, 4);
+  return least.coefficient;
+}
+
+TEST(LeastFriction, FourArmsOneOnEachLinkMatchABruteForceSearch) {
+  int configurations = 0, finite = 0;
+  for (double up : {20.0, 35.0, 50.0}) {
+    for (double down : {-20.0, -35.0, -50.0}) {
+      double brute = 0.0;
+      const double mu = FourArmsLeastFriction({up, down, 0.8 * up, 0.8 * down}, &brute);
+      if (std::isfinite(brute)) {
+        EXPECT_NEAR(mu, brute, 1e-6 * std::max(1.0, brute)) << up << " " << down;
+        ++finite;
+      } else {
+        EXPECT_FALSE(std::isfinite(mu)) << up << " " << down;
+      }
+      ++configurations;
+    }
+  }
+  EXPECT_EQ(configurations, 9);
+  EXPECT_GE(finite, 6) << "most of these configurations can rest";
 }
 
 }  // namespace
