@@ -165,6 +165,25 @@ TEST(LeastFriction, ThreeArmsMatchABruteForceSearchOverTheFamily) {
   EXPECT_EQ(checked, 11);
 }
 
+// The least friction of configuration `c` (every N_k >= 0, the family
+// indeterminate by `indeterminacy`), and the brute-force search's.
+double LeastFrictionAndBruteForce(const Model& model, const ChainGeometry& geometry,
+                                  const std::vector<double>& theta,
+                                  const ChainConfiguration<double>& c, int indeterminacy,
+                                  double* brute) {
+  const int contacts = static_cast<int>(theta.size());
+  EquilibriumFamily family;
+  LeastFriction least;
+  std::string problem;
+  EXPECT_TRUE(internal::EquilibriumFamilyAt(model, geometry, theta, c, &family, &problem))
+      << problem;
+  EXPECT_TRUE(internal::SolveLeastFriction(family, contacts, &least, &problem)) << problem;
+  EXPECT_EQ(least.indeterminacy, indeterminacy);
+  for (int k = 0; k < contacts; ++k) EXPECT_GE(least.normal_n[k], 0.0) << k;
+  *brute = BruteForce(family, contacts);
+  return least.coefficient;
+}
+
 // Two links with a third contact on one of them: indeterminate by two,
 // against the brute-force search in two dimensions, over a grid of
 // configurations (the link angles 30-70 deg up and down; at 60 / -60 the
@@ -214,16 +233,7 @@ double ThirdContactLeastFriction(double up_deg, double down_deg, double* brute) 
         point - radius * Eigen::Vector2d(std::cos(theta[k]), std::sin(theta[k]));
     EXPECT_GT(std::sin(theta[k]), 0.0) << k;  // the arm lies below its link
   }
-  EquilibriumFamily family;
-  LeastFriction least;
-  std::string problem;
-  EXPECT_TRUE(internal::EquilibriumFamilyAt(model, geometry, theta, c, &family, &problem))
-      << problem;
-  EXPECT_TRUE(internal::SolveLeastFriction(family, 3, &least, &problem)) << problem;
-  EXPECT_EQ(least.indeterminacy, 2);
-  for (int k = 0; k < 3; ++k) EXPECT_GE(least.normal_n[k], 0.0) << k;
-  *brute = BruteForce(family, 3);
-  return least.coefficient;
+  return LeastFrictionAndBruteForce(model, geometry, theta, c, 2, brute);
 }
 
 TEST(LeastFriction, AThirdContactOnOneLinkIsIndeterminateByTwo) {
@@ -286,16 +296,7 @@ double FourArmsLeastFriction(const std::array<double, 4>& phi_deg, double* brute
         point - radius * Eigen::Vector2d(std::cos(theta[k]), std::sin(theta[k]));
     EXPECT_GT(std::sin(theta[k]), 0.0) << k;  // the arm lies below its link
   }
-  EquilibriumFamily family;
-  LeastFriction least;
-  std::string problem;
-  EXPECT_TRUE(internal::EquilibriumFamilyAt(model, geometry, theta, c, &family, &problem))
-      << problem;
-  EXPECT_TRUE(internal::SolveLeastFriction(family, 4, &least, &problem)) << problem;
-  EXPECT_EQ(least.indeterminacy, 2);
-  for (int k = 0; k < 4; ++k) EXPECT_GE(least.normal_n[k], 0.0) << k;
-  *brute = BruteForce(family, 4);
-  return least.coefficient;
+  return LeastFrictionAndBruteForce(model, geometry, theta, c, 2, brute);
 }
 
 TEST(LeastFriction, FourArmsOneOnEachLinkMatchABruteForceSearch) {
