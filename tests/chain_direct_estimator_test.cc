@@ -246,6 +246,71 @@ TEST(ChainDirectEstimator, FlagsMissingReadingsAndRefusesAShortLog) {
 // Statics without a regular solution in every row (the shank's centre of
 // mass on the frictionless knee: any angle balances it) are an error naming
 // the cause, not a file of zeros; in every mode.
+// The paper's object written as an object of two links on two arms: with
+// the arms fixed and with arm 2 moving (the log's x_rl, y_rl columns), its
+// direct estimate is the paper's direct estimate, column by column (values
+// and std to 1e-9), its joint the paper's p3. Offset columns on three arms
+// are refused.
+TEST(ChainDirectEstimator, ThePapersObjectOnMovingArmsIsThePapersDirectEstimate) {
+  Scenario scenario;
+  std::string error;
+  ASSERT_TRUE(LoadScenario(testing::DataPath("sample.yaml"), &scenario, &error)) << error;
+  const Model& paper = scenario.model;
+  Model chain;
+  chain.chain.link_lengths = {paper.link_lengths(0), paper.link_lengths(1)};
+  ModelContact first, second;
+  first.link = 0;
+  first.side = 1;
+  first.radius = paper.arm_radius;
+  second.link = 1;
+  second.side = -1;
+  second.radius = paper.arm_radius;
+  second.offset = paper.arm_offset;
+  chain.chain.contacts = {first, second};
+  chain.chain.joint_stiffness = {0.0};
+  chain.chain.joint_rest_angle = {0.0};
+  chain.theta_std = paper.theta_std;
+  chain.min_abs_sin = paper.min_abs_sin;
+  ASSERT_TRUE(chain.IsValid(&error)) << error;
+  for (bool moving : {false, true}) {
+    SCOPED_TRACE(moving ? "arm 2 moving" : "arms fixed");
+    Scenario run = scenario;
+    run.arm_offset_moves = moving;
+    run.arm_offset_x_rate.sines = {{0.02, 0.15, 0.0}};
+    run.arm_offset_y_rate.sines = {{0.01, 0.1, 1.0}};
+    SimulationResult sim;
+    ASSERT_TRUE(Simulate(run, 5, &sim, &error)) << error;
+    ASSERT_EQ(sim.log.has_arm_offset_columns, moving);
+    StateTrajectory expected;
+    ASSERT_TRUE(EstimateDirect(paper, sim.log, &expected, &error)) << error;
+    const ChainStateTrajectory estimate = Estimated(chain, sim.log);
+    ASSERT_EQ(estimate.t.size(), expected.rows.size());
+    const StateLayout& layout = estimate.layout;
+    int compared = 0;
+    for (std::size_t k = 0; k < expected.rows.size(); ++k) {
+      const StateRow& row = expected.rows[k];
+      if (row.flags & StateFlag::kSingular) continue;
+      for (int c = 0; c < StateColumn::kP3x; ++c) {
+        ASSERT_NEAR(estimate.value[k][c], row.value[c], 1e-9) << k << " " << c;
+        ASSERT_NEAR(estimate.std[k][c], row.std[c], 1e-9 * (1.0 + row.std[c])) << k << " " << c;
+      }
+      EXPECT_NEAR(estimate.value[k][layout.joint_x_column(0)], row.value[StateColumn::kP3x], 1e-9);
+      EXPECT_NEAR(estimate.value[k][layout.joint_y_column(0)], row.value[StateColumn::kP3y], 1e-9);
+      ++compared;
+    }
+    EXPECT_GT(compared, 400);
+  }
+  Scenario three = ChainScenarioWithNoise("three_arms.yaml", testing::kBundledChainNoise);
+  TactileLog log = ChainLogOf(SimulatedChain(three, 1));
+  log.has_arm_offset_columns = true;
+  for (TactileSample& sample : log.samples) sample.arm_offset = Eigen::Vector2d(-0.5, 0.0);
+  ChainStateTrajectory refused;
+  EXPECT_FALSE(EstimateChainDirect(three.model, log, &refused, &error));
+  EXPECT_NE(error.find("an object on 3 arms takes its arms' offsets from the model only"),
+            std::string::npos)
+      << error;
+}
+
 TEST(ChainDirectEstimator, StaticsThatHaveNoSolutionAreRefused) {
   Scenario scenario = ChainScenarioWithNoise("person.yaml", "  noise:\n    theta_std: 0.0\n");
   const TactileLog log = ChainLogOf(SimulatedChain(scenario, 1));

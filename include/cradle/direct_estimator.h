@@ -67,14 +67,16 @@ CRADLE_EXPORT bool EstimateDirect(const Model& model, const TactileLog& log,
 //                     joint's moment balances the weight beyond it otherwise
 //                     (their derivatives by central differences).
 // Every _std is the first-order propagation of the readings' noise
-// (model.theta_std) as above. A row whose closures do not fix the lengths
+// (each skin's stated std) as above. A row whose closures do not fix the lengths
 // (smallest singular value of their matrix in l below min_abs_sin: links
 // near parallel), or whose hanging links' statics have no regular solution,
 // holds everything but the angles and their rates from the last solved row
 // (the first, before there is one) and is flagged singular; no row solved
 // is an error. A log in the wrong time unit is refused as EstimateLog
-// refuses it. The log's arm offset columns and the calibration tolerances
-// are refused for now.
+// refuses it. On two arms the log's arm offset columns are arm 2's centre
+// (held and differenced as EstimateDirect does: the latest logged value,
+// the backward difference of the two latest); on more they are refused, as
+// are the calibration tolerances (for now).
 CRADLE_EXPORT bool EstimateChainDirect(const Model& model, const TactileLog& log,
                                        ChainStateTrajectory* estimate, std::string* error);
 

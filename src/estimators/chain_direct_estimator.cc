@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "model/chain_geometry.h"
 #include "model/chain_statics.h"
 #include "model/time_unit.h"
+#include "solver/chain_inputs.h"
 
 namespace cradle {
 namespace {
@@ -103,10 +105,12 @@ std::vector<T> ContactLengths(const ChainGeometry& geometry, const std::vector<T
   return l;
 }
 
-// Eq. 17 for every pair: the lengths' rates (arms at rest).
+// Eq. 17 for every pair: the lengths' rates, arm 2's centre moving at
+// `arm2_centre_dot` (m/s; zero: the arms at rest).
 template <typename T>
 std::vector<T> ContactLengthRates(const ChainGeometry& geometry, const std::vector<T>& theta,
-                                  const std::vector<T>& theta_dot, const std::vector<T>& l) {
+                                  const std::vector<T>& theta_dot, const std::vector<T>& l,
+                                  const Eigen::Vector2d& arm2_centre_dot) {
   const int m = geometry.contact_count();
   std::vector<T> l_dot;
   SolveAffineLeastSquares<T>(
@@ -118,6 +122,7 @@ std::vector<T> ContactLengthRates(const ChainGeometry& geometry, const std::vect
           motion[k].l = l[k];
           motion[k].l_dot = rates[k];
         }
+        motion[1].centre_dot = arm2_centre_dot.cast<T>();
         int row = 0;
         for (int k = 0; k + 1 < m; ++k) {
           row += internal::ClosureRateResidual<T>(geometry, k, motion[k], motion[k + 1],
@@ -221,11 +226,17 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
              " arms; the model's object rests on " + std::to_string(m);
     return false;
   }
-  if (log.has_arm_offset_columns) {
-    *error = "the log has arm offset columns (x_rl, y_rl); an object of N links takes its "
-             "arms' offsets from the model only, for now";
+  if (log.has_arm_offset_columns && m != 2) {
+    *error = "the log has arm offset columns (x_rl, y_rl), arm 2's centre; an object on " +
+             std::to_string(m) + " arms takes its arms' offsets from the model only, for now";
     return false;
   }
+  // Arm 2's centre (the log's x_rl, y_rl where it has them) and its rate, by
+  // the paper's object's rule (chain_inputs.h): the latest logged value (the
+  // model's before the first), its rate the backward difference of the two
+  // latest logged values.
+  const internal::InputBuilder first_inputs(model.chain.contacts[1].offset,
+                                            std::numeric_limits<double>::infinity());
   StateLayout layout;
   if (!StateLayout::Create(model.topology(), &layout, error)) return false;
   const std::vector<TactileSample>& samples = log.samples;
@@ -256,8 +267,10 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
   // The first solvable row: the reference of d (eq. 12).
   std::vector<std::size_t> reference_reading(m);
   std::size_t reference = 0;
+  ChainGeometry reference_geometry = geometry;
   {
     std::vector<ReadingCursor> cursor = first;
+    internal::InputBuilder inputs = first_inputs;
     for (; reference < n; ++reference) {
       std::vector<double> theta(m), l(m);
       for (int c = 0; c < m; ++c) {
@@ -265,8 +278,11 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
         reference_reading[c] = cursor[c].current();
         theta[c] = samples[reference_reading[c]].theta(c);
       }
-      if (internal::SolveContactLengths(geometry, theta.data(), model.min_abs_sin, l.data(),
-                                        &problem)) {
+      if (log.has_arm_offset_columns) {
+        reference_geometry.contacts[1].centre_m = inputs.Add(samples[reference]).arm_offset;
+      }
+      if (internal::SolveContactLengths(reference_geometry, theta.data(), model.min_abs_sin,
+                                        l.data(), &problem)) {
         break;
       }
     }
@@ -296,8 +312,15 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
   for (int c = 0; c < m; ++c) {
     theta_reference[c] = Jet(samples[reference_reading[c]].theta(c), InputIndex(c, 2));
   }
-  const std::vector<Jet> l_reference = ContactLengths(geometry, theta_reference);
+  const std::vector<Jet> l_reference = ContactLengths(reference_geometry, theta_reference);
+  internal::InputBuilder inputs = first_inputs;
+  ChainGeometry row_geometry = geometry;
   for (std::size_t k = 0; k < n; ++k) {
+    Eigen::Vector2d arm2_centre_dot = Eigen::Vector2d::Zero();
+    if (log.has_arm_offset_columns) {
+      row_geometry.contacts[1].centre_m = inputs.Add(samples[k]).arm_offset;
+      arm2_centre_dot = inputs.LoggedArmOffsetRate();
+    }
     out.t[k] = samples[k].t;
     std::vector<Jet> theta(m), theta_dot(m);
     // Which reading each input is (arm, row): one reading entering twice
@@ -319,7 +342,7 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
     }
     std::vector<double> l_check(m);
     const std::vector<double> theta_values = Values(theta);
-    solved[k] = internal::SolveContactLengths(geometry, theta_values.data(), model.min_abs_sin,
+    solved[k] = internal::SolveContactLengths(row_geometry, theta_values.data(), model.min_abs_sin,
                                               l_check.data(), &problem);
     std::vector<Jet> column(layout.columns(), Jet(0.0));
     for (int c = 0; c < m; ++c) {
@@ -328,14 +351,15 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
     }
     std::vector<Jet> l, hanging;
     if (solved[k]) {
-      l = ContactLengths(geometry, theta);
+      l = ContactLengths(row_geometry, theta);
       solved[k] =
-          HangingAngleJets(model, geometry, layout, theta, l, &hanging_start, &hanging, &problem);
+          HangingAngleJets(model, row_geometry, layout, theta, l, &hanging_start, &hanging,
+                           &problem);
     }
     if (solved[k]) {
-      const std::vector<Jet> l_dot = ContactLengthRates(geometry, theta, theta_dot, l);
+      const std::vector<Jet> l_dot = ContactLengthRates(row_geometry, theta, theta_dot, l, arm2_centre_dot);
       for (int c = 0; c < m; ++c) {
-        const internal::ChainContact& contact = geometry.contacts[c];
+        const internal::ChainContact& contact = row_geometry.contacts[c];
         column[layout.l_column(c)] = l[c];
         column[layout.l_dot_column(c)] = l_dot[c];
         column[layout.d_column(c)] =
@@ -345,7 +369,7 @@ bool EstimateChainDirect(const Model& model, const TactileLog& log,
         if (l[c].a <= 0.0 || l[c].a >= a) out.flags[k] |= StateFlag::kLinkEnd;
       }
       const std::vector<Vector2<Jet>> joints =
-          internal::JointsFromState<Jet>(geometry, theta.data(), l.data(), hanging.data());
+          internal::JointsFromState<Jet>(row_geometry, theta.data(), l.data(), hanging.data());
       for (int j = 0; j + 1 < layout.links(); ++j) {
         column[layout.joint_x_column(j)] = joints[j](0);
         column[layout.joint_y_column(j)] = joints[j](1);
