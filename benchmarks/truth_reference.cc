@@ -444,9 +444,8 @@ std::array<ReferenceResult, 2> Reference(const Scenario& scenario,
   // Each angle's track once per kind (0 smoother, 1 filter), order and PSD.
   std::vector<AngleTrack> tracks[2][kNumOrders][2];
   for (int angle = 0; angle < 2; ++angle) {
-    // The reading variance the simulation drew: the skin's own std where it has one.
-    const double own = scenario.noise.arm_theta_std(angle);
-    const double theta_std = own > 0.0 ? own : scenario.noise.theta_std;
+    // The reading variance the simulation drew.
+    const double theta_std = scenario.noise.skin_theta_std(angle);
     const double r = theta_std * theta_std +
                      scenario.noise.taxel_pitch * scenario.noise.taxel_pitch / 12.0;
     AngleReadings readings;

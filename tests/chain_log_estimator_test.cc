@@ -140,15 +140,10 @@ TEST(ChainLogEstimator, ThePersonsErrorsMatchTheirStd) {
 // without a warning (3 times sensor.theta_std would be warned of).
 TEST(ChainLogEstimator, EachSkinIsWeightedByItsOwnStd) {
   constexpr double kArm1Std = 0.01745, kArm2Std = 0.0524;
-  std::string text = testing::ReadText(testing::DataPath("person.yaml"));
-  for (const auto& [from, to] :
-       {std::pair<std::string, std::string>{testing::kBundledChainNoise,
-                                            "  noise:\n    dropout_fraction: 0.05\n"},
-        {"offset: [-0.55, 0.0]}", "offset: [-0.55, 0.0], theta_std: 0.0524}"}}) {
-    const std::size_t at = text.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    text.replace(at, from.size(), to);
-  }
+  const std::string text = testing::ReplacedOnce(
+      testing::ReadText(testing::DataPath("person.yaml")),
+      {{testing::kBundledChainNoise, "  noise:\n    dropout_fraction: 0.05\n"},
+       {"offset: [-0.55, 0.0]}", "offset: [-0.55, 0.0], theta_std: 0.0524}"}});
   Scenario scenario;
   std::string error;
   ASSERT_TRUE(ParseScenarioText(text, "person.yaml", &scenario, &error)) << error;

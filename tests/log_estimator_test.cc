@@ -191,15 +191,11 @@ TEST(LogEstimator, WarnsWhenTheReadingsDisagreeWithTheStatedStd) {
 // estimated the stated stds are kept without a warning.
 TEST(LogEstimator, EachOfThePapersSkinsIsWeightedByItsOwnStd) {
   constexpr double kSkin1Std = 0.01745, kSkin2Std = 0.0524;
-  std::string text = testing::ReadText(testing::DataPath("sample.yaml"));
-  for (const auto& [from, to] : {std::pair<std::string, std::string>{
-                                     "  theta_std: 0.01745          # rad (1 deg)\n",
-                                     "  theta_std: 0.01745\n  arm_theta_std: [0, 0.0524]\n"},
-                                 {"    theta_std: 0.01745\n", ""}}) {
-    const std::size_t at = text.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    text.replace(at, from.size(), to);
-  }
+  const std::string text = testing::ReplacedOnce(
+      testing::ReadText(testing::DataPath("sample.yaml")),
+      {{"  theta_std: 0.01745          # rad (1 deg)\n",
+        "  theta_std: 0.01745\n  arm_theta_std: [0, 0.0524]\n"},
+       {"    theta_std: 0.01745\n", ""}});
   Scenario scenario;
   std::string error;
   ASSERT_TRUE(ParseScenarioText(text, "sample.yaml", &scenario, &error)) << error;

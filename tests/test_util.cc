@@ -43,6 +43,16 @@ std::string ReadText(const std::string& path) {
 
 bool FileExists(const std::string& path) { return std::filesystem::exists(path); }
 
+std::string ReplacedOnce(std::string text,
+                         const std::vector<std::pair<std::string, std::string>>& replacements) {
+  for (const auto& [from, to] : replacements) {
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+  }
+  return text;
+}
+
 std::string DataPath(const std::string& name) { return std::string(CRADLE_DATA_DIR) + "/" + name; }
 
 Scenario SubstituteScenario(double duration, double theta_std) {

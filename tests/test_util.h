@@ -3,6 +3,8 @@
 #define CRADLE_TESTS_TEST_UTIL_H_
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cradle/scenario.h"
 #include "cradle/simulator.h"
@@ -20,6 +22,11 @@ bool FileExists(const std::string& path);
 // Runs a shell command; returns its exit code (-1 if killed) and fills
 // *output with what it printed on stdout.
 int RunCommand(const std::string& command, std::string* output);
+
+// `text` with each pair's first string replaced once by its second; a first
+// string the text lacks fails the test.
+std::string ReplacedOnce(std::string text,
+                         const std::vector<std::pair<std::string, std::string>>& replacements);
 
 // Path of a bundled file in data/.
 std::string DataPath(const std::string& name);

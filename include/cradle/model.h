@@ -145,6 +145,8 @@ struct CRADLE_EXPORT Model {
   // estimators of its contacted part read them here.
   Eigen::Vector2d arm_own_radius_std = Eigen::Vector2d::Zero();
   Eigen::Vector2d skin_own_theta_bias_std = Eigen::Vector2d::Zero();
+  // Skin k's (0 or 1) zero tolerance: theta_bias_std and its own, independent.
+  double skin_theta_bias_std(int k) const;
   // Whether any tolerance above, or a contact's, is nonzero.
   bool has_calibration_tolerance() const;
   // The `object:` section, when has_object (else `object` keeps its

@@ -106,6 +106,10 @@ struct SensorNoiseModel {
   // rad, skin i's own Gaussian std where nonzero (else theta_std): the
   // model's sensor.arm_theta_std unless the file gives noise.theta_std.
   Eigen::Vector2d arm_theta_std = Eigen::Vector2d::Zero();
+  // Skin i's (0 or 1) Gaussian std: its own where nonzero, else theta_std.
+  double skin_theta_std(int i) const {
+    return arm_theta_std(i) > 0.0 ? arm_theta_std(i) : theta_std;
+  }
 };
 
 enum class Integration {

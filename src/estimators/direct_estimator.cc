@@ -333,9 +333,9 @@ bool EstimateDirect(const Model& model, const TactileLog& log, int threads,
     }
     // The angles are the row's own; their std gains the skins' bias.
     for (int j = 0; j < 2; ++j) {
-      const double own = model.skin_own_theta_bias_std(j);
-      const double bias_std = own > 0.0 ? std::hypot(model.theta_bias_std, own) : model.theta_bias_std;
-      if (bias_std > 0.0) row.std[StateColumn::kTheta1 + j] = std::hypot(row.std[StateColumn::kTheta1 + j], bias_std);
+      const double bias_std = model.skin_theta_bias_std(j);
+      double& theta_std = row.std[StateColumn::kTheta1 + j];
+      if (bias_std > 0.0) theta_std = std::hypot(theta_std, bias_std);
     }
     if (observer) {
       StateVector x = StateVector::Zero();

@@ -274,10 +274,6 @@ bool FindChainProblem(const Model& model, std::string* key, std::ostringstream* 
   return FindChainObjectProblem(model, key, out);
 }
 
-}  // namespace
-
-namespace {
-
 // A stated reading std (sensor.theta_std, or one skin's own) out of range:
 // true with its key and the problem, which calls it `name`.
 bool FindReadingStdProblem(const std::string& key_name, const std::string& name, double theta_std,
@@ -421,6 +417,11 @@ bool Model::has_calibration_tolerance() const {
     any = any || c.radius_std > 0.0 || c.offset_std.maxCoeff() > 0.0 || c.theta_bias_std > 0.0;
   }
   return any;
+}
+
+double Model::skin_theta_bias_std(int k) const {
+  const double own = skin_own_theta_bias_std(k);
+  return own > 0.0 ? std::hypot(theta_bias_std, own) : theta_bias_std;
 }
 
 double Model::skin_theta_std(int k) const {

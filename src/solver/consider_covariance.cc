@@ -87,13 +87,10 @@ ConsiderCovariance::ConsiderCovariance(const Model& model)
       taxel_pitch_(model.taxel_pitch),
       arm_radius_(model.arm_radius),
       min_abs_sin_(model.min_abs_sin) {
-  // Skin i's zero: the shared tolerance's and its own, independent.
-  const Eigen::Vector2d& own_bias = model.skin_own_theta_bias_std;
-  const double bias_variance = model.theta_bias_std * model.theta_bias_std;
+  const double bias1 = model.skin_theta_bias_std(0), bias2 = model.skin_theta_bias_std(1);
   variance_ << model.arm_radius_std * model.arm_radius_std,
       model.arm_offset_std(0) * model.arm_offset_std(0),
-      model.arm_offset_std(1) * model.arm_offset_std(1), bias_variance + own_bias(0) * own_bias(0),
-      bias_variance + own_bias(1) * own_bias(1),
+      model.arm_offset_std(1) * model.arm_offset_std(1), bias1 * bias1, bias2 * bias2,
       model.arm_own_radius_std(0) * model.arm_own_radius_std(0),
       model.arm_own_radius_std(1) * model.arm_own_radius_std(1);
   origin_l_sensitivity_.setZero();

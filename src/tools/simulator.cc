@@ -98,9 +98,7 @@ bool Simulate(const Scenario& scenario, unsigned long long seed,
   internal::Random random(seed);
   const SensorNoiseModel& noise = scenario.noise;
   std::array<SensorNoiseModel, 2> skin_noise{noise, noise};
-  for (int j = 0; j < 2; ++j) {
-    if (noise.arm_theta_std(j) > 0.0) skin_noise[j].theta_std = noise.arm_theta_std(j);
-  }
+  for (int j = 0; j < 2; ++j) skin_noise[j].theta_std = noise.skin_theta_std(j);
   auto measure = [&](int skin, double theta_true) {
     return internal::Measure(skin_noise[skin], theta_true, &random);
   };
