@@ -9,6 +9,7 @@ add_executable(cradle_tests
   parallel_for_test.cc
   kinematics_test.cc
   chain_geometry_test.cc
+  chain_batch_estimator_test.cc
   chain_direct_estimator_test.cc
   chain_log_estimator_test.cc
   chain_forces_test.cc

@@ -256,21 +256,7 @@ TEST(ChainDirectEstimator, ThePapersObjectOnMovingArmsIsThePapersDirectEstimate)
   std::string error;
   ASSERT_TRUE(LoadScenario(testing::DataPath("sample.yaml"), &scenario, &error)) << error;
   const Model& paper = scenario.model;
-  Model chain;
-  chain.chain.link_lengths = {paper.link_lengths(0), paper.link_lengths(1)};
-  ModelContact first, second;
-  first.link = 0;
-  first.side = 1;
-  first.radius = paper.arm_radius;
-  second.link = 1;
-  second.side = -1;
-  second.radius = paper.arm_radius;
-  second.offset = paper.arm_offset;
-  chain.chain.contacts = {first, second};
-  chain.chain.joint_stiffness = {0.0};
-  chain.chain.joint_rest_angle = {0.0};
-  chain.theta_std = paper.theta_std;
-  chain.min_abs_sin = paper.min_abs_sin;
+  const Model chain = testing::PapersObjectAsChain(paper);
   ASSERT_TRUE(chain.IsValid(&error)) << error;
   for (bool moving : {false, true}) {
     SCOPED_TRACE(moving ? "arm 2 moving" : "arms fixed");

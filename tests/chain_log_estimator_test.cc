@@ -334,17 +334,19 @@ TEST(ChainLogEstimator, OnlineStreamAndRefusals) {
   Model three_arms;
   ASSERT_TRUE(LoadModel(testing::DataPath("three_arms.yaml"), &three_arms, &error)) << error;
   ChainStateTrajectory refused;
-  EXPECT_FALSE(EstimateChainLog(three_arms, log, EstimationMode::kBatch, EstimatorOptions(),
+  EXPECT_FALSE(EstimateChainLog(three_arms, log, EstimationMode::kFixedLag, EstimatorOptions(),
                                 &refused, &report, &error));
   EXPECT_EQ(error, testing::DataPath("three_arms.yaml") +
                        ":10: objects of 3 links on 3 arms are estimated by "
-                       "--mode direct only "
-                       "for now (the window estimators take two adjacent "
-                       "contacted links, each "
-                       "on its own arm)");
+                       "--mode direct and batch only for now (online and fixed-lag take two "
+                       "adjacent contacted links, each on its own arm)");
+  // Batch takes it (the M-contact smoother), here refusing a log of two arms.
+  EXPECT_FALSE(EstimateChainLog(three_arms, log, EstimationMode::kBatch, EstimatorOptions(),
+                                &refused, &report, &error));
+  EXPECT_EQ(error, "the log has the readings of 2 arms; the model's object rests on 3");
   Model other_sides = scenario.model;
   other_sides.chain.contacts[0].side = -1;
-  EXPECT_FALSE(EstimateChainLog(other_sides, log, EstimationMode::kBatch, EstimatorOptions(),
+  EXPECT_FALSE(EstimateChainLog(other_sides, log, EstimationMode::kFixedLag, EstimatorOptions(),
                                 &refused, &report, &error));
   EXPECT_NE(error.find("contact 1 with side +1 and contact 2 with side -1"), std::string::npos)
       << error;

@@ -39,6 +39,27 @@ inline ChainSimulationResult SimulatedChain(const Scenario& scenario, unsigned l
   return result;
 }
 
+// The paper's object (its links, arms and skins' std) written as two links
+// on two arms.
+inline Model PapersObjectAsChain(const Model& paper) {
+  Model chain;
+  chain.chain.link_lengths = {paper.link_lengths(0), paper.link_lengths(1)};
+  ModelContact first, second;
+  first.link = 0;
+  first.side = 1;
+  first.radius = paper.arm_radius;
+  second.link = 1;
+  second.side = -1;
+  second.radius = paper.arm_radius;
+  second.offset = paper.arm_offset;
+  chain.chain.contacts = {first, second};
+  chain.chain.joint_stiffness = {0.0};
+  chain.chain.joint_rest_angle = {0.0};
+  chain.theta_std = paper.theta_std;
+  chain.min_abs_sin = paper.min_abs_sin;
+  return chain;
+}
+
 // The simulation's readings as the log a user would read.
 inline TactileLog ChainLogOf(const ChainSimulationResult& result) {
   TactileLog log;

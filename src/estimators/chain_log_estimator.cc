@@ -19,6 +19,7 @@
 #include "ceres/jet.h"
 #include "cradle/chain_window_estimator.h"
 #include "cradle/log_estimator.h"
+#include "estimators/chain_batch_estimator.h"
 #include "estimators/contacted_pair.h"
 #include "model/chain_geometry.h"
 #include "model/chain_statics.h"
@@ -31,8 +32,8 @@ bool ContactedPairModel(const Model& model, Model* pair, std::string* why) {
   const ModelChain& chain = model.chain;
   const std::string name = "objects of " + std::to_string(chain.links()) + " links on " +
                            std::to_string(chain.contact_count()) + " arms";
-  const std::string only = " are estimated by --mode direct only for now (the window "
-                           "estimators take two adjacent contacted links";
+  const std::string only = " are estimated by --mode direct and batch only for now (online "
+                           "and fixed-lag take two adjacent contacted links";
   if (chain.contact_count() != 2) {
     *why = chain.where + name + only + ", each on its own arm)";
     return false;
@@ -215,6 +216,12 @@ bool EstimateChainLog(const Model& model, const TactileLog& log, EstimationMode 
   }
   Model pair;
   StateLayout layout;
+  std::string why;
+  if (mode == EstimationMode::kBatch && model.is_chain() && model.IsValid(&why) &&
+      !ContactedPairModel(model, &pair, &why)) {
+    // A layout the window solver does not hold yet: the M-contact smoother.
+    return internal::EstimateChainBatch(model, log, options, nullptr, estimate, report, error);
+  }
   if (!Prepare(model, &pair, &layout, error)) return false;
   if (log.contacts != 2) {
     *error = "the log has the readings of " + std::to_string(log.contacts) +

@@ -228,9 +228,14 @@ class EstimateTest(unittest.TestCase):
             self.assertEqual(cradle.load_model(own).skin_theta_std, (0.01745, 0.03))
             with self.assertRaisesRegex(ValueError, "rests on 3 arms: give theta3"):
                 cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="direct")
-            with self.assertRaisesRegex(ValueError, "are estimated by --mode direct only"):
-                cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="batch",
+            with self.assertRaisesRegex(ValueError, "are estimated by --mode direct and batch "
+                                                    "only"):
+                cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="fixed-lag",
                                 theta3=log["theta3"])
+            batch = cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="batch",
+                                    theta3=log["theta3"])
+            self.assertEqual(len(batch["l3"]), len(log["t"]))
+            self.assertTrue(all(s > 0 for s in batch["joint2_y_std"]))
         sample = cradle.load_model(MODEL)
         sample_log = cradle.read_log(LOG)
         with self.assertRaisesRegex(ValueError, "theta3 is for an object on more than two arms"):
@@ -239,7 +244,7 @@ class EstimateTest(unittest.TestCase):
         person = os.path.join(DATA, "person.yaml")
         model = cradle.load_model(person)
         with self.assertRaisesRegex(ValueError, re.escape(arms) + r":10: objects of 3 links on 3 "
-                                    r"arms are estimated by --mode direct only for now"):
+                                    r"arms are estimated by --mode direct and batch only for now"):
             cradle.WindowEstimator(cradle.load_model(arms))
         with self.assertRaisesRegex(ValueError, "forces=True for an object of 4 links takes "
                                                 "the window modes"):

@@ -1,0 +1,70 @@
+// Internal: the batch estimate of an object of N links on M arms whose
+// contacted part is not the paper's object (three arms, two contacts on one
+// link, arms of different radii): the layouts the window solver (12 entries
+// per sample, chain.h) does not hold yet.
+//
+// The same least-squares problem as the paper's object's batch, written
+// for M contacts over the state of cradle/state.h (6 M entries a sample),
+// each term once below as a templated functor with its Jacobian by Ceres'
+// autodiff:
+//
+//   readings         (theta_k - z_k) / sigma_k, Huber, per skin
+//   held accel.      theta_ddot_k / sigma_hold (constant-velocity angles)
+//   closures         chain_geometry.h (5) and its same-link rows, and their
+//                    rates (eqs. 11, 17 generalized), per consecutive pair
+//   first sample     the paper's initial prior, per contact
+//   motion prior     per angle (CV or CA, its q) and per length (CV), as
+//                    MotionPriorResidual
+//   eq. 12           d_b - d_a - (Delta l + side r Delta theta), per contact
+//
+// solved by Ceres (sparse normal Cholesky, one thread: deterministic) from
+// the direct estimate, each length bounded to its link. The marginal
+// covariances come from the Gauss-Newton information at the solution
+// (block tridiagonal over the samples; Huber weights as the paper's batch
+// takes them), an entry at a bound with zero variance.
+//
+// Each angle's motion prior is chosen over the whole log as the paper's
+// batch chooses it (ChooseMotionPrior), the skins taken two at a time; the
+// two-model mixture of the paper's batch is not carried (one model per
+// angle). The arms are fixed at the model's centres; calibration
+// tolerances are refused (no consider covariance for these layouts yet).
+#ifndef CRADLE_SRC_ESTIMATORS_CHAIN_BATCH_ESTIMATOR_H_
+#define CRADLE_SRC_ESTIMATORS_CHAIN_BATCH_ESTIMATOR_H_
+
+#include <string>
+#include <vector>
+
+#include "cradle/chain_state_file.h"
+#include "cradle/estimation_report.h"
+#include "cradle/estimator_options.h"
+#include "cradle/model.h"
+#include "cradle/motion_prior.h"
+#include "cradle/tactile_log.h"
+
+namespace cradle {
+namespace internal {
+
+// Each angle's motion model, q (rad^2/s^3 or rad^2/s^5) and reading std.
+struct ChainMotionPrior {
+  std::vector<MotionModel> model;
+  std::vector<double> psd, reading_std;
+};
+
+// The prior ChooseMotionPrior gives each skin of `model` on `log` within
+// `options` (skins 1, 2 together, then 3, 4).
+ChainMotionPrior ChooseChainMotionPrior(const Model& model, const TactileLog& log,
+                                        const EstimatorOptions& options);
+
+// The batch estimate of any valid layout (Model::is_chain()) on a log with
+// the readings of its M arms, with the given motion prior (`prior`; the
+// chosen one when null). False with why: a model with calibration
+// tolerances, a log with arm offset columns, no row to start from, a solve
+// that fails.
+bool EstimateChainBatch(const Model& model, const TactileLog& log, const EstimatorOptions& options,
+                        const ChainMotionPrior* prior, ChainStateTrajectory* estimate,
+                        LogEstimationReport* report, std::string* error);
+
+}  // namespace internal
+}  // namespace cradle
+
+#endif  // CRADLE_SRC_ESTIMATORS_CHAIN_BATCH_ESTIMATOR_H_
