@@ -6,7 +6,9 @@
 #include <sys/utsname.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 
@@ -71,6 +73,52 @@ inline Scenario RockingScenario(double duration, double rate_hz, double theta_st
   s.theta2_rate.sines = {{0.4, 0.2, 0.0}, {0.1, 1.1, 1.0}};
   return s;
 }
+
+// A bundled scenario of N links (data/<file>) as a cell: its duration,
+// every skin at rate_hz with Gaussian noise of noise_deg (known to the
+// model), and with `rest_and_move` every driven angle resting and moving
+// (RestAndMove's defaults) instead of the file's motion.
+inline Scenario ChainCellScenario(const std::string& file, double duration_s, double rate_hz,
+                                  double noise_deg, bool rest_and_move) {
+  Scenario s;
+  std::string error;
+  if (!LoadScenario(std::string(CRADLE_SOURCE_DIR) + "/data/" + file, &s, &error)) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    std::exit(1);
+  }
+  s.duration = duration_s;
+  for (SensorTiming& sensor : s.chain.sensors) sensor.rate_hz = rate_hz;
+  s.noise = SensorNoiseModel();
+  s.noise.theta_std = noise_deg * 3.14159265358979323846 / 180.0;
+  s.model.theta_std = s.noise.theta_std;
+  if (rest_and_move) {
+    for (RateProfile& rate : s.chain.rates) {
+      rate = RateProfile();
+      rate.rest_and_move.enabled = true;
+    }
+  }
+  return s;
+}
+
+// (error / std)^2, |error| <= 2 std and error^2 summed over a group's
+// entries; an entry without a positive std counts in the RMSE only.
+struct ErrorSums {
+  double squared = 0.0, nees = 0.0;
+  long inside = 0, count = 0, consistency = 0;
+  void Add(double error, double std) {
+    squared += error * error;
+    ++count;
+    if (!(std > 0.0)) return;
+    nees += (error / std) * (error / std);
+    inside += std::abs(error) <= 2.0 * std ? 1 : 0;
+    ++consistency;
+  }
+  double Rmse() const { return std::sqrt(squared / static_cast<double>(count)); }
+  double Nees() const { return nees / static_cast<double>(consistency); }
+  double Inside() const {  // %
+    return 100.0 * static_cast<double>(inside) / static_cast<double>(consistency);
+  }
+};
 
 }  // namespace benchmarks
 }  // namespace cradle

@@ -45,44 +45,11 @@ struct Cell {
 };
 
 cradle::Scenario CellScenario(const Cell& cell) {
-  cradle::Scenario s;
-  std::string error;
-  if (!cradle::LoadScenario(std::string(CRADLE_SOURCE_DIR) + "/data/person.yaml", &s, &error)) {
-    std::fprintf(stderr, "%s\n", error.c_str());
-    std::exit(1);
-  }
-  s.duration = cell.duration_s;
-  for (cradle::SensorTiming& sensor : s.chain.sensors) sensor.rate_hz = cell.rate_hz;
-  s.noise = cradle::SensorNoiseModel();
-  s.noise.theta_std = cell.noise_deg * kPi / 180.0;
-  s.model.theta_std = s.noise.theta_std;
-  if (cell.rest_and_move) {
-    for (cradle::RateProfile& rate : s.chain.rates) {
-      rate = cradle::RateProfile();
-      rate.rest_and_move.enabled = true;
-    }
-  }
-  return s;
+  return cradle::benchmarks::ChainCellScenario("person.yaml", cell.duration_s, cell.rate_hz,
+                                               cell.noise_deg, cell.rest_and_move);
 }
 
-// (error / std)^2, |error| <= 2 std and error^2 summed over a group's entries.
-struct Sums {
-  double squared = 0.0, nees = 0.0;
-  long inside = 0, count = 0, consistency = 0;
-  void Add(double error, double std) {
-    squared += error * error;
-    ++count;
-    if (!(std > 0.0)) return;
-    nees += (error / std) * (error / std);
-    inside += std::abs(error) <= 2.0 * std ? 1 : 0;
-    ++consistency;
-  }
-  double Rmse() const { return std::sqrt(squared / static_cast<double>(count)); }
-  double Nees() const { return nees / static_cast<double>(consistency); }
-  double Inside() const {
-    return 100.0 * static_cast<double>(inside) / static_cast<double>(consistency);
-  }
-};
+using Sums = cradle::benchmarks::ErrorSums;
 
 enum Group { kL, kD, kKneeNeck, kHead, kGroups };
 const char* const kGroupNames[kGroups] = {"l (mm)", "d (mm)", "knee, neck (mm)", "head (mrad)"};

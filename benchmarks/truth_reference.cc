@@ -433,6 +433,38 @@ class PairSearch {
 
 int FastMappingMismatches() { return fast_mapping_mismatches; }
 
+void TruthTunedAngleSmoothers(const std::vector<double>& t, const std::vector<double>& readings,
+                              double reading_variance, const std::vector<double>& truth_theta,
+                              const std::vector<double>& truth_theta_dot, AngleSmoothed* by_theta,
+                              AngleSmoothed* by_rate) {
+  const AngleReadings in{t, readings};
+  double best[2] = {std::numeric_limits<double>::infinity(),
+                    std::numeric_limits<double>::infinity()};
+  for (int order = 0; order < kNumOrders; ++order) {
+    for (int i = 0; i < kGridSize; ++i) {
+      AngleTrack filtered, smoothed;
+      if (order == 0) {
+        KalmanTracks<2>(in, GridPsd(order, i), reading_variance, &filtered, &smoothed);
+      } else {
+        KalmanTracks<3>(in, GridPsd(order, i), reading_variance, &filtered, &smoothed);
+      }
+      double error[2] = {0.0, 0.0};
+      for (std::size_t k = 0; k < t.size(); ++k) {
+        error[0] += (smoothed.theta[k] - truth_theta[k]) * (smoothed.theta[k] - truth_theta[k]);
+        error[1] += (smoothed.theta_dot[k] - truth_theta_dot[k]) *
+                    (smoothed.theta_dot[k] - truth_theta_dot[k]);
+      }
+      AngleSmoothed* out[2] = {by_theta, by_rate};
+      for (int criterion = 0; criterion < 2; ++criterion) {
+        if (!(error[criterion] < best[criterion])) continue;  // a tie goes to CV, the lower q
+        best[criterion] = error[criterion];
+        out[criterion]->theta = smoothed.theta;
+        out[criterion]->theta_dot = smoothed.theta_dot;
+      }
+    }
+  }
+}
+
 // [0]: the smoother, [1]: the filter. With `exhaustive` every pair of PSDs,
 // else PairSearch::CoarseToFine.
 std::array<ReferenceResult, 2> Reference(const Scenario& scenario,

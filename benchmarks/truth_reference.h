@@ -9,6 +9,7 @@
 #define CRADLE_BENCHMARKS_TRUTH_REFERENCE_H_
 
 #include <array>
+#include <vector>
 
 #include "cradle/evaluation.h"
 #include "cradle/scenario.h"
@@ -44,6 +45,20 @@ struct ReferenceResult {
 // else a coarse-to-fine search (accuracy_benchmark.cc).
 std::array<ReferenceResult, 2> Reference(const cradle::Scenario& scenario,
                                          const cradle::SimulationResult& sim, bool exhaustive);
+
+// One angle's truth-tuned RTS smoothers, for objects on any number of arms
+// (three_arms_cells.cc): theta and theta_dot per row of the order and PSD
+// (the grid above) with the smallest RMSE of theta against `truth_theta`
+// (`by_theta`: for the positions) and of theta_dot against
+// `truth_theta_dot` (`by_rate`: for the rates). `readings`: per row, NaN
+// where none; `reading_variance` the noise the simulation drew.
+struct AngleSmoothed {
+  std::vector<double> theta, theta_dot;
+};
+void TruthTunedAngleSmoothers(const std::vector<double>& t, const std::vector<double>& readings,
+                              double reading_variance, const std::vector<double>& truth_theta,
+                              const std::vector<double>& truth_theta_dot, AngleSmoothed* by_theta,
+                              AngleSmoothed* by_rate);
 
 // The fast mapping of the search and the library's disagreeing so far (a
 // bug when non-zero).

@@ -162,39 +162,18 @@ TEST(ChainBatchEstimator, ThreeArmsAreConsistentAndTheThirdSkinPays) {
   EXPECT_LT(joints_three.Rmse(), 0.8 * joints_two.Rmse());
 }
 
-// Two contacts on one link (C_0..C_2 of chain_geometry.h): a link across
-// arms 1 and 2, a second link down over arm 3; it slides along the two arms
-// (one degree of freedom, driven by theta3). Both skins of the first link
-// read its one direction, so their estimates agree (C_0) and the link's
-// angle is the arms' common tangent (C_1); the lengths within their std.
-// Measured over five logs: l NEES 0.56, 98.2 % inside 2 std, RMSE 0.53 mm
-// (direct: 4.9 mm).
-constexpr char kTwoContactsOnOneLink[] =
-    "link_lengths: [0.90, 0.60]\n"
-    "contacts:\n"
-    "  - {link: 1, side: 1, radius: 0.10}\n"
-    "  - {link: 1, side: 1, radius: 0.10, offset: [-0.44316, 0.07814]}\n"
-    "  - {link: 2, side: -1, radius: 0.10, offset: [-0.67598, -0.07062]}\n"
-    "sensor:\n"
-    "  theta_std: 0.01745\n"
-    "simulation:\n"
-    "  duration: 5.0\n"
-    "  initial_theta: [1.3962634, 1.3962634, 2.5307274]\n"
-    "  theta3_rate:\n"
-    "    sines: [{amplitude: 0.05, frequency: 0.3}]\n"
-    "  sensors:\n"
-    "    theta1: {rate: 100}\n"
-    "    theta2: {rate: 100}\n"
-    "    theta3: {rate: 100}\n"
-    "  noise:\n"
-    "    theta_std: 0.01745\n"
-    "    dropout_fraction: 0.1\n";
-
+// Two contacts on one link (C_0..C_2 of chain_geometry.h): the bundled
+// draped object, its torso across arms 1 and 2, the thigh on arm 3, the
+// shank hanging; it slides along the two arms (one degree of freedom,
+// driven by theta3). Both torso skins read its one direction, so their
+// estimates agree (C_0) and the torso's angle is the arms' common tangent
+// (C_1); the lengths within their std, with dropped readings flagged.
+// Measured over five logs: l NEES 0.71, 95.8 % inside 2 std, RMSE 0.58 mm
+// (direct: 4.6 mm).
 TEST(ChainBatchEstimator, TwoContactsOnOneLinkReadItsOneDirection) {
-  Scenario scenario;
+  const Scenario scenario = ChainScenarioWithNoise(
+      "draped.yaml", "  noise:\n    theta_std: 0.01745\n    dropout_fraction: 0.1\n");
   std::string error;
-  ASSERT_TRUE(ParseScenarioText(kTwoContactsOnOneLink, "one_link_twice.yaml", &scenario, &error))
-      << error;
   Consistency l, direct_l;
   for (unsigned long long seed = 1; seed <= 5; ++seed) {
     const ChainSimulationResult sim = SimulatedChain(scenario, seed);

@@ -112,9 +112,9 @@ TEST(CradleTool, SimulateEstimateEvaluate) {
 
 // Objects of N links: the bundled person and three-arm object simulate and
 // are estimated in direct mode (the truth's columns, each with its _std,
-// then flags), the person in every mode; the window modes refuse the
-// three-arm object, naming the model's line, with a non-zero exit and no
-// output file.
+// then flags), the person in every mode, the three-arm object in batch too;
+// online and fixed-lag refuse the three-arm object, naming the model's line,
+// with a non-zero exit and no output file.
 TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
   const std::string dir = testing::ScratchDir();
   std::string output;

@@ -73,19 +73,21 @@ CRADLE_EXPORT bool EstimateOnlineStream(const Model& model, const EstimatorOptio
                                         const RowStateObserver& observer = RowStateObserver());
 
 // An object of N links on M arms (a model with `contacts:`) in `mode`:
-// direct by EstimateChainDirect (any layout). The other modes take a layout
-// whose contacted part is the paper's object: two adjacent links, contact 1
-// on the nearer one with side +1, contact 2 with side -1, both arms of one
-// radius (the bundled person); others are refused naming the model's line.
-// That part is estimated as the paper's object is (EstimateLog with arm 2's
-// offset and the two contacted links' lengths): its twelve columns and
-// flags are that estimate's, and the joints and the hanging links' angles
-// (from statics, chain_statics.h) follow from its theta and l, their std
-// from the row's full covariance. The log's theta columns: 2 (M for
-// direct). The calibration tolerances are not yet available for such
-// objects (refused). `observer` (window modes) gets each row's state and
-// covariance of the contacted part, as EstimateLog's does: what
-// ComputeChainForceRow (force_file.h) takes.
+// direct by EstimateChainDirect (any layout). On a layout whose contacted
+// part is the paper's object (two adjacent links, contact 1 on the nearer
+// one with side +1, contact 2 with side -1, both arms of one radius: the
+// bundled person) every mode estimates that part as the paper's object is
+// (EstimateLog with arm 2's offset and the two contacted links' lengths):
+// its twelve columns and flags are that estimate's, and the joints and the
+// hanging links' angles (from statics, chain_statics.h) follow from its
+// theta and l, their std from the row's full covariance; `observer` gets
+// each row's state and covariance of that part, as EstimateLog's does (what
+// ComputeChainForceRow, force_file.h, takes). On any other layout (three
+// or four arms, two contacts on one link) batch is the M-contact smoother
+// (every contact's columns from one solve, docs/design.md; no observer
+// calls, no calibration tolerances or arm offset columns yet) and online
+// and fixed-lag are refused naming the model's line. The log's theta
+// columns: M.
 CRADLE_EXPORT bool EstimateChainLog(const Model& model, const TactileLog& log,
                                     EstimationMode mode, const EstimatorOptions& options,
                                     ChainStateTrajectory* estimate, LogEstimationReport* report,

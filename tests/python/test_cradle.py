@@ -154,18 +154,19 @@ class EstimateTest(unittest.TestCase):
 
     def test_objects_of_n_links_equal_tool(self):
         # estimate() takes them as `cradle estimate` does, every mode for the
-        # person, direct for three arms (theta3 given), the same columns and
+        # person, direct and batch for three arms (theta3 given), the same columns and
         # bits; the online estimator and estimate_files refuse them, naming
         # the line of `contacts:`.
         with tempfile.TemporaryDirectory() as work:
             for name, modes in (("person.yaml", ("batch", "online", "fixed-lag", "direct")),
-                                ("three_arms.yaml", ("direct",))):
+                                ("three_arms.yaml", ("direct", "batch")),
+                                ("draped.yaml", ("direct", "batch"))):
                 scenario = os.path.join(DATA, name)
                 log_path = os.path.join(work, name + ".log.csv")
                 run_tool("simulate", "--scenario", scenario, "--truth",
                          os.path.join(work, name + ".truth.csv"), "--log", log_path)
                 model = cradle.load_model(scenario)
-                contacts = 3 if name == "three_arms.yaml" else 2
+                contacts = 2 if name == "person.yaml" else 3
                 log = cradle.read_log(log_path, contacts=contacts)
                 more = {"theta3": log["theta3"]} if contacts == 3 else {}
                 for mode in modes:
