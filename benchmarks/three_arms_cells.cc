@@ -13,7 +13,8 @@
 // layouts) per cell. Last, batch against a truth-tuned reference on the
 // same readings: per angle an RTS smoother (truth_reference.h: CV or CA,
 // its PSD on the grid) picked on that angle's truth (theta for positions,
-// theta_dot for rates), mapped through the closures by least squares.
+// theta_dot for rates), mapped through the closures by least squares, both
+// scored on the rows where the closures give the reference's lengths.
 //
 //   build/benchmarks/cradle_three_arms_benchmark > benchmarks/results/three_arms.md
 #include <cmath>
@@ -136,9 +137,11 @@ std::vector<double> LengthRates(const ChainGeometry& g, const std::vector<double
   return std::vector<double>(x.data(), x.data() + m);
 }
 
-// The reference's squared errors of one run, per group (summed over rows).
+// The reference's squared errors of one run, per group (summed over rows);
+// the rows it estimates (where the closures give the lengths at its
+// angles) in `used`.
 void ReferenceErrors(const cradle::Scenario& scenario, const cradle::ChainSimulationResult& run,
-                     double* squared, long* count) {
+                     double* squared, long* count, std::vector<bool>* used) {
   const cradle::Model& model = scenario.model;
   const ChainGeometry g = cradle::internal::ChainGeometryOfModel(model);
   const cradle::StateLayout& layout = run.layout;
@@ -161,6 +164,8 @@ void ReferenceErrors(const cradle::Scenario& scenario, const cradle::ChainSimula
                                                  &by_theta[c], &by_rate[c]);
   }
   std::vector<double> theta(m), theta_dot(m), l(m), l_rate(m), theta0(m), l0(m), start;
+  bool origin = false;  // the slip's origin: the first row estimated
+  used->assign(n, false);
   std::string problem;
   for (std::size_t k = 0; k < n; ++k) {
     for (int c = 0; c < m; ++c) {
@@ -171,10 +176,6 @@ void ReferenceErrors(const cradle::Scenario& scenario, const cradle::ChainSimula
                                                &problem)) {
       continue;
     }
-    if (k == 0) {
-      theta0 = theta;
-      l0 = l;
-    }
     std::vector<double> rate_theta(m);
     for (int c = 0; c < m; ++c) rate_theta[c] = by_rate[c].theta[k];
     if (!cradle::internal::SolveContactLengths(g, rate_theta.data(), model.min_abs_sin,
@@ -182,6 +183,12 @@ void ReferenceErrors(const cradle::Scenario& scenario, const cradle::ChainSimula
         !cradle::internal::HangingAngles(model, g, layout, theta, l, &start, &problem)) {
       continue;
     }
+    if (!origin) {
+      theta0 = theta;
+      l0 = l;
+      origin = true;
+    }
+    (*used)[k] = true;
     const std::vector<double> l_dot = LengthRates(g, rate_theta, theta_dot, l_rate);
     const std::vector<double>& truth = run.truth[k];
     const auto add = [&](ReferenceGroup group, double error) {
@@ -212,7 +219,7 @@ std::string Joined(const Sums* sums, int groups, double (Sums::*value)() const,
   std::string out;
   for (int g = 0; g < groups; ++g) {
     char buffer[64];
-    if (shown[g]) {
+    if (shown[g] && sums[g].consistency > 0) {
       std::snprintf(buffer, sizeof(buffer), format, (sums[g].*value)() * scale[g]);
     } else {
       std::snprintf(buffer, sizeof(buffer), "-");
@@ -246,7 +253,8 @@ int main() {
       "files' sines; rest-and-move: the driven angles rest 0.4-1.2 s, then move 3-12 deg "
       "(minimum jerk, 0.6-1.4 s). Batch is the M-contact smoother; \"skin N ignored\" the same "
       "logs without that skin (three_arms: skin 3, the pair of links 1 and 2 with link 3 "
-      "hanging; draped: skin 2, torso and thigh on one arm each), through the paper's batch. "
+      "hanging; draped: skin 2, torso and thigh on one arm each), through the paper's batch "
+      "(with its two-model mixture, which the M-contact smoother does not carry). "
       "Its l and d are of another layout, so only l1 and the joints (defined alike in both) "
       "are shown. RMSE, NEES (mean of (error / sigma)^2) and the share inside 2 sigma over every "
       "run's rows. On three_arms.yaml two driven angles resting and moving independently often "
@@ -299,6 +307,11 @@ int main() {
           }
           const cradle::StateLayout& truth_layout = run.layout;
           const cradle::StateLayout& layout = estimate.layout;
+          // Batch against the reference over the rows the reference estimates.
+          std::vector<bool> reference_rows;
+          if (variant == 1) {
+            ReferenceErrors(scenario, run, reference_squared, reference_count, &reference_rows);
+          }
           for (std::size_t k = 0; k < run.t.size(); ++k) {
             const std::vector<double>& truth = run.truth[k];
             const auto add = [&](Group g, int column, int truth_column) {
@@ -314,7 +327,7 @@ int main() {
               add(kL, layout.l_column(c), truth_layout.l_column(c));
               add(kD, layout.d_column(c), truth_layout.d_column(c));
               add(kThetaDot, layout.theta_dot_column(c), truth_layout.theta_dot_column(c));
-              if (variant != 1) continue;
+              if (variant != 1 || !reference_rows[k]) continue;
               const auto err = [&](ReferenceGroup g, int column) {
                 const double e = estimate.value[k][column] - truth[column];
                 batch_squared[g] += e * e;
@@ -326,7 +339,7 @@ int main() {
               err(kRefDDot, layout.d_dot_column(c));
               err(kRefThetaDot, layout.theta_dot_column(c));
             }
-            if (variant != 1) continue;
+            if (variant != 1 || !reference_rows[k]) continue;
             for (int j = 0; j + 1 < layout.links(); ++j) {
               for (int column : {layout.joint_x_column(j), layout.joint_y_column(j)}) {
                 const double e = estimate.value[k][column] - truth[column];
@@ -334,9 +347,6 @@ int main() {
                 ++batch_count[kRefJoints];
               }
             }
-          }
-          if (variant == 1) {
-            ReferenceErrors(scenario, run, reference_squared, reference_count);
           }
         }
         const std::string mode_name =
@@ -362,10 +372,14 @@ int main() {
           std::string ratios;
           for (int g = 0; g < kRefGroups; ++g) {
             char buffer[32];
-            std::snprintf(buffer, sizeof(buffer), "%s%.2f", g ? ", " : "",
-                          std::sqrt((batch_squared[g] / static_cast<double>(batch_count[g])) /
-                                    (reference_squared[g] /
-                                     static_cast<double>(reference_count[g]))));
+            if (batch_count[g] > 0 && reference_count[g] > 0) {
+              std::snprintf(buffer, sizeof(buffer), "%s%.2f", g ? ", " : "",
+                            std::sqrt((batch_squared[g] / static_cast<double>(batch_count[g])) /
+                                      (reference_squared[g] /
+                                       static_cast<double>(reference_count[g]))));
+            } else {
+              std::snprintf(buffer, sizeof(buffer), "%s-", g ? ", " : "");
+            }
             ratios += buffer;
           }
           references.push_back("| " + object.file + " | " + cell.name + " | " + ratios + " |");
@@ -399,9 +413,10 @@ int main() {
       "\nBatch against the truth-tuned reference on the same readings: per angle an RTS "
       "smoother (CV or CA, its PSD on the accuracy benchmark's grid) picked on that angle's "
       "truth (theta for l, d and the joints; theta_dot for the rates), l by least squares over "
-      "the closures, l_dot over their rates, d and d_dot by eqs. 12 and 18. RMSE ratio over "
-      "every run's rows (below 1: batch better). The reference smooths each angle alone; batch "
-      "also uses the closures between the angles.\n\n");
+      "the closures, l_dot over their rates, d and d_dot by eqs. 12 and 18 (from its first "
+      "row). RMSE ratio over every run's rows where the closures give the reference's lengths "
+      "(below 1: batch better). The reference smooths each angle alone; batch also uses the "
+      "closures between the angles.\n\n");
   std::printf("| object | cell | ÷ reference l, l̇, d, ḋ, θ̇, joints |\n| --- | --- | --- |\n");
   for (const std::string& line : references) std::printf("%s\n", line.c_str());
   return 0;

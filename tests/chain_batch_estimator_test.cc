@@ -249,7 +249,48 @@ TEST(ChainBatchEstimator, FlagsOutliersAndRefusesWhatItDoesNotTake) {
   EXPECT_FALSE(EstimateChainLog(scenario.model, moving, EstimationMode::kBatch,
                                 EstimatorOptions(), &refused, &report, &error));
   EXPECT_NE(error.find("takes the arms' centres from the model only"), std::string::npos) << error;
+  TactileLog backwards = log;
+  backwards.samples[7].t = backwards.samples[6].t;
+  EXPECT_FALSE(EstimateChainLog(scenario.model, backwards, EstimationMode::kBatch,
+                                EstimatorOptions(), &refused, &report, &error));
+  EXPECT_NE(error.find("row 8: t = "), std::string::npos) << error;
+  TactileLog long_log = log;
+  long_log.samples.resize(internal::kMaxChainBatchRows + 1, log.samples.back());
+  for (std::size_t k = 0; k < long_log.samples.size(); ++k) {
+    long_log.samples[k].t = 0.01 * static_cast<double>(k);
+  }
+  EXPECT_FALSE(EstimateChainLog(scenario.model, long_log, EstimationMode::kBatch,
+                                EstimatorOptions(), &refused, &report, &error));
+  EXPECT_NE(error.find("takes at most 100000 rows"), std::string::npos) << error;
   EXPECT_TRUE(refused.t.empty());
+}
+
+// Each skin's estimated reading std is checked against its own stated one,
+// and the warning names the skin (theta3 here, beyond the first pair).
+TEST(ChainBatchEstimator, WarnsOfAReadingStdFarFromTheStatedOneNamingTheSkin) {
+  const Scenario scenario =
+      ChainScenarioWithNoise("three_arms.yaml", "  noise:\n    theta_std: 0.01745\n");
+  const TactileLog log = ChainLogOf(SimulatedChain(scenario, 2));
+  Model understated = scenario.model;
+  understated.chain.contacts[2].theta_std = 0.004;  // a quarter of the noise
+  std::string error;
+  ASSERT_TRUE(understated.IsValid(&error)) << error;
+  const std::vector<const Model*> models = {&scenario.model, &understated};
+  for (const Model* model : models) {
+    ChainStateTrajectory estimate;
+    LogEstimationReport report;
+    ASSERT_TRUE(EstimateChainLog(*model, log, EstimationMode::kBatch, EstimatorOptions(),
+                                 &estimate, &report, &error))
+        << error;
+    if (model == &scenario.model) {
+      EXPECT_TRUE(report.theta_std_warnings.empty());
+      continue;
+    }
+    ASSERT_EQ(report.theta_std_warnings.size(), 1u);
+    EXPECT_EQ(report.theta_std_warnings[0].rfind("the readings of theta3 scatter with std 0.01", 0),
+              0u)
+        << report.theta_std_warnings[0];
+  }
 }
 
 }  // namespace

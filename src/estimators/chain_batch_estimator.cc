@@ -1,6 +1,7 @@
 #include "estimators/chain_batch_estimator.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -29,27 +30,39 @@ ChainMotionPrior ChooseChainMotionPrior(const Model& model, const TactileLog& lo
   out.model.resize(m);
   out.psd.resize(m);
   out.reading_std.resize(m);
+  out.psd_at_limit.assign(m, false);
   // ChooseMotionPrior weighs each skin on its own readings (a bank of
-  // filters per sensor): the paper's object's two skins at a time.
+  // filters per sensor): the paper's object's two skins at a time, each
+  // pair's skins with their own std as the contacted pair's are
+  // (ContactedPairModel). A third skin alone goes with a second that has no
+  // reading (the starting prior, left out).
   for (int first = 0; first < m; first += 2) {
-    const int second = std::min(first + 1, m - 1);
+    const bool has_second = first + 1 < m;
+    const ModelContact& a = model.chain.contacts[first];
+    const ModelContact& b = model.chain.contacts[has_second ? first + 1 : first];
     Model pair = model;
     pair.chain = ModelChain();
-    pair.arm_theta_std = Eigen::Vector2d(model.skin_theta_std(first), model.skin_theta_std(second));
+    pair.arm_theta_std = Eigen::Vector2d(a.theta_std, b.theta_std);
     TactileLog two;
     two.samples.reserve(log.samples.size());
     for (const TactileSample& s : log.samples) {
       TactileSample row;
       row.t = s.t;
       row.theta1 = s.theta(first);
-      row.theta2 = s.theta(second);
+      row.theta2 = has_second ? s.theta(first + 1) : std::nan("");
       two.samples.push_back(row);
     }
-    const MotionPrior prior = ChooseMotionPrior(pair, two, options);
+    std::array<bool, 2> at_limit{};
+    MotionPrior prior = ChooseMotionPrior(pair, two, options, &at_limit);
+    if (!has_second) prior.reading_std(1) = pair.skin_theta_std(1);  // no warning
     for (int j = 0; j < 2 && first + j < m; ++j) {
       out.model[first + j] = prior.model[j];
       out.psd[first + j] = prior.psd(j);
       out.reading_std[first + j] = prior.reading_std(j);
+      out.psd_at_limit[first + j] = at_limit[j];
+    }
+    for (std::string& warning : ThetaStdWarnings(pair, options, prior, first)) {
+      out.theta_std_warnings.push_back(std::move(warning));
     }
   }
   return out;
@@ -269,7 +282,7 @@ class ChainSmoother {
     ceres::Solver::Options solver_options;
     solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
     solver_options.num_threads = 1;
-    solver_options.max_num_iterations = 100;
+    solver_options.max_num_iterations = options_.solver.max_iterations;
     solver_options.function_tolerance = 1e-12;
     solver_options.gradient_tolerance = 1e-14;
     solver_options.parameter_tolerance = 1e-12;
@@ -406,13 +419,15 @@ class ChainSmoother {
     std::vector<Eigen::MatrixXd> b(n > 0 ? n - 1 : 0, Eigen::MatrixXd::Zero(kSize, kSize));
     std::vector<double> residual;
     Eigen::Matrix<double, Eigen::Dynamic, kSize, Eigen::RowMajor> j_a, j_b;
+    bool evaluated = true;
     const auto unary = [&](std::size_t i, ceres::ResidualBlockId id) {
       const int rows = problem->GetCostFunctionForResidualBlock(id)->num_residuals();
       residual.resize(rows);
       j_a.resize(rows, kSize);
       double* jacobians[] = {j_a.data()};
       double cost = 0.0;
-      problem->EvaluateResidualBlock(id, true, &cost, residual.data(), jacobians);
+      evaluated = problem->EvaluateResidualBlock(id, true, &cost, residual.data(), jacobians) &&
+                  evaluated;
       d[i] += j_a.transpose() * j_a;
     };
     for (const UnaryBlock& block : unary_blocks_) unary(block.sample, block.id);
@@ -424,7 +439,9 @@ class ChainSmoother {
       j_b.resize(rows, kSize);
       double* jacobians[] = {j_a.data(), j_b.data()};
       double cost = 0.0;
-      problem->EvaluateResidualBlock(block.id, true, &cost, residual.data(), jacobians);
+      evaluated =
+          problem->EvaluateResidualBlock(block.id, true, &cost, residual.data(), jacobians) &&
+          evaluated;
       d[block.first] += j_a.transpose() * j_a;
       d[block.first + 1] += j_b.transpose() * j_b;
       b[block.first] += j_a.transpose() * j_b;
@@ -440,7 +457,7 @@ class ChainSmoother {
         if (i + 1 < n) b[i].row(e).setZero();
       }
     }
-    if (!MarginalCovariances(d, b, covariance)) return false;
+    if (!evaluated || !MarginalCovariances(d, b, covariance)) return false;
     for (std::size_t i = 0; i < n; ++i) {
       for (int c = 0; c < M; ++c) {
         if (!AtBound(i, c)) continue;
@@ -466,7 +483,9 @@ class ChainSmoother {
     out.std.assign(n, std::vector<double>(layout.columns(), 0.0));
     out.flags.assign(n, 0u);
     const double width = options_.residuals.huber_width;
-    std::vector<double> hanging_start;
+    bool psd_at_limit = false;
+    for (bool at_limit : prior_.psd_at_limit) psd_at_limit = psd_at_limit || at_limit;
+    std::vector<double> hanging_start, lengths(M);
     std::string problem;
     for (std::size_t i = 0; i < n; ++i) {
       const StateVectorM& x = states_[i];
@@ -509,13 +528,32 @@ class ChainSmoother {
         }
         if (AtBound(i, c)) out.flags[i] |= StateFlag::kLinkEnd;
       }
-      Eigen::MatrixXd by_theta, by_l;
-      if (!HangingAngles(model_, geometry_, layout, theta, l, &hanging_start, &problem) ||
-          !HangingAngleDerivatives(model_, geometry_, layout, theta, l, hanging_start, &by_theta,
-                                   &by_l, &problem)) {
-        *error = "row " + std::to_string(i + 1) + " (t = " + std::to_string(s.t) + " s): " + problem;
-        return false;
+      if (psd_at_limit) out.flags[i] |= StateFlag::kMotionPsdAtLimit;
+      // Singular as direct mode has it: the closures do not give the
+      // lengths at these angles.
+      if (!SolveContactLengths(geometry_, theta.data(), model_.min_abs_sin, lengths.data(),
+                               &problem)) {
+        out.flags[i] |= StateFlag::kSingular;
       }
+      Eigen::MatrixXd by_theta, by_l;
+      std::vector<double> hanging_angles = hanging_start;
+      if (!HangingAngles(model_, geometry_, layout, theta, l, &hanging_angles, &problem) ||
+          !HangingAngleDerivatives(model_, geometry_, layout, theta, l, hanging_angles, &by_theta,
+                                   &by_l, &problem)) {
+        // The joints and hanging links held from the row before, as direct
+        // mode holds a singular row.
+        if (i == 0) {
+          *error = "row 1 (t = " + std::to_string(s.t) + " s): " + problem;
+          return false;
+        }
+        out.flags[i] |= StateFlag::kSingular;
+        for (int column = layout.joint_x_column(0); column < layout.columns(); ++column) {
+          out.value[i][column] = out.value[i - 1][column];
+          out.std[i][column] = out.std[i - 1][column];
+        }
+        continue;
+      }
+      hanging_start = std::move(hanging_angles);
       // Jets over (theta_1..M, l_1..M).
       ConfigurationJet theta_jet[M], l_jet[M];
       for (int c = 0; c < M; ++c) {
@@ -603,6 +641,21 @@ bool EstimateChainBatch(const Model& model, const TactileLog& log, const Estimat
              "the arms' centres from the model only, for now";
     return false;
   }
+  if (log.samples.size() > kMaxChainBatchRows) {
+    *error = "the log has " + std::to_string(log.samples.size()) +
+             " rows; batch mode for this layout solves a log whole and takes at most " +
+             std::to_string(kMaxChainBatchRows) + " rows for now (split the log, or use --mode "
+             "direct)";
+    return false;
+  }
+  for (std::size_t k = 0; k < log.samples.size(); ++k) {
+    const double t = log.samples[k].t;
+    if (!std::isfinite(t) || (k > 0 && !(t > log.samples[k - 1].t))) {
+      *error = "row " + std::to_string(k + 1) + ": t = " + std::to_string(t) +
+               " s is not finite or does not increase";
+      return false;
+    }
+  }
   // The direct estimate is the solve's start (and checks the log's
   // readings, its time unit and a solvable row).
   ChainStateTrajectory start;
@@ -614,7 +667,10 @@ bool EstimateChainBatch(const Model& model, const TactileLog& log, const Estimat
     report->motion_prior.model[j] = chosen.model[j];
     report->motion_prior.psd(j) = chosen.psd[j];
     report->motion_prior.reading_std(j) = chosen.reading_std[j];
+    report->motion_psd_at_limit[j] = chosen.psd_at_limit.size() > static_cast<std::size_t>(j) &&
+                                     chosen.psd_at_limit[j];
   }
+  report->theta_std_warnings = chosen.theta_std_warnings;
   switch (model.chain.contact_count()) {
     case 2:
       return ChainSmoother<2>(model, log, options, chosen).Run(start, estimate, report, error);

@@ -17,8 +17,12 @@
 //                    MotionPriorResidual
 //   eq. 12           d_b - d_a - (Delta l + side r Delta theta), per contact
 //
-// solved by Ceres (sparse normal Cholesky, one thread: deterministic) from
-// the direct estimate, each length bounded to its link. The marginal
+// solved by Ceres (sparse normal Cholesky, one thread: deterministic; at
+// most options.solver.max_iterations steps, its own tolerances: to
+// convergence) from the direct estimate with its rates zero, each length
+// bounded to its link. The first sample's angle guess is each skin's first
+// reading (the paper's: the row's readings; the same where every skin reads
+// on the first row). The marginal
 // covariances come from the Gauss-Newton information at the solution
 // (block tridiagonal over the samples; Huber weights as the paper's batch
 // takes them), an entry at a bound with zero variance.
@@ -28,9 +32,16 @@
 // two-model mixture of the paper's batch is not carried (one model per
 // angle). The arms are fixed at the model's centres; calibration
 // tolerances are refused (no consider covariance for these layouts yet).
+// Flags: each skin's missing reading and outlier, a length at its link's
+// end, kSingular where the closures cannot give the lengths at the
+// estimated angles (or the hanging links' statics fail: their columns held
+// from the row before), kMotionPsdAtLimit on every row where a skin's q is
+// at its grid's edge; not yet kSensorStuck. The report's motion_prior is
+// skins 1 and 2's.
 #ifndef CRADLE_SRC_ESTIMATORS_CHAIN_BATCH_ESTIMATOR_H_
 #define CRADLE_SRC_ESTIMATORS_CHAIN_BATCH_ESTIMATOR_H_
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -44,22 +55,32 @@
 namespace cradle {
 namespace internal {
 
-// Each angle's motion model, q (rad^2/s^3 or rad^2/s^5) and reading std.
+// Each angle's motion model, q (rad^2/s^3 or rad^2/s^5) and reading std,
+// whether q is at the edge of its search grid, and the warnings on a
+// reading std far from the model's (ThetaStdWarnings).
 struct ChainMotionPrior {
   std::vector<MotionModel> model;
   std::vector<double> psd, reading_std;
+  std::vector<bool> psd_at_limit;
+  std::vector<std::string> theta_std_warnings;
 };
 
 // The prior ChooseMotionPrior gives each skin of `model` on `log` within
-// `options` (skins 1, 2 together, then 3, 4).
+// `options` (skins 1, 2 together, then 3 and 4; each weighed on its own
+// readings).
 ChainMotionPrior ChooseChainMotionPrior(const Model& model, const TactileLog& log,
                                         const EstimatorOptions& options);
+
+// Rows of a log the M-contact smoother takes (it solves a log whole: about
+// 40 kB a row on three arms).
+inline constexpr std::size_t kMaxChainBatchRows = 100000;
 
 // The batch estimate of any valid layout (Model::is_chain()) on a log with
 // the readings of its M arms, with the given motion prior (`prior`; the
 // chosen one when null). False with why: a model with calibration
-// tolerances, a log with arm offset columns, no row to start from, a solve
-// that fails.
+// tolerances, a log with arm offset columns or more than kMaxChainBatchRows
+// rows, times that are not finite and increasing, no row to start from, a
+// solve that fails.
 bool EstimateChainBatch(const Model& model, const TactileLog& log, const EstimatorOptions& options,
                         const ChainMotionPrior* prior, ChainStateTrajectory* estimate,
                         LogEstimationReport* report, std::string* error);

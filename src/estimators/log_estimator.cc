@@ -414,7 +414,7 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
 }
 
 std::vector<std::string> ThetaStdWarnings(const Model& model, const EstimatorOptions& options,
-                                          const MotionPrior& prior) {
+                                          const MotionPrior& prior, int first_skin) {
   std::vector<std::string> warnings;
   if (!options.prior.estimate_theta_std) return warnings;
   const double factor = options.prior.theta_std_warning_factor;
@@ -426,7 +426,7 @@ std::vector<std::string> ThetaStdWarnings(const Model& model, const EstimatorOpt
       std::snprintf(text, sizeof(text),
                     "the readings of theta%d scatter with std %.3g rad, %.2f times the model's "
                     "%s %.3g rad (beyond the warning factor %.3g); the estimate uses %.3g rad",
-                    j + 1, prior.reading_std(j), ratio,
+                    first_skin + j + 1, prior.reading_std(j), ratio,
                     model.arm_theta_std(j) > 0.0 ? "std of that skin" : "sensor.theta_std",
                     stated, factor, prior.reading_std(j));
       warnings.push_back(text);

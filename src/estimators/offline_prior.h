@@ -66,9 +66,11 @@ MotionPrior ChooseMotionPrior(const Model& model, const TactileLog& log,
                               std::array<bool, 2>* at_limit = nullptr,
                               internal::ModelMixture* mixture = nullptr);
 
-// The report's warnings for an estimated reading std far from the model's.
+// The report's warnings for an estimated reading std far from the model's;
+// `first_skin`: the number of skins before the prior's two (their names,
+// theta<first_skin + 1> and on).
 std::vector<std::string> ThetaStdWarnings(const Model& model, const EstimatorOptions& options,
-                                          const MotionPrior& prior);
+                                          const MotionPrior& prior, int first_skin = 0);
 
 }  // namespace cradle
 
