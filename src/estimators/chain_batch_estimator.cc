@@ -282,7 +282,7 @@ class ChainSmoother {
     ceres::Solver::Options solver_options;
     solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
     solver_options.num_threads = 1;
-    solver_options.max_num_iterations = options_.solver.max_iterations;
+    solver_options.max_num_iterations = kMaxChainBatchIterations;
     solver_options.function_tolerance = 1e-12;
     solver_options.gradient_tolerance = 1e-14;
     solver_options.parameter_tolerance = 1e-12;

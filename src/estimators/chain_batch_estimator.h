@@ -17,9 +17,9 @@
 //                    MotionPriorResidual
 //   eq. 12           d_b - d_a - (Delta l + side r Delta theta), per contact
 //
-// solved by Ceres (sparse normal Cholesky, one thread: deterministic; at
-// most options.solver.max_iterations steps, its own tolerances: to
-// convergence) from the direct estimate with its rates zero, each length
+// solved by Ceres (sparse normal Cholesky, one thread: deterministic; its
+// own step limit and tolerances, to convergence) from the direct estimate
+// with its rates zero, each length
 // bounded to its link. The first sample's angle guess is each skin's first
 // reading (the paper's: the row's readings; the same where every skin reads
 // on the first row). The marginal
@@ -74,6 +74,11 @@ ChainMotionPrior ChooseChainMotionPrior(const Model& model, const TactileLog& lo
 // Rows of a log the M-contact smoother takes (it solves a log whole: about
 // 40 kB a row on three arms).
 inline constexpr std::size_t kMaxChainBatchRows = 100000;
+// Its Levenberg-Marquardt steps at most: it starts from the direct estimate,
+// farther from the solution than the window solver's starts, so
+// options.solver (the window solver's Gauss-Newton steps and tolerances) is
+// not taken. 4-6 steps on the bundled logs.
+inline constexpr int kMaxChainBatchIterations = 100;
 
 // The batch estimate of any valid layout (Model::is_chain()) on a log with
 // the readings of its M arms, with the given motion prior (`prior`; the
