@@ -188,7 +188,7 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
     EXPECT_NE(output.find(std::string(name) == "person.yaml"
                               ? truth + ": "
                               : testing::DataPath(name) + line +
-                                    "--forces: the contacts figure takes the forces of two"),
+                                    "--forces: the contacts figure draws the force file of two"),
               std::string::npos)
         << output;
     EXPECT_FALSE(std::filesystem::exists(dir + "/forces_figures_" + name));

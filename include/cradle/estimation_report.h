@@ -17,6 +17,9 @@ namespace cradle {
 struct CRADLE_EXPORT LogEstimationReport {
   // The motion prior used (online: at the end): models, q and reading std.
   MotionPrior motion_prior;
+  // Batch of an object on three or four arms: the prior of skins 3 and 4,
+  // worded as DescribeMotionPrior words motion_prior's (empty otherwise).
+  std::string further_skins_prior;
   // Where the estimated reading std disagrees with the model's theta_std by
   // more than options.prior.theta_std_warning_factor: one sentence per sensor.
   std::vector<std::string> theta_std_warnings;

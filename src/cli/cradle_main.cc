@@ -430,7 +430,8 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
   if (!args.forces.empty() && !pair_forces && mode != cradle::EstimationMode::kDirect) {
     return UsageError("--forces for this layout of " + std::to_string(model.chain.links()) +
                           " links on " + std::to_string(model.chain.contact_count()) +
-                          " arms takes --mode direct, the mode that estimates it (" + args.model +
+                          " arms takes --mode direct for now (its force file of M arms from each "
+                          "row's angles; batch does not write it yet) (" + args.model +
                           "); nothing was written",
                       "estimate");
   }
@@ -821,9 +822,9 @@ int ReportFigures(const PlotArgs& args, const std::vector<std::string>& written)
 int PlotChain(const PlotArgs& args, const cradle::Model& model,
               const cradle::PlotOptions& options, const cradle::ContactPlotInputs& contacts) {
   if (contacts.forces != nullptr && model.chain.contact_count() != 2) {
-    return Fail(model.chain.where + "--forces: the contacts figure takes the forces of two "
-                "contacts (cradle estimate --forces); objects on " +
-                std::to_string(model.chain.contact_count()) + " arms have none yet");
+    return Fail(model.chain.where + "--forces: the contacts figure draws the force file of two "
+                "contacts (cradle estimate --forces); that of " +
+                std::to_string(model.chain.contact_count()) + " arms is not drawn yet");
   }
   std::string error;
   cradle::StateLayout layout;
@@ -1071,10 +1072,12 @@ int main(int argc, char** argv) {
       "fixed-lag only; one longer than the log keeps every sample (a warning says so).\n"
       "A model of N links on M arms ('contacts:'): its log has theta1..thetaM, its estimate\n"
       "the columns of its truth; every mode where its contacted part is the paper's object\n"
-      "(data/person.yaml), --mode direct for other layouts (docs/formats.md).\n"
+      "(data/person.yaml), --mode direct and batch for other layouts, online and fixed-lag\n"
+      "refused (docs/formats.md).\n"
       "Batch solves a log longer than estimator.batch_segment_samples (10000) in overlapping\n"
       "segments on every core, equal to one whole-log solve to 1 % of the std (the summary\n"
-      "gives the segments and how closely they joined).\n"
+      "gives the segments and how closely they joined); on the other layouts of N links it\n"
+      "is one whole-log solve on one thread, of at most 100000 rows.\n"
       "--forces: one row per log row: t (s), N1, N2 (N, normal, > 0 while the contact holds),\n"
       "F1, F2 (N, friction along the link towards joint 3), mu1_required, mu2_required, each\n"
       "followed by its _std (first order, from the row's full covariance and the object's\n"

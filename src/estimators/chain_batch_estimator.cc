@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -638,7 +639,8 @@ bool EstimateChainBatch(const Model& model, const TactileLog& log, const Estimat
   }
   if (log.has_arm_offset_columns) {
     *error = "the log has arm offset columns (x_rl, y_rl); batch mode for this layout takes "
-             "the arms' centres from the model only, for now";
+             "the arms' centres from the model only, for now (on two arms --mode direct takes "
+             "them)";
     return false;
   }
   if (log.samples.size() > kMaxChainBatchRows) {
@@ -671,6 +673,14 @@ bool EstimateChainBatch(const Model& model, const TactileLog& log, const Estimat
                                      chosen.psd_at_limit[j];
   }
   report->theta_std_warnings = chosen.theta_std_warnings;
+  for (std::size_t j = 2; j < chosen.model.size(); ++j) {
+    const bool acceleration = chosen.model[j] == MotionModel::kConstantAcceleration;
+    char part[160];
+    std::snprintf(part, sizeof(part), "%stheta%zu %s q = %.3g rad^2/s^%d, reading std %.3g rad",
+                  j > 2 ? ", " : "", j + 1, MotionModelName(chosen.model[j]), chosen.psd[j],
+                  acceleration ? 5 : 3, chosen.reading_std[j]);
+    report->further_skins_prior += part;
+  }
   switch (model.chain.contact_count()) {
     case 2:
       return ChainSmoother<2>(model, log, options, chosen).Run(start, estimate, report, error);

@@ -235,6 +235,7 @@ std::string LogEstimationReport::BriefReport() const {
                 max_iterations, iteration_limit, no_descent, solve_seconds);
   std::string report = text;
   report += "; " + DescribeMotionPrior(motion_prior);
+  if (!further_skins_prior.empty()) report += "; " + further_skins_prior;
   if (incremental > 0) {
     char inc[160];
     std::snprintf(inc, sizeof(inc),
