@@ -276,9 +276,7 @@ class ChainSmoother {
         states_[i](Entry<M>(StateQuantity::kSlip, c)) = start.value[i][layout.d_column(c)];
       }
     }
-    ceres::Problem::Options problem_options;
-    problem_options.enable_fast_removal = false;
-    ceres::Problem problem(problem_options);
+    ceres::Problem problem;
     BuildProblem(&problem);
     ceres::Solver::Options solver_options;
     solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -328,7 +326,7 @@ class ChainSmoother {
         if (!s.has_theta(c)) continue;
         ceres::LossFunction* loss =
             residuals.huber_width > 0.0 ? new ceres::HuberLoss(residuals.huber_width) : nullptr;
-        reading_blocks_.push_back({i, c, problem->AddResidualBlock(
+        reading_blocks_.push_back({i, problem->AddResidualBlock(
                                              new ceres::AutoDiffCostFunction<ReadingTerm<M>, 1, kSize>(
                                                  new ReadingTerm<M>{c, s.theta(c),
                                                                     1.0 / prior_.reading_std[c]}),
@@ -432,7 +430,7 @@ class ChainSmoother {
       d[i] += j_a.transpose() * j_a;
     };
     for (const UnaryBlock& block : unary_blocks_) unary(block.sample, block.id);
-    for (const ReadingBlock& block : reading_blocks_) unary(block.sample, block.id);
+    for (const UnaryBlock& block : reading_blocks_) unary(block.sample, block.id);
     for (const PairBlock& block : pair_blocks_) {
       const int rows = problem->GetCostFunctionForResidualBlock(block.id)->num_residuals();
       residual.resize(rows);
@@ -596,11 +594,6 @@ class ChainSmoother {
     std::size_t sample;
     ceres::ResidualBlockId id;
   };
-  struct ReadingBlock {
-    std::size_t sample;
-    int contact;
-    ceres::ResidualBlockId id;
-  };
   struct PairBlock {
     std::size_t first;
     ceres::ResidualBlockId id;
@@ -613,7 +606,7 @@ class ChainSmoother {
   ChainGeometry geometry_;
   std::vector<StateVectorM, Eigen::aligned_allocator<StateVectorM>> states_;
   std::vector<UnaryBlock> unary_blocks_;
-  std::vector<ReadingBlock> reading_blocks_;
+  std::vector<UnaryBlock> reading_blocks_;  // summed after the other unary terms
   std::vector<PairBlock> pair_blocks_;
 };
 
