@@ -106,6 +106,7 @@ add_library(cradle_objects OBJECT
   src/model/state.cc
   src/estimators/direct_estimator.cc
   src/estimators/chain_batch_estimator.cc
+  src/estimators/chain_window_smoother.cc
   src/estimators/chain_direct_estimator.cc
   src/estimators/chain_log_estimator.cc
   src/model/chain_state_file.cc

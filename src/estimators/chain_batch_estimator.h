@@ -71,6 +71,18 @@ struct ChainMotionPrior {
 ChainMotionPrior ChooseChainMotionPrior(const Model& model, const TactileLog& log,
                                         const EstimatorOptions& options);
 
+// The report's words on `chosen`: skins 1 and 2's prior in motion_prior,
+// the others' in further_skins_prior, the warnings.
+void ReportChainMotionPrior(const ChainMotionPrior& chosen, LogEstimationReport* report);
+
+// What the M-contact smoothers (batch, fixed-lag) refuse, `mode` naming
+// the one asked: a model that is not a chain, invalid options, calibration
+// tolerances, a log with arm offset columns, times that are not finite and
+// increasing.
+bool CheckChainSmootherInput(const Model& model, const TactileLog& log,
+                             const EstimatorOptions& options, const std::string& mode,
+                             std::string* error);
+
 // Rows of a log the M-contact smoother takes (it solves a log whole: about
 // 40 kB a row on three arms).
 inline constexpr std::size_t kMaxChainBatchRows = 100000;

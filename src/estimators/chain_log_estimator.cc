@@ -20,6 +20,7 @@
 #include "cradle/chain_window_estimator.h"
 #include "cradle/log_estimator.h"
 #include "estimators/chain_batch_estimator.h"
+#include "estimators/chain_window_smoother.h"
 #include "estimators/contacted_pair.h"
 #include "model/chain_geometry.h"
 #include "model/chain_statics.h"
@@ -217,10 +218,37 @@ bool EstimateChainLog(const Model& model, const TactileLog& log, EstimationMode 
   Model pair;
   StateLayout layout;
   std::string why;
-  if (mode == EstimationMode::kBatch && model.is_chain() && model.IsValid(&why) &&
-      !ContactedPairModel(model, &pair, &why)) {
-    // A layout the window solver does not hold yet: the M-contact smoother.
-    return internal::EstimateChainBatch(model, log, options, nullptr, estimate, report, error);
+  if (model.is_chain() && model.IsValid(&why) && !ContactedPairModel(model, &pair, &why)) {
+    // A layout the paper's window solver does not hold: the M-contact
+    // smoothers (chain_batch_estimator.h, chain_window_smoother.h).
+    switch (mode) {
+      case EstimationMode::kBatch:
+        return internal::EstimateChainBatch(model, log, options, nullptr, estimate, report,
+                                            error);
+      case EstimationMode::kFixedLag:
+        return internal::EstimateChainFixedLag(model, log, options, estimate, report, error);
+      default:
+        break;
+    }
+    ChainStateTrajectory out;
+    if (!StateLayout::Create(model.topology(), &out.layout, error)) return false;
+    out.has_std = out.has_flags = true;
+    std::size_t next_row = 0;
+    const SampleSource next = [&](TactileSample* sample, bool* end, std::string*) {
+      *end = next_row == log.samples.size();
+      if (!*end) *sample = log.samples[next_row++];
+      return true;
+    };
+    const ChainRowSink sink = [&](const ChainStateRow& row, std::string*) {
+      out.t.push_back(row.t);
+      out.value.push_back(row.value);
+      out.std.push_back(row.std);
+      out.flags.push_back(row.flags);
+      return true;
+    };
+    if (!internal::EstimateChainOnline(model, options, next, sink, report, error)) return false;
+    *estimate = std::move(out);
+    return true;
   }
   if (!Prepare(model, &pair, &layout, error)) return false;
   if (log.contacts != 2) {
@@ -275,6 +303,14 @@ bool EstimateChainOnlineStream(const Model& model, const EstimatorOptions& optio
                                std::string* error, const RowStateObserver& pair_observer) {
   Model pair;
   StateLayout layout;
+  std::string why;
+  if (model.is_chain() && model.IsValid(&why) && !ContactedPairModel(model, &pair, &why)) {
+    // The M-contact window smoother (chain_window_smoother.h); its state is
+    // not the paper's, so `pair_observer` is not called.
+    if (!StateLayout::Create(model.topology(), &layout, error)) return false;
+    if (layout_out != nullptr) *layout_out = layout;
+    return internal::EstimateChainOnline(model, options, next, sink, report, error);
+  }
   if (!Prepare(model, &pair, &layout, error)) return false;
   if (layout_out != nullptr) *layout_out = layout;
   const ChainColumns columns(model, pair, layout);

@@ -1,0 +1,872 @@
+#include "estimators/chain_window_smoother.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <deque>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "Eigen/Cholesky"
+#include "Eigen/Core"
+#include "Eigen/Eigenvalues"
+#include "ceres/ceres.h"
+#include "cradle/direct_estimator.h"
+#include "cradle/state.h"
+#include "estimators/chain_terms.h"
+#include "estimators/motion_prior_tuner.h"
+#include "estimators/offline_prior.h"
+#include "cradle/window_estimator.h"
+#include "model/chain_geometry.h"
+#include "model/time_unit.h"
+#include "solver/chain_inputs.h"
+#include "solver/chain_problem.h"
+#include "util/csv.h"
+
+namespace cradle {
+namespace internal {
+namespace {
+
+// The eliminated samples' information on the oldest sample in the window:
+//
+//   r = R (x - x_lin) + e,   R^T R = H',  R^T e = g'
+//
+// (the header's H', g'; R has a row per direction H' informs).
+class EliminatedSamplesTerm : public ceres::CostFunction {
+ public:
+  EliminatedSamplesTerm(Eigen::MatrixXd sqrt_information, Eigen::VectorXd offset,
+                        Eigen::VectorXd linearization_point)
+      : sqrt_information_(std::move(sqrt_information)),
+        offset_(std::move(offset)),
+        linearization_point_(std::move(linearization_point)) {
+    set_num_residuals(static_cast<int>(sqrt_information_.rows()));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(sqrt_information_.cols()));
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const Eigen::Index n = sqrt_information_.cols();
+    const Eigen::Map<const Eigen::VectorXd> x(parameters[0], n);
+    Eigen::Map<Eigen::VectorXd>(residuals, sqrt_information_.rows()) =
+        sqrt_information_ * (x - linearization_point_) + offset_;
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          jacobians[0], sqrt_information_.rows(), n) = sqrt_information_;
+    }
+    return true;
+  }
+
+ private:
+  Eigen::MatrixXd sqrt_information_;
+  Eigen::VectorXd offset_, linearization_point_;
+};
+
+// R and e of the eliminated samples' term from H' and g': H' = V L V^T,
+// R = L^(1/2) V^T and e = L^(-1/2) V^T g' over the directions with
+// eigenvalue above kInformedShare of the largest (the others carry no
+// information: the term has fewer rows).
+constexpr double kInformedShare = 1e-14;
+bool SquareRootOf(const Eigen::MatrixXd& information, const Eigen::VectorXd& gradient,
+                  Eigen::MatrixXd* sqrt_information, Eigen::VectorXd* offset) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(
+      0.5 * (information + information.transpose()));
+  if (eigen.info() != Eigen::Success) return false;
+  const Eigen::VectorXd& value = eigen.eigenvalues();
+  const double largest = value.maxCoeff();
+  if (!(largest > 0.0) || !std::isfinite(largest)) return false;
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index i = 0; i < value.size(); ++i) {
+    if (value(i) > kInformedShare * largest) kept.push_back(i);
+  }
+  sqrt_information->resize(static_cast<Eigen::Index>(kept.size()), information.cols());
+  offset->resize(static_cast<Eigen::Index>(kept.size()));
+  for (std::size_t r = 0; r < kept.size(); ++r) {
+    const Eigen::Index i = kept[r];
+    const Eigen::Index row = static_cast<Eigen::Index>(r);
+    const double root = std::sqrt(value(i));
+    sqrt_information->row(row) = root * eigen.eigenvectors().col(i).transpose();
+    (*offset)(row) = eigen.eigenvectors().col(i).dot(gradient) / root;
+  }
+  return true;
+}
+
+// The prior of each skin chosen from its readings so far: a bank of filters
+// per two skins (MotionPriorTuner, as the paper's online estimator's).
+class CausalChainPrior {
+ public:
+  CausalChainPrior(const Model& model, const EstimatorOptions& options) : options_(options) {
+    const int m = model.chain.contact_count();
+    for (int first = 0; first < m; first += 2) {
+      const ModelContact& a = model.chain.contacts[first];
+      const ModelContact& b = model.chain.contacts[first + 1 < m ? first + 1 : first];
+      Model pair = model;
+      pair.chain = ModelChain();
+      pair.arm_theta_std = Eigen::Vector2d(a.theta_std, b.theta_std);
+      Group group{pair, StartingMotionPrior(pair, options),
+                  MotionPriorTuner({pair.skin_theta_std(0), pair.skin_theta_std(1)},
+                                   TunedModels(options),
+                                   options.prior.estimate_theta_std,
+                                   model.taxel_pitch / std::sqrt(12.0)),
+                  {}};
+      group.tuner.set_psd_upper_margin(MotionPriorTuner::kCausalPsdMarginNats);
+      groups_.push_back(std::move(group));
+    }
+    prior_.model.resize(m);
+    prior_.psd.resize(m);
+    prior_.reading_std.resize(m);
+    prior_.psd_at_limit.assign(m, false);
+    for (std::size_t g = 0; g < groups_.size(); ++g) Put(g, groups_[g].start, {});
+  }
+
+  const ChainMotionPrior& prior() const { return prior_; }
+
+  // Whether the prior is chosen from the readings (not fixed by options).
+  bool tuned() const {
+    return options_.prior.motion_psd <= 0.0 || options_.prior.estimate_theta_std;
+  }
+
+  // Revisits the choice every kCheckInterval accepted samples.
+  void Retune(long accepted) {
+    if (!tuned() || accepted % kCheckInterval != 0) return;
+    for (std::size_t g = 0; g < groups_.size(); ++g) {
+      std::array<bool, 2> at_edge{};
+      const MotionPrior best =
+          groups_[g].tuner.Choose(groups_[g].start, options_.prior.motion_psd > 0.0,
+                                  kOnlinePsdMinReadings, &at_edge);
+      Put(g, best, at_edge);
+    }
+  }
+
+  void Add(const TactileSample& sample) {
+    const int m = static_cast<int>(prior_.model.size());
+    for (int c = 0; c < m; ++c) {
+      if (sample.has_theta(c)) groups_[c / 2].tuner.Add(c % 2, sample.t, sample.theta(c));
+    }
+  }
+
+  // The prior with each skin's reading-std warning (ThetaStdWarnings).
+  ChainMotionPrior WithWarnings() const {
+    ChainMotionPrior out = prior_;
+    out.theta_std_warnings.clear();
+    for (std::size_t g = 0; g < groups_.size(); ++g) {
+      MotionPrior prior = groups_[g].start;
+      const int first = static_cast<int>(2 * g);
+      for (int j = 0; j < 2 && first + j < static_cast<int>(prior_.model.size()); ++j) {
+        prior.model[j] = prior_.model[first + j];
+        prior.psd(j) = prior_.psd[first + j];
+        prior.reading_std(j) = prior_.reading_std[first + j];
+      }
+      if (first + 1 >= static_cast<int>(prior_.model.size())) {
+        prior.reading_std(1) = groups_[g].pair.skin_theta_std(1);  // no warning
+      }
+      for (std::string& warning : ThetaStdWarnings(groups_[g].pair, options_, prior, first)) {
+        out.theta_std_warnings.push_back(std::move(warning));
+      }
+    }
+    return out;
+  }
+
+ private:
+  // As the paper's online estimator's kPriorCheckInterval.
+  static constexpr long kCheckInterval = 8;
+
+  struct Group {
+    Model pair;
+    MotionPrior start;
+    MotionPriorTuner tuner;
+    std::array<bool, 2> at_edge;
+  };
+
+  void Put(std::size_t g, const MotionPrior& prior, const std::array<bool, 2>& at_edge) {
+    const int first = static_cast<int>(2 * g);
+    for (int j = 0; j < 2 && first + j < static_cast<int>(prior_.model.size()); ++j) {
+      prior_.model[first + j] = prior.model[j];
+      prior_.psd[first + j] = prior.psd(j);
+      prior_.reading_std[first + j] = prior.reading_std(j);
+      prior_.psd_at_limit[first + j] = at_edge[j];
+    }
+  }
+
+  const EstimatorOptions& options_;
+  std::vector<Group> groups_;
+  ChainMotionPrior prior_;
+};
+
+}  // namespace
+
+class ChainWindowSmoother::Impl {
+ public:
+  virtual ~Impl() = default;
+  virtual bool Update(const TactileSample& sample, std::string* error) = 0;
+  virtual bool TakeRows(std::vector<ChainStateRow>* rows, std::string* error) = 0;
+  virtual bool TakeRemainingRows(std::vector<ChainStateRow>* rows, std::string* error) = 0;
+  virtual const ChainMotionPrior& motion_prior() const = 0;
+  virtual ChainMotionPrior ReportedMotionPrior() const = 0;
+
+  int iterations = 0;
+  bool iteration_limit = false;
+};
+
+namespace {
+
+template <int M>
+class WindowSmoother : public ChainWindowSmoother::Impl {
+ public:
+  static constexpr int kSize = StateSizeFor(M);
+  using State = Eigen::Matrix<double, kSize, 1>;
+
+  WindowSmoother(const Model& model, const EstimatorOptions& options, int window_samples,
+                 ChainWindowSmoother::Output output, const ChainMotionPrior* fixed_prior,
+                 const std::vector<double>* first_angle_guess, const StateLayout& layout)
+      : model_(model),
+        options_(options),
+        window_samples_(static_cast<std::size_t>(window_samples)),
+        output_(output),
+        geometry_(ChainGeometryOfModel(model)),
+        layout_(layout),
+        causal_(model_, options_),
+        writer_(model_, geometry_, layout_, options.residuals.huber_width) {
+    if (fixed_prior != nullptr) fixed_prior_ = std::make_unique<ChainMotionPrior>(*fixed_prior);
+    if (first_angle_guess != nullptr) first_angle_guess_ = *first_angle_guess;
+    ceres::Problem::Options problem_options;
+    problem_options.enable_fast_removal = true;
+    problem_ = std::make_unique<ceres::Problem>(problem_options);
+  }
+
+  const ChainMotionPrior& motion_prior() const override {
+    return fixed_prior_ != nullptr ? *fixed_prior_ : causal_.prior();
+  }
+
+  ChainMotionPrior ReportedMotionPrior() const override {
+    return fixed_prior_ != nullptr ? *fixed_prior_ : causal_.WithWarnings();
+  }
+
+  bool Update(const TactileSample& sample, std::string* error) override {
+    if (!std::isfinite(sample.t) || (!window_.empty() && !(sample.t > window_.back().sample.t))) {
+      *error = "t = " + std::to_string(sample.t) +
+               " s is not finite or not after the previous sample's";
+      return false;
+    }
+    for (int c = 0; c < M; ++c) {
+      if (std::isinf(sample.theta(c))) {
+        *error = "theta" + std::to_string(c + 1) + " is not finite";
+        return false;
+      }
+    }
+    if (fixed_prior_ == nullptr) causal_.Retune(accepted_);
+    const ChainMotionPrior& prior = motion_prior();
+    // Every state before the solve, to undo a failed update.
+    std::vector<State> before;
+    before.reserve(window_.size());
+    for (const Sample& s : window_) before.push_back(s.x);
+    Append(sample, prior);
+    if (!Solve(error) || !Eliminate(error)) {
+      Undo(before);
+      return false;
+    }
+    ++accepted_;
+    if (fixed_prior_ == nullptr) causal_.Add(sample);
+    return true;
+  }
+
+  bool TakeRows(std::vector<ChainStateRow>* rows, std::string* error) override {
+    rows->clear();
+    if (output_ == ChainWindowSmoother::Output::kNewest) {
+      if (window_.empty()) {
+        *error = "no estimate yet: no sample has been accepted";
+        return false;
+      }
+      ChainStateRow row;
+      if (!Write(window_.back(), newest_covariance_, &row, error)) return false;
+      rows->push_back(std::move(row));
+      return true;
+    }
+    for (std::size_t i = 0; i < leaving_.size(); ++i) {
+      ChainStateRow row;
+      if (!Write(leaving_[i], leaving_covariance_[i], &row, error)) return false;
+      rows->push_back(std::move(row));
+    }
+    leaving_.clear();
+    leaving_covariance_.clear();
+    return true;
+  }
+
+  bool TakeRemainingRows(std::vector<ChainStateRow>* rows, std::string* error) override {
+    if (!TakeRows(rows, error)) return false;
+    if (output_ != ChainWindowSmoother::Output::kLeaving || window_.empty()) return true;
+    std::vector<Eigen::MatrixXd> covariance;
+    if (!Covariances(&covariance)) {
+      *error = "the window's information is singular: no covariance";
+      return false;
+    }
+    for (std::size_t i = 0; i < window_.size(); ++i) {
+      ChainStateRow row;
+      if (!Write(window_[i], covariance[i], &row, error)) return false;
+      rows->push_back(std::move(row));
+    }
+    return true;
+  }
+
+ private:
+  struct Sample {
+    TactileSample sample;
+    State x;
+    std::vector<ceres::ResidualBlockId> unary;    // its readings, holds, closures, prior
+    std::vector<ceres::ResidualBlockId> to_next;  // motion and slip to the next sample
+    std::vector<double> reading_std;              // the prior's when it was added
+    bool psd_at_limit = false;
+  };
+
+  static constexpr double kHalfPi = 1.57079632679489661923;
+
+  // The first sample's angle prior's means.
+  std::vector<double> FirstAngleGuess(const TactileSample& s) const {
+    if (!first_angle_guess_.empty()) return first_angle_guess_;
+    std::vector<double> guess(M, kHalfPi);
+    for (int c = 0; c < M; ++c) {
+      if (s.has_theta(c)) {
+        guess[c] = s.theta(c);
+        continue;
+      }
+      for (int distance = 1; distance < M; ++distance) {
+        if (c - distance >= 0 && s.has_theta(c - distance)) {
+          guess[c] = s.theta(c - distance);
+          break;
+        }
+        if (c + distance < M && s.has_theta(c + distance)) {
+          guess[c] = s.theta(c + distance);
+          break;
+        }
+      }
+    }
+    return guess;
+  }
+
+  // The lengths the closures give at x's angles (clamped to the links), x's
+  // own where they do not.
+  void CloseLengths(State* x) const {
+    double theta[M], lengths[M];
+    for (int c = 0; c < M; ++c) theta[c] = (*x)(Entry<M>(StateQuantity::kTheta, c));
+    std::string problem;
+    if (!SolveContactLengths(geometry_, theta, model_.min_abs_sin, lengths, &problem)) return;
+    for (int c = 0; c < M; ++c) {
+      const double a = geometry_.link_lengths_m[geometry_.contacts[c].link];
+      (*x)(Entry<M>(StateQuantity::kL, c)) = std::min(std::max(lengths[c], 0.0), a);
+    }
+  }
+
+  // The new sample's start: the first from its readings, a later one
+  // predicted from the newest estimate (constant velocity, the lengths
+  // closed, eq. 12 for the slip), a reading replacing its predicted angle.
+  State Start(const TactileSample& s) const {
+    State x = State::Zero();
+    if (window_.empty()) {
+      const std::vector<double> guess = FirstAngleGuess(s);
+      for (int c = 0; c < M; ++c) {
+        x(Entry<M>(StateQuantity::kTheta, c)) = guess[c];
+        x(Entry<M>(StateQuantity::kL, c)) =
+            0.5 * geometry_.link_lengths_m[geometry_.contacts[c].link];
+      }
+      CloseLengths(&x);
+      return x;
+    }
+    const State& previous = window_.back().x;
+    const double dt = s.t - window_.back().sample.t;
+    x = previous;
+    for (int c = 0; c < M; ++c) {
+      const int th = Entry<M>(StateQuantity::kTheta, c), rate = Entry<M>(StateQuantity::kThetaDot, c),
+                acc = Entry<M>(StateQuantity::kThetaDdot, c), l = Entry<M>(StateQuantity::kL, c),
+                l_dot = Entry<M>(StateQuantity::kLDot, c);
+      x(th) += dt * previous(rate) + 0.5 * dt * dt * previous(acc);
+      x(rate) += dt * previous(acc);
+      if (s.has_theta(c)) x(th) = s.theta(c);
+      const double a = geometry_.link_lengths_m[geometry_.contacts[c].link];
+      x(l) = std::min(std::max(previous(l) + dt * previous(l_dot), 0.0), a);
+    }
+    CloseLengths(&x);
+    for (int c = 0; c < M; ++c) {
+      const int th = Entry<M>(StateQuantity::kTheta, c), l = Entry<M>(StateQuantity::kL, c),
+                d = Entry<M>(StateQuantity::kSlip, c);
+      x(d) = previous(d) +
+             ContactSlip(geometry_.contacts[c], x(l) - previous(l), x(th) - previous(th));
+    }
+    return x;
+  }
+
+  // The sample and its terms (chain_terms.h, as the batch smoother's).
+  void Append(const TactileSample& s, const ChainMotionPrior& prior) {
+    const EstimatorOptions::Residuals& residuals = options_.residuals;
+    const State start = Start(s);
+    window_.emplace_back();
+    Sample& added = window_.back();
+    added.sample = s;
+    added.x = start;
+    added.reading_std = prior.reading_std;
+    for (bool at_limit : prior.psd_at_limit) added.psd_at_limit = added.psd_at_limit || at_limit;
+    double* x = added.x.data();
+    problem_->AddParameterBlock(x, kSize);
+    for (int c = 0; c < M; ++c) {
+      const double a = geometry_.link_lengths_m[geometry_.contacts[c].link];
+      problem_->SetParameterLowerBound(x, Entry<M>(StateQuantity::kL, c), 0.0);
+      problem_->SetParameterUpperBound(x, Entry<M>(StateQuantity::kL, c), a);
+    }
+    for (int c = 0; c < M; ++c) {
+      if (!s.has_theta(c)) continue;
+      ceres::LossFunction* loss =
+          residuals.huber_width > 0.0 ? new ceres::HuberLoss(residuals.huber_width) : nullptr;
+      added.unary.push_back(problem_->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<ReadingTerm<M>, 1, kSize>(
+              new ReadingTerm<M>{c, s.theta(c), 1.0 / prior.reading_std[c]}),
+          loss, x));
+    }
+    for (int c = 0; c < M; ++c) {
+      if (prior.model[c] != MotionModel::kConstantVelocity) continue;
+      added.unary.push_back(problem_->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<HeldAccelerationTerm<M>, 1, kSize>(
+              new HeldAccelerationTerm<M>{c}),
+          nullptr, x));
+    }
+    for (int k = 0; k + 1 < M; ++k) {
+      added.unary.push_back(problem_->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<ClosureTerm<M>, ClosureTerm<M>::kRows, kSize>(
+              new ClosureTerm<M>{&geometry_, k, 1.0 / residuals.position_constraint_std,
+                                 1.0 / residuals.velocity_constraint_std}),
+          nullptr, x));
+    }
+    if (window_.size() == 1 && !started_) {
+      const std::vector<double> guess = FirstAngleGuess(s);
+      added.unary.push_back(problem_->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<FirstSampleTerm<M>, FirstSampleTerm<M>::kRows, kSize>(
+              NewFirstSampleTerm<M>(geometry_, options_, guess.data())),
+          nullptr, x));
+      return;
+    }
+    Sample& previous = window_[window_.size() - 2];
+    const double dt = s.t - previous.sample.t;
+    previous.to_next.push_back(problem_->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<MotionTerm<M>, MotionTerm<M>::kRows, kSize, kSize>(
+            NewMotionTerm<M>(dt, prior, options_)),
+        nullptr, previous.x.data(), x));
+    previous.to_next.push_back(problem_->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<SlipTerm<M>, M, kSize, kSize>(
+            new SlipTerm<M>{&geometry_, 1.0 / residuals.slip_increment_std}),
+        nullptr, previous.x.data(), x));
+  }
+
+  // The newest sample and its terms removed, every state as before.
+  void Undo(const std::vector<State>& before) {
+    problem_->RemoveParameterBlock(window_.back().x.data());
+    window_.pop_back();
+    if (!window_.empty()) window_.back().to_next.clear();
+    for (std::size_t i = 0; i < before.size(); ++i) window_[i].x = before[i];
+  }
+
+  bool Solve(std::string* error) {
+    ceres::Solver::Options solver_options;
+    solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    solver_options.num_threads = 1;
+    solver_options.max_num_iterations = kMaxChainWindowIterations;
+    solver_options.function_tolerance = 1e-12;
+    solver_options.gradient_tolerance = 1e-14;
+    solver_options.parameter_tolerance = 1e-12;
+    solver_options.logging_type = ceres::SILENT;
+    solver_options.initial_trust_region_radius = 1e12;
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver_options, problem_.get(), &summary);
+    if (!summary.IsSolutionUsable()) {
+      *error = "the window's solve failed: " + summary.message;
+      return false;
+    }
+    iterations = static_cast<int>(summary.iterations.size()) - 1;
+    iteration_limit = summary.termination_type == ceres::NO_CONVERGENCE;
+    return true;
+  }
+
+  // The Gauss-Newton information of the window (block tridiagonal, an entry
+  // at its bound removed) and its marginal blocks, as the batch's.
+  bool Covariances(std::vector<Eigen::MatrixXd>* covariance) const {
+    const std::size_t n = window_.size();
+    std::vector<Eigen::MatrixXd> d(n, Eigen::MatrixXd::Zero(kSize, kSize));
+    std::vector<Eigen::MatrixXd> b(n > 0 ? n - 1 : 0, Eigen::MatrixXd::Zero(kSize, kSize));
+    bool evaluated = true;
+    for (std::size_t i = 0; i < n; ++i) {
+      for (ceres::ResidualBlockId id : window_[i].unary) {
+        evaluated = AddBlockInformation<kSize>(*problem_, id, &d[i], nullptr) && evaluated;
+      }
+      for (ceres::ResidualBlockId id : window_[i].to_next) {
+        evaluated =
+            AddBlockInformation<kSize>(*problem_, id, &d[i], nullptr, &d[i + 1], &b[i], nullptr) &&
+            evaluated;
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      RemoveBoundEntries<M>(geometry_, window_[i].x.data(), &d[i], i > 0 ? &b[i - 1] : nullptr,
+                            i + 1 < n ? &b[i] : nullptr);
+    }
+    if (!evaluated || !MarginalCovariances(d, b, covariance)) return false;
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int c = 0; c < M; ++c) {
+        if (!LengthAtBound<M>(geometry_, window_[i].x.data(), c)) continue;
+        const int e = Entry<M>(StateQuantity::kL, c);
+        (*covariance)[i].row(e).setZero();
+        (*covariance)[i].col(e).setZero();
+      }
+    }
+    return true;
+  }
+
+  // The newest sample's covariance (and, when the window is full, the
+  // oldest's, which leaves), then the oldest eliminated into a term on the
+  // next (the header's H', g').
+  bool Eliminate(std::string* error) {
+    std::vector<Eigen::MatrixXd> covariance;
+    if (!Covariances(&covariance)) {
+      *error = "the window's information is singular: no covariance";
+      return false;
+    }
+    const bool leaves = window_.size() > window_samples_;
+    Eigen::MatrixXd sqrt_information;
+    Eigen::VectorXd offset;
+    if (leaves) {
+      const Sample& oldest = window_.front();
+      Eigen::MatrixXd h00 = Eigen::MatrixXd::Zero(kSize, kSize), h11 = h00, h01 = h00;
+      Eigen::VectorXd g0 = Eigen::VectorXd::Zero(kSize), g1 = g0;
+      bool evaluated = true;
+      for (ceres::ResidualBlockId id : oldest.unary) {
+        evaluated = AddBlockInformation<kSize>(*problem_, id, &h00, &g0) && evaluated;
+      }
+      for (ceres::ResidualBlockId id : oldest.to_next) {
+        evaluated = AddBlockInformation<kSize>(*problem_, id, &h00, &g0, &h11, &h01, &g1) &&
+                    evaluated;
+      }
+      // A length at its link's end stays there: it leaves no information.
+      for (int c = 0; c < M; ++c) {
+        if (LengthAtBound<M>(geometry_, oldest.x.data(), c)) {
+          g0(Entry<M>(StateQuantity::kL, c)) = 0.0;
+        }
+      }
+      RemoveBoundEntries<M>(geometry_, oldest.x.data(), &h00, nullptr, &h01);
+      const Eigen::LLT<Eigen::MatrixXd> llt(h00);
+      if (!evaluated || llt.info() != Eigen::Success) {
+        *error = "the oldest sample's information is singular: it cannot leave the window";
+        return false;
+      }
+      const Eigen::MatrixXd gain = llt.solve(h01);  // H_00^-1 H_01
+      const Eigen::MatrixXd information = h11 - h01.transpose() * gain;
+      const Eigen::VectorXd gradient = g1 - gain.transpose() * g0;
+      if (!SquareRootOf(information, gradient, &sqrt_information, &offset)) {
+        *error = "the eliminated samples' information is not finite";
+        return false;
+      }
+    }
+    newest_covariance_ = covariance.back();
+    if (!leaves) return true;
+    if (output_ == ChainWindowSmoother::Output::kLeaving) {
+      leaving_.push_back(window_.front());
+      leaving_covariance_.push_back(covariance.front());
+    }
+    problem_->RemoveParameterBlock(window_.front().x.data());
+    window_.pop_front();
+    started_ = true;
+    Sample& oldest = window_.front();
+    const Eigen::VectorXd linearization_point = oldest.x;
+    oldest.unary.push_back(problem_->AddResidualBlock(
+        new EliminatedSamplesTerm(std::move(sqrt_information), std::move(offset),
+                                  linearization_point),
+        nullptr, oldest.x.data()));
+    return true;
+  }
+
+  bool Write(const Sample& s, const Eigen::MatrixXd& covariance, ChainStateRow* row,
+             std::string* error) {
+    std::string problem;
+    if (!writer_.Write(s.x.data(), covariance, s.sample, s.reading_std, s.psd_at_limit, row,
+                       &problem)) {
+      *error = "t = " + std::to_string(s.sample.t) + " s: " + problem;
+      return false;
+    }
+    return true;
+  }
+
+  const Model& model_;
+  const EstimatorOptions& options_;
+  std::size_t window_samples_;
+  ChainWindowSmoother::Output output_;
+  ChainGeometry geometry_;
+  const StateLayout& layout_;
+  std::unique_ptr<ChainMotionPrior> fixed_prior_;
+  std::vector<double> first_angle_guess_;
+  CausalChainPrior causal_;
+  ChainRowWriter<M> writer_;
+  std::unique_ptr<ceres::Problem> problem_;
+  std::deque<Sample> window_;
+  bool started_ = false;  // a sample has left: the first sample's prior is in the window's term
+  long accepted_ = 0;
+  Eigen::MatrixXd newest_covariance_;
+  std::vector<Sample> leaving_;
+  std::vector<Eigen::MatrixXd> leaving_covariance_;
+};
+
+}  // namespace
+
+// The model, options and layout the Impl refers to, owned here.
+struct ChainWindowSmootherParts {
+  Model model;
+  EstimatorOptions options;
+  StateLayout layout;
+};
+
+ChainWindowSmoother::ChainWindowSmoother() = default;
+ChainWindowSmoother::~ChainWindowSmoother() = default;
+
+bool ChainWindowSmoother::Create(const Model& model, const EstimatorOptions& options,
+                                 int window_samples, Output output,
+                                 const ChainMotionPrior* fixed_prior,
+                                 const std::vector<double>* first_angle_guess,
+                                 std::unique_ptr<ChainWindowSmoother>* smoother,
+                                 std::string* error) {
+  if (!model.is_chain()) {
+    *error = "ChainWindowSmoother takes an object of N links on M arms (a model with 'contacts:')";
+    return false;
+  }
+  std::string problem;
+  if (!model.IsValid(&problem) || !options.IsValid(&problem)) {
+    *error = "invalid settings: " + problem;
+    return false;
+  }
+  if (model.has_calibration_tolerance()) {
+    *error = model.chain.where +
+             "the contacts' calibration tolerances (radius_std, offset_std, theta_bias_std) are "
+             "not taken for this layout yet (leave them out, or 0)";
+    return false;
+  }
+  if (window_samples < 2) {
+    *error = "the window keeps " + std::to_string(window_samples) + " samples; it needs 2 or more";
+    return false;
+  }
+  const int m = model.chain.contact_count();
+  if ((fixed_prior != nullptr && static_cast<int>(fixed_prior->model.size()) != m) ||
+      (first_angle_guess != nullptr && static_cast<int>(first_angle_guess->size()) != m)) {
+    *error = "the motion prior or the first angles are not of " + std::to_string(m) + " skins";
+    return false;
+  }
+  auto parts = std::make_shared<ChainWindowSmootherParts>();
+  parts->model = model;
+  parts->options = options;
+  if (!StateLayout::Create(model.topology(), &parts->layout, error)) return false;
+  std::unique_ptr<ChainWindowSmoother> out(new ChainWindowSmoother());
+  out->parts_ = parts;
+  switch (m) {
+    case 2:
+      out->impl_ = std::make_unique<WindowSmoother<2>>(parts->model, parts->options,
+                                                       window_samples, output, fixed_prior,
+                                                       first_angle_guess, parts->layout);
+      break;
+    case 3:
+      out->impl_ = std::make_unique<WindowSmoother<3>>(parts->model, parts->options,
+                                                       window_samples, output, fixed_prior,
+                                                       first_angle_guess, parts->layout);
+      break;
+    case 4:
+      out->impl_ = std::make_unique<WindowSmoother<4>>(parts->model, parts->options,
+                                                       window_samples, output, fixed_prior,
+                                                       first_angle_guess, parts->layout);
+      break;
+    default:
+      *error = "an object on " + std::to_string(m) + " arms";
+      return false;
+  }
+  *smoother = std::move(out);
+  return true;
+}
+
+bool ChainWindowSmoother::Update(const TactileSample& sample, std::string* error) {
+  return impl_->Update(sample, error);
+}
+
+bool ChainWindowSmoother::TakeRows(std::vector<ChainStateRow>* rows, std::string* error) {
+  return impl_->TakeRows(rows, error);
+}
+
+bool ChainWindowSmoother::TakeRemainingRows(std::vector<ChainStateRow>* rows,
+                                            std::string* error) {
+  return impl_->TakeRemainingRows(rows, error);
+}
+
+const ChainMotionPrior& ChainWindowSmoother::motion_prior() const { return impl_->motion_prior(); }
+ChainMotionPrior ChainWindowSmoother::ReportedMotionPrior() const {
+  return impl_->ReportedMotionPrior();
+}
+int ChainWindowSmoother::last_iterations() const { return impl_->iterations; }
+bool ChainWindowSmoother::last_hit_iteration_limit() const { return impl_->iteration_limit; }
+
+namespace {
+
+// The counts of one update in the report.
+void CountUpdate(const ChainWindowSmoother& smoother, double seconds,
+                 LogEstimationReport* report) {
+  ++report->solves;
+  report->iterations += smoother.last_iterations();
+  report->max_iterations = std::max(report->max_iterations, smoother.last_iterations());
+  report->iteration_limit += smoother.last_hit_iteration_limit() ? 1 : 0;
+  report->solve_seconds += seconds;
+}
+
+std::string DataRow(std::size_t k, double t) {
+  return "data row " + std::to_string(k + 1) + " (t = " + FormatNumber(t) + " s): ";
+}
+
+// Each skin's prior as the paper's two skins' (MotionPrior), two at a time.
+MotionPrior PairPrior(const ChainMotionPrior& prior, int first) {
+  MotionPrior out;
+  for (int j = 0; j < 2; ++j) {
+    const int c = std::min(first + j, static_cast<int>(prior.model.size()) - 1);
+    out.model[j] = prior.model[c];
+    out.psd(j) = prior.psd[c];
+    out.reading_std(j) = prior.reading_std[c];
+  }
+  return out;
+}
+
+}  // namespace
+
+bool EstimateChainFixedLag(const Model& model, const TactileLog& log,
+                           const EstimatorOptions& options, ChainStateTrajectory* estimate,
+                           LogEstimationReport* report, std::string* error) {
+  if (!CheckChainSmootherInput(model, log, options, "fixed-lag", error)) return false;
+  // The direct estimate checks the log's readings, its time unit and a
+  // solvable row, as batch's start does.
+  ChainStateTrajectory direct;
+  if (!EstimateChainDirect(model, log, &direct, error)) return false;
+  const ChainMotionPrior prior = ChooseChainMotionPrior(model, log, options);
+  *report = LogEstimationReport();
+  ReportChainMotionPrior(prior, report);
+  const int m = model.chain.contact_count();
+  report->window_derived = options.window.size == 0;
+  int window = options.window.size;
+  if (report->window_derived) {
+    const double dt = MeanSampleInterval(log);
+    for (int first = 0; first < m; first += 2) {
+      window = std::max(window, WindowForPrior(PairPrior(prior, first), dt));
+    }
+  }
+  report->window_samples = window;
+  // The first sample's angle prior about each skin's first reading, as batch's.
+  std::vector<double> first_angle(m, 0.0);
+  for (int c = 0; c < m; ++c) {
+    for (const TactileSample& s : log.samples) {
+      if (s.has_theta(c)) {
+        first_angle[c] = s.theta(c);
+        break;
+      }
+    }
+  }
+  std::unique_ptr<ChainWindowSmoother> smoother;
+  if (!ChainWindowSmoother::Create(model, options, window, ChainWindowSmoother::Output::kLeaving,
+                                   &prior, &first_angle, &smoother, error)) {
+    return false;
+  }
+  ChainStateTrajectory out;
+  if (!StateLayout::Create(model.topology(), &out.layout, error)) return false;
+  out.has_std = out.has_flags = true;
+  std::vector<ChainStateRow> rows;
+  const auto add = [&]() {
+    for (ChainStateRow& row : rows) {
+      out.t.push_back(row.t);
+      out.value.push_back(std::move(row.value));
+      out.std.push_back(std::move(row.std));
+      out.flags.push_back(row.flags);
+    }
+  };
+  for (std::size_t k = 0; k < log.samples.size(); ++k) {
+    const TactileSample& s = log.samples[k];
+    const auto begin = std::chrono::steady_clock::now();
+    if (!smoother->Update(s, error)) {
+      *error = DataRow(k, s.t) + *error;
+      return false;
+    }
+    CountUpdate(*smoother,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count(),
+                report);
+    if (!smoother->TakeRows(&rows, error)) return false;
+    add();
+  }
+  if (!smoother->TakeRemainingRows(&rows, error)) return false;
+  add();
+  *estimate = std::move(out);
+  return true;
+}
+
+bool EstimateChainOnline(const Model& model, const EstimatorOptions& options,
+                         const SampleSource& next, const ChainRowSink& sink,
+                         LogEstimationReport* report, std::string* error) {
+  *report = LogEstimationReport();
+  report->window_derived = options.window.size == 0;
+  const int window =
+      report->window_derived ? EstimatorOptions::Window::kOnlineSamples : options.window.size;
+  report->window_samples = window;
+  std::unique_ptr<ChainWindowSmoother> smoother;
+  if (!ChainWindowSmoother::Create(model, options, window, ChainWindowSmoother::Output::kNewest,
+                                   nullptr, nullptr, &smoother, error)) {
+    return false;
+  }
+  const int m = model.chain.contact_count();
+  std::vector<std::size_t> readings(m, 0);
+  std::vector<double> first_steps_s;
+  std::vector<ChainStateRow> rows;
+  std::size_t count = 0;
+  double previous_t = 0.0;
+  while (true) {
+    TactileSample sample;
+    bool end = false;
+    if (!next(&sample, &end, error)) return false;
+    if (end) break;
+    if (count > 0 && first_steps_s.size() < kTimeUnitSteps) {
+      first_steps_s.push_back(sample.t - previous_t);
+      if (first_steps_s.size() == kTimeUnitSteps) {
+        *error = TimeUnitError(first_steps_s);
+        if (!error->empty()) return false;
+      }
+    }
+    previous_t = sample.t;
+    const auto begin = std::chrono::steady_clock::now();
+    if (!smoother->Update(sample, error)) {
+      *error = DataRow(count, sample.t) + *error;
+      return false;
+    }
+    CountUpdate(*smoother,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count(),
+                report);
+    for (int c = 0; c < m; ++c) readings[c] += sample.has_theta(c) ? 1 : 0;
+    ++count;
+    if (!smoother->TakeRows(&rows, error)) return false;
+    for (const ChainStateRow& row : rows) {
+      if (!sink(row, error)) return false;
+    }
+  }
+  if (count == 0) {
+    *error = "the log has no rows";
+    return false;
+  }
+  if (first_steps_s.size() < kTimeUnitSteps) {
+    *error = TimeUnitError(first_steps_s);
+    if (!error->empty()) return false;
+  }
+  for (int c = 0; c < m; ++c) {
+    if (readings[c] == 0) {
+      *error = "sensor theta" + std::to_string(c + 1) + " gives no reading in any of the " +
+               std::to_string(count) + " rows";
+      return false;
+    }
+  }
+  for (int j = 0; j < 2; ++j) report->readings[j] = static_cast<int>(readings[j]);
+  ReportChainMotionPrior(smoother->ReportedMotionPrior(), report);
+  return true;
+}
+
+}  // namespace internal
+}  // namespace cradle
