@@ -10,6 +10,7 @@ add_executable(cradle_tests
   kinematics_test.cc
   chain_geometry_test.cc
   chain_batch_estimator_test.cc
+  chain_window_smoother_test.cc
   chain_direct_estimator_test.cc
   chain_log_estimator_test.cc
   chain_forces_test.cc

@@ -331,26 +331,19 @@ TEST(ChainLogEstimator, OnlineStreamAndRefusals) {
   EXPECT_EQ(rows, log.samples.size());
   EXPECT_EQ(layout.Header(true, true), whole.layout.Header(true, true));
 
+  // Every mode takes the other layouts (the M-contact smoothers), each
+  // refusing a log of two arms for an object on three.
   Model three_arms;
   ASSERT_TRUE(LoadModel(testing::DataPath("three_arms.yaml"), &three_arms, &error)) << error;
   ChainStateTrajectory refused;
-  EXPECT_FALSE(EstimateChainLog(three_arms, log, EstimationMode::kFixedLag, EstimatorOptions(),
-                                &refused, &report, &error));
-  EXPECT_EQ(error, testing::DataPath("three_arms.yaml") +
-                       ":10: objects of 3 links on 3 arms are estimated by "
-                       "--mode direct and batch only for now (online and fixed-lag take two "
-                       "adjacent contacted links, each on its own arm)");
-  // Batch takes it (the M-contact smoother), here refusing a log of two arms.
-  EXPECT_FALSE(EstimateChainLog(three_arms, log, EstimationMode::kBatch, EstimatorOptions(),
-                                &refused, &report, &error));
-  EXPECT_EQ(error, "the log has the readings of 2 arms; the model's object rests on 3");
-  Model other_sides = scenario.model;
-  other_sides.chain.contacts[0].side = -1;
-  EXPECT_FALSE(EstimateChainLog(other_sides, log, EstimationMode::kFixedLag, EstimatorOptions(),
-                                &refused, &report, &error));
-  EXPECT_NE(error.find("contact 1 with side +1 and contact 2 with side -1"), std::string::npos)
-      << error;
-  EXPECT_TRUE(refused.t.empty());
+  for (EstimationMode mode :
+       {EstimationMode::kOnline, EstimationMode::kFixedLag, EstimationMode::kBatch}) {
+    SCOPED_TRACE(EstimationModeName(mode));
+    EXPECT_FALSE(
+        EstimateChainLog(three_arms, log, mode, EstimatorOptions(), &refused, &report, &error));
+    EXPECT_EQ(error, "the log has the readings of 2 arms; the model's object rests on 3");
+    EXPECT_TRUE(refused.t.empty());
+  }
 }
 
 // The online API: one Update and one CalculateEstimate per log row give
@@ -386,15 +379,15 @@ TEST(ChainWindowEstimator, RowByRowItIsTheOnlineStream) {
     }
   }
   EXPECT_EQ(estimator->contacted_part().summary().readings[0] > 0, true);
-  // A layout whose contacted part is not the paper's object is refused as
-  // EstimateChainLog refuses it, naming the model's line.
+  EXPECT_TRUE(estimator->has_contacted_part());
+  // A layout whose contacted part is not the paper's object has the
+  // M-contact window smoother (tests/chain_window_smoother_test.cc).
   Model three_arms;
   ASSERT_TRUE(LoadModel(testing::DataPath("three_arms.yaml"), &three_arms, &error)) << error;
-  std::unique_ptr<ChainWindowEstimator> refused;
-  EXPECT_FALSE(ChainWindowEstimator::Create(three_arms, EstimatorOptions(), &refused, &error));
-  EXPECT_EQ(error.rfind(testing::DataPath("three_arms.yaml") + ":10: objects of 3 links", 0), 0u)
+  std::unique_ptr<ChainWindowEstimator> other;
+  ASSERT_TRUE(ChainWindowEstimator::Create(three_arms, EstimatorOptions(), &other, &error))
       << error;
-  EXPECT_EQ(refused, nullptr);
+  EXPECT_FALSE(other->has_contacted_part());
 }
 
 }  // namespace

@@ -193,7 +193,7 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
         << output;
     EXPECT_FALSE(std::filesystem::exists(dir + "/forces_figures_" + name));
     // The window modes: the person's contacted part is the paper's object;
-    // the three-arm object's online and fixed-lag are refused, naming its line.
+    // the three-arm object's are the M-contact smoothers.
     const bool person = std::string(name) == "person.yaml";
     for (const char* mode : {"online", "fixed-lag", "batch"}) {
       const std::string out = dir + "/" + name + "." + mode + ".csv";
@@ -224,32 +224,16 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
         EXPECT_GT(read.rows[100].estimate.forces.normal_force_n(1), 0.0) << mode;
         continue;
       }
-      if (std::string(mode) == "batch") {
-        // The three-arm object's batch: the M-contact smoother, every
-        // column of the direct estimate's header.
-        ASSERT_EQ(code, 0) << output;
-        EXPECT_NE(output.find("cradle: batch estimate of 501 rows of an object of 3 links on 3 "
-                              "arms written to "),
-                  std::string::npos)
-            << output;
-        EXPECT_EQ(testing::ReadText(out).substr(0, direct_header.size() + 1),
-                  direct_header + "\n");
-        continue;
-      }
-      EXPECT_NE(code, 0) << mode;
-      EXPECT_NE(output.find(testing::DataPath(name) + line + "objects of "), std::string::npos)
-          << output;
-      EXPECT_NE(output.find("are estimated by --mode direct and batch only for now"),
+      // The three-arm object in every mode: the M-contact smoothers (batch
+      // whole, online and fixed-lag over a window), every column of the
+      // direct estimate's header.
+      ASSERT_EQ(code, 0) << mode << ": " << output;
+      EXPECT_NE(output.find(std::string("cradle: ") + mode + " estimate of 501 rows of an object "
+                            "of 3 links on 3 arms written to "),
                 std::string::npos)
           << output;
-      EXPECT_FALSE(std::filesystem::exists(out)) << out;
-      // To stdout: nothing at all, not even the header.
-      std::string out_text, err_text;
-      EXPECT_NE(RunToolSplit("estimate --model " + testing::DataPath(name) + " --log " + log +
-                                 " --out - --mode " + mode,
-                             dir + "/stderr.txt", &out_text, &err_text),
-                0);
-      EXPECT_EQ(out_text, "") << mode;
+      EXPECT_EQ(testing::ReadText(out).substr(0, direct_header.size() + 1), direct_header + "\n")
+          << mode;
     }
   }
   // The person's forces drawn beside its states: the contacts figure too.

@@ -221,6 +221,12 @@ bool EstimateChainLog(const Model& model, const TactileLog& log, EstimationMode 
   if (model.is_chain() && model.IsValid(&why) && !ContactedPairModel(model, &pair, &why)) {
     // A layout the paper's window solver does not hold: the M-contact
     // smoothers (chain_batch_estimator.h, chain_window_smoother.h).
+    if (log.contacts != model.chain.contact_count()) {
+      *error = "the log has the readings of " + std::to_string(log.contacts) +
+               " arms; the model's object rests on " +
+               std::to_string(model.chain.contact_count());
+      return false;
+    }
     switch (mode) {
       case EstimationMode::kBatch:
         return internal::EstimateChainBatch(model, log, options, nullptr, estimate, report,
@@ -342,18 +348,28 @@ bool EstimateChainOnlineStream(const Model& model, const EstimatorOptions& optio
 
 class ChainWindowEstimator::Impl {
  public:
+  // A layout whose contacted part is the paper's object.
   Impl(const Model& chain_model, const Model& pair, const StateLayout& chain_layout,
        const EstimatorOptions& options)
       : model(chain_model),
         layout(chain_layout),
-        columns(model, pair, layout),
+        columns(std::make_unique<ChainColumns>(model, pair, layout)),
         estimator(pair, options) {}
+  // Any other: the M-contact window smoother; `estimator` holds no sample.
+  Impl(const Model& chain_model, const StateLayout& chain_layout, const EstimatorOptions& options,
+       std::unique_ptr<internal::ChainWindowSmoother> m_contacts)
+      : model(chain_model),
+        layout(chain_layout),
+        estimator(Model(), options),
+        smoother(std::move(m_contacts)) {}
 
   Model model;
   StateLayout layout;
-  ChainColumns columns;
+  std::unique_ptr<ChainColumns> columns;
   WindowEstimator estimator;
+  std::unique_ptr<internal::ChainWindowSmoother> smoother;
   std::vector<double> start;  // the previous row's hanging angles
+  std::vector<ChainStateRow> newest;
 };
 
 ChainWindowEstimator::ChainWindowEstimator() = default;
@@ -362,25 +378,49 @@ ChainWindowEstimator::~ChainWindowEstimator() = default;
 bool ChainWindowEstimator::Create(const Model& model, const EstimatorOptions& options,
                                   std::unique_ptr<ChainWindowEstimator>* estimator,
                                   std::string* error) {
-  Model pair;
-  StateLayout layout;
-  if (!Prepare(model, &pair, &layout, error)) return false;
   std::string problem;
   if (!options.IsValid(&problem)) {
     *error = "invalid settings: " + problem;
     return false;
   }
+  Model pair;
+  StateLayout layout;
   std::unique_ptr<ChainWindowEstimator> out(new ChainWindowEstimator());
+  if (model.is_chain() && model.IsValid(&problem) && !ContactedPairModel(model, &pair, &problem)) {
+    if (!StateLayout::Create(model.topology(), &layout, error)) return false;
+    const int window = options.window.size > 0 ? options.window.size
+                                               : EstimatorOptions::Window::kOnlineSamples;
+    std::unique_ptr<internal::ChainWindowSmoother> smoother;
+    if (!internal::ChainWindowSmoother::Create(model, options, window,
+                                               internal::ChainWindowSmoother::Output::kNewest,
+                                               nullptr, nullptr, &smoother, error)) {
+      return false;
+    }
+    out->impl_ = std::make_unique<Impl>(model, layout, options, std::move(smoother));
+    *estimator = std::move(out);
+    return true;
+  }
+  if (!Prepare(model, &pair, &layout, error)) return false;
   out->impl_ = std::make_unique<Impl>(model, pair, layout, options);
   *estimator = std::move(out);
   return true;
 }
 
 bool ChainWindowEstimator::Update(const TactileSample& sample, std::string* error) {
+  if (impl_->smoother) {
+    impl_->newest.clear();
+    return impl_->smoother->Update(sample, error);
+  }
   return impl_->estimator.Update(sample, error);
 }
 
 bool ChainWindowEstimator::CalculateEstimate(ChainStateRow* row, std::string* error) {
+  if (impl_->smoother) {
+    // The smoother's row of the newest sample, once per update.
+    if (impl_->newest.empty() && !impl_->smoother->TakeRows(&impl_->newest, error)) return false;
+    *row = impl_->newest.front();
+    return true;
+  }
   SampleEstimate newest;
   if (!impl_->estimator.CalculateEstimate(&newest)) {
     *error = "no estimate yet: no sample has been accepted";
@@ -388,22 +428,25 @@ bool ChainWindowEstimator::CalculateEstimate(ChainStateRow* row, std::string* er
   }
   Eigen::Vector4d q, by_radius1;
   Eigen::Matrix4d block;
-  impl_->columns.Configuration(newest.state, newest.covariance, &q, &block, &by_radius1);
-  std::vector<double> values(static_cast<std::size_t>(impl_->columns.count()));
+  impl_->columns->Configuration(newest.state, newest.covariance, &q, &block, &by_radius1);
+  std::vector<double> values(static_cast<std::size_t>(impl_->columns->count()));
   std::vector<double> stds(values.size());
   std::vector<double> start = impl_->start;
   std::string problem;
-  if (!impl_->columns.Compute(q, block, by_radius1, &start, values.data(), stds.data(),
-                              &problem)) {
+  if (!impl_->columns->Compute(q, block, by_radius1, &start, values.data(), stds.data(),
+                               &problem)) {
     *error = "t = " + std::to_string(newest.t) + " s: " + problem;
     return false;
   }
   impl_->start = std::move(start);
-  ChainRowOf(newest.row, impl_->columns, values.data(), stds.data(), impl_->layout.columns(), row);
+  ChainRowOf(newest.row, *impl_->columns, values.data(), stds.data(), impl_->layout.columns(),
+             row);
   return true;
 }
 
 const StateLayout& ChainWindowEstimator::layout() const { return impl_->layout; }
+
+bool ChainWindowEstimator::has_contacted_part() const { return !impl_->smoother; }
 
 const WindowEstimator& ChainWindowEstimator::contacted_part() const { return impl_->estimator; }
 

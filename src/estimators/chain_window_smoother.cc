@@ -65,15 +65,41 @@ class EliminatedSamplesTerm : public ceres::CostFunction {
   Eigen::VectorXd offset_, linearization_point_;
 };
 
-// R and e of the eliminated samples' term from H' and g': H' = V L V^T,
+// R and e of the eliminated samples' term from H' and g'. The entries no
+// eliminated term reaches (a constant-velocity angle's acceleration: held
+// by the sample's own term) have zero rows; over the others, where H' is
+// positive definite, its Cholesky factor: H' = L L^T, R = L^T, e = L^-1 g'
+// (exact to rounding in every direction; an eigendecomposition loses the
+// small eigenvalues' relative accuracy, about eps times the largest, which
+// made the lengths' std 0.1 % off the batch's). Otherwise H' = V L V^T,
 // R = L^(1/2) V^T and e = L^(-1/2) V^T g' over the directions with
 // eigenvalue above kInformedShare of the largest (the others carry no
 // information: the term has fewer rows).
 constexpr double kInformedShare = 1e-14;
 bool SquareRootOf(const Eigen::MatrixXd& information, const Eigen::VectorXd& gradient,
                   Eigen::MatrixXd* sqrt_information, Eigen::VectorXd* offset) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(
-      0.5 * (information + information.transpose()));
+  const Eigen::MatrixXd symmetric = 0.5 * (information + information.transpose());
+  const Eigen::Index n = symmetric.rows();
+  std::vector<Eigen::Index> reached;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (symmetric.row(i).cwiseAbs().maxCoeff() > 0.0) reached.push_back(i);
+  }
+  const Eigen::Index m = static_cast<Eigen::Index>(reached.size());
+  Eigen::MatrixXd part(m, m);
+  Eigen::VectorXd part_gradient(m);
+  for (Eigen::Index a = 0; a < m; ++a) {
+    part_gradient(a) = gradient(reached[a]);
+    for (Eigen::Index b = 0; b < m; ++b) part(a, b) = symmetric(reached[a], reached[b]);
+  }
+  const Eigen::LLT<Eigen::MatrixXd> llt(part);
+  if (m > 0 && llt.info() == Eigen::Success) {
+    const Eigen::MatrixXd upper = llt.matrixU();
+    sqrt_information->setZero(m, n);
+    for (Eigen::Index b = 0; b < m; ++b) sqrt_information->col(reached[b]) = upper.col(b);
+    *offset = llt.matrixL().solve(part_gradient);
+    if (sqrt_information->allFinite() && offset->allFinite()) return true;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(symmetric);
   if (eigen.info() != Eigen::Success) return false;
   const Eigen::VectorXd& value = eigen.eigenvalues();
   const double largest = value.maxCoeff();
@@ -218,6 +244,7 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
  public:
   static constexpr int kSize = StateSizeFor(M);
   using State = Eigen::Matrix<double, kSize, 1>;
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, kSize, Eigen::RowMajor>;
 
   WindowSmoother(const Model& model, const EstimatorOptions& options, int window_samples,
                  ChainWindowSmoother::Output output, const ChainMotionPrior* fixed_prior,
@@ -251,11 +278,21 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
                " s is not finite or not after the previous sample's";
       return false;
     }
-    for (int c = 0; c < M; ++c) {
-      if (std::isinf(sample.theta(c))) {
+    for (int c = 0; c < kMaxLogContacts; ++c) {
+      if (c < M && std::isinf(sample.theta(c))) {
         *error = "theta" + std::to_string(c + 1) + " is not finite";
         return false;
       }
+      if (c >= M && sample.has_theta(c)) {
+        *error = "a reading of theta" + std::to_string(c + 1) + ": the object rests on " +
+                 std::to_string(M) + " arms";
+        return false;
+      }
+    }
+    if (sample.has_arm_offset()) {
+      *error = "an arm offset (x_rl, y_rl): the arms of this layout are the model's (moving "
+               "arms are not taken for it yet)";
+      return false;
     }
     if (fixed_prior_ == nullptr) causal_.Retune(accepted_);
     const ChainMotionPrior& prior = motion_prior();
@@ -312,12 +349,29 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
   }
 
  private:
+  // A term of the window: its block in the Ceres problem (which evaluates
+  // it, the readings' Huber loss applied) and, for a linear term (all but
+  // the closures and the readings), its residual and Jacobians once
+  // evaluated: r(x) = r_lin + J_a (x_a - x_a,lin) + J_b (x_b - x_b,lin)
+  // exactly, so later evaluations cost a product, not an autodiff pass.
+  struct Term {
+    ceres::ResidualBlockId id = nullptr;
+    bool linear = false;
+    bool cached = false;
+    Eigen::MatrixXd j_a, j_b;
+    Eigen::VectorXd r_lin;
+    State x_a_lin, x_b_lin;
+    // A linear term's constant information J^T J and gradient at x_lin.
+    Eigen::MatrixXd h_aa, h_bb, h_ab;
+    Eigen::VectorXd g_a_lin, g_b_lin;
+  };
+
   struct Sample {
     TactileSample sample;
     State x;
-    std::vector<ceres::ResidualBlockId> unary;    // its readings, holds, closures, prior
-    std::vector<ceres::ResidualBlockId> to_next;  // motion and slip to the next sample
-    std::vector<double> reading_std;              // the prior's when it was added
+    std::vector<Term> unary;    // its readings, holds, closures, prior
+    std::vector<Term> to_next;  // motion and slip to the next sample
+    std::vector<double> reading_std;  // the prior's when it was added
     bool psd_at_limit = false;
   };
 
@@ -418,43 +472,58 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
       if (!s.has_theta(c)) continue;
       ceres::LossFunction* loss =
           residuals.huber_width > 0.0 ? new ceres::HuberLoss(residuals.huber_width) : nullptr;
-      added.unary.push_back(problem_->AddResidualBlock(
-          new ceres::AutoDiffCostFunction<ReadingTerm<M>, 1, kSize>(
-              new ReadingTerm<M>{c, s.theta(c), 1.0 / prior.reading_std[c]}),
-          loss, x));
+      added.unary.push_back(NewTerm(
+          false, problem_->AddResidualBlock(
+                     new ceres::AutoDiffCostFunction<ReadingTerm<M>, 1, kSize>(
+                         new ReadingTerm<M>{c, s.theta(c), 1.0 / prior.reading_std[c]}),
+                     loss, x)));
     }
     for (int c = 0; c < M; ++c) {
       if (prior.model[c] != MotionModel::kConstantVelocity) continue;
-      added.unary.push_back(problem_->AddResidualBlock(
-          new ceres::AutoDiffCostFunction<HeldAccelerationTerm<M>, 1, kSize>(
-              new HeldAccelerationTerm<M>{c}),
-          nullptr, x));
+      added.unary.push_back(NewTerm(
+          true, problem_->AddResidualBlock(
+                    new ceres::AutoDiffCostFunction<HeldAccelerationTerm<M>, 1, kSize>(
+                        new HeldAccelerationTerm<M>{c}),
+                    nullptr, x)));
     }
     for (int k = 0; k + 1 < M; ++k) {
-      added.unary.push_back(problem_->AddResidualBlock(
-          new ceres::AutoDiffCostFunction<ClosureTerm<M>, ClosureTerm<M>::kRows, kSize>(
-              new ClosureTerm<M>{&geometry_, k, 1.0 / residuals.position_constraint_std,
-                                 1.0 / residuals.velocity_constraint_std}),
-          nullptr, x));
+      added.unary.push_back(NewTerm(
+          false,
+          problem_->AddResidualBlock(
+              new ceres::AutoDiffCostFunction<ClosureTerm<M>, ClosureTerm<M>::kRows, kSize>(
+                  new ClosureTerm<M>{&geometry_, k, 1.0 / residuals.position_constraint_std,
+                                     1.0 / residuals.velocity_constraint_std}),
+              nullptr, x)));
     }
     if (window_.size() == 1 && !started_) {
       const std::vector<double> guess = FirstAngleGuess(s);
-      added.unary.push_back(problem_->AddResidualBlock(
-          new ceres::AutoDiffCostFunction<FirstSampleTerm<M>, FirstSampleTerm<M>::kRows, kSize>(
-              NewFirstSampleTerm<M>(geometry_, options_, guess.data())),
-          nullptr, x));
+      added.unary.push_back(NewTerm(
+          true, problem_->AddResidualBlock(
+                    new ceres::AutoDiffCostFunction<FirstSampleTerm<M>, FirstSampleTerm<M>::kRows,
+                                                    kSize>(
+                        NewFirstSampleTerm<M>(geometry_, options_, guess.data())),
+                    nullptr, x)));
       return;
     }
     Sample& previous = window_[window_.size() - 2];
     const double dt = s.t - previous.sample.t;
-    previous.to_next.push_back(problem_->AddResidualBlock(
-        new ceres::AutoDiffCostFunction<MotionTerm<M>, MotionTerm<M>::kRows, kSize, kSize>(
-            NewMotionTerm<M>(dt, prior, options_)),
-        nullptr, previous.x.data(), x));
-    previous.to_next.push_back(problem_->AddResidualBlock(
-        new ceres::AutoDiffCostFunction<SlipTerm<M>, M, kSize, kSize>(
-            new SlipTerm<M>{&geometry_, 1.0 / residuals.slip_increment_std}),
-        nullptr, previous.x.data(), x));
+    previous.to_next.push_back(NewTerm(
+        true, problem_->AddResidualBlock(
+                  new ceres::AutoDiffCostFunction<MotionTerm<M>, MotionTerm<M>::kRows, kSize,
+                                                  kSize>(NewMotionTerm<M>(dt, prior, options_)),
+                  nullptr, previous.x.data(), x)));
+    previous.to_next.push_back(NewTerm(
+        true, problem_->AddResidualBlock(
+                  new ceres::AutoDiffCostFunction<SlipTerm<M>, M, kSize, kSize>(
+                      new SlipTerm<M>{&geometry_, 1.0 / residuals.slip_increment_std}),
+                  nullptr, previous.x.data(), x)));
+  }
+
+  static Term NewTerm(bool linear, ceres::ResidualBlockId id) {
+    Term term;
+    term.id = id;
+    term.linear = linear;
+    return term;
   }
 
   // The newest sample and its terms removed, every state as before.
@@ -465,49 +534,244 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
     for (std::size_t i = 0; i < before.size(); ++i) window_[i].x = before[i];
   }
 
-  bool Solve(std::string* error) {
-    ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-    solver_options.num_threads = 1;
-    solver_options.max_num_iterations = kMaxChainWindowIterations;
-    solver_options.function_tolerance = 1e-12;
-    solver_options.gradient_tolerance = 1e-14;
-    solver_options.parameter_tolerance = 1e-12;
-    solver_options.logging_type = ceres::SILENT;
-    solver_options.initial_trust_region_radius = 1e12;
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver_options, problem_.get(), &summary);
-    if (!summary.IsSolutionUsable()) {
-      *error = "the window's solve failed: " + summary.message;
+  // A term's residual and (with `jacobians`) Jacobians at the states'
+  // current values: a linear term's from its cache (filled at its first
+  // evaluation), any other's by Ceres. Its cost 0.5 rho(|r|^2) in `cost`.
+  bool EvaluateTerm(Term* term, const State& x_a, const State* x_b, Eigen::VectorXd* residual,
+                    bool jacobians, double* cost) const {
+    if (term->linear && term->cached) {
+      *residual = term->r_lin + term->j_a * (x_a - term->x_a_lin);
+      if (x_b != nullptr) *residual += term->j_b * (*x_b - term->x_b_lin);
+      *cost = 0.5 * residual->squaredNorm();
+      return true;
+    }
+    const int rows = problem_->GetCostFunctionForResidualBlock(term->id)->num_residuals();
+    residual->resize(rows);
+    const bool fill = jacobians || term->linear;
+    RowMajor j_a(fill ? rows : 0, kSize), j_b(fill && x_b != nullptr ? rows : 0, kSize);
+    double* pointers[] = {j_a.data(), j_b.data()};
+    if (!problem_->EvaluateResidualBlock(term->id, true, cost, residual->data(),
+                                         fill ? pointers : nullptr)) {
       return false;
     }
-    iterations = static_cast<int>(summary.iterations.size()) - 1;
-    iteration_limit = summary.termination_type == ceres::NO_CONVERGENCE;
+    if (fill) {
+      term->j_a = j_a;
+      if (x_b != nullptr) term->j_b = j_b;
+    }
+    if (term->linear) {
+      term->r_lin = *residual;
+      term->x_a_lin = x_a;
+      if (x_b != nullptr) term->x_b_lin = *x_b;
+      term->cached = true;
+    }
+    return true;
+  }
+
+  // Adds a term's Gauss-Newton information and gradient to its samples'
+  // blocks (AddBlockInformation's, from EvaluateTerm), its cost to `cost`.
+  bool AddTerm(Term* term, const State& x_a, const State* x_b, Eigen::MatrixXd* d_a,
+               Eigen::VectorXd* g_a, Eigen::MatrixXd* d_b, Eigen::MatrixXd* b_ab,
+               Eigen::VectorXd* g_b, double* cost) const {
+    Eigen::VectorXd residual;
+    double term_cost = 0.0;
+    const bool was_cached = term->cached;
+    if (!EvaluateTerm(term, x_a, x_b, &residual, true, &term_cost)) return false;
+    *cost += term_cost;
+    if (!term->linear) {
+      *d_a += term->j_a.transpose() * term->j_a;
+      if (g_a != nullptr) *g_a += term->j_a.transpose() * residual;
+      if (x_b != nullptr) {
+        *d_b += term->j_b.transpose() * term->j_b;
+        *b_ab += term->j_a.transpose() * term->j_b;
+        if (g_b != nullptr) *g_b += term->j_b.transpose() * residual;
+      }
+      return true;
+    }
+    // A linear term: its information once, its gradient J^T r(x) =
+    // J^T r_lin + J^T J (x - x_lin).
+    if (!was_cached) {
+      term->h_aa = term->j_a.transpose() * term->j_a;
+      term->g_a_lin = term->j_a.transpose() * term->r_lin;
+      if (x_b != nullptr) {
+        term->h_bb = term->j_b.transpose() * term->j_b;
+        term->h_ab = term->j_a.transpose() * term->j_b;
+        term->g_b_lin = term->j_b.transpose() * term->r_lin;
+      }
+    }
+    const State dx_a = x_a - term->x_a_lin;
+    *d_a += term->h_aa;
+    if (x_b == nullptr) {
+      if (g_a != nullptr) *g_a += term->g_a_lin + term->h_aa * dx_a;
+      return true;
+    }
+    const State dx_b = *x_b - term->x_b_lin;
+    *d_b += term->h_bb;
+    *b_ab += term->h_ab;
+    if (g_a != nullptr) *g_a += term->g_a_lin + term->h_aa * dx_a + term->h_ab * dx_b;
+    if (g_b != nullptr) *g_b += term->g_b_lin + term->h_ab.transpose() * dx_a + term->h_bb * dx_b;
+    return true;
+  }
+
+  // The window's Gauss-Newton system at the current states: diagonal
+  // blocks d, couplings b (H(i, i + 1)), gradient g, cost.
+  bool Linearize(std::vector<Eigen::MatrixXd>* d, std::vector<Eigen::MatrixXd>* b,
+                 std::vector<Eigen::VectorXd>* g, double* cost) {
+    const std::size_t n = window_.size();
+    d->assign(n, Eigen::MatrixXd::Zero(kSize, kSize));
+    b->assign(n > 0 ? n - 1 : 0, Eigen::MatrixXd::Zero(kSize, kSize));
+    g->assign(n, Eigen::VectorXd::Zero(kSize));
+    *cost = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      Sample& s = window_[i];
+      for (Term& term : s.unary) {
+        if (!AddTerm(&term, s.x, nullptr, &(*d)[i], &(*g)[i], nullptr, nullptr, nullptr, cost)) {
+          return false;
+        }
+      }
+      for (Term& term : s.to_next) {
+        if (!AddTerm(&term, s.x, &window_[i + 1].x, &(*d)[i], &(*g)[i], &(*d)[i + 1], &(*b)[i],
+                     &(*g)[i + 1], cost)) {
+          return false;
+        }
+      }
+    }
+    return true;
+  }
+
+  // The window's cost at the states' current values.
+  bool Cost(double* cost) {
+    *cost = 0.0;
+    Eigen::VectorXd residual;
+    for (std::size_t i = 0; i < window_.size(); ++i) {
+      Sample& s = window_[i];
+      for (Term& term : s.unary) {
+        double c = 0.0;
+        if (!EvaluateTerm(&term, s.x, nullptr, &residual, false, &c)) return false;
+        *cost += c;
+      }
+      for (Term& term : s.to_next) {
+        double c = 0.0;
+        if (!EvaluateTerm(&term, s.x, &window_[i + 1].x, &residual, false, &c)) return false;
+        *cost += c;
+      }
+    }
+    return std::isfinite(*cost);
+  }
+
+  double LinkLength(int c) const { return geometry_.link_lengths_m[geometry_.contacts[c].link]; }
+
+  // Gauss-Newton on the window from its current states: each step solves
+  // the block-tridiagonal system (forward elimination, back substitution),
+  // a length held at its link's end while the gradient pushes it outwards,
+  // the step halved until the cost falls (at most kHalvings times), the
+  // lengths kept on their links. Stops when the cost falls by less than
+  // kRelativeDecrease, or at kMaxChainWindowIterations.
+  bool Solve(std::string* error) {
+    constexpr int kHalvings = 10;
+    constexpr double kRelativeDecrease = 1e-10;
+    const std::size_t n = window_.size();
+    std::vector<Eigen::MatrixXd> d, b;
+    std::vector<Eigen::VectorXd> g;
+    double cost = 0.0;
+    iterations = 0;
+    iteration_limit = false;
+    if (!Linearize(&d, &b, &g, &cost) || !std::isfinite(cost)) {
+      *error = "the window's terms cannot be evaluated at the start";
+      return false;
+    }
+    for (int iteration = 0; iteration < kMaxChainWindowIterations; ++iteration) {
+      for (std::size_t i = 0; i < n; ++i) {
+        for (int c = 0; c < M; ++c) {
+          const int e = Entry<M>(StateQuantity::kL, c);
+          const double l = window_[i].x(e);
+          const bool outwards = (l <= 0.0 && g[i](e) > 0.0) || (l >= LinkLength(c) && g[i](e) < 0.0);
+          if (!outwards) continue;
+          d[i].row(e).setZero();
+          d[i].col(e).setZero();
+          d[i](e, e) = 1.0;
+          g[i](e) = 0.0;
+          if (i > 0) b[i - 1].col(e).setZero();
+          if (i + 1 < n) b[i].row(e).setZero();
+        }
+      }
+      std::vector<Eigen::VectorXd> step;
+      if (!SolveBlockTridiagonal(d, b, g, &step)) {
+        *error = "the window's information is singular: no Gauss-Newton step";
+        return false;
+      }
+      std::vector<State> before(n);
+      for (std::size_t i = 0; i < n; ++i) before[i] = window_[i].x;
+      double scale = 1.0, trial = cost;
+      bool descended = false;
+      for (int halving = 0; halving <= kHalvings && !descended; ++halving, scale *= 0.5) {
+        for (std::size_t i = 0; i < n; ++i) {
+          window_[i].x = before[i] - scale * step[i];
+          for (int c = 0; c < M; ++c) {
+            double& l = window_[i].x(Entry<M>(StateQuantity::kL, c));
+            l = std::min(std::max(l, 0.0), LinkLength(c));
+          }
+        }
+        descended = Cost(&trial) && trial <= cost;
+      }
+      if (!descended) {
+        for (std::size_t i = 0; i < n; ++i) window_[i].x = before[i];
+        break;  // no step lowers the cost: at the minimum to rounding
+      }
+      ++iterations;
+      const bool converged = cost - trial <= kRelativeDecrease * cost;
+      if (!Linearize(&d, &b, &g, &cost)) {
+        *error = "the window's terms cannot be evaluated";
+        return false;
+      }
+      if (converged) return true;
+    }
+    iteration_limit = iterations == kMaxChainWindowIterations;
+    return true;
+  }
+
+  // x = H^-1 g for the block-tridiagonal H (diagonal d, couplings b): the
+  // forward elimination of MarginalCovariances, then back substitution.
+  static bool SolveBlockTridiagonal(const std::vector<Eigen::MatrixXd>& d,
+                                    const std::vector<Eigen::MatrixXd>& b,
+                                    const std::vector<Eigen::VectorXd>& g,
+                                    std::vector<Eigen::VectorXd>* x) {
+    const std::size_t n = d.size();
+    std::vector<Eigen::LLT<Eigen::MatrixXd>> s(n);
+    std::vector<Eigen::MatrixXd> gain(n);
+    std::vector<Eigen::VectorXd> y(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      Eigen::MatrixXd block = d[k];
+      y[k] = g[k];
+      if (k > 0) {
+        block -= b[k - 1].transpose() * gain[k - 1];
+        y[k] -= b[k - 1].transpose() * s[k - 1].solve(y[k - 1]);
+      }
+      s[k].compute(block);
+      if (s[k].info() != Eigen::Success) return false;
+      if (k + 1 < n) gain[k] = s[k].solve(b[k]);
+    }
+    x->assign(n, Eigen::VectorXd());
+    (*x)[n - 1] = s[n - 1].solve(y[n - 1]);
+    for (std::size_t k = n - 1; k-- > 0;) (*x)[k] = s[k].solve(y[k]) - gain[k] * (*x)[k + 1];
+    for (const Eigen::VectorXd& v : *x) {
+      if (!v.allFinite()) return false;
+    }
     return true;
   }
 
   // The Gauss-Newton information of the window (block tridiagonal, an entry
   // at its bound removed) and its marginal blocks, as the batch's.
-  bool Covariances(std::vector<Eigen::MatrixXd>* covariance) const {
+  bool Covariances(std::vector<Eigen::MatrixXd>* covariance) {
     const std::size_t n = window_.size();
-    std::vector<Eigen::MatrixXd> d(n, Eigen::MatrixXd::Zero(kSize, kSize));
-    std::vector<Eigen::MatrixXd> b(n > 0 ? n - 1 : 0, Eigen::MatrixXd::Zero(kSize, kSize));
-    bool evaluated = true;
-    for (std::size_t i = 0; i < n; ++i) {
-      for (ceres::ResidualBlockId id : window_[i].unary) {
-        evaluated = AddBlockInformation<kSize>(*problem_, id, &d[i], nullptr) && evaluated;
-      }
-      for (ceres::ResidualBlockId id : window_[i].to_next) {
-        evaluated =
-            AddBlockInformation<kSize>(*problem_, id, &d[i], nullptr, &d[i + 1], &b[i], nullptr) &&
-            evaluated;
-      }
-    }
+    std::vector<Eigen::MatrixXd> d, b;
+    std::vector<Eigen::VectorXd> g;
+    double cost = 0.0;
+    if (!Linearize(&d, &b, &g, &cost)) return false;
     for (std::size_t i = 0; i < n; ++i) {
       RemoveBoundEntries<M>(geometry_, window_[i].x.data(), &d[i], i > 0 ? &b[i - 1] : nullptr,
                             i + 1 < n ? &b[i] : nullptr);
     }
-    if (!evaluated || !MarginalCovariances(d, b, covariance)) return false;
+    if (!MarginalCovariances(d, b, covariance)) return false;
     for (std::size_t i = 0; i < n; ++i) {
       for (int c = 0; c < M; ++c) {
         if (!LengthAtBound<M>(geometry_, window_[i].x.data(), c)) continue;
@@ -532,16 +796,20 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
     Eigen::MatrixXd sqrt_information;
     Eigen::VectorXd offset;
     if (leaves) {
-      const Sample& oldest = window_.front();
+      Sample& oldest = window_.front();
       Eigen::MatrixXd h00 = Eigen::MatrixXd::Zero(kSize, kSize), h11 = h00, h01 = h00;
       Eigen::VectorXd g0 = Eigen::VectorXd::Zero(kSize), g1 = g0;
+      double cost = 0.0;
       bool evaluated = true;
-      for (ceres::ResidualBlockId id : oldest.unary) {
-        evaluated = AddBlockInformation<kSize>(*problem_, id, &h00, &g0) && evaluated;
-      }
-      for (ceres::ResidualBlockId id : oldest.to_next) {
-        evaluated = AddBlockInformation<kSize>(*problem_, id, &h00, &g0, &h11, &h01, &g1) &&
+      for (Term& term : oldest.unary) {
+        evaluated = AddTerm(&term, oldest.x, nullptr, &h00, &g0, nullptr, nullptr, nullptr,
+                            &cost) &&
                     evaluated;
+      }
+      for (Term& term : oldest.to_next) {
+        evaluated =
+            AddTerm(&term, oldest.x, &window_[1].x, &h00, &g0, &h11, &h01, &g1, &cost) &&
+            evaluated;
       }
       // A length at its link's end stays there: it leaves no information.
       for (int c = 0; c < M; ++c) {
@@ -574,10 +842,11 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
     started_ = true;
     Sample& oldest = window_.front();
     const Eigen::VectorXd linearization_point = oldest.x;
-    oldest.unary.push_back(problem_->AddResidualBlock(
-        new EliminatedSamplesTerm(std::move(sqrt_information), std::move(offset),
-                                  linearization_point),
-        nullptr, oldest.x.data()));
+    oldest.unary.push_back(NewTerm(
+        true, problem_->AddResidualBlock(
+                  new EliminatedSamplesTerm(std::move(sqrt_information), std::move(offset),
+                                            linearization_point),
+                  nullptr, oldest.x.data())));
     return true;
   }
 
