@@ -9,6 +9,7 @@
 #ifndef CRADLE_CHAIN_WINDOW_ESTIMATOR_H_
 #define CRADLE_CHAIN_WINDOW_ESTIMATOR_H_
 
+#include <cstddef>
 #include <memory>
 #include <string>
 
@@ -46,6 +47,9 @@ class CRADLE_EXPORT ChainWindowEstimator {
   bool CalculateEstimate(ChainStateRow* row, std::string* error);
 
   const StateLayout& layout() const;
+  // Samples in the window, and whether a sample has been accepted.
+  std::size_t window_samples() const;
+  bool initialized() const;
   // Whether the contacted part is the paper's object (two adjacent links
   // on two arms of one radius, as the person's).
   bool has_contacted_part() const;

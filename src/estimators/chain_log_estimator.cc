@@ -448,6 +448,14 @@ const StateLayout& ChainWindowEstimator::layout() const { return impl_->layout; 
 
 bool ChainWindowEstimator::has_contacted_part() const { return !impl_->smoother; }
 
+std::size_t ChainWindowEstimator::window_samples() const {
+  return impl_->smoother ? impl_->smoother->window_samples() : impl_->estimator.window_samples();
+}
+
+bool ChainWindowEstimator::initialized() const {
+  return impl_->smoother ? impl_->smoother->window_samples() > 0 : impl_->estimator.initialized();
+}
+
 const WindowEstimator& ChainWindowEstimator::contacted_part() const { return impl_->estimator; }
 
 }  // namespace cradle

@@ -232,6 +232,7 @@ class ChainWindowSmoother::Impl {
   virtual bool TakeRemainingRows(std::vector<ChainStateRow>* rows, std::string* error) = 0;
   virtual const ChainMotionPrior& motion_prior() const = 0;
   virtual ChainMotionPrior ReportedMotionPrior() const = 0;
+  virtual std::size_t window_samples() const = 0;
 
   int iterations = 0;
   bool iteration_limit = false;
@@ -267,6 +268,8 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
   const ChainMotionPrior& motion_prior() const override {
     return fixed_prior_ != nullptr ? *fixed_prior_ : causal_.prior();
   }
+
+  std::size_t window_samples() const override { return window_.size(); }
 
   ChainMotionPrior ReportedMotionPrior() const override {
     return fixed_prior_ != nullptr ? *fixed_prior_ : causal_.WithWarnings();
@@ -455,6 +458,7 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
   void Append(const TactileSample& s, const ChainMotionPrior& prior) {
     const EstimatorOptions::Residuals& residuals = options_.residuals;
     const State start = Start(s);
+    linearized_ = false;
     window_.emplace_back();
     Sample& added = window_.back();
     added.sample = s;
@@ -528,6 +532,7 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
 
   // The newest sample and its terms removed, every state as before.
   void Undo(const std::vector<State>& before) {
+    linearized_ = false;
     problem_->RemoveParameterBlock(window_.back().x.data());
     window_.pop_back();
     if (!window_.empty()) window_.back().to_next.clear();
@@ -664,8 +669,9 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
   // the block-tridiagonal system (forward elimination, back substitution),
   // a length held at its link's end while the gradient pushes it outwards,
   // the step halved until the cost falls (at most kHalvings times), the
-  // lengths kept on their links. Stops when the cost falls by less than
-  // kRelativeDecrease, or at kMaxChainWindowIterations.
+  // lengths kept on their links. Stops when the step would lower the cost
+  // by less than kRelativeDecrease of it (Gauss-Newton's own prediction),
+  // when no step lowers it, or at kMaxChainWindowIterations.
   bool Solve(std::string* error) {
     constexpr int kHalvings = 10;
     constexpr double kRelativeDecrease = 1e-10;
@@ -680,6 +686,11 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
       return false;
     }
     for (int iteration = 0; iteration < kMaxChainWindowIterations; ++iteration) {
+      // The system at the current states, for the covariances when it is
+      // the last (bounds are removed there as for the batch's).
+      linearized_d_ = d;
+      linearized_b_ = b;
+      linearized_ = true;
       for (std::size_t i = 0; i < n; ++i) {
         for (int c = 0; c < M; ++c) {
           const int e = Entry<M>(StateQuantity::kL, c);
@@ -699,8 +710,15 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
         *error = "the window's information is singular: no Gauss-Newton step";
         return false;
       }
+      // Converged where the step's predicted decrease, g^T H^-1 g / 2, is
+      // below kRelativeDecrease of the cost: the states stay, and so does
+      // their linearization.
+      double predicted = 0.0;
+      for (std::size_t i = 0; i < n; ++i) predicted += 0.5 * g[i].dot(step[i]);
+      if (predicted <= kRelativeDecrease * cost) return true;
       std::vector<State> before(n);
       for (std::size_t i = 0; i < n; ++i) before[i] = window_[i].x;
+      linearized_ = false;
       double scale = 1.0, trial = cost;
       bool descended = false;
       for (int halving = 0; halving <= kHalvings && !descended; ++halving, scale *= 0.5) {
@@ -715,17 +733,19 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
       }
       if (!descended) {
         for (std::size_t i = 0; i < n; ++i) window_[i].x = before[i];
-        break;  // no step lowers the cost: at the minimum to rounding
+        linearized_ = true;  // back at the states of linearized_d_, _b_
+        return true;  // no step lowers the cost: at the minimum to rounding
       }
       ++iterations;
-      const bool converged = cost - trial <= kRelativeDecrease * cost;
       if (!Linearize(&d, &b, &g, &cost)) {
         *error = "the window's terms cannot be evaluated";
         return false;
       }
-      if (converged) return true;
     }
-    iteration_limit = iterations == kMaxChainWindowIterations;
+    linearized_d_ = d;
+    linearized_b_ = b;
+    linearized_ = true;
+    iteration_limit = true;
     return true;
   }
 
@@ -764,9 +784,14 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
   bool Covariances(std::vector<Eigen::MatrixXd>* covariance) {
     const std::size_t n = window_.size();
     std::vector<Eigen::MatrixXd> d, b;
-    std::vector<Eigen::VectorXd> g;
-    double cost = 0.0;
-    if (!Linearize(&d, &b, &g, &cost)) return false;
+    if (linearized_) {
+      d = linearized_d_;
+      b = linearized_b_;
+    } else {
+      std::vector<Eigen::VectorXd> g;
+      double cost = 0.0;
+      if (!Linearize(&d, &b, &g, &cost)) return false;
+    }
     for (std::size_t i = 0; i < n; ++i) {
       RemoveBoundEntries<M>(geometry_, window_[i].x.data(), &d[i], i > 0 ? &b[i - 1] : nullptr,
                             i + 1 < n ? &b[i] : nullptr);
@@ -839,6 +864,7 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
     }
     problem_->RemoveParameterBlock(window_.front().x.data());
     window_.pop_front();
+    linearized_ = false;
     started_ = true;
     Sample& oldest = window_.front();
     const Eigen::VectorXd linearization_point = oldest.x;
@@ -876,6 +902,10 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
   bool started_ = false;  // a sample has left: the first sample's prior is in the window's term
   long accepted_ = 0;
   Eigen::MatrixXd newest_covariance_;
+  // The last Solve's system at the window's states (linearized_: still
+  // theirs), which the covariances take.
+  bool linearized_ = false;
+  std::vector<Eigen::MatrixXd> linearized_d_, linearized_b_;
   std::vector<Sample> leaving_;
   std::vector<Eigen::MatrixXd> leaving_covariance_;
 };
@@ -971,6 +1001,7 @@ ChainMotionPrior ChainWindowSmoother::ReportedMotionPrior() const {
   return impl_->ReportedMotionPrior();
 }
 int ChainWindowSmoother::last_iterations() const { return impl_->iterations; }
+std::size_t ChainWindowSmoother::window_samples() const { return impl_->window_samples(); }
 bool ChainWindowSmoother::last_hit_iteration_limit() const { return impl_->iteration_limit; }
 
 namespace {

@@ -37,6 +37,7 @@
 #ifndef CRADLE_SRC_ESTIMATORS_CHAIN_WINDOW_SMOOTHER_H_
 #define CRADLE_SRC_ESTIMATORS_CHAIN_WINDOW_SMOOTHER_H_
 
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -102,6 +103,8 @@ class ChainWindowSmoother {
   // (ThetaStdWarnings; a fixed prior's own).
   ChainMotionPrior ReportedMotionPrior() const;
   int last_iterations() const;
+  // Samples in the window now.
+  std::size_t window_samples() const;
   bool last_hit_iteration_limit() const;
 
   // The solver of M contacts (chain_window_smoother.cc).

@@ -1146,6 +1146,10 @@ class PyWindowEstimator {
       // forces and episodes as `cradle estimate --mode online` writes them.
       if (!cradle::ChainWindowEstimator::Create(model_, options_, &chain_, &error)) Fail(error);
       if (forces && !cradle::ChainForcesApply(model_, &error)) Fail("forces=True: " + error);
+      if (events && model_.chain.contact_count() != 2) {
+        Fail("events=True is for objects on two arms; this one rests on " +
+             std::to_string(model_.chain.contact_count()));
+      }
       pair_joint_ = cradle::internal::PairJoint(model_);
     } else if (!model_.IsEstimable(&error)) {
       Fail(error);
@@ -1154,12 +1158,22 @@ class PyWindowEstimator {
     Configure();
   }
 
-  py::dict Update(double t, double theta1, double theta2, double x_rl, double y_rl) {
+  py::dict Update(double t, double theta1, double theta2, double x_rl, double y_rl,
+                  double theta3, double theta4) {
     cradle::TactileSample sample;
     sample.t = t;
     sample.theta1 = theta1;
     sample.theta2 = theta2;
+    sample.theta3 = theta3;
+    sample.theta4 = theta4;
     sample.arm_offset = Eigen::Vector2d(x_rl, y_rl);
+    const int arms = model_.is_chain() ? model_.chain.contact_count() : 2;
+    for (int k = arms; k < cradle::kMaxLogContacts; ++k) {
+      if (sample.has_theta(k)) {
+        Fail("theta" + std::to_string(k + 1) + " = " + Number(sample.theta(k)) +
+             ": the object rests on " + std::to_string(arms) + " arms");
+      }
+    }
     std::string error;
     if (chain_) return UpdateChain(sample);
     if (!estimator_.Update(sample, &error)) Fail(error);
@@ -1292,8 +1306,10 @@ class PyWindowEstimator {
   const cradle::WindowEstimator& Estimator() const {
     return chain_ ? chain_->contacted_part() : estimator_;
   }
-  std::size_t WindowSamples() const { return Estimator().window_samples(); }
-  bool Initialized() const { return Estimator().initialized(); }
+  std::size_t WindowSamples() const {
+    return chain_ ? chain_->window_samples() : estimator_.window_samples();
+  }
+  bool Initialized() const { return chain_ ? chain_->initialized() : estimator_.initialized(); }
 
   void Reset() {
     estimator_.Reset();
@@ -1309,6 +1325,10 @@ class PyWindowEstimator {
   }
 
   py::dict Summary() const {
+    if (chain_ && !chain_->has_contacted_part()) {
+      Fail("summary(): the solve summary of this layout (the M-contact window smoother) is not "
+           "reported yet; update() and estimate() give its rows");
+    }
     const cradle::SolveSummary& s = Estimator().summary();
     py::dict out;
     out["iterations"] = s.iterations;
@@ -1645,10 +1665,12 @@ PYBIND11_MODULE(_cradle, m) {
            "forces=True (the model needs an 'object:' section) adds to each row of update() "
            "the columns of `cradle estimate --mode online --forces` (N1, ..., force_flags); "
            "events=True runs that mode's causal slip detector on each row (episodes(), "
-           "finish()). A model of N links on two arms whose contacted part is the paper's "
-           "object (data/person.yaml) gives its layout's columns, as `cradle estimate --mode "
-           "online` writes them, and the newest sample's estimate only (estimate(i) and "
-           "estimate_at raise ValueError).")
+           "finish()). A model of N links on M arms ('contacts:') gives its layout's columns, "
+           "as `cradle estimate --mode online` writes them (update() takes theta3, theta4 for "
+           "arms beyond two), and the newest sample's estimate only (estimate(i) and "
+           "estimate_at raise ValueError); where its contacted part is not the paper's object "
+           "(data/person.yaml's is), summary() raises ValueError and forces=True is refused, "
+           "events=True too on more than two arms.")
       .def("episodes", &PyWindowEstimator::Episodes,
            "The slip episodes closed so far (events=True), as slip_events() gives them: what "
            "`cradle estimate --mode online --events` has written by this row.")
@@ -1657,9 +1679,11 @@ PYBIND11_MODULE(_cradle, m) {
            "every episode, the whole of `cradle estimate --mode online --events`'s file.")
       .def("update", &PyWindowEstimator::Update, py::arg("t"), py::arg("theta1"),
            py::arg("theta2"), py::arg("x_rl") = std::nan(""), py::arg("y_rl") = std::nan(""),
-           "Adds one sample (NaN: no reading; arm offset NaN: keep the last) and returns the "
-           "newest sample's estimate as a dict (the keys of estimate()). A rejected sample "
-           "raises ValueError and leaves the estimator as it was.")
+           py::arg("theta3") = std::nan(""), py::arg("theta4") = std::nan(""),
+           "Adds one sample (NaN: no reading; arm offset NaN: keep the last; theta3, theta4 "
+           "the readings of arms 3 and 4 of an object on that many) and returns the newest "
+           "sample's estimate as a dict (the keys of estimate()). A rejected sample raises "
+           "ValueError and leaves the estimator as it was.")
       .def("estimate", &PyWindowEstimator::EstimateAt, py::arg("i") = py::none(),
            "The newest sample's estimate, or with i that of window sample i (0: the oldest), "
            "smoothed by the whole window.")

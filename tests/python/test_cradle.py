@@ -153,13 +153,12 @@ class EstimateTest(unittest.TestCase):
                                             log["theta2"][0])["l1"]], [tool["l1"][0]]))
 
     def test_objects_of_n_links_equal_tool(self):
-        # estimate() takes them as `cradle estimate` does, every mode for the
-        # person, direct and batch for three arms (theta3 given), the same columns and
-        # bits; the online estimator and estimate_files refuse them, naming
-        # the line of `contacts:`.
+        # estimate() takes them as `cradle estimate` does, every mode (theta3
+        # given for three arms), the same columns and bits; the online
+        # estimator row by row gives the tool's online file.
         with tempfile.TemporaryDirectory() as work:
             for name, modes in (("person.yaml", ("batch", "online", "fixed-lag", "direct")),
-                                ("three_arms.yaml", ("direct", "batch")),
+                                ("three_arms.yaml", ("direct", "batch", "online", "fixed-lag")),
                                 ("draped.yaml", ("direct", "batch"))):
                 scenario = os.path.join(DATA, name)
                 log_path = os.path.join(work, name + ".log.csv")
@@ -176,6 +175,26 @@ class EstimateTest(unittest.TestCase):
                     self.assertEqual(list(est), list(tool), mode)
                     for column in tool:
                         self.assertTrue(same(est[column], tool[column]), (name, mode, column))
+                    if name == "three_arms.yaml" and mode == "online":
+                        online = cradle.WindowEstimator(model)
+                        for k in range(len(log["t"])):
+                            row = online.update(log["t"][k], log["theta1"][k], log["theta2"][k],
+                                                theta3=log["theta3"][k])
+                            for column in tool:
+                                self.assertTrue(same([row[column]], [tool[column][k]]),
+                                                f"row {k}: {column}")
+                        self.assertEqual(online.window_samples, 50)
+                        self.assertTrue(online.initialized)
+                        with self.assertRaisesRegex(ValueError, "is not reported yet"):
+                            online.summary()
+                        with self.assertRaisesRegex(ValueError, "theta4 = 0.5: the object rests "
+                                                                "on 3 arms"):
+                            online.update(100.0, 1.0, 1.0, theta4=0.5)
+                        with self.assertRaisesRegex(ValueError, "forces=True"):
+                            cradle.WindowEstimator(model, forces=True)
+                        with self.assertRaisesRegex(ValueError, "events=True is for objects on "
+                                                                "two arms"):
+                            cradle.WindowEstimator(model, events=True)
                     if name != "person.yaml" or mode == "direct":
                         continue
                     # forces=True: the columns of the tool's force file.
@@ -229,10 +248,8 @@ class EstimateTest(unittest.TestCase):
             self.assertEqual(cradle.load_model(own).skin_theta_std, (0.01745, 0.03))
             with self.assertRaisesRegex(ValueError, "rests on 3 arms: give theta3"):
                 cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="direct")
-            with self.assertRaisesRegex(ValueError, "are estimated by --mode direct and batch "
-                                                    "only"):
-                cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="fixed-lag",
-                                theta3=log["theta3"])
+            with self.assertRaisesRegex(ValueError, "rests on 3 arms: give theta3"):
+                cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="fixed-lag")
             batch = cradle.estimate(model, log["t"], log["theta1"], log["theta2"], mode="batch",
                                     theta3=log["theta3"])
             self.assertEqual(len(batch["l3"]), len(log["t"]))
@@ -244,9 +261,6 @@ class EstimateTest(unittest.TestCase):
                             theta3=sample_log["theta1"])
         person = os.path.join(DATA, "person.yaml")
         model = cradle.load_model(person)
-        with self.assertRaisesRegex(ValueError, re.escape(arms) + r":10: objects of 3 links on 3 "
-                                    r"arms are estimated by --mode direct and batch only for now"):
-            cradle.WindowEstimator(cradle.load_model(arms))
         with self.assertRaisesRegex(ValueError, "forces=True for an object of 4 links takes "
                                                 "the window modes"):
             cradle.estimate(model, sample_log["t"], sample_log["theta1"], sample_log["theta2"],

@@ -130,14 +130,14 @@ class WindowEstimator:
     def __init__(self, model: Model, window: Optional[int] = None, *,
                  options: Optional[_Options] = None, forces: bool = False,
                  events: bool = False) -> None:
-        """forces=True (the model needs an 'object:' section) adds to each row of update() the columns of `cradle estimate --mode online --forces` (N1, ..., force_flags); events=True runs that mode's causal slip detector on each row (episodes(), finish()). A model of N links on two arms whose contacted part is the paper's object (data/person.yaml) gives its layout's columns, as `cradle estimate --mode online` writes them, and the newest sample's estimate only (estimate(i) and estimate_at raise ValueError)."""
+        """forces=True (the model needs an 'object:' section) adds to each row of update() the columns of `cradle estimate --mode online --forces` (N1, ..., force_flags); events=True runs that mode's causal slip detector on each row (episodes(), finish()). A model of N links on M arms ('contacts:') gives its layout's columns, as `cradle estimate --mode online` writes them (update() takes theta3, theta4 for arms beyond two), and the newest sample's estimate only (estimate(i) and estimate_at raise ValueError); where its contacted part is not the paper's object (data/person.yaml's is), summary() raises ValueError and forces=True is refused, events=True too on more than two arms."""
     def episodes(self) -> List[Dict[str, Any]]:
         """The slip episodes closed so far (events=True), as slip_events() gives them: what `cradle estimate --mode online --events` has written by this row."""
     def finish(self) -> List[Dict[str, Any]]:
         """At the end of a log: closes the episodes still open (open_at_end) and returns every episode, the whole of `cradle estimate --mode online --events`'s file."""
     def update(self, t: float, theta1: float, theta2: float, x_rl: float = ...,
-               y_rl: float = ...) -> _Row:
-        """Adds one sample (NaN: no reading; arm offset NaN: keep the last) and returns the newest sample's estimate as a dict (the keys of estimate()). A rejected sample raises ValueError and leaves the estimator as it was."""
+               y_rl: float = ..., theta3: float = ..., theta4: float = ...) -> _Row:
+        """Adds one sample (NaN: no reading; arm offset NaN: keep the last; theta3, theta4 the readings of arms 3 and 4 of an object on that many) and returns the newest sample's estimate as a dict (the keys of estimate()). A rejected sample raises ValueError and leaves the estimator as it was."""
     def estimate(self, i: Optional[int] = None) -> _Row:
         """The newest sample's estimate, or with i that of window sample i (0: the oldest), smoothed by the whole window."""
     def estimate_at(self, t: float, tolerance: float = ...) -> _Row:
