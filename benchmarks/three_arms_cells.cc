@@ -5,10 +5,10 @@
 // rocking (the files' sines) and rest-and-move motion of the driven
 // angles, at 100 Hz / 1 deg and 1 kHz / 0.5 deg, Gaussian noise. Per mode
 // (direct; batch, the M-contact smoother; batch with the object's
-// redundant skin ignored) the RMSE, mean NEES and share inside 2 sigma of
+// redundant skin ignored; online, its window smoother) the RMSE, mean NEES and share inside 2 sigma of
 // l1, every l, d, the joints and theta_dot over every run's rows; the
 // issue's consistency target (l and d NEES in [0.7, 1.33], at least 92 %
-// inside 2 sigma) and its redundancy target (l RMSE below the same
+// inside 2 sigma; batch and online) and its redundancy target (l RMSE below the same
 // object's with a skin ignored: l1 and the joints, defined alike in both
 // layouts) per cell. Last, batch against a truth-tuned reference on the
 // same readings: per angle an RTS smoother (truth_reference.h: CV or CA,
@@ -17,6 +17,7 @@
 // scored on the rows where the closures give the reference's lengths.
 //
 //   build/benchmarks/cradle_three_arms_benchmark > benchmarks/results/three_arms.md
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -37,6 +38,9 @@ using cradle::internal::ChainGeometry;
 
 constexpr int kRuns = 20;
 constexpr int kMaxSeeds = 400;
+// Online at 1 kHz: the first runs only (an update of the M-contact window
+// smoother costs about 4 ms on three arms: 20 s a 5 s log).
+constexpr int kOnlineRuns1kHz = 5;
 
 struct Object {
   std::string file;
@@ -251,7 +255,9 @@ int main() {
       "whose motion the object can make: the runs column says how many were tried), Gaussian "
       "noise only, the model's theta_std the noise's, default estimator settings. Rocking: the "
       "files' sines; rest-and-move: the driven angles rest 0.4-1.2 s, then move 3-12 deg "
-      "(minimum jerk, 0.6-1.4 s). Batch is the M-contact smoother; \"skin N ignored\" the same "
+      "(minimum jerk, 0.6-1.4 s). Batch is the M-contact smoother, online its window "
+      "smoother (50 samples, the prior chosen causally; at 1 kHz on the first %d runs only, "
+      "for time); \"skin N ignored\" the same "
       "logs without that skin (three_arms: skin 3, the pair of links 1 and 2 with link 3 "
       "hanging; draped: skin 2, torso and thigh on one arm each), through the paper's batch "
       "(with its two-model mixture, which the M-contact smoother does not carry). "
@@ -260,7 +266,7 @@ int main() {
       "run's rows. On three_arms.yaml two driven angles resting and moving independently often "
       "reach the symmetric U, where the middle link's tilt is not fixed (a singular "
       "configuration the simulator refuses).\n\n",
-      kRuns, kRuns);
+      kRuns, kRuns, kOnlineRuns1kHz);
   std::printf("| object | cell | mode | runs | RMSE %s | NEES %s | in 2σ (%%) %s |\n",
               kGroupNames, kGroupNames, kGroupNames);
   std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");
@@ -289,12 +295,19 @@ int main() {
       double reference_squared[kRefGroups] = {};
       long reference_count[kRefGroups] = {};
       Sums batch_l1, batch_joints;
-      for (int variant = 0; variant < 3; ++variant) {
+      for (int variant = 0; variant < 4; ++variant) {
         const bool ignored = variant == 2;
         const cradle::EstimationMode mode =
-            variant == 0 ? cradle::EstimationMode::kDirect : cradle::EstimationMode::kBatch;
+            variant == 0   ? cradle::EstimationMode::kDirect
+            : variant == 3 ? cradle::EstimationMode::kOnline
+                           : cradle::EstimationMode::kBatch;
+        const std::size_t used =
+            variant == 3 && cell.rate_hz > 500.0
+                ? std::min(runs.size(), static_cast<std::size_t>(kOnlineRuns1kHz))
+                : runs.size();
         Sums sums[kGroups];
-        for (const cradle::ChainSimulationResult& run : runs) {
+        for (std::size_t r = 0; r < used; ++r) {
+          const cradle::ChainSimulationResult& run = runs[r];
           const cradle::TactileLog log = LogOf(run, ignored ? object.redundant_skin : -1);
           cradle::ChainStateTrajectory estimate;
           cradle::LogEstimationReport report;
@@ -354,21 +367,24 @@ int main() {
                     : cradle::EstimationModeName(mode);
         const bool shown[kGroups] = {true, !ignored, !ignored, true, !ignored};
         std::printf("| %s | %s | %s | %zu of %d | %s | %s | %s |\n", object.file.c_str(),
-                    cell.name.c_str(), mode_name.c_str(), runs.size(), seeds,
+                    cell.name.c_str(), mode_name.c_str(), used, seeds,
                     Joined(sums, kGroups, &Sums::Rmse, scale, "%.3g", shown).c_str(),
                     Joined(sums, kGroups, &Sums::Nees, unit, "%.2f", shown).c_str(),
                     Joined(sums, kGroups, &Sums::Inside, unit, "%.1f", shown).c_str());
-        if (variant == 1) {
-          batch_l1 = sums[kL1];
-          batch_joints = sums[kJoints];
+        if (variant == 1 || variant == 3) {
           const bool hit = sums[kL].Nees() >= 0.7 && sums[kL].Nees() <= 1.33 &&
                            sums[kD].Nees() >= 0.7 && sums[kD].Nees() <= 1.33 &&
                            sums[kL].Inside() >= 92.0 && sums[kD].Inside() >= 92.0;
           char line[256];
-          std::snprintf(line, sizeof(line), "| %s | %s | %.2f / %.2f | %.1f / %.1f | %s |",
-                        object.file.c_str(), cell.name.c_str(), sums[kL].Nees(), sums[kD].Nees(),
-                        sums[kL].Inside(), sums[kD].Inside(), hit ? "hit" : "**miss**");
+          std::snprintf(line, sizeof(line), "| %s | %s | %s | %.2f / %.2f | %.1f / %.1f | %s |",
+                        object.file.c_str(), cell.name.c_str(), mode_name.c_str(),
+                        sums[kL].Nees(), sums[kD].Nees(), sums[kL].Inside(), sums[kD].Inside(),
+                        hit ? "hit" : "**miss**");
           targets.push_back(line);
+        }
+        if (variant == 1) {
+          batch_l1 = sums[kL1];
+          batch_joints = sums[kJoints];
           std::string ratios;
           for (int g = 0; g < kRefGroups; ++g) {
             char buffer[32];
@@ -398,9 +414,10 @@ int main() {
     }
   }
   std::printf(
-      "\nTarget: l and d NEES in [0.7, 1.33] and at least 92 %% inside 2σ, batch.\n\n");
+      "\nTarget: l and d NEES in [0.7, 1.33] and at least 92 %% inside 2σ, batch and online.\n\n");
   std::printf(
-      "| object | cell | NEES l / d | in 2σ (%%) l / d | |\n| --- | --- | --- | --- | --- |\n");
+      "| object | cell | mode | NEES l / d | in 2σ (%%) l / d | |\n"
+      "| --- | --- | --- | --- | --- | --- |\n");
   for (const std::string& line : targets) std::printf("%s\n", line.c_str());
   std::printf(
       "\nTarget: the redundancy pays: batch's RMSE of l1 and of the joints below the same "
