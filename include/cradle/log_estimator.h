@@ -84,10 +84,10 @@ CRADLE_EXPORT bool EstimateOnlineStream(const Model& model, const EstimatorOptio
 // each row's state and covariance of that part, as EstimateLog's does (what
 // ComputeChainForceRow, force_file.h, takes). On any other layout (three
 // or four arms, two contacts on one link) batch is the M-contact smoother
-// (every contact's columns from one solve, docs/design.md; no observer
-// calls, no calibration tolerances or arm offset columns yet) and online
-// and fixed-lag are refused naming the model's line. The log's theta
-// columns: M.
+// (every contact's columns from one solve) and online and fixed-lag its
+// window smoother (docs/design.md, "Other layouts of N links"); no
+// observer calls, no calibration tolerances or arm offset columns yet.
+// The log's theta columns: M.
 CRADLE_EXPORT bool EstimateChainLog(const Model& model, const TactileLog& log,
                                     EstimationMode mode, const EstimatorOptions& options,
                                     ChainStateTrajectory* estimate, LogEstimationReport* report,

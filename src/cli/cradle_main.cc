@@ -431,7 +431,7 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
     return UsageError("--forces for this layout of " + std::to_string(model.chain.links()) +
                           " links on " + std::to_string(model.chain.contact_count()) +
                           " arms takes --mode direct for now (its force file of M arms from each "
-                          "row's angles; batch does not write it yet) (" + args.model +
+                          "row's angles; the window modes do not write it yet) (" + args.model +
                           "); nothing was written",
                       "estimate");
   }
@@ -1071,9 +1071,8 @@ int main(int argc, char** argv) {
       "p3y (m), each with its 1-sigma '_std', then 'flags'. --window is for online and\n"
       "fixed-lag only; one longer than the log keeps every sample (a warning says so).\n"
       "A model of N links on M arms ('contacts:'): its log has theta1..thetaM, its estimate\n"
-      "the columns of its truth; every mode where its contacted part is the paper's object\n"
-      "(data/person.yaml), --mode direct and batch for other layouts, online and fixed-lag\n"
-      "refused (docs/formats.md).\n"
+      "the columns of its truth, in every mode (where its contacted part is not the paper's\n"
+      "object, as on three arms, the M-contact smoothers: docs/design.md).\n"
       "Batch solves a log longer than estimator.batch_segment_samples (10000) in overlapping\n"
       "segments on every core, equal to one whole-log solve to 1 % of the std (the summary\n"
       "gives the segments and how closely they joined); on the other layouts of N links it\n"

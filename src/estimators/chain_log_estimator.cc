@@ -33,8 +33,9 @@ bool ContactedPairModel(const Model& model, Model* pair, std::string* why) {
   const ModelChain& chain = model.chain;
   const std::string name = "objects of " + std::to_string(chain.links()) + " links on " +
                            std::to_string(chain.contact_count()) + " arms";
-  const std::string only = " are estimated by --mode direct and batch only for now (online "
-                           "and fixed-lag take two adjacent contacted links";
+  // Why not: the M-contact smoothers estimate these layouts.
+  const std::string only = " are not the paper's object on their contacted part (two adjacent "
+                           "contacted links";
   if (chain.contact_count() != 2) {
     *why = chain.where + name + only + ", each on its own arm)";
     return false;
@@ -42,7 +43,7 @@ bool ContactedPairModel(const Model& model, Model* pair, std::string* why) {
   const ModelContact& first = chain.contacts[0];
   const ModelContact& second = chain.contacts[1];
   if (second.link != first.link + 1 || first.side != 1 || second.side != -1) {
-    *why = chain.where + "this layout of " + name + only +
+    *why = chain.where + name + " in this layout" + only +
            ", contact 1 with side +1 and contact 2 with side -1, as the paper's)";
     return false;
   }
