@@ -5,9 +5,8 @@
 # freedom for three skins. Both torso skins read the same angle. The motion
 # drives theta3 (the slide); theta1, theta2 follow from closure. Sensors:
 # 1 deg Gaussian noise, 2 % outliers, 5 % dropouts, all at 100 Hz. cradle
-# simulates it and estimates it in direct and batch mode (batch flags every
-# row 128: theta1 and theta2 do not move, so their q sits at its grid's
-# lower edge).
+# simulates it and estimates it in every mode (batch flags every row 128:
+# theta1 and theta2 do not move, so their q sits at its grid's lower edge).
 link_lengths: [0.90, 0.50, 0.45]   # m: torso (head to hip), thigh, shank
 contacts:
   - {link: 1, side: 1, radius: 0.10}                              # arm 1 under the chest

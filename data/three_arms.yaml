@@ -5,7 +5,7 @@
 # drives theta1 and theta3, theta2 follows from closure, so the three skins
 # over-determine the object. Sensors: 1 deg Gaussian noise, 2 % outliers,
 # 5 % dropouts, all at 100 Hz; a slow rocking motion. cradle simulates it
-# and estimates it in direct and batch mode.
+# and estimates it in every mode.
 link_lengths: [0.60, 0.40, 0.60]   # m
 contacts:
   - {link: 1, side: 1, radius: 0.10}

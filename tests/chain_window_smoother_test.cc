@@ -181,11 +181,17 @@ TEST(ChainWindowSmoother, ARefusedSampleChangesNothing) {
     if (k == 15 || k == 25) {
       TactileSample late = log.samples[k - 1];  // not after the last sample
       EXPECT_FALSE(tried->Update(late, &error));
-      EXPECT_NE(error.find("not after the previous sample"), std::string::npos) << error;
+      EXPECT_NE(error.find("repeats the previous sample's"), std::string::npos) << error;
       TactileSample offset = log.samples[k];
-      offset.arm_offset = Eigen::Vector2d(0.5, 0.0);
+      offset.arm_offset = Eigen::Vector2d(std::nan(""), 0.5);  // half an offset too
       EXPECT_FALSE(tried->Update(offset, &error));
       EXPECT_NE(error.find("arm offset"), std::string::npos) << error;
+      TactileSample degrees = log.samples[k];
+      degrees.theta2 = 90.0;
+      EXPECT_FALSE(tried->Update(degrees, &error));
+      EXPECT_NE(error.find("theta2 = 90 rad is not finite or beyond two turns"),
+                std::string::npos)
+          << error;
       TactileSample fourth = log.samples[k];
       fourth.theta4 = 0.3;
       EXPECT_FALSE(tried->Update(fourth, &error));
@@ -216,6 +222,19 @@ TEST(ChainWindowSmoother, RefusesWhatItCannotTake) {
       tolerant, EstimatorOptions(), 50, internal::ChainWindowSmoother::Output::kNewest, nullptr,
       nullptr, &smoother, &error));
   EXPECT_NE(error.find("calibration tolerances"), std::string::npos) << error;
+  // A log in milliseconds: refused at the sample that completes the first
+  // steps the time unit is judged on, as the paper's online estimator does.
+  const TactileLog log = FirstRows(ChainLogOf(SimulatedChain(scenario, 1)), 20);
+  auto online = Smoother(scenario.model, 50, internal::ChainWindowSmoother::Output::kNewest,
+                         nullptr);
+  std::size_t accepted = 0;
+  for (TactileSample s : log.samples) {
+    s.t *= 1000.0;
+    if (!online->Update(s, &error)) break;
+    ++accepted;
+  }
+  EXPECT_EQ(accepted, 10u);
+  EXPECT_NE(error.find("steps"), std::string::npos) << error;
   const internal::ChainMotionPrior two = FixedPrior(2);
   EXPECT_FALSE(internal::ChainWindowSmoother::Create(
       scenario.model, EstimatorOptions(), 50, internal::ChainWindowSmoother::Output::kNewest, &two,

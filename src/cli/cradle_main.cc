@@ -27,6 +27,7 @@
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
 #include "cradle/version.h"
+#include "estimators/contacted_pair.h"
 #include "tools/chain_pair.h"
 #include "util/atomic_file.h"
 #include "util/output_checks.h"
@@ -460,9 +461,21 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
     cradle::internal::OutputStream out;
     if (!out.Open(args.out, &error)) return Fail(error);
     cradle::TactileLogStream stream(log_in, log_name, contacts);
+    // The M-contact smoothers take the arms from the model only: a log with
+    // arm offset columns is refused at its header, as batch refuses it.
+    cradle::Model pair;
+    std::string pair_why;
+    const bool takes_offsets = cradle::internal::ContactedPairModel(model, &pair, &pair_why);
     const cradle::SampleSource next = [&](cradle::TactileSample* sample, bool* end,
                                           std::string* problem) {
-      return stream.Next(sample, end, problem);
+      if (!stream.Next(sample, end, problem)) return false;
+      if (!takes_offsets && stream.has_arm_offset_columns()) {
+        *problem = log_name + ":1: the log has arm offset columns (x_rl, y_rl); online mode for "
+                   "this layout takes the arms' centres from the model only, for now (on two "
+                   "arms --mode direct takes them)";
+        return false;
+      }
+      return true;
     };
     std::string text;
     bool write_failed = false;

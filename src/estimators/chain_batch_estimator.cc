@@ -344,7 +344,7 @@ bool EstimateChainBatch(const Model& model, const TactileLog& log, const Estimat
     *error = "the log has " + std::to_string(log.samples.size()) +
              " rows; batch mode for this layout solves a log whole and takes at most " +
              std::to_string(kMaxChainBatchRows) + " rows for now (split the log, or use --mode "
-             "fixed-lag or direct)";
+             "direct)";
     return false;
   }
   if (!CheckChainSmootherInput(model, log, options, "batch", error)) return false;

@@ -409,8 +409,9 @@ bool ChainWindowEstimator::Create(const Model& model, const EstimatorOptions& op
 
 bool ChainWindowEstimator::Update(const TactileSample& sample, std::string* error) {
   if (impl_->smoother) {
-    impl_->newest.clear();
-    return impl_->smoother->Update(sample, error);
+    if (!impl_->smoother->Update(sample, error)) return false;
+    impl_->newest.clear();  // the new sample's row, at the next CalculateEstimate
+    return true;
   }
   return impl_->estimator.Update(sample, error);
 }

@@ -145,7 +145,7 @@ class CausalChainPrior {
     prior_.psd.resize(m);
     prior_.reading_std.resize(m);
     prior_.psd_at_limit.assign(m, false);
-    for (std::size_t g = 0; g < groups_.size(); ++g) Put(g, groups_[g].start, {});
+    for (std::size_t g = 0; g < groups_.size(); ++g) Put(g, groups_[g].start, {}, &prior_);
   }
 
   const ChainMotionPrior& prior() const { return prior_; }
@@ -155,19 +155,25 @@ class CausalChainPrior {
     return options_.prior.motion_psd <= 0.0 || options_.prior.estimate_theta_std;
   }
 
-  // Revisits the choice every kCheckInterval accepted samples.
-  void Retune(long accepted) {
-    if (!tuned() || accepted % kCheckInterval != 0) return;
+  // The choice revisited every kCheckInterval accepted samples (from the
+  // readings before this one), the prior in use otherwise; set by
+  // Commit once the update it is for has succeeded.
+  ChainMotionPrior Chosen(long accepted) const {
+    ChainMotionPrior out = prior_;
+    if (!tuned() || accepted % kCheckInterval != 0) return out;
     for (std::size_t g = 0; g < groups_.size(); ++g) {
       std::array<bool, 2> at_edge{};
       const MotionPrior best =
           groups_[g].tuner.Choose(groups_[g].start, options_.prior.motion_psd > 0.0,
                                   kOnlinePsdMinReadings, &at_edge);
-      Put(g, best, at_edge);
+      Put(g, best, at_edge, &out);
     }
+    return out;
   }
 
-  void Add(const TactileSample& sample) {
+  // An accepted sample: its prior kept, its readings taken.
+  void Commit(const ChainMotionPrior& prior, const TactileSample& sample) {
+    prior_ = prior;
     const int m = static_cast<int>(prior_.model.size());
     for (int c = 0; c < m; ++c) {
       if (sample.has_theta(c)) groups_[c / 2].tuner.Add(c % 2, sample.t, sample.theta(c));
@@ -207,13 +213,14 @@ class CausalChainPrior {
     std::array<bool, 2> at_edge;
   };
 
-  void Put(std::size_t g, const MotionPrior& prior, const std::array<bool, 2>& at_edge) {
+  static void Put(std::size_t g, const MotionPrior& prior, const std::array<bool, 2>& at_edge,
+                  ChainMotionPrior* out) {
     const int first = static_cast<int>(2 * g);
-    for (int j = 0; j < 2 && first + j < static_cast<int>(prior_.model.size()); ++j) {
-      prior_.model[first + j] = prior.model[j];
-      prior_.psd[first + j] = prior.psd(j);
-      prior_.reading_std[first + j] = prior.reading_std(j);
-      prior_.psd_at_limit[first + j] = at_edge[j];
+    for (int j = 0; j < 2 && first + j < static_cast<int>(out->model.size()); ++j) {
+      out->model[first + j] = prior.model[j];
+      out->psd[first + j] = prior.psd(j);
+      out->reading_std[first + j] = prior.reading_std(j);
+      out->psd_at_limit[first + j] = at_edge[j];
     }
   }
 
@@ -236,6 +243,7 @@ class ChainWindowSmoother::Impl {
 
   int iterations = 0;
   bool iteration_limit = false;
+  bool no_descent = false;
 };
 
 namespace {
@@ -276,14 +284,21 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
   }
 
   bool Update(const TactileSample& sample, std::string* error) override {
-    if (!std::isfinite(sample.t) || (!window_.empty() && !(sample.t > window_.back().sample.t))) {
-      *error = "t = " + std::to_string(sample.t) +
-               " s is not finite or not after the previous sample's";
+    if (!std::isfinite(sample.t)) {
+      *error = "t = " + FormatNumber(sample.t) + " s is not a finite time";
+      return false;
+    }
+    if (!window_.empty() && !(sample.t > last_t_)) {
+      *error = "t = " + FormatNumber(sample.t) + " s " +
+               (sample.t == last_t_ ? "repeats" : "is before") + " the previous sample's " +
+               FormatNumber(last_t_) + " s; times must increase";
       return false;
     }
     for (int c = 0; c < kMaxLogContacts; ++c) {
-      if (c < M && std::isinf(sample.theta(c))) {
-        *error = "theta" + std::to_string(c + 1) + " is not finite";
+      const double theta = sample.theta(c);
+      if (c < M && !std::isnan(theta) && !(std::abs(theta) <= kMaxAbsTheta)) {
+        *error = "theta" + std::to_string(c + 1) + " = " + FormatNumber(theta) +
+                 " rad is not finite or beyond two turns (degrees written as radians?)";
         return false;
       }
       if (c >= M && sample.has_theta(c)) {
@@ -292,13 +307,24 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
         return false;
       }
     }
-    if (sample.has_arm_offset()) {
+    if (!std::isnan(sample.arm_offset(0)) || !std::isnan(sample.arm_offset(1))) {
       *error = "an arm offset (x_rl, y_rl): the arms of this layout are the model's (moving "
                "arms are not taken for it yet)";
       return false;
     }
-    if (fixed_prior_ == nullptr) causal_.Retune(accepted_);
-    const ChainMotionPrior& prior = motion_prior();
+    // The time unit, judged by the first steps (internal::TimeUnitError),
+    // as the paper's online estimator judges it: refused at the sample that
+    // completes them.
+    std::vector<double> steps_s = first_steps_s_;
+    if (!window_.empty() && steps_s.size() < kTimeUnitSteps) {
+      steps_s.push_back(sample.t - last_t_);
+      if (steps_s.size() == kTimeUnitSteps) {
+        *error = TimeUnitError(steps_s);
+        if (!error->empty()) return false;
+      }
+    }
+    const ChainMotionPrior prior =
+        fixed_prior_ != nullptr ? *fixed_prior_ : causal_.Chosen(accepted_);
     // Every state before the solve, to undo a failed update.
     std::vector<State> before;
     before.reserve(window_.size());
@@ -309,7 +335,9 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
       return false;
     }
     ++accepted_;
-    if (fixed_prior_ == nullptr) causal_.Add(sample);
+    last_t_ = sample.t;
+    first_steps_s_ = std::move(steps_s);
+    if (fixed_prior_ == nullptr) causal_.Commit(prior, sample);
     return true;
   }
 
@@ -337,7 +365,10 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
 
   bool TakeRemainingRows(std::vector<ChainStateRow>* rows, std::string* error) override {
     if (!TakeRows(rows, error)) return false;
-    if (output_ != ChainWindowSmoother::Output::kLeaving || window_.empty()) return true;
+    if (output_ != ChainWindowSmoother::Output::kLeaving || window_.empty() || finished_) {
+      return true;
+    }
+    finished_ = true;
     std::vector<Eigen::MatrixXd> covariance;
     if (!Covariances(&covariance)) {
       *error = "the window's information is singular: no covariance";
@@ -681,6 +712,7 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
     double cost = 0.0;
     iterations = 0;
     iteration_limit = false;
+    no_descent = false;
     if (!Linearize(&d, &b, &g, &cost) || !std::isfinite(cost)) {
       *error = "the window's terms cannot be evaluated at the start";
       return false;
@@ -691,24 +723,46 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
       linearized_d_ = d;
       linearized_b_ = b;
       linearized_ = true;
+      // A length at its link's end is held there while the gradient, or
+      // the step, would move it outwards (an active set, grown until the
+      // step keeps every free length on its link).
+      const auto hold = [&](std::size_t i, int e) {
+        d[i].row(e).setZero();
+        d[i].col(e).setZero();
+        d[i](e, e) = 1.0;
+        g[i](e) = 0.0;
+        if (i > 0) b[i - 1].col(e).setZero();
+        if (i + 1 < n) b[i].row(e).setZero();
+      };
+      std::vector<std::array<bool, M>> held(n);
       for (std::size_t i = 0; i < n; ++i) {
         for (int c = 0; c < M; ++c) {
           const int e = Entry<M>(StateQuantity::kL, c);
           const double l = window_[i].x(e);
-          const bool outwards = (l <= 0.0 && g[i](e) > 0.0) || (l >= LinkLength(c) && g[i](e) < 0.0);
-          if (!outwards) continue;
-          d[i].row(e).setZero();
-          d[i].col(e).setZero();
-          d[i](e, e) = 1.0;
-          g[i](e) = 0.0;
-          if (i > 0) b[i - 1].col(e).setZero();
-          if (i + 1 < n) b[i].row(e).setZero();
+          held[i][c] = (l <= 0.0 && g[i](e) > 0.0) || (l >= LinkLength(c) && g[i](e) < 0.0);
+          if (held[i][c]) hold(i, e);
         }
       }
       std::vector<Eigen::VectorXd> step;
-      if (!SolveBlockTridiagonal(d, b, g, &step)) {
-        *error = "the window's information is singular: no Gauss-Newton step";
-        return false;
+      for (bool grown = true; grown;) {
+        if (!SolveBlockTridiagonal(d, b, g, &step)) {
+          *error = "the window's information is singular: no Gauss-Newton step";
+          return false;
+        }
+        grown = false;
+        for (std::size_t i = 0; i < n; ++i) {
+          for (int c = 0; c < M; ++c) {
+            const int e = Entry<M>(StateQuantity::kL, c);
+            const double l = window_[i].x(e);
+            // The step is subtracted: l - step.
+            const bool outwards =
+                (l <= 0.0 && step[i](e) > 0.0) || (l >= LinkLength(c) && step[i](e) < 0.0);
+            if (held[i][c] || !outwards) continue;
+            held[i][c] = true;
+            hold(i, e);
+            grown = true;
+          }
+        }
       }
       // Converged where the step's predicted decrease, g^T H^-1 g / 2, is
       // below kRelativeDecrease of the cost: the states stay, and so does
@@ -734,6 +788,7 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
       if (!descended) {
         for (std::size_t i = 0; i < n; ++i) window_[i].x = before[i];
         linearized_ = true;  // back at the states of linearized_d_, _b_
+        no_descent = true;
         return true;  // no step lowers the cost: at the minimum to rounding
       }
       ++iterations;
@@ -901,6 +956,9 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
   std::deque<Sample> window_;
   bool started_ = false;  // a sample has left: the first sample's prior is in the window's term
   long accepted_ = 0;
+  bool finished_ = false;  // the remaining rows have been taken
+  double last_t_ = 0.0;               // the newest accepted sample's time
+  std::vector<double> first_steps_s_;  // the first steps, for the time unit
   Eigen::MatrixXd newest_covariance_;
   // The last Solve's system at the window's states (linearized_: still
   // theirs), which the covariances take.
@@ -1003,6 +1061,7 @@ ChainMotionPrior ChainWindowSmoother::ReportedMotionPrior() const {
 int ChainWindowSmoother::last_iterations() const { return impl_->iterations; }
 std::size_t ChainWindowSmoother::window_samples() const { return impl_->window_samples(); }
 bool ChainWindowSmoother::last_hit_iteration_limit() const { return impl_->iteration_limit; }
+bool ChainWindowSmoother::last_without_descent() const { return impl_->no_descent; }
 
 namespace {
 
@@ -1013,6 +1072,7 @@ void CountUpdate(const ChainWindowSmoother& smoother, double seconds,
   report->iterations += smoother.last_iterations();
   report->max_iterations = std::max(report->max_iterations, smoother.last_iterations());
   report->iteration_limit += smoother.last_hit_iteration_limit() ? 1 : 0;
+  report->no_descent += smoother.last_without_descent() ? 1 : 0;
   report->solve_seconds += seconds;
 }
 
@@ -1125,12 +1185,10 @@ bool EstimateChainOnline(const Model& model, const EstimatorOptions& options,
     bool end = false;
     if (!next(&sample, &end, error)) return false;
     if (end) break;
+    // (The smoother judges the time unit at the step that completes
+    // kTimeUnitSteps; a stream that ends before is judged below.)
     if (count > 0 && first_steps_s.size() < kTimeUnitSteps) {
       first_steps_s.push_back(sample.t - previous_t);
-      if (first_steps_s.size() == kTimeUnitSteps) {
-        *error = TimeUnitError(first_steps_s);
-        if (!error->empty()) return false;
-      }
     }
     previous_t = sample.t;
     const auto begin = std::chrono::steady_clock::now();

@@ -23,9 +23,9 @@
 //
 // Each update appends the sample (its start predicted from the newest
 // estimate at constant velocity, the lengths closed), solves the window by
-// Ceres (Levenberg-Marquardt from the previous solution, one thread) and,
-// when the window holds more than `window_samples`, eliminates the oldest
-// and reports its smoothed row (fixed-lag). The marginal covariances come
+// Gauss-Newton on its block-tridiagonal system from the previous solution
+// and, when the window holds more than `window_samples`, eliminates the
+// oldest and reports its smoothed row (fixed-lag). The marginal covariances come
 // from the window's block-tridiagonal information as the batch's do.
 //
 // The motion prior: fixed (fixed-lag: the whole log's choice,
@@ -53,8 +53,8 @@
 namespace cradle {
 namespace internal {
 
-// Levenberg-Marquardt steps of one window update at most (from the
-// previous solution: 1-3 on the bundled logs).
+// Gauss-Newton steps of one window update at most (from the previous
+// solution: 2-4 on the bundled logs).
 inline constexpr int kMaxChainWindowIterations = 10;
 
 struct ChainWindowSmootherParts;
@@ -82,8 +82,11 @@ class ChainWindowSmoother {
 
   // One sample (the readings of the M arms, NaN: none; t after the last
   // accepted sample's). False with why, nothing changed: a time that is
-  // not finite or does not increase, a reading that is not finite, a
-  // solve or an elimination that fails.
+  // not finite or does not increase, or a time unit that is not seconds
+  // (judged at the step that completes kTimeUnitSteps, as the paper's
+  // online estimator judges it), a reading that is not finite or beyond
+  // kMaxAbsTheta, a reading of an arm beyond M, an arm offset, a solve or
+  // an elimination that fails.
   bool Update(const TactileSample& sample, std::string* error);
 
   // Output::kNewest: the newest sample's row (false before an Update).
@@ -92,11 +95,11 @@ class ChainWindowSmoother {
   // first row.
   bool TakeRows(std::vector<ChainStateRow>* rows, std::string* error);
   // Output::kLeaving, at the end: the rows of the samples still in the
-  // window, oldest first (the smoother is then empty of output).
+  // window, oldest first (once: a second call gives none).
   bool TakeRemainingRows(std::vector<ChainStateRow>* rows, std::string* error);
 
-  // The motion prior in use now (for the report), and the Levenberg-
-  // Marquardt steps of the last update and whether it stopped at
+  // The motion prior in use now (for the report), and the Gauss-Newton
+  // steps of the last update and whether it stopped at
   // kMaxChainWindowIterations.
   const ChainMotionPrior& motion_prior() const;
   // The prior in use now with each skin's reading-std warning
@@ -106,6 +109,8 @@ class ChainWindowSmoother {
   // Samples in the window now.
   std::size_t window_samples() const;
   bool last_hit_iteration_limit() const;
+  // Whether it stopped because no step lowered the cost.
+  bool last_without_descent() const;
 
   // The solver of M contacts (chain_window_smoother.cc).
   class Impl;
