@@ -224,20 +224,10 @@ class ChainSmoother {
                                              nullptr) &&
                   evaluated;
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      RemoveBoundEntries<M>(geometry_, states_[i].data(), &d[i], i > 0 ? &b[i - 1] : nullptr,
-                            i + 1 < n ? &b[i] : nullptr);
-    }
-    if (!evaluated || !MarginalCovariances(d, b, covariance)) return false;
-    for (std::size_t i = 0; i < n; ++i) {
-      for (int c = 0; c < M; ++c) {
-        if (!LengthAtBound<M>(geometry_, states_[i].data(), c)) continue;
-        const int e = Entry<M>(StateQuantity::kL, c);
-        (*covariance)[i].row(e).setZero();
-        (*covariance)[i].col(e).setZero();
-      }
-    }
-    return true;
+    std::vector<const double*> x(n);
+    for (std::size_t i = 0; i < n; ++i) x[i] = states_[i].data();
+    return evaluated &&
+           BoundedMarginalCovariances<M>(geometry_, x, std::move(d), std::move(b), covariance);
   }
 
   // The state file's rows (ChainRowWriter).

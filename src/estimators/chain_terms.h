@@ -313,6 +313,31 @@ void RemoveBoundEntries(const ChainGeometry& geometry, const double* x, Eigen::M
   }
 }
 
+// The marginal covariances of samples whose states are x[0..n) from their
+// block-tridiagonal information (d, b: taken by value, their bound
+// entries removed here): a length at its link's end has zero variance.
+// False where the information is not positive definite.
+template <int M>
+bool BoundedMarginalCovariances(const ChainGeometry& geometry, const std::vector<const double*>& x,
+                                std::vector<Eigen::MatrixXd> d, std::vector<Eigen::MatrixXd> b,
+                                std::vector<Eigen::MatrixXd>* covariance) {
+  const std::size_t n = x.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    RemoveBoundEntries<M>(geometry, x[i], &d[i], i > 0 ? &b[i - 1] : nullptr,
+                          i + 1 < n ? &b[i] : nullptr);
+  }
+  if (!MarginalCovariances(d, b, covariance)) return false;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < M; ++c) {
+      if (!LengthAtBound<M>(geometry, x[i], c)) continue;
+      const int e = Entry<M>(StateQuantity::kL, c);
+      (*covariance)[i].row(e).setZero();
+      (*covariance)[i].col(e).setZero();
+    }
+  }
+  return true;
+}
+
 // The state file's rows from each sample's state (6 M entries) and its
 // marginal covariance: each contact's columns, the joints and hanging
 // links from its theta and l (each statics solve started from the row

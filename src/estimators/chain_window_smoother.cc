@@ -240,6 +240,7 @@ class ChainWindowSmoother::Impl {
   virtual const ChainMotionPrior& motion_prior() const = 0;
   virtual ChainMotionPrior ReportedMotionPrior() const = 0;
   virtual std::size_t window_samples() const = 0;
+  virtual std::string ShortTimeUnitError() const = 0;
 
   int iterations = 0;
   bool iteration_limit = false;
@@ -278,6 +279,10 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
   }
 
   std::size_t window_samples() const override { return window_.size(); }
+
+  std::string ShortTimeUnitError() const override {
+    return first_steps_s_.size() < kTimeUnitSteps ? TimeUnitError(first_steps_s_) : "";
+  }
 
   ChainMotionPrior ReportedMotionPrior() const override {
     return fixed_prior_ != nullptr ? *fixed_prior_ : causal_.WithWarnings();
@@ -837,7 +842,6 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
   // The Gauss-Newton information of the window (block tridiagonal, an entry
   // at its bound removed) and its marginal blocks, as the batch's.
   bool Covariances(std::vector<Eigen::MatrixXd>* covariance) {
-    const std::size_t n = window_.size();
     std::vector<Eigen::MatrixXd> d, b;
     if (linearized_) {
       d = linearized_d_;
@@ -847,20 +851,9 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
       double cost = 0.0;
       if (!Linearize(&d, &b, &g, &cost)) return false;
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      RemoveBoundEntries<M>(geometry_, window_[i].x.data(), &d[i], i > 0 ? &b[i - 1] : nullptr,
-                            i + 1 < n ? &b[i] : nullptr);
-    }
-    if (!MarginalCovariances(d, b, covariance)) return false;
-    for (std::size_t i = 0; i < n; ++i) {
-      for (int c = 0; c < M; ++c) {
-        if (!LengthAtBound<M>(geometry_, window_[i].x.data(), c)) continue;
-        const int e = Entry<M>(StateQuantity::kL, c);
-        (*covariance)[i].row(e).setZero();
-        (*covariance)[i].col(e).setZero();
-      }
-    }
-    return true;
+    std::vector<const double*> x(window_.size());
+    for (std::size_t i = 0; i < window_.size(); ++i) x[i] = window_[i].x.data();
+    return BoundedMarginalCovariances<M>(geometry_, x, std::move(d), std::move(b), covariance);
   }
 
   // The newest sample's covariance (and, when the window is full, the
@@ -1060,24 +1053,35 @@ ChainMotionPrior ChainWindowSmoother::ReportedMotionPrior() const {
 }
 int ChainWindowSmoother::last_iterations() const { return impl_->iterations; }
 std::size_t ChainWindowSmoother::window_samples() const { return impl_->window_samples(); }
+std::string ChainWindowSmoother::ShortTimeUnitError() const {
+  return impl_->ShortTimeUnitError();
+}
 bool ChainWindowSmoother::last_hit_iteration_limit() const { return impl_->iteration_limit; }
 bool ChainWindowSmoother::last_without_descent() const { return impl_->no_descent; }
 
 namespace {
 
-// The counts of one update in the report.
-void CountUpdate(const ChainWindowSmoother& smoother, double seconds,
-                 LogEstimationReport* report) {
-  ++report->solves;
-  report->iterations += smoother.last_iterations();
-  report->max_iterations = std::max(report->max_iterations, smoother.last_iterations());
-  report->iteration_limit += smoother.last_hit_iteration_limit() ? 1 : 0;
-  report->no_descent += smoother.last_without_descent() ? 1 : 0;
-  report->solve_seconds += seconds;
-}
-
 std::string DataRow(std::size_t k, double t) {
   return "data row " + std::to_string(k + 1) + " (t = " + FormatNumber(t) + " s): ";
+}
+
+// One update (data row k), its error naming the row, its counts and time
+// in the report.
+bool TimedUpdate(ChainWindowSmoother* smoother, const TactileSample& sample, std::size_t k,
+                 LogEstimationReport* report, std::string* error) {
+  const auto begin = std::chrono::steady_clock::now();
+  if (!smoother->Update(sample, error)) {
+    *error = DataRow(k, sample.t) + *error;
+    return false;
+  }
+  ++report->solves;
+  report->iterations += smoother->last_iterations();
+  report->max_iterations = std::max(report->max_iterations, smoother->last_iterations());
+  report->iteration_limit += smoother->last_hit_iteration_limit() ? 1 : 0;
+  report->no_descent += smoother->last_without_descent() ? 1 : 0;
+  report->solve_seconds +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  return true;
 }
 
 // Each skin's prior as the paper's two skins' (MotionPrior), two at a time.
@@ -1143,16 +1147,10 @@ bool EstimateChainFixedLag(const Model& model, const TactileLog& log,
     }
   };
   for (std::size_t k = 0; k < log.samples.size(); ++k) {
-    const TactileSample& s = log.samples[k];
-    const auto begin = std::chrono::steady_clock::now();
-    if (!smoother->Update(s, error)) {
-      *error = DataRow(k, s.t) + *error;
+    if (!TimedUpdate(smoother.get(), log.samples[k], k, report, error) ||
+        !smoother->TakeRows(&rows, error)) {
       return false;
     }
-    CountUpdate(*smoother,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count(),
-                report);
-    if (!smoother->TakeRows(&rows, error)) return false;
     add();
   }
   if (!smoother->TakeRemainingRows(&rows, error)) return false;
@@ -1176,29 +1174,14 @@ bool EstimateChainOnline(const Model& model, const EstimatorOptions& options,
   }
   const int m = model.chain.contact_count();
   std::vector<std::size_t> readings(m, 0);
-  std::vector<double> first_steps_s;
   std::vector<ChainStateRow> rows;
   std::size_t count = 0;
-  double previous_t = 0.0;
   while (true) {
     TactileSample sample;
     bool end = false;
     if (!next(&sample, &end, error)) return false;
     if (end) break;
-    // (The smoother judges the time unit at the step that completes
-    // kTimeUnitSteps; a stream that ends before is judged below.)
-    if (count > 0 && first_steps_s.size() < kTimeUnitSteps) {
-      first_steps_s.push_back(sample.t - previous_t);
-    }
-    previous_t = sample.t;
-    const auto begin = std::chrono::steady_clock::now();
-    if (!smoother->Update(sample, error)) {
-      *error = DataRow(count, sample.t) + *error;
-      return false;
-    }
-    CountUpdate(*smoother,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count(),
-                report);
+    if (!TimedUpdate(smoother.get(), sample, count, report, error)) return false;
     for (int c = 0; c < m; ++c) readings[c] += sample.has_theta(c) ? 1 : 0;
     ++count;
     if (!smoother->TakeRows(&rows, error)) return false;
@@ -1210,10 +1193,9 @@ bool EstimateChainOnline(const Model& model, const EstimatorOptions& options,
     *error = "the log has no rows";
     return false;
   }
-  if (first_steps_s.size() < kTimeUnitSteps) {
-    *error = TimeUnitError(first_steps_s);
-    if (!error->empty()) return false;
-  }
+  // A stream that ended before the smoother judged its time unit.
+  *error = smoother->ShortTimeUnitError();
+  if (!error->empty()) return false;
   for (int c = 0; c < m; ++c) {
     if (readings[c] == 0) {
       *error = "sensor theta" + std::to_string(c + 1) + " gives no reading in any of the " +

@@ -108,6 +108,10 @@ class ChainWindowSmoother {
   int last_iterations() const;
   // Samples in the window now.
   std::size_t window_samples() const;
+  // Where fewer samples than the time unit is judged on have been accepted
+  // (a stream that ends early): the time-unit problem of their steps, as
+  // Update would have refused it; empty otherwise.
+  std::string ShortTimeUnitError() const;
   bool last_hit_iteration_limit() const;
   // Whether it stopped because no step lowered the cost.
   bool last_without_descent() const;
