@@ -29,6 +29,9 @@ add_executable(cradle_three_arms_benchmark three_arms_cells.cc truth_reference.c
 # internal library and headers.
 target_link_libraries(cradle_three_arms_benchmark PRIVATE cradle_internal)
 target_compile_options(cradle_three_arms_benchmark PRIVATE ${CRADLE_WARNINGS})
+add_executable(cradle_chain_forces_benchmark chain_forces_cells.cc)
+target_link_libraries(cradle_chain_forces_benchmark PRIVATE cradle::tools)
+target_compile_options(cradle_chain_forces_benchmark PRIVATE ${CRADLE_WARNINGS})
 add_executable(cradle_soak_benchmark soak_benchmark.cc)
 target_link_libraries(cradle_soak_benchmark PRIVATE cradle::tools)
 target_compile_options(cradle_soak_benchmark PRIVATE ${CRADLE_WARNINGS})
@@ -36,7 +39,7 @@ target_compile_definitions(cradle_soak_benchmark PRIVATE CRADLE_BUILD_TYPE="${CM
 
 # The results files name the commit they were measured at (SourceCommit).
 foreach(benchmark cradle_accuracy_benchmark cradle_throughput_benchmark cradle_soak_benchmark
-                  cradle_person_benchmark cradle_three_arms_benchmark
+                  cradle_person_benchmark cradle_three_arms_benchmark cradle_chain_forces_benchmark
                   cradle_online_benchmark cradle_mode_table)
   target_compile_definitions(${benchmark} PRIVATE CRADLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

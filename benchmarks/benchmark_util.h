@@ -10,9 +10,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
 
+#include <vector>
+
 #include "cradle/scenario.h"
+#include "cradle/simulator.h"
+#include "cradle/tactile_log.h"
 
 namespace cradle {
 namespace benchmarks {
@@ -77,12 +82,24 @@ inline Scenario RockingScenario(double duration, double rate_hz, double theta_st
 // A bundled scenario of N links (data/<file>) as a cell: its duration,
 // every skin at rate_hz with Gaussian noise of noise_deg (known to the
 // model), and with `rest_and_move` every driven angle resting and moving
-// (RestAndMove's defaults) instead of the file's motion.
+// (RestAndMove's defaults) instead of the file's motion. `more_yaml`: text
+// appended to the file's (a section it lacks).
 inline Scenario ChainCellScenario(const std::string& file, double duration_s, double rate_hz,
-                                  double noise_deg, bool rest_and_move) {
+                                  double noise_deg, bool rest_and_move,
+                                  const std::string& more_yaml = std::string()) {
   Scenario s;
   std::string error;
-  if (!LoadScenario(std::string(CRADLE_SOURCE_DIR) + "/data/" + file, &s, &error)) {
+  const std::string path = std::string(CRADLE_SOURCE_DIR) + "/data/" + file;
+  bool loaded = false;
+  if (more_yaml.empty()) {
+    loaded = LoadScenario(path, &s, &error);
+  } else {
+    std::ifstream in(path);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    loaded = in && ParseScenarioText(text + more_yaml, path, &s, &error);
+    if (!in) error = path + ": cannot read";
+  }
+  if (!loaded) {
     std::fprintf(stderr, "%s\n", error.c_str());
     std::exit(1);
   }
@@ -98,6 +115,41 @@ inline Scenario ChainCellScenario(const std::string& file, double duration_s, do
     }
   }
   return s;
+}
+
+// The first `runs` seeds from 1 whose motion the object of `scenario` can
+// make (a motion that reaches a singular configuration or runs a contact
+// off its link fails to simulate), of at most `max_seeds`; *seeds: how many
+// were tried.
+inline std::vector<ChainSimulationResult> SimulatingRuns(const Scenario& scenario, int runs,
+                                                         int max_seeds, int* seeds) {
+  std::vector<ChainSimulationResult> out;
+  *seeds = 0;
+  while (static_cast<int>(out.size()) < runs && *seeds < max_seeds) {
+    ChainSimulationResult result;
+    std::string error;
+    if (SimulateChain(scenario, static_cast<unsigned long long>(++*seeds), &result, &error)) {
+      out.push_back(std::move(result));
+    }
+  }
+  return out;
+}
+
+// A run's readings as a log, without skin `skip_skin` (0-based; -1: every skin).
+inline TactileLog ChainLogOf(const ChainSimulationResult& run, int skip_skin = -1) {
+  TactileLog log;
+  log.contacts = run.layout.contacts() - (skip_skin >= 0 ? 1 : 0);
+  for (std::size_t k = 0; k < run.t.size(); ++k) {
+    TactileSample sample;
+    sample.t = run.t[k];
+    double* theta[] = {&sample.theta1, &sample.theta2, &sample.theta3, &sample.theta4};
+    int to = 0;
+    for (int c = 0; c < run.layout.contacts(); ++c) {
+      if (c != skip_skin) *theta[to++] = run.theta[k][c];
+    }
+    log.samples.push_back(sample);
+  }
+  return log;
 }
 
 // (error / std)^2, |error| <= 2 std and error^2 summed over a group's

@@ -80,22 +80,6 @@ cradle::Model WithoutSkin(const cradle::Model& model, int skin) {
   return out;
 }
 
-cradle::TactileLog LogOf(const cradle::ChainSimulationResult& run, int skip_skin = -1) {
-  cradle::TactileLog log;
-  log.contacts = run.layout.contacts() - (skip_skin >= 0 ? 1 : 0);
-  for (std::size_t k = 0; k < run.t.size(); ++k) {
-    cradle::TactileSample sample;
-    sample.t = run.t[k];
-    double* theta[] = {&sample.theta1, &sample.theta2, &sample.theta3, &sample.theta4};
-    int to = 0;
-    for (int c = 0; c < run.layout.contacts(); ++c) {
-      if (c != skip_skin) *theta[to++] = run.theta[k][c];
-    }
-    log.samples.push_back(sample);
-  }
-  return log;
-}
-
 using Sums = cradle::benchmarks::ErrorSums;
 
 enum Group { kL1, kL, kD, kJoints, kThetaDot, kGroups };
@@ -280,16 +264,9 @@ int main() {
       // The first kRuns seeds whose motion the object can make (a motion
       // that reaches a singular configuration or runs a contact off its
       // link fails to simulate).
-      std::vector<cradle::ChainSimulationResult> runs;
       int seeds = 0;
-      while (static_cast<int>(runs.size()) < kRuns && seeds < kMaxSeeds) {
-        cradle::ChainSimulationResult result;
-        std::string error;
-        if (cradle::SimulateChain(scenario, static_cast<unsigned long long>(++seeds), &result,
-                                  &error)) {
-          runs.push_back(std::move(result));
-        }
-      }
+      const std::vector<cradle::ChainSimulationResult> runs =
+          cradle::benchmarks::SimulatingRuns(scenario, kRuns, kMaxSeeds, &seeds);
       double batch_squared[kRefGroups] = {};
       long batch_count[kRefGroups] = {};
       double reference_squared[kRefGroups] = {};
@@ -308,7 +285,8 @@ int main() {
         Sums sums[kGroups];
         for (std::size_t r = 0; r < used; ++r) {
           const cradle::ChainSimulationResult& run = runs[r];
-          const cradle::TactileLog log = LogOf(run, ignored ? object.redundant_skin : -1);
+          const cradle::TactileLog log =
+              cradle::benchmarks::ChainLogOf(run, ignored ? object.redundant_skin : -1);
           cradle::ChainStateTrajectory estimate;
           cradle::LogEstimationReport report;
           std::string error;

@@ -413,6 +413,27 @@ TEST(ChainForces, FromTheAnglesTheyAreTheLeastFrictionDistribution) {
   EXPECT_TRUE(std::isnan(none.least_friction));
 }
 
+// The spread (std) of mu_least over 2000 draws of three angles theta +
+// root z, z standard normal; NaN where a draw has no forces.
+double LeastFrictionSpread(const Model& model, const std::vector<double>& theta,
+                           const Eigen::Matrix3d& root, internal::Random* random) {
+  double sum = 0.0, squares = 0.0;
+  constexpr int kDraws = 2000;
+  for (int draw = 0; draw < kDraws; ++draw) {
+    Eigen::Vector3d z;
+    for (int c = 0; c < 3; ++c) z(c) = random->Gaussian();
+    const Eigen::Vector3d offset = root * z;
+    std::vector<double> noisy = theta;
+    for (int c = 0; c < 3; ++c) noisy[c] += offset(c);
+    const ChainForceRow r = ComputeChainForceRowFromAngles(model, 0.0, noisy, 0.0);
+    if (!r.solved) return std::numeric_limits<double>::quiet_NaN();
+    sum += r.least_friction;
+    squares += r.least_friction * r.least_friction;
+  }
+  const double mean = sum / kDraws;
+  return std::sqrt(squares / kDraws - mean * mean);
+}
+
 // The least friction's std is the spread the reading noise gives it: 2000
 // draws of angles 0.002 rad off the truth (small enough for first order).
 TEST(ChainForces, TheLeastFrictionStdIsItsSpreadUnderReadingNoise) {
@@ -426,18 +447,8 @@ TEST(ChainForces, TheLeastFrictionStdIsItsSpreadUnderReadingNoise) {
     for (int c = 0; c < 3; ++c) theta[c] = result.truth[k][layout.theta_column(c)];
     const ChainForceRow row = ComputeChainForceRowFromAngles(scenario.model, 0.0, theta, sigma);
     ASSERT_TRUE(row.solved);
-    double sum = 0.0, squares = 0.0;
-    constexpr int kDraws = 2000;
-    for (int draw = 0; draw < kDraws; ++draw) {
-      std::vector<double> noisy = theta;
-      for (double& v : noisy) v += sigma * random.Gaussian();
-      const ChainForceRow r = ComputeChainForceRowFromAngles(scenario.model, 0.0, noisy, 0.0);
-      ASSERT_TRUE(r.solved);
-      sum += r.least_friction;
-      squares += r.least_friction * r.least_friction;
-    }
-    const double mean = sum / kDraws;
-    const double spread = std::sqrt(squares / kDraws - mean * mean);
+    const double spread = LeastFrictionSpread(scenario.model, theta,
+                                              sigma * Eigen::Matrix3d::Identity(), &random);
     EXPECT_NEAR(row.least_friction_std, spread, 0.1 * spread) << "row " << k;
     // Angles of different std (each skin's own): the variance is the sum
     // of each angle's alone.
@@ -454,6 +465,65 @@ TEST(ChainForces, TheLeastFrictionStdIsItsSpreadUnderReadingNoise) {
     EXPECT_GT(mixed.least_friction_std, 0.0);
     EXPECT_NEAR(mixed.least_friction_std, std::sqrt(variance), 1e-12 * std::sqrt(variance));
   }
+}
+
+// With an estimate's joint covariance of the angles (correlated through the
+// closures), mu_least's std is the spread of draws of that covariance; the
+// std of each angle alone (the correlations dropped) is not. The
+// covariance is mostly along a direction v that leaves mu_least unchanged
+// to first order (v orthogonal to its gradient), where dropping the
+// correlations counts v's spread in full.
+TEST(ChainForces, TheLeastFrictionStdCarriesTheAnglesCorrelation) {
+  const Scenario scenario = ThreeArmsWithMasses();
+  const ChainSimulationResult result = testing::SimulatedChain(scenario, 5);
+  const StateLayout& layout = result.layout;
+  const double sigma = 0.002;  // rad
+  internal::Random random(11);
+  for (std::size_t k : {std::size_t{50}, std::size_t{300}}) {
+    std::vector<double> theta(3), alone_std(3);
+    for (int c = 0; c < 3; ++c) theta[c] = result.truth[k][layout.theta_column(c)];
+    Eigen::Vector3d gradient;
+    for (int c = 0; c < 3; ++c) {
+      std::vector<double> plus = theta, minus = theta;
+      plus[c] += 1e-6;
+      minus[c] -= 1e-6;
+      gradient(c) = (ComputeChainForceRowFromAngles(scenario.model, 0.0, plus, 0.0).least_friction -
+                     ComputeChainForceRowFromAngles(scenario.model, 0.0, minus, 0.0).least_friction) /
+                    2e-6;
+    }
+    const Eigen::Vector3d v = gradient.cross(Eigen::Vector3d(1.0, -1.0, 1.0)).normalized();
+    const Eigen::Matrix3d covariance =
+        sigma * sigma * (v * v.transpose() + 0.02 * Eigen::Matrix3d::Identity());
+    const Eigen::Matrix3d root = covariance.llt().matrixL();
+    for (int c = 0; c < 3; ++c) alone_std[c] = std::sqrt(covariance(c, c));
+    const ChainForceRow row =
+        ComputeChainForceRowFromAngles(scenario.model, 0.0, theta, Eigen::MatrixXd(covariance));
+    ASSERT_TRUE(row.solved);
+    const double spread = LeastFrictionSpread(scenario.model, theta, root, &random);
+    EXPECT_NEAR(row.least_friction_std, spread, 0.1 * spread) << "row " << k;
+    const double independent =
+        ComputeChainForceRowFromAngles(scenario.model, 0.0, theta, alone_std).least_friction_std;
+    EXPECT_GT(independent, 1.5 * spread) << "row " << k;
+    // A diagonal covariance is the std version's independent noise.
+    const ChainForceRow diagonal = ComputeChainForceRowFromAngles(
+        scenario.model, 0.0, theta, Eigen::MatrixXd(covariance.diagonal().asDiagonal()));
+    EXPECT_NEAR(diagonal.least_friction_std, independent, 1e-12 * independent);
+    EXPECT_EQ(diagonal.least_friction, row.least_friction);
+  }
+  std::vector<double> theta(3);
+  for (int c = 0; c < 3; ++c) theta[c] = result.truth[50][layout.theta_column(c)];
+  // Known angles: std 0; a covariance of the wrong size or not finite: no forces.
+  EXPECT_EQ(ComputeChainForceRowFromAngles(scenario.model, 0.0, theta, Eigen::MatrixXd::Zero(3, 3))
+                .least_friction_std,
+            0.0);
+  EXPECT_FALSE(
+      ComputeChainForceRowFromAngles(scenario.model, 0.0, theta, Eigen::MatrixXd::Identity(2, 2))
+          .solved);
+  Eigen::MatrixXd not_finite = Eigen::MatrixXd::Identity(3, 3) * sigma * sigma;
+  not_finite(0, 2) = std::numeric_limits<double>::quiet_NaN();
+  const ChainForceRow refused = ComputeChainForceRowFromAngles(scenario.model, 0.0, theta, not_finite);
+  EXPECT_FALSE(refused.solved);
+  EXPECT_TRUE(refused.flags & ChainForceFlag::kSingular);
 }
 
 // The file of M arms: a header and rows of as many fields.

@@ -24,6 +24,9 @@
 #include "cradle/state_file.h"
 #include "cradle/tactile_log.h"
 #include "cradle/force_file.h"
+#include "cradle/chain_state_file.h"
+#include "cradle/log_estimator.h"
+#include "cradle/model.h"
 #include "gtest/gtest.h"
 #include "test_util.h"
 
@@ -294,12 +297,6 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
             0)
       << output;
   EXPECT_EQ(testing::ReadText(dir + "/aft.csv").rfind("t,N1,N2,N3,F1,F2,F3,", 0), 0u);
-  EXPECT_NE(RunTool("estimate --model " + dir + "/arms.yaml --log " + dir + "/al.csv --out " + dir +
-                        "/ab.csv --mode batch --forces " + dir + "/abf.csv",
-                    &output),
-            0);
-  EXPECT_NE(output.find("takes --mode direct"), std::string::npos) << output;
-  EXPECT_FALSE(std::filesystem::exists(dir + "/abf.csv"));
   ASSERT_EQ(RunTool("estimate --model " + dir + "/arms.yaml --log " + dir + "/al.csv --out " + dir +
                         "/ad.csv --mode direct --forces " + dir + "/af.csv",
                     &output),
@@ -319,6 +316,67 @@ TEST(CradleTool, SimulatesAndEstimatesObjectsOfNLinks) {
             0);
   EXPECT_NE(output.find("--events is for objects on two arms"), std::string::npos) << output;
   EXPECT_FALSE(std::filesystem::exists(dir + "/te.csv"));
+}
+
+// The window modes' force file of M arms (data/draped.yaml: three arms,
+// masses): every row's forces at its estimated angles, mu_least's std from
+// their joint covariance (ComputeChainForceRowFromAngles), scored by
+// evaluate; the covariance is the estimate's (its diagonal the theta std
+// columns).
+TEST(CradleTool, TheWindowModesWriteTheForcesOfMArms) {
+  const std::string dir = testing::ScratchDir();
+  std::string output, error;
+  // Two seconds of the bundled scenario, for time.
+  const std::string model_path = dir + "/draped.yaml";
+  std::string text = testing::ReadText(testing::DataPath("draped.yaml"));
+  ASSERT_NE(text.find("duration: 5.0"), std::string::npos);
+  text.replace(text.find("duration: 5.0"), 13, "duration: 2.0");
+  testing::WriteText(model_path, text);
+  ASSERT_EQ(RunTool("simulate --scenario " + model_path + " --truth " + dir + "/t.csv --log " + dir +
+                        "/l.csv --forces-truth " + dir + "/ft.csv",
+                    &output),
+            0)
+      << output;
+  Model model;
+  EstimatorOptions options;
+  ASSERT_TRUE(LoadModel(model_path, &model, &options, &error)) << error;
+  TactileLog log;
+  ASSERT_TRUE(ReadTactileLog(dir + "/l.csv", 3, &log, &error)) << error;
+  for (const std::string mode : {"batch", "online", "fixed-lag"}) {
+    SCOPED_TRACE(mode);
+    ASSERT_EQ(RunTool("estimate --model " + model_path + " --log " + dir + "/l.csv --out " + dir +
+                          "/e.csv --mode " + mode + " --forces " + dir + "/f.csv",
+                      &output),
+              0)
+        << output;
+    EstimationMode parsed = EstimationMode::kBatch;
+    ASSERT_TRUE(ParseEstimationMode(mode, &parsed));
+    ChainStateTrajectory estimate;
+    LogEstimationReport report;
+    ASSERT_TRUE(EstimateChainLog(model, log, parsed, options, &estimate, &report, &error)) << error;
+    ASSERT_EQ(estimate.theta_covariance.size(), estimate.t.size());
+    std::string expected = FormatChainForceHeader(3);
+    for (std::size_t k = 0; k < estimate.t.size(); ++k) {
+      std::vector<double> theta(3);
+      const Eigen::MatrixXd p = ThetaCovarianceOf(estimate.theta_covariance[k]);
+      ASSERT_EQ(p.rows(), 3);
+      for (int c = 0; c < 3; ++c) {
+        const int column = estimate.layout.theta_column(c);
+        theta[c] = estimate.value[k][column];
+        EXPECT_NEAR(std::sqrt(p(c, c)), estimate.std[k][column], 1e-12 * estimate.std[k][column]);
+      }
+      EXPECT_NE(p(0, 2), 0.0);  // the closures correlate the angles
+      AppendChainForceRow(ComputeChainForceRowFromAngles(model, estimate.t[k], theta, p),
+                          &expected);
+    }
+    EXPECT_EQ(testing::ReadText(dir + "/f.csv"), expected);
+    ASSERT_EQ(RunTool("evaluate --truth " + dir + "/t.csv --estimate " + dir + "/e.csv " +
+                          "--forces-truth " + dir + "/ft.csv --forces " + dir + "/f.csv",
+                      &output),
+              0)
+        << output;
+    EXPECT_NE(output.find("\nmu_least "), std::string::npos) << output;
+  }
 }
 
 // Golden (label `golden`): the bundled logs and truths are, byte for byte,

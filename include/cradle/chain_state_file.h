@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "Eigen/Core"
 #include "cradle/export.h"
 #include "cradle/state.h"
 
@@ -29,6 +30,10 @@ struct ChainStateTrajectory {
   std::vector<std::vector<double>> value;  // per row, layout.columns() values
   std::vector<std::vector<double>> std;    // per row, when has_std
   std::vector<std::uint32_t> flags;        // per row, when has_flags
+  // Per row, the contact angles' joint covariance (M x M, rad^2, row-major;
+  // not in the file): estimates of the window modes, empty otherwise (a
+  // file read, direct mode). What ComputeChainForceRowFromAngles takes.
+  std::vector<std::vector<double>> theta_covariance;
 };
 
 // One row, for output written row by row (online).
@@ -36,12 +41,15 @@ struct ChainStateRow {
   double t = 0.0;
   std::vector<double> value, std;  // layout.columns() each
   std::uint32_t flags = 0;
+  std::vector<double> theta_covariance;  // as ChainStateTrajectory's (M x M or empty)
 };
 
 CRADLE_EXPORT std::string FormatChainStateFile(const ChainStateTrajectory& trajectory);
 // What FormatChainStateFile writes for one row, appended to `out`.
 CRADLE_EXPORT void AppendChainStateRow(const ChainStateRow& row, bool has_std, bool has_flags,
                                        std::string* out);
+// A row's theta_covariance as a matrix (M x M; 0 x 0 when empty).
+CRADLE_EXPORT Eigen::MatrixXd ThetaCovarianceOf(const std::vector<double>& theta_covariance);
 // Reads a state file of `layout`'s object (what FormatChainStateFile
 // writes, a truth or an estimate): every column the layout names, by name,
 // with all its `_std` columns or none, `flags` optional; t strictly

@@ -121,8 +121,29 @@ CRADLE_EXPORT ChainForceRow ComputeChainForceRowFromAngles(const Model& model, d
 CRADLE_EXPORT ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
                                                            const std::vector<double>& theta,
                                                            double theta_std);
+// Angles of a joint covariance (M x M, rad^2: an estimate's,
+// ChainStateRow::theta_covariance): mu_least's std is sqrt(g^T P g), g its
+// gradient by central differences (an angle whose row of P is zero is not
+// differenced; P all zero: std 0). A P of the wrong size or not finite: no
+// forces (kSingular).
+CRADLE_EXPORT ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
+                                                           const std::vector<double>& theta,
+                                                           const Eigen::MatrixXd& theta_covariance);
+// The forces of M arms at an estimate's row (`value`: the row's
+// layout.columns() values): at its angles, mu_least's std from their
+// covariance where the row has it (`theta_covariance`, M x M row-major: the
+// window modes' ChainStateTrajectory::theta_covariance), else from each
+// skin's stated std (empty: direct mode, whose angles are the readings).
+// What `cradle estimate --forces` writes for these layouts.
+CRADLE_EXPORT ChainForceRow ComputeChainForceRowOfEstimate(
+    const Model& model, const StateLayout& layout, double t_s, const std::vector<double>& value,
+    const std::vector<double>& theta_covariance);
 // The header (with flags) and one row, each ending in a newline.
 CRADLE_EXPORT std::string FormatChainForceHeader(int contacts);
+// Its numeric columns (all but flags), in order, and a row's values in
+// that order.
+CRADLE_EXPORT std::vector<std::string> ChainForceColumnNames(int contacts);
+CRADLE_EXPORT std::vector<double> ChainForceRowValues(const ChainForceRow& row);
 CRADLE_EXPORT void AppendChainForceRow(const ChainForceRow& row, std::string* out);
 
 // Whether the force file has the p_slip columns: the object gives friction

@@ -59,6 +59,12 @@ CRADLE_TOOLS_EXPORT bool WriteSimulation(const Model& model, const SimulationRes
                                          const std::string& truth_path, const std::string& log_path,
                                          const GroundTruthPaths& extra, std::string* error);
 
+// The true forces of M arms of an object of N links whose contacted part
+// is not the paper's object (ComputeChainForceRowFromAngles at each row's
+// true angles, std 0): what `cradle simulate --forces-truth` writes for it.
+CRADLE_TOOLS_EXPORT std::vector<ChainForceRow> TrueChainForceRowsOfMArms(
+    const Model& model, const ChainSimulationResult& result);
+
 // Whether an object of N links has the files `extra` names: the slip
 // episodes on two arms, the forces with masses (the paper's force file for
 // a layout whose contacted part is the paper's object, that of M arms,

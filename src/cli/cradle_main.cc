@@ -224,6 +224,7 @@ class ForceAndEventFiles {
       : args_(args),
         model_(model),
         has_slip_probability_(cradle::ForceFileHasSlipProbability(model)),
+        angle_forces_(model.is_chain() && !cradle::ChainForcesApply(model, &why_not_pair_)),
         detector_(cradle::SlipEventOptionsFor(model)) {}
 
   bool wants_forces() const { return !args_.forces.empty(); }
@@ -233,7 +234,10 @@ class ForceAndEventFiles {
   bool Open(std::string* error) {
     return (!wants_forces() ||
             (forces_.Open(args_.forces, error) &&
-             forces_.Write(cradle::FormatForceHeader(has_slip_probability_), error))) &&
+             forces_.Write(angle_forces_
+                               ? cradle::FormatChainForceHeader(model_.chain.contact_count())
+                               : cradle::FormatForceHeader(has_slip_probability_),
+                           error))) &&
            (!wants_events() || (events_.Open(args_.events, error) &&
                                 events_.Write(cradle::FormatSlipEpisodeHeader(), error)));
   }
@@ -243,6 +247,17 @@ class ForceAndEventFiles {
                  const cradle::StateMatrix& covariance, std::string* error) {
     text_.clear();
     cradle::AppendForceRow(ForceRowOf(model_, t, x, covariance), has_slip_probability_, &text_);
+    return forces_.Write(text_, error);
+  }
+
+  // One row's forces of M arms (ComputeChainForceRowOfEstimate).
+  bool AddAngleForces(const cradle::StateLayout& layout, const cradle::ChainStateRow& row,
+                      std::string* error) {
+    text_.clear();
+    cradle::AppendChainForceRow(
+        cradle::ComputeChainForceRowOfEstimate(model_, layout, row.t, row.value,
+                                               row.theta_covariance),
+        &text_);
     return forces_.Write(text_, error);
   }
 
@@ -303,6 +318,8 @@ class ForceAndEventFiles {
   const EstimateArgs& args_;
   const cradle::Model& model_;
   const bool has_slip_probability_;
+  std::string why_not_pair_;
+  const bool angle_forces_;  // the force file of M arms (AddAngleForces)
   cradle::SlipEventDetector detector_;
   cradle::internal::OutputStream forces_, events_;
   std::string text_;
@@ -390,18 +407,19 @@ std::istream* OpenLogStream(const EstimateArgs& args, std::ifstream* file) {
 }
 
 // The state file and, from each row's angles, the force file of an object
-// on M arms (ComputeChainForceRowFromAngles, each skin's stated std), the
-// forces first to their temporary name and renamed after --out.
+// on M arms (ComputeChainForceRowOfEstimate), the forces first to their temporary name and
+// renamed after --out.
 bool WriteAnglesForceFile(const EstimateArgs& args, const cradle::Model& model,
                           const cradle::ChainStateTrajectory& estimate, std::string* error) {
   const cradle::StateLayout& layout = estimate.layout;
   std::string text = cradle::FormatChainForceHeader(layout.contacts());
-  std::vector<double> theta(layout.contacts()), theta_std(layout.contacts());
-  for (int c = 0; c < layout.contacts(); ++c) theta_std[c] = model.skin_theta_std(c);
+  const std::vector<double> none;
   for (std::size_t k = 0; k < estimate.t.size(); ++k) {
-    for (int c = 0; c < layout.contacts(); ++c) theta[c] = estimate.value[k][layout.theta_column(c)];
     cradle::AppendChainForceRow(
-        cradle::ComputeChainForceRowFromAngles(model, estimate.t[k], theta, theta_std), &text);
+        cradle::ComputeChainForceRowOfEstimate(
+            model, layout, estimate.t[k], estimate.value[k],
+            estimate.theta_covariance.empty() ? none : estimate.theta_covariance[k]),
+        &text);
   }
   cradle::internal::OutputStream forces;
   return forces.Open(args.forces, error) && forces.Write(text, error) &&
@@ -420,20 +438,12 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
   }
   // The forces of the person's layout come from the window modes' state
   // and covariance (the paper's force file); those of other layouts from
-  // each row's angles in direct mode (the force file of M arms, with the
+  // each row's angles in every mode (the force file of M arms, with the
   // least friction where the split is indeterminate).
   std::string why;
   const bool pair_forces = cradle::ChainForcesApply(model, &why);
   if (!args.forces.empty() && !model.has_object) {
     return UsageError("--forces: " + args.model + ": " + why + " (nothing was written)",
-                      "estimate");
-  }
-  if (!args.forces.empty() && !pair_forces && mode != cradle::EstimationMode::kDirect) {
-    return UsageError("--forces for this layout of " + std::to_string(model.chain.links()) +
-                          " links on " + std::to_string(model.chain.contact_count()) +
-                          " arms takes --mode direct for now (its force file of M arms from each "
-                          "row's angles; the window modes do not write it yet) (" + args.model +
-                          "); nothing was written",
                       "estimate");
   }
   if (!args.forces.empty() && pair_forces && mode == cradle::EstimationMode::kDirect) {
@@ -503,6 +513,11 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
       text = rows == 0 ? layout.Header(true, true) + "\n" : std::string();
       cradle::AppendChainStateRow(row, true, true, &text);
       ++rows;
+      // The forces of M arms from the row itself, before it goes out.
+      if (extra.wants_forces() && !pair_forces && open_extra() &&
+          !extra.AddAngleForces(layout, row, &force_error) && force_error.empty()) {
+        force_error = "cannot write " + args.forces;
+      }
       const bool extra_ready = !extra.wants_events() || open_extra();
       write_failed = !force_error.empty() || !extra_ready || !out.Write(text, problem) ||
                      (extra.wants_events() &&

@@ -253,6 +253,7 @@ class ChainSmoother {
       out.value.push_back(std::move(row.value));
       out.std.push_back(std::move(row.std));
       out.flags.push_back(row.flags);
+      out.theta_covariance.push_back(std::move(row.theta_covariance));
     }
     *estimate = std::move(out);
     return true;

@@ -177,7 +177,8 @@ class ChainColumns {
 // A chain row from the paper's row (its twelve columns, in the layout's
 // order for two contacts) and the chain's own columns.
 void ChainRowOf(const StateRow& row, const ChainColumns& columns, const double* value,
-                const double* std, int layout_columns, ChainStateRow* out) {
+                const double* std, int layout_columns, const Eigen::Matrix4d& block,
+                ChainStateRow* out) {
   out->t = row.t;
   out->value.assign(row.value.begin(), row.value.end());
   out->std.assign(row.std.begin(), row.std.end());
@@ -189,6 +190,7 @@ void ChainRowOf(const StateRow& row, const ChainColumns& columns, const double* 
   out->value.resize(layout_columns);
   out->std.resize(layout_columns);
   out->flags = row.flags;
+  out->theta_covariance = {block(0, 0), block(0, 1), block(1, 0), block(1, 1)};
 }
 
 bool Prepare(const Model& model, Model* pair, StateLayout* layout, std::string* error) {
@@ -251,6 +253,7 @@ bool EstimateChainLog(const Model& model, const TactileLog& log, EstimationMode 
       out.value.push_back(row.value);
       out.std.push_back(row.std);
       out.flags.push_back(row.flags);
+      out.theta_covariance.push_back(row.theta_covariance);
       return true;
     };
     if (!internal::EstimateChainOnline(model, options, next, sink, report, error)) return false;
@@ -294,11 +297,13 @@ bool EstimateChainLog(const Model& model, const TactileLog& log, EstimationMode 
                " s): " + problem;
       return false;
     }
-    ChainRowOf(paper.rows[k], columns, values.data(), stds.data(), layout.columns(), &row);
+    ChainRowOf(paper.rows[k], columns, values.data(), stds.data(), layout.columns(), block[k],
+               &row);
     out.t.push_back(row.t);
     out.value.push_back(row.value);
     out.std.push_back(row.std);
     out.flags.push_back(row.flags);
+    out.theta_covariance.push_back(row.theta_covariance);
   }
   *estimate = std::move(out);
   return true;
@@ -325,10 +330,10 @@ bool EstimateChainOnlineStream(const Model& model, const EstimatorOptions& optio
   std::vector<double> stds(values.size()), start;
   std::string problem;
   bool computed = false;
+  Eigen::Matrix4d block;
   const RowStateObserver observer = [&](std::size_t k, double t, const StateVector& x,
                                         const StateMatrix& covariance) {
     Eigen::Vector4d q, by_radius1;
-    Eigen::Matrix4d block;
     columns.Configuration(x, covariance, &q, &block, &by_radius1);
     computed = columns.Compute(q, block, by_radius1, &start, values.data(), stds.data(), &problem);
     // A row refused below gets nothing observed either.
@@ -340,7 +345,7 @@ bool EstimateChainOnlineStream(const Model& model, const EstimatorOptions& optio
       *sink_error = "t = " + std::to_string(row.t) + " s: " + problem;
       return false;
     }
-    ChainRowOf(row, columns, values.data(), stds.data(), layout.columns(), &chain_row);
+    ChainRowOf(row, columns, values.data(), stds.data(), layout.columns(), block, &chain_row);
     computed = false;
     return sink(chain_row, sink_error);
   };
@@ -442,7 +447,7 @@ bool ChainWindowEstimator::CalculateEstimate(ChainStateRow* row, std::string* er
   }
   impl_->start = std::move(start);
   ChainRowOf(newest.row, *impl_->columns, values.data(), stds.data(), impl_->layout.columns(),
-             row);
+             block, row);
   return true;
 }
 

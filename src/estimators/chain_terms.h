@@ -400,6 +400,13 @@ class ChainRowWriter {
       if (LengthAtBound<M>(geometry_, x, c)) out->flags |= StateFlag::kLinkEnd;
     }
     if (psd_at_limit) out->flags |= StateFlag::kMotionPsdAtLimit;
+    out->theta_covariance.resize(static_cast<std::size_t>(M * M));
+    for (int i = 0; i < M; ++i) {
+      for (int j = 0; j < M; ++j) {
+        out->theta_covariance[i * M + j] =
+            p(Entry<M>(StateQuantity::kTheta, i), Entry<M>(StateQuantity::kTheta, j));
+      }
+    }
     std::string problem;
     // Singular as direct mode has it: the closures do not give the
     // lengths at these angles.

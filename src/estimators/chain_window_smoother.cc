@@ -1144,6 +1144,7 @@ bool EstimateChainFixedLag(const Model& model, const TactileLog& log,
       out.value.push_back(std::move(row.value));
       out.std.push_back(std::move(row.std));
       out.flags.push_back(row.flags);
+      out.theta_covariance.push_back(std::move(row.theta_covariance));
     }
   };
   for (std::size_t k = 0; k < log.samples.size(); ++k) {

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "ceres/jet.h"
+#include "cradle/chain_state_file.h"
 #include "cradle/force_file.h"
 #include "model/chain_geometry.h"
 #include "model/chain_statics.h"
@@ -236,10 +237,18 @@ ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
                                         std::vector<double>(theta.size(), theta_std));
 }
 
-ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
-                                             const std::vector<double>& theta,
-                                             const std::vector<double>& theta_std) {
-  ChainForceRow row;
+namespace {
+
+// The row at `theta` with mu_least's std NaN, and d mu_least / d theta_i by
+// central differences for each angle i with `wanted[i]` (each solve anew,
+// from this row's hanging angles; 0 for the others). False where the row
+// is not solved (kSingular) or a difference is not (`gradient` then
+// incomplete).
+bool ForceRowWithGradient(const Model& model, double t_s, const std::vector<double>& theta,
+                          const std::vector<bool>& wanted, ChainForceRow* out,
+                          std::vector<double>* gradient) {
+  ChainForceRow& row = *out;
+  row = ChainForceRow();
   row.t_s = t_s;
   const int m = model.chain.contact_count();
   row.normal_n.assign(m, kNaN);
@@ -247,22 +256,22 @@ ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
   row.required_friction.assign(m, kNaN);
   row.least_friction = row.least_friction_std = kNaN;
   row.flags = ChainForceFlag::kSingular;
+  gradient->assign(theta.size(), 0.0);
   StateLayout layout;
   std::string problem;
-  bool finite = static_cast<int>(theta.size()) == m && theta_std.size() == theta.size();
+  bool finite = static_cast<int>(theta.size()) == m && wanted.size() == theta.size();
   for (double v : theta) finite = finite && std::isfinite(v);
   if (!model.is_chain() || !model.has_object || !finite ||
       !StateLayout::Create(model.topology(), &layout, &problem)) {
-    return row;
+    return false;
   }
   const internal::ChainGeometry geometry = internal::ChainGeometryOfModel(model);
   std::vector<double> start, l;
   internal::LeastFriction least;
-  if (!LeastFrictionAt(model, geometry, layout, theta, &start, &least, &problem, &l)) return row;
+  if (!LeastFrictionAt(model, geometry, layout, theta, &start, &least, &problem, &l)) {
+    return false;
+  }
   const std::vector<double> solved_hanging = start;
-  const auto demand = [](const internal::LeastFriction& f, int k) {
-    return internal::ContactDemand(f, k);
-  };
   row.flags = least.indeterminacy > 0 ? ChainForceFlag::kChainIndeterminate : 0u;
   if (!std::isfinite(least.coefficient)) row.flags |= ChainForceFlag::kChainCannotRest;
   // A contact off its link: the link taken as extended past its end.
@@ -274,38 +283,115 @@ ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
   for (int k = 0; k < m; ++k) {
     row.normal_n[k] = least.normal_n[k];
     row.friction_n[k] = least.friction_n[k];
-    row.required_friction[k] = demand(least, k);
+    row.required_friction[k] = internal::ContactDemand(least, k);
   }
   row.least_friction = least.coefficient;
-  // mu_least's std: first-order propagation of independent reading noise
-  // by central differences over each angle (each solve anew, from this
-  // row's hanging angles).
-  const bool exact = std::all_of(theta_std.begin(), theta_std.end(), [](double s) { return !(s > 0.0); });
-  double var_least = 0.0;
-  bool differentiable = true;
-  for (int i = 0; i < m && !exact && differentiable; ++i) {
-    if (!(theta_std[i] > 0.0)) continue;
+  row.solved = true;
+  for (int i = 0; i < m; ++i) {
+    if (!wanted[i]) continue;
     internal::LeastFriction plus, minus;
     std::vector<double> t_plus = theta, t_minus = theta;
     constexpr double kStep = 1e-6;
     t_plus[i] += kStep;
     t_minus[i] -= kStep;
     std::vector<double> s_plus = solved_hanging, s_minus = solved_hanging;
-    differentiable =
-        LeastFrictionAt(model, geometry, layout, t_plus, &s_plus, &plus, &problem) &&
-        LeastFrictionAt(model, geometry, layout, t_minus, &s_minus, &minus, &problem);
-    if (!differentiable) break;
-    const auto add = [&](double a, double b, double* variance) {
-      const double derivative = (a - b) / (2.0 * kStep);
-      *variance += derivative * derivative * theta_std[i] * theta_std[i];
-    };
-    add(plus.coefficient, minus.coefficient, &var_least);
+    if (!LeastFrictionAt(model, geometry, layout, t_plus, &s_plus, &plus, &problem) ||
+        !LeastFrictionAt(model, geometry, layout, t_minus, &s_minus, &minus, &problem)) {
+      return false;
+    }
+    (*gradient)[i] = (plus.coefficient - minus.coefficient) / (2.0 * kStep);
+  }
+  return true;
+}
+
+}  // namespace
+
+ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
+                                             const std::vector<double>& theta,
+                                             const std::vector<double>& theta_std) {
+  // mu_least's std: first-order propagation of independent reading noise.
+  std::vector<bool> wanted(theta_std.size());
+  for (std::size_t i = 0; i < wanted.size(); ++i) wanted[i] = theta_std[i] > 0.0;
+  const bool exact = std::none_of(wanted.begin(), wanted.end(), [](bool w) { return w; });
+  ChainForceRow row;
+  std::vector<double> gradient;
+  const bool differentiable = ForceRowWithGradient(model, t_s, theta, wanted, &row, &gradient);
+  if (!row.solved) return row;
+  double var_least = 0.0;
+  for (std::size_t i = 0; i < wanted.size(); ++i) {
+    if (wanted[i]) var_least += gradient[i] * gradient[i] * theta_std[i] * theta_std[i];
   }
   // Angles known exactly (a truth): std 0.
   if (exact) row.least_friction_std = 0.0;
   if (!exact && differentiable) row.least_friction_std = std::sqrt(var_least);
-  row.solved = true;
   return row;
+}
+
+ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
+                                             const std::vector<double>& theta,
+                                             const Eigen::MatrixXd& theta_covariance) {
+  const Eigen::Index m = static_cast<Eigen::Index>(theta.size());
+  const bool valid = theta_covariance.rows() == m && theta_covariance.cols() == m &&
+                     theta_covariance.allFinite();
+  // An angle whose variance and covariances are all zero needs no difference.
+  std::vector<bool> wanted(theta.size(), false);
+  for (Eigen::Index i = 0; valid && i < m; ++i) {
+    wanted[i] = (theta_covariance.row(i).array() != 0.0).any();
+  }
+  const bool exact = std::none_of(wanted.begin(), wanted.end(), [](bool w) { return w; });
+  ChainForceRow row;
+  std::vector<double> gradient;
+  // A covariance of the wrong size or not finite: as a non-finite angle.
+  const bool differentiable =
+      ForceRowWithGradient(model, t_s, valid ? theta : std::vector<double>(theta.size(), kNaN),
+                           wanted, &row, &gradient);
+  if (!row.solved) return row;
+  if (exact) {
+    row.least_friction_std = 0.0;
+  } else if (differentiable) {
+    const Eigen::Map<const Eigen::VectorXd> g(gradient.data(), m);
+    row.least_friction_std = std::sqrt(std::max(0.0, g.dot(theta_covariance * g)));
+  }
+  return row;
+}
+
+ChainForceRow ComputeChainForceRowOfEstimate(const Model& model, const StateLayout& layout,
+                                             double t_s, const std::vector<double>& value,
+                                             const std::vector<double>& theta_covariance) {
+  std::vector<double> theta(layout.contacts(), kNaN);
+  for (int c = 0; c < layout.contacts(); ++c) {
+    const std::size_t column = static_cast<std::size_t>(layout.theta_column(c));
+    if (column < value.size()) theta[c] = value[column];
+  }
+  if (!theta_covariance.empty()) {
+    return ComputeChainForceRowFromAngles(model, t_s, theta, ThetaCovarianceOf(theta_covariance));
+  }
+  std::vector<double> theta_std(layout.contacts());
+  for (int c = 0; c < layout.contacts(); ++c) theta_std[c] = model.skin_theta_std(c);
+  return ComputeChainForceRowFromAngles(model, t_s, theta, theta_std);
+}
+
+std::vector<std::string> ChainForceColumnNames(int contacts) {
+  std::vector<std::string> names;
+  std::string header = FormatChainForceHeader(contacts);
+  header.erase(header.rfind(','));  // ",flags\n"
+  std::size_t begin = 0;
+  for (std::size_t comma = header.find(','); ; comma = header.find(',', begin)) {
+    names.push_back(header.substr(begin, comma - begin));
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  return names;
+}
+
+std::vector<double> ChainForceRowValues(const ChainForceRow& row) {
+  std::vector<double> values = {row.t_s};
+  for (const std::vector<double>* v : {&row.normal_n, &row.friction_n, &row.required_friction}) {
+    values.insert(values.end(), v->begin(), v->end());
+  }
+  values.push_back(row.least_friction);
+  values.push_back(row.least_friction_std);
+  return values;
 }
 
 std::string FormatChainForceHeader(int contacts) {

@@ -40,6 +40,17 @@ void AppendChainStateRow(const ChainStateRow& row, bool has_std, bool has_flags,
             out);
 }
 
+Eigen::MatrixXd ThetaCovarianceOf(const std::vector<double>& theta_covariance) {
+  Eigen::Index m = 0;
+  while (static_cast<std::size_t>((m + 1) * (m + 1)) <= theta_covariance.size()) ++m;
+  if (static_cast<std::size_t>(m * m) != theta_covariance.size()) return Eigen::MatrixXd();
+  Eigen::MatrixXd p(m, m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    for (Eigen::Index j = 0; j < m; ++j) p(i, j) = theta_covariance[i * m + j];
+  }
+  return p;
+}
+
 bool ReadChainStateFile(const std::string& path, const StateLayout& layout,
                         ChainStateTrajectory* trajectory, std::string* error) {
   internal::CsvTable table;

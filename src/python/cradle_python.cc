@@ -641,6 +641,26 @@ void AddForceColumns(const std::vector<cradle::ForceRow>& rows, bool has_slip_pr
   (*out)["force_flags"] = flags;
 }
 
+// The force file of M arms' columns (all but its t; its flags as
+// force_flags) into an estimate's dict.
+void AddChainForceColumns(const std::vector<cradle::ChainForceRow>& rows, int contacts,
+                          py::dict* out) {
+  const std::vector<std::string> names = cradle::ChainForceColumnNames(contacts);
+  std::vector<py::array_t<double>> columns;
+  for (std::size_t c = 0; c < names.size(); ++c) columns.push_back(ColumnArray(rows.size()));
+  py::array_t<std::uint32_t> flags(static_cast<py::ssize_t>(rows.size()));
+  auto fv = flags.mutable_unchecked<1>();
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const std::vector<double> values = cradle::ChainForceRowValues(rows[k]);
+    for (std::size_t c = 1; c < names.size(); ++c) {
+      columns[c].mutable_at(static_cast<py::ssize_t>(k)) = values[c];
+    }
+    fv(static_cast<py::ssize_t>(k)) = rows[k].flags;
+  }
+  for (std::size_t c = 1; c < names.size(); ++c) (*out)[py::str(names[c])] = columns[c];
+  (*out)["force_flags"] = flags;
+}
+
 // An object of N links on M arms: EstimateChainLog, theta3 and theta4 for
 // its arms beyond two.
 py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::handle& theta1,
@@ -650,8 +670,11 @@ py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::han
   const cradle::Model& model = file.model;
   const int contacts = model.chain.contact_count();
   std::string why;
-  if (forces && !cradle::ChainForcesApply(model, &why)) Fail("forces=True: " + why);
-  if (forces && mode == cradle::EstimationMode::kDirect) {
+  // The person's layout: the paper's force file from its contacted part's
+  // state; any other: the force file of M arms at each row's angles.
+  const bool pair_forces = cradle::ChainForcesApply(model, &why);
+  if (forces && !model.has_object) Fail("forces=True: " + why);
+  if (forces && pair_forces && mode == cradle::EstimationMode::kDirect) {
     Fail("forces=True for an object of " + std::to_string(model.chain.links()) +
          " links takes the window modes (online, fixed-lag, batch: the covariance of its "
          "contacted part)");
@@ -677,8 +700,9 @@ py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::han
   // As `cradle estimate --forces`: the contacted part's state and
   // covariance, each row's forces into a slot of its own.
   std::vector<cradle::ForceRow> force_rows;
+  std::vector<cradle::ChainForceRow> arm_force_rows;
   cradle::RowStateObserver observer;
-  if (forces) {
+  if (forces && pair_forces) {
     force_rows.resize(log.samples.size());
     observer = [&](std::size_t k, double row_t, const cradle::StateVector& x,
                    const cradle::StateMatrix& covariance) {
@@ -689,6 +713,12 @@ py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::han
     py::gil_scoped_release release;
     ok = cradle::EstimateChainLog(model, log, mode, options, &estimate, &report, &error,
                                   cradle::ProgressCallback(), observer);
+    const std::vector<double> none;
+    for (std::size_t k = 0; ok && forces && !pair_forces && k < estimate.t.size(); ++k) {
+      arm_force_rows.push_back(cradle::ComputeChainForceRowOfEstimate(
+          model, estimate.layout, estimate.t[k], estimate.value[k],
+          estimate.theta_covariance.empty() ? none : estimate.theta_covariance[k]));
+    }
   }
   if (!ok) Fail(error);
   std::vector<std::string> warnings = report.theta_std_warnings;
@@ -697,7 +727,10 @@ py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::han
     if (PyErr_WarnEx(PyExc_RuntimeWarning, warning.c_str(), 1) != 0) throw py::error_already_set();
   }
   py::dict out = AsColumns(ChainTrajectoryToDict(estimate));
-  if (forces) AddForceColumns(force_rows, cradle::ForceFileHasSlipProbability(model), &out);
+  if (forces && pair_forces) {
+    AddForceColumns(force_rows, cradle::ForceFileHasSlipProbability(model), &out);
+  }
+  if (forces && !pair_forces) AddChainForceColumns(arm_force_rows, contacts, &out);
   return out;
 }
 
@@ -717,34 +750,34 @@ py::object TrueForcesColumns(const std::vector<cradle::ForceRow>& rows,
 }
 
 // simulate() for an object of N links on M arms: its truth in its layout's
-// columns and its log; with forces, on two arms, the true forces and
-// episodes as `cradle simulate --forces-truth --events-truth`.
+// columns and its log; with forces the true forces as `cradle simulate
+// --forces-truth` writes them (the force file of M arms for layouts other
+// than the person's) and, on two arms, the true episodes (None on more).
 py::tuple SimulateChain(const std::string& path, const cradle::Scenario& scenario,
                         unsigned long long seed, bool forces) {
   const cradle::Model& model = scenario.model;
   cradle::GroundTruthPaths extra;
-  if (forces) extra.forces = extra.events = "requested";
+  const bool two_arms = model.chain.contact_count() == 2;
+  if (forces) extra.forces = "requested";
+  if (forces && two_arms) extra.events = "requested";
   std::string error;
   if (!cradle::CanWriteChainGroundTruth(model, extra, &error)) {
     Fail(path + ": forces=True: " + error.substr(0, error.find(" (nothing was written)")));
   }
-  // The force file of M arms (layouts other than the person's) has other
-  // columns than the dict forces=True returns.
-  if (forces && !cradle::ChainForcesApply(model, &error)) {
-    Fail(path + ": forces=True: " + error + "; `cradle simulate --forces-truth` writes its "
-         "force file of M arms");
-  }
+  const bool pair_forces = cradle::ChainForcesApply(model, &error);
   cradle::ChainSimulationResult result;
   bool ok;
   std::vector<cradle::ForceRow> force_rows;
+  std::vector<cradle::ChainForceRow> arm_force_rows;
   std::vector<cradle::SlipEpisode> episodes;
   {
     py::gil_scoped_release release;
     ok = cradle::SimulateChain(scenario, seed, &result, &error);
-    if (ok && forces) {
-      force_rows = cradle::TrueChainForceRows(model, result);
-      episodes = cradle::TrueChainSlipEpisodes(model, result);
+    if (ok && forces && pair_forces) force_rows = cradle::TrueChainForceRows(model, result);
+    if (ok && forces && !pair_forces) {
+      arm_force_rows = cradle::TrueChainForceRowsOfMArms(model, result);
     }
+    if (ok && forces && two_arms) episodes = cradle::TrueChainSlipEpisodes(model, result);
   }
   if (!ok) Fail(path + ": " + error);
   cradle::ChainStateTrajectory truth;
@@ -763,9 +796,21 @@ py::tuple SimulateChain(const std::string& path, const cradle::Scenario& scenari
   py::object truth_columns = AsColumns(ChainTrajectoryToDict(truth));
   py::object log_columns = AsColumns(LogToDict(log));
   if (!forces) return py::make_tuple(truth_columns, log_columns);
-  return py::make_tuple(truth_columns, log_columns,
-                        TrueForcesColumns(force_rows, cradle::ForceFileHasSlipProbability(model)),
-                        EpisodesToList(episodes));
+  py::object force_columns;
+  if (pair_forces) {
+    force_columns = TrueForcesColumns(force_rows, cradle::ForceFileHasSlipProbability(model));
+  } else {
+    py::dict columns;
+    py::array_t<double> t = ColumnArray(arm_force_rows.size());
+    for (std::size_t k = 0; k < arm_force_rows.size(); ++k) {
+      t.mutable_at(static_cast<py::ssize_t>(k)) = arm_force_rows[k].t_s;
+    }
+    columns["t"] = t;
+    AddChainForceColumns(arm_force_rows, model.chain.contact_count(), &columns);
+    force_columns = AsColumns(columns);
+  }
+  return py::make_tuple(truth_columns, log_columns, force_columns,
+                        two_arms ? py::object(EpisodesToList(episodes)) : py::object(py::none()));
 }
 
 py::dict Estimate(const ModelFile& file, const py::handle& t, const py::handle& theta1,
@@ -1145,7 +1190,9 @@ class PyWindowEstimator {
       // An object of N links on two arms (the person's layout): its rows,
       // forces and episodes as `cradle estimate --mode online` writes them.
       if (!cradle::ChainWindowEstimator::Create(model_, options_, &chain_, &error)) Fail(error);
-      if (forces && !cradle::ChainForcesApply(model_, &error)) Fail("forces=True: " + error);
+      // The person's layout: the paper's force columns from the contacted
+      // part; any other: those of M arms from the row's angles.
+      pair_forces_ = cradle::ChainForcesApply(model_, &error);
       if (events && model_.chain.contact_count() != 2) {
         Fail("events=True is for objects on two arms; this one rests on " +
              std::to_string(model_.chain.contact_count()));
@@ -1217,7 +1264,15 @@ class PyWindowEstimator {
     has_chain_row_ = chain_->CalculateEstimate(&chain_row_, &error);
     if (!has_chain_row_) Fail(error);
     py::dict row = ChainRowToDict(chain_row_);
-    if (forces_) {
+    if (forces_ && !pair_forces_) {
+      const cradle::ChainForceRow force = cradle::ComputeChainForceRowOfEstimate(
+          model_, chain_->layout(), chain_row_.t, chain_row_.value, chain_row_.theta_covariance);
+      const std::vector<std::string> names =
+          cradle::ChainForceColumnNames(model_.chain.contact_count());
+      const std::vector<double> values = cradle::ChainForceRowValues(force);
+      for (std::size_t c = 1; c < names.size(); ++c) row[py::str(names[c])] = values[c];
+      row["force_flags"] = force.flags;
+    } else if (forces_) {
       cradle::SampleEstimate part;
       if (!chain_->contacted_part().CalculateEstimate(&part)) {
         throw std::runtime_error("no estimate after an update");
@@ -1358,6 +1413,7 @@ class PyWindowEstimator {
   cradle::EstimatorOptions options_;
   cradle::WindowEstimator estimator_;
   const bool forces_, events_, has_slip_probability_;
+  bool pair_forces_ = false;
   cradle::SlipEventDetector detector_;
   std::vector<cradle::SlipEpisode> episodes_;  // closed so far
   // An object of N links on two arms: its estimator, the joint contact 1
@@ -1645,7 +1701,7 @@ PYBIND11_MODULE(_cradle, m) {
         "tolerance) is issued as RuntimeWarning. forces=True (the model needs an 'object:' "
         "section) adds the columns of `cradle estimate --forces` with the same names (N1, "
         "N1_std, ..., mu2_required_std, p_slip1, p_slip2 when the object gives friction; inf: "
-        "a contact that would open, NaN: a singular row) and their flags as force_flags. options (an EstimatorOptions or a dict of estimator: keys) replaces the model's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error. A model of N links on M arms ('contacts:') takes theta3 (and theta4) for its arms beyond two and returns its layout's columns (joint{j}_x, joint{j}_y, phi{j}, each with _std), as `cradle estimate` writes them; forces=True takes a window mode on the person's layout (the forces of its two contacted links, the hanging links' weights as loads); other layouts refuse it (`cradle estimate --mode direct --forces` writes their force file of M arms).");
+        "a contact that would open, NaN: a singular row) and their flags as force_flags. options (an EstimatorOptions or a dict of estimator: keys) replaces the model's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error. A model of N links on M arms ('contacts:') takes theta3 (and theta4) for its arms beyond two and returns its layout's columns (joint{j}_x, joint{j}_y, phi{j}, each with _std), as `cradle estimate` writes them; forces=True takes a window mode on the person's layout (the forces of its two contacted links, the hanging links' weights as loads); on other layouts, in every mode, it adds the columns of their force file of M arms (N1..NM, F1..FM, mu1_required..muM_required, mu_least, mu_least_std; force_flags), as `cradle estimate --forces` writes it.");
 
   m.def("slip_events", &SlipEvents, py::arg("estimate"), py::kw_only(),
         py::arg("threshold") = py::none(), py::arg("model") = py::none(),
@@ -1669,8 +1725,9 @@ PYBIND11_MODULE(_cradle, m) {
            "as `cradle estimate --mode online` writes them (update() takes theta3, theta4 for "
            "arms beyond two), and the newest sample's estimate only (estimate(i) and "
            "estimate_at raise ValueError); where its contacted part is not the paper's object "
-           "(data/person.yaml's is), summary() raises ValueError and forces=True is refused, "
-           "events=True too on more than two arms.")
+           "(data/person.yaml's is), summary() raises ValueError, forces=True adds the columns "
+           "of the force file of M arms (N1..NM, ..., mu_least, mu_least_std, force_flags) and "
+           "events=True is refused on more than two arms.")
       .def("episodes", &PyWindowEstimator::Episodes,
            "The slip episodes closed so far (events=True), as slip_events() gives them: what "
            "`cradle estimate --mode online --events` has written by this row.")
@@ -1752,8 +1809,9 @@ PYBIND11_MODULE(_cradle, m) {
       "force columns of estimate(..., forces=True) (every _std 0) with force_flags, "
       "true_episodes a list of episode dicts as slip_events() returns. A scenario of N "
       "links on M arms ('contacts:') returns its layout's truth columns and a log of t, "
-      "theta1..thetaM; forces=True takes one on two arms (as the tool's --forces-truth "
-      "--events-truth).");
+      "theta1..thetaM; with forces=True, true_forces holds the force file of M arms' "
+      "columns for a layout other than the person's, and true_episodes is None on more than "
+      "two arms (slip episodes are of two contacts).");
 
   m.def(
       "write_forces",

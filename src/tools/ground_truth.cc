@@ -111,6 +111,19 @@ bool CanWriteChainGroundTruth(const Model& model, const GroundTruthPaths& extra,
   return true;
 }
 
+std::vector<ChainForceRow> TrueChainForceRowsOfMArms(const Model& model,
+                                                     const ChainSimulationResult& result) {
+  std::vector<ChainForceRow> rows;
+  std::vector<double> theta(result.layout.contacts());
+  for (std::size_t k = 0; k < result.t.size(); ++k) {
+    for (int c = 0; c < result.layout.contacts(); ++c) {
+      theta[c] = result.truth[k][result.layout.theta_column(c)];
+    }
+    rows.push_back(ComputeChainForceRowFromAngles(model, result.t[k], theta, 0.0));
+  }
+  return rows;
+}
+
 std::vector<ForceRow> TrueChainForceRows(const Model& model, const ChainSimulationResult& result) {
   std::vector<ForceRow> rows;
   if (model.chain.contact_count() != 2) return rows;
@@ -141,12 +154,8 @@ bool WriteChainSimulation(const Model& model, const ChainSimulationResult& resul
     } else {
       // Any other layout: the force file of M arms at the true angles.
       std::string text = FormatChainForceHeader(result.layout.contacts());
-      std::vector<double> theta(result.layout.contacts());
-      for (std::size_t k = 0; k < result.t.size(); ++k) {
-        for (int c = 0; c < result.layout.contacts(); ++c) {
-          theta[c] = result.truth[k][result.layout.theta_column(c)];
-        }
-        AppendChainForceRow(ComputeChainForceRowFromAngles(model, result.t[k], theta, 0.0), &text);
+      for (const ChainForceRow& row : TrueChainForceRowsOfMArms(model, result)) {
+        AppendChainForceRow(row, &text);
       }
       contents.push_back(std::move(text));
     }

@@ -159,7 +159,7 @@ class EstimateTest(unittest.TestCase):
         with tempfile.TemporaryDirectory() as work:
             for name, modes in (("person.yaml", ("batch", "online", "fixed-lag", "direct")),
                                 ("three_arms.yaml", ("direct", "batch", "online", "fixed-lag")),
-                                ("draped.yaml", ("direct", "batch"))):
+                                ("draped.yaml", ("direct", "batch", "online"))):
                 scenario = os.path.join(DATA, name)
                 log_path = os.path.join(work, name + ".log.csv")
                 run_tool("simulate", "--scenario", scenario, "--truth",
@@ -195,19 +195,30 @@ class EstimateTest(unittest.TestCase):
                         with self.assertRaisesRegex(ValueError, "events=True is for objects on "
                                                                 "two arms"):
                             cradle.WindowEstimator(model, events=True)
-                    if name != "person.yaml" or mode == "direct":
+                    if name == "three_arms.yaml" or (name == "person.yaml" and mode == "direct"):
                         continue
-                    # forces=True: the columns of the tool's force file.
+                    # forces=True: the columns of the tool's force file (the
+                    # person's contacted part; draped's of three arms).
                     est = cradle.estimate(model, log["t"], log["theta1"], log["theta2"],
-                                          mode=mode, forces=True)
+                                          mode=mode, forces=True, **more)
                     forces_path = os.path.join(work, "forces.csv")
                     tool_estimate(scenario, log_path, mode, "--forces", forces_path)
                     forces = read_csv(forces_path)
+                    if name == "draped.yaml":
+                        self.assertIn("mu_least_std", forces)
                     for key in forces:
                         if key in ("t", "flags"):
                             continue
-                        self.assertTrue(same(est[key], forces[key]), (mode, key))
-                    self.assertTrue(same(est["force_flags"], forces["flags"]), mode)
+                        self.assertTrue(same(est[key], forces[key]), (name, mode, key))
+                    self.assertTrue(same(est["force_flags"], forces["flags"]), (name, mode))
+                    if name == "draped.yaml" and mode == "online":
+                        online = cradle.WindowEstimator(model, forces=True)
+                        for k in range(len(log["t"])):
+                            row = online.update(log["t"][k], log["theta1"][k], log["theta2"][k],
+                                                theta3=log["theta3"][k])
+                            for key in forces:
+                                got = row["force_flags" if key == "flags" else key]
+                                self.assertTrue(same([got], [forces[key][k]]), f"row {k}: {key}")
             # simulate(): the tool's truth, log, true forces and episodes.
             person = os.path.join(DATA, "person.yaml")
             truth, log_columns, true_forces, episodes = cradle.simulate(person, forces=True)
@@ -233,9 +244,21 @@ class EstimateTest(unittest.TestCase):
             truth, log_columns = cradle.simulate(arms)
             self.assertIn("theta3", log_columns)
             self.assertIn("joint2_y", truth)
-            with self.assertRaisesRegex(ValueError, "are for objects on two arms; this one "
-                                                    "rests on 3"):
+            with self.assertRaisesRegex(ValueError, "the true forces need the model's "
+                                                    "'object:' section"):
                 cradle.simulate(arms, forces=True)
+            # Three arms with masses: the tool's force file of M arms, no episodes.
+            draped = os.path.join(DATA, "draped.yaml")
+            truth, log_columns, true_forces, episodes = cradle.simulate(draped, forces=True)
+            self.assertIsNone(episodes)
+            run_tool("simulate", "--scenario", draped, "--truth", paths["truth"], "--log",
+                     paths["log"], "--forces-truth", paths["forces"])
+            tool = read_csv(paths["forces"])
+            self.assertEqual(sorted(true_forces), sorted("force_flags" if k == "flags" else k
+                                                         for k in tool))
+            for key in tool:
+                got = true_forces["force_flags" if key == "flags" else key]
+                self.assertTrue(same(got, tool[key]), key)
             model = cradle.load_model(os.path.join(DATA, "three_arms.yaml"))
             self.assertEqual(model.skin_theta_std, (model.theta_std,) * 3)
             self.assertEqual(len(model.link_lengths), 3)

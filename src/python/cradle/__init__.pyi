@@ -119,7 +119,7 @@ def estimate(model: Model, t: npt.ArrayLike, theta1: npt.ArrayLike, theta2: npt.
              y_rl: Optional[npt.ArrayLike] = None, forces: bool = False,
              options: Optional[_Options] = None, theta3: Optional[npt.ArrayLike] = None,
              theta4: Optional[npt.ArrayLike] = None) -> _Columns:
-    """Estimates every row of a log given as arrays (NaN: no reading), as `cradle estimate --mode MODE [--window N]` does: mode is batch, fixed-lag, online or direct; window overrides the model's estimator.window_size; x_rl, y_rl (both or neither) are the arm offset per row (NaN: keep the last). Returns a dict of numpy arrays: t, the state columns, their _std columns and flags. What the tool prints as warnings (a reading std far from the model's, batch joins beyond their tolerance) is issued as RuntimeWarning. forces=True (the model needs an 'object:' section) adds the columns of `cradle estimate --forces` with the same names (N1, N1_std, ..., mu2_required_std, p_slip1, p_slip2 when the object gives friction; inf: a contact that would open, NaN: a singular row) and their flags as force_flags. options (an EstimatorOptions or a dict of estimator: keys) replaces the model's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error. A model of N links on M arms ('contacts:') takes theta3 (and theta4) for its arms beyond two and returns its layout's columns (joint{j}_x, joint{j}_y, phi{j}, each with _std), as `cradle estimate` writes them; forces=True takes a window mode on the person's layout (the forces of its two contacted links, the hanging links' weights as loads); other layouts refuse it (`cradle estimate --mode direct --forces` writes their force file of M arms)."""
+    """Estimates every row of a log given as arrays (NaN: no reading), as `cradle estimate --mode MODE [--window N]` does: mode is batch, fixed-lag, online or direct; window overrides the model's estimator.window_size; x_rl, y_rl (both or neither) are the arm offset per row (NaN: keep the last). Returns a dict of numpy arrays: t, the state columns, their _std columns and flags. What the tool prints as warnings (a reading std far from the model's, batch joins beyond their tolerance) is issued as RuntimeWarning. forces=True (the model needs an 'object:' section) adds the columns of `cradle estimate --forces` with the same names (N1, N1_std, ..., mu2_required_std, p_slip1, p_slip2 when the object gives friction; inf: a contact that would open, NaN: a singular row) and their flags as force_flags. options (an EstimatorOptions or a dict of estimator: keys) replaces the model's estimator settings and window then sets window_size; a window with mode batch or direct raises ValueError, as the tool's usage error. A model of N links on M arms ('contacts:') takes theta3 (and theta4) for its arms beyond two and returns its layout's columns (joint{j}_x, joint{j}_y, phi{j}, each with _std), as `cradle estimate` writes them; forces=True takes a window mode on the person's layout (the forces of its two contacted links, the hanging links' weights as loads); on other layouts, in every mode, it adds the columns of their force file of M arms (N1..NM, F1..FM, mu1_required..muM_required, mu_least, mu_least_std; force_flags), as `cradle estimate --forces` writes it."""
 
 def slip_events(estimate: Mapping[str, npt.ArrayLike], *, threshold: Optional[float] = None,
                 model: Optional[Model] = None) -> List[Dict[str, Any]]:
@@ -130,7 +130,7 @@ class WindowEstimator:
     def __init__(self, model: Model, window: Optional[int] = None, *,
                  options: Optional[_Options] = None, forces: bool = False,
                  events: bool = False) -> None:
-        """forces=True (the model needs an 'object:' section) adds to each row of update() the columns of `cradle estimate --mode online --forces` (N1, ..., force_flags); events=True runs that mode's causal slip detector on each row (episodes(), finish()). A model of N links on M arms ('contacts:') gives its layout's columns, as `cradle estimate --mode online` writes them (update() takes theta3, theta4 for arms beyond two), and the newest sample's estimate only (estimate(i) and estimate_at raise ValueError); where its contacted part is not the paper's object (data/person.yaml's is), summary() raises ValueError and forces=True is refused, events=True too on more than two arms."""
+        """forces=True (the model needs an 'object:' section) adds to each row of update() the columns of `cradle estimate --mode online --forces` (N1, ..., force_flags); events=True runs that mode's causal slip detector on each row (episodes(), finish()). A model of N links on M arms ('contacts:') gives its layout's columns, as `cradle estimate --mode online` writes them (update() takes theta3, theta4 for arms beyond two), and the newest sample's estimate only (estimate(i) and estimate_at raise ValueError); where its contacted part is not the paper's object (data/person.yaml's is), summary() raises ValueError, forces=True adds the columns of the force file of M arms (N1..NM, ..., mu_least, mu_least_std, force_flags) and events=True is refused on more than two arms."""
     def episodes(self) -> List[Dict[str, Any]]:
         """The slip episodes closed so far (events=True), as slip_events() gives them: what `cradle estimate --mode online --events` has written by this row."""
     def finish(self) -> List[Dict[str, Any]]:
@@ -159,19 +159,20 @@ def simulate(scenario: str, seed: Optional[int] = None, *,
              forces: Literal[False] = False) -> Tuple[_Columns, _Columns]: ...
 @overload
 def simulate(scenario: str, seed: Optional[int] = None, *,
-             forces: Literal[True]) -> Tuple[_Columns, _Columns, _Columns, List[_Episode]]: ...
+             forces: Literal[True]) -> Tuple[_Columns, _Columns, _Columns, Optional[List[_Episode]]]: ...
 @overload
 def simulate(scenario: str, seed: Optional[int] = None, *, forces: bool = False
              ) -> Union[Tuple[_Columns, _Columns],
-                        Tuple[_Columns, _Columns, _Columns, List[_Episode]]]:
+                        Tuple[_Columns, _Columns, _Columns, Optional[List[_Episode]]]]:
     """Simulates a scenario file as `cradle simulate` does (seed: the scenario's if None). Returns
     (truth, log), dicts of numpy arrays. forces=True (the scenario needs an 'object:' section)
     returns (truth, log, true_forces, true_episodes) as `cradle simulate --forces-truth
     --events-truth` writes them: true_forces a dict of t and the force columns of estimate(...,
     forces=True) (every _std 0) with force_flags, true_episodes a list of episode dicts as
     slip_events() returns. A scenario of N links on M arms ('contacts:') returns its layout's
-    truth columns and a log of t, theta1..thetaM; forces=True takes one on two arms (as the
-    tool's --forces-truth --events-truth)."""
+    truth columns and a log of t, theta1..thetaM; with forces=True, true_forces holds the force
+    file of M arms' columns for a layout other than the person's, and true_episodes is None on
+    more than two arms (slip episodes are of two contacts)."""
 
 def write_forces(path: str, columns: Mapping[str, npt.ArrayLike]) -> None:
     """Writes a force file as `cradle estimate --forces` (or `cradle simulate --forces-truth`)
