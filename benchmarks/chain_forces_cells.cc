@@ -48,7 +48,7 @@ int main() {
       {"draped.yaml", ""},
       {"three_arms.yaml", "object:\n  link_masses: [2.0, 1.5, 2.5]\n"}};
   const std::vector<Cell> cells = {{"rocking 100 Hz, 1°, 5 s", false, 5.0},
-                                   {"rest-and-move 100 Hz, 1°, 20 s", true, 20.0}};
+                                   {"rest-and-move 100 Hz, 1°, 8 s", true, 8.0}};
   const cradle::EstimationMode modes[] = {cradle::EstimationMode::kDirect,
                                           cradle::EstimationMode::kBatch,
                                           cradle::EstimationMode::kOnline};

@@ -9,6 +9,7 @@
 #include <climits>
 #include <functional>
 #include <type_traits>
+#include <fstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -937,6 +938,11 @@ std::vector<cradle::ForceFileRow> ForceRowsFromColumns(const py::handle& object,
                          "forces=True) or simulate(..., forces=True)) or a file path");
   }
   const py::dict columns(py::reinterpret_borrow<py::object>(object));
+  if (columns.contains("mu_least")) {
+    Fail(what + ": force columns of M arms (mu_least); evaluate_forces scores the paper's "
+         "force file, `cradle evaluate --forces-truth --forces` scores these (write_forces "
+         "writes them)");
+  }
   const bool p1 = columns.contains("p_slip1"), p2 = columns.contains("p_slip2");
   if (p1 != p2) Fail(what + ": has only one of 'p_slip1' and 'p_slip2'; give both or none");
   std::vector<std::string> names = cradle::ForceColumnNames(p1);
@@ -996,6 +1002,12 @@ cradle::ForceFile ForceFileFrom(const py::handle& object, const std::string& wha
   cradle::ForceFile file;
   std::string error;
   if (AsPath(object, name)) {
+    std::ifstream in(*name);
+    std::string header;
+    if (std::getline(in, header) && header.find(",mu_least,") != std::string::npos) {
+      Fail(*name + ": the force file of M arms (mu_least); evaluate_forces scores the paper's "
+           "force file, `cradle evaluate --forces-truth --forces` scores this one");
+    }
     if (!cradle::ReadForceFile(*name, &file, &error)) Fail(error);
     return file;
   }
@@ -1087,7 +1099,88 @@ void WriteOutput(const std::string& path, const std::string& contents) {
   if (!ok) Fail(error);
 }
 
+// The force file of M arms' rows of a dict as AddChainForceColumns writes
+// it (t, N1..NM, ..., mu_least, mu_least_std, force_flags; M from the N
+// columns), checked as ForceRowsFromColumns checks the paper's.
+int ChainForceContacts(const py::dict& columns) {
+  int contacts = 0;
+  while (contacts < cradle::kMaxLogContacts &&
+         columns.contains("N" + std::to_string(contacts + 1))) {
+    ++contacts;
+  }
+  return contacts;
+}
+
+std::vector<cradle::ChainForceRow> ChainForceRowsFromColumns(const py::dict& columns,
+                                                             const std::string& what) {
+  const int contacts = ChainForceContacts(columns);
+  if (contacts < 2) Fail(what + ": a force file of M arms needs N1 and N2 columns");
+  const std::vector<std::string> names = cradle::ChainForceColumnNames(contacts);
+  std::vector<DoubleArray> arrays;
+  for (const std::string& name : names) {
+    if (!columns.contains(name)) Fail(what + ": no '" + name + "' column");
+    arrays.push_back(ToArray(columns[py::str(name)], what + "['" + name + "']"));
+  }
+  const py::ssize_t n = arrays[0].shape(0);
+  for (std::size_t c = 1; c < arrays.size(); ++c) {
+    if (arrays[c].shape(0) != n) {
+      Fail(what + "['" + names[c] + "'] has " + std::to_string(arrays[c].shape(0)) +
+           " entries, 't' has " + std::to_string(n));
+    }
+  }
+  if (!columns.contains("force_flags")) Fail(what + ": no 'force_flags' column");
+  const auto flags = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(
+      columns["force_flags"]);
+  if (!flags || flags.ndim() != 1 || flags.shape(0) != n) {
+    Fail(what + "['force_flags']: expected " + std::to_string(n) + " unsigned 32-bit integers");
+  }
+  std::vector<cradle::ChainForceRow> rows(static_cast<std::size_t>(n));
+  for (py::ssize_t k = 0; k < n; ++k) {
+    cradle::ChainForceRow& row = rows[static_cast<std::size_t>(k)];
+    const std::string where = "row " + std::to_string(k) + ": ";
+    std::vector<double> values(names.size());
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      values[c] = arrays[c].at(k);
+      // As in the file: only mu and its std may be infinite (no distribution holds).
+      if (std::isinf(values[c]) && names[c].compare(0, 2, "mu") != 0) {
+        Fail(what + " " + where + names[c] + " = " + Number(values[c]) + " is not finite");
+      }
+    }
+    row.t_s = values[0];
+    if (!std::isfinite(row.t_s)) {
+      Fail(what + " " + where + "t = " + Number(row.t_s) + " is not a finite time");
+    }
+    if (k > 0 && !(row.t_s > rows[static_cast<std::size_t>(k - 1)].t_s)) {
+      Fail(what + " " + where + "t = " + Number(row.t_s) + " is not after the previous row's; "
+           "t must be strictly increasing");
+    }
+    const auto m = static_cast<std::ptrdiff_t>(contacts);
+    row.normal_n.assign(values.begin() + 1, values.begin() + 1 + m);
+    row.friction_n.assign(values.begin() + 1 + m, values.begin() + 1 + 2 * m);
+    row.required_friction.assign(values.begin() + 1 + 2 * m, values.begin() + 1 + 3 * m);
+    row.least_friction = values[values.size() - 2];
+    row.least_friction_std = values.back();
+    const std::int64_t f = flags.at(k);
+    if (f < 0 || f > 4294967295LL) {
+      Fail(what + " " + where + "force_flags = " + std::to_string(f) +
+           " is not an unsigned 32-bit integer");
+    }
+    row.flags = static_cast<std::uint32_t>(f);
+    row.solved = (row.flags & cradle::ChainForceFlag::kSingular) == 0;
+  }
+  return rows;
+}
+
 void WriteForces(const std::string& path, const py::dict& columns) {
+  if (columns.contains("mu_least")) {
+    // The force file of M arms (an object of N links whose contacted part
+    // is not the paper's object).
+    const std::vector<cradle::ChainForceRow> rows = ChainForceRowsFromColumns(columns, "columns");
+    std::string text = cradle::FormatChainForceHeader(ChainForceContacts(columns));
+    for (const cradle::ChainForceRow& row : rows) cradle::AppendChainForceRow(row, &text);
+    WriteOutput(path, text);
+    return;
+  }
   const std::vector<cradle::ForceFileRow> rows = ForceRowsFromColumns(columns, "columns");
   std::string text = cradle::FormatForceHeader(columns.contains("p_slip1"));
   for (const cradle::ForceFileRow& row : rows) cradle::AppendForceRow(row, &text);
@@ -1821,7 +1914,9 @@ PYBIND11_MODULE(_cradle, m) {
       "file), through the output checks of write_state. columns: a dict with t, the force "
       "columns (N1, N1_std, ..., mu2_required_std, and p_slip1, p_slip2 both or neither) "
       "and force_flags, as estimate(..., forces=True) or simulate(..., forces=True) "
-      "return; other keys are ignored.");
+      "return; other keys are ignored. Columns with mu_least (an object on M arms: N1..NM, "
+      "F1..FM, mu1_required..muM_required, mu_least, mu_least_std, force_flags) write the "
+      "force file of M arms.");
 
   m.def(
       "write_slip_events",

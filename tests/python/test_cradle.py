@@ -211,6 +211,12 @@ class EstimateTest(unittest.TestCase):
                             continue
                         self.assertTrue(same(est[key], forces[key]), (name, mode, key))
                     self.assertTrue(same(est["force_flags"], forces["flags"]), (name, mode))
+                    # write_forces writes the tool's bytes back.
+                    rewritten = os.path.join(work, "rewritten.csv")
+                    cradle.write_forces(rewritten, est)
+                    with open(rewritten, "rb") as a, open(forces_path, "rb") as b:
+                        self.assertEqual(a.read(), b.read(), (name, mode))
+                    os.remove(rewritten)
                     if name == "draped.yaml" and mode == "online":
                         online = cradle.WindowEstimator(model, forces=True)
                         for k in range(len(log["t"])):
@@ -259,6 +265,10 @@ class EstimateTest(unittest.TestCase):
             for key in tool:
                 got = true_forces["force_flags" if key == "flags" else key]
                 self.assertTrue(same(got, tool[key]), key)
+            with self.assertRaisesRegex(ValueError, "force columns of M arms"):
+                cradle.evaluate_forces(true_forces, true_forces)
+            with self.assertRaisesRegex(ValueError, "the force file of M arms"):
+                cradle.evaluate_forces(paths["forces"], paths["forces"])
             model = cradle.load_model(os.path.join(DATA, "three_arms.yaml"))
             self.assertEqual(model.skin_theta_std, (model.theta_std,) * 3)
             self.assertEqual(len(model.link_lengths), 3)

@@ -179,7 +179,9 @@ def write_forces(path: str, columns: Mapping[str, npt.ArrayLike]) -> None:
     writes it, byte for byte, atomically (a failed write leaves no file), through the output
     checks of write_state. columns: a dict with t, the force columns (N1, N1_std, ...,
     mu2_required_std, and p_slip1, p_slip2 both or neither) and force_flags, as estimate(...,
-    forces=True) or simulate(..., forces=True) return; other keys are ignored."""
+    forces=True) or simulate(..., forces=True) return; other keys are ignored. Columns with
+    mu_least (an object on M arms: N1..NM, F1..FM, mu1_required..muM_required, mu_least,
+    mu_least_std, force_flags) write the force file of M arms."""
 
 def write_slip_events(path: str, episodes: Sequence[Mapping[str, Any]]) -> None:
     """Writes a slip-event file as `cradle estimate --events` (or `cradle simulate --events-truth`)
