@@ -12,6 +12,7 @@
 // are left out (counted).
 //
 //   build/benchmarks/cradle_chain_forces_benchmark > benchmarks/results/chain_forces.md
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -29,6 +30,10 @@ namespace {
 
 constexpr int kRuns = 20;
 constexpr int kMaxSeeds = 400;
+// Near a singular configuration (three_arms.yaml's symmetric U) mu_least
+// grows without bound and far from linearly in the angles: the last
+// column keeps the rows whose true mu_least is at most this.
+constexpr double kModerateFriction = 1.0;
 
 struct Object {
   std::string file;
@@ -70,12 +75,17 @@ int main() {
       "angles' joint covariance in batch and online, each skin's stated std in direct; "
       "\"angles alone\": the same rows with the correlations between the angles dropped (each "
       "angle's own std). Rows without a finite mu_least in the truth or the estimate are left "
-      "out (the rows column counts those kept).\n\n",
+      "out (the rows column counts those kept). Near a singular configuration (three_arms.yaml's "
+      "symmetric U, which its rest-and-move motion approaches) mu_least grows without bound "
+      "and far from linearly in the angles, and a few such rows dominate the RMSE and the NEES: "
+      "the last column keeps the rows whose true mu_least is at most 1.\n\n",
       kRuns, kMaxSeeds);
   std::printf(
-      "| object | cell | mode | runs | rows | RMSE mu_least | NEES | in 2σ (%%) | NEES, angles "
-      "alone | in 2σ (%%), angles alone |\n");
-  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+      "| object | cell | mode | runs | rows | RMSE mu_least | median abs. error | NEES | in 2σ "
+      "(%%) | NEES, angles alone | in 2σ (%%), angles alone | true mu_least <= %.0f: rows: "
+      "NEES / in 2σ (%%) |\n",
+      kModerateFriction);
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
   for (const Object& object : objects) {
     for (const Cell& cell : cells) {
       const cradle::Scenario scenario = cradle::benchmarks::ChainCellScenario(
@@ -88,7 +98,8 @@ int main() {
         truths.push_back(cradle::TrueChainForceRowsOfMArms(scenario.model, run));
       }
       for (int m = 0; m < 3; ++m) {
-        cradle::benchmarks::ErrorSums reported, alone;
+        cradle::benchmarks::ErrorSums reported, alone, moderate;
+        std::vector<double> absolute_errors;
         for (std::size_t r = 0; r < runs.size(); ++r) {
           cradle::ChainStateTrajectory estimate;
           cradle::LogEstimationReport report;
@@ -109,6 +120,10 @@ int main() {
             const double error_mu = row.least_friction - truths[r][k].least_friction;
             if (!std::isfinite(error_mu)) continue;
             reported.Add(error_mu, row.least_friction_std);
+            absolute_errors.push_back(std::abs(error_mu));
+            if (truths[r][k].least_friction <= kModerateFriction) {
+              moderate.Add(error_mu, row.least_friction_std);
+            }
             if (modes[m] == cradle::EstimationMode::kDirect) continue;
             std::vector<double> theta(layout.contacts()), theta_std(layout.contacts());
             for (int c = 0; c < layout.contacts(); ++c) {
@@ -127,10 +142,14 @@ int main() {
           std::snprintf(alone_nees, sizeof(alone_nees), "%.2f", alone.Nees());
           std::snprintf(alone_inside, sizeof(alone_inside), "%.1f", alone.Inside());
         }
-        std::printf("| %s | %s | %s | %zu of %d | %ld | %.3g | %.2f | %.1f | %s | %s |\n",
-                    object.file.c_str(), cell.name.c_str(), mode_names[m], runs.size(), seeds,
-                    reported.count, reported.Rmse(), reported.Nees(), reported.Inside(),
-                    alone_nees, alone_inside);
+        std::sort(absolute_errors.begin(), absolute_errors.end());
+        std::printf(
+            "| %s | %s | %s | %zu of %d | %ld | %.3g | %.3g | %.2f | %.1f | %s | %s | %ld: %.2f / "
+            "%.1f |\n",
+            object.file.c_str(), cell.name.c_str(), mode_names[m], runs.size(), seeds,
+            reported.count, reported.Rmse(), absolute_errors[absolute_errors.size() / 2],
+            reported.Nees(), reported.Inside(), alone_nees, alone_inside, moderate.count,
+            moderate.Nees(), moderate.Inside());
         std::fflush(stdout);
       }
     }
