@@ -112,11 +112,10 @@ int main() {
             return 1;
           }
           const cradle::StateLayout& layout = estimate.layout;
-          const std::vector<double> none;
+          const std::vector<cradle::ChainForceRow> forces =
+              cradle::ComputeChainForceRowsOfEstimate(scenario.model, estimate);
           for (std::size_t k = 0; k < estimate.t.size(); ++k) {
-            const cradle::ChainForceRow row = cradle::ComputeChainForceRowOfEstimate(
-                scenario.model, layout, estimate.t[k], estimate.value[k],
-                estimate.theta_covariance.empty() ? none : estimate.theta_covariance[k]);
+            const cradle::ChainForceRow& row = forces[k];
             const double error_mu = row.least_friction - truths[r][k].least_friction;
             if (!std::isfinite(error_mu)) continue;
             reported.Add(error_mu, row.least_friction_std);

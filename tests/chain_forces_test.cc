@@ -519,6 +519,23 @@ TEST(ChainForces, TheLeastFrictionStdCarriesTheAnglesCorrelation) {
   EXPECT_FALSE(
       ComputeChainForceRowFromAngles(scenario.model, 0.0, theta, Eigen::MatrixXd::Identity(2, 2))
           .solved);
+  // Where no distribution holds the object (mu_least inf) its std is NaN
+  // with a covariance as with the stds, not 0 (0 means known exactly).
+  bool cannot_rest = false;
+  for (int draw = 0; draw < 4000 && !cannot_rest; ++draw) {
+    std::vector<double> off = theta;
+    for (double& v : off) v += random.Uniform() - 0.5;
+    const ChainForceRow with_std = ComputeChainForceRowFromAngles(scenario.model, 0.0, off, sigma);
+    if (!with_std.solved || !(with_std.flags & ChainForceFlag::kChainCannotRest)) continue;
+    cannot_rest = true;
+    EXPECT_TRUE(std::isinf(with_std.least_friction));
+    EXPECT_TRUE(std::isnan(with_std.least_friction_std));
+    const ChainForceRow with_covariance = ComputeChainForceRowFromAngles(
+        scenario.model, 0.0, off, Eigen::MatrixXd(Eigen::MatrixXd::Identity(3, 3) * sigma * sigma));
+    EXPECT_TRUE(std::isinf(with_covariance.least_friction));
+    EXPECT_TRUE(std::isnan(with_covariance.least_friction_std));
+  }
+  EXPECT_TRUE(cannot_rest) << "no draw where the object cannot rest";
   Eigen::MatrixXd not_finite = Eigen::MatrixXd::Identity(3, 3) * sigma * sigma;
   not_finite(0, 2) = std::numeric_limits<double>::quiet_NaN();
   const ChainForceRow refused = ComputeChainForceRowFromAngles(scenario.model, 0.0, theta, not_finite);

@@ -379,6 +379,37 @@ TEST(CradleTool, TheWindowModesWriteTheForcesOfMArms) {
   }
 }
 
+// On two arms of different radii (not the paper's object) --forces writes
+// the force file of M arms and --events the episodes beside it, in every
+// mode: the episodes those of a run without --forces.
+TEST(CradleTool, TheForcesOfMArmsKeepTheEpisodes) {
+  const std::string dir = testing::ScratchDir();
+  std::string output;
+  std::string text = testing::ReadText(testing::DataPath("person.yaml"));
+  const std::string arm2 = "{link: 3, side: -1, radius: 0.05,";
+  ASSERT_NE(text.find(arm2), std::string::npos);
+  text.replace(text.find(arm2), arm2.size(), "{link: 3, side: -1, radius: 0.06,");
+  testing::WriteText(dir + "/p2.yaml", text);
+  ASSERT_EQ(RunTool("simulate --scenario " + dir + "/p2.yaml --truth " + dir + "/t.csv --log " +
+                        dir + "/l.csv",
+                    &output),
+            0)
+      << output;
+  for (const std::string mode : {"batch", "fixed-lag", "online", "direct"}) {
+    SCOPED_TRACE(mode);
+    const std::string run = "estimate --model " + dir + "/p2.yaml --log " + dir +
+                            "/l.csv --mode " + mode + " --events " + dir + "/";
+    ASSERT_EQ(RunTool(run + "v.csv --out " + dir + "/e.csv", &output), 0) << output;
+    ASSERT_EQ(RunTool(run + "vf.csv --out " + dir + "/ef.csv --forces " + dir + "/f.csv", &output),
+              0)
+        << output;
+    EXPECT_EQ(testing::ReadText(dir + "/vf.csv"), testing::ReadText(dir + "/v.csv"));
+    EXPECT_EQ(testing::ReadText(dir + "/ef.csv"), testing::ReadText(dir + "/e.csv"));
+    EXPECT_EQ(testing::ReadText(dir + "/f.csv").rfind("t,N1,N2,F1,F2,", 0), 0u);
+    std::filesystem::remove(dir + "/vf.csv");
+  }
+}
+
 // Golden (label `golden`): the bundled logs and truths are, byte for byte,
 // what the current simulator writes for their scenarios; any change of the
 // simulated numbers, to the last digit, fails it until data/ is

@@ -30,9 +30,10 @@ struct ChainStateTrajectory {
   std::vector<std::vector<double>> value;  // per row, layout.columns() values
   std::vector<std::vector<double>> std;    // per row, when has_std
   std::vector<std::uint32_t> flags;        // per row, when has_flags
-  // Per row, the contact angles' joint covariance (M x M, rad^2, row-major;
-  // not in the file): estimates of the window modes, empty otherwise (a
-  // file read, direct mode). What ComputeChainForceRowFromAngles takes.
+  // Per row, the contact angles' joint covariance (M x M, rad^2, row-major,
+  // symmetric; not in the file): estimates of the window modes, empty
+  // otherwise (a file read, direct mode). What
+  // ComputeChainForceRowOfEstimate (force_file.h) takes.
   std::vector<std::vector<double>> theta_covariance;
 };
 
@@ -48,7 +49,8 @@ CRADLE_EXPORT std::string FormatChainStateFile(const ChainStateTrajectory& traje
 // What FormatChainStateFile writes for one row, appended to `out`.
 CRADLE_EXPORT void AppendChainStateRow(const ChainStateRow& row, bool has_std, bool has_flags,
                                        std::string* out);
-// A row's theta_covariance as a matrix (M x M; 0 x 0 when empty).
+// A row's theta_covariance as a matrix (M x M; 0 x 0 when empty or when its
+// size is not a square).
 CRADLE_EXPORT Eigen::MatrixXd ThetaCovarianceOf(const std::vector<double>& theta_covariance);
 // Reads a state file of `layout`'s object (what FormatChainStateFile
 // writes, a truth or an estimate): every column the layout names, by name,

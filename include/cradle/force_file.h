@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "cradle/chain_state_file.h"
 #include "cradle/contact_forces.h"
 #include "cradle/export.h"
 #include "cradle/model.h"
@@ -138,6 +139,10 @@ CRADLE_EXPORT ChainForceRow ComputeChainForceRowFromAngles(const Model& model, d
 CRADLE_EXPORT ChainForceRow ComputeChainForceRowOfEstimate(
     const Model& model, const StateLayout& layout, double t_s, const std::vector<double>& value,
     const std::vector<double>& theta_covariance);
+// Every row of `estimate` so (its theta_covariance where it has one per
+// row, else each skin's stated std).
+CRADLE_EXPORT std::vector<ChainForceRow> ComputeChainForceRowsOfEstimate(
+    const Model& model, const ChainStateTrajectory& estimate);
 // The header (with flags) and one row, each ending in a newline.
 CRADLE_EXPORT std::string FormatChainForceHeader(int contacts);
 // Its numeric columns (all but flags), in order, and a row's values in

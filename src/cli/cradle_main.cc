@@ -278,16 +278,23 @@ class ForceAndEventFiles {
     return WriteEpisodes(open, error);
   }
 
-  // Offline: every row's forces (observed while estimating) and the
-  // episodes of the whole estimate (DetectSlipEpisodes, the same detector).
+  // Offline: every row's forces (observed while estimating; of M arms:
+  // `arm_force_rows`) and the episodes of the whole estimate
+  // (DetectSlipEpisodes, the same detector).
   bool WriteAll(const std::vector<cradle::ForceFileRow>& force_rows,
+                const std::vector<cradle::ChainForceRow>& arm_force_rows,
                 const cradle::StateTrajectory& estimate, std::string* error) {
-    for (std::size_t k = 0; wants_forces() && k < force_rows.size(); ++k) {
+    const std::size_t n = angle_forces_ ? arm_force_rows.size() : force_rows.size();
+    for (std::size_t k = 0; wants_forces() && k < n; ++k) {
       if (text_.size() > (std::size_t{1} << 20)) {
         if (!forces_.Write(text_, error)) return false;
         text_.clear();
       }
-      cradle::AppendForceRow(force_rows[k], &text_);
+      if (angle_forces_) {
+        cradle::AppendChainForceRow(arm_force_rows[k], &text_);
+      } else {
+        cradle::AppendForceRow(force_rows[k], &text_);
+      }
     }
     if (wants_forces() && !forces_.Write(text_, error)) return false;
     if (!wants_events()) return true;
@@ -404,26 +411,6 @@ std::istream* OpenLogStream(const EstimateArgs& args, std::ifstream* file) {
   if (args.log == "-") return &std::cin;
   file->open(args.log, std::ios::binary);
   return *file ? file : nullptr;
-}
-
-// The state file and, from each row's angles, the force file of an object
-// on M arms (ComputeChainForceRowOfEstimate), the forces first to their temporary name and
-// renamed after --out.
-bool WriteAnglesForceFile(const EstimateArgs& args, const cradle::Model& model,
-                          const cradle::ChainStateTrajectory& estimate, std::string* error) {
-  const cradle::StateLayout& layout = estimate.layout;
-  std::string text = cradle::FormatChainForceHeader(layout.contacts());
-  const std::vector<double> none;
-  for (std::size_t k = 0; k < estimate.t.size(); ++k) {
-    cradle::AppendChainForceRow(
-        cradle::ComputeChainForceRowOfEstimate(
-            model, layout, estimate.t[k], estimate.value[k],
-            estimate.theta_covariance.empty() ? none : estimate.theta_covariance[k]),
-        &text);
-  }
-  cradle::internal::OutputStream forces;
-  return forces.Open(args.forces, error) && forces.Write(text, error) &&
-         cradle::WriteChainStateFile(args.out, estimate, error) && forces.Commit(error);
 }
 
 // An object of N links on M arms: its own state file
@@ -567,11 +554,13 @@ int RunChainEstimate(const EstimateArgs& args, const cradle::Model& model,
     const cradle::StateTrajectory pair = extra.wants_events()
                                              ? cradle::internal::PairTrajectory(model, estimate)
                                              : cradle::StateTrajectory();
-    if (extra.wants_forces() && !pair_forces) {
-      if (!WriteAnglesForceFile(args, model, estimate, &error)) return Fail(error);
-    } else if (!extra.Open(&error) || !extra.WriteAll(force_rows, pair, &error) ||
-               !cradle::WriteChainStateFile(args.out, estimate, &error) ||
-               !extra.Commit(&error)) {
+    // Of M arms: each row's forces at its estimated angles.
+    const std::vector<cradle::ChainForceRow> arm_force_rows =
+        extra.wants_forces() && !pair_forces
+            ? cradle::ComputeChainForceRowsOfEstimate(model, estimate)
+            : std::vector<cradle::ChainForceRow>();
+    if (!extra.Open(&error) || !extra.WriteAll(force_rows, arm_force_rows, pair, &error) ||
+        !cradle::WriteChainStateFile(args.out, estimate, &error) || !extra.Commit(&error)) {
       return Fail(error);
     }
     rows = estimate.t.size();
@@ -676,7 +665,7 @@ int RunEstimate(const EstimateArgs& args) {
   // The extra files are written to their temporary names first and renamed
   // into place after --out, so that a failure leaves none of them.
   ForceAndEventFiles extra(args, model);
-  if (!extra.Open(&error) || !extra.WriteAll(force_rows, estimate, &error) ||
+  if (!extra.Open(&error) || !extra.WriteAll(force_rows, {}, estimate, &error) ||
       !cradle::WriteStateFile(args.out, estimate, options.batch.threads, &error) ||
       !extra.Commit(&error)) {
     return Fail(error);

@@ -190,7 +190,8 @@ void ChainRowOf(const StateRow& row, const ChainColumns& columns, const double* 
   out->value.resize(layout_columns);
   out->std.resize(layout_columns);
   out->flags = row.flags;
-  out->theta_covariance = {block(0, 0), block(0, 1), block(1, 0), block(1, 1)};
+  const double cross = 0.5 * (block(0, 1) + block(1, 0));
+  out->theta_covariance = {block(0, 0), cross, cross, block(1, 1)};
 }
 
 bool Prepare(const Model& model, Model* pair, StateLayout* layout, std::string* error) {

@@ -403,8 +403,9 @@ class ChainRowWriter {
     out->theta_covariance.resize(static_cast<std::size_t>(M * M));
     for (int i = 0; i < M; ++i) {
       for (int j = 0; j < M; ++j) {
-        out->theta_covariance[i * M + j] =
-            p(Entry<M>(StateQuantity::kTheta, i), Entry<M>(StateQuantity::kTheta, j));
+        // Symmetric to the last bit (P is, up to rounding).
+        const int a = Entry<M>(StateQuantity::kTheta, i), b = Entry<M>(StateQuantity::kTheta, j);
+        out->theta_covariance[i * M + j] = 0.5 * (p(a, b) + p(b, a));
       }
     }
     std::string problem;

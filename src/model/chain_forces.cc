@@ -350,7 +350,9 @@ ChainForceRow ComputeChainForceRowFromAngles(const Model& model, double t_s,
     row.least_friction_std = 0.0;
   } else if (differentiable) {
     const Eigen::Map<const Eigen::VectorXd> g(gradient.data(), m);
-    row.least_friction_std = std::sqrt(std::max(0.0, g.dot(theta_covariance * g)));
+    // NaN (an infinite mu_least's differences) stays NaN, as with the stds.
+    const double variance = g.dot(theta_covariance * g);
+    row.least_friction_std = std::isnan(variance) ? kNaN : std::sqrt(std::max(0.0, variance));
   }
   return row;
 }
@@ -371,16 +373,28 @@ ChainForceRow ComputeChainForceRowOfEstimate(const Model& model, const StateLayo
   return ComputeChainForceRowFromAngles(model, t_s, theta, theta_std);
 }
 
-std::vector<std::string> ChainForceColumnNames(int contacts) {
-  std::vector<std::string> names;
-  std::string header = FormatChainForceHeader(contacts);
-  header.erase(header.rfind(','));  // ",flags\n"
-  std::size_t begin = 0;
-  for (std::size_t comma = header.find(','); ; comma = header.find(',', begin)) {
-    names.push_back(header.substr(begin, comma - begin));
-    if (comma == std::string::npos) break;
-    begin = comma + 1;
+std::vector<ChainForceRow> ComputeChainForceRowsOfEstimate(const Model& model,
+                                                           const ChainStateTrajectory& estimate) {
+  std::vector<ChainForceRow> rows;
+  const std::vector<double> none;
+  const bool has_covariance = estimate.theta_covariance.size() == estimate.t.size();
+  for (std::size_t k = 0; k < estimate.t.size() && k < estimate.value.size(); ++k) {
+    rows.push_back(ComputeChainForceRowOfEstimate(
+        model, estimate.layout, estimate.t[k], estimate.value[k],
+        has_covariance ? estimate.theta_covariance[k] : none));
   }
+  return rows;
+}
+
+std::vector<std::string> ChainForceColumnNames(int contacts) {
+  std::vector<std::string> names = {"t"};
+  for (const char* name : {"N", "F", "mu"}) {
+    for (int k = 1; k <= contacts; ++k) {
+      names.push_back(std::string(name) + std::to_string(k) + (name[0] == 'm' ? "_required" : ""));
+    }
+  }
+  names.push_back("mu_least");
+  names.push_back("mu_least_std");
   return names;
 }
 
@@ -395,13 +409,11 @@ std::vector<double> ChainForceRowValues(const ChainForceRow& row) {
 }
 
 std::string FormatChainForceHeader(int contacts) {
-  std::string header = "t";
-  for (const char* name : {"N", "F", "mu"}) {
-    for (int k = 1; k <= contacts; ++k) {
-      header += "," + std::string(name) + std::to_string(k) + (name[0] == 'm' ? "_required" : "");
-    }
+  std::string header;
+  for (const std::string& name : ChainForceColumnNames(contacts)) {
+    header += (header.empty() ? "" : ",") + name;
   }
-  return header + ",mu_least,mu_least_std,flags\n";
+  return header + ",flags\n";
 }
 
 void AppendChainForceRow(const ChainForceRow& row, std::string* out) {

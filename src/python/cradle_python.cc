@@ -7,9 +7,9 @@
 #include <cmath>
 #include <cstdint>
 #include <climits>
+#include <fstream>
 #include <functional>
 #include <type_traits>
-#include <fstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -714,11 +714,8 @@ py::dict EstimateChain(const ModelFile& file, const py::handle& t, const py::han
     py::gil_scoped_release release;
     ok = cradle::EstimateChainLog(model, log, mode, options, &estimate, &report, &error,
                                   cradle::ProgressCallback(), observer);
-    const std::vector<double> none;
-    for (std::size_t k = 0; ok && forces && !pair_forces && k < estimate.t.size(); ++k) {
-      arm_force_rows.push_back(cradle::ComputeChainForceRowOfEstimate(
-          model, estimate.layout, estimate.t[k], estimate.value[k],
-          estimate.theta_covariance.empty() ? none : estimate.theta_covariance[k]));
+    if (ok && forces && !pair_forces) {
+      arm_force_rows = cradle::ComputeChainForceRowsOfEstimate(model, estimate);
     }
   }
   if (!ok) Fail(error);
@@ -1002,9 +999,12 @@ cradle::ForceFile ForceFileFrom(const py::handle& object, const std::string& wha
   cradle::ForceFile file;
   std::string error;
   if (AsPath(object, name)) {
+    // The header: the first line that is not a '#' comment.
     std::ifstream in(*name);
     std::string header;
-    if (std::getline(in, header) && header.find(",mu_least,") != std::string::npos) {
+    while (std::getline(in, header) && !header.empty() && header[0] == '#') {
+    }
+    if (header.find(",mu_least,") != std::string::npos) {
       Fail(*name + ": the force file of M arms (mu_least); evaluate_forces scores the paper's "
            "force file, `cradle evaluate --forces-truth --forces` scores this one");
     }
@@ -1115,6 +1115,16 @@ std::vector<cradle::ChainForceRow> ChainForceRowsFromColumns(const py::dict& col
                                                              const std::string& what) {
   const int contacts = ChainForceContacts(columns);
   if (contacts < 2) Fail(what + ": a force file of M arms needs N1 and N2 columns");
+  // A column of a contact beyond N{contacts}: a contact's N is missing, not
+  // a file of fewer arms.
+  for (int k = contacts + 1; k <= cradle::kMaxLogContacts; ++k) {
+    for (const std::string& name :
+         {"F" + std::to_string(k), "mu" + std::to_string(k) + "_required"}) {
+      if (columns.contains(name)) {
+        Fail(what + ": has '" + name + "' but no 'N" + std::to_string(contacts + 1) + "' column");
+      }
+    }
+  }
   const std::vector<std::string> names = cradle::ChainForceColumnNames(contacts);
   std::vector<DoubleArray> arrays;
   for (const std::string& name : names) {

@@ -265,6 +265,10 @@ class EstimateTest(unittest.TestCase):
             for key in tool:
                 got = true_forces["force_flags" if key == "flags" else key]
                 self.assertTrue(same(got, tool[key]), key)
+            without_n3 = {k: v for k, v in true_forces.items() if k != "N3"}
+            with self.assertRaisesRegex(ValueError, "has 'F3' but no 'N3' column"):
+                cradle.write_forces(os.path.join(work, "no_n3.csv"), without_n3)
+            self.assertFalse(os.path.exists(os.path.join(work, "no_n3.csv")))
             with self.assertRaisesRegex(ValueError, "force columns of M arms"):
                 cradle.evaluate_forces(true_forces, true_forces)
             with self.assertRaisesRegex(ValueError, "the force file of M arms"):
