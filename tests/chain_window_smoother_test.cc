@@ -256,13 +256,21 @@ TEST(ChainWindowSmoother, TheOnlineApiIsTheOnlineStream) {
   ASSERT_TRUE(ChainWindowEstimator::Create(scenario.model, EstimatorOptions(), &estimator, &error))
       << error;
   EXPECT_FALSE(estimator->has_contacted_part());
+  ChainWindowSummary summary;
+  EXPECT_FALSE(estimator->summary(&summary, &error));
+  EXPECT_NE(error.find("no update yet"), std::string::npos) << error;
   std::vector<ChainStateRow> api;
+  int iterations = 0;
   for (const TactileSample& s : log.samples) {
     ASSERT_TRUE(estimator->Update(s, &error)) << error;
     ChainStateRow row;
     ASSERT_TRUE(estimator->CalculateEstimate(&row, &error)) << error;
     api.push_back(row);
+    ASSERT_TRUE(estimator->summary(&summary, &error)) << error;
+    iterations += summary.iterations;
+    EXPECT_GT(summary.solve_time_us, 0.0);
   }
+  // The last update's summary: the stream's report at its end.
   std::size_t next_row = 0;
   std::vector<ChainStateRow> stream;
   StateLayout layout;
@@ -281,12 +289,23 @@ TEST(ChainWindowSmoother, TheOnlineApiIsTheOnlineStream) {
       &layout, &report, &error))
       << error;
   ASSERT_EQ(stream.size(), api.size());
+  EXPECT_EQ(iterations, report.iterations);
+  EXPECT_EQ(summary.window_samples, EstimatorOptions::Window::kOnlineSamples);
+  ASSERT_EQ(summary.motion_model.size(), 3u);
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_EQ(summary.motion_model[j], report.motion_prior.model[j]);
+    EXPECT_EQ(summary.motion_psd[j], report.motion_prior.psd(j));
+    EXPECT_EQ(summary.reading_std[j], report.motion_prior.reading_std(j));
+  }
+  EXPECT_NE(summary.BriefReport().find("; theta3 "), std::string::npos) << summary.BriefReport();
   double nees = 0.0;
   int inside = 0, count = 0;
   for (std::size_t k = 0; k < api.size(); ++k) {
     ASSERT_EQ(api[k].value, stream[k].value) << k;
     ASSERT_EQ(api[k].std, stream[k].std) << k;
     ASSERT_EQ(api[k].flags, stream[k].flags) << k;
+    ASSERT_EQ(api[k].theta_covariance, stream[k].theta_covariance) << k;
+    ASSERT_EQ(api[k].theta_covariance.size(), 9u);
     for (int c = 0; c < 3; ++c) {
       const int column = layout.l_column(c);
       const double e = (api[k].value[column] - sim.truth[k][column]) / api[k].std[column];

@@ -12,16 +12,37 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cradle/chain_state_file.h"
 #include "cradle/estimator_options.h"
 #include "cradle/export.h"
 #include "cradle/model.h"
+#include "cradle/motion_prior.h"
 #include "cradle/state.h"
 #include "cradle/tactile_log.h"
 #include "cradle/window_estimator.h"
 
 namespace cradle {
+
+// What the M-contact window smoother's last update did (a layout without
+// a contacted part; on the person's layout contacted_part().summary()).
+struct CRADLE_EXPORT ChainWindowSummary {
+  int iterations = 0;  // Gauss-Newton steps of the last update
+  SolveTermination termination = SolveTermination::kConverged;
+  double solve_time_us = 0.0;  // the last Update's wall time
+  int window_samples = 0;
+  // Each skin's motion prior in use now (M each): the model, its q
+  // (rad^2/s^3 constant velocity, rad^2/s^5 constant acceleration), the
+  // reading std (rad), and whether q is at the edge of its search grid.
+  std::vector<MotionModel> motion_model;
+  std::vector<double> motion_psd, reading_std;
+  std::vector<bool> motion_psd_at_limit;
+
+  // "window 50 samples, 3 iterations, converged, 4012.3 us, theta1
+  // constant-velocity q = ... ; ...": one line.
+  std::string BriefReport() const;
+};
 
 // Thread safety as WindowEstimator's: one estimator per thread.
 class CRADLE_EXPORT ChainWindowEstimator {
@@ -58,6 +79,9 @@ class CRADLE_EXPORT ChainWindowEstimator {
   // layout without one (has_contacted_part() false) an estimator that
   // holds no sample.
   const WindowEstimator& contacted_part() const;
+  // On a layout without one: the last update's summary (false with why
+  // before an update, or on the person's layout).
+  bool summary(ChainWindowSummary* summary, std::string* error) const;
 
  private:
   ChainWindowEstimator();

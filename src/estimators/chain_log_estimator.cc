@@ -11,6 +11,8 @@
 // covariance.
 #include <algorithm>
 #include <array>
+#include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -377,6 +379,7 @@ class ChainWindowEstimator::Impl {
   std::unique_ptr<internal::ChainWindowSmoother> smoother;
   std::vector<double> start;  // the previous row's hanging angles
   std::vector<ChainStateRow> newest;
+  double solve_time_us = 0.0;  // the smoother's last update
 };
 
 ChainWindowEstimator::ChainWindowEstimator() = default;
@@ -415,7 +418,11 @@ bool ChainWindowEstimator::Create(const Model& model, const EstimatorOptions& op
 
 bool ChainWindowEstimator::Update(const TactileSample& sample, std::string* error) {
   if (impl_->smoother) {
+    const auto begin = std::chrono::steady_clock::now();
     if (!impl_->smoother->Update(sample, error)) return false;
+    impl_->solve_time_us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin)
+            .count();
     impl_->newest.clear();  // the new sample's row, at the next CalculateEstimate
     return true;
   }
@@ -465,5 +472,48 @@ bool ChainWindowEstimator::initialized() const {
 }
 
 const WindowEstimator& ChainWindowEstimator::contacted_part() const { return impl_->estimator; }
+
+bool ChainWindowEstimator::summary(ChainWindowSummary* summary, std::string* error) const {
+  if (!impl_->smoother) {
+    *error = "the contacted part's summary is contacted_part().summary()";
+    return false;
+  }
+  const internal::ChainWindowSmoother& smoother = *impl_->smoother;
+  if (smoother.window_samples() == 0) {
+    *error = "no update yet: no sample has been accepted";
+    return false;
+  }
+  ChainWindowSummary out;
+  out.iterations = smoother.last_iterations();
+  out.termination = smoother.last_without_descent()       ? SolveTermination::kNoDescent
+                    : smoother.last_hit_iteration_limit() ? SolveTermination::kIterationLimit
+                                                          : SolveTermination::kConverged;
+  out.solve_time_us = impl_->solve_time_us;
+  out.window_samples = static_cast<int>(smoother.window_samples());
+  const internal::ChainMotionPrior& prior = smoother.motion_prior();
+  out.motion_model = prior.model;
+  out.motion_psd = prior.psd;
+  out.reading_std = prior.reading_std;
+  out.motion_psd_at_limit = prior.psd_at_limit;
+  out.motion_psd_at_limit.resize(out.motion_model.size(), false);
+  *summary = std::move(out);
+  return true;
+}
+
+std::string ChainWindowSummary::BriefReport() const {
+  char text[160];
+  std::snprintf(text, sizeof(text), "window %d samples, %d iterations, %s, %.1f us",
+                window_samples, iterations, SolveTerminationName(termination), solve_time_us);
+  std::string report = text;
+  for (std::size_t j = 0; j < motion_model.size(); ++j) {
+    const bool acceleration = motion_model[j] == MotionModel::kConstantAcceleration;
+    std::snprintf(text, sizeof(text), "%stheta%zu %s q = %.3g rad^2/s^%d, reading std %.3g rad%s",
+                  j == 0 ? ", " : "; ", j + 1, MotionModelName(motion_model[j]), motion_psd[j],
+                  acceleration ? 5 : 3, reading_std[j],
+                  motion_psd_at_limit[j] ? " (q at the edge of its search grid)" : "");
+    report += text;
+  }
+  return report;
+}
 
 }  // namespace cradle

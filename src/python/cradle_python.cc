@@ -1484,8 +1484,28 @@ class PyWindowEstimator {
 
   py::dict Summary() const {
     if (chain_ && !chain_->has_contacted_part()) {
-      Fail("summary(): the solve summary of this layout (the M-contact window smoother) is not "
-           "reported yet; update() and estimate() give its rows");
+      // The M-contact window smoother: per skin its prior, no costs.
+      cradle::ChainWindowSummary s;
+      std::string error;
+      if (!chain_->summary(&s, &error)) Fail("summary(): " + error);
+      py::dict out;
+      out["iterations"] = s.iterations;
+      out["termination"] = cradle::SolveTerminationName(s.termination);
+      out["solve_time_us"] = s.solve_time_us;
+      out["window_samples"] = s.window_samples;
+      py::list models, psd, reading_std, at_limit;
+      for (std::size_t j = 0; j < s.motion_model.size(); ++j) {
+        models.append(cradle::MotionModelName(s.motion_model[j]));
+        psd.append(s.motion_psd[j]);
+        reading_std.append(s.reading_std[j]);
+        at_limit.append(static_cast<bool>(s.motion_psd_at_limit[j]));
+      }
+      out["motion_model"] = py::tuple(models);
+      out["motion_psd"] = py::tuple(psd);
+      out["reading_std"] = py::tuple(reading_std);
+      out["motion_psd_at_limit"] = py::tuple(at_limit);
+      out["report"] = s.BriefReport();
+      return out;
     }
     const cradle::SolveSummary& s = Estimator().summary();
     py::dict out;
@@ -1828,7 +1848,8 @@ PYBIND11_MODULE(_cradle, m) {
            "as `cradle estimate --mode online` writes them (update() takes theta3, theta4 for "
            "arms beyond two), and the newest sample's estimate only (estimate(i) and "
            "estimate_at raise ValueError); where its contacted part is not the paper's object "
-           "(data/person.yaml's is), summary() raises ValueError, forces=True adds the columns "
+           "(data/person.yaml's is), summary() has no costs, bounds, readings or restarts and "
+           "one entry per skin in its motion prior's tuples, forces=True adds the columns "
            "of the force file of M arms (N1..NM, ..., mu_least, mu_least_std, force_flags) and "
            "events=True is refused on more than two arms.")
       .def("episodes", &PyWindowEstimator::Episodes,

@@ -185,8 +185,14 @@ class EstimateTest(unittest.TestCase):
                                                 f"row {k}: {column}")
                         self.assertEqual(online.window_samples, 50)
                         self.assertTrue(online.initialized)
-                        with self.assertRaisesRegex(ValueError, "is not reported yet"):
-                            online.summary()
+                        summary = online.summary()
+                        self.assertEqual(summary["window_samples"], 50)
+                        self.assertEqual(len(summary["motion_model"]), 3)
+                        self.assertEqual(len(summary["motion_psd_at_limit"]), 3)
+                        self.assertIn(summary["termination"], ("converged", "iteration limit",
+                                                               "no descent"))
+                        self.assertIn("; theta3 ", summary["report"])
+                        self.assertNotIn("final_cost", summary)
                         with self.assertRaisesRegex(ValueError, "theta4 = 0.5: the object rests "
                                                                 "on 3 arms"):
                             online.update(100.0, 1.0, 1.0, theta4=0.5)
