@@ -369,6 +369,16 @@ TEST(LogEstimator, FixedLagDerivesItsWindowFromThePrior) {
                                                 std::to_string(fixed_lag_report.window_samples) +
                                                 " samples, derived from the prior"),
             std::string::npos);
+  // Online's window with window_size 0 is its default, not derived.
+  StateTrajectory online;
+  LogEstimationReport online_report;
+  ASSERT_TRUE(EstimateLog(scenario.model, sim.log, EstimationMode::kOnline, defaults, &online,
+                          &online_report, &error)) << error;
+  EXPECT_FALSE(online_report.window_derived);
+  EXPECT_TRUE(online_report.window_default);
+  EXPECT_NE(online_report.BriefReport().find("window 50 samples, the online default"),
+            std::string::npos)
+      << online_report.BriefReport();
   EvaluationReport fixed_lag_errors, batch_errors;
   ASSERT_TRUE(Evaluate(sim.truth, fixed_lag, &fixed_lag_errors, &error)) << error;
   ASSERT_TRUE(Evaluate(sim.truth, batch, &batch_errors, &error)) << error;

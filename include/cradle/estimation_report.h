@@ -49,9 +49,11 @@ struct CRADLE_EXPORT LogEstimationReport {
   double batch_join_sigmas = 0.0;
   std::array<int, 2> readings{};  // readings of theta1, theta2 in the log
   // Online and fixed-lag: the window's samples, and whether they were
-  // derived (estimator.window_size 0) rather than given.
+  // derived from the prior (fixed-lag, estimator.window_size 0) or online's
+  // default (online, window_size 0: kOnlineSamples) rather than given.
   int window_samples = 0;
   bool window_derived = false;
+  bool window_default = false;
   double solve_seconds = 0.0;
 
   std::string BriefReport() const;

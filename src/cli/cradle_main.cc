@@ -198,11 +198,11 @@ void WarnIfWindowCoversTheLog(const EstimateArgs& args, const cradle::LogEstimat
                               std::size_t rows) {
   if (static_cast<std::size_t>(report.window_samples) <= rows) return;
   const std::string from =
-      args.window_given ? std::string("--window")
-                        : report.window_derived ? "derived from the prior"
-                                                : "estimator.window_size in " + args.model;
-  Warn("the window (" + std::to_string(report.window_samples) + " samples, " +
-       (args.window_given || !report.window_derived ? "from " : "") + from +
+      args.window_given       ? std::string("from --window")
+      : report.window_derived ? "derived from the prior"
+      : report.window_default ? "the online default"
+                              : "from estimator.window_size in " + args.model;
+  Warn("the window (" + std::to_string(report.window_samples) + " samples, " + from +
        ") is longer than the log (" + std::to_string(rows) +
        " rows): every sample stays in the window");
 }

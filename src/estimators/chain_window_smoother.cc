@@ -1164,9 +1164,9 @@ bool EstimateChainOnline(const Model& model, const EstimatorOptions& options,
                          const SampleSource& next, const ChainRowSink& sink,
                          LogEstimationReport* report, std::string* error) {
   *report = LogEstimationReport();
-  report->window_derived = options.window.size == 0;
+  report->window_default = options.window.size == 0;
   const int window =
-      report->window_derived ? EstimatorOptions::Window::kOnlineSamples : options.window.size;
+      report->window_default ? EstimatorOptions::Window::kOnlineSamples : options.window.size;
   report->window_samples = window;
   std::unique_ptr<ChainWindowSmoother> smoother;
   if (!ChainWindowSmoother::Create(model, options, window, ChainWindowSmoother::Output::kNewest,

@@ -153,9 +153,9 @@ bool EstimateOnlineStream(const Model& model, const EstimatorOptions& options,
   }
   // The estimator chooses the prior causally (or keeps options.prior.motion_psd).
   WindowEstimator estimator(model, options);
-  report->window_derived = options.window.size == 0;
+  report->window_default = options.window.size == 0;
   report->window_samples =
-      report->window_derived ? EstimatorOptions::Window::kOnlineSamples : options.window.size;
+      report->window_default ? EstimatorOptions::Window::kOnlineSamples : options.window.size;
   std::size_t rows = 0;
   // The estimator judges the time unit at the row that completes the steps
   // it looks at; a stream that ends before is judged on the steps it has.
@@ -256,7 +256,8 @@ std::string LogEstimationReport::BriefReport() const {
   }
   if (window_samples > 0) {
     report += ", window " + std::to_string(window_samples) + " samples" +
-              (window_derived ? ", derived from the prior" : "");
+              (window_derived ? ", derived from the prior"
+                              : window_default ? ", the online default" : "");
   }
   for (int j = 0; j < 2; ++j) {
     if (motion_psd_at_limit[j]) {
