@@ -1008,6 +1008,19 @@ TEST(CradleTool, UsageErrorsFollowTheDocumentedFormat) {
     ASSERT_TRUE(ReadStateFile(out, &estimate, &error)) << error;
     EXPECT_EQ(estimate.rows.size(), 3u);
   }
+  // Without --window: online's default, fixed-lag's derived window.
+  for (const auto& [mode, from] : {std::make_pair("online", "50 samples, the online default"),
+                                   std::make_pair("fixed-lag", "50 samples, derived from the prior")}) {
+    std::string err;
+    EXPECT_EQ(RunToolSplit("estimate --model " + model + " --log " + dir + "/short.csv --out " +
+                               out + " --quiet --mode " + mode,
+                           dir + "/stderr.txt", &output, &err),
+              0)
+        << err;
+    EXPECT_EQ(err, "cradle: warning: the window (" + std::string(from) +
+                       ") is longer than the log (3 rows): every sample stays in the window\n")
+        << mode;
+  }
 }
 
 // The example commands of `help` (the lines of its "Examples:" section

@@ -40,7 +40,8 @@ struct CRADLE_EXPORT ChainWindowSummary {
   std::vector<bool> motion_psd_at_limit;
 
   // "window 50 samples, 3 iterations, converged, 4012.3 us, theta1
-  // constant-velocity q = ... ; ...": one line.
+  // constant-velocity q = ..., reading std ... rad; theta2 ...": one line
+  // (every per-skin vector of motion_model's size).
   std::string BriefReport() const;
 };
 

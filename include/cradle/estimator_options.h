@@ -65,7 +65,7 @@ struct CRADLE_EXPORT EstimatorOptions {
   // The online / fixed-lag window and its incremental update.
   struct Window {
     // Samples kept in the window (`window_size`); older samples are
-    // marginalized into a prior. 0 (the default): derived. Online keeps
+    // marginalized into a prior. 0 (the default): online keeps
     // kOnlineSamples (its newest estimate, the filter's, needs no more; the
     // update's cost does not grow with the window: max_relinearized_depth);
     // fixed-lag covers the smoother's memory, kMemoryTimeConstants

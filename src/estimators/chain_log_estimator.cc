@@ -505,7 +505,9 @@ std::string ChainWindowSummary::BriefReport() const {
   std::snprintf(text, sizeof(text), "window %d samples, %d iterations, %s, %.1f us",
                 window_samples, iterations, SolveTerminationName(termination), solve_time_us);
   std::string report = text;
-  for (std::size_t j = 0; j < motion_model.size(); ++j) {
+  const std::size_t skins = std::min({motion_model.size(), motion_psd.size(), reading_std.size(),
+                                      motion_psd_at_limit.size()});
+  for (std::size_t j = 0; j < skins; ++j) {
     const bool acceleration = motion_model[j] == MotionModel::kConstantAcceleration;
     std::snprintf(text, sizeof(text), "%stheta%zu %s q = %.3g rad^2/s^%d, reading std %.3g rad%s",
                   j == 0 ? ", " : "; ", j + 1, MotionModelName(motion_model[j]), motion_psd[j],

@@ -334,9 +334,15 @@ class WindowSmoother : public ChainWindowSmoother::Impl {
     std::vector<State> before;
     before.reserve(window_.size());
     for (const Sample& s : window_) before.push_back(s.x);
+    // And the last update's summary (Solve sets it anew).
+    const int last_iterations = iterations;
+    const bool last_iteration_limit = iteration_limit, last_no_descent = no_descent;
     Append(sample, prior);
     if (!Solve(error) || !Eliminate(error)) {
       Undo(before);
+      iterations = last_iterations;
+      iteration_limit = last_iteration_limit;
+      no_descent = last_no_descent;
       return false;
     }
     ++accepted_;

@@ -1848,8 +1848,8 @@ PYBIND11_MODULE(_cradle, m) {
            "as `cradle estimate --mode online` writes them (update() takes theta3, theta4 for "
            "arms beyond two), and the newest sample's estimate only (estimate(i) and "
            "estimate_at raise ValueError); where its contacted part is not the paper's object "
-           "(data/person.yaml's is), summary() has no costs, bounds, readings or restarts and "
-           "one entry per skin in its motion prior's tuples, forces=True adds the columns "
+           "(data/person.yaml's is), summary() has no costs, bounds, readings or restarts "
+           "(ValueError before the first update) and one entry per skin in its motion prior's tuples, forces=True adds the columns "
            "of the force file of M arms (N1..NM, ..., mu_least, mu_least_std, force_flags) and "
            "events=True is refused on more than two arms.")
       .def("episodes", &PyWindowEstimator::Episodes,

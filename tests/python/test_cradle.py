@@ -177,6 +177,8 @@ class EstimateTest(unittest.TestCase):
                         self.assertTrue(same(est[column], tool[column]), (name, mode, column))
                     if name == "three_arms.yaml" and mode == "online":
                         online = cradle.WindowEstimator(model)
+                        with self.assertRaisesRegex(ValueError, "no update yet"):
+                            online.summary()
                         for k in range(len(log["t"])):
                             row = online.update(log["t"][k], log["theta1"][k], log["theta2"][k],
                                                 theta3=log["theta3"][k])
@@ -188,7 +190,12 @@ class EstimateTest(unittest.TestCase):
                         summary = online.summary()
                         self.assertEqual(summary["window_samples"], 50)
                         self.assertEqual(len(summary["motion_model"]), 3)
-                        self.assertEqual(len(summary["motion_psd_at_limit"]), 3)
+                        for key in ("motion_psd_at_limit", "motion_psd", "reading_std"):
+                            self.assertEqual(len(summary[key]), 3, key)
+                        # A refused update leaves the summary as it was.
+                        with self.assertRaises(ValueError):
+                            online.update(log["t"][-1], 1.0, 1.0, theta3=1.0)
+                        self.assertEqual(online.summary(), summary)
                         self.assertIn(summary["termination"], ("converged", "iteration limit",
                                                                "no descent"))
                         self.assertIn("; theta3 ", summary["report"])
