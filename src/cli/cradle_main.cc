@@ -215,6 +215,13 @@ cradle::ForceRow ForceRowOf(const cradle::Model& model, double t, const cradle::
                           : cradle::ComputeForceRow(model, t, x, covariance);
 }
 
+// Whether `model`'s force file is that of M arms: an object of N links whose
+// contacted part is not the paper's object.
+bool HasForcesOfMArms(const cradle::Model& model) {
+  std::string why_not;
+  return model.is_chain() && !cradle::ChainForcesApply(model, &why_not);
+}
+
 // The --forces and --events files of an estimate, written through the same
 // machinery as --out: a regular file appears whole when Commit succeeds and
 // not at all otherwise; a pipe gets each row as it is computed.
@@ -224,7 +231,7 @@ class ForceAndEventFiles {
       : args_(args),
         model_(model),
         has_slip_probability_(cradle::ForceFileHasSlipProbability(model)),
-        angle_forces_(model.is_chain() && !cradle::ChainForcesApply(model, &why_not_pair_)),
+        angle_forces_(HasForcesOfMArms(model)),
         detector_(cradle::SlipEventOptionsFor(model)) {}
 
   bool wants_forces() const { return !args_.forces.empty(); }
@@ -325,7 +332,6 @@ class ForceAndEventFiles {
   const EstimateArgs& args_;
   const cradle::Model& model_;
   const bool has_slip_probability_;
-  std::string why_not_pair_;
   const bool angle_forces_;  // the force file of M arms (AddAngleForces)
   cradle::SlipEventDetector detector_;
   cradle::internal::OutputStream forces_, events_;

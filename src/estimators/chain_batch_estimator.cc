@@ -283,13 +283,19 @@ void ReportChainMotionPrior(const ChainMotionPrior& chosen, LogEstimationReport*
   report->theta_std_warnings = chosen.theta_std_warnings;
   report->further_skins_prior.clear();
   for (std::size_t j = 2; j < chosen.model.size(); ++j) {
-    const bool acceleration = chosen.model[j] == MotionModel::kConstantAcceleration;
-    char part[160];
-    std::snprintf(part, sizeof(part), "%stheta%zu %s q = %.3g rad^2/s^%d, reading std %.3g rad",
-                  j > 2 ? ", " : "", j + 1, MotionModelName(chosen.model[j]), chosen.psd[j],
-                  acceleration ? 5 : 3, chosen.reading_std[j]);
-    report->further_skins_prior += part;
+    report->further_skins_prior += (j > 2 ? ", " : "") +
+                                   DescribeSkinPrior(j, chosen.model[j], chosen.psd[j],
+                                                     chosen.reading_std[j]);
   }
+}
+
+std::string DescribeSkinPrior(std::size_t skin, MotionModel model, double psd,
+                              double reading_std) {
+  const bool acceleration = model == MotionModel::kConstantAcceleration;
+  char text[160];
+  std::snprintf(text, sizeof(text), "theta%zu %s q = %.3g rad^2/s^%d, reading std %.3g rad",
+                skin + 1, MotionModelName(model), psd, acceleration ? 5 : 3, reading_std);
+  return text;
 }
 
 bool CheckChainSmootherInput(const Model& model, const TactileLog& log,

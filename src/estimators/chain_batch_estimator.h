@@ -71,6 +71,11 @@ struct ChainMotionPrior {
 ChainMotionPrior ChooseChainMotionPrior(const Model& model, const TactileLog& log,
                                         const EstimatorOptions& options);
 
+// One skin's prior in the report's words: "theta3 constant-velocity q =
+// 0.0034 rad^2/s^3, reading std 0.0175 rad" (skin 0-based).
+std::string DescribeSkinPrior(std::size_t skin, MotionModel model, double psd,
+                              double reading_std);
+
 // The report's words on `chosen`: skins 1 and 2's prior in motion_prior,
 // the others' in further_skins_prior, the warnings.
 void ReportChainMotionPrior(const ChainMotionPrior& chosen, LogEstimationReport* report);

@@ -508,12 +508,9 @@ std::string ChainWindowSummary::BriefReport() const {
   const std::size_t skins = std::min({motion_model.size(), motion_psd.size(), reading_std.size(),
                                       motion_psd_at_limit.size()});
   for (std::size_t j = 0; j < skins; ++j) {
-    const bool acceleration = motion_model[j] == MotionModel::kConstantAcceleration;
-    std::snprintf(text, sizeof(text), "%stheta%zu %s q = %.3g rad^2/s^%d, reading std %.3g rad%s",
-                  j == 0 ? ", " : "; ", j + 1, MotionModelName(motion_model[j]), motion_psd[j],
-                  acceleration ? 5 : 3, reading_std[j],
-                  motion_psd_at_limit[j] ? " (q at the edge of its search grid)" : "");
-    report += text;
+    report += (j == 0 ? ", " : "; ") +
+              internal::DescribeSkinPrior(j, motion_model[j], motion_psd[j], reading_std[j]) +
+              (motion_psd_at_limit[j] ? " (q at the edge of its search grid)" : "");
   }
   return report;
 }

@@ -4,6 +4,7 @@
 // same functions as the `cradle` tool (EstimateLog; WindowEstimator::Update
 // and CalculateEstimate online), so the numbers are the tool's, bit for bit.
 // Errors raise ValueError with the library's message ("FILE:LINE: problem").
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <climits>
@@ -924,25 +925,19 @@ bool AsPath(const py::handle& object, std::string* path) {
   return true;
 }
 
-// The force file's rows of a dict as AddForceColumns writes it (t, the
-// force columns, force_flags; p_slip1, p_slip2 both or neither; other keys,
-// such as an estimate's state columns, ignored), checked as ReadForceFile
-// checks a file so that what is written reads back.
-std::vector<cradle::ForceFileRow> ForceRowsFromColumns(const py::handle& object,
-                                                       const std::string& what) {
-  if (!IsMapping(object)) {
-    throw py::type_error(what + ": expected a dict of force columns (estimate(..., "
-                         "forces=True) or simulate(..., forces=True)) or a file path");
-  }
-  const py::dict columns(py::reinterpret_borrow<py::object>(object));
-  if (columns.contains("mu_least")) {
-    Fail(what + ": force columns of M arms (mu_least); evaluate_forces scores the paper's "
-         "force file, `cradle evaluate --forces-truth --forces` scores these (write_forces "
-         "writes them)");
-  }
-  const bool p1 = columns.contains("p_slip1"), p2 = columns.contains("p_slip2");
-  if (p1 != p2) Fail(what + ": has only one of 'p_slip1' and 'p_slip2'; give both or none");
-  std::vector<std::string> names = cradle::ForceColumnNames(p1);
+// The columns `names` (t first) and force_flags of a dict, checked as
+// ReadForceFile checks a file so that what is written reads back: equal
+// lengths, t finite and strictly increasing, only the mu columns infinite
+// (a contact that would open, or no distribution that holds), the flags
+// unsigned 32-bit. Each row's values in `names`' order, and its flags.
+struct CheckedForceColumns {
+  std::vector<std::vector<double>> values;
+  std::vector<std::uint32_t> flags;
+};
+
+CheckedForceColumns CheckForceColumns(const py::dict& columns,
+                                      const std::vector<std::string>& names,
+                                      const std::string& what) {
   std::vector<DoubleArray> arrays;
   for (const std::string& name : names) {
     if (!columns.contains(name)) {
@@ -964,22 +959,22 @@ std::vector<cradle::ForceFileRow> ForceRowsFromColumns(const py::handle& object,
   if (!flags || flags.ndim() != 1 || flags.shape(0) != n) {
     Fail(what + "['force_flags']: expected " + std::to_string(n) + " unsigned 32-bit integers");
   }
-  std::vector<cradle::ForceFileRow> rows(static_cast<std::size_t>(n));
+  CheckedForceColumns out;
+  out.values.assign(static_cast<std::size_t>(n), std::vector<double>(names.size()));
+  out.flags.resize(static_cast<std::size_t>(n));
   for (py::ssize_t k = 0; k < n; ++k) {
-    cradle::ForceFileRow& row = rows[static_cast<std::size_t>(k)];
+    std::vector<double>& values = out.values[static_cast<std::size_t>(k)];
     const std::string where = "row " + std::to_string(k) + ": ";
-    row.count = static_cast<int>(names.size());
     for (std::size_t c = 0; c < names.size(); ++c) {
       const double v = arrays[c].at(k);
-      // As in the file: only mu and its std may be infinite (an opening contact).
       if (std::isinf(v) && names[c].compare(0, 2, "mu") != 0) {
         Fail(what + " " + where + names[c] + " = " + Number(v) + " is not finite");
       }
-      row.values[c] = v;
+      values[c] = v;
     }
-    const double t = row.values[0];
+    const double t = values[0];
     if (!std::isfinite(t)) Fail(what + " " + where + "t = " + Number(t) + " is not a finite time");
-    if (k > 0 && !(t > rows[static_cast<std::size_t>(k - 1)].values[0])) {
+    if (k > 0 && !(t > out.values[static_cast<std::size_t>(k - 1)][0])) {
       Fail(what + " " + where + "t = " + Number(t) + " is not after the previous row's; t must "
            "be strictly increasing");
     }
@@ -988,7 +983,36 @@ std::vector<cradle::ForceFileRow> ForceRowsFromColumns(const py::handle& object,
       Fail(what + " " + where + "force_flags = " + std::to_string(f) +
            " is not an unsigned 32-bit integer");
     }
-    row.flags = static_cast<std::uint32_t>(f);
+    out.flags[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(f);
+  }
+  return out;
+}
+
+// The force file's rows of a dict as AddForceColumns writes it (t, the
+// force columns, force_flags; p_slip1, p_slip2 both or neither; other keys,
+// such as an estimate's state columns, ignored), checked by
+// CheckForceColumns.
+std::vector<cradle::ForceFileRow> ForceRowsFromColumns(const py::handle& object,
+                                                       const std::string& what) {
+  if (!IsMapping(object)) {
+    throw py::type_error(what + ": expected a dict of force columns (estimate(..., "
+                         "forces=True) or simulate(..., forces=True)) or a file path");
+  }
+  const py::dict columns(py::reinterpret_borrow<py::object>(object));
+  if (columns.contains("mu_least")) {
+    Fail(what + ": force columns of M arms (mu_least); evaluate_forces scores the paper's "
+         "force file, `cradle evaluate --forces-truth --forces` scores these (write_forces "
+         "writes them)");
+  }
+  const bool p1 = columns.contains("p_slip1"), p2 = columns.contains("p_slip2");
+  if (p1 != p2) Fail(what + ": has only one of 'p_slip1' and 'p_slip2'; give both or none");
+  const std::vector<std::string> names = cradle::ForceColumnNames(p1);
+  const CheckedForceColumns checked = CheckForceColumns(columns, names, what);
+  std::vector<cradle::ForceFileRow> rows(checked.values.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    rows[k].count = static_cast<int>(names.size());
+    std::copy(checked.values[k].begin(), checked.values[k].end(), rows[k].values.begin());
+    rows[k].flags = checked.flags[k];
   }
   return rows;
 }
@@ -1101,7 +1125,7 @@ void WriteOutput(const std::string& path, const std::string& contents) {
 
 // The force file of M arms' rows of a dict as AddChainForceColumns writes
 // it (t, N1..NM, ..., mu_least, mu_least_std, force_flags; M from the N
-// columns), checked as ForceRowsFromColumns checks the paper's.
+// columns), checked by CheckForceColumns.
 int ChainForceContacts(const py::dict& columns) {
   int contacts = 0;
   while (contacts < cradle::kMaxLogContacts &&
@@ -1125,57 +1149,20 @@ std::vector<cradle::ChainForceRow> ChainForceRowsFromColumns(const py::dict& col
       }
     }
   }
-  const std::vector<std::string> names = cradle::ChainForceColumnNames(contacts);
-  std::vector<DoubleArray> arrays;
-  for (const std::string& name : names) {
-    if (!columns.contains(name)) Fail(what + ": no '" + name + "' column");
-    arrays.push_back(ToArray(columns[py::str(name)], what + "['" + name + "']"));
-  }
-  const py::ssize_t n = arrays[0].shape(0);
-  for (std::size_t c = 1; c < arrays.size(); ++c) {
-    if (arrays[c].shape(0) != n) {
-      Fail(what + "['" + names[c] + "'] has " + std::to_string(arrays[c].shape(0)) +
-           " entries, 't' has " + std::to_string(n));
-    }
-  }
-  if (!columns.contains("force_flags")) Fail(what + ": no 'force_flags' column");
-  const auto flags = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(
-      columns["force_flags"]);
-  if (!flags || flags.ndim() != 1 || flags.shape(0) != n) {
-    Fail(what + "['force_flags']: expected " + std::to_string(n) + " unsigned 32-bit integers");
-  }
-  std::vector<cradle::ChainForceRow> rows(static_cast<std::size_t>(n));
-  for (py::ssize_t k = 0; k < n; ++k) {
-    cradle::ChainForceRow& row = rows[static_cast<std::size_t>(k)];
-    const std::string where = "row " + std::to_string(k) + ": ";
-    std::vector<double> values(names.size());
-    for (std::size_t c = 0; c < names.size(); ++c) {
-      values[c] = arrays[c].at(k);
-      // As in the file: only mu and its std may be infinite (no distribution holds).
-      if (std::isinf(values[c]) && names[c].compare(0, 2, "mu") != 0) {
-        Fail(what + " " + where + names[c] + " = " + Number(values[c]) + " is not finite");
-      }
-    }
+  const CheckedForceColumns checked =
+      CheckForceColumns(columns, cradle::ChainForceColumnNames(contacts), what);
+  std::vector<cradle::ChainForceRow> rows(checked.values.size());
+  const auto m = static_cast<std::ptrdiff_t>(contacts);
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const std::vector<double>& values = checked.values[k];
+    cradle::ChainForceRow& row = rows[k];
     row.t_s = values[0];
-    if (!std::isfinite(row.t_s)) {
-      Fail(what + " " + where + "t = " + Number(row.t_s) + " is not a finite time");
-    }
-    if (k > 0 && !(row.t_s > rows[static_cast<std::size_t>(k - 1)].t_s)) {
-      Fail(what + " " + where + "t = " + Number(row.t_s) + " is not after the previous row's; "
-           "t must be strictly increasing");
-    }
-    const auto m = static_cast<std::ptrdiff_t>(contacts);
     row.normal_n.assign(values.begin() + 1, values.begin() + 1 + m);
     row.friction_n.assign(values.begin() + 1 + m, values.begin() + 1 + 2 * m);
     row.required_friction.assign(values.begin() + 1 + 2 * m, values.begin() + 1 + 3 * m);
     row.least_friction = values[values.size() - 2];
     row.least_friction_std = values.back();
-    const std::int64_t f = flags.at(k);
-    if (f < 0 || f > 4294967295LL) {
-      Fail(what + " " + where + "force_flags = " + std::to_string(f) +
-           " is not an unsigned 32-bit integer");
-    }
-    row.flags = static_cast<std::uint32_t>(f);
+    row.flags = checked.flags[k];
     row.solved = (row.flags & cradle::ChainForceFlag::kSingular) == 0;
   }
   return rows;
